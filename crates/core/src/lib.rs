@@ -1,0 +1,42 @@
+//! # magfix-core
+//!
+//! Attitude maths, typed survey records, QC quantities and the forward and
+//! interference models of magfix. This crate does **no I/O**: it turns sensor
+//! vectors into angles and back, nothing else.
+//!
+//! Frames and formulas follow `conventions.md` of the project (tool frame: z
+//! downhole, y to the high side at toolface 0; earth frame NED):
+//!
+//! ```
+//! use magfix_core::{attitude, forward, Reference, TrueAttitude, G_STANDARD};
+//!
+//! let reference = Reference::new(50_000.0, 72.0)?;
+//! let truth = TrueAttitude { inc_deg: 60.0, azi_deg: 79.0, gtf_deg: 30.0 };
+//! let sample = forward(&truth, &reference, G_STANDARD);
+//! let att = attitude(&sample.g, &sample.b)?;
+//! assert!((att.inc_deg - 60.0).abs() < 1e-9);
+//! assert!((att.azi_deg.unwrap() - 79.0).abs() < 1e-9);
+//! assert!((att.gtf_deg - 30.0).abs() < 1e-9);
+//! # Ok::<(), magfix_core::CoreError>(())
+//! ```
+#![warn(missing_docs)]
+
+mod attitude;
+mod error;
+mod model;
+mod qc;
+mod record;
+mod reference;
+
+pub use attitude::{
+    attitude, attitude_with, azimuth_deg, field_components, wrap_deg, Attitude, FieldComponents,
+    DEFAULT_MIN_INC_DEG,
+};
+pub use error::CoreError;
+pub use model::{forward, Interference, TrueAttitude, G_STANDARD};
+pub use qc::{GUnit, QcFlags, QcTolerances};
+pub use record::{Sample, SurveyRecord};
+pub use reference::Reference;
+
+/// Re-export of the vector and matrix types used throughout magfix.
+pub use nalgebra::{Matrix3, Vector3};

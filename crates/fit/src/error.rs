@@ -1,0 +1,42 @@
+//! Errors of the fitting crate.
+
+use thiserror::Error;
+
+/// Errors of magfix-fit. Every variant names what was wrong with the input
+/// (or which quantity became non-finite), so a caller can report it.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum FitError {
+    /// A value (input, residual, Jacobian entry, parameter) is NaN or infinite.
+    #[error("{what} is not a finite number")]
+    NonFinite {
+        /// Which quantity.
+        what: String,
+    },
+    /// A vector or matrix has the wrong size.
+    #[error("{what}: expected size {expected}, got {got}")]
+    Dimension {
+        /// Which quantity.
+        what: String,
+        /// The size the solver needs.
+        expected: usize,
+        /// The size it was given.
+        got: usize,
+    },
+    /// Not enough data for the requested fit.
+    #[error("too few {what}: need at least {needed}, got {got}")]
+    TooFew {
+        /// What is counted (e.g. `"stations"`).
+        what: String,
+        /// The minimum.
+        needed: usize,
+        /// What was given.
+        got: usize,
+    },
+    /// An input or option is out of its valid range.
+    #[error("invalid input: {0}")]
+    InvalidInput(String),
+    /// An error of the attitude core (non-finite sensor, zero gravity, ...).
+    #[error(transparent)]
+    Core(#[from] magfix_core::CoreError),
+}

@@ -1,0 +1,38 @@
+//! # magfix
+//!
+//! The library facade of magfix: the correction pipeline that passes typed
+//! survey records from stage to stage — raw → screened → radially corrected →
+//! corrected — each stage a pure function returning its result *and* its
+//! diagnostics, plus the survey simulator.
+//!
+//! ```
+//! use magfix::{correct_group, CorrectOptions, Method};
+//! use magfix::core::{forward, Reference, Sample, SurveyRecord, TrueAttitude};
+//!
+//! let reference = Reference::new(50_000.0, 72.0)?;
+//! let records: Vec<SurveyRecord> = (0..4)
+//!     .map(|i| SurveyRecord {
+//!         row: i,
+//!         station: None,
+//!         md: None,
+//!         sample: forward(&TrueAttitude { inc_deg: 60.0, azi_deg: 79.0, gtf_deg: 90.0 * i as f64 }, &reference, 1.0),
+//!     })
+//!     .collect();
+//! let opts = CorrectOptions { method: Method::None, reference: Some(reference), ..CorrectOptions::default() };
+//! let out = correct_group("well-1", &records, &opts)?;
+//! assert_eq!(out.rows.len(), 4);
+//! assert!((out.rows[0].azi_deg.unwrap() - 79.0).abs() < 1e-9);
+//! assert!(out.rows[0].qc.to_string() == "pass");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![warn(missing_docs)]
+
+pub use magfix_cluster as cluster;
+pub use magfix_core as core;
+pub use magfix_fit as fit;
+pub use magfix_geomag as geomag;
+
+mod pipeline;
+pub mod simulate;
+
+pub use pipeline::*;

@@ -1,0 +1,515 @@
+//! The correction pipeline (see the crate docs).
+
+use magfix_core::{
+    attitude_with, field_components, CoreError, GUnit, QcFlags, QcTolerances, Reference,
+    SurveyRecord, Vector3, DEFAULT_MIN_INC_DEG,
+};
+use std::fmt;
+
+/// Which correction to run.
+///
+/// ```
+/// use magfix::Method;
+/// assert_eq!("short-collar".parse::<Method>(), Ok(Method::ShortCollar));
+/// assert_eq!(Method::Paper.to_string(), "paper");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// magfix's best method for the data (the default).
+    Auto,
+    /// The source paper's method as published: DBSCAN → ellipse → single-axis MSA.
+    Paper,
+    /// Brooks multi-station analysis.
+    Msa,
+    /// Single-station axial (short-collar) correction.
+    ShortCollar,
+    /// No correction: attitude and QC only.
+    None,
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "auto" | "default" => Ok(Method::Auto),
+            "paper" => Ok(Method::Paper),
+            "msa" => Ok(Method::Msa),
+            "short-collar" | "short_collar" => Ok(Method::ShortCollar),
+            "none" => Ok(Method::None),
+            other => Err(format!(
+                "unknown method '{other}' (expected auto, paper, msa, short-collar or none)"
+            )),
+        }
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Method::Auto => "auto",
+            Method::Paper => "paper",
+            Method::Msa => "msa",
+            Method::ShortCollar => "short-collar",
+            Method::None => "none",
+        })
+    }
+}
+
+/// How DBSCAN's eps is chosen.
+///
+/// ```
+/// use magfix::EpsChoice;
+/// assert_eq!(EpsChoice::default(), EpsChoice::Auto);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub enum EpsChoice {
+    /// Data-driven rule (see `magfix_cluster::auto_eps`).
+    #[default]
+    Auto,
+    /// A fixed radius in nT.
+    Fixed(f64),
+}
+
+/// Which terms Brooks MSA estimates.
+///
+/// ```
+/// use magfix::MsaTermsChoice;
+/// assert_eq!(MsaTermsChoice::default(), MsaTermsChoice::Biases);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MsaTermsChoice {
+    /// Biases bx, by, bz.
+    #[default]
+    Biases,
+    /// Biases and scale factors sx, sy, sz.
+    BiasesAndScales,
+}
+
+/// Options of a correction run.
+///
+/// ```
+/// use magfix::{CorrectOptions, Method};
+/// let o = CorrectOptions::default();
+/// assert_eq!(o.method, Method::Auto);
+/// assert!(o.reference.is_none());
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct CorrectOptions {
+    /// The correction method.
+    pub method: Method,
+    /// External reference field; `None` when not given.
+    pub reference: Option<Reference>,
+    /// DBSCAN eps.
+    pub eps: EpsChoice,
+    /// DBSCAN min_samples; `None` = the documented default rule.
+    pub min_samples: Option<usize>,
+    /// Unit of G; `None` = detect from the data.
+    pub g_unit: Option<GUnit>,
+    /// QC tolerances.
+    pub tolerances: QcTolerances,
+    /// Inclination (degrees) below which the azimuth is undefined.
+    pub min_inc_deg: f64,
+    /// Terms of Brooks MSA.
+    pub msa_terms: MsaTermsChoice,
+}
+
+impl Default for CorrectOptions {
+    fn default() -> Self {
+        Self {
+            method: Method::Auto,
+            reference: None,
+            eps: EpsChoice::Auto,
+            min_samples: None,
+            g_unit: None,
+            tolerances: QcTolerances::default(),
+            min_inc_deg: DEFAULT_MIN_INC_DEG,
+            msa_terms: MsaTermsChoice::Biases,
+        }
+    }
+}
+
+/// Notes attached to a row besides the QC checks: why a value is missing or
+/// was left uncorrected.
+///
+/// ```
+/// use magfix::RowNotes;
+/// let n = RowNotes { azimuth_undefined: true, ..RowNotes::default() };
+/// assert!(!n.is_empty());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+pub struct RowNotes {
+    /// Inclination below the threshold: no azimuth.
+    pub azimuth_undefined: bool,
+    /// Short-collar correction forbidden at this azimuth: left uncorrected.
+    pub short_collar_forbidden: bool,
+    /// Short-collar correction in the caution band.
+    pub short_collar_caution: bool,
+    /// Excluded from the solve as an outlier station (MSA).
+    pub station_excluded: bool,
+}
+
+impl RowNotes {
+    /// `true` when no note is set.
+    ///
+    /// ```
+    /// assert!(magfix::RowNotes::default().is_empty());
+    /// ```
+    pub fn is_empty(&self) -> bool {
+        *self == RowNotes::default()
+    }
+
+    fn names(&self) -> impl Iterator<Item = &'static str> {
+        [
+            (self.azimuth_undefined, "azimuth_undefined"),
+            (self.short_collar_forbidden, "short_collar_forbidden"),
+            (self.short_collar_caution, "short_collar_caution"),
+            (self.station_excluded, "station_excluded"),
+        ]
+        .into_iter()
+        .filter_map(|(on, name)| on.then_some(name))
+    }
+}
+
+/// The `qc` cell of a row: the QC checks against the external reference
+/// (`None` when there is none) and the notes.
+///
+/// Displayed as `pass`, or the failed checks and the notes joined by `;`; an
+/// empty string when there is no reference and no note.
+///
+/// ```
+/// use magfix::{RowNotes, RowQc};
+/// use magfix::core::QcFlags;
+/// let q = RowQc { checks: Some(QcFlags { dip: true, ..QcFlags::default() }), notes: RowNotes::default() };
+/// assert_eq!(q.to_string(), "dip");
+/// let q = RowQc { checks: None, notes: RowNotes { azimuth_undefined: true, ..RowNotes::default() } };
+/// assert_eq!(q.to_string(), "azimuth_undefined");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+pub struct RowQc {
+    /// QC checks; `None` without an external reference.
+    pub checks: Option<QcFlags>,
+    /// Notes.
+    pub notes: RowNotes,
+}
+
+impl fmt::Display for RowQc {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut first = true;
+        let mut put = |f: &mut fmt::Formatter<'_>, s: &dyn fmt::Display| -> fmt::Result {
+            if !first {
+                f.write_str(";")?;
+            }
+            first = false;
+            write!(f, "{s}")
+        };
+        if let Some(c) = &self.checks {
+            if !c.is_pass() || self.notes.is_empty() {
+                put(f, c)?;
+            }
+        }
+        for n in self.notes.names() {
+            put(f, &n)?;
+        }
+        Ok(())
+    }
+}
+
+/// The computed output of one input row (the columns `conventions.md` adds).
+///
+/// ```
+/// use magfix::RowResult;
+/// fn takes(_: &RowResult) {}
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RowResult {
+    /// Inclination, degrees.
+    pub inc_deg: f64,
+    /// Magnetic azimuth from the uncorrected readings.
+    pub azi_raw_deg: Option<f64>,
+    /// Magnetic azimuth after correction.
+    pub azi_deg: Option<f64>,
+    /// True azimuth (when a declination is known).
+    pub azi_true_deg: Option<f64>,
+    /// Grid azimuth (when declination and grid convergence are known).
+    pub azi_grid_deg: Option<f64>,
+    /// Gravity toolface, degrees.
+    pub gtf_deg: f64,
+    /// Corrected magnetometer readings, nT.
+    pub b_corr: Vector3<f64>,
+    /// |G| of the readings (input unit).
+    pub g_total: f64,
+    /// |B| of the corrected readings, nT.
+    pub b_total: f64,
+    /// Dip of the corrected readings, degrees.
+    pub dip_deg: f64,
+    /// Screened out as an outlier.
+    pub noise: bool,
+    /// Screening cluster id (−1 for noise); `None` when no screening ran.
+    pub cluster: Option<i32>,
+    /// The `qc` cell.
+    pub qc: RowQc,
+}
+
+/// Per-group summary of a run (the `--summary` JSON).
+///
+/// ```
+/// use magfix::GroupSummary;
+/// fn takes(_: &GroupSummary) {}
+/// ```
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct GroupSummary {
+    /// Group name (the `--group-by` value; empty when the file has one group).
+    pub group: String,
+    /// Method that ran.
+    pub method: Method,
+    /// Number of samples.
+    pub n_samples: usize,
+    /// Samples flagged as noise.
+    pub n_noise: usize,
+    /// Unit of G used.
+    pub g_unit: GUnit,
+    /// Reference used, and where it came from.
+    pub reference: Option<Reference>,
+    /// QC failures before correction (per check), when a reference is known.
+    pub qc_before: Option<QcCounts>,
+    /// QC failures after correction.
+    pub qc_after: Option<QcCounts>,
+    /// Every warning raised for this group.
+    pub warnings: Vec<String>,
+}
+
+/// Counts of QC failures in a group, and the worst deviations.
+///
+/// ```
+/// use magfix::QcCounts;
+/// assert_eq!(QcCounts::default().n_fail, 0);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct QcCounts {
+    /// Rows checked.
+    pub n_checked: usize,
+    /// Rows failing any check.
+    pub n_fail: usize,
+    /// Rows failing G-total.
+    pub n_g_total: usize,
+    /// Rows failing B-total.
+    pub n_b_total: usize,
+    /// Rows failing dip.
+    pub n_dip: usize,
+    /// Worst |G − 1 g|, mg.
+    pub worst_g_mg: f64,
+    /// Worst |B − F|, nT.
+    pub worst_b_nt: f64,
+    /// Worst |dip − D|, degrees.
+    pub worst_dip_deg: f64,
+}
+
+impl QcCounts {
+    fn add(&mut self, flags: &QcFlags, g_mg: f64, b_nt: f64, dip_deg: f64) {
+        self.n_checked += 1;
+        self.n_fail += usize::from(!flags.is_pass());
+        self.n_g_total += usize::from(flags.g_total);
+        self.n_b_total += usize::from(flags.b_total);
+        self.n_dip += usize::from(flags.dip);
+        self.worst_g_mg = self.worst_g_mg.max(g_mg.abs());
+        self.worst_b_nt = self.worst_b_nt.max(b_nt.abs());
+        self.worst_dip_deg = self.worst_dip_deg.max(dip_deg.abs());
+    }
+}
+
+/// The outcome of correcting one group: one row result per input record, in
+/// order, and the summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroupOutcome {
+    /// One result per input record, in input order.
+    pub rows: Vec<RowResult>,
+    /// The group's summary.
+    pub summary: GroupSummary,
+}
+
+/// Errors of the pipeline. Each names the group and, where it applies, the
+/// input row (0-based data row index of the record).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PipelineError {
+    /// A record's readings are unusable (non-finite, zero G, zero B).
+    #[error("group '{group}', data row {row}: {source}")]
+    BadRecord {
+        /// Group name.
+        group: String,
+        /// 0-based data row index.
+        row: usize,
+        /// What is wrong.
+        source: CoreError,
+    },
+    /// The G unit could not be detected.
+    #[error("group '{group}': cannot tell the unit of G (median |G| = {median}); give --g-unit g|mps2")]
+    UnknownGUnit {
+        /// Group name.
+        group: String,
+        /// Median |G| of the group.
+        median: f64,
+    },
+    /// The method needs an external reference field and none was given.
+    #[error("group '{group}': {why}; give a reference: --field-nt F --dip-deg D, or --lat --lon --date for a geomagnetic model")]
+    NeedsReference {
+        /// Group name.
+        group: String,
+        /// Why the data alone do not suffice.
+        why: String,
+    },
+    /// A method cannot run on this group's data.
+    #[error("group '{group}': {why}")]
+    Refused {
+        /// Group name.
+        group: String,
+        /// The reason.
+        why: String,
+    },
+}
+
+/// Median of |G| over records, used to detect the unit.
+fn median_g_total(records: &[SurveyRecord]) -> f64 {
+    let mut v: Vec<f64> = records.iter().map(|r| r.sample.g.norm()).collect();
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mid = v.len() / 2;
+    let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
+    *m
+}
+
+/// Resolves the G unit from the options or the data.
+fn resolve_g_unit(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+) -> Result<GUnit, PipelineError> {
+    if let Some(u) = opts.g_unit {
+        return Ok(u);
+    }
+    if records.is_empty() {
+        return Ok(GUnit::G);
+    }
+    let median = median_g_total(records);
+    GUnit::detect(median).ok_or(PipelineError::UnknownGUnit { group: group.to_string(), median })
+}
+
+/// Computes one row's output from the raw and corrected magnetometer vectors.
+///
+/// This is the final stage shared by every method.
+fn finish_row(
+    group: &str,
+    rec: &SurveyRecord,
+    b_corr: &Vector3<f64>,
+    opts: &CorrectOptions,
+    unit: GUnit,
+    noise: bool,
+    cluster: Option<i32>,
+    mut notes: RowNotes,
+    counts: &mut (QcCounts, QcCounts),
+) -> Result<RowResult, PipelineError> {
+    let bad = |source| PipelineError::BadRecord { group: group.to_string(), row: rec.row, source };
+    let g = &rec.sample.g;
+    let raw = attitude_with(g, &rec.sample.b, opts.min_inc_deg).map_err(bad)?;
+    let cor = attitude_with(g, b_corr, opts.min_inc_deg).map_err(bad)?;
+    let fc = field_components(g, b_corr).map_err(bad)?;
+    notes.azimuth_undefined = cor.azi_deg.is_none();
+    let checks = match &opts.reference {
+        Some(r) => {
+            let before = field_components(g, &rec.sample.b).map_err(bad)?;
+            let fb = QcFlags::check(&before, r, unit, &opts.tolerances);
+            let fa = QcFlags::check(&fc, r, unit, &opts.tolerances);
+            let dev = |f: &magfix_core::FieldComponents| {
+                (
+                    (f.g_total / unit.one_g() - 1.0) * 1000.0,
+                    f.b_total - r.total_nt,
+                    f.dip_deg - r.dip_deg,
+                )
+            };
+            let (a, b, c) = dev(&before);
+            counts.0.add(&fb, a, b, c);
+            let (a, b, c) = dev(&fc);
+            counts.1.add(&fa, a, b, c);
+            Some(fa)
+        }
+        None => None,
+    };
+    let (azi_true_deg, azi_grid_deg) = match (&opts.reference, cor.azi_deg) {
+        (Some(r), Some(a)) => (r.true_azimuth_deg(a), r.grid_azimuth_deg(a)),
+        _ => (None, None),
+    };
+    Ok(RowResult {
+        inc_deg: cor.inc_deg,
+        azi_raw_deg: raw.azi_deg,
+        azi_deg: cor.azi_deg,
+        azi_true_deg,
+        azi_grid_deg,
+        gtf_deg: cor.gtf_deg,
+        b_corr: *b_corr,
+        g_total: fc.g_total,
+        b_total: fc.b_total,
+        dip_deg: fc.dip_deg,
+        noise,
+        cluster,
+        qc: RowQc { checks, notes },
+    })
+}
+
+/// Corrects one group of records with the chosen method.
+///
+/// Returns one [`RowResult`] per record, in order, and the group's summary.
+/// Errors name the group and the data row.
+///
+/// ```
+/// use magfix::{correct_group, CorrectOptions, Method};
+/// let out = correct_group("empty", &[], &CorrectOptions { method: Method::None, ..Default::default() })?;
+/// assert!(out.rows.is_empty());
+/// # Ok::<(), magfix::PipelineError>(())
+/// ```
+pub fn correct_group(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+) -> Result<GroupOutcome, PipelineError> {
+    let unit = resolve_g_unit(group, records, opts)?;
+    match opts.method {
+        Method::None => {
+            let mut counts = (QcCounts::default(), QcCounts::default());
+            let rows = records
+                .iter()
+                .map(|r| {
+                    finish_row(
+                        group,
+                        r,
+                        &r.sample.b,
+                        opts,
+                        unit,
+                        false,
+                        None,
+                        RowNotes::default(),
+                        &mut counts,
+                    )
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let summary = GroupSummary {
+                group: group.to_string(),
+                method: Method::None,
+                n_samples: records.len(),
+                n_noise: 0,
+                g_unit: unit,
+                reference: opts.reference,
+                qc_before: opts.reference.map(|_| counts.0),
+                qc_after: opts.reference.map(|_| counts.1),
+                warnings: Vec::new(),
+            };
+            Ok(GroupOutcome { rows, summary })
+        }
+        other => Err(PipelineError::Refused {
+            group: group.to_string(),
+            why: format!("method '{other}' is not available in this build yet"),
+        }),
+    }
+}
