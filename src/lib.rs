@@ -32,7 +32,10 @@ pub use magfix_core as core;
 pub use magfix_fit as fit;
 pub use magfix_geomag as geomag;
 
+mod methods;
 mod pipeline;
+mod screen;
 pub mod simulate;
 
 pub use pipeline::*;
+pub use screen::{screen, Screened};

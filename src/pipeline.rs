@@ -216,6 +216,31 @@ impl fmt::Display for RowQc {
     }
 }
 
+/// Which screening flagged a sample.
+///
+/// ```
+/// use magfix::NoiseKind;
+/// assert_eq!(NoiseKind::Dbscan.as_str(), "dbscan");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NoiseKind {
+    /// DBSCAN labelled it noise (isolated: a spike).
+    Dbscan,
+    /// Residual-based rejection after the fit (e.g. a burst DBSCAN took for a cluster).
+    Residual,
+}
+
+impl NoiseKind {
+    /// Stable lower-case name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            NoiseKind::Dbscan => "dbscan",
+            NoiseKind::Residual => "residual",
+        }
+    }
+}
+
 /// The computed output of one input row (the columns `conventions.md` adds).
 ///
 /// ```
@@ -248,6 +273,8 @@ pub struct RowResult {
     pub noise: bool,
     /// Screening cluster id (−1 for noise); `None` when no screening ran.
     pub cluster: Option<i32>,
+    /// Why the row is noise, when it is.
+    pub noise_kind: Option<NoiseKind>,
     /// The `qc` cell.
     pub qc: RowQc,
 }
@@ -272,12 +299,163 @@ pub struct GroupSummary {
     pub g_unit: GUnit,
     /// Reference used, and where it came from.
     pub reference: Option<Reference>,
+    /// Where the reference came from: `"external"`, `"self"` (taken from the
+    /// data, where the data make the term observable) or `"none"`.
+    pub reference_source: String,
+    /// DBSCAN screening, when it ran.
+    pub screening: Option<ScreenSummary>,
+    /// The ellipse fitted to the screened (Bx, By), when one was fitted.
+    pub ellipse: Option<EllipseSummary>,
+    /// The radial (x–y) correction applied, when one was.
+    pub radial: Option<RadialSummary>,
+    /// The axial correction ΔBz, when one was estimated.
+    pub axial: Option<AxialSummary>,
+    /// Samples rejected by residual-based screening after the fit.
+    pub n_residual_rejected: usize,
+    /// Brooks MSA estimates, when MSA ran.
+    pub msa: Option<MsaSummary>,
+    /// Short-collar per-station results, when that method ran.
+    pub short_collar: Option<ShortCollarSummary>,
     /// QC failures before correction (per check), when a reference is known.
     pub qc_before: Option<QcCounts>,
     /// QC failures after correction.
     pub qc_after: Option<QcCounts>,
     /// Every warning raised for this group.
     pub warnings: Vec<String>,
+}
+
+/// DBSCAN screening of one group.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ScreenSummary {
+    /// eps used, nT.
+    pub eps_nt: f64,
+    /// How eps was chosen (`"fixed"` or the auto rule's description).
+    pub eps_rule: String,
+    /// min_samples used.
+    pub min_samples: usize,
+    /// How min_samples was chosen.
+    pub min_samples_rule: String,
+    /// Clusters found.
+    pub n_clusters: usize,
+    /// Samples DBSCAN labelled noise.
+    pub n_noise: usize,
+    /// The sorted k-distance curve (k = min_samples), subsampled for plotting:
+    /// `[fraction of points, distance nT]`.
+    pub k_distance_curve: Vec<[f64; 2]>,
+}
+
+/// An ellipse fitted to (Bx, By).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct EllipseSummary {
+    /// Centre (Bx, By), nT.
+    pub centre_nt: [f64; 2],
+    /// Semi-major axis, nT.
+    pub semi_major_nt: f64,
+    /// Semi-minor axis, nT.
+    pub semi_minor_nt: f64,
+    /// Orientation of the major axis from the +x axis, degrees.
+    pub angle_deg: f64,
+    /// RMS residual of the fit, nT.
+    pub rms_nt: f64,
+    /// Points fitted.
+    pub n_points: usize,
+    /// Largest toolface gap among the fitted samples, degrees.
+    pub largest_toolface_gap_deg: f64,
+}
+
+/// The radial correction `b_xy' = matrix · (b_xy − centre)`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RadialSummary {
+    /// Offset removed (the radial hard iron), nT.
+    pub centre_nt: [f64; 2],
+    /// 1σ of the offset, nT, where known.
+    pub centre_sigma_nt: Option<[f64; 2]>,
+    /// The 2×2 matrix applied after removing the offset (row-major).
+    pub matrix: [[f64; 2]; 2],
+    /// The x–y scale of the correction (geometric mean of the matrix's
+    /// singular values): 1 means the paper's area-preserving map; the default
+    /// method fits it against the reference.
+    pub xy_scale: f64,
+}
+
+/// The axial correction of one group.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct AxialSummary {
+    /// ΔBz removed, nT.
+    pub delta_bz_nt: f64,
+    /// 1σ of ΔBz, nT.
+    pub sigma_nt: f64,
+    /// Reference taken from the data (the paper's definition) rather than external.
+    pub self_referenced: bool,
+    /// V = mean[(Bv − Bv_ref)² + (Bh − Bh_ref)²] before the axial correction, nT².
+    pub v_before: f64,
+    /// V after, nT².
+    pub v_after: f64,
+    /// Conditioning figure (see magfix-fit docs); larger is better.
+    pub conditioning: f64,
+    /// V over a range of trial ΔBz, `[ΔBz nT, V nT²]`, for reports.
+    pub variance_curve: Vec<[f64; 2]>,
+}
+
+/// One estimated parameter of Brooks MSA.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct EstimateSummary {
+    /// Parameter name (`bx`, `by`, `bz`, `sx`, `sy`, `sz`).
+    pub name: String,
+    /// Value (nT for biases, dimensionless for scales); `None` when not estimable.
+    pub value: Option<f64>,
+    /// 1σ.
+    pub sigma: Option<f64>,
+    /// `"yes"`, or why not / why poorly conditioned.
+    pub estimable: String,
+}
+
+/// Brooks multi-station analysis of one group.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MsaSummary {
+    /// Terms estimated.
+    pub terms: MsaTermsChoice,
+    /// Every parameter with its 1σ and estimability.
+    pub estimates: Vec<EstimateSummary>,
+    /// Correlation matrix of the estimated parameters (order of `estimates`
+    /// that were estimated).
+    pub correlation: Vec<Vec<f64>>,
+    /// Stations used in the solve.
+    pub n_stations_used: usize,
+    /// Stations excluded as outliers, with the reason.
+    pub excluded_stations: Vec<ExcludedStation>,
+    /// RMS B-total residual before/after, nT.
+    pub rms_b_before_nt: f64,
+    /// RMS B-total residual after, nT.
+    pub rms_b_after_nt: f64,
+    /// RMS dip residual before, degrees.
+    pub rms_dip_before_deg: f64,
+    /// RMS dip residual after, degrees.
+    pub rms_dip_after_deg: f64,
+    /// Solver termination.
+    pub termination: String,
+}
+
+/// A station excluded from a multi-station solve.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ExcludedStation {
+    /// Station label (as in the input, or the data row when there is no station column).
+    pub station: String,
+    /// Why.
+    pub reason: String,
+}
+
+/// Short-collar correction of one group.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ShortCollarSummary {
+    /// Stations corrected.
+    pub n_corrected: usize,
+    /// Stations in the caution band (corrected, flagged).
+    pub n_caution: usize,
+    /// Stations where the correction is forbidden (left uncorrected).
+    pub n_forbidden: usize,
+    /// Per station: `[station index, ΔBz nT, σ nT]` of the corrected ones.
+    pub per_station: Vec<[f64; 3]>,
 }
 
 /// Counts of QC failures in a group, and the worst deviations.
@@ -406,7 +584,7 @@ fn finish_row(
     b_corr: &Vector3<f64>,
     opts: &CorrectOptions,
     unit: GUnit,
-    noise: bool,
+    noise_kind: Option<NoiseKind>,
     cluster: Option<i32>,
     mut notes: RowNotes,
     counts: &mut (QcCounts, QcCounts),
@@ -452,10 +630,103 @@ fn finish_row(
         g_total: fc.g_total,
         b_total: fc.b_total,
         dip_deg: fc.dip_deg,
-        noise,
+        noise: noise_kind.is_some(),
         cluster,
+        noise_kind,
         qc: RowQc { checks, notes },
     })
+}
+
+/// What a method produces before the shared final stage: the corrected B
+/// per record and the method's diagnostics.
+pub(crate) struct Corrected {
+    pub method: Method,
+    pub b_corr: Vec<Vector3<f64>>,
+    pub noise: Vec<Option<NoiseKind>>,
+    pub cluster: Option<Vec<i32>>,
+    pub notes: Option<Vec<RowNotes>>,
+    pub reference_source: &'static str,
+    pub screening: Option<ScreenSummary>,
+    pub ellipse: Option<EllipseSummary>,
+    pub radial: Option<RadialSummary>,
+    pub axial: Option<AxialSummary>,
+    pub msa: Option<MsaSummary>,
+    pub short_collar: Option<ShortCollarSummary>,
+    pub warnings: Vec<String>,
+}
+
+impl Corrected {
+    /// No correction: the `_corr` columns equal the inputs.
+    fn identity(records: &[SurveyRecord]) -> Self {
+        Self {
+            method: Method::None,
+            b_corr: records.iter().map(|r| r.sample.b).collect(),
+            noise: vec![None; records.len()],
+            cluster: None,
+            notes: None,
+            reference_source: "none",
+            screening: None,
+            ellipse: None,
+            radial: None,
+            axial: None,
+            msa: None,
+            short_collar: None,
+            warnings: Vec::new(),
+        }
+    }
+}
+
+/// The final stage shared by every method: attitude and QC of every row.
+pub(crate) fn finish_rows(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+    unit: GUnit,
+    c: Corrected,
+) -> Result<GroupOutcome, PipelineError> {
+    let mut counts = (QcCounts::default(), QcCounts::default());
+    let rows = records
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            finish_row(
+                group,
+                r,
+                &c.b_corr[i],
+                opts,
+                unit,
+                c.noise[i],
+                c.cluster.as_ref().map(|l| l[i]),
+                c.notes.as_ref().map(|n| n[i]).unwrap_or_default(),
+                &mut counts,
+            )
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let n_noise = c.noise.iter().filter(|k| k.is_some()).count();
+    let reference_source = match (opts.reference.is_some(), c.reference_source) {
+        (true, _) => "external",
+        (false, s) => s,
+    };
+    let summary = GroupSummary {
+        group: group.to_string(),
+        method: c.method,
+        n_samples: records.len(),
+        n_noise,
+        g_unit: unit,
+        reference: opts.reference,
+        reference_source: reference_source.to_string(),
+        n_residual_rejected: crate::methods::n_residual(&c.noise),
+        screening: c.screening,
+        ellipse: c.ellipse,
+        radial: c.radial,
+        axial: c.axial,
+        msa: c.msa,
+        short_collar: c.short_collar,
+        qc_before: opts.reference.map(|_| counts.0),
+        qc_after: opts.reference.map(|_| counts.1),
+        warnings: c.warnings,
+    };
+    Ok(GroupOutcome { rows, summary })
 }
 
 /// Corrects one group of records with the chosen method.
@@ -475,41 +746,22 @@ pub fn correct_group(
     opts: &CorrectOptions,
 ) -> Result<GroupOutcome, PipelineError> {
     let unit = resolve_g_unit(group, records, opts)?;
-    match opts.method {
-        Method::None => {
-            let mut counts = (QcCounts::default(), QcCounts::default());
-            let rows = records
-                .iter()
-                .map(|r| {
-                    finish_row(
-                        group,
-                        r,
-                        &r.sample.b,
-                        opts,
-                        unit,
-                        false,
-                        None,
-                        RowNotes::default(),
-                        &mut counts,
-                    )
-                })
-                .collect::<Result<Vec<_>, _>>()?;
-            let summary = GroupSummary {
+    for r in records {
+        if !r.sample.is_finite() {
+            return Err(PipelineError::BadRecord {
                 group: group.to_string(),
-                method: Method::None,
-                n_samples: records.len(),
-                n_noise: 0,
-                g_unit: unit,
-                reference: opts.reference,
-                qc_before: opts.reference.map(|_| counts.0),
-                qc_after: opts.reference.map(|_| counts.1),
-                warnings: Vec::new(),
-            };
-            Ok(GroupOutcome { rows, summary })
+                row: r.row,
+                source: CoreError::NonFinite { what: "G or B" },
+            });
         }
-        other => Err(PipelineError::Refused {
-            group: group.to_string(),
-            why: format!("method '{other}' is not available in this build yet"),
-        }),
     }
+    let corrected = match opts.method {
+        Method::None => Corrected::identity(records),
+        _ if records.is_empty() => Corrected { method: opts.method, ..Corrected::identity(records) },
+        Method::Paper => crate::methods::run_paper(group, records, opts)?,
+        Method::Msa => crate::methods::run_msa(group, records, opts)?,
+        Method::ShortCollar => crate::methods::run_short_collar(group, records, opts)?,
+        Method::Auto => crate::methods::run_auto(group, records, opts)?,
+    };
+    finish_rows(group, records, opts, unit, corrected)
 }

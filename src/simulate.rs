@@ -1,1 +1,1010 @@
 //! Synthetic surveys with known truth (see `magfix simulate`).
+//!
+//! Two geometries:
+//! - [`simulate_rotation`]: the source paper's bench experiment — a fixed
+//!   inclination, one group per magnetic azimuth, the toolface swept through
+//!   360° in steps, several samples at each toolface station;
+//! - [`simulate_well`]: one survey per station along a build-and-turn path
+//!   with random toolface, the stations split into BHA runs (groups).
+//!
+//! Every reading is built from the forward model of `conventions.md`
+//! ([`magfix_core::forward`]) and the tool-frame interference model
+//! `B = S (B_true + b) + n` ([`magfix_core::Interference`]), with Gaussian
+//! sensor noise on G and B, spike outliers (isolated samples), bursts
+//! (consecutive bad samples sharing one offset) and, for wells, earth-frame
+//! disturbed stations (a fixed north-east-down vector added to the true field,
+//! as near casing).
+//!
+//! Deterministic: the same spec and seed give the same numbers. The random
+//! draws come from `ChaCha8Rng` seeded with the seed, one ChaCha *stream* per
+//! purpose (interference, toolfaces, noise, spikes, bursts), so changing, say,
+//! the spike fraction does not change the noise of the other samples.
+//!
+//! ```
+//! use magfix::simulate::{simulate_rotation, OutlierKind, RotationSpec};
+//! let spec = RotationSpec { azimuths_deg: vec![30.0, 120.0], ..RotationSpec::default() };
+//! let sim = simulate_rotation(&spec, 7)?;
+//! assert_eq!(sim.rows.len(), 2 * 72 * 10);
+//! assert_eq!(sim.groups, ["azi030", "azi120"]);
+//! // 0.6 % of 1440 samples drawn as spikes (a burst sample drawn as a spike
+//! // too counts as burst) and one burst of 6 samples.
+//! let overwritten = sim.truth.iter().filter(|t| t.was_spike).count();
+//! assert_eq!(sim.params.n_spikes + overwritten, 9);
+//! assert_eq!(sim.params.n_burst_samples, 6);
+//! assert!(sim.truth.iter().any(|t| t.kind == OutlierKind::Spike));
+//! assert_eq!(simulate_rotation(&spec, 7)?, sim);
+//! # Ok::<(), magfix::simulate::SimError>(())
+//! ```
+
+use magfix_core::{
+    attitude, forward, wrap_deg, GUnit, Interference, Matrix3, Reference, Sample, TrueAttitude,
+    Vector3,
+};
+use rand::seq::index;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal, StandardNormal};
+use serde::Serialize;
+
+/// Largest number of rows a simulation may produce (guards memory).
+pub const MAX_ROWS: usize = 50_000_000;
+
+/// Errors of the simulator: a parameter out of its range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A parameter is out of range; the message names it.
+    #[error("invalid simulation parameter: {0}")]
+    Invalid(String),
+}
+
+fn invalid<T>(msg: impl Into<String>) -> Result<T, SimError> {
+    Err(SimError::Invalid(msg.into()))
+}
+
+/// Hard iron (tool-frame offset `b`), fixed or drawn per group.
+///
+/// ```
+/// use magfix::simulate::HardIronSpec;
+/// let h = HardIronSpec::Fixed([100.0, -50.0, 600.0]);
+/// assert!(matches!(h, HardIronSpec::Fixed(_)));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HardIronSpec {
+    /// The same x, y, z offset (nT) for every group.
+    Fixed([f64; 3]),
+    /// Drawn per group: x, y uniform in [−radial_max, radial_max], z uniform
+    /// in [axial_min, axial_max] (nT).
+    Random {
+        /// Largest |x|, |y|, nT.
+        radial_max_nt: f64,
+        /// Smallest axial offset, nT.
+        axial_min_nt: f64,
+        /// Largest axial offset, nT.
+        axial_max_nt: f64,
+    },
+}
+
+/// The injected errors: interference, sensor noise and outliers.
+///
+/// ```
+/// use magfix::simulate::ErrorSpec;
+/// let clean = ErrorSpec::none();
+/// assert_eq!(clean.noise_nt, 0.0);
+/// assert_eq!(ErrorSpec::default().soft_iron_scale, [1.01, 0.99]);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ErrorSpec {
+    /// Hard iron.
+    pub hard_iron: HardIronSpec,
+    /// Soft iron x and y scale factors (1 = none).
+    pub soft_iron_scale: [f64; 2],
+    /// Soft iron x–y cross-coupling (symmetric off-diagonal of `S`).
+    pub soft_iron_cross: f64,
+    /// Magnetometer noise σ per axis, nT.
+    pub noise_nt: f64,
+    /// Accelerometer noise σ per axis, in g (scaled for m/s²).
+    pub noise_g: f64,
+    /// Fraction of samples with a spike, in [0, 1].
+    pub spike_fraction: f64,
+    /// Spike magnitude range, nT (uniform; direction uniform on the sphere).
+    pub spike_nt: [f64; 2],
+    /// Number of bursts.
+    pub bursts: usize,
+    /// Consecutive samples per burst (within one group).
+    pub burst_len: usize,
+    /// Burst magnitude range, nT (one offset per burst).
+    pub burst_nt: [f64; 2],
+}
+
+impl Default for ErrorSpec {
+    /// A magnetised BHA with mild soft iron, realistic noise, 0.6 % spikes and
+    /// one burst of 6 samples.
+    fn default() -> Self {
+        Self {
+            hard_iron: HardIronSpec::Fixed([120.0, -80.0, 650.0]),
+            soft_iron_scale: [1.01, 0.99],
+            soft_iron_cross: 0.004,
+            noise_nt: 25.0,
+            noise_g: 0.0005,
+            spike_fraction: 0.006,
+            spike_nt: [800.0, 4000.0],
+            bursts: 1,
+            burst_len: 6,
+            burst_nt: [500.0, 2500.0],
+        }
+    }
+}
+
+impl ErrorSpec {
+    /// No interference, noise or outliers at all.
+    ///
+    /// ```
+    /// # use magfix::simulate::ErrorSpec;
+    /// assert_eq!(ErrorSpec::none().bursts, 0);
+    /// ```
+    pub fn none() -> Self {
+        Self {
+            hard_iron: HardIronSpec::Fixed([0.0; 3]),
+            soft_iron_scale: [1.0, 1.0],
+            soft_iron_cross: 0.0,
+            noise_nt: 0.0,
+            noise_g: 0.0,
+            spike_fraction: 0.0,
+            spike_nt: [0.0, 0.0],
+            bursts: 0,
+            burst_len: 1,
+            burst_nt: [0.0, 0.0],
+        }
+    }
+
+    fn validate(&self) -> Result<(), SimError> {
+        let finite = |name: &str, v: &[f64]| -> Result<(), SimError> {
+            if v.iter().all(|x| x.is_finite()) {
+                Ok(())
+            } else {
+                invalid(format!("{name} must be finite"))
+            }
+        };
+        match self.hard_iron {
+            HardIronSpec::Fixed(h) => finite("hard iron", &h)?,
+            HardIronSpec::Random {
+                radial_max_nt,
+                axial_min_nt,
+                axial_max_nt,
+            } => {
+                finite(
+                    "hard iron ranges",
+                    &[radial_max_nt, axial_min_nt, axial_max_nt],
+                )?;
+                if radial_max_nt < 0.0 || axial_min_nt > axial_max_nt {
+                    return invalid("hard iron ranges: need radial max >= 0 and axial min <= max");
+                }
+            }
+        }
+        finite(
+            "soft iron",
+            &[
+                self.soft_iron_scale[0],
+                self.soft_iron_scale[1],
+                self.soft_iron_cross,
+            ],
+        )?;
+        if self.soft_iron_scale.iter().any(|&s| s <= 0.0) {
+            return invalid("soft iron scale factors must be positive");
+        }
+        let [sx, sy] = self.soft_iron_scale;
+        if sx * sy - self.soft_iron_cross * self.soft_iron_cross <= 0.0 {
+            return invalid(
+                "soft iron matrix must be invertible and orientation-preserving (sx·sy > cross²)",
+            );
+        }
+        for (name, s) in [
+            ("magnetometer noise", self.noise_nt),
+            ("accelerometer noise", self.noise_g),
+        ] {
+            if !(s.is_finite() && s >= 0.0) {
+                return invalid(format!("{name} must be a finite number >= 0, got {s}"));
+            }
+        }
+        if !(0.0..=1.0).contains(&self.spike_fraction) {
+            return invalid(format!(
+                "spike fraction must be within [0, 1], got {}",
+                self.spike_fraction
+            ));
+        }
+        for (name, r) in [
+            ("spike magnitude", self.spike_nt),
+            ("burst magnitude", self.burst_nt),
+        ] {
+            finite(name, &r)?;
+            if r[0] < 0.0 || r[0] > r[1] {
+                return invalid(format!(
+                    "{name} range must satisfy 0 <= min <= max, got {}..{}",
+                    r[0], r[1]
+                ));
+            }
+        }
+        if self.bursts > 0 && self.burst_len == 0 {
+            return invalid("burst length must be at least 1");
+        }
+        Ok(())
+    }
+
+    fn soft_iron(&self) -> Matrix3<f64> {
+        let [sx, sy] = self.soft_iron_scale;
+        let c = self.soft_iron_cross;
+        Matrix3::new(sx, c, 0.0, c, sy, 0.0, 0.0, 0.0, 1.0)
+    }
+}
+
+/// A rotation bench test.
+///
+/// ```
+/// use magfix::simulate::RotationSpec;
+/// let s = RotationSpec::default();
+/// assert_eq!(s.azimuths_deg.len(), 8);
+/// assert_eq!(s.toolface_step_deg, 5.0);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RotationSpec {
+    /// Earth's field (total, dip; declination unused).
+    pub reference: Reference,
+    /// Unit of the G columns.
+    pub g_unit: GUnit,
+    /// Fixed inclination, degrees, in (0, 180).
+    pub inc_deg: f64,
+    /// Magnetic azimuths, one group each, degrees.
+    pub azimuths_deg: Vec<f64>,
+    /// Toolface step, degrees, in (0, 360].
+    pub toolface_step_deg: f64,
+    /// Toolface of the first station, degrees.
+    pub toolface_start_deg: f64,
+    /// Samples per toolface station, ≥ 1.
+    pub samples_per_station: usize,
+    /// Injected errors.
+    pub errors: ErrorSpec,
+}
+
+impl Default for RotationSpec {
+    /// The paper's eight relative bearings at 30° inclination, 5° toolface
+    /// steps (72 stations), 10 samples per station, F = 50 000 nT, D = 65°.
+    fn default() -> Self {
+        Self {
+            reference: Reference {
+                total_nt: 50_000.0,
+                dip_deg: 65.0,
+                declination_deg: None,
+                grid_convergence_deg: None,
+            },
+            g_unit: GUnit::G,
+            inc_deg: 30.0,
+            azimuths_deg: vec![30.0, 60.0, 120.0, 150.0, 210.0, 240.0, 300.0, 330.0],
+            toolface_step_deg: 5.0,
+            toolface_start_deg: 0.0,
+            samples_per_station: 10,
+            errors: ErrorSpec::default(),
+        }
+    }
+}
+
+/// An earth-frame disturbance at consecutive stations of a well.
+///
+/// ```
+/// use magfix::simulate::Disturbance;
+/// let d = Disturbance { start: 0, count: 5, ned_nt: [300.0, -200.0, 450.0] };
+/// assert_eq!(d.count, 5);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Disturbance {
+    /// First disturbed station (0-based).
+    pub start: usize,
+    /// Number of disturbed stations.
+    pub count: usize,
+    /// North, east, down vector added to the true field, nT.
+    pub ned_nt: [f64; 3],
+}
+
+/// A well survey along a build-and-turn path.
+///
+/// ```
+/// use magfix::simulate::WellSpec;
+/// let s = WellSpec::default();
+/// assert_eq!(s.stations, 150);
+/// assert_eq!(s.errors.spike_fraction, 0.0);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WellSpec {
+    /// Earth's field.
+    pub reference: Reference,
+    /// Unit of the G columns.
+    pub g_unit: GUnit,
+    /// Number of stations, ≥ 1.
+    pub stations: usize,
+    /// BHA runs (groups), in 1..=stations; stations are split into equal
+    /// consecutive parts.
+    pub runs: usize,
+    /// Measured depth of the first station, m.
+    pub md_start_m: f64,
+    /// Measured depth between stations, m (> 0).
+    pub md_step_m: f64,
+    /// Inclination at the first station, degrees.
+    pub start_inc_deg: f64,
+    /// Build rate, degrees per 30 m (negative drops).
+    pub build_deg_per_30m: f64,
+    /// Largest inclination, degrees (the hold angle; the smallest is 0).
+    pub max_inc_deg: f64,
+    /// Magnetic azimuth at the first station, degrees.
+    pub start_azi_deg: f64,
+    /// Turn rate, degrees per 30 m.
+    pub turn_deg_per_30m: f64,
+    /// Earth-frame disturbed stations, if any.
+    pub disturbance: Option<Disturbance>,
+    /// Injected errors (hard iron drawn per run when random).
+    pub errors: ErrorSpec,
+}
+
+impl Default for WellSpec {
+    /// 150 stations every 30 m from 300 m, building 1.5°/30 m from 2° to 70°
+    /// while turning 0.5°/30 m from 40°; no spikes or bursts.
+    fn default() -> Self {
+        Self {
+            reference: Reference {
+                total_nt: 50_000.0,
+                dip_deg: 65.0,
+                declination_deg: None,
+                grid_convergence_deg: None,
+            },
+            g_unit: GUnit::G,
+            stations: 150,
+            runs: 1,
+            md_start_m: 300.0,
+            md_step_m: 30.0,
+            start_inc_deg: 2.0,
+            build_deg_per_30m: 1.5,
+            max_inc_deg: 70.0,
+            start_azi_deg: 40.0,
+            turn_deg_per_30m: 0.5,
+            disturbance: None,
+            errors: ErrorSpec {
+                spike_fraction: 0.0,
+                bursts: 0,
+                ..ErrorSpec::default()
+            },
+        }
+    }
+}
+
+/// What made a sample an outlier.
+///
+/// ```
+/// use magfix::simulate::OutlierKind;
+/// assert_eq!(OutlierKind::Burst.as_str(), "burst");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OutlierKind {
+    /// A clean sample (noise only).
+    None,
+    /// An isolated spike added to B.
+    Spike,
+    /// Part of a burst of consecutive bad samples.
+    Burst,
+    /// An earth-frame disturbance added to the true field.
+    Disturbed,
+}
+
+impl OutlierKind {
+    /// Lower-case name (the truth CSV's `kind`).
+    ///
+    /// ```
+    /// assert_eq!(magfix::simulate::OutlierKind::None.as_str(), "none");
+    /// ```
+    pub fn as_str(self) -> &'static str {
+        match self {
+            OutlierKind::None => "none",
+            OutlierKind::Spike => "spike",
+            OutlierKind::Burst => "burst",
+            OutlierKind::Disturbed => "disturbed",
+        }
+    }
+}
+
+/// One simulated reading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimRow {
+    /// Group index into [`Simulation::groups`].
+    pub group: usize,
+    /// Station: toolface station within the group (rotation) or station
+    /// along the well (well), 0-based.
+    pub station: usize,
+    /// Sample within the station (0 for wells).
+    pub sample: usize,
+    /// Measured depth, m (wells).
+    pub md: Option<f64>,
+    /// The readings (G in the spec's unit, B in nT).
+    pub reading: Sample,
+}
+
+/// The truth of one reading.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TruthRow {
+    /// The true attitude (magnetic azimuth).
+    pub attitude: TrueAttitude,
+    /// What, besides noise and tool-frame interference, is in the reading.
+    pub kind: OutlierKind,
+    /// A burst sample that had also been drawn as a spike (the burst wins).
+    pub was_spike: bool,
+    /// Magnetic azimuth from the same noisy G and the true field plus the same
+    /// magnetometer noise — no interference, outlier or disturbance: the noise
+    /// floor a perfect correction can reach. `None` below the azimuth
+    /// threshold (vertical tool).
+    pub azi_noise_only_deg: Option<f64>,
+    /// The outlier offset added to B (tool frame for spikes and bursts, the
+    /// disturbance resolved on the tool axes), nT.
+    pub offset_nt: [f64; 3],
+}
+
+/// The interference injected in one group.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GroupParams {
+    /// Group label.
+    pub name: String,
+    /// Hard iron b, nT (x, y, z).
+    pub hard_iron_nt: [f64; 3],
+    /// Soft iron matrix S, row by row.
+    pub soft_iron: [[f64; 3]; 3],
+    /// Rows of the group.
+    pub n_rows: usize,
+}
+
+impl GroupParams {
+    /// The group's interference as the core model.
+    ///
+    /// ```
+    /// # use magfix::simulate::{simulate_rotation, RotationSpec};
+    /// let sim = simulate_rotation(&RotationSpec { azimuths_deg: vec![10.0], ..Default::default() }, 1)?;
+    /// assert_eq!(sim.params.groups[0].interference().hard_iron.z, 650.0);
+    /// # Ok::<(), magfix::simulate::SimError>(())
+    /// ```
+    pub fn interference(&self) -> Interference {
+        let s = &self.soft_iron;
+        Interference::new(
+            Vector3::from(self.hard_iron_nt),
+            Matrix3::new(
+                s[0][0], s[0][1], s[0][2], s[1][0], s[1][1], s[1][2], s[2][0], s[2][1], s[2][2],
+            ),
+        )
+    }
+}
+
+/// The geometry and spec of a simulation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "geometry", rename_all = "lowercase")]
+pub enum SimSpec {
+    /// A rotation test.
+    Rotation(RotationSpec),
+    /// A well.
+    Well(WellSpec),
+}
+
+/// Every injected parameter (the `--params` JSON).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimParams {
+    /// The seed.
+    pub seed: u64,
+    /// The spec as given.
+    pub spec: SimSpec,
+    /// One G at rest in the unit of the G columns.
+    pub one_g: f64,
+    /// Per-group interference.
+    pub groups: Vec<GroupParams>,
+    /// Count of spike samples.
+    pub n_spikes: usize,
+    /// Count of burst samples.
+    pub n_burst_samples: usize,
+    /// Count of disturbed samples.
+    pub n_disturbed: usize,
+}
+
+/// A simulated survey: readings, truth and parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulation {
+    /// Group labels.
+    pub groups: Vec<String>,
+    /// The readings, in file order.
+    pub rows: Vec<SimRow>,
+    /// The truth, row by row.
+    pub truth: Vec<TruthRow>,
+    /// The injected parameters.
+    pub params: SimParams,
+}
+
+/// The rotation taking earth-frame (NED, magnetic north) vectors to the tool
+/// frame of `att`: `v_tool = R v_ned`. Its first and third columns are the
+/// forward model's north and down responses; the east column is the north one
+/// at azimuth A − 90°.
+///
+/// ```
+/// use magfix::simulate::earth_to_tool;
+/// use magfix::core::{forward, Reference, TrueAttitude, Vector3};
+/// let att = TrueAttitude { inc_deg: 60.0, azi_deg: 79.0, gtf_deg: 30.0 };
+/// let r = Reference::new(50_000.0, 72.0).unwrap();
+/// let b = earth_to_tool(&att) * Vector3::new(r.bh_nt(), 0.0, r.bv_nt());
+/// assert!((b - forward(&att, &r, 1.0).b).norm() < 1e-8);
+/// ```
+pub fn earth_to_tool(att: &TrueAttitude) -> Matrix3<f64> {
+    let (si, ci) = att.inc_deg.to_radians().sin_cos();
+    let (sa, ca) = att.azi_deg.to_radians().sin_cos();
+    let (st, ct) = att.gtf_deg.to_radians().sin_cos();
+    Matrix3::new(
+        ci * ca * st + sa * ct,
+        ci * sa * st - ca * ct,
+        -si * st,
+        ci * ca * ct - sa * st,
+        ci * sa * ct + ca * st,
+        -si * ct,
+        si * ca,
+        si * sa,
+        ci,
+    )
+}
+
+/// ChaCha stream ids, one per purpose.
+mod stream {
+    pub const INTERFERENCE: u64 = 0;
+    pub const ATTITUDE: u64 = 1;
+    pub const NOISE: u64 = 2;
+    pub const SPIKES: u64 = 3;
+    pub const BURSTS: u64 = 4;
+}
+
+fn rng(seed: u64, stream: u64) -> ChaCha8Rng {
+    let mut r = ChaCha8Rng::seed_from_u64(seed);
+    r.set_stream(stream);
+    r
+}
+
+fn unit_vector(rng: &mut ChaCha8Rng) -> Vector3<f64> {
+    loop {
+        let v = Vector3::new(
+            StandardNormal.sample(rng),
+            StandardNormal.sample(rng),
+            StandardNormal.sample(rng),
+        );
+        let n: f64 = v.norm();
+        if n > 1e-6 {
+            return v / n;
+        }
+    }
+}
+
+fn uniform(rng: &mut ChaCha8Rng, [lo, hi]: [f64; 2]) -> f64 {
+    if lo < hi {
+        rng.random_range(lo..=hi)
+    } else {
+        lo
+    }
+}
+
+/// What the generic generator needs per row.
+struct Plan {
+    group: usize,
+    station: usize,
+    sample: usize,
+    md: Option<f64>,
+    attitude: TrueAttitude,
+    disturbance_ned: Option<[f64; 3]>,
+}
+
+fn generate(
+    seed: u64,
+    spec: SimSpec,
+    reference: &Reference,
+    g_unit: GUnit,
+    errors: &ErrorSpec,
+    groups: Vec<String>,
+    plan: Vec<Plan>,
+) -> Result<Simulation, SimError> {
+    errors.validate()?;
+    let n = plan.len();
+    let one_g = g_unit.one_g();
+    // Group sizes and first rows (rows of a group are consecutive).
+    let mut sizes = vec![0usize; groups.len()];
+    let mut first = vec![usize::MAX; groups.len()];
+    for (i, p) in plan.iter().enumerate() {
+        sizes[p.group] += 1;
+        first[p.group] = first[p.group].min(i);
+    }
+    if errors.bursts > 0 && sizes.iter().any(|&s| s < errors.burst_len) {
+        return invalid(format!(
+            "burst length {} exceeds the rows of a group (smallest group: {})",
+            errors.burst_len,
+            sizes.iter().min().copied().unwrap_or(0)
+        ));
+    }
+
+    // Interference per group.
+    let mut r_int = rng(seed, stream::INTERFERENCE);
+    let soft = errors.soft_iron();
+    let group_params: Vec<GroupParams> = groups
+        .iter()
+        .zip(&sizes)
+        .map(|(name, &n_rows)| {
+            let h = match errors.hard_iron {
+                HardIronSpec::Fixed(h) => h,
+                HardIronSpec::Random {
+                    radial_max_nt,
+                    axial_min_nt,
+                    axial_max_nt,
+                } => [
+                    uniform(&mut r_int, [-radial_max_nt, radial_max_nt]),
+                    uniform(&mut r_int, [-radial_max_nt, radial_max_nt]),
+                    uniform(&mut r_int, [axial_min_nt, axial_max_nt]),
+                ],
+            };
+            let mut s = [[0.0; 3]; 3];
+            for (i, row) in s.iter_mut().enumerate() {
+                for (j, v) in row.iter_mut().enumerate() {
+                    *v = soft[(i, j)];
+                }
+            }
+            GroupParams {
+                name: name.clone(),
+                hard_iron_nt: h,
+                soft_iron: s,
+                n_rows,
+            }
+        })
+        .collect();
+    let interference: Vec<Interference> =
+        group_params.iter().map(GroupParams::interference).collect();
+
+    // Outliers: spikes (isolated), then bursts (which win over spikes).
+    let mut kind = vec![OutlierKind::None; n];
+    let mut was_spike = vec![false; n];
+    let mut offset = vec![Vector3::zeros(); n];
+    let n_spikes = (errors.spike_fraction * n as f64).round() as usize;
+    let mut r_sp = rng(seed, stream::SPIKES);
+    let mut spikes = index::sample(&mut r_sp, n, n_spikes.min(n)).into_vec();
+    spikes.sort_unstable();
+    for &i in &spikes {
+        kind[i] = OutlierKind::Spike;
+        offset[i] = unit_vector(&mut r_sp) * uniform(&mut r_sp, errors.spike_nt);
+    }
+    let mut r_bu = rng(seed, stream::BURSTS);
+    for _ in 0..errors.bursts {
+        let g = r_bu.random_range(0..groups.len());
+        let start = first[g] + r_bu.random_range(0..=sizes[g] - errors.burst_len);
+        let v = unit_vector(&mut r_bu) * uniform(&mut r_bu, errors.burst_nt);
+        for i in start..start + errors.burst_len {
+            was_spike[i] |= kind[i] == OutlierKind::Spike;
+            kind[i] = OutlierKind::Burst;
+            offset[i] = v;
+        }
+    }
+
+    let noise_b =
+        Normal::new(0.0, errors.noise_nt).map_err(|e| SimError::Invalid(e.to_string()))?;
+    let noise_g =
+        Normal::new(0.0, errors.noise_g * one_g).map_err(|e| SimError::Invalid(e.to_string()))?;
+    let mut r_noise = rng(seed, stream::NOISE);
+    let mut rows = Vec::with_capacity(n);
+    let mut truth = Vec::with_capacity(n);
+    let mut n_disturbed = 0;
+    for (i, p) in plan.into_iter().enumerate() {
+        let ideal = forward(&p.attitude, reference, one_g);
+        let ng = Vector3::new(
+            noise_g.sample(&mut r_noise),
+            noise_g.sample(&mut r_noise),
+            noise_g.sample(&mut r_noise),
+        );
+        let nb = Vector3::new(
+            noise_b.sample(&mut r_noise),
+            noise_b.sample(&mut r_noise),
+            noise_b.sample(&mut r_noise),
+        );
+        let g = ideal.g + ng;
+        let mut b_true = ideal.b;
+        if let Some(d) = p.disturbance_ned {
+            let d_tool = earth_to_tool(&p.attitude) * Vector3::from(d);
+            b_true += d_tool;
+            if kind[i] == OutlierKind::None {
+                kind[i] = OutlierKind::Disturbed;
+                offset[i] = d_tool;
+            }
+            n_disturbed += 1;
+        }
+        let b = interference[p.group].apply(&b_true)
+            + nb
+            + match kind[i] {
+                OutlierKind::Spike | OutlierKind::Burst => offset[i],
+                _ => Vector3::zeros(),
+            };
+        let azi_noise_only_deg = attitude(&g, &(ideal.b + nb)).ok().and_then(|a| a.azi_deg);
+        rows.push(SimRow {
+            group: p.group,
+            station: p.station,
+            sample: p.sample,
+            md: p.md,
+            reading: Sample::new(g, b),
+        });
+        truth.push(TruthRow {
+            attitude: p.attitude,
+            kind: kind[i],
+            was_spike: was_spike[i],
+            azi_noise_only_deg,
+            offset_nt: offset[i].into(),
+        });
+    }
+    let n_burst_samples = kind.iter().filter(|&&k| k == OutlierKind::Burst).count();
+    let n_spikes = kind.iter().filter(|&&k| k == OutlierKind::Spike).count();
+    Ok(Simulation {
+        groups,
+        rows,
+        truth,
+        params: SimParams {
+            seed,
+            spec,
+            one_g,
+            groups: group_params,
+            n_spikes,
+            n_burst_samples,
+            n_disturbed,
+        },
+    })
+}
+
+fn check_reference(r: &Reference) -> Result<(), SimError> {
+    Reference::new(r.total_nt, r.dip_deg)
+        .map(|_| ())
+        .map_err(|e| SimError::Invalid(e.to_string()))
+}
+
+fn azimuth_label(a: f64) -> String {
+    if a.fract() == 0.0 && (0.0..1000.0).contains(&a) {
+        format!("azi{:03}", a as u32)
+    } else {
+        format!("azi{a}")
+    }
+}
+
+/// Simulates a rotation bench test (see the [module docs](self)).
+///
+/// Rows are ordered group by group (azimuths in the given order), station by
+/// station (toolface ascending from the start), sample by sample. Station
+/// `k` has toolface `start + k·step` for k while that is below start + 360°.
+///
+/// ```
+/// use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// use magfix::core::attitude;
+/// let spec = RotationSpec { azimuths_deg: vec![79.0], errors: ErrorSpec::none(), ..Default::default() };
+/// let sim = simulate_rotation(&spec, 1)?;
+/// let r = &sim.rows[37];
+/// let a = attitude(&r.reading.g, &r.reading.b).unwrap();
+/// assert!((a.azi_deg.unwrap() - 79.0).abs() < 1e-9); // no errors: exact
+/// assert!((a.gtf_deg - 15.0).abs() < 1e-9); // station 3 at 5° steps
+/// # Ok::<(), magfix::simulate::SimError>(())
+/// ```
+pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, SimError> {
+    check_reference(&spec.reference)?;
+    if !(spec.inc_deg.is_finite() && spec.inc_deg > 0.0 && spec.inc_deg < 180.0) {
+        return invalid(format!(
+            "inclination must be within (0, 180) degrees, got {}",
+            spec.inc_deg
+        ));
+    }
+    if spec.azimuths_deg.is_empty() || spec.azimuths_deg.iter().any(|a| !a.is_finite()) {
+        return invalid("give at least one finite azimuth");
+    }
+    if !(spec.toolface_step_deg.is_finite()
+        && spec.toolface_step_deg > 0.0
+        && spec.toolface_step_deg <= 360.0)
+    {
+        return invalid(format!(
+            "toolface step must be within (0, 360] degrees, got {}",
+            spec.toolface_step_deg
+        ));
+    }
+    if !spec.toolface_start_deg.is_finite() {
+        return invalid("toolface start must be finite");
+    }
+    if spec.samples_per_station == 0 {
+        return invalid("samples per station must be at least 1");
+    }
+    let groups: Vec<String> = spec
+        .azimuths_deg
+        .iter()
+        .map(|&a| azimuth_label(a))
+        .collect();
+    for (i, g) in groups.iter().enumerate() {
+        if groups[..i].contains(g) {
+            return invalid(format!("azimuth {} is given twice", spec.azimuths_deg[i]));
+        }
+    }
+    let stations = ((360.0 - 1e-9) / spec.toolface_step_deg).floor() as usize + 1;
+    let total = stations
+        .checked_mul(spec.samples_per_station)
+        .and_then(|n| n.checked_mul(groups.len()))
+        .filter(|&n| n <= MAX_ROWS);
+    if total.is_none() {
+        return invalid(format!("more than {MAX_ROWS} rows requested"));
+    }
+    let mut plan = Vec::with_capacity(total.unwrap_or(0));
+    for (g, &azi) in spec.azimuths_deg.iter().enumerate() {
+        for st in 0..stations {
+            let tf = wrap_deg(spec.toolface_start_deg + st as f64 * spec.toolface_step_deg);
+            for sample in 0..spec.samples_per_station {
+                plan.push(Plan {
+                    group: g,
+                    station: st,
+                    sample,
+                    md: None,
+                    attitude: TrueAttitude {
+                        inc_deg: spec.inc_deg,
+                        azi_deg: wrap_deg(azi),
+                        gtf_deg: tf,
+                    },
+                    disturbance_ned: None,
+                });
+            }
+        }
+    }
+    generate(
+        seed,
+        SimSpec::Rotation(spec.clone()),
+        &spec.reference,
+        spec.g_unit,
+        &spec.errors,
+        groups,
+        plan,
+    )
+}
+
+/// Simulates a well survey (see the [module docs](self)).
+///
+/// Station `i` is at `md = md_start + i·md_step`; its inclination is
+/// `start_inc + build·(md − md_start)/30` (building stops at `max_inc`,
+/// dropping at 0), its
+/// azimuth `start_azi + turn·(md − md_start)/30` and its toolface uniform
+/// random. Groups `run1..runN` split the stations into consecutive parts.
+///
+/// ```
+/// use magfix::simulate::{simulate_well, Disturbance, OutlierKind, WellSpec};
+/// let spec = WellSpec {
+///     runs: 2,
+///     disturbance: Some(Disturbance { start: 0, count: 4, ned_nt: [300.0, -200.0, 450.0] }),
+///     ..WellSpec::default()
+/// };
+/// let sim = simulate_well(&spec, 3)?;
+/// assert_eq!(sim.rows.len(), 150);
+/// assert_eq!(sim.groups, ["run1", "run2"]);
+/// assert_eq!(sim.rows[75].group, 1);
+/// assert_eq!(sim.truth.iter().filter(|t| t.kind == OutlierKind::Disturbed).count(), 4);
+/// assert_eq!(sim.rows[1].md, Some(330.0));
+/// # Ok::<(), magfix::simulate::SimError>(())
+/// ```
+pub fn simulate_well(spec: &WellSpec, seed: u64) -> Result<Simulation, SimError> {
+    check_reference(&spec.reference)?;
+    if spec.stations == 0 || spec.stations > MAX_ROWS {
+        return invalid(format!("stations must be within 1..={MAX_ROWS}"));
+    }
+    if spec.runs == 0 || spec.runs > spec.stations {
+        return invalid(format!(
+            "runs must be within 1..={} (the stations)",
+            spec.stations
+        ));
+    }
+    let nums = [
+        spec.md_start_m,
+        spec.md_step_m,
+        spec.start_inc_deg,
+        spec.build_deg_per_30m,
+        spec.max_inc_deg,
+        spec.start_azi_deg,
+        spec.turn_deg_per_30m,
+    ];
+    if nums.iter().any(|v| !v.is_finite()) {
+        return invalid("well path parameters must be finite");
+    }
+    if spec.md_step_m <= 0.0 {
+        return invalid("md step must be positive");
+    }
+    if !(0.0..=180.0).contains(&spec.max_inc_deg) || !(0.0..=180.0).contains(&spec.start_inc_deg) {
+        return invalid("inclinations must be within [0, 180] degrees");
+    }
+    if let Some(d) = &spec.disturbance {
+        if d.start
+            .checked_add(d.count)
+            .is_none_or(|e| e > spec.stations)
+        {
+            return invalid(format!(
+                "disturbed stations {}..{} exceed the {} stations",
+                d.start,
+                d.start.saturating_add(d.count),
+                spec.stations
+            ));
+        }
+        if d.ned_nt.iter().any(|v| !v.is_finite()) {
+            return invalid("disturbance vector must be finite");
+        }
+    }
+    let groups: Vec<String> = (1..=spec.runs).map(|r| format!("run{r}")).collect();
+    let mut r_att = rng(seed, stream::ATTITUDE);
+    let plan = (0..spec.stations)
+        .map(|i| {
+            let md = spec.md_start_m + i as f64 * spec.md_step_m;
+            let along = (md - spec.md_start_m) / 30.0;
+            let raw = spec.start_inc_deg + spec.build_deg_per_30m * along;
+            // Building stops at the hold angle, dropping at vertical.
+            let inc = if spec.build_deg_per_30m >= 0.0 {
+                raw.min(spec.max_inc_deg.max(spec.start_inc_deg))
+            } else {
+                raw.max(0.0)
+            };
+            let azi = wrap_deg(spec.start_azi_deg + spec.turn_deg_per_30m * along);
+            let tf: f64 = r_att.random_range(0.0..360.0);
+            let disturbed = spec
+                .disturbance
+                .filter(|d| (d.start..d.start + d.count).contains(&i));
+            Plan {
+                group: i * spec.runs / spec.stations,
+                station: i,
+                sample: 0,
+                md: Some(md),
+                attitude: TrueAttitude {
+                    inc_deg: inc,
+                    azi_deg: azi,
+                    gtf_deg: tf,
+                },
+                disturbance_ned: disturbed.map(|d| d.ned_nt),
+            }
+        })
+        .collect();
+    generate(
+        seed,
+        SimSpec::Well(spec.clone()),
+        &spec.reference,
+        spec.g_unit,
+        &spec.errors,
+        groups,
+        plan,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn earth_to_tool_is_a_rotation() {
+        for (i, a, t) in [
+            (0.0, 0.0, 0.0),
+            (60.0, 79.0, 30.0),
+            (90.0, 200.0, 300.0),
+            (135.0, 10.0, 95.0),
+        ] {
+            let r = earth_to_tool(&TrueAttitude {
+                inc_deg: i,
+                azi_deg: a,
+                gtf_deg: t,
+            });
+            // Orthonormal with determinant +1, to rounding (entries are O(1)).
+            assert!((r * r.transpose() - Matrix3::identity()).norm() < 1e-12);
+            assert!((r.determinant() - 1.0).abs() < 1e-12);
+            // Gravity (down) maps to the forward model's G.
+            let g = forward(
+                &TrueAttitude {
+                    inc_deg: i,
+                    azi_deg: a,
+                    gtf_deg: t,
+                },
+                &Reference::new(1.0, 0.0).unwrap(),
+                1.0,
+            )
+            .g;
+            assert!((r * Vector3::z() - g).norm() < 1e-12);
+        }
+    }
+}

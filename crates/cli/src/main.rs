@@ -1,1 +1,36 @@
-fn main() {}
+//! The `magfix` command. See `magfix --help`.
+
+mod args;
+mod commands;
+mod reference;
+mod simulate;
+
+use args::{Cli, Command};
+use clap::Parser;
+use std::process::ExitCode;
+
+/// Exit status when `magfix qc --fail-on-qc` finds failing rows.
+const EXIT_QC_FAIL: u8 = 3;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Correct(a) => commands::correct(&a).map(|()| ExitCode::SUCCESS),
+        Command::Qc(a) => commands::qc(&a).map(|pass| {
+            if pass {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(EXIT_QC_FAIL)
+            }
+        }),
+        Command::Reference(a) => reference::command(&a).map(|()| ExitCode::SUCCESS),
+        Command::Simulate(a) => simulate::command(&a).map(|()| ExitCode::SUCCESS),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("magfix: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -118,7 +118,6 @@ impl<const D: usize> Layout<D> {
             scale[d] = if half[d] { 2.0 * inv } else { inv };
             // eps/s <= sqrt(3)/(1-MARGIN) < 2, so r is 1 or 2.
             r[d] = ((eps * inv * (1.0 + 1e-6)).floor() as i64 + 1).clamp(1, 2);
-            n[d] = 1; // provisional, fixed below with the same formula as `coord`
         }
         let mut layout = Layout {
             lo,
@@ -206,11 +205,15 @@ pub(crate) struct Grid<const D: usize> {
     cell_start: Vec<u32>,
     /// Sorted, distinct keys of the non-empty cells.
     cell_key: Vec<u64>,
+    /// Integer coordinates of each cell.
+    cell_coord: Vec<[i64; D]>,
+    /// Bounding box of each cell's points (tight, from the data).
+    cell_box: Vec<[[f64; D]; 2]>,
     offsets: Vec<[i64; D]>,
 }
 
 /// LSD radix sort of `data` on bits `shift..shift+bits` (stable).
-fn radix_sort(data: &mut Vec<u64>, shift: u32, bits: u32) {
+pub(crate) fn radix_sort(data: &mut Vec<u64>, shift: u32, bits: u32) {
     if bits == 0 || data.len() < 2 {
         return;
     }
@@ -270,19 +273,18 @@ impl<const D: usize> Grid<D> {
                 .collect();
             radix_sort(&mut packed, idx_bits, key_bits);
             let mask = if idx_bits == 0 { 0 } else { u64::MAX >> (64 - idx_bits) };
-            let mut o = Vec::with_capacity(n);
-            let mut ps = Vec::with_capacity(n);
+            let o: Vec<u32> = packed.iter().map(|&v| (v & mask) as u32).collect();
+            let ps: Vec<[f64; D]> = o.iter().map(|&id| points[id as usize]).collect();
             let mut cs = Vec::new();
             let mut ck = Vec::new();
+            let mut prev = u64::MAX;
             for (i, &v) in packed.iter().enumerate() {
                 let key = v >> idx_bits;
-                let id = (v & mask) as u32;
-                if ck.last() != Some(&key) {
+                if key != prev {
+                    prev = key;
                     ck.push(key);
                     cs.push(i as u32);
                 }
-                o.push(id);
-                ps.push(points[id as usize]);
             }
             cs.push(n as u32);
             (pts, orig, cell_start, cell_key) = (ps, o, cs, ck);
@@ -310,12 +312,18 @@ impl<const D: usize> Grid<D> {
             (pts, orig, cell_start, cell_key) = (ps, o, cs, ck);
         }
         let offsets = layout.offsets();
+        let cell_coord = cell_key.iter().map(|&k| layout.decode(k)).collect();
+        let cell_box = (0..cell_key.len())
+            .map(|c| points_box(&pts[cell_start[c] as usize..cell_start[c + 1] as usize]))
+            .collect();
         Grid {
             layout,
             pts,
             orig,
             cell_start,
             cell_key,
+            cell_coord,
+            cell_box,
             offsets,
         }
     }
@@ -328,6 +336,60 @@ impl<const D: usize> Grid<D> {
     fn cell_range(&self, c: usize) -> (usize, usize) {
         (self.cell_start[c] as usize, self.cell_start[c + 1] as usize)
     }
+}
+
+/// Tight bounding box `[lo, hi]` of a non-empty slice.
+fn points_box<const D: usize>(pts: &[[f64; D]]) -> [[f64; D]; 2] {
+    let mut b = [[f64::INFINITY; D], [f64::NEG_INFINITY; D]];
+    for p in pts {
+        for d in 0..D {
+            b[0][d] = b[0][d].min(p[d]);
+            b[1][d] = b[1][d].max(p[d]);
+        }
+    }
+    b
+}
+
+/// Smallest squared distance from `p` to the box (0 inside). Never larger than
+/// `dist2(p, q)` for a `q` in the box, in floating point too (subtraction and
+/// squaring are monotone), so pruning with it is exact.
+#[inline(always)]
+fn box_min_d2<const D: usize>(p: &[f64; D], b: &[[f64; D]; 2]) -> f64 {
+    let mut s = 0.0;
+    for d in 0..D {
+        let t = if p[d] < b[0][d] {
+            b[0][d] - p[d]
+        } else if p[d] > b[1][d] {
+            p[d] - b[1][d]
+        } else {
+            0.0
+        };
+        s += t * t;
+    }
+    s
+}
+
+/// Largest squared distance from `p` to a point of the box; never smaller than
+/// `dist2(p, q)` for a `q` in the box (same monotonicity argument).
+#[inline(always)]
+fn box_max_d2<const D: usize>(p: &[f64; D], b: &[[f64; D]; 2]) -> f64 {
+    let mut s = 0.0;
+    for d in 0..D {
+        let t = (p[d] - b[0][d]).max(b[1][d] - p[d]);
+        s += t * t;
+    }
+    s
+}
+
+/// Smallest squared distance between two boxes (lower bound, exact as above).
+#[inline(always)]
+fn box_box_min_d2<const D: usize>(a: &[[f64; D]; 2], b: &[[f64; D]; 2]) -> f64 {
+    let mut s = 0.0;
+    for d in 0..D {
+        let t = (b[0][d] - a[1][d]).max(a[0][d] - b[1][d]).max(0.0);
+        s += t * t;
+    }
+    s
 }
 
 /// Yields, for cells visited in increasing order, the stencil as runs of
@@ -351,7 +413,7 @@ impl Cursor {
     /// Computes the runs of cell `c`; `c` must not decrease between calls.
     fn compute<const D: usize>(&mut self, g: &Grid<D>, c: usize) -> &[(usize, usize)] {
         let l = &g.layout;
-        let cc = l.decode(g.cell_key[c]);
+        let cc = g.cell_coord[c];
         let last = D - 1;
         let keys = &g.cell_key;
         for (j, o) in g.offsets.iter().enumerate() {
@@ -408,6 +470,63 @@ fn link(parent: &mut [u32], a: u32, b: u32) {
     }
 }
 
+/// Does any point of `a` lie within `eps` of any point of `b`? (early exit)
+#[inline]
+fn any_pair_within<const D: usize>(
+    a: &[[f64; D]],
+    b: &[[f64; D]],
+    b_box: &[[f64; D]; 2],
+    eps2: f64,
+) -> bool {
+    a.iter()
+        .any(|p| box_min_d2(p, b_box) <= eps2 && b.iter().any(|q| dist2(p, q) <= eps2))
+}
+
+/// Neighbour count of `p` (in cell `c`, of `size` points), stopping at
+/// `min_samples`. Whole cells are skipped when their box is out of reach and
+/// counted in bulk when the box lies entirely within eps.
+#[inline]
+fn count_neighbours<const D: usize>(
+    g: &Grid<D>,
+    runs: &[(usize, usize)],
+    c: usize,
+    p: &[f64; D],
+    eps2: f64,
+    min_samples: usize,
+) -> usize {
+    let shortcut = g.layout.shortcut;
+    let (a, b) = g.cell_range(c);
+    let mut count = if shortcut { b - a } else { 0 };
+    for &(clo, chi) in runs {
+        for c2 in clo..chi {
+            if shortcut && c2 == c {
+                continue;
+            }
+            let bx = &g.cell_box[c2];
+            if box_min_d2(p, bx) > eps2 {
+                continue;
+            }
+            let (s, e) = g.cell_range(c2);
+            if box_max_d2(p, bx) <= eps2 {
+                count += e - s;
+            } else {
+                for q in &g.pts[s..e] {
+                    if dist2(p, q) <= eps2 {
+                        count += 1;
+                        if count >= min_samples {
+                            return count;
+                        }
+                    }
+                }
+            }
+            if count >= min_samples {
+                return count;
+            }
+        }
+    }
+    count
+}
+
 /// Exact DBSCAN with sklearn semantics; `points` must be non-empty and finite,
 /// `eps` and `min_samples` validated, `n <= u32::MAX`.
 pub(crate) fn dbscan<const D: usize>(
@@ -423,112 +542,105 @@ pub(crate) fn dbscan<const D: usize>(
     let shortcut = g.layout.shortcut;
     let ncells = g.n_cells();
     let nruns = g.offsets.len();
+    let last = D - 1;
 
-    // 1. Core flags by counting with early exit (sorted order).
-    let mut is_core = vec![false; n];
+    // 1. Core flags by counting, and within each cell the core points moved
+    //    first (their relative order kept): cell c's cores are the first
+    //    ncore[c] points of the cell. Reordering a finished cell does not affect
+    //    later counts, which only depend on each cell's set of points.
+    let mut ncore = vec![0u32; ncells];
+    let mut flags: Vec<bool> = Vec::new();
     let mut cur = Cursor::new(nruns);
     for c in 0..ncells {
         let (a, b) = g.cell_range(c);
         if shortcut && b - a >= min_samples {
-            is_core[a..b].fill(true);
+            ncore[c] = (b - a) as u32;
             continue;
         }
         let runs = cur.compute(&g, c);
+        flags.clear();
         for i in a..b {
-            let p = &g.pts[i];
-            let mut count = if shortcut { b - a } else { 0 };
-            'runs: for &(clo, chi) in runs {
-                let (pa, pb) = (g.cell_start[clo] as usize, g.cell_start[chi] as usize);
-                let own = shortcut && clo <= c && c < chi;
-                let ranges = if own { [(pa, a), (b, pb)] } else { [(pa, pb), (0, 0)] };
-                for (s, e) in ranges {
-                    for q in &g.pts[s..e] {
-                        if dist2(p, q) <= eps2 {
-                            count += 1;
-                            if count >= min_samples {
-                                break 'runs;
-                            }
-                        }
-                    }
-                }
-            }
-            is_core[i] = count >= min_samples;
+            flags.push(count_neighbours(&g, runs, c, &g.pts[i], eps2, min_samples) >= min_samples);
         }
+        let mut w = a;
+        for (k, &f) in flags.iter().enumerate() {
+            if f {
+                g.pts.swap(a + k, w);
+                g.orig.swap(a + k, w);
+                w += 1;
+            }
+        }
+        ncore[c] = (w - a) as u32;
     }
-
-    // 2. Within each cell, move core points first (stable), keep the core count.
-    let mut ncore = vec![0u32; ncells];
-    {
-        let mut pts2 = Vec::with_capacity(n);
-        let mut orig2 = Vec::with_capacity(n);
-        for c in 0..ncells {
+    let core_box: Vec<[[f64; D]; 2]> = (0..ncells)
+        .map(|c| {
             let (a, b) = g.cell_range(c);
-            for i in a..b {
-                if is_core[i] {
-                    pts2.push(g.pts[i]);
-                    orig2.push(g.orig[i]);
-                }
+            let k = ncore[c] as usize;
+            if k == b - a {
+                g.cell_box[c]
+            } else if k > 0 {
+                points_box(&g.pts[a..a + k])
+            } else {
+                [[0.0; D]; 2]
             }
-            ncore[c] = (pts2.len() - a) as u32;
-            for i in a..b {
-                if !is_core[i] {
-                    pts2.push(g.pts[i]);
-                    orig2.push(g.orig[i]);
-                }
-            }
-        }
-        g.pts = pts2;
-        g.orig = orig2;
-    }
+        })
+        .collect();
 
-    // 3. Connected components of core points (union-find over sorted positions).
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    if shortcut {
+    // 2. Connected components of core points by union-find. With the same-cell
+    //    shortcut the core points of a cell are one set, so the units are
+    //    cells; otherwise single points. Pass 0 joins cells adjacent in the
+    //    grid (their boxes touch, so a connecting pair is found almost at
+    //    once); pass 1 the rest of the stencil, mostly already joined by then.
+    let n_units = if shortcut { ncells } else { n };
+    let mut parent: Vec<u32> = (0..n_units as u32).collect();
+    for pass in 0..2 {
+        let mut cur = Cursor::new(nruns);
         for c in 0..ncells {
-            let a = g.cell_start[c];
-            for i in a + 1..a + ncore[c] {
-                parent[i as usize] = a;
+            if ncore[c] == 0 {
+                continue;
             }
-        }
-    }
-    let mut cur = Cursor::new(nruns);
-    for c in 0..ncells {
-        if ncore[c] == 0 {
-            continue;
-        }
-        let a = g.cell_start[c] as usize;
-        let ea = a + ncore[c] as usize;
-        let runs = cur.compute(&g, c);
-        for &(clo, chi) in runs {
-            let first = if shortcut { clo.max(c + 1) } else { clo.max(c) };
-            for c2 in first..chi {
-                if ncore[c2] == 0 {
+            let a = g.cell_start[c] as usize;
+            let ea = a + ncore[c] as usize;
+            let c_last = g.cell_coord[c][last];
+            let runs = cur.compute(&g, c);
+            for (j, &(clo, chi)) in runs.iter().enumerate() {
+                let o = &g.offsets[j];
+                let near_prefix = (0..last).all(|d| o[d].abs() <= 1);
+                if pass == 0 && !near_prefix {
                     continue;
                 }
-                let b = g.cell_start[c2] as usize;
-                let eb = b + ncore[c2] as usize;
-                if shortcut {
-                    let ra = find(&mut parent, a as u32);
-                    let rb = find(&mut parent, b as u32);
-                    if ra == rb {
+                let first = if shortcut { clo.max(c + 1) } else { clo.max(c) };
+                for c2 in first..chi {
+                    if ncore[c2] == 0 {
                         continue;
                     }
-                    let qs = &g.pts[b..eb];
-                    let hit = g.pts[a..ea]
-                        .iter()
-                        .any(|p| qs.iter().any(|q| dist2(p, q) <= eps2));
-                    if hit {
-                        link(&mut parent, ra, rb);
+                    let dl = (g.cell_coord[c2][last] - c_last).abs();
+                    if (near_prefix && dl <= 1) != (pass == 0) {
+                        continue;
                     }
-                } else {
-                    for i in a..ea {
-                        let start = if c2 == c { i + 1 } else { b };
-                        for j in start..eb {
-                            if dist2(&g.pts[i], &g.pts[j]) <= eps2 {
-                                let ri = find(&mut parent, i as u32);
-                                let rj = find(&mut parent, j as u32);
-                                if ri != rj {
-                                    link(&mut parent, ri, rj);
+                    if box_box_min_d2(&core_box[c], &core_box[c2]) > eps2 {
+                        continue;
+                    }
+                    let b = g.cell_start[c2] as usize;
+                    let eb = b + ncore[c2] as usize;
+                    if shortcut {
+                        let ra = find(&mut parent, c as u32);
+                        let rb = find(&mut parent, c2 as u32);
+                        if ra != rb
+                            && any_pair_within(&g.pts[a..ea], &g.pts[b..eb], &core_box[c2], eps2)
+                        {
+                            link(&mut parent, ra, rb);
+                        }
+                    } else {
+                        for i in a..ea {
+                            let start = if c2 == c { i + 1 } else { b };
+                            for j in start..eb {
+                                if dist2(&g.pts[i], &g.pts[j]) <= eps2 {
+                                    let ri = find(&mut parent, i as u32);
+                                    let rj = find(&mut parent, j as u32);
+                                    if ri != rj {
+                                        link(&mut parent, ri, rj);
+                                    }
                                 }
                             }
                         }
@@ -538,84 +650,101 @@ pub(crate) fn dbscan<const D: usize>(
         }
     }
 
-    // 4. Cluster ids in order of each component's smallest input index of a
+    // 3. Cluster ids in order of each component's smallest input index of a
     //    core point (= the order in which sklearn's outer loop seeds them).
+    //    `ulab` first holds that minimum at root units, then the id.
     const NONE: u32 = u32::MAX;
-    let mut comp_min = vec![NONE; n];
+    let unit = |c: usize, i: usize| if shortcut { c } else { i };
+    let mut ulab = vec![NONE; n_units];
     for c in 0..ncells {
         let a = g.cell_start[c] as usize;
-        for i in a..a + ncore[c] as usize {
-            let r = find(&mut parent, i as u32) as usize;
-            comp_min[r] = comp_min[r].min(g.orig[i]);
+        let cores = a..a + ncore[c] as usize;
+        if shortcut {
+            if let Some(m) = g.orig[cores].iter().min() {
+                let r = find(&mut parent, c as u32) as usize;
+                ulab[r] = ulab[r].min(*m);
+            }
+        } else {
+            for i in cores {
+                let r = find(&mut parent, i as u32) as usize;
+                ulab[r] = ulab[r].min(g.orig[i]);
+            }
         }
     }
-    let mut roots: Vec<(u32, u32)> = comp_min
-        .iter()
-        .enumerate()
-        .filter(|&(_, &m)| m != NONE)
-        .map(|(r, &m)| (m, r as u32))
-        .collect();
+    let mut roots: Vec<(u32, u32)> = Vec::new();
+    for c in 0..ncells {
+        let a = g.cell_start[c] as usize;
+        let units = if shortcut { c..c + (ncore[c] > 0) as usize } else { a..a + ncore[c] as usize };
+        for u in units {
+            if parent[u] == u as u32 {
+                roots.push((ulab[u], u as u32));
+            }
+        }
+    }
     roots.sort_unstable();
     let n_clusters = roots.len();
-    // Reuse comp_min as root -> cluster id.
     for (id, &(_, r)) in roots.iter().enumerate() {
-        comp_min[r as usize] = id as u32;
+        ulab[r as usize] = id as u32;
     }
-    let mut lab = vec![NONE; n];
     for c in 0..ncells {
         let a = g.cell_start[c] as usize;
-        for i in a..a + ncore[c] as usize {
-            let r = find(&mut parent, i as u32) as usize;
-            lab[i] = comp_min[r];
+        let units = if shortcut { c..c + (ncore[c] > 0) as usize } else { a..a + ncore[c] as usize };
+        for u in units {
+            if parent[u] != u as u32 {
+                let r = find(&mut parent, u as u32) as usize;
+                ulab[u] = ulab[r];
+            }
         }
     }
+    drop(parent);
 
-    // 5. Border points: the smallest cluster id among core neighbours, which is
-    //    the first cluster sklearn's expansion reaches them with.
+    // 4. Output. Core points: their component's id. Border points: the
+    //    smallest id among core neighbours, which is the first cluster
+    //    sklearn's expansion reaches them with. Noise: -1.
+    let mut labels = vec![-1i32; n];
+    let mut core = vec![false; n];
     let mut cur = Cursor::new(nruns);
     for c in 0..ncells {
         let (a, b) = g.cell_range(c);
         let nc = ncore[c] as usize;
+        for i in a..a + nc {
+            let o = g.orig[i] as usize;
+            labels[o] = ulab[unit(c, i)] as i32;
+            core[o] = true;
+        }
         if a + nc == b {
             continue;
         }
         let runs = cur.compute(&g, c);
         for i in a + nc..b {
             let p = &g.pts[i];
-            let mut best = if shortcut && nc > 0 { lab[a] } else { NONE };
+            let mut best = if shortcut && nc > 0 { ulab[c] } else { NONE };
             for &(clo, chi) in runs {
                 for c2 in clo..chi {
                     let k = ncore[c2] as usize;
                     if k == 0 || (shortcut && c2 == c) {
                         continue;
                     }
-                    let s = g.cell_start[c2] as usize;
-                    if shortcut && lab[s] >= best {
+                    if (shortcut && ulab[c2] >= best) || box_min_d2(p, &core_box[c2]) > eps2 {
                         continue;
                     }
-                    for j in s..s + k {
-                        if lab[j] < best && dist2(p, &g.pts[j]) <= eps2 {
-                            best = lab[j];
-                            if shortcut {
-                                break;
+                    let s = g.cell_start[c2] as usize;
+                    if shortcut {
+                        if g.pts[s..s + k].iter().any(|q| dist2(p, q) <= eps2) {
+                            best = ulab[c2];
+                        }
+                    } else {
+                        for j in s..s + k {
+                            if ulab[j] < best && dist2(p, &g.pts[j]) <= eps2 {
+                                best = ulab[j];
                             }
                         }
                     }
                 }
             }
-            lab[i] = best;
-        }
-    }
-
-    // 6. Back to input order.
-    let mut labels = vec![-1i32; n];
-    let mut core = vec![false; n];
-    for c in 0..ncells {
-        let (a, b) = g.cell_range(c);
-        for i in a..b {
-            let o = g.orig[i] as usize;
-            labels[o] = if lab[i] == NONE { -1 } else { lab[i] as i32 };
-            core[o] = i < a + ncore[c] as usize;
+            if best != NONE {
+                labels[g.orig[i] as usize] = best as i32;
+            }
         }
     }
     Clustering {

@@ -39,4 +39,18 @@ pub enum FitError {
     /// An error of the attitude core (non-finite sensor, zero gravity, ...).
     #[error(transparent)]
     Core(#[from] magfix_core::CoreError),
+    /// An ellipse (radial) fit was rejected; the value names the failed check.
+    #[error("ellipse fit rejected: {0}")]
+    Ellipse(#[from] crate::ellipse::EllipseRejection),
+    /// The data do not determine the requested term (e.g. the axial offset
+    /// from self-referenced, fixed-attitude data); `reason` says why and
+    /// what would make it observable.
+    #[error("not observable: {reason}")]
+    Unobservable {
+        /// Why, and what is needed.
+        reason: String,
+    },
+    /// A numerical solver failed or found no minimum where one must be.
+    #[error("solver failed: {0}")]
+    Solver(String),
 }

@@ -6,6 +6,12 @@
 #![warn(missing_docs)]
 
 mod error;
+pub mod axial;
+pub mod ellipse;
+pub mod joint;
+pub mod robust;
 pub mod lm;
+pub mod msa;
+pub mod short_collar;
 
 pub use error::FitError;

@@ -72,7 +72,7 @@ impl ShcCoefficients {
     /// to the epoch span (the caller has already range-checked it).
     pub(crate) fn at(&self, t: f64) -> Gauss {
         let last = self.epochs.len() - 1; // parser guarantees ≥ 2 epochs
-        // Interval i with epochs[i] ≤ t ≤ epochs[i + 1]; t == end uses the last one.
+                                          // Interval i with epochs[i] ≤ t ≤ epochs[i + 1]; t == end uses the last one.
         let i = match self.epochs.iter().rposition(|&e| e <= t) {
             Some(i) if i < last => i,
             Some(_) => last - 1,
@@ -154,13 +154,20 @@ pub(crate) fn parse_cof(
             return Err(bad(
                 model,
                 ln,
-                format!("expected 6 fields `n m g h g_dot h_dot`, found {}", toks.len()),
+                format!(
+                    "expected 6 fields `n m g h g_dot h_dot`, found {}",
+                    toks.len()
+                ),
             ));
         }
         let n = integer(model, ln, toks[0])?;
         let m = integer(model, ln, toks[1])?;
         if n < 1 || n as usize > degree || m < 0 || m > n {
-            return Err(bad(model, ln, format!("degree/order ({n}, {m}) out of range")));
+            return Err(bad(
+                model,
+                ln,
+                format!("degree/order ({n}, {m}) out of range"),
+            ));
         }
         let k = idx(n as usize, m as usize);
         if seen[k] {
@@ -182,7 +189,11 @@ pub(crate) fn parse_cof(
         secular.h[k] = vals[3];
     }
     if !terminated {
-        return Err(bad(model, text.lines().count(), "missing terminating line of 9s"));
+        return Err(bad(
+            model,
+            text.lines().count(),
+            "missing terminating line of 9s",
+        ));
     }
     check_complete(&seen, degree, model)?;
     Ok(WmmCoefficients {
@@ -283,7 +294,11 @@ pub(crate) fn parse_shc(
         let n = integer(model, ln, toks[0])?;
         let m = integer(model, ln, toks[1])?;
         if n < 1 || n > n_max || m.abs() > n {
-            return Err(bad(model, ln, format!("degree/order ({n}, {m}) out of range")));
+            return Err(bad(
+                model,
+                ln,
+                format!("degree/order ({n}, {m}) out of range"),
+            ));
         }
         let k = idx(n as usize, m.unsigned_abs() as usize);
         let seen = if m >= 0 { &mut seen_g } else { &mut seen_h };

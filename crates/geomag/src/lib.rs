@@ -87,6 +87,7 @@ impl Model {
     pub const ALL: [Model; 2] = [Model::Wmm2025, Model::Igrf14];
 
     /// Closed interval of decimal years in which the model is defined.
+    #[must_use]
     pub const fn valid_range(self) -> (f64, f64) {
         match self {
             Model::Wmm2025 => (2025.0, 2030.0),
@@ -95,6 +96,7 @@ impl Model {
     }
 
     /// Lower-case identifier used on the command line and in JSON.
+    #[must_use]
     pub const fn id(self) -> &'static str {
         match self {
             Model::Wmm2025 => "wmm2025",
@@ -103,6 +105,7 @@ impl Model {
     }
 
     /// Maximum spherical-harmonic degree of the model.
+    #[must_use]
     pub const fn degree(self) -> usize {
         match self {
             Model::Wmm2025 => 12,
@@ -157,6 +160,7 @@ pub struct GeodeticPoint {
 
 impl GeodeticPoint {
     /// Builds a point (no validation here; [`field`] validates).
+    #[must_use]
     pub const fn new(lat_deg: f64, lon_deg: f64, height_m: f64) -> Self {
         GeodeticPoint {
             lat_deg,
@@ -199,7 +203,9 @@ pub struct FieldElements {
 #[non_exhaustive]
 pub enum GeomagError {
     /// The date is outside the model's validity.
-    #[error("decimal year {decimal_year} is outside the validity of {model} ({start:.1} to {end:.1})")]
+    #[error(
+        "decimal year {decimal_year} is outside the validity of {model} ({start:.1} to {end:.1})"
+    )]
     DateOutOfRange {
         /// Model asked for.
         model: Model,
@@ -217,7 +223,9 @@ pub enum GeomagError {
     #[error("longitude {0}° is outside [-360, 360]")]
     LongitudeOutOfRange(f64),
     /// Height outside [[`MIN_HEIGHT_M`], [`MAX_HEIGHT_M`]].
-    #[error("height {0} m above the ellipsoid is outside the supported range -10000 m to 1000000 m")]
+    #[error(
+        "height {0} m above the ellipsoid is outside the supported range -10000 m to 1000000 m"
+    )]
     HeightOutOfRange(f64),
     /// An input was NaN or infinite.
     #[error("{0} is not a finite number")]
@@ -266,9 +274,15 @@ fn igrf() -> Result<&'static ShcCoefficients, GeomagError> {
 /// Computes the main geomagnetic field of `model` at `point` and decimal year
 /// `decimal_year` (see [`decimal_year`]).
 ///
-/// Errors: non-finite inputs, latitude outside [−90, 90], longitude outside
-/// [−360, 360], height outside [[`MIN_HEIGHT_M`], [`MAX_HEIGHT_M`]], or a date
-/// outside [`Model::valid_range`].
+/// # Errors
+///
+/// [`GeomagError::NonFinite`] for a NaN or infinite input,
+/// [`GeomagError::LatitudeOutOfRange`] outside [−90, 90],
+/// [`GeomagError::LongitudeOutOfRange`] outside [−360, 360],
+/// [`GeomagError::HeightOutOfRange`] outside [[`MIN_HEIGHT_M`], [`MAX_HEIGHT_M`]],
+/// [`GeomagError::DateOutOfRange`] outside [`Model::valid_range`] (checked in
+/// this order). [`GeomagError::CoefficientData`] cannot occur in a build whose
+/// unit tests pass (they parse both embedded files).
 ///
 /// ```
 /// use magfix_geomag::{field, GeodeticPoint, GeomagError, Model};
@@ -357,6 +371,11 @@ fn is_leap(year: i32) -> bool {
 /// values) falls on 2 July 2027 at 12:00, which a calendar date cannot express:
 /// `decimal_year(2027, 7, 2)` is 2027 + 182/365 = 2027.4986. NOAA's test values
 /// are given as decimal years and are tested as such.
+///
+/// # Errors
+///
+/// [`GeomagError::InvalidDate`] for a month outside 1–12 or a day that the
+/// month does not have (Gregorian leap years).
 ///
 /// ```
 /// use magfix_geomag::decimal_year;

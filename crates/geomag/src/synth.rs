@@ -251,7 +251,13 @@ mod tests {
                 let lm = Legendre::new((th - e).cos(), (th - e).sin(), MAX_DEGREE);
                 for k in 0..N_SLOTS {
                     let fd = (lp.p[k] - lm.p[k]) / (2.0 * e);
-                    prop_assert!((fd - l.dp[k]).abs() < 1e-6, "k={} fd={} dp={}", k, fd, l.dp[k]);
+                    prop_assert!(
+                        (fd - l.dp[k]).abs() < 1e-6,
+                        "k={} fd={} dp={}",
+                        k,
+                        fd,
+                        l.dp[k]
+                    );
                 }
                 Ok(())
             })

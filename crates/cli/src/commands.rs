@@ -1,0 +1,224 @@
+//! `magfix correct` and `magfix qc`.
+
+use crate::args::{CorrectArgs, InputArgs, MethodArgs, QcArgs, QcFormat};
+use crate::reference;
+use anyhow::{anyhow, bail, Context, Result};
+use magfix::core::{QcTolerances, Reference};
+use magfix::{CorrectOptions, GroupSummary, Method, QcCounts};
+use magfix_cli::input::{InputError, ReadOptions};
+use magfix_cli::output::Sink;
+use magfix_cli::run::{run, InputSource, RunError, RunOptions, RunOutput};
+use std::io::Write;
+
+/// Correction options from the command line.
+pub fn correct_options(m: &MethodArgs, input: &InputArgs, reference: Option<Reference>) -> Result<CorrectOptions> {
+    for (name, v) in [("--tol-g-mg", m.tol_g_mg), ("--tol-b-nt", m.tol_b_nt), ("--tol-dip-deg", m.tol_dip_deg)] {
+        if !(v.is_finite() && v > 0.0) {
+            bail!("{name} must be a positive number, got {v}");
+        }
+    }
+    if !(m.min_inc_deg.is_finite() && (0.0..90.0).contains(&m.min_inc_deg)) {
+        bail!("--min-inc-deg must be within [0, 90) degrees, got {}", m.min_inc_deg);
+    }
+    if m.min_samples == Some(0) {
+        bail!("--min-samples must be at least 1");
+    }
+    Ok(CorrectOptions {
+        method: m.method.unwrap_or(Method::Auto),
+        reference,
+        eps: m.eps_nt.unwrap_or_default(),
+        min_samples: m.min_samples,
+        g_unit: input.g_unit,
+        tolerances: QcTolerances { g_mg: m.tol_g_mg, b_nt: m.tol_b_nt, dip_deg: m.tol_dip_deg },
+        min_inc_deg: m.min_inc_deg,
+        msa_terms: m.msa_terms.unwrap_or_default(),
+        ..CorrectOptions::default()
+    })
+}
+
+fn run_options(input: &InputArgs, correct: CorrectOptions, drop_noise: bool, write_rows: bool) -> RunOptions {
+    let mut o = RunOptions {
+        read: ReadOptions { delimiter: input.delimiter, group_by: input.group_by.clone(), ..ReadOptions::default() },
+        correct,
+        drop_noise,
+        write_rows,
+        ..RunOptions::default()
+    };
+    if let Some(b) = input.batch_bytes {
+        o.batch_bytes = b;
+    }
+    o
+}
+
+/// Runs `f` on a pool of `threads` workers (rayon's default pool without).
+fn with_pool<T: Send>(threads: Option<u16>, f: impl FnOnce() -> T + Send) -> Result<T> {
+    match threads {
+        None => Ok(f()),
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(usize::from(n))
+                .build()
+                .context("cannot start the worker threads")?;
+            Ok(pool.install(f))
+        }
+    }
+}
+
+/// Runs over the input; errors get the input's name and, for non-contiguous
+/// groups that cannot be re-read, the way out.
+fn run_file(input: &InputSource, sink: &mut Sink, opts: &RunOptions, threads: Option<u16>) -> Result<RunOutput> {
+    let name = input.name();
+    match with_pool(threads, || run(input, sink, opts))? {
+        Ok(out) => {
+            if let Some((group, line)) = &out.restarted {
+                eprintln!(
+                    "magfix: note: {name}: group '{group}' appears again at line {line}: groups are not contiguous, so the whole file was read at once"
+                );
+            }
+            if out.rows == 0 {
+                eprintln!("magfix: warning: {name} has a header but no data rows");
+            }
+            for s in &out.summaries {
+                for w in &s.warnings {
+                    eprintln!("magfix: warning: group '{}': {w}", s.group);
+                }
+            }
+            Ok(out)
+        }
+        Err(e @ RunError::Input(InputError::GroupReappears { .. })) => Err(anyhow!(e).context(format!(
+            "{name} (the groups are not contiguous and the file is larger than one batch: sort it by group, or read it from a file path and write with -o, so magfix can read it twice)"
+        ))),
+        Err(e) => Err(anyhow!(e).context(name)),
+    }
+}
+
+/// `magfix correct`.
+pub fn correct(a: &CorrectArgs) -> Result<()> {
+    let reference = reference::resolve(&a.reference)?.map(|(r, _)| r);
+    let opts = correct_options(&a.method, &a.input, reference)?;
+    let input = InputSource::from_arg(&a.input.input);
+    let out_name = a.output.as_ref().map_or_else(|| "standard output".to_string(), |p| p.display().to_string());
+    let mut sink = Sink::create(a.output.as_deref()).with_context(|| format!("cannot create the output {out_name}"))?;
+    let opts = run_options(&a.input, opts, a.drop_noise, true);
+    let out = run_file(&input, &mut sink, &opts, a.input.threads)?;
+    let summary = match &a.summary {
+        Some(p) => {
+            let mut s = Sink::create(Some(p)).with_context(|| format!("cannot create {}", p.display()))?;
+            serde_json::to_writer_pretty(&mut s, &out.summaries)
+                .and_then(|()| s.write_all(b"\n").map_err(serde_json::Error::io))
+                .with_context(|| format!("cannot write {}", p.display()))?;
+            Some((s, p))
+        }
+        None => None,
+    };
+    sink.finish().with_context(|| format!("cannot write {out_name}"))?;
+    if let Some((s, p)) = summary {
+        s.finish().with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    Ok(())
+}
+
+fn fmt_counts(c: &QcCounts) -> [String; 7] {
+    [
+        format!("{}/{}", c.n_fail, c.n_checked),
+        c.n_g_total.to_string(),
+        c.n_b_total.to_string(),
+        c.n_dip.to_string(),
+        format!("{:.3}", c.worst_g_mg),
+        format!("{:.1}", c.worst_b_nt),
+        format!("{:.3}", c.worst_dip_deg),
+    ]
+}
+
+/// The QC table of `magfix qc`.
+fn qc_table(summaries: &[GroupSummary]) -> String {
+    let head = [
+        "group", "method", "rows", "noise", "g_unit", "stage", "fail/checked", "g_total", "b_total", "dip",
+        "worst_g_mg", "worst_b_nt", "worst_dip_deg",
+    ];
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    for s in summaries {
+        let label = if s.group.is_empty() { "(all)".to_string() } else { s.group.clone() };
+        let base = vec![label, s.method.to_string(), s.n_samples.to_string(), s.n_noise.to_string(), s.g_unit.to_string()];
+        match (&s.qc_before, &s.qc_after) {
+            (Some(b), Some(a)) => {
+                let mut r = base.clone();
+                r.push("before".into());
+                r.extend(fmt_counts(b));
+                rows.push(r);
+                let mut r = vec![String::new(); base.len()];
+                r.push("after".into());
+                r.extend(fmt_counts(a));
+                rows.push(r);
+            }
+            _ => {
+                let mut r = base;
+                r.push("-".into());
+                r.extend(std::iter::repeat_n("-".to_string(), 7));
+                rows.push(r);
+            }
+        }
+    }
+    let mut width: Vec<usize> = head.iter().map(|h| h.len()).collect();
+    for r in &rows {
+        for (w, c) in width.iter_mut().zip(r) {
+            *w = (*w).max(c.chars().count());
+        }
+    }
+    let mut out = String::new();
+    let line = |cells: &mut dyn Iterator<Item = String>, out: &mut String| {
+        let cells: Vec<String> = cells.collect();
+        let mut l = String::new();
+        for (i, (c, w)) in cells.iter().zip(&width).enumerate() {
+            // Text columns left-aligned, numbers right-aligned.
+            if i == 0 || i == 1 || i == 4 || i == 5 {
+                l.push_str(&format!("{c:<w$}  "));
+            } else {
+                l.push_str(&format!("{c:>w$}  "));
+            }
+        }
+        out.push_str(l.trim_end());
+        out.push('\n');
+    };
+    line(&mut head.iter().map(|h| h.to_string()), &mut out);
+    for r in rows {
+        line(&mut r.into_iter(), &mut out);
+    }
+    out
+}
+
+/// `magfix qc`: prints the table; `Ok(false)` when `--fail-on-qc` and rows
+/// fail after correction.
+pub fn qc(a: &QcArgs) -> Result<bool> {
+    let resolved = reference::resolve(&a.reference)?;
+    if a.fail_on_qc && resolved.is_none() {
+        bail!("--fail-on-qc needs a reference field to check against: give --field-nt F --dip-deg D, or --lat --lon --date");
+    }
+    let desc = resolved.as_ref().map(|(_, d)| d.clone());
+    let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
+    let tol = opts.tolerances;
+    let input = InputSource::from_arg(&a.input.input);
+    let mut sink = Sink::Null;
+    let ropts = run_options(&a.input, opts, false, false);
+    let out = run_file(&input, &mut sink, &ropts, a.input.threads)?;
+    let failing: usize = out.summaries.iter().filter_map(|s| s.qc_after.map(|q| q.n_fail)).sum();
+    match a.format {
+        QcFormat::Json => println!("{}", serde_json::to_string_pretty(&out.summaries)?),
+        QcFormat::Text => {
+            println!("file         {}", input.name());
+            println!("rows         {} in {} group(s)", out.rows, out.summaries.len());
+            match &desc {
+                Some(d) => println!("reference    {d}"),
+                None => println!("reference    none (QC checks need --field-nt/--dip-deg or --lat/--lon/--date)"),
+            }
+            println!("tolerances   G ±{} mg, B ±{} nT, dip ±{}°", tol.g_mg, tol.b_nt, tol.dip_deg);
+            println!();
+            print!("{}", qc_table(&out.summaries));
+            if desc.is_some() {
+                println!();
+                println!("{failing} row(s) fail QC after correction");
+            }
+        }
+    }
+    Ok(!(a.fail_on_qc && failing > 0))
+}

@@ -1,0 +1,912 @@
+//! Reading survey CSV files into typed records, batch by batch.
+//!
+//! The reader follows `conventions.md`: a header row is required; column
+//! names are matched case-insensitively with surrounding spaces ignored; the
+//! required columns are `gx, gy, gz, bx, by, bz`; `station`, `group` and `md`
+//! are optional and have a meaning; every other column is carried through.
+//! Input is UTF-8 with or without a byte-order mark, with LF, CRLF (or CR)
+//! line ends.
+//!
+//! The raw bytes of every data row are kept (one buffer per [`Batch`], not one
+//! allocation per row), so writers can copy the input columns through
+//! byte for byte, quoting included.
+//!
+//! **Line numbers** in errors are the lines an editor shows: the header is
+//! line 1 (blank lines and line breaks inside quoted fields count).
+//!
+//! Streaming: in [`Mode::Stream`] the reader returns batches of *complete*
+//! groups, cutting only where the group label changes; memory is bounded by
+//! the batch size or the largest group. A group that reappears after its batch
+//! was returned ends streaming with [`InputError::GroupReappears`]: then the
+//! whole file is needed ([`Mode::Whole`]).
+//!
+//! ```
+//! use magfix_cli::input::{ReadOptions, SurveyReader};
+//! let csv = "group,gx,gy,gz,bx,by,bz,note\n\
+//!            A,0,0,1,20000,0,40000,\"first, quoted\"\n\
+//!            B,0,-0.5,0.8660254,20000,0,40000,x\n";
+//! let mut reader = SurveyReader::new(csv.as_bytes(), ReadOptions::default())?;
+//! let batch = reader.next_batch()?.expect("one batch");
+//! assert_eq!(batch.len(), 2);
+//! assert_eq!(batch.groups[1].label, "B");
+//! assert_eq!(batch.raw_row(0), b"A,0,0,1,20000,0,40000,\"first, quoted\"");
+//! assert_eq!(batch.line(1), 3);
+//! assert!(reader.next_batch()?.is_none());
+//! # Ok::<(), magfix_cli::input::InputError>(())
+//! ```
+
+use magfix_core::{Sample, SurveyRecord, Vector3};
+use std::collections::{HashMap, HashSet};
+use std::io::Read;
+
+/// Names of the required columns, in the order of [`Columns::required`].
+pub const REQUIRED: [&str; 6] = ["gx", "gy", "gz", "bx", "by", "bz"];
+
+/// Bytes read from the source at a time.
+const READ_BLOCK: usize = 1 << 20;
+
+/// Longest cell text quoted in an error message.
+const MAX_QUOTED: usize = 40;
+
+/// Errors of reading a survey file. Each names the line (an editor's line
+/// number, header = line 1) and the column where it applies; the file name is
+/// added by the caller.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum InputError {
+    /// Reading the source failed.
+    #[error("cannot read: {0}")]
+    Io(#[from] std::io::Error),
+    /// No header row.
+    #[error("the file is empty: a header row naming the columns (gx, gy, gz, bx, by, bz, ...) is required")]
+    Empty,
+    /// A byte sequence that is not UTF-8.
+    #[error("line {line}{}: not valid UTF-8 text (the whole file must be UTF-8)", column_suffix(.column))]
+    NotUtf8 {
+        /// Line of the bad byte.
+        line: u64,
+        /// Column containing it, when known.
+        column: Option<String>,
+    },
+    /// A required (or requested) column is absent.
+    #[error("line {line}: no column '{column}'{}; the header has: {found}", why_suffix(.why))]
+    MissingColumn {
+        /// Line of the header.
+        line: u64,
+        /// The column looked for.
+        column: String,
+        /// Why it is needed (e.g. "--group-by"), empty for required columns.
+        why: String,
+        /// The header's columns, comma-separated.
+        found: String,
+    },
+    /// Two header names equal case-insensitively.
+    #[error("line {line}: column '{name}' appears twice (fields {first} and {second}); column names are case-insensitive and must be unique")]
+    DuplicateColumn {
+        /// Line of the header.
+        line: u64,
+        /// The name (as first written).
+        name: String,
+        /// 1-based field number of the first occurrence.
+        first: usize,
+        /// 1-based field number of the second occurrence.
+        second: usize,
+    },
+    /// A row with a different count of fields than the header.
+    #[error("line {line}: {found} field(s), but the header has {expected}{}", ragged_hint(*.found, *.expected, .missing))]
+    Ragged {
+        /// Line of the row.
+        line: u64,
+        /// Fields in the row.
+        found: usize,
+        /// Fields in the header.
+        expected: usize,
+        /// First header column the row lacks (when it has too few).
+        missing: Option<String>,
+    },
+    /// An empty cell where a number is required.
+    #[error("line {line}, column '{column}' (field {field}): empty cell; a number is required")]
+    EmptyCell {
+        /// Line of the row.
+        line: u64,
+        /// Column name.
+        column: String,
+        /// 1-based field number.
+        field: usize,
+    },
+    /// A cell that is not a number.
+    #[error("line {line}, column '{column}' (field {field}): '{text}' is not a number")]
+    NotNumber {
+        /// Line of the row.
+        line: u64,
+        /// Column name.
+        column: String,
+        /// 1-based field number.
+        field: usize,
+        /// The cell (shortened).
+        text: String,
+    },
+    /// NaN or infinite.
+    #[error("line {line}, column '{column}' (field {field}): '{text}' is not a finite number")]
+    NonFinite {
+        /// Line of the row.
+        line: u64,
+        /// Column name.
+        column: String,
+        /// 1-based field number.
+        field: usize,
+        /// The cell (shortened).
+        text: String,
+    },
+    /// Gx = Gy = Gz = 0.
+    #[error("line {line}, columns {columns}: the gravity vector has zero length (no inclination or toolface exists)")]
+    ZeroGravity {
+        /// Line of the row.
+        line: u64,
+        /// The G column names, comma-separated.
+        columns: String,
+    },
+    /// Bx = By = Bz = 0.
+    #[error("line {line}, columns {columns}: the magnetic vector has zero length (no azimuth or dip exists)")]
+    ZeroField {
+        /// Line of the row.
+        line: u64,
+        /// The B column names, comma-separated.
+        columns: String,
+    },
+    /// More distinct station labels in one group than ids exist.
+    #[error("line {line}, column '{column}': more than 4294967295 distinct stations in group '{group}'")]
+    TooManyStations {
+        /// Line of the row.
+        line: u64,
+        /// Station column name.
+        column: String,
+        /// Group label.
+        group: String,
+    },
+    /// In streaming mode, a group label appears again after the batch
+    /// holding its earlier rows was already returned: groups are not
+    /// contiguous and the whole file is needed.
+    #[error("line {line}, column '{column}': group '{group}' appears again after other groups; non-contiguous groups need the whole file")]
+    GroupReappears {
+        /// Line of the row.
+        line: u64,
+        /// Group column name.
+        column: String,
+        /// Group label.
+        group: String,
+    },
+}
+
+fn column_suffix(c: &Option<String>) -> String {
+    c.as_ref().map(|c| format!(", column '{c}'")).unwrap_or_default()
+}
+
+fn why_suffix(why: &str) -> String {
+    if why.is_empty() {
+        String::new()
+    } else {
+        format!(" (needed by {why})")
+    }
+}
+
+fn ragged_hint(found: usize, expected: usize, missing: &Option<String>) -> String {
+    match missing {
+        Some(m) if found < expected => format!(" (column '{m}' and after are missing)"),
+        _ => String::new(),
+    }
+}
+
+/// Whether the reader may cut the file into batches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Return a batch once it holds at least `batch_bytes` of input and the
+    /// group label changes. Groups must then be contiguous.
+    Stream {
+        /// Input bytes per batch (at least; a batch always holds whole groups).
+        batch_bytes: usize,
+    },
+    /// Read the whole input as one batch; groups may be interleaved.
+    Whole,
+}
+
+/// Default batch size of [`Mode::Stream`]: 32 MiB of input.
+pub const DEFAULT_BATCH_BYTES: usize = 32 << 20;
+
+/// Options of [`SurveyReader`].
+///
+/// ```
+/// use magfix_cli::input::{Mode, ReadOptions};
+/// let o = ReadOptions::default();
+/// assert_eq!(o.delimiter, b',');
+/// assert_eq!(o.mode, Mode::Whole);
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// Field delimiter (ASCII), `,` by default.
+    pub delimiter: u8,
+    /// Column whose values define the groups; `None` = the `group` column
+    /// when present, else one group named "".
+    pub group_by: Option<String>,
+    /// Batching.
+    pub mode: Mode,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        Self { delimiter: b',', group_by: None, mode: Mode::Whole }
+    }
+}
+
+/// Positions (0-based field indices) of the columns with a meaning.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Columns {
+    /// `gx, gy, gz, bx, by, bz`.
+    pub required: [usize; 6],
+    /// `station`.
+    pub station: Option<usize>,
+    /// `md`.
+    pub md: Option<usize>,
+    /// The grouping column (`--group-by`, or `group`).
+    pub group: Option<usize>,
+}
+
+/// The header row.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Header {
+    /// Raw bytes of the header row as in the file (no BOM, no line end).
+    pub raw: Vec<u8>,
+    /// Column names, surrounding spaces removed, case as written.
+    pub names: Vec<String>,
+    /// Where the meaningful columns are.
+    pub columns: Columns,
+    /// Line of the header (1 unless blank lines precede it).
+    pub line: u64,
+}
+
+impl Header {
+    /// 0-based index of a column by name (case-insensitive, spaces ignored).
+    ///
+    /// ```
+    /// # use magfix_cli::input::{ReadOptions, SurveyReader};
+    /// let r = SurveyReader::new(" GX ,gy,gz,bx,by,bz\n".as_bytes(), ReadOptions::default())?;
+    /// assert_eq!(r.header().find("gx"), Some(0));
+    /// # Ok::<(), magfix_cli::input::InputError>(())
+    /// ```
+    pub fn find(&self, name: &str) -> Option<usize> {
+        let want = name.trim();
+        self.names.iter().position(|n| n.eq_ignore_ascii_case(want))
+    }
+}
+
+/// One correction group of a batch: its records in input order and its
+/// station labels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    /// Group label (the `--group-by` cell, spaces trimmed; "" without one).
+    pub label: String,
+    /// The group's records, in input order. `row` is the 0-based data row
+    /// index in the file; `station` a dense id into [`Group::stations`].
+    pub records: Vec<SurveyRecord>,
+    /// Station labels by id (spaces trimmed; an empty cell has no station).
+    pub stations: Vec<String>,
+    station_ids: HashMap<String, u32>,
+    last_station: Option<u32>,
+}
+
+impl Group {
+    fn new(label: String) -> Self {
+        Self {
+            label,
+            records: Vec::new(),
+            stations: Vec::new(),
+            station_ids: HashMap::new(),
+            last_station: None,
+        }
+    }
+
+    /// Interns a station label; `Ok(None)` for an empty one.
+    #[inline]
+    fn station_id(&mut self, label: &str) -> Option<Option<u32>> {
+        if label.is_empty() {
+            return Some(None);
+        }
+        if let Some(id) = self.last_station {
+            if self.stations.get(id as usize).is_some_and(|s| s == label) {
+                return Some(Some(id));
+            }
+        }
+        let id = match self.station_ids.get(label) {
+            Some(&id) => id,
+            None => {
+                let id = u32::try_from(self.stations.len()).ok()?;
+                self.stations.push(label.to_string());
+                self.station_ids.insert(label.to_string(), id);
+                id
+            }
+        };
+        self.last_station = Some(id);
+        Some(Some(id))
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct RowRef {
+    start: usize,
+    end: usize,
+    line: u64,
+    group: u32,
+    index: u32,
+}
+
+/// A run of complete groups read from the input: typed records per group, and
+/// the raw bytes and line of every row, in input order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Batch {
+    raw: Vec<u8>,
+    rows: Vec<RowRef>,
+    /// The groups, in order of first appearance.
+    pub groups: Vec<Group>,
+    /// 0-based data row index (in the file) of the batch's first row.
+    pub first_row: usize,
+    group_ids: HashMap<String, u32>,
+}
+
+impl Batch {
+    fn new(raw: Vec<u8>, first_row: usize) -> Self {
+        Self { raw, rows: Vec::new(), groups: Vec::new(), first_row, group_ids: HashMap::new() }
+    }
+
+    /// Count of data rows.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// `true` without data rows.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// The raw bytes of row `i` (0-based within the batch) as in the file,
+    /// without the line end.
+    pub fn raw_row(&self, i: usize) -> &[u8] {
+        let r = &self.rows[i];
+        &self.raw[r.start..r.end]
+    }
+
+    /// The line (editor numbering, header = 1) where row `i` starts.
+    pub fn line(&self, i: usize) -> u64 {
+        self.rows[i].line
+    }
+
+    /// Group index (into [`Batch::groups`]) and position within the group's
+    /// records of row `i`.
+    pub fn row_group(&self, i: usize) -> (usize, usize) {
+        let r = &self.rows[i];
+        (r.group as usize, r.index as usize)
+    }
+
+    /// The line of the row with 0-based file data row index `row`, when it
+    /// is in this batch.
+    pub fn line_of_row(&self, row: usize) -> Option<u64> {
+        let i = row.checked_sub(self.first_row)?;
+        self.rows.get(i).map(|r| r.line)
+    }
+}
+
+/// Counts line breaks — LF, CRLF and a lone CR each count once — carrying
+/// whether the previous byte was a CR across calls.
+#[inline]
+fn count_breaks(bytes: &[u8], prev_cr: &mut bool) -> u64 {
+    let Some(&last) = bytes.last() else {
+        return 0;
+    };
+    let lf = bytes.iter().filter(|&&b| b == b'\n').count() as u64;
+    let cr = bytes.iter().filter(|&&b| b == b'\r').count() as u64;
+    let n = if cr == 0 {
+        lf - u64::from(*prev_cr && bytes[0] == b'\n')
+    } else {
+        let mut n = 0;
+        let mut p = *prev_cr;
+        for &b in bytes {
+            n += u64::from(b == b'\r' || (b == b'\n' && !p));
+            p = b == b'\r';
+        }
+        n
+    };
+    *prev_cr = last == b'\r';
+    n
+}
+
+fn shorten(bytes: &[u8]) -> String {
+    let s = String::from_utf8_lossy(bytes);
+    if s.chars().count() > MAX_QUOTED {
+        let mut t: String = s.chars().take(MAX_QUOTED).collect();
+        t.push('…');
+        t
+    } else {
+        s.into_owned()
+    }
+}
+
+/// Reads a survey CSV: the header at construction, then [`Batch`]es.
+pub struct SurveyReader<R> {
+    src: R,
+    opts: ReadOptions,
+    core: csv_core::Reader,
+    buf: Vec<u8>,
+    pos: usize,
+    eof: bool,
+    fields: Vec<u8>,
+    ends: Vec<usize>,
+    line: u64,
+    prev_cr: bool,
+    header: Header,
+    next_row: usize,
+    done: bool,
+    returned_groups: HashSet<String>,
+}
+
+/// The spans of one parsed record.
+struct Parsed {
+    /// Start of the consumed bytes (the previous record's end).
+    start: usize,
+    /// Start and end of the record's content (line ends trimmed).
+    content: (usize, usize),
+    /// Line of the content's start.
+    line: u64,
+    /// Line counter and CR state before the record, to rewind.
+    before: (u64, bool),
+}
+
+impl<R: Read> SurveyReader<R> {
+    /// Reads and checks the header.
+    ///
+    /// Errors: empty input, not UTF-8, duplicate names, a required column
+    /// missing, the `--group-by` column missing.
+    pub fn new(src: R, opts: ReadOptions) -> Result<Self, InputError> {
+        let core = csv_core::ReaderBuilder::new().delimiter(opts.delimiter).build();
+        let mut r = Self {
+            src,
+            opts,
+            core,
+            buf: Vec::with_capacity(READ_BLOCK),
+            pos: 0,
+            eof: false,
+            fields: vec![0; 1024],
+            ends: vec![0; 64],
+            line: 1,
+            prev_cr: false,
+            header: Header {
+                raw: Vec::new(),
+                names: Vec::new(),
+                columns: Columns { required: [0; 6], station: None, md: None, group: None },
+                line: 1,
+            },
+            next_row: 0,
+            done: false,
+            returned_groups: HashSet::new(),
+        };
+        r.fill()?;
+        if r.buf.starts_with(b"\xEF\xBB\xBF") {
+            r.pos = 3;
+        }
+        let Some((p, nfields)) = r.parse_record()? else {
+            return Err(InputError::Empty);
+        };
+        let raw = &r.buf[p.content.0..p.content.1];
+        if let Err(e) = std::str::from_utf8(raw) {
+            return Err(r.utf8_error(&p, e.valid_up_to(), nfields, None));
+        }
+        let mut names = Vec::with_capacity(nfields);
+        for i in 0..nfields {
+            let f = r.field(i);
+            names.push(String::from_utf8_lossy(f).trim().to_string());
+        }
+        r.header.raw = raw.to_vec();
+        r.header.line = p.line;
+        r.header.names = names;
+        r.header.columns = r.resolve_columns()?;
+        Ok(r)
+    }
+
+    fn resolve_columns(&self) -> Result<Columns, InputError> {
+        let h = &self.header;
+        let line = h.line;
+        let mut seen: HashMap<String, usize> = HashMap::new();
+        for (i, n) in h.names.iter().enumerate() {
+            if n.is_empty() {
+                continue;
+            }
+            if let Some(&first) = seen.get(&n.to_ascii_lowercase()) {
+                return Err(InputError::DuplicateColumn {
+                    line,
+                    name: h.names[first].clone(),
+                    first: first + 1,
+                    second: i + 1,
+                });
+            }
+            seen.insert(n.to_ascii_lowercase(), i);
+        }
+        let found = || h.names.join(", ");
+        let mut required = [0; 6];
+        for (slot, name) in required.iter_mut().zip(REQUIRED) {
+            *slot = h.find(name).ok_or_else(|| InputError::MissingColumn {
+                line,
+                column: name.to_string(),
+                why: String::new(),
+                found: found(),
+            })?;
+        }
+        let group = match &self.opts.group_by {
+            Some(g) => Some(h.find(g).ok_or_else(|| InputError::MissingColumn {
+                line,
+                column: g.trim().to_string(),
+                why: "--group-by".to_string(),
+                found: found(),
+            })?),
+            None => h.find("group"),
+        };
+        Ok(Columns { required, station: h.find("station"), md: h.find("md"), group })
+    }
+
+    /// The header.
+    pub fn header(&self) -> &Header {
+        &self.header
+    }
+
+    /// Reads up to one more block; sets `eof` when the source is exhausted.
+    fn fill(&mut self) -> Result<(), InputError> {
+        if self.eof {
+            return Ok(());
+        }
+        let n = (&mut self.src).take(READ_BLOCK as u64).read_to_end(&mut self.buf)?;
+        if n == 0 {
+            self.eof = true;
+        }
+        Ok(())
+    }
+
+    /// Field `i` of the last parsed record.
+    #[inline]
+    fn field(&self, i: usize) -> &[u8] {
+        let start = if i == 0 { 0 } else { self.ends[i - 1] };
+        &self.fields[start..self.ends[i]]
+    }
+
+    /// Parses the next record into `fields`/`ends`; `None` at the end.
+    fn parse_record(&mut self) -> Result<Option<(Parsed, usize)>, InputError> {
+        let start = self.pos;
+        let before = (self.line, self.prev_cr);
+        let (mut nout, mut nend) = (0usize, 0usize);
+        loop {
+            let input = &self.buf[self.pos..];
+            let (res, nin, o, e) =
+                self.core.read_record(input, &mut self.fields[nout..], &mut self.ends[nend..]);
+            self.pos += nin;
+            nout += o;
+            nend += e;
+            match res {
+                csv_core::ReadRecordResult::InputEmpty => {
+                    if self.eof {
+                        // An empty input makes csv_core finish the record.
+                        continue;
+                    }
+                    self.fill()?;
+                }
+                csv_core::ReadRecordResult::OutputFull => {
+                    let n = self.fields.len() * 2;
+                    self.fields.resize(n, 0);
+                }
+                csv_core::ReadRecordResult::OutputEndsFull => {
+                    let n = self.ends.len() * 2;
+                    self.ends.resize(n, 0);
+                }
+                csv_core::ReadRecordResult::Record => {
+                    let end = self.pos;
+                    let bytes = &self.buf[start..end];
+                    let lead = bytes.iter().take_while(|b| matches!(b, b'\r' | b'\n')).count();
+                    let trail =
+                        bytes[lead..].iter().rev().take_while(|b| matches!(b, b'\r' | b'\n')).count();
+                    let c0 = start + lead;
+                    let c1 = end - trail;
+                    self.line += count_breaks(&self.buf[start..c0], &mut self.prev_cr);
+                    let line = self.line;
+                    self.line += count_breaks(&self.buf[c0..end], &mut self.prev_cr);
+                    return Ok(Some((Parsed { start, content: (c0, c1), line, before }, nend)));
+                }
+                csv_core::ReadRecordResult::End => return Ok(None),
+            }
+        }
+    }
+
+    /// The error for invalid UTF-8 at byte `valid` of the record's content.
+    fn utf8_error(&self, p: &Parsed, valid: usize, nfields: usize, names: Option<&[String]>) -> InputError {
+        let mut cr = false;
+        let line = p.line + count_breaks(&self.buf[p.content.0..p.content.0 + valid], &mut cr);
+        let column = (0..nfields)
+            .find(|&i| std::str::from_utf8(self.field(i)).is_err())
+            .map(|i| match names.and_then(|n| n.get(i)) {
+                Some(n) => n.clone(),
+                None => format!("field {}", i + 1),
+            });
+        InputError::NotUtf8 { line, column }
+    }
+
+    /// Reads the next batch of complete groups; `None` after the last.
+    ///
+    /// Errors name the line and column. In [`Mode::Stream`], a group label
+    /// already returned in an earlier batch gives
+    /// [`InputError::GroupReappears`].
+    pub fn next_batch(&mut self) -> Result<Option<Batch>, InputError> {
+        if self.done {
+            return Ok(None);
+        }
+        // Row spans index the reader's buffer, which the batch takes over at
+        // the end; `base` is where this batch's bytes begin.
+        let base = self.pos;
+        let mut batch = Batch::new(Vec::new(), self.next_row);
+        let result = self.fill_batch(&mut batch, base);
+        // Hand the batch its bytes; keep the unparsed tail for the next one.
+        let cut = self.pos;
+        let tail = self.buf.get(cut..).map(<[u8]>::to_vec).unwrap_or_default();
+        self.buf.truncate(cut);
+        batch.raw = std::mem::replace(&mut self.buf, tail);
+        self.pos = 0;
+        result?;
+        if batch.is_empty() {
+            return Ok(None);
+        }
+        for g in &batch.groups {
+            self.returned_groups.insert(g.label.clone());
+        }
+        batch.group_ids = HashMap::new();
+        Ok(Some(batch))
+    }
+
+    fn fill_batch(&mut self, batch: &mut Batch, base: usize) -> Result<(), InputError> {
+        let ncols = self.header.names.len();
+        let cols = self.header.columns.clone();
+        let mut last_group: Option<u32> = None;
+        loop {
+            let Some((p, nfields)) = self.parse_record()? else {
+                self.done = true;
+                return Ok(());
+            };
+            // Group label first: it decides whether the batch ends here.
+            let label: &[u8] = match cols.group {
+                Some(gc) if gc < nfields => self.field(gc).trim_ascii(),
+                _ => b"",
+            };
+            let same = last_group.is_some_and(|g| batch.groups[g as usize].label.as_bytes() == label);
+            if !same {
+                if let Mode::Stream { batch_bytes } = self.opts.mode {
+                    if !batch.is_empty() && p.start - base >= batch_bytes {
+                        // Rewind: this record starts the next batch. A fresh
+                        // parser at a record boundary reads it the same way.
+                        self.pos = p.start;
+                        (self.line, self.prev_cr) = p.before;
+                        self.core = csv_core::ReaderBuilder::new().delimiter(self.opts.delimiter).build();
+                        return Ok(());
+                    }
+                }
+            }
+            let raw = &self.buf[p.content.0..p.content.1];
+            if let Err(e) = std::str::from_utf8(raw) {
+                return Err(self.utf8_error(&p, e.valid_up_to(), nfields, Some(&self.header.names)));
+            }
+            if nfields != ncols {
+                return Err(InputError::Ragged {
+                    line: p.line,
+                    found: nfields,
+                    expected: ncols,
+                    missing: self.header.names.get(nfields).cloned(),
+                });
+            }
+            let gid = if same {
+                last_group.unwrap_or(0)
+            } else {
+                let label = String::from_utf8_lossy(label);
+                match batch.group_ids.get(label.as_ref()) {
+                    Some(&g) => g,
+                    None => {
+                        if self.returned_groups.contains(label.as_ref()) {
+                            return Err(InputError::GroupReappears {
+                                line: p.line,
+                                column: cols.group.map(|c| self.header.names[c].clone()).unwrap_or_default(),
+                                group: label.into_owned(),
+                            });
+                        }
+                        let g = batch.groups.len() as u32;
+                        batch.groups.push(Group::new(label.to_string()));
+                        batch.group_ids.insert(label.into_owned(), g);
+                        g
+                    }
+                }
+            };
+            last_group = Some(gid);
+            let record = self.typed_record(&p, &cols)?;
+            let group = &mut batch.groups[gid as usize];
+            let station = match cols.station {
+                Some(sc) => {
+                    let text = String::from_utf8_lossy(self.field(sc).trim_ascii());
+                    group.station_id(&text).ok_or_else(|| InputError::TooManyStations {
+                        line: p.line,
+                        column: self.header.names[sc].clone(),
+                        group: group.label.clone(),
+                    })?
+                }
+                None => None,
+            };
+            let index = group.records.len() as u32;
+            group.records.push(SurveyRecord { station, ..record });
+            batch.rows.push(RowRef {
+                start: p.content.0,
+                end: p.content.1,
+                line: p.line,
+                group: gid,
+                index,
+            });
+            self.next_row += 1;
+        }
+    }
+
+    fn number(&self, i: usize, line: u64) -> Result<f64, InputError> {
+        let f = self.field(i).trim_ascii();
+        let column = || self.header.names[i].clone();
+        if f.is_empty() {
+            return Err(InputError::EmptyCell { line, column: column(), field: i + 1 });
+        }
+        let v = std::str::from_utf8(f).ok().and_then(|s| s.parse::<f64>().ok());
+        match v {
+            Some(v) if v.is_finite() => Ok(v),
+            Some(_) => Err(InputError::NonFinite { line, column: column(), field: i + 1, text: shorten(f) }),
+            None => Err(InputError::NotNumber { line, column: column(), field: i + 1, text: shorten(f) }),
+        }
+    }
+
+    #[inline]
+    fn typed_record(&self, p: &Parsed, cols: &Columns) -> Result<SurveyRecord, InputError> {
+        let mut v = [0.0; 6];
+        for (slot, &c) in v.iter_mut().zip(&cols.required) {
+            *slot = self.number(c, p.line)?;
+        }
+        let names = |idx: &[usize]| {
+            idx.iter().map(|&i| self.header.names[i].as_str()).collect::<Vec<_>>().join(", ")
+        };
+        if v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0 {
+            return Err(InputError::ZeroGravity { line: p.line, columns: names(&cols.required[..3]) });
+        }
+        if v[3] == 0.0 && v[4] == 0.0 && v[5] == 0.0 {
+            return Err(InputError::ZeroField { line: p.line, columns: names(&cols.required[3..]) });
+        }
+        let md = match cols.md {
+            Some(mc) if !self.field(mc).trim_ascii().is_empty() => {
+                Some(self.number(mc, p.line)?)
+            }
+            _ => None,
+        };
+        Ok(SurveyRecord {
+            row: self.next_row,
+            station: None,
+            md,
+            sample: Sample::new(Vector3::new(v[0], v[1], v[2]), Vector3::new(v[3], v[4], v[5])),
+        })
+    }
+}
+
+/// A whole survey read at once: header and one batch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Survey {
+    /// The header.
+    pub header: Header,
+    /// All rows.
+    pub batch: Batch,
+}
+
+/// Reads a whole survey (groups may be interleaved).
+///
+/// ```
+/// use magfix_cli::input::{read_survey, ReadOptions};
+/// let s = read_survey("gx,gy,gz,bx,by,bz\n0,0,1,1,2,3\n".as_bytes(), ReadOptions::default())?;
+/// assert_eq!(s.batch.groups[0].records[0].sample.b.z, 3.0);
+/// # Ok::<(), magfix_cli::input::InputError>(())
+/// ```
+pub fn read_survey<R: Read>(src: R, opts: ReadOptions) -> Result<Survey, InputError> {
+    let mut r = SurveyReader::new(src, ReadOptions { mode: Mode::Whole, ..opts })?;
+    let batch = r.next_batch()?.unwrap_or_else(|| Batch::new(Vec::new(), 0));
+    Ok(Survey { header: r.header.clone(), batch })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(s: &[u8]) -> Result<Survey, InputError> {
+        read_survey(s, ReadOptions::default())
+    }
+
+    #[test]
+    fn line_breaks_counted_like_an_editor() {
+        let mut cr = false;
+        assert_eq!(count_breaks(b"a\r\nb\nc\rd", &mut cr), 3);
+        assert!(!cr);
+        assert_eq!(count_breaks(b"x\r", &mut cr), 1);
+        assert!(cr);
+        assert_eq!(count_breaks(b"\ny", &mut cr), 0, "LF after CR of the previous span");
+    }
+
+    #[test]
+    fn crlf_bom_and_quoted_newlines() {
+        let s = read(b"\xEF\xBB\xBFgx,gy,gz,bx,by,bz,c\r\n0,0,1,1,1,1,\"a\r\nb\"\r\n\r\n0,0,1,2,2,2,z\r\n").unwrap();
+        assert_eq!(s.header.raw, b"gx,gy,gz,bx,by,bz,c");
+        assert_eq!(s.batch.raw_row(0), b"0,0,1,1,1,1,\"a\r\nb\"");
+        assert_eq!(s.batch.line(0), 2);
+        // Row 1 starts after the quoted line break and a blank line.
+        assert_eq!(s.batch.line(1), 5);
+        assert_eq!(s.batch.raw_row(1), b"0,0,1,2,2,2,z");
+    }
+
+    #[test]
+    fn no_trailing_newline() {
+        let s = read(b"gx,gy,gz,bx,by,bz\n0,0,1,1,1,1").unwrap();
+        assert_eq!(s.batch.len(), 1);
+        assert_eq!(s.batch.raw_row(0), b"0,0,1,1,1,1");
+    }
+
+    #[test]
+    fn stations_interned_per_group() {
+        let s = read(b"group,station,gx,gy,gz,bx,by,bz\nA,s1,0,0,1,1,1,1\nA,s2,0,0,1,1,1,1\nB,s2,0,0,1,1,1,1\nA,s1,0,0,1,1,1,1\nA,,0,0,1,1,1,1\n").unwrap();
+        let a = &s.batch.groups[0];
+        let st: Vec<_> = a.records.iter().map(|r| r.station).collect();
+        assert_eq!(st, vec![Some(0), Some(1), Some(0), None]);
+        assert_eq!(s.batch.groups[1].records[0].station, Some(0));
+        assert_eq!(s.batch.row_group(3), (0, 2));
+        assert_eq!(a.records[2].row, 3);
+    }
+
+    #[test]
+    fn streaming_cuts_at_group_changes_only() {
+        let mut csv = b"group,gx,gy,gz,bx,by,bz\n".to_vec();
+        for g in ["A", "B", "C"] {
+            for _ in 0..5 {
+                csv.extend_from_slice(format!("{g},0,0,1,1,1,1\n").as_bytes());
+            }
+        }
+        let opts = ReadOptions { mode: Mode::Stream { batch_bytes: 1 }, ..Default::default() };
+        let mut r = SurveyReader::new(&csv[..], opts).unwrap();
+        let mut labels = Vec::new();
+        let mut lines = Vec::new();
+        while let Some(b) = r.next_batch().unwrap() {
+            assert_eq!(b.groups.len(), 1);
+            labels.push(b.groups[0].label.clone());
+            lines.push(b.line(0));
+            assert_eq!(b.raw_row(0), format!("{},0,0,1,1,1,1", b.groups[0].label).as_bytes());
+        }
+        assert_eq!(labels, ["A", "B", "C"]);
+        assert_eq!(lines, [2, 7, 12]);
+    }
+
+    #[test]
+    fn streaming_detects_reappearing_group() {
+        let csv = b"group,gx,gy,gz,bx,by,bz\nA,0,0,1,1,1,1\nB,0,0,1,1,1,1\nA,0,0,1,1,1,1\n";
+        let opts = ReadOptions { mode: Mode::Stream { batch_bytes: 1 }, ..Default::default() };
+        let mut r = SurveyReader::new(&csv[..], opts).unwrap();
+        r.next_batch().unwrap();
+        r.next_batch().unwrap();
+        let e = r.next_batch().unwrap_err();
+        assert!(matches!(e, InputError::GroupReappears { line: 4, .. }), "{e}");
+        // The whole file handles it.
+        let s = read(csv).unwrap();
+        assert_eq!(s.batch.groups.len(), 2);
+        assert_eq!(s.batch.row_group(2), (0, 1));
+    }
+
+    #[test]
+    fn header_only_gives_no_batch() {
+        let s = read(b"gx,gy,gz,bx,by,bz\n").unwrap();
+        assert!(s.batch.is_empty());
+        assert!(matches!(read(b"").unwrap_err(), InputError::Empty));
+        assert!(matches!(read(b"\xEF\xBB\xBF\n\n").unwrap_err(), InputError::Empty));
+    }
+}

@@ -1,0 +1,22 @@
+//! # magfix-cli
+//!
+//! The file formats and the plumbing of the `magfix` command: survey CSV
+//! reading ([`input`]), the `magfix correct` CSV writer and atomic files
+//! ([`output`]), fast fixed-point numbers ([`num`]) and the batched, parallel
+//! run over a file ([`run`]). No numerics live here: the corrections come from
+//! the `magfix` facade.
+//!
+//! ```
+//! use magfix_cli::input::{read_survey, ReadOptions};
+//! let survey = read_survey("GX ,gy,gz,bx,by,bz\n0,0,1,20000,0,40000\n".as_bytes(), ReadOptions::default())?;
+//! assert_eq!(survey.header.names[0], "GX");
+//! assert_eq!(survey.batch.len(), 1);
+//! # Ok::<(), magfix_cli::input::InputError>(())
+//! ```
+#![warn(missing_docs)]
+
+pub mod input;
+pub mod num;
+pub mod output;
+pub mod report;
+pub mod run;

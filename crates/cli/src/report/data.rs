@@ -1,0 +1,394 @@
+//! The report's input: groups of typed records with their station labels and
+//! the truth columns (from the survey itself or a joined truth file).
+
+use super::{ReportError, ReportInput};
+use crate::input::{read_survey, Batch, Header, ReadOptions};
+use crate::run::InputSource;
+use magfix_core::SurveyRecord;
+use std::collections::HashMap;
+
+/// Column names read as the true magnetic azimuth of a row, degrees (first
+/// match wins, case-insensitive). `azi_true_deg` is *not* among them: in a
+/// magfix output it is the corrected azimuth referred to true north.
+pub const AZI_TRUTH_COLUMNS: [&str; 6] = [
+    "true_azi_deg",
+    "azi_true_truth",
+    "truth_azi_deg",
+    "azi_truth_deg",
+    "true_azimuth_deg",
+    "truth_azimuth_deg",
+];
+
+/// Column names read as the true outlier kind of a row (empty, `none`,
+/// `clean`, `inlier`, `0` or `false` = not an outlier).
+pub const OUTLIER_KIND_COLUMNS: [&str; 3] = ["outlier_kind", "truth_outlier_kind", "true_outlier_kind"];
+
+/// Columns of a `--truth` file read as the true magnetic azimuth: the
+/// `azi_deg` of `magfix simulate --truth`, then [`AZI_TRUTH_COLUMNS`]. (In
+/// the survey itself `azi_deg` would be a corrected azimuth, so it is only
+/// taken from a truth file.)
+pub const TRUTH_FILE_AZI_COLUMNS: [&str; 7] = [
+    "azi_deg",
+    "true_azi_deg",
+    "azi_true_truth",
+    "truth_azi_deg",
+    "azi_truth_deg",
+    "true_azimuth_deg",
+    "truth_azimuth_deg",
+];
+
+/// Columns of a `--truth` file read as the outlier kind: the `kind` of
+/// `magfix simulate --truth`, then [`OUTLIER_KIND_COLUMNS`].
+pub const TRUTH_FILE_KIND_COLUMNS: [&str; 4] = ["kind", "outlier_kind", "truth_outlier_kind", "true_outlier_kind"];
+
+/// Cell values meaning "not an outlier" in an outlier-kind column.
+const CLEAN_KINDS: [&str; 6] = ["", "none", "clean", "inlier", "0", "false"];
+
+/// Interned outlier kinds of a group's rows.
+///
+/// ```
+/// use magfix_cli::report::TruthKinds;
+/// let k = TruthKinds::from_cells(["", "spike", "burst", "spike", "none"]);
+/// assert_eq!(k.names, vec!["spike", "burst"]);
+/// assert_eq!(k.per_record, vec![None, Some(0), Some(1), Some(0), None]);
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct TruthKinds {
+    /// Distinct kinds, in order of first appearance.
+    pub names: Vec<String>,
+    /// Per record: index into `names`, `None` for a clean record.
+    pub per_record: Vec<Option<u16>>,
+}
+
+impl TruthKinds {
+    /// Interns the cells of an outlier-kind column (trimmed,
+    /// case-insensitive; clean values map to `None`). More than 65 535
+    /// distinct kinds are folded into the last one.
+    pub fn from_cells<S: AsRef<str>>(cells: impl IntoIterator<Item = S>) -> Self {
+        let mut out = TruthKinds::default();
+        let mut ids: HashMap<String, u16> = HashMap::new();
+        for c in cells {
+            let c = c.as_ref().trim().to_ascii_lowercase();
+            if CLEAN_KINDS.contains(&c.as_str()) {
+                out.per_record.push(None);
+                continue;
+            }
+            let id = match ids.get(&c) {
+                Some(&id) => id,
+                None if out.names.len() < usize::from(u16::MAX) => {
+                    let id = out.names.len() as u16;
+                    out.names.push(c.clone());
+                    ids.insert(c, id);
+                    id
+                }
+                None => u16::MAX - 1,
+            };
+            out.per_record.push(Some(id));
+        }
+        out
+    }
+
+    /// Records that are outliers.
+    pub fn n_outliers(&self) -> usize {
+        self.per_record.iter().filter(|k| k.is_some()).count()
+    }
+}
+
+/// Truth known for a group's records (all vectors have one entry per record).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct GroupTruth {
+    /// True magnetic azimuth, degrees, and the column it came from.
+    pub azi_deg: Option<(String, Vec<Option<f64>>)>,
+    /// True outlier kinds, and the column they came from.
+    pub outlier_kind: Option<(String, TruthKinds)>,
+}
+
+/// One correction group: its records in input order, station labels and
+/// truth.
+///
+/// ```
+/// let g = magfix_cli::report::GroupData::new("A", Vec::new());
+/// assert!(g.stations.is_empty() && g.truth.azi_deg.is_none());
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroupData {
+    /// Group label.
+    pub label: String,
+    /// Records, in input order.
+    pub records: Vec<SurveyRecord>,
+    /// Station labels by station id.
+    pub stations: Vec<String>,
+    /// Truth columns.
+    pub truth: GroupTruth,
+}
+
+impl GroupData {
+    /// A group without stations or truth.
+    pub fn new(label: impl Into<String>, records: Vec<SurveyRecord>) -> Self {
+        Self { label: label.into(), records, stations: Vec::new(), truth: GroupTruth::default() }
+    }
+}
+
+/// Splits one raw CSV row into fields with a reusable `csv_core` reader.
+struct RowSplitter {
+    core: csv_core::Reader,
+    out: Vec<u8>,
+    ends: Vec<usize>,
+    n: usize,
+}
+
+impl RowSplitter {
+    fn new(delimiter: u8) -> Self {
+        Self {
+            core: csv_core::ReaderBuilder::new().delimiter(delimiter).build(),
+            out: vec![0; 1024],
+            ends: vec![0; 64],
+            n: 0,
+        }
+    }
+
+    fn split(&mut self, raw: &[u8]) {
+        self.core.reset();
+        let (mut input, mut no, mut ne) = (raw, 0usize, 0usize);
+        loop {
+            let (res, nin, o, e) = self.core.read_record(input, &mut self.out[no..], &mut self.ends[ne..]);
+            input = &input[nin..];
+            no += o;
+            ne += e;
+            match res {
+                csv_core::ReadRecordResult::InputEmpty => {}
+                csv_core::ReadRecordResult::OutputFull => {
+                    let n = self.out.len() * 2;
+                    self.out.resize(n, 0);
+                }
+                csv_core::ReadRecordResult::OutputEndsFull => {
+                    let n = self.ends.len() * 2;
+                    self.ends.resize(n, 0);
+                }
+                csv_core::ReadRecordResult::Record | csv_core::ReadRecordResult::End => break,
+            }
+        }
+        self.n = ne;
+    }
+
+    fn field(&self, i: usize) -> &str {
+        if i >= self.n {
+            return "";
+        }
+        let start = if i == 0 { 0 } else { self.ends[i - 1] };
+        std::str::from_utf8(&self.out[start..self.ends[i]]).unwrap_or("").trim()
+    }
+}
+
+/// Truth columns for every data row of a file (indexed by data row).
+#[derive(Debug, Default)]
+struct FileTruth {
+    azi: Option<(String, Vec<Option<f64>>)>,
+    kind: Option<(String, Vec<String>)>,
+    /// The `group` column of a truth file, to check the join.
+    groups: Option<Vec<String>>,
+}
+
+fn find_any(names: &[String], wanted: &[&str]) -> Option<(usize, String)> {
+    wanted.iter().find_map(|w| {
+        names.iter().position(|n| n.trim().eq_ignore_ascii_case(w)).map(|i| (i, names[i].trim().to_string()))
+    })
+}
+
+fn parse_angle(s: &str) -> Option<f64> {
+    s.parse::<f64>().ok().filter(|v| v.is_finite())
+}
+
+/// Truth columns of the survey itself, read from the raw rows.
+fn truth_from_batch(header: &Header, batch: &Batch, delimiter: u8) -> FileTruth {
+    let azi_col = find_any(&header.names, &AZI_TRUTH_COLUMNS);
+    let kind_col = find_any(&header.names, &OUTLIER_KIND_COLUMNS);
+    if azi_col.is_none() && kind_col.is_none() {
+        return FileTruth::default();
+    }
+    let mut sp = RowSplitter::new(delimiter);
+    let mut azi = azi_col.as_ref().map(|_| Vec::with_capacity(batch.len()));
+    let mut kind = kind_col.as_ref().map(|_| Vec::with_capacity(batch.len()));
+    for i in 0..batch.len() {
+        sp.split(batch.raw_row(i));
+        if let (Some(v), Some((c, _))) = (azi.as_mut(), &azi_col) {
+            v.push(parse_angle(sp.field(*c)));
+        }
+        if let (Some(v), Some((c, _))) = (kind.as_mut(), &kind_col) {
+            v.push(sp.field(*c).to_string());
+        }
+    }
+    FileTruth { azi: azi_col.map(|(_, n)| n).zip(azi), kind: kind_col.map(|(_, n)| n).zip(kind), groups: None }
+}
+
+/// Reads a truth CSV (header row; the columns of [`AZI_TRUTH_COLUMNS`] and
+/// [`OUTLIER_KIND_COLUMNS`]) that must have `n_rows` data rows.
+fn truth_from_file(path: &std::path::Path, n_rows: usize, delimiter: u8) -> Result<FileTruth, ReportError> {
+    let name = path.display().to_string();
+    let err = |why: String| ReportError::Truth { name: name.clone(), why };
+    let mut rdr = csv::ReaderBuilder::new()
+        .delimiter(delimiter)
+        .flexible(false)
+        .from_path(path)
+        .map_err(|e| err(e.to_string()))?;
+    let names: Vec<String> = rdr
+        .headers()
+        .map_err(|e| err(e.to_string()))?
+        .iter()
+        .map(|h| h.trim_start_matches('\u{feff}').to_string())
+        .collect();
+    let azi_col = find_any(&names, &TRUTH_FILE_AZI_COLUMNS);
+    let kind_col = find_any(&names, &TRUTH_FILE_KIND_COLUMNS);
+    if azi_col.is_none() && kind_col.is_none() {
+        return Err(err(format!(
+            "none of the truth columns ({} or {}) is in its header: {}",
+            TRUTH_FILE_AZI_COLUMNS.join(", "),
+            TRUTH_FILE_KIND_COLUMNS.join(", "),
+            names.join(", ")
+        )));
+    }
+    let group_col = find_any(&names, &["group"]).map(|(i, _)| i);
+    let mut azi = azi_col.as_ref().map(|_| Vec::with_capacity(n_rows));
+    let mut kind = kind_col.as_ref().map(|_| Vec::with_capacity(n_rows));
+    let mut rec = csv::StringRecord::new();
+    let mut count = 0usize;
+    let mut groups = group_col.map(|_| Vec::with_capacity(n_rows));
+    while rdr.read_record(&mut rec).map_err(|e| err(e.to_string()))? {
+        count += 1;
+        if let (Some(v), Some(c)) = (groups.as_mut(), group_col) {
+            v.push(rec.get(c).unwrap_or("").trim().to_string());
+        }
+        if let (Some(v), Some((c, col))) = (azi.as_mut(), &azi_col) {
+            let cell = rec.get(*c).unwrap_or("").trim();
+            let a = parse_angle(cell);
+            if a.is_none() && !cell.is_empty() {
+                return Err(err(format!("data row {count}, column '{col}': '{cell}' is not a number")));
+            }
+            v.push(a);
+        }
+        if let (Some(v), Some((c, _))) = (kind.as_mut(), &kind_col) {
+            v.push(rec.get(*c).unwrap_or("").trim().to_string());
+        }
+    }
+    if count != n_rows {
+        return Err(err(format!("it has {count} data rows but the survey has {n_rows}; the files are joined row by row")));
+    }
+    Ok(FileTruth { azi: azi_col.map(|(_, n)| n).zip(azi), kind: kind_col.map(|(_, n)| n).zip(kind), groups })
+}
+
+/// Reads the survey (groups, stations, truth columns) and joins the truth
+/// file, row by row, into a [`ReportInput`] with default options (the
+/// caller sets them). The read is whole-file (groups may be interleaved).
+pub fn read_report_input(
+    source: &InputSource,
+    read: ReadOptions,
+    truth_file: Option<&std::path::Path>,
+) -> Result<ReportInput, ReportError> {
+    let name = source.name();
+    let delimiter = read.delimiter;
+    let by_group_column = read.group_by.as_deref().is_none_or(|c| c.trim().eq_ignore_ascii_case("group"));
+    let src = source.open().map_err(|e| ReportError::Input { name: name.clone(), source: e.into() })?;
+    let survey = read_survey(src, read).map_err(|e| ReportError::Input { name: name.clone(), source: e })?;
+    let mut truth = truth_from_batch(&survey.header, &survey.batch, delimiter);
+    let mut truth_source = None;
+    if let Some(p) = truth_file {
+        let t = truth_from_file(p, survey.batch.len(), delimiter)?;
+        // Joined row by row: where both files name the group, they must agree.
+        if let (Some(tg), true, Some(_)) = (&t.groups, by_group_column, survey.header.columns.group) {
+            for i in 0..survey.batch.len() {
+                let (gi, _) = survey.batch.row_group(i);
+                let label = &survey.batch.groups[gi].label;
+                if tg.get(i).is_some_and(|t| t != label) {
+                    return Err(ReportError::Truth {
+                        name: p.display().to_string(),
+                        why: format!(
+                            "data row {} has group '{}' but the survey's row {} (line {}) has group '{label}'; the files are joined row by row",
+                            i + 1,
+                            tg[i],
+                            i + 1,
+                            survey.batch.line(i)
+                        ),
+                    });
+                }
+            }
+        }
+        if t.azi.is_some() {
+            truth.azi = t.azi;
+        }
+        if t.kind.is_some() {
+            truth.kind = t.kind;
+        }
+        truth_source = Some(p.display().to_string());
+    }
+    let first = survey.batch.first_row;
+    let groups = survey
+        .batch
+        .groups
+        .into_iter()
+        .map(|g| {
+            let idx = |r: &SurveyRecord| r.row - first;
+            let azi = truth.azi.as_ref().map(|(c, v)| {
+                (c.clone(), g.records.iter().map(|r| v.get(idx(r)).copied().flatten()).collect())
+            });
+            let kind = truth.kind.as_ref().map(|(c, v)| {
+                let cells = g.records.iter().map(|r| v.get(idx(r)).map(String::as_str).unwrap_or(""));
+                (c.clone(), TruthKinds::from_cells(cells))
+            });
+            GroupData {
+                label: g.label,
+                records: g.records,
+                stations: g.stations,
+                truth: GroupTruth { azi_deg: azi, outlier_kind: kind },
+            }
+        })
+        .collect();
+    let mut input = ReportInput::new(name, groups);
+    input.truth_source = truth_source;
+    Ok(input)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn splitter_handles_quotes_and_missing_fields() {
+        let mut sp = RowSplitter::new(b',');
+        sp.split(b"a,\"b, c\",  7.5 ,");
+        assert_eq!(sp.field(1), "b, c");
+        assert_eq!(sp.field(2), "7.5");
+        assert_eq!(sp.field(3), "");
+        assert_eq!(sp.field(9), "");
+        sp.split(b"x");
+        assert_eq!(sp.field(0), "x");
+        assert_eq!(sp.field(1), "");
+    }
+
+    #[test]
+    fn truth_columns_from_the_survey() {
+        let csv = "gx,gy,gz,bx,by,bz,True_Azi_Deg,outlier_kind\n\
+                   0,0,1,1,1,1,12.5,\n0,0,1,1,1,1,,spike\n";
+        let s = read_survey(csv.as_bytes(), ReadOptions::default()).unwrap();
+        let t = truth_from_batch(&s.header, &s.batch, b',');
+        assert_eq!(t.azi, Some(("True_Azi_Deg".to_string(), vec![Some(12.5), None])));
+        assert_eq!(t.kind.unwrap().1, vec!["".to_string(), "spike".to_string()]);
+    }
+
+    #[test]
+    fn truth_file_row_count_must_match() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("t.csv");
+        std::fs::write(&p, "true_azi_deg\n1\n2\n").unwrap();
+        assert!(truth_from_file(&p, 2, b',').is_ok());
+        let e = truth_from_file(&p, 3, b',').unwrap_err().to_string();
+        assert!(e.contains("2 data rows") && e.contains("3"), "{e}");
+        std::fs::write(&p, "foo\n1\n").unwrap();
+        assert!(truth_from_file(&p, 1, b',').unwrap_err().to_string().contains("none of the truth columns"));
+        std::fs::write(&p, "kind,azi_deg\nspike,1\n").unwrap();
+        let t = truth_from_file(&p, 1, b',').unwrap();
+        assert_eq!(t.azi.unwrap().0, "azi_deg");
+        assert_eq!(t.kind.unwrap().1, vec!["spike".to_string()]);
+        std::fs::write(&p, "true_azi_deg\nabc\n").unwrap();
+        assert!(truth_from_file(&p, 1, b',').unwrap_err().to_string().contains("not a number"));
+    }
+}

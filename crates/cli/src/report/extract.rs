@@ -1,0 +1,613 @@
+//! Running the methods on a group and keeping what the figures draw:
+//! deterministic decimation, station aggregates, truth comparisons.
+//!
+//! Nothing here is a correction: every corrected value comes from
+//! [`magfix::correct_group`]. What is computed is presentation — which points
+//! to draw, per-station means of the rows' values for the azimuth and QC
+//! curves, and differences from the truth the input carries.
+
+use super::{GroupData, Progress, ReportError, ReportInput, XAxis};
+use magfix::{correct_group, CorrectOptions, GroupSummary, Method, RowResult};
+
+/// Inclination spread (5–95 % range, degrees) up to which a group counts as
+/// a rotation test: the paper's experiment holds inclination fixed.
+const ROTATION_MAX_INC_SPREAD_DEG: f64 = 3.0;
+/// Toolface sectors (of 12 × 30°) a rotation test must occupy.
+const ROTATION_MIN_SECTORS: usize = 9;
+
+/// Indices `⌊k·n/cap⌋`, k = 0..cap: an even, deterministic subset of `0..n`
+/// in order (all of them when `n ≤ cap`).
+pub(crate) fn stride(n: usize, cap: usize) -> Vec<usize> {
+    if n <= cap {
+        return (0..n).collect();
+    }
+    (0..cap).map(|k| ((k as u128 * n as u128) / cap as u128) as usize).collect()
+}
+
+/// `x` wrapped to [−180, 180).
+pub(crate) fn wrap180(x: f64) -> f64 {
+    (x + 180.0).rem_euclid(360.0) - 180.0
+}
+
+/// Circular mean accumulator (degrees).
+#[derive(Debug, Clone, Copy, Default)]
+struct CircMean {
+    s: f64,
+    c: f64,
+    n: usize,
+}
+
+impl CircMean {
+    fn add(&mut self, deg: f64) {
+        let (s, c) = deg.to_radians().sin_cos();
+        self.s += s;
+        self.c += c;
+        self.n += 1;
+    }
+
+    /// Mean direction in [0, 360); `None` when empty or without a direction.
+    fn mean(&self) -> Option<f64> {
+        if self.n == 0 || (self.s.hypot(self.c) / self.n as f64) < 1e-9 {
+            return None;
+        }
+        Some(self.s.atan2(self.c).to_degrees().rem_euclid(360.0))
+    }
+}
+
+/// Plain mean accumulator.
+#[derive(Debug, Clone, Copy, Default)]
+struct Mean {
+    sum: f64,
+    n: usize,
+}
+
+impl Mean {
+    fn add(&mut self, v: f64) {
+        self.sum += v;
+        self.n += 1;
+    }
+    fn mean(&self) -> Option<f64> {
+        (self.n > 0).then(|| self.sum / self.n as f64)
+    }
+}
+
+/// What the x axis of figures 5 and 6 shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum XKind {
+    /// Gravity toolface, degrees.
+    Toolface,
+    /// Measured depth (file units).
+    Md,
+    /// Data row (1-based) or station order.
+    Row,
+}
+
+/// The group's layout: rotation test or well, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Layout {
+    pub rotation: bool,
+    pub x: XKind,
+    pub why: String,
+}
+
+/// The points of figures 5 and 6: stations (per-station means) or samples.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Units {
+    pub by_station: bool,
+    /// x of every drawn unit, ascending.
+    pub x: Vec<f64>,
+    /// Station id → drawn unit (by station).
+    station_unit: Vec<Option<u32>>,
+    /// Record index of each drawn unit (by sample).
+    sample_rows: Vec<usize>,
+    /// Stations or samples in the group.
+    pub n_total: usize,
+}
+
+impl Units {
+    fn unit_of(&self, station: Option<u32>) -> Option<usize> {
+        if self.by_station {
+            station.and_then(|s| self.station_unit.get(s as usize).copied().flatten()).map(|u| u as usize)
+        } else {
+            None
+        }
+    }
+}
+
+/// Values of one run at the drawn units.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub(crate) struct UnitVals {
+    pub azi: Vec<Option<f64>>,
+    pub b_total: Vec<Option<f64>>,
+    pub dip: Vec<Option<f64>>,
+}
+
+/// A screened-out sample kept for drawing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct NoisePt {
+    pub raw: (f64, f64),
+    pub corr: (f64, f64),
+    pub kind: &'static str,
+}
+
+/// Screening against the truth's outlier kinds.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Confusion {
+    /// Truth outliers flagged.
+    pub hit: usize,
+    /// Truth outliers not flagged.
+    pub missed: usize,
+    /// Clean rows flagged.
+    pub false_flags: usize,
+}
+
+/// Azimuth error against the truth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct AziError {
+    pub rms_deg: f64,
+    pub max_abs_deg: f64,
+    pub mean_deg: f64,
+    pub n: usize,
+}
+
+/// What is kept of one method's outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Extract {
+    pub summary: GroupSummary,
+    /// Corrected (Bx, By) at the selected samples.
+    pub sel_corr: Vec<(f64, f64)>,
+    /// Noise kind at the selected samples.
+    pub sel_kind: Vec<Option<&'static str>>,
+    /// Screened-out samples kept for drawing (capped).
+    pub noise: Vec<NoisePt>,
+    /// Screened-out samples in all, by kind.
+    pub noise_by_kind: Vec<(&'static str, usize)>,
+    pub n_noise: usize,
+    pub units: UnitVals,
+    pub azi_error: Option<AziError>,
+    pub confusion: Option<Confusion>,
+    /// Rows with an undefined corrected azimuth.
+    pub n_azi_undefined: usize,
+}
+
+/// One method run on a group.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Run {
+    pub method: Method,
+    /// The extract, or why the method refused the group.
+    pub outcome: Result<Extract, String>,
+}
+
+/// Truth of a group, as drawn.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub(crate) struct TruthView {
+    pub azi_column: Option<String>,
+    pub kind_column: Option<String>,
+    pub kind_names: Vec<String>,
+    /// Truth kind at the selected samples (when kinds are known).
+    pub sel_kind: Vec<Option<u16>>,
+    /// Truth outliers kept for drawing (capped): raw (Bx, By), kind.
+    pub outliers: Vec<((f64, f64), u16)>,
+    pub n_outliers: usize,
+    pub n_outliers_by_kind: Vec<usize>,
+    /// True azimuth at the drawn units.
+    pub unit_azi: Vec<Option<f64>>,
+}
+
+/// Everything the HTML of one group needs.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct GroupReport {
+    pub label: String,
+    pub n_samples: usize,
+    pub n_stations: usize,
+    pub layout: Layout,
+    /// Raw (Bx, By) at the selected samples.
+    pub sel_raw: Vec<(f64, f64)>,
+    pub units: Units,
+    /// Runs in the order of [`ReportInput::methods`] (`none` first).
+    pub runs: Vec<Run>,
+    /// Index in `runs` of the requested method.
+    pub primary: usize,
+    pub truth: TruthView,
+    /// The cap on noise points drawn.
+    pub noise_cap: usize,
+}
+
+impl GroupReport {
+    /// The requested run.
+    pub fn primary(&self) -> &Run {
+        &self.runs[self.primary]
+    }
+
+    /// The first successful run (requested first, then the others in order)
+    /// whose summary has what `pick` looks for.
+    pub fn provider<T>(&self, pick: impl Fn(&GroupSummary) -> Option<&T>) -> Option<(&Run, &Extract, &T)> {
+        let order = std::iter::once(self.primary).chain((0..self.runs.len()).filter(|&i| i != self.primary));
+        for i in order {
+            let run = &self.runs[i];
+            if let Ok(e) = &run.outcome {
+                if let Some(t) = pick(&e.summary) {
+                    return Some((run, e, t));
+                }
+            }
+        }
+        None
+    }
+}
+
+fn percentile_range(mut v: Vec<f64>, lo: f64, hi: f64) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    at(hi) - at(lo)
+}
+
+/// Decides rotation test or well from the uncorrected rows.
+fn classify(g: &GroupData, rows: &[RowResult], choice: XAxis) -> Layout {
+    let inc_spread = percentile_range(rows.iter().map(|r| r.inc_deg).collect(), 0.05, 0.95);
+    let mut sectors = [false; 12];
+    for r in rows {
+        sectors[((r.gtf_deg.rem_euclid(360.0) / 30.0) as usize).min(11)] = true;
+    }
+    let n_sectors = sectors.iter().filter(|&&s| s).count();
+    let mds: Vec<f64> = g.records.iter().filter_map(|r| r.md).collect();
+    let md_range = mds.iter().copied().fold(None, |acc: Option<(f64, f64)>, m| {
+        Some(acc.map_or((m, m), |(a, b)| (a.min(m), b.max(m))))
+    });
+    let md_varies = md_range.is_some_and(|(a, b)| b > a);
+    let rotation = inc_spread <= ROTATION_MAX_INC_SPREAD_DEG && n_sectors >= ROTATION_MIN_SECTORS && !md_varies;
+    let md_text = match md_range {
+        None => "no measured depth".to_string(),
+        Some((a, b)) if b > a => format!("measured depth {} to {}", fmt_g(a), fmt_g(b)),
+        Some((a, _)) => format!("constant measured depth {}", fmt_g(a)),
+    };
+    let why = format!(
+        "inclination spread {inc_spread:.2}° (5–95 %), toolface in {n_sectors} of 12 30° sectors, {md_text}: {}",
+        if rotation { "a rotation test" } else { "a well" }
+    );
+    let has_md = !mds.is_empty();
+    let x = match choice {
+        XAxis::Toolface => XKind::Toolface,
+        XAxis::Md if has_md => XKind::Md,
+        XAxis::Md | XAxis::Row => XKind::Row,
+        XAxis::Auto if rotation => XKind::Toolface,
+        XAxis::Auto if has_md => XKind::Md,
+        XAxis::Auto => XKind::Row,
+    };
+    Layout { rotation, x, why }
+}
+
+/// A compact number for captions.
+pub(crate) fn fmt_g(v: f64) -> String {
+    if v == v.trunc() && v.abs() < 1e9 {
+        format!("{v:.0}")
+    } else {
+        format!("{v:.2}")
+    }
+}
+
+/// Chooses the drawn units and their x from the uncorrected rows.
+fn build_units(g: &GroupData, rows: &[RowResult], x: XKind, cap: usize) -> Units {
+    let n = g.records.len();
+    let by_station = n > 0 && g.records.iter().all(|r| r.station.is_some());
+    if by_station {
+        let n_st = g.records.iter().filter_map(|r| r.station).max().map_or(0, |m| m as usize + 1);
+        let mut gtf = vec![CircMean::default(); n_st];
+        let mut md = vec![Mean::default(); n_st];
+        let mut first = vec![usize::MAX; n_st];
+        for (i, (rec, row)) in g.records.iter().zip(rows).enumerate() {
+            let s = rec.station.map_or(0, |s| s as usize);
+            gtf[s].add(row.gtf_deg);
+            if let Some(m) = rec.md {
+                md[s].add(m);
+            }
+            first[s] = first[s].min(i);
+        }
+        let mut order: Vec<usize> = (0..n_st).filter(|&s| first[s] != usize::MAX).collect();
+        order.sort_by_key(|&s| first[s]);
+        let mut xs: Vec<(f64, usize)> = order
+            .iter()
+            .enumerate()
+            .map(|(ordinal, &s)| {
+                let v = match x {
+                    XKind::Toolface => gtf[s].mean().unwrap_or(0.0),
+                    XKind::Md => md[s].mean().unwrap_or(f64::NAN),
+                    XKind::Row => (ordinal + 1) as f64,
+                };
+                (v, s)
+            })
+            .filter(|(v, _)| v.is_finite())
+            .collect();
+        xs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let keep = stride(xs.len(), cap);
+        let mut station_unit = vec![None; n_st];
+        let mut out_x = Vec::with_capacity(keep.len());
+        for (u, &k) in keep.iter().enumerate() {
+            station_unit[xs[k].1] = Some(u as u32);
+            out_x.push(xs[k].0);
+        }
+        return Units { by_station, x: out_x, station_unit, sample_rows: Vec::new(), n_total: order.len() };
+    }
+    let mut xs: Vec<(f64, usize)> = (0..n)
+        .filter_map(|i| {
+            let v = match x {
+                XKind::Toolface => rows[i].gtf_deg,
+                XKind::Md => g.records[i].md?,
+                XKind::Row => (g.records[i].row + 1) as f64,
+            };
+            Some((v, i))
+        })
+        .collect();
+    let n_total = xs.len();
+    // Decimate in input order (even over the file), then sort by x.
+    let keep = stride(xs.len(), cap);
+    let mut kept: Vec<(f64, usize)> = keep.iter().map(|&k| xs[k]).collect();
+    xs.clear();
+    kept.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    Units {
+        by_station: false,
+        x: kept.iter().map(|k| k.0).collect(),
+        station_unit: Vec::new(),
+        sample_rows: kept.iter().map(|k| k.1).collect(),
+        n_total,
+    }
+}
+
+/// The truth's azimuths and kinds as drawn.
+fn truth_view(g: &GroupData, units: &Units, sel: &[usize], noise_cap: usize) -> TruthView {
+    let mut t = TruthView::default();
+    if let Some((col, azi)) = &g.truth.azi_deg {
+        t.azi_column = Some(col.clone());
+        if units.by_station {
+            let mut acc = vec![CircMean::default(); units.x.len()];
+            for (i, rec) in g.records.iter().enumerate() {
+                if let (Some(u), Some(Some(a))) = (units.unit_of(rec.station), azi.get(i)) {
+                    acc[u].add(*a);
+                }
+            }
+            t.unit_azi = acc.iter().map(CircMean::mean).collect();
+        } else {
+            t.unit_azi = units.sample_rows.iter().map(|&i| azi.get(i).copied().flatten()).collect();
+        }
+    }
+    if let Some((col, kinds)) = &g.truth.outlier_kind {
+        t.kind_column = Some(col.clone());
+        t.kind_names = kinds.names.clone();
+        t.sel_kind = sel.iter().map(|&i| kinds.per_record.get(i).copied().flatten()).collect();
+        let idx: Vec<usize> = (0..g.records.len())
+            .filter(|&i| kinds.per_record.get(i).copied().flatten().is_some())
+            .collect();
+        t.n_outliers = idx.len();
+        t.n_outliers_by_kind = vec![0; kinds.names.len()];
+        for &i in &idx {
+            if let Some(Some(k)) = kinds.per_record.get(i) {
+                if let Some(c) = t.n_outliers_by_kind.get_mut(*k as usize) {
+                    *c += 1;
+                }
+            }
+        }
+        t.outliers = stride(idx.len(), noise_cap)
+            .into_iter()
+            .filter_map(|k| {
+                let i = idx[k];
+                let b = g.records[i].sample.b;
+                kinds.per_record[i].map(|kind| ((b.x, b.y), kind))
+            })
+            .collect();
+    }
+    t
+}
+
+/// Keeps what the figures need of one outcome.
+fn extract(
+    g: &GroupData,
+    summary: GroupSummary,
+    rows: &[RowResult],
+    raw_method: bool,
+    units: &Units,
+    sel: &[usize],
+    noise_cap: usize,
+) -> Extract {
+    let sel_corr = sel.iter().map(|&i| (rows[i].b_corr.x, rows[i].b_corr.y)).collect();
+    let sel_kind = sel.iter().map(|&i| rows[i].noise_kind.map(|k| k.as_str())).collect();
+    let noise_idx: Vec<usize> = (0..rows.len()).filter(|&i| rows[i].noise).collect();
+    let mut noise_by_kind: Vec<(&'static str, usize)> = Vec::new();
+    for &i in &noise_idx {
+        let k = rows[i].noise_kind.map_or("unspecified", |k| k.as_str());
+        match noise_by_kind.iter_mut().find(|(n, _)| *n == k) {
+            Some((_, c)) => *c += 1,
+            None => noise_by_kind.push((k, 1)),
+        }
+    }
+    let noise = stride(noise_idx.len(), noise_cap)
+        .into_iter()
+        .map(|k| {
+            let i = noise_idx[k];
+            let b = g.records[i].sample.b;
+            NoisePt {
+                raw: (b.x, b.y),
+                corr: (rows[i].b_corr.x, rows[i].b_corr.y),
+                kind: rows[i].noise_kind.map_or("unspecified", |k| k.as_str()),
+            }
+        })
+        .collect();
+    // Values at the units: per-station means over the rows the method kept
+    // (all rows for the raw data), or the selected samples themselves.
+    let keep_row = |r: &RowResult| raw_method || !r.noise;
+    let units_vals = if units.by_station {
+        let m = units.x.len();
+        let (mut azi, mut bt, mut dip) = (vec![CircMean::default(); m], vec![Mean::default(); m], vec![Mean::default(); m]);
+        for (rec, r) in g.records.iter().zip(rows) {
+            let Some(u) = units.unit_of(rec.station) else { continue };
+            if !keep_row(r) {
+                continue;
+            }
+            let a = if raw_method { r.azi_raw_deg } else { r.azi_deg };
+            if let Some(a) = a {
+                azi[u].add(a);
+            }
+            bt[u].add(r.b_total);
+            dip[u].add(r.dip_deg);
+        }
+        UnitVals {
+            azi: azi.iter().map(CircMean::mean).collect(),
+            b_total: bt.iter().map(Mean::mean).collect(),
+            dip: dip.iter().map(Mean::mean).collect(),
+        }
+    } else {
+        let pick = |f: &dyn Fn(&RowResult) -> Option<f64>| -> Vec<Option<f64>> {
+            units.sample_rows.iter().map(|&i| if keep_row(&rows[i]) { f(&rows[i]) } else { None }).collect()
+        };
+        UnitVals {
+            azi: pick(&|r| if raw_method { r.azi_raw_deg } else { r.azi_deg }),
+            b_total: pick(&|r| Some(r.b_total)),
+            dip: pick(&|r| Some(r.dip_deg)),
+        }
+    };
+    // Against the truth: azimuth error over the rows the truth calls clean
+    // (all rows with a true azimuth when kinds are unknown), the same rows
+    // for every method; screening against the truth's outliers.
+    let kinds = g.truth.outlier_kind.as_ref().map(|(_, k)| k);
+    let truth_clean = |i: usize| kinds.is_none_or(|k| k.per_record.get(i).copied().flatten().is_none());
+    let azi_error = g.truth.azi_deg.as_ref().and_then(|(_, truth)| {
+        let (mut s, mut s2, mut mx, mut n) = (0.0, 0.0, 0.0f64, 0usize);
+        for (i, r) in rows.iter().enumerate() {
+            let a = if raw_method { r.azi_raw_deg } else { r.azi_deg };
+            if let (Some(a), Some(Some(t))) = (a, truth.get(i)) {
+                if truth_clean(i) {
+                    let e = wrap180(a - t);
+                    s += e;
+                    s2 += e * e;
+                    mx = mx.max(e.abs());
+                    n += 1;
+                }
+            }
+        }
+        (n > 0).then(|| AziError { rms_deg: (s2 / n as f64).sqrt(), max_abs_deg: mx, mean_deg: s / n as f64, n })
+    });
+    let confusion = match kinds {
+        Some(k) if !raw_method => {
+            let mut c = Confusion::default();
+            for (i, r) in rows.iter().enumerate() {
+                let truth_out = k.per_record.get(i).copied().flatten().is_some();
+                match (truth_out, r.noise) {
+                    (true, true) => c.hit += 1,
+                    (true, false) => c.missed += 1,
+                    (false, true) => c.false_flags += 1,
+                    (false, false) => {}
+                }
+            }
+            Some(c)
+        }
+        _ => None,
+    };
+    let n_azi_undefined = rows.iter().filter(|r| r.azi_deg.is_none()).count();
+    Extract {
+        n_noise: noise_idx.len(),
+        summary,
+        sel_corr,
+        sel_kind,
+        noise,
+        noise_by_kind,
+        units: units_vals,
+        azi_error,
+        confusion,
+        n_azi_undefined,
+    }
+}
+
+/// Runs every method on a group and keeps what the report draws.
+pub(crate) fn prepare(
+    g: &GroupData,
+    input: &ReportInput,
+    methods: &[Method],
+    progress: &dyn Progress,
+) -> Result<GroupReport, ReportError> {
+    let cap = input.max_points.max(100);
+    let noise_cap = cap / 2;
+    let series_cap = (cap / 4).max(50);
+    let label = if g.label.is_empty() { "(all rows)".to_string() } else { format!("group {}", g.label) };
+    let run = |m: Method| {
+        let opts = CorrectOptions { method: m, ..input.options.clone() };
+        let out = correct_group(&g.label, &g.records, &opts);
+        progress.tick(&format!("{label}: {m}"));
+        out
+    };
+    // The uncorrected run first: it gives the attitude every figure uses.
+    let none = run(Method::None).map_err(|source| ReportError::Pipeline { line: None, source })?;
+    let layout = classify(g, &none.rows, input.x_axis);
+    let units = build_units(g, &none.rows, layout.x, series_cap);
+    let sel = stride(g.records.len(), cap);
+    let sel_raw = sel.iter().map(|&i| (g.records[i].sample.b.x, g.records[i].sample.b.y)).collect();
+    let truth = truth_view(g, &units, &sel, noise_cap);
+    let mut runs = Vec::with_capacity(methods.len());
+    let mut none = Some(none);
+    for &m in methods {
+        let outcome = if m == Method::None {
+            match none.take() {
+                Some(o) => Ok(o),
+                None => run(m),
+            }
+        } else {
+            run(m)
+        };
+        let outcome = outcome
+            .map(|o| extract(g, o.summary, &o.rows, m == Method::None, &units, &sel, noise_cap))
+            .map_err(|e| e.to_string());
+        runs.push(Run { method: m, outcome });
+    }
+    let primary = runs.iter().position(|r| r.method == input.options.method).unwrap_or(0);
+    let n_stations = g.records.iter().filter_map(|r| r.station).max().map_or(0, |m| m as usize + 1);
+    Ok(GroupReport {
+        label: g.label.clone(),
+        n_samples: g.records.len(),
+        n_stations,
+        layout,
+        sel_raw,
+        units,
+        runs,
+        primary,
+        truth,
+        noise_cap,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stride_is_even_deterministic_and_capped() {
+        assert_eq!(stride(5, 10), vec![0, 1, 2, 3, 4]);
+        assert_eq!(stride(10, 4), vec![0, 2, 5, 7]);
+        let s = stride(1_000_003, 4000);
+        assert_eq!(s.len(), 4000);
+        assert!(s.windows(2).all(|w| w[1] > w[0]));
+        assert_eq!(s, stride(1_000_003, 4000));
+    }
+
+    #[test]
+    fn circular_mean_crosses_north() {
+        let mut m = CircMean::default();
+        m.add(350.0);
+        m.add(10.0);
+        // Two unit vectors at ±10° from north average to north exactly;
+        // 1e-9° is far above the f64 rounding of sin/cos.
+        let v = m.mean().unwrap();
+        assert!(wrap180(v).abs() < 1e-9, "{v}");
+        m = CircMean::default();
+        m.add(0.0);
+        m.add(180.0);
+        assert_eq!(m.mean(), None);
+    }
+
+    #[test]
+    fn wrap180_range() {
+        assert_eq!(wrap180(190.0), -170.0);
+        assert_eq!(wrap180(-180.0), -180.0);
+        assert_eq!(wrap180(180.0), -180.0);
+        assert_eq!(wrap180(359.0), -1.0);
+    }
+}

@@ -1,0 +1,347 @@
+//! `magfix report`: one self-contained HTML file (inline SVG, no script, no
+//! network) showing, for every correction group, what each stage of the
+//! pipeline did and how the methods compare.
+//!
+//! Per group the report holds a summary table (parameters ± σ, counts,
+//! warnings), a method comparison, and six figures:
+//!
+//! 1. the DBSCAN k-distance curve with the chosen eps;
+//! 2. the raw (Bx, By) samples with the screened-out samples highlighted by
+//!    kind (and the truth kinds when the input carries an `outlier_kind`
+//!    column);
+//! 3. the radial correction: raw samples with the fitted ellipse, and the
+//!    corrected (Bx, By);
+//! 4. the variance curve V(ΔBz) with its minimum and ±σ;
+//! 5. azimuth against toolface (a rotation test) or measured depth (a well),
+//!    raw, corrected by every method that ran, and the truth when known;
+//! 6. B-total and dip against the reference and its tolerance band.
+//!
+//! Every number comes from [`magfix::correct_group`] (the report runs the
+//! requested method, `none`, and by default also `paper` and `auto`); a
+//! method that refuses a group is listed with its reason. Point clouds are
+//! decimated deterministically so that a million-row input gives a report of
+//! a few megabytes; each caption says how many points were drawn.
+//!
+//! The pure entry point is [`render_report`]; [`run_report`] adds reading
+//! the files, progress on a terminal and the atomic write.
+//!
+//! ```
+//! use magfix::core::{forward, Reference, TrueAttitude};
+//! use magfix_cli::report::{render_report, GroupData, ReportInput};
+//! let reference = Reference::new(50_000.0, 60.0)?;
+//! let records = (0..36)
+//!     .map(|i| magfix::core::SurveyRecord {
+//!         row: i,
+//!         station: None,
+//!         md: None,
+//!         sample: forward(&TrueAttitude { inc_deg: 30.0, azi_deg: 45.0, gtf_deg: 10.0 * i as f64 }, &reference, 1.0),
+//!     })
+//!     .collect();
+//! let mut input = ReportInput::new("example <1>.csv", vec![GroupData::new("rot", records)]);
+//! input.options.reference = Some(reference);
+//! let html = render_report(&input)?;
+//! assert!(html.starts_with("<!DOCTYPE html>"));
+//! assert!(html.contains("example &lt;1&gt;.csv"));
+//! assert!(html.contains("<svg"));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod data;
+mod extract;
+mod html;
+mod svg;
+
+pub use data::{
+    read_report_input, GroupData, GroupTruth, TruthKinds, AZI_TRUTH_COLUMNS, OUTLIER_KIND_COLUMNS, TRUTH_FILE_AZI_COLUMNS,
+    TRUTH_FILE_KIND_COLUMNS,
+};
+pub use html::escape;
+
+use crate::input::{InputError, ReadOptions};
+use crate::run::InputSource;
+use magfix::{CorrectOptions, Method, PipelineError};
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+
+/// Default cap on the points of one scatter layer (the clean samples of the
+/// (Bx, By) figures). Screened-out samples are kept in addition, up to
+/// [`DEFAULT_MAX_POINTS`] / 2.
+pub const DEFAULT_MAX_POINTS: usize = 4000;
+
+/// How figure 5 and 6 place the stations along the x axis.
+///
+/// ```
+/// use magfix_cli::report::XAxis;
+/// assert_eq!("toolface".parse::<XAxis>(), Ok(XAxis::Toolface));
+/// assert_eq!(XAxis::default(), XAxis::Auto);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum XAxis {
+    /// Toolface for a rotation test (few inclinations, many toolfaces),
+    /// measured depth (or row order) for a well.
+    #[default]
+    Auto,
+    /// Gravity toolface.
+    Toolface,
+    /// Measured depth (`md` column; row order where it is missing).
+    Md,
+    /// Order of the rows in the file.
+    Row,
+}
+
+impl std::str::FromStr for XAxis {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "auto" => Ok(XAxis::Auto),
+            "toolface" | "gtf" => Ok(XAxis::Toolface),
+            "md" | "depth" => Ok(XAxis::Md),
+            "row" => Ok(XAxis::Row),
+            other => Err(format!("unknown x axis '{other}' (expected auto, toolface, md or row)")),
+        }
+    }
+}
+
+/// Everything [`render_report`] needs: the groups and the options of the run.
+///
+/// ```
+/// use magfix_cli::report::ReportInput;
+/// let input = ReportInput::new("survey.csv", Vec::new());
+/// assert_eq!(input.options.method, magfix::Method::Auto);
+/// assert_eq!(input.compare, vec![magfix::Method::Paper, magfix::Method::Auto]);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportInput {
+    /// Name of the input shown in the report (file name or "standard input").
+    pub source_name: String,
+    /// The groups, in file order.
+    pub groups: Vec<GroupData>,
+    /// Options of the requested run (its method is the report's main method).
+    pub options: CorrectOptions,
+    /// Methods run in addition to the requested one and `none` (duplicates
+    /// are ignored).
+    pub compare: Vec<Method>,
+    /// The x axis of figures 5 and 6.
+    pub x_axis: XAxis,
+    /// Cap on the points of one scatter layer (at least 100 is used).
+    pub max_points: usize,
+    /// Where the reference came from, for the report's header (e.g.
+    /// "--field-nt/--dip-deg" or "WMM2025 at 60°N 5°E, 2025-06-01").
+    pub reference_note: String,
+    /// The truth file joined to the input, when one was.
+    pub truth_source: Option<String>,
+}
+
+impl ReportInput {
+    /// An input with the default options: method `auto`, compared with
+    /// `paper` and `auto`, x axis chosen per group, [`DEFAULT_MAX_POINTS`].
+    pub fn new(source_name: impl Into<String>, groups: Vec<GroupData>) -> Self {
+        Self {
+            source_name: source_name.into(),
+            groups,
+            options: CorrectOptions::default(),
+            compare: vec![Method::Paper, Method::Auto],
+            x_axis: XAxis::Auto,
+            max_points: DEFAULT_MAX_POINTS,
+            reference_note: String::new(),
+            truth_source: None,
+        }
+    }
+
+    /// The methods run, in the order the report lists them: `none` (the raw
+    /// data), the requested method, then the compared ones.
+    ///
+    /// ```
+    /// use magfix::Method;
+    /// let mut input = magfix_cli::report::ReportInput::new("x", Vec::new());
+    /// input.options.method = Method::Msa;
+    /// assert_eq!(input.methods(), vec![Method::None, Method::Msa, Method::Paper, Method::Auto]);
+    /// ```
+    pub fn methods(&self) -> Vec<Method> {
+        let mut out = vec![Method::None];
+        for m in std::iter::once(self.options.method).chain(self.compare.iter().copied()) {
+            if !out.contains(&m) {
+                out.push(m);
+            }
+        }
+        out
+    }
+}
+
+/// Errors of building a report.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReportError {
+    /// Reading or parsing the survey.
+    #[error("{name}: {source}")]
+    Input {
+        /// File name.
+        name: String,
+        /// What went wrong.
+        source: InputError,
+    },
+    /// Reading the truth file, or joining it to the survey.
+    #[error("truth file {name}: {why}")]
+    Truth {
+        /// File name.
+        name: String,
+        /// What went wrong.
+        why: String,
+    },
+    /// A group cannot be shown at all: even the uncorrected attitude (`none`)
+    /// failed (a bad record, an unknown G unit).
+    #[error("{}", match .line { Some(l) => format!("line {l}: {source}"), None => source.to_string() })]
+    Pipeline {
+        /// Line of the record concerned, when known.
+        line: Option<u64>,
+        /// The pipeline's error.
+        source: PipelineError,
+    },
+    /// Drawing a figure failed (a plotters error).
+    #[error("cannot draw figure '{figure}': {why}")]
+    Plot {
+        /// Figure name.
+        figure: String,
+        /// The backend's message.
+        why: String,
+    },
+    /// Writing the report.
+    #[error("cannot write the report: {0}")]
+    Write(#[source] std::io::Error),
+}
+
+/// The options of `magfix report` that are its own. The subcommand
+/// flattens them next to the shared input, method and reference options of
+/// the other commands; those arrive in [`run_report`] as a [`ReadOptions`]
+/// and a resolved [`CorrectOptions`].
+///
+/// ```
+/// use clap::Parser;
+/// #[derive(Parser)]
+/// struct Cli {
+///     #[command(flatten)]
+///     args: magfix_cli::report::ReportArgs,
+/// }
+/// let cli = Cli::parse_from(["magfix", "-o", "r.html", "--compare", "paper,msa", "--x-axis", "md"]);
+/// assert_eq!(cli.args.output.as_deref(), Some(std::path::Path::new("r.html")));
+/// assert_eq!(cli.args.compare, vec![magfix::Method::Paper, magfix::Method::Msa]);
+/// assert_eq!(cli.args.x_axis, magfix_cli::report::XAxis::Md);
+/// let cli = Cli::parse_from(["magfix"]);
+/// assert_eq!(cli.args.compare, vec![magfix::Method::Paper, magfix::Method::Auto]);
+/// ```
+#[derive(Debug, Clone, clap::Args)]
+#[command(next_help_heading = "Report")]
+pub struct ReportArgs {
+    /// Output HTML file; written only when the report succeeds. Default: standard output.
+    #[arg(short = 'o', long, value_name = "OUT.html")]
+    pub output: Option<PathBuf>,
+    /// Methods run besides the requested one and none, for comparison (comma-separated).
+    #[arg(long, value_name = "M,...", value_delimiter = ',', default_value = "paper,auto")]
+    pub compare: Vec<Method>,
+    /// Run only the requested method and none.
+    #[arg(long)]
+    pub no_compare: bool,
+    /// Truth CSV with the same data rows as the input (e.g. from `magfix simulate --truth`):
+    /// true azimuths (true_azi_deg, ...) and outlier kinds (outlier_kind) are drawn and compared.
+    #[arg(long, value_name = "TRUTH.csv")]
+    pub truth: Option<PathBuf>,
+    /// x axis of the azimuth and QC figures: auto (toolface for a rotation test, md or row
+    /// order for a well), toolface, md or row.
+    #[arg(long, value_name = "AXIS", default_value = "auto")]
+    pub x_axis: XAxis,
+    /// Largest number of points drawn per scatter layer (decimated evenly, deterministic).
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_POINTS)]
+    pub max_points: usize,
+}
+
+/// Progress of a report: one tick per method run on a group.
+pub(crate) trait Progress: Sync {
+    fn tick(&self, msg: &str);
+}
+
+struct NoProgress;
+impl Progress for NoProgress {
+    fn tick(&self, _: &str) {}
+}
+
+impl Progress for indicatif::ProgressBar {
+    fn tick(&self, msg: &str) {
+        self.set_message(msg.to_string());
+        self.inc(1);
+    }
+}
+
+/// Renders the report of `input` as one HTML document.
+///
+/// Runs every method of [`ReportInput::methods`] on every group with
+/// [`magfix::correct_group`]; refusals are shown, not returned. Errors only
+/// when a group cannot be shown at all ([`ReportError::Pipeline`]) or a
+/// figure cannot be drawn.
+pub fn render_report(input: &ReportInput) -> Result<String, ReportError> {
+    render_with(input, &NoProgress)
+}
+
+fn render_with(input: &ReportInput, progress: &dyn Progress) -> Result<String, ReportError> {
+    use rayon::prelude::*;
+    let methods = input.methods();
+    let groups: Vec<extract::GroupReport> = input
+        .groups
+        .par_iter()
+        .map(|g| extract::prepare(g, input, &methods, progress))
+        .collect::<Result<_, _>>()?;
+    html::page(input, &methods, &groups)
+}
+
+/// `magfix report`: reads the survey (and the `--truth` file), renders the
+/// report with `options` (the requested method, reference, screening and QC
+/// options) and writes it atomically to `-o` (or standard output).
+/// `reference_note` says where the reference came from, for the header.
+/// Shows a progress bar on standard error when it is a terminal, nothing
+/// otherwise.
+///
+/// ```
+/// use magfix_cli::report::{run_report, ReportArgs};
+/// use magfix_cli::run::InputSource;
+/// let dir = tempfile::tempdir()?;
+/// let input = dir.path().join("in.csv");
+/// std::fs::write(&input, "gx,gy,gz,bx,by,bz\n0,-0.5,0.8660254,20000,0,40000\n")?;
+/// let out = dir.path().join("r.html");
+/// let args = ReportArgs { output: Some(out.clone()), compare: Vec::new(), no_compare: true, truth: None,
+///                         x_axis: Default::default(), max_points: 4000 };
+/// let opts = magfix::CorrectOptions { method: magfix::Method::None, ..Default::default() };
+/// run_report(&InputSource::Path(input), Default::default(), &args, opts, "")?;
+/// assert!(std::fs::read_to_string(&out)?.contains("</html>"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn run_report(
+    source: &InputSource,
+    read: ReadOptions,
+    args: &ReportArgs,
+    options: CorrectOptions,
+    reference_note: &str,
+) -> Result<(), ReportError> {
+    let mut input = read_report_input(source, read, args.truth.as_deref())?;
+    input.options = options;
+    input.reference_note = reference_note.to_string();
+    input.compare = if args.no_compare { Vec::new() } else { args.compare.clone() };
+    input.x_axis = args.x_axis;
+    input.max_points = args.max_points;
+    let steps = (input.groups.len() * input.methods().len()) as u64;
+    let html = if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(steps);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("report {bar:30} {pos}/{len} method runs  {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        let out = render_with(&input, &bar);
+        bar.finish_and_clear();
+        out?
+    } else {
+        render_with(&input, &NoProgress)?
+    };
+    let out = args.output.as_deref().filter(|p| p.as_os_str() != "-");
+    let mut sink = crate::output::Sink::create(out).map_err(ReportError::Write)?;
+    sink.write_all(html.as_bytes()).map_err(ReportError::Write)?;
+    sink.finish().map_err(ReportError::Write)?;
+    Ok(())
+}

@@ -1,0 +1,301 @@
+//! Running the correction over a survey file: read batches of whole groups,
+//! correct the groups of a batch in parallel, format the rows in parallel,
+//! write them in input order — while the next batch is being read.
+//!
+//! Output does not depend on the thread count: batches are cut by input size
+//! only, each group is corrected on its own, and rows are written in input
+//! order.
+//!
+//! When the groups of a file are contiguous the run streams: memory is
+//! bounded by the batch size (or the largest group). When a group reappears
+//! after its batch was written, the file is read again whole if the input can
+//! be reopened and the output rewound (a file read into a file); otherwise
+//! the run stops with [`InputError::GroupReappears`]. Files smaller than one
+//! batch are always read whole, so this only matters for large inputs.
+//!
+//! ```
+//! use magfix::{CorrectOptions, Method};
+//! use magfix_cli::run::{run, InputSource, RunOptions};
+//! use magfix_cli::output::Sink;
+//! let dir = tempfile::tempdir()?;
+//! let input = dir.path().join("in.csv");
+//! std::fs::write(&input, "gx,gy,gz,bx,by,bz\n0,0,1,20000,0,40000\n")?;
+//! let out = dir.path().join("out.csv");
+//! let mut sink = Sink::create(Some(&out))?;
+//! let opts = RunOptions { correct: CorrectOptions { method: Method::None, ..Default::default() }, ..Default::default() };
+//! let result = run(&InputSource::Path(input), &mut sink, &opts)?;
+//! sink.finish()?;
+//! assert_eq!(result.rows, 1);
+//! assert_eq!(result.summaries[0].n_samples, 1);
+//! assert!(std::fs::read_to_string(&out)?.starts_with("gx,gy,gz,bx,by,bz,inc_deg,"));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use crate::input::{Batch, InputError, Mode, ReadOptions, SurveyReader, DEFAULT_BATCH_BYTES};
+use crate::output::{header_line, push_row, Sink, ADDED_COLUMNS};
+use magfix::{correct_group, CorrectOptions, GroupOutcome, GroupSummary, PipelineError};
+use rayon::prelude::*;
+use std::io::{self, Read, Write};
+use std::path::PathBuf;
+
+/// Rows formatted per parallel task.
+const FORMAT_CHUNK: usize = 4096;
+
+/// Where the survey comes from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum InputSource {
+    /// Standard input (`-`).
+    Stdin,
+    /// A file.
+    Path(PathBuf),
+}
+
+impl InputSource {
+    /// `-` is standard input, anything else a path.
+    ///
+    /// ```
+    /// use magfix_cli::run::InputSource;
+    /// assert_eq!(InputSource::from_arg("-".as_ref()), InputSource::Stdin);
+    /// ```
+    pub fn from_arg(arg: &std::path::Path) -> Self {
+        if arg.as_os_str() == "-" {
+            InputSource::Stdin
+        } else {
+            InputSource::Path(arg.to_path_buf())
+        }
+    }
+
+    /// The name used in messages.
+    ///
+    /// ```
+    /// # use magfix_cli::run::InputSource;
+    /// assert_eq!(InputSource::Stdin.name(), "standard input");
+    /// ```
+    pub fn name(&self) -> String {
+        match self {
+            InputSource::Stdin => "standard input".to_string(),
+            InputSource::Path(p) => p.display().to_string(),
+        }
+    }
+
+    /// Opens the source.
+    pub fn open(&self) -> io::Result<Box<dyn Read + Send>> {
+        match self {
+            InputSource::Stdin => Ok(Box::new(io::stdin())),
+            InputSource::Path(p) => Ok(Box::new(std::fs::File::open(p)?)),
+        }
+    }
+
+    /// `true` when it can be read a second time.
+    pub fn reopenable(&self) -> bool {
+        matches!(self, InputSource::Path(_))
+    }
+}
+
+/// Options of [`run`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    /// Delimiter and grouping (the mode is chosen by [`run`] from
+    /// `batch_bytes`).
+    pub read: ReadOptions,
+    /// Input bytes per streaming batch.
+    pub batch_bytes: usize,
+    /// Correction options.
+    pub correct: CorrectOptions,
+    /// Leave rows flagged as noise out of the output.
+    pub drop_noise: bool,
+    /// Write the header and rows to the sink (`false` for QC only).
+    pub write_rows: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            read: ReadOptions::default(),
+            batch_bytes: DEFAULT_BATCH_BYTES,
+            correct: CorrectOptions::default(),
+            drop_noise: false,
+            write_rows: true,
+        }
+    }
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RunOutput {
+    /// One summary per group, in order of first appearance.
+    pub summaries: Vec<GroupSummary>,
+    /// Data rows read.
+    pub rows: usize,
+    /// Rows written.
+    pub rows_written: usize,
+    /// Set when groups were not contiguous and the file was read again
+    /// whole: the group and line where that was found.
+    pub restarted: Option<(String, u64)>,
+}
+
+/// Errors of a run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    /// Reading or parsing the input.
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// A group could not be corrected.
+    #[error("{}", pipeline_message(.line, .source))]
+    Pipeline {
+        /// Line of the row concerned, when the error names one.
+        line: Option<u64>,
+        /// The pipeline's error.
+        source: PipelineError,
+    },
+    /// An input column has the name of an added column.
+    #[error("column '{name}' (field {field}) has the name of a column magfix adds to the output; rename or remove it (is this file already a magfix output?)")]
+    ColumnClash {
+        /// The column name.
+        name: String,
+        /// 1-based field number.
+        field: usize,
+    },
+    /// The pipeline returned a different number of rows than records.
+    #[error("internal error: group '{group}' has {records} records but the correction returned {rows} rows")]
+    RowCount {
+        /// Group label.
+        group: String,
+        /// Records in.
+        records: usize,
+        /// Rows out.
+        rows: usize,
+    },
+    /// Writing the output.
+    #[error("cannot write the output: {0}")]
+    Write(#[source] io::Error),
+    /// Opening the input.
+    #[error("cannot open: {0}")]
+    Open(#[source] io::Error),
+}
+
+fn pipeline_message(line: &Option<u64>, e: &PipelineError) -> String {
+    match (line, e) {
+        (Some(l), PipelineError::BadRecord { group, source, .. }) => {
+            format!("line {l} (group '{group}'): {source}")
+        }
+        (Some(l), e) => format!("line {l}: {e}"),
+        (None, e) => e.to_string(),
+    }
+}
+
+/// Reads `input`, corrects every group, writes the rows to `sink` (when
+/// `opts.write_rows`) and returns the summaries. See the [module docs](self).
+pub fn run(input: &InputSource, sink: &mut Sink, opts: &RunOptions) -> Result<RunOutput, RunError> {
+    let mode = Mode::Stream { batch_bytes: opts.batch_bytes.max(1) };
+    match run_once(input, sink, opts, mode) {
+        Err(RunError::Input(InputError::GroupReappears { group, line, .. }))
+            if input.reopenable() && sink.can_rewind() =>
+        {
+            sink.rewind().map_err(RunError::Write)?;
+            let mut out = run_once(input, sink, opts, Mode::Whole)?;
+            out.restarted = Some((group, line));
+            Ok(out)
+        }
+        other => other,
+    }
+}
+
+fn run_once(
+    input: &InputSource,
+    sink: &mut Sink,
+    opts: &RunOptions,
+    mode: Mode,
+) -> Result<RunOutput, RunError> {
+    let src = input.open().map_err(RunError::Open)?;
+    let mut reader = SurveyReader::new(src, ReadOptions { mode, ..opts.read.clone() })?;
+    let header = reader.header();
+    if opts.write_rows {
+        for (i, n) in header.names.iter().enumerate() {
+            if ADDED_COLUMNS.iter().any(|c| c.eq_ignore_ascii_case(n)) {
+                return Err(RunError::ColumnClash { name: n.clone(), field: i + 1 });
+            }
+        }
+        sink.write_all(&header_line(&header.raw, opts.read.delimiter)).map_err(RunError::Write)?;
+    }
+    let mut out = RunOutput::default();
+    let mut next = reader.next_batch()?;
+    while let Some(batch) = next {
+        let (read, done) =
+            rayon::join(|| reader.next_batch(), || process(&batch, sink, opts, &mut out));
+        done?;
+        next = read?;
+    }
+    Ok(out)
+}
+
+/// Corrects every group of a batch (in parallel); outcomes in group order.
+///
+/// Errors name the line of the row concerned.
+pub fn correct_batch(batch: &Batch, opts: &CorrectOptions) -> Result<Vec<GroupOutcome>, RunError> {
+    let results: Vec<Result<GroupOutcome, PipelineError>> =
+        batch.groups.par_iter().map(|g| correct_group(&g.label, &g.records, opts)).collect();
+    let mut outcomes = Vec::with_capacity(results.len());
+    for (g, r) in batch.groups.iter().zip(results) {
+        let o = r.map_err(|e| {
+            let line = match &e {
+                PipelineError::BadRecord { row, .. } => batch.line_of_row(*row),
+                _ => None,
+            };
+            RunError::Pipeline { line, source: e }
+        })?;
+        if o.rows.len() != g.records.len() {
+            return Err(RunError::RowCount {
+                group: g.label.clone(),
+                records: g.records.len(),
+                rows: o.rows.len(),
+            });
+        }
+        outcomes.push(o);
+    }
+    Ok(outcomes)
+}
+
+/// Formats the output rows of a batch, in input order, as chunks of bytes
+/// (formatted in parallel). `outcomes` must come from [`correct_batch`] on
+/// the same batch.
+pub fn format_batch(batch: &Batch, outcomes: &[GroupOutcome], delimiter: u8, drop_noise: bool) -> Vec<Vec<u8>> {
+    let n = batch.len();
+    let chunks = n.div_ceil(FORMAT_CHUNK);
+    (0..chunks)
+        .into_par_iter()
+        .map(|c| {
+            let lo = c * FORMAT_CHUNK;
+            let hi = (lo + FORMAT_CHUNK).min(n);
+            let mut buf = Vec::with_capacity((hi - lo) * 256);
+            for i in lo..hi {
+                let (g, k) = batch.row_group(i);
+                let r = &outcomes[g].rows[k];
+                if drop_noise && r.noise {
+                    continue;
+                }
+                push_row(&mut buf, batch.raw_row(i), r, delimiter);
+            }
+            buf
+        })
+        .collect()
+}
+
+fn process(batch: &Batch, sink: &mut Sink, opts: &RunOptions, out: &mut RunOutput) -> Result<(), RunError> {
+    let outcomes = correct_batch(batch, &opts.correct)?;
+    out.rows += batch.len();
+    if opts.write_rows {
+        let chunks = format_batch(batch, &outcomes, opts.read.delimiter, opts.drop_noise);
+        for c in &chunks {
+            sink.write_all(c).map_err(RunError::Write)?;
+        }
+        out.rows_written += if opts.drop_noise {
+            outcomes.iter().map(|o| o.rows.iter().filter(|r| !r.noise).count()).sum()
+        } else {
+            batch.len()
+        };
+    }
+    out.summaries.extend(outcomes.into_iter().map(|o| o.summary));
+    Ok(())
+}

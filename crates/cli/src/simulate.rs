@@ -1,0 +1,198 @@
+//! `magfix simulate`: argument mapping and the CSV/JSON writers. The
+//! numerics are `magfix::simulate`.
+
+use crate::args::{SimCommonArgs, SimErrorArgs, SimRotationArgs, SimWellArgs, SimulateCommand};
+use anyhow::{Context, Result};
+use magfix::core::{GUnit, Reference};
+use magfix::simulate::{
+    simulate_rotation, simulate_well, Disturbance, ErrorSpec, HardIronSpec, RotationSpec, Simulation, WellSpec,
+};
+use magfix_cli::num::{push_angle, push_fixed};
+use magfix_cli::output::Sink;
+use std::io::Write;
+use std::path::Path;
+
+fn errors(e: &SimErrorArgs, default_spikes: f64, default_bursts: usize) -> ErrorSpec {
+    ErrorSpec {
+        hard_iron: if e.hard_iron_random {
+            HardIronSpec::Random {
+                radial_max_nt: e.hard_iron_radial_max_nt,
+                axial_min_nt: e.hard_iron_axial_range_nt[0],
+                axial_max_nt: e.hard_iron_axial_range_nt[1],
+            }
+        } else {
+            HardIronSpec::Fixed(e.hard_iron_nt)
+        },
+        soft_iron_scale: e.soft_iron_scale,
+        soft_iron_cross: e.soft_iron_cross,
+        noise_nt: e.noise_nt,
+        noise_g: e.noise_g,
+        spike_fraction: e.spike_fraction.unwrap_or(default_spikes),
+        spike_nt: e.spike_nt,
+        bursts: e.bursts.unwrap_or(default_bursts),
+        burst_len: e.burst_len,
+        burst_nt: e.burst_nt,
+    }
+}
+
+fn reference(c: &SimCommonArgs) -> Result<Reference> {
+    Reference::new(c.field_nt, c.dip_deg).context("--field-nt/--dip-deg")
+}
+
+/// Decimals of the G columns: ~1e-7 g in either unit.
+fn g_decimals(u: GUnit) -> usize {
+    match u {
+        GUnit::G => 7,
+        GUnit::Mps2 => 6,
+    }
+}
+
+/// The readings CSV.
+fn readings_csv(sim: &Simulation, g_unit: GUnit, well: bool) -> Vec<u8> {
+    let mut out = Vec::with_capacity(sim.rows.len() * 96);
+    out.extend_from_slice(if well {
+        b"group,station,md,gx,gy,gz,bx,by,bz\n"
+    } else {
+        b"group,station,sample,gx,gy,gz,bx,by,bz\n"
+    });
+    let gd = g_decimals(g_unit);
+    for r in &sim.rows {
+        out.extend_from_slice(sim.groups[r.group].as_bytes());
+        out.push(b',');
+        out.extend_from_slice(r.station.to_string().as_bytes());
+        out.push(b',');
+        match (well, r.md) {
+            (true, Some(md)) => push_fixed(&mut out, md, 3),
+            (true, None) => {}
+            (false, _) => out.extend_from_slice(r.sample.to_string().as_bytes()),
+        }
+        for v in r.reading.g.iter() {
+            out.push(b',');
+            push_fixed(&mut out, *v, gd);
+        }
+        for v in r.reading.b.iter() {
+            out.push(b',');
+            push_fixed(&mut out, *v, 3);
+        }
+        out.push(b'\n');
+    }
+    out
+}
+
+/// The truth CSV, row by row with the readings.
+fn truth_csv(sim: &Simulation, well: bool) -> Vec<u8> {
+    let mut out = Vec::with_capacity(sim.rows.len() * 110);
+    out.extend_from_slice(if well { b"group,station,md" } else { b"group,station,sample" });
+    out.extend_from_slice(
+        b",inc_deg,azi_deg,gtf_deg,outlier,kind,azi_noise_only_deg,offset_x_nt,offset_y_nt,offset_z_nt\n",
+    );
+    for (r, t) in sim.rows.iter().zip(&sim.truth) {
+        out.extend_from_slice(sim.groups[r.group].as_bytes());
+        out.push(b',');
+        out.extend_from_slice(r.station.to_string().as_bytes());
+        out.push(b',');
+        match (well, r.md) {
+            (true, Some(md)) => push_fixed(&mut out, md, 3),
+            (true, None) => {}
+            (false, _) => out.extend_from_slice(r.sample.to_string().as_bytes()),
+        }
+        out.push(b',');
+        push_fixed(&mut out, t.attitude.inc_deg, 6);
+        out.push(b',');
+        push_angle(&mut out, t.attitude.azi_deg, 6);
+        out.push(b',');
+        push_angle(&mut out, t.attitude.gtf_deg, 6);
+        out.push(b',');
+        out.extend_from_slice(if t.kind == magfix::simulate::OutlierKind::None { b"false" } else { b"true" });
+        out.push(b',');
+        out.extend_from_slice(t.kind.as_str().as_bytes());
+        out.push(b',');
+        if let Some(a) = t.azi_noise_only_deg {
+            push_angle(&mut out, a, 6);
+        }
+        for v in t.offset_nt {
+            out.push(b',');
+            push_fixed(&mut out, v, 3);
+        }
+        out.push(b'\n');
+    }
+    out
+}
+
+fn create(p: &Path) -> Result<Sink> {
+    Sink::create(Some(p)).with_context(|| format!("cannot create {}", p.display()))
+}
+
+/// Writes the files of a simulation; each appears only when all were
+/// written.
+fn write(sim: &Simulation, c: &SimCommonArgs, well: bool) -> Result<()> {
+    let mut pending = Vec::new();
+    if let Some(p) = &c.truth {
+        let mut s = create(p)?;
+        s.write_all(&truth_csv(sim, well)).with_context(|| format!("cannot write {}", p.display()))?;
+        pending.push((s, p.display().to_string()));
+    }
+    if let Some(p) = &c.params {
+        let mut s = create(p)?;
+        let mut j = serde_json::to_vec_pretty(&sim.params).context("cannot encode the parameters")?;
+        j.push(b'\n');
+        s.write_all(&j).with_context(|| format!("cannot write {}", p.display()))?;
+        pending.push((s, p.display().to_string()));
+    }
+    let mut s = Sink::create(c.output.as_deref()).context("cannot create the output")?;
+    s.write_all(&readings_csv(sim, c.g_unit, well)).context("cannot write the readings")?;
+    s.finish().context("cannot write the readings")?;
+    for (s, name) in pending {
+        s.finish().with_context(|| format!("cannot write {name}"))?;
+    }
+    Ok(())
+}
+
+fn rotation(a: &SimRotationArgs) -> Result<()> {
+    let c = &a.common;
+    let spec = RotationSpec {
+        reference: reference(c)?,
+        g_unit: c.g_unit,
+        inc_deg: a.inc_deg,
+        azimuths_deg: a.azimuths_deg.clone(),
+        toolface_step_deg: a.toolface_step_deg,
+        toolface_start_deg: a.toolface_start_deg,
+        samples_per_station: a.samples_per_station,
+        errors: errors(&c.errors, 0.006, 1),
+    };
+    let sim = simulate_rotation(&spec, c.seed)?;
+    write(&sim, c, false)
+}
+
+fn well(a: &SimWellArgs) -> Result<()> {
+    let c = &a.common;
+    let spec = WellSpec {
+        reference: reference(c)?,
+        g_unit: c.g_unit,
+        stations: a.stations,
+        runs: a.runs,
+        md_start_m: a.md_start_m,
+        md_step_m: a.md_step_m,
+        start_inc_deg: a.start_inc_deg,
+        build_deg_per_30m: a.build_deg_per_30m,
+        max_inc_deg: a.max_inc_deg,
+        start_azi_deg: a.start_azi_deg,
+        turn_deg_per_30m: a.turn_deg_per_30m,
+        disturbance: (a.disturbed_stations > 0).then_some(Disturbance {
+            start: a.disturbed_start,
+            count: a.disturbed_stations,
+            ned_nt: a.disturbed_ned_nt,
+        }),
+        errors: errors(&c.errors, 0.0, 0),
+    };
+    let sim = simulate_well(&spec, c.seed)?;
+    write(&sim, c, true)
+}
+
+/// `magfix simulate`.
+pub fn command(c: &SimulateCommand) -> Result<()> {
+    match c {
+        SimulateCommand::Rotation(a) => rotation(a),
+        SimulateCommand::Well(a) => well(a),
+    }
+}

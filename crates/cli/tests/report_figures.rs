@@ -1,0 +1,340 @@
+//! Tests of `magfix report`: the HTML's SVGs parse as XML, every figure is
+//! there with its title, axis labels (with units) and legend entries, for a
+//! rotation test and a well simulated by `magfix simulate`; input text is
+//! escaped; point clouds are decimated; refusals are shown; and (ignored by
+//! default, `render` in the name) headless Chromium draws a non-blank page.
+//!
+//! Set `MAGFIX_REPORT_KEEP=DIR` to keep the generated reports (and the
+//! screenshot) in DIR for a look in a browser.
+
+use magfix::{CorrectOptions, Method};
+use magfix_cli::input::ReadOptions;
+use magfix_cli::report::{render_report, run_report, GroupData, ReportArgs, ReportInput, XAxis};
+use magfix_cli::run::InputSource;
+use magfix_core::{forward, Reference, SurveyRecord, TrueAttitude};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The simulator's default field (`magfix simulate`: F 50 000 nT, dip 65°).
+fn sim_reference() -> Reference {
+    Reference::new(50_000.0, 65.0).unwrap()
+}
+
+fn magfix() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_magfix"))
+}
+
+fn keep(path: &Path) {
+    if let Ok(dir) = std::env::var("MAGFIX_REPORT_KEEP") {
+        let dir = PathBuf::from(dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::copy(path, dir.join(path.file_name().unwrap())).unwrap();
+    }
+}
+
+/// Runs `magfix simulate <args>` writing `name.csv` and `name_truth.csv`.
+fn simulate(dir: &Path, name: &str, args: &[&str]) -> (PathBuf, PathBuf) {
+    let csv = dir.join(format!("{name}.csv"));
+    let truth = dir.join(format!("{name}_truth.csv"));
+    let out = magfix()
+        .arg("simulate")
+        .args(args)
+        .arg("-o")
+        .arg(&csv)
+        .arg("--truth")
+        .arg(&truth)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "simulate failed: {}", String::from_utf8_lossy(&out.stderr));
+    (csv, truth)
+}
+
+fn report_args(output: &Path, truth: Option<&Path>) -> ReportArgs {
+    ReportArgs {
+        output: Some(output.to_path_buf()),
+        compare: vec![Method::Paper, Method::Auto],
+        no_compare: false,
+        truth: truth.map(Path::to_path_buf),
+        x_axis: XAxis::Auto,
+        max_points: 4000,
+    }
+}
+
+fn options(method: Method, reference: Option<Reference>) -> CorrectOptions {
+    CorrectOptions { method, reference, ..CorrectOptions::default() }
+}
+
+/// Writes the report of `csv` and returns its text.
+fn report(csv: &Path, out: &Path, truth: Option<&Path>, method: Method, reference: Option<Reference>) -> String {
+    run_report(
+        &InputSource::Path(csv.to_path_buf()),
+        ReadOptions::default(),
+        &report_args(out, truth),
+        options(method, reference),
+        "test",
+    )
+    .unwrap();
+    keep(out);
+    std::fs::read_to_string(out).unwrap()
+}
+
+/// The `<svg>…</svg>` documents of the page.
+fn svgs(html: &str) -> Vec<&str> {
+    let mut out = Vec::new();
+    let mut rest = html;
+    while let Some(i) = rest.find("<svg") {
+        let end = rest[i..].find("</svg>").expect("unclosed svg") + i + "</svg>".len();
+        out.push(&rest[i..end]);
+        rest = &rest[end..];
+    }
+    out
+}
+
+/// The `<figure id=ID>` element's HTML.
+fn figure<'a>(html: &'a str, id: &str) -> &'a str {
+    let start = html.find(&format!("<figure id=\"{id}\"")).unwrap_or_else(|| panic!("no figure {id}"));
+    let end = html[start..].find("</figure>").unwrap() + start;
+    &html[start..end]
+}
+
+/// Every text of the figure's SVG (titles, axis labels, ticks, legend),
+/// parsed as XML; panics when the figure has no SVG.
+fn svg_texts(fig: &str) -> Vec<String> {
+    let svg = svgs(fig);
+    assert_eq!(svg.len(), 1, "the figure has no drawing: {}", &fig[..fig.len().min(600)]);
+    let doc = roxmltree::Document::parse(svg[0]).expect("SVG is well-formed XML");
+    assert_eq!(doc.root_element().tag_name().name(), "svg");
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| n.text().unwrap_or("").trim().to_string())
+        .collect()
+}
+
+fn assert_texts(fig_id: &str, texts: &[String], wanted: &[&str]) {
+    for w in wanted {
+        assert!(texts.iter().any(|t| t.contains(w)), "figure {fig_id}: no text containing '{w}' among {texts:?}");
+    }
+}
+
+/// All SVGs of a page parse, and the page has the six figures of each group.
+fn check_page(html: &str, n_groups: usize) {
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    assert!(html.trim_end().ends_with("</html>"));
+    assert!(!html.contains("<script"), "the report needs no JavaScript");
+    assert!(!html.contains("http://") || html.matches("http://").count() == html.matches("xmlns=\"http://www.w3.org/2000/svg\"").count(),
+        "no network references besides the SVG namespace");
+    for s in svgs(html) {
+        roxmltree::Document::parse(s).unwrap_or_else(|e| panic!("SVG does not parse: {e}"));
+    }
+    for g in 1..=n_groups {
+        for id in ["kdist", "raw-xy", "radial", "variance", "azimuth", "qc"] {
+            figure(html, &format!("g{g}-{id}"));
+        }
+    }
+}
+
+#[test]
+fn rotation_report_has_every_figure_with_labels() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, truth) = simulate(
+        dir.path(),
+        "rotation",
+        &["rotation", "--azimuths-deg", "60,330", "--samples-per-station", "6", "--seed", "5"],
+    );
+    let html = report(&csv, &dir.path().join("rotation.html"), Some(&truth), Method::Paper, Some(sim_reference()));
+    check_page(&html, 2);
+    assert!(html.contains("Group azi060") && html.contains("Group azi330"));
+    assert!(html.contains("rotation test"));
+
+    let t = svg_texts(figure(&html, "g1-kdist"));
+    assert_texts(
+        "kdist",
+        &t,
+        &["k-distance curve (k = min_samples", "samples sorted by k-distance", "(nT)", "eps = ", "k-distance, "],
+    );
+    let t = svg_texts(figure(&html, "g1-raw-xy"));
+    assert_texts(
+        "raw-xy",
+        &t,
+        &["Screening by method paper", "Bx (nT)", "By (nT)", "kept samples", "DBSCAN noise", "Truth outlier kinds (column kind)", "truth spike", "truth burst"],
+    );
+    let t = svg_texts(figure(&html, "g1-radial"));
+    assert_texts(
+        "radial",
+        &t,
+        &["Raw samples and the fitted ellipse", "Corrected (Bx, By), method paper", "Bx corrected (nT)", "ellipse a = ", "centre (", "circle r = "],
+    );
+    let t = svg_texts(figure(&html, "g1-variance"));
+    assert_texts("variance", &t, &["V(ΔBz)", "trial axial correction ΔBz (nT)", "V (nT²)", "minimum: ΔBz = ", "±1σ = "]);
+    let t = svg_texts(figure(&html, "g1-azimuth"));
+    assert_texts(
+        "azimuth",
+        &t,
+        &["gravity toolface", "(°)", "magnetic azimuth (°)", "raw (none)", "corrected: paper", "corrected: auto", "truth", "Azimuth error against the truth", "azimuth − true azimuth (°)"],
+    );
+    let t = svg_texts(figure(&html, "g1-qc"));
+    assert_texts("qc", &t, &["B-total (nT)", "dip (°)", "tolerance ±300 nT", "tolerance ±0.45°", "reference 50000 nT", "reference 65.00°", "corrected: paper"]);
+    // Captions say how much was drawn.
+    assert!(figure(&html, "g1-raw-xy").contains("drawn"));
+    assert!(figure(&html, "g1-azimuth").contains("Drawn: 72 of 72 stations"));
+    // The comparison table has the truth columns.
+    assert!(html.contains("azimuth error vs truth"));
+    assert!(html.contains("truth outliers flagged / missed"));
+}
+
+#[test]
+fn well_report_uses_measured_depth() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, truth) = simulate(
+        dir.path(),
+        "well",
+        &["well", "--stations", "90", "--runs", "1", "--disturbed-stations", "6", "--disturbed-start", "40", "--seed", "2"],
+    );
+    let html = report(&csv, &dir.path().join("well.html"), Some(&truth), Method::Auto, Some(sim_reference()));
+    check_page(&html, 1);
+    assert!(html.contains("a well"));
+    let fig = figure(&html, "g1-azimuth");
+    assert!(fig.contains("Azimuth along the well"));
+    let t = svg_texts(fig);
+    assert_texts("azimuth", &t, &["measured depth, station mean (file units)", "magnetic azimuth (°)", "raw (none)", "corrected: auto", "truth"]);
+    let t = svg_texts(figure(&html, "g1-qc"));
+    assert_texts("qc", &t, &["measured depth", "B-total (nT)", "dip (°)", "tolerance ±300 nT"]);
+    // A figure that a well's methods do not produce is explained, not dropped.
+    for id in ["g1-kdist", "g1-raw-xy", "g1-radial", "g1-variance"] {
+        let f = figure(&html, id);
+        assert!(f.contains("<svg") || f.contains("not drawn"), "{id}");
+    }
+}
+
+fn rotation_records(n_stations: usize, per_station: usize) -> Vec<SurveyRecord> {
+    let reference = sim_reference();
+    let mut out = Vec::new();
+    for s in 0..n_stations {
+        for k in 0..per_station {
+            let gtf = 360.0 * s as f64 / n_stations as f64;
+            let mut sample = forward(&TrueAttitude { inc_deg: 30.0, azi_deg: 100.0, gtf_deg: gtf }, &reference, 1.0);
+            // A tool-frame hard iron and a deterministic ±10 nT wobble.
+            let w = ((s * 31 + k * 17) % 21) as f64 - 10.0;
+            sample.b += magfix_core::Vector3::new(150.0 + w, -90.0 - w, 500.0);
+            out.push(SurveyRecord { row: out.len(), station: Some(s as u32), md: None, sample });
+        }
+    }
+    out
+}
+
+#[test]
+fn input_text_is_escaped() {
+    let label = "<b>A&B</b> \"q\" 'x'";
+    let mut g = GroupData::new(label, rotation_records(24, 3));
+    g.stations = (0..24).map(|i| format!("<st{i}>")).collect();
+    let mut input = ReportInput::new("file<&>.csv", vec![g]);
+    input.options = options(Method::None, Some(sim_reference()));
+    input.compare.clear();
+    let html = render_report(&input).unwrap();
+    assert!(!html.contains(label) && !html.contains("file<&>"));
+    assert!(html.contains("&lt;b&gt;A&amp;B&lt;/b&gt; &quot;q&quot; &#39;x&#39;"));
+    assert!(html.contains("file&lt;&amp;&gt;.csv"));
+    for s in svgs(&html) {
+        roxmltree::Document::parse(s).unwrap();
+    }
+}
+
+#[test]
+fn point_clouds_are_decimated_and_captioned() {
+    // 72 stations × 40 samples = 2880 samples, at most 300 drawn per layer.
+    let mut input = ReportInput::new("big.csv", vec![GroupData::new("big", rotation_records(72, 40))]);
+    input.options = options(Method::Paper, Some(sim_reference()));
+    input.compare = vec![Method::Auto];
+    input.max_points = 300;
+    let html = render_report(&input).unwrap();
+    let fig = figure(&html, "g1-raw-xy");
+    let circles = svgs(fig)[0].matches("<circle").count();
+    // 300 kept samples at most plus the noise (≤ 150) plus the legend marks.
+    assert!(circles <= 300 + 150 + 10, "{circles} circles");
+    assert!(fig.contains("of 2880 drawn") || fig.contains("drawn"), "caption says what was drawn");
+    // Decimation is deterministic: the same input gives the same page.
+    assert_eq!(render_report(&input).unwrap(), html);
+}
+
+#[test]
+fn refusing_method_is_listed_not_fatal() {
+    // Brooks MSA needs a reference; without one it refuses, the report says
+    // why and still draws the raw data.
+    let mut input = ReportInput::new("r.csv", vec![GroupData::new("rot", rotation_records(36, 4))]);
+    input.options = options(Method::Msa, None);
+    let html = render_report(&input).unwrap();
+    check_page(&html, 1);
+    assert!(html.contains("refused"), "a refusal is shown");
+    assert!(figure(&html, "g1-azimuth").contains("<svg"));
+    assert!(figure(&html, "g1-qc").contains("No reference field was given"));
+}
+
+/// Mean and standard deviation of the grey level, and the fraction of
+/// pixels that are not white, of a PNG.
+fn png_stats(path: &Path) -> (f64, f64, f64, u32, u32) {
+    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    assert_eq!(info.bit_depth, png::BitDepth::Eight);
+    let px = &buf[..info.buffer_size()];
+    let (mut s, mut s2, mut non_white, mut n) = (0.0, 0.0, 0usize, 0usize);
+    for p in px.chunks(channels) {
+        let grey = f64::from(p[..channels.min(3)].iter().map(|&c| u32::from(c)).sum::<u32>()) / channels.min(3) as f64;
+        s += grey;
+        s2 += grey * grey;
+        non_white += usize::from(grey < 245.0);
+        n += 1;
+    }
+    let mean = s / n as f64;
+    (mean, (s2 / n as f64 - mean * mean).max(0.0).sqrt(), non_white as f64 / n as f64, info.width, info.height)
+}
+
+#[test]
+#[ignore = "needs chromium; CI runs it with --ignored render"]
+fn report_render_in_headless_chromium() {
+    let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"].into_iter().map(Path::new).find(|p| p.exists());
+    let Some(chromium) = chromium else {
+        assert!(
+            std::env::var("MAGFIX_REQUIRE_CHROMIUM").as_deref() != Ok("1"),
+            "MAGFIX_REQUIRE_CHROMIUM=1 but chromium is not installed at /usr/bin/chromium"
+        );
+        eprintln!("skipped: chromium is not installed (apt-get install chromium)");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, truth) =
+        simulate(dir.path(), "render", &["rotation", "--azimuths-deg", "330", "--samples-per-station", "6", "--seed", "9"]);
+    let page = dir.path().join("render.html");
+    report(&csv, &page, Some(&truth), Method::Paper, Some(sim_reference()));
+    let shot = dir.path().join("render.png");
+    let profile = tempfile::tempdir().unwrap();
+    let out = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--hide-scrollbars",
+        ])
+        .arg(format!("--user-data-dir={}", profile.path().display()))
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg("--window-size=1280,2000")
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .unwrap();
+    assert!(shot.exists(), "no screenshot; chromium said: {}", String::from_utf8_lossy(&out.stderr));
+    keep(&shot);
+    let (mean, sd, non_white, w, h) = png_stats(&shot);
+    assert_eq!((w, h), (1280, 2000));
+    // A blank page is uniformly white (sd 0, nothing non-white). The report's
+    // first screen holds tables and the first figures: text and plot lines
+    // cover well over 1 % of the pixels and make the grey level vary.
+    assert!(non_white > 0.01, "only {:.3} % non-white pixels", non_white * 100.0);
+    assert!(sd > 10.0, "grey level sd {sd:.1} (mean {mean:.1}): the page looks blank");
+}

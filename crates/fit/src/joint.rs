@@ -1,0 +1,653 @@
+//! magfix's default correction for rotation-test data: hard iron and the
+//! x–y soft-iron block fitted **jointly against the external reference**.
+//!
+//! # Why not the paper's chain
+//! The paper maps the x–y ellipse to a circle and then fits ΔBz alone. An
+//! ellipse fixes the soft-iron x–y block only up to an overall scale: the
+//! circle radius is a free choice, and with soft iron `S` the corrected x–y
+//! field keeps a scale error `√det S` (2.5 % for `S ≈ diag(1.03, 1.02)`),
+//! which the axial step cannot remove and which biases the azimuth by tenths
+//! of a degree. Here the scale is fitted too.
+//!
+//! # Model
+//! `B_true = S⁻¹ B_meas − b` (conventions) with `S⁻¹ = diag(C, 1)`, `C` the
+//! **symmetric** 2 × 2 inverse x–y soft-iron block and `b = (bx, by, bz)`:
+//! six parameters `(bx, by, bz, Cxx, Cxy, Cyy)`, started from the ellipse fit
+//! (`C₀ = W`, `b_xy,0 = W c`, `bz,0 = 0`). Least squares over all samples of
+//!
+//! `Σ [(Bv,i − F sin D)² + (Bh,i − F cos D)²]`
+//!
+//! with `Bv,i`, `Bh,i` from the corrected `B_i`. Bv/Bh residuals are used
+//! rather than |B| and dip because both are in nT with the same noise
+//! (`σ` per axis), and in the linear regime the pair (δ|B|, F δDip) is an
+//! orthogonal rotation (by the dip angle) of (δBv, δBh): the two criteria
+//! are the same least-squares problem, without a weight between nT and
+//! degrees to choose. Solved by [`crate::lm`] on the normal equations,
+//! accumulated in one pass per iteration (no `2n × 6` Jacobian is stored).
+//!
+//! # Observability at a fixed attitude (the paper's rotation test)
+//! The tool is rotated through toolface T at fixed inclination I and
+//! azimuth A; the true cross-axial field traces a circle of radius R, and
+//! Bz is constant. Let another correction give `B'_xy = M B_xy + d`,
+//! `B'_z = Bz + e`. Bv and Bh must stay constant over T and equal the
+//! reference:
+//! - the first harmonic in T forces `d = 0` (the centre is fixed);
+//! - |B'| constant forces `MᵀM ∝ I`: `M = k·Rot(θ)`;
+//! - with `C` symmetric, `θ = 0` (uniqueness of the polar decomposition):
+//!   the ellipse shape fixes `C` up to the scale `k`;
+//! - the remaining two unknowns, `k` and `e`, meet two constraints, the
+//!   reference F and dip. Linearised,
+//!   `δBv = −(sinI·P) κ + cosI·e`, `δ(|B|²)/2 = R² κ + Bz e`
+//!   (`P = Bh cosI cosA − Bv sinI`, the cross-axial field's high-side
+//!   part), with determinant `−(sinI·P·Bz + cosI·R²)`.
+//!
+//! So all six parameters are **locally observable except where
+//! `sinI·P·Bz + cosI·R² = 0`**. Geometrically: `(κ, e)` move B within the
+//! plane of the tool axis ẑ and B; the change is invisible to both Bv and
+//! |B| when that plane contains the direction ⊥ to both g and B, magnetic
+//! east Ê. So the singular set is **the tool axis lying in the plane of the
+//! field and magnetic east**, `ẑ·(B̂ × Ê) = cosI cosD − sinI cosA sinD = 0`
+//! — a whole curve of attitudes, e.g. at D = 60°: I = 45°, A ≈ ±54.7°;
+//! I = 60°, A ≈ ±70.5°; I = 90°, A = ±90° (horizontal east–west, where
+//! Bz = 0 and bz alone is undetermined); I = 30°, A = 0 (tool along the
+//! field, R = 0). Near the curve the measured [`JointFit::conditioning`]
+//! is ≈ `|cosI cosD − sinI cosA sinD|`, and the weak combination is bz
+//! with the isotropic x–y scale.
+//! [`fit_joint`] measures this with the smallest eigenvalue of `JᵀJ/n`
+//! (parameters in nT, [`JointFit::conditioning`]); below
+//! [`JointOptions::min_conditioning`] it holds the isotropic scale at the
+//! ellipse's value and fits the other five ([`ScaleMode::Auto`], reported
+//! as [`JointFit::scale_fixed`]), and refuses ([`FitError::Unobservable`])
+//! only when even those are undetermined (horizontal east–west). The two
+//! equations also have a second, discrete root `k* ≠ 1` far from identity
+//! (like the classic two-root axial correction); starting from the ellipse
+//! fit (`k ≈ 1 ± a few %`) the solver converges to the physical one.
+//!
+//! **Not observable, and therefore not fitted**: the antisymmetric part of
+//! the x–y block — a rotation of the magnetometer's x–y axes about the tool
+//! axis relative to the accelerometers (half of any x–y non-orthogonality).
+//! With `θ` free, the same two constraints leave a one-parameter family of
+//! `(k, θ, e)` that fit F and dip exactly, with different azimuths. A
+//! single rotation test at one attitude cannot see it; it needs a
+//! calibration, or stations at several attitudes.
+//!
+//! ```
+//! use magfix_core::{azimuth_deg, forward, Interference, Matrix3, Reference, TrueAttitude, Vector3};
+//! use magfix_fit::joint::{fit_joint, JointOptions};
+//! let r = Reference::new(50_000.0, 60.0)?;
+//! let s = Matrix3::new(1.03, 0.01, 0.0, 0.01, 1.02, 0.0, 0.0, 0.0, 1.0);
+//! let interf = Interference::new(Vector3::new(400.0, -300.0, 1200.0), s);
+//! let att = |k: usize| TrueAttitude { inc_deg: 50.0, azi_deg: 30.0, gtf_deg: 5.0 * k as f64 };
+//! let samples: Vec<_> = (0..72)
+//!     .map(|k| { let mut x = forward(&att(k), &r, 1.0); x.b = interf.apply(&x.b); x })
+//!     .collect();
+//! let fit = fit_joint(&samples, None, &r, &JointOptions::default())?;
+//! assert!((fit.hard_iron - interf.hard_iron).norm() < 1e-3);
+//! let a = azimuth_deg(&samples[3].g, &fit.correct(&samples[3].b)).unwrap();
+//! assert!((a - 30.0).abs() < 1e-6);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use crate::ellipse::{check_mask, fit_ellipse_samples, is_used, EllipseChecks, EllipseFit, RadialCorrection, RadialTarget};
+use crate::lm::{solve, LeastSquaresProblem, LmOptions, Termination};
+use crate::FitError;
+use magfix_core::{Interference, Matrix3, Reference, Sample, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix2, SMatrix};
+
+/// Names of the six fitted parameters, in order.
+pub const PARAM_NAMES: [&str; 6] = ["bx_nt", "by_nt", "bz_nt", "c_xx", "c_xy", "c_yy"];
+
+/// Options of [`fit_joint`].
+///
+/// ```
+/// use magfix_fit::joint::JointOptions;
+/// assert_eq!(JointOptions::default().min_conditioning, 0.01);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointOptions {
+    /// Solver options.
+    pub lm: LmOptions,
+    /// Checks of the initialising ellipse fit.
+    pub ellipse_checks: EllipseChecks,
+    /// Smallest accepted [`JointFit::conditioning`]. Default 0.01: where a
+    /// combination is structurally undetermined (horizontal east–west
+    /// tool) only noise and the fit's own error give it sensitivity, of
+    /// order `σ_noise / F` ≈ 4e-4 to a few 1e-3; 0.01 is well above that,
+    /// and still admits geometries a degree or so from the singular one.
+    pub min_conditioning: f64,
+    /// Whether the isotropic x–y scale is fitted. Default
+    /// [`ScaleMode::Auto`].
+    pub scale_mode: ScaleMode,
+}
+
+impl Default for JointOptions {
+    fn default() -> Self {
+        Self {
+            lm: LmOptions::default(),
+            ellipse_checks: EllipseChecks::default(),
+            min_conditioning: 0.01,
+            scale_mode: ScaleMode::Auto,
+        }
+    }
+}
+
+/// How the isotropic part of the x–y soft-iron block is treated.
+///
+/// ```
+/// use magfix_fit::joint::{JointOptions, ScaleMode};
+/// assert_eq!(JointOptions::default().scale_mode, ScaleMode::Auto);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum ScaleMode {
+    /// Fitted (six parameters); unobservable geometries are refused.
+    Free,
+    /// Held at the start's value (from the ellipse: the area-preserving
+    /// `√(a b)` circle, i.e. the paper's scale); five parameters. Carries the
+    /// paper's scale error but stays determined on the singular curve.
+    Fixed,
+    /// Free, falling back to fixed where the free fit is unobservable
+    /// (tool axis within ~1° of the plane of the field and magnetic east);
+    /// [`JointFit::scale_fixed`] says which was used.
+    Auto,
+}
+
+/// Starting point of the joint fit: `corrected = C m − b`.
+///
+/// ```
+/// use magfix_fit::joint::JointInit;
+/// let i = JointInit::identity();
+/// assert_eq!(i.hard_iron.norm(), 0.0);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointInit {
+    /// Initial `C` (inverse x–y soft-iron block, symmetrised).
+    pub correction_xy: Matrix2<f64>,
+    /// Initial `b`, nT.
+    pub hard_iron: Vector3<f64>,
+}
+
+impl JointInit {
+    /// No correction.
+    ///
+    /// ```
+    /// # use magfix_fit::joint::JointInit;
+    /// assert_eq!(JointInit::identity().correction_xy, nalgebra::Matrix2::identity());
+    /// ```
+    pub fn identity() -> Self {
+        Self { correction_xy: Matrix2::identity(), hard_iron: Vector3::zeros() }
+    }
+
+    /// From the paper's radial correction: `C = W`, `b_xy = W c`, `bz = 0`.
+    ///
+    /// ```
+    /// # use magfix_fit::{ellipse::RadialCorrection, joint::JointInit};
+    /// let r = RadialCorrection { centre: [10.0, 0.0], ..RadialCorrection::identity() };
+    /// assert_eq!(JointInit::from_radial(&r).hard_iron.x, 10.0);
+    /// ```
+    pub fn from_radial(r: &RadialCorrection) -> Self {
+        let (w, b) = r.hard_iron_form();
+        Self { correction_xy: w, hard_iron: Vector3::new(b[0], b[1], 0.0) }
+    }
+}
+
+/// Result of [`fit_joint`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointFit {
+    /// Hard iron `b`, nT.
+    pub hard_iron: Vector3<f64>,
+    /// Soft-iron x–y block `S_xy` (= `C⁻¹`).
+    pub soft_xy: Matrix2<f64>,
+    /// Its inverse `C`, applied to the measured (Bx, By).
+    pub correction_xy: Matrix2<f64>,
+    /// 1σ of `b`, nT.
+    pub sigma_hard_iron_nt: Vector3<f64>,
+    /// 1σ of `(Cxx, Cxy, Cyy)` (dimensionless; ≈ σ of `S_xy`'s entries near
+    /// identity).
+    pub sigma_correction_xy: [f64; 3],
+    /// Correlation matrix of the six parameters ([`PARAM_NAMES`] order).
+    pub correlation: SMatrix<f64, 6, 6>,
+    /// `√λ_min(JᵀJ / n)` with all parameters in nT (`b`, and `C − I`
+    /// times F): RMS nT of residual change per nT of the least determined
+    /// parameter combination (dimensionless; ~0.1–1 for regular
+    /// geometries). `σ_weakest ≈ σ_noise / (conditioning · √n)`.
+    pub conditioning: f64,
+    /// `λ_min / λ_max` of the same matrix.
+    pub rcond: f64,
+    /// `true` when the isotropic x–y scale was held fixed
+    /// ([`ScaleMode::Fixed`], or [`ScaleMode::Auto`] on the singular curve):
+    /// the result then has the paper's scale error.
+    pub scale_fixed: bool,
+    /// Unit eigenvector of that matrix for `λ_min` ([`PARAM_NAMES`]
+    /// order): the least determined parameter combination.
+    pub weakest_combination: [f64; 6],
+    /// RMS of `Bv − F sin D` after correction, nT.
+    pub rms_bv_nt: f64,
+    /// RMS of `Bh − F cos D` after correction, nT.
+    pub rms_bh_nt: f64,
+    /// RMS of `|B| − F` after correction, nT.
+    pub rms_b_total_nt: f64,
+    /// RMS of `dip − D` after correction, degrees.
+    pub rms_dip_deg: f64,
+    /// `mean[(Bv − Bv,ref)² + (Bh − Bh,ref)²]` of the raw readings, nT².
+    pub v_before: f64,
+    /// The same after correction, nT².
+    pub v_after: f64,
+    /// Samples used.
+    pub n: usize,
+    /// Solver iterations.
+    pub iterations: usize,
+    /// Why the solver stopped.
+    pub termination: Termination,
+    /// The ellipse fit the solver started from (`None` with a custom
+    /// start, [`fit_joint_from`]).
+    pub ellipse: Option<EllipseFit>,
+}
+
+impl JointFit {
+    /// Corrects a measured B: `diag(C, 1) B − b`.
+    ///
+    /// ```
+    /// # use magfix_fit::joint::{JointFit};
+    /// # fn f(fit: &JointFit) { let _ = fit.correct(&magfix_core::Vector3::zeros()); }
+    /// ```
+    #[inline]
+    pub fn correct(&self, b: &Vector3<f64>) -> Vector3<f64> {
+        let c = &self.correction_xy;
+        Vector3::new(
+            c[(0, 0)] * b.x + c[(0, 1)] * b.y - self.hard_iron.x,
+            c[(1, 0)] * b.x + c[(1, 1)] * b.y - self.hard_iron.y,
+            b.z - self.hard_iron.z,
+        )
+    }
+
+    /// The sample with B corrected; G unchanged.
+    ///
+    /// ```
+    /// # use magfix_fit::joint::JointFit;
+    /// # fn f(fit: &JointFit, s: &magfix_core::Sample) { let _ = fit.correct_sample(s); }
+    /// ```
+    #[inline]
+    pub fn correct_sample(&self, s: &Sample) -> Sample {
+        Sample::new(s.g, self.correct(&s.b))
+    }
+
+    /// The fitted interference in magfix-core's form (`S` with the x–y
+    /// block, identity elsewhere).
+    ///
+    /// ```
+    /// # use magfix_fit::joint::JointFit;
+    /// # fn f(fit: &JointFit) { assert_eq!(fit.interference().soft_iron[(2, 2)], 1.0); }
+    /// ```
+    pub fn interference(&self) -> Interference {
+        let s = &self.soft_xy;
+        let m = Matrix3::new(s[(0, 0)], s[(0, 1)], 0.0, s[(1, 0)], s[(1, 1)], 0.0, 0.0, 0.0, 1.0);
+        Interference::new(self.hard_iron, m)
+    }
+}
+
+/// The least-squares problem. Parameters (free scale):
+/// `(bx, by, bz, exx, exy, eyy)` with `C = I + E / F`, so every column of J
+/// is O(1) in nT. With the isotropic scale fixed at `iso`:
+/// `(bx, by, bz, a, exy)` with `exx = iso + a`, `eyy = iso − a`.
+struct Problem<'a> {
+    samples: &'a [Sample],
+    mask: Option<&'a [bool]>,
+    n: usize,
+    bv_ref: f64,
+    bh_ref: f64,
+    scale: f64,
+    fixed_iso: Option<f64>,
+}
+
+impl Problem<'_> {
+    fn used(&self) -> impl Iterator<Item = &Sample> + '_ {
+        self.samples.iter().enumerate().filter(|(i, _)| is_used(self.mask, *i)).map(|(_, s)| s)
+    }
+
+    /// The six full parameters from the solver's.
+    fn expand(&self, p: &DVector<f64>) -> [f64; 6] {
+        match self.fixed_iso {
+            None => {
+                let mut a = [0.0; 6];
+                a.iter_mut().zip(p.iter()).for_each(|(x, v)| *x = *v);
+                a
+            }
+            Some(iso) => [p[0], p[1], p[2], iso + p[3], p[4], iso - p[3]],
+        }
+    }
+
+    /// A gradient row in full parameters mapped to the solver's.
+    #[inline]
+    fn reduce(&self, j: &[f64; 6]) -> [f64; 6] {
+        match self.fixed_iso {
+            None => *j,
+            Some(_) => [j[0], j[1], j[2], j[3] - j[5], j[4], 0.0],
+        }
+    }
+
+    /// Residuals (Bv, Bh) and their gradients (full parameters).
+    #[inline]
+    fn row(&self, s: &Sample, p: &[f64; 6]) -> ([f64; 2], [[f64; 6]; 2]) {
+        let gn = s.g.norm();
+        let g = s.g / gn;
+        let k = 1.0 / self.scale;
+        let (cxx, cxy, cyy) = (1.0 + p[3] * k, p[4] * k, 1.0 + p[5] * k);
+        let m = &s.b;
+        let b = Vector3::new(cxx * m.x + cxy * m.y - p[0], cxy * m.x + cyy * m.y - p[1], m.z - p[2]);
+        let bv = g.dot(&b);
+        let h = b - g * bv;
+        let bh = h.norm();
+        let hu = if bh > 0.0 { h / bh } else { Vector3::zeros() };
+        // ∂B/∂p: −e_x, −e_y, −e_z, (mx,0,0)/F, (my,mx,0)/F, (0,my,0)/F.
+        let col = |u: &Vector3<f64>| {
+            [-u.x, -u.y, -u.z, u.x * m.x * k, (u.x * m.y + u.y * m.x) * k, u.y * m.y * k]
+        };
+        ([bv - self.bv_ref, bh - self.bh_ref], [col(&g), col(&hu)])
+    }
+}
+
+impl LeastSquaresProblem for Problem<'_> {
+    fn n_params(&self) -> usize {
+        if self.fixed_iso.is_some() { 5 } else { 6 }
+    }
+    fn n_residuals(&self) -> usize {
+        2 * self.n
+    }
+    fn eval(&self, p: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>) -> Result<(), FitError> {
+        let np = self.n_params();
+        let p = self.expand(p);
+        for (i, s) in self.used().enumerate() {
+            let (res, jac) = self.row(s, &p);
+            for t in 0..2 {
+                r[2 * i + t] = res[t];
+                let jr = self.reduce(&jac[t]);
+                for k in 0..np {
+                    j[(2 * i + t, k)] = jr[k];
+                }
+            }
+        }
+        Ok(())
+    }
+    fn normal_equations(&self, p: &DVector<f64>, jtj: &mut DMatrix<f64>, jtr: &mut DVector<f64>) -> Result<f64, FitError> {
+        let np = self.n_params();
+        let p = self.expand(p);
+        let mut a = [[0.0f64; 6]; 6];
+        let mut g = [0.0f64; 6];
+        let mut ss = 0.0;
+        for s in self.used() {
+            let (res, jac) = self.row(s, &p);
+            for t in 0..2 {
+                let (rt, jt) = (res[t], self.reduce(&jac[t]));
+                ss += rt * rt;
+                for k in 0..np {
+                    g[k] += jt[k] * rt;
+                    for l in k..np {
+                        a[k][l] += jt[k] * jt[l];
+                    }
+                }
+            }
+        }
+        for k in 0..np {
+            jtr[k] = g[k];
+            for l in 0..np {
+                jtj[(k, l)] = if l >= k { a[k][l] } else { a[l][k] };
+            }
+        }
+        if !(ss.is_finite() && g.iter().all(|v| v.is_finite())) {
+            return Err(FitError::NonFinite { what: "joint-fit residuals".into() });
+        }
+        Ok(ss)
+    }
+}
+
+/// Joint fit started from the ellipse fit of the same samples (the default
+/// method for rotation-test data). `mask` selects samples (all when `None`).
+///
+/// Errors: those of [`fit_ellipse_samples`] (the start needs an acceptable
+/// ellipse) and of [`fit_joint_from`].
+///
+/// ```
+/// use magfix_core::{forward, Reference, TrueAttitude};
+/// use magfix_fit::{joint::{fit_joint, JointOptions}, FitError};
+/// let r = Reference::new(50_000.0, 60.0)?;
+/// // Horizontal, pointing east: Bz carries no field, bz is undetermined
+/// // whatever the scale — refused.
+/// let samples: Vec<_> = (0..72)
+///     .map(|k| forward(&TrueAttitude { inc_deg: 90.0, azi_deg: 90.0, gtf_deg: 5.0 * k as f64 }, &r, 1.0))
+///     .collect();
+/// let e = fit_joint(&samples, None, &r, &JointOptions::default());
+/// assert!(matches!(e, Err(FitError::Unobservable { .. })), "{e:?}");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn fit_joint(
+    samples: &[Sample],
+    mask: Option<&[bool]>,
+    reference: &Reference,
+    opts: &JointOptions,
+) -> Result<JointFit, FitError> {
+    let ellipse = fit_ellipse_samples(samples, mask, &opts.ellipse_checks)?;
+    let radial = RadialCorrection::from_ellipse(&ellipse, RadialTarget::GeometricMean)?;
+    let mut fit = fit_joint_from(samples, mask, reference, &JointInit::from_radial(&radial), opts)?;
+    fit.ellipse = Some(ellipse);
+    Ok(fit)
+}
+
+/// Joint fit from a given start (any data, e.g. stations at several
+/// attitudes, where no ellipse exists). With [`ScaleMode::Fixed`] (or
+/// [`ScaleMode::Auto`] falling back to it) the isotropic part of `C` stays
+/// at the start's value.
+///
+/// Errors: [`FitError::Dimension`] (mask), [`FitError::NonFinite`] /
+/// [`FitError::Core`] (a selected sample not finite or with zero gravity),
+/// [`FitError::TooFew`] (fewer than 6 samples), [`FitError::Unobservable`]
+/// (the parameters are not all determined, see the module docs),
+/// [`FitError::Solver`] (the fitted soft-iron block is singular).
+///
+/// ```
+/// use magfix_core::{forward, Reference, TrueAttitude, Vector3};
+/// use magfix_fit::joint::{fit_joint_from, JointInit, JointOptions};
+/// let r = Reference::new(50_000.0, 60.0)?;
+/// let samples: Vec<_> = (0..36)
+///     .map(|k| {
+///         let mut s = forward(&TrueAttitude { inc_deg: 30.0, azi_deg: 200.0, gtf_deg: 10.0 * k as f64 }, &r, 1.0);
+///         s.b.z += 700.0;
+///         s
+///     })
+///     .collect();
+/// let fit = fit_joint_from(&samples, None, &r, &JointInit::identity(), &JointOptions::default())?;
+/// assert!((fit.hard_iron - Vector3::new(0.0, 0.0, 700.0)).norm() < 1e-3);
+/// assert!(!fit.scale_fixed);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn fit_joint_from(
+    samples: &[Sample],
+    mask: Option<&[bool]>,
+    reference: &Reference,
+    init: &JointInit,
+    opts: &JointOptions,
+) -> Result<JointFit, FitError> {
+    check_mask(mask, samples.len())?;
+    let mut n = 0usize;
+    for (i, s) in samples.iter().enumerate() {
+        if !is_used(mask, i) {
+            continue;
+        }
+        if !s.is_finite() {
+            return Err(FitError::NonFinite { what: format!("sample {i}") });
+        }
+        if s.g.norm() == 0.0 {
+            return Err(FitError::Core(magfix_core::CoreError::ZeroGravity));
+        }
+        n += 1;
+    }
+    if n < 6 {
+        return Err(FitError::TooFew { what: "samples for the joint fit".into(), needed: 6, got: n });
+    }
+    if !(opts.min_conditioning >= 0.0) {
+        return Err(FitError::InvalidInput("min_conditioning must be ≥ 0".into()));
+    }
+    let c0 = &init.correction_xy;
+    let scale = reference.total_nt;
+    let iso0 = 0.5 * (c0[(0, 0)] + c0[(1, 1)] - 2.0) * scale;
+    match opts.scale_mode {
+        ScaleMode::Free => solve_mode(samples, mask, n, reference, init, opts, None),
+        ScaleMode::Fixed => solve_mode(samples, mask, n, reference, init, opts, Some(iso0)),
+        ScaleMode::Auto => match solve_mode(samples, mask, n, reference, init, opts, None) {
+            Err(FitError::Unobservable { reason: free }) => {
+                solve_mode(samples, mask, n, reference, init, opts, Some(iso0)).map_err(|e| match e {
+                    FitError::Unobservable { reason } => FitError::Unobservable {
+                        reason: format!("{free}; with the x–y scale fixed as well: {reason}"),
+                    },
+                    other => other,
+                })
+            }
+            other => other,
+        },
+    }
+}
+
+fn solve_mode(
+    samples: &[Sample],
+    mask: Option<&[bool]>,
+    n: usize,
+    reference: &Reference,
+    init: &JointInit,
+    opts: &JointOptions,
+    fixed_iso: Option<f64>,
+) -> Result<JointFit, FitError> {
+    let scale = reference.total_nt;
+    let problem =
+        Problem { samples, mask, n, bv_ref: reference.bv_nt(), bh_ref: reference.bh_nt(), scale, fixed_iso };
+    let c0 = &init.correction_xy;
+    let cxy0 = 0.5 * (c0[(0, 1)] + c0[(1, 0)]) * scale;
+    let (exx0, eyy0) = ((c0[(0, 0)] - 1.0) * scale, (c0[(1, 1)] - 1.0) * scale);
+    let b0 = &init.hard_iron;
+    let p0 = match fixed_iso {
+        None => DVector::from_vec(vec![b0.x, b0.y, b0.z, exx0, cxy0, eyy0]),
+        Some(_) => DVector::from_vec(vec![b0.x, b0.y, b0.z, 0.5 * (exx0 - eyy0), cxy0]),
+    };
+    if !p0.iter().all(|v| v.is_finite()) {
+        return Err(FitError::NonFinite { what: "joint-fit start".into() });
+    }
+    let np = problem.n_params();
+    let v_before = {
+        let zero = Problem { fixed_iso: None, ..problem };
+        let mut jtj = DMatrix::zeros(6, 6);
+        let mut jtr = DVector::zeros(6);
+        zero.normal_equations(&DVector::zeros(6), &mut jtj, &mut jtr)? / n as f64
+    };
+    let rep = solve(&problem, p0, &opts.lm)?;
+
+    // Observability: JᵀJ/n with every parameter in nT (b in nT, E in nT at
+    // the field scale F): its smallest eigenvalue is the squared RMS
+    // sensitivity of the residuals to the least determined combination.
+    let jn = rep.jtj.clone() / n as f64;
+    let eig = jn.symmetric_eigen();
+    let (imin, lmin) = eig
+        .eigenvalues
+        .iter()
+        .copied()
+        .enumerate()
+        .fold((0, f64::INFINITY), |b, (i, v)| if v < b.1 { (i, v) } else { b });
+    let lmax = eig.eigenvalues.max();
+    let conditioning = if lmin.is_finite() { lmin.max(0.0).sqrt() } else { 0.0 };
+    let rcond = if lmax > 0.0 && lmin.is_finite() { (lmin / lmax).max(0.0) } else { 0.0 };
+    // Map solver-parameter vectors/matrices to the six full parameters.
+    let tmat = {
+        let mut t = DMatrix::<f64>::zeros(6, np);
+        for k in 0..3 {
+            t[(k, k)] = 1.0;
+        }
+        if np == 6 {
+            for k in 3..6 {
+                t[(k, k)] = 1.0;
+            }
+        } else {
+            t[(3, 3)] = 1.0;
+            t[(5, 3)] = -1.0;
+            t[(4, 4)] = 1.0;
+        }
+        t
+    };
+    let wv = &tmat * eig.eigenvectors.column(imin);
+    let wn = wv.norm().max(f64::MIN_POSITIVE);
+    let mut weakest = [0.0; 6];
+    for k in 0..6 {
+        weakest[k] = wv[k] / wn;
+    }
+    let cov = match (&rep.covariance, rep.residual_variance()) {
+        (Some(c), Some(s2)) if conditioning >= opts.min_conditioning => &tmat * (c * s2) * tmat.transpose(),
+        _ => {
+            let mut parts: Vec<(f64, &str)> =
+                weakest.iter().zip(PARAM_NAMES).map(|(w, nme)| (*w, nme)).filter(|(w, _)| w.abs() > 0.2).collect();
+            parts.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
+            let combo: Vec<String> = parts.iter().map(|(w, nme)| format!("{w:+.2}·{nme}")).collect();
+            return Err(FitError::Unobservable {
+                reason: format!(
+                    "{} not determined by F and dip at this attitude (sensitivity of the weakest \
+                     combination {conditioning:.1e} < {:.1e}: {}); this happens when the tool axis \
+                     lies in the plane of the field and magnetic east (e.g. horizontal east–west); \
+                     use rotation data at another attitude",
+                    if fixed_iso.is_some() { "hard iron and x–y shape are" } else { "hard and soft iron are" },
+                    opts.min_conditioning,
+                    combo.join(" ")
+                ),
+            });
+        }
+    };
+    let p = problem.expand(&rep.params);
+    let k = 1.0 / scale;
+    let correction_xy = Matrix2::new(1.0 + p[3] * k, p[4] * k, p[4] * k, 1.0 + p[5] * k);
+    let Some(soft_xy) = correction_xy.try_inverse() else {
+        return Err(FitError::Solver("fitted soft-iron block is singular".into()));
+    };
+    let sd: Vec<f64> = (0..6).map(|i| cov[(i, i)].max(0.0).sqrt()).collect();
+    let correlation = SMatrix::<f64, 6, 6>::from_fn(|a, b| {
+        let den = sd[a] * sd[b];
+        if den > 0.0 { cov[(a, b)] / den } else { 0.0 }
+    });
+
+    let mut fit = JointFit {
+        hard_iron: Vector3::new(p[0], p[1], p[2]),
+        soft_xy,
+        correction_xy,
+        sigma_hard_iron_nt: Vector3::new(sd[0], sd[1], sd[2]),
+        sigma_correction_xy: [sd[3] * k, sd[4] * k, sd[5] * k],
+        correlation,
+        conditioning,
+        rcond,
+        weakest_combination: weakest,
+        scale_fixed: fixed_iso.is_some(),
+        rms_bv_nt: 0.0,
+        rms_bh_nt: 0.0,
+        rms_b_total_nt: 0.0,
+        rms_dip_deg: 0.0,
+        v_before,
+        v_after: 2.0 * rep.cost / n as f64,
+        n,
+        iterations: rep.iterations,
+        termination: rep.termination,
+        ellipse: None,
+    };
+    // RMS residuals after correction.
+    let (bv_ref, bh_ref) = (reference.bv_nt(), reference.bh_nt());
+    let (mut sv, mut sh, mut sb, mut sdip) = (0.0, 0.0, 0.0, 0.0);
+    for s in problem.used() {
+        let b = fit.correct(&s.b);
+        let g = s.g / s.g.norm();
+        let bv = g.dot(&b);
+        let bt = b.norm();
+        let bh = (bt * bt - bv * bv).max(0.0).sqrt();
+        let dip = if bt > 0.0 { (bv / bt).clamp(-1.0, 1.0).asin().to_degrees() } else { f64::NAN };
+        sv += (bv - bv_ref).powi(2);
+        sh += (bh - bh_ref).powi(2);
+        sb += (bt - reference.total_nt).powi(2);
+        sdip += (dip - reference.dip_deg).powi(2);
+    }
+    let nf = n as f64;
+    fit.rms_bv_nt = (sv / nf).sqrt();
+    fit.rms_bh_nt = (sh / nf).sqrt();
+    fit.rms_b_total_nt = (sb / nf).sqrt();
+    fit.rms_dip_deg = (sdip / nf).sqrt();
+    Ok(fit)
+}

@@ -1,0 +1,1121 @@
+//! Brooks multi-station analysis (MSA) over the stations of one group (one
+//! BHA run).
+//!
+//! # Model
+//!
+//! The project's interference model is `B_meas = S (B_true + b) + n` with
+//! `S = diag(sx, sy, sz)` here, so the corrected field of station *i* is
+//!
+//! ```text
+//! B_i = diag(s)⁻¹ B_meas,i − b
+//! ```
+//!
+//! exactly [`Interference::remove`]. [`MsaTerms::Biases`] estimates
+//! `b = (bx, by, bz)` (nT) with `s = 1`; [`MsaTerms::BiasesAndScales`] also
+//! estimates `s = (sx, sy, sz)` (dimensionless, near 1).
+//!
+//! # Objective
+//!
+//! With `ĝ_i = G_i/|G_i|`, `Bv_i = ĝ_i·B_i` and `Bh_i = |B_i − Bv_i ĝ_i|`,
+//!
+//! ```text
+//! χ²(b, s) = Σ_i n_i [ (Bv_i − Bv_ref)² + (Bh_i − Bh_ref)² ] / σ²
+//! ```
+//!
+//! over the stations kept in the solve, `n_i` the number of samples averaged
+//! at station *i* and `σ` the per-sample, per-component magnetometer noise.
+//! The (Bv, Bh) form rather than (B-total, dip): both residuals are in nT,
+//! smooth in the parameters (no `asin`, no singularity at dip ±90°), and for
+//! isotropic sensor noise they are uncorrelated with equal variance
+//! (`δBv = ĝ·n`, `δBh = ĥ·n`, `ĝ ⊥ ĥ`), so equal weights are the correct
+//! ones — the (B, dip) form needs `σ_D = σ_B / F` to say the same thing and
+//! is a rotation of it to first order. Geometrically, `χ²` is the squared
+//! distance of each corrected vector from the circle of all vectors with the
+//! reference vertical and horizontal components.
+//!
+//! # Repeated samples
+//!
+//! A station's samples are **averaged** (G and B separately) and the station
+//! weighted by its sample count. The correction is affine in B, so
+//! correcting the mean equals the mean of the corrected samples exactly; the
+//! only loss is second order (the mean of the nonlinear Bv/Bh of noisy
+//! samples versus Bv/Bh of the mean, `O(σ²/F)`, < 0.02 nT for 30 nT noise).
+//! It makes the solve cost independent of the sample count: a million samples
+//! cost one pass of averaging. Spikes within a station are for the screening
+//! stage (DBSCAN) upstream; the within-station scatter is kept and gives a
+//! noise estimate ([`MsaReport::repeat_sigma_nt`]).
+//!
+//! # Uncertainty
+//!
+//! Each estimate's 1σ is from `(JᵀWJ)⁻¹ · s²` where `W = diag(n_i)` and `s²
+//! = χ²_min / (2 N_used − p)` with `σ = 1` — the **a-posteriori** residual
+//! variance per sample and component (nT²), so sigmas are honest when the
+//! noise is unknown or the model misses something. When a prior noise is
+//! given, [`MsaReport::variance_factor`] is `s² / σ_prior²` (≈ 1 when the
+//! model and the prior agree).
+//!
+//! # Estimability
+//!
+//! * **Station count**: at least [`MsaOptions::min_stations`] (default
+//!   `2p + 4` for `p` parameters: 10 for biases, 16 with scales) stations in
+//!   the solve. That leaves `2N − p ≥ 3p + 8` degrees of freedom, so `s` is
+//!   known to ≤ 17 % (`1/√(2·dof)`) and the median of the residuals used to
+//!   screen outliers is taken over at least 10 stations. Fewer is an error.
+//! * **Radial terms** (bx, by, and sx, sy): only when the largest gap
+//!   between the toolfaces of the stations is ≤ [`MsaOptions::max_toolface_gap_deg`]
+//!   (100°, the practice of open MSA codes): a constant cross-axial offset is
+//!   separated from the earth field only by rotating the tool. Otherwise
+//!   they are fixed (0 nT, scale 1) and reported as [`Estimability::No`].
+//!   The toolface is the gravity toolface, or the magnetic toolface for
+//!   stations below [`MsaOptions::low_inc_deg`] where gravity toolface is
+//!   undefined.
+//! * **Axial terms** (bz, sz): the sensitivity of a station's (Bv, Bh)
+//!   residual to bz is `c_i = √(ĝ_z² + ĥ_z²) = √(1 − sin²I sin²A)` (nT per
+//!   nT); it vanishes for a horizontal tool pointing east–west. The
+//!   conditioning figure is its weighted RMS over the used stations,
+//!   [`MsaReport::axial_sensitivity`]. A reference-field error `δ` (common to
+//!   all stations, so it does not average out) moves bz by about `δ/κ`; below
+//!   [`MsaOptions::min_axial_sensitivity`] (0.25: more than 4× amplification,
+//!   as when the stations are horizontal and spread evenly within ±25° of
+//!   east–west; for comparison a single station at the edge of the
+//!   short-collar forbidden band, horizontal at 70°, has `c = 0.34`) bz and
+//!   sz are [`Estimability::PoorlyConditioned`].
+//! * **Any term** whose variance inflation factor (diagonal of the inverse of
+//!   the normal matrix scaled to unit diagonal) exceeds
+//!   [`MsaOptions::max_vif`] (25: multiple correlation > 0.98 with the other
+//!   terms) is poorly conditioned, and so is every term when the normal
+//!   matrix is singular.
+//!
+//! # Outliers
+//!
+//! Stations disturbed by an earth-frame field (casing shoe, nearby well)
+//! show as (Bv, Bh) residuals that no tool-frame correction explains. The
+//! solve iterates: fit → residual distance `d_i` of every station (used or
+//! not) → robust z-score `z_i = d_i √n_i / σ̂` with `σ̂ = max(median(d_i √n_i)
+//! / √(2 ln 2), σ_floor)` (the median of a 2-D Gaussian residual's length is
+//! `σ √(2 ln 2)`; the floor is the prior noise, else the repeat scatter,
+//! else [`MsaOptions::min_noise_nt`]) → exclude stations with `z_i > k`,
+//! readmit those now below → refit, until the set is unchanged or
+//! [`MsaOptions::max_rounds`]. `k = max(min_outlier_z, √(2 ln(N/α)))` is the
+//! Bonferroni threshold of the Rayleigh distribution for a family-wise false
+//! alarm `α` ([`MsaOptions::outlier_false_alarm`], 1 %) over `N` stations
+//! (4.54 for 300 stations). At most [`MsaOptions::max_outlier_fraction`] of
+//! the stations are excluded (the worst first), and never so many that fewer
+//! than `min_stations` remain.
+//!
+//! ```
+//! use magfix_core::{forward, Interference, Matrix3, Reference, TrueAttitude, Vector3, G_STANDARD};
+//! use magfix_fit::msa::{msa, Estimability, MsaOptions, Station};
+//!
+//! let reference = Reference::new(50_000.0, 72.0)?;
+//! let truth = Interference::new(Vector3::new(80.0, -60.0, 700.0), Matrix3::identity());
+//! let stations: Vec<Station> = (0..40)
+//!     .map(|i| {
+//!         let i = i as f64;
+//!         let att = TrueAttitude { inc_deg: 20.0 + 1.5 * i, azi_deg: 10.0 + 3.0 * i, gtf_deg: 37.0 * i };
+//!         let s = forward(&att, &reference, G_STANDARD);
+//!         Station::new(s.g, truth.apply(&s.b))
+//!     })
+//!     .collect();
+//! let rep = msa(&stations, &reference, &MsaOptions::default())?;
+//! assert_eq!(rep.bias[2].estimable, Estimability::Yes);
+//! assert!((rep.bias[2].value - 700.0).abs() < 1e-6);
+//! assert!((rep.bias[0].value - 80.0).abs() < 1e-6);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use crate::lm::{self, LeastSquaresProblem, LmOptions, Termination};
+use crate::FitError;
+use magfix_core::{attitude, Interference, Matrix3, Reference, Sample, SurveyRecord, Vector3};
+use nalgebra::{DMatrix, DVector};
+use std::collections::BTreeMap;
+
+/// Which terms the MSA estimates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MsaTerms {
+    /// Hard-iron biases bx, by, bz (nT).
+    #[default]
+    Biases,
+    /// Biases and per-axis scale factors sx, sy, sz.
+    BiasesAndScales,
+}
+
+impl MsaTerms {
+    fn n_full(self) -> usize {
+        match self {
+            MsaTerms::Biases => 3,
+            MsaTerms::BiasesAndScales => 6,
+        }
+    }
+}
+
+/// Names of the six model terms, in parameter order.
+pub const TERM_NAMES: [&str; 6] = ["bx", "by", "bz", "sx", "sy", "sz"];
+
+/// One survey station: the mean of its repeated samples and their count.
+///
+/// ```
+/// use magfix_core::{Sample, Vector3};
+/// use magfix_fit::msa::Station;
+/// let s = Station::from_samples(Some(7), 0, &[
+///     Sample::new(Vector3::z(), Vector3::new(100.0, 0.0, 40_000.0)),
+///     Sample::new(Vector3::z(), Vector3::new(102.0, 0.0, 40_000.0)),
+/// ])?;
+/// assert_eq!(s.n_samples, 2);
+/// assert_eq!(s.b.x, 101.0);
+/// assert_eq!(s.b_scatter_ss, 2.0);
+/// # Ok::<(), magfix_fit::FitError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Station {
+    /// Station id of the input, when it has one.
+    pub station: Option<u32>,
+    /// 0-based row of the station's first sample in the input.
+    pub first_row: usize,
+    /// Number of samples averaged (the station's weight).
+    pub n_samples: usize,
+    /// Mean gravity on the tool axes.
+    pub g: Vector3<f64>,
+    /// Mean magnetic field on the tool axes, nT.
+    pub b: Vector3<f64>,
+    /// Σ over the samples of |B − mean B|², nT² (0 for a single sample).
+    pub b_scatter_ss: f64,
+}
+
+impl Station {
+    /// A single-sample station (no id, row 0).
+    ///
+    /// ```
+    /// # use magfix_core::Vector3;
+    /// # use magfix_fit::msa::Station;
+    /// assert_eq!(Station::new(Vector3::z(), Vector3::x()).n_samples, 1);
+    /// ```
+    pub fn new(g: Vector3<f64>, b: Vector3<f64>) -> Self {
+        Self {
+            station: None,
+            first_row: 0,
+            n_samples: 1,
+            g,
+            b,
+            b_scatter_ss: 0.0,
+        }
+    }
+
+    /// The mean of repeated samples at one attitude.
+    ///
+    /// Errors: no samples, or a non-finite component.
+    ///
+    /// ```
+    /// # use magfix_fit::msa::Station;
+    /// assert!(Station::from_samples(None, 0, &[]).is_err());
+    /// ```
+    pub fn from_samples(
+        station: Option<u32>,
+        first_row: usize,
+        samples: &[Sample],
+    ) -> Result<Self, FitError> {
+        let mut acc = Acc::default();
+        for s in samples {
+            acc.push(s)?;
+        }
+        acc.finish(station, first_row)
+    }
+}
+
+/// Shifted-sum accumulator (sums of deviations from the first sample, so a
+/// million samples of 5e4 nT lose no precision).
+#[derive(Debug, Clone, Copy, Default)]
+struct Acc {
+    n: usize,
+    first_row: usize,
+    g0: Vector3<f64>,
+    b0: Vector3<f64>,
+    sg: Vector3<f64>,
+    sb: Vector3<f64>,
+    sbb: f64,
+}
+
+impl Acc {
+    fn push(&mut self, s: &Sample) -> Result<(), FitError> {
+        if !s.is_finite() {
+            return Err(FitError::NonFinite {
+                what: "sample".into(),
+            });
+        }
+        if self.n == 0 {
+            self.g0 = s.g;
+            self.b0 = s.b;
+        }
+        let db = s.b - self.b0;
+        self.sg += s.g - self.g0;
+        self.sb += db;
+        self.sbb += db.norm_squared();
+        self.n += 1;
+        Ok(())
+    }
+
+    fn finish(&self, station: Option<u32>, first_row: usize) -> Result<Station, FitError> {
+        if self.n == 0 {
+            return Err(FitError::TooFew {
+                what: "samples in a station".into(),
+                needed: 1,
+                got: 0,
+            });
+        }
+        let n = self.n as f64;
+        let mb = self.sb / n;
+        Ok(Station {
+            station,
+            first_row,
+            n_samples: self.n,
+            g: self.g0 + self.sg / n,
+            b: self.b0 + mb,
+            b_scatter_ss: (self.sbb - n * mb.norm_squared()).max(0.0),
+        })
+    }
+}
+
+/// Groups records into stations by their `station` id (records without an id
+/// are stations of their own), in order of first appearance, averaging the
+/// repeated samples.
+///
+/// Errors: a non-finite sample.
+///
+/// ```
+/// use magfix_core::{Sample, SurveyRecord, Vector3};
+/// use magfix_fit::msa::stations_from_records;
+/// let rec = |row, station| SurveyRecord { row, station, md: None,
+///     sample: Sample::new(Vector3::z(), Vector3::new(row as f64, 0.0, 4e4)) };
+/// let st = stations_from_records(&[rec(0, Some(1)), rec(1, Some(0)), rec(2, Some(1)), rec(3, None)])?;
+/// assert_eq!(st.len(), 3);
+/// assert_eq!((st[0].station, st[0].n_samples, st[0].b.x), (Some(1), 2, 1.0));
+/// assert_eq!(st[2].first_row, 3);
+/// # Ok::<(), magfix_fit::FitError>(())
+/// ```
+pub fn stations_from_records(records: &[SurveyRecord]) -> Result<Vec<Station>, FitError> {
+    // Station ids are dense (assigned by the reader): index a vector when
+    // they are, fall back to a map when they are not.
+    let max_id = records.iter().filter_map(|r| r.station).max();
+    let dense = max_id.is_some_and(|m| (m as usize) <= 2 * records.len() + 1024);
+    // (first appearance order, accumulator)
+    let mut accs: Vec<(Option<u32>, Acc)> = Vec::new();
+    let mut slot_dense: Vec<usize> = if dense {
+        vec![usize::MAX; max_id.map_or(0, |m| m as usize + 1)]
+    } else {
+        Vec::new()
+    };
+    let mut slot_map: BTreeMap<u32, usize> = BTreeMap::new();
+    for r in records {
+        let existing = match r.station {
+            None => None,
+            Some(id) if dense => {
+                let s = slot_dense[id as usize];
+                (s != usize::MAX).then_some(s)
+            }
+            Some(id) => slot_map.get(&id).copied(),
+        };
+        let k = match existing {
+            Some(k) => k,
+            None => {
+                let k = accs.len();
+                accs.push((
+                    r.station,
+                    Acc {
+                        first_row: r.row,
+                        ..Acc::default()
+                    },
+                ));
+                if let Some(id) = r.station {
+                    if dense {
+                        slot_dense[id as usize] = k;
+                    } else {
+                        slot_map.insert(id, k);
+                    }
+                }
+                k
+            }
+        };
+        accs[k].1.push(&r.sample)?;
+    }
+    accs.iter()
+        .map(|(id, a)| a.finish(*id, a.first_row))
+        .collect()
+}
+
+/// Options of [`msa`].
+///
+/// ```
+/// use magfix_fit::msa::{MsaOptions, MsaTerms};
+/// let o = MsaOptions { terms: MsaTerms::BiasesAndScales, sigma_b_nt: Some(30.0), ..MsaOptions::default() };
+/// assert_eq!(o.max_toolface_gap_deg, 100.0);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MsaOptions {
+    /// Terms to estimate. Default [`MsaTerms::Biases`].
+    pub terms: MsaTerms,
+    /// Prior magnetometer noise per sample and component, nT (1σ), when
+    /// known. Used as the floor of the outlier scale and for
+    /// [`MsaReport::variance_factor`]; the reported sigmas are a-posteriori.
+    pub sigma_b_nt: Option<f64>,
+    /// Largest toolface gap (degrees) for which the radial terms are
+    /// estimated. Default 100.
+    pub max_toolface_gap_deg: f64,
+    /// Stations below this inclination (degrees) use magnetic toolface for
+    /// the gap. Default 3.
+    pub low_inc_deg: f64,
+    /// Smallest axial sensitivity for which bz, sz are confident. Default 0.25.
+    pub min_axial_sensitivity: f64,
+    /// Largest variance inflation factor of a confident term. Default 25.
+    pub max_vif: f64,
+    /// Minimum number of stations in the solve; `None`: `2p + 4`.
+    pub min_stations: Option<usize>,
+    /// Family-wise false-alarm probability of the outlier test. Default 0.01.
+    pub outlier_false_alarm: f64,
+    /// Smallest robust z-score that excludes a station. Default 3.
+    pub min_outlier_z: f64,
+    /// Largest fraction of stations excluded as outliers. Default 0.3.
+    pub max_outlier_fraction: f64,
+    /// Floor of the outlier scale when no prior or repeat noise is known, nT.
+    /// Default 1.
+    pub min_noise_nt: f64,
+    /// Maximum solve → exclude rounds. Default 8.
+    pub max_rounds: usize,
+    /// Options of the inner Levenberg–Marquardt solve.
+    pub lm: LmOptions,
+}
+
+impl Default for MsaOptions {
+    fn default() -> Self {
+        Self {
+            terms: MsaTerms::Biases,
+            sigma_b_nt: None,
+            max_toolface_gap_deg: 100.0,
+            low_inc_deg: 3.0,
+            min_axial_sensitivity: 0.25,
+            max_vif: 25.0,
+            min_stations: None,
+            outlier_false_alarm: 0.01,
+            min_outlier_z: 3.0,
+            max_outlier_fraction: 0.3,
+            min_noise_nt: 1.0,
+            max_rounds: 8,
+            lm: LmOptions::default(),
+        }
+    }
+}
+
+/// Whether a term could be estimated from the data.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Estimability {
+    /// Estimated and well conditioned.
+    Yes,
+    /// Estimated, but the data barely constrain it: the value is not to be
+    /// trusted whatever its sigma says.
+    PoorlyConditioned {
+        /// Why, with the figure and its threshold.
+        why: String,
+    },
+    /// Not estimated (held at its neutral value: 0 nT or scale 1).
+    No {
+        /// Why.
+        why: String,
+    },
+}
+
+/// One estimated term.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Estimate {
+    /// Value (nT for biases, dimensionless for scales).
+    pub value: f64,
+    /// 1σ (same unit); `None` when the term was not estimated or the normal
+    /// matrix is singular.
+    pub sigma: Option<f64>,
+    /// Whether the value can be trusted.
+    pub estimable: Estimability,
+}
+
+/// Residuals of one station against the reference.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FieldResidual {
+    /// Bv − Bv_ref, nT.
+    pub dbv_nt: f64,
+    /// Bh − Bh_ref, nT.
+    pub dbh_nt: f64,
+    /// |B| − F, nT.
+    pub db_total_nt: f64,
+    /// Dip − D, degrees.
+    pub ddip_deg: f64,
+}
+
+/// Per-station outcome of [`msa`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct StationResult {
+    /// Station id of the input.
+    pub station: Option<u32>,
+    /// Row of the first sample.
+    pub first_row: usize,
+    /// Samples averaged.
+    pub n_samples: usize,
+    /// Inclination, degrees.
+    pub inc_deg: f64,
+    /// Toolface used for the gap test (gravity, or magnetic at low
+    /// inclination), degrees.
+    pub toolface_deg: f64,
+    /// Magnetic azimuth from the raw readings (`None` near vertical).
+    pub azi_raw_deg: Option<f64>,
+    /// Magnetic azimuth after the correction.
+    pub azi_deg: Option<f64>,
+    /// Residuals before the correction.
+    pub before: FieldResidual,
+    /// Residuals after the correction.
+    pub after: FieldResidual,
+    /// Robust z-score of the corrected residual (see the module docs).
+    pub z_score: f64,
+    /// `Some(reason)` when the station was excluded from the final solve.
+    pub excluded: Option<String>,
+}
+
+/// Result of [`msa`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct MsaReport {
+    /// Terms of the model.
+    pub terms: MsaTerms,
+    /// bx, by, bz (nT).
+    pub bias: [Estimate; 3],
+    /// sx, sy, sz with [`MsaTerms::BiasesAndScales`].
+    pub scale: Option<[Estimate; 3]>,
+    /// Names of the terms actually solved for, the order of `covariance`
+    /// and `correlation` (a subset of [`TERM_NAMES`]).
+    pub solved: Vec<&'static str>,
+    /// Covariance of the solved terms (a-posteriori scaled); `None` when the
+    /// normal matrix is singular.
+    pub covariance: Option<DMatrix<f64>>,
+    /// Correlation matrix of the solved terms; `None` when singular.
+    pub correlation: Option<DMatrix<f64>>,
+    /// Variance inflation factor of each solved term.
+    pub vif: Vec<f64>,
+    /// A-posteriori noise per sample and component, nT: `√(χ²/(2N − p))`.
+    pub sigma_b_nt: f64,
+    /// `(sigma_b_nt / prior)²` when a prior noise was given.
+    pub variance_factor: Option<f64>,
+    /// Pooled within-station scatter per component, nT, when stations have
+    /// repeated samples.
+    pub repeat_sigma_nt: Option<f64>,
+    /// Largest toolface gap of the used stations, degrees.
+    pub toolface_gap_deg: f64,
+    /// Weighted RMS of `√(1 − sin²I sin²A)` over the used stations.
+    pub axial_sensitivity: f64,
+    /// Robust z threshold of the outlier test.
+    pub outlier_threshold_z: f64,
+    /// Number of stations in the final solve.
+    pub n_used: usize,
+    /// Per-station results, in input order.
+    pub stations: Vec<StationResult>,
+    /// Solve → exclude rounds done.
+    pub rounds: usize,
+    /// `false` when `max_rounds` was reached with the station set still changing.
+    pub rounds_converged: bool,
+    /// Termination of the final LM solve.
+    pub termination: Termination,
+    /// LM iterations summed over all rounds.
+    pub lm_iterations: usize,
+}
+
+impl MsaReport {
+    /// The fitted correction as an [`Interference`] (`S = diag(s)`), every
+    /// solved term applied whatever its estimability (check
+    /// [`MsaReport::all_estimable`] first).
+    ///
+    /// ```
+    /// # use magfix_fit::msa::*;
+    /// # fn f(rep: &MsaReport) {
+    /// let corrected = rep.interference().remove(&magfix_core::Vector3::new(1.0, 2.0, 3.0));
+    /// # }
+    /// ```
+    pub fn interference(&self) -> Interference {
+        let b = Vector3::new(self.bias[0].value, self.bias[1].value, self.bias[2].value);
+        let s = match &self.scale {
+            Some(s) => Vector3::new(s[0].value, s[1].value, s[2].value),
+            None => Vector3::new(1.0, 1.0, 1.0),
+        };
+        Interference::new(b, Matrix3::from_diagonal(&s))
+    }
+
+    /// `true` when every term of the model is [`Estimability::Yes`].
+    ///
+    /// ```
+    /// # use magfix_fit::msa::*;
+    /// # fn f(rep: &MsaReport) -> bool {
+    /// rep.all_estimable()
+    /// # }
+    /// ```
+    pub fn all_estimable(&self) -> bool {
+        self.bias
+            .iter()
+            .chain(self.scale.iter().flatten())
+            .all(|e| e.estimable == Estimability::Yes)
+    }
+
+    /// The corrected field `diag(s)⁻¹ b_meas − b` of one reading.
+    ///
+    /// ```
+    /// # use magfix_fit::msa::*;
+    /// # fn f(rep: &MsaReport) {
+    /// let b = rep.correct(&magfix_core::Vector3::new(1.0, 2.0, 3.0));
+    /// # }
+    /// ```
+    pub fn correct(&self, b_meas: &Vector3<f64>) -> Vector3<f64> {
+        let mut th = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0];
+        for (t, e) in th
+            .iter_mut()
+            .zip(self.bias.iter().chain(self.scale.iter().flatten()))
+        {
+            *t = e.value;
+        }
+        corrected(b_meas, &th)
+    }
+}
+
+#[inline]
+fn corrected(bm: &Vector3<f64>, th: &[f64; 6]) -> Vector3<f64> {
+    Vector3::new(
+        bm.x / th[3] - th[0],
+        bm.y / th[4] - th[1],
+        bm.z / th[5] - th[2],
+    )
+}
+
+/// A station ready for the solve.
+#[derive(Debug, Clone, Copy)]
+struct Prepared {
+    ghat: Vector3<f64>,
+    bm: Vector3<f64>,
+    w: f64,
+}
+
+/// Bv, Bh and the unit horizontal direction ĥ of a corrected field.
+#[inline]
+fn vh(ghat: &Vector3<f64>, b: &Vector3<f64>) -> (f64, f64, Vector3<f64>) {
+    let bv = ghat.dot(b);
+    let h = b - bv * ghat;
+    let bh = h.norm();
+    let hhat = if bh > 0.0 { h / bh } else { Vector3::zeros() };
+    (bv, bh, hhat)
+}
+
+struct MsaProblem<'a> {
+    st: &'a [Prepared],
+    used: &'a [usize],
+    free: &'a [usize],
+    base: [f64; 6],
+    v_ref: f64,
+    h_ref: f64,
+}
+
+impl MsaProblem<'_> {
+    fn full(&self, p: &DVector<f64>) -> [f64; 6] {
+        let mut th = self.base;
+        for (k, &f) in self.free.iter().enumerate() {
+            th[f] = p[k];
+        }
+        th
+    }
+
+    /// Residual pair and their gradients w.r.t. the free parameters.
+    #[inline]
+    fn station(
+        &self,
+        th: &[f64; 6],
+        s: &Prepared,
+        dv: &mut [f64; 6],
+        dh: &mut [f64; 6],
+    ) -> (f64, f64) {
+        let b = corrected(&s.bm, th);
+        let (bv, bh, hhat) = vh(&s.ghat, &b);
+        let sw = s.w.sqrt();
+        for (k, &f) in self.free.iter().enumerate() {
+            // dB/dθ_f is −e_f for a bias, −Bm_a / s_a² e_a for a scale.
+            let (axis, d) = if f < 3 {
+                (f, -1.0)
+            } else {
+                (f - 3, -s.bm[f - 3] / (th[f] * th[f]))
+            };
+            dv[k] = sw * s.ghat[axis] * d;
+            dh[k] = sw * hhat[axis] * d;
+        }
+        (sw * (bv - self.v_ref), sw * (bh - self.h_ref))
+    }
+}
+
+impl LeastSquaresProblem for MsaProblem<'_> {
+    fn n_params(&self) -> usize {
+        self.free.len()
+    }
+    fn n_residuals(&self) -> usize {
+        2 * self.used.len()
+    }
+    fn eval(
+        &self,
+        p: &DVector<f64>,
+        r: &mut DVector<f64>,
+        j: &mut DMatrix<f64>,
+    ) -> Result<(), FitError> {
+        let th = self.full(p);
+        let (mut dv, mut dh) = ([0.0; 6], [0.0; 6]);
+        for (i, &u) in self.used.iter().enumerate() {
+            let (rv, rh) = self.station(&th, &self.st[u], &mut dv, &mut dh);
+            r[2 * i] = rv;
+            r[2 * i + 1] = rh;
+            for k in 0..self.free.len() {
+                j[(2 * i, k)] = dv[k];
+                j[(2 * i + 1, k)] = dh[k];
+            }
+        }
+        Ok(())
+    }
+    fn normal_equations(
+        &self,
+        p: &DVector<f64>,
+        jtj: &mut DMatrix<f64>,
+        jtr: &mut DVector<f64>,
+    ) -> Result<f64, FitError> {
+        let th = self.full(p);
+        let n = self.free.len();
+        let (mut dv, mut dh) = ([0.0; 6], [0.0; 6]);
+        let mut a = [[0.0; 6]; 6];
+        let mut g = [0.0; 6];
+        let mut ss = 0.0;
+        for &u in self.used {
+            let (rv, rh) = self.station(&th, &self.st[u], &mut dv, &mut dh);
+            ss += rv * rv + rh * rh;
+            for k in 0..n {
+                g[k] += dv[k] * rv + dh[k] * rh;
+                for l in 0..=k {
+                    a[k][l] += dv[k] * dv[l] + dh[k] * dh[l];
+                }
+            }
+        }
+        for k in 0..n {
+            jtr[k] = g[k];
+            for l in 0..=k {
+                jtj[(k, l)] = a[k][l];
+                jtj[(l, k)] = a[k][l];
+            }
+        }
+        if !ss.is_finite() || !g.iter().all(|v| v.is_finite()) {
+            return Err(FitError::NonFinite {
+                what: "MSA residual".into(),
+            });
+        }
+        Ok(ss)
+    }
+}
+
+/// Largest circular gap (degrees) between angles; 360 for fewer than two.
+fn largest_gap_deg(angles: &mut [f64]) -> f64 {
+    if angles.len() < 2 {
+        return 360.0;
+    }
+    angles.sort_by(f64::total_cmp);
+    let wrap = angles[0] + 360.0 - angles[angles.len() - 1];
+    angles.windows(2).map(|w| w[1] - w[0]).fold(wrap, f64::max)
+}
+
+fn residual(ghat: &Vector3<f64>, b: &Vector3<f64>, r: &Reference) -> FieldResidual {
+    let (bv, bh, _) = vh(ghat, b);
+    let bt = b.norm();
+    let dip = if bt > 0.0 {
+        (bv / bt).clamp(-1.0, 1.0).asin().to_degrees()
+    } else {
+        f64::NAN
+    };
+    FieldResidual {
+        dbv_nt: bv - r.bv_nt(),
+        dbh_nt: bh - r.bh_nt(),
+        db_total_nt: bt - r.total_nt,
+        ddip_deg: dip - r.dip_deg,
+    }
+}
+
+/// Median of a non-empty slice (sorted in place).
+fn median(x: &mut [f64]) -> f64 {
+    x.sort_by(f64::total_cmp);
+    let n = x.len();
+    if n % 2 == 1 {
+        x[n / 2]
+    } else {
+        0.5 * (x[n / 2 - 1] + x[n / 2])
+    }
+}
+
+/// Brooks multi-station analysis of one group's stations against a reference
+/// field. See the [module documentation](self) for the model, objective,
+/// uncertainty, estimability rules and outlier handling.
+///
+/// Errors: fewer stations than the minimum; a non-finite station, zero
+/// gravity or zero field; invalid options; a non-finite solve.
+///
+/// ```
+/// use magfix_core::{forward, Reference, TrueAttitude, G_STANDARD, Vector3};
+/// use magfix_fit::msa::{msa, MsaOptions, Station};
+/// let r = Reference::new(48_000.0, 60.0)?;
+/// // Five stations are too few for three biases (minimum 10).
+/// let st: Vec<Station> = (0..5).map(|i| {
+///     let s = forward(&TrueAttitude { inc_deg: 45.0, azi_deg: 30.0 * i as f64, gtf_deg: 0.0 }, &r, 1.0);
+///     Station::new(s.g, s.b)
+/// }).collect();
+/// assert!(msa(&st, &r, &MsaOptions::default()).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn msa(
+    stations: &[Station],
+    reference: &Reference,
+    opts: &MsaOptions,
+) -> Result<MsaReport, FitError> {
+    validate(reference, opts)?;
+    let n_full = opts.terms.n_full();
+    let min_st = opts
+        .min_stations
+        .unwrap_or(2 * n_full + 4)
+        .max(n_full.div_ceil(2) + 1);
+    let n = stations.len();
+    if n < min_st {
+        return Err(FitError::TooFew {
+            what: "MSA stations".into(),
+            needed: min_st,
+            got: n,
+        });
+    }
+
+    // Prepare: unit gravity, attitude, toolface for the gap test.
+    let mut prep = Vec::with_capacity(n);
+    let mut tf = Vec::with_capacity(n);
+    let mut atts = Vec::with_capacity(n);
+    for s in stations {
+        if s.n_samples == 0 {
+            return Err(FitError::InvalidInput("station with zero samples".into()));
+        }
+        let att = attitude(&s.g, &s.b)?;
+        if s.b.norm() == 0.0 {
+            return Err(magfix_core::CoreError::ZeroField.into());
+        }
+        let ghat = s.g / s.g.norm();
+        prep.push(Prepared {
+            ghat,
+            bm: s.b,
+            w: s.n_samples as f64,
+        });
+        tf.push(if att.inc_deg >= opts.low_inc_deg {
+            att.gtf_deg
+        } else {
+            att.mtf_deg
+        });
+        atts.push(att);
+    }
+
+    // Noise floor of the outlier scale.
+    let repeat_dof: usize = stations.iter().map(|s| s.n_samples - 1).sum();
+    let repeat_sigma_nt = (repeat_dof > 0).then(|| {
+        (stations.iter().map(|s| s.b_scatter_ss).sum::<f64>() / (3 * repeat_dof) as f64).sqrt()
+    });
+    let floor = opts
+        .sigma_b_nt
+        .or(repeat_sigma_nt)
+        .unwrap_or(opts.min_noise_nt)
+        .max(opts.min_noise_nt);
+    let k_z = (2.0 * (n as f64 / opts.outlier_false_alarm).ln())
+        .sqrt()
+        .max(opts.min_outlier_z);
+    let max_excl = ((opts.max_outlier_fraction * n as f64).floor() as usize).min(n - min_st);
+
+    let (v_ref, h_ref) = (reference.bv_nt(), reference.bh_nt());
+    let mut used: Vec<usize> = (0..n).collect();
+    let mut th = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0];
+    let mut lm_iterations = 0;
+    let mut rounds = 0;
+    let mut rounds_converged = false;
+    let mut z = vec![0.0; n];
+    let mut free;
+    let mut gap;
+    let mut rep;
+    loop {
+        rounds += 1;
+        // Which terms are free for this station set.
+        let mut a: Vec<f64> = used.iter().map(|&u| tf[u]).collect();
+        gap = largest_gap_deg(&mut a);
+        let radial = gap <= opts.max_toolface_gap_deg;
+        free = (0..n_full)
+            .filter(|&f| radial || f % 3 == 2)
+            .collect::<Vec<_>>();
+        for (f, t) in th.iter_mut().enumerate() {
+            if !free.contains(&f) {
+                *t = if f < 3 { 0.0 } else { 1.0 };
+            }
+        }
+        let problem = MsaProblem {
+            st: &prep,
+            used: &used,
+            free: &free,
+            base: th,
+            v_ref,
+            h_ref,
+        };
+        let p0 = DVector::from_iterator(free.len(), free.iter().map(|&f| th[f]));
+        rep = lm::solve(&problem, p0, &opts.lm)?;
+        lm_iterations += rep.iterations;
+        th = problem.full(&rep.params);
+        if th[3..].iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+            return Err(FitError::InvalidInput(format!(
+                "MSA scale factors left the physical range: {:?}",
+                &th[3..]
+            )));
+        }
+
+        // Robust z-scores of every station against this fit.
+        let mut u: Vec<f64> = prep
+            .iter()
+            .map(|s| {
+                let (bv, bh, _) = vh(&s.ghat, &corrected(&s.bm, &th));
+                (bv - v_ref).hypot(bh - h_ref) * s.w.sqrt()
+            })
+            .collect();
+        let scale = (median(&mut u.clone()) / (2.0 * std::f64::consts::LN_2).sqrt()).max(floor);
+        for (zi, ui) in z.iter_mut().zip(u.iter_mut()) {
+            *zi = *ui / scale;
+        }
+        let mut over: Vec<usize> = (0..n).filter(|&i| z[i] > k_z).collect();
+        over.sort_by(|&i, &j| z[j].total_cmp(&z[i]));
+        over.truncate(max_excl);
+        let mut new_used: Vec<usize> = (0..n).filter(|i| !over.contains(i)).collect();
+        new_used.sort_unstable();
+        if new_used == used {
+            rounds_converged = true;
+            break;
+        }
+        if rounds >= opts.max_rounds {
+            break;
+        }
+        used = new_used;
+    }
+
+    // Uncertainty: a-posteriori variance per sample and component.
+    let p = free.len();
+    let dof = 2 * used.len() - p;
+    let s2 = 2.0 * rep.cost / dof as f64;
+    let sigma_b_nt = s2.sqrt();
+    let covariance = rep.covariance.as_ref().map(|c| c * s2);
+    // From the unscaled covariance: the same correlation, and defined even
+    // when the residuals are exactly zero (s² = 0).
+    let correlation = rep
+        .covariance
+        .as_ref()
+        .map(|c| DMatrix::from_fn(p, p, |i, j| c[(i, j)] / (c[(i, i)] * c[(j, j)]).sqrt()));
+    let d = DVector::from_fn(p, |k, _| rep.jtj[(k, k)]);
+    let vif: Vec<f64> = match d.iter().all(|v| *v > 0.0) {
+        true => {
+            let r = DMatrix::from_fn(p, p, |i, j| rep.jtj[(i, j)] / (d[i] * d[j]).sqrt());
+            match lm::spd_inverse(&r) {
+                Some(ri) => (0..p).map(|k| ri[(k, k)]).collect(),
+                None => vec![f64::INFINITY; p],
+            }
+        }
+        false => vec![f64::INFINITY; p],
+    };
+
+    let (sw, sc2) = used.iter().fold((0.0, 0.0), |(sw, sc2), &u| {
+        let s = &prep[u];
+        let (_, _, hhat) = vh(&s.ghat, &corrected(&s.bm, &th));
+        (
+            sw + s.w,
+            sc2 + s.w * (s.ghat.z * s.ghat.z + hhat.z * hhat.z),
+        )
+    });
+    let axial_sensitivity = (sc2 / sw).sqrt();
+
+    let mut est: Vec<Estimate> = Vec::with_capacity(6);
+    for (f, &value) in th.iter().enumerate().take(n_full) {
+        let e = match free.iter().position(|&x| x == f) {
+            None => Estimate {
+                value,
+                sigma: None,
+                estimable: Estimability::No {
+                    why: format!(
+                        "largest toolface gap {gap:.1}° > {:.0}°: a radial term is not \
+                         separable from the earth field without tool rotation; held at {}",
+                        opts.max_toolface_gap_deg,
+                        if f < 3 { "0 nT" } else { "1" }
+                    ),
+                },
+            },
+            Some(k) => {
+                let sigma = covariance.as_ref().map(|c| c[(k, k)].sqrt());
+                let estimable = if sigma.is_none() {
+                    Estimability::PoorlyConditioned {
+                        why: "normal matrix singular".into(),
+                    }
+                } else if f % 3 == 2 && axial_sensitivity < opts.min_axial_sensitivity {
+                    Estimability::PoorlyConditioned {
+                        why: format!(
+                            "axial sensitivity {axial_sensitivity:.3} < {}: stations too close \
+                             to horizontal east-west (sin I sin A near 1); a reference-field \
+                             error is amplified {:.0}x into this term",
+                            opts.min_axial_sensitivity,
+                            1.0 / axial_sensitivity.max(1e-12)
+                        ),
+                    }
+                } else if vif[k].is_nan() || vif[k] > opts.max_vif {
+                    Estimability::PoorlyConditioned {
+                        why: format!(
+                            "variance inflation factor {:.1} > {}: correlated with other terms",
+                            vif[k], opts.max_vif
+                        ),
+                    }
+                } else {
+                    Estimability::Yes
+                };
+                Estimate {
+                    value,
+                    sigma,
+                    estimable,
+                }
+            }
+        };
+        est.push(e);
+    }
+    let mut it = est.into_iter();
+    let mut next3 = || -> Option<[Estimate; 3]> { Some([it.next()?, it.next()?, it.next()?]) };
+    let bias = next3().ok_or_else(|| FitError::InvalidInput("internal: bias terms".into()))?;
+    let scale = next3();
+
+    let mut is_used = vec![false; n];
+    used.iter().for_each(|&u| is_used[u] = true);
+    let results = stations
+        .iter()
+        .zip(&prep)
+        .enumerate()
+        .map(|(i, (s, pr))| {
+            let bc = corrected(&s.b, &th);
+            let before = residual(&pr.ghat, &s.b, reference);
+            let after = residual(&pr.ghat, &bc, reference);
+            let excluded = (!is_used[i]).then(|| {
+                format!(
+                    "B-total off by {:+.0} nT and dip by {:+.3}° after correction (robust z \
+                     {:.1} > {k_z:.2}): a disturbance the tool-frame model does not explain \
+                     (casing, nearby well)",
+                    after.db_total_nt, after.ddip_deg, z[i]
+                )
+            });
+            StationResult {
+                station: s.station,
+                first_row: s.first_row,
+                n_samples: s.n_samples,
+                inc_deg: atts[i].inc_deg,
+                toolface_deg: tf[i],
+                azi_raw_deg: atts[i].azi_deg,
+                azi_deg: attitude(&s.g, &bc).ok().and_then(|a| a.azi_deg),
+                before,
+                after,
+                z_score: z[i],
+                excluded,
+            }
+        })
+        .collect();
+
+    Ok(MsaReport {
+        terms: opts.terms,
+        bias,
+        scale,
+        solved: free.iter().map(|&f| TERM_NAMES[f]).collect(),
+        covariance,
+        correlation,
+        vif,
+        sigma_b_nt,
+        variance_factor: opts.sigma_b_nt.map(|s| s2 / (s * s)),
+        repeat_sigma_nt,
+        toolface_gap_deg: gap,
+        axial_sensitivity,
+        outlier_threshold_z: k_z,
+        n_used: used.len(),
+        stations: results,
+        rounds,
+        rounds_converged,
+        termination: rep.termination,
+        lm_iterations,
+    })
+}
+
+/// [`msa`] on survey records: groups them with [`stations_from_records`].
+///
+/// ```
+/// use magfix_fit::msa::{msa_records, MsaOptions};
+/// let r = magfix_core::Reference::new(50_000.0, 70.0)?;
+/// assert!(msa_records(&[], &r, &MsaOptions::default()).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn msa_records(
+    records: &[SurveyRecord],
+    reference: &Reference,
+    opts: &MsaOptions,
+) -> Result<MsaReport, FitError> {
+    msa(&stations_from_records(records)?, reference, opts)
+}
+
+fn validate(reference: &Reference, o: &MsaOptions) -> Result<(), FitError> {
+    Reference::new(reference.total_nt, reference.dip_deg)?;
+    let pos = |x: f64| x.is_finite() && x > 0.0;
+    let ok = o.sigma_b_nt.is_none_or(pos)
+        && pos(o.max_toolface_gap_deg)
+        && o.low_inc_deg.is_finite()
+        && o.min_axial_sensitivity.is_finite()
+        && pos(o.max_vif)
+        && pos(o.outlier_false_alarm)
+        && o.outlier_false_alarm < 1.0
+        && pos(o.min_outlier_z)
+        && (0.0..1.0).contains(&o.max_outlier_fraction)
+        && pos(o.min_noise_nt)
+        && o.max_rounds >= 1;
+    if ok {
+        Ok(())
+    } else {
+        Err(FitError::InvalidInput(format!("invalid MSA options {o:?}")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gap() {
+        assert_eq!(largest_gap_deg(&mut [10.0]), 360.0);
+        assert_eq!(largest_gap_deg(&mut [350.0, 10.0, 100.0]), 250.0);
+        assert_eq!(largest_gap_deg(&mut [0.0, 90.0, 180.0, 270.0]), 90.0);
+    }
+
+    #[test]
+    fn records_group_sparse_ids() {
+        let rec = |row, station| SurveyRecord {
+            row,
+            station,
+            md: None,
+            sample: Sample::new(Vector3::z(), Vector3::new(row as f64, 0.0, 4e4)),
+        };
+        // Ids far beyond the record count use the map path.
+        let st = stations_from_records(&[
+            rec(0, Some(4_000_000_000)),
+            rec(1, Some(5)),
+            rec(2, Some(4_000_000_000)),
+        ])
+        .unwrap();
+        assert_eq!(st.len(), 2);
+        assert_eq!(
+            (st[0].n_samples, st[0].b.x, st[0].b_scatter_ss),
+            (2, 1.0, 2.0)
+        );
+        let nan = SurveyRecord {
+            sample: Sample::new(Vector3::z(), Vector3::new(f64::NAN, 0.0, 0.0)),
+            ..rec(0, None)
+        };
+        assert!(stations_from_records(&[nan]).is_err());
+    }
+}

@@ -1,0 +1,496 @@
+//! Residual-based rejection after the fit, iterated to convergence.
+//!
+//! DBSCAN screening (upstream) removes isolated spikes, but a *burst* of
+//! consecutive bad samples is dense enough to form a cluster of its own and
+//! survives. Such samples are found by their residuals to the fitted model:
+//!
+//! - **ellipse residual**: signed geometric distance of (Bx, By) to the
+//!   fitted ellipse ([`EllipseFit::residual_nt`]) — catches x–y bursts;
+//! - **field residual** (joint fit, against the reference): `|B| − F` and
+//!   `dip − D` of the corrected sample — catches bursts in any axis,
+//!   including Bz, which the ellipse cannot see.
+//!
+//! Each residual is centred on its median and scaled by a robust σ,
+//! `1.4826 · MAD` (the MAD of a Gaussian is 0.6745 σ), computed over the
+//! samples the fit used. A sample is rejected when
+//! `|r_e − med| > k_e σ_e` or `√(z_F² + z_D²) > k_F` (the two field
+//! residuals normalised by their own σ), then the model is refitted on the
+//! rest, until the set of inliers no longer changes (or a bound is hit:
+//! [`RobustTermination`]).
+//!
+//! # The threshold
+//! For clean Gaussian noise the ellipse residual is `N(0, σ²)` (the radial
+//! part of the x–y noise), so `P(|z| > k) = erfc(k/√2)`; the field pair is
+//! two near-independent Gaussians (for isotropic noise `(δ|B|, F δD)` is a
+//! rotation of `(δBv, δBh)`), so its normalised radius is χ with 2 degrees
+//! of freedom: `P(χ₂ > k) = exp(−k²/2)`. With the default `k = 4` for both,
+//! `6.3e-5 + 3.4e-4 ≤ 4.0e-4`: at most 0.04 % of clean samples (≈ 4 of
+//! 10⁴) are flagged, inside the 0.5 % budget with an order of magnitude to
+//! spare. The MAD from `n` samples has a relative standard error of about
+//! `1.17/√n` (1.2 % at 10⁴), which moves the realised rate by
+//! `exp(±k² · 0.012)` ≈ ±20 % — still far inside. The thresholds that would
+//! spend the whole 0.5 % (split equally) are `k_e = 3.02`, `k_F = 3.46`
+//! ([`RobustOptions::for_false_rate`], [`chi_threshold`]); 4 is preferred
+//! because bursts worth removing (≥ 100 nT on ~20 nT noise) are beyond 5σ
+//! anyway, so a lower k only eats into the clean tail.
+//!
+//! ```
+//! use magfix_core::{forward, Reference, TrueAttitude};
+//! use magfix_fit::{ellipse::EllipseChecks, robust::{robust_ellipse, RobustOptions, RobustTermination}};
+//! let r = Reference::new(50_000.0, 60.0)?;
+//! let mut s: Vec<_> = (0..360)
+//!     .map(|k| {
+//!         let mut x = forward(&TrueAttitude { inc_deg: 45.0, azi_deg: 30.0, gtf_deg: k as f64 }, &r, 1.0);
+//!         x.b.x += 15.0 * (k as f64 * 1.7).sin(); // deterministic "noise"
+//!         x
+//!     })
+//!     .collect();
+//! for x in &mut s[100..110] { x.b.y += 400.0; } // a burst
+//! let rep = robust_ellipse(&s, None, &EllipseChecks::default(), &RobustOptions::default())?;
+//! assert_eq!(rep.termination, RobustTermination::Converged);
+//! assert!((100..110).all(|i| !rep.inliers[i]));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use crate::ellipse::{check_mask, fit_ellipse_samples, EllipseChecks, EllipseFit};
+use crate::joint::{fit_joint, JointFit, JointOptions};
+use crate::FitError;
+use magfix_core::{field_components, Reference, Sample};
+
+/// Options of the robust loop.
+///
+/// ```
+/// use magfix_fit::robust::RobustOptions;
+/// let o = RobustOptions::default();
+/// assert_eq!((o.k_ellipse, o.k_field, o.max_iterations), (4.0, 4.0, 10));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RobustOptions {
+    /// Threshold for the ellipse residual, in robust σ. Default 4 (module
+    /// docs).
+    pub k_ellipse: f64,
+    /// Threshold for the normalised field-residual radius (χ, 2 dof), in
+    /// robust σ. Default 4.
+    pub k_field: f64,
+    /// Refits at most. Default 10 (a burst is usually gone after 2–3).
+    pub max_iterations: usize,
+    /// Largest fraction of the usable samples that may be rejected; beyond
+    /// it the loop stops ([`RobustTermination::TooManyRejected`]) and keeps
+    /// the previous fit. Default 0.25: the MAD breaks down at 50 %, and a
+    /// rotation test with a quarter of its samples bad should be looked at,
+    /// not silently trimmed.
+    pub max_rejected_fraction: f64,
+}
+
+impl Default for RobustOptions {
+    fn default() -> Self {
+        Self { k_ellipse: 4.0, k_field: 4.0, max_iterations: 10, max_rejected_fraction: 0.25 }
+    }
+}
+
+impl RobustOptions {
+    /// Thresholds so that at most `alpha` of clean Gaussian samples are
+    /// flagged, split equally between the two tests (`alpha/2` each).
+    ///
+    /// ```
+    /// use magfix_fit::robust::RobustOptions;
+    /// let o = RobustOptions::for_false_rate(0.005);
+    /// assert!((o.k_ellipse - 3.023).abs() < 1e-3 && (o.k_field - 3.462).abs() < 1e-3);
+    /// ```
+    pub fn for_false_rate(alpha: f64) -> Self {
+        Self {
+            k_ellipse: chi_threshold(0.5 * alpha, 1),
+            k_field: chi_threshold(0.5 * alpha, 2),
+            ..Self::default()
+        }
+    }
+}
+
+/// Complementary error function, relative error < 1.2e-7 (Numerical
+/// Recipes' Chebyshev fit) — ample for thresholds.
+fn erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let r = t
+        * (-z * z - 1.265_512_23
+            + t * (1.000_023_68
+                + t * (0.374_091_96
+                    + t * (0.096_784_18
+                        + t * (-0.186_288_06
+                            + t * (0.278_868_07
+                                + t * (-1.135_203_98
+                                    + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
+            .exp();
+    if x >= 0.0 { r } else { 2.0 - r }
+}
+
+/// Survival function of the χ distribution with `dof` degrees of freedom:
+/// `P(χ > k) = Q(dof/2, k²/2)` (regularised upper incomplete gamma, summed
+/// in closed form for integer `dof`). `dof = 0` is treated as 1.
+///
+/// ```
+/// use magfix_fit::robust::chi_survival;
+/// assert!((chi_survival(4.0, 2) - (-8.0f64).exp()).abs() < 1e-15);
+/// assert!((chi_survival(1.959964, 1) - 0.05).abs() < 1e-6);
+/// ```
+pub fn chi_survival(k: f64, dof: u32) -> f64 {
+    if !(k > 0.0) {
+        return 1.0;
+    }
+    let dof = dof.max(1);
+    let y = 0.5 * k * k;
+    let e = (-y).exp();
+    if dof % 2 == 0 {
+        // Q(m, y) = e^{-y} Σ_{j<m} y^j / j!
+        let (mut term, mut sum) = (1.0, 0.0);
+        for j in 0..dof / 2 {
+            if j > 0 {
+                term *= y / j as f64;
+            }
+            sum += term;
+        }
+        e * sum
+    } else {
+        // Q(m + ½, y) = erfc(√y) + e^{-y} Σ_{j=1..m} y^{j−½} / Γ(j + ½)
+        let mut sum = erfc(y.sqrt());
+        let mut term = y.sqrt() / (std::f64::consts::PI.sqrt() * 0.5); // y^{1/2}/Γ(3/2)
+        for j in 1..=dof / 2 {
+            if j > 1 {
+                term *= y / (j as f64 - 0.5);
+            }
+            sum += e * term;
+        }
+        sum
+    }
+}
+
+/// The `k` with `P(χ_dof > k) = alpha` (bisection on [`chi_survival`]);
+/// `alpha` is clamped to [1e-300, 1].
+///
+/// ```
+/// use magfix_fit::robust::chi_threshold;
+/// assert!((chi_threshold(0.05, 1) - 1.959964).abs() < 1e-5);
+/// assert!((chi_threshold((-8.0f64).exp(), 2) - 4.0).abs() < 1e-9);
+/// ```
+pub fn chi_threshold(alpha: f64, dof: u32) -> f64 {
+    let a = if alpha.is_nan() { 1.0 } else { alpha.clamp(1e-300, 1.0) };
+    let (mut lo, mut hi) = (0.0f64, 40.0f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if chi_survival(mid, dof) > a {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Why a sample was rejected.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub enum RejectReason {
+    /// A sensor value is NaN or infinite (never used).
+    NonFinite,
+    /// Too far from the fitted ellipse.
+    EllipseResidual {
+        /// Signed distance to the ellipse, nT.
+        residual_nt: f64,
+        /// The robust σ it was compared with, nT.
+        sigma_nt: f64,
+    },
+    /// Corrected |B| and dip too far from the reference.
+    FieldResidual {
+        /// `|B| − F`, nT.
+        b_total_residual_nt: f64,
+        /// `dip − D`, degrees.
+        dip_residual_deg: f64,
+        /// `√(z_F² + z_D²)` in robust σ.
+        normalised: f64,
+    },
+    /// Excluded by the last refit's inlier set but within the limits of the
+    /// final fit (only when the loop did not converge).
+    Unsettled,
+}
+
+/// One rejected sample.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Rejected {
+    /// Index into the input samples.
+    pub index: usize,
+    /// Why.
+    pub reason: RejectReason,
+}
+
+/// How the robust loop ended.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub enum RobustTermination {
+    /// The inlier set reproduced itself.
+    Converged,
+    /// `max_iterations` refits without a fixed point (the last fit and its
+    /// inlier set are returned).
+    MaxIterations,
+    /// The next step would have rejected more than `max_rejected_fraction`;
+    /// the previous fit is kept.
+    TooManyRejected {
+        /// The fraction that would have been rejected.
+        fraction: f64,
+    },
+}
+
+/// Robust scales of the final iteration.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RobustScale {
+    /// σ of the ellipse residual, nT.
+    pub ellipse_nt: f64,
+    /// σ of `|B| − F`, nT (`None` without a reference).
+    pub b_total_nt: Option<f64>,
+    /// σ of `dip − D`, degrees (`None` without a reference).
+    pub dip_deg: Option<f64>,
+}
+
+/// Result of a robust fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobustReport<T> {
+    /// The fit on the final inliers.
+    pub fit: T,
+    /// Per input sample: used by the final fit.
+    pub inliers: Vec<bool>,
+    /// The rejected samples (excluding those already excluded by `prior`),
+    /// in index order, with the reason.
+    pub rejected: Vec<Rejected>,
+    /// Robust scales of the final iteration.
+    pub scale: RobustScale,
+    /// Refits done (the first fit counts as 1).
+    pub iterations: usize,
+    /// How the loop ended.
+    pub termination: RobustTermination,
+}
+
+/// Residuals of one sample.
+struct Res {
+    ellipse: f64,
+    field: Option<(f64, f64)>,
+}
+
+/// Median of a slice (reorders it); average of the two middle values for
+/// even lengths. NaN for an empty slice.
+fn median(v: &mut [f64]) -> f64 {
+    let n = v.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    let (_, &mut hi, _) = v.select_nth_unstable_by(n / 2, f64::total_cmp);
+    if n % 2 == 1 {
+        hi
+    } else {
+        let lo = v[..n / 2].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        0.5 * (lo + hi)
+    }
+}
+
+/// (median, 1.4826 · MAD) of the values; the scratch buffer is reused.
+fn robust_scale(values: impl Iterator<Item = f64>, scratch: &mut Vec<f64>, floor: f64) -> (f64, f64) {
+    scratch.clear();
+    scratch.extend(values);
+    let med = median(scratch);
+    scratch.iter_mut().for_each(|x| *x = (*x - med).abs());
+    let mad = median(scratch);
+    (med, (1.4826 * mad).max(floor))
+}
+
+struct Thresholds {
+    e: (f64, f64),
+    f: Option<((f64, f64), (f64, f64))>,
+}
+
+fn classify(r: &Res, t: &Thresholds, o: &RobustOptions) -> Option<RejectReason> {
+    if let Some(((mf, sf), (md, sd))) = t.f {
+        if let Some((rf, rd)) = r.field {
+            let z = (((rf - mf) / sf).powi(2) + ((rd - md) / sd).powi(2)).sqrt();
+            if !(z <= o.k_field) {
+                return Some(RejectReason::FieldResidual {
+                    b_total_residual_nt: rf,
+                    dip_residual_deg: rd,
+                    normalised: z,
+                });
+            }
+        }
+    }
+    let (me, se) = t.e;
+    if !((r.ellipse - me).abs() <= o.k_ellipse * se) {
+        return Some(RejectReason::EllipseResidual { residual_nt: r.ellipse, sigma_nt: se });
+    }
+    None
+}
+
+/// The generic loop: `fit(mask)` and `residual(fit, sample)`.
+fn robust_loop<T>(
+    samples: &[Sample],
+    prior: Option<&[bool]>,
+    opts: &RobustOptions,
+    fit: impl Fn(&[bool]) -> Result<T, FitError>,
+    residual: impl Fn(&T, &Sample) -> Res,
+    floors: impl Fn(&T) -> (f64, f64, f64),
+) -> Result<RobustReport<T>, FitError> {
+    check_mask(prior, samples.len())?;
+    let valid = |o: &RobustOptions| {
+        o.k_ellipse > 0.0 && o.k_field > 0.0 && (0.0..=1.0).contains(&o.max_rejected_fraction)
+    };
+    if !valid(opts) {
+        return Err(FitError::InvalidInput(format!("invalid robust options {opts:?}")));
+    }
+    let n = samples.len();
+    let usable: Vec<bool> =
+        (0..n).map(|i| prior.is_none_or(|p| p[i]) && samples[i].is_finite()).collect();
+    let n_usable = usable.iter().filter(|&&u| u).count();
+    let mut mask = usable.clone();
+    let mut current = fit(&mask)?;
+    let mut iterations = 1;
+    let mut res: Vec<Res> = Vec::with_capacity(n);
+    let mut scratch = Vec::with_capacity(n);
+    let mut cand = vec![false; n];
+
+    let evaluate = |f: &T, mask: &[bool], res: &mut Vec<Res>, scratch: &mut Vec<f64>| -> Thresholds {
+        res.clear();
+        res.extend(samples.iter().zip(&usable).map(|(s, &u)| {
+            if u { residual(f, s) } else { Res { ellipse: f64::NAN, field: None } }
+        }));
+        let (fe, ff, fd) = floors(f);
+        let used = || res.iter().zip(mask).filter(|(_, m)| **m).map(|(r, _)| r);
+        let e = robust_scale(used().map(|r| r.ellipse), scratch, fe);
+        let has_field = used().any(|r| r.field.is_some());
+        let f = has_field.then(|| {
+            (
+                robust_scale(used().filter_map(|r| r.field.map(|x| x.0)), scratch, ff),
+                robust_scale(used().filter_map(|r| r.field.map(|x| x.1)), scratch, fd),
+            )
+        });
+        Thresholds { e, f }
+    };
+
+    let termination = loop {
+        let th = evaluate(&current, &mask, &mut res, &mut scratch);
+        for i in 0..n {
+            cand[i] = usable[i] && classify(&res[i], &th, opts).is_none();
+        }
+        if cand == mask {
+            break RobustTermination::Converged;
+        }
+        let rejected = n_usable - cand.iter().filter(|&&c| c).count();
+        let fraction = rejected as f64 / n_usable.max(1) as f64;
+        if fraction > opts.max_rejected_fraction {
+            break RobustTermination::TooManyRejected { fraction };
+        }
+        if iterations > opts.max_iterations {
+            break RobustTermination::MaxIterations;
+        }
+        std::mem::swap(&mut mask, &mut cand);
+        current = fit(&mask)?;
+        iterations += 1;
+    };
+    // Residuals and thresholds of the final fit (already current unless the
+    // loop stopped right after a refit).
+    let th = evaluate(&current, &mask, &mut res, &mut scratch);
+    let mut rejected = Vec::new();
+    for i in 0..n {
+        if prior.is_some_and(|p| !p[i]) || mask[i] {
+            continue;
+        }
+        let reason = if !samples[i].is_finite() {
+            RejectReason::NonFinite
+        } else {
+            classify(&res[i], &th, opts).unwrap_or(RejectReason::Unsettled)
+        };
+        rejected.push(Rejected { index: i, reason });
+    }
+    let scale = RobustScale {
+        ellipse_nt: th.e.1,
+        b_total_nt: th.f.map(|f| f.0.1),
+        dip_deg: th.f.map(|f| f.1.1),
+    };
+    Ok(RobustReport { fit: current, inliers: mask, rejected, scale, iterations, termination })
+}
+
+/// Robust ellipse fit: ellipse residuals only (no reference needed).
+/// `prior` excludes samples from the start (e.g. DBSCAN noise); they are
+/// never used and not listed as rejected.
+///
+/// Errors: those of [`fit_ellipse_samples`] on any refit;
+/// [`FitError::Dimension`] for `prior`; [`FitError::InvalidInput`] for bad
+/// options.
+///
+/// ```
+/// # use magfix_core::{forward, Reference, TrueAttitude};
+/// # use magfix_fit::{ellipse::EllipseChecks, robust::{robust_ellipse, RobustOptions}};
+/// # let r = Reference::new(50_000.0, 60.0)?;
+/// let s: Vec<_> = (0..72)
+///     .map(|k| forward(&TrueAttitude { inc_deg: 45.0, azi_deg: 30.0, gtf_deg: 5.0 * k as f64 }, &r, 1.0))
+///     .collect();
+/// let rep = robust_ellipse(&s, None, &EllipseChecks::default(), &RobustOptions::default())?;
+/// assert!(rep.rejected.is_empty());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn robust_ellipse(
+    samples: &[Sample],
+    prior: Option<&[bool]>,
+    checks: &EllipseChecks,
+    opts: &RobustOptions,
+) -> Result<RobustReport<EllipseFit>, FitError> {
+    robust_loop(
+        samples,
+        prior,
+        opts,
+        |m| fit_ellipse_samples(samples, Some(m), checks),
+        |f, s| Res { ellipse: f.residual_nt([s.b.x, s.b.y]), field: None },
+        |f| (1e-9 * f.semi_major_nt, 0.0, 0.0),
+    )
+}
+
+/// Robust joint fit: ellipse residuals (to the joint fit's initialising
+/// ellipse) and field residuals (`|B| − F`, `dip − D` after the joint
+/// correction). `prior` as in [`robust_ellipse`].
+///
+/// Errors: those of [`fit_joint`] on any refit; as [`robust_ellipse`].
+///
+/// ```
+/// # use magfix_core::{forward, Reference, TrueAttitude};
+/// # use magfix_fit::{joint::JointOptions, robust::{robust_joint, RobustOptions, RejectReason}};
+/// # let r = Reference::new(50_000.0, 60.0)?;
+/// let mut s: Vec<_> = (0..360)
+///     .map(|k| {
+///         let mut x = forward(&TrueAttitude { inc_deg: 45.0, azi_deg: 30.0, gtf_deg: k as f64 }, &r, 1.0);
+///         x.b.z += 900.0 + 15.0 * (k as f64 * 1.3).sin();
+///         x
+///     })
+///     .collect();
+/// for x in &mut s[200..210] { x.b.z += 300.0; } // an axial burst: invisible to the ellipse
+/// let rep = robust_joint(&s, None, &r, &JointOptions::default(), &RobustOptions::default())?;
+/// assert!(rep.rejected.iter().all(|x| matches!(x.reason, RejectReason::FieldResidual { .. })));
+/// assert!((200..210).all(|i| !rep.inliers[i]));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn robust_joint(
+    samples: &[Sample],
+    prior: Option<&[bool]>,
+    reference: &Reference,
+    jopts: &JointOptions,
+    opts: &RobustOptions,
+) -> Result<RobustReport<JointFit>, FitError> {
+    robust_loop(
+        samples,
+        prior,
+        opts,
+        |m| fit_joint(samples, Some(m), reference, jopts),
+        |f, s| {
+            let ellipse = f.ellipse.as_ref().map_or(f64::NAN, |e| e.residual_nt([s.b.x, s.b.y]));
+            let field = field_components(&s.g, &f.correct(&s.b))
+                .ok()
+                .map(|c| (c.b_total - reference.total_nt, c.dip_deg - reference.dip_deg));
+            Res { ellipse, field }
+        },
+        |f| {
+            let r = f.ellipse.as_ref().map_or(reference.total_nt, |e| e.semi_major_nt);
+            (1e-9 * r, 1e-9 * reference.total_nt, 1e-9)
+        },
+    )
+}

@@ -1,0 +1,398 @@
+//! Brooks MSA and short-collar tests on wells simulated with magfix-core's
+//! forward model (fitB).
+
+#[path = "fitB_sim.rs"]
+mod sim;
+
+use magfix_core::{Interference, Matrix3, Reference, Sample, SurveyRecord, Vector3};
+use magfix_fit::msa::{msa, msa_records, Estimability, MsaOptions, MsaTerms, Station};
+use magfix_fit::short_collar::{short_collar, Guidance, ShortCollarOptions};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use rand::Rng;
+use std::cell::Cell;
+
+fn stations(samples: &[Sample]) -> Vec<Station> {
+    samples.iter().map(|s| Station::new(s.g, s.b)).collect()
+}
+
+fn rms(x: impl Iterator<Item = f64>) -> f64 {
+    let (n, s) = x.fold((0usize, 0.0), |(n, s), v| (n + 1, s + v * v));
+    (s / n as f64).sqrt()
+}
+
+/// Inject-and-recover over random wells: every term reported estimable lies
+/// within its stated σ.
+///
+/// Tolerances: per term |error| ≤ 4σ is the hard bound (Bonferroni: 24
+/// cases × ≤ 6 terms = 144 checks, P(|N(0,1)| > 4) = 6.3e-5 → 0.9 %
+/// family-wise). The stated 3σ is checked as a rate: the number of 3σ
+/// exceedances over the run is Binomial(≤144, 0.0027), mean ≤ 0.39, and
+/// P(X ≥ 4) < 1e-3, so more than 3 means the sigmas are too small.
+/// The RMS of the normalised errors checks that σ is not inflated.
+/// The test is not vacuous: at least 80 % of the term checks must be of
+/// terms reported estimable (the wells are built to be observable).
+#[test]
+fn msa_inject_and_recover_within_3_sigma() {
+    let config = Config {
+        cases: 24,
+        rng_algorithm: RngAlgorithm::ChaCha,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let mut runner =
+        TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]));
+    let over3 = Cell::new(0usize);
+    let checks = Cell::new(0usize);
+    let estimable = Cell::new(0usize);
+    let z2 = Cell::new(0.0f64);
+    let strategy = (
+        (-300.0..300.0f64, -300.0..300.0f64, -1500.0..1500.0f64),
+        (
+            40usize..80,
+            0.0..360.0f64,
+            40.0..90.0f64,
+            -120.0..120.0f64,
+            55.0..80.0f64,
+        ),
+        (
+            any::<bool>(),
+            (0.98..1.02f64, 0.98..1.02f64, 0.98..1.02f64),
+            any::<u64>(),
+        ),
+    );
+    runner
+        .run(
+            &strategy,
+            |((bx, by, bz), (n, azi0, inc1, turn, dip), (scales, (sx, sy, sz), seed))| {
+                let mut rng = sim::rng(seed);
+                let reference = Reference::new(50_000.0, dip).unwrap();
+                let s = if scales {
+                    Vector3::new(sx, sy, sz)
+                } else {
+                    Vector3::new(1.0, 1.0, 1.0)
+                };
+                let truth_i =
+                    Interference::new(Vector3::new(bx, by, bz), Matrix3::from_diagonal(&s));
+                let path = sim::build_and_turn(n, 10.0, inc1, azi0, turn, &mut rng);
+                let well = sim::simulate(path, &reference, &truth_i, 30.0, &[], &mut rng);
+                let terms = if scales {
+                    MsaTerms::BiasesAndScales
+                } else {
+                    MsaTerms::Biases
+                };
+                let opts = MsaOptions {
+                    terms,
+                    sigma_b_nt: Some(30.0),
+                    ..MsaOptions::default()
+                };
+                let rep = msa(&stations(&well.meas), &reference, &opts).unwrap();
+                let truth = [bx, by, bz, sx, sy, sz];
+                let est: Vec<_> = rep.bias.iter().chain(rep.scale.iter().flatten()).collect();
+                for (k, e) in est.iter().enumerate() {
+                    checks.set(checks.get() + 1);
+                    if e.estimable != Estimability::Yes {
+                        continue;
+                    }
+                    estimable.set(estimable.get() + 1);
+                    let sigma = e.sigma.unwrap();
+                    let err = (e.value - truth[k]).abs();
+                    prop_assert!(
+                        err <= 4.0 * sigma,
+                        "term {k}: {} vs {} (σ {sigma})",
+                        e.value,
+                        truth[k]
+                    );
+                    z2.set(z2.get() + (err / sigma).powi(2));
+                    if err > 3.0 * sigma {
+                        over3.set(over3.get() + 1);
+                    }
+                }
+                Ok(())
+            },
+        )
+        .unwrap();
+    let z_rms = (z2.get() / estimable.get() as f64).sqrt();
+    eprintln!(
+        "3σ exceedances {} / {} estimable of {} terms; normalised RMS {z_rms:.3}",
+        over3.get(),
+        estimable.get(),
+        checks.get()
+    );
+    // The sigmas are not inflated either: the RMS of the normalised errors of
+    // ~90 terms lies in the 99.9 % χ² range [0.7, 1.3].
+    assert!((0.7..1.3).contains(&z_rms), "normalised RMS {z_rms}");
+    assert!(
+        over3.get() <= 3,
+        "{} of {} checks beyond 3σ",
+        over3.get(),
+        estimable.get()
+    );
+    assert!(
+        estimable.get() * 5 >= checks.get() * 4,
+        "only {} of {} terms estimable",
+        estimable.get(),
+        checks.get()
+    );
+}
+
+/// A narrow band near east–west at high inclination makes bz unobservable:
+/// it must be flagged, not returned as a confident number; the same well
+/// with a wide azimuth spread must not be flagged (so the test can fail).
+#[test]
+fn msa_bz_poorly_conditioned_near_east_west_horizontal() {
+    let reference = Reference::new(50_000.0, 72.0).unwrap();
+    let interf = Interference::new(Vector3::new(60.0, -40.0, 800.0), Matrix3::identity());
+    let mut rng = sim::rng(11);
+    let ew: Vec<_> = (0..60)
+        .map(|_| magfix_core::TrueAttitude {
+            inc_deg: rng.random_range(86.0..90.0),
+            azi_deg: rng.random_range(85.0..95.0),
+            gtf_deg: rng.random_range(0.0..360.0),
+        })
+        .collect();
+    let well = sim::simulate(ew, &reference, &interf, 30.0, &[], &mut rng);
+    let rep = msa(&stations(&well.meas), &reference, &MsaOptions::default()).unwrap();
+    // Sensitivity √(cos²I + sin²I cos²A) ≤ √(0.07² + 0.087²) ≈ 0.11 here.
+    eprintln!(
+        "EW band: sensitivity {:.3}, bz {:?}",
+        rep.axial_sensitivity, rep.bias[2]
+    );
+    assert!(rep.axial_sensitivity < 0.12, "{}", rep.axial_sensitivity);
+    assert!(
+        matches!(
+            rep.bias[2].estimable,
+            Estimability::PoorlyConditioned { .. }
+        ),
+        "{:?}",
+        rep.bias[2]
+    );
+    assert!(!rep.all_estimable());
+    // Radial terms are fine: random toolface.
+    assert_eq!(rep.bias[0].estimable, Estimability::Yes);
+
+    let mut rng = sim::rng(12);
+    let path = sim::build_and_turn(60, 20.0, 88.0, 0.0, 180.0, &mut rng);
+    let well = sim::simulate(path, &reference, &interf, 30.0, &[], &mut rng);
+    let rep = msa(&stations(&well.meas), &reference, &MsaOptions::default()).unwrap();
+    assert!(rep.axial_sensitivity > 0.5);
+    assert_eq!(rep.bias[2].estimable, Estimability::Yes);
+}
+
+/// Toolface confined to a 60° sector: the radial biases are not estimable,
+/// held at 0 and reported as such; bz is still solved.
+#[test]
+fn msa_radial_terms_fixed_without_toolface_spread() {
+    let reference = Reference::new(50_000.0, 72.0).unwrap();
+    let interf = Interference::new(Vector3::new(0.0, 0.0, 600.0), Matrix3::identity());
+    let mut rng = sim::rng(5);
+    let mut path = sim::build_and_turn(40, 20.0, 80.0, 10.0, 60.0, &mut rng);
+    for a in &mut path {
+        a.gtf_deg = rng.random_range(100.0..160.0);
+    }
+    let well = sim::simulate(path, &reference, &interf, 30.0, &[], &mut rng);
+    let rep = msa(&stations(&well.meas), &reference, &MsaOptions::default()).unwrap();
+    assert!(rep.toolface_gap_deg > 100.0);
+    assert!(matches!(rep.bias[0].estimable, Estimability::No { .. }));
+    assert!(matches!(rep.bias[1].estimable, Estimability::No { .. }));
+    assert_eq!((rep.bias[0].value, rep.bias[0].sigma), (0.0, None));
+    assert_eq!(rep.solved, vec!["bz"]);
+    let e = &rep.bias[2];
+    assert_eq!(e.estimable, Estimability::Yes);
+    // 4σ: a single check at < 1e-4 false-alarm probability.
+    assert!((e.value - 600.0).abs() < 4.0 * e.sigma.unwrap(), "{e:?}");
+}
+
+/// Short collar on single stations: recovers the injected axial bias where
+/// conditioned, within the stated σ; refuses where forbidden.
+#[test]
+fn short_collar_recovers_where_conditioned_and_refuses_where_forbidden() {
+    let reference = Reference::new(50_000.0, 72.0).unwrap();
+    let interf = Interference::new(Vector3::new(0.0, 0.0, 900.0), Matrix3::identity());
+    let opts = ShortCollarOptions {
+        sigma_sensor_nt: 30.0,
+        sigma_reference_nt: 0.0,
+        ..Default::default()
+    };
+    let mut rng = sim::rng(21);
+    // Azimuths at least 35° from east-west (clear of the caution bands even
+    // for the raw azimuth, which the 900 nT bias moves by < 4°).
+    let ok_azi = |r: &mut rand_chacha::ChaCha8Rng| {
+        let a: f64 = r.random_range(-55.0..55.0);
+        if r.random_bool(0.5) {
+            a
+        } else {
+            180.0 + a
+        }
+    };
+    let path: Vec<_> = (0..60)
+        .map(|_| magfix_core::TrueAttitude {
+            inc_deg: rng.random_range(10.0..90.0),
+            azi_deg: ok_azi(&mut rng),
+            gtf_deg: rng.random_range(0.0..360.0),
+        })
+        .collect();
+    let well = sim::simulate(path, &reference, &interf, 30.0, &[], &mut rng);
+    let truth_bz: Vec<f64> = well
+        .truth
+        .iter()
+        .map(|a| magfix_core::forward(a, &reference, 1.0).b.z)
+        .collect();
+    let mut zs = Vec::new();
+    for (s, t) in well.meas.iter().zip(&truth_bz) {
+        let sc = short_collar(s, &reference, &opts).unwrap();
+        assert_eq!(sc.guidance, Guidance::Ok);
+        let z = (sc.bz_corrected - t) / sc.sigma;
+        // 4σ per station (Bonferroni over 60 stations: 0.4 % family-wise).
+        assert!(z.abs() < 4.0, "z {z}: {sc:?}");
+        zs.push(z);
+    }
+    // The stated σ is neither too small nor inflated: RMS of the normalised
+    // errors over 60 stations lies in the 99.9 % χ²₆₀ range [0.70, 1.33].
+    let r = rms(zs.iter().copied());
+    eprintln!(
+        "short collar normalised RMS {r:.3}, max |z| {:.2}",
+        zs.iter().fold(0.0f64, |m, z| m.max(z.abs()))
+    );
+    assert!((0.70..1.33).contains(&r), "normalised RMS {r}");
+
+    // Forbidden band: left uncorrected with the reason.
+    for (inc, azi) in [(60.0, 75.0), (88.0, 92.0), (45.0, 265.0), (90.0, 109.0)] {
+        let t = magfix_core::TrueAttitude {
+            inc_deg: inc,
+            azi_deg: azi,
+            gtf_deg: 40.0,
+        };
+        let w = sim::simulate(vec![t], &reference, &interf, 30.0, &[], &mut rng);
+        let sc = short_collar(&w.meas[0], &reference, &opts).unwrap();
+        assert!(
+            matches!(sc.guidance, Guidance::Forbidden { .. }),
+            "{inc} {azi}: {sc:?}"
+        );
+        assert_eq!(sc.delta_bz, 0.0);
+        assert_eq!(sc.bz_corrected, w.meas[0].b.z);
+        assert_eq!(sc.azi_deg, sc.azi_raw_deg);
+    }
+    // Caution band: applied and flagged.
+    let t = magfix_core::TrueAttitude {
+        inc_deg: 50.0,
+        azi_deg: 295.0,
+        gtf_deg: 40.0,
+    };
+    let w = sim::simulate(vec![t], &reference, &interf, 30.0, &[], &mut rng);
+    let sc = short_collar(&w.meas[0], &reference, &opts).unwrap();
+    assert!(matches!(sc.guidance, Guidance::Caution { .. }), "{sc:?}");
+    assert!(sc.delta_bz != 0.0);
+}
+
+/// The acceptance well: 300 stations, 400–1200 nT axial and ~100 nT
+/// radial biases, 30 nT noise, four casing-disturbed stations.
+#[test]
+fn msa_300_station_well_near_noise_floor_and_flags_casing() {
+    let reference = Reference::new(50_000.0, 72.0).unwrap();
+    let interf = Interference::new(Vector3::new(95.0, -110.0, 850.0), Matrix3::identity());
+    let mut rng = sim::rng(2024);
+    let path = sim::build_and_turn(300, 5.0, 88.0, 30.0, 120.0, &mut rng);
+    // Earth-frame disturbances (NED, nT) with a clear north or down part: a
+    // purely east disturbance only rotates the horizontal field and is
+    // invisible in B-total and dip (second order, Bh_δ²/2Bh).
+    let dist = [
+        (40, Vector3::new(800.0, 0.0, 1200.0)),
+        (41, Vector3::new(-1500.0, 200.0, 600.0)),
+        (150, Vector3::new(300.0, 300.0, -2000.0)),
+        (260, Vector3::new(1000.0, -500.0, 500.0)),
+    ];
+    let well = sim::simulate(path, &reference, &interf, 30.0, &dist, &mut rng);
+    let rep = msa(&stations(&well.meas), &reference, &MsaOptions::default()).unwrap();
+
+    let excluded: Vec<usize> = (0..300)
+        .filter(|&i| rep.stations[i].excluded.is_some())
+        .collect();
+    for d in &well.disturbed {
+        assert!(
+            excluded.contains(d),
+            "disturbed station {d} not flagged: {excluded:?}"
+        );
+    }
+    eprintln!(
+        "excluded {excluded:?}, rounds {}, z threshold {:.2}",
+        rep.rounds, rep.outlier_threshold_z
+    );
+    // False flags: the threshold is set for a 1 % family-wise false alarm.
+    assert!(excluded.len() <= well.disturbed.len() + 1, "{excluded:?}");
+    assert!(rep.all_estimable());
+
+    let clean: Vec<usize> = (0..300).filter(|i| !well.disturbed.contains(i)).collect();
+    let err = |az: &dyn Fn(usize) -> f64| {
+        rms(clean
+            .iter()
+            .map(|&i| sim::dazi(az(i), well.truth[i].azi_deg)))
+    };
+    let floor = err(&|i| {
+        magfix_core::attitude(&well.clean[i].g, &well.clean[i].b)
+            .unwrap()
+            .azi_deg
+            .unwrap()
+    });
+    let raw = err(&|i| rep.stations[i].azi_raw_deg.unwrap());
+    let corrected = err(&|i| rep.stations[i].azi_deg.unwrap());
+    eprintln!(
+        "azimuth RMS: floor {floor:.4}°, raw {raw:.4}°, MSA {corrected:.4}° ({:.3}× floor)",
+        corrected / floor
+    );
+    eprintln!(
+        "bias {:?}",
+        rep.bias
+            .iter()
+            .map(|e| (e.value, e.sigma))
+            .collect::<Vec<_>>()
+    );
+    // The interference matters (raw ≫ floor), and MSA gets within 1.15× of
+    // the floor (the acceptance bound; the estimation error of three
+    // biases from 296 stations adds ~σ/√N, a few per cent).
+    assert!(raw > 3.0 * floor);
+    assert!(corrected <= 1.15 * floor, "{corrected} vs floor {floor}");
+    // Each bias within 4σ of the truth (3 checks, 2e-4 false alarm).
+    for (e, t) in rep.bias.iter().zip([95.0, -110.0, 850.0]) {
+        assert!((e.value - t).abs() < 4.0 * e.sigma.unwrap(), "{e:?} vs {t}");
+    }
+}
+
+/// Repeated samples through records: averaged, weighted, and the repeat
+/// scatter estimates the noise.
+#[test]
+fn msa_on_records_with_repeats() {
+    let reference = Reference::new(50_000.0, 65.0).unwrap();
+    let interf = Interference::new(Vector3::new(-50.0, 70.0, -400.0), Matrix3::identity());
+    let mut rng = sim::rng(3);
+    let path = sim::build_and_turn(30, 15.0, 75.0, 200.0, 90.0, &mut rng);
+    let mut records = Vec::new();
+    for rep in 0..5 {
+        let w = sim::simulate(path.clone(), &reference, &interf, 30.0, &[], &mut rng);
+        for (i, s) in w.meas.iter().enumerate() {
+            records.push(SurveyRecord {
+                row: rep * 30 + i,
+                station: Some(i as u32),
+                md: None,
+                sample: *s,
+            });
+        }
+    }
+    let rep = msa_records(&records, &reference, &MsaOptions::default()).unwrap();
+    assert_eq!(rep.stations.len(), 30);
+    assert!(rep.stations.iter().all(|s| s.n_samples == 5));
+    // Pooled scatter: 30 × 4 × 3 = 360 dof, relative sd 1/√720 = 3.7 %;
+    // 15 % is 4 sd.
+    let rs = rep.repeat_sigma_nt.unwrap();
+    assert!((rs / 30.0 - 1.0).abs() < 0.15, "{rs}");
+    // The a-posteriori σ from the station residuals agrees with it within
+    // its own ~13 % (57 dof) × 4.
+    assert!(
+        (rep.sigma_b_nt / 30.0 - 1.0).abs() < 0.5,
+        "{}",
+        rep.sigma_b_nt
+    );
+    for (e, t) in rep.bias.iter().zip([-50.0, 70.0, -400.0]) {
+        assert!((e.value - t).abs() < 4.0 * e.sigma.unwrap(), "{e:?} vs {t}");
+    }
+}

@@ -1,0 +1,405 @@
+//! The methods: each turns a group's records into corrected B vectors plus
+//! diagnostics; `finish` then computes the rows.
+
+use crate::pipeline::Corrected;
+use crate::screen::{screen, Screened};
+use crate::{
+    AxialSummary, CorrectOptions, EllipseSummary, Method, NoiseKind, PipelineError, RadialSummary,
+};
+use magfix_core::{SurveyRecord, Vector3};
+use magfix_fit::axial::{fit_axial, AxialFit, AxialOptions, FieldReference};
+use magfix_fit::ellipse::{fit_ellipse_samples, EllipseChecks, EllipseFit, RadialCorrection, RadialTarget};
+use magfix_fit::FitError;
+
+/// Maps a fit error of a group to the pipeline's error, keeping the reason.
+pub(crate) fn fit_error(group: &str, stage: &str, e: FitError) -> PipelineError {
+    match e {
+        FitError::Unobservable { reason } => PipelineError::NeedsReference {
+            group: group.to_string(),
+            why: format!("{stage}: {reason}"),
+        },
+        other => PipelineError::Refused { group: group.to_string(), why: format!("{stage}: {other}") },
+    }
+}
+
+pub(crate) fn ellipse_summary(fit: &EllipseFit) -> EllipseSummary {
+    EllipseSummary {
+        centre_nt: fit.centre,
+        semi_major_nt: fit.semi_major_nt,
+        semi_minor_nt: fit.semi_minor_nt,
+        angle_deg: fit.angle_rad.to_degrees(),
+        rms_nt: fit.rms_residual_nt,
+        n_points: fit.n,
+        largest_toolface_gap_deg: fit.largest_gap_deg,
+    }
+}
+
+pub(crate) fn radial_summary(c: &RadialCorrection, sigma: Option<[f64; 2]>) -> RadialSummary {
+    let m = c.matrix;
+    RadialSummary {
+        centre_nt: c.centre,
+        centre_sigma_nt: sigma,
+        matrix: [[m[(0, 0)], m[(0, 1)]], [m[(1, 0)], m[(1, 1)]]],
+        xy_scale: m.determinant().abs().sqrt(),
+    }
+}
+
+pub(crate) fn axial_summary(a: &AxialFit) -> AxialSummary {
+    AxialSummary {
+        delta_bz_nt: a.delta_bz_nt,
+        sigma_nt: a.sigma_nt,
+        self_referenced: a.self_referenced,
+        v_before: a.v_before,
+        v_after: a.v_after,
+        conditioning: a.conditioning,
+        variance_curve: a.curve.iter().map(|&(x, v)| [x, v]).collect(),
+    }
+}
+
+/// The source paper's method, per group: DBSCAN on the raw (Bx, By) →
+/// ellipse fit on the non-noise samples → map the ellipse to a centred circle
+/// of the same area → single-axis MSA for ΔBz → attitude.
+pub(crate) fn run_paper(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+) -> Result<Corrected, PipelineError> {
+    let screened: Screened = screen(group, records, opts.eps, opts.min_samples)?;
+    let inliers = screened.inliers();
+    let samples: Vec<_> = records.iter().map(|r| r.sample).collect();
+    let ellipse = fit_ellipse_samples(&samples, Some(&inliers), &EllipseChecks::default())
+        .map_err(|e| fit_error(group, "radial correction", e))?;
+    let radial = RadialCorrection::from_ellipse(&ellipse, RadialTarget::GeometricMean)
+        .map_err(|e| fit_error(group, "radial correction", e))?;
+    let reference = match opts.reference {
+        Some(r) => FieldReference::External(r),
+        None => FieldReference::SelfMean,
+    };
+    let axial = fit_axial(&samples, Some(&inliers), Some(&radial), &reference, &AxialOptions::default())
+        .map_err(|e| fit_error(group, "axial correction (single-axis MSA)", e))?;
+    let b_corr: Vec<Vector3<f64>> = samples
+        .iter()
+        .map(|s| {
+            let xy = radial.apply([s.b.x, s.b.y]);
+            Vector3::new(xy[0], xy[1], s.b.z - axial.delta_bz_nt)
+        })
+        .collect();
+    let mut warnings = Vec::new();
+    if axial.self_referenced {
+        warnings.push(
+            "no external reference: ΔBz is self-referenced (the paper's mean-of-data reference); \
+             the data's varied attitudes make it observable"
+                .to_string(),
+        );
+    }
+    Ok(Corrected {
+        method: Method::Paper,
+        b_corr,
+        noise: screened.noise_kinds(),
+        cluster: Some(screened.clustering.labels.clone()),
+        notes: None,
+        reference_source: if axial.self_referenced { "self" } else { "external" },
+        screening: Some(screened.summary),
+        ellipse: Some(ellipse_summary(&ellipse)),
+        radial: Some(radial_summary(&radial, Some(ellipse.centre_sigma_nt))),
+        axial: Some(axial_summary(&axial)),
+        msa: None,
+        short_collar: None,
+        warnings,
+    })
+}
+
+/// Count of rows flagged by residual screening.
+pub(crate) fn n_residual(noise: &[Option<NoiseKind>]) -> usize {
+    noise.iter().filter(|k| **k == Some(NoiseKind::Residual)).count()
+}
+
+fn require_reference<'a>(
+    group: &str,
+    opts: &'a CorrectOptions,
+    why: &str,
+) -> Result<&'a magfix_core::Reference, PipelineError> {
+    opts.reference.as_ref().ok_or_else(|| PipelineError::NeedsReference {
+        group: group.to_string(),
+        why: why.to_string(),
+    })
+}
+
+fn estimability_text(e: &magfix_fit::msa::Estimability) -> String {
+    use magfix_fit::msa::Estimability;
+    match e {
+        Estimability::Yes => "yes".to_string(),
+        Estimability::PoorlyConditioned { why } => format!("poorly conditioned: {why}"),
+        Estimability::No { why } => format!("no: {why}"),
+    }
+}
+
+/// Brooks multi-station analysis over the stations of the group.
+pub(crate) fn run_msa(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+) -> Result<Corrected, PipelineError> {
+    use magfix_fit::msa::{msa_records, Estimability, MsaOptions, MsaTerms, TERM_NAMES};
+    let reference = require_reference(
+        group,
+        opts,
+        "multi-station analysis fits the readings to the reference field's total and dip",
+    )?;
+    let terms = match opts.msa_terms {
+        crate::MsaTermsChoice::Biases => MsaTerms::Biases,
+        crate::MsaTermsChoice::BiasesAndScales => MsaTerms::BiasesAndScales,
+    };
+    let mopts = MsaOptions { terms, ..MsaOptions::default() };
+    let rep = msa_records(records, reference, &mopts).map_err(|e| fit_error(group, "MSA", e))?;
+    let mut warnings = Vec::new();
+    let mut estimates = Vec::new();
+    let all: Vec<&magfix_fit::msa::Estimate> =
+        rep.bias.iter().chain(rep.scale.iter().flat_map(|s| s.iter())).collect();
+    for (name, e) in TERM_NAMES.iter().zip(all) {
+        let text = estimability_text(&e.estimable);
+        let confident = !matches!(e.estimable, Estimability::No { .. });
+        if !matches!(e.estimable, Estimability::Yes) {
+            warnings.push(format!("MSA term {name}: {text}"));
+        }
+        estimates.push(crate::EstimateSummary {
+            name: name.to_string(),
+            value: confident.then_some(e.value),
+            sigma: if confident { e.sigma } else { None },
+            estimable: text,
+        });
+    }
+    // Map per-station exclusions back to rows.
+    let mut excluded_rows = std::collections::HashSet::new();
+    let mut excluded_stations = Vec::new();
+    let mut excluded_ids = std::collections::HashSet::new();
+    for st in &rep.stations {
+        if let Some(reason) = &st.excluded {
+            match st.station {
+                Some(id) => {
+                    excluded_ids.insert(id);
+                }
+                None => {
+                    excluded_rows.insert(st.first_row);
+                }
+            }
+            excluded_stations.push(crate::ExcludedStation {
+                station: st.station.map_or_else(|| format!("row {}", st.first_row), |s| s.to_string()),
+                reason: reason.clone(),
+            });
+        }
+    }
+    if !excluded_stations.is_empty() {
+        warnings.push(format!(
+            "{} station(s) excluded from the MSA solve as outliers (B-total/dip residuals)",
+            excluded_stations.len()
+        ));
+    }
+    let notes: Vec<crate::RowNotes> = records
+        .iter()
+        .map(|r| crate::RowNotes {
+            station_excluded: r.station.map_or(excluded_rows.contains(&r.row), |s| excluded_ids.contains(&s)),
+            ..Default::default()
+        })
+        .collect();
+    let rms = |f: &dyn Fn(&magfix_fit::msa::StationResult) -> f64| {
+        let used: Vec<f64> = rep.stations.iter().filter(|s| s.excluded.is_none()).map(f).collect();
+        if used.is_empty() {
+            0.0
+        } else {
+            (used.iter().map(|v| v * v).sum::<f64>() / used.len() as f64).sqrt()
+        }
+    };
+    let correlation = rep
+        .correlation
+        .as_ref()
+        .map(|c| (0..c.nrows()).map(|i| (0..c.ncols()).map(|j| c[(i, j)]).collect()).collect())
+        .unwrap_or_default();
+    let summary = crate::MsaSummary {
+        terms: opts.msa_terms,
+        estimates,
+        correlation,
+        n_stations_used: rep.n_used,
+        excluded_stations,
+        rms_b_before_nt: rms(&|s| s.before.db_total_nt),
+        rms_b_after_nt: rms(&|s| s.after.db_total_nt),
+        rms_dip_before_deg: rms(&|s| s.before.ddip_deg),
+        rms_dip_after_deg: rms(&|s| s.after.ddip_deg),
+        termination: format!("{:?}", rep.termination),
+    };
+    let b_corr = records.iter().map(|r| rep.correct(&r.sample.b)).collect();
+    Ok(Corrected {
+        method: Method::Msa,
+        b_corr,
+        noise: vec![None; records.len()],
+        cluster: None,
+        notes: Some(notes),
+        reference_source: "external",
+        screening: None,
+        ellipse: None,
+        radial: None,
+        axial: None,
+        msa: Some(summary),
+        short_collar: None,
+        warnings,
+    })
+}
+
+/// Short-collar (single-station axial) correction, row by row.
+pub(crate) fn run_short_collar(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+) -> Result<Corrected, PipelineError> {
+    use magfix_fit::short_collar::{short_collar, Guidance, ShortCollarOptions};
+    let reference = require_reference(
+        group,
+        opts,
+        "short-collar correction solves Bz against the reference field's Bh and Bv",
+    )?;
+    let sopts = ShortCollarOptions::default();
+    let mut b_corr = Vec::with_capacity(records.len());
+    let mut notes = Vec::with_capacity(records.len());
+    let (mut n_corrected, mut n_caution, mut n_forbidden) = (0, 0, 0);
+    let mut per_station = Vec::new();
+    for (i, r) in records.iter().enumerate() {
+        let sc = short_collar(&r.sample, reference, &sopts).map_err(|e| match e {
+            FitError::Core(source) => PipelineError::BadRecord { group: group.to_string(), row: r.row, source },
+            other => fit_error(group, &format!("short-collar, data row {}", r.row), other),
+        })?;
+        let mut n = crate::RowNotes::default();
+        match sc.guidance {
+            Guidance::Forbidden { .. } => {
+                n.short_collar_forbidden = true;
+                n_forbidden += 1;
+            }
+            Guidance::Caution { .. } => {
+                n.short_collar_caution = true;
+                n_caution += 1;
+            }
+            Guidance::Ok => {}
+        }
+        if !n.short_collar_forbidden {
+            n_corrected += 1;
+            per_station.push([i as f64, -sc.delta_bz, sc.sigma]);
+        }
+        b_corr.push(Vector3::new(r.sample.b.x, r.sample.b.y, sc.bz_corrected));
+        notes.push(n);
+    }
+    let mut warnings = Vec::new();
+    if n_forbidden > 0 {
+        warnings.push(format!(
+            "{n_forbidden} row(s) at magnetic azimuths 70–110° or 250–290°: short-collar correction \
+             forbidden there (operating guidance), azimuth left uncorrected"
+        ));
+    }
+    if n_caution > 0 {
+        warnings.push(format!("{n_caution} row(s) in the short-collar caution bands (60–70°, 110–120°, 240–250°, 290–300°)"));
+    }
+    Ok(Corrected {
+        method: Method::ShortCollar,
+        b_corr,
+        noise: vec![None; records.len()],
+        cluster: None,
+        notes: Some(notes),
+        reference_source: "external",
+        screening: None,
+        ellipse: None,
+        radial: None,
+        axial: None,
+        msa: None,
+        short_collar: Some(crate::ShortCollarSummary { n_corrected, n_caution, n_forbidden, per_station }),
+        warnings,
+    })
+}
+
+/// Whether a group looks like a rotation test: nearly one inclination and the
+/// toolface swept round (an ellipse is then determined).
+pub(crate) fn is_rotation_like(records: &[SurveyRecord]) -> bool {
+    if records.len() < 24 {
+        return false;
+    }
+    let mut inc: Vec<f64> = Vec::with_capacity(records.len());
+    let mut tf: Vec<f64> = Vec::with_capacity(records.len());
+    for r in records {
+        let g = &r.sample.g;
+        inc.push((g.x * g.x + g.y * g.y).sqrt().atan2(g.z).to_degrees());
+        tf.push(magfix_core::wrap_deg((-g.x).atan2(-g.y).to_degrees()));
+    }
+    inc.sort_by(f64::total_cmp);
+    let lo = inc[inc.len() / 20];
+    let hi = inc[inc.len() - 1 - inc.len() / 20];
+    hi - lo < 3.0 && magfix_fit::ellipse::largest_toolface_gap_deg(&tf) <= 100.0
+}
+
+/// magfix's default: for rotation-like groups, DBSCAN → robust joint fit of
+/// hard iron and the x–y soft-iron block against the reference (the x–y scale
+/// the paper leaves free), with residual-based rejection; for wells, Brooks
+/// MSA with robust station exclusion.
+pub(crate) fn run_auto(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+) -> Result<Corrected, PipelineError> {
+    use magfix_fit::joint::JointOptions;
+    use magfix_fit::robust::{robust_joint, RobustOptions};
+    if !is_rotation_like(records) {
+        let mut c = run_msa(group, records, opts)?;
+        c.warnings.insert(0, "auto: stations at varied attitudes: Brooks multi-station analysis".to_string());
+        return Ok(c);
+    }
+    let reference = require_reference(
+        group,
+        opts,
+        "a rotation test at one fixed attitude leaves the axial offset unobservable from the data alone \
+         (V does not depend on ΔBz when the reference is the data's own mean)",
+    )?;
+    let screened = screen(group, records, opts.eps, opts.min_samples)?;
+    let prior = screened.inliers();
+    let samples: Vec<_> = records.iter().map(|r| r.sample).collect();
+    let rep = robust_joint(&samples, Some(&prior), reference, &JointOptions::default(), &RobustOptions::default())
+        .map_err(|e| fit_error(group, "joint radial/axial fit", e))?;
+    let fit = &rep.fit;
+    let mut noise = screened.noise_kinds();
+    for (k, inl) in noise.iter_mut().zip(&rep.inliers) {
+        if k.is_none() && !inl {
+            *k = Some(NoiseKind::Residual);
+        }
+    }
+    let b_corr = samples.iter().map(|s| fit.correct(&s.b)).collect();
+    let mut warnings = Vec::new();
+    if !fit.termination.is_converged() {
+        warnings.push(format!("joint fit did not converge: {:?}", fit.termination));
+    }
+    let c = fit.correction_xy;
+    let radial = RadialSummary {
+        centre_nt: [fit.hard_iron.x, fit.hard_iron.y],
+        centre_sigma_nt: Some([fit.sigma_hard_iron_nt.x, fit.sigma_hard_iron_nt.y]),
+        matrix: [[c[(0, 0)], c[(0, 1)]], [c[(1, 0)], c[(1, 1)]]],
+        xy_scale: c.determinant().abs().sqrt(),
+    };
+    let axial = AxialSummary {
+        delta_bz_nt: fit.hard_iron.z,
+        sigma_nt: fit.sigma_hard_iron_nt.z,
+        self_referenced: false,
+        v_before: fit.v_before,
+        v_after: fit.v_after,
+        conditioning: fit.conditioning,
+        variance_curve: Vec::new(),
+    };
+    Ok(Corrected {
+        method: Method::Auto,
+        b_corr,
+        noise,
+        cluster: Some(screened.clustering.labels.clone()),
+        notes: None,
+        reference_source: "external",
+        screening: Some(screened.summary),
+        ellipse: fit.ellipse.as_ref().map(ellipse_summary),
+        radial: Some(radial),
+        axial: Some(axial),
+        msa: None,
+        short_collar: None,
+        warnings,
+    })
+}

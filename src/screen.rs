@@ -1,0 +1,152 @@
+//! Stage 1: DBSCAN screening of the raw (Bx, By) samples.
+
+use crate::{EpsChoice, NoiseKind, PipelineError, ScreenSummary};
+use magfix_cluster::{auto_eps, default_min_samples, Clustering, Dbscan, EpsRule};
+use magfix_core::SurveyRecord;
+
+/// The screened group: per record, the DBSCAN label and whether it is noise.
+///
+/// ```
+/// use magfix::{screen, EpsChoice};
+/// use magfix::core::{forward, Reference, SurveyRecord, TrueAttitude};
+/// let r = Reference::new(50_000.0, 60.0).unwrap();
+/// let recs: Vec<SurveyRecord> = (0..720)
+///     .map(|i| SurveyRecord {
+///         row: i,
+///         station: Some((i / 10) as u32),
+///         md: None,
+///         sample: forward(&TrueAttitude { inc_deg: 60.0, azi_deg: 30.0, gtf_deg: 5.0 * (i / 10) as f64 }, &r, 1.0),
+///     })
+///     .collect();
+/// let s = screen("g", &recs, EpsChoice::Fixed(40.0), None)?;
+/// assert_eq!(s.summary.n_clusters, 72);
+/// assert_eq!(s.summary.n_noise, 0);
+/// # Ok::<(), magfix::PipelineError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Screened {
+    /// DBSCAN labels per record (−1 noise) and core flags.
+    pub clustering: Clustering,
+    /// The stage's diagnostics.
+    pub summary: ScreenSummary,
+}
+
+impl Screened {
+    /// Noise kind per record (`Some(Dbscan)` for DBSCAN noise).
+    ///
+    /// ```
+    /// # use magfix::{screen, EpsChoice};
+    /// let s = screen("g", &[], EpsChoice::Auto, None).unwrap();
+    /// assert!(s.noise_kinds().is_empty());
+    /// ```
+    pub fn noise_kinds(&self) -> Vec<Option<NoiseKind>> {
+        self.clustering.labels.iter().map(|&l| (l < 0).then_some(NoiseKind::Dbscan)).collect()
+    }
+
+    /// Inlier mask (`true` = kept).
+    ///
+    /// ```
+    /// # use magfix::{screen, EpsChoice};
+    /// let s = screen("g", &[], EpsChoice::Auto, None).unwrap();
+    /// assert!(s.inliers().is_empty());
+    /// ```
+    pub fn inliers(&self) -> Vec<bool> {
+        self.clustering.labels.iter().map(|&l| l >= 0).collect()
+    }
+}
+
+/// Median number of samples per station, when records carry stations.
+pub(crate) fn samples_per_station(records: &[SurveyRecord]) -> Option<usize> {
+    let max = records.iter().filter_map(|r| r.station).max()?;
+    let mut counts = vec![0usize; max as usize + 1];
+    for r in records {
+        if let Some(s) = r.station {
+            counts[s as usize] += 1;
+        }
+    }
+    counts.retain(|&c| c > 0);
+    if counts.is_empty() {
+        return None;
+    }
+    let mid = counts.len() / 2;
+    let (_, m, _) = counts.select_nth_unstable(mid);
+    Some(*m)
+}
+
+/// Runs DBSCAN on the raw (Bx, By) of a group.
+///
+/// `min_samples`: `None` applies `magfix_cluster::default_min_samples` to the
+/// median samples per station (half a station's samples, so a station of
+/// repeated readings is one cluster while an isolated spike is noise).
+/// `eps`: [`EpsChoice::Auto`] uses the knee of the k-distance curve.
+///
+/// ```
+/// use magfix::{screen, EpsChoice};
+/// assert!(screen("g", &[], EpsChoice::Fixed(-1.0), None).is_err());
+/// ```
+pub fn screen(
+    group: &str,
+    records: &[SurveyRecord],
+    eps: EpsChoice,
+    min_samples: Option<usize>,
+) -> Result<Screened, PipelineError> {
+    let refused = |why: String| PipelineError::Refused { group: group.to_string(), why };
+    let sps = samples_per_station(records);
+    let (min_samples, min_samples_rule) = match min_samples {
+        Some(k) => (k, "given".to_string()),
+        None => {
+            let k = default_min_samples(sps, 2);
+            let rule = match sps {
+                Some(n) if n >= 2 => format!("half the median samples per station ({n})"),
+                _ => "2 × dimension (no repeated samples per station)".to_string(),
+            };
+            (k, rule)
+        }
+    };
+    let points: Vec<[f64; 2]> = records.iter().map(|r| [r.sample.b.x, r.sample.b.y]).collect();
+    if points.is_empty() {
+        let clustering = Clustering { labels: Vec::new(), core: Vec::new(), n_clusters: 0 };
+        let summary = ScreenSummary {
+            eps_nt: 0.0,
+            eps_rule: "no samples".to_string(),
+            min_samples,
+            min_samples_rule,
+            n_clusters: 0,
+            n_noise: 0,
+            k_distance_curve: Vec::new(),
+        };
+        return Ok(Screened { clustering, summary });
+    }
+    if points.len() < min_samples {
+        return Err(refused(format!(
+            "{} samples are too few for DBSCAN with min_samples {min_samples}",
+            points.len()
+        )));
+    }
+    let (eps_nt, eps_rule, curve) = match eps {
+        EpsChoice::Fixed(e) => (e, "fixed".to_string(), Vec::new()),
+        EpsChoice::Auto => {
+            let a = auto_eps(&points, min_samples).map_err(|e| refused(format!("auto eps: {e}")))?;
+            let n = points.len().max(1) as f64;
+            let curve = a.curve.iter().map(|&(i, d)| [i as f64 / n, d]).collect();
+            let rule = match a.rule {
+                EpsRule::Knee => format!("auto: knee of the {}-distance curve", a.k),
+                EpsRule::MedianMultiple => format!("auto: multiple of the median {}-distance", a.k),
+                EpsRule::Degenerate => "auto: degenerate (all k-distances zero)".to_string(),
+            };
+            (a.eps, rule, curve)
+        }
+    };
+    let db = Dbscan::new(eps_nt, min_samples).map_err(|e| refused(format!("DBSCAN: {e}")))?;
+    let clustering = db.fit(&points).map_err(|e| refused(format!("DBSCAN: {e}")))?;
+    let summary = ScreenSummary {
+        eps_nt,
+        eps_rule,
+        min_samples,
+        min_samples_rule,
+        n_clusters: clustering.n_clusters,
+        n_noise: clustering.n_noise(),
+        k_distance_curve: curve,
+    };
+    Ok(Screened { clustering, summary })
+}
