@@ -93,6 +93,8 @@ pub(crate) fn run_paper(
         );
     }
     Ok(Corrected {
+        azimuth_sigma_deg: None,
+        azimuth_noise_deg: None,
         method: Method::Paper,
         b_corr,
         noise: screened.noise_kinds(),
@@ -229,6 +231,8 @@ pub(crate) fn run_msa(
     };
     let b_corr = records.iter().map(|r| rep.correct(&r.sample.b)).collect();
     Ok(Corrected {
+        azimuth_sigma_deg: None,
+        azimuth_noise_deg: None,
         method: Method::Msa,
         b_corr,
         noise: vec![None; records.len()],
@@ -297,6 +301,8 @@ pub(crate) fn run_short_collar(
         warnings.push(format!("{n_caution} row(s) in the short-collar caution bands (60–70°, 110–120°, 240–250°, 290–300°)"));
     }
     Ok(Corrected {
+        azimuth_sigma_deg: None,
+        azimuth_noise_deg: None,
         method: Method::ShortCollar,
         b_corr,
         noise: vec![None; records.len()],
@@ -366,8 +372,31 @@ pub(crate) fn run_auto(
             *k = Some(NoiseKind::Residual);
         }
     }
-    let b_corr = samples.iter().map(|s| fit.correct(&s.b)).collect();
+    let b_corr: Vec<Vector3<f64>> = samples.iter().map(|s| fit.correct(&s.b)).collect();
     let mut warnings = Vec::new();
+    let azimuth_sigma_deg = if fit.scale_fixed {
+        warnings.push(format!(
+            "the x–y scale is not observable at this attitude (the tool axis lies near the plane of \
+             the field and magnetic east; conditioning {:.3}): it was held at the ellipse's value, so \
+             the azimuth keeps the paper's scale error and no uncertainty can be stated",
+            fit.conditioning
+        ));
+        None
+    } else {
+        joint_azimuth_sigma(fit, &samples, &rep.inliers)
+    };
+    let azimuth_noise_deg = within_station_azimuth_scatter(records, &b_corr, &rep.inliers);
+    if let (Some(sa), Some(sn)) = (azimuth_sigma_deg, azimuth_noise_deg) {
+        if sa > POOR_SIGMA_FRACTION * sn {
+            warnings.push(format!(
+                "poorly conditioned: the correction's own azimuth uncertainty ({sa:.4}°, 1σ) is {:.0} % \
+                 of the per-sample azimuth noise ({sn:.4}°); the tool axis is near the plane of the \
+                 field and magnetic east, where the x–y scale and ΔBz trade off (conditioning {:.3})",
+                100.0 * sa / sn,
+                fit.conditioning
+            ));
+        }
+    }
     if !fit.termination.is_converged() {
         warnings.push(format!("joint fit did not converge: {:?}", fit.termination));
     }
@@ -388,6 +417,8 @@ pub(crate) fn run_auto(
         variance_curve: Vec::new(),
     };
     Ok(Corrected {
+        azimuth_sigma_deg,
+        azimuth_noise_deg,
         method: Method::Auto,
         b_corr,
         noise,
@@ -402,4 +433,97 @@ pub(crate) fn run_auto(
         short_collar: None,
         warnings,
     })
+}
+
+/// The summary warns when the correction's own azimuth uncertainty exceeds
+/// this fraction of the per-sample azimuth noise: beyond it the systematic
+/// error adds more than ~3 % to the RMS at 1σ, and up to ~40 % at 3σ.
+const POOR_SIGMA_FRACTION: f64 = 0.25;
+
+/// Pooled within-station standard deviation of the corrected azimuth over
+/// inliers, degrees: the per-sample azimuth noise. `None` without stations
+/// with repeated samples.
+fn within_station_azimuth_scatter(
+    records: &[SurveyRecord],
+    b_corr: &[Vector3<f64>],
+    inliers: &[bool],
+) -> Option<f64> {
+    use std::collections::HashMap;
+    let mut acc: HashMap<u32, (f64, f64, f64, usize)> = HashMap::new();
+    for (i, r) in records.iter().enumerate() {
+        let (Some(st), true) = (r.station, inliers[i]) else { continue };
+        let Some(a) = magfix_core::azimuth_deg(&r.sample.g, &b_corr[i]) else { continue };
+        let e = acc.entry(st).or_insert((a, 0.0, 0.0, 0));
+        // Unwrap around the station's first azimuth, then accumulate.
+        let d = (a - e.0 + 540.0).rem_euclid(360.0) - 180.0;
+        e.1 += d;
+        e.2 += d * d;
+        e.3 += 1;
+    }
+    let (mut ss, mut dof) = (0.0, 0usize);
+    for (_, s, s2, n) in acc.values() {
+        if *n >= 2 {
+            ss += s2 - s * s / *n as f64;
+            dof += n - 1;
+        }
+    }
+    (dof > 0).then(|| (ss.max(0.0) / dof as f64).sqrt())
+}
+
+/// 1σ of the corrected azimuth due to the joint fit's parameter uncertainty,
+/// degrees: `σ_A² = gᵀ Σ g` with `g = ∂A/∂p` by central differences at up to
+/// 72 inlier samples spread over the group, `Σ` from the fit's σ and
+/// correlation; the RMS over those samples is reported.
+fn joint_azimuth_sigma(
+    fit: &magfix_fit::joint::JointFit,
+    samples: &[magfix_core::Sample],
+    inliers: &[bool],
+) -> Option<f64> {
+    let sig = [
+        fit.sigma_hard_iron_nt.x,
+        fit.sigma_hard_iron_nt.y,
+        fit.sigma_hard_iron_nt.z,
+        fit.sigma_correction_xy[0],
+        fit.sigma_correction_xy[1],
+        fit.sigma_correction_xy[2],
+    ];
+    if !sig.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let c = fit.correction_xy;
+    let b = fit.hard_iron;
+    let p0 = [b.x, b.y, b.z, c[(0, 0)], c[(0, 1)], c[(1, 1)]];
+    let corrected = |p: &[f64; 6], m: &Vector3<f64>| {
+        Vector3::new(p[3] * m.x + p[4] * m.y - p[0], p[4] * m.x + p[5] * m.y - p[1], m.z - p[2])
+    };
+    let idx: Vec<usize> = (0..samples.len()).filter(|&i| inliers[i]).collect();
+    if idx.is_empty() {
+        return None;
+    }
+    let step = (idx.len() / 72).max(1);
+    let (mut acc, mut n) = (0.0, 0usize);
+    for &i in idx.iter().step_by(step) {
+        let s = &samples[i];
+        let mut g = [0.0; 6];
+        for k in 0..6 {
+            let h = sig[k].max(1e-9);
+            let (mut pp, mut pm) = (p0, p0);
+            pp[k] += h;
+            pm[k] -= h;
+            let ap = magfix_core::azimuth_deg(&s.g, &corrected(&pp, &s.b))?;
+            let am = magfix_core::azimuth_deg(&s.g, &corrected(&pm, &s.b))?;
+            let d = (ap - am + 540.0).rem_euclid(360.0) - 180.0;
+            g[k] = d / (2.0 * h);
+        }
+        let mut var = 0.0;
+        for j in 0..6 {
+            for k in 0..6 {
+                var += g[j] * g[k] * fit.correlation[(j, k)] * sig[j] * sig[k];
+            }
+        }
+        acc += var.max(0.0);
+        n += 1;
+    }
+    let v = (acc / n as f64).sqrt();
+    v.is_finite().then_some(v)
 }

@@ -312,6 +312,15 @@ pub struct GroupSummary {
     pub axial: Option<AxialSummary>,
     /// Samples rejected by residual-based screening after the fit.
     pub n_residual_rejected: usize,
+    /// 1σ of the corrected azimuth from the uncertainty of the fitted
+    /// parameters, degrees (a systematic error shared by the group's
+    /// samples; per-sample sensor noise comes on top). `None` where it cannot
+    /// be stated (e.g. the x–y scale held fixed) or the method does not
+    /// provide it.
+    pub azimuth_sigma_deg: Option<f64>,
+    /// Per-sample azimuth noise after correction (pooled within-station
+    /// standard deviation), degrees, where stations have repeated samples.
+    pub azimuth_noise_deg: Option<f64>,
     /// Brooks MSA estimates, when MSA ran.
     pub msa: Option<MsaSummary>,
     /// Short-collar per-station results, when that method ran.
@@ -640,6 +649,8 @@ fn finish_row(
 /// What a method produces before the shared final stage: the corrected B
 /// per record and the method's diagnostics.
 pub(crate) struct Corrected {
+    pub azimuth_sigma_deg: Option<f64>,
+    pub azimuth_noise_deg: Option<f64>,
     pub method: Method,
     pub b_corr: Vec<Vector3<f64>>,
     pub noise: Vec<Option<NoiseKind>>,
@@ -659,6 +670,8 @@ impl Corrected {
     /// No correction: the `_corr` columns equal the inputs.
     fn identity(records: &[SurveyRecord]) -> Self {
         Self {
+            azimuth_sigma_deg: None,
+            azimuth_noise_deg: None,
             method: Method::None,
             b_corr: records.iter().map(|r| r.sample.b).collect(),
             noise: vec![None; records.len()],
@@ -716,6 +729,8 @@ pub(crate) fn finish_rows(
         reference: opts.reference,
         reference_source: reference_source.to_string(),
         n_residual_rejected: crate::methods::n_residual(&c.noise),
+        azimuth_sigma_deg: c.azimuth_sigma_deg,
+        azimuth_noise_deg: c.azimuth_noise_deg,
         screening: c.screening,
         ellipse: c.ellipse,
         radial: c.radial,

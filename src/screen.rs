@@ -130,9 +130,10 @@ pub fn screen(
             let n = points.len().max(1) as f64;
             let curve = a.curve.iter().map(|&(i, d)| [i as f64 / n, d]).collect();
             let rule = match a.rule {
+                EpsRule::MedianMultiple(f) => {
+                    format!("auto: {f} × the median {}-distance ({:.3} nT)", a.k, a.median)
+                }
                 EpsRule::Knee => format!("auto: knee of the {}-distance curve", a.k),
-                EpsRule::MedianMultiple => format!("auto: multiple of the median {}-distance", a.k),
-                EpsRule::Degenerate => "auto: degenerate (all k-distances zero)".to_string(),
             };
             (a.eps, rule, curve)
         }

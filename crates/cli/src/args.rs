@@ -42,6 +42,11 @@ pub enum Command {
     /// Generate a synthetic survey with known truth (rotation bench test or a well).
     #[command(subcommand)]
     Simulate(SimulateCommand),
+    /// Write a self-contained HTML report (inline SVG figures, no script, no network) of the
+    /// correction of each group: DBSCAN parameters, screening, radial and axial corrections,
+    /// azimuth and QC against the reference, comparing methods.
+    #[command(after_help = AFTER_HELP)]
+    Report(ReportCmdArgs),
 }
 
 /// Options of reading a survey file.
@@ -185,6 +190,22 @@ pub struct CorrectArgs {
     /// Leave the rows screened out as noise out of the output (default: kept and flagged).
     #[arg(long)]
     pub drop_noise: bool,
+
+    #[command(flatten)]
+    pub method: MethodArgs,
+
+    #[command(flatten)]
+    pub reference: ReferenceArgs,
+}
+
+/// `magfix report`.
+#[derive(Debug, Clone, Args)]
+pub struct ReportCmdArgs {
+    #[command(flatten)]
+    pub input: InputArgs,
+
+    #[command(flatten)]
+    pub report: magfix_cli::report::ReportArgs,
 
     #[command(flatten)]
     pub method: MethodArgs,

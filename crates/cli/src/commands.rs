@@ -46,6 +46,7 @@ fn run_options(input: &InputArgs, correct: CorrectOptions, drop_noise: bool, wri
     };
     if let Some(b) = input.batch_bytes {
         o.batch_bytes = b;
+        o.first_batch_bytes = b;
     }
     o
 }
@@ -221,4 +222,16 @@ pub fn qc(a: &QcArgs) -> Result<bool> {
         }
     }
     Ok(!(a.fail_on_qc && failing > 0))
+}
+
+/// `magfix report`: the HTML report of the correction (see
+/// [`magfix_cli::report`]).
+pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
+    let resolved = reference::resolve(&a.reference)?;
+    let note = resolved.as_ref().map(|(_, d)| d.clone()).unwrap_or_default();
+    let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
+    let input = InputSource::from_arg(&a.input.input);
+    let read = ReadOptions { delimiter: a.input.delimiter, group_by: a.input.group_by.clone(), ..ReadOptions::default() };
+    with_pool(a.input.threads, || magfix_cli::report::run_report(&input, read, &a.report, opts, &note))?
+        .map_err(anyhow::Error::from)
 }

@@ -200,18 +200,27 @@ fn ragged_hint(found: usize, expected: usize, missing: &Option<String>) -> Strin
 /// Whether the reader may cut the file into batches.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
-    /// Return a batch once it holds at least `batch_bytes` of input and the
-    /// group label changes. Groups must then be contiguous.
+    /// Return a batch once it holds at least `batch_bytes` of input
+    /// (`first_batch_bytes` for the first one) and the group label changes.
+    /// Groups must then be contiguous — except within the first batch, which
+    /// is why it may be larger: files smaller than it are read whole.
     Stream {
         /// Input bytes per batch (at least; a batch always holds whole groups).
         batch_bytes: usize,
+        /// Input bytes of the first batch.
+        first_batch_bytes: usize,
     },
     /// Read the whole input as one batch; groups may be interleaved.
     Whole,
 }
 
-/// Default batch size of [`Mode::Stream`]: 32 MiB of input.
-pub const DEFAULT_BATCH_BYTES: usize = 32 << 20;
+/// Default batch size of [`Mode::Stream`]: 8 MiB of input (about 100 000
+/// rows: enough work to share between threads, little memory).
+pub const DEFAULT_BATCH_BYTES: usize = 8 << 20;
+
+/// Default size of the first batch of [`Mode::Stream`]: 64 MiB of input.
+/// Groups may interleave freely within it.
+pub const DEFAULT_FIRST_BATCH_BYTES: usize = 64 << 20;
 
 /// Options of [`SurveyReader`].
 ///
@@ -466,11 +475,16 @@ impl<R: Read> SurveyReader<R> {
     /// missing, the `--group-by` column missing.
     pub fn new(src: R, opts: ReadOptions) -> Result<Self, InputError> {
         let core = csv_core::ReaderBuilder::new().delimiter(opts.delimiter).build();
+        // Reserve (not touch) room for the first batch: no regrowth copies.
+        let capacity = match opts.mode {
+            Mode::Stream { first_batch_bytes, .. } => first_batch_bytes.saturating_add(2 * READ_BLOCK),
+            Mode::Whole => 2 * READ_BLOCK,
+        };
         let mut r = Self {
             src,
             opts,
             core,
-            buf: Vec::with_capacity(READ_BLOCK),
+            buf: Vec::with_capacity(capacity),
             pos: 0,
             eof: false,
             fields: vec![0; 1024],
@@ -647,9 +661,14 @@ impl<R: Read> SurveyReader<R> {
         let base = self.pos;
         let mut batch = Batch::new(Vec::new(), self.next_row);
         let result = self.fill_batch(&mut batch, base);
-        // Hand the batch its bytes; keep the unparsed tail for the next one.
+        // Hand the batch its bytes; keep the unparsed tail for the next one,
+        // in a buffer big enough for a whole batch (no regrowth copies).
         let cut = self.pos;
-        let tail = self.buf.get(cut..).map(<[u8]>::to_vec).unwrap_or_default();
+        let mut tail = Vec::with_capacity(match self.opts.mode {
+            Mode::Stream { batch_bytes, .. } => batch_bytes.saturating_add(2 * READ_BLOCK),
+            Mode::Whole => READ_BLOCK,
+        });
+        tail.extend_from_slice(self.buf.get(cut..).unwrap_or_default());
         self.buf.truncate(cut);
         batch.raw = std::mem::replace(&mut self.buf, tail);
         self.pos = 0;
@@ -680,8 +699,9 @@ impl<R: Read> SurveyReader<R> {
             };
             let same = last_group.is_some_and(|g| batch.groups[g as usize].label.as_bytes() == label);
             if !same {
-                if let Mode::Stream { batch_bytes } = self.opts.mode {
-                    if !batch.is_empty() && p.start - base >= batch_bytes {
+                if let Mode::Stream { batch_bytes, first_batch_bytes } = self.opts.mode {
+                    let limit = if batch.first_row == 0 { first_batch_bytes } else { batch_bytes };
+                    if !batch.is_empty() && p.start - base >= limit {
                         // Rewind: this record starts the next batch. A fresh
                         // parser at a record boundary reads it the same way.
                         self.pos = p.start;
@@ -873,7 +893,7 @@ mod tests {
                 csv.extend_from_slice(format!("{g},0,0,1,1,1,1\n").as_bytes());
             }
         }
-        let opts = ReadOptions { mode: Mode::Stream { batch_bytes: 1 }, ..Default::default() };
+        let opts = ReadOptions { mode: Mode::Stream { batch_bytes: 1, first_batch_bytes: 1 }, ..Default::default() };
         let mut r = SurveyReader::new(&csv[..], opts).unwrap();
         let mut labels = Vec::new();
         let mut lines = Vec::new();
@@ -890,7 +910,7 @@ mod tests {
     #[test]
     fn streaming_detects_reappearing_group() {
         let csv = b"group,gx,gy,gz,bx,by,bz\nA,0,0,1,1,1,1\nB,0,0,1,1,1,1\nA,0,0,1,1,1,1\n";
-        let opts = ReadOptions { mode: Mode::Stream { batch_bytes: 1 }, ..Default::default() };
+        let opts = ReadOptions { mode: Mode::Stream { batch_bytes: 1, first_batch_bytes: 1 }, ..Default::default() };
         let mut r = SurveyReader::new(&csv[..], opts).unwrap();
         r.next_batch().unwrap();
         r.next_batch().unwrap();

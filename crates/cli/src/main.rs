@@ -25,6 +25,7 @@ fn main() -> ExitCode {
         }),
         Command::Reference(a) => reference::command(&a).map(|()| ExitCode::SUCCESS),
         Command::Simulate(a) => simulate::command(&a).map(|()| ExitCode::SUCCESS),
+        Command::Report(a) => commands::report(&a).map(|()| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

@@ -88,55 +88,60 @@ fn fixed_parts(x: f64, decimals: usize) -> Option<(bool, u64, u64)> {
     }
 }
 
-/// Appends the decimal digits of `v`.
+/// Width of the stack buffer one number is built in: sign, 20 integer
+/// digits, point and 9 decimals fit.
+const NUM_BUF: usize = 32;
+
+/// Writes the decimal digits of `v` right-aligned into `slot` (which has
+/// exactly the digit count of `v`).
 #[inline]
-fn push_u64(out: &mut Vec<u8>, mut v: u64) {
-    let mut buf = [0u8; 20];
-    let mut i = buf.len();
-    while v >= 100 {
+fn write_digits(slot: &mut [u8], mut v: u64) {
+    let mut i = slot.len();
+    while v >= 100 && i >= 2 {
         let d = (v % 100) as usize * 2;
         v /= 100;
         i -= 2;
-        buf[i..i + 2].copy_from_slice(&DIGITS2[d..d + 2]);
+        slot[i..i + 2].copy_from_slice(&DIGITS2[d..d + 2]);
     }
-    if v >= 10 {
-        let d = v as usize * 2;
-        i -= 2;
-        buf[i..i + 2].copy_from_slice(&DIGITS2[d..d + 2]);
-    } else {
+    while i > 0 {
         i -= 1;
-        buf[i] = b'0' + v as u8;
+        slot[i] = b'0' + (v % 10) as u8;
+        v /= 10;
     }
-    out.extend_from_slice(&buf[i..]);
 }
 
-/// Appends `v` zero-padded to exactly `width` digits (`v < 10^width`).
 #[inline]
-fn push_padded(out: &mut Vec<u8>, mut v: u64, width: usize) {
-    let mut buf = [b'0'; MAX_FAST_DECIMALS];
-    let mut i = width;
-    while i >= 2 {
-        let d = (v % 100) as usize * 2;
-        v /= 100;
-        i -= 2;
-        buf[i..i + 2].copy_from_slice(&DIGITS2[d..d + 2]);
-    }
-    if i == 1 {
-        buf[0] = b'0' + (v % 10) as u8;
-    }
-    out.extend_from_slice(&buf[..width]);
+fn digit_count(v: u64) -> usize {
+    if v == 0 { 1 } else { v.ilog10() as usize + 1 }
+}
+
+/// Appends a number built in a fixed-size stack buffer. The buffer is
+/// copied whole (a constant-size copy the compiler inlines) and the excess
+/// truncated: cheaper than a variable-length copy per number.
+#[inline]
+fn push_buf(out: &mut Vec<u8>, buf: &[u8; NUM_BUF], len: usize) {
+    out.extend_from_slice(buf);
+    out.truncate(out.len() - (NUM_BUF - len));
 }
 
 #[inline]
 fn push_parts(out: &mut Vec<u8>, neg: bool, int: u64, frac: u64, decimals: usize) {
+    let mut buf = [0u8; NUM_BUF];
+    let mut pos = 0;
     if neg && (int != 0 || frac != 0) {
-        out.push(b'-');
+        buf[0] = b'-';
+        pos = 1;
     }
-    push_u64(out, int);
+    let nd = digit_count(int);
+    write_digits(&mut buf[pos..pos + nd], int);
+    pos += nd;
     if decimals > 0 {
-        out.push(b'.');
-        push_padded(out, frac, decimals);
+        buf[pos] = b'.';
+        pos += 1;
+        write_digits(&mut buf[pos..pos + decimals], frac);
+        pos += decimals;
     }
+    push_buf(out, &buf, pos);
 }
 
 #[cold]
@@ -196,10 +201,12 @@ pub fn push_angle(out: &mut Vec<u8>, x: f64, decimals: usize) {
 /// ```
 #[inline]
 pub fn push_i64(out: &mut Vec<u8>, v: i64) {
-    if v < 0 {
-        out.push(b'-');
-    }
-    push_u64(out, v.unsigned_abs());
+    let mut buf = [0u8; NUM_BUF];
+    let pos = usize::from(v < 0);
+    buf[0] = b'-';
+    let nd = digit_count(v.unsigned_abs());
+    write_digits(&mut buf[pos..pos + nd], v.unsigned_abs());
+    push_buf(out, &buf, pos + nd);
 }
 
 /// `x` as a string with `decimals` digits (convenience over [`push_fixed`]).

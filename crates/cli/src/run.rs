@@ -10,8 +10,9 @@
 //! bounded by the batch size (or the largest group). When a group reappears
 //! after its batch was written, the file is read again whole if the input can
 //! be reopened and the output rewound (a file read into a file); otherwise
-//! the run stops with [`InputError::GroupReappears`]. Files smaller than one
-//! batch are always read whole, so this only matters for large inputs.
+//! the run stops with [`InputError::GroupReappears`]. Files smaller than the
+//! first batch (64 MiB) are always read whole, so this only matters for
+//! large inputs.
 //!
 //! ```
 //! use magfix::{CorrectOptions, Method};
@@ -31,7 +32,9 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::input::{Batch, InputError, Mode, ReadOptions, SurveyReader, DEFAULT_BATCH_BYTES};
+use crate::input::{
+    Batch, InputError, Mode, ReadOptions, SurveyReader, DEFAULT_BATCH_BYTES, DEFAULT_FIRST_BATCH_BYTES,
+};
 use crate::output::{header_line, push_row, Sink, ADDED_COLUMNS};
 use magfix::{correct_group, CorrectOptions, GroupOutcome, GroupSummary, PipelineError};
 use rayon::prelude::*;
@@ -100,6 +103,9 @@ pub struct RunOptions {
     pub read: ReadOptions,
     /// Input bytes per streaming batch.
     pub batch_bytes: usize,
+    /// Input bytes of the first streaming batch (groups may interleave
+    /// within it without a second reading).
+    pub first_batch_bytes: usize,
     /// Correction options.
     pub correct: CorrectOptions,
     /// Leave rows flagged as noise out of the output.
@@ -113,6 +119,7 @@ impl Default for RunOptions {
         Self {
             read: ReadOptions::default(),
             batch_bytes: DEFAULT_BATCH_BYTES,
+            first_batch_bytes: DEFAULT_FIRST_BATCH_BYTES,
             correct: CorrectOptions::default(),
             drop_noise: false,
             write_rows: true,
@@ -188,7 +195,10 @@ fn pipeline_message(line: &Option<u64>, e: &PipelineError) -> String {
 /// Reads `input`, corrects every group, writes the rows to `sink` (when
 /// `opts.write_rows`) and returns the summaries. See the [module docs](self).
 pub fn run(input: &InputSource, sink: &mut Sink, opts: &RunOptions) -> Result<RunOutput, RunError> {
-    let mode = Mode::Stream { batch_bytes: opts.batch_bytes.max(1) };
+    let mode = Mode::Stream {
+        batch_bytes: opts.batch_bytes.max(1),
+        first_batch_bytes: opts.first_batch_bytes.max(1),
+    };
     match run_once(input, sink, opts, mode) {
         Err(RunError::Input(InputError::GroupReappears { group, line, .. }))
             if input.reopenable() && sink.can_rewind() =>

@@ -152,7 +152,9 @@ fn rotation_report_has_every_figure_with_labels() {
         &t,
         &["k-distance curve (k = min_samples", "samples sorted by k-distance", "(nT)", "eps = ", "k-distance, "],
     );
-    let t = svg_texts(figure(&html, "g1-raw-xy"));
+    // The simulator puts one burst in the file: look for it in both groups.
+    let mut t = svg_texts(figure(&html, "g1-raw-xy"));
+    t.extend(svg_texts(figure(&html, "g2-raw-xy")));
     assert_texts(
         "raw-xy",
         &t,

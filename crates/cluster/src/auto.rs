@@ -5,36 +5,59 @@ use crate::{ClusterError, EPS_MAX, EPS_MIN};
 /// Maximum number of `(index, k-distance)` pairs kept in [`AutoEps::curve`].
 pub const AUTO_EPS_CURVE_POINTS: usize = 512;
 
-/// Which branch of the [`auto_eps`] rule produced the value.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Rule turning the sorted k-distance curve (k = `min_samples`) into eps.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum EpsRule {
-    /// The knee of the k-distance curve.
+    /// `eps = factor × median k-distance`. The default, with
+    /// [`DEFAULT_MEDIAN_FACTOR`]: the median is unaffected by up to half the
+    /// samples being outliers, however extreme.
+    MedianMultiple(f64),
+    /// `eps` = the k-distance at the Kneedle knee of the curve restricted to
+    /// values `<= KNEE_CAP_FACTOR × median` (so that one huge glitch cannot
+    /// drag the chord). Flags 2-5% of clean samples when the data contain no
+    /// outliers (see the crate README), hence not the default.
     Knee,
-    /// The robust multiple of the median k-distance.
-    MedianMultiple,
-    /// All k-distances are zero (every point has `k-1` exact duplicates):
-    /// eps is [`EPS_MIN`], so only exact duplicates are neighbours.
-    Degenerate,
+}
+
+/// Multiplier of the default rule `eps = 4 × median k-distance`.
+pub const DEFAULT_MEDIAN_FACTOR: f64 = 4.0;
+
+/// The knee is searched among k-distances `<= KNEE_CAP_FACTOR × median`.
+pub const KNEE_CAP_FACTOR: f64 = 20.0;
+
+impl Default for EpsRule {
+    fn default() -> Self {
+        EpsRule::MedianMultiple(DEFAULT_MEDIAN_FACTOR)
+    }
 }
 
 /// Result of [`auto_eps`]: the chosen eps and what it was derived from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AutoEps {
-    /// The chosen eps.
+    /// The chosen eps (always valid for [`crate::Dbscan::new`]).
     pub eps: f64,
     /// The `k` of the k-distance curve (= the `min_samples` passed in).
     pub k: usize,
-    /// Which rule produced `eps`.
+    /// The rule that produced `eps`.
     pub rule: EpsRule,
-    /// Index of the knee in the full sorted k-distance curve (`0..n`).
+    /// Scale the rule was applied to: the median k-distance, or the knee value
+    /// for [`EpsRule::Knee`]; replaced by the smallest positive k-distance when
+    /// it is 0 (many exact duplicates).
+    pub base: f64,
+    /// True when every k-distance is 0 (each point has `k-1` exact
+    /// duplicates): then `eps` is [`EPS_MIN`] and only duplicates are neighbours.
+    pub degenerate: bool,
+    /// Median k-distance.
+    pub median: f64,
+    /// Index of the Kneedle knee in the full sorted curve (`0..n`), searched
+    /// among values `<= KNEE_CAP_FACTOR × median`; a diagnostic for plots
+    /// whatever the rule.
     pub knee_index: usize,
     /// k-distance at the knee.
     pub knee_value: f64,
-    /// Median k-distance.
-    pub median: f64,
     /// Subsample of the sorted curve for plotting: `(index, k-distance)`,
-    /// at most [`AUTO_EPS_CURVE_POINTS`] pairs, first and last point and the
-    /// knee always included, indices increasing.
+    /// at most [`AUTO_EPS_CURVE_POINTS`] pairs, both ends and the knee
+    /// included, indices increasing.
     pub curve: Vec<(usize, f64)>,
 }
 
@@ -114,44 +137,129 @@ fn subsample(curve: &[f64], keep: usize) -> Vec<(usize, f64)> {
     idx.into_iter().map(|i| (i, curve[i])).collect()
 }
 
-/// Data-driven eps (the rule is being finalised; see the crate README).
+/// Data-driven eps with the default rule, `eps = 4 × median k-distance`
+/// (k = `min_samples`, the point itself counted).
+///
+/// Why: for a station of Gaussian samples the k-distance grows with the
+/// distance from the station centre like `exp(r²/4σ²)`; the median belongs to
+/// points near the median radius (about 1.2σ), so `eps = 4 × median` makes
+/// every point out to about 2σ core and everything within eps of those border,
+/// i.e. the whole station, while a spike a few eps away stays noise. The
+/// median ignores the outliers themselves (breakdown point 50%).
+///
+/// Evaluated against the Kneedle knee on synthetic rotation tests (72
+/// stations × 20/50/100 samples, sigma 20 nT, 2-5% spikes of 200-3000 nT,
+/// bursts of 5-15 samples; numbers in the crate README): it catches ≥ 99.5% of
+/// the spikes with ≤ 0.06% of clean samples flagged (pooled) on a 20 000 nT
+/// circle, ≥ 97% when stations are only 436 nT apart (5000 nT circle, where
+/// some spikes land on other stations), and stays below 0.15% on clean
+/// data; the knee fails on clean data (2-5% flagged) and, on the full curve,
+/// on a single 10^6 nT glitch. On well-survey data (one sample per station)
+/// it returns a few times the typical spacing, i.e. screening only isolated
+/// gross errors — DBSCAN has no dense stations to work with there.
+///
+/// Errors: `min_samples == 0`, fewer points than `min_samples` (including
+/// none), non-finite coordinates.
 ///
 /// ```
-/// use magfix_cluster::auto_eps;
-/// let pts: Vec<[f64; 2]> = (0..100).map(|i| [i as f64, 0.0]).collect();
-/// let a = auto_eps(&pts, 4)?;
-/// assert!(a.eps > 0.0);
+/// use magfix_cluster::{auto_eps, Dbscan, EpsRule};
+///
+/// // Two stations of 20 readings 1 nT apart along a line, one spike.
+/// let mut pts: Vec<[f64; 2]> = (0..20).map(|i| [i as f64, 0.0]).collect();
+/// pts.extend((0..20).map(|i| [1000.0 + i as f64, 0.0]));
+/// pts.push([500.0, 300.0]);
+/// let a = auto_eps(&pts, 10)?;
+/// assert_eq!(a.rule, EpsRule::MedianMultiple(4.0));
+/// assert_eq!(a.median, 5.0); // the 10th point (itself included) is 5 nT away
+/// assert_eq!(a.eps, 20.0);
+/// let c = Dbscan::new(a.eps, 10)?.fit(&pts)?;
+/// assert_eq!(c.n_clusters, 2);
+/// assert_eq!(c.labels[40], -1);
 /// # Ok::<(), magfix_cluster::ClusterError>(())
 /// ```
 pub fn auto_eps<const D: usize>(
     points: &[[f64; D]],
     min_samples: usize,
 ) -> Result<AutoEps, ClusterError> {
+    auto_eps_with_rule(points, min_samples, EpsRule::default())
+}
+
+/// [`auto_eps`] with an explicit [`EpsRule`].
+///
+/// `EpsRule::MedianMultiple(f)` needs a finite `f > 0`
+/// ([`ClusterError::InvalidEps`] carries `f` otherwise).
+///
+/// ```
+/// use magfix_cluster::{auto_eps_with_rule, EpsRule};
+/// let pts: Vec<[f64; 2]> = (0..50).map(|i| [(i * i) as f64, 0.0]).collect();
+/// let a = auto_eps_with_rule(&pts, 4, EpsRule::Knee)?;
+/// assert_eq!(a.eps, a.knee_value);
+/// let m = auto_eps_with_rule(&pts, 4, EpsRule::MedianMultiple(2.0))?;
+/// assert_eq!(m.eps, 2.0 * m.median);
+/// # Ok::<(), magfix_cluster::ClusterError>(())
+/// ```
+pub fn auto_eps_with_rule<const D: usize>(
+    points: &[[f64; D]],
+    min_samples: usize,
+    rule: EpsRule,
+) -> Result<AutoEps, ClusterError> {
+    const {
+        assert!(
+            D >= 1 && D <= 3,
+            "magfix-cluster supports 1 to 3 dimensions"
+        )
+    };
     if min_samples == 0 {
         return Err(ClusterError::InvalidMinSamples);
     }
-    if points.len() < min_samples || points.is_empty() {
+    if let EpsRule::MedianMultiple(f) = rule {
+        if !(f.is_finite() && f > 0.0) {
+            return Err(ClusterError::InvalidEps {
+                eps: f,
+                min: EPS_MIN,
+                max: EPS_MAX,
+            });
+        }
+    }
+    if points.len() < min_samples {
         return Err(ClusterError::KTooLarge {
             k: min_samples,
             n: points.len(),
         });
     }
     let curve = crate::k_distances(points, min_samples)?;
-    let knee_index = kneedle(&curve);
-    let knee_value = curve[knee_index];
     let median = median_sorted(&curve);
-    let (eps, rule) = if knee_value > 0.0 {
-        (knee_value, EpsRule::Knee)
+    let cap = curve.partition_point(|&v| v <= KNEE_CAP_FACTOR * median);
+    let cap = if median > 0.0 {
+        cap.max(3).min(curve.len())
     } else {
-        (EPS_MIN, EpsRule::Degenerate)
+        curve.len()
+    };
+    let knee_index = kneedle(&curve[..cap]);
+    let knee_value = curve[knee_index];
+    let (mut base, factor) = match rule {
+        EpsRule::MedianMultiple(f) => (median, f),
+        EpsRule::Knee => (knee_value, 1.0),
+    };
+    if !(base > 0.0) {
+        // Smallest positive k-distance, if any.
+        base = curve[curve.partition_point(|&v| v <= 0.0).min(curve.len() - 1)];
+    }
+    let degenerate = !(base > 0.0);
+    let eps = if degenerate {
+        EPS_MIN
+    } else {
+        (factor * base).clamp(EPS_MIN, EPS_MAX)
     };
     Ok(AutoEps {
-        eps: eps.clamp(EPS_MIN, EPS_MAX),
+        eps,
         k: min_samples,
         rule,
+        base,
+        degenerate,
+        median,
         knee_index,
         knee_value,
-        median,
         curve: subsample(&curve, knee_index),
     })
 }

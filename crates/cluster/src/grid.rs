@@ -272,7 +272,11 @@ impl<const D: usize> Grid<D> {
                 .map(|(i, p)| (layout.key(p) << idx_bits) | i as u64)
                 .collect();
             radix_sort(&mut packed, idx_bits, key_bits);
-            let mask = if idx_bits == 0 { 0 } else { u64::MAX >> (64 - idx_bits) };
+            let mask = if idx_bits == 0 {
+                0
+            } else {
+                u64::MAX >> (64 - idx_bits)
+            };
             let o: Vec<u32> = packed.iter().map(|&v| (v & mask) as u32).collect();
             let ps: Vec<[f64; D]> = o.iter().map(|&id| points[id as usize]).collect();
             let mut cs = Vec::new();
@@ -674,7 +678,11 @@ pub(crate) fn dbscan<const D: usize>(
     let mut roots: Vec<(u32, u32)> = Vec::new();
     for c in 0..ncells {
         let a = g.cell_start[c] as usize;
-        let units = if shortcut { c..c + (ncore[c] > 0) as usize } else { a..a + ncore[c] as usize };
+        let units = if shortcut {
+            c..c + (ncore[c] > 0) as usize
+        } else {
+            a..a + ncore[c] as usize
+        };
         for u in units {
             if parent[u] == u as u32 {
                 roots.push((ulab[u], u as u32));
@@ -688,7 +696,11 @@ pub(crate) fn dbscan<const D: usize>(
     }
     for c in 0..ncells {
         let a = g.cell_start[c] as usize;
-        let units = if shortcut { c..c + (ncore[c] > 0) as usize } else { a..a + ncore[c] as usize };
+        let units = if shortcut {
+            c..c + (ncore[c] > 0) as usize
+        } else {
+            a..a + ncore[c] as usize
+        };
         for u in units {
             if parent[u] != u as u32 {
                 let r = find(&mut parent, u as u32) as usize;

@@ -72,7 +72,10 @@ mod error;
 mod grid;
 mod knn;
 
-pub use auto::{auto_eps, default_min_samples, AutoEps, EpsRule, AUTO_EPS_CURVE_POINTS};
+pub use auto::{
+    auto_eps, auto_eps_with_rule, default_min_samples, AutoEps, EpsRule, AUTO_EPS_CURVE_POINTS,
+    DEFAULT_MEDIAN_FACTOR, KNEE_CAP_FACTOR,
+};
 pub use error::ClusterError;
 
 /// Smallest accepted `eps` (`eps²` must be a normal `f64`).
@@ -214,7 +217,12 @@ impl Dbscan {
     /// # Ok::<(), magfix_cluster::ClusterError>(())
     /// ```
     pub fn fit<const D: usize>(&self, points: &[[f64; D]]) -> Result<Clustering, ClusterError> {
-        const { assert!(D >= 1 && D <= 3, "magfix-cluster supports 1 to 3 dimensions") };
+        const {
+            assert!(
+                D >= 1 && D <= 3,
+                "magfix-cluster supports 1 to 3 dimensions"
+            )
+        };
         self.validate()?;
         check_len(points.len())?;
         if points.is_empty() {
@@ -246,8 +254,16 @@ impl Dbscan {
 /// assert_eq!(k_distances(&pts, 2)?, vec![1.0, 1.0, 2.0]);
 /// # Ok::<(), magfix_cluster::ClusterError>(())
 /// ```
-pub fn k_distances<const D: usize>(points: &[[f64; D]], k: usize) -> Result<Vec<f64>, ClusterError> {
-    const { assert!(D >= 1 && D <= 3, "magfix-cluster supports 1 to 3 dimensions") };
+pub fn k_distances<const D: usize>(
+    points: &[[f64; D]],
+    k: usize,
+) -> Result<Vec<f64>, ClusterError> {
+    const {
+        assert!(
+            D >= 1 && D <= 3,
+            "magfix-cluster supports 1 to 3 dimensions"
+        )
+    };
     if k == 0 {
         return Err(ClusterError::InvalidK);
     }
@@ -256,10 +272,7 @@ pub fn k_distances<const D: usize>(points: &[[f64; D]], k: usize) -> Result<Vec<
         return Ok(Vec::new());
     }
     if k > points.len() {
-        return Err(ClusterError::KTooLarge {
-            k,
-            n: points.len(),
-        });
+        return Err(ClusterError::KTooLarge { k, n: points.len() });
     }
     grid::bounding_box(points)?;
     let tree = knn::KdTree::build(points);

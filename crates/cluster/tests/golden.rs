@@ -63,7 +63,10 @@ fn border_point_joins_first_seeded_cluster() {
     assert_eq!(c.labels, vec![0, 0, 0, 1, 1, 1, 0]);
 
     // The literal port of sklearn agrees on both.
-    for xs in [[-1.0, 2.0, 1.0, 0.0, 2.5, 3.0, -0.5], [-1.0, 0.0, 1.0, 2.0, 2.5, 3.0, -0.5]] {
+    for xs in [
+        [-1.0, 2.0, 1.0, 0.0, 2.5, 3.0, -0.5],
+        [-1.0, 0.0, 1.0, 2.0, 2.5, 3.0, -0.5],
+    ] {
         let x = line(&xs);
         let (labels, core) = common::sklearn_dbscan(&x, 1.0, 4);
         let c = fit2(&x, 1.0, 4);
@@ -124,7 +127,9 @@ fn lattice_with_boundary_distances() {
             let edge_j = j == 0 || j == m - 1;
             match (edge_i, edge_j) {
                 (true, true) => assert_eq!((c.labels[k], c.core[k]), (-1, false), "corner {i},{j}"),
-                (false, false) => assert_eq!((c.labels[k], c.core[k]), (0, true), "interior {i},{j}"),
+                (false, false) => {
+                    assert_eq!((c.labels[k], c.core[k]), (0, true), "interior {i},{j}")
+                }
                 _ => assert_eq!((c.labels[k], c.core[k]), (0, false), "edge {i},{j}"),
             }
         }
@@ -180,7 +185,9 @@ fn rotation_test_finds_72_clusters() {
     let s = common::rotation_test(7, 72, 40, 20000.0, 20.0, 0.02, 0.0);
     let c = fit2(&s.points, 40.0, 10);
     assert_eq!(c.n_clusters, 72);
-    let caught = (0..s.points.len()).filter(|&i| s.bad[i] && c.labels[i] == -1).count();
+    let caught = (0..s.points.len())
+        .filter(|&i| s.bad[i] && c.labels[i] == -1)
+        .count();
     let n_bad = s.bad.iter().filter(|&&b| b).count();
     // A spike lands inside another station's cloud with probability ~0.2%
     // (area of 3-4 nearby clouds over the 3000 nT disc): for 58 spikes, all but
@@ -209,9 +216,16 @@ fn k_distances_match_brute_force() {
             })
             .collect();
         brute.sort_by(f64::total_cmp);
-        assert_eq!(magfix_cluster::k_distances(&pts, k).unwrap(), brute, "k = {k}");
+        assert_eq!(
+            magfix_cluster::k_distances(&pts, k).unwrap(),
+            brute,
+            "k = {k}"
+        );
     }
-    let p3: Vec<[f64; 3]> = pts.iter().map(|p| [p[0], p[1], (p[0] * 0.01).sin() * 30.0]).collect();
+    let p3: Vec<[f64; 3]> = pts
+        .iter()
+        .map(|p| [p[0], p[1], (p[0] * 0.01).sin() * 30.0])
+        .collect();
     let k = 7;
     let mut brute: Vec<f64> = p3
         .iter()

@@ -73,7 +73,13 @@ fn continuous_points() -> impl Strategy<Value = Vec<[f64; 2]>> {
     (
         prop::collection::vec((-100.0f64..100.0, -100.0f64..100.0), 3),
         prop::collection::vec(
-            (0usize..4, -1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
+            (
+                0usize..4,
+                -1.0f64..1.0,
+                -1.0f64..1.0,
+                -1.0f64..1.0,
+                -1.0f64..1.0,
+            ),
             1..300,
         ),
     )
@@ -96,7 +102,11 @@ fn points_3d() -> impl Strategy<Value = Vec<[f64; 3]>> {
         v.into_iter()
             .map(|(c, x, y, z)| {
                 let o = [[0.0, 0.0, 0.0], [6.0, 0.0, 0.0], [0.0, 0.0, 20.0]][c];
-                [o[0] + x as f64 * 0.5, o[1] + y as f64 * 0.5, o[2] + z as f64 * 0.5]
+                [
+                    o[0] + x as f64 * 0.5,
+                    o[1] + y as f64 * 0.5,
+                    o[2] + z as f64 * 0.5,
+                ]
             })
             .collect()
     })
@@ -151,8 +161,17 @@ proptest! {
 /// linfa's view of the data: (labels, core flags).
 fn linfa_fit(x: &[[f64; 2]], eps: f64, ms: usize) -> (Vec<Option<usize>>, Vec<bool>) {
     let a = Array2::from_shape_fn((x.len(), 2), |(i, j)| x[i][j]);
-    let labels = LinfaDbscan::params(ms).tolerance(eps).check().unwrap().transform(&a).to_vec();
-    let optics = Optics::params(ms).tolerance(eps).check().unwrap().transform(a.view());
+    let labels = LinfaDbscan::params(ms)
+        .tolerance(eps)
+        .check()
+        .unwrap()
+        .transform(&a)
+        .to_vec();
+    let optics = Optics::params(ms)
+        .tolerance(eps)
+        .check()
+        .unwrap()
+        .transform(a.view());
     let mut core = vec![false; x.len()];
     let mut seen = vec![false; x.len()];
     for s in optics.iter() {
@@ -176,7 +195,9 @@ fn check_against_linfa(x: &[[f64; 2]], eps: f64, ms: usize) -> Result<(), TestCa
             prop_assert_eq!(
                 c.labels[i] == c.labels[j],
                 ll[i] == ll[j],
-                "core points {} and {} partition", i, j
+                "core points {} and {} partition",
+                i,
+                j
             );
         }
     }

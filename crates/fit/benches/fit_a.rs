@@ -4,11 +4,11 @@
 //!
 //! Run briefly: `cargo bench -p magfix-fit --bench fit_a -- --warm-up-time 1 --measurement-time 3`
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use magfix_core::{forward, Interference, Matrix3, Reference, Sample, TrueAttitude, Vector3};
-use magfix_fit::axial::{fit_axial, AxialOptions, FieldReference};
-use magfix_fit::ellipse::{fit_ellipse_samples, EllipseChecks, RadialCorrection, RadialTarget};
-use magfix_fit::joint::{fit_joint, JointOptions};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use magfix_core::{Interference, Matrix3, Reference, Sample, TrueAttitude, Vector3, forward};
+use magfix_fit::axial::{AxialOptions, FieldReference, fit_axial};
+use magfix_fit::ellipse::{EllipseChecks, RadialCorrection, RadialTarget, fit_ellipse_samples};
+use magfix_fit::joint::{JointOptions, fit_joint};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -25,9 +25,17 @@ fn rotation(n: usize, reference: &Reference) -> Vec<Sample> {
     let nb = Normal::new(0.0, 20.0).expect("valid σ");
     (0..n)
         .map(|i| {
-            let t = TrueAttitude { inc_deg: 60.0, azi_deg: 30.0, gtf_deg: 5.0 * (i * 72 / n) as f64 };
+            let t = TrueAttitude {
+                inc_deg: 60.0,
+                azi_deg: 30.0,
+                gtf_deg: 5.0 * (i * 72 / n) as f64,
+            };
             let s = forward(&t, reference, 1.0);
-            let noise = Vector3::new(nb.sample(&mut rng), nb.sample(&mut rng), nb.sample(&mut rng));
+            let noise = Vector3::new(
+                nb.sample(&mut rng),
+                nb.sample(&mut rng),
+                nb.sample(&mut rng),
+            );
             Sample::new(s.g, interf.apply(&s.b) + noise)
         })
         .collect()
@@ -51,9 +59,14 @@ fn benches(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("axial", n), &samples, |b, s| {
             b.iter(|| black_box(fit_axial(black_box(s), None, Some(&rc), &r, &opts).expect("fit")))
         });
-        let no_curve = AxialOptions { curve_points: 0, ..opts };
+        let no_curve = AxialOptions {
+            curve_points: 0,
+            ..opts
+        };
         g.bench_with_input(BenchmarkId::new("axial_no_curve", n), &samples, |b, s| {
-            b.iter(|| black_box(fit_axial(black_box(s), None, Some(&rc), &r, &no_curve).expect("fit")))
+            b.iter(|| {
+                black_box(fit_axial(black_box(s), None, Some(&rc), &r, &no_curve).expect("fit"))
+            })
         });
         let jopts = JointOptions::default();
         g.bench_with_input(BenchmarkId::new("joint", n), &samples, |b, s| {

@@ -67,8 +67,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::ellipse::{check_mask, is_used, RadialCorrection};
 use crate::FitError;
+use crate::ellipse::{RadialCorrection, check_mask, is_used};
 use argmin::core::{CostFunction, Executor, State, TerminationReason, TerminationStatus};
 use argmin::solver::brent::BrentOpt;
 use magfix_core::{Reference, Sample};
@@ -210,33 +210,97 @@ struct Objective<'a> {
     reference: Ref,
 }
 
+/// Sums over a slice of samples at one Δ, with four independent lanes so
+/// the loop-carried additions do not serialise (and can vectorise):
+/// external reference → `[Σ (Bv−Bvr)² + (Bh−Bhr)², 0, 0, 0]`; self →
+/// `[Σ v, Σ v², Σ h, Σ h²]` of the shifted components.
+#[inline]
+fn sums(data: &[Pre], d: f64, r: Ref) -> [f64; 4] {
+    let mut lanes = [[0.0f64; 4]; 4];
+    let quads = data.chunks_exact(4);
+    let rest = quads.remainder();
+    match r {
+        Ref::Ext { bv, bh } => {
+            let mut acc = [0.0f64; 4];
+            for q in quads {
+                for l in 0..4 {
+                    let (v, h) = q[l].bv_bh(d);
+                    acc[l] += (v - bv) * (v - bv) + (h - bh) * (h - bh);
+                }
+            }
+            for p in rest {
+                let (v, h) = p.bv_bh(d);
+                acc[0] += (v - bv) * (v - bv) + (h - bh) * (h - bh);
+            }
+            [acc[0] + acc[1] + acc[2] + acc[3], 0.0, 0.0, 0.0]
+        }
+        Ref::SelfMean { shift_bv, shift_bh } => {
+            let mut add = |l: usize, p: &Pre| {
+                let (v, h) = p.bv_bh(d);
+                let (v, h) = (v - shift_bv, h - shift_bh);
+                lanes[0][l] += v;
+                lanes[1][l] += v * v;
+                lanes[2][l] += h;
+                lanes[3][l] += h * h;
+            };
+            for q in quads {
+                for l in 0..4 {
+                    add(l, &q[l]);
+                }
+            }
+            for p in rest {
+                add(0, p);
+            }
+            lanes.map(|x| x[0] + x[1] + x[2] + x[3])
+        }
+    }
+}
+
+/// V from the sums of [`sums`] over `n` samples.
+#[inline]
+fn v_from(s: [f64; 4], n: usize, r: Ref) -> f64 {
+    let nf = n.max(1) as f64;
+    match r {
+        Ref::Ext { .. } => s[0] / nf,
+        Ref::SelfMean { .. } => {
+            (s[1] / nf - (s[0] / nf).powi(2)) + (s[3] / nf - (s[2] / nf).powi(2))
+        }
+    }
+}
+
 impl Objective<'_> {
     fn v(&self, d: f64) -> f64 {
-        let it = self.data.iter().step_by(self.stride.max(1));
-        match self.reference {
-            Ref::Ext { bv, bh } => {
-                let (mut s, mut n) = (0.0, 0usize);
-                for p in it {
-                    let (v, h) = p.bv_bh(d);
-                    s += (v - bv) * (v - bv) + (h - bh) * (h - bh);
-                    n += 1;
-                }
-                s / n.max(1) as f64
+        if self.stride <= 1 {
+            return v_from(
+                sums(self.data, d, self.reference),
+                self.data.len(),
+                self.reference,
+            );
+        }
+        let mut acc = [0.0f64; 4];
+        let mut n = 0usize;
+        for p in self.data.iter().step_by(self.stride) {
+            let s = sums(std::slice::from_ref(p), d, self.reference);
+            acc.iter_mut().zip(s).for_each(|(a, x)| *a += x);
+            n += 1;
+        }
+        v_from(acc, n, self.reference)
+    }
+
+    /// V at every `ds[k]` into `out[k]`, in one cache-blocked sweep over the
+    /// samples (each chunk of samples is visited for all Δ while it is in
+    /// cache).
+    fn v_many(&self, ds: &[f64], out: &mut [f64]) {
+        const CHUNK: usize = 4096;
+        let mut acc = vec![[0.0f64; 4]; ds.len()];
+        for chunk in self.data.chunks(CHUNK) {
+            for (a, &d) in acc.iter_mut().zip(ds) {
+                let s = sums(chunk, d, self.reference);
+                a.iter_mut().zip(s).for_each(|(x, y)| *x += y);
             }
-            Ref::SelfMean { shift_bv, shift_bh } => {
-                let (mut sv, mut sv2, mut sh, mut sh2, mut n) = (0.0, 0.0, 0.0, 0.0, 0usize);
-                for p in it {
-                    let (v, h) = p.bv_bh(d);
-                    let (v, h) = (v - shift_bv, h - shift_bh);
-                    sv += v;
-                    sv2 += v * v;
-                    sh += h;
-                    sh2 += h * h;
-                    n += 1;
-                }
-                let nf = n.max(1) as f64;
-                (sv2 / nf - (sv / nf).powi(2)) + (sh2 / nf - (sh / nf).powi(2))
-            }
+        }
+        for (o, a) in out.iter_mut().zip(&acc) {
+            *o = v_from(*a, self.data.len(), self.reference);
         }
     }
 
@@ -358,18 +422,25 @@ pub fn fit_axial(
     check_mask(mask, samples.len())?;
     let (lo, hi) = opts.bracket_nt;
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-        return Err(FitError::InvalidInput(format!("axial bracket must be lo < hi, got {lo}..{hi}")));
+        return Err(FitError::InvalidInput(format!(
+            "axial bracket must be lo < hi, got {lo}..{hi}"
+        )));
     }
     if !(opts.tolerance_nt > 0.0 && opts.min_conditioning >= 0.0) {
-        return Err(FitError::InvalidInput("axial tolerance must be > 0 and min_conditioning ≥ 0".into()));
+        return Err(FitError::InvalidInput(
+            "axial tolerance must be > 0 and min_conditioning ≥ 0".into(),
+        ));
     }
-    let mut data = Vec::with_capacity(mask.map_or(samples.len(), |m| m.iter().filter(|&&b| b).count()));
+    let mut data =
+        Vec::with_capacity(mask.map_or(samples.len(), |m| m.iter().filter(|&&b| b).count()));
     for (i, s) in samples.iter().enumerate() {
         if !is_used(mask, i) {
             continue;
         }
         if !s.is_finite() {
-            return Err(FitError::NonFinite { what: format!("sample {i}") });
+            return Err(FitError::NonFinite {
+                what: format!("sample {i}"),
+            });
         }
         let gn = s.g.norm();
         if gn == 0.0 {
@@ -386,11 +457,22 @@ pub fn fit_axial(
     }
     let n = data.len();
     if n < 3 {
-        return Err(FitError::TooFew { what: "samples for the axial fit".into(), needed: 3, got: n });
+        return Err(FitError::TooFew {
+            what: "samples for the axial fit".into(),
+            needed: 3,
+            got: n,
+        });
     }
     let nf = n as f64;
     let (reference_ref, self_referenced, p_fit) = match reference {
-        FieldReference::External(r) => (Ref::Ext { bv: r.bv_nt(), bh: r.bh_nt() }, false, 1.0),
+        FieldReference::External(r) => (
+            Ref::Ext {
+                bv: r.bv_nt(),
+                bh: r.bh_nt(),
+            },
+            false,
+            1.0,
+        ),
         FieldReference::SelfMean => {
             let (mut sv, mut sh) = (0.0, 0.0);
             for p in &data {
@@ -398,11 +480,26 @@ pub fn fit_axial(
                 sv += v;
                 sh += h;
             }
-            (Ref::SelfMean { shift_bv: sv / nf, shift_bh: sh / nf }, true, 3.0)
+            (
+                Ref::SelfMean {
+                    shift_bv: sv / nf,
+                    shift_bh: sh / nf,
+                },
+                true,
+                3.0,
+            )
         }
     };
-    let full = Objective { data: &data, stride: 1, reference: reference_ref };
-    let coarse = Objective { data: &data, stride: n.div_ceil(SCAN_SAMPLES), reference: reference_ref };
+    let full = Objective {
+        data: &data,
+        stride: 1,
+        reference: reference_ref,
+    };
+    let coarse = Objective {
+        data: &data,
+        stride: n.div_ceil(SCAN_SAMPLES),
+        reference: reference_ref,
+    };
 
     // Coarse scan for the basin.
     let np = opts.scan_points.max(3);
@@ -426,11 +523,17 @@ pub fn fit_axial(
     let state = res.state();
     let brent_iters = state.get_iter() as usize;
     let mut termination = match &state.termination_status {
-        TerminationStatus::Terminated(TerminationReason::SolverConverged) => AxialTermination::Converged,
+        TerminationStatus::Terminated(TerminationReason::SolverConverged) => {
+            AxialTermination::Converged
+        }
         _ => AxialTermination::MaxIterations,
     };
     let mut x = state.best_param.unwrap_or(0.5 * (a + b));
-    let full = Objective { data: &data, stride: 1, reference: reference_ref };
+    let full = Objective {
+        data: &data,
+        stride: 1,
+        reference: reference_ref,
+    };
 
     // Newton polish on dV/dΔ = 0.
     let mut newton = 0usize;
@@ -500,15 +603,29 @@ pub fn fit_axial(
     if opts.curve_points > 0 {
         let hw = opts
             .curve_half_width_nt
-            .unwrap_or_else(|| if sigma_nt.is_finite() { (10.0 * sigma_nt).max(500.0) } else { 500.0 })
+            .unwrap_or_else(|| {
+                if sigma_nt.is_finite() {
+                    (10.0 * sigma_nt).max(500.0)
+                } else {
+                    500.0
+                }
+            })
             .min(hi - lo)
             .max(opts.tolerance_nt);
         let m = opts.curve_points;
-        for k in 0..m {
-            let t = if m == 1 { 0.0 } else { -1.0 + 2.0 * k as f64 / (m - 1) as f64 };
-            let dd = x + hw * t;
-            curve.push((dd, full.v(dd)));
-        }
+        let ds: Vec<f64> = (0..m)
+            .map(|k| {
+                x + hw
+                    * if m == 1 {
+                        0.0
+                    } else {
+                        -1.0 + 2.0 * k as f64 / (m - 1) as f64
+                    }
+            })
+            .collect();
+        let mut vs = vec![0.0; m];
+        full.v_many(&ds, &mut vs);
+        curve.extend(ds.into_iter().zip(vs));
     }
     Ok(AxialFit {
         delta_bz_nt: x,

@@ -53,7 +53,7 @@
 //! ```
 
 use crate::FitError;
-use magfix_core::{Sample, DEFAULT_MIN_INC_DEG};
+use magfix_core::{DEFAULT_MIN_INC_DEG, Sample};
 use nalgebra::{Matrix2, Matrix3, SMatrix, SymmetricEigen, Vector3};
 use std::fmt;
 
@@ -303,7 +303,11 @@ impl EllipseFit {
     /// # Ok::<(), magfix_fit::FitError>(())
     /// ```
     pub fn angle_about_centre_deg(&self, p: [f64; 2]) -> f64 {
-        magfix_core::wrap_deg((p[1] - self.centre[1]).atan2(p[0] - self.centre[0]).to_degrees())
+        magfix_core::wrap_deg(
+            (p[1] - self.centre[1])
+                .atan2(p[0] - self.centre[0])
+                .to_degrees(),
+        )
     }
 
     /// Applies the checks that need the fit (radius, axis ratio, coverage);
@@ -387,7 +391,11 @@ pub(crate) struct GapAccumulator {
 
 impl GapAccumulator {
     pub(crate) fn new() -> Self {
-        Self { min: [f64::INFINITY; 360], max: [f64::NEG_INFINITY; 360], n: 0 }
+        Self {
+            min: [f64::INFINITY; 360],
+            max: [f64::NEG_INFINITY; 360],
+            n: 0,
+        }
     }
 
     #[inline]
@@ -496,7 +504,10 @@ pub(crate) fn check_mask(mask: Option<&[bool]>, n: usize) -> Result<(), FitError
 }
 
 fn not_ellipse(d: f64, detail: &'static str) -> FitError {
-    FitError::Ellipse(EllipseRejection::NotAnEllipse { normalised_discriminant: d, detail })
+    FitError::Ellipse(EllipseRejection::NotAnEllipse {
+        normalised_discriminant: d,
+        detail,
+    })
 }
 
 /// The fit proper, over any re-iterable source of points (three passes).
@@ -510,7 +521,9 @@ where
     let (mut n, mut sx, mut sy) = (0usize, 0.0, 0.0);
     for p in points() {
         if !(p[0].is_finite() && p[1].is_finite()) {
-            return Err(FitError::NonFinite { what: "ellipse point (Bx, By)".into() });
+            return Err(FitError::NonFinite {
+                what: "ellipse point (Bx, By)".into(),
+            });
         }
         n += 1;
         sx += p[0];
@@ -554,7 +567,23 @@ where
     for (v, k) in m.iter_mut().zip(order) {
         *v /= s.powi(k);
     }
-    let [m10, m01, m20, m11, m02, m30, m21, m12, m03, m40, m31, m22, m13, m04, _] = m;
+    let [
+        m10,
+        m01,
+        m20,
+        m11,
+        m02,
+        m30,
+        m21,
+        m12,
+        m03,
+        m40,
+        m31,
+        m22,
+        m13,
+        m04,
+        _,
+    ] = m;
     let s1 = Matrix3::new(m40, m31, m22, m31, m22, m13, m22, m13, m04);
     let s2 = Matrix3::new(m30, m21, m20, m21, m12, m11, m12, m03, m02);
     let s3 = Matrix3::new(m20, m11, m10, m11, m02, m01, m10, m01, nf);
@@ -590,12 +619,15 @@ where
     let mut k = linv * c1 * linv.transpose();
     k = (k + k.transpose()) * 0.5;
     let eig = SymmetricEigen::new(k);
-    let (imax, mu) = eig
-        .eigenvalues
-        .iter()
-        .copied()
-        .enumerate()
-        .fold((0, f64::NEG_INFINITY), |b, (i, v)| if v > b.1 { (i, v) } else { b });
+    let (imax, mu) =
+        eig.eigenvalues
+            .iter()
+            .copied()
+            .enumerate()
+            .fold(
+                (0, f64::NEG_INFINITY),
+                |b, (i, v)| if v > b.1 { (i, v) } else { b },
+            );
     if !(mu > 0.0 && mu.is_finite()) {
         return Err(not_ellipse(0.0, "no elliptical solution"));
     }
@@ -651,11 +683,21 @@ where
         let ny = q * dx + r * dy;
         let g = (nx * nx + ny * ny).sqrt();
         let qq = (dx * nx + dy * ny).max(0.0).sqrt();
-        let d = if g > 0.0 { (qq - 1.0) * qq / g } else { -1.0 / l_big.sqrt() };
+        let d = if g > 0.0 {
+            (qq - 1.0) * qq / g
+        } else {
+            -1.0 / l_big.sqrt()
+        };
         ss += d * d;
         if g > 0.0 {
             let inv = 0.5 / g;
-            let j = [-nx / g, -ny / g, dx * dx * inv, 2.0 * dx * dy * inv, dy * dy * inv];
+            let j = [
+                -nx / g,
+                -ny / g,
+                dx * dx * inv,
+                2.0 * dx * dy * inv,
+                dy * dy * inv,
+            ];
             for a in 0..5 {
                 for b in a..5 {
                     jtj[(a, b)] += j[a] * j[b];
@@ -675,7 +717,10 @@ where
     let centre_sigma = match jtj.cholesky() {
         Some(ch) => {
             let cov = ch.inverse();
-            [s * (var * cov[(0, 0)]).sqrt(), s * (var * cov[(1, 1)]).sqrt()]
+            [
+                s * (var * cov[(0, 0)]).sqrt(),
+                s * (var * cov[(1, 1)]).sqrt(),
+            ]
         }
         None => [f64::INFINITY; 2],
     };
@@ -737,7 +782,10 @@ pub fn fit_ellipse_checked(
 ) -> Result<EllipseFit, FitError> {
     let min = checks.min_points.max(MIN_ELLIPSE_POINTS);
     if points.len() < min {
-        return Err(FitError::Ellipse(EllipseRejection::TooFewPoints { n: points.len(), min }));
+        return Err(FitError::Ellipse(EllipseRejection::TooFewPoints {
+            n: points.len(),
+            min,
+        }));
     }
     let gap = match gtf_deg {
         Some(t) if t.len() != points.len() => {
@@ -745,7 +793,7 @@ pub fn fit_ellipse_checked(
                 what: "toolface angles".into(),
                 expected: points.len(),
                 got: t.len(),
-            })
+            });
         }
         Some(t) => {
             let g = largest_toolface_gap_deg(t);
@@ -880,7 +928,11 @@ impl RadialCorrection {
     /// assert_eq!(RadialCorrection::identity().centre, [0.0, 0.0]);
     /// ```
     pub fn identity() -> Self {
-        Self { centre: [0.0, 0.0], matrix: Matrix2::identity(), radius_nt: f64::NAN }
+        Self {
+            centre: [0.0, 0.0],
+            matrix: Matrix2::identity(),
+            radius_nt: f64::NAN,
+        }
     }
 
     /// The map of `fit` onto the centred circle of radius chosen by `target`.
@@ -902,7 +954,9 @@ impl RadialCorrection {
             RadialTarget::Radius(r) => r,
         };
         if !(rho.is_finite() && rho > 0.0) {
-            return Err(FitError::InvalidInput(format!("target radius must be > 0 nT, got {rho}")));
+            return Err(FitError::InvalidInput(format!(
+                "target radius must be > 0 nT, got {rho}"
+            )));
         }
         let eig = SymmetricEigen::new(fit.form);
         let v = eig.eigenvectors;
@@ -910,9 +964,15 @@ impl RadialCorrection {
         let w = v * d * v.transpose();
         let w = (w + w.transpose()) * 0.5;
         if !w.iter().all(|x| x.is_finite()) {
-            return Err(FitError::NonFinite { what: "radial correction matrix".into() });
+            return Err(FitError::NonFinite {
+                what: "radial correction matrix".into(),
+            });
         }
-        Ok(Self { centre: fit.centre, matrix: w, radius_nt: rho })
+        Ok(Self {
+            centre: fit.centre,
+            matrix: w,
+            radius_nt: rho,
+        })
     }
 
     /// Corrects one (Bx, By) reading: `W (p − c)`.
@@ -927,7 +987,10 @@ impl RadialCorrection {
     pub fn apply(&self, bxy: [f64; 2]) -> [f64; 2] {
         let (dx, dy) = (bxy[0] - self.centre[0], bxy[1] - self.centre[1]);
         let w = &self.matrix;
-        [w[(0, 0)] * dx + w[(0, 1)] * dy, w[(1, 0)] * dx + w[(1, 1)] * dy]
+        [
+            w[(0, 0)] * dx + w[(0, 1)] * dy,
+            w[(1, 0)] * dx + w[(1, 1)] * dy,
+        ]
     }
 
     /// The sample with its (Bx, By) corrected; G and Bz unchanged.

@@ -88,9 +88,12 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::ellipse::{check_mask, fit_ellipse_samples, is_used, EllipseChecks, EllipseFit, RadialCorrection, RadialTarget};
-use crate::lm::{solve, LeastSquaresProblem, LmOptions, Termination};
 use crate::FitError;
+use crate::ellipse::{
+    EllipseChecks, EllipseFit, RadialCorrection, RadialTarget, check_mask, fit_ellipse_samples,
+    is_used,
+};
+use crate::lm::{LeastSquaresProblem, LmOptions, Termination, solve};
 use magfix_core::{Interference, Matrix3, Reference, Sample, Vector3};
 use nalgebra::{DMatrix, DVector, Matrix2, SMatrix};
 
@@ -174,7 +177,10 @@ impl JointInit {
     /// assert_eq!(JointInit::identity().correction_xy, nalgebra::Matrix2::identity());
     /// ```
     pub fn identity() -> Self {
-        Self { correction_xy: Matrix2::identity(), hard_iron: Vector3::zeros() }
+        Self {
+            correction_xy: Matrix2::identity(),
+            hard_iron: Vector3::zeros(),
+        }
     }
 
     /// From the paper's radial correction: `C = W`, `b_xy = W c`, `bz = 0`.
@@ -186,7 +192,10 @@ impl JointInit {
     /// ```
     pub fn from_radial(r: &RadialCorrection) -> Self {
         let (w, b) = r.hard_iron_form();
-        Self { correction_xy: w, hard_iron: Vector3::new(b[0], b[1], 0.0) }
+        Self {
+            correction_xy: w,
+            hard_iron: Vector3::new(b[0], b[1], 0.0),
+        }
     }
 }
 
@@ -280,7 +289,17 @@ impl JointFit {
     /// ```
     pub fn interference(&self) -> Interference {
         let s = &self.soft_xy;
-        let m = Matrix3::new(s[(0, 0)], s[(0, 1)], 0.0, s[(1, 0)], s[(1, 1)], 0.0, 0.0, 0.0, 1.0);
+        let m = Matrix3::new(
+            s[(0, 0)],
+            s[(0, 1)],
+            0.0,
+            s[(1, 0)],
+            s[(1, 1)],
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+        );
         Interference::new(self.hard_iron, m)
     }
 }
@@ -301,7 +320,11 @@ struct Problem<'a> {
 
 impl Problem<'_> {
     fn used(&self) -> impl Iterator<Item = &Sample> + '_ {
-        self.samples.iter().enumerate().filter(|(i, _)| is_used(self.mask, *i)).map(|(_, s)| s)
+        self.samples
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| is_used(self.mask, *i))
+            .map(|(_, s)| s)
     }
 
     /// The six full parameters from the solver's.
@@ -333,14 +356,25 @@ impl Problem<'_> {
         let k = 1.0 / self.scale;
         let (cxx, cxy, cyy) = (1.0 + p[3] * k, p[4] * k, 1.0 + p[5] * k);
         let m = &s.b;
-        let b = Vector3::new(cxx * m.x + cxy * m.y - p[0], cxy * m.x + cyy * m.y - p[1], m.z - p[2]);
+        let b = Vector3::new(
+            cxx * m.x + cxy * m.y - p[0],
+            cxy * m.x + cyy * m.y - p[1],
+            m.z - p[2],
+        );
         let bv = g.dot(&b);
         let h = b - g * bv;
         let bh = h.norm();
         let hu = if bh > 0.0 { h / bh } else { Vector3::zeros() };
         // ∂B/∂p: −e_x, −e_y, −e_z, (mx,0,0)/F, (my,mx,0)/F, (0,my,0)/F.
         let col = |u: &Vector3<f64>| {
-            [-u.x, -u.y, -u.z, u.x * m.x * k, (u.x * m.y + u.y * m.x) * k, u.y * m.y * k]
+            [
+                -u.x,
+                -u.y,
+                -u.z,
+                u.x * m.x * k,
+                (u.x * m.y + u.y * m.x) * k,
+                u.y * m.y * k,
+            ]
         };
         ([bv - self.bv_ref, bh - self.bh_ref], [col(&g), col(&hu)])
     }
@@ -353,7 +387,12 @@ impl LeastSquaresProblem for Problem<'_> {
     fn n_residuals(&self) -> usize {
         2 * self.n
     }
-    fn eval(&self, p: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>) -> Result<(), FitError> {
+    fn eval(
+        &self,
+        p: &DVector<f64>,
+        r: &mut DVector<f64>,
+        j: &mut DMatrix<f64>,
+    ) -> Result<(), FitError> {
         let np = self.n_params();
         let p = self.expand(p);
         for (i, s) in self.used().enumerate() {
@@ -368,7 +407,12 @@ impl LeastSquaresProblem for Problem<'_> {
         }
         Ok(())
     }
-    fn normal_equations(&self, p: &DVector<f64>, jtj: &mut DMatrix<f64>, jtr: &mut DVector<f64>) -> Result<f64, FitError> {
+    fn normal_equations(
+        &self,
+        p: &DVector<f64>,
+        jtj: &mut DMatrix<f64>,
+        jtr: &mut DVector<f64>,
+    ) -> Result<f64, FitError> {
         let np = self.n_params();
         let p = self.expand(p);
         let mut a = [[0.0f64; 6]; 6];
@@ -394,7 +438,9 @@ impl LeastSquaresProblem for Problem<'_> {
             }
         }
         if !(ss.is_finite() && g.iter().all(|v| v.is_finite())) {
-            return Err(FitError::NonFinite { what: "joint-fit residuals".into() });
+            return Err(FitError::NonFinite {
+                what: "joint-fit residuals".into(),
+            });
         }
         Ok(ss)
     }
@@ -427,7 +473,13 @@ pub fn fit_joint(
 ) -> Result<JointFit, FitError> {
     let ellipse = fit_ellipse_samples(samples, mask, &opts.ellipse_checks)?;
     let radial = RadialCorrection::from_ellipse(&ellipse, RadialTarget::GeometricMean)?;
-    let mut fit = fit_joint_from(samples, mask, reference, &JointInit::from_radial(&radial), opts)?;
+    let mut fit = fit_joint_from(
+        samples,
+        mask,
+        reference,
+        &JointInit::from_radial(&radial),
+        opts,
+    )?;
     fit.ellipse = Some(ellipse);
     Ok(fit)
 }
@@ -473,7 +525,9 @@ pub fn fit_joint_from(
             continue;
         }
         if !s.is_finite() {
-            return Err(FitError::NonFinite { what: format!("sample {i}") });
+            return Err(FitError::NonFinite {
+                what: format!("sample {i}"),
+            });
         }
         if s.g.norm() == 0.0 {
             return Err(FitError::Core(magfix_core::CoreError::ZeroGravity));
@@ -481,10 +535,16 @@ pub fn fit_joint_from(
         n += 1;
     }
     if n < 6 {
-        return Err(FitError::TooFew { what: "samples for the joint fit".into(), needed: 6, got: n });
+        return Err(FitError::TooFew {
+            what: "samples for the joint fit".into(),
+            needed: 6,
+            got: n,
+        });
     }
     if !(opts.min_conditioning >= 0.0) {
-        return Err(FitError::InvalidInput("min_conditioning must be ≥ 0".into()));
+        return Err(FitError::InvalidInput(
+            "min_conditioning must be ≥ 0".into(),
+        ));
     }
     let c0 = &init.correction_xy;
     let scale = reference.total_nt;
@@ -494,7 +554,8 @@ pub fn fit_joint_from(
         ScaleMode::Fixed => solve_mode(samples, mask, n, reference, init, opts, Some(iso0)),
         ScaleMode::Auto => match solve_mode(samples, mask, n, reference, init, opts, None) {
             Err(FitError::Unobservable { reason: free }) => {
-                solve_mode(samples, mask, n, reference, init, opts, Some(iso0)).map_err(|e| match e {
+                solve_mode(samples, mask, n, reference, init, opts, Some(iso0)).map_err(|e| match e
+                {
                     FitError::Unobservable { reason } => FitError::Unobservable {
                         reason: format!("{free}; with the x–y scale fixed as well: {reason}"),
                     },
@@ -516,8 +577,15 @@ fn solve_mode(
     fixed_iso: Option<f64>,
 ) -> Result<JointFit, FitError> {
     let scale = reference.total_nt;
-    let problem =
-        Problem { samples, mask, n, bv_ref: reference.bv_nt(), bh_ref: reference.bh_nt(), scale, fixed_iso };
+    let problem = Problem {
+        samples,
+        mask,
+        n,
+        bv_ref: reference.bv_nt(),
+        bh_ref: reference.bh_nt(),
+        scale,
+        fixed_iso,
+    };
     let c0 = &init.correction_xy;
     let cxy0 = 0.5 * (c0[(0, 1)] + c0[(1, 0)]) * scale;
     let (exx0, eyy0) = ((c0[(0, 0)] - 1.0) * scale, (c0[(1, 1)] - 1.0) * scale);
@@ -527,11 +595,16 @@ fn solve_mode(
         Some(_) => DVector::from_vec(vec![b0.x, b0.y, b0.z, 0.5 * (exx0 - eyy0), cxy0]),
     };
     if !p0.iter().all(|v| v.is_finite()) {
-        return Err(FitError::NonFinite { what: "joint-fit start".into() });
+        return Err(FitError::NonFinite {
+            what: "joint-fit start".into(),
+        });
     }
     let np = problem.n_params();
     let v_before = {
-        let zero = Problem { fixed_iso: None, ..problem };
+        let zero = Problem {
+            fixed_iso: None,
+            ..problem
+        };
         let mut jtj = DMatrix::zeros(6, 6);
         let mut jtr = DVector::zeros(6);
         zero.normal_equations(&DVector::zeros(6), &mut jtj, &mut jtr)? / n as f64
@@ -543,15 +616,26 @@ fn solve_mode(
     // sensitivity of the residuals to the least determined combination.
     let jn = rep.jtj.clone() / n as f64;
     let eig = jn.symmetric_eigen();
-    let (imin, lmin) = eig
-        .eigenvalues
-        .iter()
-        .copied()
-        .enumerate()
-        .fold((0, f64::INFINITY), |b, (i, v)| if v < b.1 { (i, v) } else { b });
+    let (imin, lmin) =
+        eig.eigenvalues
+            .iter()
+            .copied()
+            .enumerate()
+            .fold(
+                (0, f64::INFINITY),
+                |b, (i, v)| if v < b.1 { (i, v) } else { b },
+            );
     let lmax = eig.eigenvalues.max();
-    let conditioning = if lmin.is_finite() { lmin.max(0.0).sqrt() } else { 0.0 };
-    let rcond = if lmax > 0.0 && lmin.is_finite() { (lmin / lmax).max(0.0) } else { 0.0 };
+    let conditioning = if lmin.is_finite() {
+        lmin.max(0.0).sqrt()
+    } else {
+        0.0
+    };
+    let rcond = if lmax > 0.0 && lmin.is_finite() {
+        (lmin / lmax).max(0.0)
+    } else {
+        0.0
+    };
     // Map solver-parameter vectors/matrices to the six full parameters.
     let tmat = {
         let mut t = DMatrix::<f64>::zeros(6, np);
@@ -576,19 +660,32 @@ fn solve_mode(
         weakest[k] = wv[k] / wn;
     }
     let cov = match (&rep.covariance, rep.residual_variance()) {
-        (Some(c), Some(s2)) if conditioning >= opts.min_conditioning => &tmat * (c * s2) * tmat.transpose(),
+        (Some(c), Some(s2)) if conditioning >= opts.min_conditioning => {
+            &tmat * (c * s2) * tmat.transpose()
+        }
         _ => {
-            let mut parts: Vec<(f64, &str)> =
-                weakest.iter().zip(PARAM_NAMES).map(|(w, nme)| (*w, nme)).filter(|(w, _)| w.abs() > 0.2).collect();
+            let mut parts: Vec<(f64, &str)> = weakest
+                .iter()
+                .zip(PARAM_NAMES)
+                .map(|(w, nme)| (*w, nme))
+                .filter(|(w, _)| w.abs() > 0.2)
+                .collect();
             parts.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
-            let combo: Vec<String> = parts.iter().map(|(w, nme)| format!("{w:+.2}·{nme}")).collect();
+            let combo: Vec<String> = parts
+                .iter()
+                .map(|(w, nme)| format!("{w:+.2}·{nme}"))
+                .collect();
             return Err(FitError::Unobservable {
                 reason: format!(
                     "{} not determined by F and dip at this attitude (sensitivity of the weakest \
                      combination {conditioning:.1e} < {:.1e}: {}); this happens when the tool axis \
                      lies in the plane of the field and magnetic east (e.g. horizontal east–west); \
                      use rotation data at another attitude",
-                    if fixed_iso.is_some() { "hard iron and x–y shape are" } else { "hard and soft iron are" },
+                    if fixed_iso.is_some() {
+                        "hard iron and x–y shape are"
+                    } else {
+                        "hard and soft iron are"
+                    },
                     opts.min_conditioning,
                     combo.join(" ")
                 ),
@@ -599,7 +696,9 @@ fn solve_mode(
     let k = 1.0 / scale;
     let correction_xy = Matrix2::new(1.0 + p[3] * k, p[4] * k, p[4] * k, 1.0 + p[5] * k);
     let Some(soft_xy) = correction_xy.try_inverse() else {
-        return Err(FitError::Solver("fitted soft-iron block is singular".into()));
+        return Err(FitError::Solver(
+            "fitted soft-iron block is singular".into(),
+        ));
     };
     let sd: Vec<f64> = (0..6).map(|i| cov[(i, i)].max(0.0).sqrt()).collect();
     let correlation = SMatrix::<f64, 6, 6>::from_fn(|a, b| {
@@ -638,7 +737,11 @@ fn solve_mode(
         let bv = g.dot(&b);
         let bt = b.norm();
         let bh = (bt * bt - bv * bv).max(0.0).sqrt();
-        let dip = if bt > 0.0 { (bv / bt).clamp(-1.0, 1.0).asin().to_degrees() } else { f64::NAN };
+        let dip = if bt > 0.0 {
+            (bv / bt).clamp(-1.0, 1.0).asin().to_degrees()
+        } else {
+            f64::NAN
+        };
         sv += (bv - bv_ref).powi(2);
         sh += (bh - bh_ref).powi(2);
         sb += (bt - reference.total_nt).powi(2);

@@ -52,10 +52,10 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::ellipse::{check_mask, fit_ellipse_samples, EllipseChecks, EllipseFit};
-use crate::joint::{fit_joint, JointFit, JointOptions};
 use crate::FitError;
-use magfix_core::{field_components, Reference, Sample};
+use crate::ellipse::{EllipseChecks, EllipseFit, check_mask, fit_ellipse_samples};
+use crate::joint::{JointFit, JointOptions, fit_joint};
+use magfix_core::{Reference, Sample, field_components};
 
 /// Options of the robust loop.
 ///
@@ -84,7 +84,12 @@ pub struct RobustOptions {
 
 impl Default for RobustOptions {
     fn default() -> Self {
-        Self { k_ellipse: 4.0, k_field: 4.0, max_iterations: 10, max_rejected_fraction: 0.25 }
+        Self {
+            k_ellipse: 4.0,
+            k_field: 4.0,
+            max_iterations: 10,
+            max_rejected_fraction: 0.25,
+        }
     }
 }
 
@@ -119,7 +124,8 @@ fn erfc(x: f64) -> f64 {
                         + t * (-0.186_288_06
                             + t * (0.278_868_07
                                 + t * (-1.135_203_98
-                                    + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
+                                    + t * (1.488_515_87
+                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
             .exp();
     if x >= 0.0 { r } else { 2.0 - r }
 }
@@ -173,7 +179,11 @@ pub fn chi_survival(k: f64, dof: u32) -> f64 {
 /// assert!((chi_threshold((-8.0f64).exp(), 2) - 4.0).abs() < 1e-9);
 /// ```
 pub fn chi_threshold(alpha: f64, dof: u32) -> f64 {
-    let a = if alpha.is_nan() { 1.0 } else { alpha.clamp(1e-300, 1.0) };
+    let a = if alpha.is_nan() {
+        1.0
+    } else {
+        alpha.clamp(1e-300, 1.0)
+    };
     let (mut lo, mut hi) = (0.0f64, 40.0f64);
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
@@ -289,7 +299,11 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 /// (median, 1.4826 · MAD) of the values; the scratch buffer is reused.
-fn robust_scale(values: impl Iterator<Item = f64>, scratch: &mut Vec<f64>, floor: f64) -> (f64, f64) {
+fn robust_scale(
+    values: impl Iterator<Item = f64>,
+    scratch: &mut Vec<f64>,
+    floor: f64,
+) -> (f64, f64) {
     scratch.clear();
     scratch.extend(values);
     let med = median(scratch);
@@ -318,7 +332,10 @@ fn classify(r: &Res, t: &Thresholds, o: &RobustOptions) -> Option<RejectReason> 
     }
     let (me, se) = t.e;
     if !((r.ellipse - me).abs() <= o.k_ellipse * se) {
-        return Some(RejectReason::EllipseResidual { residual_nt: r.ellipse, sigma_nt: se });
+        return Some(RejectReason::EllipseResidual {
+            residual_nt: r.ellipse,
+            sigma_nt: se,
+        });
     }
     None
 }
@@ -337,11 +354,14 @@ fn robust_loop<T>(
         o.k_ellipse > 0.0 && o.k_field > 0.0 && (0.0..=1.0).contains(&o.max_rejected_fraction)
     };
     if !valid(opts) {
-        return Err(FitError::InvalidInput(format!("invalid robust options {opts:?}")));
+        return Err(FitError::InvalidInput(format!(
+            "invalid robust options {opts:?}"
+        )));
     }
     let n = samples.len();
-    let usable: Vec<bool> =
-        (0..n).map(|i| prior.is_none_or(|p| p[i]) && samples[i].is_finite()).collect();
+    let usable: Vec<bool> = (0..n)
+        .map(|i| prior.is_none_or(|p| p[i]) && samples[i].is_finite())
+        .collect();
     let n_usable = usable.iter().filter(|&&u| u).count();
     let mut mask = usable.clone();
     let mut current = fit(&mask)?;
@@ -350,23 +370,31 @@ fn robust_loop<T>(
     let mut scratch = Vec::with_capacity(n);
     let mut cand = vec![false; n];
 
-    let evaluate = |f: &T, mask: &[bool], res: &mut Vec<Res>, scratch: &mut Vec<f64>| -> Thresholds {
-        res.clear();
-        res.extend(samples.iter().zip(&usable).map(|(s, &u)| {
-            if u { residual(f, s) } else { Res { ellipse: f64::NAN, field: None } }
-        }));
-        let (fe, ff, fd) = floors(f);
-        let used = || res.iter().zip(mask).filter(|(_, m)| **m).map(|(r, _)| r);
-        let e = robust_scale(used().map(|r| r.ellipse), scratch, fe);
-        let has_field = used().any(|r| r.field.is_some());
-        let f = has_field.then(|| {
-            (
-                robust_scale(used().filter_map(|r| r.field.map(|x| x.0)), scratch, ff),
-                robust_scale(used().filter_map(|r| r.field.map(|x| x.1)), scratch, fd),
-            )
-        });
-        Thresholds { e, f }
-    };
+    let evaluate =
+        |f: &T, mask: &[bool], res: &mut Vec<Res>, scratch: &mut Vec<f64>| -> Thresholds {
+            res.clear();
+            res.extend(samples.iter().zip(&usable).map(|(s, &u)| {
+                if u {
+                    residual(f, s)
+                } else {
+                    Res {
+                        ellipse: f64::NAN,
+                        field: None,
+                    }
+                }
+            }));
+            let (fe, ff, fd) = floors(f);
+            let used = || res.iter().zip(mask).filter(|(_, m)| **m).map(|(r, _)| r);
+            let e = robust_scale(used().map(|r| r.ellipse), scratch, fe);
+            let has_field = used().any(|r| r.field.is_some());
+            let f = has_field.then(|| {
+                (
+                    robust_scale(used().filter_map(|r| r.field.map(|x| x.0)), scratch, ff),
+                    robust_scale(used().filter_map(|r| r.field.map(|x| x.1)), scratch, fd),
+                )
+            });
+            Thresholds { e, f }
+        };
 
     let termination = loop {
         let th = evaluate(&current, &mask, &mut res, &mut scratch);
@@ -408,7 +436,14 @@ fn robust_loop<T>(
         b_total_nt: th.f.map(|f| f.0.1),
         dip_deg: th.f.map(|f| f.1.1),
     };
-    Ok(RobustReport { fit: current, inliers: mask, rejected, scale, iterations, termination })
+    Ok(RobustReport {
+        fit: current,
+        inliers: mask,
+        rejected,
+        scale,
+        iterations,
+        termination,
+    })
 }
 
 /// Robust ellipse fit: ellipse residuals only (no reference needed).
@@ -441,7 +476,10 @@ pub fn robust_ellipse(
         prior,
         opts,
         |m| fit_ellipse_samples(samples, Some(m), checks),
-        |f, s| Res { ellipse: f.residual_nt([s.b.x, s.b.y]), field: None },
+        |f, s| Res {
+            ellipse: f.residual_nt([s.b.x, s.b.y]),
+            field: None,
+        },
         |f| (1e-9 * f.semi_major_nt, 0.0, 0.0),
     )
 }
@@ -482,14 +520,23 @@ pub fn robust_joint(
         opts,
         |m| fit_joint(samples, Some(m), reference, jopts),
         |f, s| {
-            let ellipse = f.ellipse.as_ref().map_or(f64::NAN, |e| e.residual_nt([s.b.x, s.b.y]));
-            let field = field_components(&s.g, &f.correct(&s.b))
-                .ok()
-                .map(|c| (c.b_total - reference.total_nt, c.dip_deg - reference.dip_deg));
+            let ellipse = f
+                .ellipse
+                .as_ref()
+                .map_or(f64::NAN, |e| e.residual_nt([s.b.x, s.b.y]));
+            let field = field_components(&s.g, &f.correct(&s.b)).ok().map(|c| {
+                (
+                    c.b_total - reference.total_nt,
+                    c.dip_deg - reference.dip_deg,
+                )
+            });
             Res { ellipse, field }
         },
         |f| {
-            let r = f.ellipse.as_ref().map_or(reference.total_nt, |e| e.semi_major_nt);
+            let r = f
+                .ellipse
+                .as_ref()
+                .map_or(reference.total_nt, |e| e.semi_major_nt);
             (1e-9 * r, 1e-9 * reference.total_nt, 1e-9)
         },
     )

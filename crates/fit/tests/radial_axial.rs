@@ -9,17 +9,17 @@
 //! noise floor a perfect correction could reach.
 
 use magfix_core::{
-    azimuth_deg, forward, Interference, Matrix3, Reference, Sample, TrueAttitude, Vector3,
+    Interference, Matrix3, Reference, Sample, TrueAttitude, Vector3, azimuth_deg, forward,
 };
-use magfix_fit::axial::{fit_axial, AxialFit, AxialOptions, FieldReference};
-use magfix_fit::ellipse::{
-    fit_ellipse, fit_ellipse_checked, fit_ellipse_samples, largest_angular_gap_about_deg,
-    largest_toolface_gap_deg, EllipseChecks, EllipseRejection, GapSource, RadialCorrection,
-    RadialTarget,
-};
-use magfix_fit::joint::{fit_joint, JointFit, JointOptions, ScaleMode};
-use magfix_fit::robust::{robust_joint, RejectReason, RobustOptions, RobustTermination};
 use magfix_fit::FitError;
+use magfix_fit::axial::{AxialFit, AxialOptions, FieldReference, fit_axial};
+use magfix_fit::ellipse::{
+    EllipseChecks, EllipseRejection, GapSource, RadialCorrection, RadialTarget, fit_ellipse,
+    fit_ellipse_checked, fit_ellipse_samples, largest_angular_gap_about_deg,
+    largest_toolface_gap_deg,
+};
+use magfix_fit::joint::{JointFit, JointOptions, ScaleMode, fit_joint};
+use magfix_fit::robust::{RejectReason, RobustOptions, RobustTermination, robust_joint};
 use proptest::prelude::*;
 use proptest::test_runner::{RngAlgorithm, RngSeed};
 use rand::{Rng, SeedableRng};
@@ -55,7 +55,11 @@ fn rotation(
     };
     let (mut meas, mut clean) = (Vec::new(), Vec::new());
     for k in 0..stations {
-        let t = TrueAttitude { inc_deg: inc, azi_deg: azi, gtf_deg: 360.0 * k as f64 / stations as f64 };
+        let t = TrueAttitude {
+            inc_deg: inc,
+            azi_deg: azi,
+            gtf_deg: 360.0 * k as f64 / stations as f64,
+        };
         let s = forward(&t, r, 1.0);
         for _ in 0..per {
             let n = v3(&nb, &mut rng);
@@ -87,7 +91,13 @@ fn sym_soft(sxx: f64, sxy: f64, syy: f64) -> Matrix3<f64> {
 fn paper_chain(meas: &[Sample], r: &Reference) -> Result<(RadialCorrection, AxialFit), FitError> {
     let e = fit_ellipse_samples(meas, None, &EllipseChecks::default())?;
     let rc = RadialCorrection::from_ellipse(&e, RadialTarget::GeometricMean)?;
-    let ax = fit_axial(meas, None, Some(&rc), &FieldReference::External(*r), &AxialOptions::default())?;
+    let ax = fit_axial(
+        meas,
+        None,
+        Some(&rc),
+        &FieldReference::External(*r),
+        &AxialOptions::default(),
+    )?;
     Ok((rc, ax))
 }
 
@@ -98,7 +108,15 @@ fn paper_correct(rc: &RadialCorrection, ax: &AxialFit, b: &Vector3<f64>) -> Vect
 
 /// Points of an ellipse (centre c, semi-axes a, b, angle t) at parameter
 /// angles `u_deg`, plus isotropic Gaussian noise σ.
-fn ellipse_points(c: [f64; 2], a: f64, b: f64, t: f64, u_deg: &[f64], sigma: f64, seed: u64) -> Vec<[f64; 2]> {
+fn ellipse_points(
+    c: [f64; 2],
+    a: f64,
+    b: f64,
+    t: f64,
+    u_deg: &[f64],
+    sigma: f64,
+    seed: u64,
+) -> Vec<[f64; 2]> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let nd = Normal::new(0.0, sigma.max(1e-300)).unwrap();
     u_deg
@@ -106,8 +124,15 @@ fn ellipse_points(c: [f64; 2], a: f64, b: f64, t: f64, u_deg: &[f64], sigma: f64
         .map(|u| {
             let u = u.to_radians();
             let (x, y) = (a * u.cos(), b * u.sin());
-            let (nx, ny) = if sigma > 0.0 { (nd.sample(&mut rng), nd.sample(&mut rng)) } else { (0.0, 0.0) };
-            [c[0] + x * t.cos() - y * t.sin() + nx, c[1] + x * t.sin() + y * t.cos() + ny]
+            let (nx, ny) = if sigma > 0.0 {
+                (nd.sample(&mut rng), nd.sample(&mut rng))
+            } else {
+                (0.0, 0.0)
+            };
+            [
+                c[0] + x * t.cos() - y * t.sin() + nx,
+                c[1] + x * t.sin() + y * t.cos() + ny,
+            ]
         })
         .collect()
 }
@@ -139,16 +164,29 @@ fn ellipse_recovers_known_centre_axes_angle() {
     assert!((f.centre[1] - c[1]).abs() < 4.0 * s_c, "{f}");
     assert!((f.semi_major_nt - a).abs() < 4.0 * s_ax, "{f}");
     assert!((f.semi_minor_nt - b).abs() < 4.0 * s_ax, "{f}");
-    assert!((f.angle_rad - t).abs() < 4.0 * s_t, "{} vs {}", f.angle_rad, t);
+    assert!(
+        (f.angle_rad - t).abs() < 4.0 * s_t,
+        "{} vs {}",
+        f.angle_rad,
+        t
+    );
     // The stated centre σ comes from the fit's own covariance: it must match
     // the closed form up to the residual's sampling error (rms has relative
     // s.e. 1/√(2n) = 2.6 %; 4 of those ≈ 11 %, rounded up to 12 %).
     for k in 0..2 {
-        assert!((f.centre_sigma_nt[k] / s_c - 1.0).abs() < 0.12, "{:?} vs {s_c}", f.centre_sigma_nt);
+        assert!(
+            (f.centre_sigma_nt[k] / s_c - 1.0).abs() < 0.12,
+            "{:?} vs {s_c}",
+            f.centre_sigma_nt
+        );
     }
     // RMS geometric residual ≈ σ (the normal component of isotropic noise),
     // within 4 × 1/√(2n).
-    assert!((f.rms_residual_nt / SIGMA_B - 1.0).abs() < 4.0 / (2.0 * nf).sqrt(), "{}", f.rms_residual_nt);
+    assert!(
+        (f.rms_residual_nt / SIGMA_B - 1.0).abs() < 4.0 / (2.0 * nf).sqrt(),
+        "{}",
+        f.rms_residual_nt
+    );
     assert_eq!(f.n, n);
     assert_eq!(f.gap_source, GapSource::Centre);
     // 0.5° spacing: every 1° bin is occupied, so the binned gap is only
@@ -170,11 +208,21 @@ fn ellipse_partial_coverage_raises_sigma_and_still_covers_truth() {
     // direction (here ≈ −y): that σ exceeds the full-turn value σ√(2/n) for
     // the same n (by ~1.9×; 1.5× asserted), the other stays near it.
     let full = SIGMA_B * (2.0 / pts.len() as f64).sqrt();
-    let (s_lo, s_hi) = (f.centre_sigma_nt[0].min(f.centre_sigma_nt[1]), f.centre_sigma_nt[0].max(f.centre_sigma_nt[1]));
-    assert!(s_hi > 1.5 * full && s_lo > 0.8 * full, "{:?} vs {full}", f.centre_sigma_nt);
+    let (s_lo, s_hi) = (
+        f.centre_sigma_nt[0].min(f.centre_sigma_nt[1]),
+        f.centre_sigma_nt[0].max(f.centre_sigma_nt[1]),
+    );
+    assert!(
+        s_hi > 1.5 * full && s_lo > 0.8 * full,
+        "{:?} vs {full}",
+        f.centre_sigma_nt
+    );
     // The truth lies within 4 stated σ (stated σ reflects the coverage).
     for k in 0..2 {
-        assert!((f.centre[k] - c[k]).abs() < 4.0 * f.centre_sigma_nt[k], "{f}");
+        assert!(
+            (f.centre[k] - c[k]).abs() < 4.0 * f.centre_sigma_nt[k],
+            "{f}"
+        );
     }
 }
 
@@ -187,10 +235,16 @@ fn ellipse_rejection_reasons() {
     };
     // Too few: 5 points determine a conic exactly, 6 are the minimum.
     let five = ellipse_points([0.0, 0.0], 2e4, 2e4, 0.0, &full_turn(5), 0.0, 1);
-    assert_eq!(err(fit_ellipse(&five)), EllipseRejection::TooFewPoints { n: 5, min: 6 });
+    assert_eq!(
+        err(fit_ellipse(&five)),
+        EllipseRejection::TooFewPoints { n: 5, min: 6 }
+    );
     let six = ellipse_points([0.0, 0.0], 2e4, 2e4, 0.0, &full_turn(6), 0.0, 1);
     assert!(fit_ellipse(&six).is_ok());
-    let strict = EllipseChecks { min_points: 10, ..checks };
+    let strict = EllipseChecks {
+        min_points: 10,
+        ..checks
+    };
     assert_eq!(
         err(fit_ellipse_checked(&six, None, &strict)),
         EllipseRejection::TooFewPoints { n: 6, min: 10 }
@@ -201,7 +255,11 @@ fn ellipse_rejection_reasons() {
     let u: Vec<f64> = (0..=50).map(|k| k as f64 * 5.0).collect();
     let arc = ellipse_points([100.0, 100.0], 2e4, 2e4, 0.0, &u, SIGMA_B, 2);
     match err(fit_ellipse_checked(&arc, Some(&u), &checks)) {
-        EllipseRejection::ToolfaceCoverage { largest_gap_deg, max_gap_deg, gap_source } => {
+        EllipseRejection::ToolfaceCoverage {
+            largest_gap_deg,
+            max_gap_deg,
+            gap_source,
+        } => {
             assert!((largest_gap_deg - 110.0).abs() < 1e-9);
             assert_eq!((max_gap_deg, gap_source), (100.0, GapSource::Gravity));
         }
@@ -210,7 +268,11 @@ fn ellipse_rejection_reasons() {
     match err(fit_ellipse_checked(&arc, None, &checks)) {
         // About the fitted centre the gap is 110° up to the centre error
         // (a few nT on 20 000 nT: ≪ 1°).
-        EllipseRejection::ToolfaceCoverage { largest_gap_deg, gap_source, .. } => {
+        EllipseRejection::ToolfaceCoverage {
+            largest_gap_deg,
+            gap_source,
+            ..
+        } => {
             assert!((largest_gap_deg - 110.0).abs() < 1.0, "{largest_gap_deg}");
             assert_eq!(gap_source, GapSource::Centre);
         }
@@ -218,10 +280,18 @@ fn ellipse_rejection_reasons() {
     }
 
     // Not an ellipse: collinear points.
-    let line: Vec<[f64; 2]> = (0..20).map(|k| [100.0 * k as f64, -50.0 * k as f64 + 3.0]).collect();
-    assert!(matches!(err(fit_ellipse(&line)), EllipseRejection::NotAnEllipse { .. }));
+    let line: Vec<[f64; 2]> = (0..20)
+        .map(|k| [100.0 * k as f64, -50.0 * k as f64 + 3.0])
+        .collect();
+    assert!(matches!(
+        err(fit_ellipse(&line)),
+        EllipseRejection::NotAnEllipse { .. }
+    ));
     // Nor coincident points.
-    assert!(matches!(err(fit_ellipse(&[[5.0, 5.0]; 10])), EllipseRejection::NotAnEllipse { .. }));
+    assert!(matches!(
+        err(fit_ellipse(&[[5.0, 5.0]; 10])),
+        EllipseRejection::NotAnEllipse { .. }
+    ));
 
     // Axis ratio 1.5 > 1.2.
     let flat = ellipse_points([0.0, 0.0], 3e4, 2e4, 0.3, &full_turn(72), SIGMA_B, 3);
@@ -242,18 +312,34 @@ fn ellipse_rejection_reasons() {
     ));
     // … nor below 500 nT …
     let tiny = ellipse_points([0.0, 0.0], 300.0, 300.0, 0.0, &full_turn(72), 1.0, 5);
-    assert!(matches!(err(fit_ellipse_checked(&tiny, None, &checks)), EllipseRejection::Radius { .. }));
+    assert!(matches!(
+        err(fit_ellipse_checked(&tiny, None, &checks)),
+        EllipseRejection::Radius { .. }
+    ));
     // … and 20 000 nT is not within 10 % of an expected 30 000 nT.
     let ok = ellipse_points([0.0, 0.0], 2e4, 2e4, 0.0, &full_turn(72), SIGMA_B, 6);
-    let expect = EllipseChecks { expected_radius_nt: Some(30_000.0), ..checks };
+    let expect = EllipseChecks {
+        expected_radius_nt: Some(30_000.0),
+        ..checks
+    };
     match err(fit_ellipse_checked(&ok, None, &expect)) {
-        EllipseRejection::Radius { allowed_min_nt, allowed_max_nt, .. } => {
-            assert!((allowed_min_nt - 27_000.0).abs() < 1e-6 && (allowed_max_nt - 33_000.0).abs() < 1e-6);
+        EllipseRejection::Radius {
+            allowed_min_nt,
+            allowed_max_nt,
+            ..
+        } => {
+            assert!(
+                (allowed_min_nt - 27_000.0).abs() < 1e-6
+                    && (allowed_max_nt - 33_000.0).abs() < 1e-6
+            );
         }
         other => panic!("{other:?}"),
     }
     // The same data pass with the right expectation.
-    let right = EllipseChecks { expected_radius_nt: Some(20_000.0), ..checks };
+    let right = EllipseChecks {
+        expected_radius_nt: Some(20_000.0),
+        ..checks
+    };
     assert!(fit_ellipse_checked(&ok, None, &right).is_ok());
 }
 
@@ -266,7 +352,11 @@ fn radial_correction_leaves_the_sqrt_det_scale() {
     let interf = Interference::new(Vector3::new(700.0, -500.0, 1000.0), s);
     let noiseless: Vec<Sample> = (0..72)
         .map(|k| {
-            let t = TrueAttitude { inc_deg: 55.0, azi_deg: 40.0, gtf_deg: 5.0 * k as f64 };
+            let t = TrueAttitude {
+                inc_deg: 55.0,
+                azi_deg: 40.0,
+                gtf_deg: 5.0 * k as f64,
+            };
             let x = forward(&t, &r, 1.0);
             Sample::new(x.g, interf.apply(&x.b))
         })
@@ -274,13 +364,25 @@ fn radial_correction_leaves_the_sqrt_det_scale() {
     let e = fit_ellipse_samples(&noiseless, None, &EllipseChecks::default()).unwrap();
     let rc = RadialCorrection::from_ellipse(&e, RadialTarget::GeometricMean).unwrap();
     let det = (s[(0, 0)] * s[(1, 1)] - s[(0, 1)] * s[(1, 0)]).sqrt();
-    let x = forward(&TrueAttitude { inc_deg: 55.0, azi_deg: 40.0, gtf_deg: 0.0 }, &r, 1.0);
+    let x = forward(
+        &TrueAttitude {
+            inc_deg: 55.0,
+            azi_deg: 40.0,
+            gtf_deg: 0.0,
+        },
+        &r,
+        1.0,
+    );
     let r_true = (x.b.x * x.b.x + x.b.y * x.b.y).sqrt();
     for s in &noiseless {
         let [cx, cy] = rc.apply([s.b.x, s.b.y]);
         let rad = (cx * cx + cy * cy).sqrt();
         // Exact data: only rounding (~1e-12 relative after the scaled fit).
-        assert!((rad / r_true - det).abs() < 1e-9, "{} vs {det}", rad / r_true);
+        assert!(
+            (rad / r_true - det).abs() < 1e-9,
+            "{} vs {det}",
+            rad / r_true
+        );
     }
     assert!(det - 1.0 > 0.02, "the case must have a real scale error");
 }
@@ -332,28 +434,48 @@ fn axial_recovers_injected_dbz_with_external_reference() {
     let (_, ax) = paper_chain(&d.meas, &r).unwrap();
     assert!(ax.observable && !ax.self_referenced);
     // Within 3 stated σ (one comparison; seeded).
-    assert!((ax.delta_bz_nt - 1234.0).abs() < 3.0 * ax.sigma_nt, "{} ± {}", ax.delta_bz_nt, ax.sigma_nt);
+    assert!(
+        (ax.delta_bz_nt - 1234.0).abs() < 3.0 * ax.sigma_nt,
+        "{} ± {}",
+        ax.delta_bz_nt,
+        ax.sigma_nt
+    );
     // The conditioning is the documented closed form √(cos²I + sin²I cos²A)
     // (to the noise in the sensitivities, ~σ/F ≈ 4e-4).
     let (i, a) = (inc.to_radians(), azi.to_radians());
     let c = (i.cos().powi(2) + (i.sin() * a.cos()).powi(2)).sqrt();
-    assert!((ax.conditioning - c).abs() < 2e-3, "{} vs {c}", ax.conditioning);
+    assert!(
+        (ax.conditioning - c).abs() < 2e-3,
+        "{} vs {c}",
+        ax.conditioning
+    );
     // … and σ the closed form s/(c √n) with s² the per-component residual
     // variance, here σ_B² + F²σ_G²/2 (see v_noise below), up to the
     // sampling error of s (relative s.e. 1/√(2·2n) ≈ 1.9 %; 8 %).
     let n = d.meas.len() as f64;
     let s_res = (SIGMA_B * SIGMA_B + 0.5 * (r.total_nt * SIGMA_G).powi(2)).sqrt();
     let expect = s_res / (c * n.sqrt());
-    assert!((ax.sigma_nt / expect - 1.0).abs() < 0.08, "{} vs {expect}", ax.sigma_nt);
+    assert!(
+        (ax.sigma_nt / expect - 1.0).abs() < 0.08,
+        "{} vs {expect}",
+        ax.sigma_nt
+    );
     // V fell from the raw level to the noise level: 2σ_B² from the
     // magnetometers plus F²σ_G² from the accelerometers (a gravity error
     // δθ moves Bv by Bh δθ and Bh by −Bv δθ), within 4 × its relative s.e.
     // 1/√n.
     let v_noise = 2.0 * SIGMA_B * SIGMA_B + (r.total_nt * SIGMA_G).powi(2);
-    assert!(ax.v_before > 1e5 && (ax.v_after / v_noise - 1.0).abs() < 4.0 / n.sqrt(), "{}", ax.v_after);
+    assert!(
+        ax.v_before > 1e5 && (ax.v_after / v_noise - 1.0).abs() < 4.0 / n.sqrt(),
+        "{}",
+        ax.v_after
+    );
     assert_eq!(ax.curve.len(), AxialOptions::default().curve_points);
     let vmin = ax.curve.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
-    assert!(vmin >= ax.v_after * (1.0 - 1e-12), "the curve's minimum is the fit's");
+    assert!(
+        vmin >= ax.v_after * (1.0 - 1e-12),
+        "the curve's minimum is the fit's"
+    );
 }
 
 #[test]
@@ -379,9 +501,17 @@ fn axial_self_reference_is_refused_at_fixed_attitude() {
     let r = Reference::new(50_000.0, 60.0).unwrap();
     let interf = Interference::new(Vector3::new(0.0, 0.0, 800.0), Matrix3::identity());
     let d = rotation(40.0, 30.0, &r, &interf, 5, 72, 31);
-    let e = fit_axial(&d.meas, None, None, &FieldReference::SelfMean, &AxialOptions::default());
+    let e = fit_axial(
+        &d.meas,
+        None,
+        None,
+        &FieldReference::SelfMean,
+        &AxialOptions::default(),
+    );
     match e {
-        Err(FitError::Unobservable { reason }) => assert!(reason.contains("external reference"), "{reason}"),
+        Err(FitError::Unobservable { reason }) => {
+            assert!(reason.contains("external reference"), "{reason}")
+        }
         other => panic!("expected a refusal, got {other:?}"),
     }
     // When asked not to refuse: flagged unobservable, and V is flat. With
@@ -389,11 +519,17 @@ fn axial_self_reference_is_refused_at_fixed_attitude() {
     // cos²I + sin²I cos²A ≈ 0.8 here: 2e5 nT²); self-referenced it moves
     // only through the noise in the sensitivities (G noise correlates ĝz
     // with Bv: a few nT²). Asserted: < 1e-4 of the observable rise.
-    let opts = AxialOptions { refuse_unobservable: false, curve_half_width_nt: Some(500.0), ..AxialOptions::default() };
+    let opts = AxialOptions {
+        refuse_unobservable: false,
+        curve_half_width_nt: Some(500.0),
+        ..AxialOptions::default()
+    };
     let ax = fit_axial(&d.meas, None, None, &FieldReference::SelfMean, &opts).unwrap();
     assert!(!ax.observable && ax.self_referenced);
     assert!(ax.conditioning < 2e-3, "{}", ax.conditioning);
-    let (lo, hi) = ax.curve.iter().fold((f64::INFINITY, 0.0f64), |(l, h), p| (l.min(p.1), h.max(p.1)));
+    let (lo, hi) = ax.curve.iter().fold((f64::INFINITY, 0.0f64), |(l, h), p| {
+        (l.min(p.1), h.max(p.1))
+    });
     let c2 = axial_conditioning(40.0, 30.0).powi(2);
     assert!(hi - lo < 1e-4 * c2 * 500.0 * 500.0, "V range {lo}..{hi}");
 }
@@ -415,20 +551,39 @@ fn axial_self_reference_works_with_varied_attitudes() {
         };
         let s = forward(&t, &r, 1.0);
         for _ in 0..20 {
-            let n = Vector3::new(nb.sample(&mut rng), nb.sample(&mut rng), nb.sample(&mut rng));
+            let n = Vector3::new(
+                nb.sample(&mut rng),
+                nb.sample(&mut rng),
+                nb.sample(&mut rng),
+            );
             samples.push(Sample::new(s.g, interf.apply(&s.b) + n));
         }
     }
-    let ax = fit_axial(&samples, None, None, &FieldReference::SelfMean, &AxialOptions::default()).unwrap();
+    let ax = fit_axial(
+        &samples,
+        None,
+        None,
+        &FieldReference::SelfMean,
+        &AxialOptions::default(),
+    )
+    .unwrap();
     assert!(ax.self_referenced && ax.observable);
     assert!(ax.conditioning > 0.1, "{}", ax.conditioning);
-    assert!((ax.delta_bz_nt - 900.0).abs() < 3.0 * ax.sigma_nt, "{} ± {}", ax.delta_bz_nt, ax.sigma_nt);
+    assert!(
+        (ax.delta_bz_nt - 900.0).abs() < 3.0 * ax.sigma_nt,
+        "{} ± {}",
+        ax.delta_bz_nt,
+        ax.sigma_nt
+    );
     // The self-reference converges to the true components (the mean of
     // n = 240 samples: σ/√n ≈ 1.3 nT each, plus the ΔBz error projected;
     // 3σ ≈ 4 nT plus 3σ_ΔBz).
     let (bv, bh) = ax.reference_bv_bh_nt;
     let tol = 3.0 * (SIGMA_B / (samples.len() as f64).sqrt() + ax.sigma_nt);
-    assert!((bv - r.bv_nt()).abs() < tol && (bh - r.bh_nt()).abs() < tol, "{bv} {bh}");
+    assert!(
+        (bv - r.bv_nt()).abs() < tol && (bh - r.bh_nt()).abs() < tol,
+        "{bv} {bh}"
+    );
 }
 
 #[test]
@@ -437,7 +592,13 @@ fn axial_east_west_horizontal_is_refused_even_with_reference() {
     let r = Reference::new(50_000.0, 60.0).unwrap();
     let interf = Interference::new(Vector3::new(0.0, 0.0, 800.0), Matrix3::identity());
     let d = rotation(90.0, 90.0, &r, &interf, 2, 72, 51);
-    let e = fit_axial(&d.meas, None, None, &FieldReference::External(r), &AxialOptions::default());
+    let e = fit_axial(
+        &d.meas,
+        None,
+        None,
+        &FieldReference::External(r),
+        &AxialOptions::default(),
+    );
     assert!(matches!(e, Err(FitError::Unobservable { .. })), "{e:?}");
 }
 
@@ -446,7 +607,10 @@ fn axial_east_west_horizontal_is_refused_even_with_reference() {
 fn task_interference() -> Interference {
     // Soft iron 3 % (x scale), 2 % (y) with 1.2 % cross-coupling; hard iron
     // ±800 nT radial, 1500 nT axial (the task's ranges).
-    Interference::new(Vector3::new(780.0, -640.0, 1500.0), sym_soft(1.03, 0.012, 1.02))
+    Interference::new(
+        Vector3::new(780.0, -640.0, 1500.0),
+        sym_soft(1.03, 0.012, 1.02),
+    )
 }
 
 #[test]
@@ -482,7 +646,10 @@ fn joint_reaches_noise_floor_and_beats_paper_chain() {
     }
     // Over the four bearings the paper's error is many times the joint
     // fit's (measured ~17×; 5× asserted).
-    assert!(sum_paper.sqrt() > 5.0 * sum_joint.sqrt(), "{sum_paper} vs {sum_joint}");
+    assert!(
+        sum_paper.sqrt() > 5.0 * sum_joint.sqrt(),
+        "{sum_paper} vs {sum_joint}"
+    );
 }
 
 #[test]
@@ -493,12 +660,25 @@ fn joint_recovers_parameters_within_3_sigma() {
     let j = fit_joint(&d.meas, None, &r, &JointOptions::default()).unwrap();
     for k in 0..3 {
         let e = j.hard_iron[k] - interf.hard_iron[k];
-        assert!(e.abs() < 3.0 * j.sigma_hard_iron_nt[k], "b[{k}] err {e} σ {}", j.sigma_hard_iron_nt[k]);
+        assert!(
+            e.abs() < 3.0 * j.sigma_hard_iron_nt[k],
+            "b[{k}] err {e} σ {}",
+            j.sigma_hard_iron_nt[k]
+        );
     }
-    let c_true = interf.soft_iron.fixed_view::<2, 2>(0, 0).into_owned().try_inverse().unwrap();
+    let c_true = interf
+        .soft_iron
+        .fixed_view::<2, 2>(0, 0)
+        .into_owned()
+        .try_inverse()
+        .unwrap();
     for (k, (a, b)) in [(0, 0), (0, 1), (1, 1)].into_iter().enumerate() {
         let e = j.correction_xy[(a, b)] - c_true[(a, b)];
-        assert!(e.abs() < 3.0 * j.sigma_correction_xy[k], "C[{a}{b}] err {e} σ {}", j.sigma_correction_xy[k]);
+        assert!(
+            e.abs() < 3.0 * j.sigma_correction_xy[k],
+            "C[{a}{b}] err {e} σ {}",
+            j.sigma_correction_xy[k]
+        );
     }
     // Residuals at the noise level: Bv and Bh residuals ≈ σ each (4 × the
     // rms's relative s.e. 1/√(2n)).
@@ -519,7 +699,10 @@ fn joint_sees_an_isotropic_scale_the_ellipse_cannot() {
     // S = 1.03 I: the ellipse is a circle — the paper's chain has no way to
     // see the 3 % scale; F and dip do.
     let r = Reference::new(52_000.0, -55.0).unwrap();
-    let interf = Interference::new(Vector3::new(-300.0, 500.0, -1100.0), sym_soft(1.03, 0.0, 1.03));
+    let interf = Interference::new(
+        Vector3::new(-300.0, 500.0, -1100.0),
+        sym_soft(1.03, 0.0, 1.03),
+    );
     let d = rotation(70.0, 150.0, &r, &interf, 10, 72, 80);
     let e = fit_ellipse_samples(&d.meas, None, &EllipseChecks::default()).unwrap();
     // Circle to ~σ(a − b) = 2σ√(3/n)/R-relative: ratio − 1 < 1e-3.
@@ -528,7 +711,11 @@ fn joint_sees_an_isotropic_scale_the_ellipse_cannot() {
     for (k, (a, b)) in [(0, 0), (1, 1)].into_iter().enumerate() {
         let err = j.soft_xy[(a, b)] - 1.03;
         // σ(S) ≈ σ(C) near identity.
-        assert!(err.abs() < 3.0 * j.sigma_correction_xy[2 * k], "{err} vs {:?}", j.sigma_correction_xy);
+        assert!(
+            err.abs() < 3.0 * j.sigma_correction_xy[2 * k],
+            "{err} vs {:?}",
+            j.sigma_correction_xy
+        );
     }
     let floor = az_rms(&d.clean, |s| s.b, 150.0);
     assert!(az_rms(&d.meas, |s| j.correct(&s.b), 150.0) <= 1.15 * floor);
@@ -541,9 +728,20 @@ fn joint_singular_curve_falls_back_to_fixed_scale() {
     // and the isotropic scale trade off.
     let r = Reference::new(50_000.0, 60.0).unwrap();
     let azi = (1.0f64 / 3.0).acos().to_degrees();
-    let interf = Interference::new(Vector3::new(400.0, 300.0, 1200.0), sym_soft(1.01, 0.005, 0.99));
+    let interf = Interference::new(
+        Vector3::new(400.0, 300.0, 1200.0),
+        sym_soft(1.01, 0.005, 0.99),
+    );
     let d = rotation(60.0, azi, &r, &interf, 10, 72, 90);
-    let free = fit_joint(&d.meas, None, &r, &JointOptions { scale_mode: ScaleMode::Free, ..JointOptions::default() });
+    let free = fit_joint(
+        &d.meas,
+        None,
+        &r,
+        &JointOptions {
+            scale_mode: ScaleMode::Free,
+            ..JointOptions::default()
+        },
+    );
     match free {
         Err(FitError::Unobservable { reason }) => assert!(reason.contains("bz_nt"), "{reason}"),
         other => panic!("expected a refusal, got {other:?}"),
@@ -552,7 +750,11 @@ fn joint_singular_curve_falls_back_to_fixed_scale() {
     assert!(auto.scale_fixed);
     // det S = 0.99997: the fixed (area-preserving) scale is right here, so
     // the fallback recovers bz and reaches the floor.
-    assert!((auto.hard_iron.z - 1200.0).abs() < 3.0 * auto.sigma_hard_iron_nt.z, "{}", auto.hard_iron.z);
+    assert!(
+        (auto.hard_iron.z - 1200.0).abs() < 3.0 * auto.sigma_hard_iron_nt.z,
+        "{}",
+        auto.hard_iron.z
+    );
     let floor = az_rms(&d.clean, |s| s.b, azi);
     assert!(az_rms(&d.meas, |s| auto.correct(&s.b), azi) <= 1.15 * floor);
 }
@@ -562,7 +764,9 @@ fn joint_east_west_horizontal_is_refused() {
     let r = Reference::new(50_000.0, 60.0).unwrap();
     let d = rotation(90.0, 270.0, &r, &task_interference(), 5, 72, 95);
     match fit_joint(&d.meas, None, &r, &JointOptions::default()) {
-        Err(FitError::Unobservable { reason }) => assert!(reason.contains("scale fixed as well"), "{reason}"),
+        Err(FitError::Unobservable { reason }) => {
+            assert!(reason.contains("scale fixed as well"), "{reason}")
+        }
         other => panic!("expected a refusal, got {other:?}"),
     }
 }
@@ -576,14 +780,35 @@ fn joint_cannot_see_a_rotation_of_the_magnetometer_about_the_tool_axis() {
     // Documented limitation: needs a calibration or several attitudes.
     let r = Reference::new(50_000.0, 62.0).unwrap();
     let th = 0.5f64.to_radians();
-    let rot = Matrix3::new(th.cos(), -th.sin(), 0.0, th.sin(), th.cos(), 0.0, 0.0, 0.0, 1.0);
-    let d = rotation(60.0, 30.0, &r, &Interference::new(Vector3::new(200.0, 100.0, 600.0), rot), 10, 72, 97);
+    let rot = Matrix3::new(
+        th.cos(),
+        -th.sin(),
+        0.0,
+        th.sin(),
+        th.cos(),
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    );
+    let d = rotation(
+        60.0,
+        30.0,
+        &r,
+        &Interference::new(Vector3::new(200.0, 100.0, 600.0), rot),
+        10,
+        72,
+        97,
+    );
     let j = fit_joint(&d.meas, None, &r, &JointOptions::default()).unwrap();
     let tol = 4.0 / (2.0 * d.meas.len() as f64).sqrt();
     assert!((j.rms_bv_nt / SIGMA_B - 1.0).abs() < tol && (j.rms_bh_nt / SIGMA_B - 1.0).abs() < tol);
     let floor = az_rms(&d.clean, |s| s.b, 30.0);
     let az = az_rms(&d.meas, |s| j.correct(&s.b), 30.0);
-    assert!(az > 3.0 * floor, "rotation unexpectedly observable: {az} vs floor {floor}");
+    assert!(
+        az > 3.0 * floor,
+        "rotation unexpectedly observable: {az} vs floor {floor}"
+    );
 }
 
 // ───────────────────────────── robust ─────────────────────────────
@@ -594,15 +819,35 @@ fn robust_flags_few_clean_samples() {
     // (≈ 4); the budget is 0.5 % (50).
     let r = Reference::new(50_000.0, 62.0).unwrap();
     let d = rotation(60.0, 120.0, &r, &task_interference(), 139, 72, 110);
-    let rep = robust_joint(&d.meas, None, &r, &JointOptions::default(), &RobustOptions::default()).unwrap();
+    let rep = robust_joint(
+        &d.meas,
+        None,
+        &r,
+        &JointOptions::default(),
+        &RobustOptions::default(),
+    )
+    .unwrap();
     let frac = rep.rejected.len() as f64 / d.meas.len() as f64;
-    assert!(frac <= 0.005, "{} of {} flagged", rep.rejected.len(), d.meas.len());
+    assert!(
+        frac <= 0.005,
+        "{} of {} flagged",
+        rep.rejected.len(),
+        d.meas.len()
+    );
     assert_eq!(rep.termination, RobustTermination::Converged);
     // The robust σ estimates the noise: ellipse σ ≈ 20 nT, |B| σ ≈ 20 nT,
     // within 4 × the MAD's relative s.e. 1.17/√n (≈ 4.6 %).
     let tol = 4.0 * 1.17 / (d.meas.len() as f64).sqrt();
-    assert!((rep.scale.ellipse_nt / SIGMA_B - 1.0).abs() < tol, "{:?}", rep.scale);
-    assert!((rep.scale.b_total_nt.unwrap() / SIGMA_B - 1.0).abs() < tol, "{:?}", rep.scale);
+    assert!(
+        (rep.scale.ellipse_nt / SIGMA_B - 1.0).abs() < tol,
+        "{:?}",
+        rep.scale
+    );
+    assert!(
+        (rep.scale.b_total_nt.unwrap() / SIGMA_B - 1.0).abs() < tol,
+        "{:?}",
+        rep.scale
+    );
 }
 
 #[test]
@@ -625,20 +870,32 @@ fn robust_removes_bursts_that_survive_screening() {
         d.meas[i].b.x -= 2000.0;
     }
     let plain = fit_joint(&d.meas, None, &r, &JointOptions::default()).unwrap();
-    let rep = robust_joint(&d.meas, None, &r, &JointOptions::default(), &RobustOptions::default()).unwrap();
+    let rep = robust_joint(
+        &d.meas,
+        None,
+        &r,
+        &JointOptions::default(),
+        &RobustOptions::default(),
+    )
+    .unwrap();
     assert_eq!(rep.termination, RobustTermination::Converged);
     for i in xy_burst.clone().chain(z_burst.clone()).chain([5, 333, 600]) {
         assert!(!rep.inliers[i], "sample {i} kept");
     }
     // The axial burst is invisible to the ellipse: field residual.
     for x in rep.rejected.iter().filter(|x| z_burst.contains(&x.index)) {
-        assert!(matches!(x.reason, RejectReason::FieldResidual { .. }), "{x:?}");
+        assert!(
+            matches!(x.reason, RejectReason::FieldResidual { .. }),
+            "{x:?}"
+        );
     }
     // Few clean samples lost: 53 bad + ≤ 0.5 % of 667 clean (≈ 3).
     assert!(rep.rejected.len() <= 53 + 4, "{}", rep.rejected.len());
     // Azimuth on the clean samples: robust reaches the floor; the plain fit
     // is pulled by the bursts.
-    let keep: Vec<usize> = (0..d.meas.len()).filter(|i| !xy_burst.contains(i) && !z_burst.contains(i) && ![5, 333, 600].contains(i)).collect();
+    let keep: Vec<usize> = (0..d.meas.len())
+        .filter(|i| !xy_burst.contains(i) && !z_burst.contains(i) && ![5, 333, 600].contains(i))
+        .collect();
     let meas: Vec<Sample> = keep.iter().map(|&i| d.meas[i]).collect();
     let clean: Vec<Sample> = keep.iter().map(|&i| d.clean[i]).collect();
     let floor = az_rms(&clean, |s| s.b, azi);
@@ -658,7 +915,11 @@ fn robust_removes_bursts_that_survive_screening() {
         plain.hard_iron.z,
         rep.fit.sigma_hard_iron_nt.z
     );
-    assert!((rep.fit.hard_iron.z - bz).abs() < 3.0 * rep.fit.sigma_hard_iron_nt.z, "{}", rep.fit.hard_iron.z);
+    assert!(
+        (rep.fit.hard_iron.z - bz).abs() < 3.0 * rep.fit.sigma_hard_iron_nt.z,
+        "{}",
+        rep.fit.hard_iron.z
+    );
 }
 
 // ───────────────────────────── properties ─────────────────────────────
@@ -676,14 +937,25 @@ fn axial_conditioning(inc: f64, azi: f64) -> f64 {
     (i.cos().powi(2) + (i.sin() * a.cos()).powi(2)).sqrt()
 }
 
-fn check_joint(j: &Result<JointFit, FitError>, interf: &Interference, sing: f64, ax_c: f64) -> Result<(), TestCaseError> {
+fn check_joint(
+    j: &Result<JointFit, FitError>,
+    interf: &Interference,
+    sing: f64,
+    ax_c: f64,
+) -> Result<(), TestCaseError> {
     match j {
         Ok(j) if !j.scale_fixed => {
             // 4σ: 32 cases × 4 quantities; 4σ keeps the family-wise false
             // alarm ≈ 128 × 6.3e-5 ≈ 0.8 % (3σ would be 30 %).
             for k in 0..3 {
                 let e = j.hard_iron[k] - interf.hard_iron[k];
-                prop_assert!(e.abs() < 4.0 * j.sigma_hard_iron_nt[k], "b[{}] err {} σ {}", k, e, j.sigma_hard_iron_nt[k]);
+                prop_assert!(
+                    e.abs() < 4.0 * j.sigma_hard_iron_nt[k],
+                    "b[{}] err {} σ {}",
+                    k,
+                    e,
+                    j.sigma_hard_iron_nt[k]
+                );
             }
             let sxx = interf.soft_iron[(0, 0)];
             prop_assert!((j.soft_xy[(0, 0)] - sxx).abs() < 4.0 * j.sigma_correction_xy[0] + 1e-9);
@@ -692,7 +964,9 @@ fn check_joint(j: &Result<JointFit, FitError>, interf: &Interference, sing: f64,
         // (conditioning ≈ this distance, threshold 0.01; 0.03 with margin
         // for the noise in the measured conditioning).
         Ok(_) => prop_assert!(sing < 0.03, "fixed scale at singularity distance {}", sing),
-        Err(FitError::Unobservable { .. }) => prop_assert!(ax_c < 0.05 || sing < 0.03, "refused at {} / {}", sing, ax_c),
+        Err(FitError::Unobservable { .. }) => {
+            prop_assert!(ax_c < 0.05 || sing < 0.03, "refused at {} / {}", sing, ax_c)
+        }
         Err(e) => prop_assert!(false, "joint failed: {e}"),
     }
     Ok(())

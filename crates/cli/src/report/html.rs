@@ -357,7 +357,7 @@ fn warnings(out: &mut String, g: &GroupReport) {
         .runs
         .iter()
         .filter_map(|r| r.outcome.as_ref().ok().map(|e| (r.method, e)))
-        .flat_map(|(m, e)| e.summary.warnings.iter().map(move |w| format!("{m}: {w}")))
+        .flat_map(|(m, e)| e.summary.warnings.iter().map(move |w| format!("[{m}] {w}")))
         .collect();
     out.push_str("<h3>Warnings</h3>\n");
     if list.is_empty() {

@@ -241,15 +241,18 @@ pub struct ReportArgs {
     /// Run only the requested method and none.
     #[arg(long)]
     pub no_compare: bool,
-    /// Truth CSV with the same data rows as the input (e.g. from `magfix simulate --truth`):
-    /// true azimuths (true_azi_deg, ...) and outlier kinds (outlier_kind) are drawn and compared.
+    /// Truth CSV with the same data rows as the input, joined row by row (e.g. from `magfix
+    /// simulate --truth`): its true magnetic azimuths (column azi_deg or true_azi_deg) and
+    /// outlier kinds (kind or outlier_kind) are drawn and compared. Without it, the columns
+    /// true_azi_deg and outlier_kind of the input itself are used when present.
     #[arg(long, value_name = "TRUTH.csv")]
     pub truth: Option<PathBuf>,
     /// x axis of the azimuth and QC figures: auto (toolface for a rotation test, md or row
     /// order for a well), toolface, md or row.
     #[arg(long, value_name = "AXIS", default_value = "auto")]
     pub x_axis: XAxis,
-    /// Largest number of points drawn per scatter layer (decimated evenly, deterministic).
+    /// Largest number of points drawn per scatter layer (decimated evenly, deterministic;
+    /// at least 100).
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_POINTS)]
     pub max_points: usize,
 }

@@ -14,12 +14,15 @@ const FONT: &str = "sans-serif";
 /// Width of every figure, px (CSS scales it down to ≤ 180 mm on paper).
 pub(crate) const WIDTH: u32 = 880;
 const MARGIN: u32 = 12;
-const X_LABEL_AREA: u32 = 52;
-const Y_LABEL_AREA: u32 = 84;
-const TITLE_SIZE: u32 = 19;
-const DESC_SIZE: u32 = 16;
-const LABEL_SIZE: u32 = 14;
-const LEGEND_SIZE: u32 = 14;
+const X_LABEL_AREA: u32 = 56;
+const Y_LABEL_AREA: u32 = 92;
+// plotters writes font-size = size / 1.24 into the SVG: 16 gives ~13 px.
+const TITLE_SIZE: u32 = 21;
+const DESC_SIZE: u32 = 18;
+const LABEL_SIZE: u32 = 16;
+const LEGEND_SIZE: u32 = 16;
+/// Height of one legend row, px (measured on the rendered legend).
+const LEGEND_ROW: u32 = 21;
 
 /// Colour of the raw (uncorrected) data.
 pub(crate) const RAW: RGBColor = RGBColor(120, 120, 120);
@@ -68,8 +71,8 @@ pub(crate) fn kind_style(kind: &str, i: usize) -> (RGBColor, Marker) {
 /// A human name for a noise kind.
 pub(crate) fn kind_label(kind: &str) -> String {
     match kind {
-        "dbscan" => "DBSCAN noise (isolated: spike)".to_string(),
-        "residual" => "residual rejection (after the fit: burst)".to_string(),
+        "dbscan" => "DBSCAN noise (spike)".to_string(),
+        "residual" => "residual rejection (burst)".to_string(),
         other => other.to_string(),
     }
 }
@@ -103,6 +106,11 @@ pub(crate) struct Panel {
     pub x_range: Option<(f64, f64)>,
     pub y_range: Option<(f64, f64)>,
     pub legend: SeriesLabelPosition,
+    /// Extend the y axis upwards so that the legend (upper right) sits
+    /// above the data instead of over it.
+    pub legend_headroom: bool,
+    /// Label the y ticks modulo 360 (azimuths shown around a mean direction).
+    pub y_wrap360: bool,
 }
 
 impl Panel {
@@ -116,6 +124,8 @@ impl Panel {
             x_range: None,
             y_range: None,
             legend: SeriesLabelPosition::UpperRight,
+            legend_headroom: true,
+            y_wrap360: false,
         }
     }
 }
@@ -175,14 +185,40 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel, fig: &str) -
     let e = |x: DrawingAreaErrorKind<_>| plot_err(fig, x);
     let area = area.titled(&p.title, (FONT, TITLE_SIZE).into_font().style(FontStyle::Bold)).map_err(e)?;
     let ((mut x0, mut x1), (mut y0, mut y1)) = data_ranges(p);
-    if p.equal_aspect {
-        let (w, h) = area.dim_in_pixel();
-        let pw = f64::from(w.saturating_sub(2 * MARGIN + Y_LABEL_AREA).max(10));
-        let ph = f64::from(h.saturating_sub(2 * MARGIN + X_LABEL_AREA).max(10));
+    let n_labels = p
+        .layers
+        .iter()
+        .filter(|l| match l {
+            Layer::Points { label, .. }
+            | Layer::Line { label, .. }
+            | Layer::HBand { label, .. }
+            | Layer::VBand { label, .. }
+            | Layer::HLine { label, .. }
+            | Layer::VLine { label, .. } => label.is_some(),
+        })
+        .count() as u32;
+    let (w, h) = area.dim_in_pixel();
+    let pw = f64::from(w.saturating_sub(2 * MARGIN + Y_LABEL_AREA).max(10));
+    let ph = f64::from(h.saturating_sub(2 * MARGIN + X_LABEL_AREA).max(10));
+    let equalize = |(x0, x1): (f64, f64), (y0, y1): (f64, f64)| {
         let scale = ((x1 - x0) / pw).max((y1 - y0) / ph);
         let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
-        (x0, x1) = (cx - scale * pw / 2.0, cx + scale * pw / 2.0);
-        (y0, y1) = (cy - scale * ph / 2.0, cy + scale * ph / 2.0);
+        ((cx - scale * pw / 2.0, cx + scale * pw / 2.0), (cy - scale * ph / 2.0, cy + scale * ph / 2.0))
+    };
+    let data_top = y1;
+    if p.equal_aspect {
+        ((x0, x1), (y0, y1)) = equalize((x0, x1), (y0, y1));
+    }
+    // Room for the legend (upper right) above the data: extend the y axis
+    // by what the gap above the data lacks of the legend's height.
+    let need = f64::from(n_labels * LEGEND_ROW + 24);
+    let gap = (y1 - data_top) / (y1 - y0) * ph;
+    if p.legend_headroom && n_labels > 0 && p.y_range.is_none() && gap < need && need < 0.6 * ph {
+        let extra = need - gap;
+        y1 += (y1 - y0) * extra / (ph - extra);
+        if p.equal_aspect {
+            ((x0, x1), (y0, y1)) = equalize((x0, x1), (y0, y1));
+        }
     }
     let mut chart = ChartBuilder::on(&area)
         .margin(MARGIN)
@@ -192,7 +228,11 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel, fig: &str) -
         .map_err(e)?;
     let (dx, dy) = (decimals(x1 - x0), decimals(y1 - y0));
     let fx = move |v: &f64| format!("{:.*}", dx, if v.abs() < 0.5 * 10f64.powi(-(dx as i32)) { 0.0 } else { *v });
-    let fy = move |v: &f64| format!("{:.*}", dy, if v.abs() < 0.5 * 10f64.powi(-(dy as i32)) { 0.0 } else { *v });
+    let wrap = p.y_wrap360;
+    let fy = move |v: &f64| {
+        let v = if wrap { v.rem_euclid(360.0) } else { *v };
+        format!("{:.*}", dy, if v.abs() < 0.5 * 10f64.powi(-(dy as i32)) { 0.0 } else { v })
+    };
     chart
         .configure_mesh()
         .x_desc(p.x_desc.as_str())
@@ -480,7 +520,7 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
                 g.sel_raw.iter().zip(&ex.sel_kind).filter(|(_, k)| k.is_none()).map(|(p, _)| *p).collect();
             let n_clean_total = g.n_samples - ex.n_noise;
             left.layers.push(Layer::Points {
-                label: Some(format!("kept samples ({} of {} drawn)", clean.len(), n_clean_total)),
+                label: Some("kept samples".to_string()),
                 color: RAW,
                 pts: clean,
                 size: 2,
@@ -491,7 +531,7 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
                 let pts: Vec<(f64, f64)> = ex.noise.iter().filter(|n| n.kind == *kind).map(|n| n.raw).collect();
                 let (color, marker) = kind_style(kind, i);
                 left.layers.push(Layer::Points {
-                    label: Some(format!("{}: {} ({} drawn)", kind_label(kind), total, pts.len())),
+                    label: Some(format!("{}: {total}", kind_label(kind))),
                     color,
                     pts,
                     size: 4,
@@ -499,28 +539,33 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
                     alpha: 0.95,
                 });
             }
+            let drawn_clean = g.sel_raw.len() - ex.sel_kind.iter().filter(|k| k.is_some()).count();
             caption.push_str(&format!(
-                "Left: the raw samples, {} screened out by method {} ({}). ",
+                "Left: the raw samples, {} screened out by method {} ({}). Drawn: {} of {} kept samples, {} of {} screened-out. ",
                 ex.n_noise,
                 run.method,
                 if ex.noise_by_kind.is_empty() {
                     "none".to_string()
                 } else {
                     ex.noise_by_kind.iter().map(|(k, n)| format!("{k}: {n}")).collect::<Vec<_>>().join(", ")
-                }
+                },
+                drawn_clean,
+                n_clean_total,
+                ex.noise.len(),
+                ex.n_noise
             ));
         }
         None => {
             left.title = "Raw samples (no screening ran)".to_string();
             left.layers.push(Layer::Points {
-                label: Some(format!("samples ({} of {} drawn)", g.sel_raw.len(), g.n_samples)),
+                label: Some("samples".to_string()),
                 color: RAW,
                 pts: g.sel_raw.clone(),
                 size: 2,
                 marker: Marker::Circle,
                 alpha: 0.6,
             });
-            caption.push_str(&format!("{} ", absent_reason(g, "screening")));
+            caption.push_str(&format!("{} Drawn: {} of {} samples. ", absent_reason(g, "screening"), g.sel_raw.len(), g.n_samples));
         }
     }
     panels.push(left);
@@ -530,7 +575,7 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
         let clean: Vec<(f64, f64)> =
             g.sel_raw.iter().zip(&g.truth.sel_kind).filter(|(_, k)| k.is_none()).map(|(p, _)| *p).collect();
         right.layers.push(Layer::Points {
-            label: Some(format!("clean ({} of {} drawn)", clean.len(), g.n_samples - g.truth.n_outliers)),
+            label: Some("clean".to_string()),
             color: RAW,
             pts: clean,
             size: 2,
@@ -542,11 +587,7 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
                 g.truth.outliers.iter().filter(|(_, k)| *k as usize == i).map(|(p, _)| *p).collect();
             let (color, marker) = kind_style(name, i);
             right.layers.push(Layer::Points {
-                label: Some(format!(
-                    "truth {name}: {} ({} drawn)",
-                    g.truth.n_outliers_by_kind.get(i).copied().unwrap_or(0),
-                    pts.len()
-                )),
+                label: Some(format!("truth {name}: {}", g.truth.n_outliers_by_kind.get(i).copied().unwrap_or(0))),
                 color,
                 pts,
                 size: 4,
@@ -554,11 +595,19 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
                 alpha: 0.95,
             });
         }
-        caption.push_str(&format!("Right: the same samples with the outlier kinds of the truth ({} outliers). ", g.truth.n_outliers));
+        let drawn_clean = g.truth.sel_kind.iter().filter(|k| k.is_none()).count();
+        caption.push_str(&format!(
+            "Right: the same samples with the outlier kinds of the truth ({} outliers; drawn: {} of {} clean, {} of {} outliers). ",
+            g.truth.n_outliers,
+            drawn_clean,
+            g.n_samples - g.truth.n_outliers,
+            g.truth.outliers.len(),
+            g.truth.n_outliers
+        ));
         panels.push(right);
     }
     caption.push_str(&format!(
-        "Drawn: an even subset of at most {} samples in file order, and every screened-out sample up to {}.",
+        "Points drawn: an even subset of the samples in file order (at most {}), and every screened-out sample up to {}.",
         g.sel_raw.len().max(1),
         g.noise_cap
     ));
@@ -593,8 +642,9 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
     };
     let raw_kept = kept(&g.sel_raw);
     let n_kept_drawn = raw_kept.len();
+    debug_assert!(n_kept_drawn <= g.sel_raw.len());
     left.layers.push(Layer::Points {
-        label: Some(format!("raw samples kept ({n_kept_drawn} drawn)")),
+        label: Some("raw samples kept".to_string()),
         color: RAW,
         pts: raw_kept,
         size: 2,
@@ -603,7 +653,7 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
     });
     if !ex.noise.is_empty() {
         left.layers.push(Layer::Points {
-            label: Some(format!("screened out ({} drawn)", ex.noise.len())),
+            label: Some("screened out".to_string()),
             color: RGBColor(190, 190, 190),
             pts: ex.noise.iter().map(|n| n.raw).collect(),
             size: 3,
@@ -613,7 +663,7 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
     }
     left.layers.push(Layer::Line {
         label: Some(format!(
-            "ellipse a = {:.0}, b = {:.0} nT, {:.1}°",
+            "ellipse a={:.0}, b={:.0} nT, {:.1}°",
             el.semi_major_nt, el.semi_minor_nt, el.angle_deg
         )),
         color: FIT,
@@ -633,7 +683,7 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
     let mut right = Panel::new(format!("Corrected (Bx, By), method {}", run.method), "Bx corrected (nT)", "By corrected (nT)");
     right.equal_aspect = true;
     right.layers.push(Layer::Points {
-        label: Some(format!("corrected samples kept ({n_kept_drawn} drawn)")),
+        label: Some("corrected samples kept".to_string()),
         color: CORRECTED,
         pts: kept(&ex.sel_corr),
         size: 2,
@@ -642,7 +692,7 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
     });
     if !ex.noise.is_empty() {
         right.layers.push(Layer::Points {
-            label: Some(format!("screened out ({} drawn)", ex.noise.len())),
+            label: Some("screened out".to_string()),
             color: RGBColor(190, 190, 190),
             pts: ex.noise.iter().map(|n| n.corr).collect(),
             size: 3,
@@ -654,7 +704,7 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
     let r = (el.semi_major_nt * el.semi_minor_nt).max(0.0).sqrt() * scale;
     if r.is_finite() && r > 0.0 {
         right.layers.push(Layer::Line {
-            label: Some(format!("circle r = √(ab)·scale = {r:.0} nT")),
+            label: Some(format!("circle r = √(ab)·s = {r:.0} nT")),
             color: FIT,
             pts: ellipse_points([0.0, 0.0], r, r, 0.0),
             width: 2,
@@ -719,6 +769,7 @@ pub(crate) fn variance(g: &GroupReport) -> Result<Figure, ReportError> {
         "V (nT²)",
     );
     p.legend = SeriesLabelPosition::UpperMiddle;
+    p.legend_headroom = false;
     if a.sigma_nt.is_finite() && a.sigma_nt > 0.0 {
         p.layers.push(Layer::VBand {
             label: Some(format!("±1σ = ±{:.1} nT", a.sigma_nt)),
@@ -844,7 +895,7 @@ pub(crate) fn azimuth(g: &GroupReport) -> Result<Figure, ReportError> {
         c += ca;
         n += 1;
     }
-    let centre = (n > 0 && s.hypot(c) / n as f64 > 0.5).then(|| s.atan2(c).to_degrees());
+    let centre = (n > 0 && s.hypot(c) / n as f64 > 0.5).then(|| s.atan2(c).to_degrees().rem_euclid(360.0));
     let show = |a: f64| match centre {
         Some(m) => m + wrap180(a - m),
         None => a.rem_euclid(360.0),
@@ -855,6 +906,7 @@ pub(crate) fn azimuth(g: &GroupReport) -> Result<Figure, ReportError> {
         x_desc(g),
         "magnetic azimuth (°)",
     );
+    p.y_wrap360 = centre.is_some();
     let to_layer = |label: String, color: RGBColor, vals: &[Option<f64>], dashed: bool, f: &dyn Fn(usize, f64) -> Option<f64>| -> Layer {
         let pts: Vec<(f64, f64)> = g
             .units

@@ -31,7 +31,10 @@ pub fn sklearn_dbscan<const D: usize>(
                 .collect()
         })
         .collect();
-    let is_core: Vec<bool> = neighborhoods.iter().map(|nb| nb.len() >= min_samples).collect();
+    let is_core: Vec<bool> = neighborhoods
+        .iter()
+        .map(|nb| nb.len() >= min_samples)
+        .collect();
     let mut labels = vec![-1i32; n];
     let mut label_num = 0;
     let mut stack: Vec<usize> = Vec::new();
@@ -102,7 +105,10 @@ pub fn rotation_test(
     // Bursts: runs of 5..=15 consecutive samples inside one station.
     let mut burst_target = (burst_frac * n as f64).round() as usize;
     while burst_target > 0 {
-        let len = rng.random_range(5..=15usize).min(per_station).min(burst_target);
+        let len = rng
+            .random_range(5..=15usize)
+            .min(per_station)
+            .min(burst_target);
         let s = rng.random_range(0..stations);
         let off = rng.random_range(0..=per_station - len);
         for i in s * per_station + off..s * per_station + off + len {
@@ -146,7 +152,10 @@ pub fn bench_shape(n: usize, seed: u64) -> Vec<[f64; 2]> {
         ]);
     }
     for _ in 0..n_out {
-        pts.push([rng.random_range(-22000.0..22000.0), rng.random_range(-22000.0..22000.0)]);
+        pts.push([
+            rng.random_range(-22000.0..22000.0),
+            rng.random_range(-22000.0..22000.0),
+        ]);
     }
     pts
 }
@@ -162,7 +171,10 @@ pub fn well_arc(seed: u64, n: usize, spike_frac: f64) -> Synthetic {
     for i in 0..n {
         let r = 15000.0 + 10000.0 * i as f64 / n as f64;
         let t = rng.random_range(0.0..(120f64).to_radians());
-        let mut p = [r * t.cos() + noise.sample(&mut rng), r * t.sin() + noise.sample(&mut rng)];
+        let mut p = [
+            r * t.cos() + noise.sample(&mut rng),
+            r * t.sin() + noise.sample(&mut rng),
+        ];
         if rng.random_bool(spike_frac) {
             let d = spike(&mut rng);
             p[0] += d[0];

@@ -1,0 +1,8 @@
+//! Integration tests of the `magfix` binary (one test binary).
+
+mod bad_input;
+mod commands;
+mod csv_io;
+mod formulas;
+mod simulate;
+mod util;

@@ -1,0 +1,9 @@
+//! Integration tests of the library pipeline: inject synthetic interference
+//! into forward-modelled readings, correct, and recover the truth within a
+//! tolerance derived from the noise. One test binary (see `util.rs`).
+
+mod util;
+
+mod properties;
+mod rotation;
+mod well;
