@@ -350,8 +350,21 @@ pub(crate) fn run_auto(
     use magfix_fit::joint::JointOptions;
     use magfix_fit::robust::{robust_joint, RobustOptions};
     if !is_rotation_like(records) {
-        let mut c = run_msa(group, records, opts)?;
-        c.warnings.insert(0, "auto: stations at varied attitudes: Brooks multi-station analysis".to_string());
+        // Stations at varied attitudes: Brooks MSA. Scale factors are fitted
+        // too when every one of them is estimable (soft iron left unmodelled
+        // biases the azimuth); otherwise biases only, and the summary says so.
+        let scaled = CorrectOptions { msa_terms: crate::MsaTermsChoice::BiasesAndScales, ..opts.clone() };
+        let (mut c, note) = match run_msa(group, records, &scaled) {
+            Ok(c) if c.warnings.iter().all(|w| !w.starts_with("MSA term")) => {
+                (c, "auto: stations at varied attitudes: Brooks multi-station analysis, biases and scale factors")
+            }
+            _ => (
+                run_msa(group, records, opts)?,
+                "auto: stations at varied attitudes: Brooks multi-station analysis, biases only (scale factors not all estimable here)",
+            ),
+        };
+        c.method = Method::Auto;
+        c.warnings.insert(0, note.to_string());
         return Ok(c);
     }
     let reference = require_reference(

@@ -37,8 +37,8 @@
 //! ```
 
 use magfix_core::{
-    attitude, forward, wrap_deg, GUnit, Interference, Matrix3, Reference, Sample, TrueAttitude,
-    Vector3,
+    GUnit, Interference, Matrix3, Reference, Sample, TrueAttitude, Vector3, attitude, forward,
+    wrap_deg,
 };
 use rand::seq::index;
 use rand::{Rng, SeedableRng};
@@ -977,6 +977,15 @@ pub fn simulate_well(spec: &WellSpec, seed: u64) -> Result<Simulation, SimError>
 mod tests {
     use super::*;
 
+    fn clean_rotation() -> RotationSpec {
+        RotationSpec {
+            azimuths_deg: vec![30.0, 200.0],
+            samples_per_station: 2,
+            errors: ErrorSpec::none(),
+            ..RotationSpec::default()
+        }
+    }
+
     #[test]
     fn earth_to_tool_is_a_rotation() {
         for (i, a, t) in [
@@ -985,26 +994,316 @@ mod tests {
             (90.0, 200.0, 300.0),
             (135.0, 10.0, 95.0),
         ] {
-            let r = earth_to_tool(&TrueAttitude {
+            let att = TrueAttitude {
                 inc_deg: i,
                 azi_deg: a,
                 gtf_deg: t,
-            });
+            };
+            let r = earth_to_tool(&att);
             // Orthonormal with determinant +1, to rounding (entries are O(1)).
             assert!((r * r.transpose() - Matrix3::identity()).norm() < 1e-12);
             assert!((r.determinant() - 1.0).abs() < 1e-12);
             // Gravity (down) maps to the forward model's G.
-            let g = forward(
-                &TrueAttitude {
-                    inc_deg: i,
-                    azi_deg: a,
-                    gtf_deg: t,
-                },
-                &Reference::new(1.0, 0.0).unwrap(),
-                1.0,
-            )
-            .g;
+            let g = forward(&att, &Reference::new(1.0, 0.0).unwrap(), 1.0).g;
             assert!((r * Vector3::z() - g).norm() < 1e-12);
         }
+    }
+
+    #[test]
+    fn without_errors_the_readings_are_the_forward_model() {
+        let sim = simulate_rotation(&clean_rotation(), 1).unwrap();
+        assert_eq!(sim.rows.len(), 2 * 72 * 2);
+        for (r, t) in sim.rows.iter().zip(&sim.truth) {
+            let a = attitude(&r.reading.g, &r.reading.b).unwrap();
+            // Forward then inverse in f64: agreement to ~1e-12°; 1e-9 leaves room.
+            assert!((a.inc_deg - t.attitude.inc_deg).abs() < 1e-9);
+            assert!((a.azi_deg.unwrap() - t.attitude.azi_deg).abs() < 1e-9);
+            let dt = (a.gtf_deg - t.attitude.gtf_deg + 180.0).rem_euclid(360.0) - 180.0;
+            assert!(dt.abs() < 1e-9);
+            assert_eq!(t.kind, OutlierKind::None);
+            assert_eq!(
+                t.azi_noise_only_deg
+                    .map(|x| (x - t.attitude.azi_deg).abs() < 1e-9),
+                Some(true)
+            );
+        }
+    }
+
+    #[test]
+    fn interference_is_the_core_model_and_noise_has_the_given_sigma() {
+        let spec = RotationSpec {
+            azimuths_deg: vec![30.0, 120.0, 210.0, 300.0],
+            samples_per_station: 10,
+            errors: ErrorSpec {
+                spike_fraction: 0.0,
+                bursts: 0,
+                ..ErrorSpec::default()
+            },
+            ..RotationSpec::default()
+        };
+        let sim = simulate_rotation(&spec, 5).unwrap();
+        let (mut sb, mut sg, mut n) = (0.0, 0.0, 0.0);
+        for (r, t) in sim.rows.iter().zip(&sim.truth) {
+            let ideal = forward(&t.attitude, &spec.reference, 1.0);
+            let i = sim.params.groups[r.group].interference();
+            let db = r.reading.b - i.apply(&ideal.b);
+            let dg = r.reading.g - ideal.g;
+            sb += db.norm_squared();
+            sg += dg.norm_squared();
+            n += 3.0;
+        }
+        // Sample σ of 3·2880 normal draws: relative standard error
+        // 1/√(2·8640) = 0.8 %; 5 % is more than 6 standard errors.
+        let (sigma_b, sigma_g) = ((sb / n).sqrt(), (sg / n).sqrt());
+        assert!((sigma_b / 25.0 - 1.0).abs() < 0.05, "σ_B = {sigma_b}");
+        assert!((sigma_g / 0.0005 - 1.0).abs() < 0.05, "σ_G = {sigma_g}");
+    }
+
+    #[test]
+    fn outliers_are_counted_bounded_and_do_not_move_the_other_samples() {
+        let base = RotationSpec {
+            azimuths_deg: vec![45.0, 135.0],
+            ..RotationSpec::default()
+        };
+        let sim = simulate_rotation(&base, 9).unwrap();
+        let n = sim.rows.len();
+        let drawn = (0.006 * n as f64).round() as usize;
+        let overwritten = sim.truth.iter().filter(|t| t.was_spike).count();
+        assert_eq!(sim.params.n_spikes + overwritten, drawn);
+        assert_eq!(sim.params.n_burst_samples, 6);
+        for t in &sim.truth {
+            let m = Vector3::from(t.offset_nt).norm();
+            match t.kind {
+                // Magnitudes drawn in [min, max]; 1e-9 for the unit vector's rounding.
+                OutlierKind::Spike => assert!((800.0 - 1e-9..=4000.0 + 1e-9).contains(&m), "{m}"),
+                OutlierKind::Burst => assert!((500.0 - 1e-9..=2500.0 + 1e-9).contains(&m), "{m}"),
+                _ => assert_eq!(m, 0.0),
+            }
+        }
+        // The burst is 6 consecutive samples of one group with one offset.
+        let idx: Vec<usize> = (0..n)
+            .filter(|&i| sim.truth[i].kind == OutlierKind::Burst)
+            .collect();
+        assert_eq!(idx.last().map(|l| l - idx[0]), Some(5));
+        assert!(
+            idx.iter()
+                .all(|&i| sim.rows[i].group == sim.rows[idx[0]].group)
+        );
+        // Separate random streams: without outliers, every other sample is
+        // bit-identical.
+        let quiet = RotationSpec {
+            errors: ErrorSpec {
+                spike_fraction: 0.0,
+                bursts: 0,
+                ..base.errors
+            },
+            ..base.clone()
+        };
+        let q = simulate_rotation(&quiet, 9).unwrap();
+        for i in 0..n {
+            if sim.truth[i].kind == OutlierKind::None {
+                assert_eq!(sim.rows[i], q.rows[i]);
+            } else {
+                let d = sim.rows[i].reading.b - q.rows[i].reading.b;
+                assert!((d - Vector3::from(sim.truth[i].offset_nt)).norm() < 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn earth_frame_disturbance_follows_the_attitude() {
+        let d = Disturbance {
+            start: 3,
+            count: 2,
+            ned_nt: [600.0, 0.0, 900.0],
+        };
+        let spec = WellSpec {
+            stations: 10,
+            disturbance: Some(d),
+            ..WellSpec::default()
+        };
+        let sim = simulate_well(&spec, 4).unwrap();
+        let calm = simulate_well(
+            &WellSpec {
+                disturbance: None,
+                ..spec.clone()
+            },
+            4,
+        )
+        .unwrap();
+        for i in 0..10 {
+            let t = &sim.truth[i];
+            let diff = sim.rows[i].reading.b - calm.rows[i].reading.b;
+            if (3..5).contains(&i) {
+                assert_eq!(t.kind, OutlierKind::Disturbed);
+                // S·R·d on the tool axes (S near identity rescales x, y by 1 %).
+                let s = sim.params.groups[0].interference().soft_iron;
+                let want = s * earth_to_tool(&t.attitude) * Vector3::from(d.ned_nt);
+                assert!((diff - want).norm() < 1e-6, "{diff} vs {want}");
+                // The disturbance has the same magnitude whatever the attitude
+                // (to the 1 % soft iron scale).
+                assert!((Vector3::from(t.offset_nt).norm() - 1081.665).abs() < 1e-3);
+            } else {
+                assert_eq!(diff, Vector3::zeros());
+            }
+        }
+        // The path: md, build and hold, turn.
+        assert_eq!(sim.rows[9].md, Some(570.0));
+        assert!((sim.truth[9].attitude.inc_deg - (2.0 + 1.5 * 9.0)).abs() < 1e-12);
+        let long = simulate_well(
+            &WellSpec {
+                stations: 100,
+                ..WellSpec::default()
+            },
+            1,
+        )
+        .unwrap();
+        assert_eq!(long.truth[99].attitude.inc_deg, 70.0);
+        assert!((long.truth[99].attitude.azi_deg - (40.0 + 0.5 * 99.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn invalid_specs_are_errors() {
+        let bad = |r: Result<Simulation, SimError>, what: &str| match r {
+            Err(SimError::Invalid(m)) => assert!(m.contains(what), "{m}"),
+            Ok(_) => panic!("accepted a spec with a bad {what}"),
+        };
+        let r = clean_rotation();
+        bad(
+            simulate_rotation(
+                &RotationSpec {
+                    inc_deg: 0.0,
+                    ..r.clone()
+                },
+                1,
+            ),
+            "inclination",
+        );
+        bad(
+            simulate_rotation(
+                &RotationSpec {
+                    azimuths_deg: vec![],
+                    ..r.clone()
+                },
+                1,
+            ),
+            "azimuth",
+        );
+        bad(
+            simulate_rotation(
+                &RotationSpec {
+                    azimuths_deg: vec![10.0, 10.0],
+                    ..r.clone()
+                },
+                1,
+            ),
+            "twice",
+        );
+        bad(
+            simulate_rotation(
+                &RotationSpec {
+                    toolface_step_deg: 0.0,
+                    ..r.clone()
+                },
+                1,
+            ),
+            "toolface step",
+        );
+        bad(
+            simulate_rotation(
+                &RotationSpec {
+                    samples_per_station: 0,
+                    ..r.clone()
+                },
+                1,
+            ),
+            "samples",
+        );
+        let e = ErrorSpec {
+            noise_nt: -1.0,
+            ..ErrorSpec::none()
+        };
+        bad(
+            simulate_rotation(
+                &RotationSpec {
+                    errors: e,
+                    ..r.clone()
+                },
+                1,
+            ),
+            "noise",
+        );
+        let e = ErrorSpec {
+            soft_iron_scale: [1.0, 0.0],
+            ..ErrorSpec::none()
+        };
+        bad(
+            simulate_rotation(
+                &RotationSpec {
+                    errors: e,
+                    ..r.clone()
+                },
+                1,
+            ),
+            "soft iron",
+        );
+        let e = ErrorSpec {
+            spike_nt: [5.0, 1.0],
+            ..ErrorSpec::none()
+        };
+        bad(
+            simulate_rotation(
+                &RotationSpec {
+                    errors: e,
+                    ..r.clone()
+                },
+                1,
+            ),
+            "spike magnitude",
+        );
+        let w = WellSpec::default();
+        bad(
+            simulate_well(
+                &WellSpec {
+                    runs: 0,
+                    ..w.clone()
+                },
+                1,
+            ),
+            "runs",
+        );
+        bad(
+            simulate_well(
+                &WellSpec {
+                    md_step_m: 0.0,
+                    ..w.clone()
+                },
+                1,
+            ),
+            "md step",
+        );
+        let d = Disturbance {
+            start: 149,
+            count: 2,
+            ned_nt: [0.0; 3],
+        };
+        bad(
+            simulate_well(
+                &WellSpec {
+                    disturbance: Some(d),
+                    ..w.clone()
+                },
+                1,
+            ),
+            "disturbed",
+        );
+        let rf = Reference {
+            total_nt: -1.0,
+            ..w.reference
+        };
+        bad(
+            simulate_well(&WellSpec { reference: rf, ..w }, 1),
+            "total field",
+        );
     }
 }

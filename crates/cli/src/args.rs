@@ -86,7 +86,7 @@ pub struct InputArgs {
 #[command(next_help_heading = "Reference field (either --field-nt/--dip-deg, or --lat/--lon/--date)")]
 pub struct ReferenceArgs {
     /// Total field F of the reference, nT.
-    #[arg(long, value_name = "F", requires = "dip_deg", conflicts_with_all = ["lat", "lon", "date"])]
+    #[arg(long, value_name = "F", allow_negative_numbers = true, requires = "dip_deg", conflicts_with_all = ["lat", "lon", "date"])]
     pub field_nt: Option<f64>,
 
     /// Dip (inclination of the field) D of the reference, degrees, positive down.

@@ -13,7 +13,6 @@ use magfix_cluster::{auto_eps, k_distances, Dbscan};
 use ndarray::Array2;
 
 #[path = "../tests/common/mod.rs"]
-#[allow(dead_code)]
 mod common;
 
 const EPS: f64 = 40.0;

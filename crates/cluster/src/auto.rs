@@ -94,7 +94,7 @@ pub(crate) fn kneedle(curve: &[f64]) -> usize {
     }
     let (y0, y1) = (curve[0], curve[n - 1]);
     let span = y1 - y0;
-    if !(span > 0.0) {
+    if span <= 0.0 {
         return n - 1;
     }
     let mut best = 0usize;
@@ -241,11 +241,11 @@ pub fn auto_eps_with_rule<const D: usize>(
         EpsRule::MedianMultiple(f) => (median, f),
         EpsRule::Knee => (knee_value, 1.0),
     };
-    if !(base > 0.0) {
+    if base <= 0.0 {
         // Smallest positive k-distance, if any.
         base = curve[curve.partition_point(|&v| v <= 0.0).min(curve.len() - 1)];
     }
-    let degenerate = !(base > 0.0);
+    let degenerate = base <= 0.0;
     let eps = if degenerate {
         EPS_MIN
     } else {

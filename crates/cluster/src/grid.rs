@@ -24,6 +24,8 @@
 //! tested); cell keys always fit a `u64`. A huge eps puts everything in one
 //! cell: then `O(n)` if that cell has `>= min_samples` points.
 
+#![allow(clippy::needless_range_loop)] // index loops over parallel arrays read better here
+
 use crate::{ClusterError, Clustering};
 
 /// Relative shrink of the cell side below `eps / sqrt(D)`.
@@ -238,7 +240,7 @@ pub(crate) fn radix_sort(data: &mut Vec<u64>, shift: u32, bits: u32) {
     let mut buf = vec![0u64; n];
     for p in 0..passes as usize {
         let h = &mut hist[p * buckets..(p + 1) * buckets];
-        if h.iter().any(|&c| c == n) {
+        if h.contains(&n) {
             continue; // every key has the same digit: the pass is the identity
         }
         let mut sum = 0;

@@ -131,12 +131,32 @@ impl<const D: usize> KdTree<D> {
     /// ball of that radius lies inside the current node's box (every point
     /// outside the node is then at least that far, see the module notes).
     pub(crate) fn kth_dist2_all(&self, k: usize) -> Vec<f64> {
-        let n = self.pts.len();
-        let mut out = Vec::with_capacity(n);
+        let first_leaf = (1usize << self.depth) - 1;
+        let leaves = first_leaf..2 * first_leaf + 1;
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            // Independent queries: chunks of leaves in parallel, results
+            // concatenated in leaf order (deterministic).
+            const CHUNK: usize = 256;
+            if self.pts.len() >= 4 * CHUNK * LEAF {
+                let starts: Vec<usize> = leaves.clone().step_by(CHUNK).collect();
+                let parts: Vec<Vec<f64>> = starts
+                    .par_iter()
+                    .map(|&s| self.kth_dist2_leaves(k, s..(s + CHUNK).min(leaves.end)))
+                    .collect();
+                return parts.concat();
+            }
+        }
+        self.kth_dist2_leaves(k, leaves)
+    }
+
+    /// k-th distances of the points of a range of leaves, in order.
+    fn kth_dist2_leaves(&self, k: usize, leaves: std::ops::Range<usize>) -> Vec<f64> {
+        let mut out = Vec::new();
         let mut best = KBest::new(k);
         let mut stack: Vec<Entry> = Vec::with_capacity(64);
-        let first_leaf = (1usize << self.depth) - 1;
-        for leaf in first_leaf..2 * first_leaf + 1 {
+        for leaf in leaves {
             let (ls, le) = self.range[leaf];
             let (ls, le) = (ls as usize, le as usize);
             for q in &self.pts[ls..le] {

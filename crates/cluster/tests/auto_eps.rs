@@ -3,6 +3,7 @@
 //! `evaluate_rules` (ignored; run with `--ignored --nocapture`, release
 //! recommended) prints the comparison table used to choose the rule; the other
 //! tests hold the chosen rule to the acceptance criteria.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 

@@ -1,4 +1,5 @@
 //! Every rejected input is a typed error, never a panic.
+#![allow(clippy::needless_range_loop)]
 
 use magfix_cluster::{
     auto_eps, auto_eps_with_rule, k_distances, ClusterError, Dbscan, EpsRule, EPS_MAX, EPS_MIN,

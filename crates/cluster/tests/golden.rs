@@ -2,6 +2,7 @@
 //! inclusive-eps boundaries, lattice and degenerate inputs. All coordinates and
 //! eps values are exactly representable and every squared distance is exact,
 //! so the expectations are exact (no tolerance needed or wanted).
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 

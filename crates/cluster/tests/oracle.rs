@@ -25,6 +25,7 @@
 //! Strategies: integer-lattice points (many pairs at distance exactly eps,
 //! exercising the inclusive boundary) and continuous points, clustered and
 //! uniform; at most 300 points; 64 cases each with a fixed ChaCha seed.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 

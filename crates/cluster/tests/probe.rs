@@ -1,5 +1,6 @@
 //! Timing probe (ignored by default): thread CPU time per call, robust to a
 //! loaded machine. `cargo test --release -p magfix-cluster --test probe -- --ignored --nocapture`
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 

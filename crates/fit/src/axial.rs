@@ -67,6 +67,10 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+// Negated comparisons (`!(x <= limit)`) are deliberate throughout: a NaN
+// then fails the check instead of passing it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::FitError;
 use crate::ellipse::{RadialCorrection, check_mask, is_used};
 use argmin::core::{CostFunction, Executor, State, TerminationReason, TerminationStatus};
@@ -223,9 +227,9 @@ fn sums(data: &[Pre], d: f64, r: Ref) -> [f64; 4] {
         Ref::Ext { bv, bh } => {
             let mut acc = [0.0f64; 4];
             for q in quads {
-                for l in 0..4 {
-                    let (v, h) = q[l].bv_bh(d);
-                    acc[l] += (v - bv) * (v - bv) + (h - bh) * (h - bh);
+                for (a, p) in acc.iter_mut().zip(q) {
+                    let (v, h) = p.bv_bh(d);
+                    *a += (v - bv) * (v - bv) + (h - bh) * (h - bh);
                 }
             }
             for p in rest {
@@ -244,8 +248,8 @@ fn sums(data: &[Pre], d: f64, r: Ref) -> [f64; 4] {
                 lanes[3][l] += h * h;
             };
             for q in quads {
-                for l in 0..4 {
-                    add(l, &q[l]);
+                for (l, p) in q.iter().enumerate() {
+                    add(l, p);
                 }
             }
             for p in rest {

@@ -52,6 +52,10 @@
 //! # Ok::<(), magfix_fit::FitError>(())
 //! ```
 
+// Negated comparisons (`!(x <= limit)`) are deliberate throughout: a NaN
+// then fails the check instead of passing it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::FitError;
 use magfix_core::{DEFAULT_MIN_INC_DEG, Sample};
 use nalgebra::{Matrix2, Matrix3, SMatrix, SymmetricEigen, Vector3};
@@ -246,7 +250,6 @@ pub struct EllipseFit {
     /// circle).
     pub normalised_discriminant: f64,
     /// Shape matrix `N` (nT⁻²): `(p − c)ᵀ N (p − c) = 1` on the ellipse.
-    #[serde(skip)]
     pub form: Matrix2<f64>,
 }
 
@@ -914,7 +917,6 @@ pub struct RadialCorrection {
     /// Ellipse centre `c`, nT.
     pub centre: [f64; 2],
     /// `W` (symmetric, positive definite).
-    #[serde(skip)]
     pub matrix: Matrix2<f64>,
     /// Radius `ρ` of the target circle, nT.
     pub radius_nt: f64,

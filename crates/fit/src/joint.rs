@@ -88,6 +88,10 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+// Negated comparisons (`!(x <= limit)`) are deliberate throughout: a NaN
+// then fails the check instead of passing it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::FitError;
 use crate::ellipse::{
     EllipseChecks, EllipseFit, RadialCorrection, RadialTarget, check_mask, fit_ellipse_samples,

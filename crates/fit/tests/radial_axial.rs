@@ -8,6 +8,8 @@
 //! has the *same* noise but no interference: its azimuth error is the
 //! noise floor a perfect correction could reach.
 
+#![allow(clippy::needless_range_loop)] // index loops over x/y/z read clearer here
+
 use magfix_core::{
     Interference, Matrix3, Reference, Sample, TrueAttitude, Vector3, azimuth_deg, forward,
 };

@@ -6,7 +6,7 @@ use crate::util::*;
 /// A file with a BOM, CRLF line ends, quoted fields (delimiters, quotes,
 /// a line break, needless quotes), odd column names and interleaved groups.
 fn tricky() -> (Vec<u8>, Vec<u8>, Vec<Vec<u8>>) {
-    let header = b" Weird Name ,GX,gy,\"gz\",bx,BY,bz,\u{fc}n\u{ef}code,,Group,station".to_vec();
+    let header = " Weird Name ,GX,gy,\"gz\",bx,BY,bz,\u{fc}n\u{ef}code,,Group,station".as_bytes().to_vec();
     let rows: Vec<Vec<u8>> = vec![
         b"\"a, b\",0.1,-0.5,0.86,20000,100,40000,\"say \"\"hi\"\"\",x,A,s1".to_vec(),
         b"plain,0.1,-0.5,0.86,20010,100,40000,\"two\r\nlines\",,B,s1".to_vec(),
@@ -153,7 +153,7 @@ fn semicolon_delimiter() {
     assert_clean_failure(&o);
     assert!(o.stderr.contains("line 2, column 'gx'"), "{}", o.stderr);
     let inp = write(dir.path(), "in2.csv", b"gx;gy;gz;bx;by;bz;note\n0.1;-0.5;0.86;20000;100;40000;\"a;b\"\n");
-    let o = run_ok(&["correct", s(&inp), "--method", "none", "--delimiter", ";", "--field-nt", "45000", "--dip-deg", "60"], None);
+    let o = run_ok(&["correct", s(&inp), "--method", "none", "--delimiter", ";", "--field-nt", "50000", "--dip-deg", "60"], None);
     let text = o.stdout_str();
     let mut lines = text.lines();
     assert_eq!(lines.next().unwrap(), format!("gx;gy;gz;bx;by;bz;note;{}", ADDED.replace(',', ";")));

@@ -1,6 +1,6 @@
 //! Shared test/bench helpers: seeded synthetic magnetometer data and a literal
 //! port of scikit-learn's DBSCAN (brute-force neighbourhoods + `dbscan_inner`).
-#![allow(dead_code)]
+#![allow(dead_code, clippy::needless_range_loop)]
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -1,0 +1,119 @@
+//! `magfix simulate`: determinism and the files it writes.
+
+use crate::util::*;
+
+fn sim(dir: &std::path::Path, tag: &str, args: &[&str]) -> (Vec<u8>, Vec<u8>, Vec<u8>) {
+    let o = dir.join(format!("{tag}.csv"));
+    let t = dir.join(format!("{tag}_truth.csv"));
+    let p = dir.join(format!("{tag}_params.json"));
+    let mut a = args.to_vec();
+    a.extend(["-o", s(&o), "--truth", s(&t), "--params", s(&p)]);
+    run_ok(&a, None);
+    (std::fs::read(o).unwrap(), std::fs::read(t).unwrap(), std::fs::read(p).unwrap())
+}
+
+#[test]
+fn rotation_is_deterministic_for_a_seed() {
+    let dir = tempdir();
+    let args = ["simulate", "rotation", "--azimuths-deg", "30,150", "--samples-per-station", "2", "--seed", "11"];
+    let a = sim(dir.path(), "a", &args);
+    let b = sim(dir.path(), "b", &args);
+    assert!(a == b, "same seed, different bytes");
+    let mut other = args.to_vec();
+    let last = other.len() - 1;
+    other[last] = "12";
+    let c = sim(dir.path(), "c", &other);
+    assert!(a.0 != c.0 && a.1 != c.1, "a different seed must change readings and truth");
+    // Readings: one row per sample, one group per azimuth.
+    let text = String::from_utf8(a.0).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("group,station,sample,gx,gy,gz,bx,by,bz"));
+    assert_eq!(lines.clone().count(), 2 * 72 * 2);
+    assert!(lines.clone().next().unwrap().starts_with("azi030,0,0,"));
+    assert!(lines.last().unwrap().starts_with("azi150,71,1,"));
+    // Truth: same rows; about 0.6 % spikes and one burst of 6.
+    let truth = String::from_utf8(a.1).unwrap();
+    let kinds: Vec<&str> = truth.lines().skip(1).map(|l| l.split(',').nth(7).unwrap()).collect();
+    assert_eq!(kinds.len(), 288);
+    assert_eq!(kinds.iter().filter(|k| **k == "burst").count(), 6);
+    let spikes = kinds.iter().filter(|k| **k == "spike").count();
+    // round(0.006 * 288) = 2 drawn, a burst may cover one of them.
+    assert!((1..=2).contains(&spikes), "{spikes}");
+    let params: serde_json::Value = serde_json::from_slice(&a.2).unwrap();
+    assert_eq!(params["seed"], 11);
+    assert_eq!(params["spec"]["geometry"], "rotation");
+    assert_eq!(params["groups"][0]["hard_iron_nt"], serde_json::json!([120.0, -80.0, 650.0]));
+}
+
+#[test]
+fn well_with_disturbance_and_runs() {
+    let dir = tempdir();
+    let args = [
+        "simulate", "well", "--stations", "40", "--runs", "2", "--disturbed-stations", "3", "--disturbed-start", "10",
+        "--g-unit", "mps2", "--hard-iron-random", "--seed", "3",
+    ];
+    let (readings, truth, params) = sim(dir.path(), "w", &args);
+    let text = String::from_utf8(readings).unwrap();
+    assert_eq!(text.lines().next(), Some("group,station,md,gx,gy,gz,bx,by,bz"));
+    assert_eq!(text.lines().count(), 41);
+    assert!(text.lines().nth(1).unwrap().starts_with("run1,0,300.000,"));
+    assert!(text.lines().nth(40).unwrap().starts_with("run2,39,1470.000,"));
+    let truth = String::from_utf8(truth).unwrap();
+    let disturbed: Vec<usize> = truth
+        .lines()
+        .skip(1)
+        .enumerate()
+        .filter(|(_, l)| l.split(',').nth(7) == Some("disturbed"))
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(disturbed, [10, 11, 12]);
+    let params: serde_json::Value = serde_json::from_slice(&params).unwrap();
+    // Random hard iron per run: the two runs differ.
+    assert_ne!(params["groups"][0]["hard_iron_nt"], params["groups"][1]["hard_iron_nt"]);
+    // The readings correct cleanly with the m/s² unit detected.
+    let inp = dir.path().join("w.csv");
+    let o = run_ok(&["qc", s(&inp), "--method", "none", "--field-nt", "50000", "--dip-deg", "65"], None);
+    assert!(o.stdout_str().contains("mps2"), "{}", o.stdout_str());
+}
+
+#[test]
+fn invalid_simulation_parameters_fail_cleanly() {
+    let dir = tempdir();
+    let out = dir.path().join("x.csv");
+    let o = run(&["simulate", "rotation", "-o", s(&out), "--spike-fraction", "1.5"], None);
+    assert_clean_failure(&o);
+    assert!(o.stderr.contains("spike fraction must be within [0, 1]"), "{}", o.stderr);
+    let o = run(&["simulate", "well", "-o", s(&out), "--stations", "5", "--burst-len", "9", "--bursts", "1"], None);
+    assert_clean_failure(&o);
+    assert!(o.stderr.contains("burst length 9 exceeds"), "{}", o.stderr);
+    assert!(listing(dir.path()).is_empty());
+}
+
+#[test]
+fn fixtures_are_reproducible() {
+    // The commands of fixtures/README.md must regenerate the fixtures byte
+    // for byte.
+    let fixtures = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
+    let dir = tempdir();
+    let (r, rt, rp) = sim(
+        dir.path(),
+        "rotation",
+        &["simulate", "rotation", "--seed", "7", "--inc-deg", "20", "--azimuths-deg", "60,150,240,330"],
+    );
+    let (w, wt, wp) = sim(
+        dir.path(),
+        "well",
+        &["simulate", "well", "--seed", "11", "--disturbed-start", "40", "--disturbed-stations", "3", "--disturbed-ned-nt", "600,0,900"],
+    );
+    for (name, bytes) in [
+        ("rotation.csv", r),
+        ("rotation_truth.csv", rt),
+        ("rotation_params.json", rp),
+        ("well.csv", w),
+        ("well_truth.csv", wt),
+        ("well_params.json", wp),
+    ] {
+        let want = std::fs::read(fixtures.join(name)).unwrap_or_else(|e| panic!("fixtures/{name}: {e}"));
+        assert!(want == bytes, "fixtures/{name} differs from what its command in fixtures/README.md makes");
+    }
+}
