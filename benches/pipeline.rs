@@ -7,7 +7,7 @@
 //! library pipeline does. Run: `cargo bench --bench pipeline`
 //! (`-- <filter>` for one stage). See benches/README.md.
 
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group};
 use magfix::core::{QcFlags, QcTolerances, Sample, SurveyRecord, attitude, field_components};
 use magfix::simulate::{RotationSpec, WellSpec, simulate_rotation, simulate_well};
 use magfix::{CorrectOptions, Method, correct_group};
@@ -30,7 +30,9 @@ fn label(n_groups: usize) -> &'static str {
 /// Records per group of a rotation simulation with `n_groups` azimuths.
 fn rotation_groups(n_groups: usize) -> (RotationSpec, Vec<Vec<SurveyRecord>>) {
     let spec = RotationSpec {
-        azimuths_deg: (0..n_groups).map(|i| (i as f64 * 3.6 + 1.0) % 360.0).collect(),
+        azimuths_deg: (0..n_groups)
+            .map(|i| (i as f64 * 3.6 + 1.0) % 360.0)
+            .collect(),
         samples_per_station: SPS,
         ..RotationSpec::default()
     };
@@ -72,8 +74,10 @@ fn stages(c: &mut Criterion) {
             .iter()
             .map(|g| g.iter().map(|r| [r.sample.b.x, r.sample.b.y]).collect())
             .collect();
-        let gsamples: Vec<Vec<Sample>> =
-            groups.iter().map(|g| g.iter().map(|r| r.sample).collect()).collect();
+        let gsamples: Vec<Vec<Sample>> = groups
+            .iter()
+            .map(|g| g.iter().map(|r| r.sample).collect())
+            .collect();
 
         let mut grp = c.benchmark_group("attitude");
         grp.throughput(Throughput::Elements(n));
@@ -215,7 +219,11 @@ fn end_to_end(c: &mut Criterion) {
         for &ng in &GROUPS {
             let (spec, groups) = rotation_groups(ng);
             let n: usize = groups.iter().map(Vec::len).sum();
-            let opts = CorrectOptions { method, reference: Some(spec.reference), ..CorrectOptions::default() };
+            let opts = CorrectOptions {
+                method,
+                reference: Some(spec.reference),
+                ..CorrectOptions::default()
+            };
             grp.throughput(Throughput::Elements(n as u64));
             grp.bench_function(BenchmarkId::from_parameter(label(ng)), |b| {
                 b.iter(|| {
@@ -239,4 +247,106 @@ criterion_group! {
     config = config();
     targets = end_to_end, stages, msa
 }
-criterion_main!(benches);
+/// `PIPELINE_PROBE=<method>:<groups>:<reps>` runs `correct_group` over that
+/// many groups `reps` times and exits, outside criterion: a fixed workload for
+/// `perf stat -e instructions:u` (load-independent) or `perf record`.
+fn probe(spec: &str) {
+    let parts: Vec<&str> = spec.split(':').collect();
+    let method: Method = parts
+        .first()
+        .and_then(|m| m.parse().ok())
+        .unwrap_or(Method::Auto);
+    let ng = parts.get(1).and_then(|v| v.parse().ok()).unwrap_or(1);
+    let reps = parts.get(2).and_then(|v| v.parse().ok()).unwrap_or(10);
+    let (spec, groups) = rotation_groups(ng);
+    if parts.first() == Some(&"screen") {
+        probe_screen(&groups, reps);
+        return;
+    }
+    let opts = CorrectOptions {
+        method,
+        reference: Some(spec.reference),
+        ..CorrectOptions::default()
+    };
+    let t = std::time::Instant::now();
+    let c0 = thread_cpu_ns();
+    for _ in 0..reps {
+        for g in &groups {
+            match correct_group("g", g, &opts) {
+                Ok(o) => {
+                    black_box(o.rows.len());
+                }
+                Err(e) => panic!("{e}"),
+            }
+        }
+    }
+    let cpu = thread_cpu_ns()
+        .zip(c0)
+        .map(|(a, b)| (a - b) as f64 / 1e6 / reps as f64);
+    eprintln!(
+        "{method} {ng} groups × {reps}: wall {:?} per pass, thread CPU {} ms per pass",
+        t.elapsed() / reps as u32,
+        cpu.map_or("?".to_string(), |c| format!("{c:.2}"))
+    );
+}
+
+/// Screening as `magfix::screen` does it now versus the full k-distance
+/// curve (`auto_eps` on every point, what `screen` did before) + DBSCAN.
+fn probe_screen(groups: &[Vec<SurveyRecord>], reps: usize) {
+    let k = SPS / 2;
+    let xy: Vec<Vec<[f64; 2]>> = groups
+        .iter()
+        .map(|g| g.iter().map(|r| [r.sample.b.x, r.sample.b.y]).collect())
+        .collect();
+    let c0 = thread_cpu_ns();
+    for _ in 0..reps {
+        for g in groups {
+            black_box(
+                magfix::screen("g", g, magfix::EpsChoice::Auto, None)
+                    .map(|s| s.summary.eps_nt)
+                    .ok(),
+            );
+        }
+    }
+    let c1 = thread_cpu_ns();
+    for _ in 0..reps {
+        for p in &xy {
+            let a = magfix::cluster::auto_eps(p, k)
+                .map(|a| a.eps)
+                .unwrap_or(40.0);
+            let db = magfix::cluster::Dbscan::new(a, k).ok();
+            black_box(db.and_then(|d| d.fit(p).ok()).map(|c| c.n_clusters));
+        }
+    }
+    let c2 = thread_cpu_ns();
+    if let (Some(a), Some(b), Some(c)) = (c0, c1, c2) {
+        let per = |x: u64| x as f64 / 1e6 / reps as f64;
+        eprintln!(
+            "screen now {:.2} ms, full-curve auto_eps + DBSCAN {:.2} ms (thread CPU per pass of {} groups)",
+            per(b - a),
+            per(c - b),
+            groups.len()
+        );
+    }
+    for (g, p) in groups.iter().zip(&xy).take(3) {
+        let now = magfix::screen("g", g, magfix::EpsChoice::Auto, None).map(|s| s.summary.eps_nt);
+        let full = magfix::cluster::auto_eps(p, k).map(|a| a.eps);
+        eprintln!("eps sampled {now:?} full {full:?}");
+    }
+}
+
+/// CPU time of this thread, ns (Linux `/proc/thread-self/schedstat`): on a
+/// shared, loaded machine it is steadier than wall time.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+fn main() {
+    if let Ok(spec) = std::env::var("PIPELINE_PROBE") {
+        probe(&spec);
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

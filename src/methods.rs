@@ -2,14 +2,16 @@
 //! diagnostics; `finish` then computes the rows.
 
 use crate::pipeline::Corrected;
-use crate::screen::{screen, Screened};
+use crate::screen::{Screened, screen};
 use crate::{
     AxialSummary, CorrectOptions, EllipseSummary, Method, NoiseKind, PipelineError, RadialSummary,
 };
 use magfix_core::{SurveyRecord, Vector3};
-use magfix_fit::axial::{fit_axial, AxialFit, AxialOptions, FieldReference};
-use magfix_fit::ellipse::{fit_ellipse_samples, EllipseChecks, EllipseFit, RadialCorrection, RadialTarget};
 use magfix_fit::FitError;
+use magfix_fit::axial::{AxialFit, AxialOptions, FieldReference, fit_axial};
+use magfix_fit::ellipse::{
+    EllipseChecks, EllipseFit, RadialCorrection, RadialTarget, fit_ellipse_samples,
+};
 
 /// Maps a fit error of a group to the pipeline's error, keeping the reason.
 pub(crate) fn fit_error(group: &str, stage: &str, e: FitError) -> PipelineError {
@@ -18,7 +20,10 @@ pub(crate) fn fit_error(group: &str, stage: &str, e: FitError) -> PipelineError 
             group: group.to_string(),
             why: format!("{stage}: {reason}"),
         },
-        other => PipelineError::Refused { group: group.to_string(), why: format!("{stage}: {other}") },
+        other => PipelineError::Refused {
+            group: group.to_string(),
+            why: format!("{stage}: {other}"),
+        },
     }
 }
 
@@ -75,8 +80,14 @@ pub(crate) fn run_paper(
         Some(r) => FieldReference::External(r),
         None => FieldReference::SelfMean,
     };
-    let axial = fit_axial(&samples, Some(&inliers), Some(&radial), &reference, &AxialOptions::default())
-        .map_err(|e| fit_error(group, "axial correction (single-axis MSA)", e))?;
+    let axial = fit_axial(
+        &samples,
+        Some(&inliers),
+        Some(&radial),
+        &reference,
+        &AxialOptions::default(),
+    )
+    .map_err(|e| fit_error(group, "axial correction (single-axis MSA)", e))?;
     let b_corr: Vec<Vector3<f64>> = samples
         .iter()
         .map(|s| {
@@ -100,7 +111,11 @@ pub(crate) fn run_paper(
         noise: screened.noise_kinds(),
         cluster: Some(screened.clustering.labels.clone()),
         notes: None,
-        reference_source: if axial.self_referenced { "self" } else { "external" },
+        reference_source: if axial.self_referenced {
+            "self"
+        } else {
+            "external"
+        },
         screening: Some(screened.summary),
         ellipse: Some(ellipse_summary(&ellipse)),
         radial: Some(radial_summary(&radial, Some(ellipse.centre_sigma_nt))),
@@ -113,7 +128,10 @@ pub(crate) fn run_paper(
 
 /// Count of rows flagged by residual screening.
 pub(crate) fn n_residual(noise: &[Option<NoiseKind>]) -> usize {
-    noise.iter().filter(|k| **k == Some(NoiseKind::Residual)).count()
+    noise
+        .iter()
+        .filter(|k| **k == Some(NoiseKind::Residual))
+        .count()
 }
 
 fn require_reference<'a>(
@@ -121,10 +139,12 @@ fn require_reference<'a>(
     opts: &'a CorrectOptions,
     why: &str,
 ) -> Result<&'a magfix_core::Reference, PipelineError> {
-    opts.reference.as_ref().ok_or_else(|| PipelineError::NeedsReference {
-        group: group.to_string(),
-        why: why.to_string(),
-    })
+    opts.reference
+        .as_ref()
+        .ok_or_else(|| PipelineError::NeedsReference {
+            group: group.to_string(),
+            why: why.to_string(),
+        })
 }
 
 fn estimability_text(e: &magfix_fit::msa::Estimability) -> String {
@@ -142,7 +162,7 @@ pub(crate) fn run_msa(
     records: &[SurveyRecord],
     opts: &CorrectOptions,
 ) -> Result<Corrected, PipelineError> {
-    use magfix_fit::msa::{msa_records, Estimability, MsaOptions, MsaTerms, TERM_NAMES};
+    use magfix_fit::msa::{ALL_TERM_NAMES, Estimability, MsaOptions, MsaTerms, msa_records};
     let reference = require_reference(
         group,
         opts,
@@ -151,14 +171,16 @@ pub(crate) fn run_msa(
     let terms = match opts.msa_terms {
         crate::MsaTermsChoice::Biases => MsaTerms::Biases,
         crate::MsaTermsChoice::BiasesAndScales => MsaTerms::BiasesAndScales,
+        crate::MsaTermsChoice::BiasesScalesCross => MsaTerms::BiasesScalesCross,
     };
-    let mopts = MsaOptions { terms, ..MsaOptions::default() };
+    let mopts = MsaOptions {
+        terms,
+        ..MsaOptions::default()
+    };
     let rep = msa_records(records, reference, &mopts).map_err(|e| fit_error(group, "MSA", e))?;
     let mut warnings = Vec::new();
     let mut estimates = Vec::new();
-    let all: Vec<&magfix_fit::msa::Estimate> =
-        rep.bias.iter().chain(rep.scale.iter().flat_map(|s| s.iter())).collect();
-    for (name, e) in TERM_NAMES.iter().zip(all) {
+    for (name, e) in ALL_TERM_NAMES.iter().zip(rep.estimates()) {
         let text = estimability_text(&e.estimable);
         let confident = !matches!(e.estimable, Estimability::No { .. });
         if !matches!(e.estimable, Estimability::Yes) {
@@ -186,7 +208,9 @@ pub(crate) fn run_msa(
                 }
             }
             excluded_stations.push(crate::ExcludedStation {
-                station: st.station.map_or_else(|| format!("row {}", st.first_row), |s| s.to_string()),
+                station: st
+                    .station
+                    .map_or_else(|| format!("row {}", st.first_row), |s| s.to_string()),
                 reason: reason.clone(),
             });
         }
@@ -200,12 +224,19 @@ pub(crate) fn run_msa(
     let notes: Vec<crate::RowNotes> = records
         .iter()
         .map(|r| crate::RowNotes {
-            station_excluded: r.station.map_or(excluded_rows.contains(&r.row), |s| excluded_ids.contains(&s)),
+            station_excluded: r.station.map_or(excluded_rows.contains(&r.row), |s| {
+                excluded_ids.contains(&s)
+            }),
             ..Default::default()
         })
         .collect();
     let rms = |f: &dyn Fn(&magfix_fit::msa::StationResult) -> f64| {
-        let used: Vec<f64> = rep.stations.iter().filter(|s| s.excluded.is_none()).map(f).collect();
+        let used: Vec<f64> = rep
+            .stations
+            .iter()
+            .filter(|s| s.excluded.is_none())
+            .map(f)
+            .collect();
         if used.is_empty() {
             0.0
         } else {
@@ -215,7 +246,11 @@ pub(crate) fn run_msa(
     let correlation = rep
         .correlation
         .as_ref()
-        .map(|c| (0..c.nrows()).map(|i| (0..c.ncols()).map(|j| c[(i, j)]).collect()).collect())
+        .map(|c| {
+            (0..c.nrows())
+                .map(|i| (0..c.ncols()).map(|j| c[(i, j)]).collect())
+                .collect()
+        })
         .unwrap_or_default();
     let summary = crate::MsaSummary {
         terms: opts.msa_terms,
@@ -255,7 +290,7 @@ pub(crate) fn run_short_collar(
     records: &[SurveyRecord],
     opts: &CorrectOptions,
 ) -> Result<Corrected, PipelineError> {
-    use magfix_fit::short_collar::{short_collar, Guidance, ShortCollarOptions};
+    use magfix_fit::short_collar::{Guidance, ShortCollarOptions, short_collar};
     let reference = require_reference(
         group,
         opts,
@@ -268,7 +303,11 @@ pub(crate) fn run_short_collar(
     let mut per_station = Vec::new();
     for (i, r) in records.iter().enumerate() {
         let sc = short_collar(&r.sample, reference, &sopts).map_err(|e| match e {
-            FitError::Core(source) => PipelineError::BadRecord { group: group.to_string(), row: r.row, source },
+            FitError::Core(source) => PipelineError::BadRecord {
+                group: group.to_string(),
+                row: r.row,
+                source,
+            },
             other => fit_error(group, &format!("short-collar, data row {}", r.row), other),
         })?;
         let mut n = crate::RowNotes::default();
@@ -314,7 +353,12 @@ pub(crate) fn run_short_collar(
         radial: None,
         axial: None,
         msa: None,
-        short_collar: Some(crate::ShortCollarSummary { n_corrected, n_caution, n_forbidden, per_station }),
+        short_collar: Some(crate::ShortCollarSummary {
+            n_corrected,
+            n_caution,
+            n_forbidden,
+            per_station,
+        }),
         warnings,
     })
 }
@@ -332,9 +376,11 @@ pub(crate) fn is_rotation_like(records: &[SurveyRecord]) -> bool {
         inc.push((g.x * g.x + g.y * g.y).sqrt().atan2(g.z).to_degrees());
         tf.push(magfix_core::wrap_deg((-g.x).atan2(-g.y).to_degrees()));
     }
-    inc.sort_by(f64::total_cmp);
-    let lo = inc[inc.len() / 20];
-    let hi = inc[inc.len() - 1 - inc.len() / 20];
+    // The 5th and 95th percentiles (order statistics, as from a full sort).
+    let n = inc.len();
+    let (_, &mut lo, upper) = inc.select_nth_unstable_by(n / 20, f64::total_cmp);
+    let hi_rank = n - 1 - n / 20 - (n / 20 + 1);
+    let (_, &mut hi, _) = upper.select_nth_unstable_by(hi_rank, f64::total_cmp);
     hi - lo < 3.0 && magfix_fit::ellipse::largest_toolface_gap_deg(&tf) <= 100.0
 }
 
@@ -348,21 +394,39 @@ pub(crate) fn run_auto(
     opts: &CorrectOptions,
 ) -> Result<Corrected, PipelineError> {
     use magfix_fit::joint::JointOptions;
-    use magfix_fit::robust::{robust_joint, RobustOptions};
+    use magfix_fit::robust::{RobustOptions, robust_joint};
     if !is_rotation_like(records) {
-        // Stations at varied attitudes: Brooks MSA. Scale factors are fitted
-        // too when every one of them is estimable (soft iron left unmodelled
-        // biases the azimuth); otherwise biases only, and the summary says so.
-        let scaled = CorrectOptions { msa_terms: crate::MsaTermsChoice::BiasesAndScales, ..opts.clone() };
-        let (mut c, note) = match run_msa(group, records, &scaled) {
-            Ok(c) if c.warnings.iter().all(|w| !w.starts_with("MSA term")) => {
-                (c, "auto: stations at varied attitudes: Brooks multi-station analysis, biases and scale factors")
+        // Stations at varied attitudes: Brooks MSA with the richest model
+        // whose every term the geometry can determine: biases, scales and the
+        // x–y cross-coupling, then biases and scales, then biases only.
+        // Unmodelled soft iron biases the azimuth, so a richer model wins
+        // unless one of its terms is structurally not estimable; terms that
+        // are merely poorly conditioned are kept, with their σ and a warning.
+        let mut chosen = None;
+        for (terms, what) in [
+            (crate::MsaTermsChoice::BiasesScalesCross, "biases, scale factors and x–y cross-coupling"),
+            (crate::MsaTermsChoice::BiasesAndScales, "biases and scale factors"),
+        ] {
+            let o = CorrectOptions { msa_terms: terms, ..opts.clone() };
+            if let Ok(c) = run_msa(group, records, &o) {
+                let all_determined = c
+                    .msa
+                    .as_ref()
+                    .is_some_and(|m| m.estimates.iter().all(|e| !e.estimable.starts_with("no")));
+                if all_determined {
+                    chosen = Some((c, what));
+                    break;
+                }
             }
-            _ => (
-                run_msa(group, records, opts)?,
-                "auto: stations at varied attitudes: Brooks multi-station analysis, biases only (scale factors not all estimable here)",
+        }
+        let (mut c, what) = match chosen {
+            Some(x) => x,
+            None => (
+                run_msa(group, records, &CorrectOptions { msa_terms: crate::MsaTermsChoice::Biases, ..opts.clone() })?,
+                "biases only (the scale and cross-coupling terms are not all determined here)",
             ),
         };
+        let note = format!("auto: stations at varied attitudes: Brooks multi-station analysis, {what}");
         c.method = Method::Auto;
         c.warnings.insert(0, note.to_string());
         return Ok(c);
@@ -376,8 +440,14 @@ pub(crate) fn run_auto(
     let screened = screen(group, records, opts.eps, opts.min_samples)?;
     let prior = screened.inliers();
     let samples: Vec<_> = records.iter().map(|r| r.sample).collect();
-    let rep = robust_joint(&samples, Some(&prior), reference, &JointOptions::default(), &RobustOptions::default())
-        .map_err(|e| fit_error(group, "joint radial/axial fit", e))?;
+    let rep = robust_joint(
+        &samples,
+        Some(&prior),
+        reference,
+        &JointOptions::default(),
+        &RobustOptions::default(),
+    )
+    .map_err(|e| fit_error(group, "joint radial/axial fit", e))?;
     let fit = &rep.fit;
     let mut noise = screened.noise_kinds();
     for (k, inl) in noise.iter_mut().zip(&rep.inliers) {
@@ -464,8 +534,12 @@ fn within_station_azimuth_scatter(
     use std::collections::HashMap;
     let mut acc: HashMap<u32, (f64, f64, f64, usize)> = HashMap::new();
     for (i, r) in records.iter().enumerate() {
-        let (Some(st), true) = (r.station, inliers[i]) else { continue };
-        let Some(a) = magfix_core::azimuth_deg(&r.sample.g, &b_corr[i]) else { continue };
+        let (Some(st), true) = (r.station, inliers[i]) else {
+            continue;
+        };
+        let Some(a) = magfix_core::azimuth_deg(&r.sample.g, &b_corr[i]) else {
+            continue;
+        };
         let e = acc.entry(st).or_insert((a, 0.0, 0.0, 0));
         // Unwrap around the station's first azimuth, then accumulate.
         let d = (a - e.0 + 540.0).rem_euclid(360.0) - 180.0;
@@ -507,7 +581,11 @@ fn joint_azimuth_sigma(
     let b = fit.hard_iron;
     let p0 = [b.x, b.y, b.z, c[(0, 0)], c[(0, 1)], c[(1, 1)]];
     let corrected = |p: &[f64; 6], m: &Vector3<f64>| {
-        Vector3::new(p[3] * m.x + p[4] * m.y - p[0], p[4] * m.x + p[5] * m.y - p[1], m.z - p[2])
+        Vector3::new(
+            p[3] * m.x + p[4] * m.y - p[0],
+            p[4] * m.x + p[5] * m.y - p[1],
+            m.z - p[2],
+        )
     };
     let idx: Vec<usize> = (0..samples.len()).filter(|&i| inliers[i]).collect();
     if idx.is_empty() {

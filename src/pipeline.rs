@@ -85,6 +85,8 @@ pub enum MsaTermsChoice {
     Biases,
     /// Biases and scale factors sx, sy, sz.
     BiasesAndScales,
+    /// Biases, scale factors and the symmetric x–y cross-coupling sxy.
+    BiasesScalesCross,
 }
 
 /// Options of a correction run.

@@ -1140,8 +1140,8 @@ mod tests {
                 let s = sim.params.groups[0].interference().soft_iron;
                 let want = s * earth_to_tool(&t.attitude) * Vector3::from(d.ned_nt);
                 assert!((diff - want).norm() < 1e-6, "{diff} vs {want}");
-                // The disturbance has the same magnitude whatever the attitude
-                // (to the 1 % soft iron scale).
+                // The recorded offset is R·d, a rotation of d: |d| = 1081.665 nT
+                // whatever the attitude (1e-3: the printed digits).
                 assert!((Vector3::from(t.offset_nt).norm() - 1081.665).abs() < 1e-3);
             } else {
                 assert_eq!(diff, Vector3::zeros());

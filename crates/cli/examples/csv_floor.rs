@@ -14,12 +14,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Err("usage: csv_floor IN.csv OUT.csv".into());
     };
     let t = Instant::now();
-    let mut rdr = csv::ReaderBuilder::new().has_headers(false).from_path(input)?;
-    let mut wtr = csv::WriterBuilder::new().buffer_capacity(1 << 20).from_path(output)?;
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_path(input)?;
+    let mut wtr = csv::WriterBuilder::new()
+        .buffer_capacity(1 << 20)
+        .from_path(output)?;
     let mut rec = csv::ByteRecord::new();
     let extra: [&[u8]; 15] = [
-        b"30.000184", b"29.928941", b"29.928941", b"", b"", b"359.908353", b"10765.901",
-        b"-6723.887", b"49039.441", b"0.999657", b"50655.523", b"64.814357", b"false", b"", b"b_total",
+        b"30.000184",
+        b"29.928941",
+        b"29.928941",
+        b"",
+        b"",
+        b"359.908353",
+        b"10765.901",
+        b"-6723.887",
+        b"49039.441",
+        b"0.999657",
+        b"50655.523",
+        b"64.814357",
+        b"false",
+        b"",
+        b"b_total",
     ];
     let mut n = 0usize;
     while rdr.read_byte_record(&mut rec)? {

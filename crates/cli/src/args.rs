@@ -1,7 +1,7 @@
 //! Command-line arguments (clap derive) shared by the subcommands.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use magfix::core::{GUnit, DEFAULT_MIN_INC_DEG};
+use magfix::core::{DEFAULT_MIN_INC_DEG, GUnit};
 use magfix::{EpsChoice, Method, MsaTermsChoice};
 use std::path::PathBuf;
 
@@ -83,14 +83,21 @@ pub struct InputArgs {
 
 /// The reference field: given, or from a geomagnetic model.
 #[derive(Debug, Clone, Default, Args)]
-#[command(next_help_heading = "Reference field (either --field-nt/--dip-deg, or --lat/--lon/--date)")]
+#[command(
+    next_help_heading = "Reference field (either --field-nt/--dip-deg, or --lat/--lon/--date)"
+)]
 pub struct ReferenceArgs {
     /// Total field F of the reference, nT.
     #[arg(long, value_name = "F", allow_negative_numbers = true, requires = "dip_deg", conflicts_with_all = ["lat", "lon", "date"])]
     pub field_nt: Option<f64>,
 
     /// Dip (inclination of the field) D of the reference, degrees, positive down.
-    #[arg(long, value_name = "D", allow_negative_numbers = true, requires = "field_nt")]
+    #[arg(
+        long,
+        value_name = "D",
+        allow_negative_numbers = true,
+        requires = "field_nt"
+    )]
     pub dip_deg: Option<f64>,
 
     /// Declination, degrees, positive east: true azimuth = magnetic + declination. With
@@ -115,7 +122,12 @@ pub struct ReferenceArgs {
     pub date: Option<String>,
 
     /// Height above the WGS84 ellipsoid, m (within ~100 m of height above sea level). Default 0.
-    #[arg(long, value_name = "M", allow_negative_numbers = true, requires = "lat")]
+    #[arg(
+        long,
+        value_name = "M",
+        allow_negative_numbers = true,
+        requires = "lat"
+    )]
     pub altitude_m: Option<f64>,
 
     /// Geomagnetic model. Default: wmm2025 for dates 2025-2029, else igrf14.
@@ -167,7 +179,7 @@ pub struct MethodArgs {
     #[arg(long, value_name = "DEG", default_value_t = 0.45)]
     pub tol_dip_deg: f64,
 
-    /// Terms Brooks MSA estimates: biases, or biases+scales.
+    /// Terms Brooks MSA estimates: biases, biases+scales, or biases+scales+cross (adds the symmetric x-y cross-coupling).
     #[arg(long, value_name = "TERMS", value_parser = parse_msa_terms)]
     pub msa_terms: Option<MsaTermsChoice>,
 }
@@ -260,7 +272,12 @@ pub struct ReferenceCmdArgs {
     pub date: String,
 
     /// Height above the WGS84 ellipsoid, m.
-    #[arg(long, value_name = "M", allow_negative_numbers = true, default_value_t = 0.0)]
+    #[arg(
+        long,
+        value_name = "M",
+        allow_negative_numbers = true,
+        default_value_t = 0.0
+    )]
     pub altitude_m: f64,
 
     /// Geomagnetic model. Default: wmm2025 for dates 2025-2029, else igrf14.
@@ -318,7 +335,12 @@ pub struct SimCommonArgs {
     pub field_nt: f64,
 
     /// Dip of the earth's field, degrees, positive down.
-    #[arg(long, value_name = "D", allow_negative_numbers = true, default_value_t = 65.0)]
+    #[arg(
+        long,
+        value_name = "D",
+        allow_negative_numbers = true,
+        default_value_t = 65.0
+    )]
     pub dip_deg: f64,
 
     /// Unit of the gx, gy, gz columns written: g or mps2.
@@ -357,7 +379,12 @@ pub struct SimErrorArgs {
     pub soft_iron_scale: [f64; 2],
 
     /// Soft iron x-y cross-coupling (symmetric off-diagonal term of S).
-    #[arg(long, value_name = "C", allow_negative_numbers = true, default_value_t = 0.004)]
+    #[arg(
+        long,
+        value_name = "C",
+        allow_negative_numbers = true,
+        default_value_t = 0.004
+    )]
     pub soft_iron_cross: f64,
 
     /// Magnetometer noise, standard deviation per axis, nT.
@@ -402,8 +429,12 @@ pub struct SimRotationArgs {
     pub inc_deg: f64,
 
     /// Magnetic azimuths, one group each, degrees.
-    #[arg(long, value_name = "A,B,...", value_delimiter = ',',
-          default_value = "30,60,120,150,210,240,300,330")]
+    #[arg(
+        long,
+        value_name = "A,B,...",
+        value_delimiter = ',',
+        default_value = "30,60,120,150,210,240,300,330"
+    )]
     pub azimuths_deg: Vec<f64>,
 
     /// Toolface step between stations, degrees (72 stations for 5).
@@ -446,7 +477,12 @@ pub struct SimWellArgs {
     pub start_inc_deg: f64,
 
     /// Build rate, degrees per 30 m.
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true, default_value_t = 1.5)]
+    #[arg(
+        long,
+        value_name = "DEG",
+        allow_negative_numbers = true,
+        default_value_t = 1.5
+    )]
     pub build_deg_per_30m: f64,
 
     /// Largest inclination (hold angle), degrees.
@@ -458,7 +494,12 @@ pub struct SimWellArgs {
     pub start_azi_deg: f64,
 
     /// Turn rate, degrees per 30 m.
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true, default_value_t = 0.5)]
+    #[arg(
+        long,
+        value_name = "DEG",
+        allow_negative_numbers = true,
+        default_value_t = 0.5
+    )]
     pub turn_deg_per_30m: f64,
 
     /// Stations with an earth-frame disturbance (as near casing): a fixed north,east,down
@@ -483,8 +524,12 @@ fn parse_g_unit(s: &str) -> Result<GUnit, String> {
 fn parse_delimiter(s: &str) -> Result<u8, String> {
     match s {
         "tab" | "\\t" | "\t" => Ok(b'\t'),
-        _ if s.len() == 1 && s.is_ascii() && s != "\"" && s != "\n" && s != "\r" => Ok(s.as_bytes()[0]),
-        _ => Err(format!("'{s}' is not a single ASCII delimiter character (or 'tab')")),
+        _ if s.len() == 1 && s.is_ascii() && s != "\"" && s != "\n" && s != "\r" => {
+            Ok(s.as_bytes()[0])
+        }
+        _ => Err(format!(
+            "'{s}' is not a single ASCII delimiter character (or 'tab')"
+        )),
     }
 }
 
@@ -494,7 +539,9 @@ fn parse_eps(s: &str) -> Result<EpsChoice, String> {
     }
     match s.trim().parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(EpsChoice::Fixed(v)),
-        _ => Err(format!("'{s}' is neither 'auto' nor a positive number of nT")),
+        _ => Err(format!(
+            "'{s}' is neither 'auto' nor a positive number of nT"
+        )),
     }
 }
 
@@ -502,7 +549,10 @@ fn parse_msa_terms(s: &str) -> Result<MsaTermsChoice, String> {
     match s.trim().to_ascii_lowercase().as_str() {
         "biases" => Ok(MsaTermsChoice::Biases),
         "biases+scales" | "biases-and-scales" => Ok(MsaTermsChoice::BiasesAndScales),
-        other => Err(format!("unknown MSA terms '{other}' (expected biases or biases+scales)")),
+        "biases+scales+cross" => Ok(MsaTermsChoice::BiasesScalesCross),
+        other => Err(format!(
+            "unknown MSA terms '{other}' (expected biases, biases+scales or biases+scales+cross)"
+        )),
     }
 }
 
@@ -550,6 +600,9 @@ mod tests {
         assert!(parse_eps("-1").is_err());
         assert_eq!(parse_vec3("-1, 2,3"), Ok([-1.0, 2.0, 3.0]));
         assert!(parse_vec3("1,2").is_err());
-        assert_eq!(parse_msa_terms("biases+scales"), Ok(MsaTermsChoice::BiasesAndScales));
+        assert_eq!(
+            parse_msa_terms("biases+scales"),
+            Ok(MsaTermsChoice::BiasesAndScales)
+        );
     }
 }

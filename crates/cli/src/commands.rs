@@ -2,23 +2,34 @@
 
 use crate::args::{CorrectArgs, InputArgs, MethodArgs, QcArgs, QcFormat};
 use crate::reference;
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{QcTolerances, Reference};
 use magfix::{CorrectOptions, GroupSummary, Method, QcCounts};
 use magfix_cli::input::{InputError, ReadOptions};
 use magfix_cli::output::Sink;
-use magfix_cli::run::{run, InputSource, RunError, RunOptions, RunOutput};
+use magfix_cli::run::{InputSource, RunError, RunOptions, RunOutput, run};
 use std::io::Write;
 
 /// Correction options from the command line.
-pub fn correct_options(m: &MethodArgs, input: &InputArgs, reference: Option<Reference>) -> Result<CorrectOptions> {
-    for (name, v) in [("--tol-g-mg", m.tol_g_mg), ("--tol-b-nt", m.tol_b_nt), ("--tol-dip-deg", m.tol_dip_deg)] {
+pub fn correct_options(
+    m: &MethodArgs,
+    input: &InputArgs,
+    reference: Option<Reference>,
+) -> Result<CorrectOptions> {
+    for (name, v) in [
+        ("--tol-g-mg", m.tol_g_mg),
+        ("--tol-b-nt", m.tol_b_nt),
+        ("--tol-dip-deg", m.tol_dip_deg),
+    ] {
         if !(v.is_finite() && v > 0.0) {
             bail!("{name} must be a positive number, got {v}");
         }
     }
     if !(m.min_inc_deg.is_finite() && (0.0..90.0).contains(&m.min_inc_deg)) {
-        bail!("--min-inc-deg must be within [0, 90) degrees, got {}", m.min_inc_deg);
+        bail!(
+            "--min-inc-deg must be within [0, 90) degrees, got {}",
+            m.min_inc_deg
+        );
     }
     if m.min_samples == Some(0) {
         bail!("--min-samples must be at least 1");
@@ -29,16 +40,29 @@ pub fn correct_options(m: &MethodArgs, input: &InputArgs, reference: Option<Refe
         eps: m.eps_nt.unwrap_or_default(),
         min_samples: m.min_samples,
         g_unit: input.g_unit,
-        tolerances: QcTolerances { g_mg: m.tol_g_mg, b_nt: m.tol_b_nt, dip_deg: m.tol_dip_deg },
+        tolerances: QcTolerances {
+            g_mg: m.tol_g_mg,
+            b_nt: m.tol_b_nt,
+            dip_deg: m.tol_dip_deg,
+        },
         min_inc_deg: m.min_inc_deg,
         msa_terms: m.msa_terms.unwrap_or_default(),
         ..CorrectOptions::default()
     })
 }
 
-fn run_options(input: &InputArgs, correct: CorrectOptions, drop_noise: bool, write_rows: bool) -> RunOptions {
+fn run_options(
+    input: &InputArgs,
+    correct: CorrectOptions,
+    drop_noise: bool,
+    write_rows: bool,
+) -> RunOptions {
     let mut o = RunOptions {
-        read: ReadOptions { delimiter: input.delimiter, group_by: input.group_by.clone(), ..ReadOptions::default() },
+        read: ReadOptions {
+            delimiter: input.delimiter,
+            group_by: input.group_by.clone(),
+            ..ReadOptions::default()
+        },
         correct,
         drop_noise,
         write_rows,
@@ -67,7 +91,12 @@ fn with_pool<T: Send>(threads: Option<u16>, f: impl FnOnce() -> T + Send) -> Res
 
 /// Runs over the input; errors get the input's name and, for non-contiguous
 /// groups that cannot be re-read, the way out.
-fn run_file(input: &InputSource, sink: &mut Sink, opts: &RunOptions, threads: Option<u16>) -> Result<RunOutput> {
+fn run_file(
+    input: &InputSource,
+    sink: &mut Sink,
+    opts: &RunOptions,
+    threads: Option<u16>,
+) -> Result<RunOutput> {
     let name = input.name();
     match with_pool(threads, || run(input, sink, opts))? {
         Ok(out) => {
@@ -98,13 +127,18 @@ pub fn correct(a: &CorrectArgs) -> Result<()> {
     let reference = reference::resolve(&a.reference)?.map(|(r, _)| r);
     let opts = correct_options(&a.method, &a.input, reference)?;
     let input = InputSource::from_arg(&a.input.input);
-    let out_name = a.output.as_ref().map_or_else(|| "standard output".to_string(), |p| p.display().to_string());
-    let mut sink = Sink::create(a.output.as_deref()).with_context(|| format!("cannot create the output {out_name}"))?;
+    let out_name = a.output.as_ref().map_or_else(
+        || "standard output".to_string(),
+        |p| p.display().to_string(),
+    );
+    let mut sink = Sink::create(a.output.as_deref())
+        .with_context(|| format!("cannot create the output {out_name}"))?;
     let opts = run_options(&a.input, opts, a.drop_noise, true);
     let out = run_file(&input, &mut sink, &opts, a.input.threads)?;
     let summary = match &a.summary {
         Some(p) => {
-            let mut s = Sink::create(Some(p)).with_context(|| format!("cannot create {}", p.display()))?;
+            let mut s =
+                Sink::create(Some(p)).with_context(|| format!("cannot create {}", p.display()))?;
             serde_json::to_writer_pretty(&mut s, &out.summaries)
                 .and_then(|()| s.write_all(b"\n").map_err(serde_json::Error::io))
                 .with_context(|| format!("cannot write {}", p.display()))?;
@@ -112,9 +146,11 @@ pub fn correct(a: &CorrectArgs) -> Result<()> {
         }
         None => None,
     };
-    sink.finish().with_context(|| format!("cannot write {out_name}"))?;
+    sink.finish()
+        .with_context(|| format!("cannot write {out_name}"))?;
     if let Some((s, p)) = summary {
-        s.finish().with_context(|| format!("cannot write {}", p.display()))?;
+        s.finish()
+            .with_context(|| format!("cannot write {}", p.display()))?;
     }
     Ok(())
 }
@@ -134,13 +170,34 @@ fn fmt_counts(c: &QcCounts) -> [String; 7] {
 /// The QC table of `magfix qc`.
 fn qc_table(summaries: &[GroupSummary]) -> String {
     let head = [
-        "group", "method", "rows", "noise", "g_unit", "stage", "fail/checked", "g_total", "b_total", "dip",
-        "worst_g_mg", "worst_b_nt", "worst_dip_deg",
+        "group",
+        "method",
+        "rows",
+        "noise",
+        "g_unit",
+        "stage",
+        "fail/checked",
+        "g_total",
+        "b_total",
+        "dip",
+        "worst_g_mg",
+        "worst_b_nt",
+        "worst_dip_deg",
     ];
     let mut rows: Vec<Vec<String>> = Vec::new();
     for s in summaries {
-        let label = if s.group.is_empty() { "(all)".to_string() } else { s.group.clone() };
-        let base = vec![label, s.method.to_string(), s.n_samples.to_string(), s.n_noise.to_string(), s.g_unit.to_string()];
+        let label = if s.group.is_empty() {
+            "(all)".to_string()
+        } else {
+            s.group.clone()
+        };
+        let base = vec![
+            label,
+            s.method.to_string(),
+            s.n_samples.to_string(),
+            s.n_noise.to_string(),
+            s.g_unit.to_string(),
+        ];
         match (&s.qc_before, &s.qc_after) {
             (Some(b), Some(a)) => {
                 let mut r = base.clone();
@@ -193,7 +250,9 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
 pub fn qc(a: &QcArgs) -> Result<bool> {
     let resolved = reference::resolve(&a.reference)?;
     if a.fail_on_qc && resolved.is_none() {
-        bail!("--fail-on-qc needs a reference field to check against: give --field-nt F --dip-deg D, or --lat --lon --date");
+        bail!(
+            "--fail-on-qc needs a reference field to check against: give --field-nt F --dip-deg D, or --lat --lon --date"
+        );
     }
     let desc = resolved.as_ref().map(|(_, d)| d.clone());
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
@@ -202,17 +261,30 @@ pub fn qc(a: &QcArgs) -> Result<bool> {
     let mut sink = Sink::Null;
     let ropts = run_options(&a.input, opts, false, false);
     let out = run_file(&input, &mut sink, &ropts, a.input.threads)?;
-    let failing: usize = out.summaries.iter().filter_map(|s| s.qc_after.map(|q| q.n_fail)).sum();
+    let failing: usize = out
+        .summaries
+        .iter()
+        .filter_map(|s| s.qc_after.map(|q| q.n_fail))
+        .sum();
     match a.format {
         QcFormat::Json => println!("{}", serde_json::to_string_pretty(&out.summaries)?),
         QcFormat::Text => {
             println!("file         {}", input.name());
-            println!("rows         {} in {} group(s)", out.rows, out.summaries.len());
+            println!(
+                "rows         {} in {} group(s)",
+                out.rows,
+                out.summaries.len()
+            );
             match &desc {
                 Some(d) => println!("reference    {d}"),
-                None => println!("reference    none (QC checks need --field-nt/--dip-deg or --lat/--lon/--date)"),
+                None => println!(
+                    "reference    none (QC checks need --field-nt/--dip-deg or --lat/--lon/--date)"
+                ),
             }
-            println!("tolerances   G ±{} mg, B ±{} nT, dip ±{}°", tol.g_mg, tol.b_nt, tol.dip_deg);
+            println!(
+                "tolerances   G ±{} mg, B ±{} nT, dip ±{}°",
+                tol.g_mg, tol.b_nt, tol.dip_deg
+            );
             println!();
             print!("{}", qc_table(&out.summaries));
             if desc.is_some() {
@@ -228,10 +300,19 @@ pub fn qc(a: &QcArgs) -> Result<bool> {
 /// [`magfix_cli::report`]).
 pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
     let resolved = reference::resolve(&a.reference)?;
-    let note = resolved.as_ref().map(|(_, d)| d.clone()).unwrap_or_default();
+    let note = resolved
+        .as_ref()
+        .map(|(_, d)| d.clone())
+        .unwrap_or_default();
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
     let input = InputSource::from_arg(&a.input.input);
-    let read = ReadOptions { delimiter: a.input.delimiter, group_by: a.input.group_by.clone(), ..ReadOptions::default() };
-    with_pool(a.input.threads, || magfix_cli::report::run_report(&input, read, &a.report, opts, &note))?
-        .map_err(anyhow::Error::from)
+    let read = ReadOptions {
+        delimiter: a.input.delimiter,
+        group_by: a.input.group_by.clone(),
+        ..ReadOptions::default()
+    };
+    with_pool(a.input.threads, || {
+        magfix_cli::report::run_report(&input, read, &a.report, opts, &note)
+    })?
+    .map_err(anyhow::Error::from)
 }

@@ -55,10 +55,12 @@ const MAX_QUOTED: usize = 40;
 #[non_exhaustive]
 pub enum InputError {
     /// Reading the source failed.
-    #[error("cannot read: {0}")]
+    #[error("cannot read the input")]
     Io(#[from] std::io::Error),
     /// No header row.
-    #[error("the file is empty: a header row naming the columns (gx, gy, gz, bx, by, bz, ...) is required")]
+    #[error(
+        "the file is empty: a header row naming the columns (gx, gy, gz, bx, by, bz, ...) is required"
+    )]
     Empty,
     /// A byte sequence that is not UTF-8.
     #[error("line {line}{}: not valid UTF-8 text (the whole file must be UTF-8)", column_suffix(.column))]
@@ -81,7 +83,9 @@ pub enum InputError {
         found: String,
     },
     /// Two header names equal case-insensitively.
-    #[error("line {line}: column '{name}' appears twice (fields {first} and {second}); column names are case-insensitive and must be unique")]
+    #[error(
+        "line {line}: column '{name}' appears twice (fields {first} and {second}); column names are case-insensitive and must be unique"
+    )]
     DuplicateColumn {
         /// Line of the header.
         line: u64,
@@ -139,7 +143,9 @@ pub enum InputError {
         text: String,
     },
     /// Gx = Gy = Gz = 0.
-    #[error("line {line}, columns {columns}: the gravity vector has zero length (no inclination or toolface exists)")]
+    #[error(
+        "line {line}, columns {columns}: the gravity vector has zero length (no inclination or toolface exists)"
+    )]
     ZeroGravity {
         /// Line of the row.
         line: u64,
@@ -147,7 +153,9 @@ pub enum InputError {
         columns: String,
     },
     /// Bx = By = Bz = 0.
-    #[error("line {line}, columns {columns}: the magnetic vector has zero length (no azimuth or dip exists)")]
+    #[error(
+        "line {line}, columns {columns}: the magnetic vector has zero length (no azimuth or dip exists)"
+    )]
     ZeroField {
         /// Line of the row.
         line: u64,
@@ -155,7 +163,9 @@ pub enum InputError {
         columns: String,
     },
     /// More distinct station labels in one group than ids exist.
-    #[error("line {line}, column '{column}': more than 4294967295 distinct stations in group '{group}'")]
+    #[error(
+        "line {line}, column '{column}': more than 4294967295 distinct stations in group '{group}'"
+    )]
     TooManyStations {
         /// Line of the row.
         line: u64,
@@ -167,7 +177,9 @@ pub enum InputError {
     /// In streaming mode, a group label appears again after the batch
     /// holding its earlier rows was already returned: groups are not
     /// contiguous and the whole file is needed.
-    #[error("line {line}, column '{column}': group '{group}' appears again after other groups; non-contiguous groups need the whole file")]
+    #[error(
+        "line {line}, column '{column}': group '{group}' appears again after other groups; non-contiguous groups need the whole file"
+    )]
     GroupReappears {
         /// Line of the row.
         line: u64,
@@ -179,7 +191,9 @@ pub enum InputError {
 }
 
 fn column_suffix(c: &Option<String>) -> String {
-    c.as_ref().map(|c| format!(", column '{c}'")).unwrap_or_default()
+    c.as_ref()
+        .map(|c| format!(", column '{c}'"))
+        .unwrap_or_default()
 }
 
 fn why_suffix(why: &str) -> String {
@@ -218,9 +232,10 @@ pub enum Mode {
 /// rows: enough work to share between threads, little memory).
 pub const DEFAULT_BATCH_BYTES: usize = 8 << 20;
 
-/// Default size of the first batch of [`Mode::Stream`]: 64 MiB of input.
-/// Groups may interleave freely within it.
-pub const DEFAULT_FIRST_BATCH_BYTES: usize = 64 << 20;
+/// Default size of the first batch of [`Mode::Stream`]: 16 MiB of input
+/// (about 200 000 rows). Groups may interleave freely within it, so files
+/// up to this size never need a second reading.
+pub const DEFAULT_FIRST_BATCH_BYTES: usize = 16 << 20;
 
 /// Options of [`SurveyReader`].
 ///
@@ -243,7 +258,11 @@ pub struct ReadOptions {
 
 impl Default for ReadOptions {
     fn default() -> Self {
-        Self { delimiter: b',', group_by: None, mode: Mode::Whole }
+        Self {
+            delimiter: b',',
+            group_by: None,
+            mode: Mode::Whole,
+        }
     }
 }
 
@@ -363,7 +382,13 @@ pub struct Batch {
 
 impl Batch {
     fn new(raw: Vec<u8>, first_row: usize) -> Self {
-        Self { raw, rows: Vec::new(), groups: Vec::new(), first_row, group_ids: HashMap::new() }
+        Self {
+            raw,
+            rows: Vec::new(),
+            groups: Vec::new(),
+            first_row,
+            group_ids: HashMap::new(),
+        }
     }
 
     /// Count of data rows.
@@ -454,6 +479,16 @@ pub struct SurveyReader<R> {
     next_row: usize,
     done: bool,
     returned_groups: HashSet<String>,
+    spare: Spare,
+}
+
+/// Buffers of batches handed back with [`SurveyReader::recycle`], reused so
+/// that streaming does not map fresh memory for every batch.
+#[derive(Default)]
+struct Spare {
+    raw: Vec<Vec<u8>>,
+    rows: Vec<Vec<RowRef>>,
+    records: Vec<Vec<SurveyRecord>>,
 }
 
 /// The spans of one parsed record.
@@ -474,10 +509,14 @@ impl<R: Read> SurveyReader<R> {
     /// Errors: empty input, not UTF-8, duplicate names, a required column
     /// missing, the `--group-by` column missing.
     pub fn new(src: R, opts: ReadOptions) -> Result<Self, InputError> {
-        let core = csv_core::ReaderBuilder::new().delimiter(opts.delimiter).build();
+        let core = csv_core::ReaderBuilder::new()
+            .delimiter(opts.delimiter)
+            .build();
         // Reserve (not touch) room for the first batch: no regrowth copies.
         let capacity = match opts.mode {
-            Mode::Stream { first_batch_bytes, .. } => first_batch_bytes.saturating_add(2 * READ_BLOCK),
+            Mode::Stream {
+                first_batch_bytes, ..
+            } => first_batch_bytes.saturating_add(2 * READ_BLOCK),
             Mode::Whole => 2 * READ_BLOCK,
         };
         let mut r = Self {
@@ -494,12 +533,18 @@ impl<R: Read> SurveyReader<R> {
             header: Header {
                 raw: Vec::new(),
                 names: Vec::new(),
-                columns: Columns { required: [0; 6], station: None, md: None, group: None },
+                columns: Columns {
+                    required: [0; 6],
+                    station: None,
+                    md: None,
+                    group: None,
+                },
                 line: 1,
             },
             next_row: 0,
             done: false,
             returned_groups: HashSet::new(),
+            spare: Spare::default(),
         };
         r.fill()?;
         if r.buf.starts_with(b"\xEF\xBB\xBF") {
@@ -561,7 +606,12 @@ impl<R: Read> SurveyReader<R> {
             })?),
             None => h.find("group"),
         };
-        Ok(Columns { required, station: h.find("station"), md: h.find("md"), group })
+        Ok(Columns {
+            required,
+            station: h.find("station"),
+            md: h.find("md"),
+            group,
+        })
     }
 
     /// The header.
@@ -574,7 +624,9 @@ impl<R: Read> SurveyReader<R> {
         if self.eof {
             return Ok(());
         }
-        let n = (&mut self.src).take(READ_BLOCK as u64).read_to_end(&mut self.buf)?;
+        let n = (&mut self.src)
+            .take(READ_BLOCK as u64)
+            .read_to_end(&mut self.buf)?;
         if n == 0 {
             self.eof = true;
         }
@@ -596,7 +648,8 @@ impl<R: Read> SurveyReader<R> {
         loop {
             let input = &self.buf[self.pos..];
             let (res, nin, o, e) =
-                self.core.read_record(input, &mut self.fields[nout..], &mut self.ends[nend..]);
+                self.core
+                    .read_record(input, &mut self.fields[nout..], &mut self.ends[nend..]);
             self.pos += nin;
             nout += o;
             nend += e;
@@ -619,15 +672,29 @@ impl<R: Read> SurveyReader<R> {
                 csv_core::ReadRecordResult::Record => {
                     let end = self.pos;
                     let bytes = &self.buf[start..end];
-                    let lead = bytes.iter().take_while(|b| matches!(b, b'\r' | b'\n')).count();
-                    let trail =
-                        bytes[lead..].iter().rev().take_while(|b| matches!(b, b'\r' | b'\n')).count();
+                    let lead = bytes
+                        .iter()
+                        .take_while(|b| matches!(b, b'\r' | b'\n'))
+                        .count();
+                    let trail = bytes[lead..]
+                        .iter()
+                        .rev()
+                        .take_while(|b| matches!(b, b'\r' | b'\n'))
+                        .count();
                     let c0 = start + lead;
                     let c1 = end - trail;
                     self.line += count_breaks(&self.buf[start..c0], &mut self.prev_cr);
                     let line = self.line;
                     self.line += count_breaks(&self.buf[c0..end], &mut self.prev_cr);
-                    return Ok(Some((Parsed { start, content: (c0, c1), line, before }, nend)));
+                    return Ok(Some((
+                        Parsed {
+                            start,
+                            content: (c0, c1),
+                            line,
+                            before,
+                        },
+                        nend,
+                    )));
                 }
                 csv_core::ReadRecordResult::End => return Ok(None),
             }
@@ -635,7 +702,13 @@ impl<R: Read> SurveyReader<R> {
     }
 
     /// The error for invalid UTF-8 at byte `valid` of the record's content.
-    fn utf8_error(&self, p: &Parsed, valid: usize, nfields: usize, names: Option<&[String]>) -> InputError {
+    fn utf8_error(
+        &self,
+        p: &Parsed,
+        valid: usize,
+        nfields: usize,
+        names: Option<&[String]>,
+    ) -> InputError {
         let mut cr = false;
         let line = p.line + count_breaks(&self.buf[p.content.0..p.content.0 + valid], &mut cr);
         let column = (0..nfields)
@@ -660,14 +733,19 @@ impl<R: Read> SurveyReader<R> {
         // the end; `base` is where this batch's bytes begin.
         let base = self.pos;
         let mut batch = Batch::new(Vec::new(), self.next_row);
+        batch.rows = self.spare.rows.pop().unwrap_or_default();
         let result = self.fill_batch(&mut batch, base);
         // Hand the batch its bytes; keep the unparsed tail for the next one,
         // in a buffer big enough for a whole batch (no regrowth copies).
         let cut = self.pos;
-        let mut tail = Vec::with_capacity(match self.opts.mode {
+        let want = match self.opts.mode {
             Mode::Stream { batch_bytes, .. } => batch_bytes.saturating_add(2 * READ_BLOCK),
             Mode::Whole => READ_BLOCK,
-        });
+        };
+        let mut tail = match self.spare.raw.pop() {
+            Some(v) if v.capacity() >= want => v,
+            _ => Vec::with_capacity(want),
+        };
         tail.extend_from_slice(self.buf.get(cut..).unwrap_or_default());
         self.buf.truncate(cut);
         batch.raw = std::mem::replace(&mut self.buf, tail);
@@ -681,6 +759,34 @@ impl<R: Read> SurveyReader<R> {
         }
         batch.group_ids = HashMap::new();
         Ok(Some(batch))
+    }
+
+    /// Hands a processed batch back so its buffers are reused for later
+    /// batches (optional: a dropped batch just frees them).
+    pub fn recycle(&mut self, batch: Batch) {
+        let Batch {
+            mut raw,
+            mut rows,
+            groups,
+            ..
+        } = batch;
+        raw.clear();
+        rows.clear();
+        // Two of each are in flight at most (one read while one is processed).
+        if self.spare.raw.len() < 2 {
+            self.spare.raw.push(raw);
+        }
+        if self.spare.rows.len() < 2 {
+            self.spare.rows.push(rows);
+        }
+        for g in groups {
+            if self.spare.records.len() >= 256 {
+                break;
+            }
+            let mut r = g.records;
+            r.clear();
+            self.spare.records.push(r);
+        }
     }
 
     fn fill_batch(&mut self, batch: &mut Batch, base: usize) -> Result<(), InputError> {
@@ -697,23 +803,39 @@ impl<R: Read> SurveyReader<R> {
                 Some(gc) if gc < nfields => self.field(gc).trim_ascii(),
                 _ => b"",
             };
-            let same = last_group.is_some_and(|g| batch.groups[g as usize].label.as_bytes() == label);
+            let same =
+                last_group.is_some_and(|g| batch.groups[g as usize].label.as_bytes() == label);
             if !same {
-                if let Mode::Stream { batch_bytes, first_batch_bytes } = self.opts.mode {
-                    let limit = if batch.first_row == 0 { first_batch_bytes } else { batch_bytes };
+                if let Mode::Stream {
+                    batch_bytes,
+                    first_batch_bytes,
+                } = self.opts.mode
+                {
+                    let limit = if batch.first_row == 0 {
+                        first_batch_bytes
+                    } else {
+                        batch_bytes
+                    };
                     if !batch.is_empty() && p.start - base >= limit {
                         // Rewind: this record starts the next batch. A fresh
                         // parser at a record boundary reads it the same way.
                         self.pos = p.start;
                         (self.line, self.prev_cr) = p.before;
-                        self.core = csv_core::ReaderBuilder::new().delimiter(self.opts.delimiter).build();
+                        self.core = csv_core::ReaderBuilder::new()
+                            .delimiter(self.opts.delimiter)
+                            .build();
                         return Ok(());
                     }
                 }
             }
             let raw = &self.buf[p.content.0..p.content.1];
             if let Err(e) = std::str::from_utf8(raw) {
-                return Err(self.utf8_error(&p, e.valid_up_to(), nfields, Some(&self.header.names)));
+                return Err(self.utf8_error(
+                    &p,
+                    e.valid_up_to(),
+                    nfields,
+                    Some(&self.header.names),
+                ));
             }
             if nfields != ncols {
                 return Err(InputError::Ragged {
@@ -733,13 +855,19 @@ impl<R: Read> SurveyReader<R> {
                         if self.returned_groups.contains(label.as_ref()) {
                             return Err(InputError::GroupReappears {
                                 line: p.line,
-                                column: cols.group.map(|c| self.header.names[c].clone()).unwrap_or_default(),
+                                column: cols
+                                    .group
+                                    .map(|c| self.header.names[c].clone())
+                                    .unwrap_or_default(),
                                 group: label.into_owned(),
                             });
                         }
                         let g = batch.groups.len() as u32;
-                        batch.groups.push(Group::new(label.to_string()));
-                        batch.group_ids.insert(label.into_owned(), g);
+                        let label = label.into_owned();
+                        let mut group = Group::new(label.clone());
+                        group.records = self.spare.records.pop().unwrap_or_default();
+                        batch.groups.push(group);
+                        batch.group_ids.insert(label, g);
                         g
                     }
                 }
@@ -750,11 +878,13 @@ impl<R: Read> SurveyReader<R> {
             let station = match cols.station {
                 Some(sc) => {
                     let text = String::from_utf8_lossy(self.field(sc).trim_ascii());
-                    group.station_id(&text).ok_or_else(|| InputError::TooManyStations {
-                        line: p.line,
-                        column: self.header.names[sc].clone(),
-                        group: group.label.clone(),
-                    })?
+                    group
+                        .station_id(&text)
+                        .ok_or_else(|| InputError::TooManyStations {
+                            line: p.line,
+                            column: self.header.names[sc].clone(),
+                            group: group.label.clone(),
+                        })?
                 }
                 None => None,
             };
@@ -775,13 +905,29 @@ impl<R: Read> SurveyReader<R> {
         let f = self.field(i).trim_ascii();
         let column = || self.header.names[i].clone();
         if f.is_empty() {
-            return Err(InputError::EmptyCell { line, column: column(), field: i + 1 });
+            return Err(InputError::EmptyCell {
+                line,
+                column: column(),
+                field: i + 1,
+            });
         }
-        let v = std::str::from_utf8(f).ok().and_then(|s| s.parse::<f64>().ok());
+        let v = std::str::from_utf8(f)
+            .ok()
+            .and_then(|s| s.parse::<f64>().ok());
         match v {
             Some(v) if v.is_finite() => Ok(v),
-            Some(_) => Err(InputError::NonFinite { line, column: column(), field: i + 1, text: shorten(f) }),
-            None => Err(InputError::NotNumber { line, column: column(), field: i + 1, text: shorten(f) }),
+            Some(_) => Err(InputError::NonFinite {
+                line,
+                column: column(),
+                field: i + 1,
+                text: shorten(f),
+            }),
+            None => Err(InputError::NotNumber {
+                line,
+                column: column(),
+                field: i + 1,
+                text: shorten(f),
+            }),
         }
     }
 
@@ -792,25 +938,35 @@ impl<R: Read> SurveyReader<R> {
             *slot = self.number(c, p.line)?;
         }
         let names = |idx: &[usize]| {
-            idx.iter().map(|&i| self.header.names[i].as_str()).collect::<Vec<_>>().join(", ")
+            idx.iter()
+                .map(|&i| self.header.names[i].as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
         };
         if v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0 {
-            return Err(InputError::ZeroGravity { line: p.line, columns: names(&cols.required[..3]) });
+            return Err(InputError::ZeroGravity {
+                line: p.line,
+                columns: names(&cols.required[..3]),
+            });
         }
         if v[3] == 0.0 && v[4] == 0.0 && v[5] == 0.0 {
-            return Err(InputError::ZeroField { line: p.line, columns: names(&cols.required[3..]) });
+            return Err(InputError::ZeroField {
+                line: p.line,
+                columns: names(&cols.required[3..]),
+            });
         }
         let md = match cols.md {
-            Some(mc) if !self.field(mc).trim_ascii().is_empty() => {
-                Some(self.number(mc, p.line)?)
-            }
+            Some(mc) if !self.field(mc).trim_ascii().is_empty() => Some(self.number(mc, p.line)?),
             _ => None,
         };
         Ok(SurveyRecord {
             row: self.next_row,
             station: None,
             md,
-            sample: Sample::new(Vector3::new(v[0], v[1], v[2]), Vector3::new(v[3], v[4], v[5])),
+            sample: Sample::new(
+                Vector3::new(v[0], v[1], v[2]),
+                Vector3::new(v[3], v[4], v[5]),
+            ),
         })
     }
 }
@@ -833,9 +989,18 @@ pub struct Survey {
 /// # Ok::<(), magfix_cli::input::InputError>(())
 /// ```
 pub fn read_survey<R: Read>(src: R, opts: ReadOptions) -> Result<Survey, InputError> {
-    let mut r = SurveyReader::new(src, ReadOptions { mode: Mode::Whole, ..opts })?;
+    let mut r = SurveyReader::new(
+        src,
+        ReadOptions {
+            mode: Mode::Whole,
+            ..opts
+        },
+    )?;
     let batch = r.next_batch()?.unwrap_or_else(|| Batch::new(Vec::new(), 0));
-    Ok(Survey { header: r.header.clone(), batch })
+    Ok(Survey {
+        header: r.header.clone(),
+        batch,
+    })
 }
 
 #[cfg(test)]
@@ -853,12 +1018,19 @@ mod tests {
         assert!(!cr);
         assert_eq!(count_breaks(b"x\r", &mut cr), 1);
         assert!(cr);
-        assert_eq!(count_breaks(b"\ny", &mut cr), 0, "LF after CR of the previous span");
+        assert_eq!(
+            count_breaks(b"\ny", &mut cr),
+            0,
+            "LF after CR of the previous span"
+        );
     }
 
     #[test]
     fn crlf_bom_and_quoted_newlines() {
-        let s = read(b"\xEF\xBB\xBFgx,gy,gz,bx,by,bz,c\r\n0,0,1,1,1,1,\"a\r\nb\"\r\n\r\n0,0,1,2,2,2,z\r\n").unwrap();
+        let s = read(
+            b"\xEF\xBB\xBFgx,gy,gz,bx,by,bz,c\r\n0,0,1,1,1,1,\"a\r\nb\"\r\n\r\n0,0,1,2,2,2,z\r\n",
+        )
+        .unwrap();
         assert_eq!(s.header.raw, b"gx,gy,gz,bx,by,bz,c");
         assert_eq!(s.batch.raw_row(0), b"0,0,1,1,1,1,\"a\r\nb\"");
         assert_eq!(s.batch.line(0), 2);
@@ -893,7 +1065,13 @@ mod tests {
                 csv.extend_from_slice(format!("{g},0,0,1,1,1,1\n").as_bytes());
             }
         }
-        let opts = ReadOptions { mode: Mode::Stream { batch_bytes: 1, first_batch_bytes: 1 }, ..Default::default() };
+        let opts = ReadOptions {
+            mode: Mode::Stream {
+                batch_bytes: 1,
+                first_batch_bytes: 1,
+            },
+            ..Default::default()
+        };
         let mut r = SurveyReader::new(&csv[..], opts).unwrap();
         let mut labels = Vec::new();
         let mut lines = Vec::new();
@@ -901,7 +1079,10 @@ mod tests {
             assert_eq!(b.groups.len(), 1);
             labels.push(b.groups[0].label.clone());
             lines.push(b.line(0));
-            assert_eq!(b.raw_row(0), format!("{},0,0,1,1,1,1", b.groups[0].label).as_bytes());
+            assert_eq!(
+                b.raw_row(0),
+                format!("{},0,0,1,1,1,1", b.groups[0].label).as_bytes()
+            );
         }
         assert_eq!(labels, ["A", "B", "C"]);
         assert_eq!(lines, [2, 7, 12]);
@@ -910,12 +1091,21 @@ mod tests {
     #[test]
     fn streaming_detects_reappearing_group() {
         let csv = b"group,gx,gy,gz,bx,by,bz\nA,0,0,1,1,1,1\nB,0,0,1,1,1,1\nA,0,0,1,1,1,1\n";
-        let opts = ReadOptions { mode: Mode::Stream { batch_bytes: 1, first_batch_bytes: 1 }, ..Default::default() };
+        let opts = ReadOptions {
+            mode: Mode::Stream {
+                batch_bytes: 1,
+                first_batch_bytes: 1,
+            },
+            ..Default::default()
+        };
         let mut r = SurveyReader::new(&csv[..], opts).unwrap();
         r.next_batch().unwrap();
         r.next_batch().unwrap();
         let e = r.next_batch().unwrap_err();
-        assert!(matches!(e, InputError::GroupReappears { line: 4, .. }), "{e}");
+        assert!(
+            matches!(e, InputError::GroupReappears { line: 4, .. }),
+            "{e}"
+        );
         // The whole file handles it.
         let s = read(csv).unwrap();
         assert_eq!(s.batch.groups.len(), 2);
@@ -927,6 +1117,9 @@ mod tests {
         let s = read(b"gx,gy,gz,bx,by,bz\n").unwrap();
         assert!(s.batch.is_empty());
         assert!(matches!(read(b"").unwrap_err(), InputError::Empty));
-        assert!(matches!(read(b"\xEF\xBB\xBF\n\n").unwrap_err(), InputError::Empty));
+        assert!(matches!(
+            read(b"\xEF\xBB\xBF\n\n").unwrap_err(),
+            InputError::Empty
+        ));
     }
 }

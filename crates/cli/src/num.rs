@@ -23,8 +23,18 @@ use std::io::Write as _;
 /// Largest count of decimals the fast path handles (10⁹ × 2⁵³ < 2¹²⁸).
 const MAX_FAST_DECIMALS: usize = 9;
 
-const POW10: [u64; MAX_FAST_DECIMALS + 1] =
-    [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000, 10_000_000, 100_000_000, 1_000_000_000];
+const POW10: [u64; MAX_FAST_DECIMALS + 1] = [
+    1,
+    10,
+    100,
+    1_000,
+    10_000,
+    100_000,
+    1_000_000,
+    10_000_000,
+    100_000_000,
+    1_000_000_000,
+];
 
 /// Two-digit lookup table "00".."99".
 const DIGITS2: &[u8; 200] = b"0001020304050607080910111213141516171819\
@@ -68,12 +78,20 @@ fn fixed_parts(x: f64, decimals: usize) -> Option<(bool, u64, u64)> {
         // |x| < 2^53 · 2^-128: rounds to zero for any decimals <= 9.
         return Some((neg, 0, 0));
     }
-    let (int, fbits) = if s < 64 { (m >> s, (m & ((1u64 << s) - 1)) as u128) } else { (0, m as u128) };
+    let (int, fbits) = if s < 64 {
+        (m >> s, (m & ((1u64 << s) - 1)) as u128)
+    } else {
+        (0, m as u128)
+    };
     let scaled = fbits * pow as u128; // < 2^53 · 10^9 < 2^83
     let mut q = (scaled >> s) as u64;
     let rem = scaled & ((1u128 << s) - 1);
     let half = 1u128 << (s - 1);
-    let last_odd = if decimals == 0 { int & 1 == 1 } else { q & 1 == 1 };
+    let last_odd = if decimals == 0 {
+        int & 1 == 1
+    } else {
+        q & 1 == 1
+    };
     if rem > half || (rem == half && last_odd) {
         q += 1;
     }
@@ -115,33 +133,44 @@ fn digit_count(v: u64) -> usize {
     if v == 0 { 1 } else { v.ilog10() as usize + 1 }
 }
 
-/// Appends a number built in a fixed-size stack buffer. The buffer is
-/// copied whole (a constant-size copy the compiler inlines) and the excess
-/// truncated: cheaper than a variable-length copy per number.
+/// Appends a number written straight into the output: `NUM_BUF` zero bytes
+/// are appended (a constant-size store the compiler inlines), `write` fills
+/// a prefix of them and returns its length, the rest is truncated. Writing
+/// in place avoids both a variable-length copy per number and the
+/// store-to-load stall of copying a freshly written stack buffer.
 #[inline]
-fn push_buf(out: &mut Vec<u8>, buf: &[u8; NUM_BUF], len: usize) {
-    out.extend_from_slice(buf);
-    out.truncate(out.len() - (NUM_BUF - len));
+fn push_with(out: &mut Vec<u8>, write: impl FnOnce(&mut [u8; NUM_BUF]) -> usize) {
+    let start = out.len();
+    out.extend_from_slice(&[0u8; NUM_BUF]);
+    let len = match out
+        .get_mut(start..start + NUM_BUF)
+        .and_then(|s| <&mut [u8; NUM_BUF]>::try_from(s).ok())
+    {
+        Some(buf) => write(buf),
+        None => 0,
+    };
+    out.truncate(start + len);
 }
 
 #[inline]
 fn push_parts(out: &mut Vec<u8>, neg: bool, int: u64, frac: u64, decimals: usize) {
-    let mut buf = [0u8; NUM_BUF];
-    let mut pos = 0;
-    if neg && (int != 0 || frac != 0) {
-        buf[0] = b'-';
-        pos = 1;
-    }
-    let nd = digit_count(int);
-    write_digits(&mut buf[pos..pos + nd], int);
-    pos += nd;
-    if decimals > 0 {
-        buf[pos] = b'.';
-        pos += 1;
-        write_digits(&mut buf[pos..pos + decimals], frac);
-        pos += decimals;
-    }
-    push_buf(out, &buf, pos);
+    push_with(out, |buf| {
+        let mut pos = 0;
+        if neg && (int != 0 || frac != 0) {
+            buf[0] = b'-';
+            pos = 1;
+        }
+        let nd = digit_count(int);
+        write_digits(&mut buf[pos..pos + nd], int);
+        pos += nd;
+        if decimals > 0 {
+            buf[pos] = b'.';
+            pos += 1;
+            write_digits(&mut buf[pos..pos + decimals], frac);
+            pos += decimals;
+        }
+        pos
+    });
 }
 
 #[cold]
@@ -150,7 +179,9 @@ fn push_fallback(out: &mut Vec<u8>, x: f64, decimals: usize) {
     // Writing to a Vec cannot fail.
     let _ = write!(out, "{x:.decimals$}");
     // The same sign rule as the fast path: no "-0.000".
-    if out[start..].first() == Some(&b'-') && out[start + 1..].iter().all(|&b| b == b'0' || b == b'.') {
+    if out[start..].first() == Some(&b'-')
+        && out[start + 1..].iter().all(|&b| b == b'0' || b == b'.')
+    {
         out.remove(start);
     }
 }
@@ -201,12 +232,13 @@ pub fn push_angle(out: &mut Vec<u8>, x: f64, decimals: usize) {
 /// ```
 #[inline]
 pub fn push_i64(out: &mut Vec<u8>, v: i64) {
-    let mut buf = [0u8; NUM_BUF];
-    let pos = usize::from(v < 0);
-    buf[0] = b'-';
-    let nd = digit_count(v.unsigned_abs());
-    write_digits(&mut buf[pos..pos + nd], v.unsigned_abs());
-    push_buf(out, &buf, pos + nd);
+    push_with(out, |buf| {
+        let pos = usize::from(v < 0);
+        buf[0] = b'-';
+        let nd = digit_count(v.unsigned_abs());
+        write_digits(&mut buf[pos..pos + nd], v.unsigned_abs());
+        pos + nd
+    });
 }
 
 /// `x` as a string with `decimals` digits (convenience over [`push_fixed`]).
@@ -237,27 +269,55 @@ mod tests {
     }
 
     fn runner(cases: u32) -> TestRunner {
-        let config = Config { cases, failure_persistence: None, ..Config::default() };
+        let config = Config {
+            cases,
+            failure_persistence: None,
+            ..Config::default()
+        };
         // Fixed seed: the same cases on every run.
-        TestRunner::new_with_rng(
-            config,
-            TestRng::from_seed(RngAlgorithm::ChaCha, &[7u8; 32]),
-        )
+        TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[7u8; 32]))
     }
 
     #[test]
     fn edge_values() {
         let cases = [
-            0.0, -0.0, 1e-300, -1e-300, 5e-324, 0.5, 1.5, 2.5, -2.5, 0.0078125, 0.125, 0.375,
-            0.9999995, 0.99999949999, 9.9999995, 359.9999995, 1e12 - 1e-4, -1e12 + 1e-4,
-            123456789.123456789, 4503599627370495.5, 9007199254740993.0, 1.8e19, 2e19,
-            f64::MAX, f64::MIN_POSITIVE, f64::INFINITY, f64::NEG_INFINITY,
+            0.0,
+            -0.0,
+            1e-300,
+            -1e-300,
+            5e-324,
+            0.5,
+            1.5,
+            2.5,
+            -2.5,
+            0.0078125,
+            0.125,
+            0.375,
+            0.9999995,
+            0.99999949999,
+            9.9999995,
+            359.9999995,
+            1e12 - 1e-4,
+            -1e12 + 1e-4,
+            123456789.123456789,
+            4503599627370495.5,
+            9007199254740993.0,
+            1.8e19,
+            2e19,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
         ];
         for &x in &cases {
             for d in [0, 1, 2, 3, 6, 9, 12] {
                 let mut out = Vec::new();
                 push_fixed(&mut out, x, d);
-                assert_eq!(String::from_utf8(out).unwrap(), expected(x, d), "x = {x:e}, d = {d}");
+                assert_eq!(
+                    String::from_utf8(out).unwrap(),
+                    expected(x, d),
+                    "x = {x:e}, d = {d}"
+                );
             }
         }
         let mut out = Vec::new();
@@ -287,7 +347,9 @@ mod tests {
         // subnormals and exact binary fractions.
         let strat = (any::<u64>(), prop_oneof![Just(3usize), Just(6usize)])
             .prop_map(|(b, d)| (f64::from_bits(b), d))
-            .prop_filter("finite, |x| < 1e12", |(x, _)| x.is_finite() && x.abs() < 1e12);
+            .prop_filter("finite, |x| < 1e12", |(x, _)| {
+                x.is_finite() && x.abs() < 1e12
+            });
         runner(4000)
             .run(&strat, |(x, d)| {
                 let mut out = Vec::new();

@@ -19,6 +19,7 @@
 
 use crate::num::{push_angle, push_fixed, push_i64};
 use magfix::RowResult;
+use magfix::core::QcFlags;
 use std::io::{self, Seek, Write};
 use std::path::{Path, PathBuf};
 
@@ -80,13 +81,15 @@ fn push_opt_angle(out: &mut Vec<u8>, v: Option<f64>) {
 /// use magfix::{correct_group, CorrectOptions, Method};
 /// use magfix::core::{Sample, SurveyRecord, Vector3};
 /// let rec = SurveyRecord { row: 0, station: None, md: None,
-///     sample: Sample::new(Vector3::new(0.0, 0.0, 1.0), Vector3::new(20_000.0, 0.0, 40_000.0)) };
+///     sample: Sample::new(Vector3::new(0.0, -0.5, 0.75f64.sqrt()), Vector3::new(0.0, 20_000.0, 40_000.0)) };
 /// let out = correct_group("", &[rec], &CorrectOptions { method: Method::None, ..Default::default() })?;
 /// let mut line = Vec::new();
 /// magfix_cli::output::push_row(&mut line, b"x", &out.rows[0], b',');
+/// // Inclination 30°, heading north, toolface 0; no reference: no true
+/// // azimuth and an empty qc cell; no screening: an empty cluster cell.
 /// assert_eq!(
 ///     String::from_utf8(line).unwrap(),
-///     "x,0.000000,,,,,0.000000,20000.000,0.000,40000.000,1.000000,44721.360,63.434949,false,,\n"
+///     "x,30.000000,0.000000,0.000000,,,0.000000,0.000,20000.000,40000.000,1.000000,44721.360,33.434949,false,,\n"
 /// );
 /// # Ok::<(), magfix::PipelineError>(())
 /// ```
@@ -128,27 +131,48 @@ pub fn push_row(out: &mut Vec<u8>, raw: &[u8], r: &RowResult, d: u8) {
     out.push(b'\n');
 }
 
+/// The text of the QC checks alone (`QcFlags`' display: `pass` or the
+/// failed checks in the fixed order `g_total;b_total;dip`), without
+/// formatting machinery or allocation.
 #[inline]
-fn push_qc(out: &mut Vec<u8>, r: &RowResult, d: u8) {
-    let q = &r.qc;
-    if q.notes.is_empty() {
-        match &q.checks {
-            None => return,
-            Some(c) if c.is_pass() => {
-                out.extend_from_slice(b"pass");
-                return;
-            }
-            _ => {}
-        }
+fn checks_text(c: &QcFlags) -> &'static str {
+    match (c.g_total, c.b_total, c.dip) {
+        (false, false, false) => "pass",
+        (true, false, false) => "g_total",
+        (false, true, false) => "b_total",
+        (false, false, true) => "dip",
+        (true, true, false) => "g_total;b_total",
+        (true, false, true) => "g_total;dip",
+        (false, true, true) => "b_total;dip",
+        (true, true, true) => "g_total;b_total;dip",
     }
-    let text = q.to_string();
-    if text.bytes().any(|b| b == d || b == b'"' || b == b'\n' || b == b'\r') {
+}
+
+#[inline]
+fn push_text_cell(out: &mut Vec<u8>, text: &str, d: u8) {
+    if text
+        .bytes()
+        .any(|b| b == d || b == b'"' || b == b'\n' || b == b'\r')
+    {
         out.push(b'"');
         out.extend_from_slice(text.replace('"', "\"\"").as_bytes());
         out.push(b'"');
     } else {
         out.extend_from_slice(text.as_bytes());
     }
+}
+
+#[inline]
+fn push_qc(out: &mut Vec<u8>, r: &RowResult, d: u8) {
+    let q = &r.qc;
+    if q.notes.is_empty() {
+        // The common case: the checks alone (or nothing without a reference).
+        if let Some(c) = &q.checks {
+            push_text_cell(out, checks_text(c), d);
+        }
+        return;
+    }
+    push_text_cell(out, &q.to_string(), d);
 }
 
 /// Where output goes: standard output, or a temporary file beside the
@@ -192,8 +216,14 @@ impl Sink {
                     Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
                     _ => PathBuf::from("."),
                 };
-                let tmp = tempfile::Builder::new().prefix(".magfix-").suffix(".tmp").tempfile_in(&dir)?;
-                Ok(Sink::File { tmp, target: p.to_path_buf() })
+                let tmp = tempfile::Builder::new()
+                    .prefix(".magfix-")
+                    .suffix(".tmp")
+                    .tempfile_in(&dir)?;
+                Ok(Sink::File {
+                    tmp,
+                    target: p.to_path_buf(),
+                })
             }
         }
     }
@@ -291,4 +321,26 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     let mut s = Sink::create(Some(path))?;
     s.write_all(bytes)?;
     s.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use magfix::{RowNotes, RowQc};
+
+    #[test]
+    fn fast_qc_text_is_the_display() {
+        for bits in 0..8u8 {
+            let c = QcFlags {
+                g_total: bits & 1 != 0,
+                b_total: bits & 2 != 0,
+                dip: bits & 4 != 0,
+            };
+            let q = RowQc {
+                checks: Some(c),
+                notes: RowNotes::default(),
+            };
+            assert_eq!(checks_text(&c), q.to_string());
+        }
+    }
 }

@@ -1,7 +1,7 @@
 //! The reference field from the command line, and `magfix reference`.
 
 use crate::args::{ModelArg, RefFormat, ReferenceArgs, ReferenceCmdArgs};
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::Reference;
 use magfix::geomag::{self, FieldElements, GeodeticPoint, Model};
 
@@ -37,7 +37,13 @@ fn model_for(arg: Option<ModelArg>, year: f64) -> Model {
 }
 
 /// Evaluates a geomagnetic model at a place and date.
-fn model_field(lat: f64, lon: f64, date: &str, altitude_m: f64, model: Option<ModelArg>) -> Result<FieldElements> {
+fn model_field(
+    lat: f64,
+    lon: f64,
+    date: &str,
+    altitude_m: f64,
+    model: Option<ModelArg>,
+) -> Result<FieldElements> {
     let year = decimal_year(date)?;
     let model = model_for(model, year);
     geomag::field(model, GeodeticPoint::new(lat, lon, altitude_m), year)
@@ -66,13 +72,20 @@ pub fn resolve(a: &ReferenceArgs) -> Result<Option<(Reference, String)>> {
         }
         (None, None, None, None, None) => {
             if a.declination_deg.is_some() || a.grid_convergence_deg.is_some() {
-                bail!("--declination-deg and --grid-convergence-deg need a reference field: give --field-nt F --dip-deg D, or --lat --lon --date");
+                bail!(
+                    "--declination-deg and --grid-convergence-deg need a reference field: give --field-nt F --dip-deg D, or --lat --lon --date"
+                );
             }
             return Ok(None);
         }
-        _ => bail!("give the reference either as --field-nt F --dip-deg D, or as --lat --lon --date (not both, and not in part)"),
+        _ => bail!(
+            "give the reference either as --field-nt F --dip-deg D, or as --lat --lon --date (not both, and not in part)"
+        ),
     };
-    for (name, v) in [("--declination-deg", a.declination_deg), ("--grid-convergence-deg", a.grid_convergence_deg)] {
+    for (name, v) in [
+        ("--declination-deg", a.declination_deg),
+        ("--grid-convergence-deg", a.grid_convergence_deg),
+    ] {
         if v.is_some_and(|v| !v.is_finite()) {
             bail!("{name} must be a finite number of degrees");
         }
@@ -128,17 +141,29 @@ pub fn command(a: &ReferenceCmdArgs) -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&j)?);
         }
         RefFormat::Text => {
-            println!("model        {} (decimal year {:.4})", fe.model, fe.decimal_year);
-            println!("location     lat {}°, lon {}°, {} m above the WGS84 ellipsoid, {}", a.lat, a.lon, a.altitude_m, a.date);
+            println!(
+                "model        {} (decimal year {:.4})",
+                fe.model, fe.decimal_year
+            );
+            println!(
+                "location     lat {}°, lon {}°, {} m above the WGS84 ellipsoid, {}",
+                a.lat, a.lon, a.altitude_m, a.date
+            );
             println!("total        {:>12.1} nT", fe.total_nt);
             println!("dip          {:>12.4} °   (positive down)", fe.dip_deg);
-            println!("declination  {:>12.4} °   (positive east)", fe.declination_deg);
+            println!(
+                "declination  {:>12.4} °   (positive east)",
+                fe.declination_deg
+            );
             println!("horizontal   {:>12.1} nT", fe.horizontal_nt);
             println!("north        {:>12.1} nT", fe.north_nt);
             println!("east         {:>12.1} nT", fe.east_nt);
             println!("down         {:>12.1} nT", fe.down_nt);
             println!();
-            println!("use: --field-nt {:.1} --dip-deg {:.4} --declination-deg {:.4}", fe.total_nt, fe.dip_deg, fe.declination_deg);
+            println!(
+                "use: --field-nt {:.1} --dip-deg {:.4} --declination-deg {:.4}",
+                fe.total_nt, fe.dip_deg, fe.declination_deg
+            );
         }
     }
     Ok(())

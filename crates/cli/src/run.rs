@@ -11,7 +11,7 @@
 //! after its batch was written, the file is read again whole if the input can
 //! be reopened and the output rewound (a file read into a file); otherwise
 //! the run stops with [`InputError::GroupReappears`]. Files smaller than the
-//! first batch (64 MiB) are always read whole, so this only matters for
+//! first batch (16 MiB) are always read whole, so this only matters for
 //! large inputs.
 //!
 //! ```
@@ -33,10 +33,11 @@
 //! ```
 
 use crate::input::{
-    Batch, InputError, Mode, ReadOptions, SurveyReader, DEFAULT_BATCH_BYTES, DEFAULT_FIRST_BATCH_BYTES,
+    Batch, DEFAULT_BATCH_BYTES, DEFAULT_FIRST_BATCH_BYTES, InputError, Mode, ReadOptions,
+    SurveyReader,
 };
-use crate::output::{header_line, push_row, Sink, ADDED_COLUMNS};
-use magfix::{correct_group, CorrectOptions, GroupOutcome, GroupSummary, PipelineError};
+use crate::output::{ADDED_COLUMNS, Sink, header_line, push_row};
+use magfix::{CorrectOptions, GroupOutcome, GroupSummary, PipelineError, correct_group};
 use rayon::prelude::*;
 use std::io::{self, Read, Write};
 use std::path::PathBuf;
@@ -149,15 +150,17 @@ pub enum RunError {
     #[error(transparent)]
     Input(#[from] InputError),
     /// A group could not be corrected.
-    #[error("{}", pipeline_message(.line, .source))]
+    #[error("{}", pipeline_message(.line, .error))]
     Pipeline {
         /// Line of the row concerned, when the error names one.
         line: Option<u64>,
-        /// The pipeline's error.
-        source: PipelineError,
+        /// The pipeline's error (its message is part of this one's).
+        error: PipelineError,
     },
     /// An input column has the name of an added column.
-    #[error("column '{name}' (field {field}) has the name of a column magfix adds to the output; rename or remove it (is this file already a magfix output?)")]
+    #[error(
+        "column '{name}' (field {field}) has the name of a column magfix adds to the output; rename or remove it (is this file already a magfix output?)"
+    )]
     ColumnClash {
         /// The column name.
         name: String,
@@ -165,7 +168,9 @@ pub enum RunError {
         field: usize,
     },
     /// The pipeline returned a different number of rows than records.
-    #[error("internal error: group '{group}' has {records} records but the correction returned {rows} rows")]
+    #[error(
+        "internal error: group '{group}' has {records} records but the correction returned {rows} rows"
+    )]
     RowCount {
         /// Group label.
         group: String,
@@ -175,10 +180,10 @@ pub enum RunError {
         rows: usize,
     },
     /// Writing the output.
-    #[error("cannot write the output: {0}")]
+    #[error("cannot write the output")]
     Write(#[source] io::Error),
     /// Opening the input.
-    #[error("cannot open: {0}")]
+    #[error("cannot open")]
     Open(#[source] io::Error),
 }
 
@@ -219,23 +224,37 @@ fn run_once(
     mode: Mode,
 ) -> Result<RunOutput, RunError> {
     let src = input.open().map_err(RunError::Open)?;
-    let mut reader = SurveyReader::new(src, ReadOptions { mode, ..opts.read.clone() })?;
+    let mut reader = SurveyReader::new(
+        src,
+        ReadOptions {
+            mode,
+            ..opts.read.clone()
+        },
+    )?;
     let header = reader.header();
     if opts.write_rows {
         for (i, n) in header.names.iter().enumerate() {
             if ADDED_COLUMNS.iter().any(|c| c.eq_ignore_ascii_case(n)) {
-                return Err(RunError::ColumnClash { name: n.clone(), field: i + 1 });
+                return Err(RunError::ColumnClash {
+                    name: n.clone(),
+                    field: i + 1,
+                });
             }
         }
-        sink.write_all(&header_line(&header.raw, opts.read.delimiter)).map_err(RunError::Write)?;
+        sink.write_all(&header_line(&header.raw, opts.read.delimiter))
+            .map_err(RunError::Write)?;
     }
     let mut out = RunOutput::default();
+    let mut chunks = Vec::new();
     let mut next = reader.next_batch()?;
     while let Some(batch) = next {
-        let (read, done) =
-            rayon::join(|| reader.next_batch(), || process(&batch, sink, opts, &mut out));
+        let (read, done) = rayon::join(
+            || reader.next_batch(),
+            || process(&batch, sink, opts, &mut out, &mut chunks),
+        );
         done?;
         next = read?;
+        reader.recycle(batch);
     }
     Ok(out)
 }
@@ -244,8 +263,11 @@ fn run_once(
 ///
 /// Errors name the line of the row concerned.
 pub fn correct_batch(batch: &Batch, opts: &CorrectOptions) -> Result<Vec<GroupOutcome>, RunError> {
-    let results: Vec<Result<GroupOutcome, PipelineError>> =
-        batch.groups.par_iter().map(|g| correct_group(&g.label, &g.records, opts)).collect();
+    let results: Vec<Result<GroupOutcome, PipelineError>> = batch
+        .groups
+        .par_iter()
+        .map(|g| correct_group(&g.label, &g.records, opts))
+        .collect();
     let mut outcomes = Vec::with_capacity(results.len());
     for (g, r) in batch.groups.iter().zip(results) {
         let o = r.map_err(|e| {
@@ -253,7 +275,7 @@ pub fn correct_batch(batch: &Batch, opts: &CorrectOptions) -> Result<Vec<GroupOu
                 PipelineError::BadRecord { row, .. } => batch.line_of_row(*row),
                 _ => None,
             };
-            RunError::Pipeline { line, source: e }
+            RunError::Pipeline { line, error: e }
         })?;
         if o.rows.len() != g.records.len() {
             return Err(RunError::RowCount {
@@ -270,42 +292,82 @@ pub fn correct_batch(batch: &Batch, opts: &CorrectOptions) -> Result<Vec<GroupOu
 /// Formats the output rows of a batch, in input order, as chunks of bytes
 /// (formatted in parallel). `outcomes` must come from [`correct_batch`] on
 /// the same batch.
-pub fn format_batch(batch: &Batch, outcomes: &[GroupOutcome], delimiter: u8, drop_noise: bool) -> Vec<Vec<u8>> {
+pub fn format_batch(
+    batch: &Batch,
+    outcomes: &[GroupOutcome],
+    delimiter: u8,
+    drop_noise: bool,
+) -> Vec<Vec<u8>> {
+    let mut chunks = Vec::new();
+    let n = format_batch_into(batch, outcomes, delimiter, drop_noise, &mut chunks);
+    chunks.truncate(n);
+    chunks
+}
+
+/// Like [`format_batch`], reusing the buffers of `chunks` (grown as needed);
+/// returns how many of them hold this batch's rows.
+pub fn format_batch_into(
+    batch: &Batch,
+    outcomes: &[GroupOutcome],
+    delimiter: u8,
+    drop_noise: bool,
+    chunks: &mut Vec<Vec<u8>>,
+) -> usize {
     let n = batch.len();
-    let chunks = n.div_ceil(FORMAT_CHUNK);
-    (0..chunks)
-        .into_par_iter()
-        .map(|c| {
+    let used = n.div_ceil(FORMAT_CHUNK);
+    if chunks.len() < used {
+        chunks.resize_with(used, Vec::new);
+    }
+    chunks[..used]
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(c, buf)| {
             let lo = c * FORMAT_CHUNK;
             let hi = (lo + FORMAT_CHUNK).min(n);
-            let mut buf = Vec::with_capacity((hi - lo) * 256);
+            buf.clear();
+            buf.reserve((hi - lo) * 256);
             for i in lo..hi {
                 let (g, k) = batch.row_group(i);
                 let r = &outcomes[g].rows[k];
                 if drop_noise && r.noise {
                     continue;
                 }
-                push_row(&mut buf, batch.raw_row(i), r, delimiter);
+                push_row(buf, batch.raw_row(i), r, delimiter);
             }
-            buf
-        })
-        .collect()
+        });
+    used
 }
 
-fn process(batch: &Batch, sink: &mut Sink, opts: &RunOptions, out: &mut RunOutput) -> Result<(), RunError> {
+fn process(
+    batch: &Batch,
+    sink: &mut Sink,
+    opts: &RunOptions,
+    out: &mut RunOutput,
+    chunks: &mut Vec<Vec<u8>>,
+) -> Result<(), RunError> {
     let outcomes = correct_batch(batch, &opts.correct)?;
     out.rows += batch.len();
     if opts.write_rows {
-        let chunks = format_batch(batch, &outcomes, opts.read.delimiter, opts.drop_noise);
-        for c in &chunks {
+        let used = format_batch_into(
+            batch,
+            &outcomes,
+            opts.read.delimiter,
+            opts.drop_noise,
+            chunks,
+        );
+        for c in &chunks[..used] {
             sink.write_all(c).map_err(RunError::Write)?;
         }
         out.rows_written += if opts.drop_noise {
-            outcomes.iter().map(|o| o.rows.iter().filter(|r| !r.noise).count()).sum()
+            outcomes
+                .iter()
+                .map(|o| o.rows.iter().filter(|r| !r.noise).count())
+                .sum()
         } else {
             batch.len()
         };
     }
-    out.summaries.extend(outcomes.into_iter().map(|o| o.summary));
+    out.summaries
+        .extend(outcomes.into_iter().map(|o| o.summary));
     Ok(())
 }

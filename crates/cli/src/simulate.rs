@@ -5,7 +5,8 @@ use crate::args::{SimCommonArgs, SimErrorArgs, SimRotationArgs, SimWellArgs, Sim
 use anyhow::{Context, Result};
 use magfix::core::{GUnit, Reference};
 use magfix::simulate::{
-    simulate_rotation, simulate_well, Disturbance, ErrorSpec, HardIronSpec, RotationSpec, Simulation, WellSpec,
+    Disturbance, ErrorSpec, HardIronSpec, RotationSpec, Simulation, WellSpec, simulate_rotation,
+    simulate_well,
 };
 use magfix_cli::num::{push_angle, push_fixed};
 use magfix_cli::output::Sink;
@@ -82,7 +83,11 @@ fn readings_csv(sim: &Simulation, g_unit: GUnit, well: bool) -> Vec<u8> {
 /// The truth CSV, row by row with the readings.
 fn truth_csv(sim: &Simulation, well: bool) -> Vec<u8> {
     let mut out = Vec::with_capacity(sim.rows.len() * 110);
-    out.extend_from_slice(if well { b"group,station,md" } else { b"group,station,sample" });
+    out.extend_from_slice(if well {
+        b"group,station,md"
+    } else {
+        b"group,station,sample"
+    });
     out.extend_from_slice(
         b",inc_deg,azi_deg,gtf_deg,outlier,kind,azi_noise_only_deg,offset_x_nt,offset_y_nt,offset_z_nt\n",
     );
@@ -103,7 +108,11 @@ fn truth_csv(sim: &Simulation, well: bool) -> Vec<u8> {
         out.push(b',');
         push_angle(&mut out, t.attitude.gtf_deg, 6);
         out.push(b',');
-        out.extend_from_slice(if t.kind == magfix::simulate::OutlierKind::None { b"false" } else { b"true" });
+        out.extend_from_slice(if t.kind == magfix::simulate::OutlierKind::None {
+            b"false"
+        } else {
+            b"true"
+        });
         out.push(b',');
         out.extend_from_slice(t.kind.as_str().as_bytes());
         out.push(b',');
@@ -129,18 +138,22 @@ fn write(sim: &Simulation, c: &SimCommonArgs, well: bool) -> Result<()> {
     let mut pending = Vec::new();
     if let Some(p) = &c.truth {
         let mut s = create(p)?;
-        s.write_all(&truth_csv(sim, well)).with_context(|| format!("cannot write {}", p.display()))?;
+        s.write_all(&truth_csv(sim, well))
+            .with_context(|| format!("cannot write {}", p.display()))?;
         pending.push((s, p.display().to_string()));
     }
     if let Some(p) = &c.params {
         let mut s = create(p)?;
-        let mut j = serde_json::to_vec_pretty(&sim.params).context("cannot encode the parameters")?;
+        let mut j =
+            serde_json::to_vec_pretty(&sim.params).context("cannot encode the parameters")?;
         j.push(b'\n');
-        s.write_all(&j).with_context(|| format!("cannot write {}", p.display()))?;
+        s.write_all(&j)
+            .with_context(|| format!("cannot write {}", p.display()))?;
         pending.push((s, p.display().to_string()));
     }
     let mut s = Sink::create(c.output.as_deref()).context("cannot create the output")?;
-    s.write_all(&readings_csv(sim, c.g_unit, well)).context("cannot write the readings")?;
+    s.write_all(&readings_csv(sim, c.g_unit, well))
+        .context("cannot write the readings")?;
     s.finish().context("cannot write the readings")?;
     for (s, name) in pending {
         s.finish().with_context(|| format!("cannot write {name}"))?;

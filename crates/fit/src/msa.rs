@@ -4,15 +4,29 @@
 //! # Model
 //!
 //! The project's interference model is `B_meas = S (B_true + b) + n` with
-//! `S = diag(sx, sy, sz)` here, so the corrected field of station *i* is
 //!
 //! ```text
-//! B_i = diag(s)⁻¹ B_meas,i − b
+//!     ⎡ sx   sxy  0  ⎤
+//! S = ⎢ sxy  sy   0  ⎥        (sxy = 0 unless the model has the cross term)
+//!     ⎣ 0    0    sz ⎦
+//! ```
+//!
+//! so the corrected field of station *i* is
+//!
+//! ```text
+//! B_i = S⁻¹ B_meas,i − b
 //! ```
 //!
 //! exactly [`Interference::remove`]. [`MsaTerms::Biases`] estimates
-//! `b = (bx, by, bz)` (nT) with `s = 1`; [`MsaTerms::BiasesAndScales`] also
-//! estimates `s = (sx, sy, sz)` (dimensionless, near 1).
+//! `b = (bx, by, bz)` (nT) with `S = I`; [`MsaTerms::BiasesAndScales`] also
+//! estimates `s = (sx, sy, sz)` (dimensionless, near 1) with `S = diag(s)`;
+//! [`MsaTerms::BiasesScalesCross`] also the symmetric cross-axial coupling
+//! `sxy` (dimensionless, near 0), the seven terms of [`ALL_TERM_NAMES`].
+//! `S` must stay positive definite (positive scales, `sx sy > sxy²`); a
+//! solve that leaves that range is an error. `S` is symmetric: an
+//! antisymmetric x–y part is a rotation of the magnetometer about the tool
+//! axis against the accelerometers (a toolface misalignment), a different
+//! error that this model does not contain.
 //!
 //! # Objective
 //!
@@ -57,18 +71,63 @@
 //! # Estimability
 //!
 //! * **Station count**: at least [`MsaOptions::min_stations`] (default
-//!   `2p + 4` for `p` parameters: 10 for biases, 16 with scales) stations in
+//!   `2p + 4` for `p` parameters: 10 for biases, 16 with scales, 18 with
+//!   scales and cross term) stations in
 //!   the solve. That leaves `2N − p ≥ 3p + 8` degrees of freedom, so `s` is
 //!   known to ≤ 17 % (`1/√(2·dof)`) and the median of the residuals used to
 //!   screen outliers is taken over at least 10 stations. Fewer is an error.
-//! * **Radial terms** (bx, by, and sx, sy): only when the largest gap
+//! * **Radial terms** (bx, by, sx, sy and sxy): only when the largest gap
 //!   between the toolfaces of the stations is ≤ [`MsaOptions::max_toolface_gap_deg`]
 //!   (100°, the practice of open MSA codes): a constant cross-axial offset is
 //!   separated from the earth field only by rotating the tool. Otherwise
-//!   they are fixed (0 nT, scale 1) and reported as [`Estimability::No`].
-//!   The toolface is the gravity toolface, or the magnetic toolface for
-//!   stations below [`MsaOptions::low_inc_deg`] where gravity toolface is
-//!   undefined.
+//!   they are fixed (0 nT, scale 1, sxy 0) and reported as
+//!   [`Estimability::No`]. The toolface is the gravity toolface, or the
+//!   magnetic toolface for stations below [`MsaOptions::low_inc_deg`] where
+//!   gravity toolface is undefined.
+//! * **Cross-axial coupling** (sxy) in detail. On the tool axes the
+//!   cross-axial parts of gravity and of the earth field rotate with
+//!   toolface `T`: `(Gx, Gy) = −g sin I (sin T, cos T)` and `(Bx, By) =
+//!   (P sin T + Q cos T, P cos T − Q sin T)` with `P = Bh cos I cos A − Bv
+//!   sin I`, `Q = Bh sin A` fixed by the attitude. To first order an `S − I`
+//!   moves Bv by `ĝ·(S − I)B`, and
+//!
+//!   ```text
+//!   bx Gx + by Gy              ∝ sin I (bx sin T + by cos T)      1st harmonic
+//!   (sx + sy)/2 (Gx Bx + Gy By) ∝ sin I P                          no T
+//!   (sx − sy)/2 (Gx Bx − Gy By) ∝ sin I (Q sin 2T − P cos 2T)      2nd harmonic
+//!   sxy (Gx By + Gy Bx)         ∝ sin I (P sin 2T + Q cos 2T)      2nd harmonic
+//!   ```
+//!
+//!   (Bh likewise, through the cross-axial part of ĥ, which rotates the
+//!   same way and carries the signal in a vertical hole, against magnetic
+//!   toolface). The radial biases are the first harmonic of toolface; the
+//!   anisotropic x–y scale (sx − sy) and sxy are the two quadratures of the
+//!   second harmonic, with amplitude `sxy·B⊥`, `B⊥ = √(P² + Q²) = √(F² −
+//!   Bz²)` the cross-axial field, so they need toolface spread just as bx,
+//!   by do and vanish for a tool along the field. A gap ≤ 100° covers ≥ 260°
+//!   of `T`, > 520° of `2T`: both harmonics are sampled over a full period
+//!   and are separated from one another and from the toolface-free earth
+//!   field (the second harmonic would tolerate gaps up to ~180°; sxy is
+//!   gated with sx, sy, its partner in the second harmonic, for one
+//!   consistent rule). Measured on a 150-station build-and-turn well with
+//!   random toolface (2° → 70°, 25 nT noise): VIF(sxy) = 1.0, σ(sxy) ≈ 7e-5
+//!   (≈ σ / (B⊥ √N)), so a 0.004 coupling (~120 nT on a 30 000 nT
+//!   cross-axial field) is resolved 50×. Without toolface spread it is held
+//!   at 0 and reported [`Estimability::No`].
+//! * **z-row cross terms** (sxz = S_xz = S_zx, syz; not modelled). sxz adds
+//!   `sxz Bz` to Bx (a constant at one attitude: the signature of a radial
+//!   bias `sxz Bz`, ~40 nT per 0.001 at Bz = 40 000 nT) and `sxz Bx` to Bz (the
+//!   first harmonic of toolface in the axial channel). Both are first
+//!   harmonics of toolface in (Bv, Bh), like bx, by: they need the same
+//!   toolface spread and are separated from bx, by only by the different
+//!   mix of the Bv and Bh channels and by the variation of Bz along the
+//!   well. They are observable but correlated with the radial biases: with
+//!   random toolface, VIF(sxz, syz) ≈ 5–8 on 150-station build-and-turn
+//!   wells (2° → 70°; VIF 4.5 even at a single attitude), ≈ 1–2 on wells
+//!   reaching horizontal, and σ(bx, by) grows 2.4× (2.5 → 6 nT) when they
+//!   are added; with toolface in a 60° sector VIF 35–100. So a full
+//!   symmetric S is estimable from a well with good toolface spread, at
+//!   the price of the radial-bias precision; it is left out here.
 //! * **Axial terms** (bz, sz): the sensitivity of a station's (Bv, Bh)
 //!   residual to bz is `c_i = √(ĝ_z² + ĥ_z²) = √(1 − sin²I sin²A)` (nT per
 //!   nT); it vanishes for a horizontal tool pointing east–west. The
@@ -105,7 +164,7 @@
 //!
 //! ```
 //! use magfix_core::{forward, Interference, Matrix3, Reference, TrueAttitude, Vector3, G_STANDARD};
-//! use magfix_fit::msa::{msa, Estimability, MsaOptions, Station};
+//! use magfix_fit::msa::{msa, Estimability, MsaOptions, MsaTerms, Station};
 //!
 //! let reference = Reference::new(50_000.0, 72.0)?;
 //! let truth = Interference::new(Vector3::new(80.0, -60.0, 700.0), Matrix3::identity());
@@ -121,16 +180,41 @@
 //! assert_eq!(rep.bias[2].estimable, Estimability::Yes);
 //! assert!((rep.bias[2].value - 700.0).abs() < 1e-6);
 //! assert!((rep.bias[0].value - 80.0).abs() < 1e-6);
+//!
+//! // Soft iron with a symmetric x–y coupling, fitted with the 7-term model.
+//! let s = Matrix3::new(1.01, 0.004, 0.0, 0.004, 0.99, 0.0, 0.0, 0.0, 1.0);
+//! let truth = Interference::new(Vector3::new(80.0, -60.0, 700.0), s);
+//! let meas: Vec<Station> = stations.iter().enumerate()
+//!     .map(|(i, st)| {
+//!         // The true field of the same attitude, seen through the new S.
+//!         let i = i as f64;
+//!         let att = TrueAttitude { inc_deg: 20.0 + 1.5 * i, azi_deg: 10.0 + 3.0 * i, gtf_deg: 37.0 * i };
+//!         Station::new(st.g, truth.apply(&forward(&att, &reference, G_STANDARD).b))
+//!     })
+//!     .collect();
+//! let opts = MsaOptions { terms: MsaTerms::BiasesScalesCross, ..MsaOptions::default() };
+//! let rep = msa(&meas, &reference, &opts)?;
+//! let sxy = rep.cross.as_ref().ok_or("no cross term")?;
+//! assert_eq!(sxy.estimable, Estimability::Yes);
+//! assert!((sxy.value - 0.004).abs() < 1e-8);
+//! assert_eq!(rep.interference().soft_iron[(0, 1)], sxy.value);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::lm::{self, LeastSquaresProblem, LmOptions, Termination};
 use crate::FitError;
-use magfix_core::{attitude, Interference, Matrix3, Reference, Sample, SurveyRecord, Vector3};
+use crate::lm::{self, LeastSquaresProblem, LmOptions, Termination};
+use magfix_core::{Interference, Matrix3, Reference, Sample, SurveyRecord, Vector3, attitude};
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
 
 /// Which terms the MSA estimates.
+///
+/// ```
+/// use magfix_fit::msa::{MsaTerms, ALL_TERM_NAMES};
+/// // Parameters in the order of ALL_TERM_NAMES, the first `n_terms()` of it.
+/// assert_eq!(MsaTerms::BiasesScalesCross.n_terms(), 7);
+/// assert_eq!(ALL_TERM_NAMES[6], "sxy");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum MsaTerms {
     /// Hard-iron biases bx, by, bz (nT).
@@ -138,19 +222,49 @@ pub enum MsaTerms {
     Biases,
     /// Biases and per-axis scale factors sx, sy, sz.
     BiasesAndScales,
+    /// Biases, per-axis scale factors and the symmetric x–y cross-coupling
+    /// sxy: `S = [[sx, sxy, 0], [sxy, sy, 0], [0, 0, sz]]` (see the
+    /// [module documentation](self#estimability) for when sxy is observable).
+    BiasesScalesCross,
 }
 
 impl MsaTerms {
-    fn n_full(self) -> usize {
+    /// Number of parameters of the full model: 3, 6 or 7 (the first that
+    /// many of [`ALL_TERM_NAMES`]).
+    ///
+    /// ```
+    /// # use magfix_fit::msa::MsaTerms;
+    /// assert_eq!(MsaTerms::Biases.n_terms(), 3);
+    /// ```
+    pub fn n_terms(self) -> usize {
         match self {
             MsaTerms::Biases => 3,
             MsaTerms::BiasesAndScales => 6,
+            MsaTerms::BiasesScalesCross => 7,
         }
     }
 }
 
-/// Names of the six model terms, in parameter order.
+/// Names of the six bias and scale terms, in parameter order.
 pub const TERM_NAMES: [&str; 6] = ["bx", "by", "bz", "sx", "sy", "sz"];
+
+/// Names of all seven model terms, in parameter order: [`TERM_NAMES`] then
+/// the x–y cross-coupling `sxy`.
+pub const ALL_TERM_NAMES: [&str; NP] = ["bx", "by", "bz", "sx", "sy", "sz", "sxy"];
+
+/// Number of parameters of the largest model.
+const NP: usize = 7;
+/// Index of sxy in the parameter vector.
+const SXY: usize = 6;
+/// Neutral (no-interference) value of each parameter.
+const NEUTRAL: [f64; NP] = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0];
+
+/// Whether parameter `f` is an axial (z) term, observable without toolface
+/// spread.
+#[inline]
+fn is_axial(f: usize) -> bool {
+    f == 2 || f == 5
+}
 
 /// One survey station: the mean of its repeated samples and their count.
 ///
@@ -415,7 +529,8 @@ pub enum Estimability {
         /// Why, with the figure and its threshold.
         why: String,
     },
-    /// Not estimated (held at its neutral value: 0 nT or scale 1).
+    /// Not estimated (held at its neutral value: 0 nT, scale 1, cross
+    /// coupling 0).
     No {
         /// Why.
         why: String,
@@ -482,10 +597,14 @@ pub struct MsaReport {
     pub terms: MsaTerms,
     /// bx, by, bz (nT).
     pub bias: [Estimate; 3],
-    /// sx, sy, sz with [`MsaTerms::BiasesAndScales`].
+    /// sx, sy, sz with [`MsaTerms::BiasesAndScales`] and
+    /// [`MsaTerms::BiasesScalesCross`].
     pub scale: Option<[Estimate; 3]>,
+    /// The symmetric x–y cross-coupling sxy (dimensionless, near 0) with
+    /// [`MsaTerms::BiasesScalesCross`].
+    pub cross: Option<Estimate>,
     /// Names of the terms actually solved for, the order of `covariance`
-    /// and `correlation` (a subset of [`TERM_NAMES`]).
+    /// and `correlation` (a subset of [`ALL_TERM_NAMES`]).
     pub solved: Vec<&'static str>,
     /// Covariance of the solved terms (a-posteriori scaled); `None` when the
     /// normal matrix is singular.
@@ -522,7 +641,8 @@ pub struct MsaReport {
 }
 
 impl MsaReport {
-    /// The fitted correction as an [`Interference`] (`S = diag(s)`), every
+    /// The fitted correction as an [`Interference`] (`S = diag(s)`, plus
+    /// `S_xy = S_yx = sxy` with [`MsaTerms::BiasesScalesCross`]), every
     /// solved term applied whatever its estimability (check
     /// [`MsaReport::all_estimable`] first).
     ///
@@ -538,7 +658,30 @@ impl MsaReport {
             Some(s) => Vector3::new(s[0].value, s[1].value, s[2].value),
             None => Vector3::new(1.0, 1.0, 1.0),
         };
-        Interference::new(b, Matrix3::from_diagonal(&s))
+        let mut m = Matrix3::from_diagonal(&s);
+        if let Some(c) = &self.cross {
+            m[(0, 1)] = c.value;
+            m[(1, 0)] = c.value;
+        }
+        Interference::new(b, m)
+    }
+
+    /// Every term of the model in [`ALL_TERM_NAMES`] order: bias, then
+    /// scale and cross when the model has them.
+    ///
+    /// ```
+    /// # use magfix_fit::msa::*;
+    /// # fn f(rep: &MsaReport) {
+    /// for (name, e) in ALL_TERM_NAMES.iter().zip(rep.estimates()) {
+    ///     println!("{name} = {} ± {:?}", e.value, e.sigma);
+    /// }
+    /// # }
+    /// ```
+    pub fn estimates(&self) -> impl Iterator<Item = &Estimate> {
+        self.bias
+            .iter()
+            .chain(self.scale.iter().flatten())
+            .chain(self.cross.iter())
     }
 
     /// `true` when every term of the model is [`Estimability::Yes`].
@@ -550,13 +693,11 @@ impl MsaReport {
     /// # }
     /// ```
     pub fn all_estimable(&self) -> bool {
-        self.bias
-            .iter()
-            .chain(self.scale.iter().flatten())
-            .all(|e| e.estimable == Estimability::Yes)
+        self.estimates().all(|e| e.estimable == Estimability::Yes)
     }
 
-    /// The corrected field `diag(s)⁻¹ b_meas − b` of one reading.
+    /// The corrected field `S⁻¹ b_meas − b` of one reading (`S` as in
+    /// [`MsaReport::interference`]).
     ///
     /// ```
     /// # use magfix_fit::msa::*;
@@ -565,24 +706,35 @@ impl MsaReport {
     /// # }
     /// ```
     pub fn correct(&self, b_meas: &Vector3<f64>) -> Vector3<f64> {
-        let mut th = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0];
-        for (t, e) in th
-            .iter_mut()
-            .zip(self.bias.iter().chain(self.scale.iter().flatten()))
-        {
+        let mut th = NEUTRAL;
+        for (t, e) in th.iter_mut().zip(self.estimates()) {
             *t = e.value;
         }
         corrected(b_meas, &th)
     }
 }
 
+/// `S⁻¹ Bm` for the parameters `th` (the field before the bias is removed).
 #[inline]
-fn corrected(bm: &Vector3<f64>, th: &[f64; 6]) -> Vector3<f64> {
-    Vector3::new(
-        bm.x / th[3] - th[0],
-        bm.y / th[4] - th[1],
-        bm.z / th[5] - th[2],
-    )
+fn unscaled(bm: &Vector3<f64>, th: &[f64; NP]) -> Vector3<f64> {
+    let (sx, sy, sxy) = (th[3], th[4], th[SXY]);
+    if sxy == 0.0 {
+        // Diagonal S: exactly the operations of the scale-only model.
+        Vector3::new(bm.x / sx, bm.y / sy, bm.z / th[5])
+    } else {
+        let det = sx * sy - sxy * sxy;
+        Vector3::new(
+            (sy * bm.x - sxy * bm.y) / det,
+            (sx * bm.y - sxy * bm.x) / det,
+            bm.z / th[5],
+        )
+    }
+}
+
+/// The corrected field `S⁻¹ Bm − b`.
+#[inline]
+fn corrected(bm: &Vector3<f64>, th: &[f64; NP]) -> Vector3<f64> {
+    unscaled(bm, th) - Vector3::new(th[0], th[1], th[2])
 }
 
 /// A station ready for the solve.
@@ -607,13 +759,43 @@ struct MsaProblem<'a> {
     st: &'a [Prepared],
     used: &'a [usize],
     free: &'a [usize],
-    base: [f64; 6],
+    base: [f64; NP],
     v_ref: f64,
     h_ref: f64,
 }
 
+/// Derivative of the corrected field with respect to one parameter.
+enum Deriv {
+    /// Along one tool axis only: (axis, value).
+    Axis(usize, f64),
+    /// A general vector.
+    Vec(Vector3<f64>),
+}
+
+/// `∂(S⁻¹ Bm − b)/∂θ_f` at `th`, with `u = S⁻¹ Bm`: `−e_f` for a bias and
+/// `−S⁻¹ (∂S/∂θ_f) u` for a term of `S`.
+#[inline]
+fn deriv(f: usize, th: &[f64; NP], bm: &Vector3<f64>, u: &Vector3<f64>) -> Deriv {
+    let (sx, sy, sxy) = (th[3], th[4], th[SXY]);
+    let det = sx * sy - sxy * sxy;
+    // Columns of the x–y block of S⁻¹, times det.
+    let cx = Vector3::new(sy, -sxy, 0.0);
+    let cy = Vector3::new(-sxy, sx, 0.0);
+    match f {
+        0..=2 => Deriv::Axis(f, -1.0),
+        // Diagonal S (always so without the cross term): −Bm_a / s_a² e_a,
+        // the scale-only model's expression.
+        3..=5 if f == 5 || sxy == 0.0 => Deriv::Axis(f - 3, -bm[f - 3] / (th[f] * th[f])),
+        // ∂S/∂sx = e_x e_xᵀ, ∂S/∂sy = e_y e_yᵀ.
+        3 => Deriv::Vec(-cx * (u.x / det)),
+        4 => Deriv::Vec(-cy * (u.y / det)),
+        // ∂S/∂sxy = e_x e_yᵀ + e_y e_xᵀ.
+        _ => Deriv::Vec(-(cx * u.y + cy * u.x) / det),
+    }
+}
+
 impl MsaProblem<'_> {
-    fn full(&self, p: &DVector<f64>) -> [f64; 6] {
+    fn full(&self, p: &DVector<f64>) -> [f64; NP] {
         let mut th = self.base;
         for (k, &f) in self.free.iter().enumerate() {
             th[f] = p[k];
@@ -625,23 +807,26 @@ impl MsaProblem<'_> {
     #[inline]
     fn station(
         &self,
-        th: &[f64; 6],
+        th: &[f64; NP],
         s: &Prepared,
-        dv: &mut [f64; 6],
-        dh: &mut [f64; 6],
+        dv: &mut [f64; NP],
+        dh: &mut [f64; NP],
     ) -> (f64, f64) {
-        let b = corrected(&s.bm, th);
+        let u = unscaled(&s.bm, th);
+        let b = u - Vector3::new(th[0], th[1], th[2]);
         let (bv, bh, hhat) = vh(&s.ghat, &b);
         let sw = s.w.sqrt();
         for (k, &f) in self.free.iter().enumerate() {
-            // dB/dθ_f is −e_f for a bias, −Bm_a / s_a² e_a for a scale.
-            let (axis, d) = if f < 3 {
-                (f, -1.0)
-            } else {
-                (f - 3, -s.bm[f - 3] / (th[f] * th[f]))
-            };
-            dv[k] = sw * s.ghat[axis] * d;
-            dh[k] = sw * hhat[axis] * d;
+            match deriv(f, th, &s.bm, &u) {
+                Deriv::Axis(axis, d) => {
+                    dv[k] = sw * s.ghat[axis] * d;
+                    dh[k] = sw * hhat[axis] * d;
+                }
+                Deriv::Vec(d) => {
+                    dv[k] = sw * s.ghat.dot(&d);
+                    dh[k] = sw * hhat.dot(&d);
+                }
+            }
         }
         (sw * (bv - self.v_ref), sw * (bh - self.h_ref))
     }
@@ -661,7 +846,7 @@ impl LeastSquaresProblem for MsaProblem<'_> {
         j: &mut DMatrix<f64>,
     ) -> Result<(), FitError> {
         let th = self.full(p);
-        let (mut dv, mut dh) = ([0.0; 6], [0.0; 6]);
+        let (mut dv, mut dh) = ([0.0; NP], [0.0; NP]);
         for (i, &u) in self.used.iter().enumerate() {
             let (rv, rh) = self.station(&th, &self.st[u], &mut dv, &mut dh);
             r[2 * i] = rv;
@@ -681,9 +866,9 @@ impl LeastSquaresProblem for MsaProblem<'_> {
     ) -> Result<f64, FitError> {
         let th = self.full(p);
         let n = self.free.len();
-        let (mut dv, mut dh) = ([0.0; 6], [0.0; 6]);
-        let mut a = [[0.0; 6]; 6];
-        let mut g = [0.0; 6];
+        let (mut dv, mut dh) = ([0.0; NP], [0.0; NP]);
+        let mut a = [[0.0; NP]; NP];
+        let mut g = [0.0; NP];
         let mut ss = 0.0;
         for &u in self.used {
             let (rv, rh) = self.station(&th, &self.st[u], &mut dv, &mut dh);
@@ -773,7 +958,7 @@ pub fn msa(
     opts: &MsaOptions,
 ) -> Result<MsaReport, FitError> {
     validate(reference, opts)?;
-    let n_full = opts.terms.n_full();
+    let n_full = opts.terms.n_terms();
     let min_st = opts
         .min_stations
         .unwrap_or(2 * n_full + 4)
@@ -830,7 +1015,7 @@ pub fn msa(
 
     let (v_ref, h_ref) = (reference.bv_nt(), reference.bh_nt());
     let mut used: Vec<usize> = (0..n).collect();
-    let mut th = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0];
+    let mut th = NEUTRAL;
     let mut lm_iterations = 0;
     let mut rounds = 0;
     let mut rounds_converged = false;
@@ -845,11 +1030,11 @@ pub fn msa(
         gap = largest_gap_deg(&mut a);
         let radial = gap <= opts.max_toolface_gap_deg;
         free = (0..n_full)
-            .filter(|&f| radial || f % 3 == 2)
+            .filter(|&f| radial || is_axial(f))
             .collect::<Vec<_>>();
         for (f, t) in th.iter_mut().enumerate() {
             if !free.contains(&f) {
-                *t = if f < 3 { 0.0 } else { 1.0 };
+                *t = NEUTRAL[f];
             }
         }
         let problem = MsaProblem {
@@ -864,10 +1049,16 @@ pub fn msa(
         rep = lm::solve(&problem, p0, &opts.lm)?;
         lm_iterations += rep.iterations;
         th = problem.full(&rep.params);
-        if th[3..].iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        // S must stay positive definite: positive scales and, with the cross
+        // term, a positive x–y determinant.
+        let det_xy = th[3] * th[4] - th[SXY] * th[SXY];
+        if th[3..].iter().any(|s| !s.is_finite())
+            || th[3..6].iter().any(|s| *s <= 0.0)
+            || det_xy <= 0.0
+        {
             return Err(FitError::InvalidInput(format!(
                 "MSA scale factors left the physical range: {:?}",
-                &th[3..]
+                &th[3..n_full.max(3)]
             )));
         }
 
@@ -932,7 +1123,7 @@ pub fn msa(
     });
     let axial_sensitivity = (sc2 / sw).sqrt();
 
-    let mut est: Vec<Estimate> = Vec::with_capacity(6);
+    let mut est: Vec<Estimate> = Vec::with_capacity(NP);
     for (f, &value) in th.iter().enumerate().take(n_full) {
         let e = match free.iter().position(|&x| x == f) {
             None => Estimate {
@@ -943,7 +1134,11 @@ pub fn msa(
                         "largest toolface gap {gap:.1}° > {:.0}°: a radial term is not \
                          separable from the earth field without tool rotation; held at {}",
                         opts.max_toolface_gap_deg,
-                        if f < 3 { "0 nT" } else { "1" }
+                        match f {
+                            0..=2 => "0 nT",
+                            SXY => "0",
+                            _ => "1",
+                        }
                     ),
                 },
             },
@@ -953,7 +1148,7 @@ pub fn msa(
                     Estimability::PoorlyConditioned {
                         why: "normal matrix singular".into(),
                     }
-                } else if f % 3 == 2 && axial_sensitivity < opts.min_axial_sensitivity {
+                } else if is_axial(f) && axial_sensitivity < opts.min_axial_sensitivity {
                     Estimability::PoorlyConditioned {
                         why: format!(
                             "axial sensitivity {axial_sensitivity:.3} < {}: stations too close \
@@ -986,6 +1181,7 @@ pub fn msa(
     let mut next3 = || -> Option<[Estimate; 3]> { Some([it.next()?, it.next()?, it.next()?]) };
     let bias = next3().ok_or_else(|| FitError::InvalidInput("internal: bias terms".into()))?;
     let scale = next3();
+    let cross = it.next();
 
     let mut is_used = vec![false; n];
     used.iter().for_each(|&u| is_used[u] = true);
@@ -1025,7 +1221,8 @@ pub fn msa(
         terms: opts.terms,
         bias,
         scale,
-        solved: free.iter().map(|&f| TERM_NAMES[f]).collect(),
+        cross,
+        solved: free.iter().map(|&f| ALL_TERM_NAMES[f]).collect(),
         covariance,
         correlation,
         vif,
@@ -1090,6 +1287,80 @@ mod tests {
         assert_eq!(largest_gap_deg(&mut [10.0]), 360.0);
         assert_eq!(largest_gap_deg(&mut [350.0, 10.0, 100.0]), 250.0);
         assert_eq!(largest_gap_deg(&mut [0.0, 90.0, 180.0, 270.0]), 90.0);
+    }
+
+    /// The analytic Jacobian of the (Bv, Bh) residuals against central
+    /// differences, for all seven terms, with and without a cross term (the
+    /// diagonal and the general branch of `deriv`).
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        let st: Vec<Prepared> = (0..5)
+            .map(|i| {
+                let i = i as f64;
+                let g = Vector3::new((0.7 * i).sin(), (1.3 * i + 0.4).cos(), 0.2 + 0.15 * i);
+                Prepared {
+                    ghat: g / g.norm(),
+                    bm: Vector3::new(
+                        20_000.0 * (0.9 * i + 1.0).cos(),
+                        -15_000.0 + 6_000.0 * i,
+                        38_000.0 - 3_000.0 * i,
+                    ),
+                    w: 1.0 + i,
+                }
+            })
+            .collect();
+        let used: Vec<usize> = (0..st.len()).collect();
+        let free: Vec<usize> = (0..NP).collect();
+        for sxy in [0.0, 0.013] {
+            let th = [120.0, -80.0, 700.0, 1.02, 0.97, 1.01, sxy];
+            let pr = MsaProblem {
+                st: &st,
+                used: &used,
+                free: &free,
+                base: th,
+                v_ref: 45_000.0,
+                h_ref: 17_000.0,
+            };
+            for s in &st {
+                let (mut dv, mut dh) = ([0.0; NP], [0.0; NP]);
+                pr.station(&th, s, &mut dv, &mut dh);
+                for f in 0..NP {
+                    // Steps: 1e-3 nT for biases, 1e-7 for the dimensionless
+                    // terms. Rounding of ~5e4 nT residuals costs
+                    // 2.2e-16 · 5e4 / h (1e-8 nT/nT, 1e-4 nT per unit scale);
+                    // truncation h² r''' is smaller still. The derivatives
+                    // are O(1) nT/nT and O(5e4) nT per unit scale, so a
+                    // relative 1e-6 of max(|d|, 1) is 100× those errors and
+                    // far below any real mistake (a wrong sign or factor).
+                    let h = if f < 3 { 1e-3 } else { 1e-7 };
+                    let (mut dvp, mut dhp) = ([0.0; NP], [0.0; NP]);
+                    let mut tp = th;
+                    tp[f] += h;
+                    let (vp, hp) = pr.station(&tp, s, &mut dvp, &mut dhp);
+                    let mut tm = th;
+                    tm[f] -= h;
+                    let (vm, hm) = pr.station(&tm, s, &mut dvp, &mut dhp);
+                    let (fv, fh) = ((vp - vm) / (2.0 * h), (hp - hm) / (2.0 * h));
+                    for (a, n, what) in [(dv[f], fv, "Bv"), (dh[f], fh, "Bh")] {
+                        assert!(
+                            (a - n).abs() <= 1e-6 * a.abs().max(1.0),
+                            "∂{what}/∂{} at sxy {sxy}: analytic {a}, numeric {n}",
+                            ALL_TERM_NAMES[f]
+                        );
+                    }
+                }
+            }
+            // The correction is the core model's inverse.
+            let mut m = Matrix3::from_diagonal(&Vector3::new(th[3], th[4], th[5]));
+            m[(0, 1)] = sxy;
+            m[(1, 0)] = sxy;
+            let i = Interference::new(Vector3::new(th[0], th[1], th[2]), m);
+            for s in &st {
+                let d = (corrected(&s.bm, &th) - i.remove(&s.bm).unwrap()).norm();
+                // Two ways of inverting a 2×2 block of 5e4 nT: rounding only.
+                assert!(d < 1e-9, "{d}");
+            }
+        }
     }
 
     #[test]

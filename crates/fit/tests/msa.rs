@@ -5,8 +5,8 @@
 mod sim;
 
 use magfix_core::{Interference, Matrix3, Reference, Sample, SurveyRecord, Vector3};
-use magfix_fit::msa::{msa, msa_records, Estimability, MsaOptions, MsaTerms, Station};
-use magfix_fit::short_collar::{short_collar, Guidance, ShortCollarOptions};
+use magfix_fit::msa::{Estimability, MsaOptions, MsaTerms, Station, msa, msa_records};
+use magfix_fit::short_collar::{Guidance, ShortCollarOptions, short_collar};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use rand::Rng;
@@ -219,11 +219,7 @@ fn short_collar_recovers_where_conditioned_and_refuses_where_forbidden() {
     // for the raw azimuth, which the 900 nT bias moves by < 4°).
     let ok_azi = |r: &mut rand_chacha::ChaCha8Rng| {
         let a: f64 = r.random_range(-55.0..55.0);
-        if r.random_bool(0.5) {
-            a
-        } else {
-            180.0 + a
-        }
+        if r.random_bool(0.5) { a } else { 180.0 + a }
     };
     let path: Vec<_> = (0..60)
         .map(|_| magfix_core::TrueAttitude {
@@ -394,5 +390,183 @@ fn msa_on_records_with_repeats() {
     );
     for (e, t) in rep.bias.iter().zip([-50.0, 70.0, -400.0]) {
         assert!((e.value - t).abs() < 4.0 * e.sigma.unwrap(), "{e:?} vs {t}");
+    }
+}
+
+/// The soft-iron well of the cross-coupling issue: 150 stations every 30 m,
+/// build 2° → 70°, azimuth 40° turning 0.5°/30 m (74.5° in all), random
+/// toolface, 25 nT noise, S = [[1.01, 0.004, 0], [0.004, 0.99, 0], [0, 0, 1]]
+/// and a moderate hard iron b = (40, −30, 450) nT.
+fn cross_well() -> (Reference, sim::Well, [f64; 7]) {
+    let reference = Reference::new(50_000.0, 72.0).unwrap();
+    let truth = [40.0, -30.0, 450.0, 1.01, 0.99, 1.0, 0.004];
+    let s = Matrix3::new(
+        truth[3], truth[6], 0.0, truth[6], truth[4], 0.0, 0.0, 0.0, truth[5],
+    );
+    let interf = Interference::new(Vector3::new(truth[0], truth[1], truth[2]), s);
+    let mut rng = sim::rng(4242);
+    let path = sim::build_and_turn(150, 2.0, 70.0, 40.0, 0.5 * 149.0, &mut rng);
+    let well = sim::simulate(path, &reference, &interf, 25.0, &[], &mut rng);
+    (reference, well, truth)
+}
+
+/// Azimuth RMS (degrees) over all stations of `azi` against the truth.
+fn azi_rms(well: &sim::Well, azi: impl Fn(usize) -> f64) -> f64 {
+    rms((0..well.truth.len()).map(|i| sim::dazi(azi(i), well.truth[i].azi_deg)))
+}
+
+/// With the symmetric x–y cross-coupling in the model, MSA on the soft-iron
+/// well gets to the noise floor; without it (diagonal scales only) it does
+/// not. Each term of the 7-term model is recovered within 4σ.
+#[test]
+fn msa_cross_coupling_reaches_noise_floor() {
+    let (reference, well, truth) = cross_well();
+    let st = stations(&well.meas);
+    let run = |terms| {
+        let opts = MsaOptions {
+            terms,
+            sigma_b_nt: Some(25.0),
+            ..MsaOptions::default()
+        };
+        msa(&st, &reference, &opts).unwrap()
+    };
+    let diag = run(MsaTerms::BiasesAndScales);
+    let cross = run(MsaTerms::BiasesScalesCross);
+
+    let floor = azi_rms(&well, |i| {
+        magfix_core::attitude(&well.clean[i].g, &well.clean[i].b)
+            .unwrap()
+            .azi_deg
+            .unwrap()
+    });
+    let raw = azi_rms(&well, |i| cross.stations[i].azi_raw_deg.unwrap());
+    let r_diag = azi_rms(&well, |i| diag.stations[i].azi_deg.unwrap()) / floor;
+    let r_cross = azi_rms(&well, |i| cross.stations[i].azi_deg.unwrap()) / floor;
+    eprintln!(
+        "azimuth RMS: floor {floor:.4}°, raw {:.3}× floor, scales only {r_diag:.3}× \
+         (variance factor {:.2}, {} excluded), with sxy {r_cross:.3}× (variance factor {:.2}, \
+         {} excluded)",
+        raw / floor,
+        diag.variance_factor.unwrap(),
+        150 - diag.n_used,
+        cross.variance_factor.unwrap(),
+        150 - cross.n_used,
+    );
+    for (rep, what) in [(&diag, "scales only"), (&cross, "with sxy")] {
+        eprintln!("{what}: vif {:.1?}", rep.vif);
+        for (name, e) in magfix_fit::msa::ALL_TERM_NAMES.iter().zip(rep.estimates()) {
+            eprintln!(
+                "  {name}: {:.6} ± {:.6?} ({:?})",
+                e.value, e.sigma, e.estimable
+            );
+        }
+    }
+
+    // The test is not vacuous: the unmodelled 0.004 coupling of a ~30 000 nT
+    // cross-axial field is ~120 nT, five times the noise, and keeps the
+    // diagonal model well above the 1.15× bound (measured 2.69× here; 1.4
+    // leaves ample room for a different noise draw).
+    assert!(r_diag > 1.4, "scales-only model already at {r_diag}× floor");
+    // The acceptance bound: 7 terms from 150 stations add ~√(7/150) ≈ 0.2 of
+    // the per-station noise in quadrature (√1.02 ≈ 1.01×); 1.15× also covers
+    // the draw-to-draw spread of the ratio.
+    assert!(r_cross <= 1.15, "with sxy {r_cross}× floor");
+    // The model is complete: the a-posteriori variance agrees with the 25 nT
+    // prior. 2·150 − 7 = 293 dof: relative sd of s² is √(2/293) = 8 %; 4 sd.
+    let vf = cross.variance_factor.unwrap();
+    assert!((vf - 1.0).abs() < 0.33, "variance factor {vf}");
+    // No station is flagged on a clean well (1 % family-wise false alarm).
+    assert!(cross.n_used >= 149, "{} used", cross.n_used);
+
+    // The toolface-borne terms (bx, by, sx, sy, sxy) are estimable here:
+    // random toolface, gap ≪ 100°. bz and sz may be flagged: over this well
+    // Bz stays between ~10 000 and 47 500 nT, so the axial offset and the
+    // axial scale are correlated (VIF ≈ 30 > 25, the same in the scale-only
+    // model) — a flag against reference-field error, which this simulation
+    // does not have, so their σ is still the right yardstick.
+    assert_eq!(cross.solved, magfix_fit::msa::ALL_TERM_NAMES.to_vec());
+    for (name, e) in magfix_fit::msa::ALL_TERM_NAMES
+        .iter()
+        .zip(cross.estimates())
+    {
+        if !matches!(*name, "bz" | "sz") {
+            assert_eq!(e.estimable, Estimability::Yes, "{name}: {e:?}");
+        }
+    }
+    // Every term within 4σ of the truth: 7 checks at P(|N(0,1)| > 4) =
+    // 6.3e-5 each, 4.4e-4 family-wise, and σ is a-posteriori (the variance
+    // factor above shows it is not inflated).
+    for ((name, e), t) in magfix_fit::msa::ALL_TERM_NAMES
+        .iter()
+        .zip(cross.estimates())
+        .zip(truth)
+    {
+        let sigma = e.sigma.unwrap();
+        assert!(
+            (e.value - t).abs() <= 4.0 * sigma,
+            "{name}: {} vs {t} (σ {sigma})",
+            e.value
+        );
+    }
+    // The estimate is meaningful, not only consistent: sxy is resolved to
+    // better than a tenth of its value (σ ≈ noise / (B⊥ √N) ~ 1e-4).
+    let sxy = cross.cross.as_ref().unwrap();
+    assert!(sxy.sigma.unwrap() < 4e-4, "{sxy:?}");
+
+    // interference() and correct() agree (S⁻¹ of a 2×2 block, rounding of
+    // 5e4 nT only).
+    let i = cross.interference();
+    assert_eq!(i.soft_iron[(0, 1)], sxy.value);
+    assert_eq!(i.soft_iron[(1, 0)], sxy.value);
+    for s in &well.meas {
+        assert!((i.remove(&s.b).unwrap() - cross.correct(&s.b)).norm() < 1e-8);
+    }
+    // The diagonal model reports no cross term.
+    assert!(diag.cross.is_none() && diag.scale.is_some());
+}
+
+/// Toolface confined to a 60° sector: sxy, like the radial biases and
+/// scales, is not estimable, held at 0 and reported as such.
+#[test]
+fn msa_cross_term_fixed_without_toolface_spread() {
+    let (reference, mut well, _) = cross_well();
+    let mut rng = sim::rng(77);
+    let s = Matrix3::new(1.01, 0.004, 0.0, 0.004, 0.99, 0.0, 0.0, 0.0, 1.0);
+    let interf = Interference::new(Vector3::new(0.0, 0.0, 450.0), s);
+    for a in &mut well.truth {
+        a.gtf_deg = rng.random_range(100.0..160.0);
+    }
+    let well = sim::simulate(well.truth, &reference, &interf, 25.0, &[], &mut rng);
+    let opts = MsaOptions {
+        terms: MsaTerms::BiasesScalesCross,
+        ..MsaOptions::default()
+    };
+    let rep = msa(&stations(&well.meas), &reference, &opts).unwrap();
+    assert!(rep.toolface_gap_deg > 100.0, "{}", rep.toolface_gap_deg);
+    let c = rep.cross.as_ref().unwrap();
+    assert!(matches!(c.estimable, Estimability::No { .. }), "{c:?}");
+    assert_eq!((c.value, c.sigma), (0.0, None));
+    assert_eq!(rep.solved, vec!["bz", "sz"]);
+    assert_eq!(rep.interference().soft_iron[(0, 1)], 0.0);
+    assert!(!rep.all_estimable());
+}
+
+/// The minimum station count is 2p + 4 = 18 for the 7-term model.
+#[test]
+fn msa_cross_needs_18_stations() {
+    let (reference, well, _) = cross_well();
+    let st = stations(&well.meas);
+    let opts = MsaOptions {
+        terms: MsaTerms::BiasesScalesCross,
+        ..MsaOptions::default()
+    };
+    // Every 8th station: toolface still random, 18 and 17 stations.
+    let pick = |n: usize| (0..n).map(|k| st[8 * k]).collect::<Vec<_>>();
+    assert!(msa(&pick(18), &reference, &opts).is_ok());
+    match msa(&pick(17), &reference, &opts) {
+        Err(magfix_fit::FitError::TooFew { needed, got, .. }) => {
+            assert_eq!((needed, got), (18, 17))
+        }
+        other => panic!("{other:?}"),
     }
 }

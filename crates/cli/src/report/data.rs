@@ -2,7 +2,7 @@
 //! the truth columns (from the survey itself or a joined truth file).
 
 use super::{ReportError, ReportInput};
-use crate::input::{read_survey, Batch, Header, ReadOptions};
+use crate::input::{Batch, Header, ReadOptions, read_survey};
 use crate::run::InputSource;
 use magfix_core::SurveyRecord;
 use std::collections::HashMap;
@@ -21,7 +21,8 @@ pub const AZI_TRUTH_COLUMNS: [&str; 6] = [
 
 /// Column names read as the true outlier kind of a row (empty, `none`,
 /// `clean`, `inlier`, `0` or `false` = not an outlier).
-pub const OUTLIER_KIND_COLUMNS: [&str; 3] = ["outlier_kind", "truth_outlier_kind", "true_outlier_kind"];
+pub const OUTLIER_KIND_COLUMNS: [&str; 3] =
+    ["outlier_kind", "truth_outlier_kind", "true_outlier_kind"];
 
 /// Columns of a `--truth` file read as the true magnetic azimuth: the
 /// `azi_deg` of `magfix simulate --truth`, then [`AZI_TRUTH_COLUMNS`]. (In
@@ -39,7 +40,16 @@ pub const TRUTH_FILE_AZI_COLUMNS: [&str; 7] = [
 
 /// Columns of a `--truth` file read as the outlier kind: the `kind` of
 /// `magfix simulate --truth`, then [`OUTLIER_KIND_COLUMNS`].
-pub const TRUTH_FILE_KIND_COLUMNS: [&str; 4] = ["kind", "outlier_kind", "truth_outlier_kind", "true_outlier_kind"];
+pub const TRUTH_FILE_KIND_COLUMNS: [&str; 4] = [
+    "kind",
+    "outlier_kind",
+    "truth_outlier_kind",
+    "true_outlier_kind",
+];
+
+/// Column of a `--truth` file with the noise-floor azimuth (see
+/// [`GroupTruth::azi_noise_only_deg`]).
+pub const NOISE_FLOOR_COLUMN: &str = "azi_noise_only_deg";
 
 /// Cell values meaning "not an outlier" in an outlier-kind column.
 const CLEAN_KINDS: [&str; 6] = ["", "none", "clean", "inlier", "0", "false"];
@@ -101,6 +111,10 @@ pub struct GroupTruth {
     pub azi_deg: Option<(String, Vec<Option<f64>>)>,
     /// True outlier kinds, and the column they came from.
     pub outlier_kind: Option<(String, TruthKinds)>,
+    /// The azimuth from the same noisy readings without interference or
+    /// outliers (`azi_noise_only_deg` of `magfix simulate --truth`): the
+    /// floor a perfect correction reaches.
+    pub azi_noise_only_deg: Option<(String, Vec<Option<f64>>)>,
 }
 
 /// One correction group: its records in input order, station labels and
@@ -125,7 +139,12 @@ pub struct GroupData {
 impl GroupData {
     /// A group without stations or truth.
     pub fn new(label: impl Into<String>, records: Vec<SurveyRecord>) -> Self {
-        Self { label: label.into(), records, stations: Vec::new(), truth: GroupTruth::default() }
+        Self {
+            label: label.into(),
+            records,
+            stations: Vec::new(),
+            truth: GroupTruth::default(),
+        }
     }
 }
 
@@ -151,7 +170,9 @@ impl RowSplitter {
         self.core.reset();
         let (mut input, mut no, mut ne) = (raw, 0usize, 0usize);
         loop {
-            let (res, nin, o, e) = self.core.read_record(input, &mut self.out[no..], &mut self.ends[ne..]);
+            let (res, nin, o, e) =
+                self.core
+                    .read_record(input, &mut self.out[no..], &mut self.ends[ne..]);
             input = &input[nin..];
             no += o;
             ne += e;
@@ -176,7 +197,9 @@ impl RowSplitter {
             return "";
         }
         let start = if i == 0 { 0 } else { self.ends[i - 1] };
-        std::str::from_utf8(&self.out[start..self.ends[i]]).unwrap_or("").trim()
+        std::str::from_utf8(&self.out[start..self.ends[i]])
+            .unwrap_or("")
+            .trim()
     }
 }
 
@@ -185,13 +208,17 @@ impl RowSplitter {
 struct FileTruth {
     azi: Option<(String, Vec<Option<f64>>)>,
     kind: Option<(String, Vec<String>)>,
+    floor: Option<(String, Vec<Option<f64>>)>,
     /// The `group` column of a truth file, to check the join.
     groups: Option<Vec<String>>,
 }
 
 fn find_any(names: &[String], wanted: &[&str]) -> Option<(usize, String)> {
     wanted.iter().find_map(|w| {
-        names.iter().position(|n| n.trim().eq_ignore_ascii_case(w)).map(|i| (i, names[i].trim().to_string()))
+        names
+            .iter()
+            .position(|n| n.trim().eq_ignore_ascii_case(w))
+            .map(|i| (i, names[i].trim().to_string()))
     })
 }
 
@@ -218,14 +245,26 @@ fn truth_from_batch(header: &Header, batch: &Batch, delimiter: u8) -> FileTruth 
             v.push(sp.field(*c).to_string());
         }
     }
-    FileTruth { azi: azi_col.map(|(_, n)| n).zip(azi), kind: kind_col.map(|(_, n)| n).zip(kind), groups: None }
+    FileTruth {
+        azi: azi_col.map(|(_, n)| n).zip(azi),
+        kind: kind_col.map(|(_, n)| n).zip(kind),
+        floor: None,
+        groups: None,
+    }
 }
 
 /// Reads a truth CSV (header row; the columns of [`AZI_TRUTH_COLUMNS`] and
 /// [`OUTLIER_KIND_COLUMNS`]) that must have `n_rows` data rows.
-fn truth_from_file(path: &std::path::Path, n_rows: usize, delimiter: u8) -> Result<FileTruth, ReportError> {
+fn truth_from_file(
+    path: &std::path::Path,
+    n_rows: usize,
+    delimiter: u8,
+) -> Result<FileTruth, ReportError> {
     let name = path.display().to_string();
-    let err = |why: String| ReportError::Truth { name: name.clone(), why };
+    let err = |why: String| ReportError::Truth {
+        name: name.clone(),
+        why,
+    };
     let mut rdr = csv::ReaderBuilder::new()
         .delimiter(delimiter)
         .flexible(false)
@@ -248,6 +287,8 @@ fn truth_from_file(path: &std::path::Path, n_rows: usize, delimiter: u8) -> Resu
         )));
     }
     let group_col = find_any(&names, &["group"]).map(|(i, _)| i);
+    let floor_col = find_any(&names, &[NOISE_FLOOR_COLUMN]);
+    let mut floor = floor_col.as_ref().map(|_| Vec::with_capacity(n_rows));
     let mut azi = azi_col.as_ref().map(|_| Vec::with_capacity(n_rows));
     let mut kind = kind_col.as_ref().map(|_| Vec::with_capacity(n_rows));
     let mut rec = csv::StringRecord::new();
@@ -262,18 +303,30 @@ fn truth_from_file(path: &std::path::Path, n_rows: usize, delimiter: u8) -> Resu
             let cell = rec.get(*c).unwrap_or("").trim();
             let a = parse_angle(cell);
             if a.is_none() && !cell.is_empty() {
-                return Err(err(format!("data row {count}, column '{col}': '{cell}' is not a number")));
+                return Err(err(format!(
+                    "data row {count}, column '{col}': '{cell}' is not a number"
+                )));
             }
             v.push(a);
         }
         if let (Some(v), Some((c, _))) = (kind.as_mut(), &kind_col) {
             v.push(rec.get(*c).unwrap_or("").trim().to_string());
         }
+        if let (Some(v), Some((c, _))) = (floor.as_mut(), &floor_col) {
+            v.push(parse_angle(rec.get(*c).unwrap_or("").trim()));
+        }
     }
     if count != n_rows {
-        return Err(err(format!("it has {count} data rows but the survey has {n_rows}; the files are joined row by row")));
+        return Err(err(format!(
+            "it has {count} data rows but the survey has {n_rows}; the files are joined row by row"
+        )));
     }
-    Ok(FileTruth { azi: azi_col.map(|(_, n)| n).zip(azi), kind: kind_col.map(|(_, n)| n).zip(kind), groups })
+    Ok(FileTruth {
+        azi: azi_col.map(|(_, n)| n).zip(azi),
+        kind: kind_col.map(|(_, n)| n).zip(kind),
+        floor: floor_col.map(|(_, n)| n).zip(floor),
+        groups,
+    })
 }
 
 /// Reads the survey (groups, stations, truth columns) and joins the truth
@@ -286,15 +339,25 @@ pub fn read_report_input(
 ) -> Result<ReportInput, ReportError> {
     let name = source.name();
     let delimiter = read.delimiter;
-    let by_group_column = read.group_by.as_deref().is_none_or(|c| c.trim().eq_ignore_ascii_case("group"));
-    let src = source.open().map_err(|e| ReportError::Input { name: name.clone(), source: e.into() })?;
-    let survey = read_survey(src, read).map_err(|e| ReportError::Input { name: name.clone(), source: e })?;
+    let by_group_column = read
+        .group_by
+        .as_deref()
+        .is_none_or(|c| c.trim().eq_ignore_ascii_case("group"));
+    let src = source.open().map_err(|e| ReportError::Input {
+        name: name.clone(),
+        source: e.into(),
+    })?;
+    let survey = read_survey(src, read).map_err(|e| ReportError::Input {
+        name: name.clone(),
+        source: e,
+    })?;
     let mut truth = truth_from_batch(&survey.header, &survey.batch, delimiter);
     let mut truth_source = None;
     if let Some(p) = truth_file {
         let t = truth_from_file(p, survey.batch.len(), delimiter)?;
         // Joined row by row: where both files name the group, they must agree.
-        if let (Some(tg), true, Some(_)) = (&t.groups, by_group_column, survey.header.columns.group) {
+        if let (Some(tg), true, Some(_)) = (&t.groups, by_group_column, survey.header.columns.group)
+        {
             for i in 0..survey.batch.len() {
                 let (gi, _) = survey.batch.row_group(i);
                 let label = &survey.batch.groups[gi].label;
@@ -318,6 +381,7 @@ pub fn read_report_input(
         if t.kind.is_some() {
             truth.kind = t.kind;
         }
+        truth.floor = t.floor;
         truth_source = Some(p.display().to_string());
     }
     let first = survey.batch.first_row;
@@ -326,19 +390,35 @@ pub fn read_report_input(
         .groups
         .into_iter()
         .map(|g| {
-            let idx = |r: &SurveyRecord| r.row - first;
-            let azi = truth.azi.as_ref().map(|(c, v)| {
-                (c.clone(), g.records.iter().map(|r| v.get(idx(r)).copied().flatten()).collect())
-            });
+            let idx = |r: &SurveyRecord| r.row.checked_sub(first).unwrap_or(usize::MAX);
+            let angles = |col: &Option<(String, Vec<Option<f64>>)>| {
+                col.as_ref().map(|(c, v)| {
+                    let vals = g
+                        .records
+                        .iter()
+                        .map(|r| v.get(idx(r)).copied().flatten())
+                        .collect();
+                    (c.clone(), vals)
+                })
+            };
+            let azi = angles(&truth.azi);
+            let floor = angles(&truth.floor);
             let kind = truth.kind.as_ref().map(|(c, v)| {
-                let cells = g.records.iter().map(|r| v.get(idx(r)).map(String::as_str).unwrap_or(""));
+                let cells = g
+                    .records
+                    .iter()
+                    .map(|r| v.get(idx(r)).map(String::as_str).unwrap_or(""));
                 (c.clone(), TruthKinds::from_cells(cells))
             });
             GroupData {
                 label: g.label,
                 records: g.records,
                 stations: g.stations,
-                truth: GroupTruth { azi_deg: azi, outlier_kind: kind },
+                truth: GroupTruth {
+                    azi_deg: azi,
+                    outlier_kind: kind,
+                    azi_noise_only_deg: floor,
+                },
             }
         })
         .collect();
@@ -370,7 +450,10 @@ mod tests {
                    0,0,1,1,1,1,12.5,\n0,0,1,1,1,1,,spike\n";
         let s = read_survey(csv.as_bytes(), ReadOptions::default()).unwrap();
         let t = truth_from_batch(&s.header, &s.batch, b',');
-        assert_eq!(t.azi, Some(("True_Azi_Deg".to_string(), vec![Some(12.5), None])));
+        assert_eq!(
+            t.azi,
+            Some(("True_Azi_Deg".to_string(), vec![Some(12.5), None]))
+        );
         assert_eq!(t.kind.unwrap().1, vec!["".to_string(), "spike".to_string()]);
     }
 
@@ -383,12 +466,22 @@ mod tests {
         let e = truth_from_file(&p, 3, b',').unwrap_err().to_string();
         assert!(e.contains("2 data rows") && e.contains("3"), "{e}");
         std::fs::write(&p, "foo\n1\n").unwrap();
-        assert!(truth_from_file(&p, 1, b',').unwrap_err().to_string().contains("none of the truth columns"));
+        assert!(
+            truth_from_file(&p, 1, b',')
+                .unwrap_err()
+                .to_string()
+                .contains("none of the truth columns")
+        );
         std::fs::write(&p, "kind,azi_deg\nspike,1\n").unwrap();
         let t = truth_from_file(&p, 1, b',').unwrap();
         assert_eq!(t.azi.unwrap().0, "azi_deg");
         assert_eq!(t.kind.unwrap().1, vec!["spike".to_string()]);
         std::fs::write(&p, "true_azi_deg\nabc\n").unwrap();
-        assert!(truth_from_file(&p, 1, b',').unwrap_err().to_string().contains("not a number"));
+        assert!(
+            truth_from_file(&p, 1, b',')
+                .unwrap_err()
+                .to_string()
+                .contains("not a number")
+        );
     }
 }

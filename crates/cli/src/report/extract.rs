@@ -7,7 +7,7 @@
 //! curves, and differences from the truth the input carries.
 
 use super::{GroupData, Progress, ReportError, ReportInput, XAxis};
-use magfix::{correct_group, CorrectOptions, GroupSummary, Method, RowResult};
+use magfix::{CorrectOptions, GroupSummary, Method, RowResult, correct_group};
 
 /// Inclination spread (5–95 % range, degrees) up to which a group counts as
 /// a rotation test: the paper's experiment holds inclination fixed.
@@ -21,7 +21,9 @@ pub(crate) fn stride(n: usize, cap: usize) -> Vec<usize> {
     if n <= cap {
         return (0..n).collect();
     }
-    (0..cap).map(|k| ((k as u128 * n as u128) / cap as u128) as usize).collect()
+    (0..cap)
+        .map(|k| ((k as u128 * n as u128) / cap as u128) as usize)
+        .collect()
 }
 
 /// `x` wrapped to [−180, 180).
@@ -107,7 +109,9 @@ pub(crate) struct Units {
 impl Units {
     fn unit_of(&self, station: Option<u32>) -> Option<usize> {
         if self.by_station {
-            station.and_then(|s| self.station_unit.get(s as usize).copied().flatten()).map(|u| u as usize)
+            station
+                .and_then(|s| self.station_unit.get(s as usize).copied().flatten())
+                .map(|u| u as usize)
         } else {
             None
         }
@@ -192,6 +196,8 @@ pub(crate) struct TruthView {
     pub n_outliers_by_kind: Vec<usize>,
     /// True azimuth at the drawn units.
     pub unit_azi: Vec<Option<f64>>,
+    /// Error of the noise-floor azimuth against the truth, and its column.
+    pub floor_error: Option<(String, AziError)>,
 }
 
 /// Everything the HTML of one group needs.
@@ -221,8 +227,12 @@ impl GroupReport {
 
     /// The first successful run (requested first, then the others in order)
     /// whose summary has what `pick` looks for.
-    pub fn provider<T>(&self, pick: impl Fn(&GroupSummary) -> Option<&T>) -> Option<(&Run, &Extract, &T)> {
-        let order = std::iter::once(self.primary).chain((0..self.runs.len()).filter(|&i| i != self.primary));
+    pub fn provider<T>(
+        &self,
+        pick: impl Fn(&GroupSummary) -> Option<&T>,
+    ) -> Option<(&Run, &Extract, &T)> {
+        let order = std::iter::once(self.primary)
+            .chain((0..self.runs.len()).filter(|&i| i != self.primary));
         for i in order {
             let run = &self.runs[i];
             if let Ok(e) = &run.outcome {
@@ -253,11 +263,16 @@ fn classify(g: &GroupData, rows: &[RowResult], choice: XAxis) -> Layout {
     }
     let n_sectors = sectors.iter().filter(|&&s| s).count();
     let mds: Vec<f64> = g.records.iter().filter_map(|r| r.md).collect();
-    let md_range = mds.iter().copied().fold(None, |acc: Option<(f64, f64)>, m| {
-        Some(acc.map_or((m, m), |(a, b)| (a.min(m), b.max(m))))
-    });
+    let md_range = mds
+        .iter()
+        .copied()
+        .fold(None, |acc: Option<(f64, f64)>, m| {
+            Some(acc.map_or((m, m), |(a, b)| (a.min(m), b.max(m))))
+        });
     let md_varies = md_range.is_some_and(|(a, b)| b > a);
-    let rotation = inc_spread <= ROTATION_MAX_INC_SPREAD_DEG && n_sectors >= ROTATION_MIN_SECTORS && !md_varies;
+    let rotation = inc_spread <= ROTATION_MAX_INC_SPREAD_DEG
+        && n_sectors >= ROTATION_MIN_SECTORS
+        && !md_varies;
     let md_text = match md_range {
         None => "no measured depth".to_string(),
         Some((a, b)) if b > a => format!("measured depth {} to {}", fmt_g(a), fmt_g(b)),
@@ -265,7 +280,11 @@ fn classify(g: &GroupData, rows: &[RowResult], choice: XAxis) -> Layout {
     };
     let why = format!(
         "inclination spread {inc_spread:.2}° (5–95 %), toolface in {n_sectors} of 12 30° sectors, {md_text}: {}",
-        if rotation { "a rotation test" } else { "a well" }
+        if rotation {
+            "a rotation test"
+        } else {
+            "a well"
+        }
     );
     let has_md = !mds.is_empty();
     let x = match choice {
@@ -293,7 +312,12 @@ fn build_units(g: &GroupData, rows: &[RowResult], x: XKind, cap: usize) -> Units
     let n = g.records.len();
     let by_station = n > 0 && g.records.iter().all(|r| r.station.is_some());
     if by_station {
-        let n_st = g.records.iter().filter_map(|r| r.station).max().map_or(0, |m| m as usize + 1);
+        let n_st = g
+            .records
+            .iter()
+            .filter_map(|r| r.station)
+            .max()
+            .map_or(0, |m| m as usize + 1);
         let mut gtf = vec![CircMean::default(); n_st];
         let mut md = vec![Mean::default(); n_st];
         let mut first = vec![usize::MAX; n_st];
@@ -328,7 +352,13 @@ fn build_units(g: &GroupData, rows: &[RowResult], x: XKind, cap: usize) -> Units
             station_unit[xs[k].1] = Some(u as u32);
             out_x.push(xs[k].0);
         }
-        return Units { by_station, x: out_x, station_unit, sample_rows: Vec::new(), n_total: order.len() };
+        return Units {
+            by_station,
+            x: out_x,
+            station_unit,
+            sample_rows: Vec::new(),
+            n_total: order.len(),
+        };
     }
     let mut xs: Vec<(f64, usize)> = (0..n)
         .filter_map(|i| {
@@ -369,13 +399,20 @@ fn truth_view(g: &GroupData, units: &Units, sel: &[usize], noise_cap: usize) -> 
             }
             t.unit_azi = acc.iter().map(CircMean::mean).collect();
         } else {
-            t.unit_azi = units.sample_rows.iter().map(|&i| azi.get(i).copied().flatten()).collect();
+            t.unit_azi = units
+                .sample_rows
+                .iter()
+                .map(|&i| azi.get(i).copied().flatten())
+                .collect();
         }
     }
     if let Some((col, kinds)) = &g.truth.outlier_kind {
         t.kind_column = Some(col.clone());
         t.kind_names = kinds.names.clone();
-        t.sel_kind = sel.iter().map(|&i| kinds.per_record.get(i).copied().flatten()).collect();
+        t.sel_kind = sel
+            .iter()
+            .map(|&i| kinds.per_record.get(i).copied().flatten())
+            .collect();
         let idx: Vec<usize> = (0..g.records.len())
             .filter(|&i| kinds.per_record.get(i).copied().flatten().is_some())
             .collect();
@@ -400,6 +437,31 @@ fn truth_view(g: &GroupData, units: &Units, sel: &[usize], noise_cap: usize) -> 
     t
 }
 
+/// Error of azimuths `azi(i)` against the truth, over the rows the truth
+/// calls clean (every row with a true azimuth when kinds are unknown): the
+/// same rows for every method.
+fn azi_error(g: &GroupData, azi: impl Fn(usize) -> Option<f64>) -> Option<AziError> {
+    let (_, truth) = g.truth.azi_deg.as_ref()?;
+    let kinds = g.truth.outlier_kind.as_ref().map(|(_, k)| k);
+    let (mut s, mut s2, mut mx, mut n) = (0.0, 0.0, 0.0f64, 0usize);
+    for (i, t) in truth.iter().enumerate().take(g.records.len()) {
+        let clean = kinds.is_none_or(|k| k.per_record.get(i).copied().flatten().is_none());
+        if let (true, Some(a), Some(t)) = (clean, azi(i), t) {
+            let e = wrap180(a - t);
+            s += e;
+            s2 += e * e;
+            mx = mx.max(e.abs());
+            n += 1;
+        }
+    }
+    (n > 0).then(|| AziError {
+        rms_deg: (s2 / n as f64).sqrt(),
+        max_abs_deg: mx,
+        mean_deg: s / n as f64,
+        n,
+    })
+}
+
 /// Keeps what the figures need of one outcome.
 fn extract(
     g: &GroupData,
@@ -410,8 +472,14 @@ fn extract(
     sel: &[usize],
     noise_cap: usize,
 ) -> Extract {
-    let sel_corr = sel.iter().map(|&i| (rows[i].b_corr.x, rows[i].b_corr.y)).collect();
-    let sel_kind = sel.iter().map(|&i| rows[i].noise_kind.map(|k| k.as_str())).collect();
+    let sel_corr = sel
+        .iter()
+        .map(|&i| (rows[i].b_corr.x, rows[i].b_corr.y))
+        .collect();
+    let sel_kind = sel
+        .iter()
+        .map(|&i| rows[i].noise_kind.map(|k| k.as_str()))
+        .collect();
     let noise_idx: Vec<usize> = (0..rows.len()).filter(|&i| rows[i].noise).collect();
     let mut noise_by_kind: Vec<(&'static str, usize)> = Vec::new();
     for &i in &noise_idx {
@@ -438,9 +506,15 @@ fn extract(
     let keep_row = |r: &RowResult| raw_method || !r.noise;
     let units_vals = if units.by_station {
         let m = units.x.len();
-        let (mut azi, mut bt, mut dip) = (vec![CircMean::default(); m], vec![Mean::default(); m], vec![Mean::default(); m]);
+        let (mut azi, mut bt, mut dip) = (
+            vec![CircMean::default(); m],
+            vec![Mean::default(); m],
+            vec![Mean::default(); m],
+        );
         for (rec, r) in g.records.iter().zip(rows) {
-            let Some(u) = units.unit_of(rec.station) else { continue };
+            let Some(u) = units.unit_of(rec.station) else {
+                continue;
+            };
             if !keep_row(r) {
                 continue;
             }
@@ -458,7 +532,17 @@ fn extract(
         }
     } else {
         let pick = |f: &dyn Fn(&RowResult) -> Option<f64>| -> Vec<Option<f64>> {
-            units.sample_rows.iter().map(|&i| if keep_row(&rows[i]) { f(&rows[i]) } else { None }).collect()
+            units
+                .sample_rows
+                .iter()
+                .map(|&i| {
+                    if keep_row(&rows[i]) {
+                        f(&rows[i])
+                    } else {
+                        None
+                    }
+                })
+                .collect()
         };
         UnitVals {
             azi: pick(&|r| if raw_method { r.azi_raw_deg } else { r.azi_deg }),
@@ -466,26 +550,12 @@ fn extract(
             dip: pick(&|r| Some(r.dip_deg)),
         }
     };
-    // Against the truth: azimuth error over the rows the truth calls clean
-    // (all rows with a true azimuth when kinds are unknown), the same rows
-    // for every method; screening against the truth's outliers.
+    // Against the truth: the azimuth error, and the screening against the
+    // truth's outliers.
     let kinds = g.truth.outlier_kind.as_ref().map(|(_, k)| k);
-    let truth_clean = |i: usize| kinds.is_none_or(|k| k.per_record.get(i).copied().flatten().is_none());
-    let azi_error = g.truth.azi_deg.as_ref().and_then(|(_, truth)| {
-        let (mut s, mut s2, mut mx, mut n) = (0.0, 0.0, 0.0f64, 0usize);
-        for (i, r) in rows.iter().enumerate() {
-            let a = if raw_method { r.azi_raw_deg } else { r.azi_deg };
-            if let (Some(a), Some(Some(t))) = (a, truth.get(i)) {
-                if truth_clean(i) {
-                    let e = wrap180(a - t);
-                    s += e;
-                    s2 += e * e;
-                    mx = mx.max(e.abs());
-                    n += 1;
-                }
-            }
-        }
-        (n > 0).then(|| AziError { rms_deg: (s2 / n as f64).sqrt(), max_abs_deg: mx, mean_deg: s / n as f64, n })
+    let azi_error = azi_error(g, |i| {
+        let r = rows.get(i)?;
+        if raw_method { r.azi_raw_deg } else { r.azi_deg }
     });
     let confusion = match kinds {
         Some(k) if !raw_method => {
@@ -528,20 +598,47 @@ pub(crate) fn prepare(
     let cap = input.max_points.max(100);
     let noise_cap = cap / 2;
     let series_cap = (cap / 4).max(50);
-    let label = if g.label.is_empty() { "(all rows)".to_string() } else { format!("group {}", g.label) };
+    let label = if g.label.is_empty() {
+        "(all rows)".to_string()
+    } else {
+        format!("group {}", g.label)
+    };
     let run = |m: Method| {
-        let opts = CorrectOptions { method: m, ..input.options.clone() };
-        let out = correct_group(&g.label, &g.records, &opts);
+        let opts = CorrectOptions {
+            method: m,
+            ..input.options.clone()
+        };
+        let out = correct_group(&g.label, &g.records, &opts)
+            .map_err(ReportError::from)
+            .and_then(|o| {
+                // The pipeline's contract: one row per record, in order.
+                if o.rows.len() == g.records.len() {
+                    Ok(o)
+                } else {
+                    Err(ReportError::RowCount {
+                        group: g.label.clone(),
+                        records: g.records.len(),
+                        rows: o.rows.len(),
+                    })
+                }
+            });
         progress.tick(&format!("{label}: {m}"));
         out
     };
     // The uncorrected run first: it gives the attitude every figure uses.
-    let none = run(Method::None).map_err(|source| ReportError::Pipeline { line: None, source })?;
+    let none = run(Method::None)?;
     let layout = classify(g, &none.rows, input.x_axis);
     let units = build_units(g, &none.rows, layout.x, series_cap);
     let sel = stride(g.records.len(), cap);
-    let sel_raw = sel.iter().map(|&i| (g.records[i].sample.b.x, g.records[i].sample.b.y)).collect();
-    let truth = truth_view(g, &units, &sel, noise_cap);
+    let sel_raw = sel
+        .iter()
+        .map(|&i| (g.records[i].sample.b.x, g.records[i].sample.b.y))
+        .collect();
+    let mut truth = truth_view(g, &units, &sel, noise_cap);
+    if let Some((col, floor)) = &g.truth.azi_noise_only_deg {
+        truth.floor_error =
+            azi_error(g, |i| floor.get(i).copied().flatten()).map(|e| (col.clone(), e));
+    }
     let mut runs = Vec::with_capacity(methods.len());
     let mut none = Some(none);
     for &m in methods {
@@ -554,12 +651,33 @@ pub(crate) fn prepare(
             run(m)
         };
         let outcome = outcome
-            .map(|o| extract(g, o.summary, &o.rows, m == Method::None, &units, &sel, noise_cap))
-            .map_err(|e| e.to_string());
+            .map(|o| {
+                extract(
+                    g,
+                    o.summary,
+                    &o.rows,
+                    m == Method::None,
+                    &units,
+                    &sel,
+                    noise_cap,
+                )
+            })
+            .map_err(|e| match e {
+                ReportError::Pipeline(source) => source.to_string(),
+                other => other.to_string(),
+            });
         runs.push(Run { method: m, outcome });
     }
-    let primary = runs.iter().position(|r| r.method == input.options.method).unwrap_or(0);
-    let n_stations = g.records.iter().filter_map(|r| r.station).max().map_or(0, |m| m as usize + 1);
+    let primary = runs
+        .iter()
+        .position(|r| r.method == input.options.method)
+        .unwrap_or(0);
+    let n_stations = g
+        .records
+        .iter()
+        .filter_map(|r| r.station)
+        .max()
+        .map_or(0, |m| m as usize + 1);
     Ok(GroupReport {
         label: g.label.clone(),
         n_samples: g.records.len(),

@@ -2,8 +2,8 @@
 //! its tables and figures. All text that comes from the input (file, group,
 //! station and column names, messages quoting them) goes through [`escape`].
 
-use super::extract::{fmt_g, Extract, GroupReport, Run};
-use super::svg::{self, fmt_sig, Figure};
+use super::extract::{Extract, GroupReport, Run, fmt_g};
+use super::svg::{self, Figure, fmt_sig};
 use super::{ReportError, ReportInput};
 use magfix::{GroupSummary, Method, QcCounts};
 use std::fmt::Write as _;
@@ -66,7 +66,11 @@ nav ol { columns: 2; font-size: .9rem; }
 "#;
 
 fn group_title(g: &GroupReport) -> String {
-    if g.label.is_empty() { "All rows (one group)".to_string() } else { format!("Group {}", g.label) }
+    if g.label.is_empty() {
+        "All rows (one group)".to_string()
+    } else {
+        format!("Group {}", g.label)
+    }
 }
 
 fn pm(v: f64, s: Option<f64>, digits: usize) -> String {
@@ -80,7 +84,11 @@ fn noise_text(e: &Extract) -> String {
     if e.noise_by_kind.is_empty() {
         return e.n_noise.to_string();
     }
-    let kinds: Vec<String> = e.noise_by_kind.iter().map(|(k, n)| format!("{k} {n}")).collect();
+    let kinds: Vec<String> = e
+        .noise_by_kind
+        .iter()
+        .map(|(k, n)| format!("{k} {n}"))
+        .collect();
     format!("{} ({})", e.n_noise, kinds.join(", "))
 }
 
@@ -113,9 +121,16 @@ fn params_short(s: &GroupSummary) -> String {
         }
     }
     if let Some(sc) = &s.short_collar {
-        parts.push(format!("short-collar: {} corrected, {} caution, {} forbidden", sc.n_corrected, sc.n_caution, sc.n_forbidden));
+        parts.push(format!(
+            "short-collar: {} corrected, {} caution, {} forbidden",
+            sc.n_corrected, sc.n_caution, sc.n_forbidden
+        ));
     }
-    if parts.is_empty() { "–".into() } else { parts.join("; ") }
+    if parts.is_empty() {
+        "–".into()
+    } else {
+        parts.join("; ")
+    }
 }
 
 fn overview(out: &mut String, input: &ReportInput, groups: &[GroupReport]) {
@@ -131,17 +146,28 @@ fn overview(out: &mut String, input: &ReportInput, groups: &[GroupReport]) {
          <th>parameters ± 1σ</th><th>QC fails before → after</th><th>warnings</th></tr></thead><tbody>\n",
     );
     for (i, g) in groups.iter().enumerate() {
-        let layout = if g.layout.rotation { "rotation test" } else { "well" };
+        let layout = if g.layout.rotation {
+            "rotation test"
+        } else {
+            "well"
+        };
         let name = format!("<a href=\"#g{}\">{}</a>", i + 1, escape(&group_title(g)));
         match &g.primary().outcome {
             Ok(e) => {
                 let s = &e.summary;
-                let eps = s.screening.as_ref().map_or("–".to_string(), |sc| format!("{:.1} nT / {}", sc.eps_nt, sc.min_samples));
+                let eps = s.screening.as_ref().map_or("–".to_string(), |sc| {
+                    format!("{:.1} nT / {}", sc.eps_nt, sc.min_samples)
+                });
                 let qc = match (&s.qc_before, &s.qc_after) {
                     (Some(b), Some(a)) => format!("{} → {} of {}", b.n_fail, a.n_fail, a.n_checked),
                     _ => "no reference".into(),
                 };
-                let n_warn: usize = g.runs.iter().filter_map(|r| r.outcome.as_ref().ok()).map(|e| e.summary.warnings.len()).sum();
+                let n_warn: usize = g
+                    .runs
+                    .iter()
+                    .filter_map(|r| r.outcome.as_ref().ok())
+                    .map(|e| e.summary.warnings.len())
+                    .sum();
                 let _ = writeln!(
                     out,
                     "<tr><td>{name}</td><td>{layout}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td>\
@@ -173,17 +199,30 @@ fn kv(out: &mut String, k: &str, v: &str) {
 }
 
 fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
-    let _ = writeln!(out, "<h3>Parameters of method {}</h3>", escape(&run.method.to_string()));
+    let _ = writeln!(
+        out,
+        "<h3>Parameters of method {}</h3>",
+        escape(&run.method.to_string())
+    );
     let e = match &run.outcome {
         Ok(e) => e,
         Err(why) => {
-            let _ = writeln!(out, "<div class=\"missing\">Method {} refused this group: {}</div>", escape(&run.method.to_string()), escape(why));
+            let _ = writeln!(
+                out,
+                "<div class=\"missing\">Method {} refused this group: {}</div>",
+                escape(&run.method.to_string()),
+                escape(why)
+            );
             return;
         }
     };
     let s = &e.summary;
     out.push_str("<table><tbody>\n");
-    kv(out, "samples", &format!("{} ({} stations)", g.n_samples, g.n_stations));
+    kv(
+        out,
+        "samples",
+        &format!("{} ({} stations)", g.n_samples, g.n_stations),
+    );
     kv(out, "unit of G", &s.g_unit.to_string());
     kv(
         out,
@@ -193,17 +232,38 @@ fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
                 "F = {:.1} nT, dip = {:.3}°{} ({})",
                 r.total_nt,
                 r.dip_deg,
-                r.declination_deg.map_or(String::new(), |d| format!(", declination {d:.3}°")),
+                r.declination_deg
+                    .map_or(String::new(), |d| format!(", declination {d:.3}°")),
                 s.reference_source
             ),
             None => format!("none ({})", s.reference_source),
         },
     );
-    kv(out, "screened out", &format!("{}; by residual after the fit: {}", noise_text(e), s.n_residual_rejected));
+    kv(
+        out,
+        "screened out",
+        &format!(
+            "{}; by residual after the fit: {}",
+            noise_text(e),
+            s.n_residual_rejected
+        ),
+    );
     if let Some(sc) = &s.screening {
-        kv(out, "DBSCAN eps", &format!("{:.2} nT — {}", sc.eps_nt, sc.eps_rule));
-        kv(out, "DBSCAN min_samples", &format!("{} — {}", sc.min_samples, sc.min_samples_rule));
-        kv(out, "DBSCAN result", &format!("{} clusters, {} noise", sc.n_clusters, sc.n_noise));
+        kv(
+            out,
+            "DBSCAN eps",
+            &format!("{:.2} nT — {}", sc.eps_nt, sc.eps_rule),
+        );
+        kv(
+            out,
+            "DBSCAN min_samples",
+            &format!("{} — {}", sc.min_samples, sc.min_samples_rule),
+        );
+        kv(
+            out,
+            "DBSCAN result",
+            &format!("{} clusters, {} noise", sc.n_clusters, sc.n_noise),
+        );
     }
     if let Some(el) = &s.ellipse {
         kv(
@@ -211,7 +271,14 @@ fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
             "ellipse",
             &format!(
                 "centre ({:.1}, {:.1}) nT, semi-axes {:.1} / {:.1} nT, angle {:.2}°, RMS {:.2} nT, {} points, largest toolface gap {:.1}°",
-                el.centre_nt[0], el.centre_nt[1], el.semi_major_nt, el.semi_minor_nt, el.angle_deg, el.rms_nt, el.n_points, el.largest_toolface_gap_deg
+                el.centre_nt[0],
+                el.centre_nt[1],
+                el.semi_major_nt,
+                el.semi_minor_nt,
+                el.angle_deg,
+                el.rms_nt,
+                el.n_points,
+                el.largest_toolface_gap_deg
             ),
         );
     }
@@ -237,7 +304,11 @@ fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
                 fmt_sig(a.v_before),
                 fmt_sig(a.v_after),
                 fmt_sig(a.conditioning),
-                if a.self_referenced { "self-referenced" } else { "external reference" }
+                if a.self_referenced {
+                    "self-referenced"
+                } else {
+                    "external reference"
+                }
             ),
         );
     }
@@ -251,7 +322,11 @@ fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
                 }
                 None => "not estimated".into(),
             };
-            kv(out, &format!("MSA {}", est.name), &format!("{val} — estimable: {}", est.estimable));
+            kv(
+                out,
+                &format!("MSA {}", est.name),
+                &format!("{val} — estimable: {}", est.estimable),
+            );
         }
         kv(
             out,
@@ -268,14 +343,37 @@ fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
             ),
         );
         if !m.excluded_stations.is_empty() {
-            let list: Vec<String> =
-                m.excluded_stations.iter().take(20).map(|x| format!("{} ({})", x.station, x.reason)).collect();
+            let list: Vec<String> = m
+                .excluded_stations
+                .iter()
+                .take(20)
+                .map(|x| format!("{} ({})", x.station, x.reason))
+                .collect();
             let more = m.excluded_stations.len().saturating_sub(20);
-            kv(out, "MSA excluded", &format!("{}{}", list.join("; "), if more > 0 { format!("; and {more} more") } else { String::new() }));
+            kv(
+                out,
+                "MSA excluded",
+                &format!(
+                    "{}{}",
+                    list.join("; "),
+                    if more > 0 {
+                        format!("; and {more} more")
+                    } else {
+                        String::new()
+                    }
+                ),
+            );
         }
     }
     if let Some(sc) = &s.short_collar {
-        kv(out, "short-collar", &format!("{} corrected, {} in the caution band, {} forbidden (left uncorrected)", sc.n_corrected, sc.n_caution, sc.n_forbidden));
+        kv(
+            out,
+            "short-collar",
+            &format!(
+                "{} corrected, {} in the caution band, {} forbidden (left uncorrected)",
+                sc.n_corrected, sc.n_caution, sc.n_forbidden
+            ),
+        );
     }
     for (name, q) in [("QC before", &s.qc_before), ("QC after", &s.qc_after)] {
         if let Some(q) = q {
@@ -284,13 +382,27 @@ fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
                 name,
                 &format!(
                     "{} of {} rows fail (G {}, B {}, dip {}); worst |G−1 g| {:.2} mg, |B−F| {:.1} nT, |dip−D| {:.3}°",
-                    q.n_fail, q.n_checked, q.n_g_total, q.n_b_total, q.n_dip, q.worst_g_mg, q.worst_b_nt, q.worst_dip_deg
+                    q.n_fail,
+                    q.n_checked,
+                    q.n_g_total,
+                    q.n_b_total,
+                    q.n_dip,
+                    q.worst_g_mg,
+                    q.worst_b_nt,
+                    q.worst_dip_deg
                 ),
             );
         }
     }
     if e.n_azi_undefined > 0 {
-        kv(out, "azimuth undefined", &format!("{} rows (inclination below the threshold)", e.n_azi_undefined));
+        kv(
+            out,
+            "azimuth undefined",
+            &format!(
+                "{} rows (inclination below the threshold)",
+                e.n_azi_undefined
+            ),
+        );
     }
     out.push_str("</tbody></table>\n");
 }
@@ -308,8 +420,16 @@ fn methods_table(out: &mut String, g: &GroupReport) {
     }
     out.push_str("</tr></thead><tbody>\n");
     for r in &g.runs {
-        let name = if r.method == Method::None { "none (raw)".to_string() } else { r.method.to_string() };
-        let mark = if std::ptr::eq(r, g.primary()) { " (requested)" } else { "" };
+        let name = if r.method == Method::None {
+            "none (raw)".to_string()
+        } else {
+            r.method.to_string()
+        };
+        let mark = if std::ptr::eq(r, g.primary()) {
+            " (requested)"
+        } else {
+            ""
+        };
         match &r.outcome {
             Ok(e) => {
                 let _ = write!(
@@ -322,12 +442,17 @@ fn methods_table(out: &mut String, g: &GroupReport) {
                 );
                 if truth_azi {
                     let t = e.azi_error.map_or("–".into(), |a| {
-                        format!("{:.3} / {:.3} / {:+.3} (n = {})", a.rms_deg, a.max_abs_deg, a.mean_deg, a.n)
+                        format!(
+                            "{:.3} / {:.3} / {:+.3} (n = {})",
+                            a.rms_deg, a.max_abs_deg, a.mean_deg, a.n
+                        )
                     });
                     let _ = write!(out, "<td class=\"n\">{}</td>", escape(&t));
                 }
                 if truth_kind {
-                    let t = e.confusion.map_or("–".into(), |c| format!("{} / {}; {}", c.hit, c.missed, c.false_flags));
+                    let t = e.confusion.map_or("–".into(), |c| {
+                        format!("{} / {}; {}", c.hit, c.missed, c.false_flags)
+                    });
                     let _ = write!(out, "<td class=\"n\">{}</td>", escape(&t));
                 }
                 out.push_str("</tr>\n");
@@ -342,6 +467,22 @@ fn methods_table(out: &mut String, g: &GroupReport) {
                 );
             }
         }
+    }
+    if let (Some((col, fe)), true) = (&g.truth.floor_error, truth_azi) {
+        let _ = write!(
+            out,
+            "<tr><td>noise floor</td><td>truth file</td><td colspan=\"3\">azimuth from the same noisy readings without \
+             interference or outliers (column {})</td><td class=\"n\">{:.3} / {:.3} / {:+.3} (n = {})</td>",
+            escape(col),
+            fe.rms_deg,
+            fe.max_abs_deg,
+            fe.mean_deg,
+            fe.n
+        );
+        if truth_kind {
+            out.push_str("<td class=\"n\">–</td>");
+        }
+        out.push_str("</tr>\n");
     }
     out.push_str("</tbody></table>\n");
     if truth_azi {
@@ -372,11 +513,23 @@ fn warnings(out: &mut String, g: &GroupReport) {
 }
 
 fn figure_html(out: &mut String, group_index: usize, number: usize, f: &Figure) {
-    let _ = writeln!(out, "<figure id=\"g{}-{}\" class=\"fig-{}\">", group_index + 1, f.id, f.id);
+    let _ = writeln!(
+        out,
+        "<figure id=\"g{}-{}\" class=\"fig-{}\">",
+        group_index + 1,
+        f.id,
+        f.id
+    );
     match &f.svg {
         Ok(svg) => {
             out.push_str(svg);
-            let _ = writeln!(out, "<figcaption><b>Figure {}.{number} — {}.</b> {}</figcaption>", group_index + 1, escape(&f.title), escape(&f.caption));
+            let _ = writeln!(
+                out,
+                "<figcaption><b>Figure {}.{number} — {}.</b> {}</figcaption>",
+                group_index + 1,
+                escape(&f.title),
+                escape(&f.caption)
+            );
         }
         Err(why) => {
             let _ = writeln!(
@@ -391,10 +544,19 @@ fn figure_html(out: &mut String, group_index: usize, number: usize, f: &Figure) 
     out.push_str("</figure>\n");
 }
 
-fn group_section(out: &mut String, input: &ReportInput, i: usize, g: &GroupReport) -> Result<(), ReportError> {
+fn group_section(
+    out: &mut String,
+    input: &ReportInput,
+    i: usize,
+    g: &GroupReport,
+) -> Result<(), ReportError> {
     let _ = writeln!(out, "<section class=\"group\" id=\"g{}\">", i + 1);
     let _ = writeln!(out, "<h2>{}</h2>", escape(&group_title(g)));
-    let _ = writeln!(out, "<p class=\"meta\">Layout: {}.</p>", escape(&g.layout.why));
+    let _ = writeln!(
+        out,
+        "<p class=\"meta\">Layout: {}.</p>",
+        escape(&g.layout.why)
+    );
     parameters(out, g, g.primary());
     methods_table(out, g);
     warnings(out, g);
@@ -404,7 +566,11 @@ fn group_section(out: &mut String, input: &ReportInput, i: usize, g: &GroupRepor
         svg::radial(g)?,
         svg::variance(g)?,
         svg::azimuth(g)?,
-        svg::qc(g, input.options.reference.as_ref(), &input.options.tolerances)?,
+        svg::qc(
+            g,
+            input.options.reference.as_ref(),
+            &input.options.tolerances,
+        )?,
     ];
     for (k, f) in figures.iter().enumerate() {
         figure_html(out, i, k + 1, f);
@@ -414,7 +580,11 @@ fn group_section(out: &mut String, input: &ReportInput, i: usize, g: &GroupRepor
 }
 
 /// The whole document.
-pub(crate) fn page(input: &ReportInput, methods: &[Method], groups: &[GroupReport]) -> Result<String, ReportError> {
+pub(crate) fn page(
+    input: &ReportInput,
+    methods: &[Method],
+    groups: &[GroupReport],
+) -> Result<String, ReportError> {
     let mut out = String::with_capacity(1 << 20);
     let _ = write!(
         out,
@@ -425,7 +595,13 @@ pub(crate) fn page(input: &ReportInput, methods: &[Method], groups: &[GroupRepor
     );
     let _ = writeln!(out, "<header><h1>magfix report</h1>");
     let n_rows: usize = groups.iter().map(|g| g.n_samples).sum();
-    let _ = writeln!(out, "<p class=\"meta\">Input: <b>{}</b> — {} rows in {} group(s).</p>", escape(&input.source_name), n_rows, groups.len());
+    let _ = writeln!(
+        out,
+        "<p class=\"meta\">Input: <b>{}</b> — {} rows in {} group(s).</p>",
+        escape(&input.source_name),
+        n_rows,
+        groups.len()
+    );
     let names: Vec<String> = methods.iter().map(|m| m.to_string()).collect();
     let _ = writeln!(
         out,
@@ -438,8 +614,13 @@ pub(crate) fn page(input: &ReportInput, methods: &[Method], groups: &[GroupRepor
             "F = {:.1} nT, dip = {:.3}°{}{}",
             r.total_nt,
             r.dip_deg,
-            r.declination_deg.map_or(String::new(), |d| format!(", declination {d:.3}°")),
-            if input.reference_note.is_empty() { String::new() } else { format!(" (from {})", input.reference_note) }
+            r.declination_deg
+                .map_or(String::new(), |d| format!(", declination {d:.3}°")),
+            if input.reference_note.is_empty() {
+                String::new()
+            } else {
+                format!(" (from {})", input.reference_note)
+            }
         ),
         None => "none given".to_string(),
     };
@@ -453,7 +634,11 @@ pub(crate) fn page(input: &ReportInput, methods: &[Method], groups: &[GroupRepor
         t.dip_deg
     );
     if let Some(ts) = &input.truth_source {
-        let _ = writeln!(out, "<p class=\"meta\">Truth joined from: {}.</p>", escape(ts));
+        let _ = writeln!(
+            out,
+            "<p class=\"meta\">Truth joined from: {}.</p>",
+            escape(ts)
+        );
     }
     let _ = writeln!(
         out,
@@ -466,7 +651,12 @@ pub(crate) fn page(input: &ReportInput, methods: &[Method], groups: &[GroupRepor
     if groups.len() > 1 {
         out.push_str("<nav><h2>Groups</h2><ol>\n");
         for (i, g) in groups.iter().enumerate() {
-            let _ = writeln!(out, "<li><a href=\"#g{}\">{}</a></li>", i + 1, escape(&group_title(g)));
+            let _ = writeln!(
+                out,
+                "<li><a href=\"#g{}\">{}</a></li>",
+                i + 1,
+                escape(&group_title(g))
+            );
         }
         out.push_str("</ol></nav>\n");
     }

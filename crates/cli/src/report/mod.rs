@@ -52,8 +52,8 @@ mod html;
 mod svg;
 
 pub use data::{
-    read_report_input, GroupData, GroupTruth, TruthKinds, AZI_TRUTH_COLUMNS, OUTLIER_KIND_COLUMNS, TRUTH_FILE_AZI_COLUMNS,
-    TRUTH_FILE_KIND_COLUMNS,
+    AZI_TRUTH_COLUMNS, GroupData, GroupTruth, NOISE_FLOOR_COLUMN, OUTLIER_KIND_COLUMNS,
+    TRUTH_FILE_AZI_COLUMNS, TRUTH_FILE_KIND_COLUMNS, TruthKinds, read_report_input,
 };
 pub use html::escape;
 
@@ -97,7 +97,9 @@ impl std::str::FromStr for XAxis {
             "toolface" | "gtf" => Ok(XAxis::Toolface),
             "md" | "depth" => Ok(XAxis::Md),
             "row" => Ok(XAxis::Row),
-            other => Err(format!("unknown x axis '{other}' (expected auto, toolface, md or row)")),
+            other => Err(format!(
+                "unknown x axis '{other}' (expected auto, toolface, md or row)"
+            )),
         }
     }
 }
@@ -189,13 +191,22 @@ pub enum ReportError {
         why: String,
     },
     /// A group cannot be shown at all: even the uncorrected attitude (`none`)
-    /// failed (a bad record, an unknown G unit).
-    #[error("{}", match .line { Some(l) => format!("line {l}: {source}"), None => source.to_string() })]
-    Pipeline {
-        /// Line of the record concerned, when known.
-        line: Option<u64>,
-        /// The pipeline's error.
-        source: PipelineError,
+    /// failed (a bad record, an unknown G unit). The message names the group
+    /// and the data row.
+    #[error(transparent)]
+    Pipeline(#[from] PipelineError),
+    /// The pipeline returned a different number of rows than records (a
+    /// broken contract of [`magfix::correct_group`]).
+    #[error(
+        "internal error: group '{group}' has {records} records but the correction returned {rows} rows"
+    )]
+    RowCount {
+        /// Group label.
+        group: String,
+        /// Records in.
+        records: usize,
+        /// Rows out.
+        rows: usize,
     },
     /// Drawing a figure failed (a plotters error).
     #[error("cannot draw figure '{figure}': {why}")]
@@ -236,7 +247,12 @@ pub struct ReportArgs {
     #[arg(short = 'o', long, value_name = "OUT.html")]
     pub output: Option<PathBuf>,
     /// Methods run besides the requested one and none, for comparison (comma-separated).
-    #[arg(long, value_name = "M,...", value_delimiter = ',', default_value = "paper,auto")]
+    #[arg(
+        long,
+        value_name = "M,...",
+        value_delimiter = ',',
+        default_value = "paper,auto"
+    )]
     pub compare: Vec<Method>,
     /// Run only the requested method and none.
     #[arg(long)]
@@ -326,15 +342,21 @@ pub fn run_report(
     let mut input = read_report_input(source, read, args.truth.as_deref())?;
     input.options = options;
     input.reference_note = reference_note.to_string();
-    input.compare = if args.no_compare { Vec::new() } else { args.compare.clone() };
+    input.compare = if args.no_compare {
+        Vec::new()
+    } else {
+        args.compare.clone()
+    };
     input.x_axis = args.x_axis;
     input.max_points = args.max_points;
     let steps = (input.groups.len() * input.methods().len()) as u64;
     let html = if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(steps);
         bar.set_style(
-            indicatif::ProgressStyle::with_template("report {bar:30} {pos}/{len} method runs  {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(
+                "report {bar:30} {pos}/{len} method runs  {msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         let out = render_with(&input, &bar);
         bar.finish_and_clear();
@@ -344,7 +366,8 @@ pub fn run_report(
     };
     let out = args.output.as_deref().filter(|p| p.as_os_str() != "-");
     let mut sink = crate::output::Sink::create(out).map_err(ReportError::Write)?;
-    sink.write_all(html.as_bytes()).map_err(ReportError::Write)?;
+    sink.write_all(html.as_bytes())
+        .map_err(ReportError::Write)?;
     sink.finish().map_err(ReportError::Write)?;
     Ok(())
 }

@@ -3,8 +3,8 @@
 //! plotters' built-in size estimate lays out the labels and the browser
 //! renders them with its own sans-serif font.
 
-use super::extract::{fmt_g, wrap180, GroupReport, XKind};
 use super::ReportError;
+use super::extract::{GroupReport, XKind, fmt_g, wrap180};
 use magfix::Method;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -61,9 +61,16 @@ pub(crate) fn kind_style(kind: &str, i: usize) -> (RGBColor, Marker) {
         "residual" => (RGBColor(204, 121, 167), Marker::Triangle),
         "burst" => (RGBColor(230, 159, 0), Marker::Cross),
         _ => {
-            const OTHER: [RGBColor; 4] =
-                [RGBColor(86, 180, 233), RGBColor(0, 158, 115), RGBColor(0, 0, 0), RGBColor(0, 114, 178)];
-            (OTHER[i % OTHER.len()], [Marker::Cross, Marker::Triangle, Marker::Circle][i % 3])
+            const OTHER: [RGBColor; 4] = [
+                RGBColor(86, 180, 233),
+                RGBColor(0, 158, 115),
+                RGBColor(0, 0, 0),
+                RGBColor(0, 114, 178),
+            ];
+            (
+                OTHER[i % OTHER.len()],
+                [Marker::Cross, Marker::Triangle, Marker::Circle][i % 3],
+            )
         }
     }
 }
@@ -81,17 +88,51 @@ pub(crate) fn kind_label(kind: &str) -> String {
 #[derive(Debug, Clone)]
 pub(crate) enum Layer {
     /// A scatter.
-    Points { label: Option<String>, color: RGBColor, pts: Vec<(f64, f64)>, size: u32, marker: Marker, alpha: f64 },
+    Points {
+        label: Option<String>,
+        color: RGBColor,
+        pts: Vec<(f64, f64)>,
+        size: u32,
+        marker: Marker,
+        alpha: f64,
+    },
     /// A polyline; non-finite y values break it.
-    Line { label: Option<String>, color: RGBColor, pts: Vec<(f64, f64)>, width: u32, dashed: bool, markers: bool },
+    Line {
+        label: Option<String>,
+        color: RGBColor,
+        pts: Vec<(f64, f64)>,
+        width: u32,
+        dashed: bool,
+        markers: bool,
+    },
     /// A horizontal band across the panel.
-    HBand { label: Option<String>, color: RGBColor, y0: f64, y1: f64 },
+    HBand {
+        label: Option<String>,
+        color: RGBColor,
+        y0: f64,
+        y1: f64,
+    },
     /// A vertical band.
-    VBand { label: Option<String>, color: RGBColor, x0: f64, x1: f64 },
+    VBand {
+        label: Option<String>,
+        color: RGBColor,
+        x0: f64,
+        x1: f64,
+    },
     /// A horizontal line.
-    HLine { label: Option<String>, color: RGBColor, y: f64, dashed: bool },
+    HLine {
+        label: Option<String>,
+        color: RGBColor,
+        y: f64,
+        dashed: bool,
+    },
     /// A vertical line.
-    VLine { label: Option<String>, color: RGBColor, x: f64, dashed: bool },
+    VLine {
+        label: Option<String>,
+        color: RGBColor,
+        x: f64,
+        dashed: bool,
+    },
 }
 
 /// One chart.
@@ -114,7 +155,11 @@ pub(crate) struct Panel {
 }
 
 impl Panel {
-    pub fn new(title: impl Into<String>, x_desc: impl Into<String>, y_desc: impl Into<String>) -> Self {
+    pub fn new(
+        title: impl Into<String>,
+        x_desc: impl Into<String>,
+        y_desc: impl Into<String>,
+    ) -> Self {
         Self {
             title: title.into(),
             x_desc: x_desc.into(),
@@ -131,12 +176,19 @@ impl Panel {
 }
 
 fn plot_err(figure: &str, e: impl std::fmt::Display) -> ReportError {
-    ReportError::Plot { figure: figure.to_string(), why: e.to_string() }
+    ReportError::Plot {
+        figure: figure.to_string(),
+        why: e.to_string(),
+    }
 }
 
 /// Extent of finite values, padded by 4 % (a unit either side when flat).
 fn extent(vals: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
-    let (lo, hi) = vals.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (lo, hi) = vals
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
     if lo > hi {
         return None;
     }
@@ -167,8 +219,14 @@ fn data_ranges(p: &Panel) -> ((f64, f64), (f64, f64)) {
             Layer::VLine { x, .. } => xs.push(*x),
         }
     }
-    let x = p.x_range.or_else(|| extent(xs.into_iter())).unwrap_or((0.0, 1.0));
-    let y = p.y_range.or_else(|| extent(ys.into_iter())).unwrap_or((0.0, 1.0));
+    let x = p
+        .x_range
+        .or_else(|| extent(xs.into_iter()))
+        .unwrap_or((0.0, 1.0));
+    let y = p
+        .y_range
+        .or_else(|| extent(ys.into_iter()))
+        .unwrap_or((0.0, 1.0));
     (x, y)
 }
 
@@ -181,9 +239,18 @@ fn decimals(span: f64) -> usize {
     (-step.log10().floor()).clamp(0.0, 6.0) as usize
 }
 
-fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel, fig: &str) -> Result<(), ReportError> {
+fn draw_panel(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    p: &Panel,
+    fig: &str,
+) -> Result<(), ReportError> {
     let e = |x: DrawingAreaErrorKind<_>| plot_err(fig, x);
-    let area = area.titled(&p.title, (FONT, TITLE_SIZE).into_font().style(FontStyle::Bold)).map_err(e)?;
+    let area = area
+        .titled(
+            &p.title,
+            (FONT, TITLE_SIZE).into_font().style(FontStyle::Bold),
+        )
+        .map_err(e)?;
     let ((mut x0, mut x1), (mut y0, mut y1)) = data_ranges(p);
     let n_labels = p
         .layers
@@ -203,7 +270,10 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel, fig: &str) -
     let equalize = |(x0, x1): (f64, f64), (y0, y1): (f64, f64)| {
         let scale = ((x1 - x0) / pw).max((y1 - y0) / ph);
         let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
-        ((cx - scale * pw / 2.0, cx + scale * pw / 2.0), (cy - scale * ph / 2.0, cy + scale * ph / 2.0))
+        (
+            (cx - scale * pw / 2.0, cx + scale * pw / 2.0),
+            (cy - scale * ph / 2.0, cy + scale * ph / 2.0),
+        )
     };
     let data_top = y1;
     if p.equal_aspect {
@@ -227,11 +297,29 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel, fig: &str) -
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(e)?;
     let (dx, dy) = (decimals(x1 - x0), decimals(y1 - y0));
-    let fx = move |v: &f64| format!("{:.*}", dx, if v.abs() < 0.5 * 10f64.powi(-(dx as i32)) { 0.0 } else { *v });
+    let fx = move |v: &f64| {
+        format!(
+            "{:.*}",
+            dx,
+            if v.abs() < 0.5 * 10f64.powi(-(dx as i32)) {
+                0.0
+            } else {
+                *v
+            }
+        )
+    };
     let wrap = p.y_wrap360;
     let fy = move |v: &f64| {
         let v = if wrap { v.rem_euclid(360.0) } else { *v };
-        format!("{:.*}", dy, if v.abs() < 0.5 * 10f64.powi(-(dy as i32)) { 0.0 } else { v })
+        format!(
+            "{:.*}",
+            dy,
+            if v.abs() < 0.5 * 10f64.powi(-(dy as i32)) {
+                0.0
+            } else {
+                v
+            }
+        )
     };
     chart
         .configure_mesh()
@@ -251,21 +339,57 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel, fig: &str) -
     let inside = |(x, y): (f64, f64)| inside_x(x) && y >= y0 && y <= y1;
     let mut labelled = false;
     // Bands first, so that everything else is drawn over them.
-    for l in p.layers.iter().filter(|l| matches!(l, Layer::HBand { .. } | Layer::VBand { .. })) {
+    for l in p
+        .layers
+        .iter()
+        .filter(|l| matches!(l, Layer::HBand { .. } | Layer::VBand { .. }))
+    {
         let (label, color, rect) = match l {
-            Layer::HBand { label, color, y0: a, y1: b } => (label, *color, [(x0, a.clamp(y0, y1)), (x1, b.clamp(y0, y1))]),
-            Layer::VBand { label, color, x0: a, x1: b } => (label, *color, [(a.clamp(x0, x1), y0), (b.clamp(x0, x1), y1)]),
+            Layer::HBand {
+                label,
+                color,
+                y0: a,
+                y1: b,
+            } => (
+                label,
+                *color,
+                [(x0, a.clamp(y0, y1)), (x1, b.clamp(y0, y1))],
+            ),
+            Layer::VBand {
+                label,
+                color,
+                x0: a,
+                x1: b,
+            } => (
+                label,
+                *color,
+                [(a.clamp(x0, x1), y0), (b.clamp(x0, x1), y1)],
+            ),
             _ => continue,
         };
-        let s = chart.draw_series(std::iter::once(Rectangle::new(rect, color.mix(0.16).filled()))).map_err(e)?;
+        let s = chart
+            .draw_series(std::iter::once(Rectangle::new(
+                rect,
+                color.mix(0.16).filled(),
+            )))
+            .map_err(e)?;
         if let Some(t) = label {
             labelled = true;
-            s.label(t.as_str()).legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], color.mix(0.3).filled()));
+            s.label(t.as_str()).legend(move |(x, y)| {
+                Rectangle::new([(x, y - 6), (x + 20, y + 6)], color.mix(0.3).filled())
+            });
         }
     }
     for l in &p.layers {
         match l {
-            Layer::Points { label, color, pts, size, marker, alpha } => {
+            Layer::Points {
+                label,
+                color,
+                pts,
+                size,
+                marker,
+                alpha,
+            } => {
                 let (c, sz, a) = (*color, *size, *alpha);
                 let pts: Vec<(f64, f64)> = pts.iter().copied().filter(|&q| inside(q)).collect();
                 let anno = match marker {
@@ -273,25 +397,46 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel, fig: &str) -
                         .draw_series(pts.iter().map(|&q| Circle::new(q, sz, c.mix(a).filled())))
                         .map_err(e)?,
                     Marker::Cross => chart
-                        .draw_series(pts.iter().map(|&q| Cross::new(q, sz, c.mix(a).stroke_width(2))))
+                        .draw_series(
+                            pts.iter()
+                                .map(|&q| Cross::new(q, sz, c.mix(a).stroke_width(2))),
+                        )
                         .map_err(e)?,
                     Marker::Triangle => chart
-                        .draw_series(pts.iter().map(|&q| TriangleMarker::new(q, sz + 1, c.mix(a).filled())))
+                        .draw_series(
+                            pts.iter()
+                                .map(|&q| TriangleMarker::new(q, sz + 1, c.mix(a).filled())),
+                        )
                         .map_err(e)?,
                 };
                 if let Some(t) = label {
                     labelled = true;
                     let m = *marker;
-                    anno.label(t.as_str()).legend(move |(x, y)| -> DynElement<'static, SVGBackend<'_>, (i32, i32)> {
-                        match m {
-                            Marker::Circle => Circle::new((x + 10, y), 4, c.filled()).into_dyn(),
-                            Marker::Cross => Cross::new((x + 10, y), 4, c.stroke_width(2)).into_dyn(),
-                            Marker::Triangle => TriangleMarker::new((x + 10, y), 5, c.filled()).into_dyn(),
-                        }
-                    });
+                    anno.label(t.as_str()).legend(
+                        move |(x, y)| -> DynElement<'static, SVGBackend<'_>, (i32, i32)> {
+                            match m {
+                                Marker::Circle => {
+                                    Circle::new((x + 10, y), 4, c.filled()).into_dyn()
+                                }
+                                Marker::Cross => {
+                                    Cross::new((x + 10, y), 4, c.stroke_width(2)).into_dyn()
+                                }
+                                Marker::Triangle => {
+                                    TriangleMarker::new((x + 10, y), 5, c.filled()).into_dyn()
+                                }
+                            }
+                        },
+                    );
                 }
             }
-            Layer::Line { label, color, pts, width, dashed, markers } => {
+            Layer::Line {
+                label,
+                color,
+                pts,
+                width,
+                dashed,
+                markers,
+            } => {
                 let c = *color;
                 let style = c.stroke_width(*width);
                 // Runs of drawable points; a non-finite value ends a run.
@@ -308,44 +453,74 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel, fig: &str) -
                 let mut first = true;
                 for r in &runs {
                     let anno = if *dashed {
-                        chart.draw_series(DashedLineSeries::new(r.iter().copied(), 9, 6, style)).map_err(e)?
+                        chart
+                            .draw_series(DashedLineSeries::new(r.iter().copied(), 9, 6, style))
+                            .map_err(e)?
                     } else {
-                        chart.draw_series(LineSeries::new(r.iter().copied(), style)).map_err(e)?
+                        chart
+                            .draw_series(LineSeries::new(r.iter().copied(), style))
+                            .map_err(e)?
                     };
                     if first {
                         first = false;
                         if let Some(t) = label {
                             labelled = true;
                             let d = *dashed;
-                            anno.label(t.as_str()).legend(move |(x, y)| -> DynElement<'static, SVGBackend<'_>, (i32, i32)> {
-                                if d {
-                                    PathElement::new(vec![(x, y), (x + 8, y), (x + 13, y), (x + 20, y)], style).into_dyn()
-                                } else {
-                                    PathElement::new(vec![(x, y), (x + 20, y)], style).into_dyn()
-                                }
-                            });
+                            anno.label(t.as_str()).legend(
+                                move |(x, y)| -> DynElement<'static, SVGBackend<'_>, (i32, i32)> {
+                                    if d {
+                                        PathElement::new(
+                                            vec![(x, y), (x + 8, y), (x + 13, y), (x + 20, y)],
+                                            style,
+                                        )
+                                        .into_dyn()
+                                    } else {
+                                        PathElement::new(vec![(x, y), (x + 20, y)], style)
+                                            .into_dyn()
+                                    }
+                                },
+                            );
                         }
                     }
                     if *markers {
-                        chart.draw_series(r.iter().filter(|&&q| inside(q)).map(|&q| Circle::new(q, 2, c.filled()))).map_err(e)?;
+                        chart
+                            .draw_series(
+                                r.iter()
+                                    .filter(|&&q| inside(q))
+                                    .map(|&q| Circle::new(q, 2, c.filled())),
+                            )
+                            .map_err(e)?;
                     }
                 }
             }
-            Layer::HLine { label, color, y, dashed } => {
+            Layer::HLine {
+                label,
+                color,
+                y,
+                dashed,
+            } => {
                 let c = *color;
                 let style = c.stroke_width(2);
                 let pts = vec![(x0, *y), (x1, *y)];
                 let anno = if *dashed {
-                    chart.draw_series(DashedLineSeries::new(pts, 9, 6, style)).map_err(e)?
+                    chart
+                        .draw_series(DashedLineSeries::new(pts, 9, 6, style))
+                        .map_err(e)?
                 } else {
                     chart.draw_series(LineSeries::new(pts, style)).map_err(e)?
                 };
                 if let Some(t) = label {
                     labelled = true;
-                    anno.label(t.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                    anno.label(t.as_str())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
                 }
             }
-            Layer::VLine { label, color, x, dashed } => {
+            Layer::VLine {
+                label,
+                color,
+                x,
+                dashed,
+            } => {
                 if !inside_x(*x) {
                     continue;
                 }
@@ -353,13 +528,17 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel, fig: &str) -
                 let style = c.stroke_width(2);
                 let pts = vec![(*x, y0), (*x, y1)];
                 let anno = if *dashed {
-                    chart.draw_series(DashedLineSeries::new(pts, 9, 6, style)).map_err(e)?
+                    chart
+                        .draw_series(DashedLineSeries::new(pts, 9, 6, style))
+                        .map_err(e)?
                 } else {
                     chart.draw_series(LineSeries::new(pts, style)).map_err(e)?
                 };
                 if let Some(t) = label {
                     labelled = true;
-                    anno.label(t.as_str()).legend(move |(x, y)| PathElement::new(vec![(x + 10, y - 7), (x + 10, y + 7)], style));
+                    anno.label(t.as_str()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x + 10, y - 7), (x + 10, y + 7)], style)
+                    });
                 }
             }
             Layer::HBand { .. } | Layer::VBand { .. } => {}
@@ -381,7 +560,12 @@ fn draw_panel(area: &DrawingArea<SVGBackend<'_>, Shift>, p: &Panel, fig: &str) -
 }
 
 /// Draws `panels` on a grid (rows, columns) into one SVG document.
-pub(crate) fn figure(name: &str, size: (u32, u32), grid: (usize, usize), panels: &[Panel]) -> Result<String, ReportError> {
+pub(crate) fn figure(
+    name: &str,
+    size: (u32, u32),
+    grid: (usize, usize),
+    panels: &[Panel],
+) -> Result<String, ReportError> {
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, size).into_drawing_area();
@@ -392,7 +576,70 @@ pub(crate) fn figure(name: &str, size: (u32, u32), grid: (usize, usize), panels:
         }
         root.present().map_err(|x| plot_err(name, x))?;
     }
-    Ok(buf)
+    Ok(compact_dots(&buf))
+}
+
+/// The value of attribute `key` in one SVG element's text.
+fn attr<'a>(el: &'a str, key: &str) -> Option<&'a str> {
+    let i = el.find(&format!(" {key}=\""))? + key.len() + 3;
+    el[i..].split('"').next()
+}
+
+/// Replaces each run of consecutive filled `<circle>`s of one style (as
+/// plotters writes a scatter: ~100 bytes a point) by one `<path>` of
+/// zero-length round-capped segments (~15 bytes a point), which browsers
+/// draw as the same dots. Keeps million-row reports at a few MB. Overlaps
+/// within a run no longer darken each other (one stroke, one opacity).
+fn compact_dots(svg: &str) -> String {
+    let mut out = String::with_capacity(svg.len());
+    // (radius, opacity, colour) of the current run, and its path data.
+    let mut run: Option<((String, String, String), String)> = None;
+    let flush = |out: &mut String, run: &mut Option<((String, String, String), String)>| {
+        if let Some(((r, op, fill), d)) = run.take() {
+            let w = r.parse::<f64>().map_or(2.0, |r| 2.0 * r);
+            out.push_str(&format!(
+                "<path d=\"{d}\" fill=\"none\" stroke=\"{fill}\" stroke-opacity=\"{op}\" stroke-width=\"{w}\" stroke-linecap=\"round\"/>\n"
+            ));
+        }
+    };
+    for line in svg.split_inclusive('\n') {
+        let dot = line
+            .starts_with("<circle ")
+            .then(|| {
+                let (cx, cy, r, op, fill) = (
+                    attr(line, "cx")?,
+                    attr(line, "cy")?,
+                    attr(line, "r")?,
+                    attr(line, "opacity")?,
+                    attr(line, "fill")?,
+                );
+                (fill != "none" && attr(line, "stroke") == Some("none"))
+                    .then_some((cx, cy, r, op, fill))
+            })
+            .flatten();
+        match dot {
+            Some((cx, cy, r, op, fill)) => {
+                let key = (r.to_string(), op.to_string(), fill.to_string());
+                if run.as_ref().is_some_and(|(k, _)| *k != key) {
+                    flush(&mut out, &mut run);
+                }
+                let (_, d) = run.get_or_insert_with(|| (key, String::new()));
+                d.push_str(&format!("M{cx} {cy}h0"));
+            }
+            None => {
+                flush(&mut out, &mut run);
+                out.push_str(line);
+            }
+        }
+    }
+    flush(&mut out, &mut run);
+    out
+}
+
+/// Dots drawn in an SVG written by [`figure`]: circles and path dots.
+#[cfg(test)]
+pub(crate) fn count_dots(svg: &str) -> usize {
+    svg.matches("<circle").count() + svg.matches("h0").count()
 }
 
 /// A figure of the report: the SVG, or why it is missing, and its caption.
@@ -440,16 +687,29 @@ fn from_note(g: &GroupReport, m: Method) -> String {
 pub(crate) fn kdist(g: &GroupReport) -> Result<Figure, ReportError> {
     let title = "DBSCAN parameters".to_string();
     let Some((run, _, s)) = g.provider(|s| s.screening.as_ref()) else {
-        return Ok(Figure { id: "kdist", title, svg: Err(absent_reason(g, "DBSCAN screening")), caption: String::new() });
+        return Ok(Figure {
+            id: "kdist",
+            title,
+            svg: Err(absent_reason(g, "DBSCAN screening")),
+            caption: String::new(),
+        });
     };
     let curve: Vec<(f64, f64)> = s.k_distance_curve.iter().map(|p| (p[0], p[1])).collect();
-    let max_d = curve.iter().map(|p| p.1).filter(|v| v.is_finite()).fold(0.0f64, f64::max);
+    let max_d = curve
+        .iter()
+        .map(|p| p.1)
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, f64::max);
     let d90 = curve.iter().find(|p| p.0 >= 0.9).map_or(max_d, |p| p.1);
     // Show the knee: the tail of isolated samples can be orders of magnitude
     // above eps, so the axis stops at 4 eps (or the 90 % value if higher).
     let clip = (4.0 * s.eps_nt).max(d90) * 1.1;
     let clipped = max_d > clip;
-    let top = if clipped { clip } else { max_d.max(s.eps_nt) * 1.08 };
+    let top = if clipped {
+        clip
+    } else {
+        max_d.max(s.eps_nt) * 1.08
+    };
     let mut p = Panel::new(
         format!("k-distance curve (k = min_samples = {})", s.min_samples),
         "samples sorted by k-distance (fraction of the group, –)",
@@ -467,7 +727,12 @@ pub(crate) fn kdist(g: &GroupReport) -> Result<Figure, ReportError> {
         dashed: false,
         markers: false,
     });
-    p.layers.push(Layer::HLine { label: Some(format!("eps = {:.1} nT", s.eps_nt)), color: FIT, y: s.eps_nt, dashed: true });
+    p.layers.push(Layer::HLine {
+        label: Some(format!("eps = {:.1} nT", s.eps_nt)),
+        color: FIT,
+        y: s.eps_nt,
+        dashed: true,
+    });
     if let Some(f) = beyond {
         p.layers.push(Layer::VLine {
             label: Some(format!("k-distance > eps beyond {:.1} %", f * 100.0)),
@@ -487,17 +752,34 @@ pub(crate) fn kdist(g: &GroupReport) -> Result<Figure, ReportError> {
         s.n_clusters,
         s.n_noise,
         curve.len(),
-        if clipped { format!("; axis clipped at {:.0} nT (largest k-distance {:.0} nT)", clip, max_d) } else { String::new() },
+        if clipped {
+            format!(
+                "; axis clipped at {:.0} nT (largest k-distance {:.0} nT)",
+                clip, max_d
+            )
+        } else {
+            String::new()
+        },
         from_note(g, run.method),
     );
-    Ok(Figure { id: "kdist", title, svg: Ok(svg), caption })
+    Ok(Figure {
+        id: "kdist",
+        title,
+        svg: Ok(svg),
+        caption,
+    })
 }
 
 /// Figure 2: raw (Bx, By) with the screened-out samples by kind (and truth).
 pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
     let title = "Raw (Bx, By) samples and screening".to_string();
     if g.n_samples == 0 {
-        return Ok(Figure { id: "raw-xy", title, svg: Err("The group has no samples.".into()), caption: String::new() });
+        return Ok(Figure {
+            id: "raw-xy",
+            title,
+            svg: Err("The group has no samples.".into()),
+            caption: String::new(),
+        });
     }
     // The run whose screening is shown: the one with DBSCAN, else the first
     // successful run that flagged anything, else the raw data alone.
@@ -506,9 +788,21 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
         .map(|(r, e, _)| (r, e))
         .or_else(|| {
             let p = g.primary();
-            p.outcome.as_ref().ok().filter(|e| e.n_noise > 0).map(|e| (p, e))
+            p.outcome
+                .as_ref()
+                .ok()
+                .filter(|e| e.n_noise > 0)
+                .map(|e| (p, e))
         })
-        .or_else(|| g.runs.iter().find_map(|r| r.outcome.as_ref().ok().filter(|e| e.n_noise > 0).map(|e| (r, e))));
+        .or_else(|| {
+            g.runs.iter().find_map(|r| {
+                r.outcome
+                    .as_ref()
+                    .ok()
+                    .filter(|e| e.n_noise > 0)
+                    .map(|e| (r, e))
+            })
+        });
     let mut panels = Vec::new();
     let mut caption = String::new();
     let mut left = Panel::new("", "Bx (nT)", "By (nT)");
@@ -516,8 +810,13 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
     match chosen {
         Some((run, ex)) => {
             left.title = format!("Screening by method {}", run.method);
-            let clean: Vec<(f64, f64)> =
-                g.sel_raw.iter().zip(&ex.sel_kind).filter(|(_, k)| k.is_none()).map(|(p, _)| *p).collect();
+            let clean: Vec<(f64, f64)> = g
+                .sel_raw
+                .iter()
+                .zip(&ex.sel_kind)
+                .filter(|(_, k)| k.is_none())
+                .map(|(p, _)| *p)
+                .collect();
             let n_clean_total = g.n_samples - ex.n_noise;
             left.layers.push(Layer::Points {
                 label: Some("kept samples".to_string()),
@@ -528,7 +827,12 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
                 alpha: 0.55,
             });
             for (i, (kind, total)) in ex.noise_by_kind.iter().enumerate() {
-                let pts: Vec<(f64, f64)> = ex.noise.iter().filter(|n| n.kind == *kind).map(|n| n.raw).collect();
+                let pts: Vec<(f64, f64)> = ex
+                    .noise
+                    .iter()
+                    .filter(|n| n.kind == *kind)
+                    .map(|n| n.raw)
+                    .collect();
                 let (color, marker) = kind_style(kind, i);
                 left.layers.push(Layer::Points {
                     label: Some(format!("{}: {total}", kind_label(kind))),
@@ -565,15 +869,29 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
                 marker: Marker::Circle,
                 alpha: 0.6,
             });
-            caption.push_str(&format!("{} Drawn: {} of {} samples. ", absent_reason(g, "screening"), g.sel_raw.len(), g.n_samples));
+            caption.push_str(&format!(
+                "{} Drawn: {} of {} samples. ",
+                absent_reason(g, "screening"),
+                g.sel_raw.len(),
+                g.n_samples
+            ));
         }
     }
     panels.push(left);
     if let Some(col) = &g.truth.kind_column {
-        let mut right = Panel::new(format!("Truth outlier kinds (column {col})"), "Bx (nT)", "By (nT)");
+        let mut right = Panel::new(
+            format!("Truth outlier kinds (column {col})"),
+            "Bx (nT)",
+            "By (nT)",
+        );
         right.equal_aspect = true;
-        let clean: Vec<(f64, f64)> =
-            g.sel_raw.iter().zip(&g.truth.sel_kind).filter(|(_, k)| k.is_none()).map(|(p, _)| *p).collect();
+        let clean: Vec<(f64, f64)> = g
+            .sel_raw
+            .iter()
+            .zip(&g.truth.sel_kind)
+            .filter(|(_, k)| k.is_none())
+            .map(|(p, _)| *p)
+            .collect();
         right.layers.push(Layer::Points {
             label: Some("clean".to_string()),
             color: RAW,
@@ -583,11 +901,19 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
             alpha: 0.55,
         });
         for (i, name) in g.truth.kind_names.iter().enumerate() {
-            let pts: Vec<(f64, f64)> =
-                g.truth.outliers.iter().filter(|(_, k)| *k as usize == i).map(|(p, _)| *p).collect();
+            let pts: Vec<(f64, f64)> = g
+                .truth
+                .outliers
+                .iter()
+                .filter(|(_, k)| *k as usize == i)
+                .map(|(p, _)| *p)
+                .collect();
             let (color, marker) = kind_style(name, i);
             right.layers.push(Layer::Points {
-                label: Some(format!("truth {name}: {}", g.truth.n_outliers_by_kind.get(i).copied().unwrap_or(0))),
+                label: Some(format!(
+                    "truth {name}: {}",
+                    g.truth.n_outliers_by_kind.get(i).copied().unwrap_or(0)
+                )),
                 color,
                 pts,
                 size: 4,
@@ -614,7 +940,12 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
     let n = panels.len();
     let size = if n == 2 { (WIDTH, 500) } else { (WIDTH, 560) };
     let svg = figure("raw-xy", size, (1, n), &panels)?;
-    Ok(Figure { id: "raw-xy", title, svg: Ok(svg), caption })
+    Ok(Figure {
+        id: "raw-xy",
+        title,
+        svg: Ok(svg),
+        caption,
+    })
 }
 
 /// Points of an ellipse (centre, semi-axes, orientation in degrees).
@@ -633,12 +964,21 @@ fn ellipse_points(c: [f64; 2], a: f64, b: f64, angle_deg: f64) -> Vec<(f64, f64)
 pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
     let title = "Radial correction".to_string();
     let Some((run, ex, el)) = g.provider(|s| s.ellipse.as_ref()) else {
-        return Ok(Figure { id: "radial", title, svg: Err(absent_reason(g, "an ellipse fit")), caption: String::new() });
+        return Ok(Figure {
+            id: "radial",
+            title,
+            svg: Err(absent_reason(g, "an ellipse fit")),
+            caption: String::new(),
+        });
     };
     let mut left = Panel::new("Raw samples and the fitted ellipse", "Bx (nT)", "By (nT)");
     left.equal_aspect = true;
     let kept = |pts: &[(f64, f64)]| -> Vec<(f64, f64)> {
-        pts.iter().zip(&ex.sel_kind).filter(|(_, k)| k.is_none()).map(|(p, _)| *p).collect()
+        pts.iter()
+            .zip(&ex.sel_kind)
+            .filter(|(_, k)| k.is_none())
+            .map(|(p, _)| *p)
+            .collect()
     };
     let raw_kept = kept(&g.sel_raw);
     let n_kept_drawn = raw_kept.len();
@@ -667,20 +1007,32 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
             el.semi_major_nt, el.semi_minor_nt, el.angle_deg
         )),
         color: FIT,
-        pts: ellipse_points(el.centre_nt, el.semi_major_nt, el.semi_minor_nt, el.angle_deg),
+        pts: ellipse_points(
+            el.centre_nt,
+            el.semi_major_nt,
+            el.semi_minor_nt,
+            el.angle_deg,
+        ),
         width: 2,
         dashed: false,
         markers: false,
     });
     left.layers.push(Layer::Points {
-        label: Some(format!("centre ({:.0}, {:.0}) nT", el.centre_nt[0], el.centre_nt[1])),
+        label: Some(format!(
+            "centre ({:.0}, {:.0}) nT",
+            el.centre_nt[0], el.centre_nt[1]
+        )),
         color: FIT,
         pts: vec![(el.centre_nt[0], el.centre_nt[1])],
         size: 7,
         marker: Marker::Cross,
         alpha: 1.0,
     });
-    let mut right = Panel::new(format!("Corrected (Bx, By), method {}", run.method), "Bx corrected (nT)", "By corrected (nT)");
+    let mut right = Panel::new(
+        format!("Corrected (Bx, By), method {}", run.method),
+        "Bx corrected (nT)",
+        "By corrected (nT)",
+    );
     right.equal_aspect = true;
     right.layers.push(Layer::Points {
         label: Some("corrected samples kept".to_string()),
@@ -726,7 +1078,8 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
             "Offset removed ({:.1}, {:.1}) nT{}, x–y scale {:.4}, matrix [[{:.4}, {:.4}], [{:.4}, {:.4}]].",
             rs.centre_nt[0],
             rs.centre_nt[1],
-            rs.centre_sigma_nt.map_or(String::new(), |s| format!(" ± ({:.1}, {:.1})", s[0], s[1])),
+            rs.centre_sigma_nt
+                .map_or(String::new(), |s| format!(" ± ({:.1}, {:.1})", s[0], s[1])),
             rs.xy_scale,
             rs.matrix[0][0],
             rs.matrix[0][1],
@@ -753,14 +1106,24 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
         ex.noise.len(),
         from_note(g, run.method),
     );
-    Ok(Figure { id: "radial", title, svg: Ok(svg), caption })
+    Ok(Figure {
+        id: "radial",
+        title,
+        svg: Ok(svg),
+        caption,
+    })
 }
 
 /// Figure 4: V(ΔBz) with its minimum and ±σ.
 pub(crate) fn variance(g: &GroupReport) -> Result<Figure, ReportError> {
     let title = "Axial correction: variance curve".to_string();
     let Some((run, _, a)) = g.provider(|s| s.axial.as_ref()) else {
-        return Ok(Figure { id: "variance", title, svg: Err(absent_reason(g, "an axial correction")), caption: String::new() });
+        return Ok(Figure {
+            id: "variance",
+            title,
+            svg: Err(absent_reason(g, "an axial correction")),
+            caption: String::new(),
+        });
     };
     let curve: Vec<(f64, f64)> = a.variance_curve.iter().map(|p| (p[0], p[1])).collect();
     let mut p = Panel::new(
@@ -808,10 +1171,19 @@ pub(crate) fn variance(g: &GroupReport) -> Result<Figure, ReportError> {
         fmt_sig(a.v_before),
         fmt_sig(a.v_after),
         fmt_sig(a.conditioning),
-        if a.self_referenced { "taken from the data (the paper's definition)" } else { "external" },
+        if a.self_referenced {
+            "taken from the data (the paper's definition)"
+        } else {
+            "external"
+        },
         from_note(g, run.method),
     );
-    Ok(Figure { id: "variance", title, svg: Ok(svg), caption })
+    Ok(Figure {
+        id: "variance",
+        title,
+        svg: Ok(svg),
+        caption,
+    })
 }
 
 /// Four significant digits.
@@ -842,13 +1214,21 @@ fn x_desc(g: &GroupReport) -> String {
 }
 
 fn units_note(g: &GroupReport) -> String {
-    let what = if g.units.by_station { "stations" } else { "samples" };
+    let what = if g.units.by_station {
+        "stations"
+    } else {
+        "samples"
+    };
     let how = if g.units.by_station {
         "each point is a station's mean over the rows a method kept (circular mean for azimuths; the raw data use every row)"
     } else {
         "each point is a sample; samples a method screened out are left out of its series"
     };
-    format!("Drawn: {} of {} {what} ({how}).", g.units.x.len(), g.units.n_total)
+    format!(
+        "Drawn: {} of {} {what} ({how}).",
+        g.units.x.len(),
+        g.units.n_total
+    )
 }
 
 /// Series of the runs at the units: (method, values), successful runs only.
@@ -856,27 +1236,53 @@ fn run_series<'a>(
     g: &'a GroupReport,
     pick: impl Fn(&'a super::extract::UnitVals) -> &'a Vec<Option<f64>>,
 ) -> Vec<(Method, &'a Vec<Option<f64>>)> {
-    g.runs.iter().filter_map(|r| r.outcome.as_ref().ok().map(|e| (r.method, pick(&e.units)))).collect()
+    g.runs
+        .iter()
+        .filter_map(|r| r.outcome.as_ref().ok().map(|e| (r.method, pick(&e.units))))
+        .collect()
 }
 
 fn series_label(m: Method) -> String {
-    if m == Method::None { "raw (none)".to_string() } else { format!("corrected: {m}") }
+    if m == Method::None {
+        "raw (none)".to_string()
+    } else {
+        format!("corrected: {m}")
+    }
 }
 
 fn refused_note(g: &GroupReport) -> String {
     let refused: Vec<String> = g
         .runs
         .iter()
-        .filter_map(|r| r.outcome.as_ref().err().map(|why| format!("{} refused: {why}", r.method)))
+        .filter_map(|r| {
+            r.outcome
+                .as_ref()
+                .err()
+                .map(|why| format!("{} refused: {why}", r.method))
+        })
         .collect();
-    if refused.is_empty() { String::new() } else { format!(" {}.", refused.join("; ")) }
+    if refused.is_empty() {
+        String::new()
+    } else {
+        format!(" {}.", refused.join("; "))
+    }
 }
 
 /// Figure 5: azimuth against toolface or depth, every method and the truth.
 pub(crate) fn azimuth(g: &GroupReport) -> Result<Figure, ReportError> {
-    let title = if g.layout.x == XKind::Toolface { "Azimuth against toolface" } else { "Azimuth along the well" }.to_string();
+    let title = if g.layout.x == XKind::Toolface {
+        "Azimuth against toolface"
+    } else {
+        "Azimuth along the well"
+    }
+    .to_string();
     if g.units.x.is_empty() {
-        return Ok(Figure { id: "azimuth", title, svg: Err("No samples to draw.".into()), caption: String::new() });
+        return Ok(Figure {
+            id: "azimuth",
+            title,
+            svg: Err("No samples to draw.".into()),
+            caption: String::new(),
+        });
     }
     let series = run_series(g, |u| &u.azi);
     // Window of the y axis: centred on the mean direction when the azimuths
@@ -895,7 +1301,8 @@ pub(crate) fn azimuth(g: &GroupReport) -> Result<Figure, ReportError> {
         c += ca;
         n += 1;
     }
-    let centre = (n > 0 && s.hypot(c) / n as f64 > 0.5).then(|| s.atan2(c).to_degrees().rem_euclid(360.0));
+    let centre =
+        (n > 0 && s.hypot(c) / n as f64 > 0.5).then(|| s.atan2(c).to_degrees().rem_euclid(360.0));
     let show = |a: f64| match centre {
         Some(m) => m + wrap180(a - m),
         None => a.rem_euclid(360.0),
@@ -907,7 +1314,12 @@ pub(crate) fn azimuth(g: &GroupReport) -> Result<Figure, ReportError> {
         "magnetic azimuth (°)",
     );
     p.y_wrap360 = centre.is_some();
-    let to_layer = |label: String, color: RGBColor, vals: &[Option<f64>], dashed: bool, f: &dyn Fn(usize, f64) -> Option<f64>| -> Layer {
+    let to_layer = |label: String,
+                    color: RGBColor,
+                    vals: &[Option<f64>],
+                    dashed: bool,
+                    f: &dyn Fn(usize, f64) -> Option<f64>|
+     -> Layer {
         let pts: Vec<(f64, f64)> = g
             .units
             .x
@@ -917,29 +1329,68 @@ pub(crate) fn azimuth(g: &GroupReport) -> Result<Figure, ReportError> {
             .map(|(i, (&x, v))| (x, v.and_then(|v| f(i, v)).unwrap_or(f64::NAN)))
             .collect();
         if lines || dashed {
-            Layer::Line { label: Some(label), color, pts, width: if dashed { 2 } else { 2 }, dashed, markers: !dashed && pts_small(g) }
+            Layer::Line {
+                label: Some(label),
+                color,
+                pts,
+                width: 2,
+                dashed,
+                markers: !dashed && pts_small(g),
+            }
         } else {
-            Layer::Points { label: Some(label), color, pts, size: 2, marker: Marker::Circle, alpha: 0.7 }
+            Layer::Points {
+                label: Some(label),
+                color,
+                pts,
+                size: 2,
+                marker: Marker::Circle,
+                alpha: 0.7,
+            }
         }
     };
     for (m, vals) in &series {
-        p.layers.push(to_layer(series_label(*m), method_color(*m), vals, false, &|_, v| Some(show(v))));
+        p.layers.push(to_layer(
+            series_label(*m),
+            method_color(*m),
+            vals,
+            false,
+            &|_, v| Some(show(v)),
+        ));
     }
     let has_truth = !g.truth.unit_azi.is_empty() && g.truth.unit_azi.iter().any(Option::is_some);
     if has_truth {
-        p.layers.push(to_layer("truth".into(), TRUTH, &g.truth.unit_azi, true, &|_, v| Some(show(v))));
+        p.layers.push(to_layer(
+            "truth".into(),
+            TRUTH,
+            &g.truth.unit_azi,
+            true,
+            &|_, v| Some(show(v)),
+        ));
     }
     let mut panels = vec![p];
     let mut caption = String::new();
     if has_truth {
-        let mut e = Panel::new("Azimuth error against the truth", x_desc(g), "azimuth − true azimuth (°)");
+        let mut e = Panel::new(
+            "Azimuth error against the truth",
+            x_desc(g),
+            "azimuth − true azimuth (°)",
+        );
         for (m, vals) in &series {
             let truth = &g.truth.unit_azi;
-            e.layers.push(to_layer(series_label(*m), method_color(*m), vals, false, &|i, v| {
-                truth.get(i).copied().flatten().map(|t| wrap180(v - t))
-            }));
+            e.layers.push(to_layer(
+                series_label(*m),
+                method_color(*m),
+                vals,
+                false,
+                &|i, v| truth.get(i).copied().flatten().map(|t| wrap180(v - t)),
+            ));
         }
-        e.layers.push(Layer::HLine { label: None, color: TRUTH, y: 0.0, dashed: false });
+        e.layers.push(Layer::HLine {
+            label: None,
+            color: TRUTH,
+            y: 0.0,
+            dashed: false,
+        });
         panels.push(e);
         caption.push_str(&format!(
             "Bottom: each method's azimuth minus the truth (column {}). ",
@@ -958,16 +1409,28 @@ pub(crate) fn azimuth(g: &GroupReport) -> Result<Figure, ReportError> {
         &format!(
             "{} {}{}",
             match centre {
-                Some(m) => format!("Azimuths shown within ±180° of {:.1}°.", m.rem_euclid(360.0)),
+                Some(m) => format!(
+                    "Azimuths shown within ±180° of {:.1}°.",
+                    m.rem_euclid(360.0)
+                ),
                 None => "Azimuths shown in [0, 360)°.".to_string(),
             },
-            if g.layout.x == XKind::Toolface { "x: gravity toolface. " } else { "" },
+            if g.layout.x == XKind::Toolface {
+                "x: gravity toolface. "
+            } else {
+                ""
+            },
             "",
         ),
     );
     caption.push_str(&units_note(g));
     caption.push_str(&refused_note(g));
-    Ok(Figure { id: "azimuth", title, svg: Ok(svg), caption })
+    Ok(Figure {
+        id: "azimuth",
+        title,
+        svg: Ok(svg),
+        caption,
+    })
 }
 
 fn pts_small(g: &GroupReport) -> bool {
@@ -975,19 +1438,47 @@ fn pts_small(g: &GroupReport) -> bool {
 }
 
 /// Figure 6: B-total and dip against the reference and its tolerance.
-pub(crate) fn qc(g: &GroupReport, reference: Option<&magfix_core::Reference>, tol: &magfix_core::QcTolerances) -> Result<Figure, ReportError> {
+pub(crate) fn qc(
+    g: &GroupReport,
+    reference: Option<&magfix_core::Reference>,
+    tol: &magfix_core::QcTolerances,
+) -> Result<Figure, ReportError> {
     let title = "B-total and dip against the reference".to_string();
     if g.units.x.is_empty() {
-        return Ok(Figure { id: "qc", title, svg: Err("No samples to draw.".into()), caption: String::new() });
+        return Ok(Figure {
+            id: "qc",
+            title,
+            svg: Err("No samples to draw.".into()),
+            caption: String::new(),
+        });
     }
     let lines = g.units.by_station || !g.layout.rotation;
     let mk = |label: String, color: RGBColor, vals: &[Option<f64>]| -> Layer {
-        let pts: Vec<(f64, f64)> =
-            g.units.x.iter().zip(vals).map(|(&x, v)| (x, v.unwrap_or(f64::NAN))).collect();
+        let pts: Vec<(f64, f64)> = g
+            .units
+            .x
+            .iter()
+            .zip(vals)
+            .map(|(&x, v)| (x, v.unwrap_or(f64::NAN)))
+            .collect();
         if lines {
-            Layer::Line { label: Some(label), color, pts, width: 2, dashed: false, markers: pts_small(g) }
+            Layer::Line {
+                label: Some(label),
+                color,
+                pts,
+                width: 2,
+                dashed: false,
+                markers: pts_small(g),
+            }
         } else {
-            Layer::Points { label: Some(label), color, pts, size: 2, marker: Marker::Circle, alpha: 0.7 }
+            Layer::Points {
+                label: Some(label),
+                color,
+                pts,
+                size: 2,
+                marker: Marker::Circle,
+                alpha: 0.7,
+            }
         }
     };
     let mut b = Panel::new("B-total", x_desc(g), "B-total (nT)");
@@ -999,19 +1490,37 @@ pub(crate) fn qc(g: &GroupReport, reference: Option<&magfix_core::Reference>, to
             y0: r.total_nt - tol.b_nt,
             y1: r.total_nt + tol.b_nt,
         });
-        b.layers.push(Layer::HLine { label: Some(format!("reference {:.0} nT", r.total_nt)), color: REFERENCE, y: r.total_nt, dashed: true });
+        b.layers.push(Layer::HLine {
+            label: Some(format!("reference {:.0} nT", r.total_nt)),
+            color: REFERENCE,
+            y: r.total_nt,
+            dashed: true,
+        });
         d.layers.push(Layer::HBand {
             label: Some(format!("tolerance ±{}°", tol.dip_deg)),
             color: REFERENCE,
             y0: r.dip_deg - tol.dip_deg,
             y1: r.dip_deg + tol.dip_deg,
         });
-        d.layers.push(Layer::HLine { label: Some(format!("reference {:.2}°", r.dip_deg)), color: REFERENCE, y: r.dip_deg, dashed: true });
+        d.layers.push(Layer::HLine {
+            label: Some(format!("reference {:.2}°", r.dip_deg)),
+            color: REFERENCE,
+            y: r.dip_deg,
+            dashed: true,
+        });
     }
     for r in &g.runs {
         if let Ok(e) = &r.outcome {
-            b.layers.push(mk(series_label(r.method), method_color(r.method), &e.units.b_total));
-            d.layers.push(mk(series_label(r.method), method_color(r.method), &e.units.dip));
+            b.layers.push(mk(
+                series_label(r.method),
+                method_color(r.method),
+                &e.units.b_total,
+            ));
+            d.layers.push(mk(
+                series_label(r.method),
+                method_color(r.method),
+                &e.units.dip,
+            ));
         }
     }
     if g.layout.x == XKind::Toolface {
@@ -1031,7 +1540,12 @@ pub(crate) fn qc(g: &GroupReport, reference: Option<&magfix_core::Reference>, to
     };
     caption.push_str(&units_note(g));
     caption.push_str(&refused_note(g));
-    Ok(Figure { id: "qc", title, svg: Ok(svg), caption })
+    Ok(Figure {
+        id: "qc",
+        title,
+        svg: Ok(svg),
+        caption,
+    })
 }
 
 #[cfg(test)]
@@ -1063,21 +1577,54 @@ mod tests {
         let pts = ellipse_points([5000.0, 0.0], 1000.0, 1000.0, 0.0);
         let mut p = Panel::new("c", "Bx (nT)", "By (nT)");
         p.equal_aspect = true;
-        p.layers.push(Layer::Points { label: None, color: RAW, pts, size: 1, marker: Marker::Circle, alpha: 1.0 });
+        p.layers.push(Layer::Points {
+            label: None,
+            color: RAW,
+            pts,
+            size: 1,
+            marker: Marker::Circle,
+            alpha: 1.0,
+        });
         let s = figure("c", (800, 400), (1, 1), &[p]).unwrap();
         let mut cx = Vec::new();
         let mut cy = Vec::new();
-        for part in s.split("<circle").skip(1) {
-            let num = |k: &str| -> f64 {
-                let i = part.find(k).unwrap() + k.len();
-                part[i..].split('"').next().unwrap().parse().unwrap()
-            };
-            cx.push(num("cx=\""));
-            cy.push(num("cy=\""));
+        let d = attr(s.lines().find(|l| l.starts_with("<path")).unwrap(), "d").unwrap();
+        for seg in d.split('M').skip(1) {
+            let xy: Vec<f64> = seg
+                .trim_end_matches("h0")
+                .split(' ')
+                .map(|v| v.parse().unwrap())
+                .collect();
+            cx.push(xy[0]);
+            cy.push(xy[1]);
         }
-        let span = |v: &[f64]| v.iter().cloned().fold(f64::MIN, f64::max) - v.iter().cloned().fold(f64::MAX, f64::min);
-        assert!((span(&cx) - span(&cy)).abs() <= 2.0, "{} vs {}", span(&cx), span(&cy));
+        assert_eq!(count_dots(&s), 181);
+        let span = |v: &[f64]| {
+            v.iter().cloned().fold(f64::MIN, f64::max) - v.iter().cloned().fold(f64::MAX, f64::min)
+        };
+        assert!(
+            (span(&cx) - span(&cy)).abs() <= 2.0,
+            "{} vs {}",
+            span(&cx),
+            span(&cy)
+        );
         assert!(span(&cx) > 100.0);
+    }
+
+    #[test]
+    fn dots_are_compacted_by_style() {
+        let svg = "<svg>\n<circle cx=\"1\" cy=\"2\" r=\"2\" opacity=\"0.5\" fill=\"#787878\" stroke=\"none\" stroke-width=\"1\"/>\n\
+                   <circle cx=\"3\" cy=\"4\" r=\"2\" opacity=\"0.5\" fill=\"#787878\" stroke=\"none\" stroke-width=\"1\"/>\n\
+                   <circle cx=\"5\" cy=\"6\" r=\"4\" opacity=\"1\" fill=\"#D55E00\" stroke=\"none\" stroke-width=\"1\"/>\n\
+                   <circle cx=\"7\" cy=\"8\" r=\"4\" opacity=\"1\" fill=\"none\" stroke=\"#000000\" stroke-width=\"1\"/>\n</svg>\n";
+        let c = compact_dots(svg);
+        assert_eq!(
+            c,
+            "<svg>\n<path d=\"M1 2h0M3 4h0\" fill=\"none\" stroke=\"#787878\" stroke-opacity=\"0.5\" stroke-width=\"4\" stroke-linecap=\"round\"/>\n\
+             <path d=\"M5 6h0\" fill=\"none\" stroke=\"#D55E00\" stroke-opacity=\"1\" stroke-width=\"8\" stroke-linecap=\"round\"/>\n\
+             <circle cx=\"7\" cy=\"8\" r=\"4\" opacity=\"1\" fill=\"none\" stroke=\"#000000\" stroke-width=\"1\"/>\n</svg>\n"
+        );
+        assert_eq!(count_dots(&c), 4);
     }
 
     #[test]

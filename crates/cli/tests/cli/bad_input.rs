@@ -12,10 +12,26 @@ fn fails(input: &[u8]) -> String {
     let inp = write(dir.path(), "in.csv", input);
     let out = dir.path().join("out.csv");
     let sum = dir.path().join("s.json");
-    let o = run(&["correct", s(&inp), "-o", s(&out), "--summary", s(&sum), "--method", "none"], None);
+    let o = run(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&out),
+            "--summary",
+            s(&sum),
+            "--method",
+            "none",
+        ],
+        None,
+    );
     assert_clean_failure(&o);
     assert!(o.stderr.contains(s(&inp)), "names the file: {}", o.stderr);
-    assert_eq!(listing(dir.path()), ["in.csv"], "no output or temporary file may remain");
+    assert_eq!(
+        listing(dir.path()),
+        ["in.csv"],
+        "no output or temporary file may remain"
+    );
     o.stderr
 }
 
@@ -28,13 +44,23 @@ fn has(msg: &str, parts: &[&str]) {
 #[test]
 fn missing_required_column() {
     let e = fails(b"gx,gy,gz,bx,by,note\n0,0,1,1,2,x\n");
-    has(&e, &["line 1", "no column 'bz'", "the header has: gx, gy, gz, bx, by, note"]);
+    has(
+        &e,
+        &[
+            "line 1",
+            "no column 'bz'",
+            "the header has: gx, gy, gz, bx, by, note",
+        ],
+    );
 }
 
 #[test]
 fn non_numeric_cell() {
     let e = fails(b"gx,gy,gz,bx,by,bz\n0,0,1,1,2,3\n0,0,1,abc,2,3\n");
-    has(&e, &["line 3", "column 'bx'", "field 4", "'abc' is not a number"]);
+    has(
+        &e,
+        &["line 3", "column 'bx'", "field 4", "'abc' is not a number"],
+    );
 }
 
 #[test]
@@ -46,7 +72,10 @@ fn empty_cell_in_required_column() {
 #[test]
 fn ragged_row() {
     let e = fails(b"gx,gy,gz,bx,by,bz,note\n0,0,1,1,2,3,a\n0,0,1,1,2\n");
-    has(&e, &["line 3", "5 field(s), but the header has 7", "column 'bz'"]);
+    has(
+        &e,
+        &["line 3", "5 field(s), but the header has 7", "column 'bz'"],
+    );
     let e = fails(b"gx,gy,gz,bx,by,bz\n0,0,1,1,2,3,extra\n");
     has(&e, &["line 2", "7 field(s), but the header has 6"]);
 }
@@ -63,7 +92,10 @@ fn empty_file() {
 #[test]
 fn duplicate_column_names() {
     let e = fails(b"gx,gy,gz,bx,by,bz, GX \n0,0,1,1,2,3,4\n");
-    has(&e, &["line 1", "column 'gx' appears twice", "fields 1 and 7"]);
+    has(
+        &e,
+        &["line 1", "column 'gx' appears twice", "fields 1 and 7"],
+    );
     // Carried-through columns too: the output would be ambiguous.
     let e = fails(b"Note,gx,gy,gz,bx,by,bz,note\na,0,0,1,1,2,3,b\n");
     has(&e, &["column 'Note' appears twice"]);
@@ -72,9 +104,15 @@ fn duplicate_column_names() {
 #[test]
 fn nan_and_infinity() {
     let e = fails(b"gx,gy,gz,bx,by,bz\n0,0,1,1,NaN,3\n");
-    has(&e, &["line 2", "column 'by'", "'NaN' is not a finite number"]);
+    has(
+        &e,
+        &["line 2", "column 'by'", "'NaN' is not a finite number"],
+    );
     let e = fails(b"gx,gy,gz,bx,by,bz\n0,0,1,1,2,3\n0,0,inf,1,2,3\n");
-    has(&e, &["line 3", "column 'gz'", "'inf' is not a finite number"]);
+    has(
+        &e,
+        &["line 3", "column 'gz'", "'inf' is not a finite number"],
+    );
     // Overflow to infinity is not finite either.
     let e = fails(b"gx,gy,gz,bx,by,bz\n0,0,1,1e999,2,3\n");
     has(&e, &["line 2", "column 'bx'", "not a finite number"]);
@@ -83,13 +121,27 @@ fn nan_and_infinity() {
 #[test]
 fn gravity_of_zero_length() {
     let e = fails(b"gx,gy,gz,bx,by,bz\n0,0,1,1,2,3\n0,0.0,-0,1,2,3\n");
-    has(&e, &["line 3", "columns gx, gy, gz", "gravity vector has zero length"]);
+    has(
+        &e,
+        &[
+            "line 3",
+            "columns gx, gy, gz",
+            "gravity vector has zero length",
+        ],
+    );
 }
 
 #[test]
 fn magnetic_field_of_zero_length() {
     let e = fails(b"gx,gy,gz,bx,by,bz\n0,0,1,0,0,0\n");
-    has(&e, &["line 2", "columns bx, by, bz", "magnetic vector has zero length"]);
+    has(
+        &e,
+        &[
+            "line 2",
+            "columns bx, by, bz",
+            "magnetic vector has zero length",
+        ],
+    );
 }
 
 #[test]
@@ -105,7 +157,8 @@ fn not_utf8() {
 #[test]
 fn line_numbers_count_blank_lines_and_quoted_line_breaks() {
     // Header line 1; row on lines 2-3 (quoted break); blank line 4; bad row line 5.
-    let e = fails(b"gx,gy,gz,bx,by,bz,note\r\n0,0,1,1,2,3,\"two\r\nlines\"\r\n\r\n0,0,1,x,2,3,c\r\n");
+    let e =
+        fails(b"gx,gy,gz,bx,by,bz,note\r\n0,0,1,1,2,3,\"two\r\nlines\"\r\n\r\n0,0,1,x,2,3,c\r\n");
     has(&e, &["line 5", "column 'bx'"]);
 }
 
@@ -114,9 +167,24 @@ fn unknown_group_by_column() {
     let dir = tempdir();
     let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
     let out = dir.path().join("out.csv");
-    let o = run(&["correct", s(&inp), "-o", s(&out), "--method", "none", "--group-by", "Run"], None);
+    let o = run(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&out),
+            "--method",
+            "none",
+            "--group-by",
+            "Run",
+        ],
+        None,
+    );
     assert_clean_failure(&o);
-    has(&o.stderr, &[s(&inp), "line 1", "no column 'Run'", "--group-by"]);
+    has(
+        &o.stderr,
+        &[s(&inp), "line 1", "no column 'Run'", "--group-by"],
+    );
     assert_eq!(listing(dir.path()), ["in.csv"]);
 }
 
@@ -131,7 +199,10 @@ fn missing_input_file() {
     let dir = tempdir();
     let inp = dir.path().join("nope.csv");
     let out = dir.path().join("out.csv");
-    let o = run(&["correct", s(&inp), "-o", s(&out), "--method", "none"], None);
+    let o = run(
+        &["correct", s(&inp), "-o", s(&out), "--method", "none"],
+        None,
+    );
     assert_clean_failure(&o);
     has(&o.stderr, &[s(&inp), "cannot open"]);
     assert!(listing(dir.path()).is_empty());
@@ -142,12 +213,35 @@ fn header_only_file_gives_header_and_no_rows() {
     // Decision: not an error. The output is the header plus the added
     // columns, the summary an empty list, and a warning says so.
     let dir = tempdir();
-    let inp = write(dir.path(), "in.csv", b"\xEF\xBB\xBFgx,gy,gz,bx,by,bz,note\r\n");
+    let inp = write(
+        dir.path(),
+        "in.csv",
+        b"\xEF\xBB\xBFgx,gy,gz,bx,by,bz,note\r\n",
+    );
     let out = dir.path().join("out.csv");
     let sum = dir.path().join("s.json");
-    let o = run_ok(&["correct", s(&inp), "-o", s(&out), "--summary", s(&sum), "--method", "none"], None);
-    assert!(o.stderr.contains("has a header but no data rows"), "{}", o.stderr);
-    assert_eq!(std::fs::read_to_string(&out).unwrap(), format!("gx,gy,gz,bx,by,bz,note,{ADDED}\n"));
+    let o = run_ok(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&out),
+            "--summary",
+            s(&sum),
+            "--method",
+            "none",
+        ],
+        None,
+    );
+    assert!(
+        o.stderr.contains("has a header but no data rows"),
+        "{}",
+        o.stderr
+    );
+    assert_eq!(
+        std::fs::read_to_string(&out).unwrap(),
+        format!("gx,gy,gz,bx,by,bz,note,{ADDED}\n")
+    );
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&sum).unwrap()).unwrap();
     assert_eq!(v, serde_json::json!([]));
 }
@@ -163,10 +257,36 @@ fn bad_options_fail_cleanly() {
     let o = run(&["correct", s(&inp), "--field-nt", "50000"], None);
     assert_eq!(o.code, Some(2), "{}", o.stderr);
     assert!(o.stderr.contains("--dip-deg"), "{}", o.stderr);
-    let o = run(&["correct", s(&inp), "--field-nt", "-5", "--dip-deg", "60", "--method", "none"], None);
+    let o = run(
+        &[
+            "correct",
+            s(&inp),
+            "--field-nt",
+            "-5",
+            "--dip-deg",
+            "60",
+            "--method",
+            "none",
+        ],
+        None,
+    );
     assert_clean_failure(&o);
-    assert!(o.stderr.contains("total field must be a positive number"), "{}", o.stderr);
-    let o = run(&["correct", s(&inp), "--declination-deg", "3", "--method", "none"], None);
+    assert!(
+        o.stderr.contains("total field must be a positive number"),
+        "{}",
+        o.stderr
+    );
+    let o = run(
+        &[
+            "correct",
+            s(&inp),
+            "--declination-deg",
+            "3",
+            "--method",
+            "none",
+        ],
+        None,
+    );
     assert_clean_failure(&o);
     assert!(o.stderr.contains("need a reference field"), "{}", o.stderr);
 }

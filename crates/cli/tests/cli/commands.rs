@@ -3,8 +3,20 @@
 use crate::util::*;
 
 const CLEAN: [&str; 14] = [
-    "--hard-iron-nt", "0,0,0", "--soft-iron-scale", "1,1", "--soft-iron-cross", "0", "--noise-nt", "0",
-    "--noise-g", "0", "--spike-fraction", "0", "--bursts", "0",
+    "--hard-iron-nt",
+    "0,0,0",
+    "--soft-iron-scale",
+    "1,1",
+    "--soft-iron-cross",
+    "0",
+    "--noise-nt",
+    "0",
+    "--noise-g",
+    "0",
+    "--spike-fraction",
+    "0",
+    "--bursts",
+    "0",
 ];
 
 #[test]
@@ -12,10 +24,31 @@ fn qc_table_and_fail_on_qc() {
     let dir = tempdir();
     let clean = dir.path().join("clean.csv");
     let dirty = dir.path().join("dirty.csv");
-    let mut a = vec!["simulate", "rotation", "--azimuths-deg", "45", "--samples-per-station", "1", "-o", s(&clean)];
+    let mut a = vec![
+        "simulate",
+        "rotation",
+        "--azimuths-deg",
+        "45",
+        "--samples-per-station",
+        "1",
+        "-o",
+        s(&clean),
+    ];
     a.extend(CLEAN);
     run_ok(&a, None);
-    run_ok(&["simulate", "rotation", "--azimuths-deg", "45", "--samples-per-station", "1", "-o", s(&dirty)], None);
+    run_ok(
+        &[
+            "simulate",
+            "rotation",
+            "--azimuths-deg",
+            "45",
+            "--samples-per-station",
+            "1",
+            "-o",
+            s(&dirty),
+        ],
+        None,
+    );
     let reference = ["--field-nt", "50000", "--dip-deg", "65", "--method", "none"];
     let mut a = vec!["qc", s(&clean), "--fail-on-qc"];
     a.extend(reference);
@@ -28,7 +61,12 @@ fn qc_table_and_fail_on_qc() {
     a.extend(reference);
     let o = run(&a, None);
     assert_eq!(o.code, Some(3), "{}", o.stderr);
-    assert!(o.stdout_str().contains("72 row(s) fail QC after correction"), "{}", o.stdout_str());
+    assert!(
+        o.stdout_str()
+            .contains("72 row(s) fail QC after correction"),
+        "{}",
+        o.stdout_str()
+    );
     // JSON: the group summaries.
     let mut a = vec!["qc", s(&dirty), "--format", "json"];
     a.extend(reference);
@@ -45,9 +83,30 @@ fn reference_json_and_text() {
     // North Sea, mid 2025: F about 50 µT, dip about 71°, declination near 0
     // (WMM2025 values are 50.4 µT, 71.3°, ~0.6°; the bounds are loose on
     // purpose: this checks the wiring, the geomag crate checks the numbers).
-    let o = run_ok(&["reference", "--lat", "58.5", "--lon", "1.75", "--date", "2025-06-01", "--format", "json"], None);
+    let o = run_ok(
+        &[
+            "reference",
+            "--lat",
+            "58.5",
+            "--lon",
+            "1.75",
+            "--date",
+            "2025-06-01",
+            "--format",
+            "json",
+        ],
+        None,
+    );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    for k in ["total_nt", "dip_deg", "declination_deg", "horizontal_nt", "north_nt", "east_nt", "down_nt"] {
+    for k in [
+        "total_nt",
+        "dip_deg",
+        "declination_deg",
+        "horizontal_nt",
+        "north_nt",
+        "east_nt",
+        "down_nt",
+    ] {
         assert!(v[k].is_f64(), "{k} missing: {v}");
     }
     assert_eq!(v["model"], "wmm2025");
@@ -56,14 +115,59 @@ fn reference_json_and_text() {
     assert!((69.0..74.0).contains(&v["dip_deg"].as_f64().unwrap()));
     assert!((-3.0..4.0).contains(&v["declination_deg"].as_f64().unwrap()));
     // Components are consistent: F² = N² + E² + D² (to rounding of f64).
-    let (n, e, d) = (v["north_nt"].as_f64().unwrap(), v["east_nt"].as_f64().unwrap(), v["down_nt"].as_f64().unwrap());
+    let (n, e, d) = (
+        v["north_nt"].as_f64().unwrap(),
+        v["east_nt"].as_f64().unwrap(),
+        v["down_nt"].as_f64().unwrap(),
+    );
     assert!(((n * n + e * e + d * d).sqrt() - f).abs() < 1e-6);
-    let o = run_ok(&["reference", "--lat", "58.5", "--lon", "1.75", "--date", "2015-06-01", "--model", "igrf14"], None);
+    let o = run_ok(
+        &[
+            "reference",
+            "--lat",
+            "58.5",
+            "--lon",
+            "1.75",
+            "--date",
+            "2015-06-01",
+            "--model",
+            "igrf14",
+        ],
+        None,
+    );
     assert!(o.stdout_str().contains("IGRF14"), "{}", o.stdout_str());
-    let o = run(&["reference", "--lat", "58.5", "--lon", "1.75", "--date", "2015-06-01", "--model", "wmm2025"], None);
+    let o = run(
+        &[
+            "reference",
+            "--lat",
+            "58.5",
+            "--lon",
+            "1.75",
+            "--date",
+            "2015-06-01",
+            "--model",
+            "wmm2025",
+        ],
+        None,
+    );
     assert_clean_failure(&o);
-    assert!(o.stderr.contains("outside the validity of WMM2025"), "{}", o.stderr);
-    let o = run(&["reference", "--lat", "58.5", "--lon", "1.75", "--date", "June 1st"], None);
+    assert!(
+        o.stderr.contains("outside the validity of WMM2025"),
+        "{}",
+        o.stderr
+    );
+    let o = run(
+        &[
+            "reference",
+            "--lat",
+            "58.5",
+            "--lon",
+            "1.75",
+            "--date",
+            "June 1st",
+        ],
+        None,
+    );
     assert_clean_failure(&o);
     assert!(o.stderr.contains("YYYY-MM-DD"), "{}", o.stderr);
 }
@@ -73,7 +177,18 @@ fn correct_with_a_model_reference() {
     let dir = tempdir();
     let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
     let o = run_ok(
-        &["correct", s(&inp), "--method", "none", "--lat", "58.5", "--lon", "1.75", "--date", "2025-06-01"],
+        &[
+            "correct",
+            s(&inp),
+            "--method",
+            "none",
+            "--lat",
+            "58.5",
+            "--lon",
+            "1.75",
+            "--date",
+            "2025-06-01",
+        ],
         None,
     );
     let raw: Vec<&[u8]> = GOOD.lines().skip(1).map(str::as_bytes).collect();

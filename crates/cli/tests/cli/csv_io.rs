@@ -6,7 +6,9 @@ use crate::util::*;
 /// A file with a BOM, CRLF line ends, quoted fields (delimiters, quotes,
 /// a line break, needless quotes), odd column names and interleaved groups.
 fn tricky() -> (Vec<u8>, Vec<u8>, Vec<Vec<u8>>) {
-    let header = " Weird Name ,GX,gy,\"gz\",bx,BY,bz,\u{fc}n\u{ef}code,,Group,station".as_bytes().to_vec();
+    let header = " Weird Name ,GX,gy,\"gz\",bx,BY,bz,\u{fc}n\u{ef}code,,Group,station"
+        .as_bytes()
+        .to_vec();
     let rows: Vec<Vec<u8>> = vec![
         b"\"a, b\",0.1,-0.5,0.86,20000,100,40000,\"say \"\"hi\"\"\",x,A,s1".to_vec(),
         b"plain,0.1,-0.5,0.86,20010,100,40000,\"two\r\nlines\",,B,s1".to_vec(),
@@ -29,7 +31,10 @@ fn carried_through_columns_are_byte_identical_and_rows_in_order() {
     let dir = tempdir();
     let inp = write(dir.path(), "in.csv", &file);
     let out = dir.path().join("out.csv");
-    run_ok(&["correct", s(&inp), "-o", s(&out), "--method", "none"], None);
+    run_ok(
+        &["correct", s(&inp), "-o", s(&out), "--method", "none"],
+        None,
+    );
     let bytes = std::fs::read(&out).unwrap();
     let raw: Vec<&[u8]> = rows.iter().map(Vec::as_slice).collect();
     let cells = split_rows(&bytes, &header, &raw);
@@ -40,7 +45,16 @@ fn carried_through_columns_are_byte_identical_and_rows_in_order() {
     assert!(azi.windows(2).all(|w| w[0] != w[1]), "{azi:?}");
     // Without a reference: no true azimuth, no QC; no screening: no cluster.
     for c in &cells {
-        assert_eq!((c[3].as_str(), c[4].as_str(), c[12].as_str(), c[13].as_str(), c[14].as_str()), ("", "", "false", "", ""));
+        assert_eq!(
+            (
+                c[3].as_str(),
+                c[4].as_str(),
+                c[12].as_str(),
+                c[13].as_str(),
+                c[14].as_str()
+            ),
+            ("", "", "false", "", "")
+        );
     }
 }
 
@@ -51,20 +65,56 @@ fn groups_and_stations_are_read_from_their_columns() {
     let inp = write(dir.path(), "in.csv", &file);
     let sum = dir.path().join("s.json");
     let out = dir.path().join("out.csv");
-    run_ok(&["correct", s(&inp), "-o", s(&out), "--summary", s(&sum), "--method", "none"], None);
+    run_ok(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&out),
+            "--summary",
+            s(&sum),
+            "--method",
+            "none",
+        ],
+        None,
+    );
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&sum).unwrap()).unwrap();
     let groups: Vec<(&str, u64)> = v
         .as_array()
         .unwrap()
         .iter()
-        .map(|g| (g["group"].as_str().unwrap(), g["n_samples"].as_u64().unwrap()))
+        .map(|g| {
+            (
+                g["group"].as_str().unwrap(),
+                g["n_samples"].as_u64().unwrap(),
+            )
+        })
         .collect();
     // Labels are trimmed ("B " is B), in order of first appearance.
     assert_eq!(groups, [("A", 2), ("B", 2)]);
     // --group-by another column.
-    run_ok(&["correct", s(&inp), "-o", s(&out), "--summary", s(&sum), "--method", "none", "--group-by", "STATION"], None);
+    run_ok(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&out),
+            "--summary",
+            s(&sum),
+            "--method",
+            "none",
+            "--group-by",
+            "STATION",
+        ],
+        None,
+    );
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&sum).unwrap()).unwrap();
-    let names: Vec<&str> = v.as_array().unwrap().iter().map(|g| g["group"].as_str().unwrap()).collect();
+    let names: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g["group"].as_str().unwrap())
+        .collect();
     assert_eq!(names, ["s1", "s2"]);
 }
 
@@ -74,23 +124,44 @@ fn standard_input_and_output() {
     let dir = tempdir();
     let inp = write(dir.path(), "in.csv", &file);
     let out = dir.path().join("out.csv");
-    run_ok(&["correct", s(&inp), "-o", s(&out), "--method", "none"], None);
+    run_ok(
+        &["correct", s(&inp), "-o", s(&out), "--method", "none"],
+        None,
+    );
     let o = run_ok(&["correct", "-", "--method", "none"], Some(&file));
     assert_eq!(o.stdout, std::fs::read(&out).unwrap());
     // `-o -` is standard output too.
-    let o2 = run_ok(&["correct", "-", "-o", "-", "--method", "none"], Some(&file));
+    let o2 = run_ok(
+        &["correct", "-", "-o", "-", "--method", "none"],
+        Some(&file),
+    );
     assert_eq!(o2.stdout, o.stdout);
     // Errors on standard input name it.
     let o = run(&["correct", "-", "--method", "none"], Some(b"gx,gy\n"));
     assert_clean_failure(&o);
-    assert!(o.stderr.contains("standard input: line 1: no column 'gz'"), "{}", o.stderr);
+    assert!(
+        o.stderr.contains("standard input: line 1: no column 'gz'"),
+        "{}",
+        o.stderr
+    );
 }
 
 /// A simulated rotation file of 4 groups.
 fn rotation(dir: &std::path::Path) -> std::path::PathBuf {
     let p = dir.join("rot.csv");
     run_ok(
-        &["simulate", "rotation", "-o", s(&p), "--azimuths-deg", "30,120,210,300", "--samples-per-station", "3", "--seed", "5"],
+        &[
+            "simulate",
+            "rotation",
+            "-o",
+            s(&p),
+            "--azimuths-deg",
+            "30,120,210,300",
+            "--samples-per-station",
+            "3",
+            "--seed",
+            "5",
+        ],
         None,
     );
     p
@@ -111,13 +182,28 @@ fn threads_and_batches_do_not_change_the_output() {
     a.extend(common);
     run_ok(&a, None);
     // Streaming in batches of ~5 kB: many batches, each of whole groups.
-    let mut a = vec!["correct", s(&inp), "-o", s(&small), "--threads", "2", "--batch-bytes", "5000"];
+    let mut a = vec![
+        "correct",
+        s(&inp),
+        "-o",
+        s(&small),
+        "--threads",
+        "2",
+        "--batch-bytes",
+        "5000",
+    ];
     a.extend(common);
     run_ok(&a, None);
     let one = std::fs::read(one).unwrap();
     assert_eq!(one.iter().filter(|&&b| b == b'\n').count(), 1 + 4 * 72 * 3);
-    assert!(one == std::fs::read(two).unwrap(), "--threads 1 and 2 differ");
-    assert!(one == std::fs::read(small).unwrap(), "batched output differs");
+    assert!(
+        one == std::fs::read(two).unwrap(),
+        "--threads 1 and 2 differ"
+    );
+    assert!(
+        one == std::fs::read(small).unwrap(),
+        "batched output differs"
+    );
 }
 
 #[test]
@@ -131,34 +217,92 @@ fn non_contiguous_groups_are_read_whole() {
     let inp = write(dir.path(), "in.csv", &file);
     let whole = dir.path().join("whole.csv");
     let streamed = dir.path().join("streamed.csv");
-    run_ok(&["correct", s(&inp), "-o", s(&whole), "--method", "none"], None);
+    run_ok(
+        &["correct", s(&inp), "-o", s(&whole), "--method", "none"],
+        None,
+    );
     // Tiny batches: group A reappears after its batch was written, so the
     // file is read again whole.
-    let o = run_ok(&["correct", s(&inp), "-o", s(&streamed), "--method", "none", "--batch-bytes", "50"], None);
-    assert!(o.stderr.contains("group 'A' appears again at line 5"), "{}", o.stderr);
+    let o = run_ok(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&streamed),
+            "--method",
+            "none",
+            "--batch-bytes",
+            "50",
+        ],
+        None,
+    );
+    assert!(
+        o.stderr.contains("group 'A' appears again at line 5"),
+        "{}",
+        o.stderr
+    );
     assert!(std::fs::read(&whole).unwrap() == std::fs::read(&streamed).unwrap());
     // From standard input it cannot be read twice: a clear error.
-    let o = run(&["correct", "-", "--method", "none", "--batch-bytes", "50"], Some(&file));
+    let o = run(
+        &["correct", "-", "--method", "none", "--batch-bytes", "50"],
+        Some(&file),
+    );
     assert_clean_failure(&o);
-    assert!(o.stderr.contains("line 5, column 'group': group 'A' appears again"), "{}", o.stderr);
+    assert!(
+        o.stderr
+            .contains("line 5, column 'group': group 'A' appears again"),
+        "{}",
+        o.stderr
+    );
     assert!(o.stderr.contains("sort it by group"), "{}", o.stderr);
 }
 
 #[test]
 fn semicolon_delimiter() {
     let dir = tempdir();
-    let inp = write(dir.path(), "in.csv", b"gx;gy;gz;bx;by;bz;note\n0,1;-0.5;0.86;20000;100;40000;\"a;b\"\n");
-    let o = run(&["correct", s(&inp), "--method", "none", "--delimiter", ";"], None);
+    let inp = write(
+        dir.path(),
+        "in.csv",
+        b"gx;gy;gz;bx;by;bz;note\n0,1;-0.5;0.86;20000;100;40000;\"a;b\"\n",
+    );
+    let o = run(
+        &["correct", s(&inp), "--method", "none", "--delimiter", ";"],
+        None,
+    );
     // "0,1" is not a number with '.' as the decimal point.
     assert_clean_failure(&o);
     assert!(o.stderr.contains("line 2, column 'gx'"), "{}", o.stderr);
-    let inp = write(dir.path(), "in2.csv", b"gx;gy;gz;bx;by;bz;note\n0.1;-0.5;0.86;20000;100;40000;\"a;b\"\n");
-    let o = run_ok(&["correct", s(&inp), "--method", "none", "--delimiter", ";", "--field-nt", "50000", "--dip-deg", "60"], None);
+    let inp = write(
+        dir.path(),
+        "in2.csv",
+        b"gx;gy;gz;bx;by;bz;note\n0.1;-0.5;0.86;20000;100;40000;\"a;b\"\n",
+    );
+    let o = run_ok(
+        &[
+            "correct",
+            s(&inp),
+            "--method",
+            "none",
+            "--delimiter",
+            ";",
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "60",
+        ],
+        None,
+    );
     let text = o.stdout_str();
     let mut lines = text.lines();
-    assert_eq!(lines.next().unwrap(), format!("gx;gy;gz;bx;by;bz;note;{}", ADDED.replace(',', ";")));
+    assert_eq!(
+        lines.next().unwrap(),
+        format!("gx;gy;gz;bx;by;bz;note;{}", ADDED.replace(',', ";"))
+    );
     let row = lines.next().unwrap();
-    assert!(row.starts_with("0.1;-0.5;0.86;20000;100;40000;\"a;b\";"), "{row}");
+    assert!(
+        row.starts_with("0.1;-0.5;0.86;20000;100;40000;\"a;b\";"),
+        "{row}"
+    );
     // The qc cell "b_total;dip" contains the delimiter: quoted.
     assert!(row.ends_with(";\"b_total;dip\""), "{row}");
 }

@@ -2,7 +2,7 @@
 //! test vector.
 
 use crate::util::*;
-use magfix_core::{attitude, field_components, Vector3};
+use magfix_core::{Vector3, attitude, field_components};
 
 /// The ISCWSA example well #1 field vector of conventions.md, in m/s², and
 /// the same with +500 nT on Bz.
@@ -20,8 +20,18 @@ fn method_none_matches_core_formulas_and_test_vector() {
     let inp = write(dir.path(), "in.csv", VECTOR.as_bytes());
     let o = run_ok(
         &[
-            "correct", s(&inp), "--method", "none", "--field-nt", "50000", "--dip-deg", "72",
-            "--declination-deg", "-4", "--grid-convergence-deg", "1.5",
+            "correct",
+            s(&inp),
+            "--method",
+            "none",
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "72",
+            "--declination-deg",
+            "-4",
+            "--grid-convergence-deg",
+            "1.5",
         ],
         None,
     );
@@ -37,13 +47,26 @@ fn method_none_matches_core_formulas_and_test_vector() {
         // g_total) or 3 (nT): they agree to half a unit of the last place,
         // plus nothing (same f64 inputs, same formulas).
         let close = |cell: &str, want: f64, half_ulp: f64, what: &str| {
-            assert!((num(cell) - want).abs() <= half_ulp, "{what}: file {cell}, core {want}");
+            assert!(
+                (num(cell) - want).abs() <= half_ulp,
+                "{what}: file {cell}, core {want}"
+            );
         };
         close(&c[0], a.inc_deg, 5e-7, "inc_deg");
         close(&c[1], a.azi_deg.unwrap(), 5e-7, "azi_raw_deg");
         close(&c[2], a.azi_deg.unwrap(), 5e-7, "azi_deg");
-        close(&c[3], a.azi_deg.unwrap() - 4.0, 5e-7 + 1e-12, "azi_true_deg");
-        close(&c[4], a.azi_deg.unwrap() - 4.0 - 1.5, 5e-7 + 1e-12, "azi_grid_deg");
+        close(
+            &c[3],
+            a.azi_deg.unwrap() - 4.0,
+            5e-7 + 1e-12,
+            "azi_true_deg",
+        );
+        close(
+            &c[4],
+            a.azi_deg.unwrap() - 4.0 - 1.5,
+            5e-7 + 1e-12,
+            "azi_grid_deg",
+        );
         close(&c[5], a.gtf_deg, 5e-7, "gtf_deg");
         close(&c[6], b.x, 5e-4, "bx_corr");
         close(&c[7], b.y, 5e-4, "by_corr");
@@ -58,8 +81,20 @@ fn method_none_matches_core_formulas_and_test_vector() {
     // 1e-3 nT: that moves angles by < 1e-5° (1e-6/9.8 rad and 1e-3/15450 rad),
     // so 1e-4° is a safe bound; B-total to 0.01 nT.
     let c = &cells[0];
-    for (i, want) in [(0, 60.0), (1, 79.0), (2, 79.0), (3, 75.0), (4, 73.5), (5, 30.0), (11, 72.0)] {
-        assert!((num(&c[i]) - want).abs() < 1e-4, "column {i}: {} vs {want}", c[i]);
+    for (i, want) in [
+        (0, 60.0),
+        (1, 79.0),
+        (2, 79.0),
+        (3, 75.0),
+        (4, 73.5),
+        (5, 30.0),
+        (11, 72.0),
+    ] {
+        assert!(
+            (num(&c[i]) - want).abs() < 1e-4,
+            "column {i}: {} vs {want}",
+            c[i]
+        );
     }
     assert!((num(&c[9]) - 9.80665).abs() < 1e-5, "g_total {}", c[9]);
     assert!((num(&c[10]) - 50_000.0).abs() < 0.01, "b_total {}", c[10]);
@@ -75,7 +110,18 @@ fn method_none_matches_core_formulas_and_test_vector() {
     assert_eq!(c[14], "pass");
     // With --tol-b-nt 200 the B-total check fails.
     let o = run_ok(
-        &["correct", s(&inp), "--method", "none", "--field-nt", "50000", "--dip-deg", "72", "--tol-b-nt", "200"],
+        &[
+            "correct",
+            s(&inp),
+            "--method",
+            "none",
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "72",
+            "--tol-b-nt",
+            "200",
+        ],
         None,
     );
     let cells = split_rows(&o.stdout, b"gx,gy,gz,bx,by,bz", &raw);
@@ -90,14 +136,40 @@ fn vertical_tool_has_an_empty_azimuth() {
     let dir = tempdir();
     // 0.1° inclination: below the default 0.25° threshold; above --min-inc-deg 0.05.
     let t = 0.1f64.to_radians();
-    let csv = format!("gx,gy,gz,bx,by,bz\n0,{},{},15000,0,45000\n", -t.sin(), t.cos());
+    let csv = format!(
+        "gx,gy,gz,bx,by,bz\n0,{},{},15000,0,45000\n",
+        -t.sin(),
+        t.cos()
+    );
     let inp = write(dir.path(), "in.csv", csv.as_bytes());
     let raw: Vec<&[u8]> = csv.lines().skip(1).map(str::as_bytes).collect();
-    let o = run_ok(&["correct", s(&inp), "--method", "none", "--field-nt", "47434", "--dip-deg", "71.565"], None);
+    let o = run_ok(
+        &[
+            "correct",
+            s(&inp),
+            "--method",
+            "none",
+            "--field-nt",
+            "47434",
+            "--dip-deg",
+            "71.565",
+        ],
+        None,
+    );
     let c = &split_rows(&o.stdout, b"gx,gy,gz,bx,by,bz", &raw)[0];
     assert_eq!((c[1].as_str(), c[2].as_str()), ("", ""));
     assert!(c[14].contains("azimuth_undefined"), "{}", c[14]);
-    let o = run_ok(&["correct", s(&inp), "--method", "none", "--min-inc-deg", "0.05"], None);
+    let o = run_ok(
+        &[
+            "correct",
+            s(&inp),
+            "--method",
+            "none",
+            "--min-inc-deg",
+            "0.05",
+        ],
+        None,
+    );
     let c = &split_rows(&o.stdout, b"gx,gy,gz,bx,by,bz", &raw)[0];
     assert!(!c[2].is_empty());
 }

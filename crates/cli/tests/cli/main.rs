@@ -4,5 +4,6 @@ mod bad_input;
 mod commands;
 mod csv_io;
 mod formulas;
+mod report;
 mod simulate;
 mod util;

@@ -9,13 +9,26 @@ fn sim(dir: &std::path::Path, tag: &str, args: &[&str]) -> (Vec<u8>, Vec<u8>, Ve
     let mut a = args.to_vec();
     a.extend(["-o", s(&o), "--truth", s(&t), "--params", s(&p)]);
     run_ok(&a, None);
-    (std::fs::read(o).unwrap(), std::fs::read(t).unwrap(), std::fs::read(p).unwrap())
+    (
+        std::fs::read(o).unwrap(),
+        std::fs::read(t).unwrap(),
+        std::fs::read(p).unwrap(),
+    )
 }
 
 #[test]
 fn rotation_is_deterministic_for_a_seed() {
     let dir = tempdir();
-    let args = ["simulate", "rotation", "--azimuths-deg", "30,150", "--samples-per-station", "2", "--seed", "11"];
+    let args = [
+        "simulate",
+        "rotation",
+        "--azimuths-deg",
+        "30,150",
+        "--samples-per-station",
+        "2",
+        "--seed",
+        "11",
+    ];
     let a = sim(dir.path(), "a", &args);
     let b = sim(dir.path(), "b", &args);
     assert!(a == b, "same seed, different bytes");
@@ -23,7 +36,10 @@ fn rotation_is_deterministic_for_a_seed() {
     let last = other.len() - 1;
     other[last] = "12";
     let c = sim(dir.path(), "c", &other);
-    assert!(a.0 != c.0 && a.1 != c.1, "a different seed must change readings and truth");
+    assert!(
+        a.0 != c.0 && a.1 != c.1,
+        "a different seed must change readings and truth"
+    );
     // Readings: one row per sample, one group per azimuth.
     let text = String::from_utf8(a.0).unwrap();
     let mut lines = text.lines();
@@ -33,7 +49,11 @@ fn rotation_is_deterministic_for_a_seed() {
     assert!(lines.last().unwrap().starts_with("azi150,71,1,"));
     // Truth: same rows; about 0.6 % spikes and one burst of 6.
     let truth = String::from_utf8(a.1).unwrap();
-    let kinds: Vec<&str> = truth.lines().skip(1).map(|l| l.split(',').nth(7).unwrap()).collect();
+    let kinds: Vec<&str> = truth
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(7).unwrap())
+        .collect();
     assert_eq!(kinds.len(), 288);
     assert_eq!(kinds.iter().filter(|k| **k == "burst").count(), 6);
     let spikes = kinds.iter().filter(|k| **k == "spike").count();
@@ -42,22 +62,46 @@ fn rotation_is_deterministic_for_a_seed() {
     let params: serde_json::Value = serde_json::from_slice(&a.2).unwrap();
     assert_eq!(params["seed"], 11);
     assert_eq!(params["spec"]["geometry"], "rotation");
-    assert_eq!(params["groups"][0]["hard_iron_nt"], serde_json::json!([120.0, -80.0, 650.0]));
+    assert_eq!(
+        params["groups"][0]["hard_iron_nt"],
+        serde_json::json!([120.0, -80.0, 650.0])
+    );
 }
 
 #[test]
 fn well_with_disturbance_and_runs() {
     let dir = tempdir();
     let args = [
-        "simulate", "well", "--stations", "40", "--runs", "2", "--disturbed-stations", "3", "--disturbed-start", "10",
-        "--g-unit", "mps2", "--hard-iron-random", "--seed", "3",
+        "simulate",
+        "well",
+        "--stations",
+        "40",
+        "--runs",
+        "2",
+        "--disturbed-stations",
+        "3",
+        "--disturbed-start",
+        "10",
+        "--g-unit",
+        "mps2",
+        "--hard-iron-random",
+        "--seed",
+        "3",
     ];
     let (readings, truth, params) = sim(dir.path(), "w", &args);
     let text = String::from_utf8(readings).unwrap();
-    assert_eq!(text.lines().next(), Some("group,station,md,gx,gy,gz,bx,by,bz"));
+    assert_eq!(
+        text.lines().next(),
+        Some("group,station,md,gx,gy,gz,bx,by,bz")
+    );
     assert_eq!(text.lines().count(), 41);
     assert!(text.lines().nth(1).unwrap().starts_with("run1,0,300.000,"));
-    assert!(text.lines().nth(40).unwrap().starts_with("run2,39,1470.000,"));
+    assert!(
+        text.lines()
+            .nth(40)
+            .unwrap()
+            .starts_with("run2,39,1470.000,")
+    );
     let truth = String::from_utf8(truth).unwrap();
     let disturbed: Vec<usize> = truth
         .lines()
@@ -69,10 +113,25 @@ fn well_with_disturbance_and_runs() {
     assert_eq!(disturbed, [10, 11, 12]);
     let params: serde_json::Value = serde_json::from_slice(&params).unwrap();
     // Random hard iron per run: the two runs differ.
-    assert_ne!(params["groups"][0]["hard_iron_nt"], params["groups"][1]["hard_iron_nt"]);
+    assert_ne!(
+        params["groups"][0]["hard_iron_nt"],
+        params["groups"][1]["hard_iron_nt"]
+    );
     // The readings correct cleanly with the m/s² unit detected.
     let inp = dir.path().join("w.csv");
-    let o = run_ok(&["qc", s(&inp), "--method", "none", "--field-nt", "50000", "--dip-deg", "65"], None);
+    let o = run_ok(
+        &[
+            "qc",
+            s(&inp),
+            "--method",
+            "none",
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "65",
+        ],
+        None,
+    );
     assert!(o.stdout_str().contains("mps2"), "{}", o.stdout_str());
 }
 
@@ -80,10 +139,38 @@ fn well_with_disturbance_and_runs() {
 fn invalid_simulation_parameters_fail_cleanly() {
     let dir = tempdir();
     let out = dir.path().join("x.csv");
-    let o = run(&["simulate", "rotation", "-o", s(&out), "--spike-fraction", "1.5"], None);
+    let o = run(
+        &[
+            "simulate",
+            "rotation",
+            "-o",
+            s(&out),
+            "--spike-fraction",
+            "1.5",
+        ],
+        None,
+    );
     assert_clean_failure(&o);
-    assert!(o.stderr.contains("spike fraction must be within [0, 1]"), "{}", o.stderr);
-    let o = run(&["simulate", "well", "-o", s(&out), "--stations", "5", "--burst-len", "9", "--bursts", "1"], None);
+    assert!(
+        o.stderr.contains("spike fraction must be within [0, 1]"),
+        "{}",
+        o.stderr
+    );
+    let o = run(
+        &[
+            "simulate",
+            "well",
+            "-o",
+            s(&out),
+            "--stations",
+            "5",
+            "--burst-len",
+            "9",
+            "--bursts",
+            "1",
+        ],
+        None,
+    );
     assert_clean_failure(&o);
     assert!(o.stderr.contains("burst length 9 exceeds"), "{}", o.stderr);
     assert!(listing(dir.path()).is_empty());
@@ -98,12 +185,46 @@ fn fixtures_are_reproducible() {
     let (r, rt, rp) = sim(
         dir.path(),
         "rotation",
-        &["simulate", "rotation", "--seed", "7", "--inc-deg", "20", "--azimuths-deg", "60,150,240,330"],
+        &[
+            "simulate",
+            "rotation",
+            "--seed",
+            "7",
+            "--inc-deg",
+            "20",
+            "--azimuths-deg",
+            "60,150,240,330",
+            "--hard-iron-nt",
+            "420,-310,1150",
+            "--soft-iron-scale",
+            "1.03,1.015",
+            "--soft-iron-cross",
+            "0.006",
+            "--noise-nt",
+            "20",
+            "--spike-fraction",
+            "0.02",
+            "--bursts",
+            "2",
+            "--burst-len",
+            "8",
+        ],
     );
     let (w, wt, wp) = sim(
         dir.path(),
         "well",
-        &["simulate", "well", "--seed", "11", "--disturbed-start", "40", "--disturbed-stations", "3", "--disturbed-ned-nt", "600,0,900"],
+        &[
+            "simulate",
+            "well",
+            "--seed",
+            "11",
+            "--disturbed-start",
+            "40",
+            "--disturbed-stations",
+            "3",
+            "--disturbed-ned-nt",
+            "600,0,900",
+        ],
     );
     for (name, bytes) in [
         ("rotation.csv", r),
@@ -113,7 +234,11 @@ fn fixtures_are_reproducible() {
         ("well_truth.csv", wt),
         ("well_params.json", wp),
     ] {
-        let want = std::fs::read(fixtures.join(name)).unwrap_or_else(|e| panic!("fixtures/{name}: {e}"));
-        assert!(want == bytes, "fixtures/{name} differs from what its command in fixtures/README.md makes");
+        let want =
+            std::fs::read(fixtures.join(name)).unwrap_or_else(|e| panic!("fixtures/{name}: {e}"));
+        assert!(
+            want == bytes,
+            "fixtures/{name} differs from what its command in fixtures/README.md makes"
+        );
     }
 }

@@ -25,7 +25,11 @@ impl Out {
 pub fn run(args: &[&str], stdin: Option<&[u8]>) -> Out {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_magfix"));
     cmd.args(args).stdout(Stdio::piped()).stderr(Stdio::piped());
-    cmd.stdin(if stdin.is_some() { Stdio::piped() } else { Stdio::null() });
+    cmd.stdin(if stdin.is_some() {
+        Stdio::piped()
+    } else {
+        Stdio::null()
+    });
     let mut child = cmd.spawn().expect("spawn magfix");
     if let Some(input) = stdin {
         let mut si = child.stdin.take().expect("stdin");
@@ -36,13 +40,22 @@ pub fn run(args: &[&str], stdin: Option<&[u8]>) -> Out {
         });
     }
     let o = child.wait_with_output().expect("wait magfix");
-    Out { code: o.status.code(), stdout: o.stdout, stderr: String::from_utf8_lossy(&o.stderr).into_owned() }
+    Out {
+        code: o.status.code(),
+        stdout: o.stdout,
+        stderr: String::from_utf8_lossy(&o.stderr).into_owned(),
+    }
 }
 
 /// Runs and asserts success; returns the output.
 pub fn run_ok(args: &[&str], stdin: Option<&[u8]>) -> Out {
     let o = run(args, stdin);
-    assert!(o.ok(), "magfix {args:?} failed ({:?}):\n{}", o.code, o.stderr);
+    assert!(
+        o.ok(),
+        "magfix {args:?} failed ({:?}):\n{}",
+        o.code,
+        o.stderr
+    );
     o
 }
 
@@ -64,7 +77,12 @@ pub fn s(p: &Path) -> &str {
 pub fn listing(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .expect("read dir")
-        .map(|e| e.expect("dir entry").file_name().to_string_lossy().into_owned())
+        .map(|e| {
+            e.expect("dir entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
         .collect();
     v.sort();
     v
@@ -73,9 +91,17 @@ pub fn listing(dir: &Path) -> Vec<String> {
 /// Asserts a clean failure: non-zero exit, a `magfix: error:` message, no
 /// panic.
 pub fn assert_clean_failure(o: &Out) {
-    assert!(!o.ok(), "expected failure, got success; stderr:\n{}", o.stderr);
+    assert!(
+        !o.ok(),
+        "expected failure, got success; stderr:\n{}",
+        o.stderr
+    );
     assert_eq!(o.code, Some(1), "exit code; stderr:\n{}", o.stderr);
-    assert!(o.stderr.starts_with("magfix: error: "), "message format: {}", o.stderr);
+    assert!(
+        o.stderr.starts_with("magfix: error: "),
+        "message format: {}",
+        o.stderr
+    );
     assert!(!o.stderr.contains("panicked"), "panic: {}", o.stderr);
     assert!(!o.stderr.contains("RUST_BACKTRACE"), "panic: {}", o.stderr);
 }
@@ -111,9 +137,15 @@ pub fn split_rows(output: &[u8], header: &[u8], raw: &[&[u8]]) -> Vec<Vec<String
             String::from_utf8_lossy(&rest[..rest.len().min(r.len() + 20)])
         );
         let cells_start = pos + r.len() + 1;
-        let nl = output[cells_start..].iter().position(|&b| b == b'\n').expect("line end") + cells_start;
-        let cells: Vec<String> =
-            String::from_utf8_lossy(&output[cells_start..nl]).split(',').map(str::to_string).collect();
+        let nl = output[cells_start..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .expect("line end")
+            + cells_start;
+        let cells: Vec<String> = String::from_utf8_lossy(&output[cells_start..nl])
+            .split(',')
+            .map(str::to_string)
+            .collect();
         assert_eq!(cells.len(), 15, "row {i}: added cells {cells:?}");
         rows.push(cells);
         pos = nl + 1;

@@ -1,17 +1,21 @@
-//! Tests of `magfix report`: the HTML's SVGs parse as XML, every figure is
-//! there with its title, axis labels (with units) and legend entries, for a
-//! rotation test and a well simulated by `magfix simulate`; input text is
-//! escaped; point clouds are decimated; refusals are shown; and (ignored by
-//! default, `render` in the name) headless Chromium draws a non-blank page.
+//! `magfix report`: the HTML's SVGs parse as XML (roxmltree), every figure
+//! is there with its title, axis labels (with units) and legend entries, for
+//! a rotation test and a well simulated by `magfix simulate`; input text is
+//! escaped; point clouds are decimated; refusals are shown; the command
+//! line works end to end; and (ignored by default, `render` in the name)
+//! headless Chromium draws a non-blank page:
+//! `cargo test -p magfix-cli --test cli -- --ignored render`
+//! (`MAGFIX_REQUIRE_CHROMIUM=1` makes a missing chromium a failure).
 //!
 //! Set `MAGFIX_REPORT_KEEP=DIR` to keep the generated reports (and the
 //! screenshot) in DIR for a look in a browser.
 
+use crate::util::{assert_clean_failure, run, run_ok, s as p_str};
 use magfix::{CorrectOptions, Method};
 use magfix_cli::input::ReadOptions;
-use magfix_cli::report::{render_report, run_report, GroupData, ReportArgs, ReportInput, XAxis};
+use magfix_cli::report::{GroupData, ReportArgs, ReportInput, XAxis, render_report, run_report};
 use magfix_cli::run::InputSource;
-use magfix_core::{forward, Reference, SurveyRecord, TrueAttitude};
+use magfix_core::{Reference, SurveyRecord, TrueAttitude, forward};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -45,7 +49,11 @@ fn simulate(dir: &Path, name: &str, args: &[&str]) -> (PathBuf, PathBuf) {
         .arg(&truth)
         .output()
         .unwrap();
-    assert!(out.status.success(), "simulate failed: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "simulate failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     (csv, truth)
 }
 
@@ -61,11 +69,21 @@ fn report_args(output: &Path, truth: Option<&Path>) -> ReportArgs {
 }
 
 fn options(method: Method, reference: Option<Reference>) -> CorrectOptions {
-    CorrectOptions { method, reference, ..CorrectOptions::default() }
+    CorrectOptions {
+        method,
+        reference,
+        ..CorrectOptions::default()
+    }
 }
 
 /// Writes the report of `csv` and returns its text.
-fn report(csv: &Path, out: &Path, truth: Option<&Path>, method: Method, reference: Option<Reference>) -> String {
+fn report(
+    csv: &Path,
+    out: &Path,
+    truth: Option<&Path>,
+    method: Method,
+    reference: Option<Reference>,
+) -> String {
     run_report(
         &InputSource::Path(csv.to_path_buf()),
         ReadOptions::default(),
@@ -92,7 +110,9 @@ fn svgs(html: &str) -> Vec<&str> {
 
 /// The `<figure id=ID>` element's HTML.
 fn figure<'a>(html: &'a str, id: &str) -> &'a str {
-    let start = html.find(&format!("<figure id=\"{id}\"")).unwrap_or_else(|| panic!("no figure {id}"));
+    let start = html
+        .find(&format!("<figure id=\"{id}\""))
+        .unwrap_or_else(|| panic!("no figure {id}"));
     let end = html[start..].find("</figure>").unwrap() + start;
     &html[start..end]
 }
@@ -101,7 +121,12 @@ fn figure<'a>(html: &'a str, id: &str) -> &'a str {
 /// parsed as XML; panics when the figure has no SVG.
 fn svg_texts(fig: &str) -> Vec<String> {
     let svg = svgs(fig);
-    assert_eq!(svg.len(), 1, "the figure has no drawing: {}", &fig[..fig.len().min(600)]);
+    assert_eq!(
+        svg.len(),
+        1,
+        "the figure has no drawing: {}",
+        &fig[..fig.len().min(600)]
+    );
     let doc = roxmltree::Document::parse(svg[0]).expect("SVG is well-formed XML");
     assert_eq!(doc.root_element().tag_name().name(), "svg");
     doc.descendants()
@@ -112,7 +137,10 @@ fn svg_texts(fig: &str) -> Vec<String> {
 
 fn assert_texts(fig_id: &str, texts: &[String], wanted: &[&str]) {
     for w in wanted {
-        assert!(texts.iter().any(|t| t.contains(w)), "figure {fig_id}: no text containing '{w}' among {texts:?}");
+        assert!(
+            texts.iter().any(|t| t.contains(w)),
+            "figure {fig_id}: no text containing '{w}' among {texts:?}"
+        );
     }
 }
 
@@ -121,8 +149,12 @@ fn check_page(html: &str, n_groups: usize) {
     assert!(html.starts_with("<!DOCTYPE html>"));
     assert!(html.trim_end().ends_with("</html>"));
     assert!(!html.contains("<script"), "the report needs no JavaScript");
-    assert!(!html.contains("http://") || html.matches("http://").count() == html.matches("xmlns=\"http://www.w3.org/2000/svg\"").count(),
-        "no network references besides the SVG namespace");
+    assert!(
+        !html.contains("http://")
+            || html.matches("http://").count()
+                == html.matches("xmlns=\"http://www.w3.org/2000/svg\"").count(),
+        "no network references besides the SVG namespace"
+    );
     for s in svgs(html) {
         roxmltree::Document::parse(s).unwrap_or_else(|e| panic!("SVG does not parse: {e}"));
     }
@@ -139,9 +171,23 @@ fn rotation_report_has_every_figure_with_labels() {
     let (csv, truth) = simulate(
         dir.path(),
         "rotation",
-        &["rotation", "--azimuths-deg", "60,330", "--samples-per-station", "6", "--seed", "5"],
+        &[
+            "rotation",
+            "--azimuths-deg",
+            "60,330",
+            "--samples-per-station",
+            "6",
+            "--seed",
+            "5",
+        ],
     );
-    let html = report(&csv, &dir.path().join("rotation.html"), Some(&truth), Method::Paper, Some(sim_reference()));
+    let html = report(
+        &csv,
+        &dir.path().join("rotation.html"),
+        Some(&truth),
+        Method::Paper,
+        Some(sim_reference()),
+    );
     check_page(&html, 2);
     assert!(html.contains("Group azi060") && html.contains("Group azi330"));
     assert!(html.contains("rotation test"));
@@ -150,7 +196,13 @@ fn rotation_report_has_every_figure_with_labels() {
     assert_texts(
         "kdist",
         &t,
-        &["k-distance curve (k = min_samples", "samples sorted by k-distance", "(nT)", "eps = ", "k-distance, "],
+        &[
+            "k-distance curve (k = min_samples",
+            "samples sorted by k-distance",
+            "(nT)",
+            "eps = ",
+            "k-distance, ",
+        ],
     );
     // The simulator puts one burst in the file: look for it in both groups.
     let mut t = svg_texts(figure(&html, "g1-raw-xy"));
@@ -158,30 +210,79 @@ fn rotation_report_has_every_figure_with_labels() {
     assert_texts(
         "raw-xy",
         &t,
-        &["Screening by method paper", "Bx (nT)", "By (nT)", "kept samples", "DBSCAN noise", "Truth outlier kinds (column kind)", "truth spike", "truth burst"],
+        &[
+            "Screening by method paper",
+            "Bx (nT)",
+            "By (nT)",
+            "kept samples",
+            "DBSCAN noise",
+            "Truth outlier kinds (column kind)",
+            "truth spike",
+            "truth burst",
+        ],
     );
     let t = svg_texts(figure(&html, "g1-radial"));
     assert_texts(
         "radial",
         &t,
-        &["Raw samples and the fitted ellipse", "Corrected (Bx, By), method paper", "Bx corrected (nT)", "ellipse a = ", "centre (", "circle r = "],
+        &[
+            "Raw samples and the fitted ellipse",
+            "Corrected (Bx, By), method paper",
+            "Bx corrected (nT)",
+            "ellipse a=",
+            "centre (",
+            "circle r = ",
+        ],
     );
     let t = svg_texts(figure(&html, "g1-variance"));
-    assert_texts("variance", &t, &["V(ΔBz)", "trial axial correction ΔBz (nT)", "V (nT²)", "minimum: ΔBz = ", "±1σ = "]);
+    assert_texts(
+        "variance",
+        &t,
+        &[
+            "V(ΔBz)",
+            "trial axial correction ΔBz (nT)",
+            "V (nT²)",
+            "minimum: ΔBz = ",
+            "±1σ = ",
+        ],
+    );
     let t = svg_texts(figure(&html, "g1-azimuth"));
     assert_texts(
         "azimuth",
         &t,
-        &["gravity toolface", "(°)", "magnetic azimuth (°)", "raw (none)", "corrected: paper", "corrected: auto", "truth", "Azimuth error against the truth", "azimuth − true azimuth (°)"],
+        &[
+            "gravity toolface",
+            "(°)",
+            "magnetic azimuth (°)",
+            "raw (none)",
+            "corrected: paper",
+            "corrected: auto",
+            "truth",
+            "Azimuth error against the truth",
+            "azimuth − true azimuth (°)",
+        ],
     );
     let t = svg_texts(figure(&html, "g1-qc"));
-    assert_texts("qc", &t, &["B-total (nT)", "dip (°)", "tolerance ±300 nT", "tolerance ±0.45°", "reference 50000 nT", "reference 65.00°", "corrected: paper"]);
+    assert_texts(
+        "qc",
+        &t,
+        &[
+            "B-total (nT)",
+            "dip (°)",
+            "tolerance ±300 nT",
+            "tolerance ±0.45°",
+            "reference 50000 nT",
+            "reference 65.00°",
+            "corrected: paper",
+        ],
+    );
     // Captions say how much was drawn.
     assert!(figure(&html, "g1-raw-xy").contains("drawn"));
     assert!(figure(&html, "g1-azimuth").contains("Drawn: 72 of 72 stations"));
     // The comparison table has the truth columns.
     assert!(html.contains("azimuth error vs truth"));
     assert!(html.contains("truth outliers flagged / missed"));
+    assert!(html.contains("noise floor") && html.contains("azi_noise_only_deg"));
 }
 
 #[test]
@@ -190,17 +291,54 @@ fn well_report_uses_measured_depth() {
     let (csv, truth) = simulate(
         dir.path(),
         "well",
-        &["well", "--stations", "90", "--runs", "1", "--disturbed-stations", "6", "--disturbed-start", "40", "--seed", "2"],
+        &[
+            "well",
+            "--stations",
+            "90",
+            "--runs",
+            "1",
+            "--disturbed-stations",
+            "6",
+            "--disturbed-start",
+            "40",
+            "--seed",
+            "2",
+        ],
     );
-    let html = report(&csv, &dir.path().join("well.html"), Some(&truth), Method::Auto, Some(sim_reference()));
+    let html = report(
+        &csv,
+        &dir.path().join("well.html"),
+        Some(&truth),
+        Method::Auto,
+        Some(sim_reference()),
+    );
     check_page(&html, 1);
     assert!(html.contains("a well"));
     let fig = figure(&html, "g1-azimuth");
     assert!(fig.contains("Azimuth along the well"));
     let t = svg_texts(fig);
-    assert_texts("azimuth", &t, &["measured depth, station mean (file units)", "magnetic azimuth (°)", "raw (none)", "corrected: auto", "truth"]);
+    assert_texts(
+        "azimuth",
+        &t,
+        &[
+            "measured depth, station mean (file units)",
+            "magnetic azimuth (°)",
+            "raw (none)",
+            "corrected: auto",
+            "truth",
+        ],
+    );
     let t = svg_texts(figure(&html, "g1-qc"));
-    assert_texts("qc", &t, &["measured depth", "B-total (nT)", "dip (°)", "tolerance ±300 nT"]);
+    assert_texts(
+        "qc",
+        &t,
+        &[
+            "measured depth",
+            "B-total (nT)",
+            "dip (°)",
+            "tolerance ±300 nT",
+        ],
+    );
     // A figure that a well's methods do not produce is explained, not dropped.
     for id in ["g1-kdist", "g1-raw-xy", "g1-radial", "g1-variance"] {
         let f = figure(&html, id);
@@ -214,11 +352,24 @@ fn rotation_records(n_stations: usize, per_station: usize) -> Vec<SurveyRecord> 
     for s in 0..n_stations {
         for k in 0..per_station {
             let gtf = 360.0 * s as f64 / n_stations as f64;
-            let mut sample = forward(&TrueAttitude { inc_deg: 30.0, azi_deg: 100.0, gtf_deg: gtf }, &reference, 1.0);
+            let mut sample = forward(
+                &TrueAttitude {
+                    inc_deg: 30.0,
+                    azi_deg: 100.0,
+                    gtf_deg: gtf,
+                },
+                &reference,
+                1.0,
+            );
             // A tool-frame hard iron and a deterministic ±10 nT wobble.
             let w = ((s * 31 + k * 17) % 21) as f64 - 10.0;
             sample.b += magfix_core::Vector3::new(150.0 + w, -90.0 - w, 500.0);
-            out.push(SurveyRecord { row: out.len(), station: Some(s as u32), md: None, sample });
+            out.push(SurveyRecord {
+                row: out.len(),
+                station: Some(s as u32),
+                md: None,
+                sample,
+            });
         }
     }
     out
@@ -244,16 +395,23 @@ fn input_text_is_escaped() {
 #[test]
 fn point_clouds_are_decimated_and_captioned() {
     // 72 stations × 40 samples = 2880 samples, at most 300 drawn per layer.
-    let mut input = ReportInput::new("big.csv", vec![GroupData::new("big", rotation_records(72, 40))]);
+    let mut input = ReportInput::new(
+        "big.csv",
+        vec![GroupData::new("big", rotation_records(72, 40))],
+    );
     input.options = options(Method::Paper, Some(sim_reference()));
     input.compare = vec![Method::Auto];
     input.max_points = 300;
     let html = render_report(&input).unwrap();
     let fig = figure(&html, "g1-raw-xy");
-    let circles = svgs(fig)[0].matches("<circle").count();
+    // Dots are circles or zero-length path segments (see svg::compact_dots).
+    let circles = svgs(fig)[0].matches("<circle").count() + svgs(fig)[0].matches("h0").count();
     // 300 kept samples at most plus the noise (≤ 150) plus the legend marks.
     assert!(circles <= 300 + 150 + 10, "{circles} circles");
-    assert!(fig.contains("of 2880 drawn") || fig.contains("drawn"), "caption says what was drawn");
+    assert!(
+        fig.contains("of 2880 drawn") || fig.contains("drawn"),
+        "caption says what was drawn"
+    );
     // Decimation is deterministic: the same input gives the same page.
     assert_eq!(render_report(&input).unwrap(), html);
 }
@@ -262,7 +420,10 @@ fn point_clouds_are_decimated_and_captioned() {
 fn refusing_method_is_listed_not_fatal() {
     // Brooks MSA needs a reference; without one it refuses, the report says
     // why and still draws the raw data.
-    let mut input = ReportInput::new("r.csv", vec![GroupData::new("rot", rotation_records(36, 4))]);
+    let mut input = ReportInput::new(
+        "r.csv",
+        vec![GroupData::new("rot", rotation_records(36, 4))],
+    );
     input.options = options(Method::Msa, None);
     let html = render_report(&input).unwrap();
     check_page(&html, 1);
@@ -283,20 +444,34 @@ fn png_stats(path: &Path) -> (f64, f64, f64, u32, u32) {
     let px = &buf[..info.buffer_size()];
     let (mut s, mut s2, mut non_white, mut n) = (0.0, 0.0, 0usize, 0usize);
     for p in px.chunks(channels) {
-        let grey = f64::from(p[..channels.min(3)].iter().map(|&c| u32::from(c)).sum::<u32>()) / channels.min(3) as f64;
+        let grey = f64::from(
+            p[..channels.min(3)]
+                .iter()
+                .map(|&c| u32::from(c))
+                .sum::<u32>(),
+        ) / channels.min(3) as f64;
         s += grey;
         s2 += grey * grey;
         non_white += usize::from(grey < 245.0);
         n += 1;
     }
     let mean = s / n as f64;
-    (mean, (s2 / n as f64 - mean * mean).max(0.0).sqrt(), non_white as f64 / n as f64, info.width, info.height)
+    (
+        mean,
+        (s2 / n as f64 - mean * mean).max(0.0).sqrt(),
+        non_white as f64 / n as f64,
+        info.width,
+        info.height,
+    )
 }
 
 #[test]
 #[ignore = "needs chromium; CI runs it with --ignored render"]
 fn report_render_in_headless_chromium() {
-    let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"].into_iter().map(Path::new).find(|p| p.exists());
+    let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .map(Path::new)
+        .find(|p| p.exists());
     let Some(chromium) = chromium else {
         assert!(
             std::env::var("MAGFIX_REQUIRE_CHROMIUM").as_deref() != Ok("1"),
@@ -306,10 +481,27 @@ fn report_render_in_headless_chromium() {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
-    let (csv, truth) =
-        simulate(dir.path(), "render", &["rotation", "--azimuths-deg", "330", "--samples-per-station", "6", "--seed", "9"]);
+    let (csv, truth) = simulate(
+        dir.path(),
+        "render",
+        &[
+            "rotation",
+            "--azimuths-deg",
+            "330",
+            "--samples-per-station",
+            "6",
+            "--seed",
+            "9",
+        ],
+    );
     let page = dir.path().join("render.html");
-    report(&csv, &page, Some(&truth), Method::Paper, Some(sim_reference()));
+    report(
+        &csv,
+        &page,
+        Some(&truth),
+        Method::Paper,
+        Some(sim_reference()),
+    );
     let shot = dir.path().join("render.png");
     let profile = tempfile::tempdir().unwrap();
     let out = Command::new(chromium)
@@ -330,13 +522,124 @@ fn report_render_in_headless_chromium() {
         .arg(format!("file://{}", page.display()))
         .output()
         .unwrap();
-    assert!(shot.exists(), "no screenshot; chromium said: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        shot.exists(),
+        "no screenshot; chromium said: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     keep(&shot);
     let (mean, sd, non_white, w, h) = png_stats(&shot);
     assert_eq!((w, h), (1280, 2000));
     // A blank page is uniformly white (sd 0, nothing non-white). The report's
     // first screen holds tables and the first figures: text and plot lines
     // cover well over 1 % of the pixels and make the grey level vary.
-    assert!(non_white > 0.01, "only {:.3} % non-white pixels", non_white * 100.0);
-    assert!(sd > 10.0, "grey level sd {sd:.1} (mean {mean:.1}): the page looks blank");
+    assert!(
+        non_white > 0.01,
+        "only {:.3} % non-white pixels",
+        non_white * 100.0
+    );
+    assert!(
+        sd > 10.0,
+        "grey level sd {sd:.1} (mean {mean:.1}): the page looks blank"
+    );
+}
+
+#[test]
+fn report_command_end_to_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, truth) = simulate(
+        dir.path(),
+        "e2e",
+        &[
+            "rotation",
+            "--azimuths-deg",
+            "150",
+            "--samples-per-station",
+            "4",
+            "--seed",
+            "3",
+        ],
+    );
+    let out = dir.path().join("e2e.html");
+    let o = run_ok(
+        &[
+            "report",
+            p_str(&csv),
+            "-o",
+            p_str(&out),
+            "--truth",
+            p_str(&truth),
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "65",
+            "--method",
+            "paper",
+        ],
+        None,
+    );
+    // Progress goes to a terminal only; with stderr piped there is none.
+    assert_eq!(o.stderr, "", "nothing on stderr when it is not a terminal");
+    assert!(o.stdout.is_empty());
+    let html = std::fs::read_to_string(&out).unwrap();
+    check_page(&html, 1);
+    assert!(html.contains("Truth joined from:"));
+    assert!(
+        html.contains("given: F 50000 nT, dip 65°"),
+        "the reference note of the command line"
+    );
+    // Without -o the page goes to standard output.
+    let o = run_ok(
+        &["report", p_str(&csv), "--method", "none", "--no-compare"],
+        None,
+    );
+    let page = o.stdout_str();
+    check_page(&page, 1);
+    assert!(page.contains("methods run: none."));
+}
+
+#[test]
+fn report_command_rejects_a_truth_file_of_other_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, _) = simulate(
+        dir.path(),
+        "a",
+        &[
+            "rotation",
+            "--azimuths-deg",
+            "150",
+            "--samples-per-station",
+            "2",
+        ],
+    );
+    let (_, other) = simulate(
+        dir.path(),
+        "b",
+        &[
+            "rotation",
+            "--azimuths-deg",
+            "150",
+            "--samples-per-station",
+            "3",
+        ],
+    );
+    let out = dir.path().join("bad.html");
+    let o = run(
+        &[
+            "report",
+            p_str(&csv),
+            "-o",
+            p_str(&out),
+            "--truth",
+            p_str(&other),
+        ],
+        None,
+    );
+    assert_clean_failure(&o);
+    assert!(
+        o.stderr.contains("216 data rows but the survey has 144"),
+        "{}",
+        o.stderr
+    );
+    assert!(!out.exists(), "no partial report");
 }
