@@ -111,3 +111,29 @@ fn short_collar_corrects_where_allowed_and_refuses_where_forbidden() {
     }
     assert!(n_ok > 30 && n_forbidden > 5, "ok {n_ok}, forbidden {n_forbidden}");
 }
+
+/// Regression: with x–y soft iron on a well, Brooks MSA with biases alone
+/// stays several times above the floor and the misfit hides casing stations;
+/// the default picks the model with scales and cross-coupling.
+#[test]
+fn auto_models_soft_iron_on_a_well() {
+    let spec = WellSpec {
+        disturbance: Some(Disturbance { start: 40, count: 3, ned_nt: [600.0, 0.0, 900.0] }),
+        ..WellSpec::default()
+    };
+    let sim = simulate_well(&spec, 11).unwrap();
+    let (recs, truth) = group(&sim, 0);
+    let mut biases = Score::default();
+    biases.add(&run(&recs, Method::Msa, Some(spec.reference)), &truth);
+    let out = run(&recs, Method::Auto, Some(spec.reference));
+    let mut auto = Score::default();
+    auto.add(&out, &truth);
+    eprintln!("biases-only {:.2}×, auto {:.3}×", biases.ratio(), auto.ratio());
+    assert!(biases.ratio() > 2.0, "the soft iron must matter here ({:.2}×)", biases.ratio());
+    // Seven terms from 147 stations: ≈ √(7/147) ≈ 22 % in quadrature at most
+    // on the worst station, far less in RMS; the bound.
+    assert!(auto.ratio() <= 1.15, "auto {:.3}×", auto.ratio());
+    for (row, t) in out.rows.iter().zip(&truth) {
+        assert_eq!(row.qc.notes.station_excluded, t.kind == OutlierKind::Disturbed);
+    }
+}
