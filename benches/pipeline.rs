@@ -129,7 +129,26 @@ fn stages(c: &mut Criterion) {
         });
         grp.finish();
 
-        let mut grp = c.benchmark_group("auto_eps");
+        // Screening as the pipeline runs it: auto eps (k-distance curve on
+        // a strided subset of ≤ 2048 query points, see src/screen.rs) + DBSCAN.
+        let mut grp = c.benchmark_group("screen");
+        grp.throughput(Throughput::Elements(n));
+        grp.bench_function(BenchmarkId::from_parameter(id), |b| {
+            b.iter(|| {
+                for g in &groups {
+                    black_box(
+                        magfix::screen("g", g, magfix::EpsChoice::Auto, None)
+                            .map(|s| s.summary.n_clusters)
+                            .ok(),
+                    );
+                }
+            })
+        });
+        grp.finish();
+
+        // The library's full k-distance curve (every point's 70-NN distance):
+        // what the screening did before it subsampled the queries.
+        let mut grp = c.benchmark_group("auto_eps_full");
         grp.throughput(Throughput::Elements(n));
         grp.bench_function(BenchmarkId::from_parameter(id), |b| {
             b.iter(|| {
@@ -259,6 +278,10 @@ fn probe(spec: &str) {
     let ng = parts.get(1).and_then(|v| v.parse().ok()).unwrap_or(1);
     let reps = parts.get(2).and_then(|v| v.parse().ok()).unwrap_or(10);
     let (spec, groups) = rotation_groups(ng);
+    if parts.first() == Some(&"joint") {
+        probe_joint(&spec, &groups, reps);
+        return;
+    }
     if parts.first() == Some(&"screen") {
         probe_screen(&groups, reps);
         return;
@@ -288,6 +311,106 @@ fn probe(spec: &str) {
         t.elapsed() / reps as u32,
         cpu.map_or("?".to_string(), |c| format!("{c:.2}"))
     );
+}
+
+/// `fit_joint` on each group (LM iterations reported) against a prototype
+/// of its per-iteration pass (`joint::Problem::normal_equations`: residuals
+/// Bv − Bv_ref, Bh − Bh_ref and their 6 gradients per sample, accumulated
+/// into JᵀJ, Jᵀr) with the parameter count fixed at compile time and the unit
+/// G precomputed: an estimate of what a specialised pass would cost.
+fn probe_joint(spec: &RotationSpec, groups: &[Vec<SurveyRecord>], reps: usize) {
+    use magfix::fit::joint::{JointOptions, fit_joint};
+    let r = &spec.reference;
+    let gs: Vec<Vec<Sample>> = groups
+        .iter()
+        .map(|g| g.iter().map(|r| r.sample).collect())
+        .collect();
+    let mut iters = 0;
+    let c0 = thread_cpu_ns();
+    for _ in 0..reps {
+        for s in &gs {
+            if let Ok(f) = fit_joint(s, None, r, &JointOptions::default()) {
+                iters += f.iterations;
+            }
+        }
+    }
+    let c1 = thread_cpu_ns();
+    let gu: Vec<Vec<[f64; 3]>> = gs
+        .iter()
+        .map(|g| g.iter().map(|s| (s.g / s.g.norm()).into()).collect())
+        .collect();
+    let passes = 20;
+    let (bv_ref, bh_ref, scale) = (r.bv_nt(), r.bh_nt(), r.total_nt);
+    let p = [120.0, -80.0, 650.0, 500.0, 200.0, -500.0];
+    let mut sink = 0.0;
+    for _ in 0..passes {
+        for (s, u) in gs.iter().zip(&gu) {
+            sink += proto_normal_equations(s, u, &p, bv_ref, bh_ref, scale);
+        }
+    }
+    let c2 = thread_cpu_ns();
+    black_box(sink);
+    if let (Some(a), Some(b), Some(c)) = (c0, c1, c2) {
+        let ng = (gs.len() * reps) as f64;
+        eprintln!(
+            "fit_joint {:.2} ms per group ({:.1} LM iterations); prototype pass {:.3} ms per group",
+            (b - a) as f64 / 1e6 / ng,
+            iters as f64 / ng,
+            (c - b) as f64 / 1e6 / (gs.len() * passes) as f64
+        );
+    }
+}
+
+#[inline(never)]
+fn proto_normal_equations(
+    samples: &[Sample],
+    gu: &[[f64; 3]],
+    p: &[f64; 6],
+    bv_ref: f64,
+    bh_ref: f64,
+    scale: f64,
+) -> f64 {
+    let k = 1.0 / scale;
+    let (cxx, cxy, cyy) = (1.0 + p[3] * k, p[4] * k, 1.0 + p[5] * k);
+    let mut a = [[0.0f64; 6]; 6];
+    let mut gr = [0.0f64; 6];
+    let mut ss = 0.0;
+    for (s, g) in samples.iter().zip(gu) {
+        let m = &s.b;
+        let b = [
+            cxx * m.x + cxy * m.y - p[0],
+            cxy * m.x + cyy * m.y - p[1],
+            m.z - p[2],
+        ];
+        let bv = g[0] * b[0] + g[1] * b[1] + g[2] * b[2];
+        let h = [b[0] - g[0] * bv, b[1] - g[1] * bv, b[2] - g[2] * bv];
+        let bh = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+        let hu = if bh > 0.0 {
+            [h[0] / bh, h[1] / bh, h[2] / bh]
+        } else {
+            [0.0; 3]
+        };
+        let col = |u: &[f64; 3]| {
+            [
+                -u[0],
+                -u[1],
+                -u[2],
+                u[0] * m.x * k,
+                (u[0] * m.y + u[1] * m.x) * k,
+                u[1] * m.y * k,
+            ]
+        };
+        for (rt, jt) in [(bv - bv_ref, col(g)), (bh - bh_ref, col(&hu))] {
+            ss += rt * rt;
+            for i in 0..6 {
+                gr[i] += jt[i] * rt;
+                for j in i..6 {
+                    a[i][j] += jt[i] * jt[j];
+                }
+            }
+        }
+    }
+    ss + a.iter().flatten().sum::<f64>() + gr.iter().sum::<f64>()
 }
 
 /// Screening as `magfix::screen` does it now versus the full k-distance

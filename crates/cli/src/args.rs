@@ -191,16 +191,16 @@ pub struct CorrectArgs {
     pub input: InputArgs,
 
     /// Output CSV; written only when the run succeeds. Default: standard output.
-    #[arg(short, long, value_name = "OUT.csv")]
+    #[arg(help_heading = "Output", short, long, value_name = "OUT.csv")]
     pub output: Option<PathBuf>,
 
     /// Write the per-group summaries (method, noise counts, reference, QC before/after,
     /// warnings) as JSON.
-    #[arg(long, value_name = "S.json")]
+    #[arg(help_heading = "Output", long, value_name = "S.json")]
     pub summary: Option<PathBuf>,
 
     /// Leave the rows screened out as noise out of the output (default: kept and flagged).
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub drop_noise: bool,
 
     #[command(flatten)]
@@ -233,11 +233,11 @@ pub struct QcArgs {
     pub input: InputArgs,
 
     /// Exit with status 3 when any row fails a QC check after correction (needs a reference).
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub fail_on_qc: bool,
 
     /// Output format.
-    #[arg(long, value_enum, default_value_t = QcFormat::Text)]
+    #[arg(help_heading = "Output", long, value_enum, default_value_t = QcFormat::Text)]
     pub format: QcFormat,
 
     #[command(flatten)]
@@ -330,11 +330,11 @@ pub struct SimCommonArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
 
-    /// Total field of the earth's field, nT.
+    /// The earth's total field F, nT.
     #[arg(long, value_name = "F", default_value_t = 50_000.0)]
     pub field_nt: f64,
 
-    /// Dip of the earth's field, degrees, positive down.
+    /// The earth's field dip D, degrees, positive down.
     #[arg(
         long,
         value_name = "D",
@@ -425,11 +425,17 @@ pub struct SimRotationArgs {
     pub common: SimCommonArgs,
 
     /// Fixed inclination of the bench, degrees.
-    #[arg(long, value_name = "DEG", default_value_t = 30.0)]
+    #[arg(
+        help_heading = "Rotation test",
+        long,
+        value_name = "DEG",
+        default_value_t = 30.0
+    )]
     pub inc_deg: f64,
 
     /// Magnetic azimuths, one group each, degrees.
     #[arg(
+        help_heading = "Rotation test",
         long,
         value_name = "A,B,...",
         value_delimiter = ',',
@@ -438,15 +444,30 @@ pub struct SimRotationArgs {
     pub azimuths_deg: Vec<f64>,
 
     /// Toolface step between stations, degrees (72 stations for 5).
-    #[arg(long, value_name = "DEG", default_value_t = 5.0)]
+    #[arg(
+        help_heading = "Rotation test",
+        long,
+        value_name = "DEG",
+        default_value_t = 5.0
+    )]
     pub toolface_step_deg: f64,
 
     /// Toolface of the first station, degrees.
-    #[arg(long, value_name = "DEG", default_value_t = 0.0)]
+    #[arg(
+        help_heading = "Rotation test",
+        long,
+        value_name = "DEG",
+        default_value_t = 0.0
+    )]
     pub toolface_start_deg: f64,
 
     /// Repeated samples per toolface station.
-    #[arg(long, value_name = "N", default_value_t = 10)]
+    #[arg(
+        help_heading = "Rotation test",
+        long,
+        value_name = "N",
+        default_value_t = 10
+    )]
     pub samples_per_station: usize,
 }
 
@@ -457,27 +478,53 @@ pub struct SimWellArgs {
     pub common: SimCommonArgs,
 
     /// Survey stations.
-    #[arg(long, value_name = "N", default_value_t = 150)]
+    #[arg(
+        help_heading = "Well path",
+        long,
+        value_name = "N",
+        default_value_t = 150
+    )]
     pub stations: usize,
 
     /// BHA runs (groups), splitting the stations into equal consecutive parts.
-    #[arg(long, value_name = "N", default_value_t = 1)]
+    #[arg(
+        help_heading = "Well path",
+        long,
+        value_name = "N",
+        default_value_t = 1
+    )]
     pub runs: usize,
 
     /// Measured depth of the first station, m.
-    #[arg(long, value_name = "M", default_value_t = 300.0)]
+    #[arg(
+        help_heading = "Well path",
+        long,
+        value_name = "M",
+        default_value_t = 300.0
+    )]
     pub md_start_m: f64,
 
     /// Measured depth between stations, m.
-    #[arg(long, value_name = "M", default_value_t = 30.0)]
+    #[arg(
+        help_heading = "Well path",
+        long,
+        value_name = "M",
+        default_value_t = 30.0
+    )]
     pub md_step_m: f64,
 
     /// Inclination at the first station, degrees.
-    #[arg(long, value_name = "DEG", default_value_t = 2.0)]
+    #[arg(
+        help_heading = "Well path",
+        long,
+        value_name = "DEG",
+        default_value_t = 2.0
+    )]
     pub start_inc_deg: f64,
 
     /// Build rate, degrees per 30 m.
     #[arg(
+        help_heading = "Well path",
         long,
         value_name = "DEG",
         allow_negative_numbers = true,
@@ -486,15 +533,26 @@ pub struct SimWellArgs {
     pub build_deg_per_30m: f64,
 
     /// Largest inclination (hold angle), degrees.
-    #[arg(long, value_name = "DEG", default_value_t = 70.0)]
+    #[arg(
+        help_heading = "Well path",
+        long,
+        value_name = "DEG",
+        default_value_t = 70.0
+    )]
     pub max_inc_deg: f64,
 
     /// Magnetic azimuth at the first station, degrees.
-    #[arg(long, value_name = "DEG", default_value_t = 40.0)]
+    #[arg(
+        help_heading = "Well path",
+        long,
+        value_name = "DEG",
+        default_value_t = 40.0
+    )]
     pub start_azi_deg: f64,
 
     /// Turn rate, degrees per 30 m.
     #[arg(
+        help_heading = "Well path",
         long,
         value_name = "DEG",
         allow_negative_numbers = true,
@@ -504,15 +562,25 @@ pub struct SimWellArgs {
 
     /// Stations with an earth-frame disturbance (as near casing): a fixed north,east,down
     /// vector added to the true field. Counted from --disturbed-start.
-    #[arg(long, value_name = "N", default_value_t = 0)]
+    #[arg(
+        help_heading = "Well path",
+        long,
+        value_name = "N",
+        default_value_t = 0
+    )]
     pub disturbed_stations: usize,
 
     /// First disturbed station (0-based).
-    #[arg(long, value_name = "I", default_value_t = 0)]
+    #[arg(
+        help_heading = "Well path",
+        long,
+        value_name = "I",
+        default_value_t = 0
+    )]
     pub disturbed_start: usize,
 
     /// The earth-frame disturbance north,east,down, nT.
-    #[arg(long, value_name = "N,E,D", allow_hyphen_values = true, value_parser = parse_vec3,
+    #[arg(help_heading = "Well path", long, value_name = "N,E,D", allow_hyphen_values = true, value_parser = parse_vec3,
           default_value = "300,-200,450")]
     pub disturbed_ned_nt: [f64; 3],
 }

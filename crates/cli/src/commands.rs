@@ -11,6 +11,8 @@ use magfix_cli::run::{InputSource, RunError, RunOptions, RunOutput, run};
 use std::io::Write;
 
 /// Correction options from the command line.
+// The struct update keeps this compiling when the facade adds options.
+#[allow(clippy::needless_update)]
 pub fn correct_options(
     m: &MethodArgs,
     input: &InputArgs,

@@ -452,6 +452,50 @@ fn count_breaks(bytes: &[u8], prev_cr: &mut bool) -> u64 {
     n
 }
 
+/// Exact powers of ten representable in an f64 (10^22 is the largest).
+const POW10_F64: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Parses a plain decimal (`[+-]digits[.digits]`, no exponent) whose digits
+/// form an integer m ≤ 2^53 with at most 22 decimals: the value is then
+/// m / 10^k with both operands exact, and one IEEE division rounds it
+/// correctly (Clinger's fast path) — the same f64 as `str::parse`. Returns
+/// `None` for anything else, which the caller hands to `str::parse`.
+#[inline]
+fn parse_plain_decimal(b: &[u8]) -> Option<f64> {
+    let (neg, digits) = match b.first() {
+        Some(b'-') => (true, &b[1..]),
+        Some(b'+') => (false, &b[1..]),
+        _ => (false, b),
+    };
+    let mut mant: u64 = 0;
+    let mut n = 0usize;
+    let mut decimals = 0usize;
+    let mut dot = false;
+    for &c in digits {
+        match c {
+            b'0'..=b'9' => {
+                // 19 digits cannot overflow a u64.
+                if n == 19 {
+                    return None;
+                }
+                mant = mant * 10 + u64::from(c - b'0');
+                n += 1;
+                decimals += usize::from(dot);
+            }
+            b'.' if !dot => dot = true,
+            _ => return None,
+        }
+    }
+    if n == 0 || mant > 1 << 53 {
+        return None;
+    }
+    let v = mant as f64 / *POW10_F64.get(decimals)?;
+    Some(if neg { -v } else { v })
+}
+
 fn shorten(bytes: &[u8]) -> String {
     let s = String::from_utf8_lossy(bytes);
     if s.chars().count() > MAX_QUOTED {
@@ -646,6 +690,13 @@ impl<R: Read> SurveyReader<R> {
         let before = (self.line, self.prev_cr);
         let (mut nout, mut nend) = (0usize, 0usize);
         loop {
+            // csv_core reads an empty slice as the end of the input: never
+            // hand it one while the source has more (regression: a record
+            // ending exactly at a read-block boundary silently ended the file).
+            if self.pos == self.buf.len() && !self.eof {
+                self.fill()?;
+                continue;
+            }
             let input = &self.buf[self.pos..];
             let (res, nin, o, e) =
                 self.core
@@ -911,9 +962,11 @@ impl<R: Read> SurveyReader<R> {
                 field: i + 1,
             });
         }
-        let v = std::str::from_utf8(f)
-            .ok()
-            .and_then(|s| s.parse::<f64>().ok());
+        let v = parse_plain_decimal(f).or_else(|| {
+            std::str::from_utf8(f)
+                .ok()
+                .and_then(|s| s.parse::<f64>().ok())
+        });
         match v {
             Some(v) if v.is_finite() => Ok(v),
             Some(_) => Err(InputError::NonFinite {
@@ -1009,6 +1062,74 @@ mod tests {
 
     fn read(s: &[u8]) -> Result<Survey, InputError> {
         read_survey(s, ReadOptions::default())
+    }
+
+    #[test]
+    fn plain_decimals_parse_exactly_like_std() {
+        use proptest::prelude::*;
+        use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+        for s in [
+            "0",
+            "-0",
+            "-0.0",
+            "+1.5",
+            ".5",
+            "5.",
+            "-4.246404",
+            "9007199254740992",
+            "0.000000123456789012",
+        ] {
+            let want: f64 = s.parse().unwrap();
+            assert_eq!(
+                parse_plain_decimal(s.as_bytes()).map(f64::to_bits),
+                Some(want.to_bits()),
+                "{s}"
+            );
+        }
+        for s in [
+            "",
+            "-",
+            ".",
+            "1e5",
+            "1.2.3",
+            "nan",
+            "inf",
+            "1,5",
+            "9007199254740993",
+            "12345678901234567890",
+        ] {
+            assert_eq!(parse_plain_decimal(s.as_bytes()), None, "{s}");
+        }
+        // Random digit strings with a sign and a point anywhere: the fast
+        // path, when it answers, gives std's bits. Fixed seed.
+        let strat = (
+            any::<bool>(),
+            prop::collection::vec(0u8..10, 1..22),
+            0usize..22,
+        );
+        let config = Config {
+            cases: 3000,
+            failure_persistence: None,
+            ..Config::default()
+        };
+        let mut runner =
+            TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[3u8; 32]));
+        runner
+            .run(&strat, |(neg, digits, dot)| {
+                let mut s = String::from(if neg { "-" } else { "" });
+                for (i, d) in digits.iter().enumerate() {
+                    if i == dot.min(digits.len()) {
+                        s.push('.');
+                    }
+                    s.push((b'0' + d) as char);
+                }
+                let want: f64 = s.parse().unwrap();
+                if let Some(v) = parse_plain_decimal(s.as_bytes()) {
+                    prop_assert_eq!(v.to_bits(), want.to_bits(), "{}", s);
+                }
+                Ok(())
+            })
+            .unwrap();
     }
 
     #[test]

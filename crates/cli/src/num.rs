@@ -111,15 +111,32 @@ fn fixed_parts(x: f64, decimals: usize) -> Option<(bool, u64, u64)> {
 const NUM_BUF: usize = 32;
 
 /// Writes the decimal digits of `v` right-aligned into `slot` (which has
-/// exactly the digit count of `v`).
+/// exactly the digit count of `v`, or more for zero padding).
 #[inline]
 fn write_digits(slot: &mut [u8], mut v: u64) {
+    let pair = |d: u64| -> [u8; 2] {
+        let i = d as usize * 2;
+        [DIGITS2[i], DIGITS2[i + 1]]
+    };
+    // The widths of the output columns, unrolled: no loop, no division by
+    // anything but constants.
+    if slot.len() == 3 && v < 1_000 {
+        slot[0] = b'0' + (v / 100) as u8;
+        slot[1..3].copy_from_slice(&pair(v % 100));
+        return;
+    }
+    if slot.len() == 6 && v < 1_000_000 {
+        let (hi, lo) = (v / 10_000, v % 10_000);
+        slot[0..2].copy_from_slice(&pair(hi));
+        slot[2..4].copy_from_slice(&pair(lo / 100));
+        slot[4..6].copy_from_slice(&pair(lo % 100));
+        return;
+    }
     let mut i = slot.len();
     while v >= 100 && i >= 2 {
-        let d = (v % 100) as usize * 2;
-        v /= 100;
         i -= 2;
-        slot[i..i + 2].copy_from_slice(&DIGITS2[d..d + 2]);
+        slot[i..i + 2].copy_from_slice(&pair(v % 100));
+        v /= 100;
     }
     while i > 0 {
         i -= 1;
@@ -279,6 +296,8 @@ mod tests {
     }
 
     #[test]
+    // Literals with more digits than an f64 holds are the point here.
+    #[allow(clippy::excessive_precision)]
     fn edge_values() {
         let cases = [
             0.0,

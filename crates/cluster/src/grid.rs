@@ -767,3 +767,44 @@ pub(crate) fn dbscan<const D: usize>(
         n_clusters,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn radix_sort_matches_std_sort() {
+        let mut x: u64 = 99;
+        let mut next = || {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x
+        };
+        for (n, bits) in [(10usize, 64u32), (5000, 64), (5000, 22), (3000, 7)] {
+            let mask = if bits == 64 { u64::MAX } else { (1u64 << bits) - 1 };
+            // Low 12 bits constant: exercises the skipped (identity) passes.
+            let v: Vec<u64> = (0..n).map(|_| (next() & mask) | 0xabc).collect();
+            let mut a = v.clone();
+            radix_sort(&mut a, 0, bits);
+            let mut b = v;
+            b.sort_unstable();
+            assert_eq!(a, b, "n {n} bits {bits}");
+        }
+    }
+
+    #[test]
+    fn layout_shortcut_and_stencil() {
+        // Normal eps: cell diagonal below eps, stencil radius 2.
+        let l = Layout::<2>::new([0.0, 0.0], [100.0, 100.0], 1.0);
+        assert!(l.shortcut);
+        assert_eq!(l.r, [2, 2]);
+        // Tiny eps: clamped grid, no shortcut, stencil radius 1.
+        let l = Layout::<2>::new([0.0, 0.0], [1e12, 1e12], 1e-3);
+        assert!(!l.shortcut);
+        assert_eq!(l.r, [1, 1]);
+        assert!(l.total <= (max_cells_per_axis(2) + 2).pow(2));
+        // Overflowing extent.
+        let l = Layout::<2>::new([-f64::MAX, 0.0], [f64::MAX, 0.0], 1.0);
+        assert!(l.half[0] && !l.half[1]);
+        assert_eq!(l.key(&[f64::MAX, 0.0]) / l.stride[0], l.n[0] - 1);
+    }
+}

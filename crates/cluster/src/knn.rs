@@ -317,6 +317,29 @@ fn bbox<const D: usize>(pts: &[[f64; D]]) -> ([f64; D], [f64; D]) {
 mod tests {
     use super::*;
 
+    /// The parallel path (taken from 16 384 points on) must equal the
+    /// sequential one exactly: same tree, same queries, order preserved.
+    #[test]
+    fn parallel_equals_sequential() {
+        let n = 20_000;
+        // Deterministic pseudo-random cloud (LCG), clustered on a coarse lattice.
+        let mut x: u64 = 12345;
+        let mut next = || {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pts: Vec<[f64; 2]> = (0..n)
+            .map(|i| [(i % 37) as f64 * 100.0 + next() * 30.0, next() * 50.0])
+            .collect();
+        let t = KdTree::build(&pts);
+        let first_leaf = (1usize << t.depth) - 1;
+        for k in [1usize, 7] {
+            let seq = t.kth_dist2_leaves(k, first_leaf..2 * first_leaf + 1);
+            assert_eq!(t.kth_dist2_all(k), seq);
+            assert_eq!(seq.len(), n);
+        }
+    }
+
     #[test]
     fn kbest_keeps_k_smallest() {
         for k in [1usize, 3, 40] {

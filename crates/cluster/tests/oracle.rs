@@ -235,11 +235,29 @@ proptest! {
 /// Larger, realistic sample against the port: a small rotation test.
 #[test]
 fn rotation_sample_equals_sklearn_port() {
-    let s = common::rotation_test(11, 24, 30, 5000.0, 20.0, 0.03, 0.02);
+    // 1440 points: above the radix-sort threshold (1024).
+    let s = common::rotation_test(11, 48, 30, 5000.0, 20.0, 0.03, 0.02);
     for (eps, ms) in [(25.0, 5), (40.0, 10), (60.0, 15), (300.0, 4)] {
         let (labels, core) = common::sklearn_dbscan(&s.points, eps, ms);
         let c = Dbscan::new(eps, ms).unwrap().fit(&s.points).unwrap();
         assert_eq!(c.core, core, "eps {eps} ms {ms}");
         assert_eq!(c.labels, labels, "eps {eps} ms {ms}");
     }
+}
+
+/// The benchmark shape (72 clusters + 2% uniform outliers, eps 40 nT,
+/// min_samples 10) at a size the debug build handles: identical to linfa's
+/// labels and to the sklearn port's labels and core flags.
+#[test]
+fn bench_shape_matches_linfa_and_port() {
+    let pts = common::bench_shape(4000, 42);
+    let c = Dbscan::new(40.0, 10).unwrap().fit(&pts).unwrap();
+    let a = Array2::from_shape_fn((pts.len(), 2), |(i, j)| pts[i][j]);
+    let ll = LinfaDbscan::params(10).tolerance(40.0).check().unwrap().transform(&a).to_vec();
+    let ours: Vec<Option<usize>> = c.labels.iter().map(|&l| usize::try_from(l).ok()).collect();
+    assert_eq!(ours, ll);
+    let (labels, core) = common::sklearn_dbscan(&pts, 40.0, 10);
+    assert_eq!(c.labels, labels);
+    assert_eq!(c.core, core);
+    assert!(c.n_clusters >= 72, "{} clusters", c.n_clusters);
 }

@@ -75,6 +75,12 @@ pub(crate) fn kind_style(kind: &str, i: usize) -> (RGBColor, Marker) {
     }
 }
 
+/// Marker size of highlighted samples: smaller when there are many, so
+/// that they do not hide the cloud.
+fn noise_size(n: usize) -> u32 {
+    if n > 300 { 2 } else { 4 }
+}
+
 /// A human name for a noise kind.
 pub(crate) fn kind_label(kind: &str) -> String {
     match kind {
@@ -327,7 +333,7 @@ fn draw_panel(
         .y_desc(p.y_desc.as_str())
         .axis_desc_style((FONT, DESC_SIZE))
         .label_style((FONT, LABEL_SIZE))
-        .x_labels(8)
+        .x_labels(if area.dim_in_pixel().0 < 520 { 5 } else { 8 })
         .y_labels(7)
         .x_label_formatter(&fx)
         .y_label_formatter(&fy)
@@ -710,6 +716,11 @@ pub(crate) fn kdist(g: &GroupReport) -> Result<Figure, ReportError> {
     } else {
         max_d.max(s.eps_nt) * 1.08
     };
+    let top = if top.is_finite() && top > 0.0 {
+        top
+    } else {
+        1.0
+    };
     let mut p = Panel::new(
         format!("k-distance curve (k = min_samples = {})", s.min_samples),
         "samples sorted by k-distance (fraction of the group, –)",
@@ -837,10 +848,10 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
                 left.layers.push(Layer::Points {
                     label: Some(format!("{}: {total}", kind_label(kind))),
                     color,
+                    size: noise_size(pts.len()),
                     pts,
-                    size: 4,
                     marker,
-                    alpha: 0.95,
+                    alpha: 0.9,
                 });
             }
             let drawn_clean = g.sel_raw.len() - ex.sel_kind.iter().filter(|k| k.is_some()).count();
@@ -915,10 +926,10 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
                     g.truth.n_outliers_by_kind.get(i).copied().unwrap_or(0)
                 )),
                 color,
+                size: noise_size(pts.len()),
                 pts,
-                size: 4,
                 marker,
-                alpha: 0.95,
+                alpha: 0.9,
             });
         }
         let drawn_clean = g.truth.sel_kind.iter().filter(|k| k.is_none()).count();
@@ -996,10 +1007,13 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
             label: Some("screened out".to_string()),
             color: RGBColor(190, 190, 190),
             pts: ex.noise.iter().map(|n| n.raw).collect(),
-            size: 3,
+            size: noise_size(ex.noise.len()).min(3),
             marker: Marker::Cross,
             alpha: 0.9,
         });
+        // Beneath the kept samples: the fit is about those.
+        let n = left.layers.len();
+        left.layers.swap(n - 2, n - 1);
     }
     left.layers.push(Layer::Line {
         label: Some(format!(
@@ -1047,10 +1061,13 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
             label: Some("screened out".to_string()),
             color: RGBColor(190, 190, 190),
             pts: ex.noise.iter().map(|n| n.corr).collect(),
-            size: 3,
+            size: noise_size(ex.noise.len()).min(3),
             marker: Marker::Cross,
             alpha: 0.9,
         });
+        // Beneath the kept samples: the fit is about those.
+        let n = right.layers.len();
+        right.layers.swap(n - 2, n - 1);
     }
     let scale = ex.summary.radial.as_ref().map_or(1.0, |r| r.xy_scale);
     let r = (el.semi_major_nt * el.semi_minor_nt).max(0.0).sqrt() * scale;

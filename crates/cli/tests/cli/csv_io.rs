@@ -306,3 +306,45 @@ fn semicolon_delimiter() {
     // The qc cell "b_total;dip" contains the delimiter: quoted.
     assert!(row.ends_with(";\"b_total;dip\""), "{row}");
 }
+
+#[test]
+fn drop_noise_leaves_out_exactly_the_noise_rows() {
+    let fixture =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/rotation.csv");
+    let dir = tempdir();
+    let (kept, dropped, sum) = (
+        dir.path().join("kept.csv"),
+        dir.path().join("dropped.csv"),
+        dir.path().join("s.json"),
+    );
+    let reference = ["--field-nt", "50000", "--dip-deg", "65"];
+    let mut a = vec!["correct", s(&fixture), "-o", s(&kept), "--summary", s(&sum)];
+    a.extend(reference);
+    run_ok(&a, None);
+    let mut a = vec!["correct", s(&fixture), "-o", s(&dropped), "--drop-noise"];
+    a.extend(reference);
+    run_ok(&a, None);
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&sum).unwrap()).unwrap();
+    let n_noise: u64 = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g["n_noise"].as_u64().unwrap())
+        .sum();
+    // The fixture has 58 spikes and two bursts: screening must flag some.
+    assert!(n_noise > 0);
+    let kept = std::fs::read_to_string(kept).unwrap();
+    let dropped = std::fs::read_to_string(dropped).unwrap();
+    let noise_col = 9 + 12; // 9 input columns, then noise is the 13th added
+    let flagged: Vec<&str> = kept
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(noise_col) == Some("true"))
+        .collect();
+    assert_eq!(kept.lines().count(), 1 + 2880);
+    assert_eq!(flagged.len() as u64, n_noise);
+    assert_eq!(dropped.lines().count() as u64, 1 + 2880 - n_noise);
+    // The dropped file is the kept one without the flagged rows.
+    let rest: Vec<&str> = kept.lines().filter(|l| !flagged.contains(l)).collect();
+    assert_eq!(rest, dropped.lines().collect::<Vec<_>>());
+}

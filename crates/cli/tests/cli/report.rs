@@ -393,6 +393,44 @@ fn input_text_is_escaped() {
 }
 
 #[test]
+fn degenerate_groups_render() {
+    // An empty group, and a vertical tool (no azimuth at all): every figure
+    // is drawn or explained, nothing panics, the SVGs parse.
+    let reference = sim_reference();
+    let vertical: Vec<SurveyRecord> = (0..40)
+        .map(|i| SurveyRecord {
+            row: i,
+            station: None,
+            md: Some(100.0 + i as f64),
+            sample: forward(
+                &TrueAttitude {
+                    inc_deg: 0.0,
+                    azi_deg: 0.0,
+                    gtf_deg: 9.0 * i as f64,
+                },
+                &reference,
+                1.0,
+            ),
+        })
+        .collect();
+    let mut input = ReportInput::new(
+        "d.csv",
+        vec![
+            GroupData::new("empty", Vec::new()),
+            GroupData::new("vertical", vertical),
+        ],
+    );
+    input.options = options(Method::Auto, Some(reference));
+    let html = render_report(&input).unwrap();
+    check_page(&html, 2);
+    assert!(figure(&html, "g1-raw-xy").contains("The group has no samples"));
+    assert!(
+        html.contains("azimuth undefined"),
+        "the vertical group's rows have no azimuth"
+    );
+}
+
+#[test]
 fn point_clouds_are_decimated_and_captioned() {
     // 72 stations × 40 samples = 2880 samples, at most 300 drawn per layer.
     let mut input = ReportInput::new(
