@@ -112,17 +112,23 @@ fn stages(c: &mut Criterion) {
         grp.finish();
 
         // DBSCAN at the pipeline's parameters: min_samples = half a station
-        // (70), eps 40 nT (≈ 1.6 σ of the 25 nT noise; the auto rule lands
-        // near there on these data).
+        // (70) and eps from the auto rule (computed outside the timing).
         let mut grp = c.benchmark_group("dbscan");
         grp.throughput(Throughput::Elements(n));
-        let db = match magfix::cluster::Dbscan::new(40.0, SPS / 2) {
-            Ok(d) => d,
-            Err(e) => panic!("{e}"),
-        };
+        let dbs: Vec<_> = groups
+            .iter()
+            .map(|g| {
+                let eps = magfix::screen("g", g, magfix::EpsChoice::Auto, None)
+                    .map_or(160.0, |s| s.summary.eps_nt);
+                match magfix::cluster::Dbscan::new(eps, SPS / 2) {
+                    Ok(d) => d,
+                    Err(e) => panic!("{e}"),
+                }
+            })
+            .collect();
         grp.bench_function(BenchmarkId::from_parameter(id), |b| {
             b.iter(|| {
-                for p in &xy {
+                for (p, db) in xy.iter().zip(&dbs) {
                     black_box(db.fit(p).map(|c| c.n_clusters).ok());
                 }
             })

@@ -117,6 +117,11 @@ pub fn screen(
         .iter()
         .map(|r| [r.sample.b.x, r.sample.b.y])
         .collect();
+    // A fixed eps is checked even when there is nothing to cluster (an
+    // invalid option is an error whatever the data).
+    if let EpsChoice::Fixed(e) = eps {
+        Dbscan::new(e, min_samples.max(1)).map_err(|e| refused(format!("DBSCAN: {e}")))?;
+    }
     if points.is_empty() {
         let clustering = Clustering {
             labels: Vec::new(),
@@ -532,6 +537,29 @@ mod tests {
             part.eps,
             full.eps
         );
+        // And the screening they give: the same samples flagged as noise
+        // but for a handful at the margin (the spikes are 800–4000 nT off,
+        // far outside either eps; clean samples sit well inside both).
+        let noise = |eps: f64| {
+            Dbscan::new(eps, 70)
+                .unwrap()
+                .fit(&pts)
+                .unwrap()
+                .labels
+                .iter()
+                .map(|&l| l < 0)
+                .collect::<Vec<_>>()
+        };
+        let (a, b) = (noise(full.eps), noise(part.eps));
+        let differ = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+        eprintln!(
+            "eps {} vs {}: {differ} of {} noise flags differ, {} noise",
+            part.eps,
+            full.eps,
+            pts.len(),
+            a.iter().filter(|&&x| x).count()
+        );
+        assert!(differ <= pts.len() / 1000, "{differ} noise flags differ");
         assert!(part.curve.len() <= AUTO_EPS_CURVE_POINTS + 1);
         assert!(
             part.curve

@@ -28,7 +28,8 @@ pub struct Attitude {
     /// below the threshold (vertical tool: azimuth undefined).
     pub azi_deg: Option<f64>,
     /// Gravity toolface, degrees in [0, 360), clockwise looking downhole from
-    /// the high side.
+    /// the high side. Undefined for an exactly vertical tool, where it is 0;
+    /// near vertical use the magnetic toolface.
     pub gtf_deg: f64,
     /// Magnetic toolface, degrees in [0, 360) (meaningful at low inclination).
     pub mtf_deg: f64,
@@ -154,7 +155,9 @@ pub fn attitude_with(
     } else {
         azimuth_deg(g, b)
     };
-    let gtf_deg = wrap_deg((-g.x).atan2(-g.y).to_degrees());
+    // `0.0 - x` (not `-x`) keeps an exact zero positive: an exactly vertical
+    // tool gets toolface 0, not atan2(−0, −0) = −180°.
+    let gtf_deg = wrap_deg((0.0 - g.x).atan2(0.0 - g.y).to_degrees());
     let gn = g.norm();
     let bv = (g.x * b.x + g.y * b.y + g.z * b.z) / gn;
     let hx = b.x - bv * g.x / gn;

@@ -72,6 +72,8 @@ fn vertical_tool_has_no_azimuth() {
     for b in [Vector3::new(15_000.0, 0.0, 45_000.0), Vector3::new(-3.0, 7.0, 1.0)] {
         let up = attitude(&Vector3::new(0.0, 0.0, 1.0), &b).unwrap();
         assert_eq!(up.azi_deg, None);
+        // Exactly vertical: toolface reported as 0, not atan2(−0, −0) = 180°.
+        assert_eq!(up.gtf_deg, 0.0);
         let down = attitude(&Vector3::new(0.0, 0.0, -1.0), &b).unwrap();
         assert_eq!(down.inc_deg, 180.0);
         assert_eq!(down.azi_deg, None);
