@@ -341,6 +341,7 @@ fn probe_joint(spec: &RotationSpec, groups: &[Vec<SurveyRecord>], reps: usize) {
         }
     }
     let c1 = thread_cpu_ns();
+    warm_start(r, &gs);
     let gu: Vec<Vec<[f64; 3]>> = gs
         .iter()
         .map(|g| g.iter().map(|s| (s.g / s.g.norm()).into()).collect())
@@ -365,6 +366,52 @@ fn probe_joint(spec: &RotationSpec, groups: &[Vec<SurveyRecord>], reps: usize) {
             (c - b) as f64 / 1e6 / (gs.len() * passes) as f64
         );
     }
+}
+
+/// The robust loop's refit (on its final inliers) from the ellipse, as
+/// `robust_joint` does, against a warm start from the first fit's solution
+/// (`fit_joint_from`): LM iterations, time and the largest parameter change.
+fn warm_start(r: &magfix::core::Reference, gs: &[Vec<Sample>]) {
+    use magfix::fit::joint::{JointInit, JointOptions, fit_joint, fit_joint_from};
+    use magfix::fit::robust::{RobustOptions, robust_joint};
+    let o = JointOptions::default();
+    let (mut cold_ms, mut warm_ms, mut cold_it, mut warm_it, mut dmax) = (0.0, 0.0, 0, 0, 0.0f64);
+    for s in gs {
+        let Ok(rep) = robust_joint(s, None, r, &o, &RobustOptions::default()) else {
+            continue;
+        };
+        let Ok(first) = fit_joint(s, None, r, &o) else {
+            continue;
+        };
+        let t0 = thread_cpu_ns();
+        let Ok(cold) = fit_joint(s, Some(&rep.inliers), r, &o) else {
+            continue;
+        };
+        let t1 = thread_cpu_ns();
+        let init = JointInit {
+            correction_xy: first.correction_xy,
+            hard_iron: first.hard_iron,
+        };
+        let Ok(warm) = fit_joint_from(s, Some(&rep.inliers), r, &init, &o) else {
+            continue;
+        };
+        let t2 = thread_cpu_ns();
+        if let (Some(a), Some(b), Some(c)) = (t0, t1, t2) {
+            cold_ms += (b - a) as f64 / 1e6;
+            warm_ms += (c - b) as f64 / 1e6;
+        }
+        cold_it += cold.iterations;
+        warm_it += warm.iterations;
+        dmax = dmax.max((cold.hard_iron - warm.hard_iron).abs().max());
+    }
+    let n = gs.len() as f64;
+    eprintln!(
+        "refit per group: cold (ellipse start) {:.2} ms, {:.1} LM it.; warm start {:.2} ms, {:.1} LM it. (no ellipse refit); max |Δ hard iron| {dmax:.2e} nT",
+        cold_ms / n,
+        cold_it as f64 / n,
+        warm_ms / n,
+        warm_it as f64 / n
+    );
 }
 
 #[inline(never)]

@@ -107,6 +107,7 @@ pub(crate) fn run_paper(
         azimuth_sigma_deg: None,
         azimuth_noise_deg: None,
         method: Method::Paper,
+        method_detail: "the paper's method: DBSCAN on raw (Bx, By), ellipse fit, map to the centred circle of equal area, single-axis MSA for ΔBz".to_string(),
         b_corr,
         noise: screened.noise_kinds(),
         cluster: Some(screened.clustering.labels.clone()),
@@ -262,13 +263,14 @@ pub(crate) fn run_msa(
         rms_b_after_nt: rms(&|s| s.after.db_total_nt),
         rms_dip_before_deg: rms(&|s| s.before.ddip_deg),
         rms_dip_after_deg: rms(&|s| s.after.ddip_deg),
-        termination: format!("{:?}", rep.termination),
+        termination: termination_text(&rep.termination),
     };
     let b_corr = records.iter().map(|r| rep.correct(&r.sample.b)).collect();
     Ok(Corrected {
         azimuth_sigma_deg: None,
         azimuth_noise_deg: None,
         method: Method::Msa,
+        method_detail: format!("Brooks multi-station analysis ({} stations used)", rep.n_used),
         b_corr,
         noise: vec![None; records.len()],
         cluster: None,
@@ -343,6 +345,7 @@ pub(crate) fn run_short_collar(
         azimuth_sigma_deg: None,
         azimuth_noise_deg: None,
         method: Method::ShortCollar,
+        method_detail: "short-collar: per row the Bz minimising (Bh − Bh,ref)² + (Bv − Bv,ref)²".to_string(),
         b_corr,
         noise: vec![None; records.len()],
         cluster: None,
@@ -426,9 +429,9 @@ pub(crate) fn run_auto(
                 "biases only (the scale and cross-coupling terms are not all determined here)",
             ),
         };
-        let note = format!("auto: stations at varied attitudes: Brooks multi-station analysis, {what}");
+        let note = format!("well (stations at varied attitudes): Brooks multi-station analysis, {what}");
         c.method = Method::Auto;
-        c.warnings.insert(0, note.to_string());
+        c.method_detail = note;
         return Ok(c);
     }
     let reference = require_reference(
@@ -497,12 +500,17 @@ pub(crate) fn run_auto(
         v_before: fit.v_before,
         v_after: fit.v_after,
         conditioning: fit.conditioning,
-        variance_curve: Vec::new(),
+        variance_curve: joint_variance_curve(fit, &samples, &rep.inliers, reference),
     };
     Ok(Corrected {
         azimuth_sigma_deg,
         azimuth_noise_deg,
         method: Method::Auto,
+        method_detail: if fit.scale_fixed {
+            "rotation test: DBSCAN, then hard iron and the x–y soft-iron block (isotropic scale held: not observable here) fitted against the reference, with residual-based rejection".to_string()
+        } else {
+            "rotation test: DBSCAN, then hard iron and the x–y soft-iron block fitted jointly against the reference, with residual-based rejection".to_string()
+        },
         b_corr,
         noise,
         cluster: Some(screened.clustering.labels.clone()),
@@ -617,4 +625,67 @@ fn joint_azimuth_sigma(
     }
     let v = (acc / n as f64).sqrt();
     v.is_finite().then_some(v)
+}
+
+/// A solver's termination reason in words (for summaries).
+pub(crate) fn termination_text(t: &magfix_fit::lm::Termination) -> String {
+    use magfix_fit::lm::{Criterion, Termination};
+    match t {
+        Termination::Converged { criterion } => match criterion {
+            Criterion::ZeroResidual => "converged: zero residual",
+            Criterion::Gradient => "converged: gradient below tolerance",
+            Criterion::CostChange => "converged: cost change below tolerance",
+            Criterion::Step => "converged: step below tolerance",
+            _ => "converged",
+        }
+        .to_string(),
+        Termination::MaxIterations => "stopped: iteration limit reached".to_string(),
+        Termination::Stalled => "stopped: no step reduced the cost".to_string(),
+        _ => format!("{t:?}"),
+    }
+}
+
+/// V(ΔBz) = mean[(Bv − Bv,ref)² + (Bh − Bh,ref)²] around the joint fit's ΔBz,
+/// other parameters held, over at most 2048 inliers spread over the group
+/// (for the report's figure; the fit itself used every inlier).
+fn joint_variance_curve(
+    fit: &magfix_fit::joint::JointFit,
+    samples: &[magfix_core::Sample],
+    inliers: &[bool],
+    reference: &magfix_core::Reference,
+) -> Vec<[f64; 2]> {
+    let idx: Vec<usize> = (0..samples.len()).filter(|&i| inliers[i]).collect();
+    if idx.is_empty() {
+        return Vec::new();
+    }
+    let step = idx.len().div_ceil(2048).max(1);
+    let used: Vec<(Vector3<f64>, Vector3<f64>)> = idx
+        .iter()
+        .step_by(step)
+        .map(|&i| {
+            let s = &samples[i];
+            let gn = s.g.norm();
+            (s.g / gn, fit.correct(&s.b))
+        })
+        .collect();
+    let (bv_ref, bh_ref) = (reference.bv_nt(), reference.bh_nt());
+    let v_at = |d: f64| {
+        let mut acc = 0.0;
+        for (gu, b) in &used {
+            // `b` already has the fitted ΔBz removed; move it by d from there.
+            let bz = b.z - (d - fit.hard_iron.z);
+            let bb = Vector3::new(b.x, b.y, bz);
+            let bv = gu.dot(&bb);
+            let bh = (bb.norm_squared() - bv * bv).max(0.0).sqrt();
+            acc += (bv - bv_ref).powi(2) + (bh - bh_ref).powi(2);
+        }
+        acc / used.len() as f64
+    };
+    let half = (20.0 * fit.sigma_hard_iron_nt.z).clamp(25.0, 2000.0);
+    (0..=40)
+        .map(|k| {
+            let d = fit.hard_iron.z - half + 2.0 * half * k as f64 / 40.0;
+            [d, v_at(d)]
+        })
+        .collect()
 }

@@ -1,7 +1,7 @@
 //! The correction pipeline (see the crate docs).
 
 use magfix_core::{
-    attitude_with, field_components, CoreError, GUnit, QcFlags, QcTolerances, Reference,
+    azimuth_defined, azimuth_deg, field_components, tilt, CoreError, GUnit, QcFlags, QcTolerances, Reference,
     SurveyRecord, Vector3, DEFAULT_MIN_INC_DEG,
 };
 use std::fmt;
@@ -293,6 +293,9 @@ pub struct GroupSummary {
     pub group: String,
     /// Method that ran.
     pub method: Method,
+    /// What the method did on this group, in words (e.g. which model auto
+    /// chose and why).
+    pub method_detail: String,
     /// Number of samples.
     pub n_samples: usize,
     /// Samples flagged as noise.
@@ -602,10 +605,17 @@ fn finish_row(
 ) -> Result<RowResult, PipelineError> {
     let bad = |source| PipelineError::BadRecord { group: group.to_string(), row: rec.row, source };
     let g = &rec.sample.g;
-    let raw = attitude_with(g, &rec.sample.b, opts.min_inc_deg).map_err(bad)?;
-    let cor = attitude_with(g, b_corr, opts.min_inc_deg).map_err(bad)?;
+    // Inclination and toolface depend on G only: once per row; the two
+    // azimuths share them (same values as `attitude_with` twice).
+    let (inc_deg, gtf_deg) = tilt(g).map_err(bad)?;
+    if !rec.sample.b.iter().all(|v| v.is_finite()) {
+        return Err(bad(CoreError::NonFinite { what: "B" }));
+    }
+    let defined = azimuth_defined(inc_deg, opts.min_inc_deg);
+    let azi_raw_deg = if defined { azimuth_deg(g, &rec.sample.b) } else { None };
+    let azi_deg = if defined { azimuth_deg(g, b_corr) } else { None };
     let fc = field_components(g, b_corr).map_err(bad)?;
-    notes.azimuth_undefined = cor.azi_deg.is_none();
+    notes.azimuth_undefined = azi_deg.is_none();
     let checks = match &opts.reference {
         Some(r) => {
             let before = field_components(g, &rec.sample.b).map_err(bad)?;
@@ -626,17 +636,17 @@ fn finish_row(
         }
         None => None,
     };
-    let (azi_true_deg, azi_grid_deg) = match (&opts.reference, cor.azi_deg) {
+    let (azi_true_deg, azi_grid_deg) = match (&opts.reference, azi_deg) {
         (Some(r), Some(a)) => (r.true_azimuth_deg(a), r.grid_azimuth_deg(a)),
         _ => (None, None),
     };
     Ok(RowResult {
-        inc_deg: cor.inc_deg,
-        azi_raw_deg: raw.azi_deg,
-        azi_deg: cor.azi_deg,
+        inc_deg,
+        azi_raw_deg,
+        azi_deg,
         azi_true_deg,
         azi_grid_deg,
-        gtf_deg: cor.gtf_deg,
+        gtf_deg,
         b_corr: *b_corr,
         g_total: fc.g_total,
         b_total: fc.b_total,
@@ -654,6 +664,7 @@ pub(crate) struct Corrected {
     pub azimuth_sigma_deg: Option<f64>,
     pub azimuth_noise_deg: Option<f64>,
     pub method: Method,
+    pub method_detail: String,
     pub b_corr: Vec<Vector3<f64>>,
     pub noise: Vec<Option<NoiseKind>>,
     pub cluster: Option<Vec<i32>>,
@@ -675,6 +686,7 @@ impl Corrected {
             azimuth_sigma_deg: None,
             azimuth_noise_deg: None,
             method: Method::None,
+            method_detail: "no correction: attitude and QC of the readings as given".to_string(),
             b_corr: records.iter().map(|r| r.sample.b).collect(),
             noise: vec![None; records.len()],
             cluster: None,
@@ -725,6 +737,7 @@ pub(crate) fn finish_rows(
     let summary = GroupSummary {
         group: group.to_string(),
         method: c.method,
+        method_detail: c.method_detail,
         n_samples: records.len(),
         n_noise,
         g_unit: unit,

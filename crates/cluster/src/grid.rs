@@ -776,11 +776,17 @@ mod tests {
     fn radix_sort_matches_std_sort() {
         let mut x: u64 = 99;
         let mut next = || {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             x
         };
         for (n, bits) in [(10usize, 64u32), (5000, 64), (5000, 22), (3000, 7)] {
-            let mask = if bits == 64 { u64::MAX } else { (1u64 << bits) - 1 };
+            let mask = if bits == 64 {
+                u64::MAX
+            } else {
+                (1u64 << bits) - 1
+            };
             // Low 12 bits constant: exercises the skipped (identity) passes.
             let v: Vec<u64> = (0..n).map(|_| (next() & mask) | 0xabc).collect();
             let mut a = v.clone();

@@ -138,8 +138,8 @@ impl<const D: usize> KdTree<D> {
             use rayon::prelude::*;
             // Independent queries: chunks of leaves in parallel, results
             // concatenated in leaf order (deterministic).
-            const CHUNK: usize = 256;
-            if self.pts.len() >= 4 * CHUNK * LEAF {
+            const CHUNK: usize = 64;
+            if self.pts.len() >= 8 * CHUNK * LEAF {
                 let starts: Vec<usize> = leaves.clone().step_by(CHUNK).collect();
                 let parts: Vec<Vec<f64>> = starts
                     .par_iter()
@@ -159,11 +159,10 @@ impl<const D: usize> KdTree<D> {
         for leaf in leaves {
             let (ls, le) = self.range[leaf];
             let (ls, le) = (ls as usize, le as usize);
-            for q in &self.pts[ls..le] {
+            let leaf_pts = &self.pts[ls..le];
+            for q in leaf_pts {
                 best.reset();
-                for p in &self.pts[ls..le] {
-                    best.offer(dist2(q, p));
-                }
+                best.offer_leaf(q, leaf_pts);
                 let mut node = leaf;
                 let mut level = self.depth;
                 while node != 0 && !self.ball_inside(node, q, best.worst()) {
@@ -203,9 +202,7 @@ impl<const D: usize> KdTree<D> {
                 continue;
             }
             if level == self.depth {
-                for p in &self.pts[start..end] {
-                    best.offer(dist2(q, p));
-                }
+                best.offer_leaf(q, &self.pts[start..end]);
                 continue;
             }
             let mid = start + (end - start) / 2;
@@ -229,11 +226,12 @@ impl<const D: usize> KdTree<D> {
 }
 
 /// The k smallest values offered so far (initially k infinities); `worst()`
-/// is the k-th smallest. Small k: a sorted array with insertion from the end
-/// (candidates arrive roughly nearest-first, so shifts are short); large k: a
-/// binary max-heap.
+/// is the k-th smallest, cached. Small k: a sorted array with insertion from
+/// the end (candidates arrive roughly nearest-first, so shifts are short);
+/// large k: a binary max-heap.
 struct KBest {
     v: Vec<f64>,
+    worst: f64,
     heap: bool,
 }
 
@@ -244,6 +242,7 @@ impl KBest {
     fn new(k: usize) -> Self {
         KBest {
             v: vec![f64::INFINITY; k],
+            worst: f64::INFINITY,
             heap: k > SORTED_MAX_K,
         }
     }
@@ -251,30 +250,45 @@ impl KBest {
     #[inline(always)]
     fn reset(&mut self) {
         self.v.fill(f64::INFINITY);
+        self.worst = f64::INFINITY;
     }
 
     #[inline(always)]
     fn worst(&self) -> f64 {
-        if self.heap {
-            self.v[0]
-        } else {
-            self.v[self.v.len() - 1]
+        self.worst
+    }
+
+    /// Offers the distances from `q` to every point of a leaf: computed into
+    /// a buffer first (vectorisable), then offered.
+    #[inline(always)]
+    fn offer_leaf<const D: usize>(&mut self, q: &[f64; D], pts: &[[f64; D]]) {
+        let mut buf = [0.0f64; LEAF];
+        for chunk in pts.chunks(LEAF) {
+            let m = chunk.len();
+            for (b, p) in buf[..m].iter_mut().zip(chunk) {
+                *b = dist2(q, p);
+            }
+            for &d in &buf[..m] {
+                self.offer(d);
+            }
         }
     }
 
     #[inline(always)]
     fn offer(&mut self, d: f64) {
-        if d < self.worst() {
+        if d < self.worst {
             if self.heap {
                 heap_replace_top(&mut self.v, d);
+                self.worst = self.v[0];
             } else {
-                let v = &mut self.v;
+                let v = &mut self.v[..];
                 let mut j = v.len() - 1;
                 while j > 0 && v[j - 1] > d {
                     v[j] = v[j - 1];
                     j -= 1;
                 }
                 v[j] = d;
+                self.worst = v[v.len() - 1];
             }
         }
     }
@@ -317,7 +331,7 @@ fn bbox<const D: usize>(pts: &[[f64; D]]) -> ([f64; D], [f64; D]) {
 mod tests {
     use super::*;
 
-    /// The parallel path (taken from 16 384 points on) must equal the
+    /// The parallel path (taken from 8192 points on) must equal the
     /// sequential one exactly: same tree, same queries, order preserved.
     #[test]
     fn parallel_equals_sequential() {
@@ -325,7 +339,9 @@ mod tests {
         // Deterministic pseudo-random cloud (LCG), clustered on a coarse lattice.
         let mut x: u64 = 12345;
         let mut next = || {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (x >> 11) as f64 / (1u64 << 53) as f64
         };
         let pts: Vec<[f64; 2]> = (0..n)

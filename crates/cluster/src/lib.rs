@@ -239,8 +239,9 @@ impl Dbscan {
 /// point would be core), sorted ascending.
 ///
 /// Exact, via a k-d tree (see the `knn` module notes on why not a grid):
-/// `O(n log n)` build, typically `O(log n + k)` per point; about 0.3 s for
-/// 10^6 rotation-test samples on the 2-core reference machine (see README).
+/// `O(n log n)` build, typically `O(log n + k)` per point; about 0.4 s for
+/// 10^6 rotation-test samples with k = 10 on the 2-core reference machine
+/// (0.65 s on one thread without the `parallel` feature; see README).
 /// Empty input gives an empty curve. Errors: `k == 0`, `k > n` (for `n > 0`),
 /// non-finite coordinates, too many points.
 ///

@@ -253,7 +253,12 @@ fn bench_shape_matches_linfa_and_port() {
     let pts = common::bench_shape(4000, 42);
     let c = Dbscan::new(40.0, 10).unwrap().fit(&pts).unwrap();
     let a = Array2::from_shape_fn((pts.len(), 2), |(i, j)| pts[i][j]);
-    let ll = LinfaDbscan::params(10).tolerance(40.0).check().unwrap().transform(&a).to_vec();
+    let ll = LinfaDbscan::params(10)
+        .tolerance(40.0)
+        .check()
+        .unwrap()
+        .transform(&a)
+        .to_vec();
     let ours: Vec<Option<usize>> = c.labels.iter().map(|&l| usize::try_from(l).ok()).collect();
     assert_eq!(ours, ll);
     let (labels, core) = common::sklearn_dbscan(&pts, 40.0, 10);

@@ -148,22 +148,58 @@ pub fn attitude_with(
     min_inc_deg: f64,
 ) -> Result<Attitude, CoreError> {
     check(g, b)?;
-    let gxy = (g.x * g.x + g.y * g.y).sqrt();
-    let inc_deg = gxy.atan2(g.z).to_degrees();
-    let azi_deg = if inc_deg < min_inc_deg || inc_deg > 180.0 - min_inc_deg {
-        None
-    } else {
-        azimuth_deg(g, b)
-    };
-    // `0.0 - x` (not `-x`) keeps an exact zero positive: an exactly vertical
-    // tool gets toolface 0, not atan2(−0, −0) = −180°.
-    let gtf_deg = wrap_deg((0.0 - g.x).atan2(0.0 - g.y).to_degrees());
+    let (inc_deg, gtf_deg) = tilt_unchecked(g);
+    let azi_deg = if azimuth_defined(inc_deg, min_inc_deg) { azimuth_deg(g, b) } else { None };
     let gn = g.norm();
     let bv = (g.x * b.x + g.y * b.y + g.z * b.z) / gn;
     let hx = b.x - bv * g.x / gn;
     let hy = b.y - bv * g.y / gn;
     let mtf_deg = wrap_deg(hx.atan2(hy).to_degrees());
     Ok(Attitude { inc_deg, azi_deg, gtf_deg, mtf_deg })
+}
+
+/// Inclination and gravity toolface (degrees) of a finite, non-zero G.
+#[inline]
+fn tilt_unchecked(g: &Vector3<f64>) -> (f64, f64) {
+    let gxy = (g.x * g.x + g.y * g.y).sqrt();
+    let inc_deg = gxy.atan2(g.z).to_degrees();
+    // `0.0 - x` (not `-x`) keeps an exact zero positive: an exactly vertical
+    // tool gets toolface 0, not atan2(−0, −0) = −180°.
+    let gtf_deg = wrap_deg((0.0 - g.x).atan2(0.0 - g.y).to_degrees());
+    (inc_deg, gtf_deg)
+}
+
+/// Whether the azimuth is defined at this inclination for a threshold
+/// (strictly inside `[min, 180 − min]`, as [`attitude_with`] decides).
+///
+/// ```
+/// use magfix_core::azimuth_defined;
+/// assert!(!azimuth_defined(0.1, 0.25));
+/// assert!(azimuth_defined(0.25, 0.25));
+/// assert!(!azimuth_defined(179.9, 0.25));
+/// ```
+#[inline]
+pub fn azimuth_defined(inc_deg: f64, min_inc_deg: f64) -> bool {
+    !(inc_deg < min_inc_deg || inc_deg > 180.0 - min_inc_deg)
+}
+
+/// Inclination and gravity toolface, degrees, from G alone — the part of
+/// [`attitude_with`] that does not depend on B (for callers that need the
+/// azimuth of several B vectors at one G).
+///
+/// Errors: non-finite components, or zero G.
+///
+/// ```
+/// use magfix_core::{tilt, Vector3};
+/// let (inc, gtf) = tilt(&Vector3::new(-0.5, 0.0, 0.8660254037844386))?;
+/// assert!((inc - 30.0).abs() < 1e-9 && (gtf - 90.0).abs() < 1e-9);
+/// assert!(tilt(&Vector3::zeros()).is_err());
+/// # Ok::<(), magfix_core::CoreError>(())
+/// ```
+#[inline]
+pub fn tilt(g: &Vector3<f64>) -> Result<(f64, f64), CoreError> {
+    check(g, &Vector3::zeros())?;
+    Ok(tilt_unchecked(g))
 }
 
 /// QC quantities (G-total, B-total, Bv, Bh, dip) of one sample.

@@ -29,7 +29,7 @@ mod record;
 mod reference;
 
 pub use attitude::{
-    attitude, attitude_with, azimuth_deg, field_components, wrap_deg, Attitude, FieldComponents,
+    attitude, attitude_with, azimuth_defined, azimuth_deg, field_components, tilt, wrap_deg, Attitude, FieldComponents,
     DEFAULT_MIN_INC_DEG,
 };
 pub use error::CoreError;
