@@ -592,6 +592,9 @@ fn resolve_g_unit(
 /// Computes one row's output from the raw and corrected magnetometer vectors.
 ///
 /// This is the final stage shared by every method.
+// The per-row inputs of the final stage; a struct for them would only be
+// built and taken apart again in the one caller.
+#[allow(clippy::too_many_arguments)]
 fn finish_row(
     group: &str,
     rec: &SurveyRecord,

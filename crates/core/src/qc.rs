@@ -137,6 +137,8 @@ impl QcFlags {
     /// let f = field_components(&Vector3::new(0.0, 0.0, 1.01), &Vector3::new(30_000.0, 0.0, 40_000.0)).unwrap();
     /// assert!(QcFlags::check(&f, &r, GUnit::G, &QcTolerances::default()).g_total);
     /// ```
+    // `!(dev <= tol)` on purpose: a NaN deviation fails the check.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn check(
         f: &FieldComponents,
         reference: &Reference,

@@ -19,10 +19,14 @@
 //!   `self_referenced: true`.
 //!
 //! # Solver
-//! A coarse scan of `V` over the bracket on a strided subsample (≤ 16 384
-//! samples) locates the basin; argmin's `BrentOpt` minimises `V` on the full
-//! data between the scan neighbours; Newton steps on `dV/dΔBz = 0` with the
-//! analytic first and second derivatives polish the minimum.
+//! A coarse scan of `V` over the bracket on a strided subsample (every k-th
+//! sample, ≤ 2048 of them) locates the basin; argmin's `BrentOpt` minimises
+//! `V` on the full data between the scan neighbours; Newton steps on
+//! `dV/dΔBz = 0` with the analytic first and second derivatives polish the
+//! minimum. The scan only brackets: its ΔBz resolution is the grid step
+//! (100 nT by default), while the subsample moves the minimum of `V` by
+//! about `σ/(c √2048)` — a few nT for 20 nT noise — so the bracket still
+//! holds the full-data minimum, which Brent and Newton then find.
 //!
 //! # Uncertainty
 //! Treat the `2n` numbers `rᵢ = (Bv,i − Bv,ref, Bh,i − Bh,ref)` as the
@@ -207,10 +211,9 @@ enum Ref {
     SelfMean { shift_bv: f64, shift_bh: f64 },
 }
 
-/// V over a (possibly strided) set of samples.
+/// V over a set of samples.
 struct Objective<'a> {
     data: &'a [Pre],
-    stride: usize,
     reference: Ref,
 }
 
@@ -274,21 +277,11 @@ fn v_from(s: [f64; 4], n: usize, r: Ref) -> f64 {
 
 impl Objective<'_> {
     fn v(&self, d: f64) -> f64 {
-        if self.stride <= 1 {
-            return v_from(
-                sums(self.data, d, self.reference),
-                self.data.len(),
-                self.reference,
-            );
-        }
-        let mut acc = [0.0f64; 4];
-        let mut n = 0usize;
-        for p in self.data.iter().step_by(self.stride) {
-            let s = sums(std::slice::from_ref(p), d, self.reference);
-            acc.iter_mut().zip(s).for_each(|(a, x)| *a += x);
-            n += 1;
-        }
-        v_from(acc, n, self.reference)
+        v_from(
+            sums(self.data, d, self.reference),
+            self.data.len(),
+            self.reference,
+        )
     }
 
     /// V at every `ds[k]` into `out[k]`, in one cache-blocked sweep over the
@@ -387,8 +380,9 @@ impl CostFunction for Objective<'_> {
     }
 }
 
-/// Largest number of samples the coarse scan looks at.
-const SCAN_SAMPLES: usize = 16_384;
+/// Largest number of samples the coarse scan looks at (module docs: the
+/// scan only brackets the minimum).
+const SCAN_SAMPLES: usize = 2048;
 
 /// Fits the axial offset ΔBz (see the module docs).
 ///
@@ -496,12 +490,18 @@ pub fn fit_axial(
     };
     let full = Objective {
         data: &data,
-        stride: 1,
         reference: reference_ref,
     };
+    // A strided copy, so the scan runs the same vectorised sums.
+    let stride = n.div_ceil(SCAN_SAMPLES);
+    let subsample: Vec<Pre>;
     let coarse = Objective {
-        data: &data,
-        stride: n.div_ceil(SCAN_SAMPLES),
+        data: if stride <= 1 {
+            &data
+        } else {
+            subsample = data.iter().step_by(stride).copied().collect();
+            &subsample
+        },
         reference: reference_ref,
     };
 
@@ -535,7 +535,6 @@ pub fn fit_axial(
     let mut x = state.best_param.unwrap_or(0.5 * (a + b));
     let full = Objective {
         data: &data,
-        stride: 1,
         reference: reference_ref,
     };
 

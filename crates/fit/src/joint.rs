@@ -308,13 +308,48 @@ impl JointFit {
     }
 }
 
+/// One used sample, prepared once per fit: unit gravity `ĝ = G / |G|` and
+/// the measured B.
+#[derive(Clone, Copy)]
+struct Point {
+    g: Vector3<f64>,
+    m: Vector3<f64>,
+}
+
+/// Checks the mask and the selected samples (finite, non-zero gravity) and
+/// prepares them, in index order.
+fn prepare(samples: &[Sample], mask: Option<&[bool]>) -> Result<Vec<Point>, FitError> {
+    check_mask(mask, samples.len())?;
+    let mut pts =
+        Vec::with_capacity(mask.map_or(samples.len(), |m| m.iter().filter(|&&b| b).count()));
+    for (i, s) in samples.iter().enumerate() {
+        if !is_used(mask, i) {
+            continue;
+        }
+        if !s.is_finite() {
+            return Err(FitError::NonFinite {
+                what: format!("sample {i}"),
+            });
+        }
+        let gn = s.g.norm();
+        if gn == 0.0 {
+            return Err(FitError::Core(magfix_core::CoreError::ZeroGravity));
+        }
+        pts.push(Point {
+            g: s.g / gn,
+            m: s.b,
+        });
+    }
+    Ok(pts)
+}
+
 /// The least-squares problem. Parameters (free scale):
 /// `(bx, by, bz, exx, exy, eyy)` with `C = I + E / F`, so every column of J
 /// is O(1) in nT. With the isotropic scale fixed at `iso`:
 /// `(bx, by, bz, a, exy)` with `exx = iso + a`, `eyy = iso − a`.
+#[derive(Clone, Copy)]
 struct Problem<'a> {
-    samples: &'a [Sample],
-    mask: Option<&'a [bool]>,
+    pts: &'a [Point],
     n: usize,
     bv_ref: f64,
     bh_ref: f64,
@@ -323,14 +358,6 @@ struct Problem<'a> {
 }
 
 impl Problem<'_> {
-    fn used(&self) -> impl Iterator<Item = &Sample> + '_ {
-        self.samples
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| is_used(self.mask, *i))
-            .map(|(_, s)| s)
-    }
-
     /// The six full parameters from the solver's.
     fn expand(&self, p: &DVector<f64>) -> [f64; 6] {
         match self.fixed_iso {
@@ -354,12 +381,11 @@ impl Problem<'_> {
 
     /// Residuals (Bv, Bh) and their gradients (full parameters).
     #[inline]
-    fn row(&self, s: &Sample, p: &[f64; 6]) -> ([f64; 2], [[f64; 6]; 2]) {
-        let gn = s.g.norm();
-        let g = s.g / gn;
+    fn row(&self, s: &Point, p: &[f64; 6]) -> ([f64; 2], [[f64; 6]; 2]) {
+        let g = s.g;
         let k = 1.0 / self.scale;
         let (cxx, cxy, cyy) = (1.0 + p[3] * k, p[4] * k, 1.0 + p[5] * k);
-        let m = &s.b;
+        let m = &s.m;
         let b = Vector3::new(
             cxx * m.x + cxy * m.y - p[0],
             cxy * m.x + cyy * m.y - p[1],
@@ -382,6 +408,59 @@ impl Problem<'_> {
         };
         ([bv - self.bv_ref, bh - self.bh_ref], [col(&g), col(&hu)])
     }
+
+    /// [`LeastSquaresProblem::normal_equations`] with the solver's
+    /// parameter count `NP` (6 free, 5 with the scale fixed) known at
+    /// compile time; the upper triangle is accumulated in the same order
+    /// for either count.
+    #[inline]
+    fn accumulate<const NP: usize>(
+        &self,
+        p: &[f64; 6],
+        jtj: &mut DMatrix<f64>,
+        jtr: &mut DVector<f64>,
+    ) -> Result<f64, FitError> {
+        let mut a = [[0.0f64; NP]; NP];
+        let mut g = [0.0f64; NP];
+        let mut ss = 0.0;
+        for s in self.pts {
+            let (res, jac) = self.row(s, p);
+            for t in 0..2 {
+                let (rt, jt) = (res[t], self.reduce(&jac[t]));
+                ss += rt * rt;
+                for k in 0..NP {
+                    g[k] += jt[k] * rt;
+                    for l in k..NP {
+                        a[k][l] += jt[k] * jt[l];
+                    }
+                }
+            }
+        }
+        for k in 0..NP {
+            jtr[k] = g[k];
+            for l in 0..NP {
+                jtj[(k, l)] = if l >= k { a[k][l] } else { a[l][k] };
+            }
+        }
+        if !(ss.is_finite() && g.iter().all(|v| v.is_finite())) {
+            return Err(FitError::NonFinite {
+                what: "joint-fit residuals".into(),
+            });
+        }
+        Ok(ss)
+    }
+
+    /// `mean[(Bv − Bv,ref)² + (Bh − Bh,ref)²]` of the raw readings (all
+    /// parameters zero), nT².
+    fn v_before(&self) -> Result<f64, FitError> {
+        let zero = Problem {
+            fixed_iso: None,
+            ..*self
+        };
+        let mut jtj = DMatrix::zeros(6, 6);
+        let mut jtr = DVector::zeros(6);
+        Ok(zero.normal_equations(&DVector::zeros(6), &mut jtj, &mut jtr)? / self.n as f64)
+    }
 }
 
 impl LeastSquaresProblem for Problem<'_> {
@@ -399,7 +478,7 @@ impl LeastSquaresProblem for Problem<'_> {
     ) -> Result<(), FitError> {
         let np = self.n_params();
         let p = self.expand(p);
-        for (i, s) in self.used().enumerate() {
+        for (i, s) in self.pts.iter().enumerate() {
             let (res, jac) = self.row(s, &p);
             for t in 0..2 {
                 r[2 * i + t] = res[t];
@@ -417,36 +496,11 @@ impl LeastSquaresProblem for Problem<'_> {
         jtj: &mut DMatrix<f64>,
         jtr: &mut DVector<f64>,
     ) -> Result<f64, FitError> {
-        let np = self.n_params();
         let p = self.expand(p);
-        let mut a = [[0.0f64; 6]; 6];
-        let mut g = [0.0f64; 6];
-        let mut ss = 0.0;
-        for s in self.used() {
-            let (res, jac) = self.row(s, &p);
-            for t in 0..2 {
-                let (rt, jt) = (res[t], self.reduce(&jac[t]));
-                ss += rt * rt;
-                for k in 0..np {
-                    g[k] += jt[k] * rt;
-                    for l in k..np {
-                        a[k][l] += jt[k] * jt[l];
-                    }
-                }
-            }
+        match self.fixed_iso {
+            None => self.accumulate::<6>(&p, jtj, jtr),
+            Some(_) => self.accumulate::<5>(&p, jtj, jtr),
         }
-        for k in 0..np {
-            jtr[k] = g[k];
-            for l in 0..np {
-                jtj[(k, l)] = if l >= k { a[k][l] } else { a[l][k] };
-            }
-        }
-        if !(ss.is_finite() && g.iter().all(|v| v.is_finite())) {
-            return Err(FitError::NonFinite {
-                what: "joint-fit residuals".into(),
-            });
-        }
-        Ok(ss)
     }
 }
 
@@ -475,17 +529,50 @@ pub fn fit_joint(
     reference: &Reference,
     opts: &JointOptions,
 ) -> Result<JointFit, FitError> {
+    fit_joint_impl(samples, mask, reference, opts, true)
+}
+
+/// [`fit_joint`]; without `with_v_before` the pass for
+/// [`JointFit::v_before`] is skipped and the field is NaN (for refits whose
+/// result is discarded; see [`joint_v_before`]).
+pub(crate) fn fit_joint_impl(
+    samples: &[Sample],
+    mask: Option<&[bool]>,
+    reference: &Reference,
+    opts: &JointOptions,
+    with_v_before: bool,
+) -> Result<JointFit, FitError> {
     let ellipse = fit_ellipse_samples(samples, mask, &opts.ellipse_checks)?;
     let radial = RadialCorrection::from_ellipse(&ellipse, RadialTarget::GeometricMean)?;
-    let mut fit = fit_joint_from(
+    let mut fit = fit_joint_from_impl(
         samples,
         mask,
         reference,
         &JointInit::from_radial(&radial),
         opts,
+        with_v_before,
     )?;
     fit.ellipse = Some(ellipse);
     Ok(fit)
+}
+
+/// [`JointFit::v_before`] of a fit on the same `samples` and `mask`
+/// (bit-identical to the value [`fit_joint`] reports).
+pub(crate) fn joint_v_before(
+    samples: &[Sample],
+    mask: Option<&[bool]>,
+    reference: &Reference,
+) -> Result<f64, FitError> {
+    let pts = prepare(samples, mask)?;
+    Problem {
+        pts: &pts,
+        n: pts.len(),
+        bv_ref: reference.bv_nt(),
+        bh_ref: reference.bh_nt(),
+        scale: reference.total_nt,
+        fixed_iso: None,
+    }
+    .v_before()
 }
 
 /// Joint fit from a given start (any data, e.g. stations at several
@@ -522,22 +609,19 @@ pub fn fit_joint_from(
     init: &JointInit,
     opts: &JointOptions,
 ) -> Result<JointFit, FitError> {
-    check_mask(mask, samples.len())?;
-    let mut n = 0usize;
-    for (i, s) in samples.iter().enumerate() {
-        if !is_used(mask, i) {
-            continue;
-        }
-        if !s.is_finite() {
-            return Err(FitError::NonFinite {
-                what: format!("sample {i}"),
-            });
-        }
-        if s.g.norm() == 0.0 {
-            return Err(FitError::Core(magfix_core::CoreError::ZeroGravity));
-        }
-        n += 1;
-    }
+    fit_joint_from_impl(samples, mask, reference, init, opts, true)
+}
+
+fn fit_joint_from_impl(
+    samples: &[Sample],
+    mask: Option<&[bool]>,
+    reference: &Reference,
+    init: &JointInit,
+    opts: &JointOptions,
+    with_v_before: bool,
+) -> Result<JointFit, FitError> {
+    let pts = prepare(samples, mask)?;
+    let n = pts.len();
     if n < 6 {
         return Err(FitError::TooFew {
             what: "samples for the joint fit".into(),
@@ -553,37 +637,39 @@ pub fn fit_joint_from(
     let c0 = &init.correction_xy;
     let scale = reference.total_nt;
     let iso0 = 0.5 * (c0[(0, 0)] + c0[(1, 1)] - 2.0) * scale;
+    // `v_before` does not depend on the mode: computed at most once.
+    let mut vb = (!with_v_before).then_some(f64::NAN);
+    let mut run = |fixed| solve_mode(&pts, reference, init, opts, fixed, &mut vb);
     match opts.scale_mode {
-        ScaleMode::Free => solve_mode(samples, mask, n, reference, init, opts, None),
-        ScaleMode::Fixed => solve_mode(samples, mask, n, reference, init, opts, Some(iso0)),
-        ScaleMode::Auto => match solve_mode(samples, mask, n, reference, init, opts, None) {
-            Err(FitError::Unobservable { reason: free }) => {
-                solve_mode(samples, mask, n, reference, init, opts, Some(iso0)).map_err(|e| match e
-                {
-                    FitError::Unobservable { reason } => FitError::Unobservable {
-                        reason: format!("{free}; with the x–y scale fixed as well: {reason}"),
-                    },
-                    other => other,
-                })
-            }
+        ScaleMode::Free => run(None),
+        ScaleMode::Fixed => run(Some(iso0)),
+        ScaleMode::Auto => match run(None) {
+            Err(FitError::Unobservable { reason: free }) => run(Some(iso0)).map_err(|e| match e {
+                FitError::Unobservable { reason } => FitError::Unobservable {
+                    reason: format!("{free}; with the x–y scale fixed as well: {reason}"),
+                },
+                other => other,
+            }),
             other => other,
         },
     }
 }
 
+/// One solve with the scale free (`fixed_iso: None`) or fixed. `v_before`
+/// caches [`JointFit::v_before`] across calls (computed at the same point
+/// as before the solve when still `None`).
 fn solve_mode(
-    samples: &[Sample],
-    mask: Option<&[bool]>,
-    n: usize,
+    pts: &[Point],
     reference: &Reference,
     init: &JointInit,
     opts: &JointOptions,
     fixed_iso: Option<f64>,
+    v_before: &mut Option<f64>,
 ) -> Result<JointFit, FitError> {
     let scale = reference.total_nt;
+    let n = pts.len();
     let problem = Problem {
-        samples,
-        mask,
+        pts,
         n,
         bv_ref: reference.bv_nt(),
         bh_ref: reference.bh_nt(),
@@ -604,14 +690,9 @@ fn solve_mode(
         });
     }
     let np = problem.n_params();
-    let v_before = {
-        let zero = Problem {
-            fixed_iso: None,
-            ..problem
-        };
-        let mut jtj = DMatrix::zeros(6, 6);
-        let mut jtr = DVector::zeros(6);
-        zero.normal_equations(&DVector::zeros(6), &mut jtj, &mut jtr)? / n as f64
+    let v_before = match *v_before {
+        Some(v) => v,
+        None => *v_before.insert(problem.v_before()?),
     };
     let rep = solve(&problem, p0, &opts.lm)?;
 
@@ -735,9 +816,9 @@ fn solve_mode(
     // RMS residuals after correction.
     let (bv_ref, bh_ref) = (reference.bv_nt(), reference.bh_nt());
     let (mut sv, mut sh, mut sb, mut sdip) = (0.0, 0.0, 0.0, 0.0);
-    for s in problem.used() {
-        let b = fit.correct(&s.b);
-        let g = s.g / s.g.norm();
+    for s in pts {
+        let b = fit.correct(&s.m);
+        let g = s.g;
         let bv = g.dot(&b);
         let bt = b.norm();
         let bh = (bt * bt - bv * bv).max(0.0).sqrt();

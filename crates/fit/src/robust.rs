@@ -58,7 +58,7 @@
 
 use crate::FitError;
 use crate::ellipse::{EllipseChecks, EllipseFit, check_mask, fit_ellipse_samples};
-use crate::joint::{JointFit, JointOptions, fit_joint};
+use crate::joint::{JointFit, JointOptions, fit_joint_impl, joint_v_before};
 use magfix_core::{Reference, Sample, field_components};
 
 /// Options of the robust loop.
@@ -400,29 +400,29 @@ fn robust_loop<T>(
             Thresholds { e, f }
         };
 
-    let termination = loop {
+    // Every `break` comes straight after `evaluate` on the current fit and
+    // mask, so `res` and the thresholds it returns are those of the final
+    // fit: no second evaluation is needed.
+    let (termination, th) = loop {
         let th = evaluate(&current, &mask, &mut res, &mut scratch);
         for i in 0..n {
             cand[i] = usable[i] && classify(&res[i], &th, opts).is_none();
         }
         if cand == mask {
-            break RobustTermination::Converged;
+            break (RobustTermination::Converged, th);
         }
         let rejected = n_usable - cand.iter().filter(|&&c| c).count();
         let fraction = rejected as f64 / n_usable.max(1) as f64;
         if fraction > opts.max_rejected_fraction {
-            break RobustTermination::TooManyRejected { fraction };
+            break (RobustTermination::TooManyRejected { fraction }, th);
         }
         if iterations > opts.max_iterations {
-            break RobustTermination::MaxIterations;
+            break (RobustTermination::MaxIterations, th);
         }
         std::mem::swap(&mut mask, &mut cand);
         current = fit(&mask)?;
         iterations += 1;
     };
-    // Residuals and thresholds of the final fit (already current unless the
-    // loop stopped right after a refit).
-    let th = evaluate(&current, &mask, &mut res, &mut scratch);
     let mut rejected = Vec::new();
     for i in 0..n {
         if prior.is_some_and(|p| !p[i]) || mask[i] {
@@ -492,7 +492,7 @@ pub fn robust_ellipse(
 /// ellipse) and field residuals (`|B| − F`, `dip − D` after the joint
 /// correction). `prior` as in [`robust_ellipse`].
 ///
-/// Errors: those of [`fit_joint`] on any refit; as [`robust_ellipse`].
+/// Errors: those of [`fit_joint`](crate::joint::fit_joint) on any refit; as [`robust_ellipse`].
 ///
 /// ```
 /// # use magfix_core::{forward, Reference, TrueAttitude};
@@ -518,11 +518,13 @@ pub fn robust_joint(
     jopts: &JointOptions,
     opts: &RobustOptions,
 ) -> Result<RobustReport<JointFit>, FitError> {
-    robust_loop(
+    // Refits skip `v_before` (a full pass each); only the final fit's is
+    // reported, computed once below on its mask.
+    let mut rep = robust_loop(
         samples,
         prior,
         opts,
-        |m| fit_joint(samples, Some(m), reference, jopts),
+        |m| fit_joint_impl(samples, Some(m), reference, jopts, false),
         |f, s| {
             let ellipse = f
                 .ellipse
@@ -543,5 +545,7 @@ pub fn robust_joint(
                 .map_or(reference.total_nt, |e| e.semi_major_nt);
             (1e-9 * r, 1e-9 * reference.total_nt, 1e-9)
         },
-    )
+    )?;
+    rep.fit.v_before = joint_v_before(samples, Some(&rep.inliers), reference)?;
+    Ok(rep)
 }
