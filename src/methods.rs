@@ -209,9 +209,12 @@ pub(crate) fn run_msa(
                 }
             }
             excluded_stations.push(crate::ExcludedStation {
-                station: st
-                    .station
-                    .map_or_else(|| format!("row {}", st.first_row), |s| s.to_string()),
+                station: format!(
+                    "station starting at data row {} (line {})",
+                    st.first_row,
+                    st.first_row + 2
+                ),
+                first_data_row: st.first_row,
                 reason: reason.clone(),
             });
         }
@@ -264,6 +267,21 @@ pub(crate) fn run_msa(
         rms_dip_before_deg: rms(&|s| s.before.ddip_deg),
         rms_dip_after_deg: rms(&|s| s.after.ddip_deg),
         termination: termination_text(&rep.termination),
+        stations: rep
+            .stations
+            .iter()
+            .map(|st| crate::StationResidual {
+                first_data_row: st.first_row,
+                n_samples: st.n_samples,
+                inc_deg: st.inc_deg,
+                azi_deg: st.azi_deg,
+                db_total_before_nt: st.before.db_total_nt,
+                ddip_before_deg: st.before.ddip_deg,
+                db_total_after_nt: st.after.db_total_nt,
+                ddip_after_deg: st.after.ddip_deg,
+                excluded: st.excluded.is_some(),
+            })
+            .collect(),
     };
     let b_corr = records.iter().map(|r| rep.correct(&r.sample.b)).collect();
     Ok(Corrected {
@@ -326,7 +344,7 @@ pub(crate) fn run_short_collar(
         }
         if !n.short_collar_forbidden {
             n_corrected += 1;
-            per_station.push([i as f64, -sc.delta_bz, sc.sigma]);
+            per_station.push([i as f64, -sc.delta_bz, sc.sigma, sc.conditioning]);
         }
         b_corr.push(Vector3::new(r.sample.b.x, r.sample.b.y, sc.bz_corrected));
         notes.push(n);

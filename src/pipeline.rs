@@ -448,13 +448,42 @@ pub struct MsaSummary {
     pub rms_dip_after_deg: f64,
     /// Solver termination.
     pub termination: String,
+    /// Per station: B-total and dip residuals against the reference before
+    /// and after the correction.
+    pub stations: Vec<StationResidual>,
+}
+
+/// One station's residuals in a multi-station solve.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct StationResidual {
+    /// First data row of the station (0-based, header excluded; the file
+    /// line is this + 2).
+    pub first_data_row: usize,
+    /// Samples averaged into the station.
+    pub n_samples: usize,
+    /// Inclination, degrees.
+    pub inc_deg: f64,
+    /// Corrected magnetic azimuth, degrees.
+    pub azi_deg: Option<f64>,
+    /// B − F before correction, nT.
+    pub db_total_before_nt: f64,
+    /// Dip − D before correction, degrees.
+    pub ddip_before_deg: f64,
+    /// B − F after correction, nT.
+    pub db_total_after_nt: f64,
+    /// Dip − D after correction, degrees.
+    pub ddip_after_deg: f64,
+    /// Excluded from the solve as an outlier.
+    pub excluded: bool,
 }
 
 /// A station excluded from a multi-station solve.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ExcludedStation {
-    /// Station label (as in the input, or the data row when there is no station column).
+    /// The station: its first data row (0-based; file line = row + 2).
     pub station: String,
+    /// First data row of the station (0-based, header excluded).
+    pub first_data_row: usize,
     /// Why.
     pub reason: String,
 }
@@ -468,8 +497,11 @@ pub struct ShortCollarSummary {
     pub n_caution: usize,
     /// Stations where the correction is forbidden (left uncorrected).
     pub n_forbidden: usize,
-    /// Per station: `[station index, ΔBz nT, σ nT]` of the corrected ones.
-    pub per_station: Vec<[f64; 3]>,
+    /// Per corrected row: `[index in the group, ΔBz removed nT, σ nT,
+    /// conditioning]` (conditioning `√(ĝz² + ĥz²)`: 1 with the tool axis in
+    /// the vertical/horizontal-field plane, → 0 as it turns perpendicular to
+    /// the field; σ grows as 1/conditioning).
+    pub per_station: Vec<[f64; 4]>,
 }
 
 /// Counts of QC failures in a group, and the worst deviations.

@@ -533,13 +533,7 @@ struct Spare {
     raw: Vec<Vec<u8>>,
     rows: Vec<Vec<RowRef>>,
     records: Vec<Vec<SurveyRecord>>,
-    /// Record count of the last group of the previous batch (a capacity
-    /// hint for the first group of the next one).
-    group_len: usize,
 }
-
-/// Most records reserved ahead for a new group (a hint, not a limit).
-const MAX_GROUP_HINT: usize = 1 << 16;
 
 /// The spans of one parsed record.
 struct Parsed {
@@ -814,7 +808,6 @@ impl<R: Read> SurveyReader<R> {
         for g in &batch.groups {
             self.returned_groups.insert(g.label.clone());
         }
-        self.spare.group_len = batch.groups.last().map_or(0, |g| g.records.len());
         batch.group_ids = HashMap::new();
         Ok(Some(batch))
     }
@@ -923,17 +916,7 @@ impl<R: Read> SurveyReader<R> {
                         let g = batch.groups.len() as u32;
                         let label = label.into_owned();
                         let mut group = Group::new(label.clone());
-                        // Groups of one file tend to be alike in size: room
-                        // for as many records as the previous group had
-                        // (capped) spares the regrowth copies and the page
-                        // faults of fresh memory.
-                        let hint = last_group
-                            .and_then(|g| batch.groups.get(g as usize))
-                            .map_or(self.spare.group_len, |g| g.records.len())
-                            .min(MAX_GROUP_HINT);
-                        let mut records = self.spare.records.pop().unwrap_or_default();
-                        records.reserve(hint);
-                        group.records = records;
+                        group.records = self.spare.records.pop().unwrap_or_default();
                         batch.groups.push(group);
                         batch.group_ids.insert(label, g);
                         g

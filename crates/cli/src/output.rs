@@ -44,10 +44,6 @@ pub const ADDED_COLUMNS: [&str; 15] = [
     "qc",
 ];
 
-/// Bytes reserved per row beyond its raw input: every added cell at its
-/// widest fast-path width (32) and the delimiters.
-const ROW_EXTRA: usize = ADDED_COLUMNS.len() * 33 + 32;
-
 /// Decimals of angles (degrees).
 pub const DEG_DECIMALS: usize = 6;
 /// Decimals of magnetic values (nT).
@@ -99,9 +95,6 @@ fn push_opt_angle(out: &mut Vec<u8>, v: Option<f64>) {
 /// ```
 #[inline]
 pub fn push_row(out: &mut Vec<u8>, raw: &[u8], r: &RowResult, d: u8) {
-    // Room for the whole row at once (15 numbers of at most `NUM_BUF`
-    // bytes each, plus delimiters and the QC text's common cases).
-    out.reserve(raw.len() + ROW_EXTRA);
     out.extend_from_slice(raw);
     out.push(d);
     push_fixed(out, r.inc_deg, DEG_DECIMALS);
