@@ -747,23 +747,22 @@ pub(crate) fn finish_rows(
     c: Corrected,
 ) -> Result<GroupOutcome, PipelineError> {
     let mut counts = (QcCounts::default(), QcCounts::default());
-    let rows = records
-        .iter()
-        .enumerate()
-        .map(|(i, r)| {
-            finish_row(
-                group,
-                r,
-                &c.b_corr[i],
-                opts,
-                unit,
-                c.noise[i],
-                c.cluster.as_ref().map(|l| l[i]),
-                c.notes.as_ref().map(|n| n[i]).unwrap_or_default(),
-                &mut counts,
-            )
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    // Sized once: collecting a Result iterator gives the Vec no size hint,
+    // and regrowing it touched fresh pages a dozen times per group.
+    let mut rows = Vec::with_capacity(records.len());
+    for (i, r) in records.iter().enumerate() {
+        rows.push(finish_row(
+            group,
+            r,
+            &c.b_corr[i],
+            opts,
+            unit,
+            c.noise[i],
+            c.cluster.as_ref().map(|l| l[i]),
+            c.notes.as_ref().map(|n| n[i]).unwrap_or_default(),
+            &mut counts,
+        )?);
+    }
     let n_noise = c.noise.iter().filter(|k| k.is_some()).count();
     let reference_source = match (opts.reference.is_some(), c.reference_source) {
         (true, _) => "external",

@@ -55,6 +55,9 @@ pub struct AutoEps {
     pub knee_index: usize,
     /// k-distance at the knee.
     pub knee_value: f64,
+    /// Points whose k-distance made the curve (`n` unless sampled, see
+    /// [`auto_eps_sampled`]).
+    pub n_queries: usize,
     /// Subsample of the sorted curve for plotting: `(index, k-distance)`,
     /// at most [`AUTO_EPS_CURVE_POINTS`] pairs, both ends and the knee
     /// included, indices increasing.
@@ -203,6 +206,47 @@ pub fn auto_eps_with_rule<const D: usize>(
     min_samples: usize,
     rule: EpsRule,
 ) -> Result<AutoEps, ClusterError> {
+    auto_eps_impl(points, min_samples, rule, 1)
+}
+
+/// [`auto_eps_with_rule`] with the k-distance curve taken over at most
+/// `max_queries` points: every `⌈n / max_queries⌉`-th point in the k-d tree's
+/// order (deterministic and spatially even), each k-distance still exact
+/// against all `n` points. Groups of at most `max_queries` points get exactly
+/// [`auto_eps_with_rule`]'s result.
+///
+/// Why it is enough: the default rule needs the curve's median, whose
+/// relative standard error from m draws is about 1.25·CV/√m (≈ 1.4 % for
+/// m = 2048 and a k-distance coefficient of variation CV ≤ 0.5), small next to
+/// the ×4 margin of the rule; the cost of the curve drops from O(n·k) to
+/// O(m·k) queries. `AutoEps::curve` indices then count query points
+/// (`0..n_queries`).
+///
+/// ```
+/// use magfix_cluster::{auto_eps, auto_eps_sampled, EpsRule};
+/// let pts: Vec<[f64; 2]> = (0..5000).map(|i| [(i % 100) as f64, (i / 100) as f64]).collect();
+/// let full = auto_eps(&pts, 5)?;
+/// let sampled = auto_eps_sampled(&pts, 5, EpsRule::default(), 512)?;
+/// assert_eq!(sampled.n_queries, 500);
+/// assert!((sampled.eps - full.eps).abs() <= 0.05 * full.eps);
+/// # Ok::<(), magfix_cluster::ClusterError>(())
+/// ```
+pub fn auto_eps_sampled<const D: usize>(
+    points: &[[f64; D]],
+    min_samples: usize,
+    rule: EpsRule,
+    max_queries: usize,
+) -> Result<AutoEps, ClusterError> {
+    let stride = points.len().div_ceil(max_queries.max(1)).max(1);
+    auto_eps_impl(points, min_samples, rule, stride)
+}
+
+fn auto_eps_impl<const D: usize>(
+    points: &[[f64; D]],
+    min_samples: usize,
+    rule: EpsRule,
+    stride: usize,
+) -> Result<AutoEps, ClusterError> {
     const {
         assert!(
             D >= 1 && D <= 3,
@@ -227,7 +271,7 @@ pub fn auto_eps_with_rule<const D: usize>(
             n: points.len(),
         });
     }
-    let curve = crate::k_distances(points, min_samples)?;
+    let curve = crate::k_distances_strided(points, min_samples, stride)?;
     let median = median_sorted(&curve);
     let cap = curve.partition_point(|&v| v <= KNEE_CAP_FACTOR * median);
     let cap = if median > 0.0 {
@@ -260,6 +304,7 @@ pub fn auto_eps_with_rule<const D: usize>(
         median,
         knee_index,
         knee_value,
+        n_queries: curve.len(),
         curve: subsample(&curve, knee_index),
     })
 }

@@ -130,7 +130,16 @@ impl<const D: usize> KdTree<D> {
     /// closer than the current k-th distance, and stop climbing as soon as the
     /// ball of that radius lies inside the current node's box (every point
     /// outside the node is then at least that far, see the module notes).
+    #[cfg(test)]
     pub(crate) fn kth_dist2_all(&self, k: usize) -> Vec<f64> {
+        self.kth_dist2_strided(k, 1)
+    }
+
+    /// [`Self::kth_dist2_all`] for every `stride`-th point in tree order only
+    /// (a deterministic, spatially even subset; `stride >= 1`). Each distance
+    /// is still exact against all indexed points.
+    pub(crate) fn kth_dist2_strided(&self, k: usize, stride: usize) -> Vec<f64> {
+        let stride = stride.max(1);
         let first_leaf = (1usize << self.depth) - 1;
         let leaves = first_leaf..2 * first_leaf + 1;
         #[cfg(feature = "parallel")]
@@ -143,16 +152,21 @@ impl<const D: usize> KdTree<D> {
                 let starts: Vec<usize> = leaves.clone().step_by(CHUNK).collect();
                 let parts: Vec<Vec<f64>> = starts
                     .par_iter()
-                    .map(|&s| self.kth_dist2_leaves(k, s..(s + CHUNK).min(leaves.end)))
+                    .map(|&s| self.kth_dist2_leaves(k, s..(s + CHUNK).min(leaves.end), stride))
                     .collect();
                 return parts.concat();
             }
         }
-        self.kth_dist2_leaves(k, leaves)
+        self.kth_dist2_leaves(k, leaves, stride)
     }
 
     /// k-th distances of the points of a range of leaves, in order.
-    fn kth_dist2_leaves(&self, k: usize, leaves: std::ops::Range<usize>) -> Vec<f64> {
+    fn kth_dist2_leaves(
+        &self,
+        k: usize,
+        leaves: std::ops::Range<usize>,
+        stride: usize,
+    ) -> Vec<f64> {
         let mut out = Vec::new();
         let mut best = KBest::new(k);
         let mut stack: Vec<Entry> = Vec::with_capacity(64);
@@ -160,7 +174,10 @@ impl<const D: usize> KdTree<D> {
             let (ls, le) = self.range[leaf];
             let (ls, le) = (ls as usize, le as usize);
             let leaf_pts = &self.pts[ls..le];
-            for q in leaf_pts {
+            for (j, q) in leaf_pts.iter().enumerate() {
+                if (ls + j) % stride != 0 {
+                    continue;
+                }
                 best.reset();
                 best.offer_leaf(q, leaf_pts);
                 let mut node = leaf;
@@ -350,9 +367,16 @@ mod tests {
         let t = KdTree::build(&pts);
         let first_leaf = (1usize << t.depth) - 1;
         for k in [1usize, 7] {
-            let seq = t.kth_dist2_leaves(k, first_leaf..2 * first_leaf + 1);
+            let seq = t.kth_dist2_leaves(k, first_leaf..2 * first_leaf + 1, 1);
             assert_eq!(t.kth_dist2_all(k), seq);
             assert_eq!(seq.len(), n);
+            // Strided: exactly every stride-th value of the full pass (tree
+            // order), in parallel or not.
+            for stride in [2usize, 7, 1000] {
+                let part = t.kth_dist2_strided(k, stride);
+                let want: Vec<f64> = seq.iter().copied().step_by(stride).collect();
+                assert_eq!(part, want, "k {k}, stride {stride}");
+            }
         }
     }
 

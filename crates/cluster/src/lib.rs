@@ -73,7 +73,8 @@ mod grid;
 mod knn;
 
 pub use auto::{
-    auto_eps, auto_eps_with_rule, default_min_samples, AutoEps, EpsRule, AUTO_EPS_CURVE_POINTS,
+    auto_eps, auto_eps_sampled, auto_eps_with_rule, default_min_samples, AutoEps, EpsRule,
+    AUTO_EPS_CURVE_POINTS,
     DEFAULT_MEDIAN_FACTOR, KNEE_CAP_FACTOR,
 };
 pub use error::ClusterError;
@@ -265,6 +266,16 @@ pub fn k_distances<const D: usize>(
             "magfix-cluster supports 1 to 3 dimensions"
         )
     };
+    k_distances_strided(points, k, 1)
+}
+
+/// [`k_distances`] of every `stride`-th point (in the k-d tree's order: a
+/// deterministic, spatially even subset), each exact against all points.
+pub(crate) fn k_distances_strided<const D: usize>(
+    points: &[[f64; D]],
+    k: usize,
+    stride: usize,
+) -> Result<Vec<f64>, ClusterError> {
     if k == 0 {
         return Err(ClusterError::InvalidK);
     }
@@ -277,7 +288,7 @@ pub fn k_distances<const D: usize>(
     }
     grid::bounding_box(points)?;
     let tree = knn::KdTree::build(points);
-    let d2 = tree.kth_dist2_all(k);
+    let d2 = tree.kth_dist2_strided(k, stride);
     // Non-negative f64 order equals the order of their bit patterns.
     let mut bits: Vec<u64> = d2.iter().map(|v| v.to_bits()).collect();
     grid::radix_sort(&mut bits, 0, 64);
