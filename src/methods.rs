@@ -557,8 +557,10 @@ fn within_station_azimuth_scatter(
     b_corr: &[Vector3<f64>],
     inliers: &[bool],
 ) -> Option<f64> {
-    use std::collections::HashMap;
-    let mut acc: HashMap<u32, (f64, f64, f64, usize)> = HashMap::new();
+    // Ordered map: the pooled sum is added up in station order, so the
+    // result is the same bits on every run.
+    use std::collections::BTreeMap;
+    let mut acc: BTreeMap<u32, (f64, f64, f64, usize)> = BTreeMap::new();
     for (i, r) in records.iter().enumerate() {
         let (Some(st), true) = (r.station, inliers[i]) else {
             continue;

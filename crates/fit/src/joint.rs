@@ -532,15 +532,16 @@ pub fn fit_joint(
     fit_joint_impl(samples, mask, reference, opts, true)
 }
 
-/// [`fit_joint`]; without `with_v_before` the pass for
-/// [`JointFit::v_before`] is skipped and the field is NaN (for refits whose
-/// result is discarded; see [`joint_v_before`]).
+/// [`fit_joint`]; without `full_report` the passes for
+/// [`JointFit::v_before`] and the four RMS fields are skipped and those
+/// fields are NaN (for refits whose result is discarded; see
+/// [`complete_report`]).
 pub(crate) fn fit_joint_impl(
     samples: &[Sample],
     mask: Option<&[bool]>,
     reference: &Reference,
     opts: &JointOptions,
-    with_v_before: bool,
+    full_report: bool,
 ) -> Result<JointFit, FitError> {
     let ellipse = fit_ellipse_samples(samples, mask, &opts.ellipse_checks)?;
     let radial = RadialCorrection::from_ellipse(&ellipse, RadialTarget::GeometricMean)?;
@@ -550,21 +551,23 @@ pub(crate) fn fit_joint_impl(
         reference,
         &JointInit::from_radial(&radial),
         opts,
-        with_v_before,
+        full_report,
     )?;
     fit.ellipse = Some(ellipse);
     Ok(fit)
 }
 
-/// [`JointFit::v_before`] of a fit on the same `samples` and `mask`
-/// (bit-identical to the value [`fit_joint`] reports).
-pub(crate) fn joint_v_before(
+/// Fills [`JointFit::v_before`] and the RMS fields of a fit made by
+/// [`fit_joint_impl`] without `full_report` on the same `samples` and
+/// `mask` (bit-identical to the values [`fit_joint`] reports).
+pub(crate) fn complete_report(
+    fit: &mut JointFit,
     samples: &[Sample],
     mask: Option<&[bool]>,
     reference: &Reference,
-) -> Result<f64, FitError> {
+) -> Result<(), FitError> {
     let pts = prepare(samples, mask)?;
-    Problem {
+    fit.v_before = Problem {
         pts: &pts,
         n: pts.len(),
         bv_ref: reference.bv_nt(),
@@ -572,7 +575,37 @@ pub(crate) fn joint_v_before(
         scale: reference.total_nt,
         fixed_iso: None,
     }
-    .v_before()
+    .v_before()?;
+    fill_rms(fit, &pts, reference);
+    Ok(())
+}
+
+/// The RMS residuals after correction ([`JointFit::rms_bv_nt`] and the
+/// three following fields).
+fn fill_rms(fit: &mut JointFit, pts: &[Point], reference: &Reference) {
+    let (bv_ref, bh_ref) = (reference.bv_nt(), reference.bh_nt());
+    let (mut sv, mut sh, mut sb, mut sdip) = (0.0, 0.0, 0.0, 0.0);
+    for s in pts {
+        let b = fit.correct(&s.m);
+        let g = s.g;
+        let bv = g.dot(&b);
+        let bt = b.norm();
+        let bh = (bt * bt - bv * bv).max(0.0).sqrt();
+        let dip = if bt > 0.0 {
+            (bv / bt).clamp(-1.0, 1.0).asin().to_degrees()
+        } else {
+            f64::NAN
+        };
+        sv += (bv - bv_ref).powi(2);
+        sh += (bh - bh_ref).powi(2);
+        sb += (bt - reference.total_nt).powi(2);
+        sdip += (dip - reference.dip_deg).powi(2);
+    }
+    let nf = pts.len() as f64;
+    fit.rms_bv_nt = (sv / nf).sqrt();
+    fit.rms_bh_nt = (sh / nf).sqrt();
+    fit.rms_b_total_nt = (sb / nf).sqrt();
+    fit.rms_dip_deg = (sdip / nf).sqrt();
 }
 
 /// Joint fit from a given start (any data, e.g. stations at several
@@ -618,7 +651,7 @@ fn fit_joint_from_impl(
     reference: &Reference,
     init: &JointInit,
     opts: &JointOptions,
-    with_v_before: bool,
+    full_report: bool,
 ) -> Result<JointFit, FitError> {
     let pts = prepare(samples, mask)?;
     let n = pts.len();
@@ -638,8 +671,8 @@ fn fit_joint_from_impl(
     let scale = reference.total_nt;
     let iso0 = 0.5 * (c0[(0, 0)] + c0[(1, 1)] - 2.0) * scale;
     // `v_before` does not depend on the mode: computed at most once.
-    let mut vb = (!with_v_before).then_some(f64::NAN);
-    let mut run = |fixed| solve_mode(&pts, reference, init, opts, fixed, &mut vb);
+    let mut vb = (!full_report).then_some(f64::NAN);
+    let mut run = |fixed| solve_mode(&pts, reference, init, opts, fixed, &mut vb, full_report);
     match opts.scale_mode {
         ScaleMode::Free => run(None),
         ScaleMode::Fixed => run(Some(iso0)),
@@ -665,6 +698,7 @@ fn solve_mode(
     opts: &JointOptions,
     fixed_iso: Option<f64>,
     v_before: &mut Option<f64>,
+    rms: bool,
 ) -> Result<JointFit, FitError> {
     let scale = reference.total_nt;
     let n = pts.len();
@@ -802,10 +836,10 @@ fn solve_mode(
         rcond,
         weakest_combination: weakest,
         scale_fixed: fixed_iso.is_some(),
-        rms_bv_nt: 0.0,
-        rms_bh_nt: 0.0,
-        rms_b_total_nt: 0.0,
-        rms_dip_deg: 0.0,
+        rms_bv_nt: f64::NAN,
+        rms_bh_nt: f64::NAN,
+        rms_b_total_nt: f64::NAN,
+        rms_dip_deg: f64::NAN,
         v_before,
         v_after: 2.0 * rep.cost / n as f64,
         n,
@@ -814,28 +848,8 @@ fn solve_mode(
         ellipse: None,
     };
     // RMS residuals after correction.
-    let (bv_ref, bh_ref) = (reference.bv_nt(), reference.bh_nt());
-    let (mut sv, mut sh, mut sb, mut sdip) = (0.0, 0.0, 0.0, 0.0);
-    for s in pts {
-        let b = fit.correct(&s.m);
-        let g = s.g;
-        let bv = g.dot(&b);
-        let bt = b.norm();
-        let bh = (bt * bt - bv * bv).max(0.0).sqrt();
-        let dip = if bt > 0.0 {
-            (bv / bt).clamp(-1.0, 1.0).asin().to_degrees()
-        } else {
-            f64::NAN
-        };
-        sv += (bv - bv_ref).powi(2);
-        sh += (bh - bh_ref).powi(2);
-        sb += (bt - reference.total_nt).powi(2);
-        sdip += (dip - reference.dip_deg).powi(2);
+    if rms {
+        fill_rms(&mut fit, pts, reference);
     }
-    let nf = n as f64;
-    fit.rms_bv_nt = (sv / nf).sqrt();
-    fit.rms_bh_nt = (sh / nf).sqrt();
-    fit.rms_b_total_nt = (sb / nf).sqrt();
-    fit.rms_dip_deg = (sdip / nf).sqrt();
     Ok(fit)
 }

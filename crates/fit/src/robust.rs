@@ -58,7 +58,7 @@
 
 use crate::FitError;
 use crate::ellipse::{EllipseChecks, EllipseFit, check_mask, fit_ellipse_samples};
-use crate::joint::{JointFit, JointOptions, fit_joint_impl, joint_v_before};
+use crate::joint::{JointFit, JointOptions, complete_report, fit_joint_impl};
 use magfix_core::{Reference, Sample, field_components};
 
 /// Options of the robust loop.
@@ -518,8 +518,8 @@ pub fn robust_joint(
     jopts: &JointOptions,
     opts: &RobustOptions,
 ) -> Result<RobustReport<JointFit>, FitError> {
-    // Refits skip `v_before` (a full pass each); only the final fit's is
-    // reported, computed once below on its mask.
+    // Refits skip `v_before` and the RMS residuals (a full pass each); only
+    // the final fit's are reported, computed once below on its mask.
     let mut rep = robust_loop(
         samples,
         prior,
@@ -546,6 +546,6 @@ pub fn robust_joint(
             (1e-9 * r, 1e-9 * reference.total_nt, 1e-9)
         },
     )?;
-    rep.fit.v_before = joint_v_before(samples, Some(&rep.inliers), reference)?;
+    complete_report(&mut rep.fit, samples, Some(&rep.inliers), reference)?;
     Ok(rep)
 }
