@@ -210,8 +210,8 @@ pub fn auto_eps_with_rule<const D: usize>(
 }
 
 /// [`auto_eps_with_rule`] with the k-distance curve taken over at most
-/// `max_queries` points: every `⌈n / max_queries⌉`-th point in the k-d tree's
-/// order (deterministic and spatially even), each k-distance still exact
+/// `max_queries` points: every `⌈n / max_queries⌉`-th point (input order in
+/// 2-D, k-d tree order otherwise; deterministic), each k-distance still exact
 /// against all `n` points. Groups of at most `max_queries` points get exactly
 /// [`auto_eps_with_rule`]'s result.
 ///
@@ -271,7 +271,17 @@ fn auto_eps_impl<const D: usize>(
             n: points.len(),
         });
     }
-    let curve = crate::k_distances_strided(points, min_samples, stride)?;
+    let curve = if stride > 1 && D == 2 {
+        // Few queries against many points: an O(n) grid beats building a
+        // k-d tree (same exact distances; the queries are every stride-th
+        // point in input order).
+        crate::check_len(points.len())?;
+        crate::grid::bounding_box(points)?;
+        let pts: Vec<[f64; 2]> = points.iter().map(|p| [p[0], p[1 % D]]).collect();
+        crate::kgrid::k_distances_strided_2d(&pts, min_samples, stride)
+    } else {
+        crate::k_distances_strided(points, min_samples, stride)?
+    };
     let median = median_sorted(&curve);
     let cap = curve.partition_point(|&v| v <= KNEE_CAP_FACTOR * median);
     let cap = if median > 0.0 {

@@ -70,6 +70,7 @@
 mod auto;
 mod error;
 mod grid;
+mod kgrid;
 mod knn;
 
 pub use auto::{
