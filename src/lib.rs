@@ -38,4 +38,4 @@ mod screen;
 pub mod simulate;
 
 pub use pipeline::*;
-pub use screen::{screen, Screened};
+pub use screen::{Screened, screen};

@@ -288,7 +288,10 @@ pub(crate) fn run_msa(
         azimuth_sigma_deg: None,
         azimuth_noise_deg: None,
         method: Method::Msa,
-        method_detail: format!("Brooks multi-station analysis ({} stations used)", rep.n_used),
+        method_detail: format!(
+            "Brooks multi-station analysis ({} stations used)",
+            rep.n_used
+        ),
         b_corr,
         noise: vec![None; records.len()],
         cluster: None,
@@ -363,7 +366,8 @@ pub(crate) fn run_short_collar(
         azimuth_sigma_deg: None,
         azimuth_noise_deg: None,
         method: Method::ShortCollar,
-        method_detail: "short-collar: per row the Bz minimising (Bh − Bh,ref)² + (Bv − Bv,ref)²".to_string(),
+        method_detail: "short-collar: per row the Bz minimising (Bh − Bh,ref)² + (Bv − Bv,ref)²"
+            .to_string(),
         b_corr,
         noise: vec![None; records.len()],
         cluster: None,
@@ -425,10 +429,19 @@ pub(crate) fn run_auto(
         // are merely poorly conditioned are kept, with their σ and a warning.
         let mut chosen = None;
         for (terms, what) in [
-            (crate::MsaTermsChoice::BiasesScalesCross, "biases, scale factors and x–y cross-coupling"),
-            (crate::MsaTermsChoice::BiasesAndScales, "biases and scale factors"),
+            (
+                crate::MsaTermsChoice::BiasesScalesCross,
+                "biases, scale factors and x–y cross-coupling",
+            ),
+            (
+                crate::MsaTermsChoice::BiasesAndScales,
+                "biases and scale factors",
+            ),
         ] {
-            let o = CorrectOptions { msa_terms: terms, ..opts.clone() };
+            let o = CorrectOptions {
+                msa_terms: terms,
+                ..opts.clone()
+            };
             if let Ok(c) = run_msa(group, records, &o) {
                 let all_determined = c
                     .msa
@@ -443,11 +456,19 @@ pub(crate) fn run_auto(
         let (mut c, what) = match chosen {
             Some(x) => x,
             None => (
-                run_msa(group, records, &CorrectOptions { msa_terms: crate::MsaTermsChoice::Biases, ..opts.clone() })?,
+                run_msa(
+                    group,
+                    records,
+                    &CorrectOptions {
+                        msa_terms: crate::MsaTermsChoice::Biases,
+                        ..opts.clone()
+                    },
+                )?,
                 "biases only (the scale and cross-coupling terms are not all determined here)",
             ),
         };
-        let note = format!("well (stations at varied attitudes): Brooks multi-station analysis, {what}");
+        let note =
+            format!("well (stations at varied attitudes): Brooks multi-station analysis, {what}");
         c.method = Method::Auto;
         c.method_detail = note;
         return Ok(c);

@@ -1,8 +1,8 @@
 //! The correction pipeline (see the crate docs).
 
 use magfix_core::{
-    azimuth_defined, azimuth_deg, field_components, tilt, CoreError, GUnit, QcFlags, QcTolerances, Reference,
-    SurveyRecord, Vector3, DEFAULT_MIN_INC_DEG,
+    CoreError, DEFAULT_MIN_INC_DEG, GUnit, QcFlags, QcTolerances, Reference, SurveyRecord, Vector3,
+    azimuth_defined, azimuth_deg, field_components, tilt,
 };
 use std::fmt;
 
@@ -569,7 +569,9 @@ pub enum PipelineError {
         source: CoreError,
     },
     /// The G unit could not be detected.
-    #[error("group '{group}': cannot tell the unit of G (median |G| = {median}); give --g-unit g|mps2")]
+    #[error(
+        "group '{group}': cannot tell the unit of G (median |G| = {median}); give --g-unit g|mps2"
+    )]
     UnknownGUnit {
         /// Group name.
         group: String,
@@ -577,7 +579,9 @@ pub enum PipelineError {
         median: f64,
     },
     /// The method needs an external reference field and none was given.
-    #[error("group '{group}': {why}; give a reference: --field-nt F --dip-deg D, or --lat --lon --date for a geomagnetic model")]
+    #[error(
+        "group '{group}': {why}; give a reference: --field-nt F --dip-deg D, or --lat --lon --date for a geomagnetic model"
+    )]
     NeedsReference {
         /// Group name.
         group: String,
@@ -618,7 +622,10 @@ fn resolve_g_unit(
         return Ok(GUnit::G);
     }
     let median = median_g_total(records);
-    GUnit::detect(median).ok_or(PipelineError::UnknownGUnit { group: group.to_string(), median })
+    GUnit::detect(median).ok_or(PipelineError::UnknownGUnit {
+        group: group.to_string(),
+        median,
+    })
 }
 
 /// Computes one row's output from the raw and corrected magnetometer vectors.
@@ -638,7 +645,11 @@ fn finish_row(
     mut notes: RowNotes,
     counts: &mut (QcCounts, QcCounts),
 ) -> Result<RowResult, PipelineError> {
-    let bad = |source| PipelineError::BadRecord { group: group.to_string(), row: rec.row, source };
+    let bad = |source| PipelineError::BadRecord {
+        group: group.to_string(),
+        row: rec.row,
+        source,
+    };
     let g = &rec.sample.g;
     // Inclination and toolface depend on G only: once per row; the two
     // azimuths share them (same values as `attitude_with` twice).
@@ -647,8 +658,16 @@ fn finish_row(
         return Err(bad(CoreError::NonFinite { what: "B" }));
     }
     let defined = azimuth_defined(inc_deg, opts.min_inc_deg);
-    let azi_raw_deg = if defined { azimuth_deg(g, &rec.sample.b) } else { None };
-    let azi_deg = if defined { azimuth_deg(g, b_corr) } else { None };
+    let azi_raw_deg = if defined {
+        azimuth_deg(g, &rec.sample.b)
+    } else {
+        None
+    };
+    let azi_deg = if defined {
+        azimuth_deg(g, b_corr)
+    } else {
+        None
+    };
     let fc = field_components(g, b_corr).map_err(bad)?;
     notes.azimuth_undefined = azi_deg.is_none();
     let checks = match &opts.reference {
@@ -821,7 +840,10 @@ pub fn correct_group(
     }
     let corrected = match opts.method {
         Method::None => Corrected::identity(records),
-        _ if records.is_empty() => Corrected { method: opts.method, ..Corrected::identity(records) },
+        _ if records.is_empty() => Corrected {
+            method: opts.method,
+            ..Corrected::identity(records)
+        },
         Method::Paper => crate::methods::run_paper(group, records, opts)?,
         Method::Msa => crate::methods::run_msa(group, records, opts)?,
         Method::ShortCollar => crate::methods::run_short_collar(group, records, opts)?,

@@ -148,8 +148,13 @@ pub fn screen(
     let (eps_nt, eps_rule, curve) = match eps {
         EpsChoice::Fixed(e) => (e, "fixed".to_string(), Vec::new()),
         EpsChoice::Auto => {
-            let a = auto_eps_sampled(&points, min_samples, EpsRule::default(), AUTO_EPS_MAX_QUERIES)
-                .map_err(|e| refused(format!("auto eps: {e}")))?;
+            let a = auto_eps_sampled(
+                &points,
+                min_samples,
+                EpsRule::default(),
+                AUTO_EPS_MAX_QUERIES,
+            )
+            .map_err(|e| refused(format!("auto eps: {e}")))?;
             let n = a.n_queries.max(1) as f64;
             let curve = a.curve.iter().map(|&(i, d)| [i as f64 / n, d]).collect();
             let rule = match a.rule {
@@ -192,7 +197,6 @@ pub fn screen(
 /// (k-NN with k = min_samples, typically 70) at O(2048 · k) per group.
 const AUTO_EPS_MAX_QUERIES: usize = 2048;
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -207,20 +211,38 @@ mod tests {
             ..RotationSpec::default()
         };
         let sim = simulate_rotation(&spec, 3).unwrap();
-        let pts: Vec<[f64; 2]> = sim.rows.iter().map(|r| [r.reading.b.x, r.reading.b.y]).collect();
+        let pts: Vec<[f64; 2]> = sim
+            .rows
+            .iter()
+            .map(|r| [r.reading.b.x, r.reading.b.y])
+            .collect();
         assert!(pts.len() > AUTO_EPS_MAX_QUERIES);
         let full = auto_eps(&pts, 70).unwrap();
         let part = auto_eps_sampled(&pts, 70, EpsRule::default(), AUTO_EPS_MAX_QUERIES).unwrap();
-        assert!(part.n_queries <= AUTO_EPS_MAX_QUERIES && part.n_queries > AUTO_EPS_MAX_QUERIES / 2);
+        assert!(
+            part.n_queries <= AUTO_EPS_MAX_QUERIES && part.n_queries > AUTO_EPS_MAX_QUERIES / 2
+        );
         // The median of ~2000 of the 10 080 k-distances: relative standard
         // error ≈ 1.4 % (see auto_eps_sampled); 5 % is > 3σ.
         let rel = (part.eps / full.eps - 1.0).abs();
-        assert!(rel < 0.05, "sampled eps {} vs full {} ({rel:.4})", part.eps, full.eps);
+        assert!(
+            rel < 0.05,
+            "sampled eps {} vs full {} ({rel:.4})",
+            part.eps,
+            full.eps
+        );
         // The screening they give: the same samples flagged as noise but for a
         // handful at the margin (spikes are 800–4000 nT off, far outside
         // either eps; clean samples sit well inside both).
         let noise = |eps: f64| {
-            Dbscan::new(eps, 70).unwrap().fit(&pts).unwrap().labels.iter().map(|&l| l < 0).collect::<Vec<_>>()
+            Dbscan::new(eps, 70)
+                .unwrap()
+                .fit(&pts)
+                .unwrap()
+                .labels
+                .iter()
+                .map(|&l| l < 0)
+                .collect::<Vec<_>>()
         };
         let (a, b) = (noise(full.eps), noise(part.eps));
         let differ = a.iter().zip(&b).filter(|(x, y)| x != y).count();
@@ -229,7 +251,9 @@ mod tests {
         // Small groups: exactly the full rule.
         let small = &pts[..1500];
         assert_eq!(
-            auto_eps_sampled(small, 70, EpsRule::default(), AUTO_EPS_MAX_QUERIES).unwrap().eps,
+            auto_eps_sampled(small, 70, EpsRule::default(), AUTO_EPS_MAX_QUERIES)
+                .unwrap()
+                .eps,
             auto_eps(small, 70).unwrap().eps
         );
     }

@@ -2,7 +2,7 @@
 
 use magfix::core::{Reference, SurveyRecord};
 use magfix::simulate::{OutlierKind, Simulation, TruthRow};
-use magfix::{correct_group, CorrectOptions, GroupOutcome, Method};
+use magfix::{CorrectOptions, GroupOutcome, Method, correct_group};
 
 /// Signed smallest difference of two angles, degrees.
 pub fn angle_diff(a: f64, b: f64) -> f64 {
@@ -15,7 +15,12 @@ pub fn group(sim: &Simulation, g: usize) -> (Vec<SurveyRecord>, Vec<TruthRow>) {
     let mut truth = Vec::new();
     for (i, (r, t)) in sim.rows.iter().zip(&sim.truth).enumerate() {
         if r.group == g {
-            recs.push(SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading });
+            recs.push(SurveyRecord {
+                row: i,
+                station: Some(r.station as u32),
+                md: r.md,
+                sample: r.reading,
+            });
             truth.push(*t);
         }
     }
@@ -24,7 +29,11 @@ pub fn group(sim: &Simulation, g: usize) -> (Vec<SurveyRecord>, Vec<TruthRow>) {
 
 /// Runs one method on one group.
 pub fn run(recs: &[SurveyRecord], method: Method, reference: Option<Reference>) -> GroupOutcome {
-    let opts = CorrectOptions { method, reference, ..CorrectOptions::default() };
+    let opts = CorrectOptions {
+        method,
+        reference,
+        ..CorrectOptions::default()
+    };
     match correct_group("test", recs, &opts) {
         Ok(o) => o,
         Err(e) => panic!("{method}: {e}"),
@@ -52,7 +61,9 @@ impl Score {
     pub fn add(&mut self, out: &GroupOutcome, truth: &[TruthRow]) {
         for (row, t) in out.rows.iter().zip(truth) {
             if t.kind == OutlierKind::None {
-                let (Some(a), Some(f)) = (row.azi_deg, t.azi_noise_only_deg) else { continue };
+                let (Some(a), Some(f)) = (row.azi_deg, t.azi_noise_only_deg) else {
+                    continue;
+                };
                 self.se += angle_diff(a, t.attitude.azi_deg).powi(2);
                 self.se_floor += angle_diff(f, t.attitude.azi_deg).powi(2);
                 self.n_clean += 1;

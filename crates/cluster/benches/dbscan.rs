@@ -6,10 +6,10 @@
 
 use std::hint::black_box;
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, SamplingMode};
-use linfa::traits::Transformer;
+use criterion::{BenchmarkId, Criterion, SamplingMode, criterion_group, criterion_main};
 use linfa::ParamGuard;
-use magfix_cluster::{auto_eps, k_distances, Dbscan};
+use linfa::traits::Transformer;
+use magfix_cluster::{Dbscan, auto_eps, k_distances};
 use ndarray::Array2;
 
 #[path = "../tests/common/mod.rs"]

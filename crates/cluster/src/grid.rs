@@ -33,11 +33,7 @@ const MARGIN: f64 = 1e-5;
 
 /// Largest number of cells along one axis.
 const fn max_cells_per_axis(d: usize) -> u64 {
-    if d <= 2 {
-        1 << 28
-    } else {
-        1 << (60 / d)
-    }
+    if d <= 2 { 1 << 28 } else { 1 << (60 / d) }
 }
 
 /// Number of bits needed to represent `x` (0 for 0).

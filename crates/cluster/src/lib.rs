@@ -74,9 +74,8 @@ mod kgrid;
 mod knn;
 
 pub use auto::{
-    auto_eps, auto_eps_sampled, auto_eps_with_rule, default_min_samples, AutoEps, EpsRule,
-    AUTO_EPS_CURVE_POINTS,
-    DEFAULT_MEDIAN_FACTOR, KNEE_CAP_FACTOR,
+    AUTO_EPS_CURVE_POINTS, AutoEps, DEFAULT_MEDIAN_FACTOR, EpsRule, KNEE_CAP_FACTOR, auto_eps,
+    auto_eps_sampled, auto_eps_with_rule, default_min_samples,
 };
 pub use error::ClusterError;
 

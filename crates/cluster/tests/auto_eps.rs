@@ -7,7 +7,7 @@
 
 mod common;
 
-use magfix_cluster::{auto_eps, default_min_samples, k_distances, Dbscan};
+use magfix_cluster::{Dbscan, auto_eps, default_min_samples, k_distances};
 
 /// Kneedle: index maximising (normalised) distance below the chord.
 fn kneedle(c: &[f64]) -> usize {
@@ -121,7 +121,9 @@ fn eps_for(name: &str, rule: fn(&[f64]) -> f64, pts: &[[f64; 2]], ms: usize) -> 
 #[test]
 #[ignore]
 fn evaluate_rules() {
-    println!("rotation tests, 72 stations; configs N in {{20,50,100}} x min_samples in {{ceil(N/2), 10, 5}}; 3 seeds each");
+    println!(
+        "rotation tests, 72 stations; configs N in {{20,50,100}} x min_samples in {{ceil(N/2), 10, 5}}; 3 seeds each"
+    );
     println!("cell = pooled recall% / pooled clean-FP% (worst-config recall% / worst-config FP%)");
     for sc in scenarios() {
         println!(
@@ -183,7 +185,9 @@ fn evaluate_rules() {
             );
         }
     }
-    println!("\nwell-like data: 300 stations, one sample each, 120 deg toolface arc, 2% spikes, min_samples 4");
+    println!(
+        "\nwell-like data: 300 stations, one sample each, 120 deg toolface arc, 2% spikes, min_samples 4"
+    );
     for (name, rule) in rules() {
         let s = common::well_arc(5, 300, 0.02);
         let ms = default_min_samples(None, 2);
@@ -310,10 +314,11 @@ fn diagnostics_are_consistent() {
     assert_eq!(a.curve.first().map(|c| c.0), Some(0));
     assert_eq!(a.curve.last().map(|c| c.0), Some(curve.len() - 1));
     assert!(a.curve.iter().any(|&(i, _)| i == a.knee_index));
-    assert!(a
-        .curve
-        .windows(2)
-        .all(|w| w[0].0 < w[1].0 && w[0].1 <= w[1].1));
+    assert!(
+        a.curve
+            .windows(2)
+            .all(|w| w[0].0 < w[1].0 && w[0].1 <= w[1].1)
+    );
     assert!(a.curve.iter().all(|&(i, v)| curve[i] == v));
     assert_eq!(a.eps, 4.0 * a.median);
     assert!(!a.degenerate);

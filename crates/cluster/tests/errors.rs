@@ -2,7 +2,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use magfix_cluster::{
-    auto_eps, auto_eps_with_rule, k_distances, ClusterError, Dbscan, EpsRule, EPS_MAX, EPS_MIN,
+    ClusterError, Dbscan, EPS_MAX, EPS_MIN, EpsRule, auto_eps, auto_eps_with_rule, k_distances,
 };
 
 #[test]

@@ -29,8 +29,8 @@
 
 mod common;
 
-use linfa::traits::Transformer;
 use linfa::ParamGuard;
+use linfa::traits::Transformer;
 use linfa_clustering::{Dbscan as LinfaDbscan, Optics};
 use magfix_cluster::Dbscan;
 use ndarray::Array2;

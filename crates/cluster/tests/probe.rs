@@ -4,7 +4,7 @@
 
 mod common;
 
-use magfix_cluster::{auto_eps, k_distances, Dbscan};
+use magfix_cluster::{Dbscan, auto_eps, k_distances};
 
 /// CPU time of the current thread in ns (Linux `schedstat`), or wall time.
 fn cpu_ns() -> u64 {

@@ -71,11 +71,7 @@ pub struct FieldComponents {
 #[inline]
 pub fn wrap_deg(x: f64) -> f64 {
     let w = x.rem_euclid(360.0);
-    if w >= 360.0 {
-        0.0
-    } else {
-        w
-    }
+    if w >= 360.0 { 0.0 } else { w }
 }
 
 #[inline]
@@ -149,13 +145,22 @@ pub fn attitude_with(
 ) -> Result<Attitude, CoreError> {
     check(g, b)?;
     let (inc_deg, gtf_deg) = tilt_unchecked(g);
-    let azi_deg = if azimuth_defined(inc_deg, min_inc_deg) { azimuth_deg(g, b) } else { None };
+    let azi_deg = if azimuth_defined(inc_deg, min_inc_deg) {
+        azimuth_deg(g, b)
+    } else {
+        None
+    };
     let gn = g.norm();
     let bv = (g.x * b.x + g.y * b.y + g.z * b.z) / gn;
     let hx = b.x - bv * g.x / gn;
     let hy = b.y - bv * g.y / gn;
     let mtf_deg = wrap_deg(hx.atan2(hy).to_degrees());
-    Ok(Attitude { inc_deg, azi_deg, gtf_deg, mtf_deg })
+    Ok(Attitude {
+        inc_deg,
+        azi_deg,
+        gtf_deg,
+        mtf_deg,
+    })
 }
 
 /// Inclination and gravity toolface (degrees) of a finite, non-zero G.
@@ -222,5 +227,11 @@ pub fn field_components(g: &Vector3<f64>, b: &Vector3<f64>) -> Result<FieldCompo
     let bv = g.dot(b) / g_total;
     let bh = (b_total * b_total - bv * bv).max(0.0).sqrt();
     let dip_deg = (bv / b_total).clamp(-1.0, 1.0).asin().to_degrees();
-    Ok(FieldComponents { g_total, b_total, bv, bh, dip_deg })
+    Ok(FieldComponents {
+        g_total,
+        b_total,
+        bv,
+        bh,
+        dip_deg,
+    })
 }

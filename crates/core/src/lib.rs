@@ -29,11 +29,11 @@ mod record;
 mod reference;
 
 pub use attitude::{
-    attitude, attitude_with, azimuth_defined, azimuth_deg, field_components, tilt, wrap_deg, Attitude, FieldComponents,
-    DEFAULT_MIN_INC_DEG,
+    Attitude, DEFAULT_MIN_INC_DEG, FieldComponents, attitude, attitude_with, azimuth_defined,
+    azimuth_deg, field_components, tilt, wrap_deg,
 };
 pub use error::CoreError;
-pub use model::{forward, Interference, TrueAttitude, G_STANDARD};
+pub use model::{G_STANDARD, Interference, TrueAttitude, forward};
 pub use qc::{GUnit, QcFlags, QcTolerances};
 pub use record::{Sample, SurveyRecord};
 pub use reference::Reference;

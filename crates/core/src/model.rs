@@ -84,7 +84,10 @@ impl Interference {
     /// assert_eq!(i, Interference::none());
     /// ```
     pub fn new(hard_iron: Vector3<f64>, soft_iron: Matrix3<f64>) -> Self {
-        Self { hard_iron, soft_iron }
+        Self {
+            hard_iron,
+            soft_iron,
+        }
     }
 
     /// No interference: zero offset, identity matrix.
@@ -94,7 +97,10 @@ impl Interference {
     /// assert_eq!(Interference::none().apply(&Vector3::x()), Vector3::x());
     /// ```
     pub fn none() -> Self {
-        Self { hard_iron: Vector3::zeros(), soft_iron: Matrix3::identity() }
+        Self {
+            hard_iron: Vector3::zeros(),
+            soft_iron: Matrix3::identity(),
+        }
     }
 
     /// The measured field for a true field: `S (B_true + b)`.
@@ -117,6 +123,8 @@ impl Interference {
     /// assert_eq!(i.remove(&Vector3::x()), None);
     /// ```
     pub fn remove(&self, b_meas: &Vector3<f64>) -> Option<Vector3<f64>> {
-        self.soft_iron.try_inverse().map(|inv| inv * b_meas - self.hard_iron)
+        self.soft_iron
+            .try_inverse()
+            .map(|inv| inv * b_meas - self.hard_iron)
     }
 }

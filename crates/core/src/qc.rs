@@ -1,4 +1,4 @@
-use crate::{FieldComponents, Reference, G_STANDARD};
+use crate::{FieldComponents, G_STANDARD, Reference};
 use std::fmt;
 
 /// Unit of the accelerometer columns.
@@ -53,7 +53,9 @@ impl std::str::FromStr for GUnit {
         match s.trim().to_ascii_lowercase().as_str() {
             "g" => Ok(GUnit::G),
             "mps2" | "m/s2" | "m/s^2" => Ok(GUnit::Mps2),
-            other => Err(format!("unknown gravity unit '{other}' (expected g or mps2)")),
+            other => Err(format!(
+                "unknown gravity unit '{other}' (expected g or mps2)"
+            )),
         }
     }
 }
@@ -87,7 +89,11 @@ pub struct QcTolerances {
 
 impl Default for QcTolerances {
     fn default() -> Self {
-        Self { g_mg: 2.5, b_nt: 300.0, dip_deg: 0.45 }
+        Self {
+            g_mg: 2.5,
+            b_nt: 300.0,
+            dip_deg: 0.45,
+        }
     }
 }
 
@@ -99,7 +105,11 @@ impl QcTolerances {
     /// assert_eq!(QcTolerances::iscwsa().dip_deg, 0.25);
     /// ```
     pub fn iscwsa() -> Self {
-        Self { g_mg: 2.5, b_nt: 300.0, dip_deg: 0.25 }
+        Self {
+            g_mg: 2.5,
+            b_nt: 300.0,
+            dip_deg: 0.25,
+        }
     }
 }
 
@@ -170,7 +180,11 @@ impl fmt::Display for QcFlags {
             return f.write_str("pass");
         }
         let mut first = true;
-        for (failed, name) in [(self.g_total, "g_total"), (self.b_total, "b_total"), (self.dip, "dip")] {
+        for (failed, name) in [
+            (self.g_total, "g_total"),
+            (self.b_total, "b_total"),
+            (self.dip, "dip"),
+        ] {
             if failed {
                 if !first {
                     f.write_str(";")?;

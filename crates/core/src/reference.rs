@@ -41,7 +41,12 @@ impl Reference {
                 "dip must be within [-90, 90] degrees, got {dip_deg}"
             )));
         }
-        Ok(Self { total_nt, dip_deg, declination_deg: None, grid_convergence_deg: None })
+        Ok(Self {
+            total_nt,
+            dip_deg,
+            declination_deg: None,
+            grid_convergence_deg: None,
+        })
     }
 
     /// The same reference with a declination (degrees, positive east).
@@ -97,7 +102,8 @@ impl Reference {
     /// assert_eq!(r.true_azimuth_deg(2.0), Some(358.0));
     /// ```
     pub fn true_azimuth_deg(&self, magnetic_deg: f64) -> Option<f64> {
-        self.declination_deg.map(|d| crate::wrap_deg(magnetic_deg + d))
+        self.declination_deg
+            .map(|d| crate::wrap_deg(magnetic_deg + d))
     }
 
     /// Grid azimuth (true − convergence), when both are known.

@@ -1,15 +1,17 @@
 //! The conventions' test vector and the forward-model round trip.
 
 use magfix_core::{
-    attitude, attitude_with, field_components, forward, wrap_deg, Interference, Matrix3,
-    Reference, TrueAttitude, Vector3, G_STANDARD,
+    G_STANDARD, Interference, Matrix3, Reference, TrueAttitude, Vector3, attitude, attitude_with,
+    field_components, forward, wrap_deg,
 };
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
 /// The ISCWSA example well #1 field of conventions.md.
 fn iscwsa() -> Reference {
-    Reference::new(50_000.0, 72.0).unwrap().with_declination(-4.0)
+    Reference::new(50_000.0, 72.0)
+        .unwrap()
+        .with_declination(-4.0)
 }
 
 fn angle_diff(a: f64, b: f64) -> f64 {
@@ -18,7 +20,15 @@ fn angle_diff(a: f64, b: f64) -> f64 {
 
 #[test]
 fn test_vector_forward() {
-    let s = forward(&TrueAttitude { inc_deg: 60.0, azi_deg: 79.0, gtf_deg: 30.0 }, &iscwsa(), G_STANDARD);
+    let s = forward(
+        &TrueAttitude {
+            inc_deg: 60.0,
+            azi_deg: 79.0,
+            gtf_deg: 30.0,
+        },
+        &iscwsa(),
+        G_STANDARD,
+    );
     // The conventions print 6 decimals (m/s²) and 3 decimals (nT): half a unit
     // of the last printed digit is the tolerance.
     for (got, want) in s.g.iter().zip([-4.246404, -7.354988, 4.903325]) {
@@ -37,7 +47,15 @@ fn test_vector_inverse() {
     // Inputs are rounded to 1e-6 m/s² and 1e-3 nT: the angles they imply move
     // by at most ~1e-3 nT / 15 450 nT rad ≈ 4e-6°; the forward-model vector
     // in full precision must give the angles to 1e-9°.
-    let exact = forward(&TrueAttitude { inc_deg: 60.0, azi_deg: 79.0, gtf_deg: 30.0 }, &iscwsa(), G_STANDARD);
+    let exact = forward(
+        &TrueAttitude {
+            inc_deg: 60.0,
+            azi_deg: 79.0,
+            gtf_deg: 30.0,
+        },
+        &iscwsa(),
+        G_STANDARD,
+    );
     let e = attitude(&exact.g, &exact.b).unwrap();
     assert!((e.inc_deg - 60.0).abs() < 1e-9);
     assert!(angle_diff(e.azi_deg.unwrap(), 79.0).abs() < 1e-9);
@@ -52,13 +70,27 @@ fn test_vector_inverse() {
     assert!((f.dip_deg - 72.0).abs() < 1e-9);
     assert!((f.b_total - 50_000.0).abs() < 1e-6);
     assert!((f.g_total - G_STANDARD).abs() < 1e-12);
-    assert_eq!(iscwsa().true_azimuth_deg(e.azi_deg.unwrap()).map(|t| (t - 75.0).abs() < 1e-9), Some(true));
+    assert_eq!(
+        iscwsa()
+            .true_azimuth_deg(e.azi_deg.unwrap())
+            .map(|t| (t - 75.0).abs() < 1e-9),
+        Some(true)
+    );
 }
 
 #[test]
 fn test_vector_axial_bias() {
-    let exact = forward(&TrueAttitude { inc_deg: 60.0, azi_deg: 79.0, gtf_deg: 30.0 }, &iscwsa(), G_STANDARD);
-    let biased = Interference::new(Vector3::new(0.0, 0.0, 500.0), Matrix3::identity()).apply(&exact.b);
+    let exact = forward(
+        &TrueAttitude {
+            inc_deg: 60.0,
+            azi_deg: 79.0,
+            gtf_deg: 30.0,
+        },
+        &iscwsa(),
+        G_STANDARD,
+    );
+    let biased =
+        Interference::new(Vector3::new(0.0, 0.0, 500.0), Matrix3::identity()).apply(&exact.b);
     let a = attitude(&exact.g, &biased).unwrap();
     let f = field_components(&exact.g, &biased).unwrap();
     // Printed to 2 decimals (nT) and 4 decimals (degrees).
@@ -69,7 +101,10 @@ fn test_vector_axial_bias() {
 
 #[test]
 fn vertical_tool_has_no_azimuth() {
-    for b in [Vector3::new(15_000.0, 0.0, 45_000.0), Vector3::new(-3.0, 7.0, 1.0)] {
+    for b in [
+        Vector3::new(15_000.0, 0.0, 45_000.0),
+        Vector3::new(-3.0, 7.0, 1.0),
+    ] {
         let up = attitude(&Vector3::new(0.0, 0.0, 1.0), &b).unwrap();
         assert_eq!(up.azi_deg, None);
         // Exactly vertical: toolface reported as 0, not atan2(−0, −0) = 180°.
@@ -96,7 +131,15 @@ fn bad_vectors_are_errors() {
 
 #[test]
 fn wrap_is_half_open() {
-    for x in [-720.0, -360.0, -1e-300, 0.0, 359.999_999_999_999_9, 360.0, 1e6] {
+    for x in [
+        -720.0,
+        -360.0,
+        -1e-300,
+        0.0,
+        359.999_999_999_999_9,
+        360.0,
+        1e6,
+    ] {
         let w = wrap_deg(x);
         assert!((0.0..360.0).contains(&w), "{x} -> {w}");
     }
@@ -110,7 +153,10 @@ fn wrap_is_half_open() {
 #[test]
 fn round_trip_whole_sphere() {
     let mut runner = TestRunner::new_with_rng(
-        Config { cases: 512, ..Config::default() },
+        Config {
+            cases: 512,
+            ..Config::default()
+        },
         TestRng::from_seed(RngAlgorithm::ChaCha, &[7u8; 32]),
     );
     let strategy = (
@@ -124,12 +170,30 @@ fn round_trip_whole_sphere() {
     runner
         .run(&strategy, |(inc, azi, tf, total, dip, g)| {
             let r = Reference::new(total, dip).unwrap();
-            let s = forward(&TrueAttitude { inc_deg: inc, azi_deg: azi, gtf_deg: tf }, &r, g);
+            let s = forward(
+                &TrueAttitude {
+                    inc_deg: inc,
+                    azi_deg: azi,
+                    gtf_deg: tf,
+                },
+                &r,
+                g,
+            );
             let a = attitude(&s.g, &s.b).unwrap();
-            prop_assert!((a.inc_deg - inc).abs() < 1e-7, "inc {} vs {}", a.inc_deg, inc);
+            prop_assert!(
+                (a.inc_deg - inc).abs() < 1e-7,
+                "inc {} vs {}",
+                a.inc_deg,
+                inc
+            );
             let az = a.azi_deg.expect("azimuth defined above the threshold");
             prop_assert!(angle_diff(az, azi).abs() < 1e-7, "azi {} vs {}", az, azi);
-            prop_assert!(angle_diff(a.gtf_deg, tf).abs() < 1e-7, "gtf {} vs {}", a.gtf_deg, tf);
+            prop_assert!(
+                angle_diff(a.gtf_deg, tf).abs() < 1e-7,
+                "gtf {} vs {}",
+                a.gtf_deg,
+                tf
+            );
             let f = field_components(&s.g, &s.b).unwrap();
             prop_assert!((f.dip_deg - dip).abs() < 1e-7);
             prop_assert!((f.b_total - total).abs() < 1e-6 * total);
@@ -139,11 +203,18 @@ fn round_trip_whole_sphere() {
             let ci = inc.to_radians().cos();
             let (sa, ca) = azi.to_radians().sin_cos();
             let (st, ct) = tf.to_radians().sin_cos();
-            let mtf = (ci * ca * st + sa * ct).atan2(ci * ca * ct - sa * st).to_degrees();
+            let mtf = (ci * ca * st + sa * ct)
+                .atan2(ci * ca * ct - sa * st)
+                .to_degrees();
             // Ill-defined only where the horizontal field lies along the tool axis
             // (|H_xy| → 0): skip those measure-zero neighbourhoods.
             if (ci * ca * st + sa * ct).hypot(ci * ca * ct - sa * st) > 1e-3 {
-                prop_assert!(angle_diff(a.mtf_deg, mtf).abs() < 1e-6, "mtf {} vs {}", a.mtf_deg, mtf);
+                prop_assert!(
+                    angle_diff(a.mtf_deg, mtf).abs() < 1e-6,
+                    "mtf {} vs {}",
+                    a.mtf_deg,
+                    mtf
+                );
             }
             Ok(())
         })
@@ -154,7 +225,15 @@ fn round_trip_whole_sphere() {
 #[test]
 fn magnetic_toolface_near_vertical() {
     let r = Reference::new(50_000.0, 72.0).unwrap();
-    let s = forward(&TrueAttitude { inc_deg: 0.01, azi_deg: 79.0, gtf_deg: 30.0 }, &r, 1.0);
+    let s = forward(
+        &TrueAttitude {
+            inc_deg: 0.01,
+            azi_deg: 79.0,
+            gtf_deg: 30.0,
+        },
+        &r,
+        1.0,
+    );
     let a = attitude(&s.g, &s.b).unwrap();
     // The departure is of order tan(I)·tan(D) rad = 1.7e-4·3.08 rad ≈ 0.03°.
     assert!(angle_diff(a.mtf_deg, 109.0).abs() < 0.05, "{}", a.mtf_deg);

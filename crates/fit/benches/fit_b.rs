@@ -6,10 +6,10 @@
 #[path = "../tests/fitB_sim.rs"]
 mod sim;
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use magfix_core::{Interference, Matrix3, Reference, SurveyRecord, Vector3};
-use magfix_fit::msa::{msa, msa_records, MsaOptions, MsaTerms, Station};
-use magfix_fit::short_collar::{short_collar, ShortCollarOptions};
+use magfix_fit::msa::{MsaOptions, MsaTerms, Station, msa, msa_records};
+use magfix_fit::short_collar::{ShortCollarOptions, short_collar};
 use std::hint::black_box;
 
 fn acceptance_well() -> (Reference, sim::Well) {

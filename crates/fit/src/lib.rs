@@ -5,13 +5,13 @@
 //! Levenberg–Marquardt solver they share ([`lm`]).
 #![warn(missing_docs)]
 
-mod error;
 pub mod axial;
 pub mod ellipse;
+mod error;
 pub mod joint;
-pub mod robust;
 pub mod lm;
 pub mod msa;
+pub mod robust;
 pub mod short_collar;
 
 pub use error::FitError;

@@ -82,7 +82,7 @@
 //! ```
 
 use crate::FitError;
-use magfix_core::{attitude, Reference, Sample, Vector3};
+use magfix_core::{Reference, Sample, Vector3, attitude};
 
 /// Options of [`short_collar`].
 ///
@@ -361,7 +361,7 @@ pub fn short_collar_all(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use magfix_core::{forward, TrueAttitude};
+    use magfix_core::{TrueAttitude, forward};
 
     #[test]
     fn bands() {

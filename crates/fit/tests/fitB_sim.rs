@@ -3,7 +3,7 @@
 //! test target of its own it only checks the simulator.
 #![allow(dead_code)]
 
-use magfix_core::{forward, Interference, Reference, Sample, TrueAttitude, Vector3, G_STANDARD};
+use magfix_core::{G_STANDARD, Interference, Reference, Sample, TrueAttitude, Vector3, forward};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -108,11 +108,7 @@ pub fn rng(seed: u64) -> ChaCha8Rng {
 /// Signed azimuth difference wrapped to (−180, 180].
 pub fn dazi(a: f64, b: f64) -> f64 {
     let d = (a - b).rem_euclid(360.0);
-    if d > 180.0 {
-        d - 360.0
-    } else {
-        d
-    }
+    if d > 180.0 { d - 360.0 } else { d }
 }
 
 #[test]

@@ -72,7 +72,7 @@ impl ShcCoefficients {
     /// to the epoch span (the caller has already range-checked it).
     pub(crate) fn at(&self, t: f64) -> Gauss {
         let last = self.epochs.len() - 1; // parser guarantees ≥ 2 epochs
-                                          // Interval i with epochs[i] ≤ t ≤ epochs[i + 1]; t == end uses the last one.
+        // Interval i with epochs[i] ≤ t ≤ epochs[i + 1]; t == end uses the last one.
         let i = match self.epochs.iter().rposition(|&e| e <= t) {
             Some(i) if i < last => i,
             Some(_) => last - 1,

@@ -395,11 +395,7 @@ pub fn decimal_year(year: i32, month: u32, day: u32) -> Result<f64, GeomagError>
     let leap = is_leap(year);
     let month_len = |m: u32| -> u32 {
         let base = DAYS[(m - 1) as usize];
-        if m == 2 && leap {
-            base + 1
-        } else {
-            base
-        }
+        if m == 2 && leap { base + 1 } else { base }
     };
     if day < 1 || day > month_len(month) {
         return Err(invalid);

@@ -6,7 +6,7 @@
 //! geocentric components X′ (north), Y′ (east), Z′ (down) rotated by the
 //! difference of geodetic and geocentric latitude into geodetic X, Y, Z.
 
-use crate::coeffs::{idx, Gauss, MAX_DEGREE, N_SLOTS};
+use crate::coeffs::{Gauss, MAX_DEGREE, N_SLOTS, idx};
 
 /// WGS84 semi-major axis, km.
 pub(crate) const WGS84_A_KM: f64 = 6378.137;

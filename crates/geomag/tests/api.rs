@@ -1,7 +1,7 @@
 //! Input validation, model cross-check, pole handling and the public API.
 
 use magfix_geomag::{
-    decimal_year, field, GeodeticPoint, GeomagError, Model, MAX_HEIGHT_M, MIN_HEIGHT_M,
+    GeodeticPoint, GeomagError, MAX_HEIGHT_M, MIN_HEIGHT_M, Model, decimal_year, field,
 };
 
 fn p(lat: f64, lon: f64, h: f64) -> GeodeticPoint {

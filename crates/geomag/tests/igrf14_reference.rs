@@ -49,7 +49,7 @@
 //!    geocentric → geodetic rotation, where magfix uses the exact angle. We
 //!    allow 1e-3 nT: 4× that, and still 100× tighter than 0.1 nT.
 
-use magfix_geomag::{field, GeodeticPoint, Model};
+use magfix_geomag::{GeodeticPoint, Model, field};
 
 /// IAGA igrf14syn via JuliaSpace: date, h (km), colat (deg), elong (deg), X, Y, Z, F (nT).
 const FORTRAN: &[[f64; 8]] = &[

@@ -19,7 +19,7 @@
 //! wrong ellipsoid, reference radius, Legendre normalisation or time
 //! reference (each of those moves at least one element by ≥ 1 nT here).
 
-use magfix_geomag::{field, GeodeticPoint, Model};
+use magfix_geomag::{GeodeticPoint, Model, field};
 
 /// date, height (km), lat, lon, X, Y, Z, H, F (nT), I, D (deg)
 const NOAA: [[f64; 11]; 12] = [

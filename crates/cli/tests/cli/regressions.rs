@@ -20,7 +20,11 @@ fn record_ending_on_a_read_block_boundary_keeps_the_rest_of_the_file() {
     let last = BLOCK - text.len();
     assert!(last >= base);
     text.push_str(&row(last - base));
-    assert_eq!(text.len(), BLOCK, "a record must end exactly at the boundary");
+    assert_eq!(
+        text.len(),
+        BLOCK,
+        "a record must end exactly at the boundary"
+    );
     for _ in 0..1000 {
         text.push_str(&row(3));
     }
@@ -28,6 +32,11 @@ fn record_ending_on_a_read_block_boundary_keeps_the_rest_of_the_file() {
     let dir = tempdir();
     let input = write(dir.path(), "in.csv", text.as_bytes());
     let out = run_ok(&["correct", s(&input), "--method", "none"], None);
-    let n_out = out.stdout.split(|&b| b == b'\n').filter(|l| !l.is_empty()).count() - 1;
+    let n_out = out
+        .stdout
+        .split(|&b| b == b'\n')
+        .filter(|l| !l.is_empty())
+        .count()
+        - 1;
     assert_eq!(n_out, n_rows, "every input row must come out");
 }
