@@ -61,17 +61,14 @@ impl Screened {
 
 /// Median number of samples per station, when records carry stations.
 pub(crate) fn samples_per_station(records: &[SurveyRecord]) -> Option<usize> {
-    let max = records.iter().filter_map(|r| r.station).max()?;
-    let mut counts = vec![0usize; max as usize + 1];
-    for r in records {
-        if let Some(s) = r.station {
-            counts[s as usize] += 1;
-        }
-    }
-    counts.retain(|&c| c > 0);
-    if counts.is_empty() {
+    // Sort the ids and count runs: no table sized by the largest id (a
+    // library caller may use sparse ids).
+    let mut ids: Vec<u32> = records.iter().filter_map(|r| r.station).collect();
+    if ids.is_empty() {
         return None;
     }
+    ids.sort_unstable();
+    let mut counts: Vec<usize> = ids.chunk_by(|a, b| a == b).map(<[u32]>::len).collect();
     let mid = counts.len() / 2;
     let (_, m, _) = counts.select_nth_unstable(mid);
     Some(*m)
@@ -200,6 +197,24 @@ const AUTO_EPS_MAX_QUERIES: usize = 2048;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Regression: the per-station count table was sized by the largest
+    /// station id, so a library caller's sparse ids (e.g. u32::MAX) asked
+    /// for a 32 GiB allocation.
+    #[test]
+    fn sparse_station_ids_are_fine() {
+        use magfix_core::{Sample, Vector3};
+        let rec = |row: usize, station: u32| SurveyRecord {
+            row,
+            station: Some(station),
+            md: None,
+            sample: Sample::new(Vector3::z(), Vector3::new(20_000.0, 0.0, 40_000.0)),
+        };
+        let recs: Vec<SurveyRecord> = (0..9)
+            .map(|i| rec(i, if i < 6 { u32::MAX } else { 7 }))
+            .collect();
+        assert_eq!(samples_per_station(&recs), Some(6));
+    }
     use crate::simulate::{RotationSpec, simulate_rotation};
     use magfix_cluster::{AUTO_EPS_CURVE_POINTS, auto_eps};
 
