@@ -235,6 +235,10 @@ pub enum NoiseKind {
 
 impl NoiseKind {
     /// Stable lower-case name.
+    ///
+    /// ```
+    /// assert_eq!(magfix::NoiseKind::Residual.as_str(), "residual");
+    /// ```
     pub fn as_str(self) -> &'static str {
         match self {
             NoiseKind::Dbscan => "dbscan",
@@ -246,8 +250,22 @@ impl NoiseKind {
 /// The computed output of one input row (the columns `conventions.md` adds).
 ///
 /// ```
-/// use magfix::RowResult;
-/// fn takes(_: &RowResult) {}
+/// use magfix::{correct_group, CorrectOptions, Method};
+/// use magfix::core::{forward, Reference, SurveyRecord, TrueAttitude};
+/// let r = Reference::new(50_000.0, 65.0)?;
+/// let att = TrueAttitude { inc_deg: 30.0, azi_deg: 79.0, gtf_deg: 45.0 };
+/// let rec = SurveyRecord { row: 0, station: None, md: None, sample: forward(&att, &r, 1.0) };
+/// let opts = CorrectOptions { method: Method::None, reference: Some(r), ..CorrectOptions::default() };
+/// let row = correct_group("g", &[rec], &opts)?.rows[0];
+/// // Exact readings (no noise): attitude and field come back to rounding error.
+/// assert!((row.inc_deg - 30.0).abs() < 1e-9 && (row.gtf_deg - 45.0).abs() < 1e-9);
+/// assert!((row.azi_deg.unwrap() - 79.0).abs() < 1e-9);
+/// assert_eq!(row.azi_deg, row.azi_raw_deg); // Method::None: no correction
+/// assert!((row.b_total - 50_000.0).abs() < 1e-6 && (row.dip_deg - 65.0).abs() < 1e-9);
+/// assert_eq!(row.azi_true_deg, None); // the reference has no declination
+/// assert!(!row.noise && row.cluster.is_none());
+/// assert_eq!(row.qc.to_string(), "pass");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct RowResult {
@@ -284,8 +302,19 @@ pub struct RowResult {
 /// Per-group summary of a run (the `--summary` JSON).
 ///
 /// ```
-/// use magfix::GroupSummary;
-/// fn takes(_: &GroupSummary) {}
+/// use magfix::{correct_group, CorrectOptions, Method};
+/// use magfix::core::{forward, Reference, SurveyRecord, TrueAttitude};
+/// let r = Reference::new(50_000.0, 65.0)?;
+/// let att = TrueAttitude { inc_deg: 30.0, azi_deg: 79.0, gtf_deg: 45.0 };
+/// let rec = SurveyRecord { row: 0, station: None, md: None, sample: forward(&att, &r, 1.0) };
+/// let opts = CorrectOptions { method: Method::None, reference: Some(r), ..CorrectOptions::default() };
+/// let s = correct_group("well-1", &[rec], &opts)?.summary;
+/// assert_eq!((s.group.as_str(), s.method, s.n_samples, s.n_noise), ("well-1", Method::None, 1, 0));
+/// assert_eq!(s.reference_source, "external");
+/// assert_eq!(s.qc_before.map(|q| q.n_checked), Some(1));
+/// assert_eq!(s.qc_after.map(|q| q.n_fail), Some(0)); // exact readings pass QC
+/// assert!(s.screening.is_none() && s.msa.is_none() && s.warnings.is_empty());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct GroupSummary {
@@ -339,6 +368,34 @@ pub struct GroupSummary {
 }
 
 /// DBSCAN screening of one group.
+///
+/// ```
+/// # use magfix::{correct_group, CorrectOptions, Method};
+/// # use magfix::core::SurveyRecord;
+/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # let spec = RotationSpec {
+/// #     azimuths_deg: vec![79.0],
+/// #     toolface_step_deg: 30.0,
+/// #     samples_per_station: 2,
+/// #     errors: ErrorSpec { spike_fraction: 0.0, bursts: 0, ..ErrorSpec::default() },
+/// #     ..RotationSpec::default()
+/// # };
+/// # let sim = simulate_rotation(&spec, 1)?;
+/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
+/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: None, sample: r.reading })
+/// #     .collect();
+/// # let opts = CorrectOptions { method: Method::Paper, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// // The paper's method on a simulated rotation test: 12 toolface stations
+/// // × 2 samples, hard iron (120, −80, 650) nT, 25 nT noise, no outliers.
+/// let out = correct_group("azi079", &records, &opts)?;
+/// let s = out.summary.screening.unwrap();
+/// // Each toolface station is one tight cluster: its 2 samples lie ~25 nT
+/// // apart, neighbouring stations ~14 000 nT apart on the (Bx, By) circle.
+/// assert_eq!((s.n_clusters, s.n_noise, s.min_samples), (12, 0, 2));
+/// assert!(s.eps_rule.starts_with("auto"));
+/// assert!(s.k_distance_curve.windows(2).all(|w| w[0][1] <= w[1][1])); // sorted
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ScreenSummary {
     /// eps used, nT.
@@ -359,6 +416,36 @@ pub struct ScreenSummary {
 }
 
 /// An ellipse fitted to (Bx, By).
+///
+/// ```
+/// # use magfix::{correct_group, CorrectOptions, Method};
+/// # use magfix::core::SurveyRecord;
+/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # let spec = RotationSpec {
+/// #     azimuths_deg: vec![79.0],
+/// #     toolface_step_deg: 30.0,
+/// #     samples_per_station: 2,
+/// #     errors: ErrorSpec { spike_fraction: 0.0, bursts: 0, ..ErrorSpec::default() },
+/// #     ..RotationSpec::default()
+/// # };
+/// # let sim = simulate_rotation(&spec, 1)?;
+/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
+/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: None, sample: r.reading })
+/// #     .collect();
+/// # let opts = CorrectOptions { method: Method::Paper, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// // The paper's method on a simulated rotation test: 12 toolface stations
+/// // × 2 samples, hard iron (120, −80, 650) nT, 25 nT noise, no outliers.
+/// let out = correct_group("azi079", &records, &opts)?;
+/// let e = out.summary.ellipse.unwrap();
+/// assert_eq!(e.n_points, 24);
+/// assert!(e.semi_minor_nt <= e.semi_major_nt);
+/// // The centre is the radial hard iron S·b = (120.9, −78.7) nT; 24 points
+/// // with 25 nT noise give it a 1σ of ~6 nT, so 40 nT is over 6σ.
+/// assert!((e.centre_nt[0] - 120.9).abs() < 40.0 && (e.centre_nt[1] + 78.7).abs() < 40.0);
+/// // Stations every 30°; 0.0005 g accelerometer noise moves toolface ~0.03°.
+/// assert!((e.largest_toolface_gap_deg - 30.0).abs() < 1.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct EllipseSummary {
     /// Centre (Bx, By), nT.
@@ -378,6 +465,33 @@ pub struct EllipseSummary {
 }
 
 /// The radial correction `b_xy' = matrix · (b_xy − centre)`.
+///
+/// ```
+/// # use magfix::{correct_group, CorrectOptions, Method};
+/// # use magfix::core::SurveyRecord;
+/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # let spec = RotationSpec {
+/// #     azimuths_deg: vec![79.0],
+/// #     toolface_step_deg: 30.0,
+/// #     samples_per_station: 2,
+/// #     errors: ErrorSpec { spike_fraction: 0.0, bursts: 0, ..ErrorSpec::default() },
+/// #     ..RotationSpec::default()
+/// # };
+/// # let sim = simulate_rotation(&spec, 1)?;
+/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
+/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: None, sample: r.reading })
+/// #     .collect();
+/// # let opts = CorrectOptions { method: Method::Paper, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// // The paper's method on a simulated rotation test: 12 toolface stations
+/// // × 2 samples, hard iron (120, −80, 650) nT, 25 nT noise, no outliers.
+/// let out = correct_group("azi079", &records, &opts)?;
+/// let r = out.summary.radial.unwrap();
+/// // The paper's map to the circle of equal area: x–y scale 1 (to rounding).
+/// assert!((r.xy_scale - 1.0).abs() < 1e-9);
+/// // It removes the fitted ellipse's centre.
+/// assert_eq!(Some(r.centre_nt), out.summary.ellipse.map(|e| e.centre_nt));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct RadialSummary {
     /// Offset removed (the radial hard iron), nT.
@@ -393,6 +507,34 @@ pub struct RadialSummary {
 }
 
 /// The axial correction of one group.
+///
+/// ```
+/// # use magfix::{correct_group, CorrectOptions, Method};
+/// # use magfix::core::SurveyRecord;
+/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # let spec = RotationSpec {
+/// #     azimuths_deg: vec![79.0],
+/// #     toolface_step_deg: 30.0,
+/// #     samples_per_station: 2,
+/// #     errors: ErrorSpec { spike_fraction: 0.0, bursts: 0, ..ErrorSpec::default() },
+/// #     ..RotationSpec::default()
+/// # };
+/// # let sim = simulate_rotation(&spec, 1)?;
+/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
+/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: None, sample: r.reading })
+/// #     .collect();
+/// # let opts = CorrectOptions { method: Method::Paper, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// // The paper's method on a simulated rotation test: 12 toolface stations
+/// // × 2 samples, hard iron (120, −80, 650) nT, 25 nT noise, no outliers.
+/// let out = correct_group("azi079", &records, &opts)?;
+/// let a = out.summary.axial.unwrap();
+/// assert!(!a.self_referenced); // an external reference was given
+/// // The injected axial hard iron is 650 nT; 4σ plus 10 nT for the residual
+/// // radial (soft-iron) error bounds the estimate.
+/// assert!((a.delta_bz_nt - 650.0).abs() < 4.0 * a.sigma_nt + 10.0);
+/// assert!(a.v_after < a.v_before);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct AxialSummary {
     /// ΔBz removed, nT.
@@ -412,6 +554,28 @@ pub struct AxialSummary {
 }
 
 /// One estimated parameter of Brooks MSA.
+///
+/// ```
+/// # use magfix::{correct_group, CorrectOptions, Method};
+/// # use magfix::core::SurveyRecord;
+/// # use magfix::simulate::{simulate_well, WellSpec};
+/// # let spec = WellSpec { stations: 20, ..WellSpec::default() };
+/// # let sim = simulate_well(&spec, 3)?;
+/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
+/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading })
+/// #     .collect();
+/// # let opts = CorrectOptions { method: Method::Msa, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// // A simulated well: 20 stations, hard iron (120, −80, 650) nT, 25 nT noise.
+/// let out = correct_group("run1", &records, &opts)?;
+/// let msa = out.summary.msa.unwrap();
+/// let names: Vec<&str> = msa.estimates.iter().map(|e| e.name.as_str()).collect();
+/// assert_eq!(names, ["bx", "by", "bz"]);
+/// let bz = &msa.estimates[2];
+/// assert_eq!(bz.estimable, "yes");
+/// // 20 stations with 25 nT noise give σ ≈ 20 nT; 4σ covers the injected 650 nT.
+/// assert!((bz.value.unwrap() - 650.0).abs() < 4.0 * bz.sigma.unwrap());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct EstimateSummary {
     /// Parameter name (`bx`, `by`, `bz`, `sx`, `sy`, `sz`).
@@ -425,6 +589,30 @@ pub struct EstimateSummary {
 }
 
 /// Brooks multi-station analysis of one group.
+///
+/// ```
+/// use magfix::MsaTermsChoice;
+/// # use magfix::{correct_group, CorrectOptions, Method};
+/// # use magfix::core::SurveyRecord;
+/// # use magfix::simulate::{simulate_well, WellSpec};
+/// # let spec = WellSpec { stations: 20, ..WellSpec::default() };
+/// # let sim = simulate_well(&spec, 3)?;
+/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
+/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading })
+/// #     .collect();
+/// # let opts = CorrectOptions { method: Method::Msa, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// // A simulated well: 20 stations, hard iron (120, −80, 650) nT, 25 nT noise.
+/// let out = correct_group("run1", &records, &opts)?;
+/// let msa = out.summary.msa.unwrap();
+/// assert_eq!(msa.terms, MsaTermsChoice::Biases);
+/// assert_eq!((msa.n_stations_used, msa.stations.len()), (20, 20));
+/// assert!(msa.excluded_stations.is_empty());
+/// assert_eq!(msa.correlation.len(), 3); // bx, by, bz
+/// // ~650 nT of axial hard iron inflates |B| by hundreds of nT; after the
+/// // correction the residual is at the 25 nT noise level (100 nT: 4σ).
+/// assert!(msa.rms_b_before_nt > 300.0 && msa.rms_b_after_nt < 100.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct MsaSummary {
     /// Terms estimated.
@@ -454,6 +642,28 @@ pub struct MsaSummary {
 }
 
 /// One station's residuals in a multi-station solve.
+///
+/// ```
+/// # use magfix::{correct_group, CorrectOptions, Method};
+/// # use magfix::core::SurveyRecord;
+/// # use magfix::simulate::{simulate_well, WellSpec};
+/// # let spec = WellSpec { stations: 20, ..WellSpec::default() };
+/// # let sim = simulate_well(&spec, 3)?;
+/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
+/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading })
+/// #     .collect();
+/// # let opts = CorrectOptions { method: Method::Msa, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// // A simulated well: 20 stations, hard iron (120, −80, 650) nT, 25 nT noise.
+/// let out = correct_group("run1", &records, &opts)?;
+/// let s = &out.summary.msa.unwrap().stations[5];
+/// assert_eq!((s.first_data_row, s.n_samples, s.excluded), (5, 1, false));
+/// // Station 5 is at 9.5° (2° + 5 × 1.5°); G noise moves it ~0.03°.
+/// assert!((s.inc_deg - 9.5).abs() < 0.5);
+/// // Hard iron inflates B-total by hundreds of nT; afterwards it is at
+/// // the 25 nT noise level (100 nT: 4σ).
+/// assert!(s.db_total_before_nt.abs() > 300.0 && s.db_total_after_nt.abs() < 100.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct StationResidual {
     /// First data row of the station (0-based, header excluded; the file
@@ -478,6 +688,32 @@ pub struct StationResidual {
 }
 
 /// A station excluded from a multi-station solve.
+///
+/// ```
+/// # use magfix::{correct_group, CorrectOptions, Method};
+/// # use magfix::core::SurveyRecord;
+/// # use magfix::simulate::{simulate_well, Disturbance, WellSpec};
+/// # let spec = WellSpec {
+/// #     stations: 20,
+/// #     disturbance: Some(Disturbance { start: 10, count: 1, ned_nt: [3000.0, 0.0, 3000.0] }),
+/// #     ..WellSpec::default()
+/// # };
+/// # let sim = simulate_well(&spec, 3)?;
+/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
+/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading })
+/// #     .collect();
+/// # let opts = CorrectOptions { method: Method::Msa, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// // A simulated well of 20 stations; station 10 sees a 4200 nT disturbance
+/// // (casing) the tool-frame model cannot explain.
+/// let out = correct_group("run1", &records, &opts)?;
+/// let msa = out.summary.msa.unwrap();
+/// assert_eq!(msa.excluded_stations.len(), 1);
+/// assert_eq!(msa.excluded_stations[0].first_data_row, 10);
+/// assert!(msa.excluded_stations[0].reason.contains("disturbance"));
+/// assert!(msa.stations[10].excluded);
+/// assert_eq!(msa.n_stations_used, 19);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ExcludedStation {
     /// The station: its first data row (0-based; file line = row + 2).
@@ -489,6 +725,29 @@ pub struct ExcludedStation {
 }
 
 /// Short-collar correction of one group.
+///
+/// ```
+/// # use magfix::{correct_group, CorrectOptions, Method};
+/// # use magfix::core::SurveyRecord;
+/// # use magfix::simulate::{simulate_well, WellSpec};
+/// # let spec = WellSpec { stations: 20, ..WellSpec::default() };
+/// # let sim = simulate_well(&spec, 3)?;
+/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
+/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading })
+/// #     .collect();
+/// # let opts = CorrectOptions { method: Method::ShortCollar, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// // A simulated well: 20 stations, hard iron (120, −80, 650) nT, 25 nT noise.
+/// let out = correct_group("run1", &records, &opts)?;
+/// let sc = out.summary.short_collar.unwrap();
+/// assert_eq!((sc.n_corrected, sc.n_caution, sc.n_forbidden), (20, 0, 0));
+/// let [row, delta_bz, sigma, conditioning] = sc.per_station[5];
+/// assert_eq!(row, 5.0);
+/// // One station alone: σ ≈ 150 nT; 4σ covers the injected 650 nT.
+/// assert!((delta_bz - 650.0).abs() < 4.0 * sigma);
+/// // Near-vertical tool: its axis lies close to the vertical/field plane.
+/// assert!(conditioning > 0.9 && conditioning <= 1.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ShortCollarSummary {
     /// Stations corrected.
@@ -545,6 +804,33 @@ impl QcCounts {
 
 /// The outcome of correcting one group: one row result per input record, in
 /// order, and the summary.
+///
+/// ```
+/// # use magfix::{correct_group, CorrectOptions, Method};
+/// # use magfix::core::SurveyRecord;
+/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # let spec = RotationSpec {
+/// #     azimuths_deg: vec![79.0],
+/// #     toolface_step_deg: 30.0,
+/// #     samples_per_station: 2,
+/// #     errors: ErrorSpec { spike_fraction: 0.0, bursts: 0, ..ErrorSpec::default() },
+/// #     ..RotationSpec::default()
+/// # };
+/// # let sim = simulate_rotation(&spec, 1)?;
+/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
+/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: None, sample: r.reading })
+/// #     .collect();
+/// # let opts = CorrectOptions { method: Method::Paper, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// // The paper's method on a simulated rotation test: 12 toolface stations
+/// // × 2 samples, hard iron (120, −80, 650) nT, 25 nT noise, no outliers.
+/// let out = correct_group("azi079", &records, &opts)?;
+/// assert_eq!(out.rows.len(), records.len());
+/// assert_eq!((out.summary.n_samples, out.summary.method), (24, Method::Paper));
+/// // Corrected azimuths of the 79° group: 25 nT noise on a ~21 000 nT
+/// // horizontal field is ~0.07° per sample; 0.5° leaves room for the fit.
+/// assert!(out.rows.iter().all(|r| (r.azi_deg.unwrap() - 79.0).abs() < 0.5));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct GroupOutcome {
     /// One result per input record, in input order.
@@ -555,6 +841,25 @@ pub struct GroupOutcome {
 
 /// Errors of the pipeline. Each names the group and, where it applies, the
 /// input row (0-based data row index of the record).
+///
+/// ```
+/// use magfix::{correct_group, CorrectOptions, Method, PipelineError};
+/// use magfix::core::{forward, Reference, SurveyRecord, TrueAttitude};
+/// let r = Reference::new(50_000.0, 65.0)?;
+/// let att = TrueAttitude { inc_deg: 30.0, azi_deg: 79.0, gtf_deg: 0.0 };
+/// let rec = |row| SurveyRecord { row, station: None, md: None, sample: forward(&att, &r, 1.0) };
+/// // MSA fits the readings to a reference field: without one it refuses.
+/// let opts = CorrectOptions { method: Method::Msa, ..CorrectOptions::default() };
+/// let err = correct_group("run1", &[rec(0)], &opts).unwrap_err();
+/// assert!(matches!(&err, PipelineError::NeedsReference { group, .. } if group == "run1"));
+/// assert!(err.to_string().starts_with("group 'run1'"));
+/// // A non-finite reading is reported with its row.
+/// let mut bad = rec(7);
+/// bad.sample.b.x = f64::NAN;
+/// let err = correct_group("run1", &[bad], &CorrectOptions::default()).unwrap_err();
+/// assert!(matches!(err, PipelineError::BadRecord { row: 7, .. }));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum PipelineError {

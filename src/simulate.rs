@@ -47,9 +47,24 @@ use rand_distr::{Distribution, Normal, StandardNormal};
 use serde::Serialize;
 
 /// Largest number of rows a simulation may produce (guards memory).
+///
+/// ```
+/// use magfix::simulate::{simulate_rotation, RotationSpec, SimError, MAX_ROWS};
+/// // 8 groups × 72 stations × MAX_ROWS samples: refused before allocating.
+/// let spec = RotationSpec { samples_per_station: MAX_ROWS, ..RotationSpec::default() };
+/// assert!(matches!(simulate_rotation(&spec, 1), Err(SimError::Invalid(_))));
+/// ```
 pub const MAX_ROWS: usize = 50_000_000;
 
 /// Errors of the simulator: a parameter out of its range.
+///
+/// ```
+/// use magfix::simulate::{simulate_rotation, RotationSpec, SimError};
+/// let spec = RotationSpec { inc_deg: 0.0, ..RotationSpec::default() };
+/// let err = simulate_rotation(&spec, 1).unwrap_err();
+/// assert!(matches!(&err, SimError::Invalid(msg) if msg.contains("inclination")));
+/// assert!(err.to_string().starts_with("invalid simulation parameter"));
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SimError {
@@ -412,6 +427,26 @@ impl OutlierKind {
 }
 
 /// One simulated reading.
+///
+/// ```
+/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # let spec = RotationSpec {
+/// #     azimuths_deg: vec![79.0, 200.0],
+/// #     toolface_step_deg: 90.0,
+/// #     samples_per_station: 2,
+/// #     errors: ErrorSpec::none(),
+/// #     ..RotationSpec::default()
+/// # };
+/// // Two groups (79°, 200°) of 4 toolface stations × 2 samples, no errors.
+/// let sim = simulate_rotation(&spec, 42)?;
+/// // Group by group, station by station, sample by sample.
+/// let r = &sim.rows[11];
+/// assert_eq!((r.group, r.station, r.sample, r.md), (1, 1, 1, None));
+/// assert_eq!(sim.groups[r.group], "azi200");
+/// // G in g (the spec's unit) with no noise: |G| is 1 to rounding.
+/// assert!((r.reading.g.norm() - 1.0).abs() < 1e-12);
+/// # Ok::<(), magfix::simulate::SimError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimRow {
     /// Group index into [`Simulation::groups`].
@@ -428,6 +463,26 @@ pub struct SimRow {
 }
 
 /// The truth of one reading.
+///
+/// ```
+/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # let spec = RotationSpec {
+/// #     azimuths_deg: vec![79.0, 200.0],
+/// #     toolface_step_deg: 90.0,
+/// #     samples_per_station: 2,
+/// #     errors: ErrorSpec::none(),
+/// #     ..RotationSpec::default()
+/// # };
+/// // Two groups (79°, 200°) of 4 toolface stations × 2 samples, no errors.
+/// let sim = simulate_rotation(&spec, 42)?;
+/// let t = &sim.truth[11];
+/// assert_eq!((t.attitude.azi_deg, t.attitude.gtf_deg), (200.0, 90.0));
+/// assert_eq!(t.kind, magfix::simulate::OutlierKind::None);
+/// assert!(!t.was_spike && t.offset_nt == [0.0; 3]);
+/// // No noise: the noise-only azimuth is the true one, to rounding.
+/// assert!((t.azi_noise_only_deg.unwrap() - 200.0).abs() < 1e-9);
+/// # Ok::<(), magfix::simulate::SimError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct TruthRow {
     /// The true attitude (magnetic azimuth).
@@ -447,6 +502,18 @@ pub struct TruthRow {
 }
 
 /// The interference injected in one group.
+///
+/// ```
+/// use magfix::simulate::{simulate_rotation, RotationSpec};
+/// // The default errors: fixed hard iron (120, −80, 650) nT, soft iron
+/// // scales 1.01 / 0.99 with cross-coupling 0.004.
+/// let spec = RotationSpec { azimuths_deg: vec![30.0], ..RotationSpec::default() };
+/// let g = &simulate_rotation(&spec, 1)?.params.groups[0];
+/// assert_eq!((g.name.as_str(), g.n_rows), ("azi030", 720));
+/// assert_eq!(g.hard_iron_nt, [120.0, -80.0, 650.0]);
+/// assert_eq!(g.soft_iron, [[1.01, 0.004, 0.0], [0.004, 0.99, 0.0], [0.0, 0.0, 1.0]]);
+/// # Ok::<(), magfix::simulate::SimError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GroupParams {
     /// Group label.
@@ -480,6 +547,22 @@ impl GroupParams {
 }
 
 /// The geometry and spec of a simulation.
+///
+/// ```
+/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # let spec = RotationSpec {
+/// #     azimuths_deg: vec![79.0, 200.0],
+/// #     toolface_step_deg: 90.0,
+/// #     samples_per_station: 2,
+/// #     errors: ErrorSpec::none(),
+/// #     ..RotationSpec::default()
+/// # };
+/// // Two groups (79°, 200°) of 4 toolface stations × 2 samples, no errors.
+/// let sim = simulate_rotation(&spec, 42)?;
+/// use magfix::simulate::SimSpec;
+/// assert!(matches!(&sim.params.spec, SimSpec::Rotation(s) if *s == spec));
+/// # Ok::<(), magfix::simulate::SimError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "geometry", rename_all = "lowercase")]
 pub enum SimSpec {
@@ -490,6 +573,24 @@ pub enum SimSpec {
 }
 
 /// Every injected parameter (the `--params` JSON).
+///
+/// ```
+/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # let spec = RotationSpec {
+/// #     azimuths_deg: vec![79.0, 200.0],
+/// #     toolface_step_deg: 90.0,
+/// #     samples_per_station: 2,
+/// #     errors: ErrorSpec::none(),
+/// #     ..RotationSpec::default()
+/// # };
+/// // Two groups (79°, 200°) of 4 toolface stations × 2 samples, no errors.
+/// let sim = simulate_rotation(&spec, 42)?;
+/// let p = &sim.params;
+/// assert_eq!((p.seed, p.one_g), (42, 1.0)); // G in g
+/// assert_eq!(p.groups.len(), 2);
+/// assert_eq!((p.n_spikes, p.n_burst_samples, p.n_disturbed), (0, 0, 0));
+/// # Ok::<(), magfix::simulate::SimError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SimParams {
     /// The seed.
@@ -509,6 +610,24 @@ pub struct SimParams {
 }
 
 /// A simulated survey: readings, truth and parameters.
+///
+/// ```
+/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # let spec = RotationSpec {
+/// #     azimuths_deg: vec![79.0, 200.0],
+/// #     toolface_step_deg: 90.0,
+/// #     samples_per_station: 2,
+/// #     errors: ErrorSpec::none(),
+/// #     ..RotationSpec::default()
+/// # };
+/// // Two groups (79°, 200°) of 4 toolface stations × 2 samples, no errors.
+/// let sim = simulate_rotation(&spec, 42)?;
+/// assert_eq!(sim.groups, ["azi079", "azi200"]);
+/// assert_eq!(sim.rows.len(), 2 * 4 * 2);
+/// assert_eq!(sim.truth.len(), sim.rows.len());
+/// assert_eq!(sim.params.groups.iter().map(|g| g.n_rows).sum::<usize>(), 16);
+/// # Ok::<(), magfix::simulate::SimError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Simulation {
     /// Group labels.

@@ -40,6 +40,14 @@ use std::collections::{HashMap, HashSet};
 use std::io::Read;
 
 /// Names of the required columns, in the order of [`Columns::required`].
+///
+/// ```
+/// use magfix_cli::input::{read_survey, InputError, ReadOptions, REQUIRED};
+/// assert_eq!(REQUIRED.join(","), "gx,gy,gz,bx,by,bz");
+/// // A header without `bz` is refused, naming the column.
+/// let err = read_survey("gx,gy,gz,bx,by\n".as_bytes(), ReadOptions::default()).unwrap_err();
+/// assert!(matches!(err, InputError::MissingColumn { ref column, .. } if column == REQUIRED[5]));
+/// ```
 pub const REQUIRED: [&str; 6] = ["gx", "gy", "gz", "bx", "by", "bz"];
 
 /// Bytes read from the source at a time.
@@ -51,6 +59,14 @@ const MAX_QUOTED: usize = 40;
 /// Errors of reading a survey file. Each names the line (an editor's line
 /// number, header = line 1) and the column where it applies; the file name is
 /// added by the caller.
+///
+/// ```
+/// use magfix_cli::input::{read_survey, InputError, ReadOptions};
+/// let err = read_survey("gx,gy,gz,bx,by,bz\n0,0,1,1,x,3\n".as_bytes(), ReadOptions::default())
+///     .unwrap_err();
+/// assert!(matches!(err, InputError::NotNumber { line: 2, field: 5, .. }));
+/// assert_eq!(err.to_string(), "line 2, column 'by' (field 5): 'x' is not a number");
+/// ```
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum InputError {
@@ -212,6 +228,31 @@ fn ragged_hint(found: usize, expected: usize, missing: &Option<String>) -> Strin
 }
 
 /// Whether the reader may cut the file into batches.
+///
+/// ```
+/// use magfix_cli::input::{InputError, Mode, ReadOptions, SurveyReader};
+/// // Tiny batches: every change of group label ends a batch.
+/// let opts = ReadOptions {
+///     mode: Mode::Stream { batch_bytes: 1, first_batch_bytes: 1 },
+///     ..ReadOptions::default()
+/// };
+/// let csv = "group,gx,gy,gz,bx,by,bz\nA,0,0,1,1,0,1\nB,0,0,1,1,0,1\nA,0,0,1,1,0,1\n";
+/// let mut reader = SurveyReader::new(csv.as_bytes(), opts)?;
+/// assert_eq!(reader.next_batch()?.map(|b| b.groups[0].label.clone()).as_deref(), Some("A"));
+/// // Group A comes back after its batch was returned: streaming cannot go on.
+/// let err = loop {
+///     match reader.next_batch() {
+///         Ok(Some(_)) => continue,
+///         Ok(None) => panic!("expected an error"),
+///         Err(e) => break e,
+///     }
+/// };
+/// assert!(matches!(err, InputError::GroupReappears { ref group, .. } if group == "A"));
+/// // Read whole, the same file is fine.
+/// let mut whole = SurveyReader::new(csv.as_bytes(), ReadOptions { mode: Mode::Whole, ..ReadOptions::default() })?;
+/// assert_eq!(whole.next_batch()?.map(|b| b.groups.len()), Some(2));
+/// # Ok::<(), InputError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
     /// Return a batch once it holds at least `batch_bytes` of input
@@ -230,11 +271,27 @@ pub enum Mode {
 
 /// Default batch size of [`Mode::Stream`]: 8 MiB of input (about 100 000
 /// rows: enough work to share between threads, little memory).
+///
+/// ```
+/// use magfix_cli::input::{Mode, DEFAULT_BATCH_BYTES, DEFAULT_FIRST_BATCH_BYTES};
+/// assert_eq!(DEFAULT_BATCH_BYTES, 8 * 1024 * 1024);
+/// assert!(DEFAULT_BATCH_BYTES <= DEFAULT_FIRST_BATCH_BYTES);
+/// let _streaming = Mode::Stream {
+///     batch_bytes: DEFAULT_BATCH_BYTES,
+///     first_batch_bytes: DEFAULT_FIRST_BATCH_BYTES,
+/// };
+/// ```
 pub const DEFAULT_BATCH_BYTES: usize = 8 << 20;
 
 /// Default size of the first batch of [`Mode::Stream`]: 16 MiB of input
 /// (about 200 000 rows). Groups may interleave freely within it, so files
 /// up to this size never need a second reading.
+///
+/// ```
+/// use magfix_cli::input::{DEFAULT_BATCH_BYTES, DEFAULT_FIRST_BATCH_BYTES};
+/// assert_eq!(DEFAULT_FIRST_BATCH_BYTES, 16 * 1024 * 1024);
+/// assert_eq!(DEFAULT_FIRST_BATCH_BYTES, 2 * DEFAULT_BATCH_BYTES);
+/// ```
 pub const DEFAULT_FIRST_BATCH_BYTES: usize = 16 << 20;
 
 /// Options of [`SurveyReader`].
@@ -267,6 +324,17 @@ impl Default for ReadOptions {
 }
 
 /// Positions (0-based field indices) of the columns with a meaning.
+///
+/// ```
+/// use magfix_cli::input::{ReadOptions, SurveyReader};
+/// let r = SurveyReader::new("Station,gx,gy,gz,bx,by,bz,MD\n".as_bytes(), ReadOptions::default())?;
+/// let c = &r.header().columns;
+/// assert_eq!(c.required, [1, 2, 3, 4, 5, 6]);
+/// assert_eq!(c.station, Some(0));
+/// assert_eq!(c.md, Some(7));
+/// assert_eq!(c.group, None);
+/// # Ok::<(), magfix_cli::input::InputError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Columns {
     /// `gx, gy, gz, bx, by, bz`.
@@ -280,6 +348,17 @@ pub struct Columns {
 }
 
 /// The header row.
+///
+/// ```
+/// use magfix_cli::input::{ReadOptions, SurveyReader};
+/// // A byte-order mark and a blank line before the header.
+/// let r = SurveyReader::new("\u{feff}\n GX ,gy,gz,bx,by,bz\n".as_bytes(), ReadOptions::default())?;
+/// let h = r.header();
+/// assert_eq!(h.raw, b" GX ,gy,gz,bx,by,bz");
+/// assert_eq!(h.names[0], "GX");
+/// assert_eq!(h.line, 2);
+/// # Ok::<(), magfix_cli::input::InputError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Header {
     /// Raw bytes of the header row as in the file (no BOM, no line end).
@@ -309,6 +388,18 @@ impl Header {
 
 /// One correction group of a batch: its records in input order and its
 /// station labels.
+///
+/// ```
+/// use magfix_cli::input::{read_survey, ReadOptions};
+/// let csv = "station,gx,gy,gz,bx,by,bz\n S1 ,0,0,1,1,0,1\nS2,0,0,1,1,0,1\nS1,0,0,1,1,0,1\n,0,0,1,1,0,1\n";
+/// let s = read_survey(csv.as_bytes(), ReadOptions::default())?;
+/// let g = &s.batch.groups[0];
+/// assert_eq!(g.label, "");
+/// assert_eq!(g.stations, ["S1", "S2"]);
+/// let ids: Vec<_> = g.records.iter().map(|r| r.station).collect();
+/// assert_eq!(ids, [Some(0), Some(1), Some(0), None]);
+/// # Ok::<(), magfix_cli::input::InputError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Group {
     /// Group label (the `--group-by` cell, spaces trimmed; "" without one).
@@ -369,6 +460,19 @@ struct RowRef {
 
 /// A run of complete groups read from the input: typed records per group, and
 /// the raw bytes and line of every row, in input order.
+///
+/// ```
+/// use magfix_cli::input::{read_survey, ReadOptions};
+/// // Interleaved groups: the batch keeps both the file order and the groups.
+/// let csv = "group,gx,gy,gz,bx,by,bz\nA,0,0,1,1,0,1\nB,0,0,1,2,0,1\nA,0,0,1,3,0,1\n";
+/// let batch = read_survey(csv.as_bytes(), ReadOptions::default())?.batch;
+/// assert_eq!(batch.first_row, 0);
+/// assert_eq!(batch.groups.len(), 2);
+/// assert_eq!(batch.groups[0].records.len(), 2);
+/// assert_eq!(batch.groups[0].records[1].row, 2);
+/// assert_eq!(batch.raw_row(1), b"B,0,0,1,2,0,1");
+/// # Ok::<(), magfix_cli::input::InputError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Batch {
     raw: Vec<u8>,
@@ -392,29 +496,72 @@ impl Batch {
     }
 
     /// Count of data rows.
+    ///
+    /// ```
+    /// # use magfix_cli::input::{read_survey, ReadOptions};
+    /// let csv = "gx,gy,gz,bx,by,bz\n0,0,1,1,0,1\n0,0,1,1,0,1\n";
+    /// let batch = read_survey(csv.as_bytes(), ReadOptions::default())?.batch;
+    /// assert_eq!(batch.len(), 2);
+    /// # Ok::<(), magfix_cli::input::InputError>(())
+    /// ```
     pub fn len(&self) -> usize {
         self.rows.len()
     }
 
     /// `true` without data rows.
+    ///
+    /// ```
+    /// # use magfix_cli::input::{read_survey, ReadOptions};
+    /// let header_only = read_survey("gx,gy,gz,bx,by,bz\n".as_bytes(), ReadOptions::default())?;
+    /// assert!(header_only.batch.is_empty());
+    /// # Ok::<(), magfix_cli::input::InputError>(())
+    /// ```
     pub fn is_empty(&self) -> bool {
         self.rows.is_empty()
     }
 
     /// The raw bytes of row `i` (0-based within the batch) as in the file,
     /// without the line end.
+    ///
+    /// ```
+    /// # use magfix_cli::input::{read_survey, ReadOptions};
+    /// // CRLF line ends are not part of the row; quoting is kept as written.
+    /// let csv = "gx,gy,gz,bx,by,bz,note\r\n0,0,1,1,0,1,\"a, b\"\r\n";
+    /// let batch = read_survey(csv.as_bytes(), ReadOptions::default())?.batch;
+    /// assert_eq!(batch.raw_row(0), b"0,0,1,1,0,1,\"a, b\"");
+    /// # Ok::<(), magfix_cli::input::InputError>(())
+    /// ```
     pub fn raw_row(&self, i: usize) -> &[u8] {
         let r = &self.rows[i];
         &self.raw[r.start..r.end]
     }
 
     /// The line (editor numbering, header = 1) where row `i` starts.
+    ///
+    /// ```
+    /// # use magfix_cli::input::{read_survey, ReadOptions};
+    /// // A line break inside a quoted field counts, as in an editor.
+    /// let csv = "gx,gy,gz,bx,by,bz,note\n0,0,1,1,0,1,\"two\nlines\"\n0,0,1,1,0,1,x\n";
+    /// let batch = read_survey(csv.as_bytes(), ReadOptions::default())?.batch;
+    /// assert_eq!(batch.line(0), 2);
+    /// assert_eq!(batch.line(1), 4);
+    /// # Ok::<(), magfix_cli::input::InputError>(())
+    /// ```
     pub fn line(&self, i: usize) -> u64 {
         self.rows[i].line
     }
 
     /// Group index (into [`Batch::groups`]) and position within the group's
     /// records of row `i`.
+    ///
+    /// ```
+    /// # use magfix_cli::input::{read_survey, ReadOptions};
+    /// let csv = "group,gx,gy,gz,bx,by,bz\nA,0,0,1,1,0,1\nB,0,0,1,1,0,1\nA,0,0,1,1,0,1\n";
+    /// let batch = read_survey(csv.as_bytes(), ReadOptions::default())?.batch;
+    /// assert_eq!(batch.row_group(1), (1, 0)); // group B, its first record
+    /// assert_eq!(batch.row_group(2), (0, 1)); // group A, its second record
+    /// # Ok::<(), magfix_cli::input::InputError>(())
+    /// ```
     pub fn row_group(&self, i: usize) -> (usize, usize) {
         let r = &self.rows[i];
         (r.group as usize, r.index as usize)
@@ -422,6 +569,15 @@ impl Batch {
 
     /// The line of the row with 0-based file data row index `row`, when it
     /// is in this batch.
+    ///
+    /// ```
+    /// # use magfix_cli::input::{read_survey, ReadOptions};
+    /// let csv = "gx,gy,gz,bx,by,bz\n0,0,1,1,0,1\n\n0,0,1,1,0,1\n";
+    /// let batch = read_survey(csv.as_bytes(), ReadOptions::default())?.batch;
+    /// assert_eq!(batch.line_of_row(1), Some(4)); // after a blank line
+    /// assert_eq!(batch.line_of_row(2), None);
+    /// # Ok::<(), magfix_cli::input::InputError>(())
+    /// ```
     pub fn line_of_row(&self, row: usize) -> Option<u64> {
         let i = row.checked_sub(self.first_row)?;
         self.rows.get(i).map(|r| r.line)
@@ -508,6 +664,19 @@ fn shorten(bytes: &[u8]) -> String {
 }
 
 /// Reads a survey CSV: the header at construction, then [`Batch`]es.
+///
+/// ```
+/// use magfix_cli::input::{ReadOptions, SurveyReader};
+/// let csv = "gx,gy,gz,bx,by,bz\n0,0,1,20000,0,40000\n";
+/// let mut reader = SurveyReader::new(csv.as_bytes(), ReadOptions::default())?;
+/// let mut rows = 0;
+/// while let Some(batch) = reader.next_batch()? {
+///     rows += batch.len();
+///     reader.recycle(batch);
+/// }
+/// assert_eq!(rows, 1);
+/// # Ok::<(), magfix_cli::input::InputError>(())
+/// ```
 pub struct SurveyReader<R> {
     src: R,
     opts: ReadOptions,
@@ -552,6 +721,19 @@ impl<R: Read> SurveyReader<R> {
     ///
     /// Errors: empty input, not UTF-8, duplicate names, a required column
     /// missing, the `--group-by` column missing.
+    ///
+    /// ```
+    /// use magfix_cli::input::{InputError, ReadOptions, SurveyReader};
+    /// let ok = SurveyReader::new("gx,gy,gz,bx,by,bz\n".as_bytes(), ReadOptions::default());
+    /// assert!(ok.is_ok());
+    /// let dup = SurveyReader::new("gx,GX,gy,gz,bx,by,bz\n".as_bytes(), ReadOptions::default());
+    /// assert!(matches!(dup, Err(InputError::DuplicateColumn { first: 1, second: 2, .. })));
+    /// let empty = SurveyReader::new("".as_bytes(), ReadOptions::default());
+    /// assert!(matches!(empty, Err(InputError::Empty)));
+    /// let opts = ReadOptions { group_by: Some("well".into()), ..ReadOptions::default() };
+    /// let no_group = SurveyReader::new("gx,gy,gz,bx,by,bz\n".as_bytes(), opts);
+    /// assert!(matches!(no_group, Err(InputError::MissingColumn { ref why, .. }) if why == "--group-by"));
+    /// ```
     pub fn new(src: R, opts: ReadOptions) -> Result<Self, InputError> {
         let core = csv_core::ReaderBuilder::new()
             .delimiter(opts.delimiter)
@@ -659,6 +841,15 @@ impl<R: Read> SurveyReader<R> {
     }
 
     /// The header.
+    ///
+    /// ```
+    /// # use magfix_cli::input::{ReadOptions, SurveyReader};
+    /// let opts = ReadOptions { delimiter: b';', ..ReadOptions::default() };
+    /// let r = SurveyReader::new("gx;gy;gz;bx;by;bz;group\n".as_bytes(), opts)?;
+    /// assert_eq!(r.header().names.len(), 7);
+    /// assert_eq!(r.header().columns.group, Some(6));
+    /// # Ok::<(), magfix_cli::input::InputError>(())
+    /// ```
     pub fn header(&self) -> &Header {
         &self.header
     }
@@ -776,6 +967,15 @@ impl<R: Read> SurveyReader<R> {
     /// Errors name the line and column. In [`Mode::Stream`], a group label
     /// already returned in an earlier batch gives
     /// [`InputError::GroupReappears`].
+    ///
+    /// ```
+    /// # use magfix_cli::input::{InputError, ReadOptions, SurveyReader};
+    /// let csv = "gx,gy,gz,bx,by,bz\n0,0,1,1,0,1\n0,0,0,1,0,1\n";
+    /// let mut r = SurveyReader::new(csv.as_bytes(), ReadOptions::default())?;
+    /// let err = r.next_batch().unwrap_err();
+    /// assert!(matches!(err, InputError::ZeroGravity { line: 3, .. }));
+    /// # Ok::<(), InputError>(())
+    /// ```
     pub fn next_batch(&mut self) -> Result<Option<Batch>, InputError> {
         if self.done {
             return Ok(None);
@@ -814,6 +1014,23 @@ impl<R: Read> SurveyReader<R> {
 
     /// Hands a processed batch back so its buffers are reused for later
     /// batches (optional: a dropped batch just frees them).
+    ///
+    /// ```
+    /// # use magfix_cli::input::{Mode, ReadOptions, SurveyReader};
+    /// let opts = ReadOptions {
+    ///     mode: Mode::Stream { batch_bytes: 1, first_batch_bytes: 1 },
+    ///     ..ReadOptions::default()
+    /// };
+    /// let csv = "group,gx,gy,gz,bx,by,bz\nA,0,0,1,1,0,1\nB,0,0,1,1,0,1\n";
+    /// let mut r = SurveyReader::new(csv.as_bytes(), opts)?;
+    /// let mut labels = Vec::new();
+    /// while let Some(batch) = r.next_batch()? {
+    ///     labels.push(batch.groups[0].label.clone());
+    ///     r.recycle(batch); // its buffers serve the next batch
+    /// }
+    /// assert_eq!(labels, ["A", "B"]);
+    /// # Ok::<(), magfix_cli::input::InputError>(())
+    /// ```
     pub fn recycle(&mut self, batch: Batch) {
         let Batch {
             mut raw,
@@ -1025,6 +1242,14 @@ impl<R: Read> SurveyReader<R> {
 }
 
 /// A whole survey read at once: header and one batch.
+///
+/// ```
+/// use magfix_cli::input::{read_survey, ReadOptions};
+/// let s = read_survey("gx,gy,gz,bx,by,bz,md\n0,0,1,1,0,1,12.5\n".as_bytes(), ReadOptions::default())?;
+/// assert_eq!(s.header.columns.md, Some(6));
+/// assert_eq!(s.batch.groups[0].records[0].md, Some(12.5));
+/// # Ok::<(), magfix_cli::input::InputError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Survey {
     /// The header.

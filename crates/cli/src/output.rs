@@ -26,6 +26,15 @@ use std::path::{Path, PathBuf};
 /// The columns `magfix correct` appends, in order. `azi_grid_deg` (grid
 /// azimuth: true azimuth minus grid convergence) is magfix's addition to the
 /// stable list of `conventions.md`.
+///
+/// ```
+/// use magfix_cli::output::{header_line, ADDED_COLUMNS};
+/// assert_eq!(ADDED_COLUMNS.len(), 15);
+/// assert_eq!(ADDED_COLUMNS[4], "azi_grid_deg");
+/// let header = header_line(b"gx,gy,gz,bx,by,bz", b';');
+/// let expected = format!("gx,gy,gz,bx,by,bz;{}\n", ADDED_COLUMNS.join(";"));
+/// assert_eq!(String::from_utf8(header).unwrap(), expected);
+/// ```
 pub const ADDED_COLUMNS: [&str; 15] = [
     "inc_deg",
     "azi_raw_deg",
@@ -45,10 +54,28 @@ pub const ADDED_COLUMNS: [&str; 15] = [
 ];
 
 /// Decimals of angles (degrees).
+///
+/// ```
+/// use magfix_cli::num::fixed;
+/// use magfix_cli::output::DEG_DECIMALS;
+/// assert_eq!(fixed(33.4349488, DEG_DECIMALS), "33.434949");
+/// ```
 pub const DEG_DECIMALS: usize = 6;
 /// Decimals of magnetic values (nT).
+///
+/// ```
+/// use magfix_cli::num::fixed;
+/// use magfix_cli::output::NT_DECIMALS;
+/// assert_eq!(fixed(44721.35955, NT_DECIMALS), "44721.360");
+/// ```
 pub const NT_DECIMALS: usize = 3;
 /// Decimals of `g_total`.
+///
+/// ```
+/// use magfix_cli::num::fixed;
+/// use magfix_cli::output::G_DECIMALS;
+/// assert_eq!(fixed(0.99999949, G_DECIMALS), "0.999999");
+/// ```
 pub const G_DECIMALS: usize = 6;
 
 /// The output header: the input header's raw bytes and the added columns.
@@ -179,6 +206,21 @@ fn push_qc(out: &mut Vec<u8>, r: &RowResult, d: u8) {
 /// target that becomes the target only on [`Sink::finish`]. A sink dropped
 /// without `finish` deletes its temporary file, so a failed run leaves no
 /// partial output file.
+///
+/// ```
+/// use magfix_cli::output::Sink;
+/// use std::io::Write;
+/// let dir = tempfile::tempdir()?;
+/// let target = dir.path().join("out.csv");
+/// {
+///     let mut sink = Sink::create(Some(&target))?;
+///     sink.write_all(b"partial\n")?;
+///     // Dropped without `finish` (a failed run): no output file.
+/// }
+/// assert!(!target.exists());
+/// assert_eq!(std::fs::read_dir(dir.path())?.count(), 0);
+/// # Ok::<(), std::io::Error>(())
+/// ```
 pub enum Sink {
     /// Standard output.
     Stdout(io::Stdout),
@@ -229,11 +271,34 @@ impl Sink {
     }
 
     /// `true` when the output can be rewound ([`Sink::rewind`]).
+    ///
+    /// ```
+    /// # use magfix_cli::output::Sink;
+    /// assert!(!Sink::create(None)?.can_rewind());
+    /// assert!(!Sink::create(Some("-".as_ref()))?.can_rewind());
+    /// assert!(Sink::Null.can_rewind());
+    /// # Ok::<(), std::io::Error>(())
+    /// ```
     pub fn can_rewind(&self) -> bool {
         !matches!(self, Sink::Stdout(_))
     }
 
     /// Discards everything written so far (temporary files only).
+    ///
+    /// ```
+    /// # use magfix_cli::output::Sink;
+    /// use std::io::Write;
+    /// let dir = tempfile::tempdir()?;
+    /// let target = dir.path().join("out.csv");
+    /// let mut sink = Sink::create(Some(&target))?;
+    /// sink.write_all(b"first try\n")?;
+    /// sink.rewind()?;
+    /// sink.write_all(b"second\n")?;
+    /// sink.finish()?;
+    /// assert_eq!(std::fs::read(&target)?, b"second\n");
+    /// assert!(Sink::create(None)?.rewind().is_err());
+    /// # Ok::<(), std::io::Error>(())
+    /// ```
     pub fn rewind(&mut self) -> io::Result<()> {
         match self {
             Sink::File { tmp, .. } => {
@@ -250,6 +315,21 @@ impl Sink {
     /// Flushes, and moves a temporary file to its target (keeping the
     /// permissions of a file it replaces, else read/write for the owner and
     /// readable by others).
+    ///
+    /// ```
+    /// # use magfix_cli::output::Sink;
+    /// use std::io::Write;
+    /// let dir = tempfile::tempdir()?;
+    /// let target = dir.path().join("out.csv");
+    /// std::fs::write(&target, "old contents\n")?;
+    /// let mut sink = Sink::create(Some(&target))?;
+    /// sink.write_all(b"new\n")?;
+    /// // Until `finish`, the old file is untouched.
+    /// assert_eq!(std::fs::read(&target)?, b"old contents\n");
+    /// sink.finish()?;
+    /// assert_eq!(std::fs::read(&target)?, b"new\n");
+    /// # Ok::<(), std::io::Error>(())
+    /// ```
     pub fn finish(self) -> io::Result<()> {
         match self {
             Sink::Stdout(mut s) => s.flush(),

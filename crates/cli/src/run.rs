@@ -46,6 +46,14 @@ use std::path::PathBuf;
 const FORMAT_CHUNK: usize = 4096;
 
 /// Where the survey comes from.
+///
+/// ```
+/// use magfix_cli::run::InputSource;
+/// let file = InputSource::from_arg("survey.csv".as_ref());
+/// assert_eq!(file, InputSource::Path("survey.csv".into()));
+/// assert_eq!(file.name(), "survey.csv");
+/// assert!(file.reopenable());
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum InputSource {
     /// Standard input (`-`).
@@ -83,6 +91,20 @@ impl InputSource {
     }
 
     /// Opens the source.
+    ///
+    /// ```
+    /// use magfix_cli::run::InputSource;
+    /// use std::io::Read;
+    /// let dir = tempfile::tempdir()?;
+    /// let path = dir.path().join("in.csv");
+    /// std::fs::write(&path, "gx,gy,gz,bx,by,bz\n")?;
+    /// let mut text = String::new();
+    /// InputSource::Path(path).open()?.read_to_string(&mut text)?;
+    /// assert_eq!(text, "gx,gy,gz,bx,by,bz\n");
+    /// // A missing file is an I/O error, not a panic.
+    /// assert!(InputSource::Path(dir.path().join("missing.csv")).open().is_err());
+    /// # Ok::<(), std::io::Error>(())
+    /// ```
     pub fn open(&self) -> io::Result<Box<dyn Read + Send>> {
         match self {
             InputSource::Stdin => Ok(Box::new(io::stdin())),
@@ -91,12 +113,27 @@ impl InputSource {
     }
 
     /// `true` when it can be read a second time.
+    ///
+    /// ```
+    /// # use magfix_cli::run::InputSource;
+    /// assert!(!InputSource::Stdin.reopenable());
+    /// assert!(InputSource::Path("in.csv".into()).reopenable());
+    /// ```
     pub fn reopenable(&self) -> bool {
         matches!(self, InputSource::Path(_))
     }
 }
 
 /// Options of [`run`].
+///
+/// ```
+/// use magfix_cli::input::DEFAULT_BATCH_BYTES;
+/// use magfix_cli::run::RunOptions;
+/// let o = RunOptions::default();
+/// assert_eq!(o.batch_bytes, DEFAULT_BATCH_BYTES);
+/// assert_eq!(o.read.delimiter, b',');
+/// assert!(o.write_rows && !o.drop_noise);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunOptions {
     /// Delimiter and grouping (the mode is chosen by [`run`] from
@@ -129,6 +166,30 @@ impl Default for RunOptions {
 }
 
 /// What a run did.
+///
+/// ```
+/// use magfix::{CorrectOptions, Method};
+/// use magfix_cli::output::Sink;
+/// use magfix_cli::run::{run, InputSource, RunOptions};
+/// let dir = tempfile::tempdir()?;
+/// let input = dir.path().join("in.csv");
+/// // Group A reappears on line 4, after its (tiny) batch was written.
+/// std::fs::write(&input, "group,gx,gy,gz,bx,by,bz\nA,0,0,1,1,0,1\nB,0,0,1,1,0,1\nA,0,0,1,1,0,1\n")?;
+/// let mut sink = Sink::create(Some(&dir.path().join("out.csv")))?;
+/// let opts = RunOptions {
+///     batch_bytes: 1,
+///     first_batch_bytes: 1,
+///     correct: CorrectOptions { method: Method::None, ..Default::default() },
+///     ..Default::default()
+/// };
+/// let out = run(&InputSource::Path(input), &mut sink, &opts)?;
+/// sink.finish()?;
+/// // The file was read again whole: output rows are still complete.
+/// assert_eq!(out.restarted, Some(("A".to_string(), 4)));
+/// assert_eq!((out.rows, out.rows_written), (3, 3));
+/// assert_eq!(out.summaries.len(), 2);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct RunOutput {
     /// One summary per group, in order of first appearance.
@@ -143,6 +204,17 @@ pub struct RunOutput {
 }
 
 /// Errors of a run.
+///
+/// ```
+/// use magfix_cli::output::Sink;
+/// use magfix_cli::run::{run, InputSource, RunError, RunOptions};
+/// let dir = tempfile::tempdir()?;
+/// let input = dir.path().join("out-again.csv");
+/// std::fs::write(&input, "gx,gy,gz,bx,by,bz,inc_deg\n0,0,1,1,0,1,0\n")?;
+/// let err = run(&InputSource::Path(input), &mut Sink::Null, &RunOptions::default()).unwrap_err();
+/// assert!(matches!(err, RunError::ColumnClash { ref name, field: 7 } if name == "inc_deg"));
+/// # Ok::<(), std::io::Error>(())
+/// ```
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum RunError {
@@ -199,6 +271,25 @@ fn pipeline_message(line: &Option<u64>, e: &PipelineError) -> String {
 
 /// Reads `input`, corrects every group, writes the rows to `sink` (when
 /// `opts.write_rows`) and returns the summaries. See the [module docs](self).
+///
+/// ```
+/// use magfix::{CorrectOptions, Method};
+/// use magfix_cli::output::Sink;
+/// use magfix_cli::run::{run, InputSource, RunOptions};
+/// let dir = tempfile::tempdir()?;
+/// let input = dir.path().join("in.csv");
+/// std::fs::write(&input, "gx,gy,gz,bx,by,bz\n0,0,1,20000,0,40000\n0,0,1,0,20000,40000\n")?;
+/// // QC only: nothing is written.
+/// let opts = RunOptions {
+///     write_rows: false,
+///     correct: CorrectOptions { method: Method::None, ..Default::default() },
+///     ..Default::default()
+/// };
+/// let out = run(&InputSource::Path(input), &mut Sink::Null, &opts)?;
+/// assert_eq!((out.rows, out.rows_written), (2, 0));
+/// assert_eq!(out.summaries[0].n_samples, 2);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn run(input: &InputSource, sink: &mut Sink, opts: &RunOptions) -> Result<RunOutput, RunError> {
     let mode = Mode::Stream {
         batch_bytes: opts.batch_bytes.max(1),
@@ -262,6 +353,19 @@ fn run_once(
 /// Corrects every group of a batch (in parallel); outcomes in group order.
 ///
 /// Errors name the line of the row concerned.
+///
+/// ```
+/// use magfix::{CorrectOptions, Method};
+/// use magfix_cli::input::{read_survey, ReadOptions};
+/// use magfix_cli::run::correct_batch;
+/// let csv = "group,gx,gy,gz,bx,by,bz\nA,0,0,1,20000,0,40000\nB,0,0,1,20000,0,40000\nA,0,0,1,0,20000,40000\n";
+/// let batch = read_survey(csv.as_bytes(), ReadOptions::default())?.batch;
+/// let opts = CorrectOptions { method: Method::None, ..Default::default() };
+/// let outcomes = correct_batch(&batch, &opts)?;
+/// let sizes: Vec<_> = outcomes.iter().map(|o| (o.summary.group.as_str(), o.rows.len())).collect();
+/// assert_eq!(sizes, [("A", 2), ("B", 1)]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn correct_batch(batch: &Batch, opts: &CorrectOptions) -> Result<Vec<GroupOutcome>, RunError> {
     let results: Vec<Result<GroupOutcome, PipelineError>> = batch
         .groups
@@ -292,6 +396,23 @@ pub fn correct_batch(batch: &Batch, opts: &CorrectOptions) -> Result<Vec<GroupOu
 /// Formats the output rows of a batch, in input order, as chunks of bytes
 /// (formatted in parallel). `outcomes` must come from [`correct_batch`] on
 /// the same batch.
+///
+/// ```
+/// use magfix::{CorrectOptions, Method};
+/// use magfix_cli::input::{read_survey, ReadOptions};
+/// use magfix_cli::run::{correct_batch, format_batch};
+/// let csv = "gx,gy,gz,bx,by,bz,id\n0,0,1,20000,0,40000,first\n0,0,1,0,20000,40000,second\n";
+/// let batch = read_survey(csv.as_bytes(), ReadOptions::default())?.batch;
+/// let opts = CorrectOptions { method: Method::None, ..Default::default() };
+/// let outcomes = correct_batch(&batch, &opts)?;
+/// let text = String::from_utf8(format_batch(&batch, &outcomes, b',', false).concat())?;
+/// let lines: Vec<_> = text.lines().collect();
+/// assert_eq!(lines.len(), 2);
+/// // Input columns first, byte for byte, then the added ones (inc_deg = 0).
+/// assert!(lines[0].starts_with("0,0,1,20000,0,40000,first,0.000000,"));
+/// assert!(lines[1].starts_with("0,0,1,0,20000,40000,second,"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn format_batch(
     batch: &Batch,
     outcomes: &[GroupOutcome],
@@ -306,6 +427,21 @@ pub fn format_batch(
 
 /// Like [`format_batch`], reusing the buffers of `chunks` (grown as needed);
 /// returns how many of them hold this batch's rows.
+///
+/// ```
+/// use magfix::{CorrectOptions, Method};
+/// use magfix_cli::input::{read_survey, ReadOptions};
+/// use magfix_cli::run::{correct_batch, format_batch, format_batch_into};
+/// let csv = "gx,gy,gz,bx,by,bz\n0,0,1,20000,0,40000\n";
+/// let batch = read_survey(csv.as_bytes(), ReadOptions::default())?.batch;
+/// let outcomes = correct_batch(&batch, &CorrectOptions { method: Method::None, ..Default::default() })?;
+/// // Stale buffers from an earlier batch are reused and cleared.
+/// let mut chunks = vec![b"old".to_vec(), b"older".to_vec()];
+/// let used = format_batch_into(&batch, &outcomes, b',', false, &mut chunks);
+/// assert_eq!(used, 1);
+/// assert_eq!(chunks[..used], format_batch(&batch, &outcomes, b',', false)[..]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn format_batch_into(
     batch: &Batch,
     outcomes: &[GroupOutcome],

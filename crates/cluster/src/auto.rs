@@ -3,9 +3,31 @@
 use crate::{ClusterError, EPS_MAX, EPS_MIN};
 
 /// Maximum number of `(index, k-distance)` pairs kept in [`AutoEps::curve`].
+///
+/// ```
+/// use magfix_cluster::{auto_eps, AUTO_EPS_CURVE_POINTS};
+/// // 2000 points on a line: the plotted curve is thinned, both ends kept.
+/// let pts: Vec<[f64; 2]> = (0..2000).map(|i| [i as f64, 0.0]).collect();
+/// let a = auto_eps(&pts, 4)?;
+/// assert!(a.curve.len() <= AUTO_EPS_CURVE_POINTS);
+/// assert_eq!(a.curve.first().map(|p| p.0), Some(0));
+/// assert_eq!(a.curve.last().map(|p| p.0), Some(1999));
+/// # Ok::<(), magfix_cluster::ClusterError>(())
+/// ```
 pub const AUTO_EPS_CURVE_POINTS: usize = 512;
 
 /// Rule turning the sorted k-distance curve (k = `min_samples`) into eps.
+///
+/// ```
+/// use magfix_cluster::{auto_eps_with_rule, EpsRule, DEFAULT_MEDIAN_FACTOR};
+/// assert_eq!(EpsRule::default(), EpsRule::MedianMultiple(DEFAULT_MEDIAN_FACTOR));
+/// let pts: Vec<[f64; 2]> = (0..30).map(|i| [i as f64, 0.0]).collect();
+/// let a = auto_eps_with_rule(&pts, 3, EpsRule::MedianMultiple(3.0))?;
+/// assert_eq!(a.eps, 3.0 * a.median);
+/// // A non-positive factor is rejected.
+/// assert!(auto_eps_with_rule(&pts, 3, EpsRule::MedianMultiple(0.0)).is_err());
+/// # Ok::<(), magfix_cluster::ClusterError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum EpsRule {
     /// `eps = factor × median k-distance`. The default, with
@@ -20,9 +42,31 @@ pub enum EpsRule {
 }
 
 /// Multiplier of the default rule `eps = 4 × median k-distance`.
+///
+/// ```
+/// use magfix_cluster::{auto_eps, DEFAULT_MEDIAN_FACTOR};
+/// // Evenly spaced points 2 nT apart: every 2-distance (itself included, i.e.
+/// // the nearest other point) is 2 nT.
+/// let pts: Vec<[f64; 1]> = (0..40).map(|i| [2.0 * i as f64]).collect();
+/// let a = auto_eps(&pts, 2)?;
+/// assert_eq!(a.median, 2.0);
+/// assert_eq!(a.eps, DEFAULT_MEDIAN_FACTOR * a.median);
+/// # Ok::<(), magfix_cluster::ClusterError>(())
+/// ```
 pub const DEFAULT_MEDIAN_FACTOR: f64 = 4.0;
 
 /// The knee is searched among k-distances `<= KNEE_CAP_FACTOR × median`.
+///
+/// ```
+/// use magfix_cluster::{auto_eps_with_rule, EpsRule, KNEE_CAP_FACTOR};
+/// // A dense line plus one glitch 10^6 nT away: the cap keeps the knee on the line.
+/// let mut pts: Vec<[f64; 2]> = (0..100).map(|i| [i as f64, 0.0]).collect();
+/// pts.push([1.0e6, 0.0]);
+/// let a = auto_eps_with_rule(&pts, 4, EpsRule::Knee)?;
+/// assert!(a.knee_value <= KNEE_CAP_FACTOR * a.median);
+/// assert!(a.eps < 100.0);
+/// # Ok::<(), magfix_cluster::ClusterError>(())
+/// ```
 pub const KNEE_CAP_FACTOR: f64 = 20.0;
 
 impl Default for EpsRule {
@@ -32,6 +76,20 @@ impl Default for EpsRule {
 }
 
 /// Result of [`auto_eps`]: the chosen eps and what it was derived from.
+///
+/// ```
+/// use magfix_cluster::{auto_eps, EPS_MIN};
+/// let pts: Vec<[f64; 2]> = (0..20).map(|i| [i as f64, 0.0]).collect();
+/// let a = auto_eps(&pts, 5)?;
+/// assert_eq!((a.k, a.n_queries), (5, 20));
+/// assert!(!a.degenerate && a.eps > a.median);
+/// assert_eq!(a.curve.len(), 20); // short curves are kept whole
+/// // All points identical: every k-distance is 0.
+/// let d = auto_eps(&[[7.0, 7.0]; 6], 3)?;
+/// assert!(d.degenerate);
+/// assert_eq!(d.eps, EPS_MIN);
+/// # Ok::<(), magfix_cluster::ClusterError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct AutoEps {
     /// The chosen eps (always valid for [`crate::Dbscan::new`]).

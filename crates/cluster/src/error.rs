@@ -4,6 +4,16 @@ use thiserror::Error;
 
 /// Everything that can go wrong in this crate. No function here panics on
 /// input-derived data; each rejected input maps to one of these variants.
+///
+/// ```
+/// use magfix_cluster::{ClusterError, Dbscan};
+/// assert_eq!(Dbscan::new(5.0, 0), Err(ClusterError::InvalidMinSamples));
+/// let d = Dbscan::new(5.0, 2)?;
+/// let err = d.fit(&[[0.0, 0.0], [1.0, f64::NAN]]).unwrap_err();
+/// assert!(matches!(err, ClusterError::NonFinite { index: 1, axis: 1, .. }));
+/// assert!(err.to_string().contains("point 1"));
+/// # Ok::<(), ClusterError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ClusterError {
     /// `eps` is not finite, not positive, or outside the supported range

@@ -80,11 +80,31 @@ pub use auto::{
 pub use error::ClusterError;
 
 /// Smallest accepted `eps` (`eps²` must be a normal `f64`).
+///
+/// ```
+/// use magfix_cluster::{Dbscan, EPS_MIN};
+/// assert!(Dbscan::new(EPS_MIN, 1).is_ok());
+/// assert!(Dbscan::new(EPS_MIN / 2.0, 1).is_err());
+/// ```
 pub const EPS_MIN: f64 = 1e-150;
 /// Largest accepted `eps` (`eps²` must be finite).
+///
+/// ```
+/// use magfix_cluster::{Dbscan, EPS_MAX};
+/// assert!(Dbscan::new(EPS_MAX, 1).is_ok());
+/// assert!(Dbscan::new(EPS_MAX * 2.0, 1).is_err());
+/// assert!(Dbscan::new(f64::INFINITY, 1).is_err());
+/// ```
 pub const EPS_MAX: f64 = 1e150;
 
 /// Largest number of points accepted (labels are `i32`, internal indices `u32`).
+///
+/// ```
+/// use magfix_cluster::MAX_POINTS;
+/// // Every accepted point index fits in an `i32` label.
+/// assert!(i32::try_from(MAX_POINTS - 1).is_ok());
+/// assert!(i32::try_from(MAX_POINTS + 1).is_err());
+/// ```
 pub const MAX_POINTS: usize = i32::MAX as usize;
 
 /// DBSCAN parameters, validated by [`Dbscan::new`].
@@ -107,6 +127,16 @@ pub struct Dbscan {
 }
 
 /// Result of [`Dbscan::fit`], indexed like the input points.
+///
+/// ```
+/// use magfix_cluster::Dbscan;
+/// // One core point (1.0) whose two neighbours are border points, and noise.
+/// let c = Dbscan::new(1.5, 3)?.fit(&[[0.0], [1.0], [2.5], [9.0]])?;
+/// assert_eq!(c.labels, vec![0, 0, 0, -1]);
+/// assert_eq!(c.core, vec![false, true, false, false]);
+/// assert_eq!(c.n_clusters, 1);
+/// # Ok::<(), magfix_cluster::ClusterError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Clustering {
     /// Cluster id `0..n_clusters` per point, `-1` for noise.

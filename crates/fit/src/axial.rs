@@ -82,6 +82,29 @@ use argmin::solver::brent::BrentOpt;
 use magfix_core::{Reference, Sample};
 
 /// The reference the components are compared with.
+///
+/// ```
+/// use magfix_core::{forward, Reference, TrueAttitude, Vector3};
+/// use magfix_fit::axial::{fit_axial, AxialOptions, FieldReference};
+/// let r = Reference::new(50_000.0, 60.0)?;
+/// // Varied inclination and azimuth: self-reference can see ΔBz.
+/// let samples: Vec<_> = (0..24)
+///     .map(|k| {
+///         let att = TrueAttitude { inc_deg: 20.0 + 3.0 * k as f64, azi_deg: 15.0 * k as f64, gtf_deg: 40.0 * k as f64 };
+///         let mut s = forward(&att, &r, 1.0);
+///         s.b.z += 600.0;
+///         s
+///     })
+///     .collect();
+/// let ext = fit_axial(&samples, None, None, &FieldReference::External(r), &AxialOptions::default())?;
+/// let own = fit_axial(&samples, None, None, &FieldReference::SelfMean, &AxialOptions::default())?;
+/// // Noise-free data: both references find the offset (1e-2 nT: solver tolerance).
+/// assert!((ext.delta_bz_nt - 600.0).abs() < 1e-2 && (own.delta_bz_nt - 600.0).abs() < 1e-2);
+/// assert!(own.self_referenced && !ext.self_referenced);
+/// // The external reference is reported as given.
+/// assert!((ext.reference_bv_bh_nt.0 - r.bv_nt()).abs() < 1e-9);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub enum FieldReference {
     /// An external reference (geomagnetic model or user-given F and dip).
@@ -143,6 +166,23 @@ impl Default for AxialOptions {
 }
 
 /// How the minimisation ended.
+///
+/// ```
+/// use magfix_core::{forward, Reference, TrueAttitude};
+/// use magfix_fit::axial::{fit_axial, AxialOptions, AxialTermination, FieldReference};
+/// let r = Reference::new(50_000.0, 60.0)?;
+/// let samples: Vec<_> = (0..36)
+///     .map(|k| {
+///         let mut s = forward(&TrueAttitude { inc_deg: 40.0, azi_deg: 30.0, gtf_deg: 10.0 * k as f64 }, &r, 1.0);
+///         s.b.z -= 300.0;
+///         s
+///     })
+///     .collect();
+/// let fit = fit_axial(&samples, None, None, &FieldReference::External(r), &AxialOptions::default())?;
+/// assert_ne!(fit.termination, AxialTermination::MaxIterations);
+/// assert!((fit.delta_bz_nt + 300.0).abs() < 1e-3);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum AxialTermination {
     /// Brent converged and the Newton polish met the tolerance.
@@ -155,6 +195,26 @@ pub enum AxialTermination {
 }
 
 /// Result of [`fit_axial`].
+///
+/// ```
+/// use magfix_core::{forward, Reference, TrueAttitude};
+/// use magfix_fit::axial::{fit_axial, AxialOptions, FieldReference};
+/// let r = Reference::new(50_000.0, 60.0)?;
+/// let samples: Vec<_> = (0..36)
+///     .map(|k| {
+///         let mut s = forward(&TrueAttitude { inc_deg: 40.0, azi_deg: 30.0, gtf_deg: 10.0 * k as f64 }, &r, 1.0);
+///         s.b.z += 500.0;
+///         s
+///     })
+///     .collect();
+/// let fit = fit_axial(&samples, None, None, &FieldReference::External(r), &AxialOptions::default())?;
+/// assert_eq!(fit.n, 36);
+/// // The offset explains the whole spread of noise-free data.
+/// assert!(fit.v_before > 1e4 && fit.v_after < 1e-3);
+/// assert!(fit.observable && fit.conditioning > 0.5);
+/// assert_eq!(fit.curve.len(), AxialOptions::default().curve_points);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct AxialFit {
     /// ΔBz at the minimum of V, nT (subtract it from Bz).

@@ -65,6 +65,18 @@ use std::fmt;
 /// points determine it exactly with nothing left to judge it by; the 6th
 /// gives the first residual degree of freedom (the RMS residual and the
 /// centre uncertainty use `n − 5`).
+///
+/// ```
+/// use magfix_fit::{ellipse::{fit_ellipse, EllipseRejection, MIN_ELLIPSE_POINTS}, FitError};
+/// let circle = |n: usize| -> Vec<[f64; 2]> {
+///     (0..n).map(|k| { let u = k as f64 * std::f64::consts::TAU / n as f64; [2e4 * u.cos(), 2e4 * u.sin()] }).collect()
+/// };
+/// assert!(fit_ellipse(&circle(MIN_ELLIPSE_POINTS)).is_ok());
+/// assert_eq!(
+///     fit_ellipse(&circle(MIN_ELLIPSE_POINTS - 1)),
+///     Err(FitError::Ellipse(EllipseRejection::TooFewPoints { n: 5, min: MIN_ELLIPSE_POINTS }))
+/// );
+/// ```
 pub const MIN_ELLIPSE_POINTS: usize = 6;
 
 /// Normalised discriminant `(4AC − B²)/(A + C)²` at or below which the conic
@@ -72,9 +84,33 @@ pub const MIN_ELLIPSE_POINTS: usize = 6;
 /// `4 a² b² / (a² + b²)²`, so 1e-9 corresponds to an axis ratio of ~60 000:
 /// the test only catches numerically degenerate solutions (the axis-ratio
 /// check catches merely implausible ones).
+///
+/// ```
+/// use magfix_fit::ellipse::{fit_ellipse, MIN_NORMALISED_DISCRIMINANT};
+/// // Axis ratio 2: 4 a² b² / (a² + b²)² = 16 / 25, far above the threshold.
+/// let pts: Vec<[f64; 2]> = (0..12)
+///     .map(|k| { let u = (k as f64 * 30.0f64).to_radians(); [2.0e4 * u.cos(), 1.0e4 * u.sin()] })
+///     .collect();
+/// let f = fit_ellipse(&pts)?;
+/// assert!((f.normalised_discriminant - 0.64).abs() < 1e-9);
+/// assert!(f.normalised_discriminant > MIN_NORMALISED_DISCRIMINANT);
+/// # Ok::<(), magfix_fit::FitError>(())
+/// ```
 pub const MIN_NORMALISED_DISCRIMINANT: f64 = 1e-9;
 
 /// Where the angular coverage of the points was measured.
+///
+/// ```
+/// use magfix_fit::ellipse::{fit_ellipse, GapSource};
+/// // No gravity given: coverage is measured about the fitted centre.
+/// let pts: Vec<[f64; 2]> = (0..12)
+///     .map(|k| { let u = (k as f64 * 30.0f64).to_radians(); [800.0 + 2.0e4 * u.cos(), 2.0e4 * u.sin()] })
+///     .collect();
+/// let f = fit_ellipse(&pts)?;
+/// assert_eq!(f.gap_source, GapSource::Centre);
+/// assert!((f.largest_gap_deg - 30.0).abs() < 1e-6);
+/// # Ok::<(), magfix_fit::FitError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum GapSource {
     /// Gravity toolface of the samples (`atan2(−Gx, −Gy)`).
@@ -883,6 +919,21 @@ pub fn fit_ellipse_samples(
 }
 
 /// Which circle radius [`RadialCorrection`] maps the ellipse to.
+///
+/// ```
+/// use magfix_fit::ellipse::{fit_ellipse, RadialCorrection, RadialTarget};
+/// let pts: Vec<[f64; 2]> = (0..12)
+///     .map(|k| { let u = (k as f64 * 30.0f64).to_radians(); [2.0e4 * u.cos(), 1.0e4 * u.sin()] })
+///     .collect();
+/// let f = fit_ellipse(&pts)?;
+/// // Same-area circle: radius √(a b).
+/// let g = RadialCorrection::from_ellipse(&f, RadialTarget::GeometricMean)?;
+/// assert!((g.radius_nt - (2.0e4f64 * 1.0e4).sqrt()).abs() < 1e-6);
+/// let r = RadialCorrection::from_ellipse(&f, RadialTarget::Radius(1.5e4))?;
+/// assert_eq!(r.radius_nt, 1.5e4);
+/// assert!(RadialCorrection::from_ellipse(&f, RadialTarget::Radius(-1.0)).is_err());
+/// # Ok::<(), magfix_fit::FitError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum RadialTarget {
     /// `√(a b)`: the circle of the same area, so the map has determinant 1

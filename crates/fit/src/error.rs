@@ -4,6 +4,16 @@ use thiserror::Error;
 
 /// Errors of magfix-fit. Every variant names what was wrong with the input
 /// (or which quantity became non-finite), so a caller can report it.
+///
+/// ```
+/// use magfix_fit::{ellipse::{fit_ellipse, EllipseRejection}, FitError};
+/// let e = fit_ellipse(&[[0.0, 0.0]; 3]).unwrap_err();
+/// assert_eq!(e, FitError::Ellipse(EllipseRejection::TooFewPoints { n: 3, min: 6 }));
+/// assert_eq!(e.to_string(), "ellipse fit rejected: too few points for an ellipse: 3 < 6");
+/// let mut pts: Vec<[f64; 2]> = (0..8).map(|k| { let u = k as f64 * 0.785; [2e4 * u.cos(), 2e4 * u.sin()] }).collect();
+/// pts[2][1] = f64::NAN;
+/// assert!(matches!(fit_ellipse(&pts), Err(FitError::NonFinite { .. })));
+/// ```
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum FitError {

@@ -102,6 +102,29 @@ use magfix_core::{Interference, Matrix3, Reference, Sample, Vector3};
 use nalgebra::{DMatrix, DVector, Matrix2, SMatrix};
 
 /// Names of the six fitted parameters, in order.
+///
+/// ```
+/// use magfix_core::{forward, Interference, Matrix3, Reference, TrueAttitude, Vector3};
+/// use magfix_fit::joint::{fit_joint, JointOptions, PARAM_NAMES};
+/// let r = Reference::new(50_000.0, 60.0)?;
+/// let interf = Interference::new(Vector3::new(300.0, 0.0, 900.0), Matrix3::identity());
+/// let samples: Vec<_> = (0..36)
+///     .map(|k| {
+///         let mut x = forward(&TrueAttitude { inc_deg: 50.0, azi_deg: 30.0, gtf_deg: 10.0 * k as f64 }, &r, 1.0);
+///         x.b = interf.apply(&x.b);
+///         x
+///     })
+///     .collect();
+/// let fit = fit_joint(&samples, None, &r, &JointOptions::default())?;
+/// assert_eq!(PARAM_NAMES[2], "bz_nt");
+/// // The correlation matrix and the weakest combination follow this order.
+/// for (i, name) in PARAM_NAMES.iter().enumerate() {
+///     assert!((fit.correlation[(i, i)] - 1.0).abs() < 1e-9, "{name}");
+/// }
+/// let w: f64 = fit.weakest_combination.iter().map(|x| x * x).sum();
+/// assert!((w - 1.0).abs() < 1e-9);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub const PARAM_NAMES: [&str; 6] = ["bx_nt", "by_nt", "bz_nt", "c_xx", "c_xy", "c_yy"];
 
 /// Options of [`fit_joint`].
@@ -204,6 +227,28 @@ impl JointInit {
 }
 
 /// Result of [`fit_joint`].
+///
+/// ```
+/// use magfix_core::{forward, Interference, Matrix3, Reference, TrueAttitude, Vector3};
+/// use magfix_fit::joint::{fit_joint, JointOptions};
+/// let r = Reference::new(50_000.0, 60.0)?;
+/// let s = Matrix3::new(1.02, 0.01, 0.0, 0.01, 0.99, 0.0, 0.0, 0.0, 1.0);
+/// let interf = Interference::new(Vector3::new(-200.0, 150.0, 700.0), s);
+/// let samples: Vec<_> = (0..36)
+///     .map(|k| {
+///         let mut x = forward(&TrueAttitude { inc_deg: 50.0, azi_deg: 30.0, gtf_deg: 10.0 * k as f64 }, &r, 1.0);
+///         x.b = interf.apply(&x.b);
+///         x
+///     })
+///     .collect();
+/// let fit = fit_joint(&samples, None, &r, &JointOptions::default())?;
+/// assert_eq!(fit.n, 36);
+/// assert!(fit.termination.is_converged() && fit.ellipse.is_some());
+/// // Noise-free: the soft-iron block and the field are recovered.
+/// assert!((fit.soft_xy[(0, 0)] - 1.02).abs() < 1e-6 && (fit.soft_xy[(0, 1)] - 0.01).abs() < 1e-6);
+/// assert!(fit.v_after < 1e-6 * fit.v_before && fit.rms_b_total_nt < 1e-3);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointFit {
     /// Hard iron `b`, nT.

@@ -40,6 +40,35 @@ use crate::FitError;
 use nalgebra::{DMatrix, DVector};
 
 /// A nonlinear least-squares problem `min ½ Σ rᵢ(p)²`.
+///
+/// ```
+/// use magfix_fit::{lm::LeastSquaresProblem, FitError};
+/// use nalgebra::{DMatrix, DVector};
+///
+/// /// Straight line `y = a + b x` through four points.
+/// struct Line;
+/// const X: [f64; 4] = [0.0, 1.0, 2.0, 3.0];
+/// // 1 + 2x plus a perturbation orthogonal to both 1 and x.
+/// const Y: [f64; 4] = [1.1, 2.9, 4.9, 7.1];
+/// impl LeastSquaresProblem for Line {
+///     fn n_params(&self) -> usize { 2 }
+///     fn n_residuals(&self) -> usize { 4 }
+///     fn eval(&self, p: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>) -> Result<(), FitError> {
+///         for i in 0..4 {
+///             r[i] = p[0] + p[1] * X[i] - Y[i];
+///             j[(i, 0)] = 1.0;
+///             j[(i, 1)] = X[i];
+///         }
+///         Ok(())
+///     }
+/// }
+/// // At the least-squares solution (1, 2) the gradient Jᵀr vanishes.
+/// let (mut jtj, mut jtr) = (DMatrix::zeros(2, 2), DVector::zeros(2));
+/// let ss = Line.normal_equations(&DVector::from_vec(vec![1.0, 2.0]), &mut jtj, &mut jtr)?;
+/// assert!((ss - 0.04).abs() < 1e-12 && jtr.norm() < 1e-12);
+/// assert_eq!(jtj[(1, 1)], 14.0); // Σ x²
+/// # Ok::<(), FitError>(())
+/// ```
 pub trait LeastSquaresProblem {
     /// Number of parameters `n`.
     fn n_params(&self) -> usize;
@@ -132,6 +161,29 @@ impl Default for LmOptions {
 }
 
 /// Which convergence test was met.
+///
+/// ```
+/// use magfix_fit::lm::{solve, Criterion, LeastSquaresProblem, LmOptions, Termination};
+/// # use magfix_fit::FitError;
+/// # use nalgebra::{DMatrix, DVector};
+/// /// r = p − 3: the residual can be driven to zero.
+/// struct Shift;
+/// impl LeastSquaresProblem for Shift {
+///     fn n_params(&self) -> usize { 1 }
+///     fn n_residuals(&self) -> usize { 1 }
+///     fn eval(&self, p: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>) -> Result<(), FitError> {
+///         r[0] = p[0] - 3.0;
+///         j[(0, 0)] = 1.0;
+///         Ok(())
+///     }
+/// }
+/// let rep = solve(&Shift, DVector::from_vec(vec![0.0]), &LmOptions::default())?;
+/// // On this linear problem the relative step test (`xtol`) is the one met
+/// // (the solver is deterministic: same input, same bits).
+/// assert_eq!(rep.termination, Termination::Converged { criterion: Criterion::Step });
+/// assert!((rep.params[0] - 3.0).abs() < 1e-9);
+/// # Ok::<(), FitError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Criterion {
@@ -147,6 +199,31 @@ pub enum Criterion {
 
 /// Why [`solve`] stopped. A value, not an error: the caller decides whether a
 /// non-converged result is usable.
+///
+/// ```
+/// use magfix_fit::lm::{solve, LeastSquaresProblem, LmOptions, Termination};
+/// # use magfix_fit::FitError;
+/// # use nalgebra::{DMatrix, DVector};
+/// /// r = (10 (y − x²), 1 − x): Rosenbrock, which needs many iterations from (−1.2, 1).
+/// struct Rosenbrock;
+/// impl LeastSquaresProblem for Rosenbrock {
+///     fn n_params(&self) -> usize { 2 }
+///     fn n_residuals(&self) -> usize { 2 }
+///     fn eval(&self, p: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>) -> Result<(), FitError> {
+///         r[0] = 10.0 * (p[1] - p[0] * p[0]);
+///         r[1] = 1.0 - p[0];
+///         j[(0, 0)] = -20.0 * p[0]; j[(0, 1)] = 10.0;
+///         j[(1, 0)] = -1.0;         j[(1, 1)] = 0.0;
+///         Ok(())
+///     }
+/// }
+/// let start = DVector::from_vec(vec![-1.2, 1.0]);
+/// let short = solve(&Rosenbrock, start.clone(), &LmOptions { max_iterations: 2, ..LmOptions::default() })?;
+/// assert_eq!(short.termination, Termination::MaxIterations);
+/// assert!(!short.termination.is_converged());
+/// assert!(solve(&Rosenbrock, start, &LmOptions::default())?.termination.is_converged());
+/// # Ok::<(), FitError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Termination {
@@ -175,6 +252,34 @@ impl Termination {
 }
 
 /// Result of [`solve`].
+///
+/// ```
+/// use magfix_fit::lm::{solve, LeastSquaresProblem, LmOptions};
+/// # use magfix_fit::FitError;
+/// # use nalgebra::{DMatrix, DVector};
+/// # struct Line;
+/// # const X: [f64; 4] = [0.0, 1.0, 2.0, 3.0];
+/// # const Y: [f64; 4] = [1.1, 2.9, 4.9, 7.1];
+/// # impl LeastSquaresProblem for Line {
+/// #     fn n_params(&self) -> usize { 2 }
+/// #     fn n_residuals(&self) -> usize { 4 }
+/// #     fn eval(&self, p: &DVector<f64>, r: &mut DVector<f64>, j: &mut DMatrix<f64>) -> Result<(), FitError> {
+/// #         for i in 0..4 { r[i] = p[0] + p[1] * X[i] - Y[i]; j[(i, 0)] = 1.0; j[(i, 1)] = X[i]; }
+/// #         Ok(())
+/// #     }
+/// # }
+/// // Line fit y = a + b x to four points whose least-squares line is 1 + 2x
+/// // with Σ r² = 0.04.
+/// let rep = solve(&Line, DVector::from_vec(vec![0.0, 0.0]), &LmOptions::default())?;
+/// assert!((rep.params[0] - 1.0).abs() < 1e-8 && (rep.params[1] - 2.0).abs() < 1e-8);
+/// assert!((rep.cost - 0.02).abs() < 1e-10); // ½ Σ r²
+/// assert_eq!(rep.n_residuals, 4);
+/// // Covariance of the slope: s² (JᵀJ)⁻¹ with s² = 0.04 / (4 − 2), (JᵀJ)⁻¹₁₁ = 0.2.
+/// let cov = rep.covariance.as_ref().map(|c| c[(1, 1)]);
+/// let var_b = rep.residual_variance().zip(cov).map(|(s2, c)| s2 * c);
+/// assert!(var_b.is_some_and(|v| (v - 0.004).abs() < 1e-9));
+/// # Ok::<(), FitError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct LmReport {
     /// Parameters at the end.

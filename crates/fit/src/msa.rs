@@ -246,10 +246,38 @@ impl MsaTerms {
 }
 
 /// Names of the six bias and scale terms, in parameter order.
+///
+/// ```
+/// use magfix_fit::msa::{MsaTerms, TERM_NAMES};
+/// // The first `n_terms` names are the terms of a model without cross-coupling.
+/// assert_eq!(&TERM_NAMES[..MsaTerms::Biases.n_terms()], &["bx", "by", "bz"]);
+/// assert_eq!(TERM_NAMES.len(), MsaTerms::BiasesAndScales.n_terms());
+/// ```
 pub const TERM_NAMES: [&str; 6] = ["bx", "by", "bz", "sx", "sy", "sz"];
 
 /// Names of all seven model terms, in parameter order: [`TERM_NAMES`] then
 /// the x–y cross-coupling `sxy`.
+///
+/// ```
+/// # use magfix_core::{forward, Interference, Matrix3, Reference, TrueAttitude, Vector3};
+/// # use magfix_fit::msa::{msa, MsaOptions, Station};
+/// # let r = Reference::new(48_000.0, 60.0)?;
+/// # let interf = Interference::new(Vector3::new(150.0, -80.0, 400.0), Matrix3::identity());
+/// # // 24 stations: varied inclination, azimuth and toolface; biased readings.
+/// # let stations: Vec<Station> = (0..24)
+/// #     .map(|i| {
+/// #         let att = TrueAttitude { inc_deg: 20.0 + 2.5 * i as f64, azi_deg: 15.0 * i as f64, gtf_deg: 47.0 * i as f64 };
+/// #         let s = forward(&att, &r, 1.0);
+/// #         Station::new(s.g, interf.apply(&s.b))
+/// #     })
+/// #     .collect();
+/// # let rep = msa(&stations, &r, &MsaOptions::default())?;
+/// use magfix_fit::msa::ALL_TERM_NAMES;
+/// assert_eq!(ALL_TERM_NAMES[6], "sxy");
+/// // The default model solves the three biases, named as here.
+/// assert_eq!(rep.solved, &ALL_TERM_NAMES[..3]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub const ALL_TERM_NAMES: [&str; NP] = ["bx", "by", "bz", "sx", "sy", "sz", "sxy"];
 
 /// Number of parameters of the largest model.
@@ -519,6 +547,27 @@ impl Default for MsaOptions {
 }
 
 /// Whether a term could be estimated from the data.
+///
+/// ```
+/// # use magfix_core::{forward, Interference, Matrix3, Reference, TrueAttitude, Vector3};
+/// # use magfix_fit::msa::{msa, MsaOptions, Station};
+/// # let r = Reference::new(48_000.0, 60.0)?;
+/// # let interf = Interference::new(Vector3::new(150.0, -80.0, 400.0), Matrix3::identity());
+/// # // 24 stations: varied inclination, azimuth and toolface; biased readings.
+/// # let stations: Vec<Station> = (0..24)
+/// #     .map(|i| {
+/// #         let att = TrueAttitude { inc_deg: 20.0 + 2.5 * i as f64, azi_deg: 15.0 * i as f64, gtf_deg: 47.0 * i as f64 };
+/// #         let s = forward(&att, &r, 1.0);
+/// #         Station::new(s.g, interf.apply(&s.b))
+/// #     })
+/// #     .collect();
+/// # let rep = msa(&stations, &r, &MsaOptions::default())?;
+/// use magfix_fit::msa::Estimability;
+/// // Varied attitudes determine all three biases.
+/// assert!(rep.bias.iter().all(|e| e.estimable == Estimability::Yes));
+/// assert!(rep.all_estimable());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Estimability {
     /// Estimated and well conditioned.
@@ -538,6 +587,29 @@ pub enum Estimability {
 }
 
 /// One estimated term.
+///
+/// ```
+/// # use magfix_core::{forward, Interference, Matrix3, Reference, TrueAttitude, Vector3};
+/// # use magfix_fit::msa::{msa, MsaOptions, Station};
+/// # let r = Reference::new(48_000.0, 60.0)?;
+/// # let interf = Interference::new(Vector3::new(150.0, -80.0, 400.0), Matrix3::identity());
+/// # // 24 stations: varied inclination, azimuth and toolface; biased readings.
+/// # let stations: Vec<Station> = (0..24)
+/// #     .map(|i| {
+/// #         let att = TrueAttitude { inc_deg: 20.0 + 2.5 * i as f64, azi_deg: 15.0 * i as f64, gtf_deg: 47.0 * i as f64 };
+/// #         let s = forward(&att, &r, 1.0);
+/// #         Station::new(s.g, interf.apply(&s.b))
+/// #     })
+/// #     .collect();
+/// # let rep = msa(&stations, &r, &MsaOptions::default())?;
+/// // Noise-free data: each bias is recovered (1e-3 nT covers the solver's
+/// // convergence tolerance).
+/// for (e, truth) in rep.bias.iter().zip([150.0, -80.0, 400.0]) {
+///     assert!((e.value - truth).abs() < 1e-3);
+///     assert!(e.sigma.is_some_and(|s| s.is_finite() && s >= 0.0));
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Estimate {
     /// Value (nT for biases, dimensionless for scales).
@@ -550,6 +622,27 @@ pub struct Estimate {
 }
 
 /// Residuals of one station against the reference.
+///
+/// ```
+/// # use magfix_core::{forward, Interference, Matrix3, Reference, TrueAttitude, Vector3};
+/// # use magfix_fit::msa::{msa, MsaOptions, Station};
+/// # let r = Reference::new(48_000.0, 60.0)?;
+/// # let interf = Interference::new(Vector3::new(150.0, -80.0, 400.0), Matrix3::identity());
+/// # // 24 stations: varied inclination, azimuth and toolface; biased readings.
+/// # let stations: Vec<Station> = (0..24)
+/// #     .map(|i| {
+/// #         let att = TrueAttitude { inc_deg: 20.0 + 2.5 * i as f64, azi_deg: 15.0 * i as f64, gtf_deg: 47.0 * i as f64 };
+/// #         let s = forward(&att, &r, 1.0);
+/// #         Station::new(s.g, interf.apply(&s.b))
+/// #     })
+/// #     .collect();
+/// # let rep = msa(&stations, &r, &MsaOptions::default())?;
+/// // The biases disturb |B| before the correction; after it the residual is gone.
+/// let st = &rep.stations[5];
+/// assert!(st.before.db_total_nt.abs() > 10.0);
+/// assert!(st.after.db_total_nt.abs() < 1e-3 && st.after.ddip_deg.abs() < 1e-6);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FieldResidual {
     /// Bv − Bv_ref, nT.
@@ -563,6 +656,29 @@ pub struct FieldResidual {
 }
 
 /// Per-station outcome of [`msa`].
+///
+/// ```
+/// # use magfix_core::{forward, Interference, Matrix3, Reference, TrueAttitude, Vector3};
+/// # use magfix_fit::msa::{msa, MsaOptions, Station};
+/// # let r = Reference::new(48_000.0, 60.0)?;
+/// # let interf = Interference::new(Vector3::new(150.0, -80.0, 400.0), Matrix3::identity());
+/// # // 24 stations: varied inclination, azimuth and toolface; biased readings.
+/// # let stations: Vec<Station> = (0..24)
+/// #     .map(|i| {
+/// #         let att = TrueAttitude { inc_deg: 20.0 + 2.5 * i as f64, azi_deg: 15.0 * i as f64, gtf_deg: 47.0 * i as f64 };
+/// #         let s = forward(&att, &r, 1.0);
+/// #         Station::new(s.g, interf.apply(&s.b))
+/// #     })
+/// #     .collect();
+/// # let rep = msa(&stations, &r, &MsaOptions::default())?;
+/// assert_eq!(rep.stations.len(), 24);
+/// let st = &rep.stations[4];
+/// assert_eq!((st.n_samples, st.excluded.as_deref()), (1, None));
+/// assert!((st.inc_deg - 30.0).abs() < 1e-9);
+/// // The corrected azimuth is the true one (60°).
+/// assert!(st.azi_deg.is_some_and(|a| (a - 60.0).abs() < 1e-4));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct StationResult {
     /// Station id of the input.
@@ -591,6 +707,31 @@ pub struct StationResult {
 }
 
 /// Result of [`msa`].
+///
+/// ```
+/// # use magfix_core::{forward, Interference, Matrix3, Reference, TrueAttitude, Vector3};
+/// # use magfix_fit::msa::{msa, MsaOptions, Station};
+/// # let r = Reference::new(48_000.0, 60.0)?;
+/// # let interf = Interference::new(Vector3::new(150.0, -80.0, 400.0), Matrix3::identity());
+/// # // 24 stations: varied inclination, azimuth and toolface; biased readings.
+/// # let stations: Vec<Station> = (0..24)
+/// #     .map(|i| {
+/// #         let att = TrueAttitude { inc_deg: 20.0 + 2.5 * i as f64, azi_deg: 15.0 * i as f64, gtf_deg: 47.0 * i as f64 };
+/// #         let s = forward(&att, &r, 1.0);
+/// #         Station::new(s.g, interf.apply(&s.b))
+/// #     })
+/// #     .collect();
+/// # let rep = msa(&stations, &r, &MsaOptions::default())?;
+/// use magfix_fit::msa::MsaTerms;
+/// assert_eq!(rep.terms, MsaTerms::Biases);
+/// assert!(rep.scale.is_none() && rep.cross.is_none());
+/// assert_eq!(rep.n_used, 24);
+/// assert!(rep.rounds_converged && rep.termination.is_converged());
+/// // The correction removes the fitted bias (1e-3 nT: solver tolerance).
+/// let b = rep.correct(&interf.apply(&Vector3::new(1.0e4, 2.0e4, 3.0e4)));
+/// assert!((b - Vector3::new(1.0e4, 2.0e4, 3.0e4)).norm() < 1e-3);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct MsaReport {
     /// Terms of the model.

@@ -201,6 +201,30 @@ pub fn chi_threshold(alpha: f64, dof: u32) -> f64 {
 }
 
 /// Why a sample was rejected.
+///
+/// ```
+/// # use magfix_core::{forward, Reference, TrueAttitude};
+/// # use magfix_fit::{ellipse::EllipseChecks, robust::{robust_ellipse, RobustOptions}};
+/// # let r = Reference::new(50_000.0, 60.0)?;
+/// # // 120 samples 3° apart with ±15 nT deterministic "noise", a 6-sample burst at 30..36.
+/// # let mut s: Vec<_> = (0..120)
+/// #     .map(|k| {
+/// #         let mut x = forward(&TrueAttitude { inc_deg: 45.0, azi_deg: 30.0, gtf_deg: 3.0 * k as f64 }, &r, 1.0);
+/// #         x.b.x += 15.0 * (k as f64 * 1.7).sin();
+/// #         x
+/// #     })
+/// #     .collect();
+/// # for x in &mut s[30..36] { x.b.y += 400.0; }
+/// use magfix_fit::robust::RejectReason;
+/// s[80].b.z = f64::NAN;
+/// let rep = robust_ellipse(&s, None, &EllipseChecks::default(), &RobustOptions::default())?;
+/// let reason = |i: usize| rep.rejected.iter().find(|x| x.index == i).map(|x| x.reason);
+/// assert_eq!(reason(80), Some(RejectReason::NonFinite));
+/// // The burst is ~400 nT off the ellipse, many robust sigmas.
+/// assert!(matches!(reason(32), Some(RejectReason::EllipseResidual { residual_nt, sigma_nt })
+///     if residual_nt.abs() > 10.0 * sigma_nt));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub enum RejectReason {
     /// A sensor value is NaN or infinite (never used).
@@ -227,6 +251,26 @@ pub enum RejectReason {
 }
 
 /// One rejected sample.
+///
+/// ```
+/// # use magfix_core::{forward, Reference, TrueAttitude};
+/// # use magfix_fit::{ellipse::EllipseChecks, robust::{robust_ellipse, RobustOptions}};
+/// # let r = Reference::new(50_000.0, 60.0)?;
+/// # // 120 samples 3° apart with ±15 nT deterministic "noise", a 6-sample burst at 30..36.
+/// # let mut s: Vec<_> = (0..120)
+/// #     .map(|k| {
+/// #         let mut x = forward(&TrueAttitude { inc_deg: 45.0, azi_deg: 30.0, gtf_deg: 3.0 * k as f64 }, &r, 1.0);
+/// #         x.b.x += 15.0 * (k as f64 * 1.7).sin();
+/// #         x
+/// #     })
+/// #     .collect();
+/// # for x in &mut s[30..36] { x.b.y += 400.0; }
+/// let rep = robust_ellipse(&s, None, &EllipseChecks::default(), &RobustOptions::default())?;
+/// // Exactly the burst is rejected, in index order.
+/// let idx: Vec<usize> = rep.rejected.iter().map(|x| x.index).collect();
+/// assert_eq!(idx, (30..36).collect::<Vec<_>>());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Rejected {
     /// Index into the input samples.
@@ -236,6 +280,31 @@ pub struct Rejected {
 }
 
 /// How the robust loop ended.
+///
+/// ```
+/// # use magfix_core::{forward, Reference, TrueAttitude};
+/// # use magfix_fit::{ellipse::EllipseChecks, robust::{robust_ellipse, RobustOptions}};
+/// # let r = Reference::new(50_000.0, 60.0)?;
+/// # // 120 samples 3° apart with ±15 nT deterministic "noise", a 6-sample burst at 30..36.
+/// # let mut s: Vec<_> = (0..120)
+/// #     .map(|k| {
+/// #         let mut x = forward(&TrueAttitude { inc_deg: 45.0, azi_deg: 30.0, gtf_deg: 3.0 * k as f64 }, &r, 1.0);
+/// #         x.b.x += 15.0 * (k as f64 * 1.7).sin();
+/// #         x
+/// #     })
+/// #     .collect();
+/// # for x in &mut s[30..36] { x.b.y += 400.0; }
+/// use magfix_fit::robust::RobustTermination;
+/// let rep = robust_ellipse(&s, None, &EllipseChecks::default(), &RobustOptions::default())?;
+/// assert_eq!(rep.termination, RobustTermination::Converged);
+/// // Allowing at most 1% rejections: the 6 burst samples (5%) are too many,
+/// // and the first fit is kept.
+/// let opts = RobustOptions { max_rejected_fraction: 0.01, ..RobustOptions::default() };
+/// let strict = robust_ellipse(&s, None, &EllipseChecks::default(), &opts)?;
+/// assert!(matches!(strict.termination, RobustTermination::TooManyRejected { fraction } if fraction > 0.01));
+/// assert!(strict.inliers.iter().all(|&u| u));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub enum RobustTermination {
     /// The inlier set reproduced itself.
@@ -252,6 +321,27 @@ pub enum RobustTermination {
 }
 
 /// Robust scales of the final iteration.
+///
+/// ```
+/// # use magfix_core::{forward, Reference, TrueAttitude};
+/// # use magfix_fit::{ellipse::EllipseChecks, robust::{robust_ellipse, RobustOptions}};
+/// # let r = Reference::new(50_000.0, 60.0)?;
+/// # // 120 samples 3° apart with ±15 nT deterministic "noise", a 6-sample burst at 30..36.
+/// # let mut s: Vec<_> = (0..120)
+/// #     .map(|k| {
+/// #         let mut x = forward(&TrueAttitude { inc_deg: 45.0, azi_deg: 30.0, gtf_deg: 3.0 * k as f64 }, &r, 1.0);
+/// #         x.b.x += 15.0 * (k as f64 * 1.7).sin();
+/// #         x
+/// #     })
+/// #     .collect();
+/// # for x in &mut s[30..36] { x.b.y += 400.0; }
+/// let rep = robust_ellipse(&s, None, &EllipseChecks::default(), &RobustOptions::default())?;
+/// // The ±15 nT sinusoid has an RMS of ~10.6 nT; the robust σ is of that order.
+/// assert!(rep.scale.ellipse_nt > 3.0 && rep.scale.ellipse_nt < 30.0);
+/// // Ellipse-only fit: no reference, no field scales.
+/// assert!(rep.scale.b_total_nt.is_none() && rep.scale.dip_deg.is_none());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct RobustScale {
     /// σ of the ellipse residual, nT.
@@ -263,6 +353,28 @@ pub struct RobustScale {
 }
 
 /// Result of a robust fit.
+///
+/// ```
+/// # use magfix_core::{forward, Reference, TrueAttitude};
+/// # use magfix_fit::{ellipse::EllipseChecks, robust::{robust_ellipse, RobustOptions}};
+/// # let r = Reference::new(50_000.0, 60.0)?;
+/// # // 120 samples 3° apart with ±15 nT deterministic "noise", a 6-sample burst at 30..36.
+/// # let mut s: Vec<_> = (0..120)
+/// #     .map(|k| {
+/// #         let mut x = forward(&TrueAttitude { inc_deg: 45.0, azi_deg: 30.0, gtf_deg: 3.0 * k as f64 }, &r, 1.0);
+/// #         x.b.x += 15.0 * (k as f64 * 1.7).sin();
+/// #         x
+/// #     })
+/// #     .collect();
+/// # for x in &mut s[30..36] { x.b.y += 400.0; }
+/// let rep = robust_ellipse(&s, None, &EllipseChecks::default(), &RobustOptions::default())?;
+/// assert_eq!(rep.inliers.len(), s.len());
+/// let used = rep.inliers.iter().filter(|&&u| u).count();
+/// assert_eq!(used + rep.rejected.len(), s.len());
+/// assert_eq!(rep.fit.n, used);
+/// assert!(rep.iterations >= 2); // the burst needs at least one refit
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobustReport<T> {
     /// The fit on the final inliers.

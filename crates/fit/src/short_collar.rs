@@ -114,6 +114,19 @@ impl Default for ShortCollarOptions {
 }
 
 /// Operating guidance for a station (see the module docs).
+///
+/// ```
+/// use magfix_core::{forward, Reference, TrueAttitude};
+/// use magfix_fit::short_collar::{short_collar, Guidance, ShortCollarOptions};
+/// let r = Reference::new(50_000.0, 72.0)?;
+/// // Azimuth 65°: in the 60–70° caution band, corrected but flagged.
+/// let mut s = forward(&TrueAttitude { inc_deg: 60.0, azi_deg: 65.0, gtf_deg: 0.0 }, &r, 1.0);
+/// s.b.z += 300.0;
+/// let sc = short_collar(&s, &r, &ShortCollarOptions::default())?;
+/// assert!(matches!(&sc.guidance, Guidance::Caution { reason } if reason.contains("east-west")));
+/// assert!((sc.delta_bz + 300.0).abs() < 1e-3);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Guidance {
     /// Outside the caution bands.
@@ -171,6 +184,23 @@ pub fn guidance_for_azimuth(azi_deg: f64) -> Guidance {
 }
 
 /// Result of [`short_collar`] for one station.
+///
+/// ```
+/// use magfix_core::{forward, Reference, TrueAttitude};
+/// use magfix_fit::short_collar::{short_collar, Guidance, ShortCollarOptions};
+/// let r = Reference::new(50_000.0, 72.0)?;
+/// let mut s = forward(&TrueAttitude { inc_deg: 30.0, azi_deg: 10.0, gtf_deg: 45.0 }, &r, 1.0);
+/// s.b.z -= 500.0;
+/// let sc = short_collar(&s, &r, &ShortCollarOptions::default())?;
+/// assert_eq!(sc.guidance, Guidance::Ok);
+/// // Applied and candidate change agree when not forbidden; the reference is met
+/// // (1e-6 nT: Newton converges to rounding on noise-free data).
+/// assert_eq!(sc.delta_bz, sc.candidate_delta_bz);
+/// assert!((sc.delta_bz - 500.0).abs() < 1e-6 && sc.residual_nt < 1e-6);
+/// assert!(sc.conditioning > 0.9 && sc.conditioning <= 1.0);
+/// assert!(sc.azi_deg.is_some_and(|a| (a - 10.0).abs() < 1e-6));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShortCollar {
     /// Axial reading after the correction, nT (the measured one when

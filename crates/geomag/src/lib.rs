@@ -51,9 +51,27 @@ pub(crate) const IGRF14_SHC: &str = include_str!("../data/IGRF14.shc");
 
 /// Lowest accepted height above the WGS84 ellipsoid, m (deepest wells are
 /// ~12 km below the surface; WMM itself is specified from −1 km).
+///
+/// ```
+/// use magfix_geomag::{field, GeodeticPoint, GeomagError, Model, MIN_HEIGHT_M};
+/// assert!(field(Model::Igrf14, GeodeticPoint::new(60.0, 5.0, MIN_HEIGHT_M), 2020.0).is_ok());
+/// let deeper = GeodeticPoint::new(60.0, 5.0, MIN_HEIGHT_M - 1.0);
+/// assert!(matches!(field(Model::Igrf14, deeper, 2020.0), Err(GeomagError::HeightOutOfRange(_))));
+/// ```
 pub const MIN_HEIGHT_M: f64 = -10_000.0;
 /// Highest accepted height above the WGS84 ellipsoid, m (WMM is specified to
 /// 850 km; both models remain internal-field models up to ~1000 km).
+///
+/// ```
+/// use magfix_geomag::{field, GeodeticPoint, GeomagError, Model, MAX_HEIGHT_M};
+/// let top = field(Model::Wmm2025, GeodeticPoint::new(60.0, 5.0, MAX_HEIGHT_M), 2026.0)?;
+/// let ground = field(Model::Wmm2025, GeodeticPoint::new(60.0, 5.0, 0.0), 2026.0)?;
+/// // A dipole field falls as r⁻³: ((6371 + 1000) / 6371)³ ≈ 1.6.
+/// assert!(top.total_nt < ground.total_nt / 1.4);
+/// let higher = GeodeticPoint::new(60.0, 5.0, MAX_HEIGHT_M + 1.0);
+/// assert!(matches!(field(Model::Wmm2025, higher, 2026.0), Err(GeomagError::HeightOutOfRange(_))));
+/// # Ok::<(), magfix_geomag::GeomagError>(())
+/// ```
 pub const MAX_HEIGHT_M: f64 = 1_000_000.0;
 
 /// A geomagnetic main-field model.
@@ -84,9 +102,27 @@ pub enum Model {
 
 impl Model {
     /// Both models, in a fixed order.
+    ///
+    /// ```
+    /// use magfix_geomag::Model;
+    /// assert_eq!(Model::ALL.len(), 2);
+    /// for m in Model::ALL {
+    ///     assert_eq!(m.id().parse::<Model>()?, m);
+    /// }
+    /// # Ok::<(), magfix_geomag::GeomagError>(())
+    /// ```
     pub const ALL: [Model; 2] = [Model::Wmm2025, Model::Igrf14];
 
     /// Closed interval of decimal years in which the model is defined.
+    ///
+    /// ```
+    /// use magfix_geomag::{field, GeodeticPoint, Model};
+    /// let (start, end) = Model::Igrf14.valid_range();
+    /// assert_eq!((start, end), (1900.0, 2030.0));
+    /// let p = GeodeticPoint::new(45.0, 10.0, 0.0);
+    /// assert!(field(Model::Igrf14, p, end).is_ok()); // closed interval
+    /// assert!(field(Model::Igrf14, p, end + 0.01).is_err());
+    /// ```
     #[must_use]
     pub const fn valid_range(self) -> (f64, f64) {
         match self {
@@ -96,6 +132,12 @@ impl Model {
     }
 
     /// Lower-case identifier used on the command line and in JSON.
+    ///
+    /// ```
+    /// use magfix_geomag::Model;
+    /// assert_eq!(Model::Wmm2025.id(), "wmm2025");
+    /// assert_eq!(Model::Wmm2025.id().to_uppercase(), Model::Wmm2025.to_string());
+    /// ```
     #[must_use]
     pub const fn id(self) -> &'static str {
         match self {
@@ -105,6 +147,11 @@ impl Model {
     }
 
     /// Maximum spherical-harmonic degree of the model.
+    ///
+    /// ```
+    /// use magfix_geomag::Model;
+    /// assert_eq!((Model::Wmm2025.degree(), Model::Igrf14.degree()), (12, 13));
+    /// ```
     #[must_use]
     pub const fn degree(self) -> usize {
         match self {
@@ -160,6 +207,14 @@ pub struct GeodeticPoint {
 
 impl GeodeticPoint {
     /// Builds a point (no validation here; [`field`] validates).
+    ///
+    /// ```
+    /// use magfix_geomag::{field, GeodeticPoint, GeomagError, Model};
+    /// let p = GeodeticPoint::new(91.0, 0.0, 0.0); // accepted here...
+    /// assert_eq!(p.lat_deg, 91.0);
+    /// // ...rejected by `field`.
+    /// assert_eq!(field(Model::Igrf14, p, 2020.0), Err(GeomagError::LatitudeOutOfRange(91.0)));
+    /// ```
     #[must_use]
     pub const fn new(lat_deg: f64, lon_deg: f64, height_m: f64) -> Self {
         GeodeticPoint {
@@ -176,6 +231,21 @@ impl GeodeticPoint {
 /// Declination is undefined where the horizontal field vanishes (the magnetic
 /// poles) and meaningless at the geographic poles (it then refers to the
 /// meridian of the given longitude); it is still returned as a number there.
+///
+/// ```
+/// use magfix_geomag::{field, GeodeticPoint, Model};
+/// let f = field(Model::Wmm2025, GeodeticPoint::new(58.5, 1.75, 30.0), 2026.0)?;
+/// assert_eq!((f.model, f.decimal_year), (Model::Wmm2025, 2026.0));
+/// // The derived elements follow from X, Y, Z (to rounding).
+/// assert!((f.north_nt.hypot(f.east_nt) - f.horizontal_nt).abs() < 1e-6);
+/// assert!((f.horizontal_nt.hypot(f.down_nt) - f.total_nt).abs() < 1e-6);
+/// assert!((f.down_nt.atan2(f.horizontal_nt).to_degrees() - f.dip_deg).abs() < 1e-9);
+/// assert!((f.east_nt.atan2(f.north_nt).to_degrees() - f.declination_deg).abs() < 1e-9);
+/// // North Sea: a steep (~72°) dip, field near 50 000 nT.
+/// assert!(f.dip_deg > 65.0 && f.dip_deg < 80.0);
+/// assert!(f.total_nt > 45_000.0 && f.total_nt < 55_000.0);
+/// # Ok::<(), magfix_geomag::GeomagError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FieldElements {
     /// X: northward component, nT.
@@ -199,6 +269,15 @@ pub struct FieldElements {
 }
 
 /// Errors of this crate.
+///
+/// ```
+/// use magfix_geomag::{decimal_year, field, GeodeticPoint, GeomagError, Model};
+/// let err = field(Model::Igrf14, GeodeticPoint::new(0.0, 400.0, 0.0), 2020.0).unwrap_err();
+/// assert_eq!(err, GeomagError::LongitudeOutOfRange(400.0));
+/// assert_eq!(err.to_string(), "longitude 400° is outside [-360, 360]");
+/// assert!(matches!(decimal_year(2025, 13, 1), Err(GeomagError::InvalidDate { month: 13, .. })));
+/// assert!(matches!("wmm".parse::<Model>(), Err(GeomagError::UnknownModel(_))));
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum GeomagError {

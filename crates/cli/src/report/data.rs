@@ -10,6 +10,21 @@ use std::collections::HashMap;
 /// Column names read as the true magnetic azimuth of a row, degrees (first
 /// match wins, case-insensitive). `azi_true_deg` is *not* among them: in a
 /// magfix output it is the corrected azimuth referred to true north.
+///
+/// ```
+/// use magfix_cli::report::{read_report_input, AZI_TRUTH_COLUMNS};
+/// use magfix_cli::run::InputSource;
+/// assert!(!AZI_TRUTH_COLUMNS.contains(&"azi_true_deg"));
+/// let dir = tempfile::tempdir()?;
+/// let path = dir.path().join("in.csv");
+/// // Matched case-insensitively; an empty cell is an unknown truth.
+/// std::fs::write(&path, "gx,gy,gz,bx,by,bz,True_Azi_Deg\n0,0,1,1,0,1,45\n0,0,1,1,0,1,\n")?;
+/// let input = read_report_input(&InputSource::Path(path), Default::default(), None)?;
+/// let (column, azi) = input.groups[0].truth.azi_deg.clone().expect("truth azimuths");
+/// assert_eq!(column, "True_Azi_Deg");
+/// assert_eq!(azi, [Some(45.0), None]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub const AZI_TRUTH_COLUMNS: [&str; 6] = [
     "true_azi_deg",
     "azi_true_truth",
@@ -21,6 +36,20 @@ pub const AZI_TRUTH_COLUMNS: [&str; 6] = [
 
 /// Column names read as the true outlier kind of a row (empty, `none`,
 /// `clean`, `inlier`, `0` or `false` = not an outlier).
+///
+/// ```
+/// use magfix_cli::report::{read_report_input, OUTLIER_KIND_COLUMNS};
+/// use magfix_cli::run::InputSource;
+/// assert_eq!(OUTLIER_KIND_COLUMNS[0], "outlier_kind");
+/// let dir = tempfile::tempdir()?;
+/// let path = dir.path().join("in.csv");
+/// std::fs::write(&path, "gx,gy,gz,bx,by,bz,outlier_kind\n0,0,1,1,0,1,none\n0,0,1,1,0,1,spike\n")?;
+/// let input = read_report_input(&InputSource::Path(path), Default::default(), None)?;
+/// let (column, kinds) = input.groups[0].truth.outlier_kind.clone().expect("kinds");
+/// assert_eq!(column, "outlier_kind");
+/// assert_eq!(kinds.per_record, [None, Some(0)]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub const OUTLIER_KIND_COLUMNS: [&str; 3] =
     ["outlier_kind", "truth_outlier_kind", "true_outlier_kind"];
 
@@ -28,6 +57,21 @@ pub const OUTLIER_KIND_COLUMNS: [&str; 3] =
 /// `azi_deg` of `magfix simulate --truth`, then [`AZI_TRUTH_COLUMNS`]. (In
 /// the survey itself `azi_deg` would be a corrected azimuth, so it is only
 /// taken from a truth file.)
+///
+/// ```
+/// use magfix_cli::report::{read_report_input, AZI_TRUTH_COLUMNS, TRUTH_FILE_AZI_COLUMNS};
+/// use magfix_cli::run::InputSource;
+/// assert_eq!(TRUTH_FILE_AZI_COLUMNS[0], "azi_deg");
+/// assert_eq!(TRUTH_FILE_AZI_COLUMNS[1..], AZI_TRUTH_COLUMNS);
+/// let dir = tempfile::tempdir()?;
+/// let (survey, truth) = (dir.path().join("in.csv"), dir.path().join("truth.csv"));
+/// std::fs::write(&survey, "gx,gy,gz,bx,by,bz\n0,0,1,1,0,1\n")?;
+/// std::fs::write(&truth, "azi_deg\n12.5\n")?;
+/// let input = read_report_input(&InputSource::Path(survey), Default::default(), Some(&truth))?;
+/// assert_eq!(input.groups[0].truth.azi_deg, Some(("azi_deg".to_string(), vec![Some(12.5)])));
+/// assert!(input.truth_source.is_some());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub const TRUTH_FILE_AZI_COLUMNS: [&str; 7] = [
     "azi_deg",
     "true_azi_deg",
@@ -40,6 +84,20 @@ pub const TRUTH_FILE_AZI_COLUMNS: [&str; 7] = [
 
 /// Columns of a `--truth` file read as the outlier kind: the `kind` of
 /// `magfix simulate --truth`, then [`OUTLIER_KIND_COLUMNS`].
+///
+/// ```
+/// use magfix_cli::report::{read_report_input, OUTLIER_KIND_COLUMNS, TRUTH_FILE_KIND_COLUMNS};
+/// use magfix_cli::run::InputSource;
+/// assert_eq!(TRUTH_FILE_KIND_COLUMNS[1..], OUTLIER_KIND_COLUMNS);
+/// let dir = tempfile::tempdir()?;
+/// let (survey, truth) = (dir.path().join("in.csv"), dir.path().join("truth.csv"));
+/// std::fs::write(&survey, "gx,gy,gz,bx,by,bz\n0,0,1,1,0,1\n0,0,1,1,0,1\n")?;
+/// std::fs::write(&truth, "kind\nclean\nburst\n")?;
+/// let input = read_report_input(&InputSource::Path(survey), Default::default(), Some(&truth))?;
+/// let (column, kinds) = input.groups[0].truth.outlier_kind.clone().expect("kinds");
+/// assert_eq!((column.as_str(), kinds.names), ("kind", vec!["burst".to_string()]));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub const TRUTH_FILE_KIND_COLUMNS: [&str; 4] = [
     "kind",
     "outlier_kind",
@@ -49,6 +107,19 @@ pub const TRUTH_FILE_KIND_COLUMNS: [&str; 4] = [
 
 /// Column of a `--truth` file with the noise-floor azimuth (see
 /// [`GroupTruth::azi_noise_only_deg`]).
+///
+/// ```
+/// use magfix_cli::report::{read_report_input, NOISE_FLOOR_COLUMN};
+/// use magfix_cli::run::InputSource;
+/// let dir = tempfile::tempdir()?;
+/// let (survey, truth) = (dir.path().join("in.csv"), dir.path().join("truth.csv"));
+/// std::fs::write(&survey, "gx,gy,gz,bx,by,bz\n0,0,1,1,0,1\n")?;
+/// std::fs::write(&truth, format!("azi_deg,{NOISE_FLOOR_COLUMN}\n10,10.2\n"))?;
+/// let input = read_report_input(&InputSource::Path(survey), Default::default(), Some(&truth))?;
+/// let floor = input.groups[0].truth.azi_noise_only_deg.clone().expect("noise floor");
+/// assert_eq!(floor, (NOISE_FLOOR_COLUMN.to_string(), vec![Some(10.2)]));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub const NOISE_FLOOR_COLUMN: &str = "azi_noise_only_deg";
 
 /// Cell values meaning "not an outlier" in an outlier-kind column.
@@ -74,6 +145,13 @@ impl TruthKinds {
     /// Interns the cells of an outlier-kind column (trimmed,
     /// case-insensitive; clean values map to `None`). More than 65 535
     /// distinct kinds are folded into the last one.
+    ///
+    /// ```
+    /// # use magfix_cli::report::TruthKinds;
+    /// let k = TruthKinds::from_cells([" Spike ", "SPIKE", "0", "false", "Clean"]);
+    /// assert_eq!(k.names, ["spike"]);
+    /// assert_eq!(k.per_record, [Some(0), Some(0), None, None, None]);
+    /// ```
     pub fn from_cells<S: AsRef<str>>(cells: impl IntoIterator<Item = S>) -> Self {
         let mut out = TruthKinds::default();
         let mut ids: HashMap<String, u16> = HashMap::new();
@@ -99,12 +177,34 @@ impl TruthKinds {
     }
 
     /// Records that are outliers.
+    ///
+    /// ```
+    /// # use magfix_cli::report::TruthKinds;
+    /// let k = TruthKinds::from_cells(["spike", "", "burst", "inlier"]);
+    /// assert_eq!(k.n_outliers(), 2);
+    /// assert_eq!(TruthKinds::default().n_outliers(), 0);
+    /// ```
     pub fn n_outliers(&self) -> usize {
         self.per_record.iter().filter(|k| k.is_some()).count()
     }
 }
 
 /// Truth known for a group's records (all vectors have one entry per record).
+///
+/// ```
+/// use magfix_cli::report::{read_report_input, GroupTruth};
+/// use magfix_cli::run::InputSource;
+/// assert_eq!(GroupTruth::default().azi_deg, None);
+/// let dir = tempfile::tempdir()?;
+/// let path = dir.path().join("in.csv");
+/// std::fs::write(&path, "gx,gy,gz,bx,by,bz,true_azi_deg,outlier_kind\n0,0,1,1,0,1,30,spike\n")?;
+/// let input = read_report_input(&InputSource::Path(path), Default::default(), None)?;
+/// let t = &input.groups[0].truth;
+/// assert_eq!(t.azi_deg.as_ref().map(|(_, v)| v.clone()), Some(vec![Some(30.0)]));
+/// assert_eq!(t.outlier_kind.as_ref().map(|(_, k)| k.n_outliers()), Some(1));
+/// assert_eq!(t.azi_noise_only_deg, None); // only a truth file has it
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct GroupTruth {
     /// True magnetic azimuth, degrees, and the column it came from.
@@ -138,6 +238,21 @@ pub struct GroupData {
 
 impl GroupData {
     /// A group without stations or truth.
+    ///
+    /// ```
+    /// use magfix::core::{Sample, SurveyRecord, Vector3};
+    /// use magfix_cli::report::GroupData;
+    /// let rec = SurveyRecord {
+    ///     row: 0,
+    ///     station: None,
+    ///     md: Some(100.0),
+    ///     sample: Sample::new(Vector3::new(0.0, 0.0, 1.0), Vector3::new(20_000.0, 0.0, 40_000.0)),
+    /// };
+    /// let g = GroupData::new(String::from("well-1"), vec![rec]);
+    /// assert_eq!(g.label, "well-1");
+    /// assert_eq!(g.records.len(), 1);
+    /// assert!(g.truth.outlier_kind.is_none());
+    /// ```
     pub fn new(label: impl Into<String>, records: Vec<SurveyRecord>) -> Self {
         Self {
             label: label.into(),
@@ -332,6 +447,27 @@ fn truth_from_file(
 /// Reads the survey (groups, stations, truth columns) and joins the truth
 /// file, row by row, into a [`ReportInput`] with default options (the
 /// caller sets them). The read is whole-file (groups may be interleaved).
+///
+/// ```
+/// use magfix_cli::report::{read_report_input, ReportError};
+/// use magfix_cli::run::InputSource;
+/// let dir = tempfile::tempdir()?;
+/// let path = dir.path().join("in.csv");
+/// std::fs::write(
+///     &path,
+///     "group,station,gx,gy,gz,bx,by,bz\nA,s1,0,0,1,1,0,1\nB,s1,0,0,1,1,0,1\nA,s2,0,0,1,1,0,1\n",
+/// )?;
+/// let input = read_report_input(&InputSource::Path(path.clone()), Default::default(), None)?;
+/// assert_eq!(input.source_name, path.display().to_string());
+/// assert_eq!(input.groups.iter().map(|g| g.label.as_str()).collect::<Vec<_>>(), ["A", "B"]);
+/// assert_eq!(input.groups[0].stations, ["s1", "s2"]);
+/// // A truth file is joined row by row: its row count must match.
+/// let truth = dir.path().join("truth.csv");
+/// std::fs::write(&truth, "azi_deg\n1\n2\n")?;
+/// let err = read_report_input(&InputSource::Path(path), Default::default(), Some(&truth));
+/// assert!(matches!(err, Err(ReportError::Truth { .. })));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn read_report_input(
     source: &InputSource,
     read: ReadOptions,

@@ -66,6 +66,12 @@ use std::path::PathBuf;
 /// Default cap on the points of one scatter layer (the clean samples of the
 /// (Bx, By) figures). Screened-out samples are kept in addition, up to
 /// [`DEFAULT_MAX_POINTS`] / 2.
+///
+/// ```
+/// use magfix_cli::report::{ReportInput, DEFAULT_MAX_POINTS};
+/// assert_eq!(DEFAULT_MAX_POINTS, 4000);
+/// assert_eq!(ReportInput::new("x.csv", Vec::new()).max_points, DEFAULT_MAX_POINTS);
+/// ```
 pub const DEFAULT_MAX_POINTS: usize = 4000;
 
 /// How figure 5 and 6 place the stations along the x axis.
@@ -137,6 +143,15 @@ pub struct ReportInput {
 impl ReportInput {
     /// An input with the default options: method `auto`, compared with
     /// `paper` and `auto`, x axis chosen per group, [`DEFAULT_MAX_POINTS`].
+    ///
+    /// ```
+    /// use magfix_cli::report::{ReportInput, XAxis, DEFAULT_MAX_POINTS};
+    /// let input = ReportInput::new("survey.csv", Vec::new());
+    /// assert_eq!(input.source_name, "survey.csv");
+    /// assert_eq!(input.x_axis, XAxis::Auto);
+    /// assert_eq!(input.max_points, DEFAULT_MAX_POINTS);
+    /// assert!(input.groups.is_empty() && input.truth_source.is_none());
+    /// ```
     pub fn new(source_name: impl Into<String>, groups: Vec<GroupData>) -> Self {
         Self {
             source_name: source_name.into(),
@@ -171,6 +186,19 @@ impl ReportInput {
 }
 
 /// Errors of building a report.
+///
+/// ```
+/// use magfix_cli::input::InputError;
+/// use magfix_cli::report::{read_report_input, ReportError};
+/// use magfix_cli::run::InputSource;
+/// let dir = tempfile::tempdir()?;
+/// let path = dir.path().join("in.csv");
+/// std::fs::write(&path, "gx,gy,gz,bx,by\n")?;
+/// let err = read_report_input(&InputSource::Path(path), Default::default(), None).unwrap_err();
+/// assert!(matches!(err, ReportError::Input { source: InputError::MissingColumn { .. }, .. }));
+/// assert!(err.to_string().contains("no column 'bz'"));
+/// # Ok::<(), std::io::Error>(())
+/// ```
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ReportError {
@@ -296,6 +324,29 @@ impl Progress for indicatif::ProgressBar {
 /// [`magfix::correct_group`]; refusals are shown, not returned. Errors only
 /// when a group cannot be shown at all ([`ReportError::Pipeline`]) or a
 /// figure cannot be drawn.
+///
+/// ```
+/// use magfix::core::{forward, Reference, TrueAttitude};
+/// use magfix::{Method, core::SurveyRecord};
+/// use magfix_cli::report::{render_report, GroupData, ReportInput};
+/// let reference = Reference::new(50_000.0, 60.0)?;
+/// let records = (0..8)
+///     .map(|i| SurveyRecord {
+///         row: i,
+///         station: None,
+///         md: None,
+///         sample: forward(&TrueAttitude { inc_deg: 20.0, azi_deg: 90.0, gtf_deg: 45.0 * i as f64 }, &reference, 1.0),
+///     })
+///     .collect();
+/// let mut input = ReportInput::new("rot.csv", vec![GroupData::new("rotation test", records)]);
+/// // Only `none` and the requested method: quick.
+/// input.options.method = Method::None;
+/// input.compare.clear();
+/// let html = render_report(&input)?;
+/// assert!(html.contains("rotation test"));
+/// assert!(html.trim_end().ends_with("</html>"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn render_report(input: &ReportInput) -> Result<String, ReportError> {
     render_with(input, &NoProgress)
 }
