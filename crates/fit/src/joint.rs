@@ -305,8 +305,18 @@ impl JointFit {
     /// Corrects a measured B: `diag(C, 1) B − b`.
     ///
     /// ```
-    /// # use magfix_fit::joint::{JointFit};
-    /// # fn f(fit: &JointFit) { let _ = fit.correct(&magfix_core::Vector3::zeros()); }
+    /// # use magfix_core::{forward, Interference, Matrix3, Reference, Sample, TrueAttitude, Vector3};
+    /// # use magfix_fit::joint::{fit_joint, JointOptions};
+    /// # let r = Reference::new(50_000.0, 60.0)?;
+    /// # let s = Matrix3::new(1.02, 0.01, 0.0, 0.01, 0.99, 0.0, 0.0, 0.0, 1.0);
+    /// # let interf = Interference::new(Vector3::new(-200.0, 150.0, 700.0), s);
+    /// # let truth = |k: usize| forward(&TrueAttitude { inc_deg: 50.0, azi_deg: 30.0, gtf_deg: 10.0 * k as f64 }, &r, 1.0);
+    /// # let samples: Vec<Sample> = (0..36).map(|k| { let mut x = truth(k); x.b = interf.apply(&x.b); x }).collect();
+    /// # let fit = fit_joint(&samples, None, &r, &JointOptions::default())?;
+    /// // Noise-free data: the corrected vector is the true field (1e-3 nT:
+    /// // solver tolerance on ~50 000 nT).
+    /// assert!((fit.correct(&samples[5].b) - truth(5).b).norm() < 1e-3);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     #[inline]
     pub fn correct(&self, b: &Vector3<f64>) -> Vector3<f64> {
@@ -321,8 +331,18 @@ impl JointFit {
     /// The sample with B corrected; G unchanged.
     ///
     /// ```
-    /// # use magfix_fit::joint::JointFit;
-    /// # fn f(fit: &JointFit, s: &magfix_core::Sample) { let _ = fit.correct_sample(s); }
+    /// # use magfix_core::{forward, Interference, Matrix3, Reference, Sample, TrueAttitude, Vector3};
+    /// # use magfix_fit::joint::{fit_joint, JointOptions};
+    /// # let r = Reference::new(50_000.0, 60.0)?;
+    /// # let s = Matrix3::new(1.02, 0.01, 0.0, 0.01, 0.99, 0.0, 0.0, 0.0, 1.0);
+    /// # let interf = Interference::new(Vector3::new(-200.0, 150.0, 700.0), s);
+    /// # let truth = |k: usize| forward(&TrueAttitude { inc_deg: 50.0, azi_deg: 30.0, gtf_deg: 10.0 * k as f64 }, &r, 1.0);
+    /// # let samples: Vec<Sample> = (0..36).map(|k| { let mut x = truth(k); x.b = interf.apply(&x.b); x }).collect();
+    /// # let fit = fit_joint(&samples, None, &r, &JointOptions::default())?;
+    /// let c = fit.correct_sample(&samples[7]);
+    /// assert_eq!(c.g, samples[7].g);
+    /// assert!((c.b - truth(7).b).norm() < 1e-3);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     #[inline]
     pub fn correct_sample(&self, s: &Sample) -> Sample {
@@ -333,8 +353,19 @@ impl JointFit {
     /// block, identity elsewhere).
     ///
     /// ```
-    /// # use magfix_fit::joint::JointFit;
-    /// # fn f(fit: &JointFit) { assert_eq!(fit.interference().soft_iron[(2, 2)], 1.0); }
+    /// # use magfix_core::{forward, Interference, Matrix3, Reference, Sample, TrueAttitude, Vector3};
+    /// # use magfix_fit::joint::{fit_joint, JointOptions};
+    /// # let r = Reference::new(50_000.0, 60.0)?;
+    /// # let s = Matrix3::new(1.02, 0.01, 0.0, 0.01, 0.99, 0.0, 0.0, 0.0, 1.0);
+    /// # let interf = Interference::new(Vector3::new(-200.0, 150.0, 700.0), s);
+    /// # let truth = |k: usize| forward(&TrueAttitude { inc_deg: 50.0, azi_deg: 30.0, gtf_deg: 10.0 * k as f64 }, &r, 1.0);
+    /// # let samples: Vec<Sample> = (0..36).map(|k| { let mut x = truth(k); x.b = interf.apply(&x.b); x }).collect();
+    /// # let fit = fit_joint(&samples, None, &r, &JointOptions::default())?;
+    /// let i = fit.interference();
+    /// assert_eq!(i.soft_iron[(2, 2)], 1.0);
+    /// // Applying the fitted interference to the truth gives the readings back.
+    /// assert!((i.apply(&truth(3).b) - samples[3].b).norm() < 1e-3);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn interference(&self) -> Interference {
         let s = &self.soft_xy;

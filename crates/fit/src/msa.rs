@@ -788,10 +788,23 @@ impl MsaReport {
     /// [`MsaReport::all_estimable`] first).
     ///
     /// ```
+    /// # use magfix_core::{forward, Interference, Matrix3, Reference, TrueAttitude, Vector3};
     /// # use magfix_fit::msa::*;
-    /// # fn f(rep: &MsaReport) {
-    /// let corrected = rep.interference().remove(&magfix_core::Vector3::new(1.0, 2.0, 3.0));
-    /// # }
+    /// # let r = Reference::new(48_000.0, 60.0)?;
+    /// # let interf = Interference::new(Vector3::new(150.0, -80.0, 400.0), Matrix3::identity());
+    /// # let stations: Vec<Station> = (0..24)
+    /// #     .map(|i| {
+    /// #         let att = TrueAttitude { inc_deg: 20.0 + 2.5 * i as f64, azi_deg: 15.0 * i as f64, gtf_deg: 47.0 * i as f64 };
+    /// #         let s = forward(&att, &r, 1.0);
+    /// #         Station::new(s.g, interf.apply(&s.b))
+    /// #     })
+    /// #     .collect();
+    /// # let rep = msa(&stations, &r, &MsaOptions::default())?;
+    /// let i = rep.interference();
+    /// // Noise-free: the fitted hard iron is the injected one (1e-3 nT).
+    /// assert!((i.hard_iron - interf.hard_iron).norm() < 1e-3);
+    /// assert_eq!(i.soft_iron, Matrix3::identity());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn interference(&self) -> Interference {
         let b = Vector3::new(self.bias[0].value, self.bias[1].value, self.bias[2].value);
@@ -811,12 +824,23 @@ impl MsaReport {
     /// scale and cross when the model has them.
     ///
     /// ```
+    /// # use magfix_core::{forward, Interference, Matrix3, Reference, TrueAttitude, Vector3};
     /// # use magfix_fit::msa::*;
-    /// # fn f(rep: &MsaReport) {
-    /// for (name, e) in ALL_TERM_NAMES.iter().zip(rep.estimates()) {
-    ///     println!("{name} = {} ± {:?}", e.value, e.sigma);
-    /// }
-    /// # }
+    /// # let r = Reference::new(48_000.0, 60.0)?;
+    /// # let interf = Interference::new(Vector3::new(150.0, -80.0, 400.0), Matrix3::identity());
+    /// # let stations: Vec<Station> = (0..24)
+    /// #     .map(|i| {
+    /// #         let att = TrueAttitude { inc_deg: 20.0 + 2.5 * i as f64, azi_deg: 15.0 * i as f64, gtf_deg: 47.0 * i as f64 };
+    /// #         let s = forward(&att, &r, 1.0);
+    /// #         Station::new(s.g, interf.apply(&s.b))
+    /// #     })
+    /// #     .collect();
+    /// # let rep = msa(&stations, &r, &MsaOptions::default())?;
+    /// let names: Vec<_> = ALL_TERM_NAMES.iter().zip(rep.estimates()).map(|(n, _)| *n).collect();
+    /// assert_eq!(names, ["bx", "by", "bz"]);
+    /// let bz = rep.estimates().nth(2).unwrap();
+    /// assert!((bz.value - 400.0).abs() < 1e-3);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn estimates(&self) -> impl Iterator<Item = &Estimate> {
         self.bias
@@ -828,10 +852,21 @@ impl MsaReport {
     /// `true` when every term of the model is [`Estimability::Yes`].
     ///
     /// ```
+    /// # use magfix_core::{forward, Interference, Matrix3, Reference, TrueAttitude, Vector3};
     /// # use magfix_fit::msa::*;
-    /// # fn f(rep: &MsaReport) -> bool {
-    /// rep.all_estimable()
-    /// # }
+    /// # let r = Reference::new(48_000.0, 60.0)?;
+    /// # let interf = Interference::new(Vector3::new(150.0, -80.0, 400.0), Matrix3::identity());
+    /// # let stations: Vec<Station> = (0..24)
+    /// #     .map(|i| {
+    /// #         let att = TrueAttitude { inc_deg: 20.0 + 2.5 * i as f64, azi_deg: 15.0 * i as f64, gtf_deg: 47.0 * i as f64 };
+    /// #         let s = forward(&att, &r, 1.0);
+    /// #         Station::new(s.g, interf.apply(&s.b))
+    /// #     })
+    /// #     .collect();
+    /// # let rep = msa(&stations, &r, &MsaOptions::default())?;
+    /// // Varied inclination, azimuth and toolface: every bias is estimable.
+    /// assert!(rep.all_estimable());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn all_estimable(&self) -> bool {
         self.estimates().all(|e| e.estimable == Estimability::Yes)
@@ -841,10 +876,21 @@ impl MsaReport {
     /// [`MsaReport::interference`]).
     ///
     /// ```
+    /// # use magfix_core::{forward, Interference, Matrix3, Reference, TrueAttitude, Vector3};
     /// # use magfix_fit::msa::*;
-    /// # fn f(rep: &MsaReport) {
-    /// let b = rep.correct(&magfix_core::Vector3::new(1.0, 2.0, 3.0));
-    /// # }
+    /// # let r = Reference::new(48_000.0, 60.0)?;
+    /// # let interf = Interference::new(Vector3::new(150.0, -80.0, 400.0), Matrix3::identity());
+    /// # let stations: Vec<Station> = (0..24)
+    /// #     .map(|i| {
+    /// #         let att = TrueAttitude { inc_deg: 20.0 + 2.5 * i as f64, azi_deg: 15.0 * i as f64, gtf_deg: 47.0 * i as f64 };
+    /// #         let s = forward(&att, &r, 1.0);
+    /// #         Station::new(s.g, interf.apply(&s.b))
+    /// #     })
+    /// #     .collect();
+    /// # let rep = msa(&stations, &r, &MsaOptions::default())?;
+    /// let b = rep.correct(&Vector3::new(1.0, 2.0, 3.0));
+    /// assert!((b - Vector3::new(-149.0, 82.0, -397.0)).norm() < 1e-3);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn correct(&self, b_meas: &Vector3<f64>) -> Vector3<f64> {
         let mut th = NEUTRAL;
