@@ -994,27 +994,13 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
     let raw_kept = kept(&g.sel_raw);
     let n_kept_drawn = raw_kept.len();
     debug_assert!(n_kept_drawn <= g.sel_raw.len());
-    left.layers.push(Layer::Points {
-        label: Some("raw samples kept".to_string()),
-        color: RAW,
-        pts: raw_kept,
-        size: 2,
-        marker: Marker::Circle,
-        alpha: 0.5,
-    });
-    if !ex.noise.is_empty() {
-        left.layers.push(Layer::Points {
-            label: Some("screened out".to_string()),
-            color: RGBColor(190, 190, 190),
-            pts: ex.noise.iter().map(|n| n.raw).collect(),
-            size: noise_size(ex.noise.len()).min(3),
-            marker: Marker::Cross,
-            alpha: 0.9,
-        });
-        // Beneath the kept samples: the fit is about those.
-        let n = left.layers.len();
-        left.layers.swap(n - 2, n - 1);
-    }
+    push_kept_and_screened(
+        &mut left,
+        "raw samples kept",
+        RAW,
+        raw_kept,
+        ex.noise.iter().map(|n| n.raw).collect(),
+    );
     left.layers.push(Layer::Line {
         label: Some(format!(
             "ellipse a={:.0}, b={:.0} nT, {:.1}°",
@@ -1048,27 +1034,13 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
         "By corrected (nT)",
     );
     right.equal_aspect = true;
-    right.layers.push(Layer::Points {
-        label: Some("corrected samples kept".to_string()),
-        color: CORRECTED,
-        pts: kept(&ex.sel_corr),
-        size: 2,
-        marker: Marker::Circle,
-        alpha: 0.5,
-    });
-    if !ex.noise.is_empty() {
-        right.layers.push(Layer::Points {
-            label: Some("screened out".to_string()),
-            color: RGBColor(190, 190, 190),
-            pts: ex.noise.iter().map(|n| n.corr).collect(),
-            size: noise_size(ex.noise.len()).min(3),
-            marker: Marker::Cross,
-            alpha: 0.9,
-        });
-        // Beneath the kept samples: the fit is about those.
-        let n = right.layers.len();
-        right.layers.swap(n - 2, n - 1);
-    }
+    push_kept_and_screened(
+        &mut right,
+        "corrected samples kept",
+        CORRECTED,
+        kept(&ex.sel_corr),
+        ex.noise.iter().map(|n| n.corr).collect(),
+    );
     let scale = ex.summary.radial.as_ref().map_or(1.0, |r| r.xy_scale);
     let r = (el.semi_major_nt * el.semi_minor_nt).max(0.0).sqrt() * scale;
     if r.is_finite() && r > 0.0 {
@@ -1651,4 +1623,34 @@ mod tests {
         assert_eq!(fmt_sig(1.5e9), "1.500e9");
         assert_eq!(fmt_sig(0.0), "0");
     }
+}
+
+/// The kept samples, and the screened-out ones (grey crosses) drawn beneath
+/// them: the fit is about the kept ones.
+fn push_kept_and_screened(
+    panel: &mut Panel,
+    label: &str,
+    color: RGBColor,
+    kept: Vec<(f64, f64)>,
+    screened: Vec<(f64, f64)>,
+) {
+    if !screened.is_empty() {
+        let size = noise_size(screened.len()).min(3);
+        panel.layers.push(Layer::Points {
+            label: Some("screened out".to_string()),
+            color: RGBColor(190, 190, 190),
+            pts: screened,
+            size,
+            marker: Marker::Cross,
+            alpha: 0.9,
+        });
+    }
+    panel.layers.push(Layer::Points {
+        label: Some(label.to_string()),
+        color,
+        pts: kept,
+        size: 2,
+        marker: Marker::Circle,
+        alpha: 0.5,
+    });
 }
