@@ -104,14 +104,8 @@ pub(crate) fn run_paper(
         );
     }
     Ok(Corrected {
-        azimuth_sigma_deg: None,
-        azimuth_noise_deg: None,
-        method: Method::Paper,
-        method_detail: "the paper's method: DBSCAN on raw (Bx, By), ellipse fit, map to the centred circle of equal area, single-axis MSA for ΔBz".to_string(),
-        b_corr,
         noise: screened.noise_kinds(),
         cluster: Some(screened.clustering.labels.clone()),
-        notes: None,
         reference_source: if axial.self_referenced {
             "self"
         } else {
@@ -121,9 +115,12 @@ pub(crate) fn run_paper(
         ellipse: Some(ellipse_summary(&ellipse)),
         radial: Some(radial_summary(&radial, Some(ellipse.centre_sigma_nt))),
         axial: Some(axial_summary(&axial)),
-        msa: None,
-        short_collar: None,
         warnings,
+        ..Corrected::new(
+            Method::Paper,
+            "the paper's method: DBSCAN on raw (Bx, By), ellipse fit, map to the centred circle of equal area, single-axis MSA for ΔBz".to_string(),
+            b_corr,
+        )
     })
 }
 
@@ -285,25 +282,17 @@ pub(crate) fn run_msa(
     };
     let b_corr = records.iter().map(|r| rep.correct(&r.sample.b)).collect();
     Ok(Corrected {
-        azimuth_sigma_deg: None,
-        azimuth_noise_deg: None,
-        method: Method::Msa,
-        method_detail: format!(
-            "Brooks multi-station analysis ({} stations used)",
-            rep.n_used
-        ),
-        b_corr,
-        noise: vec![None; records.len()],
-        cluster: None,
         notes: Some(notes),
-        reference_source: "external",
-        screening: None,
-        ellipse: None,
-        radial: None,
-        axial: None,
         msa: Some(summary),
-        short_collar: None,
         warnings,
+        ..Corrected::new(
+            Method::Msa,
+            format!(
+                "Brooks multi-station analysis ({} stations used)",
+                rep.n_used
+            ),
+            b_corr,
+        )
     })
 }
 
@@ -363,21 +352,7 @@ pub(crate) fn run_short_collar(
         warnings.push(format!("{n_caution} row(s) in the short-collar caution bands (60–70°, 110–120°, 240–250°, 290–300°)"));
     }
     Ok(Corrected {
-        azimuth_sigma_deg: None,
-        azimuth_noise_deg: None,
-        method: Method::ShortCollar,
-        method_detail: "short-collar: per row the Bz minimising (Bh − Bh,ref)² + (Bv − Bv,ref)²"
-            .to_string(),
-        b_corr,
-        noise: vec![None; records.len()],
-        cluster: None,
         notes: Some(notes),
-        reference_source: "external",
-        screening: None,
-        ellipse: None,
-        radial: None,
-        axial: None,
-        msa: None,
         short_collar: Some(crate::ShortCollarSummary {
             n_corrected,
             n_caution,
@@ -385,6 +360,11 @@ pub(crate) fn run_short_collar(
             per_station,
         }),
         warnings,
+        ..Corrected::new(
+            Method::ShortCollar,
+            "short-collar: per row the Bz minimising (Bh − Bh,ref)² + (Bv − Bv,ref)²".to_string(),
+            b_corr,
+        )
     })
 }
 
@@ -541,27 +521,22 @@ pub(crate) fn run_auto(
         conditioning: fit.conditioning,
         variance_curve: joint_variance_curve(fit, &samples, &rep.inliers, reference),
     };
+    let method_detail = if fit.scale_fixed {
+        "rotation test: DBSCAN, then hard iron and the x–y soft-iron block (isotropic scale held: not observable here) fitted against the reference, with residual-based rejection"
+    } else {
+        "rotation test: DBSCAN, then hard iron and the x–y soft-iron block fitted jointly against the reference, with residual-based rejection"
+    };
     Ok(Corrected {
         azimuth_sigma_deg,
         azimuth_noise_deg,
-        method: Method::Auto,
-        method_detail: if fit.scale_fixed {
-            "rotation test: DBSCAN, then hard iron and the x–y soft-iron block (isotropic scale held: not observable here) fitted against the reference, with residual-based rejection".to_string()
-        } else {
-            "rotation test: DBSCAN, then hard iron and the x–y soft-iron block fitted jointly against the reference, with residual-based rejection".to_string()
-        },
-        b_corr,
         noise,
         cluster: Some(screened.clustering.labels.clone()),
-        notes: None,
-        reference_source: "external",
         screening: Some(screened.summary),
         ellipse: fit.ellipse.as_ref().map(ellipse_summary),
         radial: Some(radial),
         axial: Some(axial),
-        msa: None,
-        short_collar: None,
         warnings,
+        ..Corrected::new(Method::Auto, method_detail.to_string(), b_corr)
     })
 }
 

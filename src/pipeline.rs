@@ -1039,18 +1039,21 @@ pub(crate) struct Corrected {
 }
 
 impl Corrected {
-    /// No correction: the `_corr` columns equal the inputs.
-    fn identity(records: &[SurveyRecord]) -> Self {
+    /// A method's result with no diagnostics yet: no screening (no noise,
+    /// no clusters), no notes, an external reference; methods fill in the
+    /// rest with struct-update syntax.
+    pub(crate) fn new(method: Method, method_detail: String, b_corr: Vec<Vector3<f64>>) -> Self {
+        let n = b_corr.len();
         Self {
             azimuth_sigma_deg: None,
             azimuth_noise_deg: None,
-            method: Method::None,
-            method_detail: "no correction: attitude and QC of the readings as given".to_string(),
-            b_corr: records.iter().map(|r| r.sample.b).collect(),
-            noise: vec![None; records.len()],
+            method,
+            method_detail,
+            b_corr,
+            noise: vec![None; n],
             cluster: None,
             notes: None,
-            reference_source: "none",
+            reference_source: "external",
             screening: None,
             ellipse: None,
             radial: None,
@@ -1058,6 +1061,18 @@ impl Corrected {
             msa: None,
             short_collar: None,
             warnings: Vec::new(),
+        }
+    }
+
+    /// No correction: the `_corr` columns equal the inputs.
+    fn identity(records: &[SurveyRecord]) -> Self {
+        Self {
+            reference_source: "none",
+            ..Self::new(
+                Method::None,
+                "no correction: attitude and QC of the readings as given".to_string(),
+                records.iter().map(|r| r.sample.b).collect(),
+            )
         }
     }
 }

@@ -661,6 +661,18 @@ pub(crate) struct Figure {
     pub caption: String,
 }
 
+impl Figure {
+    /// The figure of a stage no method run produced, with the reason.
+    fn absent(id: &'static str, title: String, g: &GroupReport, what: &str) -> Self {
+        Figure {
+            id,
+            title,
+            svg: Err(absent_reason(g, what)),
+            caption: String::new(),
+        }
+    }
+}
+
 /// Why no run has a stage: each run's method and its refusal or absence.
 fn absent_reason(g: &GroupReport, what: &str) -> String {
     let parts: Vec<String> = g
@@ -693,12 +705,7 @@ fn from_note(g: &GroupReport, m: Method) -> String {
 pub(crate) fn kdist(g: &GroupReport) -> Result<Figure, ReportError> {
     let title = "DBSCAN parameters".to_string();
     let Some((run, _, s)) = g.provider(|s| s.screening.as_ref()) else {
-        return Ok(Figure {
-            id: "kdist",
-            title,
-            svg: Err(absent_reason(g, "DBSCAN screening")),
-            caption: String::new(),
-        });
+        return Ok(Figure::absent("kdist", title, g, "DBSCAN screening"));
     };
     let curve: Vec<(f64, f64)> = s.k_distance_curve.iter().map(|p| (p[0], p[1])).collect();
     let max_d = curve
@@ -975,12 +982,7 @@ fn ellipse_points(c: [f64; 2], a: f64, b: f64, angle_deg: f64) -> Vec<(f64, f64)
 pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
     let title = "Radial correction".to_string();
     let Some((run, ex, el)) = g.provider(|s| s.ellipse.as_ref()) else {
-        return Ok(Figure {
-            id: "radial",
-            title,
-            svg: Err(absent_reason(g, "an ellipse fit")),
-            caption: String::new(),
-        });
+        return Ok(Figure::absent("radial", title, g, "an ellipse fit"));
     };
     let mut left = Panel::new("Raw samples and the fitted ellipse", "Bx (nT)", "By (nT)");
     left.equal_aspect = true;
@@ -1107,12 +1109,7 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
 pub(crate) fn variance(g: &GroupReport) -> Result<Figure, ReportError> {
     let title = "Axial correction: variance curve".to_string();
     let Some((run, _, a)) = g.provider(|s| s.axial.as_ref()) else {
-        return Ok(Figure {
-            id: "variance",
-            title,
-            svg: Err(absent_reason(g, "an axial correction")),
-            caption: String::new(),
-        });
+        return Ok(Figure::absent("variance", title, g, "an axial correction"));
     };
     let curve: Vec<(f64, f64)> = a.variance_curve.iter().map(|p| (p[0], p[1])).collect();
     let mut p = Panel::new(
