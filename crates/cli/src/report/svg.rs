@@ -643,6 +643,36 @@ fn compact_dots(svg: &str) -> String {
 }
 
 /// Dots drawn in an SVG written by [`figure`]: circles and path dots.
+/// The kept samples, and the screened-out ones (grey crosses) drawn beneath
+/// them: the fit is about the kept ones.
+fn push_kept_and_screened(
+    panel: &mut Panel,
+    label: &str,
+    color: RGBColor,
+    kept: Vec<(f64, f64)>,
+    screened: Vec<(f64, f64)>,
+) {
+    if !screened.is_empty() {
+        let size = noise_size(screened.len()).min(3);
+        panel.layers.push(Layer::Points {
+            label: Some("screened out".to_string()),
+            color: RGBColor(190, 190, 190),
+            pts: screened,
+            size,
+            marker: Marker::Cross,
+            alpha: 0.9,
+        });
+    }
+    panel.layers.push(Layer::Points {
+        label: Some(label.to_string()),
+        color,
+        pts: kept,
+        size: 2,
+        marker: Marker::Circle,
+        alpha: 0.5,
+    });
+}
+
 #[cfg(test)]
 pub(crate) fn count_dots(svg: &str) -> usize {
     svg.matches("<circle").count() + svg.matches("h0").count()
@@ -1620,34 +1650,4 @@ mod tests {
         assert_eq!(fmt_sig(1.5e9), "1.500e9");
         assert_eq!(fmt_sig(0.0), "0");
     }
-}
-
-/// The kept samples, and the screened-out ones (grey crosses) drawn beneath
-/// them: the fit is about the kept ones.
-fn push_kept_and_screened(
-    panel: &mut Panel,
-    label: &str,
-    color: RGBColor,
-    kept: Vec<(f64, f64)>,
-    screened: Vec<(f64, f64)>,
-) {
-    if !screened.is_empty() {
-        let size = noise_size(screened.len()).min(3);
-        panel.layers.push(Layer::Points {
-            label: Some("screened out".to_string()),
-            color: RGBColor(190, 190, 190),
-            pts: screened,
-            size,
-            marker: Marker::Cross,
-            alpha: 0.9,
-        });
-    }
-    panel.layers.push(Layer::Points {
-        label: Some(label.to_string()),
-        color,
-        pts: kept,
-        size: 2,
-        marker: Marker::Circle,
-        alpha: 0.5,
-    });
 }
