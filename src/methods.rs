@@ -652,6 +652,7 @@ pub(crate) fn termination_text(t: &magfix_fit::lm::Termination) -> String {
             Criterion::Gradient => "converged: gradient below tolerance",
             Criterion::CostChange => "converged: cost change below tolerance",
             Criterion::Step => "converged: step below tolerance",
+            Criterion::StepWithinSigma => "converged: step a small fraction of every parameter's σ",
             _ => "converged",
         }
         .to_string(),

@@ -131,11 +131,19 @@ pub const PARAM_NAMES: [&str; 6] = ["bx_nt", "by_nt", "bz_nt", "c_xx", "c_xy", "
 ///
 /// ```
 /// use magfix_fit::joint::JointOptions;
-/// assert_eq!(JointOptions::default().min_conditioning, 0.01);
+/// let o = JointOptions::default();
+/// assert_eq!(o.min_conditioning, 0.01);
+/// // The solver stops once a step moves no parameter by more than 0.001 σ.
+/// assert_eq!(o.lm.sigma_tol, 1e-3);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointOptions {
-    /// Solver options.
+    /// Solver options. The default is [`LmOptions::default`] with
+    /// [`LmOptions::sigma_tol`] = 1e-3: the residuals are sensor noise, and
+    /// once a step moves every parameter by less than 0.001 of its standard
+    /// error the remaining change is ~1000 times below the result's own
+    /// uncertainty (for ΔBz with 10 000 samples: σ ≈ 0.3 nT, so < 0.0003 nT,
+    /// < 1e-6° of azimuth); the tighter tolerances only add iterations.
     pub lm: LmOptions,
     /// Checks of the initialising ellipse fit.
     pub ellipse_checks: EllipseChecks,
@@ -153,7 +161,10 @@ pub struct JointOptions {
 impl Default for JointOptions {
     fn default() -> Self {
         Self {
-            lm: LmOptions::default(),
+            lm: LmOptions {
+                sigma_tol: 1e-3,
+                ..LmOptions::default()
+            },
             ellipse_checks: EllipseChecks::default(),
             min_conditioning: 0.01,
             scale_mode: ScaleMode::Auto,
@@ -605,32 +616,51 @@ pub fn fit_joint(
     reference: &Reference,
     opts: &JointOptions,
 ) -> Result<JointFit, FitError> {
-    fit_joint_impl(samples, mask, reference, opts, true)
+    fit_joint_impl(samples, mask, reference, opts, true, None)
 }
 
 /// [`fit_joint`]; without `full_report` the passes for
 /// [`JointFit::v_before`] and the four RMS fields are skipped and those
 /// fields are NaN (for refits whose result is discarded; see
-/// [`complete_report`]).
+/// [`complete_report`]). With `warm`, the solver starts from that fit's
+/// hard iron and x–y block (a refit on a slightly different mask, as the
+/// robust loop makes) instead of the ellipse's; the held isotropic scale
+/// ([`ScaleMode::Fixed`], or [`ScaleMode::Auto`] on the singular curve) is
+/// still this mask's ellipse's. The minimum is the same; only the path to
+/// it is shorter.
 pub(crate) fn fit_joint_impl(
     samples: &[Sample],
     mask: Option<&[bool]>,
     reference: &Reference,
     opts: &JointOptions,
     full_report: bool,
+    warm: Option<&JointFit>,
 ) -> Result<JointFit, FitError> {
     let ellipse = fit_ellipse_samples(samples, mask, &opts.ellipse_checks)?;
     let radial = RadialCorrection::from_ellipse(&ellipse, RadialTarget::GeometricMean)?;
+    let from_ellipse = JointInit::from_radial(&radial);
+    let start = warm.map_or(from_ellipse, |w| JointInit {
+        correction_xy: w.correction_xy,
+        hard_iron: w.hard_iron,
+    });
     let mut fit = fit_joint_from_impl(
         samples,
         mask,
         reference,
-        &JointInit::from_radial(&radial),
+        &start,
+        iso_of(&from_ellipse, reference),
         opts,
         full_report,
     )?;
     fit.ellipse = Some(ellipse);
     Ok(fit)
+}
+
+/// The isotropic part of a start's `C − I`, in nT at the field scale (the
+/// value [`ScaleMode::Fixed`] holds).
+fn iso_of(init: &JointInit, reference: &Reference) -> f64 {
+    let c0 = &init.correction_xy;
+    0.5 * (c0[(0, 0)] + c0[(1, 1)] - 2.0) * reference.total_nt
 }
 
 /// Fills [`JointFit::v_before`] and the RMS fields of a fit made by
@@ -718,14 +748,24 @@ pub fn fit_joint_from(
     init: &JointInit,
     opts: &JointOptions,
 ) -> Result<JointFit, FitError> {
-    fit_joint_from_impl(samples, mask, reference, init, opts, true)
+    fit_joint_from_impl(
+        samples,
+        mask,
+        reference,
+        init,
+        iso_of(init, reference),
+        opts,
+        true,
+    )
 }
 
+/// `iso0`: the isotropic scale held when the scale is fixed.
 fn fit_joint_from_impl(
     samples: &[Sample],
     mask: Option<&[bool]>,
     reference: &Reference,
     init: &JointInit,
+    iso0: f64,
     opts: &JointOptions,
     full_report: bool,
 ) -> Result<JointFit, FitError> {
@@ -743,9 +783,6 @@ fn fit_joint_from_impl(
             "min_conditioning must be ≥ 0".into(),
         ));
     }
-    let c0 = &init.correction_xy;
-    let scale = reference.total_nt;
-    let iso0 = 0.5 * (c0[(0, 0)] + c0[(1, 1)] - 2.0) * scale;
     // `v_before` does not depend on the mode: computed at most once.
     let mut vb = (!full_report).then_some(f64::NAN);
     let mut run = |fixed| solve_mode(&pts, reference, init, opts, fixed, &mut vb, full_report);
@@ -928,4 +965,71 @@ fn solve_mode(
         fill_rms(&mut fit, pts, reference);
     }
     Ok(fit)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use magfix_core::{TrueAttitude, forward};
+
+    /// A rotation test with hard and soft iron and uniform pseudo-noise of
+    /// 25 nT RMS per axis.
+    fn noisy_rotation(n: usize) -> (Vec<Sample>, Reference) {
+        let r = Reference::new(50_000.0, 65.0).unwrap();
+        let s = Matrix3::new(1.02, 0.01, 0.0, 0.01, 0.99, 0.0, 0.0, 0.0, 1.0);
+        let interf = Interference::new(Vector3::new(120.0, -80.0, 650.0), s);
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut noise = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            // Uniform on ±√3·25: RMS 25 nT.
+            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2.0 * 3f64.sqrt() * 25.0
+        };
+        let samples = (0..n)
+            .map(|k| {
+                let att = TrueAttitude {
+                    inc_deg: 30.0,
+                    azi_deg: 120.0,
+                    gtf_deg: 360.0 * k as f64 / n as f64,
+                };
+                let mut x = forward(&att, &r, 1.0);
+                x.b = interf.apply(&x.b) + Vector3::new(noise(), noise(), noise());
+                x
+            })
+            .collect();
+        (samples, r)
+    }
+
+    #[test]
+    fn warm_start_reaches_the_cold_start_minimum() {
+        let (samples, r) = noisy_rotation(2000);
+        let opts = JointOptions::default();
+        let all = vec![true; samples.len()];
+        let first = fit_joint_impl(&samples, Some(&all), &r, &opts, false, None).unwrap();
+        // A refit on a slightly different mask, as the robust loop makes.
+        let mask: Vec<bool> = (0..samples.len()).map(|i| i % 97 != 3).collect();
+        let cold = fit_joint_impl(&samples, Some(&mask), &r, &opts, false, None).unwrap();
+        let warm = fit_joint_impl(&samples, Some(&mask), &r, &opts, false, Some(&first)).unwrap();
+        assert!(
+            warm.iterations < cold.iterations,
+            "{} vs {}",
+            warm.iterations,
+            cold.iterations
+        );
+        // Each run stops within 0.001 σ of the same minimum (sigma_tol), so
+        // the two differ by at most 0.002 σ per parameter.
+        for k in 0..3 {
+            let d = (warm.hard_iron[k] - cold.hard_iron[k]).abs();
+            let sigma = cold.sigma_hard_iron_nt[k];
+            assert!(d <= 2e-3 * sigma, "b[{k}]: {d:e} nT vs σ {sigma:e}");
+        }
+        let (cw, cc) = (warm.correction_xy, cold.correction_xy);
+        let pairs = [((0, 0), 0), ((0, 1), 1), ((1, 1), 2)];
+        for (ij, k) in pairs {
+            let d = (cw[ij] - cc[ij]).abs();
+            let sigma = cold.sigma_correction_xy[k];
+            assert!(d <= 2e-3 * sigma, "C{ij:?}: {d:e} vs σ {sigma:e}");
+        }
+    }
 }

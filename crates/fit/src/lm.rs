@@ -145,6 +145,14 @@ pub struct LmOptions {
     /// Damping above which the solver gives up ([`Termination::Stalled`]):
     /// no step along the gradient reduces the cost any more. Default 1e16.
     pub max_lambda: f64,
+    /// Converged when an accepted step moves every parameter by at most
+    /// `sigma_tol` times its own standard error at the new point,
+    /// `|δ_k| ≤ sigma_tol · σ_k`, `σ_k² = s² [(JᵀJ)⁻¹]_kk`,
+    /// `s² = ‖r‖² / (m − n)` ([`Criterion::StepWithinSigma`]). For problems
+    /// whose residuals are measurement noise: iterating further moves the
+    /// answer by a fraction of its own uncertainty. `0` (the default) turns
+    /// it off; it never fires on exact (zero-noise) data, where σ is 0.
+    pub sigma_tol: f64,
 }
 
 impl Default for LmOptions {
@@ -156,6 +164,7 @@ impl Default for LmOptions {
             gtol: 1e-10,
             initial_lambda: 1e-3,
             max_lambda: 1e16,
+            sigma_tol: 0.0,
         }
     }
 }
@@ -195,6 +204,8 @@ pub enum Criterion {
     CostChange,
     /// The relative step fell below `xtol`.
     Step,
+    /// Every parameter's step fell below `sigma_tol` of its standard error.
+    StepWithinSigma,
 }
 
 /// Why [`solve`] stopped. A value, not an error: the caller decides whether a
@@ -320,6 +331,19 @@ impl LmReport {
     }
 }
 
+/// `|δ_k| ≤ tol · σ_k` for every k, `σ_k² = s2 [(JᵀJ)⁻¹]_kk`; `false` when
+/// `JᵀJ` is not positive definite (σ unknown).
+fn step_within_sigma(jtj: &DMatrix<f64>, delta: &DVector<f64>, s2: f64, tol: f64) -> bool {
+    let Some(chol) = jtj.clone().cholesky() else {
+        return false;
+    };
+    let inv = chol.inverse();
+    (0..delta.len()).all(|k| {
+        let var = s2 * inv[(k, k)];
+        var.is_finite() && var > 0.0 && delta[k] * delta[k] <= tol * tol * var
+    })
+}
+
 /// `(A)⁻¹` for a symmetric positive semi-definite `A`; `None` when it is
 /// singular to working precision (reciprocal condition < 1e-14).
 pub(crate) fn spd_inverse(a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
@@ -404,6 +428,7 @@ pub fn solve(
     let valid = |x: f64| x.is_finite() && x >= 0.0;
     let options_ok = valid(opts.ftol)
         && valid(opts.xtol)
+        && valid(opts.sigma_tol)
         && valid(opts.gtol)
         && opts.initial_lambda.is_finite()
         && opts.initial_lambda > 0.0
@@ -534,6 +559,14 @@ pub fn solve(
                 if step_small {
                     break Termination::Converged {
                         criterion: Criterion::Step,
+                    };
+                }
+                if opts.sigma_tol > 0.0
+                    && m > n
+                    && step_within_sigma(&jtj, &delta, ss / (m - n) as f64, opts.sigma_tol)
+                {
+                    break Termination::Converged {
+                        criterion: Criterion::StepWithinSigma,
                     };
                 }
             }
@@ -770,5 +803,112 @@ mod tests {
         let rep = solve(&Rosenbrock, DVector::from_vec(vec![-1.2, 1.0]), &opts).unwrap();
         assert_eq!(rep.termination, Termination::MaxIterations);
         assert_eq!(rep.iterations, 2);
+    }
+
+    /// `y = a·exp(b·x)` with deterministic pseudo-noise of known spread.
+    struct Exponential {
+        x: Vec<f64>,
+        y: Vec<f64>,
+    }
+    impl LeastSquaresProblem for Exponential {
+        fn n_params(&self) -> usize {
+            2
+        }
+        fn n_residuals(&self) -> usize {
+            self.x.len()
+        }
+        fn eval(
+            &self,
+            p: &DVector<f64>,
+            r: &mut DVector<f64>,
+            j: &mut DMatrix<f64>,
+        ) -> Result<(), FitError> {
+            for (i, (&x, &y)) in self.x.iter().zip(&self.y).enumerate() {
+                let e = (p[1] * x).exp();
+                r[i] = p[0] * e - y;
+                j[(i, 0)] = e;
+                j[(i, 1)] = p[0] * x * e;
+            }
+            Ok(())
+        }
+    }
+
+    fn exponential(noise: f64) -> Exponential {
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let x: Vec<f64> = (0..400).map(|i| i as f64 / 100.0).collect();
+        let y = x
+            .iter()
+            .map(|&x| {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                let u = (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                3.0 * (-0.7 * x).exp() + noise * u
+            })
+            .collect();
+        Exponential { x, y }
+    }
+
+    #[test]
+    fn sigma_tol_stops_within_a_fraction_of_sigma() {
+        let problem = exponential(0.05);
+        let start = DVector::from_vec(vec![1.0, 0.0]);
+        let exact = solve(&problem, start.clone(), &LmOptions::default()).unwrap();
+        let opts = LmOptions {
+            sigma_tol: 1e-3,
+            ..LmOptions::default()
+        };
+        let rep = solve(&problem, start, &opts).unwrap();
+        assert_eq!(
+            rep.termination,
+            Termination::Converged {
+                criterion: Criterion::StepWithinSigma
+            }
+        );
+        assert!(
+            rep.iterations < exact.iterations,
+            "{} vs {}",
+            rep.iterations,
+            exact.iterations
+        );
+        let cov = exact.covariance.as_ref().unwrap() * exact.residual_variance().unwrap();
+        for k in 0..2 {
+            let sigma = cov[(k, k)].sqrt();
+            // The last step was ≤ 0.001 σ; near the minimum Gauss–Newton
+            // contracts the error by well over 2 per step on this
+            // small-residual problem, so what is left is below the last
+            // step: ≤ 0.001 σ.
+            let off = (rep.params[k] - exact.params[k]).abs();
+            assert!(off <= 1e-3 * sigma, "parameter {k}: {off:e} vs σ {sigma:e}");
+        }
+    }
+
+    #[test]
+    fn sigma_tol_never_fires_on_exact_data() {
+        // No noise: σ is 0, so only the classic tolerances can end the run.
+        let problem = exponential(0.0);
+        let opts = LmOptions {
+            sigma_tol: 1e-3,
+            ..LmOptions::default()
+        };
+        let rep = solve(&problem, DVector::from_vec(vec![1.0, 0.0]), &opts).unwrap();
+        assert!(rep.termination.is_converged());
+        assert_ne!(
+            rep.termination,
+            Termination::Converged {
+                criterion: Criterion::StepWithinSigma
+            }
+        );
+        assert!((rep.params[0] - 3.0).abs() < 1e-9 && (rep.params[1] + 0.7).abs() < 1e-9);
+    }
+
+    #[test]
+    fn negative_sigma_tol_is_invalid() {
+        let opts = LmOptions {
+            sigma_tol: -1.0,
+            ..LmOptions::default()
+        };
+        let e = solve(&exponential(0.0), DVector::from_vec(vec![1.0, 0.0]), &opts);
+        assert!(matches!(e, Err(FitError::InvalidInput(_))), "{e:?}");
     }
 }

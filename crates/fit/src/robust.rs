@@ -456,12 +456,13 @@ fn classify(r: &Res, t: &Thresholds, o: &RobustOptions) -> Option<RejectReason> 
     None
 }
 
-/// The generic loop: `fit(mask)` and `residual(fit, sample)`.
+/// The generic loop: `fit(mask, previous fit)` (the previous fit, when there
+/// is one, may be used as a warm start) and `residual(fit, sample)`.
 fn robust_loop<T>(
     samples: &[Sample],
     prior: Option<&[bool]>,
     opts: &RobustOptions,
-    fit: impl Fn(&[bool]) -> Result<T, FitError>,
+    fit: impl Fn(&[bool], Option<&T>) -> Result<T, FitError>,
     residual: impl Fn(&T, &Sample) -> Res,
     floors: impl Fn(&T) -> (f64, f64, f64),
 ) -> Result<RobustReport<T>, FitError> {
@@ -480,7 +481,7 @@ fn robust_loop<T>(
         .collect();
     let n_usable = usable.iter().filter(|&&u| u).count();
     let mut mask = usable.clone();
-    let mut current = fit(&mask)?;
+    let mut current = fit(&mask, None)?;
     let mut iterations = 1;
     let mut res: Vec<Res> = Vec::with_capacity(n);
     let mut scratch = Vec::with_capacity(n);
@@ -532,7 +533,7 @@ fn robust_loop<T>(
             break (RobustTermination::MaxIterations, th);
         }
         std::mem::swap(&mut mask, &mut cand);
-        current = fit(&mask)?;
+        current = fit(&mask, Some(&current))?;
         iterations += 1;
     };
     let mut rejected = Vec::new();
@@ -591,7 +592,7 @@ pub fn robust_ellipse(
         samples,
         prior,
         opts,
-        |m| fit_ellipse_samples(samples, Some(m), checks),
+        |m, _| fit_ellipse_samples(samples, Some(m), checks),
         |f, s| Res {
             ellipse: f.residual_nt([s.b.x, s.b.y]),
             field: None,
@@ -636,7 +637,7 @@ pub fn robust_joint(
         samples,
         prior,
         opts,
-        |m| fit_joint_impl(samples, Some(m), reference, jopts, false),
+        |m, prev| fit_joint_impl(samples, Some(m), reference, jopts, false, prev),
         |f, s| {
             let ellipse = f
                 .ellipse
