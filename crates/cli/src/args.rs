@@ -72,7 +72,8 @@ pub struct InputArgs {
     pub delimiter: u8,
 
     /// Worker threads (groups are corrected in parallel; the output does not depend on this).
-    /// Default: one per core.
+    /// With more than one, reading and writing also run on threads of their own, overlapping
+    /// the correction; with 1, everything runs in turn on one thread. Default: one per core.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: Option<u16>,
 

@@ -591,8 +591,13 @@ fn count_breaks(bytes: &[u8], prev_cr: &mut bool) -> u64 {
     let Some(&last) = bytes.last() else {
         return 0;
     };
-    let lf = bytes.iter().filter(|&&b| b == b'\n').count() as u64;
-    let cr = bytes.iter().filter(|&&b| b == b'\r').count() as u64;
+    // The common case, a record's content without line breaks (SIMD scan).
+    if memchr::memchr2(b'\n', b'\r', bytes).is_none() {
+        *prev_cr = false;
+        return 0;
+    }
+    let lf = memchr::memchr_iter(b'\n', bytes).count() as u64;
+    let cr = memchr::memchr_iter(b'\r', bytes).count() as u64;
     let n = if cr == 0 {
         lf - u64::from(*prev_cr && bytes[0] == b'\n')
     } else {

@@ -17,7 +17,7 @@
 //! assert_eq!(ADDED_COLUMNS.last(), Some(&"qc"));
 //! ```
 
-use crate::num::{push_angle, push_fixed, push_i64};
+use crate::num::{CellSink, RowCells};
 use magfix::RowResult;
 use magfix::core::QcFlags;
 use std::io::{self, Seek, Write};
@@ -95,10 +95,10 @@ pub fn header_line(raw_header: &[u8], delimiter: u8) -> Vec<u8> {
     out
 }
 
-#[inline]
-fn push_opt_angle(out: &mut Vec<u8>, v: Option<f64>) {
+#[inline(always)]
+fn push_opt_angle(out: &mut impl CellSink, v: Option<f64>) {
     if let Some(v) = v {
-        push_angle(out, v, DEG_DECIMALS);
+        out.angle(v, DEG_DECIMALS);
     }
 }
 
@@ -122,38 +122,58 @@ fn push_opt_angle(out: &mut Vec<u8>, v: Option<f64>) {
 /// ```
 #[inline]
 pub fn push_row(out: &mut Vec<u8>, raw: &[u8], r: &RowResult, d: u8) {
-    out.extend_from_slice(raw);
-    out.push(d);
-    push_fixed(out, r.inc_deg, DEG_DECIMALS);
-    out.push(d);
-    push_opt_angle(out, r.azi_raw_deg);
-    out.push(d);
-    push_opt_angle(out, r.azi_deg);
-    out.push(d);
-    push_opt_angle(out, r.azi_true_deg);
-    out.push(d);
-    push_opt_angle(out, r.azi_grid_deg);
-    out.push(d);
-    push_angle(out, r.gtf_deg, DEG_DECIMALS);
-    out.push(d);
-    push_fixed(out, r.b_corr.x, NT_DECIMALS);
-    out.push(d);
-    push_fixed(out, r.b_corr.y, NT_DECIMALS);
-    out.push(d);
-    push_fixed(out, r.b_corr.z, NT_DECIMALS);
-    out.push(d);
-    push_fixed(out, r.g_total, G_DECIMALS);
-    out.push(d);
-    push_fixed(out, r.b_total, NT_DECIMALS);
-    out.push(d);
-    push_fixed(out, r.dip_deg, DEG_DECIMALS);
-    out.push(d);
-    out.extend_from_slice(if r.noise { b"true" } else { b"false" });
-    out.push(d);
-    if let Some(c) = r.cluster {
-        push_i64(out, i64::from(c));
+    // Everything up to the `qc` cell, in one go on any sink.
+    #[inline(always)]
+    fn cells(out: &mut impl CellSink, r: &RowResult, d: u8) {
+        out.byte(d);
+        out.fixed(r.inc_deg, DEG_DECIMALS);
+        out.byte(d);
+        push_opt_angle(out, r.azi_raw_deg);
+        out.byte(d);
+        push_opt_angle(out, r.azi_deg);
+        out.byte(d);
+        push_opt_angle(out, r.azi_true_deg);
+        out.byte(d);
+        push_opt_angle(out, r.azi_grid_deg);
+        out.byte(d);
+        out.angle(r.gtf_deg, DEG_DECIMALS);
+        out.byte(d);
+        out.fixed(r.b_corr.x, NT_DECIMALS);
+        out.byte(d);
+        out.fixed(r.b_corr.y, NT_DECIMALS);
+        out.byte(d);
+        out.fixed(r.b_corr.z, NT_DECIMALS);
+        out.byte(d);
+        out.fixed(r.g_total, G_DECIMALS);
+        out.byte(d);
+        out.fixed(r.b_total, NT_DECIMALS);
+        out.byte(d);
+        out.fixed(r.dip_deg, DEG_DECIMALS);
+        out.byte(d);
+        out.bytes(if r.noise { b"true" } else { b"false" });
+        out.byte(d);
+        if let Some(c) = r.cluster {
+            out.int(i64::from(c));
+        }
+        out.byte(d);
     }
-    out.push(d);
+    // The slow path, out of line: the fast one stays small.
+    #[cold]
+    #[inline(never)]
+    fn slow_cells(out: &mut Vec<u8>, r: &RowResult, d: u8) {
+        cells(out, r, d);
+    }
+    out.extend_from_slice(raw);
+    // Fast path: all cells into one window reserved for the row; a value
+    // the fast path does not handle redoes the row cell by cell.
+    let start = out.len();
+    let len = RowCells::append_to(out).and_then(|mut w| {
+        cells(&mut w, r, d);
+        w.len()
+    });
+    if !RowCells::finish(out, start, len) {
+        slow_cells(out, r, d);
+    }
     push_qc(out, r, d);
     out.push(b'\n');
 }

@@ -1,6 +1,8 @@
 //! Running the correction over a survey file: read batches of whole groups,
 //! correct the groups of a batch in parallel, format the rows in parallel,
-//! write them in input order — while the next batch is being read.
+//! write them in input order — while a reader thread parses the next batch
+//! and a writer thread writes the previous one (with more than one worker
+//! thread; with one, the three steps take turns).
 //!
 //! Output does not depend on the thread count: batches are cut by input size
 //! only, each group is corrected on its own, and rows are written in input
@@ -41,6 +43,7 @@ use magfix::{CorrectOptions, GroupOutcome, GroupSummary, PipelineError, correct_
 use rayon::prelude::*;
 use std::io::{self, Read, Write};
 use std::path::PathBuf;
+use std::sync::mpsc;
 
 /// Rows formatted per parallel task.
 const FORMAT_CHUNK: usize = 4096;
@@ -315,7 +318,7 @@ fn run_once(
     mode: Mode,
 ) -> Result<RunOutput, RunError> {
     let src = input.open().map_err(RunError::Open)?;
-    let mut reader = SurveyReader::new(
+    let reader = SurveyReader::new(
         src,
         ReadOptions {
             mode,
@@ -336,18 +339,141 @@ fn run_once(
             .map_err(RunError::Write)?;
     }
     let mut out = RunOutput::default();
-    let mut chunks = Vec::new();
-    let mut next = reader.next_batch()?;
-    while let Some(batch) = next {
-        let (read, done) = rayon::join(
-            || reader.next_batch(),
-            || process(&batch, sink, opts, &mut out, &mut chunks),
-        );
-        done?;
-        next = read?;
-        reader.recycle(batch);
+    if rayon::current_num_threads() > 1 {
+        run_pipelined(reader, sink, opts, &mut out)?;
+    } else {
+        run_sequential(reader, sink, opts, &mut out)?;
     }
     Ok(out)
+}
+
+/// One worker: read, correct, format and write each batch in turn.
+fn run_sequential(
+    mut reader: SurveyReader<Box<dyn Read + Send>>,
+    sink: &mut Sink,
+    opts: &RunOptions,
+    out: &mut RunOutput,
+) -> Result<(), RunError> {
+    let mut chunks = Vec::new();
+    while let Some(batch) = reader.next_batch()? {
+        let used = correct_and_format(&batch, opts, out, &mut chunks)?;
+        write_chunks(sink, &chunks[..used])?;
+        reader.recycle(batch);
+    }
+    Ok(())
+}
+
+/// Several workers: a reader thread parses batch k + 1 and a writer thread
+/// writes batch k − 1 while the worker pool corrects and formats batch k.
+/// Hand-overs are rendezvous channels, so at most one batch waits read and
+/// one waits written (memory stays bounded by a few batches); buffers go
+/// back to the reader and the formatter for reuse. Batches are corrected
+/// and written in input order, so the output is the sequential run's.
+fn run_pipelined(
+    mut reader: SurveyReader<Box<dyn Read + Send>>,
+    sink: &mut Sink,
+    opts: &RunOptions,
+    out: &mut RunOutput,
+) -> Result<(), RunError> {
+    type Chunks = Vec<Vec<u8>>;
+    std::thread::scope(|scope| {
+        let (batch_tx, batch_rx) = mpsc::sync_channel::<Result<Batch, InputError>>(0);
+        let (recycle_tx, recycle_rx) = mpsc::channel::<Batch>();
+        let (write_tx, write_rx) = mpsc::sync_channel::<(Chunks, usize)>(0);
+        let (spare_tx, spare_rx) = mpsc::channel::<Chunks>();
+        scope.spawn(move || {
+            loop {
+                for b in recycle_rx.try_iter() {
+                    reader.recycle(b);
+                }
+                match reader.next_batch() {
+                    Ok(None) => return,
+                    Ok(Some(b)) => {
+                        // A closed channel: the worker stopped on an error.
+                        if batch_tx.send(Ok(b)).is_err() {
+                            return;
+                        }
+                    }
+                    Err(e) => {
+                        let _ = batch_tx.send(Err(e));
+                        return;
+                    }
+                }
+            }
+        });
+        let writer = scope.spawn(move || -> Result<(), RunError> {
+            for (chunks, used) in write_rx {
+                write_chunks(sink, &chunks[..used])?;
+                // The worker may have finished: nothing to hand back to.
+                let _ = spare_tx.send(chunks);
+            }
+            Ok(())
+        });
+        let mut work = || -> Result<(), RunError> {
+            for batch in batch_rx.iter() {
+                let batch = batch?;
+                let mut chunks = spare_rx.try_recv().unwrap_or_default();
+                let used = correct_and_format(&batch, opts, out, &mut chunks)?;
+                // The reader may have finished: the batch is then dropped.
+                let _ = recycle_tx.send(batch);
+                if opts.write_rows && write_tx.send((chunks, used)).is_err() {
+                    // The writer stopped on an error, reported below.
+                    break;
+                }
+            }
+            Ok(())
+        };
+        let worked = work();
+        // Closing the channels ends the other two threads (the reader at its
+        // next hand-over, the writer after what it was given).
+        drop(batch_rx);
+        drop(write_tx);
+        let written = writer
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        worked.and(written)
+    })
+}
+
+/// Corrects and (when rows are written) formats one batch into `chunks`;
+/// returns how many chunks hold its rows, and counts rows and summaries
+/// into `out`.
+fn correct_and_format(
+    batch: &Batch,
+    opts: &RunOptions,
+    out: &mut RunOutput,
+    chunks: &mut Vec<Vec<u8>>,
+) -> Result<usize, RunError> {
+    let outcomes = correct_batch(batch, &opts.correct)?;
+    out.rows += batch.len();
+    let mut used = 0;
+    if opts.write_rows {
+        used = format_batch_into(
+            batch,
+            &outcomes,
+            opts.read.delimiter,
+            opts.drop_noise,
+            chunks,
+        );
+        out.rows_written += if opts.drop_noise {
+            outcomes
+                .iter()
+                .map(|o| o.rows.iter().filter(|r| !r.noise).count())
+                .sum()
+        } else {
+            batch.len()
+        };
+    }
+    out.summaries
+        .extend(outcomes.into_iter().map(|o| o.summary));
+    Ok(used)
+}
+
+fn write_chunks(sink: &mut Sink, chunks: &[Vec<u8>]) -> Result<(), RunError> {
+    for c in chunks {
+        sink.write_all(c).map_err(RunError::Write)?;
+    }
+    Ok(())
 }
 
 /// Corrects every group of a batch (in parallel); outcomes in group order.
@@ -472,38 +598,4 @@ pub fn format_batch_into(
             }
         });
     used
-}
-
-fn process(
-    batch: &Batch,
-    sink: &mut Sink,
-    opts: &RunOptions,
-    out: &mut RunOutput,
-    chunks: &mut Vec<Vec<u8>>,
-) -> Result<(), RunError> {
-    let outcomes = correct_batch(batch, &opts.correct)?;
-    out.rows += batch.len();
-    if opts.write_rows {
-        let used = format_batch_into(
-            batch,
-            &outcomes,
-            opts.read.delimiter,
-            opts.drop_noise,
-            chunks,
-        );
-        for c in &chunks[..used] {
-            sink.write_all(c).map_err(RunError::Write)?;
-        }
-        out.rows_written += if opts.drop_noise {
-            outcomes
-                .iter()
-                .map(|o| o.rows.iter().filter(|r| !r.noise).count())
-                .sum()
-        } else {
-            batch.len()
-        };
-    }
-    out.summaries
-        .extend(outcomes.into_iter().map(|o| o.summary));
-    Ok(())
 }

@@ -395,20 +395,77 @@ impl JointFit {
     }
 }
 
-/// One used sample, prepared once per fit: unit gravity `ĝ = G / |G|` and
-/// the measured B.
+/// Samples per block of the normal-equations kernel. A block's column
+/// buffers (2 × 7 × 64 f64, 7 KiB) stay in L1 between the two phases.
+const BLOCK: usize = 64;
+/// Independent partial sums per accumulated product (two SSE2 registers).
+/// Fixed, so the summation order, and with it every bit of the result,
+/// does not depend on the target.
+const LANES: usize = 4;
+/// Columns of a block buffer: up to six gradient columns and the residual.
+const MAXC: usize = 7;
+
+/// Per-block columns of one residual kind (Bv or Bh): the solver's
+/// gradient columns, then the residual; structure of arrays.
+type Cols = [[f64; BLOCK]; MAXC];
+/// Lane-split partial sums of the upper triangle of a [`Cols`] Gram matrix.
+type Gram = [[[f64; LANES]; MAXC]; MAXC];
+
+/// One used sample: unit gravity `ĝ = G / |G|` and the measured B.
 #[derive(Clone, Copy)]
 struct Point {
     g: Vector3<f64>,
     m: Vector3<f64>,
 }
 
+/// [`BLOCK`] consecutive used samples, structure of arrays (`g[axis][i]`,
+/// `m[axis][i]`). The last chunk is padded with zeros.
+#[derive(Clone, Copy)]
+struct Chunk {
+    g: [[f64; BLOCK]; 3],
+    m: [[f64; BLOCK]; 3],
+}
+
+/// The used samples, prepared once per fit, in index order.
+struct Points {
+    chunks: Vec<Chunk>,
+    n: usize,
+}
+
+impl Points {
+    fn len(&self) -> usize {
+        self.n
+    }
+
+    fn iter(&self) -> impl Iterator<Item = Point> + '_ {
+        self.chunks
+            .iter()
+            .flat_map(|c| {
+                (0..BLOCK).map(move |i| Point {
+                    g: Vector3::new(c.g[0][i], c.g[1][i], c.g[2][i]),
+                    m: Vector3::new(c.m[0][i], c.m[1][i], c.m[2][i]),
+                })
+            })
+            .take(self.n)
+    }
+
+    /// Used samples in chunk `ci` (the rest of it is padding).
+    fn valid_in(&self, ci: usize) -> usize {
+        self.n.saturating_sub(ci * BLOCK).min(BLOCK)
+    }
+}
+
 /// Checks the mask and the selected samples (finite, non-zero gravity) and
 /// prepares them, in index order.
-fn prepare(samples: &[Sample], mask: Option<&[bool]>) -> Result<Vec<Point>, FitError> {
+fn prepare(samples: &[Sample], mask: Option<&[bool]>) -> Result<Points, FitError> {
     check_mask(mask, samples.len())?;
-    let mut pts =
-        Vec::with_capacity(mask.map_or(samples.len(), |m| m.iter().filter(|&&b| b).count()));
+    let used = mask.map_or(samples.len(), |m| m.iter().filter(|&&b| b).count());
+    let zero = Chunk {
+        g: [[0.0; BLOCK]; 3],
+        m: [[0.0; BLOCK]; 3],
+    };
+    let mut chunks = Vec::with_capacity(used.div_ceil(BLOCK));
+    let mut n = 0;
     for (i, s) in samples.iter().enumerate() {
         if !is_used(mask, i) {
             continue;
@@ -422,29 +479,258 @@ fn prepare(samples: &[Sample], mask: Option<&[bool]>) -> Result<Vec<Point>, FitE
         if gn == 0.0 {
             return Err(FitError::Core(magfix_core::CoreError::ZeroGravity));
         }
-        pts.push(Point {
-            g: s.g / gn,
-            m: s.b,
+        let j = n % BLOCK;
+        if j == 0 {
+            chunks.push(zero);
+        }
+        if let Some(c) = chunks.last_mut() {
+            let g = s.g / gn;
+            for a in 0..3 {
+                c.g[a][j] = g[a];
+                c.m[a][j] = s.b[a];
+            }
+        }
+        n += 1;
+    }
+    Ok(Points { chunks, n })
+}
+
+/// `∂B/∂p · u` for the six full parameters: `∂B/∂p` is −e_x, −e_y, −e_z,
+/// (mx,0,0)/F, (my,mx,0)/F, (0,my,0)/F (`k = 1/F`).
+#[inline(always)]
+fn grad(u: &[f64; 3], m: &[f64; 3], k: f64) -> [f64; 6] {
+    [
+        -u[0],
+        -u[1],
+        -u[2],
+        u[0] * m[0] * k,
+        (u[0] * m[1] + u[1] * m[0]) * k,
+        u[1] * m[1] * k,
+    ]
+}
+
+/// A gradient row in full parameters mapped to the solver's `NP` (6 free,
+/// 5 with the isotropic scale fixed: `exx = iso + a`, `eyy = iso − a`).
+#[inline(always)]
+fn reduce_to<const NP: usize>(j: &[f64; 6]) -> [f64; 6] {
+    if NP == 6 {
+        *j
+    } else {
+        [j[0], j[1], j[2], j[3] - j[5], j[4], 0.0]
+    }
+}
+
+/// Residuals (Bv − `bv_ref`, Bh − `bh_ref`) of one sample at the full
+/// parameters `p` and their gradients (full parameters): the one formula
+/// both [`Problem::row`] and the block kernel use.
+#[inline(always)]
+fn sample_row(
+    g: &[f64; 3],
+    m: &[f64; 3],
+    p: &[f64; 6],
+    k: f64,
+    bv_ref: f64,
+    bh_ref: f64,
+) -> ([f64; 2], [[f64; 6]; 2]) {
+    let (cxx, cxy, cyy) = (1.0 + p[3] * k, p[4] * k, 1.0 + p[5] * k);
+    let b = [
+        cxx * m[0] + cxy * m[1] - p[0],
+        cxy * m[0] + cyy * m[1] - p[1],
+        m[2] - p[2],
+    ];
+    let bv = g[0] * b[0] + g[1] * b[1] + g[2] * b[2];
+    let h = [b[0] - g[0] * bv, b[1] - g[1] * bv, b[2] - g[2] * bv];
+    let bh = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+    // Branch-free (a select), so the block loop vectorises.
+    let inv = if bh > 0.0 { 1.0 / bh } else { 0.0 };
+    let hu = [h[0] * inv, h[1] * inv, h[2] * inv];
+    ([bv - bv_ref, bh - bh_ref], [grad(g, m, k), grad(&hu, m, k)])
+}
+
+/// Phase 1 of a block: per sample, the solver's `NP` gradient columns and
+/// the residual, Bv into `v`, Bh into `h`. Padding samples of the last
+/// chunk are zeroed afterwards by [`zero_tail`].
+#[inline(always)]
+fn fill_block<const NP: usize>(
+    c: &Chunk,
+    p: &[f64; 6],
+    k: f64,
+    refs: (f64, f64),
+    v: &mut Cols,
+    h: &mut Cols,
+) {
+    for i in 0..BLOCK {
+        let g = [c.g[0][i], c.g[1][i], c.g[2][i]];
+        let m = [c.m[0][i], c.m[1][i], c.m[2][i]];
+        let (res, jac) = sample_row(&g, &m, p, k, refs.0, refs.1);
+        let (jv, jh) = (reduce_to::<NP>(&jac[0]), reduce_to::<NP>(&jac[1]));
+        for q in 0..NP {
+            v[q][i] = jv[q];
+            h[q][i] = jh[q];
+        }
+        v[NP][i] = res[0];
+        h[NP][i] = res[1];
+    }
+}
+
+/// Zeroes entries `valid..` of the first `nc` columns (padding samples
+/// then contribute exactly nothing).
+fn zero_tail(cols: &mut Cols, nc: usize, valid: usize) {
+    for col in cols.iter_mut().take(nc) {
+        if let Some(t) = col.get_mut(valid..) {
+            t.fill(0.0);
+        }
+    }
+}
+
+/// `acc[r][j] += Σ_c x[c·LANES + j] · ys[r][c·LANES + j]`: `R` dot products
+/// sharing `x`, in lane-split partial sums held in registers.
+// Index loops: parallel arrays (structure of arrays) indexed together,
+// with constant trip counts, which the compiler unrolls and vectorises.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn dot_row<const R: usize>(x: &[f64; BLOCK], ys: &[[f64; BLOCK]], acc: &mut [[f64; LANES]]) {
+    let (Some(ys), Some(acc)) = (ys.first_chunk::<R>(), acc.first_chunk_mut::<R>()) else {
+        return;
+    };
+    let mut a = *acc;
+    for c in 0..BLOCK / LANES {
+        for r in 0..R {
+            for j in 0..LANES {
+                let i = c * LANES + j;
+                a[r][j] += x[i] * ys[r][i];
+            }
+        }
+    }
+    *acc = a;
+}
+
+/// `acc[row] += Σ x · cols[q]` for `q < nc`.
+fn dot_cols(x: &[f64; BLOCK], cols: &[[f64; BLOCK]], nc: usize, acc: &mut [[f64; LANES]]) {
+    match nc {
+        7 => dot_row::<7>(x, cols, acc),
+        6 => dot_row::<6>(x, cols, acc),
+        5 => dot_row::<5>(x, cols, acc),
+        4 => dot_row::<4>(x, cols, acc),
+        3 => dot_row::<3>(x, cols, acc),
+        2 => dot_row::<2>(x, cols, acc),
+        1 => dot_row::<1>(x, cols, acc),
+        // `nc` is at most `MAXC` = 7 by construction (NP + 1).
+        _ => {}
+    }
+}
+
+/// Phase 2 of a block: the upper triangle of the Gram matrix of the first
+/// `nc` columns, added to `acc` (`acc[k][l]`, `l ≥ k`).
+fn gram_upper(cols: &Cols, nc: usize, acc: &mut Gram) {
+    for k in 0..nc.min(MAXC) {
+        dot_cols(&cols[k], &cols[k..], nc - k, &mut acc[k][k..]);
+    }
+}
+
+/// The sum of a lane-split partial sum.
+#[inline(always)]
+fn lanes(a: &[f64; LANES]) -> f64 {
+    let (lo, hi) = a.split_at(LANES / 2);
+    lo.iter().sum::<f64>() + hi.iter().sum::<f64>()
+}
+
+/// `mean[(Bv − Bv,ref)² + (Bh − Bh,ref)²]` of the raw readings (all
+/// parameters zero), nT²: [`JointFit::v_before`].
+fn v_before(pts: &Points, reference: &Reference) -> Result<f64, FitError> {
+    let (k, refs) = (
+        1.0 / reference.total_nt,
+        (reference.bv_nt(), reference.bh_nt()),
+    );
+    let (mut v, mut h) = ([[0.0; BLOCK]; MAXC], [[0.0; BLOCK]; MAXC]);
+    let (mut sv, mut sh) = ([[0.0; LANES]; 1], [[0.0; LANES]; 1]);
+    for (ci, c) in pts.chunks.iter().enumerate() {
+        fill_block::<6>(c, &[0.0; 6], k, refs, &mut v, &mut h);
+        let valid = pts.valid_in(ci);
+        if valid < BLOCK {
+            zero_tail(&mut v, MAXC, valid);
+            zero_tail(&mut h, MAXC, valid);
+        }
+        dot_row::<1>(&v[6], &v[6..], &mut sv);
+        dot_row::<1>(&h[6], &h[6..], &mut sh);
+    }
+    let ss = lanes(&sv[0]) + lanes(&sh[0]);
+    if !ss.is_finite() {
+        return Err(FitError::NonFinite {
+            what: "joint-fit residuals".into(),
         });
     }
-    Ok(pts)
+    Ok(ss / pts.len() as f64)
 }
 
 /// The least-squares problem. Parameters (free scale):
 /// `(bx, by, bz, exx, exy, eyy)` with `C = I + E / F`, so every column of J
 /// is O(1) in nT. With the isotropic scale fixed at `iso`:
 /// `(bx, by, bz, a, exy)` with `exx = iso + a`, `eyy = iso − a`.
+///
+/// `Bv = ĝ · B` is affine in the parameters with gradient `col(ĝ)`
+/// independent of them, so the Bv part of `JᵀJ`, `Σ col(ĝ) col(ĝ)ᵀ`, is
+/// accumulated once here (`jtj_v`); each pass adds it and accumulates only
+/// the Bv residuals' `Jᵀr` and `Σ r²` (from the residuals themselves, not
+/// from an expanded quadratic form, which would cancel) and the Bh part.
 #[derive(Clone, Copy)]
 struct Problem<'a> {
-    pts: &'a [Point],
+    pts: &'a Points,
     n: usize,
     bv_ref: f64,
     bh_ref: f64,
     scale: f64,
     fixed_iso: Option<f64>,
+    /// `Σ col(ĝ) col(ĝ)ᵀ` in the solver's parameters (`n_params()` square
+    /// block used).
+    jtj_v: [[f64; 6]; 6],
 }
 
-impl Problem<'_> {
+impl<'a> Problem<'a> {
+    fn new(pts: &'a Points, reference: &Reference, fixed_iso: Option<f64>) -> Self {
+        let mut p = Problem {
+            pts,
+            n: pts.len(),
+            bv_ref: reference.bv_nt(),
+            bh_ref: reference.bh_nt(),
+            scale: reference.total_nt,
+            fixed_iso,
+            jtj_v: [[0.0; 6]; 6],
+        };
+        p.jtj_v = match fixed_iso {
+            None => p.gravity_gram::<6>(),
+            Some(_) => p.gravity_gram::<5>(),
+        };
+        p
+    }
+
+    /// `Σ col(ĝ) col(ĝ)ᵀ` in the solver's `NP` parameters.
+    fn gravity_gram<const NP: usize>(&self) -> [[f64; 6]; 6] {
+        let k = 1.0 / self.scale;
+        let mut v = [[0.0; BLOCK]; MAXC];
+        let mut acc: Gram = [[[0.0; LANES]; MAXC]; MAXC];
+        // Padding samples have ĝ = 0 and m = 0: their columns are zero.
+        for c in &self.pts.chunks {
+            for i in 0..BLOCK {
+                let g = [c.g[0][i], c.g[1][i], c.g[2][i]];
+                let m = [c.m[0][i], c.m[1][i], c.m[2][i]];
+                let j = reduce_to::<NP>(&grad(&g, &m, k));
+                for (vq, jq) in v.iter_mut().zip(j).take(NP) {
+                    vq[i] = jq;
+                }
+            }
+            gram_upper(&v, NP, &mut acc);
+        }
+        let mut out = [[0.0; 6]; 6];
+        for a in 0..NP {
+            for b in a..NP {
+                out[a][b] = lanes(&acc[a][b]);
+                out[b][a] = out[a][b];
+            }
+        }
+        out
+    }
+
     /// The six full parameters from the solver's.
     fn expand(&self, p: &DVector<f64>) -> [f64; 6] {
         match self.fixed_iso {
@@ -461,45 +747,28 @@ impl Problem<'_> {
     #[inline]
     fn reduce(&self, j: &[f64; 6]) -> [f64; 6] {
         match self.fixed_iso {
-            None => *j,
-            Some(_) => [j[0], j[1], j[2], j[3] - j[5], j[4], 0.0],
+            None => reduce_to::<6>(j),
+            Some(_) => reduce_to::<5>(j),
         }
     }
 
     /// Residuals (Bv, Bh) and their gradients (full parameters).
     #[inline]
     fn row(&self, s: &Point, p: &[f64; 6]) -> ([f64; 2], [[f64; 6]; 2]) {
-        let g = s.g;
-        let k = 1.0 / self.scale;
-        let (cxx, cxy, cyy) = (1.0 + p[3] * k, p[4] * k, 1.0 + p[5] * k);
-        let m = &s.m;
-        let b = Vector3::new(
-            cxx * m.x + cxy * m.y - p[0],
-            cxy * m.x + cyy * m.y - p[1],
-            m.z - p[2],
-        );
-        let bv = g.dot(&b);
-        let h = b - g * bv;
-        let bh = h.norm();
-        let hu = if bh > 0.0 { h / bh } else { Vector3::zeros() };
-        // ∂B/∂p: −e_x, −e_y, −e_z, (mx,0,0)/F, (my,mx,0)/F, (0,my,0)/F.
-        let col = |u: &Vector3<f64>| {
-            [
-                -u.x,
-                -u.y,
-                -u.z,
-                u.x * m.x * k,
-                (u.x * m.y + u.y * m.x) * k,
-                u.y * m.y * k,
-            ]
-        };
-        ([bv - self.bv_ref, bh - self.bh_ref], [col(&g), col(&hu)])
+        sample_row(
+            &s.g.into(),
+            &s.m.into(),
+            p,
+            1.0 / self.scale,
+            self.bv_ref,
+            self.bh_ref,
+        )
     }
 
     /// [`LeastSquaresProblem::normal_equations`] with the solver's
     /// parameter count `NP` (6 free, 5 with the scale fixed) known at
-    /// compile time; the upper triangle is accumulated in the same order
-    /// for either count.
+    /// compile time: per block of samples, the gradient columns and
+    /// residuals (phase 1, vectorised), then their products (phase 2).
     #[inline]
     fn accumulate<const NP: usize>(
         &self,
@@ -507,46 +776,38 @@ impl Problem<'_> {
         jtj: &mut DMatrix<f64>,
         jtr: &mut DVector<f64>,
     ) -> Result<f64, FitError> {
-        let mut a = [[0.0f64; NP]; NP];
-        let mut g = [0.0f64; NP];
-        let mut ss = 0.0;
-        for s in self.pts {
-            let (res, jac) = self.row(s, p);
-            for t in 0..2 {
-                let (rt, jt) = (res[t], self.reduce(&jac[t]));
-                ss += rt * rt;
-                for k in 0..NP {
-                    g[k] += jt[k] * rt;
-                    for l in k..NP {
-                        a[k][l] += jt[k] * jt[l];
-                    }
-                }
+        let (k, refs, nc) = (1.0 / self.scale, (self.bv_ref, self.bh_ref), NP + 1);
+        let (mut v, mut h) = ([[0.0; BLOCK]; MAXC], [[0.0; BLOCK]; MAXC]);
+        let mut acc_h: Gram = [[[0.0; LANES]; MAXC]; MAXC];
+        let mut acc_v = [[0.0; LANES]; MAXC];
+        for (ci, c) in self.pts.chunks.iter().enumerate() {
+            fill_block::<NP>(c, p, k, refs, &mut v, &mut h);
+            let valid = self.pts.valid_in(ci);
+            if valid < BLOCK {
+                zero_tail(&mut v, nc, valid);
+                zero_tail(&mut h, nc, valid);
+            }
+            gram_upper(&h, nc, &mut acc_h);
+            // Bv: only Jᵀr and Σ r² (the Gram block is `jtj_v`).
+            dot_cols(&v[NP], &v, nc, &mut acc_v);
+        }
+        let ss = lanes(&acc_h[NP][NP]) + lanes(&acc_v[NP]);
+        let mut all_finite = ss.is_finite();
+        for a in 0..NP {
+            jtr[a] = lanes(&acc_h[a][NP]) + lanes(&acc_v[a]);
+            all_finite &= jtr[a].is_finite();
+            for b in a..NP {
+                let s = lanes(&acc_h[a][b]) + self.jtj_v[a][b];
+                jtj[(a, b)] = s;
+                jtj[(b, a)] = s;
             }
         }
-        for k in 0..NP {
-            jtr[k] = g[k];
-            for l in 0..NP {
-                jtj[(k, l)] = if l >= k { a[k][l] } else { a[l][k] };
-            }
-        }
-        if !(ss.is_finite() && g.iter().all(|v| v.is_finite())) {
+        if !all_finite {
             return Err(FitError::NonFinite {
                 what: "joint-fit residuals".into(),
             });
         }
         Ok(ss)
-    }
-
-    /// `mean[(Bv − Bv,ref)² + (Bh − Bh,ref)²]` of the raw readings (all
-    /// parameters zero), nT².
-    fn v_before(&self) -> Result<f64, FitError> {
-        let zero = Problem {
-            fixed_iso: None,
-            ..*self
-        };
-        let mut jtj = DMatrix::zeros(6, 6);
-        let mut jtr = DVector::zeros(6);
-        Ok(zero.normal_equations(&DVector::zeros(6), &mut jtj, &mut jtr)? / self.n as f64)
     }
 }
 
@@ -566,7 +827,7 @@ impl LeastSquaresProblem for Problem<'_> {
         let np = self.n_params();
         let p = self.expand(p);
         for (i, s) in self.pts.iter().enumerate() {
-            let (res, jac) = self.row(s, &p);
+            let (res, jac) = self.row(&s, &p);
             for t in 0..2 {
                 r[2 * i + t] = res[t];
                 let jr = self.reduce(&jac[t]);
@@ -673,25 +934,17 @@ pub(crate) fn complete_report(
     reference: &Reference,
 ) -> Result<(), FitError> {
     let pts = prepare(samples, mask)?;
-    fit.v_before = Problem {
-        pts: &pts,
-        n: pts.len(),
-        bv_ref: reference.bv_nt(),
-        bh_ref: reference.bh_nt(),
-        scale: reference.total_nt,
-        fixed_iso: None,
-    }
-    .v_before()?;
+    fit.v_before = v_before(&pts, reference)?;
     fill_rms(fit, &pts, reference);
     Ok(())
 }
 
 /// The RMS residuals after correction ([`JointFit::rms_bv_nt`] and the
 /// three following fields).
-fn fill_rms(fit: &mut JointFit, pts: &[Point], reference: &Reference) {
+fn fill_rms(fit: &mut JointFit, pts: &Points, reference: &Reference) {
     let (bv_ref, bh_ref) = (reference.bv_nt(), reference.bh_nt());
     let (mut sv, mut sh, mut sb, mut sdip) = (0.0, 0.0, 0.0, 0.0);
-    for s in pts {
+    for s in pts.iter() {
         let b = fit.correct(&s.m);
         let g = s.g;
         let bv = g.dot(&b);
@@ -805,7 +1058,7 @@ fn fit_joint_from_impl(
 /// caches [`JointFit::v_before`] across calls (computed at the same point
 /// as before the solve when still `None`).
 fn solve_mode(
-    pts: &[Point],
+    pts: &Points,
     reference: &Reference,
     init: &JointInit,
     opts: &JointOptions,
@@ -815,14 +1068,7 @@ fn solve_mode(
 ) -> Result<JointFit, FitError> {
     let scale = reference.total_nt;
     let n = pts.len();
-    let problem = Problem {
-        pts,
-        n,
-        bv_ref: reference.bv_nt(),
-        bh_ref: reference.bh_nt(),
-        scale,
-        fixed_iso,
-    };
+    let problem = Problem::new(pts, reference, fixed_iso);
     let c0 = &init.correction_xy;
     let cxy0 = 0.5 * (c0[(0, 1)] + c0[(1, 0)]) * scale;
     let (exx0, eyy0) = ((c0[(0, 0)] - 1.0) * scale, (c0[(1, 1)] - 1.0) * scale);
@@ -839,7 +1085,7 @@ fn solve_mode(
     let np = problem.n_params();
     let v_before = match *v_before {
         Some(v) => v,
-        None => *v_before.insert(problem.v_before()?),
+        None => *v_before.insert(self::v_before(pts, reference)?),
     };
     let rep = solve(&problem, p0, &opts.lm)?;
 
@@ -999,6 +1245,65 @@ mod tests {
             })
             .collect();
         (samples, r)
+    }
+
+    #[test]
+    fn normal_equations_match_the_dense_jacobian() {
+        // 1000 used samples: not a multiple of the block size, so the
+        // zero-padded tail of the last block is exercised.
+        let (samples, r) = noisy_rotation(1100);
+        let mask: Vec<bool> = (0..samples.len()).map(|i| i % 11 != 4).collect();
+        let pts = prepare(&samples, Some(&mask)).unwrap();
+        assert_eq!(pts.len(), 1000);
+        for fixed in [None, Some(300.0)] {
+            let pr = Problem::new(&pts, &r, fixed);
+            let np = pr.n_params();
+            // Away from the minimum, so Jᵀr is not near zero.
+            let full = [100.0, -50.0, 600.0, 400.0, 150.0, -300.0];
+            let p = DVector::from_column_slice(&full[..np]);
+            let (mut jtj, mut jtr) = (DMatrix::zeros(np, np), DVector::zeros(np));
+            let ss = pr.normal_equations(&p, &mut jtj, &mut jtr).unwrap();
+            let (mut res, mut jac) = (
+                DVector::zeros(2 * pts.len()),
+                DMatrix::zeros(2 * pts.len(), np),
+            );
+            pr.eval(&p, &mut res, &mut jac).unwrap();
+            // Same per-sample values, different summation order: each sum
+            // of n terms agrees to n·ε of the sum of the terms' magnitudes
+            // (2000 terms: 4.4e-13); 1e-12 leaves a margin.
+            let tol = |abs_sum: f64| 1e-12 * abs_sum;
+            let ss_dense: f64 = res.iter().map(|x| x * x).sum();
+            assert!(
+                (ss - ss_dense).abs() <= tol(ss_dense),
+                "ss {ss} vs {ss_dense}"
+            );
+            let (ja, ra) = (jac.abs(), res.abs());
+            let (jtj_d, jtr_d) = (jac.transpose() * &jac, jac.transpose() * &res);
+            let (jtj_m, jtr_m) = (ja.transpose() * &ja, ja.transpose() * &ra);
+            for a in 0..np {
+                let d = (jtr[a] - jtr_d[a]).abs();
+                assert!(d <= tol(jtr_m[a]), "Jᵀr[{a}] {} vs {}", jtr[a], jtr_d[a]);
+                for b in 0..np {
+                    let d = (jtj[(a, b)] - jtj_d[(a, b)]).abs();
+                    assert!(
+                        d <= tol(jtj_m[(a, b)]),
+                        "JᵀJ[{a},{b}] {} vs {}",
+                        jtj[(a, b)],
+                        jtj_d[(a, b)]
+                    );
+                }
+            }
+        }
+        // v_before: the mean squared residual at zero parameters.
+        let pr = Problem::new(&pts, &r, None);
+        let (mut res, mut jac) = (
+            DVector::zeros(2 * pts.len()),
+            DMatrix::zeros(2 * pts.len(), 6),
+        );
+        pr.eval(&DVector::zeros(6), &mut res, &mut jac).unwrap();
+        let dense = res.iter().map(|x| x * x).sum::<f64>() / pts.len() as f64;
+        let vb = v_before(&pts, &r).unwrap();
+        assert!((vb - dense).abs() <= 1e-12 * dense, "{vb} vs {dense}");
     }
 
     #[test]

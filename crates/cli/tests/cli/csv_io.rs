@@ -348,3 +348,90 @@ fn drop_noise_leaves_out_exactly_the_noise_rows() {
     let rest: Vec<&str> = kept.lines().filter(|l| !flagged.contains(l)).collect();
     assert_eq!(rest, dropped.lines().collect::<Vec<_>>());
 }
+
+/// A streamed, many-batch run that meets a bad row late in the file stops
+/// with that row's line, whichever the thread count (the reader, worker and
+/// writer threads of a multi-threaded run must hand the reader's error
+/// over, and leave no output behind).
+#[test]
+fn a_bad_row_in_a_late_batch_is_reported_and_leaves_no_output() {
+    let dir = tempdir();
+    let mut file = b"group,gx,gy,gz,bx,by,bz\n".to_vec();
+    let mut line = 1;
+    for g in 0..40 {
+        for i in 0..25 {
+            line += 1;
+            let gz = if g == 33 && i == 7 { "0.8x6" } else { "0.86" };
+            file.extend_from_slice(
+                format!("G{g},0.1,-0.5,{gz},{},100,40000\n", 20000 + i).as_bytes(),
+            );
+            if g == 33 && i == 7 {
+                assert_eq!(line, 33 * 25 + 8 + 1);
+            }
+        }
+    }
+    let inp = write(dir.path(), "in.csv", &file);
+    for threads in ["1", "2"] {
+        let out = dir.path().join(format!("out{threads}.csv"));
+        let o = run(
+            &[
+                "correct",
+                s(&inp),
+                "-o",
+                s(&out),
+                "--method",
+                "none",
+                "--threads",
+                threads,
+                "--batch-bytes",
+                "2000",
+            ],
+            None,
+        );
+        assert_clean_failure(&o);
+        assert!(
+            o.stderr.contains("line 834, column 'gz'"),
+            "threads {threads}: {}",
+            o.stderr
+        );
+        assert!(!out.exists(), "threads {threads}: output left behind");
+    }
+    assert_eq!(listing(dir.path()), ["in.csv"]);
+}
+
+/// A write error (a full device) in the writer thread of a multi-threaded,
+/// many-batch run is an error with a message, not a hang or a panic.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_write_error_to_standard_output_is_reported() {
+    let dir = tempdir();
+    let inp = rotation(dir.path());
+    for threads in ["1", "2"] {
+        let full = std::fs::File::create("/dev/full").unwrap();
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_magfix"))
+            .args([
+                "correct",
+                s(&inp),
+                "--method",
+                "none",
+                "--field-nt",
+                "50000",
+                "--dip-deg",
+                "65",
+                "--threads",
+                threads,
+                "--batch-bytes",
+                "5000",
+            ])
+            .stdout(full)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "threads {threads}: {stderr}");
+        assert!(
+            stderr.contains("cannot write the output"),
+            "threads {threads}: {stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "threads {threads}: {stderr}");
+    }
+}
