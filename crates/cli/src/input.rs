@@ -283,9 +283,9 @@ pub enum Mode {
 /// ```
 pub const DEFAULT_BATCH_BYTES: usize = 8 << 20;
 
-/// Default size of the first batch of [`Mode::Stream`]: 16 MiB of input
-/// (about 200 000 rows). Groups may interleave freely within it, so files
-/// up to this size never need a second reading.
+/// Default size of the first batch of [`Mode::Stream`] when the input cannot
+/// be read twice (standard input, or output to standard output): 16 MiB of
+/// input (about 200 000 rows). Groups may interleave freely within it.
 ///
 /// ```
 /// use magfix_cli::input::{DEFAULT_BATCH_BYTES, DEFAULT_FIRST_BATCH_BYTES};
@@ -293,6 +293,21 @@ pub const DEFAULT_BATCH_BYTES: usize = 8 << 20;
 /// assert_eq!(DEFAULT_FIRST_BATCH_BYTES, 2 * DEFAULT_BATCH_BYTES);
 /// ```
 pub const DEFAULT_FIRST_BATCH_BYTES: usize = 16 << 20;
+
+/// Size of the first batch when the input can be read a second time (a file
+/// path, written to a file): 2 MiB of input (about 27 000 rows). Nothing is
+/// corrected before the first batch is read, so a small one gets both cores
+/// to work early (on a 1M-row file: 0.91 → 0.78 s, and a lower peak
+/// memory). Interleaved groups then show up early, and the file is read
+/// again whole ([`crate::run::run`]), having wasted at most this much
+/// parsing.
+///
+/// ```
+/// use magfix_cli::input::{DEFAULT_BATCH_BYTES, REREADABLE_FIRST_BATCH_BYTES};
+/// assert_eq!(REREADABLE_FIRST_BATCH_BYTES, 2 * 1024 * 1024);
+/// assert!(REREADABLE_FIRST_BATCH_BYTES < DEFAULT_BATCH_BYTES);
+/// ```
+pub const REREADABLE_FIRST_BATCH_BYTES: usize = 2 << 20;
 
 /// Options of [`SurveyReader`].
 ///

@@ -12,9 +12,12 @@
 //! bounded by the batch size (or the largest group). When a group reappears
 //! after its batch was written, the file is read again whole if the input can
 //! be reopened and the output rewound (a file read into a file); otherwise
-//! the run stops with [`InputError::GroupReappears`]. Files smaller than the
-//! first batch (16 MiB) are always read whole, so this only matters for
-//! large inputs.
+//! the run stops with [`InputError::GroupReappears`]. The first batch is
+//! small (2 MiB, [`REREADABLE_FIRST_BATCH_BYTES`]) when a second reading is
+//! possible, so the correction starts early; otherwise it is the 16 MiB
+//! window ([`DEFAULT_FIRST_BATCH_BYTES`]) within which groups may
+//! interleave. Files smaller than the first batch are always read whole, so
+//! this only matters for large inputs.
 //!
 //! ```
 //! use magfix::{CorrectOptions, Method};
@@ -35,8 +38,8 @@
 //! ```
 
 use crate::input::{
-    Batch, DEFAULT_BATCH_BYTES, DEFAULT_FIRST_BATCH_BYTES, InputError, Mode, ReadOptions,
-    SurveyReader,
+    Batch, DEFAULT_BATCH_BYTES, DEFAULT_FIRST_BATCH_BYTES, InputError, Mode,
+    REREADABLE_FIRST_BATCH_BYTES, ReadOptions, SurveyReader,
 };
 use crate::output::{ADDED_COLUMNS, Sink, header_line, push_row};
 use magfix::{CorrectOptions, GroupOutcome, GroupSummary, PipelineError, correct_group};
@@ -145,7 +148,8 @@ pub struct RunOptions {
     /// Input bytes per streaming batch.
     pub batch_bytes: usize,
     /// Input bytes of the first streaming batch (groups may interleave
-    /// within it without a second reading).
+    /// within it without a second reading). When the input can be read
+    /// twice, [`run`] uses at most [`REREADABLE_FIRST_BATCH_BYTES`].
     pub first_batch_bytes: usize,
     /// Correction options.
     pub correct: CorrectOptions,
@@ -294,14 +298,21 @@ fn pipeline_message(line: &Option<u64>, e: &PipelineError) -> String {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn run(input: &InputSource, sink: &mut Sink, opts: &RunOptions) -> Result<RunOutput, RunError> {
+    // When a second reading is possible, a small first batch starts the
+    // correction early; otherwise the whole first window is read first, so
+    // that groups may interleave within it.
+    let rereadable = input.reopenable() && sink.can_rewind();
+    let first_batch_bytes = if rereadable {
+        opts.first_batch_bytes.min(REREADABLE_FIRST_BATCH_BYTES)
+    } else {
+        opts.first_batch_bytes
+    };
     let mode = Mode::Stream {
         batch_bytes: opts.batch_bytes.max(1),
-        first_batch_bytes: opts.first_batch_bytes.max(1),
+        first_batch_bytes: first_batch_bytes.max(1),
     };
     match run_once(input, sink, opts, mode) {
-        Err(RunError::Input(InputError::GroupReappears { group, line, .. }))
-            if input.reopenable() && sink.can_rewind() =>
-        {
+        Err(RunError::Input(InputError::GroupReappears { group, line, .. })) if rereadable => {
             sink.rewind().map_err(RunError::Write)?;
             let mut out = run_once(input, sink, opts, Mode::Whole)?;
             out.restarted = Some((group, line));

@@ -435,3 +435,42 @@ fn a_write_error_to_standard_output_is_reported() {
         assert!(!stderr.contains("panicked"), "threads {threads}: {stderr}");
     }
 }
+
+/// Groups interleaved beyond the small first batch of a file run (2 MiB)
+/// but within the 16 MiB window: from a file the reappearing group makes
+/// magfix read the file again whole; from standard input (which cannot be
+/// read twice) the window holds it. Both give the same rows.
+#[test]
+fn interleaving_past_the_first_small_batch_is_handled_both_ways() {
+    let dir = tempdir();
+    let mut file = b"group,gx,gy,gz,bx,by,bz\n".to_vec();
+    let row = |g: &str, i: usize| format!("{g},0.1,-0.5,0.86,{},100,40000\n", 20000 + i % 1000);
+    let mut n = 0;
+    while file.len() < (2 << 20) + (200 << 10) {
+        file.extend_from_slice(row("A", n).as_bytes());
+        n += 1;
+    }
+    let line_b = n + 2;
+    for i in 0..10 {
+        file.extend_from_slice(row("B", i).as_bytes());
+    }
+    for i in 0..10 {
+        file.extend_from_slice(row("A", i).as_bytes());
+    }
+    let inp = write(dir.path(), "in.csv", &file);
+    let out = dir.path().join("out.csv");
+    let o = run_ok(
+        &["correct", s(&inp), "-o", s(&out), "--method", "none"],
+        None,
+    );
+    let note = format!("group 'A' appears again at line {}", line_b + 10);
+    assert!(o.stderr.contains(&note), "{}", o.stderr);
+    let piped = run_ok(&["correct", "-", "--method", "none"], Some(&file));
+    assert!(!piped.stderr.contains("appears again"), "{}", piped.stderr);
+    let from_file = std::fs::read(&out).unwrap();
+    assert!(from_file == piped.stdout, "file and pipe outputs differ");
+    assert_eq!(
+        from_file.iter().filter(|&&b| b == b'\n').count(),
+        1 + n + 20
+    );
+}
