@@ -25,7 +25,11 @@ if [ ! -s "$W/in.csv" ]; then
 fi
 echo "input: $(wc -l < "$W/in.csv") lines, $(stat -c %s "$W/in.csv") bytes"
 
-# Timings (hyperfine when installed: apt-get install -y hyperfine).
+# Timings (hyperfine when installed: apt-get install -y hyperfine). Each
+# command's output is removed before each of its runs: replacing an existing
+# 190 MB output makes the kernel free the old file (~0.1 s in rename(2) or
+# truncate(2), for magfix and the floor alike), which is not the program's
+# work. The second table times the same two commands overwriting.
 CMDS=(
   "$BIN correct $W/in.csv -o $W/out_t1.csv $REF --threads 1"
   "$BIN correct $W/in.csv -o $W/out_t2.csv $REF --threads 2"
@@ -33,8 +37,12 @@ CMDS=(
   "$BIN correct $W/in.csv -o $W/none_t2.csv $REF --method none --threads 2"
   "$FLOOR $W/in.csv $W/floor.csv"
 )
+PREP=()
+for out in out_t1 out_t2 paper_t2 none_t2 floor; do PREP+=(--prepare "rm -f $W/$out.csv"); done
 if command -v hyperfine > /dev/null; then
-  hyperfine --warmup 1 --runs "$RUNS" --export-markdown "$W/hyperfine.md" "${CMDS[@]}"
+  hyperfine -N --warmup 1 --runs "$RUNS" "${PREP[@]}" --export-markdown "$W/hyperfine.md" "${CMDS[@]}"
+  hyperfine -N --warmup 1 --runs "$RUNS" --export-markdown "$W/hyperfine_overwrite.md" \
+    "$BIN correct $W/in.csv -o $W/over_t2.csv $REF --threads 2" "$FLOOR $W/in.csv $W/over_floor.csv"
 else
   for c in "${CMDS[@]}"; do /usr/bin/time -f "%e s wall  %U s user  %M KB peak RSS  $c" $c; done
 fi

@@ -176,6 +176,25 @@ fn stages(c: &mut Criterion) {
         });
         grp.finish();
 
+        // The default method's fit: robust joint fit of hard iron and the
+        // x–y soft-iron block against the reference (two fits per group).
+        let mut grp = c.benchmark_group("joint");
+        grp.throughput(Throughput::Elements(n));
+        let jopts = magfix::fit::joint::JointOptions::default();
+        let ropts = magfix::fit::robust::RobustOptions::default();
+        grp.bench_function(BenchmarkId::from_parameter(id), |b| {
+            b.iter(|| {
+                for s in &gsamples {
+                    black_box(
+                        magfix::fit::robust::robust_joint(s, None, &spec.reference, &jopts, &ropts)
+                            .map(|r| r.fit.hard_iron)
+                            .ok(),
+                    );
+                }
+            })
+        });
+        grp.finish();
+
         let mut grp = c.benchmark_group("axial");
         grp.throughput(Throughput::Elements(n));
         let reference = magfix::fit::axial::FieldReference::External(spec.reference);
