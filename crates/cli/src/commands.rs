@@ -77,6 +77,23 @@ fn run_options(
     o
 }
 
+/// Writes one line to standard error. A closed or failing standard error is
+/// ignored: a message must never abort a run (`eprintln!` panics on a
+/// closed pipe, and the output would then never be put in place).
+pub(crate) fn say(line: std::fmt::Arguments) {
+    let _ = writeln!(std::io::stderr(), "{line}");
+}
+
+/// Writes `text` to standard output. A closed pipe (`magfix qc … | head`)
+/// ends the output quietly; other write errors are errors.
+pub(crate) fn print_stdout(text: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.context("cannot write to standard output"),
+    }
+}
+
 /// Runs `f` on a pool of `threads` workers (rayon's default pool without).
 fn with_pool<T: Send>(threads: Option<u16>, f: impl FnOnce() -> T + Send) -> Result<T> {
     match threads {
@@ -103,16 +120,18 @@ fn run_file(
     match with_pool(threads, || run(input, sink, opts))? {
         Ok(out) => {
             if let Some((group, line)) = &out.restarted {
-                eprintln!(
+                say(format_args!(
                     "magfix: note: {name}: group '{group}' appears again at line {line}: groups are not contiguous, so the whole file was read at once"
-                );
+                ));
             }
             if out.rows == 0 {
-                eprintln!("magfix: warning: {name} has a header but no data rows");
+                say(format_args!(
+                    "magfix: warning: {name} has a header but no data rows"
+                ));
             }
             for s in &out.summaries {
                 for w in &s.warnings {
-                    eprintln!("magfix: warning: group '{}': {w}", s.group);
+                    say(format_args!("magfix: warning: group '{}': {w}", s.group));
                 }
             }
             Ok(out)
@@ -268,33 +287,40 @@ pub fn qc(a: &QcArgs) -> Result<bool> {
         .iter()
         .filter_map(|s| s.qc_after.map(|q| q.n_fail))
         .sum();
+    let mut text = String::new();
     match a.format {
-        QcFormat::Json => println!("{}", serde_json::to_string_pretty(&out.summaries)?),
+        QcFormat::Json => outln!(text, "{}", serde_json::to_string_pretty(&out.summaries)?),
         QcFormat::Text => {
-            println!("file         {}", input.name());
-            println!(
+            outln!(text, "file         {}", input.name());
+            outln!(
+                text,
                 "rows         {} in {} group(s)",
                 out.rows,
                 out.summaries.len()
             );
             match &desc {
-                Some(d) => println!("reference    {d}"),
-                None => println!(
+                Some(d) => outln!(text, "reference    {d}"),
+                None => outln!(
+                    text,
                     "reference    none (QC checks need --field-nt/--dip-deg or --lat/--lon/--date)"
                 ),
             }
-            println!(
+            outln!(
+                text,
                 "tolerances   G ±{} mg, B ±{} nT, dip ±{}°",
-                tol.g_mg, tol.b_nt, tol.dip_deg
+                tol.g_mg,
+                tol.b_nt,
+                tol.dip_deg
             );
-            println!();
-            print!("{}", qc_table(&out.summaries));
+            outln!(text);
+            text.push_str(&qc_table(&out.summaries));
             if desc.is_some() {
-                println!();
-                println!("{failing} row(s) fail QC after correction");
+                outln!(text);
+                outln!(text, "{failing} row(s) fail QC after correction");
             }
         }
     }
+    print_stdout(&text)?;
     Ok(!(a.fail_on_qc && failing > 0))
 }
 

@@ -1,5 +1,17 @@
 //! The `magfix` command. See `magfix --help`.
 
+/// `outln!(text, …)`: appends a formatted line to the `String` `text`
+/// (writing to a `String` cannot fail); `outln!(text)` an empty line.
+macro_rules! outln {
+    ($s:expr) => {
+        $s.push('\n')
+    };
+    ($s:expr, $($arg:tt)*) => {{
+        use std::fmt::Write as _;
+        let _ = writeln!($s, $($arg)*);
+    }};
+}
+
 mod args;
 mod commands;
 mod reference;
@@ -30,7 +42,7 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("magfix: error: {e:#}");
+            commands::say(format_args!("magfix: error: {e:#}"));
             ExitCode::FAILURE
         }
     }

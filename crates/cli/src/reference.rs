@@ -121,6 +121,7 @@ struct RefJson<'a> {
 /// `magfix reference`.
 pub fn command(a: &ReferenceCmdArgs) -> Result<()> {
     let fe = model_field(a.lat, a.lon, &a.date, a.altitude_m, a.model)?;
+    let mut text = String::new();
     match a.format {
         RefFormat::Json => {
             let j = RefJson {
@@ -138,34 +139,49 @@ pub fn command(a: &ReferenceCmdArgs) -> Result<()> {
                 lon_deg: a.lon,
                 altitude_m: a.altitude_m,
             };
-            println!("{}", serde_json::to_string_pretty(&j)?);
+            outln!(text, "{}", serde_json::to_string_pretty(&j)?);
         }
         RefFormat::Text => {
-            println!(
+            outln!(
+                text,
                 "model        {} (decimal year {:.4})",
-                fe.model, fe.decimal_year
+                fe.model,
+                fe.decimal_year
             );
-            println!(
+            outln!(
+                text,
                 "location     lat {}°, lon {}°, {} m above the WGS84 ellipsoid, {}",
-                a.lat, a.lon, a.altitude_m, a.date
+                a.lat,
+                a.lon,
+                a.altitude_m,
+                a.date
             );
-            println!("total        {:>12.1} nT", fe.total_nt);
-            println!("dip          {:>12.4} °   (positive down)", fe.dip_deg);
-            println!(
+            outln!(text, "total        {:>12.1} nT", fe.total_nt);
+            outln!(
+                text,
+                "dip          {:>12.4} °   (positive down)",
+                fe.dip_deg
+            );
+            outln!(
+                text,
                 "declination  {:>12.4} °   (positive east)",
                 fe.declination_deg
             );
-            println!("horizontal   {:>12.1} nT", fe.horizontal_nt);
-            println!("north        {:>12.1} nT", fe.north_nt);
-            println!("east         {:>12.1} nT", fe.east_nt);
-            println!("down         {:>12.1} nT", fe.down_nt);
-            println!();
-            println!(
+            outln!(text, "horizontal   {:>12.1} nT", fe.horizontal_nt);
+            outln!(text, "north        {:>12.1} nT", fe.north_nt);
+            outln!(text, "east         {:>12.1} nT", fe.east_nt);
+            outln!(text, "down         {:>12.1} nT", fe.down_nt);
+            outln!(text);
+            outln!(
+                text,
                 "use: --field-nt {:.1} --dip-deg {:.4} --declination-deg {:.4}",
-                fe.total_nt, fe.dip_deg, fe.declination_deg
+                fe.total_nt,
+                fe.dip_deg,
+                fe.declination_deg
             );
         }
     }
+    crate::commands::print_stdout(&text)?;
     Ok(())
 }
 
