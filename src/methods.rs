@@ -370,7 +370,111 @@ pub(crate) fn run_short_collar(
 
 /// Whether a group looks like a rotation test: nearly one inclination and the
 /// toolface swept round (an ellipse is then determined).
+///
+/// The same answer as [`is_rotation_like_exact`] (which computes every
+/// sample's inclination and toolface), at a fraction of the cost:
+/// - the inclination percentiles are selected on a monotone key of the
+///   inclination (a pseudo-angle, no `atan2`) and only the two selected
+///   samples are converted to degrees. The selected values are then within
+///   `1e-12`° of the exact order statistics (see [`inclination_key`]), so the
+///   `< 3°` decision is the exact one unless the spread lies within
+///   [`SPREAD_MARGIN_DEG`] of 3°, where the exact rule decides;
+/// - the toolface coverage is first measured on an even subset of the
+///   samples: a subset's largest gap is never smaller than the full set's
+///   (adding angles only splits or shrinks gaps), so a subset gap below the
+///   limit (by a margin far above rounding) settles it; otherwise the full
+///   set decides.
 pub(crate) fn is_rotation_like(records: &[SurveyRecord]) -> bool {
+    if records.len() < 24 {
+        return false;
+    }
+    let n = records.len();
+    let mut keys: Vec<(f64, u32)> = Vec::with_capacity(n);
+    for (i, r) in records.iter().enumerate() {
+        let g = &r.sample.g;
+        let k = inclination_key(g);
+        // A non-finite key (zero or overflowing G) or an index beyond u32:
+        // the exact rule (never met with real surveys).
+        let Ok(i) = u32::try_from(i) else {
+            return is_rotation_like_exact(records);
+        };
+        if !k.is_finite() {
+            return is_rotation_like_exact(records);
+        }
+        keys.push((k, i));
+    }
+    let inc_of = |i: u32| inclination_deg(&records[i as usize].sample.g);
+    let by_key = |a: &(f64, u32), b: &(f64, u32)| a.0.total_cmp(&b.0);
+    let (_, &mut (_, lo), upper) = keys.select_nth_unstable_by(n / 20, by_key);
+    let hi_rank = n - 1 - n / 20 - (n / 20 + 1);
+    let (_, &mut (_, hi), _) = upper.select_nth_unstable_by(hi_rank, by_key);
+    let spread = inc_of(hi) - inc_of(lo);
+    if (spread - ROTATION_INC_SPREAD_DEG).abs() <= SPREAD_MARGIN_DEG {
+        return is_rotation_like_exact(records);
+    }
+    if spread >= ROTATION_INC_SPREAD_DEG {
+        return false;
+    }
+    let step = (n / GAP_SUBSET).max(1);
+    let subset: Vec<f64> = records
+        .iter()
+        .step_by(step)
+        .map(|r| toolface_deg(&r.sample.g))
+        .collect();
+    if magfix_fit::ellipse::largest_toolface_gap_deg(&subset)
+        <= ROTATION_MAX_GAP_DEG - SPREAD_MARGIN_DEG
+    {
+        return true;
+    }
+    let tf: Vec<f64> = records.iter().map(|r| toolface_deg(&r.sample.g)).collect();
+    magfix_fit::ellipse::largest_toolface_gap_deg(&tf) <= ROTATION_MAX_GAP_DEG
+}
+
+/// A rotation test spans less than this many degrees of inclination between
+/// its 5th and 95th percentiles.
+const ROTATION_INC_SPREAD_DEG: f64 = 3.0;
+
+/// A rotation test's largest toolface gap is at most this, degrees.
+const ROTATION_MAX_GAP_DEG: f64 = 100.0;
+
+/// Margin, degrees, within which [`is_rotation_like`]'s fast answers defer to
+/// the exact rule: a thousand times the worst rounding of the fast path.
+const SPREAD_MARGIN_DEG: f64 = 1e-9;
+
+/// Toolface angles computed for the coverage check's first, subset pass.
+const GAP_SUBSET: usize = 1024;
+
+/// Inclination of a sample as [`is_rotation_like_exact`] computes it, degrees.
+#[inline]
+fn inclination_deg(g: &Vector3<f64>) -> f64 {
+    (g.x * g.x + g.y * g.y).sqrt().atan2(g.z).to_degrees()
+}
+
+/// Gravity toolface as [`is_rotation_like_exact`] computes it, degrees.
+#[inline]
+fn toolface_deg(g: &Vector3<f64>) -> f64 {
+    magfix_core::wrap_deg((-g.x).atan2(-g.y).to_degrees())
+}
+
+/// A pseudo-angle of the inclination: `p = r / (r + z)` for `z ≥ 0` and
+/// `1 + |z| / (r + |z|)` below, with `r = √(gx² + gy²)` computed as in
+/// [`inclination_deg`]. `p` is strictly increasing in the angle
+/// `θ = atan2(r, z)` with `dp/dθ = 1 / (sin θ + |cos θ|)² ∈ [½, 1]`, and is
+/// computed to ~1e-15 absolute; so a key order is the inclination order up
+/// to ~4e-15 rad (+ the `atan2` rounding): below 1e-12°. NaN for zero G.
+#[inline]
+fn inclination_key(g: &Vector3<f64>) -> f64 {
+    let r = (g.x * g.x + g.y * g.y).sqrt();
+    if g.z >= 0.0 {
+        r / (r + g.z)
+    } else {
+        1.0 - g.z / (r - g.z)
+    }
+}
+
+/// [`is_rotation_like`] computing every sample's inclination and toolface:
+/// the rule's definition.
+fn is_rotation_like_exact(records: &[SurveyRecord]) -> bool {
     if records.len() < 24 {
         return false;
     }
@@ -378,15 +482,16 @@ pub(crate) fn is_rotation_like(records: &[SurveyRecord]) -> bool {
     let mut tf: Vec<f64> = Vec::with_capacity(records.len());
     for r in records {
         let g = &r.sample.g;
-        inc.push((g.x * g.x + g.y * g.y).sqrt().atan2(g.z).to_degrees());
-        tf.push(magfix_core::wrap_deg((-g.x).atan2(-g.y).to_degrees()));
+        inc.push(inclination_deg(g));
+        tf.push(toolface_deg(g));
     }
     // The 5th and 95th percentiles (order statistics, as from a full sort).
     let n = inc.len();
     let (_, &mut lo, upper) = inc.select_nth_unstable_by(n / 20, f64::total_cmp);
     let hi_rank = n - 1 - n / 20 - (n / 20 + 1);
     let (_, &mut hi, _) = upper.select_nth_unstable_by(hi_rank, f64::total_cmp);
-    hi - lo < 3.0 && magfix_fit::ellipse::largest_toolface_gap_deg(&tf) <= 100.0
+    hi - lo < ROTATION_INC_SPREAD_DEG
+        && magfix_fit::ellipse::largest_toolface_gap_deg(&tf) <= ROTATION_MAX_GAP_DEG
 }
 
 /// magfix's default: for rotation-like groups, DBSCAN → robust joint fit of
@@ -490,18 +595,10 @@ pub(crate) fn run_auto(
     } else {
         joint_azimuth_sigma(fit, &samples, &rep.inliers)
     };
-    let azimuth_noise_deg = within_station_azimuth_scatter(records, &b_corr, &rep.inliers);
-    if let (Some(sa), Some(sn)) = (azimuth_sigma_deg, azimuth_noise_deg) {
-        if sa > POOR_SIGMA_FRACTION * sn {
-            warnings.push(format!(
-                "poorly conditioned: the correction's own azimuth uncertainty ({sa:.4}°, 1σ) is {:.0} % \
-                 of the per-sample azimuth noise ({sn:.4}°); the tool axis is near the plane of the \
-                 field and magnetic east, where the x–y scale and ΔBz trade off (conditioning {:.3})",
-                100.0 * sa / sn,
-                fit.conditioning
-            ));
-        }
-    }
+    // The per-sample azimuth noise needs every inlier's corrected azimuth,
+    // which the final stage computes anyway: it is accumulated there (same
+    // values, same order) and its warning, if any, goes here in the list.
+    let noise_warning_at = warnings.len();
     if !fit.termination.is_converged() {
         warnings.push(format!("joint fit did not converge: {:?}", fit.termination));
     }
@@ -519,16 +616,21 @@ pub(crate) fn run_auto(
         v_before: fit.v_before,
         v_after: fit.v_after,
         conditioning: fit.conditioning,
-        variance_curve: joint_variance_curve(fit, &samples, &rep.inliers, reference),
+        variance_curve: joint_variance_curve(fit, &samples, &b_corr, &rep.inliers, reference),
     };
     let method_detail = if fit.scale_fixed {
         "rotation test: DBSCAN, then hard iron and the x–y soft-iron block (isotropic scale held: not observable here) fitted against the reference, with residual-based rejection"
     } else {
         "rotation test: DBSCAN, then hard iron and the x–y soft-iron block fitted jointly against the reference, with residual-based rejection"
     };
+    let azimuth_noise = Some(PendingAzimuthNoise {
+        scatter: StationScatter::new(records, rep.inliers),
+        warning_at: noise_warning_at,
+        conditioning: fit.conditioning,
+    });
     Ok(Corrected {
         azimuth_sigma_deg,
-        azimuth_noise_deg,
+        azimuth_noise,
         noise,
         cluster: Some(screened.clustering.labels.clone()),
         screening: Some(screened.summary),
@@ -545,9 +647,122 @@ pub(crate) fn run_auto(
 /// error adds more than ~3 % to the RMS at 1σ, and up to ~40 % at 3σ.
 const POOR_SIGMA_FRACTION: f64 = 0.25;
 
+/// The per-sample azimuth noise of a group, to be finished by the final
+/// stage (which computes the corrected azimuths).
+pub(crate) struct PendingAzimuthNoise {
+    /// The accumulator, fed one corrected azimuth per row.
+    pub scatter: StationScatter,
+    /// Where in the warnings the poor-conditioning warning goes.
+    pub warning_at: usize,
+    /// The fit's conditioning (for the warning's text).
+    pub conditioning: f64,
+}
+
+/// The warning when the correction's own azimuth uncertainty `sa` is large
+/// against the per-sample azimuth noise `sn` (degrees).
+pub(crate) fn poor_conditioning_warning(sa: f64, sn: f64, conditioning: f64) -> Option<String> {
+    (sa > POOR_SIGMA_FRACTION * sn).then(|| {
+        format!(
+            "poorly conditioned: the correction's own azimuth uncertainty ({sa:.4}°, 1σ) is {:.0} % \
+             of the per-sample azimuth noise ({sn:.4}°); the tool axis is near the plane of the \
+             field and magnetic east, where the x–y scale and ΔBz trade off (conditioning {:.3})",
+            100.0 * sa / sn,
+            conditioning
+        )
+    })
+}
+
+/// Per-station sums of the unwrapped azimuth: first azimuth, Σd, Σd², count.
+type StationSums = (f64, f64, f64, usize);
+
 /// Pooled within-station standard deviation of the corrected azimuth over
-/// inliers, degrees: the per-sample azimuth noise. `None` without stations
-/// with repeated samples.
+/// inliers, degrees: the per-sample azimuth noise. Fed one row at a time in
+/// row order ([`StationScatter::wants`], [`StationScatter::push`]);
+/// [`StationScatter::finish`] gives `None` without stations with repeated
+/// samples.
+///
+/// The pooled sum is added up in ascending station id, so the result is the
+/// same bits on every run. Ids are looked up in a table indexed by id when
+/// they are dense (as the CLI assigns them: 0, 1, … per group), in an ordered
+/// map otherwise (a library caller's sparse ids); the sums are the same.
+pub(crate) struct StationScatter {
+    inliers: Vec<bool>,
+    sums: Sums,
+}
+
+enum Sums {
+    /// Indexed by station id (a count of 0: no sample yet).
+    Dense(Vec<StationSums>),
+    Sparse(std::collections::BTreeMap<u32, StationSums>),
+}
+
+/// Dense table when the largest id is below this plus the number of records.
+const DENSE_ID_SLACK: usize = 1024;
+
+impl StationScatter {
+    /// An accumulator for `records`, with the fit's inlier mask.
+    pub(crate) fn new(records: &[SurveyRecord], inliers: Vec<bool>) -> Self {
+        let max_id = records.iter().filter_map(|r| r.station).max();
+        let sums = match max_id.map(|m| m as usize) {
+            Some(m) if m < records.len().saturating_add(DENSE_ID_SLACK) => {
+                Sums::Dense(vec![(0.0, 0.0, 0.0, 0); m + 1])
+            }
+            _ => Sums::Sparse(std::collections::BTreeMap::new()),
+        };
+        Self { inliers, sums }
+    }
+
+    /// The station of row `i` when that row counts (an inlier with a station).
+    #[inline]
+    pub(crate) fn wants(&self, i: usize, record: &SurveyRecord) -> Option<u32> {
+        record
+            .station
+            .filter(|_| self.inliers.get(i).copied().unwrap_or(false))
+    }
+
+    /// Adds a corrected azimuth (degrees) of station `st`.
+    #[inline]
+    pub(crate) fn push(&mut self, st: u32, a: f64) {
+        let e = match &mut self.sums {
+            Sums::Dense(v) => match v.get_mut(st as usize) {
+                Some(e) => {
+                    if e.3 == 0 {
+                        *e = (a, 0.0, 0.0, 0);
+                    }
+                    e
+                }
+                // Unreachable: the table covers the largest id.
+                None => return,
+            },
+            Sums::Sparse(m) => m.entry(st).or_insert((a, 0.0, 0.0, 0)),
+        };
+        // Unwrap around the station's first azimuth, then accumulate.
+        let d = (a - e.0 + 540.0).rem_euclid(360.0) - 180.0;
+        e.1 += d;
+        e.2 += d * d;
+        e.3 += 1;
+    }
+
+    /// The pooled standard deviation, degrees.
+    pub(crate) fn finish(&self) -> Option<f64> {
+        let (mut ss, mut dof) = (0.0, 0usize);
+        let mut add = |(_, s, s2, n): &StationSums| {
+            if *n >= 2 {
+                ss += s2 - s * s / *n as f64;
+                dof += n - 1;
+            }
+        };
+        match &self.sums {
+            Sums::Dense(v) => v.iter().for_each(&mut add),
+            Sums::Sparse(m) => m.values().for_each(&mut add),
+        }
+        (dof > 0).then(|| (ss.max(0.0) / dof as f64).sqrt())
+    }
+}
+
+/// Pooled within-station standard deviation of the corrected azimuth over
+/// inliers, degrees: the definition [`StationScatter`] computes row by row.
+#[cfg(test)]
 fn within_station_azimuth_scatter(
     records: &[SurveyRecord],
     b_corr: &[Vector3<f64>],
@@ -664,45 +879,163 @@ pub(crate) fn termination_text(t: &magfix_fit::lm::Termination) -> String {
 
 /// V(ΔBz) = mean[(Bv − Bv,ref)² + (Bh − Bh,ref)²] around the joint fit's ΔBz,
 /// other parameters held, over at most 2048 inliers spread over the group
-/// (for the report's figure; the fit itself used every inlier).
+/// (for the report's figure; the fit itself used every inlier). `b_corr`:
+/// the fit's corrected readings of `samples`.
+///
+/// All 41 points of the curve are accumulated in one pass over the samples,
+/// each point's sum still in sample order (the same bits as one pass per
+/// point); the parts of Bv and |B|² that do not depend on ΔBz are computed
+/// once per sample.
 fn joint_variance_curve(
     fit: &magfix_fit::joint::JointFit,
     samples: &[magfix_core::Sample],
+    b_corr: &[Vector3<f64>],
     inliers: &[bool],
     reference: &magfix_core::Reference,
 ) -> Vec<[f64; 2]> {
-    let idx: Vec<usize> = (0..samples.len()).filter(|&i| inliers[i]).collect();
-    if idx.is_empty() {
+    const STEPS: usize = 40;
+    let n_inliers = inliers.iter().filter(|&&k| k).count();
+    if n_inliers == 0 {
         return Vec::new();
     }
-    let step = idx.len().div_ceil(2048).max(1);
-    let used: Vec<(Vector3<f64>, Vector3<f64>)> = idx
-        .iter()
-        .step_by(step)
-        .map(|&i| {
-            let s = &samples[i];
-            let gn = s.g.norm();
-            (s.g / gn, fit.correct(&s.b))
-        })
-        .collect();
+    let step = n_inliers.div_ceil(2048).max(1);
     let (bv_ref, bh_ref) = (reference.bv_nt(), reference.bh_nt());
-    let v_at = |d: f64| {
-        let mut acc = 0.0;
-        for (gu, b) in &used {
-            // `b` already has the fitted ΔBz removed; move it by d from there.
-            let bz = b.z - (d - fit.hard_iron.z);
-            let bb = Vector3::new(b.x, b.y, bz);
-            let bv = gu.dot(&bb);
-            let bh = (bb.norm_squared() - bv * bv).max(0.0).sqrt();
-            acc += (bv - bv_ref).powi(2) + (bh - bh_ref).powi(2);
-        }
-        acc / used.len() as f64
-    };
     let half = (20.0 * fit.sigma_hard_iron_nt.z).clamp(25.0, 2000.0);
-    (0..=40)
-        .map(|k| {
-            let d = fit.hard_iron.z - half + 2.0 * half * k as f64 / 40.0;
-            [d, v_at(d)]
-        })
+    let d: [f64; STEPS + 1] =
+        std::array::from_fn(|k| fit.hard_iron.z - half + 2.0 * half * k as f64 / STEPS as f64);
+    // `b` already has the fitted ΔBz removed; each point moves it by
+    // d − ΔBz from there.
+    let shift: [f64; STEPS + 1] = std::array::from_fn(|k| d[k] - fit.hard_iron.z);
+    let mut acc = [0.0f64; STEPS + 1];
+    let mut n_used = 0usize;
+    for i in (0..samples.len()).filter(|&i| inliers[i]).step_by(step) {
+        let s = &samples[i];
+        let gn = s.g.norm();
+        let gu = s.g / gn;
+        let b = &b_corr[i];
+        // Bv = gu·B = (gu.x Bx + gu.y By) + gu.z Bz and
+        // |B|² = (Bx² + By²) + Bz², summed in nalgebra's order.
+        let bv_xy = gu.x * b.x + gu.y * b.y;
+        let n_xy = b.x * b.x + b.y * b.y;
+        for (a, sh) in acc.iter_mut().zip(&shift) {
+            let bz = b.z - sh;
+            let bv = bv_xy + gu.z * bz;
+            let bh = ((n_xy + bz * bz) - bv * bv).max(0.0).sqrt();
+            *a += (bv - bv_ref).powi(2) + (bh - bh_ref).powi(2);
+        }
+        n_used += 1;
+    }
+    (0..=STEPS)
+        .map(|k| [d[k], acc[k] / n_used as f64])
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulate::{RotationSpec, simulate_rotation};
+
+    fn records(spec: &RotationSpec, seed: u64) -> Vec<SurveyRecord> {
+        let sim = simulate_rotation(spec, seed).unwrap();
+        sim.rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| SurveyRecord {
+                row: i,
+                station: Some(r.station as u32),
+                md: None,
+                sample: r.reading,
+            })
+            .collect()
+    }
+
+    /// The fast rule gives the exact rule's answer on rotation tests, on
+    /// groups spread in inclination (tilted copies) and with gaps in toolface.
+    #[test]
+    fn rotation_rule_matches_its_definition() {
+        let recs = records(&RotationSpec::default(), 5);
+        assert!(is_rotation_like(&recs) && is_rotation_like_exact(&recs));
+        // Half the toolface circle removed: a gap of ~180°.
+        let half: Vec<SurveyRecord> = recs
+            .iter()
+            .filter(|r| toolface_deg(&r.sample.g) < 180.0)
+            .copied()
+            .collect();
+        assert!(!is_rotation_like(&half) && !is_rotation_like_exact(&half));
+        // Tilting a growing share of the samples by 4° moves the 95th
+        // percentile across the 3° limit; both rules flip together.
+        for share in [0, 2, 4, 6, 8, 10, 20] {
+            let tilted: Vec<SurveyRecord> = recs
+                .iter()
+                .enumerate()
+                .map(|(i, r)| {
+                    let mut r = *r;
+                    if i % 100 < share {
+                        let (c, s) = (4f64.to_radians().cos(), 4f64.to_radians().sin());
+                        let g = r.sample.g;
+                        r.sample.g = Vector3::new(g.x, g.y * c - g.z * s, g.y * s + g.z * c);
+                    }
+                    r
+                })
+                .collect();
+            assert_eq!(
+                is_rotation_like(&tilted),
+                is_rotation_like_exact(&tilted),
+                "share {share}"
+            );
+        }
+        // Zero G: the key is NaN; the exact rule decides.
+        let mut zero = recs.clone();
+        zero[3].sample.g = Vector3::zeros();
+        assert_eq!(is_rotation_like(&zero), is_rotation_like_exact(&zero));
+    }
+
+    /// The pseudo-angle key is increasing in the inclination over the whole
+    /// range, including the vertical and horizontal directions.
+    #[test]
+    fn inclination_key_is_monotone() {
+        let keys: Vec<(f64, f64)> = (0..=3600)
+            .map(|k| {
+                let t = (k as f64 * 0.05).to_radians();
+                let g = Vector3::new(0.3 * t.sin(), -0.954 * t.sin(), t.cos());
+                (inclination_key(&g), inclination_deg(&g))
+            })
+            .collect();
+        assert!(keys.windows(2).all(|w| w[0].0 < w[1].0 && w[0].1 < w[1].1));
+    }
+
+    /// The row-by-row accumulator gives the same bits as the definition, with
+    /// dense, sparse and interleaved station ids.
+    #[test]
+    fn station_scatter_matches_its_definition() {
+        let recs = records(&RotationSpec::default(), 9);
+        let b: Vec<Vector3<f64>> = recs.iter().map(|r| r.sample.b).collect();
+        let inliers: Vec<bool> = (0..recs.len()).map(|i| i % 7 != 3).collect();
+        let relabel = |f: &dyn Fn(u32, usize) -> u32| -> Vec<SurveyRecord> {
+            recs.iter()
+                .enumerate()
+                .map(|(i, r)| SurveyRecord {
+                    station: r.station.map(|s| f(s, i)),
+                    ..*r
+                })
+                .collect()
+        };
+        for rs in [
+            relabel(&|s, _| s),
+            relabel(&|s, _| u32::MAX - 3 * s),
+            relabel(&|_, i| (i % 13) as u32),
+        ] {
+            let mut acc = StationScatter::new(&rs, inliers.clone());
+            for (i, r) in rs.iter().enumerate() {
+                if let Some(st) = acc.wants(i, r) {
+                    if let Some(a) = magfix_core::azimuth_deg(&r.sample.g, &b[i]) {
+                        acc.push(st, a);
+                    }
+                }
+            }
+            let want = within_station_azimuth_scatter(&rs, &b, &inliers);
+            assert!(want.is_some());
+            assert_eq!(acc.finish().map(f64::to_bits), want.map(f64::to_bits));
+        }
+    }
 }

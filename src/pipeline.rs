@@ -949,7 +949,8 @@ fn finish_row(
     cluster: Option<i32>,
     mut notes: RowNotes,
     counts: &mut (QcCounts, QcCounts),
-) -> Result<RowResult, PipelineError> {
+    want_azimuth: bool,
+) -> Result<(RowResult, Option<f64>), PipelineError> {
     let bad = |source| PipelineError::BadRecord {
         group: group.to_string(),
         row: rec.row,
@@ -968,11 +969,14 @@ fn finish_row(
     } else {
         None
     };
-    let azi_deg = if defined {
+    // The corrected azimuth without the inclination threshold, when the row
+    // shows it or the caller wants it (the per-sample azimuth noise).
+    let azi_corr = if defined || want_azimuth {
         azimuth_deg(g, b_corr)
     } else {
         None
     };
+    let azi_deg = if defined { azi_corr } else { None };
     let fc = field_components(g, b_corr).map_err(bad)?;
     notes.azimuth_undefined = azi_deg.is_none();
     let checks = match &opts.reference {
@@ -999,7 +1003,7 @@ fn finish_row(
         (Some(r), Some(a)) => (r.true_azimuth_deg(a), r.grid_azimuth_deg(a)),
         _ => (None, None),
     };
-    Ok(RowResult {
+    let row = RowResult {
         inc_deg,
         azi_raw_deg,
         azi_deg,
@@ -1014,14 +1018,17 @@ fn finish_row(
         cluster,
         noise_kind,
         qc: RowQc { checks, notes },
-    })
+    };
+    Ok((row, azi_corr))
 }
 
 /// What a method produces before the shared final stage: the corrected B
 /// per record and the method's diagnostics.
 pub(crate) struct Corrected {
     pub azimuth_sigma_deg: Option<f64>,
-    pub azimuth_noise_deg: Option<f64>,
+    /// The per-sample azimuth noise, finished by [`finish_rows`] from the
+    /// corrected azimuths it computes.
+    pub azimuth_noise: Option<crate::methods::PendingAzimuthNoise>,
     pub method: Method,
     pub method_detail: String,
     pub b_corr: Vec<Vector3<f64>>,
@@ -1046,7 +1053,7 @@ impl Corrected {
         let n = b_corr.len();
         Self {
             azimuth_sigma_deg: None,
-            azimuth_noise_deg: None,
+            azimuth_noise: None,
             method,
             method_detail,
             b_corr,
@@ -1083,14 +1090,16 @@ pub(crate) fn finish_rows(
     records: &[SurveyRecord],
     opts: &CorrectOptions,
     unit: GUnit,
-    c: Corrected,
+    mut c: Corrected,
 ) -> Result<GroupOutcome, PipelineError> {
     let mut counts = (QcCounts::default(), QcCounts::default());
     // Sized once: collecting a Result iterator gives the Vec no size hint,
     // and regrowing it touched fresh pages a dozen times per group.
     let mut rows = Vec::with_capacity(records.len());
+    let mut noise_acc = c.azimuth_noise.take();
     for (i, r) in records.iter().enumerate() {
-        rows.push(finish_row(
+        let station = noise_acc.as_ref().and_then(|p| p.scatter.wants(i, r));
+        let (row, azi_corr) = finish_row(
             group,
             r,
             &c.b_corr[i],
@@ -1100,8 +1109,23 @@ pub(crate) fn finish_rows(
             c.cluster.as_ref().map(|l| l[i]),
             c.notes.as_ref().map(|n| n[i]).unwrap_or_default(),
             &mut counts,
-        )?);
+            station.is_some(),
+        )?;
+        rows.push(row);
+        if let (Some(p), Some(st), Some(a)) = (noise_acc.as_mut(), station, azi_corr) {
+            p.scatter.push(st, a);
+        }
     }
+    let mut warnings = c.warnings;
+    let azimuth_noise_deg = noise_acc.and_then(|p| {
+        let sn = p.scatter.finish();
+        if let (Some(sa), Some(sn)) = (c.azimuth_sigma_deg, sn) {
+            if let Some(w) = crate::methods::poor_conditioning_warning(sa, sn, p.conditioning) {
+                warnings.insert(p.warning_at.min(warnings.len()), w);
+            }
+        }
+        sn
+    });
     let n_noise = c.noise.iter().filter(|k| k.is_some()).count();
     let reference_source = match (opts.reference.is_some(), c.reference_source) {
         (true, _) => "external",
@@ -1118,7 +1142,7 @@ pub(crate) fn finish_rows(
         reference_source: reference_source.to_string(),
         n_residual_rejected: crate::methods::n_residual(&c.noise),
         azimuth_sigma_deg: c.azimuth_sigma_deg,
-        azimuth_noise_deg: c.azimuth_noise_deg,
+        azimuth_noise_deg,
         screening: c.screening,
         ellipse: c.ellipse,
         radial: c.radial,
@@ -1127,7 +1151,7 @@ pub(crate) fn finish_rows(
         short_collar: c.short_collar,
         qc_before: opts.reference.map(|_| counts.0),
         qc_after: opts.reference.map(|_| counts.1),
-        warnings: c.warnings,
+        warnings,
     };
     Ok(GroupOutcome { rows, summary })
 }

@@ -441,15 +441,23 @@ impl Group {
 
     /// Interns a station label; `Ok(None)` for an empty one.
     #[inline]
-    fn station_id(&mut self, label: &str) -> Option<Option<u32>> {
+    fn station_id(&mut self, label: &[u8]) -> Option<Option<u32>> {
         if label.is_empty() {
             return Some(None);
         }
+        // Consecutive rows usually repeat the station: compare bytes.
         if let Some(id) = self.last_station {
-            if self.stations.get(id as usize).is_some_and(|s| s == label) {
+            if self
+                .stations
+                .get(id as usize)
+                .is_some_and(|s| s.as_bytes() == label)
+            {
                 return Some(Some(id));
             }
         }
+        // The record was checked to be UTF-8, so this borrows.
+        let label = String::from_utf8_lossy(label);
+        let label = label.as_ref();
         let id = match self.station_ids.get(label) {
             Some(&id) => id,
             None => {
@@ -639,37 +647,223 @@ const POW10_F64: [f64; 23] = [
 /// m / 10^k with both operands exact, and one IEEE division rounds it
 /// correctly (Clinger's fast path) — the same f64 as `str::parse`. Returns
 /// `None` for anything else, which the caller hands to `str::parse`.
+///
+/// Digits are read eight at a time (SWAR) when the number is 8 to 16 bytes
+/// long with at most 8 digits on either side of the point — the common form
+/// of survey readings — and one at a time otherwise; both give the same
+/// mantissa and count of decimals.
 #[inline]
 fn parse_plain_decimal(b: &[u8]) -> Option<f64> {
-    let (neg, digits) = match b.first() {
-        Some(b'-') => (true, &b[1..]),
-        Some(b'+') => (false, &b[1..]),
+    let (neg, s) = match b.first()? {
+        b'-' => (true, &b[1..]),
+        b'+' => (false, &b[1..]),
         _ => (false, b),
     };
-    let mut mant: u64 = 0;
-    let mut n = 0usize;
-    let mut decimals = 0usize;
-    let mut dot = false;
-    for &c in digits {
-        match c {
-            b'0'..=b'9' => {
-                // 19 digits cannot overflow a u64.
-                if n == 19 {
-                    return None;
-                }
-                mant = mant * 10 + u64::from(c - b'0');
-                n += 1;
-                decimals += usize::from(dot);
-            }
-            b'.' if !dot => dot = true,
-            _ => return None,
-        }
-    }
-    if n == 0 || mant > 1 << 53 {
+    let (mant, decimals) = match plain_digits_swar(s) {
+        Some(md) => md,
+        None => plain_digits(s)?,
+    };
+    if mant > 1 << 53 {
         return None;
     }
     let v = mant as f64 / *POW10_F64.get(decimals)?;
     Some(if neg { -v } else { v })
+}
+
+/// Exact powers of ten up to 10^8 as integers.
+const POW10_U64: [u64; 9] = [
+    1,
+    10,
+    100,
+    1_000,
+    10_000,
+    100_000,
+    1_000_000,
+    10_000_000,
+    100_000_000,
+];
+
+/// `true` when all eight bytes of `w` are ASCII digits.
+#[inline(always)]
+fn eight_digits(w: u64) -> bool {
+    const F0: u64 = 0xf0f0_f0f0_f0f0_f0f0;
+    (w & F0) | (((w.wrapping_add(0x0606_0606_0606_0606)) & F0) >> 4) == 0x3333_3333_3333_3333
+}
+
+/// The value of eight ASCII digits, the first in the lowest byte.
+#[inline(always)]
+fn eight_digits_value(w: u64) -> u64 {
+    const MASK: u64 = 0x0000_00ff_0000_00ff;
+    const MUL1: u64 = 100 + (1_000_000 << 32);
+    const MUL2: u64 = 1 + (10_000 << 32);
+    let v = w.wrapping_sub(0x3030_3030_3030_3030);
+    let v = v.wrapping_mul(10).wrapping_add(v >> 8);
+    (v & MASK)
+        .wrapping_mul(MUL1)
+        .wrapping_add(((v >> 16) & MASK).wrapping_mul(MUL2))
+        >> 32
+}
+
+/// Mantissa and count of decimals of `digits[.digits]` (the sign taken off),
+/// read eight bytes at a time; `None` when `s` is not of that fast form (the
+/// caller then uses [`plain_digits`], which also refuses what is invalid).
+#[inline]
+fn plain_digits_swar(s: &[u8]) -> Option<(u64, usize)> {
+    const ZEROS: u64 = 0x3030_3030_3030_3030;
+    let len = s.len();
+    if !(8..=16).contains(&len) {
+        return None;
+    }
+    let head = u64::from_le_bytes(s.get(..8)?.try_into().ok()?);
+    let tail = u64::from_le_bytes(s.get(len - 8..)?.try_into().ok()?);
+    // The point: the first in `head`, else in `tail` (a second one is not a
+    // digit and fails the checks below).
+    let in_head = eq_bytes(head, b'.');
+    let dot = if in_head != 0 {
+        (in_head.trailing_zeros() / 8) as usize
+    } else {
+        let in_tail = eq_bytes(tail, b'.');
+        if in_tail == 0 {
+            return None;
+        }
+        len - 8 + (in_tail.trailing_zeros() / 8) as usize
+    };
+    let (int, frac) = (dot, len - dot - 1);
+    if int > 8 || frac > 8 {
+        return None;
+    }
+    // Right-align each run of digits in a word of eight, '0'-filled.
+    let fill = |k: usize| if k == 0 { 0 } else { u64::MAX >> (64 - 8 * k) };
+    let hi = match int {
+        0 => ZEROS,
+        k => (head << (8 * (8 - k))) | (ZEROS & fill(8 - k)),
+    };
+    let lo = (tail & !fill(8 - frac)) | (ZEROS & fill(8 - frac));
+    if !eight_digits(hi) || !eight_digits(lo) || int + frac == 0 {
+        return None;
+    }
+    let mant = eight_digits_value(hi) * POW10_U64[frac] + eight_digits_value(lo);
+    Some((mant, frac))
+}
+
+/// Mantissa and count of decimals of `digits[.digits]` (the sign taken off)
+/// with 1 to 19 digits in all; `None` for anything else.
+#[inline]
+fn plain_digits(s: &[u8]) -> Option<(u64, usize)> {
+    let mut mant: u64 = 0;
+    let mut i = 0;
+    // Wrapping: more than 19 digits (which could overflow) are refused below.
+    while let Some(&c) = s.get(i) {
+        let d = c.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        mant = mant.wrapping_mul(10).wrapping_add(u64::from(d));
+        i += 1;
+    }
+    let int_digits = i;
+    let mut decimals = 0;
+    if s.get(i) == Some(&b'.') {
+        i += 1;
+        let f0 = i;
+        while let Some(&c) = s.get(i) {
+            let d = c.wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            mant = mant.wrapping_mul(10).wrapping_add(u64::from(d));
+            i += 1;
+        }
+        decimals = i - f0;
+    }
+    let n = int_digits + decimals;
+    if i != s.len() || n == 0 || n > 19 {
+        return None;
+    }
+    Some((mant, decimals))
+}
+
+/// `Ok` when `raw` is UTF-8, `ascii` saying it is already known to be.
+#[inline]
+fn check_utf8(ascii: bool, raw: &[u8]) -> Result<(), std::str::Utf8Error> {
+    if ascii || raw.is_ascii() {
+        return Ok(());
+    }
+    std::str::from_utf8(raw).map(|_| ())
+}
+
+/// Bytes equal to `b` in the word `w`: 0x80 in each such byte, 0 elsewhere
+/// (exact: no carry crosses bytes).
+#[inline(always)]
+fn eq_bytes(w: u64, b: u8) -> u64 {
+    const LOW7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+    let v = w ^ (0x0101_0101_0101_0101 * u64::from(b));
+    !(((v & LOW7) + LOW7) | v | LOW7)
+}
+
+/// Splits a line at the start of `s` on `delim` when it has no quote byte
+/// and ends with CR or LF within `s` (which must not start with one):
+/// returns the terminator's index, the count of fields (their ends, relative
+/// to `s`, in `ends`) and whether the line is ASCII. `None` otherwise.
+#[inline]
+fn split_line(s: &[u8], delim: u8, ends: &mut Vec<usize>) -> Option<(usize, usize, bool)> {
+    const HIGH: u64 = 0x8080_8080_8080_8080;
+    #[inline(always)]
+    fn push(ends: &mut Vec<usize>, n: &mut usize, at: usize) {
+        if *n == ends.len() {
+            ends.resize(2 * *n + 8, 0);
+        }
+        ends[*n] = at;
+        *n += 1;
+    }
+    let mut n = 0;
+    let mut high = 0u64;
+    let mut words = s.chunks_exact(8);
+    let mut i = 0;
+    for chunk in &mut words {
+        let mut a = [0u8; 8];
+        a.copy_from_slice(chunk);
+        let w = u64::from_le_bytes(a);
+        let stop = eq_bytes(w, b'\n') | eq_bytes(w, b'\r') | eq_bytes(w, b'"');
+        let mut dl = eq_bytes(w, delim);
+        let mut t = None;
+        let mut w = w;
+        if stop != 0 {
+            let k = (stop.trailing_zeros() / 8) as usize;
+            // Only the bytes before the stop belong to the line.
+            let below = (1u64 << (8 * k)) - 1;
+            dl &= below;
+            w &= below;
+            t = Some(i + k);
+        }
+        high |= w;
+        while dl != 0 {
+            push(ends, &mut n, i + (dl.trailing_zeros() / 8) as usize);
+            dl &= dl - 1;
+        }
+        if let Some(t) = t {
+            if s[t] == b'"' {
+                return None;
+            }
+            push(ends, &mut n, t);
+            return Some((t, n, high & HIGH == 0));
+        }
+        i += 8;
+    }
+    let mut ascii = high & HIGH == 0;
+    for (j, &c) in words.remainder().iter().enumerate() {
+        let t = i + j;
+        match c {
+            b'\r' | b'\n' => {
+                push(ends, &mut n, t);
+                return Some((t, n, ascii));
+            }
+            b'"' => return None,
+            c if c == delim => push(ends, &mut n, t),
+            c => ascii &= c.is_ascii(),
+        }
+    }
+    None
 }
 
 fn shorten(bytes: &[u8]) -> String {
@@ -706,6 +900,17 @@ pub struct SurveyReader<R> {
     eof: bool,
     fields: Vec<u8>,
     ends: Vec<usize>,
+    /// Where the last record's fields are: `None` in `fields`/`ends` as
+    /// csv_core wrote them; `Some(c0)` in `buf` from `c0` on, `ends` then
+    /// holding each field's end relative to `c0` (fields are separated by
+    /// one delimiter byte).
+    in_buf: Option<usize>,
+    /// Whether `core` has not read yet: its first read strips a BOM, so the
+    /// first record after (re)building it is left to it.
+    core_fresh: bool,
+    /// Whether [`Self::split_plain`] may be used (`false` in tests that
+    /// compare it with csv_core).
+    plain_fast: bool,
     line: u64,
     prev_cr: bool,
     header: Header,
@@ -734,6 +939,8 @@ struct Parsed {
     line: u64,
     /// Line counter and CR state before the record, to rewind.
     before: (u64, bool),
+    /// The content is known to be ASCII (`false`: not checked).
+    ascii: bool,
 }
 
 impl<R: Read> SurveyReader<R> {
@@ -774,6 +981,9 @@ impl<R: Read> SurveyReader<R> {
             eof: false,
             fields: vec![0; 1024],
             ends: vec![0; 64],
+            in_buf: None,
+            core_fresh: true,
+            plain_fast: true,
             line: 1,
             prev_cr: false,
             header: Header {
@@ -800,7 +1010,7 @@ impl<R: Read> SurveyReader<R> {
             return Err(InputError::Empty);
         };
         let raw = &r.buf[p.content.0..p.content.1];
-        if let Err(e) = std::str::from_utf8(raw) {
+        if let Err(e) = check_utf8(p.ascii, raw) {
             return Err(r.utf8_error(&p, e.valid_up_to(), nfields, None));
         }
         let mut names = Vec::with_capacity(nfields);
@@ -889,14 +1099,72 @@ impl<R: Read> SurveyReader<R> {
     }
 
     /// Field `i` of the last parsed record.
-    #[inline]
+    #[inline(always)]
     fn field(&self, i: usize) -> &[u8] {
-        let start = if i == 0 { 0 } else { self.ends[i - 1] };
-        &self.fields[start..self.ends[i]]
+        match self.in_buf {
+            Some(c0) => {
+                let start = if i == 0 { 0 } else { self.ends[i - 1] + 1 };
+                &self.buf[c0 + start..c0 + self.ends[i]]
+            }
+            None => {
+                let start = if i == 0 { 0 } else { self.ends[i - 1] };
+                &self.fields[start..self.ends[i]]
+            }
+        }
+    }
+
+    /// The fast path of [`Self::parse_record`]: a line without quote bytes,
+    /// complete in the buffer, split in place. It reads exactly what
+    /// csv_core would (at a record boundary csv_core skips line-end bytes,
+    /// ends the record at the next CR or LF and consumes that byte; without
+    /// a quote byte nothing else is special). `None` leaves the line to
+    /// csv_core (quotes, the end of the buffer, a fresh parser, a delimiter
+    /// that is itself special).
+    #[inline]
+    fn split_plain(&mut self) -> Option<(Parsed, usize)> {
+        let d = self.opts.delimiter;
+        if self.core_fresh || !self.plain_fast || !d.is_ascii() || matches!(d, b'"' | b'\r' | b'\n')
+        {
+            return None;
+        }
+        let start = self.pos;
+        let rest = &self.buf[start..];
+        let lead = rest
+            .iter()
+            .take_while(|b| matches!(b, b'\r' | b'\n'))
+            .count();
+        let line = &rest[lead..];
+        let (term, n, ascii) = split_line(line, d, &mut self.ends)?;
+        let before = (self.line, self.prev_cr);
+        if lead > 0 {
+            self.line += count_breaks(&rest[..lead], &mut self.prev_cr);
+        }
+        let at = self.line;
+        // The content (not empty, no line break) then its terminator.
+        self.line += 1;
+        self.prev_cr = line[term] == b'\r';
+        let c0 = start + lead;
+        self.pos = c0 + term + 1;
+        self.in_buf = Some(c0);
+        Some((
+            Parsed {
+                start,
+                content: (c0, c0 + term),
+                line: at,
+                before,
+                ascii,
+            },
+            n,
+        ))
     }
 
     /// Parses the next record into `fields`/`ends`; `None` at the end.
     fn parse_record(&mut self) -> Result<Option<(Parsed, usize)>, InputError> {
+        if let Some(r) = self.split_plain() {
+            return Ok(Some(r));
+        }
+        self.in_buf = None;
+        self.core_fresh = false;
         let start = self.pos;
         let before = (self.line, self.prev_cr);
         let (mut nout, mut nend) = (0usize, 0usize);
@@ -954,6 +1222,7 @@ impl<R: Read> SurveyReader<R> {
                             content: (c0, c1),
                             line,
                             before,
+                            ascii: false,
                         },
                         nend,
                     )));
@@ -1112,12 +1381,13 @@ impl<R: Read> SurveyReader<R> {
                         self.core = csv_core::ReaderBuilder::new()
                             .delimiter(self.opts.delimiter)
                             .build();
+                        self.core_fresh = true;
                         return Ok(());
                     }
                 }
             }
             let raw = &self.buf[p.content.0..p.content.1];
-            if let Err(e) = std::str::from_utf8(raw) {
+            if let Err(e) = check_utf8(p.ascii, raw) {
                 return Err(self.utf8_error(
                     &p,
                     e.valid_up_to(),
@@ -1164,16 +1434,13 @@ impl<R: Read> SurveyReader<R> {
             let record = self.typed_record(&p, &cols)?;
             let group = &mut batch.groups[gid as usize];
             let station = match cols.station {
-                Some(sc) => {
-                    let text = String::from_utf8_lossy(self.field(sc).trim_ascii());
-                    group
-                        .station_id(&text)
-                        .ok_or_else(|| InputError::TooManyStations {
-                            line: p.line,
-                            column: self.header.names[sc].clone(),
-                            group: group.label.clone(),
-                        })?
-                }
+                Some(sc) => group
+                    .station_id(self.field(sc).trim_ascii())
+                    .ok_or_else(|| InputError::TooManyStations {
+                        line: p.line,
+                        column: self.header.names[sc].clone(),
+                        group: group.label.clone(),
+                    })?,
                 None => None,
             };
             let index = group.records.len() as u32;
@@ -1189,8 +1456,20 @@ impl<R: Read> SurveyReader<R> {
         }
     }
 
+    #[inline]
     fn number(&self, i: usize, line: u64) -> Result<f64, InputError> {
         let f = self.field(i).trim_ascii();
+        // The common case; its values are always finite.
+        if let Some(v) = parse_plain_decimal(f) {
+            return Ok(v);
+        }
+        self.number_slow(i, f, line)
+    }
+
+    /// [`Self::number`] for cells that are not plain short decimals.
+    #[cold]
+    #[inline(never)]
+    fn number_slow(&self, i: usize, f: &[u8], line: u64) -> Result<f64, InputError> {
         let column = || self.header.names[i].clone();
         if f.is_empty() {
             return Err(InputError::EmptyCell {
@@ -1199,11 +1478,9 @@ impl<R: Read> SurveyReader<R> {
                 field: i + 1,
             });
         }
-        let v = parse_plain_decimal(f).or_else(|| {
-            std::str::from_utf8(f)
-                .ok()
-                .and_then(|s| s.parse::<f64>().ok())
-        });
+        let v = std::str::from_utf8(f)
+            .ok()
+            .and_then(|s| s.parse::<f64>().ok());
         match v {
             Some(v) if v.is_finite() => Ok(v),
             Some(_) => Err(InputError::NonFinite {
@@ -1375,6 +1652,205 @@ mod tests {
                 Ok(())
             })
             .unwrap();
+    }
+
+    #[test]
+    fn swar_digits_agree_with_the_digit_loop() {
+        use proptest::prelude::*;
+        use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+        // Hand-picked: both runs at their limits, points at either end, bytes
+        // next to '0' and '9' in ASCII, two points, signs inside.
+        for s in [
+            "12345678.87654321",
+            "12345678.",
+            ".12345678",
+            "00000000.00000001",
+            "99999999.99999999",
+            "1234567.8",
+            "123456789.1",
+            "1.23456789",
+            "1234.567",
+            "12345678",
+            "1234/678.1",
+            "1234:678.1",
+            "1.2.34567",
+            "123-5678.0",
+            "........",
+        ] {
+            let b = s.as_bytes();
+            if let Some(v) = plain_digits_swar(b) {
+                assert_eq!(Some(v), plain_digits(b), "{s}");
+            }
+        }
+        assert_eq!(
+            plain_digits_swar(b"12345678.7654321"),
+            Some((123456787654321, 7))
+        );
+        assert_eq!(plain_digits_swar(b"12345678.87654321"), None, "too long");
+        assert_eq!(
+            plain_digits_swar(b"-0.49969"),
+            None,
+            "a sign is not a digit"
+        );
+        // Random strings of digits and the bytes around them: when the SWAR
+        // path answers it agrees with the loop, and it answers for every
+        // string of its form. Fixed seed.
+        let strat =
+            prop::collection::vec(prop::sample::select(b"0123456789./:-e ".to_vec()), 6..20);
+        let config = Config {
+            cases: 3000,
+            failure_persistence: None,
+            ..Config::default()
+        };
+        let mut runner =
+            TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[5u8; 32]));
+        runner
+            .run(&strat, |mut b| {
+                // Mostly digits with one point, sometimes anything.
+                if b[0] != b' ' {
+                    for c in b.iter_mut() {
+                        if !c.is_ascii_digit() {
+                            *c = b'7';
+                        }
+                    }
+                    let k = usize::from(b[1] - b'0') * b.len() / 10;
+                    b[k] = b'.';
+                }
+                let fast = plain_digits_swar(&b);
+                let slow = plain_digits(&b);
+                if fast.is_some() {
+                    prop_assert_eq!(fast, slow, "{:?}", String::from_utf8_lossy(&b));
+                }
+                let dot = b.iter().position(|&c| c == b'.');
+                let form = (8..=16).contains(&b.len())
+                    && slow.is_some()
+                    && dot.is_some_and(|d| d <= 8 && b.len() - d - 1 <= 8);
+                prop_assert_eq!(fast.is_some(), form, "{:?}", String::from_utf8_lossy(&b));
+                Ok(())
+            })
+            .unwrap();
+    }
+
+    /// One parsed record: fields, start, content start, line, line counter
+    /// and CR state after it.
+    type Seen = (Vec<Vec<u8>>, usize, usize, u64, u64, bool);
+
+    /// Every record of `body` (after a header) as parsed with the in-place
+    /// fast path and with csv_core alone: fields, spans, lines.
+    fn records_both_ways(body: &[u8]) -> [Vec<Seen>; 2] {
+        let mut input = b"gx,gy,gz,bx,by,bz\n".to_vec();
+        input.extend_from_slice(body);
+        [true, false].map(|fast| {
+            let mut r = SurveyReader::new(&input[..], ReadOptions::default()).unwrap();
+            r.plain_fast = fast;
+            let mut out = Vec::new();
+            while let Some((p, n)) = r.parse_record().unwrap() {
+                let fields = (0..n).map(|i| r.field(i).to_vec()).collect();
+                out.push((fields, p.start, p.content.0, p.line, r.line, r.prev_cr));
+                assert_eq!(r.pos, r.buf.len().min(r.pos));
+            }
+            out
+        })
+    }
+
+    #[test]
+    fn in_place_split_reads_like_csv_core() {
+        use proptest::prelude::*;
+        use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+        for body in [
+            &b"1,2\r\n3,4\r\n"[..],
+            b"1,2\r3,4\r\r5,6",
+            b"1,2\n\n\r\n3,\"a\r\nb\"\n4,5\n",
+            b"\"q\"\"x\",2\n1,a\"b\n,\n",
+            b"\xEF\xBB\xBFa,b\n\xC3\xA9,\xFF\n",
+            b"12345678,123456789012345678\r\n",
+        ] {
+            let [fast, slow] = records_both_ways(body);
+            assert_eq!(fast, slow, "{:?}", String::from_utf8_lossy(body));
+        }
+        // Random bodies of the bytes that matter. Fixed seed.
+        let strat = prop::collection::vec(
+            prop::sample::select(b"1a,,\"\r\n\n \xC3\xA9\xFF".to_vec()),
+            0..60,
+        );
+        let config = Config {
+            cases: 2000,
+            failure_persistence: None,
+            ..Config::default()
+        };
+        let mut runner =
+            TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[7u8; 32]));
+        runner
+            .run(&strat, |body| {
+                let [fast, slow] = records_both_ways(&body);
+                prop_assert_eq!(fast, slow, "{:?}", String::from_utf8_lossy(&body));
+                Ok(())
+            })
+            .unwrap();
+    }
+
+    #[test]
+    fn in_place_split_across_read_blocks() {
+        // More than one read block of CRLF rows (one with a quoted line
+        // break), so rows straddle the block boundary.
+        let mut body = Vec::new();
+        let mut i = 0;
+        while body.len() < READ_BLOCK + 4096 {
+            if i % 5000 == 17 {
+                body.extend_from_slice(b"\"x\r\ny\",2\r\n");
+            }
+            body.extend_from_slice(format!("{i},-0.{i:07}\r\n").as_bytes());
+            i += 1;
+        }
+        let [fast, slow] = records_both_ways(&body);
+        assert_eq!(fast.len(), slow.len());
+        assert!(fast == slow, "the two readers differ");
+    }
+
+    #[test]
+    fn ascii_fast_path_keeps_utf8_errors() {
+        // The bad byte after quoted CRLF: its line and column are named.
+        let e = read(b"gx,gy,gz,bx,by,bz,n\n0,0,1,1,1,1,\"a\r\n\xFF\"\n").unwrap_err();
+        assert!(
+            matches!(e, InputError::NotUtf8 { line: 3, ref column } if column.as_deref() == Some("n")),
+            "{e}"
+        );
+        // Unquoted, in the fast path.
+        let e =
+            read(b"gx,gy,gz,bx,by,bz,n\r\n0,0,1,1,1,1,ok\r\n0,0,1,1,1,1,\xC3(\r\n").unwrap_err();
+        assert!(
+            matches!(e, InputError::NotUtf8 { line: 3, ref column } if column.as_deref() == Some("n")),
+            "{e}"
+        );
+        // Valid non-ASCII text is fine.
+        let s = read("gx,gy,gz,bx,by,bz,n\n0,0,1,1,1,1,défaut\n".as_bytes()).unwrap();
+        assert_eq!(s.batch.raw_row(0), "0,0,1,1,1,1,défaut".as_bytes());
+    }
+
+    #[test]
+    fn lone_cr_and_double_bom() {
+        let s = read(b"gx,gy,gz,bx,by,bz\r0,0,1,1,1,1\r\r0,0,1,2,2,2\r").unwrap();
+        assert_eq!(s.batch.len(), 2);
+        assert_eq!(s.batch.line(0), 2);
+        assert_eq!(
+            s.batch.line(1),
+            4,
+            "a lone CR is a line break, an empty line counts"
+        );
+        assert_eq!(s.batch.groups[0].records[1].sample.b.x, 2.0);
+        // csv_core strips a second BOM on its first read: the header is
+        // always left to it, so this stays as it was.
+        let s = read(b"\xEF\xBB\xBF\xEF\xBB\xBFgx,gy,gz,bx,by,bz\n0,0,1,1,1,1\n").unwrap();
+        assert_eq!(s.header.names[0], "gx");
+    }
+
+    #[test]
+    fn stations_repeat_and_change() {
+        let s = read(b"station,gx,gy,gz,bx,by,bz\nS1,0,0,1,1,1,1\nS1,0,0,1,1,1,1\n\"S2\",0,0,1,1,1,1\nS1 ,0,0,1,1,1,1\n  ,0,0,1,1,1,1\nS2,0,0,1,1,1,1\n").unwrap();
+        let g = &s.batch.groups[0];
+        let st: Vec<_> = g.records.iter().map(|r| r.station).collect();
+        assert_eq!(st, [Some(0), Some(0), Some(1), Some(0), None, Some(1)]);
+        assert_eq!(g.stations, ["S1", "S2"]);
     }
 
     #[test]

@@ -442,7 +442,14 @@ impl GapAccumulator {
         if !deg.is_finite() {
             return;
         }
-        let a = magfix_core::wrap_deg(deg);
+        self.push_wrapped(magfix_core::wrap_deg(deg));
+    }
+
+    /// [`push`](Self::push) of an angle already wrapped to [0, 360) (by
+    /// [`magfix_core::wrap_deg`]), so the same bits as `push` of the raw
+    /// angle.
+    #[inline]
+    pub(crate) fn push_wrapped(&mut self, a: f64) {
         let k = (a as usize).min(359);
         self.min[k] = self.min[k].min(a);
         self.max[k] = self.max[k].max(a);
@@ -526,6 +533,16 @@ pub(crate) fn gravity_toolface_deg(s: &Sample) -> Option<f64> {
     ok.then(|| (-g.x).atan2(-g.y).to_degrees())
 }
 
+/// [`gravity_toolface_deg`] of every sample, wrapped by
+/// [`magfix_core::wrap_deg`] (NaN where undefined): computed once for the
+/// refits of one robust loop ([`fit_ellipse_samples_impl`]).
+pub(crate) fn wrapped_toolfaces(samples: &[Sample]) -> Vec<f64> {
+    samples
+        .iter()
+        .map(|s| gravity_toolface_deg(s).map_or(f64::NAN, magfix_core::wrap_deg))
+        .collect()
+}
+
 #[inline]
 pub(crate) fn is_used(mask: Option<&[bool]>, i: usize) -> bool {
     mask.is_none_or(|m| m.get(i).copied().unwrap_or(false))
@@ -550,8 +567,14 @@ fn not_ellipse(d: f64, detail: &'static str) -> FitError {
 }
 
 /// The fit proper, over any re-iterable source of points (three passes).
-/// `gravity_gap`: coverage from gravity toolface, when known.
-fn fit_core<I, F>(points: F, gravity_gap: Option<f64>) -> Result<EllipseFit, FitError>
+/// `gravity_gap`: coverage from gravity toolface, when known. With `light`
+/// and `gravity_gap`, pass 3 is skipped (its fields NaN) and the shape it
+/// needs is returned for [`finish`].
+fn fit_core<I, F>(
+    points: F,
+    gravity_gap: Option<f64>,
+    light: bool,
+) -> Result<(EllipseFit, Option<Shape>), FitError>
 where
     F: Fn() -> I,
     I: Iterator<Item = [f64; 2]>,
@@ -709,13 +732,79 @@ where
         angle += std::f64::consts::PI;
     }
 
-    // Pass 3: residuals, JᵀJ of the linearised geometric fit in
-    // (cx, cy, N11, N12, N22) (scaled frame), coverage about the centre.
+    let shape = Shape {
+        mx,
+        my,
+        s,
+        cxs,
+        cys,
+        p,
+        q,
+        r,
+        l_big,
+    };
+    let mut fit = EllipseFit {
+        centre: [mx + s * cxs, my + s * cys],
+        semi_major_nt: s / l_small.sqrt(),
+        semi_minor_nt: s / l_big.sqrt(),
+        angle_rad: angle,
+        rms_residual_nt: f64::NAN,
+        centre_sigma_nt: [f64::NAN; 2],
+        n,
+        largest_gap_deg: gravity_gap.unwrap_or(f64::NAN),
+        gap_source: GapSource::Gravity,
+        normalised_discriminant: ndisc,
+        form: ns / (s * s),
+    };
+    if light && gravity_gap.is_some() {
+        return Ok((fit, Some(shape)));
+    }
+    finish(&mut fit, &shape, points(), gravity_gap);
+    Ok((fit, None))
+}
+
+/// What pass 3 of [`fit_core`] needs of the fitted shape (scaled frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Shape {
+    mx: f64,
+    my: f64,
+    s: f64,
+    cxs: f64,
+    cys: f64,
+    p: f64,
+    q: f64,
+    r: f64,
+    l_big: f64,
+}
+
+/// Pass 3 of [`fit_core`] over the same points: residuals, JᵀJ of the
+/// linearised geometric fit in (cx, cy, N11, N12, N22) (scaled frame),
+/// coverage about the centre when `gravity_gap` is `None`. Fills
+/// [`EllipseFit::rms_residual_nt`], [`EllipseFit::centre_sigma_nt`] and
+/// the coverage.
+fn finish(
+    fit: &mut EllipseFit,
+    shape: &Shape,
+    points: impl Iterator<Item = [f64; 2]>,
+    gravity_gap: Option<f64>,
+) {
+    let Shape {
+        mx,
+        my,
+        s,
+        cxs,
+        cys,
+        p,
+        q,
+        r,
+        l_big,
+    } = *shape;
+    let (n, nf) = (fit.n, fit.n as f64);
     let mut ss = 0.0;
     let mut jtj = SMatrix::<f64, 5, 5>::zeros();
     let mut gaps = GapAccumulator::new();
     let need_gap = gravity_gap.is_none();
-    for pt in points() {
+    for pt in points {
         let dx = (pt[0] - mx) / s - cxs;
         let dy = (pt[1] - my) / s - cys;
         let nx = p * dx + q * dy;
@@ -767,19 +856,28 @@ where
         Some(g) => (g, GapSource::Gravity),
         None => (gaps.largest_gap_deg(), GapSource::Centre),
     };
-    Ok(EllipseFit {
-        centre: [mx + s * cxs, my + s * cys],
-        semi_major_nt: s / l_small.sqrt(),
-        semi_minor_nt: s / l_big.sqrt(),
-        angle_rad: angle,
-        rms_residual_nt: s * (ss / nf).sqrt(),
-        centre_sigma_nt: centre_sigma,
-        n,
-        largest_gap_deg,
-        gap_source,
-        normalised_discriminant: ndisc,
-        form: ns / (s * s),
-    })
+    fit.rms_residual_nt = s * (ss / nf).sqrt();
+    fit.centre_sigma_nt = centre_sigma;
+    fit.largest_gap_deg = largest_gap_deg;
+    fit.gap_source = gap_source;
+}
+
+/// Completes an ellipse fitted by [`fit_ellipse_samples_impl`] with
+/// `light` (which returned `shape`), on the same samples and mask: the
+/// fit [`fit_ellipse_samples`] gives, bit for bit.
+pub(crate) fn finish_ellipse_samples(
+    fit: &mut EllipseFit,
+    shape: &Shape,
+    samples: &[Sample],
+    mask: Option<&[bool]>,
+) {
+    let points = samples
+        .iter()
+        .enumerate()
+        .filter(move |(i, _)| is_used(mask, *i))
+        .map(|(_, s)| [s.b.x, s.b.y]);
+    let gap = fit.largest_gap_deg;
+    finish(fit, shape, points, Some(gap));
 }
 
 /// Fits an ellipse to points (Bx, By), nT, without acceptance checks
@@ -796,7 +894,7 @@ where
 ///     Err(FitError::Ellipse(EllipseRejection::NotAnEllipse { .. }))));
 /// ```
 pub fn fit_ellipse(points: &[[f64; 2]]) -> Result<EllipseFit, FitError> {
-    fit_core(|| points.iter().copied(), None)
+    fit_core(|| points.iter().copied(), None, false).map(|(f, _)| f)
 }
 
 /// Fits an ellipse and applies `checks`. When `gtf_deg` (gravity toolface
@@ -841,7 +939,7 @@ pub fn fit_ellipse_checked(
         }
         None => None,
     };
-    let fit = fit_core(|| points.iter().copied(), gap)?;
+    let (fit, _) = fit_core(|| points.iter().copied(), gap, false)?;
     fit.check(checks)?;
     Ok(fit)
 }
@@ -885,13 +983,37 @@ pub fn fit_ellipse_samples(
     mask: Option<&[bool]>,
     checks: &EllipseChecks,
 ) -> Result<EllipseFit, FitError> {
+    fit_ellipse_samples_impl(samples, mask, checks, None, false).map(|(f, _)| f)
+}
+
+/// [`fit_ellipse_samples`]; `toolfaces`, when given, is
+/// [`wrapped_toolfaces`] of `samples` (same result, without the per-sample
+/// `atan2` and wrap). Its length must be that of `samples`. With `light`,
+/// when the coverage comes from gravity, [`EllipseFit::rms_residual_nt`]
+/// and [`EllipseFit::centre_sigma_nt`] are left NaN (a pass saved) and the
+/// returned shape completes them ([`finish_ellipse_samples`]).
+pub(crate) fn fit_ellipse_samples_impl(
+    samples: &[Sample],
+    mask: Option<&[bool]>,
+    checks: &EllipseChecks,
+    toolfaces: Option<&[f64]>,
+    light: bool,
+) -> Result<(EllipseFit, Option<Shape>), FitError> {
     check_mask(mask, samples.len())?;
+    if let Some(t) = toolfaces {
+        if t.len() != samples.len() {
+            return Err(FitError::Dimension {
+                what: "cached toolface angles".into(),
+                expected: samples.len(),
+                got: t.len(),
+            });
+        }
+    }
     let used = || {
         samples
             .iter()
             .enumerate()
             .filter(move |(i, _)| is_used(mask, *i))
-            .map(|(_, s)| s)
     };
     let n = used().count();
     let min = checks.min_points.max(MIN_ELLIPSE_POINTS);
@@ -900,12 +1022,27 @@ pub fn fit_ellipse_samples(
     }
     let mut acc = GapAccumulator::new();
     let mut all_defined = true;
-    for s in used() {
-        match gravity_toolface_deg(s) {
-            Some(t) => acc.push(t),
-            None => {
-                all_defined = false;
-                break;
+    match toolfaces {
+        Some(tf) => {
+            for (i, _) in used() {
+                // NaN exactly where `gravity_toolface_deg` is `None`.
+                let a = tf.get(i).copied().unwrap_or(f64::NAN);
+                if a.is_nan() {
+                    all_defined = false;
+                    break;
+                }
+                acc.push_wrapped(a);
+            }
+        }
+        None => {
+            for (_, s) in used() {
+                match gravity_toolface_deg(s) {
+                    Some(t) => acc.push(t),
+                    None => {
+                        all_defined = false;
+                        break;
+                    }
+                }
             }
         }
     }
@@ -913,9 +1050,9 @@ pub fn fit_ellipse_samples(
     if let Some(g) = gap {
         pre_check_gap(g, checks)?;
     }
-    let fit = fit_core(|| used().map(|s| [s.b.x, s.b.y]), gap)?;
+    let (fit, shape) = fit_core(|| used().map(|(_, s)| [s.b.x, s.b.y]), gap, light)?;
     fit.check(checks)?;
-    Ok(fit)
+    Ok((fit, shape))
 }
 
 /// Which circle radius [`RadialCorrection`] maps the ellipse to.

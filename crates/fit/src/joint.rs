@@ -94,8 +94,9 @@
 
 use crate::FitError;
 use crate::ellipse::{
-    EllipseChecks, EllipseFit, RadialCorrection, RadialTarget, check_mask, fit_ellipse_samples,
-    is_used,
+    EllipseChecks, EllipseFit, RadialCorrection, RadialTarget, Shape, check_mask,
+    finish_ellipse_samples, fit_ellipse_samples, fit_ellipse_samples_impl, is_used,
+    wrapped_toolfaces,
 };
 use crate::lm::{LeastSquaresProblem, LmOptions, Termination, solve};
 use magfix_core::{Interference, Matrix3, Reference, Sample, Vector3};
@@ -458,33 +459,62 @@ impl Points {
 /// Checks the mask and the selected samples (finite, non-zero gravity) and
 /// prepares them, in index order.
 fn prepare(samples: &[Sample], mask: Option<&[bool]>) -> Result<Points, FitError> {
+    let mut pts = Points {
+        chunks: Vec::new(),
+        n: 0,
+    };
+    prepare_into(samples, mask, None, &mut pts)?;
+    Ok(pts)
+}
+
+/// `ĝ = G / |G|` of a sample, or the error [`prepare`] reports for it.
+#[inline]
+fn unit_gravity(s: &Sample, i: usize) -> Result<Vector3<f64>, FitError> {
+    if !s.is_finite() {
+        return Err(FitError::NonFinite {
+            what: format!("sample {i}"),
+        });
+    }
+    let gn = s.g.norm();
+    if gn == 0.0 {
+        return Err(FitError::Core(magfix_core::CoreError::ZeroGravity));
+    }
+    Ok(s.g / gn)
+}
+
+/// [`prepare`] into `pts` (its allocation reused). `ghat`, when given, is
+/// [`unit_gravity`] of every sample, NaN where that is an error (then
+/// recomputed here for the error): the same points without the per-sample
+/// square root and division. On error `pts` holds a partial set.
+fn prepare_into(
+    samples: &[Sample],
+    mask: Option<&[bool]>,
+    ghat: Option<&[Vector3<f64>]>,
+    pts: &mut Points,
+) -> Result<(), FitError> {
     check_mask(mask, samples.len())?;
     let used = mask.map_or(samples.len(), |m| m.iter().filter(|&&b| b).count());
     let zero = Chunk {
         g: [[0.0; BLOCK]; 3],
         m: [[0.0; BLOCK]; 3],
     };
-    let mut chunks = Vec::with_capacity(used.div_ceil(BLOCK));
+    pts.chunks.clear();
+    pts.chunks.reserve(used.div_ceil(BLOCK));
+    pts.n = 0;
     let mut n = 0;
     for (i, s) in samples.iter().enumerate() {
         if !is_used(mask, i) {
             continue;
         }
-        if !s.is_finite() {
-            return Err(FitError::NonFinite {
-                what: format!("sample {i}"),
-            });
-        }
-        let gn = s.g.norm();
-        if gn == 0.0 {
-            return Err(FitError::Core(magfix_core::CoreError::ZeroGravity));
-        }
+        let g = match ghat.and_then(|h| h.get(i)) {
+            Some(g) if !g.x.is_nan() => *g,
+            _ => unit_gravity(s, i)?,
+        };
         let j = n % BLOCK;
         if j == 0 {
-            chunks.push(zero);
+            pts.chunks.push(zero);
         }
-        if let Some(c) = chunks.last_mut() {
-            let g = s.g / gn;
+        if let Some(c) = pts.chunks.last_mut() {
             for a in 0..3 {
                 c.g[a][j] = g[a];
                 c.m[a][j] = s.b[a];
@@ -492,7 +522,53 @@ fn prepare(samples: &[Sample], mask: Option<&[bool]>) -> Result<Points, FitError
         }
         n += 1;
     }
-    Ok(Points { chunks, n })
+    pts.n = n;
+    Ok(())
+}
+
+/// Per-sample values shared by the refits of one robust loop (the same
+/// samples on different masks), computed once, and the points of the last
+/// refit ([`fit_joint_refit`], [`complete_report_cached`]).
+pub(crate) struct RefitCache {
+    /// [`unit_gravity`] per sample, NaN where it is an error.
+    ghat: Vec<Vector3<f64>>,
+    /// [`wrapped_toolfaces`] of the samples.
+    toolfaces: Vec<f64>,
+    /// The points of the last successful [`prepare_into`] ...
+    pts: Points,
+    /// ... and its mask (empty when there is none).
+    mask: Vec<bool>,
+    /// The shape that completes the last fit's light ellipse (`None` when
+    /// it was fitted in full).
+    shape: Option<Shape>,
+}
+
+impl RefitCache {
+    /// `g_norm[i]` must be `samples[i].g.norm()` (the caller needs it too).
+    pub(crate) fn new(samples: &[Sample], g_norm: &[f64]) -> Self {
+        let ghat = samples
+            .iter()
+            .zip(g_norm)
+            .map(|(s, &gn)| {
+                // The same value as `unit_gravity` where that succeeds.
+                if s.is_finite() && gn != 0.0 {
+                    s.g / gn
+                } else {
+                    Vector3::repeat(f64::NAN)
+                }
+            })
+            .collect();
+        Self {
+            ghat,
+            toolfaces: wrapped_toolfaces(samples),
+            pts: Points {
+                chunks: Vec::new(),
+                n: 0,
+            },
+            mask: Vec::new(),
+            shape: None,
+        }
+    }
 }
 
 /// `∂B/∂p · u` for the six full parameters: `∂B/∂p` is −e_x, −e_y, −e_z,
@@ -898,23 +974,57 @@ pub(crate) fn fit_joint_impl(
     warm: Option<&JointFit>,
 ) -> Result<JointFit, FitError> {
     let ellipse = fit_ellipse_samples(samples, mask, &opts.ellipse_checks)?;
-    let radial = RadialCorrection::from_ellipse(&ellipse, RadialTarget::GeometricMean)?;
+    let (start, iso0) = start_of(&ellipse, reference, warm)?;
+    let mut fit = fit_joint_from_impl(samples, mask, reference, &start, iso0, opts, full_report)?;
+    fit.ellipse = Some(ellipse);
+    Ok(fit)
+}
+
+/// [`fit_joint_impl`] without `full_report`, on samples whose per-sample
+/// values `cache` holds ([`RefitCache::new`] of the same `samples`): the
+/// same fit, bit for bit, except that the ellipse may be light (its RMS
+/// residual and centre σ NaN, [`fit_ellipse_samples_impl`]). The cache then
+/// holds this fit's points and ellipse shape for [`complete_report_cached`],
+/// which completes both.
+pub(crate) fn fit_joint_refit(
+    samples: &[Sample],
+    mask: &[bool],
+    reference: &Reference,
+    opts: &JointOptions,
+    warm: Option<&JointFit>,
+    cache: &mut RefitCache,
+) -> Result<JointFit, FitError> {
+    let (ellipse, shape) = fit_ellipse_samples_impl(
+        samples,
+        Some(mask),
+        &opts.ellipse_checks,
+        Some(&cache.toolfaces),
+        true,
+    )?;
+    let (start, iso0) = start_of(&ellipse, reference, warm)?;
+    cache.shape = shape;
+    cache.mask.clear();
+    prepare_into(samples, Some(mask), Some(&cache.ghat), &mut cache.pts)?;
+    cache.mask.extend_from_slice(mask);
+    let mut fit = fit_joint_points(&cache.pts, reference, &start, iso0, opts, false)?;
+    fit.ellipse = Some(ellipse);
+    Ok(fit)
+}
+
+/// The solver's start (the ellipse's, or `warm`'s solution) and the
+/// isotropic scale held when the scale is fixed (always the ellipse's).
+fn start_of(
+    ellipse: &EllipseFit,
+    reference: &Reference,
+    warm: Option<&JointFit>,
+) -> Result<(JointInit, f64), FitError> {
+    let radial = RadialCorrection::from_ellipse(ellipse, RadialTarget::GeometricMean)?;
     let from_ellipse = JointInit::from_radial(&radial);
     let start = warm.map_or(from_ellipse, |w| JointInit {
         correction_xy: w.correction_xy,
         hard_iron: w.hard_iron,
     });
-    let mut fit = fit_joint_from_impl(
-        samples,
-        mask,
-        reference,
-        &start,
-        iso_of(&from_ellipse, reference),
-        opts,
-        full_report,
-    )?;
-    fit.ellipse = Some(ellipse);
-    Ok(fit)
+    Ok((start, iso_of(&from_ellipse, reference)))
 }
 
 /// The isotropic part of a start's `C − I`, in nT at the field scale (the
@@ -936,6 +1046,28 @@ pub(crate) fn complete_report(
     let pts = prepare(samples, mask)?;
     fit.v_before = v_before(&pts, reference)?;
     fill_rms(fit, &pts, reference);
+    Ok(())
+}
+
+/// [`complete_report`] of the last [`fit_joint_refit`] made with `cache`,
+/// which must be `fit` on `mask`: its points are reused and its light
+/// ellipse completed. (When `mask` is not that fit's, only
+/// [`complete_report`] is done.)
+pub(crate) fn complete_report_cached(
+    fit: &mut JointFit,
+    samples: &[Sample],
+    mask: &[bool],
+    reference: &Reference,
+    cache: &RefitCache,
+) -> Result<(), FitError> {
+    if cache.mask.as_slice() != mask {
+        return complete_report(fit, samples, Some(mask), reference);
+    }
+    if let (Some(e), Some(shape)) = (fit.ellipse.as_mut(), cache.shape.as_ref()) {
+        finish_ellipse_samples(e, shape, samples, Some(mask));
+    }
+    fit.v_before = v_before(&cache.pts, reference)?;
+    fill_rms(fit, &cache.pts, reference);
     Ok(())
 }
 
@@ -1023,6 +1155,18 @@ fn fit_joint_from_impl(
     full_report: bool,
 ) -> Result<JointFit, FitError> {
     let pts = prepare(samples, mask)?;
+    fit_joint_points(&pts, reference, init, iso0, opts, full_report)
+}
+
+/// [`fit_joint_from_impl`] on prepared points.
+fn fit_joint_points(
+    pts: &Points,
+    reference: &Reference,
+    init: &JointInit,
+    iso0: f64,
+    opts: &JointOptions,
+    full_report: bool,
+) -> Result<JointFit, FitError> {
     let n = pts.len();
     if n < 6 {
         return Err(FitError::TooFew {
@@ -1038,7 +1182,7 @@ fn fit_joint_from_impl(
     }
     // `v_before` does not depend on the mode: computed at most once.
     let mut vb = (!full_report).then_some(f64::NAN);
-    let mut run = |fixed| solve_mode(&pts, reference, init, opts, fixed, &mut vb, full_report);
+    let mut run = |fixed| solve_mode(pts, reference, init, opts, fixed, &mut vb, full_report);
     match opts.scale_mode {
         ScaleMode::Free => run(None),
         ScaleMode::Fixed => run(Some(iso0)),
@@ -1336,5 +1480,80 @@ mod tests {
             let sigma = cold.sigma_correction_xy[k];
             assert!(d <= 2e-3 * sigma, "C{ij:?}: {d:e} vs σ {sigma:e}");
         }
+    }
+
+    #[test]
+    fn cached_refit_is_the_plain_refit_bit_for_bit() {
+        let (mut samples, r) = noisy_rotation(3000);
+        // A vertical sample (toolface undefined) and a
+        // non-finite one: the first switches the coverage to the centre
+        // gap, the second must be excluded by the mask and never read.
+        samples[10].g = Vector3::new(0.0, 0.0, 1.0);
+        samples[20].b.x = f64::NAN;
+        let g_norm: Vec<f64> = samples.iter().map(|s| s.g.norm()).collect();
+        let mut cache = RefitCache::new(&samples, &g_norm);
+        let opts = JointOptions::default();
+        let mut prev: Option<JointFit> = None;
+        let masks = [
+            (0..samples.len())
+                .map(|i| i != 20 && i != 10)
+                .collect::<Vec<_>>(),
+            (0..samples.len()).map(|i| i != 20 && i % 53 != 1).collect(),
+        ];
+        for mask in &masks {
+            let mut plain =
+                fit_joint_impl(&samples, Some(mask), &r, &opts, false, prev.as_ref()).unwrap();
+            let mut cached =
+                fit_joint_refit(&samples, mask, &r, &opts, prev.as_ref(), &mut cache).unwrap();
+            complete_report(&mut plain, &samples, Some(mask), &r).unwrap();
+            complete_report_cached(&mut cached, &samples, mask, &r, &cache).unwrap();
+            // The same inputs through the same arithmetic: equal, not close.
+            assert_eq!(plain, cached);
+            prev = Some(cached);
+        }
+        assert_eq!(
+            prev.as_ref()
+                .and_then(|f| f.ellipse.as_ref())
+                .map(|e| e.gap_source),
+            Some(crate::ellipse::GapSource::Centre)
+        );
+        // Another mask than the cache's last fit: its points are prepared
+        // again, with the same result as `complete_report`.
+        let (mut a, mut b) = (prev.clone().unwrap(), prev.unwrap());
+        complete_report(&mut a, &samples, Some(&masks[0]), &r).unwrap();
+        complete_report_cached(&mut b, &samples, &masks[0], &r, &cache).unwrap();
+        assert_eq!(a, b);
+        // A selected non-finite sample is the same error either way.
+        let all = vec![true; samples.len()];
+        let e1 = prepare(&samples, Some(&all)).err();
+        let mut pts = Points {
+            chunks: Vec::new(),
+            n: 0,
+        };
+        let e2 = prepare_into(&samples, Some(&all), Some(&cache.ghat), &mut pts).err();
+        assert!(e1.is_some());
+        assert_eq!(e1, e2);
+    }
+
+    #[test]
+    fn cached_toolfaces_give_the_same_ellipse() {
+        let (samples, _) = noisy_rotation(1500);
+        let tf = wrapped_toolfaces(&samples);
+        let mask: Vec<bool> = (0..samples.len()).map(|i| i % 7 != 0).collect();
+        let checks = EllipseChecks::default();
+        let plain = fit_ellipse_samples(&samples, Some(&mask), &checks).unwrap();
+        let (full, none) =
+            fit_ellipse_samples_impl(&samples, Some(&mask), &checks, Some(&tf), false).unwrap();
+        assert_eq!(plain, full);
+        assert!(none.is_none());
+        assert_eq!(plain.gap_source, crate::ellipse::GapSource::Gravity);
+        // Light: pass 3 left out, then done by `finish_ellipse_samples`.
+        let (mut light, shape) =
+            fit_ellipse_samples_impl(&samples, Some(&mask), &checks, Some(&tf), true).unwrap();
+        assert!(light.rms_residual_nt.is_nan() && light.centre_sigma_nt[0].is_nan());
+        finish_ellipse_samples(&mut light, &shape.unwrap(), &samples, Some(&mask));
+        assert_eq!(plain, light);
+        let short = fit_ellipse_samples_impl(&samples, Some(&mask), &checks, Some(&tf[1..]), true);
+        assert!(matches!(short, Err(FitError::Dimension { .. })));
     }
 }

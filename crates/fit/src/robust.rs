@@ -58,8 +58,8 @@
 
 use crate::FitError;
 use crate::ellipse::{EllipseChecks, EllipseFit, check_mask, fit_ellipse_samples};
-use crate::joint::{JointFit, JointOptions, complete_report, fit_joint_impl};
-use magfix_core::{Reference, Sample, field_components};
+use crate::joint::{JointFit, JointOptions, RefitCache, complete_report_cached, fit_joint_refit};
+use magfix_core::{Reference, Sample, Vector3};
 
 /// Options of the robust loop.
 ///
@@ -399,8 +399,9 @@ struct Res {
 }
 
 /// Median of a slice (reorders it); average of the two middle values for
-/// even lengths. NaN for an empty slice.
-fn median(v: &mut [f64]) -> f64 {
+/// even lengths. NaN for an empty slice. The reference definition;
+/// [`median`] gives the same bits faster.
+fn median_select(v: &mut [f64]) -> f64 {
     let n = v.len();
     if n == 0 {
         return f64::NAN;
@@ -414,17 +415,109 @@ fn median(v: &mut [f64]) -> f64 {
     }
 }
 
-/// (median, 1.4826 · MAD) of the values; the scratch buffer is reused.
+/// Below this length [`median`] is [`median_select`].
+const BRACKET_MIN: usize = 2048;
+/// Sample size of the bracket in [`bracket_median`].
+const BRACKET_SAMPLE: usize = 256;
+/// Half-width of the bracket, in sample ranks: the median's rank in a
+/// sample of 256 has a standard deviation of √256 / 2 = 8, so ±24 (3σ)
+/// misses it in ~0.3 % of calls (then the full selection runs), while
+/// the bracket holds ~48/256 ≈ 19 % of the values.
+const BRACKET_HALF: usize = 24;
+
+/// [`median_select`] of `v` (left unchanged; `bucket` is scratch), by
+/// Floyd–Rivest bracketing: a sorted strided sample brackets the middle
+/// rank(s), one pass counts the values below the bracket and gathers those
+/// inside it, and only those are selected among. The order statistics are
+/// the same values whatever finds them; `None` (use the full selection)
+/// when the bracket misses, or a value is NaN.
+///
+/// Without NaN, `<` on f64 is the total order of `f64::total_cmp` with
+/// `−0 = +0`, so `{x < lo}` and `{x ≤ hi}` are both down-sets of the
+/// total order: the bucket `{lo ≤ x ≤ hi}` is a run of consecutive ranks,
+/// starting at the count below it, and selecting in it by `total_cmp`
+/// gives the exact order statistic.
+///
+/// Even length: the result uses the `(n/2 − 1)`-th order statistic where
+/// [`median_select`] folds `f64::max` over the lower half; without NaN
+/// both are the largest of values all ≤ it in the total order, so equal up
+/// to the sign of zero, which `0.5 · (lo + hi)` does not see (`hi = +0`:
+/// `±0 + 0 = +0`; `hi = −0`: `lo` cannot be `+0`; otherwise `hi ≠ 0` and a
+/// zero `lo` adds nothing).
+fn bracket_median(v: &[f64], bucket: &mut Vec<f64>) -> Option<f64> {
+    let n = v.len();
+    if n < BRACKET_SAMPLE {
+        return None;
+    }
+    let mut sample = [0.0f64; BRACKET_SAMPLE];
+    for (j, x) in sample.iter_mut().enumerate() {
+        *x = v.get(j * n / BRACKET_SAMPLE).copied()?;
+    }
+    sample.sort_unstable_by(f64::total_cmp);
+    let k = n / 2;
+    let k_lo = if n % 2 == 1 { k } else { k - 1 };
+    let r = k * BRACKET_SAMPLE / n;
+    let lo = sample[r.saturating_sub(BRACKET_HALF)];
+    let hi = sample[(r + BRACKET_HALF).min(BRACKET_SAMPLE - 1)];
+    // Branch-free gather: every value is written at `m`, kept by `m += 1`.
+    // Only `bucket[..m]` is read afterwards: stale values beyond are
+    // harmless, so it is only grown, never cleared.
+    if bucket.len() < n {
+        bucket.resize(n, 0.0);
+    }
+    let (mut below, mut m, mut nan) = (0usize, 0usize, false);
+    for (&x, i) in v.iter().zip(0..n) {
+        nan |= x.is_nan();
+        below += usize::from(x < lo);
+        // `m ≤ i < n`.
+        bucket[m.min(i)] = x;
+        m += usize::from(x >= lo && x <= hi);
+    }
+    if nan || !(below <= k_lo && k < below + m) {
+        return None;
+    }
+    let b = &mut bucket[..m];
+    let (low, &mut h, _) = b.select_nth_unstable_by(k - below, f64::total_cmp);
+    if n % 2 == 1 {
+        return Some(h);
+    }
+    // `k − 1 ≥ below`: the lower neighbour is in the bucket, the largest of
+    // `low` (non-empty).
+    let l = low.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    Some(0.5 * (l + h))
+}
+
+/// [`median_select`] (the same bits), faster for long slices; `bucket` is
+/// scratch.
+fn median(v: &mut [f64], bucket: &mut Vec<f64>) -> f64 {
+    if v.len() < BRACKET_MIN {
+        return median_select(v);
+    }
+    match bracket_median(v, bucket) {
+        Some(m) => m,
+        None => median_select(v),
+    }
+}
+
+/// Reused buffers of [`robust_scale`].
+#[derive(Default)]
+struct Scratch {
+    values: Vec<f64>,
+    bucket: Vec<f64>,
+}
+
+/// (median, 1.4826 · MAD) of the values; the scratch buffers are reused.
 fn robust_scale(
     values: impl Iterator<Item = f64>,
-    scratch: &mut Vec<f64>,
+    scratch: &mut Scratch,
     floor: f64,
 ) -> (f64, f64) {
-    scratch.clear();
-    scratch.extend(values);
-    let med = median(scratch);
-    scratch.iter_mut().for_each(|x| *x = (*x - med).abs());
-    let mad = median(scratch);
+    let Scratch { values: v, bucket } = scratch;
+    v.clear();
+    v.extend(values);
+    let med = median(v, bucket);
+    v.iter_mut().for_each(|x| *x = (*x - med).abs());
+    let mad = median(v, bucket);
     (med, (1.4826 * mad).max(floor))
 }
 
@@ -462,8 +555,8 @@ fn robust_loop<T>(
     samples: &[Sample],
     prior: Option<&[bool]>,
     opts: &RobustOptions,
-    fit: impl Fn(&[bool], Option<&T>) -> Result<T, FitError>,
-    residual: impl Fn(&T, &Sample) -> Res,
+    mut fit: impl FnMut(&[bool], Option<&T>) -> Result<T, FitError>,
+    residual: impl Fn(&T, usize, &Sample) -> Res,
     floors: impl Fn(&T) -> (f64, f64, f64),
 ) -> Result<RobustReport<T>, FitError> {
     check_mask(prior, samples.len())?;
@@ -484,15 +577,15 @@ fn robust_loop<T>(
     let mut current = fit(&mask, None)?;
     let mut iterations = 1;
     let mut res: Vec<Res> = Vec::with_capacity(n);
-    let mut scratch = Vec::with_capacity(n);
+    let mut scratch = Scratch::default();
     let mut cand = vec![false; n];
 
     let evaluate =
-        |f: &T, mask: &[bool], res: &mut Vec<Res>, scratch: &mut Vec<f64>| -> Thresholds {
+        |f: &T, mask: &[bool], res: &mut Vec<Res>, scratch: &mut Scratch| -> Thresholds {
             res.clear();
-            res.extend(samples.iter().zip(&usable).map(|(s, &u)| {
+            res.extend(samples.iter().zip(&usable).enumerate().map(|(i, (s, &u))| {
                 if u {
-                    residual(f, s)
+                    residual(f, i, s)
                 } else {
                     Res {
                         ellipse: f64::NAN,
@@ -593,7 +686,7 @@ pub fn robust_ellipse(
         prior,
         opts,
         |m, _| fit_ellipse_samples(samples, Some(m), checks),
-        |f, s| Res {
+        |f, _, s| Res {
             ellipse: f.residual_nt([s.b.x, s.b.y]),
             field: None,
         },
@@ -631,24 +724,23 @@ pub fn robust_joint(
     jopts: &JointOptions,
     opts: &RobustOptions,
 ) -> Result<RobustReport<JointFit>, FitError> {
+    // Per-sample values every refit and residual pass needs, computed once.
+    let g_norm: Vec<f64> = samples.iter().map(|s| s.g.norm()).collect();
+    let mut cache = RefitCache::new(samples, &g_norm);
     // Refits skip `v_before` and the RMS residuals (a full pass each); only
     // the final fit's are reported, computed once below on its mask.
     let mut rep = robust_loop(
         samples,
         prior,
         opts,
-        |m, prev| fit_joint_impl(samples, Some(m), reference, jopts, false, prev),
-        |f, s| {
+        |m, prev| fit_joint_refit(samples, m, reference, jopts, prev, &mut cache),
+        |f, i, s| {
             let ellipse = f
                 .ellipse
                 .as_ref()
                 .map_or(f64::NAN, |e| e.residual_nt([s.b.x, s.b.y]));
-            let field = field_components(&s.g, &f.correct(&s.b)).ok().map(|c| {
-                (
-                    c.b_total - reference.total_nt,
-                    c.dip_deg - reference.dip_deg,
-                )
-            });
+            let g_total = g_norm.get(i).copied().unwrap_or(f64::NAN);
+            let field = field_residual(&s.g, g_total, &f.correct(&s.b), reference);
             Res { ellipse, field }
         },
         |f| {
@@ -659,6 +751,132 @@ pub fn robust_joint(
             (1e-9 * r, 1e-9 * reference.total_nt, 1e-9)
         },
     )?;
-    complete_report(&mut rep.fit, samples, Some(&rep.inliers), reference)?;
+    complete_report_cached(&mut rep.fit, samples, &rep.inliers, reference, &cache)?;
     Ok(rep)
+}
+
+/// `(|B| − F, dip − D)` of the corrected `b`, exactly as from
+/// [`magfix_core::field_components`] (the same operations in the same
+/// order; `g_total` must be `g.norm()`), without its unused horizontal
+/// component and with `|G|` supplied; `None` where it is an error.
+#[inline]
+fn field_residual(
+    g: &Vector3<f64>,
+    g_total: f64,
+    b: &Vector3<f64>,
+    reference: &Reference,
+) -> Option<(f64, f64)> {
+    let finite = g.iter().chain(b.iter()).all(|v| v.is_finite());
+    if !finite || (g.x == 0.0 && g.y == 0.0 && g.z == 0.0) {
+        return None;
+    }
+    let b_total = b.norm();
+    if b_total == 0.0 {
+        return None;
+    }
+    let bv = g.dot(b) / g_total;
+    let dip_deg = (bv / b_total).clamp(-1.0, 1.0).asin().to_degrees();
+    Some((b_total - reference.total_nt, dip_deg - reference.dip_deg))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use magfix_core::{TrueAttitude, forward};
+
+    /// Deterministic xorshift values, uniform on [−1, 1).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+    }
+
+    #[test]
+    fn bracketed_median_is_the_selected_median_bit_for_bit() {
+        let mut u = uniform(0x9e37_79b9_7f4a_7c15);
+        let mut cases: Vec<Vec<f64>> = Vec::new();
+        for n in [BRACKET_MIN, BRACKET_MIN + 1, 10_080, 10_081] {
+            cases.push((0..n).map(|_| 20.0 * u()).collect()); // residual-like
+            cases.push((0..n).map(|_| u().abs()).collect()); // MAD-like, ≥ 0
+            cases.push((0..n).map(|i| i as f64).collect()); // sorted
+            cases.push((0..n).map(|i| -(i as f64)).collect()); // reversed
+            cases.push((0..n).map(|_| (4.0 * u()).round()).collect()); // ties
+            // Signed zeros around the middle, and a heavy tail.
+            cases.push(
+                (0..n)
+                    .map(|i| if i % 3 == 0 { 0.0 } else { -0.0 })
+                    .collect(),
+            );
+            cases.push((0..n).map(|_| u().powi(9) * 1e6).collect());
+        }
+        for (c, v) in cases.iter().enumerate() {
+            let mut a = v.clone();
+            let mut b = v.clone();
+            let mut bucket = Vec::new();
+            let (ma, mb) = (median(&mut a, &mut bucket), median_select(&mut b));
+            // The same order statistics: the same bits.
+            assert_eq!(ma.to_bits(), mb.to_bits(), "case {c}: {ma} vs {mb}");
+        }
+    }
+
+    #[test]
+    fn bracketed_median_declines_nan_and_misses() {
+        let mut u = uniform(7);
+        let mut v: Vec<f64> = (0..4000).map(|_| u()).collect();
+        let mut bucket = Vec::new();
+        assert!(bracket_median(&v, &mut bucket).is_some());
+        v[1234] = f64::NAN;
+        assert_eq!(bracket_median(&v, &mut bucket), None);
+        // `median` then falls back to the full selection.
+        let (mut a, mut b) = (v.clone(), v.clone());
+        let m = median(&mut a, &mut bucket);
+        assert_eq!(m.to_bits(), median_select(&mut b).to_bits());
+        // A strided sample that sees only the low half (every sampled index
+        // is even, the evens are small): the bracket misses the median.
+        let n = 4096;
+        let w: Vec<f64> = (0..n)
+            .map(|i| {
+                if i % 2 == 0 {
+                    -1.0 - i as f64
+                } else {
+                    1.0 + i as f64
+                }
+            })
+            .collect();
+        assert_eq!(bracket_median(&w, &mut bucket), None);
+        let (mut a, mut b) = (w.clone(), w.clone());
+        assert_eq!(
+            median(&mut a, &mut bucket).to_bits(),
+            median_select(&mut b).to_bits()
+        );
+    }
+
+    #[test]
+    fn field_residual_is_field_components_bit_for_bit() {
+        let r = Reference::new(50_000.0, 65.0).unwrap();
+        let mut u = uniform(42);
+        for k in 0..500 {
+            let att = TrueAttitude {
+                inc_deg: 90.0 * (u() + 1.0),
+                azi_deg: 180.0 * (u() + 1.0),
+                gtf_deg: 180.0 * (u() + 1.0),
+            };
+            let s = forward(&att, &r, 1.0 + 0.01 * u());
+            let b = s.b + Vector3::new(300.0 * u(), 300.0 * u(), 900.0 * u());
+            let c = magfix_core::field_components(&s.g, &b).unwrap();
+            let (rf, rd) = field_residual(&s.g, s.g.norm(), &b, &r).unwrap();
+            // The same operations in the same order: the same bits.
+            assert_eq!(rf.to_bits(), (c.b_total - r.total_nt).to_bits(), "{k}");
+            assert_eq!(rd.to_bits(), (c.dip_deg - r.dip_deg).to_bits(), "{k}");
+        }
+        let g = Vector3::new(0.0, 0.0, 1.0);
+        assert_eq!(field_residual(&g, 1.0, &Vector3::zeros(), &r), None);
+        let nan = Vector3::new(f64::NAN, 0.0, 1.0);
+        assert_eq!(field_residual(&g, 1.0, &nan, &r), None);
+        assert_eq!(field_residual(&Vector3::zeros(), 0.0, &g, &r), None);
+    }
 }
