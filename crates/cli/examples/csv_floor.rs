@@ -6,6 +6,10 @@
 //! cargo run --release -p magfix-cli --example csv_floor -- IN.csv OUT.csv
 //! ```
 
+//! `benches/cli_1m.rs` of this crate runs [`floor`] in the same criterion
+//! run as the `magfix correct` commands.
+
+use std::path::Path;
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -14,6 +18,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Err("usage: csv_floor IN.csv OUT.csv".into());
     };
     let t = Instant::now();
+    let n = floor(input.as_ref(), output.as_ref())?;
+    eprintln!("{n} records in {:.3} s", t.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// Reads every record of `input` and writes it to `output` with 15 added
+/// fields; returns the number of records (the header included).
+pub fn floor(input: &Path, output: &Path) -> Result<usize, Box<dyn std::error::Error>> {
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(false)
         .from_path(input)?;
@@ -47,6 +59,5 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         n += 1;
     }
     wtr.flush()?;
-    eprintln!("{n} records in {:.3} s", t.elapsed().as_secs_f64());
-    Ok(())
+    Ok(n)
 }
