@@ -879,4 +879,240 @@ mod tests {
         assert_eq!(field_residual(&g, 1.0, &nan, &r), None);
         assert_eq!(field_residual(&Vector3::zeros(), 0.0, &g, &r), None);
     }
+
+    /// The robust loop as it was before the shared-median and cache
+    /// changes: [`median_select`] only.
+    fn robust_scale_ref(values: impl Iterator<Item = f64>, floor: f64) -> (f64, f64) {
+        let mut v: Vec<f64> = values.collect();
+        let med = median_select(&mut v);
+        v.iter_mut().for_each(|x| *x = (*x - med).abs());
+        let mad = median_select(&mut v);
+        (med, (1.4826 * mad).max(floor))
+    }
+
+    /// [`robust_loop`] written out with [`robust_scale_ref`] (same control
+    /// flow), the straightforward reference.
+    fn robust_loop_ref<T>(
+        samples: &[Sample],
+        prior: Option<&[bool]>,
+        opts: &RobustOptions,
+        fit: impl Fn(&[bool], Option<&T>) -> Result<T, FitError>,
+        residual: impl Fn(&T, &Sample) -> Res,
+        floors: impl Fn(&T) -> (f64, f64, f64),
+    ) -> Result<RobustReport<T>, FitError> {
+        check_mask(prior, samples.len())?;
+        let n = samples.len();
+        let usable: Vec<bool> = (0..n)
+            .map(|i| prior.is_none_or(|p| p[i]) && samples[i].is_finite())
+            .collect();
+        let n_usable = usable.iter().filter(|&&u| u).count();
+        let mut mask = usable.clone();
+        let mut current = fit(&mask, None)?;
+        let mut iterations = 1;
+        let evaluate = |f: &T, mask: &[bool]| -> (Vec<Res>, Thresholds) {
+            let res: Vec<Res> = samples
+                .iter()
+                .zip(&usable)
+                .map(|(s, &u)| {
+                    if u {
+                        residual(f, s)
+                    } else {
+                        Res {
+                            ellipse: f64::NAN,
+                            field: None,
+                        }
+                    }
+                })
+                .collect();
+            let (fe, ff, fd) = floors(f);
+            let used = || res.iter().zip(mask).filter(|(_, m)| **m).map(|(r, _)| r);
+            let e = robust_scale_ref(used().map(|r| r.ellipse), fe);
+            let f = used().any(|r| r.field.is_some()).then(|| {
+                (
+                    robust_scale_ref(used().filter_map(|r| r.field.map(|x| x.0)), ff),
+                    robust_scale_ref(used().filter_map(|r| r.field.map(|x| x.1)), fd),
+                )
+            });
+            (res, Thresholds { e, f })
+        };
+        let (termination, res, th) = loop {
+            let (res, th) = evaluate(&current, &mask);
+            let cand: Vec<bool> = (0..n)
+                .map(|i| usable[i] && classify(&res[i], &th, opts).is_none())
+                .collect();
+            if cand == mask {
+                break (RobustTermination::Converged, res, th);
+            }
+            let rejected = n_usable - cand.iter().filter(|&&c| c).count();
+            let fraction = rejected as f64 / n_usable.max(1) as f64;
+            if fraction > opts.max_rejected_fraction {
+                break (RobustTermination::TooManyRejected { fraction }, res, th);
+            }
+            if iterations > opts.max_iterations {
+                break (RobustTermination::MaxIterations, res, th);
+            }
+            mask = cand;
+            current = fit(&mask, Some(&current))?;
+            iterations += 1;
+        };
+        let mut rejected = Vec::new();
+        for i in 0..n {
+            if prior.is_some_and(|p| !p[i]) || mask[i] {
+                continue;
+            }
+            let reason = if !samples[i].is_finite() {
+                RejectReason::NonFinite
+            } else {
+                classify(&res[i], &th, opts).unwrap_or(RejectReason::Unsettled)
+            };
+            rejected.push(Rejected { index: i, reason });
+        }
+        Ok(RobustReport {
+            fit: current,
+            inliers: mask,
+            rejected,
+            scale: RobustScale {
+                ellipse_nt: th.e.1,
+                b_total_nt: th.f.map(|f| f.0.1),
+                dip_deg: th.f.map(|f| f.1.1),
+            },
+            iterations,
+            termination,
+        })
+    }
+
+    /// `robust_joint` the straightforward way: full ellipse fits, ĝ and
+    /// toolface per refit, `field_components`, points prepared again for
+    /// the report.
+    fn robust_joint_ref(
+        samples: &[Sample],
+        prior: Option<&[bool]>,
+        reference: &Reference,
+        jopts: &JointOptions,
+        opts: &RobustOptions,
+    ) -> Result<RobustReport<JointFit>, FitError> {
+        use crate::joint::{complete_report, fit_joint_impl};
+        let mut rep = robust_loop_ref(
+            samples,
+            prior,
+            opts,
+            |m, prev| fit_joint_impl(samples, Some(m), reference, jopts, false, prev),
+            |f, s| Res {
+                ellipse: f
+                    .ellipse
+                    .as_ref()
+                    .map_or(f64::NAN, |e| e.residual_nt([s.b.x, s.b.y])),
+                field: magfix_core::field_components(&s.g, &f.correct(&s.b))
+                    .ok()
+                    .map(|c| {
+                        (
+                            c.b_total - reference.total_nt,
+                            c.dip_deg - reference.dip_deg,
+                        )
+                    }),
+            },
+            |f| {
+                let r = f
+                    .ellipse
+                    .as_ref()
+                    .map_or(reference.total_nt, |e| e.semi_major_nt);
+                (1e-9 * r, 1e-9 * reference.total_nt, 1e-9)
+            },
+        )?;
+        complete_report(&mut rep.fit, samples, Some(&rep.inliers), reference)?;
+        Ok(rep)
+    }
+
+    /// A rotation test with noise, hard and soft iron and bursts of
+    /// outliers (axial, cross-axial, a few single spikes).
+    fn rotation_with_outliers(n: usize, seed: u64) -> (Vec<Sample>, Reference) {
+        let r = Reference::new(48_000.0, 58.0).unwrap();
+        let mut u = uniform(seed);
+        let s = (0..n)
+            .map(|k| {
+                let att = TrueAttitude {
+                    inc_deg: 38.0,
+                    azi_deg: 75.0,
+                    gtf_deg: 360.0 * k as f64 / n as f64,
+                };
+                let mut x = forward(&att, &r, 1.0 + 1e-4 * u());
+                let b = x.b;
+                x.b = Vector3::new(
+                    1.015 * b.x + 0.01 * b.y + 150.0,
+                    0.01 * b.x + 0.985 * b.y - 90.0,
+                    b.z + 700.0,
+                ) + Vector3::new(20.0 * u(), 20.0 * u(), 20.0 * u());
+                if k % 97 == 5 {
+                    x.b.x += 2_000.0 * u();
+                }
+                if (n / 3..n / 3 + n / 40).contains(&k) {
+                    x.b.z += 400.0;
+                }
+                x
+            })
+            .collect();
+        (s, r)
+    }
+
+    #[test]
+    fn robust_joint_is_the_straightforward_loop_bit_for_bit() {
+        let jopts = JointOptions::default();
+        let opts = RobustOptions::default();
+        // Debug text: every f64 to the last bit (and −0 from +0).
+        let same = |a: &Result<RobustReport<JointFit>, FitError>,
+                    b: &Result<RobustReport<JointFit>, FitError>| {
+            assert_eq!(format!("{a:?}"), format!("{b:?}"));
+        };
+        // Long enough for the bracketed medians (≥ 2048 used values).
+        let (s, r) = rotation_with_outliers(2600, 0x1234_5678_9abc_def1);
+        let fast = robust_joint(&s, None, &r, &jopts, &opts);
+        let slow = robust_joint_ref(&s, None, &r, &jopts, &opts);
+        let rep = fast.as_ref().unwrap();
+        assert!(
+            rep.iterations >= 2 && rep.rejected.len() > 20,
+            "{:?} {} {}",
+            rep.termination,
+            rep.iterations,
+            rep.rejected.len()
+        );
+        same(&fast, &slow);
+        // Short, a prior mask, a non-finite sample, and a vertical sample
+        // (toolface undefined: the ellipse is fitted in full, no light path).
+        let (mut s, r) = rotation_with_outliers(240, 99);
+        s[7].b.y = f64::INFINITY;
+        s[31].g = Vector3::new(0.0, 0.0, 1.0);
+        let prior: Vec<bool> = (0..s.len()).map(|i| i % 50 != 3).collect();
+        same(
+            &robust_joint(&s, Some(&prior), &r, &jopts, &opts),
+            &robust_joint_ref(&s, Some(&prior), &r, &jopts, &opts),
+        );
+        s[31] = s[32];
+        same(
+            &robust_joint(&s, None, &r, &jopts, &opts),
+            &robust_joint_ref(&s, None, &r, &jopts, &opts),
+        );
+        // Tight options: too many rejected / iteration limit end the loop.
+        for o in [
+            RobustOptions {
+                max_rejected_fraction: 0.01,
+                ..opts
+            },
+            RobustOptions {
+                max_iterations: 1,
+                k_field: 1.0,
+                k_ellipse: 1.0,
+                ..opts
+            },
+        ] {
+            same(
+                &robust_joint(&s, None, &r, &jopts, &o),
+                &robust_joint_ref(&s, None, &r, &jopts, &o),
+            );
+        }
+        // Zero gravity on a used sample: the same error either way.
+        s[40].g = Vector3::zeros();
+        let e = robust_joint(&s, None, &r, &jopts, &opts);
+        assert!(e.is_err());
+        same(&e, &robust_joint_ref(&s, None, &r, &jopts, &opts));
+    }
 }
