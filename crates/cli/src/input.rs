@@ -607,6 +607,17 @@ impl Batch {
     }
 }
 
+/// A fresh csv_core parser for reading on from a record boundary inside the
+/// file. csv_core drops a UTF-8 BOM at the start of a parser's first input
+/// (the file's BOM); here those bytes would be data, the start of a row's
+/// first cell. A blank line, which csv_core skips without a record, is fed
+/// first so that it has already read.
+fn mid_file_parser(delimiter: u8) -> csv_core::Reader {
+    let mut core = csv_core::ReaderBuilder::new().delimiter(delimiter).build();
+    let _ = core.read_record(b"\n", &mut [], &mut []);
+    core
+}
+
 /// Counts line breaks — LF, CRLF and a lone CR each count once — carrying
 /// whether the previous byte was a CR across calls.
 #[inline]
@@ -1378,9 +1389,7 @@ impl<R: Read> SurveyReader<R> {
                         // parser at a record boundary reads it the same way.
                         self.pos = p.start;
                         (self.line, self.prev_cr) = p.before;
-                        self.core = csv_core::ReaderBuilder::new()
-                            .delimiter(self.opts.delimiter)
-                            .build();
+                        self.core = mid_file_parser(self.opts.delimiter);
                         self.core_fresh = true;
                         return Ok(());
                     }
@@ -1928,6 +1937,34 @@ mod tests {
         }
         assert_eq!(labels, ["A", "B", "C"]);
         assert_eq!(lines, [2, 7, 12]);
+    }
+
+    /// A data row starting with a BOM (U+FEFF in its first cell) right at a
+    /// streaming batch boundary: the fresh csv_core parser made for the rewind
+    /// took it for a file's BOM and dropped it from that row's cells only, so
+    /// one group split into two ("B" and "\u{feff}B").
+    #[test]
+    fn a_bom_in_a_row_at_a_batch_boundary_is_data() {
+        let bom_b = "\u{feff}B";
+        let mut csv = b"group,gx,gy,gz,bx,by,bz\nA,0,0,1,1,1,1\n".to_vec();
+        for _ in 0..3 {
+            csv.extend_from_slice(format!("{bom_b},0,0,1,1,1,1\n").as_bytes());
+        }
+        let opts = ReadOptions {
+            mode: Mode::Stream {
+                batch_bytes: 1,
+                first_batch_bytes: 1,
+            },
+            ..Default::default()
+        };
+        let mut r = SurveyReader::new(&csv[..], opts).unwrap();
+        let mut groups = Vec::new();
+        while let Some(b) = r.next_batch().unwrap() {
+            for g in &b.groups {
+                groups.push((g.label.clone(), g.records.len()));
+            }
+        }
+        assert_eq!(groups, [("A".to_string(), 1), (bom_b.to_string(), 3)]);
     }
 
     #[test]
