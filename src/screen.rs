@@ -61,33 +61,14 @@ impl Screened {
 
 /// Median number of samples per station, when records carry stations.
 pub(crate) fn samples_per_station(records: &[SurveyRecord]) -> Option<usize> {
-    // Count the runs of equal ids in record order: when the runs' ids
-    // strictly increase (each station's samples together, as recorded),
-    // they are the per-station counts, with no sort. Otherwise sort the ids
-    // and count runs: no table sized by the largest id (a library caller may
-    // use sparse ids). The median is an order statistic: the same either way.
-    let mut runs: Vec<(u32, usize)> = Vec::new();
-    let mut increasing = true;
-    for id in records.iter().filter_map(|r| r.station) {
-        match runs.last_mut() {
-            Some((last, n)) if *last == id => *n += 1,
-            Some((last, _)) => {
-                increasing &= id > *last;
-                runs.push((id, 1));
-            }
-            None => runs.push((id, 1)),
-        }
-    }
-    if runs.is_empty() {
+    // Sort the ids and count runs: no table sized by the largest id (a
+    // library caller may use sparse ids).
+    let mut ids: Vec<u32> = records.iter().filter_map(|r| r.station).collect();
+    if ids.is_empty() {
         return None;
     }
-    let mut counts: Vec<usize> = if increasing {
-        runs.iter().map(|&(_, n)| n).collect()
-    } else {
-        let mut ids: Vec<u32> = records.iter().filter_map(|r| r.station).collect();
-        ids.sort_unstable();
-        ids.chunk_by(|a, b| a == b).map(<[u32]>::len).collect()
-    };
+    ids.sort_unstable();
+    let mut counts: Vec<usize> = ids.chunk_by(|a, b| a == b).map(<[u32]>::len).collect();
     let mid = counts.len() / 2;
     let (_, m, _) = counts.select_nth_unstable(mid);
     Some(*m)
@@ -233,8 +214,8 @@ mod tests {
             .map(|i| rec(i, if i < 6 { u32::MAX } else { 7 }))
             .collect();
         assert_eq!(samples_per_station(&recs), Some(6));
-        // Runs in increasing id order (no sort) and interleaved ids (sorted)
-        // count the same: stations 0..4 with 3, 5, 5, 2 samples.
+        // Ids in station order and interleaved count the same: stations
+        // 0..4 with 3, 5, 5, 2 samples.
         let counts = [3, 5, 5, 2];
         let ordered: Vec<u32> = (0..4u32)
             .flat_map(|s| std::iter::repeat_n(s, counts[s as usize]))
