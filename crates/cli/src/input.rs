@@ -916,8 +916,8 @@ pub struct SurveyReader<R> {
     /// holding each field's end relative to `c0` (fields are separated by
     /// one delimiter byte).
     in_buf: Option<usize>,
-    /// Whether `core` has not read yet: its first read strips a BOM, so the
-    /// first record after (re)building it is left to it.
+    /// Whether `core` has not read yet: its first read strips the file's
+    /// BOM, so the file's first record is left to it.
     core_fresh: bool,
     /// Whether [`Self::split_plain`] may be used (`false` in tests that
     /// compare it with csv_core).
@@ -1129,8 +1129,8 @@ impl<R: Read> SurveyReader<R> {
     /// csv_core would (at a record boundary csv_core skips line-end bytes,
     /// ends the record at the next CR or LF and consumes that byte; without
     /// a quote byte nothing else is special). `None` leaves the line to
-    /// csv_core (quotes, the end of the buffer, a fresh parser, a delimiter
-    /// that is itself special).
+    /// csv_core (quotes, the end of the buffer, the file's first record, a
+    /// delimiter that is itself special).
     #[inline]
     fn split_plain(&mut self) -> Option<(Parsed, usize)> {
         let d = self.opts.delimiter;
@@ -1389,8 +1389,9 @@ impl<R: Read> SurveyReader<R> {
                         // parser at a record boundary reads it the same way.
                         self.pos = p.start;
                         (self.line, self.prev_cr) = p.before;
+                        // It has read already (no BOM to strip): the fast
+                        // path may take this record, as csv_core would.
                         self.core = mid_file_parser(self.opts.delimiter);
-                        self.core_fresh = true;
                         return Ok(());
                     }
                 }
