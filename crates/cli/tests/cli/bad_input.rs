@@ -10,21 +10,7 @@ use crate::util::*;
 fn fails(input: &[u8]) -> String {
     let dir = tempdir();
     let inp = write(dir.path(), "in.csv", input);
-    let out = dir.path().join("out.csv");
-    let sum = dir.path().join("s.json");
-    let o = run(
-        &[
-            "correct",
-            s(&inp),
-            "-o",
-            s(&out),
-            "--summary",
-            s(&sum),
-            "--method",
-            "none",
-        ],
-        None,
-    );
+    let (o, _, _) = correct_none(dir.path(), &inp, &[]);
     assert_clean_failure(&o);
     assert!(o.stderr.contains(s(&inp)), "names the file: {}", o.stderr);
     assert_eq!(
@@ -218,21 +204,8 @@ fn header_only_file_gives_header_and_no_rows() {
         "in.csv",
         b"\xEF\xBB\xBFgx,gy,gz,bx,by,bz,note\r\n",
     );
-    let out = dir.path().join("out.csv");
-    let sum = dir.path().join("s.json");
-    let o = run_ok(
-        &[
-            "correct",
-            s(&inp),
-            "-o",
-            s(&out),
-            "--summary",
-            s(&sum),
-            "--method",
-            "none",
-        ],
-        None,
-    );
+    let (o, out, sum) = correct_none(dir.path(), &inp, &[]);
+    assert!(o.ok(), "{}", o.stderr);
     assert!(
         o.stderr.contains("has a header but no data rows"),
         "{}",
@@ -242,8 +215,7 @@ fn header_only_file_gives_header_and_no_rows() {
         std::fs::read_to_string(&out).unwrap(),
         format!("gx,gy,gz,bx,by,bz,note,{ADDED}\n")
     );
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&sum).unwrap()).unwrap();
-    assert_eq!(v, serde_json::json!([]));
+    assert_eq!(read_json(&sum), serde_json::json!([]));
 }
 
 #[test]

@@ -63,22 +63,9 @@ fn groups_and_stations_are_read_from_their_columns() {
     let (file, _, _) = tricky();
     let dir = tempdir();
     let inp = write(dir.path(), "in.csv", &file);
-    let sum = dir.path().join("s.json");
-    let out = dir.path().join("out.csv");
-    run_ok(
-        &[
-            "correct",
-            s(&inp),
-            "-o",
-            s(&out),
-            "--summary",
-            s(&sum),
-            "--method",
-            "none",
-        ],
-        None,
-    );
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&sum).unwrap()).unwrap();
+    let (o, _, sum) = correct_none(dir.path(), &inp, &[]);
+    assert!(o.ok(), "{}", o.stderr);
+    let v = read_json(&sum);
     let groups: Vec<(&str, u64)> = v
         .as_array()
         .unwrap()
@@ -93,22 +80,9 @@ fn groups_and_stations_are_read_from_their_columns() {
     // Labels are trimmed ("B " is B), in order of first appearance.
     assert_eq!(groups, [("A", 2), ("B", 2)]);
     // --group-by another column.
-    run_ok(
-        &[
-            "correct",
-            s(&inp),
-            "-o",
-            s(&out),
-            "--summary",
-            s(&sum),
-            "--method",
-            "none",
-            "--group-by",
-            "STATION",
-        ],
-        None,
-    );
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&sum).unwrap()).unwrap();
+    let (o, _, sum) = correct_none(dir.path(), &inp, &["--group-by", "STATION"]);
+    assert!(o.ok(), "{}", o.stderr);
+    let v = read_json(&sum);
     let names: Vec<&str> = v
         .as_array()
         .unwrap()
@@ -324,7 +298,7 @@ fn drop_noise_leaves_out_exactly_the_noise_rows() {
     let mut a = vec!["correct", s(&fixture), "-o", s(&dropped), "--drop-noise"];
     a.extend(reference);
     run_ok(&a, None);
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&sum).unwrap()).unwrap();
+    let v = read_json(&sum);
     let n_noise: u64 = v
         .as_array()
         .unwrap()

@@ -88,6 +88,31 @@ pub fn listing(dir: &Path) -> Vec<String> {
     v
 }
 
+/// `magfix correct IN -o DIR/out.csv --summary DIR/s.json --method none
+/// EXTRA…`, not asserting the outcome; returns it with the output and
+/// summary paths.
+pub fn correct_none(dir: &Path, inp: &Path, extra: &[&str]) -> (Out, PathBuf, PathBuf) {
+    let out = dir.join("out.csv");
+    let sum = dir.join("s.json");
+    let mut args = vec![
+        "correct",
+        s(inp),
+        "-o",
+        s(&out),
+        "--summary",
+        s(&sum),
+        "--method",
+        "none",
+    ];
+    args.extend_from_slice(extra);
+    (run(&args, None), out, sum)
+}
+
+/// The summary JSON a run wrote.
+pub fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+}
+
 /// Asserts a clean failure: non-zero exit, a `magfix: error:` message, no
 /// panic.
 pub fn assert_clean_failure(o: &Out) {
