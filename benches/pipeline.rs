@@ -366,7 +366,7 @@ fn probe_joint(spec: &RotationSpec, groups: &[Vec<SurveyRecord>], reps: usize) {
         .map(|g| g.iter().map(|s| (s.g / s.g.norm()).into()).collect())
         .collect();
     let passes = 20;
-    let (bv_ref, bh_ref, scale) = (r.bv_nt(), r.bh_nt(), r.total_nt);
+    let (bv_ref, bh_ref, scale) = (r.bv_nt(), r.bh_nt(), r.total_nt());
     let p = [120.0, -80.0, 650.0, 500.0, 200.0, -500.0];
     let mut sink = 0.0;
     for _ in 0..passes {

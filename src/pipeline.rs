@@ -987,8 +987,8 @@ fn finish_row(
             let dev = |f: &magfix_core::FieldComponents| {
                 (
                     (f.g_total / unit.one_g() - 1.0) * 1000.0,
-                    f.b_total - r.total_nt,
-                    f.dip_deg - r.dip_deg,
+                    f.b_total - r.total_nt(),
+                    f.dip_deg - r.dip_deg(),
                 )
             };
             let (a, b, c) = dev(&before);

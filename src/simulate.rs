@@ -287,12 +287,7 @@ impl Default for RotationSpec {
     /// steps (72 stations), 10 samples per station, F = 50 000 nT, D = 65°.
     fn default() -> Self {
         Self {
-            reference: Reference {
-                total_nt: 50_000.0,
-                dip_deg: 65.0,
-                declination_deg: None,
-                grid_convergence_deg: None,
-            },
+            reference: Reference::new(50_000.0, 65.0).expect("50 000 nT and 65° are in range"),
             g_unit: GUnit::G,
             inc_deg: 30.0,
             azimuths_deg: vec![30.0, 60.0, 120.0, 150.0, 210.0, 240.0, 300.0, 330.0],
@@ -365,12 +360,7 @@ impl Default for WellSpec {
     /// while turning 0.5°/30 m from 40°; no spikes or bursts.
     fn default() -> Self {
         Self {
-            reference: Reference {
-                total_nt: 50_000.0,
-                dip_deg: 65.0,
-                declination_deg: None,
-                grid_convergence_deg: None,
-            },
+            reference: Reference::new(50_000.0, 65.0).expect("50 000 nT and 65° are in range"),
             g_unit: GUnit::G,
             stations: 150,
             runs: 1,
@@ -875,12 +865,6 @@ fn generate(
     })
 }
 
-fn check_reference(r: &Reference) -> Result<(), SimError> {
-    Reference::new(r.total_nt, r.dip_deg)
-        .map(|_| ())
-        .map_err(|e| SimError::Invalid(e.to_string()))
-}
-
 fn azimuth_label(a: f64) -> String {
     if a.fract() == 0.0 && (0.0..1000.0).contains(&a) {
         format!("azi{:03}", a as u32)
@@ -907,7 +891,6 @@ fn azimuth_label(a: f64) -> String {
 /// # Ok::<(), magfix::simulate::SimError>(())
 /// ```
 pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, SimError> {
-    check_reference(&spec.reference)?;
     if !(spec.inc_deg.is_finite() && spec.inc_deg > 0.0 && spec.inc_deg < 180.0) {
         return invalid(format!(
             "inclination must be within (0, 180) degrees, got {}",
@@ -1005,7 +988,6 @@ pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, S
 /// # Ok::<(), magfix::simulate::SimError>(())
 /// ```
 pub fn simulate_well(spec: &WellSpec, seed: u64) -> Result<Simulation, SimError> {
-    check_reference(&spec.reference)?;
     if spec.stations == 0 || spec.stations > MAX_ROWS {
         return invalid(format!("stations must be within 1..={MAX_ROWS}"));
     }
@@ -1416,13 +1398,8 @@ mod tests {
             ),
             "disturbed",
         );
-        let rf = Reference {
-            total_nt: -1.0,
-            ..w.reference
-        };
-        bad(
-            simulate_well(&WellSpec { reference: rf, ..w }, 1),
-            "total field",
-        );
+        // An invalid reference cannot reach the simulator: `Reference`
+        // checks its ranges when it is built.
+        assert!(Reference::new(-1.0, w.reference.dip_deg()).is_err());
     }
 }

@@ -62,8 +62,8 @@ pub fn resolve(a: &ReferenceArgs) -> Result<Option<(Reference, String)>> {
             let alt = a.altitude_m.unwrap_or(0.0);
             let fe = model_field(lat, lon, date, alt, a.model)?;
             let r = Reference::new(fe.total_nt, fe.dip_deg)
-                .context("the geomagnetic model gave an invalid field")?
-                .with_declination(fe.declination_deg);
+                .and_then(|r| r.with_declination(fe.declination_deg))
+                .context("the geomagnetic model gave an invalid field")?;
             let desc = format!(
                 "{} at lat {lat}°, lon {lon}°, {alt} m, {date}: F {:.1} nT, dip {:.4}°, declination {:.4}°",
                 fe.model, fe.total_nt, fe.dip_deg, fe.declination_deg
@@ -91,11 +91,11 @@ pub fn resolve(a: &ReferenceArgs) -> Result<Option<(Reference, String)>> {
         }
     }
     if let Some(d) = a.declination_deg {
-        r.0 = r.0.with_declination(d);
+        r.0 = r.0.with_declination(d).context("--declination-deg")?;
         r.1.push_str(&format!("; declination {d}° given"));
     }
     if let Some(c) = a.grid_convergence_deg {
-        r.0 = r.0.with_grid_convergence(c);
+        r.0 = r.0.with_grid_convergence(c).context("--grid-convergence-deg")?;
         r.1.push_str(&format!("; grid convergence {c}°"));
     }
     Ok(Some(r))

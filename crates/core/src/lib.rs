@@ -32,7 +32,7 @@ pub use attitude::{
     Attitude, DEFAULT_MIN_INC_DEG, FieldComponents, attitude, attitude_with, azimuth_defined,
     azimuth_deg, field_components, tilt, wrap_deg,
 };
-pub use error::CoreError;
+pub use error::{Column, CoreError};
 pub use model::{G_STANDARD, Interference, TrueAttitude, forward};
 pub use qc::{GUnit, QcFlags, QcTolerances};
 pub use record::{Sample, SurveyRecord};

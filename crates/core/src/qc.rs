@@ -60,12 +60,24 @@ impl std::str::FromStr for GUnit {
     }
 }
 
-impl fmt::Display for GUnit {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
+impl GUnit {
+    /// The unit's name as written on the command line and in summaries
+    /// (`g`, `mps2`; the same as `Display`).
+    ///
+    /// ```
+    /// assert_eq!(magfix_core::GUnit::Mps2.symbol(), "mps2");
+    /// ```
+    pub fn symbol(self) -> &'static str {
+        match self {
             GUnit::G => "g",
             GUnit::Mps2 => "mps2",
-        })
+        }
+    }
+}
+
+impl fmt::Display for GUnit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.symbol())
     }
 }
 
@@ -158,8 +170,8 @@ impl QcFlags {
         let g_dev_mg = (f.g_total / unit.one_g() - 1.0) * 1000.0;
         Self {
             g_total: !(g_dev_mg.abs() <= tol.g_mg),
-            b_total: !((f.b_total - reference.total_nt).abs() <= tol.b_nt),
-            dip: !((f.dip_deg - reference.dip_deg).abs() <= tol.dip_deg),
+            b_total: !((f.b_total - reference.total_nt()).abs() <= tol.b_nt),
+            dip: !((f.dip_deg - reference.dip_deg()).abs() <= tol.dip_deg),
         }
     }
 

@@ -1,3 +1,4 @@
+use crate::{Column, CoreError, GUnit};
 use nalgebra::Vector3;
 
 /// One triaxial reading: gravity `g` (g or m/s², any consistent unit) and the
@@ -37,6 +38,138 @@ impl Sample {
     pub fn is_finite(&self) -> bool {
         self.g.iter().chain(self.b.iter()).all(|v| v.is_finite())
     }
+
+    /// Largest |G| of a survey reading, in standard gravities: a tool at
+    /// rest reads 1 g; 10 g is beyond any survey accelerometer's range.
+    ///
+    /// ```
+    /// assert_eq!(magfix_core::Sample::MAX_G_TOTAL_G, 10.0);
+    /// ```
+    pub const MAX_G_TOTAL_G: f64 = 10.0;
+
+    /// Smallest |G| of a reading, in standard gravities: below 1 µg (a
+    /// tenth of an accelerometer's noise floor) there is no reading, and the
+    /// inclination is not defined.
+    ///
+    /// ```
+    /// assert_eq!(magfix_core::Sample::MIN_G_TOTAL_G, 1e-6);
+    /// ```
+    pub const MIN_G_TOTAL_G: f64 = 1e-6;
+
+    /// Largest |B| of a reading, nT: the Earth's field is below 70 000 nT
+    /// and survey magnetometers saturate well below 10⁶ nT.
+    ///
+    /// ```
+    /// assert_eq!(magfix_core::Sample::MAX_B_TOTAL_NT, 1e6);
+    /// ```
+    pub const MAX_B_TOTAL_NT: f64 = 1e6;
+
+    /// Smallest |B| of a reading, nT: below 10⁻³ nT (a thousandth of a
+    /// magnetometer's resolution) there is no reading, and the azimuth and
+    /// dip are not defined.
+    ///
+    /// ```
+    /// assert_eq!(magfix_core::Sample::MIN_B_TOTAL_NT, 1e-3);
+    /// ```
+    pub const MIN_B_TOTAL_NT: f64 = 1e-3;
+
+    /// Checks that the reading is one a survey tool can produce: every
+    /// component finite, `MIN_G_TOTAL_G ≤ |G| ≤ MAX_G_TOTAL_G` (in `unit`)
+    /// and `MIN_B_TOTAL_NT ≤ |B| ≤ MAX_B_TOTAL_NT` (B in nT). The errors
+    /// name the column: the non-finite one, or the largest component of the
+    /// vector out of range; an exactly zero vector is
+    /// [`CoreError::ZeroGravity`] or [`CoreError::ZeroField`].
+    ///
+    /// Within these bounds no norm, square or product of two readings can
+    /// overflow or underflow.
+    ///
+    /// ```
+    /// use magfix_core::{Column, CoreError, GUnit, Sample, Vector3};
+    /// let ok = Sample::new(Vector3::new(0.0, 0.0, 9.81), Vector3::new(20_000.0, 0.0, 40_000.0));
+    /// assert!(ok.check(GUnit::Mps2).is_ok());
+    /// // 12 is 1.2 g in m/s² but 12 g read as g: beyond 10 g.
+    /// let g12 = Sample { g: Vector3::new(0.0, 0.0, 12.0), ..ok };
+    /// assert!(g12.check(GUnit::Mps2).is_ok() && g12.check(GUnit::G).is_err());
+    /// let huge = Sample { g: Vector3::new(0.0, 0.0, 1e308), ..ok };
+    /// assert!(matches!(huge.check(GUnit::G), Err(CoreError::OutOfRange { column: Column::Gz, .. })));
+    /// let zero = Sample { g: Vector3::zeros(), ..ok };
+    /// assert_eq!(zero.check(GUnit::G), Err(CoreError::ZeroGravity));
+    /// let nan = Sample { b: Vector3::new(1.0, f64::NAN, 0.0), ..ok };
+    /// assert!(matches!(nan.check(GUnit::G), Err(CoreError::NonFiniteReading { column: Column::By, .. })));
+    /// ```
+    pub fn check(&self, unit: GUnit) -> Result<(), CoreError> {
+        for (i, v) in self.g.iter().chain(self.b.iter()).enumerate() {
+            if !v.is_finite() {
+                return Err(CoreError::NonFiniteReading {
+                    column: Column::ALL[i],
+                    value: *v,
+                });
+            }
+        }
+        let one_g = unit.one_g();
+        check_magnitude(
+            &self.g,
+            0,
+            "G",
+            Self::MIN_G_TOTAL_G * one_g,
+            Self::MAX_G_TOTAL_G * one_g,
+            unit.symbol(),
+            CoreError::ZeroGravity,
+        )?;
+        check_magnitude(
+            &self.b,
+            3,
+            "B",
+            Self::MIN_B_TOTAL_NT,
+            Self::MAX_B_TOTAL_NT,
+            "nT",
+            CoreError::ZeroField,
+        )
+    }
+}
+
+/// The magnitude of a finite vector, computed without overflow or
+/// underflow (scaled by its largest component), and that component's index.
+fn scaled_norm(v: &Vector3<f64>) -> (f64, usize) {
+    let mut k = 0;
+    for i in 1..3 {
+        if v[i].abs() > v[k].abs() {
+            k = i;
+        }
+    }
+    let m = v[k].abs();
+    if m == 0.0 {
+        return (0.0, k);
+    }
+    let s = v / m;
+    (m * s.norm(), k)
+}
+
+fn check_magnitude(
+    v: &Vector3<f64>,
+    first_column: usize,
+    vector: &'static str,
+    min: f64,
+    max: f64,
+    unit: &'static str,
+    zero: CoreError,
+) -> Result<(), CoreError> {
+    let (magnitude, k) = scaled_norm(v);
+    if magnitude == 0.0 {
+        return Err(zero);
+    }
+    if (min..=max).contains(&magnitude) {
+        return Ok(());
+    }
+    Err(CoreError::OutOfRange {
+        column: Column::ALL[first_column + k],
+        value: v[k],
+        vector,
+        magnitude,
+        min,
+        max,
+        unit,
+    })
 }
 
 /// A typed survey record: one row of a survey file.

@@ -3,31 +3,84 @@ use crate::CoreError;
 /// The reference geomagnetic field at the well: total field, dip and,
 /// optionally, declination and grid convergence.
 ///
+/// The fields are private: a `Reference` is only built by [`Reference::new`]
+/// and the `with_*` methods, or deserialized through the same checks, so
+/// every value in one is in its range (total field positive and finite, dip
+/// within ±90°, declination and grid convergence within ±180°). It serializes
+/// as `{"total_nt", "dip_deg", "declination_deg", "grid_convergence_deg"}`.
+///
 /// ```
 /// use magfix_core::Reference;
-/// let r = Reference::new(50_000.0, 72.0)?.with_declination(-4.0);
+/// let r = Reference::new(50_000.0, 72.0)?.with_declination(-4.0)?;
 /// assert!((r.bv_nt() - 47_552.826).abs() < 1e-3);
 /// assert!((r.bh_nt() - 15_450.850).abs() < 1e-3);
+/// assert_eq!((r.total_nt(), r.dip_deg(), r.declination_deg()), (50_000.0, 72.0, Some(-4.0)));
+/// // Deserializing checks the same ranges.
+/// let bad = r#"{"total_nt": -1.0, "dip_deg": 60.0, "declination_deg": null, "grid_convergence_deg": null}"#;
+/// assert!(serde_json::from_str::<Reference>(bad).is_err());
 /// # Ok::<(), magfix_core::CoreError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "ReferenceFields")]
 pub struct Reference {
-    /// Total field F, nT (> 0).
-    pub total_nt: f64,
-    /// Dip D, degrees, positive down, in [−90, 90].
-    pub dip_deg: f64,
-    /// Declination δ, degrees, positive east; `None` when unknown.
-    pub declination_deg: Option<f64>,
-    /// Grid convergence, degrees (grid azimuth = true azimuth − convergence).
-    pub grid_convergence_deg: Option<f64>,
+    total_nt: f64,
+    dip_deg: f64,
+    declination_deg: Option<f64>,
+    grid_convergence_deg: Option<f64>,
+}
+
+/// The serialized form of a [`Reference`], checked by `TryFrom`.
+#[derive(serde::Deserialize)]
+struct ReferenceFields {
+    total_nt: f64,
+    dip_deg: f64,
+    #[serde(default)]
+    declination_deg: Option<f64>,
+    #[serde(default)]
+    grid_convergence_deg: Option<f64>,
+}
+
+impl TryFrom<ReferenceFields> for Reference {
+    type Error = CoreError;
+    fn try_from(f: ReferenceFields) -> Result<Self, CoreError> {
+        let mut r = Reference::new(f.total_nt, f.dip_deg)?;
+        if let Some(d) = f.declination_deg {
+            r = r.with_declination(d)?;
+        }
+        if let Some(c) = f.grid_convergence_deg {
+            r = r.with_grid_convergence(c)?;
+        }
+        Ok(r)
+    }
+}
+
+/// Checks an angle against ±`limit` degrees.
+fn angle_within(what: &str, v: f64, limit: f64) -> Result<f64, CoreError> {
+    if v.is_finite() && (-limit..=limit).contains(&v) {
+        Ok(v)
+    } else {
+        Err(CoreError::InvalidReference(format!(
+            "{what} must be within [-{limit}, {limit}] degrees, got {v}"
+        )))
+    }
 }
 
 impl Reference {
-    /// A reference from total field (nT) and dip (degrees); checks the ranges.
+    /// Largest |declination| and |grid convergence| accepted, degrees: an
+    /// angle between two norths is at most half a turn.
+    ///
+    /// ```
+    /// assert_eq!(magfix_core::Reference::MAX_ANGLE_DEG, 180.0);
+    /// ```
+    pub const MAX_ANGLE_DEG: f64 = 180.0;
+
+    /// A reference from total field (nT) and dip (degrees); checks the ranges
+    /// (total field positive and finite, dip within [−90, 90]).
     ///
     /// ```
     /// # use magfix_core::Reference;
     /// assert!(Reference::new(-1.0, 60.0).is_err());
+    /// assert!(Reference::new(f64::INFINITY, 60.0).is_err());
     /// assert!(Reference::new(48_000.0, 91.0).is_err());
     /// ```
     pub fn new(total_nt: f64, dip_deg: f64) -> Result<Self, CoreError> {
@@ -36,11 +89,7 @@ impl Reference {
                 "total field must be a positive number of nT, got {total_nt}"
             )));
         }
-        if !(dip_deg.is_finite() && (-90.0..=90.0).contains(&dip_deg)) {
-            return Err(CoreError::InvalidReference(format!(
-                "dip must be within [-90, 90] degrees, got {dip_deg}"
-            )));
-        }
+        let dip_deg = angle_within("dip", dip_deg, 90.0)?;
         Ok(Self {
             total_nt,
             dip_deg,
@@ -49,28 +98,87 @@ impl Reference {
         })
     }
 
-    /// The same reference with a declination (degrees, positive east).
+    /// The same reference with a declination (degrees, positive east),
+    /// within ±180°.
     ///
     /// ```
     /// # use magfix_core::Reference;
-    /// let r = Reference::new(50_000.0, 72.0).unwrap().with_declination(-4.0);
-    /// assert_eq!(r.declination_deg, Some(-4.0));
+    /// let r = Reference::new(50_000.0, 72.0)?.with_declination(-4.0)?;
+    /// assert_eq!(r.declination_deg(), Some(-4.0));
+    /// assert!(r.with_declination(f64::NAN).is_err());
+    /// assert!(r.with_declination(1e20).is_err());
+    /// # Ok::<(), magfix_core::CoreError>(())
     /// ```
-    pub fn with_declination(mut self, declination_deg: f64) -> Self {
-        self.declination_deg = Some(declination_deg);
-        self
+    pub fn with_declination(mut self, declination_deg: f64) -> Result<Self, CoreError> {
+        self.declination_deg = Some(angle_within(
+            "declination",
+            declination_deg,
+            Self::MAX_ANGLE_DEG,
+        )?);
+        Ok(self)
     }
 
-    /// The same reference with a grid convergence (degrees).
+    /// The same reference with a grid convergence (degrees), within ±180°.
     ///
     /// ```
     /// # use magfix_core::Reference;
-    /// let r = Reference::new(50_000.0, 72.0).unwrap().with_grid_convergence(1.5);
-    /// assert_eq!(r.grid_convergence_deg, Some(1.5));
+    /// let r = Reference::new(50_000.0, 72.0)?.with_grid_convergence(1.5)?;
+    /// assert_eq!(r.grid_convergence_deg(), Some(1.5));
+    /// assert!(r.with_grid_convergence(f64::INFINITY).is_err());
+    /// # Ok::<(), magfix_core::CoreError>(())
     /// ```
-    pub fn with_grid_convergence(mut self, convergence_deg: f64) -> Self {
-        self.grid_convergence_deg = Some(convergence_deg);
-        self
+    pub fn with_grid_convergence(mut self, convergence_deg: f64) -> Result<Self, CoreError> {
+        self.grid_convergence_deg = Some(angle_within(
+            "grid convergence",
+            convergence_deg,
+            Self::MAX_ANGLE_DEG,
+        )?);
+        Ok(self)
+    }
+
+    /// Total field F, nT (positive, finite).
+    ///
+    /// ```
+    /// # use magfix_core::Reference;
+    /// assert_eq!(Reference::new(48_000.0, 60.0)?.total_nt(), 48_000.0);
+    /// # Ok::<(), magfix_core::CoreError>(())
+    /// ```
+    pub fn total_nt(&self) -> f64 {
+        self.total_nt
+    }
+
+    /// Dip D, degrees, positive down, in [−90, 90].
+    ///
+    /// ```
+    /// # use magfix_core::Reference;
+    /// assert_eq!(Reference::new(48_000.0, -60.0)?.dip_deg(), -60.0);
+    /// # Ok::<(), magfix_core::CoreError>(())
+    /// ```
+    pub fn dip_deg(&self) -> f64 {
+        self.dip_deg
+    }
+
+    /// Declination δ, degrees, positive east; `None` when unknown.
+    ///
+    /// ```
+    /// # use magfix_core::Reference;
+    /// assert_eq!(Reference::new(48_000.0, 60.0)?.declination_deg(), None);
+    /// # Ok::<(), magfix_core::CoreError>(())
+    /// ```
+    pub fn declination_deg(&self) -> Option<f64> {
+        self.declination_deg
+    }
+
+    /// Grid convergence, degrees (grid azimuth = true azimuth − convergence);
+    /// `None` when unknown.
+    ///
+    /// ```
+    /// # use magfix_core::Reference;
+    /// assert_eq!(Reference::new(48_000.0, 60.0)?.grid_convergence_deg(), None);
+    /// # Ok::<(), magfix_core::CoreError>(())
+    /// ```
+    pub fn grid_convergence_deg(&self) -> Option<f64> {
+        self.grid_convergence_deg
     }
 
     /// Vertical component Bv = F sin D (positive down), nT.
@@ -97,9 +205,10 @@ impl Reference {
     ///
     /// ```
     /// # use magfix_core::Reference;
-    /// let r = Reference::new(50_000.0, 72.0).unwrap().with_declination(-4.0);
+    /// let r = Reference::new(50_000.0, 72.0)?.with_declination(-4.0)?;
     /// assert_eq!(r.true_azimuth_deg(79.0), Some(75.0));
     /// assert_eq!(r.true_azimuth_deg(2.0), Some(358.0));
+    /// # Ok::<(), magfix_core::CoreError>(())
     /// ```
     pub fn true_azimuth_deg(&self, magnetic_deg: f64) -> Option<f64> {
         self.declination_deg
@@ -110,8 +219,9 @@ impl Reference {
     ///
     /// ```
     /// # use magfix_core::Reference;
-    /// let r = Reference::new(50_000.0, 72.0).unwrap().with_declination(-4.0).with_grid_convergence(1.0);
+    /// let r = Reference::new(50_000.0, 72.0)?.with_declination(-4.0)?.with_grid_convergence(1.0)?;
     /// assert_eq!(r.grid_azimuth_deg(79.0), Some(74.0));
+    /// # Ok::<(), magfix_core::CoreError>(())
     /// ```
     pub fn grid_azimuth_deg(&self, magnetic_deg: f64) -> Option<f64> {
         let t = self.true_azimuth_deg(magnetic_deg)?;

@@ -12,6 +12,7 @@ fn iscwsa() -> Reference {
     Reference::new(50_000.0, 72.0)
         .unwrap()
         .with_declination(-4.0)
+        .unwrap()
 }
 
 fn angle_diff(a: f64, b: f64) -> f64 {

@@ -715,7 +715,7 @@ fn lanes(a: &[f64; LANES]) -> f64 {
 /// parameters zero), nT²: [`JointFit::v_before`].
 fn v_before(pts: &Points, reference: &Reference) -> Result<f64, FitError> {
     let (k, refs) = (
-        1.0 / reference.total_nt,
+        1.0 / reference.total_nt(),
         (reference.bv_nt(), reference.bh_nt()),
     );
     let (mut v, mut h) = ([[0.0; BLOCK]; MAXC], [[0.0; BLOCK]; MAXC]);
@@ -769,7 +769,7 @@ impl<'a> Problem<'a> {
             n: pts.len(),
             bv_ref: reference.bv_nt(),
             bh_ref: reference.bh_nt(),
-            scale: reference.total_nt,
+            scale: reference.total_nt(),
             fixed_iso,
             jtj_v: [[0.0; 6]; 6],
         };
@@ -1031,7 +1031,7 @@ fn start_of(
 /// value [`ScaleMode::Fixed`] holds).
 fn iso_of(init: &JointInit, reference: &Reference) -> f64 {
     let c0 = &init.correction_xy;
-    0.5 * (c0[(0, 0)] + c0[(1, 1)] - 2.0) * reference.total_nt
+    0.5 * (c0[(0, 0)] + c0[(1, 1)] - 2.0) * reference.total_nt()
 }
 
 /// Fills [`JointFit::v_before`] and the RMS fields of a fit made by
@@ -1089,8 +1089,8 @@ fn fill_rms(fit: &mut JointFit, pts: &Points, reference: &Reference) {
         };
         sv += (bv - bv_ref).powi(2);
         sh += (bh - bh_ref).powi(2);
-        sb += (bt - reference.total_nt).powi(2);
-        sdip += (dip - reference.dip_deg).powi(2);
+        sb += (bt - reference.total_nt()).powi(2);
+        sdip += (dip - reference.dip_deg()).powi(2);
     }
     let nf = pts.len() as f64;
     fit.rms_bv_nt = (sv / nf).sqrt();
@@ -1210,7 +1210,7 @@ fn solve_mode(
     v_before: &mut Option<f64>,
     rms: bool,
 ) -> Result<JointFit, FitError> {
-    let scale = reference.total_nt;
+    let scale = reference.total_nt();
     let n = pts.len();
     let problem = Problem::new(pts, reference, fixed_iso);
     let c0 = &init.correction_xy;

@@ -1104,8 +1104,8 @@ fn residual(ghat: &Vector3<f64>, b: &Vector3<f64>, r: &Reference) -> FieldResidu
     FieldResidual {
         dbv_nt: bv - r.bv_nt(),
         dbh_nt: bh - r.bh_nt(),
-        db_total_nt: bt - r.total_nt,
-        ddip_deg: dip - r.dip_deg,
+        db_total_nt: bt - r.total_nt(),
+        ddip_deg: dip - r.dip_deg(),
     }
 }
 
@@ -1445,7 +1445,7 @@ pub fn msa_records(
 }
 
 fn validate(reference: &Reference, o: &MsaOptions) -> Result<(), FitError> {
-    Reference::new(reference.total_nt, reference.dip_deg)?;
+    Reference::new(reference.total_nt(), reference.dip_deg())?;
     let pos = |x: f64| x.is_finite() && x > 0.0;
     let ok = o.sigma_b_nt.is_none_or(pos)
         && pos(o.max_toolface_gap_deg)

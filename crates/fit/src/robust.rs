@@ -747,8 +747,8 @@ pub fn robust_joint(
             let r = f
                 .ellipse
                 .as_ref()
-                .map_or(reference.total_nt, |e| e.semi_major_nt);
-            (1e-9 * r, 1e-9 * reference.total_nt, 1e-9)
+                .map_or(reference.total_nt(), |e| e.semi_major_nt);
+            (1e-9 * r, 1e-9 * reference.total_nt(), 1e-9)
         },
     )?;
     complete_report_cached(&mut rep.fit, samples, &rep.inliers, reference, &cache)?;
@@ -776,7 +776,7 @@ fn field_residual(
     }
     let bv = g.dot(b) / g_total;
     let dip_deg = (bv / b_total).clamp(-1.0, 1.0).asin().to_degrees();
-    Some((b_total - reference.total_nt, dip_deg - reference.dip_deg))
+    Some((b_total - reference.total_nt(), dip_deg - reference.dip_deg()))
 }
 
 #[cfg(test)]
@@ -870,8 +870,8 @@ mod tests {
             let c = magfix_core::field_components(&s.g, &b).unwrap();
             let (rf, rd) = field_residual(&s.g, s.g.norm(), &b, &r).unwrap();
             // The same operations in the same order: the same bits.
-            assert_eq!(rf.to_bits(), (c.b_total - r.total_nt).to_bits(), "{k}");
-            assert_eq!(rd.to_bits(), (c.dip_deg - r.dip_deg).to_bits(), "{k}");
+            assert_eq!(rf.to_bits(), (c.b_total - r.total_nt()).to_bits(), "{k}");
+            assert_eq!(rd.to_bits(), (c.dip_deg - r.dip_deg()).to_bits(), "{k}");
         }
         let g = Vector3::new(0.0, 0.0, 1.0);
         assert_eq!(field_residual(&g, 1.0, &Vector3::zeros(), &r), None);
@@ -1006,8 +1006,8 @@ mod tests {
                     .ok()
                     .map(|c| {
                         (
-                            c.b_total - reference.total_nt,
-                            c.dip_deg - reference.dip_deg,
+                            c.b_total - reference.total_nt(),
+                            c.dip_deg - reference.dip_deg(),
                         )
                     }),
             },
@@ -1015,8 +1015,8 @@ mod tests {
                 let r = f
                     .ellipse
                     .as_ref()
-                    .map_or(reference.total_nt, |e| e.semi_major_nt);
-                (1e-9 * r, 1e-9 * reference.total_nt, 1e-9)
+                    .map_or(reference.total_nt(), |e| e.semi_major_nt);
+                (1e-9 * r, 1e-9 * reference.total_nt(), 1e-9)
             },
         )?;
         complete_report(&mut rep.fit, samples, Some(&rep.inliers), reference)?;

@@ -267,11 +267,11 @@ pub fn short_collar(
             "invalid short-collar options {opts:?}"
         )));
     }
-    Reference::new(reference.total_nt, reference.dip_deg)?;
+    Reference::new(reference.total_nt(), reference.dip_deg())?;
     let att = attitude(&sample.g, &sample.b)?;
     let ghat = sample.g / sample.g.norm();
     let (v, h) = (reference.bv_nt(), reference.bh_nt());
-    let scale = reference.total_nt;
+    let scale = reference.total_nt();
 
     let mut b = sample.b;
     let (mut bv, mut bh, mut hz, mut f) = state(&ghat, &b, v, h);

@@ -455,7 +455,7 @@ fn axial_recovers_injected_dbz_with_external_reference() {
     // variance, here σ_B² + F²σ_G²/2 (see v_noise below), up to the
     // sampling error of s (relative s.e. 1/√(2·2n) ≈ 1.9 %; 8 %).
     let n = d.meas.len() as f64;
-    let s_res = (SIGMA_B * SIGMA_B + 0.5 * (r.total_nt * SIGMA_G).powi(2)).sqrt();
+    let s_res = (SIGMA_B * SIGMA_B + 0.5 * (r.total_nt() * SIGMA_G).powi(2)).sqrt();
     let expect = s_res / (c * n.sqrt());
     assert!(
         (ax.sigma_nt / expect - 1.0).abs() < 0.08,
@@ -466,7 +466,7 @@ fn axial_recovers_injected_dbz_with_external_reference() {
     // magnetometers plus F²σ_G² from the accelerometers (a gravity error
     // δθ moves Bv by Bh δθ and Bh by −Bv δθ), within 4 × its relative s.e.
     // 1/√n.
-    let v_noise = 2.0 * SIGMA_B * SIGMA_B + (r.total_nt * SIGMA_G).powi(2);
+    let v_noise = 2.0 * SIGMA_B * SIGMA_B + (r.total_nt() * SIGMA_G).powi(2);
     assert!(
         ax.v_before > 1e5 && (ax.v_after / v_noise - 1.0).abs() < 4.0 / n.sqrt(),
         "{}",

@@ -230,9 +230,9 @@ fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
         &match &s.reference {
             Some(r) => format!(
                 "F = {:.1} nT, dip = {:.3}°{} ({})",
-                r.total_nt,
-                r.dip_deg,
-                r.declination_deg
+                r.total_nt(),
+                r.dip_deg(),
+                r.declination_deg()
                     .map_or(String::new(), |d| format!(", declination {d:.3}°")),
                 s.reference_source
             ),
@@ -612,9 +612,9 @@ pub(crate) fn page(
     let reference = match &input.options.reference {
         Some(r) => format!(
             "F = {:.1} nT, dip = {:.3}°{}{}",
-            r.total_nt,
-            r.dip_deg,
-            r.declination_deg
+            r.total_nt(),
+            r.dip_deg(),
+            r.declination_deg()
                 .map_or(String::new(), |d| format!(", declination {d:.3}°")),
             if input.reference_note.is_empty() {
                 String::new()

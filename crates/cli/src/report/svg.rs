@@ -1503,25 +1503,25 @@ pub(crate) fn qc(
         b.layers.push(Layer::HBand {
             label: Some(format!("tolerance ±{} nT", fmt_g(tol.b_nt))),
             color: REFERENCE,
-            y0: r.total_nt - tol.b_nt,
-            y1: r.total_nt + tol.b_nt,
+            y0: r.total_nt() - tol.b_nt,
+            y1: r.total_nt() + tol.b_nt,
         });
         b.layers.push(Layer::HLine {
-            label: Some(format!("reference {:.0} nT", r.total_nt)),
+            label: Some(format!("reference {:.0} nT", r.total_nt())),
             color: REFERENCE,
-            y: r.total_nt,
+            y: r.total_nt(),
             dashed: true,
         });
         d.layers.push(Layer::HBand {
             label: Some(format!("tolerance ±{}°", tol.dip_deg)),
             color: REFERENCE,
-            y0: r.dip_deg - tol.dip_deg,
-            y1: r.dip_deg + tol.dip_deg,
+            y0: r.dip_deg() - tol.dip_deg,
+            y1: r.dip_deg() + tol.dip_deg,
         });
         d.layers.push(Layer::HLine {
-            label: Some(format!("reference {:.2}°", r.dip_deg)),
+            label: Some(format!("reference {:.2}°", r.dip_deg())),
             color: REFERENCE,
-            y: r.dip_deg,
+            y: r.dip_deg(),
             dashed: true,
         });
     }
@@ -1547,8 +1547,8 @@ pub(crate) fn qc(
     let mut caption = match reference {
         Some(r) => format!(
             "Reference F = {:.1} nT, dip = {:.3}°; shaded: the QC tolerance (±{} nT, ±{}°). ",
-            r.total_nt,
-            r.dip_deg,
+            r.total_nt(),
+            r.dip_deg(),
             fmt_g(tol.b_nt),
             tol.dip_deg
         ),
