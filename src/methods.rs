@@ -5,6 +5,7 @@ use crate::pipeline::Corrected;
 use crate::screen::{Screened, screen};
 use crate::{
     AxialSummary, CorrectOptions, EllipseSummary, Method, NoiseKind, PipelineError, RadialSummary,
+    ReferenceSource, Stage, Warning,
 };
 use magfix_core::{SurveyRecord, Vector3};
 use magfix_fit::FitError;
@@ -13,17 +14,13 @@ use magfix_fit::ellipse::{
     EllipseChecks, EllipseFit, RadialCorrection, RadialTarget, fit_ellipse_samples,
 };
 
-/// Maps a fit error of a group to the pipeline's error, keeping the reason.
-pub(crate) fn fit_error(group: &str, stage: &str, e: FitError) -> PipelineError {
-    match e {
-        FitError::Unobservable { reason } => PipelineError::NeedsReference {
-            group: group.to_string(),
-            why: format!("{stage}: {reason}"),
-        },
-        other => PipelineError::Refused {
-            group: group.to_string(),
-            why: format!("{stage}: {other}"),
-        },
+/// Maps a fit error of a group to the pipeline's error, keeping it typed.
+pub(crate) fn fit_error(group: &str, stage: Stage, e: FitError) -> PipelineError {
+    PipelineError::Fit {
+        group: group.to_string(),
+        stage,
+        row: None,
+        source: e,
     }
 }
 
@@ -73,9 +70,9 @@ pub(crate) fn run_paper(
     let inliers = screened.inliers();
     let samples: Vec<_> = records.iter().map(|r| r.sample).collect();
     let ellipse = fit_ellipse_samples(&samples, Some(&inliers), &EllipseChecks::default())
-        .map_err(|e| fit_error(group, "radial correction", e))?;
+        .map_err(|e| fit_error(group, Stage::RadialCorrection, e))?;
     let radial = RadialCorrection::from_ellipse(&ellipse, RadialTarget::GeometricMean)
-        .map_err(|e| fit_error(group, "radial correction", e))?;
+        .map_err(|e| fit_error(group, Stage::RadialCorrection, e))?;
     let reference = match opts.reference {
         Some(r) => FieldReference::External(r),
         None => FieldReference::SelfMean,
@@ -87,7 +84,7 @@ pub(crate) fn run_paper(
         &reference,
         &AxialOptions::default(),
     )
-    .map_err(|e| fit_error(group, "axial correction (single-axis MSA)", e))?;
+    .map_err(|e| fit_error(group, Stage::AxialCorrection, e))?;
     let b_corr: Vec<Vector3<f64>> = samples
         .iter()
         .map(|s| {
@@ -97,19 +94,15 @@ pub(crate) fn run_paper(
         .collect();
     let mut warnings = Vec::new();
     if axial.self_referenced {
-        warnings.push(
-            "no external reference: ΔBz is self-referenced (the paper's mean-of-data reference); \
-             the data's varied attitudes make it observable"
-                .to_string(),
-        );
+        warnings.push(Warning::SelfReferencedAxial);
     }
     Ok(Corrected {
         noise: screened.noise_kinds(),
         cluster: Some(screened.clustering.labels.clone()),
         reference_source: if axial.self_referenced {
-            "self"
+            ReferenceSource::SelfReferenced
         } else {
-            "external"
+            ReferenceSource::External
         },
         screening: Some(screened.summary),
         ellipse: Some(ellipse_summary(&ellipse)),
@@ -145,22 +138,13 @@ fn require_reference<'a>(
         })
 }
 
-fn estimability_text(e: &magfix_fit::msa::Estimability) -> String {
-    use magfix_fit::msa::Estimability;
-    match e {
-        Estimability::Yes => "yes".to_string(),
-        Estimability::PoorlyConditioned { why } => format!("poorly conditioned: {why}"),
-        Estimability::No { why } => format!("no: {why}"),
-    }
-}
-
 /// Brooks multi-station analysis over the stations of the group.
 pub(crate) fn run_msa(
     group: &str,
     records: &[SurveyRecord],
     opts: &CorrectOptions,
 ) -> Result<Corrected, PipelineError> {
-    use magfix_fit::msa::{ALL_TERM_NAMES, Estimability, MsaOptions, MsaTerms, msa_records};
+    use magfix_fit::msa::{Estimability, MsaOptions, MsaTerms, msa_records};
     let reference = require_reference(
         group,
         opts,
@@ -175,20 +159,22 @@ pub(crate) fn run_msa(
         terms,
         ..MsaOptions::default()
     };
-    let rep = msa_records(records, reference, &mopts).map_err(|e| fit_error(group, "MSA", e))?;
+    let rep = msa_records(records, reference, &mopts).map_err(|e| fit_error(group, Stage::Msa, e))?;
     let mut warnings = Vec::new();
     let mut estimates = Vec::new();
-    for (name, e) in ALL_TERM_NAMES.iter().zip(rep.estimates()) {
-        let text = estimability_text(&e.estimable);
+    for (&name, e) in crate::MsaTerm::ALL.iter().zip(rep.estimates()) {
         let confident = !matches!(e.estimable, Estimability::No { .. });
         if !matches!(e.estimable, Estimability::Yes) {
-            warnings.push(format!("MSA term {name}: {text}"));
+            warnings.push(Warning::MsaTerm {
+                name,
+                estimable: e.estimable.clone(),
+            });
         }
         estimates.push(crate::EstimateSummary {
-            name: name.to_string(),
+            name,
             value: confident.then_some(e.value),
             sigma: if confident { e.sigma } else { None },
-            estimable: text,
+            estimable: e.estimable.clone(),
         });
     }
     // Map per-station exclusions back to rows.
@@ -206,21 +192,16 @@ pub(crate) fn run_msa(
                 }
             }
             excluded_stations.push(crate::ExcludedStation {
-                station: format!(
-                    "station starting at data row {} (line {})",
-                    st.first_row,
-                    st.first_row + 2
-                ),
+                station: st.station,
                 first_data_row: st.first_row,
                 reason: reason.clone(),
             });
         }
     }
     if !excluded_stations.is_empty() {
-        warnings.push(format!(
-            "{} station(s) excluded from the MSA solve as outliers (B-total/dip residuals)",
-            excluded_stations.len()
-        ));
+        warnings.push(Warning::StationsExcluded {
+            n: excluded_stations.len(),
+        });
     }
     let notes: Vec<crate::RowNotes> = records
         .iter()
@@ -263,7 +244,7 @@ pub(crate) fn run_msa(
         rms_b_after_nt: rms(&|s| s.after.db_total_nt),
         rms_dip_before_deg: rms(&|s| s.before.ddip_deg),
         rms_dip_after_deg: rms(&|s| s.after.ddip_deg),
-        termination: termination_text(&rep.termination),
+        termination: rep.termination,
         stations: rep
             .stations
             .iter()
@@ -312,15 +293,20 @@ pub(crate) fn run_short_collar(
     let mut b_corr = Vec::with_capacity(records.len());
     let mut notes = Vec::with_capacity(records.len());
     let (mut n_corrected, mut n_caution, mut n_forbidden) = (0, 0, 0);
-    let mut per_station = Vec::new();
-    for (i, r) in records.iter().enumerate() {
+    let mut per_row = Vec::new();
+    for r in records {
         let sc = short_collar(&r.sample, reference, &sopts).map_err(|e| match e {
             FitError::Core(source) => PipelineError::BadRecord {
                 group: group.to_string(),
                 row: r.row,
                 source,
             },
-            other => fit_error(group, &format!("short-collar, data row {}", r.row), other),
+            other => PipelineError::Fit {
+                group: group.to_string(),
+                stage: Stage::ShortCollar,
+                row: Some(r.row),
+                source: other,
+            },
         })?;
         let mut n = crate::RowNotes::default();
         match sc.guidance {
@@ -336,20 +322,22 @@ pub(crate) fn run_short_collar(
         }
         if !n.short_collar_forbidden {
             n_corrected += 1;
-            per_station.push([i as f64, -sc.delta_bz, sc.sigma, sc.conditioning]);
+            per_row.push(crate::ShortCollarRow {
+                row: r.row,
+                delta_bz_nt: -sc.delta_bz,
+                sigma_nt: sc.sigma,
+                conditioning: sc.conditioning,
+            });
         }
         b_corr.push(Vector3::new(r.sample.b.x, r.sample.b.y, sc.bz_corrected));
         notes.push(n);
     }
     let mut warnings = Vec::new();
     if n_forbidden > 0 {
-        warnings.push(format!(
-            "{n_forbidden} row(s) at magnetic azimuths 70–110° or 250–290°: short-collar correction \
-             forbidden there (operating guidance), azimuth left uncorrected"
-        ));
+        warnings.push(Warning::ShortCollarForbidden { n: n_forbidden });
     }
     if n_caution > 0 {
-        warnings.push(format!("{n_caution} row(s) in the short-collar caution bands (60–70°, 110–120°, 240–250°, 290–300°)"));
+        warnings.push(Warning::ShortCollarCaution { n: n_caution });
     }
     Ok(Corrected {
         notes: Some(notes),
@@ -357,7 +345,7 @@ pub(crate) fn run_short_collar(
             n_corrected,
             n_caution,
             n_forbidden,
-            per_station,
+            per_row,
         }),
         warnings,
         ..Corrected::new(
@@ -528,10 +516,11 @@ pub(crate) fn run_auto(
                 ..opts.clone()
             };
             if let Ok(c) = run_msa(group, records, &o) {
-                let all_determined = c
-                    .msa
-                    .as_ref()
-                    .is_some_and(|m| m.estimates.iter().all(|e| !e.estimable.starts_with("no")));
+                let all_determined = c.msa.as_ref().is_some_and(|m| {
+                    m.estimates
+                        .iter()
+                        .all(|e| !matches!(e.estimable, magfix_fit::msa::Estimability::No { .. }))
+                });
                 if all_determined {
                     chosen = Some((c, what));
                     break;
@@ -574,7 +563,7 @@ pub(crate) fn run_auto(
         &JointOptions::default(),
         &RobustOptions::default(),
     )
-    .map_err(|e| fit_error(group, "joint radial/axial fit", e))?;
+    .map_err(|e| fit_error(group, Stage::JointFit, e))?;
     let fit = &rep.fit;
     let mut noise = screened.noise_kinds();
     for (k, inl) in noise.iter_mut().zip(&rep.inliers) {
@@ -585,12 +574,9 @@ pub(crate) fn run_auto(
     let b_corr: Vec<Vector3<f64>> = samples.iter().map(|s| fit.correct(&s.b)).collect();
     let mut warnings = Vec::new();
     let azimuth_sigma_deg = if fit.scale_fixed {
-        warnings.push(format!(
-            "the x–y scale is not observable at this attitude (the tool axis lies near the plane of \
-             the field and magnetic east; conditioning {:.3}): it was held at the ellipse's value, so \
-             the azimuth keeps the paper's scale error and no uncertainty can be stated",
-            fit.conditioning
-        ));
+        warnings.push(Warning::ScaleNotObservable {
+            conditioning: fit.conditioning,
+        });
         None
     } else {
         joint_azimuth_sigma(fit, &samples, &rep.inliers)
@@ -600,7 +586,9 @@ pub(crate) fn run_auto(
     // values, same order) and its warning, if any, goes here in the list.
     let noise_warning_at = warnings.len();
     if !fit.termination.is_converged() {
-        warnings.push(format!("joint fit did not converge: {:?}", fit.termination));
+        warnings.push(Warning::JointNotConverged {
+            termination: fit.termination,
+        });
     }
     let c = fit.correction_xy;
     let radial = RadialSummary {
@@ -660,15 +648,11 @@ pub(crate) struct PendingAzimuthNoise {
 
 /// The warning when the correction's own azimuth uncertainty `sa` is large
 /// against the per-sample azimuth noise `sn` (degrees).
-pub(crate) fn poor_conditioning_warning(sa: f64, sn: f64, conditioning: f64) -> Option<String> {
-    (sa > POOR_SIGMA_FRACTION * sn).then(|| {
-        format!(
-            "poorly conditioned: the correction's own azimuth uncertainty ({sa:.4}°, 1σ) is {:.0} % \
-             of the per-sample azimuth noise ({sn:.4}°); the tool axis is near the plane of the \
-             field and magnetic east, where the x–y scale and ΔBz trade off (conditioning {:.3})",
-            100.0 * sa / sn,
-            conditioning
-        )
+pub(crate) fn poor_conditioning_warning(sa: f64, sn: f64, conditioning: f64) -> Option<Warning> {
+    (sa > POOR_SIGMA_FRACTION * sn).then_some(Warning::PoorlyConditioned {
+        sigma_deg: sa,
+        noise_deg: sn,
+        conditioning,
     })
 }
 
@@ -856,25 +840,6 @@ fn joint_azimuth_sigma(
     }
     let v = (acc / n as f64).sqrt();
     v.is_finite().then_some(v)
-}
-
-/// A solver's termination reason in words (for summaries).
-pub(crate) fn termination_text(t: &magfix_fit::lm::Termination) -> String {
-    use magfix_fit::lm::{Criterion, Termination};
-    match t {
-        Termination::Converged { criterion } => match criterion {
-            Criterion::ZeroResidual => "converged: zero residual",
-            Criterion::Gradient => "converged: gradient below tolerance",
-            Criterion::CostChange => "converged: cost change below tolerance",
-            Criterion::Step => "converged: step below tolerance",
-            Criterion::StepWithinSigma => "converged: step a small fraction of every parameter's σ",
-            _ => "converged",
-        }
-        .to_string(),
-        Termination::MaxIterations => "stopped: iteration limit reached".to_string(),
-        Termination::Stalled => "stopped: no step reduced the cost".to_string(),
-        _ => format!("{t:?}"),
-    }
 }
 
 /// V(ΔBz) = mean[(Bv − Bv,ref)² + (Bh − Bh,ref)²] around the joint fit's ΔBz,

@@ -1,9 +1,13 @@
 //! The correction pipeline (see the crate docs).
 
+use magfix_cluster::ClusterError;
 use magfix_core::{
     CoreError, DEFAULT_MIN_INC_DEG, GUnit, QcFlags, QcTolerances, Reference, SurveyRecord, Vector3,
     azimuth_defined, azimuth_deg, field_components, tilt,
 };
+use magfix_fit::FitError;
+use magfix_fit::lm::Termination;
+use magfix_fit::msa::Estimability;
 use std::fmt;
 
 /// Which correction to run.
@@ -115,6 +119,128 @@ pub struct CorrectOptions {
     pub min_inc_deg: f64,
     /// Terms of Brooks MSA.
     pub msa_terms: MsaTermsChoice,
+}
+
+/// Which QC tolerance an [`OptionsError`] is about.
+///
+/// ```
+/// use magfix::Tolerance;
+/// assert_eq!(Tolerance::B.unit(), "nT");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tolerance {
+    /// |G − 1 g|, milli-g.
+    G,
+    /// |B − F|, nT.
+    B,
+    /// |dip − D|, degrees.
+    Dip,
+}
+
+impl Tolerance {
+    /// The tolerance's unit.
+    ///
+    /// ```
+    /// assert_eq!(magfix::Tolerance::G.unit(), "mg");
+    /// ```
+    pub fn unit(self) -> &'static str {
+        match self {
+            Tolerance::G => "mg",
+            Tolerance::B => "nT",
+            Tolerance::Dip => "degrees",
+        }
+    }
+}
+
+impl fmt::Display for Tolerance {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Tolerance::G => "G-total",
+            Tolerance::B => "B-total",
+            Tolerance::Dip => "dip",
+        })
+    }
+}
+
+/// An option of [`CorrectOptions`] outside its valid range (see
+/// [`CorrectOptions::validate`]). The messages name the quantity, never a
+/// command-line flag.
+///
+/// ```
+/// use magfix::{CorrectOptions, OptionsError, Tolerance};
+/// let mut o = CorrectOptions::default();
+/// o.tolerances.b_nt = -300.0;
+/// assert_eq!(o.validate(), Err(OptionsError::Tolerance { which: Tolerance::B, value: -300.0 }));
+/// assert_eq!(o.validate().unwrap_err().to_string(),
+///            "the B-total QC tolerance must be a positive finite number of nT, got -300");
+/// ```
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum OptionsError {
+    /// A QC tolerance is not a positive finite number.
+    #[error("the {which} QC tolerance must be a positive finite number of {}, got {value}", .which.unit())]
+    Tolerance {
+        /// Which tolerance.
+        which: Tolerance,
+        /// The value given.
+        value: f64,
+    },
+    /// The azimuth's inclination threshold is outside [0, 90) degrees.
+    #[error("the inclination below which the azimuth is undefined must be within [0, 90) degrees, got {value}")]
+    MinInclination {
+        /// The value given.
+        value: f64,
+    },
+    /// A fixed DBSCAN eps outside the range DBSCAN supports.
+    #[error("DBSCAN eps: {0}")]
+    Eps(#[source] ClusterError),
+    /// DBSCAN's `min_samples` is 0.
+    #[error("DBSCAN min_samples must be at least 1, got 0")]
+    MinSamples,
+}
+
+impl CorrectOptions {
+    /// Checks every option against its valid range: QC tolerances positive
+    /// and finite, the inclination threshold within [0, 90) degrees, a fixed
+    /// eps within DBSCAN's range ([`magfix_cluster::EPS_MIN`],
+    /// [`magfix_cluster::EPS_MAX`]) and `min_samples` at least 1. The
+    /// reference is valid by construction ([`Reference`] checks its ranges).
+    /// [`correct_group`] calls this first, so a service gets the same
+    /// refusals as the command line.
+    ///
+    /// ```
+    /// use magfix::{CorrectOptions, EpsChoice, OptionsError};
+    /// assert!(CorrectOptions::default().validate().is_ok());
+    /// let o = CorrectOptions { min_inc_deg: 90.0, ..CorrectOptions::default() };
+    /// assert_eq!(o.validate(), Err(OptionsError::MinInclination { value: 90.0 }));
+    /// let o = CorrectOptions { eps: EpsChoice::Fixed(f64::NAN), ..CorrectOptions::default() };
+    /// assert!(matches!(o.validate(), Err(OptionsError::Eps(_))));
+    /// let o = CorrectOptions { min_samples: Some(0), ..CorrectOptions::default() };
+    /// assert_eq!(o.validate(), Err(OptionsError::MinSamples));
+    /// ```
+    pub fn validate(&self) -> Result<(), OptionsError> {
+        let t = &self.tolerances;
+        for (which, value) in [
+            (Tolerance::G, t.g_mg),
+            (Tolerance::B, t.b_nt),
+            (Tolerance::Dip, t.dip_deg),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(OptionsError::Tolerance { which, value });
+            }
+        }
+        let m = self.min_inc_deg;
+        if !(m.is_finite() && (0.0..90.0).contains(&m)) {
+            return Err(OptionsError::MinInclination { value: m });
+        }
+        if self.min_samples == Some(0) {
+            return Err(OptionsError::MinSamples);
+        }
+        if let EpsChoice::Fixed(e) = self.eps {
+            magfix_cluster::Dbscan::new(e, 1).map_err(OptionsError::Eps)?;
+        }
+        Ok(())
+    }
 }
 
 impl Default for CorrectOptions {
@@ -299,6 +425,154 @@ pub struct RowResult {
     pub qc: RowQc,
 }
 
+/// Where a group's reference field came from (`"external"`, `"self"`,
+/// `"none"` in the summary JSON).
+///
+/// ```
+/// use magfix::ReferenceSource;
+/// assert_eq!(ReferenceSource::SelfReferenced.to_string(), "self");
+/// assert_eq!(serde_json::to_string(&ReferenceSource::External).unwrap(), "\"external\"");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum ReferenceSource {
+    /// Given by the caller (a measured field or a geomagnetic model).
+    #[serde(rename = "external")]
+    External,
+    /// Taken from the data, where the data make the term observable (the
+    /// paper's mean-of-data reference).
+    #[serde(rename = "self")]
+    SelfReferenced,
+    /// No reference: nothing was checked or fitted against one.
+    #[serde(rename = "none")]
+    None,
+}
+
+impl fmt::Display for ReferenceSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            ReferenceSource::External => "external",
+            ReferenceSource::SelfReferenced => "self",
+            ReferenceSource::None => "none",
+        })
+    }
+}
+
+/// A condition of a group's correction a user should know about. Displayed
+/// (and serialized in the summary's `warnings` array) as a sentence.
+///
+/// ```
+/// use magfix::Warning;
+/// let w = Warning::StationsExcluded { n: 3 };
+/// assert_eq!(w.to_string(), "3 station(s) excluded from the MSA solve as outliers (B-total/dip residuals)");
+/// assert_eq!(serde_json::to_string(&w).unwrap(), format!("\"{w}\""));
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Warning {
+    /// The paper's method without an external reference: ΔBz was fitted
+    /// against the data's own mean field.
+    SelfReferencedAxial,
+    /// An MSA term is poorly conditioned or not estimable.
+    MsaTerm {
+        /// The term.
+        name: MsaTerm,
+        /// Why it is not [`Estimability::Yes`].
+        estimable: Estimability,
+    },
+    /// Stations excluded from the MSA solve as outliers.
+    StationsExcluded {
+        /// How many.
+        n: usize,
+    },
+    /// Rows where the short-collar correction is forbidden (left uncorrected).
+    ShortCollarForbidden {
+        /// How many.
+        n: usize,
+    },
+    /// Rows in the short-collar caution bands.
+    ShortCollarCaution {
+        /// How many.
+        n: usize,
+    },
+    /// The joint fit held the x–y scale: not observable at this attitude.
+    ScaleNotObservable {
+        /// The fit's conditioning figure.
+        conditioning: f64,
+    },
+    /// The correction's own azimuth uncertainty is large against the
+    /// per-sample azimuth noise.
+    PoorlyConditioned {
+        /// The correction's azimuth 1σ, degrees.
+        sigma_deg: f64,
+        /// The per-sample azimuth noise, degrees.
+        noise_deg: f64,
+        /// The fit's conditioning figure.
+        conditioning: f64,
+    },
+    /// The joint fit's solver stopped before converging.
+    JointNotConverged {
+        /// Why it stopped.
+        termination: Termination,
+    },
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Warning::SelfReferencedAxial => f.write_str(
+                "no external reference: ΔBz is self-referenced (the paper's mean-of-data reference); \
+                 the data's varied attitudes make it observable",
+            ),
+            Warning::MsaTerm { name, estimable } => write!(f, "MSA term {name}: {estimable}"),
+            Warning::StationsExcluded { n } => write!(
+                f,
+                "{n} station(s) excluded from the MSA solve as outliers (B-total/dip residuals)"
+            ),
+            Warning::ShortCollarForbidden { n } => write!(
+                f,
+                "{n} row(s) at magnetic azimuths 70–110° or 250–290°: short-collar correction \
+                 forbidden there (operating guidance), azimuth left uncorrected"
+            ),
+            Warning::ShortCollarCaution { n } => write!(
+                f,
+                "{n} row(s) in the short-collar caution bands (60–70°, 110–120°, 240–250°, 290–300°)"
+            ),
+            Warning::ScaleNotObservable { conditioning } => write!(
+                f,
+                "the x–y scale is not observable at this attitude (the tool axis lies near the plane of \
+                 the field and magnetic east; conditioning {conditioning:.3}): it was held at the ellipse's value, so \
+                 the azimuth keeps the paper's scale error and no uncertainty can be stated"
+            ),
+            Warning::PoorlyConditioned {
+                sigma_deg,
+                noise_deg,
+                conditioning,
+            } => write!(
+                f,
+                "poorly conditioned: the correction's own azimuth uncertainty ({sigma_deg:.4}°, 1σ) is {:.0} % \
+                 of the per-sample azimuth noise ({noise_deg:.4}°); the tool axis is near the plane of the \
+                 field and magnetic east, where the x–y scale and ΔBz trade off (conditioning {conditioning:.3})",
+                100.0 * sigma_deg / noise_deg
+            ),
+            Warning::JointNotConverged { termination } => {
+                write!(f, "joint fit did not converge: {termination}")
+            }
+        }
+    }
+}
+
+impl serde::Serialize for Warning {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+/// Serializes a value as its `Display` text (the summary JSON keeps the
+/// strings it had when these states were strings).
+fn as_display<T: fmt::Display, S: serde::Serializer>(v: &T, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(v)
+}
+
 /// Per-group summary of a run (the `--summary` JSON).
 ///
 /// ```
@@ -310,7 +584,7 @@ pub struct RowResult {
 /// let opts = CorrectOptions { method: Method::None, reference: Some(r), ..CorrectOptions::default() };
 /// let s = correct_group("well-1", &[rec], &opts)?.summary;
 /// assert_eq!((s.group.as_str(), s.method, s.n_samples, s.n_noise), ("well-1", Method::None, 1, 0));
-/// assert_eq!(s.reference_source, "external");
+/// assert_eq!(s.reference_source, magfix::ReferenceSource::External);
 /// assert_eq!(s.qc_before.map(|q| q.n_checked), Some(1));
 /// assert_eq!(s.qc_after.map(|q| q.n_fail), Some(0)); // exact readings pass QC
 /// assert!(s.screening.is_none() && s.msa.is_none() && s.warnings.is_empty());
@@ -333,9 +607,8 @@ pub struct GroupSummary {
     pub g_unit: GUnit,
     /// Reference used, and where it came from.
     pub reference: Option<Reference>,
-    /// Where the reference came from: `"external"`, `"self"` (taken from the
-    /// data, where the data make the term observable) or `"none"`.
-    pub reference_source: String,
+    /// Where the reference came from (`"external"`, `"self"` or `"none"`).
+    pub reference_source: ReferenceSource,
     /// DBSCAN screening, when it ran.
     pub screening: Option<ScreenSummary>,
     /// The ellipse fitted to the screened (Bx, By), when one was fitted.
@@ -363,8 +636,9 @@ pub struct GroupSummary {
     pub qc_before: Option<QcCounts>,
     /// QC failures after correction.
     pub qc_after: Option<QcCounts>,
-    /// Every warning raised for this group.
-    pub warnings: Vec<String>,
+    /// Every warning raised for this group (an array of sentences in the
+    /// JSON).
+    pub warnings: Vec<Warning>,
 }
 
 /// DBSCAN screening of one group.
@@ -553,6 +827,75 @@ pub struct AxialSummary {
     pub variance_curve: Vec<[f64; 2]>,
 }
 
+/// A term of Brooks MSA, in the order of
+/// [`magfix_fit::msa::ALL_TERM_NAMES`]; serialized as its name.
+///
+/// ```
+/// use magfix::MsaTerm;
+/// assert_eq!(MsaTerm::Sxy.to_string(), "sxy");
+/// assert!(MsaTerm::Bz.is_bias() && !MsaTerm::Sx.is_bias());
+/// assert_eq!(MsaTerm::ALL.map(|t| t.name()), magfix::fit::msa::ALL_TERM_NAMES);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MsaTerm {
+    /// Bias on x, nT.
+    Bx,
+    /// Bias on y, nT.
+    By,
+    /// Bias on z (the axial term), nT.
+    Bz,
+    /// Scale factor on x.
+    Sx,
+    /// Scale factor on y.
+    Sy,
+    /// Scale factor on z.
+    Sz,
+    /// Symmetric x–y cross-coupling.
+    Sxy,
+}
+
+impl MsaTerm {
+    /// Every term, in the fit's parameter order.
+    ///
+    /// ```
+    /// assert_eq!(magfix::MsaTerm::ALL.len(), 7);
+    /// ```
+    pub const ALL: [MsaTerm; 7] = [
+        MsaTerm::Bx,
+        MsaTerm::By,
+        MsaTerm::Bz,
+        MsaTerm::Sx,
+        MsaTerm::Sy,
+        MsaTerm::Sz,
+        MsaTerm::Sxy,
+    ];
+
+    /// The term's name (`bx` … `sxy`).
+    ///
+    /// ```
+    /// assert_eq!(magfix::MsaTerm::By.name(), "by");
+    /// ```
+    pub fn name(self) -> &'static str {
+        ["bx", "by", "bz", "sx", "sy", "sz", "sxy"][self as usize]
+    }
+
+    /// `true` for the biases (values in nT); the others are dimensionless.
+    ///
+    /// ```
+    /// assert!(magfix::MsaTerm::Bx.is_bias());
+    /// ```
+    pub fn is_bias(self) -> bool {
+        matches!(self, MsaTerm::Bx | MsaTerm::By | MsaTerm::Bz)
+    }
+}
+
+impl fmt::Display for MsaTerm {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// One estimated parameter of Brooks MSA.
 ///
 /// ```
@@ -568,24 +911,27 @@ pub struct AxialSummary {
 /// // A simulated well: 20 stations, hard iron (120, −80, 650) nT, 25 nT noise.
 /// let out = correct_group("run1", &records, &opts)?;
 /// let msa = out.summary.msa.unwrap();
-/// let names: Vec<&str> = msa.estimates.iter().map(|e| e.name.as_str()).collect();
+/// let names: Vec<&str> = msa.estimates.iter().map(|e| e.name.name()).collect();
 /// assert_eq!(names, ["bx", "by", "bz"]);
 /// let bz = &msa.estimates[2];
-/// assert_eq!(bz.estimable, "yes");
+/// assert_eq!(bz.estimable, magfix::fit::msa::Estimability::Yes);
+/// assert_eq!(bz.estimable.to_string(), "yes");
 /// // 20 stations with 25 nT noise give σ ≈ 20 nT; 4σ covers the injected 650 nT.
 /// assert!((bz.value.unwrap() - 650.0).abs() < 4.0 * bz.sigma.unwrap());
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct EstimateSummary {
-    /// Parameter name (`bx`, `by`, `bz`, `sx`, `sy`, `sz`).
-    pub name: String,
+    /// The parameter (`"bx"` … `"sxy"` in the JSON).
+    pub name: MsaTerm,
     /// Value (nT for biases, dimensionless for scales); `None` when not estimable.
     pub value: Option<f64>,
     /// 1σ.
     pub sigma: Option<f64>,
-    /// `"yes"`, or why not / why poorly conditioned.
-    pub estimable: String,
+    /// Whether the value can be trusted, with the reason when not (`"yes"`,
+    /// `"poorly conditioned: …"` or `"no: …"` in the JSON).
+    #[serde(serialize_with = "as_display")]
+    pub estimable: Estimability,
 }
 
 /// Brooks multi-station analysis of one group.
@@ -634,8 +980,10 @@ pub struct MsaSummary {
     pub rms_dip_before_deg: f64,
     /// RMS dip residual after, degrees.
     pub rms_dip_after_deg: f64,
-    /// Solver termination.
-    pub termination: String,
+    /// Why the solver stopped (a sentence in the JSON, e.g. `"converged:
+    /// step below tolerance"`).
+    #[serde(serialize_with = "as_display")]
+    pub termination: Termination,
     /// Per station: B-total and dip residuals against the reference before
     /// and after the correction.
     pub stations: Vec<StationResidual>,
@@ -709,6 +1057,7 @@ pub struct StationResidual {
 /// let msa = out.summary.msa.unwrap();
 /// assert_eq!(msa.excluded_stations.len(), 1);
 /// assert_eq!(msa.excluded_stations[0].first_data_row, 10);
+/// assert_eq!(msa.excluded_stations[0].station, Some(10)); // the record's station id
 /// assert!(msa.excluded_stations[0].reason.contains("disturbance"));
 /// assert!(msa.stations[10].excluded);
 /// assert_eq!(msa.n_stations_used, 19);
@@ -716,8 +1065,9 @@ pub struct StationResidual {
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ExcludedStation {
-    /// The station: its first data row (0-based; file line = row + 2).
-    pub station: String,
+    /// The station id of its records ([`SurveyRecord::station`]); `None`
+    /// when the records carry none (then each record is a station).
+    pub station: Option<u32>,
     /// First data row of the station (0-based, header excluded).
     pub first_data_row: usize,
     /// Why.
@@ -740,12 +1090,12 @@ pub struct ExcludedStation {
 /// let out = correct_group("run1", &records, &opts)?;
 /// let sc = out.summary.short_collar.unwrap();
 /// assert_eq!((sc.n_corrected, sc.n_caution, sc.n_forbidden), (20, 0, 0));
-/// let [row, delta_bz, sigma, conditioning] = sc.per_station[5];
-/// assert_eq!(row, 5.0);
+/// let r = &sc.per_row[5];
+/// assert_eq!(r.row, 5); // the record's data row
 /// // One station alone: σ ≈ 150 nT; 4σ covers the injected 650 nT.
-/// assert!((delta_bz - 650.0).abs() < 4.0 * sigma);
+/// assert!((r.delta_bz_nt - 650.0).abs() < 4.0 * r.sigma_nt);
 /// // Near-vertical tool: its axis lies close to the vertical/field plane.
-/// assert!(conditioning > 0.9 && conditioning <= 1.0);
+/// assert!(r.conditioning > 0.9 && r.conditioning <= 1.0);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -756,11 +1106,30 @@ pub struct ShortCollarSummary {
     pub n_caution: usize,
     /// Stations where the correction is forbidden (left uncorrected).
     pub n_forbidden: usize,
-    /// Per corrected row: `[index in the group, ΔBz removed nT, σ nT,
-    /// conditioning]` (conditioning `√(ĝz² + ĥz²)`: 1 with the tool axis in
-    /// the vertical/horizontal-field plane, → 0 as it turns perpendicular to
-    /// the field; σ grows as 1/conditioning).
-    pub per_station: Vec<[f64; 4]>,
+    /// One entry per corrected row, in input order.
+    pub per_row: Vec<ShortCollarRow>,
+}
+
+/// The short-collar correction of one row.
+///
+/// ```
+/// use magfix::ShortCollarRow;
+/// let r = ShortCollarRow { row: 12, delta_bz_nt: 640.0, sigma_nt: 150.0, conditioning: 0.95 };
+/// assert_eq!(serde_json::to_string(&r).unwrap(),
+///            r#"{"row":12,"delta_bz_nt":640.0,"sigma_nt":150.0,"conditioning":0.95}"#);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ShortCollarRow {
+    /// The record's data row ([`SurveyRecord::row`], 0-based).
+    pub row: usize,
+    /// ΔBz removed, nT.
+    pub delta_bz_nt: f64,
+    /// 1σ of ΔBz, nT.
+    pub sigma_nt: f64,
+    /// `√(ĝz² + ĥz²)`: 1 with the tool axis in the vertical/horizontal-field
+    /// plane, → 0 as it turns perpendicular to the field; σ grows as
+    /// 1/conditioning.
+    pub conditioning: f64,
 }
 
 /// Counts of QC failures in a group, and the worst deviations.
@@ -839,12 +1208,62 @@ pub struct GroupOutcome {
     pub summary: GroupSummary,
 }
 
+/// The stage of the pipeline an error comes from.
+///
+/// ```
+/// assert_eq!(magfix::Stage::Msa.to_string(), "MSA");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Stage {
+    /// DBSCAN screening.
+    Screening,
+    /// The data-driven choice of DBSCAN's eps.
+    AutoEps,
+    /// The paper's ellipse fit and map to a circle.
+    RadialCorrection,
+    /// The paper's single-axis MSA for ΔBz.
+    AxialCorrection,
+    /// The joint radial/axial fit of the default method.
+    JointFit,
+    /// Brooks multi-station analysis.
+    Msa,
+    /// The short-collar correction of one row.
+    ShortCollar,
+}
+
+impl fmt::Display for Stage {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Stage::Screening => "DBSCAN",
+            Stage::AutoEps => "auto eps",
+            Stage::RadialCorrection => "radial correction",
+            Stage::AxialCorrection => "axial correction (single-axis MSA)",
+            Stage::JointFit => "joint radial/axial fit",
+            Stage::Msa => "MSA",
+            Stage::ShortCollar => "short-collar",
+        })
+    }
+}
+
+/// `group 'g'` or `group 'g', data row N`.
+fn where_(group: &str, row: &Option<usize>) -> String {
+    match row {
+        Some(r) => format!("group '{group}', data row {r}"),
+        None => format!("group '{group}'"),
+    }
+}
+
 /// Errors of the pipeline. Each names the group and, where it applies, the
-/// input row (0-based data row index of the record).
+/// input row (0-based data row index of the record) and, for a bad reading,
+/// the column ([`PipelineError::column`]). The fit's and the clustering's
+/// own errors stay typed as the `source`. No message names a command-line
+/// flag: a program embedding the library adds its own hints
+/// ([`PipelineError::needs_reference`] says when a reference would help).
 ///
 /// ```
 /// use magfix::{correct_group, CorrectOptions, Method, PipelineError};
-/// use magfix::core::{forward, Reference, SurveyRecord, TrueAttitude};
+/// use magfix::core::{forward, Column, Reference, SurveyRecord, TrueAttitude};
 /// let r = Reference::new(50_000.0, 65.0)?;
 /// let att = TrueAttitude { inc_deg: 30.0, azi_deg: 79.0, gtf_deg: 0.0 };
 /// let rec = |row| SurveyRecord { row, station: None, md: None, sample: forward(&att, &r, 1.0) };
@@ -852,18 +1271,21 @@ pub struct GroupOutcome {
 /// let opts = CorrectOptions { method: Method::Msa, ..CorrectOptions::default() };
 /// let err = correct_group("run1", &[rec(0)], &opts).unwrap_err();
 /// assert!(matches!(&err, PipelineError::NeedsReference { group, .. } if group == "run1"));
+/// assert!(err.needs_reference());
 /// assert!(err.to_string().starts_with("group 'run1'"));
-/// // A non-finite reading is reported with its row.
+/// // A non-finite reading is reported with its row and column.
 /// let mut bad = rec(7);
 /// bad.sample.b.x = f64::NAN;
 /// let err = correct_group("run1", &[bad], &CorrectOptions::default()).unwrap_err();
 /// assert!(matches!(err, PipelineError::BadRecord { row: 7, .. }));
+/// assert_eq!((err.row(), err.column()), (Some(7), Some(Column::Bx)));
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum PipelineError {
-    /// A record's readings are unusable (non-finite, zero G, zero B).
+    /// A record's readings are unusable (non-finite, zero or out of the
+    /// physical range of [`magfix_core::Sample::check`]).
     #[error("group '{group}', data row {row}: {source}")]
     BadRecord {
         /// Group name.
@@ -873,10 +1295,11 @@ pub enum PipelineError {
         /// What is wrong.
         source: CoreError,
     },
+    /// An option is outside its valid range ([`CorrectOptions::validate`]).
+    #[error("invalid options: {0}")]
+    InvalidOptions(#[from] OptionsError),
     /// The G unit could not be detected.
-    #[error(
-        "group '{group}': cannot tell the unit of G (median |G| = {median}); give --g-unit g|mps2"
-    )]
+    #[error("group '{group}': cannot tell the unit of G (median |G| = {median})")]
     UnknownGUnit {
         /// Group name.
         group: String,
@@ -884,14 +1307,44 @@ pub enum PipelineError {
         median: f64,
     },
     /// The method needs an external reference field and none was given.
-    #[error(
-        "group '{group}': {why}; give a reference: --field-nt F --dip-deg D, or --lat --lon --date for a geomagnetic model"
-    )]
+    #[error("group '{group}': {why}")]
     NeedsReference {
         /// Group name.
         group: String,
         /// Why the data alone do not suffice.
         why: String,
+    },
+    /// A fit refused the group's data (or, with `row`, one record's).
+    #[error("{}: {stage}: {source}", where_(.group, .row))]
+    Fit {
+        /// Group name.
+        group: String,
+        /// The stage that refused.
+        stage: Stage,
+        /// The record concerned, when the fit is per row (short-collar).
+        row: Option<usize>,
+        /// The fit's error.
+        source: FitError,
+    },
+    /// DBSCAN or its eps rule refused the group's data.
+    #[error("group '{group}': {stage}: {source}")]
+    Cluster {
+        /// Group name.
+        group: String,
+        /// The stage ([`Stage::Screening`] or [`Stage::AutoEps`]).
+        stage: Stage,
+        /// The clustering's error.
+        source: ClusterError,
+    },
+    /// Fewer samples than DBSCAN's `min_samples`.
+    #[error("group '{group}': {n} samples are too few for DBSCAN with min_samples {min_samples}")]
+    TooFewSamples {
+        /// Group name.
+        group: String,
+        /// Samples in the group.
+        n: usize,
+        /// DBSCAN's min_samples.
+        min_samples: usize,
     },
     /// A method cannot run on this group's data.
     #[error("group '{group}': {why}")]
@@ -901,6 +1354,62 @@ pub enum PipelineError {
         /// The reason.
         why: String,
     },
+}
+
+impl PipelineError {
+    /// The data row the error is about, when it is about one.
+    ///
+    /// ```
+    /// use magfix::PipelineError;
+    /// let e = PipelineError::UnknownGUnit { group: "g".into(), median: 4.0 };
+    /// assert_eq!(e.row(), None);
+    /// ```
+    pub fn row(&self) -> Option<usize> {
+        match self {
+            PipelineError::BadRecord { row, .. } => Some(*row),
+            PipelineError::Fit { row, .. } => *row,
+            _ => None,
+        }
+    }
+
+    /// The sensor column the error is about, when it is about one.
+    ///
+    /// ```
+    /// use magfix::PipelineError;
+    /// use magfix::core::CoreError;
+    /// let e = PipelineError::BadRecord { group: "g".into(), row: 3, source: CoreError::ZeroGravity };
+    /// assert_eq!(e.column(), None); // all three G columns
+    /// ```
+    pub fn column(&self) -> Option<magfix_core::Column> {
+        match self {
+            PipelineError::BadRecord { source, .. } => source.column(),
+            PipelineError::Fit {
+                source: FitError::Core(c),
+                ..
+            } => c.column(),
+            _ => None,
+        }
+    }
+
+    /// `true` when an external reference field would let the group be
+    /// corrected: the method needs one, or a term is unobservable from the
+    /// data alone (meaningful when no reference was given).
+    ///
+    /// ```
+    /// use magfix::PipelineError;
+    /// let e = PipelineError::NeedsReference { group: "g".into(), why: "MSA needs one".into() };
+    /// assert!(e.needs_reference());
+    /// ```
+    pub fn needs_reference(&self) -> bool {
+        matches!(
+            self,
+            PipelineError::NeedsReference { .. }
+                | PipelineError::Fit {
+                    source: FitError::Unobservable { .. },
+                    ..
+                }
+        )
+    }
 }
 
 /// Median of |G| over records, used to detect the unit.
@@ -1035,14 +1544,14 @@ pub(crate) struct Corrected {
     pub noise: Vec<Option<NoiseKind>>,
     pub cluster: Option<Vec<i32>>,
     pub notes: Option<Vec<RowNotes>>,
-    pub reference_source: &'static str,
+    pub reference_source: ReferenceSource,
     pub screening: Option<ScreenSummary>,
     pub ellipse: Option<EllipseSummary>,
     pub radial: Option<RadialSummary>,
     pub axial: Option<AxialSummary>,
     pub msa: Option<MsaSummary>,
     pub short_collar: Option<ShortCollarSummary>,
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
 }
 
 impl Corrected {
@@ -1060,7 +1569,7 @@ impl Corrected {
             noise: vec![None; n],
             cluster: None,
             notes: None,
-            reference_source: "external",
+            reference_source: ReferenceSource::External,
             screening: None,
             ellipse: None,
             radial: None,
@@ -1074,7 +1583,7 @@ impl Corrected {
     /// No correction: the `_corr` columns equal the inputs.
     fn identity(records: &[SurveyRecord]) -> Self {
         Self {
-            reference_source: "none",
+            reference_source: ReferenceSource::None,
             ..Self::new(
                 Method::None,
                 "no correction: attitude and QC of the readings as given".to_string(),
@@ -1128,7 +1637,7 @@ pub(crate) fn finish_rows(
     });
     let n_noise = c.noise.iter().filter(|k| k.is_some()).count();
     let reference_source = match (opts.reference.is_some(), c.reference_source) {
-        (true, _) => "external",
+        (true, _) => ReferenceSource::External,
         (false, s) => s,
     };
     let summary = GroupSummary {
@@ -1139,7 +1648,7 @@ pub(crate) fn finish_rows(
         n_noise,
         g_unit: unit,
         reference: opts.reference,
-        reference_source: reference_source.to_string(),
+        reference_source,
         n_residual_rejected: crate::methods::n_residual(&c.noise),
         azimuth_sigma_deg: c.azimuth_sigma_deg,
         azimuth_noise_deg,
@@ -1172,15 +1681,37 @@ pub fn correct_group(
     records: &[SurveyRecord],
     opts: &CorrectOptions,
 ) -> Result<GroupOutcome, PipelineError> {
-    let unit = resolve_g_unit(group, records, opts)?;
+    opts.validate()?;
+    // Non-finite readings first: they would make the unit's median
+    // meaningless.
     for r in records {
-        if !r.sample.is_finite() {
+        if let Some(i) = r
+            .sample
+            .g
+            .iter()
+            .chain(r.sample.b.iter())
+            .position(|v| !v.is_finite())
+        {
+            let value = if i < 3 { r.sample.g[i] } else { r.sample.b[i - 3] };
             return Err(PipelineError::BadRecord {
                 group: group.to_string(),
                 row: r.row,
-                source: CoreError::NonFinite { what: "G or B" },
+                source: CoreError::NonFiniteReading {
+                    column: magfix_core::Column::ALL[i],
+                    value,
+                },
             });
         }
+    }
+    let unit = resolve_g_unit(group, records, opts)?;
+    // Every reading within the physical bounds: no stage sees a zero, an
+    // overflowing or a vanishing vector.
+    for r in records {
+        r.sample.check(unit).map_err(|source| PipelineError::BadRecord {
+            group: group.to_string(),
+            row: r.row,
+            source,
+        })?;
     }
     let corrected = match opts.method {
         Method::None => Corrected::identity(records),

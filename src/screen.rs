@@ -1,6 +1,6 @@
 //! Stage 1: DBSCAN screening of the raw (Bx, By) samples.
 
-use crate::{EpsChoice, NoiseKind, PipelineError, ScreenSummary};
+use crate::{EpsChoice, NoiseKind, PipelineError, ScreenSummary, Stage};
 use magfix_cluster::{Clustering, Dbscan, EpsRule, auto_eps_sampled, default_min_samples};
 use magfix_core::SurveyRecord;
 
@@ -91,9 +91,12 @@ pub fn screen(
     eps: EpsChoice,
     min_samples: Option<usize>,
 ) -> Result<Screened, PipelineError> {
-    let refused = |why: String| PipelineError::Refused {
-        group: group.to_string(),
-        why,
+    let cluster = |stage: Stage| {
+        move |source| PipelineError::Cluster {
+            group: group.to_string(),
+            stage,
+            source,
+        }
     };
     let sps = samples_per_station(records);
     let (min_samples, min_samples_rule) = match min_samples {
@@ -114,7 +117,7 @@ pub fn screen(
     // A fixed eps is checked even when there is nothing to cluster (an
     // invalid option is an error whatever the data).
     if let EpsChoice::Fixed(e) = eps {
-        Dbscan::new(e, min_samples.max(1)).map_err(|e| refused(format!("DBSCAN: {e}")))?;
+        Dbscan::new(e, min_samples.max(1)).map_err(cluster(Stage::Screening))?;
     }
     if points.is_empty() {
         let clustering = Clustering {
@@ -137,10 +140,11 @@ pub fn screen(
         });
     }
     if points.len() < min_samples {
-        return Err(refused(format!(
-            "{} samples are too few for DBSCAN with min_samples {min_samples}",
-            points.len()
-        )));
+        return Err(PipelineError::TooFewSamples {
+            group: group.to_string(),
+            n: points.len(),
+            min_samples,
+        });
     }
     let (eps_nt, eps_rule, curve) = match eps {
         EpsChoice::Fixed(e) => (e, "fixed".to_string(), Vec::new()),
@@ -151,7 +155,7 @@ pub fn screen(
                 EpsRule::default(),
                 AUTO_EPS_MAX_QUERIES,
             )
-            .map_err(|e| refused(format!("auto eps: {e}")))?;
+            .map_err(cluster(Stage::AutoEps))?;
             let n = a.n_queries.max(1) as f64;
             let curve = a.curve.iter().map(|&(i, d)| [i as f64 / n, d]).collect();
             let rule = match a.rule {
@@ -166,10 +170,8 @@ pub fn screen(
             (a.eps, rule, curve)
         }
     };
-    let db = Dbscan::new(eps_nt, min_samples).map_err(|e| refused(format!("DBSCAN: {e}")))?;
-    let clustering = db
-        .fit(&points)
-        .map_err(|e| refused(format!("DBSCAN: {e}")))?;
+    let db = Dbscan::new(eps_nt, min_samples).map_err(cluster(Stage::Screening))?;
+    let clustering = db.fit(&points).map_err(cluster(Stage::Screening))?;
     let summary = ScreenSummary {
         eps_nt,
         eps_rule,

@@ -116,7 +116,7 @@ fn default_recovers_interference_over_random_geometry() {
                         out.summary
                             .warnings
                             .iter()
-                            .any(|w| w.contains("not observable")),
+                            .any(|w| matches!(w, magfix::Warning::ScaleNotObservable { .. })),
                         "{:?}",
                         out.summary.warnings
                     );

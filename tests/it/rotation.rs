@@ -95,9 +95,20 @@ fn fixed_attitude_without_reference_is_refused() {
             method,
             ..CorrectOptions::default()
         };
+        // The default method asks for a reference before fitting; the
+        // paper's single-axis MSA finds ΔBz unobservable (a typed fit error).
         match correct_group("bench", &recs, &opts) {
-            Err(PipelineError::NeedsReference { why, .. }) => {
-                assert!(why.contains("reference"), "{method}: {why}");
+            Err(e @ PipelineError::NeedsReference { .. }) if method == Method::Auto => {
+                assert!(e.needs_reference(), "{method}: {e}");
+            }
+            Err(
+                e @ PipelineError::Fit {
+                    stage: magfix::Stage::AxialCorrection,
+                    source: magfix::fit::FitError::Unobservable { .. },
+                    ..
+                },
+            ) if method == Method::Paper => {
+                assert!(e.needs_reference(), "{method}: {e}");
             }
             other => panic!("{method}: expected a refusal, got {other:?}"),
         }

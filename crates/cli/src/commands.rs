@@ -4,7 +4,7 @@ use crate::args::{CorrectArgs, InputArgs, MethodArgs, QcArgs, QcFormat};
 use crate::reference;
 use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{QcTolerances, Reference};
-use magfix::{CorrectOptions, GroupSummary, Method, QcCounts};
+use magfix::{CorrectOptions, GroupSummary, Method, OptionsError, QcCounts, Tolerance};
 use magfix_cli::input::{InputError, ReadOptions};
 use magfix_cli::output::Sink;
 use magfix_cli::run::{InputSource, RunError, RunOptions, RunOutput, run};
@@ -18,25 +18,7 @@ pub fn correct_options(
     input: &InputArgs,
     reference: Option<Reference>,
 ) -> Result<CorrectOptions> {
-    for (name, v) in [
-        ("--tol-g-mg", m.tol_g_mg),
-        ("--tol-b-nt", m.tol_b_nt),
-        ("--tol-dip-deg", m.tol_dip_deg),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            bail!("{name} must be a positive number, got {v}");
-        }
-    }
-    if !(m.min_inc_deg.is_finite() && (0.0..90.0).contains(&m.min_inc_deg)) {
-        bail!(
-            "--min-inc-deg must be within [0, 90) degrees, got {}",
-            m.min_inc_deg
-        );
-    }
-    if m.min_samples == Some(0) {
-        bail!("--min-samples must be at least 1");
-    }
-    Ok(CorrectOptions {
+    let o = CorrectOptions {
         method: m.method.unwrap_or(Method::Auto),
         reference,
         eps: m.eps_nt.unwrap_or_default(),
@@ -50,7 +32,26 @@ pub fn correct_options(
         min_inc_deg: m.min_inc_deg,
         msa_terms: m.msa_terms.unwrap_or_default(),
         ..CorrectOptions::default()
-    })
+    };
+    // The library's ranges are the ones checked; the binary names the flag.
+    o.validate()
+        .map_err(|e| anyhow!("{}: {e}", option_flag(&e)))?;
+    Ok(o)
+}
+
+/// The command-line flag of an option the library refused.
+fn option_flag(e: &OptionsError) -> &'static str {
+    match e {
+        OptionsError::Tolerance { which, .. } => match which {
+            Tolerance::G => "--tol-g-mg",
+            Tolerance::B => "--tol-b-nt",
+            Tolerance::Dip => "--tol-dip-deg",
+        },
+        OptionsError::MinInclination { .. } => "--min-inc-deg",
+        OptionsError::Eps(_) => "--eps-nt",
+        OptionsError::MinSamples => "--min-samples",
+        _ => "option",
+    }
 }
 
 fn run_options(

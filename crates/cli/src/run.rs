@@ -229,10 +229,15 @@ pub enum RunError {
     #[error(transparent)]
     Input(#[from] InputError),
     /// A group could not be corrected.
-    #[error("{}", pipeline_message(.line, .error))]
+    #[error("{}", pipeline_message(.line, .column, .hint, .error))]
     Pipeline {
         /// Line of the row concerned, when the error names one.
         line: Option<u64>,
+        /// The column concerned, as the header names it, and its 1-based
+        /// field number, when the error names one.
+        column: Option<(String, usize)>,
+        /// What to give on the command line to get past it ([`hint`]).
+        hint: Option<&'static str>,
         /// The pipeline's error (its message is part of this one's).
         error: PipelineError,
     },
@@ -266,13 +271,60 @@ pub enum RunError {
     Open(#[source] io::Error),
 }
 
-fn pipeline_message(line: &Option<u64>, e: &PipelineError) -> String {
-    match (line, e) {
+fn pipeline_message(
+    line: &Option<u64>,
+    column: &Option<(String, usize)>,
+    hint: &Option<&'static str>,
+    e: &PipelineError,
+) -> String {
+    let col = column
+        .as_ref()
+        .map_or(String::new(), |(name, field)| {
+            format!(", column '{name}' (field {field})")
+        });
+    let mut m = match (line, e) {
         (Some(l), PipelineError::BadRecord { group, source, .. }) => {
-            format!("line {l} (group '{group}'): {source}")
+            format!("line {l}{col} (group '{group}'): {source}")
         }
+        (
+            Some(l),
+            PipelineError::Fit {
+                group,
+                stage,
+                source,
+                ..
+            },
+        ) => format!("line {l}{col} (group '{group}'): {stage}: {source}"),
         (Some(l), e) => format!("line {l}: {e}"),
         (None, e) => e.to_string(),
+    };
+    if let Some(h) = hint {
+        m.push_str("; ");
+        m.push_str(h);
+    }
+    m
+}
+
+/// What to give on the command line to get past a pipeline error, when
+/// there is something: the unit of G, or a reference field (when none was
+/// given). The library's messages name no flags; the binary adds these.
+///
+/// ```
+/// use magfix::PipelineError;
+/// use magfix_cli::run::hint;
+/// let e = PipelineError::UnknownGUnit { group: "g".into(), median: 4.0 };
+/// assert_eq!(hint(&e, false), Some("give --g-unit g|mps2"));
+/// let e = PipelineError::NeedsReference { group: "g".into(), why: "MSA".into() };
+/// assert!(hint(&e, false).is_some_and(|h| h.contains("--field-nt")));
+/// assert_eq!(hint(&e, true), None);
+/// ```
+pub fn hint(e: &PipelineError, reference_given: bool) -> Option<&'static str> {
+    match e {
+        PipelineError::UnknownGUnit { .. } => Some("give --g-unit g|mps2"),
+        e if e.needs_reference() && !reference_given => Some(
+            "give a reference: --field-nt F --dip-deg D, or --lat --lon --date for a geomagnetic model",
+        ),
+        _ => None,
     }
 }
 
@@ -349,12 +401,35 @@ fn run_once(
         sink.write_all(&header_line(&header.raw, opts.read.delimiter))
             .map_err(RunError::Write)?;
     }
+    // The sensor columns as the header names them, for errors about one.
+    let sensor_columns: Vec<(String, usize)> = header
+        .columns
+        .required
+        .iter()
+        .map(|&i| (header.names[i].clone(), i + 1))
+        .collect();
     let mut out = RunOutput::default();
-    if rayon::current_num_threads() > 1 {
-        run_pipelined(reader, sink, opts, &mut out)?;
+    let ran = if rayon::current_num_threads() > 1 {
+        run_pipelined(reader, sink, opts, &mut out)
     } else {
-        run_sequential(reader, sink, opts, &mut out)?;
-    }
+        run_sequential(reader, sink, opts, &mut out)
+    };
+    ran.map_err(|e| match e {
+        RunError::Pipeline {
+            line,
+            column: None,
+            hint,
+            error,
+        } => RunError::Pipeline {
+            line,
+            column: error
+                .column()
+                .and_then(|c| sensor_columns.get(c.index()).cloned()),
+            hint,
+            error,
+        },
+        e => e,
+    })?;
     Ok(out)
 }
 
@@ -511,12 +586,11 @@ pub fn correct_batch(batch: &Batch, opts: &CorrectOptions) -> Result<Vec<GroupOu
         .collect();
     let mut outcomes = Vec::with_capacity(results.len());
     for (g, r) in batch.groups.iter().zip(results) {
-        let o = r.map_err(|e| {
-            let line = match &e {
-                PipelineError::BadRecord { row, .. } => batch.line_of_row(*row),
-                _ => None,
-            };
-            RunError::Pipeline { line, error: e }
+        let o = r.map_err(|e| RunError::Pipeline {
+            line: e.row().and_then(|row| batch.line_of_row(row)),
+            column: None,
+            hint: hint(&e, opts.reference.is_some()),
+            error: e,
         })?;
         if o.rows.len() != g.records.len() {
             return Err(RunError::RowCount {

@@ -250,6 +250,31 @@ pub enum Termination {
     Stalled,
 }
 
+/// In words, as the summaries print it.
+///
+/// ```
+/// use magfix_fit::lm::{Criterion, Termination};
+/// assert_eq!(Termination::Converged { criterion: Criterion::Step }.to_string(), "converged: step below tolerance");
+/// assert_eq!(Termination::MaxIterations.to_string(), "stopped: iteration limit reached");
+/// ```
+impl std::fmt::Display for Termination {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Termination::Converged { criterion } => match criterion {
+                Criterion::ZeroResidual => "converged: zero residual",
+                Criterion::Gradient => "converged: gradient below tolerance",
+                Criterion::CostChange => "converged: cost change below tolerance",
+                Criterion::Step => "converged: step below tolerance",
+                Criterion::StepWithinSigma => {
+                    "converged: step a small fraction of every parameter's σ"
+                }
+            },
+            Termination::MaxIterations => "stopped: iteration limit reached",
+            Termination::Stalled => "stopped: no step reduced the cost",
+        })
+    }
+}
+
 impl Termination {
     /// `true` for [`Termination::Converged`].
     ///

@@ -586,6 +586,23 @@ pub enum Estimability {
     },
 }
 
+/// `yes`, `poorly conditioned: …` or `no: …`, as the summaries print it.
+///
+/// ```
+/// use magfix_fit::msa::Estimability;
+/// assert_eq!(Estimability::Yes.to_string(), "yes");
+/// assert_eq!(Estimability::No { why: "held".into() }.to_string(), "no: held");
+/// ```
+impl std::fmt::Display for Estimability {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Estimability::Yes => f.write_str("yes"),
+            Estimability::PoorlyConditioned { why } => write!(f, "poorly conditioned: {why}"),
+            Estimability::No { why } => write!(f, "no: {why}"),
+        }
+    }
+}
+
 /// One estimated term.
 ///
 /// ```

@@ -663,7 +663,12 @@ pub(crate) fn prepare(
                 )
             })
             .map_err(|e| match e {
-                ReportError::Pipeline(source) => source.to_string(),
+                ReportError::Pipeline(source) => {
+                    match crate::run::hint(&source, input.options.reference.is_some()) {
+                        Some(h) => format!("{source}; {h}"),
+                        None => source.to_string(),
+                    }
+                }
                 other => other.to_string(),
             });
         runs.push(Run { method: m, outcome });

@@ -115,7 +115,7 @@ fn params_short(s: &GroupSummary) -> String {
     if let Some(m) = &s.msa {
         for e in &m.estimates {
             if let Some(v) = e.value {
-                let d = if e.name.starts_with('s') { 5 } else { 1 };
+                let d = if e.name.is_bias() { 1 } else { 5 };
                 parts.push(format!("{} {}", e.name, pm(v, e.sigma, d)));
             }
         }
@@ -316,8 +316,8 @@ fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
         for est in &m.estimates {
             let val = match est.value {
                 Some(v) => {
-                    let d = if est.name.starts_with('s') { 6 } else { 1 };
-                    let unit = if est.name.starts_with('s') { "" } else { " nT" };
+                    let d = if est.name.is_bias() { 1 } else { 6 };
+                    let unit = if est.name.is_bias() { " nT" } else { "" };
                     format!("{}{unit}", pm(v, est.sigma, d))
                 }
                 None => "not estimated".into(),
@@ -347,7 +347,13 @@ fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
                 .excluded_stations
                 .iter()
                 .take(20)
-                .map(|x| format!("{} ({})", x.station, x.reason))
+                .map(|x| {
+                    let st = x.station.map_or(String::new(), |id| format!(" {id}"));
+                    format!(
+                        "station{st} from data row {} ({})",
+                        x.first_data_row, x.reason
+                    )
+                })
                 .collect();
             let more = m.excluded_stations.len().saturating_sub(20);
             kv(
