@@ -159,7 +159,8 @@ pub(crate) fn run_msa(
         terms,
         ..MsaOptions::default()
     };
-    let rep = msa_records(records, reference, &mopts).map_err(|e| fit_error(group, Stage::Msa, e))?;
+    let rep =
+        msa_records(records, reference, &mopts).map_err(|e| fit_error(group, Stage::Msa, e))?;
     let mut warnings = Vec::new();
     let mut estimates = Vec::new();
     for (&name, e) in crate::MsaTerm::ALL.iter().zip(rep.estimates()) {

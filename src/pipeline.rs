@@ -186,7 +186,9 @@ pub enum OptionsError {
         value: f64,
     },
     /// The azimuth's inclination threshold is outside [0, 90) degrees.
-    #[error("the inclination below which the azimuth is undefined must be within [0, 90) degrees, got {value}")]
+    #[error(
+        "the inclination below which the azimuth is undefined must be within [0, 90) degrees, got {value}"
+    )]
     MinInclination {
         /// The value given.
         value: f64,
@@ -1436,9 +1438,32 @@ fn resolve_g_unit(
         return Ok(GUnit::G);
     }
     let median = median_g_total(records);
-    GUnit::detect(median).ok_or(PipelineError::UnknownGUnit {
-        group: group.to_string(),
-        median,
+    GUnit::detect(median).ok_or_else(|| {
+        // A reading impossible in every unit is the reason, when there is
+        // one (a huge value can be the median of a small group): name it.
+        for r in records {
+            let mut last = None;
+            for u in GUnit::ALL {
+                match r.sample.check(u) {
+                    Ok(()) => {
+                        last = None;
+                        break;
+                    }
+                    Err(e) => last = Some(e),
+                }
+            }
+            if let Some(source) = last {
+                return PipelineError::BadRecord {
+                    group: group.to_string(),
+                    row: r.row,
+                    source,
+                };
+            }
+        }
+        PipelineError::UnknownGUnit {
+            group: group.to_string(),
+            median,
+        }
     })
 }
 
@@ -1692,7 +1717,11 @@ pub fn correct_group(
             .chain(r.sample.b.iter())
             .position(|v| !v.is_finite())
         {
-            let value = if i < 3 { r.sample.g[i] } else { r.sample.b[i - 3] };
+            let value = if i < 3 {
+                r.sample.g[i]
+            } else {
+                r.sample.b[i - 3]
+            };
             return Err(PipelineError::BadRecord {
                 group: group.to_string(),
                 row: r.row,
@@ -1707,11 +1736,13 @@ pub fn correct_group(
     // Every reading within the physical bounds: no stage sees a zero, an
     // overflowing or a vanishing vector.
     for r in records {
-        r.sample.check(unit).map_err(|source| PipelineError::BadRecord {
-            group: group.to_string(),
-            row: r.row,
-            source,
-        })?;
+        r.sample
+            .check(unit)
+            .map_err(|source| PipelineError::BadRecord {
+                group: group.to_string(),
+                row: r.row,
+                source,
+            })?;
     }
     let corrected = match opts.method {
         Method::None => Corrected::identity(records),

@@ -4,6 +4,8 @@
 
 mod util;
 
+mod api;
+mod arbitrary;
 mod properties;
 mod rotation;
 mod well;

@@ -68,7 +68,11 @@ fn msa_reaches_the_noise_floor_and_flags_casing_stations() {
         assert_eq!(row.qc.notes.station_excluded, disturbed, "row {:?}", t);
     }
     let msa = out.summary.msa.as_ref().unwrap();
-    let bz = msa.estimates.iter().find(|e| e.name == magfix::MsaTerm::Bz).unwrap();
+    let bz = msa
+        .estimates
+        .iter()
+        .find(|e| e.name == magfix::MsaTerm::Bz)
+        .unwrap();
     let truth_bz = sim.params.groups[0].hard_iron_nt[2];
     let (v, sd) = (bz.value.unwrap(), bz.sigma.unwrap());
     assert!(

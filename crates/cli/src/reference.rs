@@ -95,7 +95,9 @@ pub fn resolve(a: &ReferenceArgs) -> Result<Option<(Reference, String)>> {
         r.1.push_str(&format!("; declination {d}° given"));
     }
     if let Some(c) = a.grid_convergence_deg {
-        r.0 = r.0.with_grid_convergence(c).context("--grid-convergence-deg")?;
+        r.0 =
+            r.0.with_grid_convergence(c)
+                .context("--grid-convergence-deg")?;
         r.1.push_str(&format!("; grid convergence {c}°"));
     }
     Ok(Some(r))

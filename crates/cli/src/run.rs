@@ -277,11 +277,9 @@ fn pipeline_message(
     hint: &Option<&'static str>,
     e: &PipelineError,
 ) -> String {
-    let col = column
-        .as_ref()
-        .map_or(String::new(), |(name, field)| {
-            format!(", column '{name}' (field {field})")
-        });
+    let col = column.as_ref().map_or(String::new(), |(name, field)| {
+        format!(", column '{name}' (field {field})")
+    });
     let mut m = match (line, e) {
         (Some(l), PipelineError::BadRecord { group, source, .. }) => {
             format!("line {l}{col} (group '{group}'): {source}")

@@ -20,6 +20,14 @@ pub enum GUnit {
 }
 
 impl GUnit {
+    /// Every unit, smallest `one_g` first.
+    ///
+    /// ```
+    /// # use magfix_core::GUnit;
+    /// assert_eq!(GUnit::ALL, [GUnit::G, GUnit::Mps2]);
+    /// ```
+    pub const ALL: [GUnit; 2] = [GUnit::G, GUnit::Mps2];
+
     /// One standard gravity in this unit.
     ///
     /// ```
@@ -41,7 +49,7 @@ impl GUnit {
     /// assert_eq!(GUnit::detect(f64::NAN), None);
     /// ```
     pub fn detect(typical_g_total: f64) -> Option<GUnit> {
-        [GUnit::G, GUnit::Mps2]
+        GUnit::ALL
             .into_iter()
             .find(|u| (typical_g_total / u.one_g() - 1.0).abs() <= 0.2)
     }

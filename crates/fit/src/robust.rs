@@ -776,7 +776,10 @@ fn field_residual(
     }
     let bv = g.dot(b) / g_total;
     let dip_deg = (bv / b_total).clamp(-1.0, 1.0).asin().to_degrees();
-    Some((b_total - reference.total_nt(), dip_deg - reference.dip_deg()))
+    Some((
+        b_total - reference.total_nt(),
+        dip_deg - reference.dip_deg(),
+    ))
 }
 
 #[cfg(test)]

@@ -114,3 +114,72 @@ fn a_closed_standard_output_ends_qc_and_reference_quietly() {
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
 }
+
+/// A huge but finite reading (`gz=1e308`, `bx=1e160`, `gx=1e200`) gave
+/// `g_total=inf` and `dip_deg=NaN` in a successful output, or an error
+/// naming no row ("MSA residual is not a finite number"). Readings beyond
+/// the physical bounds (|G| ≤ 10 g, |B| ≤ 10⁶ nT) are errors naming the
+/// line and the column; nothing is written.
+#[test]
+fn huge_readings_are_errors_naming_line_and_column() {
+    let dir = tempdir();
+    for (col, field, value, method) in [
+        ("gz", 3, "1e308", "none"),
+        ("gx", 1, "1e200", "auto"),
+        ("bx", 4, "1e160", "msa"),
+        ("bx", 4, "1e160", "short-collar"),
+    ] {
+        // Row 2 of the data (line 3) carries the value.
+        let mut cells: Vec<String> = "-0.433013,-0.75,0.5,-6718.952,-41971.515,26329.595"
+            .split(',')
+            .map(String::from)
+            .collect();
+        cells[field - 1] = value.to_string();
+        let text = format!(
+            "gx,gy,gz,bx,by,bz\n-0.433013,-0.75,0.5,-6718.952,-41971.515,26329.595\n{}\n",
+            cells.join(",")
+        );
+        let inp = write(dir.path(), "in.csv", text.as_bytes());
+        let out = dir.path().join("out.csv");
+        let o = crate::util::run(
+            &[
+                "correct",
+                s(&inp),
+                "-o",
+                s(&out),
+                "--method",
+                method,
+                "--field-nt",
+                "50000",
+                "--dip-deg",
+                "65",
+            ],
+            None,
+        );
+        crate::util::assert_clean_failure(&o);
+        let want = format!("line 3, column '{col}' (field {field})");
+        assert!(
+            o.stderr.contains(&want),
+            "{method}: want {want}: {}",
+            o.stderr
+        );
+        assert!(o.stderr.contains("physical range"), "{}", o.stderr);
+        assert!(!out.exists(), "{method}: output written");
+    }
+}
+
+/// The library's messages named command-line flags; the binary adds them:
+/// the reference hint when none was given.
+#[test]
+fn the_binary_adds_the_reference_hint() {
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", crate::util::GOOD.as_bytes());
+    let o = crate::util::run(&["correct", s(&inp), "--method", "msa"], None);
+    crate::util::assert_clean_failure(&o);
+    assert!(
+        o.stderr
+            .contains("give a reference: --field-nt F --dip-deg D"),
+        "{}",
+        o.stderr
+    );
+}
