@@ -1,8 +1,8 @@
 //! The correction pipeline (see the crate docs).
 
 use magfix_core::{
-    CoreError, DEFAULT_MIN_INC_DEG, GUnit, QcFlags, QcTolerances, Reference, SurveyRecord, Vector3,
-    azimuth_defined, azimuth_deg, field_components, tilt,
+    BUnit, CoreError, DEFAULT_MIN_INC_DEG, GUnit, QcFlags, QcTolerances, Reference, SurveyRecord,
+    Vector3, azimuth_defined, azimuth_deg, field_components, tilt,
 };
 use std::fmt;
 
@@ -109,6 +109,10 @@ pub struct CorrectOptions {
     pub min_samples: Option<usize>,
     /// Unit of G; `None` = detect from the data.
     pub g_unit: Option<GUnit>,
+    /// Unit of B; `None` = detect from the data (median |B| of the group,
+    /// see [`BUnit::detect`]). Readings in µT or gauss are converted to nT
+    /// before any stage: every nT figure of the output is nT.
+    pub b_unit: Option<BUnit>,
     /// QC tolerances.
     pub tolerances: QcTolerances,
     /// Inclination (degrees) below which the azimuth is undefined.
@@ -125,6 +129,7 @@ impl Default for CorrectOptions {
             eps: EpsChoice::Auto,
             min_samples: None,
             g_unit: None,
+            b_unit: None,
             tolerances: QcTolerances::default(),
             min_inc_deg: DEFAULT_MIN_INC_DEG,
             msa_terms: MsaTermsChoice::Biases,
@@ -331,6 +336,9 @@ pub struct GroupSummary {
     pub n_noise: usize,
     /// Unit of G used.
     pub g_unit: GUnit,
+    /// Unit of the input's B columns (detected or given); every nT figure
+    /// of the output, the `_corr` columns included, is in nT whatever it is.
+    pub b_unit: BUnit,
     /// Reference used, and where it came from.
     pub reference: Option<Reference>,
     /// Where the reference came from: `"external"`, `"self"` (taken from the
@@ -875,12 +883,23 @@ pub enum PipelineError {
     },
     /// The G unit could not be detected.
     #[error(
-        "group '{group}': cannot tell the unit of G (median |G| = {median}); give --g-unit g|mps2"
+        "group '{group}': cannot tell the unit of G (median |G| = {median}); give --g-unit g|mps2|mg"
     )]
     UnknownGUnit {
         /// Group name.
         group: String,
         /// Median |G| of the group.
+        median: f64,
+    },
+    /// The B unit could not be detected: the group's median |B| lies in
+    /// none of the windows of [`BUnit::detect`].
+    #[error(
+        "group '{group}': cannot tell the unit of B (median |B| = {median}; the Earth's field reads 5000–200000 in nT, 5–200 in µT, 0.05–2 in gauss)"
+    )]
+    UnknownBUnit {
+        /// Group name.
+        group: String,
+        /// Median |B| of the group, in the file's unit.
         median: f64,
     },
     /// The method needs an external reference field and none was given.
@@ -905,7 +924,11 @@ pub enum PipelineError {
 
 /// Median of |G| over records, used to detect the unit.
 fn median_g_total(records: &[SurveyRecord]) -> f64 {
-    let mut v: Vec<f64> = records.iter().map(|r| r.sample.g.norm()).collect();
+    median_norm(records.iter().map(|r| r.sample.g.norm()).collect())
+}
+
+/// The median of a vector of norms (NaN when empty).
+fn median_norm(mut v: Vec<f64>) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
@@ -928,6 +951,25 @@ fn resolve_g_unit(
     }
     let median = median_g_total(records);
     GUnit::detect(median).ok_or(PipelineError::UnknownGUnit {
+        group: group.to_string(),
+        median,
+    })
+}
+
+/// Resolves the B unit from the options or the data.
+fn resolve_b_unit(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+) -> Result<BUnit, PipelineError> {
+    if let Some(u) = opts.b_unit {
+        return Ok(u);
+    }
+    if records.is_empty() {
+        return Ok(BUnit::Nt);
+    }
+    let median = median_norm(records.iter().map(|r| r.sample.b.norm()).collect());
+    BUnit::detect(median).ok_or(PipelineError::UnknownBUnit {
         group: group.to_string(),
         median,
     })
@@ -1090,6 +1132,7 @@ pub(crate) fn finish_rows(
     records: &[SurveyRecord],
     opts: &CorrectOptions,
     unit: GUnit,
+    b_unit: BUnit,
     mut c: Corrected,
 ) -> Result<GroupOutcome, PipelineError> {
     let mut counts = (QcCounts::default(), QcCounts::default());
@@ -1138,6 +1181,7 @@ pub(crate) fn finish_rows(
         n_samples: records.len(),
         n_noise,
         g_unit: unit,
+        b_unit,
         reference: opts.reference,
         reference_source: reference_source.to_string(),
         n_residual_rejected: crate::methods::n_residual(&c.noise),
@@ -1172,16 +1216,40 @@ pub fn correct_group(
     records: &[SurveyRecord],
     opts: &CorrectOptions,
 ) -> Result<GroupOutcome, PipelineError> {
-    let unit = resolve_g_unit(group, records, opts)?;
-    for r in records {
-        if !r.sample.is_finite() {
-            return Err(PipelineError::BadRecord {
-                group: group.to_string(),
-                row: r.row,
-                source: CoreError::NonFinite { what: "G or B" },
-            });
+    let finite = |records: &[SurveyRecord]| {
+        for r in records {
+            if !r.sample.is_finite() {
+                return Err(PipelineError::BadRecord {
+                    group: group.to_string(),
+                    row: r.row,
+                    source: CoreError::NonFinite { what: "G or B" },
+                });
+            }
         }
-    }
+        Ok(())
+    };
+    // A non-finite reading is its row's error, before any median of the group.
+    finite(records)?;
+    let unit = resolve_g_unit(group, records, opts)?;
+    let b_unit = resolve_b_unit(group, records, opts)?;
+    // Readings not in nT are converted once, here: every stage after works
+    // in nT (the nT path borrows the records as they are).
+    let converted: Vec<SurveyRecord>;
+    let records = if b_unit == BUnit::Nt {
+        records
+    } else {
+        let k = b_unit.nt_per_unit();
+        converted = records
+            .iter()
+            .map(|r| SurveyRecord {
+                sample: magfix_core::Sample::new(r.sample.g, r.sample.b * k),
+                ..*r
+            })
+            .collect();
+        // A huge reading (×10⁵ for gauss) may overflow.
+        finite(&converted)?;
+        &converted
+    };
     let corrected = match opts.method {
         Method::None => Corrected::identity(records),
         _ if records.is_empty() => Corrected {
@@ -1193,5 +1261,5 @@ pub fn correct_group(
         Method::ShortCollar => crate::methods::run_short_collar(group, records, opts)?,
         Method::Auto => crate::methods::run_auto(group, records, opts)?,
     };
-    finish_rows(group, records, opts, unit, corrected)
+    finish_rows(group, records, opts, unit, b_unit, corrected)
 }

@@ -1,7 +1,7 @@
 //! Command-line arguments (clap derive) shared by the subcommands.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use magfix::core::{DEFAULT_MIN_INC_DEG, GUnit};
+use magfix::core::{BUnit, DEFAULT_MIN_INC_DEG, GUnit};
 use magfix::{EpsChoice, Method, MsaTermsChoice};
 use std::path::PathBuf;
 
@@ -62,10 +62,17 @@ pub struct InputArgs {
     #[arg(long, value_name = "COLUMN")]
     pub group_by: Option<String>,
 
-    /// Unit of the gx, gy, gz columns: g or mps2 (m/s^2). Default: detected per group
-    /// from the median |G|.
+    /// Unit of the gx, gy, gz columns: g, mps2 (m/s^2) or mg (milli-g). Default: detected
+    /// per group from the median |G| (g 0.8-1.2, m/s^2 7.85-11.8, mg 800-1200).
     #[arg(long, value_name = "UNIT", value_parser = parse_g_unit)]
     pub g_unit: Option<GUnit>,
+
+    /// Unit of the bx, by, bz columns: nt, ut (microtesla) or gauss. Readings are converted
+    /// to nT: every nT figure of the output (the _corr columns, b_total, the summary) is nT.
+    /// Default: detected per group from the median |B| (nT 5000-200000, uT 5-200, gauss
+    /// 0.05-2: the Earth's 20000-70000 nT with a margin); a group in none is refused.
+    #[arg(long, value_name = "UNIT", value_parser = parse_b_unit)]
+    pub b_unit: Option<BUnit>,
 
     /// Field delimiter: one ASCII character, or 'tab'.
     #[arg(long, value_name = "CHAR", default_value = ",", value_parser = parse_delimiter)]
@@ -587,6 +594,10 @@ pub struct SimWellArgs {
 }
 
 fn parse_g_unit(s: &str) -> Result<GUnit, String> {
+    s.parse()
+}
+
+fn parse_b_unit(s: &str) -> Result<BUnit, String> {
     s.parse()
 }
 

@@ -42,6 +42,7 @@ pub fn correct_options(
         eps: m.eps_nt.unwrap_or_default(),
         min_samples: m.min_samples,
         g_unit: input.g_unit,
+        b_unit: input.b_unit,
         tolerances: QcTolerances {
             g_mg: m.tol_g_mg,
             b_nt: m.tol_b_nt,
@@ -196,6 +197,7 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
         "rows",
         "noise",
         "g_unit",
+        "b_unit",
         "stage",
         "fail/checked",
         "g_total",
@@ -218,6 +220,7 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
             s.n_samples.to_string(),
             s.n_noise.to_string(),
             s.g_unit.to_string(),
+            s.b_unit.to_string(),
         ];
         match (&s.qc_before, &s.qc_after) {
             (Some(b), Some(a)) => {
@@ -250,7 +253,7 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
         let mut l = String::new();
         for (i, (c, w)) in cells.iter().zip(&width).enumerate() {
             // Text columns left-aligned, numbers right-aligned.
-            if i == 0 || i == 1 || i == 4 || i == 5 {
+            if i == 0 || i == 1 || i == 4 || i == 5 || i == 6 {
                 l.push_str(&format!("{c:<w$}  "));
             } else {
                 l.push_str(&format!("{c:>w$}  "));

@@ -271,6 +271,7 @@ fn pipeline_message(line: &Option<u64>, e: &PipelineError) -> String {
         (Some(l), PipelineError::BadRecord { group, source, .. }) => {
             format!("line {l} (group '{group}'): {source}")
         }
+        (_, e @ PipelineError::UnknownBUnit { .. }) => format!("{e}; give --b-unit nt|ut|gauss"),
         (Some(l), e) => format!("line {l}: {e}"),
         (None, e) => e.to_string(),
     }

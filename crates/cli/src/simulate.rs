@@ -45,6 +45,7 @@ fn g_decimals(u: GUnit) -> usize {
     match u {
         GUnit::G => 7,
         GUnit::Mps2 => 6,
+        GUnit::Mg => 4,
     }
 }
 

@@ -22,21 +22,25 @@
 #![warn(missing_docs)]
 
 mod attitude;
+mod axes;
 mod error;
 mod model;
 mod qc;
 mod record;
 mod reference;
+mod units;
 
 pub use attitude::{
     Attitude, DEFAULT_MIN_INC_DEG, FieldComponents, attitude, attitude_with, azimuth_defined,
     azimuth_deg, field_components, tilt, wrap_deg,
 };
+pub use axes::{AxisMap, AxisMapError};
 pub use error::CoreError;
 pub use model::{G_STANDARD, Interference, TrueAttitude, forward};
 pub use qc::{GUnit, QcFlags, QcTolerances};
 pub use record::{Sample, SurveyRecord};
 pub use reference::Reference;
+pub use units::BUnit;
 
 /// Re-export of the vector and matrix types used throughout magfix.
 pub use nalgebra::{Matrix3, Vector3};

@@ -7,9 +7,14 @@ use std::fmt;
 /// use magfix_core::GUnit;
 /// assert_eq!(GUnit::detect(9.81), Some(GUnit::Mps2));
 /// assert_eq!(GUnit::detect(1.001), Some(GUnit::G));
+/// assert_eq!(GUnit::detect(998.0), Some(GUnit::Mg));
 /// assert_eq!(GUnit::detect(4.0), None);
 /// assert_eq!("mps2".parse::<GUnit>(), Ok(GUnit::Mps2));
+/// assert_eq!("mg".parse::<GUnit>(), Ok(GUnit::Mg));
 /// ```
+///
+/// Detection windows (median |G| of a group): g 0.8–1.2, m/s² 7.85–11.8,
+/// milli-g 800–1200 (1 g ± 20 % in each unit; the windows are disjoint).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum GUnit {
@@ -17,6 +22,8 @@ pub enum GUnit {
     G,
     /// Metres per second squared (|G| ≈ 9.80665).
     Mps2,
+    /// Milli-g (|G| ≈ 1000).
+    Mg,
 }
 
 impl GUnit {
@@ -30,6 +37,7 @@ impl GUnit {
         match self {
             GUnit::G => 1.0,
             GUnit::Mps2 => G_STANDARD,
+            GUnit::Mg => 1000.0,
         }
     }
 
@@ -41,7 +49,7 @@ impl GUnit {
     /// assert_eq!(GUnit::detect(f64::NAN), None);
     /// ```
     pub fn detect(typical_g_total: f64) -> Option<GUnit> {
-        [GUnit::G, GUnit::Mps2]
+        [GUnit::G, GUnit::Mps2, GUnit::Mg]
             .into_iter()
             .find(|u| (typical_g_total / u.one_g() - 1.0).abs() <= 0.2)
     }
@@ -53,8 +61,9 @@ impl std::str::FromStr for GUnit {
         match s.trim().to_ascii_lowercase().as_str() {
             "g" => Ok(GUnit::G),
             "mps2" | "m/s2" | "m/s^2" => Ok(GUnit::Mps2),
+            "mg" => Ok(GUnit::Mg),
             other => Err(format!(
-                "unknown gravity unit '{other}' (expected g or mps2)"
+                "unknown gravity unit '{other}' (expected g, mps2 or mg)"
             )),
         }
     }
@@ -65,6 +74,7 @@ impl fmt::Display for GUnit {
         f.write_str(match self {
             GUnit::G => "g",
             GUnit::Mps2 => "mps2",
+            GUnit::Mg => "mg",
         })
     }
 }

@@ -224,6 +224,7 @@ fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
         &format!("{} ({} stations)", g.n_samples, g.n_stations),
     );
     kv(out, "unit of G", &s.g_unit.to_string());
+    kv(out, "unit of B (converted to nT)", &s.b_unit.to_string());
     kv(
         out,
         "reference",

@@ -1,0 +1,131 @@
+//! The magnetometer unit.
+
+use std::fmt;
+
+/// Unit of the magnetometer columns. magfix works in nT; readings in another
+/// unit are converted on the way in ([`BUnit::nt_per_unit`]).
+///
+/// The Earth's field is 22 000–67 000 nT everywhere (20 000–70 000 with a
+/// margin), i.e. 20–70 µT or 0.2–0.7 gauss. [`BUnit::detect`] accepts a
+/// group's median |B| within a factor 4 below and 3 above that (for
+/// interference): 5 000–200 000 nT, 5–200 µT, 0.05–2 gauss. The windows are
+/// disjoint (each spans a factor 40, the units differ by 100 and 1000), so a
+/// detected unit is never ambiguous; a median between them (e.g. 1 000, or
+/// 2–5) is no plausible unit and the group is refused. Milligauss (200–700
+/// for the Earth's field) would overlap the µT window and is not detected.
+///
+/// ```
+/// use magfix_core::BUnit;
+/// assert_eq!(BUnit::detect(49_870.0), Some(BUnit::Nt));
+/// assert_eq!(BUnit::detect(49.87), Some(BUnit::Ut));
+/// assert_eq!(BUnit::detect(0.4987), Some(BUnit::Gauss));
+/// assert_eq!(BUnit::detect(1_000.0), None); // between the µT and nT windows
+/// assert_eq!(BUnit::Ut.nt_per_unit(), 1_000.0);
+/// assert_eq!("µT".parse::<BUnit>(), Ok(BUnit::Ut));
+/// assert_eq!(BUnit::Gauss.to_string(), "gauss");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BUnit {
+    /// Nanotesla (|B| ≈ 50 000).
+    Nt,
+    /// Microtesla (|B| ≈ 50).
+    Ut,
+    /// Gauss (|B| ≈ 0.5; 1 gauss = 100 000 nT).
+    Gauss,
+}
+
+impl BUnit {
+    /// The Earth's field range the detection windows are built on, nT.
+    pub const EARTH_FIELD_NT: (f64, f64) = (20_000.0, 70_000.0);
+    /// The detection window, nT: the median |B| of a group, converted to nT,
+    /// must lie within it (the Earth's field ÷ 4 to × 3).
+    pub const WINDOW_NT: (f64, f64) = (5_000.0, 200_000.0);
+
+    /// nT in one unit.
+    ///
+    /// ```
+    /// # use magfix_core::BUnit;
+    /// assert_eq!(BUnit::Nt.nt_per_unit(), 1.0);
+    /// assert_eq!(BUnit::Gauss.nt_per_unit(), 100_000.0);
+    /// ```
+    pub fn nt_per_unit(self) -> f64 {
+        match self {
+            BUnit::Nt => 1.0,
+            BUnit::Ut => 1_000.0,
+            BUnit::Gauss => 100_000.0,
+        }
+    }
+
+    /// The unit in which a typical |B| (e.g. a group's median) lies within
+    /// [`BUnit::WINDOW_NT`]; `None` when no unit does (NaN included).
+    ///
+    /// ```
+    /// # use magfix_core::BUnit;
+    /// assert_eq!(BUnit::detect(4_999.0), None);
+    /// assert_eq!(BUnit::detect(200.0), Some(BUnit::Ut));
+    /// assert_eq!(BUnit::detect(f64::NAN), None);
+    /// ```
+    pub fn detect(typical_b_total: f64) -> Option<BUnit> {
+        let (lo, hi) = Self::WINDOW_NT;
+        [BUnit::Nt, BUnit::Ut, BUnit::Gauss].into_iter().find(|u| {
+            let nt = typical_b_total * u.nt_per_unit();
+            (lo..=hi).contains(&nt)
+        })
+    }
+}
+
+impl std::str::FromStr for BUnit {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_lowercase().as_str() {
+            "nt" => Ok(BUnit::Nt),
+            "ut" | "µt" | "μt" => Ok(BUnit::Ut),
+            "gauss" | "gs" => Ok(BUnit::Gauss),
+            other => Err(format!(
+                "unknown magnetometer unit '{other}' (expected nt, ut or gauss)"
+            )),
+        }
+    }
+}
+
+impl fmt::Display for BUnit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            BUnit::Nt => "nt",
+            BUnit::Ut => "ut",
+            BUnit::Gauss => "gauss",
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn windows_cover_the_earth_field_in_each_unit_and_are_disjoint() {
+        let (lo, hi) = BUnit::EARTH_FIELD_NT;
+        for u in [BUnit::Nt, BUnit::Ut, BUnit::Gauss] {
+            for nt in [lo, 50_000.0, hi, lo / 3.9, hi * 2.8] {
+                assert_eq!(BUnit::detect(nt / u.nt_per_unit()), Some(u), "{u} {nt}");
+            }
+        }
+        // Every raw value is detected as at most one unit: scan 1e-3..1e7.
+        let mut x = 1e-3_f64;
+        while x < 1e7 {
+            let n = [BUnit::Nt, BUnit::Ut, BUnit::Gauss]
+                .iter()
+                .filter(|u| {
+                    let nt = x * u.nt_per_unit();
+                    (BUnit::WINDOW_NT.0..=BUnit::WINDOW_NT.1).contains(&nt)
+                })
+                .count();
+            assert!(n <= 1, "{x} fits {n} units");
+            x *= 1.01;
+        }
+        for gap in [2.5, 1_000.0, 3e5, 0.01, 0.0, -50_000.0, f64::INFINITY] {
+            assert_eq!(BUnit::detect(gap), None, "{gap}");
+        }
+    }
+}
