@@ -6,7 +6,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{QcTolerances, Reference};
 use magfix::{CorrectOptions, GroupSummary, Method, QcCounts};
 use magfix_cli::input::{InputError, ReadOptions};
-use magfix_cli::output::Sink;
+use magfix_cli::output::{Endpoint, Sink, check_distinct};
 use magfix_cli::run::{InputSource, RunError, RunOptions, RunOutput, run};
 use std::io::Write;
 
@@ -145,6 +145,15 @@ fn run_file(
 
 /// `magfix correct`.
 pub fn correct(a: &CorrectArgs) -> Result<()> {
+    // Before anything is read: no output may be an input or another output.
+    let mut files = vec![
+        Endpoint::input(&a.input.input),
+        Endpoint::output("-o", a.output.as_deref()),
+    ];
+    if let Some(p) = &a.summary {
+        files.push(Endpoint::output("--summary", Some(p)));
+    }
+    check_distinct(&files)?;
     let reference = reference::resolve(&a.reference)?.map(|(r, _)| r);
     let opts = correct_options(&a.method, &a.input, reference)?;
     let input = InputSource::from_arg(&a.input.input);
@@ -327,6 +336,12 @@ pub fn qc(a: &QcArgs) -> Result<bool> {
 /// `magfix report`: the HTML report of the correction (see
 /// [`magfix_cli::report`]).
 pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
+    let mut files = vec![Endpoint::input(&a.input.input)];
+    if let Some(t) = &a.report.truth {
+        files.push(Endpoint::input_as("--truth", t));
+    }
+    files.push(Endpoint::output("-o", a.report.output.as_deref()));
+    check_distinct(&files)?;
     let resolved = reference::resolve(&a.reference)?;
     let note = resolved
         .as_ref()

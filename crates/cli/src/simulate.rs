@@ -9,7 +9,7 @@ use magfix::simulate::{
     simulate_well,
 };
 use magfix_cli::num::{push_angle, push_fixed};
-use magfix_cli::output::Sink;
+use magfix_cli::output::{Endpoint, Sink, check_distinct};
 use std::io::Write;
 use std::path::Path;
 
@@ -135,6 +135,14 @@ fn create(p: &Path) -> Result<Sink> {
 /// Writes the files of a simulation; each appears only when all were
 /// written.
 fn write(sim: &Simulation, c: &SimCommonArgs, well: bool) -> Result<()> {
+    let mut files = vec![Endpoint::output("-o", c.output.as_deref())];
+    if let Some(p) = &c.truth {
+        files.push(Endpoint::output("--truth", Some(p)));
+    }
+    if let Some(p) = &c.params {
+        files.push(Endpoint::output("--params", Some(p)));
+    }
+    check_distinct(&files)?;
     let mut pending = Vec::new();
     if let Some(p) = &c.truth {
         let mut s = create(p)?;
