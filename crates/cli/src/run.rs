@@ -19,6 +19,14 @@
 //! interleave. Files smaller than the first batch are always read whole, so
 //! this only matters for large inputs.
 //!
+//! A batch may hold part of a group that reappears later, and a method can
+//! refuse such a part (too little toolface coverage) although it accepts the
+//! whole group. So when the file can be read again, a refusal does not end
+//! the run at once: the rest of the file is read, without correcting, and
+//! if a group reappears there the file is read again whole, as without the
+//! refusal; otherwise the refusal is the error. Every method thus gives the
+//! same bytes file to file as to standard output or from standard input.
+//!
 //! ```
 //! use magfix::{CorrectOptions, Method};
 //! use magfix_cli::run::{run, InputSource, RunOptions};
@@ -311,10 +319,10 @@ pub fn run(input: &InputSource, sink: &mut Sink, opts: &RunOptions) -> Result<Ru
         batch_bytes: opts.batch_bytes.max(1),
         first_batch_bytes: first_batch_bytes.max(1),
     };
-    match run_once(input, sink, opts, mode) {
+    match run_once(input, sink, opts, mode, rereadable) {
         Err(RunError::Input(InputError::GroupReappears { group, line, .. })) if rereadable => {
             sink.rewind().map_err(RunError::Write)?;
-            let mut out = run_once(input, sink, opts, Mode::Whole)?;
+            let mut out = run_once(input, sink, opts, Mode::Whole, false)?;
             out.restarted = Some((group, line));
             Ok(out)
         }
@@ -322,11 +330,18 @@ pub fn run(input: &InputSource, sink: &mut Sink, opts: &RunOptions) -> Result<Ru
     }
 }
 
+/// One reading of the input. With `defer_errors`, a batch that cannot be
+/// corrected does not end the run at once: the rest of the input is read
+/// (not corrected) first, and a group reappearing there is reported instead
+/// ([`InputError::GroupReappears`], on which [`run`] reads the file again
+/// whole), because the failing group may be one that the batch held only
+/// in part.
 fn run_once(
     input: &InputSource,
     sink: &mut Sink,
     opts: &RunOptions,
     mode: Mode,
+    defer_errors: bool,
 ) -> Result<RunOutput, RunError> {
     let src = input.open().map_err(RunError::Open)?;
     let reader = SurveyReader::new(
@@ -351,9 +366,9 @@ fn run_once(
     }
     let mut out = RunOutput::default();
     if rayon::current_num_threads() > 1 {
-        run_pipelined(reader, sink, opts, &mut out)?;
+        run_pipelined(reader, sink, opts, &mut out, defer_errors)?;
     } else {
-        run_sequential(reader, sink, opts, &mut out)?;
+        run_sequential(reader, sink, opts, &mut out, defer_errors)?;
     }
     Ok(out)
 }
@@ -364,14 +379,40 @@ fn run_sequential(
     sink: &mut Sink,
     opts: &RunOptions,
     out: &mut RunOutput,
+    defer_errors: bool,
 ) -> Result<(), RunError> {
     let mut chunks = Vec::new();
     while let Some(batch) = reader.next_batch()? {
-        let used = correct_and_format(&batch, opts, out, &mut chunks)?;
+        let used = match correct_and_format(&batch, opts, out, &mut chunks) {
+            Ok(used) => used,
+            Err(e) if defer_errors => {
+                reader.recycle(batch);
+                return Err(deferred(
+                    e,
+                    std::iter::from_fn(|| reader.next_batch().transpose()),
+                ));
+            }
+            Err(e) => return Err(e),
+        };
         write_chunks(sink, &chunks[..used])?;
         reader.recycle(batch);
     }
     Ok(())
+}
+
+/// The error to report for `error`, a batch that could not be corrected,
+/// given the batches still to come: a group reappearing among them (the
+/// failing group may have been partial), else `error` itself. Reading stops
+/// at the first reappearance or input error.
+fn deferred(error: RunError, rest: impl Iterator<Item = Result<Batch, InputError>>) -> RunError {
+    for b in rest {
+        match b {
+            Ok(_) => {}
+            Err(e @ InputError::GroupReappears { .. }) => return RunError::Input(e),
+            Err(_) => break,
+        }
+    }
+    error
 }
 
 /// Several workers: a reader thread parses batch k + 1 and a writer thread
@@ -385,6 +426,7 @@ fn run_pipelined(
     sink: &mut Sink,
     opts: &RunOptions,
     out: &mut RunOutput,
+    defer_errors: bool,
 ) -> Result<(), RunError> {
     type Chunks = Vec<Vec<u8>>;
     std::thread::scope(|scope| {
@@ -421,10 +463,18 @@ fn run_pipelined(
             Ok(())
         });
         let mut work = || -> Result<(), RunError> {
-            for batch in batch_rx.iter() {
+            while let Ok(batch) = batch_rx.recv() {
                 let batch = batch?;
                 let mut chunks = spare_rx.try_recv().unwrap_or_default();
-                let used = correct_and_format(&batch, opts, out, &mut chunks)?;
+                let used = match correct_and_format(&batch, opts, out, &mut chunks) {
+                    Ok(used) => used,
+                    Err(e) if defer_errors => {
+                        // The reader keeps going; its buffers are not needed back.
+                        drop(batch);
+                        return Err(deferred(e, batch_rx.iter()));
+                    }
+                    Err(e) => return Err(e),
+                };
                 // The reader may have finished: the batch is then dropped.
                 let _ = recycle_tx.send(batch);
                 if opts.write_rows && write_tx.send((chunks, used)).is_err() {
