@@ -2,8 +2,8 @@
 
 use magfix_cluster::ClusterError;
 use magfix_core::{
-    CoreError, DEFAULT_MIN_INC_DEG, GUnit, QcFlags, QcTolerances, Reference, SurveyRecord, Vector3,
-    azimuth_defined, azimuth_deg, field_components, tilt,
+    BUnit, CoreError, DEFAULT_MIN_INC_DEG, GUnit, QcFlags, QcTolerances, Reference, SurveyRecord,
+    Vector3, azimuth_defined, azimuth_deg, field_components, tilt,
 };
 use magfix_fit::FitError;
 use magfix_fit::lm::Termination;
@@ -113,6 +113,10 @@ pub struct CorrectOptions {
     pub min_samples: Option<usize>,
     /// Unit of G; `None` = detect from the data.
     pub g_unit: Option<GUnit>,
+    /// Unit of B; `None` = detect from the data (median |B| of the group,
+    /// see [`BUnit::detect`]). Readings in µT or gauss are converted to nT
+    /// before any stage: every nT figure of the output is nT.
+    pub b_unit: Option<BUnit>,
     /// QC tolerances.
     pub tolerances: QcTolerances,
     /// Inclination (degrees) below which the azimuth is undefined.
@@ -253,6 +257,7 @@ impl Default for CorrectOptions {
             eps: EpsChoice::Auto,
             min_samples: None,
             g_unit: None,
+            b_unit: None,
             tolerances: QcTolerances::default(),
             min_inc_deg: DEFAULT_MIN_INC_DEG,
             msa_terms: MsaTermsChoice::Biases,
@@ -607,6 +612,9 @@ pub struct GroupSummary {
     pub n_noise: usize,
     /// Unit of G used.
     pub g_unit: GUnit,
+    /// Unit of the input's B columns (detected or given); every nT figure
+    /// of the output, the `_corr` columns included, is in nT whatever it is.
+    pub b_unit: BUnit,
     /// Reference used, and where it came from.
     pub reference: Option<Reference>,
     /// Where the reference came from (`"external"`, `"self"` or `"none"`).
@@ -1308,6 +1316,17 @@ pub enum PipelineError {
         /// Median |G| of the group.
         median: f64,
     },
+    /// The B unit could not be detected: the group's median |B| lies in
+    /// none of the windows of [`BUnit::detect`].
+    #[error(
+        "group '{group}': cannot tell the unit of B (median |B| = {median}; the Earth's field reads 5000–200000 in nT, 5–200 in µT, 0.05–2 in gauss)"
+    )]
+    UnknownBUnit {
+        /// Group name.
+        group: String,
+        /// Median |B| of the group, in the file's unit.
+        median: f64,
+    },
     /// The method needs an external reference field and none was given.
     #[error("group '{group}': {why}")]
     NeedsReference {
@@ -1416,7 +1435,11 @@ impl PipelineError {
 
 /// Median of |G| over records, used to detect the unit.
 fn median_g_total(records: &[SurveyRecord]) -> f64 {
-    let mut v: Vec<f64> = records.iter().map(|r| r.sample.g.norm()).collect();
+    median_norm(records.iter().map(|r| r.sample.g.norm()).collect())
+}
+
+/// The median of a vector of norms (NaN when empty).
+fn median_norm(mut v: Vec<f64>) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
@@ -1444,7 +1467,7 @@ fn resolve_g_unit(
         for r in records {
             let mut last = None;
             for u in GUnit::ALL {
-                match r.sample.check(u) {
+                match r.sample.check_g(u) {
                     Ok(()) => {
                         last = None;
                         break;
@@ -1461,6 +1484,53 @@ fn resolve_g_unit(
             }
         }
         PipelineError::UnknownGUnit {
+            group: group.to_string(),
+            median,
+        }
+    })
+}
+
+/// Resolves the B unit from the options or the data.
+fn resolve_b_unit(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+) -> Result<BUnit, PipelineError> {
+    if let Some(u) = opts.b_unit {
+        return Ok(u);
+    }
+    if records.is_empty() {
+        return Ok(BUnit::Nt);
+    }
+    let median = median_norm(records.iter().map(|r| r.sample.b.norm()).collect());
+    BUnit::detect(median).ok_or_else(|| {
+        // As for G: a reading impossible in every unit is the reason.
+        for r in records {
+            let mut last = None;
+            for u in BUnit::ALL {
+                let s = magfix_core::Sample::new(r.sample.g, r.sample.b * u.nt_per_unit());
+                match s.check_b() {
+                    Ok(()) => {
+                        last = None;
+                        break;
+                    }
+                    Err(e) => last = Some(e),
+                }
+            }
+            if let Some(source) = last {
+                // Named as read (in nT: the first unit).
+                let source = magfix_core::Sample::new(r.sample.g, r.sample.b)
+                    .check_b()
+                    .err()
+                    .unwrap_or(source);
+                return PipelineError::BadRecord {
+                    group: group.to_string(),
+                    row: r.row,
+                    source,
+                };
+            }
+        }
+        PipelineError::UnknownBUnit {
             group: group.to_string(),
             median,
         }
@@ -1624,6 +1694,7 @@ pub(crate) fn finish_rows(
     records: &[SurveyRecord],
     opts: &CorrectOptions,
     unit: GUnit,
+    b_unit: BUnit,
     mut c: Corrected,
 ) -> Result<GroupOutcome, PipelineError> {
     let mut counts = (QcCounts::default(), QcCounts::default());
@@ -1672,6 +1743,7 @@ pub(crate) fn finish_rows(
         n_samples: records.len(),
         n_noise,
         g_unit: unit,
+        b_unit,
         reference: opts.reference,
         reference_source,
         n_residual_rejected: crate::methods::n_residual(&c.noise),
@@ -1707,8 +1779,7 @@ pub fn correct_group(
     opts: &CorrectOptions,
 ) -> Result<GroupOutcome, PipelineError> {
     opts.validate()?;
-    // Non-finite readings first: they would make the unit's median
-    // meaningless.
+    // Non-finite readings first, before any median of the group.
     for r in records {
         if let Some(i) = r
             .sample
@@ -1733,8 +1804,26 @@ pub fn correct_group(
         }
     }
     let unit = resolve_g_unit(group, records, opts)?;
-    // Every reading within the physical bounds: no stage sees a zero, an
-    // overflowing or a vanishing vector.
+    let b_unit = resolve_b_unit(group, records, opts)?;
+    // Readings not in nT are converted once, here: every stage after works
+    // in nT (the nT path borrows the records as they are).
+    let converted: Vec<SurveyRecord>;
+    let records = if b_unit == BUnit::Nt {
+        records
+    } else {
+        let k = b_unit.nt_per_unit();
+        converted = records
+            .iter()
+            .map(|r| SurveyRecord {
+                sample: magfix_core::Sample::new(r.sample.g, r.sample.b * k),
+                ..*r
+            })
+            .collect();
+        &converted
+    };
+    // Every reading (B now in nT) within the physical bounds of
+    // `Sample::check`: no stage sees a zero, an overflowing or a vanishing
+    // vector (a huge reading converted from gauss is caught here too).
     for r in records {
         r.sample
             .check(unit)
@@ -1755,5 +1844,5 @@ pub fn correct_group(
         Method::ShortCollar => crate::methods::run_short_collar(group, records, opts)?,
         Method::Auto => crate::methods::run_auto(group, records, opts)?,
     };
-    finish_rows(group, records, opts, unit, corrected)
+    finish_rows(group, records, opts, unit, b_unit, corrected)
 }

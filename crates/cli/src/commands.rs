@@ -6,7 +6,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{QcTolerances, Reference};
 use magfix::{CorrectOptions, GroupSummary, Method, OptionsError, QcCounts, Tolerance};
 use magfix_cli::input::{InputError, ReadOptions};
-use magfix_cli::output::Sink;
+use magfix_cli::output::{Endpoint, Sink, check_distinct};
 use magfix_cli::run::{InputSource, RunError, RunOptions, RunOutput, run};
 use std::io::Write;
 
@@ -24,6 +24,7 @@ pub fn correct_options(
         eps: m.eps_nt.unwrap_or_default(),
         min_samples: m.min_samples,
         g_unit: input.g_unit,
+        b_unit: input.b_unit,
         tolerances: QcTolerances {
             g_mg: m.tol_g_mg,
             b_nt: m.tol_b_nt,
@@ -146,6 +147,15 @@ fn run_file(
 
 /// `magfix correct`.
 pub fn correct(a: &CorrectArgs) -> Result<()> {
+    // Before anything is read: no output may be an input or another output.
+    let mut files = vec![
+        Endpoint::input(&a.input.input),
+        Endpoint::output("-o", a.output.as_deref()),
+    ];
+    if let Some(p) = &a.summary {
+        files.push(Endpoint::output("--summary", Some(p)));
+    }
+    check_distinct(&files)?;
     let reference = reference::resolve(&a.reference)?.map(|(r, _)| r);
     let opts = correct_options(&a.method, &a.input, reference)?;
     let input = InputSource::from_arg(&a.input.input);
@@ -197,6 +207,7 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
         "rows",
         "noise",
         "g_unit",
+        "b_unit",
         "stage",
         "fail/checked",
         "g_total",
@@ -219,6 +230,7 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
             s.n_samples.to_string(),
             s.n_noise.to_string(),
             s.g_unit.to_string(),
+            s.b_unit.to_string(),
         ];
         match (&s.qc_before, &s.qc_after) {
             (Some(b), Some(a)) => {
@@ -251,7 +263,7 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
         let mut l = String::new();
         for (i, (c, w)) in cells.iter().zip(&width).enumerate() {
             // Text columns left-aligned, numbers right-aligned.
-            if i == 0 || i == 1 || i == 4 || i == 5 {
+            if i == 0 || i == 1 || i == 4 || i == 5 || i == 6 {
                 l.push_str(&format!("{c:<w$}  "));
             } else {
                 l.push_str(&format!("{c:>w$}  "));
@@ -328,6 +340,12 @@ pub fn qc(a: &QcArgs) -> Result<bool> {
 /// `magfix report`: the HTML report of the correction (see
 /// [`magfix_cli::report`]).
 pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
+    let mut files = vec![Endpoint::input(&a.input.input)];
+    if let Some(t) = &a.report.truth {
+        files.push(Endpoint::input_as("--truth", t));
+    }
+    files.push(Endpoint::output("-o", a.report.output.as_deref()));
+    check_distinct(&files)?;
     let resolved = reference::resolve(&a.reference)?;
     let note = resolved
         .as_ref()

@@ -106,6 +106,20 @@ impl Sample {
                 });
             }
         }
+        self.check_g(unit)?;
+        self.check_b()
+    }
+
+    /// The G half of [`Sample::check`] (G finite, assumed: the components
+    /// are checked by `check`): `MIN_G_TOTAL_G ≤ |G| ≤ MAX_G_TOTAL_G` in
+    /// `unit`.
+    ///
+    /// ```
+    /// use magfix_core::{GUnit, Sample, Vector3};
+    /// let s = Sample::new(Vector3::new(0.0, 0.0, 1000.0), Vector3::x());
+    /// assert!(s.check_g(GUnit::Mg).is_ok() && s.check_g(GUnit::G).is_err());
+    /// ```
+    pub fn check_g(&self, unit: GUnit) -> Result<(), CoreError> {
         let one_g = unit.one_g();
         check_magnitude(
             &self.g,
@@ -115,7 +129,18 @@ impl Sample {
             Self::MAX_G_TOTAL_G * one_g,
             unit.symbol(),
             CoreError::ZeroGravity,
-        )?;
+        )
+    }
+
+    /// The B half of [`Sample::check`], B in nT:
+    /// `MIN_B_TOTAL_NT ≤ |B| ≤ MAX_B_TOTAL_NT`.
+    ///
+    /// ```
+    /// use magfix_core::{Sample, Vector3};
+    /// let s = Sample::new(Vector3::z(), Vector3::new(0.0, 0.0, 2e6));
+    /// assert!(s.check_b().is_err());
+    /// ```
+    pub fn check_b(&self) -> Result<(), CoreError> {
         check_magnitude(
             &self.b,
             3,

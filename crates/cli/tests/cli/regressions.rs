@@ -1,6 +1,6 @@
 //! One test per fixed bug.
 
-use crate::util::{run_ok, s, tempdir, write};
+use crate::util::{GOOD, assert_clean_failure, listing, read_json, run, run_ok, s, tempdir, write};
 
 /// A record ending exactly at the 1 MiB read-block boundary made the reader
 /// hand csv_core an empty slice, which it takes for the end of the input: the
@@ -182,4 +182,703 @@ fn the_binary_adds_the_reference_hint() {
         "{}",
         o.stderr
     );
+}
+
+/// `magfix correct IN -o IN` (and `report -o IN`, `--summary IN`) exited 0
+/// and the input was gone: the output replaced it. Any spelling of the same
+/// file is refused before anything is read — `./IN`, a symbolic link, a
+/// hard link, standard input redirected from it — with exit 1, and the
+/// input is left as it was.
+#[test]
+fn an_output_onto_the_input_is_refused_before_reading() {
+    use std::process::{Command, Stdio};
+    let dir = tempdir();
+    // Not a valid survey (a row with a bad number): had the input been read
+    // first, its error would come before the refusal.
+    let text = b"gx,gy,gz,bx,by,bz\n0,0,1,x,0,40000\n";
+    let inp = write(dir.path(), "in.csv", text);
+    let dotted = dir.path().join(".").join("in.csv");
+    let link = dir.path().join("link.csv");
+    std::os::unix::fs::symlink(&inp, &link).unwrap();
+    let hard = dir.path().join("hard.csv");
+    std::fs::hard_link(&inp, &hard).unwrap();
+    let (i, d, l, h) = (s(&inp), s(&dotted), s(&link), s(&hard));
+    let runs: [&[&str]; 6] = [
+        &["correct", i, "-o", i],
+        &["correct", i, "-o", d],
+        &["correct", i, "-o", l],
+        &["correct", i, "-o", h],
+        &["correct", i, "--summary", d],
+        &["report", i, "-o", l],
+    ];
+    for args in runs {
+        let o = run(&[args, &["--method", "none"]].concat(), None);
+        assert_clean_failure(&o);
+        assert!(
+            o.stderr.contains("is the same file as the input")
+                && o.stderr.contains("refusing to overwrite"),
+            "{args:?}: {}",
+            o.stderr
+        );
+        assert_eq!(std::fs::read(&inp).unwrap(), text, "{args:?}");
+    }
+    // `magfix correct - -o IN < IN`: standard input is the file.
+    let o = Command::new(env!("CARGO_BIN_EXE_magfix"))
+        .args(["correct", "-", "-o", h, "--method", "none"])
+        .stdin(std::fs::File::open(&inp).unwrap())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("is the same file as standard input"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(&inp).unwrap(), text);
+    assert_eq!(listing(dir.path()), ["hard.csv", "in.csv", "link.csv"]);
+}
+
+/// `--summary X -o X` exited 0 with one of the two outputs silently lost.
+/// Two outputs that are one file are refused, also when the file does not
+/// exist yet and the two spellings differ, and when one of them is standard
+/// output redirected to the other.
+#[test]
+fn two_outputs_onto_one_file_are_refused() {
+    use std::process::{Command, Stdio};
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
+    let x = dir.path().join("x.csv");
+    let x_dotted = dir.path().join(".").join("x.csv");
+    let (i, a, b) = (s(&inp), s(&x), s(&x_dotted));
+    let runs: [&[&str]; 3] = [
+        &["correct", i, "--summary", a, "-o", a],
+        &["correct", i, "-o", a, "--summary", b],
+        // Both to standard output.
+        &["correct", i, "--summary", "-"],
+    ];
+    let sim: [&[&str]; 1] = [&["simulate", "rotation", "-o", a, "--truth", b]];
+    let none: &[&str] = &["--method", "none"];
+    for args in runs
+        .iter()
+        .map(|r| [*r, none].concat())
+        .chain(sim.map(<[_]>::to_vec))
+    {
+        let o = run(&args, None);
+        assert_clean_failure(&o);
+        assert!(
+            o.stderr.contains("are the same file"),
+            "{args:?}: {}",
+            o.stderr
+        );
+        assert!(o.stdout.is_empty(), "{args:?}");
+        assert_eq!(listing(dir.path()), ["in.csv"], "{args:?}");
+    }
+    // An existing file, reached once by name and once as standard output.
+    std::fs::write(&x, "keep\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_magfix"))
+        .args(["correct", i, "--summary", a, "--method", "none"])
+        .stdin(Stdio::null())
+        .stdout(std::fs::OpenOptions::new().append(true).open(&x).unwrap())
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("are the same file"), "{stderr}");
+    assert_eq!(std::fs::read_to_string(&x).unwrap(), "keep\n");
+}
+
+/// `-o FIFO` (and, as root, `-o /dev/null`) replaced the special file with a
+/// regular one: the temporary file was renamed over it. Character devices
+/// and FIFOs are now written directly.
+#[test]
+fn a_fifo_or_a_character_device_is_written_not_replaced() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
+    let fifo = dir.path().join("fifo");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo");
+    assert!(made.success());
+    let reader = {
+        let fifo = fifo.clone();
+        // Opening blocks until magfix opens the FIFO for writing.
+        std::thread::spawn(move || std::fs::read(fifo).unwrap())
+    };
+    let o = run(
+        &["correct", s(&inp), "-o", s(&fifo), "--method", "none"],
+        None,
+    );
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo(),
+        "the FIFO was replaced"
+    );
+    assert!(o.ok(), "{}", o.stderr);
+    let got = reader.join().unwrap();
+    let direct = run_ok(&["correct", s(&inp), "--method", "none"], None);
+    assert_eq!(got, direct.stdout, "the FIFO's reader gets the output");
+    assert_eq!(listing(dir.path()), ["fifo", "in.csv"]);
+    // The system's /dev/null stays a character device, also as the summary.
+    run_ok(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            "/dev/null",
+            "--summary",
+            "/dev/null",
+            "--method",
+            "none",
+        ],
+        None,
+    );
+    let m = std::fs::symlink_metadata("/dev/null").unwrap();
+    assert!(m.file_type().is_char_device());
+}
+
+/// `-o LINK` replaced the symbolic link with a regular file; the output now
+/// goes to the file the link points to (a temporary file beside that file,
+/// renamed onto it), and the link stays. A dangling link creates its
+/// target.
+#[test]
+fn a_symlinked_output_is_written_through_the_link() {
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
+    let sub = dir.path().join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    let real = write(&sub, "real.csv", b"old\n");
+    let link = dir.path().join("out.csv");
+    std::os::unix::fs::symlink("sub/real.csv", &link).unwrap();
+    let dangling = dir.path().join("s.json");
+    std::os::unix::fs::symlink("sub/new.json", &dangling).unwrap();
+    run_ok(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&link),
+            "--summary",
+            s(&dangling),
+            "--method",
+            "none",
+        ],
+        None,
+    );
+    for l in [&link, &dangling] {
+        assert!(
+            std::fs::symlink_metadata(l)
+                .unwrap()
+                .file_type()
+                .is_symlink(),
+            "{} was replaced",
+            l.display()
+        );
+    }
+    let direct = run_ok(&["correct", s(&inp), "--method", "none"], None);
+    assert_eq!(std::fs::read(&real).unwrap(), direct.stdout);
+    let summary = read_json(&sub.join("new.json"));
+    assert_eq!(summary[0]["n_samples"], 2);
+    assert_eq!(listing(dir.path()), ["in.csv", "out.csv", "s.json", "sub"]);
+    assert_eq!(listing(&sub), ["new.json", "real.csv"]);
+}
+
+/// A read-only output (mode 0444) was silently replaced (the rename needs
+/// only the directory's permission, and root may write anything). It is
+/// refused as `cp` refuses it, and left as it was.
+#[test]
+fn a_read_only_output_is_refused() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
+    let ro = write(dir.path(), "ro.csv", b"precious\n");
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
+    for flag in ["-o", "--summary"] {
+        let o = run(
+            &["correct", s(&inp), flag, s(&ro), "--method", "none"],
+            None,
+        );
+        assert_clean_failure(&o);
+        assert!(o.stderr.contains("Permission denied"), "{}", o.stderr);
+        assert_eq!(std::fs::read(&ro).unwrap(), b"precious\n");
+        assert_eq!(listing(dir.path()), ["in.csv", "ro.csv"]);
+    }
+}
+
+/// The first two groups of `fixtures/rotation.csv`, samples 0 to 4 of each
+/// station (360 rows a group, to keep the tests quick): the header, and the
+/// data rows of each group in file order.
+fn two_rotation_groups() -> (String, Vec<Vec<String>>) {
+    let fixture =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/rotation.csv");
+    let text = std::fs::read_to_string(fixture).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().to_string();
+    let mut groups: Vec<(String, Vec<String>)> = Vec::new();
+    for l in lines {
+        let mut cells = l.split(',');
+        let g = cells.next().unwrap();
+        if cells.nth(1).unwrap().parse::<u32>().unwrap() >= 5 {
+            continue;
+        }
+        match groups.last_mut() {
+            Some((label, rows)) if label == g => rows.push(l.to_string()),
+            _ => groups.push((g.to_string(), vec![l.to_string()])),
+        }
+    }
+    let groups: Vec<Vec<String>> = groups.into_iter().take(2).map(|(_, r)| r).collect();
+    assert!(groups.iter().all(|g| g.len() == 360));
+    (header, groups)
+}
+
+/// The groups' rows taken in turns of `block` rows (`usize::MAX`: one
+/// group after the other).
+fn interleave(header: &str, groups: &[Vec<String>], block: usize) -> String {
+    let mut out = format!("{header}\n");
+    let mut at = 0;
+    while groups.iter().any(|g| at < g.len()) {
+        for g in groups {
+            for r in g.iter().skip(at).take(block) {
+                out.push_str(r);
+                out.push('\n');
+            }
+        }
+        at = at.saturating_add(block);
+    }
+    out
+}
+
+const REFERENCE: [&str; 4] = ["--field-nt", "50000", "--dip-deg", "65"];
+
+/// `--method paper` from a file to a file, groups interleaved beyond the
+/// small first batch: exit 1 ("toolface coverage too small") where standard
+/// output succeeded, because the partial groups of the first batch were
+/// corrected (and refused) before the reappearing group made magfix read
+/// the file again. The refusal now waits until the rest of the file is
+/// known to hold no reappearing group. (Issue 10's reproducer: 129,600 rows
+/// in blocks of 100 with the 2 MiB first batch; here 720 rows with
+/// batches of 10 kB, the same situation.)
+#[test]
+fn paper_file_to_file_with_interleaved_groups_reads_again_instead_of_failing() {
+    let (header, groups) = two_rotation_groups();
+    let dir = tempdir();
+    let inp = write(
+        dir.path(),
+        "in.csv",
+        interleave(&header, &groups, 100).as_bytes(),
+    );
+    let method = ["--method", "paper"];
+    let to_stdout = run_ok(
+        &[&["correct", s(&inp)][..], &method, &REFERENCE].concat(),
+        None,
+    );
+    let out = dir.path().join("out.csv");
+    let small = ["-o", s(&out), "--batch-bytes", "10000"];
+    let o = run_ok(
+        &[&["correct", s(&inp)][..], &small, &method, &REFERENCE].concat(),
+        None,
+    );
+    assert!(
+        o.stderr.contains("groups are not contiguous"),
+        "{}",
+        o.stderr
+    );
+    assert!(std::fs::read(&out).unwrap() == to_stdout.stdout);
+    // A refusal of a complete group is still an error (each group alone
+    // without a reference: the axial term is not observable).
+    let o = run(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&out),
+            "--batch-bytes",
+            "10000",
+            "--method",
+            "paper",
+        ],
+        None,
+    );
+    assert_clean_failure(&o);
+    assert!(!o.stderr.contains("coverage"), "{}", o.stderr);
+}
+
+/// Every method gives the same bytes from a file to a file, to standard
+/// output and from standard input, in one batch or many, with one thread or
+/// two — for groups interleaved past the first batch (a file is read twice;
+/// standard input holds them in its first window) and for contiguous
+/// groups streamed in batches smaller than a group.
+#[test]
+fn every_method_gives_the_same_bytes_whatever_the_path_batches_and_threads() {
+    let (header, groups) = two_rotation_groups();
+    let dir = tempdir();
+    let mixed_text = interleave(&header, &groups, 100);
+    let sorted_text = interleave(&header, &groups, usize::MAX);
+    let mixed = write(dir.path(), "mixed.csv", mixed_text.as_bytes());
+    let sorted = write(dir.path(), "sorted.csv", sorted_text.as_bytes());
+    let (mixed, sorted) = (s(&mixed), s(&sorted));
+    let out = dir.path().join("out.csv");
+    let sum = dir.path().join("s.json");
+    let (out_s, sum_s) = (s(&out), s(&sum));
+    let small = "--batch-bytes=10000";
+    for method in ["auto", "paper", "msa", "short-collar", "none"] {
+        for threads in ["1", "2"] {
+            let what = format!("--method {method} --threads {threads}");
+            let go = |args: &[&str], stdin: Option<&str>| {
+                let common = ["--method", method, "--threads", threads];
+                run_ok(
+                    &[args, &common, &REFERENCE].concat(),
+                    stdin.map(str::as_bytes),
+                )
+            };
+            // The reference: a file to standard output, in one batch.
+            let reference = go(&["correct", mixed], None).stdout;
+            assert_eq!(reference.iter().filter(|&&b| b == b'\n').count(), 1 + 720);
+            // Standard input to standard output (its first 16 MiB window
+            // holds the file).
+            let o = go(&["correct", "-"], Some(&mixed_text));
+            assert!(o.stdout == reference, "{what}: stdin to stdout differs");
+            // A file to a file in small batches: read again whole, with the
+            // summary of standard input to a file.
+            let o = go(
+                &["correct", mixed, "-o", out_s, "--summary", sum_s, small],
+                None,
+            );
+            assert!(o.stderr.contains("not contiguous"), "{what}: {}", o.stderr);
+            let file_to_file = (std::fs::read(&out).unwrap(), read_json(&sum));
+            go(
+                &["correct", "-", "-o", out_s, "--summary", sum_s],
+                Some(&mixed_text),
+            );
+            assert!(file_to_file.0 == reference, "{what}: file to file differs");
+            assert!(
+                std::fs::read(&out).unwrap() == reference,
+                "{what}: stdin to file differs"
+            );
+            assert_eq!(file_to_file.1, read_json(&sum), "{what}: summaries differ");
+            // Contiguous groups in batches smaller than a group: the same
+            // rows, one group after the other.
+            let lines: Vec<&[u8]> = reference.split_inclusive(|&b| b == b'\n').collect();
+            let mut expected = lines[0].to_vec();
+            for label in [&b"azi060,"[..], b"azi150,"] {
+                for l in lines[1..].iter().filter(|l| l.starts_with(label)) {
+                    expected.extend_from_slice(l);
+                }
+            }
+            assert_eq!(expected.len(), reference.len(), "{what}: group labels");
+            let o = go(&["correct", "-", small], Some(&sorted_text));
+            assert!(o.stdout == expected, "{what}: contiguous, stdin in batches");
+            go(&["correct", sorted, "-o", out_s, small], None);
+            assert!(
+                std::fs::read(&out).unwrap() == expected,
+                "{what}: contiguous, file in batches"
+            );
+        }
+    }
+}
+
+// ---- Units and frames (issue 10) -------------------------------------------
+
+/// `text` (a decimal number) divided by 10^`k`, exactly, as text: the
+/// fixtures converted to another unit carry the same digits.
+fn shift_decimal(text: &str, k: usize) -> String {
+    let (sign, digits) = match text.strip_prefix('-') {
+        Some(d) => ("-", d),
+        None => ("", text),
+    };
+    let (int, frac) = digits.split_once('.').unwrap_or((digits, ""));
+    let all = format!("{}{int}{frac}", "0".repeat(k + 1));
+    let point = all.len() - frac.len() - k;
+    let (i, f) = all.split_at(point);
+    let i = i.trim_start_matches('0');
+    format!("{sign}{}.{f}", if i.is_empty() { "0" } else { i })
+}
+
+#[test]
+fn shift_decimal_is_exact() {
+    assert_eq!(shift_decimal("19232.198", 3), "19.232198");
+    assert_eq!(shift_decimal("-5840.868", 5), "-0.05840868");
+    assert_eq!(shift_decimal("-0.0005865", 3), "-0.0000005865");
+    assert_eq!(shift_decimal("47329", 3), "47.329");
+}
+
+/// A fixture with the columns named in `cols` divided by 10^`k`.
+fn convert_fixture(name: &str, cols: &[&str], k: usize) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(name);
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let idx: Vec<usize> = header
+        .split(',')
+        .enumerate()
+        .filter(|(_, h)| cols.contains(h))
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(idx.len(), cols.len(), "{name}: columns {cols:?}");
+    let mut out = format!("{header}\n");
+    for l in lines {
+        let cells: Vec<String> = l
+            .split(',')
+            .enumerate()
+            .map(|(i, c)| {
+                if idx.contains(&i) {
+                    shift_decimal(c, k)
+                } else {
+                    c.to_string()
+                }
+            })
+            .collect();
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// The added cells (the last 15) of every output row.
+fn added_cells(out: &[u8]) -> Vec<Vec<String>> {
+    String::from_utf8_lossy(out)
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            c[c.len() - 15..].iter().map(|s| s.to_string()).collect()
+        })
+        .collect()
+}
+
+/// Runs `magfix correct` (default method) on `csv` with `extra` options;
+/// returns the added cells and the summary.
+fn correct_text(csv: &str, extra: &[&str]) -> (Vec<Vec<String>>, serde_json::Value) {
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", csv.as_bytes());
+    let sum = dir.path().join("s.json");
+    let mut args = vec![
+        "correct",
+        s(&inp),
+        "--summary",
+        s(&sum),
+        "--field-nt",
+        "50000",
+        "--dip-deg",
+        "65",
+    ];
+    args.extend_from_slice(extra);
+    let o = run_ok(&args, None);
+    (added_cells(&o.stdout), crate::util::read_json(&sum))
+}
+
+fn fixture_text(name: &str) -> String {
+    std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures")
+            .join(name),
+    )
+    .unwrap()
+}
+
+/// B in µT or gauss was taken for nT: MSA "corrected" bx by −4470 nT, every
+/// row failed QC, and the run exited 0 without a word. The unit is now
+/// detected per group from the median |B| (or given with --b-unit) and the
+/// readings converted to nT: every added column — azimuths, the nT `_corr`
+/// columns, b_total, qc — is the nT original's, to the printed digit.
+#[test]
+fn b_in_microtesla_or_gauss_is_detected_and_converted_to_nt() {
+    for fixture in ["well.csv", "rotation.csv"] {
+        let (want, want_sum) = correct_text(&fixture_text(fixture), &[]);
+        assert_eq!(want_sum[0]["b_unit"], "nt");
+        for (k, unit) in [(3, "ut"), (5, "gauss")] {
+            let csv = convert_fixture(fixture, &["bx", "by", "bz"], k);
+            for given in [None, Some(unit)] {
+                let extra: Vec<&str> = given.map_or(vec![], |u| vec!["--b-unit", u]);
+                let (got, sum) = correct_text(&csv, &extra);
+                assert_eq!(got, want, "{fixture} in {unit} ({given:?})");
+                for (g, w) in sum
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .zip(want_sum.as_array().unwrap())
+                {
+                    assert_eq!(g["b_unit"], unit, "{fixture}");
+                    // The fit is the nT original's: same terms, values to
+                    // rounding (the µT digits × 1000 are not always the nT
+                    // double to the last bit).
+                    for key in ["msa", "axial", "radial", "qc_before", "qc_after", "n_noise"] {
+                        json_close(&g[key], &w[key], &format!("{fixture} in {unit}: {key}"));
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// G in milli-g (median |G| ≈ 1000) was refused ("give --g-unit g|mps2").
+/// It is now detected, and `--g-unit mg` says it; everything but the
+/// g_total column (printed in the input's unit) equals the g original.
+#[test]
+fn g_in_milli_g_is_detected_and_accepted() {
+    for fixture in ["well.csv", "rotation.csv"] {
+        let (want, _) = correct_text(&fixture_text(fixture), &[]);
+        // G × 1000, exactly (moving the decimal point of each cell).
+        let csv: String = fixture_text(fixture)
+            .lines()
+            .enumerate()
+            .map(|(i, l)| {
+                let c: Vec<String> = l
+                    .split(',')
+                    .enumerate()
+                    .map(|(j, c)| {
+                        if i > 0 && (3..6).contains(&j) {
+                            times_1000(c)
+                        } else {
+                            c.to_string()
+                        }
+                    })
+                    .collect();
+                format!("{}\n", c.join(","))
+            })
+            .collect();
+        for given in [None, Some("mg")] {
+            let extra: Vec<&str> = given.map_or(vec![], |u| vec!["--g-unit", u]);
+            let (got, sum) = correct_text(&csv, &extra);
+            assert!(sum.as_array().unwrap().iter().all(|g| g["g_unit"] == "mg"));
+            assert_eq!(got.len(), want.len());
+            for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                for c in (0..15).filter(|&c| c != 9) {
+                    assert_eq!(g[c], w[c], "{fixture} row {i} column {c}");
+                }
+                let (g9, w9): (f64, f64) = (g[9].parse().unwrap(), w[9].parse().unwrap());
+                assert!(
+                    (g9 - 1000.0 * w9).abs() <= 0.0005 + 1000.0 * 0.0000005,
+                    "{fixture} row {i}"
+                );
+            }
+        }
+    }
+}
+
+/// `a` and `b` are the same JSON, numbers within 1e-9 relative.
+fn json_close(a: &serde_json::Value, b: &serde_json::Value, at: &str) {
+    use serde_json::Value::*;
+    match (a, b) {
+        (Number(x), Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1.0),
+                "{at}: {x} vs {y}"
+            );
+        }
+        (Array(x), Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{at}");
+            for (i, (x, y)) in x.iter().zip(y).enumerate() {
+                json_close(x, y, &format!("{at}[{i}]"));
+            }
+        }
+        (Object(x), Object(y)) => {
+            assert_eq!(
+                x.keys().collect::<Vec<_>>(),
+                y.keys().collect::<Vec<_>>(),
+                "{at}"
+            );
+            for (k, v) in x {
+                json_close(v, &y[k], &format!("{at}.{k}"));
+            }
+        }
+        _ => assert_eq!(a, b, "{at}"),
+    }
+}
+
+/// `text` × 1000, exactly (the fixtures' G columns have 7 decimals).
+fn times_1000(text: &str) -> String {
+    let (sign, digits) = match text.strip_prefix('-') {
+        Some(d) => ("-", d),
+        None => ("", text),
+    };
+    let (int, frac) = digits.split_once('.').unwrap_or((digits, ""));
+    let frac = format!("{frac}000");
+    let (head, tail) = frac.split_at(3);
+    let int = format!("{int}{head}");
+    let int = int.trim_start_matches('0');
+    format!("{sign}{}.{tail}", if int.is_empty() { "0" } else { int })
+}
+
+/// A |B| in no unit's window (median 1000: between µT and nT) is refused,
+/// naming the group, the median and the way out; nothing is written.
+#[test]
+fn b_in_no_plausible_unit_is_refused_with_the_median() {
+    let dir = tempdir();
+    // The well with B divided by 50: median |B| ≈ 1000.
+    let text = fixture_text("well.csv");
+    let mut csv = String::new();
+    for (i, l) in text.lines().enumerate() {
+        if i == 0 {
+            csv.push_str(l);
+        } else {
+            let c: Vec<String> = l
+                .split(',')
+                .enumerate()
+                .map(|(j, c)| {
+                    if j >= 6 {
+                        format!("{:.5}", c.parse::<f64>().unwrap() / 50.0)
+                    } else {
+                        c.to_string()
+                    }
+                })
+                .collect();
+            csv.push_str(&c.join(","));
+        }
+        csv.push('\n');
+    }
+    let inp = write(dir.path(), "in.csv", csv.as_bytes());
+    let out = dir.path().join("out.csv");
+    let o = crate::util::run(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&out),
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "65",
+        ],
+        None,
+    );
+    crate::util::assert_clean_failure(&o);
+    assert!(
+        o.stderr.contains("group 'run1'") && o.stderr.contains("unit of B"),
+        "{}",
+        o.stderr
+    );
+    let median: f64 = o
+        .stderr
+        .split("median |B| = ")
+        .nth(1)
+        .unwrap()
+        .split(';')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((median - 1000.0).abs() < 10.0, "{}", o.stderr);
+    assert!(o.stderr.contains("--b-unit nt|ut|gauss"), "{}", o.stderr);
+    assert!(!out.exists());
+    // Saying the unit runs it (the user's word is taken) where the readings
+    // are within the physical bounds: 1000 nT is (1000 µT = 10⁶ nT is not,
+    // see `huge_readings_are_errors_naming_line_and_column`).
+    let o = run_ok(
+        &["correct", s(&inp), "--b-unit", "nt", "--method", "none"],
+        None,
+    );
+    assert!(o.ok());
+    // A bad --b-unit value is a usage error.
+    let o = crate::util::run(&["correct", s(&inp), "--b-unit", "tesla"], None);
+    assert_eq!(o.code, Some(2), "{}", o.stderr);
 }
