@@ -924,11 +924,11 @@ pub enum PipelineError {
 
 /// Median of |G| over records, used to detect the unit.
 fn median_g_total(records: &[SurveyRecord]) -> f64 {
-    median_norm(records.iter().map(|r| r.sample.g.norm()).collect())
+    median_of(records.iter().map(|r| r.sample.g.norm()).collect())
 }
 
-/// The median of a vector of norms (NaN when empty).
-fn median_norm(mut v: Vec<f64>) -> f64 {
+/// The median of a vector (NaN when empty).
+fn median_of(mut v: Vec<f64>) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
@@ -968,7 +968,7 @@ fn resolve_b_unit(
     if records.is_empty() {
         return Ok(BUnit::Nt);
     }
-    let median = median_norm(records.iter().map(|r| r.sample.b.norm()).collect());
+    let median = median_of(records.iter().map(|r| r.sample.b.norm()).collect());
     BUnit::detect(median).ok_or(PipelineError::UnknownBUnit {
         group: group.to_string(),
         median,
@@ -991,6 +991,7 @@ fn finish_row(
     cluster: Option<i32>,
     mut notes: RowNotes,
     counts: &mut (QcCounts, QcCounts),
+    dip_before: &mut Vec<f64>,
     want_azimuth: bool,
 ) -> Result<(RowResult, Option<f64>), PipelineError> {
     let bad = |source| PipelineError::BadRecord {
@@ -1035,6 +1036,7 @@ fn finish_row(
             };
             let (a, b, c) = dev(&before);
             counts.0.add(&fb, a, b, c);
+            dip_before.push(c);
             let (a, b, c) = dev(&fc);
             counts.1.add(&fa, a, b, c);
             Some(fa)
@@ -1126,6 +1128,52 @@ impl Corrected {
     }
 }
 
+/// A group's median dip before correction may depart from the reference's
+/// by this much (degrees) before the data are taken to betray G and B in
+/// different frames: an axial hard iron of ~9 000 nT would be needed
+/// (1 000 nT moves the dip by about 1°).
+pub const FRAME_DIP_LIMIT_DEG: f64 = 10.0;
+
+/// Warnings where the data betray a wrong tool-frame convention.
+///
+/// What can be seen (and only that, see `AxisMap`): |G|, |B| and G·B are
+/// unchanged by any rotation or reflection applied to both sensors, so a
+/// mirrored common convention is invisible (the azimuth is mirrored
+/// silently). A reversed z axis (common or of G) turns every inclination
+/// I into 180° − I: a well (records with md, increasing down the file) whose
+/// every row points up hole says so. G and B in different frames change
+/// G·B, hence the dip: a median dip far from the reference's says so.
+fn frame_warnings(
+    records: &[SurveyRecord],
+    rows: &[RowResult],
+    opts: &CorrectOptions,
+    mut dip_before: Vec<f64>,
+) -> Vec<String> {
+    let mut w = Vec::new();
+    let mds: Vec<f64> = records.iter().filter_map(|r| r.md).collect();
+    let increasing =
+        mds.len() >= 2 && mds.windows(2).all(|p| p[0] <= p[1]) && mds[0] < mds[mds.len() - 1];
+    if increasing && rows.iter().all(|r| r.inc_deg > 90.0) {
+        let min = rows.iter().map(|r| r.inc_deg).fold(f64::INFINITY, f64::min);
+        w.push(format!(
+            "every inclination is above 90° (lowest {min:.1}°) in a well whose md increases down the file: the tool points up hole at every station, which suggests the z axis (of G, or of both sensors) is reversed in the file's convention; check the tool-frame mapping against the test vector"
+        ));
+    }
+    if let Some(r) = &opts.reference {
+        if !dip_before.is_empty() {
+            let dev = median_of(std::mem::take(&mut dip_before));
+            if dev.abs() > FRAME_DIP_LIMIT_DEG {
+                w.push(format!(
+                    "the median dip before correction is {:.1}° against the reference's {:.1}° ({dev:+.1}°, more than interference explains, {FRAME_DIP_LIMIT_DEG}°): a common axis convention of G and B cannot change the dip, so G and B are in different frames here (one sensor's axis reversed, or x and y swapped for one only), or the reference is wrong",
+                    r.dip_deg + dev,
+                    r.dip_deg
+                ));
+            }
+        }
+    }
+    w
+}
+
 /// The final stage shared by every method: attitude and QC of every row.
 pub(crate) fn finish_rows(
     group: &str,
@@ -1140,6 +1188,10 @@ pub(crate) fn finish_rows(
     // and regrowing it touched fresh pages a dozen times per group.
     let mut rows = Vec::with_capacity(records.len());
     let mut noise_acc = c.azimuth_noise.take();
+    let mut dip_before = Vec::new();
+    if opts.reference.is_some() {
+        dip_before.reserve_exact(records.len());
+    }
     for (i, r) in records.iter().enumerate() {
         let station = noise_acc.as_ref().and_then(|p| p.scatter.wants(i, r));
         let (row, azi_corr) = finish_row(
@@ -1152,6 +1204,7 @@ pub(crate) fn finish_rows(
             c.cluster.as_ref().map(|l| l[i]),
             c.notes.as_ref().map(|n| n[i]).unwrap_or_default(),
             &mut counts,
+            &mut dip_before,
             station.is_some(),
         )?;
         rows.push(row);
@@ -1160,6 +1213,7 @@ pub(crate) fn finish_rows(
         }
     }
     let mut warnings = c.warnings;
+    warnings.extend(frame_warnings(records, &rows, opts, dip_before));
     let azimuth_noise_deg = noise_acc.and_then(|p| {
         let sn = p.scatter.finish();
         if let (Some(sa), Some(sn)) = (c.azimuth_sigma_deg, sn) {

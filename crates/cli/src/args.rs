@@ -1,7 +1,7 @@
 //! Command-line arguments (clap derive) shared by the subcommands.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use magfix::core::{BUnit, DEFAULT_MIN_INC_DEG, GUnit};
+use magfix::core::{AxisMap, BUnit, DEFAULT_MIN_INC_DEG, GUnit};
 use magfix::{EpsChoice, Method, MsaTermsChoice};
 use std::path::PathBuf;
 
@@ -73,6 +73,23 @@ pub struct InputArgs {
     /// 0.05-2: the Earth's 20000-70000 nT with a margin); a group in none is refused.
     #[arg(long, value_name = "UNIT", value_parser = parse_b_unit)]
     pub b_unit: Option<BUnit>,
+
+    /// Tool-frame convention of the file, for G and B: for magfix's x, y, z in turn, the
+    /// file's axis it is, with a sign, e.g. -y,x,z (magfix x = -file y, y = file x, z = file
+    /// z). magfix's frame: z downhole, y to the high side at toolface 0, right-handed. A
+    /// mirrored convention mirrors the azimuth and no QC can see it: check yours against
+    /// the test vector (README). The _corr columns are in magfix's frame. Default: x,y,z.
+    #[arg(long, value_name = "MAP", value_parser = parse_axes, allow_hyphen_values = true,
+          conflicts_with_all = ["g_axes", "b_axes"])]
+    pub axes: Option<AxisMap>,
+
+    /// Like --axes, for the gx, gy, gz columns only.
+    #[arg(long, value_name = "MAP", value_parser = parse_axes, allow_hyphen_values = true)]
+    pub g_axes: Option<AxisMap>,
+
+    /// Like --axes, for the bx, by, bz columns only.
+    #[arg(long, value_name = "MAP", value_parser = parse_axes, allow_hyphen_values = true)]
+    pub b_axes: Option<AxisMap>,
 
     /// Field delimiter: one ASCII character, or 'tab'.
     #[arg(long, value_name = "CHAR", default_value = ",", value_parser = parse_delimiter)]
@@ -599,6 +616,21 @@ fn parse_g_unit(s: &str) -> Result<GUnit, String> {
 
 fn parse_b_unit(s: &str) -> Result<BUnit, String> {
     s.parse()
+}
+
+fn parse_axes(s: &str) -> Result<AxisMap, String> {
+    s.parse()
+        .map_err(|e: magfix::core::AxisMapError| e.to_string())
+}
+
+impl InputArgs {
+    /// The axis maps of G and B (`--axes`, or `--g-axes` / `--b-axes`).
+    pub fn axis_maps(&self) -> (AxisMap, AxisMap) {
+        (
+            self.axes.or(self.g_axes).unwrap_or_default(),
+            self.axes.or(self.b_axes).unwrap_or_default(),
+        )
+    }
 }
 
 fn parse_delimiter(s: &str) -> Result<u8, String> {

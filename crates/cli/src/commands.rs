@@ -54,6 +54,18 @@ pub fn correct_options(
     })
 }
 
+/// Reading options from the command line.
+fn read_options(input: &InputArgs) -> ReadOptions {
+    let (g_axes, b_axes) = input.axis_maps();
+    ReadOptions {
+        delimiter: input.delimiter,
+        group_by: input.group_by.clone(),
+        g_axes,
+        b_axes,
+        ..ReadOptions::default()
+    }
+}
+
 fn run_options(
     input: &InputArgs,
     correct: CorrectOptions,
@@ -61,11 +73,7 @@ fn run_options(
     write_rows: bool,
 ) -> RunOptions {
     let mut o = RunOptions {
-        read: ReadOptions {
-            delimiter: input.delimiter,
-            group_by: input.group_by.clone(),
-            ..ReadOptions::default()
-        },
+        read: read_options(input),
         correct,
         drop_noise,
         write_rows,
@@ -352,11 +360,7 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
         .unwrap_or_default();
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
     let input = InputSource::from_arg(&a.input.input);
-    let read = ReadOptions {
-        delimiter: a.input.delimiter,
-        group_by: a.input.group_by.clone(),
-        ..ReadOptions::default()
-    };
+    let read = read_options(&a.input);
     with_pool(a.input.threads, || {
         magfix_cli::report::run_report(&input, read, &a.report, opts, &note)
     })?

@@ -35,7 +35,7 @@
 //! # Ok::<(), magfix_cli::input::InputError>(())
 //! ```
 
-use magfix_core::{Sample, SurveyRecord, Vector3};
+use magfix_core::{AxisMap, Sample, SurveyRecord, Vector3};
 use std::collections::{HashMap, HashSet};
 use std::io::Read;
 
@@ -326,6 +326,11 @@ pub struct ReadOptions {
     pub group_by: Option<String>,
     /// Batching.
     pub mode: Mode,
+    /// How the file's gx, gy, gz map onto magfix's tool frame (applied as
+    /// each record is built; identity by default).
+    pub g_axes: AxisMap,
+    /// How the file's bx, by, bz map onto magfix's tool frame.
+    pub b_axes: AxisMap,
 }
 
 impl Default for ReadOptions {
@@ -334,6 +339,8 @@ impl Default for ReadOptions {
             delimiter: b',',
             group_by: None,
             mode: Mode::Whole,
+            g_axes: AxisMap::IDENTITY,
+            b_axes: AxisMap::IDENTITY,
         }
     }
 }
@@ -1536,14 +1543,19 @@ impl<R: Read> SurveyReader<R> {
             Some(mc) if !self.field(mc).trim_ascii().is_empty() => Some(self.number(mc, p.line)?),
             _ => None,
         };
+        let mut g = Vector3::new(v[0], v[1], v[2]);
+        let mut b = Vector3::new(v[3], v[4], v[5]);
+        if !self.opts.g_axes.is_identity() {
+            g = self.opts.g_axes.apply(&g);
+        }
+        if !self.opts.b_axes.is_identity() {
+            b = self.opts.b_axes.apply(&b);
+        }
         Ok(SurveyRecord {
             row: self.next_row,
             station: None,
             md,
-            sample: Sample::new(
-                Vector3::new(v[0], v[1], v[2]),
-                Vector3::new(v[3], v[4], v[5]),
-            ),
+            sample: Sample::new(g, b),
         })
     }
 }
