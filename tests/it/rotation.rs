@@ -113,6 +113,7 @@ fn summary_reports_the_stages() {
     let sim = simulate_rotation(&spec, 9).unwrap();
     let (recs, _) = group(&sim, 0);
     let p = sim.params.groups[0].hard_iron_nt;
+    let paper_bias = paper_delta_bz_bias(&spec, 150.0, &sim.params.groups[0].soft_iron);
     for method in [Method::Paper, Method::Auto] {
         let out = run(&recs, method, Some(spec.reference));
         let s = &out.summary;
@@ -124,15 +125,114 @@ fn summary_reports_the_stages() {
         assert!(s.ellipse.is_some() && s.radial.is_some());
         let ax = s.axial.as_ref().expect("axial summary");
         // ΔBz within 4σ of the injected axial bias (σ stated by the method,
-        // plus 1 nT for the x–y/z coupling the paper's chain ignores).
+        // plus 1 nT for the x–y/z coupling the paper's chain ignores). The
+        // paper's ΔBz also carries the bias of the x–y scale it leaves
+        // (`paper_delta_bz_bias`: +0.12 nT at this mild soft iron); the
+        // default fits the scale.
+        let expected = match method {
+            Method::Paper => p[2] + paper_bias,
+            _ => p[2],
+        };
         assert!(
-            (ax.delta_bz_nt - p[2]).abs() <= 4.0 * ax.sigma_nt + 1.0 || method == Method::Paper,
-            "{method}: ΔBz {} ± {} vs {}",
+            (ax.delta_bz_nt - expected).abs() <= 4.0 * ax.sigma_nt + 1.0,
+            "{method}: ΔBz {} ± {} vs {expected}",
             ax.delta_bz_nt,
             ax.sigma_nt,
-            p[2]
         );
         assert!(s.qc_before.is_some() && s.qc_after.is_some());
         assert!(s.qc_after.unwrap().n_fail <= s.qc_before.unwrap().n_fail);
     }
+}
+
+/// The ΔBz bias the paper's chain must show, to first order in its x–y scale
+/// error. Mapping the ellipse to the circle of equal area leaves the x–y
+/// readings scaled by s = √det S_xy (S symmetric: M S = s I). With unit
+/// gravity ĝ and unit horizontal field ĥ in the tool frame, g_z = cos I and
+/// h_z = sin I cos A at every toolface; a tool-frame error
+/// e = ((s − 1)Bx, (s − 1)By, δ) moves Bv by e·ĝ and Bh by e·ĥ. Minimising
+/// Σ(e·ĝ)² + (e·ĥ)² over δ (B_tool = Bv ĝ + Bh ĥ, ĝ·ĥ = 0) gives
+/// δ = −(s − 1) Bz (1 − c²)/c², c² = g_z² + h_z² (the axial conditioning),
+/// Bz = Bv cos I + Bh sin I cos A; the estimated ΔBz is the truth − δ.
+/// (On `fixtures/rotation.csv`, s − 1 = 2.2 %, this gives the README's
+/// 17–98 nT over its four bearings.)
+fn paper_delta_bz_bias(spec: &RotationSpec, azi_deg: f64, s: &[[f64; 3]; 3]) -> f64 {
+    let scale = (s[0][0] * s[1][1] - s[0][1] * s[1][0]).sqrt();
+    let (i, a, d) = (
+        spec.inc_deg.to_radians(),
+        azi_deg.to_radians(),
+        spec.reference.dip_deg.to_radians(),
+    );
+    let (bh, bv) = (
+        spec.reference.total_nt * d.cos(),
+        spec.reference.total_nt * d.sin(),
+    );
+    let (gz, hz) = (i.cos(), i.sin() * a.cos());
+    let c2 = gz * gz + hz * hz;
+    let bz = bv * gz + bh * hz;
+    (scale - 1.0) * bz * (1.0 - c2) / c2
+}
+
+/// The paper's ΔBz is biased by exactly the x–y scale error it leaves
+/// (`paper_delta_bz_bias`), at the fixture's soft iron (s − 1 = 2.2 %) on
+/// four bearings and two inclinations; the default, which fits the scale,
+/// is not. The bias is 25–530 nT here; where it exceeds twice the
+/// tolerance the paper must also miss the truth, so a paper chain that
+/// fitted the scale, or a default that did not, fails here.
+#[test]
+fn paper_delta_bz_carries_its_scale_error_and_the_default_does_not() {
+    let mut resolved = 0;
+    for (inc, seed) in [(20.0, 31), (45.0, 32)] {
+        let spec = RotationSpec {
+            inc_deg: inc,
+            azimuths_deg: vec![60.0, 150.0, 240.0, 330.0],
+            errors: ErrorSpec {
+                hard_iron: HardIronSpec::Fixed([420.0, -310.0, 1150.0]),
+                soft_iron_scale: [1.03, 1.015],
+                soft_iron_cross: 0.006,
+                noise_nt: 20.0,
+                spike_fraction: 0.0,
+                bursts: 0,
+                ..ErrorSpec::default()
+            },
+            ..RotationSpec::default()
+        };
+        let sim = simulate_rotation(&spec, seed).unwrap();
+        for (g, &azi) in spec.azimuths_deg.iter().enumerate() {
+            let (recs, _) = group(&sim, g);
+            let gp = &sim.params.groups[g];
+            let truth = gp.hard_iron_nt[2];
+            let bias = paper_delta_bz_bias(&spec, azi, &gp.soft_iron);
+            assert!(
+                bias > 10.0,
+                "I {inc} A {azi}: bias {bias} too small to test"
+            );
+            for (method, expected) in [(Method::Paper, truth + bias), (Method::Auto, truth)] {
+                let out = run(&recs, method, Some(spec.reference));
+                let ax = out.summary.axial.as_ref().expect("axial summary");
+                // 4σ + 1 nT as above, plus the first-order model's own error:
+                // terms of relative size (s − 1) ≈ 2.2 % of the bias.
+                let tol = 4.0 * ax.sigma_nt + 1.0 + 0.03 * bias;
+                assert!(
+                    (ax.delta_bz_nt - expected).abs() <= tol,
+                    "{method} I {inc} A {azi}: ΔBz {:.2} ± {:.2}, expected {expected:.2} (bias {bias:.2}), tol {tol:.2}",
+                    ax.delta_bz_nt,
+                    ax.sigma_nt,
+                );
+                // Where the bias exceeds twice the tolerance, the paper must
+                // also be measurably off the truth (an unbiased paper chain
+                // fails here).
+                if method == Method::Paper && bias > 2.0 * tol {
+                    assert!(
+                        (ax.delta_bz_nt - truth).abs() > tol,
+                        "paper I {inc} A {azi}: ΔBz {:.2} not off the truth {truth} by its bias {bias:.2}",
+                        ax.delta_bz_nt
+                    );
+                    resolved += 1;
+                }
+            }
+        }
+    }
+    // The paper's σ is large on some bearings (up to 29 nT here); the bias
+    // is resolved on 4 of the 8.
+    assert!(resolved >= 3, "bias resolved on {resolved} groups only");
 }

@@ -1,8 +1,9 @@
 //! Evaluation of eps rules on synthetic rotation tests and well-like data.
 //!
-//! `evaluate_rules` (ignored; run with `--ignored --nocapture`, release
-//! recommended) prints the comparison table used to choose the rule; the other
-//! tests hold the chosen rule to the acceptance criteria.
+//! `eps_rule_evaluation_supports_the_default` reruns (on a reduced grid; the
+//! full one with `MAGFIX_EPS_EVAL=full`) the comparison used to choose the
+//! rule and asserts its conclusions; the other tests hold the chosen rule to
+//! the acceptance criteria.
 #![allow(clippy::needless_range_loop)]
 
 mod common;
@@ -110,98 +111,201 @@ fn scenarios() -> Vec<Scenario> {
     ]
 }
 
-fn eps_for(name: &str, rule: fn(&[f64]) -> f64, pts: &[[f64; 2]], ms: usize) -> f64 {
-    if name == "library" {
-        auto_eps(pts, ms).unwrap().eps
-    } else {
-        rule(&k_distances(pts, ms).unwrap())
+/// Pooled and worst-configuration figures of one rule on one scenario.
+#[derive(Default, Clone, Copy)]
+struct Tally {
+    tp: f64,
+    nb: f64,
+    fp: f64,
+    nc: f64,
+    worst_recall: f64,
+    worst_fp: f64,
+    eps_ratio_min: f64,
+    eps_ratio_max: f64,
+}
+
+impl Tally {
+    fn new() -> Self {
+        Self {
+            worst_recall: 1.0,
+            eps_ratio_min: f64::INFINITY,
+            ..Self::default()
+        }
+    }
+    fn recall(&self) -> f64 {
+        if self.nb > 0.0 {
+            self.tp / self.nb
+        } else {
+            f64::NAN
+        }
+    }
+    fn fp(&self) -> f64 {
+        self.fp / self.nc
     }
 }
 
+/// The evaluation behind the choice of `4 × median` (the table in the
+/// crate README), as a test of the conclusions drawn from it: the default
+/// meets "≥ 95 % of spikes caught, ≤ 0.5 % of clean samples flagged" pooled
+/// on every scenario and in every configuration but the worst R = 5000 nT
+/// recall; the full-curve knee collapses with one 10⁶ nT glitch; the knee
+/// rules flag more than 0.5 % of clean data when there are no outliers.
+///
+/// By default a reduced grid (N ∈ {20, 50}, one seed; a few seconds in a
+/// debug build). `MAGFIX_EPS_EVAL=full` runs the README's grid (N ∈ {20, 50,
+/// 100}, 3 seeds) and prints the table:
+/// `MAGFIX_EPS_EVAL=full cargo test --release -p magfix-cluster --test auto_eps eps_rule_evaluation -- --nocapture`.
 #[test]
-#[ignore]
-fn evaluate_rules() {
-    println!(
-        "rotation tests, 72 stations; configs N in {{20,50,100}} x min_samples in {{ceil(N/2), 10, 5}}; 3 seeds each"
-    );
+fn eps_rule_evaluation_supports_the_default() {
+    let full = std::env::var("MAGFIX_EPS_EVAL").is_ok_and(|v| v == "full");
+    let (ns, seeds): (&[usize], u64) = if full {
+        (&[20, 50, 100], 3)
+    } else {
+        (&[20, 50], 1)
+    };
+    let rules = rules();
+    let idx = |name: &str| rules.iter().position(|r| r.0 == name).unwrap();
     println!("cell = pooled recall% / pooled clean-FP% (worst-config recall% / worst-config FP%)");
     for sc in scenarios() {
+        let mut tally = vec![Tally::new(); rules.len()];
+        for &n in ns {
+            for ms in [default_min_samples(Some(n), 2), 10, 5] {
+                let mut cfg = vec![Tally::new(); rules.len()];
+                for seed in 0..seeds {
+                    let mut s = common::rotation_test(
+                        100 + seed,
+                        72,
+                        n,
+                        sc.radius,
+                        sc.sigma,
+                        sc.spikes,
+                        sc.bursts,
+                    );
+                    if sc.extreme {
+                        s.points[7][0] += 1e6;
+                        s.bad[7] = true;
+                    }
+                    // One curve per data set, shared by every rule.
+                    let curve = k_distances(&s.points, ms).unwrap();
+                    let med = median(&curve);
+                    let nbad = s.bad.iter().filter(|&&b| b).count() as f64;
+                    let nclean = s.points.len() as f64 - nbad;
+                    for (k, (name, rule)) in rules.iter().enumerate() {
+                        let eps = if *name == "library" {
+                            auto_eps(&s.points, ms).unwrap().eps
+                        } else {
+                            rule(&curve)
+                        };
+                        let t = &mut tally[k];
+                        t.eps_ratio_min = t.eps_ratio_min.min(eps / med);
+                        t.eps_ratio_max = t.eps_ratio_max.max(eps / med);
+                        let (r, f, _) = score(&s.points, &s.bad, eps, ms);
+                        let c = &mut cfg[k];
+                        c.tp += r * nbad;
+                        c.nb += nbad;
+                        c.fp += f * nclean;
+                        c.nc += nclean;
+                    }
+                }
+                for (t, c) in tally.iter_mut().zip(&cfg) {
+                    if c.nb > 0.0 {
+                        t.worst_recall = t.worst_recall.min(c.tp / c.nb);
+                    }
+                    t.worst_fp = t.worst_fp.max(c.fp / c.nc);
+                    t.tp += c.tp;
+                    t.nb += c.nb;
+                    t.fp += c.fp;
+                    t.nc += c.nc;
+                }
+            }
+        }
         println!(
             "\n== {} (radius {}, sigma {})",
             sc.name, sc.radius, sc.sigma
         );
-        for (name, rule) in rules() {
-            let (mut tp, mut nb, mut fp, mut nc) = (0.0, 0.0, 0.0, 0.0);
-            let (mut worst_r, mut worst_f) = (1.0f64, 0.0f64);
-            let mut eps_ratio: Vec<f64> = Vec::new();
-            for n in [20usize, 50, 100] {
-                for ms in [default_min_samples(Some(n), 2), 10, 5] {
-                    let (mut ctp, mut cnb, mut cfp, mut cnc) = (0.0, 0.0, 0.0, 0.0);
-                    for seed in 0..3 {
-                        let mut s = common::rotation_test(
-                            100 + seed,
-                            72,
-                            n,
-                            sc.radius,
-                            sc.sigma,
-                            sc.spikes,
-                            sc.bursts,
-                        );
-                        if sc.extreme {
-                            s.points[7][0] += 1e6;
-                            s.bad[7] = true;
-                        }
-                        let eps = eps_for(name, rule, &s.points, ms);
-                        let med = median(&k_distances(&s.points, ms).unwrap());
-                        eps_ratio.push(eps / med);
-                        let nbad = s.bad.iter().filter(|&&b| b).count() as f64;
-                        let (r, f, _) = score(&s.points, &s.bad, eps, ms);
-                        let nclean = s.points.len() as f64 - nbad;
-                        ctp += r * nbad;
-                        cnb += nbad;
-                        cfp += f * nclean;
-                        cnc += nclean;
-                    }
-                    if cnb > 0.0 {
-                        worst_r = worst_r.min(ctp / cnb);
-                    }
-                    worst_f = worst_f.max(cfp / cnc);
-                    tp += ctp;
-                    nb += cnb;
-                    fp += cfp;
-                    nc += cnc;
-                }
-            }
-            eps_ratio.sort_by(f64::total_cmp);
+        for ((name, _), t) in rules.iter().zip(&tally) {
             println!(
                 "{:<12} {:>7.2} / {:>6.3}   ({:>6.2} / {:>6.3})   eps/median {:.1}..{:.1}",
                 name,
-                if nb > 0.0 { 100.0 * tp / nb } else { f64::NAN },
-                100.0 * fp / nc,
-                100.0 * worst_r,
-                100.0 * worst_f,
-                eps_ratio[0],
-                eps_ratio[eps_ratio.len() - 1]
+                100.0 * t.recall(),
+                100.0 * t.fp(),
+                100.0 * t.worst_recall,
+                100.0 * t.worst_fp,
+                t.eps_ratio_min,
+                t.eps_ratio_max
             );
         }
-    }
-    println!(
-        "\nwell-like data: 300 stations, one sample each, 120 deg toolface arc, 2% spikes, min_samples 4"
-    );
-    for (name, rule) in rules() {
-        let s = common::well_arc(5, 300, 0.02);
-        let ms = default_min_samples(None, 2);
-        let eps = eps_for(name, rule, &s.points, ms);
-        let (r, f, cl) = score(&s.points, &s.bad, eps, ms);
-        println!(
-            "{:<12} eps {:>9.1}  recall {:>6.1}%  clean flagged {:>6.2}%  clusters {}",
-            name,
-            eps,
-            100.0 * r,
-            100.0 * f,
-            cl
+        let lib = tally[idx("library")];
+        let four = tally[idx("4*median")];
+        // The library's rule is 4 × median (its median averages the two
+        // middle values, this file's takes the upper one: ratios within 1 %).
+        assert_eq!((lib.tp, lib.fp), (four.tp, four.fp), "{}", sc.name);
+        assert!(
+            (lib.eps_ratio_min - 4.0).abs() < 0.04 && (lib.eps_ratio_max - 4.0).abs() < 0.04,
+            "{}: eps {}..{} × median",
+            sc.name,
+            lib.eps_ratio_min,
+            lib.eps_ratio_max
         );
+        // The criteria, pooled, on every scenario.
+        if sc.spikes + sc.bursts > 0.0 {
+            assert!(lib.recall() >= 0.95, "{}: recall {}", sc.name, lib.recall());
+        }
+        assert!(lib.fp() <= 0.005, "{}: clean flagged {}", sc.name, lib.fp());
+        // And in every configuration, but the R = 5000 nT recall (spikes land
+        // on neighbouring stations, 436 nT apart: a limit any eps shares).
+        assert!(
+            lib.worst_fp <= 0.005,
+            "{}: worst clean flagged {}",
+            sc.name,
+            lib.worst_fp
+        );
+        if sc.radius == 20000.0 && sc.spikes + sc.bursts > 0.0 {
+            assert!(
+                lib.worst_recall >= 0.95,
+                "{}: worst recall {}",
+                sc.name,
+                lib.worst_recall
+            );
+        }
+        // Why not the others.
+        if sc.extreme {
+            let knee = tally[idx("knee")];
+            assert!(
+                knee.recall() < 0.05,
+                "full-curve knee with a glitch: recall {}",
+                knee.recall()
+            );
+            assert!(
+                knee.eps_ratio_min > 20.0,
+                "knee eps {} × median",
+                knee.eps_ratio_min
+            );
+        }
+        if sc.spikes + sc.bursts == 0.0 {
+            for name in ["knee", "knee(log)", "knee<=10med", "knee<=20med"] {
+                let t = tally[idx(name)];
+                assert!(
+                    t.worst_fp > 0.005,
+                    "{name} on clean data: worst clean flagged {}",
+                    t.worst_fp
+                );
+            }
+        }
     }
+    // Well-like data: a usable eps (a few station spacings), one cluster,
+    // no clean sample flagged.
+    let s = common::well_arc(5, 300, 0.02);
+    let ms = default_min_samples(None, 2);
+    let a = auto_eps(&s.points, ms).unwrap();
+    let (_, f, cl) = score(&s.points, &s.bad, a.eps, ms);
+    println!(
+        "\nwell-like data: eps {:.1} nT, clean flagged {:.2} %, clusters {cl}",
+        a.eps,
+        100.0 * f
+    );
+    assert!((2000.0..10000.0).contains(&a.eps), "eps {}", a.eps);
+    assert_eq!((f, cl), (0.0, 1));
 }
 
 /// Pooled (recall, clean false-positive rate) of `auto_eps` over seeds.

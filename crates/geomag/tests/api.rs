@@ -197,15 +197,81 @@ fn igrf_is_continuous_across_epochs() {
     }
 }
 
-/// The elements are consistent with each other (H, F, I, D from X, Y, Z) to
-/// floating-point rounding (1e-9 relative).
+/// IGRF values printed by an independent program, with the derived elements
+/// D, I, H, F it computed itself: the testdata of the public repository
+/// proway2/go-igrf (`testdata/set1` at commit 6bf9bc55, `testdata/set7` at
+/// 4639be4f), tables in the layout of IAGA's Fortran `igrf13` program in its
+/// "values at yearly intervals" mode, D and I to 0.01°, H, X, Y, Z, F to
+/// 1 nT. They are IGRF-13; IGRF-14 changed no coefficient before its
+/// DGRF 2020, so every date before 2015.0 is the same model (2015–2020
+/// interpolates towards the revised 2020 coefficients). Rows: decimal year,
+/// lat, lon (deg), height (km), D, I (deg), H, X, Y, Z, F (nT).
+const YEARLY: [[f64; 11]; 8] = [
+    // set1: 59.9 N, 109.9 W, 1.1 km (D ≈ 33° east, I ≈ 82° down).
+    [
+        1900.5, 59.9, -109.9, 1.1, 33.01, 82.33, 8436.0, 7074.0, 4596.0, 62650.0, 63216.0,
+    ],
+    [
+        1965.5, 59.9, -109.9, 1.1, 26.18, 81.73, 8763.0, 7864.0, 3866.0, 60279.0, 60913.0,
+    ],
+    [
+        2010.5, 59.9, -109.9, 1.1, 15.20, 80.33, 9935.0, 9587.0, 2605.0, 58309.0, 59149.0,
+    ],
+    [
+        2014.5, 59.9, -109.9, 1.1, 14.07, 80.09, 10106.0, 9803.0, 2457.0, 57867.0, 58743.0,
+    ],
+    // set7: the South Pole, meridian 40° W, 0 km (I negative: field up).
+    [
+        1900.5, -90.0, -40.0, 0.0, 17.30, -78.00, 13331.0, 12728.0, 3965.0, -62726.0, 64127.0,
+    ],
+    [
+        1965.5, -90.0, -40.0, 0.0, 12.18, -74.25, 15976.0, 15616.0, 3371.0, -56655.0, 58864.0,
+    ],
+    [
+        2010.5, -90.0, -40.0, 0.0, 10.68, -72.46, 16650.0, 16361.0, 3087.0, -52664.0, 55233.0,
+    ],
+    [
+        2014.5, -90.0, -40.0, 0.0, 10.09, -72.30, 16718.0, 16459.0, 2928.0, -52383.0, 54986.0,
+    ],
+];
+
+/// The derived elements (D, I, H, F) against those printed values, not
+/// against our own formulas: within half the last printed digit (0.005°,
+/// 0.5 nT) plus the Fortran's single-precision constants (≤ 0.015 nT, see
+/// `igrf14_reference.rs`), i.e. 0.0051° and 0.52 nT. A wrong quadrant of D
+/// (atan instead of atan2), a sign of I, or H/F from the wrong components
+/// moves an element by far more. X, Y, Z are checked too.
 #[test]
-fn derived_elements_are_consistent() {
-    let f = field(Model::Igrf14, p(51.5, -0.1, 20.0), 2010.3).unwrap();
-    assert!((f.horizontal_nt - f.north_nt.hypot(f.east_nt)).abs() < 1e-9 * f.total_nt);
-    assert!((f.total_nt - f.horizontal_nt.hypot(f.down_nt)).abs() < 1e-9 * f.total_nt);
-    assert!((f.dip_deg.to_radians().sin() * f.total_nt - f.down_nt).abs() < 1e-6);
-    assert!((f.declination_deg.to_radians().tan() * f.north_nt - f.east_nt).abs() < 1e-6);
+fn derived_elements_match_independently_printed_values() {
+    const TOL_DEG: f64 = 0.0051;
+    const TOL_NT: f64 = 0.52;
+    let (mut worst_deg, mut worst_nt) = (0.0f64, 0.0f64);
+    for [t, lat, lon, h_km, d, i, h, x, y, z, f] in YEARLY {
+        let r = field(Model::Igrf14, p(lat, lon, h_km * 1000.0), t).unwrap();
+        for (name, got, want) in [("D", r.declination_deg, d), ("I", r.dip_deg, i)] {
+            let e = (got - want).abs();
+            worst_deg = worst_deg.max(e);
+            assert!(
+                e <= TOL_DEG,
+                "{t} ({lat}, {lon}) {name}: got {got:.4}, printed {want}"
+            );
+        }
+        for (name, got, want) in [
+            ("H", r.horizontal_nt, h),
+            ("X", r.north_nt, x),
+            ("Y", r.east_nt, y),
+            ("Z", r.down_nt, z),
+            ("F", r.total_nt, f),
+        ] {
+            let e = (got - want).abs();
+            worst_nt = worst_nt.max(e);
+            assert!(
+                e <= TOL_NT,
+                "{t} ({lat}, {lon}) {name}: got {got:.3}, printed {want}"
+            );
+        }
+    }
+    eprintln!("IGRF derived elements vs printed: worst {worst_deg:.4}°, {worst_nt:.3} nT");
 }
 
 #[test]

@@ -114,13 +114,67 @@ fn reference_json_and_text() {
     assert!((48_000.0..53_000.0).contains(&f), "{f}");
     assert!((69.0..74.0).contains(&v["dip_deg"].as_f64().unwrap()));
     assert!((-3.0..4.0).contains(&v["declination_deg"].as_f64().unwrap()));
-    // Components are consistent: F² = N² + E² + D² (to rounding of f64).
-    let (n, e, d) = (
-        v["north_nt"].as_f64().unwrap(),
-        v["east_nt"].as_f64().unwrap(),
-        v["down_nt"].as_f64().unwrap(),
-    );
-    assert!(((n * n + e * e + d * d).sqrt() - f).abs() < 1e-6);
+    // The numbers through the binary, against NOAA's official WMM2025 test
+    // values (WMM2025_TEST_VALUES.txt, 2025.0 rows; the geomag crate's
+    // `wmm2025_noaa.rs` has all 12 and the tolerance: half the printed
+    // digit plus a margin, 0.06 nT and 0.006°). Longitude 240° E is given
+    // as −120; the third point is 100 km up.
+    for (lat, lon, alt_m, want) in [
+        (
+            "80",
+            "0",
+            "0",
+            [6521.6, 145.9, 54791.5, 6523.2, 55178.5, 83.21, 1.28],
+        ),
+        (
+            "0",
+            "120",
+            "0",
+            [39677.8, -109.6, -10580.2, 39677.9, 41064.3, -14.93, -0.16],
+        ),
+        (
+            "-80",
+            "-120",
+            "100000",
+            [5907.6, 14780.3, -49540.7, 15917.1, 52035.0, -72.19, 68.21],
+        ),
+    ] {
+        let o = run_ok(
+            &[
+                "reference",
+                "--lat",
+                lat,
+                "--lon",
+                lon,
+                "--altitude-m",
+                alt_m,
+                "--date",
+                "2025-01-01",
+                "--format",
+                "json",
+            ],
+            None,
+        );
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["decimal_year"], 2025.0);
+        let keys = [
+            "north_nt",
+            "east_nt",
+            "down_nt",
+            "horizontal_nt",
+            "total_nt",
+            "dip_deg",
+            "declination_deg",
+        ];
+        for (k, w) in keys.iter().zip(want) {
+            let got = v[*k].as_f64().unwrap();
+            let tol = if k.ends_with("_deg") { 0.006 } else { 0.06 };
+            assert!(
+                (got - w).abs() <= tol,
+                "({lat}, {lon}, {alt_m} m) {k}: {got} vs NOAA {w}"
+            );
+        }
+    }
     let o = run_ok(
         &[
             "reference",

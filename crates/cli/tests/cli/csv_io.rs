@@ -38,11 +38,21 @@ fn carried_through_columns_are_byte_identical_and_rows_in_order() {
     let bytes = std::fs::read(&out).unwrap();
     let raw: Vec<&[u8]> = rows.iter().map(Vec::as_slice).collect();
     let cells = split_rows(&bytes, &header, &raw);
-    // Rows 0 and 2 differ from rows 1 and 3 only in bx: the azimuths differ,
-    // so the rows were not reordered by group (A, B, A, B).
-    let azi: Vec<&str> = cells.iter().map(|c| c[2].as_str()).collect();
-    assert!(azi.iter().all(|a| !a.is_empty()));
-    assert!(azi.windows(2).all(|w| w[0] != w[1]), "{azi:?}");
+    // `split_rows` checked the carried-through bytes row by row in input
+    // order; the added cells must belong to the same rows, not be reordered
+    // by group (A, B, A, B). The rows differ only in bx (20000, 20010,
+    // 20020, 20030 nT), and with `--method none` each row's bx_corr is its
+    // own bx, so a permutation of results moves a value to another row.
+    let bx_corr: Vec<&str> = cells.iter().map(|c| c[6].as_str()).collect();
+    assert_eq!(
+        bx_corr,
+        ["20000.000", "20010.000", "20020.000", "20030.000"],
+        "added cells not on their own rows"
+    );
+    assert!(
+        cells.iter().all(|c| !c[2].is_empty()),
+        "every row has an azimuth"
+    );
     // Without a reference: no true azimuth, no QC; no screening: no cluster.
     for c in &cells {
         assert_eq!(

@@ -149,12 +149,12 @@ fn check_page(html: &str, n_groups: usize) {
     assert!(html.starts_with("<!DOCTYPE html>"));
     assert!(html.trim_end().ends_with("</html>"));
     assert!(!html.contains("<script"), "the report needs no JavaScript");
-    assert!(
-        !html.contains("http://")
-            || html.matches("http://").count()
-                == html.matches("xmlns=\"http://www.w3.org/2000/svg\"").count(),
+    assert_eq!(
+        html.matches("http://").count(),
+        html.matches("xmlns=\"http://www.w3.org/2000/svg\"").count(),
         "no network references besides the SVG namespace"
     );
+    assert!(!html.contains("https://"), "no network references");
     for s in svgs(html) {
         roxmltree::Document::parse(s).unwrap_or_else(|e| panic!("SVG does not parse: {e}"));
     }
@@ -339,10 +339,23 @@ fn well_report_uses_measured_depth() {
             "tolerance ±300 nT",
         ],
     );
-    // A figure that a well's methods do not produce is explained, not dropped.
+    // A figure that the requested method does not produce is drawn from a
+    // compared method, and explained.
     for id in ["g1-kdist", "g1-raw-xy", "g1-radial", "g1-variance"] {
         let f = figure(&html, id);
-        assert!(f.contains("<svg") || f.contains("not drawn"), "{id}");
+        // The default's MSA on a well has no screening, ellipse or ΔBz
+        // curve: the figures come from the compared paper run and say so.
+        assert!(f.contains("<svg"), "{id}: not drawn");
+        // (The raw-xy caption names the method but not that the requested
+        // one has none.)
+        let note = match id {
+            "g1-raw-xy" => "screened out by method paper",
+            _ => "From method paper (the requested method auto has none).",
+        };
+        assert!(
+            f.contains(note),
+            "{id}: the caption does not say where the figure comes from"
+        );
     }
 }
 
@@ -446,9 +459,35 @@ fn point_clouds_are_decimated_and_captioned() {
     let circles = svgs(fig)[0].matches("<circle").count() + svgs(fig)[0].matches("h0").count();
     // 300 kept samples at most plus the noise (≤ 150) plus the legend marks.
     assert!(circles <= 300 + 150 + 10, "{circles} circles");
+    // The caption says what was drawn: "Drawn: K of N kept samples, M of
+    // Q screened-out." with N + Q the group's 2880 samples, K the 300 cap
+    // and M at most the noise cap; the dots in the SVG are those K + M.
+    let caption = &fig[fig.find("Drawn: ").expect("caption says what was drawn")..];
+    let nums: Vec<usize> = caption["Drawn: ".len()..]
+        .split(|c: char| !c.is_ascii_digit())
+        .filter(|w| !w.is_empty())
+        .take(4)
+        .map(|w| w.parse().unwrap())
+        .collect();
+    let [kept_drawn, kept, noise_drawn, noise] = nums[..] else {
+        panic!("caption: {}", &caption[..caption.len().min(120)])
+    };
     assert!(
-        fig.contains("of 2880 drawn") || fig.contains("drawn"),
-        "caption says what was drawn"
+        caption.starts_with(&format!(
+            "Drawn: {kept_drawn} of {kept} kept samples, {noise_drawn} of {noise} screened-out."
+        )),
+        "{}",
+        &caption[..caption.len().min(120)]
+    );
+    assert_eq!(kept + noise, 2880, "{kept} kept + {noise} screened out");
+    assert_eq!(kept_drawn, 300.min(kept), "kept samples drawn");
+    assert!(
+        noise_drawn <= noise && noise_drawn <= 150,
+        "{noise_drawn} of {noise}"
+    );
+    assert!(
+        circles >= kept_drawn + noise_drawn,
+        "{circles} dots for {kept_drawn} + {noise_drawn} drawn"
     );
     // Decimation is deterministic: the same input gives the same page.
     assert_eq!(render_report(&input).unwrap(), html);
