@@ -521,6 +521,20 @@ pub enum Warning {
         /// Why it stopped.
         termination: Termination,
     },
+    /// Every row of a well (md increasing down the file) points up hole:
+    /// the z axis is likely reversed in the file's convention.
+    EveryRowUpHole {
+        /// The lowest inclination, degrees.
+        min_inc_deg: f64,
+    },
+    /// The median dip before correction is far from the reference's: G and
+    /// B are likely in different frames (or the reference is wrong).
+    DipFarFromReference {
+        /// Median of the readings' dip minus the reference's, degrees.
+        deviation_deg: f64,
+        /// The reference's dip, degrees.
+        reference_dip_deg: f64,
+    },
 }
 
 impl fmt::Display for Warning {
@@ -564,6 +578,18 @@ impl fmt::Display for Warning {
             Warning::JointNotConverged { termination } => {
                 write!(f, "joint fit did not converge: {termination}")
             }
+            Warning::EveryRowUpHole { min_inc_deg } => write!(
+                f,
+                "every inclination is above 90° (lowest {min_inc_deg:.1}°) in a well whose md increases down the file: the tool points up hole at every station, which suggests the z axis (of G, or of both sensors) is reversed in the file's convention; check the tool-frame mapping against the test vector"
+            ),
+            Warning::DipFarFromReference {
+                deviation_deg,
+                reference_dip_deg,
+            } => write!(
+                f,
+                "the median dip before correction is {:.1}° against the reference's {reference_dip_deg:.1}° ({deviation_deg:+.1}°, more than interference explains, {FRAME_DIP_LIMIT_DEG}°): a common axis convention of G and B cannot change the dip, so G and B are in different frames here (one sensor's axis reversed, or x and y swapped for one only), or the reference is wrong",
+                reference_dip_deg + deviation_deg
+            ),
         }
     }
 }
@@ -1435,11 +1461,11 @@ impl PipelineError {
 
 /// Median of |G| over records, used to detect the unit.
 fn median_g_total(records: &[SurveyRecord]) -> f64 {
-    median_norm(records.iter().map(|r| r.sample.g.norm()).collect())
+    median_of(records.iter().map(|r| r.sample.g.norm()).collect())
 }
 
-/// The median of a vector of norms (NaN when empty).
-fn median_norm(mut v: Vec<f64>) -> f64 {
+/// The median of a vector (NaN when empty).
+fn median_of(mut v: Vec<f64>) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
@@ -1502,7 +1528,7 @@ fn resolve_b_unit(
     if records.is_empty() {
         return Ok(BUnit::Nt);
     }
-    let median = median_norm(records.iter().map(|r| r.sample.b.norm()).collect());
+    let median = median_of(records.iter().map(|r| r.sample.b.norm()).collect());
     BUnit::detect(median).ok_or_else(|| {
         // As for G: a reading impossible in every unit is the reason.
         for r in records {
@@ -1553,6 +1579,7 @@ fn finish_row(
     cluster: Option<i32>,
     mut notes: RowNotes,
     counts: &mut (QcCounts, QcCounts),
+    dip_before: &mut Vec<f64>,
     want_azimuth: bool,
 ) -> Result<(RowResult, Option<f64>), PipelineError> {
     let bad = |source| PipelineError::BadRecord {
@@ -1597,6 +1624,7 @@ fn finish_row(
             };
             let (a, b, c) = dev(&before);
             counts.0.add(&fb, a, b, c);
+            dip_before.push(c);
             let (a, b, c) = dev(&fc);
             counts.1.add(&fa, a, b, c);
             Some(fa)
@@ -1688,6 +1716,49 @@ impl Corrected {
     }
 }
 
+/// A group's median dip before correction may depart from the reference's
+/// by this much (degrees) before the data are taken to betray G and B in
+/// different frames: an axial hard iron of ~9 000 nT would be needed
+/// (1 000 nT moves the dip by about 1°).
+pub const FRAME_DIP_LIMIT_DEG: f64 = 10.0;
+
+/// Warnings where the data betray a wrong tool-frame convention.
+///
+/// What can be seen (and only that, see `AxisMap`): |G|, |B| and G·B are
+/// unchanged by any rotation or reflection applied to both sensors, so a
+/// mirrored common convention is invisible (the azimuth is mirrored
+/// silently). A reversed z axis (common or of G) turns every inclination
+/// I into 180° − I: a well (records with md, increasing down the file) whose
+/// every row points up hole says so. G and B in different frames change
+/// G·B, hence the dip: a median dip far from the reference's says so.
+fn frame_warnings(
+    records: &[SurveyRecord],
+    rows: &[RowResult],
+    opts: &CorrectOptions,
+    mut dip_before: Vec<f64>,
+) -> Vec<Warning> {
+    let mut w = Vec::new();
+    let mds: Vec<f64> = records.iter().filter_map(|r| r.md).collect();
+    let increasing =
+        mds.len() >= 2 && mds.windows(2).all(|p| p[0] <= p[1]) && mds[0] < mds[mds.len() - 1];
+    if increasing && rows.iter().all(|r| r.inc_deg > 90.0) {
+        let min = rows.iter().map(|r| r.inc_deg).fold(f64::INFINITY, f64::min);
+        w.push(Warning::EveryRowUpHole { min_inc_deg: min });
+    }
+    if let Some(r) = &opts.reference {
+        if !dip_before.is_empty() {
+            let dev = median_of(std::mem::take(&mut dip_before));
+            if dev.abs() > FRAME_DIP_LIMIT_DEG {
+                w.push(Warning::DipFarFromReference {
+                    deviation_deg: dev,
+                    reference_dip_deg: r.dip_deg(),
+                });
+            }
+        }
+    }
+    w
+}
+
 /// The final stage shared by every method: attitude and QC of every row.
 pub(crate) fn finish_rows(
     group: &str,
@@ -1702,6 +1773,10 @@ pub(crate) fn finish_rows(
     // and regrowing it touched fresh pages a dozen times per group.
     let mut rows = Vec::with_capacity(records.len());
     let mut noise_acc = c.azimuth_noise.take();
+    let mut dip_before = Vec::new();
+    if opts.reference.is_some() {
+        dip_before.reserve_exact(records.len());
+    }
     for (i, r) in records.iter().enumerate() {
         let station = noise_acc.as_ref().and_then(|p| p.scatter.wants(i, r));
         let (row, azi_corr) = finish_row(
@@ -1714,6 +1789,7 @@ pub(crate) fn finish_rows(
             c.cluster.as_ref().map(|l| l[i]),
             c.notes.as_ref().map(|n| n[i]).unwrap_or_default(),
             &mut counts,
+            &mut dip_before,
             station.is_some(),
         )?;
         rows.push(row);
@@ -1722,6 +1798,7 @@ pub(crate) fn finish_rows(
         }
     }
     let mut warnings = c.warnings;
+    warnings.extend(frame_warnings(records, &rows, opts, dip_before));
     let azimuth_noise_deg = noise_acc.and_then(|p| {
         let sn = p.scatter.finish();
         if let (Some(sa), Some(sn)) = (c.azimuth_sigma_deg, sn) {
