@@ -190,6 +190,17 @@ pub enum InputError {
         /// Group label.
         group: String,
     },
+    /// A quoted field still open at the end of the file: a closing `"` is
+    /// missing, and the rest of the file would have become one cell.
+    #[error(
+        "line {line}, {column}: the quoted field opened here is never closed (a closing '\"' is missing: the rest of the file would become one cell)"
+    )]
+    UnclosedQuote {
+        /// Line of the opening quote.
+        line: u64,
+        /// Its column: `column 'NAME' (field N)`, or `field N` in the header.
+        column: String,
+    },
     /// In streaming mode, a group label appears again after the batch
     /// holding its earlier rows was already returned: groups are not
     /// contiguous and the whole file is needed.
@@ -645,6 +656,48 @@ fn count_breaks(bytes: &[u8], prev_cr: &mut bool) -> u64 {
     };
     *prev_cr = last == b'\r';
     n
+}
+
+/// Where a quoted field that `record` (one record's bytes, as csv_core read
+/// them, from its first content byte) leaves open begins: the offset of its
+/// opening quote and the field's 0-based index; `None` when every quoted
+/// field is closed. Follows csv_core's rules: a quote opens a quoted field
+/// only as a field's first byte, `""` inside one is a literal quote, and
+/// after the closing quote the field continues unquoted.
+fn open_quote(record: &[u8], delimiter: u8) -> Option<(usize, usize)> {
+    #[derive(PartialEq)]
+    enum State {
+        Start,
+        Plain,
+        Quoted,
+        QuoteInQuoted,
+    }
+    if memchr::memchr(b'"', record).is_none() {
+        return None;
+    }
+    let (mut state, mut field, mut opened) = (State::Start, 0usize, 0usize);
+    for (i, &b) in record.iter().enumerate() {
+        state = match state {
+            State::Start | State::Plain if b == delimiter => {
+                field += 1;
+                State::Start
+            }
+            State::Start if b == b'"' => {
+                opened = i;
+                State::Quoted
+            }
+            State::Start | State::Plain => State::Plain,
+            State::Quoted if b == b'"' => State::QuoteInQuoted,
+            State::Quoted => State::Quoted,
+            State::QuoteInQuoted if b == b'"' => State::Quoted,
+            State::QuoteInQuoted if b == delimiter => {
+                field += 1;
+                State::Start
+            }
+            State::QuoteInQuoted => State::Plain,
+        };
+    }
+    (state == State::Quoted).then_some((opened, field))
 }
 
 /// Exact powers of ten representable in an f64 (10^22 is the largest).
@@ -1226,6 +1279,15 @@ impl<R: Read> SurveyReader<R> {
                     let c1 = end - trail;
                     self.line += count_breaks(&self.buf[start..c0], &mut self.prev_cr);
                     let line = self.line;
+                    // Only a record that the end of the input finished can
+                    // hold a quote still open (off the hot path).
+                    if self.eof && end == self.buf.len() {
+                        if let Some((at, field)) =
+                            open_quote(&self.buf[c0..end], self.opts.delimiter)
+                        {
+                            return Err(self.unclosed_quote(line, &self.buf[c0..c0 + at], field));
+                        }
+                    }
                     self.line += count_breaks(&self.buf[c0..end], &mut self.prev_cr);
                     return Ok(Some((
                         Parsed {
@@ -1241,6 +1303,19 @@ impl<R: Read> SurveyReader<R> {
                 csv_core::ReadRecordResult::End => return Ok(None),
             }
         }
+    }
+
+    /// The error for a quote opened after `before` (the record's content up
+    /// to it, from line `line`) in field `field` (0-based).
+    #[cold]
+    fn unclosed_quote(&self, line: u64, before: &[u8], field: usize) -> InputError {
+        let mut cr = false;
+        let line = line + count_breaks(before, &mut cr);
+        let column = match self.header.names.get(field) {
+            Some(n) => format!("column '{n}' (field {})", field + 1),
+            None => format!("field {}", field + 1),
+        };
+        InputError::UnclosedQuote { line, column }
     }
 
     /// The error for invalid UTF-8 at byte `valid` of the record's content.
@@ -1742,8 +1817,8 @@ mod tests {
     }
 
     /// One parsed record: fields, start, content start, line, line counter
-    /// and CR state after it.
-    type Seen = (Vec<Vec<u8>>, usize, usize, u64, u64, bool);
+    /// and CR state after it; or the error that ended the parse.
+    type Seen = Result<(Vec<Vec<u8>>, usize, usize, u64, u64, bool), String>;
 
     /// Every record of `body` (after a header) as parsed with the in-place
     /// fast path and with csv_core alone: fields, spans, lines.
@@ -1754,12 +1829,27 @@ mod tests {
             let mut r = SurveyReader::new(&input[..], ReadOptions::default()).unwrap();
             r.plain_fast = fast;
             let mut out = Vec::new();
-            while let Some((p, n)) = r.parse_record().unwrap() {
-                let fields = (0..n).map(|i| r.field(i).to_vec()).collect();
-                out.push((fields, p.start, p.content.0, p.line, r.line, r.prev_cr));
-                assert_eq!(r.pos, r.buf.len().min(r.pos));
+            loop {
+                match r.parse_record() {
+                    Ok(Some((p, n))) => {
+                        let fields = (0..n).map(|i| r.field(i).to_vec()).collect();
+                        out.push(Ok((
+                            fields,
+                            p.start,
+                            p.content.0,
+                            p.line,
+                            r.line,
+                            r.prev_cr,
+                        )));
+                        assert_eq!(r.pos, r.buf.len().min(r.pos));
+                    }
+                    Ok(None) => return out,
+                    Err(e) => {
+                        out.push(Err(e.to_string()));
+                        return out;
+                    }
+                }
             }
-            out
         })
     }
 
@@ -2149,7 +2239,12 @@ mod review_tests {
                 .count();
             recs.push((c0, end - trail, rec.clone()));
         }
+        let open = open_at_end(body, delimiter, &recs);
         let mut out = String::new();
+        if let (Some(e), 1) = (&open, recs.len()) {
+            render_err(e, &mut out);
+            return Some(out);
+        }
         let (h0, h1, head) = recs.first()?;
         std::str::from_utf8(&body[*h0..*h1]).ok()?;
         let names: Vec<String> = head
@@ -2183,6 +2278,22 @@ mod review_tests {
             at = *c0;
             let line = line;
             let content = &body[*c0..*c1];
+            if let (Some(e), true) = (&open, k + 1 == recs.len()) {
+                let InputError::UnclosedQuote { line, .. } = e else {
+                    unreachable!()
+                };
+                // Named by the header (the open field is the record's last).
+                let i = rec.len() - 1;
+                let column = match names.get(i) {
+                    Some(n) => format!("column '{n}' (field {})", i + 1),
+                    None => format!("field {}", i + 1),
+                };
+                err = Some(InputError::UnclosedQuote {
+                    line: *line,
+                    column,
+                });
+                break;
+            }
             if let Err(e) = std::str::from_utf8(content) {
                 let column = (0..rec.len())
                     .find(|&i| std::str::from_utf8(&rec[i]).is_err())
@@ -2299,6 +2410,52 @@ mod review_tests {
             }
         }
         Some(out)
+    }
+
+    /// The error [`reference`] expects when the last of `recs` (records of
+    /// `body` read by the `csv` crate) ends inside a quoted field, found
+    /// without a state machine of our own: appending `"`, the delimiter and
+    /// a letter to the input leaves that record's fields as they were plus
+    /// one field holding the letter exactly when the appended quote closes
+    /// an open field (after an unquoted byte it would be literal; at a
+    /// field's start it would open a field; after a closing quote it would
+    /// be an escaped quote; after a line end it would start a record). The
+    /// quote opened where the open field's text (as read) begins. The
+    /// column is given as `field N` (the header's names are not known here;
+    /// the caller names data columns).
+    fn open_at_end(
+        body: &[u8],
+        delimiter: u8,
+        recs: &[(usize, usize, csv::ByteRecord)],
+    ) -> Option<InputError> {
+        let (_, _, last) = recs.last()?;
+        let letter = if delimiter == b'z' { b'y' } else { b'z' };
+        let mut more = body.to_vec();
+        more.extend_from_slice(&[b'"', delimiter, letter]);
+        let reread: Vec<csv::ByteRecord> = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .delimiter(delimiter)
+            .from_reader(&more[..])
+            .byte_records()
+            .collect::<Result<_, _>>()
+            .ok()?;
+        let mut expected: Vec<&[u8]> = last.iter().collect();
+        let letter = [letter];
+        expected.push(&letter);
+        let closed = reread.len() == recs.len()
+            && reread
+                .last()
+                .is_some_and(|r| r.iter().eq(expected.iter().copied()));
+        if !closed {
+            return None;
+        }
+        let field = &last[last.len() - 1];
+        let line = 1 + ref_breaks(body, 0, body.len()) - ref_breaks(field, 0, field.len());
+        Some(InputError::UnclosedQuote {
+            line,
+            column: format!("field {}", last.len()),
+        })
     }
 
     /// A number cell: mostly plain decimals of every length and form (the
@@ -2587,6 +2744,11 @@ mod review_tests {
             (b"gx,gy,gz,bx,by,bz\n1,1,1,1,1,\n", b','),
             (b"gx,gy,gz,bx,by,bz\n1,1,1,1,1\n", b','),
             (b"gx,gy,gz,bx,by,bz\n\"1,1,1,1,1,1\n", b','),
+            (b"gx,gy,gz,bx,by,bz,n\n1,1,1,1,1,1,\"a\"\"\r\nb\r\n", b','),
+            (b"gx,gy,gz,bx,by,bz,n\n1,1,1,1,1,1,\"a\"\"\"", b','),
+            (b"gx,gy,gz,bx,by,bz,n\n1,1,1,1,1,1,a\"", b','),
+            (b"gx,gy,gz,bx,by,bz,n\n1,1,1,1,1,1,", b','),
+            (b"gx,gy,\"gz,bx,by,bz\n1,1,1,1,1,1\n", b','),
         ] {
             check(input, d).unwrap();
         }
@@ -2596,6 +2758,9 @@ mod review_tests {
             prop::collection::vec(row(), 0..10),
             any::<bool>(),
             prop::bool::weighted(0.2),
+            // Sometimes the file is cut short: anywhere, or just after a
+            // quote byte (an opening one leaves the quote open).
+            prop::option::weighted(0.4, (any::<bool>(), any::<prop::sample::Index>())),
         );
         let config = Config {
             cases: 400,
@@ -2607,11 +2772,72 @@ mod review_tests {
             TestRng::from_seed(RngAlgorithm::ChaCha, &[11u8; 32]),
         );
         runner
-            .run(&strat, |(h, d, rows, last_end, bom)| {
-                let input = build(h, d, &rows, last_end, bom);
+            .run(&strat, |(h, d, rows, last_end, bom, cut)| {
+                let mut input = build(h, d, &rows, last_end, bom);
+                if let Some((after_quote, at)) = cut {
+                    let quotes: Vec<usize> =
+                        (0..input.len()).filter(|&i| input[i] == b'"').collect();
+                    let len = match quotes.len() {
+                        n if after_quote && n > 0 => quotes[at.index(n)] + 1,
+                        _ => at.index(input.len() + 1),
+                    };
+                    input.truncate(len);
+                }
                 check(&input, d)
             })
             .unwrap();
+    }
+
+    /// An unclosed quote at the end of the file was accepted: the rest of
+    /// the file became one cell. It is an error naming the line and column
+    /// where the quote opened; the reference finds the same.
+    #[test]
+    fn an_unclosed_quote_is_an_error_where_it_opened() {
+        for (input, line, column) in [
+            (
+                &b"gx,gy,gz,bx,by,bz,n\n1,1,1,1,1,1,\"open\n1,1,1,1,1,1,x\n"[..],
+                2,
+                "column 'n' (field 7)",
+            ),
+            (
+                b"gx,gy,gz,bx,by,bz,n\r\n\r\n1,1,1,1,1,1,\"a\r\nb\"\"\r\n",
+                3,
+                "column 'n' (field 7)",
+            ),
+            (
+                b"gx,gy,gz,bx,by,bz\n\"1,1,1,1,1,1\n\n",
+                2,
+                "column 'gx' (field 1)",
+            ),
+            (
+                b"\xEF\xBB\xBFgx,gy,\"gz,bx,by,bz\n1,1,1,1,1,1\n",
+                1,
+                "field 3",
+            ),
+        ] {
+            let err = read_survey(input, ReadOptions::default()).unwrap_err();
+            let text = err.to_string();
+            assert!(
+                matches!(&err, InputError::UnclosedQuote { line: l, column: c } if *l == line && c == column),
+                "{text}"
+            );
+            assert!(
+                text.starts_with(&format!("line {line}, {column}: the quoted field")),
+                "{text}"
+            );
+            assert!(reference(input, b',').is_some_and(|r| r.contains("UnclosedQuote")));
+            check(input, b',').unwrap();
+        }
+        // Closed quotes at the end are fine, a literal quote inside an
+        // unquoted cell too.
+        for input in [
+            &b"gx,gy,gz,bx,by,bz,n\n1,1,1,1,1,1,\"a\"\"\"\n"[..],
+            b"gx,gy,gz,bx,by,bz,n\n1,1,1,1,1,1,a\"",
+            b"gx,gy,gz,bx,by,bz,n\n1,1,1,1,1,1,\"\"",
+        ] {
+            assert!(read_survey(input, ReadOptions::default()).is_ok());
+            assert!(reference(input, b',').is_some_and(|r| !r.contains("error")));
+        }
     }
 
     #[test]

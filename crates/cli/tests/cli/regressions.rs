@@ -1,6 +1,8 @@
 //! One test per fixed bug.
 
-use crate::util::{GOOD, assert_clean_failure, listing, read_json, run, run_ok, s, tempdir, write};
+use crate::util::{
+    GOOD, assert_clean_failure, correct_none, listing, read_json, run, run_ok, s, tempdir, write,
+};
 
 /// A record ending exactly at the 1 MiB read-block boundary made the reader
 /// hand csv_core an empty slice, which it takes for the end of the input: the
@@ -512,4 +514,29 @@ fn every_method_gives_the_same_bytes_whatever_the_path_batches_and_threads() {
             );
         }
     }
+}
+
+/// An unclosed quote at the end of a file was accepted: the rest of the
+/// file became one cell, and the output's last row reopened the quote. It
+/// is an error naming the line and column where the quote opened.
+#[test]
+fn an_unclosed_quote_at_the_end_is_an_error_naming_where_it_opened() {
+    let dir = tempdir();
+    let text = "gx,gy,gz,bx,by,bz,note\n\
+                0.1,-0.5,0.86,20000,100,40000,ok\n\
+                0.1,-0.5,0.86,20000,100,40000,\"never closed\n\
+                0.1,-0.5,0.86,20000,100,40000,swallowed\n";
+    let inp = write(dir.path(), "in.csv", text.as_bytes());
+    let (o, out, sum) = correct_none(dir.path(), &inp, &[]);
+    assert_clean_failure(&o);
+    assert!(
+        o.stderr.contains(&format!(
+            "{}: line 3, column 'note' (field 7): the quoted field opened here is never closed",
+            s(&inp)
+        )),
+        "{}",
+        o.stderr
+    );
+    assert!(!out.exists() && !sum.exists());
+    assert_eq!(listing(dir.path()), ["in.csv"]);
 }
