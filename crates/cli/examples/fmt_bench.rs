@@ -67,7 +67,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut bytes, mut hash) = (0usize, 0xcbf2_9ce4_8422_2325u64);
     for r in &rows {
         out.clear();
-        push_row(&mut out, raw, r, b',');
+        push_row(&mut out, raw, r, b',').expect("finite rows");
         bytes += out.len();
         for &b in &out {
             hash = (hash ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
@@ -77,7 +77,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for _ in 0..7 {
         let t = Instant::now();
         for (i, r) in rows.iter().cycle().take(total).enumerate() {
-            push_row(&mut out, raw, r, b',');
+            push_row(&mut out, raw, r, b',').expect("finite rows");
             if i % 4096 == 4095 {
                 out.clear();
             }

@@ -56,7 +56,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let outcomes = correct_batch(&batch, &opts)?;
             t_correct += t.elapsed();
             let t = Instant::now();
-            let chunks = format_batch(&batch, &outcomes, b',', false);
+            let chunks = format_batch(&batch, &outcomes, b',', false).expect("finite rows");
             t_format += t.elapsed();
             let t = Instant::now();
             for c in &chunks {

@@ -6,7 +6,9 @@ use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{QcTolerances, Reference};
 use magfix::{CorrectOptions, GroupSummary, Method, QcCounts};
 use magfix_cli::input::{InputError, ReadOptions};
-use magfix_cli::output::{Endpoint, Sink, check_distinct};
+use magfix_cli::output::{
+    CheckError, Endpoint, Sink, check_distinct, check_finite, to_json_checked,
+};
 use magfix_cli::run::{InputSource, RunError, RunOptions, RunOutput, run};
 use std::io::Write;
 
@@ -143,6 +145,26 @@ fn run_file(
     }
 }
 
+/// Refuses summaries holding a number that is not finite (it would print as
+/// `inf`/`NaN` in the QC table, `null` in JSON): an internal error naming
+/// the input, the group and the field.
+fn check_summaries(input: &InputSource, summaries: &[GroupSummary]) -> Result<()> {
+    for s in summaries {
+        match check_finite(s) {
+            Ok(()) => {}
+            Err(CheckError::NotFinite(e)) => bail!(
+                "internal error: {}: group '{}': the summary's {} would be {}, not a finite number; nothing is written (please report this input)",
+                input.name(),
+                s.group,
+                e.path.trim_start_matches('.'),
+                e.value
+            ),
+            Err(e) => return Err(anyhow!(e).context("cannot encode the summary")),
+        }
+    }
+    Ok(())
+}
+
 /// `magfix correct`.
 pub fn correct(a: &CorrectArgs) -> Result<()> {
     // Before anything is read: no output may be an input or another output.
@@ -165,12 +187,15 @@ pub fn correct(a: &CorrectArgs) -> Result<()> {
         .with_context(|| format!("cannot create the output {out_name}"))?;
     let opts = run_options(&a.input, opts, a.drop_noise, true);
     let out = run_file(&input, &mut sink, &opts, a.input.threads)?;
+    check_summaries(&input, &out.summaries)?;
     let summary = match &a.summary {
         Some(p) => {
+            // A non-finite number would become `null` silently: refused.
+            let json = to_json_checked(&out.summaries)
+                .with_context(|| format!("cannot write {}", p.display()))?;
             let mut s =
                 Sink::create(Some(p)).with_context(|| format!("cannot create {}", p.display()))?;
-            serde_json::to_writer_pretty(&mut s, &out.summaries)
-                .and_then(|()| s.write_all(b"\n").map_err(serde_json::Error::io))
+            s.write_all(&json)
                 .with_context(|| format!("cannot write {}", p.display()))?;
             Some((s, p))
         }
@@ -291,6 +316,7 @@ pub fn qc(a: &QcArgs) -> Result<bool> {
     let mut sink = Sink::Null;
     let ropts = run_options(&a.input, opts, false, false);
     let out = run_file(&input, &mut sink, &ropts, a.input.threads)?;
+    check_summaries(&input, &out.summaries)?;
     let failing: usize = out
         .summaries
         .iter()
@@ -298,7 +324,9 @@ pub fn qc(a: &QcArgs) -> Result<bool> {
         .sum();
     let mut text = String::new();
     match a.format {
-        QcFormat::Json => outln!(text, "{}", serde_json::to_string_pretty(&out.summaries)?),
+        QcFormat::Json => {
+            text.push_str(&String::from_utf8_lossy(&to_json_checked(&out.summaries)?))
+        }
         QcFormat::Text => {
             outln!(text, "file         {}", input.name());
             outln!(

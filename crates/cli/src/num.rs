@@ -6,8 +6,10 @@
 //! with one deliberate difference: **a value that rounds to
 //! zero is written without a sign** (`-0.000000` becomes `0.000000`), because
 //! a "negative zero" toolface or bias in a survey file only confuses readers
-//! and text comparisons. Larger magnitudes, more than 9 decimals and
-//! non-finite values fall back to `format!` (with the same sign rule).
+//! and text comparisons. Larger magnitudes and more than 9 decimals fall
+//! back to `format!` (with the same sign rule). **Non-finite values are
+//! refused** ([`NotFinite`]): nothing is written, and no magfix output ever
+//! holds `NaN` or `inf`.
 //!
 //! How it is fast (the output rows of `magfix correct` are mostly digits):
 //! rounding is exact integer arithmetic on the bits of `x` (one 64×64→128
@@ -28,6 +30,20 @@
 //! ```
 
 use std::io::Write as _;
+
+/// A value that is not a finite number (NaN, ±infinity) reached the
+/// formatter, which refuses to write it.
+///
+/// ```
+/// use magfix_cli::num::{push_fixed, NotFinite};
+/// let mut out = b"x=".to_vec();
+/// assert_eq!(push_fixed(&mut out, f64::NAN, 3), Err(NotFinite));
+/// assert_eq!(push_fixed(&mut out, f64::NEG_INFINITY, 3), Err(NotFinite));
+/// assert_eq!(out, b"x="); // nothing written
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("not a finite number")]
+pub struct NotFinite;
 
 /// Largest count of decimals the fast path handles (`2^64 · 10^9 < 2^128`,
 /// and 9 decimals of a `u64` fraction fit its 31-byte window).
@@ -267,7 +283,10 @@ fn push_parts(out: &mut Vec<u8>, neg: bool, int: u64, frac: u64, decimals: usize
 }
 
 #[cold]
-fn push_fallback(out: &mut Vec<u8>, x: f64, decimals: usize) {
+fn push_fallback(out: &mut Vec<u8>, x: f64, decimals: usize) -> Result<(), NotFinite> {
+    if !x.is_finite() {
+        return Err(NotFinite);
+    }
     let start = out.len();
     // Writing to a Vec cannot fail.
     let _ = write!(out, "{x:.decimals$}");
@@ -277,22 +296,29 @@ fn push_fallback(out: &mut Vec<u8>, x: f64, decimals: usize) {
     {
         out.remove(start);
     }
+    Ok(())
 }
 
 /// Appends `x` with exactly `decimals` digits after the point (none and no
 /// point for 0), like `format!("{x:.decimals$}")` but without the sign of a
-/// value that rounds to zero. See the [module docs](self).
+/// value that rounds to zero. See the [module docs](self). A non-finite `x`
+/// is refused: nothing is written.
 ///
 /// ```
 /// use magfix_cli::num::push_fixed;
 /// let mut out = Vec::new();
-/// push_fixed(&mut out, 0.0078125, 6); // an exact tie: half to even
+/// push_fixed(&mut out, 0.0078125, 6)?; // an exact tie: half to even
 /// assert_eq!(out, b"0.007812");
+/// assert!(push_fixed(&mut out, f64::INFINITY, 6).is_err());
+/// # Ok::<(), magfix_cli::num::NotFinite>(())
 /// ```
 #[inline(always)]
-pub fn push_fixed(out: &mut Vec<u8>, x: f64, decimals: usize) {
+pub fn push_fixed(out: &mut Vec<u8>, x: f64, decimals: usize) -> Result<(), NotFinite> {
     match fixed_parts(x, decimals) {
-        Some((neg, int, frac)) => push_parts(out, neg, int, frac, decimals),
+        Some((neg, int, frac)) => {
+            push_parts(out, neg, int, frac, decimals);
+            Ok(())
+        }
         None => push_fallback(out, x, decimals),
     }
 }
@@ -303,16 +329,19 @@ pub fn push_fixed(out: &mut Vec<u8>, x: f64, decimals: usize) {
 /// ```
 /// use magfix_cli::num::push_angle;
 /// let mut out = Vec::new();
-/// push_angle(&mut out, 359.9999999, 6);
+/// push_angle(&mut out, 359.9999999, 6)?;
 /// assert_eq!(out, b"0.000000");
+/// assert!(push_angle(&mut out, f64::NAN, 6).is_err());
+/// # Ok::<(), magfix_cli::num::NotFinite>(())
 /// ```
 #[inline(always)]
-pub fn push_angle(out: &mut Vec<u8>, x: f64, decimals: usize) {
+pub fn push_angle(out: &mut Vec<u8>, x: f64, decimals: usize) -> Result<(), NotFinite> {
     match fixed_parts(x, decimals) {
         Some((false, 360, 0)) => push_parts(out, false, 0, 0, decimals),
         Some((neg, int, frac)) => push_parts(out, neg, int, frac, decimals),
-        None => push_fallback(out, x, decimals),
+        None => return push_fallback(out, x, decimals),
     }
+    Ok(())
 }
 
 /// Appends a signed integer.
@@ -343,9 +372,11 @@ fn write_i64(buf: &mut [u8; NUM_BUF], v: i64) -> usize {
     pos + nd
 }
 
-/// Where the cells of an output row go: a `Vec<u8>` (any value, through
-/// [`push_fixed`] and friends) or a [`RowCells`] (fast-path values only, into
-/// one window reserved for the row).
+/// Where the cells of an output row go: a `Vec<u8>` (any finite value,
+/// through [`push_fixed`] and friends; the caller checks finiteness first,
+/// as `output::push_row` does, since a refused value writes nothing) or a
+/// [`RowCells`] (fast-path values only, into one window reserved for the
+/// row).
 pub(crate) trait CellSink {
     /// One byte (a delimiter).
     fn byte(&mut self, b: u8);
@@ -370,11 +401,12 @@ impl CellSink for Vec<u8> {
     }
     #[inline(always)]
     fn fixed(&mut self, x: f64, decimals: usize) {
-        push_fixed(self, x, decimals);
+        // Non-finite values were refused before (see the trait's docs).
+        let _ = push_fixed(self, x, decimals);
     }
     #[inline(always)]
     fn angle(&mut self, x: f64, decimals: usize) {
-        push_angle(self, x, decimals);
+        let _ = push_angle(self, x, decimals);
     }
     #[inline(always)]
     fn int(&mut self, v: i64) {
@@ -505,15 +537,17 @@ impl CellSink for RowCells<'_> {
     }
 }
 
-/// `x` as a string with `decimals` digits (convenience over [`push_fixed`]).
+/// `x` as a string with `decimals` digits (convenience over [`push_fixed`]);
+/// `None` for a non-finite `x`.
 ///
 /// ```
-/// assert_eq!(magfix_cli::num::fixed(2.5, 0), "2");
+/// assert_eq!(magfix_cli::num::fixed(2.5, 0).as_deref(), Some("2"));
+/// assert_eq!(magfix_cli::num::fixed(f64::NAN, 0), None);
 /// ```
-pub fn fixed(x: f64, decimals: usize) -> String {
+pub fn fixed(x: f64, decimals: usize) -> Option<String> {
     let mut out = Vec::with_capacity(24);
-    push_fixed(&mut out, x, decimals);
-    String::from_utf8_lossy(&out).into_owned()
+    push_fixed(&mut out, x, decimals).ok()?;
+    Some(String::from_utf8_lossy(&out).into_owned())
 }
 
 #[cfg(test)]
@@ -690,7 +724,18 @@ mod tests {
         pub(super) fn push_fixed(out: &mut Vec<u8>, x: f64, decimals: usize) {
             match fixed_parts(x, decimals) {
                 Some((neg, int, frac)) => push_parts(out, neg, int, frac, decimals),
-                None => super::super::push_fallback(out, x, decimals),
+                None => push_fallback(out, x, decimals),
+            }
+        }
+        /// The old fallback (`format!`, which printed non-finite values;
+        /// the comparison skips those).
+        fn push_fallback(out: &mut Vec<u8>, x: f64, decimals: usize) {
+            let start = out.len();
+            let _ = std::io::Write::write_fmt(out, format_args!("{x:.decimals$}"));
+            if out[start..].first() == Some(&b'-')
+                && out[start + 1..].iter().all(|&b| b == b'0' || b == b'.')
+            {
+                out.remove(start);
             }
         }
         #[inline]
@@ -698,7 +743,7 @@ mod tests {
             match fixed_parts(x, decimals) {
                 Some((false, 360, 0)) => push_parts(out, false, 0, 0, decimals),
                 Some((neg, int, frac)) => push_parts(out, neg, int, frac, decimals),
-                None => super::super::push_fallback(out, x, decimals),
+                None => push_fallback(out, x, decimals),
             }
         }
     }
@@ -749,17 +794,27 @@ mod tests {
         for &x in &cases {
             for d in [0, 1, 2, 3, 6, 9, 12] {
                 let mut out = Vec::new();
-                push_fixed(&mut out, x, d);
-                assert_eq!(
-                    String::from_utf8(out).unwrap(),
-                    expected(x, d),
-                    "x = {x:e}, d = {d}"
-                );
+                let r = push_fixed(&mut out, x, d);
+                if x.is_finite() {
+                    assert_eq!(r, Ok(()));
+                    assert_eq!(
+                        String::from_utf8(out).unwrap(),
+                        expected(x, d),
+                        "x = {x:e}, d = {d}"
+                    );
+                } else {
+                    assert_eq!((r, &out[..]), (Err(NotFinite), &b""[..]), "x = {x:e}");
+                }
             }
         }
-        let mut out = Vec::new();
-        push_fixed(&mut out, f64::NAN, 3);
-        assert_eq!(out, b"NaN");
+        // Refused, never printed: NaN, infinities, as number and as angle.
+        for x in [f64::NAN, -f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut out = b"kept".to_vec();
+            assert_eq!(push_fixed(&mut out, x, 3), Err(NotFinite));
+            assert_eq!(push_angle(&mut out, x, 6), Err(NotFinite));
+            assert_eq!(out, b"kept");
+            assert_eq!(fixed(x, 2), None);
+        }
     }
 
     #[test]
@@ -771,7 +826,7 @@ mod tests {
         runner(4000)
             .run(&strat, |(x, d)| {
                 let mut out = Vec::new();
-                push_fixed(&mut out, x, d);
+                push_fixed(&mut out, x, d).unwrap();
                 prop_assert_eq!(String::from_utf8(out).unwrap(), expected(x, d));
                 Ok(())
             })
@@ -790,7 +845,7 @@ mod tests {
         runner(4000)
             .run(&strat, |(x, d)| {
                 let mut out = Vec::new();
-                push_fixed(&mut out, x, d);
+                push_fixed(&mut out, x, d).unwrap();
                 prop_assert_eq!(String::from_utf8(out).unwrap(), expected(x, d));
                 Ok(())
             })
@@ -806,7 +861,7 @@ mod tests {
                 let base = k as f64 / 1e6 + if half { 5e-7 } else { 0.0 };
                 let x = f64::from_bits((base.to_bits() as i64 + ulps) as u64);
                 let mut out = Vec::new();
-                push_fixed(&mut out, x, 6);
+                push_fixed(&mut out, x, 6).unwrap();
                 prop_assert_eq!(String::from_utf8(out).unwrap(), expected(x, 6));
                 Ok(())
             })
@@ -814,14 +869,15 @@ mod tests {
     }
 
     /// The text of `x` from the new code: `push_fixed`/`push_angle`, and the
-    /// row window (which declines fallback values), checked to agree.
-    fn new_text(x: f64, d: usize, angle: bool) -> Vec<u8> {
+    /// row window (which declines fallback values), checked to agree;
+    /// `None` when refused (checked to write nothing).
+    fn new_text(x: f64, d: usize, angle: bool) -> Option<Vec<u8>> {
         let mut out = b"prefix".to_vec();
-        if angle {
-            push_angle(&mut out, x, d);
+        let r = if angle {
+            push_angle(&mut out, x, d)
         } else {
-            push_fixed(&mut out, x, d);
-        }
+            push_fixed(&mut out, x, d)
+        };
         let mut cells = b"prefix".to_vec();
         let len = RowCells::append_to(&mut cells).and_then(|mut w| {
             w.byte(b',');
@@ -834,6 +890,11 @@ mod tests {
             w.len()
         });
         let fast = RowCells::finish(&mut cells, 6, len);
+        if r.is_err() {
+            assert!(!x.is_finite() && !fast, "x = {x:e}, d = {d}");
+            assert_eq!((&out[..], &cells[..]), (&b"prefix"[..], &b"prefix"[..]));
+            return None;
+        }
         let text = out.split_off(6);
         if fast {
             assert_eq!(
@@ -850,7 +911,7 @@ mod tests {
                 "x = {x:e}, d = {d}"
             );
         }
-        text
+        Some(text)
     }
 
     fn old_text(x: f64, d: usize, angle: bool) -> Vec<u8> {
@@ -863,10 +924,16 @@ mod tests {
         out
     }
 
-    /// New against old, as fixed number and as angle, as text for messages.
+    /// New against old, as fixed number and as angle, as text for messages;
+    /// a non-finite value, which the old code printed, is refused.
     fn same_as_reference(x: f64, d: usize) -> Result<(), TestCaseError> {
         for angle in [false, true] {
             let (new, old) = (new_text(x, d, angle), old_text(x, d, angle));
+            let Some(new) = new else {
+                prop_assert!(!x.is_finite(), "x = {:e} refused", x);
+                continue;
+            };
+            prop_assert!(x.is_finite(), "x = {:e} written", x);
             prop_assert_eq!(
                 String::from_utf8_lossy(&new),
                 String::from_utf8_lossy(&old),
@@ -1074,36 +1141,66 @@ mod tests {
         };
         let mut row = correct_group("", &[rec], &opts).unwrap().rows.remove(0);
         let cells = |row: &magfix::RowResult| {
-            let mut line = Vec::new();
-            crate::output::push_row(&mut line, b"x", row, b',');
-            String::from_utf8(line).unwrap()
+            let mut line = b"before\n".to_vec();
+            let r = crate::output::push_row(&mut line, b"x", row, b',');
+            // A refused row leaves the buffer as it was.
+            (r, String::from_utf8(line).unwrap())
         };
         // The fast row (the same line as the `push_row` example).
         assert_eq!(
             cells(&row),
-            "x,30.000000,0.000000,0.000000,,,0.000000,0.000,20000.000,40000.000,\
-             1.000000,44721.360,33.434949,false,,\n"
+            (
+                Ok(()),
+                "before\nx,30.000000,0.000000,0.000000,,,0.000000,0.000,20000.000,40000.000,\
+                 1.000000,44721.360,33.434949,false,,\n"
+                    .to_string()
+            )
         );
-        row.inc_deg = f64::NAN;
+        // A huge value: the slow path writes the row cell by cell.
         row.b_corr.y = -1e300;
         row.cluster = Some(-1);
         assert_eq!(
-            cells(&row),
+            cells(&row).1,
             format!(
-                "x,NaN,0.000000,0.000000,,,0.000000,0.000,{:.3},40000.000,\
+                "before\nx,30.000000,0.000000,0.000000,,,0.000000,0.000,{:.3},40000.000,\
                  1.000000,44721.360,33.434949,false,-1,\n",
                 -1e300
             )
         );
+        // A non-finite value anywhere: the row is refused, naming the first
+        // such column, and nothing of it is written.
+        let before = row.clone();
+        for (column, set) in [
+            (
+                "inc_deg",
+                &(|r: &mut magfix::RowResult| r.inc_deg = f64::NAN) as &dyn Fn(&mut _),
+            ),
+            ("azi_true_deg", &|r: &mut magfix::RowResult| {
+                r.azi_true_deg = Some(f64::INFINITY)
+            }),
+            ("gtf_deg", &|r: &mut magfix::RowResult| r.gtf_deg = f64::NAN),
+            ("bz_corr", &|r: &mut magfix::RowResult| {
+                r.b_corr.z = f64::NEG_INFINITY
+            }),
+            ("dip_deg", &|r: &mut magfix::RowResult| r.dip_deg = f64::NAN),
+        ] {
+            let mut bad = before.clone();
+            set(&mut bad);
+            let (r, text) = cells(&bad);
+            let e = r.unwrap_err();
+            assert_eq!(e.column, column);
+            assert!(!e.value.is_finite());
+            assert_eq!(text, "before\n");
+        }
     }
 
     #[test]
     fn angles_stay_below_360() {
         let mut out = Vec::new();
-        push_angle(&mut out, 359.9999996, 6);
+        push_angle(&mut out, 359.9999996, 6).unwrap();
         assert_eq!(out, b"0.000000");
         out.clear();
-        push_angle(&mut out, 359.9999994, 6);
+        push_angle(&mut out, 359.9999994, 6).unwrap();
         assert_eq!(out, b"359.999999");
     }
 

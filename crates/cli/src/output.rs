@@ -58,7 +58,7 @@ pub const ADDED_COLUMNS: [&str; 15] = [
 /// ```
 /// use magfix_cli::num::fixed;
 /// use magfix_cli::output::DEG_DECIMALS;
-/// assert_eq!(fixed(33.4349488, DEG_DECIMALS), "33.434949");
+/// assert_eq!(fixed(33.4349488, DEG_DECIMALS).as_deref(), Some("33.434949"));
 /// ```
 pub const DEG_DECIMALS: usize = 6;
 /// Decimals of magnetic values (nT).
@@ -66,7 +66,7 @@ pub const DEG_DECIMALS: usize = 6;
 /// ```
 /// use magfix_cli::num::fixed;
 /// use magfix_cli::output::NT_DECIMALS;
-/// assert_eq!(fixed(44721.35955, NT_DECIMALS), "44721.360");
+/// assert_eq!(fixed(44721.35955, NT_DECIMALS).as_deref(), Some("44721.360"));
 /// ```
 pub const NT_DECIMALS: usize = 3;
 /// Decimals of `g_total`.
@@ -74,7 +74,7 @@ pub const NT_DECIMALS: usize = 3;
 /// ```
 /// use magfix_cli::num::fixed;
 /// use magfix_cli::output::G_DECIMALS;
-/// assert_eq!(fixed(0.99999949, G_DECIMALS), "0.999999");
+/// assert_eq!(fixed(0.99999949, G_DECIMALS).as_deref(), Some("0.999999"));
 /// ```
 pub const G_DECIMALS: usize = 6;
 
@@ -102,7 +102,50 @@ fn push_opt_angle(out: &mut impl CellSink, v: Option<f64>) {
     }
 }
 
-/// Appends one output row: `raw`, then the added cells, then LF.
+/// A row holding a value that is not a finite number: the formatter
+/// refuses it ([`push_row`]), so that no output holds `NaN` or `inf`. The
+/// library never gives one for valid input; this is an internal error.
+///
+/// ```
+/// use magfix_cli::output::NonFiniteCell;
+/// let e = NonFiniteCell { column: "b_total", value: f64::INFINITY };
+/// assert_eq!(e.to_string(), "column 'b_total' would be inf, not a finite number");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("column '{column}' would be {value}, not a finite number")]
+pub struct NonFiniteCell {
+    /// The added column (one of [`ADDED_COLUMNS`]).
+    pub column: &'static str,
+    /// The value refused.
+    pub value: f64,
+}
+
+/// The first added cell of `r` that is not a finite number.
+pub(crate) fn non_finite_cell(r: &RowResult) -> Option<NonFiniteCell> {
+    let opt = |v: Option<f64>| v.unwrap_or(0.0);
+    [
+        ("inc_deg", r.inc_deg),
+        ("azi_raw_deg", opt(r.azi_raw_deg)),
+        ("azi_deg", opt(r.azi_deg)),
+        ("azi_true_deg", opt(r.azi_true_deg)),
+        ("azi_grid_deg", opt(r.azi_grid_deg)),
+        ("gtf_deg", r.gtf_deg),
+        ("bx_corr", r.b_corr.x),
+        ("by_corr", r.b_corr.y),
+        ("bz_corr", r.b_corr.z),
+        ("g_total", r.g_total),
+        ("b_total", r.b_total),
+        ("dip_deg", r.dip_deg),
+    ]
+    .into_iter()
+    .find(|(_, v)| !v.is_finite())
+    .map(|(column, value)| NonFiniteCell { column, value })
+}
+
+/// Appends one output row: `raw`, then the added cells, then LF. A row
+/// holding a non-finite value is refused ([`NonFiniteCell`]) and nothing of
+/// it is written; the check costs nothing on the fast path, whose window
+/// declines such values anyway.
 ///
 /// ```
 /// use magfix::{correct_group, CorrectOptions, Method};
@@ -111,17 +154,23 @@ fn push_opt_angle(out: &mut impl CellSink, v: Option<f64>) {
 ///     sample: Sample::new(Vector3::new(0.0, -0.5, 0.75f64.sqrt()), Vector3::new(0.0, 20_000.0, 40_000.0)) };
 /// let out = correct_group("", &[rec], &CorrectOptions { method: Method::None, ..Default::default() })?;
 /// let mut line = Vec::new();
-/// magfix_cli::output::push_row(&mut line, b"x", &out.rows[0], b',');
+/// magfix_cli::output::push_row(&mut line, b"x", &out.rows[0], b',').unwrap();
 /// // Inclination 30°, heading north, toolface 0; no reference: no true
 /// // azimuth and an empty qc cell; no screening: an empty cluster cell.
 /// assert_eq!(
 ///     String::from_utf8(line).unwrap(),
 ///     "x,30.000000,0.000000,0.000000,,,0.000000,0.000,20000.000,40000.000,1.000000,44721.360,33.434949,false,,\n"
 /// );
+/// // A NaN is never written: the row is refused, naming the column.
+/// let mut bad = out.rows[0].clone();
+/// bad.dip_deg = f64::NAN;
+/// let mut line = Vec::new();
+/// let err = magfix_cli::output::push_row(&mut line, b"x", &bad, b',').unwrap_err();
+/// assert_eq!((err.column, line.len()), ("dip_deg", 0));
 /// # Ok::<(), magfix::PipelineError>(())
 /// ```
 #[inline]
-pub fn push_row(out: &mut Vec<u8>, raw: &[u8], r: &RowResult, d: u8) {
+pub fn push_row(out: &mut Vec<u8>, raw: &[u8], r: &RowResult, d: u8) -> Result<(), NonFiniteCell> {
     // Everything up to the `qc` cell, in one go on any sink.
     #[inline(always)]
     fn cells(out: &mut impl CellSink, r: &RowResult, d: u8) {
@@ -160,9 +209,20 @@ pub fn push_row(out: &mut Vec<u8>, raw: &[u8], r: &RowResult, d: u8) {
     // The slow path, out of line: the fast one stays small.
     #[cold]
     #[inline(never)]
-    fn slow_cells(out: &mut Vec<u8>, r: &RowResult, d: u8) {
+    fn slow_cells(
+        out: &mut Vec<u8>,
+        r: &RowResult,
+        d: u8,
+        row_start: usize,
+    ) -> Result<(), NonFiniteCell> {
+        if let Some(e) = non_finite_cell(r) {
+            out.truncate(row_start);
+            return Err(e);
+        }
         cells(out, r, d);
+        Ok(())
     }
+    let row_start = out.len();
     out.extend_from_slice(raw);
     // Fast path: all cells into one window reserved for the row; a value
     // the fast path does not handle redoes the row cell by cell.
@@ -172,10 +232,11 @@ pub fn push_row(out: &mut Vec<u8>, raw: &[u8], r: &RowResult, d: u8) {
         w.len()
     });
     if !RowCells::finish(out, start, len) {
-        slow_cells(out, r, d);
+        slow_cells(out, r, d, row_start)?;
     }
     push_qc(out, r, d);
     out.push(b'\n');
+    Ok(())
 }
 
 /// The text of the QC checks alone (`QcFlags`' display: `pass` or the
@@ -808,10 +869,436 @@ pub fn check_distinct(files: &[Endpoint]) -> Result<(), SameFile> {
     Ok(())
 }
 
+/// A value that is not a finite number inside a JSON document about to be
+/// written (the summary): serde_json would write it as `null`, silently, and
+/// a `null` also means "not known" in the summary. [`to_json_checked`]
+/// refuses it instead, naming where it is.
+///
+/// ```
+/// let e = magfix_cli::output::NonFiniteJson { path: "[0].qc_after.worst_b_nt".into(), value: f64::NAN };
+/// assert_eq!(e.to_string(), "[0].qc_after.worst_b_nt would be NaN, not a finite number");
+/// ```
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{path} would be {value}, not a finite number")]
+pub struct NonFiniteJson {
+    /// Where: `[index]` for a list element, `.name` for a field.
+    pub path: String,
+    /// The value refused.
+    pub value: f64,
+}
+
+/// Serializes `value` as pretty JSON (with a final line break), refusing
+/// any float that is not finite ([`NonFiniteJson`]) instead of letting it
+/// become `null`. `Option::None` stays `null`.
+///
+/// ```
+/// use magfix_cli::output::to_json_checked;
+/// #[derive(serde::Serialize)]
+/// struct S { a: f64, b: Option<f64>, c: Vec<[f64; 2]> }
+/// let ok = to_json_checked(&S { a: 1.5, b: None, c: vec![[0.0, 1.0]] })?;
+/// assert!(String::from_utf8(ok)?.contains("\"b\": null"));
+/// let err = to_json_checked(&S { a: 1.0, b: None, c: vec![[0.0, 1.0], [f64::INFINITY, 0.0]] }).unwrap_err();
+/// assert_eq!(err.to_string(), ".c[1][0] would be inf, not a finite number");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn to_json_checked<T: serde::Serialize + ?Sized>(value: &T) -> Result<Vec<u8>, JsonError> {
+    check_finite(value).map_err(|e| match e {
+        CheckError::NotFinite(e) => JsonError::NotFinite(e),
+        CheckError::Other(m) => JsonError::Encode(serde::ser::Error::custom(m)),
+    })?;
+    let mut out = serde_json::to_vec_pretty(value).map_err(JsonError::Encode)?;
+    out.push(b'\n');
+    Ok(out)
+}
+
+/// Checks that every float `value` serializes is finite (what
+/// [`to_json_checked`] does before writing), without writing anything.
+///
+/// ```
+/// use magfix_cli::output::{check_finite, CheckError};
+/// assert!(check_finite(&[1.0, 2.0]).is_ok());
+/// assert!(check_finite(&(Some(1.0), None::<f64>)).is_ok());
+/// let Err(CheckError::NotFinite(e)) = check_finite(&[1.0, f64::NAN]) else { panic!() };
+/// assert_eq!(e.path, "[1]");
+/// ```
+pub fn check_finite<T: serde::Serialize + ?Sized>(value: &T) -> Result<(), CheckError> {
+    value
+        .serialize(&mut finite::Checker::default())
+        .map_err(|e| match e {
+            finite::Error::NotFinite(e) => CheckError::NotFinite(e),
+            finite::Error::Custom(m) => CheckError::Other(m),
+        })
+}
+
+/// Errors of [`check_finite`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CheckError {
+    /// A non-finite float.
+    #[error(transparent)]
+    NotFinite(NonFiniteJson),
+    /// The value's own `Serialize` failed.
+    #[error("{0}")]
+    Other(String),
+}
+
+/// Errors of [`to_json_checked`].
+#[derive(Debug, thiserror::Error)]
+pub enum JsonError {
+    /// A non-finite float.
+    #[error("internal error: {0}")]
+    NotFinite(NonFiniteJson),
+    /// serde_json failed.
+    #[error("cannot encode JSON")]
+    Encode(#[source] serde_json::Error),
+}
+
+/// A serializer that writes nothing and only checks every float is finite,
+/// tracking the path for the message.
+mod finite {
+    use super::NonFiniteJson;
+    use serde::ser::{self, Serialize};
+
+    #[derive(Debug)]
+    pub(super) enum Error {
+        NotFinite(NonFiniteJson),
+        Custom(String),
+    }
+
+    impl std::fmt::Display for Error {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            match self {
+                Error::NotFinite(e) => e.fmt(f),
+                Error::Custom(m) => f.write_str(m),
+            }
+        }
+    }
+
+    impl std::error::Error for Error {}
+
+    impl ser::Error for Error {
+        fn custom<T: std::fmt::Display>(msg: T) -> Self {
+            Error::Custom(msg.to_string())
+        }
+    }
+
+    /// The path so far, as segments (`[3]`, `.name`).
+    #[derive(Default)]
+    pub(super) struct Checker {
+        path: Vec<String>,
+        /// Index of the next element of each open sequence.
+        index: Vec<usize>,
+    }
+
+    impl Checker {
+        fn float(&self, v: f64) -> Result<(), Error> {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(Error::NotFinite(NonFiniteJson {
+                    path: self.path.concat(),
+                    value: v,
+                }))
+            }
+        }
+
+        fn nested<T: Serialize + ?Sized>(&mut self, seg: String, v: &T) -> Result<(), Error> {
+            self.path.push(seg);
+            let r = v.serialize(&mut *self);
+            self.path.pop();
+            r
+        }
+
+        fn element<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Error> {
+            let i = self.index.last_mut().map_or(0, |i| {
+                *i += 1;
+                *i - 1
+            });
+            self.nested(format!("[{i}]"), v)
+        }
+
+        fn open(&mut self) -> &mut Self {
+            self.index.push(0);
+            self
+        }
+
+        fn close(&mut self) -> Result<(), Error> {
+            self.index.pop();
+            Ok(())
+        }
+    }
+
+    impl<'a> ser::Serializer for &'a mut Checker {
+        type Ok = ();
+        type Error = Error;
+        type SerializeSeq = Self;
+        type SerializeTuple = Self;
+        type SerializeTupleStruct = Self;
+        type SerializeTupleVariant = Self;
+        type SerializeMap = Self;
+        type SerializeStruct = Self;
+        type SerializeStructVariant = Self;
+
+        fn serialize_bool(self, _: bool) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_i8(self, _: i8) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_i16(self, _: i16) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_i32(self, _: i32) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_i64(self, _: i64) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_u8(self, _: u8) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_u16(self, _: u16) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_u32(self, _: u32) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_u64(self, _: u64) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_f32(self, v: f32) -> Result<(), Error> {
+            self.float(f64::from(v))
+        }
+        fn serialize_f64(self, v: f64) -> Result<(), Error> {
+            self.float(v)
+        }
+        fn serialize_char(self, _: char) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_str(self, _: &str) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_bytes(self, _: &[u8]) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_none(self) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_some<T: Serialize + ?Sized>(self, v: &T) -> Result<(), Error> {
+            v.serialize(self)
+        }
+        fn serialize_unit(self) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_unit_struct(self, _: &'static str) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_unit_variant(
+            self,
+            _: &'static str,
+            _: u32,
+            _: &'static str,
+        ) -> Result<(), Error> {
+            Ok(())
+        }
+        fn serialize_newtype_struct<T: Serialize + ?Sized>(
+            self,
+            _: &'static str,
+            v: &T,
+        ) -> Result<(), Error> {
+            v.serialize(self)
+        }
+        fn serialize_newtype_variant<T: Serialize + ?Sized>(
+            self,
+            _: &'static str,
+            _: u32,
+            variant: &'static str,
+            v: &T,
+        ) -> Result<(), Error> {
+            self.nested(format!(".{variant}"), v)
+        }
+        fn serialize_seq(self, _: Option<usize>) -> Result<Self, Error> {
+            Ok(self.open())
+        }
+        fn serialize_tuple(self, _: usize) -> Result<Self, Error> {
+            Ok(self.open())
+        }
+        fn serialize_tuple_struct(self, _: &'static str, _: usize) -> Result<Self, Error> {
+            Ok(self.open())
+        }
+        fn serialize_tuple_variant(
+            self,
+            _: &'static str,
+            _: u32,
+            variant: &'static str,
+            _: usize,
+        ) -> Result<Self, Error> {
+            self.path.push(format!(".{variant}"));
+            Ok(self.open())
+        }
+        fn serialize_map(self, _: Option<usize>) -> Result<Self, Error> {
+            Ok(self.open())
+        }
+        fn serialize_struct(self, _: &'static str, _: usize) -> Result<Self, Error> {
+            Ok(self.open())
+        }
+        fn serialize_struct_variant(
+            self,
+            _: &'static str,
+            _: u32,
+            variant: &'static str,
+            _: usize,
+        ) -> Result<Self, Error> {
+            self.path.push(format!(".{variant}"));
+            Ok(self.open())
+        }
+    }
+
+    impl ser::SerializeSeq for &mut Checker {
+        type Ok = ();
+        type Error = Error;
+        fn serialize_element<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Error> {
+            self.element(v)
+        }
+        fn end(self) -> Result<(), Error> {
+            self.close()
+        }
+    }
+
+    impl ser::SerializeTuple for &mut Checker {
+        type Ok = ();
+        type Error = Error;
+        fn serialize_element<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Error> {
+            self.element(v)
+        }
+        fn end(self) -> Result<(), Error> {
+            self.close()
+        }
+    }
+
+    impl ser::SerializeTupleStruct for &mut Checker {
+        type Ok = ();
+        type Error = Error;
+        fn serialize_field<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Error> {
+            self.element(v)
+        }
+        fn end(self) -> Result<(), Error> {
+            self.close()
+        }
+    }
+
+    impl ser::SerializeTupleVariant for &mut Checker {
+        type Ok = ();
+        type Error = Error;
+        fn serialize_field<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Error> {
+            self.element(v)
+        }
+        fn end(self) -> Result<(), Error> {
+            self.path.pop();
+            self.close()
+        }
+    }
+
+    impl ser::SerializeMap for &mut Checker {
+        type Ok = ();
+        type Error = Error;
+        fn serialize_key<T: Serialize + ?Sized>(&mut self, k: &T) -> Result<(), Error> {
+            // Keys are checked too (a float key is a string in JSON).
+            k.serialize(&mut **self)
+        }
+        fn serialize_value<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Error> {
+            self.element(v)
+        }
+        fn end(self) -> Result<(), Error> {
+            self.close()
+        }
+    }
+
+    impl ser::SerializeStruct for &mut Checker {
+        type Ok = ();
+        type Error = Error;
+        fn serialize_field<T: Serialize + ?Sized>(
+            &mut self,
+            key: &'static str,
+            v: &T,
+        ) -> Result<(), Error> {
+            self.nested(format!(".{key}"), v)
+        }
+        fn end(self) -> Result<(), Error> {
+            self.close()
+        }
+    }
+
+    impl ser::SerializeStructVariant for &mut Checker {
+        type Ok = ();
+        type Error = Error;
+        fn serialize_field<T: Serialize + ?Sized>(
+            &mut self,
+            key: &'static str,
+            v: &T,
+        ) -> Result<(), Error> {
+            self.nested(format!(".{key}"), v)
+        }
+        fn end(self) -> Result<(), Error> {
+            self.path.pop();
+            self.close()
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use magfix::{RowNotes, RowQc};
+
+    /// serde_json writes a non-finite float as `null`, silently (a summary
+    /// field that is `null` because it is unknown reads the same): the
+    /// summary writer refuses it instead, naming the field.
+    #[test]
+    fn a_non_finite_summary_value_is_refused_not_written_as_null() {
+        use magfix::core::{Sample, SurveyRecord, Vector3};
+        use magfix::{CorrectOptions, Method, correct_group};
+        let rec = SurveyRecord {
+            row: 0,
+            station: None,
+            md: None,
+            sample: Sample::new(
+                Vector3::new(0.0, -0.5, 0.75f64.sqrt()),
+                Vector3::new(0.0, 20_000.0, 40_000.0),
+            ),
+        };
+        let opts = CorrectOptions {
+            method: Method::None,
+            ..Default::default()
+        };
+        let mut summary = correct_group("g", &[rec], &opts).unwrap().summary;
+        let good = to_json_checked(&[&summary]).unwrap();
+        assert_eq!(
+            good,
+            [
+                serde_json::to_vec_pretty(&[&summary]).unwrap(),
+                b"\n".to_vec()
+            ]
+            .concat()
+        );
+        assert!(
+            String::from_utf8(good)
+                .unwrap()
+                .contains("\"azimuth_sigma_deg\": null")
+        );
+        summary.azimuth_sigma_deg = Some(f64::NAN);
+        // What serde_json alone would do: the same `null` as "unknown".
+        assert!(
+            serde_json::to_string(&summary)
+                .unwrap()
+                .contains("\"azimuth_sigma_deg\":null")
+        );
+        let err = to_json_checked(&[&summary]).unwrap_err();
+        let JsonError::NotFinite(e) = &err else {
+            panic!("{err}")
+        };
+        assert_eq!(e.path, "[0].azimuth_sigma_deg");
+        assert!(e.value.is_nan());
+    }
 
     #[test]
     fn fast_qc_text_is_the_display() {

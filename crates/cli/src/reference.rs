@@ -139,7 +139,9 @@ pub fn command(a: &ReferenceCmdArgs) -> Result<()> {
                 lon_deg: a.lon,
                 altitude_m: a.altitude_m,
             };
-            outln!(text, "{}", serde_json::to_string_pretty(&j)?);
+            text.push_str(&String::from_utf8_lossy(
+                &magfix_cli::output::to_json_checked(&j)?,
+            ));
         }
         RefFormat::Text => {
             outln!(

@@ -266,6 +266,20 @@ pub enum RunError {
         /// Rows out.
         rows: usize,
     },
+    /// A corrected row holds a value that is not a finite number, which the
+    /// formatter refuses to write (an internal error: the library gives
+    /// none for valid input).
+    #[error(
+        "internal error: line {line} (group '{group}'): {cell}; nothing is written (please report this input)"
+    )]
+    NonFinite {
+        /// Line of the row.
+        line: u64,
+        /// Its group.
+        group: String,
+        /// The column and value refused.
+        cell: crate::output::NonFiniteCell,
+    },
     /// Writing the output.
     #[error("cannot write the output")]
     Write(#[source] io::Error),
@@ -515,7 +529,7 @@ fn correct_and_format(
             opts.read.delimiter,
             opts.drop_noise,
             chunks,
-        );
+        )?;
         out.rows_written += if opts.drop_noise {
             outcomes
                 .iter()
@@ -524,10 +538,30 @@ fn correct_and_format(
         } else {
             batch.len()
         };
+    } else {
+        // Not written, but still never reported from a non-finite value
+        // (what writing would have refused, with its line).
+        check_rows(batch, &outcomes)?;
     }
     out.summaries
         .extend(outcomes.into_iter().map(|o| o.summary));
     Ok(used)
+}
+
+/// The first row of `batch` holding a non-finite value, as the error
+/// writing it would give.
+fn check_rows(batch: &Batch, outcomes: &[GroupOutcome]) -> Result<(), RunError> {
+    for i in 0..batch.len() {
+        let (g, k) = batch.row_group(i);
+        if let Some(cell) = crate::output::non_finite_cell(&outcomes[g].rows[k]) {
+            return Err(RunError::NonFinite {
+                line: batch.line(i),
+                group: batch.groups[g].label.clone(),
+                cell,
+            });
+        }
+    }
+    Ok(())
 }
 
 fn write_chunks(sink: &mut Sink, chunks: &[Vec<u8>]) -> Result<(), RunError> {
@@ -582,7 +616,8 @@ pub fn correct_batch(batch: &Batch, opts: &CorrectOptions) -> Result<Vec<GroupOu
 
 /// Formats the output rows of a batch, in input order, as chunks of bytes
 /// (formatted in parallel). `outcomes` must come from [`correct_batch`] on
-/// the same batch.
+/// the same batch. A row holding a non-finite value is an error
+/// ([`RunError::NonFinite`], the first such row in input order).
 ///
 /// ```
 /// use magfix::{CorrectOptions, Method};
@@ -592,7 +627,7 @@ pub fn correct_batch(batch: &Batch, opts: &CorrectOptions) -> Result<Vec<GroupOu
 /// let batch = read_survey(csv.as_bytes(), ReadOptions::default())?.batch;
 /// let opts = CorrectOptions { method: Method::None, ..Default::default() };
 /// let outcomes = correct_batch(&batch, &opts)?;
-/// let text = String::from_utf8(format_batch(&batch, &outcomes, b',', false).concat())?;
+/// let text = String::from_utf8(format_batch(&batch, &outcomes, b',', false)?.concat())?;
 /// let lines: Vec<_> = text.lines().collect();
 /// assert_eq!(lines.len(), 2);
 /// // Input columns first, byte for byte, then the added ones (inc_deg = 0).
@@ -605,11 +640,11 @@ pub fn format_batch(
     outcomes: &[GroupOutcome],
     delimiter: u8,
     drop_noise: bool,
-) -> Vec<Vec<u8>> {
+) -> Result<Vec<Vec<u8>>, RunError> {
     let mut chunks = Vec::new();
-    let n = format_batch_into(batch, outcomes, delimiter, drop_noise, &mut chunks);
+    let n = format_batch_into(batch, outcomes, delimiter, drop_noise, &mut chunks)?;
     chunks.truncate(n);
-    chunks
+    Ok(chunks)
 }
 
 /// Like [`format_batch`], reusing the buffers of `chunks` (grown as needed);
@@ -624,9 +659,9 @@ pub fn format_batch(
 /// let outcomes = correct_batch(&batch, &CorrectOptions { method: Method::None, ..Default::default() })?;
 /// // Stale buffers from an earlier batch are reused and cleared.
 /// let mut chunks = vec![b"old".to_vec(), b"older".to_vec()];
-/// let used = format_batch_into(&batch, &outcomes, b',', false, &mut chunks);
+/// let used = format_batch_into(&batch, &outcomes, b',', false, &mut chunks)?;
 /// assert_eq!(used, 1);
-/// assert_eq!(chunks[..used], format_batch(&batch, &outcomes, b',', false)[..]);
+/// assert_eq!(chunks[..used], format_batch(&batch, &outcomes, b',', false)?[..]);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn format_batch_into(
@@ -635,16 +670,18 @@ pub fn format_batch_into(
     delimiter: u8,
     drop_noise: bool,
     chunks: &mut Vec<Vec<u8>>,
-) -> usize {
+) -> Result<usize, RunError> {
     let n = batch.len();
     let used = n.div_ceil(FORMAT_CHUNK);
     if chunks.len() < used {
         chunks.resize_with(used, Vec::new);
     }
-    chunks[..used]
+    // Each chunk stops at its first refused row; the first of those in
+    // input order is the error (whatever the thread count).
+    let refused = chunks[..used]
         .par_iter_mut()
         .enumerate()
-        .for_each(|(c, buf)| {
+        .filter_map(|(c, buf)| {
             let lo = c * FORMAT_CHUNK;
             let hi = (lo + FORMAT_CHUNK).min(n);
             buf.clear();
@@ -655,8 +692,19 @@ pub fn format_batch_into(
                 if drop_noise && r.noise {
                     continue;
                 }
-                push_row(buf, batch.raw_row(i), r, delimiter);
+                if let Err(cell) = push_row(buf, batch.raw_row(i), r, delimiter) {
+                    return Some((i, g, cell));
+                }
             }
-        });
-    used
+            None
+        })
+        .min_by_key(|&(i, _, _)| i);
+    match refused {
+        None => Ok(used),
+        Some((i, g, cell)) => Err(RunError::NonFinite {
+            line: batch.line(i),
+            group: batch.groups[g].label.clone(),
+            cell,
+        }),
+    }
 }

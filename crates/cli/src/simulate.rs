@@ -48,8 +48,17 @@ fn g_decimals(u: GUnit) -> usize {
     }
 }
 
+/// The error for a simulated value the formatter refuses (not finite) on
+/// data row `row` (0-based) of a file.
+fn not_finite(file: &str, row: usize) -> anyhow::Error {
+    anyhow::anyhow!(
+        "internal error: the simulated {file} has a value that is not a finite number on line {}",
+        row + 2
+    )
+}
+
 /// The readings CSV.
-fn readings_csv(sim: &Simulation, g_unit: GUnit, well: bool) -> Vec<u8> {
+fn readings_csv(sim: &Simulation, g_unit: GUnit, well: bool) -> Result<Vec<u8>> {
     let mut out = Vec::with_capacity(sim.rows.len() * 96);
     out.extend_from_slice(if well {
         b"group,station,md,gx,gy,gz,bx,by,bz\n"
@@ -57,31 +66,32 @@ fn readings_csv(sim: &Simulation, g_unit: GUnit, well: bool) -> Vec<u8> {
         b"group,station,sample,gx,gy,gz,bx,by,bz\n"
     });
     let gd = g_decimals(g_unit);
-    for r in &sim.rows {
+    for (i, r) in sim.rows.iter().enumerate() {
+        let bad = |_| not_finite("readings", i);
         out.extend_from_slice(sim.groups[r.group].as_bytes());
         out.push(b',');
         out.extend_from_slice(r.station.to_string().as_bytes());
         out.push(b',');
         match (well, r.md) {
-            (true, Some(md)) => push_fixed(&mut out, md, 3),
+            (true, Some(md)) => push_fixed(&mut out, md, 3).map_err(bad)?,
             (true, None) => {}
             (false, _) => out.extend_from_slice(r.sample.to_string().as_bytes()),
         }
         for v in r.reading.g.iter() {
             out.push(b',');
-            push_fixed(&mut out, *v, gd);
+            push_fixed(&mut out, *v, gd).map_err(bad)?;
         }
         for v in r.reading.b.iter() {
             out.push(b',');
-            push_fixed(&mut out, *v, 3);
+            push_fixed(&mut out, *v, 3).map_err(bad)?;
         }
         out.push(b'\n');
     }
-    out
+    Ok(out)
 }
 
 /// The truth CSV, row by row with the readings.
-fn truth_csv(sim: &Simulation, well: bool) -> Vec<u8> {
+fn truth_csv(sim: &Simulation, well: bool) -> Result<Vec<u8>> {
     let mut out = Vec::with_capacity(sim.rows.len() * 110);
     out.extend_from_slice(if well {
         b"group,station,md"
@@ -91,22 +101,23 @@ fn truth_csv(sim: &Simulation, well: bool) -> Vec<u8> {
     out.extend_from_slice(
         b",inc_deg,azi_deg,gtf_deg,outlier,kind,azi_noise_only_deg,offset_x_nt,offset_y_nt,offset_z_nt\n",
     );
-    for (r, t) in sim.rows.iter().zip(&sim.truth) {
+    for (i, (r, t)) in sim.rows.iter().zip(&sim.truth).enumerate() {
+        let bad = |_| not_finite("truth", i);
         out.extend_from_slice(sim.groups[r.group].as_bytes());
         out.push(b',');
         out.extend_from_slice(r.station.to_string().as_bytes());
         out.push(b',');
         match (well, r.md) {
-            (true, Some(md)) => push_fixed(&mut out, md, 3),
+            (true, Some(md)) => push_fixed(&mut out, md, 3).map_err(bad)?,
             (true, None) => {}
             (false, _) => out.extend_from_slice(r.sample.to_string().as_bytes()),
         }
         out.push(b',');
-        push_fixed(&mut out, t.attitude.inc_deg, 6);
+        push_fixed(&mut out, t.attitude.inc_deg, 6).map_err(bad)?;
         out.push(b',');
-        push_angle(&mut out, t.attitude.azi_deg, 6);
+        push_angle(&mut out, t.attitude.azi_deg, 6).map_err(bad)?;
         out.push(b',');
-        push_angle(&mut out, t.attitude.gtf_deg, 6);
+        push_angle(&mut out, t.attitude.gtf_deg, 6).map_err(bad)?;
         out.push(b',');
         out.extend_from_slice(if t.kind == magfix::simulate::OutlierKind::None {
             b"false"
@@ -117,15 +128,15 @@ fn truth_csv(sim: &Simulation, well: bool) -> Vec<u8> {
         out.extend_from_slice(t.kind.as_str().as_bytes());
         out.push(b',');
         if let Some(a) = t.azi_noise_only_deg {
-            push_angle(&mut out, a, 6);
+            push_angle(&mut out, a, 6).map_err(bad)?;
         }
         for v in t.offset_nt {
             out.push(b',');
-            push_fixed(&mut out, v, 3);
+            push_fixed(&mut out, v, 3).map_err(bad)?;
         }
         out.push(b'\n');
     }
-    out
+    Ok(out)
 }
 
 fn create(p: &Path) -> Result<Sink> {
@@ -146,21 +157,20 @@ fn write(sim: &Simulation, c: &SimCommonArgs, well: bool) -> Result<()> {
     let mut pending = Vec::new();
     if let Some(p) = &c.truth {
         let mut s = create(p)?;
-        s.write_all(&truth_csv(sim, well))
+        s.write_all(&truth_csv(sim, well)?)
             .with_context(|| format!("cannot write {}", p.display()))?;
         pending.push((s, p.display().to_string()));
     }
     if let Some(p) = &c.params {
         let mut s = create(p)?;
-        let mut j =
-            serde_json::to_vec_pretty(&sim.params).context("cannot encode the parameters")?;
-        j.push(b'\n');
+        let j = magfix_cli::output::to_json_checked(&sim.params)
+            .context("cannot encode the parameters")?;
         s.write_all(&j)
             .with_context(|| format!("cannot write {}", p.display()))?;
         pending.push((s, p.display().to_string()));
     }
     let mut s = Sink::create(c.output.as_deref()).context("cannot create the output")?;
-    s.write_all(&readings_csv(sim, c.g_unit, well))
+    s.write_all(&readings_csv(sim, c.g_unit, well)?)
         .context("cannot write the readings")?;
     s.finish().context("cannot write the readings")?;
     for (s, name) in pending {

@@ -540,3 +540,41 @@ fn an_unclosed_quote_at_the_end_is_an_error_naming_where_it_opened() {
     assert!(!out.exists() && !sum.exists());
     assert_eq!(listing(dir.path()), ["in.csv"]);
 }
+
+/// A huge but finite reading (`bx = 1e160`) gave `b_total = inf` in a
+/// successful output, and `inf` in the QC table. The formatter now refuses
+/// a non-finite number: whatever stops it (this writer, or the library's
+/// bounds on readings), the run fails naming the line, and no output holds
+/// `inf` or `NaN`.
+#[test]
+fn no_output_holds_inf_or_nan() {
+    let dir = tempdir();
+    let text = "gx,gy,gz,bx,by,bz\n\
+                0.1,-0.5,0.86,20000,100,40000\n\
+                0.1,-0.5,0.86,1e160,100,40000\n";
+    let inp = write(dir.path(), "in.csv", text.as_bytes());
+    let reference = ["--field-nt", "50000", "--dip-deg", "65", "--method", "none"];
+    let out = dir.path().join("out.csv");
+    let sum = dir.path().join("s.json");
+    let runs: [Vec<&str>; 4] = [
+        [
+            &["correct", s(&inp), "-o", s(&out), "--summary", s(&sum)][..],
+            &reference,
+        ]
+        .concat(),
+        [&["correct", s(&inp)][..], &reference].concat(),
+        [&["qc", s(&inp)][..], &reference].concat(),
+        [&["qc", s(&inp), "--format", "json"][..], &reference].concat(),
+    ];
+    for args in runs {
+        let o = run(&args, None);
+        let stdout = o.stdout_str().to_ascii_lowercase();
+        assert!(
+            !stdout.contains("inf") && !stdout.contains("nan"),
+            "{args:?}: {stdout}"
+        );
+        assert_clean_failure(&o);
+        assert!(o.stderr.contains("line 3"), "{args:?}: {}", o.stderr);
+        assert_eq!(listing(dir.path()), ["in.csv"], "{args:?}");
+    }
+}
