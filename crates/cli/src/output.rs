@@ -898,7 +898,7 @@ pub struct NonFiniteJson {
 /// let ok = to_json_checked(&S { a: 1.5, b: None, c: vec![[0.0, 1.0]] })?;
 /// assert!(String::from_utf8(ok)?.contains("\"b\": null"));
 /// let err = to_json_checked(&S { a: 1.0, b: None, c: vec![[0.0, 1.0], [f64::INFINITY, 0.0]] }).unwrap_err();
-/// assert_eq!(err.to_string(), ".c[1][0] would be inf, not a finite number");
+/// assert_eq!(err.to_string(), "internal error: .c[1][0] would be inf, not a finite number");
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn to_json_checked<T: serde::Serialize + ?Sized>(value: &T) -> Result<Vec<u8>, JsonError> {
