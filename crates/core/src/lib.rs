@@ -27,6 +27,7 @@ mod model;
 mod qc;
 mod record;
 mod reference;
+pub mod stats;
 
 pub use attitude::{
     Attitude, DEFAULT_MIN_INC_DEG, FieldComponents, attitude, attitude_with, azimuth_defined,
