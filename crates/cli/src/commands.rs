@@ -339,8 +339,17 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
         group_by: a.input.group_by.clone(),
         ..ReadOptions::default()
     };
+    let name = input.name();
     with_pool(a.input.threads, || {
         magfix_cli::report::run_report(&input, read, &a.report, opts, &note)
     })?
-    .map_err(anyhow::Error::from)
+    .map_err(|e| {
+        use magfix_cli::report::ReportError;
+        match e {
+            // Errors about the survey's data name the file, as `correct`'s do
+            // (input and truth errors name their file already).
+            ReportError::Pipeline(_) | ReportError::RowCount { .. } => anyhow!(e).context(name),
+            e => anyhow!(e),
+        }
+    })
 }

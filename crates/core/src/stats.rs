@@ -140,8 +140,7 @@ impl CircularMean {
     /// ```
     pub fn mean_deg(&self) -> Option<f64> {
         let r = self.resultant_length()?;
-        (r >= MIN_RESULTANT_LENGTH)
-            .then(|| crate::wrap_deg(self.sin.atan2(self.cos).to_degrees()))
+        (r >= MIN_RESULTANT_LENGTH).then(|| crate::wrap_deg(self.sin.atan2(self.cos).to_degrees()))
     }
 
     /// Circular standard deviation √(−2 ln R), degrees; `None` when empty.

@@ -8,6 +8,8 @@
 
 use super::{GroupData, Progress, ReportError, ReportInput, XAxis};
 use magfix::{CorrectOptions, GroupSummary, Method, RowResult, correct_group};
+use magfix_core::SurveyRecord;
+use magfix_core::stats::{CircularMean, ErrorStats, Mean, Residuals, quantile_sorted};
 
 /// Inclination spread (5–95 % range, degrees) up to which a group counts as
 /// a rotation test: the paper's experiment holds inclination fixed.
@@ -26,50 +28,70 @@ pub(crate) fn stride(n: usize, cap: usize) -> Vec<usize> {
         .collect()
 }
 
-/// `x` wrapped to [−180, 180).
-pub(crate) fn wrap180(x: f64) -> f64 {
-    (x + 180.0).rem_euclid(360.0) - 180.0
-}
+/// `x` wrapped to [−180, 180) ([`magfix_core::stats::wrap180_deg`]).
+pub(crate) use magfix_core::stats::wrap180_deg as wrap180;
 
-/// Circular mean accumulator (degrees).
-#[derive(Debug, Clone, Copy, Default)]
-struct CircMean {
-    s: f64,
-    c: f64,
+/// Largest station id, beyond the number of records, for which stations are
+/// looked up in a table indexed by id (the CLI assigns dense ids 0, 1, …
+/// per group); sparser ids (a library caller's) go through an ordered map.
+/// The same rule as the facade's station scatter (`src/methods.rs`).
+const DENSE_ID_SLACK: usize = 1024;
+
+/// Station id → dense index, in order of first appearance: a table indexed
+/// by id when the ids are dense, an ordered map otherwise, so that memory
+/// follows the number of stations, not the largest id.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub(crate) struct StationIndex {
+    table: Vec<u32>,
+    map: std::collections::BTreeMap<u32, u32>,
+    dense: bool,
     n: usize,
 }
 
-impl CircMean {
-    fn add(&mut self, deg: f64) {
-        let (s, c) = deg.to_radians().sin_cos();
-        self.s += s;
-        self.c += c;
-        self.n += 1;
-    }
-
-    /// Mean direction in [0, 360); `None` when empty or without a direction.
-    fn mean(&self) -> Option<f64> {
-        if self.n == 0 || (self.s.hypot(self.c) / self.n as f64) < 1e-9 {
-            return None;
+impl StationIndex {
+    /// Indexes the stations of `records` (records without one are skipped).
+    pub(crate) fn new(records: &[SurveyRecord]) -> Self {
+        let max_id = records.iter().filter_map(|r| r.station).max();
+        let dense =
+            max_id.is_some_and(|m| (m as usize) < records.len().saturating_add(DENSE_ID_SLACK));
+        let mut ix = StationIndex {
+            table: if dense {
+                vec![u32::MAX; max_id.map_or(0, |m| m as usize + 1)]
+            } else {
+                Vec::new()
+            },
+            map: Default::default(),
+            dense,
+            n: 0,
+        };
+        for id in records.iter().filter_map(|r| r.station) {
+            let next = ix.n as u32;
+            let slot = if dense {
+                &mut ix.table[id as usize]
+            } else {
+                ix.map.entry(id).or_insert(u32::MAX)
+            };
+            if *slot == u32::MAX {
+                *slot = next;
+                ix.n += 1;
+            }
         }
-        Some(self.s.atan2(self.c).to_degrees().rem_euclid(360.0))
+        ix
     }
-}
 
-/// Plain mean accumulator.
-#[derive(Debug, Clone, Copy, Default)]
-struct Mean {
-    sum: f64,
-    n: usize,
-}
-
-impl Mean {
-    fn add(&mut self, v: f64) {
-        self.sum += v;
-        self.n += 1;
+    /// The dense index of station `id`.
+    pub(crate) fn get(&self, id: u32) -> Option<usize> {
+        let k = if self.dense {
+            *self.table.get(id as usize)?
+        } else {
+            *self.map.get(&id)?
+        };
+        (k != u32::MAX).then_some(k as usize)
     }
-    fn mean(&self) -> Option<f64> {
-        (self.n > 0).then(|| self.sum / self.n as f64)
+
+    /// Distinct stations.
+    pub(crate) fn len(&self) -> usize {
+        self.n
     }
 }
 
@@ -98,7 +120,9 @@ pub(crate) struct Units {
     pub by_station: bool,
     /// x of every drawn unit, ascending.
     pub x: Vec<f64>,
-    /// Station id → drawn unit (by station).
+    /// The group's stations (by station).
+    stations: StationIndex,
+    /// Dense station index → drawn unit (by station).
     station_unit: Vec<Option<u32>>,
     /// Record index of each drawn unit (by sample).
     sample_rows: Vec<usize>,
@@ -110,7 +134,8 @@ impl Units {
     fn unit_of(&self, station: Option<u32>) -> Option<usize> {
         if self.by_station {
             station
-                .and_then(|s| self.station_unit.get(s as usize).copied().flatten())
+                .and_then(|s| self.stations.get(s))
+                .and_then(|k| self.station_unit.get(k).copied().flatten())
                 .map(|u| u as usize)
         } else {
             None
@@ -145,14 +170,8 @@ pub(crate) struct Confusion {
     pub false_flags: usize,
 }
 
-/// Azimuth error against the truth.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct AziError {
-    pub rms_deg: f64,
-    pub max_abs_deg: f64,
-    pub mean_deg: f64,
-    pub n: usize,
-}
+/// Azimuth error against the truth, degrees (RMS, largest, mean, count).
+pub(crate) type AziError = ErrorStats;
 
 /// What is kept of one method's outcome.
 #[derive(Debug, Clone, PartialEq)]
@@ -246,12 +265,11 @@ impl GroupReport {
 }
 
 fn percentile_range(mut v: Vec<f64>, lo: f64, hi: f64) -> f64 {
-    if v.is_empty() {
-        return 0.0;
-    }
     v.sort_by(f64::total_cmp);
-    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
-    at(hi) - at(lo)
+    match (quantile_sorted(&v, lo), quantile_sorted(&v, hi)) {
+        (Some(a), Some(b)) => b - a,
+        _ => 0.0,
+    }
 }
 
 /// Decides rotation test or well from the uncorrected rows.
@@ -300,7 +318,9 @@ fn classify(g: &GroupData, rows: &[RowResult], choice: XAxis) -> Layout {
 
 /// A compact number for captions.
 pub(crate) fn fmt_g(v: f64) -> String {
-    if v == v.trunc() && v.abs() < 1e9 {
+    if v.abs() >= 1e9 {
+        format!("{v:.3e}")
+    } else if v == v.trunc() {
         format!("{v:.0}")
     } else {
         format!("{v:.2}")
@@ -308,37 +328,35 @@ pub(crate) fn fmt_g(v: f64) -> String {
 }
 
 /// Chooses the drawn units and their x from the uncorrected rows.
-fn build_units(g: &GroupData, rows: &[RowResult], x: XKind, cap: usize) -> Units {
+fn build_units(
+    g: &GroupData,
+    rows: &[RowResult],
+    x: XKind,
+    cap: usize,
+    stations: StationIndex,
+) -> Units {
     let n = g.records.len();
     let by_station = n > 0 && g.records.iter().all(|r| r.station.is_some());
     if by_station {
-        let n_st = g
-            .records
-            .iter()
-            .filter_map(|r| r.station)
-            .max()
-            .map_or(0, |m| m as usize + 1);
-        let mut gtf = vec![CircMean::default(); n_st];
+        // Dense indices are in order of first appearance.
+        let n_st = stations.len();
+        let mut gtf = vec![CircularMean::default(); n_st];
         let mut md = vec![Mean::default(); n_st];
-        let mut first = vec![usize::MAX; n_st];
-        for (i, (rec, row)) in g.records.iter().zip(rows).enumerate() {
-            let s = rec.station.map_or(0, |s| s as usize);
+        for (rec, row) in g.records.iter().zip(rows) {
+            let Some(s) = rec.station.and_then(|id| stations.get(id)) else {
+                continue;
+            };
             gtf[s].add(row.gtf_deg);
             if let Some(m) = rec.md {
                 md[s].add(m);
             }
-            first[s] = first[s].min(i);
         }
-        let mut order: Vec<usize> = (0..n_st).filter(|&s| first[s] != usize::MAX).collect();
-        order.sort_by_key(|&s| first[s]);
-        let mut xs: Vec<(f64, usize)> = order
-            .iter()
-            .enumerate()
-            .map(|(ordinal, &s)| {
+        let mut xs: Vec<(f64, usize)> = (0..n_st)
+            .map(|s| {
                 let v = match x {
-                    XKind::Toolface => gtf[s].mean().unwrap_or(0.0),
+                    XKind::Toolface => gtf[s].mean_deg().unwrap_or(0.0),
                     XKind::Md => md[s].mean().unwrap_or(f64::NAN),
-                    XKind::Row => (ordinal + 1) as f64,
+                    XKind::Row => (s + 1) as f64,
                 };
                 (v, s)
             })
@@ -355,9 +373,10 @@ fn build_units(g: &GroupData, rows: &[RowResult], x: XKind, cap: usize) -> Units
         return Units {
             by_station,
             x: out_x,
+            stations,
             station_unit,
             sample_rows: Vec::new(),
-            n_total: order.len(),
+            n_total: n_st,
         };
     }
     let mut xs: Vec<(f64, usize)> = (0..n)
@@ -379,6 +398,7 @@ fn build_units(g: &GroupData, rows: &[RowResult], x: XKind, cap: usize) -> Units
     Units {
         by_station: false,
         x: kept.iter().map(|k| k.0).collect(),
+        stations: StationIndex::default(),
         station_unit: Vec::new(),
         sample_rows: kept.iter().map(|k| k.1).collect(),
         n_total,
@@ -391,13 +411,13 @@ fn truth_view(g: &GroupData, units: &Units, sel: &[usize], noise_cap: usize) -> 
     if let Some((col, azi)) = &g.truth.azi_deg {
         t.azi_column = Some(col.clone());
         if units.by_station {
-            let mut acc = vec![CircMean::default(); units.x.len()];
+            let mut acc = vec![CircularMean::default(); units.x.len()];
             for (i, rec) in g.records.iter().enumerate() {
                 if let (Some(u), Some(Some(a))) = (units.unit_of(rec.station), azi.get(i)) {
                     acc[u].add(*a);
                 }
             }
-            t.unit_azi = acc.iter().map(CircMean::mean).collect();
+            t.unit_azi = acc.iter().map(CircularMean::mean_deg).collect();
         } else {
             t.unit_azi = units
                 .sample_rows
@@ -443,23 +463,14 @@ fn truth_view(g: &GroupData, units: &Units, sel: &[usize], noise_cap: usize) -> 
 fn azi_error(g: &GroupData, azi: impl Fn(usize) -> Option<f64>) -> Option<AziError> {
     let (_, truth) = g.truth.azi_deg.as_ref()?;
     let kinds = g.truth.outlier_kind.as_ref().map(|(_, k)| k);
-    let (mut s, mut s2, mut mx, mut n) = (0.0, 0.0, 0.0f64, 0usize);
+    let mut r = Residuals::default();
     for (i, t) in truth.iter().enumerate().take(g.records.len()) {
         let clean = kinds.is_none_or(|k| k.per_record.get(i).copied().flatten().is_none());
         if let (true, Some(a), Some(t)) = (clean, azi(i), t) {
-            let e = wrap180(a - t);
-            s += e;
-            s2 += e * e;
-            mx = mx.max(e.abs());
-            n += 1;
+            r.add(wrap180(a - t));
         }
     }
-    (n > 0).then(|| AziError {
-        rms_deg: (s2 / n as f64).sqrt(),
-        max_abs_deg: mx,
-        mean_deg: s / n as f64,
-        n,
-    })
+    r.finish()
 }
 
 /// Keeps what the figures need of one outcome.
@@ -507,7 +518,7 @@ fn extract(
     let units_vals = if units.by_station {
         let m = units.x.len();
         let (mut azi, mut bt, mut dip) = (
-            vec![CircMean::default(); m],
+            vec![CircularMean::default(); m],
             vec![Mean::default(); m],
             vec![Mean::default(); m],
         );
@@ -526,7 +537,7 @@ fn extract(
             dip[u].add(r.dip_deg);
         }
         UnitVals {
-            azi: azi.iter().map(CircMean::mean).collect(),
+            azi: azi.iter().map(CircularMean::mean_deg).collect(),
             b_total: bt.iter().map(Mean::mean).collect(),
             dip: dip.iter().map(Mean::mean).collect(),
         }
@@ -628,7 +639,9 @@ pub(crate) fn prepare(
     // The uncorrected run first: it gives the attitude every figure uses.
     let none = run(Method::None)?;
     let layout = classify(g, &none.rows, input.x_axis);
-    let units = build_units(g, &none.rows, layout.x, series_cap);
+    let stations = StationIndex::new(&g.records);
+    let n_stations = stations.len();
+    let units = build_units(g, &none.rows, layout.x, series_cap, stations);
     let sel = stride(g.records.len(), cap);
     let sel_raw = sel
         .iter()
@@ -672,12 +685,6 @@ pub(crate) fn prepare(
         .iter()
         .position(|r| r.method == input.options.method)
         .unwrap_or(0);
-    let n_stations = g
-        .records
-        .iter()
-        .filter_map(|r| r.station)
-        .max()
-        .map_or(0, |m| m as usize + 1);
     Ok(GroupReport {
         label: g.label.clone(),
         n_samples: g.records.len(),
@@ -707,25 +714,39 @@ mod tests {
     }
 
     #[test]
-    fn circular_mean_crosses_north() {
-        let mut m = CircMean::default();
-        m.add(350.0);
-        m.add(10.0);
-        // Two unit vectors at ±10° from north average to north exactly;
-        // 1e-9° is far above the f64 rounding of sin/cos.
-        let v = m.mean().unwrap();
-        assert!(wrap180(v).abs() < 1e-9, "{v}");
-        m = CircMean::default();
-        m.add(0.0);
-        m.add(180.0);
-        assert_eq!(m.mean(), None);
-    }
-
-    #[test]
-    fn wrap180_range() {
-        assert_eq!(wrap180(190.0), -170.0);
-        assert_eq!(wrap180(-180.0), -180.0);
-        assert_eq!(wrap180(180.0), -180.0);
-        assert_eq!(wrap180(359.0), -1.0);
+    fn station_index_follows_first_appearance_and_stays_small() {
+        use magfix_core::{Sample, Vector3};
+        let rec = |row, station| SurveyRecord {
+            row,
+            station,
+            md: None,
+            sample: Sample::new(Vector3::z(), Vector3::x()),
+        };
+        // Dense ids, out of order.
+        let recs = [
+            rec(0, Some(2)),
+            rec(1, Some(0)),
+            rec(2, Some(2)),
+            rec(3, None),
+        ];
+        let ix = StationIndex::new(&recs);
+        assert_eq!(
+            (ix.len(), ix.get(2), ix.get(0), ix.get(1)),
+            (2, Some(0), Some(1), None)
+        );
+        assert!(ix.dense);
+        // Ids near u32::MAX: a map, not a table of 4 billion slots.
+        let recs = [
+            rec(0, Some(u32::MAX)),
+            rec(1, Some(u32::MAX - 7)),
+            rec(2, Some(u32::MAX)),
+        ];
+        let ix = StationIndex::new(&recs);
+        assert!(!ix.dense && ix.table.is_empty());
+        assert_eq!(
+            (ix.len(), ix.get(u32::MAX), ix.get(u32::MAX - 7)),
+            (2, Some(0), Some(1))
+        );
+        assert_eq!(ix.get(5), None);
     }
 }

@@ -133,63 +133,125 @@ fn params_short(s: &GroupSummary) -> String {
     }
 }
 
-fn overview(out: &mut String, input: &ReportInput, groups: &[GroupReport]) {
+/// One group of the page, rendered: its row of the summary table (when it
+/// is listed), its section (when it is drawn in full), and what the tail of
+/// the table counts.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct GroupItem {
+    /// Heading of the group ("Group A").
+    pub title: String,
+    pub n_samples: usize,
+    /// The row of the summary table, for the first
+    /// [`ReportInput::max_table_groups`] groups.
+    pub row: Option<String>,
+    /// The section with tables and figures, for the first
+    /// [`ReportInput::figure_groups`] groups.
+    pub section: Option<String>,
+    /// The requested method refused the group.
+    pub refused: bool,
+    /// Warnings of the requested method.
+    pub n_warnings: usize,
+}
+
+impl GroupItem {
+    /// Renders group `i` (0-based): the section when `full`, the table row
+    /// when `listed`.
+    pub(crate) fn new(
+        input: &ReportInput,
+        i: usize,
+        g: &GroupReport,
+        full: bool,
+        listed: bool,
+    ) -> Result<Self, ReportError> {
+        let primary = g.primary().outcome.as_ref().ok();
+        let n_warnings = primary.map_or(0, |e| e.summary.warnings.len());
+        Ok(GroupItem {
+            title: group_title(g),
+            n_samples: g.n_samples,
+            row: listed.then(|| overview_row(i, g, full, n_warnings)),
+            section: if full {
+                let mut out = String::new();
+                group_section(&mut out, input, i, g)?;
+                Some(out)
+            } else {
+                None
+            },
+            refused: primary.is_none(),
+            n_warnings,
+        })
+    }
+}
+
+fn overview_row(i: usize, g: &GroupReport, linked: bool, n_warn: usize) -> String {
+    let layout = if g.layout.rotation {
+        "rotation test"
+    } else {
+        "well"
+    };
+    let name = if linked {
+        format!("<a href=\"#g{}\">{}</a>", i + 1, escape(&group_title(g)))
+    } else {
+        escape(&group_title(g))
+    };
+    match &g.primary().outcome {
+        Ok(e) => {
+            let s = &e.summary;
+            let eps = s.screening.as_ref().map_or("–".to_string(), |sc| {
+                format!("{:.1} nT / {}", sc.eps_nt, sc.min_samples)
+            });
+            let qc = match (&s.qc_before, &s.qc_after) {
+                (Some(b), Some(a)) => format!("{} → {} of {}", b.n_fail, a.n_fail, a.n_checked),
+                _ => "no reference".into(),
+            };
+            format!(
+                "<tr><td>{name}</td><td>{layout}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td>\
+                 <td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td></tr>\n",
+                g.n_samples,
+                escape(&noise_text(e)),
+                escape(&eps),
+                escape(&params_short(s)),
+                escape(&qc),
+                n_warn
+            )
+        }
+        Err(why) => format!(
+            "<tr class=\"refused\"><td>{name}</td><td>{layout}</td><td class=\"n\">{}</td><td colspan=\"5\">method {} refused: {}</td></tr>\n",
+            g.n_samples,
+            escape(&g.primary().method.to_string()),
+            escape(why)
+        ),
+    }
+}
+
+fn overview(out: &mut String, input: &ReportInput, items: &[GroupItem]) {
     out.push_str("<section class=\"overview\"><h2>Summary</h2>\n");
     let _ = writeln!(
         out,
         "<p class=\"small\">One row per group, for the requested method <b>{}</b>. Noise: samples screened out, by kind. \
-         QC: rows failing a check against the reference (before → after the correction).</p>",
+         QC: rows failing a check against the reference (before → after the correction). Warnings: of the requested method.</p>",
         escape(&input.options.method.to_string())
     );
     out.push_str(
         "<table><thead><tr><th>group</th><th>layout</th><th>samples</th><th>noise</th><th>DBSCAN eps / min_samples</th>\
          <th>parameters ± 1σ</th><th>QC fails before → after</th><th>warnings</th></tr></thead><tbody>\n",
     );
-    for (i, g) in groups.iter().enumerate() {
-        let layout = if g.layout.rotation {
-            "rotation test"
-        } else {
-            "well"
-        };
-        let name = format!("<a href=\"#g{}\">{}</a>", i + 1, escape(&group_title(g)));
-        match &g.primary().outcome {
-            Ok(e) => {
-                let s = &e.summary;
-                let eps = s.screening.as_ref().map_or("–".to_string(), |sc| {
-                    format!("{:.1} nT / {}", sc.eps_nt, sc.min_samples)
-                });
-                let qc = match (&s.qc_before, &s.qc_after) {
-                    (Some(b), Some(a)) => format!("{} → {} of {}", b.n_fail, a.n_fail, a.n_checked),
-                    _ => "no reference".into(),
-                };
-                let n_warn: usize = g
-                    .runs
-                    .iter()
-                    .filter_map(|r| r.outcome.as_ref().ok())
-                    .map(|e| e.summary.warnings.len())
-                    .sum();
-                let _ = writeln!(
-                    out,
-                    "<tr><td>{name}</td><td>{layout}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td>\
-                     <td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td></tr>",
-                    g.n_samples,
-                    escape(&noise_text(e)),
-                    escape(&eps),
-                    escape(&params_short(s)),
-                    escape(&qc),
-                    n_warn
-                );
-            }
-            Err(why) => {
-                let _ = writeln!(
-                    out,
-                    "<tr class=\"refused\"><td>{name}</td><td>{layout}</td><td class=\"n\">{}</td><td colspan=\"5\">method {} refused: {}</td></tr>",
-                    g.n_samples,
-                    escape(&g.primary().method.to_string()),
-                    escape(why)
-                );
-            }
-        }
+    for row in items.iter().filter_map(|it| it.row.as_deref()) {
+        out.push_str(row);
+    }
+    let rest: Vec<&GroupItem> = items.iter().filter(|it| it.row.is_none()).collect();
+    if !rest.is_empty() {
+        let samples: usize = rest.iter().map(|it| it.n_samples).sum();
+        let refused = rest.iter().filter(|it| it.refused).count();
+        let warned = rest.iter().filter(|it| it.n_warnings > 0).count();
+        let _ = writeln!(
+            out,
+            "<tr class=\"rest\"><td colspan=\"8\">and {} more groups, not listed (the table lists the first {}): \
+             {samples} samples; method {} refused {refused} of them; {warned} have warnings. \
+             <code>magfix correct --summary</code> gives every group's numbers.</td></tr>",
+            rest.len(),
+            items.len() - rest.len(),
+            escape(&input.options.method.to_string()),
+        );
     }
     out.push_str("</tbody></table></section>\n");
 }
@@ -444,7 +506,7 @@ fn methods_table(out: &mut String, g: &GroupReport) {
                     let t = e.azi_error.map_or("–".into(), |a| {
                         format!(
                             "{:.3} / {:.3} / {:+.3} (n = {})",
-                            a.rms_deg, a.max_abs_deg, a.mean_deg, a.n
+                            a.rms, a.max_abs, a.mean, a.n
                         )
                     });
                     let _ = write!(out, "<td class=\"n\">{}</td>", escape(&t));
@@ -474,9 +536,9 @@ fn methods_table(out: &mut String, g: &GroupReport) {
             "<tr><td>noise floor</td><td>truth file</td><td colspan=\"3\">azimuth from the same noisy readings without \
              interference or outliers (column {})</td><td class=\"n\">{:.3} / {:.3} / {:+.3} (n = {})</td>",
             escape(col),
-            fe.rms_deg,
-            fe.max_abs_deg,
-            fe.mean_deg,
+            fe.rms,
+            fe.max_abs,
+            fe.mean,
             fe.n
         );
         if truth_kind {
@@ -579,13 +641,17 @@ fn group_section(
     Ok(())
 }
 
-/// The whole document.
-pub(crate) fn page(
-    input: &ReportInput,
-    methods: &[Method],
-    groups: &[GroupReport],
-) -> Result<String, ReportError> {
-    let mut out = String::with_capacity(1 << 20);
+/// The whole document, from the rendered groups (in file order).
+pub(crate) fn page(input: &ReportInput, methods: &[Method], items: &[GroupItem]) -> String {
+    let n_full = items.iter().filter(|it| it.section.is_some()).count();
+    let n_listed = items.iter().filter(|it| it.row.is_some()).count();
+    let size: usize = items
+        .iter()
+        .map(|it| {
+            it.section.as_ref().map_or(0, String::len) + it.row.as_ref().map_or(0, String::len)
+        })
+        .sum();
+    let mut out = String::with_capacity(size + (1 << 16));
     let _ = write!(
         out,
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
@@ -594,13 +660,13 @@ pub(crate) fn page(
         escape(&input.source_name)
     );
     let _ = writeln!(out, "<header><h1>magfix report</h1>");
-    let n_rows: usize = groups.iter().map(|g| g.n_samples).sum();
+    let n_rows: usize = items.iter().map(|g| g.n_samples).sum();
     let _ = writeln!(
         out,
         "<p class=\"meta\">Input: <b>{}</b> — {} rows in {} group(s).</p>",
         escape(&input.source_name),
         n_rows,
-        groups.len()
+        items.len()
     );
     let names: Vec<String> = methods.iter().map(|m| m.to_string()).collect();
     let _ = writeln!(
@@ -609,6 +675,25 @@ pub(crate) fn page(
         escape(&input.options.method.to_string()),
         escape(&names.join(", "))
     );
+    if n_full < items.len() {
+        let listed = if n_listed < items.len() {
+            format!(
+                "; the summary table lists the first {n_listed} groups and counts the other {}",
+                items.len() - n_listed
+            )
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            out,
+            "<p class=\"meta\" id=\"groups-shown\">Shown in full (tables and figures): the first {n_full} of {} groups \
+             (--figure-groups {}). The other {} groups were run with the requested method and none only, and have a row \
+             in the summary table{listed}. This keeps the report's size and memory bounded.</p>",
+            items.len(),
+            input.figure_groups,
+            items.len() - n_full,
+        );
+    }
     let reference = match &input.options.reference {
         Some(r) => format!(
             "F = {:.1} nT, dip = {:.3}°{}{}",
@@ -647,22 +732,26 @@ pub(crate) fn page(
         env!("CARGO_PKG_VERSION"),
         input.max_points.max(100)
     );
-    overview(&mut out, input, groups);
-    if groups.len() > 1 {
+    overview(&mut out, input, items);
+    if n_full > 1 {
         out.push_str("<nav><h2>Groups</h2><ol>\n");
-        for (i, g) in groups.iter().enumerate() {
+        for (i, g) in items
+            .iter()
+            .enumerate()
+            .filter(|(_, g)| g.section.is_some())
+        {
             let _ = writeln!(
                 out,
                 "<li><a href=\"#g{}\">{}</a></li>",
                 i + 1,
-                escape(&group_title(g))
+                escape(&g.title)
             );
         }
         out.push_str("</ol></nav>\n");
     }
-    for (i, g) in groups.iter().enumerate() {
-        group_section(&mut out, input, i, g)?;
+    for section in items.iter().filter_map(|g| g.section.as_deref()) {
+        out.push_str(section);
     }
     out.push_str("</body>\n</html>\n");
-    Ok(out)
+    out
 }

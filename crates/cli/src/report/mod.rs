@@ -74,6 +74,28 @@ use std::path::PathBuf;
 /// ```
 pub const DEFAULT_MAX_POINTS: usize = 4000;
 
+/// Default number of groups drawn in full (tables and six figures), in file
+/// order; the others get one row of the summary table. Bounds the report's
+/// size and memory: 30,000 one-row groups gave a 1.8 GB page when every
+/// group was drawn.
+///
+/// ```
+/// use magfix_cli::report::{ReportInput, DEFAULT_FIGURE_GROUPS};
+/// assert_eq!(DEFAULT_FIGURE_GROUPS, 50);
+/// assert_eq!(ReportInput::new("x.csv", Vec::new()).figure_groups, DEFAULT_FIGURE_GROUPS);
+/// ```
+pub const DEFAULT_FIGURE_GROUPS: usize = 50;
+
+/// Default number of groups listed in the summary table; the groups after
+/// them are counted in one closing row (samples, refusals, warnings).
+///
+/// ```
+/// use magfix_cli::report::{ReportInput, DEFAULT_TABLE_GROUPS};
+/// assert_eq!(DEFAULT_TABLE_GROUPS, 10_000);
+/// assert_eq!(ReportInput::new("x.csv", Vec::new()).max_table_groups, DEFAULT_TABLE_GROUPS);
+/// ```
+pub const DEFAULT_TABLE_GROUPS: usize = 10_000;
+
 /// How figure 5 and 6 place the stations along the x axis.
 ///
 /// ```
@@ -133,6 +155,13 @@ pub struct ReportInput {
     pub x_axis: XAxis,
     /// Cap on the points of one scatter layer (at least 100 is used).
     pub max_points: usize,
+    /// Groups drawn in full, in file order ([`DEFAULT_FIGURE_GROUPS`]); the
+    /// others are run with the requested method and `none` only and get a
+    /// row of the summary table. The report says so.
+    pub figure_groups: usize,
+    /// Groups listed in the summary table ([`DEFAULT_TABLE_GROUPS`], at
+    /// least `figure_groups` are); the rest are counted in one row.
+    pub max_table_groups: usize,
     /// Where the reference came from, for the report's header (e.g.
     /// "--field-nt/--dip-deg" or "WMM2025 at 60°N 5°E, 2025-06-01").
     pub reference_note: String,
@@ -160,6 +189,8 @@ impl ReportInput {
             compare: vec![Method::Paper, Method::Auto],
             x_axis: XAxis::Auto,
             max_points: DEFAULT_MAX_POINTS,
+            figure_groups: DEFAULT_FIGURE_GROUPS,
+            max_table_groups: DEFAULT_TABLE_GROUPS,
             reference_note: String::new(),
             truth_source: None,
         }
@@ -183,6 +214,38 @@ impl ReportInput {
         }
         out
     }
+
+    /// The methods run on a group that is not drawn in full (see
+    /// [`ReportInput::figure_groups`]): `none` and the requested method.
+    ///
+    /// ```
+    /// use magfix::Method;
+    /// let mut input = magfix_cli::report::ReportInput::new("x", Vec::new());
+    /// input.options.method = Method::Paper;
+    /// assert_eq!(input.table_methods(), vec![Method::None, Method::Paper]);
+    /// ```
+    pub fn table_methods(&self) -> Vec<Method> {
+        let mut out = vec![Method::None];
+        if self.options.method != Method::None {
+            out.push(self.options.method);
+        }
+        out
+    }
+
+    /// Method runs the report makes (for a progress bar).
+    ///
+    /// ```
+    /// use magfix_cli::report::{GroupData, ReportInput};
+    /// let groups = (0..3).map(|i| GroupData::new(i.to_string(), Vec::new())).collect();
+    /// let mut input = ReportInput::new("x", groups);
+    /// input.figure_groups = 1;
+    /// // none, auto and paper in full; none and auto for the other two.
+    /// assert_eq!(input.method_runs(), 3 + 2 * 2);
+    /// ```
+    pub fn method_runs(&self) -> usize {
+        let full = self.figure_groups.min(self.groups.len());
+        full * self.methods().len() + (self.groups.len() - full) * self.table_methods().len()
+    }
 }
 
 /// Errors of building a report.
@@ -194,16 +257,21 @@ impl ReportInput {
 /// let dir = tempfile::tempdir()?;
 /// let path = dir.path().join("in.csv");
 /// std::fs::write(&path, "gx,gy,gz,bx,by\n")?;
-/// let err = read_report_input(&InputSource::Path(path), Default::default(), None).unwrap_err();
+/// let err = read_report_input(&InputSource::Path(path.clone()), Default::default(), None).unwrap_err();
 /// assert!(matches!(err, ReportError::Input { source: InputError::MissingColumn { .. }, .. }));
-/// assert!(err.to_string().contains("no column 'bz'"));
+/// // The message names the file; the cause is the source, said once.
+/// assert_eq!(err.to_string(), path.display().to_string());
+/// let cause = std::error::Error::source(&err).map(|c| c.to_string()).unwrap_or_default();
+/// assert!(cause.contains("no column 'bz'"), "{cause}");
 /// # Ok::<(), std::io::Error>(())
 /// ```
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ReportError {
-    /// Reading or parsing the survey.
-    #[error("{name}: {source}")]
+    /// Reading or parsing the survey. Displays the file name; what went
+    /// wrong is the [`source`](std::error::Error::source) (an error
+    /// reporter such as anyhow's `{:#}` prints "name: what").
+    #[error("{name}")]
     Input {
         /// File name.
         name: String,
@@ -299,6 +367,11 @@ pub struct ReportArgs {
     /// at least 100).
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_POINTS)]
     pub max_points: usize,
+    /// Groups drawn in full (tables and figures), in file order; the other groups are run with
+    /// the requested method and none only and get one row of the summary table (the first
+    /// 10,000 groups are listed, the rest counted). Keeps the report's size bounded.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_FIGURE_GROUPS)]
+    pub figure_groups: usize,
 }
 
 /// Progress of a report: one tick per method run on a group.
@@ -354,12 +427,23 @@ pub fn render_report(input: &ReportInput) -> Result<String, ReportError> {
 fn render_with(input: &ReportInput, progress: &dyn Progress) -> Result<String, ReportError> {
     use rayon::prelude::*;
     let methods = input.methods();
-    let groups: Vec<extract::GroupReport> = input
+    let table_methods = input.table_methods();
+    let listed = input.max_table_groups.max(input.figure_groups);
+    // Each group is rendered (section and table row) and its outcomes
+    // dropped in the worker: what is kept is bounded by the figure and
+    // table caps, not by the number of groups.
+    let items: Vec<html::GroupItem> = input
         .groups
         .par_iter()
-        .map(|g| extract::prepare(g, input, &methods, progress))
+        .enumerate()
+        .map(|(i, g)| {
+            let full = i < input.figure_groups;
+            let m = if full { &methods } else { &table_methods };
+            let report = extract::prepare(g, input, m, progress)?;
+            html::GroupItem::new(input, i, &report, full, i < listed)
+        })
         .collect::<Result<_, _>>()?;
-    html::page(input, &methods, &groups)
+    Ok(html::page(input, &methods, &items))
 }
 
 /// `magfix report`: reads the survey (and the `--truth` file), renders the
@@ -377,7 +461,7 @@ fn render_with(input: &ReportInput, progress: &dyn Progress) -> Result<String, R
 /// std::fs::write(&input, "gx,gy,gz,bx,by,bz\n0,-0.5,0.8660254,20000,0,40000\n")?;
 /// let out = dir.path().join("r.html");
 /// let args = ReportArgs { output: Some(out.clone()), compare: Vec::new(), no_compare: true, truth: None,
-///                         x_axis: Default::default(), max_points: 4000 };
+///                         x_axis: Default::default(), max_points: 4000, figure_groups: 50 };
 /// let opts = magfix::CorrectOptions { method: magfix::Method::None, ..Default::default() };
 /// run_report(&InputSource::Path(input), Default::default(), &args, opts, "")?;
 /// assert!(std::fs::read_to_string(&out)?.contains("</html>"));
@@ -400,7 +484,8 @@ pub fn run_report(
     };
     input.x_axis = args.x_axis;
     input.max_points = args.max_points;
-    let steps = (input.groups.len() * input.methods().len()) as u64;
+    input.figure_groups = args.figure_groups;
+    let steps = input.method_runs() as u64;
     let html = if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(steps);
         bar.set_style(

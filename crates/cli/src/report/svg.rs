@@ -202,8 +202,10 @@ fn extent(vals: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
         let d = (hi.abs() * 1e-3).max(1.0);
         return Some((lo - d, hi + d));
     }
-    let pad = (hi - lo) * 0.04;
-    Some((lo - pad, hi + pad))
+    // Halves first: the span of finite values can overflow (±1.7e308);
+    // the padded ends saturate at ±f64::MAX (safe_range limits them).
+    let pad = (hi / 2.0 - lo / 2.0) * 0.08;
+    Some(((lo - pad).max(-f64::MAX), (hi + pad).min(f64::MAX)))
 }
 
 fn data_ranges(p: &Panel) -> ((f64, f64), (f64, f64)) {
@@ -236,6 +238,72 @@ fn data_ranges(p: &Panel) -> ((f64, f64), (f64, f64)) {
     (x, y)
 }
 
+/// Largest magnitude an axis end may have: beyond it, spans and tick steps
+/// of plotters' f64 axes overflow (an axis from −1.7e308 to 1.7e308 has an
+/// infinite span, and its tick generation never ends).
+pub(crate) const AXIS_LIMIT: f64 = 1e300;
+
+/// A drawable axis range for `(lo, hi)`: finite ends within ±[`AXIS_LIMIT`],
+/// increasing, and a span not lost in rounding. Returns the range and, when
+/// the data's range could not be used as it is, what was done instead (for
+/// the caption). A range that is already drawable is returned unchanged.
+pub(crate) fn safe_range(axis: &str, (lo, hi): (f64, f64)) -> ((f64, f64), Option<String>) {
+    let drawable = |a: f64, b: f64| {
+        a.is_finite()
+            && b.is_finite()
+            && a.abs() <= AXIS_LIMIT
+            && b.abs() <= AXIS_LIMIT
+            && b > a
+            && b - a >= 1e-12 * a.abs().max(b.abs())
+    };
+    if drawable(lo, hi) {
+        return ((lo, hi), None);
+    }
+    if lo.is_nan() || hi.is_nan() {
+        return (
+            (0.0, 1.0),
+            Some(format!("the {axis} range is undefined, shown from 0 to 1")),
+        );
+    }
+    let (a, b) = (
+        lo.clamp(-AXIS_LIMIT, AXIS_LIMIT),
+        hi.clamp(-AXIS_LIMIT, AXIS_LIMIT),
+    );
+    let (a, b) = if drawable(a, b) {
+        (a, b)
+    } else {
+        // Flat (or reversed) after clamping: widen about the middle.
+        let m = a / 2.0 + b / 2.0;
+        let d = (m.abs() * 1e-3).max(1.0);
+        let (a, b) = ((m - d).max(-AXIS_LIMIT), (m + d).min(AXIS_LIMIT));
+        if drawable(a, b) { (a, b) } else { (0.0, 1.0) }
+    };
+    let why = if lo.abs() > AXIS_LIMIT || hi.abs() > AXIS_LIMIT {
+        format!(
+            "the {axis} range of the data ({lo:.3e} to {hi:.3e}) is beyond what an axis can show; \
+             the axis is limited to {a:.0e} to {b:.0e} and values outside it are not drawn"
+        )
+    } else {
+        format!(
+            "the {axis} range {lo:.3e} to {hi:.3e} cannot be drawn; shown from {a:.3e} to {b:.3e}"
+        )
+    };
+    ((a, b), Some(why))
+}
+
+/// A tick label: `decimals` places (−0 shown as 0), or exponent form.
+fn tick_label(v: f64, decimals: usize, exponent: bool) -> String {
+    if exponent {
+        return format!("{v:.3e}");
+    }
+    let v = if v.abs() < 0.5 * 10f64.powi(-(decimals as i32)) {
+        0.0
+    } else {
+        v
+    };
+    format!("{v:.decimals$}")
+}
+
 /// Decimals of tick labels for a span.
 fn decimals(span: f64) -> usize {
     if !(span.is_finite() && span > 0.0) {
@@ -245,11 +313,12 @@ fn decimals(span: f64) -> usize {
     (-step.log10().floor()).clamp(0.0, 6.0) as usize
 }
 
+/// Draws one panel; returns the notes of [`safe_range`] for its axes.
 fn draw_panel(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
     p: &Panel,
     fig: &str,
-) -> Result<(), ReportError> {
+) -> Result<Vec<String>, ReportError> {
     let e = |x: DrawingAreaErrorKind<_>| plot_err(fig, x);
     let area = area
         .titled(
@@ -273,12 +342,14 @@ fn draw_panel(
     let (w, h) = area.dim_in_pixel();
     let pw = f64::from(w.saturating_sub(2 * MARGIN + Y_LABEL_AREA).max(10));
     let ph = f64::from(h.saturating_sub(2 * MARGIN + X_LABEL_AREA).max(10));
+    // In halves, saturating: spans of finite values can overflow.
+    let sat = |v: f64| v.clamp(-f64::MAX, f64::MAX);
     let equalize = |(x0, x1): (f64, f64), (y0, y1): (f64, f64)| {
-        let scale = ((x1 - x0) / pw).max((y1 - y0) / ph);
-        let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+        let half = ((x1 / 2.0 - x0 / 2.0) / pw).max((y1 / 2.0 - y0 / 2.0) / ph);
+        let (cx, cy) = (x0 / 2.0 + x1 / 2.0, y0 / 2.0 + y1 / 2.0);
         (
-            (cx - scale * pw / 2.0, cx + scale * pw / 2.0),
-            (cy - scale * ph / 2.0, cy + scale * ph / 2.0),
+            (sat(cx - half * pw), sat(cx + half * pw)),
+            (sat(cy - half * ph), sat(cy + half * ph)),
         )
     };
     let data_top = y1;
@@ -291,11 +362,16 @@ fn draw_panel(
     let gap = (y1 - data_top) / (y1 - y0) * ph;
     if p.legend_headroom && n_labels > 0 && p.y_range.is_none() && gap < need && need < 0.6 * ph {
         let extra = need - gap;
-        y1 += (y1 - y0) * extra / (ph - extra);
+        y1 = sat(y1 + (y1 / 2.0 - y0 / 2.0) * (2.0 * extra / (ph - extra)));
         if p.equal_aspect {
             ((x0, x1), (y0, y1)) = equalize((x0, x1), (y0, y1));
         }
     }
+    let mut notes = Vec::new();
+    let ((x0, x1), note) = safe_range("x", (x0, x1));
+    notes.extend(note);
+    let ((y0, y1), note) = safe_range("y", (y0, y1));
+    notes.extend(note);
     let mut chart = ChartBuilder::on(&area)
         .margin(MARGIN)
         .x_label_area_size(X_LABEL_AREA)
@@ -303,30 +379,11 @@ fn draw_panel(
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(e)?;
     let (dx, dy) = (decimals(x1 - x0), decimals(y1 - y0));
-    let fx = move |v: &f64| {
-        format!(
-            "{:.*}",
-            dx,
-            if v.abs() < 0.5 * 10f64.powi(-(dx as i32)) {
-                0.0
-            } else {
-                *v
-            }
-        )
-    };
+    // Axes reaching 1e9 or more are labelled in exponent form.
+    let (ex, ey) = (x0.abs().max(x1.abs()) >= 1e9, y0.abs().max(y1.abs()) >= 1e9);
+    let fx = move |v: &f64| tick_label(*v, dx, ex);
     let wrap = p.y_wrap360;
-    let fy = move |v: &f64| {
-        let v = if wrap { v.rem_euclid(360.0) } else { *v };
-        format!(
-            "{:.*}",
-            dy,
-            if v.abs() < 0.5 * 10f64.powi(-(dy as i32)) {
-                0.0
-            } else {
-                v
-            }
-        )
-    };
+    let fy = move |v: &f64| tick_label(if wrap { v.rem_euclid(360.0) } else { *v }, dy, ey);
     chart
         .configure_mesh()
         .x_desc(p.x_desc.as_str())
@@ -505,6 +562,9 @@ fn draw_panel(
                 y,
                 dashed,
             } => {
+                if !(*y >= y0 && *y <= y1) {
+                    continue;
+                }
                 let c = *color;
                 let style = c.stroke_width(2);
                 let pts = vec![(x0, *y), (x1, *y)];
@@ -562,27 +622,42 @@ fn draw_panel(
             .draw()
             .map_err(e)?;
     }
-    Ok(())
+    Ok(notes)
 }
 
-/// Draws `panels` on a grid (rows, columns) into one SVG document.
+/// Draws `panels` on a grid (rows, columns) into one SVG document. Returns
+/// the SVG and a note for the caption (empty, or a sentence starting with a
+/// space) saying which axes could not show the data's range
+/// ([`safe_range`]).
 pub(crate) fn figure(
     name: &str,
     size: (u32, u32),
     grid: (usize, usize),
     panels: &[Panel],
-) -> Result<String, ReportError> {
+) -> Result<(String, String), ReportError> {
     let mut buf = String::new();
+    let mut notes = Vec::new();
     {
         let root = SVGBackend::with_string(&mut buf, size).into_drawing_area();
         root.fill(&WHITE).map_err(|x| plot_err(name, x))?;
         let areas = root.split_evenly(grid);
         for (a, p) in areas.iter().zip(panels) {
-            draw_panel(a, p, name)?;
+            for n in draw_panel(a, p, name)? {
+                if p.title.is_empty() {
+                    notes.push(n);
+                } else {
+                    notes.push(format!("{} — {n}", p.title));
+                }
+            }
         }
         root.present().map_err(|x| plot_err(name, x))?;
     }
-    Ok(compact_dots(&buf))
+    let note = if notes.is_empty() {
+        String::new()
+    } else {
+        format!(" Axes: {}.", notes.join("; "))
+    };
+    Ok((compact_dots(&buf), note))
 }
 
 /// The value of attribute `key` in one SVG element's text.
@@ -789,7 +864,7 @@ pub(crate) fn kdist(g: &GroupReport) -> Result<Figure, ReportError> {
             dashed: true,
         });
     }
-    let svg = figure("k-distance", (WIDTH, 430), (1, 1), &[p])?;
+    let (svg, axis_note) = figure("k-distance", (WIDTH, 430), (1, 1), &[p])?;
     let caption = format!(
         "eps = {:.2} nT, chosen by: {}. min_samples = {} ({}). {} clusters, {} samples labelled noise by DBSCAN. \
          Curve subsampled to {} points{}. {}",
@@ -814,7 +889,7 @@ pub(crate) fn kdist(g: &GroupReport) -> Result<Figure, ReportError> {
         id: "kdist",
         title,
         svg: Ok(svg),
-        caption,
+        caption: caption + &axis_note,
     })
 }
 
@@ -987,12 +1062,12 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
     ));
     let n = panels.len();
     let size = if n == 2 { (WIDTH, 500) } else { (WIDTH, 560) };
-    let svg = figure("raw-xy", size, (1, n), &panels)?;
+    let (svg, axis_note) = figure("raw-xy", size, (1, n), &panels)?;
     Ok(Figure {
         id: "raw-xy",
         title,
         svg: Ok(svg),
-        caption,
+        caption: caption + &axis_note,
     })
 }
 
@@ -1093,7 +1168,7 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
         marker: Marker::Cross,
         alpha: 1.0,
     });
-    let svg = figure("radial", (WIDTH, 500), (1, 2), &[left, right])?;
+    let (svg, axis_note) = figure("radial", (WIDTH, 500), (1, 2), &[left, right])?;
     let radial_text = match &ex.summary.radial {
         Some(rs) => format!(
             "Offset removed ({:.1}, {:.1}) nT{}, x–y scale {:.4}, matrix [[{:.4}, {:.4}], [{:.4}, {:.4}]].",
@@ -1131,7 +1206,7 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
         id: "radial",
         title,
         svg: Ok(svg),
-        caption,
+        caption: caption + &axis_note,
     })
 }
 
@@ -1179,7 +1254,7 @@ pub(crate) fn variance(g: &GroupReport) -> Result<Figure, ReportError> {
         marker: Marker::Circle,
         alpha: 1.0,
     });
-    let svg = figure("variance", (WIDTH, 430), (1, 1), &[p])?;
+    let (svg, axis_note) = figure("variance", (WIDTH, 430), (1, 1), &[p])?;
     let caption = format!(
         "ΔBz = {:.1} ± {:.1} nT (1σ); V before {} nT², after {} nT²; conditioning {}; reference {}. {}",
         a.delta_bz_nt,
@@ -1198,7 +1273,7 @@ pub(crate) fn variance(g: &GroupReport) -> Result<Figure, ReportError> {
         id: "variance",
         title,
         svg: Ok(svg),
-        caption,
+        caption: caption + &axis_note,
     })
 }
 
@@ -1310,15 +1385,14 @@ pub(crate) fn azimuth(g: &GroupReport) -> Result<Figure, ReportError> {
         .ok()
         .map(|e| &e.units.azi)
         .or_else(|| series.first().map(|s| s.1));
-    let (mut s, mut c, mut n) = (0.0, 0.0, 0usize);
+    let mut mean = magfix_core::stats::CircularMean::default();
     for a in centre_src.into_iter().flatten().flatten() {
-        let (sa, ca) = a.to_radians().sin_cos();
-        s += sa;
-        c += ca;
-        n += 1;
+        mean.add(*a);
     }
-    let centre =
-        (n > 0 && s.hypot(c) / n as f64 > 0.5).then(|| s.atan2(c).to_degrees().rem_euclid(360.0));
+    let centre = mean
+        .resultant_length()
+        .filter(|&r| r > 0.5)
+        .and_then(|_| mean.mean_deg());
     let show = |a: f64| match centre {
         Some(m) => m + wrap180(a - m),
         None => a.rem_euclid(360.0),
@@ -1419,7 +1493,7 @@ pub(crate) fn azimuth(g: &GroupReport) -> Result<Figure, ReportError> {
         }
     }
     let h = if panels.len() == 2 { 820 } else { 460 };
-    let svg = figure("azimuth", (WIDTH, h), (panels.len(), 1), &panels)?;
+    let (svg, axis_note) = figure("azimuth", (WIDTH, h), (panels.len(), 1), &panels)?;
     caption.insert_str(
         0,
         &format!(
@@ -1445,7 +1519,7 @@ pub(crate) fn azimuth(g: &GroupReport) -> Result<Figure, ReportError> {
         id: "azimuth",
         title,
         svg: Ok(svg),
-        caption,
+        caption: caption + &axis_note,
     })
 }
 
@@ -1543,7 +1617,7 @@ pub(crate) fn qc(
         b.x_range = Some((0.0, 360.0));
         d.x_range = Some((0.0, 360.0));
     }
-    let svg = figure("qc", (WIDTH, 820), (2, 1), &[b, d])?;
+    let (svg, axis_note) = figure("qc", (WIDTH, 820), (2, 1), &[b, d])?;
     let mut caption = match reference {
         Some(r) => format!(
             "Reference F = {:.1} nT, dip = {:.3}°; shaded: the QC tolerance (±{} nT, ±{}°). ",
@@ -1560,7 +1634,7 @@ pub(crate) fn qc(
         id: "qc",
         title,
         svg: Ok(svg),
-        caption,
+        caption: caption + &axis_note,
     })
 }
 
@@ -1579,7 +1653,7 @@ mod tests {
             marker: Marker::Circle,
             alpha: 1.0,
         });
-        let s = figure("t", (400, 300), (1, 1), &[p]).unwrap();
+        let (s, _) = figure("t", (400, 300), (1, 1), &[p]).unwrap();
         assert!(s.contains("<text"));
         assert!(s.contains("a &lt;b&gt; &amp; c"));
         assert!(s.contains("x (nT)") && s.contains("y (°)"));
@@ -1601,7 +1675,7 @@ mod tests {
             marker: Marker::Circle,
             alpha: 1.0,
         });
-        let s = figure("c", (800, 400), (1, 1), &[p]).unwrap();
+        let (s, _) = figure("c", (800, 400), (1, 1), &[p]).unwrap();
         let mut cx = Vec::new();
         let mut cy = Vec::new();
         let d = attr(s.lines().find(|l| l.starts_with("<path")).unwrap(), "d").unwrap();

@@ -65,6 +65,7 @@ fn report_args(output: &Path, truth: Option<&Path>) -> ReportArgs {
         truth: truth.map(Path::to_path_buf),
         x_axis: XAxis::Auto,
         max_points: 4000,
+        figure_groups: magfix_cli::report::DEFAULT_FIGURE_GROUPS,
     }
 }
 
