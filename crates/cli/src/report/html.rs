@@ -138,7 +138,7 @@ fn params_short(s: &GroupSummary) -> String {
 /// the table counts.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct GroupItem {
-    /// Heading of the group ("Group A").
+    /// Heading of the group ("Group A"), for the navigation (full groups).
     pub title: String,
     pub n_samples: usize,
     /// The row of the summary table, for the first
@@ -166,7 +166,7 @@ impl GroupItem {
         let primary = g.primary().outcome.as_ref().ok();
         let n_warnings = primary.map_or(0, |e| e.summary.warnings.len());
         Ok(GroupItem {
-            title: group_title(g),
+            title: if full { group_title(g) } else { String::new() },
             n_samples: g.n_samples,
             row: listed.then(|| overview_row(i, g, full, n_warnings)),
             section: if full {

@@ -20,7 +20,12 @@
 //! requested method, `none`, and by default also `paper` and `auto`); a
 //! method that refuses a group is listed with its reason. Point clouds are
 //! decimated deterministically so that a million-row input gives a report of
-//! a few megabytes; each caption says how many points were drawn.
+//! a few megabytes; each caption says how many points were drawn. However
+//! many groups there are, the report stays bounded: the first
+//! [`ReportInput::figure_groups`] are drawn in full, the others get a row of
+//! the summary table (the first [`ReportInput::max_table_groups`]) or are
+//! counted, and the header says so. Axis ranges are finite and within
+//! ±1e300; where the data reach beyond, the caption says so.
 //!
 //! The pure entry point is [`render_report`]; [`run_report`] adds reading
 //! the files, progress on a terminal and the atomic write.

@@ -682,3 +682,50 @@ fn report_command_rejects_a_truth_file_of_other_rows() {
     );
     assert!(!out.exists(), "no partial report");
 }
+
+/// Groups beyond `figure_groups` get a table row, groups beyond
+/// `max_table_groups` one counting row: the page does not grow with them.
+#[test]
+fn groups_beyond_the_caps_are_listed_then_counted() {
+    let reference = sim_reference();
+    let page = |n: usize| {
+        let groups = (0..n)
+            .map(|i| {
+                let mut recs = rotation_records(1, 4);
+                for r in &mut recs {
+                    r.station = None;
+                }
+                GroupData::new(format!("G{i}"), recs)
+            })
+            .collect();
+        let mut input = ReportInput::new("many.csv", groups);
+        input.options = options(Method::None, Some(reference));
+        input.compare.clear();
+        input.figure_groups = 2;
+        input.max_table_groups = 5;
+        render_report(&input).unwrap()
+    };
+    let (small, large) = (page(12), page(40));
+    for (html, n) in [(&small, 12), (&large, 40)] {
+        check_page(html, 2);
+        assert_eq!(html.matches("<section class=\"group\"").count(), 2);
+        assert_eq!(
+            html.matches("<td>Group G").count(),
+            3,
+            "rows 3 to 5 unlinked"
+        );
+        assert!(html.contains(&format!("the first 2 of {n} groups (--figure-groups 2)")));
+        assert!(html.contains(&format!(
+            "and {} more groups, not listed (the table lists the first 5): {} samples",
+            n - 5,
+            4 * (n - 5)
+        )));
+    }
+    // Only the counts differ (and the group count in the header).
+    assert!(
+        large.len().abs_diff(small.len()) < 64,
+        "{} vs {}",
+        large.len(),
+        small.len()
+    );
+}
