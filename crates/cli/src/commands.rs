@@ -391,6 +391,7 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
     let input = InputSource::from_arg(&a.input.input);
     let read = read_options(&a.input);
     let name = input.name();
+    let reference_given = opts.reference.is_some();
     with_pool(a.input.threads, || {
         magfix_cli::report::run_report(&input, read, &a.report, opts, &note)
     })?
@@ -398,8 +399,14 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
         use magfix_cli::report::ReportError;
         match e {
             // Errors about the survey's data name the file, as `correct`'s do
-            // (input and truth errors name their file already).
-            ReportError::Pipeline(_) | ReportError::RowCount { .. } => anyhow!(e).context(name),
+            // (input and truth errors name their file already), with the
+            // same hint.
+            ReportError::Pipeline(pe) => match magfix_cli::run::hint(&pe, reference_given) {
+                Some(h) => anyhow!("{pe}; {h}"),
+                None => anyhow!(pe),
+            }
+            .context(name),
+            ReportError::RowCount { .. } => anyhow!(e).context(name),
             e => anyhow!(e),
         }
     })
