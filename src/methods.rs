@@ -313,14 +313,21 @@ pub(crate) fn run_short_collar(
     let mut notes = Vec::with_capacity(records.len());
     let (mut n_corrected, mut n_caution, mut n_forbidden) = (0, 0, 0);
     let mut per_station = Vec::new();
-    for (i, r) in records.iter().enumerate() {
+    for r in records {
+        // A failure on one record names its data row (`SurveyRecord::row`,
+        // which the binary turns into a file line), never an index in the
+        // group; only the options can fail for every row alike.
+        let bad_record = |source| PipelineError::BadRecord {
+            group: group.to_string(),
+            row: r.row,
+            source,
+        };
         let sc = short_collar(&r.sample, reference, &sopts).map_err(|e| match e {
-            FitError::Core(source) => PipelineError::BadRecord {
-                group: group.to_string(),
-                row: r.row,
-                source,
-            },
-            other => fit_error(group, &format!("short-collar, data row {}", r.row), other),
+            FitError::Core(source) => bad_record(source),
+            FitError::NonFinite { .. } => bad_record(magfix_core::CoreError::NonFinite {
+                what: "short-collar Bz",
+            }),
+            other => fit_error(group, "short-collar", other),
         })?;
         let mut n = crate::RowNotes::default();
         match sc.guidance {
@@ -336,7 +343,7 @@ pub(crate) fn run_short_collar(
         }
         if !n.short_collar_forbidden {
             n_corrected += 1;
-            per_station.push([i as f64, -sc.delta_bz, sc.sigma, sc.conditioning]);
+            per_station.push([r.row as f64, -sc.delta_bz, sc.sigma, sc.conditioning]);
         }
         b_corr.push(Vector3::new(r.sample.b.x, r.sample.b.y, sc.bz_corrected));
         notes.push(n);

@@ -756,7 +756,8 @@ pub struct ShortCollarSummary {
     pub n_caution: usize,
     /// Stations where the correction is forbidden (left uncorrected).
     pub n_forbidden: usize,
-    /// Per corrected row: `[index in the group, ΔBz removed nT, σ nT,
+    /// Per corrected row: `[data row (0-based in the file, header excluded:
+    /// the file line is row + 2 without blank lines), ΔBz removed nT, σ nT,
     /// conditioning]` (conditioning `√(ĝz² + ĥz²)`: 1 with the tool axis in
     /// the vertical/horizontal-field plane, → 0 as it turns perpendicular to
     /// the field; σ grows as 1/conditioning).

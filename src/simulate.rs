@@ -46,17 +46,91 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal, StandardNormal};
 use serde::Serialize;
 
-/// Largest number of rows a simulation may produce (guards memory).
+/// Largest number of rows a simulation may produce: the simulation is built
+/// in memory (about 300 bytes a row, so about 600 MB at the limit). Larger
+/// requests are refused with [`SimError::TooManyRows`] before anything is
+/// allocated.
 ///
 /// ```
 /// use magfix::simulate::{simulate_rotation, RotationSpec, SimError, MAX_ROWS};
 /// // 8 groups × 72 stations × MAX_ROWS samples: refused before allocating.
 /// let spec = RotationSpec { samples_per_station: MAX_ROWS, ..RotationSpec::default() };
-/// assert!(matches!(simulate_rotation(&spec, 1), Err(SimError::Invalid(_))));
+/// assert!(matches!(simulate_rotation(&spec, 1), Err(SimError::TooManyRows { .. })));
 /// ```
-pub const MAX_ROWS: usize = 50_000_000;
+pub const MAX_ROWS: usize = 2_000_000;
 
-/// Errors of the simulator: a parameter out of its range.
+/// Range of the reference's total field, nT: what the Earth's main field can
+/// be (about 22 000 to 67 000 nT at the surface) with a wide margin.
+///
+/// ```
+/// use magfix::simulate::{simulate_well, WellSpec, FIELD_NT};
+/// let mut spec = WellSpec::default();
+/// spec.reference.total_nt = FIELD_NT.1 * 2.0;
+/// assert!(simulate_well(&spec, 1).is_err());
+/// ```
+pub const FIELD_NT: (f64, f64) = (1_000.0, 100_000.0);
+
+/// Largest magnitude of any injected offset, nT: each hard-iron component,
+/// spike and burst magnitudes, each component of an earth-frame disturbance.
+///
+/// ```
+/// use magfix::simulate::{simulate_rotation, ErrorSpec, HardIronSpec, RotationSpec, MAX_OFFSET_NT};
+/// let errors = ErrorSpec { hard_iron: HardIronSpec::Fixed([0.0, 0.0, 2.0 * MAX_OFFSET_NT]), ..ErrorSpec::none() };
+/// assert!(simulate_rotation(&RotationSpec { errors, ..Default::default() }, 1).is_err());
+/// ```
+pub const MAX_OFFSET_NT: f64 = 100_000.0;
+
+/// Range of each soft-iron scale factor.
+///
+/// ```
+/// assert_eq!(magfix::simulate::SOFT_IRON_SCALE, (0.5, 2.0));
+/// ```
+pub const SOFT_IRON_SCALE: (f64, f64) = (0.5, 2.0);
+
+/// Largest |soft-iron cross-coupling|.
+///
+/// ```
+/// assert_eq!(magfix::simulate::MAX_SOFT_IRON_CROSS, 0.5);
+/// ```
+pub const MAX_SOFT_IRON_CROSS: f64 = 0.5;
+
+/// Largest magnetometer noise σ, nT.
+///
+/// ```
+/// assert_eq!(magfix::simulate::MAX_NOISE_NT, 10_000.0);
+/// ```
+pub const MAX_NOISE_NT: f64 = 10_000.0;
+
+/// Largest accelerometer noise σ, g.
+///
+/// ```
+/// assert_eq!(magfix::simulate::MAX_NOISE_G, 0.1);
+/// ```
+pub const MAX_NOISE_G: f64 = 0.1;
+
+/// Largest measured depth of the first station of a well, m.
+///
+/// ```
+/// assert_eq!(magfix::simulate::MAX_MD_M, 100_000.0);
+/// ```
+pub const MAX_MD_M: f64 = 100_000.0;
+
+/// Largest measured depth between well stations, m.
+///
+/// ```
+/// assert_eq!(magfix::simulate::MAX_MD_STEP_M, 1_000.0);
+/// ```
+pub const MAX_MD_STEP_M: f64 = 1_000.0;
+
+/// Largest |build| and |turn| rate of a well, degrees per 30 m.
+///
+/// ```
+/// assert_eq!(magfix::simulate::MAX_RATE_DEG_PER_30M, 30.0);
+/// ```
+pub const MAX_RATE_DEG_PER_30M: f64 = 30.0;
+
+/// Errors of the simulator: a parameter out of its range, or a request too
+/// large.
 ///
 /// ```
 /// use magfix::simulate::{simulate_rotation, RotationSpec, SimError};
@@ -71,10 +145,41 @@ pub enum SimError {
     /// A parameter is out of range; the message names it.
     #[error("invalid simulation parameter: {0}")]
     Invalid(String),
+    /// The spec asks for more rows than [`MAX_ROWS`] (`requested` saturates
+    /// at `u128::MAX`).
+    #[error("the simulation would have {requested} rows, more than the limit of {max}")]
+    TooManyRows {
+        /// Rows the spec asks for.
+        requested: u128,
+        /// [`MAX_ROWS`].
+        max: usize,
+    },
+    /// Bursts do not fit: `bursts × burst_len` exceeds the rows, so the
+    /// bursts would overlap (and their count is unbounded work).
+    #[error(
+        "{bursts} bursts of {burst_len} samples need {} samples, more than the {rows} rows",
+        (*bursts as u128) * (*burst_len as u128)
+    )]
+    TooManyBursts {
+        /// Bursts asked for.
+        bursts: usize,
+        /// Samples per burst.
+        burst_len: usize,
+        /// Rows of the simulation.
+        rows: usize,
+    },
 }
 
 fn invalid<T>(msg: impl Into<String>) -> Result<T, SimError> {
     Err(SimError::Invalid(msg.into()))
+}
+
+fn within(name: &str, v: f64, lo: f64, hi: f64) -> Result<(), SimError> {
+    if (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        invalid(format!("{name} must be within [{lo}, {hi}], got {v}"))
+    }
 }
 
 /// Hard iron (tool-frame offset `b`), fixed or drawn per group.
@@ -175,66 +280,56 @@ impl ErrorSpec {
     }
 
     fn validate(&self) -> Result<(), SimError> {
-        let finite = |name: &str, v: &[f64]| -> Result<(), SimError> {
-            if v.iter().all(|x| x.is_finite()) {
+        let offsets = |name: &str, v: &[f64]| -> Result<(), SimError> {
+            if v.iter().all(|x| x.abs() <= MAX_OFFSET_NT) {
                 Ok(())
             } else {
-                invalid(format!("{name} must be finite"))
+                invalid(format!(
+                    "{name} must be finite and within ±{MAX_OFFSET_NT} nT, got {v:?}"
+                ))
             }
         };
         match self.hard_iron {
-            HardIronSpec::Fixed(h) => finite("hard iron", &h)?,
+            HardIronSpec::Fixed(h) => offsets("hard iron", &h)?,
             HardIronSpec::Random {
                 radial_max_nt,
                 axial_min_nt,
                 axial_max_nt,
             } => {
-                finite(
+                offsets(
                     "hard iron ranges",
                     &[radial_max_nt, axial_min_nt, axial_max_nt],
                 )?;
-                if radial_max_nt < 0.0 || axial_min_nt > axial_max_nt {
+                if !(radial_max_nt >= 0.0 && axial_min_nt <= axial_max_nt) {
                     return invalid("hard iron ranges: need radial max >= 0 and axial min <= max");
                 }
             }
         }
-        finite(
-            "soft iron",
-            &[
-                self.soft_iron_scale[0],
-                self.soft_iron_scale[1],
-                self.soft_iron_cross,
-            ],
-        )?;
-        if self.soft_iron_scale.iter().any(|&s| s <= 0.0) {
-            return invalid("soft iron scale factors must be positive");
+        let (lo, hi) = SOFT_IRON_SCALE;
+        for s in self.soft_iron_scale {
+            within("soft iron scale factor", s, lo, hi)?;
         }
+        within(
+            "soft iron cross-coupling",
+            self.soft_iron_cross,
+            -MAX_SOFT_IRON_CROSS,
+            MAX_SOFT_IRON_CROSS,
+        )?;
         let [sx, sy] = self.soft_iron_scale;
         if sx * sy - self.soft_iron_cross * self.soft_iron_cross <= 0.0 {
             return invalid(
                 "soft iron matrix must be invertible and orientation-preserving (sx·sy > cross²)",
             );
         }
-        for (name, s) in [
-            ("magnetometer noise", self.noise_nt),
-            ("accelerometer noise", self.noise_g),
-        ] {
-            if !(s.is_finite() && s >= 0.0) {
-                return invalid(format!("{name} must be a finite number >= 0, got {s}"));
-            }
-        }
-        if !(0.0..=1.0).contains(&self.spike_fraction) {
-            return invalid(format!(
-                "spike fraction must be within [0, 1], got {}",
-                self.spike_fraction
-            ));
-        }
+        within("magnetometer noise", self.noise_nt, 0.0, MAX_NOISE_NT)?;
+        within("accelerometer noise", self.noise_g, 0.0, MAX_NOISE_G)?;
+        within("spike fraction", self.spike_fraction, 0.0, 1.0)?;
         for (name, r) in [
             ("spike magnitude", self.spike_nt),
             ("burst magnitude", self.burst_nt),
         ] {
-            finite(name, &r)?;
-            if r[0] < 0.0 || r[0] > r[1] {
+            offsets(name, &r)?;
+            if !(r[0] >= 0.0 && r[0] <= r[1]) {
                 return invalid(format!(
                     "{name} range must satisfy 0 <= min <= max, got {}..{}",
                     r[0], r[1]
@@ -728,6 +823,13 @@ fn generate(
 ) -> Result<Simulation, SimError> {
     errors.validate()?;
     let n = plan.len();
+    if (errors.bursts as u128) * (errors.burst_len as u128) > n as u128 {
+        return Err(SimError::TooManyBursts {
+            bursts: errors.bursts,
+            burst_len: errors.burst_len,
+            rows: n,
+        });
+    }
     let one_g = g_unit.one_g();
     // Group sizes and first rows (rows of a group are consecutive).
     let mut sizes = vec![0usize; groups.len()];
@@ -876,9 +978,25 @@ fn generate(
 }
 
 fn check_reference(r: &Reference) -> Result<(), SimError> {
+    within("total field (nT)", r.total_nt, FIELD_NT.0, FIELD_NT.1)?;
+    within("dip (degrees)", r.dip_deg, -90.0, 90.0)?;
     Reference::new(r.total_nt, r.dip_deg)
         .map(|_| ())
         .map_err(|e| SimError::Invalid(e.to_string()))
+}
+
+/// Rows of `groups × stations × samples`, refused above [`MAX_ROWS`].
+fn row_count(groups: usize, stations: u128, samples: usize) -> Result<usize, SimError> {
+    let requested = (groups as u128)
+        .saturating_mul(stations)
+        .saturating_mul(samples as u128);
+    if requested > MAX_ROWS as u128 {
+        return Err(SimError::TooManyRows {
+            requested,
+            max: MAX_ROWS,
+        });
+    }
+    Ok(requested as usize)
 }
 
 fn azimuth_label(a: f64) -> String {
@@ -914,8 +1032,15 @@ pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, S
             spec.inc_deg
         ));
     }
-    if spec.azimuths_deg.is_empty() || spec.azimuths_deg.iter().any(|a| !a.is_finite()) {
-        return invalid("give at least one finite azimuth");
+    if spec.azimuths_deg.is_empty() {
+        return invalid("give at least one azimuth");
+    }
+    if let Some(a) = spec
+        .azimuths_deg
+        .iter()
+        .find(|a| !(0.0..360.0).contains(*a))
+    {
+        return invalid(format!("azimuths must be within [0, 360) degrees, got {a}"));
     }
     if !(spec.toolface_step_deg.is_finite()
         && spec.toolface_step_deg > 0.0
@@ -926,9 +1051,12 @@ pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, S
             spec.toolface_step_deg
         ));
     }
-    if !spec.toolface_start_deg.is_finite() {
-        return invalid("toolface start must be finite");
-    }
+    within(
+        "toolface start (degrees)",
+        spec.toolface_start_deg,
+        -360.0,
+        360.0,
+    )?;
     if spec.samples_per_station == 0 {
         return invalid("samples per station must be at least 1");
     }
@@ -942,15 +1070,12 @@ pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, S
             return invalid(format!("azimuth {} is given twice", spec.azimuths_deg[i]));
         }
     }
-    let stations = ((360.0 - 1e-9) / spec.toolface_step_deg).floor() as usize + 1;
-    let total = stations
-        .checked_mul(spec.samples_per_station)
-        .and_then(|n| n.checked_mul(groups.len()))
-        .filter(|&n| n <= MAX_ROWS);
-    if total.is_none() {
-        return invalid(format!("more than {MAX_ROWS} rows requested"));
-    }
-    let mut plan = Vec::with_capacity(total.unwrap_or(0));
+    // At least 1 station (step <= 360); `as` saturates for tiny steps.
+    let stations = (((360.0 - 1e-9) / spec.toolface_step_deg).floor() as u128).saturating_add(1);
+    let total = row_count(groups.len(), stations, spec.samples_per_station)?;
+    // Within MAX_ROWS, so it fits a usize.
+    let stations = stations as usize;
+    let mut plan = Vec::with_capacity(total);
     for (g, &azi) in spec.azimuths_deg.iter().enumerate() {
         for st in 0..stations {
             let tf = wrap_deg(spec.toolface_start_deg + st as f64 * spec.toolface_step_deg);
@@ -1006,9 +1131,10 @@ pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, S
 /// ```
 pub fn simulate_well(spec: &WellSpec, seed: u64) -> Result<Simulation, SimError> {
     check_reference(&spec.reference)?;
-    if spec.stations == 0 || spec.stations > MAX_ROWS {
-        return invalid(format!("stations must be within 1..={MAX_ROWS}"));
+    if spec.stations == 0 {
+        return invalid("stations must be at least 1");
     }
+    row_count(1, spec.stations as u128, 1)?;
     if spec.runs == 0 || spec.runs > spec.stations {
         return invalid(format!(
             "runs must be within 1..={} (the stations)",
@@ -1027,11 +1153,27 @@ pub fn simulate_well(spec: &WellSpec, seed: u64) -> Result<Simulation, SimError>
     if nums.iter().any(|v| !v.is_finite()) {
         return invalid("well path parameters must be finite");
     }
-    if spec.md_step_m <= 0.0 {
-        return invalid("md step must be positive");
+    within("md start (m)", spec.md_start_m, 0.0, MAX_MD_M)?;
+    if !(spec.md_step_m > 0.0 && spec.md_step_m <= MAX_MD_STEP_M) {
+        return invalid(format!(
+            "md step must be within (0, {MAX_MD_STEP_M}] m, got {}",
+            spec.md_step_m
+        ));
     }
     if !(0.0..=180.0).contains(&spec.max_inc_deg) || !(0.0..=180.0).contains(&spec.start_inc_deg) {
         return invalid("inclinations must be within [0, 180] degrees");
+    }
+    if !(0.0..360.0).contains(&spec.start_azi_deg) {
+        return invalid(format!(
+            "start azimuth must be within [0, 360) degrees, got {}",
+            spec.start_azi_deg
+        ));
+    }
+    for (name, r) in [
+        ("build rate (degrees per 30 m)", spec.build_deg_per_30m),
+        ("turn rate (degrees per 30 m)", spec.turn_deg_per_30m),
+    ] {
+        within(name, r, -MAX_RATE_DEG_PER_30M, MAX_RATE_DEG_PER_30M)?;
     }
     if let Some(d) = &spec.disturbance {
         if d.start
@@ -1045,8 +1187,10 @@ pub fn simulate_well(spec: &WellSpec, seed: u64) -> Result<Simulation, SimError>
                 spec.stations
             ));
         }
-        if d.ned_nt.iter().any(|v| !v.is_finite()) {
-            return invalid("disturbance vector must be finite");
+        if d.ned_nt.iter().any(|v| !(v.abs() <= MAX_OFFSET_NT)) {
+            return invalid(format!(
+                "disturbance vector must be finite and within ±{MAX_OFFSET_NT} nT per component"
+            ));
         }
     }
     let groups: Vec<String> = (1..=spec.runs).map(|r| format!("run{r}")).collect();
@@ -1281,10 +1425,204 @@ mod tests {
         assert!((long.truth[99].attitude.azi_deg - (40.0 + 0.5 * 99.0)).abs() < 1e-9);
     }
 
+    /// `--bursts 1000000000` ran unbounded, `--toolface-step-deg 0.001`
+    /// reached 5.5 GB and `well --stations 50000000` 4.5 GB: such specs are
+    /// refused with a typed error before anything is allocated.
+    #[test]
+    fn oversized_specs_are_refused_before_allocating() {
+        // Never print an accepted (large) simulation.
+        let refused = |r: Result<Simulation, SimError>| match r {
+            Ok(sim) => panic!("accepted: {} rows", sim.rows.len()),
+            Err(e) => e,
+        };
+        let r = RotationSpec {
+            samples_per_station: 10,
+            ..clean_rotation()
+        };
+        let e = refused(simulate_rotation(
+            &RotationSpec {
+                toolface_step_deg: 0.001,
+                ..r.clone()
+            },
+            1,
+        ));
+        // 360 000 stations × 10 samples × 2 groups.
+        assert_eq!(
+            e,
+            SimError::TooManyRows {
+                requested: 360_000 * 10 * 2,
+                max: MAX_ROWS
+            }
+        );
+        // Just over the limit: 2 × 100 001 stations of 10 samples.
+        let e = refused(simulate_rotation(
+            &RotationSpec {
+                toolface_step_deg: 360.0 / 100_001.0,
+                ..r.clone()
+            },
+            1,
+        ));
+        assert!(
+            matches!(
+                e,
+                SimError::TooManyRows {
+                    requested: 2_000_020,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        for step in [1e-300, f64::MIN_POSITIVE] {
+            let e = refused(simulate_rotation(
+                &RotationSpec {
+                    toolface_step_deg: step,
+                    ..r.clone()
+                },
+                1,
+            ));
+            assert!(matches!(e, SimError::TooManyRows { .. }), "{e:?}");
+        }
+        let w = WellSpec {
+            stations: 50_000_000,
+            ..WellSpec::default()
+        };
+        assert_eq!(
+            refused(simulate_well(&w, 1)),
+            SimError::TooManyRows {
+                requested: 50_000_000,
+                max: MAX_ROWS
+            }
+        );
+        // Bursts: at most the rows, checked before the burst loop runs.
+        let rows = 72 * 10 * 2;
+        for (bursts, burst_len) in [(1_000_000_000, 6), (rows / 6 + 1, 6), (1, rows + 1)] {
+            let errors = ErrorSpec {
+                bursts,
+                burst_len,
+                ..ErrorSpec::none()
+            };
+            let e = refused(simulate_rotation(
+                &RotationSpec {
+                    errors,
+                    ..r.clone()
+                },
+                1,
+            ));
+            assert_eq!(
+                e,
+                SimError::TooManyBursts {
+                    bursts,
+                    burst_len,
+                    rows
+                }
+            );
+        }
+        // Exactly at the limit of bursts × length: accepted (each burst fits
+        // a group of 720 rows).
+        let errors = ErrorSpec {
+            bursts: rows / 6,
+            burst_len: 6,
+            ..ErrorSpec::none()
+        };
+        let sim = simulate_rotation(
+            &RotationSpec {
+                errors,
+                ..r.clone()
+            },
+            1,
+        )
+        .unwrap();
+        assert_eq!(sim.rows.len(), rows);
+    }
+
+    /// The library holds the same ranges as the command line: every float
+    /// parameter outside its range (or NaN) is refused.
+    #[test]
+    fn out_of_range_parameters_are_refused() {
+        let r = clean_rotation();
+        let rot = |f: &dyn Fn(&mut RotationSpec)| {
+            let mut s = r.clone();
+            f(&mut s);
+            simulate_rotation(&s, 1)
+        };
+        let cases: Vec<(&str, Box<dyn Fn(&mut RotationSpec)>)> = vec![
+            ("field", Box::new(|s| s.reference.total_nt = 1e23)),
+            ("field", Box::new(|s| s.reference.total_nt = 1e-320)),
+            ("dip", Box::new(|s| s.reference.dip_deg = 90.5)),
+            ("toolface start", Box::new(|s| s.toolface_start_deg = 1e300)),
+            ("azimuths", Box::new(|s| s.azimuths_deg = vec![360.0])),
+            ("azimuths", Box::new(|s| s.azimuths_deg = vec![f64::NAN])),
+            (
+                "hard iron",
+                Box::new(|s| s.errors.hard_iron = HardIronSpec::Fixed([0.0, 0.0, 1e6])),
+            ),
+            (
+                "soft iron scale",
+                Box::new(|s| s.errors.soft_iron_scale = [2.5, 1.0]),
+            ),
+            ("cross", Box::new(|s| s.errors.soft_iron_cross = 0.6)),
+            (
+                "magnetometer noise",
+                Box::new(|s| s.errors.noise_nt = 1e300),
+            ),
+            (
+                "accelerometer noise",
+                Box::new(|s| s.errors.noise_g = f64::NAN),
+            ),
+            (
+                "spike fraction",
+                Box::new(|s| s.errors.spike_fraction = -0.1),
+            ),
+            (
+                "spike magnitude",
+                Box::new(|s| s.errors.spike_nt = [0.0, 1e300]),
+            ),
+            (
+                "burst magnitude",
+                Box::new(|s| s.errors.burst_nt = [5.0, 1.0]),
+            ),
+        ];
+        for (what, f) in &cases {
+            match rot(f.as_ref()) {
+                Err(SimError::Invalid(m)) => assert!(m.contains(what), "{what}: {m}"),
+                other => panic!("{what}: {other:?}"),
+            }
+        }
+        let well = |f: &dyn Fn(&mut WellSpec)| {
+            let mut s = WellSpec::default();
+            f(&mut s);
+            simulate_well(&s, 1)
+        };
+        let cases: Vec<(&str, Box<dyn Fn(&mut WellSpec)>)> = vec![
+            ("md start", Box::new(|s| s.md_start_m = -1.0)),
+            ("md step", Box::new(|s| s.md_step_m = 1001.0)),
+            ("build rate", Box::new(|s| s.build_deg_per_30m = 31.0)),
+            ("turn rate", Box::new(|s| s.turn_deg_per_30m = -1e300)),
+            ("start azimuth", Box::new(|s| s.start_azi_deg = 360.0)),
+            (
+                "disturbance vector",
+                Box::new(|s| {
+                    s.disturbance = Some(Disturbance {
+                        start: 0,
+                        count: 1,
+                        ned_nt: [0.0, 0.0, 1e300],
+                    })
+                }),
+            ),
+        ];
+        for (what, f) in &cases {
+            match well(f.as_ref()) {
+                Err(SimError::Invalid(m)) => assert!(m.contains(what), "{what}: {m}"),
+                other => panic!("{what}: {other:?}"),
+            }
+        }
+    }
+
     #[test]
     fn invalid_specs_are_errors() {
         let bad = |r: Result<Simulation, SimError>, what: &str| match r {
             Err(SimError::Invalid(m)) => assert!(m.contains(what), "{m}"),
+            Err(e) => panic!("{what}: {e}"),
             Ok(_) => panic!("accepted a spec with a bad {what}"),
         };
         let r = clean_rotation();

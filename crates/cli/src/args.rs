@@ -3,6 +3,7 @@
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use magfix::core::{DEFAULT_MIN_INC_DEG, GUnit};
 use magfix::{EpsChoice, Method, MsaTermsChoice};
+use magfix_cli::opts::{self, Date};
 use std::path::PathBuf;
 
 const AFTER_HELP: &str = "\
@@ -12,7 +13,24 @@ through unchanged. '-' reads standard input. Errors name the line as an editor s
 (the header is line 1) and the column.
 
 Frames (conventions.md): tool z axis downhole, y to the high side at toolface 0; earth frame \
-north-east-down. Angles are degrees; azimuths clockwise from north in [0, 360).";
+north-east-down. Angles are degrees; azimuths clockwise from north in [0, 360).
+
+Option values: each numeric option states its valid range in its help ('Valid: [a, b]' \
+includes both ends, '(a, b]' excludes a); negative values are given as '--opt -2.5' or \
+'--opt=-2.5'.
+
+Exit status: 0 success; 1 bad input data (named by file, line and column), a refused \
+correction or an I/O error, with no output file left behind; 2 a usage error: an unknown \
+option, or an option value, range or combination that is not valid (checked before any \
+file is read); 3 'magfix qc --fail-on-qc' found rows failing QC.";
+
+/// The exit status part of [`AFTER_HELP`], for the commands that read no survey.
+const EXIT_HELP: &str = "\
+Option values: each numeric option states its valid range in its help ('Valid: [a, b]' \
+includes both ends, '(a, b]' excludes a).
+
+Exit status: 0 success; 1 an I/O error or a refusal; 2 a usage error: an unknown option, or \
+an option value, range or combination that is not valid.";
 
 /// magfix — magnetic interference correction for MWD surveys.
 #[derive(Debug, Parser)]
@@ -38,9 +56,10 @@ pub enum Command {
     #[command(after_help = AFTER_HELP)]
     Qc(QcArgs),
     /// Print the reference geomagnetic field (IGRF-14 or WMM2025) at a place and date.
+    #[command(after_help = EXIT_HELP)]
     Reference(ReferenceCmdArgs),
     /// Generate a synthetic survey with known truth (rotation bench test or a well).
-    #[command(subcommand)]
+    #[command(subcommand, after_help = EXIT_HELP)]
     Simulate(SimulateCommand),
     /// Write a self-contained HTML report (inline SVG figures, no script, no network) of the
     /// correction of each group: DBSCAN parameters, screening, radial and axial corrections,
@@ -74,11 +93,12 @@ pub struct InputArgs {
     /// Worker threads (groups are corrected in parallel; the output does not depend on this).
     /// With more than one, reading and writing also run on threads of their own, overlapping
     /// the correction; with 1, everything runs in turn on one thread. Default: one per core.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    /// Valid: [1, 256].
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = opts::THREADS)]
     pub threads: Option<u16>,
 
-    /// Input bytes per streaming batch (tuning and tests).
-    #[arg(long, hide = true, value_name = "BYTES")]
+    /// Input bytes per streaming batch (tuning and tests). Valid: [1, 1073741824] bytes.
+    #[arg(long, hide = true, value_name = "BYTES", allow_negative_numbers = true, value_parser = opts::BATCH_BYTES)]
     pub batch_bytes: Option<usize>,
 }
 
@@ -88,47 +108,46 @@ pub struct InputArgs {
     next_help_heading = "Reference field (either --field-nt/--dip-deg, or --lat/--lon/--date)"
 )]
 pub struct ReferenceArgs {
-    /// Total field F of the reference, nT.
-    #[arg(long, value_name = "F", allow_negative_numbers = true, requires = "dip_deg", conflicts_with_all = ["lat", "lon", "date"])]
+    /// Total field F of the reference, nT. Valid: [1000, 100000] nT.
+    #[arg(long, value_name = "F", allow_negative_numbers = true, value_parser = opts::FIELD_NT,
+          requires = "dip_deg", conflicts_with_all = ["lat", "lon", "date"])]
     pub field_nt: Option<f64>,
 
     /// Dip (inclination of the field) D of the reference, degrees, positive down.
-    #[arg(
-        long,
-        value_name = "D",
-        allow_negative_numbers = true,
-        requires = "field_nt"
-    )]
+    /// Valid: [-90, 90] degrees.
+    #[arg(long, value_name = "D", allow_negative_numbers = true, value_parser = opts::DIP_DEG,
+          requires = "field_nt")]
     pub dip_deg: Option<f64>,
 
     /// Declination, degrees, positive east: true azimuth = magnetic + declination. With
-    /// --lat/--lon/--date it replaces the model's value.
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    /// --lat/--lon/--date it replaces the model's value. Valid: [-180, 180] degrees.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = opts::DECLINATION_DEG)]
     pub declination_deg: Option<f64>,
 
-    /// Grid convergence, degrees: grid azimuth = true azimuth - convergence (fills azi_grid_deg).
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    /// Grid convergence, degrees: grid azimuth = true azimuth - convergence (fills
+    /// azi_grid_deg). Valid: [-180, 180] degrees.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = opts::GRID_CONVERGENCE_DEG)]
     pub grid_convergence_deg: Option<f64>,
 
-    /// Latitude of the well, degrees north (WGS84).
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true, requires_all = ["lon", "date"])]
+    /// Latitude of the well, degrees north (WGS84). Valid: [-90, 90] degrees.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = opts::LAT_DEG,
+          requires_all = ["lon", "date"])]
     pub lat: Option<f64>,
 
-    /// Longitude of the well, degrees east.
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true, requires_all = ["lat", "date"])]
+    /// Longitude of the well, degrees east. Valid: [-180, 180] degrees.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = opts::LON_DEG,
+          requires_all = ["lat", "date"])]
     pub lon: Option<f64>,
 
-    /// Survey date, YYYY-MM-DD.
-    #[arg(long, value_name = "YYYY-MM-DD", requires_all = ["lat", "lon"])]
-    pub date: Option<String>,
+    /// Survey date, YYYY-MM-DD. Valid: 1900-01-01 to 2030-01-01 (IGRF-14; WMM2025 from
+    /// 2025-01-01).
+    #[arg(long, value_name = "YYYY-MM-DD", value_parser = opts::DATE, requires_all = ["lat", "lon"])]
+    pub date: Option<Date>,
 
     /// Height above the WGS84 ellipsoid, m (within ~100 m of height above sea level). Default 0.
-    #[arg(
-        long,
-        value_name = "M",
-        allow_negative_numbers = true,
-        requires = "lat"
-    )]
+    /// Valid: [-10000, 1000000] m.
+    #[arg(long, value_name = "M", allow_negative_numbers = true, value_parser = opts::ALTITUDE_M,
+          requires = "lat")]
     pub altitude_m: Option<f64>,
 
     /// Geomagnetic model. Default: wmm2025 for dates 2025-2029, else igrf14.
@@ -156,28 +175,34 @@ pub struct MethodArgs {
     pub method: Option<Method>,
 
     /// DBSCAN neighbourhood radius in the Bx-By plane, nT, or 'auto' (data-driven).
-    #[arg(long, value_name = "E|auto", value_parser = parse_eps)]
+    /// Valid: 'auto' or (0, 100000] nT.
+    #[arg(long, value_name = "E|auto", allow_negative_numbers = true, value_parser = opts::EPS_NT)]
     pub eps_nt: Option<EpsChoice>,
 
     /// DBSCAN minimum samples per core point. Default: from the samples per station.
-    #[arg(long, value_name = "K", value_parser = clap::value_parser!(usize))]
+    /// Valid: [1, 100000].
+    #[arg(long, value_name = "K", allow_negative_numbers = true, value_parser = opts::MIN_SAMPLES)]
     pub min_samples: Option<usize>,
 
     /// Inclination below which (and above 180 minus which) the azimuth is undefined and
-    /// left empty, degrees.
-    #[arg(long, value_name = "DEG", default_value_t = DEFAULT_MIN_INC_DEG)]
+    /// left empty, degrees. Valid: [0, 90) degrees.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = opts::MIN_INC_DEG,
+          default_value_t = DEFAULT_MIN_INC_DEG)]
     pub min_inc_deg: f64,
 
-    /// QC tolerance on |G - 1 g|, milli-g.
-    #[arg(long, value_name = "MG", default_value_t = 2.5)]
+    /// QC tolerance on |G - 1 g|, milli-g. Valid: (0, 1000] mg.
+    #[arg(long, value_name = "MG", allow_negative_numbers = true, value_parser = opts::TOL_G_MG,
+          default_value_t = 2.5)]
     pub tol_g_mg: f64,
 
-    /// QC tolerance on |B - F|, nT.
-    #[arg(long, value_name = "NT", default_value_t = 300.0)]
+    /// QC tolerance on |B - F|, nT. Valid: (0, 100000] nT.
+    #[arg(long, value_name = "NT", allow_negative_numbers = true, value_parser = opts::TOL_B_NT,
+          default_value_t = 300.0)]
     pub tol_b_nt: f64,
 
-    /// QC tolerance on |dip - D|, degrees.
-    #[arg(long, value_name = "DEG", default_value_t = 0.45)]
+    /// QC tolerance on |dip - D|, degrees. Valid: (0, 90] degrees.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = opts::TOL_DIP_DEG,
+          default_value_t = 0.45)]
     pub tol_dip_deg: f64,
 
     /// Terms Brooks MSA estimates: biases, biases+scales, or biases+scales+cross (adds the symmetric x-y cross-coupling).
@@ -260,25 +285,21 @@ pub enum QcFormat {
 /// `magfix reference`.
 #[derive(Debug, Clone, Args)]
 pub struct ReferenceCmdArgs {
-    /// Latitude, degrees north (WGS84).
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    /// Latitude, degrees north (WGS84). Valid: [-90, 90] degrees.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = opts::LAT_DEG)]
     pub lat: f64,
 
-    /// Longitude, degrees east.
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    /// Longitude, degrees east. Valid: [-180, 180] degrees.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = opts::LON_DEG)]
     pub lon: f64,
 
-    /// Date, YYYY-MM-DD.
-    #[arg(long, value_name = "YYYY-MM-DD")]
-    pub date: String,
+    /// Date, YYYY-MM-DD. Valid: 1900-01-01 to 2030-01-01 (IGRF-14; WMM2025 from 2025-01-01).
+    #[arg(long, value_name = "YYYY-MM-DD", value_parser = opts::DATE)]
+    pub date: Date,
 
-    /// Height above the WGS84 ellipsoid, m.
-    #[arg(
-        long,
-        value_name = "M",
-        allow_negative_numbers = true,
-        default_value_t = 0.0
-    )]
+    /// Height above the WGS84 ellipsoid, m. Valid: [-10000, 1000000] m.
+    #[arg(long, value_name = "M", allow_negative_numbers = true, value_parser = opts::ALTITUDE_M,
+          default_value_t = 0.0)]
     pub altitude_m: f64,
 
     /// Geomagnetic model. Default: wmm2025 for dates 2025-2029, else igrf14.
@@ -328,20 +349,18 @@ pub struct SimCommonArgs {
     pub params: Option<PathBuf>,
 
     /// Random seed; the same seed and options give byte-identical files.
-    #[arg(long, default_value_t = 1)]
+    /// Valid: [0, 18446744073709551615].
+    #[arg(long, allow_negative_numbers = true, value_parser = opts::SEED, default_value_t = 1)]
     pub seed: u64,
 
-    /// The earth's total field F, nT.
-    #[arg(long, value_name = "F", default_value_t = 50_000.0)]
+    /// The earth's total field F, nT. Valid: [1000, 100000] nT.
+    #[arg(long, value_name = "F", allow_negative_numbers = true, value_parser = opts::SIM_FIELD_NT,
+          default_value_t = 50_000.0)]
     pub field_nt: f64,
 
-    /// The earth's field dip D, degrees, positive down.
-    #[arg(
-        long,
-        value_name = "D",
-        allow_negative_numbers = true,
-        default_value_t = 65.0
-    )]
+    /// The earth's field dip D, degrees, positive down. Valid: [-90, 90] degrees.
+    #[arg(long, value_name = "D", allow_negative_numbers = true, value_parser = opts::SIM_DIP_DEG,
+          default_value_t = 65.0)]
     pub dip_deg: f64,
 
     /// Unit of the gx, gy, gz columns written: g or mps2.
@@ -357,7 +376,8 @@ pub struct SimCommonArgs {
 #[command(next_help_heading = "Injected errors")]
 pub struct SimErrorArgs {
     /// Hard iron (tool frame) x,y,z, nT: x, y radial, z axial (drill-string magnetisation).
-    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3,
+    /// Valid: 3 numbers, each [-100000, 100000] nT.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = opts::HARD_IRON_NT,
           default_value = "120,-80,650", conflicts_with = "hard_iron_random")]
     pub hard_iron_nt: [f64; 3],
 
@@ -366,109 +386,99 @@ pub struct SimErrorArgs {
     #[arg(long)]
     pub hard_iron_random: bool,
 
-    /// Largest |x|, |y| hard iron drawn with --hard-iron-random, nT.
-    #[arg(long, value_name = "R", default_value_t = 300.0)]
+    /// Largest |x|, |y| hard iron drawn with --hard-iron-random, nT. Valid: [0, 100000] nT.
+    #[arg(long, value_name = "R", allow_negative_numbers = true,
+          value_parser = opts::HARD_IRON_RADIAL_MAX_NT, default_value_t = 300.0)]
     pub hard_iron_radial_max_nt: f64,
 
     /// Range of the axial hard iron drawn with --hard-iron-random, nT.
-    #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true, value_parser = parse_vec2,
-          default_value = "-1500,1500")]
+    /// Valid: 2 numbers, each [-100000, 100000] nT, MIN <= MAX.
+    #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true,
+          value_parser = opts::HARD_IRON_AXIAL_RANGE_NT, default_value = "-1500,1500")]
     pub hard_iron_axial_range_nt: [f64; 2],
 
     /// Soft iron x-y scale factors sx,sy (1 = none): turns the Bx-By circle into an ellipse.
-    #[arg(long, value_name = "SX,SY", value_parser = parse_vec2, default_value = "1.01,0.99")]
+    /// Valid: 2 numbers, each [0.5, 2].
+    #[arg(long, value_name = "SX,SY", allow_hyphen_values = true, value_parser = opts::SOFT_IRON_SCALE,
+          default_value = "1.01,0.99")]
     pub soft_iron_scale: [f64; 2],
 
-    /// Soft iron x-y cross-coupling (symmetric off-diagonal term of S).
-    #[arg(
-        long,
-        value_name = "C",
-        allow_negative_numbers = true,
-        default_value_t = 0.004
-    )]
+    /// Soft iron x-y cross-coupling (symmetric off-diagonal term of S), with sx*sy > C^2.
+    /// Valid: [-0.5, 0.5].
+    #[arg(long, value_name = "C", allow_negative_numbers = true, value_parser = opts::SOFT_IRON_CROSS,
+          default_value_t = 0.004)]
     pub soft_iron_cross: f64,
 
-    /// Magnetometer noise, standard deviation per axis, nT.
-    #[arg(long, value_name = "SIGMA", default_value_t = 25.0)]
+    /// Magnetometer noise, standard deviation per axis, nT. Valid: [0, 10000] nT.
+    #[arg(long, value_name = "SIGMA", allow_negative_numbers = true, value_parser = opts::NOISE_NT,
+          default_value_t = 25.0)]
     pub noise_nt: f64,
 
     /// Accelerometer noise, standard deviation per axis, in g (converted with --g-unit mps2).
-    #[arg(long, value_name = "SIGMA", default_value_t = 0.0005)]
+    /// Valid: [0, 0.1] g.
+    #[arg(long, value_name = "SIGMA", allow_negative_numbers = true, value_parser = opts::NOISE_G,
+          default_value_t = 0.0005)]
     pub noise_g: f64,
 
     /// Fraction of samples hit by a spike (an isolated outlier added to B). Default: 0.006
-    /// for rotation (about the 17 in 2880 of the paper), 0 for well.
-    #[arg(long, value_name = "FRACTION")]
+    /// for rotation (about the 17 in 2880 of the paper), 0 for well. Valid: [0, 1].
+    #[arg(long, value_name = "FRACTION", allow_negative_numbers = true, value_parser = opts::SPIKE_FRACTION)]
     pub spike_fraction: Option<f64>,
 
-    /// Spike magnitude range, nT (random direction).
-    #[arg(long, value_name = "MIN,MAX", value_parser = parse_vec2, default_value = "800,4000")]
+    /// Spike magnitude range, nT (random direction). Valid: 2 numbers, each [0, 100000] nT,
+    /// MIN <= MAX.
+    #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true, value_parser = opts::SPIKE_NT,
+          default_value = "800,4000")]
     pub spike_nt: [f64; 2],
 
-    /// Number of bursts: runs of consecutive bad samples sharing one offset. Default: 1 for
-    /// rotation, 0 for well.
-    #[arg(long, value_name = "N")]
+    /// Number of bursts: runs of consecutive bad samples sharing one offset, with bursts
+    /// times --burst-len at most the rows. Default: 1 for rotation, 0 for well.
+    /// Valid: [0, 2000000].
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = opts::BURSTS)]
     pub bursts: Option<usize>,
 
-    /// Samples per burst.
-    #[arg(long, value_name = "L", default_value_t = 6)]
+    /// Samples per burst (at most the rows of a group). Valid: [1, 2000000] samples.
+    #[arg(long, value_name = "L", allow_negative_numbers = true, value_parser = opts::BURST_LEN,
+          default_value_t = 6)]
     pub burst_len: usize,
 
-    /// Burst magnitude range, nT.
-    #[arg(long, value_name = "MIN,MAX", value_parser = parse_vec2, default_value = "500,2500")]
+    /// Burst magnitude range, nT. Valid: 2 numbers, each [0, 100000] nT, MIN <= MAX.
+    #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true, value_parser = opts::BURST_NT,
+          default_value = "500,2500")]
     pub burst_nt: [f64; 2],
 }
 
-/// `magfix simulate rotation`.
+/// `magfix simulate rotation`: at most 2000000 rows (azimuths × stations × samples).
 #[derive(Debug, Clone, Args)]
 pub struct SimRotationArgs {
     #[command(flatten)]
     pub common: SimCommonArgs,
 
-    /// Fixed inclination of the bench, degrees.
-    #[arg(
-        help_heading = "Rotation test",
-        long,
-        value_name = "DEG",
-        default_value_t = 30.0
-    )]
+    /// Fixed inclination of the bench, degrees. Valid: (0, 180) degrees.
+    #[arg(help_heading = "Rotation test", long, value_name = "DEG", allow_negative_numbers = true,
+          value_parser = opts::SIM_INC_DEG, default_value_t = 30.0)]
     pub inc_deg: f64,
 
-    /// Magnetic azimuths, one group each, degrees.
-    #[arg(
-        help_heading = "Rotation test",
-        long,
-        value_name = "A,B,...",
-        value_delimiter = ',',
-        default_value = "30,60,120,150,210,240,300,330"
-    )]
+    /// Magnetic azimuths, one group each, degrees. Valid: each [0, 360) degrees.
+    #[arg(help_heading = "Rotation test", long, value_name = "A,B,...", value_delimiter = ',',
+          allow_negative_numbers = true, value_parser = opts::SIM_AZIMUTH_DEG,
+          default_value = "30,60,120,150,210,240,300,330")]
     pub azimuths_deg: Vec<f64>,
 
-    /// Toolface step between stations, degrees (72 stations for 5).
-    #[arg(
-        help_heading = "Rotation test",
-        long,
-        value_name = "DEG",
-        default_value_t = 5.0
-    )]
+    /// Toolface step between stations, degrees (72 stations for 5); the rows (azimuths ×
+    /// stations × samples) are at most 2000000. Valid: (0, 360] degrees.
+    #[arg(help_heading = "Rotation test", long, value_name = "DEG", allow_negative_numbers = true,
+          value_parser = opts::TOOLFACE_STEP_DEG, default_value_t = 5.0)]
     pub toolface_step_deg: f64,
 
-    /// Toolface of the first station, degrees.
-    #[arg(
-        help_heading = "Rotation test",
-        long,
-        value_name = "DEG",
-        default_value_t = 0.0
-    )]
+    /// Toolface of the first station, degrees. Valid: [-360, 360] degrees.
+    #[arg(help_heading = "Rotation test", long, value_name = "DEG", allow_negative_numbers = true,
+          value_parser = opts::TOOLFACE_START_DEG, default_value_t = 0.0)]
     pub toolface_start_deg: f64,
 
-    /// Repeated samples per toolface station.
-    #[arg(
-        help_heading = "Rotation test",
-        long,
-        value_name = "N",
-        default_value_t = 10
-    )]
+    /// Repeated samples per toolface station. Valid: [1, 2000000].
+    #[arg(help_heading = "Rotation test", long, value_name = "N", allow_negative_numbers = true,
+          value_parser = opts::SAMPLES_PER_STATION, default_value_t = 10)]
     pub samples_per_station: usize,
 }
 
@@ -478,111 +488,68 @@ pub struct SimWellArgs {
     #[command(flatten)]
     pub common: SimCommonArgs,
 
-    /// Survey stations.
-    #[arg(
-        help_heading = "Well path",
-        long,
-        value_name = "N",
-        default_value_t = 150
-    )]
+    /// Survey stations (one row each). Valid: [1, 2000000].
+    #[arg(help_heading = "Well path", long, value_name = "N", allow_negative_numbers = true,
+          value_parser = opts::STATIONS, default_value_t = 150)]
     pub stations: usize,
 
-    /// BHA runs (groups), splitting the stations into equal consecutive parts.
-    #[arg(
-        help_heading = "Well path",
-        long,
-        value_name = "N",
-        default_value_t = 1
-    )]
+    /// BHA runs (groups), splitting the stations into equal consecutive parts; at most the
+    /// stations. Valid: [1, 2000000].
+    #[arg(help_heading = "Well path", long, value_name = "N", allow_negative_numbers = true,
+          value_parser = opts::RUNS, default_value_t = 1)]
     pub runs: usize,
 
-    /// Measured depth of the first station, m.
-    #[arg(
-        help_heading = "Well path",
-        long,
-        value_name = "M",
-        default_value_t = 300.0
-    )]
+    /// Measured depth of the first station, m. Valid: [0, 100000] m.
+    #[arg(help_heading = "Well path", long, value_name = "M", allow_negative_numbers = true,
+          value_parser = opts::MD_START_M, default_value_t = 300.0)]
     pub md_start_m: f64,
 
-    /// Measured depth between stations, m.
-    #[arg(
-        help_heading = "Well path",
-        long,
-        value_name = "M",
-        default_value_t = 30.0
-    )]
+    /// Measured depth between stations, m. Valid: (0, 1000] m.
+    #[arg(help_heading = "Well path", long, value_name = "M", allow_negative_numbers = true,
+          value_parser = opts::MD_STEP_M, default_value_t = 30.0)]
     pub md_step_m: f64,
 
-    /// Inclination at the first station, degrees.
-    #[arg(
-        help_heading = "Well path",
-        long,
-        value_name = "DEG",
-        default_value_t = 2.0
-    )]
+    /// Inclination at the first station, degrees. Valid: [0, 180] degrees.
+    #[arg(help_heading = "Well path", long, value_name = "DEG", allow_negative_numbers = true,
+          value_parser = opts::WELL_INC_DEG, default_value_t = 2.0)]
     pub start_inc_deg: f64,
 
-    /// Build rate, degrees per 30 m.
-    #[arg(
-        help_heading = "Well path",
-        long,
-        value_name = "DEG",
-        allow_negative_numbers = true,
-        default_value_t = 1.5
-    )]
+    /// Build rate, degrees per 30 m. Valid: [-30, 30] degrees per 30 m.
+    #[arg(help_heading = "Well path", long, value_name = "DEG", allow_negative_numbers = true,
+          value_parser = opts::RATE_DEG_PER_30M, default_value_t = 1.5)]
     pub build_deg_per_30m: f64,
 
-    /// Largest inclination (hold angle), degrees.
-    #[arg(
-        help_heading = "Well path",
-        long,
-        value_name = "DEG",
-        default_value_t = 70.0
-    )]
+    /// Largest inclination (hold angle), degrees. Valid: [0, 180] degrees.
+    #[arg(help_heading = "Well path", long, value_name = "DEG", allow_negative_numbers = true,
+          value_parser = opts::WELL_INC_DEG, default_value_t = 70.0)]
     pub max_inc_deg: f64,
 
-    /// Magnetic azimuth at the first station, degrees.
-    #[arg(
-        help_heading = "Well path",
-        long,
-        value_name = "DEG",
-        default_value_t = 40.0
-    )]
+    /// Magnetic azimuth at the first station, degrees. Valid: [0, 360) degrees.
+    #[arg(help_heading = "Well path", long, value_name = "DEG", allow_negative_numbers = true,
+          value_parser = opts::WELL_AZIMUTH_DEG, default_value_t = 40.0)]
     pub start_azi_deg: f64,
 
-    /// Turn rate, degrees per 30 m.
-    #[arg(
-        help_heading = "Well path",
-        long,
-        value_name = "DEG",
-        allow_negative_numbers = true,
-        default_value_t = 0.5
-    )]
+    /// Turn rate, degrees per 30 m. Valid: [-30, 30] degrees per 30 m.
+    #[arg(help_heading = "Well path", long, value_name = "DEG", allow_negative_numbers = true,
+          value_parser = opts::RATE_DEG_PER_30M, default_value_t = 0.5)]
     pub turn_deg_per_30m: f64,
 
     /// Stations with an earth-frame disturbance (as near casing): a fixed north,east,down
-    /// vector added to the true field. Counted from --disturbed-start.
-    #[arg(
-        help_heading = "Well path",
-        long,
-        value_name = "N",
-        default_value_t = 0
-    )]
+    /// vector added to the true field. Counted from --disturbed-start, within the stations.
+    /// Valid: [0, 2000000].
+    #[arg(help_heading = "Well path", long, value_name = "N", allow_negative_numbers = true,
+          value_parser = opts::DISTURBED_STATIONS, default_value_t = 0)]
     pub disturbed_stations: usize,
 
-    /// First disturbed station (0-based).
-    #[arg(
-        help_heading = "Well path",
-        long,
-        value_name = "I",
-        default_value_t = 0
-    )]
+    /// First disturbed station (0-based). Valid: [0, 2000000].
+    #[arg(help_heading = "Well path", long, value_name = "I", allow_negative_numbers = true,
+          value_parser = opts::DISTURBED_STATIONS, default_value_t = 0)]
     pub disturbed_start: usize,
 
-    /// The earth-frame disturbance north,east,down, nT.
-    #[arg(help_heading = "Well path", long, value_name = "N,E,D", allow_hyphen_values = true, value_parser = parse_vec3,
-          default_value = "300,-200,450")]
+    /// The earth-frame disturbance north,east,down, nT. Valid: 3 numbers, each
+    /// [-100000, 100000] nT.
+    #[arg(help_heading = "Well path", long, value_name = "N,E,D", allow_hyphen_values = true,
+          value_parser = opts::DISTURBED_NED_NT, default_value = "300,-200,450")]
     pub disturbed_ned_nt: [f64; 3],
 }
 
@@ -602,18 +569,6 @@ fn parse_delimiter(s: &str) -> Result<u8, String> {
     }
 }
 
-fn parse_eps(s: &str) -> Result<EpsChoice, String> {
-    if s.trim().eq_ignore_ascii_case("auto") {
-        return Ok(EpsChoice::Auto);
-    }
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(EpsChoice::Fixed(v)),
-        _ => Err(format!(
-            "'{s}' is neither 'auto' nor a positive number of nT"
-        )),
-    }
-}
-
 fn parse_msa_terms(s: &str) -> Result<MsaTermsChoice, String> {
     match s.trim().to_ascii_lowercase().as_str() {
         "biases" => Ok(MsaTermsChoice::Biases),
@@ -623,30 +578,6 @@ fn parse_msa_terms(s: &str) -> Result<MsaTermsChoice, String> {
             "unknown MSA terms '{other}' (expected biases, biases+scales or biases+scales+cross)"
         )),
     }
-}
-
-fn parse_list<const N: usize>(s: &str) -> Result<[f64; N], String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    if parts.len() != N {
-        return Err(format!("expected {N} comma-separated numbers, got '{s}'"));
-    }
-    let mut out = [0.0; N];
-    for (o, p) in out.iter_mut().zip(parts) {
-        *o = p
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("'{p}' is not a finite number"))?;
-    }
-    Ok(out)
-}
-
-fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
-    parse_list::<3>(s)
-}
-
-fn parse_vec2(s: &str) -> Result<[f64; 2], String> {
-    parse_list::<2>(s)
 }
 
 #[cfg(test)]
@@ -659,16 +590,220 @@ mod tests {
         Cli::command().debug_assert();
     }
 
+    /// Every option whose value is a number (or numbers, or a date) takes a
+    /// range parser of `magfix_cli::opts`, accepts a leading '-' as a value,
+    /// and states the same range in its help and in README.md. A new
+    /// numeric option without one fails here.
+    #[test]
+    fn every_numeric_option_has_a_range_in_its_help_and_the_readme() {
+        use std::any::TypeId;
+        let readme = include_str!("../../../README.md");
+        fn walk(cmd: &clap::Command, out: &mut Vec<(clap::Command, clap::Arg)>) {
+            for a in cmd.get_arguments() {
+                out.push((cmd.clone(), a.clone()));
+            }
+            for sub in cmd.get_subcommands() {
+                walk(sub, out);
+            }
+        }
+        let mut cmd = Cli::command();
+        cmd.build();
+        let mut args = Vec::new();
+        walk(&cmd, &mut args);
+        let mut checked = 0;
+        for (cmd, arg) in &args {
+            let vp = arg.get_value_parser();
+            let t = vp.type_id();
+            let probes: &[&str] = if t == TypeId::of::<f64>() || t == TypeId::of::<EpsChoice>() {
+                &["1e300", "-1e300", "nan", "inf"]
+            } else if t == TypeId::of::<[f64; 2]>() {
+                &["1e300,1e300", "nan,nan"]
+            } else if t == TypeId::of::<[f64; 3]>() {
+                &["1e300,1e300,1e300", "nan,nan,nan"]
+            } else if [
+                TypeId::of::<u16>(),
+                TypeId::of::<u32>(),
+                TypeId::of::<u64>(),
+                TypeId::of::<usize>(),
+                TypeId::of::<i32>(),
+                TypeId::of::<i64>(),
+            ]
+            .iter()
+            .any(|&x| t == x)
+            {
+                &["99999999999999999999999", "-1e300"]
+            } else if t == TypeId::of::<Date>() {
+                &["9999-01-01"]
+            } else {
+                continue;
+            };
+            let name = format!("--{}", arg.get_long().unwrap_or_default());
+            let help = arg
+                .get_long_help()
+                .or(arg.get_help())
+                .map(|h| h.to_string().replace('\n', " "))
+                .unwrap_or_default();
+            assert!(
+                t == TypeId::of::<Date>()
+                    || arg.is_allow_negative_numbers_set()
+                    || arg.is_allow_hyphen_values_set(),
+                "{name} of '{}': a negative value must be taken as a value",
+                cmd.get_name()
+            );
+            for probe in probes.iter() {
+                // Values are parsed before required options are checked: a
+                // value error comes first.
+                let opt = format!("{name}={probe}");
+                let err = match cmd.clone().try_get_matches_from(["magfix", opt.as_str()]) {
+                    Err(e) if e.kind() == clap::error::ErrorKind::ValueValidation => e.to_string(),
+                    Ok(_) | Err(_) => panic!("{name} of '{}' accepts {probe}", cmd.get_name()),
+                };
+                let range = err
+                    .split("valid: ")
+                    .nth(1)
+                    .and_then(|r| r.lines().next())
+                    .unwrap_or_else(|| {
+                        panic!("{name}: the error names no range (not an opts parser?): {err}")
+                    });
+                assert!(
+                    help.contains("Valid: ") && help.contains(range),
+                    "{name} of '{}': the help must state 'Valid: {range}', it reads: {help}",
+                    cmd.get_name()
+                );
+                if !arg.is_hide_set() {
+                    assert!(
+                        readme
+                            .lines()
+                            .any(|l| l.contains(&format!("`{name}`")) && l.contains(range)),
+                        "README.md has no line with `{name}` and {range}"
+                    );
+                }
+            }
+            checked += 1;
+        }
+        // correct, qc, report, reference, simulate rotation and well.
+        assert!(checked > 60, "{checked} numeric options");
+    }
+
+    /// The ranges at their ends: the boundary values are accepted, the next
+    /// value out is refused.
+    #[test]
+    fn boundary_values() {
+        let ok = |args: &[&str]| {
+            Cli::try_parse_from(args).unwrap_or_else(|e| panic!("{args:?}: {e}"));
+        };
+        let bad = |args: &[&str]| {
+            let e = Cli::try_parse_from(args)
+                .err()
+                .unwrap_or_else(|| panic!("{args:?} accepted"));
+            assert_eq!(e.exit_code(), 2, "{args:?}");
+        };
+        let c = |extra: &[&'static str]| -> Vec<&'static str> {
+            let mut v = vec!["magfix", "correct", "in.csv"];
+            v.extend_from_slice(extra);
+            v
+        };
+        for (good, out) in [
+            (["--field-nt", "1000"], ["--field-nt", "999.9"]),
+            (["--field-nt", "100000"], ["--field-nt", "100000.1"]),
+        ] {
+            let mut g = c(&good);
+            g.extend(["--dip-deg", "-90"]);
+            ok(&g);
+            let mut b = c(&out);
+            b.extend(["--dip-deg", "90"]);
+            bad(&b);
+        }
+        for (good, out) in [
+            (["--min-inc-deg", "0"], ["--min-inc-deg", "90"]),
+            (["--tol-g-mg", "1000"], ["--tol-g-mg", "0"]),
+            (["--tol-b-nt", "1e-9"], ["--tol-b-nt", "-300"]),
+            (["--tol-dip-deg", "90"], ["--tol-dip-deg", "90.001"]),
+            (["--threads", "256"], ["--threads", "257"]),
+            (["--threads", "1"], ["--threads", "0"]),
+            (["--min-samples", "1"], ["--min-samples", "0"]),
+            (["--eps-nt", "100000"], ["--eps-nt", "0"]),
+        ] {
+            ok(&c(&good));
+            bad(&c(&out));
+        }
+        ok(&[
+            "magfix",
+            "reference",
+            "--lat",
+            "-90",
+            "--lon",
+            "180",
+            "--date",
+            "1900-01-01",
+        ]);
+        ok(&[
+            "magfix",
+            "reference",
+            "--lat",
+            "90",
+            "--lon",
+            "-180",
+            "--date",
+            "2030-01-01",
+        ]);
+        bad(&[
+            "magfix",
+            "reference",
+            "--lat",
+            "90.5",
+            "--lon",
+            "0",
+            "--date",
+            "2025-01-01",
+        ]);
+        bad(&[
+            "magfix",
+            "reference",
+            "--lat",
+            "0",
+            "--lon",
+            "0",
+            "--date",
+            "2030-01-02",
+        ]);
+        bad(&[
+            "magfix",
+            "reference",
+            "--lat",
+            "0",
+            "--lon",
+            "0",
+            "--date",
+            "1899-12-31",
+        ]);
+        ok(&["magfix", "report", "in.csv", "--max-points", "100"]);
+        bad(&["magfix", "report", "in.csv", "--max-points", "99"]);
+        ok(&[
+            "magfix",
+            "simulate",
+            "rotation",
+            "--inc-deg",
+            "179.9",
+            "--azimuths-deg",
+            "0,359.9",
+        ]);
+        bad(&["magfix", "simulate", "rotation", "--azimuths-deg", "0,360"]);
+        bad(&["magfix", "simulate", "rotation", "--spike-nt", "10,5"]);
+        ok(&[
+            "magfix",
+            "simulate",
+            "rotation",
+            "--hard-iron-axial-range-nt",
+            "-100000,100000",
+        ]);
+    }
+
     #[test]
     fn value_parsers() {
         assert_eq!(parse_delimiter("tab"), Ok(b'\t'));
         assert_eq!(parse_delimiter(";"), Ok(b';'));
         assert!(parse_delimiter("ab").is_err());
-        assert_eq!(parse_eps("auto"), Ok(EpsChoice::Auto));
-        assert_eq!(parse_eps("40"), Ok(EpsChoice::Fixed(40.0)));
-        assert!(parse_eps("-1").is_err());
-        assert_eq!(parse_vec3("-1, 2,3"), Ok([-1.0, 2.0, 3.0]));
-        assert!(parse_vec3("1,2").is_err());
         assert_eq!(
             parse_msa_terms("biases+scales"),
             Ok(MsaTermsChoice::BiasesAndScales)

@@ -1,8 +1,8 @@
 //! `magfix correct` and `magfix qc`.
 
 use crate::args::{CorrectArgs, InputArgs, MethodArgs, QcArgs, QcFormat};
-use crate::reference;
-use anyhow::{Context, Result, anyhow, bail};
+use crate::reference::{self, usage};
+use anyhow::{Context, Result, anyhow};
 use magfix::core::{QcTolerances, Reference};
 use magfix::{CorrectOptions, GroupSummary, Method, QcCounts};
 use magfix_cli::input::{InputError, ReadOptions};
@@ -10,7 +10,8 @@ use magfix_cli::output::Sink;
 use magfix_cli::run::{InputSource, RunError, RunOptions, RunOutput, run};
 use std::io::Write;
 
-/// Correction options from the command line.
+/// Correction options from the command line. Every value is within its
+/// range already: the value parsers of `magfix_cli::opts` checked them.
 // The struct update keeps this compiling when the facade adds options.
 #[allow(clippy::needless_update)]
 pub fn correct_options(
@@ -18,24 +19,6 @@ pub fn correct_options(
     input: &InputArgs,
     reference: Option<Reference>,
 ) -> Result<CorrectOptions> {
-    for (name, v) in [
-        ("--tol-g-mg", m.tol_g_mg),
-        ("--tol-b-nt", m.tol_b_nt),
-        ("--tol-dip-deg", m.tol_dip_deg),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            bail!("{name} must be a positive number, got {v}");
-        }
-    }
-    if !(m.min_inc_deg.is_finite() && (0.0..90.0).contains(&m.min_inc_deg)) {
-        bail!(
-            "--min-inc-deg must be within [0, 90) degrees, got {}",
-            m.min_inc_deg
-        );
-    }
-    if m.min_samples == Some(0) {
-        bail!("--min-samples must be at least 1");
-    }
     Ok(CorrectOptions {
         method: m.method.unwrap_or(Method::Auto),
         reference,
@@ -271,9 +254,9 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
 pub fn qc(a: &QcArgs) -> Result<bool> {
     let resolved = reference::resolve(&a.reference)?;
     if a.fail_on_qc && resolved.is_none() {
-        bail!(
-            "--fail-on-qc needs a reference field to check against: give --field-nt F --dip-deg D, or --lat --lon --date"
-        );
+        return Err(usage(
+            "--fail-on-qc needs a reference field to check against: give --field-nt F --dip-deg D, or --lat --lon --date",
+        ));
     }
     let desc = resolved.as_ref().map(|(_, d)| d.clone());
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;

@@ -2,8 +2,8 @@
 //!
 //! The file formats and the plumbing of the `magfix` command: survey CSV
 //! reading ([`input`]), the `magfix correct` CSV writer and atomic files
-//! ([`output`]), fast fixed-point numbers ([`num`]) and the batched, parallel
-//! run over a file ([`run`]). No numerics live here: the corrections come from
+//! ([`output`]), fast fixed-point numbers ([`num`]), the valid range of every
+//! option ([`opts`]) and the batched, parallel run over a file ([`run`]). No numerics live here: the corrections come from
 //! the `magfix` facade.
 //!
 //! ```
@@ -17,6 +17,7 @@
 
 pub mod input;
 pub mod num;
+pub mod opts;
 pub mod output;
 pub mod report;
 pub mod run;

@@ -17,15 +17,40 @@ mod commands;
 mod reference;
 mod simulate;
 
-use args::{Cli, Command};
-use clap::Parser;
+use args::{Cli, Command, SimulateCommand};
+use clap::{CommandFactory, Parser};
+use magfix_cli::opts::UsageError;
 use std::process::ExitCode;
 
 /// Exit status when `magfix qc --fail-on-qc` finds failing rows.
 const EXIT_QC_FAIL: u8 = 3;
 
+/// Prints a [`UsageError`] like clap's own (`error: …`, the usage line of
+/// the subcommand, the `--help` hint) and exits with status 2.
+fn usage_exit(path: &[&str], msg: &str) -> ! {
+    let mut cmd = Cli::command();
+    cmd.build();
+    let mut sub = &mut cmd;
+    for name in path {
+        sub = sub
+            .find_subcommand_mut(name)
+            .expect("the subcommand path names a subcommand");
+    }
+    clap::Error::raw(clap::error::ErrorKind::ValueValidation, msg)
+        .format(sub)
+        .exit()
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let path: &[&str] = match &cli.command {
+        Command::Correct(_) => &["correct"],
+        Command::Qc(_) => &["qc"],
+        Command::Reference(_) => &["reference"],
+        Command::Simulate(SimulateCommand::Rotation(_)) => &["simulate", "rotation"],
+        Command::Simulate(SimulateCommand::Well(_)) => &["simulate", "well"],
+        Command::Report(_) => &["report"],
+    };
     let result = match cli.command {
         Command::Correct(a) => commands::correct(&a).map(|()| ExitCode::SUCCESS),
         Command::Qc(a) => commands::qc(&a).map(|pass| {
@@ -42,6 +67,9 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
+            if let Some(u) = e.chain().find_map(|c| c.downcast_ref::<UsageError>()) {
+                usage_exit(path, &u.0);
+            }
             commands::say(format_args!("magfix: error: {e:#}"));
             ExitCode::FAILURE
         }

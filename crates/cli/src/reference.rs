@@ -1,24 +1,14 @@
 //! The reference field from the command line, and `magfix reference`.
 
 use crate::args::{ModelArg, RefFormat, ReferenceArgs, ReferenceCmdArgs};
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Context, Result};
 use magfix::core::Reference;
 use magfix::geomag::{self, FieldElements, GeodeticPoint, Model};
+use magfix_cli::opts::{Date, UsageError};
 
-/// Parses `YYYY-MM-DD` into a decimal year.
-fn decimal_year(date: &str) -> Result<f64> {
-    let bad = || anyhow!("--date '{date}': expected a date as YYYY-MM-DD, e.g. 2025-06-30");
-    let parts: Vec<&str> = date.trim().split('-').collect();
-    let [y, m, d] = parts.as_slice() else {
-        return Err(bad());
-    };
-    if y.len() != 4 || m.len() != 2 || d.len() != 2 {
-        return Err(bad());
-    }
-    let year: i32 = y.parse().map_err(|_| bad())?;
-    let month: u32 = m.parse().map_err(|_| bad())?;
-    let day: u32 = d.parse().map_err(|_| bad())?;
-    geomag::decimal_year(year, month, day).with_context(|| format!("--date '{date}'"))
+/// A usage error (exit status 2) as an `anyhow` error.
+pub(crate) fn usage(msg: impl Into<String>) -> anyhow::Error {
+    UsageError(msg.into()).into()
 }
 
 fn model_for(arg: Option<ModelArg>, year: f64) -> Model {
@@ -37,23 +27,37 @@ fn model_for(arg: Option<ModelArg>, year: f64) -> Model {
 }
 
 /// Evaluates a geomagnetic model at a place and date.
+///
+/// The values are within their ranges (the value parsers of `opts`); a date
+/// outside the validity of the model asked for is a usage error.
 fn model_field(
     lat: f64,
     lon: f64,
-    date: &str,
+    date: &Date,
     altitude_m: f64,
     model: Option<ModelArg>,
 ) -> Result<FieldElements> {
-    let year = decimal_year(date)?;
+    let year = date.decimal_year;
     let model = model_for(model, year);
-    geomag::field(model, GeodeticPoint::new(lat, lon, altitude_m), year)
-        .with_context(|| format!("geomagnetic model {model} at lat {lat}, lon {lon}, {date}"))
+    let (start, end) = model.valid_range();
+    if !(start..=end).contains(&year) {
+        return Err(usage(format!(
+            "--date {}: outside the validity of {model} ({start} to {end}); give --model igrf14 or another date",
+            date.text
+        )));
+    }
+    geomag::field(model, GeodeticPoint::new(lat, lon, altitude_m), year).with_context(|| {
+        format!(
+            "geomagnetic model {model} at lat {lat}, lon {lon}, {}",
+            date.text
+        )
+    })
 }
 
 /// The reference given on the command line, if any, and a description of
 /// where it came from.
 pub fn resolve(a: &ReferenceArgs) -> Result<Option<(Reference, String)>> {
-    let mut r = match (a.field_nt, a.dip_deg, a.lat, a.lon, a.date.as_deref()) {
+    let mut r = match (a.field_nt, a.dip_deg, a.lat, a.lon, a.date.as_ref()) {
         (Some(f), Some(d), None, None, None) => {
             let r = Reference::new(f, d).context("--field-nt/--dip-deg")?;
             (r, format!("given: F {f} nT, dip {d}°"))
@@ -65,31 +69,25 @@ pub fn resolve(a: &ReferenceArgs) -> Result<Option<(Reference, String)>> {
                 .context("the geomagnetic model gave an invalid field")?
                 .with_declination(fe.declination_deg);
             let desc = format!(
-                "{} at lat {lat}°, lon {lon}°, {alt} m, {date}: F {:.1} nT, dip {:.4}°, declination {:.4}°",
-                fe.model, fe.total_nt, fe.dip_deg, fe.declination_deg
+                "{} at lat {lat}°, lon {lon}°, {alt} m, {}: F {:.1} nT, dip {:.4}°, declination {:.4}°",
+                fe.model, date.text, fe.total_nt, fe.dip_deg, fe.declination_deg
             );
             (r, desc)
         }
         (None, None, None, None, None) => {
             if a.declination_deg.is_some() || a.grid_convergence_deg.is_some() {
-                bail!(
-                    "--declination-deg and --grid-convergence-deg need a reference field: give --field-nt F --dip-deg D, or --lat --lon --date"
-                );
+                return Err(usage(
+                    "--declination-deg and --grid-convergence-deg need a reference field: give --field-nt F --dip-deg D, or --lat --lon --date",
+                ));
             }
             return Ok(None);
         }
-        _ => bail!(
-            "give the reference either as --field-nt F --dip-deg D, or as --lat --lon --date (not both, and not in part)"
-        ),
-    };
-    for (name, v) in [
-        ("--declination-deg", a.declination_deg),
-        ("--grid-convergence-deg", a.grid_convergence_deg),
-    ] {
-        if v.is_some_and(|v| !v.is_finite()) {
-            bail!("{name} must be a finite number of degrees");
+        _ => {
+            return Err(usage(
+                "give the reference either as --field-nt F --dip-deg D, or as --lat --lon --date (not both, and not in part)",
+            ));
         }
-    }
+    };
     if let Some(d) = a.declination_deg {
         r.0 = r.0.with_declination(d);
         r.1.push_str(&format!("; declination {d}° given"));
@@ -134,7 +132,7 @@ pub fn command(a: &ReferenceCmdArgs) -> Result<()> {
                 down_nt: fe.down_nt,
                 model: fe.model.id(),
                 decimal_year: fe.decimal_year,
-                date: &a.date,
+                date: &a.date.text,
                 lat_deg: a.lat,
                 lon_deg: a.lon,
                 altitude_m: a.altitude_m,
@@ -154,7 +152,7 @@ pub fn command(a: &ReferenceCmdArgs) -> Result<()> {
                 a.lat,
                 a.lon,
                 a.altitude_m,
-                a.date
+                a.date.text
             );
             outln!(text, "total        {:>12.1} nT", fe.total_nt);
             outln!(
@@ -188,14 +186,6 @@ pub fn command(a: &ReferenceCmdArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn dates() {
-        assert!((decimal_year("2025-01-01").unwrap() - 2025.0).abs() < 1e-12);
-        assert!(decimal_year("2025-13-01").is_err());
-        assert!(decimal_year("25-1-1").is_err());
-        assert!(decimal_year("2025/01/01").is_err());
-    }
 
     #[test]
     fn default_model_by_date() {

@@ -5,8 +5,8 @@ use crate::args::{SimCommonArgs, SimErrorArgs, SimRotationArgs, SimWellArgs, Sim
 use anyhow::{Context, Result};
 use magfix::core::{GUnit, Reference};
 use magfix::simulate::{
-    Disturbance, ErrorSpec, HardIronSpec, RotationSpec, Simulation, WellSpec, simulate_rotation,
-    simulate_well,
+    Disturbance, ErrorSpec, HardIronSpec, RotationSpec, SimError, Simulation, WellSpec,
+    simulate_rotation, simulate_well,
 };
 use magfix_cli::num::{push_angle, push_fixed};
 use magfix_cli::output::Sink;
@@ -37,7 +37,19 @@ fn errors(e: &SimErrorArgs, default_spikes: f64, default_bursts: usize) -> Error
 }
 
 fn reference(c: &SimCommonArgs) -> Result<Reference> {
-    Reference::new(c.field_nt, c.dip_deg).context("--field-nt/--dip-deg")
+    Reference::new(c.field_nt, c.dip_deg)
+        .map_err(|e| crate::reference::usage(format!("--field-nt/--dip-deg: {e}")))
+}
+
+/// Every simulation parameter comes from an option: a spec the simulator
+/// refuses (a combination of options, e.g. bursts that do not fit the rows, or
+/// more rows than `MAX_ROWS`) is a usage error.
+fn refused(e: SimError, rows_from: &str) -> anyhow::Error {
+    crate::reference::usage(match e {
+        SimError::TooManyRows { .. } => format!("{rows_from}: {e}"),
+        SimError::TooManyBursts { .. } => format!("--bursts, --burst-len: {e}"),
+        _ => e.to_string(),
+    })
 }
 
 /// Decimals of the G columns: ~1e-7 g in either unit.
@@ -173,12 +185,33 @@ fn rotation(a: &SimRotationArgs) -> Result<()> {
         samples_per_station: a.samples_per_station,
         errors: errors(&c.errors, 0.006, 1),
     };
-    let sim = simulate_rotation(&spec, c.seed)?;
+    let sim = simulate_rotation(&spec, c.seed).map_err(|e| {
+        refused(
+            e,
+            "--azimuths-deg × the stations of --toolface-step-deg × --samples-per-station",
+        )
+    })?;
     write(&sim, c, false)
 }
 
 fn well(a: &SimWellArgs) -> Result<()> {
     let c = &a.common;
+    // Combinations of options, named as options (the simulator checks them
+    // too, in its own words).
+    if a.runs > a.stations {
+        return Err(crate::reference::usage(format!(
+            "--runs {} exceeds --stations {}: each run needs a station",
+            a.runs, a.stations
+        )));
+    }
+    if a.disturbed_stations > 0
+        && a.disturbed_start.saturating_add(a.disturbed_stations) > a.stations
+    {
+        return Err(crate::reference::usage(format!(
+            "--disturbed-start {} + --disturbed-stations {} exceed --stations {}",
+            a.disturbed_start, a.disturbed_stations, a.stations
+        )));
+    }
     let spec = WellSpec {
         reference: reference(c)?,
         g_unit: c.g_unit,
@@ -198,7 +231,7 @@ fn well(a: &SimWellArgs) -> Result<()> {
         }),
         errors: errors(&c.errors, 0.0, 0),
     };
-    let sim = simulate_well(&spec, c.seed)?;
+    let sim = simulate_well(&spec, c.seed).map_err(|e| refused(e, "--stations"))?;
     write(&sim, c, true)
 }
 

@@ -295,9 +295,10 @@ pub struct ReportArgs {
     /// order for a well), toolface, md or row.
     #[arg(long, value_name = "AXIS", default_value = "auto")]
     pub x_axis: XAxis,
-    /// Largest number of points drawn per scatter layer (decimated evenly, deterministic;
-    /// at least 100).
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_POINTS)]
+    /// Largest number of points drawn per scatter layer (decimated evenly, deterministic).
+    /// Valid: [100, 1000000].
+    #[arg(long, value_name = "N", allow_negative_numbers = true,
+          value_parser = crate::opts::MAX_POINTS, default_value_t = DEFAULT_MAX_POINTS)]
     pub max_points: usize,
 }
 

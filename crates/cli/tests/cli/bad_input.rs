@@ -242,9 +242,9 @@ fn bad_options_fail_cleanly() {
         ],
         None,
     );
-    assert_clean_failure(&o);
+    assert_usage_error(&o, "--field-nt");
     assert!(
-        o.stderr.contains("total field must be a positive number"),
+        o.stderr.contains("valid: [1000, 100000] nT"),
         "{}",
         o.stderr
     );
@@ -259,6 +259,6 @@ fn bad_options_fail_cleanly() {
         ],
         None,
     );
-    assert_clean_failure(&o);
+    assert_usage_error(&o, "--declination-deg");
     assert!(o.stderr.contains("need a reference field"), "{}", o.stderr);
 }

@@ -74,7 +74,7 @@ fn qc_table_and_fail_on_qc() {
     assert_eq!(v[0]["qc_after"]["n_checked"], 72);
     // --fail-on-qc without a reference cannot check anything.
     let o = run(&["qc", s(&dirty), "--fail-on-qc", "--method", "none"], None);
-    assert_clean_failure(&o);
+    assert_usage_error(&o, "--fail-on-qc");
     assert!(o.stderr.contains("needs a reference field"), "{}", o.stderr);
 }
 
@@ -150,7 +150,7 @@ fn reference_json_and_text() {
         ],
         None,
     );
-    assert_clean_failure(&o);
+    assert_usage_error(&o, "--date");
     assert!(
         o.stderr.contains("outside the validity of WMM2025"),
         "{}",
@@ -168,7 +168,7 @@ fn reference_json_and_text() {
         ],
         None,
     );
-    assert_clean_failure(&o);
+    assert_usage_error(&o, "--date");
     assert!(o.stderr.contains("YYYY-MM-DD"), "{}", o.stderr);
 }
 
@@ -195,4 +195,183 @@ fn correct_with_a_model_reference() {
     let cells = split_rows(&o.stdout, b"gx,gy,gz,bx,by,bz", &raw);
     // The model gives a declination: the true azimuth is filled in.
     assert!(!cells[0][3].is_empty());
+}
+
+/// The good side of the same boundaries: the ends of each range are
+/// accepted, negative values are taken as values (not flags), and the run
+/// succeeds.
+#[test]
+fn boundary_option_values_are_accepted() {
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
+    let inp = s(&inp);
+    for extra in [
+        &[
+            "--field-nt",
+            "1000",
+            "--dip-deg",
+            "-90",
+            "--declination-deg",
+            "180",
+        ][..],
+        &[
+            "--field-nt",
+            "100000",
+            "--dip-deg",
+            "90",
+            "--grid-convergence-deg",
+            "-180",
+        ],
+        &[
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "-65.5",
+            "--declination-deg",
+            "-180",
+        ],
+        &[
+            "--tol-g-mg",
+            "1000",
+            "--tol-b-nt",
+            "100000",
+            "--tol-dip-deg",
+            "90",
+        ],
+        &[
+            "--tol-g-mg",
+            "1e-9",
+            "--min-inc-deg",
+            "0",
+            "--min-samples",
+            "1",
+            "--threads",
+            "1",
+        ],
+        &[
+            "--min-inc-deg",
+            "89.999",
+            "--eps-nt",
+            "100000",
+            "--min-samples",
+            "100000",
+        ],
+        &[
+            "--lat",
+            "-90",
+            "--lon",
+            "180",
+            "--date",
+            "1900-01-01",
+            "--altitude-m",
+            "-10000",
+        ],
+        &[
+            "--lat",
+            "90",
+            "--lon",
+            "-180",
+            "--date",
+            "2030-01-01",
+            "--altitude-m",
+            "1000000",
+        ],
+        &[
+            "--lat",
+            "10",
+            "--lon",
+            "10",
+            "--date",
+            "2025-01-01",
+            "--model",
+            "wmm2025",
+        ],
+    ] {
+        let mut a = vec!["correct", inp, "--method", "none"];
+        a.extend(extra);
+        run_ok(&a, None);
+    }
+    run_ok(
+        &[
+            "report",
+            inp,
+            "--method",
+            "none",
+            "--no-compare",
+            "--max-points",
+            "100",
+        ],
+        None,
+    );
+    let out = dir.path().join("sim.csv");
+    run_ok(
+        &[
+            "simulate",
+            "rotation",
+            "-o",
+            s(&out),
+            "--inc-deg",
+            "179.99",
+            "--azimuths-deg",
+            "0,359.99",
+            "--toolface-step-deg",
+            "360",
+            "--toolface-start-deg",
+            "-360",
+            "--samples-per-station",
+            "6",
+            "--noise-nt",
+            "0",
+            "--spike-fraction",
+            "1",
+            "--soft-iron-cross",
+            "-0.5",
+            "--soft-iron-scale",
+            "2,2",
+            "--seed",
+            "18446744073709551615",
+            "--hard-iron-nt",
+            "-100000,100000,0",
+            "--field-nt",
+            "1000",
+            "--dip-deg",
+            "-90",
+            "--bursts",
+            "2",
+            "--burst-len",
+            "6",
+        ],
+        None,
+    );
+    run_ok(
+        &[
+            "simulate",
+            "well",
+            "-o",
+            s(&out),
+            "--stations",
+            "5",
+            "--runs",
+            "5",
+            "--disturbed-start",
+            "4",
+            "--disturbed-stations",
+            "1",
+            "--md-start-m",
+            "0",
+            "--md-step-m",
+            "1000",
+            "--build-deg-per-30m",
+            "-30",
+            "--turn-deg-per-30m",
+            "30",
+            "--start-azi-deg",
+            "359.9",
+            "--bursts",
+            "5",
+            "--burst-len",
+            "1",
+        ],
+        None,
+    );
 }

@@ -150,12 +150,8 @@ fn invalid_simulation_parameters_fail_cleanly() {
         ],
         None,
     );
-    assert_clean_failure(&o);
-    assert!(
-        o.stderr.contains("spike fraction must be within [0, 1]"),
-        "{}",
-        o.stderr
-    );
+    assert_usage_error(&o, "--spike-fraction");
+    assert!(o.stderr.contains("valid: [0, 1]"), "{}", o.stderr);
     let o = run(
         &[
             "simulate",
@@ -171,8 +167,15 @@ fn invalid_simulation_parameters_fail_cleanly() {
         ],
         None,
     );
-    assert_clean_failure(&o);
-    assert!(o.stderr.contains("burst length 9 exceeds"), "{}", o.stderr);
+    assert_usage_error(
+        &o,
+        "--bursts, --burst-len: 1 bursts of 9 samples need 9 samples, more than the 5 rows",
+    );
+    assert!(
+        o.stderr.contains("Usage: magfix simulate well"),
+        "{}",
+        o.stderr
+    );
     assert!(listing(dir.path()).is_empty());
 }
 

@@ -131,6 +131,25 @@ pub fn assert_clean_failure(o: &Out) {
     assert!(!o.stderr.contains("RUST_BACKTRACE"), "panic: {}", o.stderr);
 }
 
+/// Asserts a usage error: exit status 2, clap's `error:` message naming
+/// `option`, the help hint, no panic, nothing on standard output.
+pub fn assert_usage_error(o: &Out, option: &str) {
+    assert_eq!(o.code, Some(2), "exit code; stderr:\n{}", o.stderr);
+    assert!(
+        o.stderr.starts_with("error: "),
+        "message format: {}",
+        o.stderr
+    );
+    assert!(o.stderr.contains(option), "names {option}: {}", o.stderr);
+    assert!(
+        o.stderr.contains("try '--help'"),
+        "usage hint: {}",
+        o.stderr
+    );
+    assert!(!o.stderr.contains("panicked"), "panic: {}", o.stderr);
+    assert!(o.stdout.is_empty(), "no output on a usage error");
+}
+
 /// The added columns, as `magfix correct` writes them after the input ones.
 pub const ADDED: &str = "inc_deg,azi_raw_deg,azi_deg,azi_true_deg,azi_grid_deg,gtf_deg,bx_corr,by_corr,bz_corr,g_total,b_total,dip_deg,noise,cluster,qc";
 
