@@ -1,8 +1,8 @@
 //! The correction pipeline (see the crate docs).
 
 use magfix_core::{
-    CoreError, DEFAULT_MIN_INC_DEG, GUnit, QcFlags, QcTolerances, Reference, SurveyRecord, Vector3,
-    azimuth_defined, azimuth_deg, field_components, tilt,
+    BUnit, CoreError, DEFAULT_MIN_INC_DEG, GUnit, QcFlags, QcTolerances, Reference, SurveyRecord,
+    Vector3, azimuth_defined, azimuth_deg, field_components, tilt,
 };
 use std::fmt;
 
@@ -109,6 +109,10 @@ pub struct CorrectOptions {
     pub min_samples: Option<usize>,
     /// Unit of G; `None` = detect from the data.
     pub g_unit: Option<GUnit>,
+    /// Unit of B; `None` = detect from the data (median |B| of the group,
+    /// see [`BUnit::detect`]). Readings in µT or gauss are converted to nT
+    /// before any stage: every nT figure of the output is nT.
+    pub b_unit: Option<BUnit>,
     /// QC tolerances.
     pub tolerances: QcTolerances,
     /// Inclination (degrees) below which the azimuth is undefined.
@@ -125,6 +129,7 @@ impl Default for CorrectOptions {
             eps: EpsChoice::Auto,
             min_samples: None,
             g_unit: None,
+            b_unit: None,
             tolerances: QcTolerances::default(),
             min_inc_deg: DEFAULT_MIN_INC_DEG,
             msa_terms: MsaTermsChoice::Biases,
@@ -331,6 +336,9 @@ pub struct GroupSummary {
     pub n_noise: usize,
     /// Unit of G used.
     pub g_unit: GUnit,
+    /// Unit of the input's B columns (detected or given); every nT figure
+    /// of the output, the `_corr` columns included, is in nT whatever it is.
+    pub b_unit: BUnit,
     /// Reference used, and where it came from.
     pub reference: Option<Reference>,
     /// Where the reference came from: `"external"`, `"self"` (taken from the
@@ -876,12 +884,23 @@ pub enum PipelineError {
     },
     /// The G unit could not be detected.
     #[error(
-        "group '{group}': cannot tell the unit of G (median |G| = {median}); give --g-unit g|mps2"
+        "group '{group}': cannot tell the unit of G (median |G| = {median}); give --g-unit g|mps2|mg"
     )]
     UnknownGUnit {
         /// Group name.
         group: String,
         /// Median |G| of the group.
+        median: f64,
+    },
+    /// The B unit could not be detected: the group's median |B| lies in
+    /// none of the windows of [`BUnit::detect`].
+    #[error(
+        "group '{group}': cannot tell the unit of B (median |B| = {median}; the Earth's field reads 5000–200000 in nT, 5–200 in µT, 0.05–2 in gauss)"
+    )]
+    UnknownBUnit {
+        /// Group name.
+        group: String,
+        /// Median |B| of the group, in the file's unit.
         median: f64,
     },
     /// The method needs an external reference field and none was given.
@@ -906,7 +925,11 @@ pub enum PipelineError {
 
 /// Median of |G| over records, used to detect the unit.
 fn median_g_total(records: &[SurveyRecord]) -> f64 {
-    let mut v: Vec<f64> = records.iter().map(|r| r.sample.g.norm()).collect();
+    median_of(records.iter().map(|r| r.sample.g.norm()).collect())
+}
+
+/// The median of a vector (NaN when empty).
+fn median_of(mut v: Vec<f64>) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
@@ -934,6 +957,25 @@ fn resolve_g_unit(
     })
 }
 
+/// Resolves the B unit from the options or the data.
+fn resolve_b_unit(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+) -> Result<BUnit, PipelineError> {
+    if let Some(u) = opts.b_unit {
+        return Ok(u);
+    }
+    if records.is_empty() {
+        return Ok(BUnit::Nt);
+    }
+    let median = median_of(records.iter().map(|r| r.sample.b.norm()).collect());
+    BUnit::detect(median).ok_or(PipelineError::UnknownBUnit {
+        group: group.to_string(),
+        median,
+    })
+}
+
 /// Computes one row's output from the raw and corrected magnetometer vectors.
 ///
 /// This is the final stage shared by every method.
@@ -950,6 +992,7 @@ fn finish_row(
     cluster: Option<i32>,
     mut notes: RowNotes,
     counts: &mut (QcCounts, QcCounts),
+    dip_before: &mut Vec<f64>,
     want_azimuth: bool,
 ) -> Result<(RowResult, Option<f64>), PipelineError> {
     let bad = |source| PipelineError::BadRecord {
@@ -994,6 +1037,7 @@ fn finish_row(
             };
             let (a, b, c) = dev(&before);
             counts.0.add(&fb, a, b, c);
+            dip_before.push(c);
             let (a, b, c) = dev(&fc);
             counts.1.add(&fa, a, b, c);
             Some(fa)
@@ -1085,12 +1129,59 @@ impl Corrected {
     }
 }
 
+/// A group's median dip before correction may depart from the reference's
+/// by this much (degrees) before the data are taken to betray G and B in
+/// different frames: an axial hard iron of ~9 000 nT would be needed
+/// (1 000 nT moves the dip by about 1°).
+pub const FRAME_DIP_LIMIT_DEG: f64 = 10.0;
+
+/// Warnings where the data betray a wrong tool-frame convention.
+///
+/// What can be seen (and only that, see `AxisMap`): |G|, |B| and G·B are
+/// unchanged by any rotation or reflection applied to both sensors, so a
+/// mirrored common convention is invisible (the azimuth is mirrored
+/// silently). A reversed z axis (common or of G) turns every inclination
+/// I into 180° − I: a well (records with md, increasing down the file) whose
+/// every row points up hole says so. G and B in different frames change
+/// G·B, hence the dip: a median dip far from the reference's says so.
+fn frame_warnings(
+    records: &[SurveyRecord],
+    rows: &[RowResult],
+    opts: &CorrectOptions,
+    mut dip_before: Vec<f64>,
+) -> Vec<String> {
+    let mut w = Vec::new();
+    let mds: Vec<f64> = records.iter().filter_map(|r| r.md).collect();
+    let increasing =
+        mds.len() >= 2 && mds.windows(2).all(|p| p[0] <= p[1]) && mds[0] < mds[mds.len() - 1];
+    if increasing && rows.iter().all(|r| r.inc_deg > 90.0) {
+        let min = rows.iter().map(|r| r.inc_deg).fold(f64::INFINITY, f64::min);
+        w.push(format!(
+            "every inclination is above 90° (lowest {min:.1}°) in a well whose md increases down the file: the tool points up hole at every station, which suggests the z axis (of G, or of both sensors) is reversed in the file's convention; check the tool-frame mapping against the test vector"
+        ));
+    }
+    if let Some(r) = &opts.reference {
+        if !dip_before.is_empty() {
+            let dev = median_of(std::mem::take(&mut dip_before));
+            if dev.abs() > FRAME_DIP_LIMIT_DEG {
+                w.push(format!(
+                    "the median dip before correction is {:.1}° against the reference's {:.1}° ({dev:+.1}°, more than interference explains, {FRAME_DIP_LIMIT_DEG}°): a common axis convention of G and B cannot change the dip, so G and B are in different frames here (one sensor's axis reversed, or x and y swapped for one only), or the reference is wrong",
+                    r.dip_deg + dev,
+                    r.dip_deg
+                ));
+            }
+        }
+    }
+    w
+}
+
 /// The final stage shared by every method: attitude and QC of every row.
 pub(crate) fn finish_rows(
     group: &str,
     records: &[SurveyRecord],
     opts: &CorrectOptions,
     unit: GUnit,
+    b_unit: BUnit,
     mut c: Corrected,
 ) -> Result<GroupOutcome, PipelineError> {
     let mut counts = (QcCounts::default(), QcCounts::default());
@@ -1098,6 +1189,10 @@ pub(crate) fn finish_rows(
     // and regrowing it touched fresh pages a dozen times per group.
     let mut rows = Vec::with_capacity(records.len());
     let mut noise_acc = c.azimuth_noise.take();
+    let mut dip_before = Vec::new();
+    if opts.reference.is_some() {
+        dip_before.reserve_exact(records.len());
+    }
     for (i, r) in records.iter().enumerate() {
         let station = noise_acc.as_ref().and_then(|p| p.scatter.wants(i, r));
         let (row, azi_corr) = finish_row(
@@ -1110,6 +1205,7 @@ pub(crate) fn finish_rows(
             c.cluster.as_ref().map(|l| l[i]),
             c.notes.as_ref().map(|n| n[i]).unwrap_or_default(),
             &mut counts,
+            &mut dip_before,
             station.is_some(),
         )?;
         rows.push(row);
@@ -1118,6 +1214,7 @@ pub(crate) fn finish_rows(
         }
     }
     let mut warnings = c.warnings;
+    warnings.extend(frame_warnings(records, &rows, opts, dip_before));
     let azimuth_noise_deg = noise_acc.and_then(|p| {
         let sn = p.scatter.finish();
         if let (Some(sa), Some(sn)) = (c.azimuth_sigma_deg, sn) {
@@ -1139,6 +1236,7 @@ pub(crate) fn finish_rows(
         n_samples: records.len(),
         n_noise,
         g_unit: unit,
+        b_unit,
         reference: opts.reference,
         reference_source: reference_source.to_string(),
         n_residual_rejected: crate::methods::n_residual(&c.noise),
@@ -1173,16 +1271,40 @@ pub fn correct_group(
     records: &[SurveyRecord],
     opts: &CorrectOptions,
 ) -> Result<GroupOutcome, PipelineError> {
-    let unit = resolve_g_unit(group, records, opts)?;
-    for r in records {
-        if !r.sample.is_finite() {
-            return Err(PipelineError::BadRecord {
-                group: group.to_string(),
-                row: r.row,
-                source: CoreError::NonFinite { what: "G or B" },
-            });
+    let finite = |records: &[SurveyRecord]| {
+        for r in records {
+            if !r.sample.is_finite() {
+                return Err(PipelineError::BadRecord {
+                    group: group.to_string(),
+                    row: r.row,
+                    source: CoreError::NonFinite { what: "G or B" },
+                });
+            }
         }
-    }
+        Ok(())
+    };
+    // A non-finite reading is its row's error, before any median of the group.
+    finite(records)?;
+    let unit = resolve_g_unit(group, records, opts)?;
+    let b_unit = resolve_b_unit(group, records, opts)?;
+    // Readings not in nT are converted once, here: every stage after works
+    // in nT (the nT path borrows the records as they are).
+    let converted: Vec<SurveyRecord>;
+    let records = if b_unit == BUnit::Nt {
+        records
+    } else {
+        let k = b_unit.nt_per_unit();
+        converted = records
+            .iter()
+            .map(|r| SurveyRecord {
+                sample: magfix_core::Sample::new(r.sample.g, r.sample.b * k),
+                ..*r
+            })
+            .collect();
+        // A huge reading (×10⁵ for gauss) may overflow.
+        finite(&converted)?;
+        &converted
+    };
     let corrected = match opts.method {
         Method::None => Corrected::identity(records),
         _ if records.is_empty() => Corrected {
@@ -1194,5 +1316,5 @@ pub fn correct_group(
         Method::ShortCollar => crate::methods::run_short_collar(group, records, opts)?,
         Method::Auto => crate::methods::run_auto(group, records, opts)?,
     };
-    finish_rows(group, records, opts, unit, corrected)
+    finish_rows(group, records, opts, unit, b_unit, corrected)
 }

@@ -6,7 +6,7 @@ use anyhow::{Context, Result, anyhow};
 use magfix::core::{QcTolerances, Reference};
 use magfix::{CorrectOptions, GroupSummary, Method, QcCounts};
 use magfix_cli::input::{InputError, ReadOptions};
-use magfix_cli::output::Sink;
+use magfix_cli::output::{Endpoint, Sink, check_distinct};
 use magfix_cli::run::{InputSource, RunError, RunOptions, RunOutput, run};
 use std::io::Write;
 
@@ -25,6 +25,7 @@ pub fn correct_options(
         eps: m.eps_nt.unwrap_or_default(),
         min_samples: m.min_samples,
         g_unit: input.g_unit,
+        b_unit: input.b_unit,
         tolerances: QcTolerances {
             g_mg: m.tol_g_mg,
             b_nt: m.tol_b_nt,
@@ -36,6 +37,18 @@ pub fn correct_options(
     })
 }
 
+/// Reading options from the command line.
+fn read_options(input: &InputArgs) -> ReadOptions {
+    let (g_axes, b_axes) = input.axis_maps();
+    ReadOptions {
+        delimiter: input.delimiter,
+        group_by: input.group_by.clone(),
+        g_axes,
+        b_axes,
+        ..ReadOptions::default()
+    }
+}
+
 fn run_options(
     input: &InputArgs,
     correct: CorrectOptions,
@@ -43,11 +56,7 @@ fn run_options(
     write_rows: bool,
 ) -> RunOptions {
     let mut o = RunOptions {
-        read: ReadOptions {
-            delimiter: input.delimiter,
-            group_by: input.group_by.clone(),
-            ..ReadOptions::default()
-        },
+        read: read_options(input),
         correct,
         drop_noise,
         write_rows,
@@ -128,6 +137,15 @@ fn run_file(
 
 /// `magfix correct`.
 pub fn correct(a: &CorrectArgs) -> Result<()> {
+    // Before anything is read: no output may be an input or another output.
+    let mut files = vec![
+        Endpoint::input(&a.input.input),
+        Endpoint::output("-o", a.output.as_deref()),
+    ];
+    if let Some(p) = &a.summary {
+        files.push(Endpoint::output("--summary", Some(p)));
+    }
+    check_distinct(&files)?;
     let reference = reference::resolve(&a.reference)?.map(|(r, _)| r);
     let opts = correct_options(&a.method, &a.input, reference)?;
     let input = InputSource::from_arg(&a.input.input);
@@ -179,6 +197,7 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
         "rows",
         "noise",
         "g_unit",
+        "b_unit",
         "stage",
         "fail/checked",
         "g_total",
@@ -201,6 +220,7 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
             s.n_samples.to_string(),
             s.n_noise.to_string(),
             s.g_unit.to_string(),
+            s.b_unit.to_string(),
         ];
         match (&s.qc_before, &s.qc_after) {
             (Some(b), Some(a)) => {
@@ -233,7 +253,7 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
         let mut l = String::new();
         for (i, (c, w)) in cells.iter().zip(&width).enumerate() {
             // Text columns left-aligned, numbers right-aligned.
-            if i == 0 || i == 1 || i == 4 || i == 5 {
+            if i == 0 || i == 1 || i == 4 || i == 5 || i == 6 {
                 l.push_str(&format!("{c:<w$}  "));
             } else {
                 l.push_str(&format!("{c:>w$}  "));
@@ -310,6 +330,12 @@ pub fn qc(a: &QcArgs) -> Result<bool> {
 /// `magfix report`: the HTML report of the correction (see
 /// [`magfix_cli::report`]).
 pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
+    let mut files = vec![Endpoint::input(&a.input.input)];
+    if let Some(t) = &a.report.truth {
+        files.push(Endpoint::input_as("--truth", t));
+    }
+    files.push(Endpoint::output("-o", a.report.output.as_deref()));
+    check_distinct(&files)?;
     let resolved = reference::resolve(&a.reference)?;
     let note = resolved
         .as_ref()
@@ -317,11 +343,7 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
         .unwrap_or_default();
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
     let input = InputSource::from_arg(&a.input.input);
-    let read = ReadOptions {
-        delimiter: a.input.delimiter,
-        group_by: a.input.group_by.clone(),
-        ..ReadOptions::default()
-    };
+    let read = read_options(&a.input);
     with_pool(a.input.threads, || {
         magfix_cli::report::run_report(&input, read, &a.report, opts, &note)
     })?
