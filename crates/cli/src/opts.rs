@@ -551,6 +551,8 @@ pub const TOL_DIP_DEG: Real = Real::open_closed(0.0, 90.0, "degrees");
 
 /// `report --max-points`.
 pub const MAX_POINTS: Count<usize> = Count::new(100, 1_000_000, "");
+/// `report --figure-groups`: at most the groups the summary table lists.
+pub const FIGURE_GROUPS: Count<usize> = Count::new(0, 10_000, "");
 
 /// `simulate --seed`: any 64-bit value.
 pub const SEED: Count<u64> = Count::new(0, u64::MAX, "");
