@@ -1,7 +1,7 @@
 //! `magfix correct` and `magfix qc`.
 
 use crate::args::{CorrectArgs, InputArgs, MethodArgs, QcArgs, QcFormat};
-use crate::reference;
+use crate::reference::{self, usage};
 use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{QcTolerances, Reference};
 use magfix::{CorrectOptions, GroupSummary, Method, OptionsError, QcCounts, Tolerance};
@@ -12,7 +12,8 @@ use magfix_cli::output::{
 use magfix_cli::run::{InputSource, RunError, RunOptions, RunOutput, run};
 use std::io::Write;
 
-/// Correction options from the command line.
+/// Correction options from the command line. Every value is within its
+/// range already: the value parsers of `magfix_cli::opts` checked them.
 // The struct update keeps this compiling when the facade adds options.
 #[allow(clippy::needless_update)]
 pub fn correct_options(
@@ -36,7 +37,8 @@ pub fn correct_options(
         msa_terms: m.msa_terms.unwrap_or_default(),
         ..CorrectOptions::default()
     };
-    // The library's ranges are the ones checked; the binary names the flag.
+    // The library's own check (the source of truth for the physical
+    // ranges) as a net under the value parsers; the binary names the flag.
     o.validate()
         .map_err(|e| anyhow!("{}: {e}", option_flag(&e)))?;
     Ok(o)
@@ -317,9 +319,9 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
 pub fn qc(a: &QcArgs) -> Result<bool> {
     let resolved = reference::resolve(&a.reference)?;
     if a.fail_on_qc && resolved.is_none() {
-        bail!(
-            "--fail-on-qc needs a reference field to check against: give --field-nt F --dip-deg D, or --lat --lon --date"
-        );
+        return Err(usage(
+            "--fail-on-qc needs a reference field to check against: give --field-nt F --dip-deg D, or --lat --lon --date",
+        ));
     }
     let desc = resolved.as_ref().map(|(_, d)| d.clone());
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;

@@ -368,14 +368,17 @@ pub struct ReportArgs {
     /// order for a well), toolface, md or row.
     #[arg(long, value_name = "AXIS", default_value = "auto")]
     pub x_axis: XAxis,
-    /// Largest number of points drawn per scatter layer (decimated evenly, deterministic;
-    /// at least 100).
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_POINTS)]
+    /// Largest number of points drawn per scatter layer (decimated evenly, deterministic).
+    /// Valid: [100, 1000000].
+    #[arg(long, value_name = "N", allow_negative_numbers = true,
+          value_parser = crate::opts::MAX_POINTS, default_value_t = DEFAULT_MAX_POINTS)]
     pub max_points: usize,
     /// Groups drawn in full (tables and figures), in file order; the other groups are run with
     /// the requested method and none only and get one row of the summary table (the first
     /// 10,000 groups are listed, the rest counted). Keeps the report's size bounded.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_FIGURE_GROUPS)]
+    /// Valid: [0, 10000].
+    #[arg(long, value_name = "N", allow_negative_numbers = true,
+          value_parser = crate::opts::FIGURE_GROUPS, default_value_t = DEFAULT_FIGURE_GROUPS)]
     pub figure_groups: usize,
 }
 
