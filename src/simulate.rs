@@ -47,7 +47,8 @@ use rand_distr::{Distribution, Normal, StandardNormal};
 use serde::Serialize;
 
 /// Largest number of rows a simulation may produce: the simulation is built
-/// in memory (about 300 bytes a row, so about 600 MB at the limit). Larger
+/// in memory (about 280 bytes a row with the CLI's CSV buffer: 560 MB peak
+/// measured for `magfix simulate rotation` at the limit, with `--truth`). Larger
 /// requests are refused with [`SimError::TooManyRows`] before anything is
 /// allocated.
 ///

@@ -349,9 +349,11 @@ pub enum RefFormat {
 pub enum SimulateCommand {
     /// A rotation bench test (the source paper's experiment): fixed inclination, one group per
     /// azimuth, the toolface swept in steps, several samples per toolface station.
+    #[command(after_help = EXIT_HELP)]
     Rotation(SimRotationArgs),
     /// A well: one survey per station along a build-and-turn path, random toolface, groups
     /// are BHA runs.
+    #[command(after_help = EXIT_HELP)]
     Well(SimWellArgs),
 }
 
@@ -726,6 +728,27 @@ mod tests {
         }
         // correct, qc, report, reference, simulate rotation and well.
         assert!(checked > 60, "{checked} numeric options");
+    }
+
+    /// Every command's help states the exit statuses.
+    #[test]
+    fn every_command_documents_the_exit_status() {
+        fn walk(cmd: &clap::Command, path: &str) {
+            let help = cmd
+                .get_after_help()
+                .map(|h| h.to_string())
+                .unwrap_or_default();
+            assert!(
+                help.contains("Exit status: 0 success") && help.contains("2 a usage error"),
+                "'{path}' --help states no exit status"
+            );
+            for sub in cmd.get_subcommands() {
+                if sub.get_name() != "help" {
+                    walk(sub, &format!("{path} {}", sub.get_name()));
+                }
+            }
+        }
+        walk(&Cli::command(), "magfix");
     }
 
     /// The ranges at their ends: the boundary values are accepted, the next
