@@ -1684,10 +1684,10 @@ fn short_collar_rows_are_file_rows_not_group_indexes() {
         None,
     );
     let v = read_json(&sum);
-    for (g, first) in [(0, 0.0), (1, 4.0)] {
-        let per = v[g]["short_collar"]["per_station"].as_array().unwrap();
-        let rows: Vec<f64> = per.iter().map(|p| p[0].as_f64().unwrap()).collect();
-        let want: Vec<f64> = (0..4).map(|k| first + f64::from(k)).collect();
+    for (g, first) in [(0, 0), (1, 4)] {
+        let per = v[g]["short_collar"]["per_row"].as_array().unwrap();
+        let rows: Vec<u64> = per.iter().map(|p| p["row"].as_u64().unwrap()).collect();
+        let want: Vec<u64> = (0..4).map(|k| first + k).collect();
         assert_eq!(rows, want, "group {g}");
     }
 }
