@@ -472,6 +472,56 @@ pub struct EllipseSummary {
     pub largest_toolface_gap_deg: f64,
 }
 
+impl EllipseSummary {
+    /// Geometric-mean radius √(a·b), nT: the radius of the circle of the
+    /// same area, which a radial correction of x–y scale `xy_scale` maps the
+    /// ellipse to after multiplying by it (give 1 for the radius itself).
+    /// Non-negative; 0 for a degenerate ellipse.
+    ///
+    /// ```
+    /// let e = magfix::EllipseSummary {
+    ///     centre_nt: [0.0, 0.0], semi_major_nt: 400.0, semi_minor_nt: 100.0, angle_deg: 0.0,
+    ///     rms_nt: 0.0, n_points: 8, largest_toolface_gap_deg: 45.0,
+    /// };
+    /// assert_eq!(e.equal_area_radius_nt(1.0), 200.0);
+    /// assert_eq!(e.equal_area_radius_nt(1.5), 300.0);
+    /// ```
+    pub fn equal_area_radius_nt(&self, xy_scale: f64) -> f64 {
+        let r = self.semi_major_nt.max(0.0).sqrt() * self.semi_minor_nt.max(0.0).sqrt();
+        r * xy_scale
+    }
+
+    /// `n + 1` points of the ellipse's outline (the first repeated at the
+    /// end, for a closed polyline), nT: centre + R(angle)·(a cos t, b sin t)
+    /// for t = 0, 2π/n, …, 2π.
+    ///
+    /// ```
+    /// let e = magfix::EllipseSummary {
+    ///     centre_nt: [10.0, 20.0], semi_major_nt: 4.0, semi_minor_nt: 2.0, angle_deg: 90.0,
+    ///     rms_nt: 0.0, n_points: 8, largest_toolface_gap_deg: 45.0,
+    /// };
+    /// let p = e.outline_nt(4);
+    /// assert_eq!(p.len(), 5);
+    /// // The major axis points along +y: t = 0 is 4 nT above the centre.
+    /// assert!((p[0][0] - 10.0).abs() < 1e-12 && (p[0][1] - 24.0).abs() < 1e-12);
+    /// assert!((p[1][0] - 8.0).abs() < 1e-12 && (p[1][1] - 20.0).abs() < 1e-12);
+    /// assert!((p[4][0] - p[0][0]).abs() < 1e-12);
+    /// ```
+    pub fn outline_nt(&self, n: usize) -> Vec<[f64; 2]> {
+        let n = n.max(3);
+        let (sa, ca) = self.angle_deg.to_radians().sin_cos();
+        let (a, b) = (self.semi_major_nt, self.semi_minor_nt);
+        let [cx, cy] = self.centre_nt;
+        (0..=n)
+            .map(|k| {
+                let t = k as f64 * std::f64::consts::TAU / n as f64;
+                let (x, y) = (a * t.cos(), b * t.sin());
+                [cx + ca * x - sa * y, cy + sa * x + ca * y]
+            })
+            .collect()
+    }
+}
+
 /// The radial correction `b_xy' = matrix · (b_xy − centre)`.
 ///
 /// ```

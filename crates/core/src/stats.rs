@@ -312,6 +312,30 @@ pub fn quantile_sorted(sorted: &[f64], q: f64) -> Option<f64> {
     sorted.get(i.min(n - 1)).copied()
 }
 
+/// How many of `n` equal sectors of the circle hold at least one of the
+/// angles (degrees, any range; sector k is [k·360/n, (k+1)·360/n)).
+/// Non-finite angles are ignored; `n = 0` gives 0.
+///
+/// ```
+/// use magfix_core::stats::occupied_sectors;
+/// // 12 sectors of 30°: 5° and 29.9° share one, −1° is in the last.
+/// assert_eq!(occupied_sectors([5.0, 29.9, 30.0, -1.0, f64::NAN], 12), 3);
+/// assert_eq!(occupied_sectors((0..36).map(|k| 10.0 * k as f64), 12), 12);
+/// assert_eq!(occupied_sectors([1.0], 0), 0);
+/// ```
+pub fn occupied_sectors(angles: impl IntoIterator<Item = f64>, n: usize) -> usize {
+    if n == 0 {
+        return 0;
+    }
+    let mut seen = vec![false; n];
+    let width = 360.0 / n as f64;
+    for a in angles.into_iter().filter(|a| a.is_finite()) {
+        let k = ((crate::wrap_deg(a) / width) as usize).min(n - 1);
+        seen[k] = true;
+    }
+    seen.iter().filter(|&&s| s).count()
+}
+
 /// Statistics of a set of residuals (errors): RMS, largest magnitude, mean
 /// and count.
 ///

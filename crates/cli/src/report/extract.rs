@@ -2,14 +2,18 @@
 //! deterministic decimation, station aggregates, truth comparisons.
 //!
 //! Nothing here is a correction: every corrected value comes from
-//! [`magfix::correct_group`]. What is computed is presentation — which points
-//! to draw, per-station means of the rows' values for the azimuth and QC
-//! curves, and differences from the truth the input carries.
+//! [`magfix::correct_group`]. What is chosen here is presentation — which
+//! points to draw, which rows make a station — and the statistics of them
+//! (per-station circular and plain means, quantiles, toolface sectors, the
+//! azimuth error against the truth the input carries) come from
+//! [`magfix_core::stats`].
 
 use super::{GroupData, Progress, ReportError, ReportInput, XAxis};
 use magfix::{CorrectOptions, GroupSummary, Method, RowResult, correct_group};
 use magfix_core::SurveyRecord;
-use magfix_core::stats::{CircularMean, ErrorStats, Mean, Residuals, quantile_sorted};
+use magfix_core::stats::{
+    CircularMean, ErrorStats, Mean, Residuals, occupied_sectors, quantile_sorted,
+};
 
 /// Inclination spread (5–95 % range, degrees) up to which a group counts as
 /// a rotation test: the paper's experiment holds inclination fixed.
@@ -275,11 +279,7 @@ fn percentile_range(mut v: Vec<f64>, lo: f64, hi: f64) -> f64 {
 /// Decides rotation test or well from the uncorrected rows.
 fn classify(g: &GroupData, rows: &[RowResult], choice: XAxis) -> Layout {
     let inc_spread = percentile_range(rows.iter().map(|r| r.inc_deg).collect(), 0.05, 0.95);
-    let mut sectors = [false; 12];
-    for r in rows {
-        sectors[((r.gtf_deg.rem_euclid(360.0) / 30.0) as usize).min(11)] = true;
-    }
-    let n_sectors = sectors.iter().filter(|&&s| s).count();
+    let n_sectors = occupied_sectors(rows.iter().map(|r| r.gtf_deg), 12);
     let mds: Vec<f64> = g.records.iter().filter_map(|r| r.md).collect();
     let md_range = mds
         .iter()

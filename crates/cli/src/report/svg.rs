@@ -1071,16 +1071,24 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
     })
 }
 
-/// Points of an ellipse (centre, semi-axes, orientation in degrees).
-fn ellipse_points(c: [f64; 2], a: f64, b: f64, angle_deg: f64) -> Vec<(f64, f64)> {
-    let (sa, ca) = angle_deg.to_radians().sin_cos();
-    (0..=180)
-        .map(|k| {
-            let t = (k as f64) * std::f64::consts::TAU / 180.0;
-            let (x, y) = (a * t.cos(), b * t.sin());
-            (c[0] + ca * x - sa * y, c[1] + sa * x + ca * y)
-        })
-        .collect()
+/// A circle of radius `r` about the origin, as a closed polyline (from
+/// [`magfix::EllipseSummary::outline_nt`]).
+fn circle_points(r: f64) -> Vec<(f64, f64)> {
+    let circle = magfix::EllipseSummary {
+        centre_nt: [0.0, 0.0],
+        semi_major_nt: r,
+        semi_minor_nt: r,
+        angle_deg: 0.0,
+        rms_nt: 0.0,
+        n_points: 0,
+        largest_toolface_gap_deg: 0.0,
+    };
+    outline(&circle)
+}
+
+/// The outline of an ellipse as drawn (180 segments).
+fn outline(e: &magfix::EllipseSummary) -> Vec<(f64, f64)> {
+    e.outline_nt(180).into_iter().map(|[x, y]| (x, y)).collect()
 }
 
 /// Figure 3: the fitted ellipse and the corrected (Bx, By).
@@ -1114,12 +1122,7 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
             el.semi_major_nt, el.semi_minor_nt, el.angle_deg
         )),
         color: FIT,
-        pts: ellipse_points(
-            el.centre_nt,
-            el.semi_major_nt,
-            el.semi_minor_nt,
-            el.angle_deg,
-        ),
+        pts: outline(el),
         width: 2,
         dashed: false,
         markers: false,
@@ -1149,12 +1152,12 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
         ex.noise.iter().map(|n| n.corr).collect(),
     );
     let scale = ex.summary.radial.as_ref().map_or(1.0, |r| r.xy_scale);
-    let r = (el.semi_major_nt * el.semi_minor_nt).max(0.0).sqrt() * scale;
+    let r = el.equal_area_radius_nt(scale);
     if r.is_finite() && r > 0.0 {
         right.layers.push(Layer::Line {
             label: Some(format!("circle r = √(ab)·s = {r:.0} nT")),
             color: FIT,
-            pts: ellipse_points([0.0, 0.0], r, r, 0.0),
+            pts: circle_points(r),
             width: 2,
             dashed: true,
             markers: false,
@@ -1664,7 +1667,10 @@ mod tests {
     fn equal_aspect_keeps_circles_round() {
         // A circle of radius 1000 nT: with equal aspect, the drawn x and y
         // extents in pixels agree within a pixel or two of rounding.
-        let pts = ellipse_points([5000.0, 0.0], 1000.0, 1000.0, 0.0);
+        let pts: Vec<(f64, f64)> = circle_points(1000.0)
+            .into_iter()
+            .map(|(x, y)| (x + 5000.0, y))
+            .collect();
         let mut p = Panel::new("c", "Bx (nT)", "By (nT)");
         p.equal_aspect = true;
         p.layers.push(Layer::Points {
