@@ -1283,7 +1283,8 @@ pub(crate) fn variance(g: &GroupReport) -> Result<Figure, ReportError> {
 /// Four significant digits.
 pub(crate) fn fmt_sig(v: f64) -> String {
     if !v.is_finite() {
-        return v.to_string();
+        // No report prints inf or NaN: the value is not available.
+        return "n/a".into();
     }
     if v == 0.0 {
         return "0".into();
@@ -1724,10 +1725,52 @@ mod tests {
     }
 
     #[test]
+    fn axis_ranges_are_finite_and_bounded() {
+        // Drawable ranges are kept as they are, without a note.
+        assert_eq!(safe_range("x", (-3.0, 7.5)), ((-3.0, 7.5), None));
+        assert_eq!(safe_range("x", (-AXIS_LIMIT, AXIS_LIMIT)).1, None);
+        // Beyond the limit or infinite: clamped, and said.
+        for (lo, hi) in [
+            (-1.7e308, 1.7e308),
+            (f64::NEG_INFINITY, f64::INFINITY),
+            (0.0, f64::MAX),
+        ] {
+            let ((a, b), note) = safe_range("x", (lo, hi));
+            assert!(a.is_finite() && b.is_finite() && b > a && (b - a).is_finite());
+            assert!(a >= -AXIS_LIMIT && b <= AXIS_LIMIT);
+            assert!(note.unwrap().contains("not drawn"));
+        }
+        // Flat beyond the limit, reversed, NaN: a finite range and a note.
+        for r in [(1e308, 1e308), (5.0, 1.0), (f64::NAN, 1.0), (1e300, 1e300)] {
+            let ((a, b), note) = safe_range("y", r);
+            assert!(a.is_finite() && b.is_finite() && b > a, "{r:?}: {a} {b}");
+            assert!(note.is_some(), "{r:?}");
+        }
+        // A panel of points at ±1.7e308 draws (it hung in tick generation)
+        // and its note names the panel.
+        let mut p = Panel::new("huge", "x", "y");
+        p.layers.push(Layer::Points {
+            label: None,
+            color: RAW,
+            pts: vec![(-1.7e308, 0.0), (1.7e308, 1.0)],
+            size: 2,
+            marker: Marker::Circle,
+            alpha: 1.0,
+        });
+        let (svg, note) = figure("h", (400, 300), (1, 1), &[p]).unwrap();
+        assert!(svg.contains("</svg>"));
+        assert!(
+            note.starts_with(" Axes: huge — the x range of the data"),
+            "{note}"
+        );
+    }
+
+    #[test]
     fn fmt_sig_digits() {
         assert_eq!(fmt_sig(1234.5678), "1235");
         assert_eq!(fmt_sig(0.012345), "0.01235");
         assert_eq!(fmt_sig(1.5e9), "1.500e9");
         assert_eq!(fmt_sig(0.0), "0");
+        assert_eq!(fmt_sig(f64::INFINITY), "n/a");
     }
 }
