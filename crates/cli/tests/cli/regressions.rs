@@ -1,6 +1,8 @@
 //! One test per fixed bug.
 
-use crate::util::{GOOD, assert_clean_failure, listing, read_json, run, run_ok, s, tempdir, write};
+use crate::util::{
+    GOOD, assert_clean_failure, correct_none, listing, read_json, run, run_ok, s, tempdir, write,
+};
 
 /// A record ending exactly at the 1 MiB read-block boundary made the reader
 /// hand csv_core an empty slice, which it takes for the end of the input: the
@@ -511,6 +513,73 @@ fn every_method_gives_the_same_bytes_whatever_the_path_batches_and_threads() {
                 "{what}: contiguous, file in batches"
             );
         }
+    }
+}
+
+/// An unclosed quote at the end of a file was accepted: the rest of the
+/// file became one cell, and the output's last row reopened the quote. It
+/// is an error naming the line and column where the quote opened.
+#[test]
+fn an_unclosed_quote_at_the_end_is_an_error_naming_where_it_opened() {
+    let dir = tempdir();
+    let text = "gx,gy,gz,bx,by,bz,note\n\
+                0.1,-0.5,0.86,20000,100,40000,ok\n\
+                0.1,-0.5,0.86,20000,100,40000,\"never closed\n\
+                0.1,-0.5,0.86,20000,100,40000,swallowed\n";
+    let inp = write(dir.path(), "in.csv", text.as_bytes());
+    let (o, out, sum) = correct_none(dir.path(), &inp, &[]);
+    assert_clean_failure(&o);
+    assert!(
+        o.stderr.contains(&format!(
+            "{}: line 3, column 'note' (field 7): the quoted field opened here is never closed",
+            s(&inp)
+        )),
+        "{}",
+        o.stderr
+    );
+    assert!(!out.exists() && !sum.exists());
+    assert_eq!(listing(dir.path()), ["in.csv"]);
+}
+
+/// A huge but finite reading (`bx = 1e160`) gave `b_total = inf` in a
+/// successful output, and `inf` in the QC table. The formatter now refuses
+/// a non-finite number: whatever stops it (this writer, or the library's
+/// bounds on readings), the run fails naming the line, and no output holds
+/// `inf` or `NaN`.
+#[test]
+fn no_output_holds_inf_or_nan() {
+    let dir = tempdir();
+    // Most rows plausible, so that the group's unit detection (median |B|)
+    // is not what stops the run.
+    let text = "gx,gy,gz,bx,by,bz\n\
+                0.1,-0.5,0.86,20000,100,40000\n\
+                0.1,-0.5,0.86,1e160,100,40000\n\
+                0.1,-0.5,0.86,20000,110,40000\n\
+                0.1,-0.5,0.86,20000,120,40000\n";
+    let inp = write(dir.path(), "in.csv", text.as_bytes());
+    let reference = ["--field-nt", "50000", "--dip-deg", "65", "--method", "none"];
+    let out = dir.path().join("out.csv");
+    let sum = dir.path().join("s.json");
+    let runs: [Vec<&str>; 4] = [
+        [
+            &["correct", s(&inp), "-o", s(&out), "--summary", s(&sum)][..],
+            &reference,
+        ]
+        .concat(),
+        [&["correct", s(&inp)][..], &reference].concat(),
+        [&["qc", s(&inp)][..], &reference].concat(),
+        [&["qc", s(&inp), "--format", "json"][..], &reference].concat(),
+    ];
+    for args in runs {
+        let o = run(&args, None);
+        let stdout = o.stdout_str().to_ascii_lowercase();
+        assert!(
+            !stdout.contains("inf") && !stdout.contains("nan"),
+            "{args:?}: {stdout}"
+        );
+        assert_clean_failure(&o);
+        assert!(o.stderr.contains("line 3"), "{args:?}: {}", o.stderr);
+        assert_eq!(listing(dir.path()), ["in.csv"], "{args:?}");
     }
 }
 
