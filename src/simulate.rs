@@ -1061,19 +1061,21 @@ pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, S
     if spec.samples_per_station == 0 {
         return invalid("samples per station must be at least 1");
     }
+    // At least 1 station (step <= 360); `as` saturates for tiny steps. The
+    // rows are counted first: every later step is linear in them.
+    let stations = (((360.0 - 1e-9) / spec.toolface_step_deg).floor() as u128).saturating_add(1);
+    let total = row_count(spec.azimuths_deg.len(), stations, spec.samples_per_station)?;
     let groups: Vec<String> = spec
         .azimuths_deg
         .iter()
         .map(|&a| azimuth_label(a))
         .collect();
-    for (i, g) in groups.iter().enumerate() {
-        if groups[..i].contains(g) {
-            return invalid(format!("azimuth {} is given twice", spec.azimuths_deg[i]));
+    let mut seen = std::collections::HashSet::with_capacity(groups.len());
+    for (g, a) in groups.iter().zip(&spec.azimuths_deg) {
+        if !seen.insert(g) {
+            return invalid(format!("azimuth {a} is given twice"));
         }
     }
-    // At least 1 station (step <= 360); `as` saturates for tiny steps.
-    let stations = (((360.0 - 1e-9) / spec.toolface_step_deg).floor() as u128).saturating_add(1);
-    let total = row_count(groups.len(), stations, spec.samples_per_station)?;
     // Within MAX_ROWS, so it fits a usize.
     let stations = stations as usize;
     let mut plan = Vec::with_capacity(total);
@@ -1534,6 +1536,34 @@ mod tests {
         )
         .unwrap();
         assert_eq!(sim.rows.len(), rows);
+    }
+
+    /// Many azimuths: the rows are counted before anything else, and a
+    /// repeated azimuth is found in linear time (the check was quadratic in
+    /// the number of azimuths, so a long list hung before the row limit).
+    #[test]
+    fn long_azimuth_lists_are_checked_in_linear_time() {
+        let n = 2_500_000;
+        let azimuths_deg: Vec<f64> = (0..n).map(|i| i as f64 * (360.0 / n as f64)).collect();
+        let spec = RotationSpec {
+            azimuths_deg,
+            toolface_step_deg: 360.0,
+            samples_per_station: 1,
+            ..clean_rotation()
+        };
+        match simulate_rotation(&spec, 1) {
+            Err(SimError::TooManyRows { requested, .. }) => assert_eq!(requested, n as u128),
+            other => panic!("{:?}", other.map(|s| s.rows.len())),
+        }
+        let mut spec = RotationSpec {
+            azimuths_deg: spec.azimuths_deg[..200_000].to_vec(),
+            ..spec
+        };
+        spec.azimuths_deg.push(spec.azimuths_deg[123]);
+        match simulate_rotation(&spec, 1) {
+            Err(SimError::Invalid(m)) => assert!(m.contains("given twice"), "{m}"),
+            other => panic!("{:?}", other.map(|s| s.rows.len())),
+        }
     }
 
     /// The library holds the same ranges as the command line: every float

@@ -194,7 +194,8 @@ pub enum ModelArg {
 pub struct MethodArgs {
     /// Correction method: auto (magfix's best for the data), paper (DBSCAN, ellipse fit,
     /// single-axis MSA as published), msa (Brooks multi-station analysis), short-collar
-    /// (single-station axial), none (attitude and QC only). Default: auto.
+    /// (single-station axial), none (attitude and QC only). Default: auto. msa and
+    /// short-collar need a reference field (correct and qc refuse them without one, status 2).
     #[arg(long, value_name = "M")]
     pub method: Option<Method>,
 

@@ -51,6 +51,22 @@ fn read_options(input: &InputArgs) -> ReadOptions {
     }
 }
 
+/// `--method msa` and `--method short-collar` fit the readings to the
+/// reference field, whatever the data: without one, the combination is a
+/// usage error (status 2) before anything is read. (`auto` and `paper` need
+/// one only for some data, which they say; `magfix report` shows the
+/// refusal instead.)
+fn method_has_its_reference(m: &MethodArgs, has_reference: bool) -> Result<()> {
+    match m.method {
+        Some(method @ (Method::Msa | Method::ShortCollar)) if !has_reference => {
+            Err(usage(format!(
+                "--method {method} needs a reference field: give --field-nt F --dip-deg D, or --lat --lon --date"
+            )))
+        }
+        _ => Ok(()),
+    }
+}
+
 fn run_options(
     input: &InputArgs,
     correct: CorrectOptions,
@@ -159,6 +175,10 @@ fn check_summaries(input: &InputSource, summaries: &[GroupSummary]) -> Result<()
 
 /// `magfix correct`.
 pub fn correct(a: &CorrectArgs) -> Result<()> {
+    // Usage errors first (status 2), then the files.
+    let reference = reference::resolve(&a.reference)?.map(|(r, _)| r);
+    method_has_its_reference(&a.method, reference.is_some())?;
+    let opts = correct_options(&a.method, &a.input, reference)?;
     // Before anything is read: no output may be an input or another output.
     let mut files = vec![
         Endpoint::input(&a.input.input),
@@ -168,8 +188,6 @@ pub fn correct(a: &CorrectArgs) -> Result<()> {
         files.push(Endpoint::output("--summary", Some(p)));
     }
     check_distinct(&files)?;
-    let reference = reference::resolve(&a.reference)?.map(|(r, _)| r);
-    let opts = correct_options(&a.method, &a.input, reference)?;
     let input = InputSource::from_arg(&a.input.input);
     let out_name = a.output.as_ref().map_or_else(
         || "standard output".to_string(),
@@ -303,6 +321,7 @@ pub fn qc(a: &QcArgs) -> Result<bool> {
             "--fail-on-qc needs a reference field to check against: give --field-nt F --dip-deg D, or --lat --lon --date",
         ));
     }
+    method_has_its_reference(&a.method, resolved.is_some())?;
     let desc = resolved.as_ref().map(|(_, d)| d.clone());
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
     let tol = opts.tolerances;

@@ -1391,6 +1391,16 @@ fn every_out_of_range_option_value_is_a_usage_error_naming_the_option() {
             vec!["qc", &inp, "--fail-on-qc", "--method", "none"],
             "--fail-on-qc",
         ),
+        (vec!["correct", &inp, "--method", "msa"], "--method msa"),
+        (
+            vec!["correct", &inp, "--method", "short-collar"],
+            "--method short-collar",
+        ),
+        (vec!["qc", &inp, "--method", "msa"], "--method msa"),
+        (
+            vec!["qc", &inp, "--method", "short-collar"],
+            "--method short-collar",
+        ),
         (vec!["report", &inp, "--max-points", "0"], "--max-points"),
         (vec!["report", &inp, "--max-points", "99"], "--max-points"),
         (
