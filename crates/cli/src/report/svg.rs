@@ -1071,16 +1071,24 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
     })
 }
 
-/// Points of an ellipse (centre, semi-axes, orientation in degrees).
-fn ellipse_points(c: [f64; 2], a: f64, b: f64, angle_deg: f64) -> Vec<(f64, f64)> {
-    let (sa, ca) = angle_deg.to_radians().sin_cos();
-    (0..=180)
-        .map(|k| {
-            let t = (k as f64) * std::f64::consts::TAU / 180.0;
-            let (x, y) = (a * t.cos(), b * t.sin());
-            (c[0] + ca * x - sa * y, c[1] + sa * x + ca * y)
-        })
-        .collect()
+/// A circle of radius `r` about the origin, as a closed polyline (from
+/// [`magfix::EllipseSummary::outline_nt`]).
+fn circle_points(r: f64) -> Vec<(f64, f64)> {
+    let circle = magfix::EllipseSummary {
+        centre_nt: [0.0, 0.0],
+        semi_major_nt: r,
+        semi_minor_nt: r,
+        angle_deg: 0.0,
+        rms_nt: 0.0,
+        n_points: 0,
+        largest_toolface_gap_deg: 0.0,
+    };
+    outline(&circle)
+}
+
+/// The outline of an ellipse as drawn (180 segments).
+fn outline(e: &magfix::EllipseSummary) -> Vec<(f64, f64)> {
+    e.outline_nt(180).into_iter().map(|[x, y]| (x, y)).collect()
 }
 
 /// Figure 3: the fitted ellipse and the corrected (Bx, By).
@@ -1114,12 +1122,7 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
             el.semi_major_nt, el.semi_minor_nt, el.angle_deg
         )),
         color: FIT,
-        pts: ellipse_points(
-            el.centre_nt,
-            el.semi_major_nt,
-            el.semi_minor_nt,
-            el.angle_deg,
-        ),
+        pts: outline(el),
         width: 2,
         dashed: false,
         markers: false,
@@ -1149,12 +1152,12 @@ pub(crate) fn radial(g: &GroupReport) -> Result<Figure, ReportError> {
         ex.noise.iter().map(|n| n.corr).collect(),
     );
     let scale = ex.summary.radial.as_ref().map_or(1.0, |r| r.xy_scale);
-    let r = (el.semi_major_nt * el.semi_minor_nt).max(0.0).sqrt() * scale;
+    let r = el.equal_area_radius_nt(scale);
     if r.is_finite() && r > 0.0 {
         right.layers.push(Layer::Line {
             label: Some(format!("circle r = √(ab)·s = {r:.0} nT")),
             color: FIT,
-            pts: ellipse_points([0.0, 0.0], r, r, 0.0),
+            pts: circle_points(r),
             width: 2,
             dashed: true,
             markers: false,
@@ -1280,7 +1283,8 @@ pub(crate) fn variance(g: &GroupReport) -> Result<Figure, ReportError> {
 /// Four significant digits.
 pub(crate) fn fmt_sig(v: f64) -> String {
     if !v.is_finite() {
-        return v.to_string();
+        // No report prints inf or NaN: the value is not available.
+        return "n/a".into();
     }
     if v == 0.0 {
         return "0".into();
@@ -1664,7 +1668,10 @@ mod tests {
     fn equal_aspect_keeps_circles_round() {
         // A circle of radius 1000 nT: with equal aspect, the drawn x and y
         // extents in pixels agree within a pixel or two of rounding.
-        let pts = ellipse_points([5000.0, 0.0], 1000.0, 1000.0, 0.0);
+        let pts: Vec<(f64, f64)> = circle_points(1000.0)
+            .into_iter()
+            .map(|(x, y)| (x + 5000.0, y))
+            .collect();
         let mut p = Panel::new("c", "Bx (nT)", "By (nT)");
         p.equal_aspect = true;
         p.layers.push(Layer::Points {
@@ -1718,10 +1725,52 @@ mod tests {
     }
 
     #[test]
+    fn axis_ranges_are_finite_and_bounded() {
+        // Drawable ranges are kept as they are, without a note.
+        assert_eq!(safe_range("x", (-3.0, 7.5)), ((-3.0, 7.5), None));
+        assert_eq!(safe_range("x", (-AXIS_LIMIT, AXIS_LIMIT)).1, None);
+        // Beyond the limit or infinite: clamped, and said.
+        for (lo, hi) in [
+            (-1.7e308, 1.7e308),
+            (f64::NEG_INFINITY, f64::INFINITY),
+            (0.0, f64::MAX),
+        ] {
+            let ((a, b), note) = safe_range("x", (lo, hi));
+            assert!(a.is_finite() && b.is_finite() && b > a && (b - a).is_finite());
+            assert!(a >= -AXIS_LIMIT && b <= AXIS_LIMIT);
+            assert!(note.unwrap().contains("not drawn"));
+        }
+        // Flat beyond the limit, reversed, NaN: a finite range and a note.
+        for r in [(1e308, 1e308), (5.0, 1.0), (f64::NAN, 1.0), (1e300, 1e300)] {
+            let ((a, b), note) = safe_range("y", r);
+            assert!(a.is_finite() && b.is_finite() && b > a, "{r:?}: {a} {b}");
+            assert!(note.is_some(), "{r:?}");
+        }
+        // A panel of points at ±1.7e308 draws (it hung in tick generation)
+        // and its note names the panel.
+        let mut p = Panel::new("huge", "x", "y");
+        p.layers.push(Layer::Points {
+            label: None,
+            color: RAW,
+            pts: vec![(-1.7e308, 0.0), (1.7e308, 1.0)],
+            size: 2,
+            marker: Marker::Circle,
+            alpha: 1.0,
+        });
+        let (svg, note) = figure("h", (400, 300), (1, 1), &[p]).unwrap();
+        assert!(svg.contains("</svg>"));
+        assert!(
+            note.starts_with(" Axes: huge — the x range of the data"),
+            "{note}"
+        );
+    }
+
+    #[test]
     fn fmt_sig_digits() {
         assert_eq!(fmt_sig(1234.5678), "1235");
         assert_eq!(fmt_sig(0.012345), "0.01235");
         assert_eq!(fmt_sig(1.5e9), "1.500e9");
         assert_eq!(fmt_sig(0.0), "0");
+        assert_eq!(fmt_sig(f64::INFINITY), "n/a");
     }
 }
