@@ -174,10 +174,15 @@ fn huge_readings_are_errors_naming_line_and_column() {
 /// the reference hint when none was given.
 #[test]
 fn the_binary_adds_the_reference_hint() {
+    // The default method on a rotation test needs a reference only once it
+    // sees the data (methods that always need one are refused as usage
+    // errors before reading).
+    let inp = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/rotation.csv");
     let dir = tempdir();
-    let inp = write(dir.path(), "in.csv", crate::util::GOOD.as_bytes());
-    let o = crate::util::run(&["correct", s(&inp), "--method", "msa"], None);
+    let out = dir.path().join("out.csv");
+    let o = crate::util::run(&["correct", inp, "-o", s(&out)], None);
     crate::util::assert_clean_failure(&o);
+    assert!(o.stderr.contains("unobservable"), "{}", o.stderr);
     assert!(
         o.stderr
             .contains("give a reference: --field-nt F --dip-deg D"),
