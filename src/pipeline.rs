@@ -203,14 +203,22 @@ pub enum OptionsError {
     /// DBSCAN's `min_samples` is 0.
     #[error("DBSCAN min_samples must be at least 1, got 0")]
     MinSamples,
+    /// The reference's total field is outside what the Earth's field can
+    /// be ([`Reference::EARTH_TOTAL_NT`]).
+    #[error("the reference's total field must be within [{}, {}] nT, got {value}", Reference::EARTH_TOTAL_NT.0, Reference::EARTH_TOTAL_NT.1)]
+    ReferenceField {
+        /// The value given, nT.
+        value: f64,
+    },
 }
 
 impl CorrectOptions {
     /// Checks every option against its valid range: QC tolerances positive
     /// and finite, the inclination threshold within [0, 90) degrees, a fixed
     /// eps within DBSCAN's range ([`magfix_cluster::EPS_MIN`],
-    /// [`magfix_cluster::EPS_MAX`]) and `min_samples` at least 1. The
-    /// reference is valid by construction ([`Reference`] checks its ranges).
+    /// [`magfix_cluster::EPS_MAX`]), `min_samples` at least 1 and the
+    /// reference's total field within [`Reference::EARTH_TOTAL_NT`] (its
+    /// other values are valid by construction: [`Reference`] checks them).
     /// [`correct_group`] calls this first, so a service gets the same
     /// refusals as the command line.
     ///
@@ -223,6 +231,9 @@ impl CorrectOptions {
     /// assert!(matches!(o.validate(), Err(OptionsError::Eps(_))));
     /// let o = CorrectOptions { min_samples: Some(0), ..CorrectOptions::default() };
     /// assert_eq!(o.validate(), Err(OptionsError::MinSamples));
+    /// let r = magfix::core::Reference::new(1e23, 65.0).unwrap(); // positive, but no Earth field
+    /// let o = CorrectOptions { reference: Some(r), ..CorrectOptions::default() };
+    /// assert_eq!(o.validate(), Err(OptionsError::ReferenceField { value: 1e23 }));
     /// ```
     pub fn validate(&self) -> Result<(), OptionsError> {
         let t = &self.tolerances;
@@ -244,6 +255,13 @@ impl CorrectOptions {
         }
         if let EpsChoice::Fixed(e) = self.eps {
             magfix_cluster::Dbscan::new(e, 1).map_err(OptionsError::Eps)?;
+        }
+        if let Some(r) = &self.reference {
+            let (lo, hi) = Reference::EARTH_TOTAL_NT;
+            let f = r.total_nt();
+            if !(lo..=hi).contains(&f) {
+                return Err(OptionsError::ReferenceField { value: f });
+            }
         }
         Ok(())
     }

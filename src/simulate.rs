@@ -71,7 +71,7 @@ pub const MAX_ROWS: usize = 2_000_000;
 /// assert!(simulate_well(&spec, 1).is_err());
 /// # Ok::<(), magfix::core::CoreError>(())
 /// ```
-pub const FIELD_NT: (f64, f64) = (1_000.0, 100_000.0);
+pub const FIELD_NT: (f64, f64) = Reference::EARTH_TOTAL_NT;
 
 /// Largest magnitude of any injected offset, nT: each hard-iron component,
 /// spike and burst magnitudes, each component of an earth-frame disturbance.

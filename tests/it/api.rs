@@ -119,6 +119,17 @@ fn correct_group_validates_its_options() {
         correct_group("g", &recs, &o),
         Err(PipelineError::InvalidOptions(OptionsError::Eps(_)))
     ));
+    // A reference no Earth field can be (positive, so `Reference` holds it).
+    for f in [1e23, 1e-320, 999.0] {
+        let o = CorrectOptions {
+            reference: Some(Reference::new(f, 65.0).unwrap()),
+            ..base.clone()
+        };
+        assert_eq!(
+            correct_group("g", &recs, &o).unwrap_err(),
+            PipelineError::InvalidOptions(OptionsError::ReferenceField { value: f })
+        );
+    }
     assert!(correct_group("g", &recs, &base).is_ok());
 }
 

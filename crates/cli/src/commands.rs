@@ -55,6 +55,7 @@ fn option_flag(e: &OptionsError) -> &'static str {
         OptionsError::MinInclination { .. } => "--min-inc-deg",
         OptionsError::Eps(_) => "--eps-nt",
         OptionsError::MinSamples => "--min-samples",
+        OptionsError::ReferenceField { .. } => "--field-nt",
         _ => "option",
     }
 }

@@ -520,7 +520,11 @@ pub const BATCH_BYTES: Count<usize> = Count::new(1, 1 << 30, "bytes");
 
 /// `--field-nt`: total field of the reference, what the Earth's main field
 /// can be (22 000 to 67 000 nT at the surface) with a wide margin.
-pub const FIELD_NT: Real = Real::closed(1_000.0, 100_000.0, "nT");
+pub const FIELD_NT: Real = Real::closed(
+    magfix::core::Reference::EARTH_TOTAL_NT.0,
+    magfix::core::Reference::EARTH_TOTAL_NT.1,
+    "nT",
+);
 /// `--dip-deg`.
 pub const DIP_DEG: Real = Real::closed(-90.0, 90.0, "degrees");
 /// `--declination-deg`.

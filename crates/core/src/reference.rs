@@ -74,6 +74,17 @@ impl Reference {
     /// ```
     pub const MAX_ANGLE_DEG: f64 = 180.0;
 
+    /// The range of total field, nT, that the Earth's main field can have
+    /// (about 22 000 to 67 000 nT at the surface) with a wide margin: what a
+    /// correction accepts as a reference (`magfix::CorrectOptions::validate`).
+    /// [`Reference::new`] itself accepts any positive field (e.g. unit
+    /// vectors in tests).
+    ///
+    /// ```
+    /// assert_eq!(magfix_core::Reference::EARTH_TOTAL_NT, (1_000.0, 100_000.0));
+    /// ```
+    pub const EARTH_TOTAL_NT: (f64, f64) = (1_000.0, 100_000.0);
+
     /// A reference from total field (nT) and dip (degrees); checks the ranges
     /// (total field positive and finite, dip within [−90, 90]).
     ///
