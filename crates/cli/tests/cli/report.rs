@@ -768,3 +768,46 @@ fn groups_beyond_the_caps_are_listed_then_counted() {
         small.len()
     );
 }
+
+/// Sections and table rows are rendered in parallel, one group per task:
+/// the page is the same bytes with one thread or two.
+#[test]
+fn many_group_report_is_the_same_with_one_or_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("group,gx,gy,gz,bx,by,bz\n");
+    for i in 0..40 {
+        for k in 0..3 {
+            text.push_str(&format!(
+                "g{i},0,-0.5,0.8660254,{},{},40000\n",
+                20000 + 10 * k,
+                i
+            ));
+        }
+    }
+    let inp = dir.path().join("in.csv");
+    std::fs::write(&inp, text).unwrap();
+    let pages: Vec<Vec<u8>> = ["1", "2"]
+        .iter()
+        .map(|t| {
+            let out = dir.path().join(format!("r{t}.html"));
+            run_ok(
+                &[
+                    "report",
+                    p_str(&inp),
+                    "-o",
+                    p_str(&out),
+                    "--threads",
+                    t,
+                    "--figure-groups",
+                    "7",
+                ],
+                None,
+            );
+            std::fs::read(&out).unwrap()
+        })
+        .collect();
+    assert!(pages[0] == pages[1], "threads 1 and 2 differ");
+    let html = String::from_utf8_lossy(&pages[0]);
+    assert_eq!(html.matches("<section class=\"group\"").count(), 7);
+    assert!(html.contains("the first 7 of 40 groups (--figure-groups 7)"));
+}
