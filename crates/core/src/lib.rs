@@ -36,7 +36,7 @@ pub use attitude::{
     azimuth_deg, field_components, tilt, wrap_deg,
 };
 pub use axes::{AxisMap, AxisMapError};
-pub use error::CoreError;
+pub use error::{Column, CoreError};
 pub use model::{G_STANDARD, Interference, TrueAttitude, forward};
 pub use qc::{GUnit, QcFlags, QcTolerances};
 pub use record::{Sample, SurveyRecord};
