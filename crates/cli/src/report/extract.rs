@@ -229,6 +229,9 @@ pub(crate) struct GroupReport {
     pub label: String,
     pub n_samples: usize,
     pub n_stations: usize,
+    /// Station labels by station id (as the file writes them), to name
+    /// the stations a summary refers to by id.
+    pub station_labels: Vec<String>,
     pub layout: Layout,
     /// Raw (Bx, By) at the selected samples.
     pub sel_raw: Vec<(f64, f64)>,
@@ -694,6 +697,7 @@ pub(crate) fn prepare(
         label: g.label.clone(),
         n_samples: g.records.len(),
         n_stations,
+        station_labels: g.stations.clone(),
         layout,
         sel_raw,
         units,

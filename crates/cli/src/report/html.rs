@@ -411,7 +411,13 @@ fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
                 .iter()
                 .take(20)
                 .map(|x| {
-                    let st = x.station.map_or(String::new(), |id| format!(" {id}"));
+                    // The station as the file names it (the summary holds
+                    // the reader's id) and its first data row as in the
+                    // summary (0-based, header excluded).
+                    let st = x
+                        .station
+                        .and_then(|id| g.station_labels.get(id as usize))
+                        .map_or(String::new(), |l| format!(" '{l}'"));
                     format!(
                         "station{st} from data row {} ({})",
                         x.first_data_row, x.reason

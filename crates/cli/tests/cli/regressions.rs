@@ -1706,3 +1706,53 @@ fn short_collar_rows_are_file_rows_not_group_indexes() {
         assert_eq!(rows, want, "group {g}");
     }
 }
+
+/// An MSA-excluded station was "station starting at data row N (line N+2)",
+/// a sentence built by the library (which knows neither labels nor lines);
+/// the summary now holds the station id and its first data row, and the
+/// report names the station by the file's label.
+#[test]
+fn excluded_stations_are_named_by_their_label() {
+    let dir = tempdir();
+    // The well fixture with its station labels renamed ST-<n>.
+    let text = fixture_text("well.csv");
+    let mut csv = String::new();
+    for (i, l) in text.lines().enumerate() {
+        let mut c: Vec<String> = l.split(',').map(String::from).collect();
+        if i > 0 {
+            c[1] = format!("ST-{}", c[1]);
+        }
+        csv.push_str(&c.join(","));
+        csv.push('\n');
+    }
+    let inp = write(dir.path(), "in.csv", csv.as_bytes());
+    let html = dir.path().join("r.html");
+    let sum = dir.path().join("s.json");
+    let out = dir.path().join("o.csv");
+    let reference = ["--field-nt", "50000", "--dip-deg", "65"];
+    let mut args = vec!["correct", s(&inp), "-o", s(&out), "--summary", s(&sum)];
+    args.extend(reference);
+    run_ok(&args, None);
+    let v = read_json(&sum);
+    let ex = v[0]["msa"]["excluded_stations"].as_array().unwrap();
+    let got: Vec<(u64, u64)> = ex
+        .iter()
+        .map(|x| {
+            (
+                x["station"].as_u64().unwrap(),
+                x["first_data_row"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    // The casing stations 40–42: one sample each, ids in order of appearance.
+    assert_eq!(got, [(40, 40), (41, 41), (42, 42)]);
+    let mut args = vec!["report", s(&inp), "-o", s(&html)];
+    args.extend(reference);
+    run_ok(&args, None);
+    let page = std::fs::read_to_string(&html).unwrap();
+    for k in 40..=42 {
+        let want = format!("station &#39;ST-{k}&#39; from data row {k} (");
+        assert!(page.contains(&want), "{want}");
+    }
+    assert!(!page.contains("station starting at"));
+}
