@@ -1190,7 +1190,7 @@ pub fn simulate_well(spec: &WellSpec, seed: u64) -> Result<Simulation, SimError>
                 spec.stations
             ));
         }
-        if d.ned_nt.iter().any(|v| !(v.abs() <= MAX_OFFSET_NT)) {
+        if !d.ned_nt.iter().all(|v| v.abs() <= MAX_OFFSET_NT) {
             return invalid(format!(
                 "disturbance vector must be finite and within ±{MAX_OFFSET_NT} nT per component"
             ));
@@ -1576,7 +1576,8 @@ mod tests {
             f(&mut s);
             simulate_rotation(&s, 1)
         };
-        let cases: Vec<(&str, Box<dyn Fn(&mut RotationSpec)>)> = vec![
+        type Edit<T> = Box<dyn Fn(&mut T)>;
+        let cases: Vec<(&str, Edit<RotationSpec>)> = vec![
             ("field", Box::new(|s| s.reference.total_nt = 1e23)),
             ("field", Box::new(|s| s.reference.total_nt = 1e-320)),
             ("dip", Box::new(|s| s.reference.dip_deg = 90.5)),
@@ -1624,7 +1625,7 @@ mod tests {
             f(&mut s);
             simulate_well(&s, 1)
         };
-        let cases: Vec<(&str, Box<dyn Fn(&mut WellSpec)>)> = vec![
+        let cases: Vec<(&str, Edit<WellSpec>)> = vec![
             ("md start", Box::new(|s| s.md_start_m = -1.0)),
             ("md step", Box::new(|s| s.md_step_m = 1001.0)),
             ("build rate", Box::new(|s| s.build_deg_per_30m = 31.0)),

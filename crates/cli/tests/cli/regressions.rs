@@ -1282,7 +1282,6 @@ fn every_out_of_range_option_value_is_a_usage_error_naming_the_option() {
     let out = out_dir.path().join("out.csv");
     let out = s(&out).to_string();
     let reference = ["--field-nt", "50000", "--dip-deg", "60"];
-    let model = ["--lat", "58", "--lon", "2", "--date", "2026-01-01"];
     // (the arguments after the input, the option the message must name)
     let survey_cases: &[(&[&str], &str)] = &[
         (&["--declination-deg", "1e20"], "--declination-deg"),
