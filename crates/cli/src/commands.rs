@@ -1,7 +1,7 @@
 //! `magfix correct` and `magfix qc`.
 
 use crate::args::{CorrectArgs, InputArgs, MethodArgs, QcArgs, QcFormat};
-use crate::reference;
+use crate::reference::{self, usage};
 use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{QcTolerances, Reference};
 use magfix::{CorrectOptions, GroupSummary, Method, QcCounts};
@@ -12,7 +12,8 @@ use magfix_cli::output::{
 use magfix_cli::run::{InputSource, RunError, RunOptions, RunOutput, run};
 use std::io::Write;
 
-/// Correction options from the command line.
+/// Correction options from the command line. Every value is within its
+/// range already: the value parsers of `magfix_cli::opts` checked them.
 // The struct update keeps this compiling when the facade adds options.
 #[allow(clippy::needless_update)]
 pub fn correct_options(
@@ -20,24 +21,6 @@ pub fn correct_options(
     input: &InputArgs,
     reference: Option<Reference>,
 ) -> Result<CorrectOptions> {
-    for (name, v) in [
-        ("--tol-g-mg", m.tol_g_mg),
-        ("--tol-b-nt", m.tol_b_nt),
-        ("--tol-dip-deg", m.tol_dip_deg),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            bail!("{name} must be a positive number, got {v}");
-        }
-    }
-    if !(m.min_inc_deg.is_finite() && (0.0..90.0).contains(&m.min_inc_deg)) {
-        bail!(
-            "--min-inc-deg must be within [0, 90) degrees, got {}",
-            m.min_inc_deg
-        );
-    }
-    if m.min_samples == Some(0) {
-        bail!("--min-samples must be at least 1");
-    }
     Ok(CorrectOptions {
         method: m.method.unwrap_or(Method::Auto),
         reference,
@@ -65,6 +48,22 @@ fn read_options(input: &InputArgs) -> ReadOptions {
         g_axes,
         b_axes,
         ..ReadOptions::default()
+    }
+}
+
+/// `--method msa` and `--method short-collar` fit the readings to the
+/// reference field, whatever the data: without one, the combination is a
+/// usage error (status 2) before anything is read. (`auto` and `paper` need
+/// one only for some data, which they say; `magfix report` shows the
+/// refusal instead.)
+fn method_has_its_reference(m: &MethodArgs, has_reference: bool) -> Result<()> {
+    match m.method {
+        Some(method @ (Method::Msa | Method::ShortCollar)) if !has_reference => {
+            Err(usage(format!(
+                "--method {method} needs a reference field: give --field-nt F --dip-deg D, or --lat --lon --date"
+            )))
+        }
+        _ => Ok(()),
     }
 }
 
@@ -176,6 +175,10 @@ fn check_summaries(input: &InputSource, summaries: &[GroupSummary]) -> Result<()
 
 /// `magfix correct`.
 pub fn correct(a: &CorrectArgs) -> Result<()> {
+    // Usage errors first (status 2), then the files.
+    let reference = reference::resolve(&a.reference)?.map(|(r, _)| r);
+    method_has_its_reference(&a.method, reference.is_some())?;
+    let opts = correct_options(&a.method, &a.input, reference)?;
     // Before anything is read: no output may be an input or another output.
     let mut files = vec![
         Endpoint::input(&a.input.input),
@@ -185,8 +188,6 @@ pub fn correct(a: &CorrectArgs) -> Result<()> {
         files.push(Endpoint::output("--summary", Some(p)));
     }
     check_distinct(&files)?;
-    let reference = reference::resolve(&a.reference)?.map(|(r, _)| r);
-    let opts = correct_options(&a.method, &a.input, reference)?;
     let input = InputSource::from_arg(&a.input.input);
     let out_name = a.output.as_ref().map_or_else(
         || "standard output".to_string(),
@@ -316,10 +317,11 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
 pub fn qc(a: &QcArgs) -> Result<bool> {
     let resolved = reference::resolve(&a.reference)?;
     if a.fail_on_qc && resolved.is_none() {
-        bail!(
-            "--fail-on-qc needs a reference field to check against: give --field-nt F --dip-deg D, or --lat --lon --date"
-        );
+        return Err(usage(
+            "--fail-on-qc needs a reference field to check against: give --field-nt F --dip-deg D, or --lat --lon --date",
+        ));
     }
+    method_has_its_reference(&a.method, resolved.is_some())?;
     let desc = resolved.as_ref().map(|(_, d)| d.clone());
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
     let tol = opts.tolerances;
