@@ -869,6 +869,61 @@ pub fn check_distinct(files: &[Endpoint]) -> Result<(), SameFile> {
     Ok(())
 }
 
+/// A number printed as `NaN` or `inf` in a text output (the HTML report).
+///
+/// ```
+/// use magfix_cli::output::find_non_finite_text;
+/// let t = find_non_finite_text("<td>1.5</td>\n<td>-inf</td>").unwrap();
+/// assert_eq!((t.line, t.column, t.token.as_str()), (2, 6, "-inf"));
+/// // Words holding the letters are not numbers.
+/// assert!(find_non_finite_text("information, isNaN(x), Infinity, infinite").is_none());
+/// assert!(find_non_finite_text("x=\"NaN\"").is_some());
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("'{token}' (line {line}, column {column}), a number that is not finite")]
+pub struct NonFiniteText {
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column (in bytes).
+    pub column: usize,
+    /// The token, with its sign.
+    pub token: String,
+}
+
+/// The first `NaN`, `inf` or `-inf` standing alone in `text` (no letter,
+/// digit or `_` touching it), as `format!` prints non-finite floats; `None`
+/// when there is none. A guard for outputs formatted outside [`crate::num`].
+pub fn find_non_finite_text(text: &str) -> Option<NonFiniteText> {
+    let b = text.as_bytes();
+    let word = |c: u8| c.is_ascii_alphanumeric() || c == b'_';
+    let mut first: Option<(usize, usize)> = None;
+    for needle in ["NaN", "inf"] {
+        for at in memchr::memmem::find_iter(b, needle.as_bytes()) {
+            if first.is_some_and(|(f, _)| f < at) {
+                break;
+            }
+            let end = at + needle.len();
+            let alone = (at == 0 || !word(b[at - 1])) && b.get(end).is_none_or(|&c| !word(c));
+            if alone {
+                let start = if at > 0 && matches!(b[at - 1], b'-' | b'+') {
+                    at - 1
+                } else {
+                    at
+                };
+                first = Some((start, end));
+                break;
+            }
+        }
+    }
+    let (start, end) = first?;
+    let line_start = memchr::memrchr(b'\n', &b[..start]).map_or(0, |i| i + 1);
+    Some(NonFiniteText {
+        line: 1 + memchr::memchr_iter(b'\n', &b[..start]).count(),
+        column: 1 + start - line_start,
+        token: text[start..end].to_string(),
+    })
+}
+
 /// A value that is not a finite number inside a JSON document about to be
 /// written (the summary): serde_json would write it as `null`, silently, and
 /// a `null` also means "not known" in the summary. [`to_json_checked`]

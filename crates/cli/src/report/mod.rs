@@ -508,6 +508,12 @@ pub fn run_report(
     } else {
         render_with(&input, &NoProgress)?
     };
+    // No output shows `NaN` or `inf`: refused, whatever printed it.
+    if let Some(t) = crate::output::find_non_finite_text(&html) {
+        return Err(ReportError::Write(std::io::Error::other(format!(
+            "internal error: the report would show {t}; nothing is written (please report this input)"
+        ))));
+    }
     let out = args.output.as_deref().filter(|p| p.as_os_str() != "-");
     let mut sink = crate::output::Sink::create(out).map_err(ReportError::Write)?;
     sink.write_all(html.as_bytes())

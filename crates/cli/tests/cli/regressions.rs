@@ -581,6 +581,20 @@ fn no_output_holds_inf_or_nan() {
         assert!(o.stderr.contains("line 3"), "{args:?}: {}", o.stderr);
         assert_eq!(listing(dir.path()), ["in.csv"], "{args:?}");
     }
+    // The report shows refusals instead of failing: whatever it shows, no
+    // number in it is NaN or inf.
+    let html = dir.path().join("r.html");
+    let o = run(
+        &[&["report", s(&inp), "-o", s(&html)][..], &reference].concat(),
+        None,
+    );
+    if o.ok() {
+        let text = std::fs::read_to_string(&html).unwrap();
+        assert_eq!(magfix_cli::output::find_non_finite_text(&text), None);
+    } else {
+        assert_clean_failure(&o);
+        assert!(!html.exists());
+    }
 }
 
 // ---- Units and frames (issue 10) -------------------------------------------
