@@ -874,7 +874,7 @@ pub fn check_distinct(files: &[Endpoint]) -> Result<(), SameFile> {
 /// ```
 /// use magfix_cli::output::find_non_finite_text;
 /// let t = find_non_finite_text("<td>1.5</td>\n<td>-inf</td>").unwrap();
-/// assert_eq!((t.line, t.column, t.token.as_str()), (2, 6, "-inf"));
+/// assert_eq!((t.line, t.column, t.token.as_str()), (2, 5, "-inf"));
 /// // Words holding the letters are not numbers.
 /// assert!(find_non_finite_text("information, isNaN(x), Infinity, infinite").is_none());
 /// assert!(find_non_finite_text("x=\"NaN\"").is_some());
