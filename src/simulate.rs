@@ -65,9 +65,11 @@ pub const MAX_ROWS: usize = 2_000_000;
 ///
 /// ```
 /// use magfix::simulate::{simulate_well, WellSpec, FIELD_NT};
+/// # use magfix::core::Reference;
 /// let mut spec = WellSpec::default();
-/// spec.reference.total_nt = FIELD_NT.1 * 2.0;
+/// spec.reference = Reference::new(FIELD_NT.1 * 2.0, 65.0)?;
 /// assert!(simulate_well(&spec, 1).is_err());
+/// # Ok::<(), magfix::core::CoreError>(())
 /// ```
 pub const FIELD_NT: (f64, f64) = (1_000.0, 100_000.0);
 
@@ -383,12 +385,7 @@ impl Default for RotationSpec {
     /// steps (72 stations), 10 samples per station, F = 50 000 nT, D = 65°.
     fn default() -> Self {
         Self {
-            reference: Reference {
-                total_nt: 50_000.0,
-                dip_deg: 65.0,
-                declination_deg: None,
-                grid_convergence_deg: None,
-            },
+            reference: Reference::new(50_000.0, 65.0).expect("50 000 nT and 65° are in range"),
             g_unit: GUnit::G,
             inc_deg: 30.0,
             azimuths_deg: vec![30.0, 60.0, 120.0, 150.0, 210.0, 240.0, 300.0, 330.0],
@@ -461,12 +458,7 @@ impl Default for WellSpec {
     /// while turning 0.5°/30 m from 40°; no spikes or bursts.
     fn default() -> Self {
         Self {
-            reference: Reference {
-                total_nt: 50_000.0,
-                dip_deg: 65.0,
-                declination_deg: None,
-                grid_convergence_deg: None,
-            },
+            reference: Reference::new(50_000.0, 65.0).expect("50 000 nT and 65° are in range"),
             g_unit: GUnit::G,
             stations: 150,
             runs: 1,
@@ -979,11 +971,9 @@ fn generate(
 }
 
 fn check_reference(r: &Reference) -> Result<(), SimError> {
-    within("total field (nT)", r.total_nt, FIELD_NT.0, FIELD_NT.1)?;
-    within("dip (degrees)", r.dip_deg, -90.0, 90.0)?;
-    Reference::new(r.total_nt, r.dip_deg)
-        .map(|_| ())
-        .map_err(|e| SimError::Invalid(e.to_string()))
+    // `Reference` checked its own ranges when it was built; the simulator
+    // keeps to the Earth's.
+    within("total field (nT)", r.total_nt(), FIELD_NT.0, FIELD_NT.1)
 }
 
 /// Rows of `groups × stations × samples`, refused above [`MAX_ROWS`].
@@ -1577,9 +1567,15 @@ mod tests {
             simulate_rotation(&s, 1)
         };
         let cases: Vec<(&str, Box<dyn Fn(&mut RotationSpec)>)> = vec![
-            ("field", Box::new(|s| s.reference.total_nt = 1e23)),
-            ("field", Box::new(|s| s.reference.total_nt = 1e-320)),
-            ("dip", Box::new(|s| s.reference.dip_deg = 90.5)),
+            // (A dip beyond ±90° cannot be built: `Reference::new` refuses it.)
+            (
+                "field",
+                Box::new(|s| s.reference = Reference::new(1e23, 65.0).unwrap()),
+            ),
+            (
+                "field",
+                Box::new(|s| s.reference = Reference::new(1e-320, 65.0).unwrap()),
+            ),
             ("toolface start", Box::new(|s| s.toolface_start_deg = 1e300)),
             ("azimuths", Box::new(|s| s.azimuths_deg = vec![360.0])),
             ("azimuths", Box::new(|s| s.azimuths_deg = vec![f64::NAN])),
@@ -1785,10 +1781,11 @@ mod tests {
             ),
             "disturbed",
         );
-        let rf = Reference {
-            total_nt: -1.0,
-            ..w.reference
-        };
+        // An invalid reference cannot reach the simulator (`Reference`
+        // checks its ranges when it is built); a valid one outside the
+        // Earth's range is refused by the simulator.
+        assert!(Reference::new(-1.0, w.reference.dip_deg()).is_err());
+        let rf = Reference::new(FIELD_NT.0 / 2.0, w.reference.dip_deg()).unwrap();
         bad(
             simulate_well(&WellSpec { reference: rf, ..w }, 1),
             "total field",

@@ -4,7 +4,7 @@ use crate::args::{CorrectArgs, InputArgs, MethodArgs, QcArgs, QcFormat};
 use crate::reference::{self, usage};
 use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{QcTolerances, Reference};
-use magfix::{CorrectOptions, GroupSummary, Method, QcCounts};
+use magfix::{CorrectOptions, GroupSummary, Method, OptionsError, QcCounts, Tolerance};
 use magfix_cli::input::{InputError, ReadOptions};
 use magfix_cli::output::{
     CheckError, Endpoint, Sink, check_distinct, check_finite, to_json_checked,
@@ -21,7 +21,7 @@ pub fn correct_options(
     input: &InputArgs,
     reference: Option<Reference>,
 ) -> Result<CorrectOptions> {
-    Ok(CorrectOptions {
+    let o = CorrectOptions {
         method: m.method.unwrap_or(Method::Auto),
         reference,
         eps: m.eps_nt.unwrap_or_default(),
@@ -36,7 +36,27 @@ pub fn correct_options(
         min_inc_deg: m.min_inc_deg,
         msa_terms: m.msa_terms.unwrap_or_default(),
         ..CorrectOptions::default()
-    })
+    };
+    // The library's own check (the source of truth for the physical
+    // ranges) as a net under the value parsers; the binary names the flag.
+    o.validate()
+        .map_err(|e| anyhow!("{}: {e}", option_flag(&e)))?;
+    Ok(o)
+}
+
+/// The command-line flag of an option the library refused.
+fn option_flag(e: &OptionsError) -> &'static str {
+    match e {
+        OptionsError::Tolerance { which, .. } => match which {
+            Tolerance::G => "--tol-g-mg",
+            Tolerance::B => "--tol-b-nt",
+            Tolerance::Dip => "--tol-dip-deg",
+        },
+        OptionsError::MinInclination { .. } => "--min-inc-deg",
+        OptionsError::Eps(_) => "--eps-nt",
+        OptionsError::MinSamples => "--min-samples",
+        _ => "option",
+    }
 }
 
 /// Reading options from the command line.
@@ -392,6 +412,7 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
     let input = InputSource::from_arg(&a.input.input);
     let read = read_options(&a.input);
     let name = input.name();
+    let reference_given = opts.reference.is_some();
     with_pool(a.input.threads, || {
         magfix_cli::report::run_report(&input, read, &a.report, opts, &note)
     })?
@@ -399,8 +420,14 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
         use magfix_cli::report::ReportError;
         match e {
             // Errors about the survey's data name the file, as `correct`'s do
-            // (input and truth errors name their file already).
-            ReportError::Pipeline(_) | ReportError::RowCount { .. } => anyhow!(e).context(name),
+            // (input and truth errors name their file already), with the
+            // same hint.
+            ReportError::Pipeline(pe) => match magfix_cli::run::hint(&pe, reference_given) {
+                Some(h) => anyhow!("{pe}; {h}"),
+                None => anyhow!(pe),
+            }
+            .context(name),
+            ReportError::RowCount { .. } => anyhow!(e).context(name),
             e => anyhow!(e),
         }
     })
