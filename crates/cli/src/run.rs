@@ -246,7 +246,7 @@ pub enum RunError {
     },
     /// An input column has the name of an added column.
     #[error(
-        "column '{name}' (field {field}) has the name of a column magfix adds to the output; rename or remove it (is this file already a magfix output?)"
+        "line 1, column '{name}' (field {field}) has the name of a column magfix adds to the output; rename or remove it (is this file already a magfix output?)"
     )]
     ColumnClash {
         /// The column name.

@@ -4,6 +4,7 @@ mod bad_input;
 mod commands;
 mod csv_io;
 mod formulas;
+mod fuzz;
 mod readme;
 mod regressions;
 mod report;

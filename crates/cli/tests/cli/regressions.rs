@@ -1264,3 +1264,27 @@ fn report_errors_are_said_once_and_name_the_file() {
     let r = run(&["report", s(&bad), "-o", s(&out)], None).stderr;
     assert_eq!(r.matches("is not a number").count(), 1, "{r}");
 }
+
+/// Issue 10 (fuzz driver): an input column named like an added column was
+/// an error naming the file and the column but not the line (the header,
+/// line 1), unlike every other header error.
+#[test]
+fn a_column_named_like_an_added_one_names_line_1() {
+    let dir = tempdir();
+    let inp = write(
+        dir.path(),
+        "in.csv",
+        b"gx,gy,gz,bx,by,bz,azi_deg\n0,0,1,20000,0,40000,1\n",
+    );
+    let o = run(
+        &["correct", s(&inp), "-o", s(&dir.path().join("o.csv"))],
+        None,
+    );
+    assert_clean_failure(&o);
+    assert!(
+        o.stderr
+            .contains("in.csv: line 1, column 'azi_deg' (field 7)"),
+        "{}",
+        o.stderr
+    );
+}
