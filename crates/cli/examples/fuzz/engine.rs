@@ -860,10 +860,12 @@ pub enum Class {
     /// An invalid option value, range or combination exited 1, not 2 (the
     /// usage-error status).
     OptionExit,
+    /// The message says "internal error": a bug by its own account.
+    Internal,
 }
 
 impl Class {
-    pub const ALL: [Class; 11] = [
+    pub const ALL: [Class; 12] = [
         Class::Panic,
         Class::Signal,
         Class::Hang,
@@ -875,6 +877,7 @@ impl Class {
         Class::InputDestroyed,
         Class::OutputClash,
         Class::OptionExit,
+        Class::Internal,
     ];
 }
 
@@ -928,10 +931,14 @@ fn non_finite(cell: &str) -> bool {
     t == "inf" || t == "infinity" || t == "nan"
 }
 
-/// Words "NaN", "inf", "Infinity" in text (not inside other words).
-fn has_non_finite_word(text: &str) -> Option<String> {
+/// Words "NaN", "inf", "Infinity" in text (not inside other words), unless
+/// the input has the same word: a label carried through (a group called
+/// "NaN") is not a number magfix computed.
+fn has_non_finite_word(text: &str, input: &[u8]) -> Option<String> {
     for w in text.split(|c: char| !c.is_ascii_alphanumeric()) {
-        if matches!(w, "NaN" | "nan" | "inf" | "Infinity" | "INF") {
+        if matches!(w, "NaN" | "nan" | "inf" | "Infinity" | "INF")
+            && !input.windows(w.len()).any(|x| x == w.as_bytes())
+        {
             return Some(w.to_string());
         }
     }
@@ -1049,6 +1056,9 @@ pub fn run(bin: &Path, case: &Case, dir: &Path, timeout: Duration) -> Outcome {
         })
         .unwrap_or_default();
     let success = code == Some(0) || (code == Some(3) && case.command == "qc");
+    if stderr.contains("internal error") {
+        failures.push((Class::Internal, first_line(&stderr)));
+    }
     if code == Some(1) && is_option_error(&stderr) {
         failures.push((Class::OptionExit, first_line(&stderr)));
     } else if code == Some(1)
@@ -1114,6 +1124,7 @@ fn check_success(case: &Case, dir: &Path, stdout: &[u8], failures: &mut Vec<(Cla
         "correct" => {
             let out = match case.sink {
                 Sink::Stdout => stdout.to_vec(),
+                Sink::OntoInput => std::fs::read(dir.join("in.csv")).unwrap_or_default(),
                 _ => std::fs::read(dir.join("out.csv")).unwrap_or_default(),
             };
             let d = delimiter(case);
@@ -1152,7 +1163,7 @@ fn check_success(case: &Case, dir: &Path, stdout: &[u8], failures: &mut Vec<(Cla
             }
             if let Ok(j) = std::fs::read(dir.join("s.json")) {
                 let text = String::from_utf8_lossy(&j);
-                if let Some(w) = has_non_finite_word(&text) {
+                if let Some(w) = has_non_finite_word(&text, &case.input) {
                     failures.push((Class::NonFinite, format!("summary has {w}")));
                 }
             }
@@ -1160,7 +1171,7 @@ fn check_success(case: &Case, dir: &Path, stdout: &[u8], failures: &mut Vec<(Cla
         "report" => {
             let html = std::fs::read(dir.join("out.html")).unwrap_or_default();
             let text = String::from_utf8_lossy(&html);
-            if let Some(w) = has_non_finite_word(&text) {
+            if let Some(w) = has_non_finite_word(&text, &case.input) {
                 failures.push((Class::NonFinite, format!("report has {w}")));
             }
         }
@@ -1168,14 +1179,14 @@ fn check_success(case: &Case, dir: &Path, stdout: &[u8], failures: &mut Vec<(Cla
             for f in ["sim.csv", "t.csv", "p.json"] {
                 let text = String::from_utf8_lossy(&std::fs::read(dir.join(f)).unwrap_or_default())
                     .into_owned();
-                if let Some(w) = has_non_finite_word(&text) {
+                if let Some(w) = has_non_finite_word(&text, &case.input) {
                     failures.push((Class::NonFinite, format!("{f} has {w}")));
                 }
             }
         }
         _ => {
             let text = String::from_utf8_lossy(stdout);
-            if let Some(w) = has_non_finite_word(&text) {
+            if let Some(w) = has_non_finite_word(&text, &case.input) {
                 failures.push((Class::NonFinite, format!("{} output has {w}", case.command)));
             }
         }

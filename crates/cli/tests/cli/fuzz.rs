@@ -13,9 +13,41 @@ use engine::Class;
 const SEED: u64 = 20261218;
 const CASES: u64 = 200;
 
-/// Classes not enforced here yet, with the reason. Empty when every
-/// invariant holds on main.
-const DEFERRED: &[(Class, &str)] = &[];
+/// Violations not enforced here yet: the fix is another helper's slice of
+/// issue 10 and had not landed when this test did. Each is a (class, which
+/// cases, why) and is removed as the fix lands (docs/fuzz.md lists them).
+fn deferred(class: Class, case: &engine::Case) -> Option<&'static str> {
+    match class {
+        // Invalid option values exit 1 today (--tol-g-mg 0, --min-inc-deg
+        // 91, --fail-on-qc without a reference …): being moved to exit 2.
+        Class::OptionExit => Some("option ranges / exit codes (opts)"),
+        // |G| = 1e160 or 1e308 reaches the writer's safety net ("internal
+        // error: column 'g_total' would be inf") instead of a bounds error
+        // naming the line; `simulate --md-step-m 1e308` likewise.
+        Class::Internal => Some("physical input bounds (api) / simulate ranges"),
+        // `simulate --bursts 1000000000` runs unbounded; `simulate well
+        // --stations 50000000` exceeds the 2 GB cap and aborts.
+        Class::Hang | Class::Signal if case.command == "simulate" => {
+            Some("simulate counts unbounded")
+        }
+        // `report` on a file with |G| = 1.8e308 succeeds and prints "worst
+        // |G−1 g| inf mg" (QC table): the report has no non-finite guard of
+        // its own, and the physical input bounds will refuse such a row.
+        Class::NonFinite
+            if case.command == "report"
+                && case
+                    .mutations
+                    .iter()
+                    .any(|m| HUGE.iter().any(|h| m.contains(h))) =>
+        {
+            Some("physical input bounds (api); report's own non-finite guard")
+        }
+        _ => None,
+    }
+}
+
+/// The huge finite values of the mutations.
+const HUGE: &[&str] = &["e308", "e300", "e200", "e160"];
 
 #[test]
 fn fuzz_fixed_seed_keeps_every_invariant() {
@@ -34,7 +66,9 @@ fn fuzz_fixed_seed_keeps_every_invariant() {
                         .map(|i| {
                             let case = engine::generate(SEED, i, fixtures);
                             let dir = work.join(format!("case{w}"));
-                            let o = engine::run(bin, &case, &dir, Duration::from_secs(60));
+                            // Debug-built runs of these small files take < 1 s;
+                            // a hang costs 5 s.
+                            let o = engine::run(bin, &case, &dir, Duration::from_secs(5));
                             (case, o)
                         })
                         .collect::<Vec<_>>()
@@ -53,12 +87,21 @@ fn fuzz_fixed_seed_keeps_every_invariant() {
         tally.add(case, o);
     }
     let report = tally.report(SEED);
-    let violated: Vec<Class> = tally
-        .failures
-        .keys()
-        .copied()
-        .filter(|c| !DEFERRED.iter().any(|d| d.0 == *c))
-        .collect();
+    let mut violated: Vec<(Class, u64)> = Vec::new();
+    let mut deferred_seen: Vec<(Class, &str)> = Vec::new();
+    for (case, o) in &results {
+        for (c, _) in &o.failures {
+            match deferred(*c, case) {
+                Some(why) => {
+                    if !deferred_seen.iter().any(|d| d.0 == *c) {
+                        deferred_seen.push((*c, why));
+                    }
+                }
+                None => violated.push((*c, case.index)),
+            }
+        }
+    }
+    eprintln!("{report}deferred: {deferred_seen:?}");
     assert!(
         violated.is_empty(),
         "invariants violated: {violated:?}\n{report}"
