@@ -117,6 +117,75 @@ fn a_closed_standard_output_ends_qc_and_reference_quietly() {
     }
 }
 
+/// A huge but finite reading (`gz=1e308`, `bx=1e160`, `gx=1e200`) gave
+/// `g_total=inf` and `dip_deg=NaN` in a successful output, or an error
+/// naming no row ("MSA residual is not a finite number"). Readings beyond
+/// the physical bounds (|G| ≤ 10 g, |B| ≤ 10⁶ nT) are errors naming the
+/// line and the column; nothing is written.
+#[test]
+fn huge_readings_are_errors_naming_line_and_column() {
+    let dir = tempdir();
+    for (col, field, value, method) in [
+        ("gz", 3, "1e308", "none"),
+        ("gx", 1, "1e200", "auto"),
+        ("bx", 4, "1e160", "msa"),
+        ("bx", 4, "1e160", "short-collar"),
+    ] {
+        // Row 2 of the data (line 3) carries the value.
+        let mut cells: Vec<String> = "-0.433013,-0.75,0.5,-6718.952,-41971.515,26329.595"
+            .split(',')
+            .map(String::from)
+            .collect();
+        cells[field - 1] = value.to_string();
+        let text = format!(
+            "gx,gy,gz,bx,by,bz\n-0.433013,-0.75,0.5,-6718.952,-41971.515,26329.595\n{}\n",
+            cells.join(",")
+        );
+        let inp = write(dir.path(), "in.csv", text.as_bytes());
+        let out = dir.path().join("out.csv");
+        let o = crate::util::run(
+            &[
+                "correct",
+                s(&inp),
+                "-o",
+                s(&out),
+                "--method",
+                method,
+                "--field-nt",
+                "50000",
+                "--dip-deg",
+                "65",
+            ],
+            None,
+        );
+        crate::util::assert_clean_failure(&o);
+        let want = format!("line 3, column '{col}' (field {field})");
+        assert!(
+            o.stderr.contains(&want),
+            "{method}: want {want}: {}",
+            o.stderr
+        );
+        assert!(o.stderr.contains("physical range"), "{}", o.stderr);
+        assert!(!out.exists(), "{method}: output written");
+    }
+}
+
+/// The library's messages named command-line flags; the binary adds them:
+/// the reference hint when none was given.
+#[test]
+fn the_binary_adds_the_reference_hint() {
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", crate::util::GOOD.as_bytes());
+    let o = crate::util::run(&["correct", s(&inp), "--method", "msa"], None);
+    crate::util::assert_clean_failure(&o);
+    assert!(
+        o.stderr
+            .contains("give a reference: --field-nt F --dip-deg D"),
+        "{}",
+        o.stderr
+    );
+}
+
 /// `magfix correct IN -o IN` (and `report -o IN`, `--summary IN`) exited 0
 /// and the input was gone: the output replaced it. Any spelling of the same
 /// file is refused before anything is read — `./IN`, a symbolic link, a
@@ -870,9 +939,11 @@ fn b_in_no_plausible_unit_is_refused_with_the_median() {
     assert!((median - 1000.0).abs() < 10.0, "{}", o.stderr);
     assert!(o.stderr.contains("--b-unit nt|ut|gauss"), "{}", o.stderr);
     assert!(!out.exists());
-    // Saying the unit runs it (the user's word is taken).
+    // Saying the unit runs it (the user's word is taken) where the readings
+    // are within the physical bounds: 1000 nT is (1000 µT = 10⁶ nT is not,
+    // see `huge_readings_are_errors_naming_line_and_column`).
     let o = run_ok(
-        &["correct", s(&inp), "--b-unit", "ut", "--method", "none"],
+        &["correct", s(&inp), "--b-unit", "nt", "--method", "none"],
         None,
     );
     assert!(o.ok());
@@ -1287,4 +1358,369 @@ fn a_column_named_like_an_added_one_names_line_1() {
         "{}",
         o.stderr
     );
+
+/// Option values outside their documented range were accepted (exit 0 with
+/// garbage: `--declination-deg 1e20` gave a constant true azimuth on every
+/// row; `--field-nt 1e-320`, `--tol-* 1e300`, `report --max-points 0`), or
+/// refused with status 1 (`--field-nt 0`, `--min-inc-deg 91`,
+/// `--tol-b-nt=-300`), or taken for an unknown flag (`--tol-g-mg -2.5`).
+/// Every one is now a usage error: status 2, clap's message naming the
+/// option and its valid range, before any file is read or written.
+#[test]
+fn every_out_of_range_option_value_is_a_usage_error_naming_the_option() {
+    use crate::util::assert_usage_error;
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
+    let inp = s(&inp).to_string();
+    let out_dir = tempdir();
+    let out = out_dir.path().join("out.csv");
+    let out = s(&out).to_string();
+    let reference = ["--field-nt", "50000", "--dip-deg", "60"];
+    let model = ["--lat", "58", "--lon", "2", "--date", "2026-01-01"];
+    // (the arguments after the input, the option the message must name)
+    let survey_cases: &[(&[&str], &str)] = &[
+        (&["--declination-deg", "1e20"], "--declination-deg"),
+        (&["--declination-deg", "-180.5"], "--declination-deg"),
+        (
+            &["--grid-convergence-deg", "1e20"],
+            "--grid-convergence-deg",
+        ),
+        (&["--grid-convergence-deg", "nan"], "--grid-convergence-deg"),
+        (&["--tol-g-mg", "1e300"], "--tol-g-mg"),
+        (&["--tol-g-mg", "-2.5"], "--tol-g-mg"),
+        (&["--tol-g-mg", "0"], "--tol-g-mg"),
+        (&["--tol-b-nt=-300"], "--tol-b-nt"),
+        (&["--tol-b-nt", "1e300"], "--tol-b-nt"),
+        (&["--tol-dip-deg", "1e300"], "--tol-dip-deg"),
+        (&["--tol-dip-deg", "inf"], "--tol-dip-deg"),
+        (&["--min-inc-deg", "91"], "--min-inc-deg"),
+        (&["--min-inc-deg", "90"], "--min-inc-deg"),
+        (&["--min-inc-deg", "-1"], "--min-inc-deg"),
+        (&["--min-samples", "0"], "--min-samples"),
+        (&["--min-samples", "-3"], "--min-samples"),
+        (&["--min-samples", "1e12"], "--min-samples"),
+        (&["--threads", "0"], "--threads"),
+        (&["--threads", "100000"], "--threads"),
+        (&["--eps-nt=-5"], "--eps-nt"),
+        (&["--eps-nt", "-5"], "--eps-nt"),
+        (&["--eps-nt", "1e300"], "--eps-nt"),
+    ];
+    let reference_cases: &[(&[&str], &str)] = &[
+        (&["--field-nt", "1e-320", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "1e23", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "0", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "-1", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "999", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "50000", "--dip-deg", "91"], "--dip-deg"),
+        (&["--field-nt", "50000", "--dip-deg", "-90.01"], "--dip-deg"),
+        (
+            &["--lat", "91", "--lon", "2", "--date", "2026-01-01"],
+            "--lat",
+        ),
+        (
+            &["--lat", "58", "--lon", "-181", "--date", "2026-01-01"],
+            "--lon",
+        ),
+        (
+            &["--lat", "58", "--lon", "2", "--date", "2031-01-01"],
+            "--date",
+        ),
+        (
+            &["--lat", "58", "--lon", "2", "--date", "1899-12-31"],
+            "--date",
+        ),
+        (
+            &["--lat", "58", "--lon", "2", "--date", "2026-02-30"],
+            "--date",
+        ),
+        (
+            &[
+                "--lat",
+                "58",
+                "--lon",
+                "2",
+                "--date",
+                "2026-01-01",
+                "--altitude-m",
+                "1e9",
+            ],
+            "--altitude-m",
+        ),
+        (
+            &[
+                "--lat",
+                "58",
+                "--lon",
+                "2",
+                "--date",
+                "2015-01-01",
+                "--model",
+                "wmm2025",
+            ],
+            "--date",
+        ),
+        // Combinations.
+        (&["--declination-deg", "3"], "--declination-deg"),
+        (&["--grid-convergence-deg", "1"], "--grid-convergence-deg"),
+    ];
+    let mut cases: Vec<Vec<String>> = Vec::new();
+    let mut names: Vec<&str> = Vec::new();
+    for cmd in ["correct", "qc", "report"] {
+        for (extra, name) in survey_cases {
+            let mut a = vec![cmd, inp.as_str(), "--method", "none"];
+            a.extend(reference);
+            a.extend(*extra);
+            cases.push(a.iter().map(|x| x.to_string()).collect());
+            names.push(name);
+        }
+        for (extra, name) in reference_cases {
+            let mut a = vec![cmd, inp.as_str(), "--method", "none"];
+            a.extend(*extra);
+            cases.push(a.iter().map(|x| x.to_string()).collect());
+            names.push(name);
+        }
+    }
+    let mut others: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["qc", &inp, "--fail-on-qc", "--method", "none"],
+            "--fail-on-qc",
+        ),
+        (vec!["correct", &inp, "--method", "msa"], "--method msa"),
+        (
+            vec!["correct", &inp, "--method", "short-collar"],
+            "--method short-collar",
+        ),
+        (vec!["qc", &inp, "--method", "msa"], "--method msa"),
+        (
+            vec!["qc", &inp, "--method", "short-collar"],
+            "--method short-collar",
+        ),
+        (vec!["report", &inp, "--max-points", "0"], "--max-points"),
+        (vec!["report", &inp, "--max-points", "99"], "--max-points"),
+        (
+            vec!["report", &inp, "--figure-groups", "-1"],
+            "--figure-groups",
+        ),
+        (
+            vec!["report", &inp, "--figure-groups", "10001"],
+            "--figure-groups",
+        ),
+        (
+            vec![
+                "reference",
+                "--lat",
+                "-91",
+                "--lon",
+                "0",
+                "--date",
+                "2026-01-01",
+            ],
+            "--lat",
+        ),
+        (
+            vec![
+                "reference",
+                "--lat",
+                "0",
+                "--lon",
+                "1e20",
+                "--date",
+                "2026-01-01",
+            ],
+            "--lon",
+        ),
+        (
+            vec![
+                "reference",
+                "--lat",
+                "0",
+                "--lon",
+                "0",
+                "--date",
+                "2026-01-01",
+                "--altitude-m",
+                "-20000",
+            ],
+            "--altitude-m",
+        ),
+        (
+            vec![
+                "reference",
+                "--lat",
+                "0",
+                "--lon",
+                "0",
+                "--date",
+                "June 1st",
+            ],
+            "--date",
+        ),
+    ];
+    let sim: &[(&str, &[&str], &str)] = &[
+        ("rotation", &["--bursts", "1000000000"], "--bursts"),
+        (
+            "rotation",
+            &["--toolface-step-deg", "0.001"],
+            "--toolface-step-deg",
+        ),
+        (
+            "rotation",
+            &["--toolface-step-deg", "0"],
+            "--toolface-step-deg",
+        ),
+        (
+            "rotation",
+            &["--samples-per-station", "0"],
+            "--samples-per-station",
+        ),
+        (
+            "rotation",
+            &["--samples-per-station", "100000"],
+            "--samples-per-station",
+        ),
+        ("rotation", &["--inc-deg", "0"], "--inc-deg"),
+        ("rotation", &["--inc-deg", "180"], "--inc-deg"),
+        ("rotation", &["--azimuths-deg", "30,400"], "--azimuths-deg"),
+        (
+            "rotation",
+            &["--toolface-start-deg", "1e300"],
+            "--toolface-start-deg",
+        ),
+        ("rotation", &["--noise-nt=-1"], "--noise-nt"),
+        ("rotation", &["--noise-nt", "1e300"], "--noise-nt"),
+        ("rotation", &["--noise-g", "5"], "--noise-g"),
+        ("rotation", &["--spike-fraction", "1.5"], "--spike-fraction"),
+        ("rotation", &["--spike-nt", "4000,800"], "--spike-nt"),
+        ("rotation", &["--burst-nt", "0,1e300"], "--burst-nt"),
+        ("rotation", &["--burst-len", "0"], "--burst-len"),
+        ("rotation", &["--field-nt", "1e23"], "--field-nt"),
+        ("rotation", &["--field-nt", "0"], "--field-nt"),
+        ("rotation", &["--dip-deg", "95"], "--dip-deg"),
+        (
+            "rotation",
+            &["--hard-iron-nt", "1e300,0,0"],
+            "--hard-iron-nt",
+        ),
+        (
+            "rotation",
+            &["--hard-iron-random", "--hard-iron-radial-max-nt", "-5"],
+            "--hard-iron-radial-max-nt",
+        ),
+        (
+            "rotation",
+            &["--hard-iron-axial-range-nt", "100,-100"],
+            "--hard-iron-axial-range-nt",
+        ),
+        (
+            "rotation",
+            &["--soft-iron-scale", "0,1"],
+            "--soft-iron-scale",
+        ),
+        (
+            "rotation",
+            &["--soft-iron-cross", "0.9"],
+            "--soft-iron-cross",
+        ),
+        ("rotation", &["--seed", "-1"], "--seed"),
+        ("well", &["--stations", "50000000"], "--stations"),
+        ("well", &["--stations", "0"], "--stations"),
+        ("well", &["--runs", "0"], "--runs"),
+        ("well", &["--runs", "151"], "--runs"),
+        ("well", &["--md-step-m", "0"], "--md-step-m"),
+        ("well", &["--md-start-m", "-5"], "--md-start-m"),
+        (
+            "well",
+            &["--build-deg-per-30m", "100"],
+            "--build-deg-per-30m",
+        ),
+        (
+            "well",
+            &["--turn-deg-per-30m", "-1e300"],
+            "--turn-deg-per-30m",
+        ),
+        ("well", &["--start-inc-deg", "181"], "--start-inc-deg"),
+        ("well", &["--max-inc-deg", "-1"], "--max-inc-deg"),
+        ("well", &["--start-azi-deg", "360"], "--start-azi-deg"),
+        (
+            "well",
+            &["--disturbed-stations", "10", "--disturbed-start", "145"],
+            "--disturbed-start",
+        ),
+        (
+            "well",
+            &["--disturbed-ned-nt", "0,0,1e300"],
+            "--disturbed-ned-nt",
+        ),
+        (
+            "well",
+            &["--stations", "5", "--bursts", "5", "--burst-len", "2"],
+            "--bursts",
+        ),
+    ];
+    for (geometry, extra, name) in sim {
+        let mut a = vec!["simulate", geometry, "-o", out.as_str()];
+        a.extend(*extra);
+        others.push((a, name));
+    }
+    for (a, name) in others {
+        cases.push(a.iter().map(|x| x.to_string()).collect());
+        names.push(name);
+    }
+    assert!(cases.len() > 150, "{} cases", cases.len());
+    for (a, name) in cases.iter().zip(names) {
+        let args: Vec<&str> = a.iter().map(String::as_str).collect();
+        let o = run(&args, None);
+        assert_eq!(o.code, Some(2), "magfix {args:?}: {}", o.stderr);
+        assert_usage_error(&o, name);
+        assert!(
+            o.stderr.contains("valid: ") || o.stderr.contains("Usage: magfix"),
+            "magfix {args:?}: the range or the usage line: {}",
+            o.stderr
+        );
+    }
+    assert!(listing(out_dir.path()).is_empty(), "nothing written");
+}
+
+/// Short-collar's per-row results named the row by its index inside the
+/// group (0 for the first row of every group), not by its data row in the
+/// file like every other message: `per_station[k][0]` is now the data row
+/// (file line − 2), so the second group's first row is 4, not 0.
+#[test]
+fn short_collar_rows_are_file_rows_not_group_indexes() {
+    let dir = tempdir();
+    // Inclination 30.7°, azimuth 48.9°: outside the forbidden bands.
+    let row = "0.1,-0.5,0.86,20000,100,40000";
+    let mut text = String::from("group,gx,gy,gz,bx,by,bz\n");
+    for g in ["A", "B"] {
+        for _ in 0..4 {
+            text.push_str(&format!("{g},{row}\n"));
+        }
+    }
+    let inp = write(dir.path(), "in.csv", text.as_bytes());
+    let sum = dir.path().join("s.json");
+    let out = dir.path().join("out.csv");
+    run_ok(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&out),
+            "--summary",
+            s(&sum),
+            "--method",
+            "short-collar",
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "60",
+        ],
+        None,
+    );
+    let v = read_json(&sum);
+    for (g, first) in [(0, 0), (1, 4)] {
+        let per = v[g]["short_collar"]["per_row"].as_array().unwrap();
+        let rows: Vec<u64> = per.iter().map(|p| p["row"].as_u64().unwrap()).collect();
+        let want: Vec<u64> = (0..4).map(|k| first + k).collect();
+        assert_eq!(rows, want, "group {g}");
+    }
 }
