@@ -1358,6 +1358,7 @@ fn a_column_named_like_an_added_one_names_line_1() {
         "{}",
         o.stderr
     );
+}
 
 /// Option values outside their documented range were accepted (exit 0 with
 /// garbage: `--declination-deg 1e20` gave a constant true azimuth on every
