@@ -583,6 +583,8 @@ pub(crate) fn run_auto(
         }
     }
     let b_corr: Vec<Vector3<f64>> = samples.iter().map(|s| fit.correct(&s.b)).collect();
+    let mut screened = screened;
+    screened.summary.n_readmitted = readmit(&samples, &b_corr, &rep, reference, &mut noise);
     let mut warnings = Vec::new();
     let azimuth_sigma_deg = if fit.scale_fixed {
         warnings.push(format!(
@@ -640,6 +642,79 @@ pub(crate) fn run_auto(
         warnings,
         ..Corrected::new(Method::Auto, method_detail.to_string(), b_corr)
     })
+}
+
+/// The corrected azimuths of at most this many inliers (evenly strided)
+/// give the group's azimuth centre and spread for [`readmit`]: the MAD of
+/// 2048 has a relative standard error of ~2.6 %, negligible at 4σ.
+const READMIT_AZIMUTH_SAMPLE: usize = 2048;
+
+/// Re-admits DBSCAN noise the final fit explains; returns how many.
+///
+/// DBSCAN calls a sample noise when fewer than `min_samples` neighbours lie
+/// within eps — e.g. the few clean survivors of a toolface station a burst
+/// has hit. After the robust fit, a DBSCAN-noise sample is re-admitted
+/// (its noise flag cleared; the fit is not refitted) when
+///
+/// 1. its residuals pass the fit's own final test
+///    ([`RobustReport::passes`](magfix_fit::robust::RobustReport::passes):
+///    the ellipse distance and the corrected |B| − F, dip − D, within 4
+///    robust σ of their medians), and
+/// 2. its corrected azimuth lies within 4 robust σ (1.4826 MAD) of the
+///    median corrected azimuth of the inliers.
+///
+/// The second test is needed: |B| and dip do not see a displacement of B
+/// along ĝ × B (it leaves both unchanged to first order), which is exactly
+/// the azimuth's direction, and a spike along it is what DBSCAN catches
+/// and the residuals cannot. A rotation test has one azimuth, so its spread
+/// is the noise; together the three bound the displacement in every
+/// direction.
+fn readmit(
+    samples: &[magfix_core::Sample],
+    b_corr: &[Vector3<f64>],
+    rep: &magfix_fit::robust::RobustReport<magfix_fit::joint::JointFit>,
+    reference: &magfix_core::Reference,
+    noise: &mut [Option<NoiseKind>],
+) -> usize {
+    use magfix_core::azimuth_deg;
+    let cand: Vec<usize> = (0..noise.len())
+        .filter(|&i| noise[i] == Some(NoiseKind::Dbscan) && rep.passes(&samples[i], reference))
+        .collect();
+    if cand.is_empty() {
+        return 0;
+    }
+    let inliers: Vec<usize> = (0..samples.len()).filter(|&i| rep.inliers[i]).collect();
+    let step = inliers.len().div_ceil(READMIT_AZIMUTH_SAMPLE).max(1);
+    let azimuths: Vec<f64> = inliers
+        .iter()
+        .step_by(step)
+        .filter_map(|&i| azimuth_deg(&samples[i].g, &b_corr[i]))
+        .collect();
+    if azimuths.len() < 8 {
+        return 0;
+    }
+    // Angles relative to one inlier's, in (−180°, 180°]: no wrap at 0/360.
+    let pivot = azimuths[0];
+    let rel = |a: f64| (a - pivot + 540.0).rem_euclid(360.0) - 180.0;
+    let median = |v: &mut Vec<f64>| {
+        let mid = v.len() / 2;
+        *v.select_nth_unstable_by(mid, f64::total_cmp).1
+    };
+    let mut d: Vec<f64> = azimuths.iter().map(|&a| rel(a)).collect();
+    let centre = median(&mut d);
+    d.iter_mut().for_each(|x| *x = (*x - centre).abs());
+    let sigma = (1.4826 * median(&mut d)).max(1e-9);
+    let k = rep.test.k_ellipse;
+    let mut n = 0;
+    for i in cand {
+        let ok = azimuth_deg(&samples[i].g, &b_corr[i])
+            .is_some_and(|a| (rel(a) - centre).abs() <= k * sigma);
+        if ok {
+            noise[i] = None;
+            n += 1;
+        }
+    }
+    n
 }
 
 /// The summary warns when the correction's own azimuth uncertainty exceeds
@@ -947,6 +1022,61 @@ mod tests {
                 sample: r.reading,
             })
             .collect()
+    }
+
+    /// A spike along ẑ × B (tangential to the Bx–By circle) at a magnetic
+    /// azimuth near 180° moves neither |B| nor the dip (G·B) nor the ellipse
+    /// distance: the fit's residual test alone would take it back, with its
+    /// wrong azimuth. The azimuth test keeps it flagged; the clean samples
+    /// around it are not touched.
+    #[test]
+    fn a_tangential_spike_is_not_readmitted() {
+        use crate::simulate::ErrorSpec;
+        let spec = RotationSpec {
+            inc_deg: 20.0,
+            azimuths_deg: vec![178.0],
+            errors: ErrorSpec {
+                spike_fraction: 0.0,
+                bursts: 0,
+                noise_nt: 20.0,
+                ..ErrorSpec::default()
+            },
+            ..RotationSpec::default()
+        };
+        let mut recs = records(&spec, 5);
+        let i = 333;
+        let b = recs[i].sample.b;
+        let t = Vector3::new(-b.y, b.x, 0.0).normalize();
+        recs[i].sample.b += 400.0 * t;
+        let opts = CorrectOptions {
+            reference: Some(spec.reference),
+            ..CorrectOptions::default()
+        };
+        let reference = spec.reference;
+        // The pieces of run_auto: DBSCAN calls it noise, and the fit's own
+        // test would pass it.
+        let screened = screen("t", &recs, opts.eps, opts.min_samples).unwrap();
+        assert!(screened.clustering.labels[i] < 0);
+        let samples: Vec<_> = recs.iter().map(|r| r.sample).collect();
+        let rep = magfix_fit::robust::robust_joint(
+            &samples,
+            Some(&screened.inliers()),
+            &reference,
+            &magfix_fit::joint::JointOptions::default(),
+            &magfix_fit::robust::RobustOptions::default(),
+        )
+        .unwrap();
+        assert!(rep.passes(&samples[i], &reference));
+        // Its corrected azimuth is about 400 / Bh rad ≈ 1° off (Bh ≈
+        // 21 100 nT), where 20 nT of noise gives ~0.06° per sample.
+        let az = |b: &Vector3<f64>| {
+            magfix_core::azimuth_deg(&samples[i].g, &rep.fit.correct(b)).unwrap()
+        };
+        let off = az(&samples[i].b) - az(&(samples[i].b - 400.0 * t));
+        assert!(off.abs() > 0.7, "{off}");
+        let out = crate::correct_group("t", &recs, &opts).unwrap();
+        assert!(out.rows[i].noise, "the tangential spike was re-admitted");
+        assert_eq!(out.rows.iter().filter(|r| r.noise).count(), 1);
     }
 
     /// The fast rule gives the exact rule's answer on rotation tests, on

@@ -418,6 +418,12 @@ pub struct ScreenSummary {
     pub n_clusters: usize,
     /// Samples DBSCAN labelled noise.
     pub n_noise: usize,
+    /// Of those, re-admitted after the fit (default method, rotation
+    /// tests): their residuals pass the fit's own robust test and their
+    /// corrected azimuth the group's (see the README). They keep
+    /// `cluster = −1` but are not flagged as noise. Always 0 for the paper's
+    /// method.
+    pub n_readmitted: usize,
     /// The sorted k-distance curve (k = min_samples), subsampled for plotting:
     /// `[fraction of points, distance nT]`.
     pub k_distance_curve: Vec<[f64; 2]>,

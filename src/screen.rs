@@ -129,6 +129,7 @@ pub fn screen(
             min_samples_rule,
             n_clusters: 0,
             n_noise: 0,
+            n_readmitted: 0,
             k_distance_curve: Vec::new(),
         };
         return Ok(Screened {
@@ -177,6 +178,7 @@ pub fn screen(
         min_samples_rule,
         n_clusters: clustering.n_clusters,
         n_noise: clustering.n_noise(),
+        n_readmitted: 0,
         k_distance_curve: curve,
     };
     Ok(Screened {

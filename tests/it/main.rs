@@ -6,4 +6,5 @@ mod util;
 
 mod properties;
 mod rotation;
+mod screening;
 mod well;

@@ -352,6 +352,19 @@ pub struct RobustScale {
     pub dip_deg: Option<f64>,
 }
 
+/// The final iteration's test: the residuals' centres (medians) and robust
+/// σ over the final inliers, with the thresholds. A sample that never
+/// entered the fit (e.g. DBSCAN noise, excluded by `prior`) can be put to
+/// the same test with [`RobustReport::passes`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobustTest {
+    th: Thresholds,
+    /// The ellipse-residual threshold, robust σ.
+    pub k_ellipse: f64,
+    /// The field-residual threshold, robust σ.
+    pub k_field: f64,
+}
+
 /// Result of a robust fit.
 ///
 /// ```
@@ -390,6 +403,8 @@ pub struct RobustReport<T> {
     pub iterations: usize,
     /// How the loop ended.
     pub termination: RobustTermination,
+    /// The final iteration's test (see [`RobustReport::passes`]).
+    pub test: RobustTest,
 }
 
 /// Residuals of one sample.
@@ -521,16 +536,41 @@ fn robust_scale(
     (med, (1.4826 * mad).max(floor))
 }
 
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Thresholds {
     e: (f64, f64),
     f: Option<((f64, f64), (f64, f64))>,
 }
 
-fn classify(r: &Res, t: &Thresholds, o: &RobustOptions) -> Option<RejectReason> {
+/// The thresholds `classify` reads.
+trait Limits {
+    fn k_ellipse(&self) -> f64;
+    fn k_field(&self) -> f64;
+}
+
+impl Limits for RobustOptions {
+    fn k_ellipse(&self) -> f64 {
+        self.k_ellipse
+    }
+    fn k_field(&self) -> f64 {
+        self.k_field
+    }
+}
+
+impl Limits for RobustTest {
+    fn k_ellipse(&self) -> f64 {
+        self.k_ellipse
+    }
+    fn k_field(&self) -> f64 {
+        self.k_field
+    }
+}
+
+fn classify(r: &Res, t: &Thresholds, o: &impl Limits) -> Option<RejectReason> {
     if let Some(((mf, sf), (md, sd))) = t.f {
         if let Some((rf, rd)) = r.field {
             let z = (((rf - mf) / sf).powi(2) + ((rd - md) / sd).powi(2)).sqrt();
-            if !(z <= o.k_field) {
+            if !(z <= o.k_field()) {
                 return Some(RejectReason::FieldResidual {
                     b_total_residual_nt: rf,
                     dip_residual_deg: rd,
@@ -540,7 +580,7 @@ fn classify(r: &Res, t: &Thresholds, o: &RobustOptions) -> Option<RejectReason> 
         }
     }
     let (me, se) = t.e;
-    if !((r.ellipse - me).abs() <= o.k_ellipse * se) {
+    if !((r.ellipse - me).abs() <= o.k_ellipse() * se) {
         return Some(RejectReason::EllipseResidual {
             residual_nt: r.ellipse,
             sigma_nt: se,
@@ -653,6 +693,11 @@ fn robust_loop<T>(
         scale,
         iterations,
         termination,
+        test: RobustTest {
+            th,
+            k_ellipse: opts.k_ellipse,
+            k_field: opts.k_field,
+        },
     })
 }
 
@@ -734,15 +779,7 @@ pub fn robust_joint(
         prior,
         opts,
         |m, prev| fit_joint_refit(samples, m, reference, jopts, prev, &mut cache),
-        |f, i, s| {
-            let ellipse = f
-                .ellipse
-                .as_ref()
-                .map_or(f64::NAN, |e| e.residual_nt([s.b.x, s.b.y]));
-            let g_total = g_norm.get(i).copied().unwrap_or(f64::NAN);
-            let field = field_residual(&s.g, g_total, &f.correct(&s.b), reference);
-            Res { ellipse, field }
-        },
+        |f, i, s| joint_residual(f, s, g_norm.get(i).copied().unwrap_or(f64::NAN), reference),
         |f| {
             let r = f
                 .ellipse
@@ -753,6 +790,52 @@ pub fn robust_joint(
     )?;
     complete_report_cached(&mut rep.fit, samples, &rep.inliers, reference, &cache)?;
     Ok(rep)
+}
+
+/// The residuals of one sample to a joint fit (`g_total` = `s.g.norm()`).
+#[inline]
+fn joint_residual(f: &JointFit, s: &Sample, g_total: f64, reference: &Reference) -> Res {
+    let ellipse = f
+        .ellipse
+        .as_ref()
+        .map_or(f64::NAN, |e| e.residual_nt([s.b.x, s.b.y]));
+    let field = field_residual(&s.g, g_total, &f.correct(&s.b), reference);
+    Res { ellipse, field }
+}
+
+impl RobustReport<JointFit> {
+    /// Whether `sample` passes the final iteration's test against the final
+    /// fit — the same residuals (ellipse distance; corrected |B| − F and
+    /// dip − D), centres, robust σ and thresholds that kept the inliers.
+    /// For samples that never entered the fit (excluded by `prior`, e.g.
+    /// DBSCAN noise); a non-finite sample never passes.
+    ///
+    /// ```
+    /// # use magfix_core::{forward, Reference, TrueAttitude};
+    /// # use magfix_fit::{joint::JointOptions, robust::{robust_joint, RobustOptions}};
+    /// # let r = Reference::new(50_000.0, 60.0)?;
+    /// let mut s: Vec<_> = (0..360)
+    ///     .map(|k| {
+    ///         let mut x = forward(&TrueAttitude { inc_deg: 45.0, azi_deg: 30.0, gtf_deg: k as f64 }, &r, 1.0);
+    ///         x.b.z += 900.0 + 15.0 * (k as f64 * 1.3).sin();
+    ///         x
+    ///     })
+    ///     .collect();
+    /// s[7].b.z += 400.0; // a spike
+    /// // Samples 5..10 kept out of the fit (as DBSCAN noise would be).
+    /// let prior: Vec<bool> = (0..360).map(|i| !(5..10).contains(&i)).collect();
+    /// let rep = robust_joint(&s, Some(&prior), &r, &JointOptions::default(), &RobustOptions::default())?;
+    /// let back: Vec<usize> = (5..10).filter(|&i| rep.passes(&s[i], &r)).collect();
+    /// assert_eq!(back, [5, 6, 8, 9]); // the fit explains them; not the spike
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn passes(&self, sample: &Sample, reference: &Reference) -> bool {
+        if !sample.is_finite() {
+            return false;
+        }
+        let r = joint_residual(&self.fit, sample, sample.g.norm(), reference);
+        classify(&r, &self.test.th, &self.test).is_none()
+    }
 }
 
 /// `(|B| − F, dip − D)` of the corrected `b`, exactly as from
@@ -978,6 +1061,11 @@ mod tests {
             },
             iterations,
             termination,
+            test: RobustTest {
+                th,
+                k_ellipse: opts.k_ellipse,
+                k_field: opts.k_field,
+            },
         })
     }
 
