@@ -28,6 +28,7 @@ mod model;
 mod qc;
 mod record;
 mod reference;
+pub mod stats;
 mod units;
 
 pub use attitude::{

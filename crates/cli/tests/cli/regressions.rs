@@ -1,6 +1,8 @@
 //! One test per fixed bug.
 
-use crate::util::{GOOD, assert_clean_failure, listing, read_json, run, run_ok, s, tempdir, write};
+use crate::util::{
+    GOOD, assert_clean_failure, correct_none, listing, read_json, run, run_ok, s, tempdir, write,
+};
 
 /// A record ending exactly at the 1 MiB read-block boundary made the reader
 /// hand csv_core an empty slice, which it takes for the end of the input: the
@@ -514,6 +516,73 @@ fn every_method_gives_the_same_bytes_whatever_the_path_batches_and_threads() {
     }
 }
 
+/// An unclosed quote at the end of a file was accepted: the rest of the
+/// file became one cell, and the output's last row reopened the quote. It
+/// is an error naming the line and column where the quote opened.
+#[test]
+fn an_unclosed_quote_at_the_end_is_an_error_naming_where_it_opened() {
+    let dir = tempdir();
+    let text = "gx,gy,gz,bx,by,bz,note\n\
+                0.1,-0.5,0.86,20000,100,40000,ok\n\
+                0.1,-0.5,0.86,20000,100,40000,\"never closed\n\
+                0.1,-0.5,0.86,20000,100,40000,swallowed\n";
+    let inp = write(dir.path(), "in.csv", text.as_bytes());
+    let (o, out, sum) = correct_none(dir.path(), &inp, &[]);
+    assert_clean_failure(&o);
+    assert!(
+        o.stderr.contains(&format!(
+            "{}: line 3, column 'note' (field 7): the quoted field opened here is never closed",
+            s(&inp)
+        )),
+        "{}",
+        o.stderr
+    );
+    assert!(!out.exists() && !sum.exists());
+    assert_eq!(listing(dir.path()), ["in.csv"]);
+}
+
+/// A huge but finite reading (`bx = 1e160`) gave `b_total = inf` in a
+/// successful output, and `inf` in the QC table. The formatter now refuses
+/// a non-finite number: whatever stops it (this writer, or the library's
+/// bounds on readings), the run fails naming the line, and no output holds
+/// `inf` or `NaN`.
+#[test]
+fn no_output_holds_inf_or_nan() {
+    let dir = tempdir();
+    // Most rows plausible, so that the group's unit detection (median |B|)
+    // is not what stops the run.
+    let text = "gx,gy,gz,bx,by,bz\n\
+                0.1,-0.5,0.86,20000,100,40000\n\
+                0.1,-0.5,0.86,1e160,100,40000\n\
+                0.1,-0.5,0.86,20000,110,40000\n\
+                0.1,-0.5,0.86,20000,120,40000\n";
+    let inp = write(dir.path(), "in.csv", text.as_bytes());
+    let reference = ["--field-nt", "50000", "--dip-deg", "65", "--method", "none"];
+    let out = dir.path().join("out.csv");
+    let sum = dir.path().join("s.json");
+    let runs: [Vec<&str>; 4] = [
+        [
+            &["correct", s(&inp), "-o", s(&out), "--summary", s(&sum)][..],
+            &reference,
+        ]
+        .concat(),
+        [&["correct", s(&inp)][..], &reference].concat(),
+        [&["qc", s(&inp)][..], &reference].concat(),
+        [&["qc", s(&inp), "--format", "json"][..], &reference].concat(),
+    ];
+    for args in runs {
+        let o = run(&args, None);
+        let stdout = o.stdout_str().to_ascii_lowercase();
+        assert!(
+            !stdout.contains("inf") && !stdout.contains("nan"),
+            "{args:?}: {stdout}"
+        );
+        assert_clean_failure(&o);
+        assert!(o.stderr.contains("line 3"), "{args:?}: {}", o.stderr);
+        assert_eq!(listing(dir.path()), ["in.csv"], "{args:?}");
+    }
+}
+
 // ---- Units and frames (issue 10) -------------------------------------------
 
 /// `text` (a decimal number) divided by 10^`k`, exactly, as text: the
@@ -1021,5 +1090,533 @@ fn readme_convention_check_numbers() {
     );
     for n in [i, a, t, a2, t2] {
         assert!(readme.contains(&format!("{n}°")), "README lacks {n}°");
+    }
+}
+
+/// Runs `magfix ARGS` and kills it after `secs` seconds: a hang fails the
+/// test instead of stalling the suite.
+fn run_with_deadline(args: &[&str], secs: u64) -> crate::util::Out {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_magfix"))
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > std::time::Duration::from_secs(secs) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("magfix {args:?} did not finish within {secs} s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let o = child.wait_with_output().unwrap();
+    crate::util::Out {
+        code: o.status.code(),
+        stdout: o.stdout,
+        stderr: String::from_utf8_lossy(&o.stderr).into_owned(),
+    }
+}
+
+/// The numbers of an SVG or HTML text that are not finite (`inf`, `NaN`
+/// as attribute values or text).
+fn non_finite_tokens(text: &str) -> Vec<String> {
+    text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '-' || c == '.'))
+        .filter(|t| {
+            let t = t.trim_start_matches('-');
+            t.eq_ignore_ascii_case("inf") || t.eq_ignore_ascii_case("nan") || t == "infinity"
+        })
+        .map(str::to_string)
+        .collect()
+}
+
+/// `magfix report` hung at 100 % CPU when `md` spanned ±1.7e308: the axis
+/// span overflowed to infinity and plotters' tick generation never ended.
+/// Every axis range is now finite and bounded, and the caption says so.
+#[test]
+fn report_with_md_spanning_the_f64_range_finishes_and_says_so() {
+    let dir = tempdir();
+    let inp = write(
+        dir.path(),
+        "in.csv",
+        b"md,gx,gy,gz,bx,by,bz\n\
+          -1.7e308,0,-0.5,0.8660254,20000,0,40000\n\
+          1.7e308,0.1,-0.5,0.8660254,20000,100,40000\n",
+    );
+    let out = dir.path().join("r.html");
+    let o = run_with_deadline(&["report", s(&inp), "-o", s(&out)], 120);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let html = std::fs::read_to_string(&out).unwrap();
+    assert!(html.trim_end().ends_with("</html>"));
+    assert!(
+        html.contains("(-1.798e308 to 1.798e308) is beyond what an axis can show"),
+        "the fallback is stated"
+    );
+    let bad = non_finite_tokens(&html);
+    assert!(bad.is_empty(), "non-finite numbers in the report: {bad:?}");
+}
+
+/// One-row groups in their thousands made `magfix report` draw every group
+/// (30,000 groups: 43 s, 1.96 GB of memory, a 1.8 GB file). Only the first
+/// 50 groups are drawn in full now; the others get a row of the summary
+/// table, and the report says so. Check it by growth: 150 more groups add
+/// table rows (well under 2 kB each), not sections (~60 kB each).
+#[test]
+fn report_of_many_groups_draws_the_first_fifty_and_lists_the_rest() {
+    let dir = tempdir();
+    let mut sizes = Vec::new();
+    for n in [60usize, 210] {
+        let mut text = String::from("group,gx,gy,gz,bx,by,bz\n");
+        for i in 0..n {
+            text.push_str(&format!("g{i},0,-0.5,0.8660254,20000,{},40000\n", i % 100));
+        }
+        let inp = write(dir.path(), &format!("in{n}.csv"), text.as_bytes());
+        let out = dir.path().join(format!("r{n}.html"));
+        let o = run_with_deadline(&["report", s(&inp), "-o", s(&out)], 300);
+        assert_eq!(o.code, Some(0), "{}", o.stderr);
+        let html = std::fs::read_to_string(&out).unwrap();
+        assert_eq!(html.matches("<section class=\"group\"").count(), 50);
+        assert_eq!(html.matches("<svg").count(), html.matches("</svg>").count());
+        // Every group has its row in the summary table: linked to its
+        // section for the first 50, plain for the others.
+        assert_eq!(html.matches("<td><a href=\"#g").count(), 50, "{n}");
+        assert_eq!(html.matches("<td>Group g").count(), n - 50, "{n}");
+        let shown = format!("the first 50 of {n} groups");
+        assert!(html.contains(&shown), "{n}: the choice is stated");
+        sizes.push(html.len());
+    }
+    let per_group = (sizes[1] - sizes[0]) / 150;
+    assert!(
+        per_group < 2000,
+        "each group beyond 50 adds {per_group} bytes"
+    );
+}
+
+/// The report sized its per-station tables by the largest station id + 1:
+/// a library caller's station id near `u32::MAX` asked for ~100 GB and
+/// aborted. Stations are indexed densely now (a map for sparse ids).
+#[test]
+fn report_with_station_ids_near_u32_max_renders() {
+    use magfix::core::{Reference, SurveyRecord, TrueAttitude, forward};
+    use magfix_cli::report::{GroupData, ReportInput, render_report};
+    let reference = Reference::new(50_000.0, 60.0).unwrap();
+    let records: Vec<SurveyRecord> = (0..12)
+        .map(|i| SurveyRecord {
+            row: i,
+            station: Some(u32::MAX - (i / 3) as u32),
+            md: Some(100.0 * (i / 3) as f64),
+            sample: forward(
+                &TrueAttitude {
+                    inc_deg: 30.0,
+                    azi_deg: 45.0,
+                    gtf_deg: 30.0 * i as f64,
+                },
+                &reference,
+                1.0,
+            ),
+        })
+        .collect();
+    let mut input = ReportInput::new("sparse.csv", vec![GroupData::new("A", records)]);
+    input.options.method = magfix::Method::None;
+    input.compare.clear();
+    let html = render_report(&input).unwrap();
+    // Four stations, drawn as four units of the azimuth figure.
+    assert!(html.contains("12 (4 stations)"), "station count");
+    assert!(html.contains("Drawn: 4 of 4 stations"), "station units");
+}
+
+/// `magfix report` printed every input error twice ("X: X"), and its
+/// "cannot tell the unit of G" named no file. Both now read as `correct`'s.
+#[test]
+fn report_errors_are_said_once_and_name_the_file() {
+    use crate::util::{assert_clean_failure, run};
+    let dir = tempdir();
+    let bad = write(dir.path(), "bad.csv", b"gx,gy,gz,bx,by,bz\n0,0,1,1,0,x\n");
+    let g5 = write(
+        dir.path(),
+        "g5.csv",
+        b"gx,gy,gz,bx,by,bz\n0,0,5,20000,0,40000\n",
+    );
+    let out = dir.path().join("r.html");
+    for inp in [&bad, &g5] {
+        let report = run(&["report", s(inp), "-o", s(&out)], None);
+        let correct = run(
+            &["correct", s(inp), "-o", s(&dir.path().join("o.csv"))],
+            None,
+        );
+        assert_clean_failure(&report);
+        assert_clean_failure(&correct);
+        let first_line = |t: &str| t.lines().next().unwrap_or("").to_string();
+        let (r, c) = (first_line(&report.stderr), first_line(&correct.stderr));
+        assert!(
+            r.contains(&format!("{}: ", inp.display())),
+            "names the file: {r}"
+        );
+        // Said once: the message is `correct`'s, word for word.
+        assert_eq!(r, c);
+        assert!(!out.exists(), "no report on failure");
+    }
+    let r = run(&["report", s(&g5), "-o", s(&out)], None).stderr;
+    assert!(r.contains("cannot tell the unit of G"), "{r}");
+    let r = run(&["report", s(&bad), "-o", s(&out)], None).stderr;
+    assert_eq!(r.matches("is not a number").count(), 1, "{r}");
+}
+
+/// Option values outside their documented range were accepted (exit 0 with
+/// garbage: `--declination-deg 1e20` gave a constant true azimuth on every
+/// row; `--field-nt 1e-320`, `--tol-* 1e300`, `report --max-points 0`), or
+/// refused with status 1 (`--field-nt 0`, `--min-inc-deg 91`,
+/// `--tol-b-nt=-300`), or taken for an unknown flag (`--tol-g-mg -2.5`).
+/// Every one is now a usage error: status 2, clap's message naming the
+/// option and its valid range, before any file is read or written.
+#[test]
+fn every_out_of_range_option_value_is_a_usage_error_naming_the_option() {
+    use crate::util::assert_usage_error;
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
+    let inp = s(&inp).to_string();
+    let out_dir = tempdir();
+    let out = out_dir.path().join("out.csv");
+    let out = s(&out).to_string();
+    let reference = ["--field-nt", "50000", "--dip-deg", "60"];
+    let model = ["--lat", "58", "--lon", "2", "--date", "2026-01-01"];
+    // (the arguments after the input, the option the message must name)
+    let survey_cases: &[(&[&str], &str)] = &[
+        (&["--declination-deg", "1e20"], "--declination-deg"),
+        (&["--declination-deg", "-180.5"], "--declination-deg"),
+        (
+            &["--grid-convergence-deg", "1e20"],
+            "--grid-convergence-deg",
+        ),
+        (&["--grid-convergence-deg", "nan"], "--grid-convergence-deg"),
+        (&["--tol-g-mg", "1e300"], "--tol-g-mg"),
+        (&["--tol-g-mg", "-2.5"], "--tol-g-mg"),
+        (&["--tol-g-mg", "0"], "--tol-g-mg"),
+        (&["--tol-b-nt=-300"], "--tol-b-nt"),
+        (&["--tol-b-nt", "1e300"], "--tol-b-nt"),
+        (&["--tol-dip-deg", "1e300"], "--tol-dip-deg"),
+        (&["--tol-dip-deg", "inf"], "--tol-dip-deg"),
+        (&["--min-inc-deg", "91"], "--min-inc-deg"),
+        (&["--min-inc-deg", "90"], "--min-inc-deg"),
+        (&["--min-inc-deg", "-1"], "--min-inc-deg"),
+        (&["--min-samples", "0"], "--min-samples"),
+        (&["--min-samples", "-3"], "--min-samples"),
+        (&["--min-samples", "1e12"], "--min-samples"),
+        (&["--threads", "0"], "--threads"),
+        (&["--threads", "100000"], "--threads"),
+        (&["--eps-nt=-5"], "--eps-nt"),
+        (&["--eps-nt", "-5"], "--eps-nt"),
+        (&["--eps-nt", "1e300"], "--eps-nt"),
+    ];
+    let reference_cases: &[(&[&str], &str)] = &[
+        (&["--field-nt", "1e-320", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "1e23", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "0", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "-1", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "999", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "50000", "--dip-deg", "91"], "--dip-deg"),
+        (&["--field-nt", "50000", "--dip-deg", "-90.01"], "--dip-deg"),
+        (
+            &["--lat", "91", "--lon", "2", "--date", "2026-01-01"],
+            "--lat",
+        ),
+        (
+            &["--lat", "58", "--lon", "-181", "--date", "2026-01-01"],
+            "--lon",
+        ),
+        (
+            &["--lat", "58", "--lon", "2", "--date", "2031-01-01"],
+            "--date",
+        ),
+        (
+            &["--lat", "58", "--lon", "2", "--date", "1899-12-31"],
+            "--date",
+        ),
+        (
+            &["--lat", "58", "--lon", "2", "--date", "2026-02-30"],
+            "--date",
+        ),
+        (
+            &[
+                "--lat",
+                "58",
+                "--lon",
+                "2",
+                "--date",
+                "2026-01-01",
+                "--altitude-m",
+                "1e9",
+            ],
+            "--altitude-m",
+        ),
+        (
+            &[
+                "--lat",
+                "58",
+                "--lon",
+                "2",
+                "--date",
+                "2015-01-01",
+                "--model",
+                "wmm2025",
+            ],
+            "--date",
+        ),
+        // Combinations.
+        (&["--declination-deg", "3"], "--declination-deg"),
+        (&["--grid-convergence-deg", "1"], "--grid-convergence-deg"),
+    ];
+    let mut cases: Vec<Vec<String>> = Vec::new();
+    let mut names: Vec<&str> = Vec::new();
+    for cmd in ["correct", "qc", "report"] {
+        for (extra, name) in survey_cases {
+            let mut a = vec![cmd, inp.as_str(), "--method", "none"];
+            a.extend(reference);
+            a.extend(*extra);
+            cases.push(a.iter().map(|x| x.to_string()).collect());
+            names.push(name);
+        }
+        for (extra, name) in reference_cases {
+            let mut a = vec![cmd, inp.as_str(), "--method", "none"];
+            a.extend(*extra);
+            cases.push(a.iter().map(|x| x.to_string()).collect());
+            names.push(name);
+        }
+    }
+    let mut others: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["qc", &inp, "--fail-on-qc", "--method", "none"],
+            "--fail-on-qc",
+        ),
+        (vec!["report", &inp, "--max-points", "0"], "--max-points"),
+        (vec!["report", &inp, "--max-points", "99"], "--max-points"),
+        (
+            vec!["report", &inp, "--figure-groups", "-1"],
+            "--figure-groups",
+        ),
+        (
+            vec!["report", &inp, "--figure-groups", "10001"],
+            "--figure-groups",
+        ),
+        (
+            vec![
+                "reference",
+                "--lat",
+                "-91",
+                "--lon",
+                "0",
+                "--date",
+                "2026-01-01",
+            ],
+            "--lat",
+        ),
+        (
+            vec![
+                "reference",
+                "--lat",
+                "0",
+                "--lon",
+                "1e20",
+                "--date",
+                "2026-01-01",
+            ],
+            "--lon",
+        ),
+        (
+            vec![
+                "reference",
+                "--lat",
+                "0",
+                "--lon",
+                "0",
+                "--date",
+                "2026-01-01",
+                "--altitude-m",
+                "-20000",
+            ],
+            "--altitude-m",
+        ),
+        (
+            vec![
+                "reference",
+                "--lat",
+                "0",
+                "--lon",
+                "0",
+                "--date",
+                "June 1st",
+            ],
+            "--date",
+        ),
+    ];
+    let sim: &[(&str, &[&str], &str)] = &[
+        ("rotation", &["--bursts", "1000000000"], "--bursts"),
+        (
+            "rotation",
+            &["--toolface-step-deg", "0.001"],
+            "--toolface-step-deg",
+        ),
+        (
+            "rotation",
+            &["--toolface-step-deg", "0"],
+            "--toolface-step-deg",
+        ),
+        (
+            "rotation",
+            &["--samples-per-station", "0"],
+            "--samples-per-station",
+        ),
+        (
+            "rotation",
+            &["--samples-per-station", "100000"],
+            "--samples-per-station",
+        ),
+        ("rotation", &["--inc-deg", "0"], "--inc-deg"),
+        ("rotation", &["--inc-deg", "180"], "--inc-deg"),
+        ("rotation", &["--azimuths-deg", "30,400"], "--azimuths-deg"),
+        (
+            "rotation",
+            &["--toolface-start-deg", "1e300"],
+            "--toolface-start-deg",
+        ),
+        ("rotation", &["--noise-nt=-1"], "--noise-nt"),
+        ("rotation", &["--noise-nt", "1e300"], "--noise-nt"),
+        ("rotation", &["--noise-g", "5"], "--noise-g"),
+        ("rotation", &["--spike-fraction", "1.5"], "--spike-fraction"),
+        ("rotation", &["--spike-nt", "4000,800"], "--spike-nt"),
+        ("rotation", &["--burst-nt", "0,1e300"], "--burst-nt"),
+        ("rotation", &["--burst-len", "0"], "--burst-len"),
+        ("rotation", &["--field-nt", "1e23"], "--field-nt"),
+        ("rotation", &["--field-nt", "0"], "--field-nt"),
+        ("rotation", &["--dip-deg", "95"], "--dip-deg"),
+        (
+            "rotation",
+            &["--hard-iron-nt", "1e300,0,0"],
+            "--hard-iron-nt",
+        ),
+        (
+            "rotation",
+            &["--hard-iron-random", "--hard-iron-radial-max-nt", "-5"],
+            "--hard-iron-radial-max-nt",
+        ),
+        (
+            "rotation",
+            &["--hard-iron-axial-range-nt", "100,-100"],
+            "--hard-iron-axial-range-nt",
+        ),
+        (
+            "rotation",
+            &["--soft-iron-scale", "0,1"],
+            "--soft-iron-scale",
+        ),
+        (
+            "rotation",
+            &["--soft-iron-cross", "0.9"],
+            "--soft-iron-cross",
+        ),
+        ("rotation", &["--seed", "-1"], "--seed"),
+        ("well", &["--stations", "50000000"], "--stations"),
+        ("well", &["--stations", "0"], "--stations"),
+        ("well", &["--runs", "0"], "--runs"),
+        ("well", &["--runs", "151"], "--runs"),
+        ("well", &["--md-step-m", "0"], "--md-step-m"),
+        ("well", &["--md-start-m", "-5"], "--md-start-m"),
+        (
+            "well",
+            &["--build-deg-per-30m", "100"],
+            "--build-deg-per-30m",
+        ),
+        (
+            "well",
+            &["--turn-deg-per-30m", "-1e300"],
+            "--turn-deg-per-30m",
+        ),
+        ("well", &["--start-inc-deg", "181"], "--start-inc-deg"),
+        ("well", &["--max-inc-deg", "-1"], "--max-inc-deg"),
+        ("well", &["--start-azi-deg", "360"], "--start-azi-deg"),
+        (
+            "well",
+            &["--disturbed-stations", "10", "--disturbed-start", "145"],
+            "--disturbed-start",
+        ),
+        (
+            "well",
+            &["--disturbed-ned-nt", "0,0,1e300"],
+            "--disturbed-ned-nt",
+        ),
+        (
+            "well",
+            &["--stations", "5", "--bursts", "5", "--burst-len", "2"],
+            "--bursts",
+        ),
+    ];
+    for (geometry, extra, name) in sim {
+        let mut a = vec!["simulate", geometry, "-o", out.as_str()];
+        a.extend(*extra);
+        others.push((a, name));
+    }
+    for (a, name) in others {
+        cases.push(a.iter().map(|x| x.to_string()).collect());
+        names.push(name);
+    }
+    assert!(cases.len() > 150, "{} cases", cases.len());
+    for (a, name) in cases.iter().zip(names) {
+        let args: Vec<&str> = a.iter().map(String::as_str).collect();
+        let o = run(&args, None);
+        assert_eq!(o.code, Some(2), "magfix {args:?}: {}", o.stderr);
+        assert_usage_error(&o, name);
+        assert!(
+            o.stderr.contains("valid: ") || o.stderr.contains("Usage: magfix"),
+            "magfix {args:?}: the range or the usage line: {}",
+            o.stderr
+        );
+    }
+    assert!(listing(out_dir.path()).is_empty(), "nothing written");
+}
+
+/// Short-collar's per-row results named the row by its index inside the
+/// group (0 for the first row of every group), not by its data row in the
+/// file like every other message: `per_station[k][0]` is now the data row
+/// (file line − 2), so the second group's first row is 4, not 0.
+#[test]
+fn short_collar_rows_are_file_rows_not_group_indexes() {
+    let dir = tempdir();
+    // Inclination 30.7°, azimuth 48.9°: outside the forbidden bands.
+    let row = "0.1,-0.5,0.86,20000,100,40000";
+    let mut text = String::from("group,gx,gy,gz,bx,by,bz\n");
+    for g in ["A", "B"] {
+        for _ in 0..4 {
+            text.push_str(&format!("{g},{row}\n"));
+        }
+    }
+    let inp = write(dir.path(), "in.csv", text.as_bytes());
+    let sum = dir.path().join("s.json");
+    let out = dir.path().join("out.csv");
+    run_ok(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&out),
+            "--summary",
+            s(&sum),
+            "--method",
+            "short-collar",
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "60",
+        ],
+        None,
+    );
+    let v = read_json(&sum);
+    for (g, first) in [(0, 0.0), (1, 4.0)] {
+        let per = v[g]["short_collar"]["per_station"].as_array().unwrap();
+        let rows: Vec<f64> = per.iter().map(|p| p[0].as_f64().unwrap()).collect();
+        let want: Vec<f64> = (0..4).map(|k| first + f64::from(k)).collect();
+        assert_eq!(rows, want, "group {g}");
     }
 }
