@@ -95,9 +95,20 @@ fn fixed_attitude_without_reference_is_refused() {
             method,
             ..CorrectOptions::default()
         };
+        // The default method asks for a reference before fitting; the
+        // paper's single-axis MSA finds ΔBz unobservable (a typed fit error).
         match correct_group("bench", &recs, &opts) {
-            Err(PipelineError::NeedsReference { why, .. }) => {
-                assert!(why.contains("reference"), "{method}: {why}");
+            Err(e @ PipelineError::NeedsReference { .. }) if method == Method::Auto => {
+                assert!(e.needs_reference(), "{method}: {e}");
+            }
+            Err(
+                e @ PipelineError::Fit {
+                    stage: magfix::Stage::AxialCorrection,
+                    source: magfix::fit::FitError::Unobservable { .. },
+                    ..
+                },
+            ) if method == Method::Paper => {
+                assert!(e.needs_reference(), "{method}: {e}");
             }
             other => panic!("{method}: expected a refusal, got {other:?}"),
         }
@@ -160,11 +171,11 @@ fn paper_delta_bz_bias(spec: &RotationSpec, azi_deg: f64, s: &[[f64; 3]; 3]) -> 
     let (i, a, d) = (
         spec.inc_deg.to_radians(),
         azi_deg.to_radians(),
-        spec.reference.dip_deg.to_radians(),
+        spec.reference.dip_deg().to_radians(),
     );
     let (bh, bv) = (
-        spec.reference.total_nt * d.cos(),
-        spec.reference.total_nt * d.sin(),
+        spec.reference.total_nt() * d.cos(),
+        spec.reference.total_nt() * d.sin(),
     );
     let (gz, hz) = (i.cos(), i.sin() * a.cos());
     let c2 = gz * gz + hz * hz;

@@ -27,6 +27,14 @@ pub enum GUnit {
 }
 
 impl GUnit {
+    /// Every unit, in the order detection tries them.
+    ///
+    /// ```
+    /// # use magfix_core::GUnit;
+    /// assert_eq!(GUnit::ALL, [GUnit::G, GUnit::Mps2, GUnit::Mg]);
+    /// ```
+    pub const ALL: [GUnit; 3] = [GUnit::G, GUnit::Mps2, GUnit::Mg];
+
     /// One standard gravity in this unit.
     ///
     /// ```
@@ -49,7 +57,7 @@ impl GUnit {
     /// assert_eq!(GUnit::detect(f64::NAN), None);
     /// ```
     pub fn detect(typical_g_total: f64) -> Option<GUnit> {
-        [GUnit::G, GUnit::Mps2, GUnit::Mg]
+        GUnit::ALL
             .into_iter()
             .find(|u| (typical_g_total / u.one_g() - 1.0).abs() <= 0.2)
     }
@@ -69,13 +77,25 @@ impl std::str::FromStr for GUnit {
     }
 }
 
-impl fmt::Display for GUnit {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
+impl GUnit {
+    /// The unit's name as written on the command line and in summaries
+    /// (`g`, `mps2`, `mg`; the same as `Display`).
+    ///
+    /// ```
+    /// assert_eq!(magfix_core::GUnit::Mps2.symbol(), "mps2");
+    /// ```
+    pub fn symbol(self) -> &'static str {
+        match self {
             GUnit::G => "g",
             GUnit::Mps2 => "mps2",
             GUnit::Mg => "mg",
-        })
+        }
+    }
+}
+
+impl fmt::Display for GUnit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.symbol())
     }
 }
 
@@ -168,8 +188,8 @@ impl QcFlags {
         let g_dev_mg = (f.g_total / unit.one_g() - 1.0) * 1000.0;
         Self {
             g_total: !(g_dev_mg.abs() <= tol.g_mg),
-            b_total: !((f.b_total - reference.total_nt).abs() <= tol.b_nt),
-            dip: !((f.dip_deg - reference.dip_deg).abs() <= tol.dip_deg),
+            b_total: !((f.b_total - reference.total_nt()).abs() <= tol.b_nt),
+            dip: !((f.dip_deg - reference.dip_deg()).abs() <= tol.dip_deg),
         }
     }
 

@@ -36,6 +36,14 @@ pub enum BUnit {
 }
 
 impl BUnit {
+    /// Every unit, in the order detection tries them.
+    ///
+    /// ```
+    /// use magfix_core::BUnit;
+    /// assert_eq!(BUnit::ALL, [BUnit::Nt, BUnit::Ut, BUnit::Gauss]);
+    /// ```
+    pub const ALL: [BUnit; 3] = [BUnit::Nt, BUnit::Ut, BUnit::Gauss];
+
     /// The Earth's field range the detection windows are built on, nT.
     pub const EARTH_FIELD_NT: (f64, f64) = (20_000.0, 70_000.0);
     /// The detection window, nT: the median |B| of a group, converted to nT,
@@ -68,7 +76,7 @@ impl BUnit {
     /// ```
     pub fn detect(typical_b_total: f64) -> Option<BUnit> {
         let (lo, hi) = Self::WINDOW_NT;
-        [BUnit::Nt, BUnit::Ut, BUnit::Gauss].into_iter().find(|u| {
+        BUnit::ALL.into_iter().find(|u| {
             let nt = typical_b_total * u.nt_per_unit();
             (lo..=hi).contains(&nt)
         })
