@@ -318,7 +318,7 @@ pub enum ReportError {
         why: String,
     },
     /// Writing the report.
-    #[error("cannot write the report: {0}")]
+    #[error("cannot write the report")]
     Write(#[source] std::io::Error),
 }
 

@@ -1719,3 +1719,31 @@ fn short_collar_rows_are_file_rows_not_group_indexes() {
         assert_eq!(rows, want, "group {g}");
     }
 }
+
+/// A write error of `magfix report` was said twice ("cannot write the
+/// report: No space left on device (os error 28): No space left on device
+/// (os error 28)"): the error displayed its cause and also returned it as
+/// its source, which anyhow prints again. `/dev/full` is a character
+/// device, so it is written directly and every write fails with ENOSPC.
+#[test]
+fn a_report_write_error_is_said_once() {
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
+    let o = crate::util::run(
+        &[
+            "report",
+            s(&inp),
+            "-o",
+            "/dev/full",
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "60",
+        ],
+        None,
+    );
+    assert_eq!(o.code, Some(1), "{}", o.stderr);
+    assert!(o.stderr.contains("cannot write the report"), "{}", o.stderr);
+    // The OS's own words for ENOSPC appear exactly once.
+    assert_eq!(o.stderr.matches("os error 28").count(), 1, "{}", o.stderr);
+}
