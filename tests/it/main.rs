@@ -9,4 +9,5 @@ mod arbitrary;
 mod properties;
 mod rotation;
 mod screening;
+mod units;
 mod well;
