@@ -14,40 +14,24 @@ const SEED: u64 = 20261218;
 const CASES: u64 = 200;
 
 /// Violations not enforced here yet: the fix is another helper's slice of
-/// issue 10 and had not landed when this test did. Each is a (class, which
-/// cases, why) and is removed as the fix lands (docs/fuzz.md lists them).
-fn deferred(class: Class, case: &engine::Case) -> Option<&'static str> {
+/// issue 10 and had not landed when this test last did. Each is a (class,
+/// which cases, why), narrowed to what the 5,000-case campaign still shows
+/// on main, and is removed as the fix lands (docs/fuzz.md lists them).
+fn deferred(class: Class, case: &engine::Case, why: &str) -> Option<&'static str> {
     match class {
-        // Invalid option values exit 1 today (--tol-g-mg 0, --min-inc-deg
-        // 91, --fail-on-qc without a reference …): being moved to exit 2.
-        Class::OptionExit => Some("option ranges / exit codes (opts)"),
-        // |G| = 1e160 or 1e308 reaches the writer's safety net ("internal
-        // error: column 'g_total' would be inf") instead of a bounds error
-        // naming the line; `simulate --md-step-m 1e308` likewise.
-        Class::Internal => Some("physical input bounds (api) / simulate ranges"),
-        // `simulate --bursts 1000000000` runs unbounded; `simulate well
-        // --stations 50000000` exceeds the 2 GB cap and aborts.
-        Class::Hang | Class::Signal if case.command == "simulate" => {
-            Some("simulate counts unbounded")
-        }
-        // `report` on a file with |G| = 1.8e308 succeeds and prints "worst
-        // |G−1 g| inf mg" (QC table): the report has no non-finite guard of
-        // its own, and the physical input bounds will refuse such a row.
-        Class::NonFinite
-            if case.command == "report"
-                && case
-                    .mutations
-                    .iter()
-                    .any(|m| HUGE.iter().any(|h| m.contains(h))) =>
-        {
-            Some("physical input bounds (api); report's own non-finite guard")
+        // `--eps-nt 1e-300` exits 1 ("--eps-nt: DBSCAN eps: eps must be
+        // finite and in [1e-150, 1e150], got 0.000…") where every other
+        // out-of-range option value exits 2.
+        Class::OptionExit if why.contains("--eps-nt") => Some("--eps-nt range (opts)"),
+        // A group labelled "NaN" makes `report` refuse: its guard against
+        // non-finite numbers takes the label for one ("internal error: the
+        // report would show 'NaN'").
+        Class::Internal if case.command == "report" && why.contains("the report would show") => {
+            Some("report's non-finite guard matches labels (io/report)")
         }
         _ => None,
     }
 }
-
-/// The huge finite values of the mutations.
-const HUGE: &[&str] = &["e308", "e300", "e200", "e160"];
 
 #[test]
 fn fuzz_fixed_seed_keeps_every_invariant() {
@@ -90,8 +74,8 @@ fn fuzz_fixed_seed_keeps_every_invariant() {
     let mut violated: Vec<(Class, u64)> = Vec::new();
     let mut deferred_seen: Vec<(Class, &str)> = Vec::new();
     for (case, o) in &results {
-        for (c, _) in &o.failures {
-            match deferred(*c, case) {
+        for (c, why) in &o.failures {
+            match deferred(*c, case, why) {
                 Some(why) => {
                     if !deferred_seen.iter().any(|d| d.0 == *c) {
                         deferred_seen.push((*c, why));
