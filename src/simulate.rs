@@ -321,6 +321,67 @@ pub struct Disturbance {
     pub ned_nt: [f64; 3],
 }
 
+/// How the true field of a simulated well differs from its spec's
+/// `reference` (the field the correction is given): the readings are made
+/// in a field `total_nt` stronger and `dip_deg` steeper. Zero by default
+/// (an exact reference).
+///
+/// ```
+/// use magfix::simulate::{simulate_well, FieldOffset, WellSpec};
+/// let spec = WellSpec { true_field_offset: FieldOffset { total_nt: 150.0, dip_deg: 0.15 }, ..WellSpec::default() };
+/// let sim = simulate_well(&spec, 1)?;
+/// assert_eq!(sim.params.true_field.total_nt, 50_150.0);
+/// assert!((sim.params.true_field.dip_deg - 65.15).abs() < 1e-12);
+/// # Ok::<(), magfix::simulate::SimError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct FieldOffset {
+    /// True total field minus the reference's, nT.
+    pub total_nt: f64,
+    /// True dip minus the reference's, degrees.
+    pub dip_deg: f64,
+}
+
+/// The toolface of a simulated well's stations.
+///
+/// ```
+/// use magfix::simulate::Toolface;
+/// assert_eq!(Toolface::default(), Toolface::Random);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Toolface {
+    /// Uniform over the circle (rotary drilling).
+    #[default]
+    Random,
+    /// A sliding run: uniform within `centre ± spread` degrees.
+    Sliding {
+        /// Centre, degrees.
+        centre_deg: f64,
+        /// Half-width, degrees (≥ 0).
+        spread_deg: f64,
+    },
+}
+
+/// A change of the BHA's hard iron inside one group (a new BHA, or a
+/// magnetised component added, without a new group in the file).
+///
+/// ```
+/// use magfix::simulate::{simulate_well, BhaChange, WellSpec};
+/// let spec = WellSpec { bha_change: Some(BhaChange { station: 75, hard_iron_nt: [0.0, 0.0, 1300.0] }), ..WellSpec::default() };
+/// let sim = simulate_well(&spec, 1)?;
+/// assert_eq!(sim.truth[75].hard_iron_nt, [0.0, 0.0, 1300.0]);
+/// assert_eq!(sim.truth[74].hard_iron_nt, [120.0, -80.0, 650.0]);
+/// # Ok::<(), magfix::simulate::SimError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BhaChange {
+    /// First station (0-based, along the whole well) with the new hard iron.
+    pub station: usize,
+    /// The hard iron from that station on, nT (the soft iron is unchanged).
+    pub hard_iron_nt: [f64; 3],
+}
+
 /// A well survey along a build-and-turn path.
 ///
 /// ```
@@ -358,6 +419,12 @@ pub struct WellSpec {
     pub disturbance: Option<Disturbance>,
     /// Injected errors (hard iron drawn per run when random).
     pub errors: ErrorSpec,
+    /// The true field's difference from `reference`.
+    pub true_field_offset: FieldOffset,
+    /// Toolface of the stations.
+    pub toolface: Toolface,
+    /// A hard-iron change inside a group, if any.
+    pub bha_change: Option<BhaChange>,
 }
 
 impl Default for WellSpec {
@@ -387,6 +454,9 @@ impl Default for WellSpec {
                 bursts: 0,
                 ..ErrorSpec::default()
             },
+            true_field_offset: FieldOffset::default(),
+            toolface: Toolface::Random,
+            bha_change: None,
         }
     }
 }
@@ -499,6 +569,9 @@ pub struct TruthRow {
     /// The outlier offset added to B (tool frame for spikes and bursts, the
     /// disturbance resolved on the tool axes), nT.
     pub offset_nt: [f64; 3],
+    /// The hard iron of this reading, nT (its group's, or the
+    /// [`BhaChange`]'s from the change on).
+    pub hard_iron_nt: [f64; 3],
 }
 
 /// The interference injected in one group.
@@ -607,6 +680,9 @@ pub struct SimParams {
     pub n_burst_samples: usize,
     /// Count of disturbed samples.
     pub n_disturbed: usize,
+    /// The field the readings were made in (the spec's reference, moved by
+    /// a well's [`WellSpec::true_field_offset`]).
+    pub true_field: Reference,
 }
 
 /// A simulated survey: readings, truth and parameters.
@@ -715,6 +791,8 @@ struct Plan {
     md: Option<f64>,
     attitude: TrueAttitude,
     disturbance_ned: Option<[f64; 3]>,
+    /// A hard iron replacing the group's (a BHA change).
+    hard_iron: Option<[f64; 3]>,
 }
 
 fn generate(
@@ -835,7 +913,11 @@ fn generate(
             }
             n_disturbed += 1;
         }
-        let b = interference[p.group].apply(&b_true)
+        let changed = p
+            .hard_iron
+            .map(|h| Interference::new(Vector3::from(h), interference[p.group].soft_iron));
+        let interf = changed.as_ref().unwrap_or(&interference[p.group]);
+        let b = interf.apply(&b_true)
             + nb
             + match kind[i] {
                 OutlierKind::Spike | OutlierKind::Burst => offset[i],
@@ -855,6 +937,7 @@ fn generate(
             was_spike: was_spike[i],
             azi_noise_only_deg,
             offset_nt: offset[i].into(),
+            hard_iron_nt: interf.hard_iron.into(),
         });
     }
     let n_burst_samples = kind.iter().filter(|&&k| k == OutlierKind::Burst).count();
@@ -871,6 +954,7 @@ fn generate(
             n_spikes,
             n_burst_samples,
             n_disturbed,
+            true_field: *reference,
         },
     })
 }
@@ -966,6 +1050,7 @@ pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, S
                         gtf_deg: tf,
                     },
                     disturbance_ned: None,
+                    hard_iron: None,
                 });
             }
         }
@@ -1049,6 +1134,36 @@ pub fn simulate_well(spec: &WellSpec, seed: u64) -> Result<Simulation, SimError>
             return invalid("disturbance vector must be finite");
         }
     }
+    let off = spec.true_field_offset;
+    if !(off.total_nt.is_finite() && off.dip_deg.is_finite()) {
+        return invalid("true field offset must be finite");
+    }
+    let true_field = Reference {
+        total_nt: spec.reference.total_nt + off.total_nt,
+        dip_deg: spec.reference.dip_deg + off.dip_deg,
+        ..spec.reference
+    };
+    check_reference(&true_field)?;
+    if let Toolface::Sliding {
+        centre_deg,
+        spread_deg,
+    } = spec.toolface
+    {
+        if !(centre_deg.is_finite()
+            && spread_deg.is_finite()
+            && (0.0..=180.0).contains(&spread_deg))
+        {
+            return invalid("sliding toolface: finite centre and a spread within [0, 180] degrees");
+        }
+    }
+    if let Some(c) = &spec.bha_change {
+        if c.station >= spec.stations || c.hard_iron_nt.iter().any(|v| !v.is_finite()) {
+            return invalid(format!(
+                "BHA change: station {} must be below the {} stations, hard iron finite",
+                c.station, spec.stations
+            ));
+        }
+    }
     let groups: Vec<String> = (1..=spec.runs).map(|r| format!("run{r}")).collect();
     let mut r_att = rng(seed, stream::ATTITUDE);
     let plan = (0..spec.stations)
@@ -1063,7 +1178,13 @@ pub fn simulate_well(spec: &WellSpec, seed: u64) -> Result<Simulation, SimError>
                 raw.max(0.0)
             };
             let azi = wrap_deg(spec.start_azi_deg + spec.turn_deg_per_30m * along);
-            let tf: f64 = r_att.random_range(0.0..360.0);
+            let tf: f64 = match spec.toolface {
+                Toolface::Random => r_att.random_range(0.0..360.0),
+                Toolface::Sliding {
+                    centre_deg,
+                    spread_deg,
+                } => wrap_deg(centre_deg + spread_deg * r_att.random_range(-1.0..=1.0)),
+            };
             let disturbed = spec
                 .disturbance
                 .filter(|d| (d.start..d.start + d.count).contains(&i));
@@ -1078,13 +1199,17 @@ pub fn simulate_well(spec: &WellSpec, seed: u64) -> Result<Simulation, SimError>
                     gtf_deg: tf,
                 },
                 disturbance_ned: disturbed.map(|d| d.ned_nt),
+                hard_iron: spec
+                    .bha_change
+                    .filter(|c| i >= c.station)
+                    .map(|c| c.hard_iron_nt),
             }
         })
         .collect();
     generate(
         seed,
         SimSpec::Well(spec.clone()),
-        &spec.reference,
+        &true_field,
         spec.g_unit,
         &spec.errors,
         groups,

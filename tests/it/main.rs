@@ -4,6 +4,7 @@
 
 mod util;
 
+mod msa_field;
 mod properties;
 mod rotation;
 mod well;

@@ -197,6 +197,7 @@ fn well(a: &SimWellArgs) -> Result<()> {
             ned_nt: a.disturbed_ned_nt,
         }),
         errors: errors(&c.errors, 0.0, 0),
+        ..WellSpec::default()
     };
     let sim = simulate_well(&spec, c.seed)?;
     write(&sim, c, true)

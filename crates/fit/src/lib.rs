@@ -11,6 +11,7 @@ mod error;
 pub mod joint;
 pub mod lm;
 pub mod msa;
+pub mod owsg;
 pub mod robust;
 pub mod short_collar;
 

@@ -203,6 +203,7 @@
 
 use crate::FitError;
 use crate::lm::{self, LeastSquaresProblem, LmOptions, Termination};
+pub use crate::owsg::{ReferenceKind, ReferencePrior};
 use magfix_core::{Interference, Matrix3, Reference, Sample, SurveyRecord, Vector3, attitude};
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
@@ -280,12 +281,39 @@ pub const TERM_NAMES: [&str; 6] = ["bx", "by", "bz", "sx", "sy", "sz"];
 /// ```
 pub const ALL_TERM_NAMES: [&str; NP] = ["bx", "by", "bz", "sx", "sy", "sz", "sxy"];
 
-/// Number of parameters of the largest model.
+/// Number of interference parameters of the largest model.
 const NP: usize = 7;
+/// Number of parameters of the solve: the interference terms, then the
+/// reference correction (ΔF nT, ΔD degrees).
+const NT: usize = NP + 2;
+/// Index of sz in the parameter vector.
+const SZ: usize = 5;
 /// Index of sxy in the parameter vector.
 const SXY: usize = 6;
-/// Neutral (no-interference) value of each parameter.
-const NEUTRAL: [f64; NP] = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0];
+/// Index of the reference total-field correction ΔF (nT).
+const DF: usize = 7;
+/// Index of the reference dip correction ΔD (degrees).
+const DD: usize = 8;
+/// Neutral (no-interference, exact reference) value of each parameter.
+const NEUTRAL: [f64; NT] = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0];
+
+/// Names of the two reference-correction terms of [`MsaReport::reference_correction`]
+/// as they appear in [`MsaReport::solved`]: the correction to the reference
+/// total field (nT) and to its dip (degrees).
+///
+/// ```
+/// assert_eq!(magfix_fit::msa::REFERENCE_TERM_NAMES, ["delta_total_nt", "delta_dip_deg"]);
+/// ```
+pub const REFERENCE_TERM_NAMES: [&str; 2] = ["delta_total_nt", "delta_dip_deg"];
+
+/// Name of parameter `f` of the solve.
+fn term_name(f: usize) -> &'static str {
+    if f < NP {
+        ALL_TERM_NAMES[f]
+    } else {
+        REFERENCE_TERM_NAMES[f - NP]
+    }
+}
 
 /// Whether parameter `f` is an axial (z) term, observable without toolface
 /// spread.
@@ -524,6 +552,17 @@ pub struct MsaOptions {
     pub max_rounds: usize,
     /// Options of the inner Levenberg–Marquardt solve.
     pub lm: LmOptions,
+    /// Gaussian prior of the reference field's own error: with `Some`, the
+    /// corrections ΔF (total, nT) and ΔD (dip, degrees) of the reference are
+    /// estimated with the rest ([`MsaReport::reference_correction`]); with
+    /// `None` the reference is taken as exact. Default: the OWSG standard
+    /// model ([`ReferenceKind::StandardModel`](crate::owsg::ReferenceKind)).
+    pub reference_prior: Option<ReferencePrior>,
+    /// Terms of the model held at their neutral value (0 nT, scale 1, sxy 0)
+    /// though the data might determine them, in [`ALL_TERM_NAMES`] order:
+    /// how a caller compares nested models (e.g. the x–y soft-iron block
+    /// without sz). Held terms are reported [`Estimability::No`]. Default none.
+    pub held: [bool; NP],
 }
 
 impl Default for MsaOptions {
@@ -542,6 +581,8 @@ impl Default for MsaOptions {
             min_noise_nt: 1.0,
             max_rounds: 8,
             lm: LmOptions::default(),
+            reference_prior: Some(ReferenceKind::StandardModel.prior()),
+            held: [false; NP],
         }
     }
 }
@@ -706,6 +747,46 @@ pub struct StationResult {
     pub excluded: Option<String>,
 }
 
+/// The estimated correction of the reference field: the true field is
+/// estimated as `F + ΔF` with dip `D + ΔD`, each with its posterior 1σ
+/// (data and prior together). `estimable` is
+/// [`Estimability::PoorlyConditioned`] when the term is *prior-dominated*
+/// (its σ above `1/√2` of the prior's: the data add less information than
+/// the prior), so the value is mostly the prior's zero.
+///
+/// ```
+/// use magfix_core::{forward, Reference, TrueAttitude, Vector3};
+/// use magfix_fit::msa::{msa, MsaOptions, Station};
+/// // Readings made in a field 150 nT stronger and 0.15° steeper than the
+/// // reference given; a BHA bias of 700 nT along z.
+/// let given = Reference::new(50_000.0, 65.0)?;
+/// let truth = Reference::new(50_150.0, 65.15)?;
+/// let st: Vec<Station> = (0..60).map(|i| {
+///     let att = TrueAttitude { inc_deg: 5.0 + 1.4 * i as f64, azi_deg: 20.0 + i as f64, gtf_deg: 97.0 * i as f64 };
+///     let s = forward(&att, &truth, 1.0);
+///     Station::new(s.g, s.b + Vector3::new(0.0, 0.0, 700.0))
+/// }).collect();
+/// let rep = msa(&st, &given, &MsaOptions::default())?;
+/// let rc = rep.reference_correction.as_ref().ok_or("no correction")?;
+/// // Noise-free: the correction and the bias are recovered.
+/// assert!((rc.total_nt.value - 150.0).abs() < 0.1 && (rc.dip_deg.value - 0.15).abs() < 1e-4);
+/// assert!((rep.bias[2].value - 700.0).abs() < 0.1);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReferenceCorrection {
+    /// The prior used.
+    pub prior: ReferencePrior,
+    /// ΔF, nT.
+    pub total_nt: Estimate,
+    /// ΔD, degrees.
+    pub dip_deg: Estimate,
+    /// `F + ΔF`, nT.
+    pub corrected_total_nt: f64,
+    /// `D + ΔD`, degrees.
+    pub corrected_dip_deg: f64,
+}
+
 /// Result of [`msa`].
 ///
 /// ```
@@ -744,6 +825,9 @@ pub struct MsaReport {
     /// The symmetric x–y cross-coupling sxy (dimensionless, near 0) with
     /// [`MsaTerms::BiasesScalesCross`].
     pub cross: Option<Estimate>,
+    /// The estimated correction of the reference field (with
+    /// [`MsaOptions::reference_prior`]).
+    pub reference_correction: Option<ReferenceCorrection>,
     /// Names of the terms actually solved for, the order of `covariance`
     /// and `correlation` (a subset of [`ALL_TERM_NAMES`]).
     pub solved: Vec<&'static str>,
@@ -769,6 +853,13 @@ pub struct MsaReport {
     pub outlier_threshold_z: f64,
     /// Number of stations in the final solve.
     pub n_used: usize,
+    /// Weighted sum of the squared (Bv, Bh) residuals of the used stations,
+    /// nT² (the prior's part of the cost excluded).
+    pub rss_nt2: f64,
+    /// Bayesian information criterion of the solve, `m ln(RSS/m) + k ln m`
+    /// with `m = 2 n_used` residuals and `k` solved terms: of two models on
+    /// the same stations, the one with the smaller value is preferred.
+    pub bic: f64,
     /// Per-station results, in input order.
     pub stations: Vec<StationResult>,
     /// Solve → exclude rounds done.
@@ -903,7 +994,7 @@ impl MsaReport {
 
 /// `S⁻¹ Bm` for the parameters `th` (the field before the bias is removed).
 #[inline]
-fn unscaled(bm: &Vector3<f64>, th: &[f64; NP]) -> Vector3<f64> {
+fn unscaled(bm: &Vector3<f64>, th: &[f64; NT]) -> Vector3<f64> {
     let (sx, sy, sxy) = (th[3], th[4], th[SXY]);
     if sxy == 0.0 {
         // Diagonal S: exactly the operations of the scale-only model.
@@ -920,7 +1011,7 @@ fn unscaled(bm: &Vector3<f64>, th: &[f64; NP]) -> Vector3<f64> {
 
 /// The corrected field `S⁻¹ Bm − b`.
 #[inline]
-fn corrected(bm: &Vector3<f64>, th: &[f64; NP]) -> Vector3<f64> {
+fn corrected(bm: &Vector3<f64>, th: &[f64; NT]) -> Vector3<f64> {
     unscaled(bm, th) - Vector3::new(th[0], th[1], th[2])
 }
 
@@ -946,9 +1037,22 @@ struct MsaProblem<'a> {
     st: &'a [Prepared],
     used: &'a [usize],
     free: &'a [usize],
-    base: [f64; NP],
-    v_ref: f64,
-    h_ref: f64,
+    base: [f64; NT],
+    /// The given reference total field, nT.
+    f_ref: f64,
+    /// The given reference dip, radians.
+    d_ref: f64,
+    /// Weights of the prior residuals of ΔF and ΔD: `λ/σ_F` (1/nT · nT) and
+    /// `λ/σ_D` (nT per degree), `λ` the noise per sample and component.
+    prior_w: [f64; 2],
+}
+
+/// Bv and Bh of the reference corrected by `th`'s ΔF and ΔD.
+#[inline]
+fn reference_vh(f_ref: f64, d_ref: f64, th: &[f64; NT]) -> (f64, f64) {
+    let f = f_ref + th[DF];
+    let (sd, cd) = (d_ref + th[DD].to_radians()).sin_cos();
+    (f * sd, f * cd)
 }
 
 /// Derivative of the corrected field with respect to one parameter.
@@ -962,7 +1066,7 @@ enum Deriv {
 /// `∂(S⁻¹ Bm − b)/∂θ_f` at `th`, with `u = S⁻¹ Bm`: `−e_f` for a bias and
 /// `−S⁻¹ (∂S/∂θ_f) u` for a term of `S`.
 #[inline]
-fn deriv(f: usize, th: &[f64; NP], bm: &Vector3<f64>, u: &Vector3<f64>) -> Deriv {
+fn deriv(f: usize, th: &[f64; NT], bm: &Vector3<f64>, u: &Vector3<f64>) -> Deriv {
     let (sx, sy, sxy) = (th[3], th[4], th[SXY]);
     let det = sx * sy - sxy * sxy;
     // Columns of the x–y block of S⁻¹, times det.
@@ -982,7 +1086,7 @@ fn deriv(f: usize, th: &[f64; NP], bm: &Vector3<f64>, u: &Vector3<f64>) -> Deriv
 }
 
 impl MsaProblem<'_> {
-    fn full(&self, p: &DVector<f64>) -> [f64; NP] {
+    fn full(&self, p: &DVector<f64>) -> [f64; NT] {
         let mut th = self.base;
         for (k, &f) in self.free.iter().enumerate() {
             th[f] = p[k];
@@ -994,28 +1098,59 @@ impl MsaProblem<'_> {
     #[inline]
     fn station(
         &self,
-        th: &[f64; NP],
+        th: &[f64; NT],
         s: &Prepared,
-        dv: &mut [f64; NP],
-        dh: &mut [f64; NP],
+        dv: &mut [f64; NT],
+        dh: &mut [f64; NT],
     ) -> (f64, f64) {
         let u = unscaled(&s.bm, th);
         let b = u - Vector3::new(th[0], th[1], th[2]);
         let (bv, bh, hhat) = vh(&s.ghat, &b);
+        let fr = self.f_ref + th[DF];
+        let (sd, cd) = (self.d_ref + th[DD].to_radians()).sin_cos();
         let sw = s.w.sqrt();
         for (k, &f) in self.free.iter().enumerate() {
-            match deriv(f, th, &s.bm, &u) {
-                Deriv::Axis(axis, d) => {
-                    dv[k] = sw * s.ghat[axis] * d;
-                    dh[k] = sw * hhat[axis] * d;
+            match f {
+                // r = √w (Bv − F' sin D', Bh − F' cos D').
+                DF => {
+                    dv[k] = -sw * sd;
+                    dh[k] = -sw * cd;
                 }
-                Deriv::Vec(d) => {
-                    dv[k] = sw * s.ghat.dot(&d);
-                    dh[k] = sw * hhat.dot(&d);
+                DD => {
+                    let r = std::f64::consts::PI / 180.0;
+                    dv[k] = -sw * fr * cd * r;
+                    dh[k] = sw * fr * sd * r;
                 }
+                _ => match deriv(f, th, &s.bm, &u) {
+                    Deriv::Axis(axis, d) => {
+                        dv[k] = sw * s.ghat[axis] * d;
+                        dh[k] = sw * hhat[axis] * d;
+                    }
+                    Deriv::Vec(d) => {
+                        dv[k] = sw * s.ghat.dot(&d);
+                        dh[k] = sw * hhat.dot(&d);
+                    }
+                },
             }
         }
-        (sw * (bv - self.v_ref), sw * (bh - self.h_ref))
+        (sw * (bv - fr * sd), sw * (bh - fr * cd))
+    }
+
+    /// The prior residuals `λ ΔF/σ_F`, `λ ΔD/σ_D` of the free reference
+    /// terms: (index among the free parameters, weight, residual).
+    fn priors<'s>(&'s self, th: &'s [f64; NT]) -> impl Iterator<Item = (usize, f64, f64)> + 's {
+        self.free
+            .iter()
+            .enumerate()
+            .filter(|&(_, &f)| f >= NP)
+            .map(move |(k, &f)| {
+                let w = self.prior_w[f - NP];
+                (k, w, w * th[f])
+            })
+    }
+
+    fn n_prior(&self) -> usize {
+        self.free.iter().filter(|&&f| f >= NP).count()
     }
 }
 
@@ -1024,7 +1159,7 @@ impl LeastSquaresProblem for MsaProblem<'_> {
         self.free.len()
     }
     fn n_residuals(&self) -> usize {
-        2 * self.used.len()
+        2 * self.used.len() + self.n_prior()
     }
     fn eval(
         &self,
@@ -1033,7 +1168,7 @@ impl LeastSquaresProblem for MsaProblem<'_> {
         j: &mut DMatrix<f64>,
     ) -> Result<(), FitError> {
         let th = self.full(p);
-        let (mut dv, mut dh) = ([0.0; NP], [0.0; NP]);
+        let (mut dv, mut dh) = ([0.0; NT], [0.0; NT]);
         for (i, &u) in self.used.iter().enumerate() {
             let (rv, rh) = self.station(&th, &self.st[u], &mut dv, &mut dh);
             r[2 * i] = rv;
@@ -1041,6 +1176,13 @@ impl LeastSquaresProblem for MsaProblem<'_> {
             for k in 0..self.free.len() {
                 j[(2 * i, k)] = dv[k];
                 j[(2 * i + 1, k)] = dh[k];
+            }
+        }
+        let base = 2 * self.used.len();
+        for (row, (k, w, res)) in self.priors(&th).enumerate() {
+            r[base + row] = res;
+            for l in 0..self.free.len() {
+                j[(base + row, l)] = if l == k { w } else { 0.0 };
             }
         }
         Ok(())
@@ -1053,9 +1195,9 @@ impl LeastSquaresProblem for MsaProblem<'_> {
     ) -> Result<f64, FitError> {
         let th = self.full(p);
         let n = self.free.len();
-        let (mut dv, mut dh) = ([0.0; NP], [0.0; NP]);
-        let mut a = [[0.0; NP]; NP];
-        let mut g = [0.0; NP];
+        let (mut dv, mut dh) = ([0.0; NT], [0.0; NT]);
+        let mut a = [[0.0; NT]; NT];
+        let mut g = [0.0; NT];
         let mut ss = 0.0;
         for &u in self.used {
             let (rv, rh) = self.station(&th, &self.st[u], &mut dv, &mut dh);
@@ -1066,6 +1208,11 @@ impl LeastSquaresProblem for MsaProblem<'_> {
                     a[k][l] += dv[k] * dv[l] + dh[k] * dh[l];
                 }
             }
+        }
+        for (k, w, res) in self.priors(&th) {
+            ss += res * res;
+            g[k] += w * res;
+            a[k][k] += w * w;
         }
         for k in 0..n {
             jtr[k] = g[k];
@@ -1144,6 +1291,59 @@ pub fn msa(
     reference: &Reference,
     opts: &MsaOptions,
 ) -> Result<MsaReport, FitError> {
+    msa_impl(stations, reference, opts, None)
+}
+
+/// [`msa`] on a fixed set of stations: the stations with `keep[i] = false`
+/// are left out of the solve and no outlier exclusion is done (their
+/// z-scores are still reported). Used to compare models on one common set
+/// of stations.
+///
+/// Errors: those of [`msa`], and `keep` not of the stations' length.
+///
+/// ```
+/// use magfix_core::{forward, Reference, TrueAttitude, Vector3};
+/// use magfix_fit::msa::{msa_fixed, MsaOptions, Station};
+/// let r = Reference::new(48_000.0, 60.0)?;
+/// let st: Vec<Station> = (0..24).map(|i| {
+///     let att = TrueAttitude { inc_deg: 20.0 + 2.5 * i as f64, azi_deg: 15.0 * i as f64, gtf_deg: 47.0 * i as f64 };
+///     let s = forward(&att, &r, 1.0);
+///     Station::new(s.g, s.b + Vector3::new(0.0, 0.0, 300.0))
+/// }).collect();
+/// let keep: Vec<bool> = (0..24).map(|i| i != 3).collect();
+/// let rep = msa_fixed(&st, &r, &MsaOptions::default(), &keep)?;
+/// assert_eq!(rep.n_used, 23);
+/// assert!(rep.stations[3].excluded.is_some());
+/// assert!((rep.bias[2].value - 300.0).abs() < 1e-3);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn msa_fixed(
+    stations: &[Station],
+    reference: &Reference,
+    opts: &MsaOptions,
+    keep: &[bool],
+) -> Result<MsaReport, FitError> {
+    if keep.len() != stations.len() {
+        return Err(FitError::Dimension {
+            what: "MSA station mask".into(),
+            expected: stations.len(),
+            got: keep.len(),
+        });
+    }
+    msa_impl(stations, reference, opts, Some(keep))
+}
+
+/// The fraction of a reference term's prior σ above which the term is
+/// *prior-dominated*: `σ_post > σ_prior/√2` means the data add less
+/// information than the prior itself.
+const PRIOR_DOMINATED: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+fn msa_impl(
+    stations: &[Station],
+    reference: &Reference,
+    opts: &MsaOptions,
+    keep: Option<&[bool]>,
+) -> Result<MsaReport, FitError> {
     validate(reference, opts)?;
     let n_full = opts.terms.n_terms();
     let min_st = opts
@@ -1151,11 +1351,12 @@ pub fn msa(
         .unwrap_or(2 * n_full + 4)
         .max(n_full.div_ceil(2) + 1);
     let n = stations.len();
-    if n < min_st {
+    let n_kept = keep.map_or(n, |k| k.iter().filter(|&&x| x).count());
+    if n_kept < min_st {
         return Err(FitError::TooFew {
             what: "MSA stations".into(),
             needed: min_st,
-            got: n,
+            got: n_kept,
         });
     }
 
@@ -1200,13 +1401,21 @@ pub fn msa(
         .max(opts.min_outlier_z);
     let max_excl = ((opts.max_outlier_fraction * n as f64).floor() as usize).min(n - min_st);
 
-    let (v_ref, h_ref) = (reference.bv_nt(), reference.bh_nt());
-    let mut used: Vec<usize> = (0..n).collect();
+    let (f_ref, d_ref) = (reference.total_nt, reference.dip_deg.to_radians());
+    let prior = opts.reference_prior;
+    let mut used: Vec<usize> = match keep {
+        Some(k) => (0..n).filter(|&i| k[i]).collect(),
+        None => (0..n).collect(),
+    };
     let mut th = NEUTRAL;
     let mut lm_iterations = 0;
     let mut rounds = 0;
     let mut rounds_converged = false;
     let mut z = vec![0.0; n];
+    // The noise per sample and component that weights the reference prior
+    // (`None` until a first solve has measured it).
+    let mut lambda: Option<f64> = None;
+    let mut prior_w;
     let mut free;
     let mut gap;
     let mut rep;
@@ -1217,29 +1426,63 @@ pub fn msa(
         gap = largest_gap_deg(&mut a);
         let radial = gap <= opts.max_toolface_gap_deg;
         free = (0..n_full)
-            .filter(|&f| radial || is_axial(f))
+            .filter(|&f| (radial || is_axial(f)) && !opts.held[f] && !(f == SZ && prior.is_some()))
             .collect::<Vec<_>>();
+        if prior.is_some() {
+            free.extend([DF, DD]);
+        }
         for (f, t) in th.iter_mut().enumerate() {
             if !free.contains(&f) {
                 *t = NEUTRAL[f];
             }
         }
-        let problem = MsaProblem {
-            st: &prep,
-            used: &used,
-            free: &free,
-            base: th,
-            v_ref,
-            h_ref,
-        };
-        let p0 = DVector::from_iterator(free.len(), free.iter().map(|&f| th[f]));
-        rep = lm::solve(&problem, p0, &opts.lm)?;
-        lm_iterations += rep.iterations;
-        th = problem.full(&rep.params);
+        // The solve. With a reference prior, its weight λ/σ is the noise λ
+        // of the residuals, unknown: a first solve with the reference held
+        // measures it, then λ is iterated to the a-posteriori noise of the
+        // solve with the reference terms (a fixed point: the prior's weight
+        // hardly moves the noise estimate; 1e-3 relative is far below the
+        // 17 % that noise estimate is known to).
+        let mut inner = 0;
+        loop {
+            let solve_free: Vec<usize> = match lambda {
+                None => free.iter().copied().filter(|&f| f < NP).collect(),
+                Some(_) => free.clone(),
+            };
+            prior_w = match (prior, lambda) {
+                (Some(p), Some(l)) => [l / p.sigma_total_nt, l / p.sigma_dip_deg],
+                _ => [0.0; 2],
+            };
+            let problem = MsaProblem {
+                st: &prep,
+                used: &used,
+                free: &solve_free,
+                base: th,
+                f_ref,
+                d_ref,
+                prior_w,
+            };
+            let p0 = DVector::from_iterator(solve_free.len(), solve_free.iter().map(|&f| th[f]));
+            rep = lm::solve(&problem, p0, &opts.lm)?;
+            lm_iterations += rep.iterations;
+            th = problem.full(&rep.params);
+            if prior.is_none() {
+                break;
+            }
+            let p_interf = solve_free.iter().filter(|&&f| f < NP).count();
+            let s = (2.0 * rep.cost / (2 * used.len() - p_interf) as f64)
+                .sqrt()
+                .max(opts.min_noise_nt);
+            let settled = lambda.is_some_and(|l| (s - l).abs() <= 1e-3 * l);
+            inner += 1;
+            if settled || inner > 12 {
+                break;
+            }
+            lambda = Some(s);
+        }
         // S must stay positive definite: positive scales and, with the cross
         // term, a positive x–y determinant.
         let det_xy = th[3] * th[4] - th[SXY] * th[SXY];
-        if th[3..].iter().any(|s| !s.is_finite())
+        if th[3..NP].iter().any(|s| !s.is_finite())
             || th[3..6].iter().any(|s| *s <= 0.0)
             || det_xy <= 0.0
         {
@@ -1249,7 +1492,9 @@ pub fn msa(
             )));
         }
 
-        // Robust z-scores of every station against this fit.
+        // Robust z-scores of every station against this fit (and the
+        // corrected reference).
+        let (v_ref, h_ref) = reference_vh(f_ref, d_ref, &th);
         let mut u: Vec<f64> = prep
             .iter()
             .map(|s| {
@@ -1260,6 +1505,10 @@ pub fn msa(
         let scale = (median(&mut u.clone()) / (2.0 * std::f64::consts::LN_2).sqrt()).max(floor);
         for (zi, ui) in z.iter_mut().zip(u.iter_mut()) {
             *zi = *ui / scale;
+        }
+        if keep.is_some() {
+            rounds_converged = true;
+            break;
         }
         let mut over: Vec<usize> = (0..n).filter(|&i| z[i] > k_z).collect();
         over.sort_by(|&i, &j| z[j].total_cmp(&z[i]));
@@ -1276,11 +1525,19 @@ pub fn msa(
         used = new_used;
     }
 
-    // Uncertainty: a-posteriori variance per sample and component.
+    // Uncertainty: a-posteriori variance per sample and component. The
+    // prior rows and the reference terms balance in the degrees of freedom.
     let p = free.len();
-    let dof = 2 * used.len() - p;
+    let n_prior = free.iter().filter(|&&f| f >= NP).count();
+    let dof = 2 * used.len() - (p - n_prior);
     let s2 = 2.0 * rep.cost / dof as f64;
     let sigma_b_nt = s2.sqrt();
+    let prior_ss: f64 = free
+        .iter()
+        .filter(|&&f| f >= NP)
+        .map(|&f| (prior_w[f - NP] * th[f]).powi(2))
+        .sum();
+    let rss_nt2 = (2.0 * rep.cost - prior_ss).max(0.0);
     let covariance = rep.covariance.as_ref().map(|c| c * s2);
     // From the unscaled covariance: the same correlation, and defined even
     // when the residuals are exactly zero (s² = 0).
@@ -1317,16 +1574,21 @@ pub fn msa(
                 value,
                 sigma: None,
                 estimable: Estimability::No {
-                    why: format!(
-                        "largest toolface gap {gap:.1}° > {:.0}°: a radial term is not \
-                         separable from the earth field without tool rotation; held at {}",
-                        opts.max_toolface_gap_deg,
-                        match f {
-                            0..=2 => "0 nT",
-                            SXY => "0",
-                            _ => "1",
-                        }
-                    ),
+                    why: if f == SZ && prior.is_some() && !opts.held[f] {
+                        "held at 1: a common scale of the three axes is the same, to the data, \
+                         as an error of the reference total field, which is estimated instead \
+                         (its correction then includes the magnetometer's common scale error)"
+                            .to_string()
+                    } else if opts.held[f] {
+                        format!("held at {} by the model choice", neutral_text(f))
+                    } else {
+                        format!(
+                            "largest toolface gap {gap:.1}° > {:.0}°: a radial term is not \
+                             separable from the earth field without tool rotation; held at {}",
+                            opts.max_toolface_gap_deg,
+                            neutral_text(f)
+                        )
+                    },
                 },
             },
             Some(k) => {
@@ -1370,6 +1632,38 @@ pub fn msa(
     let scale = next3();
     let cross = it.next();
 
+    let reference_correction = prior.map(|pr| {
+        let term = |f: usize, sigma_prior: f64, unit: &str| {
+            let k = free.iter().position(|&x| x == f);
+            let sigma = k.and_then(|k| covariance.as_ref().map(|c| c[(k, k)].sqrt()));
+            let estimable = match sigma {
+                None => Estimability::PoorlyConditioned {
+                    why: "normal matrix singular".into(),
+                },
+                Some(sg) if sg > PRIOR_DOMINATED * sigma_prior => Estimability::PoorlyConditioned {
+                    why: format!(
+                        "prior-dominated: σ {sg:.3} {unit} against the prior's {sigma_prior} \
+                             {unit}; the data add {:.0} % to the prior's information",
+                        100.0 * ((sigma_prior / sg).powi(2) - 1.0).max(0.0)
+                    ),
+                },
+                Some(_) => Estimability::Yes,
+            };
+            Estimate {
+                value: th[f],
+                sigma,
+                estimable,
+            }
+        };
+        ReferenceCorrection {
+            prior: pr,
+            total_nt: term(DF, pr.sigma_total_nt, "nT"),
+            dip_deg: term(DD, pr.sigma_dip_deg, "°"),
+            corrected_total_nt: f_ref + th[DF],
+            corrected_dip_deg: reference.dip_deg + th[DD],
+        }
+    });
+
     let mut is_used = vec![false; n];
     used.iter().for_each(|&u| is_used[u] = true);
     let results = stations
@@ -1381,12 +1675,16 @@ pub fn msa(
             let before = residual(&pr.ghat, &s.b, reference);
             let after = residual(&pr.ghat, &bc, reference);
             let excluded = (!is_used[i]).then(|| {
-                format!(
-                    "B-total off by {:+.0} nT and dip by {:+.3}° after correction (robust z \
-                     {:.1} > {k_z:.2}): a disturbance the tool-frame model does not explain \
-                     (casing, nearby well)",
-                    after.db_total_nt, after.ddip_deg, z[i]
-                )
+                if keep.is_some_and(|k| !k[i]) {
+                    "left out of this solve by the caller".to_string()
+                } else {
+                    format!(
+                        "B-total off by {:+.0} nT and dip by {:+.3}° after correction (robust z \
+                         {:.1} > {k_z:.2}): a disturbance the tool-frame model does not explain \
+                         (casing, nearby well)",
+                        after.db_total_nt, after.ddip_deg, z[i]
+                    )
+                }
             });
             StationResult {
                 station: s.station,
@@ -1404,12 +1702,15 @@ pub fn msa(
         })
         .collect();
 
+    let m = (2 * used.len()) as f64;
+    let bic = m * (rss_nt2.max(f64::MIN_POSITIVE) / m).ln() + p as f64 * m.ln();
     Ok(MsaReport {
         terms: opts.terms,
         bias,
         scale,
         cross,
-        solved: free.iter().map(|&f| ALL_TERM_NAMES[f]).collect(),
+        reference_correction,
+        solved: free.iter().map(|&f| term_name(f)).collect(),
         covariance,
         correlation,
         vif,
@@ -1420,12 +1721,286 @@ pub fn msa(
         axial_sensitivity,
         outlier_threshold_z: k_z,
         n_used: used.len(),
+        rss_nt2,
+        bic,
         stations: results,
         rounds,
         rounds_converged,
         termination: rep.termination,
         lm_iterations,
     })
+}
+
+/// The neutral value of term `f` in words.
+fn neutral_text(f: usize) -> &'static str {
+    match f {
+        0..=2 => "0 nT",
+        SXY => "0",
+        _ => "1",
+    }
+}
+
+/// One model [`msa_select`] may choose: the terms, and those held at
+/// their neutral value.
+///
+/// ```
+/// use magfix_fit::msa::{ModelCandidate, MsaTerms};
+/// let c = ModelCandidate::new("biases", MsaTerms::Biases);
+/// assert_eq!((c.name, c.held), ("biases", [false; 7]));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelCandidate {
+    /// Name for summaries.
+    pub name: &'static str,
+    /// Terms of the model.
+    pub terms: MsaTerms,
+    /// Terms held at neutral ([`MsaOptions::held`]).
+    pub held: [bool; NP],
+}
+
+impl ModelCandidate {
+    /// A candidate with no held terms.
+    ///
+    /// ```
+    /// # use magfix_fit::msa::{ModelCandidate, MsaTerms};
+    /// assert_eq!(ModelCandidate::new("b", MsaTerms::Biases).terms, MsaTerms::Biases);
+    /// ```
+    pub fn new(name: &'static str, terms: MsaTerms) -> Self {
+        Self {
+            name,
+            terms,
+            held: [false; NP],
+        }
+    }
+
+    /// The nested models magfix chooses among, simplest first: biases;
+    /// biases and the x–y scales (sx, sy); biases, x–y scales and the x–y
+    /// cross-coupling sxy. (sz is held whenever the reference correction is
+    /// estimated, see [`MsaOptions::reference_prior`]; without it, the scale
+    /// models also free sz.)
+    ///
+    /// ```
+    /// # use magfix_fit::msa::ModelCandidate;
+    /// assert_eq!(ModelCandidate::ladder().len(), 3);
+    /// ```
+    pub fn ladder() -> Vec<ModelCandidate> {
+        vec![
+            ModelCandidate::new("biases", MsaTerms::Biases),
+            ModelCandidate::new("biases and scale factors", MsaTerms::BiasesAndScales),
+            ModelCandidate::new(
+                "biases, scale factors and x–y cross-coupling",
+                MsaTerms::BiasesScalesCross,
+            ),
+        ]
+    }
+}
+
+/// How one candidate fared in [`msa_select`].
+///
+/// ```
+/// use magfix_fit::msa::CandidateScore;
+/// let c = CandidateScore { name: "biases", n_params: 5, rss_nt2: 1.0e5, bic: -10.0, rejected: None };
+/// assert!(c.rejected.is_none());
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct CandidateScore {
+    /// The candidate's name.
+    pub name: &'static str,
+    /// Terms solved (the reference correction included).
+    pub n_params: usize,
+    /// Weighted residual sum of squares on the common stations, nT²
+    /// (`NaN` when rejected before the comparison).
+    pub rss_nt2: f64,
+    /// BIC on the common stations (`NaN` when rejected).
+    pub bic: f64,
+    /// Why the candidate could not be used, if so.
+    pub rejected: Option<String>,
+}
+
+/// The model choice of [`msa_select`]: every candidate's score and the
+/// chosen one.
+///
+/// ```
+/// # use magfix_fit::msa::{CandidateScore, ModelSelection};
+/// let s = ModelSelection { chosen: 0, n_common_stations: 40, candidates: vec![] };
+/// assert_eq!(s.chosen, 0);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelSelection {
+    /// Index of the chosen candidate.
+    pub chosen: usize,
+    /// Stations the candidates were compared on (those every usable
+    /// candidate kept).
+    pub n_common_stations: usize,
+    /// The candidates, in the order given.
+    pub candidates: Vec<CandidateScore>,
+}
+
+/// Brooks MSA with the model chosen by the data among nested `candidates`
+/// (simplest first; the first is the floor, used whenever no richer one
+/// qualifies).
+///
+/// 1. Each candidate is solved with robust station exclusion ([`msa`]).
+/// 2. A richer candidate is **rejected** when a term is structurally not
+///    estimable (e.g. the toolface gap), when a term is poorly conditioned
+///    (variance inflation, axial sensitivity), or when the reference
+///    correction becomes prior-dominated where the floor's was not: a model
+///    whose terms trade off is never used.
+/// 3. The usable candidates are compared on the stations all of them kept
+///    by the **Bayesian information criterion** `m ln(RSS/m) + k ln m`
+///    ([`MsaReport::bic`]): a richer model must lower the residuals by more
+///    than its `ln m` per added term (≈ 6.4 for 300 stations: an added term
+///    must explain ~2 % of the residual variance of 600 residuals).
+/// 4. The smallest BIC wins; its robust solve is returned.
+///
+/// Errors: those of [`msa`] for the floor candidate; no candidates.
+///
+/// ```
+/// use magfix_core::{forward, Reference, TrueAttitude, Vector3};
+/// use magfix_fit::msa::{msa_select, ModelCandidate, MsaOptions, Station};
+/// use rand::{Rng, SeedableRng};
+/// let r = Reference::new(50_000.0, 65.0)?;
+/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+/// // Biases only, with 20 nT noise: the scale models do not pay for their terms.
+/// let st: Vec<Station> = (0..80).map(|i| {
+///     let att = TrueAttitude { inc_deg: 5.0 + 0.9 * i as f64, azi_deg: 30.0 + i as f64, gtf_deg: 360.0 * rng.random::<f64>() };
+///     let s = forward(&att, &r, 1.0);
+///     let n = Vector3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * 69.0;
+///     Station::new(s.g, s.b + Vector3::new(50.0, -40.0, 600.0) + n)
+/// }).collect();
+/// let (rep, sel) = msa_select(&st, &r, &MsaOptions::default(), &ModelCandidate::ladder())?;
+/// assert_eq!(sel.chosen, 0);
+/// assert!(sel.candidates[1].bic > sel.candidates[0].bic);
+/// assert!(rep.scale.is_none());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn msa_select(
+    stations: &[Station],
+    reference: &Reference,
+    opts: &MsaOptions,
+    candidates: &[ModelCandidate],
+) -> Result<(MsaReport, ModelSelection), FitError> {
+    if candidates.is_empty() {
+        return Err(FitError::InvalidInput("no MSA model candidates".into()));
+    }
+    let opts_of = |c: &ModelCandidate| MsaOptions {
+        terms: c.terms,
+        held: c.held,
+        ..*opts
+    };
+    let floor = msa(stations, reference, &opts_of(&candidates[0]))?;
+    let floor_ref_ok = |r: &MsaReport| {
+        r.reference_correction.as_ref().map(|c| {
+            [
+                c.total_nt.estimable == Estimability::Yes,
+                c.dip_deg.estimable == Estimability::Yes,
+            ]
+        })
+    };
+    let floor_flags = floor_ref_ok(&floor);
+    let mut reports: Vec<Option<MsaReport>> = vec![Some(floor)];
+    let mut rejected: Vec<Option<String>> = vec![None];
+    for c in &candidates[1..] {
+        match msa(stations, reference, &opts_of(c)) {
+            Err(e) => {
+                reports.push(None);
+                rejected.push(Some(format!("the solve failed: {e}")));
+            }
+            Ok(r) => {
+                let mut why = None;
+                for (f, e) in r.estimates().enumerate() {
+                    let structural = matches!(&e.estimable, Estimability::No { .. })
+                        && !c.held[f]
+                        && !(f == SZ && opts.reference_prior.is_some());
+                    if structural || matches!(e.estimable, Estimability::PoorlyConditioned { .. }) {
+                        why = Some(format!(
+                            "{}: {}",
+                            ALL_TERM_NAMES[f],
+                            estimability_words(&e.estimable)
+                        ));
+                        break;
+                    }
+                }
+                if why.is_none() {
+                    if let (Some(fl), Some(rc)) = (floor_flags, r.reference_correction.as_ref()) {
+                        for (k, e) in [&rc.total_nt, &rc.dip_deg].into_iter().enumerate() {
+                            if fl[k] && e.estimable != Estimability::Yes {
+                                why = Some(format!(
+                                    "{}: {} (it was not in the simpler model)",
+                                    REFERENCE_TERM_NAMES[k],
+                                    estimability_words(&e.estimable)
+                                ));
+                                break;
+                            }
+                        }
+                    }
+                }
+                rejected.push(why.clone());
+                reports.push(Some(r));
+            }
+        }
+    }
+    // The stations every usable candidate kept.
+    let n = stations.len();
+    let mut common = vec![true; n];
+    for (r, why) in reports.iter().zip(&rejected) {
+        if let (Some(r), None) = (r, why) {
+            for (k, s) in common.iter_mut().zip(&r.stations) {
+                *k &= s.excluded.is_none();
+            }
+        }
+    }
+    let n_common = common.iter().filter(|&&k| k).count();
+    let mut scores = Vec::with_capacity(candidates.len());
+    let mut best: Option<(usize, f64)> = None;
+    for (i, c) in candidates.iter().enumerate() {
+        let mut score = CandidateScore {
+            name: c.name,
+            n_params: reports[i].as_ref().map_or(0, |r| r.solved.len()),
+            rss_nt2: f64::NAN,
+            bic: f64::NAN,
+            rejected: rejected[i].clone(),
+        };
+        if score.rejected.is_none() {
+            match msa_fixed(stations, reference, &opts_of(c), &common) {
+                Ok(r) => {
+                    score.rss_nt2 = r.rss_nt2;
+                    score.bic = r.bic;
+                    if best.is_none_or(|(_, b)| r.bic < b) {
+                        best = Some((i, r.bic));
+                    }
+                }
+                Err(e) if i > 0 => score.rejected = Some(format!("the solve failed: {e}")),
+                // The floor on the common stations: fewer than its minimum
+                // is impossible (the common set holds at least the floor's
+                // minimum unless a richer model excluded more), so this is
+                // the floor's own result.
+                Err(_) => {}
+            }
+        }
+        scores.push(score);
+    }
+    let chosen = best.map_or(0, |(i, _)| i);
+    let report = reports
+        .swap_remove(chosen)
+        .ok_or_else(|| FitError::InvalidInput("internal: chosen MSA model has no solve".into()))?;
+    Ok((
+        report,
+        ModelSelection {
+            chosen,
+            n_common_stations: n_common,
+            candidates: scores,
+        },
+    ))
+}
+
+/// An estimability in words (for rejection reasons).
+fn estimability_words(e: &Estimability) -> String {
+    match e {
+        Estimability::Yes => "estimable".into(),
+        Estimability::PoorlyConditioned { why } => format!("poorly conditioned, {why}"),
+        Estimability::No { why } => format!("not estimable, {why}"),
+    }
 }
 
 /// [`msa`] on survey records: groups them with [`stations_from_records`].
@@ -1457,7 +2032,8 @@ fn validate(reference: &Reference, o: &MsaOptions) -> Result<(), FitError> {
         && pos(o.min_outlier_z)
         && (0.0..1.0).contains(&o.max_outlier_fraction)
         && pos(o.min_noise_nt)
-        && o.max_rounds >= 1;
+        && o.max_rounds >= 1
+        && o.reference_prior.is_none_or(|p| p.is_valid());
     if ok {
         Ok(())
     } else {
@@ -1497,21 +2073,22 @@ mod tests {
             })
             .collect();
         let used: Vec<usize> = (0..st.len()).collect();
-        let free: Vec<usize> = (0..NP).collect();
+        let free: Vec<usize> = (0..NT).collect();
         for sxy in [0.0, 0.013] {
-            let th = [120.0, -80.0, 700.0, 1.02, 0.97, 1.01, sxy];
+            let th = [120.0, -80.0, 700.0, 1.02, 0.97, 1.01, sxy, 140.0, -0.12];
             let pr = MsaProblem {
                 st: &st,
                 used: &used,
                 free: &free,
                 base: th,
-                v_ref: 45_000.0,
-                h_ref: 17_000.0,
+                f_ref: 48_000.0,
+                d_ref: 69.3f64.to_radians(),
+                prior_w: [0.3, 200.0],
             };
             for s in &st {
-                let (mut dv, mut dh) = ([0.0; NP], [0.0; NP]);
+                let (mut dv, mut dh) = ([0.0; NT], [0.0; NT]);
                 pr.station(&th, s, &mut dv, &mut dh);
-                for f in 0..NP {
+                for f in 0..NT {
                     // Steps: 1e-3 nT for biases, 1e-7 for the dimensionless
                     // terms. Rounding of ~5e4 nT residuals costs
                     // 2.2e-16 · 5e4 / h (1e-8 nT/nT, 1e-4 nT per unit scale);
@@ -1519,8 +2096,10 @@ mod tests {
                     // are O(1) nT/nT and O(5e4) nT per unit scale, so a
                     // relative 1e-6 of max(|d|, 1) is 100× those errors and
                     // far below any real mistake (a wrong sign or factor).
-                    let h = if f < 3 { 1e-3 } else { 1e-7 };
-                    let (mut dvp, mut dhp) = ([0.0; NP], [0.0; NP]);
+                    // ΔF in nT like a bias; ΔD in degrees (F·π/180 ≈ 840
+                    // nT per degree) with the dimensionless terms' step.
+                    let h = if f < 3 || f == DF { 1e-3 } else { 1e-7 };
+                    let (mut dvp, mut dhp) = ([0.0; NT], [0.0; NT]);
                     let mut tp = th;
                     tp[f] += h;
                     let (vp, hp) = pr.station(&tp, s, &mut dvp, &mut dhp);
@@ -1532,7 +2111,7 @@ mod tests {
                         assert!(
                             (a - n).abs() <= 1e-6 * a.abs().max(1.0),
                             "∂{what}/∂{} at sxy {sxy}: analytic {a}, numeric {n}",
-                            ALL_TERM_NAMES[f]
+                            term_name(f)
                         );
                     }
                 }

@@ -81,9 +81,12 @@ fn msa_inject_and_recover_within_3_sigma() {
                 } else {
                     MsaTerms::Biases
                 };
+                // The reference is exact here (the simulation's own field),
+                // and the solve is told so: recovery of the tool terms alone.
                 let opts = MsaOptions {
                     terms,
                     sigma_b_nt: Some(30.0),
+                    reference_prior: None,
                     ..MsaOptions::default()
                 };
                 let rep = msa(&stations(&well.meas), &reference, &opts).unwrap();
@@ -196,7 +199,8 @@ fn msa_radial_terms_fixed_without_toolface_spread() {
     assert!(matches!(rep.bias[0].estimable, Estimability::No { .. }));
     assert!(matches!(rep.bias[1].estimable, Estimability::No { .. }));
     assert_eq!((rep.bias[0].value, rep.bias[0].sigma), (0.0, None));
-    assert_eq!(rep.solved, vec!["bz"]);
+    // bz, and the reference correction (the default prior).
+    assert_eq!(rep.solved, vec!["bz", "delta_total_nt", "delta_dip_deg"]);
     let e = &rep.bias[2];
     assert_eq!(e.estimable, Estimability::Yes);
     // 4σ: a single check at < 1e-4 false-alarm probability.
@@ -423,9 +427,11 @@ fn msa_cross_coupling_reaches_noise_floor() {
     let (reference, well, truth) = cross_well();
     let st = stations(&well.meas);
     let run = |terms| {
+        // The simulation's reference is exact and the solve is told so.
         let opts = MsaOptions {
             terms,
             sigma_b_nt: Some(25.0),
+            reference_prior: None,
             ..MsaOptions::default()
         };
         msa(&st, &reference, &opts).unwrap()
@@ -546,7 +552,9 @@ fn msa_cross_term_fixed_without_toolface_spread() {
     let c = rep.cross.as_ref().unwrap();
     assert!(matches!(c.estimable, Estimability::No { .. }), "{c:?}");
     assert_eq!((c.value, c.sigma), (0.0, None));
-    assert_eq!(rep.solved, vec!["bz", "sz"]);
+    // sz is held too: with the reference correction estimated (the default
+    // prior), a common scale of the axes is the reference total's error.
+    assert_eq!(rep.solved, vec!["bz", "delta_total_nt", "delta_dip_deg"]);
     assert_eq!(rep.interference().soft_iron[(0, 1)], 0.0);
     assert!(!rep.all_estimable());
 }
