@@ -154,28 +154,83 @@ fn estimability_text(e: &magfix_fit::msa::Estimability) -> String {
     }
 }
 
+/// The MSA options of a run: the terms and the reference prior.
+fn msa_options(
+    opts: &CorrectOptions,
+    terms: magfix_fit::msa::MsaTerms,
+) -> magfix_fit::msa::MsaOptions {
+    magfix_fit::msa::MsaOptions {
+        terms,
+        reference_prior: opts.reference_uncertainty.prior(),
+        ..magfix_fit::msa::MsaOptions::default()
+    }
+}
+
+fn terms_of(t: crate::MsaTermsChoice) -> magfix_fit::msa::MsaTerms {
+    use magfix_fit::msa::MsaTerms;
+    match t {
+        crate::MsaTermsChoice::Biases => MsaTerms::Biases,
+        crate::MsaTermsChoice::BiasesAndScales => MsaTerms::BiasesAndScales,
+        crate::MsaTermsChoice::BiasesScalesCross => MsaTerms::BiasesScalesCross,
+    }
+}
+
+fn choice_of(t: magfix_fit::msa::MsaTerms) -> crate::MsaTermsChoice {
+    use magfix_fit::msa::MsaTerms;
+    match t {
+        MsaTerms::Biases => crate::MsaTermsChoice::Biases,
+        MsaTerms::BiasesAndScales => crate::MsaTermsChoice::BiasesAndScales,
+        MsaTerms::BiasesScalesCross => crate::MsaTermsChoice::BiasesScalesCross,
+    }
+}
+
+const MSA_REFERENCE_WHY: &str =
+    "multi-station analysis fits the readings to the reference field's total and dip";
+
 /// Brooks multi-station analysis over the stations of the group.
 pub(crate) fn run_msa(
     group: &str,
     records: &[SurveyRecord],
     opts: &CorrectOptions,
 ) -> Result<Corrected, PipelineError> {
-    use magfix_fit::msa::{ALL_TERM_NAMES, Estimability, MsaOptions, MsaTerms, msa_records};
-    let reference = require_reference(
-        group,
-        opts,
-        "multi-station analysis fits the readings to the reference field's total and dip",
-    )?;
-    let terms = match opts.msa_terms {
-        crate::MsaTermsChoice::Biases => MsaTerms::Biases,
-        crate::MsaTermsChoice::BiasesAndScales => MsaTerms::BiasesAndScales,
-        crate::MsaTermsChoice::BiasesScalesCross => MsaTerms::BiasesScalesCross,
-    };
-    let mopts = MsaOptions {
-        terms,
-        ..MsaOptions::default()
-    };
+    use magfix_fit::msa::msa_records;
+    let reference = require_reference(group, opts, MSA_REFERENCE_WHY)?;
+    let mopts = msa_options(opts, terms_of(opts.msa_terms));
     let rep = msa_records(records, reference, &mopts).map_err(|e| fit_error(group, "MSA", e))?;
+    let detail = format!(
+        "Brooks multi-station analysis ({} stations used){}",
+        rep.n_used,
+        reference_detail(&rep)
+    );
+    Ok(msa_corrected(records, opts, rep, None, Method::Msa, detail))
+}
+
+/// ", reference corrected by ΔF … ΔD …" for method_detail.
+fn reference_detail(rep: &magfix_fit::msa::MsaReport) -> String {
+    let Some(rc) = &rep.reference_correction else {
+        return ", reference taken as exact".to_string();
+    };
+    let pm = |e: &magfix_fit::msa::Estimate, d: usize| match e.sigma {
+        Some(s) => format!("{:+.*} ± {:.*}", d, e.value, d, s),
+        None => format!("{:+.*}", d, e.value),
+    };
+    format!(
+        ", reference corrected by ΔF = {} nT and ΔD = {}°",
+        pm(&rc.total_nt, 1),
+        pm(&rc.dip_deg, 3)
+    )
+}
+
+/// Turns an MSA report into the group's correction and summary.
+fn msa_corrected(
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+    rep: magfix_fit::msa::MsaReport,
+    selection: Option<crate::ModelSelectionSummary>,
+    method: Method,
+    detail: String,
+) -> Corrected {
+    use magfix_fit::msa::{ALL_TERM_NAMES, Estimability, REFERENCE_TERM_NAMES};
     let mut warnings = Vec::new();
     let mut estimates = Vec::new();
     for (name, e) in ALL_TERM_NAMES.iter().zip(rep.estimates()) {
@@ -253,8 +308,31 @@ pub(crate) fn run_msa(
                 .collect()
         })
         .unwrap_or_default();
+    let reference_correction = rep.reference_correction.as_ref().map(|rc| {
+        let mut estimates = Vec::new();
+        for (name, e) in REFERENCE_TERM_NAMES.iter().zip([&rc.total_nt, &rc.dip_deg]) {
+            let text = estimability_text(&e.estimable);
+            if !matches!(e.estimable, Estimability::Yes) {
+                warnings.push(format!("MSA reference correction {name}: {text}"));
+            }
+            estimates.push(crate::EstimateSummary {
+                name: name.to_string(),
+                value: Some(e.value),
+                sigma: e.sigma,
+                estimable: text,
+            });
+        }
+        crate::ReferenceCorrectionSummary {
+            prior: opts.reference_uncertainty.source(),
+            prior_sigma_total_nt: rc.prior.sigma_total_nt,
+            prior_sigma_dip_deg: rc.prior.sigma_dip_deg,
+            estimates,
+            total_nt: rc.corrected_total_nt,
+            dip_deg: rc.corrected_dip_deg,
+        }
+    });
     let summary = crate::MsaSummary {
-        terms: opts.msa_terms,
+        terms: choice_of(rep.terms),
         estimates,
         correlation,
         n_stations_used: rep.n_used,
@@ -277,23 +355,20 @@ pub(crate) fn run_msa(
                 db_total_after_nt: st.after.db_total_nt,
                 ddip_after_deg: st.after.ddip_deg,
                 excluded: st.excluded.is_some(),
+                azi_sigma_deg: st.azi_sigma_deg,
             })
             .collect(),
+        reference_correction,
+        model_selection: selection,
     };
     let b_corr = records.iter().map(|r| rep.correct(&r.sample.b)).collect();
-    Ok(Corrected {
+    Corrected {
+        azimuth_sigma_deg: rep.azimuth_sigma_deg,
         notes: Some(notes),
         msa: Some(summary),
         warnings,
-        ..Corrected::new(
-            Method::Msa,
-            format!(
-                "Brooks multi-station analysis ({} stations used)",
-                rep.n_used
-            ),
-            b_corr,
-        )
-    })
+        ..Corrected::new(method, detail, b_corr)
+    }
 }
 
 /// Short-collar (single-station axial) correction, row by row.
@@ -494,6 +569,72 @@ fn is_rotation_like_exact(records: &[SurveyRecord]) -> bool {
         && magfix_fit::ellipse::largest_toolface_gap_deg(&tf) <= ROTATION_MAX_GAP_DEG
 }
 
+/// `auto` on a well: Brooks MSA with the model chosen by the data
+/// ([`magfix_fit::msa::msa_select`]: nested models, ill-conditioned ones
+/// rejected, the rest compared by BIC), biases only as the floor.
+fn run_auto_well(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+) -> Result<Corrected, PipelineError> {
+    use magfix_fit::msa::{ModelCandidate, msa_select, stations_from_records};
+    let reference = require_reference(group, opts, MSA_REFERENCE_WHY)?;
+    let stations = stations_from_records(records).map_err(|e| fit_error(group, "MSA", e))?;
+    let mopts = msa_options(opts, magfix_fit::msa::MsaTerms::Biases);
+    let (rep, sel) = msa_select(&stations, reference, &mopts, &ModelCandidate::ladder())
+        .map_err(|e| fit_error(group, "MSA", e))?;
+    let chosen = &sel.candidates[sel.chosen];
+    let best_bic = chosen.bic;
+    let candidates: Vec<crate::CandidateSummary> = sel
+        .candidates
+        .iter()
+        .map(|c| {
+            let fin = |x: f64| x.is_finite().then_some(x);
+            crate::CandidateSummary {
+                name: c.name.to_string(),
+                n_params: c.n_params,
+                rss_nt2: fin(c.rss_nt2),
+                bic: fin(c.bic),
+                delta_bic: fin(c.bic - best_bic),
+                rejected: c.rejected.clone(),
+            }
+        })
+        .collect();
+    let why: Vec<String> = candidates
+        .iter()
+        .map(|c| match (&c.rejected, c.delta_bic) {
+            (Some(r), _) => format!("{}: rejected ({r})", c.name),
+            (None, Some(d)) => format!("{}: ΔBIC {d:+.1}", c.name),
+            (None, None) => format!("{}: not compared", c.name),
+        })
+        .collect();
+    let detail = format!(
+        "well (stations at varied attitudes): Brooks multi-station analysis, {} — chosen by the \
+         smallest BIC on {} common stations among the usable nested models ({}){}",
+        chosen.name,
+        sel.n_common_stations,
+        why.join("; "),
+        reference_detail(&rep)
+    );
+    let summary = crate::ModelSelectionSummary {
+        criterion: "BIC = m ln(RSS/m) + k ln m over the m = 2N (Bv, Bh) residuals of the N \
+                    common stations, k terms solved; models with a term not estimable or poorly \
+                    conditioned are rejected, biases only is the floor"
+            .to_string(),
+        n_common_stations: sel.n_common_stations,
+        chosen: chosen.name.to_string(),
+        candidates,
+    };
+    Ok(msa_corrected(
+        records,
+        opts,
+        rep,
+        Some(summary),
+        Method::Auto,
+        detail,
+    ))
+}
+
 /// magfix's default: for rotation-like groups, DBSCAN → robust joint fit of
 /// hard iron and the x–y soft-iron block against the reference (the x–y scale
 /// the paper leaves free), with residual-based rejection; for wells, Brooks
@@ -506,57 +647,7 @@ pub(crate) fn run_auto(
     use magfix_fit::joint::JointOptions;
     use magfix_fit::robust::{RobustOptions, robust_joint};
     if !is_rotation_like(records) {
-        // Stations at varied attitudes: Brooks MSA with the richest model
-        // whose every term the geometry can determine: biases, scales and the
-        // x–y cross-coupling, then biases and scales, then biases only.
-        // Unmodelled soft iron biases the azimuth, so a richer model wins
-        // unless one of its terms is structurally not estimable; terms that
-        // are merely poorly conditioned are kept, with their σ and a warning.
-        let mut chosen = None;
-        for (terms, what) in [
-            (
-                crate::MsaTermsChoice::BiasesScalesCross,
-                "biases, scale factors and x–y cross-coupling",
-            ),
-            (
-                crate::MsaTermsChoice::BiasesAndScales,
-                "biases and scale factors",
-            ),
-        ] {
-            let o = CorrectOptions {
-                msa_terms: terms,
-                ..opts.clone()
-            };
-            if let Ok(c) = run_msa(group, records, &o) {
-                let all_determined = c
-                    .msa
-                    .as_ref()
-                    .is_some_and(|m| m.estimates.iter().all(|e| !e.estimable.starts_with("no")));
-                if all_determined {
-                    chosen = Some((c, what));
-                    break;
-                }
-            }
-        }
-        let (mut c, what) = match chosen {
-            Some(x) => x,
-            None => (
-                run_msa(
-                    group,
-                    records,
-                    &CorrectOptions {
-                        msa_terms: crate::MsaTermsChoice::Biases,
-                        ..opts.clone()
-                    },
-                )?,
-                "biases only (the scale and cross-coupling terms are not all determined here)",
-            ),
-        };
-        let note =
-            format!("well (stations at varied attitudes): Brooks multi-station analysis, {what}");
-        c.method = Method::Auto;
-        c.method_detail = note;
-        return Ok(c);
+        return run_auto_well(group, records, opts);
     }
     let reference = require_reference(
         group,

@@ -113,8 +113,81 @@ pub struct CorrectOptions {
     pub tolerances: QcTolerances,
     /// Inclination (degrees) below which the azimuth is undefined.
     pub min_inc_deg: f64,
-    /// Terms of Brooks MSA.
+    /// Terms of Brooks MSA (`--method msa`; `auto` chooses its own).
     pub msa_terms: MsaTermsChoice,
+    /// The reference field's own uncertainty: the prior of the reference
+    /// correction MSA estimates.
+    pub reference_uncertainty: ReferenceUncertainty,
+}
+
+/// How far the reference field may be from the true one: the Gaussian prior
+/// of the reference correction (ΔF, ΔD) that Brooks MSA estimates with the
+/// interference terms.
+///
+/// ```
+/// use magfix::ReferenceUncertainty;
+/// use magfix::fit::owsg::ReferenceKind;
+/// let u = ReferenceUncertainty::default();
+/// assert_eq!(u, ReferenceUncertainty::Owsg(ReferenceKind::StandardModel));
+/// assert_eq!(u.prior().map(|p| p.sigma_total_nt), Some(88.0));
+/// assert!(ReferenceUncertainty::Exact.prior().is_none());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReferenceUncertainty {
+    /// The reference is taken as exact: no reference correction.
+    Exact,
+    /// The OWSG magnitudes of a kind of reference (the default: a standard
+    /// model, 88 nT and 0.14°).
+    Owsg(magfix_fit::owsg::ReferenceKind),
+    /// 1σ given by the user.
+    Given(magfix_fit::owsg::ReferencePrior),
+}
+
+impl Default for ReferenceUncertainty {
+    fn default() -> Self {
+        ReferenceUncertainty::Owsg(magfix_fit::owsg::ReferenceKind::StandardModel)
+    }
+}
+
+impl ReferenceUncertainty {
+    /// The prior, `None` for an exact reference.
+    ///
+    /// ```
+    /// # use magfix::ReferenceUncertainty;
+    /// # use magfix::fit::owsg::ReferenceKind;
+    /// assert!(ReferenceUncertainty::Owsg(ReferenceKind::Ifr1).prior().is_some());
+    /// ```
+    pub fn prior(&self) -> Option<magfix_fit::owsg::ReferencePrior> {
+        match self {
+            ReferenceUncertainty::Exact => None,
+            ReferenceUncertainty::Owsg(k) => Some(k.prior()),
+            ReferenceUncertainty::Given(p) => Some(*p),
+        }
+    }
+
+    /// Where the prior comes from, in words (for summaries).
+    ///
+    /// ```
+    /// # use magfix::ReferenceUncertainty;
+    /// assert!(ReferenceUncertainty::default().source().contains("OWSG"));
+    /// ```
+    pub fn source(&self) -> String {
+        use magfix_fit::owsg::ReferenceKind;
+        match self {
+            ReferenceUncertainty::Exact => "exact (no reference correction)".into(),
+            ReferenceUncertainty::Owsg(ReferenceKind::StandardModel) => {
+                "OWSG standard model (MWD+SRGM+AX: MFI-OS 88 nT, MDI-OS 0.14°)".into()
+            }
+            ReferenceUncertainty::Owsg(ReferenceKind::Ifr1) => {
+                "OWSG IFR1 (MWD+IFR1+AX: MFI-CI ⊕ MFI-OI 30.0 nT, MDI-CI ⊕ MDI-OI 0.067°)".into()
+            }
+            ReferenceUncertainty::Owsg(ReferenceKind::Ifr2) => {
+                "OWSG IFR2 (MWD+IFR2+AX+SAG: MFI-CI ⊕ MFI-OI 30.0 nT, MDI-CI ⊕ MDI-OI 0.054°)"
+                    .into()
+            }
+            ReferenceUncertainty::Given(_) => "given by the user".into(),
+        }
+    }
 }
 
 impl Default for CorrectOptions {
@@ -128,6 +201,7 @@ impl Default for CorrectOptions {
             tolerances: QcTolerances::default(),
             min_inc_deg: DEFAULT_MIN_INC_DEG,
             msa_terms: MsaTermsChoice::Biases,
+            reference_uncertainty: ReferenceUncertainty::default(),
         }
     }
 }
@@ -607,7 +681,7 @@ pub struct EstimateSummary {
 /// assert_eq!(msa.terms, MsaTermsChoice::Biases);
 /// assert_eq!((msa.n_stations_used, msa.stations.len()), (20, 20));
 /// assert!(msa.excluded_stations.is_empty());
-/// assert_eq!(msa.correlation.len(), 3); // bx, by, bz
+/// assert_eq!(msa.correlation.len(), 5); // bx, by, bz and the reference's ΔF, ΔD
 /// // ~650 nT of axial hard iron inflates |B| by hundreds of nT; after the
 /// // correction the residual is at the 25 nT noise level (100 nT: 4σ).
 /// assert!(msa.rms_b_before_nt > 300.0 && msa.rms_b_after_nt < 100.0);
@@ -639,6 +713,107 @@ pub struct MsaSummary {
     /// Per station: B-total and dip residuals against the reference before
     /// and after the correction.
     pub stations: Vec<StationResidual>,
+    /// The estimated correction of the reference field (`None` when the
+    /// reference is taken as exact).
+    pub reference_correction: Option<ReferenceCorrectionSummary>,
+    /// How the model was chosen (`auto`; `None` when the terms were given).
+    pub model_selection: Option<ModelSelectionSummary>,
+}
+
+/// The reference correction estimated by Brooks MSA: the true field is
+/// estimated as the reference's total + ΔF with dip + ΔD.
+///
+/// ```
+/// # use magfix::{correct_group, CorrectOptions, Method};
+/// # use magfix::core::SurveyRecord;
+/// # use magfix::simulate::{simulate_well, FieldOffset, WellSpec};
+/// // A well whose true field is 150 nT stronger than the reference given.
+/// let spec = WellSpec { true_field_offset: FieldOffset { total_nt: 150.0, dip_deg: 0.0 }, ..WellSpec::default() };
+/// # let sim = simulate_well(&spec, 3)?;
+/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
+/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading })
+/// #     .collect();
+/// # let opts = CorrectOptions { method: Method::Msa, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// let out = correct_group("run1", &records, &opts)?;
+/// let rc = out.summary.msa.unwrap().reference_correction.unwrap();
+/// assert_eq!(rc.prior_sigma_total_nt, 88.0);
+/// let d = &rc.estimates[0];
+/// assert_eq!(d.name, "delta_total_nt");
+/// // Within 3σ of the truth.
+/// assert!((d.value.unwrap() - 150.0).abs() < 3.0 * d.sigma.unwrap());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ReferenceCorrectionSummary {
+    /// Where the prior comes from.
+    pub prior: String,
+    /// Prior 1σ of the total field, nT.
+    pub prior_sigma_total_nt: f64,
+    /// Prior 1σ of the dip, degrees.
+    pub prior_sigma_dip_deg: f64,
+    /// ΔF (nT) and ΔD (degrees) with their posterior 1σ; `estimable` says
+    /// when one is prior-dominated.
+    pub estimates: Vec<EstimateSummary>,
+    /// The corrected reference total, nT.
+    pub total_nt: f64,
+    /// The corrected reference dip, degrees.
+    pub dip_deg: f64,
+}
+
+/// How `auto` chose the MSA model: every candidate's score on the stations
+/// all usable candidates kept.
+///
+/// ```
+/// # use magfix::{correct_group, CorrectOptions, Method};
+/// # use magfix::core::SurveyRecord;
+/// # use magfix::simulate::{simulate_well, WellSpec};
+/// # let spec = WellSpec::default();
+/// # let sim = simulate_well(&spec, 3)?;
+/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
+/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading })
+/// #     .collect();
+/// # let opts = CorrectOptions { reference: Some(spec.reference), ..CorrectOptions::default() };
+/// // The default well has x–y soft iron (1.01/0.99, coupling 0.004).
+/// let out = correct_group("run1", &records, &opts)?;
+/// let sel = out.summary.msa.unwrap().model_selection.unwrap();
+/// assert_eq!(sel.chosen, "biases, scale factors and x–y cross-coupling");
+/// assert_eq!(sel.candidates.len(), 3);
+/// assert!(sel.candidates[2].delta_bic == Some(0.0) && sel.candidates[0].delta_bic.unwrap() > 0.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ModelSelectionSummary {
+    /// The criterion.
+    pub criterion: String,
+    /// Stations the candidates were compared on.
+    pub n_common_stations: usize,
+    /// The chosen candidate's name.
+    pub chosen: String,
+    /// Every candidate, simplest first.
+    pub candidates: Vec<CandidateSummary>,
+}
+
+/// One candidate model of [`ModelSelectionSummary`].
+///
+/// ```
+/// use magfix::CandidateSummary;
+/// let c = CandidateSummary { name: "biases".into(), n_params: 5, rss_nt2: None, bic: None, delta_bic: None, rejected: Some("…".into()) };
+/// assert!(c.bic.is_none());
+/// ```
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CandidateSummary {
+    /// Name.
+    pub name: String,
+    /// Terms solved, the reference correction included.
+    pub n_params: usize,
+    /// Weighted residual sum of squares, nT².
+    pub rss_nt2: Option<f64>,
+    /// BIC.
+    pub bic: Option<f64>,
+    /// BIC minus the chosen model's (0 for the chosen one).
+    pub delta_bic: Option<f64>,
+    /// Why the candidate could not be used.
+    pub rejected: Option<String>,
 }
 
 /// One station's residuals in a multi-station solve.
@@ -685,6 +860,11 @@ pub struct StationResidual {
     pub ddip_after_deg: f64,
     /// Excluded from the solve as an outlier.
     pub excluded: bool,
+    /// 1σ of the corrected azimuth, degrees: the correction's own
+    /// uncertainty (the solved terms' covariance and, for terms the data
+    /// cannot determine, their OWSG prior) and the station's sensor noise;
+    /// `None` where the azimuth is undefined or the solve singular.
+    pub azi_sigma_deg: Option<f64>,
 }
 
 /// A station excluded from a multi-station solve.

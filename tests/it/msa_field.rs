@@ -55,6 +55,23 @@ pub fn well_40(offset: FieldOffset, scale: [f64; 2]) -> WellSpec {
     }
 }
 
+/// 300 stations every 10 m building 3°/30 m from 5° to 88°, holding
+/// magnetic azimuth 85° (near east–west horizontal).
+pub fn well_east(offset: FieldOffset, scale: [f64; 2]) -> WellSpec {
+    WellSpec {
+        stations: 300,
+        md_step_m: 10.0,
+        start_inc_deg: 5.0,
+        build_deg_per_30m: 3.0,
+        max_inc_deg: 88.0,
+        start_azi_deg: 85.0,
+        turn_deg_per_30m: 0.0,
+        true_field_offset: offset,
+        errors: errors(scale),
+        ..WellSpec::default()
+    }
+}
+
 pub fn off(total_nt: f64, dip_deg: f64) -> FieldOffset {
     FieldOffset { total_nt, dip_deg }
 }
@@ -104,6 +121,12 @@ fn issue_14_table() {
             "40, +90 nT −0.14° 1 % si",
             well_40(off(90.0, -0.14), [1.01, 0.99]),
         ),
+        ("88° near east, exact", well_east(off(0.0, 0.0), [1.0, 1.0])),
+        (
+            "88° near east, +150 +0.15",
+            well_east(off(150.0, 0.15), [1.0, 1.0]),
+        ),
+        ("300, 2 % si, exact", well_300(off(0.0, 0.0), [1.02, 0.98])),
     ];
     for (name, spec) in &cases {
         let mut line = format!("{name:30}");
@@ -120,4 +143,257 @@ fn issue_14_table() {
         }
         eprintln!("{line}");
     }
+}
+
+/// Per-seed accuracy figures of `auto` on a well.
+struct Outcome {
+    ratio: f64,
+    /// (value, σ) of ΔF and ΔD.
+    delta_f: (f64, f64),
+    delta_d: (f64, f64),
+    /// Station azimuth errors (corrected − true) over σ, clean stations.
+    z: Vec<f64>,
+    chosen: String,
+    summary: magfix::GroupSummary,
+}
+
+fn auto(spec: &WellSpec, seed: u64) -> Outcome {
+    let sim = simulate_well(spec, seed).unwrap();
+    let (recs, truth) = group(&sim, 0);
+    let out = run_terms(&recs, Method::Auto, spec.reference, None);
+    let mut s = Score::default();
+    s.add(&out, &truth);
+    let msa = out.summary.msa.as_ref().expect("auto on a well runs MSA");
+    let rc = msa
+        .reference_correction
+        .as_ref()
+        .expect("reference corrected");
+    let est = |k: usize| {
+        (
+            rc.estimates[k].value.unwrap(),
+            rc.estimates[k].sigma.unwrap(),
+        )
+    };
+    let z = msa
+        .stations
+        .iter()
+        .zip(&truth)
+        .filter(|(st, _)| !st.excluded)
+        .filter_map(|(st, t)| {
+            let e = crate::util::angle_diff(st.azi_deg?, t.attitude.azi_deg);
+            Some(e / st.azi_sigma_deg?)
+        })
+        .collect();
+    Outcome {
+        ratio: s.ratio(),
+        delta_f: est(0),
+        delta_d: est(1),
+        z,
+        chosen: msa
+            .model_selection
+            .as_ref()
+            .map(|m| m.chosen.clone())
+            .unwrap_or_default(),
+        summary: out.summary.clone(),
+    }
+}
+
+/// The mean of `auto`'s ratio over seeds 1..=n.
+fn mean_ratio(spec: &WellSpec, n: u64) -> f64 {
+    (1..=n).map(|s| auto(spec, s).ratio).sum::<f64>() / n as f64
+}
+
+/// Issue 14 §1: a standard-model reference error (true field +150 nT, dip
+/// +0.15°) on 300 stations with ordinary BHA bias. Before: `auto` 22.6×
+/// (scales trading off against bz), biases alone 4.8×.
+///
+/// Bound 1.1×: with the reference correction the model is the exact one;
+/// 3 biases and 2 reference terms from 300 stations add ≈ √(5/300) ≈ 13 %
+/// of the noise in quadrature on the worst-determined stations, ~1 % in
+/// RMS; 1.1 is the issue's target. The estimated ΔF, ΔD: every seed within
+/// 3σ (20 checks, P(|z| > 3) = 0.27 % each) and at least 8 of 10 seeds
+/// within 2σ (Binomial(10, 0.954): P(< 8) ≈ 1 %).
+#[test]
+fn reference_error_on_300_stations_is_estimated() {
+    let spec = well_300(off(150.0, 0.15), [1.0, 1.0]);
+    let (mut within2_f, mut within2_d) = (0, 0);
+    for seed in 1..=10 {
+        let o = auto(&spec, seed);
+        assert!(o.ratio <= 1.1, "seed {seed}: {:.3}× floor", o.ratio);
+        let zf = (o.delta_f.0 - 150.0) / o.delta_f.1;
+        let zd = (o.delta_d.0 - 0.15) / o.delta_d.1;
+        assert!(
+            zf.abs() <= 3.0 && zd.abs() <= 3.0,
+            "seed {seed}: ΔF {:?}, ΔD {:?}",
+            o.delta_f,
+            o.delta_d
+        );
+        within2_f += usize::from(zf.abs() <= 2.0);
+        within2_d += usize::from(zd.abs() <= 2.0);
+        // The correction is stated in the summary.
+        assert!(
+            o.summary
+                .method_detail
+                .contains("reference corrected by ΔF"),
+            "{}",
+            o.summary.method_detail
+        );
+    }
+    assert!(
+        within2_f >= 8 && within2_d >= 8,
+        "within 2σ: ΔF {within2_f}/10, ΔD {within2_d}/10"
+    );
+}
+
+/// Issue 14 §1 with soft iron: −100 nT, +0.10°, 1 % x–y soft iron on 300
+/// stations. Before: `auto` 15.2×. The scale model is needed and chosen.
+#[test]
+fn reference_error_with_soft_iron_on_300_stations() {
+    let spec = well_300(off(-100.0, 0.10), [1.01, 0.99]);
+    for seed in 1..=3 {
+        let o = auto(&spec, seed);
+        assert!(o.ratio <= 1.1, "seed {seed}: {:.3}×", o.ratio);
+        assert!(
+            o.chosen.contains("scale"),
+            "seed {seed}: chose {}",
+            o.chosen
+        );
+    }
+}
+
+/// Issue 14 §1 on 40 stations: +90 nT, −0.14°, with and without 1 % soft
+/// iron. Before: `auto` 11.5× and 12.1×. Bound: the mean over 6 seeds
+/// ≤ 1.1× (5–6 terms and 2 reference terms from 40 stations add
+/// ≈ √(8/40) ≈ 45 % of the noise in quadrature at the worst-determined
+/// stations, so single seeds spread by ±0.1; the mean is the issue's
+/// figure).
+#[test]
+fn reference_error_on_40_stations() {
+    for scale in [[1.0, 1.0], [1.01, 0.99]] {
+        let spec = well_40(off(90.0, -0.14), scale);
+        let r = mean_ratio(&spec, 6);
+        assert!(r <= 1.1, "soft iron {scale:?}: mean {r:.3}×");
+    }
+}
+
+/// Issue 14 §2: near east–west at 88° without soft iron the biases-only
+/// model wins (before: `auto` took biases + scales + cross, 1.16×); with 2 %
+/// soft iron the scale model wins. Bound 1.05× (the issue's): mean of 3
+/// seeds. The summary states the criterion and every candidate's ΔBIC.
+#[test]
+fn model_is_chosen_by_bic() {
+    let east = well_east(off(0.0, 0.0), [1.0, 1.0]);
+    let soft = well_300(off(0.0, 0.0), [1.02, 0.98]);
+    for (spec, want_scales) in [(&east, false), (&soft, true)] {
+        let mut sum = 0.0;
+        for seed in 1..=3 {
+            let o = auto(spec, seed);
+            sum += o.ratio;
+            assert_eq!(
+                o.chosen.contains("scale"),
+                want_scales,
+                "seed {seed}: {}",
+                o.summary.method_detail
+            );
+            let sel = o
+                .summary
+                .msa
+                .as_ref()
+                .unwrap()
+                .model_selection
+                .as_ref()
+                .unwrap();
+            assert!(sel.criterion.starts_with("BIC"));
+            assert!(
+                o.summary.method_detail.contains("ΔBIC"),
+                "{}",
+                o.summary.method_detail
+            );
+            // The chosen model has the smallest BIC among those compared.
+            let best = sel
+                .candidates
+                .iter()
+                .filter_map(|c| c.bic)
+                .fold(f64::INFINITY, f64::min);
+            let chosen = sel
+                .candidates
+                .iter()
+                .find(|c| c.name == sel.chosen)
+                .unwrap();
+            assert_eq!(chosen.bic, Some(best));
+        }
+        let mean = sum / 3.0;
+        assert!(mean <= 1.05, "scales {want_scales}: mean {mean:.3}×");
+    }
+}
+
+/// Issue 14 §4: the stated azimuth σ covers the error — ≥ 99 % of clean
+/// stations within 3σ over seeds and wells (exact and inexact references,
+/// with and without soft iron, 40 and 300 stations). For a Gaussian error
+/// with the right σ, 99.73 % lie within 3σ; the RMS of z is near 1 (σ not
+/// inflated: within [0.8, 1.2] over ~2000 stations, whose own sampling
+/// spread is ~2 %, the rest model approximations).
+#[test]
+fn station_azimuth_sigma_covers_the_error() {
+    let specs = [
+        well_300(off(150.0, 0.15), [1.0, 1.0]),
+        well_300(off(-100.0, 0.10), [1.01, 0.99]),
+        well_40(off(90.0, -0.14), [1.0, 1.0]),
+        well_40(off(0.0, 0.0), [1.01, 0.99]),
+    ];
+    let mut z = Vec::new();
+    for spec in &specs {
+        for seed in 1..=4 {
+            z.extend(auto(spec, seed).z);
+        }
+    }
+    let within = z.iter().filter(|v| v.abs() <= 3.0).count() as f64 / z.len() as f64;
+    let rms = (z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64).sqrt();
+    eprintln!(
+        "{} stations: {:.2} % within 3σ, RMS z {rms:.3}",
+        z.len(),
+        100.0 * within
+    );
+    assert!(z.len() > 1000);
+    assert!(within >= 0.99, "{:.2} % within 3σ", 100.0 * within);
+    assert!((0.8..1.2).contains(&rms), "RMS z {rms:.3}");
+}
+
+/// Issue 14 §4: a sliding run (toolface 0 ± 10°) cannot separate the x–y
+/// bias (120/−90 nT here) from the earth field: the radial terms are held,
+/// and their OWSG prior (70 nT) must show in every station's σ. Before:
+/// 4.6× the floor with `azimuth_sigma_deg: null`.
+#[test]
+fn sliding_run_sigma_covers_the_held_radial_bias() {
+    use magfix::simulate::Toolface;
+    let spec = WellSpec {
+        toolface: Toolface::Sliding {
+            centre_deg: 0.0,
+            spread_deg: 10.0,
+        },
+        errors: ErrorSpec {
+            hard_iron: HardIronSpec::Fixed([120.0, -90.0, 700.0]),
+            ..errors([1.0, 1.0])
+        },
+        ..well_300(off(0.0, 0.0), [1.0, 1.0])
+    };
+    let mut z = Vec::new();
+    for seed in 1..=4 {
+        let o = auto(&spec, seed);
+        assert!(o.summary.azimuth_sigma_deg.is_some());
+        assert!(
+            o.summary
+                .warnings
+                .iter()
+                .any(|w| w.contains("not separable"))
+        );
+        z.extend(o.z);
+    }
+    let within = z.iter().filter(|v| v.abs() <= 3.0).count() as f64 / z.len() as f64;
+    eprintln!(
+        "sliding: {} stations, {:.2} % within 3σ",
+        z.len(),
+        100.0 * within
+    );
+    assert!(within >= 0.99, "{:.2} % within 3σ", 100.0 * within);
 }

@@ -145,6 +145,38 @@
 //!   terms) is poorly conditioned, and so is every term when the normal
 //!   matrix is singular.
 //!
+//! # Reference correction
+//!
+//! The reference field is never exact (a standard geomagnetic model is off
+//! by 88 nT and 0.14° at 1σ, OWSG). With [`MsaOptions::reference_prior`] the
+//! solve also estimates the correction of the reference, ΔF (total, nT) and
+//! ΔD (dip, degrees): the residuals are taken against `(F + ΔF) sin(D + ΔD)`
+//! and `(F + ΔF) cos(D + ΔD)`, and the prior adds `(ΔF/σ_F)² + (ΔD/σ_D)²` to
+//! `χ²` (as two residual rows `λ ΔF/σ_F`, `λ ΔD/σ_D` with `λ` the noise per
+//! sample and component, iterated to its a-posteriori value). A constant
+//! error of the reference shows in every station's (Bv, Bh) alike, while
+//! bz moves them by `(ĝ_z, ĥ_z) bz`, which varies with the attitude: the
+//! data separate the two along a well whose attitude varies and the prior
+//! regularises what they cannot (a well at one attitude). A common scale of
+//! all three axes is exactly a total-field error (`S = kI` reads a field
+//! `kF` with the same dip), so with the reference correction sz is held at
+//! 1 and ΔF carries the common scale; the x–y scales are then relative to
+//! sz. The correction's σ is the posterior one (data and prior); a term
+//! whose σ exceeds `1/√2` of the prior's is *prior-dominated* (the data
+//! add less than the prior) and flagged [`Estimability::PoorlyConditioned`].
+//!
+//! # Azimuth σ
+//!
+//! Every station gets the 1σ of its corrected azimuth
+//! ([`StationResult::azi_sigma_deg`]): the covariance of the solved terms
+//! propagated through `∂A/∂θ`, the terms held for lack of observability
+//! (the radial terms without toolface spread) through their OWSG prior
+//! (x–y bias 70 nT, scale 0.0016) as *consider* parameters — the error of a
+//! held term moves the azimuth directly and through the solved terms that
+//! absorb it — and the station's own sensor noise. Terms left out by the
+//! model choice ([`msa_select`]) are taken as zero: the data showed no need
+//! for them.
+//!
 //! # Outliers
 //!
 //! Stations disturbed by an earth-frame field (casing shoe, nearby well)
@@ -275,8 +307,10 @@ pub const TERM_NAMES: [&str; 6] = ["bx", "by", "bz", "sx", "sy", "sz"];
 /// # let rep = msa(&stations, &r, &MsaOptions::default())?;
 /// use magfix_fit::msa::ALL_TERM_NAMES;
 /// assert_eq!(ALL_TERM_NAMES[6], "sxy");
-/// // The default model solves the three biases, named as here.
-/// assert_eq!(rep.solved, &ALL_TERM_NAMES[..3]);
+/// // The default model solves the three biases, named as here, and the
+/// // reference correction.
+/// assert_eq!(rep.solved[..3], ALL_TERM_NAMES[..3]);
+/// assert_eq!(rep.solved[3..], magfix_fit::msa::REFERENCE_TERM_NAMES);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub const ALL_TERM_NAMES: [&str; NP] = ["bx", "by", "bz", "sx", "sy", "sz", "sxy"];
@@ -745,6 +779,16 @@ pub struct StationResult {
     pub z_score: f64,
     /// `Some(reason)` when the station was excluded from the final solve.
     pub excluded: Option<String>,
+    /// 1σ of the corrected azimuth due to the correction itself, degrees:
+    /// the solved terms' covariance, plus the terms held for lack of
+    /// observability through their OWSG prior (see the [module docs](self#azimuth-σ)).
+    /// `None` when the azimuth is undefined or the normal matrix singular.
+    pub azi_sigma_param_deg: Option<f64>,
+    /// 1σ of the corrected azimuth in all, degrees: `azi_sigma_param_deg`
+    /// and the station's own sensor noise (the a-posteriori magnetometer
+    /// noise and the accelerometer noise measured from the scatter of |G|)
+    /// in quadrature.
+    pub azi_sigma_deg: Option<f64>,
 }
 
 /// The estimated correction of the reference field: the true field is
@@ -853,6 +897,9 @@ pub struct MsaReport {
     pub outlier_threshold_z: f64,
     /// Number of stations in the final solve.
     pub n_used: usize,
+    /// RMS over the used stations of [`StationResult::azi_sigma_param_deg`]:
+    /// the azimuth uncertainty the correction itself leaves, degrees.
+    pub azimuth_sigma_deg: Option<f64>,
     /// Weighted sum of the squared (Bv, Bh) residuals of the used stations,
     /// nT² (the prior's part of the cost excluded).
     pub rss_nt2: f64,
@@ -1666,6 +1713,27 @@ fn msa_impl(
 
     let mut is_used = vec![false; n];
     used.iter().for_each(|&u| is_used[u] = true);
+    let az_sigma = azimuth_sigmas(
+        stations,
+        &prep,
+        &used,
+        &free,
+        &th,
+        covariance.as_ref(),
+        s2,
+        &HeldTerms {
+            n_full,
+            held: &opts.held,
+            prior: prior.is_some(),
+        },
+        (f_ref, d_ref, prior_w),
+    )?;
+    let used_param: Vec<f64> = used
+        .iter()
+        .filter_map(|&u| az_sigma[u].map(|(p, _)| p))
+        .collect();
+    let azimuth_sigma_deg = (!used_param.is_empty() && covariance.is_some())
+        .then(|| (used_param.iter().map(|v| v * v).sum::<f64>() / used_param.len() as f64).sqrt());
     let results = stations
         .iter()
         .zip(&prep)
@@ -1698,6 +1766,10 @@ fn msa_impl(
                 after,
                 z_score: z[i],
                 excluded,
+                azi_sigma_param_deg: az_sigma[i].filter(|_| covariance.is_some()).map(|(p, _)| p),
+                azi_sigma_deg: az_sigma[i]
+                    .filter(|_| covariance.is_some())
+                    .map(|(p, q)| p.hypot(q)),
             }
         })
         .collect();
@@ -1721,6 +1793,7 @@ fn msa_impl(
         axial_sensitivity,
         outlier_threshold_z: k_z,
         n_used: used.len(),
+        azimuth_sigma_deg,
         rss_nt2,
         bic,
         stations: results,
@@ -1729,6 +1802,152 @@ fn msa_impl(
         termination: rep.termination,
         lm_iterations,
     })
+}
+
+/// Which terms [`azimuth_sigmas`] treats as held for lack of observability.
+struct HeldTerms<'a> {
+    n_full: usize,
+    held: &'a [bool; NP],
+    prior: bool,
+}
+
+/// OWSG 1σ of a term held for lack of observability (the consider prior).
+fn held_prior(f: usize) -> f64 {
+    use crate::owsg::{MBXY_NT, MBZ_NT, MSXY, MSZ};
+    match f {
+        0 | 1 => MBXY_NT,
+        2 => MBZ_NT,
+        SZ => MSZ,
+        _ => MSXY,
+    }
+}
+
+/// Signed difference of two azimuths, degrees.
+fn dazi(a: f64, b: f64) -> f64 {
+    (a - b + 540.0).rem_euclid(360.0) - 180.0
+}
+
+/// Per station: (1σ of the azimuth from the correction, 1σ from the
+/// station's own noise), degrees; `None` where the azimuth is undefined.
+///
+/// Correction part: `gᵀ Σ g` with `g = ∂A/∂θ` (central differences) over the
+/// solved terms, plus for every term `h` held for lack of observability
+/// (toolface gap) its OWSG prior `σ_h` propagated as a *consider*
+/// parameter: an error `δθ_h` moves the azimuth directly and through the
+/// solved terms that absorb it, `δθ_f = −(JfᵀJf)⁻¹ JfᵀJh δθ_h`, so it adds
+/// `(g_h + g_fᵀ K)² σ_h²`. Noise part: `Σ_k (∂A/∂B_k)² s²/n_i` with `s` the
+/// a-posteriori noise per sample and component, plus `Σ_k (∂A/∂G_k)² σ_G²`
+/// with `σ_G²` the variance of |G| over the used stations (the radial
+/// component of the accelerometer noise; the same for every component of
+/// isotropic noise).
+#[allow(clippy::too_many_arguments)]
+fn azimuth_sigmas(
+    stations: &[Station],
+    prep: &[Prepared],
+    used: &[usize],
+    free: &[usize],
+    th: &[f64; NT],
+    covariance: Option<&DMatrix<f64>>,
+    s2: f64,
+    held: &HeldTerms<'_>,
+    (f_ref, d_ref, prior_w): (f64, f64, [f64; 2]),
+) -> Result<Vec<Option<(f64, f64)>>, FitError> {
+    let gap_held: Vec<usize> = (0..NP)
+        .filter(|&f| {
+            !free.contains(&f)
+                && !(f == SZ && held.prior)
+                && (f < held.n_full && !held.held[f] || f >= held.n_full && false)
+        })
+        .collect();
+    let nf = free.len();
+    let nh = gap_held.len();
+    // K = −(JfᵀJf)⁻¹ JfᵀJh from the normal matrix of free ∪ held, with the
+    // unscaled covariance (JfᵀJf)⁻¹.
+    let k_mat = if nh > 0 {
+        let all: Vec<usize> = free.iter().chain(&gap_held).copied().collect();
+        let problem = MsaProblem {
+            st: prep,
+            used,
+            free: &all,
+            base: *th,
+            f_ref,
+            d_ref,
+            prior_w,
+        };
+        let p_all = DVector::from_iterator(all.len(), all.iter().map(|&f| th[f]));
+        let mut a = DMatrix::zeros(all.len(), all.len());
+        let mut g = DVector::zeros(all.len());
+        problem.normal_equations(&p_all, &mut a, &mut g)?;
+        let afh = a.view((0, nf), (nf, nh)).into_owned();
+        covariance.filter(|_| s2 > 0.0).map(|c| -(c / s2) * afh)
+    } else {
+        None
+    };
+    // σ² of |G| over the used stations.
+    let gn: Vec<f64> = used.iter().map(|&u| stations[u].g.norm()).collect();
+    let gm = gn.iter().sum::<f64>() / gn.len() as f64;
+    let var_g = if gn.len() > 1 {
+        gn.iter().map(|v| (v - gm).powi(2)).sum::<f64>() / (gn.len() - 1) as f64
+    } else {
+        0.0
+    };
+    let step = |f: usize| match f {
+        0..=2 => 1e-2,
+        _ => 1e-6,
+    };
+    let out = stations
+        .iter()
+        .zip(prep)
+        .map(|(s, pr)| {
+            let az = |t: &[f64; NT], bm: &Vector3<f64>, g: &Vector3<f64>| {
+                magfix_core::azimuth_deg(g, &corrected(bm, t))
+            };
+            az(th, &s.b, &s.g)?;
+            let grad = |f: usize| -> Option<f64> {
+                let h = step(f);
+                let (mut tp, mut tm) = (*th, *th);
+                tp[f] += h;
+                tm[f] -= h;
+                Some(dazi(az(&tp, &s.b, &s.g)?, az(&tm, &s.b, &s.g)?) / (2.0 * h))
+            };
+            let gf: Vec<f64> = free
+                .iter()
+                .map(|&f| if f >= NP { Some(0.0) } else { grad(f) })
+                .collect::<Option<_>>()?;
+            let mut var_p = 0.0;
+            if let Some(c) = covariance {
+                for j in 0..nf {
+                    for k in 0..nf {
+                        var_p += gf[j] * gf[k] * c[(j, k)];
+                    }
+                }
+            }
+            for (hk, &h) in gap_held.iter().enumerate() {
+                let direct = grad(h)?;
+                let through: f64 = k_mat
+                    .as_ref()
+                    .map_or(0.0, |k| (0..nf).map(|j| gf[j] * k[(j, hk)]).sum());
+                var_p += ((direct + through) * held_prior(h)).powi(2);
+            }
+            // The station's own noise.
+            let mut var_n = 0.0;
+            for axis in 0..3 {
+                let (mut bp, mut bm) = (s.b, s.b);
+                bp[axis] += 1.0;
+                bm[axis] -= 1.0;
+                let db = dazi(az(th, &bp, &s.g)?, az(th, &bm, &s.g)?) / 2.0;
+                var_n += db * db * s2 / pr.w;
+                let hg = 1e-6 * s.g.norm();
+                let (mut gp, mut gm) = (s.g, s.g);
+                gp[axis] += hg;
+                gm[axis] -= hg;
+                let dg = dazi(az(th, &s.b, &gp)?, az(th, &s.b, &gm)?) / (2.0 * hg);
+                var_n += dg * dg * var_g;
+            }
+            Some((var_p.max(0.0).sqrt(), var_n.max(0.0).sqrt()))
+        })
+        .collect();
+    Ok(out)
 }
 
 /// The neutral value of term `f` in words.
@@ -1898,6 +2117,21 @@ pub fn msa_select(
         })
     };
     let floor_flags = floor_ref_ok(&floor);
+    let floor_sigma = floor.azimuth_sigma_deg.unwrap_or(0.0);
+    let noise: Vec<f64> = floor
+        .stations
+        .iter()
+        .filter(|s| s.excluded.is_none())
+        .filter_map(|s| {
+            let (t, p) = (s.azi_sigma_deg?, s.azi_sigma_param_deg?);
+            Some((t * t - p * p).max(0.0))
+        })
+        .collect();
+    let floor_noise = if noise.is_empty() {
+        0.0
+    } else {
+        (noise.iter().sum::<f64>() / noise.len() as f64).sqrt()
+    };
     let mut reports: Vec<Option<MsaReport>> = vec![Some(floor)];
     let mut rejected: Vec<Option<String>> = vec![None];
     for c in &candidates[1..] {
@@ -1912,13 +2146,31 @@ pub fn msa_select(
                     let structural = matches!(&e.estimable, Estimability::No { .. })
                         && !c.held[f]
                         && !(f == SZ && opts.reference_prior.is_some());
-                    if structural || matches!(e.estimable, Estimability::PoorlyConditioned { .. }) {
+                    if structural {
                         why = Some(format!(
                             "{}: {}",
                             ALL_TERM_NAMES[f],
                             estimability_words(&e.estimable)
                         ));
                         break;
+                    }
+                }
+                if why.is_none() {
+                    // Terms that trade off against one another show in the
+                    // azimuth the correction leaves uncertain.
+                    let limit = (2.0 * floor_sigma).max(POOR_AZIMUTH_SIGMA * floor_noise);
+                    match r.azimuth_sigma_deg {
+                        None => why = Some("normal matrix singular".into()),
+                        Some(sa) if sa > limit => {
+                            why = Some(format!(
+                                "ill-conditioned: the correction's own azimuth uncertainty \
+                                 {sa:.4}° exceeds {limit:.4}° (twice the simpler model's \
+                                 {floor_sigma:.4}°, or {POOR_AZIMUTH_SIGMA} of the {floor_noise:.4}° \
+                                 per-station azimuth noise){}",
+                                worst_vif(&r)
+                            ))
+                        }
+                        Some(_) => {}
                     }
                 }
                 if why.is_none() {
@@ -1992,6 +2244,21 @@ pub fn msa_select(
             candidates: scores,
         },
     ))
+}
+
+/// A richer model is rejected when its own azimuth uncertainty exceeds this
+/// fraction of the per-station azimuth noise (and twice the floor model's):
+/// beyond it the correction adds more than ~3 % to the azimuth RMS.
+const POOR_AZIMUTH_SIGMA: f64 = 0.25;
+
+/// "; largest variance inflation 53.8 (bz)" for rejection reasons.
+fn worst_vif(r: &MsaReport) -> String {
+    r.vif
+        .iter()
+        .zip(&r.solved)
+        .max_by(|a, b| a.0.total_cmp(b.0))
+        .map(|(v, n)| format!("; largest variance inflation {v:.1} ({n})"))
+        .unwrap_or_default()
 }
 
 /// An estimability in words (for rejection reasons).
