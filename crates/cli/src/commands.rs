@@ -1,16 +1,19 @@
 //! `magfix correct` and `magfix qc`.
 
 use crate::args::{CorrectArgs, InputArgs, MethodArgs, QcArgs, QcFormat};
-use crate::reference;
+use crate::reference::{self, usage};
 use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{QcTolerances, Reference};
 use magfix::{CorrectOptions, GroupSummary, Method, QcCounts};
 use magfix_cli::input::{InputError, ReadOptions};
-use magfix_cli::output::Sink;
+use magfix_cli::output::{
+    CheckError, Endpoint, Sink, check_distinct, check_finite, to_json_checked,
+};
 use magfix_cli::run::{InputSource, RunError, RunOptions, RunOutput, run};
 use std::io::Write;
 
-/// Correction options from the command line.
+/// Correction options from the command line. Every value is within its
+/// range already: the value parsers of `magfix_cli::opts` checked them.
 // The struct update keeps this compiling when the facade adds options.
 #[allow(clippy::needless_update)]
 pub fn correct_options(
@@ -18,30 +21,13 @@ pub fn correct_options(
     input: &InputArgs,
     reference: Option<Reference>,
 ) -> Result<CorrectOptions> {
-    for (name, v) in [
-        ("--tol-g-mg", m.tol_g_mg),
-        ("--tol-b-nt", m.tol_b_nt),
-        ("--tol-dip-deg", m.tol_dip_deg),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            bail!("{name} must be a positive number, got {v}");
-        }
-    }
-    if !(m.min_inc_deg.is_finite() && (0.0..90.0).contains(&m.min_inc_deg)) {
-        bail!(
-            "--min-inc-deg must be within [0, 90) degrees, got {}",
-            m.min_inc_deg
-        );
-    }
-    if m.min_samples == Some(0) {
-        bail!("--min-samples must be at least 1");
-    }
     Ok(CorrectOptions {
         method: m.method.unwrap_or(Method::Auto),
         reference,
         eps: m.eps_nt.unwrap_or_default(),
         min_samples: m.min_samples,
         g_unit: input.g_unit,
+        b_unit: input.b_unit,
         tolerances: QcTolerances {
             g_mg: m.tol_g_mg,
             b_nt: m.tol_b_nt,
@@ -53,6 +39,18 @@ pub fn correct_options(
     })
 }
 
+/// Reading options from the command line.
+fn read_options(input: &InputArgs) -> ReadOptions {
+    let (g_axes, b_axes) = input.axis_maps();
+    ReadOptions {
+        delimiter: input.delimiter,
+        group_by: input.group_by.clone(),
+        g_axes,
+        b_axes,
+        ..ReadOptions::default()
+    }
+}
+
 fn run_options(
     input: &InputArgs,
     correct: CorrectOptions,
@@ -60,11 +58,7 @@ fn run_options(
     write_rows: bool,
 ) -> RunOptions {
     let mut o = RunOptions {
-        read: ReadOptions {
-            delimiter: input.delimiter,
-            group_by: input.group_by.clone(),
-            ..ReadOptions::default()
-        },
+        read: read_options(input),
         correct,
         drop_noise,
         write_rows,
@@ -143,8 +137,37 @@ fn run_file(
     }
 }
 
+/// Refuses summaries holding a number that is not finite (it would print as
+/// `inf`/`NaN` in the QC table, `null` in JSON): an internal error naming
+/// the input, the group and the field.
+fn check_summaries(input: &InputSource, summaries: &[GroupSummary]) -> Result<()> {
+    for s in summaries {
+        match check_finite(s) {
+            Ok(()) => {}
+            Err(CheckError::NotFinite(e)) => bail!(
+                "internal error: {}: group '{}': the summary's {} would be {}, not a finite number; nothing is written (please report this input)",
+                input.name(),
+                s.group,
+                e.path.trim_start_matches('.'),
+                e.value
+            ),
+            Err(e) => return Err(anyhow!(e).context("cannot encode the summary")),
+        }
+    }
+    Ok(())
+}
+
 /// `magfix correct`.
 pub fn correct(a: &CorrectArgs) -> Result<()> {
+    // Before anything is read: no output may be an input or another output.
+    let mut files = vec![
+        Endpoint::input(&a.input.input),
+        Endpoint::output("-o", a.output.as_deref()),
+    ];
+    if let Some(p) = &a.summary {
+        files.push(Endpoint::output("--summary", Some(p)));
+    }
+    check_distinct(&files)?;
     let reference = reference::resolve(&a.reference)?.map(|(r, _)| r);
     let opts = correct_options(&a.method, &a.input, reference)?;
     let input = InputSource::from_arg(&a.input.input);
@@ -156,12 +179,15 @@ pub fn correct(a: &CorrectArgs) -> Result<()> {
         .with_context(|| format!("cannot create the output {out_name}"))?;
     let opts = run_options(&a.input, opts, a.drop_noise, true);
     let out = run_file(&input, &mut sink, &opts, a.input.threads)?;
+    check_summaries(&input, &out.summaries)?;
     let summary = match &a.summary {
         Some(p) => {
+            // A non-finite number would become `null` silently: refused.
+            let json = to_json_checked(&out.summaries)
+                .with_context(|| format!("cannot write {}", p.display()))?;
             let mut s =
                 Sink::create(Some(p)).with_context(|| format!("cannot create {}", p.display()))?;
-            serde_json::to_writer_pretty(&mut s, &out.summaries)
-                .and_then(|()| s.write_all(b"\n").map_err(serde_json::Error::io))
+            s.write_all(&json)
                 .with_context(|| format!("cannot write {}", p.display()))?;
             Some((s, p))
         }
@@ -196,6 +222,7 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
         "rows",
         "noise",
         "g_unit",
+        "b_unit",
         "stage",
         "fail/checked",
         "g_total",
@@ -218,6 +245,7 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
             s.n_samples.to_string(),
             s.n_noise.to_string(),
             s.g_unit.to_string(),
+            s.b_unit.to_string(),
         ];
         match (&s.qc_before, &s.qc_after) {
             (Some(b), Some(a)) => {
@@ -250,7 +278,7 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
         let mut l = String::new();
         for (i, (c, w)) in cells.iter().zip(&width).enumerate() {
             // Text columns left-aligned, numbers right-aligned.
-            if i == 0 || i == 1 || i == 4 || i == 5 {
+            if i == 0 || i == 1 || i == 4 || i == 5 || i == 6 {
                 l.push_str(&format!("{c:<w$}  "));
             } else {
                 l.push_str(&format!("{c:>w$}  "));
@@ -271,9 +299,9 @@ fn qc_table(summaries: &[GroupSummary]) -> String {
 pub fn qc(a: &QcArgs) -> Result<bool> {
     let resolved = reference::resolve(&a.reference)?;
     if a.fail_on_qc && resolved.is_none() {
-        bail!(
-            "--fail-on-qc needs a reference field to check against: give --field-nt F --dip-deg D, or --lat --lon --date"
-        );
+        return Err(usage(
+            "--fail-on-qc needs a reference field to check against: give --field-nt F --dip-deg D, or --lat --lon --date",
+        ));
     }
     let desc = resolved.as_ref().map(|(_, d)| d.clone());
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
@@ -282,6 +310,7 @@ pub fn qc(a: &QcArgs) -> Result<bool> {
     let mut sink = Sink::Null;
     let ropts = run_options(&a.input, opts, false, false);
     let out = run_file(&input, &mut sink, &ropts, a.input.threads)?;
+    check_summaries(&input, &out.summaries)?;
     let failing: usize = out
         .summaries
         .iter()
@@ -289,7 +318,9 @@ pub fn qc(a: &QcArgs) -> Result<bool> {
         .sum();
     let mut text = String::new();
     match a.format {
-        QcFormat::Json => outln!(text, "{}", serde_json::to_string_pretty(&out.summaries)?),
+        QcFormat::Json => {
+            text.push_str(&String::from_utf8_lossy(&to_json_checked(&out.summaries)?))
+        }
         QcFormat::Text => {
             outln!(text, "file         {}", input.name());
             outln!(
@@ -327,6 +358,12 @@ pub fn qc(a: &QcArgs) -> Result<bool> {
 /// `magfix report`: the HTML report of the correction (see
 /// [`magfix_cli::report`]).
 pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
+    let mut files = vec![Endpoint::input(&a.input.input)];
+    if let Some(t) = &a.report.truth {
+        files.push(Endpoint::input_as("--truth", t));
+    }
+    files.push(Endpoint::output("-o", a.report.output.as_deref()));
+    check_distinct(&files)?;
     let resolved = reference::resolve(&a.reference)?;
     let note = resolved
         .as_ref()
@@ -334,13 +371,18 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
         .unwrap_or_default();
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
     let input = InputSource::from_arg(&a.input.input);
-    let read = ReadOptions {
-        delimiter: a.input.delimiter,
-        group_by: a.input.group_by.clone(),
-        ..ReadOptions::default()
-    };
+    let read = read_options(&a.input);
+    let name = input.name();
     with_pool(a.input.threads, || {
         magfix_cli::report::run_report(&input, read, &a.report, opts, &note)
     })?
-    .map_err(anyhow::Error::from)
+    .map_err(|e| {
+        use magfix_cli::report::ReportError;
+        match e {
+            // Errors about the survey's data name the file, as `correct`'s do
+            // (input and truth errors name their file already).
+            ReportError::Pipeline(_) | ReportError::RowCount { .. } => anyhow!(e).context(name),
+            e => anyhow!(e),
+        }
+    })
 }

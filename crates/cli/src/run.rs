@@ -19,6 +19,14 @@
 //! interleave. Files smaller than the first batch are always read whole, so
 //! this only matters for large inputs.
 //!
+//! A batch may hold part of a group that reappears later, and a method can
+//! refuse such a part (too little toolface coverage) although it accepts the
+//! whole group. So when the file can be read again, a refusal does not end
+//! the run at once: the rest of the file is read, without correcting, and
+//! if a group reappears there the file is read again whole, as without the
+//! refusal; otherwise the refusal is the error. Every method thus gives the
+//! same bytes file to file as to standard output or from standard input.
+//!
 //! ```
 //! use magfix::{CorrectOptions, Method};
 //! use magfix_cli::run::{run, InputSource, RunOptions};
@@ -258,6 +266,20 @@ pub enum RunError {
         /// Rows out.
         rows: usize,
     },
+    /// A corrected row holds a value that is not a finite number, which the
+    /// formatter refuses to write (an internal error: the library gives
+    /// none for valid input).
+    #[error(
+        "internal error: line {line} (group '{group}'): {cell}; nothing is written (please report this input)"
+    )]
+    NonFinite {
+        /// Line of the row.
+        line: u64,
+        /// Its group.
+        group: String,
+        /// The column and value refused.
+        cell: crate::output::NonFiniteCell,
+    },
     /// Writing the output.
     #[error("cannot write the output")]
     Write(#[source] io::Error),
@@ -271,6 +293,7 @@ fn pipeline_message(line: &Option<u64>, e: &PipelineError) -> String {
         (Some(l), PipelineError::BadRecord { group, source, .. }) => {
             format!("line {l} (group '{group}'): {source}")
         }
+        (_, e @ PipelineError::UnknownBUnit { .. }) => format!("{e}; give --b-unit nt|ut|gauss"),
         (Some(l), e) => format!("line {l}: {e}"),
         (None, e) => e.to_string(),
     }
@@ -311,10 +334,10 @@ pub fn run(input: &InputSource, sink: &mut Sink, opts: &RunOptions) -> Result<Ru
         batch_bytes: opts.batch_bytes.max(1),
         first_batch_bytes: first_batch_bytes.max(1),
     };
-    match run_once(input, sink, opts, mode) {
+    match run_once(input, sink, opts, mode, rereadable) {
         Err(RunError::Input(InputError::GroupReappears { group, line, .. })) if rereadable => {
             sink.rewind().map_err(RunError::Write)?;
-            let mut out = run_once(input, sink, opts, Mode::Whole)?;
+            let mut out = run_once(input, sink, opts, Mode::Whole, false)?;
             out.restarted = Some((group, line));
             Ok(out)
         }
@@ -322,11 +345,18 @@ pub fn run(input: &InputSource, sink: &mut Sink, opts: &RunOptions) -> Result<Ru
     }
 }
 
+/// One reading of the input. With `defer_errors`, a batch that cannot be
+/// corrected does not end the run at once: the rest of the input is read
+/// (not corrected) first, and a group reappearing there is reported instead
+/// ([`InputError::GroupReappears`], on which [`run`] reads the file again
+/// whole), because the failing group may be one that the batch held only
+/// in part.
 fn run_once(
     input: &InputSource,
     sink: &mut Sink,
     opts: &RunOptions,
     mode: Mode,
+    defer_errors: bool,
 ) -> Result<RunOutput, RunError> {
     let src = input.open().map_err(RunError::Open)?;
     let reader = SurveyReader::new(
@@ -351,9 +381,9 @@ fn run_once(
     }
     let mut out = RunOutput::default();
     if rayon::current_num_threads() > 1 {
-        run_pipelined(reader, sink, opts, &mut out)?;
+        run_pipelined(reader, sink, opts, &mut out, defer_errors)?;
     } else {
-        run_sequential(reader, sink, opts, &mut out)?;
+        run_sequential(reader, sink, opts, &mut out, defer_errors)?;
     }
     Ok(out)
 }
@@ -364,14 +394,40 @@ fn run_sequential(
     sink: &mut Sink,
     opts: &RunOptions,
     out: &mut RunOutput,
+    defer_errors: bool,
 ) -> Result<(), RunError> {
     let mut chunks = Vec::new();
     while let Some(batch) = reader.next_batch()? {
-        let used = correct_and_format(&batch, opts, out, &mut chunks)?;
+        let used = match correct_and_format(&batch, opts, out, &mut chunks) {
+            Ok(used) => used,
+            Err(e) if defer_errors => {
+                reader.recycle(batch);
+                return Err(deferred(
+                    e,
+                    std::iter::from_fn(|| reader.next_batch().transpose()),
+                ));
+            }
+            Err(e) => return Err(e),
+        };
         write_chunks(sink, &chunks[..used])?;
         reader.recycle(batch);
     }
     Ok(())
+}
+
+/// The error to report for `error`, a batch that could not be corrected,
+/// given the batches still to come: a group reappearing among them (the
+/// failing group may have been partial), else `error` itself. Reading stops
+/// at the first reappearance or input error.
+fn deferred(error: RunError, rest: impl Iterator<Item = Result<Batch, InputError>>) -> RunError {
+    for b in rest {
+        match b {
+            Ok(_) => {}
+            Err(e @ InputError::GroupReappears { .. }) => return RunError::Input(e),
+            Err(_) => break,
+        }
+    }
+    error
 }
 
 /// Several workers: a reader thread parses batch k + 1 and a writer thread
@@ -385,6 +441,7 @@ fn run_pipelined(
     sink: &mut Sink,
     opts: &RunOptions,
     out: &mut RunOutput,
+    defer_errors: bool,
 ) -> Result<(), RunError> {
     type Chunks = Vec<Vec<u8>>;
     std::thread::scope(|scope| {
@@ -421,10 +478,18 @@ fn run_pipelined(
             Ok(())
         });
         let mut work = || -> Result<(), RunError> {
-            for batch in batch_rx.iter() {
+            while let Ok(batch) = batch_rx.recv() {
                 let batch = batch?;
                 let mut chunks = spare_rx.try_recv().unwrap_or_default();
-                let used = correct_and_format(&batch, opts, out, &mut chunks)?;
+                let used = match correct_and_format(&batch, opts, out, &mut chunks) {
+                    Ok(used) => used,
+                    Err(e) if defer_errors => {
+                        // The reader keeps going; its buffers are not needed back.
+                        drop(batch);
+                        return Err(deferred(e, batch_rx.iter()));
+                    }
+                    Err(e) => return Err(e),
+                };
                 // The reader may have finished: the batch is then dropped.
                 let _ = recycle_tx.send(batch);
                 if opts.write_rows && write_tx.send((chunks, used)).is_err() {
@@ -465,7 +530,7 @@ fn correct_and_format(
             opts.read.delimiter,
             opts.drop_noise,
             chunks,
-        );
+        )?;
         out.rows_written += if opts.drop_noise {
             outcomes
                 .iter()
@@ -474,10 +539,30 @@ fn correct_and_format(
         } else {
             batch.len()
         };
+    } else {
+        // Not written, but still never reported from a non-finite value
+        // (what writing would have refused, with its line).
+        check_rows(batch, &outcomes)?;
     }
     out.summaries
         .extend(outcomes.into_iter().map(|o| o.summary));
     Ok(used)
+}
+
+/// The first row of `batch` holding a non-finite value, as the error
+/// writing it would give.
+fn check_rows(batch: &Batch, outcomes: &[GroupOutcome]) -> Result<(), RunError> {
+    for i in 0..batch.len() {
+        let (g, k) = batch.row_group(i);
+        if let Some(cell) = crate::output::non_finite_cell(&outcomes[g].rows[k]) {
+            return Err(RunError::NonFinite {
+                line: batch.line(i),
+                group: batch.groups[g].label.clone(),
+                cell,
+            });
+        }
+    }
+    Ok(())
 }
 
 fn write_chunks(sink: &mut Sink, chunks: &[Vec<u8>]) -> Result<(), RunError> {
@@ -532,7 +617,8 @@ pub fn correct_batch(batch: &Batch, opts: &CorrectOptions) -> Result<Vec<GroupOu
 
 /// Formats the output rows of a batch, in input order, as chunks of bytes
 /// (formatted in parallel). `outcomes` must come from [`correct_batch`] on
-/// the same batch.
+/// the same batch. A row holding a non-finite value is an error
+/// ([`RunError::NonFinite`], the first such row in input order).
 ///
 /// ```
 /// use magfix::{CorrectOptions, Method};
@@ -542,7 +628,7 @@ pub fn correct_batch(batch: &Batch, opts: &CorrectOptions) -> Result<Vec<GroupOu
 /// let batch = read_survey(csv.as_bytes(), ReadOptions::default())?.batch;
 /// let opts = CorrectOptions { method: Method::None, ..Default::default() };
 /// let outcomes = correct_batch(&batch, &opts)?;
-/// let text = String::from_utf8(format_batch(&batch, &outcomes, b',', false).concat())?;
+/// let text = String::from_utf8(format_batch(&batch, &outcomes, b',', false)?.concat())?;
 /// let lines: Vec<_> = text.lines().collect();
 /// assert_eq!(lines.len(), 2);
 /// // Input columns first, byte for byte, then the added ones (inc_deg = 0).
@@ -555,11 +641,11 @@ pub fn format_batch(
     outcomes: &[GroupOutcome],
     delimiter: u8,
     drop_noise: bool,
-) -> Vec<Vec<u8>> {
+) -> Result<Vec<Vec<u8>>, RunError> {
     let mut chunks = Vec::new();
-    let n = format_batch_into(batch, outcomes, delimiter, drop_noise, &mut chunks);
+    let n = format_batch_into(batch, outcomes, delimiter, drop_noise, &mut chunks)?;
     chunks.truncate(n);
-    chunks
+    Ok(chunks)
 }
 
 /// Like [`format_batch`], reusing the buffers of `chunks` (grown as needed);
@@ -574,9 +660,9 @@ pub fn format_batch(
 /// let outcomes = correct_batch(&batch, &CorrectOptions { method: Method::None, ..Default::default() })?;
 /// // Stale buffers from an earlier batch are reused and cleared.
 /// let mut chunks = vec![b"old".to_vec(), b"older".to_vec()];
-/// let used = format_batch_into(&batch, &outcomes, b',', false, &mut chunks);
+/// let used = format_batch_into(&batch, &outcomes, b',', false, &mut chunks)?;
 /// assert_eq!(used, 1);
-/// assert_eq!(chunks[..used], format_batch(&batch, &outcomes, b',', false)[..]);
+/// assert_eq!(chunks[..used], format_batch(&batch, &outcomes, b',', false)?[..]);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn format_batch_into(
@@ -585,16 +671,18 @@ pub fn format_batch_into(
     delimiter: u8,
     drop_noise: bool,
     chunks: &mut Vec<Vec<u8>>,
-) -> usize {
+) -> Result<usize, RunError> {
     let n = batch.len();
     let used = n.div_ceil(FORMAT_CHUNK);
     if chunks.len() < used {
         chunks.resize_with(used, Vec::new);
     }
-    chunks[..used]
+    // Each chunk stops at its first refused row; the first of those in
+    // input order is the error (whatever the thread count).
+    let refused = chunks[..used]
         .par_iter_mut()
         .enumerate()
-        .for_each(|(c, buf)| {
+        .filter_map(|(c, buf)| {
             let lo = c * FORMAT_CHUNK;
             let hi = (lo + FORMAT_CHUNK).min(n);
             buf.clear();
@@ -605,8 +693,19 @@ pub fn format_batch_into(
                 if drop_noise && r.noise {
                     continue;
                 }
-                push_row(buf, batch.raw_row(i), r, delimiter);
+                if let Err(cell) = push_row(buf, batch.raw_row(i), r, delimiter) {
+                    return Some((i, g, cell));
+                }
             }
-        });
-    used
+            None
+        })
+        .min_by_key(|&(i, _, _)| i);
+    match refused {
+        None => Ok(used),
+        Some((i, g, cell)) => Err(RunError::NonFinite {
+            line: batch.line(i),
+            group: batch.groups[g].label.clone(),
+            cell,
+        }),
+    }
 }

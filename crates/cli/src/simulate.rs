@@ -5,11 +5,11 @@ use crate::args::{SimCommonArgs, SimErrorArgs, SimRotationArgs, SimWellArgs, Sim
 use anyhow::{Context, Result};
 use magfix::core::{GUnit, Reference};
 use magfix::simulate::{
-    Disturbance, ErrorSpec, HardIronSpec, RotationSpec, Simulation, WellSpec, simulate_rotation,
-    simulate_well,
+    Disturbance, ErrorSpec, HardIronSpec, RotationSpec, SimError, Simulation, WellSpec,
+    simulate_rotation, simulate_well,
 };
 use magfix_cli::num::{push_angle, push_fixed};
-use magfix_cli::output::Sink;
+use magfix_cli::output::{Endpoint, Sink, check_distinct};
 use std::io::Write;
 use std::path::Path;
 
@@ -37,7 +37,19 @@ fn errors(e: &SimErrorArgs, default_spikes: f64, default_bursts: usize) -> Error
 }
 
 fn reference(c: &SimCommonArgs) -> Result<Reference> {
-    Reference::new(c.field_nt, c.dip_deg).context("--field-nt/--dip-deg")
+    Reference::new(c.field_nt, c.dip_deg)
+        .map_err(|e| crate::reference::usage(format!("--field-nt/--dip-deg: {e}")))
+}
+
+/// Every simulation parameter comes from an option: a spec the simulator
+/// refuses (a combination of options, e.g. bursts that do not fit the rows, or
+/// more rows than `MAX_ROWS`) is a usage error.
+fn refused(e: SimError, rows_from: &str) -> anyhow::Error {
+    crate::reference::usage(match e {
+        SimError::TooManyRows { .. } => format!("{rows_from}: {e}"),
+        SimError::TooManyBursts { .. } => format!("--bursts, --burst-len: {e}"),
+        _ => e.to_string(),
+    })
 }
 
 /// Decimals of the G columns: ~1e-7 g in either unit.
@@ -45,11 +57,21 @@ fn g_decimals(u: GUnit) -> usize {
     match u {
         GUnit::G => 7,
         GUnit::Mps2 => 6,
+        GUnit::Mg => 4,
     }
 }
 
+/// The error for a simulated value the formatter refuses (not finite) on
+/// data row `row` (0-based) of a file.
+fn not_finite(file: &str, row: usize) -> anyhow::Error {
+    anyhow::anyhow!(
+        "internal error: the simulated {file} has a value that is not a finite number on line {}",
+        row + 2
+    )
+}
+
 /// The readings CSV.
-fn readings_csv(sim: &Simulation, g_unit: GUnit, well: bool) -> Vec<u8> {
+fn readings_csv(sim: &Simulation, g_unit: GUnit, well: bool) -> Result<Vec<u8>> {
     let mut out = Vec::with_capacity(sim.rows.len() * 96);
     out.extend_from_slice(if well {
         b"group,station,md,gx,gy,gz,bx,by,bz\n"
@@ -57,31 +79,32 @@ fn readings_csv(sim: &Simulation, g_unit: GUnit, well: bool) -> Vec<u8> {
         b"group,station,sample,gx,gy,gz,bx,by,bz\n"
     });
     let gd = g_decimals(g_unit);
-    for r in &sim.rows {
+    for (i, r) in sim.rows.iter().enumerate() {
+        let bad = |_| not_finite("readings", i);
         out.extend_from_slice(sim.groups[r.group].as_bytes());
         out.push(b',');
         out.extend_from_slice(r.station.to_string().as_bytes());
         out.push(b',');
         match (well, r.md) {
-            (true, Some(md)) => push_fixed(&mut out, md, 3),
+            (true, Some(md)) => push_fixed(&mut out, md, 3).map_err(bad)?,
             (true, None) => {}
             (false, _) => out.extend_from_slice(r.sample.to_string().as_bytes()),
         }
         for v in r.reading.g.iter() {
             out.push(b',');
-            push_fixed(&mut out, *v, gd);
+            push_fixed(&mut out, *v, gd).map_err(bad)?;
         }
         for v in r.reading.b.iter() {
             out.push(b',');
-            push_fixed(&mut out, *v, 3);
+            push_fixed(&mut out, *v, 3).map_err(bad)?;
         }
         out.push(b'\n');
     }
-    out
+    Ok(out)
 }
 
 /// The truth CSV, row by row with the readings.
-fn truth_csv(sim: &Simulation, well: bool) -> Vec<u8> {
+fn truth_csv(sim: &Simulation, well: bool) -> Result<Vec<u8>> {
     let mut out = Vec::with_capacity(sim.rows.len() * 110);
     out.extend_from_slice(if well {
         b"group,station,md"
@@ -91,22 +114,23 @@ fn truth_csv(sim: &Simulation, well: bool) -> Vec<u8> {
     out.extend_from_slice(
         b",inc_deg,azi_deg,gtf_deg,outlier,kind,azi_noise_only_deg,offset_x_nt,offset_y_nt,offset_z_nt\n",
     );
-    for (r, t) in sim.rows.iter().zip(&sim.truth) {
+    for (i, (r, t)) in sim.rows.iter().zip(&sim.truth).enumerate() {
+        let bad = |_| not_finite("truth", i);
         out.extend_from_slice(sim.groups[r.group].as_bytes());
         out.push(b',');
         out.extend_from_slice(r.station.to_string().as_bytes());
         out.push(b',');
         match (well, r.md) {
-            (true, Some(md)) => push_fixed(&mut out, md, 3),
+            (true, Some(md)) => push_fixed(&mut out, md, 3).map_err(bad)?,
             (true, None) => {}
             (false, _) => out.extend_from_slice(r.sample.to_string().as_bytes()),
         }
         out.push(b',');
-        push_fixed(&mut out, t.attitude.inc_deg, 6);
+        push_fixed(&mut out, t.attitude.inc_deg, 6).map_err(bad)?;
         out.push(b',');
-        push_angle(&mut out, t.attitude.azi_deg, 6);
+        push_angle(&mut out, t.attitude.azi_deg, 6).map_err(bad)?;
         out.push(b',');
-        push_angle(&mut out, t.attitude.gtf_deg, 6);
+        push_angle(&mut out, t.attitude.gtf_deg, 6).map_err(bad)?;
         out.push(b',');
         out.extend_from_slice(if t.kind == magfix::simulate::OutlierKind::None {
             b"false"
@@ -117,15 +141,15 @@ fn truth_csv(sim: &Simulation, well: bool) -> Vec<u8> {
         out.extend_from_slice(t.kind.as_str().as_bytes());
         out.push(b',');
         if let Some(a) = t.azi_noise_only_deg {
-            push_angle(&mut out, a, 6);
+            push_angle(&mut out, a, 6).map_err(bad)?;
         }
         for v in t.offset_nt {
             out.push(b',');
-            push_fixed(&mut out, v, 3);
+            push_fixed(&mut out, v, 3).map_err(bad)?;
         }
         out.push(b'\n');
     }
-    out
+    Ok(out)
 }
 
 fn create(p: &Path) -> Result<Sink> {
@@ -135,24 +159,31 @@ fn create(p: &Path) -> Result<Sink> {
 /// Writes the files of a simulation; each appears only when all were
 /// written.
 fn write(sim: &Simulation, c: &SimCommonArgs, well: bool) -> Result<()> {
+    let mut files = vec![Endpoint::output("-o", c.output.as_deref())];
+    if let Some(p) = &c.truth {
+        files.push(Endpoint::output("--truth", Some(p)));
+    }
+    if let Some(p) = &c.params {
+        files.push(Endpoint::output("--params", Some(p)));
+    }
+    check_distinct(&files)?;
     let mut pending = Vec::new();
     if let Some(p) = &c.truth {
         let mut s = create(p)?;
-        s.write_all(&truth_csv(sim, well))
+        s.write_all(&truth_csv(sim, well)?)
             .with_context(|| format!("cannot write {}", p.display()))?;
         pending.push((s, p.display().to_string()));
     }
     if let Some(p) = &c.params {
         let mut s = create(p)?;
-        let mut j =
-            serde_json::to_vec_pretty(&sim.params).context("cannot encode the parameters")?;
-        j.push(b'\n');
+        let j = magfix_cli::output::to_json_checked(&sim.params)
+            .context("cannot encode the parameters")?;
         s.write_all(&j)
             .with_context(|| format!("cannot write {}", p.display()))?;
         pending.push((s, p.display().to_string()));
     }
     let mut s = Sink::create(c.output.as_deref()).context("cannot create the output")?;
-    s.write_all(&readings_csv(sim, c.g_unit, well))
+    s.write_all(&readings_csv(sim, c.g_unit, well)?)
         .context("cannot write the readings")?;
     s.finish().context("cannot write the readings")?;
     for (s, name) in pending {
@@ -173,12 +204,33 @@ fn rotation(a: &SimRotationArgs) -> Result<()> {
         samples_per_station: a.samples_per_station,
         errors: errors(&c.errors, 0.006, 1),
     };
-    let sim = simulate_rotation(&spec, c.seed)?;
+    let sim = simulate_rotation(&spec, c.seed).map_err(|e| {
+        refused(
+            e,
+            "--azimuths-deg × the stations of --toolface-step-deg × --samples-per-station",
+        )
+    })?;
     write(&sim, c, false)
 }
 
 fn well(a: &SimWellArgs) -> Result<()> {
     let c = &a.common;
+    // Combinations of options, named as options (the simulator checks them
+    // too, in its own words).
+    if a.runs > a.stations {
+        return Err(crate::reference::usage(format!(
+            "--runs {} exceeds --stations {}: each run needs a station",
+            a.runs, a.stations
+        )));
+    }
+    if a.disturbed_stations > 0
+        && a.disturbed_start.saturating_add(a.disturbed_stations) > a.stations
+    {
+        return Err(crate::reference::usage(format!(
+            "--disturbed-start {} + --disturbed-stations {} exceed --stations {}",
+            a.disturbed_start, a.disturbed_stations, a.stations
+        )));
+    }
     let spec = WellSpec {
         reference: reference(c)?,
         g_unit: c.g_unit,
@@ -199,7 +251,7 @@ fn well(a: &SimWellArgs) -> Result<()> {
         errors: errors(&c.errors, 0.0, 0),
         ..WellSpec::default()
     };
-    let sim = simulate_well(&spec, c.seed)?;
+    let sim = simulate_well(&spec, c.seed).map_err(|e| refused(e, "--stations"))?;
     write(&sim, c, true)
 }
 

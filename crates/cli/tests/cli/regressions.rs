@@ -1,6 +1,8 @@
 //! One test per fixed bug.
 
-use crate::util::{run_ok, s, tempdir, write};
+use crate::util::{
+    GOOD, assert_clean_failure, correct_none, listing, read_json, run, run_ok, s, tempdir, write,
+};
 
 /// A record ending exactly at the 1 MiB read-block boundary made the reader
 /// hand csv_core an empty slice, which it takes for the end of the input: the
@@ -112,5 +114,1509 @@ fn a_closed_standard_output_ends_qc_and_reference_quietly() {
         let stderr = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(0), "{args:?}: {stderr}");
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}
+
+/// `magfix correct IN -o IN` (and `report -o IN`, `--summary IN`) exited 0
+/// and the input was gone: the output replaced it. Any spelling of the same
+/// file is refused before anything is read — `./IN`, a symbolic link, a
+/// hard link, standard input redirected from it — with exit 1, and the
+/// input is left as it was.
+#[test]
+fn an_output_onto_the_input_is_refused_before_reading() {
+    use std::process::{Command, Stdio};
+    let dir = tempdir();
+    // Not a valid survey (a row with a bad number): had the input been read
+    // first, its error would come before the refusal.
+    let text = b"gx,gy,gz,bx,by,bz\n0,0,1,x,0,40000\n";
+    let inp = write(dir.path(), "in.csv", text);
+    let dotted = dir.path().join(".").join("in.csv");
+    let link = dir.path().join("link.csv");
+    std::os::unix::fs::symlink(&inp, &link).unwrap();
+    let hard = dir.path().join("hard.csv");
+    std::fs::hard_link(&inp, &hard).unwrap();
+    let (i, d, l, h) = (s(&inp), s(&dotted), s(&link), s(&hard));
+    let runs: [&[&str]; 6] = [
+        &["correct", i, "-o", i],
+        &["correct", i, "-o", d],
+        &["correct", i, "-o", l],
+        &["correct", i, "-o", h],
+        &["correct", i, "--summary", d],
+        &["report", i, "-o", l],
+    ];
+    for args in runs {
+        let o = run(&[args, &["--method", "none"]].concat(), None);
+        assert_clean_failure(&o);
+        assert!(
+            o.stderr.contains("is the same file as the input")
+                && o.stderr.contains("refusing to overwrite"),
+            "{args:?}: {}",
+            o.stderr
+        );
+        assert_eq!(std::fs::read(&inp).unwrap(), text, "{args:?}");
+    }
+    // `magfix correct - -o IN < IN`: standard input is the file.
+    let o = Command::new(env!("CARGO_BIN_EXE_magfix"))
+        .args(["correct", "-", "-o", h, "--method", "none"])
+        .stdin(std::fs::File::open(&inp).unwrap())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("is the same file as standard input"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(&inp).unwrap(), text);
+    assert_eq!(listing(dir.path()), ["hard.csv", "in.csv", "link.csv"]);
+}
+
+/// `--summary X -o X` exited 0 with one of the two outputs silently lost.
+/// Two outputs that are one file are refused, also when the file does not
+/// exist yet and the two spellings differ, and when one of them is standard
+/// output redirected to the other.
+#[test]
+fn two_outputs_onto_one_file_are_refused() {
+    use std::process::{Command, Stdio};
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
+    let x = dir.path().join("x.csv");
+    let x_dotted = dir.path().join(".").join("x.csv");
+    let (i, a, b) = (s(&inp), s(&x), s(&x_dotted));
+    let runs: [&[&str]; 3] = [
+        &["correct", i, "--summary", a, "-o", a],
+        &["correct", i, "-o", a, "--summary", b],
+        // Both to standard output.
+        &["correct", i, "--summary", "-"],
+    ];
+    let sim: [&[&str]; 1] = [&["simulate", "rotation", "-o", a, "--truth", b]];
+    let none: &[&str] = &["--method", "none"];
+    for args in runs
+        .iter()
+        .map(|r| [*r, none].concat())
+        .chain(sim.map(<[_]>::to_vec))
+    {
+        let o = run(&args, None);
+        assert_clean_failure(&o);
+        assert!(
+            o.stderr.contains("are the same file"),
+            "{args:?}: {}",
+            o.stderr
+        );
+        assert!(o.stdout.is_empty(), "{args:?}");
+        assert_eq!(listing(dir.path()), ["in.csv"], "{args:?}");
+    }
+    // An existing file, reached once by name and once as standard output.
+    std::fs::write(&x, "keep\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_magfix"))
+        .args(["correct", i, "--summary", a, "--method", "none"])
+        .stdin(Stdio::null())
+        .stdout(std::fs::OpenOptions::new().append(true).open(&x).unwrap())
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("are the same file"), "{stderr}");
+    assert_eq!(std::fs::read_to_string(&x).unwrap(), "keep\n");
+}
+
+/// `-o FIFO` (and, as root, `-o /dev/null`) replaced the special file with a
+/// regular one: the temporary file was renamed over it. Character devices
+/// and FIFOs are now written directly.
+#[test]
+fn a_fifo_or_a_character_device_is_written_not_replaced() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
+    let fifo = dir.path().join("fifo");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo");
+    assert!(made.success());
+    let reader = {
+        let fifo = fifo.clone();
+        // Opening blocks until magfix opens the FIFO for writing.
+        std::thread::spawn(move || std::fs::read(fifo).unwrap())
+    };
+    let o = run(
+        &["correct", s(&inp), "-o", s(&fifo), "--method", "none"],
+        None,
+    );
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo(),
+        "the FIFO was replaced"
+    );
+    assert!(o.ok(), "{}", o.stderr);
+    let got = reader.join().unwrap();
+    let direct = run_ok(&["correct", s(&inp), "--method", "none"], None);
+    assert_eq!(got, direct.stdout, "the FIFO's reader gets the output");
+    assert_eq!(listing(dir.path()), ["fifo", "in.csv"]);
+    // The system's /dev/null stays a character device, also as the summary.
+    run_ok(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            "/dev/null",
+            "--summary",
+            "/dev/null",
+            "--method",
+            "none",
+        ],
+        None,
+    );
+    let m = std::fs::symlink_metadata("/dev/null").unwrap();
+    assert!(m.file_type().is_char_device());
+}
+
+/// `-o LINK` replaced the symbolic link with a regular file; the output now
+/// goes to the file the link points to (a temporary file beside that file,
+/// renamed onto it), and the link stays. A dangling link creates its
+/// target.
+#[test]
+fn a_symlinked_output_is_written_through_the_link() {
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
+    let sub = dir.path().join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    let real = write(&sub, "real.csv", b"old\n");
+    let link = dir.path().join("out.csv");
+    std::os::unix::fs::symlink("sub/real.csv", &link).unwrap();
+    let dangling = dir.path().join("s.json");
+    std::os::unix::fs::symlink("sub/new.json", &dangling).unwrap();
+    run_ok(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&link),
+            "--summary",
+            s(&dangling),
+            "--method",
+            "none",
+        ],
+        None,
+    );
+    for l in [&link, &dangling] {
+        assert!(
+            std::fs::symlink_metadata(l)
+                .unwrap()
+                .file_type()
+                .is_symlink(),
+            "{} was replaced",
+            l.display()
+        );
+    }
+    let direct = run_ok(&["correct", s(&inp), "--method", "none"], None);
+    assert_eq!(std::fs::read(&real).unwrap(), direct.stdout);
+    let summary = read_json(&sub.join("new.json"));
+    assert_eq!(summary[0]["n_samples"], 2);
+    assert_eq!(listing(dir.path()), ["in.csv", "out.csv", "s.json", "sub"]);
+    assert_eq!(listing(&sub), ["new.json", "real.csv"]);
+}
+
+/// A read-only output (mode 0444) was silently replaced (the rename needs
+/// only the directory's permission, and root may write anything). It is
+/// refused as `cp` refuses it, and left as it was.
+#[test]
+fn a_read_only_output_is_refused() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
+    let ro = write(dir.path(), "ro.csv", b"precious\n");
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
+    for flag in ["-o", "--summary"] {
+        let o = run(
+            &["correct", s(&inp), flag, s(&ro), "--method", "none"],
+            None,
+        );
+        assert_clean_failure(&o);
+        assert!(o.stderr.contains("Permission denied"), "{}", o.stderr);
+        assert_eq!(std::fs::read(&ro).unwrap(), b"precious\n");
+        assert_eq!(listing(dir.path()), ["in.csv", "ro.csv"]);
+    }
+}
+
+/// The first two groups of `fixtures/rotation.csv`, samples 0 to 4 of each
+/// station (360 rows a group, to keep the tests quick): the header, and the
+/// data rows of each group in file order.
+fn two_rotation_groups() -> (String, Vec<Vec<String>>) {
+    let fixture =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/rotation.csv");
+    let text = std::fs::read_to_string(fixture).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().to_string();
+    let mut groups: Vec<(String, Vec<String>)> = Vec::new();
+    for l in lines {
+        let mut cells = l.split(',');
+        let g = cells.next().unwrap();
+        if cells.nth(1).unwrap().parse::<u32>().unwrap() >= 5 {
+            continue;
+        }
+        match groups.last_mut() {
+            Some((label, rows)) if label == g => rows.push(l.to_string()),
+            _ => groups.push((g.to_string(), vec![l.to_string()])),
+        }
+    }
+    let groups: Vec<Vec<String>> = groups.into_iter().take(2).map(|(_, r)| r).collect();
+    assert!(groups.iter().all(|g| g.len() == 360));
+    (header, groups)
+}
+
+/// The groups' rows taken in turns of `block` rows (`usize::MAX`: one
+/// group after the other).
+fn interleave(header: &str, groups: &[Vec<String>], block: usize) -> String {
+    let mut out = format!("{header}\n");
+    let mut at = 0;
+    while groups.iter().any(|g| at < g.len()) {
+        for g in groups {
+            for r in g.iter().skip(at).take(block) {
+                out.push_str(r);
+                out.push('\n');
+            }
+        }
+        at = at.saturating_add(block);
+    }
+    out
+}
+
+const REFERENCE: [&str; 4] = ["--field-nt", "50000", "--dip-deg", "65"];
+
+/// `--method paper` from a file to a file, groups interleaved beyond the
+/// small first batch: exit 1 ("toolface coverage too small") where standard
+/// output succeeded, because the partial groups of the first batch were
+/// corrected (and refused) before the reappearing group made magfix read
+/// the file again. The refusal now waits until the rest of the file is
+/// known to hold no reappearing group. (Issue 10's reproducer: 129,600 rows
+/// in blocks of 100 with the 2 MiB first batch; here 720 rows with
+/// batches of 10 kB, the same situation.)
+#[test]
+fn paper_file_to_file_with_interleaved_groups_reads_again_instead_of_failing() {
+    let (header, groups) = two_rotation_groups();
+    let dir = tempdir();
+    let inp = write(
+        dir.path(),
+        "in.csv",
+        interleave(&header, &groups, 100).as_bytes(),
+    );
+    let method = ["--method", "paper"];
+    let to_stdout = run_ok(
+        &[&["correct", s(&inp)][..], &method, &REFERENCE].concat(),
+        None,
+    );
+    let out = dir.path().join("out.csv");
+    let small = ["-o", s(&out), "--batch-bytes", "10000"];
+    let o = run_ok(
+        &[&["correct", s(&inp)][..], &small, &method, &REFERENCE].concat(),
+        None,
+    );
+    assert!(
+        o.stderr.contains("groups are not contiguous"),
+        "{}",
+        o.stderr
+    );
+    assert!(std::fs::read(&out).unwrap() == to_stdout.stdout);
+    // A refusal of a complete group is still an error (each group alone
+    // without a reference: the axial term is not observable).
+    let o = run(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&out),
+            "--batch-bytes",
+            "10000",
+            "--method",
+            "paper",
+        ],
+        None,
+    );
+    assert_clean_failure(&o);
+    assert!(!o.stderr.contains("coverage"), "{}", o.stderr);
+}
+
+/// Every method gives the same bytes from a file to a file, to standard
+/// output and from standard input, in one batch or many, with one thread or
+/// two — for groups interleaved past the first batch (a file is read twice;
+/// standard input holds them in its first window) and for contiguous
+/// groups streamed in batches smaller than a group.
+#[test]
+fn every_method_gives_the_same_bytes_whatever_the_path_batches_and_threads() {
+    let (header, groups) = two_rotation_groups();
+    let dir = tempdir();
+    let mixed_text = interleave(&header, &groups, 100);
+    let sorted_text = interleave(&header, &groups, usize::MAX);
+    let mixed = write(dir.path(), "mixed.csv", mixed_text.as_bytes());
+    let sorted = write(dir.path(), "sorted.csv", sorted_text.as_bytes());
+    let (mixed, sorted) = (s(&mixed), s(&sorted));
+    let out = dir.path().join("out.csv");
+    let sum = dir.path().join("s.json");
+    let (out_s, sum_s) = (s(&out), s(&sum));
+    let small = "--batch-bytes=10000";
+    for method in ["auto", "paper", "msa", "short-collar", "none"] {
+        for threads in ["1", "2"] {
+            let what = format!("--method {method} --threads {threads}");
+            let go = |args: &[&str], stdin: Option<&str>| {
+                let common = ["--method", method, "--threads", threads];
+                run_ok(
+                    &[args, &common, &REFERENCE].concat(),
+                    stdin.map(str::as_bytes),
+                )
+            };
+            // The reference: a file to standard output, in one batch.
+            let reference = go(&["correct", mixed], None).stdout;
+            assert_eq!(reference.iter().filter(|&&b| b == b'\n').count(), 1 + 720);
+            // Standard input to standard output (its first 16 MiB window
+            // holds the file).
+            let o = go(&["correct", "-"], Some(&mixed_text));
+            assert!(o.stdout == reference, "{what}: stdin to stdout differs");
+            // A file to a file in small batches: read again whole, with the
+            // summary of standard input to a file.
+            let o = go(
+                &["correct", mixed, "-o", out_s, "--summary", sum_s, small],
+                None,
+            );
+            assert!(o.stderr.contains("not contiguous"), "{what}: {}", o.stderr);
+            let file_to_file = (std::fs::read(&out).unwrap(), read_json(&sum));
+            go(
+                &["correct", "-", "-o", out_s, "--summary", sum_s],
+                Some(&mixed_text),
+            );
+            assert!(file_to_file.0 == reference, "{what}: file to file differs");
+            assert!(
+                std::fs::read(&out).unwrap() == reference,
+                "{what}: stdin to file differs"
+            );
+            assert_eq!(file_to_file.1, read_json(&sum), "{what}: summaries differ");
+            // Contiguous groups in batches smaller than a group: the same
+            // rows, one group after the other.
+            let lines: Vec<&[u8]> = reference.split_inclusive(|&b| b == b'\n').collect();
+            let mut expected = lines[0].to_vec();
+            for label in [&b"azi060,"[..], b"azi150,"] {
+                for l in lines[1..].iter().filter(|l| l.starts_with(label)) {
+                    expected.extend_from_slice(l);
+                }
+            }
+            assert_eq!(expected.len(), reference.len(), "{what}: group labels");
+            let o = go(&["correct", "-", small], Some(&sorted_text));
+            assert!(o.stdout == expected, "{what}: contiguous, stdin in batches");
+            go(&["correct", sorted, "-o", out_s, small], None);
+            assert!(
+                std::fs::read(&out).unwrap() == expected,
+                "{what}: contiguous, file in batches"
+            );
+        }
+    }
+}
+
+/// An unclosed quote at the end of a file was accepted: the rest of the
+/// file became one cell, and the output's last row reopened the quote. It
+/// is an error naming the line and column where the quote opened.
+#[test]
+fn an_unclosed_quote_at_the_end_is_an_error_naming_where_it_opened() {
+    let dir = tempdir();
+    let text = "gx,gy,gz,bx,by,bz,note\n\
+                0.1,-0.5,0.86,20000,100,40000,ok\n\
+                0.1,-0.5,0.86,20000,100,40000,\"never closed\n\
+                0.1,-0.5,0.86,20000,100,40000,swallowed\n";
+    let inp = write(dir.path(), "in.csv", text.as_bytes());
+    let (o, out, sum) = correct_none(dir.path(), &inp, &[]);
+    assert_clean_failure(&o);
+    assert!(
+        o.stderr.contains(&format!(
+            "{}: line 3, column 'note' (field 7): the quoted field opened here is never closed",
+            s(&inp)
+        )),
+        "{}",
+        o.stderr
+    );
+    assert!(!out.exists() && !sum.exists());
+    assert_eq!(listing(dir.path()), ["in.csv"]);
+}
+
+/// A huge but finite reading (`bx = 1e160`) gave `b_total = inf` in a
+/// successful output, and `inf` in the QC table. The formatter now refuses
+/// a non-finite number: whatever stops it (this writer, or the library's
+/// bounds on readings), the run fails naming the line, and no output holds
+/// `inf` or `NaN`.
+#[test]
+fn no_output_holds_inf_or_nan() {
+    let dir = tempdir();
+    // Most rows plausible, so that the group's unit detection (median |B|)
+    // is not what stops the run.
+    let text = "gx,gy,gz,bx,by,bz\n\
+                0.1,-0.5,0.86,20000,100,40000\n\
+                0.1,-0.5,0.86,1e160,100,40000\n\
+                0.1,-0.5,0.86,20000,110,40000\n\
+                0.1,-0.5,0.86,20000,120,40000\n";
+    let inp = write(dir.path(), "in.csv", text.as_bytes());
+    let reference = ["--field-nt", "50000", "--dip-deg", "65", "--method", "none"];
+    let out = dir.path().join("out.csv");
+    let sum = dir.path().join("s.json");
+    let runs: [Vec<&str>; 4] = [
+        [
+            &["correct", s(&inp), "-o", s(&out), "--summary", s(&sum)][..],
+            &reference,
+        ]
+        .concat(),
+        [&["correct", s(&inp)][..], &reference].concat(),
+        [&["qc", s(&inp)][..], &reference].concat(),
+        [&["qc", s(&inp), "--format", "json"][..], &reference].concat(),
+    ];
+    for args in runs {
+        let o = run(&args, None);
+        let stdout = o.stdout_str().to_ascii_lowercase();
+        assert!(
+            !stdout.contains("inf") && !stdout.contains("nan"),
+            "{args:?}: {stdout}"
+        );
+        assert_clean_failure(&o);
+        assert!(o.stderr.contains("line 3"), "{args:?}: {}", o.stderr);
+        assert_eq!(listing(dir.path()), ["in.csv"], "{args:?}");
+    }
+}
+
+// ---- Units and frames (issue 10) -------------------------------------------
+
+/// `text` (a decimal number) divided by 10^`k`, exactly, as text: the
+/// fixtures converted to another unit carry the same digits.
+fn shift_decimal(text: &str, k: usize) -> String {
+    let (sign, digits) = match text.strip_prefix('-') {
+        Some(d) => ("-", d),
+        None => ("", text),
+    };
+    let (int, frac) = digits.split_once('.').unwrap_or((digits, ""));
+    let all = format!("{}{int}{frac}", "0".repeat(k + 1));
+    let point = all.len() - frac.len() - k;
+    let (i, f) = all.split_at(point);
+    let i = i.trim_start_matches('0');
+    format!("{sign}{}.{f}", if i.is_empty() { "0" } else { i })
+}
+
+#[test]
+fn shift_decimal_is_exact() {
+    assert_eq!(shift_decimal("19232.198", 3), "19.232198");
+    assert_eq!(shift_decimal("-5840.868", 5), "-0.05840868");
+    assert_eq!(shift_decimal("-0.0005865", 3), "-0.0000005865");
+    assert_eq!(shift_decimal("47329", 3), "47.329");
+}
+
+/// A fixture with the columns named in `cols` divided by 10^`k`.
+fn convert_fixture(name: &str, cols: &[&str], k: usize) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(name);
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let idx: Vec<usize> = header
+        .split(',')
+        .enumerate()
+        .filter(|(_, h)| cols.contains(h))
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(idx.len(), cols.len(), "{name}: columns {cols:?}");
+    let mut out = format!("{header}\n");
+    for l in lines {
+        let cells: Vec<String> = l
+            .split(',')
+            .enumerate()
+            .map(|(i, c)| {
+                if idx.contains(&i) {
+                    shift_decimal(c, k)
+                } else {
+                    c.to_string()
+                }
+            })
+            .collect();
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// The added cells (the last 15) of every output row.
+fn added_cells(out: &[u8]) -> Vec<Vec<String>> {
+    String::from_utf8_lossy(out)
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            c[c.len() - 15..].iter().map(|s| s.to_string()).collect()
+        })
+        .collect()
+}
+
+/// Runs `magfix correct` (default method) on `csv` with `extra` options;
+/// returns the added cells and the summary.
+fn correct_text(csv: &str, extra: &[&str]) -> (Vec<Vec<String>>, serde_json::Value) {
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", csv.as_bytes());
+    let sum = dir.path().join("s.json");
+    let mut args = vec![
+        "correct",
+        s(&inp),
+        "--summary",
+        s(&sum),
+        "--field-nt",
+        "50000",
+        "--dip-deg",
+        "65",
+    ];
+    args.extend_from_slice(extra);
+    let o = run_ok(&args, None);
+    (added_cells(&o.stdout), crate::util::read_json(&sum))
+}
+
+fn fixture_text(name: &str) -> String {
+    std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures")
+            .join(name),
+    )
+    .unwrap()
+}
+
+/// B in µT or gauss was taken for nT: MSA "corrected" bx by −4470 nT, every
+/// row failed QC, and the run exited 0 without a word. The unit is now
+/// detected per group from the median |B| (or given with --b-unit) and the
+/// readings converted to nT: every added column — azimuths, the nT `_corr`
+/// columns, b_total, qc — is the nT original's, to the printed digit.
+#[test]
+fn b_in_microtesla_or_gauss_is_detected_and_converted_to_nt() {
+    for fixture in ["well.csv", "rotation.csv"] {
+        let (want, want_sum) = correct_text(&fixture_text(fixture), &[]);
+        assert_eq!(want_sum[0]["b_unit"], "nt");
+        for (k, unit) in [(3, "ut"), (5, "gauss")] {
+            let csv = convert_fixture(fixture, &["bx", "by", "bz"], k);
+            for given in [None, Some(unit)] {
+                let extra: Vec<&str> = given.map_or(vec![], |u| vec!["--b-unit", u]);
+                let (got, sum) = correct_text(&csv, &extra);
+                assert_eq!(got, want, "{fixture} in {unit} ({given:?})");
+                for (g, w) in sum
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .zip(want_sum.as_array().unwrap())
+                {
+                    assert_eq!(g["b_unit"], unit, "{fixture}");
+                    // The fit is the nT original's: same terms, values to
+                    // rounding (the µT digits × 1000 are not always the nT
+                    // double to the last bit).
+                    for key in ["msa", "axial", "radial", "qc_before", "qc_after", "n_noise"] {
+                        json_close(&g[key], &w[key], &format!("{fixture} in {unit}: {key}"));
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// G in milli-g (median |G| ≈ 1000) was refused ("give --g-unit g|mps2").
+/// It is now detected, and `--g-unit mg` says it; everything but the
+/// g_total column (printed in the input's unit) equals the g original.
+#[test]
+fn g_in_milli_g_is_detected_and_accepted() {
+    for fixture in ["well.csv", "rotation.csv"] {
+        let (want, _) = correct_text(&fixture_text(fixture), &[]);
+        // G × 1000, exactly (moving the decimal point of each cell).
+        let csv: String = fixture_text(fixture)
+            .lines()
+            .enumerate()
+            .map(|(i, l)| {
+                let c: Vec<String> = l
+                    .split(',')
+                    .enumerate()
+                    .map(|(j, c)| {
+                        if i > 0 && (3..6).contains(&j) {
+                            times_1000(c)
+                        } else {
+                            c.to_string()
+                        }
+                    })
+                    .collect();
+                format!("{}\n", c.join(","))
+            })
+            .collect();
+        for given in [None, Some("mg")] {
+            let extra: Vec<&str> = given.map_or(vec![], |u| vec!["--g-unit", u]);
+            let (got, sum) = correct_text(&csv, &extra);
+            assert!(sum.as_array().unwrap().iter().all(|g| g["g_unit"] == "mg"));
+            assert_eq!(got.len(), want.len());
+            for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                for c in (0..15).filter(|&c| c != 9) {
+                    assert_eq!(g[c], w[c], "{fixture} row {i} column {c}");
+                }
+                let (g9, w9): (f64, f64) = (g[9].parse().unwrap(), w[9].parse().unwrap());
+                assert!(
+                    (g9 - 1000.0 * w9).abs() <= 0.0005 + 1000.0 * 0.0000005,
+                    "{fixture} row {i}"
+                );
+            }
+        }
+    }
+}
+
+/// `a` and `b` are the same JSON, numbers within 1e-9 relative.
+fn json_close(a: &serde_json::Value, b: &serde_json::Value, at: &str) {
+    use serde_json::Value::*;
+    match (a, b) {
+        (Number(x), Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1.0),
+                "{at}: {x} vs {y}"
+            );
+        }
+        (Array(x), Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{at}");
+            for (i, (x, y)) in x.iter().zip(y).enumerate() {
+                json_close(x, y, &format!("{at}[{i}]"));
+            }
+        }
+        (Object(x), Object(y)) => {
+            assert_eq!(
+                x.keys().collect::<Vec<_>>(),
+                y.keys().collect::<Vec<_>>(),
+                "{at}"
+            );
+            for (k, v) in x {
+                json_close(v, &y[k], &format!("{at}.{k}"));
+            }
+        }
+        _ => assert_eq!(a, b, "{at}"),
+    }
+}
+
+/// `text` × 1000, exactly (the fixtures' G columns have 7 decimals).
+fn times_1000(text: &str) -> String {
+    let (sign, digits) = match text.strip_prefix('-') {
+        Some(d) => ("-", d),
+        None => ("", text),
+    };
+    let (int, frac) = digits.split_once('.').unwrap_or((digits, ""));
+    let frac = format!("{frac}000");
+    let (head, tail) = frac.split_at(3);
+    let int = format!("{int}{head}");
+    let int = int.trim_start_matches('0');
+    format!("{sign}{}.{tail}", if int.is_empty() { "0" } else { int })
+}
+
+/// A |B| in no unit's window (median 1000: between µT and nT) is refused,
+/// naming the group, the median and the way out; nothing is written.
+#[test]
+fn b_in_no_plausible_unit_is_refused_with_the_median() {
+    let dir = tempdir();
+    // The well with B divided by 50: median |B| ≈ 1000.
+    let text = fixture_text("well.csv");
+    let mut csv = String::new();
+    for (i, l) in text.lines().enumerate() {
+        if i == 0 {
+            csv.push_str(l);
+        } else {
+            let c: Vec<String> = l
+                .split(',')
+                .enumerate()
+                .map(|(j, c)| {
+                    if j >= 6 {
+                        format!("{:.5}", c.parse::<f64>().unwrap() / 50.0)
+                    } else {
+                        c.to_string()
+                    }
+                })
+                .collect();
+            csv.push_str(&c.join(","));
+        }
+        csv.push('\n');
+    }
+    let inp = write(dir.path(), "in.csv", csv.as_bytes());
+    let out = dir.path().join("out.csv");
+    let o = crate::util::run(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&out),
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "65",
+        ],
+        None,
+    );
+    crate::util::assert_clean_failure(&o);
+    assert!(
+        o.stderr.contains("group 'run1'") && o.stderr.contains("unit of B"),
+        "{}",
+        o.stderr
+    );
+    let median: f64 = o
+        .stderr
+        .split("median |B| = ")
+        .nth(1)
+        .unwrap()
+        .split(';')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((median - 1000.0).abs() < 10.0, "{}", o.stderr);
+    assert!(o.stderr.contains("--b-unit nt|ut|gauss"), "{}", o.stderr);
+    assert!(!out.exists());
+    // Saying the unit runs it (the user's word is taken).
+    let o = run_ok(
+        &["correct", s(&inp), "--b-unit", "ut", "--method", "none"],
+        None,
+    );
+    assert!(o.ok());
+    // A bad --b-unit value is a usage error.
+    let o = crate::util::run(&["correct", s(&inp), "--b-unit", "tesla"], None);
+    assert_eq!(o.code, Some(2), "{}", o.stderr);
+}
+
+/// A fixture rewritten in another tool-frame convention: each of `g` and
+/// `b` lists, for the file's x, y, z, which magfix axis it holds, signed
+/// (so the file's x = sign × magfix's axis). Exact: only signs and order
+/// change.
+fn reframe_fixture(name: &str, g: [(usize, bool); 3], b: [(usize, bool); 3]) -> String {
+    let text = fixture_text(name);
+    let mut out = String::new();
+    for (i, l) in text.lines().enumerate() {
+        if i == 0 {
+            out.push_str(l);
+            out.push('\n');
+            continue;
+        }
+        let c: Vec<&str> = l.split(',').collect();
+        let neg = |s: &str| match s.strip_prefix('-') {
+            Some(p) => p.to_string(),
+            None => format!("-{s}"),
+        };
+        let pick = |base: usize, m: [(usize, bool); 3], k: usize| {
+            let (axis, flip) = m[k];
+            let v = c[base + axis];
+            if flip { neg(v) } else { v.to_string() }
+        };
+        let mut cells: Vec<String> = c[..3].iter().map(|s| s.to_string()).collect();
+        cells.extend((0..3).map(|k| pick(3, g, k)));
+        cells.extend((0..3).map(|k| pick(6, b, k)));
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// Runs `magfix correct` (default method) on `csv`; the added cells, the
+/// summary and standard error.
+fn correct_frame(csv: &str, extra: &[&str]) -> (Vec<Vec<String>>, serde_json::Value, String) {
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", csv.as_bytes());
+    let sum = dir.path().join("s.json");
+    let mut args = vec![
+        "correct",
+        s(&inp),
+        "--summary",
+        s(&sum),
+        "--field-nt",
+        "50000",
+        "--dip-deg",
+        "65",
+    ];
+    args.extend_from_slice(extra);
+    let o = run_ok(&args, None);
+    (
+        added_cells(&o.stdout),
+        crate::util::read_json(&sum),
+        o.stderr,
+    )
+}
+
+const ID: [(usize, bool); 3] = [(0, false), (1, false), (2, false)];
+
+/// A vendor whose x and y are swapped (a mirror) gave a mirrored azimuth
+/// that no QC can see: G·B and |B| do not change. `--axes y,x,z` maps the
+/// file back, and then every added column is the original's (the `_corr`
+/// columns are in magfix's frame); without it the azimuths come out
+/// mirrored (A → 360° − A), QC passes alike and nothing warns — which is
+/// why the README asks for a check against the test vector.
+#[test]
+fn swapped_x_and_y_corrected_with_axes_equal_the_original() {
+    let swap = [(1, false), (0, false), (2, false)];
+    let want = correct_frame(&fixture_text("rotation.csv"), &[]).0;
+    let csv = reframe_fixture("rotation.csv", swap, swap);
+    for extra in [
+        &["--axes", "y,x,z"][..],
+        &["--g-axes", "y,x,z", "--b-axes=y,x,z"],
+    ] {
+        assert_eq!(correct_frame(&csv, extra).0, want, "{extra:?}");
+    }
+    let (got, sum, err) = correct_frame(&csv, &[]);
+    assert!(!err.contains("warning"), "{err}");
+    assert!(
+        sum.as_array()
+            .unwrap()
+            .iter()
+            .all(|g| g["warnings"].as_array().unwrap().is_empty())
+    );
+    for (g, w) in got.iter().zip(&want) {
+        // inc_deg identical; azi_raw_deg mirrored to the printed digit.
+        assert_eq!(g[0], w[0]);
+        let (a, b): (f64, f64) = (g[1].parse().unwrap(), w[1].parse().unwrap());
+        assert!(
+            ((a + b) % 360.0).abs() <= 1.5e-6 || ((a + b) % 360.0 - 360.0).abs() <= 1.5e-6,
+            "{a} {b}"
+        );
+        assert_eq!((&g[14], &g[12]), (&w[14], &w[12]), "qc and noise alike");
+    }
+}
+
+/// y and z reversed (a rotation by 180° about x): every inclination I reads
+/// 180° − I and the azimuth A + 180°. In a well whose md increases down the
+/// file that betrays itself (the tool would point up hole everywhere): it is
+/// now a warning, and `--axes x,-y,-z` gives the original's columns.
+#[test]
+fn reversed_z_warns_in_a_well_and_axes_undo_it() {
+    let yz = [(0, false), (1, true), (2, true)];
+    let want = correct_frame(&fixture_text("well.csv"), &[]);
+    assert!(!want.2.contains("above 90°"), "{}", want.2);
+    let csv = reframe_fixture("well.csv", yz, yz);
+    let (got, _, err) = correct_frame(&csv, &["--axes", "x,-y,-z"]);
+    assert_eq!(got, want.0);
+    assert_eq!(err, want.2);
+    let (got, sum, err) = correct_frame(&csv, &[]);
+    assert!(err.contains("every inclination is above 90°"), "{err}");
+    let w = sum[0]["warnings"].as_array().unwrap();
+    assert!(
+        w.iter().any(|w| w.as_str().unwrap().contains("z axis")),
+        "{w:?}"
+    );
+    for (g, w) in got.iter().zip(&want.0) {
+        let (a, b): (f64, f64) = (g[0].parse().unwrap(), w[0].parse().unwrap());
+        assert!((a + b - 180.0).abs() <= 1.5e-6, "inc {a} {b}");
+    }
+}
+
+/// G and B in different frames (x and y swapped in B only) change G·B, so
+/// the dip: with a reference, a median dip far from it now warns; the right
+/// `--b-axes` gives the original's columns.
+#[test]
+fn g_and_b_in_different_frames_warn_through_the_dip() {
+    let swap = [(1, false), (0, false), (2, false)];
+    let want = correct_frame(&fixture_text("well.csv"), &[]).0;
+    let csv = reframe_fixture("well.csv", ID, swap);
+    assert_eq!(correct_frame(&csv, &["--b-axes", "y,x,z"]).0, want);
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", csv.as_bytes());
+    let o = crate::util::run(
+        &[
+            "correct",
+            s(&inp),
+            "--method",
+            "none",
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "65",
+        ],
+        None,
+    );
+    assert!(o.ok(), "{}", o.stderr);
+    assert!(
+        o.stderr.contains("G and B are in different frames"),
+        "{}",
+        o.stderr
+    );
+}
+
+/// An axis mapping that is not a signed permutation is a usage error, as is
+/// --axes with --g-axes.
+#[test]
+fn bad_axis_mappings_are_usage_errors() {
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", crate::util::GOOD.as_bytes());
+    for bad in [
+        &["--axes", "x,x,z"][..],
+        &["--axes", "x,y"],
+        &["--b-axes", "x,y,w"],
+        &["--axes", "x,y,z", "--g-axes", "x,y,z"],
+    ] {
+        let mut args = vec!["correct", s(&inp)];
+        args.extend_from_slice(bad);
+        let o = crate::util::run(&args, None);
+        assert_eq!(o.code, Some(2), "{bad:?}: {}", o.stderr);
+    }
+    let o = crate::util::run(&["correct", s(&inp), "--axes", "x,x,z"], None);
+    assert!(o.stderr.contains("axis x appears twice"), "{}", o.stderr);
+}
+
+/// The README's convention check: the test vector written by a tool with x
+/// and y swapped reads mirrored without `--axes` and as the vector's
+/// attitude (I 60°, A 79°, T 30°) with `--axes y,x,z`; the numbers are the
+/// README's.
+#[test]
+fn readme_convention_check_numbers() {
+    let dir = tempdir();
+    let inp = write(
+        dir.path(),
+        "tv.csv",
+        b"gx,gy,gz,bx,by,bz\n-0.75,-0.433013,0.5,-41971.515,-6718.952,26329.595\n",
+    );
+    let cells = |extra: &[&str]| {
+        let mut args = vec!["correct", s(&inp), "--method", "none"];
+        args.extend_from_slice(extra);
+        let c = added_cells(&run_ok(&args, None).stdout).remove(0);
+        (c[0].clone(), c[1].clone(), c[5].clone())
+    };
+    let readme = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md"),
+    )
+    .unwrap();
+    let (i, a, t) = cells(&[]);
+    assert_eq!(
+        (i.as_str(), a.as_str(), t.as_str()),
+        ("60.000004", "281.000012", "59.999983")
+    );
+    let (i2, a2, t2) = cells(&["--axes", "y,x,z"]);
+    assert_eq!(
+        (i2.as_str(), a2.as_str(), t2.as_str()),
+        ("60.000004", "78.999988", "30.000017")
+    );
+    for n in [i, a, t, a2, t2] {
+        assert!(readme.contains(&format!("{n}°")), "README lacks {n}°");
+    }
+}
+
+/// Runs `magfix ARGS` and kills it after `secs` seconds: a hang fails the
+/// test instead of stalling the suite.
+fn run_with_deadline(args: &[&str], secs: u64) -> crate::util::Out {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_magfix"))
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > std::time::Duration::from_secs(secs) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("magfix {args:?} did not finish within {secs} s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let o = child.wait_with_output().unwrap();
+    crate::util::Out {
+        code: o.status.code(),
+        stdout: o.stdout,
+        stderr: String::from_utf8_lossy(&o.stderr).into_owned(),
+    }
+}
+
+/// The numbers of an SVG or HTML text that are not finite (`inf`, `NaN`
+/// as attribute values or text).
+fn non_finite_tokens(text: &str) -> Vec<String> {
+    text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '-' || c == '.'))
+        .filter(|t| {
+            let t = t.trim_start_matches('-');
+            t.eq_ignore_ascii_case("inf") || t.eq_ignore_ascii_case("nan") || t == "infinity"
+        })
+        .map(str::to_string)
+        .collect()
+}
+
+/// `magfix report` hung at 100 % CPU when `md` spanned ±1.7e308: the axis
+/// span overflowed to infinity and plotters' tick generation never ended.
+/// Every axis range is now finite and bounded, and the caption says so.
+#[test]
+fn report_with_md_spanning_the_f64_range_finishes_and_says_so() {
+    let dir = tempdir();
+    let inp = write(
+        dir.path(),
+        "in.csv",
+        b"md,gx,gy,gz,bx,by,bz\n\
+          -1.7e308,0,-0.5,0.8660254,20000,0,40000\n\
+          1.7e308,0.1,-0.5,0.8660254,20000,100,40000\n",
+    );
+    let out = dir.path().join("r.html");
+    let o = run_with_deadline(&["report", s(&inp), "-o", s(&out)], 120);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let html = std::fs::read_to_string(&out).unwrap();
+    assert!(html.trim_end().ends_with("</html>"));
+    assert!(
+        html.contains("(-1.798e308 to 1.798e308) is beyond what an axis can show"),
+        "the fallback is stated"
+    );
+    let bad = non_finite_tokens(&html);
+    assert!(bad.is_empty(), "non-finite numbers in the report: {bad:?}");
+}
+
+/// One-row groups in their thousands made `magfix report` draw every group
+/// (30,000 groups: 43 s, 1.96 GB of memory, a 1.8 GB file). Only the first
+/// 50 groups are drawn in full now; the others get a row of the summary
+/// table, and the report says so. Check it by growth: 150 more groups add
+/// table rows (well under 2 kB each), not sections (~60 kB each).
+#[test]
+fn report_of_many_groups_draws_the_first_fifty_and_lists_the_rest() {
+    let dir = tempdir();
+    let mut sizes = Vec::new();
+    for n in [60usize, 210] {
+        let mut text = String::from("group,gx,gy,gz,bx,by,bz\n");
+        for i in 0..n {
+            text.push_str(&format!("g{i},0,-0.5,0.8660254,20000,{},40000\n", i % 100));
+        }
+        let inp = write(dir.path(), &format!("in{n}.csv"), text.as_bytes());
+        let out = dir.path().join(format!("r{n}.html"));
+        let o = run_with_deadline(&["report", s(&inp), "-o", s(&out)], 300);
+        assert_eq!(o.code, Some(0), "{}", o.stderr);
+        let html = std::fs::read_to_string(&out).unwrap();
+        assert_eq!(html.matches("<section class=\"group\"").count(), 50);
+        assert_eq!(html.matches("<svg").count(), html.matches("</svg>").count());
+        // Every group has its row in the summary table: linked to its
+        // section for the first 50, plain for the others.
+        assert_eq!(html.matches("<td><a href=\"#g").count(), 50, "{n}");
+        assert_eq!(html.matches("<td>Group g").count(), n - 50, "{n}");
+        let shown = format!("the first 50 of {n} groups");
+        assert!(html.contains(&shown), "{n}: the choice is stated");
+        sizes.push(html.len());
+    }
+    let per_group = (sizes[1] - sizes[0]) / 150;
+    assert!(
+        per_group < 2000,
+        "each group beyond 50 adds {per_group} bytes"
+    );
+}
+
+/// The report sized its per-station tables by the largest station id + 1:
+/// a library caller's station id near `u32::MAX` asked for ~100 GB and
+/// aborted. Stations are indexed densely now (a map for sparse ids).
+#[test]
+fn report_with_station_ids_near_u32_max_renders() {
+    use magfix::core::{Reference, SurveyRecord, TrueAttitude, forward};
+    use magfix_cli::report::{GroupData, ReportInput, render_report};
+    let reference = Reference::new(50_000.0, 60.0).unwrap();
+    let records: Vec<SurveyRecord> = (0..12)
+        .map(|i| SurveyRecord {
+            row: i,
+            station: Some(u32::MAX - (i / 3) as u32),
+            md: Some(100.0 * (i / 3) as f64),
+            sample: forward(
+                &TrueAttitude {
+                    inc_deg: 30.0,
+                    azi_deg: 45.0,
+                    gtf_deg: 30.0 * i as f64,
+                },
+                &reference,
+                1.0,
+            ),
+        })
+        .collect();
+    let mut input = ReportInput::new("sparse.csv", vec![GroupData::new("A", records)]);
+    input.options.method = magfix::Method::None;
+    input.compare.clear();
+    let html = render_report(&input).unwrap();
+    // Four stations, drawn as four units of the azimuth figure.
+    assert!(html.contains("12 (4 stations)"), "station count");
+    assert!(html.contains("Drawn: 4 of 4 stations"), "station units");
+}
+
+/// `magfix report` printed every input error twice ("X: X"), and its
+/// "cannot tell the unit of G" named no file. Both now read as `correct`'s.
+#[test]
+fn report_errors_are_said_once_and_name_the_file() {
+    use crate::util::{assert_clean_failure, run};
+    let dir = tempdir();
+    let bad = write(dir.path(), "bad.csv", b"gx,gy,gz,bx,by,bz\n0,0,1,1,0,x\n");
+    let g5 = write(
+        dir.path(),
+        "g5.csv",
+        b"gx,gy,gz,bx,by,bz\n0,0,5,20000,0,40000\n",
+    );
+    let out = dir.path().join("r.html");
+    for inp in [&bad, &g5] {
+        let report = run(&["report", s(inp), "-o", s(&out)], None);
+        let correct = run(
+            &["correct", s(inp), "-o", s(&dir.path().join("o.csv"))],
+            None,
+        );
+        assert_clean_failure(&report);
+        assert_clean_failure(&correct);
+        let first_line = |t: &str| t.lines().next().unwrap_or("").to_string();
+        let (r, c) = (first_line(&report.stderr), first_line(&correct.stderr));
+        assert!(
+            r.contains(&format!("{}: ", inp.display())),
+            "names the file: {r}"
+        );
+        // Said once: the message is `correct`'s, word for word.
+        assert_eq!(r, c);
+        assert!(!out.exists(), "no report on failure");
+    }
+    let r = run(&["report", s(&g5), "-o", s(&out)], None).stderr;
+    assert!(r.contains("cannot tell the unit of G"), "{r}");
+    let r = run(&["report", s(&bad), "-o", s(&out)], None).stderr;
+    assert_eq!(r.matches("is not a number").count(), 1, "{r}");
+}
+
+/// Option values outside their documented range were accepted (exit 0 with
+/// garbage: `--declination-deg 1e20` gave a constant true azimuth on every
+/// row; `--field-nt 1e-320`, `--tol-* 1e300`, `report --max-points 0`), or
+/// refused with status 1 (`--field-nt 0`, `--min-inc-deg 91`,
+/// `--tol-b-nt=-300`), or taken for an unknown flag (`--tol-g-mg -2.5`).
+/// Every one is now a usage error: status 2, clap's message naming the
+/// option and its valid range, before any file is read or written.
+#[test]
+fn every_out_of_range_option_value_is_a_usage_error_naming_the_option() {
+    use crate::util::assert_usage_error;
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
+    let inp = s(&inp).to_string();
+    let out_dir = tempdir();
+    let out = out_dir.path().join("out.csv");
+    let out = s(&out).to_string();
+    let reference = ["--field-nt", "50000", "--dip-deg", "60"];
+    let model = ["--lat", "58", "--lon", "2", "--date", "2026-01-01"];
+    // (the arguments after the input, the option the message must name)
+    let survey_cases: &[(&[&str], &str)] = &[
+        (&["--declination-deg", "1e20"], "--declination-deg"),
+        (&["--declination-deg", "-180.5"], "--declination-deg"),
+        (
+            &["--grid-convergence-deg", "1e20"],
+            "--grid-convergence-deg",
+        ),
+        (&["--grid-convergence-deg", "nan"], "--grid-convergence-deg"),
+        (&["--tol-g-mg", "1e300"], "--tol-g-mg"),
+        (&["--tol-g-mg", "-2.5"], "--tol-g-mg"),
+        (&["--tol-g-mg", "0"], "--tol-g-mg"),
+        (&["--tol-b-nt=-300"], "--tol-b-nt"),
+        (&["--tol-b-nt", "1e300"], "--tol-b-nt"),
+        (&["--tol-dip-deg", "1e300"], "--tol-dip-deg"),
+        (&["--tol-dip-deg", "inf"], "--tol-dip-deg"),
+        (&["--min-inc-deg", "91"], "--min-inc-deg"),
+        (&["--min-inc-deg", "90"], "--min-inc-deg"),
+        (&["--min-inc-deg", "-1"], "--min-inc-deg"),
+        (&["--min-samples", "0"], "--min-samples"),
+        (&["--min-samples", "-3"], "--min-samples"),
+        (&["--min-samples", "1e12"], "--min-samples"),
+        (&["--threads", "0"], "--threads"),
+        (&["--threads", "100000"], "--threads"),
+        (&["--eps-nt=-5"], "--eps-nt"),
+        (&["--eps-nt", "-5"], "--eps-nt"),
+        (&["--eps-nt", "1e300"], "--eps-nt"),
+    ];
+    let reference_cases: &[(&[&str], &str)] = &[
+        (&["--field-nt", "1e-320", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "1e23", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "0", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "-1", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "999", "--dip-deg", "60"], "--field-nt"),
+        (&["--field-nt", "50000", "--dip-deg", "91"], "--dip-deg"),
+        (&["--field-nt", "50000", "--dip-deg", "-90.01"], "--dip-deg"),
+        (
+            &["--lat", "91", "--lon", "2", "--date", "2026-01-01"],
+            "--lat",
+        ),
+        (
+            &["--lat", "58", "--lon", "-181", "--date", "2026-01-01"],
+            "--lon",
+        ),
+        (
+            &["--lat", "58", "--lon", "2", "--date", "2031-01-01"],
+            "--date",
+        ),
+        (
+            &["--lat", "58", "--lon", "2", "--date", "1899-12-31"],
+            "--date",
+        ),
+        (
+            &["--lat", "58", "--lon", "2", "--date", "2026-02-30"],
+            "--date",
+        ),
+        (
+            &[
+                "--lat",
+                "58",
+                "--lon",
+                "2",
+                "--date",
+                "2026-01-01",
+                "--altitude-m",
+                "1e9",
+            ],
+            "--altitude-m",
+        ),
+        (
+            &[
+                "--lat",
+                "58",
+                "--lon",
+                "2",
+                "--date",
+                "2015-01-01",
+                "--model",
+                "wmm2025",
+            ],
+            "--date",
+        ),
+        // Combinations.
+        (&["--declination-deg", "3"], "--declination-deg"),
+        (&["--grid-convergence-deg", "1"], "--grid-convergence-deg"),
+    ];
+    let mut cases: Vec<Vec<String>> = Vec::new();
+    let mut names: Vec<&str> = Vec::new();
+    for cmd in ["correct", "qc", "report"] {
+        for (extra, name) in survey_cases {
+            let mut a = vec![cmd, inp.as_str(), "--method", "none"];
+            a.extend(reference);
+            a.extend(*extra);
+            cases.push(a.iter().map(|x| x.to_string()).collect());
+            names.push(name);
+        }
+        for (extra, name) in reference_cases {
+            let mut a = vec![cmd, inp.as_str(), "--method", "none"];
+            a.extend(*extra);
+            cases.push(a.iter().map(|x| x.to_string()).collect());
+            names.push(name);
+        }
+    }
+    let mut others: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["qc", &inp, "--fail-on-qc", "--method", "none"],
+            "--fail-on-qc",
+        ),
+        (vec!["report", &inp, "--max-points", "0"], "--max-points"),
+        (vec!["report", &inp, "--max-points", "99"], "--max-points"),
+        (
+            vec!["report", &inp, "--figure-groups", "-1"],
+            "--figure-groups",
+        ),
+        (
+            vec!["report", &inp, "--figure-groups", "10001"],
+            "--figure-groups",
+        ),
+        (
+            vec![
+                "reference",
+                "--lat",
+                "-91",
+                "--lon",
+                "0",
+                "--date",
+                "2026-01-01",
+            ],
+            "--lat",
+        ),
+        (
+            vec![
+                "reference",
+                "--lat",
+                "0",
+                "--lon",
+                "1e20",
+                "--date",
+                "2026-01-01",
+            ],
+            "--lon",
+        ),
+        (
+            vec![
+                "reference",
+                "--lat",
+                "0",
+                "--lon",
+                "0",
+                "--date",
+                "2026-01-01",
+                "--altitude-m",
+                "-20000",
+            ],
+            "--altitude-m",
+        ),
+        (
+            vec![
+                "reference",
+                "--lat",
+                "0",
+                "--lon",
+                "0",
+                "--date",
+                "June 1st",
+            ],
+            "--date",
+        ),
+    ];
+    let sim: &[(&str, &[&str], &str)] = &[
+        ("rotation", &["--bursts", "1000000000"], "--bursts"),
+        (
+            "rotation",
+            &["--toolface-step-deg", "0.001"],
+            "--toolface-step-deg",
+        ),
+        (
+            "rotation",
+            &["--toolface-step-deg", "0"],
+            "--toolface-step-deg",
+        ),
+        (
+            "rotation",
+            &["--samples-per-station", "0"],
+            "--samples-per-station",
+        ),
+        (
+            "rotation",
+            &["--samples-per-station", "100000"],
+            "--samples-per-station",
+        ),
+        ("rotation", &["--inc-deg", "0"], "--inc-deg"),
+        ("rotation", &["--inc-deg", "180"], "--inc-deg"),
+        ("rotation", &["--azimuths-deg", "30,400"], "--azimuths-deg"),
+        (
+            "rotation",
+            &["--toolface-start-deg", "1e300"],
+            "--toolface-start-deg",
+        ),
+        ("rotation", &["--noise-nt=-1"], "--noise-nt"),
+        ("rotation", &["--noise-nt", "1e300"], "--noise-nt"),
+        ("rotation", &["--noise-g", "5"], "--noise-g"),
+        ("rotation", &["--spike-fraction", "1.5"], "--spike-fraction"),
+        ("rotation", &["--spike-nt", "4000,800"], "--spike-nt"),
+        ("rotation", &["--burst-nt", "0,1e300"], "--burst-nt"),
+        ("rotation", &["--burst-len", "0"], "--burst-len"),
+        ("rotation", &["--field-nt", "1e23"], "--field-nt"),
+        ("rotation", &["--field-nt", "0"], "--field-nt"),
+        ("rotation", &["--dip-deg", "95"], "--dip-deg"),
+        (
+            "rotation",
+            &["--hard-iron-nt", "1e300,0,0"],
+            "--hard-iron-nt",
+        ),
+        (
+            "rotation",
+            &["--hard-iron-random", "--hard-iron-radial-max-nt", "-5"],
+            "--hard-iron-radial-max-nt",
+        ),
+        (
+            "rotation",
+            &["--hard-iron-axial-range-nt", "100,-100"],
+            "--hard-iron-axial-range-nt",
+        ),
+        (
+            "rotation",
+            &["--soft-iron-scale", "0,1"],
+            "--soft-iron-scale",
+        ),
+        (
+            "rotation",
+            &["--soft-iron-cross", "0.9"],
+            "--soft-iron-cross",
+        ),
+        ("rotation", &["--seed", "-1"], "--seed"),
+        ("well", &["--stations", "50000000"], "--stations"),
+        ("well", &["--stations", "0"], "--stations"),
+        ("well", &["--runs", "0"], "--runs"),
+        ("well", &["--runs", "151"], "--runs"),
+        ("well", &["--md-step-m", "0"], "--md-step-m"),
+        ("well", &["--md-start-m", "-5"], "--md-start-m"),
+        (
+            "well",
+            &["--build-deg-per-30m", "100"],
+            "--build-deg-per-30m",
+        ),
+        (
+            "well",
+            &["--turn-deg-per-30m", "-1e300"],
+            "--turn-deg-per-30m",
+        ),
+        ("well", &["--start-inc-deg", "181"], "--start-inc-deg"),
+        ("well", &["--max-inc-deg", "-1"], "--max-inc-deg"),
+        ("well", &["--start-azi-deg", "360"], "--start-azi-deg"),
+        (
+            "well",
+            &["--disturbed-stations", "10", "--disturbed-start", "145"],
+            "--disturbed-start",
+        ),
+        (
+            "well",
+            &["--disturbed-ned-nt", "0,0,1e300"],
+            "--disturbed-ned-nt",
+        ),
+        (
+            "well",
+            &["--stations", "5", "--bursts", "5", "--burst-len", "2"],
+            "--bursts",
+        ),
+    ];
+    for (geometry, extra, name) in sim {
+        let mut a = vec!["simulate", geometry, "-o", out.as_str()];
+        a.extend(*extra);
+        others.push((a, name));
+    }
+    for (a, name) in others {
+        cases.push(a.iter().map(|x| x.to_string()).collect());
+        names.push(name);
+    }
+    assert!(cases.len() > 150, "{} cases", cases.len());
+    for (a, name) in cases.iter().zip(names) {
+        let args: Vec<&str> = a.iter().map(String::as_str).collect();
+        let o = run(&args, None);
+        assert_eq!(o.code, Some(2), "magfix {args:?}: {}", o.stderr);
+        assert_usage_error(&o, name);
+        assert!(
+            o.stderr.contains("valid: ") || o.stderr.contains("Usage: magfix"),
+            "magfix {args:?}: the range or the usage line: {}",
+            o.stderr
+        );
+    }
+    assert!(listing(out_dir.path()).is_empty(), "nothing written");
+}
+
+/// Short-collar's per-row results named the row by its index inside the
+/// group (0 for the first row of every group), not by its data row in the
+/// file like every other message: `per_station[k][0]` is now the data row
+/// (file line − 2), so the second group's first row is 4, not 0.
+#[test]
+fn short_collar_rows_are_file_rows_not_group_indexes() {
+    let dir = tempdir();
+    // Inclination 30.7°, azimuth 48.9°: outside the forbidden bands.
+    let row = "0.1,-0.5,0.86,20000,100,40000";
+    let mut text = String::from("group,gx,gy,gz,bx,by,bz\n");
+    for g in ["A", "B"] {
+        for _ in 0..4 {
+            text.push_str(&format!("{g},{row}\n"));
+        }
+    }
+    let inp = write(dir.path(), "in.csv", text.as_bytes());
+    let sum = dir.path().join("s.json");
+    let out = dir.path().join("out.csv");
+    run_ok(
+        &[
+            "correct",
+            s(&inp),
+            "-o",
+            s(&out),
+            "--summary",
+            s(&sum),
+            "--method",
+            "short-collar",
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "60",
+        ],
+        None,
+    );
+    let v = read_json(&sum);
+    for (g, first) in [(0, 0.0), (1, 4.0)] {
+        let per = v[g]["short_collar"]["per_station"].as_array().unwrap();
+        let rows: Vec<f64> = per.iter().map(|p| p[0].as_f64().unwrap()).collect();
+        let want: Vec<f64> = (0..4).map(|k| first + f64::from(k)).collect();
+        assert_eq!(rows, want, "group {g}");
     }
 }
