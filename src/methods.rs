@@ -233,10 +233,13 @@ fn msa_corrected(
     use magfix_fit::msa::{ALL_TERM_NAMES, Estimability, REFERENCE_TERM_NAMES};
     let mut warnings = Vec::new();
     let mut estimates = Vec::new();
-    for (name, e) in ALL_TERM_NAMES.iter().zip(rep.estimates()) {
+    for (k, (name, e)) in ALL_TERM_NAMES.iter().zip(rep.estimates()).enumerate() {
         let text = estimability_text(&e.estimable);
         let confident = !matches!(e.estimable, Estimability::No { .. });
-        if !matches!(e.estimable, Estimability::Yes) {
+        // sz held by design (the reference total carries the common scale)
+        // is stated in its `estimable`, not warned about.
+        let by_design = k == 5 && rep.reference_correction.is_some();
+        if !matches!(e.estimable, Estimability::Yes) && !by_design {
             warnings.push(format!("MSA term {name}: {text}"));
         }
         estimates.push(crate::EstimateSummary {

@@ -232,6 +232,41 @@ pub struct MethodArgs {
     /// Terms Brooks MSA estimates: biases, biases+scales, or biases+scales+cross (adds the symmetric x-y cross-coupling).
     #[arg(long, value_name = "TERMS", value_parser = parse_msa_terms)]
     pub msa_terms: Option<MsaTermsChoice>,
+
+    /// What the reference field is, which sets the 1σ of its own error that MSA estimates
+    /// as a reference correction (OWSG magnitudes): standard-model (IGRF, WMM or a field
+    /// given without further information: 88 nT, 0.14°), ifr1 (30 nT, 0.067°), ifr2
+    /// (30 nT, 0.054°), or exact (no reference correction). Default: standard-model.
+    #[arg(long, value_name = "KIND", value_parser = parse_reference_kind)]
+    pub reference_kind: Option<ReferenceKindChoice>,
+
+    /// 1σ of the reference total field's own error, nT (replaces the kind's).
+    /// Valid: (0, 10000] nT.
+    #[arg(long, value_name = "NT", allow_negative_numbers = true, value_parser = opts::REFERENCE_SIGMA_NT)]
+    pub reference_sigma_nt: Option<f64>,
+
+    /// 1σ of the reference dip's own error, degrees (replaces the kind's).
+    /// Valid: (0, 10] degrees.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = opts::REFERENCE_SIGMA_DIP_DEG)]
+    pub reference_dip_sigma_deg: Option<f64>,
+}
+
+/// `--reference-kind`: an OWSG kind, or an exact reference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReferenceKindChoice {
+    /// No reference correction.
+    Exact,
+    /// An OWSG kind.
+    Owsg(magfix::fit::owsg::ReferenceKind),
+}
+
+fn parse_reference_kind(s: &str) -> Result<ReferenceKindChoice, String> {
+    if s.trim().eq_ignore_ascii_case("exact") {
+        return Ok(ReferenceKindChoice::Exact);
+    }
+    s.parse()
+        .map(ReferenceKindChoice::Owsg)
+        .map_err(|e: String| format!("{e}, or exact"))
 }
 
 /// `magfix correct`.

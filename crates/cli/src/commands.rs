@@ -35,7 +35,38 @@ pub fn correct_options(
         },
         min_inc_deg: m.min_inc_deg,
         msa_terms: m.msa_terms.unwrap_or_default(),
+        reference_uncertainty: reference_uncertainty(m)?,
         ..CorrectOptions::default()
+    })
+}
+
+/// `--reference-kind`, `--reference-sigma-nt`, `--reference-dip-sigma-deg`.
+fn reference_uncertainty(m: &MethodArgs) -> Result<magfix::ReferenceUncertainty> {
+    use crate::args::ReferenceKindChoice;
+    use magfix::ReferenceUncertainty;
+    use magfix::fit::owsg::{ReferenceKind, ReferencePrior};
+    let kind = match m.reference_kind {
+        Some(ReferenceKindChoice::Exact) => {
+            if m.reference_sigma_nt.is_some() || m.reference_dip_sigma_deg.is_some() {
+                return Err(usage(
+                    "--reference-sigma-nt and --reference-dip-sigma-deg do not go with \
+                     --reference-kind exact",
+                ));
+            }
+            return Ok(ReferenceUncertainty::Exact);
+        }
+        Some(ReferenceKindChoice::Owsg(k)) => k,
+        None => ReferenceKind::StandardModel,
+    };
+    Ok(match (m.reference_sigma_nt, m.reference_dip_sigma_deg) {
+        (None, None) => ReferenceUncertainty::Owsg(kind),
+        (f, d) => {
+            let p = kind.prior();
+            ReferenceUncertainty::Given(ReferencePrior {
+                sigma_total_nt: f.unwrap_or(p.sigma_total_nt),
+                sigma_dip_deg: d.unwrap_or(p.sigma_dip_deg),
+            })
+        }
     })
 }
 

@@ -549,6 +549,11 @@ pub const TOL_B_NT: Real = Real::open_closed(0.0, 100_000.0, "nT");
 /// `--tol-dip-deg`.
 pub const TOL_DIP_DEG: Real = Real::open_closed(0.0, 90.0, "degrees");
 
+/// `--reference-sigma-nt`: up to a fifth of the weakest field.
+pub const REFERENCE_SIGMA_NT: Real = Real::open_closed(0.0, 10_000.0, "nT");
+/// `--reference-dip-sigma-deg`.
+pub const REFERENCE_SIGMA_DIP_DEG: Real = Real::open_closed(0.0, 10.0, "degrees");
+
 /// `report --max-points`.
 pub const MAX_POINTS: Count<usize> = Count::new(100, 1_000_000, "");
 /// `report --figure-groups`: at most the groups the summary table lists.
