@@ -65,9 +65,11 @@ pub const MAX_ROWS: usize = 2_000_000;
 ///
 /// ```
 /// use magfix::simulate::{simulate_well, WellSpec, FIELD_NT};
+/// # use magfix::core::Reference;
 /// let mut spec = WellSpec::default();
-/// spec.reference.total_nt = FIELD_NT.1 * 2.0;
+/// spec.reference = Reference::new(FIELD_NT.1 * 2.0, 65.0)?;
 /// assert!(simulate_well(&spec, 1).is_err());
+/// # Ok::<(), magfix::core::CoreError>(())
 /// ```
 pub const FIELD_NT: (f64, f64) = (1_000.0, 100_000.0);
 
@@ -383,12 +385,7 @@ impl Default for RotationSpec {
     /// steps (72 stations), 10 samples per station, F = 50 000 nT, D = 65°.
     fn default() -> Self {
         Self {
-            reference: Reference {
-                total_nt: 50_000.0,
-                dip_deg: 65.0,
-                declination_deg: None,
-                grid_convergence_deg: None,
-            },
+            reference: Reference::new(50_000.0, 65.0).expect("50 000 nT and 65° are in range"),
             g_unit: GUnit::G,
             inc_deg: 30.0,
             azimuths_deg: vec![30.0, 60.0, 120.0, 150.0, 210.0, 240.0, 300.0, 330.0],
@@ -528,12 +525,7 @@ impl Default for WellSpec {
     /// while turning 0.5°/30 m from 40°; no spikes or bursts.
     fn default() -> Self {
         Self {
-            reference: Reference {
-                total_nt: 50_000.0,
-                dip_deg: 65.0,
-                declination_deg: None,
-                grid_convergence_deg: None,
-            },
+            reference: Reference::new(50_000.0, 65.0).expect("50 000 nT and 65° are in range"),
             g_unit: GUnit::G,
             stations: 150,
             runs: 1,
@@ -1063,11 +1055,9 @@ fn generate(
 }
 
 fn check_reference(r: &Reference) -> Result<(), SimError> {
-    within("total field (nT)", r.total_nt, FIELD_NT.0, FIELD_NT.1)?;
-    within("dip (degrees)", r.dip_deg, -90.0, 90.0)?;
-    Reference::new(r.total_nt, r.dip_deg)
-        .map(|_| ())
-        .map_err(|e| SimError::Invalid(e.to_string()))
+    // `Reference` checked its own ranges when it was built; the simulator
+    // keeps to the Earth's.
+    within("total field (nT)", r.total_nt(), FIELD_NT.0, FIELD_NT.1)
 }
 
 /// Rows of `groups × stations × samples`, refused above [`MAX_ROWS`].
@@ -1145,19 +1135,21 @@ pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, S
     if spec.samples_per_station == 0 {
         return invalid("samples per station must be at least 1");
     }
+    // At least 1 station (step <= 360); `as` saturates for tiny steps. The
+    // rows are counted first: every later step is linear in them.
+    let stations = (((360.0 - 1e-9) / spec.toolface_step_deg).floor() as u128).saturating_add(1);
+    let total = row_count(spec.azimuths_deg.len(), stations, spec.samples_per_station)?;
     let groups: Vec<String> = spec
         .azimuths_deg
         .iter()
         .map(|&a| azimuth_label(a))
         .collect();
-    for (i, g) in groups.iter().enumerate() {
-        if groups[..i].contains(g) {
-            return invalid(format!("azimuth {} is given twice", spec.azimuths_deg[i]));
+    let mut seen = std::collections::HashSet::with_capacity(groups.len());
+    for (g, a) in groups.iter().zip(&spec.azimuths_deg) {
+        if !seen.insert(g) {
+            return invalid(format!("azimuth {a} is given twice"));
         }
     }
-    // At least 1 station (step <= 360); `as` saturates for tiny steps.
-    let stations = (((360.0 - 1e-9) / spec.toolface_step_deg).floor() as u128).saturating_add(1);
-    let total = row_count(groups.len(), stations, spec.samples_per_station)?;
     // Within MAX_ROWS, so it fits a usize.
     let stations = stations as usize;
     let mut plan = Vec::with_capacity(total);
@@ -1283,11 +1275,21 @@ pub fn simulate_well(spec: &WellSpec, seed: u64) -> Result<Simulation, SimError>
     if !(off.total_nt.is_finite() && off.dip_deg.is_finite()) {
         return invalid("true field offset must be finite");
     }
-    let true_field = Reference {
-        total_nt: spec.reference.total_nt + off.total_nt,
-        dip_deg: spec.reference.dip_deg + off.dip_deg,
-        ..spec.reference
-    };
+    let mut true_field = Reference::new(
+        spec.reference.total_nt() + off.total_nt,
+        spec.reference.dip_deg() + off.dip_deg,
+    )
+    .map_err(|e| SimError::Invalid(format!("true field (reference + offset): {e}")))?;
+    if let Some(d) = spec.reference.declination_deg() {
+        true_field = true_field
+            .with_declination(d)
+            .map_err(|e| SimError::Invalid(e.to_string()))?;
+    }
+    if let Some(c) = spec.reference.grid_convergence_deg() {
+        true_field = true_field
+            .with_grid_convergence(c)
+            .map_err(|e| SimError::Invalid(e.to_string()))?;
+    }
     check_reference(&true_field)?;
     if let Toolface::Sliding {
         centre_deg,
@@ -1302,9 +1304,11 @@ pub fn simulate_well(spec: &WellSpec, seed: u64) -> Result<Simulation, SimError>
         }
     }
     if let Some(c) = &spec.bha_change {
-        if c.station >= spec.stations || c.hard_iron_nt.iter().any(|v| !v.is_finite()) {
+        if c.station >= spec.stations || c.hard_iron_nt.iter().any(|v| !(v.abs() <= MAX_OFFSET_NT))
+        {
             return invalid(format!(
-                "BHA change: station {} must be below the {} stations, hard iron finite",
+                "BHA change: station {} must be below the {} stations, hard iron within \
+                 ±{MAX_OFFSET_NT} nT per component",
                 c.station, spec.stations
             ));
         }
@@ -1661,6 +1665,34 @@ mod tests {
         assert_eq!(sim.rows.len(), rows);
     }
 
+    /// Many azimuths: the rows are counted before anything else, and a
+    /// repeated azimuth is found in linear time (the check was quadratic in
+    /// the number of azimuths, so a long list hung before the row limit).
+    #[test]
+    fn long_azimuth_lists_are_checked_in_linear_time() {
+        let n = 2_500_000;
+        let azimuths_deg: Vec<f64> = (0..n).map(|i| i as f64 * (360.0 / n as f64)).collect();
+        let spec = RotationSpec {
+            azimuths_deg,
+            toolface_step_deg: 360.0,
+            samples_per_station: 1,
+            ..clean_rotation()
+        };
+        match simulate_rotation(&spec, 1) {
+            Err(SimError::TooManyRows { requested, .. }) => assert_eq!(requested, n as u128),
+            other => panic!("{:?}", other.map(|s| s.rows.len())),
+        }
+        let mut spec = RotationSpec {
+            azimuths_deg: spec.azimuths_deg[..200_000].to_vec(),
+            ..spec
+        };
+        spec.azimuths_deg.push(spec.azimuths_deg[123]);
+        match simulate_rotation(&spec, 1) {
+            Err(SimError::Invalid(m)) => assert!(m.contains("given twice"), "{m}"),
+            other => panic!("{:?}", other.map(|s| s.rows.len())),
+        }
+    }
+
     /// The library holds the same ranges as the command line: every float
     /// parameter outside its range (or NaN) is refused.
     #[test]
@@ -1672,9 +1704,15 @@ mod tests {
             simulate_rotation(&s, 1)
         };
         let cases: Vec<(&str, Box<dyn Fn(&mut RotationSpec)>)> = vec![
-            ("field", Box::new(|s| s.reference.total_nt = 1e23)),
-            ("field", Box::new(|s| s.reference.total_nt = 1e-320)),
-            ("dip", Box::new(|s| s.reference.dip_deg = 90.5)),
+            // (A dip beyond ±90° cannot be built: `Reference::new` refuses it.)
+            (
+                "field",
+                Box::new(|s| s.reference = Reference::new(1e23, 65.0).unwrap()),
+            ),
+            (
+                "field",
+                Box::new(|s| s.reference = Reference::new(1e-320, 65.0).unwrap()),
+            ),
             ("toolface start", Box::new(|s| s.toolface_start_deg = 1e300)),
             ("azimuths", Box::new(|s| s.azimuths_deg = vec![360.0])),
             ("azimuths", Box::new(|s| s.azimuths_deg = vec![f64::NAN])),
@@ -1880,10 +1918,11 @@ mod tests {
             ),
             "disturbed",
         );
-        let rf = Reference {
-            total_nt: -1.0,
-            ..w.reference
-        };
+        // An invalid reference cannot reach the simulator (`Reference`
+        // checks its ranges when it is built); a valid one outside the
+        // Earth's range is refused by the simulator.
+        assert!(Reference::new(-1.0, w.reference.dip_deg()).is_err());
+        let rf = Reference::new(FIELD_NT.0 / 2.0, w.reference.dip_deg()).unwrap();
         bad(
             simulate_well(&WellSpec { reference: rf, ..w }, 1),
             "total field",

@@ -4,6 +4,8 @@
 
 mod util;
 
+mod api;
+mod arbitrary;
 mod msa_field;
 mod properties;
 mod rotation;

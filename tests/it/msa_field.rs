@@ -168,12 +168,7 @@ fn auto(spec: &WellSpec, seed: u64) -> Outcome {
         .reference_correction
         .as_ref()
         .expect("reference corrected");
-    let est = |k: usize| {
-        (
-            rc.estimates[k].value.unwrap(),
-            rc.estimates[k].sigma.unwrap(),
-        )
-    };
+    let est = |e: &magfix::ReferenceEstimate| (e.value, e.sigma.unwrap());
     let z = msa
         .stations
         .iter()
@@ -186,8 +181,8 @@ fn auto(spec: &WellSpec, seed: u64) -> Outcome {
         .collect();
     Outcome {
         ratio: s.ratio(),
-        delta_f: est(0),
-        delta_d: est(1),
+        delta_f: est(&rc.delta_total_nt),
+        delta_d: est(&rc.delta_dip_deg),
         z,
         chosen: msa
             .model_selection
@@ -385,7 +380,7 @@ fn sliding_run_sigma_covers_the_held_radial_bias() {
             o.summary
                 .warnings
                 .iter()
-                .any(|w| w.contains("not separable"))
+                .any(|w| w.to_string().contains("not separable"))
         );
         z.extend(o.z);
     }

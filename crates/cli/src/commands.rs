@@ -4,7 +4,7 @@ use crate::args::{CorrectArgs, InputArgs, MethodArgs, QcArgs, QcFormat};
 use crate::reference::{self, usage};
 use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{QcTolerances, Reference};
-use magfix::{CorrectOptions, GroupSummary, Method, QcCounts};
+use magfix::{CorrectOptions, GroupSummary, Method, OptionsError, QcCounts, Tolerance};
 use magfix_cli::input::{InputError, ReadOptions};
 use magfix_cli::output::{
     CheckError, Endpoint, Sink, check_distinct, check_finite, to_json_checked,
@@ -21,7 +21,7 @@ pub fn correct_options(
     input: &InputArgs,
     reference: Option<Reference>,
 ) -> Result<CorrectOptions> {
-    Ok(CorrectOptions {
+    let o = CorrectOptions {
         method: m.method.unwrap_or(Method::Auto),
         reference,
         eps: m.eps_nt.unwrap_or_default(),
@@ -37,7 +37,27 @@ pub fn correct_options(
         msa_terms: m.msa_terms.unwrap_or_default(),
         reference_uncertainty: reference_uncertainty(m)?,
         ..CorrectOptions::default()
-    })
+    };
+    // The library's own check (the source of truth for the physical
+    // ranges) as a net under the value parsers; the binary names the flag.
+    o.validate()
+        .map_err(|e| anyhow!("{}: {e}", option_flag(&e)))?;
+    Ok(o)
+}
+
+/// The command-line flag of an option the library refused.
+fn option_flag(e: &OptionsError) -> &'static str {
+    match e {
+        OptionsError::Tolerance { which, .. } => match which {
+            Tolerance::G => "--tol-g-mg",
+            Tolerance::B => "--tol-b-nt",
+            Tolerance::Dip => "--tol-dip-deg",
+        },
+        OptionsError::MinInclination { .. } => "--min-inc-deg",
+        OptionsError::Eps(_) => "--eps-nt",
+        OptionsError::MinSamples => "--min-samples",
+        _ => "option",
+    }
 }
 
 /// `--reference-kind`, `--reference-sigma-nt`, `--reference-dip-sigma-deg`.
@@ -79,6 +99,22 @@ fn read_options(input: &InputArgs) -> ReadOptions {
         g_axes,
         b_axes,
         ..ReadOptions::default()
+    }
+}
+
+/// `--method msa` and `--method short-collar` fit the readings to the
+/// reference field, whatever the data: without one, the combination is a
+/// usage error (status 2) before anything is read. (`auto` and `paper` need
+/// one only for some data, which they say; `magfix report` shows the
+/// refusal instead.)
+fn method_has_its_reference(m: &MethodArgs, has_reference: bool) -> Result<()> {
+    match m.method {
+        Some(method @ (Method::Msa | Method::ShortCollar)) if !has_reference => {
+            Err(usage(format!(
+                "--method {method} needs a reference field: give --field-nt F --dip-deg D, or --lat --lon --date"
+            )))
+        }
+        _ => Ok(()),
     }
 }
 
@@ -190,6 +226,10 @@ fn check_summaries(input: &InputSource, summaries: &[GroupSummary]) -> Result<()
 
 /// `magfix correct`.
 pub fn correct(a: &CorrectArgs) -> Result<()> {
+    // Usage errors first (status 2), then the files.
+    let reference = reference::resolve(&a.reference)?.map(|(r, _)| r);
+    method_has_its_reference(&a.method, reference.is_some())?;
+    let opts = correct_options(&a.method, &a.input, reference)?;
     // Before anything is read: no output may be an input or another output.
     let mut files = vec![
         Endpoint::input(&a.input.input),
@@ -199,8 +239,6 @@ pub fn correct(a: &CorrectArgs) -> Result<()> {
         files.push(Endpoint::output("--summary", Some(p)));
     }
     check_distinct(&files)?;
-    let reference = reference::resolve(&a.reference)?.map(|(r, _)| r);
-    let opts = correct_options(&a.method, &a.input, reference)?;
     let input = InputSource::from_arg(&a.input.input);
     let out_name = a.output.as_ref().map_or_else(
         || "standard output".to_string(),
@@ -334,6 +372,7 @@ pub fn qc(a: &QcArgs) -> Result<bool> {
             "--fail-on-qc needs a reference field to check against: give --field-nt F --dip-deg D, or --lat --lon --date",
         ));
     }
+    method_has_its_reference(&a.method, resolved.is_some())?;
     let desc = resolved.as_ref().map(|(_, d)| d.clone());
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
     let tol = opts.tolerances;
@@ -404,6 +443,7 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
     let input = InputSource::from_arg(&a.input.input);
     let read = read_options(&a.input);
     let name = input.name();
+    let reference_given = opts.reference.is_some();
     with_pool(a.input.threads, || {
         magfix_cli::report::run_report(&input, read, &a.report, opts, &note)
     })?
@@ -411,8 +451,14 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
         use magfix_cli::report::ReportError;
         match e {
             // Errors about the survey's data name the file, as `correct`'s do
-            // (input and truth errors name their file already).
-            ReportError::Pipeline(_) | ReportError::RowCount { .. } => anyhow!(e).context(name),
+            // (input and truth errors name their file already), with the
+            // same hint.
+            ReportError::Pipeline(pe) => match magfix_cli::run::hint(&pe, reference_given) {
+                Some(h) => anyhow!("{pe}; {h}"),
+                None => anyhow!(pe),
+            }
+            .context(name),
+            ReportError::RowCount { .. } => anyhow!(e).context(name),
             e => anyhow!(e),
         }
     })

@@ -661,6 +661,23 @@ pub enum Estimability {
     },
 }
 
+/// `yes`, `poorly conditioned: …` or `no: …`, as the summaries print it.
+///
+/// ```
+/// use magfix_fit::msa::Estimability;
+/// assert_eq!(Estimability::Yes.to_string(), "yes");
+/// assert_eq!(Estimability::No { why: "held".into() }.to_string(), "no: held");
+/// ```
+impl std::fmt::Display for Estimability {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Estimability::Yes => f.write_str("yes"),
+            Estimability::PoorlyConditioned { why } => write!(f, "poorly conditioned: {why}"),
+            Estimability::No { why } => write!(f, "no: {why}"),
+        }
+    }
+}
+
 /// One estimated term.
 ///
 /// ```
@@ -1298,8 +1315,8 @@ fn residual(ghat: &Vector3<f64>, b: &Vector3<f64>, r: &Reference) -> FieldResidu
     FieldResidual {
         dbv_nt: bv - r.bv_nt(),
         dbh_nt: bh - r.bh_nt(),
-        db_total_nt: bt - r.total_nt,
-        ddip_deg: dip - r.dip_deg,
+        db_total_nt: bt - r.total_nt(),
+        ddip_deg: dip - r.dip_deg(),
     }
 }
 
@@ -1448,7 +1465,7 @@ fn msa_impl(
         .max(opts.min_outlier_z);
     let max_excl = ((opts.max_outlier_fraction * n as f64).floor() as usize).min(n - min_st);
 
-    let (f_ref, d_ref) = (reference.total_nt, reference.dip_deg.to_radians());
+    let (f_ref, d_ref) = (reference.total_nt(), reference.dip_deg().to_radians());
     let prior = opts.reference_prior;
     let mut used: Vec<usize> = match keep {
         Some(k) => (0..n).filter(|&i| k[i]).collect(),
@@ -1707,7 +1724,7 @@ fn msa_impl(
             total_nt: term(DF, pr.sigma_total_nt, "nT"),
             dip_deg: term(DD, pr.sigma_dip_deg, "°"),
             corrected_total_nt: f_ref + th[DF],
-            corrected_dip_deg: reference.dip_deg + th[DD],
+            corrected_dip_deg: reference.dip_deg() + th[DD],
         }
     });
 
@@ -2287,7 +2304,7 @@ pub fn msa_records(
 }
 
 fn validate(reference: &Reference, o: &MsaOptions) -> Result<(), FitError> {
-    Reference::new(reference.total_nt, reference.dip_deg)?;
+    Reference::new(reference.total_nt(), reference.dip_deg())?;
     let pos = |x: f64| x.is_finite() && x > 0.0;
     let ok = o.sigma_b_nt.is_none_or(pos)
         && pos(o.max_toolface_gap_deg)

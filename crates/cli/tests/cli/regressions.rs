@@ -117,6 +117,80 @@ fn a_closed_standard_output_ends_qc_and_reference_quietly() {
     }
 }
 
+/// A huge but finite reading (`gz=1e308`, `bx=1e160`, `gx=1e200`) gave
+/// `g_total=inf` and `dip_deg=NaN` in a successful output, or an error
+/// naming no row ("MSA residual is not a finite number"). Readings beyond
+/// the physical bounds (|G| ≤ 10 g, |B| ≤ 10⁶ nT) are errors naming the
+/// line and the column; nothing is written.
+#[test]
+fn huge_readings_are_errors_naming_line_and_column() {
+    let dir = tempdir();
+    for (col, field, value, method) in [
+        ("gz", 3, "1e308", "none"),
+        ("gx", 1, "1e200", "auto"),
+        ("bx", 4, "1e160", "msa"),
+        ("bx", 4, "1e160", "short-collar"),
+    ] {
+        // Row 2 of the data (line 3) carries the value.
+        let mut cells: Vec<String> = "-0.433013,-0.75,0.5,-6718.952,-41971.515,26329.595"
+            .split(',')
+            .map(String::from)
+            .collect();
+        cells[field - 1] = value.to_string();
+        let text = format!(
+            "gx,gy,gz,bx,by,bz\n-0.433013,-0.75,0.5,-6718.952,-41971.515,26329.595\n{}\n",
+            cells.join(",")
+        );
+        let inp = write(dir.path(), "in.csv", text.as_bytes());
+        let out = dir.path().join("out.csv");
+        let o = crate::util::run(
+            &[
+                "correct",
+                s(&inp),
+                "-o",
+                s(&out),
+                "--method",
+                method,
+                "--field-nt",
+                "50000",
+                "--dip-deg",
+                "65",
+            ],
+            None,
+        );
+        crate::util::assert_clean_failure(&o);
+        let want = format!("line 3, column '{col}' (field {field})");
+        assert!(
+            o.stderr.contains(&want),
+            "{method}: want {want}: {}",
+            o.stderr
+        );
+        assert!(o.stderr.contains("physical range"), "{}", o.stderr);
+        assert!(!out.exists(), "{method}: output written");
+    }
+}
+
+/// The library's messages named command-line flags; the binary adds them:
+/// the reference hint when none was given.
+#[test]
+fn the_binary_adds_the_reference_hint() {
+    // The default method on a rotation test needs a reference only once it
+    // sees the data (methods that always need one are refused as usage
+    // errors before reading).
+    let inp = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/rotation.csv");
+    let dir = tempdir();
+    let out = dir.path().join("out.csv");
+    let o = crate::util::run(&["correct", inp, "-o", s(&out)], None);
+    crate::util::assert_clean_failure(&o);
+    assert!(o.stderr.contains("unobservable"), "{}", o.stderr);
+    assert!(
+        o.stderr
+            .contains("give a reference: --field-nt F --dip-deg D"),
+        "{}",
+        o.stderr
+    );
+}
+
 /// `magfix correct IN -o IN` (and `report -o IN`, `--summary IN`) exited 0
 /// and the input was gone: the output replaced it. Any spelling of the same
 /// file is refused before anything is read — `./IN`, a symbolic link, a
@@ -870,9 +944,11 @@ fn b_in_no_plausible_unit_is_refused_with_the_median() {
     assert!((median - 1000.0).abs() < 10.0, "{}", o.stderr);
     assert!(o.stderr.contains("--b-unit nt|ut|gauss"), "{}", o.stderr);
     assert!(!out.exists());
-    // Saying the unit runs it (the user's word is taken).
+    // Saying the unit runs it (the user's word is taken) where the readings
+    // are within the physical bounds: 1000 nT is (1000 µT = 10⁶ nT is not,
+    // see `huge_readings_are_errors_naming_line_and_column`).
     let o = run_ok(
-        &["correct", s(&inp), "--b-unit", "ut", "--method", "none"],
+        &["correct", s(&inp), "--b-unit", "nt", "--method", "none"],
         None,
     );
     assert!(o.ok());
@@ -1391,6 +1467,16 @@ fn every_out_of_range_option_value_is_a_usage_error_naming_the_option() {
             vec!["qc", &inp, "--fail-on-qc", "--method", "none"],
             "--fail-on-qc",
         ),
+        (vec!["correct", &inp, "--method", "msa"], "--method msa"),
+        (
+            vec!["correct", &inp, "--method", "short-collar"],
+            "--method short-collar",
+        ),
+        (vec!["qc", &inp, "--method", "msa"], "--method msa"),
+        (
+            vec!["qc", &inp, "--method", "short-collar"],
+            "--method short-collar",
+        ),
         (vec!["report", &inp, "--max-points", "0"], "--max-points"),
         (vec!["report", &inp, "--max-points", "99"], "--max-points"),
         (
@@ -1613,10 +1699,10 @@ fn short_collar_rows_are_file_rows_not_group_indexes() {
         None,
     );
     let v = read_json(&sum);
-    for (g, first) in [(0, 0.0), (1, 4.0)] {
-        let per = v[g]["short_collar"]["per_station"].as_array().unwrap();
-        let rows: Vec<f64> = per.iter().map(|p| p[0].as_f64().unwrap()).collect();
-        let want: Vec<f64> = (0..4).map(|k| first + f64::from(k)).collect();
+    for (g, first) in [(0, 0), (1, 4)] {
+        let per = v[g]["short_collar"]["per_row"].as_array().unwrap();
+        let rows: Vec<u64> = per.iter().map(|p| p["row"].as_u64().unwrap()).collect();
+        let want: Vec<u64> = (0..4).map(|k| first + k).collect();
         assert_eq!(rows, want, "group {g}");
     }
 }
