@@ -1184,7 +1184,7 @@ pub struct MsaSummary {
 /// assert_eq!(rc.prior_sigma_total_nt, 88.0);
 /// let d = &rc.delta_total_nt;
 /// // Within 3σ of the truth.
-/// assert!((d.value.unwrap() - 150.0).abs() < 3.0 * d.sigma.unwrap());
+/// assert!((d.value - 150.0).abs() < 3.0 * d.sigma.unwrap());
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

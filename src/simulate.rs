@@ -423,8 +423,8 @@ pub struct Disturbance {
 /// use magfix::simulate::{simulate_well, FieldOffset, WellSpec};
 /// let spec = WellSpec { true_field_offset: FieldOffset { total_nt: 150.0, dip_deg: 0.15 }, ..WellSpec::default() };
 /// let sim = simulate_well(&spec, 1)?;
-/// assert_eq!(sim.params.true_field.total_nt, 50_150.0);
-/// assert!((sim.params.true_field.dip_deg - 65.15).abs() < 1e-12);
+/// assert_eq!(sim.params.true_field.total_nt(), 50_150.0);
+/// assert!((sim.params.true_field.dip_deg() - 65.15).abs() < 1e-12);
 /// # Ok::<(), magfix::simulate::SimError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]

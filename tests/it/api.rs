@@ -155,7 +155,21 @@ fn summary_states_are_types() {
     assert_eq!(msa.excluded_stations.len(), 1);
     let x = &msa.excluded_stations[0];
     assert_eq!((x.station, x.first_data_row), (Some(10), 110));
-    assert_eq!(s.warnings, [Warning::StationsExcluded { n: 1 }]);
+    // The exclusion, then (20 stations from 2° to 30°: too little attitude
+    // variation to tell a reference error from bz) the reference
+    // correction's ΔF stated prior-dominated, as a typed warning.
+    assert_eq!(s.warnings[0], Warning::StationsExcluded { n: 1 });
+    assert!(
+        s.warnings[1..].iter().all(|w| matches!(
+            w,
+            Warning::ReferenceTerm {
+                estimable: Estimability::PoorlyConditioned { .. },
+                ..
+            }
+        )),
+        "{:?}",
+        s.warnings
+    );
     // The JSON keeps the strings.
     let v = serde_json::to_value(s).unwrap();
     assert_eq!(v["reference_source"], "external");
@@ -223,10 +237,22 @@ fn auto_falls_back_on_the_estimability_value() {
         })
         .collect();
     let out = correct_group("w", &recs, &opts(Method::Auto, Some(r))).unwrap();
+    let sel = out
+        .summary
+        .msa
+        .as_ref()
+        .unwrap()
+        .model_selection
+        .clone()
+        .unwrap();
+    assert_eq!(sel.chosen, "biases", "{}", out.summary.method_detail);
+    // The richer candidates were rejected for a term not estimable.
     assert!(
-        out.summary.method_detail.contains("biases only"),
-        "{}",
-        out.summary.method_detail
+        sel.candidates[1..].iter().all(|c| c
+            .rejected
+            .as_deref()
+            .is_some_and(|r| r.contains("not estimable"))),
+        "{sel:?}"
     );
     // The fallback was needed: the richest model has a term that is No.
     let rich = CorrectOptions {
@@ -250,18 +276,23 @@ fn auto_falls_back_on_the_estimability_value() {
     };
     let recs = well_records(&spec, 3, 0);
     let out = correct_group("w", &recs, &opts(Method::Auto, Some(spec.reference))).unwrap();
-    assert!(
-        out.summary.method_detail.ends_with("x–y cross-coupling"),
+    let msa = out.summary.msa.unwrap();
+    assert_eq!(
+        msa.model_selection.as_ref().unwrap().chosen,
+        "biases, scale factors and x–y cross-coupling",
         "{}",
         out.summary.method_detail
     );
-    let msa = out.summary.msa.unwrap();
     assert_eq!(msa.estimates.len(), 7);
-    assert!(
-        msa.estimates
-            .iter()
-            .all(|e| !matches!(e.estimable, Estimability::No { .. }))
-    );
+    // Every term determined but sz, which the reference correction carries
+    // (a common scale of the axes is a total-field error to the data).
+    for e in &msa.estimates {
+        assert_eq!(
+            matches!(e.estimable, Estimability::No { .. }),
+            e.name == MsaTerm::Sz,
+            "{e:?}"
+        );
+    }
 }
 
 /// A record whose G is exactly zero reached the joint fit and came back as
