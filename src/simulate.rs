@@ -71,7 +71,7 @@ pub const MAX_ROWS: usize = 2_000_000;
 /// assert!(simulate_well(&spec, 1).is_err());
 /// # Ok::<(), magfix::core::CoreError>(())
 /// ```
-pub const FIELD_NT: (f64, f64) = (1_000.0, 100_000.0);
+pub const FIELD_NT: (f64, f64) = Reference::EARTH_TOTAL_NT;
 
 /// Largest magnitude of any injected offset, nT: each hard-iron component,
 /// spike and burst magnitudes, each component of an earth-frame disturbance.
@@ -1265,7 +1265,7 @@ pub fn simulate_well(spec: &WellSpec, seed: u64) -> Result<Simulation, SimError>
                 spec.stations
             ));
         }
-        if d.ned_nt.iter().any(|v| !(v.abs() <= MAX_OFFSET_NT)) {
+        if !d.ned_nt.iter().all(|v| v.abs() <= MAX_OFFSET_NT) {
             return invalid(format!(
                 "disturbance vector must be finite and within ±{MAX_OFFSET_NT} nT per component"
             ));
@@ -1703,7 +1703,8 @@ mod tests {
             f(&mut s);
             simulate_rotation(&s, 1)
         };
-        let cases: Vec<(&str, Box<dyn Fn(&mut RotationSpec)>)> = vec![
+        type Edit<T> = Box<dyn Fn(&mut T)>;
+        let cases: Vec<(&str, Edit<RotationSpec>)> = vec![
             // (A dip beyond ±90° cannot be built: `Reference::new` refuses it.)
             (
                 "field",
@@ -1757,7 +1758,7 @@ mod tests {
             f(&mut s);
             simulate_well(&s, 1)
         };
-        let cases: Vec<(&str, Box<dyn Fn(&mut WellSpec)>)> = vec![
+        let cases: Vec<(&str, Edit<WellSpec>)> = vec![
             ("md start", Box::new(|s| s.md_start_m = -1.0)),
             ("md step", Box::new(|s| s.md_step_m = 1001.0)),
             ("build rate", Box::new(|s| s.build_deg_per_30m = 31.0)),

@@ -655,6 +655,20 @@ fn no_output_holds_inf_or_nan() {
         assert!(o.stderr.contains("line 3"), "{args:?}: {}", o.stderr);
         assert_eq!(listing(dir.path()), ["in.csv"], "{args:?}");
     }
+    // The report shows refusals instead of failing: whatever it shows, no
+    // number in it is NaN or inf.
+    let html = dir.path().join("r.html");
+    let o = run(
+        &[&["report", s(&inp), "-o", s(&html)][..], &reference].concat(),
+        None,
+    );
+    if o.ok() {
+        let text = std::fs::read_to_string(&html).unwrap();
+        assert_eq!(magfix_cli::output::find_non_finite_text(&text), None);
+    } else {
+        assert_clean_failure(&o);
+        assert!(!html.exists());
+    }
 }
 
 // ---- Units and frames (issue 10) -------------------------------------------
@@ -1358,7 +1372,6 @@ fn every_out_of_range_option_value_is_a_usage_error_naming_the_option() {
     let out = out_dir.path().join("out.csv");
     let out = s(&out).to_string();
     let reference = ["--field-nt", "50000", "--dip-deg", "60"];
-    let model = ["--lat", "58", "--lon", "2", "--date", "2026-01-01"];
     // (the arguments after the input, the option the message must name)
     let survey_cases: &[(&[&str], &str)] = &[
         (&["--declination-deg", "1e20"], "--declination-deg"),
