@@ -524,14 +524,28 @@ fn readme_well_numbers_hold() {
             short_collar_csv = Some(out);
         }
     }
-    // "(every term `estimable: "yes"` here, e.g. bz = V ± σ nT, sxy = V ± σ)"
+    // "sz is held at 1 … every other term is `estimable: "yes"` here (e.g.
+    // bz = V ± σ nT, sxy = V ± σ)"
     let ex = prose(ex);
     let ex = ex.as_str();
     let auto = auto_json.expect("an auto row");
     let est = auto[0]["msa"]["estimates"].as_array().unwrap();
-    assert!(ex.contains("every term `estimable: \"yes\"` here"));
-    assert!(est.iter().all(|e| e["estimable"] == "yes"), "{est:?}");
-    let eg = between(ex, "here, e.g.", ")");
+    assert!(ex.contains("sz is held at 1"));
+    assert!(ex.contains("every other term is `estimable: \"yes\"` here"));
+    for e in est {
+        if e["name"] == "sz" {
+            assert!(
+                e["estimable"]
+                    .as_str()
+                    .unwrap()
+                    .starts_with("no: held at 1"),
+                "{e:?}"
+            );
+        } else {
+            assert_eq!(e["estimable"], "yes", "{e:?}");
+        }
+    }
+    let eg = between(ex, "here (e.g.", ")");
     let mut checked = 0;
     for part in eg.split(',') {
         let (name, rest) = part.split_once('=').expect("name = value ± sigma");
