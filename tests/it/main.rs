@@ -9,4 +9,5 @@ mod arbitrary;
 mod msa_field;
 mod properties;
 mod rotation;
+mod screening;
 mod well;
