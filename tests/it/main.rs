@@ -10,4 +10,5 @@ mod msa_field;
 mod properties;
 mod rotation;
 mod screening;
+mod units;
 mod well;
