@@ -179,6 +179,13 @@ fn check_magnitude(
     unit: &'static str,
     zero: CoreError,
 ) -> Result<(), CoreError> {
+    // Fast path: the plain squared norm, when it lies inside the squared
+    // bounds, cannot have overflowed or underflowed (both would put it
+    // outside); anything else is decided on the scaled norm.
+    let n2 = v.x * v.x + v.y * v.y + v.z * v.z;
+    if n2 >= min * min && n2 <= max * max {
+        return Ok(());
+    }
     let (magnitude, k) = scaled_norm(v);
     if magnitude == 0.0 {
         return Err(zero);
