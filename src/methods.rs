@@ -575,10 +575,38 @@ pub(crate) fn run_auto(
     let b_corr: Vec<Vector3<f64>> = samples.iter().map(|s| fit.correct(&s.b)).collect();
     let mut warnings = Vec::new();
     let azimuth_sigma_deg = if fit.scale_fixed {
+        // The held scale's error propagated from the stated prior, combined
+        // with the five fitted parameters' share (independent: the prior is
+        // not from these data).
+        let prior =
+            held_scale_azimuth_sigma(fit, &samples, &rep.inliers, reference, opts.xy_scale_sigma);
+        let fitted = joint_azimuth_sigma(fit, &samples, &rep.inliers);
         warnings.push(Warning::ScaleNotObservable {
             conditioning: fit.conditioning,
+            scale_sigma: opts.xy_scale_sigma,
+            sigma_deg: prior,
         });
-        None
+        match (prior, fitted) {
+            (Some(p), Some(f)) => Some(p.hypot(f)),
+            _ => None,
+        }
+    } else if fit.conditioning < NEAR_SINGULAR_CONDITIONING {
+        // Near the curve the two constraints' second root is close and the
+        // solver may take it: its linearised σ then says nothing of the
+        // error (measured: ~5° errors with σ ≈ 0.1°). The data cannot tell
+        // the roots apart, so the σ is the held-scale fit's: the scale
+        // prior's share, plus how far this fit's azimuth is from it.
+        let fitted = joint_azimuth_sigma(fit, &samples, &rep.inliers);
+        let near = held_scale_spread(fit, &samples, &rep.inliers, reference, opts.xy_scale_sigma);
+        warnings.push(Warning::ScaleWeaklyObservable {
+            conditioning: fit.conditioning,
+            scale_sigma: opts.xy_scale_sigma,
+            sigma_deg: near,
+        });
+        match (near, fitted) {
+            (Some(a), Some(f)) => Some(a.hypot(f)),
+            _ => None,
+        }
     } else {
         joint_azimuth_sigma(fit, &samples, &rep.inliers)
     };
@@ -842,6 +870,106 @@ fn joint_azimuth_sigma(
     let v = (acc / n as f64).sqrt();
     v.is_finite().then_some(v)
 }
+
+/// 1σ of the corrected azimuth, degrees, from a prior of 1σ `sigma` (a
+/// fraction) on the x–y scale that a fit with the scale held
+/// ([`magfix_fit::joint::JointFit::scale_fixed`]) could not determine. The
+/// group is refitted with the held scale moved by `±sigma` (the x–y block
+/// `C` multiplied by `1 ± sigma`, the other five parameters refitted, as
+/// they absorb part of the change); at up to 72 inliers spread over the
+/// group the larger of the two azimuth changes is taken, and their RMS
+/// reported. The larger side rather than the half difference: on the
+/// singular curve the azimuth is not linear in the scale over a few percent.
+/// `None` when a refit fails or an azimuth is undefined.
+fn held_scale_azimuth_sigma(
+    fit: &magfix_fit::joint::JointFit,
+    samples: &[magfix_core::Sample],
+    inliers: &[bool],
+    reference: &magfix_core::Reference,
+    sigma: f64,
+) -> Option<f64> {
+    use magfix_fit::joint::{JointInit, JointOptions, ScaleMode, fit_joint_from};
+    let opts = JointOptions {
+        scale_mode: ScaleMode::Fixed,
+        ..JointOptions::default()
+    };
+    let refit = |f: f64| {
+        let b = fit.hard_iron;
+        let init = JointInit {
+            correction_xy: fit.correction_xy * f,
+            hard_iron: Vector3::new(b.x * f, b.y * f, b.z),
+        };
+        fit_joint_from(samples, Some(inliers), reference, &init, &opts).ok()
+    };
+    let (hi, lo) = (refit(1.0 + sigma)?, refit(1.0 - sigma)?);
+    azimuth_rms_change(fit, &[&hi, &lo], samples, inliers)
+}
+
+/// RMS over up to 72 inliers spread over the group of the largest azimuth
+/// change, degrees, from `base`'s correction to any of `others`'. `None`
+/// when an azimuth is undefined or there are no inliers.
+fn azimuth_rms_change(
+    base: &magfix_fit::joint::JointFit,
+    others: &[&magfix_fit::joint::JointFit],
+    samples: &[magfix_core::Sample],
+    inliers: &[bool],
+) -> Option<f64> {
+    let idx: Vec<usize> = (0..samples.len()).filter(|&i| inliers[i]).collect();
+    if idx.is_empty() {
+        return None;
+    }
+    let step = (idx.len() / 72).max(1);
+    let (mut acc, mut n) = (0.0, 0usize);
+    for &i in idx.iter().step_by(step) {
+        let s = &samples[i];
+        let a0 = magfix_core::azimuth_deg(&s.g, &base.correct(&s.b))?;
+        let mut d = 0.0f64;
+        for f in others {
+            let a = magfix_core::azimuth_deg(&s.g, &f.correct(&s.b))?;
+            d = d.max(((a - a0 + 540.0).rem_euclid(360.0) - 180.0).abs());
+        }
+        acc += d * d;
+        n += 1;
+    }
+    let v = (acc / n as f64).sqrt();
+    v.is_finite().then_some(v)
+}
+
+/// The azimuth's 1σ, degrees, of a free-scale fit near the singular curve
+/// from the held-scale view: the held-scale (ellipse) fit's
+/// [`held_scale_azimuth_sigma`] combined in quadrature with the RMS azimuth
+/// difference between `fit` and that held-scale fit. `None` when a fit
+/// fails or an azimuth is undefined.
+fn held_scale_spread(
+    fit: &magfix_fit::joint::JointFit,
+    samples: &[magfix_core::Sample],
+    inliers: &[bool],
+    reference: &magfix_core::Reference,
+    sigma: f64,
+) -> Option<f64> {
+    use magfix_fit::joint::{JointOptions, ScaleMode, fit_joint};
+    let fixed = JointOptions {
+        scale_mode: ScaleMode::Fixed,
+        ..JointOptions::default()
+    };
+    let held = fit_joint(samples, Some(inliers), reference, &fixed).ok()?;
+    let p = held_scale_azimuth_sigma(&held, samples, inliers, reference, sigma)?;
+    let d = azimuth_rms_change(fit, &[&held], samples, inliers)?;
+    Some(p.hypot(d))
+}
+
+/// Below this [`magfix_fit::joint::JointFit::conditioning`] a free-scale
+/// joint fit is treated as near the singular curve (5× the held-scale
+/// threshold [`magfix_fit::joint::JointOptions::min_conditioning`]). Set
+/// from measurement, not derived: over 240 simulated rotation tests on and
+/// near the curve (I = 50°, 70°, 85°; 25 nT noise; soft iron's isotropic
+/// part within ±5 %) the free fit took the wrong root of its two
+/// constraints — azimuth errors of ~5° with a linearised σ of ~0.1° — at
+/// conditioning up to 0.028, and never above it; 0.05 leaves a margin of ~2.
+/// Restarting free fits from the held-scale fit at ±2σ of the prior did
+/// not find the other root reliably (measured), so below this threshold
+/// the σ is [`held_scale_spread`]'s: honest, but wide.
+const NEAR_SINGULAR_CONDITIONING: f64 = 0.05;
 
 /// V(ΔBz) = mean[(Bv − Bv,ref)² + (Bh − Bh,ref)²] around the joint fit's ΔBz,
 /// other parameters held, over at most 2048 inliers spread over the group

@@ -123,7 +123,28 @@ pub struct CorrectOptions {
     pub min_inc_deg: f64,
     /// Terms of Brooks MSA.
     pub msa_terms: MsaTermsChoice,
+    /// 1σ of the prior on the isotropic x–y soft-iron scale, as a fraction
+    /// (default [`DEFAULT_XY_SCALE_SIGMA`], 3 %). Used only where a rotation
+    /// test's attitude leaves the scale unobservable and the joint fit holds
+    /// it at the ellipse's value ([`Warning::ScaleNotObservable`]): the
+    /// azimuth's change over ±this fraction of the scale is folded into
+    /// [`GroupSummary::azimuth_sigma_deg`]. Must be finite, in (0, 0.5].
+    pub xy_scale_sigma: f64,
 }
+
+/// Default [`CorrectOptions::xy_scale_sigma`]: 0.03 (3 %, 1σ). The held value
+/// is the ellipse's area-preserving circle, whose error is the soft iron's
+/// isotropic x–y part `√det S_xy − 1`. Drill-string soft iron seen by an MWD
+/// magnetometer in non-magnetic collars is typically of order 1 % and rarely
+/// beyond several percent (the correction's own design case,
+/// `S ≈ diag(1.03, 1.02)`, has 2.5 %; the repository's simulated tools use
+/// 0–3 %): 3 % at 1σ covers 2.5 % within 1σ and 9 % within 3σ. Set it from a
+/// calibration of the tool where one exists.
+///
+/// ```
+/// assert_eq!(magfix::DEFAULT_XY_SCALE_SIGMA, magfix::CorrectOptions::default().xy_scale_sigma);
+/// ```
+pub const DEFAULT_XY_SCALE_SIGMA: f64 = 0.03;
 
 /// Which QC tolerance an [`OptionsError`] is about.
 ///
@@ -210,6 +231,13 @@ pub enum OptionsError {
         /// The value given, nT.
         value: f64,
     },
+    /// The x–y scale prior's 1σ ([`CorrectOptions::xy_scale_sigma`]) is not
+    /// within (0, 0.5].
+    #[error("the x–y soft-iron scale prior's 1σ must be a fraction within (0, 0.5], got {value}")]
+    XyScaleSigma {
+        /// The value given.
+        value: f64,
+    },
 }
 
 impl CorrectOptions {
@@ -217,7 +245,8 @@ impl CorrectOptions {
     /// and finite, the inclination threshold within [0, 90) degrees, a fixed
     /// eps within DBSCAN's range ([`magfix_cluster::EPS_MIN`],
     /// [`magfix_cluster::EPS_MAX`]), `min_samples` at least 1 and the
-    /// reference's total field within [`Reference::EARTH_TOTAL_NT`] (its
+    /// reference's total field within [`Reference::EARTH_TOTAL_NT`], the x–y
+    /// scale prior's 1σ within (0, 0.5] (its
     /// other values are valid by construction: [`Reference`] checks them).
     /// [`correct_group`] calls this first, so a service gets the same
     /// refusals as the command line.
@@ -234,6 +263,8 @@ impl CorrectOptions {
     /// let r = magfix::core::Reference::new(1e23, 65.0).unwrap(); // positive, but no Earth field
     /// let o = CorrectOptions { reference: Some(r), ..CorrectOptions::default() };
     /// assert_eq!(o.validate(), Err(OptionsError::ReferenceField { value: 1e23 }));
+    /// let o = CorrectOptions { xy_scale_sigma: 0.0, ..CorrectOptions::default() };
+    /// assert_eq!(o.validate(), Err(OptionsError::XyScaleSigma { value: 0.0 }));
     /// ```
     pub fn validate(&self) -> Result<(), OptionsError> {
         let t = &self.tolerances;
@@ -263,6 +294,10 @@ impl CorrectOptions {
                 return Err(OptionsError::ReferenceField { value: f });
             }
         }
+        let s = self.xy_scale_sigma;
+        if !(s > 0.0 && s <= 0.5) {
+            return Err(OptionsError::XyScaleSigma { value: s });
+        }
         Ok(())
     }
 }
@@ -279,6 +314,7 @@ impl Default for CorrectOptions {
             tolerances: QcTolerances::default(),
             min_inc_deg: DEFAULT_MIN_INC_DEG,
             msa_terms: MsaTermsChoice::Biases,
+            xy_scale_sigma: DEFAULT_XY_SCALE_SIGMA,
         }
     }
 }
@@ -520,9 +556,28 @@ pub enum Warning {
         n: usize,
     },
     /// The joint fit held the x–y scale: not observable at this attitude.
+    /// The group's `azimuth_sigma_deg` includes the scale prior's share.
     ScaleNotObservable {
         /// The fit's conditioning figure.
         conditioning: f64,
+        /// The scale prior's 1σ, a fraction ([`CorrectOptions::xy_scale_sigma`]).
+        scale_sigma: f64,
+        /// The azimuth's 1σ from that prior alone, degrees (`None` when a
+        /// refit at the shifted scale failed: no σ is then stated).
+        sigma_deg: Option<f64>,
+    },
+    /// The joint fit determined the x–y scale only weakly (near the plane of
+    /// the field and magnetic east: the fit's two constraints have a second
+    /// root close by). The group's `azimuth_sigma_deg` includes the scale
+    /// prior's share and the disagreement with the held-scale fit.
+    ScaleWeaklyObservable {
+        /// The fit's conditioning figure.
+        conditioning: f64,
+        /// The scale prior's 1σ, a fraction ([`CorrectOptions::xy_scale_sigma`]).
+        scale_sigma: f64,
+        /// The azimuth's 1σ from the prior and the held-scale fit's
+        /// disagreement, degrees (`None` when a refit failed).
+        sigma_deg: Option<f64>,
     },
     /// The correction's own azimuth uncertainty is large against the
     /// per-sample azimuth noise.
@@ -576,12 +631,58 @@ impl fmt::Display for Warning {
                 f,
                 "{n} row(s) in the short-collar caution bands (60–70°, 110–120°, 240–250°, 290–300°)"
             ),
-            Warning::ScaleNotObservable { conditioning } => write!(
-                f,
-                "the x–y scale is not observable at this attitude (the tool axis lies near the plane of \
-                 the field and magnetic east; conditioning {conditioning:.3}): it was held at the ellipse's value, so \
-                 the azimuth keeps the paper's scale error and no uncertainty can be stated"
-            ),
+            Warning::ScaleNotObservable {
+                conditioning,
+                scale_sigma,
+                sigma_deg,
+            } => {
+                write!(
+                    f,
+                    "the x–y scale is not observable at this attitude (the tool axis lies near the plane of \
+                     the field and magnetic east; conditioning {conditioning:.3}): it was held at the ellipse's value, so \
+                     the azimuth keeps the paper's scale error; "
+                )?;
+                match sigma_deg {
+                    Some(s) => write!(
+                        f,
+                        "with a prior of {:.1} % (1σ) on that scale it is uncertain by {s:.3}° \
+                         (1σ, included in the stated azimuth σ)",
+                        100.0 * scale_sigma
+                    ),
+                    None => write!(
+                        f,
+                        "a prior of {:.1} % (1σ) on that scale could not be propagated (a refit failed): \
+                         no uncertainty can be stated",
+                        100.0 * scale_sigma
+                    ),
+                }
+            }
+            Warning::ScaleWeaklyObservable {
+                conditioning,
+                scale_sigma,
+                sigma_deg,
+            } => {
+                write!(
+                    f,
+                    "the x–y scale is only weakly determined at this attitude (the tool axis lies near the plane \
+                     of the field and magnetic east; conditioning {conditioning:.3}), where the fit may take the \
+                     wrong one of two nearby solutions; "
+                )?;
+                match sigma_deg {
+                    Some(s) => write!(
+                        f,
+                        "with a prior of {:.1} % (1σ) on that scale and the held-scale fit's disagreement the \
+                         azimuth is uncertain by {s:.3}° (1σ, included in the stated azimuth σ)",
+                        100.0 * scale_sigma
+                    ),
+                    None => write!(
+                        f,
+                        "a prior of {:.1} % (1σ) on that scale could not be propagated (a refit failed): \
+                         no uncertainty can be stated",
+                        100.0 * scale_sigma
+                    ),
+                }
+            }
             Warning::PoorlyConditioned {
                 sigma_deg,
                 noise_deg,

@@ -8,4 +8,5 @@ mod api;
 mod arbitrary;
 mod properties;
 mod rotation;
+mod singular;
 mod well;

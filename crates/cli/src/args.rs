@@ -233,6 +233,13 @@ pub struct MethodArgs {
     /// Terms Brooks MSA estimates: biases, biases+scales, or biases+scales+cross (adds the symmetric x-y cross-coupling).
     #[arg(long, value_name = "TERMS", value_parser = parse_msa_terms)]
     pub msa_terms: Option<MsaTermsChoice>,
+
+    /// 1-sigma prior on the isotropic x-y soft-iron scale, as a fraction, used where a rotation
+    /// test's attitude leaves that scale unobservable (propagated into azimuth_sigma_deg).
+    /// Valid: (0, 0.5].
+    #[arg(long, value_name = "FRACTION", allow_negative_numbers = true, value_parser = opts::XY_SCALE_SIGMA,
+          default_value_t = magfix::DEFAULT_XY_SCALE_SIGMA)]
+    pub xy_scale_sigma: f64,
 }
 
 /// `magfix correct`.
@@ -786,6 +793,8 @@ mod tests {
             (["--tol-g-mg", "1000"], ["--tol-g-mg", "0"]),
             (["--tol-b-nt", "1e-9"], ["--tol-b-nt", "-300"]),
             (["--tol-dip-deg", "90"], ["--tol-dip-deg", "90.001"]),
+            (["--xy-scale-sigma", "0.5"], ["--xy-scale-sigma", "0"]),
+            (["--xy-scale-sigma", "1e-6"], ["--xy-scale-sigma", "0.51"]),
             (["--threads", "256"], ["--threads", "257"]),
             (["--threads", "1"], ["--threads", "0"]),
             (["--min-samples", "1"], ["--min-samples", "0"]),

@@ -35,6 +35,7 @@ pub fn correct_options(
         },
         min_inc_deg: m.min_inc_deg,
         msa_terms: m.msa_terms.unwrap_or_default(),
+        xy_scale_sigma: m.xy_scale_sigma,
         ..CorrectOptions::default()
     };
     // The library's own check (the source of truth for the physical
@@ -56,6 +57,7 @@ fn option_flag(e: &OptionsError) -> &'static str {
         OptionsError::Eps(_) => "--eps-nt",
         OptionsError::MinSamples => "--min-samples",
         OptionsError::ReferenceField { .. } => "--field-nt",
+        OptionsError::XyScaleSigma { .. } => "--xy-scale-sigma",
         _ => "option",
     }
 }

@@ -552,6 +552,9 @@ pub const TOL_G_MG: Real = Real::open_closed(0.0, 1_000.0, "mg");
 pub const TOL_B_NT: Real = Real::open_closed(0.0, 100_000.0, "nT");
 /// `--tol-dip-deg`.
 pub const TOL_DIP_DEG: Real = Real::open_closed(0.0, 90.0, "degrees");
+/// `--xy-scale-sigma` (a fraction; the library checks the same range,
+/// [`magfix::CorrectOptions::validate`]).
+pub const XY_SCALE_SIGMA: Real = Real::open_closed(0.0, 0.5, "");
 
 /// `report --max-points`.
 pub const MAX_POINTS: Count<usize> = Count::new(100, 1_000_000, "");
