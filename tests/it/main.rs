@@ -8,5 +8,7 @@ mod api;
 mod arbitrary;
 mod properties;
 mod rotation;
+mod screening;
 mod singular;
+mod units;
 mod well;
