@@ -249,6 +249,7 @@ fn well(a: &SimWellArgs) -> Result<()> {
             ned_nt: a.disturbed_ned_nt,
         }),
         errors: errors(&c.errors, 0.0, 0),
+        ..WellSpec::default()
     };
     let sim = simulate_well(&spec, c.seed).map_err(|e| refused(e, "--stations"))?;
     write(&sim, c, true)
