@@ -298,7 +298,7 @@ fn mutate_grid(g: &mut Vec<Vec<String>>, r: &mut Rng) -> String {
             // Mostly a numeric column.
             let c = if r.chance(0.8) {
                 let names = ["gx", "gy", "gz", "bx", "by", "bz"];
-                col(g, *r.pick(&names[..])).unwrap_or(c)
+                col(g, names[r.below(names.len())]).unwrap_or(c)
             } else {
                 c
             };
@@ -726,6 +726,9 @@ pub fn generate(seed: u64, index: u64, fixtures: &[Fixture]) -> Case {
     }
 }
 
+/// A table of options and their odd values.
+type OptionTable = &'static [(&'static str, &'static [&'static str])];
+
 /// Odd values for `simulate` (either kind) and `reference`.
 const SIM_OPTIONS: &[(&str, &[&str])] = &[
     ("--bursts", &["0", "2", "1000000000", "-1"]),
@@ -778,38 +781,37 @@ fn generate_other(
     r: &mut Rng,
 ) -> Case {
     let mut mutations = Vec::new();
-    let (command, mut args, table): (&'static str, Vec<String>, &[(&str, &[&str])]) =
-        if r.chance(0.7) {
-            let kind = *r.pick(&["rotation", "well"]);
-            let mut a: Vec<String> = vec![
-                "simulate".into(),
-                kind.into(),
-                "-o".into(),
-                "sim.csv".into(),
-            ];
-            if r.chance(0.5) {
-                a.extend([
-                    "--truth".into(),
-                    "t.csv".into(),
-                    "--params".into(),
-                    "p.json".into(),
-                ]);
-            }
-            ("simulate", a, SIM_OPTIONS)
-        } else {
-            let a = [
-                "reference",
-                "--lat",
-                "60",
-                "--lon",
-                "5",
-                "--date",
-                "2026-06-01",
-            ]
-            .map(String::from)
-            .to_vec();
-            ("reference", a, REF_OPTIONS)
-        };
+    let (command, mut args, table): (&'static str, Vec<String>, OptionTable) = if r.chance(0.7) {
+        let kind = *r.pick(&["rotation", "well"]);
+        let mut a: Vec<String> = vec![
+            "simulate".into(),
+            kind.into(),
+            "-o".into(),
+            "sim.csv".into(),
+        ];
+        if r.chance(0.5) {
+            a.extend([
+                "--truth".into(),
+                "t.csv".into(),
+                "--params".into(),
+                "p.json".into(),
+            ]);
+        }
+        ("simulate", a, SIM_OPTIONS)
+    } else {
+        let a = [
+            "reference",
+            "--lat",
+            "60",
+            "--lon",
+            "5",
+            "--date",
+            "2026-06-01",
+        ]
+        .map(String::from)
+        .to_vec();
+        ("reference", a, REF_OPTIONS)
+    };
     for _ in 0..1 + r.below(2) {
         let (flag, values) = r.pick(table);
         let v = *r.pick(values);
