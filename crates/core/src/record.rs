@@ -97,6 +97,7 @@ impl Sample {
     /// let nan = Sample { b: Vector3::new(1.0, f64::NAN, 0.0), ..ok };
     /// assert!(matches!(nan.check(GUnit::G), Err(CoreError::NonFiniteReading { column: Column::By, .. })));
     /// ```
+    #[inline]
     pub fn check(&self, unit: GUnit) -> Result<(), CoreError> {
         for (i, v) in self.g.iter().chain(self.b.iter()).enumerate() {
             if !v.is_finite() {
@@ -119,6 +120,7 @@ impl Sample {
     /// let s = Sample::new(Vector3::new(0.0, 0.0, 1000.0), Vector3::x());
     /// assert!(s.check_g(GUnit::Mg).is_ok() && s.check_g(GUnit::G).is_err());
     /// ```
+    #[inline]
     pub fn check_g(&self, unit: GUnit) -> Result<(), CoreError> {
         let one_g = unit.one_g();
         check_magnitude(
@@ -140,6 +142,7 @@ impl Sample {
     /// let s = Sample::new(Vector3::z(), Vector3::new(0.0, 0.0, 2e6));
     /// assert!(s.check_b().is_err());
     /// ```
+    #[inline]
     pub fn check_b(&self) -> Result<(), CoreError> {
         check_magnitude(
             &self.b,
@@ -155,6 +158,7 @@ impl Sample {
 
 /// The magnitude of a finite vector, computed without overflow or
 /// underflow (scaled by its largest component), and that component's index.
+#[inline]
 fn scaled_norm(v: &Vector3<f64>) -> (f64, usize) {
     let mut k = 0;
     for i in 1..3 {
@@ -170,6 +174,7 @@ fn scaled_norm(v: &Vector3<f64>) -> (f64, usize) {
     (m * s.norm(), k)
 }
 
+#[inline]
 fn check_magnitude(
     v: &Vector3<f64>,
     first_column: usize,
