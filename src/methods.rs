@@ -257,6 +257,18 @@ fn msa_corrected(
             });
         }
     }
+    if let Some(c) = &rep.axial_change {
+        warnings.push(Warning::AxialChange {
+            first_data_row: c.first_row,
+            md: records
+                .iter()
+                .find(|r| r.row == c.first_row)
+                .and_then(|r| r.md),
+            shift_nt: c.shift_nt,
+            z: c.z,
+            threshold: c.threshold,
+        });
+    }
     if !excluded_stations.is_empty() {
         warnings.push(Warning::StationsExcluded {
             n: excluded_stations.len(),

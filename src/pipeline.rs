@@ -586,6 +586,20 @@ pub enum Warning {
         /// Why it is not [`Estimability::Yes`].
         estimable: Estimability,
     },
+    /// The axial interference changes along the group's stations (a BHA
+    /// change inside one run): correct the parts as separate groups.
+    AxialChange {
+        /// First data row (0-based) of the first station after the change.
+        first_data_row: usize,
+        /// Its measured depth, when the file has one.
+        md: Option<f64>,
+        /// Leftover axial bias after minus before, nT.
+        shift_nt: f64,
+        /// The change-point statistic, σ units.
+        z: f64,
+        /// The threshold it exceeded.
+        threshold: f64,
+    },
     /// Stations excluded from the MSA solve as outliers.
     StationsExcluded {
         /// How many.
@@ -645,6 +659,23 @@ impl fmt::Display for Warning {
                  the data's varied attitudes make it observable",
             ),
             Warning::MsaTerm { name, estimable } => write!(f, "MSA term {name}: {estimable}"),
+            Warning::AxialChange {
+                first_data_row,
+                md,
+                shift_nt,
+                z,
+                threshold,
+            } => {
+                write!(f, "the axial interference changes by {shift_nt:+.0} nT at data row {first_data_row}")?;
+                if let Some(md) = md {
+                    write!(f, " (md {md})")?;
+                }
+                write!(
+                    f,
+                    ": change-point statistic {z:.1}σ > {threshold:.1}σ on the stations' axial residuals; \
+                     a BHA change inside one group? Correct the parts as separate groups (a group column)"
+                )
+            }
             Warning::ReferenceTerm { name, estimable } => {
                 write!(f, "MSA reference correction {name}: {estimable}")
             }

@@ -934,6 +934,9 @@ pub struct MsaReport {
     pub termination: Termination,
     /// LM iterations summed over all rounds.
     pub lm_iterations: usize,
+    /// The strongest change of the axial interference along the stations
+    /// (see [`AxialChange`]), when it exceeds the threshold.
+    pub axial_change: Option<AxialChange>,
 }
 
 impl MsaReport {
@@ -1818,6 +1821,112 @@ fn msa_impl(
         rounds_converged,
         termination: rep.termination,
         lm_iterations,
+        axial_change: axial_change(&prep, &used, &th, (f_ref, d_ref), sigma_b_nt, stations),
+    })
+}
+
+/// A change of the axial interference along the stations of one group (a
+/// BHA change inside what the file calls one run), found in the corrected
+/// stations' residuals.
+///
+/// Each used station's (Bv, Bh) residual after the fit, projected on the
+/// axial sensitivity `(ĝ_z, ĥ_z)`, estimates the station's own leftover
+/// axial bias `e_i` with variance `s²/(n_i c_i²)`. For every split of the
+/// stations (in input order, at least [`MIN_RUN_STATIONS`] on each side),
+/// `z = |ē₁ − ē₂| / (s √(1/W₁ + 1/W₂))` with `W = Σ n_i c_i²`; the largest
+/// is reported when it exceeds `max(5, √(2 ln(N/0.01)))` (a Bonferroni
+/// bound over the N splits, floored at 5σ).
+///
+/// ```
+/// use magfix_core::{forward, Reference, TrueAttitude, Vector3};
+/// use magfix_fit::msa::{msa, MsaOptions, Station};
+/// let r = Reference::new(50_000.0, 65.0)?;
+/// // The axial bias jumps from 400 to 1300 nT at station 40 of 80.
+/// let st: Vec<Station> = (0..80).map(|i| {
+///     let att = TrueAttitude { inc_deg: 10.0 + 0.8 * i as f64, azi_deg: 30.0 + i as f64, gtf_deg: 77.0 * i as f64 };
+///     let s = forward(&att, &r, 1.0);
+///     let bz = if i < 40 { 400.0 } else { 1300.0 };
+///     Station::new(s.g, s.b + Vector3::new(0.0, 0.0, bz) + Vector3::new(3.0, -2.0, 1.0) * ((i * 7 % 5) as f64))
+/// }).collect();
+/// let rep = msa(&st, &r, &MsaOptions::default())?;
+/// let c = rep.axial_change.ok_or("no change found")?;
+/// assert_eq!(c.first_station, 40);
+/// assert!(c.shift_nt > 500.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxialChange {
+    /// Index (in the stations given) of the first station after the change.
+    pub first_station: usize,
+    /// 0-based row of that station's first sample.
+    pub first_row: usize,
+    /// Leftover axial bias after minus before, nT.
+    pub shift_nt: f64,
+    /// The test statistic (σ units).
+    pub z: f64,
+    /// The threshold it exceeded.
+    pub threshold: f64,
+}
+
+/// Fewest stations on each side of an [`AxialChange`].
+pub const MIN_RUN_STATIONS: usize = 10;
+
+fn axial_change(
+    prep: &[Prepared],
+    used: &[usize],
+    th: &[f64; NT],
+    (f_ref, d_ref): (f64, f64),
+    s: f64,
+    stations: &[Station],
+) -> Option<AxialChange> {
+    let n = used.len();
+    if n < 2 * MIN_RUN_STATIONS || !(s > 0.0) {
+        return None;
+    }
+    let (v_ref, h_ref) = reference_vh(f_ref, d_ref, th);
+    // Per station: weight W_i = n_i c_i² and W_i e_i.
+    let mut w = Vec::with_capacity(n);
+    let mut we = Vec::with_capacity(n);
+    for &u in used {
+        let p = &prep[u];
+        let (bv, bh, hhat) = vh(&p.ghat, &corrected(&p.bm, th));
+        let (gz, hz) = (p.ghat.z, hhat.z);
+        let c2 = gz * gz + hz * hz;
+        // Residual r = measured − reference; a leftover bias e moves it by
+        // −(ĝ_z, ĥ_z) e (the correction removed too little: r = +c e).
+        let proj = gz * (bv - v_ref) + hz * (bh - h_ref);
+        w.push(p.w * c2);
+        we.push(p.w * proj);
+    }
+    let wt: f64 = w.iter().sum();
+    let et: f64 = we.iter().sum();
+    let (mut w1, mut e1) = (0.0, 0.0);
+    let mut best: Option<(usize, f64, f64)> = None;
+    for k in 0..n - 1 {
+        w1 += w[k];
+        e1 += we[k];
+        let left = k + 1;
+        if left < MIN_RUN_STATIONS || n - left < MIN_RUN_STATIONS {
+            continue;
+        }
+        let w2 = wt - w1;
+        if w1 <= 0.0 || w2 <= 0.0 {
+            continue;
+        }
+        let shift = (et - e1) / w2 - e1 / w1;
+        let z = shift.abs() / (s * (1.0 / w1 + 1.0 / w2).sqrt());
+        if best.is_none_or(|(_, bz, _)| z > bz) {
+            best = Some((left, z, shift));
+        }
+    }
+    let threshold = (2.0 * (n as f64 / 0.01).ln()).sqrt().max(5.0);
+    let (left, z, shift) = best?;
+    (z > threshold).then(|| AxialChange {
+        first_station: used[left],
+        first_row: stations[used[left]].first_row,
+        shift_nt: shift,
+        z,
+        threshold,
     })
 }
 
