@@ -10,5 +10,6 @@ mod msa_field;
 mod properties;
 mod rotation;
 mod screening;
+mod singular;
 mod units;
 mod well;
