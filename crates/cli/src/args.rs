@@ -200,7 +200,7 @@ pub struct MethodArgs {
     pub method: Option<Method>,
 
     /// DBSCAN neighbourhood radius in the Bx-By plane, nT, or 'auto' (data-driven).
-    /// Valid: 'auto' or (0, 100000] nT.
+    /// Valid: 'auto' or [0.001, 100000] nT.
     #[arg(long, value_name = "E|auto", allow_negative_numbers = true, value_parser = opts::EPS_NT)]
     pub eps_nt: Option<EpsChoice>,
 

@@ -359,15 +359,17 @@ impl<const N: usize> TypedValueParser for RealList<N> {
 /// use magfix_cli::opts::EPS_NT;
 /// assert_eq!(EPS_NT.parse("auto"), Ok(EpsChoice::Auto));
 /// assert_eq!(EPS_NT.parse("40"), Ok(EpsChoice::Fixed(40.0)));
-/// assert!(EPS_NT.parse("-5").unwrap_err().contains("valid: 'auto' or (0, 100000] nT"));
+/// assert!(EPS_NT.parse("-5").unwrap_err().contains("valid: 'auto' or [0.001, 100000] nT"));
 /// ```
 #[derive(Debug, Clone, Copy)]
 pub struct Eps;
 
 /// The parser of `--eps-nt`.
 pub const EPS_NT: Eps = Eps;
-/// The range of a fixed `--eps-nt`.
-pub const EPS_FIXED_NT: Real = Real::open_closed(0.0, 100_000.0, "nT");
+/// The range of a fixed `--eps-nt`: from 0.001 nT, far below any
+/// magnetometer's resolution (0.1–1 nT), so a smaller radius is a typing
+/// error, not a choice, to 100,000 nT (twice the Earth's field).
+pub const EPS_FIXED_NT: Real = Real::closed(0.001, 100_000.0, "nT");
 
 impl Eps {
     /// Parses `auto` or a radius.

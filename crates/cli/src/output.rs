@@ -888,6 +888,8 @@ pub struct NonFiniteText {
     pub column: usize,
     /// The token, with its sign.
     pub token: String,
+    /// Byte offset of the token (its sign included) in the text.
+    pub offset: usize,
 }
 
 /// The first `NaN`, `inf` or `-inf` standing alone in `text` (no letter,
@@ -921,6 +923,7 @@ pub fn find_non_finite_text(text: &str) -> Option<NonFiniteText> {
         line: 1 + memchr::memchr_iter(b'\n', &b[..start]).count(),
         column: 1 + start - line_start,
         token: text[start..end].to_string(),
+        offset: start,
     })
 }
 

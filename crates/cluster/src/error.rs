@@ -19,7 +19,7 @@ pub enum ClusterError {
     /// `eps` is not finite, not positive, or outside the supported range
     /// [`crate::EPS_MIN`, `crate::EPS_MAX`] (outside it `eps²` under- or
     /// overflows and the squared-distance test stops meaning `distance <= eps`).
-    #[error("eps must be finite and in [{min:e}, {max:e}], got {eps}")]
+    #[error("eps must be finite and in [{min:e}, {max:e}], got {eps:e}")]
     InvalidEps {
         /// The rejected value.
         eps: f64,

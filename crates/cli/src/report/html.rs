@@ -28,6 +28,20 @@ pub fn escape(s: &str) -> String {
             c => out.push(c),
         }
     }
+    // A label that reads like a non-finite number (a group named "NaN") is
+    // the user's text, not a number: its first letter becomes a character
+    // reference, which a browser shows the same, so the report's guard
+    // against printed non-finite numbers (`output::find_non_finite_text`)
+    // sees only numbers the report formatted.
+    while let Some(t) = crate::output::find_non_finite_text(&out) {
+        let letter = t.offset + t.token.len() - 3;
+        let reference = if out.as_bytes()[letter] == b'N' {
+            "&#78;"
+        } else {
+            "&#105;"
+        };
+        out.replace_range(letter..letter + 1, reference);
+    }
     out
 }
 

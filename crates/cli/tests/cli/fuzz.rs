@@ -13,26 +13,6 @@ use engine::Class;
 const SEED: u64 = 20261218;
 const CASES: u64 = 200;
 
-/// Violations not enforced here yet: the fix is another helper's slice of
-/// issue 10 and had not landed when this test last did. Each is a (class,
-/// which cases, why), narrowed to what the 5,000-case campaign still shows
-/// on main, and is removed as the fix lands (docs/fuzz.md lists them).
-fn deferred(class: Class, case: &engine::Case, why: &str) -> Option<&'static str> {
-    match class {
-        // `--eps-nt 1e-300` exits 1 ("--eps-nt: DBSCAN eps: eps must be
-        // finite and in [1e-150, 1e150], got 0.000…") where every other
-        // out-of-range option value exits 2.
-        Class::OptionExit if why.contains("--eps-nt") => Some("--eps-nt range (opts)"),
-        // A group labelled "NaN" makes `report` refuse: its guard against
-        // non-finite numbers takes the label for one ("internal error: the
-        // report would show 'NaN'").
-        Class::Internal if case.command == "report" && why.contains("the report would show") => {
-            Some("report's non-finite guard matches labels (io/report)")
-        }
-        _ => None,
-    }
-}
-
 #[test]
 fn fuzz_fixed_seed_keeps_every_invariant() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -71,21 +51,11 @@ fn fuzz_fixed_seed_keeps_every_invariant() {
         tally.add(case, o);
     }
     let report = tally.report(SEED);
-    let mut violated: Vec<(Class, u64)> = Vec::new();
-    let mut deferred_seen: Vec<(Class, &str)> = Vec::new();
-    for (case, o) in &results {
-        for (c, why) in &o.failures {
-            match deferred(*c, case, why) {
-                Some(why) => {
-                    if !deferred_seen.iter().any(|d| d.0 == *c) {
-                        deferred_seen.push((*c, why));
-                    }
-                }
-                None => violated.push((*c, case.index)),
-            }
-        }
-    }
-    eprintln!("{report}deferred: {deferred_seen:?}");
+    let violated: Vec<(Class, u64)> = results
+        .iter()
+        .flat_map(|(case, o)| o.failures.iter().map(|(c, _)| (*c, case.index)))
+        .collect();
+    eprintln!("{report}");
     assert!(
         violated.is_empty(),
         "invariants violated: {violated:?}\n{report}"

@@ -1821,3 +1821,71 @@ fn a_report_write_error_is_said_once() {
     // The OS's own words for ENOSPC appear exactly once.
     assert_eq!(o.stderr.matches("os error 28").count(), 1, "{}", o.stderr);
 }
+
+/// Found by the fuzz driver: `--eps-nt 1e-300` exited 1 with the value
+/// printed in hundreds of digits, where every other out-of-range option
+/// value is a usage error. A radius below 0.001 nT (far below any
+/// magnetometer's resolution) is now out of `--eps-nt`'s range.
+#[test]
+fn a_tiny_eps_is_a_usage_error() {
+    let dir = tempdir();
+    let inp = write(dir.path(), "in.csv", GOOD.as_bytes());
+    for e in ["1e-300", "0.0009"] {
+        let o = crate::util::run(
+            &[
+                "correct",
+                s(&inp),
+                "--field-nt",
+                "50000",
+                "--dip-deg",
+                "60",
+                "--eps-nt",
+                e,
+            ],
+            None,
+        );
+        crate::util::assert_usage_error(&o, "--eps-nt");
+        assert!(o.stderr.len() < 600, "short message: {}", o.stderr);
+    }
+    let o = crate::util::run(
+        &[
+            "correct",
+            s(&inp),
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "60",
+            "--eps-nt",
+            "0.001",
+        ],
+        None,
+    );
+    assert_ne!(o.code, Some(2), "0.001 nT is in range: {}", o.stderr);
+}
+
+/// Found by the fuzz driver: a group labelled `NaN` made `report` refuse
+/// ("internal error: the report would show 'NaN'"): its guard against
+/// printed non-finite numbers took the label for one. The label is shown
+/// (its first letter as a character reference) and the guard still holds
+/// for numbers.
+#[test]
+fn a_group_labelled_nan_is_reported() {
+    let dir = tempdir();
+    let inp = write(
+        dir.path(),
+        "nan.csv",
+        b"group,gx,gy,gz,bx,by,bz\nNaN,0.1,0.2,0.9,20000,2,40000\ninf,0.1,0.2,0.9,20000,2,40000\n",
+    );
+    let out = dir.path().join("r.html");
+    let o = crate::util::run(
+        &["report", s(&inp), "--method", "none", "-o", s(&out)],
+        None,
+    );
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let html = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        html.contains("&#78;aN") && html.contains("&#105;nf"),
+        "labels shown"
+    );
+    assert_eq!(magfix_cli::output::find_non_finite_text(&html), None);
+}
