@@ -133,6 +133,13 @@ fn params_short(s: &GroupSummary) -> String {
                 parts.push(format!("{} {}", e.name, pm(v, e.sigma, d)));
             }
         }
+        if let Some(rc) = &m.reference_correction {
+            parts.push(format!(
+                "ΔF {} nT, ΔD {}°",
+                pm(rc.delta_total_nt.value, rc.delta_total_nt.sigma, 1),
+                pm(rc.delta_dip_deg.value, rc.delta_dip_deg.sigma, 3)
+            ));
+        }
     }
     if let Some(sc) = &s.short_collar {
         parts.push(format!(
@@ -403,6 +410,24 @@ fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
                 out,
                 &format!("MSA {}", est.name),
                 &format!("{val} — estimable: {}", est.estimable),
+            );
+        }
+        if let Some(rc) = &m.reference_correction {
+            kv(
+                out,
+                "MSA reference correction",
+                &format!(
+                    "ΔF {} nT ({}), ΔD {}° ({}); corrected reference F {:.1} nT, dip {:.3}°; prior 1σ {:.1} nT, {:.3}° ({})",
+                    pm(rc.delta_total_nt.value, rc.delta_total_nt.sigma, 1),
+                    rc.delta_total_nt.estimable,
+                    pm(rc.delta_dip_deg.value, rc.delta_dip_deg.sigma, 3),
+                    rc.delta_dip_deg.estimable,
+                    rc.total_nt,
+                    rc.dip_deg,
+                    rc.prior_sigma_total_nt,
+                    rc.prior_sigma_dip_deg,
+                    rc.prior
+                ),
             );
         }
         kv(

@@ -811,3 +811,59 @@ fn many_group_report_is_the_same_with_one_or_two_threads() {
     assert_eq!(html.matches("<section class=\"group\"").count(), 7);
     assert!(html.contains("the first 7 of 40 groups (--figure-groups 7)"));
 }
+
+/// The report shows MSA's estimate of the reference's own error (issue 14:
+/// "the estimated reference correction reported in the summary and the
+/// report"): the same ΔF and ΔD, with their σ, as `correct --summary` gives
+/// for the same file, in the group's parameters and the summary table.
+#[test]
+fn well_report_shows_the_reference_correction() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let well = root.join("fixtures/well.csv");
+    let dir = crate::util::tempdir();
+    let (html, out, sum) = (
+        dir.path().join("r.html"),
+        dir.path().join("o.csv"),
+        dir.path().join("s.json"),
+    );
+    let reference = ["--field-nt", "50000", "--dip-deg", "65", "--method", "msa"];
+    let mut a = vec!["report", p_str(&well), "-o", p_str(&html)];
+    a.extend(reference);
+    run_ok(&a, None);
+    let mut a = vec![
+        "correct",
+        p_str(&well),
+        "-o",
+        p_str(&out),
+        "--summary",
+        p_str(&sum),
+    ];
+    a.extend(reference);
+    run_ok(&a, None);
+    let s = crate::util::read_json(&sum);
+    let rc = &s[0]["msa"]["reference_correction"];
+    let num = |v: &serde_json::Value| v.as_f64().expect("a number");
+    let df = format!(
+        "ΔF {:.1} ± {:.1} nT",
+        num(&rc["delta_total_nt"]["value"]),
+        num(&rc["delta_total_nt"]["sigma"])
+    );
+    let dd = format!(
+        "ΔD {:.3} ± {:.3}°",
+        num(&rc["delta_dip_deg"]["value"]),
+        num(&rc["delta_dip_deg"]["sigma"])
+    );
+    let page = std::fs::read_to_string(&html).unwrap();
+    let row = page
+        .lines()
+        .find(|l| l.contains("MSA reference correction"))
+        .expect("a reference-correction row");
+    assert!(
+        row.contains(&df) && row.contains(&dd),
+        "{row}\nwanted {df}, {dd}"
+    );
+    // The prior is the OWSG standard-model 1σ (88 nT, 0.14°) by default.
+    assert!(row.contains("prior 1σ 88.0 nT, 0.140°"), "{row}");
+    // And in the summary table's parameter list.
+    assert!(page.matches(&df).count() >= 2, "table and section");
+}
