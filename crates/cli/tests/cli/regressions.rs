@@ -745,22 +745,8 @@ fn added_cells(out: &[u8]) -> Vec<Vec<String>> {
 /// Runs `magfix correct` (default method) on `csv` with `extra` options;
 /// returns the added cells and the summary.
 fn correct_text(csv: &str, extra: &[&str]) -> (Vec<Vec<String>>, serde_json::Value) {
-    let dir = tempdir();
-    let inp = write(dir.path(), "in.csv", csv.as_bytes());
-    let sum = dir.path().join("s.json");
-    let mut args = vec![
-        "correct",
-        s(&inp),
-        "--summary",
-        s(&sum),
-        "--field-nt",
-        "50000",
-        "--dip-deg",
-        "65",
-    ];
-    args.extend_from_slice(extra);
-    let o = run_ok(&args, None);
-    (added_cells(&o.stdout), crate::util::read_json(&sum))
+    let (cells, summary, _) = correct_frame(csv, extra);
+    (cells, summary)
 }
 
 fn fixture_text(name: &str) -> String {
