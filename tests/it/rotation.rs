@@ -7,7 +7,7 @@ use magfix::{CorrectOptions, Method, PipelineError, correct_group};
 
 /// The worst case: hard iron up to ±800 nT radial and ±1500 nT axial,
 /// 3 % x–y soft iron with cross-coupling, 20 nT noise, 3 % spikes and bursts.
-fn hard_case() -> RotationSpec {
+pub(crate) fn hard_case() -> RotationSpec {
     RotationSpec {
         inc_deg: 35.0,
         azimuths_deg: vec![30.0, 120.0, 210.0, 300.0],

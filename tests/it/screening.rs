@@ -33,28 +33,8 @@ fn scenarios() -> Vec<(&'static str, RotationSpec)> {
         },
         ..fixture_like.clone()
     };
-    let hard = RotationSpec {
-        inc_deg: 35.0,
-        azimuths_deg: vec![30.0, 120.0, 210.0, 300.0],
-        samples_per_station: 12,
-        errors: ErrorSpec {
-            hard_iron: HardIronSpec::Random {
-                radial_max_nt: 800.0,
-                axial_min_nt: -1500.0,
-                axial_max_nt: 1500.0,
-            },
-            soft_iron_scale: [1.03, 0.975],
-            soft_iron_cross: 0.01,
-            noise_nt: 20.0,
-            noise_g: 0.0005,
-            spike_fraction: 0.03,
-            spike_nt: [300.0, 3000.0],
-            bursts: 3,
-            burst_len: 10,
-            burst_nt: [400.0, 2000.0],
-        },
-        ..RotationSpec::default()
-    };
+    // The issue-3 worst case of rotation.rs.
+    let hard = crate::rotation::hard_case();
     vec![
         ("bursty (bursts of 8 at stations of 8)", bursty),
         ("fixture-like", fixture_like),
