@@ -1022,14 +1022,7 @@ fn joint_azimuth_sigma(
             m.z - p[2],
         )
     };
-    let idx: Vec<usize> = (0..samples.len()).filter(|&i| inliers[i]).collect();
-    if idx.is_empty() {
-        return None;
-    }
-    let step = (idx.len() / 72).max(1);
-    let (mut acc, mut n) = (0.0, 0usize);
-    for &i in idx.iter().step_by(step) {
-        let s = &samples[i];
+    rms_over_spread_inliers(samples, inliers, |s| {
         let mut g = [0.0; 6];
         for k in 0..6 {
             let h = sig[k].max(1e-9);
@@ -1047,11 +1040,8 @@ fn joint_azimuth_sigma(
                 var += g[j] * g[k] * fit.correlation[(j, k)] * sig[j] * sig[k];
             }
         }
-        acc += var.max(0.0);
-        n += 1;
-    }
-    let v = (acc / n as f64).sqrt();
-    v.is_finite().then_some(v)
+        Some(var.max(0.0))
+    })
 }
 
 /// 1σ of the corrected azimuth, degrees, from a prior of 1σ `sigma` (a
@@ -1097,6 +1087,26 @@ fn azimuth_rms_change(
     samples: &[magfix_core::Sample],
     inliers: &[bool],
 ) -> Option<f64> {
+    rms_over_spread_inliers(samples, inliers, |s| {
+        let a0 = magfix_core::azimuth_deg(&s.g, &base.correct(&s.b))?;
+        let mut d = 0.0f64;
+        for f in others {
+            let a = magfix_core::azimuth_deg(&s.g, &f.correct(&s.b))?;
+            d = d.max(((a - a0 + 540.0).rem_euclid(360.0) - 180.0).abs());
+        }
+        Some(d * d)
+    })
+}
+
+/// √(mean of `square(sample)`) over up to 72 inliers spread evenly over the
+/// group (every `⌊n/72⌋`-th inlier, in order); `None` when there are no
+/// inliers, `square` gives `None` for one of them, or the result is not
+/// finite.
+fn rms_over_spread_inliers(
+    samples: &[magfix_core::Sample],
+    inliers: &[bool],
+    mut square: impl FnMut(&magfix_core::Sample) -> Option<f64>,
+) -> Option<f64> {
     let idx: Vec<usize> = (0..samples.len()).filter(|&i| inliers[i]).collect();
     if idx.is_empty() {
         return None;
@@ -1104,14 +1114,7 @@ fn azimuth_rms_change(
     let step = (idx.len() / 72).max(1);
     let (mut acc, mut n) = (0.0, 0usize);
     for &i in idx.iter().step_by(step) {
-        let s = &samples[i];
-        let a0 = magfix_core::azimuth_deg(&s.g, &base.correct(&s.b))?;
-        let mut d = 0.0f64;
-        for f in others {
-            let a = magfix_core::azimuth_deg(&s.g, &f.correct(&s.b))?;
-            d = d.max(((a - a0 + 540.0).rem_euclid(360.0) - 180.0).abs());
-        }
-        acc += d * d;
+        acc += square(&samples[i])?;
         n += 1;
     }
     let v = (acc / n as f64).sqrt();
