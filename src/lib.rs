@@ -32,6 +32,7 @@ pub use magfix_core as core;
 pub use magfix_fit as fit;
 pub use magfix_geomag as geomag;
 
+mod earth_frame;
 mod methods;
 mod pipeline;
 mod screen;

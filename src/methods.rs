@@ -720,6 +720,31 @@ pub(crate) fn run_auto(
     } else {
         joint_azimuth_sigma(fit, &samples, &rep.inliers)
     };
+    // The same data read as the paper's scale plus a field fixed in the
+    // earth frame (`crate::earth_frame`): its share is folded into the σ.
+    // Near the curve the held-scale fit's disagreement is in the σ already;
+    // only the unseen east component is added there.
+    let azimuth_sigma_deg = match (fit.scale_fixed, azimuth_sigma_deg) {
+        (false, Some(sa)) => {
+            let share = crate::earth_frame::external_share(fit, &samples, &rep.inliers, reference);
+            match share {
+                Some(x) => {
+                    let near = fit.conditioning < NEAR_SINGULAR_CONDITIONING;
+                    let add = if near { x.unseen_deg } else { x.sigma_deg() };
+                    if add > EXTERNAL_WARN_FACTOR * sa {
+                        warnings.push(Warning::EarthFrameDisturbancePossible {
+                            scale_departure: x.scale_departure,
+                            misfit_nt: x.misfit_nt,
+                            sigma_deg: add,
+                        });
+                    }
+                    Some(sa.hypot(add))
+                }
+                None => None,
+            }
+        }
+        (_, other) => other,
+    };
     // The per-sample azimuth noise needs every inlier's corrected azimuth,
     // which the final stage computes anyway: it is accumulated there (same
     // values, same order) and its warning, if any, goes here in the list.
@@ -1078,10 +1103,15 @@ fn held_scale_azimuth_sigma(
     azimuth_rms_change(fit, &[&hi, &lo], samples, inliers)
 }
 
+/// The external-disturbance share of the azimuth σ is warned about when it
+/// exceeds this multiple of the fit's own σ (on data without an isotropic
+/// discrepancy the share is of the order of the fit's σ, from noise).
+const EXTERNAL_WARN_FACTOR: f64 = 3.0;
+
 /// RMS over up to 72 inliers spread over the group of the largest azimuth
 /// change, degrees, from `base`'s correction to any of `others`'. `None`
 /// when an azimuth is undefined or there are no inliers.
-fn azimuth_rms_change(
+pub(crate) fn azimuth_rms_change(
     base: &magfix_fit::joint::JointFit,
     others: &[&magfix_fit::joint::JointFit],
     samples: &[magfix_core::Sample],

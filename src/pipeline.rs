@@ -675,6 +675,20 @@ pub enum Warning {
         /// disagreement, degrees (`None` when a refit failed).
         sigma_deg: Option<f64>,
     },
+    /// The data may hold a disturbance fixed in the earth frame (a casing or
+    /// other steel near the sensor): at one attitude it is absorbed by the
+    /// fitted x–y scale and ΔBz exactly like isotropic soft iron, and the
+    /// data cannot tell the two apart. The group's `azimuth_sigma_deg`
+    /// includes the azimuth's change under the other reading (the ellipse's
+    /// scale plus an external field).
+    EarthFrameDisturbancePossible {
+        /// The fitted x–y scale relative to the ellipse's, a fraction.
+        scale_departure: f64,
+        /// The field the ellipse's scale leaves unexplained, nT.
+        misfit_nt: f64,
+        /// That reading's share of the azimuth σ, degrees.
+        sigma_deg: f64,
+    },
     /// The correction's own azimuth uncertainty is large against the
     /// per-sample azimuth noise.
     PoorlyConditioned {
@@ -799,6 +813,20 @@ impl fmt::Display for Warning {
                     ),
                 }
             }
+            Warning::EarthFrameDisturbancePossible {
+                scale_departure,
+                misfit_nt,
+                sigma_deg,
+            } => write!(
+                f,
+                "possible external (earth-frame) disturbance, e.g. a casing or steel near the sensor: \
+                 the fitted x–y scale departs from the ellipse's by {:+.2} %, and at one attitude that is \
+                 indistinguishable from a field fixed in the earth frame ({misfit_nt:.0} nT unexplained \
+                 with the ellipse's scale); read that way the azimuth moves by {sigma_deg:.3}° (1σ, \
+                 included in the stated azimuth σ). Rotation tests of one tool at several bearings, or a \
+                 calibrated x–y scale, tell the two apart",
+                100.0 * scale_departure
+            ),
             Warning::PoorlyConditioned {
                 sigma_deg,
                 noise_deg,

@@ -11,9 +11,10 @@
 //! ([`magfix_core::forward`]) and the tool-frame interference model
 //! `B = S (B_true + b) + n` ([`magfix_core::Interference`]), with Gaussian
 //! sensor noise on G and B, spike outliers (isolated samples), bursts
-//! (consecutive bad samples sharing one offset) and, for wells, earth-frame
-//! disturbed stations (a fixed north-east-down vector added to the true field,
-//! as near casing).
+//! (consecutive bad samples sharing one offset) and earth-frame disturbances
+//! (a fixed vector added to the true field, as near casing): for wells at
+//! chosen stations ([`Disturbance`]), for rotation tests in every group
+//! ([`RotationSpec::earth_field`], the paper's casing on a stand).
 //!
 //! Deterministic: the same spec and seed give the same numbers. The random
 //! draws come from `ChaCha8Rng` seeded with the seed, one ChaCha *stream* per
@@ -378,6 +379,75 @@ pub struct RotationSpec {
     pub samples_per_station: usize,
     /// Injected errors.
     pub errors: ErrorSpec,
+    /// A disturbance fixed in the earth frame (a casing on a stand next to
+    /// the sensor, as in the paper's bench test), added to the true field
+    /// of every group: it does not turn with the tool. `None` by default
+    /// (and then absent from the `--params` JSON).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub earth_field: Option<EarthField>,
+}
+
+/// A field fixed in the earth frame, added to a rotation test's true field
+/// (see [`RotationSpec::earth_field`]). Unlike hard and soft iron it does not
+/// rotate with the tool: under toolface rotation it turns with the Earth's
+/// field, so it moves neither the Bx–By centre nor the ellipse's shape, and
+/// shows only as the total field and dip departing from the reference.
+///
+/// ```
+/// use magfix::simulate::{EarthField, EarthFrame};
+/// // A casing's field of 1500 nT, horizontal, along each group's bearing.
+/// let c = EarthField { nt: [1500.0, 0.0, 0.0], frame: EarthFrame::Bearing };
+/// let ned = c.ned_nt(90.0);
+/// assert!(ned[0].abs() < 1e-9 && (ned[1] - 1500.0).abs() < 1e-9 && ned[2] == 0.0);
+/// // Fixed north, east, down: the same vector whatever the bearing.
+/// let n = EarthField { nt: [100.0, -50.0, 20.0], frame: EarthFrame::Ned };
+/// assert_eq!(n.ned_nt(123.0), [100.0, -50.0, 20.0]);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EarthField {
+    /// The three components, nT, in `frame`.
+    pub nt: [f64; 3],
+    /// The frame of `nt`.
+    pub frame: EarthFrame,
+}
+
+/// The frame in which an [`EarthField`] is given.
+///
+/// ```
+/// use magfix::simulate::EarthFrame;
+/// assert_ne!(EarthFrame::Ned, EarthFrame::Bearing);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EarthFrame {
+    /// North (magnetic), east, down: the same vector in every group.
+    Ned,
+    /// Along the group's magnetic bearing (horizontal), to its right
+    /// (horizontal, 90° clockwise) and down: the same vector relative to
+    /// each group's bearing (a casing placed the same way at every bearing).
+    Bearing,
+}
+
+impl EarthField {
+    /// The field as north, east, down at magnetic azimuth `azi_deg`, nT.
+    ///
+    /// ```
+    /// use magfix::simulate::{EarthField, EarthFrame};
+    /// let c = EarthField { nt: [0.0, 1000.0, 5.0], frame: EarthFrame::Bearing };
+    /// // To the right of a tool heading north is east.
+    /// let v = c.ned_nt(0.0);
+    /// assert!(v[0].abs() < 1e-9 && (v[1] - 1000.0).abs() < 1e-9 && v[2] == 5.0);
+    /// ```
+    pub fn ned_nt(&self, azi_deg: f64) -> [f64; 3] {
+        match self.frame {
+            EarthFrame::Ned => self.nt,
+            EarthFrame::Bearing => {
+                let (s, c) = azi_deg.to_radians().sin_cos();
+                let [a, r, d] = self.nt;
+                [a * c - r * s, a * s + r * c, d]
+            }
+        }
+    }
 }
 
 impl Default for RotationSpec {
@@ -393,6 +463,7 @@ impl Default for RotationSpec {
             toolface_start_deg: 0.0,
             samples_per_station: 10,
             errors: ErrorSpec::default(),
+            earth_field: None,
         }
     }
 }
@@ -1135,6 +1206,16 @@ pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, S
     if spec.samples_per_station == 0 {
         return invalid("samples per station must be at least 1");
     }
+    if let Some(e) = &spec.earth_field {
+        for v in e.nt {
+            within(
+                "earth-frame field component (nT)",
+                v,
+                -MAX_OFFSET_NT,
+                MAX_OFFSET_NT,
+            )?;
+        }
+    }
     // At least 1 station (step <= 360); `as` saturates for tiny steps. The
     // rows are counted first: every later step is linear in them.
     let stations = (((360.0 - 1e-9) / spec.toolface_step_deg).floor() as u128).saturating_add(1);
@@ -1167,7 +1248,7 @@ pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, S
                         azi_deg: wrap_deg(azi),
                         gtf_deg: tf,
                     },
-                    disturbance_ned: None,
+                    disturbance_ned: spec.earth_field.map(|e| e.ned_nt(wrap_deg(azi))),
                     hard_iron: None,
                 });
             }
@@ -1553,6 +1634,70 @@ mod tests {
         .unwrap();
         assert_eq!(long.truth[99].attitude.inc_deg, 70.0);
         assert!((long.truth[99].attitude.azi_deg - (40.0 + 0.5 * 99.0)).abs() < 1e-9);
+    }
+
+    /// A rotation test's earth-frame field is the Earth's field moved by a
+    /// fixed vector: without interference and noise every reading is the
+    /// forward model in the field `B_ned + d` (a closed form independent of
+    /// `earth_to_tool`), so the readings' azimuth is the bearing measured
+    /// from that field's horizontal direction, the Bx–By circle stays
+    /// centred, and every row is marked disturbed.
+    #[test]
+    fn rotation_earth_field_is_a_moved_earth_field() {
+        let casing = EarthField {
+            nt: [1500.0, 0.0, 0.0],
+            frame: EarthFrame::Bearing,
+        };
+        let spec = RotationSpec {
+            inc_deg: 70.0,
+            azimuths_deg: vec![30.0, 120.0, 210.0, 300.0],
+            samples_per_station: 1,
+            errors: ErrorSpec::none(),
+            earth_field: Some(casing),
+            ..RotationSpec::default()
+        };
+        let sim = simulate_rotation(&spec, 3).unwrap();
+        assert_eq!(sim.params.n_disturbed, sim.rows.len());
+        let r = spec.reference;
+        for (g, &azi) in spec.azimuths_deg.iter().enumerate() {
+            let a = azi.to_radians();
+            // The moved field: north, east, down.
+            let (n, e, d) = (r.bh_nt() + 1500.0 * a.cos(), 1500.0 * a.sin(), r.bv_nt());
+            let moved = Reference::new((n * n + e * e + d * d).sqrt(), d.atan2(n.hypot(e)).to_degrees())
+                .unwrap();
+            let shift = e.atan2(n).to_degrees();
+            let (mut sx, mut sy, mut k) = (0.0, 0.0, 0);
+            for (row, t) in sim.rows.iter().zip(&sim.truth).filter(|(row, _)| row.group == g) {
+                assert_eq!(t.kind, OutlierKind::Disturbed);
+                let att = TrueAttitude {
+                    azi_deg: wrap_deg(azi - shift),
+                    ..t.attitude
+                };
+                let want = forward(&att, &moved, 1.0).b;
+                assert!((row.reading.b - want).norm() < 1e-6, "{} vs {want}", row.reading.b);
+                let got = attitude(&row.reading.g, &row.reading.b).unwrap().azi_deg.unwrap();
+                assert!((got - wrap_deg(azi - shift)).abs() < 1e-9);
+                // The truth keeps the undisturbed bearing.
+                assert_eq!(t.attitude.azi_deg, azi);
+                sx += row.reading.b.x;
+                sy += row.reading.b.y;
+                k += 1;
+            }
+            assert!(sx.abs() / (k as f64) < 1e-6 && sy.abs() / (k as f64) < 1e-6);
+        }
+        // Out of range: refused, named.
+        let bad = RotationSpec {
+            earth_field: Some(EarthField {
+                nt: [0.0, f64::NAN, 0.0],
+                frame: EarthFrame::Ned,
+            }),
+            ..spec.clone()
+        };
+        assert!(matches!(simulate_rotation(&bad, 1), Err(SimError::Invalid(m)) if m.contains("earth-frame")));
+        // Absent from the parameters JSON when not set (the fixtures' bytes).
+        let plain = serde_json::to_string(&RotationSpec::default()).unwrap();
+        assert!(!plain.contains("earth_field"));
+        assert!(serde_json::to_string(&spec).unwrap().contains("\"earth_field\":{\"nt\":[1500.0,0.0,0.0],\"frame\":\"bearing\"}"));
     }
 
     /// `--bursts 1000000000` ran unbounded, `--toolface-step-deg 0.001`

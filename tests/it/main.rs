@@ -6,6 +6,7 @@ mod util;
 
 mod api;
 mod arbitrary;
+mod earth;
 mod msa_field;
 mod properties;
 mod rotation;

@@ -548,6 +548,28 @@ pub struct SimRotationArgs {
     #[arg(help_heading = "Rotation test", long, value_name = "N", allow_negative_numbers = true,
           value_parser = opts::SAMPLES_PER_STATION, default_value_t = 10)]
     pub samples_per_station: usize,
+
+    /// A disturbance fixed in the earth frame (a casing on a stand next to the sensor), added to
+    /// every group's true field, nT: it does not turn with the tool. Its three components are in
+    /// --earth-field-frame. Valid: 3 numbers, each [-100000, 100000] nT.
+    #[arg(help_heading = "Rotation test", long, value_name = "A,B,C", allow_hyphen_values = true,
+          value_parser = opts::EARTH_FIELD_NT)]
+    pub earth_field_nt: Option<[f64; 3]>,
+
+    /// Frame of --earth-field-nt: `bearing` (along each group's bearing, to its right, down:
+    /// the same placement at every bearing) or `ned` (north, east, down: one vector for all).
+    #[arg(help_heading = "Rotation test", long, value_enum, default_value_t = EarthFrameChoice::Bearing,
+          requires = "earth_field_nt")]
+    pub earth_field_frame: EarthFrameChoice,
+}
+
+/// `simulate rotation --earth-field-frame`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EarthFrameChoice {
+    /// Along the group's bearing (horizontal), to its right (horizontal), down.
+    Bearing,
+    /// Magnetic north, east, down.
+    Ned,
 }
 
 /// `magfix simulate well`.

@@ -581,6 +581,8 @@ pub const HARD_IRON_NT: RealList<3> = RealList {
 };
 /// `--disturbed-ned-nt`.
 pub const DISTURBED_NED_NT: RealList<3> = HARD_IRON_NT;
+/// `simulate rotation --earth-field-nt`.
+pub const EARTH_FIELD_NT: RealList<3> = HARD_IRON_NT;
 /// `--hard-iron-radial-max-nt`.
 pub const HARD_IRON_RADIAL_MAX_NT: Real = Real::closed(0.0, sim::MAX_OFFSET_NT, "nT");
 /// `--hard-iron-axial-range-nt`.

@@ -1,11 +1,11 @@
 //! `magfix simulate`: argument mapping and the CSV/JSON writers. The
 //! numerics are `magfix::simulate`.
 
-use crate::args::{SimCommonArgs, SimErrorArgs, SimRotationArgs, SimWellArgs, SimulateCommand};
+use crate::args::{EarthFrameChoice, SimCommonArgs, SimErrorArgs, SimRotationArgs, SimWellArgs, SimulateCommand};
 use anyhow::{Context, Result};
 use magfix::core::{GUnit, Reference};
 use magfix::simulate::{
-    Disturbance, ErrorSpec, HardIronSpec, RotationSpec, SimError, Simulation, WellSpec,
+    Disturbance, EarthField, EarthFrame, ErrorSpec, HardIronSpec, RotationSpec, SimError, Simulation, WellSpec,
     simulate_rotation, simulate_well,
 };
 use magfix_cli::num::{push_angle, push_fixed};
@@ -203,6 +203,13 @@ fn rotation(a: &SimRotationArgs) -> Result<()> {
         toolface_start_deg: a.toolface_start_deg,
         samples_per_station: a.samples_per_station,
         errors: errors(&c.errors, 0.006, 1),
+        earth_field: a.earth_field_nt.map(|nt| EarthField {
+            nt,
+            frame: match a.earth_field_frame {
+                EarthFrameChoice::Bearing => EarthFrame::Bearing,
+                EarthFrameChoice::Ned => EarthFrame::Ned,
+            },
+        }),
     };
     let sim = simulate_rotation(&spec, c.seed).map_err(|e| {
         refused(

@@ -1,0 +1,124 @@
+//! Issue 15 §3: what one rotation test cannot tell apart — a tool-frame
+//! x–y scale (isotropic soft iron) and a field fixed in the earth frame
+//! (a casing next to the sensor) — and its share of the azimuth σ.
+//!
+//! At one attitude the corrected field is three numbers (its high-side,
+//! lateral and axial parts over the toolface sweep), and the joint fit has
+//! three unknowns for them: the azimuth, the isotropic x–y scale and ΔBz. A
+//! field `d` fixed in the earth frame turns with the Earth's field under
+//! toolface rotation, so it moves neither the Bx–By centre nor the ellipse's
+//! shape: the scale and ΔBz absorb it and the total field and dip match the
+//! reference again (QC after passes), with the azimuth off by up to
+//! `|d| / Bh`. An isotropic soft iron of the same size gives exactly the
+//! same data. So the free-scale fit's answer holds only if the scale it
+//! found is the tool's; the other reading of the same data is the paper's
+//! scale (the ellipse's area-preserving circle, scale 1) with an external
+//! field making up the rest. This module measures that alternative:
+//!
+//! - `ΔA`: the RMS azimuth change from the free-scale fit to the fit with
+//!   the scale held at the ellipse's value (the other five parameters
+//!   refitted);
+//! - `m`: how much field that held-scale fit leaves unexplained, the mean
+//!   `|B| − F` and `F·(dip − D)` over the inliers combined — the part of an
+//!   external field the reference can see. Its third component, along
+//!   magnetic east, changes neither |B| nor the dip to first order and moves
+//!   the azimuth by `d_E / Bh`; the data say nothing of it, so it is taken
+//!   as large as the seen part per component (`m / √2`, an isotropic
+//!   disturbance).
+//!
+//! The share is `√(ΔA² + (m / (√2 Bh))²)`, degrees. It is zero when the
+//! fitted scale is the ellipse's (no isotropic discrepancy to explain), and
+//! grows with the discrepancy whichever its cause: the data cannot say which.
+
+use crate::methods::azimuth_rms_change;
+use magfix_core::{Reference, Sample};
+use magfix_fit::ellipse::{RadialCorrection, RadialTarget};
+use magfix_fit::joint::{JointFit, JointInit, JointOptions, ScaleMode, fit_joint_from};
+use nalgebra::Matrix2;
+
+/// The alternative reading of a free-scale joint fit (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ExternalShare {
+    /// The fitted x–y scale relative to the ellipse's (a fraction).
+    pub scale_departure: f64,
+    /// RMS azimuth change to the held-scale fit, degrees.
+    pub held_change_deg: f64,
+    /// Field the held-scale fit leaves unexplained, nT.
+    pub misfit_nt: f64,
+    /// The east component's share `(m / √2) / Bh`, degrees.
+    pub unseen_deg: f64,
+}
+
+impl ExternalShare {
+    /// The whole share, degrees: `ΔA ⊕ unseen`.
+    pub fn sigma_deg(&self) -> f64 {
+        self.held_change_deg.hypot(self.unseen_deg)
+    }
+}
+
+/// The held-scale alternative of `fit` (a free-scale fit started from an
+/// ellipse, [`JointFit::ellipse`]) on the same inliers. `None` when the
+/// fit has no ellipse, the held fit fails, or an azimuth is undefined.
+pub(crate) fn external_share(
+    fit: &JointFit,
+    samples: &[Sample],
+    inliers: &[bool],
+    reference: &Reference,
+) -> Option<ExternalShare> {
+    let ellipse = fit.ellipse.as_ref()?;
+    let radial = RadialCorrection::from_ellipse(ellipse, RadialTarget::GeometricMean).ok()?;
+    let start = JointInit::from_radial(&radial);
+    // Start from the free fit's solution with its isotropic part moved to
+    // the ellipse's (the value a held fit keeps): a short solve.
+    let iso = |c: &Matrix2<f64>| 0.5 * (c[(0, 0)] + c[(1, 1)]);
+    let shift = iso(&start.correction_xy) - iso(&fit.correction_xy);
+    let init = JointInit {
+        correction_xy: fit.correction_xy + Matrix2::identity() * shift,
+        hard_iron: fit.hard_iron,
+    };
+    let opts = JointOptions {
+        scale_mode: ScaleMode::Fixed,
+        ..JointOptions::default()
+    };
+    let held = fit_joint_from(samples, Some(inliers), reference, &init, &opts).ok()?;
+    let held_change_deg = azimuth_rms_change(fit, &[&held], samples, inliers)?;
+    let misfit_nt = mean_misfit_nt(&held, samples, inliers, reference)?;
+    let unseen_deg = (misfit_nt / std::f64::consts::SQRT_2 / reference.bh_nt()).to_degrees();
+    let scale = |c: &Matrix2<f64>| c.determinant().abs().sqrt();
+    let scale_departure = scale(&held.correction_xy) / scale(&fit.correction_xy) - 1.0;
+    let s = ExternalShare {
+        scale_departure,
+        held_change_deg,
+        misfit_nt,
+        unseen_deg,
+    };
+    (s.sigma_deg().is_finite() && scale_departure.is_finite()).then_some(s)
+}
+
+/// `√(mean(|B| − F)² + (F·mean(dip − D))²)` over the inliers after `fit`'s
+/// correction, nT (means, so the sensor noise averages out: σ/√n).
+fn mean_misfit_nt(
+    fit: &JointFit,
+    samples: &[Sample],
+    inliers: &[bool],
+    reference: &Reference,
+) -> Option<f64> {
+    let (f, dip) = (reference.total_nt(), reference.dip_deg().to_radians());
+    let (mut sb, mut sd, mut n) = (0.0, 0.0, 0usize);
+    for (s, _) in samples.iter().zip(inliers).filter(|(_, k)| **k) {
+        let b = fit.correct(&s.b);
+        let (gn, bt) = (s.g.norm(), b.norm());
+        if !(gn > 0.0 && bt > 0.0) {
+            continue;
+        }
+        let bv = s.g.dot(&b) / gn;
+        sb += bt - f;
+        sd += (bv / bt).clamp(-1.0, 1.0).asin() - dip;
+        n += 1;
+    }
+    if n == 0 {
+        return None;
+    }
+    let m = (sb / n as f64).hypot(f * sd / n as f64);
+    m.is_finite().then_some(m)
+}
