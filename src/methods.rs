@@ -724,6 +724,7 @@ pub(crate) fn run_auto(
     // earth frame (`crate::earth_frame`): its share is folded into the σ.
     // Near the curve the held-scale fit's disagreement is in the σ already;
     // only the unseen east component is added there.
+    let fit_sigma_deg = azimuth_sigma_deg;
     let azimuth_sigma_deg = match (fit.scale_fixed, azimuth_sigma_deg) {
         (false, Some(sa)) => {
             let share = crate::earth_frame::external_share(fit, &samples, &rep.inliers, reference);
@@ -779,6 +780,7 @@ pub(crate) fn run_auto(
         scatter: StationScatter::new(records, rep.inliers),
         warning_at: noise_warning_at,
         conditioning: fit.conditioning,
+        fit_sigma_deg,
     });
     Ok(Corrected {
         azimuth_sigma_deg,
@@ -881,6 +883,9 @@ pub(crate) struct PendingAzimuthNoise {
     pub warning_at: usize,
     /// The fit's conditioning (for the warning's text).
     pub conditioning: f64,
+    /// The azimuth σ without the earth-frame share (which has its own
+    /// warning): the conditioning warning is about this part.
+    pub fit_sigma_deg: Option<f64>,
 }
 
 /// The warning when the correction's own azimuth uncertainty `sa` is large

@@ -2246,7 +2246,7 @@ pub(crate) fn finish_rows(
     warnings.extend(frame_warnings(records, &rows, opts, dip_before));
     let azimuth_noise_deg = noise_acc.and_then(|p| {
         let sn = p.scatter.finish();
-        if let (Some(sa), Some(sn)) = (c.azimuth_sigma_deg, sn) {
+        if let (Some(sa), Some(sn)) = (p.fit_sigma_deg, sn) {
             if let Some(w) = crate::methods::poor_conditioning_warning(sa, sn, p.conditioning) {
                 warnings.insert(p.warning_at.min(warnings.len()), w);
             }
