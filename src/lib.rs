@@ -35,7 +35,18 @@ pub use magfix_geomag as geomag;
 mod methods;
 mod pipeline;
 mod screen;
-pub mod simulate;
+
+/// The seeded survey simulator (the `magfix-sim` crate), with the
+/// `simulate` feature.
+///
+/// ```
+/// use magfix::simulate::{simulate_rotation, RotationSpec};
+/// let sim = simulate_rotation(&RotationSpec::default(), 7)?;
+/// assert!(!sim.rows.is_empty());
+/// # Ok::<(), magfix::simulate::SimError>(())
+/// ```
+#[cfg(feature = "simulate")]
+pub use magfix_sim as simulate;
 
 pub use pipeline::*;
 pub use screen::{Screened, screen};

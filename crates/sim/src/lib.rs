@@ -21,7 +21,7 @@
 //! the spike fraction does not change the noise of the other samples.
 //!
 //! ```
-//! use magfix::simulate::{simulate_rotation, OutlierKind, RotationSpec};
+//! use magfix_sim::{simulate_rotation, OutlierKind, RotationSpec};
 //! let spec = RotationSpec { azimuths_deg: vec![30.0, 120.0], ..RotationSpec::default() };
 //! let sim = simulate_rotation(&spec, 7)?;
 //! assert_eq!(sim.rows.len(), 2 * 72 * 10);
@@ -33,7 +33,7 @@
 //! assert_eq!(sim.params.n_burst_samples, 6);
 //! assert!(sim.truth.iter().any(|t| t.kind == OutlierKind::Spike));
 //! assert_eq!(simulate_rotation(&spec, 7)?, sim);
-//! # Ok::<(), magfix::simulate::SimError>(())
+//! # Ok::<(), magfix_sim::SimError>(())
 //! ```
 
 use magfix_core::{
@@ -53,7 +53,7 @@ use serde::Serialize;
 /// allocated.
 ///
 /// ```
-/// use magfix::simulate::{simulate_rotation, RotationSpec, SimError, MAX_ROWS};
+/// use magfix_sim::{simulate_rotation, RotationSpec, SimError, MAX_ROWS};
 /// // 8 groups × 72 stations × MAX_ROWS samples: refused before allocating.
 /// let spec = RotationSpec { samples_per_station: MAX_ROWS, ..RotationSpec::default() };
 /// assert!(matches!(simulate_rotation(&spec, 1), Err(SimError::TooManyRows { .. })));
@@ -64,12 +64,12 @@ pub const MAX_ROWS: usize = 2_000_000;
 /// be (about 22 000 to 67 000 nT at the surface) with a wide margin.
 ///
 /// ```
-/// use magfix::simulate::{simulate_well, WellSpec, FIELD_NT};
-/// # use magfix::core::Reference;
+/// use magfix_sim::{simulate_well, WellSpec, FIELD_NT};
+/// # use magfix_core::Reference;
 /// let mut spec = WellSpec::default();
 /// spec.reference = Reference::new(FIELD_NT.1 * 2.0, 65.0)?;
 /// assert!(simulate_well(&spec, 1).is_err());
-/// # Ok::<(), magfix::core::CoreError>(())
+/// # Ok::<(), magfix_core::CoreError>(())
 /// ```
 pub const FIELD_NT: (f64, f64) = Reference::EARTH_TOTAL_NT;
 
@@ -77,7 +77,7 @@ pub const FIELD_NT: (f64, f64) = Reference::EARTH_TOTAL_NT;
 /// spike and burst magnitudes, each component of an earth-frame disturbance.
 ///
 /// ```
-/// use magfix::simulate::{simulate_rotation, ErrorSpec, HardIronSpec, RotationSpec, MAX_OFFSET_NT};
+/// use magfix_sim::{simulate_rotation, ErrorSpec, HardIronSpec, RotationSpec, MAX_OFFSET_NT};
 /// let errors = ErrorSpec { hard_iron: HardIronSpec::Fixed([0.0, 0.0, 2.0 * MAX_OFFSET_NT]), ..ErrorSpec::none() };
 /// assert!(simulate_rotation(&RotationSpec { errors, ..Default::default() }, 1).is_err());
 /// ```
@@ -86,49 +86,49 @@ pub const MAX_OFFSET_NT: f64 = 100_000.0;
 /// Range of each soft-iron scale factor.
 ///
 /// ```
-/// assert_eq!(magfix::simulate::SOFT_IRON_SCALE, (0.5, 2.0));
+/// assert_eq!(magfix_sim::SOFT_IRON_SCALE, (0.5, 2.0));
 /// ```
 pub const SOFT_IRON_SCALE: (f64, f64) = (0.5, 2.0);
 
 /// Largest |soft-iron cross-coupling|.
 ///
 /// ```
-/// assert_eq!(magfix::simulate::MAX_SOFT_IRON_CROSS, 0.5);
+/// assert_eq!(magfix_sim::MAX_SOFT_IRON_CROSS, 0.5);
 /// ```
 pub const MAX_SOFT_IRON_CROSS: f64 = 0.5;
 
 /// Largest magnetometer noise σ, nT.
 ///
 /// ```
-/// assert_eq!(magfix::simulate::MAX_NOISE_NT, 10_000.0);
+/// assert_eq!(magfix_sim::MAX_NOISE_NT, 10_000.0);
 /// ```
 pub const MAX_NOISE_NT: f64 = 10_000.0;
 
 /// Largest accelerometer noise σ, g.
 ///
 /// ```
-/// assert_eq!(magfix::simulate::MAX_NOISE_G, 0.1);
+/// assert_eq!(magfix_sim::MAX_NOISE_G, 0.1);
 /// ```
 pub const MAX_NOISE_G: f64 = 0.1;
 
 /// Largest measured depth of the first station of a well, m.
 ///
 /// ```
-/// assert_eq!(magfix::simulate::MAX_MD_M, 100_000.0);
+/// assert_eq!(magfix_sim::MAX_MD_M, 100_000.0);
 /// ```
 pub const MAX_MD_M: f64 = 100_000.0;
 
 /// Largest measured depth between well stations, m.
 ///
 /// ```
-/// assert_eq!(magfix::simulate::MAX_MD_STEP_M, 1_000.0);
+/// assert_eq!(magfix_sim::MAX_MD_STEP_M, 1_000.0);
 /// ```
 pub const MAX_MD_STEP_M: f64 = 1_000.0;
 
 /// Largest |build| and |turn| rate of a well, degrees per 30 m.
 ///
 /// ```
-/// assert_eq!(magfix::simulate::MAX_RATE_DEG_PER_30M, 30.0);
+/// assert_eq!(magfix_sim::MAX_RATE_DEG_PER_30M, 30.0);
 /// ```
 pub const MAX_RATE_DEG_PER_30M: f64 = 30.0;
 
@@ -136,7 +136,7 @@ pub const MAX_RATE_DEG_PER_30M: f64 = 30.0;
 /// large.
 ///
 /// ```
-/// use magfix::simulate::{simulate_rotation, RotationSpec, SimError};
+/// use magfix_sim::{simulate_rotation, RotationSpec, SimError};
 /// let spec = RotationSpec { inc_deg: 0.0, ..RotationSpec::default() };
 /// let err = simulate_rotation(&spec, 1).unwrap_err();
 /// assert!(matches!(&err, SimError::Invalid(msg) if msg.contains("inclination")));
@@ -188,7 +188,7 @@ fn within(name: &str, v: f64, lo: f64, hi: f64) -> Result<(), SimError> {
 /// Hard iron (tool-frame offset `b`), fixed or drawn per group.
 ///
 /// ```
-/// use magfix::simulate::HardIronSpec;
+/// use magfix_sim::HardIronSpec;
 /// let h = HardIronSpec::Fixed([100.0, -50.0, 600.0]);
 /// assert!(matches!(h, HardIronSpec::Fixed(_)));
 /// ```
@@ -212,7 +212,7 @@ pub enum HardIronSpec {
 /// The injected errors: interference, sensor noise and outliers.
 ///
 /// ```
-/// use magfix::simulate::ErrorSpec;
+/// use magfix_sim::ErrorSpec;
 /// let clean = ErrorSpec::none();
 /// assert_eq!(clean.noise_nt, 0.0);
 /// assert_eq!(ErrorSpec::default().soft_iron_scale, [1.01, 0.99]);
@@ -264,7 +264,7 @@ impl ErrorSpec {
     /// No interference, noise or outliers at all.
     ///
     /// ```
-    /// # use magfix::simulate::ErrorSpec;
+    /// # use magfix_sim::ErrorSpec;
     /// assert_eq!(ErrorSpec::none().bursts, 0);
     /// ```
     pub fn none() -> Self {
@@ -355,7 +355,7 @@ impl ErrorSpec {
 /// A rotation bench test.
 ///
 /// ```
-/// use magfix::simulate::RotationSpec;
+/// use magfix_sim::RotationSpec;
 /// let s = RotationSpec::default();
 /// assert_eq!(s.azimuths_deg.len(), 8);
 /// assert_eq!(s.toolface_step_deg, 5.0);
@@ -400,7 +400,7 @@ impl Default for RotationSpec {
 /// An earth-frame disturbance at consecutive stations of a well.
 ///
 /// ```
-/// use magfix::simulate::Disturbance;
+/// use magfix_sim::Disturbance;
 /// let d = Disturbance { start: 0, count: 5, ned_nt: [300.0, -200.0, 450.0] };
 /// assert_eq!(d.count, 5);
 /// ```
@@ -420,12 +420,12 @@ pub struct Disturbance {
 /// (an exact reference).
 ///
 /// ```
-/// use magfix::simulate::{simulate_well, FieldOffset, WellSpec};
+/// use magfix_sim::{simulate_well, FieldOffset, WellSpec};
 /// let spec = WellSpec { true_field_offset: FieldOffset { total_nt: 150.0, dip_deg: 0.15 }, ..WellSpec::default() };
 /// let sim = simulate_well(&spec, 1)?;
 /// assert_eq!(sim.params.true_field.total_nt(), 50_150.0);
 /// assert!((sim.params.true_field.dip_deg() - 65.15).abs() < 1e-12);
-/// # Ok::<(), magfix::simulate::SimError>(())
+/// # Ok::<(), magfix_sim::SimError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct FieldOffset {
@@ -438,7 +438,7 @@ pub struct FieldOffset {
 /// The toolface of a simulated well's stations.
 ///
 /// ```
-/// use magfix::simulate::Toolface;
+/// use magfix_sim::Toolface;
 /// assert_eq!(Toolface::default(), Toolface::Random);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
@@ -460,12 +460,12 @@ pub enum Toolface {
 /// magnetised component added, without a new group in the file).
 ///
 /// ```
-/// use magfix::simulate::{simulate_well, BhaChange, WellSpec};
+/// use magfix_sim::{simulate_well, BhaChange, WellSpec};
 /// let spec = WellSpec { bha_change: Some(BhaChange { station: 75, hard_iron_nt: [0.0, 0.0, 1300.0] }), ..WellSpec::default() };
 /// let sim = simulate_well(&spec, 1)?;
 /// assert_eq!(sim.truth[75].hard_iron_nt, [0.0, 0.0, 1300.0]);
 /// assert_eq!(sim.truth[74].hard_iron_nt, [120.0, -80.0, 650.0]);
-/// # Ok::<(), magfix::simulate::SimError>(())
+/// # Ok::<(), magfix_sim::SimError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BhaChange {
@@ -478,7 +478,7 @@ pub struct BhaChange {
 /// A well survey along a build-and-turn path.
 ///
 /// ```
-/// use magfix::simulate::WellSpec;
+/// use magfix_sim::WellSpec;
 /// let s = WellSpec::default();
 /// assert_eq!(s.stations, 150);
 /// assert_eq!(s.errors.spike_fraction, 0.0);
@@ -552,7 +552,7 @@ impl Default for WellSpec {
 /// What made a sample an outlier.
 ///
 /// ```
-/// use magfix::simulate::OutlierKind;
+/// use magfix_sim::OutlierKind;
 /// assert_eq!(OutlierKind::Burst.as_str(), "burst");
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -572,7 +572,7 @@ impl OutlierKind {
     /// Lower-case name (the truth CSV's `kind`).
     ///
     /// ```
-    /// assert_eq!(magfix::simulate::OutlierKind::None.as_str(), "none");
+    /// assert_eq!(magfix_sim::OutlierKind::None.as_str(), "none");
     /// ```
     pub fn as_str(self) -> &'static str {
         match self {
@@ -587,7 +587,7 @@ impl OutlierKind {
 /// One simulated reading.
 ///
 /// ```
-/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # use magfix_sim::{simulate_rotation, ErrorSpec, RotationSpec};
 /// # let spec = RotationSpec {
 /// #     azimuths_deg: vec![79.0, 200.0],
 /// #     toolface_step_deg: 90.0,
@@ -603,7 +603,7 @@ impl OutlierKind {
 /// assert_eq!(sim.groups[r.group], "azi200");
 /// // G in g (the spec's unit) with no noise: |G| is 1 to rounding.
 /// assert!((r.reading.g.norm() - 1.0).abs() < 1e-12);
-/// # Ok::<(), magfix::simulate::SimError>(())
+/// # Ok::<(), magfix_sim::SimError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimRow {
@@ -623,7 +623,7 @@ pub struct SimRow {
 /// The truth of one reading.
 ///
 /// ```
-/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # use magfix_sim::{simulate_rotation, ErrorSpec, RotationSpec};
 /// # let spec = RotationSpec {
 /// #     azimuths_deg: vec![79.0, 200.0],
 /// #     toolface_step_deg: 90.0,
@@ -635,11 +635,11 @@ pub struct SimRow {
 /// let sim = simulate_rotation(&spec, 42)?;
 /// let t = &sim.truth[11];
 /// assert_eq!((t.attitude.azi_deg, t.attitude.gtf_deg), (200.0, 90.0));
-/// assert_eq!(t.kind, magfix::simulate::OutlierKind::None);
+/// assert_eq!(t.kind, magfix_sim::OutlierKind::None);
 /// assert!(!t.was_spike && t.offset_nt == [0.0; 3]);
 /// // No noise: the noise-only azimuth is the true one, to rounding.
 /// assert!((t.azi_noise_only_deg.unwrap() - 200.0).abs() < 1e-9);
-/// # Ok::<(), magfix::simulate::SimError>(())
+/// # Ok::<(), magfix_sim::SimError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct TruthRow {
@@ -665,7 +665,7 @@ pub struct TruthRow {
 /// The interference injected in one group.
 ///
 /// ```
-/// use magfix::simulate::{simulate_rotation, RotationSpec};
+/// use magfix_sim::{simulate_rotation, RotationSpec};
 /// // The default errors: fixed hard iron (120, −80, 650) nT, soft iron
 /// // scales 1.01 / 0.99 with cross-coupling 0.004.
 /// let spec = RotationSpec { azimuths_deg: vec![30.0], ..RotationSpec::default() };
@@ -673,7 +673,7 @@ pub struct TruthRow {
 /// assert_eq!((g.name.as_str(), g.n_rows), ("azi030", 720));
 /// assert_eq!(g.hard_iron_nt, [120.0, -80.0, 650.0]);
 /// assert_eq!(g.soft_iron, [[1.01, 0.004, 0.0], [0.004, 0.99, 0.0], [0.0, 0.0, 1.0]]);
-/// # Ok::<(), magfix::simulate::SimError>(())
+/// # Ok::<(), magfix_sim::SimError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GroupParams {
@@ -691,10 +691,10 @@ impl GroupParams {
     /// The group's interference as the core model.
     ///
     /// ```
-    /// # use magfix::simulate::{simulate_rotation, RotationSpec};
+    /// # use magfix_sim::{simulate_rotation, RotationSpec};
     /// let sim = simulate_rotation(&RotationSpec { azimuths_deg: vec![10.0], ..Default::default() }, 1)?;
     /// assert_eq!(sim.params.groups[0].interference().hard_iron.z, 650.0);
-    /// # Ok::<(), magfix::simulate::SimError>(())
+    /// # Ok::<(), magfix_sim::SimError>(())
     /// ```
     pub fn interference(&self) -> Interference {
         let s = &self.soft_iron;
@@ -710,7 +710,7 @@ impl GroupParams {
 /// The geometry and spec of a simulation.
 ///
 /// ```
-/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # use magfix_sim::{simulate_rotation, ErrorSpec, RotationSpec};
 /// # let spec = RotationSpec {
 /// #     azimuths_deg: vec![79.0, 200.0],
 /// #     toolface_step_deg: 90.0,
@@ -720,9 +720,9 @@ impl GroupParams {
 /// # };
 /// // Two groups (79°, 200°) of 4 toolface stations × 2 samples, no errors.
 /// let sim = simulate_rotation(&spec, 42)?;
-/// use magfix::simulate::SimSpec;
+/// use magfix_sim::SimSpec;
 /// assert!(matches!(&sim.params.spec, SimSpec::Rotation(s) if *s == spec));
-/// # Ok::<(), magfix::simulate::SimError>(())
+/// # Ok::<(), magfix_sim::SimError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "geometry", rename_all = "lowercase")]
@@ -736,7 +736,7 @@ pub enum SimSpec {
 /// Every injected parameter (the `--params` JSON).
 ///
 /// ```
-/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # use magfix_sim::{simulate_rotation, ErrorSpec, RotationSpec};
 /// # let spec = RotationSpec {
 /// #     azimuths_deg: vec![79.0, 200.0],
 /// #     toolface_step_deg: 90.0,
@@ -750,7 +750,7 @@ pub enum SimSpec {
 /// assert_eq!((p.seed, p.one_g), (42, 1.0)); // G in g
 /// assert_eq!(p.groups.len(), 2);
 /// assert_eq!((p.n_spikes, p.n_burst_samples, p.n_disturbed), (0, 0, 0));
-/// # Ok::<(), magfix::simulate::SimError>(())
+/// # Ok::<(), magfix_sim::SimError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SimParams {
@@ -776,7 +776,7 @@ pub struct SimParams {
 /// A simulated survey: readings, truth and parameters.
 ///
 /// ```
-/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
+/// # use magfix_sim::{simulate_rotation, ErrorSpec, RotationSpec};
 /// # let spec = RotationSpec {
 /// #     azimuths_deg: vec![79.0, 200.0],
 /// #     toolface_step_deg: 90.0,
@@ -790,7 +790,7 @@ pub struct SimParams {
 /// assert_eq!(sim.rows.len(), 2 * 4 * 2);
 /// assert_eq!(sim.truth.len(), sim.rows.len());
 /// assert_eq!(sim.params.groups.iter().map(|g| g.n_rows).sum::<usize>(), 16);
-/// # Ok::<(), magfix::simulate::SimError>(())
+/// # Ok::<(), magfix_sim::SimError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Simulation {
@@ -810,8 +810,8 @@ pub struct Simulation {
 /// at azimuth A − 90°.
 ///
 /// ```
-/// use magfix::simulate::earth_to_tool;
-/// use magfix::core::{forward, Reference, TrueAttitude, Vector3};
+/// use magfix_sim::earth_to_tool;
+/// use magfix_core::{forward, Reference, TrueAttitude, Vector3};
 /// let att = TrueAttitude { inc_deg: 60.0, azi_deg: 79.0, gtf_deg: 30.0 };
 /// let r = Reference::new(50_000.0, 72.0).unwrap();
 /// let b = earth_to_tool(&att) * Vector3::new(r.bh_nt(), 0.0, r.bv_nt());
@@ -1089,15 +1089,15 @@ fn azimuth_label(a: f64) -> String {
 /// `k` has toolface `start + k·step` for k while that is below start + 360°.
 ///
 /// ```
-/// use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
-/// use magfix::core::attitude;
+/// use magfix_sim::{simulate_rotation, ErrorSpec, RotationSpec};
+/// use magfix_core::attitude;
 /// let spec = RotationSpec { azimuths_deg: vec![79.0], errors: ErrorSpec::none(), ..Default::default() };
 /// let sim = simulate_rotation(&spec, 1)?;
 /// let r = &sim.rows[37];
 /// let a = attitude(&r.reading.g, &r.reading.b).unwrap();
 /// assert!((a.azi_deg.unwrap() - 79.0).abs() < 1e-9); // no errors: exact
 /// assert!((a.gtf_deg - 15.0).abs() < 1e-9); // station 3 at 5° steps
-/// # Ok::<(), magfix::simulate::SimError>(())
+/// # Ok::<(), magfix_sim::SimError>(())
 /// ```
 pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, SimError> {
     check_reference(&spec.reference)?;
@@ -1193,7 +1193,7 @@ pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, S
 /// random. Groups `run1..runN` split the stations into consecutive parts.
 ///
 /// ```
-/// use magfix::simulate::{simulate_well, Disturbance, OutlierKind, WellSpec};
+/// use magfix_sim::{simulate_well, Disturbance, OutlierKind, WellSpec};
 /// let spec = WellSpec {
 ///     runs: 2,
 ///     disturbance: Some(Disturbance { start: 0, count: 4, ned_nt: [300.0, -200.0, 450.0] }),
@@ -1205,7 +1205,7 @@ pub fn simulate_rotation(spec: &RotationSpec, seed: u64) -> Result<Simulation, S
 /// assert_eq!(sim.rows[75].group, 1);
 /// assert_eq!(sim.truth.iter().filter(|t| t.kind == OutlierKind::Disturbed).count(), 4);
 /// assert_eq!(sim.rows[1].md, Some(330.0));
-/// # Ok::<(), magfix::simulate::SimError>(())
+/// # Ok::<(), magfix_sim::SimError>(())
 /// ```
 pub fn simulate_well(spec: &WellSpec, seed: u64) -> Result<Simulation, SimError> {
     check_reference(&spec.reference)?;
