@@ -735,6 +735,7 @@ pub(crate) fn run_auto(
                     if add > EXTERNAL_WARN_FACTOR * sa {
                         warnings.push(Warning::EarthFrameDisturbancePossible {
                             scale_departure: x.scale_departure,
+                            scale_sigma: opts.xy_scale_sigma,
                             misfit_nt: x.misfit_nt,
                             sigma_deg: add,
                         });

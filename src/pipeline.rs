@@ -684,6 +684,8 @@ pub enum Warning {
     EarthFrameDisturbancePossible {
         /// The fitted x–y scale relative to the ellipse's, a fraction.
         scale_departure: f64,
+        /// The scale prior's 1σ, a fraction ([`CorrectOptions::xy_scale_sigma`]).
+        scale_sigma: f64,
         /// The field the ellipse's scale leaves unexplained, nT.
         misfit_nt: f64,
         /// That reading's share of the azimuth σ, degrees.
@@ -815,17 +817,19 @@ impl fmt::Display for Warning {
             }
             Warning::EarthFrameDisturbancePossible {
                 scale_departure,
+                scale_sigma,
                 misfit_nt,
                 sigma_deg,
             } => write!(
                 f,
-                "possible external (earth-frame) disturbance, e.g. a casing or steel near the sensor: \
-                 the fitted x–y scale departs from the ellipse's by {:+.2} %, and at one attitude that is \
-                 indistinguishable from a field fixed in the earth frame ({misfit_nt:.0} nT unexplained \
-                 with the ellipse's scale); read that way the azimuth moves by {sigma_deg:.3}° (1σ, \
-                 included in the stated azimuth σ). Rotation tests of one tool at several bearings, or a \
-                 calibrated x–y scale, tell the two apart",
-                100.0 * scale_departure
+                "possible external (earth-frame) disturbance, e.g. steel near the sensor: at one attitude \
+                 the fitted x–y scale ({:+.2} % from the ellipse's; the prior's 1σ is {:.1} %) cannot be told \
+                 from a field fixed in the earth frame; read as the ellipse's scale plus such a field \
+                 ({misfit_nt:.0} nT of it seen against the reference), the azimuth moves by {sigma_deg:.3}° \
+                 (1σ, included in the stated azimuth σ). The same tool rotated at several bearings and \
+                 fitted as one tool tells the two apart",
+                100.0 * scale_departure,
+                100.0 * scale_sigma
             ),
             Warning::PoorlyConditioned {
                 sigma_deg,

@@ -394,7 +394,7 @@ pub struct RotationSpec {
 /// shows only as the total field and dip departing from the reference.
 ///
 /// ```
-/// use magfix::simulate::{EarthField, EarthFrame};
+/// use magfix_sim::{EarthField, EarthFrame};
 /// // A casing's field of 1500 nT, horizontal, along each group's bearing.
 /// let c = EarthField { nt: [1500.0, 0.0, 0.0], frame: EarthFrame::Bearing };
 /// let ned = c.ned_nt(90.0);
@@ -414,7 +414,7 @@ pub struct EarthField {
 /// The frame in which an [`EarthField`] is given.
 ///
 /// ```
-/// use magfix::simulate::EarthFrame;
+/// use magfix_sim::EarthFrame;
 /// assert_ne!(EarthFrame::Ned, EarthFrame::Bearing);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -432,7 +432,7 @@ impl EarthField {
     /// The field as north, east, down at magnetic azimuth `azi_deg`, nT.
     ///
     /// ```
-    /// use magfix::simulate::{EarthField, EarthFrame};
+    /// use magfix_sim::{EarthField, EarthFrame};
     /// let c = EarthField { nt: [0.0, 1000.0, 5.0], frame: EarthFrame::Bearing };
     /// // To the right of a tool heading north is east.
     /// let v = c.ned_nt(0.0);
@@ -1694,10 +1694,6 @@ mod tests {
             ..spec.clone()
         };
         assert!(matches!(simulate_rotation(&bad, 1), Err(SimError::Invalid(m)) if m.contains("earth-frame")));
-        // Absent from the parameters JSON when not set (the fixtures' bytes).
-        let plain = serde_json::to_string(&RotationSpec::default()).unwrap();
-        assert!(!plain.contains("earth_field"));
-        assert!(serde_json::to_string(&spec).unwrap().contains("\"earth_field\":{\"nt\":[1500.0,0.0,0.0],\"frame\":\"bearing\"}"));
     }
 
     /// `--bursts 1000000000` ran unbounded, `--toolface-step-deg 0.001`

@@ -1034,13 +1034,21 @@ fn swapped_x_and_y_corrected_with_axes_equal_the_original() {
         assert_eq!(correct_frame(&csv, extra).0, want, "{extra:?}");
     }
     let (got, sum, err) = correct_frame(&csv, &[]);
-    assert!(!err.contains("warning"), "{err}");
+    // A mirrored convention cannot be seen: no frame warning. (The fixture's
+    // 2.2 % isotropic soft iron carries the earth-frame warning, which a
+    // mirror does not change.)
+    let frame_free = |w: &str| w.contains("possible external (earth-frame) disturbance");
     assert!(
-        sum.as_array()
+        err.lines().filter(|l| l.contains("warning")).all(frame_free),
+        "{err}"
+    );
+    assert!(sum.as_array().unwrap().iter().all(|g| {
+        g["warnings"]
+            .as_array()
             .unwrap()
             .iter()
-            .all(|g| g["warnings"].as_array().unwrap().is_empty())
-    );
+            .all(|w| frame_free(w.as_str().unwrap()))
+    }));
     for (g, w) in got.iter().zip(&want) {
         // inc_deg identical; azi_raw_deg mirrored to the printed digit.
         assert_eq!(g[0], w[0]);

@@ -245,3 +245,72 @@ fn fixtures_are_reproducible() {
         );
     }
 }
+
+/// `simulate rotation --earth-field-nt`: a field fixed in the earth frame in
+/// every group (issue 15 §3). In the bearing frame (the default) 1 500 nT
+/// along a 30° bearing is the NED vector 1500·(cos 30°, sin 30°, 0); the
+/// parameters record it, the truth marks every row disturbed, and the
+/// frame option alone is a usage error.
+#[test]
+fn rotation_earth_field_in_either_frame() {
+    let dir = tempdir();
+    let base = [
+        "simulate",
+        "rotation",
+        "--inc-deg",
+        "70",
+        "--azimuths-deg",
+        "30",
+        "--samples-per-station",
+        "1",
+        "--noise-nt",
+        "0",
+        "--spike-fraction",
+        "0",
+        "--bursts",
+        "0",
+        "--soft-iron-scale",
+        "1,1",
+        "--soft-iron-cross",
+        "0",
+    ];
+    let with = |extra: &[&'static str]| {
+        let mut a = base.to_vec();
+        a.extend_from_slice(extra);
+        a
+    };
+    let (plain, _, plain_p) = sim(dir.path(), "plain", &base);
+    let (bearing, truth, params) = sim(dir.path(), "b", &with(&["--earth-field-nt", "1500,0,0"]));
+    let (ned, _, _) = sim(
+        dir.path(),
+        "n",
+        &with(&["--earth-field-nt", "1299.0381057,750,0", "--earth-field-frame", "ned"]),
+    );
+    let p: serde_json::Value = serde_json::from_slice(&params).unwrap();
+    assert_eq!(
+        p["spec"]["earth_field"],
+        serde_json::json!({"nt": [1500.0, 0.0, 0.0], "frame": "bearing"})
+    );
+    assert!(!String::from_utf8(plain_p).unwrap().contains("earth_field"));
+    let truth = String::from_utf8(truth).unwrap();
+    assert!(truth.lines().skip(1).all(|l| l.contains("disturbed")), "{truth}");
+    let nums = |b: &[u8]| -> Vec<f64> {
+        std::str::from_utf8(b)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .flat_map(|l| l.split(',').skip(3).map(|x| x.parse::<f64>().unwrap()).collect::<Vec<_>>())
+            .collect()
+    };
+    let (b, n, p0) = (nums(&bearing), nums(&ned), nums(&plain));
+    assert_eq!(b.len(), 72 * 6);
+    // The same vector: equal to the printed digits (1e-3 nT, 1e-7 g).
+    assert!(b.iter().zip(&n).all(|(x, y)| (x - y).abs() <= 2e-3));
+    // And not the undisturbed readings: |ΔB| = 1500 nT on every row.
+    for (row_b, row_p) in b.chunks(6).zip(p0.chunks(6)) {
+        let d: f64 = (3..6).map(|k| (row_b[k] - row_p[k]).powi(2)).sum::<f64>().sqrt();
+        assert!((d - 1500.0).abs() < 0.01, "{d}");
+    }
+    let o = run(&["simulate", "rotation", "--earth-field-frame", "ned", "-o", "x.csv"], None);
+    assert_usage_error(&o, "--earth-field-nt");
+}
