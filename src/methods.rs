@@ -215,7 +215,7 @@ fn msa_corrected(
     method: Method,
     detail: String,
 ) -> Corrected {
-    use magfix_fit::msa::{Estimability, REFERENCE_TERM_NAMES};
+    use magfix_fit::msa::{Estimability, ReferenceTerm};
     let mut warnings = Vec::new();
     let mut estimates = Vec::new();
     for (&name, e) in crate::MsaTerm::ALL.iter().zip(rep.estimates()) {
@@ -306,7 +306,7 @@ fn msa_corrected(
         })
         .unwrap_or_default();
     let reference_correction = rep.reference_correction.as_ref().map(|rc| {
-        let mut term = |name: &'static str, e: &magfix_fit::msa::Estimate| {
+        let mut term = |name: ReferenceTerm, e: &magfix_fit::msa::Estimate| {
             if !matches!(e.estimable, Estimability::Yes) {
                 warnings.push(Warning::ReferenceTerm {
                     name,
@@ -319,8 +319,8 @@ fn msa_corrected(
                 estimable: e.estimable.clone(),
             }
         };
-        let delta_total_nt = term(REFERENCE_TERM_NAMES[0], &rc.total_nt);
-        let delta_dip_deg = term(REFERENCE_TERM_NAMES[1], &rc.dip_deg);
+        let delta_total_nt = term(ReferenceTerm::DeltaTotal, &rc.total_nt);
+        let delta_dip_deg = term(ReferenceTerm::DeltaDip, &rc.dip_deg);
         crate::ReferenceCorrectionSummary {
             prior: opts.reference_uncertainty.source(),
             prior_sigma_total_nt: rc.prior.sigma_total_nt,

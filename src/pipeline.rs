@@ -617,8 +617,8 @@ pub enum Warning {
     /// A term of the MSA reference correction is prior-dominated (or the
     /// solve singular).
     ReferenceTerm {
-        /// `delta_total_nt` or `delta_dip_deg`.
-        name: &'static str,
+        /// ΔF or ΔD (`delta_total_nt` or `delta_dip_deg` in the text).
+        name: magfix_fit::msa::ReferenceTerm,
         /// Why it is not [`Estimability::Yes`].
         estimable: Estimability,
     },
@@ -839,6 +839,17 @@ impl serde::Serialize for Warning {
 /// strings it had when these states were strings).
 fn as_display<T: fmt::Display, S: serde::Serializer>(v: &T, s: S) -> Result<S::Ok, S::Error> {
     s.collect_str(v)
+}
+
+/// [`as_display`] of an optional value (`null` for `None`).
+fn opt_as_display<T: fmt::Display, S: serde::Serializer>(
+    v: &Option<T>,
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    match v {
+        Some(v) => s.collect_str(v),
+        None => s.serialize_none(),
+    }
 }
 
 /// Per-group summary of a run (the `--summary` JSON).
@@ -1418,8 +1429,11 @@ pub struct ModelSelectionSummary {
 ///
 /// ```
 /// use magfix::CandidateSummary;
-/// let c = CandidateSummary { name: "biases".into(), n_params: 5, rss_nt2: None, bic: None, delta_bic: None, rejected: Some("…".into()) };
+/// use magfix::fit::msa::Rejection;
+/// let c = CandidateSummary { name: "biases".into(), n_params: 5, rss_nt2: None, bic: None, delta_bic: None, rejected: Some(Rejection::Singular) };
 /// assert!(c.bic.is_none());
+/// let json = serde_json::to_value(&c).unwrap();
+/// assert_eq!(json["rejected"], "normal matrix singular");
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct CandidateSummary {
@@ -1433,8 +1447,10 @@ pub struct CandidateSummary {
     pub bic: Option<f64>,
     /// BIC minus the chosen model's (0 for the chosen one).
     pub delta_bic: Option<f64>,
-    /// Why the candidate could not be used.
-    pub rejected: Option<String>,
+    /// Why the candidate could not be used (its text in the summary JSON,
+    /// `null` when usable).
+    #[serde(serialize_with = "opt_as_display")]
+    pub rejected: Option<magfix_fit::msa::Rejection>,
 }
 
 /// One station's residuals in a multi-station solve.

@@ -259,10 +259,14 @@ fn auto_falls_back_on_the_estimability_value() {
     assert_eq!(sel.chosen, "biases", "{}", out.summary.method_detail);
     // The richer candidates were rejected for a term not estimable.
     assert!(
-        sel.candidates[1..].iter().all(|c| c
-            .rejected
-            .as_deref()
-            .is_some_and(|r| r.contains("not estimable"))),
+        sel.candidates[1..]
+            .iter()
+            .all(|c| c.rejected.as_ref().is_some_and(|r| matches!(
+                r,
+                magfix::fit::msa::Rejection::NotEstimable { .. }
+            ) && r
+                .to_string()
+                .contains("not estimable"))),
         "{sel:?}"
     );
     // The fallback was needed: the richest model has a term that is No.

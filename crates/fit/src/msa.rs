@@ -2140,6 +2140,134 @@ impl ModelCandidate {
     }
 }
 
+/// One of the two terms of the reference correction
+/// ([`MsaReport::reference_correction`]).
+///
+/// ```
+/// use magfix_fit::msa::ReferenceTerm;
+/// assert_eq!(ReferenceTerm::DeltaTotal.to_string(), "delta_total_nt");
+/// assert_eq!(ReferenceTerm::ALL.map(|t| t.name()), magfix_fit::msa::REFERENCE_TERM_NAMES);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ReferenceTerm {
+    /// ΔF, the correction of the total field (nT).
+    DeltaTotal,
+    /// ΔD, the correction of the dip (degrees).
+    DeltaDip,
+}
+
+impl ReferenceTerm {
+    /// Both terms, in [`REFERENCE_TERM_NAMES`] order.
+    pub const ALL: [ReferenceTerm; 2] = [ReferenceTerm::DeltaTotal, ReferenceTerm::DeltaDip];
+
+    /// The name as in [`REFERENCE_TERM_NAMES`] and [`MsaReport::solved`].
+    ///
+    /// ```
+    /// assert_eq!(magfix_fit::msa::ReferenceTerm::DeltaDip.name(), "delta_dip_deg");
+    /// ```
+    pub fn name(self) -> &'static str {
+        REFERENCE_TERM_NAMES[self as usize]
+    }
+}
+
+impl std::fmt::Display for ReferenceTerm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Why [`msa_select`] could not use a candidate model. Displayed as the
+/// sentence the summaries print.
+///
+/// ```
+/// use magfix_fit::msa::{Estimability, ReferenceTerm, Rejection};
+/// let r = Rejection::ReferenceDegraded {
+///     term: ReferenceTerm::DeltaDip,
+///     estimable: Estimability::PoorlyConditioned { why: "prior-dominated".into() },
+/// };
+/// assert_eq!(
+///     r.to_string(),
+///     "delta_dip_deg: poorly conditioned, prior-dominated (it was not in the simpler model)"
+/// );
+/// assert_eq!(Rejection::Singular.to_string(), "normal matrix singular");
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub enum Rejection {
+    /// The candidate's own solve failed.
+    SolveFailed(FitError),
+    /// A term of the candidate is structurally not estimable (e.g. the
+    /// toolface gap holds the radial terms).
+    NotEstimable {
+        /// The term ([`ALL_TERM_NAMES`]).
+        term: &'static str,
+        /// Why.
+        estimable: Estimability,
+    },
+    /// The normal matrix is singular: no azimuth uncertainty can be stated.
+    Singular,
+    /// The candidate's terms trade off: its own azimuth uncertainty exceeds
+    /// the limit.
+    IllConditioned {
+        /// The candidate's azimuth σ of the correction, degrees.
+        sigma_deg: f64,
+        /// The limit, degrees: `max(2 floor_sigma_deg, fraction · noise_deg)`.
+        limit_deg: f64,
+        /// The floor model's azimuth σ of the correction, degrees.
+        floor_sigma_deg: f64,
+        /// The fraction of the per-station azimuth noise.
+        fraction: f64,
+        /// The per-station azimuth noise, degrees.
+        noise_deg: f64,
+        /// The largest variance inflation and its term, if any.
+        worst_vif: Option<(f64, &'static str)>,
+    },
+    /// A reference-correction term estimable in the floor model is not in
+    /// this one (prior-dominated or singular).
+    ReferenceDegraded {
+        /// The term.
+        term: ReferenceTerm,
+        /// Its estimability in this candidate.
+        estimable: Estimability,
+    },
+}
+
+impl std::fmt::Display for Rejection {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Rejection::SolveFailed(e) => write!(f, "the solve failed: {e}"),
+            Rejection::NotEstimable { term, estimable } => {
+                write!(f, "{term}: {}", estimability_words(estimable))
+            }
+            Rejection::Singular => f.write_str("normal matrix singular"),
+            Rejection::IllConditioned {
+                sigma_deg,
+                limit_deg,
+                floor_sigma_deg,
+                fraction,
+                noise_deg,
+                worst_vif,
+            } => {
+                write!(
+                    f,
+                    "ill-conditioned: the correction's own azimuth uncertainty \
+                     {sigma_deg:.4}° exceeds {limit_deg:.4}° (twice the simpler model's \
+                     {floor_sigma_deg:.4}°, or {fraction} of the {noise_deg:.4}° \
+                     per-station azimuth noise)"
+                )?;
+                if let Some((v, n)) = worst_vif {
+                    write!(f, "; largest variance inflation {v:.1} ({n})")?;
+                }
+                Ok(())
+            }
+            Rejection::ReferenceDegraded { term, estimable } => write!(
+                f,
+                "{term}: {} (it was not in the simpler model)",
+                estimability_words(estimable)
+            ),
+        }
+    }
+}
+
 /// How one candidate fared in [`msa_select`].
 ///
 /// ```
@@ -2159,7 +2287,7 @@ pub struct CandidateScore {
     /// BIC on the common stations (`NaN` when rejected).
     pub bic: f64,
     /// Why the candidate could not be used, if so.
-    pub rejected: Option<String>,
+    pub rejected: Option<Rejection>,
 }
 
 /// The model choice of [`msa_select`]: every candidate's score and the
@@ -2259,12 +2387,12 @@ pub fn msa_select(
         (noise.iter().sum::<f64>() / noise.len() as f64).sqrt()
     };
     let mut reports: Vec<Option<MsaReport>> = vec![Some(floor)];
-    let mut rejected: Vec<Option<String>> = vec![None];
+    let mut rejected: Vec<Option<Rejection>> = vec![None];
     for c in &candidates[1..] {
         match msa(stations, reference, &opts_of(c)) {
             Err(e) => {
                 reports.push(None);
-                rejected.push(Some(format!("the solve failed: {e}")));
+                rejected.push(Some(Rejection::SolveFailed(e)));
             }
             Ok(r) => {
                 let mut why = None;
@@ -2273,11 +2401,10 @@ pub fn msa_select(
                         && !c.held[f]
                         && !(f == SZ && opts.reference_prior.is_some());
                     if structural {
-                        why = Some(format!(
-                            "{}: {}",
-                            ALL_TERM_NAMES[f],
-                            estimability_words(&e.estimable)
-                        ));
+                        why = Some(Rejection::NotEstimable {
+                            term: ALL_TERM_NAMES[f],
+                            estimable: e.estimable.clone(),
+                        });
                         break;
                     }
                 }
@@ -2286,15 +2413,16 @@ pub fn msa_select(
                     // azimuth the correction leaves uncertain.
                     let limit = (2.0 * floor_sigma).max(POOR_AZIMUTH_SIGMA * floor_noise);
                     match r.azimuth_sigma_deg {
-                        None => why = Some("normal matrix singular".into()),
+                        None => why = Some(Rejection::Singular),
                         Some(sa) if sa > limit => {
-                            why = Some(format!(
-                                "ill-conditioned: the correction's own azimuth uncertainty \
-                                 {sa:.4}° exceeds {limit:.4}° (twice the simpler model's \
-                                 {floor_sigma:.4}°, or {POOR_AZIMUTH_SIGMA} of the {floor_noise:.4}° \
-                                 per-station azimuth noise){}",
-                                worst_vif(&r)
-                            ))
+                            why = Some(Rejection::IllConditioned {
+                                sigma_deg: sa,
+                                limit_deg: limit,
+                                floor_sigma_deg: floor_sigma,
+                                fraction: POOR_AZIMUTH_SIGMA,
+                                noise_deg: floor_noise,
+                                worst_vif: worst_vif(&r),
+                            })
                         }
                         Some(_) => {}
                     }
@@ -2303,11 +2431,10 @@ pub fn msa_select(
                     if let (Some(fl), Some(rc)) = (floor_flags, r.reference_correction.as_ref()) {
                         for (k, e) in [&rc.total_nt, &rc.dip_deg].into_iter().enumerate() {
                             if fl[k] && e.estimable != Estimability::Yes {
-                                why = Some(format!(
-                                    "{}: {} (it was not in the simpler model)",
-                                    REFERENCE_TERM_NAMES[k],
-                                    estimability_words(&e.estimable)
-                                ));
+                                why = Some(Rejection::ReferenceDegraded {
+                                    term: ReferenceTerm::ALL[k],
+                                    estimable: e.estimable.clone(),
+                                });
                                 break;
                             }
                         }
@@ -2348,7 +2475,7 @@ pub fn msa_select(
                         best = Some((i, r.bic));
                     }
                 }
-                Err(e) if i > 0 => score.rejected = Some(format!("the solve failed: {e}")),
+                Err(e) if i > 0 => score.rejected = Some(Rejection::SolveFailed(e)),
                 // The floor on the common stations: fewer than its minimum
                 // is impossible (the common set holds at least the floor's
                 // minimum unless a richer model excluded more), so this is
@@ -2377,14 +2504,13 @@ pub fn msa_select(
 /// beyond it the correction adds more than ~3 % to the azimuth RMS.
 const POOR_AZIMUTH_SIGMA: f64 = 0.25;
 
-/// "; largest variance inflation 53.8 (bz)" for rejection reasons.
-fn worst_vif(r: &MsaReport) -> String {
+/// The largest variance inflation of a solve and its term.
+fn worst_vif(r: &MsaReport) -> Option<(f64, &'static str)> {
     r.vif
         .iter()
         .zip(&r.solved)
         .max_by(|a, b| a.0.total_cmp(b.0))
-        .map(|(v, n)| format!("; largest variance inflation {v:.1} ({n})"))
-        .unwrap_or_default()
+        .map(|(v, n)| (*v, *n))
 }
 
 /// An estimability in words (for rejection reasons).
