@@ -1,0 +1,119 @@
+#!/usr/bin/env bash
+# Byte-identical check of the binary's outputs: runs every command and method on
+# every fixture and writes a manifest (one "sha256  name" line per output file,
+# stdout, stderr and exit status included).
+#
+#   benches/byte_identical.sh record /tmp/before.sha256   # on the code before a change
+#   ... change the code ...
+#   benches/byte_identical.sh verify /tmp/before.sha256   # exits 1 and lists what differs
+#
+# The manifest is kept outside the repository on purpose: other changes may
+# legitimately change outputs, so a restructuring is compared against the
+# commit it starts from, not against a committed snapshot. Record on the
+# commit you start from (after merging main), verify after each commit.
+#
+# KEEP=1 keeps the outputs (their folder is printed). MAGFIX=path/to/magfix skips the build (default: `cargo build -p magfix-cli`,
+# then target/debug/magfix or $CARGO_TARGET_DIR/debug/magfix).
+# The script also fails when files of crates/cli/src import each other in a
+# cycle (benches/import_cycles.py).
+set -euo pipefail
+
+mode=${1:-}
+manifest=${2:-}
+if [[ ( $mode != record && $mode != verify ) || -z $manifest ]]; then
+    echo "usage: $0 record|verify MANIFEST" >&2
+    exit 2
+fi
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+manifest=$(realpath -m "$manifest")
+
+if [[ -z ${MAGFIX:-} ]]; then
+    cargo build -q -p magfix-cli --locked
+    MAGFIX=${CARGO_TARGET_DIR:-$root/target}/debug/magfix
+fi
+M=$(realpath "$MAGFIX")
+
+out=$(mktemp -d)
+if [[ -n ${KEEP:-} ]]; then
+    echo "outputs kept in $out" >&2
+else
+    trap 'rm -rf "$out"' EXIT
+fi
+
+# run NAME ARGS...: runs magfix in $out/NAME/ and keeps stdout, stderr and status.
+run() {
+    local name=$1
+    shift
+    mkdir -p "$out/$name"
+    (cd "$out/$name" && { "$M" "$@" >stdout 2>stderr; echo $? >status; } || true)
+}
+
+rot=$root/fixtures/rotation.csv
+well=$root/fixtures/well.csv
+ref=(--field-nt 50000 --dip-deg 65)
+geo=(--lat 60.5 --lon 2.1 --date 2020-06-01)
+methods=(auto paper msa short-collar none)
+
+for fx in rotation well; do
+    f=$root/fixtures/$fx.csv
+    for m in "${methods[@]}"; do
+        run "correct-$fx-$m" correct "$f" -o out.csv --summary summary.json --method "$m" "${ref[@]}"
+        run "correct-$fx-$m-noref" correct "$f" --method "$m"
+        run "qc-$fx-$m" qc "$f" --method "$m" "${ref[@]}"
+        run "qcjson-$fx-$m" qc "$f" --method "$m" "${ref[@]}" --format json
+        run "report-$fx-$m" report "$f" -o report.html --method "$m" "${ref[@]}" \
+            --truth "$root/fixtures/${fx}_truth.csv"
+    done
+    run "correct-$fx-geo" correct "$f" -o out.csv --summary summary.json "${geo[@]}" --grid-convergence-deg 1.5
+    run "correct-$fx-drop" correct "$f" -o out.csv --drop-noise "${ref[@]}" --threads 2
+    run "correct-$fx-t1" correct "$f" -o out.csv --summary summary.json "${ref[@]}" --threads 1 --batch-bytes 4096
+    run "report-$fx-noref" report "$f" -o report.html
+    run "report-$fx-geo" report "$f" -o report.html "${geo[@]}" --x-axis row --max-points 100
+    run "report-$fx-nocompare" report "$f" -o report.html "${ref[@]}" --no-compare --figure-groups 1
+done
+run usage-error correct "$rot" --fail-on-qc "${ref[@]}"
+run qc-fail-qc qc "$rot" --fail-on-qc "${ref[@]}"
+run bad-input correct "$root/fixtures/rotation_params.json"
+for model in igrf14 wmm2025; do
+    for fmt in text json; do
+        run "reference-$model-$fmt" reference --lat 60.5 --lon 2.1 --date 2025-06-01 \
+            --altitude-m 100 --model "$model" --format "$fmt"
+    done
+done
+run reference-south reference --lat -45 --lon -170 --date 1990-01-01
+run simulate-rotation simulate rotation --seed 7 --inc-deg 20 --azimuths-deg 60,150,240,330 \
+    --hard-iron-nt 420,-310,1150 --soft-iron-scale 1.03,1.015 --soft-iron-cross 0.006 \
+    --noise-nt 20 --spike-fraction 0.02 --bursts 2 --burst-len 8 \
+    -o r.csv --truth r_truth.csv --params r_params.json
+run simulate-well simulate well --seed 11 --disturbed-start 40 --disturbed-stations 3 \
+    --disturbed-ned-nt 600,0,900 -o w.csv --truth w_truth.csv --params w_params.json
+run simulate-well-stdout simulate well --seed 3 --g-unit mps2 --hard-iron-random
+
+# A simulated survey in other units and axes, read back.
+run sim-units simulate rotation --seed 5 --g-unit mps2 -o s.csv
+run correct-units correct "$out/sim-units/s.csv" --g-unit mps2 --axes x,y,z "${ref[@]}" --summary summary.json
+
+new=$out.manifest
+(cd "$out" && find . -type f | LC_ALL=C sort | xargs sha256sum) >"$new"
+
+# No import cycle between the files of crates/cli/src (benches/import_cycles.py).
+status=0
+python3 benches/import_cycles.py crates/cli/src >&2 || status=1
+
+case $mode in
+record)
+    cp "$new" "$manifest"
+    echo "recorded $(wc -l <"$manifest") outputs in $manifest"
+    ;;
+verify)
+    if diff <(cat "$manifest") "$new" >&2; then
+        echo "outputs byte-identical ($(wc -l <"$manifest") files)"
+    else
+        echo "outputs differ from $manifest (above: < recorded, > now)" >&2
+        status=1
+    fi
+    ;;
+esac
+rm -f "$new"
+exit $status
