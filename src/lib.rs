@@ -31,6 +31,7 @@ pub use magfix_cluster as cluster;
 pub use magfix_core as core;
 pub use magfix_fit as fit;
 pub use magfix_geomag as geomag;
+pub use magfix_survey as survey;
 
 mod methods;
 mod pipeline;
