@@ -777,6 +777,17 @@ pub(crate) fn run_auto(
     } else {
         "rotation test: DBSCAN, then hard iron and the x–y soft-iron block fitted jointly against the reference, with residual-based rejection"
     };
+    // Every row of a group whose σ rests on the scale prior says so in `qc`.
+    let on_prior = fit.scale_fixed || fit.conditioning < NEAR_SINGULAR_CONDITIONING;
+    let notes = on_prior.then(|| {
+        vec![
+            crate::RowNotes {
+                scale_prior: true,
+                ..crate::RowNotes::default()
+            };
+            records.len()
+        ]
+    });
     let azimuth_noise = Some(PendingAzimuthNoise {
         scatter: StationScatter::new(records, rep.inliers),
         warning_at: noise_warning_at,
@@ -786,6 +797,7 @@ pub(crate) fn run_auto(
     Ok(Corrected {
         azimuth_sigma_deg,
         azimuth_noise,
+        notes,
         noise,
         cluster: Some(screened.clustering.labels.clone()),
         screening: Some(screened.summary),

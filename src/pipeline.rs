@@ -411,6 +411,11 @@ pub struct RowNotes {
     pub short_collar_caution: bool,
     /// Excluded from the solve as an outlier station (MSA).
     pub station_excluded: bool,
+    /// The group's x–y scale was held or only weakly determined (a rotation
+    /// test on or near the joint fit's singular curve): its azimuth σ rests
+    /// on the x–y scale prior ([`CorrectOptions::xy_scale_sigma`];
+    /// [`Warning::ScaleNotObservable`], [`Warning::ScaleWeaklyObservable`]).
+    pub scale_prior: bool,
 }
 
 impl RowNotes {
@@ -429,6 +434,7 @@ impl RowNotes {
             (self.short_collar_forbidden, "short_collar_forbidden"),
             (self.short_collar_caution, "short_collar_caution"),
             (self.station_excluded, "station_excluded"),
+            (self.scale_prior, "scale_prior"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

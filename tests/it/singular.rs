@@ -105,6 +105,20 @@ fn the_issue_case_states_a_sigma_on_the_singular_curve() {
             _ => None,
         });
         eprintln!("A {azi}: error {e:+.4}° σ {sa:.4}° held {held:?}");
+        // The rows say when the σ rests on the scale prior (`qc`:
+        // `scale_prior`): the held groups and those near the curve.
+        let on_prior = out.summary.warnings.iter().any(|w| {
+            matches!(
+                w,
+                Warning::ScaleNotObservable { .. } | Warning::ScaleWeaklyObservable { .. }
+            )
+        });
+        assert!(on_prior || held.is_none());
+        assert!(
+            out.rows.iter().all(|r| r.qc.notes.scale_prior == on_prior
+                && r.qc.to_string().contains("scale_prior") == on_prior),
+            "A = {azi}"
+        );
         assert!(e.abs() <= 3.0 * sa, "A = {azi}: error {e}° > 3σ ({sa}°)");
         if *azi == 68.8 || *azi == 291.2 {
             let (ss, sp_deg) = held.expect("the scale is held on the curve");

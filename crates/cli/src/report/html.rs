@@ -5,7 +5,7 @@
 use super::extract::{Extract, GroupReport, Run, fmt_g};
 use super::svg::{self, Figure, fmt_sig};
 use super::{ReportError, ReportInput};
-use magfix::{GroupSummary, Method, QcCounts};
+use magfix::{GroupSummary, Method, QcCounts, Warning};
 use std::fmt::Write as _;
 
 /// Escapes text for HTML and XML (element content and quoted attributes).
@@ -203,11 +203,43 @@ impl GroupItem {
     }
 }
 
+/// What a group's azimuth σ rests on besides the fit's own uncertainty,
+/// from its typed warnings (issue 15): the x–y scale prior (the scale held
+/// or weakly determined: `qc` says `scale_prior` on its rows) and the share
+/// of a possible earth-frame field.
+fn sigma_basis(s: &GroupSummary) -> Vec<String> {
+    s.warnings
+        .iter()
+        .filter_map(|w| match w {
+            Warning::ScaleNotObservable { scale_sigma, .. } => Some(format!(
+                "x–y scale held (not observable here): rests on the {:.1} % scale prior",
+                100.0 * scale_sigma
+            )),
+            Warning::ScaleWeaklyObservable { scale_sigma, .. } => Some(format!(
+                "x–y scale weakly determined: from the held-scale fit and the {:.1} % scale prior",
+                100.0 * scale_sigma
+            )),
+            Warning::EarthFrameDisturbancePossible { sigma_deg, .. } => Some(format!(
+                "includes {sigma_deg:.3}° for a possible earth-frame field"
+            )),
+            _ => None,
+        })
+        .collect()
+}
+
 fn overview_row(i: usize, g: &GroupReport, linked: bool, n_warn: usize) -> String {
-    let layout = if g.layout.rotation {
-        "rotation test"
-    } else {
-        "well"
+    let on_prior = g.primary().outcome.as_ref().is_ok_and(|e| {
+        e.summary.warnings.iter().any(|w| {
+            matches!(
+                w,
+                Warning::ScaleNotObservable { .. } | Warning::ScaleWeaklyObservable { .. }
+            )
+        })
+    });
+    let layout = match (g.layout.rotation, on_prior) {
+        (true, true) => "rotation test (σ on the scale prior)",
+        (true, false) => "rotation test",
+        (false, _) => "well",
     };
     let name = if linked {
         format!("<a href=\"#g{}\">{}</a>", i + 1, escape(&group_title(g)))
@@ -394,6 +426,18 @@ fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
                     "external reference"
                 }
             ),
+        );
+    }
+    if let Some(sa) = s.azimuth_sigma_deg {
+        let basis = sigma_basis(s);
+        kv(
+            out,
+            "azimuth σ of the correction",
+            &if basis.is_empty() {
+                format!("{sa:.4}° (1σ)")
+            } else {
+                format!("{sa:.4}° (1σ): {}", basis.join("; "))
+            },
         );
     }
     if let Some(m) = &s.msa {

@@ -867,3 +867,62 @@ fn well_report_shows_the_reference_correction() {
     // And in the summary table's parameter list.
     assert!(page.matches(&df).count() >= 2, "table and section");
 }
+
+/// Issue 15 §1: a rotation test on the joint fit's singular curve (I = 70°,
+/// F 50 050 nT, dip 45.2°: A = 68.8°) holds the x–y scale. Its rows say
+/// `scale_prior` in `qc`, and the report states the azimuth σ with what it
+/// rests on, and marks the group in the summary table; a group off the
+/// curve (A = 150°) has neither.
+#[test]
+fn a_group_on_the_scale_prior_is_marked() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, _) = simulate(
+        dir.path(),
+        "sing",
+        &[
+            "rotation",
+            "--inc-deg",
+            "70",
+            "--azimuths-deg",
+            "68.8,150",
+            "--field-nt",
+            "50050",
+            "--dip-deg",
+            "45.2",
+            "--samples-per-station",
+            "3",
+            "--spike-fraction",
+            "0",
+            "--bursts",
+            "0",
+        ],
+    );
+    let reference = Reference::new(50_050.0, 45.2).unwrap();
+    let html = report(&csv, &dir.path().join("r.html"), None, Method::Auto, Some(reference));
+    assert!(
+        html.contains("rotation test (σ on the scale prior)"),
+        "the summary table marks the group"
+    );
+    assert_eq!(html.matches("(σ on the scale prior)").count(), 1, "only the held group");
+    assert!(html.contains("x–y scale held (not observable here): rests on the 3.0 % scale prior"));
+    assert!(html.contains("azimuth σ of the correction"));
+    let out = dir.path().join("c.csv");
+    let o = magfix()
+        .args(["correct", p_str(&csv), "-o", p_str(&out), "--field-nt", "50050", "--dip-deg", "45.2"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let (mut held, mut off) = (0, 0);
+    for l in text.lines().skip(1) {
+        let qc = l.rsplit(',').next().unwrap();
+        if l.starts_with("azi68.8,") {
+            assert!(qc.split(';').any(|n| n == "scale_prior"), "{l}");
+            held += 1;
+        } else {
+            assert!(!qc.contains("scale_prior"), "{l}");
+            off += 1;
+        }
+    }
+    assert_eq!((held, off), (216, 216));
+}
