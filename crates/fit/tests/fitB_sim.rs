@@ -47,24 +47,10 @@ pub fn build_and_turn(
         .collect()
 }
 
-/// Tool-frame image of an earth-frame (NED, nT) vector at attitude `att`.
+/// Tool-frame image of an earth-frame (NED, nT) vector at attitude `att`
+/// (the simulator's rotation, `magfix_sim::earth_to_tool`).
 pub fn ned_to_tool(att: &TrueAttitude, ned: &Vector3<f64>) -> Vector3<f64> {
-    // Columns of the rotation from the forward model with unit references:
-    // north (dip 0), down (dip 90), east = north seen from azimuth A − 90°.
-    let north = Reference::new(1.0, 0.0).expect("valid");
-    let down = Reference::new(1.0, 90.0).expect("valid");
-    let n = forward(att, &north, 1.0).b;
-    let d = forward(att, &down, 1.0).b;
-    let e = forward(
-        &TrueAttitude {
-            azi_deg: att.azi_deg - 90.0,
-            ..*att
-        },
-        &north,
-        1.0,
-    )
-    .b;
-    n * ned.x + e * ned.y + d * ned.z
+    magfix_sim::earth_to_tool(att) * ned
 }
 
 /// Readings of `truth` in `reference` with Gaussian magnetometer noise
