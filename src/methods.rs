@@ -821,10 +821,8 @@ fn readmit(
     // Angles relative to one inlier's, in (−180°, 180°]: no wrap at 0/360.
     let pivot = azimuths[0];
     let rel = |a: f64| (a - pivot + 540.0).rem_euclid(360.0) - 180.0;
-    let median = |v: &mut Vec<f64>| {
-        let mid = v.len() / 2;
-        *v.select_nth_unstable_by(mid, f64::total_cmp).1
-    };
+    // Upper medians (values of the set); `azimuths` holds at least 8.
+    let median = |v: &mut [f64]| magfix_core::stats::upper_median(v).unwrap_or(0.0);
     let mut d: Vec<f64> = azimuths.iter().map(|&a| rel(a)).collect();
     let centre = median(&mut d);
     d.iter_mut().for_each(|x| *x = (*x - centre).abs());

@@ -1897,14 +1897,10 @@ fn median_g_total(records: &[SurveyRecord]) -> f64 {
     median_of(records.iter().map(|r| r.sample.g.norm()).collect())
 }
 
-/// The median of a vector (NaN when empty).
+/// The upper median of a vector (`magfix_core::stats::upper_median`: a
+/// value of the set; NaN when empty).
 fn median_of(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let mid = v.len() / 2;
-    let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
-    *m
+    magfix_core::stats::upper_median(&mut v).unwrap_or(f64::NAN)
 }
 
 /// Resolves the G unit from the options or the data.

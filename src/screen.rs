@@ -69,9 +69,8 @@ pub(crate) fn samples_per_station(records: &[SurveyRecord]) -> Option<usize> {
     }
     ids.sort_unstable();
     let mut counts: Vec<usize> = ids.chunk_by(|a, b| a == b).map(<[u32]>::len).collect();
-    let mid = counts.len() / 2;
-    let (_, m, _) = counts.select_nth_unstable(mid);
-    Some(*m)
+    // The upper median: a count that occurs.
+    magfix_core::stats::upper_median_by(&mut counts, Ord::cmp)
 }
 
 /// Runs DBSCAN on the raw (Bx, By) of a group.

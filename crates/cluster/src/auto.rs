@@ -171,16 +171,6 @@ pub(crate) fn kneedle(curve: &[f64]) -> usize {
     best
 }
 
-/// Median of a sorted slice (non-empty).
-pub(crate) fn median_sorted(s: &[f64]) -> f64 {
-    let n = s.len();
-    if n % 2 == 1 {
-        s[n / 2]
-    } else {
-        0.5 * (s[n / 2 - 1] + s[n / 2])
-    }
-}
-
 /// Subsample for plotting: every point if the curve is short, otherwise
 /// `AUTO_EPS_CURVE_POINTS - 1` evenly spaced indices (both ends included) plus `keep`.
 fn subsample(curve: &[f64], keep: usize) -> Vec<(usize, f64)> {
@@ -340,7 +330,7 @@ fn auto_eps_impl<const D: usize>(
     } else {
         crate::k_distances_strided(points, min_samples, stride)?
     };
-    let median = median_sorted(&curve);
+    let median = magfix_core::stats::median_sorted(&curve).unwrap_or(0.0);
     let cap = curve.partition_point(|&v| v <= KNEE_CAP_FACTOR * median);
     let cap = if median > 0.0 {
         cap.max(3).min(curve.len())

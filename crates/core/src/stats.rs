@@ -8,12 +8,20 @@
 //!   [`crate::wrap_deg`]), a wrapped difference in [−180, 180)
 //!   ([`wrap180_deg`]).
 //! - The **median of an even number of values is the mean of the two middle
-//!   values** ([`median`]); of an odd number, the middle value.
+//!   values**, computed as a/2 + b/2 ([`median`], [`median_sorted`],
+//!   [`MedianScratch`]); of an odd number, the middle value. Where a caller
+//!   needs an actual value of the set instead (a unit detected from it, a
+//!   count), it asks for the **upper median**, the value of rank ⌊n/2⌋ — the
+//!   upper of the two middle values of an even count ([`upper_median`],
+//!   [`upper_median_by`]); the name says which rule is used.
 //! - A quantile ([`quantile_sorted`]) is the element at index
 //!   round((n − 1)·q) of the sorted values (no interpolation).
 //! - Values are ordered with [`f64::total_cmp`].
 //! - Nothing here overflows on finite input: means are running means,
 //!   the RMS is accumulated with a running scale (as LAPACK's `dnrm2`).
+//! - Tail probabilities: the χ survival function [`chi_survival`] (with
+//!   `libm`'s `erfc`, the C library's algorithm: below 1 ulp) and its
+//!   inverse [`chi_threshold`].
 //!
 //! ```
 //! use magfix_core::stats::{circular_mean_deg, median};
@@ -290,6 +298,171 @@ pub fn median(values: &mut [f64]) -> Option<f64> {
     Some(lower / 2.0 + upper / 2.0)
 }
 
+/// Median of **sorted** values (ascending in [`f64::total_cmp`] order): the
+/// middle value, or the mean of the two middle values (a/2 + b/2) of an
+/// even count, as [`median`]; `None` when empty.
+///
+/// ```
+/// use magfix_core::stats::median_sorted;
+/// assert_eq!(median_sorted(&[1.0, 2.0, 4.0]), Some(2.0));
+/// assert_eq!(median_sorted(&[1.0, 2.0, 4.0, 8.0]), Some(3.0));
+/// assert_eq!(median_sorted(&[]), None);
+/// ```
+pub fn median_sorted(sorted: &[f64]) -> Option<f64> {
+    let n = sorted.len();
+    if n == 0 {
+        return None;
+    }
+    let upper = sorted[n / 2];
+    if n % 2 == 1 {
+        return Some(upper);
+    }
+    Some(sorted[n / 2 - 1] / 2.0 + upper / 2.0)
+}
+
+/// Upper median of `values` (reordered in place): the value of rank ⌊n/2⌋
+/// in [`f64::total_cmp`] order — the middle value of an odd count, **the
+/// upper of the two middle values of an even count** (always a value of the
+/// set); `None` when empty.
+///
+/// ```
+/// use magfix_core::stats::upper_median;
+/// assert_eq!(upper_median(&mut [3.0, 1.0, 2.0]), Some(2.0));
+/// assert_eq!(upper_median(&mut [3.0, 1.0, 2.0, 10.0]), Some(3.0));
+/// assert_eq!(upper_median(&mut []), None);
+/// ```
+pub fn upper_median(values: &mut [f64]) -> Option<f64> {
+    upper_median_by(values, f64::total_cmp)
+}
+
+/// [`upper_median`] of values of any type under the order `cmp` (e.g. counts
+/// with `Ord::cmp`).
+///
+/// ```
+/// use magfix_core::stats::upper_median_by;
+/// assert_eq!(upper_median_by(&mut [10usize, 10, 9, 11], Ord::cmp), Some(10));
+/// assert_eq!(upper_median_by(&mut [1usize, 2], Ord::cmp), Some(2));
+/// assert_eq!(upper_median_by(&mut [] as &mut [usize], Ord::cmp), None);
+/// ```
+pub fn upper_median_by<T: Copy>(
+    values: &mut [T],
+    cmp: impl FnMut(&T, &T) -> std::cmp::Ordering,
+) -> Option<T> {
+    if values.is_empty() {
+        return None;
+    }
+    let mid = values.len() / 2;
+    let (_, m, _) = values.select_nth_unstable_by(mid, cmp);
+    Some(*m)
+}
+
+/// Below this length [`MedianScratch::median`] is [`median`].
+const BRACKET_MIN: usize = 2048;
+/// Sample size of the bracket in [`bracket_median`].
+const BRACKET_SAMPLE: usize = 256;
+/// Half-width of the bracket, in sample ranks: the median's rank in a
+/// sample of 256 has a standard deviation of √256 / 2 = 8, so ±24 (3σ)
+/// misses it in ~0.3 % of calls (then the full selection runs), while
+/// the bracket holds ~48/256 ≈ 19 % of the values.
+const BRACKET_HALF: usize = 24;
+
+/// Reusable scratch for the [`median`] of long slices, which it computes
+/// faster (the same bits) by Floyd–Rivest bracketing: a sorted strided
+/// sample brackets the middle rank(s), one pass counts the values below the
+/// bracket and gathers those inside it, and only those are selected among.
+///
+/// ```
+/// use magfix_core::stats::{median, MedianScratch};
+/// let mut scratch = MedianScratch::default();
+/// let v: Vec<f64> = (0..5000).map(|i| ((i * 7919) % 5000) as f64).collect();
+/// let (mut a, mut b) = (v.clone(), v.clone());
+/// assert_eq!(scratch.median(&mut a), median(&mut b));
+/// assert_eq!(scratch.median(&mut a), Some(2499.5));
+/// assert_eq!(scratch.median(&mut []), None);
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct MedianScratch {
+    bucket: Vec<f64>,
+}
+
+impl MedianScratch {
+    /// [`median`] of `values` (reordered in place when the bracket does
+    /// not apply): the same bits, faster from 2048 values on.
+    ///
+    /// ```
+    /// let mut s = magfix_core::stats::MedianScratch::default();
+    /// assert_eq!(s.median(&mut [4.0, 1.0, 3.0, 2.0]), Some(2.5));
+    /// ```
+    pub fn median(&mut self, values: &mut [f64]) -> Option<f64> {
+        if values.len() < BRACKET_MIN {
+            return median(values);
+        }
+        match bracket_median(values, &mut self.bucket) {
+            Some(m) => Some(m),
+            None => median(values),
+        }
+    }
+}
+
+/// [`median`] of `v` (left unchanged; `bucket` is scratch) by bracketing;
+/// `None` (use the full selection) when the bracket misses, or a value is
+/// NaN. The order statistics are the same values whatever finds them.
+///
+/// Without NaN, `<` on f64 is the total order of `f64::total_cmp` with
+/// `−0 = +0`, so `{x < lo}` and `{x ≤ hi}` are both down-sets of the
+/// total order: the bucket `{lo ≤ x ≤ hi}` is a run of consecutive ranks,
+/// starting at the count below it, and selecting in it by `total_cmp`
+/// gives the exact order statistic.
+///
+/// Even length: the lower middle value is the largest of the bucket's part
+/// below the upper one by `f64::max`, where [`median`] takes the largest by
+/// `total_cmp`; without NaN both are the largest of values all ≤ it in the
+/// total order, so equal up to the sign of zero, which `a/2 + b/2` does not
+/// see (`hi = +0`: `±0 + 0 = +0`; `hi = −0`: `lo` cannot be `+0`; otherwise
+/// `hi ≠ 0` and a zero `lo` adds nothing).
+fn bracket_median(v: &[f64], bucket: &mut Vec<f64>) -> Option<f64> {
+    let n = v.len();
+    if n < BRACKET_SAMPLE {
+        return None;
+    }
+    let mut sample = [0.0f64; BRACKET_SAMPLE];
+    for (j, x) in sample.iter_mut().enumerate() {
+        *x = v.get(j * n / BRACKET_SAMPLE).copied()?;
+    }
+    sample.sort_unstable_by(f64::total_cmp);
+    let k = n / 2;
+    let k_lo = if n % 2 == 1 { k } else { k - 1 };
+    let r = k * BRACKET_SAMPLE / n;
+    let lo = sample[r.saturating_sub(BRACKET_HALF)];
+    let hi = sample[(r + BRACKET_HALF).min(BRACKET_SAMPLE - 1)];
+    // Branch-free gather: every value is written at `m`, kept by `m += 1`.
+    // Only `bucket[..m]` is read afterwards: stale values beyond are
+    // harmless, so it is only grown, never cleared.
+    if bucket.len() < n {
+        bucket.resize(n, 0.0);
+    }
+    let (mut below, mut m, mut nan) = (0usize, 0usize, false);
+    for (&x, i) in v.iter().zip(0..n) {
+        nan |= x.is_nan();
+        below += usize::from(x < lo);
+        // `m ≤ i < n`.
+        bucket[m.min(i)] = x;
+        m += usize::from(x >= lo && x <= hi);
+    }
+    if nan || !(below <= k_lo && k < below + m) {
+        return None;
+    }
+    let b = &mut bucket[..m];
+    let (low, &mut h, _) = b.select_nth_unstable_by(k - below, f64::total_cmp);
+    if n % 2 == 1 {
+        return Some(h);
+    }
+    // `k − 1 ≥ below`: the lower neighbour is in the bucket, the largest of
+    // `low` (non-empty).
+    let l = low.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    Some(l / 2.0 + h / 2.0)
+}
+
 /// Quantile `q` ∈ [0, 1] of **sorted** values: the element at index
 /// round((n − 1)·q), no interpolation (`q` is clamped to [0, 1]); `None`
 /// when empty.
@@ -334,6 +507,72 @@ pub fn occupied_sectors(angles: impl IntoIterator<Item = f64>, n: usize) -> usiz
         seen[k] = true;
     }
     seen.iter().filter(|&&s| s).count()
+}
+
+/// Survival function of the χ distribution with `dof` degrees of freedom:
+/// `P(χ > k) = Q(dof/2, k²/2)` (regularised upper incomplete gamma, summed
+/// in closed form for integer `dof`). `dof = 0` is treated as 1.
+///
+/// ```
+/// use magfix_core::stats::chi_survival;
+/// assert!((chi_survival(4.0, 2) - (-8.0f64).exp()).abs() < 1e-15);
+/// assert!((chi_survival(1.959964, 1) - 0.05).abs() < 1e-6);
+/// ```
+pub fn chi_survival(k: f64, dof: u32) -> f64 {
+    if !(k > 0.0) {
+        return 1.0;
+    }
+    let dof = dof.max(1);
+    let y = 0.5 * k * k;
+    let e = (-y).exp();
+    if dof % 2 == 0 {
+        // Q(m, y) = e^{-y} Σ_{j<m} y^j / j!
+        let (mut term, mut sum) = (1.0, 0.0);
+        for j in 0..dof / 2 {
+            if j > 0 {
+                term *= y / j as f64;
+            }
+            sum += term;
+        }
+        e * sum
+    } else {
+        // Q(m + ½, y) = erfc(√y) + e^{-y} Σ_{j=1..m} y^{j−½} / Γ(j + ½)
+        let mut sum = libm::erfc(y.sqrt());
+        let mut term = y.sqrt() / (std::f64::consts::PI.sqrt() * 0.5); // y^{1/2}/Γ(3/2)
+        for j in 1..=dof / 2 {
+            if j > 1 {
+                term *= y / (j as f64 - 0.5);
+            }
+            sum += e * term;
+        }
+        sum
+    }
+}
+
+/// The `k` with `P(χ_dof > k) = alpha` (bisection on [`chi_survival`]);
+/// `alpha` is clamped to [1e-300, 1].
+///
+/// ```
+/// use magfix_core::stats::chi_threshold;
+/// assert!((chi_threshold(0.05, 1) - 1.959964).abs() < 1e-5);
+/// assert!((chi_threshold((-8.0f64).exp(), 2) - 4.0).abs() < 1e-9);
+/// ```
+pub fn chi_threshold(alpha: f64, dof: u32) -> f64 {
+    let a = if alpha.is_nan() {
+        1.0
+    } else {
+        alpha.clamp(1e-300, 1.0)
+    };
+    let (mut lo, mut hi) = (0.0f64, 40.0f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if chi_survival(mid, dof) > a {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 /// Statistics of a set of residuals (errors): RMS, largest magnitude, mean
@@ -474,6 +713,132 @@ mod tests {
         let mut v: Vec<f64> = (1..=11).rev().map(f64::from).collect();
         assert_eq!(median(&mut v), Some(6.0));
         assert_eq!(median(&mut [-f64::MAX, -f64::MAX]), Some(-f64::MAX));
+    }
+
+    /// Deterministic xorshift values, uniform on [−1, 1).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+    }
+
+    #[test]
+    fn bracketed_median_is_the_selected_median_bit_for_bit() {
+        let mut u = uniform(0x9e37_79b9_7f4a_7c15);
+        let mut cases: Vec<Vec<f64>> = Vec::new();
+        for n in [BRACKET_MIN, BRACKET_MIN + 1, 10_080, 10_081] {
+            cases.push((0..n).map(|_| 20.0 * u()).collect()); // residual-like
+            cases.push((0..n).map(|_| u().abs()).collect()); // MAD-like, ≥ 0
+            cases.push((0..n).map(|i| i as f64).collect()); // sorted
+            cases.push((0..n).map(|i| -(i as f64)).collect()); // reversed
+            cases.push((0..n).map(|_| (4.0 * u()).round()).collect()); // ties
+            // Signed zeros around the middle, and a heavy tail.
+            cases.push(
+                (0..n)
+                    .map(|i| if i % 3 == 0 { 0.0 } else { -0.0 })
+                    .collect(),
+            );
+            cases.push((0..n).map(|_| u().powi(9) * 1e6).collect());
+        }
+        for (c, v) in cases.iter().enumerate() {
+            let mut a = v.clone();
+            let mut b = v.clone();
+            let mut scratch = MedianScratch::default();
+            let (ma, mb) = (scratch.median(&mut a).unwrap(), median(&mut b).unwrap());
+            // The same order statistics: the same bits.
+            assert_eq!(ma.to_bits(), mb.to_bits(), "case {c}: {ma} vs {mb}");
+        }
+    }
+
+    #[test]
+    fn bracketed_median_declines_nan_and_misses() {
+        let mut u = uniform(7);
+        let mut v: Vec<f64> = (0..4000).map(|_| u()).collect();
+        let mut bucket = Vec::new();
+        let mut scratch = MedianScratch::default();
+        assert!(bracket_median(&v, &mut bucket).is_some());
+        v[1234] = f64::NAN;
+        assert_eq!(bracket_median(&v, &mut bucket), None);
+        // `median` then falls back to the full selection.
+        let (mut a, mut b) = (v.clone(), v.clone());
+        let m = scratch.median(&mut a).unwrap();
+        assert_eq!(m.to_bits(), median(&mut b).unwrap().to_bits());
+        // A strided sample that sees only the low half (every sampled index
+        // is even, the evens are small): the bracket misses the median.
+        let n = 4096;
+        let w: Vec<f64> = (0..n)
+            .map(|i| {
+                if i % 2 == 0 {
+                    -1.0 - i as f64
+                } else {
+                    1.0 + i as f64
+                }
+            })
+            .collect();
+        assert_eq!(bracket_median(&w, &mut bucket), None);
+        let (mut a, mut b) = (w.clone(), w.clone());
+        assert_eq!(
+            scratch.median(&mut a).unwrap().to_bits(),
+            median(&mut b).unwrap().to_bits()
+        );
+    }
+
+    #[test]
+    fn the_median_rules_agree_with_sorting() {
+        // median, median_sorted and MedianScratch: the mean of the two
+        // middle values of the sorted set (a/2 + b/2); upper_median: the
+        // upper of them.
+        let mut u = uniform(3);
+        for n in [1usize, 2, 3, 4, 5, 10, 11, 2047, 2048, 2049, 5000] {
+            let v: Vec<f64> = (0..n).map(|_| (50.0 * u()).round()).collect();
+            let mut sorted = v.clone();
+            sorted.sort_by(f64::total_cmp);
+            let want = if n % 2 == 1 {
+                sorted[n / 2]
+            } else {
+                0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
+            };
+            assert_eq!(median(&mut v.clone()), Some(want), "{n}");
+            assert_eq!(median_sorted(&sorted), Some(want), "{n}");
+            assert_eq!(MedianScratch::default().median(&mut v.clone()), Some(want), "{n}");
+            assert_eq!(upper_median(&mut v.clone()), Some(sorted[n / 2]), "{n}");
+        }
+        assert_eq!(upper_median_by(&mut [3usize, 1, 2, 4], Ord::cmp), Some(3));
+    }
+
+    #[test]
+    fn chi_survival_against_tabulated_values() {
+        // χ with 1 dof is |N(0,1)|: P(χ > k) = erfc(k/√2); erfc at 0.5, 1,
+        // 2, 3, 4 to 16 digits (Abramowitz & Stegun 7.1, 30-digit tables).
+        for (x, want) in [
+            (0.5f64, 0.479_500_122_186_953_5),
+            (1.0, 0.157_299_207_050_285_13),
+            (2.0, 0.004_677_734_981_047_266),
+            (3.0, 2.209_049_699_858_544e-5),
+            (4.0, 1.541_725_790_028_002e-8),
+        ] {
+            let got = chi_survival(x * std::f64::consts::SQRT_2, 1);
+            // The argument's rounding (k²/2 = x² to 1 ulp) moves erfc by
+            // 2x²·erfc·ε relative at most: < 1e-14 here.
+            assert!((got / want - 1.0).abs() < 1e-14, "x {x}: {got}");
+        }
+        // 3 dof: Q(3/2, y) = erfc(√y) + 2 √(y/π) e^{−y}.
+        let k = 2.5f64;
+        let y = 0.5 * k * k;
+        let q3 = libm::erfc(y.sqrt()) + 2.0 * (y / std::f64::consts::PI).sqrt() * (-y).exp();
+        assert!((chi_survival(k, 3) / q3 - 1.0).abs() < 1e-15);
+        // 2 dof: e^{−k²/2}; 4 dof: e^{−y}(1 + y).
+        assert!((chi_survival(3.0, 2) / (-4.5f64).exp() - 1.0).abs() < 1e-15);
+        assert!((chi_survival(3.0, 4) / ((-4.5f64).exp() * 5.5) - 1.0).abs() < 1e-15);
+        for (alpha, dof) in [(0.05, 1), (0.0025, 1), (0.0025, 2), (1e-6, 3)] {
+            let k = chi_threshold(alpha, dof);
+            assert!((chi_survival(k, dof) / alpha - 1.0).abs() < 1e-9, "{alpha} {dof}");
+        }
+        assert!((chi_threshold(0.05, 1) - 1.959_963_984_540_054).abs() < 1e-12);
     }
 
     #[test]

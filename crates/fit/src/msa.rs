@@ -1323,17 +1323,6 @@ fn residual(ghat: &Vector3<f64>, b: &Vector3<f64>, r: &Reference) -> FieldResidu
     }
 }
 
-/// Median of a non-empty slice (sorted in place).
-fn median(x: &mut [f64]) -> f64 {
-    x.sort_by(f64::total_cmp);
-    let n = x.len();
-    if n % 2 == 1 {
-        x[n / 2]
-    } else {
-        0.5 * (x[n / 2 - 1] + x[n / 2])
-    }
-}
-
 /// Brooks multi-station analysis of one group's stations against a reference
 /// field. See the [module documentation](self) for the model, objective,
 /// uncertainty, estimability rules and outlier handling.
@@ -1569,7 +1558,8 @@ fn msa_impl(
                 (bv - v_ref).hypot(bh - h_ref) * s.w.sqrt()
             })
             .collect();
-        let scale = (median(&mut u.clone()) / (2.0 * std::f64::consts::LN_2).sqrt()).max(floor);
+        let median = magfix_core::stats::median(&mut u.clone()).unwrap_or(0.0);
+        let scale = (median / (2.0 * std::f64::consts::LN_2).sqrt()).max(floor);
         for (zi, ui) in z.iter_mut().zip(u.iter_mut()) {
             *zi = *ui / scale;
         }

@@ -59,7 +59,11 @@
 use crate::FitError;
 use crate::ellipse::{EllipseChecks, EllipseFit, check_mask, fit_ellipse_samples};
 use crate::joint::{JointFit, JointOptions, RefitCache, complete_report_cached, fit_joint_refit};
+use magfix_core::stats::MedianScratch;
 use magfix_core::{Reference, Sample, Vector3};
+
+/// The χ tail probabilities behind the thresholds (in `magfix_core::stats`).
+pub use magfix_core::stats::{chi_survival, chi_threshold};
 
 /// Options of the robust loop.
 ///
@@ -113,91 +117,6 @@ impl RobustOptions {
             ..Self::default()
         }
     }
-}
-
-/// Complementary error function, relative error < 1.2e-7 (Numerical
-/// Recipes' Chebyshev fit) — ample for thresholds.
-fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let r = t
-        * (-z * z - 1.265_512_23
-            + t * (1.000_023_68
-                + t * (0.374_091_96
-                    + t * (0.096_784_18
-                        + t * (-0.186_288_06
-                            + t * (0.278_868_07
-                                + t * (-1.135_203_98
-                                    + t * (1.488_515_87
-                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
-            .exp();
-    if x >= 0.0 { r } else { 2.0 - r }
-}
-
-/// Survival function of the χ distribution with `dof` degrees of freedom:
-/// `P(χ > k) = Q(dof/2, k²/2)` (regularised upper incomplete gamma, summed
-/// in closed form for integer `dof`). `dof = 0` is treated as 1.
-///
-/// ```
-/// use magfix_fit::robust::chi_survival;
-/// assert!((chi_survival(4.0, 2) - (-8.0f64).exp()).abs() < 1e-15);
-/// assert!((chi_survival(1.959964, 1) - 0.05).abs() < 1e-6);
-/// ```
-pub fn chi_survival(k: f64, dof: u32) -> f64 {
-    if !(k > 0.0) {
-        return 1.0;
-    }
-    let dof = dof.max(1);
-    let y = 0.5 * k * k;
-    let e = (-y).exp();
-    if dof % 2 == 0 {
-        // Q(m, y) = e^{-y} Σ_{j<m} y^j / j!
-        let (mut term, mut sum) = (1.0, 0.0);
-        for j in 0..dof / 2 {
-            if j > 0 {
-                term *= y / j as f64;
-            }
-            sum += term;
-        }
-        e * sum
-    } else {
-        // Q(m + ½, y) = erfc(√y) + e^{-y} Σ_{j=1..m} y^{j−½} / Γ(j + ½)
-        let mut sum = erfc(y.sqrt());
-        let mut term = y.sqrt() / (std::f64::consts::PI.sqrt() * 0.5); // y^{1/2}/Γ(3/2)
-        for j in 1..=dof / 2 {
-            if j > 1 {
-                term *= y / (j as f64 - 0.5);
-            }
-            sum += e * term;
-        }
-        sum
-    }
-}
-
-/// The `k` with `P(χ_dof > k) = alpha` (bisection on [`chi_survival`]);
-/// `alpha` is clamped to [1e-300, 1].
-///
-/// ```
-/// use magfix_fit::robust::chi_threshold;
-/// assert!((chi_threshold(0.05, 1) - 1.959964).abs() < 1e-5);
-/// assert!((chi_threshold((-8.0f64).exp(), 2) - 4.0).abs() < 1e-9);
-/// ```
-pub fn chi_threshold(alpha: f64, dof: u32) -> f64 {
-    let a = if alpha.is_nan() {
-        1.0
-    } else {
-        alpha.clamp(1e-300, 1.0)
-    };
-    let (mut lo, mut hi) = (0.0f64, 40.0f64);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if chi_survival(mid, dof) > a {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
 }
 
 /// Why a sample was rejected.
@@ -413,112 +332,11 @@ struct Res {
     field: Option<(f64, f64)>,
 }
 
-/// Median of a slice (reorders it); average of the two middle values for
-/// even lengths. NaN for an empty slice. The reference definition;
-/// [`median`] gives the same bits faster.
-fn median_select(v: &mut [f64]) -> f64 {
-    let n = v.len();
-    if n == 0 {
-        return f64::NAN;
-    }
-    let (_, &mut hi, _) = v.select_nth_unstable_by(n / 2, f64::total_cmp);
-    if n % 2 == 1 {
-        hi
-    } else {
-        let lo = v[..n / 2].iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        0.5 * (lo + hi)
-    }
-}
-
-/// Below this length [`median`] is [`median_select`].
-const BRACKET_MIN: usize = 2048;
-/// Sample size of the bracket in [`bracket_median`].
-const BRACKET_SAMPLE: usize = 256;
-/// Half-width of the bracket, in sample ranks: the median's rank in a
-/// sample of 256 has a standard deviation of √256 / 2 = 8, so ±24 (3σ)
-/// misses it in ~0.3 % of calls (then the full selection runs), while
-/// the bracket holds ~48/256 ≈ 19 % of the values.
-const BRACKET_HALF: usize = 24;
-
-/// [`median_select`] of `v` (left unchanged; `bucket` is scratch), by
-/// Floyd–Rivest bracketing: a sorted strided sample brackets the middle
-/// rank(s), one pass counts the values below the bracket and gathers those
-/// inside it, and only those are selected among. The order statistics are
-/// the same values whatever finds them; `None` (use the full selection)
-/// when the bracket misses, or a value is NaN.
-///
-/// Without NaN, `<` on f64 is the total order of `f64::total_cmp` with
-/// `−0 = +0`, so `{x < lo}` and `{x ≤ hi}` are both down-sets of the
-/// total order: the bucket `{lo ≤ x ≤ hi}` is a run of consecutive ranks,
-/// starting at the count below it, and selecting in it by `total_cmp`
-/// gives the exact order statistic.
-///
-/// Even length: the result uses the `(n/2 − 1)`-th order statistic where
-/// [`median_select`] folds `f64::max` over the lower half; without NaN
-/// both are the largest of values all ≤ it in the total order, so equal up
-/// to the sign of zero, which `0.5 · (lo + hi)` does not see (`hi = +0`:
-/// `±0 + 0 = +0`; `hi = −0`: `lo` cannot be `+0`; otherwise `hi ≠ 0` and a
-/// zero `lo` adds nothing).
-fn bracket_median(v: &[f64], bucket: &mut Vec<f64>) -> Option<f64> {
-    let n = v.len();
-    if n < BRACKET_SAMPLE {
-        return None;
-    }
-    let mut sample = [0.0f64; BRACKET_SAMPLE];
-    for (j, x) in sample.iter_mut().enumerate() {
-        *x = v.get(j * n / BRACKET_SAMPLE).copied()?;
-    }
-    sample.sort_unstable_by(f64::total_cmp);
-    let k = n / 2;
-    let k_lo = if n % 2 == 1 { k } else { k - 1 };
-    let r = k * BRACKET_SAMPLE / n;
-    let lo = sample[r.saturating_sub(BRACKET_HALF)];
-    let hi = sample[(r + BRACKET_HALF).min(BRACKET_SAMPLE - 1)];
-    // Branch-free gather: every value is written at `m`, kept by `m += 1`.
-    // Only `bucket[..m]` is read afterwards: stale values beyond are
-    // harmless, so it is only grown, never cleared.
-    if bucket.len() < n {
-        bucket.resize(n, 0.0);
-    }
-    let (mut below, mut m, mut nan) = (0usize, 0usize, false);
-    for (&x, i) in v.iter().zip(0..n) {
-        nan |= x.is_nan();
-        below += usize::from(x < lo);
-        // `m ≤ i < n`.
-        bucket[m.min(i)] = x;
-        m += usize::from(x >= lo && x <= hi);
-    }
-    if nan || !(below <= k_lo && k < below + m) {
-        return None;
-    }
-    let b = &mut bucket[..m];
-    let (low, &mut h, _) = b.select_nth_unstable_by(k - below, f64::total_cmp);
-    if n % 2 == 1 {
-        return Some(h);
-    }
-    // `k − 1 ≥ below`: the lower neighbour is in the bucket, the largest of
-    // `low` (non-empty).
-    let l = low.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    Some(0.5 * (l + h))
-}
-
-/// [`median_select`] (the same bits), faster for long slices; `bucket` is
-/// scratch.
-fn median(v: &mut [f64], bucket: &mut Vec<f64>) -> f64 {
-    if v.len() < BRACKET_MIN {
-        return median_select(v);
-    }
-    match bracket_median(v, bucket) {
-        Some(m) => m,
-        None => median_select(v),
-    }
-}
-
 /// Reused buffers of [`robust_scale`].
 #[derive(Default)]
 struct Scratch {
     values: Vec<f64>,
-    bucket: Vec<f64>,
+    median: MedianScratch,
 }
 
 /// (median, 1.4826 · MAD) of the values; the scratch buffers are reused.
@@ -527,12 +345,12 @@ fn robust_scale(
     scratch: &mut Scratch,
     floor: f64,
 ) -> (f64, f64) {
-    let Scratch { values: v, bucket } = scratch;
+    let Scratch { values: v, median } = scratch;
     v.clear();
     v.extend(values);
-    let med = median(v, bucket);
+    let med = median.median(v).unwrap_or(f64::NAN);
     v.iter_mut().for_each(|x| *x = (*x - med).abs());
-    let mad = median(v, bucket);
+    let mad = median.median(v).unwrap_or(f64::NAN);
     (med, (1.4826 * mad).max(floor))
 }
 
@@ -882,66 +700,6 @@ mod tests {
     }
 
     #[test]
-    fn bracketed_median_is_the_selected_median_bit_for_bit() {
-        let mut u = uniform(0x9e37_79b9_7f4a_7c15);
-        let mut cases: Vec<Vec<f64>> = Vec::new();
-        for n in [BRACKET_MIN, BRACKET_MIN + 1, 10_080, 10_081] {
-            cases.push((0..n).map(|_| 20.0 * u()).collect()); // residual-like
-            cases.push((0..n).map(|_| u().abs()).collect()); // MAD-like, ≥ 0
-            cases.push((0..n).map(|i| i as f64).collect()); // sorted
-            cases.push((0..n).map(|i| -(i as f64)).collect()); // reversed
-            cases.push((0..n).map(|_| (4.0 * u()).round()).collect()); // ties
-            // Signed zeros around the middle, and a heavy tail.
-            cases.push(
-                (0..n)
-                    .map(|i| if i % 3 == 0 { 0.0 } else { -0.0 })
-                    .collect(),
-            );
-            cases.push((0..n).map(|_| u().powi(9) * 1e6).collect());
-        }
-        for (c, v) in cases.iter().enumerate() {
-            let mut a = v.clone();
-            let mut b = v.clone();
-            let mut bucket = Vec::new();
-            let (ma, mb) = (median(&mut a, &mut bucket), median_select(&mut b));
-            // The same order statistics: the same bits.
-            assert_eq!(ma.to_bits(), mb.to_bits(), "case {c}: {ma} vs {mb}");
-        }
-    }
-
-    #[test]
-    fn bracketed_median_declines_nan_and_misses() {
-        let mut u = uniform(7);
-        let mut v: Vec<f64> = (0..4000).map(|_| u()).collect();
-        let mut bucket = Vec::new();
-        assert!(bracket_median(&v, &mut bucket).is_some());
-        v[1234] = f64::NAN;
-        assert_eq!(bracket_median(&v, &mut bucket), None);
-        // `median` then falls back to the full selection.
-        let (mut a, mut b) = (v.clone(), v.clone());
-        let m = median(&mut a, &mut bucket);
-        assert_eq!(m.to_bits(), median_select(&mut b).to_bits());
-        // A strided sample that sees only the low half (every sampled index
-        // is even, the evens are small): the bracket misses the median.
-        let n = 4096;
-        let w: Vec<f64> = (0..n)
-            .map(|i| {
-                if i % 2 == 0 {
-                    -1.0 - i as f64
-                } else {
-                    1.0 + i as f64
-                }
-            })
-            .collect();
-        assert_eq!(bracket_median(&w, &mut bucket), None);
-        let (mut a, mut b) = (w.clone(), w.clone());
-        assert_eq!(
-            median(&mut a, &mut bucket).to_bits(),
-            median_select(&mut b).to_bits()
-        );
-    }
-
-    #[test]
     fn field_residual_is_field_components_bit_for_bit() {
         let r = Reference::new(50_000.0, 65.0).unwrap();
         let mut u = uniform(42);
@@ -967,12 +725,12 @@ mod tests {
     }
 
     /// The robust loop as it was before the shared-median and cache
-    /// changes: [`median_select`] only.
+    /// changes: the plain selection median only.
     fn robust_scale_ref(values: impl Iterator<Item = f64>, floor: f64) -> (f64, f64) {
         let mut v: Vec<f64> = values.collect();
-        let med = median_select(&mut v);
+        let med = magfix_core::stats::median(&mut v).unwrap_or(f64::NAN);
         v.iter_mut().for_each(|x| *x = (*x - med).abs());
-        let mad = median_select(&mut v);
+        let mad = magfix_core::stats::median(&mut v).unwrap_or(f64::NAN);
         (med, (1.4826 * mad).max(floor))
     }
 
