@@ -675,6 +675,22 @@ pub enum Warning {
         /// disagreement, degrees (`None` when a refit failed).
         sigma_deg: Option<f64>,
     },
+    /// The data may hold a disturbance fixed in the earth frame (a casing or
+    /// other steel near the sensor): at one attitude it is absorbed by the
+    /// fitted x–y scale and ΔBz exactly like isotropic soft iron, and the
+    /// data cannot tell the two apart. The group's `azimuth_sigma_deg`
+    /// includes the azimuth's change under the other reading (the ellipse's
+    /// scale plus an external field).
+    EarthFrameDisturbancePossible {
+        /// The fitted x–y scale relative to the ellipse's, a fraction.
+        scale_departure: f64,
+        /// The scale prior's 1σ, a fraction ([`CorrectOptions::xy_scale_sigma`]).
+        scale_sigma: f64,
+        /// The field the ellipse's scale leaves unexplained, nT.
+        misfit_nt: f64,
+        /// That reading's share of the azimuth σ, degrees.
+        sigma_deg: f64,
+    },
     /// The correction's own azimuth uncertainty is large against the
     /// per-sample azimuth noise.
     PoorlyConditioned {
@@ -799,6 +815,22 @@ impl fmt::Display for Warning {
                     ),
                 }
             }
+            Warning::EarthFrameDisturbancePossible {
+                scale_departure,
+                scale_sigma,
+                misfit_nt,
+                sigma_deg,
+            } => write!(
+                f,
+                "possible external (earth-frame) disturbance, e.g. steel near the sensor: at one attitude \
+                 the fitted x–y scale ({:+.2} % from the ellipse's; the prior's 1σ is {:.1} %) cannot be told \
+                 from a field fixed in the earth frame; read as the ellipse's scale plus such a field \
+                 ({misfit_nt:.0} nT of it seen against the reference), the azimuth moves by {sigma_deg:.3}° \
+                 (1σ, included in the stated azimuth σ). The same tool rotated at several bearings and \
+                 fitted as one tool tells the two apart",
+                100.0 * scale_departure,
+                100.0 * scale_sigma
+            ),
             Warning::PoorlyConditioned {
                 sigma_deg,
                 noise_deg,
@@ -2230,7 +2262,7 @@ pub(crate) fn finish_rows(
     warnings.extend(frame_warnings(records, &rows, opts, dip_before));
     let azimuth_noise_deg = noise_acc.and_then(|p| {
         let sn = p.scatter.finish();
-        if let (Some(sa), Some(sn)) = (c.azimuth_sigma_deg, sn) {
+        if let (Some(sa), Some(sn)) = (p.fit_sigma_deg, sn) {
             if let Some(w) = crate::methods::poor_conditioning_warning(sa, sn, p.conditioning) {
                 warnings.insert(p.warning_at.min(warnings.len()), w);
             }
