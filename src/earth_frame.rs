@@ -47,6 +47,9 @@ pub(crate) struct ExternalShare {
     pub misfit_nt: f64,
     /// The east component's share `(m / √2) / Bh`, degrees.
     pub unseen_deg: f64,
+    /// The departure in units of its σ from the free fit (the isotropic
+    /// part of `C`'s σ and correlation).
+    pub departure_z: f64,
 }
 
 impl ExternalShare {
@@ -86,11 +89,23 @@ pub(crate) fn external_share(
     let unseen_deg = (misfit_nt / std::f64::consts::SQRT_2 / reference.bh_nt()).to_degrees();
     let scale = |c: &Matrix2<f64>| c.determinant().abs().sqrt();
     let scale_departure = scale(&held.correction_xy) / scale(&fit.correction_xy) - 1.0;
+    let (s0, s2, rho) = (
+        fit.sigma_correction_xy[0],
+        fit.sigma_correction_xy[2],
+        fit.correlation[(3, 5)],
+    );
+    let sigma_iso = 0.5 * (s0 * s0 + s2 * s2 + 2.0 * rho * s0 * s2).max(0.0).sqrt();
+    let departure_z = if sigma_iso > 0.0 {
+        shift.abs() / sigma_iso
+    } else {
+        f64::INFINITY
+    };
     let s = ExternalShare {
         scale_departure,
         held_change_deg,
         misfit_nt,
         unseen_deg,
+        departure_z,
     };
     (s.sigma_deg().is_finite() && scale_departure.is_finite()).then_some(s)
 }

@@ -689,7 +689,7 @@ pub(crate) fn run_auto(
         // with the five fitted parameters' share (independent: the prior is
         // not from these data).
         let prior =
-            held_scale_azimuth_sigma(fit, &samples, &rep.inliers, reference, opts.xy_scale_sigma);
+            held_scale_azimuth_sigma_wide(fit, &samples, &rep.inliers, reference, opts.xy_scale_sigma);
         let fitted = joint_azimuth_sigma(fit, &samples, &rep.inliers);
         warnings.push(Warning::ScaleNotObservable {
             conditioning: fit.conditioning,
@@ -725,6 +725,7 @@ pub(crate) fn run_auto(
     // Near the curve the held-scale fit's disagreement is in the σ already;
     // only the unseen east component is added there.
     let fit_sigma_deg = azimuth_sigma_deg;
+    let mut earth_warning = None;
     let azimuth_sigma_deg = match (fit.scale_fixed, azimuth_sigma_deg) {
         (false, Some(sa)) => {
             let share = crate::earth_frame::external_share(fit, &samples, &rep.inliers, reference);
@@ -732,8 +733,8 @@ pub(crate) fn run_auto(
                 Some(x) => {
                     let near = fit.conditioning < NEAR_SINGULAR_CONDITIONING;
                     let add = if near { x.unseen_deg } else { x.sigma_deg() };
-                    if add > EXTERNAL_WARN_FACTOR * sa {
-                        warnings.push(Warning::EarthFrameDisturbancePossible {
+                    if add > EXTERNAL_WARN_FACTOR * sa && x.departure_z > EXTERNAL_WARN_Z {
+                        earth_warning = Some(Warning::EarthFrameDisturbancePossible {
                             scale_departure: x.scale_departure,
                             scale_sigma: opts.xy_scale_sigma,
                             misfit_nt: x.misfit_nt,
@@ -793,6 +794,7 @@ pub(crate) fn run_auto(
         warning_at: noise_warning_at,
         conditioning: fit.conditioning,
         fit_sigma_deg,
+        earth_warning,
     });
     Ok(Corrected {
         azimuth_sigma_deg,
@@ -897,6 +899,23 @@ pub(crate) struct PendingAzimuthNoise {
     /// The azimuth σ without the earth-frame share (which has its own
     /// warning): the conditioning warning is about this part.
     pub fit_sigma_deg: Option<f64>,
+    /// [`Warning::EarthFrameDisturbancePossible`], given when its share is
+    /// material as the conditioning warning's is: above
+    /// [`POOR_SIGMA_FRACTION`] of the per-sample azimuth noise.
+    pub earth_warning: Option<Warning>,
+}
+
+/// The earth-frame warning of `p` when its share is material against the
+/// per-sample azimuth noise `sn`, degrees.
+pub(crate) fn material_earth_warning(p: &PendingAzimuthNoise, sn: f64) -> Option<Warning> {
+    match &p.earth_warning {
+        Some(w @ Warning::EarthFrameDisturbancePossible { sigma_deg, .. })
+            if *sigma_deg > POOR_SIGMA_FRACTION * sn =>
+        {
+            Some(w.clone())
+        }
+        _ => None,
+    }
 }
 
 /// The warning when the correction's own azimuth uncertainty `sa` is large
@@ -1121,8 +1140,39 @@ fn held_scale_azimuth_sigma(
 
 /// The external-disturbance share of the azimuth σ is warned about when it
 /// exceeds this multiple of the fit's own σ (on data without an isotropic
-/// discrepancy the share is of the order of the fit's σ, from noise).
+/// discrepancy the share is of the order of the fit's σ, from noise) ...
 const EXTERNAL_WARN_FACTOR: f64 = 3.0;
+
+/// ... and the fitted scale's departure from the ellipse's exceeds this
+/// many of its own σ (a departure the data resolve, not noise).
+const EXTERNAL_WARN_Z: f64 = 5.0;
+
+/// [`held_scale_azimuth_sigma`] allowing for the azimuth's growth beyond
+/// linear in the scale: the largest of the azimuth changes at ±k·`sigma`
+/// divided by k, for k = 1, 2, 3 (k = 2 and 3 only where their refits
+/// succeed). A scale error within 3σ of the prior then moves the azimuth by
+/// at most 3 of these σ (the change growing with the scale error). Measured
+/// on the singular curve at I = 85° (near horizontal east–west): the change
+/// at 5 % was ~4× the change at 3 %, and the linear σ left errors at 4.9σ.
+fn held_scale_azimuth_sigma_wide(
+    fit: &magfix_fit::joint::JointFit,
+    samples: &[magfix_core::Sample],
+    inliers: &[bool],
+    reference: &magfix_core::Reference,
+    sigma: f64,
+) -> Option<f64> {
+    let mut s = held_scale_azimuth_sigma(fit, samples, inliers, reference, sigma)?;
+    for k in [2.0, 3.0] {
+        // The scale stays positive (the prior's 1σ is at most 0.5).
+        if k * sigma >= 0.5 {
+            break;
+        }
+        if let Some(d) = held_scale_azimuth_sigma(fit, samples, inliers, reference, k * sigma) {
+            s = s.max(d / k);
+        }
+    }
+    Some(s)
+}
 
 /// RMS over up to 72 inliers spread over the group of the largest azimuth
 /// change, degrees, from `base`'s correction to any of `others`'. `None`

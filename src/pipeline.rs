@@ -2273,6 +2273,14 @@ pub(crate) fn finish_rows(
                 warnings.insert(p.warning_at.min(warnings.len()), w);
             }
         }
+        // Without a per-sample noise to judge it against, it is given.
+        let earth = match sn {
+            Some(sn) => crate::methods::material_earth_warning(&p, sn),
+            None => p.earth_warning.clone(),
+        };
+        if let Some(w) = earth {
+            warnings.insert(p.warning_at.min(warnings.len()), w);
+        }
         sn
     });
     let n_noise = c.noise.iter().filter(|k| k.is_some()).count();

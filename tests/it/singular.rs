@@ -168,7 +168,7 @@ fn coverage(n: usize, samples_per_station: usize) -> (usize, usize, f64) {
         worst = worst.max(z);
         ok += usize::from(z <= 3.0);
         if z > 3.0 {
-            eprintln!("not covered: I {inc} A {azi:.2} held {held}: error {e:+.4}° σ {sa:.4}°");
+            eprintln!("not covered: k {k} I {inc} A {azi:.2} held {held}: error {e:+.4}° σ {sa:.4}°");
         }
     }
     (ok, n, worst)
