@@ -21,3 +21,4 @@ pub mod opts;
 pub mod output;
 pub mod report;
 pub mod run;
+pub mod survey;

@@ -1,0 +1,546 @@
+//! Reading a station CSV or a `magfix correct` output for `magfix survey`.
+
+use crate::output::ADDED_COLUMNS;
+
+/// Column choices of the station CSV (`--md-column`, `--inc-column`,
+/// `--azi-column`, `--group-by`); `None` takes the defaults: `md`;
+/// `inc` or `inc_deg`; `azi` or `azi_deg`; `group` when present.
+#[derive(Debug, Clone, Default)]
+pub struct CsvColumns {
+    /// The md column.
+    pub md: Option<String>,
+    /// The inclination column.
+    pub inc: Option<String>,
+    /// The azimuth column.
+    pub azi: Option<String>,
+    /// The group column.
+    pub group_by: Option<String>,
+    /// The field delimiter (default `,`).
+    pub delimiter: Option<u8>,
+}
+
+/// One station of a station CSV.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InStation {
+    /// Measured depth.
+    pub md: f64,
+    /// Inclination, degrees in [0, 180].
+    pub inc_deg: f64,
+    /// Azimuth, degrees in [0, 360].
+    pub azi_deg: f64,
+    /// 1-based line of the row (the header is line 1).
+    pub line: u64,
+}
+
+/// The stations of one group, in file order (md increasing: checked).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StationGroup {
+    /// The group's value (empty without a group column).
+    pub name: String,
+    /// Its stations.
+    pub stations: Vec<InStation>,
+}
+
+/// One row of a `magfix correct` output.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CorrectedSample {
+    /// 1-based line.
+    pub line: u64,
+    /// Measured depth.
+    pub md: f64,
+    /// The `station` cell, when the file has that column.
+    pub station: Option<String>,
+    /// `inc_deg`.
+    pub inc_deg: f64,
+    /// `azi_deg` (magnetic, corrected); `None` where the azimuth is undefined.
+    pub azi_deg: Option<f64>,
+    /// `azi_raw_deg` (magnetic, uncorrected).
+    pub azi_raw_deg: Option<f64>,
+    /// `noise`: screened out as an outlier.
+    pub noise: bool,
+    /// The `qc` cell.
+    pub qc: String,
+}
+
+/// The rows of one group of a `magfix correct` output, in file order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CorrectedGroup {
+    /// The group's value.
+    pub name: String,
+    /// Its rows.
+    pub samples: Vec<CorrectedSample>,
+}
+
+/// What a survey CSV is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SurveyCsv {
+    /// Stations (`md`, `inc`, `azi`).
+    Stations(Vec<StationGroup>),
+    /// A `magfix correct` output: samples, to be reduced to stations.
+    Corrected(Vec<CorrectedGroup>),
+}
+
+/// Errors of [`read_survey_csv`]: each names the line (1-based, the header
+/// is line 1) and, for a cell, the column.
+///
+/// ```
+/// use magfix_cli::survey::{read_survey_csv, CsvColumns};
+/// let e = read_survey_csv("md,inc,azi\n100,0,0\n90,1,1\n".as_bytes(), &CsvColumns::default()).unwrap_err();
+/// assert_eq!(e.to_string(), "line 3, column 'md': md 90 is not greater than the previous station's 100 (line 2): md must increase");
+/// ```
+#[derive(Debug, thiserror::Error)]
+pub enum SurveyCsvError {
+    /// The file could not be read.
+    #[error("cannot read the input")]
+    Io(#[source] std::io::Error),
+    /// The file is empty (no header).
+    #[error("the file is empty: a header row naming the columns (md, inc, azi) is required")]
+    Empty,
+    /// A header without data rows.
+    #[error("line 1: a header but no stations: an empty survey")]
+    NoStations,
+    /// A required column is absent.
+    #[error("line 1: no column '{column}'{why}; the header has: {found}")]
+    MissingColumn {
+        /// The column (or the alternatives) looked for.
+        column: String,
+        /// Why (the option that asked for it), with a leading separator.
+        why: String,
+        /// The header's columns.
+        found: String,
+    },
+    /// Two header names equal case-insensitively.
+    #[error("line 1: column '{0}' appears twice; column names are case-insensitive and must be unique")]
+    DuplicateColumn(String),
+    /// A CSV syntax or encoding problem.
+    #[error("line {line}: {message}")]
+    Syntax {
+        /// The line.
+        line: u64,
+        /// What is wrong.
+        message: String,
+    },
+    /// A cell that is not a finite number (or empty where one is needed).
+    #[error("line {line}, column '{column}': '{text}' is not a finite number")]
+    NotNumber {
+        /// The line.
+        line: u64,
+        /// The column.
+        column: String,
+        /// The cell.
+        text: String,
+    },
+    /// A value outside its range.
+    #[error("line {line}, column '{column}': {value} is outside {range}")]
+    OutOfRange {
+        /// The line.
+        line: u64,
+        /// The column.
+        column: String,
+        /// The value.
+        value: f64,
+        /// The valid range, e.g. "[0, 180] degrees".
+        range: &'static str,
+    },
+    /// md equal to the previous station's.
+    #[error("line {line}, column '{column}': duplicate md {md} (also line {previous_line}); one row per station")]
+    DuplicateMd {
+        /// The line.
+        line: u64,
+        /// The md column.
+        column: String,
+        /// The md.
+        md: f64,
+        /// The line of the same md.
+        previous_line: u64,
+    },
+    /// md smaller than the previous station's.
+    #[error("line {line}, column '{column}': md {md} is not greater than the previous station's {previous} (line {previous_line}): md must increase")]
+    MdNotIncreasing {
+        /// The line.
+        line: u64,
+        /// The md column.
+        column: String,
+        /// The md.
+        md: f64,
+        /// The previous station's md.
+        previous: f64,
+        /// Its line.
+        previous_line: u64,
+    },
+    /// One station id with two mds in a `correct` output.
+    #[error("line {line}, column '{column}': station '{station}' has md {md} here but {first} at line {first_line}: the readings of one station share its md")]
+    StationMd {
+        /// The line.
+        line: u64,
+        /// The md column.
+        column: String,
+        /// The station id.
+        station: String,
+        /// The md here.
+        md: f64,
+        /// The first md.
+        first: f64,
+        /// Its line.
+        first_line: u64,
+    },
+    /// A `noise` cell that is neither true nor false.
+    #[error("line {line}, column 'noise': '{text}' is neither true nor false")]
+    NotBool {
+        /// The line.
+        line: u64,
+        /// The cell.
+        text: String,
+    },
+}
+
+struct Header {
+    names: Vec<String>,
+}
+
+impl Header {
+    fn find(&self, wanted: &str) -> Option<usize> {
+        self.names
+            .iter()
+            .position(|n| n.trim().eq_ignore_ascii_case(wanted.trim()))
+    }
+
+    fn found(&self) -> String {
+        self.names.join(", ")
+    }
+
+    fn require(&self, given: Option<&str>, defaults: &[&str], flag: &str) -> Result<usize, SurveyCsvError> {
+        match given {
+            Some(g) => self.find(g).ok_or_else(|| SurveyCsvError::MissingColumn {
+                column: g.to_string(),
+                why: format!(" (asked for by {flag})"),
+                found: self.found(),
+            }),
+            None => defaults
+                .iter()
+                .find_map(|d| self.find(d))
+                .ok_or_else(|| SurveyCsvError::MissingColumn {
+                    column: defaults.join("' or '"),
+                    why: format!(" (or name it with {flag})"),
+                    found: self.found(),
+                }),
+        }
+    }
+}
+
+fn syntax(e: csv::Error) -> SurveyCsvError {
+    let line = e.position().map_or(0, |p| p.line());
+    match e.into_kind() {
+        csv::ErrorKind::Io(e) => SurveyCsvError::Io(e),
+        csv::ErrorKind::Utf8 { err, .. } => SurveyCsvError::Syntax {
+            line,
+            message: format!(
+                "not valid UTF-8 text in field {} (the whole file must be UTF-8)",
+                err.field() + 1
+            ),
+        },
+        csv::ErrorKind::UnequalLengths {
+            expected_len, len, ..
+        } => SurveyCsvError::Syntax {
+            line,
+            message: format!("{len} field(s), but the header has {expected_len}"),
+        },
+        k => SurveyCsvError::Syntax {
+            line,
+            message: format!("{k:?}"),
+        },
+    }
+}
+
+fn number(rec: &csv::StringRecord, i: usize, line: u64, header: &Header) -> Result<f64, SurveyCsvError> {
+    let text = rec.get(i).unwrap_or("").trim();
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(SurveyCsvError::NotNumber {
+            line,
+            column: header.names[i].clone(),
+            text: text.chars().take(40).collect(),
+        }),
+    }
+}
+
+fn opt_number(rec: &csv::StringRecord, i: usize, line: u64, header: &Header) -> Result<Option<f64>, SurveyCsvError> {
+    if rec.get(i).unwrap_or("").trim().is_empty() {
+        Ok(None)
+    } else {
+        number(rec, i, line, header).map(Some)
+    }
+}
+
+fn inclination(v: f64, line: u64, column: &str) -> Result<f64, SurveyCsvError> {
+    if (0.0..=180.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(SurveyCsvError::OutOfRange {
+            line,
+            column: column.to_string(),
+            value: v,
+            range: "[0, 180] degrees",
+        })
+    }
+}
+
+fn azimuth(v: f64, line: u64, column: &str) -> Result<f64, SurveyCsvError> {
+    if (0.0..=360.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(SurveyCsvError::OutOfRange {
+            line,
+            column: column.to_string(),
+            value: v,
+            range: "[0, 360] degrees",
+        })
+    }
+}
+
+/// Checks that each md is greater than the one before (`(md, line)` in
+/// station order).
+fn check_increasing(mds: impl Iterator<Item = (f64, u64)>, column: &str) -> Result<(), SurveyCsvError> {
+    let mut prev: Option<(f64, u64)> = None;
+    for (md, line) in mds {
+        if let Some((p, pl)) = prev {
+            if md == p {
+                return Err(SurveyCsvError::DuplicateMd {
+                    line,
+                    column: column.to_string(),
+                    md,
+                    previous_line: pl,
+                });
+            }
+            if md < p {
+                return Err(SurveyCsvError::MdNotIncreasing {
+                    line,
+                    column: column.to_string(),
+                    md,
+                    previous: p,
+                    previous_line: pl,
+                });
+            }
+        }
+        prev = Some((md, line));
+    }
+    Ok(())
+}
+
+/// Groups in order of first appearance.
+fn group_index(names: &mut Vec<String>, index: &mut std::collections::BTreeMap<String, usize>, name: &str) -> usize {
+    *index.entry(name.to_string()).or_insert_with(|| {
+        names.push(name.to_string());
+        names.len() - 1
+    })
+}
+
+/// Whether a header is that of a `magfix correct` output: it holds every
+/// column `correct` adds.
+///
+/// ```
+/// let h: Vec<String> = magfix_cli::output::ADDED_COLUMNS.iter().map(|s| s.to_uppercase()).collect();
+/// assert!(magfix_cli::survey::is_correct_output(&h));
+/// assert!(!magfix_cli::survey::is_correct_output(&["md".into(), "inc_deg".into(), "azi_deg".into()]));
+/// ```
+pub fn is_correct_output(names: &[String]) -> bool {
+    ADDED_COLUMNS
+        .iter()
+        .all(|c| names.iter().any(|n| n.trim().eq_ignore_ascii_case(c)))
+}
+
+/// Reads a station CSV or a `magfix correct` output (recognised by
+/// [`is_correct_output`]). Station CSVs are checked row by row: md, inc
+/// and azi finite numbers, inc in [0, 180], azi in [0, 360], md increasing
+/// within each group. A `correct` output's rows are kept as samples (its
+/// md must be a number; the stations are formed and checked by the
+/// caller); its azimuths are magnetic.
+pub fn read_survey_csv(src: impl std::io::Read, cols: &CsvColumns) -> Result<SurveyCsv, SurveyCsvError> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .delimiter(cols.delimiter.unwrap_or(b','))
+        .has_headers(false)
+        .flexible(false)
+        .from_reader(src);
+    let mut rec = csv::StringRecord::new();
+    if !rdr.read_record(&mut rec).map_err(syntax)? {
+        return Err(SurveyCsvError::Empty);
+    }
+    let header = Header {
+        names: rec.iter().map(|s| s.trim().trim_start_matches('\u{feff}').to_string()).collect(),
+    };
+    for (i, n) in header.names.iter().enumerate() {
+        if header.names[..i].iter().any(|m| m.eq_ignore_ascii_case(n)) {
+            return Err(SurveyCsvError::DuplicateColumn(n.clone()));
+        }
+    }
+    let group = match &cols.group_by {
+        Some(g) => Some(header.find(g).ok_or_else(|| SurveyCsvError::MissingColumn {
+            column: g.clone(),
+            why: " (asked for by --group-by)".into(),
+            found: header.found(),
+        })?),
+        None => header.find("group"),
+    };
+    let md = header.require(cols.md.as_deref(), &["md"], "--md-column")?;
+    let md_name = header.names[md].clone();
+    let mut names = Vec::new();
+    let mut index = std::collections::BTreeMap::new();
+    fn group_of(rec: &csv::StringRecord, group: Option<usize>) -> &str {
+        group.map_or("", |g| rec.get(g).unwrap_or("").trim())
+    }
+    if is_correct_output(&header.names) && cols.inc.is_none() && cols.azi.is_none() {
+        let at = |c: &str| header.find(c).expect("every added column is present");
+        let (inc, azi, raw, noise, qc) = (at("inc_deg"), at("azi_deg"), at("azi_raw_deg"), at("noise"), at("qc"));
+        let station = header.find("station");
+        let mut groups: Vec<Vec<CorrectedSample>> = Vec::new();
+        while rdr.read_record(&mut rec).map_err(syntax)? {
+            let line = rec.position().map_or(0, |p| p.line());
+            let gi = group_index(&mut names, &mut index, group_of(&rec, group));
+            if gi == groups.len() {
+                groups.push(Vec::new());
+            }
+            let noise = match rec.get(noise).unwrap_or("").trim() {
+                "true" => true,
+                "false" => false,
+                t => {
+                    return Err(SurveyCsvError::NotBool {
+                        line,
+                        text: t.chars().take(40).collect(),
+                    });
+                }
+            };
+            let raw_name = &header.names[raw];
+            let azi_name = &header.names[azi];
+            groups[gi].push(CorrectedSample {
+                line,
+                md: number(&rec, md, line, &header)?,
+                station: station.map(|s| rec.get(s).unwrap_or("").trim().to_string()),
+                inc_deg: inclination(number(&rec, inc, line, &header)?, line, &header.names[inc])?,
+                azi_deg: opt_number(&rec, azi, line, &header)?
+                    .map(|v| azimuth(v, line, azi_name))
+                    .transpose()?,
+                azi_raw_deg: opt_number(&rec, raw, line, &header)?
+                    .map(|v| azimuth(v, line, raw_name))
+                    .transpose()?,
+                noise,
+                qc: rec.get(qc).unwrap_or("").trim().to_string(),
+            });
+        }
+        if groups.is_empty() {
+            return Err(SurveyCsvError::NoStations);
+        }
+        return Ok(SurveyCsv::Corrected(
+            names
+                .into_iter()
+                .zip(groups)
+                .map(|(name, samples)| CorrectedGroup { name, samples })
+                .collect(),
+        ));
+    }
+    let inc = header.require(cols.inc.as_deref(), &["inc", "inc_deg"], "--inc-column")?;
+    let azi = header.require(cols.azi.as_deref(), &["azi", "azi_deg"], "--azi-column")?;
+    let mut groups: Vec<Vec<InStation>> = Vec::new();
+    while rdr.read_record(&mut rec).map_err(syntax)? {
+        let line = rec.position().map_or(0, |p| p.line());
+        let gi = group_index(&mut names, &mut index, group_of(&rec, group));
+        if gi == groups.len() {
+            groups.push(Vec::new());
+        }
+        let s = InStation {
+            md: number(&rec, md, line, &header)?,
+            inc_deg: inclination(number(&rec, inc, line, &header)?, line, &header.names[inc])?,
+            azi_deg: azimuth(number(&rec, azi, line, &header)?, line, &header.names[azi])?,
+            line,
+        };
+        if let Some(p) = groups[gi].last() {
+            check_increasing([(p.md, p.line), (s.md, s.line)].into_iter(), &md_name)?;
+        }
+        groups[gi].push(s);
+    }
+    if groups.is_empty() {
+        return Err(SurveyCsvError::NoStations);
+    }
+    Ok(SurveyCsv::Stations(
+        names
+            .into_iter()
+            .zip(groups)
+            .map(|(name, stations)| StationGroup { name, stations })
+            .collect(),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(t: &str) -> Result<SurveyCsv, SurveyCsvError> {
+        read_survey_csv(t.as_bytes(), &CsvColumns::default())
+    }
+
+    #[test]
+    fn bad_rows_name_line_and_column() {
+        let e = |t: &str| read(t).unwrap_err().to_string();
+        assert_eq!(
+            e("md,inc,azi\n1,0,0\n2,181,0\n"),
+            "line 3, column 'inc': 181 is outside [0, 180] degrees"
+        );
+        assert_eq!(
+            e("md,inc,azi\n1,0,0\n1,1,0\n"),
+            "line 3, column 'md': duplicate md 1 (also line 2); one row per station"
+        );
+        assert_eq!(
+            e("md,inc,azi\n1,0,x\n"),
+            "line 2, column 'azi': 'x' is not a finite number"
+        );
+        assert_eq!(
+            e("md,inc,azi\n1,0,inf\n"),
+            "line 2, column 'azi': 'inf' is not a finite number"
+        );
+        assert_eq!(
+            e("md,azi\n1,0\n"),
+            "line 1: no column 'inc' or 'inc_deg' (or name it with --inc-column); the header has: md, azi"
+        );
+        assert_eq!(e("md,inc,azi\n"), "line 1: a header but no stations: an empty survey");
+        assert!(matches!(read(""), Err(SurveyCsvError::Empty)));
+        assert_eq!(e("md,inc,azi\n1,0\n"), "line 2: 2 field(s), but the header has 3");
+        assert_eq!(e("md,inc,azi\n1,0,361\n"), "line 2, column 'azi': 361 is outside [0, 360] degrees");
+        assert!(e("md,MD,inc,azi\n").contains("'MD' appears twice"));
+    }
+
+    #[test]
+    fn groups_columns_and_bom() {
+        let cols = CsvColumns {
+            md: Some("depth".into()),
+            inc: Some("i".into()),
+            azi: Some("a".into()),
+            group_by: Some("well".into()),
+            delimiter: Some(b';'),
+        };
+        let t = "\u{feff}well;depth;i;a\nA;1;0;0\nB;5;1;2\nA;2;3;4\n";
+        let SurveyCsv::Stations(g) = read_survey_csv(t.as_bytes(), &cols).unwrap() else {
+            panic!()
+        };
+        assert_eq!(g.len(), 2);
+        assert_eq!((g[0].name.as_str(), g[0].stations.len()), ("A", 2));
+        assert_eq!(g[0].stations[1], InStation { md: 2.0, inc_deg: 3.0, azi_deg: 4.0, line: 4 });
+        let e = read_survey_csv("md,inc,azi\n".as_bytes(), &cols).unwrap_err().to_string();
+        assert!(e.contains("no column 'well' (asked for by --group-by)"), "{e}");
+    }
+
+    #[test]
+    fn a_correct_output_is_recognised() {
+        let head = format!("group,station,md,gx,gy,gz,bx,by,bz,{}", ADDED_COLUMNS.join(","));
+        let row = |md: &str, azi: &str, noise: &str| {
+            format!("r,1,{md},0,0,1,1,1,1,10.000000,{azi},{azi},,,0,1,1,1,1,1,1,{noise},,pass")
+        };
+        let t = format!("{head}\n{}\n{}\n", row("300", "45", "false"), row("300", "", "true"));
+        let SurveyCsv::Corrected(g) = read(&t).unwrap() else { panic!() };
+        assert_eq!(g[0].samples.len(), 2);
+        assert_eq!(g[0].samples[0].azi_deg, Some(45.0));
+        assert_eq!(g[0].samples[1].azi_deg, None);
+        assert!(g[0].samples[1].noise);
+        assert_eq!(g[0].samples[0].station.as_deref(), Some("1"));
+        let t = format!("{head}\n{}\n", row("300", "45", "maybe"));
+        assert_eq!(read(&t).unwrap_err().to_string(), "line 2, column 'noise': 'maybe' is neither true nor false");
+    }
+}
