@@ -66,6 +66,169 @@ pub enum Command {
     /// azimuth and QC against the reference, comparing methods.
     #[command(after_help = AFTER_HELP)]
     Report(ReportCmdArgs),
+    /// The definitive survey: position (TVD, north, east), dogleg severity and, under an
+    /// ISCWSA/OWSG error model, the positional uncertainty of every station.
+    ///
+    /// IN is a station CSV (md, inc, azi), the output of `magfix correct` (recognised by its
+    /// columns: the readings of each station are reduced to one station, and positions are
+    /// computed from the corrected and from the raw azimuth), or a WITSML 1.4.1 trajectory
+    /// (XML). Writes one row per station, in md order, per group.
+    #[command(after_help = SURVEY_HELP)]
+    Survey(SurveyArgs),
+}
+
+const SURVEY_HELP: &str = "\
+Files: a station CSV with a header row (md, inc, azi in degrees; inc_deg/azi_deg accepted; \
+column names case-insensitive), a `magfix correct` output, or a WITSML 1.4.1 `trajectorys` XML \
+file (read when the file starts with '<'; md in m or ft, angles in rad or dega). '-' reads \
+standard input. Errors name the line (the header is line 1) and the column, or the XML line, \
+column and element.
+
+Output columns: md, inc_deg, azi_deg (true azimuth), tvd, north, east, dls_deg_30m \
+(dls_deg_100ft with --md-unit ft), vs (with --vs-azimuth-deg); with an error model cov_nn, \
+cov_ee, cov_vv, cov_ne, cov_nv, cov_ev (length unit squared), sigma_h, sigma_l, sigma_a (1 sigma), \
+ellipse_major, ellipse_minor, ellipse_azi_deg (horizontal, at --sigma), tool_code, qc; from a \
+`correct` output also tvd_raw, north_raw, east_raw, shift.
+
+Option values: each numeric option states its valid range in its help ('Valid: [a, b]' \
+includes both ends, '(a, b]' excludes a).
+
+Exit status: 0 success; 1 bad input data (named by file, line and column or XML element), a \
+refusal or an I/O error, with no output file left behind; 2 a usage error: an unknown option, \
+tool code or an option value, range or combination that is not valid.";
+
+/// `--tool-code`: an OWSG code, `auto` or `none`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ToolCodeArg {
+    /// The code that matches what was done (see `magfix survey --help`).
+    Auto,
+    /// Positions only.
+    None,
+    /// A named code (checked against the model when the run starts).
+    Code(String),
+}
+
+fn parse_tool_code(s: &str) -> Result<ToolCodeArg, String> {
+    let t = s.trim();
+    if t.is_empty() {
+        return Err("an empty tool code (give a code, auto or none)".into());
+    }
+    Ok(match t.to_ascii_lowercase().as_str() {
+        "auto" => ToolCodeArg::Auto,
+        "none" => ToolCodeArg::None,
+        _ => ToolCodeArg::Code(t.to_string()),
+    })
+}
+
+/// `--reference-quality`: the geomagnetic reference the survey was computed against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ReferenceQuality {
+    /// A standard-resolution global model (BGGM, MVSD, IGRF, WMM).
+    Srgm,
+    /// In-field referencing, IFR1.
+    Ifr1,
+    /// In-field referencing with interpolation, IFR2.
+    Ifr2,
+}
+
+/// `magfix survey`.
+#[derive(Debug, Clone, Args)]
+pub struct SurveyArgs {
+    /// Survey file: station CSV, `magfix correct` output or WITSML XML; '-' for standard input.
+    #[arg(value_name = "IN", required_unless_present = "list_tool_codes")]
+    pub input: Option<PathBuf>,
+
+    /// Print every built-in tool code with its long name, and exit.
+    #[arg(long, exclusive = true)]
+    pub list_tool_codes: bool,
+
+    /// Output CSV; written only when the run succeeds. Default: standard output.
+    #[arg(help_heading = "Output", short, long, value_name = "OUT.csv")]
+    pub output: Option<PathBuf>,
+
+    /// Write the per-group summary (stations, units, tie-on, tool code and why, the position at
+    /// the last station, the bottom-hole shift, the ellipses there, flagged stations) as JSON.
+    #[arg(help_heading = "Output", long, value_name = "S.json")]
+    pub summary: Option<PathBuf>,
+
+    /// Length unit of md (and of TVD, north, east, the tie-on; covariances in its square).
+    /// Default: m, or the WITSML file's unit.
+    #[arg(help_heading = "Input", long, value_name = "m|ft")]
+    pub md_unit: Option<magfix_cli::survey::MdUnit>,
+
+    /// Which north the input azimuths are measured from: true, grid (needs
+    /// --grid-convergence-deg) or magnetic (needs a declination). Default: true, or the WITSML
+    /// file's aziRef. A `magfix correct` output is magnetic.
+    #[arg(help_heading = "Input", long, value_name = "REF")]
+    pub azi_ref: Option<magfix_cli::survey::AziRef>,
+
+    /// Column of the measured depth. Default: md.
+    #[arg(help_heading = "Input", long, value_name = "C")]
+    pub md_column: Option<String>,
+
+    /// Column of the inclination, degrees. Default: inc or inc_deg.
+    #[arg(help_heading = "Input", long, value_name = "C")]
+    pub inc_column: Option<String>,
+
+    /// Column of the azimuth, degrees. Default: azi or azi_deg.
+    #[arg(help_heading = "Input", long, value_name = "C")]
+    pub azi_column: Option<String>,
+
+    /// Column whose values define the groups (wells or runs surveyed on their own). Default:
+    /// the 'group' column when present.
+    #[arg(help_heading = "Input", long, value_name = "C")]
+    pub group_by: Option<String>,
+
+    /// Field delimiter of a CSV input: one ASCII character, or 'tab'.
+    #[arg(help_heading = "Input", long, value_name = "CHAR", default_value = ",", value_parser = parse_delimiter)]
+    pub delimiter: u8,
+
+    /// The `magfix correct --summary` JSON of the input, for --tool-code auto: which correction
+    /// each group had.
+    #[arg(help_heading = "Input", long, value_name = "S.json")]
+    pub correct_summary: Option<PathBuf>,
+
+    /// OWSG tool code of the error model (see --list-tool-codes), auto (the code that matches
+    /// what was done: nothing -> MWD+SRGM, an axial correction -> +AX, Brooks MSA -> +MS) or
+    /// none (positions only). Default: auto with a reference field, none without.
+    #[arg(help_heading = "Error model", long, value_name = "CODE|auto|none", value_parser = parse_tool_code)]
+    pub tool_code: Option<ToolCodeArg>,
+
+    /// An error model of your own, in the OWSG terms CSV layout (tool_code, weighting_function,
+    /// magnitude, units, propagation, ...); --tool-code picks one of its codes.
+    #[arg(help_heading = "Error model", long, value_name = "FILE.csv")]
+    pub error_model: Option<PathBuf>,
+
+    /// The geomagnetic reference's quality, for --tool-code auto: srgm (a global model), ifr1,
+    /// ifr2. Default: srgm.
+    #[arg(help_heading = "Error model", long, value_enum, value_name = "Q")]
+    pub reference_quality: Option<ReferenceQuality>,
+
+    /// Gravity, m/s^2, for the weighting functions. Default: 9.80665. Valid: [9.7, 9.9] m/s^2.
+    #[arg(help_heading = "Error model", long, value_name = "G", allow_negative_numbers = true,
+          value_parser = opts::GRAVITY_MPS2)]
+    pub gravity_mps2: Option<f64>,
+
+    /// Number of standard deviations of the ellipse columns. Default: 2. Valid: (0, 10].
+    #[arg(help_heading = "Error model", long, value_name = "K", allow_negative_numbers = true,
+          value_parser = opts::SIGMA, default_value_t = 2.0)]
+    pub sigma: f64,
+
+    /// The tie-on point md,tvd,north,east in the survey's length unit. Default: 0,0,0,0 (the
+    /// first station then lies below it, reached from a vertical hole at md 0). Valid: 4
+    /// numbers, each [-1000000, 1000000] (survey length unit).
+    #[arg(help_heading = "Trajectory", long, value_name = "MD,TVD,N,E", allow_hyphen_values = true,
+          value_parser = opts::TIE_ON)]
+    pub tie_on: Option<[f64; 4]>,
+
+    /// Add the vertical section `vs` along this azimuth (true), degrees. Valid: [0, 360)
+    /// degrees.
+    #[arg(help_heading = "Trajectory", long, value_name = "A", allow_negative_numbers = true,
+          value_parser = opts::VS_AZIMUTH_DEG)]
+    pub vs_azimuth_deg: Option<f64>,
+
+    #[command(flatten)]
+    pub reference: ReferenceArgs,
 }
 
 /// Options of reading a survey file.
@@ -707,6 +870,8 @@ mod tests {
                 &["1e300,1e300", "nan,nan"]
             } else if t == TypeId::of::<[f64; 3]>() {
                 &["1e300,1e300,1e300", "nan,nan,nan"]
+            } else if t == TypeId::of::<[f64; 4]>() {
+                &["1e300,1e300,1e300,1e300", "nan,nan,nan,nan"]
             } else if [
                 TypeId::of::<u16>(),
                 TypeId::of::<u32>(),

@@ -16,6 +16,8 @@ mod args;
 mod commands;
 mod reference;
 mod simulate;
+mod survey_cmd;
+mod survey_model;
 
 use args::{Cli, Command, SimulateCommand};
 use clap::{CommandFactory, Parser};
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Command::Simulate(SimulateCommand::Rotation(_)) => &["simulate", "rotation"],
         Command::Simulate(SimulateCommand::Well(_)) => &["simulate", "well"],
         Command::Report(_) => &["report"],
+        Command::Survey(_) => &["survey"],
     };
     let result = match cli.command {
         Command::Correct(a) => commands::correct(&a).map(|()| ExitCode::SUCCESS),
@@ -63,6 +66,7 @@ fn main() -> ExitCode {
         Command::Reference(a) => reference::command(&a).map(|()| ExitCode::SUCCESS),
         Command::Simulate(a) => simulate::command(&a).map(|()| ExitCode::SUCCESS),
         Command::Report(a) => commands::report(&a).map(|()| ExitCode::SUCCESS),
+        Command::Survey(a) => survey_cmd::command(&a).map(|()| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

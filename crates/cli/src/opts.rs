@@ -643,3 +643,18 @@ pub const RATE_DEG_PER_30M: Real = Real::closed(
 pub const WELL_AZIMUTH_DEG: Real = Real::closed_open(0.0, 360.0, "degrees");
 /// `well --disturbed-stations`, `--disturbed-start` (within the stations).
 pub const DISTURBED_STATIONS: Count<usize> = Count::new(0, MAX_ROWS as u64, "");
+
+// `magfix survey`.
+
+/// `survey --gravity-mps2`: the Earth's gravity anywhere a well is drilled
+/// (9.78 at the equator to 9.83 m/s² at the poles), with a margin.
+pub const GRAVITY_MPS2: Real = Real::closed(9.7, 9.9, "m/s^2");
+/// `survey --tie-on MD,TVD,N,E`, each, in the survey's length unit.
+pub const TIE_ON: RealList<4> = RealList {
+    each: Real::closed(-1.0e6, 1.0e6, "(survey length unit)"),
+    ordered: false,
+};
+/// `survey --vs-azimuth-deg`.
+pub const VS_AZIMUTH_DEG: Real = Real::closed_open(0.0, 360.0, "degrees");
+/// `survey --sigma`: the ellipse's number of standard deviations.
+pub const SIGMA: Real = Real::open_closed(0.0, 10.0, "");

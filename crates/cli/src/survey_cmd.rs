@@ -1,0 +1,826 @@
+//! `magfix survey`: reads stations (a station CSV, a `magfix correct`
+//! output, a WITSML trajectory), asks `magfix::survey` for the positions
+//! (and, under an error model, the uncertainty) and writes one row per
+//! station and the summary. No numerics here: every number comes from the
+//! library; this file reads, checks, converts units and formats.
+
+use crate::args::{ReferenceQuality, SurveyArgs, ToolCodeArg};
+use crate::commands::print_stdout;
+use crate::reference::{self, usage};
+use anyhow::{Context, Result, anyhow, bail};
+use magfix::core::{Reference, wrap_deg};
+use magfix::survey::{
+    self as sv, LengthUnit, Reading, Station, SurveyError, TieOn, Trajectory, minimum_curvature,
+    reduce_stations,
+};
+use magfix_cli::num::{push_angle, push_fixed};
+use magfix_cli::output::{Endpoint, Sink, check_distinct, to_json_checked};
+use magfix_cli::survey::witsml::{WitsmlTrajectory, read_witsml};
+use magfix_cli::survey::{
+    AziRef, CorrectedGroup, CsvColumns, MdUnit, StationGroup, SurveyCsv, read_survey_csv,
+};
+use crate::survey_model::{ErrorModelChoice, UNCERTAINTY_COLUMNS, environment, tool_code_list};
+use serde::Serialize;
+use std::io::{Read, Write};
+use std::path::Path;
+
+/// Decimals of lengths (md, TVD, north, east, σ, ellipse axes): 0.1 mm.
+const LEN_DECIMALS: usize = 4;
+/// Decimals of angles and dogleg severity.
+const DEG_DECIMALS: usize = 6;
+/// Decimals of covariances (length unit squared).
+const COV_DECIMALS: usize = 6;
+
+/// What was done to a group's azimuths, as far as the input says.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Correction {
+    /// No correction (a plain station survey, or `--method none`).
+    Nothing,
+    /// An axial (short-collar) or rotation-test correction.
+    Axial,
+    /// Brooks multi-station analysis.
+    Msa,
+}
+
+impl std::fmt::Display for Correction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Correction::Nothing => "no magnetic correction",
+            Correction::Axial => "an axial magnetic correction",
+            Correction::Msa => "Brooks multi-station analysis",
+        })
+    }
+}
+
+/// Where the input came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SourceKind {
+    /// A station CSV.
+    Stations,
+    /// The output of `magfix correct`.
+    CorrectOutput,
+    /// A WITSML 1.4.1 trajectory.
+    Witsml,
+}
+
+/// A station's flags (the `qc` column and the summary).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StationFlag {
+    /// No usable reading had an azimuth (vertical): 0° was used, which
+    /// does not move the position at zero inclination.
+    AzimuthUndefined,
+    /// Some of the station's readings were screened out as noise.
+    ReadingsExcluded,
+    /// Inside the exclusion band of an axial-correction (+AX) code.
+    AxExclusionBand,
+}
+
+impl StationFlag {
+    fn as_str(self) -> &'static str {
+        match self {
+            StationFlag::AzimuthUndefined => "azimuth_undefined",
+            StationFlag::ReadingsExcluded => "readings_excluded",
+            StationFlag::AxExclusionBand => "ax_exclusion_band",
+        }
+    }
+}
+
+/// One group of stations, ready for the library: md in the output unit,
+/// azimuths true.
+pub(crate) struct GroupIn {
+    name: String,
+    stations: Vec<Station>,
+    /// Where each station is in the file ("line 5", an XML place).
+    places: Vec<String>,
+    /// The uncorrected azimuths' stations (a `correct` output).
+    raw: Option<Vec<Station>>,
+    flags: Vec<Vec<StationFlag>>,
+    /// What was done, when the input says; `None` when it cannot tell.
+    correction: Option<Correction>,
+    /// Why `correction` is `None` (for the error of `--tool-code auto`).
+    correction_unknown: Option<String>,
+    tie_on: Option<TieOn>,
+    readings: usize,
+    readings_excluded: usize,
+    unusable: Vec<UnusableOut>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct UnusableOut {
+    station: String,
+    line: u64,
+    readings: usize,
+    why: &'static str,
+}
+
+/// A group as the error model sees it.
+pub(crate) type GroupView = GroupIn;
+
+/// The input azimuths' reference turned into true azimuths.
+struct North {
+    azi_ref: AziRef,
+    reference: Option<Reference>,
+}
+
+impl North {
+    fn to_true(&self, azi: f64) -> f64 {
+        match self.azi_ref {
+            AziRef::True => wrap_deg(azi),
+            AziRef::Magnetic => self
+                .reference
+                .as_ref()
+                .and_then(|r| r.true_azimuth_deg(azi))
+                .expect("checked: a declination is known"),
+            AziRef::Grid => wrap_deg(
+                azi + self
+                    .reference
+                    .as_ref()
+                    .and_then(|r| r.grid_convergence_deg())
+                    .expect("checked: a grid convergence is known"),
+            ),
+        }
+    }
+
+    fn check(&self, what: &str) -> Result<()> {
+        let r = self.reference.as_ref();
+        match self.azi_ref {
+            AziRef::True => Ok(()),
+            AziRef::Magnetic if r.and_then(|r| r.declination_deg()).is_none() => Err(usage(format!(
+                "{what} magnetic azimuths: give the declination (--field-nt F --dip-deg D \
+                 --declination-deg δ, or --lat --lon --date) to turn them into true azimuths"
+            ))),
+            AziRef::Grid if r.and_then(|r| r.grid_convergence_deg()).is_none() => Err(usage(format!(
+                "{what} grid azimuths: give --grid-convergence-deg (with the reference \
+                 field) to turn them into true azimuths"
+            ))),
+            _ => Ok(()),
+        }
+    }
+}
+
+fn length_unit(u: MdUnit) -> LengthUnit {
+    match u {
+        MdUnit::Metre => LengthUnit::Metre,
+        MdUnit::Foot => LengthUnit::Foot,
+    }
+}
+
+/// Reads the whole input (a survey is small); errors name it.
+fn read_input(path: &Path, name: &str) -> Result<String> {
+    let mut bytes = Vec::new();
+    if path.as_os_str() == "-" {
+        std::io::stdin()
+            .lock()
+            .read_to_end(&mut bytes)
+            .with_context(|| format!("cannot read {name}"))?;
+    } else {
+        std::fs::File::open(path)
+            .and_then(|mut f| f.read_to_end(&mut bytes))
+            .with_context(|| format!("cannot read {name}"))?;
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let b = e.as_bytes();
+        let line = 1 + b[..at].iter().filter(|&&c| c == b'\n').count();
+        anyhow!("{name}: line {line}: not valid UTF-8 text (the whole file must be UTF-8)")
+    })
+}
+
+fn is_xml(text: &str) -> bool {
+    text.trim_start_matches('\u{feff}').trim_start().starts_with('<')
+}
+
+fn witsml_groups(
+    trajectories: Vec<WitsmlTrajectory>,
+    a: &SurveyArgs,
+    reference: Option<&Reference>,
+) -> Result<(Vec<GroupIn>, MdUnit)> {
+    let file_unit = trajectories[0].stations[0].md_unit;
+    let unit = a.md_unit.unwrap_or(file_unit);
+    let mut out = Vec::new();
+    for t in trajectories {
+        let azi_ref = match (t.azi_ref, a.azi_ref) {
+            (Some(f), Some(g)) if f != g => bail!(
+                "{}: the trajectory's aziRef is {f} north, but --azi-ref {g} was given",
+                t.azi_ref_place.map(|p| p.to_string()).unwrap_or_default()
+            ),
+            (Some(f), _) => f,
+            (None, g) => g.unwrap_or_default(),
+        };
+        let north = North {
+            azi_ref,
+            reference: reference.cloned(),
+        };
+        north.check(&format!("trajectory '{}' has", t.name))?;
+        let scale = |u: MdUnit| u.metres() / unit.metres();
+        let mut g = GroupIn {
+            name: t.name.clone(),
+            stations: Vec::new(),
+            places: Vec::new(),
+            raw: None,
+            flags: Vec::new(),
+            correction: None,
+            correction_unknown: None,
+            tie_on: None,
+            readings: t.stations.len(),
+            readings_excluded: 0,
+            unusable: Vec::new(),
+        };
+        let mut magnetic = false;
+        let mut axial = false;
+        let mut msa = false;
+        let mut not_mwd: Option<String> = None;
+        for s in &t.stations {
+            let k = scale(s.md_unit);
+            if g.stations.is_empty()
+                && s.kind.as_deref() == Some("tie in point")
+                && a.tie_on.is_none()
+            {
+                if let (Some(tvd), Some(n), Some(e)) = (s.tvd, s.north, s.east) {
+                    g.tie_on = Some(TieOn {
+                        md: s.md * k,
+                        tvd: tvd * k,
+                        north: n * k,
+                        east: e * k,
+                        inc_deg: s.inc_deg,
+                        azi_deg: north.to_true(s.azi_deg),
+                    });
+                }
+            }
+            g.stations.push(Station::new(s.md * k, s.inc_deg, north.to_true(s.azi_deg)));
+            g.places.push(s.place.to_string());
+            g.flags.push(Vec::new());
+            if s.kind.as_deref() != Some("tie in point") {
+                match s.tool.as_deref().map(str::to_ascii_lowercase) {
+                    Some(tool) if tool.contains("magnetic") || tool.contains("mwd") => {
+                        magnetic = true
+                    }
+                    Some(tool) => not_mwd = Some(tool),
+                    None => {}
+                }
+                axial |= s.axial_correction == Some(true);
+                msa |= s.drillstring_correction == Some(true);
+            }
+        }
+        if let Some(tool) = not_mwd.filter(|_| !magnetic) {
+            g.correction_unknown = Some(format!(
+                "the stations were surveyed with '{tool}' (typeSurveyTool), not a magnetic MWD tool: no MWD tool code applies"
+            ));
+        } else {
+            g.correction = Some(if msa {
+                Correction::Msa
+            } else if axial {
+                Correction::Axial
+            } else {
+                Correction::Nothing
+            });
+        }
+        out.push(g);
+    }
+    Ok((out, unit))
+}
+
+fn station_groups(groups: Vec<StationGroup>, a: &SurveyArgs, reference: Option<&Reference>) -> Result<Vec<GroupIn>> {
+    let north = North {
+        azi_ref: a.azi_ref.unwrap_or_default(),
+        reference: reference.cloned(),
+    };
+    north.check("the input has")?;
+    Ok(groups
+        .into_iter()
+        .map(|g| GroupIn {
+            readings: g.stations.len(),
+            places: g.stations.iter().map(|s| format!("line {}", s.line)).collect(),
+            flags: vec![Vec::new(); g.stations.len()],
+            stations: g
+                .stations
+                .iter()
+                .map(|s| Station::new(s.md, s.inc_deg, north.to_true(s.azi_deg)))
+                .collect(),
+            name: g.name,
+            raw: None,
+            correction: Some(Correction::Nothing),
+            correction_unknown: None,
+            tie_on: None,
+            readings_excluded: 0,
+            unusable: Vec::new(),
+        })
+        .collect())
+}
+
+/// What `magfix correct --summary` says was done to each group.
+fn corrections_from_summary(path: &Path) -> Result<Vec<(String, Correction)>> {
+    let name = path.display().to_string();
+    let text = read_input(path, &format!("--correct-summary {name}"))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("--correct-summary {name}: not JSON"))?;
+    let groups = v
+        .as_array()
+        .ok_or_else(|| anyhow!("--correct-summary {name}: not a `magfix correct --summary` file (not a list of groups)"))?;
+    groups
+        .iter()
+        .enumerate()
+        .map(|(i, g)| {
+            let group = g
+                .get("group")
+                .and_then(|x| x.as_str())
+                .ok_or_else(|| anyhow!("--correct-summary {name}: group {i} has no 'group' name"))?;
+            let present = |k: &str| g.get(k).is_some_and(|x| !x.is_null());
+            let c = if present("msa") {
+                Correction::Msa
+            } else if present("short_collar") || present("axial") || present("radial") {
+                Correction::Axial
+            } else {
+                Correction::Nothing
+            };
+            Ok((group.to_string(), c))
+        })
+        .collect()
+}
+
+fn corrected_groups(
+    groups: Vec<CorrectedGroup>,
+    a: &SurveyArgs,
+    reference: Option<&Reference>,
+) -> Result<Vec<GroupIn>> {
+    if let Some(r) = a.azi_ref.filter(|r| *r != AziRef::Magnetic) {
+        return Err(usage(format!(
+            "the input is a `magfix correct` output, whose azimuths are magnetic: --azi-ref {r} does not apply"
+        )));
+    }
+    let north = North {
+        azi_ref: AziRef::Magnetic,
+        reference: reference.cloned(),
+    };
+    north.check("the input is a `magfix correct` output, with")?;
+    let summary = a
+        .correct_summary
+        .as_deref()
+        .map(corrections_from_summary)
+        .transpose()?;
+    let mut out = Vec::new();
+    for g in groups {
+        let key = |s: &magfix_cli::survey::CorrectedSample| {
+            s.station.clone().unwrap_or_else(|| format!("md {}", s.md))
+        };
+        let readings = |raw: bool| -> Vec<Reading<String>> {
+            g.samples
+                .iter()
+                .map(|s| Reading {
+                    station: key(s),
+                    md: s.md,
+                    inc_deg: s.inc_deg,
+                    azi_deg: if raw { s.azi_raw_deg } else { s.azi_deg }.map(|x| north.to_true(x)),
+                    excluded: s.noise,
+                })
+                .collect()
+        };
+        let group_err = |e: SurveyError| {
+            anyhow!(e).context(format!("group '{}': reducing the readings to stations", g.name))
+        };
+        let corr = reduce_stations(&readings(false)).map_err(group_err)?;
+        let raw = reduce_stations(&readings(true)).map_err(group_err)?;
+        let line_of = |i: usize| g.samples[i].line;
+        let mut flags = Vec::with_capacity(corr.stations.len());
+        for s in &corr.stations {
+            let mut f = Vec::new();
+            if s.azi_deg.is_none() {
+                f.push(StationFlag::AzimuthUndefined);
+            }
+            if s.excluded > 0 {
+                f.push(StationFlag::ReadingsExcluded);
+            }
+            flags.push(f);
+        }
+        let any_corrected = g
+            .samples
+            .iter()
+            .any(|s| !s.noise && s.azi_deg != s.azi_raw_deg);
+        let (correction, correction_unknown) = match &summary {
+            Some(list) => match list.iter().find(|(n, _)| *n == g.name) {
+                Some((_, c)) => (Some(c.clone()), None),
+                None => (
+                    None,
+                    Some(format!("--correct-summary has no group '{}'", g.name)),
+                ),
+            },
+            None if !any_corrected => (Some(Correction::Nothing), None),
+            None => (
+                None,
+                Some("the azimuths were corrected, but the file does not say by which method: give --correct-summary (the `magfix correct --summary` JSON) or --tool-code".to_string()),
+            ),
+        };
+        out.push(GroupIn {
+            readings: g.samples.len(),
+            readings_excluded: g.samples.iter().filter(|s| s.noise).count(),
+            places: corr
+                .stations
+                .iter()
+                .map(|s| format!("line {} (station {})", line_of(s.first_reading), s.station))
+                .collect(),
+            stations: corr.stations.iter().map(|s| s.station()).collect(),
+            raw: Some(raw.stations.iter().map(|s| s.station()).collect()),
+            flags,
+            correction,
+            correction_unknown,
+            tie_on: None,
+            unusable: corr
+                .unusable
+                .iter()
+                .map(|u| UnusableOut {
+                    station: u.station.clone(),
+                    line: line_of(u.first_reading),
+                    readings: u.readings,
+                    why: "every reading screened out as noise",
+                })
+                .collect(),
+            name: g.name,
+        });
+    }
+    Ok(out)
+}
+
+/// The OWSG code for what was done, with the reference's quality, and why
+/// (set A has no plain IFR2 code, and defines +MS only with IFR).
+fn auto_code(c: &Correction, q: ReferenceQuality) -> (&'static str, String) {
+    use ReferenceQuality as Q;
+    match (c, q) {
+        (Correction::Nothing, Q::Srgm) => ("MWD+SRGM", format!("{c} with a standard-resolution geomagnetic model")),
+        (Correction::Nothing, Q::Ifr1) => ("MWD+IFR1", format!("{c} with IFR1")),
+        (Correction::Nothing, Q::Ifr2) => ("MWD+IFR1", format!("{c} with IFR2: OWSG set A has no MWD+IFR2 code without sag correction, so the IFR1 code (a larger reference error) is used")),
+        (Correction::Axial, Q::Srgm) => ("MWD+SRGM+AX", format!("{c} with a standard-resolution geomagnetic model")),
+        (Correction::Axial, Q::Ifr1) => ("MWD+IFR1+AX", format!("{c} with IFR1")),
+        (Correction::Axial, Q::Ifr2) => ("MWD+IFR1+AX", format!("{c} with IFR2: OWSG set A has no MWD+IFR2+AX code, so the IFR1 code (a larger reference error) is used")),
+        (Correction::Msa, Q::Srgm) => ("MWD+IFR1+MS", format!("{c} with a standard-resolution geomagnetic model: OWSG defines the multi-station code only with IFR (MWD+IFR1+MS), which is used although the reference is SRGM; its reference terms are then smaller than this survey's")),
+        (Correction::Msa, Q::Ifr1) => ("MWD+IFR1+MS", format!("{c} with IFR1")),
+        (Correction::Msa, Q::Ifr2) => ("MWD+IFR1+MS", format!("{c} with IFR2: OWSG set A has no MWD+IFR2+MS code without sag correction, so the IFR1 code is used")),
+    }
+}
+
+/// The code of the uncorrected survey with the same reference.
+fn uncorrected_code(q: ReferenceQuality) -> &'static str {
+    auto_code(&Correction::Nothing, q).0
+}
+
+#[derive(Serialize)]
+struct Position {
+    tvd: f64,
+    north: f64,
+    east: f64,
+}
+
+#[derive(Serialize)]
+struct BottomHole {
+    md: f64,
+    corrected: Position,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    raw: Option<Position>,
+    /// Horizontal distance between the corrected and the raw position.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    shift: Option<f64>,
+}
+
+#[derive(Serialize)]
+pub(crate) struct ToolCodeOut {
+    pub code: String,
+    pub correction: Option<Correction>,
+    pub why: String,
+}
+
+#[derive(Serialize)]
+struct Units {
+    length: MdUnit,
+    dls: &'static str,
+    covariance: &'static str,
+    azimuth: &'static str,
+    input_azimuth: AziRef,
+}
+
+#[derive(Serialize)]
+struct FlaggedOut {
+    md: f64,
+    place: String,
+    flags: Vec<StationFlag>,
+}
+
+#[derive(Serialize)]
+struct GroupSummaryOut {
+    group: String,
+    source: SourceKind,
+    stations: usize,
+    readings: usize,
+    readings_excluded: usize,
+    units: Units,
+    tie_on: TieOn,
+    tool_code: Option<ToolCodeOut>,
+    bottom_hole: BottomHole,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ellipse: Option<crate::survey_model::BottomEllipses>,
+    flagged: Vec<FlaggedOut>,
+    unusable_stations: Vec<UnusableOut>,
+}
+
+/// Maps a library error about station `index` to the file's place.
+fn station_error(e: SurveyError, name: &str, g: &GroupIn) -> anyhow::Error {
+    let index = match &e {
+        SurveyError::NotFinite { index, .. }
+        | SurveyError::DuplicateMd { index, .. }
+        | SurveyError::MdNotIncreasing { index, .. }
+        | SurveyError::InclinationOutOfRange { index, .. } => Some(*index),
+        SurveyError::AboveTieOn { .. } => Some(0),
+        _ => None,
+    };
+    let column = match &e {
+        SurveyError::InclinationOutOfRange { .. } => ", column inc",
+        SurveyError::DuplicateMd { .. } | SurveyError::MdNotIncreasing { .. } | SurveyError::AboveTieOn { .. } => ", column md",
+        _ => "",
+    };
+    let group = if g.name.is_empty() {
+        String::new()
+    } else {
+        format!(" (group '{}')", g.name)
+    };
+    match index.and_then(|i| g.places.get(i)) {
+        Some(p) => anyhow!("{name}: {p}{column}{group}: {e}"),
+        None => anyhow!("{name}{group}: {e}"),
+    }
+}
+
+/// `magfix survey`.
+pub fn command(a: &SurveyArgs) -> Result<()> {
+    if a.list_tool_codes {
+        return print_stdout(&tool_code_list());
+    }
+    let input = a.input.as_deref().expect("clap requires IN without --list-tool-codes");
+    // Usage errors first (status 2), then the files.
+    let resolved = reference::resolve(&a.reference)?;
+    let reference = resolved.as_ref().map(|(r, _)| r.clone());
+    let tool = match &a.tool_code {
+        Some(t) => t.clone(),
+        None if reference.is_some() => ToolCodeArg::Auto,
+        None => ToolCodeArg::None,
+    };
+    if tool != ToolCodeArg::None {
+        match &reference {
+            None => {
+                return Err(usage(
+                    "--tool-code needs the reference field (the weighting functions use the field, \
+                     dip and declination): give --field-nt F --dip-deg D --declination-deg δ, or \
+                     --lat --lon --date; or --tool-code none for positions only",
+                ));
+            }
+            Some(r) if r.declination_deg().is_none() => {
+                return Err(usage(
+                    "--tool-code needs the declination (the weighting functions use the magnetic \
+                     azimuth): give --declination-deg δ, or --lat --lon --date",
+                ));
+            }
+            Some(_) => {}
+        }
+    }
+    if tool == ToolCodeArg::None && (a.error_model.is_some() || a.reference_quality.is_some()) {
+        return Err(usage(
+            "--error-model and --reference-quality need an error model: not with --tool-code none",
+        ));
+    }
+    let model = ErrorModelChoice::new(&tool, a)?;
+    let mut files = vec![Endpoint::input(input)];
+    if let Some(p) = &a.correct_summary {
+        files.push(Endpoint::input_as("--correct-summary", p));
+    }
+    if let Some(p) = &a.error_model {
+        files.push(Endpoint::input_as("--error-model", p));
+    }
+    files.push(Endpoint::output("-o", a.output.as_deref()));
+    if let Some(p) = &a.summary {
+        files.push(Endpoint::output("--summary", Some(p)));
+    }
+    check_distinct(&files)?;
+    let name = if input.as_os_str() == "-" {
+        "standard input".to_string()
+    } else {
+        input.display().to_string()
+    };
+    let text = read_input(input, &name)?;
+    let (groups, unit, source, grouped) = if is_xml(&text) {
+        let t = read_witsml(text.trim_start_matches('\u{feff}')).map_err(|e| anyhow!(e).context(name.clone()))?;
+        let many = t.len() > 1;
+        let (g, u) = witsml_groups(t, a, reference.as_ref()).map_err(|e| e.context(name.clone()))?;
+        (g, u, SourceKind::Witsml, many)
+    } else {
+        let cols = CsvColumns {
+            md: a.md_column.clone(),
+            inc: a.inc_column.clone(),
+            azi: a.azi_column.clone(),
+            group_by: a.group_by.clone(),
+            delimiter: Some(a.delimiter),
+        };
+        let unit = a.md_unit.unwrap_or_default();
+        match read_survey_csv(text.as_bytes(), &cols).map_err(|e| anyhow!(e).context(name.clone()))? {
+            SurveyCsv::Stations(g) => {
+                let many = g.len() > 1 || g.iter().any(|g| !g.name.is_empty());
+                (station_groups(g, a, reference.as_ref())?, unit, SourceKind::Stations, many)
+            }
+            SurveyCsv::Corrected(g) => {
+                let many = g.len() > 1 || g.iter().any(|g| !g.name.is_empty());
+                (
+                    corrected_groups(g, a, reference.as_ref()).map_err(|e| e.context(name.clone()))?,
+                    unit,
+                    SourceKind::CorrectOutput,
+                    many,
+                )
+            }
+        }
+    };
+    let lu = length_unit(unit);
+    let has_raw = groups.iter().any(|g| g.raw.is_some());
+    let env = model
+        .as_ref()
+        .map(|_| environment(reference.as_ref().expect("checked above"), a));
+    // Header.
+    let mut cols: Vec<&str> = Vec::new();
+    if grouped {
+        cols.push("group");
+    }
+    cols.extend(["md", "inc_deg", "azi_deg", "tvd", "north", "east"]);
+    cols.push(match unit {
+        MdUnit::Metre => "dls_deg_30m",
+        MdUnit::Foot => "dls_deg_100ft",
+    });
+    if a.vs_azimuth_deg.is_some() {
+        cols.push("vs");
+    }
+    if model.is_some() {
+        cols.extend(UNCERTAINTY_COLUMNS);
+    }
+    if has_raw {
+        cols.extend(["tvd_raw", "north_raw", "east_raw", "shift"]);
+    }
+    let mut out: Vec<u8> = cols.join(",").into_bytes();
+    out.push(b'\n');
+    let mut summaries = Vec::new();
+    for g in &groups {
+        if g.stations.is_empty() {
+            bail!(
+                "{name}: group '{}': no usable station (every reading screened out): an empty survey",
+                g.name
+            );
+        }
+        let tie_on = match a.tie_on {
+            Some([md, tvd, north, east]) => TieOn {
+                md,
+                tvd,
+                north,
+                east,
+                ..TieOn::default()
+            },
+            None => g.tie_on.unwrap_or_default(),
+        };
+        let traj = minimum_curvature(&g.stations, &tie_on, lu).map_err(|e| station_error(e, &name, g))?;
+        let raw = match &g.raw {
+            Some(r) => Some(minimum_curvature(r, &tie_on, lu).map_err(|e| station_error(e, &name, g))?),
+            None => None,
+        };
+        let shifts = raw.as_ref().map(|r| sv::horizontal_shifts(&traj, r));
+        let vs = a.vs_azimuth_deg.map(|v| traj.vertical_section(v));
+        let unc = match (&model, &env) {
+            (Some(m), Some(env)) => Some(m.run(g, &traj, raw.as_ref(), env, a).map_err(|e| e.context(format!("{name}: group '{}'", g.name)))?),
+            _ => None,
+        };
+        for (i, p) in traj.points.iter().enumerate() {
+            let mut row = Vec::with_capacity(256);
+            let mut cell = |row: &mut Vec<u8>, column: &str, v: f64, decimals: usize, angle: bool| -> Result<()> {
+                if !row.is_empty() {
+                    row.push(b',');
+                }
+                let r = if angle { push_angle(row, v, decimals) } else { push_fixed(row, v, decimals) };
+                r.map_err(|_| {
+                    anyhow!(
+                        "internal error: {name}: {}: column '{column}' would be {v}, not a finite number; nothing is written (please report this input)",
+                        g.places[i]
+                    )
+                })
+            };
+            if grouped {
+                push_text(&mut row, &g.name);
+            }
+            cell(&mut row, "md", p.md, LEN_DECIMALS, false)?;
+            cell(&mut row, "inc_deg", p.inc_deg, DEG_DECIMALS, false)?;
+            cell(&mut row, "azi_deg", p.azi_deg, DEG_DECIMALS, true)?;
+            cell(&mut row, "tvd", p.tvd, LEN_DECIMALS, false)?;
+            cell(&mut row, "north", p.north, LEN_DECIMALS, false)?;
+            cell(&mut row, "east", p.east, LEN_DECIMALS, false)?;
+            cell(&mut row, "dls", p.dls, DEG_DECIMALS, false)?;
+            if let Some(vs) = &vs {
+                cell(&mut row, "vs", vs[i], LEN_DECIMALS, false)?;
+            }
+            if let Some(u) = &unc {
+                u.push_cells(&mut row, i, &g.flags[i], &mut |row, c, v, d| cell(row, c, v, d, false))?;
+            }
+            if let (Some(r), Some(s)) = (&raw, &shifts) {
+                let q = &r.points[i];
+                cell(&mut row, "tvd_raw", q.tvd, LEN_DECIMALS, false)?;
+                cell(&mut row, "north_raw", q.north, LEN_DECIMALS, false)?;
+                cell(&mut row, "east_raw", q.east, LEN_DECIMALS, false)?;
+                cell(&mut row, "shift", s[i], LEN_DECIMALS, false)?;
+            }
+            row.push(b'\n');
+            out.extend_from_slice(&row);
+        }
+        let last = traj.points.len() - 1;
+        let p = &traj.points[last];
+        let mut flagged: Vec<FlaggedOut> = Vec::new();
+        for (i, f) in g.flags.iter().enumerate() {
+            let mut f = f.clone();
+            if let Some(u) = &unc {
+                f.extend(u.flags(i));
+            }
+            if !f.is_empty() {
+                flagged.push(FlaggedOut {
+                    md: traj.points[i].md,
+                    place: g.places[i].clone(),
+                    flags: f,
+                });
+            }
+        }
+        summaries.push(GroupSummaryOut {
+            group: g.name.clone(),
+            source,
+            stations: g.stations.len(),
+            readings: g.readings,
+            readings_excluded: g.readings_excluded,
+            units: Units {
+                length: unit,
+                dls: match unit {
+                    MdUnit::Metre => "deg/30m",
+                    MdUnit::Foot => "deg/100ft",
+                },
+                covariance: match unit {
+                    MdUnit::Metre => "m2",
+                    MdUnit::Foot => "ft2",
+                },
+                azimuth: "true",
+                input_azimuth: match source {
+                    SourceKind::CorrectOutput => AziRef::Magnetic,
+                    _ => a.azi_ref.unwrap_or_default(),
+                },
+            },
+            tie_on,
+            tool_code: unc.as_ref().map(|u| u.tool_code()),
+            bottom_hole: BottomHole {
+                md: p.md,
+                corrected: Position {
+                    tvd: p.tvd,
+                    north: p.north,
+                    east: p.east,
+                },
+                raw: raw.as_ref().map(|r| {
+                    let q = &r.points[last];
+                    Position {
+                        tvd: q.tvd,
+                        north: q.north,
+                        east: q.east,
+                    }
+                }),
+                shift: shifts.as_ref().map(|s| s[last]),
+            },
+            ellipse: unc.as_ref().map(|u| u.bottom_ellipses()),
+            flagged,
+            unusable_stations: g.unusable.clone(),
+        });
+    }
+    let out_name = a.output.as_ref().map_or_else(
+        || "standard output".to_string(),
+        |p| p.display().to_string(),
+    );
+    let summary = match &a.summary {
+        Some(p) => {
+            let json = to_json_checked(&summaries).with_context(|| format!("cannot write {}", p.display()))?;
+            let mut s = Sink::create(Some(p)).with_context(|| format!("cannot create {}", p.display()))?;
+            s.write_all(&json).with_context(|| format!("cannot write {}", p.display()))?;
+            Some((s, p))
+        }
+        None => None,
+    };
+    let mut sink = Sink::create(a.output.as_deref()).with_context(|| format!("cannot create the output {out_name}"))?;
+    sink.write_all(&out).with_context(|| format!("cannot write {out_name}"))?;
+    sink.finish().with_context(|| format!("cannot write {out_name}"))?;
+    if let Some((s, p)) = summary {
+        s.finish().with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    Ok(())
+}
+
+/// A text cell, quoted when it must be.
+fn push_text(row: &mut Vec<u8>, s: &str) {
+    if s.contains([',', '"', '\n', '\r']) {
+        row.push(b'"');
+        row.extend_from_slice(s.replace('"', "\"\"").as_bytes());
+        row.push(b'"');
+    } else {
+        row.extend_from_slice(s.as_bytes());
+    }
+}
