@@ -195,6 +195,9 @@ pub(crate) struct Extract {
     pub confusion: Option<Confusion>,
     /// Rows with an undefined corrected azimuth.
     pub n_azi_undefined: usize,
+    /// The md of each MSA station (`summary.msa.stations`, same order),
+    /// from its first record; empty without MSA.
+    pub msa_station_md: Vec<Option<f64>>,
 }
 
 /// One method run on a group.
@@ -588,7 +591,18 @@ fn extract(
         _ => None,
     };
     let n_azi_undefined = rows.iter().filter(|r| r.azi_deg.is_none()).count();
+    // Records are in file order within a group: found by their data row.
+    let md_of_row = |row: usize| {
+        let k = g.records.partition_point(|r| r.row < row);
+        g.records.get(k).filter(|r| r.row == row).and_then(|r| r.md)
+    };
+    let msa_station_md = summary
+        .msa
+        .as_ref()
+        .map(|m| m.stations.iter().map(|s| md_of_row(s.first_data_row)).collect())
+        .unwrap_or_default();
     Extract {
+        msa_station_md,
         n_noise: noise_idx.len(),
         summary,
         sel_corr,

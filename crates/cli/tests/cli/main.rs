@@ -9,4 +9,5 @@ mod readme;
 mod regressions;
 mod report;
 mod simulate;
+mod survey;
 mod util;
