@@ -195,6 +195,11 @@ pub(crate) struct Extract {
     pub confusion: Option<Confusion>,
     /// Rows with an undefined corrected azimuth.
     pub n_azi_undefined: usize,
+    /// A well's trajectory from this run's azimuths (stations reduced from
+    /// the rows the method kept, minimum curvature from a vertical tie-on
+    /// at md 0, true azimuths when the declination is known), or why there
+    /// is none; `None` for a rotation test or without md.
+    pub track: Option<Result<super::trajectory_figure::Track, String>>,
     /// The md of each MSA station (`summary.msa.stations`, same order),
     /// from its first record; empty without MSA.
     pub msa_station_md: Vec<Option<f64>>,
@@ -488,6 +493,8 @@ fn extract(
     units: &Units,
     sel: &[usize],
     noise_cap: usize,
+    well: Option<&magfix_core::Reference>,
+    is_well: bool,
 ) -> Extract {
     let sel_corr = sel
         .iter()
@@ -601,7 +608,10 @@ fn extract(
         .as_ref()
         .map(|m| m.stations.iter().map(|s| md_of_row(s.first_data_row)).collect())
         .unwrap_or_default();
+    let track = (is_well && g.records.iter().all(|r| r.md.is_some()) && !g.records.is_empty())
+        .then(|| super::trajectory_figure::track(g, rows, raw_method, well));
     Extract {
+        track,
         msa_station_md,
         n_noise: noise_idx.len(),
         summary,
@@ -690,6 +700,8 @@ pub(crate) fn prepare(
                     &units,
                     &sel,
                     noise_cap,
+                    input.options.reference.as_ref(),
+                    !layout.rotation,
                 )
             })
             .map_err(|e| match e {
