@@ -7,10 +7,11 @@
 use crate::args::{ReferenceQuality, SurveyArgs, ToolCodeArg};
 use crate::commands::print_stdout;
 use crate::reference::{self, usage};
+use crate::survey_model::{ErrorModelChoice, UNCERTAINTY_COLUMNS, environment, tool_code_list};
 use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{Reference, wrap_deg};
 use magfix::survey::{
-    self as sv, LengthUnit, Reading, Station, SurveyError, TieOn, Trajectory, minimum_curvature,
+    self as sv, LengthUnit, Reading, Station, SurveyError, TieOn, minimum_curvature,
     reduce_stations,
 };
 use magfix_cli::num::{push_angle, push_fixed};
@@ -19,7 +20,6 @@ use magfix_cli::survey::witsml::{WitsmlTrajectory, read_witsml};
 use magfix_cli::survey::{
     AziRef, CorrectedGroup, CsvColumns, MdUnit, StationGroup, SurveyCsv, read_survey_csv,
 };
-use crate::survey_model::{ErrorModelChoice, UNCERTAINTY_COLUMNS, environment, tool_code_list};
 use serde::Serialize;
 use std::io::{Read, Write};
 use std::path::Path;
@@ -148,14 +148,18 @@ impl North {
         let r = self.reference.as_ref();
         match self.azi_ref {
             AziRef::True => Ok(()),
-            AziRef::Magnetic if r.and_then(|r| r.declination_deg()).is_none() => Err(usage(format!(
-                "{what} magnetic azimuths: give the declination (--field-nt F --dip-deg D \
+            AziRef::Magnetic if r.and_then(|r| r.declination_deg()).is_none() => {
+                Err(usage(format!(
+                    "{what} magnetic azimuths: give the declination (--field-nt F --dip-deg D \
                  --declination-deg δ, or --lat --lon --date) to turn them into true azimuths"
-            ))),
-            AziRef::Grid if r.and_then(|r| r.grid_convergence_deg()).is_none() => Err(usage(format!(
-                "{what} grid azimuths: give --grid-convergence-deg (with the reference \
+                )))
+            }
+            AziRef::Grid if r.and_then(|r| r.grid_convergence_deg()).is_none() => {
+                Err(usage(format!(
+                    "{what} grid azimuths: give --grid-convergence-deg (with the reference \
                  field) to turn them into true azimuths"
-            ))),
+                )))
+            }
             _ => Ok(()),
         }
     }
@@ -190,7 +194,9 @@ fn read_input(path: &Path, name: &str) -> Result<String> {
 }
 
 fn is_xml(text: &str) -> bool {
-    text.trim_start_matches('\u{feff}').trim_start().starts_with('<')
+    text.trim_start_matches('\u{feff}')
+        .trim_start()
+        .starts_with('<')
 }
 
 fn witsml_groups(
@@ -250,7 +256,8 @@ fn witsml_groups(
                     });
                 }
             }
-            g.stations.push(Station::new(s.md * k, s.inc_deg, north.to_true(s.azi_deg)));
+            g.stations
+                .push(Station::new(s.md * k, s.inc_deg, north.to_true(s.azi_deg)));
             g.places.push(s.place.to_string());
             g.flags.push(Vec::new());
             if s.kind.as_deref() != Some("tie in point") {
@@ -283,7 +290,11 @@ fn witsml_groups(
     Ok((out, unit))
 }
 
-fn station_groups(groups: Vec<StationGroup>, a: &SurveyArgs, reference: Option<&Reference>) -> Result<Vec<GroupIn>> {
+fn station_groups(
+    groups: Vec<StationGroup>,
+    a: &SurveyArgs,
+    reference: Option<&Reference>,
+) -> Result<Vec<GroupIn>> {
     let north = North {
         azi_ref: a.azi_ref.unwrap_or_default(),
         reference: reference.cloned(),
@@ -293,7 +304,11 @@ fn station_groups(groups: Vec<StationGroup>, a: &SurveyArgs, reference: Option<&
         .into_iter()
         .map(|g| GroupIn {
             readings: g.stations.len(),
-            places: g.stations.iter().map(|s| format!("line {}", s.line)).collect(),
+            places: g
+                .stations
+                .iter()
+                .map(|s| format!("line {}", s.line))
+                .collect(),
             flags: vec![Vec::new(); g.stations.len()],
             stations: g
                 .stations
@@ -317,17 +332,18 @@ fn corrections_from_summary(path: &Path) -> Result<Vec<(String, Correction)>> {
     let text = read_input(path, &format!("--correct-summary {name}"))?;
     let v: serde_json::Value = serde_json::from_str(&text)
         .with_context(|| format!("--correct-summary {name}: not JSON"))?;
-    let groups = v
-        .as_array()
-        .ok_or_else(|| anyhow!("--correct-summary {name}: not a `magfix correct --summary` file (not a list of groups)"))?;
+    let groups = v.as_array().ok_or_else(|| {
+        anyhow!(
+            "--correct-summary {name}: not a `magfix correct --summary` file (not a list of groups)"
+        )
+    })?;
     groups
         .iter()
         .enumerate()
         .map(|(i, g)| {
-            let group = g
-                .get("group")
-                .and_then(|x| x.as_str())
-                .ok_or_else(|| anyhow!("--correct-summary {name}: group {i} has no 'group' name"))?;
+            let group = g.get("group").and_then(|x| x.as_str()).ok_or_else(|| {
+                anyhow!("--correct-summary {name}: group {i} has no 'group' name")
+            })?;
             let present = |k: &str| g.get(k).is_some_and(|x| !x.is_null());
             let c = if present("msa") {
                 Correction::Msa
@@ -379,7 +395,10 @@ fn corrected_groups(
                 .collect()
         };
         let group_err = |e: SurveyError| {
-            anyhow!(e).context(format!("group '{}': reducing the readings to stations", g.name))
+            anyhow!(e).context(format!(
+                "group '{}': reducing the readings to stations",
+                g.name
+            ))
         };
         let corr = reduce_stations(&readings(false)).map_err(group_err)?;
         let raw = reduce_stations(&readings(true)).map_err(group_err)?;
@@ -448,15 +467,41 @@ fn corrected_groups(
 fn auto_code(c: &Correction, q: ReferenceQuality) -> (&'static str, String) {
     use ReferenceQuality as Q;
     match (c, q) {
-        (Correction::Nothing, Q::Srgm) => ("MWD+SRGM", format!("{c} with a standard-resolution geomagnetic model")),
+        (Correction::Nothing, Q::Srgm) => (
+            "MWD+SRGM",
+            format!("{c} with a standard-resolution geomagnetic model"),
+        ),
         (Correction::Nothing, Q::Ifr1) => ("MWD+IFR1", format!("{c} with IFR1")),
-        (Correction::Nothing, Q::Ifr2) => ("MWD+IFR1", format!("{c} with IFR2: OWSG set A has no MWD+IFR2 code without sag correction, so the IFR1 code (a larger reference error) is used")),
-        (Correction::Axial, Q::Srgm) => ("MWD+SRGM+AX", format!("{c} with a standard-resolution geomagnetic model")),
+        (Correction::Nothing, Q::Ifr2) => (
+            "MWD+IFR1",
+            format!(
+                "{c} with IFR2: OWSG set A has no MWD+IFR2 code without sag correction, so the IFR1 code (a larger reference error) is used"
+            ),
+        ),
+        (Correction::Axial, Q::Srgm) => (
+            "MWD+SRGM+AX",
+            format!("{c} with a standard-resolution geomagnetic model"),
+        ),
         (Correction::Axial, Q::Ifr1) => ("MWD+IFR1+AX", format!("{c} with IFR1")),
-        (Correction::Axial, Q::Ifr2) => ("MWD+IFR1+AX", format!("{c} with IFR2: OWSG set A has no MWD+IFR2+AX code, so the IFR1 code (a larger reference error) is used")),
-        (Correction::Msa, Q::Srgm) => ("MWD+IFR1+MS", format!("{c} with a standard-resolution geomagnetic model: OWSG defines the multi-station code only with IFR (MWD+IFR1+MS), which is used although the reference is SRGM; its reference terms are then smaller than this survey's")),
+        (Correction::Axial, Q::Ifr2) => (
+            "MWD+IFR1+AX",
+            format!(
+                "{c} with IFR2: OWSG set A has no MWD+IFR2+AX code, so the IFR1 code (a larger reference error) is used"
+            ),
+        ),
+        (Correction::Msa, Q::Srgm) => (
+            "MWD+IFR1+MS",
+            format!(
+                "{c} with a standard-resolution geomagnetic model: OWSG defines the multi-station code only with IFR (MWD+IFR1+MS), which is used although the reference is SRGM; its reference terms are then smaller than this survey's"
+            ),
+        ),
         (Correction::Msa, Q::Ifr1) => ("MWD+IFR1+MS", format!("{c} with IFR1")),
-        (Correction::Msa, Q::Ifr2) => ("MWD+IFR1+MS", format!("{c} with IFR2: OWSG set A has no MWD+IFR2+MS code without sag correction, so the IFR1 code is used")),
+        (Correction::Msa, Q::Ifr2) => (
+            "MWD+IFR1+MS",
+            format!(
+                "{c} with IFR2: OWSG set A has no MWD+IFR2+MS code without sag correction, so the IFR1 code is used"
+            ),
+        ),
     }
 }
 
@@ -535,7 +580,9 @@ fn station_error(e: SurveyError, name: &str, g: &GroupIn) -> anyhow::Error {
     };
     let column = match &e {
         SurveyError::InclinationOutOfRange { .. } => ", column inc",
-        SurveyError::DuplicateMd { .. } | SurveyError::MdNotIncreasing { .. } | SurveyError::AboveTieOn { .. } => ", column md",
+        SurveyError::DuplicateMd { .. }
+        | SurveyError::MdNotIncreasing { .. }
+        | SurveyError::AboveTieOn { .. } => ", column md",
         _ => "",
     };
     let group = if g.name.is_empty() {
@@ -554,13 +601,15 @@ pub fn command(a: &SurveyArgs) -> Result<()> {
     if a.list_tool_codes {
         return print_stdout(&tool_code_list());
     }
-    let input = a.input.as_deref().expect("clap requires IN without --list-tool-codes");
+    let input = a
+        .input
+        .as_deref()
+        .expect("clap requires IN without --list-tool-codes");
     // Usage errors first (status 2), then the files.
     let resolved = reference::resolve(&a.reference)?;
     let reference = resolved.as_ref().map(|(r, _)| r.clone());
     let tool = match &a.tool_code {
         Some(t) => t.clone(),
-        None if reference.is_some() => ToolCodeArg::Auto,
         None => ToolCodeArg::None,
     };
     if tool != ToolCodeArg::None {
@@ -606,9 +655,11 @@ pub fn command(a: &SurveyArgs) -> Result<()> {
     };
     let text = read_input(input, &name)?;
     let (groups, unit, source, grouped) = if is_xml(&text) {
-        let t = read_witsml(text.trim_start_matches('\u{feff}')).map_err(|e| anyhow!(e).context(name.clone()))?;
+        let t = read_witsml(text.trim_start_matches('\u{feff}'))
+            .map_err(|e| anyhow!(e).context(name.clone()))?;
         let many = t.len() > 1;
-        let (g, u) = witsml_groups(t, a, reference.as_ref()).map_err(|e| e.context(name.clone()))?;
+        let (g, u) =
+            witsml_groups(t, a, reference.as_ref()).map_err(|e| e.context(name.clone()))?;
         (g, u, SourceKind::Witsml, many)
     } else {
         let cols = CsvColumns {
@@ -619,15 +670,23 @@ pub fn command(a: &SurveyArgs) -> Result<()> {
             delimiter: Some(a.delimiter),
         };
         let unit = a.md_unit.unwrap_or_default();
-        match read_survey_csv(text.as_bytes(), &cols).map_err(|e| anyhow!(e).context(name.clone()))? {
+        match read_survey_csv(text.as_bytes(), &cols)
+            .map_err(|e| anyhow!(e).context(name.clone()))?
+        {
             SurveyCsv::Stations(g) => {
                 let many = g.len() > 1 || g.iter().any(|g| !g.name.is_empty());
-                (station_groups(g, a, reference.as_ref())?, unit, SourceKind::Stations, many)
+                (
+                    station_groups(g, a, reference.as_ref())?,
+                    unit,
+                    SourceKind::Stations,
+                    many,
+                )
             }
             SurveyCsv::Corrected(g) => {
                 let many = g.len() > 1 || g.iter().any(|g| !g.name.is_empty());
                 (
-                    corrected_groups(g, a, reference.as_ref()).map_err(|e| e.context(name.clone()))?,
+                    corrected_groups(g, a, reference.as_ref())
+                        .map_err(|e| e.context(name.clone()))?,
                     unit,
                     SourceKind::CorrectOutput,
                     many,
@@ -679,24 +738,39 @@ pub fn command(a: &SurveyArgs) -> Result<()> {
             },
             None => g.tie_on.unwrap_or_default(),
         };
-        let traj = minimum_curvature(&g.stations, &tie_on, lu).map_err(|e| station_error(e, &name, g))?;
+        let traj =
+            minimum_curvature(&g.stations, &tie_on, lu).map_err(|e| station_error(e, &name, g))?;
         let raw = match &g.raw {
-            Some(r) => Some(minimum_curvature(r, &tie_on, lu).map_err(|e| station_error(e, &name, g))?),
+            Some(r) => {
+                Some(minimum_curvature(r, &tie_on, lu).map_err(|e| station_error(e, &name, g))?)
+            }
             None => None,
         };
         let shifts = raw.as_ref().map(|r| sv::horizontal_shifts(&traj, r));
         let vs = a.vs_azimuth_deg.map(|v| traj.vertical_section(v));
         let unc = match (&model, &env) {
-            (Some(m), Some(env)) => Some(m.run(g, &traj, raw.as_ref(), env, a).map_err(|e| e.context(format!("{name}: group '{}'", g.name)))?),
+            (Some(m), Some(env)) => Some(
+                m.run(g, &traj, raw.as_ref(), env, a)
+                    .map_err(|e| e.context(format!("{name}: group '{}'", g.name)))?,
+            ),
             _ => None,
         };
         for (i, p) in traj.points.iter().enumerate() {
             let mut row = Vec::with_capacity(256);
-            let mut cell = |row: &mut Vec<u8>, column: &str, v: f64, decimals: usize, angle: bool| -> Result<()> {
+            let cell = |row: &mut Vec<u8>,
+                        column: &str,
+                        v: f64,
+                        decimals: usize,
+                        angle: bool|
+             -> Result<()> {
                 if !row.is_empty() {
                     row.push(b',');
                 }
-                let r = if angle { push_angle(row, v, decimals) } else { push_fixed(row, v, decimals) };
+                let r = if angle {
+                    push_angle(row, v, decimals)
+                } else {
+                    push_fixed(row, v, decimals)
+                };
                 r.map_err(|_| {
                     anyhow!(
                         "internal error: {name}: {}: column '{column}' would be {v}, not a finite number; nothing is written (please report this input)",
@@ -718,7 +792,9 @@ pub fn command(a: &SurveyArgs) -> Result<()> {
                 cell(&mut row, "vs", vs[i], LEN_DECIMALS, false)?;
             }
             if let Some(u) = &unc {
-                u.push_cells(&mut row, i, &g.flags[i], &mut |row, c, v, d| cell(row, c, v, d, false))?;
+                u.push_cells(&mut row, i, &g.flags[i], &mut |row, c, v, d| {
+                    cell(row, c, v, d, false)
+                })?;
             }
             if let (Some(r), Some(s)) = (&raw, &shifts) {
                 let q = &r.points[i];
@@ -798,18 +874,25 @@ pub fn command(a: &SurveyArgs) -> Result<()> {
     );
     let summary = match &a.summary {
         Some(p) => {
-            let json = to_json_checked(&summaries).with_context(|| format!("cannot write {}", p.display()))?;
-            let mut s = Sink::create(Some(p)).with_context(|| format!("cannot create {}", p.display()))?;
-            s.write_all(&json).with_context(|| format!("cannot write {}", p.display()))?;
+            let json = to_json_checked(&summaries)
+                .with_context(|| format!("cannot write {}", p.display()))?;
+            let mut s =
+                Sink::create(Some(p)).with_context(|| format!("cannot create {}", p.display()))?;
+            s.write_all(&json)
+                .with_context(|| format!("cannot write {}", p.display()))?;
             Some((s, p))
         }
         None => None,
     };
-    let mut sink = Sink::create(a.output.as_deref()).with_context(|| format!("cannot create the output {out_name}"))?;
-    sink.write_all(&out).with_context(|| format!("cannot write {out_name}"))?;
-    sink.finish().with_context(|| format!("cannot write {out_name}"))?;
+    let mut sink = Sink::create(a.output.as_deref())
+        .with_context(|| format!("cannot create the output {out_name}"))?;
+    sink.write_all(&out)
+        .with_context(|| format!("cannot write {out_name}"))?;
+    sink.finish()
+        .with_context(|| format!("cannot write {out_name}"))?;
     if let Some((s, p)) = summary {
-        s.finish().with_context(|| format!("cannot write {}", p.display()))?;
+        s.finish()
+            .with_context(|| format!("cannot write {}", p.display()))?;
     }
     Ok(())
 }

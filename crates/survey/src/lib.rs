@@ -26,6 +26,7 @@
 mod error;
 mod mincurv;
 mod reduce;
+mod shift;
 
 pub use error::{StationField, SurveyError};
 pub use mincurv::{
@@ -33,3 +34,4 @@ pub use mincurv::{
     validate_stations,
 };
 pub use reduce::{Reading, ReducedStation, StationReduction, UnusableStation, reduce_stations};
+pub use shift::{horizontal_shift, horizontal_shifts};

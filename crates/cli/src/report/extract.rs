@@ -606,7 +606,12 @@ fn extract(
     let msa_station_md = summary
         .msa
         .as_ref()
-        .map(|m| m.stations.iter().map(|s| md_of_row(s.first_data_row)).collect())
+        .map(|m| {
+            m.stations
+                .iter()
+                .map(|s| md_of_row(s.first_data_row))
+                .collect()
+        })
         .unwrap_or_default();
     let track = (is_well && g.records.iter().all(|r| r.md.is_some()) && !g.records.is_empty())
         .then(|| super::trajectory_figure::track(g, rows, raw_method, well));

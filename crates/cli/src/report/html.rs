@@ -674,7 +674,7 @@ fn group_section(
     parameters(out, g, g.primary());
     methods_table(out, g);
     warnings(out, g);
-    let figures = [
+    let mut figures = vec![
         svg::kdist(g)?,
         svg::raw_xy(g)?,
         svg::radial(g)?,
@@ -686,6 +686,11 @@ fn group_section(
             &input.options.tolerances,
         )?,
     ];
+    // A well also gets its trajectory and the MSA residuals per station.
+    if !g.layout.rotation {
+        figures.push(super::trajectory_figure::trajectory(g)?);
+        figures.push(super::msa_figure::msa_residuals(g)?);
+    }
     for (k, f) in figures.iter().enumerate() {
         figure_html(out, i, k + 1, f);
     }

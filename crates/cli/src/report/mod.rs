@@ -54,7 +54,9 @@
 mod data;
 mod extract;
 mod html;
+mod msa_figure;
 mod svg;
+mod trajectory_figure;
 
 pub use data::{
     AZI_TRUTH_COLUMNS, GroupData, GroupTruth, NOISE_FLOOR_COLUMN, OUTLIER_KIND_COLUMNS,

@@ -49,19 +49,22 @@ pub(crate) fn msa_residuals(g: &GroupReport) -> Result<Figure, ReportError> {
     };
     let mut b = Panel::new("B-total − F", x_desc, "ΔB-total (nT)");
     let mut d = Panel::new("dip − D", x_desc, "Δdip (°)");
-    let series = |pick: &dyn Fn(&magfix::StationResidual) -> f64, excluded: bool| -> Vec<(f64, f64)> {
-        msa.stations
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| s.excluded == excluded)
-            .map(|(i, s)| (x_of(i), pick(s)))
-            .collect()
-    };
+    let series =
+        |pick: &dyn Fn(&magfix::StationResidual) -> f64, excluded: bool| -> Vec<(f64, f64)> {
+            msa.stations
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| s.excluded == excluded)
+                .map(|(i, s)| (x_of(i), pick(s)))
+                .collect()
+        };
     for (p, before, after) in [
         (
             &mut b,
-            (&|s: &magfix::StationResidual| s.db_total_before_nt) as &dyn Fn(&magfix::StationResidual) -> f64,
-            (&|s: &magfix::StationResidual| s.db_total_after_nt) as &dyn Fn(&magfix::StationResidual) -> f64,
+            (&|s: &magfix::StationResidual| s.db_total_before_nt)
+                as &dyn Fn(&magfix::StationResidual) -> f64,
+            (&|s: &magfix::StationResidual| s.db_total_after_nt)
+                as &dyn Fn(&magfix::StationResidual) -> f64,
         ),
         (
             &mut d,
@@ -114,7 +117,8 @@ pub(crate) fn msa_residuals(g: &GroupReport) -> Result<Figure, ReportError> {
         match msa.terms {
             magfix::MsaTermsChoice::Biases => "biases",
             magfix::MsaTermsChoice::BiasesAndScales => "biases and scale factors",
-            magfix::MsaTermsChoice::BiasesScalesCross => "biases, scale factors and x–y cross-coupling",
+            magfix::MsaTermsChoice::BiasesScalesCross =>
+                "biases, scale factors and x–y cross-coupling",
         },
         msa.stations.len(),
         n_ex,

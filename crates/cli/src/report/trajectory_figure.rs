@@ -45,7 +45,11 @@ pub(crate) fn track(
         })
         .collect();
     let reduced = reduce_stations(&readings).map_err(|e| e.to_string())?;
-    let n_azimuth_undefined = reduced.stations.iter().filter(|s| s.azi_deg.is_none()).count();
+    let n_azimuth_undefined = reduced
+        .stations
+        .iter()
+        .filter(|s| s.azi_deg.is_none())
+        .count();
     let stations: Vec<_> = reduced.stations.iter().map(|s| s.station()).collect();
     if stations.is_empty() {
         return Err("no station with a usable reading".into());
@@ -74,7 +78,9 @@ pub(crate) fn trajectory(g: &GroupReport) -> Result<Figure, ReportError> {
         })
         .collect();
     let primary = g.primary();
-    let corrected = tracks.iter().find(|(m, _)| *m == primary.method && *m != magfix::Method::None);
+    let corrected = tracks
+        .iter()
+        .find(|(m, _)| *m == primary.method && *m != magfix::Method::None);
     let raw = tracks.iter().find(|(m, _)| *m == magfix::Method::None);
     let (Some((pm, pt)), Some((_, rt))) = (corrected, raw) else {
         let why = g
@@ -115,7 +121,12 @@ pub(crate) fn trajectory(g: &GroupReport) -> Result<Figure, ReportError> {
         plan.layers.push(Layer::Line {
             label: Some(label.clone()),
             color,
-            pts: t.trajectory.points.iter().map(|p| (p.east, p.north)).collect(),
+            pts: t
+                .trajectory
+                .points
+                .iter()
+                .map(|p| (p.east, p.north))
+                .collect(),
             width: 2,
             dashed: false,
             markers: false,

@@ -110,7 +110,9 @@ pub enum SurveyCsvError {
         found: String,
     },
     /// Two header names equal case-insensitively.
-    #[error("line 1: column '{0}' appears twice; column names are case-insensitive and must be unique")]
+    #[error(
+        "line 1: column '{0}' appears twice; column names are case-insensitive and must be unique"
+    )]
     DuplicateColumn(String),
     /// A CSV syntax or encoding problem.
     #[error("line {line}: {message}")]
@@ -143,7 +145,9 @@ pub enum SurveyCsvError {
         range: &'static str,
     },
     /// md equal to the previous station's.
-    #[error("line {line}, column '{column}': duplicate md {md} (also line {previous_line}); one row per station")]
+    #[error(
+        "line {line}, column '{column}': duplicate md {md} (also line {previous_line}); one row per station"
+    )]
     DuplicateMd {
         /// The line.
         line: u64,
@@ -155,7 +159,9 @@ pub enum SurveyCsvError {
         previous_line: u64,
     },
     /// md smaller than the previous station's.
-    #[error("line {line}, column '{column}': md {md} is not greater than the previous station's {previous} (line {previous_line}): md must increase")]
+    #[error(
+        "line {line}, column '{column}': md {md} is not greater than the previous station's {previous} (line {previous_line}): md must increase"
+    )]
     MdNotIncreasing {
         /// The line.
         line: u64,
@@ -169,7 +175,9 @@ pub enum SurveyCsvError {
         previous_line: u64,
     },
     /// One station id with two mds in a `correct` output.
-    #[error("line {line}, column '{column}': station '{station}' has md {md} here but {first} at line {first_line}: the readings of one station share its md")]
+    #[error(
+        "line {line}, column '{column}': station '{station}' has md {md} here but {first} at line {first_line}: the readings of one station share its md"
+    )]
     StationMd {
         /// The line.
         line: u64,
@@ -209,21 +217,25 @@ impl Header {
         self.names.join(", ")
     }
 
-    fn require(&self, given: Option<&str>, defaults: &[&str], flag: &str) -> Result<usize, SurveyCsvError> {
+    fn require(
+        &self,
+        given: Option<&str>,
+        defaults: &[&str],
+        flag: &str,
+    ) -> Result<usize, SurveyCsvError> {
         match given {
             Some(g) => self.find(g).ok_or_else(|| SurveyCsvError::MissingColumn {
                 column: g.to_string(),
                 why: format!(" (asked for by {flag})"),
                 found: self.found(),
             }),
-            None => defaults
-                .iter()
-                .find_map(|d| self.find(d))
-                .ok_or_else(|| SurveyCsvError::MissingColumn {
+            None => defaults.iter().find_map(|d| self.find(d)).ok_or_else(|| {
+                SurveyCsvError::MissingColumn {
                     column: defaults.join("' or '"),
                     why: format!(" (or name it with {flag})"),
                     found: self.found(),
-                }),
+                }
+            }),
         }
     }
 }
@@ -252,7 +264,12 @@ fn syntax(e: csv::Error) -> SurveyCsvError {
     }
 }
 
-fn number(rec: &csv::StringRecord, i: usize, line: u64, header: &Header) -> Result<f64, SurveyCsvError> {
+fn number(
+    rec: &csv::StringRecord,
+    i: usize,
+    line: u64,
+    header: &Header,
+) -> Result<f64, SurveyCsvError> {
     let text = rec.get(i).unwrap_or("").trim();
     match text.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
@@ -264,7 +281,12 @@ fn number(rec: &csv::StringRecord, i: usize, line: u64, header: &Header) -> Resu
     }
 }
 
-fn opt_number(rec: &csv::StringRecord, i: usize, line: u64, header: &Header) -> Result<Option<f64>, SurveyCsvError> {
+fn opt_number(
+    rec: &csv::StringRecord,
+    i: usize,
+    line: u64,
+    header: &Header,
+) -> Result<Option<f64>, SurveyCsvError> {
     if rec.get(i).unwrap_or("").trim().is_empty() {
         Ok(None)
     } else {
@@ -300,7 +322,10 @@ fn azimuth(v: f64, line: u64, column: &str) -> Result<f64, SurveyCsvError> {
 
 /// Checks that each md is greater than the one before (`(md, line)` in
 /// station order).
-fn check_increasing(mds: impl Iterator<Item = (f64, u64)>, column: &str) -> Result<(), SurveyCsvError> {
+fn check_increasing(
+    mds: impl Iterator<Item = (f64, u64)>,
+    column: &str,
+) -> Result<(), SurveyCsvError> {
     let mut prev: Option<(f64, u64)> = None;
     for (md, line) in mds {
         if let Some((p, pl)) = prev {
@@ -328,7 +353,11 @@ fn check_increasing(mds: impl Iterator<Item = (f64, u64)>, column: &str) -> Resu
 }
 
 /// Groups in order of first appearance.
-fn group_index(names: &mut Vec<String>, index: &mut std::collections::BTreeMap<String, usize>, name: &str) -> usize {
+fn group_index(
+    names: &mut Vec<String>,
+    index: &mut std::collections::BTreeMap<String, usize>,
+    name: &str,
+) -> usize {
     *index.entry(name.to_string()).or_insert_with(|| {
         names.push(name.to_string());
         names.len() - 1
@@ -355,7 +384,10 @@ pub fn is_correct_output(names: &[String]) -> bool {
 /// within each group. A `correct` output's rows are kept as samples (its
 /// md must be a number; the stations are formed and checked by the
 /// caller); its azimuths are magnetic.
-pub fn read_survey_csv(src: impl std::io::Read, cols: &CsvColumns) -> Result<SurveyCsv, SurveyCsvError> {
+pub fn read_survey_csv(
+    src: impl std::io::Read,
+    cols: &CsvColumns,
+) -> Result<SurveyCsv, SurveyCsvError> {
     let mut rdr = csv::ReaderBuilder::new()
         .delimiter(cols.delimiter.unwrap_or(b','))
         .has_headers(false)
@@ -366,7 +398,10 @@ pub fn read_survey_csv(src: impl std::io::Read, cols: &CsvColumns) -> Result<Sur
         return Err(SurveyCsvError::Empty);
     }
     let header = Header {
-        names: rec.iter().map(|s| s.trim().trim_start_matches('\u{feff}').to_string()).collect(),
+        names: rec
+            .iter()
+            .map(|s| s.trim().trim_start_matches('\u{feff}').to_string())
+            .collect(),
     };
     for (i, n) in header.names.iter().enumerate() {
         if header.names[..i].iter().any(|m| m.eq_ignore_ascii_case(n)) {
@@ -374,11 +409,15 @@ pub fn read_survey_csv(src: impl std::io::Read, cols: &CsvColumns) -> Result<Sur
         }
     }
     let group = match &cols.group_by {
-        Some(g) => Some(header.find(g).ok_or_else(|| SurveyCsvError::MissingColumn {
-            column: g.clone(),
-            why: " (asked for by --group-by)".into(),
-            found: header.found(),
-        })?),
+        Some(g) => Some(
+            header
+                .find(g)
+                .ok_or_else(|| SurveyCsvError::MissingColumn {
+                    column: g.clone(),
+                    why: " (asked for by --group-by)".into(),
+                    found: header.found(),
+                })?,
+        ),
         None => header.find("group"),
     };
     let md = header.require(cols.md.as_deref(), &["md"], "--md-column")?;
@@ -390,7 +429,13 @@ pub fn read_survey_csv(src: impl std::io::Read, cols: &CsvColumns) -> Result<Sur
     }
     if is_correct_output(&header.names) && cols.inc.is_none() && cols.azi.is_none() {
         let at = |c: &str| header.find(c).expect("every added column is present");
-        let (inc, azi, raw, noise, qc) = (at("inc_deg"), at("azi_deg"), at("azi_raw_deg"), at("noise"), at("qc"));
+        let (inc, azi, raw, noise, qc) = (
+            at("inc_deg"),
+            at("azi_deg"),
+            at("azi_raw_deg"),
+            at("noise"),
+            at("qc"),
+        );
         let station = header.find("station");
         let mut groups: Vec<Vec<CorrectedSample>> = Vec::new();
         while rdr.read_record(&mut rec).map_err(syntax)? {
@@ -500,10 +545,19 @@ mod tests {
             e("md,azi\n1,0\n"),
             "line 1: no column 'inc' or 'inc_deg' (or name it with --inc-column); the header has: md, azi"
         );
-        assert_eq!(e("md,inc,azi\n"), "line 1: a header but no stations: an empty survey");
+        assert_eq!(
+            e("md,inc,azi\n"),
+            "line 1: a header but no stations: an empty survey"
+        );
         assert!(matches!(read(""), Err(SurveyCsvError::Empty)));
-        assert_eq!(e("md,inc,azi\n1,0\n"), "line 2: 2 field(s), but the header has 3");
-        assert_eq!(e("md,inc,azi\n1,0,361\n"), "line 2, column 'azi': 361 is outside [0, 360] degrees");
+        assert_eq!(
+            e("md,inc,azi\n1,0\n"),
+            "line 2: 2 field(s), but the header has 3"
+        );
+        assert_eq!(
+            e("md,inc,azi\n1,0,361\n"),
+            "line 2, column 'azi': 361 is outside [0, 360] degrees"
+        );
         assert!(e("md,MD,inc,azi\n").contains("'MD' appears twice"));
     }
 
@@ -522,25 +576,50 @@ mod tests {
         };
         assert_eq!(g.len(), 2);
         assert_eq!((g[0].name.as_str(), g[0].stations.len()), ("A", 2));
-        assert_eq!(g[0].stations[1], InStation { md: 2.0, inc_deg: 3.0, azi_deg: 4.0, line: 4 });
-        let e = read_survey_csv("md,inc,azi\n".as_bytes(), &cols).unwrap_err().to_string();
-        assert!(e.contains("no column 'well' (asked for by --group-by)"), "{e}");
+        assert_eq!(
+            g[0].stations[1],
+            InStation {
+                md: 2.0,
+                inc_deg: 3.0,
+                azi_deg: 4.0,
+                line: 4
+            }
+        );
+        let e = read_survey_csv("md,inc,azi\n".as_bytes(), &cols)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("no column 'well' (asked for by --group-by)"),
+            "{e}"
+        );
     }
 
     #[test]
     fn a_correct_output_is_recognised() {
-        let head = format!("group,station,md,gx,gy,gz,bx,by,bz,{}", ADDED_COLUMNS.join(","));
+        let head = format!(
+            "group,station,md,gx,gy,gz,bx,by,bz,{}",
+            ADDED_COLUMNS.join(",")
+        );
         let row = |md: &str, azi: &str, noise: &str| {
             format!("r,1,{md},0,0,1,1,1,1,10.000000,{azi},{azi},,,0,1,1,1,1,1,1,{noise},,pass")
         };
-        let t = format!("{head}\n{}\n{}\n", row("300", "45", "false"), row("300", "", "true"));
-        let SurveyCsv::Corrected(g) = read(&t).unwrap() else { panic!() };
+        let t = format!(
+            "{head}\n{}\n{}\n",
+            row("300", "45", "false"),
+            row("300", "", "true")
+        );
+        let SurveyCsv::Corrected(g) = read(&t).unwrap() else {
+            panic!()
+        };
         assert_eq!(g[0].samples.len(), 2);
         assert_eq!(g[0].samples[0].azi_deg, Some(45.0));
         assert_eq!(g[0].samples[1].azi_deg, None);
         assert!(g[0].samples[1].noise);
         assert_eq!(g[0].samples[0].station.as_deref(), Some("1"));
         let t = format!("{head}\n{}\n", row("300", "45", "maybe"));
-        assert_eq!(read(&t).unwrap_err().to_string(), "line 2, column 'noise': 'maybe' is neither true nor false");
+        assert_eq!(
+            read(&t).unwrap_err().to_string(),
+            "line 2, column 'noise': 'maybe' is neither true nor false"
+        );
     }
 }

@@ -17,9 +17,8 @@ pub mod witsml;
 mod csv_in;
 
 pub use csv_in::{
-    is_correct_output,
     CorrectedGroup, CorrectedSample, CsvColumns, InStation, StationGroup, SurveyCsv,
-    SurveyCsvError, read_survey_csv,
+    SurveyCsvError, is_correct_output, read_survey_csv,
 };
 
 /// Which north an azimuth is measured from.

@@ -122,7 +122,9 @@ pub enum WitsmlError {
         first: &'static str,
     },
     /// An `aziRef` that is not true, grid or magnetic north.
-    #[error("{place}: azimuth reference '{text}' is not known (true north, grid north or magnetic north)")]
+    #[error(
+        "{place}: azimuth reference '{text}' is not known (true north, grid north or magnetic north)"
+    )]
     UnknownAziRef {
         /// The element.
         place: XmlPlace,
@@ -220,7 +222,11 @@ fn shorten(s: &str) -> String {
     }
 }
 
-fn number(doc: &roxmltree::Document, n: roxmltree::Node, uid: Option<&str>) -> Result<f64, WitsmlError> {
+fn number(
+    doc: &roxmltree::Document,
+    n: roxmltree::Node,
+    uid: Option<&str>,
+) -> Result<f64, WitsmlError> {
     let text = n.text().unwrap_or("");
     match text.trim().parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
@@ -231,7 +237,12 @@ fn number(doc: &roxmltree::Document, n: roxmltree::Node, uid: Option<&str>) -> R
     }
 }
 
-fn unit_error(doc: &roxmltree::Document, n: roxmltree::Node, uid: Option<&str>, known: &'static str) -> WitsmlError {
+fn unit_error(
+    doc: &roxmltree::Document,
+    n: roxmltree::Node,
+    uid: Option<&str>,
+    known: &'static str,
+) -> WitsmlError {
     WitsmlError::UnknownUnit {
         place: place_of(doc, n, uid),
         uom: n.attribute("uom").unwrap_or("").to_string(),
@@ -239,7 +250,11 @@ fn unit_error(doc: &roxmltree::Document, n: roxmltree::Node, uid: Option<&str>, 
     }
 }
 
-fn length(doc: &roxmltree::Document, n: roxmltree::Node, uid: Option<&str>) -> Result<(f64, MdUnit), WitsmlError> {
+fn length(
+    doc: &roxmltree::Document,
+    n: roxmltree::Node,
+    uid: Option<&str>,
+) -> Result<(f64, MdUnit), WitsmlError> {
     let unit = match n.attribute("uom").map(str::trim) {
         Some("m") => MdUnit::Metre,
         Some("ft") => MdUnit::Foot,
@@ -248,7 +263,11 @@ fn length(doc: &roxmltree::Document, n: roxmltree::Node, uid: Option<&str>) -> R
     Ok((number(doc, n, uid)?, unit))
 }
 
-fn angle_deg(doc: &roxmltree::Document, n: roxmltree::Node, uid: Option<&str>) -> Result<f64, WitsmlError> {
+fn angle_deg(
+    doc: &roxmltree::Document,
+    n: roxmltree::Node,
+    uid: Option<&str>,
+) -> Result<f64, WitsmlError> {
     let v = number(doc, n, uid)?;
     match n.attribute("uom").map(str::trim) {
         Some("rad") => Ok(v.to_degrees()),
@@ -258,7 +277,12 @@ fn angle_deg(doc: &roxmltree::Document, n: roxmltree::Node, uid: Option<&str>) -
 }
 
 /// Degrees per `unit` from a WITSML dogleg-severity element.
-fn dls(doc: &roxmltree::Document, n: roxmltree::Node, uid: Option<&str>, unit: MdUnit) -> Result<f64, WitsmlError> {
+fn dls(
+    doc: &roxmltree::Document,
+    n: roxmltree::Node,
+    uid: Option<&str>,
+    unit: MdUnit,
+) -> Result<f64, WitsmlError> {
     let v = number(doc, n, uid)?;
     let ft = MdUnit::Foot.metres();
     let (deg, per_m) = match n.attribute("uom").map(str::trim) {
@@ -416,9 +440,7 @@ mod tests {
     use super::*;
 
     fn station(md: &str, incl: &str, azi: &str) -> String {
-        format!(
-            "<trajectoryStation uid=\"s\">{md}{incl}{azi}</trajectoryStation>"
-        )
+        format!("<trajectoryStation uid=\"s\">{md}{incl}{azi}</trajectoryStation>")
     }
 
     fn doc(stations: &str) -> String {
@@ -452,22 +474,53 @@ mod tests {
             e,
             "line 2, column 48, element <incl> of trajectoryStation uid 's': 'abc' is not a finite number"
         );
-        let d = doc(&station("<md uom=\"m\">100</md>", "<incl uom=\"rad\">1</incl>", ""));
+        let d = doc(&station(
+            "<md uom=\"m\">100</md>",
+            "<incl uom=\"rad\">1</incl>",
+            "",
+        ));
         let e = read_witsml(&d).unwrap_err().to_string();
         assert!(e.contains("no <azi> element"), "{e}");
-        let d = doc(&station("<md uom=\"km\">1</md>", "<incl uom=\"rad\">1</incl>", "<azi uom=\"rad\">1</azi>"));
+        let d = doc(&station(
+            "<md uom=\"km\">1</md>",
+            "<incl uom=\"rad\">1</incl>",
+            "<azi uom=\"rad\">1</azi>",
+        ));
         let e = read_witsml(&d).unwrap_err().to_string();
-        assert!(e.contains("element <md>") && e.contains("unit 'km'") && e.contains("m, ft"), "{e}");
+        assert!(
+            e.contains("element <md>") && e.contains("unit 'km'") && e.contains("m, ft"),
+            "{e}"
+        );
         let d = doc(&format!(
             "{}{}",
-            station("<md uom=\"m\">1</md>", "<incl uom=\"rad\">1</incl>", "<azi uom=\"rad\">1</azi>"),
-            station("<md uom=\"ft\">2</md>", "<incl uom=\"rad\">1</incl>", "<azi uom=\"rad\">1</azi>")
+            station(
+                "<md uom=\"m\">1</md>",
+                "<incl uom=\"rad\">1</incl>",
+                "<azi uom=\"rad\">1</azi>"
+            ),
+            station(
+                "<md uom=\"ft\">2</md>",
+                "<incl uom=\"rad\">1</incl>",
+                "<azi uom=\"rad\">1</azi>"
+            )
         ));
-        assert!(matches!(read_witsml(&d), Err(WitsmlError::MixedUnits { .. })));
+        assert!(matches!(
+            read_witsml(&d),
+            Err(WitsmlError::MixedUnits { .. })
+        ));
         assert!(matches!(read_witsml(&doc("")), Err(WitsmlError::Empty(_))));
-        assert!(matches!(read_witsml("<log/>"), Err(WitsmlError::NotTrajectory { .. })));
-        assert!(matches!(read_witsml("<trajectorys>"), Err(WitsmlError::Xml(_))));
+        assert!(matches!(
+            read_witsml("<log/>"),
+            Err(WitsmlError::NotTrajectory { .. })
+        ));
+        assert!(matches!(
+            read_witsml("<trajectorys>"),
+            Err(WitsmlError::Xml(_))
+        ));
         let d = "<trajectorys><trajectory><aziRef>north</aziRef></trajectory></trajectorys>";
-        assert!(matches!(read_witsml(d), Err(WitsmlError::UnknownAziRef { .. })));
+        assert!(matches!(
+            read_witsml(d),
+            Err(WitsmlError::UnknownAziRef { .. })
+        ));
     }
 }

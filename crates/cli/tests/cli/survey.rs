@@ -7,14 +7,21 @@ use crate::util::*;
 use std::path::{Path, PathBuf};
 
 fn fixture(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
 }
 
 /// The output CSV as a header and rows of cells.
 fn table(bytes: &[u8]) -> (Vec<String>, Vec<Vec<String>>) {
     let text = String::from_utf8(bytes.to_vec()).unwrap();
     let mut lines = text.lines();
-    let head: Vec<String> = lines.next().unwrap().split(',').map(str::to_string).collect();
+    let head: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
     let rows = lines
         .map(|l| l.split(',').map(str::to_string).collect())
         .collect();
@@ -31,7 +38,8 @@ fn col(head: &[String], name: &str) -> usize {
 /// and dls (°/30 m), from the WITSML text (read here with roxmltree, not
 /// with magfix's reader).
 fn volve_reference() -> Vec<[f64; 5]> {
-    let text = std::fs::read_to_string(fixture("fixtures/volve/NO_15-9-F-4_trajectory.xml")).unwrap();
+    let text =
+        std::fs::read_to_string(fixture("fixtures/volve/NO_15-9-F-4_trajectory.xml")).unwrap();
     let doc = roxmltree::Document::parse(&text).unwrap();
     doc.descendants()
         .filter(|n| n.tag_name().name() == "trajectoryStation")
@@ -45,7 +53,13 @@ fn volve_reference() -> Vec<[f64; 5]> {
                     .unwrap()
             };
             // dls is in rad/m.
-            [v("md"), v("tvd"), v("dispNs"), v("dispEw"), v("dls").to_degrees() * 30.0]
+            [
+                v("md"),
+                v("tvd"),
+                v("dispNs"),
+                v("dispEw"),
+                v("dls").to_degrees() * 30.0,
+            ]
         })
         .collect()
 }
@@ -75,7 +89,13 @@ fn check_volve(out: &[u8]) {
 
 #[test]
 fn volve_f4_from_witsml() {
-    let o = run_ok(&["survey", s(&fixture("fixtures/volve/NO_15-9-F-4_trajectory.xml"))], None);
+    let o = run_ok(
+        &[
+            "survey",
+            s(&fixture("fixtures/volve/NO_15-9-F-4_trajectory.xml")),
+        ],
+        None,
+    );
     check_volve(&o.stdout);
 }
 
@@ -88,7 +108,13 @@ fn volve_f4_from_csv_and_standard_input() {
     let o2 = run_ok(&["survey", "-"], Some(&bytes));
     assert_eq!(o.stdout, o2.stdout, "standard input reads the same");
     // WITSML and CSV agree to the output's digits.
-    let w = run_ok(&["survey", s(&fixture("fixtures/volve/NO_15-9-F-4_trajectory.xml"))], None);
+    let w = run_ok(
+        &[
+            "survey",
+            s(&fixture("fixtures/volve/NO_15-9-F-4_trajectory.xml")),
+        ],
+        None,
+    );
     let (hw, rw) = table(&w.stdout);
     let (hc, rc) = table(&o.stdout);
     assert_eq!(hw, hc);
@@ -104,12 +130,35 @@ fn feet_and_vertical_section() {
     // A straight hole at 90° inclination towards azimuth 90°: east = md -
     // 1000 after a vertical 1000 ft, and vs along 90° equals east.
     let dir = tempdir();
-    let inp = write(dir.path(), "ft.csv", b"md,inc,azi\n1000,0,90\n1000.5,0.5,90\n2000,90,90\n3000,90,90\n");
-    let o = run_ok(&["survey", s(&inp), "--md-unit", "ft", "--vs-azimuth-deg", "90"], None);
+    let inp = write(
+        dir.path(),
+        "ft.csv",
+        b"md,inc,azi\n1000,0,90\n1000.5,0.5,90\n2000,90,90\n3000,90,90\n",
+    );
+    let o = run_ok(
+        &[
+            "survey",
+            s(&inp),
+            "--md-unit",
+            "ft",
+            "--vs-azimuth-deg",
+            "90",
+        ],
+        None,
+    );
     let (head, rows) = table(&o.stdout);
     assert_eq!(
         head,
-        ["md", "inc_deg", "azi_deg", "tvd", "north", "east", "dls_deg_100ft", "vs"]
+        [
+            "md",
+            "inc_deg",
+            "azi_deg",
+            "tvd",
+            "north",
+            "east",
+            "dls_deg_100ft",
+            "vs"
+        ]
     );
     let last = rows.last().unwrap();
     assert_eq!(last[col(&head, "vs")], last[col(&head, "east")]);
@@ -197,7 +246,10 @@ fn a_correct_output_gives_raw_and_corrected_positions() {
     assert_eq!(g["stations"], 150);
     assert_eq!(g["source"], "correct_output");
     let shift = g["bottom_hole"]["shift"].as_f64().unwrap();
-    assert!(shift > 1.0, "the correction moves the bottom hole: {shift} m");
+    assert!(
+        shift > 1.0,
+        "the correction moves the bottom hole: {shift} m"
+    );
     let last = rows.last().unwrap();
     let printed: f64 = last[col(&head, "shift")].parse().unwrap();
     assert!((printed - shift).abs() < 1e-4);
@@ -224,42 +276,122 @@ fn fails(name: &str, input: &[u8], extra: &[&str], parts: &[&str]) {
 
 #[test]
 fn bad_station_csv() {
-    fails("a.csv", b"md,inc,azi\n0,0,0\n100,10,0\n90,10,0\n", &[], &["line 4", "column 'md'", "must increase"]);
-    fails("a.csv", b"md,inc,azi\n0,0,0\n0,10,0\n", &[], &["line 3", "column 'md'", "duplicate md"]);
-    fails("a.csv", b"md,inc,azi\n0,0,0\n100,180.5,0\n", &[], &["line 3", "column 'inc'", "[0, 180]"]);
-    fails("a.csv", b"md,inc,azi\n0,0,0\n100,-1,0\n", &[], &["line 3", "column 'inc'"]);
-    fails("a.csv", b"md,inc\n0,0\n", &[], &["line 1", "no column 'azi' or 'azi_deg'"]);
-    fails("a.csv", b"depth,inc,azi\n0,0,0\n", &[], &["line 1", "no column 'md'", "--md-column"]);
-    fails("a.csv", b"md,inc,azi\n", &[], &["line 1", "an empty survey"]);
+    fails(
+        "a.csv",
+        b"md,inc,azi\n0,0,0\n100,10,0\n90,10,0\n",
+        &[],
+        &["line 4", "column 'md'", "must increase"],
+    );
+    fails(
+        "a.csv",
+        b"md,inc,azi\n0,0,0\n0,10,0\n",
+        &[],
+        &["line 3", "column 'md'", "duplicate md"],
+    );
+    fails(
+        "a.csv",
+        b"md,inc,azi\n0,0,0\n100,180.5,0\n",
+        &[],
+        &["line 3", "column 'inc'", "[0, 180]"],
+    );
+    fails(
+        "a.csv",
+        b"md,inc,azi\n0,0,0\n100,-1,0\n",
+        &[],
+        &["line 3", "column 'inc'"],
+    );
+    fails(
+        "a.csv",
+        b"md,inc\n0,0\n",
+        &[],
+        &["line 1", "no column 'azi' or 'azi_deg'"],
+    );
+    fails(
+        "a.csv",
+        b"depth,inc,azi\n0,0,0\n",
+        &[],
+        &["line 1", "no column 'md'", "--md-column"],
+    );
+    fails(
+        "a.csv",
+        b"md,inc,azi\n",
+        &[],
+        &["line 1", "an empty survey"],
+    );
     fails("a.csv", b"", &[], &["empty"]);
-    fails("a.csv", b"md,inc,azi\n0,0,0\n100,nan,0\n", &[], &["line 3", "column 'inc'", "not a finite number"]);
-    fails("a.csv", b"md,inc,azi\n0,0,0\n100,1,\n", &[], &["line 3", "column 'azi'"]);
-    fails("a.csv", b"md,i,a\n0,0,0\n", &["--inc-column", "inc"], &["no column 'inc'", "--inc-column"]);
-    fails("a.csv", b"md,inc,azi\n0,0,0\n5,1,\xff\n", &[], &["line 3", "UTF-8"]);
+    fails(
+        "a.csv",
+        b"md,inc,azi\n0,0,0\n100,nan,0\n",
+        &[],
+        &["line 3", "column 'inc'", "not a finite number"],
+    );
+    fails(
+        "a.csv",
+        b"md,inc,azi\n0,0,0\n100,1,\n",
+        &[],
+        &["line 3", "column 'azi'"],
+    );
+    fails(
+        "a.csv",
+        b"md,i,a\n0,0,0\n",
+        &["--inc-column", "inc"],
+        &["no column 'inc'", "--inc-column"],
+    );
+    fails(
+        "a.csv",
+        b"md,inc,azi\n0,0,0\n5,1,\xff\n",
+        &[],
+        &["line 3", "UTF-8"],
+    );
 }
 
 #[test]
 fn bad_witsml() {
     let station = |md: &str, incl: &str, azi: &str| {
-        format!("<trajectoryStation uid=\"st1\"><md uom=\"m\">{md}</md><incl uom=\"{incl}\">0.1</incl><azi uom=\"{azi}\">1</azi></trajectoryStation>")
+        format!(
+            "<trajectoryStation uid=\"st1\"><md uom=\"m\">{md}</md><incl uom=\"{incl}\">0.1</incl><azi uom=\"{azi}\">1</azi></trajectoryStation>"
+        )
     };
     let doc = |s: &str| {
-        format!("<?xml version=\"1.0\"?>\n<trajectorys xmlns=\"http://www.witsml.org/schemas/1series\" version=\"1.4.1.1\">\n<trajectory uid=\"t\">\n{s}\n</trajectory>\n</trajectorys>\n")
+        format!(
+            "<?xml version=\"1.0\"?>\n<trajectorys xmlns=\"http://www.witsml.org/schemas/1series\" version=\"1.4.1.1\">\n<trajectory uid=\"t\">\n{s}\n</trajectory>\n</trajectorys>\n"
+        )
     };
     fails(
         "w.xml",
         doc(&station("10", "deg", "rad")).as_bytes(),
         &[],
-        &["line 4", "element <incl>", "uid 'st1'", "unit 'deg'", "rad, dega"],
+        &[
+            "line 4",
+            "element <incl>",
+            "uid 'st1'",
+            "unit 'deg'",
+            "rad, dega",
+        ],
     );
     fails(
         "w.xml",
-        doc(&format!("{}\n{}", station("10", "rad", "rad"), station("5", "rad", "rad"))).as_bytes(),
+        doc(&format!(
+            "{}\n{}",
+            station("10", "rad", "rad"),
+            station("5", "rad", "rad")
+        ))
+        .as_bytes(),
         &[],
         &["line 5", "element <md>", "uid 'st1'", "md"],
     );
-    fails("w.xml", doc("").as_bytes(), &[], &["no trajectoryStation", "an empty survey"]);
-    fails("w.xml", b"<trajectorys><trajectory>", &[], &["not well-formed XML"]);
+    fails(
+        "w.xml",
+        doc("").as_bytes(),
+        &[],
+        &["no trajectoryStation", "an empty survey"],
+    );
+    fails(
+        "w.xml",
+        b"<trajectorys><trajectory>",
+        &[],
+        &["not well-formed XML"],
+    );
     fails(
         "w.xml",
         doc("<trajectoryStation uid=\"x\"><md uom=\"m\">1</md><incl uom=\"rad\">0</incl></trajectoryStation>").as_bytes(),
