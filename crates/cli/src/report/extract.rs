@@ -199,7 +199,7 @@ pub(crate) struct Extract {
     /// the rows the method kept, minimum curvature from a vertical tie-on
     /// at md 0, true azimuths when the declination is known), or why there
     /// is none; `None` for a rotation test or without md.
-    pub track: Option<Result<super::trajectory_figure::Track, String>>,
+    pub track: Option<Result<super::track::Track, String>>,
     /// The md of each MSA station (`summary.msa.stations`, same order),
     /// from its first record; empty without MSA.
     pub msa_station_md: Vec<Option<f64>>,
@@ -614,7 +614,7 @@ fn extract(
         })
         .unwrap_or_default();
     let track = (is_well && g.records.iter().all(|r| r.md.is_some()) && !g.records.is_empty())
-        .then(|| super::trajectory_figure::track(g, rows, raw_method, well));
+        .then(|| super::track::track(g, rows, raw_method, well));
     Extract {
         track,
         msa_station_md,

@@ -688,8 +688,8 @@ fn group_section(
     ];
     // A well also gets its trajectory and the MSA residuals per station.
     if !g.layout.rotation {
-        figures.push(super::trajectory_figure::trajectory(g)?);
-        figures.push(super::msa_figure::msa_residuals(g)?);
+        figures.push(svg::trajectory(g)?);
+        figures.push(svg::msa_residuals(g)?);
     }
     for (k, f) in figures.iter().enumerate() {
         figure_html(out, i, k + 1, f);

@@ -4,9 +4,11 @@
 //! (`magfix::MsaSummary::stations`); the md of each station comes from its
 //! first record.
 
-use super::ReportError;
-use super::extract::GroupReport;
-use super::svg::{CORRECTED, Figure, Layer, Marker, Panel, RAW, REFERENCE, WIDTH, figure};
+use super::engine::{Layer, Panel, WIDTH, figure};
+use super::figure::Figure;
+use super::style::{CORRECTED, Marker, RAW, REFERENCE};
+use crate::report::ReportError;
+use crate::report::extract::GroupReport;
 use plotters::style::RGBColor;
 
 /// Colour of the excluded stations' markers.
