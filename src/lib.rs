@@ -33,6 +33,7 @@ pub use magfix_fit as fit;
 pub use magfix_geomag as geomag;
 pub use magfix_survey as survey;
 
+mod earth_frame;
 mod methods;
 mod pipeline;
 mod screen;

@@ -720,6 +720,33 @@ pub(crate) fn run_auto(
     } else {
         joint_azimuth_sigma(fit, &samples, &rep.inliers)
     };
+    // The same data read as the paper's scale plus a field fixed in the
+    // earth frame (`crate::earth_frame`): its share is folded into the σ.
+    // Near the curve the held-scale fit's disagreement is in the σ already;
+    // only the unseen east component is added there.
+    let fit_sigma_deg = azimuth_sigma_deg;
+    let azimuth_sigma_deg = match (fit.scale_fixed, azimuth_sigma_deg) {
+        (false, Some(sa)) => {
+            let share = crate::earth_frame::external_share(fit, &samples, &rep.inliers, reference);
+            match share {
+                Some(x) => {
+                    let near = fit.conditioning < NEAR_SINGULAR_CONDITIONING;
+                    let add = if near { x.unseen_deg } else { x.sigma_deg() };
+                    if add > EXTERNAL_WARN_FACTOR * sa {
+                        warnings.push(Warning::EarthFrameDisturbancePossible {
+                            scale_departure: x.scale_departure,
+                            scale_sigma: opts.xy_scale_sigma,
+                            misfit_nt: x.misfit_nt,
+                            sigma_deg: add,
+                        });
+                    }
+                    Some(sa.hypot(add))
+                }
+                None => None,
+            }
+        }
+        (_, other) => other,
+    };
     // The per-sample azimuth noise needs every inlier's corrected azimuth,
     // which the final stage computes anyway: it is accumulated there (same
     // values, same order) and its warning, if any, goes here in the list.
@@ -754,6 +781,7 @@ pub(crate) fn run_auto(
         scatter: StationScatter::new(records, rep.inliers),
         warning_at: noise_warning_at,
         conditioning: fit.conditioning,
+        fit_sigma_deg,
     });
     Ok(Corrected {
         azimuth_sigma_deg,
@@ -821,10 +849,8 @@ fn readmit(
     // Angles relative to one inlier's, in (−180°, 180°]: no wrap at 0/360.
     let pivot = azimuths[0];
     let rel = |a: f64| (a - pivot + 540.0).rem_euclid(360.0) - 180.0;
-    let median = |v: &mut Vec<f64>| {
-        let mid = v.len() / 2;
-        *v.select_nth_unstable_by(mid, f64::total_cmp).1
-    };
+    // Upper medians (values of the set); `azimuths` holds at least 8.
+    let median = |v: &mut [f64]| magfix_core::stats::upper_median(v).unwrap_or(0.0);
     let mut d: Vec<f64> = azimuths.iter().map(|&a| rel(a)).collect();
     let centre = median(&mut d);
     d.iter_mut().for_each(|x| *x = (*x - centre).abs());
@@ -856,6 +882,9 @@ pub(crate) struct PendingAzimuthNoise {
     pub warning_at: usize,
     /// The fit's conditioning (for the warning's text).
     pub conditioning: f64,
+    /// The azimuth σ without the earth-frame share (which has its own
+    /// warning): the conditioning warning is about this part.
+    pub fit_sigma_deg: Option<f64>,
 }
 
 /// The warning when the correction's own azimuth uncertainty `sa` is large
@@ -1078,10 +1107,15 @@ fn held_scale_azimuth_sigma(
     azimuth_rms_change(fit, &[&hi, &lo], samples, inliers)
 }
 
+/// The external-disturbance share of the azimuth σ is warned about when it
+/// exceeds this multiple of the fit's own σ (on data without an isotropic
+/// discrepancy the share is of the order of the fit's σ, from noise).
+const EXTERNAL_WARN_FACTOR: f64 = 3.0;
+
 /// RMS over up to 72 inliers spread over the group of the largest azimuth
 /// change, degrees, from `base`'s correction to any of `others`'. `None`
 /// when an azimuth is undefined or there are no inliers.
-fn azimuth_rms_change(
+pub(crate) fn azimuth_rms_change(
     base: &magfix_fit::joint::JointFit,
     others: &[&magfix_fit::joint::JointFit],
     samples: &[magfix_core::Sample],
