@@ -112,4 +112,125 @@ pub enum SurveyError {
         /// Last station md.
         last: f64,
     },
+    /// An error-model CSV is not valid CSV at a line.
+    #[error("error model, line {line}: {message}")]
+    ModelCsv {
+        /// 1-based line.
+        line: usize,
+        /// What the CSV reader said.
+        message: String,
+    },
+    /// An error-model CSV lacks a required column.
+    #[error("error model: no column '{column}'")]
+    ModelColumnMissing {
+        /// The missing column.
+        column: String,
+    },
+    /// A term names a weighting function magfix does not know.
+    #[error("error model, line {line}: unknown weighting function '{name}'")]
+    UnknownWeightingFunction {
+        /// 1-based line.
+        line: usize,
+        /// The name given.
+        name: String,
+    },
+    /// A magnitude is not a non-negative number.
+    #[error("error model, line {line}: magnitude '{text}' is not a non-negative number")]
+    ModelBadMagnitude {
+        /// 1-based line.
+        line: usize,
+        /// The text given.
+        text: String,
+    },
+    /// A propagation is not R, S, W or G.
+    #[error("error model, line {line}: propagation '{text}' is not R, S, W or G")]
+    ModelBadPropagation {
+        /// 1-based line.
+        line: usize,
+        /// The text given.
+        text: String,
+    },
+    /// A unit magfix does not know.
+    #[error("error model, line {line}: unknown unit '{unit}'")]
+    ModelUnknownUnit {
+        /// 1-based line.
+        line: usize,
+        /// The unit given.
+        unit: String,
+    },
+    /// A term without a code.
+    #[error("error model, line {line}: empty term code")]
+    ModelEmptyTermCode {
+        /// 1-based line.
+        line: usize,
+    },
+    /// An error-model file without terms.
+    #[error("error model: no terms")]
+    EmptyModel,
+    /// An error-model file with several tool codes where one was expected.
+    #[error("error model: several tool codes ({}); expected one", codes.join(", "))]
+    SeveralToolCodes {
+        /// The codes found.
+        codes: Vec<String>,
+    },
+    /// A tool code that is not built in.
+    #[error("unknown tool code '{code}'; valid: {}", valid.join(", "))]
+    UnknownToolCode {
+        /// The code asked for.
+        code: String,
+        /// The built-in codes.
+        valid: Vec<String>,
+    },
+    /// An environment value outside its physical range.
+    #[error("environment: {field} = {value} is outside its valid range")]
+    InvalidEnvironment {
+        /// Which value.
+        field: EnvironmentField,
+        /// The value given.
+        value: f64,
+    },
+    /// A station inside the model's exclusion band and no fallback model.
+    #[error("station {index} (md {md}) is inside the {band_deg}° east/west exclusion band of {code}, which has no fallback model")]
+    InsideExclusionBand {
+        /// Station index.
+        index: usize,
+        /// Its md.
+        md: f64,
+        /// The model's code.
+        code: String,
+        /// The band's half-width, degrees.
+        band_deg: f64,
+    },
+}
+
+/// Which environment value an error is about.
+///
+/// ```
+/// assert_eq!(magfix_survey::EnvironmentField::FieldNt.to_string(), "field_nt");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum EnvironmentField {
+    /// Total field, nT.
+    FieldNt,
+    /// Dip, degrees.
+    DipDeg,
+    /// Declination, degrees.
+    DeclinationDeg,
+    /// Grid convergence, degrees.
+    GridConvergenceDeg,
+    /// Gravity, m/s².
+    GravityMps2,
+}
+
+impl std::fmt::Display for EnvironmentField {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            EnvironmentField::FieldNt => "field_nt",
+            EnvironmentField::DipDeg => "dip_deg",
+            EnvironmentField::DeclinationDeg => "declination_deg",
+            EnvironmentField::GridConvergenceDeg => "grid_convergence_deg",
+            EnvironmentField::GravityMps2 => "gravity_mps2",
+        })
+    }
 }

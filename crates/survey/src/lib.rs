@@ -25,11 +25,21 @@
 
 mod error;
 mod mincurv;
+mod model;
+mod propagate;
 mod reduce;
 
-pub use error::{StationField, SurveyError};
+pub use error::{EnvironmentField, StationField, SurveyError};
 pub use mincurv::{
     LengthUnit, Station, SurveyPoint, TieOn, Trajectory, minimum_curvature, ratio_factor,
     validate_stations,
+};
+pub use model::{
+    ErrorModel, OWSG_XCL_TORTUOSITY_RAD_PER_M, Propagation, Term, ToolCode, WeightingFunction,
+    tool_codes,
+};
+pub use propagate::{
+    AzimuthReference, Cov3, Ellipse, Environment, StationQc, StationUncertainty, TermCovariance,
+    Uncertainty, propagate, propagate_terms,
 };
 pub use reduce::{Reading, ReducedStation, StationReduction, UnusableStation, reduce_stations};

@@ -208,6 +208,9 @@ pub struct Trajectory {
     pub points: Vec<SurveyPoint>,
     /// Length unit of md and positions.
     pub unit: LengthUnit,
+    /// The tie-on the trajectory was computed from (the error model
+    /// starts there: its covariance is zero at the tie-on).
+    pub tie_on: TieOn,
 }
 
 /// Unit direction (north, east, down) of inclination/azimuth in degrees.
@@ -520,7 +523,7 @@ pub fn minimum_curvature(
         let p = course_point(points.last().unwrap_or(&origin), s, unit);
         points.push(p);
     }
-    Ok(Trajectory { points, unit })
+    Ok(Trajectory { points, unit, tie_on: *tie_on })
 }
 
 /// Inclination and azimuth (degrees) of a unit direction; `azi_fallback`
@@ -608,4 +611,12 @@ impl Trajectory {
             turn_rate: p2.turn_rate,
         })
     }
+}
+
+/// An angle in radians wrapped to [−π, π).
+#[inline]
+pub(crate) fn wrap_pi(x: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let w = (x + PI).rem_euclid(TAU) - PI;
+    if w >= PI { w - TAU } else { w }
 }
