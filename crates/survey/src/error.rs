@@ -190,7 +190,9 @@ pub enum SurveyError {
         value: f64,
     },
     /// A station inside the model's exclusion band and no fallback model.
-    #[error("station {index} (md {md}) is inside the {band_deg}° east/west exclusion band of {code}, which has no fallback model")]
+    #[error(
+        "station {index} (md {md}) is inside the {band_deg}° east/west exclusion band of {code}, which has no fallback model"
+    )]
     InsideExclusionBand {
         /// Station index.
         index: usize,

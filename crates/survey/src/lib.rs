@@ -2,8 +2,10 @@
 //!
 //! The definitive survey, with no I/O: positions by minimum curvature
 //! ([`minimum_curvature`], [`Trajectory`]), station reduction of repeated
-//! readings ([`reduce_stations`]), and — in the error-model modules — the
-//! ISCWSA / OWSG positional uncertainty of every station.
+//! readings ([`reduce_stations`]), and the ISCWSA / OWSG positional
+//! uncertainty of every station ([`ErrorModel`], [`propagate`]): NEV
+//! covariance, σH/σL/σA and the horizontal ellipse, with the stations where
+//! a model does not apply flagged ([`StationQc`]).
 //!
 //! Lengths are in the survey's [`LengthUnit`] (metres or feet), angles in
 //! degrees, positions north/east/down from the tie-on's frame.
@@ -19,6 +21,13 @@
 //! let bottom = t.points.last().unwrap();
 //! assert!(bottom.tvd < 1000.0 && bottom.north > 0.0 && bottom.east > 0.0);
 //! assert!((bottom.dls - 30.0 / 500.0 * 30.0).abs() < 1e-9);
+//!
+//! // ISCWSA MWD Rev 5.11 (= OWSG MWD+SRGM) at the ISCWSA #1 field.
+//! let model = magfix_survey::ErrorModel::builtin("MWD+SRGM")?;
+//! let env = magfix_survey::Environment::new(50_000.0, 72.0, -4.0);
+//! let u = magfix_survey::propagate(&t, &model, &env)?;
+//! let ellipse = u.stations[2].ellipse(2.0); // 2σ horizontal ellipse
+//! assert!(ellipse.semi_major >= ellipse.semi_minor && ellipse.semi_minor > 0.0);
 //! # Ok::<(), magfix_survey::SurveyError>(())
 //! ```
 #![warn(missing_docs)]

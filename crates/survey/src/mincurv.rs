@@ -523,7 +523,11 @@ pub fn minimum_curvature(
         let p = course_point(points.last().unwrap_or(&origin), s, unit);
         points.push(p);
     }
-    Ok(Trajectory { points, unit, tie_on: *tie_on })
+    Ok(Trajectory {
+        points,
+        unit,
+        tie_on: *tie_on,
+    })
 }
 
 /// Inclination and azimuth (degrees) of a unit direction; `azi_fallback`

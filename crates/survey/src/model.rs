@@ -134,8 +134,20 @@ impl WeightingFunction {
         use WeightingFunction::*;
         matches!(
             self,
-            AbixyTi1 | AbixyTi2 | Abiz | AsixyTi1 | AsixyTi2 | AsixyTi3 | Asiz | MbixyTi1 | MbixyTi2
-                | MsixyTi1 | MsixyTi2 | MsixyTi3 | Mdi | Mfi
+            AbixyTi1
+                | AbixyTi2
+                | Abiz
+                | AsixyTi1
+                | AsixyTi2
+                | AsixyTi3
+                | Asiz
+                | MbixyTi1
+                | MbixyTi2
+                | MsixyTi1
+                | MsixyTi2
+                | MsixyTi3
+                | Mdi
+                | Mfi
         )
     }
 }
@@ -215,7 +227,10 @@ pub struct ToolCode {
 pub const OWSG_XCL_TORTUOSITY_RAD_PER_M: f64 = std::f64::consts::PI / 180.0 / 30.48;
 
 fn bad(line: usize, what: impl Into<String>) -> SurveyError {
-    SurveyError::ModelCsv { line, message: what.into() }
+    SurveyError::ModelCsv {
+        line,
+        message: what.into(),
+    }
 }
 
 /// Magnitude in SI from the value and its unit text.
@@ -226,18 +241,27 @@ fn to_si(value: f64, unit: &str, line: usize) -> Result<f64, SurveyError> {
         "deg" | "deg.nT" => value * deg,
         "ft" => value * 0.3048,
         "1/ft" => value / 0.3048,
-        other => return Err(SurveyError::ModelUnknownUnit { line, unit: other.to_string() }),
+        other => {
+            return Err(SurveyError::ModelUnknownUnit {
+                line,
+                unit: other.to_string(),
+            });
+        }
     })
 }
 
 fn parse_terms(text: &str) -> Result<Vec<(String, Term)>, SurveyError> {
-    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_bytes());
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
     let headers = rdr.headers().map_err(|e| bad(1, e.to_string()))?.clone();
     let col = |name: &str| {
         headers
             .iter()
             .position(|h| h.eq_ignore_ascii_case(name))
-            .ok_or(SurveyError::ModelColumnMissing { column: name.to_string() })
+            .ok_or(SurveyError::ModelColumnMissing {
+                column: name.to_string(),
+            })
     };
     let (c_tool, c_code, c_wf, c_mag, c_units, c_prop) = (
         col("tool_code")?,
@@ -254,24 +278,38 @@ fn parse_terms(text: &str) -> Result<Vec<(String, Term)>, SurveyError> {
         let get = |c: usize| rec.get(c).unwrap_or("");
         let wf_name = get(c_wf);
         let function = WeightingFunction::from_name(wf_name).ok_or_else(|| {
-            SurveyError::UnknownWeightingFunction { line, name: wf_name.to_string() }
+            SurveyError::UnknownWeightingFunction {
+                line,
+                name: wf_name.to_string(),
+            }
         })?;
         let mag_text = get(c_mag);
         let value: f64 = mag_text
             .parse()
             .ok()
             .filter(|v: &f64| v.is_finite() && *v >= 0.0)
-            .ok_or_else(|| SurveyError::ModelBadMagnitude { line, text: mag_text.to_string() })?;
+            .ok_or_else(|| SurveyError::ModelBadMagnitude {
+                line,
+                text: mag_text.to_string(),
+            })?;
         let prop_text = get(c_prop);
-        let propagation = Propagation::from_code(prop_text)
-            .ok_or_else(|| SurveyError::ModelBadPropagation { line, text: prop_text.to_string() })?;
+        let propagation =
+            Propagation::from_code(prop_text).ok_or_else(|| SurveyError::ModelBadPropagation {
+                line,
+                text: prop_text.to_string(),
+            })?;
         let code = get(c_code).to_string();
         if code.is_empty() {
             return Err(SurveyError::ModelEmptyTermCode { line });
         }
         out.push((
             get(c_tool).to_string(),
-            Term { code, function, magnitude: to_si(value, get(c_units), line)?, propagation },
+            Term {
+                code,
+                function,
+                magnitude: to_si(value, get(c_units), line)?,
+                propagation,
+            },
         ));
     }
     Ok(out)
@@ -282,8 +320,15 @@ struct Builtin {
     codes: Vec<ToolCode>,
 }
 
-fn parameter<'a>(params: &'a [(String, String, String)], code: &str, name: &str) -> Option<&'a str> {
-    params.iter().find(|(c, n, _)| c == code && n == name).map(|(_, _, v)| v.as_str())
+fn parameter<'a>(
+    params: &'a [(String, String, String)],
+    code: &str,
+    name: &str,
+) -> Option<&'a str> {
+    params
+        .iter()
+        .find(|(c, n, _)| c == code && n == name)
+        .map(|(_, _, v)| v.as_str())
 }
 
 fn leading_number(s: &str) -> Option<f64> {
@@ -323,7 +368,9 @@ fn builtin_data() -> &'static Builtin {
         // The embedded files are tested (tests/model.rs): parsing them cannot fail.
         let terms = parse_terms(TERMS_CSV).unwrap_or_default();
         let mut params = Vec::new();
-        let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(PARAMETERS_CSV.as_bytes());
+        let mut rdr = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_reader(PARAMETERS_CSV.as_bytes());
         for r in rdr.records().flatten() {
             if r.len() >= 3 {
                 params.push((r[0].to_string(), r[1].to_string(), r[2].to_string()));
@@ -335,10 +382,14 @@ fn builtin_data() -> &'static Builtin {
             if let Some(n) = parameter(&params, &m.code, "Long Name") {
                 m.long_name = n.to_string();
             }
-            if let Some(b) = parameter(&params, &m.code, "Hor East/West Exclusion").and_then(leading_number) {
+            if let Some(b) =
+                parameter(&params, &m.code, "Hor East/West Exclusion").and_then(leading_number)
+            {
                 m.exclusion_band_deg = b;
             }
-            if let Some(l) = parameter(&params, &m.code, "Misalignment Min Course Length").and_then(leading_number) {
+            if let Some(l) = parameter(&params, &m.code, "Misalignment Min Course Length")
+                .and_then(leading_number)
+            {
                 m.min_course_length_m = l;
             }
             if m.exclusion_band_deg > 0.0 {
@@ -350,7 +401,10 @@ fn builtin_data() -> &'static Builtin {
         }
         let codes = models
             .iter()
-            .map(|m| ToolCode { code: m.code.clone(), long_name: m.long_name.clone() })
+            .map(|m| ToolCode {
+                code: m.code.clone(),
+                long_name: m.long_name.clone(),
+            })
             .collect();
         Builtin { models, codes }
     })
@@ -418,7 +472,9 @@ impl ErrorModel {
         match models.len() {
             0 => Err(SurveyError::EmptyModel),
             1 => Ok(models.remove(0)),
-            _ => Err(SurveyError::SeveralToolCodes { codes: models.into_iter().map(|m| m.code).collect() }),
+            _ => Err(SurveyError::SeveralToolCodes {
+                codes: models.into_iter().map(|m| m.code).collect(),
+            }),
         }
     }
 
@@ -433,7 +489,11 @@ impl ErrorModel {
     /// ```
     pub fn all_from_csv(text: &str) -> Result<Vec<ErrorModel>, SurveyError> {
         let models = models_from_terms(parse_terms(text)?);
-        if models.is_empty() { Err(SurveyError::EmptyModel) } else { Ok(models) }
+        if models.is_empty() {
+            Err(SurveyError::EmptyModel)
+        } else {
+            Ok(models)
+        }
     }
 
     /// The model used inside the exclusion band, if any.
@@ -444,6 +504,9 @@ impl ErrorModel {
     /// # Ok::<(), magfix_survey::SurveyError>(())
     /// ```
     pub fn fallback_model(&self) -> Result<Option<ErrorModel>, SurveyError> {
-        self.fallback.as_deref().map(ErrorModel::builtin).transpose()
+        self.fallback
+            .as_deref()
+            .map(ErrorModel::builtin)
+            .transpose()
     }
 }

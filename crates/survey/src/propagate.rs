@@ -113,8 +113,16 @@ impl Environment {
         let checks = [
             (F::FieldNt, self.field_nt, self.field_nt > 0.0),
             (F::DipDeg, self.dip_deg, self.dip_deg.abs() < 90.0),
-            (F::DeclinationDeg, self.declination_deg, self.declination_deg.abs() <= 180.0),
-            (F::GridConvergenceDeg, self.grid_convergence_deg, self.grid_convergence_deg.abs() <= 180.0),
+            (
+                F::DeclinationDeg,
+                self.declination_deg,
+                self.declination_deg.abs() <= 180.0,
+            ),
+            (
+                F::GridConvergenceDeg,
+                self.grid_convergence_deg,
+                self.grid_convergence_deg.abs() <= 180.0,
+            ),
             (F::GravityMps2, self.gravity_mps2, self.gravity_mps2 > 0.0),
         ];
         for (field, value, ok) in checks {
@@ -234,7 +242,11 @@ impl Cov3 {
     /// assert_eq!((m[0][1], m[1][0]), (1.0, 1.0));
     /// ```
     pub fn matrix(&self) -> [[f64; 3]; 3] {
-        [[self.nn, self.ne, self.nv], [self.ne, self.ee, self.ev], [self.nv, self.ev, self.vv]]
+        [
+            [self.nn, self.ne, self.nv],
+            [self.ne, self.ee, self.ev],
+            [self.nv, self.ev, self.vv],
+        ]
     }
 
     /// The NEV covariance in the high-side / lateral / along-hole frame of
@@ -252,7 +264,11 @@ impl Cov3 {
     pub fn hla(&self, inc_deg: f64, azi_deg: f64) -> Cov3 {
         let (si, ci) = inc_deg.to_radians().sin_cos();
         let (sa, ca) = azi_deg.to_radians().sin_cos();
-        let t = [[ci * ca, ci * sa, -si], [-sa, ca, 0.0], [si * ca, si * sa, ci]];
+        let t = [
+            [ci * ca, ci * sa, -si],
+            [-sa, ca, 0.0],
+            [si * ca, si * sa, ci],
+        ];
         let m = self.matrix();
         let mut tm = [[0.0; 3]; 3];
         for i in 0..3 {
@@ -261,7 +277,14 @@ impl Cov3 {
             }
         }
         let r = |i: usize, j: usize| (0..3).map(|k| tm[i][k] * t[j][k]).sum::<f64>();
-        Cov3 { nn: r(0, 0), ee: r(1, 1), vv: r(2, 2), ne: r(0, 1), nv: r(0, 2), ev: r(1, 2) }
+        Cov3 {
+            nn: r(0, 0),
+            ee: r(1, 1),
+            vv: r(2, 2),
+            ne: r(0, 1),
+            nv: r(0, 2),
+            ev: r(1, 2),
+        }
     }
 
     /// The horizontal (north–east) ellipse at `k` standard deviations:
@@ -287,7 +310,11 @@ impl Cov3 {
         if azi >= 180.0 {
             azi = 0.0;
         }
-        Ellipse { semi_major: k * l1.sqrt(), semi_minor: k * l2.sqrt(), azimuth_deg: azi }
+        Ellipse {
+            semi_major: k * l1.sqrt(),
+            semi_minor: k * l2.sqrt(),
+            azimuth_deg: azi,
+        }
     }
 }
 
@@ -460,7 +487,23 @@ enum Weight {
 fn weight(f: WeightingFunction, c: &Ctx) -> Weight {
     use WeightingFunction::*;
     let r2 = std::f64::consts::SQRT_2;
-    let Ctx { si, ci, sam, cam, sat, cat, td, bh, b, g, md, tvd, den, xym, .. } = *c;
+    let Ctx {
+        si,
+        ci,
+        sam,
+        cam,
+        sat,
+        cat,
+        td,
+        bh,
+        b,
+        g,
+        md,
+        tvd,
+        den,
+        xym,
+        ..
+    } = *c;
     let cot = if c.vertical { 0.0 } else { ci / si };
     let inv_si = if c.vertical { 0.0 } else { 1.0 / si };
     let lateral = [-c.sa / g, c.ca / g, 0.0];
@@ -481,20 +524,48 @@ fn weight(f: WeightingFunction, c: &Ctx) -> Weight {
         Mbz => [0.0, 0.0, -si * sam / bh],
         MsxyTi1 => [0.0, 0.0, si * sam * (td * ci + si * cam) / r2],
         MsxyTi2 => [0.0, 0.0, sam * (td * si * ci - ci * ci * cam - cam) / 2.0],
-        MsxyTi3 => [0.0, 0.0, (ci * cam * cam - ci * sam * sam - td * si * cam) / 2.0],
+        MsxyTi3 => [
+            0.0,
+            0.0,
+            (ci * cam * cam - ci * sam * sam - td * si * cam) / 2.0,
+        ],
         Msz => [0.0, 0.0, -(si * cam + td * ci) * si * sam],
-        AbixyTi1 => [0.0, -ci / g, ci * ci * sam * (td * ci + si * cam) / (g * den)],
+        AbixyTi1 => [
+            0.0,
+            -ci / g,
+            ci * ci * sam * (td * ci + si * cam) / (g * den),
+        ],
         AbixyTi2 => [0.0, 0.0, -(td * cam - cot) / (g * den)],
         Abiz => [0.0, -si / g, si * ci * sam * (td * ci + si * cam) / den / g],
-        AsixyTi1 => [0.0, si * ci / r2, -(si * ci * ci * sam * (td * ci + si * cam)) / (r2 * den)],
-        AsixyTi2 => [0.0, si * ci / 2.0, -(si * ci * ci * sam * (td * ci + si * cam)) / (2.0 * den)],
+        AsixyTi1 => [
+            0.0,
+            si * ci / r2,
+            -(si * ci * ci * sam * (td * ci + si * cam)) / (r2 * den),
+        ],
+        AsixyTi2 => [
+            0.0,
+            si * ci / 2.0,
+            -(si * ci * ci * sam * (td * ci + si * cam)) / (2.0 * den),
+        ],
         AsixyTi3 => [0.0, 0.0, (td * si * cam - ci) / (2.0 * den)],
-        Asiz => [0.0, -si * ci, si * ci * ci * sam * (td * ci + si * cam) / den],
+        Asiz => [
+            0.0,
+            -si * ci,
+            si * ci * ci * sam * (td * ci + si * cam) / den,
+        ],
         MbixyTi1 => [0.0, 0.0, -ci * sam / (bh * den)],
         MbixyTi2 => [0.0, 0.0, cam / (bh * den)],
         MsixyTi1 => [0.0, 0.0, si * sam * (td * ci + si * cam) / (r2 * den)],
-        MsixyTi2 => [0.0, 0.0, sam * (td * si * ci - ci * ci * cam - cam) / (2.0 * den)],
-        MsixyTi3 => [0.0, 0.0, (ci * cam * cam - ci * sam * sam - td * si * cam) / (2.0 * den)],
+        MsixyTi2 => [
+            0.0,
+            0.0,
+            sam * (td * si * ci - ci * ci * cam - cam) / (2.0 * den),
+        ],
+        MsixyTi3 => [
+            0.0,
+            0.0,
+            (ci * cam * cam - ci * sam * sam - td * si * cam) / (2.0 * den),
+        ],
         Az => [0.0, 0.0, 1.0],
         Dbh => [0.0, 0.0, 1.0 / bh],
         Amil => [0.0, 0.0, si * sam / bh],
@@ -588,7 +659,14 @@ fn run(
     let dec = env.declination_deg.to_radians();
     let geo_of = |md: f64, tvd: f64, inc_deg: f64, azi_deg: f64| {
         let azt = env.true_azimuth_rad(azi_deg);
-        Geo { md: md * m_per, tvd: tvd * m_per, inc: inc_deg.to_radians(), azi: azi_deg.to_radians(), azt, azm: azt - dec }
+        Geo {
+            md: md * m_per,
+            tvd: tvd * m_per,
+            inc: inc_deg.to_radians(),
+            azi: azi_deg.to_radians(),
+            azt,
+            azm: azt - dec,
+        }
     };
     // The tie-on is station 0 (no error); when the first point is deeper,
     // it is a virtual station before it.
@@ -598,7 +676,11 @@ fn run(
     if virtual_tie {
         geo.push(geo_of(tie.md, tie.tvd, tie.inc_deg, tie.azi_deg));
     }
-    geo.extend(points.iter().map(|p| geo_of(p.md, p.tvd, p.inc_deg, p.azi_deg)));
+    geo.extend(
+        points
+            .iter()
+            .map(|p| geo_of(p.md, p.tvd, p.inc_deg, p.azi_deg)),
+    );
     let offset = usize::from(virtual_tie);
     let n = geo.len();
 
@@ -612,7 +694,11 @@ fn run(
         let s = (g.inc.sin() * g.azm.sin()).abs();
         s > cos_band || 1.0 - s * s < 1e-9
     };
-    let flags: Vec<bool> = geo.iter().enumerate().map(|(k, g)| k > 0 && in_band(g)).collect();
+    let flags: Vec<bool> = geo
+        .iter()
+        .enumerate()
+        .map(|(k, g)| k > 0 && in_band(g))
+        .collect();
     let flagged = flags.iter().filter(|&&f| f).count();
     if flagged > 0 && fallback_model.is_none() {
         let k = flags.iter().position(|&f| f).unwrap_or(0);
@@ -626,14 +712,24 @@ fn run(
     let mut slots: Vec<Slot> = model
         .terms
         .iter()
-        .map(|t| Slot { code: &t.code, propagation: t.propagation, primary: Some(t), fallback: None })
+        .map(|t| Slot {
+            code: &t.code,
+            propagation: t.propagation,
+            primary: Some(t),
+            fallback: None,
+        })
         .collect();
     if flagged > 0 {
         if let Some(fb) = &fallback_model {
             for t in &fb.terms {
                 match slots.iter_mut().find(|s| s.code == t.code) {
                     Some(s) => s.fallback = Some(t),
-                    None => slots.push(Slot { code: &t.code, propagation: t.propagation, primary: None, fallback: Some(t) }),
+                    None => slots.push(Slot {
+                        code: &t.code,
+                        propagation: t.propagation,
+                        primary: None,
+                        fallback: Some(t),
+                    }),
                 }
             }
         }
@@ -648,20 +744,36 @@ fn run(
     let ns = slots.len();
     let mut sum_e = vec![[0.0f64; 3]; ns];
     let mut sum_cov = vec![Cov3::default(); ns];
-    let mut term_cov: Vec<Vec<Cov3>> = if keep_terms { vec![Vec::with_capacity(points.len()); ns] } else { Vec::new() };
+    let mut term_cov: Vec<Vec<Cov3>> = if keep_terms {
+        vec![Vec::with_capacity(points.len()); ns]
+    } else {
+        Vec::new()
+    };
     let mut stations = Vec::with_capacity(points.len());
     if !virtual_tie {
-        stations.push(station_result(points[0].md, Cov3::default(), &geo[0], false));
+        stations.push(station_result(
+            points[0].md,
+            Cov3::default(),
+            &geo[0],
+            false,
+        ));
         if keep_terms {
             term_cov.iter_mut().for_each(|v| v.push(Cov3::default()));
         }
     }
-    let dirs: Vec<[f64; 3]> = geo.iter().map(|g| direction(g.inc.to_degrees(), g.azi.to_degrees())).collect();
+    let dirs: Vec<[f64; 3]> = geo
+        .iter()
+        .map(|g| direction(g.inc.to_degrees(), g.azi.to_degrees()))
+        .collect();
 
     for k in 1..n {
         let gk = &geo[k];
         let l_in = gk.md - geo[k - 1].md;
-        let l_out = if k + 1 < n { geo[k + 1].md - gk.md } else { 0.0 };
+        let l_out = if k + 1 < n {
+            geo[k + 1].md - gk.md
+        } else {
+            0.0
+        };
         let first = if k == 1 { 2.0 } else { 1.0 };
         let (si, ci) = gk.inc.sin_cos();
         let (sa, ca) = gk.azi.sin_cos();
@@ -669,10 +781,18 @@ fn run(
         let lat = [-sa, ca, 0.0];
         let t_prev = dirs[k - 1];
         let t_k = dirs[k];
-        let a_in = [0.5 * (t_prev[0] + t_k[0]), 0.5 * (t_prev[1] + t_k[1]), 0.5 * (t_prev[2] + t_k[2])];
+        let a_in = [
+            0.5 * (t_prev[0] + t_k[0]),
+            0.5 * (t_prev[1] + t_k[1]),
+            0.5 * (t_prev[2] + t_k[2]),
+        ];
         let a_out = if k + 1 < n {
             let t_next = dirs[k + 1];
-            [-0.5 * (t_k[0] + t_next[0]), -0.5 * (t_k[1] + t_next[1]), -0.5 * (t_k[2] + t_next[2])]
+            [
+                -0.5 * (t_k[0] + t_next[0]),
+                -0.5 * (t_k[1] + t_next[1]),
+                -0.5 * (t_k[2] + t_next[2]),
+            ]
         } else {
             [0.0; 3]
         };
@@ -702,13 +822,23 @@ fn run(
         let prev_vertical = geo[k - 1].inc.sin().abs() < VERTICAL_SIN;
         let dazi = crate::mincurv::wrap_pi(gk.azt - geo[k - 1].azt);
         let tau_l = model.xcl_tortuosity_rad_per_m * l_in;
-        let xcla_w = l_in * (if prev_vertical { 0.0 } else { (si * dazi).abs() }).max(tau_l);
+        let xcla_w = l_in
+            * (if prev_vertical {
+                0.0
+            } else {
+                (si * dazi).abs()
+            })
+            .max(tau_l);
         let xclh_w = l_in * (gk.inc - geo[k - 1].inc).abs().max(tau_l);
 
         let flagged_k = flags[k];
         let mut total = Cov3::default();
         for (j, slot) in slots.iter().enumerate() {
-            let term = if flagged_k { slot.fallback } else { slot.primary };
+            let term = if flagged_k {
+                slot.fallback
+            } else {
+                slot.primary
+            };
             let (e, e_star) = match term {
                 None => ([0.0; 3], [0.0; 3]),
                 Some(t) => {
@@ -724,8 +854,16 @@ fn run(
                         }
                         f => match weight(f, &ctx) {
                             Weight::Nev(v) => (
-                                [s * len_full * v[0], s * len_full * v[1], s * len_full * v[2]],
-                                [s * len_star * v[0], s * len_star * v[1], s * len_star * v[2]],
+                                [
+                                    s * len_full * v[0],
+                                    s * len_full * v[1],
+                                    s * len_full * v[2],
+                                ],
+                                [
+                                    s * len_star * v[0],
+                                    s * len_star * v[1],
+                                    s * len_star * v[2],
+                                ],
                             ),
                             Weight::Dia([wd, wi, wa]) => {
                                 let ang = |len: f64| {
@@ -740,7 +878,11 @@ fn run(
                                         ef[1] + d * (a_in[1] + a_out[1]),
                                         ef[2] + d * (a_in[2] + a_out[2]),
                                     ],
-                                    [es[0] + d * a_in[0], es[1] + d * a_in[1], es[2] + d * a_in[2]],
+                                    [
+                                        es[0] + d * a_in[0],
+                                        es[1] + d * a_in[1],
+                                        es[2] + d * a_in[2],
+                                    ],
                                 )
                             }
                         },
@@ -767,14 +909,23 @@ fn run(
             }
         }
         if k >= offset {
-            stations.push(station_result(points[k - offset].md, total.scaled(unit2), gk, flagged_k));
+            stations.push(station_result(
+                points[k - offset].md,
+                total.scaled(unit2),
+                gk,
+                flagged_k,
+            ));
         }
     }
     let terms = if keep_terms {
         slots
             .iter()
             .zip(term_cov)
-            .map(|(s, cov)| TermCovariance { code: s.code.to_string(), propagation: s.propagation, cov })
+            .map(|(s, cov)| TermCovariance {
+                code: s.code.to_string(),
+                propagation: s.propagation,
+                cov,
+            })
             .collect()
     } else {
         Vec::new()
@@ -782,7 +933,11 @@ fn run(
     Ok((
         Uncertainty {
             code: model.code.clone(),
-            fallback: if flagged > 0 { model.fallback.clone() } else { None },
+            fallback: if flagged > 0 {
+                model.fallback.clone()
+            } else {
+                None
+            },
             flagged,
             unit: trajectory.unit,
             stations,
@@ -799,6 +954,10 @@ fn station_result(md: f64, cov: Cov3, g: &Geo, flagged: bool) -> StationUncertai
         sigma_h: hla.nn.max(0.0).sqrt(),
         sigma_l: hla.ee.max(0.0).sqrt(),
         sigma_a: hla.vv.max(0.0).sqrt(),
-        qc: if flagged { StationQc::ExclusionBand } else { StationQc::Ok },
+        qc: if flagged {
+            StationQc::ExclusionBand
+        } else {
+            StationQc::Ok
+        },
     }
 }

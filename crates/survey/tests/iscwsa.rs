@@ -32,7 +32,11 @@ fn reference() -> Vec<RefRow> {
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
             let n = |i: usize| f[i].trim().parse::<f64>().unwrap();
-            RefRow { md: n(0), source: f[1].trim().to_string(), cov: [n(2), n(3), n(4), n(5), n(6), n(7)] }
+            RefRow {
+                md: n(0),
+                source: f[1].trim().to_string(),
+                cov: [n(2), n(3), n(4), n(5), n(6), n(7)],
+            }
         })
         .collect()
 }
@@ -55,11 +59,18 @@ fn iscwsa_well1_every_source_and_total_match_rev511() {
     let mut failures = Vec::new();
     let mut checked = 0;
     for r in &reference {
-        let i = t.points.iter().position(|p| p.md == r.md).expect("reference md is a station");
+        let i = t
+            .points
+            .iter()
+            .position(|p| p.md == r.md)
+            .expect("reference md is a station");
         let got = if r.source == "TOTAL" {
             entries(&u.stations[i].cov)
         } else {
-            let term = terms.iter().find(|x| x.code == r.source).unwrap_or_else(|| panic!("no term {}", r.source));
+            let term = terms
+                .iter()
+                .find(|x| x.code == r.source)
+                .unwrap_or_else(|| panic!("no term {}", r.source));
             entries(&term.cov[i])
         };
         for c in 0..6 {
@@ -67,10 +78,21 @@ fn iscwsa_well1_every_source_and_total_match_rev511() {
             let ok = (g - w).abs() <= 1e-5 || (g - w).abs() <= 1e-4 * w.abs();
             checked += 1;
             if !ok {
-                failures.push(format!("md {} {} {}: {g:.9e} vs {w:.9e} (rel {:.2e})", r.md, r.source, NAMES[c], (g - w) / w));
+                failures.push(format!(
+                    "md {} {} {}: {g:.9e} vs {w:.9e} (rel {:.2e})",
+                    r.md,
+                    r.source,
+                    NAMES[c],
+                    (g - w) / w
+                ));
             }
         }
     }
     assert_eq!(checked, 144 * 6);
-    assert!(failures.is_empty(), "{} of {checked} entries off:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {checked} entries off:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
