@@ -265,6 +265,9 @@ fn msa_corrected(
                 .find(|r| r.row == c.first_row)
                 .and_then(|r| r.md),
             shift_nt: c.shift_nt,
+            bz_before_nt: c.bz_before_nt,
+            bz_after_nt: c.bz_after_nt,
+            delta_rss_nt2: c.delta_rss_nt2,
             z: c.z,
             threshold: c.threshold,
         });

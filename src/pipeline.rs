@@ -133,6 +133,13 @@ pub struct CorrectOptions {
     /// The reference field's own uncertainty: the prior of the reference
     /// correction MSA estimates.
     pub reference_uncertainty: ReferenceUncertainty,
+    /// Split a group where MSA finds a change of the axial interference
+    /// ([`Warning::AxialChange`]) and correct each part as a run of its own,
+    /// again split where a part has a change of its own (binary
+    /// segmentation; the change-point test's threshold is the stop). The
+    /// runs are in [`GroupOutcome::runs`], labelled `<group>#1`, `<group>#2`,
+    /// … in input order. Default `false`: the change is only warned about.
+    pub split_runs: bool,
 }
 
 /// How far the reference field may be from the true one: the Gaussian prior
@@ -389,6 +396,7 @@ impl Default for CorrectOptions {
             msa_terms: MsaTermsChoice::Biases,
             xy_scale_sigma: DEFAULT_XY_SCALE_SIGMA,
             reference_uncertainty: ReferenceUncertainty::default(),
+            split_runs: false,
         }
     }
 }
@@ -629,12 +637,31 @@ pub enum Warning {
         first_data_row: usize,
         /// Its measured depth, when the file has one.
         md: Option<f64>,
-        /// Leftover axial bias after minus before, nT.
+        /// The axial bias after minus before, nT.
         shift_nt: f64,
-        /// The change-point statistic, σ units.
+        /// The axial bias before the change and its 1σ, nT (two-part fit).
+        bz_before_nt: (f64, f64),
+        /// The axial bias after the change and its 1σ, nT (two-part fit).
+        bz_after_nt: (f64, f64),
+        /// How much the two-part fit lowers the residual sum of squares, nT².
+        delta_rss_nt2: f64,
+        /// The change-point statistic √F, σ units.
         z: f64,
         /// The threshold it exceeded.
         threshold: f64,
+    },
+    /// This group is one run of a group split at a change of the axial
+    /// interference ([`CorrectOptions::split_runs`]).
+    SplitRun {
+        /// The group as the input names it.
+        parent: String,
+        /// This run's number, 1-based, in input order.
+        run: usize,
+        /// How many runs the group was split into.
+        of: usize,
+        /// The change that starts this run (`None` for the first run): the
+        /// warning the one-run fit gave.
+        change: Option<Box<Warning>>,
     },
     /// Stations excluded from the MSA solve as outliers.
     StationsExcluded {
@@ -718,6 +745,9 @@ impl fmt::Display for Warning {
                 first_data_row,
                 md,
                 shift_nt,
+                bz_before_nt,
+                bz_after_nt,
+                delta_rss_nt2,
                 z,
                 threshold,
             } => {
@@ -727,9 +757,43 @@ impl fmt::Display for Warning {
                 }
                 write!(
                     f,
-                    ": change-point statistic {z:.1}σ > {threshold:.1}σ on the stations' axial residuals; \
-                     a BHA change inside one group? Correct the parts as separate groups (a group column)"
+                    ": bz {:.0} ± {:.0} nT before, {:.0} ± {:.0} nT after; the two-part fit lowers the \
+                     residual sum of squares by {delta_rss_nt2:.3e} nT² (change-point statistic √F = \
+                     {z:.1}σ > {threshold:.1}σ); a BHA change inside one group? --split-runs corrects \
+                     the parts as separate groups (or give the file a group column)",
+                    bz_before_nt.0, bz_before_nt.1, bz_after_nt.0, bz_after_nt.1
                 )
+            }
+            Warning::SplitRun {
+                parent,
+                run,
+                of,
+                change,
+            } => {
+                write!(f, "run {run} of {of} of group '{parent}' (split by --split-runs)")?;
+                match change.as_deref() {
+                    Some(Warning::AxialChange {
+                        first_data_row,
+                        md,
+                        bz_before_nt,
+                        bz_after_nt,
+                        z,
+                        ..
+                    }) => {
+                        write!(f, ", from data row {first_data_row}")?;
+                        if let Some(md) = md {
+                            write!(f, " (md {md})")?;
+                        }
+                        write!(
+                            f,
+                            ", where the one-run fit found the axial bias changing from {:.0} ± {:.0} \
+                             to {:.0} ± {:.0} nT (√F = {z:.1}σ)",
+                            bz_before_nt.0, bz_before_nt.1, bz_after_nt.0, bz_after_nt.1
+                        )
+                    }
+                    Some(other) => write!(f, ", after: {other}"),
+                    None => Ok(()),
+                }
             }
             Warning::ReferenceTerm { name, estimable } => {
                 write!(f, "MSA reference correction {name}: {estimable}")
@@ -1675,6 +1739,12 @@ pub struct GroupOutcome {
     pub rows: Vec<RowResult>,
     /// The group's summary.
     pub summary: GroupSummary,
+    /// With [`CorrectOptions::split_runs`], when the group was split: the
+    /// summary of each run (group `<group>#1`, `<group>#2`, … in input
+    /// order; each states where it was split in a [`Warning::SplitRun`]).
+    /// `rows` then hold each row's run's correction and `summary` is the
+    /// one-run correction that located the change. Empty otherwise.
+    pub runs: Vec<GroupSummary>,
 }
 
 /// The stage of the pipeline an error comes from.
@@ -2269,7 +2339,11 @@ pub(crate) fn finish_rows(
         qc_after: opts.reference.map(|_| counts.1),
         warnings,
     };
-    Ok(GroupOutcome { rows, summary })
+    Ok(GroupOutcome {
+        rows,
+        summary,
+        runs: Vec::new(),
+    })
 }
 
 /// Corrects one group of records with the chosen method.
@@ -2284,6 +2358,79 @@ pub(crate) fn finish_rows(
 /// # Ok::<(), magfix::PipelineError>(())
 /// ```
 pub fn correct_group(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+) -> Result<GroupOutcome, PipelineError> {
+    let one = correct_one(group, records, opts)?;
+    if !opts.split_runs || split_point(&one, records).is_none() {
+        return Ok(one);
+    }
+    let mut parts = Vec::new();
+    segment(group, records, opts, one.clone(), None, &mut parts)?;
+    let of = parts.len();
+    let mut rows = Vec::with_capacity(records.len());
+    let mut runs = Vec::with_capacity(of);
+    for (i, (o, change)) in parts.into_iter().enumerate() {
+        rows.extend(o.rows);
+        let mut summary = o.summary;
+        summary.group = format!("{group}#{}", i + 1);
+        summary.warnings.insert(
+            0,
+            Warning::SplitRun {
+                parent: group.to_string(),
+                run: i + 1,
+                of,
+                change: change.map(Box::new),
+            },
+        );
+        runs.push(summary);
+    }
+    Ok(GroupOutcome {
+        rows,
+        summary: one.summary,
+        runs,
+    })
+}
+
+/// Where a group's correction found a change of the axial interference:
+/// the index in `records` of the first record after it, and the warning.
+fn split_point(o: &GroupOutcome, records: &[SurveyRecord]) -> Option<(usize, Warning)> {
+    o.summary.warnings.iter().find_map(|w| match w {
+        Warning::AxialChange { first_data_row, .. } => {
+            let j = records.iter().position(|r| r.row >= *first_data_row)?;
+            (j > 0).then(|| (j, w.clone()))
+        }
+        _ => None,
+    })
+}
+
+/// Binary segmentation: `o` (the correction of `records`) is split at its
+/// change, each part corrected and split again where it has a change of its
+/// own; the parts, in order, go to `out` with the change that starts each.
+fn segment(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+    o: GroupOutcome,
+    change: Option<Warning>,
+    out: &mut Vec<(GroupOutcome, Option<Warning>)>,
+) -> Result<(), PipelineError> {
+    match split_point(&o, records) {
+        None => out.push((o, change)),
+        Some((j, w)) => {
+            let (a, b) = records.split_at(j);
+            let left = correct_one(group, a, opts)?;
+            segment(group, a, opts, left, change, out)?;
+            let right = correct_one(group, b, opts)?;
+            segment(group, b, opts, right, Some(w), out)?;
+        }
+    }
+    Ok(())
+}
+
+/// [`correct_group`] without the split into runs.
+fn correct_one(
     group: &str,
     records: &[SurveyRecord],
     opts: &CorrectOptions,

@@ -79,7 +79,7 @@ fn non_finite_in(debug: &str) -> bool {
 
 fn check(records: &[SurveyRecord], opts: &CorrectOptions) -> Result<(), TestCaseError> {
     match correct_group("g", records, opts) {
-        Ok(GroupOutcome { rows, summary }) => {
+        Ok(GroupOutcome { rows, summary, .. }) => {
             prop_assert_eq!(rows.len(), records.len());
             for (i, r) in rows.iter().enumerate() {
                 let d = format!("{r:?}");

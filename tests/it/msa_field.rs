@@ -393,62 +393,305 @@ fn sliding_run_sigma_covers_the_held_radial_bias() {
     assert!(within >= 0.99, "{:.2} % within 3σ", 100.0 * within);
 }
 
-/// Issue 14 §3: one group, two BHA runs (axial bias 400 → 1300 nT at
-/// station 150 of 300): the change is found within a few stations and
-/// warned with its row and md. A well without a change raises no warning
-/// (the statistic's threshold is a Bonferroni bound over the splits).
-#[test]
-fn bha_change_inside_a_group_is_warned() {
+/// A 300-station well with BHA bias (80, −60, 400) nT, the axial bias
+/// changing to `bz_after` at each of `changes` (station indices), and a
+/// reference error of +150 nT, +0.15° (`inexact`) or none.
+fn bha_runs(changes: &[(usize, f64)], inexact: bool) -> WellSpec {
     use magfix::simulate::BhaChange;
-    let base = WellSpec {
+    let mut spec = WellSpec {
         errors: ErrorSpec {
             hard_iron: HardIronSpec::Fixed([80.0, -60.0, 400.0]),
             ..errors([1.0, 1.0])
         },
-        ..well_300(off(0.0, 0.0), [1.0, 1.0])
+        ..well_300(
+            if inexact {
+                off(150.0, 0.15)
+            } else {
+                off(0.0, 0.0)
+            },
+            [1.0, 1.0],
+        )
     };
-    let changed = WellSpec {
-        bha_change: Some(BhaChange {
-            station: 150,
-            hard_iron_nt: [80.0, -60.0, 1300.0],
-        }),
-        ..base.clone()
-    };
-    for seed in 1..=3 {
-        let o = auto(&changed, seed);
-        let w = o
-            .summary
-            .warnings
-            .iter()
-            .find_map(|w| match w {
-                magfix::Warning::AxialChange {
-                    first_data_row, md, ..
-                } => Some((*first_data_row, *md)),
-                _ => None,
-            })
-            .unwrap_or_else(|| panic!("seed {seed}: no change warned: {:?}", o.summary.warnings));
-        // The step is located on the residuals of the one-run fit, whose
-        // bz (and scales) absorb part of it, which blurs the location:
-        // measured 6, 9 and 0 stations off on these seeds (60–90 m at 10 m
-        // spacing). Within 10 stations is what this detector achieves; the
-        // issue's "a few stations" needs a two-segment refit around the
-        // estimate (not done yet).
-        assert!(
-            w.0.abs_diff(150) <= 10,
-            "seed {seed}: change at row {}",
-            w.0
-        );
-        assert!(w.1.is_some());
-        for spec in [&base, &well_300(off(150.0, 0.15), [1.01, 0.99])] {
-            let o = auto(spec, seed);
+    if let Some(&(station, bz)) = changes.first() {
+        spec.bha_change = Some(BhaChange {
+            station,
+            hard_iron_nt: [80.0, -60.0, bz],
+        });
+    }
+    spec
+}
+
+/// The axial-change warnings of a correction: (first data row, md, bz
+/// before, bz after).
+fn changes_warned(s: &magfix::GroupSummary) -> Vec<(usize, Option<f64>, (f64, f64), (f64, f64))> {
+    s.warnings
+        .iter()
+        .filter_map(|w| match w {
+            magfix::Warning::AxialChange {
+                first_data_row,
+                md,
+                bz_before_nt,
+                bz_after_nt,
+                ..
+            } => Some((*first_data_row, *md, *bz_before_nt, *bz_after_nt)),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Issue 14 §3: one group, two BHA runs (axial bias 400 → 1300 nT at
+/// station 150 of 300). Before: located 0, 6 and 9 stations off on seeds
+/// 1–3 (a scan of the one-run fit's residuals, whose bz and reference
+/// correction absorb part of the step). Now a two-part refit: within 3
+/// stations (the issue's "a few") on every seed, change position (60, 150,
+/// 240: at 240 the one-run fit excludes the stations after the change as
+/// outliers) and magnitude (+900, +150 nT, −600 nT), with an exact and an
+/// inexact reference. The evidence: md, and the two axial estimates within
+/// 4σ of the truth (σ from the two-part fit; 4σ, not 3, over 36 checks with
+/// the reference correction trading with bz at the 1σ level).
+fn located_over(cases: &[(usize, f64, bool)], seeds: &[u64]) {
+    for &(at, bz, inexact) in cases {
+        for &seed in seeds {
+            let spec = bha_runs(&[(at, bz)], inexact);
+            let o = auto(&spec, seed);
+            let sim = simulate_well(&spec, seed).unwrap();
+            let w = changes_warned(&o.summary);
+            assert_eq!(
+                w.len(),
+                1,
+                "change at {at} to {bz}, seed {seed}: {:?}",
+                o.summary.warnings
+            );
+            let (row, md, before, after) = w[0];
             assert!(
-                !o.summary
-                    .warnings
-                    .iter()
-                    .any(|w| matches!(w, magfix::Warning::AxialChange { .. })),
-                "seed {seed}: false alarm {:?}",
+                row.abs_diff(at) <= 3,
+                "change at {at} to {bz}, seed {seed}: located at row {row}"
+            );
+            assert_eq!(md, sim.rows[row].md, "md of row {row}");
+            for (est, truth) in [(before, 400.0), (after, bz)] {
+                assert!(
+                    (est.0 - truth).abs() <= 4.0 * est.1 && est.1 > 0.0 && est.1 < 50.0,
+                    "change at {at} to {bz}, seed {seed}: bz {est:?} against {truth}"
+                );
+            }
+            let text = o
+                .summary
+                .warnings
+                .iter()
+                .find(|w| matches!(w, magfix::Warning::AxialChange { .. }))
+                .unwrap()
+                .to_string();
+            assert!(
+                text.contains("--split-runs") && text.contains("√F"),
+                "{text}"
+            );
+        }
+    }
+}
+
+/// [`located_over`], the cheap slice: the issue's case, a change near the
+/// end, a small change with an inexact reference; one seed each.
+#[test]
+fn bha_change_inside_a_group_is_located() {
+    located_over(&[(150, 1300.0, false)], &[1]);
+    located_over(&[(240, 1300.0, false)], &[2]);
+    located_over(&[(150, 550.0, true)], &[3]);
+}
+
+/// [`located_over`], the sweep: 6 cases × 8 seeds.
+#[test]
+#[ignore]
+fn bha_change_location_sweep() {
+    located_over(
+        &[
+            (150, 1300.0, false),
+            (150, 1300.0, true),
+            (60, 1300.0, true),
+            (240, 1300.0, false),
+            (150, 550.0, true),
+            (200, -200.0, false),
+        ],
+        &[1, 2, 3, 4, 5, 6, 7, 8],
+    );
+}
+
+/// A well without a change is never split nor warned: seeds × 2 wells
+/// (exact and inexact reference, with 1 % soft iron on the second). The
+/// threshold is a Bonferroni bound over the 300 splits at 1 % family-wise
+/// (floored at 5σ), so one false alarm in these files would be a defect.
+fn no_split_over(seeds: std::ops::RangeInclusive<u64>) {
+    let plain = bha_runs(&[], false);
+    let soft = well_300(off(150.0, 0.15), [1.01, 0.99]);
+    for seed in seeds {
+        for spec in [&plain, &soft] {
+            let sim = simulate_well(spec, seed).unwrap();
+            let (recs, _) = group(&sim, 0);
+            let opts = CorrectOptions {
+                reference: Some(spec.reference),
+                split_runs: true,
+                ..CorrectOptions::default()
+            };
+            let o = correct_group("w", &recs, &opts).unwrap();
+            assert!(
+                o.runs.is_empty(),
+                "seed {seed}: split into {}",
+                o.runs.len()
+            );
+            assert!(
+                changes_warned(&o.summary).is_empty(),
+                "seed {seed}: {:?}",
                 o.summary.warnings
             );
         }
+    }
+}
+
+/// Issue 14 §3 with `--split-runs`: the group is corrected as two runs,
+/// `test#1` and `test#2`, each as good as split by hand at the true change
+/// (within 0.01 of its ratio) and at ≤ 1.1× its own noise floor in the mean
+/// over the seeds (before: one run, 2.3×; single seeds ≤ 1.2: a 150-station
+/// half in the hold section determines the reference correction less well,
+/// by hand as well).
+fn split_runs_over(cases: &[(usize, bool)], n_seeds: u64) {
+    for &(at, inexact) in cases {
+        let mut sum = [0.0; 2];
+        for seed in 1..=n_seeds {
+            let spec = bha_runs(&[(at, 1300.0)], inexact);
+            let sim = simulate_well(&spec, seed).unwrap();
+            let (recs, truth) = group(&sim, 0);
+            let opts = CorrectOptions {
+                reference: Some(spec.reference),
+                split_runs: true,
+                ..CorrectOptions::default()
+            };
+            let plain = CorrectOptions {
+                split_runs: false,
+                ..opts.clone()
+            };
+            let o = correct_group("test", &recs, &opts).unwrap();
+            let labels: Vec<&str> = o.runs.iter().map(|r| r.group.as_str()).collect();
+            assert_eq!(labels, ["test#1", "test#2"], "seed {seed}");
+            assert_eq!(o.rows.len(), recs.len());
+            assert!(o.runs[1].warnings.iter().any(|w| matches!(
+                w,
+                magfix::Warning::SplitRun {
+                    run: 2,
+                    of: 2,
+                    change: Some(_),
+                    ..
+                }
+            )));
+            let n1 = o.runs[0].n_samples;
+            for (part, range) in [(0, 0..n1), (1, n1..recs.len())] {
+                let mut s = Score::default();
+                let sub = GroupOutcome {
+                    rows: o.rows[range.clone()].to_vec(),
+                    summary: o.runs[part].clone(),
+                    runs: Vec::new(),
+                };
+                s.add(&sub, &truth[range]);
+                let hand_range = if part == 0 { 0..at } else { at..recs.len() };
+                let hand = correct_group("h", &recs[hand_range.clone()], &plain).unwrap();
+                let mut h = Score::default();
+                h.add(&hand, &truth[hand_range]);
+                assert!(
+                    (s.ratio() - h.ratio()).abs() <= 0.01 && s.ratio() <= 1.2,
+                    "change at {at}, seed {seed}, run {}: {:.3}× (by hand {:.3}×)",
+                    part + 1,
+                    s.ratio(),
+                    h.ratio()
+                );
+                sum[part] += s.ratio();
+            }
+            // The one-run correction is far off the floor.
+            let mut s = Score::default();
+            s.add(&correct_group("test", &recs, &plain).unwrap(), &truth);
+            assert!(s.ratio() > 1.5, "seed {seed}: one run {:.3}×", s.ratio());
+        }
+        for (part, v) in sum.iter().enumerate() {
+            assert!(
+                v / 4.0 <= 1.1,
+                "change at {at}, run {}: mean {:.3}×",
+                part + 1,
+                v / 4.0
+            );
+        }
+    }
+}
+
+/// [`split_runs_over`], the cheap slice: the issue's case with an inexact
+/// reference, 2 seeds.
+#[test]
+fn split_runs_corrects_each_run_at_the_floor() {
+    split_runs_over(&[(150, true)], 2);
+}
+
+/// [`split_runs_over`], the sweep: 4 seeds, also an exact reference and an
+/// earlier change.
+#[test]
+#[ignore]
+fn split_runs_sweep() {
+    split_runs_over(&[(150, true), (150, false), (100, true)], 4);
+}
+
+/// Two BHA changes in one group (400 → 1300 at station 90, → 700 at 180):
+/// binary segmentation splits it into three runs, at ≤ 3 stations of each
+/// change.
+#[test]
+fn split_runs_finds_two_changes() {
+    for seed in [1] {
+        let spec = bha_runs(&[(90, 1300.0)], true);
+        let mut sim = simulate_well(&spec, seed).unwrap();
+        // The second change: the readings of stations ≥ 180 lose 600 nT
+        // of axial bias (the simulator has one change; a second is the
+        // same step applied to its readings, the truth unchanged).
+        for r in sim.rows.iter_mut() {
+            if r.station >= 180 {
+                r.reading.b.z -= 600.0;
+            }
+        }
+        let (recs, truth) = group(&sim, 0);
+        let opts = CorrectOptions {
+            reference: Some(spec.reference),
+            split_runs: true,
+            ..CorrectOptions::default()
+        };
+        let o = correct_group("w", &recs, &opts).unwrap();
+        assert_eq!(
+            o.runs.len(),
+            3,
+            "seed {seed}: {:?}",
+            o.runs.iter().map(|r| &r.warnings).collect::<Vec<_>>()
+        );
+        let mut start = 0usize;
+        for (k, want) in [(0usize, 0usize), (1, 90), (2, 180)] {
+            assert!(
+                start.abs_diff(want) <= 3,
+                "seed {seed}: run {} starts at {start}",
+                k + 1
+            );
+            start += o.runs[k].n_samples;
+        }
+        // As good as split by hand at the true changes (100-station runs:
+        // ≤ 1.2× their floor on these seeds).
+        let mut s = Score::default();
+        s.add(&o, &truth);
+        let mut h = Score::default();
+        let plain = CorrectOptions {
+            split_runs: false,
+            ..opts.clone()
+        };
+        for r in [0..90, 90..180, 180..recs.len()] {
+            h.add(
+                &correct_group("h", &recs[r.clone()], &plain).unwrap(),
+                &truth[r],
+            );
+        }
+        assert!(
+            (s.ratio() - h.ratio()).abs() <= 0.01 && s.ratio() <= 1.2,
+            "seed {seed}: {:.3}× (by hand {:.3}×)",
+            s.ratio(),
+            h.ratio()
+        );
     }
 }

@@ -256,6 +256,12 @@ pub struct MethodArgs {
     /// Valid: (0, 10] degrees.
     #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = opts::REFERENCE_SIGMA_DIP_DEG)]
     pub reference_dip_sigma_deg: Option<f64>,
+
+    /// Split a group where MSA finds a change of the axial interference (a BHA change
+    /// inside one run) and correct each part as its own group, labelled GROUP#1, GROUP#2, ...
+    /// in the summary (parts with a change of their own are split again).
+    #[arg(long)]
+    pub split_runs: bool,
 }
 
 /// `--reference-kind`: an OWSG kind, or an exact reference.

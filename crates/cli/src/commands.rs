@@ -37,6 +37,7 @@ pub fn correct_options(
         msa_terms: m.msa_terms.unwrap_or_default(),
         xy_scale_sigma: m.xy_scale_sigma,
         reference_uncertainty: reference_uncertainty(m)?,
+        split_runs: m.split_runs,
         ..CorrectOptions::default()
     };
     // The library's own check (the source of truth for the physical

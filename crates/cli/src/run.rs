@@ -617,8 +617,14 @@ fn correct_and_format(
         // (what writing would have refused, with its line).
         check_rows(batch, &outcomes)?;
     }
-    out.summaries
-        .extend(outcomes.into_iter().map(|o| o.summary));
+    // A group split into runs (--split-runs) is summarised run by run.
+    out.summaries.extend(outcomes.into_iter().flat_map(|o| {
+        if o.runs.is_empty() {
+            vec![o.summary]
+        } else {
+            o.runs
+        }
+    }));
     Ok(used)
 }
 

@@ -1358,13 +1358,16 @@ pub fn msa(
     reference: &Reference,
     opts: &MsaOptions,
 ) -> Result<MsaReport, FitError> {
-    msa_impl(stations, reference, opts, None)
+    let (mut rep, fit) = msa_impl(stations, reference, opts, None)?;
+    rep.axial_change = locate_change(stations, reference, opts, &fit);
+    Ok(rep)
 }
 
 /// [`msa`] on a fixed set of stations: the stations with `keep[i] = false`
 /// are left out of the solve and no outlier exclusion is done (their
 /// z-scores are still reported). Used to compare models on one common set
-/// of stations.
+/// of stations; no change-point search ([`MsaReport::axial_change`] is
+/// `None`).
 ///
 /// Errors: those of [`msa`], and `keep` not of the stations' length.
 ///
@@ -1397,7 +1400,7 @@ pub fn msa_fixed(
             got: keep.len(),
         });
     }
-    msa_impl(stations, reference, opts, Some(keep))
+    msa_impl(stations, reference, opts, Some(keep)).map(|(rep, _)| rep)
 }
 
 /// The fraction of a reference term's prior σ above which the term is
@@ -1405,12 +1408,40 @@ pub fn msa_fixed(
 /// information than the prior itself.
 const PRIOR_DOMINATED: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
+/// The final state of a solve, for the change-point search.
+struct Fitted {
+    prep: Vec<Prepared>,
+    used: Vec<usize>,
+    free: Vec<usize>,
+    th: [f64; NT],
+    f_ref: f64,
+    d_ref: f64,
+    prior_w: [f64; 2],
+    dof: usize,
+}
+
+impl Fitted {
+    fn problem<'a>(&'a self, used: &'a [usize]) -> MsaProblem<'a> {
+        MsaProblem {
+            st: &self.prep,
+            used,
+            free: &self.free,
+            base: self.th,
+            f_ref: self.f_ref,
+            d_ref: self.d_ref,
+            prior_w: self.prior_w,
+        }
+    }
+}
+
+/// The solve of [`msa`] and [`msa_fixed`], without the change-point search
+/// (`axial_change` is `None`).
 fn msa_impl(
     stations: &[Station],
     reference: &Reference,
     opts: &MsaOptions,
     keep: Option<&[bool]>,
-) -> Result<MsaReport, FitError> {
+) -> Result<(MsaReport, Fitted), FitError> {
     validate(reference, opts)?;
     let n_full = opts.terms.n_terms();
     let min_st = opts
@@ -1796,7 +1827,7 @@ fn msa_impl(
 
     let m = (2 * used.len()) as f64;
     let bic = m * (rss_nt2.max(f64::MIN_POSITIVE) / m).ln() + p as f64 * m.ln();
-    Ok(MsaReport {
+    let report = MsaReport {
         terms: opts.terms,
         bias,
         scale,
@@ -1821,21 +1852,47 @@ fn msa_impl(
         rounds_converged,
         termination: rep.termination,
         lm_iterations,
-        axial_change: axial_change(&prep, &used, &th, (f_ref, d_ref), sigma_b_nt, stations),
-    })
+        axial_change: None,
+    };
+    Ok((
+        report,
+        Fitted {
+            prep,
+            used,
+            free,
+            th,
+            f_ref,
+            d_ref,
+            prior_w,
+            dof,
+        },
+    ))
 }
 
 /// A change of the axial interference along the stations of one group (a
-/// BHA change inside what the file calls one run), found in the corrected
-/// stations' residuals.
+/// BHA change inside what the file calls one run), located by a two-part
+/// fit.
 ///
-/// Each used station's (Bv, Bh) residual after the fit, projected on the
-/// axial sensitivity `(ĝ_z, ĥ_z)`, estimates the station's own leftover
-/// axial bias `e_i` with variance `s²/(n_i c_i²)`. For every split of the
-/// stations (in input order, at least [`MIN_RUN_STATIONS`] on each side),
-/// `z = |ē₁ − ē₂| / (s √(1/W₁ + 1/W₂))` with `W = Σ n_i c_i²`; the largest
-/// is reported when it exceeds `max(5, √(2 ln(N/0.01)))` (a Bonferroni
-/// bound over the N splits, floored at 5σ).
+/// The one-run fit is extended, for every split of the used stations (in
+/// input order, at least [`MIN_RUN_STATIONS`] on each side), by one term:
+/// a step `δ` of the axial bias bz from the split on, every other term
+/// shared and refitted with it. Linearised at the one-run solution `θ̂` (its
+/// Jacobian `J`, prior rows included, and residual `r`), the step's column
+/// `u` (the bz column on the stations after the split) lowers the residual
+/// sum of squares by exactly the least-squares amount
+///
+/// ```text
+/// ΔRSS = (uᵀP r)² / (uᵀP u),   P = I − J (JᵀJ)⁻¹ Jᵀ,   δ = −uᵀP r / uᵀP u
+/// ```
+///
+/// — the projection `P` is what lets bz, the scales and the reference
+/// correction re-adjust to the step instead of blurring it. The split with
+/// the largest ΔRSS is the change; its statistic is
+/// `z = √(ΔRSS / s₂²)` with `s₂² = (RSS − ΔRSS)/(dof − 1)` the noise of the
+/// two-part fit (`z²` is the F statistic of the added term, 1 and `dof − 1`
+/// degrees of freedom), and it is reported when `z > max(5, √(2 ln(N/0.01)))`
+/// (a Bonferroni bound over the N splits, floored at 5σ). The axial bias
+/// before and after the change, with their 1σ, are those of the two-part fit.
 ///
 /// ```
 /// use magfix_core::{forward, Reference, TrueAttitude, Vector3};
@@ -1851,7 +1908,8 @@ fn msa_impl(
 /// let rep = msa(&st, &r, &MsaOptions::default())?;
 /// let c = rep.axial_change.ok_or("no change found")?;
 /// assert_eq!(c.first_station, 40);
-/// assert!(c.shift_nt > 500.0);
+/// assert!((c.shift_nt - 900.0).abs() < 30.0);
+/// assert!((c.bz_before_nt.0 - 400.0).abs() < 30.0 && (c.bz_after_nt.0 - 1300.0).abs() < 30.0);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -1860,9 +1918,16 @@ pub struct AxialChange {
     pub first_station: usize,
     /// 0-based row of that station's first sample.
     pub first_row: usize,
-    /// Leftover axial bias after minus before, nT.
+    /// The axial bias after minus before, nT (`δ`).
     pub shift_nt: f64,
-    /// The test statistic (σ units).
+    /// The axial bias before the change and its 1σ, nT.
+    pub bz_before_nt: (f64, f64),
+    /// The axial bias after the change and its 1σ, nT.
+    pub bz_after_nt: (f64, f64),
+    /// How much the two-part fit lowers the weighted residual sum of
+    /// squares, nT².
+    pub delta_rss_nt2: f64,
+    /// The test statistic `√F` (σ units).
     pub z: f64,
     /// The threshold it exceeded.
     pub threshold: f64,
@@ -1871,60 +1936,248 @@ pub struct AxialChange {
 /// Fewest stations on each side of an [`AxialChange`].
 pub const MIN_RUN_STATIONS: usize = 10;
 
-fn axial_change(
-    prep: &[Prepared],
-    used: &[usize],
-    th: &[f64; NT],
-    (f_ref, d_ref): (f64, f64),
-    s: f64,
-    stations: &[Station],
-) -> Option<AxialChange> {
-    let n = used.len();
-    if n < 2 * MIN_RUN_STATIONS || !(s > 0.0) {
+/// Per station of `problem.used`, the bz column's products with the
+/// residual and with every column, and the normal matrix, gradient and
+/// total sum of squares (prior rows included) at `th`.
+struct StepSums {
+    kz: usize,
+    ur: Vec<f64>,
+    uj: Vec<[f64; NT]>,
+    nm: DMatrix<f64>,
+    g: DVector<f64>,
+    ss: f64,
+}
+
+fn step_sums(problem: &MsaProblem<'_>, th: &[f64; NT]) -> Option<StepSums> {
+    let p = problem.free.len();
+    let kz = problem.free.iter().position(|&f| f == 2)?;
+    let n = problem.used.len();
+    let mut nm = DMatrix::<f64>::zeros(p, p);
+    let mut g = DVector::<f64>::zeros(p);
+    let mut ss = 0.0;
+    let mut ur = Vec::with_capacity(n);
+    let mut uj: Vec<[f64; NT]> = Vec::with_capacity(n);
+    let (mut dv, mut dh) = ([0.0; NT], [0.0; NT]);
+    for &i in problem.used {
+        let (rv, rh) = problem.station(th, &problem.st[i], &mut dv, &mut dh);
+        ss += rv * rv + rh * rh;
+        let mut row = [0.0; NT];
+        for k in 0..p {
+            g[k] += dv[k] * rv + dh[k] * rh;
+            row[k] = dv[kz] * dv[k] + dh[kz] * dh[k];
+            for l in 0..p {
+                nm[(k, l)] += dv[k] * dv[l] + dh[k] * dh[l];
+            }
+        }
+        ur.push(dv[kz] * rv + dh[kz] * rh);
+        uj.push(row);
+    }
+    for (k, w, res) in problem.priors(th) {
+        ss += res * res;
+        g[k] += w * res;
+        nm[(k, k)] += w * w;
+    }
+    ss.is_finite().then_some(StepSums {
+        kz,
+        ur,
+        uj,
+        nm,
+        g,
+        ss,
+    })
+}
+
+/// The split (position in `used`, at least [`MIN_RUN_STATIONS`] on each
+/// side) whose bz step lowers the sum of squares most, linearised:
+/// `(position, ΔRSS, δ)`.
+fn best_step(t: &StepSums) -> Option<(usize, f64, f64)> {
+    let n = t.ur.len();
+    let p = t.g.len();
+    if n < 2 * MIN_RUN_STATIONS {
         return None;
     }
-    let (v_ref, h_ref) = reference_vh(f_ref, d_ref, th);
-    // Per station: weight W_i = n_i c_i² and W_i e_i.
-    let mut w = Vec::with_capacity(n);
-    let mut we = Vec::with_capacity(n);
-    for &u in used {
-        let p = &prep[u];
-        let (bv, bh, hhat) = vh(&p.ghat, &corrected(&p.bm, th));
-        let (gz, hz) = (p.ghat.z, hhat.z);
-        let c2 = gz * gz + hz * hz;
-        // Residual r = measured − reference; a leftover bias e moves it by
-        // −(ĝ_z, ĥ_z) e (the correction removed too little: r = +c e).
-        let proj = gz * (bv - v_ref) + hz * (bh - h_ref);
-        w.push(p.w * c2);
-        we.push(p.w * proj);
-    }
-    let wt: f64 = w.iter().sum();
-    let et: f64 = we.iter().sum();
-    let (mut w1, mut e1) = (0.0, 0.0);
+    let ni = lm::spd_inverse(&t.nm)?;
+    let nig = &ni * &t.g;
+    let (mut s_ur, mut s_uj) = (0.0, DVector::<f64>::zeros(p));
     let mut best: Option<(usize, f64, f64)> = None;
-    for k in 0..n - 1 {
-        w1 += w[k];
-        e1 += we[k];
-        let left = k + 1;
+    for left in (1..n).rev() {
+        s_ur += t.ur[left];
+        for k in 0..p {
+            s_uj[k] += t.uj[left][k];
+        }
         if left < MIN_RUN_STATIONS || n - left < MIN_RUN_STATIONS {
             continue;
         }
-        let w2 = wt - w1;
-        if w1 <= 0.0 || w2 <= 0.0 {
+        // uᵀu is the bz entry of uᵀJ.
+        let upu = s_uj[t.kz] - s_uj.dot(&(&ni * &s_uj));
+        let upr = s_ur - s_uj.dot(&nig);
+        if !(upu > 1e-9 * s_uj[t.kz]) {
             continue;
         }
-        let shift = (et - e1) / w2 - e1 / w1;
-        let z = shift.abs() / (s * (1.0 / w1 + 1.0 / w2).sqrt());
-        if best.is_none_or(|(_, bz, _)| z > bz) {
-            best = Some((left, z, shift));
+        let d_rss = upr * upr / upu;
+        if d_rss.is_finite() && best.is_none_or(|(_, b, _)| d_rss > b) {
+            best = Some((left, d_rss, -upr / upu));
         }
     }
-    let threshold = (2.0 * (n as f64 / 0.01).ln()).sqrt().max(5.0);
-    let (left, z, shift) = best?;
-    (z > threshold).then(|| AxialChange {
-        first_station: used[left],
-        first_row: stations[used[left]].first_row,
-        shift_nt: shift,
+    best
+}
+
+/// The Gauss–Newton two-part fit with a bz step from position `left` of
+/// `used` on: (sum of squares after it, δ, bz before ± σ, bz after ± σ)
+/// with σ from `s2 M⁻¹`, `M` the augmented normal matrix.
+fn step_fit(
+    t: &StepSums,
+    th: &[f64; NT],
+    left: usize,
+    dof: usize,
+) -> Option<(f64, f64, (f64, f64), (f64, f64))> {
+    let p = t.g.len();
+    let mut m = DMatrix::<f64>::zeros(p + 1, p + 1);
+    m.view_mut((0, 0), (p, p)).copy_from(&t.nm);
+    let mut rhs = DVector::<f64>::zeros(p + 1);
+    rhs.rows_mut(0, p).copy_from(&t.g);
+    for i in left..t.ur.len() {
+        for k in 0..p {
+            m[(k, p)] += t.uj[i][k];
+        }
+        rhs[p] += t.ur[i];
+    }
+    for k in 0..p {
+        m[(p, k)] = m[(k, p)];
+    }
+    m[(p, p)] = m[(t.kz, p)];
+    let mi = lm::spd_inverse(&m)?;
+    let step = -(&mi * &rhs);
+    // The sum of squares of the linearised model after the step.
+    let ss = (t.ss + rhs.dot(&step)).max(0.0);
+    let s2 = ss / (dof.max(2) - 1) as f64;
+    let kz = t.kz;
+    let before = th[2] + step[kz];
+    let var_b = s2 * mi[(kz, kz)];
+    let var_a = s2 * (mi[(kz, kz)] + 2.0 * mi[(kz, p)] + mi[(p, p)]);
+    let out = (
+        ss,
+        step[p],
+        (before, var_b.max(0.0).sqrt()),
+        (before + step[p], var_a.max(0.0).sqrt()),
+    );
+    [out.0, out.1, out.2.0, out.2.1, out.3.0, out.3.1]
+        .iter()
+        .all(|v| v.is_finite())
+        .then_some(out)
+}
+
+/// The stations with the axial reading shifted by `-delta` from index
+/// `from` on (a bz step of `delta` removed; `sz` the axial scale of the
+/// correction, which multiplies the reading).
+fn shifted(stations: &[Station], from: usize, delta: f64, sz: f64) -> Vec<Station> {
+    stations
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let mut s = *s;
+            if i >= from {
+                s.b.z -= delta * sz;
+            }
+            s
+        })
+        .collect()
+}
+
+/// Bonferroni threshold of the change-point statistic over `n` splits.
+fn change_threshold(n: usize) -> f64 {
+    (2.0 * (n as f64 / 0.01).ln()).sqrt().max(5.0)
+}
+
+/// The change-point search of [`AxialChange`] after a solve.
+///
+/// 1. A linearised scan at the one-run solution over *every* station
+///    (those excluded as outliers too: a change excludes the stations after
+///    it when they are few) proposes the split `k` and step `δ`; nothing
+///    more is done when its statistic is below the threshold.
+/// 2. The stations with the step removed (the axial reading shifted by
+///    `δ` from `k` on) are solved with robust exclusion: the stations `U`
+///    that fit a two-part model.
+/// 3. On `U`, every split near `k` (coarse steps of 4 within ±32, then
+///    single steps within ±4 of the best) is solved with the step removed
+///    there and a linearised step refitted on top; the split with the
+///    smallest sum of squares is the change.
+/// 4. The evidence: the one-run solve on `U` against that two-part fit,
+///    `F = ΔRSS / s₂²`; the change is reported when `√F` exceeds the
+///    threshold.
+fn locate_change(
+    stations: &[Station],
+    reference: &Reference,
+    opts: &MsaOptions,
+    one: &Fitted,
+) -> Option<AxialChange> {
+    let n = stations.len();
+    let all: Vec<usize> = (0..n).collect();
+    let threshold = change_threshold(n);
+    let t = step_sums(&one.problem(&all), &one.th)?;
+    let p_interf = one.free.iter().filter(|&&f| f < NP).count();
+    let dof_all = (2 * n).checked_sub(p_interf)?;
+    let (k0, d_rss, delta0) = best_step(&t)?;
+    let s2 = (t.ss - d_rss) / (dof_all.max(2) - 1) as f64;
+    if !((d_rss / s2.max(f64::MIN_POSITIVE)).sqrt() > threshold) {
+        return None;
+    }
+    let sz = one.th[SZ];
+    let (_, f1) = msa_impl(&shifted(stations, k0, delta0, sz), reference, opts, None).ok()?;
+    let mut keep = vec![false; n];
+    for &u in &f1.used {
+        keep[u] = true;
+    }
+    // Sum of squares of the two-part model split at station `k`.
+    let two_part = |k: usize| -> Option<(f64, (f64, f64), (f64, f64), usize)> {
+        if k < MIN_RUN_STATIONS || n - k < MIN_RUN_STATIONS {
+            return None;
+        }
+        let st = shifted(stations, k, delta0, sz);
+        let (_, f) = msa_impl(&st, reference, opts, Some(&keep)).ok()?;
+        let left = f.used.iter().position(|&u| u >= k)?;
+        let t = step_sums(&f.problem(&f.used), &f.th)?;
+        let (ss, _, b, a) = step_fit(&t, &f.th, left, f.dof)?;
+        // δ0 was removed from the readings: the step is δ0 plus the refit.
+        Some((ss, b, (a.0 + delta0, a.1), f.dof - 1))
+    };
+    let mut best: Option<(usize, (f64, (f64, f64), (f64, f64), usize))> = None;
+    let consider = |k: usize, best: &mut Option<(usize, _)>| {
+        if let Some(r) = two_part(k) {
+            if best
+                .as_ref()
+                .is_none_or(|(_, b): &(usize, (f64, _, _, _))| r.0 < b.0)
+            {
+                *best = Some((k, r));
+            }
+        }
+    };
+    for d in (-32i64..=32).step_by(4) {
+        if let Ok(k) = usize::try_from(k0 as i64 + d) {
+            consider(k, &mut best);
+        }
+    }
+    let kc = best.as_ref()?.0;
+    for d in -4i64..=4 {
+        if d % 4 != 0 {
+            if let Ok(k) = usize::try_from(kc as i64 + d) {
+                consider(k, &mut best);
+            }
+        }
+    }
+    let (k, (ss2, before, after, dof2)) = best?;
+    let (_, f0) = msa_impl(stations, reference, opts, Some(&keep)).ok()?;
+    let ss1 = step_sums(&f0.problem(&f0.used), &f0.th)?.ss;
+    let d_rss = (ss1 - ss2).max(0.0);
+    let s2 = ss2 / dof2.max(1) as f64;
+    let z = (d_rss / s2.max(f64::MIN_POSITIVE)).sqrt();
+    (z > threshold && z.is_finite()).then(|| AxialChange {
+        first_station: k,
+        first_row: stations[k].first_row,
+        shift_nt: after.0 - before.0,
+        bz_before_nt: before,
+        bz_after_nt: after,
+        delta_rss_nt2: d_rss,
         z,
         threshold,
     })
@@ -2361,7 +2614,7 @@ pub fn msa_select(
         held: c.held,
         ..*opts
     };
-    let floor = msa(stations, reference, &opts_of(&candidates[0]))?;
+    let (floor, floor_fit) = msa_impl(stations, reference, &opts_of(&candidates[0]), None)?;
     let floor_ref_ok = |r: &MsaReport| {
         r.reference_correction.as_ref().map(|c| {
             [
@@ -2387,14 +2640,17 @@ pub fn msa_select(
         (noise.iter().sum::<f64>() / noise.len() as f64).sqrt()
     };
     let mut reports: Vec<Option<MsaReport>> = vec![Some(floor)];
+    let mut fits: Vec<Option<Fitted>> = vec![Some(floor_fit)];
     let mut rejected: Vec<Option<Rejection>> = vec![None];
     for c in &candidates[1..] {
-        match msa(stations, reference, &opts_of(c)) {
+        match msa_impl(stations, reference, &opts_of(c), None) {
             Err(e) => {
                 reports.push(None);
+                fits.push(None);
                 rejected.push(Some(Rejection::SolveFailed(e)));
             }
-            Ok(r) => {
+            Ok((r, fit)) => {
+                fits.push(Some(fit));
                 let mut why = None;
                 for (f, e) in r.estimates().enumerate() {
                     let structural = matches!(&e.estimable, Estimability::No { .. })
@@ -2486,9 +2742,13 @@ pub fn msa_select(
         scores.push(score);
     }
     let chosen = best.map_or(0, |(i, _)| i);
-    let report = reports
+    let mut report = reports
         .swap_remove(chosen)
         .ok_or_else(|| FitError::InvalidInput("internal: chosen MSA model has no solve".into()))?;
+    if let Some(fit) = &fits[chosen] {
+        report.axial_change =
+            locate_change(stations, reference, &opts_of(&candidates[chosen]), fit);
+    }
     Ok((
         report,
         ModelSelection {

@@ -1875,3 +1875,98 @@ fn a_group_labelled_nan_is_reported() {
     );
     assert_eq!(magfix_cli::output::find_non_finite_text(&html), None);
 }
+
+/// Issue 14 §3: a file without a group column in which the BHA changed
+/// halfway (axial bias 400 → 1300 nT at station 150 of 300) was corrected as
+/// one run with no warning. Now the change is warned with its md and
+/// evidence and suggests --split-runs; with --split-runs the summary has the
+/// two runs `#1` and `#2` (the file's one group has the empty label), split
+/// where the axial bias changed, and the output rows are as many as the input
+/// rows, in order.
+#[test]
+fn bha_change_is_warned_and_split_with_split_runs() {
+    use magfix::simulate::{BhaChange, ErrorSpec, HardIronSpec, WellSpec, simulate_well};
+    let spec = WellSpec {
+        stations: 300,
+        md_step_m: 10.0,
+        build_deg_per_30m: 1.0,
+        max_inc_deg: 75.0,
+        turn_deg_per_30m: 0.5,
+        errors: ErrorSpec {
+            hard_iron: HardIronSpec::Fixed([80.0, -60.0, 400.0]),
+            noise_nt: 30.0,
+            spike_fraction: 0.0,
+            bursts: 0,
+            ..ErrorSpec::default()
+        },
+        bha_change: Some(BhaChange {
+            station: 150,
+            hard_iron_nt: [80.0, -60.0, 1300.0],
+        }),
+        ..WellSpec::default()
+    };
+    let sim = simulate_well(&spec, 1).unwrap();
+    let mut csv = String::from("md,gx,gy,gz,bx,by,bz\n");
+    for r in &sim.rows {
+        let (g, b) = (r.reading.g, r.reading.b);
+        csv += &format!(
+            "{},{},{},{},{},{},{}\n",
+            r.md.unwrap(),
+            g.x,
+            g.y,
+            g.z,
+            b.x,
+            b.y,
+            b.z
+        );
+    }
+    let dir = tempdir();
+    let input = write(dir.path(), "two_runs.csv", csv.as_bytes());
+    let field = format!("{}", spec.reference.total_nt());
+    let dip = format!("{}", spec.reference.dip_deg());
+    let md_150 = format!("md {}", sim.rows[150].md.unwrap());
+    for split in [false, true] {
+        let summary = dir.path().join(format!("s{split}.json"));
+        let out = dir.path().join(format!("o{split}.csv"));
+        let mut args = vec![
+            "correct",
+            s(&input),
+            "-o",
+            s(&out),
+            "--summary",
+            s(&summary),
+            "--field-nt",
+            &field,
+            "--dip-deg",
+            &dip,
+        ];
+        if split {
+            args.push("--split-runs");
+        }
+        run_ok(&args, None);
+        let j = read_json(&summary);
+        let groups = j.as_array().unwrap();
+        let rows = std::fs::read_to_string(&out).unwrap();
+        assert_eq!(rows.lines().count(), 301);
+        let text = groups[0]["warnings"].to_string();
+        if split {
+            let labels: Vec<&str> = groups
+                .iter()
+                .map(|g| g["group"].as_str().unwrap())
+                .collect();
+            assert_eq!(labels, ["#1", "#2"], "{j}");
+            assert_eq!(groups[0]["n_samples"], 150);
+            let second = groups[1]["warnings"].to_string();
+            assert!(
+                second.contains("run 2 of 2") && second.contains(&md_150),
+                "{second}"
+            );
+        } else {
+            assert_eq!(groups.len(), 1);
+            assert!(
+                text.contains("--split-runs") && text.contains(&md_150) && text.contains("√F"),
+                "{text}"
+            );
+        }
+    }
+}
