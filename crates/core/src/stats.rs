@@ -804,7 +804,11 @@ mod tests {
             };
             assert_eq!(median(&mut v.clone()), Some(want), "{n}");
             assert_eq!(median_sorted(&sorted), Some(want), "{n}");
-            assert_eq!(MedianScratch::default().median(&mut v.clone()), Some(want), "{n}");
+            assert_eq!(
+                MedianScratch::default().median(&mut v.clone()),
+                Some(want),
+                "{n}"
+            );
             assert_eq!(upper_median(&mut v.clone()), Some(sorted[n / 2]), "{n}");
         }
         assert_eq!(upper_median_by(&mut [3usize, 1, 2, 4], Ord::cmp), Some(3));
@@ -836,7 +840,10 @@ mod tests {
         assert!((chi_survival(3.0, 4) / ((-4.5f64).exp() * 5.5) - 1.0).abs() < 1e-15);
         for (alpha, dof) in [(0.05, 1), (0.0025, 1), (0.0025, 2), (1e-6, 3)] {
             let k = chi_threshold(alpha, dof);
-            assert!((chi_survival(k, dof) / alpha - 1.0).abs() < 1e-9, "{alpha} {dof}");
+            assert!(
+                (chi_survival(k, dof) / alpha - 1.0).abs() < 1e-9,
+                "{alpha} {dof}"
+            );
         }
         assert!((chi_threshold(0.05, 1) - 1.959_963_984_540_054).abs() < 1e-12);
     }

@@ -2087,7 +2087,10 @@ fn change_threshold(n: usize) -> f64 {
 ///    more is done when its statistic is below the threshold.
 /// 2. The stations with the step removed (the axial reading shifted by
 ///    `δ` from `k` on) are solved with robust exclusion: the stations `U`
-///    that fit a two-part model.
+///    that fit a two-part model. The one-run solve on `U` against it is a
+///    first check of the evidence (step 4 with the step as proposed): a
+///    proposal made by outliers, which the robust solves exclude, ends
+///    here.
 /// 3. On `U`, every split near `k` (coarse steps of 4 within ±32, then
 ///    single steps within ±4 of the best) is solved with the step removed
 ///    there and a linearised step refitted on top; the split with the
@@ -2117,6 +2120,21 @@ fn locate_change(
     let mut keep = vec![false; n];
     for &u in &f1.used {
         keep[u] = true;
+    }
+    // The one-run solve on the same stations, and a first check of the
+    // evidence with the step as proposed (not yet refined: a lower bound of
+    // the refined ΔRSS): a proposal made by outliers, which the robust
+    // solves exclude, ends here.
+    let (_, f0) = msa_impl(stations, reference, opts, Some(&keep)).ok()?;
+    let ss1 = step_sums(&f0.problem(&f0.used), &f0.th)?.ss;
+    let evidence = |ss2: f64, dof2: usize| {
+        let d_rss = (ss1 - ss2).max(0.0);
+        let s2 = ss2 / dof2.max(1) as f64;
+        (d_rss, (d_rss / s2.max(f64::MIN_POSITIVE)).sqrt())
+    };
+    let ss_f1 = step_sums(&f1.problem(&f1.used), &f1.th)?.ss;
+    if !(evidence(ss_f1, f1.dof).1 > threshold) {
+        return None;
     }
     // Sum of squares of the two-part model split at station `k`.
     let two_part = |k: usize| -> Option<(f64, (f64, f64), (f64, f64), usize)> {
@@ -2156,11 +2174,7 @@ fn locate_change(
         }
     }
     let (k, (ss2, before, after, dof2)) = best?;
-    let (_, f0) = msa_impl(stations, reference, opts, Some(&keep)).ok()?;
-    let ss1 = step_sums(&f0.problem(&f0.used), &f0.th)?.ss;
-    let d_rss = (ss1 - ss2).max(0.0);
-    let s2 = ss2 / dof2.max(1) as f64;
-    let z = (d_rss / s2.max(f64::MIN_POSITIVE)).sqrt();
+    let (d_rss, z) = evidence(ss2, dof2);
     (z > threshold && z.is_finite()).then(|| AxialChange {
         first_station: k,
         first_row: stations[k].first_row,

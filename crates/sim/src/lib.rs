@@ -1663,19 +1663,34 @@ mod tests {
             let a = azi.to_radians();
             // The moved field: north, east, down.
             let (n, e, d) = (r.bh_nt() + 1500.0 * a.cos(), 1500.0 * a.sin(), r.bv_nt());
-            let moved = Reference::new((n * n + e * e + d * d).sqrt(), d.atan2(n.hypot(e)).to_degrees())
-                .unwrap();
+            let moved = Reference::new(
+                (n * n + e * e + d * d).sqrt(),
+                d.atan2(n.hypot(e)).to_degrees(),
+            )
+            .unwrap();
             let shift = e.atan2(n).to_degrees();
             let (mut sx, mut sy, mut k) = (0.0, 0.0, 0);
-            for (row, t) in sim.rows.iter().zip(&sim.truth).filter(|(row, _)| row.group == g) {
+            for (row, t) in sim
+                .rows
+                .iter()
+                .zip(&sim.truth)
+                .filter(|(row, _)| row.group == g)
+            {
                 assert_eq!(t.kind, OutlierKind::Disturbed);
                 let att = TrueAttitude {
                     azi_deg: wrap_deg(azi - shift),
                     ..t.attitude
                 };
                 let want = forward(&att, &moved, 1.0).b;
-                assert!((row.reading.b - want).norm() < 1e-6, "{} vs {want}", row.reading.b);
-                let got = attitude(&row.reading.g, &row.reading.b).unwrap().azi_deg.unwrap();
+                assert!(
+                    (row.reading.b - want).norm() < 1e-6,
+                    "{} vs {want}",
+                    row.reading.b
+                );
+                let got = attitude(&row.reading.g, &row.reading.b)
+                    .unwrap()
+                    .azi_deg
+                    .unwrap();
                 assert!((got - wrap_deg(azi - shift)).abs() < 1e-9);
                 // The truth keeps the undisturbed bearing.
                 assert_eq!(t.attitude.azi_deg, azi);
@@ -1693,7 +1708,9 @@ mod tests {
             }),
             ..spec.clone()
         };
-        assert!(matches!(simulate_rotation(&bad, 1), Err(SimError::Invalid(m)) if m.contains("earth-frame")));
+        assert!(
+            matches!(simulate_rotation(&bad, 1), Err(SimError::Invalid(m)) if m.contains("earth-frame"))
+        );
     }
 
     /// `--bursts 1000000000` ran unbounded, `--toolface-step-deg 0.001`
