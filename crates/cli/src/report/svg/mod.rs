@@ -5,9 +5,11 @@
 mod engine;
 mod fig_azimuth;
 mod fig_kdist;
+mod fig_msa;
 mod fig_qc;
 mod fig_radial;
 mod fig_raw_xy;
+mod fig_trajectory;
 mod fig_variance;
 mod figure;
 mod style;
@@ -15,8 +17,10 @@ mod writer;
 
 pub(crate) use fig_azimuth::azimuth;
 pub(crate) use fig_kdist::kdist;
+pub(crate) use fig_msa::msa_residuals;
 pub(crate) use fig_qc::qc;
 pub(crate) use fig_radial::radial;
 pub(crate) use fig_raw_xy::raw_xy;
+pub(crate) use fig_trajectory::trajectory;
 pub(crate) use fig_variance::variance;
 pub(crate) use figure::{Figure, fmt_sig};
