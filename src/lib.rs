@@ -35,7 +35,12 @@ pub use magfix_geomag as geomag;
 mod methods;
 mod pipeline;
 mod screen;
+mod shared;
 pub mod simulate;
 
 pub use pipeline::*;
 pub use screen::{Screened, screen};
+pub use shared::{
+    InterferenceEstimate, SHARED_AGREEMENT_ALPHA, SharedAgreement, SharedInterferenceSummary,
+    add_cross_group_warnings, agreement_of_estimates, correct_groups,
+};

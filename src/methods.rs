@@ -764,6 +764,7 @@ pub(crate) fn run_auto(
         ellipse: fit.ellipse.as_ref().map(ellipse_summary),
         radial: Some(radial),
         axial: Some(axial),
+        interference_fit: Some(crate::InterferenceEstimate::from_fit(fit)),
         warnings,
         ..Corrected::new(Method::Auto, method_detail.to_string(), b_corr)
     })
@@ -794,7 +795,7 @@ const READMIT_AZIMUTH_SAMPLE: usize = 2048;
 /// and the residuals cannot. A rotation test has one azimuth, so its spread
 /// is the noise; together the three bound the displacement in every
 /// direction.
-fn readmit(
+pub(crate) fn readmit(
     samples: &[magfix_core::Sample],
     b_corr: &[Vector3<f64>],
     rep: &magfix_fit::robust::RobustReport<magfix_fit::joint::JointFit>,
@@ -996,7 +997,7 @@ fn within_station_azimuth_scatter(
 /// degrees: `σ_A² = gᵀ Σ g` with `g = ∂A/∂p` by central differences at up to
 /// 72 inlier samples spread over the group, `Σ` from the fit's σ and
 /// correlation; the RMS over those samples is reported.
-fn joint_azimuth_sigma(
+pub(crate) fn joint_azimuth_sigma(
     fit: &magfix_fit::joint::JointFit,
     samples: &[magfix_core::Sample],
     inliers: &[bool],
@@ -1081,7 +1082,7 @@ fn held_scale_azimuth_sigma(
 /// RMS over up to 72 inliers spread over the group of the largest azimuth
 /// change, degrees, from `base`'s correction to any of `others`'. `None`
 /// when an azimuth is undefined or there are no inliers.
-fn azimuth_rms_change(
+pub(crate) fn azimuth_rms_change(
     base: &magfix_fit::joint::JointFit,
     others: &[&magfix_fit::joint::JointFit],
     samples: &[magfix_core::Sample],
@@ -1155,7 +1156,7 @@ fn held_scale_spread(
 /// Restarting free fits from the held-scale fit at ±2σ of the prior did
 /// not find the other root reliably (measured), so below this threshold
 /// the σ is [`held_scale_spread`]'s: honest, but wide.
-const NEAR_SINGULAR_CONDITIONING: f64 = 0.05;
+pub(crate) const NEAR_SINGULAR_CONDITIONING: f64 = 0.05;
 
 /// V(ΔBz) = mean[(Bv − Bv,ref)² + (Bh − Bh,ref)²] around the joint fit's ΔBz,
 /// other parameters held, over at most 2048 inliers spread over the group
@@ -1166,7 +1167,7 @@ const NEAR_SINGULAR_CONDITIONING: f64 = 0.05;
 /// each point's sum still in sample order (the same bits as one pass per
 /// point); the parts of Bv and |B|² that do not depend on ΔBz are computed
 /// once per sample.
-fn joint_variance_curve(
+pub(crate) fn joint_variance_curve(
     fit: &magfix_fit::joint::JointFit,
     samples: &[magfix_core::Sample],
     b_corr: &[Vector3<f64>],

@@ -8,6 +8,7 @@ use magfix_core::{
 use magfix_fit::FitError;
 use magfix_fit::lm::Termination;
 use magfix_fit::msa::Estimability;
+use crate::{InterferenceEstimate, SharedInterferenceSummary};
 use std::fmt;
 
 /// Which correction to run.
@@ -133,6 +134,15 @@ pub struct CorrectOptions {
     /// The reference field's own uncertainty: the prior of the reference
     /// correction MSA estimates.
     pub reference_uncertainty: ReferenceUncertainty,
+    /// One tool at several attitudes (default `false`): the groups of a
+    /// run share one hard-iron vector and one x–y soft-iron block, fitted
+    /// across all of them ([`correct_groups`]), each group keeping its own
+    /// attitude, screening and QC; each summary then holds the shared fit
+    /// and the test that the groups agree with it
+    /// ([`GroupSummary::shared_interference`]). Applies to the default
+    /// method on rotation tests only ([`PipelineError::SharedNotApplicable`]
+    /// elsewhere).
+    pub shared_interference: bool,
 }
 
 /// How far the reference field may be from the true one: the Gaussian prior
@@ -389,6 +399,7 @@ impl Default for CorrectOptions {
             msa_terms: MsaTermsChoice::Biases,
             xy_scale_sigma: DEFAULT_XY_SCALE_SIGMA,
             reference_uncertainty: ReferenceUncertainty::default(),
+            shared_interference: false,
         }
     }
 }
@@ -704,6 +715,36 @@ pub enum Warning {
         /// The reference's dip, degrees.
         reference_dip_deg: f64,
     },
+    /// This group's x–y scale is not (or only weakly) observable at its
+    /// attitude, and the other groups' interference estimates agree with
+    /// each other: if the run is one tool at several attitudes, fitting the
+    /// groups' interference together ([`CorrectOptions::shared_interference`])
+    /// determines it.
+    SharedInterferenceSuggested {
+        /// The groups whose estimates agree.
+        agreeing: Vec<String>,
+        /// Their agreement test ([`crate::agreement_of_estimates`]).
+        chi2: f64,
+        /// Its degrees of freedom.
+        dof: usize,
+        /// Its p-value.
+        p_value: f64,
+    },
+    /// With shared interference, the groups' own estimates do not agree
+    /// with the shared one within their σ: the groups named are not one
+    /// tool's, or something else (an external, earth-frame disturbance, a
+    /// change of the tool between groups) moves them.
+    SharedInterferenceRejected {
+        /// The agreement test's χ² over all groups.
+        chi2: f64,
+        /// Its degrees of freedom.
+        dof: usize,
+        /// Its p-value (below [`crate::SHARED_AGREEMENT_ALPHA`]).
+        p_value: f64,
+        /// The groups whose own terms reject it (empty: no single group
+        /// stands out).
+        groups: Vec<String>,
+    },
 }
 
 impl fmt::Display for Warning {
@@ -817,6 +858,40 @@ impl fmt::Display for Warning {
                 f,
                 "every inclination is above 90° (lowest {min_inc_deg:.1}°) in a well whose md increases down the file: the tool points up hole at every station, which suggests the z axis (of G, or of both sensors) is reversed in the file's convention; check the tool-frame mapping against the test vector"
             ),
+            Warning::SharedInterferenceSuggested {
+                agreeing,
+                chi2,
+                dof,
+                p_value,
+            } => write!(
+                f,
+                "the other groups' interference estimates agree ({}: χ² = {chi2:.1} on {dof} dof, \
+                 p = {p_value:.3}): if these groups are one tool at several attitudes, fit their \
+                 interference together (shared interference), which determines the x–y scale this \
+                 attitude cannot",
+                agreeing.join(", ")
+            ),
+            Warning::SharedInterferenceRejected {
+                chi2,
+                dof,
+                p_value,
+                groups,
+            } => {
+                write!(
+                    f,
+                    "the groups' own interference estimates do not agree with the shared one \
+                     (χ² = {chi2:.1} on {dof} dof, p = {p_value:.2e}): "
+                )?;
+                if groups.is_empty() {
+                    f.write_str("no single group stands out")?;
+                } else {
+                    write!(f, "{} disagree(s)", groups.join(", "))?;
+                }
+                f.write_str(
+                    "; the groups may not be one tool's, or an external (earth-frame) disturbance or \
+                     a change of the tool moves them: the shared correction and its σ assume one tool",
+                )
+            }
             Warning::DipFarFromReference {
                 deviation_deg,
                 reference_dip_deg,
@@ -907,6 +982,14 @@ pub struct GroupSummary {
     pub qc_before: Option<QcCounts>,
     /// QC failures after correction.
     pub qc_after: Option<QcCounts>,
+    /// The joint fit's interference with σ and correlation (the default
+    /// method on rotation tests; with shared interference, this group's own
+    /// fit is in [`SharedInterferenceSummary::own`] and this is the shared
+    /// fit).
+    pub interference_fit: Option<InterferenceEstimate>,
+    /// The shared fit and its agreement test, with
+    /// [`CorrectOptions::shared_interference`].
+    pub shared_interference: Option<SharedInterferenceSummary>,
     /// Every warning raised for this group (an array of sentences in the
     /// JSON).
     pub warnings: Vec<Warning>,
@@ -1818,6 +1901,16 @@ pub enum PipelineError {
         /// The reason.
         why: String,
     },
+    /// Shared interference ([`CorrectOptions::shared_interference`]) was
+    /// asked for where it does not apply: another method than the default,
+    /// or a group that is not a rotation test.
+    #[error("group '{group}': shared interference does not apply: {why}")]
+    SharedNotApplicable {
+        /// Group name (empty when about the options).
+        group: String,
+        /// Why.
+        why: String,
+    },
 }
 
 impl PipelineError {
@@ -2091,6 +2184,7 @@ pub(crate) struct Corrected {
     pub axial: Option<AxialSummary>,
     pub msa: Option<MsaSummary>,
     pub short_collar: Option<ShortCollarSummary>,
+    pub interference_fit: Option<InterferenceEstimate>,
     pub warnings: Vec<Warning>,
 }
 
@@ -2116,6 +2210,7 @@ impl Corrected {
             axial: None,
             msa: None,
             short_collar: None,
+            interference_fit: None,
             warnings: Vec::new(),
         }
     }
@@ -2251,6 +2346,8 @@ pub(crate) fn finish_rows(
         short_collar: c.short_collar,
         qc_before: opts.reference.map(|_| counts.0),
         qc_after: opts.reference.map(|_| counts.1),
+        interference_fit: c.interference_fit,
+        shared_interference: None,
         warnings,
     };
     Ok(GroupOutcome { rows, summary })
@@ -2273,6 +2370,55 @@ pub fn correct_group(
     opts: &CorrectOptions,
 ) -> Result<GroupOutcome, PipelineError> {
     opts.validate()?;
+    if opts.shared_interference {
+        let groups = [(group, records)];
+        let mut out = crate::shared::correct_shared(&groups, opts)?;
+        return out.pop().ok_or_else(|| PipelineError::Refused {
+            group: group.to_string(),
+            why: "internal error: the shared correction returned no group".to_string(),
+        });
+    }
+    let p = prepare(group, records, opts)?;
+    let records = p.records();
+    let corrected = match opts.method {
+        Method::None => Corrected::identity(records),
+        _ if records.is_empty() => Corrected {
+            method: opts.method,
+            ..Corrected::identity(records)
+        },
+        Method::Paper => crate::methods::run_paper(group, records, opts)?,
+        Method::Msa => crate::methods::run_msa(group, records, opts)?,
+        Method::ShortCollar => crate::methods::run_short_collar(group, records, opts)?,
+        Method::Auto => crate::methods::run_auto(group, records, opts)?,
+    };
+    finish_rows(group, records, opts, p.g_unit, p.b_unit, corrected)
+}
+
+/// A group's records ready for the stages: B in nT, every reading checked,
+/// and the units that were used.
+pub(crate) struct Prepared<'a> {
+    /// Unit of G.
+    pub g_unit: GUnit,
+    /// Unit of the input's B (the records are in nT).
+    pub b_unit: BUnit,
+    borrowed: &'a [SurveyRecord],
+    converted: Option<Vec<SurveyRecord>>,
+}
+
+impl Prepared<'_> {
+    /// The records, B in nT.
+    pub(crate) fn records(&self) -> &[SurveyRecord] {
+        self.converted.as_deref().unwrap_or(self.borrowed)
+    }
+}
+
+/// What [`correct_group`] does before any stage: non-finite readings
+/// refused, the units resolved, B converted to nT and every reading checked.
+pub(crate) fn prepare<'a>(
+    group: &str,
+    records: &'a [SurveyRecord],
+    opts: &CorrectOptions,
+) -> Result<Prepared<'a>, PipelineError> {
     // Non-finite readings first, before any median of the group.
     for r in records {
         if let Some(i) = r
@@ -2301,24 +2447,21 @@ pub fn correct_group(
     let b_unit = resolve_b_unit(group, records, opts)?;
     // Readings not in nT are converted once, here: every stage after works
     // in nT (the nT path borrows the records as they are).
-    let converted: Vec<SurveyRecord>;
-    let records = if b_unit == BUnit::Nt {
-        records
-    } else {
+    let converted = (b_unit != BUnit::Nt).then(|| {
         let k = b_unit.nt_per_unit();
-        converted = records
+        records
             .iter()
             .map(|r| SurveyRecord {
                 sample: magfix_core::Sample::new(r.sample.g, r.sample.b * k),
                 ..*r
             })
-            .collect();
-        &converted
-    };
+            .collect::<Vec<_>>()
+    });
+    let checked = converted.as_deref().unwrap_or(records);
     // Every reading (B now in nT) within the physical bounds of
     // `Sample::check`: no stage sees a zero, an overflowing or a vanishing
     // vector (a huge reading converted from gauss is caught here too).
-    for r in records {
+    for r in checked {
         r.sample
             .check(unit)
             .map_err(|source| PipelineError::BadRecord {
@@ -2327,16 +2470,10 @@ pub fn correct_group(
                 source,
             })?;
     }
-    let corrected = match opts.method {
-        Method::None => Corrected::identity(records),
-        _ if records.is_empty() => Corrected {
-            method: opts.method,
-            ..Corrected::identity(records)
-        },
-        Method::Paper => crate::methods::run_paper(group, records, opts)?,
-        Method::Msa => crate::methods::run_msa(group, records, opts)?,
-        Method::ShortCollar => crate::methods::run_short_collar(group, records, opts)?,
-        Method::Auto => crate::methods::run_auto(group, records, opts)?,
-    };
-    finish_rows(group, records, opts, unit, b_unit, corrected)
+    Ok(Prepared {
+        g_unit: unit,
+        b_unit,
+        borrowed: records,
+        converted,
+    })
 }

@@ -397,6 +397,58 @@ impl Default for RotationSpec {
     }
 }
 
+impl RotationSpec {
+    /// One instrument rotated at several bearings, as in the source paper's
+    /// bench experiment: every group shares the same hard iron
+    /// (420, −310, 1150) nT and the same soft iron (3 % isotropic x–y scale,
+    /// 0.5 % cross-coupling); inclination 70°, F = 50 050 nT, dip 45.2°
+    /// (issue 15's case), 72 toolface stations × 10 samples per bearing, 25 nT
+    /// noise, no outliers, at the bearings
+    /// [`SHARED_IRON_BENCH_AZIMUTHS_DEG`] — two of them on the joint fit's
+    /// singular curve, where one bearing alone cannot determine the x–y
+    /// scale. `magfix simulate rotation --inc-deg 70 --field-nt 50050
+    /// --dip-deg 45.2 --azimuths-deg 30,60,68.8,120,150,210,240,291.2,300,330
+    /// --hard-iron-nt 420,-310,1150 --soft-iron-scale 1.03,1.03
+    /// --soft-iron-cross 0.005 --spike-fraction 0 --bursts 0` writes the same
+    /// readings.
+    ///
+    /// ```
+    /// use magfix::simulate::{simulate_rotation, HardIronSpec, RotationSpec};
+    /// let spec = RotationSpec::shared_iron_bench();
+    /// assert!(matches!(spec.errors.hard_iron, HardIronSpec::Fixed(_)));
+    /// let sim = simulate_rotation(&spec, 1)?;
+    /// assert_eq!(sim.groups.len(), 10);
+    /// // One tool: every group has the same interference.
+    /// assert!(sim.params.groups.windows(2).all(|g| g[0].hard_iron_nt == g[1].hard_iron_nt
+    ///     && g[0].soft_iron == g[1].soft_iron));
+    /// # Ok::<(), magfix::simulate::SimError>(())
+    /// ```
+    pub fn shared_iron_bench() -> Self {
+        Self {
+            reference: Reference::new(50_050.0, 45.2).expect("50 050 nT and 45.2° are in range"),
+            inc_deg: 70.0,
+            azimuths_deg: SHARED_IRON_BENCH_AZIMUTHS_DEG.to_vec(),
+            errors: ErrorSpec {
+                hard_iron: HardIronSpec::Fixed([420.0, -310.0, 1150.0]),
+                soft_iron_scale: [1.03, 1.03],
+                soft_iron_cross: 0.005,
+                spike_fraction: 0.0,
+                bursts: 0,
+                ..ErrorSpec::default()
+            },
+            ..Self::default()
+        }
+    }
+}
+
+/// The bearings of [`RotationSpec::shared_iron_bench`], degrees.
+///
+/// ```
+/// assert_eq!(magfix::simulate::SHARED_IRON_BENCH_AZIMUTHS_DEG[2], 68.8);
+/// ```
+pub const SHARED_IRON_BENCH_AZIMUTHS_DEG: [f64; 10] =
+    [30.0, 60.0, 68.8, 120.0, 150.0, 210.0, 240.0, 291.2, 300.0, 330.0];
+
 /// An earth-frame disturbance at consecutive stations of a well.
 ///
 /// ```

@@ -10,6 +10,7 @@ mod msa_field;
 mod properties;
 mod rotation;
 mod screening;
+mod shared;
 mod singular;
 mod units;
 mod well;

@@ -256,6 +256,14 @@ pub struct MethodArgs {
     /// Valid: (0, 10] degrees.
     #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = opts::REFERENCE_SIGMA_DIP_DEG)]
     pub reference_dip_sigma_deg: Option<f64>,
+
+    /// One tool at several bearings: fit ONE hard-iron vector and ONE x-y soft-iron block
+    /// across all groups of the file (rotation tests, default method), each group keeping its
+    /// own attitude, screening and QC; the summary reports the shared fit and a chi-squared
+    /// test that the groups' own estimates agree with it. The file is read whole. Not with
+    /// --method other than auto, nor on data that are not rotation tests (status 2).
+    #[arg(long)]
+    pub shared_interference: bool,
 }
 
 /// `--reference-kind`: an OWSG kind, or an exact reference.

@@ -37,6 +37,7 @@ pub fn correct_options(
         msa_terms: m.msa_terms.unwrap_or_default(),
         xy_scale_sigma: m.xy_scale_sigma,
         reference_uncertainty: reference_uncertainty(m)?,
+        shared_interference: m.shared_interference,
         ..CorrectOptions::default()
     };
     // The library's own check (the source of truth for the physical
@@ -117,6 +118,27 @@ fn method_has_its_reference(m: &MethodArgs, has_reference: bool) -> Result<()> {
                 "--method {method} needs a reference field: give --field-nt F --dip-deg D, or --lat --lon --date"
             )))
         }
+        _ => shared_applies(m, has_reference),
+    }
+}
+
+/// `--shared-interference` is the default method's joint fit against a
+/// reference: with another method, or without a reference, a usage error
+/// (status 2) before anything is read. (Data that are not rotation tests
+/// are refused once read, also with status 2: [`run_file`].)
+fn shared_applies(m: &MethodArgs, has_reference: bool) -> Result<()> {
+    if !m.shared_interference {
+        return Ok(());
+    }
+    match m.method {
+        Some(method) if method != Method::Auto => Err(usage(format!(
+            "--shared-interference is the default method's joint fit over several rotation tests; \
+             --method {method} corrects each group on its own (leave out --method, or give --method auto)"
+        ))),
+        _ if !has_reference => Err(usage(
+            "--shared-interference fits the interference against the reference field: give \
+             --field-nt F --dip-deg D, or --lat --lon --date",
+        )),
         _ => Ok(()),
     }
 }
@@ -200,6 +222,10 @@ fn run_file(
             }
             Ok(out)
         }
+        Err(RunError::Pipeline {
+            error: e @ magfix::PipelineError::SharedNotApplicable { .. },
+            ..
+        }) => Err(usage(format!("{name}: {e} (--shared-interference)"))),
         Err(e @ RunError::Input(InputError::GroupReappears { .. })) => Err(anyhow!(e).context(format!(
             "{name} (the groups are not contiguous and the file is larger than one batch: sort it by group, or read it from a file path and write with -o, so magfix can read it twice)"
         ))),
@@ -442,6 +468,7 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
         .as_ref()
         .map(|(_, d)| d.clone())
         .unwrap_or_default();
+    shared_applies(&a.method, resolved.is_some())?;
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
     let input = InputSource::from_arg(&a.input.input);
     let read = read_options(&a.input);

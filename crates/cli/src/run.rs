@@ -384,7 +384,11 @@ pub fn run(input: &InputSource, sink: &mut Sink, opts: &RunOptions) -> Result<Ru
         batch_bytes: opts.batch_bytes.max(1),
         first_batch_bytes: first_batch_bytes.max(1),
     };
-    match run_once(input, sink, opts, mode, rereadable) {
+    if opts.correct.shared_interference {
+        // One fit over every group: the file is one batch.
+        return run_once(input, sink, opts, Mode::Whole, false);
+    }
+    let mut out = match run_once(input, sink, opts, mode, rereadable) {
         Err(RunError::Input(InputError::GroupReappears { group, line, .. })) if rereadable => {
             sink.rewind().map_err(RunError::Write)?;
             let mut out = run_once(input, sink, opts, Mode::Whole, false)?;
@@ -392,7 +396,11 @@ pub fn run(input: &InputSource, sink: &mut Sink, opts: &RunOptions) -> Result<Ru
             Ok(out)
         }
         other => other,
-    }
+    }?;
+    // Warnings that compare the groups (all of them, across batches).
+    let mut all: Vec<&mut GroupSummary> = out.summaries.iter_mut().collect();
+    magfix::add_cross_group_warnings(&mut all);
+    Ok(out)
 }
 
 /// One reading of the input. With `defer_errors`, a batch that cannot be
@@ -662,11 +670,25 @@ fn write_chunks(sink: &mut Sink, chunks: &[Vec<u8>]) -> Result<(), RunError> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn correct_batch(batch: &Batch, opts: &CorrectOptions) -> Result<Vec<GroupOutcome>, RunError> {
-    let results: Vec<Result<GroupOutcome, PipelineError>> = batch
-        .groups
-        .par_iter()
-        .map(|g| correct_group(&g.label, &g.records, opts))
-        .collect();
+    let results: Vec<Result<GroupOutcome, PipelineError>> = if opts.shared_interference {
+        // One fit over all the batch's groups (the whole file: `run`
+        // reads it as one batch).
+        let groups: Vec<(&str, &[magfix::core::SurveyRecord])> = batch
+            .groups
+            .iter()
+            .map(|g| (g.label.as_str(), g.records.as_slice()))
+            .collect();
+        match magfix::correct_groups(&groups, opts) {
+            Ok(v) => v.into_iter().map(Ok).collect(),
+            Err(e) => vec![Err(e)],
+        }
+    } else {
+        batch
+            .groups
+            .par_iter()
+            .map(|g| correct_group(&g.label, &g.records, opts))
+            .collect()
+    };
     let mut outcomes = Vec::with_capacity(results.len());
     for (g, r) in batch.groups.iter().zip(results) {
         let o = r.map_err(|e| RunError::Pipeline {

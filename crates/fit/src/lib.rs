@@ -13,6 +13,7 @@ pub mod lm;
 pub mod msa;
 pub mod owsg;
 pub mod robust;
+pub mod shared;
 pub mod short_collar;
 
 pub use error::FitError;

@@ -1,0 +1,278 @@
+//! Issue 15 §2: one tool at several bearings is one set of unknowns
+//! (`CorrectOptions::shared_interference`).
+
+use crate::util::{Score, angle_diff, group};
+use magfix::core::{Reference, SurveyRecord};
+use magfix::simulate::{
+    HardIronSpec, OutlierKind, RotationSpec, Simulation, TruthRow, simulate_rotation, simulate_well,
+    WellSpec,
+};
+use magfix::{
+    CorrectOptions, GroupOutcome, Method, PipelineError, Warning, correct_group, correct_groups,
+};
+
+type Groups = Vec<(String, Vec<SurveyRecord>, Vec<TruthRow>)>;
+
+/// Every group of a simulation: (name, records, truth).
+fn groups(sim: &Simulation) -> Groups {
+    (0..sim.groups.len())
+        .map(|g| {
+            let (r, t) = group(sim, g);
+            (sim.groups[g].clone(), r, t)
+        })
+        .collect()
+}
+
+fn options(spec: &RotationSpec, shared: bool) -> CorrectOptions {
+    CorrectOptions {
+        reference: Some(spec.reference),
+        shared_interference: shared,
+        ..CorrectOptions::default()
+    }
+}
+
+/// Every group corrected through `correct_groups` (shared or not).
+fn correct_all(gs: &Groups, opts: &CorrectOptions) -> Result<Vec<GroupOutcome>, PipelineError> {
+    let input: Vec<(&str, &[SurveyRecord])> =
+        gs.iter().map(|(n, r, _)| (n.as_str(), r.as_slice())).collect();
+    correct_groups(&input, opts)
+}
+
+/// The azimuths where the tool axis lies in the plane of the field and
+/// magnetic east, `cos I cos D = sin I cos A sin D` (closed form).
+fn singular_azimuths(inc_deg: f64, dip_deg: f64) -> [f64; 2] {
+    let c = inc_deg.to_radians().cos() * dip_deg.to_radians().cos()
+        / (inc_deg.to_radians().sin() * dip_deg.to_radians().sin());
+    assert!(c.abs() <= 1.0, "no singular bearing at I {inc_deg} D {dip_deg}");
+    let a = c.acos().to_degrees();
+    [a, 360.0 - a]
+}
+
+/// The bench at inclination `inc` and dip `dip` (negative: southern
+/// hemisphere), the paper's eight bearings and the two singular ones
+/// (rounded to 0.1°, as the issue gives them).
+fn bench(inc: f64, dip: f64) -> RotationSpec {
+    let mut spec = RotationSpec::shared_iron_bench();
+    spec.inc_deg = inc;
+    spec.reference = Reference::new(50_050.0, dip).unwrap();
+    let mut az = vec![30.0, 60.0, 120.0, 150.0, 210.0, 240.0, 300.0, 330.0];
+    az.extend(singular_azimuths(inc, dip).map(|a| (a * 10.0).round() / 10.0));
+    spec.azimuths_deg = az;
+    spec
+}
+
+/// Mean signed azimuth error of the correction over the group's clean,
+/// unflagged rows: the corrected azimuth against the noise-only one (the
+/// same readings without interference), so that the mean of the sensor
+/// noise itself (≈ 0.08°/√n per group, which the correction's σ does not
+/// claim to include) is not counted.
+fn mean_error(out: &GroupOutcome, truth: &[TruthRow]) -> f64 {
+    let (mut s, mut n) = (0.0, 0usize);
+    for (row, t) in out.rows.iter().zip(truth) {
+        if let (OutlierKind::None, false, Some(a), Some(f)) =
+            (t.kind, row.noise, row.azi_deg, t.azi_noise_only_deg)
+        {
+            s += angle_diff(a, f);
+            n += 1;
+        }
+    }
+    s / n as f64
+}
+
+#[test]
+fn the_bench_reaches_the_noise_floor_at_every_bearing_with_shared_interference() {
+    // The issue's case, and the other hemisphere and inclinations.
+    for (inc, dip, seed) in [(70.0, 45.2, 1u64), (70.0, -45.2, 2), (50.0, 45.2, 3), (85.0, 60.0, 4)] {
+        let spec = bench(inc, dip);
+        let sim = simulate_rotation(&spec, seed).unwrap();
+        let gs = groups(&sim);
+        let own = correct_all(&gs, &options(&spec, false)).unwrap();
+        let shared = correct_all(&gs, &options(&spec, true)).unwrap();
+        let singular = singular_azimuths(inc, dip).map(|a| (a * 10.0).round() / 10.0);
+        for (k, (name, _, truth)) in gs.iter().enumerate() {
+            let (mut a, mut b) = (Score::default(), Score::default());
+            a.add(&own[k], truth);
+            b.add(&shared[k], truth);
+            eprintln!("I {inc} D {dip} {name}: alone {:.2}×, shared {:.3}×", a.ratio(), b.ratio());
+            // The baseline, group by group: the singular bearings are lost
+            // (measured 88–94× at the issue's case; the issue saw 55× on
+            // its run), the others at the floor.
+            if singular.contains(&spec.azimuths_deg[k]) {
+                assert!(a.ratio() > 5.0, "{name}: alone {:.2}×", a.ratio());
+            }
+            assert!(b.ratio() <= 1.05, "I {inc} D {dip} {name}: shared {:.3}× the floor", b.ratio());
+            let s = shared[k].summary.shared_interference.as_ref().unwrap();
+            assert!(s.agreement.agree, "{:?}", s.agreement);
+            assert!(!s.disagrees);
+            assert!(shared[k].summary.azimuth_sigma_deg.is_some());
+            // The shared fit determines the scale the bearing cannot.
+            let fit = shared[k].summary.interference_fit.as_ref().unwrap();
+            assert!(!fit.scale_held);
+            assert!(!shared[k].summary.warnings.iter().any(|w| matches!(
+                w,
+                Warning::ScaleNotObservable { .. } | Warning::ScaleWeaklyObservable { .. }
+            )));
+        }
+        // One tool: the shared hard iron is the injected one, within 4σ.
+        let fit = shared[0].summary.interference_fit.as_ref().unwrap();
+        let truth = sim.params.groups[0].hard_iron_nt;
+        for i in 0..3 {
+            let d = fit.hard_iron_nt[i] - truth[i];
+            assert!(d.abs() <= 4.0 * fit.hard_iron_sigma_nt[i], "b[{i}] {d} ± {}", fit.hard_iron_sigma_nt[i]);
+        }
+    }
+}
+
+/// One tool: the χ² statistic is calibrated (its mean over seeds near its
+/// degrees of freedom) and the groups are not rejected.
+#[test]
+fn the_agreement_test_is_calibrated_on_one_tool() {
+    let spec = bench(70.0, 45.2);
+    let (mut ratio, mut rejected, n) = (0.0, 0, 6);
+    for seed in 0..n {
+        let sim = simulate_rotation(&spec, 100 + seed).unwrap();
+        let out = correct_all(&groups(&sim), &options(&spec, true)).unwrap();
+        let a = &out[0].summary.shared_interference.as_ref().unwrap().agreement;
+        // The two singular bearings are not tested: 8 groups × 6 − 6.
+        assert!(a.dof >= 42, "{a:?}");
+        ratio += a.chi2 / a.dof as f64 / n as f64;
+        rejected += usize::from(!a.agree);
+        assert!(out.iter().all(|o| !o.summary.warnings.iter().any(|w| matches!(w, Warning::SharedInterferenceRejected { .. }))));
+    }
+    eprintln!("mean χ²/dof {ratio:.3}");
+    // 6 draws of χ²(42)/42: the mean's σ is √(2/42/6) ≈ 0.09.
+    assert!((ratio - 1.0).abs() < 0.3, "mean χ²/dof {ratio}");
+    assert_eq!(rejected, 0);
+}
+
+/// Different tools (hard iron drawn per group): the test rejects the shared
+/// model and the warning names groups; the estimates differ by hundreds of
+/// nT against σ of ~1 nT.
+#[test]
+fn groups_that_are_not_one_tool_are_rejected_and_named() {
+    let mut spec = bench(70.0, 45.2);
+    spec.errors.hard_iron = HardIronSpec::Random {
+        radial_max_nt: 600.0,
+        axial_min_nt: -1200.0,
+        axial_max_nt: 1200.0,
+    };
+    let sim = simulate_rotation(&spec, 5).unwrap();
+    let out = correct_all(&groups(&sim), &options(&spec, true)).unwrap();
+    let a = &out[0].summary.shared_interference.as_ref().unwrap().agreement;
+    assert!(!a.agree && a.p_value < 1e-6, "{a:?}");
+    assert!(a.disagreeing.len() >= 2, "{a:?}");
+    for o in &out {
+        let s = o.summary.shared_interference.as_ref().unwrap();
+        let warned = o.summary.warnings.iter().find_map(|w| match w {
+            Warning::SharedInterferenceRejected { groups, .. } => Some(groups.clone()),
+            _ => None,
+        });
+        assert_eq!(warned.is_some(), s.disagrees, "{}: {:?}", o.summary.group, o.summary.warnings);
+        if let Some(g) = warned {
+            assert!(g.contains(&o.summary.group));
+        }
+    }
+}
+
+/// σ coverage with the option: over seeds, inclinations and hemispheres,
+/// each group's mean azimuth error lies within 3σ in ≥ 99 % of groups.
+fn coverage(cases: &[(f64, f64, u64)]) -> (usize, usize) {
+    let (mut ok, mut n) = (0, 0);
+    for &(inc, dip, seed) in cases {
+        let mut spec = bench(inc, dip);
+        spec.samples_per_station = 3;
+        let sim = simulate_rotation(&spec, seed).unwrap();
+        let gs = groups(&sim);
+        let out = correct_all(&gs, &options(&spec, true)).unwrap();
+        for (k, (name, _, truth)) in gs.iter().enumerate() {
+            let e = mean_error(&out[k], truth);
+            let s = out[k].summary.azimuth_sigma_deg.unwrap();
+            n += 1;
+            ok += usize::from(e.abs() <= 3.0 * s);
+            if e.abs() > 3.0 * s {
+                eprintln!("not covered: I {inc} D {dip} seed {seed} {name}: {e:+.5}° σ {s:.5}°");
+            }
+        }
+    }
+    (ok, n)
+}
+
+#[test]
+fn the_stated_sigma_covers_the_error_with_shared_interference() {
+    let cases: Vec<(f64, f64, u64)> = (0..10u64)
+        .map(|k| ([50.0, 70.0, 85.0][k as usize % 3], if k % 2 == 0 { 45.2 } else { -60.0 }, 200 + k))
+        .collect();
+    let (ok, n) = coverage(&cases);
+    eprintln!("covered {ok}/{n}");
+    assert!(ok as f64 >= 0.99 * n as f64, "covered {ok}/{n}");
+}
+
+#[test]
+#[ignore = "heavier coverage run: cargo test --release --test it shared::heavy -- --ignored"]
+fn heavy_coverage() {
+    let cases: Vec<(f64, f64, u64)> = (0..120u64)
+        .map(|k| ([40.0, 50.0, 70.0, 85.0][k as usize % 4], [45.2, -45.2, 60.0, -70.0][(k as usize / 4) % 4], 1000 + k))
+        .collect();
+    let (ok, n) = coverage(&cases);
+    eprintln!("covered {ok}/{n}");
+    assert!(ok as f64 >= 0.99 * n as f64, "covered {ok}/{n}");
+}
+
+/// Without the option, the singular bearings' warnings suggest fitting the
+/// interference together when the other groups agree — and not when they
+/// are different tools.
+#[test]
+fn a_singular_group_is_told_of_shared_interference_when_the_others_agree() {
+    let mut spec = bench(70.0, 45.2);
+    spec.samples_per_station = 4;
+    let sim = simulate_rotation(&spec, 7).unwrap();
+    let out = correct_all(&groups(&sim), &options(&spec, false)).unwrap();
+    let mut told = 0;
+    for o in &out {
+        let weak = o.summary.warnings.iter().any(|w| matches!(
+            w,
+            Warning::ScaleNotObservable { .. } | Warning::ScaleWeaklyObservable { .. }
+        ));
+        let suggested = o.summary.warnings.iter().find_map(|w| match w {
+            Warning::SharedInterferenceSuggested { agreeing, p_value, .. } => Some((agreeing.len(), *p_value)),
+            _ => None,
+        });
+        assert_eq!(weak, suggested.is_some(), "{}: {:?}", o.summary.group, o.summary.warnings);
+        if let Some((n, p)) = suggested {
+            assert!(n == 8 && p >= magfix::SHARED_AGREEMENT_ALPHA);
+            told += 1;
+        }
+    }
+    assert_eq!(told, 2);
+    // Different tools: nothing suggested.
+    spec.errors.hard_iron = HardIronSpec::Random { radial_max_nt: 600.0, axial_min_nt: -1200.0, axial_max_nt: 1200.0 };
+    let sim = simulate_rotation(&spec, 7).unwrap();
+    let out = correct_all(&groups(&sim), &options(&spec, false)).unwrap();
+    assert!(out.iter().all(|o| !o.summary.warnings.iter().any(|w| matches!(w, Warning::SharedInterferenceSuggested { .. }))));
+}
+
+#[test]
+fn shared_interference_is_refused_where_it_does_not_apply() {
+    let mut spec = bench(70.0, 45.2);
+    spec.azimuths_deg.truncate(2);
+    spec.samples_per_station = 2;
+    let sim = simulate_rotation(&spec, 9).unwrap();
+    let gs = groups(&sim);
+    for method in [Method::Paper, Method::Msa, Method::ShortCollar, Method::None] {
+        let opts = CorrectOptions { method, ..options(&spec, true) };
+        let e = correct_all(&gs, &opts).unwrap_err();
+        assert!(matches!(e, PipelineError::SharedNotApplicable { .. }), "{method}: {e}");
+        // One group through correct_group: the same refusal.
+        let e = correct_group(&gs[0].0, &gs[0].1, &opts).unwrap_err();
+        assert!(matches!(e, PipelineError::SharedNotApplicable { .. }), "{method}: {e}");
+    }
+    // A well's stations are no rotation test.
+    let well = simulate_well(&WellSpec::default(), 3).unwrap();
+    let (recs, _) = group(&well, 0);
+    let opts = CorrectOptions { reference: Some(WellSpec::default().reference), shared_interference: true, ..CorrectOptions::default() };
+    let e = correct_groups(&[("run1", &recs)], &opts).unwrap_err();
+    assert!(matches!(&e, PipelineError::SharedNotApplicable { group, .. } if group == "run1"), "{e}");
+    // Without a reference: asked for.
+    let opts = CorrectOptions { reference: None, ..options(&spec, true) };
+    assert!(correct_all(&gs, &opts).unwrap_err().needs_reference());
+}
