@@ -186,12 +186,13 @@ pub struct SharedAgreement {
 /// let opts = CorrectOptions { reference: Some(spec.reference), shared_interference: true, ..CorrectOptions::default() };
 /// let out = correct_groups(&groups, &opts)?;
 /// let s = out[1].summary.shared_interference.as_ref().unwrap();
-/// assert_eq!(s.groups, ["azi030", "azi068.8", "azi150"]);
+/// assert_eq!(s.groups, ["azi030", "azi68.8", "azi150"]);
 /// // Alone, the bearing on the singular curve holds its scale; shared, the
 /// // other bearings determine it.
 /// assert!(s.own.as_ref().unwrap().scale_held);
 /// assert!(!out[1].summary.interference_fit.as_ref().unwrap().scale_held);
-/// assert!(s.agreement.agree && s.agreement.dof == 5 + 6 + 6 - 6);
+/// // The held group is not tested: two groups × 6 − 6 shared parameters.
+/// assert!(s.agreement.agree && s.agreement.dof == 6 + 6 - 6 && s.term.is_none());
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
