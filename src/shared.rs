@@ -663,6 +663,7 @@ fn shared_group(
         scatter: StationScatter::new(own.prepared.records(), inliers),
         warning_at: noise_warning_at,
         conditioning: shared.conditioning,
+        fit_sigma_deg: azimuth_sigma_deg,
     });
     Corrected {
         azimuth_sigma_deg,
