@@ -37,6 +37,7 @@ mod earth_frame;
 mod methods;
 mod pipeline;
 mod screen;
+mod shared;
 
 /// The seeded survey simulator (the `magfix-sim` crate), with the
 /// `simulate` feature.
@@ -52,3 +53,7 @@ pub use magfix_sim as simulate;
 
 pub use pipeline::*;
 pub use screen::{Screened, screen};
+pub use shared::{
+    InterferenceEstimate, SHARED_AGREEMENT_ALPHA, SharedAgreement, SharedInterferenceSummary,
+    add_cross_group_warnings, agreement_of_estimates, correct_groups,
+};

@@ -425,6 +425,13 @@ pub struct MethodArgs {
     /// in the summary (parts with a change of their own are split again).
     #[arg(long)]
     pub split_runs: bool,
+    /// One tool at several bearings: fit ONE hard-iron vector and ONE x-y soft-iron block
+    /// across all groups of the file (rotation tests, default method), each group keeping its
+    /// own attitude, screening and QC; the summary reports the shared fit and a chi-squared
+    /// test that the groups' own estimates agree with it. The file is read whole. Not with
+    /// --method other than auto, nor on data that are not rotation tests (status 2).
+    #[arg(long)]
+    pub shared_interference: bool,
 }
 
 /// `--reference-kind`: an OWSG kind, or an exact reference.
