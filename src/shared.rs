@@ -664,6 +664,7 @@ fn shared_group(
         warning_at: noise_warning_at,
         conditioning: shared.conditioning,
         fit_sigma_deg: azimuth_sigma_deg,
+        earth_warning: None,
     });
     Corrected {
         azimuth_sigma_deg,
