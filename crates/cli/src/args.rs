@@ -657,14 +657,7 @@ fn parse_delimiter(s: &str) -> Result<u8, String> {
 }
 
 fn parse_msa_terms(s: &str) -> Result<MsaTermsChoice, String> {
-    match s.trim().to_ascii_lowercase().as_str() {
-        "biases" => Ok(MsaTermsChoice::Biases),
-        "biases+scales" | "biases-and-scales" => Ok(MsaTermsChoice::BiasesAndScales),
-        "biases+scales+cross" => Ok(MsaTermsChoice::BiasesScalesCross),
-        other => Err(format!(
-            "unknown MSA terms '{other}' (expected biases, biases+scales or biases+scales+cross)"
-        )),
-    }
+    opts::parse_msa_terms(s)
 }
 
 #[cfg(test)]

@@ -414,9 +414,79 @@ impl Header {
     /// # Ok::<(), magfix_cli::input::InputError>(())
     /// ```
     pub fn find(&self, name: &str) -> Option<usize> {
-        let want = name.trim();
-        self.names.iter().position(|n| n.eq_ignore_ascii_case(want))
+        find_column(&self.names, name)
     }
+}
+
+/// The header rules: finds the required columns, `station`, `md` and the
+/// grouping column (`group_by`, else `group`) among `names` (the header's
+/// names, surrounding spaces removed), which must be unique
+/// case-insensitively. `line` is the header's line, for the errors. The
+/// reader applies this to a file's header; a caller with columns from
+/// elsewhere (a data frame) applies the same rules.
+///
+/// ```
+/// use magfix_cli::input::{resolve_columns, InputError};
+/// let names: Vec<String> = ["Well", "GX", "gy", "gz", "bx", "by", "bz"].map(String::from).into();
+/// let c = resolve_columns(&names, 1, Some("well"))?;
+/// assert_eq!((c.required[0], c.group), (1, Some(0)));
+/// let dup: Vec<String> = ["gx", "Gx"].map(String::from).into();
+/// assert!(matches!(resolve_columns(&dup, 1, None), Err(InputError::DuplicateColumn { .. })));
+/// # Ok::<(), InputError>(())
+/// ```
+pub fn resolve_columns(
+    names: &[String],
+    line: u64,
+    group_by: Option<&str>,
+) -> Result<Columns, InputError> {
+    let mut seen: HashMap<String, usize> = HashMap::new();
+    for (i, n) in names.iter().enumerate() {
+        if n.is_empty() {
+            continue;
+        }
+        if let Some(&first) = seen.get(&n.to_ascii_lowercase()) {
+            return Err(InputError::DuplicateColumn {
+                line,
+                name: names[first].clone(),
+                first: first + 1,
+                second: i + 1,
+            });
+        }
+        seen.insert(n.to_ascii_lowercase(), i);
+    }
+    let find = |name: &str| find_column(names, name);
+    let found = || names.join(", ");
+    let mut required = [0; 6];
+    for (slot, name) in required.iter_mut().zip(REQUIRED) {
+        *slot = find(name).ok_or_else(|| InputError::MissingColumn {
+            line,
+            column: name.to_string(),
+            why: String::new(),
+            found: found(),
+        })?;
+    }
+    let group = match group_by {
+        Some(g) => Some(find(g).ok_or_else(|| InputError::MissingColumn {
+            line,
+            column: g.trim().to_string(),
+            why: "--group-by".to_string(),
+            found: found(),
+        })?),
+        None => find("group"),
+    };
+    Ok(Columns {
+        required,
+        station: find("station"),
+        md: find("md"),
+        group,
+    })
+}
+
+/// 0-based index of a column by name among `names` (case-insensitive,
+/// surrounding spaces of `name` ignored).
+fn find_column(names: &[String], name: &str) -> Option<usize> {
+    let want = name.trim();
+    names.iter().position(|n| n.eq_ignore_ascii_case(want))
 }
 
 /// One correction group of a batch: its records in input order and its
@@ -452,6 +522,24 @@ impl Group {
             label,
             records: Vec::new(),
             stations: Vec::new(),
+            station_ids: HashMap::new(),
+            last_station: None,
+        }
+    }
+
+    /// A group of records built elsewhere (from a data frame's columns):
+    /// each record's `station` must be `None` or an index into `stations`.
+    ///
+    /// ```
+    /// use magfix_cli::input::Group;
+    /// let g = Group::from_parts("A".into(), Vec::new(), vec!["S1".into()]);
+    /// assert_eq!((g.label.as_str(), g.stations.len()), ("A", 1));
+    /// ```
+    pub fn from_parts(label: String, records: Vec<SurveyRecord>, stations: Vec<String>) -> Self {
+        Self {
+            label,
+            records,
+            stations,
             station_ids: HashMap::new(),
             last_station: None,
         }
@@ -1097,48 +1185,11 @@ impl<R: Read> SurveyReader<R> {
     }
 
     fn resolve_columns(&self) -> Result<Columns, InputError> {
-        let h = &self.header;
-        let line = h.line;
-        let mut seen: HashMap<String, usize> = HashMap::new();
-        for (i, n) in h.names.iter().enumerate() {
-            if n.is_empty() {
-                continue;
-            }
-            if let Some(&first) = seen.get(&n.to_ascii_lowercase()) {
-                return Err(InputError::DuplicateColumn {
-                    line,
-                    name: h.names[first].clone(),
-                    first: first + 1,
-                    second: i + 1,
-                });
-            }
-            seen.insert(n.to_ascii_lowercase(), i);
-        }
-        let found = || h.names.join(", ");
-        let mut required = [0; 6];
-        for (slot, name) in required.iter_mut().zip(REQUIRED) {
-            *slot = h.find(name).ok_or_else(|| InputError::MissingColumn {
-                line,
-                column: name.to_string(),
-                why: String::new(),
-                found: found(),
-            })?;
-        }
-        let group = match &self.opts.group_by {
-            Some(g) => Some(h.find(g).ok_or_else(|| InputError::MissingColumn {
-                line,
-                column: g.trim().to_string(),
-                why: "--group-by".to_string(),
-                found: found(),
-            })?),
-            None => h.find("group"),
-        };
-        Ok(Columns {
-            required,
-            station: h.find("station"),
-            md: h.find("md"),
-            group,
-        })
+        resolve_columns(
+            &self.header.names,
+            self.header.line,
+            self.opts.group_by.as_deref(),
+        )
     }
 
     /// The header.
@@ -1562,32 +1613,7 @@ impl<R: Read> SurveyReader<R> {
     #[cold]
     #[inline(never)]
     fn number_slow(&self, i: usize, f: &[u8], line: u64) -> Result<f64, InputError> {
-        let column = || self.header.names[i].clone();
-        if f.is_empty() {
-            return Err(InputError::EmptyCell {
-                line,
-                column: column(),
-                field: i + 1,
-            });
-        }
-        let v = std::str::from_utf8(f)
-            .ok()
-            .and_then(|s| s.parse::<f64>().ok());
-        match v {
-            Some(v) if v.is_finite() => Ok(v),
-            Some(_) => Err(InputError::NonFinite {
-                line,
-                column: column(),
-                field: i + 1,
-                text: shorten(f),
-            }),
-            None => Err(InputError::NotNumber {
-                line,
-                column: column(),
-                field: i + 1,
-                text: shorten(f),
-            }),
-        }
+        number_slow(f, line, i + 1, || self.header.names[i].clone())
     }
 
     #[inline]
@@ -1596,43 +1622,126 @@ impl<R: Read> SurveyReader<R> {
         for (slot, &c) in v.iter_mut().zip(&cols.required) {
             *slot = self.number(c, p.line)?;
         }
-        let names = |idx: &[usize]| {
-            idx.iter()
-                .map(|&i| self.header.names[i].as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        if v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0 {
-            return Err(InputError::ZeroGravity {
-                line: p.line,
-                columns: names(&cols.required[..3]),
-            });
-        }
-        if v[3] == 0.0 && v[4] == 0.0 && v[5] == 0.0 {
-            return Err(InputError::ZeroField {
-                line: p.line,
-                columns: names(&cols.required[3..]),
-            });
-        }
-        let md = match cols.md {
+        let mut r = record(v, self.next_row, p.line, &self.opts, |i| {
+            self.header.names[cols.required[i]].as_str()
+        })?;
+        r.md = match cols.md {
             Some(mc) if !self.field(mc).trim_ascii().is_empty() => Some(self.number(mc, p.line)?),
             _ => None,
         };
-        let mut g = Vector3::new(v[0], v[1], v[2]);
-        let mut b = Vector3::new(v[3], v[4], v[5]);
-        if !self.opts.g_axes.is_identity() {
-            g = self.opts.g_axes.apply(&g);
-        }
-        if !self.opts.b_axes.is_identity() {
-            b = self.opts.b_axes.apply(&b);
-        }
-        Ok(SurveyRecord {
-            row: self.next_row,
-            station: None,
-            md,
-            sample: Sample::new(g, b),
-        })
+        Ok(r)
     }
+}
+
+/// Parses one numeric cell as the reader does (surrounding spaces ignored;
+/// an empty cell, text that is not a number and a non-finite number are
+/// errors naming `line`, `column` and its 1-based `field`). For callers
+/// whose cells are text from elsewhere (a data frame's text column).
+///
+/// ```
+/// use magfix_cli::input::{parse_number, InputError};
+/// assert_eq!(parse_number(b" 1.5e3 ", 2, "bx", 4)?, 1500.0);
+/// let e = parse_number(b"inf", 7, "bz", 6).unwrap_err();
+/// assert_eq!(e.to_string(), "line 7, column 'bz' (field 6): 'inf' is not a finite number");
+/// assert!(matches!(parse_number(b"", 3, "gx", 1), Err(InputError::EmptyCell { line: 3, .. })));
+/// # Ok::<(), InputError>(())
+/// ```
+pub fn parse_number(cell: &[u8], line: u64, column: &str, field: usize) -> Result<f64, InputError> {
+    let f = cell.trim_ascii();
+    if let Some(v) = parse_plain_decimal(f) {
+        return Ok(v);
+    }
+    number_slow(f, line, field, || column.to_string())
+}
+
+/// A cell that is not a plain short decimal (`f` trimmed): the general
+/// parse, and the errors.
+#[cold]
+#[inline(never)]
+fn number_slow(
+    f: &[u8],
+    line: u64,
+    field: usize,
+    column: impl Fn() -> String,
+) -> Result<f64, InputError> {
+    if f.is_empty() {
+        return Err(InputError::EmptyCell {
+            line,
+            column: column(),
+            field,
+        });
+    }
+    let v = std::str::from_utf8(f)
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok());
+    match v {
+        Some(v) if v.is_finite() => Ok(v),
+        Some(_) => Err(InputError::NonFinite {
+            line,
+            column: column(),
+            field,
+            text: shorten(f),
+        }),
+        None => Err(InputError::NotNumber {
+            line,
+            column: column(),
+            field,
+            text: shorten(f),
+        }),
+    }
+}
+
+/// The record of one row from its six readings `v` (gx, gy, gz, bx, by,
+/// bz as the input has them): an all-zero G or B is an error naming
+/// `line` and the three columns (`name(i)` names reading `i`); the axis
+/// maps of `opts` put G and B in magfix's tool frame. `row` is the 0-based
+/// data row. The station and md are left for the caller (the reader
+/// parses md after these checks).
+///
+/// ```
+/// use magfix_cli::input::{record, InputError, ReadOptions};
+/// let names = ["gx", "gy", "gz", "bx", "by", "bz"];
+/// let r = record([0.0, 0.0, 1.0, 2e4, 0.0, 4e4], 5, 7, &ReadOptions::default(), |i| names[i])?;
+/// assert_eq!((r.row, r.md, r.sample.b.x), (5, None, 2e4));
+/// let e = record([0.0; 6], 0, 2, &ReadOptions::default(), |i| names[i]).unwrap_err();
+/// assert!(matches!(e, InputError::ZeroGravity { line: 2, .. }));
+/// # Ok::<(), InputError>(())
+/// ```
+#[inline]
+pub fn record<'a>(
+    v: [f64; 6],
+    row: usize,
+    line: u64,
+    opts: &ReadOptions,
+    name: impl Fn(usize) -> &'a str,
+) -> Result<SurveyRecord, InputError> {
+    let names = |idx: std::ops::Range<usize>| idx.map(&name).collect::<Vec<_>>().join(", ");
+    if v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0 {
+        return Err(InputError::ZeroGravity {
+            line,
+            columns: names(0..3),
+        });
+    }
+    if v[3] == 0.0 && v[4] == 0.0 && v[5] == 0.0 {
+        return Err(InputError::ZeroField {
+            line,
+            columns: names(3..6),
+        });
+    }
+    let mut g = Vector3::new(v[0], v[1], v[2]);
+    let mut b = Vector3::new(v[3], v[4], v[5]);
+    if !opts.g_axes.is_identity() {
+        g = opts.g_axes.apply(&g);
+    }
+    if !opts.b_axes.is_identity() {
+        b = opts.b_axes.apply(&b);
+    }
+    Ok(SurveyRecord {
+        row,
+        station: None,
+        md: None,
+        sample: Sample::new(g, b),
+    })
 }
 
 /// A whole survey read at once: header and one batch.

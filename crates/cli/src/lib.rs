@@ -4,7 +4,9 @@
 //! reading ([`input`]), the `magfix correct` CSV writer and atomic files
 //! ([`output`]), fast fixed-point numbers ([`num`]), the valid range of every
 //! option ([`opts`]) and the batched, parallel run over a file ([`run`]). No numerics live here: the corrections come from
-//! the `magfix` facade.
+//! the `magfix` facade. [`frame`] reads the same survey from columns (a
+//! data frame, for the Python binding) and [`refspec`] resolves the
+//! reference field the commands take.
 //!
 //! ```
 //! use magfix_cli::input::{read_survey, ReadOptions};
@@ -15,9 +17,11 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod frame;
 pub mod input;
 pub mod num;
 pub mod opts;
 pub mod output;
+pub mod refspec;
 pub mod report;
 pub mod run;

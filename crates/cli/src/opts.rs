@@ -497,6 +497,27 @@ impl TypedValueParser for DateParser {
     }
 }
 
+/// Parses `--msa-terms`: `biases`, `biases+scales` (or `biases-and-scales`)
+/// or `biases+scales+cross`, case-insensitively.
+///
+/// ```
+/// use magfix::MsaTermsChoice;
+/// use magfix_cli::opts::parse_msa_terms;
+/// assert_eq!(parse_msa_terms("Biases+Scales"), Ok(MsaTermsChoice::BiasesAndScales));
+/// assert!(parse_msa_terms("all").unwrap_err().contains("expected biases"));
+/// ```
+pub fn parse_msa_terms(s: &str) -> Result<magfix::MsaTermsChoice, String> {
+    use magfix::MsaTermsChoice;
+    match s.trim().to_ascii_lowercase().as_str() {
+        "biases" => Ok(MsaTermsChoice::Biases),
+        "biases+scales" | "biases-and-scales" => Ok(MsaTermsChoice::BiasesAndScales),
+        "biases+scales+cross" => Ok(MsaTermsChoice::BiasesScalesCross),
+        other => Err(format!(
+            "unknown MSA terms '{other}' (expected biases, biases+scales or biases+scales+cross)"
+        )),
+    }
+}
+
 /// A combination of options (or a value against another option) that clap
 /// cannot check while parsing: the binary prints it with the usage line and
 /// exits with status 2, like clap's own errors. The message names the

@@ -1,146 +1,86 @@
 //! The reference field from the command line, and `magfix reference`.
 
 use crate::args::{ModelArg, RefFormat, ReferenceArgs, ReferenceCmdArgs};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use magfix::core::Reference;
-use magfix::geomag::{self, FieldElements, GeodeticPoint, Model};
-use magfix_cli::opts::{Date, UsageError};
+use magfix::geomag::Model;
+use magfix_cli::opts::UsageError;
+use magfix_cli::refspec::{RefSpecError, ReferenceReport, ReferenceSpec, model_field};
 
 /// A usage error (exit status 2) as an `anyhow` error.
 pub(crate) fn usage(msg: impl Into<String>) -> anyhow::Error {
     UsageError(msg.into()).into()
 }
 
-fn model_for(arg: Option<ModelArg>, year: f64) -> Model {
-    match arg {
-        Some(ModelArg::Igrf14) => Model::Igrf14,
-        Some(ModelArg::Wmm2025) => Model::Wmm2025,
-        None => {
-            let (start, end) = Model::Wmm2025.valid_range();
-            if (start..end).contains(&year) {
-                Model::Wmm2025
-            } else {
-                Model::Igrf14
-            }
-        }
-    }
+fn model_for(arg: Option<ModelArg>) -> Option<Model> {
+    arg.map(|m| match m {
+        ModelArg::Igrf14 => Model::Igrf14,
+        ModelArg::Wmm2025 => Model::Wmm2025,
+    })
 }
 
-/// Evaluates a geomagnetic model at a place and date.
-///
-/// The values are within their ranges (the value parsers of `opts`); a date
-/// outside the validity of the model asked for is a usage error.
-fn model_field(
-    lat: f64,
-    lon: f64,
-    date: &Date,
-    altitude_m: f64,
-    model: Option<ModelArg>,
-) -> Result<FieldElements> {
-    let year = date.decimal_year;
-    let model = model_for(model, year);
-    let (start, end) = model.valid_range();
-    if !(start..=end).contains(&year) {
-        return Err(usage(format!(
-            "--date {}: outside the validity of {model} ({start} to {end}); give --model igrf14 or another date",
-            date.text
-        )));
+/// The command line's words for a reference that cannot be resolved: usage
+/// errors (status 2) for the combinations and the model's dates, the
+/// option as context for the rest.
+fn refspec_error(e: RefSpecError) -> anyhow::Error {
+    match e {
+        RefSpecError::Ambiguous => usage(
+            "give the reference either as --field-nt F --dip-deg D, or as --lat --lon --date (not both, and not in part)",
+        ),
+        RefSpecError::OrientationWithoutField => usage(
+            "--declination-deg and --grid-convergence-deg need a reference field: give --field-nt F --dip-deg D, or --lat --lon --date",
+        ),
+        RefSpecError::DateOutsideModel {
+            date,
+            model,
+            start,
+            end,
+        } => usage(format!(
+            "--date {date}: outside the validity of {model} ({start} to {end}); give --model igrf14 or another date"
+        )),
+        RefSpecError::Field(e) => anyhow::Error::new(e).context("--field-nt/--dip-deg"),
+        RefSpecError::Declination(e) => anyhow::Error::new(e).context("--declination-deg"),
+        RefSpecError::GridConvergence(e) => anyhow::Error::new(e).context("--grid-convergence-deg"),
+        // The model's failures read "geomagnetic model … at …: why".
+        e => anyhow::Error::new(e),
     }
-    geomag::field(model, GeodeticPoint::new(lat, lon, altitude_m), year).with_context(|| {
-        format!(
-            "geomagnetic model {model} at lat {lat}, lon {lon}, {}",
-            date.text
-        )
-    })
 }
 
 /// The reference given on the command line, if any, and a description of
 /// where it came from.
 pub fn resolve(a: &ReferenceArgs) -> Result<Option<(Reference, String)>> {
-    let mut r = match (a.field_nt, a.dip_deg, a.lat, a.lon, a.date.as_ref()) {
-        (Some(f), Some(d), None, None, None) => {
-            let r = Reference::new(f, d).context("--field-nt/--dip-deg")?;
-            (r, format!("given: F {f} nT, dip {d}°"))
-        }
-        (None, None, Some(lat), Some(lon), Some(date)) => {
-            let alt = a.altitude_m.unwrap_or(0.0);
-            let fe = model_field(lat, lon, date, alt, a.model)?;
-            let r = Reference::new(fe.total_nt, fe.dip_deg)
-                .and_then(|r| r.with_declination(fe.declination_deg))
-                .context("the geomagnetic model gave an invalid field")?;
-            let desc = format!(
-                "{} at lat {lat}°, lon {lon}°, {alt} m, {}: F {:.1} nT, dip {:.4}°, declination {:.4}°",
-                fe.model, date.text, fe.total_nt, fe.dip_deg, fe.declination_deg
-            );
-            (r, desc)
-        }
-        (None, None, None, None, None) => {
-            if a.declination_deg.is_some() || a.grid_convergence_deg.is_some() {
-                return Err(usage(
-                    "--declination-deg and --grid-convergence-deg need a reference field: give --field-nt F --dip-deg D, or --lat --lon --date",
-                ));
-            }
-            return Ok(None);
-        }
-        _ => {
-            return Err(usage(
-                "give the reference either as --field-nt F --dip-deg D, or as --lat --lon --date (not both, and not in part)",
-            ));
-        }
+    let spec = ReferenceSpec {
+        field_nt: a.field_nt,
+        dip_deg: a.dip_deg,
+        lat: a.lat,
+        lon: a.lon,
+        date: a.date.clone(),
+        altitude_m: a.altitude_m,
+        model: model_for(a.model),
+        declination_deg: a.declination_deg,
+        grid_convergence_deg: a.grid_convergence_deg,
     };
-    if let Some(d) = a.declination_deg {
-        r.0 = r.0.with_declination(d).context("--declination-deg")?;
-        r.1.push_str(&format!("; declination {d}° given"));
-    }
-    if let Some(c) = a.grid_convergence_deg {
-        r.0 =
-            r.0.with_grid_convergence(c)
-                .context("--grid-convergence-deg")?;
-        r.1.push_str(&format!("; grid convergence {c}°"));
-    }
-    Ok(Some(r))
-}
-
-#[derive(serde::Serialize)]
-struct RefJson<'a> {
-    total_nt: f64,
-    dip_deg: f64,
-    declination_deg: f64,
-    horizontal_nt: f64,
-    north_nt: f64,
-    east_nt: f64,
-    down_nt: f64,
-    model: &'static str,
-    decimal_year: f64,
-    date: &'a str,
-    lat_deg: f64,
-    lon_deg: f64,
-    altitude_m: f64,
+    Ok(spec
+        .resolve()
+        .map_err(refspec_error)?
+        .map(|r| (r.reference, r.description)))
 }
 
 /// `magfix reference`.
 pub fn command(a: &ReferenceCmdArgs) -> Result<()> {
-    let fe = model_field(a.lat, a.lon, &a.date, a.altitude_m, a.model)?;
+    let fe = model_field(a.lat, a.lon, &a.date, a.altitude_m, model_for(a.model))
+        .map_err(refspec_error)?;
     let mut text = String::new();
     match a.format {
         RefFormat::Json => {
-            let j = RefJson {
-                total_nt: fe.total_nt,
-                dip_deg: fe.dip_deg,
-                declination_deg: fe.declination_deg,
-                horizontal_nt: fe.horizontal_nt,
-                north_nt: fe.north_nt,
-                east_nt: fe.east_nt,
-                down_nt: fe.down_nt,
-                model: fe.model.id(),
-                decimal_year: fe.decimal_year,
-                date: &a.date.text,
-                lat_deg: a.lat,
-                lon_deg: a.lon,
-                altitude_m: a.altitude_m,
-            };
             text.push_str(&String::from_utf8_lossy(
-                &magfix_cli::output::to_json_checked(&j)?,
+                &magfix_cli::output::to_json_checked(&ReferenceReport::from_elements(
+                    &fe,
+                    &a.date,
+                    a.lat,
+                    a.lon,
+                    a.altitude_m,
+                ))?,
             ));
         }
         RefFormat::Text => {
@@ -192,9 +132,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn default_model_by_date() {
-        assert_eq!(model_for(None, 2026.0), Model::Wmm2025);
-        assert_eq!(model_for(None, 2010.0), Model::Igrf14);
-        assert_eq!(model_for(Some(ModelArg::Igrf14), 2026.0), Model::Igrf14);
+    fn model_arg_names_the_model() {
+        assert_eq!(model_for(None), None);
+        assert_eq!(model_for(Some(ModelArg::Igrf14)), Some(Model::Igrf14));
+        assert_eq!(model_for(Some(ModelArg::Wmm2025)), Some(Model::Wmm2025));
     }
 }

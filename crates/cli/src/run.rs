@@ -46,7 +46,7 @@
 //! ```
 
 use crate::input::{
-    Batch, DEFAULT_BATCH_BYTES, DEFAULT_FIRST_BATCH_BYTES, InputError, Mode,
+    Batch, DEFAULT_BATCH_BYTES, DEFAULT_FIRST_BATCH_BYTES, Group, InputError, Mode,
     REREADABLE_FIRST_BATCH_BYTES, ReadOptions, SurveyReader,
 };
 use crate::output::{ADDED_COLUMNS, Sink, header_line, push_row};
@@ -418,47 +418,78 @@ fn run_once(
     )?;
     let header = reader.header();
     if opts.write_rows {
-        for (i, n) in header.names.iter().enumerate() {
-            if ADDED_COLUMNS.iter().any(|c| c.eq_ignore_ascii_case(n)) {
-                return Err(RunError::ColumnClash {
-                    name: n.clone(),
-                    field: i + 1,
-                });
-            }
-        }
+        check_no_clash(&header.names)?;
         sink.write_all(&header_line(&header.raw, opts.read.delimiter))
             .map_err(RunError::Write)?;
     }
-    // The sensor columns as the header names them, for errors about one.
-    let sensor_columns: Vec<(String, usize)> = header
-        .columns
-        .required
-        .iter()
-        .map(|&i| (header.names[i].clone(), i + 1))
-        .collect();
+    let names = header.names.clone();
+    let required = header.columns.required;
     let mut out = RunOutput::default();
     let ran = if rayon::current_num_threads() > 1 {
         run_pipelined(reader, sink, opts, &mut out, defer_errors)
     } else {
         run_sequential(reader, sink, opts, &mut out, defer_errors)
     };
-    ran.map_err(|e| match e {
-        RunError::Pipeline {
-            line,
-            column: None,
-            hint,
-            error,
-        } => RunError::Pipeline {
-            line,
-            column: error
-                .column()
-                .and_then(|c| sensor_columns.get(c.index()).cloned()),
-            hint,
-            error,
-        },
-        e => e,
-    })?;
+    ran.map_err(|e| e.with_sensor_column(&names, &required))?;
     Ok(out)
+}
+
+/// Refuses input columns named like a column `magfix correct` adds
+/// ([`RunError::ColumnClash`]): the output would hold two of them.
+///
+/// ```
+/// use magfix_cli::run::{check_no_clash, RunError};
+/// let names: Vec<String> = ["gx", "Noise"].map(String::from).into();
+/// assert!(matches!(check_no_clash(&names), Err(RunError::ColumnClash { field: 2, .. })));
+/// ```
+pub fn check_no_clash(names: &[String]) -> Result<(), RunError> {
+    for (i, n) in names.iter().enumerate() {
+        if ADDED_COLUMNS.iter().any(|c| c.eq_ignore_ascii_case(n)) {
+            return Err(RunError::ColumnClash {
+                name: n.clone(),
+                field: i + 1,
+            });
+        }
+    }
+    Ok(())
+}
+
+impl RunError {
+    /// A pipeline error about one of the sensor readings names its column
+    /// as the header does: `names` are the header's names and `required`
+    /// the fields of gx, gy, gz, bx, by, bz ([`crate::input::Columns`]).
+    /// Other errors are returned unchanged.
+    ///
+    /// ```
+    /// use magfix::{CorrectOptions, Method};
+    /// use magfix_cli::input::{read_survey, ReadOptions};
+    /// use magfix_cli::run::{correct_batch, RunError};
+    /// // |B| of 2e6 nT is beyond what a magnetometer reads.
+    /// let s = read_survey("id,gx,gy,gz,BX,by,bz\n1,0,0,1,2e6,0,0\n".as_bytes(), ReadOptions::default())?;
+    /// let e = correct_batch(&s.batch, &CorrectOptions { method: Method::None, ..Default::default() }).unwrap_err();
+    /// let e = e.with_sensor_column(&s.header.names, &s.header.columns.required);
+    /// assert!(matches!(e, RunError::Pipeline { column: Some((ref name, 5)), .. } if name == "BX"));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn with_sensor_column(self, names: &[String], required: &[usize; 6]) -> RunError {
+        match self {
+            RunError::Pipeline {
+                line,
+                column: None,
+                hint,
+                error,
+            } => RunError::Pipeline {
+                line,
+                column: error.column().and_then(|c| {
+                    let i = *required.get(c.index())?;
+                    Some((names.get(i)?.clone(), i + 1))
+                }),
+                hint,
+                error,
+            },
+            e => e,
+        }
+    }
 }
 
 /// One worker: read, correct, format and write each batch in turn.
@@ -662,15 +693,39 @@ fn write_chunks(sink: &mut Sink, chunks: &[Vec<u8>]) -> Result<(), RunError> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn correct_batch(batch: &Batch, opts: &CorrectOptions) -> Result<Vec<GroupOutcome>, RunError> {
-    let results: Vec<Result<GroupOutcome, PipelineError>> = batch
-        .groups
+    correct_groups(&batch.groups, opts, |row| batch.line_of_row(row))
+}
+
+/// Corrects `groups` (in parallel); outcomes in group order. An error
+/// names the line `line_of_row` gives for the 0-based data row concerned.
+/// [`correct_batch`] is this on a batch read from a file.
+///
+/// ```
+/// use magfix::{CorrectOptions, Method};
+/// use magfix::core::{Sample, SurveyRecord, Vector3};
+/// use magfix_cli::input::Group;
+/// use magfix_cli::run::correct_groups;
+/// let rec = SurveyRecord { row: 0, station: None, md: None,
+///     sample: Sample::new(Vector3::new(0.0, 0.0, 1.0), Vector3::new(2e4, 0.0, 4e4)) };
+/// let groups = [Group::from_parts("A".into(), vec![rec], Vec::new())];
+/// let opts = CorrectOptions { method: Method::None, ..Default::default() };
+/// let out = correct_groups(&groups, &opts, |row| Some(row as u64 + 2))?;
+/// assert_eq!(out[0].summary.group, "A");
+/// # Ok::<(), magfix_cli::run::RunError>(())
+/// ```
+pub fn correct_groups(
+    groups: &[Group],
+    opts: &CorrectOptions,
+    line_of_row: impl Fn(usize) -> Option<u64>,
+) -> Result<Vec<GroupOutcome>, RunError> {
+    let results: Vec<Result<GroupOutcome, PipelineError>> = groups
         .par_iter()
         .map(|g| correct_group(&g.label, &g.records, opts))
         .collect();
     let mut outcomes = Vec::with_capacity(results.len());
-    for (g, r) in batch.groups.iter().zip(results) {
+    for (g, r) in groups.iter().zip(results) {
         let o = r.map_err(|e| RunError::Pipeline {
-            line: e.row().and_then(|row| batch.line_of_row(row)),
+            line: e.row().and_then(&line_of_row),
             column: None,
             hint: hint(&e, opts.reference.is_some()),
             error: e,

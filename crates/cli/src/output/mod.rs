@@ -21,6 +21,7 @@
 use crate::num::{CellSink, RowCells};
 use magfix::RowResult;
 use magfix::core::QcFlags;
+use std::borrow::Cow;
 
 /// The columns `magfix correct` appends, in order. `azi_grid_deg` (grid
 /// azimuth: true azimuth minus grid convergence) is magfix's addition to the
@@ -269,22 +270,45 @@ fn push_text_cell(out: &mut Vec<u8>, text: &str, d: u8) {
     }
 }
 
+/// The text of a row's `qc` cell: `None` for an empty cell (no reference
+/// to check against and no note), else `pass` or the failed checks and
+/// notes joined by `;`. Borrowed (no allocation) when there are no notes.
+///
+/// ```
+/// use magfix::{correct_group, CorrectOptions, Method};
+/// use magfix::core::{Reference, Sample, SurveyRecord, Vector3};
+/// let rec = SurveyRecord { row: 0, station: None, md: None,
+///     sample: Sample::new(Vector3::new(0.0, -0.5, 0.75f64.sqrt()), Vector3::new(0.0, 20_000.0, 40_000.0)) };
+/// let none = CorrectOptions { method: Method::None, ..Default::default() };
+/// let out = correct_group("", &[rec.clone()], &none)?;
+/// assert_eq!(magfix_cli::output::qc_cell(&out.rows[0]), None);
+/// let checked = CorrectOptions { reference: Some(Reference::new(44_721.36, 33.43)?), ..none };
+/// let out = correct_group("", &[rec], &checked)?;
+/// assert_eq!(magfix_cli::output::qc_cell(&out.rows[0]).as_deref(), Some("pass"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[inline]
-fn push_qc(out: &mut Vec<u8>, r: &RowResult, d: u8) {
+pub fn qc_cell(r: &RowResult) -> Option<Cow<'static, str>> {
     let q = &r.qc;
     if q.notes.is_empty() {
         // The common case: the checks alone (or nothing without a reference).
-        if let Some(c) = &q.checks {
-            push_text_cell(out, checks_text(c), d);
-        }
-        return;
+        return q.checks.as_ref().map(|c| Cow::Borrowed(checks_text(c)));
     }
-    push_text_cell(out, &q.to_string(), d);
+    Some(Cow::Owned(q.to_string()))
 }
 
+#[inline]
+fn push_qc(out: &mut Vec<u8>, r: &RowResult, d: u8) {
+    if let Some(text) = qc_cell(r) {
+        push_text_cell(out, &text, d);
+    }
+}
+
+mod columns;
 mod finite;
 mod sink;
 
+pub use columns::*;
 pub use finite::*;
 pub use sink::*;
 

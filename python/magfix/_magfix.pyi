@@ -1,0 +1,30 @@
+"""The compiled part of the package (private: use the magfix module)."""
+
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+Column = Union[npt.NDArray[np.float64], List[str]]
+Labels = Tuple[npt.NDArray[np.int64], List[str]]
+
+def columns(names: List[str], group_by: Optional[str] = None) -> Dict[str, Any]:
+    """The header rules: indices of the required, station, md and group columns."""
+
+def correct(
+    names: List[str],
+    readings: Sequence[Column],
+    md: Optional[Column] = None,
+    station: Optional[Labels] = None,
+    group: Optional[Labels] = None,
+    *,
+    group_by: Optional[str] = None,
+    check_clash: bool = True,
+    **options: Any,
+) -> Dict[str, Any]:
+    """Corrects the columns: added columns, qc codes and texts, summaries JSON."""
+
+def reference(
+    lat: float, lon: float, date: str, altitude_m: float = 0.0, model: Optional[str] = None
+) -> str:
+    """The JSON of ``magfix reference --format json``."""

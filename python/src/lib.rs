@@ -1,0 +1,647 @@
+//! `magfix._magfix`: the extension module under the `magfix` Python
+//! package (`python/magfix/`), which is the public API.
+//!
+//! A thin layer with no numerics of its own: arguments are checked against
+//! the command line's ranges (`magfix_cli::opts`) and turned into the
+//! facade's options; the survey's columns are read by
+//! `magfix_cli::frame` with the file reader's rules and corrected by the
+//! facade; the added columns come back as NumPy arrays and the summaries
+//! as the JSON `magfix correct --summary` writes. The GIL is released
+//! while Rust works, and a panic is caught and raised as an exception.
+
+use magfix::core::{AxisMap, BUnit, GUnit};
+use magfix::geomag::Model;
+use magfix::{CorrectOptions, EpsChoice, Method};
+use magfix_cli::frame::{
+    FrameError, FrameInput, LabelColumn, NumberColumn, correct_frame, header_names, read_frame,
+};
+use magfix_cli::input::{InputError, ReadOptions, resolve_columns};
+use magfix_cli::opts;
+use magfix_cli::output::to_json_checked;
+use magfix_cli::refspec::{RefSpecError, ReferenceReport, ReferenceSpec};
+use magfix_cli::run::{RunError, check_no_clash};
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::error::Error as StdError;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// An error and its causes, joined by ": " as the command line prints them.
+fn chain(e: &dyn StdError) -> String {
+    let mut m = e.to_string();
+    let mut s = e.source();
+    while let Some(c) = s {
+        m.push_str(": ");
+        m.push_str(&c.to_string());
+        s = c.source();
+    }
+    m
+}
+
+/// `magfix.MagfixError(message, row=, line=, column=)`. `row` is the
+/// 0-based data row of `line` (the header is line 1).
+fn magfix_error(
+    py: Python<'_>,
+    message: String,
+    line: Option<u64>,
+    column: Option<String>,
+) -> PyErr {
+    let row = line.and_then(|l| l.checked_sub(magfix_cli::frame::FIRST_DATA_LINE));
+    let make = || -> PyResult<PyErr> {
+        let cls = py.import("magfix._errors")?.getattr("MagfixError")?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("row", row)?;
+        kwargs.set_item("line", line)?;
+        kwargs.set_item("column", column)?;
+        Ok(PyErr::from_value(cls.call((message,), Some(&kwargs))?))
+    };
+    make().unwrap_or_else(|e| e)
+}
+
+/// Line and column of a reading error.
+fn input_location(e: &InputError) -> (Option<u64>, Option<String>) {
+    match e {
+        InputError::NotUtf8 { line, column } => (Some(*line), column.clone()),
+        InputError::MissingColumn { line, column, .. }
+        | InputError::EmptyCell { line, column, .. }
+        | InputError::NotNumber { line, column, .. }
+        | InputError::NonFinite { line, column, .. }
+        | InputError::TooManyStations { line, column, .. }
+        | InputError::UnclosedQuote { line, column, .. }
+        | InputError::GroupReappears { line, column, .. } => (Some(*line), Some(column.clone())),
+        InputError::DuplicateColumn { line, name, .. } => (Some(*line), Some(name.clone())),
+        InputError::ZeroGravity { line, columns } | InputError::ZeroField { line, columns } => {
+            (Some(*line), Some(columns.clone()))
+        }
+        InputError::Ragged { line, .. } => (Some(*line), None),
+        _ => (None, None),
+    }
+}
+
+/// The Python binding's words for what to give to get past an error: the
+/// command line's hints name its flags.
+fn python_hint(e: &magfix::PipelineError) -> &'static str {
+    match e {
+        magfix::PipelineError::UnknownGUnit { .. } => "give g_unit='g', 'mps2' or 'mg'",
+        magfix::PipelineError::UnknownBUnit { .. } => "give b_unit='nt', 'ut' or 'gauss'",
+        _ => {
+            "give a reference: field_nt=F, dip_deg=D, or lat=, lon=, date= for a geomagnetic model"
+        }
+    }
+}
+
+/// A run's error as `MagfixError`, with its line and column.
+fn run_error(py: Python<'_>, e: RunError) -> PyErr {
+    let e = match e {
+        RunError::Pipeline {
+            line,
+            column,
+            hint: Some(_),
+            error,
+        } => RunError::Pipeline {
+            line,
+            column,
+            hint: Some(python_hint(&error)),
+            error,
+        },
+        e => e,
+    };
+    let (line, column) = match &e {
+        RunError::Input(i) => input_location(i),
+        RunError::Pipeline { line, column, .. } => (*line, column.as_ref().map(|c| c.0.clone())),
+        RunError::ColumnClash { name, .. } => (Some(1), Some(name.clone())),
+        RunError::NonFinite { line, cell, .. } => (Some(*line), Some(cell.column.to_string())),
+        _ => (None, None),
+    };
+    magfix_error(py, chain(&e), line, column)
+}
+
+/// `ValueError("<argument>: <message>")`.
+fn bad_argument(name: &str, message: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(format!("{name}: {message}"))
+}
+
+/// A value of `name` checked against the command line's range.
+fn real(name: &str, v: Option<f64>, range: opts::Real) -> PyResult<Option<f64>> {
+    v.map(|v| range.check(v).map_err(|e| bad_argument(name, e)))
+        .transpose()
+}
+
+/// A whole number of `name` checked against the command line's range.
+fn count<T: TryFrom<u64>>(
+    name: &str,
+    v: Option<i64>,
+    range: opts::Count<T>,
+) -> PyResult<Option<T>> {
+    v.map(|v| {
+        range
+            .parse(&v.to_string())
+            .map_err(|e| bad_argument(name, e))
+    })
+    .transpose()
+}
+
+/// A name parsed by the type's `FromStr` (the command line's parser).
+fn parsed<T: std::str::FromStr>(name: &str, v: Option<&str>) -> PyResult<Option<T>>
+where
+    T::Err: std::fmt::Display,
+{
+    v.map(|s| s.parse::<T>().map_err(|e| bad_argument(name, e)))
+        .transpose()
+}
+
+/// A date as `YYYY-MM-DD`.
+fn date(v: Option<&str>) -> PyResult<Option<opts::Date>> {
+    v.map(|s| opts::DATE.parse(s).map_err(|e| bad_argument("date", e)))
+        .transpose()
+}
+
+/// The binding's words for a reference that cannot be resolved.
+fn refspec_error(e: RefSpecError) -> PyErr {
+    match e {
+        RefSpecError::Ambiguous => PyValueError::new_err(
+            "give the reference either as field_nt and dip_deg, or as lat, lon and date (not both, and not in part)",
+        ),
+        RefSpecError::OrientationWithoutField => PyValueError::new_err(
+            "declination_deg and grid_convergence_deg need a reference field: give field_nt and dip_deg, or lat, lon and date",
+        ),
+        RefSpecError::DateOutsideModel {
+            date,
+            model,
+            start,
+            end,
+        } => bad_argument(
+            "date",
+            format!(
+                "{date}: outside the validity of {model} ({start} to {end}); give model='igrf14' or another date"
+            ),
+        ),
+        RefSpecError::Field(e) => bad_argument("field_nt/dip_deg", chain(&e)),
+        RefSpecError::Declination(e) => bad_argument("declination_deg", chain(&e)),
+        RefSpecError::GridConvergence(e) => bad_argument("grid_convergence_deg", chain(&e)),
+        e => PyValueError::new_err(chain(&e)),
+    }
+}
+
+/// Runs `f` without the GIL, on a pool of `threads` workers (rayon's
+/// global pool without), with a panic caught as a `RuntimeError`.
+fn run_detached<T: Send>(
+    py: Python<'_>,
+    threads: Option<u16>,
+    f: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    let out = py.detach(|| {
+        catch_unwind(AssertUnwindSafe(|| match threads {
+            None => Ok(f()),
+            Some(n) => rayon::ThreadPoolBuilder::new()
+                .num_threads(usize::from(n))
+                .build()
+                .map(|pool| pool.install(f))
+                .map_err(|e| format!("cannot start the worker threads: {e}")),
+        }))
+    });
+    match out {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(msg)) => Err(PyRuntimeError::new_err(msg)),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".to_string());
+            Err(PyRuntimeError::new_err(format!(
+                "internal error in magfix: {what} (please report this input)"
+            )))
+        }
+    }
+}
+
+/// The columns of the header rules: `{"names": [...], "required": [6
+/// indices], "station": i|None, "md": i|None, "group": i|None}` for the
+/// data's column names, or `MagfixError` (missing or duplicate columns).
+#[pyfunction]
+#[pyo3(signature = (names, group_by=None))]
+fn columns<'py>(
+    py: Python<'py>,
+    names: Vec<String>,
+    group_by: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let names = header_names(&names);
+    let c = resolve_columns(&names, 1, group_by).map_err(|e| run_error(py, RunError::Input(e)))?;
+    let d = PyDict::new(py);
+    d.set_item("names", names)?;
+    d.set_item("required", c.required.to_vec())?;
+    d.set_item("station", c.station)?;
+    d.set_item("md", c.md)?;
+    d.set_item("group", c.group)?;
+    Ok(d)
+}
+
+/// A numeric column as Python hands it over: float64 array or text cells.
+#[derive(FromPyObject)]
+enum NumberArg<'py> {
+    Floats(PyReadonlyArray1<'py, f64>),
+    Texts(Vec<String>),
+}
+
+/// A label column: codes (int64) and their texts.
+#[derive(FromPyObject)]
+struct LabelArg<'py>(PyReadonlyArray1<'py, i64>, Vec<String>);
+
+/// Owned copies of the arrays that are not contiguous (read without
+/// copying otherwise).
+enum Held<'a> {
+    Borrowed(NumberColumn<'a>),
+    Copied(Vec<f64>),
+    Texts(&'a [String]),
+}
+
+impl<'a> Held<'a> {
+    fn new(a: &'a NumberArg<'_>) -> Self {
+        match a {
+            NumberArg::Floats(v) => match v.as_slice() {
+                Ok(s) => Held::Borrowed(NumberColumn::Floats(s)),
+                Err(_) => Held::Copied(v.as_array().to_vec()),
+            },
+            NumberArg::Texts(t) => Held::Texts(t),
+        }
+    }
+
+    fn column(&self) -> NumberColumn<'_> {
+        match self {
+            Held::Borrowed(c) => *c,
+            Held::Copied(v) => NumberColumn::Floats(v),
+            Held::Texts(t) => NumberColumn::Texts(t),
+        }
+    }
+}
+
+/// The codes of a label column as a slice (copied when not contiguous).
+fn codes<'a>(l: &'a LabelArg<'_>, copy: &'a mut Option<Vec<i64>>) -> &'a [i64] {
+    match l.0.as_slice() {
+        Ok(s) => s,
+        Err(_) => copy.insert(l.0.as_array().to_vec()),
+    }
+}
+
+/// Why a correction failed: the run's error (the command line's), or an
+/// internal one (the package passed columns that do not fit the names).
+enum Failure {
+    Run(RunError),
+    Internal(String),
+}
+
+/// The correction options from the keyword arguments; each is checked
+/// against the command line's range and named when refused.
+#[allow(clippy::too_many_arguments)]
+fn correct_options(
+    method: &str,
+    reference: ReferenceSpec,
+    g_unit: Option<&str>,
+    b_unit: Option<&str>,
+    eps_nt: Option<&Bound<'_, PyAny>>,
+    min_samples: Option<i64>,
+    msa_terms: Option<&str>,
+    min_inc_deg: Option<f64>,
+    tol_g_mg: Option<f64>,
+    tol_b_nt: Option<f64>,
+    tol_dip_deg: Option<f64>,
+    xy_scale_sigma: Option<f64>,
+) -> PyResult<CorrectOptions> {
+    let method: Method = method.parse().map_err(|e| bad_argument("method", e))?;
+    let resolved = reference.resolve().map_err(refspec_error)?;
+    if matches!(method, Method::Msa | Method::ShortCollar) && resolved.is_none() {
+        return Err(bad_argument(
+            "method",
+            format!(
+                "'{method}' needs a reference field: give field_nt and dip_deg, or lat, lon and date"
+            ),
+        ));
+    }
+    let eps = match eps_nt {
+        None => EpsChoice::Auto,
+        Some(v) => match v.extract::<&str>() {
+            Ok(s) if s.trim().eq_ignore_ascii_case("auto") => EpsChoice::Auto,
+            Ok(s) => {
+                return Err(bad_argument(
+                    "eps_nt",
+                    format!("'{s}' is not 'auto' or a number"),
+                ));
+            }
+            Err(_) => {
+                let x: f64 = v.extract().map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err("eps_nt: expected a number or 'auto'")
+                })?;
+                EpsChoice::Fixed(
+                    opts::EPS_FIXED_NT
+                        .check(x)
+                        .map_err(|e| bad_argument("eps_nt", e))?,
+                )
+            }
+        },
+    };
+    let d = CorrectOptions::default();
+    let o = CorrectOptions {
+        method,
+        reference: resolved.map(|r| r.reference),
+        eps,
+        min_samples: count("min_samples", min_samples, opts::MIN_SAMPLES)?,
+        g_unit: parsed::<GUnit>("g_unit", g_unit)?,
+        b_unit: parsed::<BUnit>("b_unit", b_unit)?,
+        tolerances: magfix::core::QcTolerances {
+            g_mg: real("tol_g_mg", tol_g_mg, opts::TOL_G_MG)?.unwrap_or(d.tolerances.g_mg),
+            b_nt: real("tol_b_nt", tol_b_nt, opts::TOL_B_NT)?.unwrap_or(d.tolerances.b_nt),
+            dip_deg: real("tol_dip_deg", tol_dip_deg, opts::TOL_DIP_DEG)?
+                .unwrap_or(d.tolerances.dip_deg),
+        },
+        min_inc_deg: real("min_inc_deg", min_inc_deg, opts::MIN_INC_DEG)?.unwrap_or(d.min_inc_deg),
+        msa_terms: msa_terms
+            .map(|s| opts::parse_msa_terms(s).map_err(|e| bad_argument("msa_terms", e)))
+            .transpose()?
+            .unwrap_or_default(),
+        xy_scale_sigma: real("xy_scale_sigma", xy_scale_sigma, opts::XY_SCALE_SIGMA)?
+            .unwrap_or(d.xy_scale_sigma),
+        ..d
+    };
+    // The library's own check, as a net under the ranges above.
+    o.validate()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(o)
+}
+
+/// The reference field from the keyword arguments, each range-checked.
+#[allow(clippy::too_many_arguments)]
+fn reference_spec(
+    field_nt: Option<f64>,
+    dip_deg: Option<f64>,
+    declination_deg: Option<f64>,
+    grid_convergence_deg: Option<f64>,
+    lat: Option<f64>,
+    lon: Option<f64>,
+    date_text: Option<&str>,
+    altitude_m: Option<f64>,
+    model: Option<&str>,
+) -> PyResult<ReferenceSpec> {
+    Ok(ReferenceSpec {
+        field_nt: real("field_nt", field_nt, opts::FIELD_NT)?,
+        dip_deg: real("dip_deg", dip_deg, opts::DIP_DEG)?,
+        lat: real("lat", lat, opts::LAT_DEG)?,
+        lon: real("lon", lon, opts::LON_DEG)?,
+        date: date(date_text)?,
+        altitude_m: real("altitude_m", altitude_m, opts::ALTITUDE_M)?,
+        model: parsed::<Model>("model", model)?,
+        declination_deg: real("declination_deg", declination_deg, opts::DECLINATION_DEG)?,
+        grid_convergence_deg: real(
+            "grid_convergence_deg",
+            grid_convergence_deg,
+            opts::GRID_CONVERGENCE_DEG,
+        )?,
+    })
+}
+
+/// Corrects a survey given as columns. `readings` are gx, gy, gz, bx, by,
+/// bz (float64 arrays or lists of text cells), `md` likewise, `station`
+/// and `group` as (codes, texts); which columns they are comes from
+/// [`columns`] on the same `names`. Returns `{"columns": {name: array},
+/// "qc_codes": int32 array, "qc_texts": [str], "summaries": JSON text}`.
+/// With `check_clash` (correct, not qc) an input column named like an
+/// added column is refused.
+#[pyfunction]
+#[pyo3(signature = (
+    names, readings, md=None, station=None, group=None, *, group_by=None, check_clash=true,
+    method="auto", field_nt=None, dip_deg=None, declination_deg=None, grid_convergence_deg=None,
+    lat=None, lon=None, date=None, altitude_m=None, model=None, g_unit=None, b_unit=None,
+    axes=None, g_axes=None, b_axes=None, eps_nt=None, min_samples=None, msa_terms=None,
+    threads=None, min_inc_deg=None, tol_g_mg=None, tol_b_nt=None, tol_dip_deg=None,
+    xy_scale_sigma=None
+))]
+#[allow(clippy::too_many_arguments)]
+fn correct<'py>(
+    py: Python<'py>,
+    names: Vec<String>,
+    readings: Vec<NumberArg<'py>>,
+    md: Option<NumberArg<'py>>,
+    station: Option<LabelArg<'py>>,
+    group: Option<LabelArg<'py>>,
+    group_by: Option<&str>,
+    check_clash: bool,
+    method: &str,
+    field_nt: Option<f64>,
+    dip_deg: Option<f64>,
+    declination_deg: Option<f64>,
+    grid_convergence_deg: Option<f64>,
+    lat: Option<f64>,
+    lon: Option<f64>,
+    date: Option<&str>,
+    altitude_m: Option<f64>,
+    model: Option<&str>,
+    g_unit: Option<&str>,
+    b_unit: Option<&str>,
+    axes: Option<&str>,
+    g_axes: Option<&str>,
+    b_axes: Option<&str>,
+    eps_nt: Option<Bound<'py, PyAny>>,
+    min_samples: Option<i64>,
+    msa_terms: Option<&str>,
+    threads: Option<i64>,
+    min_inc_deg: Option<f64>,
+    tol_g_mg: Option<f64>,
+    tol_b_nt: Option<f64>,
+    tol_dip_deg: Option<f64>,
+    xy_scale_sigma: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let reference = reference_spec(
+        field_nt,
+        dip_deg,
+        declination_deg,
+        grid_convergence_deg,
+        lat,
+        lon,
+        date,
+        altitude_m,
+        model,
+    )?;
+    let opts = correct_options(
+        method,
+        reference,
+        g_unit,
+        b_unit,
+        eps_nt.as_ref(),
+        min_samples,
+        msa_terms,
+        min_inc_deg,
+        tol_g_mg,
+        tol_b_nt,
+        tol_dip_deg,
+        xy_scale_sigma,
+    )?;
+    let threads = count("threads", threads, opts::THREADS)?;
+    if axes.is_some() && (g_axes.is_some() || b_axes.is_some()) {
+        return Err(PyValueError::new_err(
+            "axes: cannot be combined with g_axes or b_axes",
+        ));
+    }
+    let axis = |name: &str, v: Option<&str>| -> PyResult<AxisMap> {
+        Ok(parsed::<AxisMap>(name, v)?.unwrap_or_default())
+    };
+    let read = ReadOptions {
+        g_axes: axis("axes", axes).and_then(|a| {
+            if axes.is_some() {
+                Ok(a)
+            } else {
+                axis("g_axes", g_axes)
+            }
+        })?,
+        b_axes: axis("axes", axes).and_then(|a| {
+            if axes.is_some() {
+                Ok(a)
+            } else {
+                axis("b_axes", b_axes)
+            }
+        })?,
+        ..ReadOptions::default()
+    };
+    let [r0, r1, r2, r3, r4, r5]: [NumberArg<'py>; 6] = readings
+        .try_into()
+        .map_err(|_| PyValueError::new_err("readings: six columns are required"))?;
+    let readings = [&r0, &r1, &r2, &r3, &r4, &r5];
+    let held = readings.map(Held::new);
+    let md_held = md.as_ref().map(Held::new);
+    let (mut station_copy, mut group_copy) = (None, None);
+    let station_col = station.as_ref().map(|l| LabelColumn {
+        codes: codes(l, &mut station_copy),
+        labels: &l.1,
+    });
+    let group_col = group.as_ref().map(|l| LabelColumn {
+        codes: codes(l, &mut group_copy),
+        labels: &l.1,
+    });
+    let names = header_names(&names);
+    let input = FrameInput {
+        names: &names,
+        group_by,
+        readings: [0, 1, 2, 3, 4, 5].map(|i| held[i].column()),
+        md: md_held.as_ref().map(Held::column),
+        station: station_col,
+        group: group_col,
+    };
+    let result = run_detached(py, threads, || -> Result<_, Failure> {
+        if check_clash {
+            resolve_columns(&names, 1, group_by).map_err(|e| Failure::Run(e.into()))?;
+            check_no_clash(&names).map_err(Failure::Run)?;
+        }
+        let survey = read_frame(&input, &read).map_err(|e| match e {
+            FrameError::Input(i) => Failure::Run(i.into()),
+            e => Failure::Internal(e.to_string()),
+        })?;
+        correct_frame(&survey, &opts).map_err(Failure::Run)
+    })?;
+    let (cols, summaries) = match result {
+        Ok(v) => v,
+        Err(Failure::Run(e)) => return Err(run_error(py, e)),
+        Err(Failure::Internal(e)) => return Err(PyRuntimeError::new_err(e)),
+    };
+    let json = to_json_checked(&summaries).map_err(|e| {
+        magfix_error(
+            py,
+            format!(
+                "internal error: the summary cannot be written: {}",
+                chain(&e)
+            ),
+            None,
+            None,
+        )
+    })?;
+    let magfix_cli::output::AddedColumns {
+        inc_deg,
+        azi_raw_deg,
+        azi_deg,
+        azi_true_deg,
+        azi_grid_deg,
+        gtf_deg,
+        bx_corr,
+        by_corr,
+        bz_corr,
+        g_total,
+        b_total,
+        dip_deg,
+        noise,
+        cluster,
+        qc_codes,
+        qc_texts,
+        ..
+    } = cols;
+    let out = PyDict::new(py);
+    let c = PyDict::new(py);
+    for (name, v) in [
+        ("inc_deg", inc_deg),
+        ("azi_raw_deg", azi_raw_deg),
+        ("azi_deg", azi_deg),
+        ("azi_true_deg", azi_true_deg),
+        ("azi_grid_deg", azi_grid_deg),
+        ("gtf_deg", gtf_deg),
+        ("bx_corr", bx_corr),
+        ("by_corr", by_corr),
+        ("bz_corr", bz_corr),
+        ("g_total", g_total),
+        ("b_total", b_total),
+        ("dip_deg", dip_deg),
+    ] {
+        c.set_item(name, PyArray1::from_vec(py, v))?;
+    }
+    c.set_item("noise", PyArray1::from_vec(py, noise))?;
+    // An empty cluster cell is NaN, as pandas reads the CSV's empty cell.
+    let cluster: Vec<f64> = cluster
+        .into_iter()
+        .map(|c| c.map_or(f64::NAN, f64::from))
+        .collect();
+    c.set_item("cluster", PyArray1::from_vec(py, cluster))?;
+    out.set_item("columns", c)?;
+    out.set_item("qc_codes", PyArray1::from_vec(py, qc_codes))?;
+    out.set_item("qc_texts", PyList::new(py, qc_texts)?)?;
+    out.set_item("summaries", String::from_utf8_lossy(&json).into_owned())?;
+    Ok(out)
+}
+
+/// The field of a geomagnetic model as `magfix reference --format json`
+/// writes it (JSON text).
+#[pyfunction]
+#[pyo3(signature = (lat, lon, date, altitude_m=0.0, model=None))]
+fn reference(
+    py: Python<'_>,
+    lat: f64,
+    lon: f64,
+    date: &str,
+    altitude_m: f64,
+    model: Option<&str>,
+) -> PyResult<String> {
+    let lat = opts::LAT_DEG
+        .check(lat)
+        .map_err(|e| bad_argument("lat", e))?;
+    let lon = opts::LON_DEG
+        .check(lon)
+        .map_err(|e| bad_argument("lon", e))?;
+    let altitude_m = opts::ALTITUDE_M
+        .check(altitude_m)
+        .map_err(|e| bad_argument("altitude_m", e))?;
+    let date = opts::DATE
+        .parse(date)
+        .map_err(|e| bad_argument("date", e))?;
+    let model = parsed::<Model>("model", model)?;
+    let report = run_detached(py, None, || {
+        ReferenceReport::new(lat, lon, &date, altitude_m, model)
+    })?
+    .map_err(refspec_error)?;
+    let json = to_json_checked(&report).map_err(|e| PyRuntimeError::new_err(chain(&e)))?;
+    Ok(String::from_utf8_lossy(&json).into_owned())
+}
+
+/// The compiled part of the `magfix` package; use `magfix` itself.
+#[pymodule]
+fn _magfix(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(columns, m)?)?;
+    m.add_function(wrap_pyfunction!(correct, m)?)?;
+    m.add_function(wrap_pyfunction!(reference, m)?)?;
+    Ok(())
+}
