@@ -411,6 +411,11 @@ pub struct RowNotes {
     pub short_collar_caution: bool,
     /// Excluded from the solve as an outlier station (MSA).
     pub station_excluded: bool,
+    /// The group's x–y scale was held or only weakly determined (a rotation
+    /// test on or near the joint fit's singular curve): its azimuth σ rests
+    /// on the x–y scale prior ([`CorrectOptions::xy_scale_sigma`];
+    /// [`Warning::ScaleNotObservable`], [`Warning::ScaleWeaklyObservable`]).
+    pub scale_prior: bool,
 }
 
 impl RowNotes {
@@ -429,6 +434,7 @@ impl RowNotes {
             (self.short_collar_forbidden, "short_collar_forbidden"),
             (self.short_collar_caution, "short_collar_caution"),
             (self.station_excluded, "station_excluded"),
+            (self.scale_prior, "scale_prior"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))
@@ -1929,14 +1935,10 @@ fn median_g_total(records: &[SurveyRecord]) -> f64 {
     median_of(records.iter().map(|r| r.sample.g.norm()).collect())
 }
 
-/// The median of a vector (NaN when empty).
+/// The upper median of a vector (`magfix_core::stats::upper_median`: a
+/// value of the set; NaN when empty).
 fn median_of(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let mid = v.len() / 2;
-    let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
-    *m
+    magfix_core::stats::upper_median(&mut v).unwrap_or(f64::NAN)
 }
 
 /// Resolves the G unit from the options or the data.
