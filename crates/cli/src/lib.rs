@@ -25,3 +25,4 @@ pub mod output;
 pub mod refspec;
 pub mod report;
 pub mod run;
+pub mod survey;
