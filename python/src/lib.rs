@@ -15,7 +15,7 @@ use magfix::{CorrectOptions, EpsChoice, Method};
 use magfix_cli::frame::{
     FrameError, FrameInput, LabelColumn, NumberColumn, correct_frame, header_names, read_frame,
 };
-use magfix_cli::input::{InputError, ReadOptions, resolve_columns};
+use magfix_cli::input::{InputError, ReadOptions, resolve_names};
 use magfix_cli::opts;
 use magfix_cli::output::to_json_checked;
 use magfix_cli::refspec::{RefSpecError, ReferenceReport, ReferenceSpec};
@@ -228,7 +228,7 @@ fn columns<'py>(
     group_by: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let names = header_names(&names);
-    let c = resolve_columns(&names, 1, group_by).map_err(|e| run_error(py, RunError::Input(e)))?;
+    let c = resolve_names(&names, 1, group_by).map_err(|e| run_error(py, RunError::Input(e)))?;
     let d = PyDict::new(py);
     d.set_item("names", names)?;
     d.set_item("required", c.required.to_vec())?;
@@ -528,7 +528,7 @@ fn correct<'py>(
     };
     let result = run_detached(py, threads, || -> Result<_, Failure> {
         if check_clash {
-            resolve_columns(&names, 1, group_by).map_err(|e| Failure::Run(e.into()))?;
+            resolve_names(&names, 1, group_by).map_err(|e| Failure::Run(e.into()))?;
             check_no_clash(&names).map_err(Failure::Run)?;
         }
         let survey = read_frame(&input, &read).map_err(|e| match e {

@@ -1,5 +1,5 @@
 //! A survey given as columns — a data frame's — instead of CSV text: the
-//! same header rules ([`resolve_columns`]), cell parsing
+//! same header rules ([`resolve_names`]), cell parsing
 //! ([`parse_number`]), record checks and axis maps ([`record`]), grouping
 //! and station ids as the file reader, then the same correction
 //! ([`correct_groups`]) and the added columns before formatting
@@ -42,9 +42,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::input::{
-    Columns, Group, InputError, ReadOptions, parse_number, record, resolve_columns,
-};
+use crate::input::{Columns, Group, InputError, ReadOptions, parse_number, record, resolve_names};
 use crate::output::AddedColumns;
 use crate::run::{RunError, correct_groups};
 use magfix::{CorrectOptions, GroupSummary};
@@ -200,7 +198,7 @@ pub enum FrameError {
     #[error(transparent)]
     Input(#[from] InputError),
     /// The given columns do not match the header rules of `names` (the
-    /// caller passed the data of other columns than [`resolve_columns`]
+    /// caller passed the data of other columns than [`resolve_names`]
     /// finds, or of unequal lengths).
     #[error("internal error: {0}")]
     Mismatch(String),
@@ -241,7 +239,7 @@ pub struct FrameSurvey {
 /// assert_eq!(err.to_string(), "line 3, column 'bx' (field 4): empty cell; a number is required");
 /// ```
 pub fn read_frame(input: &FrameInput<'_>, opts: &ReadOptions) -> Result<FrameSurvey, FrameError> {
-    let columns = resolve_columns(input.names, 1, input.group_by)?;
+    let columns = resolve_names(input.names, 1, input.group_by)?;
     let n = input.readings[0].len();
     let mismatch = |what: &str, len: usize| {
         FrameError::Mismatch(format!("column {what} has {len} rows, gx has {n}"))
