@@ -174,6 +174,28 @@ fn coverage(n: usize, samples_per_station: usize) -> (usize, usize, f64) {
     (ok, n, worst)
 }
 
+/// Near horizontal east–west (I = 85°) on the curve the azimuth grows much
+/// faster than linearly in the held scale: with isotropic soft iron of 5 %
+/// (1.7σ of the default prior) the error was ~9° against a σ of ~2° from
+/// the ±1σ refits (the heavy sweep's three misses, 477/480). The σ from the
+/// largest change per σ at ±1, 2, 3σ covers it on both branches.
+#[test]
+fn the_sigma_covers_a_large_scale_error_near_east_west() {
+    let a0 = singular_azimuth(85.0, 45.2).unwrap();
+    for (k, (azi, iso)) in [(a0, 1.05), (360.0 - a0, 1.05), (a0 - 0.5, 0.95), (360.0 - a0 + 0.3, 1.05)]
+        .into_iter()
+        .enumerate()
+    {
+        let mut sp = spec(vec![azi], [iso, iso], 0.0, 3);
+        sp.inc_deg = 85.0;
+        let (e, sa, held) = one_group(&sp, 500 + k as u64);
+        let sa = sa.expect("σ stated");
+        eprintln!("A {azi:.2} iso {iso}: error {e:+.3}° σ {sa:.3}° held {held}");
+        assert!(held, "A {azi}: the scale is held on the curve");
+        assert!(e.abs() <= 3.0 * sa, "A {azi:.2}: error {e:+.3}° > 3σ ({sa:.3}°)");
+    }
+}
+
 #[test]
 fn the_stated_sigma_covers_the_error_on_and_near_the_curve() {
     // 36 groups: ≥ 99 % means every one.
