@@ -37,6 +37,7 @@ mod mincurv;
 mod model;
 mod propagate;
 mod reduce;
+mod shift;
 
 pub use error::{EnvironmentField, StationField, SurveyError};
 pub use mincurv::{
@@ -52,3 +53,4 @@ pub use propagate::{
     Uncertainty, propagate, propagate_terms,
 };
 pub use reduce::{Reading, ReducedStation, StationReduction, UnusableStation, reduce_stations};
+pub use shift::{horizontal_shift, horizontal_shifts};

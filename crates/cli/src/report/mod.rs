@@ -14,7 +14,12 @@
 //! 4. the variance curve V(ΔBz) with its minimum and ±σ;
 //! 5. azimuth against toolface (a rotation test) or measured depth (a well),
 //!    raw, corrected by every method that ran, and the truth when known;
-//! 6. B-total and dip against the reference and its tolerance band.
+//! 6. B-total and dip against the reference and its tolerance band;
+//! 7. for a well (not a rotation test): the trajectory, plan view and
+//!    vertical section of the raw and the corrected survey (positions by
+//!    `magfix::survey`);
+//! 8. for a well: the per-station MSA residuals of B-total and dip before
+//!    and after, the stations the solve excluded marked.
 //!
 //! Every number comes from [`magfix::correct_group`] (the report runs the
 //! requested method, `none`, and by default also `paper` and `auto`); a
@@ -55,6 +60,7 @@ mod data;
 mod extract;
 mod html;
 mod svg;
+mod track;
 
 pub use data::{
     AZI_TRUTH_COLUMNS, GroupData, GroupTruth, NOISE_FLOOR_COLUMN, OUTLIER_KIND_COLUMNS,
