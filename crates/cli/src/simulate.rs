@@ -1,12 +1,14 @@
 //! `magfix simulate`: argument mapping and the CSV/JSON writers. The
 //! numerics are `magfix::simulate`.
 
-use crate::args::{EarthFrameChoice, SimCommonArgs, SimErrorArgs, SimRotationArgs, SimWellArgs, SimulateCommand};
+use crate::args::{
+    EarthFrameChoice, SimCommonArgs, SimErrorArgs, SimRotationArgs, SimWellArgs, SimulateCommand,
+};
 use anyhow::{Context, Result};
 use magfix::core::{GUnit, Reference};
 use magfix::simulate::{
-    Disturbance, EarthField, EarthFrame, ErrorSpec, HardIronSpec, RotationSpec, SimError, Simulation, WellSpec,
-    simulate_rotation, simulate_well,
+    Disturbance, EarthField, EarthFrame, ErrorSpec, HardIronSpec, RotationSpec, SimError,
+    Simulation, WellSpec, simulate_rotation, simulate_well,
 };
 use magfix_cli::num::{push_angle, push_fixed};
 use magfix_cli::output::{Endpoint, Sink, check_distinct};

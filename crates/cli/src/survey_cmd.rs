@@ -4,7 +4,7 @@
 //! station and the summary. No numerics here: every number comes from the
 //! library; this file reads, checks, converts units and formats.
 
-use crate::args::{ReferenceQuality, SurveyArgs, ToolCodeArg};
+use crate::args::{SurveyArgs, ToolCodeArg};
 use crate::commands::print_stdout;
 use crate::reference::{self, usage};
 use crate::survey_model::{ErrorModelChoice, UNCERTAINTY_COLUMNS, environment, tool_code_list};
@@ -28,13 +28,11 @@ use std::path::Path;
 const LEN_DECIMALS: usize = 4;
 /// Decimals of angles and dogleg severity.
 const DEG_DECIMALS: usize = 6;
-/// Decimals of covariances (length unit squared).
-const COV_DECIMALS: usize = 6;
 
 /// What was done to a group's azimuths, as far as the input says.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Correction {
+pub(crate) enum Correction {
     /// No correction (a plain station survey, or `--method none`).
     Nothing,
     /// An axial (short-collar) or rotation-test correction.
@@ -79,7 +77,8 @@ pub enum StationFlag {
 }
 
 impl StationFlag {
-    fn as_str(self) -> &'static str {
+    /// The flag as the `qc` column writes it.
+    pub fn as_str(self) -> &'static str {
         match self {
             StationFlag::AzimuthUndefined => "azimuth_undefined",
             StationFlag::ReadingsExcluded => "readings_excluded",
@@ -99,9 +98,9 @@ pub(crate) struct GroupIn {
     raw: Option<Vec<Station>>,
     flags: Vec<Vec<StationFlag>>,
     /// What was done, when the input says; `None` when it cannot tell.
-    correction: Option<Correction>,
+    pub(crate) correction: Option<Correction>,
     /// Why `correction` is `None` (for the error of `--tool-code auto`).
-    correction_unknown: Option<String>,
+    pub(crate) correction_unknown: Option<String>,
     tie_on: Option<TieOn>,
     readings: usize,
     readings_excluded: usize,
@@ -462,54 +461,6 @@ fn corrected_groups(
     Ok(out)
 }
 
-/// The OWSG code for what was done, with the reference's quality, and why
-/// (set A has no plain IFR2 code, and defines +MS only with IFR).
-fn auto_code(c: &Correction, q: ReferenceQuality) -> (&'static str, String) {
-    use ReferenceQuality as Q;
-    match (c, q) {
-        (Correction::Nothing, Q::Srgm) => (
-            "MWD+SRGM",
-            format!("{c} with a standard-resolution geomagnetic model"),
-        ),
-        (Correction::Nothing, Q::Ifr1) => ("MWD+IFR1", format!("{c} with IFR1")),
-        (Correction::Nothing, Q::Ifr2) => (
-            "MWD+IFR1",
-            format!(
-                "{c} with IFR2: OWSG set A has no MWD+IFR2 code without sag correction, so the IFR1 code (a larger reference error) is used"
-            ),
-        ),
-        (Correction::Axial, Q::Srgm) => (
-            "MWD+SRGM+AX",
-            format!("{c} with a standard-resolution geomagnetic model"),
-        ),
-        (Correction::Axial, Q::Ifr1) => ("MWD+IFR1+AX", format!("{c} with IFR1")),
-        (Correction::Axial, Q::Ifr2) => (
-            "MWD+IFR1+AX",
-            format!(
-                "{c} with IFR2: OWSG set A has no MWD+IFR2+AX code, so the IFR1 code (a larger reference error) is used"
-            ),
-        ),
-        (Correction::Msa, Q::Srgm) => (
-            "MWD+IFR1+MS",
-            format!(
-                "{c} with a standard-resolution geomagnetic model: OWSG defines the multi-station code only with IFR (MWD+IFR1+MS), which is used although the reference is SRGM; its reference terms are then smaller than this survey's"
-            ),
-        ),
-        (Correction::Msa, Q::Ifr1) => ("MWD+IFR1+MS", format!("{c} with IFR1")),
-        (Correction::Msa, Q::Ifr2) => (
-            "MWD+IFR1+MS",
-            format!(
-                "{c} with IFR2: OWSG set A has no MWD+IFR2+MS code without sag correction, so the IFR1 code is used"
-            ),
-        ),
-    }
-}
-
-/// The code of the uncorrected survey with the same reference.
-fn uncorrected_code(q: ReferenceQuality) -> &'static str {
-    auto_code(&Correction::Nothing, q).0
-}
-
 #[derive(Serialize)]
 struct Position {
     tvd: f64,
@@ -610,6 +561,12 @@ pub fn command(a: &SurveyArgs) -> Result<()> {
     let reference = resolved.as_ref().map(|(r, _)| r.clone());
     let tool = match &a.tool_code {
         Some(t) => t.clone(),
+        None if reference
+            .as_ref()
+            .is_some_and(|r| r.declination_deg().is_some()) =>
+        {
+            ToolCodeArg::Auto
+        }
         None => ToolCodeArg::None,
     };
     if tool != ToolCodeArg::None {
@@ -635,7 +592,7 @@ pub fn command(a: &SurveyArgs) -> Result<()> {
             "--error-model and --reference-quality need an error model: not with --tool-code none",
         ));
     }
-    let model = ErrorModelChoice::new(&tool, a)?;
+    let mut model = ErrorModelChoice::new(&tool, a)?;
     let mut files = vec![Endpoint::input(input)];
     if let Some(p) = &a.correct_summary {
         files.push(Endpoint::input_as("--correct-summary", p));
@@ -648,6 +605,9 @@ pub fn command(a: &SurveyArgs) -> Result<()> {
         files.push(Endpoint::output("--summary", Some(p)));
     }
     check_distinct(&files)?;
+    if let Some(m) = model.as_mut() {
+        m.load_file(a)?;
+    }
     let name = if input.as_os_str() == "-" {
         "standard input".to_string()
     } else {
@@ -863,7 +823,7 @@ pub fn command(a: &SurveyArgs) -> Result<()> {
                 }),
                 shift: shifts.as_ref().map(|s| s[last]),
             },
-            ellipse: unc.as_ref().map(|u| u.bottom_ellipses()),
+            ellipse: unc.as_ref().and_then(|u| u.bottom_ellipses()),
             flagged,
             unusable_stations: g.unusable.clone(),
         });

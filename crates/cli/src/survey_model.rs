@@ -1,12 +1,17 @@
-//! The error-model side of `magfix survey`: choosing the tool code, and
-//! formatting the library's uncertainty (`magfix::survey::propagate`).
+//! The error-model side of `magfix survey`: the tool code (given, or
+//! `auto` from what was done), the model (built in, or `--error-model`),
+//! and formatting the library's uncertainty (`magfix::survey::propagate`).
 
-use crate::args::{SurveyArgs, ToolCodeArg};
+use crate::args::{ReferenceQuality, SurveyArgs, ToolCodeArg};
 use crate::reference::usage;
-use crate::survey_cmd::StationFlag;
-use anyhow::Result;
+use crate::survey_cmd::{Correction, GroupView, StationFlag, ToolCodeOut};
+use anyhow::{Context, Result, anyhow};
 use magfix::core::Reference;
-use magfix::survey::Trajectory;
+use magfix::survey::{
+    AzimuthReference, Ellipse, Environment, ErrorModel, StationQc, SurveyError, Trajectory,
+    Uncertainty, propagate, tool_codes,
+};
+use serde::Serialize;
 
 /// The columns an error model adds, in order.
 pub const UNCERTAINTY_COLUMNS: [&str; 14] = [
@@ -26,88 +31,343 @@ pub const UNCERTAINTY_COLUMNS: [&str; 14] = [
     "qc",
 ];
 
+/// Decimals of lengths (σ, ellipse axes).
+const LEN_DECIMALS: usize = 4;
+/// Decimals of covariances (length unit squared).
+const COV_DECIMALS: usize = 6;
+/// Decimals of the ellipse's azimuth.
+const DEG_DECIMALS: usize = 6;
+
 /// The error model asked for.
 pub struct ErrorModelChoice {
-    _tool: ToolCodeArg,
+    tool: ToolCodeArg,
+    /// The models of `--error-model`, with its name.
+    file: Option<(String, Vec<ErrorModel>)>,
+    quality: ReferenceQuality,
 }
 
-/// The field, dip, declination and gravity the weighting functions use.
-pub struct Env {
-    _reference: Reference,
-    _gravity_mps2: f64,
-}
-
-/// The environment of the error model.
-pub fn environment(r: &Reference, a: &SurveyArgs) -> Env {
-    Env {
-        _reference: r.clone(),
-        _gravity_mps2: a.gravity_mps2.unwrap_or(9.80665),
+/// The environment of the error model: the reference's field, dip and
+/// declination, the grid convergence (0 when not given: the trajectory's
+/// azimuths are true), gravity.
+pub fn environment(r: &Reference, a: &SurveyArgs) -> Environment {
+    Environment {
+        field_nt: r.total_nt(),
+        dip_deg: r.dip_deg(),
+        declination_deg: r.declination_deg().unwrap_or(0.0),
+        grid_convergence_deg: r.grid_convergence_deg().unwrap_or(0.0),
+        gravity_mps2: a.gravity_mps2.unwrap_or(9.80665),
+        azimuth_reference: AzimuthReference::True,
     }
 }
 
-/// The list printed by `--list-tool-codes`.
+/// The list printed by `--list-tool-codes`: every built-in code and its
+/// long name.
 pub fn tool_code_list() -> String {
-    String::new()
+    let codes = tool_codes();
+    let w = codes.iter().map(|c| c.code.len()).max().unwrap_or(0);
+    let mut s = String::new();
+    for c in codes {
+        s.push_str(&format!("{:<w$}  {}\n", c.code, c.long_name));
+    }
+    s
+}
+
+/// The OWSG code for what was done, with the reference's quality, and why
+/// (set A has no plain IFR2 code, and defines +MS only with IFR).
+pub fn auto_code(c: &Correction, q: ReferenceQuality) -> (&'static str, String) {
+    use ReferenceQuality as Q;
+    match (c, q) {
+        (Correction::Nothing, Q::Srgm) => (
+            "MWD+SRGM",
+            format!("{c} with a standard-resolution geomagnetic model"),
+        ),
+        (Correction::Nothing, Q::Ifr1) => ("MWD+IFR1", format!("{c} with IFR1")),
+        (Correction::Nothing, Q::Ifr2) => (
+            "MWD+IFR1",
+            format!(
+                "{c} with IFR2: OWSG set A has no MWD+IFR2 code without sag correction, so the IFR1 code (a larger reference error) is used"
+            ),
+        ),
+        (Correction::Axial, Q::Srgm) => (
+            "MWD+SRGM+AX",
+            format!("{c} with a standard-resolution geomagnetic model"),
+        ),
+        (Correction::Axial, Q::Ifr1) => ("MWD+IFR1+AX", format!("{c} with IFR1")),
+        (Correction::Axial, Q::Ifr2) => (
+            "MWD+IFR1+AX",
+            format!(
+                "{c} with IFR2: OWSG set A has no MWD+IFR2+AX code, so the IFR1 code (a larger reference error) is used"
+            ),
+        ),
+        (Correction::Msa, Q::Srgm) => (
+            "MWD+IFR1+MS",
+            format!(
+                "{c} with a standard-resolution geomagnetic model: OWSG defines the multi-station code only with IFR (MWD+IFR1+MS), which is used although the reference is SRGM, so its reference terms are smaller than this survey's"
+            ),
+        ),
+        (Correction::Msa, Q::Ifr1) => ("MWD+IFR1+MS", format!("{c} with IFR1")),
+        (Correction::Msa, Q::Ifr2) => (
+            "MWD+IFR1+MS",
+            format!(
+                "{c} with IFR2: OWSG set A has no MWD+IFR2+MS code without sag correction, so the IFR1 code is used"
+            ),
+        ),
+    }
+}
+
+/// The code of the uncorrected survey with the same reference.
+pub fn uncorrected_code(q: ReferenceQuality) -> &'static str {
+    auto_code(&Correction::Nothing, q).0
 }
 
 impl ErrorModelChoice {
-    /// `None` for `--tool-code none`.
-    pub fn new(tool: &ToolCodeArg, _a: &SurveyArgs) -> Result<Option<Self>> {
-        match tool {
-            ToolCodeArg::None => Ok(None),
-            _ => Err(usage(
-                "the ISCWSA error model is not available in this build: give --tool-code none",
-            )),
+    /// `None` for `--tool-code none`. A built-in code that does not exist
+    /// is a usage error listing the valid ones.
+    pub fn new(tool: &ToolCodeArg, a: &SurveyArgs) -> Result<Option<Self>> {
+        if *tool == ToolCodeArg::None {
+            return Ok(None);
         }
+        if let (ToolCodeArg::Code(c), None) = (tool, &a.error_model) {
+            if let Err(e) = ErrorModel::builtin(c) {
+                return Err(usage(format!("--tool-code {c}: {e}")));
+            }
+        }
+        if a.error_model.is_some() && *tool == ToolCodeArg::Auto {
+            return Err(usage(
+                "--error-model needs --tool-code naming one of its codes (auto picks a built-in code)",
+            ));
+        }
+        Ok(Some(Self {
+            tool: tool.clone(),
+            file: None,
+            quality: a.reference_quality.unwrap_or(ReferenceQuality::Srgm),
+        }))
     }
 
-    /// Propagates the model along a group's trajectories.
+    /// Reads `--error-model` (after the files were checked distinct).
+    pub fn load_file(&mut self, a: &SurveyArgs) -> Result<()> {
+        if let Some(p) = &a.error_model {
+            let name = format!("--error-model {}", p.display());
+            let text = std::fs::read_to_string(p).with_context(|| format!("cannot read {name}"))?;
+            let models =
+                ErrorModel::all_from_csv(&text).map_err(|e| anyhow!(e).context(name.clone()))?;
+            if let ToolCodeArg::Code(c) = &self.tool {
+                if !models.iter().any(|m| m.code.eq_ignore_ascii_case(c)) {
+                    return Err(anyhow!(
+                        "{name}: no tool code '{c}'; the file has: {}",
+                        models
+                            .iter()
+                            .map(|m| m.code.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ));
+                }
+            }
+            self.file = Some((name, models));
+        }
+        Ok(())
+    }
+
+    fn model(&self, code: &str) -> Result<ErrorModel> {
+        if let Some((_, models)) = &self.file {
+            if let Some(m) = models.iter().find(|m| m.code.eq_ignore_ascii_case(code)) {
+                return Ok(m.clone());
+            }
+        }
+        ErrorModel::builtin(code).map_err(|e| anyhow!(e))
+    }
+
+    /// Propagates the model along a group's trajectories: the corrected
+    /// one under the group's code, the raw one (a `correct` output) under
+    /// the uncorrected code.
     pub fn run(
         &self,
-        _g: &crate::survey_cmd::GroupView,
-        _traj: &Trajectory,
-        _raw: Option<&Trajectory>,
-        _env: &Env,
-        _a: &SurveyArgs,
+        g: &GroupView,
+        traj: &Trajectory,
+        raw: Option<&Trajectory>,
+        env: &Environment,
+        a: &SurveyArgs,
     ) -> Result<GroupUnc> {
-        unreachable!("no model is constructed")
+        let (code, why) = match &self.tool {
+            ToolCodeArg::Code(c) => (c.clone(), "given with --tool-code".to_string()),
+            ToolCodeArg::Auto => match &g.correction {
+                Some(c) => {
+                    let (code, why) = auto_code(c, self.quality);
+                    (code.to_string(), format!("--tool-code auto: {why}"))
+                }
+                None => {
+                    return Err(anyhow!(
+                        "--tool-code auto cannot choose a code: {}",
+                        g.correction_unknown
+                            .as_deref()
+                            .unwrap_or("what was done is not known")
+                    ));
+                }
+            },
+            ToolCodeArg::None => unreachable!("no model for --tool-code none"),
+        };
+        let model = self.model(&code)?;
+        let fail = |e: SurveyError| anyhow!(e).context(format!("error model {code}"));
+        let u = propagate(traj, &model, env).map_err(fail)?;
+        let raw_code = uncorrected_code(self.quality);
+        let raw_u = match raw {
+            Some(r) => Some(
+                propagate(r, &self.model(raw_code)?, env)
+                    .map_err(|e| anyhow!(e).context(format!("error model {raw_code}")))?,
+            ),
+            None => None,
+        };
+        Ok(GroupUnc {
+            code: model.code.clone(),
+            why,
+            correction: g.correction.clone(),
+            u,
+            raw: raw_u.map(|u| (raw_code.to_string(), u)),
+            sigma: a.sigma,
+        })
     }
 }
 
 /// One group's uncertainty, ready to print.
-pub struct GroupUnc {}
+pub struct GroupUnc {
+    code: String,
+    why: String,
+    correction: Option<Correction>,
+    u: Uncertainty,
+    raw: Option<(String, Uncertainty)>,
+    sigma: f64,
+}
+
+/// An ellipse at the last station.
+#[derive(Serialize)]
+pub struct EllipseOut {
+    /// The tool code.
+    code: String,
+    /// The trajectory it is about (`corrected` or `raw`).
+    trajectory: &'static str,
+    semi_major: f64,
+    semi_minor: f64,
+    azimuth_deg: f64,
+    sigma_h: f64,
+    sigma_l: f64,
+    sigma_a: f64,
+}
 
 /// The summary's ellipses at the last station.
-#[derive(serde::Serialize)]
-pub struct BottomEllipses {}
+#[derive(Serialize)]
+pub struct BottomEllipses {
+    /// Number of standard deviations (`--sigma`).
+    sigma: f64,
+    corrected: EllipseOut,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    raw: Option<EllipseOut>,
+    /// Stations inside the `+AX` exclusion band, and the code whose terms
+    /// were used there.
+    stations_in_exclusion_band: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    exclusion_band_fallback: Option<String>,
+}
 
-/// The summary's tool code.
-pub type ToolCodeOut = crate::survey_cmd::ToolCodeOut;
+fn ellipse_out(
+    code: &str,
+    trajectory: &'static str,
+    u: &Uncertainty,
+    k: f64,
+) -> Option<EllipseOut> {
+    let s = u.stations.last()?;
+    let e: Ellipse = s.ellipse(k);
+    Some(EllipseOut {
+        code: code.to_string(),
+        trajectory,
+        semi_major: e.semi_major,
+        semi_minor: e.semi_minor,
+        azimuth_deg: e.azimuth_deg,
+        sigma_h: s.sigma_h,
+        sigma_l: s.sigma_l,
+        sigma_a: s.sigma_a,
+    })
+}
 
 impl GroupUnc {
-    /// Appends the uncertainty cells of station `i`.
+    /// Appends the uncertainty cells of station `i` (a leading delimiter
+    /// before each).
     pub fn push_cells(
         &self,
-        _row: &mut Vec<u8>,
-        _i: usize,
-        _flags: &[StationFlag],
-        _cell: &mut dyn FnMut(&mut Vec<u8>, &str, f64, usize) -> Result<()>,
+        row: &mut Vec<u8>,
+        i: usize,
+        flags: &[StationFlag],
+        cell: &mut dyn FnMut(&mut Vec<u8>, &str, f64, usize) -> Result<()>,
     ) -> Result<()> {
+        let s = &self.u.stations[i];
+        let c = &s.cov;
+        for (name, v) in [
+            ("cov_nn", c.nn),
+            ("cov_ee", c.ee),
+            ("cov_vv", c.vv),
+            ("cov_ne", c.ne),
+            ("cov_nv", c.nv),
+            ("cov_ev", c.ev),
+        ] {
+            cell(row, name, v, COV_DECIMALS)?;
+        }
+        for (name, v) in [
+            ("sigma_h", s.sigma_h),
+            ("sigma_l", s.sigma_l),
+            ("sigma_a", s.sigma_a),
+        ] {
+            cell(row, name, v, LEN_DECIMALS)?;
+        }
+        let e = s.ellipse(self.sigma);
+        cell(row, "ellipse_major", e.semi_major, LEN_DECIMALS)?;
+        cell(row, "ellipse_minor", e.semi_minor, LEN_DECIMALS)?;
+        cell(row, "ellipse_azi_deg", e.azimuth_deg, DEG_DECIMALS)?;
+        row.push(b',');
+        // Inside the exclusion band the fallback code's terms were used.
+        let code = match (s.qc, &self.u.fallback) {
+            (StationQc::ExclusionBand, Some(f)) => f.as_str(),
+            _ => self.code.as_str(),
+        };
+        row.extend_from_slice(code.as_bytes());
+        row.push(b',');
+        let mut all: Vec<StationFlag> = flags.to_vec();
+        all.extend(self.flags(i));
+        if all.is_empty() {
+            row.extend_from_slice(b"pass");
+        } else {
+            let names: Vec<&str> = all.iter().map(|f| f.as_str()).collect();
+            row.extend_from_slice(names.join(";").as_bytes());
+        }
         Ok(())
     }
 
     /// The model's flags of station `i`.
-    pub fn flags(&self, _i: usize) -> Vec<StationFlag> {
-        Vec::new()
+    pub fn flags(&self, i: usize) -> Vec<StationFlag> {
+        match self.u.stations[i].qc {
+            StationQc::ExclusionBand => vec![StationFlag::AxExclusionBand],
+            _ => Vec::new(),
+        }
     }
 
     /// The summary's tool code.
     pub fn tool_code(&self) -> ToolCodeOut {
-        unreachable!()
+        ToolCodeOut {
+            code: self.code.clone(),
+            correction: self.correction.clone(),
+            why: self.why.clone(),
+        }
     }
 
-    /// The summary's ellipses.
-    pub fn bottom_ellipses(&self) -> BottomEllipses {
-        BottomEllipses {}
+    /// The summary's ellipses at the last station.
+    pub fn bottom_ellipses(&self) -> Option<BottomEllipses> {
+        Some(BottomEllipses {
+            sigma: self.sigma,
+            corrected: ellipse_out(&self.code, "corrected", &self.u, self.sigma)?,
+            raw: self
+                .raw
+                .as_ref()
+                .and_then(|(c, u)| ellipse_out(c, "raw", u, self.sigma)),
+            stations_in_exclusion_band: self.u.flagged,
+            exclusion_band_fallback: self.u.fallback.clone(),
+        })
     }
 }

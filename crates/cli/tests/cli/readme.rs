@@ -572,3 +572,98 @@ fn readme_well_numbers_hold() {
         "rows in the caution bands",
     );
 }
+
+/// Runs a README `cargo run -- …` line with every file it names outside
+/// `fixtures/` placed in `dir` (the outputs, and the inputs made by the
+/// lines before it).
+fn run_readme_in(line: &str, dir: &Path) {
+    let args: Vec<String> = line
+        .split_once(" -- ")
+        .unwrap_or_else(|| panic!("not a `cargo run -- …` line: {line}"))
+        .1
+        .split_whitespace()
+        .map(|a| {
+            if (a.ends_with(".csv") || a.ends_with(".json")) && !a.starts_with("fixtures/") {
+                dir.join(a).to_str().unwrap().to_string()
+            } else {
+                a.to_string()
+            }
+        })
+        .collect();
+    let o = Command::new(env!("CARGO_BIN_EXE_magfix"))
+        .args(&args)
+        .current_dir(root())
+        .output()
+        .expect("run magfix");
+    assert!(
+        o.status.success(),
+        "magfix {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+#[test]
+fn readme_survey_numbers_hold() {
+    let text = readme();
+    let dir = tempdir();
+    let ex = &text[text
+        .find("### The definitive survey of the well")
+        .expect("the survey example")..];
+    let ex = &ex[..ex.find("\n## ").unwrap_or(ex.len())];
+    let cmds = commands_after(ex, "```sh");
+    assert_eq!(cmds.len(), 3, "{cmds:?}");
+    for c in &cmds {
+        run_readme_in(c, dir.path());
+    }
+    let json = |name: &str| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(dir.path().join(name)).unwrap()).unwrap()
+    };
+    let survey = json("well-survey.json");
+    let truth = json("truth-survey.json");
+    let bh = &survey[0]["bottom_hole"];
+    let t = &truth[0]["bottom_hole"]["corrected"];
+    let (_, table) = table_after(ex, "| bottom hole");
+    assert_eq!(table.len(), 3);
+    let f = |v: &serde_json::Value| v.as_f64().unwrap();
+    let dist = |p: &serde_json::Value| {
+        (f(&p["north"]) - f(&t["north"])).hypot(f(&p["east"]) - f(&t["east"]))
+    };
+    for (row, p) in table.iter().zip([t, &bh["raw"], &bh["corrected"]]) {
+        for (k, c) in ["tvd", "north", "east"].iter().enumerate() {
+            assert_rounds_to(f(&p[*c]), &row[k + 1], &format!("{} {c}", row[0]));
+        }
+        if row[4] != "—" {
+            assert_rounds_to(dist(p), &row[4], &format!("{} distance", row[0]));
+        }
+    }
+    assert_eq!(survey[0]["tool_code"]["code"], "MWD+IFR1+MS");
+    assert!(ex.contains("picks `MWD+IFR1+MS`"));
+    let p = prose(ex);
+    assert_rounds_to(
+        f(&bh["shift"]),
+        first_number(between(&p, "moves the bottom hole by", " m")),
+        "shift",
+    );
+    let raw_e = &survey[0]["ellipse"]["raw"];
+    assert_eq!(raw_e["code"], "MWD+SRGM");
+    let raw_text = numbers(between(&p, "of the raw survey,", ")"));
+    assert_rounds_to(f(&raw_e["semi_major"]), raw_text[0], "raw ellipse major");
+    assert_rounds_to(f(&raw_e["semi_minor"]), raw_text[1], "raw ellipse minor");
+    // The ellipse table: the corrected survey under each code.
+    let (_, table) = table_after(ex, "| tool code");
+    assert_eq!(table.len(), 3);
+    let survey_cmd = &cmds[1];
+    for row in &table {
+        let code = row[0].trim_matches('`');
+        let line =
+            format!("{survey_cmd} --tool-code {code}").replace("well-survey.", "code-survey.");
+        run_readme_in(&line, dir.path());
+        let e = &json("code-survey.json")[0]["ellipse"]["corrected"];
+        assert_eq!(e["code"], code);
+        assert_rounds_to(f(&e["semi_major"]), &row[1], &format!("{code} major"));
+        assert_rounds_to(f(&e["semi_minor"]), &row[2], &format!("{code} minor"));
+        assert_rounds_to(f(&e["azimuth_deg"]), &row[3], &format!("{code} azimuth"));
+    }
+    let inside = first_number(between(&p, "The true bottom hole lies", " m"));
+    assert_rounds_to(dist(&bh["corrected"]), inside, "distance from the truth");
+}

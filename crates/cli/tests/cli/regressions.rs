@@ -1039,7 +1039,9 @@ fn swapped_x_and_y_corrected_with_axes_equal_the_original() {
     // mirror does not change.)
     let frame_free = |w: &str| w.contains("possible external (earth-frame) disturbance");
     assert!(
-        err.lines().filter(|l| l.contains("warning")).all(frame_free),
+        err.lines()
+            .filter(|l| l.contains("warning"))
+            .all(frame_free),
         "{err}"
     );
     assert!(sum.as_array().unwrap().iter().all(|g| {

@@ -898,17 +898,36 @@ fn a_group_on_the_scale_prior_is_marked() {
         ],
     );
     let reference = Reference::new(50_050.0, 45.2).unwrap();
-    let html = report(&csv, &dir.path().join("r.html"), None, Method::Auto, Some(reference));
+    let html = report(
+        &csv,
+        &dir.path().join("r.html"),
+        None,
+        Method::Auto,
+        Some(reference),
+    );
     assert!(
         html.contains("rotation test (σ on the scale prior)"),
         "the summary table marks the group"
     );
-    assert_eq!(html.matches("(σ on the scale prior)").count(), 1, "only the held group");
+    assert_eq!(
+        html.matches("(σ on the scale prior)").count(),
+        1,
+        "only the held group"
+    );
     assert!(html.contains("x–y scale held (not observable here): rests on the 3.0 % scale prior"));
     assert!(html.contains("azimuth σ of the correction"));
     let out = dir.path().join("c.csv");
     let o = magfix()
-        .args(["correct", p_str(&csv), "-o", p_str(&out), "--field-nt", "50050", "--dip-deg", "45.2"])
+        .args([
+            "correct",
+            p_str(&csv),
+            "-o",
+            p_str(&out),
+            "--field-nt",
+            "50050",
+            "--dip-deg",
+            "45.2",
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -284,7 +284,12 @@ fn rotation_earth_field_in_either_frame() {
     let (ned, _, _) = sim(
         dir.path(),
         "n",
-        &with(&["--earth-field-nt", "1299.0381057,750,0", "--earth-field-frame", "ned"]),
+        &with(&[
+            "--earth-field-nt",
+            "1299.0381057,750,0",
+            "--earth-field-frame",
+            "ned",
+        ]),
     );
     let p: serde_json::Value = serde_json::from_slice(&params).unwrap();
     assert_eq!(
@@ -293,13 +298,21 @@ fn rotation_earth_field_in_either_frame() {
     );
     assert!(!String::from_utf8(plain_p).unwrap().contains("earth_field"));
     let truth = String::from_utf8(truth).unwrap();
-    assert!(truth.lines().skip(1).all(|l| l.contains("disturbed")), "{truth}");
+    assert!(
+        truth.lines().skip(1).all(|l| l.contains("disturbed")),
+        "{truth}"
+    );
     let nums = |b: &[u8]| -> Vec<f64> {
         std::str::from_utf8(b)
             .unwrap()
             .lines()
             .skip(1)
-            .flat_map(|l| l.split(',').skip(3).map(|x| x.parse::<f64>().unwrap()).collect::<Vec<_>>())
+            .flat_map(|l| {
+                l.split(',')
+                    .skip(3)
+                    .map(|x| x.parse::<f64>().unwrap())
+                    .collect::<Vec<_>>()
+            })
             .collect()
     };
     let (b, n, p0) = (nums(&bearing), nums(&ned), nums(&plain));
@@ -308,9 +321,22 @@ fn rotation_earth_field_in_either_frame() {
     assert!(b.iter().zip(&n).all(|(x, y)| (x - y).abs() <= 2e-3));
     // And not the undisturbed readings: |ΔB| = 1500 nT on every row.
     for (row_b, row_p) in b.chunks(6).zip(p0.chunks(6)) {
-        let d: f64 = (3..6).map(|k| (row_b[k] - row_p[k]).powi(2)).sum::<f64>().sqrt();
+        let d: f64 = (3..6)
+            .map(|k| (row_b[k] - row_p[k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
         assert!((d - 1500.0).abs() < 0.01, "{d}");
     }
-    let o = run(&["simulate", "rotation", "--earth-field-frame", "ned", "-o", "x.csv"], None);
+    let o = run(
+        &[
+            "simulate",
+            "rotation",
+            "--earth-field-frame",
+            "ned",
+            "-o",
+            "x.csv",
+        ],
+        None,
+    );
     assert_usage_error(&o, "--earth-field-nt");
 }

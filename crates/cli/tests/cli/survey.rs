@@ -408,3 +408,129 @@ fn output_never_overwrites_the_input() {
     assert_clean_failure(&o);
     assert_eq!(std::fs::read(&inp).unwrap(), b"md,inc,azi\n0,0,0\n");
 }
+
+#[test]
+fn tool_codes_auto_and_the_exclusion_band() {
+    let o = run_ok(&["survey", "--list-tool-codes"], None);
+    let list = o.stdout_str();
+    assert_eq!(list.lines().count(), 26, "{list}");
+    assert!(
+        list.lines()
+            .any(|l| l.starts_with("MWD+IFR1+MS ") && l.contains("Multi-Station"))
+    );
+    let dir = tempdir();
+    let inp = write(
+        dir.path(),
+        "h.csv",
+        b"md,inc,azi\n0,0,0\n500,0,0\n1500,90,90\n2000,90,90\n",
+    );
+    let o = run(
+        &[
+            "survey",
+            s(&inp),
+            "--tool-code",
+            "MWD+XYZ",
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "70",
+            "--declination-deg",
+            "0",
+        ],
+        None,
+    );
+    assert_usage_error(&o, "MWD+XYZ");
+    assert!(
+        o.stderr.contains("MWD+SRGM+AX"),
+        "lists the valid codes: {}",
+        o.stderr
+    );
+    // Horizontal, due (magnetic) east: inside the +AX band, flagged, and
+    // MWD+SRGM's terms used there; every number finite.
+    let sum = dir.path().join("s.json");
+    let o = run_ok(
+        &[
+            "survey",
+            s(&inp),
+            "--tool-code",
+            "MWD+SRGM+AX",
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "70",
+            "--declination-deg",
+            "0",
+            "--summary",
+            s(&sum),
+        ],
+        None,
+    );
+    let (head, rows) = table(&o.stdout);
+    let (code, qc) = (col(&head, "tool_code"), col(&head, "qc"));
+    let last = rows.last().unwrap();
+    assert_eq!(last[code], "MWD+SRGM");
+    assert_eq!(last[qc], "ax_exclusion_band");
+    assert_eq!(rows[1][code], "MWD+SRGM+AX");
+    assert_eq!(rows[1][qc], "pass");
+    for r in &rows {
+        for c in &r[col(&head, "cov_nn")..=col(&head, "ellipse_azi_deg")] {
+            assert!(c.parse::<f64>().unwrap().is_finite(), "{r:?}");
+        }
+    }
+    let j = read_json(&sum);
+    assert_eq!(j[0]["ellipse"]["stations_in_exclusion_band"], 2);
+    assert_eq!(j[0]["ellipse"]["exclusion_band_fallback"], "MWD+SRGM");
+    assert_eq!(j[0]["flagged"][0]["flags"][0], "ax_exclusion_band");
+}
+
+#[test]
+fn auto_takes_the_correction_from_the_correct_summary() {
+    let dir = tempdir();
+    let corrected = dir.path().join("c.csv");
+    let cs = dir.path().join("cs.json");
+    let refr = [
+        "--field-nt",
+        "50000",
+        "--dip-deg",
+        "65",
+        "--declination-deg",
+        "0",
+    ];
+    let well = fixture("fixtures/well.csv");
+    let mut args = vec![
+        "correct",
+        s(&well),
+        "-o",
+        s(&corrected),
+        "--summary",
+        s(&cs),
+    ];
+    args.extend(refr);
+    run_ok(&args, None);
+    // Without the summary, auto cannot tell what the correction was.
+    let mut args = vec!["survey", s(&corrected)];
+    args.extend(refr);
+    let o = run(&args, None);
+    assert_clean_failure(&o);
+    assert!(o.stderr.contains("--correct-summary"), "{}", o.stderr);
+    let sum = dir.path().join("s.json");
+    args.extend([
+        "--correct-summary",
+        s(&cs),
+        "--summary",
+        s(&sum),
+        "-o",
+        "/dev/null",
+    ]);
+    run_ok(&args, None);
+    let j = read_json(&sum);
+    let t = &j[0]["tool_code"];
+    assert_eq!(t["code"], "MWD+IFR1+MS");
+    assert_eq!(t["correction"], "msa");
+    assert!(t["why"].as_str().unwrap().contains("only with IFR"), "{t}");
+    let e = &j[0]["ellipse"];
+    assert_eq!(e["raw"]["code"], "MWD+SRGM");
+    assert!(
+        e["corrected"]["semi_major"].as_f64().unwrap() < e["raw"]["semi_major"].as_f64().unwrap()
+    );
+}
