@@ -217,7 +217,15 @@ fn run_file(
             }
             for s in &out.summaries {
                 for w in &s.warnings {
-                    say(format_args!("magfix: warning: group '{}': {w}", s.group));
+                    // The library names no flags: the binary adds the one
+                    // its suggestion is about.
+                    let hint = match w {
+                        magfix::Warning::SharedInterferenceSuggested { .. } => {
+                            " (--shared-interference)"
+                        }
+                        _ => "",
+                    };
+                    say(format_args!("magfix: warning: group '{}': {w}{hint}", s.group));
                 }
             }
             Ok(out)
