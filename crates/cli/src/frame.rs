@@ -395,5 +395,10 @@ pub fn correct_frame(
                 cell,
             })?;
     }
-    Ok((cols, outcomes.into_iter().map(|o| o.summary).collect()))
+    // A group split into runs is summarised run by run, as by the run.
+    let summaries = outcomes
+        .into_iter()
+        .flat_map(|o| if o.runs.is_empty() { vec![o.summary] } else { o.runs })
+        .collect();
+    Ok((cols, summaries))
 }
