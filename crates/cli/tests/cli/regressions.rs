@@ -1883,3 +1883,36 @@ fn a_group_labelled_nan_is_reported() {
     );
     assert_eq!(magfix_cli::output::find_non_finite_text(&html), None);
 }
+
+/// `--shared-interference` (issue 15 §2): refused with status 2 where it
+/// cannot apply (another method, no reference, a well), and with it the
+/// output and summary are byte-identical with 1 and 2 threads.
+#[test]
+fn shared_interference_refusals_and_determinism() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let rot = root.join("fixtures/rotation.csv");
+    let well = root.join("fixtures/well.csv");
+    let (rot, well) = (rot.to_str().unwrap(), well.to_str().unwrap());
+    let o = crate::util::run(&["correct", rot, "--method", "paper", "--field-nt", "50000", "--dip-deg", "65", "--shared-interference"], None);
+    crate::util::assert_usage_error(&o, "--shared-interference");
+    let o = crate::util::run(&["correct", rot, "--shared-interference"], None);
+    crate::util::assert_usage_error(&o, "--shared-interference");
+    let o = crate::util::run(&["correct", well, "--field-nt", "50000", "--dip-deg", "65", "--shared-interference"], None);
+    assert_eq!(o.code, Some(2), "{}", o.stderr);
+    assert!(o.stderr.contains("not a rotation test") && o.stderr.contains("--shared-interference"), "{}", o.stderr);
+    let dir = crate::util::tempdir();
+    let mut outs = Vec::new();
+    for t in ["1", "2"] {
+        let (csv, js) = (dir.path().join(format!("o{t}.csv")), dir.path().join(format!("s{t}.json")));
+        crate::util::run_ok(&["correct", rot, "--field-nt", "50000", "--dip-deg", "65", "--shared-interference", "--threads", t, "-o", csv.to_str().unwrap(), "--summary", js.to_str().unwrap()], None);
+        outs.push((std::fs::read(&csv).unwrap(), std::fs::read(&js).unwrap()));
+    }
+    assert!(outs[0] == outs[1], "threads 1 and 2 differ");
+    let s: serde_json::Value = serde_json::from_slice(&outs[0].1).unwrap();
+    for g in s.as_array().unwrap() {
+        let sh = &g["shared_interference"];
+        assert_eq!(sh["groups"].as_array().unwrap().len(), 4);
+        assert!(sh["agreement"]["dof"].as_u64().unwrap() == 18, "{sh}");
+        assert!(g["azimuth_sigma_deg"].as_f64().unwrap() < 0.01, "{g}");
+    }
+}
