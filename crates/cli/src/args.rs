@@ -427,6 +427,11 @@ pub struct MethodArgs {
     /// --method other than auto, nor on data that are not rotation tests (status 2).
     #[arg(long)]
     pub shared_interference: bool,
+    /// Split a group where MSA finds a change of the axial interference (a BHA change
+    /// inside one run) and correct each part as its own group, labelled GROUP#1, GROUP#2, ...
+    /// in the summary (parts with a change of their own are split again).
+    #[arg(long)]
+    pub split_runs: bool,
 }
 
 /// `--reference-kind`: an OWSG kind, or an exact reference.

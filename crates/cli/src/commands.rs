@@ -38,6 +38,7 @@ pub fn correct_options(
         xy_scale_sigma: m.xy_scale_sigma,
         reference_uncertainty: reference_uncertainty(m)?,
         shared_interference: m.shared_interference,
+        split_runs: m.split_runs,
         ..CorrectOptions::default()
     };
     // The library's own check (the source of truth for the physical
