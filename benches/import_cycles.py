@@ -71,13 +71,15 @@ for mod, rels in files.items():
         paths = []
         for part, in_inline in ((text[:cut], False), (text[cut:], True)):
             base_super = mod if in_inline else mod[:-1]
-            for m in re.finditer(r'\b(crate|magfix_cli|super)((?:::[A-Za-z_]\w*)*)(::\{)?', part):
+            for m in re.finditer(r'\b(crate|magfix_cli|super)((?:::[A-Za-z_]\w*)*)(::\{|::\*)?', part):
                 root = list(mod[:0]) if m.group(1) != 'super' else list(base_super)
                 segs = [s for s in m.group(2).split('::') if s]
+                if not segs and not m.group(3):
+                    continue
                 while segs and segs[0] == 'super':
                     root = root[:-1]
                     segs = segs[1:]
-                if m.group(3):
+                if m.group(3) == '::{':
                     depth, i = 1, m.end()
                     while depth and i < len(part):
                         depth += {'{': 1, '}': -1}.get(part[i], 0)
@@ -87,9 +89,9 @@ for mod, rels in files.items():
                     paths.append(root + segs)
         # paths relative to this module: its declared submodules (`mod x;` then `x::…`)
         for sub in re.findall(r'^\s*(?:pub(?:\([^)]*\))?\s+)?mod\s+(\w+)\s*;', text, re.M):
-            for m in re.finditer(r'(?<![\w:])' + sub + r'((?:::[A-Za-z_]\w*)*)(::\{)?', text):
-                segs = [sub] + [s for s in m.group(1).split('::') if s]
-                if m.group(2):
+            for m in re.finditer(r'(?<![\w:])' + sub + r'((?:::[A-Za-z_]\w*)+|::\{)', text):
+                segs = [sub] + [s for s in m.group(1).split('::') if s and s != '{']
+                if m.group(1) == '::{':
                     depth, i = 1, m.end()
                     while depth and i < len(text):
                         depth += {'{': 1, '}': -1}.get(text[i], 0)

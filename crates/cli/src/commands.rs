@@ -1,7 +1,8 @@
 //! `magfix correct` and `magfix qc`.
 
 use crate::args::{CorrectArgs, InputArgs, MethodArgs, QcArgs, QcFormat};
-use crate::reference::{self, usage};
+use crate::reference;
+use crate::terminal::{print_stdout, say, usage};
 use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{QcTolerances, Reference};
 use magfix::{CorrectOptions, GroupSummary, Method, OptionsError, QcCounts, Tolerance};
@@ -139,23 +140,6 @@ fn run_options(
         o.first_batch_bytes = b;
     }
     o
-}
-
-/// Writes one line to standard error. A closed or failing standard error is
-/// ignored: a message must never abort a run (`eprintln!` panics on a
-/// closed pipe, and the output would then never be put in place).
-pub(crate) fn say(line: std::fmt::Arguments) {
-    let _ = writeln!(std::io::stderr(), "{line}");
-}
-
-/// Writes `text` to standard output. A closed pipe (`magfix qc … | head`)
-/// ends the output quietly; other write errors are errors.
-pub(crate) fn print_stdout(text: &str) -> Result<()> {
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        r => r.context("cannot write to standard output"),
-    }
 }
 
 /// Runs `f` on a pool of `threads` workers (rayon's default pool without).

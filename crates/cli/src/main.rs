@@ -18,6 +18,7 @@ mod reference;
 mod simulate;
 mod survey_cmd;
 mod survey_model;
+mod terminal;
 
 use args::{Cli, Command, SimulateCommand};
 use clap::{CommandFactory, Parser};
@@ -74,7 +75,7 @@ fn main() -> ExitCode {
             if let Some(u) = e.chain().find_map(|c| c.downcast_ref::<UsageError>()) {
                 usage_exit(path, &u.0);
             }
-            commands::say(format_args!("magfix: error: {e:#}"));
+            terminal::say(format_args!("magfix: error: {e:#}"));
             ExitCode::FAILURE
         }
     }

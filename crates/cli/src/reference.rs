@@ -1,15 +1,11 @@
 //! The reference field from the command line, and `magfix reference`.
 
 use crate::args::{ModelArg, RefFormat, ReferenceArgs, ReferenceCmdArgs};
+use crate::terminal::{print_stdout, usage};
 use anyhow::{Context, Result};
 use magfix::core::Reference;
 use magfix::geomag::{self, FieldElements, GeodeticPoint, Model};
-use magfix_cli::opts::{Date, UsageError};
-
-/// A usage error (exit status 2) as an `anyhow` error.
-pub(crate) fn usage(msg: impl Into<String>) -> anyhow::Error {
-    UsageError(msg.into()).into()
-}
+use magfix_cli::opts::Date;
 
 fn model_for(arg: Option<ModelArg>, year: f64) -> Model {
     match arg {
@@ -183,7 +179,7 @@ pub fn command(a: &ReferenceCmdArgs) -> Result<()> {
             );
         }
     }
-    crate::commands::print_stdout(&text)?;
+    print_stdout(&text)?;
     Ok(())
 }
 

@@ -1,12 +1,15 @@
 //! `magfix simulate`: argument mapping and the CSV/JSON writers. The
 //! numerics are `magfix::simulate`.
 
-use crate::args::{EarthFrameChoice, SimCommonArgs, SimErrorArgs, SimRotationArgs, SimWellArgs, SimulateCommand};
+use crate::args::{
+    EarthFrameChoice, SimCommonArgs, SimErrorArgs, SimRotationArgs, SimWellArgs, SimulateCommand,
+};
+use crate::terminal::usage;
 use anyhow::{Context, Result};
 use magfix::core::{GUnit, Reference};
 use magfix::simulate::{
-    Disturbance, EarthField, EarthFrame, ErrorSpec, HardIronSpec, RotationSpec, SimError, Simulation, WellSpec,
-    simulate_rotation, simulate_well,
+    Disturbance, EarthField, EarthFrame, ErrorSpec, HardIronSpec, RotationSpec, SimError,
+    Simulation, WellSpec, simulate_rotation, simulate_well,
 };
 use magfix_cli::num::{push_angle, push_fixed};
 use magfix_cli::output::{Endpoint, Sink, check_distinct};
@@ -37,15 +40,14 @@ fn errors(e: &SimErrorArgs, default_spikes: f64, default_bursts: usize) -> Error
 }
 
 fn reference(c: &SimCommonArgs) -> Result<Reference> {
-    Reference::new(c.field_nt, c.dip_deg)
-        .map_err(|e| crate::reference::usage(format!("--field-nt/--dip-deg: {e}")))
+    Reference::new(c.field_nt, c.dip_deg).map_err(|e| usage(format!("--field-nt/--dip-deg: {e}")))
 }
 
 /// Every simulation parameter comes from an option: a spec the simulator
 /// refuses (a combination of options, e.g. bursts that do not fit the rows, or
 /// more rows than `MAX_ROWS`) is a usage error.
 fn refused(e: SimError, rows_from: &str) -> anyhow::Error {
-    crate::reference::usage(match e {
+    usage(match e {
         SimError::TooManyRows { .. } => format!("{rows_from}: {e}"),
         SimError::TooManyBursts { .. } => format!("--bursts, --burst-len: {e}"),
         _ => e.to_string(),
@@ -225,7 +227,7 @@ fn well(a: &SimWellArgs) -> Result<()> {
     // Combinations of options, named as options (the simulator checks them
     // too, in its own words).
     if a.runs > a.stations {
-        return Err(crate::reference::usage(format!(
+        return Err(usage(format!(
             "--runs {} exceeds --stations {}: each run needs a station",
             a.runs, a.stations
         )));
@@ -233,7 +235,7 @@ fn well(a: &SimWellArgs) -> Result<()> {
     if a.disturbed_stations > 0
         && a.disturbed_start.saturating_add(a.disturbed_stations) > a.stations
     {
-        return Err(crate::reference::usage(format!(
+        return Err(usage(format!(
             "--disturbed-start {} + --disturbed-stations {} exceed --stations {}",
             a.disturbed_start, a.disturbed_stations, a.stations
         )));

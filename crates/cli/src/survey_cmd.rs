@@ -5,9 +5,9 @@
 //! library; this file reads, checks, converts units and formats.
 
 use crate::args::{ReferenceQuality, SurveyArgs, ToolCodeArg};
-use crate::commands::print_stdout;
-use crate::reference::{self, usage};
+use crate::reference;
 use crate::survey_model::{ErrorModelChoice, UNCERTAINTY_COLUMNS, environment, tool_code_list};
+use crate::terminal::{print_stdout, usage};
 use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{Reference, wrap_deg};
 use magfix::survey::{

@@ -2,8 +2,8 @@
 //! formatting the library's uncertainty (`magfix::survey::propagate`).
 
 use crate::args::{SurveyArgs, ToolCodeArg};
-use crate::reference::usage;
 use crate::survey_cmd::StationFlag;
+use crate::terminal::usage;
 use anyhow::Result;
 use magfix::core::Reference;
 use magfix::survey::Trajectory;

@@ -358,4 +358,76 @@ mod tests {
             assert_eq!(checks_text(&c), q.to_string());
         }
     }
+
+    #[test]
+    fn a_row_with_a_slow_value_is_written_cell_by_cell() {
+        use magfix::core::{Sample, SurveyRecord, Vector3};
+        use magfix::{CorrectOptions, Method, correct_group};
+        let rec = SurveyRecord {
+            row: 0,
+            station: None,
+            md: None,
+            sample: Sample::new(
+                Vector3::new(0.0, -0.5, 0.75f64.sqrt()),
+                Vector3::new(0.0, 20_000.0, 40_000.0),
+            ),
+        };
+        let opts = CorrectOptions {
+            method: Method::None,
+            ..Default::default()
+        };
+        let mut row = correct_group("", &[rec], &opts).unwrap().rows.remove(0);
+        let cells = |row: &magfix::RowResult| {
+            let mut line = b"before\n".to_vec();
+            let r = push_row(&mut line, b"x", row, b',');
+            // A refused row leaves the buffer as it was.
+            (r, String::from_utf8(line).unwrap())
+        };
+        // The fast row (the same line as the `push_row` example).
+        assert_eq!(
+            cells(&row),
+            (
+                Ok(()),
+                "before\nx,30.000000,0.000000,0.000000,,,0.000000,0.000,20000.000,40000.000,\
+                 1.000000,44721.360,33.434949,false,,\n"
+                    .to_string()
+            )
+        );
+        // A huge value: the slow path writes the row cell by cell.
+        row.b_corr.y = -1e300;
+        row.cluster = Some(-1);
+        assert_eq!(
+            cells(&row).1,
+            format!(
+                "before\nx,30.000000,0.000000,0.000000,,,0.000000,0.000,{:.3},40000.000,\
+                 1.000000,44721.360,33.434949,false,-1,\n",
+                -1e300
+            )
+        );
+        // A non-finite value anywhere: the row is refused, naming the first
+        // such column, and nothing of it is written.
+        let before = row.clone();
+        for (column, set) in [
+            (
+                "inc_deg",
+                &(|r: &mut magfix::RowResult| r.inc_deg = f64::NAN) as &dyn Fn(&mut _),
+            ),
+            ("azi_true_deg", &|r: &mut magfix::RowResult| {
+                r.azi_true_deg = Some(f64::INFINITY)
+            }),
+            ("gtf_deg", &|r: &mut magfix::RowResult| r.gtf_deg = f64::NAN),
+            ("bz_corr", &|r: &mut magfix::RowResult| {
+                r.b_corr.z = f64::NEG_INFINITY
+            }),
+            ("dip_deg", &|r: &mut magfix::RowResult| r.dip_deg = f64::NAN),
+        ] {
+            let mut bad = before.clone();
+            set(&mut bad);
+            let (r, text) = cells(&bad);
+            let e = r.unwrap_err();
+            assert_eq!(e.column, column);
+            assert!(!e.value.is_finite());
+            assert_eq!(text, "before\n");
+        }
+    }
 }
