@@ -149,7 +149,7 @@ fn short_collar_corrects_where_allowed_and_refuses_where_forbidden() {
     );
 }
 
-/// Regression: with x–y soft iron on a well, Brooks MSA with biases alone
+/// With x–y soft iron on a well, Brooks MSA with biases alone
 /// stays several times above the floor and the misfit hides casing stations;
 /// the default picks the model with scales and cross-coupling.
 #[test]

@@ -73,8 +73,8 @@ pub const DEFAULT_FIRST_BATCH_BYTES: usize = 16 << 20;
 /// Size of the first batch when the input can be read a second time (a file
 /// path, written to a file): 2 MiB of input (about 27 000 rows). Nothing is
 /// corrected before the first batch is read, so a small one gets both cores
-/// to work early (on a 1M-row file: 0.91 → 0.78 s, and a lower peak
-/// memory). Interleaved groups then show up early, and the file is read
+/// to work early, and peak memory is lower (numbers in
+/// `benches/README.md`). Interleaved groups then show up early, and the file is read
 /// again whole ([`crate::run::run`]), having wasted at most this much
 /// parsing.
 ///

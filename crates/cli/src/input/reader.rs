@@ -263,8 +263,8 @@ impl<R: Read> SurveyReader<R> {
         let (mut nout, mut nend) = (0usize, 0usize);
         loop {
             // csv_core reads an empty slice as the end of the input: never
-            // hand it one while the source has more (regression: a record
-            // ending exactly at a read-block boundary silently ended the file).
+            // hand it one while the source has more (a record ending exactly
+            // at a read-block boundary would otherwise end the file).
             if self.pos == self.buf.len() && !self.eof {
                 self.fill()?;
                 continue;
