@@ -1,16 +1,11 @@
 //! The reference field from the command line, and `magfix reference`.
 
 use crate::args::{ModelArg, RefFormat, ReferenceArgs, ReferenceCmdArgs};
+use crate::terminal::{print_stdout, usage};
 use anyhow::Result;
 use magfix::core::Reference;
 use magfix::geomag::Model;
-use magfix_cli::opts::UsageError;
 use magfix_cli::refspec::{RefSpecError, ReferenceReport, ReferenceSpec, model_field};
-
-/// A usage error (exit status 2) as an `anyhow` error.
-pub(crate) fn usage(msg: impl Into<String>) -> anyhow::Error {
-    UsageError(msg.into()).into()
-}
 
 fn model_for(arg: Option<ModelArg>) -> Option<Model> {
     arg.map(|m| match m {
@@ -123,7 +118,7 @@ pub fn command(a: &ReferenceCmdArgs) -> Result<()> {
             );
         }
     }
-    crate::commands::print_stdout(&text)?;
+    print_stdout(&text)?;
     Ok(())
 }
 

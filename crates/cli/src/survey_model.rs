@@ -3,8 +3,8 @@
 //! and formatting the library's uncertainty (`magfix::survey::propagate`).
 
 use crate::args::{ReferenceQuality, SurveyArgs, ToolCodeArg};
-use crate::reference::usage;
 use crate::survey_cmd::{Correction, GroupView, StationFlag, ToolCodeOut};
+use crate::terminal::usage;
 use anyhow::{Context, Result, anyhow};
 use magfix::core::Reference;
 use magfix::survey::{
