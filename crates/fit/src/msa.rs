@@ -2239,7 +2239,10 @@ fn azimuth_sigmas(
         .filter(|&f| {
             !free.contains(&f)
                 && !(f == SZ && held.prior)
-                && (f < held.n_full && !held.held[f] || f >= held.n_full && false)
+                // Only interference terms are consider parameters here; the
+                // reference terms (f ≥ n_full) are never held.
+                && f < held.n_full
+                && !held.held[f]
         })
         .collect();
     let nf = free.len();
