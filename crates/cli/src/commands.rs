@@ -478,6 +478,12 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
         .map(|(_, d)| d.clone())
         .unwrap_or_default();
     shared_applies(&a.method, resolved.is_some())?;
+    if a.method.shared_interference {
+        // The report corrects group by group; a shared fit needs them all.
+        return Err(usage(
+            "--shared-interference is not supported by magfix report yet: use magfix correct --summary",
+        ));
+    }
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
     let input = InputSource::from_arg(&a.input.input);
     let read = read_options(&a.input);
