@@ -39,23 +39,7 @@ __all__ = [
 ]
 
 #: The columns :func:`correct` appends, in order (as ``magfix correct``).
-ADDED_COLUMNS: Tuple[str, ...] = (
-    "inc_deg",
-    "azi_raw_deg",
-    "azi_deg",
-    "azi_true_deg",
-    "azi_grid_deg",
-    "gtf_deg",
-    "bx_corr",
-    "by_corr",
-    "bz_corr",
-    "g_total",
-    "b_total",
-    "dip_deg",
-    "noise",
-    "cluster",
-    "qc",
-)
+ADDED_COLUMNS: Tuple[str, ...] = tuple(_magfix.ADDED_COLUMNS)
 
 DateLike = Union[str, _dt.date]
 

@@ -8,6 +8,9 @@ import numpy.typing as npt
 Column = Union[npt.NDArray[np.float64], List[str]]
 Labels = Tuple[npt.NDArray[np.int64], List[str]]
 
+#: The columns `magfix correct` appends, in order (the CLI's own list).
+ADDED_COLUMNS: List[str]
+
 def columns(names: List[str], group_by: Optional[str] = None) -> Dict[str, Any]:
     """The header rules: indices of the required, station, md and group columns."""
 

@@ -643,5 +643,7 @@ fn _magfix(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(columns, m)?)?;
     m.add_function(wrap_pyfunction!(correct, m)?)?;
     m.add_function(wrap_pyfunction!(reference, m)?)?;
+    // The CLI's own list, so the two cannot drift apart.
+    m.add("ADDED_COLUMNS", magfix_cli::output::ADDED_COLUMNS.to_vec())?;
     Ok(())
 }
