@@ -691,8 +691,13 @@ pub(crate) fn run_auto(
         // The held scale's error propagated from the stated prior, combined
         // with the five fitted parameters' share (independent: the prior is
         // not from these data).
-        let prior =
-            held_scale_azimuth_sigma_wide(fit, &samples, &rep.inliers, reference, opts.xy_scale_sigma);
+        let prior = held_scale_azimuth_sigma_wide(
+            fit,
+            &samples,
+            &rep.inliers,
+            reference,
+            opts.xy_scale_sigma,
+        );
         let fitted = joint_azimuth_sigma(fit, &samples, &rep.inliers);
         warnings.push(Warning::ScaleNotObservable {
             conditioning: fit.conditioning,

@@ -1,5 +1,6 @@
 //! The correction pipeline (see the crate docs).
 
+use crate::{InterferenceEstimate, SharedInterferenceSummary};
 use magfix_cluster::ClusterError;
 use magfix_core::{
     BUnit, CoreError, DEFAULT_MIN_INC_DEG, GUnit, QcFlags, QcTolerances, Reference, SurveyRecord,
@@ -8,7 +9,6 @@ use magfix_core::{
 use magfix_fit::FitError;
 use magfix_fit::lm::Termination;
 use magfix_fit::msa::Estimability;
-use crate::{InterferenceEstimate, SharedInterferenceSummary};
 use std::fmt;
 
 /// Which correction to run.

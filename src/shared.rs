@@ -25,9 +25,7 @@ use crate::{
 use magfix_core::{Reference, Sample, SurveyRecord, Vector3};
 use magfix_fit::joint::{JointFit, JointInit, JointOptions, ScaleMode, fit_joint_from};
 use magfix_fit::robust::{RobustOptions, RobustReport, robust_joint};
-use magfix_fit::shared::{
-    Agreement, GroupFit, GroupTerm, agreement, chi2_survival, fit_shared,
-};
+use magfix_fit::shared::{Agreement, GroupFit, GroupTerm, agreement, chi2_survival, fit_shared};
 
 /// Below this p-value the groups are taken not to share their
 /// interference ([`Warning::SharedInterferenceRejected`]); at or above it,
@@ -279,10 +277,7 @@ pub fn correct_groups(
 /// add_cross_group_warnings(&mut []);
 /// ```
 pub fn add_cross_group_warnings(summaries: &mut [&mut GroupSummary]) {
-    if summaries
-        .iter()
-        .any(|s| s.shared_interference.is_some())
-    {
+    if summaries.iter().any(|s| s.shared_interference.is_some()) {
         return;
     }
     let weak = |s: &GroupSummary| {
@@ -463,7 +458,10 @@ pub(crate) fn correct_shared(
             fit,
         });
     }
-    let all: Vec<Sample> = owns.iter().flat_map(|o| o.samples.iter().copied()).collect();
+    let all: Vec<Sample> = owns
+        .iter()
+        .flat_map(|o| o.samples.iter().copied())
+        .collect();
     let masks: Vec<Vec<bool>> = owns.iter().map(Own::mask).collect();
     let all_mask: Vec<bool> = masks.iter().flatten().copied().collect();
     let own_fits: Vec<&JointFit> = owns
@@ -477,8 +475,14 @@ pub(crate) fn correct_shared(
         }
         return Ok(Vec::new());
     }
-    let shared = fit_shared(&all, &all_mask, reference, &own_fits, &JointOptions::default())
-        .map_err(|e| fit_error(SHARED_LABEL, Stage::JointFit, e))?;
+    let shared = fit_shared(
+        &all,
+        &all_mask,
+        reference,
+        &own_fits,
+        &JointOptions::default(),
+    )
+    .map_err(|e| fit_error(SHARED_LABEL, Stage::JointFit, e))?;
     // Groups whose own fit held its scale are not tested (see
     // `magfix_fit::shared`).
     let test = agreement(
@@ -529,12 +533,14 @@ pub(crate) fn correct_shared(
         let term = test.terms.get(k).copied().flatten();
         let disagrees = term.is_some_and(|t| t.p_value < SHARED_AGREEMENT_ALPHA);
         if !agreement.agree && (disagrees || agreement.disagreeing.is_empty()) {
-            o.summary.warnings.push(Warning::SharedInterferenceRejected {
-                chi2: agreement.chi2,
-                dof: agreement.dof,
-                p_value: agreement.p_value,
-                groups: agreement.disagreeing.clone(),
-            });
+            o.summary
+                .warnings
+                .push(Warning::SharedInterferenceRejected {
+                    chi2: agreement.chi2,
+                    dof: agreement.dof,
+                    p_value: agreement.p_value,
+                    groups: agreement.disagreeing.clone(),
+                });
         }
         o.summary.shared_interference = Some(SharedInterferenceSummary {
             groups: names.clone(),
@@ -597,32 +603,32 @@ fn shared_group(
     }
     let mut warnings = Vec::new();
     let fitted = joint_azimuth_sigma(shared, samples, &inliers);
-    let azimuth_sigma_deg = if shared.scale_fixed || shared.conditioning < NEAR_SINGULAR_CONDITIONING
-    {
-        // Even across the groups the x–y scale is (nearly) undetermined:
-        // the prior's share, from refits of all groups at the scale ± its
-        // 1σ, on top of the fitted parameters' share.
-        let prior = held_scale_sigma(shared, all, all_mask, samples, &inliers, reference, opts);
-        warnings.push(if shared.scale_fixed {
-            Warning::ScaleNotObservable {
-                conditioning: shared.conditioning,
-                scale_sigma: opts.xy_scale_sigma,
-                sigma_deg: prior,
+    let azimuth_sigma_deg =
+        if shared.scale_fixed || shared.conditioning < NEAR_SINGULAR_CONDITIONING {
+            // Even across the groups the x–y scale is (nearly) undetermined:
+            // the prior's share, from refits of all groups at the scale ± its
+            // 1σ, on top of the fitted parameters' share.
+            let prior = held_scale_sigma(shared, all, all_mask, samples, &inliers, reference, opts);
+            warnings.push(if shared.scale_fixed {
+                Warning::ScaleNotObservable {
+                    conditioning: shared.conditioning,
+                    scale_sigma: opts.xy_scale_sigma,
+                    sigma_deg: prior,
+                }
+            } else {
+                Warning::ScaleWeaklyObservable {
+                    conditioning: shared.conditioning,
+                    scale_sigma: opts.xy_scale_sigma,
+                    sigma_deg: prior,
+                }
+            });
+            match (prior, fitted) {
+                (Some(p), Some(f)) => Some(p.hypot(f)),
+                _ => None,
             }
         } else {
-            Warning::ScaleWeaklyObservable {
-                conditioning: shared.conditioning,
-                scale_sigma: opts.xy_scale_sigma,
-                sigma_deg: prior,
-            }
-        });
-        match (prior, fitted) {
-            (Some(p), Some(f)) => Some(p.hypot(f)),
-            _ => None,
-        }
-    } else {
-        fitted
-    };
+            fitted
+        };
     let noise_warning_at = warnings.len();
     if !shared.termination.is_converged() {
         warnings.push(Warning::JointNotConverged {

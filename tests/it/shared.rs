@@ -4,8 +4,8 @@
 use crate::util::{Score, angle_diff, group};
 use magfix::core::{Reference, SurveyRecord};
 use magfix::simulate::{
-    HardIronSpec, OutlierKind, RotationSpec, Simulation, TruthRow, simulate_rotation, simulate_well,
-    WellSpec,
+    HardIronSpec, OutlierKind, RotationSpec, Simulation, TruthRow, WellSpec, simulate_rotation,
+    simulate_well,
 };
 use magfix::{
     CorrectOptions, GroupOutcome, Method, PipelineError, Warning, correct_group, correct_groups,
@@ -33,8 +33,10 @@ fn options(spec: &RotationSpec, shared: bool) -> CorrectOptions {
 
 /// Every group corrected through `correct_groups` (shared or not).
 fn correct_all(gs: &Groups, opts: &CorrectOptions) -> Result<Vec<GroupOutcome>, PipelineError> {
-    let input: Vec<(&str, &[SurveyRecord])> =
-        gs.iter().map(|(n, r, _)| (n.as_str(), r.as_slice())).collect();
+    let input: Vec<(&str, &[SurveyRecord])> = gs
+        .iter()
+        .map(|(n, r, _)| (n.as_str(), r.as_slice()))
+        .collect();
     correct_groups(&input, opts)
 }
 
@@ -43,7 +45,10 @@ fn correct_all(gs: &Groups, opts: &CorrectOptions) -> Result<Vec<GroupOutcome>, 
 fn singular_azimuths(inc_deg: f64, dip_deg: f64) -> [f64; 2] {
     let c = inc_deg.to_radians().cos() * dip_deg.to_radians().cos()
         / (inc_deg.to_radians().sin() * dip_deg.to_radians().sin());
-    assert!(c.abs() <= 1.0, "no singular bearing at I {inc_deg} D {dip_deg}");
+    assert!(
+        c.abs() <= 1.0,
+        "no singular bearing at I {inc_deg} D {dip_deg}"
+    );
     let a = c.acos().to_degrees();
     [a, 360.0 - a]
 }
@@ -82,7 +87,12 @@ fn mean_error(out: &GroupOutcome, truth: &[TruthRow]) -> f64 {
 #[test]
 fn the_bench_reaches_the_noise_floor_at_every_bearing_with_shared_interference() {
     // The issue's case, and the other hemisphere and inclinations.
-    for (inc, dip, seed) in [(70.0, 45.2, 1u64), (70.0, -45.2, 2), (50.0, 45.2, 3), (85.0, 60.0, 4)] {
+    for (inc, dip, seed) in [
+        (70.0, 45.2, 1u64),
+        (70.0, -45.2, 2),
+        (50.0, 45.2, 3),
+        (85.0, 60.0, 4),
+    ] {
         let spec = bench(inc, dip);
         let sim = simulate_rotation(&spec, seed).unwrap();
         let gs = groups(&sim);
@@ -93,14 +103,22 @@ fn the_bench_reaches_the_noise_floor_at_every_bearing_with_shared_interference()
             let (mut a, mut b) = (Score::default(), Score::default());
             a.add(&own[k], truth);
             b.add(&shared[k], truth);
-            eprintln!("I {inc} D {dip} {name}: alone {:.2}×, shared {:.3}×", a.ratio(), b.ratio());
+            eprintln!(
+                "I {inc} D {dip} {name}: alone {:.2}×, shared {:.3}×",
+                a.ratio(),
+                b.ratio()
+            );
             // The baseline, group by group: the singular bearings are lost
             // (measured 88–94× at the issue's case; the issue saw 55× on
             // its run), the others at the floor.
             if singular.contains(&spec.azimuths_deg[k]) {
                 assert!(a.ratio() > 5.0, "{name}: alone {:.2}×", a.ratio());
             }
-            assert!(b.ratio() <= 1.05, "I {inc} D {dip} {name}: shared {:.3}× the floor", b.ratio());
+            assert!(
+                b.ratio() <= 1.05,
+                "I {inc} D {dip} {name}: shared {:.3}× the floor",
+                b.ratio()
+            );
             let s = shared[k].summary.shared_interference.as_ref().unwrap();
             assert!(s.agreement.agree, "{:?}", s.agreement);
             assert!(!s.disagrees);
@@ -118,7 +136,11 @@ fn the_bench_reaches_the_noise_floor_at_every_bearing_with_shared_interference()
         let truth = sim.params.groups[0].hard_iron_nt;
         for i in 0..3 {
             let d = fit.hard_iron_nt[i] - truth[i];
-            assert!(d.abs() <= 4.0 * fit.hard_iron_sigma_nt[i], "b[{i}] {d} ± {}", fit.hard_iron_sigma_nt[i]);
+            assert!(
+                d.abs() <= 4.0 * fit.hard_iron_sigma_nt[i],
+                "b[{i}] {d} ± {}",
+                fit.hard_iron_sigma_nt[i]
+            );
         }
     }
 }
@@ -132,12 +154,22 @@ fn the_agreement_test_is_calibrated_on_one_tool() {
     for seed in 0..n {
         let sim = simulate_rotation(&spec, 100 + seed).unwrap();
         let out = correct_all(&groups(&sim), &options(&spec, true)).unwrap();
-        let a = &out[0].summary.shared_interference.as_ref().unwrap().agreement;
+        let a = &out[0]
+            .summary
+            .shared_interference
+            .as_ref()
+            .unwrap()
+            .agreement;
         // The two singular bearings are not tested: 8 groups × 6 − 6.
         assert!(a.dof >= 42, "{a:?}");
         ratio += a.chi2 / a.dof as f64 / n as f64;
         rejected += usize::from(!a.agree);
-        assert!(out.iter().all(|o| !o.summary.warnings.iter().any(|w| matches!(w, Warning::SharedInterferenceRejected { .. }))));
+        assert!(out.iter().all(|o| {
+            !o.summary
+                .warnings
+                .iter()
+                .any(|w| matches!(w, Warning::SharedInterferenceRejected { .. }))
+        }));
     }
     eprintln!("mean χ²/dof {ratio:.3}");
     // 6 draws of χ²(42)/42: the mean's σ is √(2/42/6) ≈ 0.09.
@@ -158,7 +190,12 @@ fn groups_that_are_not_one_tool_are_rejected_and_named() {
     };
     let sim = simulate_rotation(&spec, 5).unwrap();
     let out = correct_all(&groups(&sim), &options(&spec, true)).unwrap();
-    let a = &out[0].summary.shared_interference.as_ref().unwrap().agreement;
+    let a = &out[0]
+        .summary
+        .shared_interference
+        .as_ref()
+        .unwrap()
+        .agreement;
     assert!(!a.agree && a.p_value < 1e-6, "{a:?}");
     assert!(a.disagreeing.len() >= 2, "{a:?}");
     for o in &out {
@@ -167,7 +204,13 @@ fn groups_that_are_not_one_tool_are_rejected_and_named() {
             Warning::SharedInterferenceRejected { groups, .. } => Some(groups.clone()),
             _ => None,
         });
-        assert_eq!(warned.is_some(), s.disagrees, "{}: {:?}", o.summary.group, o.summary.warnings);
+        assert_eq!(
+            warned.is_some(),
+            s.disagrees,
+            "{}: {:?}",
+            o.summary.group,
+            o.summary.warnings
+        );
         if let Some(g) = warned {
             assert!(g.contains(&o.summary.group));
         }
@@ -200,7 +243,13 @@ fn coverage(cases: &[(f64, f64, u64)]) -> (usize, usize) {
 #[test]
 fn the_stated_sigma_covers_the_error_with_shared_interference() {
     let cases: Vec<(f64, f64, u64)> = (0..10u64)
-        .map(|k| ([50.0, 70.0, 85.0][k as usize % 3], if k % 2 == 0 { 45.2 } else { -60.0 }, 200 + k))
+        .map(|k| {
+            (
+                [50.0, 70.0, 85.0][k as usize % 3],
+                if k % 2 == 0 { 45.2 } else { -60.0 },
+                200 + k,
+            )
+        })
         .collect();
     let (ok, n) = coverage(&cases);
     eprintln!("covered {ok}/{n}");
@@ -211,7 +260,13 @@ fn the_stated_sigma_covers_the_error_with_shared_interference() {
 #[ignore = "heavier coverage run: cargo test --release --test it shared::heavy -- --ignored"]
 fn heavy_coverage() {
     let cases: Vec<(f64, f64, u64)> = (0..120u64)
-        .map(|k| ([40.0, 50.0, 70.0, 85.0][k as usize % 4], [45.2, -45.2, 60.0, -70.0][(k as usize / 4) % 4], 1000 + k))
+        .map(|k| {
+            (
+                [40.0, 50.0, 70.0, 85.0][k as usize % 4],
+                [45.2, -45.2, 60.0, -70.0][(k as usize / 4) % 4],
+                1000 + k,
+            )
+        })
         .collect();
     let (ok, n) = coverage(&cases);
     eprintln!("covered {ok}/{n}");
@@ -229,15 +284,25 @@ fn a_singular_group_is_told_of_shared_interference_when_the_others_agree() {
     let out = correct_all(&groups(&sim), &options(&spec, false)).unwrap();
     let mut told = 0;
     for o in &out {
-        let weak = o.summary.warnings.iter().any(|w| matches!(
-            w,
-            Warning::ScaleNotObservable { .. } | Warning::ScaleWeaklyObservable { .. }
-        ));
+        let weak = o.summary.warnings.iter().any(|w| {
+            matches!(
+                w,
+                Warning::ScaleNotObservable { .. } | Warning::ScaleWeaklyObservable { .. }
+            )
+        });
         let suggested = o.summary.warnings.iter().find_map(|w| match w {
-            Warning::SharedInterferenceSuggested { agreeing, p_value, .. } => Some((agreeing.len(), *p_value)),
+            Warning::SharedInterferenceSuggested {
+                agreeing, p_value, ..
+            } => Some((agreeing.len(), *p_value)),
             _ => None,
         });
-        assert_eq!(weak, suggested.is_some(), "{}: {:?}", o.summary.group, o.summary.warnings);
+        assert_eq!(
+            weak,
+            suggested.is_some(),
+            "{}: {:?}",
+            o.summary.group,
+            o.summary.warnings
+        );
         if let Some((n, p)) = suggested {
             assert!(n == 8 && p >= magfix::SHARED_AGREEMENT_ALPHA);
             told += 1;
@@ -245,10 +310,19 @@ fn a_singular_group_is_told_of_shared_interference_when_the_others_agree() {
     }
     assert_eq!(told, 2);
     // Different tools: nothing suggested.
-    spec.errors.hard_iron = HardIronSpec::Random { radial_max_nt: 600.0, axial_min_nt: -1200.0, axial_max_nt: 1200.0 };
+    spec.errors.hard_iron = HardIronSpec::Random {
+        radial_max_nt: 600.0,
+        axial_min_nt: -1200.0,
+        axial_max_nt: 1200.0,
+    };
     let sim = simulate_rotation(&spec, 7).unwrap();
     let out = correct_all(&groups(&sim), &options(&spec, false)).unwrap();
-    assert!(out.iter().all(|o| !o.summary.warnings.iter().any(|w| matches!(w, Warning::SharedInterferenceSuggested { .. }))));
+    assert!(out.iter().all(|o| {
+        !o.summary
+            .warnings
+            .iter()
+            .any(|w| matches!(w, Warning::SharedInterferenceSuggested { .. }))
+    }));
 }
 
 #[test]
@@ -258,21 +332,45 @@ fn shared_interference_is_refused_where_it_does_not_apply() {
     spec.samples_per_station = 2;
     let sim = simulate_rotation(&spec, 9).unwrap();
     let gs = groups(&sim);
-    for method in [Method::Paper, Method::Msa, Method::ShortCollar, Method::None] {
-        let opts = CorrectOptions { method, ..options(&spec, true) };
+    for method in [
+        Method::Paper,
+        Method::Msa,
+        Method::ShortCollar,
+        Method::None,
+    ] {
+        let opts = CorrectOptions {
+            method,
+            ..options(&spec, true)
+        };
         let e = correct_all(&gs, &opts).unwrap_err();
-        assert!(matches!(e, PipelineError::SharedNotApplicable { .. }), "{method}: {e}");
+        assert!(
+            matches!(e, PipelineError::SharedNotApplicable { .. }),
+            "{method}: {e}"
+        );
         // One group through correct_group: the same refusal.
         let e = correct_group(&gs[0].0, &gs[0].1, &opts).unwrap_err();
-        assert!(matches!(e, PipelineError::SharedNotApplicable { .. }), "{method}: {e}");
+        assert!(
+            matches!(e, PipelineError::SharedNotApplicable { .. }),
+            "{method}: {e}"
+        );
     }
     // A well's stations are no rotation test.
     let well = simulate_well(&WellSpec::default(), 3).unwrap();
     let (recs, _) = group(&well, 0);
-    let opts = CorrectOptions { reference: Some(WellSpec::default().reference), shared_interference: true, ..CorrectOptions::default() };
+    let opts = CorrectOptions {
+        reference: Some(WellSpec::default().reference),
+        shared_interference: true,
+        ..CorrectOptions::default()
+    };
     let e = correct_groups(&[("run1", &recs)], &opts).unwrap_err();
-    assert!(matches!(&e, PipelineError::SharedNotApplicable { group, .. } if group == "run1"), "{e}");
+    assert!(
+        matches!(&e, PipelineError::SharedNotApplicable { group, .. } if group == "run1"),
+        "{e}"
+    );
     // Without a reference: asked for.
-    let opts = CorrectOptions { reference: None, ..options(&spec, true) };
+    let opts = CorrectOptions {
+        reference: None,
+        ..options(&spec, true)
+    };
     assert!(correct_all(&gs, &opts).unwrap_err().needs_reference());
 }

@@ -168,7 +168,9 @@ fn coverage(n: usize, samples_per_station: usize) -> (usize, usize, f64) {
         worst = worst.max(z);
         ok += usize::from(z <= 3.0);
         if z > 3.0 {
-            eprintln!("not covered: k {k} I {inc} A {azi:.2} held {held}: error {e:+.4}° σ {sa:.4}°");
+            eprintln!(
+                "not covered: k {k} I {inc} A {azi:.2} held {held}: error {e:+.4}° σ {sa:.4}°"
+            );
         }
     }
     (ok, n, worst)
@@ -182,9 +184,14 @@ fn coverage(n: usize, samples_per_station: usize) -> (usize, usize, f64) {
 #[test]
 fn the_sigma_covers_a_large_scale_error_near_east_west() {
     let a0 = singular_azimuth(85.0, 45.2).unwrap();
-    for (k, (azi, iso)) in [(a0, 1.05), (360.0 - a0, 1.05), (a0 - 0.5, 0.95), (360.0 - a0 + 0.3, 1.05)]
-        .into_iter()
-        .enumerate()
+    for (k, (azi, iso)) in [
+        (a0, 1.05),
+        (360.0 - a0, 1.05),
+        (a0 - 0.5, 0.95),
+        (360.0 - a0 + 0.3, 1.05),
+    ]
+    .into_iter()
+    .enumerate()
     {
         let mut sp = spec(vec![azi], [iso, iso], 0.0, 3);
         sp.inc_deg = 85.0;
@@ -192,7 +199,10 @@ fn the_sigma_covers_a_large_scale_error_near_east_west() {
         let sa = sa.expect("σ stated");
         eprintln!("A {azi:.2} iso {iso}: error {e:+.3}° σ {sa:.3}° held {held}");
         assert!(held, "A {azi}: the scale is held on the curve");
-        assert!(e.abs() <= 3.0 * sa, "A {azi:.2}: error {e:+.3}° > 3σ ({sa:.3}°)");
+        assert!(
+            e.abs() <= 3.0 * sa,
+            "A {azi:.2}: error {e:+.3}° > 3σ ({sa:.3}°)"
+        );
     }
 }
 

@@ -398,7 +398,13 @@ pub fn correct_frame(
     // A group split into runs is summarised run by run, as by the run.
     let summaries = outcomes
         .into_iter()
-        .flat_map(|o| if o.runs.is_empty() { vec![o.summary] } else { o.runs })
+        .flat_map(|o| {
+            if o.runs.is_empty() {
+                vec![o.summary]
+            } else {
+                o.runs
+            }
+        })
         .collect();
     Ok((cols, summaries))
 }

@@ -382,7 +382,11 @@ pub fn agreement(
         chi2: if dof > 0 { chi2 } else { 0.0 },
         dof,
         p_value: chi2_survival(chi2, dof),
-        residual_sigma_nt: if valid { (0.5 * (s2b + s2d)).sqrt() } else { 0.0 },
+        residual_sigma_nt: if valid {
+            (0.5 * (s2b + s2d)).sqrt()
+        } else {
+            0.0
+        },
         terms,
     })
 }

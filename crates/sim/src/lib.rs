@@ -517,8 +517,9 @@ impl RotationSpec {
 /// ```
 /// assert_eq!(magfix_sim::SHARED_IRON_BENCH_AZIMUTHS_DEG[2], 68.8);
 /// ```
-pub const SHARED_IRON_BENCH_AZIMUTHS_DEG: [f64; 10] =
-    [30.0, 60.0, 68.8, 120.0, 150.0, 210.0, 240.0, 291.2, 300.0, 330.0];
+pub const SHARED_IRON_BENCH_AZIMUTHS_DEG: [f64; 10] = [
+    30.0, 60.0, 68.8, 120.0, 150.0, 210.0, 240.0, 291.2, 300.0, 330.0,
+];
 
 /// An earth-frame disturbance at consecutive stations of a well.
 ///

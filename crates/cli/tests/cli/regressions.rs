@@ -1895,18 +1895,66 @@ fn shared_interference_refusals_and_determinism() {
     let rot = root.join("fixtures/rotation.csv");
     let well = root.join("fixtures/well.csv");
     let (rot, well) = (rot.to_str().unwrap(), well.to_str().unwrap());
-    let o = crate::util::run(&["correct", rot, "--method", "paper", "--field-nt", "50000", "--dip-deg", "65", "--shared-interference"], None);
+    let o = crate::util::run(
+        &[
+            "correct",
+            rot,
+            "--method",
+            "paper",
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "65",
+            "--shared-interference",
+        ],
+        None,
+    );
     crate::util::assert_usage_error(&o, "--shared-interference");
     let o = crate::util::run(&["correct", rot, "--shared-interference"], None);
     crate::util::assert_usage_error(&o, "--shared-interference");
-    let o = crate::util::run(&["correct", well, "--field-nt", "50000", "--dip-deg", "65", "--shared-interference"], None);
+    let o = crate::util::run(
+        &[
+            "correct",
+            well,
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "65",
+            "--shared-interference",
+        ],
+        None,
+    );
     assert_eq!(o.code, Some(2), "{}", o.stderr);
-    assert!(o.stderr.contains("not a rotation test") && o.stderr.contains("--shared-interference"), "{}", o.stderr);
+    assert!(
+        o.stderr.contains("not a rotation test") && o.stderr.contains("--shared-interference"),
+        "{}",
+        o.stderr
+    );
     let dir = crate::util::tempdir();
     let mut outs = Vec::new();
     for t in ["1", "2"] {
-        let (csv, js) = (dir.path().join(format!("o{t}.csv")), dir.path().join(format!("s{t}.json")));
-        crate::util::run_ok(&["correct", rot, "--field-nt", "50000", "--dip-deg", "65", "--shared-interference", "--threads", t, "-o", csv.to_str().unwrap(), "--summary", js.to_str().unwrap()], None);
+        let (csv, js) = (
+            dir.path().join(format!("o{t}.csv")),
+            dir.path().join(format!("s{t}.json")),
+        );
+        crate::util::run_ok(
+            &[
+                "correct",
+                rot,
+                "--field-nt",
+                "50000",
+                "--dip-deg",
+                "65",
+                "--shared-interference",
+                "--threads",
+                t,
+                "-o",
+                csv.to_str().unwrap(),
+                "--summary",
+                js.to_str().unwrap(),
+            ],
+            None,
+        );
         outs.push((std::fs::read(&csv).unwrap(), std::fs::read(&js).unwrap()));
     }
     assert!(outs[0] == outs[1], "threads 1 and 2 differ");
