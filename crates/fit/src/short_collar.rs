@@ -53,6 +53,27 @@
 //! σ(Bz) = √( σ_s² (1 − c²) + σ_r² ) / c
 //! ```
 //!
+//! With [`ShortCollarOptions::reference_prior`] the reference error is that
+//! of its total field and dip, `δBv = sin D δF + F cos D δD`,
+//! `δBh = cos D δF − F sin D δD` (correlated), in place of `σ_r`; the
+//! cross-axial biases, which a short-collar correction cannot estimate,
+//! enter like sensor noise on Bx, By through their prior
+//! ([`ShortCollarOptions::sigma_bias_xy_nt`], OWSG's 70 nT). `σ(Bz)` is
+//! computed from the same derivatives as the azimuth's below.
+//!
+//! # Azimuth σ
+//!
+//! The corrected azimuth `A(G, Bx, By, Bz*(G, Bx, By, Bv_ref, Bh_ref))`
+//! depends on the measured Bx, By (noise and held biases), G (accelerometer
+//! noise, [`ShortCollarOptions::sigma_gravity`]) and the reference, the
+//! measured Bz not at all (it is replaced). Its linearised variance is
+//! `Σ_p (dA/dp)² σ_p²` with `dA/dp = ∂A/∂p + ∂A/∂Bz · dBz*/dp` and, from
+//! the stationarity `f'(Bz*; p) = 0`, `dBz*/dp = −(∂f'/∂p)/(∂f'/∂Bz)`
+//! (the consider-parameter propagation of MSA's per-station σ, for one
+//! solved term). The derivatives are central differences. The σ is
+//! `None` where the correction is forbidden: the azimuth is then the raw
+//! one, and its error the axial interference left in it.
+//!
 //! # Operating guidance
 //!
 //! Innova's guidance for short-collar corrections: **forbidden** for
@@ -82,6 +103,7 @@
 //! ```
 
 use crate::FitError;
+use crate::owsg::{MBXY_NT, ReferencePrior};
 use magfix_core::{Reference, Sample, Vector3, attitude};
 
 /// Options of [`short_collar`].
@@ -90,15 +112,30 @@ use magfix_core::{Reference, Sample, Vector3, attitude};
 /// use magfix_fit::short_collar::ShortCollarOptions;
 /// let o = ShortCollarOptions { sigma_reference_nt: 0.0, ..ShortCollarOptions::default() };
 /// assert_eq!(o.sigma_sensor_nt, 30.0);
+/// assert_eq!(o.sigma_bias_xy_nt, magfix_fit::owsg::MBXY_NT);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ShortCollarOptions {
     /// Magnetometer noise per component, nT (1σ). Default 30.
     pub sigma_sensor_nt: f64,
-    /// Uncertainty of each reference component (Bv, Bh), nT (1σ). Default
-    /// 150 (a global model's field and dip, e.g. ISCWSA's 130 nT and 0.2°).
-    /// Set 0 for an exactly known reference.
+    /// Uncertainty of each reference component (Bv, Bh), nT (1σ), taken as
+    /// independent. Default 150 (a global model's field and dip, e.g.
+    /// ISCWSA's 130 nT and 0.2°). Set 0 for an exactly known reference.
+    /// Not used when [`ShortCollarOptions::reference_prior`] is given.
     pub sigma_reference_nt: f64,
+    /// The reference's uncertainty as 1σ of its total field and dip (the
+    /// prior MSA uses for its reference correction); the errors of Bv and
+    /// Bh it implies are correlated. `None` (default): the independent
+    /// [`ShortCollarOptions::sigma_reference_nt`].
+    pub reference_prior: Option<ReferencePrior>,
+    /// 1σ of the cross-axial biases bx, by, nT: a short-collar correction
+    /// takes Bx, By as right and cannot estimate them, so they are held at
+    /// zero and enter every σ through this prior. Default OWSG's
+    /// [`MBXY_NT`] (70 nT); 0 when they were removed beforehand.
+    pub sigma_bias_xy_nt: f64,
+    /// Accelerometer noise per component, in the unit of the samples' G
+    /// (1σ). Default 0.
+    pub sigma_gravity: f64,
     /// Newton iterations. Default 100.
     pub max_iterations: usize,
 }
@@ -108,6 +145,9 @@ impl Default for ShortCollarOptions {
         Self {
             sigma_sensor_nt: 30.0,
             sigma_reference_nt: 150.0,
+            reference_prior: None,
+            sigma_bias_xy_nt: MBXY_NT,
+            sigma_gravity: 0.0,
             max_iterations: 100,
         }
     }
@@ -199,6 +239,8 @@ pub fn guidance_for_azimuth(azi_deg: f64) -> Guidance {
 /// assert!((sc.delta_bz - 500.0).abs() < 1e-6 && sc.residual_nt < 1e-6);
 /// assert!(sc.conditioning > 0.9 && sc.conditioning <= 1.0);
 /// assert!(sc.azi_deg.is_some_and(|a| (a - 10.0).abs() < 1e-6));
+/// // The azimuth's 1σ: the reference, the held x–y biases and the noise.
+/// assert!(sc.azi_sigma_deg.is_some_and(|s| s > 0.01 && s < 1.0));
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
@@ -212,6 +254,13 @@ pub struct ShortCollar {
     pub candidate_delta_bz: f64,
     /// 1σ of the candidate Bz, nT (see the module docs).
     pub sigma: f64,
+    /// 1σ of the corrected azimuth, degrees: the solution's uncertainty
+    /// (the reference's, and the cross-axial biases held at zero through
+    /// their prior) and the station's sensor noise, propagated through the
+    /// solved Bz (see the [module docs](self#azimuth-σ)). `None` where the
+    /// azimuth is undefined or the correction forbidden (the azimuth is
+    /// then the raw one, off by the axial interference left in it).
+    pub azi_sigma_deg: Option<f64>,
     /// `√(1 − sin²I sin²A)` at the candidate: ∂|residual|/∂Bz, in [0, 1].
     pub conditioning: f64,
     /// Remaining distance from the reference at the candidate, nT.
@@ -254,6 +303,8 @@ fn state(ghat: &Vector3<f64>, b: &Vector3<f64>, v: f64, h: f64) -> (f64, f64, f6
 /// assert!(matches!(sc.guidance, Guidance::Forbidden { .. }));
 /// assert_eq!(sc.delta_bz, 0.0);
 /// assert!(sc.conditioning < 0.1);
+/// // The raw azimuth is kept: no σ is stated for it.
+/// assert!(sc.azi_sigma_deg.is_none());
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn short_collar(
@@ -262,7 +313,13 @@ pub fn short_collar(
     opts: &ShortCollarOptions,
 ) -> Result<ShortCollar, FitError> {
     let ok = |x: f64| x.is_finite() && x >= 0.0;
-    if !(ok(opts.sigma_sensor_nt) && ok(opts.sigma_reference_nt)) || opts.max_iterations == 0 {
+    if !(ok(opts.sigma_sensor_nt)
+        && ok(opts.sigma_reference_nt)
+        && ok(opts.sigma_bias_xy_nt)
+        && ok(opts.sigma_gravity)
+        && opts.reference_prior.is_none_or(|p| p.is_valid()))
+        || opts.max_iterations == 0
+    {
         return Err(FitError::InvalidInput(format!(
             "invalid short-collar options {opts:?}"
         )));
@@ -318,9 +375,8 @@ pub fn short_collar(
     }
 
     let c = (ghat.z * ghat.z + hz * hz).sqrt().min(1.0);
-    let sigma = (opts.sigma_sensor_nt.powi(2) * (1.0 - c * c) + opts.sigma_reference_nt.powi(2))
-        .sqrt()
-        / c.max(1e-12);
+    let sens = sensitivities(&sample.g, &b, reference);
+    let sigma = sens.bz.variance(reference, opts).sqrt();
     let candidate_delta_bz = b.z - sample.b.z;
     let azi_candidate = attitude(&sample.g, &b).ok().and_then(|a| a.azi_deg);
 
@@ -356,17 +412,135 @@ pub fn short_collar(
     } else {
         (sample.b.z, 0.0, att.azi_deg)
     };
+    let azi_sigma_deg = sens
+        .azi
+        .filter(|_| apply && azi_deg.is_some())
+        .map(|a| a.variance(reference, opts).sqrt());
     Ok(ShortCollar {
         bz_corrected,
         delta_bz,
         candidate_delta_bz,
         sigma,
+        azi_sigma_deg,
         conditioning: c,
         residual_nt: f.sqrt(),
         guidance,
         azi_raw_deg: att.azi_deg,
         azi_deg,
     })
+}
+
+/// The derivatives of one output of the correction (the solved Bz, or the
+/// corrected azimuth) with respect to the inputs that carry error: Bx, By
+/// (sensor noise and the held biases), the three G components, and the
+/// reference's Bv and Bh.
+#[derive(Debug, Clone, Copy)]
+struct Gradient {
+    bxy: [f64; 2],
+    g: [f64; 3],
+    v: f64,
+    h: f64,
+}
+
+impl Gradient {
+    /// Variance of the output under the errors of `opts`.
+    fn variance(&self, reference: &Reference, opts: &ShortCollarOptions) -> f64 {
+        let s_xy2 = opts.sigma_sensor_nt.powi(2) + opts.sigma_bias_xy_nt.powi(2);
+        let mut var = (self.bxy[0].powi(2) + self.bxy[1].powi(2)) * s_xy2
+            + self.g.iter().map(|d| d * d).sum::<f64>() * opts.sigma_gravity.powi(2);
+        var += match opts.reference_prior {
+            // Bv = F sin D, Bh = F cos D: δBv = sin D δF + F cos D δD,
+            // δBh = cos D δF − F sin D δD.
+            Some(p) => {
+                let (sd, cd) = reference.dip_deg().to_radians().sin_cos();
+                let f = reference.total_nt();
+                let a_f = self.v * sd + self.h * cd;
+                let a_d = f * (self.v * cd - self.h * sd);
+                (a_f * p.sigma_total_nt).powi(2) + (a_d * p.sigma_dip_deg.to_radians()).powi(2)
+            }
+            None => (self.v * self.v + self.h * self.h) * opts.sigma_reference_nt.powi(2),
+        };
+        var.max(0.0)
+    }
+}
+
+/// Sensitivities of the solution `b` (Bz solved) of a sample with gravity `g`.
+struct Sensitivities {
+    bz: Gradient,
+    /// `None` where the azimuth is undefined.
+    azi: Option<Gradient>,
+}
+
+/// `f'/2`, the stationarity condition the solved Bz meets (module docs).
+fn stationarity(g: &Vector3<f64>, b: &Vector3<f64>, v: f64, h: f64) -> f64 {
+    let ghat = g / g.norm();
+    let (bv, bh, hz, _) = state(&ghat, b, v, h);
+    (bh - h) * hz + (bv - v) * ghat.z
+}
+
+/// The implicit-function derivatives of the solved Bz, `dBz/dp =
+/// −(∂f'/∂p)/(∂f'/∂Bz)`, and of the corrected azimuth, `dA/dp = ∂A/∂p +
+/// ∂A/∂Bz · dBz/dp`, by central differences (1 nT on the field, 10⁻⁶ |G| on
+/// gravity; f' and A are smooth on those scales).
+fn sensitivities(g: &Vector3<f64>, b: &Vector3<f64>, reference: &Reference) -> Sensitivities {
+    let (v, h) = (reference.bv_nt(), reference.bh_nt());
+    let hg = 1e-6 * g.norm();
+    let fz = {
+        let (mut bp, mut bm) = (*b, *b);
+        bp.z += 1.0;
+        bm.z -= 1.0;
+        (stationarity(g, &bp, v, h) - stationarity(g, &bm, v, h)) / 2.0
+    }
+    .max(1e-24);
+    let dz_b = |axis: usize| {
+        let (mut bp, mut bm) = (*b, *b);
+        bp[axis] += 1.0;
+        bm[axis] -= 1.0;
+        -(stationarity(g, &bp, v, h) - stationarity(g, &bm, v, h)) / (2.0 * fz)
+    };
+    let dz_g = |axis: usize| {
+        let (mut gp, mut gm) = (*g, *g);
+        gp[axis] += hg;
+        gm[axis] -= hg;
+        -(stationarity(&gp, b, v, h) - stationarity(&gm, b, v, h)) / (2.0 * hg * fz)
+    };
+    let dz_v = -(stationarity(g, b, v + 1.0, h) - stationarity(g, b, v - 1.0, h)) / (2.0 * fz);
+    let dz_h = -(stationarity(g, b, v, h + 1.0) - stationarity(g, b, v, h - 1.0)) / (2.0 * fz);
+    let bz = Gradient {
+        bxy: [dz_b(0), dz_b(1)],
+        g: [dz_g(0), dz_g(1), dz_g(2)],
+        v: dz_v,
+        h: dz_h,
+    };
+    let azi = || -> Option<Gradient> {
+        let az = |g: &Vector3<f64>, b: &Vector3<f64>| magfix_core::azimuth_deg(g, b);
+        let dazi = |a: f64, b: f64| (a - b + 540.0).rem_euclid(360.0) - 180.0;
+        az(g, b)?;
+        let da_b = |axis: usize| -> Option<f64> {
+            let (mut bp, mut bm) = (*b, *b);
+            bp[axis] += 1.0;
+            bm[axis] -= 1.0;
+            Some(dazi(az(g, &bp)?, az(g, &bm)?) / 2.0)
+        };
+        let da_g = |axis: usize| -> Option<f64> {
+            let (mut gp, mut gm) = (*g, *g);
+            gp[axis] += hg;
+            gm[axis] -= hg;
+            Some(dazi(az(&gp, b)?, az(&gm, b)?) / (2.0 * hg))
+        };
+        let a_z = da_b(2)?;
+        Some(Gradient {
+            bxy: [da_b(0)? + a_z * bz.bxy[0], da_b(1)? + a_z * bz.bxy[1]],
+            g: [
+                da_g(0)? + a_z * bz.g[0],
+                da_g(1)? + a_z * bz.g[1],
+                da_g(2)? + a_z * bz.g[2],
+            ],
+            v: a_z * bz.v,
+            h: a_z * bz.h,
+        })
+    };
+    Sensitivities { bz, azi: azi() }
 }
 
 /// [`short_collar`] on every sample, in order.
@@ -444,6 +618,80 @@ mod tests {
             assert!((sc.conditioning - c).abs() < 1e-9);
             assert!(sc.residual_nt < 1e-6);
         }
+    }
+
+    /// With independent reference components, no bias prior and no
+    /// gravity noise, the propagated σ(Bz) is the closed form of the module
+    /// docs, `√(σ_s²(1 − c²) + σ_r²)/c`, to the linearisation's accuracy
+    /// (the residual term of f'', here ~1e-3, is what separates them).
+    #[test]
+    fn sigma_bz_matches_the_closed_form() {
+        let r = Reference::new(50_000.0, 72.0).unwrap();
+        let o = ShortCollarOptions {
+            sigma_bias_xy_nt: 0.0,
+            ..ShortCollarOptions::default()
+        };
+        for (inc, azi) in [(5.0, 10.0), (60.0, 30.0), (88.0, 50.0), (45.0, 300.0)] {
+            let mut s = forward(
+                &TrueAttitude {
+                    inc_deg: inc,
+                    azi_deg: azi,
+                    gtf_deg: 77.0,
+                },
+                &r,
+                1.0,
+            );
+            s.b.z += 900.0;
+            s.b.x += 40.0;
+            let sc = short_collar(&s, &r, &o).unwrap();
+            let c = sc.conditioning;
+            let closed = (30.0f64.powi(2) * (1.0 - c * c) + 150.0f64.powi(2)).sqrt() / c;
+            assert!(
+                (sc.sigma / closed - 1.0).abs() < 5e-3,
+                "{inc} {azi}: {} against {closed}",
+                sc.sigma
+            );
+        }
+    }
+
+    /// The azimuth σ against a finite-difference of the whole correction
+    /// (re-solved with the reference moved by ±1σ of its total field):
+    /// the propagated reference share matches the re-solved change.
+    #[test]
+    fn azimuth_sigma_reference_share_matches_a_resolve() {
+        let r = Reference::new(48_000.0, 60.0).unwrap();
+        let mut s = forward(
+            &TrueAttitude {
+                inc_deg: 70.0,
+                azi_deg: 35.0,
+                gtf_deg: 200.0,
+            },
+            &r,
+            1.0,
+        );
+        s.b.z += 600.0;
+        let prior = ReferencePrior {
+            sigma_total_nt: 100.0,
+            sigma_dip_deg: 1e-9,
+        };
+        let o = ShortCollarOptions {
+            sigma_sensor_nt: 0.0,
+            sigma_bias_xy_nt: 0.0,
+            reference_prior: Some(prior),
+            ..ShortCollarOptions::default()
+        };
+        let sc = short_collar(&s, &r, &o).unwrap();
+        let at = |f: f64| {
+            let rr = Reference::new(f, 60.0).unwrap();
+            short_collar(&s, &rr, &o).unwrap().azi_deg.unwrap()
+        };
+        let resolved = (at(48_100.0) - at(47_900.0)).abs() / 2.0;
+        let sa = sc.azi_sigma_deg.unwrap();
+        assert!(resolved > 0.01, "{resolved}");
+        assert!(
+            (sa / resolved - 1.0).abs() < 1e-3,
+            "{sa} against {resolved}"
+        );
     }
 
     #[test]
