@@ -365,13 +365,48 @@ fn msa_corrected(
         model_selection: selection,
     };
     let b_corr = records.iter().map(|r| rep.correct(&r.sample.b)).collect();
+    let azi_sigma = Some(row_azimuth_sigmas(records, &rep.stations));
     Corrected {
         azimuth_sigma_deg: rep.azimuth_sigma_deg,
+        azi_sigma,
         notes: Some(notes),
         msa: Some(summary),
         warnings,
         ..Corrected::new(method, detail, b_corr)
     }
+}
+
+/// Each record's azimuth σ from its MSA station's: the correction's share
+/// as it is, the noise share of one reading (`n` times the variance of the
+/// station's mean of `n`).
+fn row_azimuth_sigmas(
+    records: &[SurveyRecord],
+    stations: &[magfix_fit::msa::StationResult],
+) -> Vec<Option<f64>> {
+    let row_sigma = |st: &magfix_fit::msa::StationResult| {
+        let (t, p) = (st.azi_sigma_deg?, st.azi_sigma_param_deg?);
+        let noise2 = (t * t - p * p).max(0.0);
+        Some((p * p + st.n_samples.max(1) as f64 * noise2).sqrt())
+    };
+    let mut by_id = std::collections::HashMap::new();
+    let mut by_row = std::collections::HashMap::new();
+    for st in stations {
+        match st.station {
+            Some(id) => by_id.insert(id, row_sigma(st)),
+            None => by_row.insert(st.first_row, row_sigma(st)),
+        };
+    }
+    records
+        .iter()
+        .map(|r| {
+            match r.station {
+                Some(id) => by_id.get(&id),
+                None => by_row.get(&r.row),
+            }
+            .copied()
+            .flatten()
+        })
+        .collect()
 }
 
 /// Short-collar (single-station axial) correction, row by row.
@@ -386,8 +421,22 @@ pub(crate) fn run_short_collar(
         opts,
         "short-collar correction solves Bz against the reference field's Bh and Bv",
     )?;
-    let sopts = ShortCollarOptions::default();
+    // The reference's error as MSA takes it (its prior), the accelerometer
+    // noise from the scatter of |G| over the group (as MSA's per-station σ).
+    let prior = opts.reference_uncertainty.prior();
+    let sopts = ShortCollarOptions {
+        reference_prior: prior,
+        sigma_reference_nt: if prior.is_some() {
+            ShortCollarOptions::default().sigma_reference_nt
+        } else {
+            0.0
+        },
+        sigma_gravity: gravity_scatter(records),
+        ..ShortCollarOptions::default()
+    };
     let mut b_corr = Vec::with_capacity(records.len());
+    let mut azi_sigma = Vec::with_capacity(records.len());
+    let mut chi2 = Vec::new();
     let mut notes = Vec::with_capacity(records.len());
     let (mut n_corrected, mut n_caution, mut n_forbidden) = (0, 0, 0);
     let mut per_row = Vec::new();
@@ -427,7 +476,25 @@ pub(crate) fn run_short_collar(
             });
         }
         b_corr.push(Vector3::new(r.sample.b.x, r.sample.b.y, sc.bz_corrected));
+        azi_sigma.push(sc.azi_sigma_deg);
+        if !n.short_collar_forbidden && sc.residual_sigma_nt > 0.0 {
+            chi2.push((sc.residual_nt / sc.residual_sigma_nt).powi(2));
+        }
         notes.push(n);
+    }
+    // The residuals left against the reference, against what the stated
+    // errors predict: a mean χ² above 1 says errors the priors do not hold
+    // (soft iron, larger biases) are in the data, and every σ is scaled by
+    // its root. Never below 1: the biases and the reference error are drawn
+    // once per group, so a small χ² does not show the priors too wide.
+    let variance_factor = if chi2.is_empty() {
+        1.0
+    } else {
+        chi2.iter().sum::<f64>() / chi2.len() as f64
+    };
+    let inflate = variance_factor.max(1.0).sqrt();
+    if inflate.is_finite() {
+        azi_sigma.iter_mut().flatten().for_each(|s| *s *= inflate);
     }
     let mut warnings = Vec::new();
     if n_forbidden > 0 {
@@ -438,10 +505,12 @@ pub(crate) fn run_short_collar(
     }
     Ok(Corrected {
         notes: Some(notes),
+        azi_sigma: Some(azi_sigma),
         short_collar: Some(crate::ShortCollarSummary {
             n_corrected,
             n_caution,
             n_forbidden,
+            variance_factor,
             per_row,
         }),
         warnings,
@@ -451,6 +520,20 @@ pub(crate) fn run_short_collar(
             b_corr,
         )
     })
+}
+
+/// Standard deviation of |G| over the records (0 for fewer than two): the
+/// radial part of the accelerometer noise, the same per component for
+/// isotropic noise.
+fn gravity_scatter(records: &[SurveyRecord]) -> f64 {
+    let n = records.len();
+    if n < 2 {
+        return 0.0;
+    }
+    let g: Vec<f64> = records.iter().map(|r| r.sample.g.norm()).collect();
+    let m = g.iter().sum::<f64>() / n as f64;
+    let v = g.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64;
+    if v.is_finite() { v.sqrt() } else { 0.0 }
 }
 
 /// Whether a group looks like a rotation test: nearly one inclination and the

@@ -583,6 +583,11 @@ pub struct RowResult {
     pub noise_kind: Option<NoiseKind>,
     /// The `qc` cell.
     pub qc: RowQc,
+    /// 1σ of `azi_deg`, degrees, from a method that states one per station
+    /// (MSA, short-collar): the correction's own uncertainty and this
+    /// reading's noise. `None` where the method states none or the azimuth
+    /// is undefined.
+    pub azi_sigma_deg: Option<f64>,
 }
 
 /// Where a group's reference field came from (`"external"`, `"self"`,
@@ -1760,6 +1765,11 @@ pub struct ShortCollarSummary {
     pub n_caution: usize,
     /// Stations where the correction is forbidden (left uncorrected).
     pub n_forbidden: usize,
+    /// Mean over the corrected stations of the squared residual against the
+    /// reference ÷ its predicted variance (1 when none). Above 1 the data
+    /// hold errors the stated priors do not (soft iron, larger cross-axial
+    /// biases), and the rows' `azi_sigma_deg` are scaled by its square root.
+    pub variance_factor: f64,
     /// One entry per corrected row, in input order.
     pub per_row: Vec<ShortCollarRow>,
 }
@@ -2280,6 +2290,7 @@ fn finish_row(
         cluster,
         noise_kind,
         qc: RowQc { checks, notes },
+        azi_sigma_deg: None,
     };
     Ok((row, azi_corr))
 }
@@ -2288,6 +2299,9 @@ fn finish_row(
 /// per record and the method's diagnostics.
 pub(crate) struct Corrected {
     pub azimuth_sigma_deg: Option<f64>,
+    /// Per record, the 1σ of its corrected azimuth, degrees, when the
+    /// method states one ([`RowResult::azi_sigma_deg`]).
+    pub azi_sigma: Option<Vec<Option<f64>>>,
     /// The per-sample azimuth noise, finished by [`finish_rows`] from the
     /// corrected azimuths it computes.
     pub azimuth_noise: Option<crate::methods::PendingAzimuthNoise>,
@@ -2316,6 +2330,7 @@ impl Corrected {
         let n = b_corr.len();
         Self {
             azimuth_sigma_deg: None,
+            azi_sigma: None,
             azimuth_noise: None,
             method,
             method_detail,
@@ -2411,7 +2426,7 @@ pub(crate) fn finish_rows(
     }
     for (i, r) in records.iter().enumerate() {
         let station = noise_acc.as_ref().and_then(|p| p.scatter.wants(i, r));
-        let (row, azi_corr) = finish_row(
+        let (mut row, azi_corr) = finish_row(
             group,
             r,
             &c.b_corr[i],
@@ -2424,6 +2439,9 @@ pub(crate) fn finish_rows(
             &mut dip_before,
             station.is_some(),
         )?;
+        if row.azi_deg.is_some() {
+            row.azi_sigma_deg = c.azi_sigma.as_ref().and_then(|v| v[i]);
+        }
         rows.push(row);
         if let (Some(p), Some(st), Some(a)) = (noise_acc.as_mut(), station, azi_corr) {
             p.scatter.push(st, a);

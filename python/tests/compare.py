@@ -11,7 +11,7 @@ import pandas as pd
 
 # Decimals the CLI prints (crates/cli/src/output: degrees 6, nT 3, G 6).
 DECIMALS = {
-    "inc_deg": 6, "azi_raw_deg": 6, "azi_deg": 6, "azi_true_deg": 6, "azi_grid_deg": 6,
+    "inc_deg": 6, "azi_raw_deg": 6, "azi_deg": 6, "azi_true_deg": 6, "azi_grid_deg": 6, "azi_sigma_deg": 6,
     "gtf_deg": 6, "bx_corr": 3, "by_corr": 3, "bz_corr": 3, "g_total": 6, "b_total": 3,
     "dip_deg": 6,
 }

@@ -166,3 +166,19 @@ def test_labels_trimmed_and_empty_as_the_cli(cli, tmp_path):
     assert [s["group"] for s in py_summaries] == ["azi060", "azi150", "azi240", "azi330"]
     assert py_summaries == summaries
     assert_same_as_cli(out, text, df)
+
+
+def test_azimuth_sigma_is_stated_by_msa_and_short_collar_only():
+    df = read_fixture("well.csv")
+    for method, stated in [("msa", True), ("short-collar", True), ("paper", False)]:
+        out, summaries = magfix.correct(df, method=method, **REF)
+        sigma = out["azi_sigma_deg"].to_numpy(dtype=float)
+        has_azi = ~np.isnan(out["azi_deg"].to_numpy(dtype=float))
+        assert not np.isinf(sigma).any()
+        if not stated:
+            assert np.isnan(sigma).all(), method
+            continue
+        forbidden = out["qc"].fillna("").str.contains("short_collar_forbidden").to_numpy()
+        # A σ exactly where the azimuth is defined and corrected.
+        np.testing.assert_array_equal(~np.isnan(sigma), has_azi & ~forbidden)
+        assert (sigma[~np.isnan(sigma)] > 0).all()

@@ -48,7 +48,7 @@ pub enum Command {
     ///
     /// Writes every input row, in order, with its input columns unchanged, followed by
     /// inc_deg, azi_raw_deg, azi_deg, azi_true_deg, azi_grid_deg, gtf_deg, bx_corr, by_corr,
-    /// bz_corr, g_total, b_total, dip_deg, noise, cluster, qc. Each group (--group-by) is
+    /// bz_corr, g_total, b_total, dip_deg, noise, cluster, qc, azi_sigma_deg. Each group (--group-by) is
     /// corrected on its own.
     #[command(after_help = AFTER_HELP)]
     Correct(CorrectArgs),

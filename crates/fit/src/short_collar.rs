@@ -265,6 +265,11 @@ pub struct ShortCollar {
     pub conditioning: f64,
     /// Remaining distance from the reference at the candidate, nT.
     pub residual_nt: f64,
+    /// 1σ of that distance's signed value (the residual across the line
+    /// Bz moves the reading along) under the same errors as
+    /// [`ShortCollar::azi_sigma_deg`], nT: the residual a group's stations
+    /// should show if the stated errors are all there is.
+    pub residual_sigma_nt: f64,
     /// Operating guidance.
     pub guidance: Guidance,
     /// Azimuth from the raw readings, degrees (`None` near vertical).
@@ -377,6 +382,7 @@ pub fn short_collar(
     let c = (ghat.z * ghat.z + hz * hz).sqrt().min(1.0);
     let sens = sensitivities(&sample.g, &b, reference);
     let sigma = sens.bz.variance(reference, opts).sqrt();
+    let residual_sigma_nt = sens.residual.variance(reference, opts).sqrt();
     let candidate_delta_bz = b.z - sample.b.z;
     let azi_candidate = attitude(&sample.g, &b).ok().and_then(|a| a.azi_deg);
 
@@ -424,6 +430,7 @@ pub fn short_collar(
         azi_sigma_deg,
         conditioning: c,
         residual_nt: f.sqrt(),
+        residual_sigma_nt,
         guidance,
         azi_raw_deg: att.azi_deg,
         azi_deg,
@@ -467,6 +474,8 @@ impl Gradient {
 /// Sensitivities of the solution `b` (Bz solved) of a sample with gravity `g`.
 struct Sensitivities {
     bz: Gradient,
+    /// The signed residual across the solution's direction of motion.
+    residual: Gradient,
     /// `None` where the azimuth is undefined.
     azi: Option<Gradient>,
 }
@@ -540,7 +549,41 @@ fn sensitivities(g: &Vector3<f64>, b: &Vector3<f64>, reference: &Reference) -> S
             h: a_z * bz.h,
         })
     };
-    Sensitivities { bz, azi: azi() }
+    // ρ = w·(Bv − v, Bh − h) with w ⊥ (ĝ_z, ĥ_z) fixed at the solution; ρ
+    // does not move with Bz to first order, so its derivatives are taken at
+    // the solved Bz.
+    let ghat = g / g.norm();
+    let (_, _, hz0, _) = state(&ghat, b, v, h);
+    let cn = (ghat.z * ghat.z + hz0 * hz0).sqrt().max(1e-12);
+    let w = (-hz0 / cn, ghat.z / cn);
+    let rho = |g: &Vector3<f64>, b: &Vector3<f64>, v: f64, h: f64| {
+        let gh = g / g.norm();
+        let (bv, bh, _, _) = state(&gh, b, v, h);
+        w.0 * (bv - v) + w.1 * (bh - h)
+    };
+    let d_b = |axis: usize| {
+        let (mut bp, mut bm) = (*b, *b);
+        bp[axis] += 1.0;
+        bm[axis] -= 1.0;
+        (rho(g, &bp, v, h) - rho(g, &bm, v, h)) / 2.0
+    };
+    let d_g = |axis: usize| {
+        let (mut gp, mut gm) = (*g, *g);
+        gp[axis] += hg;
+        gm[axis] -= hg;
+        (rho(&gp, b, v, h) - rho(&gm, b, v, h)) / (2.0 * hg)
+    };
+    let residual = Gradient {
+        bxy: [d_b(0), d_b(1)],
+        g: [d_g(0), d_g(1), d_g(2)],
+        v: (rho(g, b, v + 1.0, h) - rho(g, b, v - 1.0, h)) / 2.0,
+        h: (rho(g, b, v, h + 1.0) - rho(g, b, v, h - 1.0)) / 2.0,
+    };
+    Sensitivities {
+        bz,
+        residual,
+        azi: azi(),
+    }
 }
 
 /// [`short_collar`] on every sample, in order.

@@ -216,6 +216,8 @@ fn short_collar_recovers_where_conditioned_and_refuses_where_forbidden() {
     let opts = ShortCollarOptions {
         sigma_sensor_nt: 30.0,
         sigma_reference_nt: 0.0,
+        // No cross-axial bias is injected: its prior would inflate σ.
+        sigma_bias_xy_nt: 0.0,
         ..Default::default()
     };
     let mut rng = sim::rng(21);

@@ -1149,10 +1149,13 @@ fn check_success(case: &Case, dir: &Path, stdout: &[u8], failures: &mut Vec<(Cla
                     format!("{} input rows, {} output rows", inp.len(), outr.len()),
                 ));
             }
-            // The 15 added columns are the last ones of every row.
+            // The added columns are the last ones of every row.
             for (i, rec) in outr.iter().enumerate() {
                 let n = rec.len();
-                for cell in rec.iter().skip(n.saturating_sub(15)) {
+                for cell in rec
+                    .iter()
+                    .skip(n.saturating_sub(magfix_cli::output::ADDED_COLUMNS.len()))
+                {
                     let cell = String::from_utf8_lossy(cell);
                     if non_finite(&cell) {
                         failures.push((

@@ -42,6 +42,8 @@ pub struct AddedColumns {
     pub azi_true_deg: Vec<f64>,
     /// `azi_grid_deg` (NaN: empty).
     pub azi_grid_deg: Vec<f64>,
+    /// `azi_sigma_deg` (NaN: empty, no σ stated).
+    pub azi_sigma_deg: Vec<f64>,
     /// `gtf_deg`.
     pub gtf_deg: Vec<f64>,
     /// `bx_corr`, nT.
@@ -82,6 +84,7 @@ impl AddedColumns {
             azi_deg: v(),
             azi_true_deg: v(),
             azi_grid_deg: v(),
+            azi_sigma_deg: v(),
             gtf_deg: v(),
             bx_corr: v(),
             by_corr: v(),
@@ -141,6 +144,7 @@ impl AddedColumns {
         self.azi_deg.push(opt(r.azi_deg));
         self.azi_true_deg.push(opt(r.azi_true_deg));
         self.azi_grid_deg.push(opt(r.azi_grid_deg));
+        self.azi_sigma_deg.push(opt(r.azi_sigma_deg));
         self.gtf_deg.push(r.gtf_deg);
         self.bx_corr.push(r.b_corr.x);
         self.by_corr.push(r.b_corr.y);

@@ -15,7 +15,7 @@
 //! ```
 //! use magfix_cli::output::ADDED_COLUMNS;
 //! assert_eq!(ADDED_COLUMNS[0], "inc_deg");
-//! assert_eq!(ADDED_COLUMNS.last(), Some(&"qc"));
+//! assert_eq!(ADDED_COLUMNS.last(), Some(&"azi_sigma_deg"));
 //! ```
 
 use crate::num::{CellSink, RowCells};
@@ -24,18 +24,21 @@ use magfix::core::QcFlags;
 use std::borrow::Cow;
 
 /// The columns `magfix correct` appends, in order. `azi_grid_deg` (grid
-/// azimuth: true azimuth minus grid convergence) is magfix's addition to the
-/// stable list of `conventions.md`.
+/// azimuth: true azimuth minus grid convergence) and `azi_sigma_deg` (the
+/// 1σ of `azi_deg` where the method states one per station: MSA,
+/// short-collar; empty otherwise) are magfix's additions to the stable
+/// list of `conventions.md`.
 ///
 /// ```
 /// use magfix_cli::output::{header_line, ADDED_COLUMNS};
-/// assert_eq!(ADDED_COLUMNS.len(), 15);
+/// assert_eq!(ADDED_COLUMNS.len(), 16);
 /// assert_eq!(ADDED_COLUMNS[4], "azi_grid_deg");
+/// assert_eq!(ADDED_COLUMNS[15], "azi_sigma_deg");
 /// let header = header_line(b"gx,gy,gz,bx,by,bz", b';');
 /// let expected = format!("gx,gy,gz,bx,by,bz;{}\n", ADDED_COLUMNS.join(";"));
 /// assert_eq!(String::from_utf8(header).unwrap(), expected);
 /// ```
-pub const ADDED_COLUMNS: [&str; 15] = [
+pub const ADDED_COLUMNS: [&str; 16] = [
     "inc_deg",
     "azi_raw_deg",
     "azi_deg",
@@ -51,6 +54,7 @@ pub const ADDED_COLUMNS: [&str; 15] = [
     "noise",
     "cluster",
     "qc",
+    "azi_sigma_deg",
 ];
 
 /// Decimals of angles (degrees).
@@ -83,7 +87,7 @@ pub const G_DECIMALS: usize = 6;
 /// ```
 /// let h = magfix_cli::output::header_line(b"gx,gy,gz,bx,by,bz", b',');
 /// assert!(h.starts_with(b"gx,gy,gz,bx,by,bz,inc_deg,azi_raw_deg,"));
-/// assert!(h.ends_with(b",qc\n"));
+/// assert!(h.ends_with(b",qc,azi_sigma_deg\n"));
 /// ```
 pub fn header_line(raw_header: &[u8], delimiter: u8) -> Vec<u8> {
     let mut out = raw_header.to_vec();
@@ -129,6 +133,7 @@ pub(crate) fn non_finite_cell(r: &RowResult) -> Option<NonFiniteCell> {
         ("azi_deg", opt(r.azi_deg)),
         ("azi_true_deg", opt(r.azi_true_deg)),
         ("azi_grid_deg", opt(r.azi_grid_deg)),
+        ("azi_sigma_deg", opt(r.azi_sigma_deg)),
         ("gtf_deg", r.gtf_deg),
         ("bx_corr", r.b_corr.x),
         ("by_corr", r.b_corr.y),
@@ -159,7 +164,7 @@ pub(crate) fn non_finite_cell(r: &RowResult) -> Option<NonFiniteCell> {
 /// // azimuth and an empty qc cell; no screening: an empty cluster cell.
 /// assert_eq!(
 ///     String::from_utf8(line).unwrap(),
-///     "x,30.000000,0.000000,0.000000,,,0.000000,0.000,20000.000,40000.000,1.000000,44721.360,33.434949,false,,\n"
+///     "x,30.000000,0.000000,0.000000,,,0.000000,0.000,20000.000,40000.000,1.000000,44721.360,33.434949,false,,,\n"
 /// );
 /// // A NaN is never written: the row is refused, naming the column.
 /// let mut bad = out.rows[0].clone();
@@ -222,6 +227,12 @@ pub fn push_row(out: &mut Vec<u8>, raw: &[u8], r: &RowResult, d: u8) -> Result<(
         cells(out, r, d);
         Ok(())
     }
+    if let Some(v) = r.azi_sigma_deg.filter(|v| !v.is_finite()) {
+        return Err(NonFiniteCell {
+            column: "azi_sigma_deg",
+            value: v,
+        });
+    }
     let row_start = out.len();
     out.extend_from_slice(raw);
     // Fast path: all cells into one window reserved for the row; a value
@@ -235,6 +246,11 @@ pub fn push_row(out: &mut Vec<u8>, raw: &[u8], r: &RowResult, d: u8) -> Result<(
         slow_cells(out, r, d, row_start)?;
     }
     push_qc(out, r, d);
+    out.push(d);
+    if let Some(s) = r.azi_sigma_deg {
+        // Finite (checked above), so the formatter cannot refuse it.
+        let _ = crate::num::push_fixed(out, s, DEG_DECIMALS);
+    }
     out.push(b'\n');
     Ok(())
 }
@@ -413,7 +429,7 @@ mod tests {
             (
                 Ok(()),
                 "before\nx,30.000000,0.000000,0.000000,,,0.000000,0.000,20000.000,40000.000,\
-                 1.000000,44721.360,33.434949,false,,\n"
+                 1.000000,44721.360,33.434949,false,,,\n"
                     .to_string()
             )
         );
@@ -424,7 +440,7 @@ mod tests {
             cells(&row).1,
             format!(
                 "before\nx,30.000000,0.000000,0.000000,,,0.000000,0.000,{:.3},40000.000,\
-                 1.000000,44721.360,33.434949,false,-1,\n",
+                 1.000000,44721.360,33.434949,false,-1,,\n",
                 -1e300
             )
         );
@@ -438,6 +454,9 @@ mod tests {
             ),
             ("azi_true_deg", &|r: &mut magfix::RowResult| {
                 r.azi_true_deg = Some(f64::INFINITY)
+            }),
+            ("azi_sigma_deg", &|r: &mut magfix::RowResult| {
+                r.azi_sigma_deg = Some(f64::NAN)
             }),
             ("gtf_deg", &|r: &mut magfix::RowResult| r.gtf_deg = f64::NAN),
             ("bz_corr", &|r: &mut magfix::RowResult| {

@@ -601,7 +601,7 @@ mod tests {
             ADDED_COLUMNS.join(",")
         );
         let row = |md: &str, azi: &str, noise: &str| {
-            format!("r,1,{md},0,0,1,1,1,1,10.000000,{azi},{azi},,,0,1,1,1,1,1,1,{noise},,pass")
+            format!("r,1,{md},0,0,1,1,1,1,10.000000,{azi},{azi},,,0,1,1,1,1,1,1,{noise},,pass,")
         };
         let t = format!(
             "{head}\n{}\n{}\n",

@@ -287,8 +287,9 @@ fn semicolon_delimiter() {
         row.starts_with("0.1;-0.5;0.86;20000;100;40000;\"a;b\";"),
         "{row}"
     );
-    // The qc cell "b_total;dip" contains the delimiter: quoted.
-    assert!(row.ends_with(";\"b_total;dip\""), "{row}");
+    // The qc cell "b_total;dip" contains the delimiter: quoted (then the
+    // empty azi_sigma_deg cell of a method without one).
+    assert!(row.ends_with(";\"b_total;dip\";"), "{row}");
 }
 
 #[test]

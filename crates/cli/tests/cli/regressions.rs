@@ -737,7 +737,8 @@ fn added_cells(out: &[u8]) -> Vec<Vec<String>> {
         .skip(1)
         .map(|l| {
             let c: Vec<&str> = l.split(',').collect();
-            c[c.len() - 15..].iter().map(|s| s.to_string()).collect()
+            let n = magfix_cli::output::ADDED_COLUMNS.len();
+            c[c.len() - n..].iter().map(|s| s.to_string()).collect()
         })
         .collect()
 }
@@ -2058,6 +2059,95 @@ fn bha_change_is_warned_and_split_with_split_runs() {
                 text.contains("--split-runs") && text.contains(&md_150) && text.contains("√F"),
                 "{text}"
             );
+        }
+    }
+}
+
+/// Issue 14 §4: MSA and short-collar state each row's azimuth σ in the
+/// `azi_sigma_deg` column (short-collar stated none before); methods
+/// without a per-station σ leave it empty; the cell is empty where the
+/// azimuth is (forbidden short-collar rows keep their raw azimuth and state
+/// no σ). On the well fixture the stated σ covers the error: ≥ 95 % of the
+/// clean rows within 3σ of the truth (the rows share one bias and one
+/// reference error, so they are not independent draws and no binomial
+/// bound applies; 95 % is a floor for a σ that is not far too small —
+/// the seeded coverage test is crates/fit/tests/short_collar_sigma.rs).
+#[test]
+fn msa_and_short_collar_state_a_per_row_azimuth_sigma() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let well = root.join("fixtures/well.csv");
+    let truth = std::fs::read_to_string(root.join("fixtures/well_truth.csv")).unwrap();
+    let mut t = truth.lines();
+    let th: Vec<&str> = t.next().unwrap().split(',').collect();
+    let col = |n: &str| th.iter().position(|c| *c == n).unwrap();
+    let (ta, tk) = (col("azi_deg"), col("kind"));
+    let truth: Vec<(f64, bool)> = t
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (c[ta].parse().unwrap(), c[tk] == "none")
+        })
+        .collect();
+    let dir = tempdir();
+    for (method, stated) in [
+        ("msa", true),
+        ("short-collar", true),
+        ("auto", true),
+        ("paper", false),
+        ("none", false),
+    ] {
+        let out = dir.path().join(format!("{method}.csv"));
+        crate::util::run_ok(
+            &[
+                "correct",
+                well.to_str().unwrap(),
+                "--method",
+                method,
+                "--field-nt",
+                "50000",
+                "--dip-deg",
+                "65",
+                "-o",
+                s(&out),
+            ],
+            None,
+        );
+        let text = std::fs::read_to_string(&out).unwrap();
+        let mut lines = text.lines();
+        let h: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let at = |n: &str| h.iter().position(|c| *c == n).unwrap();
+        let (ia, is, iq) = (at("azi_deg"), at("azi_sigma_deg"), at("qc"));
+        let (mut n, mut within, mut with_sigma) = (0, 0, 0);
+        for (l, (truth_azi, clean)) in lines.zip(&truth) {
+            let c: Vec<&str> = l.split(',').collect();
+            assert!(!c[is].contains("NaN") && !c[is].contains("inf"), "{l}");
+            if !stated || c[ia].is_empty() {
+                assert_eq!(c[is], "", "{method}: {l}");
+                continue;
+            }
+            if c[iq].contains("short_collar_forbidden") {
+                assert_eq!(c[is], "", "{method}: {l}");
+                continue;
+            }
+            let sigma: f64 = c[is].parse().unwrap();
+            assert!(sigma > 0.0 && sigma < 10.0, "{method}: {l}");
+            with_sigma += 1;
+            if *clean {
+                let a: f64 = c[ia].parse().unwrap();
+                let e = (a - truth_azi + 540.0).rem_euclid(360.0) - 180.0;
+                n += 1;
+                within += usize::from(e.abs() <= 3.0 * sigma);
+            }
+        }
+        if stated {
+            // The well turns into the forbidden band: 65 rows of 150 corrected by
+            // short-collar.
+            assert!(with_sigma > 60, "{method}: {with_sigma} rows with a σ");
+            let frac = within as f64 / n as f64;
+            eprintln!(
+                "{method}: {:.1} % of {n} clean rows within 3σ",
+                100.0 * frac
+            );
+            assert!(frac >= 0.95, "{method}: {:.1} % within 3σ", 100.0 * frac);
         }
     }
 }

@@ -934,7 +934,8 @@ fn a_group_on_the_scale_prior_is_marked() {
     let text = std::fs::read_to_string(&out).unwrap();
     let (mut held, mut off) = (0, 0);
     for l in text.lines().skip(1) {
-        let qc = l.rsplit(',').next().unwrap();
+        // qc, then the (empty) azi_sigma_deg cell.
+        let qc = l.rsplit(',').nth(1).unwrap();
         if l.starts_with("azi68.8,") {
             assert!(qc.split(';').any(|n| n == "scale_prior"), "{l}");
             held += 1;

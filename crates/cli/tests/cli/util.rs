@@ -151,7 +151,7 @@ pub fn assert_usage_error(o: &Out, option: &str) {
 }
 
 /// The added columns, as `magfix correct` writes them after the input ones.
-pub const ADDED: &str = "inc_deg,azi_raw_deg,azi_deg,azi_true_deg,azi_grid_deg,gtf_deg,bx_corr,by_corr,bz_corr,g_total,b_total,dip_deg,noise,cluster,qc";
+pub const ADDED: &str = "inc_deg,azi_raw_deg,azi_deg,azi_true_deg,azi_grid_deg,gtf_deg,bx_corr,by_corr,bz_corr,g_total,b_total,dip_deg,noise,cluster,qc,azi_sigma_deg";
 
 /// A small valid survey.
 pub const GOOD: &str = "gx,gy,gz,bx,by,bz\n\
@@ -190,7 +190,7 @@ pub fn split_rows(output: &[u8], header: &[u8], raw: &[&[u8]]) -> Vec<Vec<String
             .split(',')
             .map(str::to_string)
             .collect();
-        assert_eq!(cells.len(), 15, "row {i}: added cells {cells:?}");
+        assert_eq!(cells.len(), 16, "row {i}: added cells {cells:?}");
         rows.push(cells);
         pos = nl + 1;
     }
