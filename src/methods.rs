@@ -536,8 +536,9 @@ fn gravity_scatter(records: &[SurveyRecord]) -> f64 {
     if v.is_finite() { v.sqrt() } else { 0.0 }
 }
 
-/// Whether a group looks like a rotation test: nearly one inclination and the
-/// toolface swept round (an ellipse is then determined).
+/// Whether a group looks like a rotation test: one attitude — nearly one
+/// inclination and one azimuth ([`one_azimuth`]) — with the toolface swept
+/// round (an ellipse is then determined).
 ///
 /// The same answer as [`is_rotation_like_exact`] (which computes every
 /// sample's inclination and toolface), at a fraction of the cost:
@@ -592,10 +593,75 @@ pub(crate) fn is_rotation_like(records: &[SurveyRecord]) -> bool {
     if magfix_fit::ellipse::largest_toolface_gap_deg(&subset)
         <= ROTATION_MAX_GAP_DEG - SPREAD_MARGIN_DEG
     {
-        return true;
+        return one_azimuth(records);
     }
     let tf: Vec<f64> = records.iter().map(|r| toolface_deg(&r.sample.g)).collect();
     magfix_fit::ellipse::largest_toolface_gap_deg(&tf) <= ROTATION_MAX_GAP_DEG
+        && one_azimuth(records)
+}
+
+/// Samples [`one_azimuth`] uses at most (an even subset of a larger group).
+const AZIMUTH_SUBSET: usize = 4096;
+
+/// Whether the group's tool axis points one way in azimuth too, as it must
+/// in a rotation test (one attitude: the tool only turns about its axis).
+///
+/// The raw magnetic azimuth of a rotation test varies with toolface through
+/// the interference being measured: a cross-axial bias moves it with the
+/// first harmonic of the toolface, the x–y soft iron with the second. So the
+/// azimuth deviations from their circular mean are fitted with
+/// `a₀ + a₁ cos t + b₁ sin t + a₂ cos 2t + b₂ sin 2t`, and what that leaves,
+/// as a motion of the tool axis (`sin I · δA`), must span less than
+/// [`ROTATION_INC_SPREAD_DEG`] between its 5th and 95th percentiles — the
+/// limit the inclination has. A hold in a well (random toolface, one
+/// inclination) turns in azimuth along its length, which no function of the
+/// toolface explains. Below 24 samples with an azimuth (a near-vertical
+/// test) the azimuth cannot tell, and the inclination and toolface rule
+/// stands.
+fn one_azimuth(records: &[SurveyRecord]) -> bool {
+    let step = (records.len() / AZIMUTH_SUBSET).max(1);
+    let mut pts: Vec<(f64, f64, f64)> = Vec::with_capacity(records.len().min(2 * AZIMUTH_SUBSET));
+    for r in records.iter().step_by(step) {
+        let g = &r.sample.g;
+        if let Some(a) = magfix_core::azimuth_deg(g, &r.sample.b) {
+            let inc = inclination_deg(g).to_radians();
+            pts.push((a.to_radians(), toolface_deg(g).to_radians(), inc.sin()));
+        }
+    }
+    if pts.len() < 24 {
+        return true;
+    }
+    let (sn, cs) = pts
+        .iter()
+        .fold((0.0, 0.0), |(s, c), p| (s + p.0.sin(), c + p.0.cos()));
+    let centre = sn.atan2(cs);
+    let wrap = |x: f64| {
+        (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+    };
+    let basis = |t: f64| {
+        nalgebra::SVector::<f64, 5>::new(1.0, t.cos(), t.sin(), (2.0 * t).cos(), (2.0 * t).sin())
+    };
+    let mut ata = nalgebra::SMatrix::<f64, 5, 5>::zeros();
+    let mut atb = nalgebra::SVector::<f64, 5>::zeros();
+    for &(a, t, _) in &pts {
+        let x = basis(t);
+        ata += x * x.transpose();
+        atb += x * wrap(a - centre);
+    }
+    let Some(coef) = ata.cholesky().map(|c| c.solve(&atb)) else {
+        // Toolface not spread enough to separate the harmonics: the
+        // toolface rule has already said so; keep its answer.
+        return true;
+    };
+    let mut motion: Vec<f64> = pts
+        .iter()
+        .map(|&(a, t, si)| ((wrap(a - centre) - coef.dot(&basis(t))) * si).to_degrees())
+        .collect();
+    let n = motion.len();
+    let (_, &mut lo, upper) = motion.select_nth_unstable_by(n / 20, f64::total_cmp);
+    let hi_rank = n - 1 - n / 20 - (n / 20 + 1);
+    let (_, &mut hi, _) = upper.select_nth_unstable_by(hi_rank, f64::total_cmp);
+    hi - lo < ROTATION_INC_SPREAD_DEG
 }
 
 /// A rotation test spans less than this many degrees of inclination between
@@ -660,6 +726,7 @@ fn is_rotation_like_exact(records: &[SurveyRecord]) -> bool {
     let (_, &mut hi, _) = upper.select_nth_unstable_by(hi_rank, f64::total_cmp);
     hi - lo < ROTATION_INC_SPREAD_DEG
         && magfix_fit::ellipse::largest_toolface_gap_deg(&tf) <= ROTATION_MAX_GAP_DEG
+        && one_azimuth(records)
 }
 
 /// `auto` on a well: Brooks MSA with the model chosen by the data
@@ -1476,7 +1543,15 @@ mod tests {
     /// groups spread in inclination (tilted copies) and with gaps in toolface.
     #[test]
     fn rotation_rule_matches_its_definition() {
-        let recs = records(&RotationSpec::default(), 5);
+        // The default spec's eight bearings pooled: one inclination, the
+        // toolface swept, but eight attitudes: not one rotation test.
+        let pooled = records(&RotationSpec::default(), 5);
+        assert!(!is_rotation_like(&pooled) && !is_rotation_like_exact(&pooled));
+        let spec = RotationSpec {
+            azimuths_deg: vec![60.0],
+            ..RotationSpec::default()
+        };
+        let recs = records(&spec, 5);
         assert!(is_rotation_like(&recs) && is_rotation_like_exact(&recs));
         // Half the toolface circle removed: a gap of ~180°.
         let half: Vec<SurveyRecord> = recs

@@ -695,3 +695,98 @@ fn split_runs_finds_two_changes() {
         );
     }
 }
+
+/// 100 stations every 30 m building 1.5°/30 m from `inc` to `inc + 3`°, then
+/// holding while turning 0.5°/30 m from `azi` (about 50° over the hold), with
+/// random toolface: one inclination, but not one attitude.
+fn hold(inc: f64, azi: f64, offset: FieldOffset) -> WellSpec {
+    WellSpec {
+        stations: 100,
+        md_step_m: 30.0,
+        start_inc_deg: inc,
+        build_deg_per_30m: 1.5,
+        max_inc_deg: inc + 3.0,
+        start_azi_deg: azi,
+        turn_deg_per_30m: 0.5,
+        true_field_offset: offset,
+        errors: errors([1.0, 1.0]),
+        ..WellSpec::default()
+    }
+}
+
+/// A hold at 72–75° with random toolface spans < 3° of inclination and the
+/// whole toolface circle, which `auto` took for a rotation test: one
+/// attitude, fitted as an ellipse against the reference taken as exact.
+/// With a standard-model reference error (+150 nT, +0.15°) that gave
+/// 2.7–4.2× the floor at 72° and 1.8–2.0× at 45° (the cases below) where
+/// MSA, which estimates the reference correction, gives 1.01–1.27×. The
+/// tool axis turns ~50° in azimuth along the hold, which no toolface
+/// harmonic of the interference explains: it is a well, and `auto` runs
+/// MSA. Bound 1.5×: at one inclination the reference correction is partly
+/// prior-determined (ΔF's σ ≈ 54 of the prior's 88 nT), which costs up to
+/// ~25 % over the noise on these seeds.
+#[test]
+fn a_hold_with_random_toolface_is_not_a_rotation_test() {
+    for (inc, azi) in [(72.0, 20.0), (72.0, 200.0), (45.0, 120.0)] {
+        for seed in 1..=2 {
+            let spec = hold(inc, azi, off(150.0, 0.15));
+            let sim = simulate_well(&spec, seed).unwrap();
+            let (recs, truth) = group(&sim, 0);
+            let out = run_terms(&recs, Method::Auto, spec.reference, None);
+            let mut s = Score::default();
+            s.add(&out, &truth);
+            eprintln!(
+                "DIRECT hold {inc}° from {azi}°, seed {seed}: {:.2}× {}",
+                s.ratio(),
+                &out.summary.method_detail[..20]
+            );
+            let o = auto(&hold(inc, azi, off(150.0, 0.15)), seed);
+            eprintln!(
+                "hold {inc}° from {azi}°, seed {seed}: {:.2}× ({})",
+                o.ratio, o.chosen
+            );
+            assert!(
+                o.summary.method_detail.starts_with("well"),
+                "{}",
+                o.summary.method_detail
+            );
+            assert!(
+                o.ratio <= 1.5,
+                "hold {inc}° {azi}° seed {seed}: {:.2}×",
+                o.ratio
+            );
+        }
+    }
+}
+
+/// The other side of the rule: rotation tests stay rotation tests, at low
+/// and high inclination, with a large cross-axial bias and 2 % soft iron
+/// (which swing the raw azimuth with the toolface by up to tens of degrees
+/// near vertical).
+#[test]
+fn rotation_tests_stay_rotation_tests_whatever_their_interference() {
+    use magfix::simulate::{RotationSpec, simulate_rotation};
+    for inc in [3.0, 20.0, 60.0, 88.0] {
+        let spec = RotationSpec {
+            inc_deg: inc,
+            azimuths_deg: vec![30.0, 100.0, 250.0],
+            errors: ErrorSpec {
+                hard_iron: HardIronSpec::Fixed([900.0, -700.0, 1200.0]),
+                soft_iron_scale: [1.02, 0.98],
+                soft_iron_cross: 0.01,
+                ..ErrorSpec::default()
+            },
+            ..RotationSpec::default()
+        };
+        let sim = simulate_rotation(&spec, 7).unwrap();
+        for g in 0..sim.groups.len() {
+            let (recs, _) = group(&sim, g);
+            let out = run_terms(&recs, Method::Auto, spec.reference, None);
+            assert!(
+                out.summary.method_detail.starts_with("rotation test"),
+                "inc {inc}, group {g}: {}",
+                out.summary.method_detail
+            );
+        }
+    }
+}
