@@ -30,7 +30,7 @@
 //! fitted scale is the ellipse's (no isotropic discrepancy to explain), and
 //! grows with the discrepancy whichever its cause: the data cannot say which.
 
-use crate::methods::azimuth_rms_change;
+use crate::methods::common::azimuth_rms_change;
 use magfix_core::{Reference, Sample};
 use magfix_fit::ellipse::{RadialCorrection, RadialTarget};
 use magfix_fit::joint::{JointFit, JointInit, JointOptions, ScaleMode, fit_joint_from};

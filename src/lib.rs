@@ -34,9 +34,16 @@ pub use magfix_geomag as geomag;
 pub use magfix_survey as survey;
 
 mod earth_frame;
+mod error;
 mod methods;
+mod options;
 mod pipeline;
+mod row;
+mod scatter;
 mod screen;
+mod stage;
+mod summary;
+mod warning;
 
 /// The seeded survey simulator (the `magfix-sim` crate), with the
 /// `simulate` feature.
@@ -50,5 +57,10 @@ mod screen;
 #[cfg(feature = "simulate")]
 pub use magfix_sim as simulate;
 
+pub use error::*;
+pub use options::*;
 pub use pipeline::*;
+pub use row::*;
 pub use screen::{Screened, screen};
+pub use summary::*;
+pub use warning::*;

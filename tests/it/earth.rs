@@ -2,10 +2,12 @@
 //! (the paper's casing on a stand): the simulator's `earth_field`, and the
 //! azimuth σ that says what one attitude cannot tell apart.
 
+use crate::util::Score;
 use crate::util::{angle_diff, group, run};
 use magfix::core::Reference;
-use magfix::simulate::{EarthField, EarthFrame, ErrorSpec, HardIronSpec, RotationSpec, simulate_rotation};
-use crate::util::Score;
+use magfix::simulate::{
+    EarthField, EarthFrame, ErrorSpec, HardIronSpec, RotationSpec, simulate_rotation,
+};
 use magfix::{GroupOutcome, Method, Warning};
 
 /// Mean signed azimuth error over the group's unflagged rows, degrees.
@@ -49,12 +51,30 @@ fn casing_spec(reference: Reference, azimuths: Vec<f64>, field: EarthField) -> R
 /// (|mean error| ≤ 3σ), and a free-scale group must carry the warning.
 #[test]
 fn the_sigma_covers_a_casing_field() {
-    let casing = EarthField { nt: [1500.0, 0.0, 0.0], frame: EarthFrame::Bearing };
-    let down = EarthField { nt: [0.0, 0.0, 1500.0], frame: EarthFrame::Ned };
+    let casing = EarthField {
+        nt: [1500.0, 0.0, 0.0],
+        frame: EarthFrame::Bearing,
+    };
+    let down = EarthField {
+        nt: [0.0, 0.0, 1500.0],
+        frame: EarthFrame::Ned,
+    };
     let cases = [
-        (Reference::new(50_050.0, 45.2).unwrap(), casing, vec![30.0, 120.0, 210.0, 330.0]),
-        (Reference::new(50_000.0, 65.0).unwrap(), casing, vec![60.0, 150.0, 240.0, 330.0]),
-        (Reference::new(50_000.0, 65.0).unwrap(), down, vec![30.0, 120.0, 210.0, 300.0]),
+        (
+            Reference::new(50_050.0, 45.2).unwrap(),
+            casing,
+            vec![30.0, 120.0, 210.0, 330.0],
+        ),
+        (
+            Reference::new(50_000.0, 65.0).unwrap(),
+            casing,
+            vec![60.0, 150.0, 240.0, 330.0],
+        ),
+        (
+            Reference::new(50_000.0, 65.0).unwrap(),
+            down,
+            vec![30.0, 120.0, 210.0, 300.0],
+        ),
     ];
     let mut large = 0;
     for (k, (reference, field, azimuths)) in cases.into_iter().enumerate() {
@@ -66,20 +86,40 @@ fn the_sigma_covers_a_casing_field() {
             let e = mean_error(&out, &truth);
             let sa = out.summary.azimuth_sigma_deg.expect("a σ is stated");
             eprintln!("case {k} A {azi}: error {e:+.3}° σ {sa:.3}°");
-            assert!(e.abs() <= 3.0 * sa, "case {k} A {azi}: error {e:+.3}° > 3σ ({sa:.4}°)");
+            assert!(
+                e.abs() <= 3.0 * sa,
+                "case {k} A {azi}: error {e:+.3}° > 3σ ({sa:.4}°)"
+            );
             // Not a σ that covers anything: within a factor 20 of the error
             // where the error is large.
             if e.abs() > 0.3 {
                 large += 1;
-                assert!(sa <= 20.0 * e.abs(), "case {k} A {azi}: σ {sa}° vs error {e}°");
+                assert!(
+                    sa <= 20.0 * e.abs(),
+                    "case {k} A {azi}: σ {sa}° vs error {e}°"
+                );
             }
-            let held = out.summary.warnings.iter().any(|w| matches!(w, Warning::ScaleNotObservable { .. }));
+            let held = out
+                .summary
+                .warnings
+                .iter()
+                .any(|w| matches!(w, Warning::ScaleNotObservable { .. }));
             let warned = out.summary.warnings.iter().any(|w| {
                 matches!(w, Warning::EarthFrameDisturbancePossible { misfit_nt, .. } if *misfit_nt > 100.0)
             });
-            assert!(held || warned, "case {k} A {azi}: {:?}", out.summary.warnings);
+            assert!(
+                held || warned,
+                "case {k} A {azi}: {:?}",
+                out.summary.warnings
+            );
             if warned {
-                let text = out.summary.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>().join("\n");
+                let text = out
+                    .summary
+                    .warnings
+                    .iter()
+                    .map(|w| w.to_string())
+                    .collect::<Vec<_>>()
+                    .join("\n");
                 assert!(text.contains("earth-frame"), "{text}");
             }
         }
@@ -109,7 +149,11 @@ fn clean_data_keep_their_sigma() {
             inc_deg: inc,
             azimuths_deg: azimuths,
             errors: ErrorSpec {
-                hard_iron: HardIronSpec::Random { radial_max_nt: 800.0, axial_min_nt: -1500.0, axial_max_nt: 1500.0 },
+                hard_iron: HardIronSpec::Random {
+                    radial_max_nt: 800.0,
+                    axial_min_nt: -1500.0,
+                    axial_max_nt: 1500.0,
+                },
                 // √det S − 1 = 6e-5: anisotropic only.
                 soft_iron_scale: [1.03, 1.0 / 1.03],
                 soft_iron_cross: 0.0,
@@ -126,13 +170,26 @@ fn clean_data_keep_their_sigma() {
             s.add(&out, &truth);
             score.add(&out, &truth);
             let sa = out.summary.azimuth_sigma_deg.expect("σ");
-            eprintln!("I {inc} A {}: σ {sa:.4}° floor {:.4}° ratio {:.3}", sp.azimuths_deg[g], s.floor(), s.ratio());
+            eprintln!(
+                "I {inc} A {}: σ {sa:.4}° floor {:.4}° ratio {:.3}",
+                sp.azimuths_deg[g],
+                s.floor(),
+                s.ratio()
+            );
             assert!(
-                !out.summary.warnings.iter().any(|w| matches!(w, Warning::EarthFrameDisturbancePossible { .. })),
+                !out.summary
+                    .warnings
+                    .iter()
+                    .any(|w| matches!(w, Warning::EarthFrameDisturbancePossible { .. })),
                 "I {inc}: {:?}",
                 out.summary.warnings
             );
-            assert!(sa <= 0.25 * s.floor(), "I {inc} A {}: σ {sa}° vs floor {}°", sp.azimuths_deg[g], s.floor());
+            assert!(
+                sa <= 0.25 * s.floor(),
+                "I {inc} A {}: σ {sa}° vs floor {}°",
+                sp.azimuths_deg[g],
+                s.floor()
+            );
             n += 1;
         }
     }

@@ -1,0 +1,308 @@
+//! The warnings a group's correction raises (typed; rendered as sentences).
+
+use crate::MsaTerm;
+use magfix_fit::lm::Termination;
+use magfix_fit::msa::Estimability;
+
+use std::fmt;
+
+/// A condition of a group's correction a user should know about. Displayed
+/// (and serialized in the summary's `warnings` array) as a sentence.
+///
+/// ```
+/// use magfix::Warning;
+/// let w = Warning::StationsExcluded { n: 3 };
+/// assert_eq!(w.to_string(), "3 station(s) excluded from the MSA solve as outliers (B-total/dip residuals)");
+/// assert_eq!(serde_json::to_string(&w).unwrap(), format!("\"{w}\""));
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Warning {
+    /// The paper's method without an external reference: ΔBz was fitted
+    /// against the data's own mean field.
+    SelfReferencedAxial,
+    /// An MSA term is poorly conditioned or not estimable.
+    MsaTerm {
+        /// The term.
+        name: MsaTerm,
+        /// Why it is not [`Estimability::Yes`].
+        estimable: Estimability,
+    },
+    /// A term of the MSA reference correction is prior-dominated (or the
+    /// solve singular).
+    ReferenceTerm {
+        /// ΔF or ΔD (`delta_total_nt` or `delta_dip_deg` in the text).
+        name: magfix_fit::msa::ReferenceTerm,
+        /// Why it is not [`Estimability::Yes`].
+        estimable: Estimability,
+    },
+    /// The axial interference changes along the group's stations (a BHA
+    /// change inside one run): correct the parts as separate groups.
+    AxialChange {
+        /// First data row (0-based) of the first station after the change.
+        first_data_row: usize,
+        /// Its measured depth, when the file has one.
+        md: Option<f64>,
+        /// Leftover axial bias after minus before, nT.
+        shift_nt: f64,
+        /// The change-point statistic, σ units.
+        z: f64,
+        /// The threshold it exceeded.
+        threshold: f64,
+    },
+    /// Stations excluded from the MSA solve as outliers.
+    StationsExcluded {
+        /// How many.
+        n: usize,
+    },
+    /// Rows where the short-collar correction is forbidden (left uncorrected).
+    ShortCollarForbidden {
+        /// How many.
+        n: usize,
+    },
+    /// Rows in the short-collar caution bands.
+    ShortCollarCaution {
+        /// How many.
+        n: usize,
+    },
+    /// The joint fit held the x–y scale: not observable at this attitude.
+    /// The group's `azimuth_sigma_deg` includes the scale prior's share.
+    ScaleNotObservable {
+        /// The fit's conditioning figure.
+        conditioning: f64,
+        /// The scale prior's 1σ, a fraction ([`CorrectOptions::xy_scale_sigma`]).
+        scale_sigma: f64,
+        /// The azimuth's 1σ from that prior alone, degrees (`None` when a
+        /// refit at the shifted scale failed: no σ is then stated).
+        sigma_deg: Option<f64>,
+    },
+    /// The joint fit determined the x–y scale only weakly (near the plane of
+    /// the field and magnetic east: the fit's two constraints have a second
+    /// root close by). The group's `azimuth_sigma_deg` includes the scale
+    /// prior's share and the disagreement with the held-scale fit.
+    ScaleWeaklyObservable {
+        /// The fit's conditioning figure.
+        conditioning: f64,
+        /// The scale prior's 1σ, a fraction ([`CorrectOptions::xy_scale_sigma`]).
+        scale_sigma: f64,
+        /// The azimuth's 1σ from the prior and the held-scale fit's
+        /// disagreement, degrees (`None` when a refit failed).
+        sigma_deg: Option<f64>,
+    },
+    /// The data may hold a disturbance fixed in the earth frame (a casing or
+    /// other steel near the sensor): at one attitude it is absorbed by the
+    /// fitted x–y scale and ΔBz exactly like isotropic soft iron, and the
+    /// data cannot tell the two apart. The group's `azimuth_sigma_deg`
+    /// includes the azimuth's change under the other reading (the ellipse's
+    /// scale plus an external field).
+    EarthFrameDisturbancePossible {
+        /// The fitted x–y scale relative to the ellipse's, a fraction.
+        scale_departure: f64,
+        /// The scale prior's 1σ, a fraction ([`CorrectOptions::xy_scale_sigma`]).
+        scale_sigma: f64,
+        /// The field the ellipse's scale leaves unexplained, nT.
+        misfit_nt: f64,
+        /// That reading's share of the azimuth σ, degrees.
+        sigma_deg: f64,
+    },
+    /// The correction's own azimuth uncertainty is large against the
+    /// per-sample azimuth noise.
+    PoorlyConditioned {
+        /// The correction's azimuth 1σ, degrees.
+        sigma_deg: f64,
+        /// The per-sample azimuth noise, degrees.
+        noise_deg: f64,
+        /// The fit's conditioning figure.
+        conditioning: f64,
+    },
+    /// The joint fit's solver stopped before converging.
+    JointNotConverged {
+        /// Why it stopped.
+        termination: Termination,
+    },
+    /// Every row of a well (md increasing down the file) points up hole:
+    /// the z axis is likely reversed in the file's convention.
+    EveryRowUpHole {
+        /// The lowest inclination, degrees.
+        min_inc_deg: f64,
+    },
+    /// The median dip before correction is far from the reference's: G and
+    /// B are likely in different frames (or the reference is wrong).
+    DipFarFromReference {
+        /// Median of the readings' dip minus the reference's, degrees.
+        deviation_deg: f64,
+        /// The reference's dip, degrees.
+        reference_dip_deg: f64,
+    },
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Warning::SelfReferencedAxial => f.write_str(
+                "no external reference: ΔBz is self-referenced (the paper's mean-of-data reference); \
+                 the data's varied attitudes make it observable",
+            ),
+            Warning::MsaTerm { name, estimable } => write!(f, "MSA term {name}: {estimable}"),
+            Warning::AxialChange {
+                first_data_row,
+                md,
+                shift_nt,
+                z,
+                threshold,
+            } => {
+                write!(f, "the axial interference changes by {shift_nt:+.0} nT at data row {first_data_row}")?;
+                if let Some(md) = md {
+                    write!(f, " (md {md})")?;
+                }
+                write!(
+                    f,
+                    ": change-point statistic {z:.1}σ > {threshold:.1}σ on the stations' axial residuals; \
+                     a BHA change inside one group? Correct the parts as separate groups (a group column)"
+                )
+            }
+            Warning::ReferenceTerm { name, estimable } => {
+                write!(f, "MSA reference correction {name}: {estimable}")
+            }
+            Warning::StationsExcluded { n } => write!(
+                f,
+                "{n} station(s) excluded from the MSA solve as outliers (B-total/dip residuals)"
+            ),
+            Warning::ShortCollarForbidden { n } => write!(
+                f,
+                "{n} row(s) at magnetic azimuths 70–110° or 250–290°: short-collar correction \
+                 forbidden there (operating guidance), azimuth left uncorrected"
+            ),
+            Warning::ShortCollarCaution { n } => write!(
+                f,
+                "{n} row(s) in the short-collar caution bands (60–70°, 110–120°, 240–250°, 290–300°)"
+            ),
+            Warning::ScaleNotObservable {
+                conditioning,
+                scale_sigma,
+                sigma_deg,
+            } => {
+                write!(
+                    f,
+                    "the x–y scale is not observable at this attitude (the tool axis lies near the plane of \
+                     the field and magnetic east; conditioning {conditioning:.3}): it was held at the ellipse's value, so \
+                     the azimuth keeps the paper's scale error; "
+                )?;
+                match sigma_deg {
+                    Some(s) => write!(
+                        f,
+                        "with a prior of {:.1} % (1σ) on that scale it is uncertain by {s:.3}° \
+                         (1σ, included in the stated azimuth σ)",
+                        100.0 * scale_sigma
+                    ),
+                    None => write!(
+                        f,
+                        "a prior of {:.1} % (1σ) on that scale could not be propagated (a refit failed): \
+                         no uncertainty can be stated",
+                        100.0 * scale_sigma
+                    ),
+                }
+            }
+            Warning::ScaleWeaklyObservable {
+                conditioning,
+                scale_sigma,
+                sigma_deg,
+            } => {
+                write!(
+                    f,
+                    "the x–y scale is only weakly determined at this attitude (the tool axis lies near the plane \
+                     of the field and magnetic east; conditioning {conditioning:.3}), where the fit may take the \
+                     wrong one of two nearby solutions; "
+                )?;
+                match sigma_deg {
+                    Some(s) => write!(
+                        f,
+                        "with a prior of {:.1} % (1σ) on that scale and the held-scale fit's disagreement the \
+                         azimuth is uncertain by {s:.3}° (1σ, included in the stated azimuth σ)",
+                        100.0 * scale_sigma
+                    ),
+                    None => write!(
+                        f,
+                        "a prior of {:.1} % (1σ) on that scale could not be propagated (a refit failed): \
+                         no uncertainty can be stated",
+                        100.0 * scale_sigma
+                    ),
+                }
+            }
+            Warning::EarthFrameDisturbancePossible {
+                scale_departure,
+                scale_sigma,
+                misfit_nt,
+                sigma_deg,
+            } => write!(
+                f,
+                "possible external (earth-frame) disturbance, e.g. steel near the sensor: at one attitude \
+                 the fitted x–y scale ({:+.2} % from the ellipse's; the prior's 1σ is {:.1} %) cannot be told \
+                 from a field fixed in the earth frame; read as the ellipse's scale plus such a field \
+                 ({misfit_nt:.0} nT of it seen against the reference), the azimuth moves by {sigma_deg:.3}° \
+                 (1σ, included in the stated azimuth σ). The same tool rotated at several bearings and \
+                 fitted as one tool tells the two apart",
+                100.0 * scale_departure,
+                100.0 * scale_sigma
+            ),
+            Warning::PoorlyConditioned {
+                sigma_deg,
+                noise_deg,
+                conditioning,
+            } => write!(
+                f,
+                "poorly conditioned: the correction's own azimuth uncertainty ({sigma_deg:.4}°, 1σ) is {:.0} % \
+                 of the per-sample azimuth noise ({noise_deg:.4}°); the tool axis is near the plane of the \
+                 field and magnetic east, where the x–y scale and ΔBz trade off (conditioning {conditioning:.3})",
+                100.0 * sigma_deg / noise_deg
+            ),
+            Warning::JointNotConverged { termination } => {
+                write!(f, "joint fit did not converge: {termination}")
+            }
+            Warning::EveryRowUpHole { min_inc_deg } => write!(
+                f,
+                "every inclination is above 90° (lowest {min_inc_deg:.1}°) in a well whose md increases down the file: the tool points up hole at every station, which suggests the z axis (of G, or of both sensors) is reversed in the file's convention; check the tool-frame mapping against the test vector"
+            ),
+            Warning::DipFarFromReference {
+                deviation_deg,
+                reference_dip_deg,
+            } => write!(
+                f,
+                "the median dip before correction is {:.1}° against the reference's {reference_dip_deg:.1}° ({deviation_deg:+.1}°, more than interference explains, {FRAME_DIP_LIMIT_DEG}°): a common axis convention of G and B cannot change the dip, so G and B are in different frames here (one sensor's axis reversed, or x and y swapped for one only), or the reference is wrong",
+                reference_dip_deg + deviation_deg
+            ),
+        }
+    }
+}
+
+impl serde::Serialize for Warning {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+/// Serializes a value as its `Display` text (the summary JSON keeps the
+/// strings it had when these states were strings).
+pub(crate) fn as_display<T: fmt::Display, S: serde::Serializer>(
+    v: &T,
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    s.collect_str(v)
+}
+
+/// [`as_display`] of an optional value (`null` for `None`).
+pub(crate) fn opt_as_display<T: fmt::Display, S: serde::Serializer>(
+    v: &Option<T>,
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    match v {
+        Some(v) => s.collect_str(v),
+        None => s.serialize_none(),
+    }
+}
+
+/// A group's median dip before correction may depart from the reference's
+/// by this much (degrees) before the data are taken to betray G and B in
+/// different frames: an axial hard iron of ~9 000 nT would be needed
+/// (1 000 nT moves the dip by about 1°).
+pub const FRAME_DIP_LIMIT_DEG: f64 = 10.0;
