@@ -94,7 +94,7 @@ pub enum PipelineError {
         /// What is wrong.
         source: CoreError,
     },
-    /// An option is outside its valid range ([`CorrectOptions::validate`]).
+    /// An option is outside its valid range ([`CorrectOptions::validate`](crate::CorrectOptions::validate)).
     #[error("invalid options: {0}")]
     InvalidOptions(#[from] OptionsError),
     /// The G unit could not be detected.
@@ -106,7 +106,7 @@ pub enum PipelineError {
         median: f64,
     },
     /// The B unit could not be detected: the group's median |B| lies in
-    /// none of the windows of [`BUnit::detect`].
+    /// none of the windows of [`BUnit::detect`](magfix_core::BUnit::detect).
     #[error(
         "group '{group}': cannot tell the unit of B (median |B| = {median}; the Earth's field reads 5000–200000 in nT, 5–200 in µT, 0.05–2 in gauss)"
     )]

@@ -123,9 +123,9 @@ pub struct CorrectOptions {
     /// 1σ of the prior on the isotropic x–y soft-iron scale, as a fraction
     /// (default [`DEFAULT_XY_SCALE_SIGMA`], 3 %). Used only where a rotation
     /// test's attitude leaves the scale unobservable and the joint fit holds
-    /// it at the ellipse's value ([`Warning::ScaleNotObservable`]): the
+    /// it at the ellipse's value ([`Warning::ScaleNotObservable`](crate::Warning::ScaleNotObservable)): the
     /// azimuth's change over ±this fraction of the scale is folded into
-    /// [`GroupSummary::azimuth_sigma_deg`]. Must be finite, in (0, 0.5].
+    /// [`GroupSummary::azimuth_sigma_deg`](crate::GroupSummary::azimuth_sigma_deg). Must be finite, in (0, 0.5].
     pub xy_scale_sigma: f64,
     /// The reference field's own uncertainty: the prior of the reference
     /// correction MSA estimates.
@@ -318,7 +318,7 @@ impl CorrectOptions {
     /// reference's total field within [`Reference::EARTH_TOTAL_NT`], the x–y
     /// scale prior's 1σ within (0, 0.5] (its
     /// other values are valid by construction: [`Reference`] checks them).
-    /// [`correct_group`] calls this first, so a service gets the same
+    /// [`correct_group`](crate::correct_group) calls this first, so a service gets the same
     /// refusals as the command line.
     ///
     /// ```

@@ -724,7 +724,7 @@ pub struct StationResidual {
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ExcludedStation {
-    /// The station id of its records ([`SurveyRecord::station`]); `None`
+    /// The station id of its records ([`SurveyRecord::station`](magfix_core::SurveyRecord::station)); `None`
     /// when the records carry none (then each record is a station).
     pub station: Option<u32>,
     /// First data row of the station (0-based, header excluded).
@@ -779,7 +779,7 @@ pub struct ShortCollarSummary {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ShortCollarRow {
-    /// The record's data row ([`SurveyRecord::row`], 0-based).
+    /// The record's data row ([`SurveyRecord::row`](magfix_core::SurveyRecord::row), 0-based).
     pub row: usize,
     /// ΔBz removed, nT.
     pub delta_bz_nt: f64,

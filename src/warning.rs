@@ -70,7 +70,7 @@ pub enum Warning {
     ScaleNotObservable {
         /// The fit's conditioning figure.
         conditioning: f64,
-        /// The scale prior's 1σ, a fraction ([`CorrectOptions::xy_scale_sigma`]).
+        /// The scale prior's 1σ, a fraction ([`CorrectOptions::xy_scale_sigma`](crate::CorrectOptions::xy_scale_sigma)).
         scale_sigma: f64,
         /// The azimuth's 1σ from that prior alone, degrees (`None` when a
         /// refit at the shifted scale failed: no σ is then stated).
@@ -83,7 +83,7 @@ pub enum Warning {
     ScaleWeaklyObservable {
         /// The fit's conditioning figure.
         conditioning: f64,
-        /// The scale prior's 1σ, a fraction ([`CorrectOptions::xy_scale_sigma`]).
+        /// The scale prior's 1σ, a fraction ([`CorrectOptions::xy_scale_sigma`](crate::CorrectOptions::xy_scale_sigma)).
         scale_sigma: f64,
         /// The azimuth's 1σ from the prior and the held-scale fit's
         /// disagreement, degrees (`None` when a refit failed).
@@ -98,7 +98,7 @@ pub enum Warning {
     EarthFrameDisturbancePossible {
         /// The fitted x–y scale relative to the ellipse's, a fraction.
         scale_departure: f64,
-        /// The scale prior's 1σ, a fraction ([`CorrectOptions::xy_scale_sigma`]).
+        /// The scale prior's 1σ, a fraction ([`CorrectOptions::xy_scale_sigma`](crate::CorrectOptions::xy_scale_sigma)).
         scale_sigma: f64,
         /// The field the ellipse's scale leaves unexplained, nT.
         misfit_nt: f64,
