@@ -130,6 +130,13 @@ pub struct CorrectOptions {
     /// The reference field's own uncertainty: the prior of the reference
     /// correction MSA estimates.
     pub reference_uncertainty: ReferenceUncertainty,
+    /// Split a group where MSA finds a change of the axial interference
+    /// ([`Warning::AxialChange`](crate::Warning::AxialChange)) and correct each part as a run of its own,
+    /// again split where a part has a change of its own (binary
+    /// segmentation; the change-point test's threshold is the stop). The
+    /// runs are in [`GroupOutcome::runs`](crate::GroupOutcome::runs), labelled `<group>#1`, `<group>#2`,
+    /// … in input order. Default `false`: the change is only warned about.
+    pub split_runs: bool,
 }
 
 /// How far the reference field may be from the true one: the Gaussian prior
@@ -386,6 +393,7 @@ impl Default for CorrectOptions {
             msa_terms: MsaTermsChoice::Biases,
             xy_scale_sigma: DEFAULT_XY_SCALE_SIGMA,
             reference_uncertainty: ReferenceUncertainty::default(),
+            split_runs: false,
         }
     }
 }

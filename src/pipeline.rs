@@ -318,7 +318,11 @@ pub(crate) fn finish_rows(
         qc_after: opts.reference.map(|_| counts.1),
         warnings,
     };
-    Ok(GroupOutcome { rows, summary })
+    Ok(GroupOutcome {
+        rows,
+        summary,
+        runs: Vec::new(),
+    })
 }
 
 /// Corrects one group of records with the chosen method.
@@ -333,6 +337,79 @@ pub(crate) fn finish_rows(
 /// # Ok::<(), magfix::PipelineError>(())
 /// ```
 pub fn correct_group(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+) -> Result<GroupOutcome, PipelineError> {
+    let one = correct_one(group, records, opts)?;
+    if !opts.split_runs || split_point(&one, records).is_none() {
+        return Ok(one);
+    }
+    let mut parts = Vec::new();
+    segment(group, records, opts, one.clone(), None, &mut parts)?;
+    let of = parts.len();
+    let mut rows = Vec::with_capacity(records.len());
+    let mut runs = Vec::with_capacity(of);
+    for (i, (o, change)) in parts.into_iter().enumerate() {
+        rows.extend(o.rows);
+        let mut summary = o.summary;
+        summary.group = format!("{group}#{}", i + 1);
+        summary.warnings.insert(
+            0,
+            Warning::SplitRun {
+                parent: group.to_string(),
+                run: i + 1,
+                of,
+                change: change.map(Box::new),
+            },
+        );
+        runs.push(summary);
+    }
+    Ok(GroupOutcome {
+        rows,
+        summary: one.summary,
+        runs,
+    })
+}
+
+/// Where a group's correction found a change of the axial interference:
+/// the index in `records` of the first record after it, and the warning.
+fn split_point(o: &GroupOutcome, records: &[SurveyRecord]) -> Option<(usize, Warning)> {
+    o.summary.warnings.iter().find_map(|w| match w {
+        Warning::AxialChange { first_data_row, .. } => {
+            let j = records.iter().position(|r| r.row >= *first_data_row)?;
+            (j > 0).then(|| (j, w.clone()))
+        }
+        _ => None,
+    })
+}
+
+/// Binary segmentation: `o` (the correction of `records`) is split at its
+/// change, each part corrected and split again where it has a change of its
+/// own; the parts, in order, go to `out` with the change that starts each.
+fn segment(
+    group: &str,
+    records: &[SurveyRecord],
+    opts: &CorrectOptions,
+    o: GroupOutcome,
+    change: Option<Warning>,
+    out: &mut Vec<(GroupOutcome, Option<Warning>)>,
+) -> Result<(), PipelineError> {
+    match split_point(&o, records) {
+        None => out.push((o, change)),
+        Some((j, w)) => {
+            let (a, b) = records.split_at(j);
+            let left = correct_one(group, a, opts)?;
+            segment(group, a, opts, left, change, out)?;
+            let right = correct_one(group, b, opts)?;
+            segment(group, b, opts, right, Some(w), out)?;
+        }
+    }
+    Ok(())
+}
+
+/// [`correct_group`] without the split into runs.
+fn correct_one(
     group: &str,
     records: &[SurveyRecord],
     opts: &CorrectOptions,

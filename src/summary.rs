@@ -865,4 +865,10 @@ pub struct GroupOutcome {
     pub rows: Vec<RowResult>,
     /// The group's summary.
     pub summary: GroupSummary,
+    /// With [`CorrectOptions::split_runs`](crate::CorrectOptions::split_runs), when the group was split: the
+    /// summary of each run (group `<group>#1`, `<group>#2`, … in input
+    /// order; each states where it was split in a [`Warning::SplitRun`]).
+    /// `rows` then hold each row's run's correction and `summary` is the
+    /// one-run correction that located the change. Empty otherwise.
+    pub runs: Vec<GroupSummary>,
 }

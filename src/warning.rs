@@ -43,12 +43,31 @@ pub enum Warning {
         first_data_row: usize,
         /// Its measured depth, when the file has one.
         md: Option<f64>,
-        /// Leftover axial bias after minus before, nT.
+        /// The axial bias after minus before, nT.
         shift_nt: f64,
-        /// The change-point statistic, σ units.
+        /// The axial bias before the change and its 1σ, nT (two-part fit).
+        bz_before_nt: (f64, f64),
+        /// The axial bias after the change and its 1σ, nT (two-part fit).
+        bz_after_nt: (f64, f64),
+        /// How much the two-part fit lowers the residual sum of squares, nT².
+        delta_rss_nt2: f64,
+        /// The change-point statistic √F, σ units.
         z: f64,
         /// The threshold it exceeded.
         threshold: f64,
+    },
+    /// This group is one run of a group split at a change of the axial
+    /// interference ([`CorrectOptions::split_runs`](crate::CorrectOptions::split_runs)).
+    SplitRun {
+        /// The group as the input names it.
+        parent: String,
+        /// This run's number, 1-based, in input order.
+        run: usize,
+        /// How many runs the group was split into.
+        of: usize,
+        /// The change that starts this run (`None` for the first run): the
+        /// warning the one-run fit gave.
+        change: Option<Box<Warning>>,
     },
     /// Stations excluded from the MSA solve as outliers.
     StationsExcluded {
@@ -148,6 +167,9 @@ impl fmt::Display for Warning {
                 first_data_row,
                 md,
                 shift_nt,
+                bz_before_nt,
+                bz_after_nt,
+                delta_rss_nt2,
                 z,
                 threshold,
             } => {
@@ -157,9 +179,43 @@ impl fmt::Display for Warning {
                 }
                 write!(
                     f,
-                    ": change-point statistic {z:.1}σ > {threshold:.1}σ on the stations' axial residuals; \
-                     a BHA change inside one group? Correct the parts as separate groups (a group column)"
+                    ": bz {:.0} ± {:.0} nT before, {:.0} ± {:.0} nT after; the two-part fit lowers the \
+                     residual sum of squares by {delta_rss_nt2:.3e} nT² (change-point statistic √F = \
+                     {z:.1}σ > {threshold:.1}σ); a BHA change inside one group? --split-runs corrects \
+                     the parts as separate groups (or give the file a group column)",
+                    bz_before_nt.0, bz_before_nt.1, bz_after_nt.0, bz_after_nt.1
                 )
+            }
+            Warning::SplitRun {
+                parent,
+                run,
+                of,
+                change,
+            } => {
+                write!(f, "run {run} of {of} of group '{parent}' (split by --split-runs)")?;
+                match change.as_deref() {
+                    Some(Warning::AxialChange {
+                        first_data_row,
+                        md,
+                        bz_before_nt,
+                        bz_after_nt,
+                        z,
+                        ..
+                    }) => {
+                        write!(f, ", from data row {first_data_row}")?;
+                        if let Some(md) = md {
+                            write!(f, " (md {md})")?;
+                        }
+                        write!(
+                            f,
+                            ", where the one-run fit found the axial bias changing from {:.0} ± {:.0} \
+                             to {:.0} ± {:.0} nT (√F = {z:.1}σ)",
+                            bz_before_nt.0, bz_before_nt.1, bz_after_nt.0, bz_after_nt.1
+                        )
+                    }
+                    Some(other) => write!(f, ", after: {other}"),
+                    None => Ok(()),
+                }
             }
             Warning::ReferenceTerm { name, estimable } => {
                 write!(f, "MSA reference correction {name}: {estimable}")
