@@ -164,6 +164,16 @@ pub enum PipelineError {
         /// The reason.
         why: String,
     },
+    /// Shared interference ([`CorrectOptions::shared_interference`](crate::CorrectOptions::shared_interference)) was
+    /// asked for where it does not apply: another method than the default,
+    /// or a group that is not a rotation test.
+    #[error("group '{group}': shared interference does not apply: {why}")]
+    SharedNotApplicable {
+        /// Group name (empty when about the options).
+        group: String,
+        /// Why.
+        why: String,
+    },
 }
 
 impl PipelineError {

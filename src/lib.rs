@@ -35,12 +35,15 @@ pub use magfix_survey as survey;
 
 mod earth_frame;
 mod error;
+mod finish;
 mod methods;
 mod options;
 mod pipeline;
+mod prepare;
 mod row;
 mod scatter;
 mod screen;
+mod shared;
 mod stage;
 mod summary;
 mod warning;
@@ -62,5 +65,9 @@ pub use options::*;
 pub use pipeline::*;
 pub use row::*;
 pub use screen::{Screened, screen};
+pub use shared::{
+    InterferenceEstimate, SHARED_AGREEMENT_ALPHA, SharedAgreement, SharedInterferenceSummary,
+    add_cross_group_warnings, agreement_of_estimates,
+};
 pub use summary::*;
 pub use warning::*;

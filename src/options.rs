@@ -137,6 +137,15 @@ pub struct CorrectOptions {
     /// runs are in [`GroupOutcome::runs`](crate::GroupOutcome::runs), labelled `<group>#1`, `<group>#2`,
     /// … in input order. Default `false`: the change is only warned about.
     pub split_runs: bool,
+    /// One tool at several attitudes (default `false`): the groups of a
+    /// run share one hard-iron vector and one x–y soft-iron block, fitted
+    /// across all of them ([`correct_groups`](crate::correct_groups)), each group keeping its own
+    /// attitude, screening and QC; each summary then holds the shared fit
+    /// and the test that the groups agree with it
+    /// ([`GroupSummary::shared_interference`](crate::GroupSummary::shared_interference)). Applies to the default
+    /// method on rotation tests only ([`PipelineError::SharedNotApplicable`](crate::PipelineError::SharedNotApplicable)
+    /// elsewhere).
+    pub shared_interference: bool,
 }
 
 /// How far the reference field may be from the true one: the Gaussian prior
@@ -394,6 +403,7 @@ impl Default for CorrectOptions {
             xy_scale_sigma: DEFAULT_XY_SCALE_SIGMA,
             reference_uncertainty: ReferenceUncertainty::default(),
             split_runs: false,
+            shared_interference: false,
         }
     }
 }

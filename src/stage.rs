@@ -2,8 +2,8 @@
 
 use crate::scatter::StationScatter;
 use crate::{
-    AxialSummary, EllipseSummary, Method, MsaSummary, NoiseKind, RadialSummary, ReferenceSource,
-    RowNotes, ScreenSummary, ShortCollarSummary, Warning,
+    AxialSummary, EllipseSummary, InterferenceEstimate, Method, MsaSummary, NoiseKind,
+    RadialSummary, ReferenceSource, RowNotes, ScreenSummary, ShortCollarSummary, Warning,
 };
 use magfix_core::SurveyRecord;
 
@@ -13,7 +13,7 @@ use magfix_core::Vector3;
 /// per record and the method's diagnostics.
 pub(crate) struct Corrected {
     pub azimuth_sigma_deg: Option<f64>,
-    /// The per-sample azimuth noise, finished by [`finish_rows`] from the
+    /// The per-sample azimuth noise, finished by `finish::finish_rows` from the
     /// corrected azimuths it computes.
     pub azimuth_noise: Option<PendingAzimuthNoise>,
     pub method: Method,
@@ -29,6 +29,7 @@ pub(crate) struct Corrected {
     pub axial: Option<AxialSummary>,
     pub msa: Option<MsaSummary>,
     pub short_collar: Option<ShortCollarSummary>,
+    pub interference_fit: Option<InterferenceEstimate>,
     pub warnings: Vec<Warning>,
 }
 
@@ -54,6 +55,7 @@ impl Corrected {
             axial: None,
             msa: None,
             short_collar: None,
+            interference_fit: None,
             warnings: Vec::new(),
         }
     }
@@ -83,4 +85,9 @@ pub(crate) struct PendingAzimuthNoise {
     /// The azimuth σ without the earth-frame share (which has its own
     /// warning): the conditioning warning is about this part.
     pub fit_sigma_deg: Option<f64>,
+    /// [`Warning::EarthFrameDisturbancePossible`], given when its share is
+    /// material as the conditioning warning's is: above
+    /// `POOR_SIGMA_FRACTION` (methods/auto.rs) of the per-sample azimuth
+    /// noise.
+    pub earth_warning: Option<Warning>,
 }

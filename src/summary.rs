@@ -5,6 +5,7 @@ use magfix_core::{BUnit, GUnit, QcFlags};
 
 use crate::Warning;
 use crate::warning::{as_display, opt_as_display};
+use crate::{InterferenceEstimate, SharedInterferenceSummary};
 use magfix_core::Reference;
 use magfix_fit::lm::Termination;
 use magfix_fit::msa::Estimability;
@@ -108,6 +109,14 @@ pub struct GroupSummary {
     pub qc_before: Option<QcCounts>,
     /// QC failures after correction.
     pub qc_after: Option<QcCounts>,
+    /// The joint fit's interference with σ and correlation (the default
+    /// method on rotation tests; with shared interference, this group's own
+    /// fit is in [`SharedInterferenceSummary::own`] and this is the shared
+    /// fit).
+    pub interference_fit: Option<InterferenceEstimate>,
+    /// The shared fit and its agreement test, with
+    /// [`CorrectOptions::shared_interference`](crate::CorrectOptions::shared_interference).
+    pub shared_interference: Option<SharedInterferenceSummary>,
     /// Every warning raised for this group (an array of sentences in the
     /// JSON).
     pub warnings: Vec<Warning>,

@@ -153,6 +153,36 @@ pub enum Warning {
         /// The reference's dip, degrees.
         reference_dip_deg: f64,
     },
+    /// This group's x–y scale is not (or only weakly) observable at its
+    /// attitude, and the other groups' interference estimates agree with
+    /// each other: if the run is one tool at several attitudes, fitting the
+    /// groups' interference together ([`CorrectOptions::shared_interference`](crate::CorrectOptions::shared_interference))
+    /// determines it.
+    SharedInterferenceSuggested {
+        /// The groups whose estimates agree.
+        agreeing: Vec<String>,
+        /// Their agreement test ([`crate::agreement_of_estimates`]).
+        chi2: f64,
+        /// Its degrees of freedom.
+        dof: usize,
+        /// Its p-value.
+        p_value: f64,
+    },
+    /// With shared interference, the groups' own estimates do not agree
+    /// with the shared one within their σ: the groups named are not one
+    /// tool's, or something else (an external, earth-frame disturbance, a
+    /// change of the tool between groups) moves them.
+    SharedInterferenceRejected {
+        /// The agreement test's χ² over all groups.
+        chi2: f64,
+        /// Its degrees of freedom.
+        dof: usize,
+        /// Its p-value (below [`crate::SHARED_AGREEMENT_ALPHA`]).
+        p_value: f64,
+        /// The groups whose own terms reject it (empty: no single group
+        /// stands out).
+        groups: Vec<String>,
+    },
 }
 
 impl fmt::Display for Warning {
@@ -319,6 +349,40 @@ impl fmt::Display for Warning {
                 f,
                 "every inclination is above 90° (lowest {min_inc_deg:.1}°) in a well whose md increases down the file: the tool points up hole at every station, which suggests the z axis (of G, or of both sensors) is reversed in the file's convention; check the tool-frame mapping against the test vector"
             ),
+            Warning::SharedInterferenceSuggested {
+                agreeing,
+                chi2,
+                dof,
+                p_value,
+            } => write!(
+                f,
+                "the other groups' interference estimates agree ({}: χ² = {chi2:.1} on {dof} dof, \
+                 p = {p_value:.3}): if these groups are one tool at several attitudes, fit their \
+                 interference together (shared interference), which determines the x–y scale this \
+                 attitude cannot",
+                agreeing.join(", ")
+            ),
+            Warning::SharedInterferenceRejected {
+                chi2,
+                dof,
+                p_value,
+                groups,
+            } => {
+                write!(
+                    f,
+                    "the groups' own interference estimates do not agree with the shared one \
+                     (χ² = {chi2:.1} on {dof} dof, p = {p_value:.2e}): "
+                )?;
+                if groups.is_empty() {
+                    f.write_str("no single group stands out")?;
+                } else {
+                    write!(f, "{} disagree(s)", groups.join(", "))?;
+                }
+                f.write_str(
+                    "; the groups may not be one tool's, or an external (earth-frame) disturbance or \
+                     a change of the tool moves them: the shared correction and its σ assume one tool",
+                )
+            }
             Warning::DipFarFromReference {
                 deviation_deg,
                 reference_dip_deg,

@@ -252,8 +252,13 @@ pub(crate) fn run_auto(
         // The held scale's error propagated from the stated prior, combined
         // with the five fitted parameters' share (independent: the prior is
         // not from these data).
-        let prior =
-            held_scale_azimuth_sigma(fit, &samples, &rep.inliers, reference, opts.xy_scale_sigma);
+        let prior = held_scale_azimuth_sigma_wide(
+            fit,
+            &samples,
+            &rep.inliers,
+            reference,
+            opts.xy_scale_sigma,
+        );
         let fitted = joint_azimuth_sigma(fit, &samples, &rep.inliers);
         warnings.push(Warning::ScaleNotObservable {
             conditioning: fit.conditioning,
@@ -289,6 +294,7 @@ pub(crate) fn run_auto(
     // Near the curve the held-scale fit's disagreement is in the σ already;
     // only the unseen east component is added there.
     let fit_sigma_deg = azimuth_sigma_deg;
+    let mut earth_warning = None;
     let azimuth_sigma_deg = match (fit.scale_fixed, azimuth_sigma_deg) {
         (false, Some(sa)) => {
             let share = crate::earth_frame::external_share(fit, &samples, &rep.inliers, reference);
@@ -296,8 +302,8 @@ pub(crate) fn run_auto(
                 Some(x) => {
                     let near = fit.conditioning < NEAR_SINGULAR_CONDITIONING;
                     let add = if near { x.unseen_deg } else { x.sigma_deg() };
-                    if add > EXTERNAL_WARN_FACTOR * sa {
-                        warnings.push(Warning::EarthFrameDisturbancePossible {
+                    if add > EXTERNAL_WARN_FACTOR * sa && x.departure_z > EXTERNAL_WARN_Z {
+                        earth_warning = Some(Warning::EarthFrameDisturbancePossible {
                             scale_departure: x.scale_departure,
                             scale_sigma: opts.xy_scale_sigma,
                             misfit_nt: x.misfit_nt,
@@ -357,6 +363,7 @@ pub(crate) fn run_auto(
         warning_at: noise_warning_at,
         conditioning: fit.conditioning,
         fit_sigma_deg,
+        earth_warning,
     });
     Ok(Corrected {
         azimuth_sigma_deg,
@@ -368,6 +375,7 @@ pub(crate) fn run_auto(
         ellipse: fit.ellipse.as_ref().map(ellipse_summary),
         radial: Some(radial),
         axial: Some(axial),
+        interference_fit: Some(crate::InterferenceEstimate::from_fit(fit)),
         warnings,
         ..Corrected::new(Method::Auto, method_detail.to_string(), b_corr)
     })
@@ -398,7 +406,7 @@ const READMIT_AZIMUTH_SAMPLE: usize = 2048;
 /// and the residuals cannot. A rotation test has one azimuth, so its spread
 /// is the noise; together the three bound the displacement in every
 /// direction.
-fn readmit(
+pub(crate) fn readmit(
     samples: &[magfix_core::Sample],
     b_corr: &[Vector3<f64>],
     rep: &magfix_fit::robust::RobustReport<magfix_fit::joint::JointFit>,
@@ -448,6 +456,19 @@ fn readmit(
 /// this fraction of the per-sample azimuth noise: beyond it the systematic
 /// error adds more than ~3 % to the RMS at 1σ, and up to ~40 % at 3σ.
 const POOR_SIGMA_FRACTION: f64 = 0.25;
+
+/// The earth-frame warning of `p` when its share is material against the
+/// per-sample azimuth noise `sn`, degrees.
+pub(crate) fn material_earth_warning(p: &PendingAzimuthNoise, sn: f64) -> Option<Warning> {
+    match &p.earth_warning {
+        Some(w @ Warning::EarthFrameDisturbancePossible { sigma_deg, .. })
+            if *sigma_deg > POOR_SIGMA_FRACTION * sn =>
+        {
+            Some(w.clone())
+        }
+        _ => None,
+    }
+}
 
 /// The warning when the correction's own azimuth uncertainty `sa` is large
 /// against the per-sample azimuth noise `sn` (degrees).
@@ -499,7 +520,7 @@ fn within_station_azimuth_scatter(
 /// degrees: `σ_A² = gᵀ Σ g` with `g = ∂A/∂p` by central differences at up to
 /// 72 inlier samples spread over the group, `Σ` from the fit's σ and
 /// correlation; the RMS over those samples is reported.
-fn joint_azimuth_sigma(
+pub(crate) fn joint_azimuth_sigma(
     fit: &magfix_fit::joint::JointFit,
     samples: &[magfix_core::Sample],
     inliers: &[bool],
@@ -583,8 +604,39 @@ fn held_scale_azimuth_sigma(
 
 /// The external-disturbance share of the azimuth σ is warned about when it
 /// exceeds this multiple of the fit's own σ (on data without an isotropic
-/// discrepancy the share is of the order of the fit's σ, from noise).
+/// discrepancy the share is of the order of the fit's σ, from noise) ...
 const EXTERNAL_WARN_FACTOR: f64 = 3.0;
+
+/// ... and the fitted scale's departure from the ellipse's exceeds this
+/// many of its own σ (a departure the data resolve, not noise).
+const EXTERNAL_WARN_Z: f64 = 5.0;
+
+/// [`held_scale_azimuth_sigma`] allowing for the azimuth's growth beyond
+/// linear in the scale: the largest of the azimuth changes at ±k·`sigma`
+/// divided by k, for k = 1, 2, 3 (k = 2 and 3 only where their refits
+/// succeed). A scale error within 3σ of the prior then moves the azimuth by
+/// at most 3 of these σ (the change growing with the scale error). Measured
+/// on the singular curve at I = 85° (near horizontal east–west): the change
+/// at 5 % was ~4× the change at 3 %, and the linear σ left errors at 4.9σ.
+fn held_scale_azimuth_sigma_wide(
+    fit: &magfix_fit::joint::JointFit,
+    samples: &[magfix_core::Sample],
+    inliers: &[bool],
+    reference: &magfix_core::Reference,
+    sigma: f64,
+) -> Option<f64> {
+    let mut s = held_scale_azimuth_sigma(fit, samples, inliers, reference, sigma)?;
+    for k in [2.0, 3.0] {
+        // The scale stays positive (the prior's 1σ is at most 0.5).
+        if k * sigma >= 0.5 {
+            break;
+        }
+        if let Some(d) = held_scale_azimuth_sigma(fit, samples, inliers, reference, k * sigma) {
+            s = s.max(d / k);
+        }
+    }
+    Some(s)
+}
 
 /// The azimuth's 1σ, degrees, of a free-scale fit near the singular curve
 /// from the held-scale view: the held-scale (ellipse) fit's
@@ -620,7 +672,7 @@ fn held_scale_spread(
 /// Restarting free fits from the held-scale fit at ±2σ of the prior did
 /// not find the other root reliably (measured), so below this threshold
 /// the σ is [`held_scale_spread`]'s: honest, but wide.
-const NEAR_SINGULAR_CONDITIONING: f64 = 0.05;
+pub(crate) const NEAR_SINGULAR_CONDITIONING: f64 = 0.05;
 
 /// V(ΔBz) = mean[(Bv − Bv,ref)² + (Bh − Bh,ref)²] around the joint fit's ΔBz,
 /// other parameters held, over at most 2048 inliers spread over the group
@@ -631,7 +683,7 @@ const NEAR_SINGULAR_CONDITIONING: f64 = 0.05;
 /// each point's sum still in sample order (the same bits as one pass per
 /// point); the parts of Bv and |B|² that do not depend on ΔBz are computed
 /// once per sample.
-fn joint_variance_curve(
+pub(crate) fn joint_variance_curve(
     fit: &magfix_fit::joint::JointFit,
     samples: &[magfix_core::Sample],
     b_corr: &[Vector3<f64>],

@@ -1,6 +1,6 @@
 //! The methods: each turns a group's records into corrected B vectors plus
 //! diagnostics (a [`crate::stage::Corrected`]); the shared final stage
-//! (`pipeline::finish_rows`) then computes the rows. One file per method;
+//! (`finish::finish_rows`) then computes the rows. One file per method;
 //! `common` holds what they share.
 
 mod auto;
@@ -9,7 +9,10 @@ mod msa;
 mod paper;
 mod short_collar;
 
-pub(crate) use auto::{poor_conditioning_warning, run_auto};
+pub(crate) use auto::{
+    NEAR_SINGULAR_CONDITIONING, is_rotation_like, joint_azimuth_sigma, joint_variance_curve,
+    material_earth_warning, poor_conditioning_warning, readmit, run_auto,
+};
 pub(crate) use common::n_residual;
 pub(crate) use msa::run_msa;
 pub(crate) use paper::run_paper;

@@ -11,6 +11,7 @@ mod msa_field;
 mod properties;
 mod rotation;
 mod screening;
+mod shared;
 mod singular;
 mod units;
 mod well;

@@ -425,6 +425,13 @@ pub struct MethodArgs {
     /// in the summary (parts with a change of their own are split again).
     #[arg(long)]
     pub split_runs: bool,
+    /// One tool at several bearings: fit ONE hard-iron vector and ONE x-y soft-iron block
+    /// across all groups of the file (rotation tests, default method), each group keeping its
+    /// own attitude, screening and QC; the summary reports the shared fit and a chi-squared
+    /// test that the groups' own estimates agree with it. The file is read whole. Not with
+    /// --method other than auto, nor on data that are not rotation tests (status 2).
+    #[arg(long)]
+    pub shared_interference: bool,
 }
 
 /// `--reference-kind`: an OWSG kind, or an exact reference.
@@ -848,14 +855,7 @@ fn parse_delimiter(s: &str) -> Result<u8, String> {
 }
 
 fn parse_msa_terms(s: &str) -> Result<MsaTermsChoice, String> {
-    match s.trim().to_ascii_lowercase().as_str() {
-        "biases" => Ok(MsaTermsChoice::Biases),
-        "biases+scales" | "biases-and-scales" => Ok(MsaTermsChoice::BiasesAndScales),
-        "biases+scales+cross" => Ok(MsaTermsChoice::BiasesScalesCross),
-        other => Err(format!(
-            "unknown MSA terms '{other}' (expected biases, biases+scales or biases+scales+cross)"
-        )),
-    }
+    opts::parse_msa_terms(s)
 }
 
 #[cfg(test)]

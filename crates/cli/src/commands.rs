@@ -1,7 +1,8 @@
 //! `magfix correct` and `magfix qc`.
 
 use crate::args::{CorrectArgs, InputArgs, MethodArgs, QcArgs, QcFormat};
-use crate::reference::{self, usage};
+use crate::reference;
+use crate::terminal::{print_stdout, say, usage};
 use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{QcTolerances, Reference};
 use magfix::{CorrectOptions, GroupSummary, Method, OptionsError, QcCounts, Tolerance};
@@ -38,6 +39,7 @@ pub fn correct_options(
         xy_scale_sigma: m.xy_scale_sigma,
         reference_uncertainty: reference_uncertainty(m)?,
         split_runs: m.split_runs,
+        shared_interference: m.shared_interference,
         ..CorrectOptions::default()
     };
     // The library's own check (the source of truth for the physical
@@ -118,6 +120,27 @@ fn method_has_its_reference(m: &MethodArgs, has_reference: bool) -> Result<()> {
                 "--method {method} needs a reference field: give --field-nt F --dip-deg D, or --lat --lon --date"
             )))
         }
+        _ => shared_applies(m, has_reference),
+    }
+}
+
+/// `--shared-interference` is the default method's joint fit against a
+/// reference: with another method, or without a reference, a usage error
+/// (status 2) before anything is read. (Data that are not rotation tests
+/// are refused once read, also with status 2: [`run_file`].)
+fn shared_applies(m: &MethodArgs, has_reference: bool) -> Result<()> {
+    if !m.shared_interference {
+        return Ok(());
+    }
+    match m.method {
+        Some(method) if method != Method::Auto => Err(usage(format!(
+            "--shared-interference is the default method's joint fit over several rotation tests; \
+             --method {method} corrects each group on its own (leave out --method, or give --method auto)"
+        ))),
+        _ if !has_reference => Err(usage(
+            "--shared-interference fits the interference against the reference field: give \
+             --field-nt F --dip-deg D, or --lat --lon --date",
+        )),
         _ => Ok(()),
     }
 }
@@ -140,23 +163,6 @@ fn run_options(
         o.first_batch_bytes = b;
     }
     o
-}
-
-/// Writes one line to standard error. A closed or failing standard error is
-/// ignored: a message must never abort a run (`eprintln!` panics on a
-/// closed pipe, and the output would then never be put in place).
-pub(crate) fn say(line: std::fmt::Arguments) {
-    let _ = writeln!(std::io::stderr(), "{line}");
-}
-
-/// Writes `text` to standard output. A closed pipe (`magfix qc … | head`)
-/// ends the output quietly; other write errors are errors.
-pub(crate) fn print_stdout(text: &str) -> Result<()> {
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        r => r.context("cannot write to standard output"),
-    }
 }
 
 /// Runs `f` on a pool of `threads` workers (rayon's default pool without).
@@ -196,11 +202,23 @@ fn run_file(
             }
             for s in &out.summaries {
                 for w in &s.warnings {
-                    say(format_args!("magfix: warning: group '{}': {w}", s.group));
+                    // The library names no flags: the binary adds the one
+                    // its suggestion is about.
+                    let hint = match w {
+                        magfix::Warning::SharedInterferenceSuggested { .. } => {
+                            " (--shared-interference)"
+                        }
+                        _ => "",
+                    };
+                    say(format_args!("magfix: warning: group '{}': {w}{hint}", s.group));
                 }
             }
             Ok(out)
         }
+        Err(RunError::Pipeline {
+            error: e @ magfix::PipelineError::SharedNotApplicable { .. },
+            ..
+        }) => Err(usage(format!("{name}: {e} (--shared-interference)"))),
         Err(e @ RunError::Input(InputError::GroupReappears { .. })) => Err(anyhow!(e).context(format!(
             "{name} (the groups are not contiguous and the file is larger than one batch: sort it by group, or read it from a file path and write with -o, so magfix can read it twice)"
         ))),
@@ -443,6 +461,13 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
         .as_ref()
         .map(|(_, d)| d.clone())
         .unwrap_or_default();
+    shared_applies(&a.method, resolved.is_some())?;
+    if a.method.shared_interference {
+        // The report corrects group by group; a shared fit needs them all.
+        return Err(usage(
+            "--shared-interference is not supported by magfix report yet: use magfix correct --summary",
+        ));
+    }
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
     let input = InputSource::from_arg(&a.input.input);
     let read = read_options(&a.input);

@@ -42,6 +42,24 @@ impl Group {
         }
     }
 
+    /// A group of records built elsewhere (from a data frame's columns):
+    /// each record's `station` must be `None` or an index into `stations`.
+    ///
+    /// ```
+    /// use magfix_cli::input::Group;
+    /// let g = Group::from_parts("A".into(), Vec::new(), vec!["S1".into()]);
+    /// assert_eq!((g.label.as_str(), g.stations.len()), ("A", 1));
+    /// ```
+    pub fn from_parts(label: String, records: Vec<SurveyRecord>, stations: Vec<String>) -> Self {
+        Self {
+            label,
+            records,
+            stations,
+            station_ids: HashMap::new(),
+            last_station: None,
+        }
+    }
+
     /// Interns a station label; `Ok(None)` for an empty one.
     #[inline]
     pub(super) fn station_id(&mut self, label: &[u8]) -> Option<Option<u32>> {

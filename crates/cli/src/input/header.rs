@@ -122,3 +122,35 @@ pub(super) fn resolve_columns(h: &Header, group_by: Option<&str>) -> Result<Colu
         group,
     })
 }
+
+/// The header rules for column names from elsewhere (a data frame's):
+/// `names` with surrounding spaces removed, `line` the header's line for
+/// the errors. The reader applies the same rules to a file's header.
+///
+/// ```
+/// use magfix_cli::input::{resolve_names, InputError};
+/// let names: Vec<String> = ["Well", "GX", "gy", "gz", "bx", "by", "bz"].map(String::from).into();
+/// let c = resolve_names(&names, 1, Some("well"))?;
+/// assert_eq!((c.required[0], c.group), (1, Some(0)));
+/// let dup: Vec<String> = ["gx", "Gx"].map(String::from).into();
+/// assert!(matches!(resolve_names(&dup, 1, None), Err(InputError::DuplicateColumn { .. })));
+/// # Ok::<(), InputError>(())
+/// ```
+pub fn resolve_names(
+    names: &[String],
+    line: u64,
+    group_by: Option<&str>,
+) -> Result<Columns, InputError> {
+    let h = Header {
+        raw: Vec::new(),
+        names: names.to_vec(),
+        columns: Columns {
+            required: [0; 6],
+            station: None,
+            md: None,
+            group: None,
+        },
+        line,
+    };
+    resolve_columns(&h, group_by)
+}

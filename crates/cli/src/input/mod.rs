@@ -51,8 +51,9 @@ mod tests;
 pub use batch::Batch;
 pub use error::InputError;
 pub use group::Group;
-pub use header::{Columns, Header, REQUIRED};
+pub use header::{Columns, Header, REQUIRED, resolve_names};
+pub use number::parse_number;
 pub use options::{
     DEFAULT_BATCH_BYTES, DEFAULT_FIRST_BATCH_BYTES, Mode, REREADABLE_FIRST_BATCH_BYTES, ReadOptions,
 };
-pub use reader::{Survey, SurveyReader, read_survey};
+pub use reader::{Survey, SurveyReader, read_survey, record};

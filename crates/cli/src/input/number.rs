@@ -2,6 +2,7 @@
 //! digits at a time, exact where std's parser is; everything else goes to
 //! std's `f64::from_str`.
 
+use super::error::{InputError, shorten};
 use super::scan::eq_bytes;
 
 /// Exact powers of ten representable in an f64 (10^22 is the largest).
@@ -149,4 +150,62 @@ pub(super) fn plain_digits(s: &[u8]) -> Option<(u64, usize)> {
         return None;
     }
     Some((mant, decimals))
+}
+
+/// Parses one numeric cell as the reader does (surrounding spaces ignored;
+/// an empty cell, text that is not a number and a non-finite number are
+/// errors naming `line`, `column` and its 1-based `field`). For callers
+/// whose cells are text from elsewhere (a data frame's text column).
+///
+/// ```
+/// use magfix_cli::input::{parse_number, InputError};
+/// assert_eq!(parse_number(b" 1.5e3 ", 2, "bx", 4)?, 1500.0);
+/// let e = parse_number(b"inf", 7, "bz", 6).unwrap_err();
+/// assert_eq!(e.to_string(), "line 7, column 'bz' (field 6): 'inf' is not a finite number");
+/// assert!(matches!(parse_number(b"", 3, "gx", 1), Err(InputError::EmptyCell { line: 3, .. })));
+/// # Ok::<(), InputError>(())
+/// ```
+pub fn parse_number(cell: &[u8], line: u64, column: &str, field: usize) -> Result<f64, InputError> {
+    let f = cell.trim_ascii();
+    if let Some(v) = parse_plain_decimal(f) {
+        return Ok(v);
+    }
+    number_slow(f, line, field, || column.to_string())
+}
+
+/// A cell that is not a plain short decimal (`f` trimmed): the general
+/// parse, and the errors.
+#[cold]
+#[inline(never)]
+pub(super) fn number_slow(
+    f: &[u8],
+    line: u64,
+    field: usize,
+    column: impl Fn() -> String,
+) -> Result<f64, InputError> {
+    if f.is_empty() {
+        return Err(InputError::EmptyCell {
+            line,
+            column: column(),
+            field,
+        });
+    }
+    let v = std::str::from_utf8(f)
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok());
+    match v {
+        Some(v) if v.is_finite() => Ok(v),
+        Some(_) => Err(InputError::NonFinite {
+            line,
+            column: column(),
+            field,
+            text: shorten(f),
+        }),
+        None => Err(InputError::NotNumber {
+            line,
+            column: column(),
+            field,
+            text: shorten(f),
+        }),
+    }
 }

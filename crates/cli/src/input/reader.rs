@@ -2,10 +2,10 @@
 //! plain fast path or csv_core), and filling batches group by group.
 
 use super::batch::{Batch, RowRef};
-use super::error::{InputError, shorten};
+use super::error::InputError;
 use super::group::Group;
 use super::header::{Columns, Header, resolve_columns};
-use super::number::parse_plain_decimal;
+use super::number::{number_slow, parse_plain_decimal};
 use super::options::{Mode, ReadOptions};
 use super::scan::{check_utf8, count_breaks, mid_file_parser, open_quote, split_line};
 use magfix_core::{Sample, SurveyRecord, Vector3};
@@ -263,8 +263,8 @@ impl<R: Read> SurveyReader<R> {
         let (mut nout, mut nend) = (0usize, 0usize);
         loop {
             // csv_core reads an empty slice as the end of the input: never
-            // hand it one while the source has more (regression: a record
-            // ending exactly at a read-block boundary silently ended the file).
+            // hand it one while the source has more (a record ending exactly
+            // at a read-block boundary would otherwise end the file).
             if self.pos == self.buf.len() && !self.eof {
                 self.fill()?;
                 continue;
@@ -584,32 +584,7 @@ impl<R: Read> SurveyReader<R> {
     #[cold]
     #[inline(never)]
     fn number_slow(&self, i: usize, f: &[u8], line: u64) -> Result<f64, InputError> {
-        let column = || self.header.names[i].clone();
-        if f.is_empty() {
-            return Err(InputError::EmptyCell {
-                line,
-                column: column(),
-                field: i + 1,
-            });
-        }
-        let v = std::str::from_utf8(f)
-            .ok()
-            .and_then(|s| s.parse::<f64>().ok());
-        match v {
-            Some(v) if v.is_finite() => Ok(v),
-            Some(_) => Err(InputError::NonFinite {
-                line,
-                column: column(),
-                field: i + 1,
-                text: shorten(f),
-            }),
-            None => Err(InputError::NotNumber {
-                line,
-                column: column(),
-                field: i + 1,
-                text: shorten(f),
-            }),
-        }
+        number_slow(f, line, i + 1, || self.header.names[i].clone())
     }
 
     #[inline]
@@ -618,43 +593,68 @@ impl<R: Read> SurveyReader<R> {
         for (slot, &c) in v.iter_mut().zip(&cols.required) {
             *slot = self.number(c, p.line)?;
         }
-        let names = |idx: &[usize]| {
-            idx.iter()
-                .map(|&i| self.header.names[i].as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        if v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0 {
-            return Err(InputError::ZeroGravity {
-                line: p.line,
-                columns: names(&cols.required[..3]),
-            });
-        }
-        if v[3] == 0.0 && v[4] == 0.0 && v[5] == 0.0 {
-            return Err(InputError::ZeroField {
-                line: p.line,
-                columns: names(&cols.required[3..]),
-            });
-        }
-        let md = match cols.md {
+        let mut r = record(v, self.next_row, p.line, &self.opts, |i| {
+            self.header.names[cols.required[i]].as_str()
+        })?;
+        r.md = match cols.md {
             Some(mc) if !self.field(mc).trim_ascii().is_empty() => Some(self.number(mc, p.line)?),
             _ => None,
         };
-        let mut g = Vector3::new(v[0], v[1], v[2]);
-        let mut b = Vector3::new(v[3], v[4], v[5]);
-        if !self.opts.g_axes.is_identity() {
-            g = self.opts.g_axes.apply(&g);
-        }
-        if !self.opts.b_axes.is_identity() {
-            b = self.opts.b_axes.apply(&b);
-        }
-        Ok(SurveyRecord {
-            row: self.next_row,
-            station: None,
-            md,
-            sample: Sample::new(g, b),
-        })
+        Ok(r)
     }
+}
+
+/// The record of one row from its six readings `v` (gx, gy, gz, bx, by,
+/// bz as the input has them): an all-zero G or B is an error naming
+/// `line` and the three columns (`name(i)` names reading `i`); the axis
+/// maps of `opts` put G and B in magfix's tool frame. `row` is the 0-based
+/// data row. The station and md are left for the caller (the reader
+/// parses md after these checks).
+///
+/// ```
+/// use magfix_cli::input::{record, InputError, ReadOptions};
+/// let names = ["gx", "gy", "gz", "bx", "by", "bz"];
+/// let r = record([0.0, 0.0, 1.0, 2e4, 0.0, 4e4], 5, 7, &ReadOptions::default(), |i| names[i])?;
+/// assert_eq!((r.row, r.md, r.sample.b.x), (5, None, 2e4));
+/// let e = record([0.0; 6], 0, 2, &ReadOptions::default(), |i| names[i]).unwrap_err();
+/// assert!(matches!(e, InputError::ZeroGravity { line: 2, .. }));
+/// # Ok::<(), InputError>(())
+/// ```
+#[inline]
+pub fn record<'a>(
+    v: [f64; 6],
+    row: usize,
+    line: u64,
+    opts: &ReadOptions,
+    name: impl Fn(usize) -> &'a str,
+) -> Result<SurveyRecord, InputError> {
+    let names = |idx: std::ops::Range<usize>| idx.map(&name).collect::<Vec<_>>().join(", ");
+    if v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0 {
+        return Err(InputError::ZeroGravity {
+            line,
+            columns: names(0..3),
+        });
+    }
+    if v[3] == 0.0 && v[4] == 0.0 && v[5] == 0.0 {
+        return Err(InputError::ZeroField {
+            line,
+            columns: names(3..6),
+        });
+    }
+    let mut g = Vector3::new(v[0], v[1], v[2]);
+    let mut b = Vector3::new(v[3], v[4], v[5]);
+    if !opts.g_axes.is_identity() {
+        g = opts.g_axes.apply(&g);
+    }
+    if !opts.b_axes.is_identity() {
+        b = opts.b_axes.apply(&b);
+    }
+    Ok(SurveyRecord {
+        row,
+        station: None,
+        md: None,
+        sample: Sample::new(g, b),
+    })
 }
 
 /// A whole survey read at once: header and one batch.
