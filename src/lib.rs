@@ -60,6 +60,11 @@ mod warning;
 #[cfg(feature = "simulate")]
 pub use magfix_sim as simulate;
 
+/// The setups the doc examples share (hidden: not part of the API).
+#[cfg(feature = "simulate")]
+#[doc(hidden)]
+pub mod doc_setup;
+
 pub use error::*;
 pub use options::*;
 pub use pipeline::*;

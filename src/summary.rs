@@ -125,21 +125,8 @@ pub struct GroupSummary {
 /// DBSCAN screening of one group.
 ///
 /// ```
-/// # use magfix::{correct_group, CorrectOptions, Method};
-/// # use magfix::core::SurveyRecord;
-/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
-/// # let spec = RotationSpec {
-/// #     azimuths_deg: vec![79.0],
-/// #     toolface_step_deg: 30.0,
-/// #     samples_per_station: 2,
-/// #     errors: ErrorSpec { spike_fraction: 0.0, bursts: 0, ..ErrorSpec::default() },
-/// #     ..RotationSpec::default()
-/// # };
-/// # let sim = simulate_rotation(&spec, 1)?;
-/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
-/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: None, sample: r.reading })
-/// #     .collect();
-/// # let opts = CorrectOptions { method: Method::Paper, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// # use magfix::correct_group;
+/// # let (records, opts) = magfix::doc_setup::paper_rotation()?;
 /// // The paper's method on a simulated rotation test: 12 toolface stations
 /// // × 2 samples, hard iron (120, −80, 650) nT, 25 nT noise, no outliers.
 /// let out = correct_group("azi079", &records, &opts)?;
@@ -179,21 +166,8 @@ pub struct ScreenSummary {
 /// An ellipse fitted to (Bx, By).
 ///
 /// ```
-/// # use magfix::{correct_group, CorrectOptions, Method};
-/// # use magfix::core::SurveyRecord;
-/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
-/// # let spec = RotationSpec {
-/// #     azimuths_deg: vec![79.0],
-/// #     toolface_step_deg: 30.0,
-/// #     samples_per_station: 2,
-/// #     errors: ErrorSpec { spike_fraction: 0.0, bursts: 0, ..ErrorSpec::default() },
-/// #     ..RotationSpec::default()
-/// # };
-/// # let sim = simulate_rotation(&spec, 1)?;
-/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
-/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: None, sample: r.reading })
-/// #     .collect();
-/// # let opts = CorrectOptions { method: Method::Paper, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// # use magfix::correct_group;
+/// # let (records, opts) = magfix::doc_setup::paper_rotation()?;
 /// // The paper's method on a simulated rotation test: 12 toolface stations
 /// // × 2 samples, hard iron (120, −80, 650) nT, 25 nT noise, no outliers.
 /// let out = correct_group("azi079", &records, &opts)?;
@@ -278,21 +252,8 @@ impl EllipseSummary {
 /// The radial correction `b_xy' = matrix · (b_xy − centre)`.
 ///
 /// ```
-/// # use magfix::{correct_group, CorrectOptions, Method};
-/// # use magfix::core::SurveyRecord;
-/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
-/// # let spec = RotationSpec {
-/// #     azimuths_deg: vec![79.0],
-/// #     toolface_step_deg: 30.0,
-/// #     samples_per_station: 2,
-/// #     errors: ErrorSpec { spike_fraction: 0.0, bursts: 0, ..ErrorSpec::default() },
-/// #     ..RotationSpec::default()
-/// # };
-/// # let sim = simulate_rotation(&spec, 1)?;
-/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
-/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: None, sample: r.reading })
-/// #     .collect();
-/// # let opts = CorrectOptions { method: Method::Paper, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// # use magfix::correct_group;
+/// # let (records, opts) = magfix::doc_setup::paper_rotation()?;
 /// // The paper's method on a simulated rotation test: 12 toolface stations
 /// // × 2 samples, hard iron (120, −80, 650) nT, 25 nT noise, no outliers.
 /// let out = correct_group("azi079", &records, &opts)?;
@@ -320,21 +281,8 @@ pub struct RadialSummary {
 /// The axial correction of one group.
 ///
 /// ```
-/// # use magfix::{correct_group, CorrectOptions, Method};
-/// # use magfix::core::SurveyRecord;
-/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
-/// # let spec = RotationSpec {
-/// #     azimuths_deg: vec![79.0],
-/// #     toolface_step_deg: 30.0,
-/// #     samples_per_station: 2,
-/// #     errors: ErrorSpec { spike_fraction: 0.0, bursts: 0, ..ErrorSpec::default() },
-/// #     ..RotationSpec::default()
-/// # };
-/// # let sim = simulate_rotation(&spec, 1)?;
-/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
-/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: None, sample: r.reading })
-/// #     .collect();
-/// # let opts = CorrectOptions { method: Method::Paper, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// # use magfix::correct_group;
+/// # let (records, opts) = magfix::doc_setup::paper_rotation()?;
 /// // The paper's method on a simulated rotation test: 12 toolface stations
 /// // × 2 samples, hard iron (120, −80, 650) nT, 25 nT noise, no outliers.
 /// let out = correct_group("azi079", &records, &opts)?;
@@ -437,13 +385,9 @@ impl fmt::Display for MsaTerm {
 ///
 /// ```
 /// # use magfix::{correct_group, CorrectOptions, Method};
-/// # use magfix::core::SurveyRecord;
 /// # use magfix::simulate::{simulate_well, WellSpec};
 /// # let spec = WellSpec { stations: 20, ..WellSpec::default() };
-/// # let sim = simulate_well(&spec, 3)?;
-/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
-/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading })
-/// #     .collect();
+/// # let records = magfix::doc_setup::records(&simulate_well(&spec, 3)?);
 /// # let opts = CorrectOptions { method: Method::Msa, reference: Some(spec.reference), ..CorrectOptions::default() };
 /// // A simulated well: 20 stations, hard iron (120, −80, 650) nT, 25 nT noise.
 /// let out = correct_group("run1", &records, &opts)?;
@@ -476,13 +420,9 @@ pub struct EstimateSummary {
 /// ```
 /// use magfix::MsaTermsChoice;
 /// # use magfix::{correct_group, CorrectOptions, Method};
-/// # use magfix::core::SurveyRecord;
 /// # use magfix::simulate::{simulate_well, WellSpec};
 /// # let spec = WellSpec { stations: 20, ..WellSpec::default() };
-/// # let sim = simulate_well(&spec, 3)?;
-/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
-/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading })
-/// #     .collect();
+/// # let records = magfix::doc_setup::records(&simulate_well(&spec, 3)?);
 /// # let opts = CorrectOptions { method: Method::Msa, reference: Some(spec.reference), ..CorrectOptions::default() };
 /// // A simulated well: 20 stations, hard iron (120, −80, 650) nT, 25 nT noise.
 /// let out = correct_group("run1", &records, &opts)?;
@@ -536,14 +476,10 @@ pub struct MsaSummary {
 ///
 /// ```
 /// # use magfix::{correct_group, CorrectOptions, Method};
-/// # use magfix::core::SurveyRecord;
 /// # use magfix::simulate::{simulate_well, FieldOffset, WellSpec};
 /// // A well whose true field is 150 nT stronger than the reference given.
 /// let spec = WellSpec { true_field_offset: FieldOffset { total_nt: 150.0, dip_deg: 0.0 }, ..WellSpec::default() };
-/// # let sim = simulate_well(&spec, 3)?;
-/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
-/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading })
-/// #     .collect();
+/// # let records = magfix::doc_setup::records(&simulate_well(&spec, 3)?);
 /// # let opts = CorrectOptions { method: Method::Msa, reference: Some(spec.reference), ..CorrectOptions::default() };
 /// let out = correct_group("run1", &records, &opts)?;
 /// let rc = out.summary.msa.unwrap().reference_correction.unwrap();
@@ -596,13 +532,9 @@ pub struct ReferenceEstimate {
 ///
 /// ```
 /// # use magfix::{correct_group, CorrectOptions, Method};
-/// # use magfix::core::SurveyRecord;
 /// # use magfix::simulate::{simulate_well, WellSpec};
 /// # let spec = WellSpec::default();
-/// # let sim = simulate_well(&spec, 3)?;
-/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
-/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading })
-/// #     .collect();
+/// # let records = magfix::doc_setup::records(&simulate_well(&spec, 3)?);
 /// # let opts = CorrectOptions { reference: Some(spec.reference), ..CorrectOptions::default() };
 /// // The default well has x–y soft iron (1.01/0.99, coupling 0.004).
 /// let out = correct_group("run1", &records, &opts)?;
@@ -656,13 +588,9 @@ pub struct CandidateSummary {
 ///
 /// ```
 /// # use magfix::{correct_group, CorrectOptions, Method};
-/// # use magfix::core::SurveyRecord;
 /// # use magfix::simulate::{simulate_well, WellSpec};
 /// # let spec = WellSpec { stations: 20, ..WellSpec::default() };
-/// # let sim = simulate_well(&spec, 3)?;
-/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
-/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading })
-/// #     .collect();
+/// # let records = magfix::doc_setup::records(&simulate_well(&spec, 3)?);
 /// # let opts = CorrectOptions { method: Method::Msa, reference: Some(spec.reference), ..CorrectOptions::default() };
 /// // A simulated well: 20 stations, hard iron (120, −80, 650) nT, 25 nT noise.
 /// let out = correct_group("run1", &records, &opts)?;
@@ -707,17 +635,13 @@ pub struct StationResidual {
 ///
 /// ```
 /// # use magfix::{correct_group, CorrectOptions, Method};
-/// # use magfix::core::SurveyRecord;
 /// # use magfix::simulate::{simulate_well, Disturbance, WellSpec};
 /// # let spec = WellSpec {
 /// #     stations: 20,
 /// #     disturbance: Some(Disturbance { start: 10, count: 1, ned_nt: [3000.0, 0.0, 3000.0] }),
 /// #     ..WellSpec::default()
 /// # };
-/// # let sim = simulate_well(&spec, 3)?;
-/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
-/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading })
-/// #     .collect();
+/// # let records = magfix::doc_setup::records(&simulate_well(&spec, 3)?);
 /// # let opts = CorrectOptions { method: Method::Msa, reference: Some(spec.reference), ..CorrectOptions::default() };
 /// // A simulated well of 20 stations; station 10 sees a 4200 nT disturbance
 /// // (casing) the tool-frame model cannot explain.
@@ -746,13 +670,9 @@ pub struct ExcludedStation {
 ///
 /// ```
 /// # use magfix::{correct_group, CorrectOptions, Method};
-/// # use magfix::core::SurveyRecord;
 /// # use magfix::simulate::{simulate_well, WellSpec};
 /// # let spec = WellSpec { stations: 20, ..WellSpec::default() };
-/// # let sim = simulate_well(&spec, 3)?;
-/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
-/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: r.md, sample: r.reading })
-/// #     .collect();
+/// # let records = magfix::doc_setup::records(&simulate_well(&spec, 3)?);
 /// # let opts = CorrectOptions { method: Method::ShortCollar, reference: Some(spec.reference), ..CorrectOptions::default() };
 /// // A simulated well: 20 stations, hard iron (120, −80, 650) nT, 25 nT noise.
 /// let out = correct_group("run1", &records, &opts)?;
@@ -843,21 +763,8 @@ impl QcCounts {
 /// order, and the summary.
 ///
 /// ```
-/// # use magfix::{correct_group, CorrectOptions, Method};
-/// # use magfix::core::SurveyRecord;
-/// # use magfix::simulate::{simulate_rotation, ErrorSpec, RotationSpec};
-/// # let spec = RotationSpec {
-/// #     azimuths_deg: vec![79.0],
-/// #     toolface_step_deg: 30.0,
-/// #     samples_per_station: 2,
-/// #     errors: ErrorSpec { spike_fraction: 0.0, bursts: 0, ..ErrorSpec::default() },
-/// #     ..RotationSpec::default()
-/// # };
-/// # let sim = simulate_rotation(&spec, 1)?;
-/// # let records: Vec<SurveyRecord> = sim.rows.iter().enumerate()
-/// #     .map(|(i, r)| SurveyRecord { row: i, station: Some(r.station as u32), md: None, sample: r.reading })
-/// #     .collect();
-/// # let opts = CorrectOptions { method: Method::Paper, reference: Some(spec.reference), ..CorrectOptions::default() };
+/// # use magfix::{correct_group, Method};
+/// # let (records, opts) = magfix::doc_setup::paper_rotation()?;
 /// // The paper's method on a simulated rotation test: 12 toolface stations
 /// // × 2 samples, hard iron (120, −80, 650) nT, 25 nT noise, no outliers.
 /// let out = correct_group("azi079", &records, &opts)?;
