@@ -8,8 +8,8 @@ use crate::terminal::usage;
 use anyhow::{Context, Result, anyhow};
 use magfix::core::Reference;
 use magfix::survey::{
-    AzimuthReference, Ellipse, Environment, ErrorModel, StationQc, SurveyError, Trajectory,
-    Uncertainty, propagate, tool_codes,
+    self as sv, AzimuthReference, Ellipse, Environment, ErrorModel, MagneticCorrection, StationQc,
+    SurveyError, Trajectory, Uncertainty, owsg_mwd_code, propagate, tool_codes,
 };
 use serde::Serialize;
 
@@ -73,46 +73,25 @@ pub fn tool_code_list() -> String {
 }
 
 /// The OWSG code for what was done, with the reference's quality, and why
-/// (set A has no plain IFR2 code, and defines +MS only with IFR).
+/// (`magfix::survey::owsg_mwd_code`: set A has no plain IFR2 code, and
+/// defines +MS only with IFR).
 pub fn auto_code(c: &Correction, q: ReferenceQuality) -> (&'static str, String) {
-    use ReferenceQuality as Q;
-    match (c, q) {
-        (Correction::Nothing, Q::Srgm) => (
-            "MWD+SRGM",
-            format!("{c} with a standard-resolution geomagnetic model"),
-        ),
-        (Correction::Nothing, Q::Ifr1) => ("MWD+IFR1", format!("{c} with IFR1")),
-        (Correction::Nothing, Q::Ifr2) => (
-            "MWD+IFR1",
-            format!(
-                "{c} with IFR2: OWSG set A has no MWD+IFR2 code without sag correction, so the IFR1 code (a larger reference error) is used"
-            ),
-        ),
-        (Correction::Axial, Q::Srgm) => (
-            "MWD+SRGM+AX",
-            format!("{c} with a standard-resolution geomagnetic model"),
-        ),
-        (Correction::Axial, Q::Ifr1) => ("MWD+IFR1+AX", format!("{c} with IFR1")),
-        (Correction::Axial, Q::Ifr2) => (
-            "MWD+IFR1+AX",
-            format!(
-                "{c} with IFR2: OWSG set A has no MWD+IFR2+AX code, so the IFR1 code (a larger reference error) is used"
-            ),
-        ),
-        (Correction::Msa, Q::Srgm) => (
-            "MWD+IFR1+MS",
-            format!(
-                "{c} with a standard-resolution geomagnetic model: OWSG defines the multi-station code only with IFR (MWD+IFR1+MS), which is used although the reference is SRGM, so its reference terms are smaller than this survey's"
-            ),
-        ),
-        (Correction::Msa, Q::Ifr1) => ("MWD+IFR1+MS", format!("{c} with IFR1")),
-        (Correction::Msa, Q::Ifr2) => (
-            "MWD+IFR1+MS",
-            format!(
-                "{c} with IFR2: OWSG set A has no MWD+IFR2+MS code without sag correction, so the IFR1 code is used"
-            ),
-        ),
-    }
+    let correction = match c {
+        Correction::Nothing => MagneticCorrection::Nothing,
+        Correction::Axial => MagneticCorrection::Axial,
+        Correction::Msa => MagneticCorrection::MultiStation,
+    };
+    let quality = match q {
+        ReferenceQuality::Srgm => sv::ReferenceQuality::Srgm,
+        ReferenceQuality::Ifr1 => sv::ReferenceQuality::Ifr1,
+        ReferenceQuality::Ifr2 => sv::ReferenceQuality::Ifr2,
+    };
+    let choice = owsg_mwd_code(correction, quality);
+    let why = match choice.substitution {
+        None => format!("{c} with {quality}"),
+        Some(s) => format!("{c} with {quality}: {s}"),
+    };
+    (choice.code, why)
 }
 
 /// The code of the uncorrected survey with the same reference.

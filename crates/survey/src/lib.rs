@@ -32,13 +32,16 @@
 //! ```
 #![warn(missing_docs)]
 
+mod choice;
 mod error;
 mod mincurv;
 mod model;
+mod outline;
 mod propagate;
 mod reduce;
 mod shift;
 
+pub use choice::{MagneticCorrection, ReferenceQuality, Substitution, ToolChoice, owsg_mwd_code};
 pub use error::{EnvironmentField, StationField, SurveyError};
 pub use mincurv::{
     LengthUnit, Station, SurveyPoint, TieOn, Trajectory, minimum_curvature, ratio_factor,
