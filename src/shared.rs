@@ -22,10 +22,11 @@ use crate::{
     AxialSummary, CorrectOptions, GroupOutcome, GroupSummary, Method, NoiseKind, PipelineError,
     RadialSummary, Stage, Warning, correct_group,
 };
+use magfix_core::stats::chi2_survival;
 use magfix_core::{Reference, Sample, SurveyRecord, Vector3};
 use magfix_fit::joint::{JointFit, JointInit, JointOptions, ScaleMode, fit_joint_from};
 use magfix_fit::robust::{RobustOptions, RobustReport, robust_joint};
-use magfix_fit::shared::{Agreement, GroupFit, GroupTerm, agreement, chi2_survival, fit_shared};
+use magfix_fit::shared::{Agreement, GroupFit, GroupTerm, agreement, fit_shared};
 
 /// Below this p-value the groups are taken not to share their
 /// interference ([`Warning::SharedInterferenceRejected`]); at or above it,

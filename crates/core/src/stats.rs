@@ -20,8 +20,9 @@
 //! - Nothing here overflows on finite input: means are running means,
 //!   the RMS is accumulated with a running scale (as LAPACK's `dnrm2`).
 //! - Tail probabilities: the χ survival function [`chi_survival`] (with
-//!   `libm`'s `erfc`, the C library's algorithm: below 1 ulp) and its
-//!   inverse [`chi_threshold`].
+//!   `libm`'s `erfc`, the C library's algorithm: below 1 ulp), its
+//!   inverse [`chi_threshold`], and the χ² survival function
+//!   [`chi2_survival`] (of χ² statistics: agreement tests).
 //!
 //! ```
 //! use magfix_core::stats::{circular_mean_deg, median};
@@ -549,6 +550,25 @@ pub fn chi_survival(k: f64, dof: u32) -> f64 {
     }
 }
 
+/// Survival function of the χ² distribution with `dof` degrees of freedom,
+/// `P(χ²(dof) > x)`: [`chi_survival`] of `√x` (χ² is the square of χ). 1
+/// for `dof = 0` (no degrees of freedom: nothing tested) and for `x ≤ 0`.
+///
+/// ```
+/// use magfix_core::stats::chi2_survival;
+/// // The 5 % point of χ²(2) is 2 ln 20; of χ²(6), 12.5916 (tabulated).
+/// assert!((chi2_survival(2.0 * 20f64.ln(), 2) - 0.05).abs() < 1e-12);
+/// assert!((chi2_survival(12.591_587, 6) - 0.05).abs() < 1e-7);
+/// assert_eq!(chi2_survival(5.0, 0), 1.0);
+/// ```
+pub fn chi2_survival(x: f64, dof: usize) -> f64 {
+    if dof == 0 {
+        return 1.0;
+    }
+    let dof = u32::try_from(dof).unwrap_or(u32::MAX);
+    chi_survival(x.max(0.0).sqrt(), dof)
+}
+
 /// The `k` with `P(χ_dof > k) = alpha` (bisection on [`chi_survival`]);
 /// `alpha` is clamped to [1e-300, 1].
 ///
@@ -846,6 +866,18 @@ mod tests {
             );
         }
         assert!((chi_threshold(0.05, 1) - 1.959_963_984_540_054).abs() < 1e-12);
+        // χ²: upper percentage points (Abramowitz & Stegun table 26.8).
+        for (x, dof, want) in [
+            (3.841_459, 1, 0.05),
+            (23.209_25, 10, 0.01),
+            (12.591_59, 6, 0.05),
+            (59.703_1, 30, 0.001),
+        ] {
+            let got = chi2_survival(x, dof);
+            assert!((got / want - 1.0).abs() < 1e-5, "{x} {dof}: {got}");
+        }
+        assert_eq!(chi2_survival(-1.0, 3), 1.0);
+        assert_eq!(chi2_survival(7.0, 0), 1.0);
     }
 
     #[test]

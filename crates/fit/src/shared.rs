@@ -73,7 +73,7 @@
 
 use crate::FitError;
 use crate::joint::{JointFit, JointInit, JointOptions, fit_joint_from};
-use crate::robust::chi_survival;
+use magfix_core::stats::chi2_survival;
 use magfix_core::{Reference, Sample};
 
 /// One group's own fit, on its own samples and inliers (for [`agreement`]).
@@ -137,21 +137,6 @@ pub struct Agreement {
     pub residual_sigma_nt: f64,
     /// Per group, in order: its term, `None` where it had no own fit.
     pub terms: Vec<Option<GroupTerm>>,
-}
-
-/// `P(χ²(dof) > x)` (via [`chi_survival`] of `√x`); 1 for `dof = 0`.
-///
-/// ```
-/// use magfix_fit::shared::chi2_survival;
-/// assert!((chi2_survival(2.0 * 2.995_732, 2) - 0.05).abs() < 1e-6);
-/// assert_eq!(chi2_survival(5.0, 0), 1.0);
-/// ```
-pub fn chi2_survival(x: f64, dof: usize) -> f64 {
-    if dof == 0 {
-        return 1.0;
-    }
-    let dof = u32::try_from(dof).unwrap_or(u32::MAX);
-    chi_survival(x.max(0.0).sqrt(), dof)
 }
 
 /// Sum of squared residuals `(Bv − F sin D)² + (Bh − F cos D)²` of `fit`'s
