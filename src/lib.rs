@@ -34,10 +34,19 @@ pub use magfix_geomag as geomag;
 pub use magfix_survey as survey;
 
 mod earth_frame;
+mod error;
+mod finish;
 mod methods;
+mod options;
 mod pipeline;
+mod prepare;
+mod row;
+mod scatter;
 mod screen;
 mod shared;
+mod stage;
+mod summary;
+mod warning;
 
 /// The seeded survey simulator (the `magfix-sim` crate), with the
 /// `simulate` feature.
@@ -51,9 +60,19 @@ mod shared;
 #[cfg(feature = "simulate")]
 pub use magfix_sim as simulate;
 
+/// The setups the doc examples share (hidden: not part of the API).
+#[cfg(feature = "simulate")]
+#[doc(hidden)]
+pub mod doc_setup;
+
+pub use error::*;
+pub use options::*;
 pub use pipeline::*;
+pub use row::*;
 pub use screen::{Screened, screen};
 pub use shared::{
     InterferenceEstimate, SHARED_AGREEMENT_ALPHA, SharedAgreement, SharedInterferenceSummary,
-    add_cross_group_warnings, agreement_of_estimates, correct_groups,
+    add_cross_group_warnings, agreement_of_estimates,
 };
+pub use summary::*;
+pub use warning::*;
