@@ -546,6 +546,11 @@ fn no_split_over(seeds: std::ops::RangeInclusive<u64>) {
     }
 }
 
+#[test]
+fn a_well_without_a_change_is_never_split() {
+    no_split_over(1..=2);
+}
+
 /// Issue 14 §3 with `--split-runs`: the group is corrected as two runs,
 /// `test#1` and `test#2`, each as good as split by hand at the true change
 /// (within 0.01 of its ratio) and at ≤ 1.1× its own noise floor in the mean
@@ -789,4 +794,135 @@ fn rotation_tests_stay_rotation_tests_whatever_their_interference() {
             );
         }
     }
+}
+
+/// One seed of a well under `auto`'s model choice: the measured azimuth
+/// RMS ÷ floor, the ratio the stated σ predicts, and how large the
+/// correction's realised error was against its σ.
+///
+/// Each clean station's σ splits into the correction's share `p` and the
+/// noise share `n` (σ² = p² + n²). A correct σ predicts the RMS ÷ floor
+/// `√(Σ(p² + n²)/Σn²)` on average over noise draws (the Cramér–Rao
+/// expectation of the linearised fit); the correction's realised error at a
+/// station is the corrected azimuth minus the noise-only one, and
+/// `q = Σ(e − f)²/Σp²` says how many of its σ² this draw took (mean 1).
+struct FloorCheck {
+    measured: f64,
+    expected: f64,
+    q: f64,
+    chosen: String,
+}
+
+fn floor_check(spec: &WellSpec, seed: u64) -> FloorCheck {
+    use magfix::fit::msa::{
+        ModelCandidate, MsaOptions, MsaTerms, msa_select, stations_from_records,
+    };
+    let sim = simulate_well(spec, seed).unwrap();
+    let (recs, truth) = group(&sim, 0);
+    let out = run_terms(&recs, Method::Auto, spec.reference, None);
+    let mut score = Score::default();
+    score.add(&out, &truth);
+    let stations = stations_from_records(&recs).unwrap();
+    let mopts = MsaOptions {
+        terms: MsaTerms::Biases,
+        reference_prior: magfix::ReferenceUncertainty::default().prior(),
+        ..MsaOptions::default()
+    };
+    let (rep, sel) = msa_select(
+        &stations,
+        &spec.reference,
+        &mopts,
+        &ModelCandidate::ladder(),
+    )
+    .unwrap();
+    let (mut p2, mut n2, mut d2) = (0.0, 0.0, 0.0);
+    for (st, t) in rep.stations.iter().zip(&truth) {
+        if st.excluded.is_some() || t.kind != magfix::simulate::OutlierKind::None {
+            continue;
+        }
+        let (Some(tot), Some(p), Some(a), Some(f)) = (
+            st.azi_sigma_deg,
+            st.azi_sigma_param_deg,
+            st.azi_deg,
+            t.azi_noise_only_deg,
+        ) else {
+            continue;
+        };
+        p2 += p * p;
+        n2 += (tot * tot - p * p).max(0.0);
+        d2 += crate::util::angle_diff(a, f).powi(2);
+    }
+    FloorCheck {
+        measured: score.ratio(),
+        expected: ((p2 + n2) / n2).sqrt(),
+        q: d2 / p2,
+        chosen: sel.candidates[sel.chosen].name.to_string(),
+    }
+}
+
+/// Over `n` seeds of the 40-station well with 1 % soft iron and a
+/// +90 nT/−0.14° reference error: the RMS of the measured ratios, of the
+/// σ-predicted ones, the mean q, and the per-seed extremes. Each bound is
+/// 3 standard errors of its own spread over the seeds.
+fn soft_iron_40_over(n: u64) {
+    let spec = well_40(off(90.0, -0.14), [1.01, 0.99]);
+    let checks: Vec<FloorCheck> = (1..=n).map(|seed| floor_check(&spec, seed)).collect();
+    let nf = n as f64;
+    let mean = |f: &dyn Fn(&FloorCheck) -> f64| checks.iter().map(f).sum::<f64>() / nf;
+    let se = |f: &dyn Fn(&FloorCheck) -> f64| {
+        let m = mean(f);
+        (checks.iter().map(|c| (f(c) - m).powi(2)).sum::<f64>() / (nf - 1.0) / nf).sqrt()
+    };
+    for (seed, c) in checks.iter().enumerate() {
+        eprintln!(
+            "seed {}: measured {:.3}, expected {:.3}, q {:.2}, {}",
+            seed + 1,
+            c.measured,
+            c.expected,
+            c.q,
+            c.chosen
+        );
+    }
+    let m2 = mean(&|c| c.measured.powi(2));
+    let e2 = mean(&|c| c.expected.powi(2));
+    let d = mean(&|c| c.measured.powi(2) - c.expected.powi(2));
+    let d_se = se(&|c| c.measured.powi(2) - c.expected.powi(2));
+    let q = mean(&|c| c.q);
+    let q_se = se(&|c| c.q);
+    eprintln!(
+        "RMS over {n} seeds: measured {:.3}, expected {:.3}; mean q {q:.2} ± {q_se:.2}",
+        m2.sqrt(),
+        e2.sqrt()
+    );
+    // The issue's target holds on average; single seeds spread about it.
+    assert!(m2.sqrt() <= 1.1, "RMS {:.3}", m2.sqrt());
+    // What the σ predicts is what is measured: no excess a better estimator
+    // could remove.
+    assert!(
+        d.abs() <= 3.0 * d_se,
+        "measured² − expected² = {d:.4} ± {d_se:.4}"
+    );
+    // The correction's realised error is its σ's size on average.
+    assert!((q - 1.0).abs() <= 3.0 * q_se, "q {q:.2} ± {q_se:.2}");
+}
+
+/// Issue 14 §1: single seeds of the 40-station soft-iron well reach 1.17×
+/// (seed 2) and more (seed 11: 1.22×, seed 37: 1.34× of 40), above the
+/// 1.1× target. Not a defect: it is the floor of that information content.
+/// The fit's own σ predicts 1.06–1.09× per seed (the Cramér–Rao
+/// expectation of the linearised fit: 5–6 terms and 2 reference terms from
+/// 40 stations), and over 40 seeds the RMS measured is 1.078× against 1.075×
+/// predicted; the correction's realised error is 1.0 of its σ² on average
+/// (q), and a single seed's ratio of two 40-station RMS spreads by ~±0.1
+/// about the expectation (noise-only floor and correction error both drawn
+/// once). 20 seeds here; 40 in the ignored sweep.
+#[test]
+fn soft_iron_40_is_at_its_information_floor() {
+    soft_iron_40_over(20);
+}
+
+#[test]
+#[ignore = "40 seeds"]
+fn soft_iron_40_floor_sweep() {
+    soft_iron_40_over(40);
 }
