@@ -438,7 +438,97 @@ pub fn render_report(input: &ReportInput) -> Result<String, ReportError> {
     render_with(input, &NoProgress)
 }
 
+/// With [`CorrectOptions::split_runs`]: every group the requested method
+/// splits into runs (see [`magfix::GroupOutcome::runs`]) is replaced by its
+/// runs, each a group of its own labelled as the correction labels it
+/// (`<group>#1`, `<group>#2`, …) with its records and truth, so that every
+/// figure and table of the report shows one run. A group that is not split,
+/// or a method that refuses it (the report shows why, group by group),
+/// stays as it is. The runs are final segments of the split, so each run's
+/// own correction is the one the split made.
+///
+/// ```
+/// use magfix::{CorrectOptions, Method};
+/// use magfix_cli::report::{split_runs, GroupData, ReportInput};
+/// let mut input = ReportInput::new("x", vec![GroupData::new("g", Vec::new())]);
+/// input.options = CorrectOptions { method: Method::None, split_runs: true, ..Default::default() };
+/// // Nothing to split: the groups are unchanged.
+/// assert_eq!(split_runs(&input)?.groups, input.groups);
+/// # Ok::<(), magfix_cli::report::ReportError>(())
+/// ```
+pub fn split_runs(input: &ReportInput) -> Result<ReportInput, ReportError> {
+    use rayon::prelude::*;
+    let split: Vec<Vec<GroupData>> = input
+        .groups
+        .par_iter()
+        .map(|g| split_group(g, &input.options))
+        .collect::<Result<_, _>>()?;
+    Ok(ReportInput {
+        groups: split.into_iter().flatten().collect(),
+        ..input.clone()
+    })
+}
+
+/// One group as its runs (itself when it is not split).
+fn split_group(g: &GroupData, options: &CorrectOptions) -> Result<Vec<GroupData>, ReportError> {
+    let Ok(out) = magfix::correct_group(&g.label, &g.records, options) else {
+        return Ok(vec![g.clone()]);
+    };
+    if out.runs.is_empty() {
+        return Ok(vec![g.clone()]);
+    }
+    let total: usize = out.runs.iter().map(|r| r.n_samples).sum();
+    if total != g.records.len() {
+        return Err(ReportError::RowCount {
+            group: g.label.clone(),
+            records: g.records.len(),
+            rows: total,
+        });
+    }
+    let mut start = 0;
+    let mut parts = Vec::with_capacity(out.runs.len());
+    for run in &out.runs {
+        let range = start..start + run.n_samples;
+        start = range.end;
+        let slice_opt = |v: &Option<(String, Vec<Option<f64>>)>| {
+            v.as_ref()
+                .map(|(c, v)| (c.clone(), v.get(range.clone()).unwrap_or_default().to_vec()))
+        };
+        let truth = GroupTruth {
+            azi_deg: slice_opt(&g.truth.azi_deg),
+            outlier_kind: g.truth.outlier_kind.as_ref().map(|(c, k)| {
+                (
+                    c.clone(),
+                    TruthKinds {
+                        names: k.names.clone(),
+                        per_record: k.per_record.get(range.clone()).unwrap_or_default().to_vec(),
+                    },
+                )
+            }),
+            azi_noise_only_deg: slice_opt(&g.truth.azi_noise_only_deg),
+        };
+        parts.push(GroupData {
+            label: run.group.clone(),
+            records: g.records[range].to_vec(),
+            stations: g.stations.clone(),
+            truth,
+        });
+    }
+    Ok(parts)
+}
+
 fn render_with(input: &ReportInput, progress: &dyn Progress) -> Result<String, ReportError> {
+    let expanded;
+    let input = if input.options.split_runs {
+        expanded = split_runs(input)?;
+        &expanded
+    } else {
+        input
+    };
+    render_split(input, progress)
+}
+
+fn render_split(input: &ReportInput, progress: &dyn Progress) -> Result<String, ReportError> {
     use rayon::prelude::*;
     let methods = input.methods();
     let table_methods = input.table_methods();
@@ -499,6 +589,9 @@ pub fn run_report(
     input.x_axis = args.x_axis;
     input.max_points = args.max_points;
     input.figure_groups = args.figure_groups;
+    if input.options.split_runs {
+        input = split_runs(&input)?;
+    }
     let steps = input.method_runs() as u64;
     let html = if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(steps);
@@ -508,11 +601,11 @@ pub fn run_report(
             )
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
-        let out = render_with(&input, &bar);
+        let out = render_split(&input, &bar);
         bar.finish_and_clear();
         out?
     } else {
-        render_with(&input, &NoProgress)?
+        render_split(&input, &NoProgress)?
     };
     // No output shows `NaN` or `inf`: refused, whatever printed it.
     if let Some(t) = crate::output::find_non_finite_text(&html) {

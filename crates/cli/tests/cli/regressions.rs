@@ -2151,3 +2151,101 @@ fn msa_and_short_collar_state_a_per_row_azimuth_sigma() {
         }
     }
 }
+
+/// Issue 14 §3: `report --split-runs` drew the one-run figures and tables
+/// (the group corrected as one run, bz ≈ 850 nT between the two BHAs'
+/// 400 and 1 300) although `correct --split-runs` corrects two runs. Now
+/// each run is a group of the report, `#1` and `#2`, with its own
+/// sections, figures and table rows, and the axial bias each run's MSA
+/// found (≈ 400 and ≈ 1 300 nT, within 4σ of the truth).
+#[test]
+fn report_with_split_runs_shows_each_run() {
+    use magfix::simulate::{BhaChange, ErrorSpec, HardIronSpec, WellSpec, simulate_well};
+    let spec = WellSpec {
+        stations: 300,
+        md_step_m: 10.0,
+        build_deg_per_30m: 1.0,
+        max_inc_deg: 75.0,
+        turn_deg_per_30m: 0.5,
+        errors: ErrorSpec {
+            hard_iron: HardIronSpec::Fixed([80.0, -60.0, 400.0]),
+            noise_nt: 30.0,
+            spike_fraction: 0.0,
+            bursts: 0,
+            ..ErrorSpec::default()
+        },
+        bha_change: Some(BhaChange {
+            station: 150,
+            hard_iron_nt: [80.0, -60.0, 1300.0],
+        }),
+        ..WellSpec::default()
+    };
+    let sim = simulate_well(&spec, 1).unwrap();
+    let mut csv = String::from("md,gx,gy,gz,bx,by,bz\n");
+    for r in &sim.rows {
+        let (g, b) = (r.reading.g, r.reading.b);
+        csv += &format!(
+            "{},{},{},{},{},{},{}\n",
+            r.md.unwrap(),
+            g.x,
+            g.y,
+            g.z,
+            b.x,
+            b.y,
+            b.z
+        );
+    }
+    let dir = tempdir();
+    let input = write(dir.path(), "two_runs.csv", csv.as_bytes());
+    let field = format!("{}", spec.reference.total_nt());
+    let dip = format!("{}", spec.reference.dip_deg());
+    let mut htmls = Vec::new();
+    for split in [false, true] {
+        let out = dir.path().join(format!("r{split}.html"));
+        let mut args = vec![
+            "report",
+            s(&input),
+            "-o",
+            s(&out),
+            "--method",
+            "msa",
+            "--no-compare",
+            "--field-nt",
+            &field,
+            "--dip-deg",
+            &dip,
+        ];
+        if split {
+            args.push("--split-runs");
+        }
+        run_ok(&args, None);
+        htmls.push(std::fs::read_to_string(&out).unwrap());
+    }
+    // The summary table's MSA estimates, "…; bz V ± S; …", in group order.
+    let bz = |html: &str| -> Vec<(f64, f64)> {
+        html.split("; bz ")
+            .skip(1)
+            .map(|rest| {
+                let mut w = rest.split_whitespace();
+                let v: f64 = w.next().unwrap().parse().unwrap();
+                assert_eq!(w.next(), Some("±"));
+                let s: f64 = w.next().unwrap().trim_end_matches(';').parse().unwrap();
+                (v, s)
+            })
+            .collect()
+    };
+    let (one, split) = (&htmls[0], &htmls[1]);
+    assert!(!one.contains("<h2>Group #"), "one run drawn as runs");
+    assert!(
+        split.contains("<h2>Group #1") && split.contains("<h2>Group #2"),
+        "each run its own section"
+    );
+    // One run: a single bz between the two BHAs'; split: each run's own.
+    let b1 = bz(one);
+    assert!(b1.iter().all(|&(v, _)| v < 1000.0), "{b1:?}");
+    let b2 = bz(split);
+    assert!(b2.len() >= 2, "{b2:?}");
+    for (&(v, s), truth) in b2.iter().zip([400.0, 1300.0]) {
+        assert!((v - truth).abs() <= 4.0 * s, "bz {v} ± {s} against {truth}");
+    }
+}
