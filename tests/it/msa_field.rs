@@ -764,6 +764,42 @@ fn a_hold_with_random_toolface_is_not_a_rotation_test() {
     }
 }
 
+/// The same hold with the simulator's default soft iron (x–y scales 1.01 /
+/// 0.99, cross-coupling 0.004): the scale and cross-coupling model is
+/// needed, and was rejected because at one inclination it leaves ΔF
+/// prior-dominated (σ 72–86 of the prior's 88 nT) where biases alone
+/// determined it — though the azimuth σ, which carries the prior, was
+/// within its limit. Biases alone: 5.3× (exact reference) and 5.6×
+/// (+150 nT, +0.15°); the full model, now chosen by BIC: 1.03–1.17× and
+/// 1.16–1.44× on seeds 1, 2. Bound 1.5×: the fit's σ predicts 1.09× for a
+/// reference error of the prior's size; +150 nT is 1.7 prior σ, and ΔF,
+/// prior-dominated here, passes it into the azimuth nearly whole, so the
+/// correction's error is ~5 of its σ² (q, measured 4.97 on seed 1):
+/// √(1 + 5 (1.09² − 1)) ≈ 1.39.
+#[test]
+fn a_soft_iron_hold_gets_the_scale_model() {
+    for offset in [off(0.0, 0.0), off(150.0, 0.15)] {
+        for seed in 1..=2 {
+            let spec = WellSpec {
+                errors: ErrorSpec {
+                    soft_iron_scale: [1.01, 0.99],
+                    soft_iron_cross: 0.004,
+                    ..errors([1.0, 1.0])
+                },
+                ..hold(72.0, 40.0, offset)
+            };
+            let o = auto(&spec, seed);
+            let fc = floor_check(&spec, seed);
+            eprintln!(
+                "soft-iron hold {offset:?}, seed {seed}: {:.2}× ({}), expected {:.3}, q {:.2}",
+                o.ratio, o.chosen, fc.expected, fc.q
+            );
+            assert!(o.chosen.contains("cross"), "{}", o.summary.method_detail);
+            assert!(o.ratio <= 1.5, "{offset:?} seed {seed}: {:.2}×", o.ratio);
+        }
+    }
+}
+
 /// The other side of the rule: rotation tests stay rotation tests, at low
 /// and high inclination, with a large cross-axial bias and 2 % soft iron
 /// (which swing the raw azimuth with the toolface by up to tens of degrees

@@ -108,13 +108,13 @@ impl std::fmt::Display for ReferenceTerm {
 ///
 /// ```
 /// use magfix_fit::msa::{Estimability, ReferenceTerm, Rejection};
-/// let r = Rejection::ReferenceDegraded {
-///     term: ReferenceTerm::DeltaDip,
-///     estimable: Estimability::PoorlyConditioned { why: "prior-dominated".into() },
+/// let r = Rejection::NotEstimable {
+///     term: "sxy",
+///     estimable: Estimability::PoorlyConditioned { why: "variance inflation factor 40.0 > 25".into() },
 /// };
 /// assert_eq!(
 ///     r.to_string(),
-///     "delta_dip_deg: poorly conditioned, prior-dominated (it was not in the simpler model)"
+///     "sxy: poorly conditioned, variance inflation factor 40.0 > 25"
 /// );
 /// assert_eq!(Rejection::Singular.to_string(), "normal matrix singular");
 /// ```
@@ -148,14 +148,6 @@ pub enum Rejection {
         /// The largest variance inflation and its term, if any.
         worst_vif: Option<(f64, &'static str)>,
     },
-    /// A reference-correction term estimable in the floor model is not in
-    /// this one (prior-dominated or singular).
-    ReferenceDegraded {
-        /// The term.
-        term: ReferenceTerm,
-        /// Its estimability in this candidate.
-        estimable: Estimability,
-    },
 }
 
 impl std::fmt::Display for Rejection {
@@ -186,11 +178,6 @@ impl std::fmt::Display for Rejection {
                 }
                 Ok(())
             }
-            Rejection::ReferenceDegraded { term, estimable } => write!(
-                f,
-                "{term}: {} (it was not in the simpler model)",
-                estimability_words(estimable)
-            ),
         }
     }
 }
@@ -289,15 +276,6 @@ pub fn msa_select(
         ..*opts
     };
     let (floor, floor_fit) = msa_impl(stations, reference, &opts_of(&candidates[0]), None)?;
-    let floor_ref_ok = |r: &MsaReport| {
-        r.reference_correction.as_ref().map(|c| {
-            [
-                c.total_nt.estimable == Estimability::Yes,
-                c.dip_deg.estimable == Estimability::Yes,
-            ]
-        })
-    };
-    let floor_flags = floor_ref_ok(&floor);
     let floor_sigma = floor.azimuth_sigma_deg.unwrap_or(0.0);
     let noise: Vec<f64> = floor
         .stations
@@ -355,19 +333,6 @@ pub fn msa_select(
                             })
                         }
                         Some(_) => {}
-                    }
-                }
-                if why.is_none() {
-                    if let (Some(fl), Some(rc)) = (floor_flags, r.reference_correction.as_ref()) {
-                        for (k, e) in [&rc.total_nt, &rc.dip_deg].into_iter().enumerate() {
-                            if fl[k] && e.estimable != Estimability::Yes {
-                                why = Some(Rejection::ReferenceDegraded {
-                                    term: ReferenceTerm::ALL[k],
-                                    estimable: e.estimable.clone(),
-                                });
-                                break;
-                            }
-                        }
                     }
                 }
                 rejected.push(why.clone());
