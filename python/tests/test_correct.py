@@ -178,7 +178,10 @@ def test_azimuth_sigma_is_stated_by_msa_and_short_collar_only():
         if not stated:
             assert np.isnan(sigma).all(), method
             continue
-        forbidden = out["qc"].fillna("").str.contains("short_collar_forbidden").to_numpy()
+        qc = out["qc"].fillna("")
+        # No σ where short-collar keeps the raw azimuth or MSA excluded a
+        # disturbed station.
+        none = (qc.str.contains("short_collar_forbidden") | qc.str.contains("station_excluded")).to_numpy()
         # A σ exactly where the azimuth is defined and corrected.
-        np.testing.assert_array_equal(~np.isnan(sigma), has_azi & ~forbidden)
+        np.testing.assert_array_equal(~np.isnan(sigma), has_azi & ~none)
         assert (sigma[~np.isnan(sigma)] > 0).all()

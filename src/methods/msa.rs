@@ -245,12 +245,17 @@ pub(crate) fn msa_corrected(
 
 /// Each record's azimuth σ from its MSA station's: the correction's share
 /// as it is, the noise share of one reading (`n` times the variance of the
-/// station's mean of `n`).
+/// station's mean of `n`); none for a station excluded from the solve.
 fn row_azimuth_sigmas(
     records: &[SurveyRecord],
     stations: &[magfix_fit::msa::StationResult],
 ) -> Vec<Option<f64>> {
     let row_sigma = |st: &magfix_fit::msa::StationResult| {
+        // An excluded station's reading holds a disturbance the model does
+        // not explain: no σ covers it.
+        if st.excluded.is_some() {
+            return None;
+        }
         let (t, p) = (st.azi_sigma_deg?, st.azi_sigma_param_deg?);
         let noise2 = (t * t - p * p).max(0.0);
         Some((p * p + st.n_samples.max(1) as f64 * noise2).sqrt())

@@ -2067,7 +2067,7 @@ fn bha_change_is_warned_and_split_with_split_runs() {
 /// `azi_sigma_deg` column (short-collar stated none before); methods
 /// without a per-station σ leave it empty; the cell is empty where the
 /// azimuth is (forbidden short-collar rows keep their raw azimuth and state
-/// no σ). On the well fixture the stated σ covers the error: ≥ 95 % of the
+/// no σ; nor do stations MSA excluded as disturbed). On the well fixture the stated σ covers the error: ≥ 95 % of the
 /// clean rows within 3σ of the truth (the rows share one bias and one
 /// reference error, so they are not independent draws and no binomial
 /// bound applies; 95 % is a floor for a σ that is not far too small —
@@ -2124,7 +2124,7 @@ fn msa_and_short_collar_state_a_per_row_azimuth_sigma() {
                 assert_eq!(c[is], "", "{method}: {l}");
                 continue;
             }
-            if c[iq].contains("short_collar_forbidden") {
+            if c[iq].contains("short_collar_forbidden") || c[iq].contains("station_excluded") {
                 assert_eq!(c[is], "", "{method}: {l}");
                 continue;
             }
