@@ -1,5 +1,5 @@
 //! The csv-crate floor that `magfix correct` is measured against: read every
-//! record of a CSV with a reused `ByteRecord` and write it back with 15 added
+//! record of a CSV with a reused `ByteRecord` and write it back with 16 added
 //! fields of the width magfix writes (no numerics, no number parsing).
 //!
 //! ```text
@@ -23,8 +23,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// Reads every record of `input` and writes it to `output` with 15 added
-/// fields; returns the number of records (the header included).
+/// Reads every record of `input` and writes it to `output` with 16 added
+/// fields (`azi_sigma_deg` empty, as for the default method on a rotation test); returns the number of records (the header included).
 pub fn floor(input: &Path, output: &Path) -> Result<usize, Box<dyn std::error::Error>> {
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(false)
@@ -33,7 +33,7 @@ pub fn floor(input: &Path, output: &Path) -> Result<usize, Box<dyn std::error::E
         .buffer_capacity(1 << 20)
         .from_path(output)?;
     let mut rec = csv::ByteRecord::new();
-    let extra: [&[u8]; 15] = [
+    let extra: [&[u8]; 16] = [
         b"30.000184",
         b"29.928941",
         b"29.928941",
@@ -49,6 +49,7 @@ pub fn floor(input: &Path, output: &Path) -> Result<usize, Box<dyn std::error::E
         b"false",
         b"",
         b"b_total",
+        b"",
     ];
     let mut n = 0usize;
     while rdr.read_byte_record(&mut rec)? {
