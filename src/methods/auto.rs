@@ -78,8 +78,10 @@ pub(crate) fn is_rotation_like(records: &[SurveyRecord]) -> bool {
         && one_azimuth(records)
 }
 
-/// Samples [`one_azimuth`] uses at most (an even subset of a larger group).
-const AZIMUTH_SUBSET: usize = 4096;
+/// Samples [`one_azimuth`] uses at most (an even subset of a larger group):
+/// enough for five harmonic terms and the 5th–95th percentiles of what they
+/// leave, and a small cost beside the group's own correction.
+const AZIMUTH_SUBSET: usize = 512;
 
 /// Whether the group's tool axis points one way in azimuth too, as it must
 /// in a rotation test (one attitude: the tool only turns about its axis).
@@ -98,12 +100,22 @@ const AZIMUTH_SUBSET: usize = 4096;
 /// stands.
 fn one_azimuth(records: &[SurveyRecord]) -> bool {
     let step = (records.len() / AZIMUTH_SUBSET).max(1);
-    let mut pts: Vec<(f64, f64, f64)> = Vec::with_capacity(records.len().min(2 * AZIMUTH_SUBSET));
+    let basis = |t: f64| {
+        let (s1, c1) = t.sin_cos();
+        nalgebra::SVector::<f64, 5>::new(1.0, c1, s1, c1 * c1 - s1 * s1, 2.0 * s1 * c1)
+    };
+    // (azimuth, toolface harmonics, sin I) of each sample used.
+    let mut pts: Vec<(f64, nalgebra::SVector<f64, 5>, f64)> =
+        Vec::with_capacity(records.len().min(2 * AZIMUTH_SUBSET));
     for r in records.iter().step_by(step) {
         let g = &r.sample.g;
         if let Some(a) = magfix_core::azimuth_deg(g, &r.sample.b) {
             let inc = inclination_deg(g).to_radians();
-            pts.push((a.to_radians(), toolface_deg(g).to_radians(), inc.sin()));
+            pts.push((
+                a.to_radians(),
+                basis(toolface_deg(g).to_radians()),
+                inc.sin(),
+            ));
         }
     }
     if pts.len() < 24 {
@@ -116,13 +128,9 @@ fn one_azimuth(records: &[SurveyRecord]) -> bool {
     let wrap = |x: f64| {
         (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
     };
-    let basis = |t: f64| {
-        nalgebra::SVector::<f64, 5>::new(1.0, t.cos(), t.sin(), (2.0 * t).cos(), (2.0 * t).sin())
-    };
     let mut ata = nalgebra::SMatrix::<f64, 5, 5>::zeros();
     let mut atb = nalgebra::SVector::<f64, 5>::zeros();
-    for &(a, t, _) in &pts {
-        let x = basis(t);
+    for (a, x, _) in &pts {
         ata += x * x.transpose();
         atb += x * wrap(a - centre);
     }
@@ -133,7 +141,7 @@ fn one_azimuth(records: &[SurveyRecord]) -> bool {
     };
     let mut motion: Vec<f64> = pts
         .iter()
-        .map(|&(a, t, si)| ((wrap(a - centre) - coef.dot(&basis(t))) * si).to_degrees())
+        .map(|(a, x, si)| ((wrap(a - centre) - coef.dot(x)) * si).to_degrees())
         .collect();
     let n = motion.len();
     let (_, &mut lo, upper) = motion.select_nth_unstable_by(n / 20, f64::total_cmp);
