@@ -120,7 +120,7 @@ fn stages(c: &mut Criterion) {
             .map(|g| {
                 let eps = magfix::screen("g", g, magfix::EpsChoice::Auto, None)
                     .map_or(160.0, |s| s.summary.eps_nt);
-                match magfix::cluster::Dbscan::new(eps, SPS / 2) {
+                match magfix_cluster::Dbscan::new(eps, SPS / 2) {
                     Ok(d) => d,
                     Err(e) => panic!("{e}"),
                 }
@@ -159,7 +159,7 @@ fn stages(c: &mut Criterion) {
         grp.bench_function(BenchmarkId::from_parameter(id), |b| {
             b.iter(|| {
                 for p in &xy {
-                    black_box(magfix::cluster::auto_eps(p, SPS / 2).map(|a| a.eps).ok());
+                    black_box(magfix_cluster::auto_eps(p, SPS / 2).map(|a| a.eps).ok());
                 }
             })
         });
@@ -170,7 +170,7 @@ fn stages(c: &mut Criterion) {
         grp.bench_function(BenchmarkId::from_parameter(id), |b| {
             b.iter(|| {
                 for p in &xy {
-                    black_box(magfix::fit::ellipse::fit_ellipse(p).map(|e| e.centre).ok());
+                    black_box(magfix_fit::ellipse::fit_ellipse(p).map(|e| e.centre).ok());
                 }
             })
         });
@@ -180,13 +180,13 @@ fn stages(c: &mut Criterion) {
         // x–y soft-iron block against the reference (two fits per group).
         let mut grp = c.benchmark_group("joint");
         grp.throughput(Throughput::Elements(n));
-        let jopts = magfix::fit::joint::JointOptions::default();
-        let ropts = magfix::fit::robust::RobustOptions::default();
+        let jopts = magfix_fit::joint::JointOptions::default();
+        let ropts = magfix_fit::robust::RobustOptions::default();
         grp.bench_function(BenchmarkId::from_parameter(id), |b| {
             b.iter(|| {
                 for s in &gsamples {
                     black_box(
-                        magfix::fit::robust::robust_joint(s, None, &spec.reference, &jopts, &ropts)
+                        magfix_fit::robust::robust_joint(s, None, &spec.reference, &jopts, &ropts)
                             .map(|r| r.fit.hard_iron)
                             .ok(),
                     );
@@ -197,13 +197,13 @@ fn stages(c: &mut Criterion) {
 
         let mut grp = c.benchmark_group("axial");
         grp.throughput(Throughput::Elements(n));
-        let reference = magfix::fit::axial::FieldReference::External(spec.reference);
-        let aopts = magfix::fit::axial::AxialOptions::default();
+        let reference = magfix_fit::axial::FieldReference::External(spec.reference);
+        let aopts = magfix_fit::axial::AxialOptions::default();
         grp.bench_function(BenchmarkId::from_parameter(id), |b| {
             b.iter(|| {
                 for s in &gsamples {
                     black_box(
-                        magfix::fit::axial::fit_axial(s, None, None, &reference, &aopts)
+                        magfix_fit::axial::fit_axial(s, None, None, &reference, &aopts)
                             .map(|a| a.delta_bz_nt)
                             .ok(),
                     );
@@ -239,13 +239,13 @@ fn msa(c: &mut Criterion) {
                 sample: r.reading,
             });
         }
-        let opts = magfix::fit::msa::MsaOptions::default();
+        let opts = magfix_fit::msa::MsaOptions::default();
         grp.throughput(Throughput::Elements(sim.rows.len() as u64));
         grp.bench_function(BenchmarkId::from_parameter(label(ng)), |b| {
             b.iter(|| {
                 for g in &groups {
                     black_box(
-                        magfix::fit::msa::msa_records(g, &spec.reference, &opts)
+                        magfix_fit::msa::msa_records(g, &spec.reference, &opts)
                             .map(|r| r.rounds)
                             .ok(),
                     );
@@ -344,7 +344,7 @@ fn probe(spec: &str) {
 /// into JᵀJ, Jᵀr) with the parameter count fixed at compile time and the unit
 /// G precomputed: an estimate of what a specialised pass would cost.
 fn probe_joint(spec: &RotationSpec, groups: &[Vec<SurveyRecord>], reps: usize) {
-    use magfix::fit::joint::{JointOptions, fit_joint};
+    use magfix_fit::joint::{JointOptions, fit_joint};
     let r = &spec.reference;
     let gs: Vec<Vec<Sample>> = groups
         .iter()
@@ -391,8 +391,8 @@ fn probe_joint(spec: &RotationSpec, groups: &[Vec<SurveyRecord>], reps: usize) {
 /// `robust_joint` does, against a warm start from the first fit's solution
 /// (`fit_joint_from`): LM iterations, time and the largest parameter change.
 fn warm_start(r: &magfix::core::Reference, gs: &[Vec<Sample>]) {
-    use magfix::fit::joint::{JointInit, JointOptions, fit_joint, fit_joint_from};
-    use magfix::fit::robust::{RobustOptions, robust_joint};
+    use magfix_fit::joint::{JointInit, JointOptions, fit_joint, fit_joint_from};
+    use magfix_fit::robust::{RobustOptions, robust_joint};
     let o = JointOptions::default();
     let (mut cold_ms, mut warm_ms, mut cold_it, mut warm_it, mut dmax) = (0.0, 0.0, 0, 0, 0.0f64);
     for s in gs {
@@ -506,10 +506,10 @@ fn probe_screen(groups: &[Vec<SurveyRecord>], reps: usize) {
     let c1 = thread_cpu_ns();
     for _ in 0..reps {
         for p in &xy {
-            let a = magfix::cluster::auto_eps(p, k)
+            let a = magfix_cluster::auto_eps(p, k)
                 .map(|a| a.eps)
                 .unwrap_or(40.0);
-            let db = magfix::cluster::Dbscan::new(a, k).ok();
+            let db = magfix_cluster::Dbscan::new(a, k).ok();
             black_box(db.and_then(|d| d.fit(p).ok()).map(|c| c.n_clusters));
         }
     }
@@ -525,7 +525,7 @@ fn probe_screen(groups: &[Vec<SurveyRecord>], reps: usize) {
     }
     for (g, p) in groups.iter().zip(&xy).take(3) {
         let now = magfix::screen("g", g, magfix::EpsChoice::Auto, None).map(|s| s.summary.eps_nt);
-        let full = magfix::cluster::auto_eps(p, k).map(|a| a.eps);
+        let full = magfix_cluster::auto_eps(p, k).map(|a| a.eps);
         eprintln!("eps sampled {now:?} full {full:?}");
     }
 }

@@ -27,9 +27,13 @@
 //! ```
 #![warn(missing_docs)]
 
-pub use magfix_cluster as cluster;
+// The crates whose whole API is the facade's, deliberately: the vocabulary
+// every function takes (`core`) and the two services offered beside the
+// correction (`geomag`, `survey`); `simulate` below, with its feature. The
+// stages' crates (magfix-cluster, magfix-fit) are not re-exported: only the
+// types of theirs that the facade's options, results and errors hold are,
+// by name, below.
 pub use magfix_core as core;
-pub use magfix_fit as fit;
 pub use magfix_geomag as geomag;
 pub use magfix_survey as survey;
 
@@ -65,14 +69,30 @@ pub use magfix_sim as simulate;
 #[doc(hidden)]
 pub mod doc_setup;
 
-pub use error::*;
-pub use options::*;
-pub use pipeline::*;
-pub use row::*;
+pub use error::{PipelineError, Stage};
+pub use options::{
+    CorrectOptions, DEFAULT_XY_SCALE_SIGMA, EpsChoice, Method, MsaTermsChoice, OptionsError,
+    ReferenceUncertainty, Tolerance,
+};
+pub use pipeline::{correct_group, correct_groups};
+pub use row::{NoiseKind, RowNotes, RowQc, RowResult};
 pub use screen::{Screened, screen};
 pub use shared::{
     InterferenceEstimate, SHARED_AGREEMENT_ALPHA, SharedAgreement, SharedInterferenceSummary,
     add_cross_group_warnings, agreement_of_estimates,
 };
-pub use summary::*;
-pub use warning::*;
+pub use summary::{
+    AxialSummary, CandidateSummary, EllipseSummary, EstimateSummary, ExcludedStation, GroupOutcome,
+    GroupSummary, ModelSelectionSummary, MsaSummary, MsaTerm, QcCounts, RadialSummary,
+    ReferenceCorrectionSummary, ReferenceEstimate, ReferenceSource, ScreenSummary, ShortCollarRow,
+    ShortCollarSummary, StationResidual,
+};
+pub use warning::{FRAME_DIP_LIMIT_DEG, Warning};
+
+// The stages' types that the facade's options, results and errors hold.
+pub use magfix_cluster::{ClusterError, Clustering};
+pub use magfix_fit::FitError;
+pub use magfix_fit::lm::Termination;
+pub use magfix_fit::msa::{Estimability, ReferenceTerm, Rejection};
+pub use magfix_fit::owsg::{ReferenceKind, ReferencePrior};
+pub use magfix_fit::shared::GroupTerm;

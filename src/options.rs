@@ -154,7 +154,7 @@ pub struct CorrectOptions {
 ///
 /// ```
 /// use magfix::ReferenceUncertainty;
-/// use magfix::fit::owsg::ReferenceKind;
+/// use magfix::ReferenceKind;
 /// let u = ReferenceUncertainty::default();
 /// assert_eq!(u, ReferenceUncertainty::Owsg(ReferenceKind::StandardModel));
 /// assert_eq!(u.prior().map(|p| p.sigma_total_nt), Some(88.0));
@@ -182,7 +182,7 @@ impl ReferenceUncertainty {
     ///
     /// ```
     /// # use magfix::ReferenceUncertainty;
-    /// # use magfix::fit::owsg::ReferenceKind;
+    /// # use magfix::ReferenceKind;
     /// assert!(ReferenceUncertainty::Owsg(ReferenceKind::Ifr1).prior().is_some());
     /// ```
     pub fn prior(&self) -> Option<magfix_fit::owsg::ReferencePrior> {

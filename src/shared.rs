@@ -46,16 +46,15 @@ pub const SHARED_AGREEMENT_ALPHA: f64 = 0.001;
 /// measured (Bx, By)).
 ///
 /// ```
-/// use magfix::InterferenceEstimate;
-/// use magfix::core::{forward, Reference, TrueAttitude};
-/// use magfix::fit::joint::{fit_joint, JointOptions};
-/// let r = Reference::new(50_000.0, 60.0)?;
-/// let s: Vec<_> = (0..36)
-///     .map(|k| { let mut x = forward(&TrueAttitude { inc_deg: 50.0, azi_deg: 30.0, gtf_deg: 10.0 * k as f64 }, &r, 1.0); x.b.z += 700.0; x })
-///     .collect();
-/// let e = InterferenceEstimate::from_fit(&fit_joint(&s, None, &r, &JointOptions::default())?);
-/// assert!((e.hard_iron_nt[2] - 700.0).abs() < 1e-3);
-/// assert!((e.correlation[2][2] - 1.0).abs() < 1e-12 && !e.scale_held);
+/// use magfix::{correct_group, CorrectOptions, Method};
+/// # let (records, opts) = magfix::doc_setup::paper_rotation()?;
+/// // The default method's joint fit on a simulated rotation test: 12
+/// // toolface stations × 2 samples, hard iron (120, −80, 650) nT, 25 nT noise.
+/// let opts = CorrectOptions { method: Method::Auto, ..opts };
+/// let e = correct_group("azi079", &records, &opts)?.summary.interference_fit.unwrap();
+/// assert!((e.hard_iron_nt[2] - 650.0).abs() < 4.0 * e.hard_iron_sigma_nt[2]);
+/// assert!((0..6).all(|i| (e.correlation[i][i] - 1.0).abs() < 1e-12) && !e.scale_held);
+/// assert_eq!(e.n_samples, 24);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -82,18 +81,7 @@ pub struct InterferenceEstimate {
 
 impl InterferenceEstimate {
     /// From a joint fit.
-    ///
-    /// ```
-    /// # use magfix::InterferenceEstimate;
-    /// # use magfix::core::{forward, Reference, TrueAttitude};
-    /// # use magfix::fit::joint::{fit_joint, JointOptions};
-    /// # let r = Reference::new(50_000.0, 60.0)?;
-    /// # let s: Vec<_> = (0..36).map(|k| forward(&TrueAttitude { inc_deg: 50.0, azi_deg: 30.0, gtf_deg: 10.0 * k as f64 }, &r, 1.0)).collect();
-    /// let fit = fit_joint(&s, None, &r, &JointOptions::default())?;
-    /// assert_eq!(InterferenceEstimate::from_fit(&fit).n_samples, 36);
-    /// # Ok::<(), Box<dyn std::error::Error>>(())
-    /// ```
-    pub fn from_fit(fit: &JointFit) -> Self {
+    pub(crate) fn from_fit(fit: &JointFit) -> Self {
         let (c, s, b, sb) = (
             &fit.correction_xy,
             &fit.soft_xy,
@@ -287,25 +275,34 @@ pub fn add_cross_group_warnings(summaries: &mut [&mut GroupSummary]) {
 /// scale among them or a covariance that is not positive definite.
 ///
 /// ```
-/// use magfix::{agreement_of_estimates, InterferenceEstimate};
-/// use magfix::core::{forward, Reference, TrueAttitude};
-/// use magfix::fit::joint::{fit_joint, JointOptions};
-/// let r = Reference::new(50_000.0, 60.0)?;
-/// let est = |azi: f64, bz: f64| -> Result<InterferenceEstimate, Box<dyn std::error::Error>> {
-///     let s: Vec<_> = (0..72).map(|k| {
-///         let mut x = forward(&TrueAttitude { inc_deg: 50.0, azi_deg: azi, gtf_deg: 5.0 * k as f64 }, &r, 1.0);
-///         x.b.z += bz;
-///         x.b += magfix::core::Vector3::new((k as f64 + azi).sin(), (2.0 * k as f64).cos(), (0.3 * k as f64).sin());
-///         x
-///     }).collect();
-///     Ok(InterferenceEstimate::from_fit(&fit_joint(&s, None, &r, &JointOptions::default())?))
+/// use magfix::{agreement_of_estimates, InterferenceEstimate, SHARED_AGREEMENT_ALPHA};
+/// // Uncorrelated estimates: 5 nT on the hard iron, 1e-4 on `C` (5 nT at
+/// // the 50 000 nT scale).
+/// let est = |bz: f64| InterferenceEstimate {
+///     hard_iron_nt: [120.0, -80.0, bz],
+///     hard_iron_sigma_nt: [5.0; 3],
+///     correction_xy: [[1.0, 0.0], [0.0, 1.0]],
+///     correction_xy_sigma: [1e-4; 3],
+///     soft_iron_xy: [[1.0, 0.0], [0.0, 1.0]],
+///     correlation: std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 })),
+///     scale_held: false,
+///     conditioning: 1.0,
+///     n_samples: 72,
 /// };
-/// let (a, b, c) = (est(30.0, 700.0)?, est(150.0, 700.0)?, est(150.0, 800.0)?);
-/// let (_, dof, p) = agreement_of_estimates(&[&a, &b], 50_000.0).unwrap();
-/// assert!(dof == 6 && p > 0.001);
-/// let (_, _, p) = agreement_of_estimates(&[&a, &c], 50_000.0).unwrap();
-/// assert!(p < 1e-6); // 100 nT of axial hard iron apart
-/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// let a = est(700.0);
+/// // The same estimate twice: χ² = 0 on 6 (K − 1) = 6 dof, p = 1.
+/// let (chi2, dof, p) = agreement_of_estimates(&[&a, &est(700.0)], 50_000.0).unwrap();
+/// assert!(chi2.abs() < 1e-9 && dof == 6 && (p - 1.0).abs() < 1e-9);
+/// // 15 nT apart in bz, σ 5 nT each: both 7.5 nT from the weighted mean,
+/// // χ² = 2 (7.5 / 5)² = 4.5.
+/// let (chi2, _, p) = agreement_of_estimates(&[&a, &est(715.0)], 50_000.0).unwrap();
+/// assert!((chi2 - 4.5).abs() < 1e-9 && p > SHARED_AGREEMENT_ALPHA);
+/// // 100 nT apart: χ² = 200, they disagree.
+/// let (_, _, p) = agreement_of_estimates(&[&a, &est(800.0)], 50_000.0).unwrap();
+/// assert!(p < 1e-6);
+/// // A held scale is not tested.
+/// let held = InterferenceEstimate { scale_held: true, ..est(700.0) };
+/// assert!(agreement_of_estimates(&[&a, &held], 50_000.0).is_none());
 /// ```
 pub fn agreement_of_estimates(
     estimates: &[&InterferenceEstimate],

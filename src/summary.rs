@@ -319,7 +319,8 @@ pub struct AxialSummary {
 /// use magfix::MsaTerm;
 /// assert_eq!(MsaTerm::Sxy.to_string(), "sxy");
 /// assert!(MsaTerm::Bz.is_bias() && !MsaTerm::Sx.is_bias());
-/// assert_eq!(MsaTerm::ALL.map(|t| t.name()), magfix::fit::msa::ALL_TERM_NAMES);
+/// assert_eq!(MsaTerm::ALL.map(|t| t.name()), ["bx", "by", "bz", "sx", "sy", "sz", "sxy"]);
+/// # assert_eq!(MsaTerm::ALL.map(|t| t.name()), magfix_fit::msa::ALL_TERM_NAMES);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -395,7 +396,7 @@ impl fmt::Display for MsaTerm {
 /// let names: Vec<&str> = msa.estimates.iter().map(|e| e.name.name()).collect();
 /// assert_eq!(names, ["bx", "by", "bz"]);
 /// let bz = &msa.estimates[2];
-/// assert_eq!(bz.estimable, magfix::fit::msa::Estimability::Yes);
+/// assert_eq!(bz.estimable, magfix::Estimability::Yes);
 /// assert_eq!(bz.estimable.to_string(), "yes");
 /// // 20 stations with 25 nT noise give σ ≈ 20 nT; 4σ covers the injected 650 nT.
 /// assert!((bz.value.unwrap() - 650.0).abs() < 4.0 * bz.sigma.unwrap());
@@ -511,7 +512,7 @@ pub struct ReferenceCorrectionSummary {
 ///
 /// ```
 /// use magfix::ReferenceEstimate;
-/// use magfix::fit::msa::Estimability;
+/// use magfix::Estimability;
 /// let e = ReferenceEstimate { value: 140.0, sigma: Some(12.0), estimable: Estimability::Yes };
 /// assert!((e.value - 150.0).abs() < 2.0 * e.sigma.unwrap());
 /// ```
@@ -560,7 +561,7 @@ pub struct ModelSelectionSummary {
 ///
 /// ```
 /// use magfix::CandidateSummary;
-/// use magfix::fit::msa::Rejection;
+/// use magfix::Rejection;
 /// let c = CandidateSummary { name: "biases".into(), n_params: 5, rss_nt2: None, bic: None, delta_bic: None, rejected: Some(Rejection::Singular) };
 /// assert!(c.bic.is_none());
 /// let json = serde_json::to_value(&c).unwrap();

@@ -2,8 +2,8 @@
 //! states are types, every reading is bounded, errors name the row and the
 //! column and no command-line flag (issue 10).
 
+use magfix::Estimability;
 use magfix::core::{Column, CoreError, Reference, Sample, SurveyRecord, Vector3};
-use magfix::fit::msa::Estimability;
 use magfix::simulate::{Disturbance, WellSpec, simulate_well};
 use magfix::{
     CorrectOptions, Method, MsaTerm, OptionsError, PipelineError, ReferenceSource, Stage,
@@ -263,7 +263,7 @@ fn auto_falls_back_on_the_estimability_value() {
             .iter()
             .all(|c| c.rejected.as_ref().is_some_and(|r| matches!(
                 r,
-                magfix::fit::msa::Rejection::NotEstimable { .. }
+                magfix::Rejection::NotEstimable { .. }
             ) && r
                 .to_string()
                 .contains("not estimable"))),
@@ -421,7 +421,7 @@ fn errors_name_no_flags_and_keep_the_fit_error() {
             let src = std::error::Error::source(&e).expect("a source");
             assert_eq!(src.to_string(), source.to_string());
             assert!(
-                matches!(source, magfix::fit::FitError::TooFew { .. }),
+                matches!(source, magfix::FitError::TooFew { .. }),
                 "{source:?}"
             );
         }

@@ -104,7 +104,7 @@ fn fixed_attitude_without_reference_is_refused() {
             Err(
                 e @ PipelineError::Fit {
                     stage: magfix::Stage::AxialCorrection,
-                    source: magfix::fit::FitError::Unobservable { .. },
+                    source: magfix::FitError::Unobservable { .. },
                     ..
                 },
             ) if method == Method::Paper => {

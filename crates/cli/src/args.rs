@@ -440,7 +440,7 @@ pub enum ReferenceKindChoice {
     /// No reference correction.
     Exact,
     /// An OWSG kind.
-    Owsg(magfix::fit::owsg::ReferenceKind),
+    Owsg(magfix::ReferenceKind),
 }
 
 fn parse_reference_kind(s: &str) -> Result<ReferenceKindChoice, String> {

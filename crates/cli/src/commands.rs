@@ -70,7 +70,7 @@ fn option_flag(e: &OptionsError) -> &'static str {
 fn reference_uncertainty(m: &MethodArgs) -> Result<magfix::ReferenceUncertainty> {
     use crate::args::ReferenceKindChoice;
     use magfix::ReferenceUncertainty;
-    use magfix::fit::owsg::{ReferenceKind, ReferencePrior};
+    use magfix::{ReferenceKind, ReferencePrior};
     let kind = match m.reference_kind {
         Some(ReferenceKindChoice::Exact) => {
             if m.reference_sigma_nt.is_some() || m.reference_dip_sigma_deg.is_some() {
