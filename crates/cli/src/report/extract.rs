@@ -8,7 +8,8 @@
 //! azimuth error against the truth the input carries) come from
 //! [`magfix_core::stats`].
 
-use super::{GroupData, Progress, ReportError, ReportInput, XAxis};
+use super::data::{GroupData, ReportInput, XAxis};
+use super::error::ReportError;
 use magfix::{CorrectOptions, GroupSummary, Method, RowResult, correct_group};
 use magfix_core::SurveyRecord;
 use magfix_core::stats::{
@@ -737,6 +738,23 @@ pub(crate) fn prepare(
         truth,
         noise_cap,
     })
+}
+
+/// Progress of a report: one tick per method run on a group.
+pub(crate) trait Progress: Sync {
+    fn tick(&self, msg: &str);
+}
+
+pub(crate) struct NoProgress;
+impl Progress for NoProgress {
+    fn tick(&self, _: &str) {}
+}
+
+impl Progress for indicatif::ProgressBar {
+    fn tick(&self, msg: &str) {
+        self.set_message(msg.to_string());
+        self.inc(1);
+    }
 }
 
 #[cfg(test)]

@@ -2,9 +2,10 @@
 //! its tables and figures. All text that comes from the input (file, group,
 //! station and column names, messages quoting them) goes through [`escape`].
 
+use super::data::ReportInput;
+use super::error::ReportError;
 use super::extract::{Extract, GroupReport, Run, fmt_g};
 use super::svg::{self, Figure, fmt_sig};
-use super::{ReportError, ReportInput};
 use magfix::{GroupSummary, Method, QcCounts, Warning};
 use std::fmt::Write as _;
 

@@ -57,276 +57,26 @@
 //! ```
 
 mod data;
+mod error;
 mod extract;
 mod html;
 mod svg;
 mod track;
 
 pub use data::{
-    AZI_TRUTH_COLUMNS, GroupData, GroupTruth, NOISE_FLOOR_COLUMN, OUTLIER_KIND_COLUMNS,
-    TRUTH_FILE_AZI_COLUMNS, TRUTH_FILE_KIND_COLUMNS, TruthKinds, read_report_input,
+    AZI_TRUTH_COLUMNS, DEFAULT_FIGURE_GROUPS, DEFAULT_MAX_POINTS, DEFAULT_TABLE_GROUPS, GroupData,
+    GroupTruth, NOISE_FLOOR_COLUMN, OUTLIER_KIND_COLUMNS, ReportInput, TRUTH_FILE_AZI_COLUMNS,
+    TRUTH_FILE_KIND_COLUMNS, TruthKinds, XAxis, read_report_input,
 };
+pub use error::ReportError;
 pub use html::escape;
 
-use crate::input::{InputError, ReadOptions};
+use crate::input::ReadOptions;
 use crate::run::InputSource;
-use magfix::{CorrectOptions, Method, PipelineError};
+use extract::{NoProgress, Progress};
+use magfix::{CorrectOptions, Method};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
-
-/// Default cap on the points of one scatter layer (the clean samples of the
-/// (Bx, By) figures). Screened-out samples are kept in addition, up to
-/// [`DEFAULT_MAX_POINTS`] / 2.
-///
-/// ```
-/// use magfix_cli::report::{ReportInput, DEFAULT_MAX_POINTS};
-/// assert_eq!(DEFAULT_MAX_POINTS, 4000);
-/// assert_eq!(ReportInput::new("x.csv", Vec::new()).max_points, DEFAULT_MAX_POINTS);
-/// ```
-pub const DEFAULT_MAX_POINTS: usize = 4000;
-
-/// Default number of groups drawn in full (tables and six figures), in file
-/// order; the others get one row of the summary table. Bounds the report's
-/// size and memory: 30,000 one-row groups gave a 1.8 GB page when every
-/// group was drawn.
-///
-/// ```
-/// use magfix_cli::report::{ReportInput, DEFAULT_FIGURE_GROUPS};
-/// assert_eq!(DEFAULT_FIGURE_GROUPS, 50);
-/// assert_eq!(ReportInput::new("x.csv", Vec::new()).figure_groups, DEFAULT_FIGURE_GROUPS);
-/// ```
-pub const DEFAULT_FIGURE_GROUPS: usize = 50;
-
-/// Default number of groups listed in the summary table; the groups after
-/// them are counted in one closing row (samples, refusals, warnings).
-///
-/// ```
-/// use magfix_cli::report::{ReportInput, DEFAULT_TABLE_GROUPS};
-/// assert_eq!(DEFAULT_TABLE_GROUPS, 10_000);
-/// assert_eq!(ReportInput::new("x.csv", Vec::new()).max_table_groups, DEFAULT_TABLE_GROUPS);
-/// ```
-pub const DEFAULT_TABLE_GROUPS: usize = 10_000;
-
-/// How figure 5 and 6 place the stations along the x axis.
-///
-/// ```
-/// use magfix_cli::report::XAxis;
-/// assert_eq!("toolface".parse::<XAxis>(), Ok(XAxis::Toolface));
-/// assert_eq!(XAxis::default(), XAxis::Auto);
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum XAxis {
-    /// Toolface for a rotation test (few inclinations, many toolfaces),
-    /// measured depth (or row order) for a well.
-    #[default]
-    Auto,
-    /// Gravity toolface.
-    Toolface,
-    /// Measured depth (`md` column; row order where it is missing).
-    Md,
-    /// Order of the rows in the file.
-    Row,
-}
-
-impl std::str::FromStr for XAxis {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "auto" => Ok(XAxis::Auto),
-            "toolface" | "gtf" => Ok(XAxis::Toolface),
-            "md" | "depth" => Ok(XAxis::Md),
-            "row" => Ok(XAxis::Row),
-            other => Err(format!(
-                "unknown x axis '{other}' (expected auto, toolface, md or row)"
-            )),
-        }
-    }
-}
-
-/// Everything [`render_report`] needs: the groups and the options of the run.
-///
-/// ```
-/// use magfix_cli::report::ReportInput;
-/// let input = ReportInput::new("survey.csv", Vec::new());
-/// assert_eq!(input.options.method, magfix::Method::Auto);
-/// assert_eq!(input.compare, vec![magfix::Method::Paper, magfix::Method::Auto]);
-/// ```
-#[derive(Debug, Clone, PartialEq)]
-pub struct ReportInput {
-    /// Name of the input shown in the report (file name or "standard input").
-    pub source_name: String,
-    /// The groups, in file order.
-    pub groups: Vec<GroupData>,
-    /// Options of the requested run (its method is the report's main method).
-    pub options: CorrectOptions,
-    /// Methods run in addition to the requested one and `none` (duplicates
-    /// are ignored).
-    pub compare: Vec<Method>,
-    /// The x axis of figures 5 and 6.
-    pub x_axis: XAxis,
-    /// Cap on the points of one scatter layer (at least 100 is used).
-    pub max_points: usize,
-    /// Groups drawn in full, in file order ([`DEFAULT_FIGURE_GROUPS`]); the
-    /// others are run with the requested method and `none` only and get a
-    /// row of the summary table. The report says so.
-    pub figure_groups: usize,
-    /// Groups listed in the summary table ([`DEFAULT_TABLE_GROUPS`], at
-    /// least `figure_groups` are); the rest are counted in one row.
-    pub max_table_groups: usize,
-    /// Where the reference came from, for the report's header (e.g.
-    /// "--field-nt/--dip-deg" or "WMM2025 at 60°N 5°E, 2025-06-01").
-    pub reference_note: String,
-    /// The truth file joined to the input, when one was.
-    pub truth_source: Option<String>,
-}
-
-impl ReportInput {
-    /// An input with the default options: method `auto`, compared with
-    /// `paper` and `auto`, x axis chosen per group, [`DEFAULT_MAX_POINTS`].
-    ///
-    /// ```
-    /// use magfix_cli::report::{ReportInput, XAxis, DEFAULT_MAX_POINTS};
-    /// let input = ReportInput::new("survey.csv", Vec::new());
-    /// assert_eq!(input.source_name, "survey.csv");
-    /// assert_eq!(input.x_axis, XAxis::Auto);
-    /// assert_eq!(input.max_points, DEFAULT_MAX_POINTS);
-    /// assert!(input.groups.is_empty() && input.truth_source.is_none());
-    /// ```
-    pub fn new(source_name: impl Into<String>, groups: Vec<GroupData>) -> Self {
-        Self {
-            source_name: source_name.into(),
-            groups,
-            options: CorrectOptions::default(),
-            compare: vec![Method::Paper, Method::Auto],
-            x_axis: XAxis::Auto,
-            max_points: DEFAULT_MAX_POINTS,
-            figure_groups: DEFAULT_FIGURE_GROUPS,
-            max_table_groups: DEFAULT_TABLE_GROUPS,
-            reference_note: String::new(),
-            truth_source: None,
-        }
-    }
-
-    /// The methods run, in the order the report lists them: `none` (the raw
-    /// data), the requested method, then the compared ones.
-    ///
-    /// ```
-    /// use magfix::Method;
-    /// let mut input = magfix_cli::report::ReportInput::new("x", Vec::new());
-    /// input.options.method = Method::Msa;
-    /// assert_eq!(input.methods(), vec![Method::None, Method::Msa, Method::Paper, Method::Auto]);
-    /// ```
-    pub fn methods(&self) -> Vec<Method> {
-        let mut out = vec![Method::None];
-        for m in std::iter::once(self.options.method).chain(self.compare.iter().copied()) {
-            if !out.contains(&m) {
-                out.push(m);
-            }
-        }
-        out
-    }
-
-    /// The methods run on a group that is not drawn in full (see
-    /// [`ReportInput::figure_groups`]): `none` and the requested method.
-    ///
-    /// ```
-    /// use magfix::Method;
-    /// let mut input = magfix_cli::report::ReportInput::new("x", Vec::new());
-    /// input.options.method = Method::Paper;
-    /// assert_eq!(input.table_methods(), vec![Method::None, Method::Paper]);
-    /// ```
-    pub fn table_methods(&self) -> Vec<Method> {
-        let mut out = vec![Method::None];
-        if self.options.method != Method::None {
-            out.push(self.options.method);
-        }
-        out
-    }
-
-    /// Method runs the report makes (for a progress bar).
-    ///
-    /// ```
-    /// use magfix_cli::report::{GroupData, ReportInput};
-    /// let groups = (0..3).map(|i| GroupData::new(i.to_string(), Vec::new())).collect();
-    /// let mut input = ReportInput::new("x", groups);
-    /// input.figure_groups = 1;
-    /// // none, auto and paper in full; none and auto for the other two.
-    /// assert_eq!(input.method_runs(), 3 + 2 * 2);
-    /// ```
-    pub fn method_runs(&self) -> usize {
-        let full = self.figure_groups.min(self.groups.len());
-        full * self.methods().len() + (self.groups.len() - full) * self.table_methods().len()
-    }
-}
-
-/// Errors of building a report.
-///
-/// ```
-/// use magfix_cli::input::InputError;
-/// use magfix_cli::report::{read_report_input, ReportError};
-/// use magfix_cli::run::InputSource;
-/// let dir = tempfile::tempdir()?;
-/// let path = dir.path().join("in.csv");
-/// std::fs::write(&path, "gx,gy,gz,bx,by\n")?;
-/// let err = read_report_input(&InputSource::Path(path.clone()), Default::default(), None).unwrap_err();
-/// assert!(matches!(err, ReportError::Input { source: InputError::MissingColumn { .. }, .. }));
-/// // The message names the file; the cause is the source, said once.
-/// assert_eq!(err.to_string(), path.display().to_string());
-/// let cause = std::error::Error::source(&err).map(|c| c.to_string()).unwrap_or_default();
-/// assert!(cause.contains("no column 'bz'"), "{cause}");
-/// # Ok::<(), std::io::Error>(())
-/// ```
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum ReportError {
-    /// Reading or parsing the survey. Displays the file name; what went
-    /// wrong is the [`source`](std::error::Error::source) (an error
-    /// reporter such as anyhow's `{:#}` prints "name: what").
-    #[error("{name}")]
-    Input {
-        /// File name.
-        name: String,
-        /// What went wrong.
-        source: InputError,
-    },
-    /// Reading the truth file, or joining it to the survey.
-    #[error("truth file {name}: {why}")]
-    Truth {
-        /// File name.
-        name: String,
-        /// What went wrong.
-        why: String,
-    },
-    /// A group cannot be shown at all: even the uncorrected attitude (`none`)
-    /// failed (a bad record, an unknown G unit). The message names the group
-    /// and the data row.
-    #[error(transparent)]
-    Pipeline(#[from] PipelineError),
-    /// The pipeline returned a different number of rows than records (a
-    /// broken contract of [`magfix::correct_group`]).
-    #[error(
-        "internal error: group '{group}' has {records} records but the correction returned {rows} rows"
-    )]
-    RowCount {
-        /// Group label.
-        group: String,
-        /// Records in.
-        records: usize,
-        /// Rows out.
-        rows: usize,
-    },
-    /// Drawing a figure failed (a plotters error).
-    #[error("cannot draw figure '{figure}': {why}")]
-    Plot {
-        /// Figure name.
-        figure: String,
-        /// The backend's message.
-        why: String,
-    },
-    /// Writing the report.
-    #[error("cannot write the report")]
-    Write(#[source] std::io::Error),
-}
 
 /// The options of `magfix report` that are its own. The subcommand
 /// flattens them next to the shared input, method and reference options of
@@ -386,23 +136,6 @@ pub struct ReportArgs {
     #[arg(long, value_name = "N", allow_negative_numbers = true,
           value_parser = crate::opts::FIGURE_GROUPS, default_value_t = DEFAULT_FIGURE_GROUPS)]
     pub figure_groups: usize,
-}
-
-/// Progress of a report: one tick per method run on a group.
-pub(crate) trait Progress: Sync {
-    fn tick(&self, msg: &str);
-}
-
-struct NoProgress;
-impl Progress for NoProgress {
-    fn tick(&self, _: &str) {}
-}
-
-impl Progress for indicatif::ProgressBar {
-    fn tick(&self, msg: &str) {
-        self.set_message(msg.to_string());
-        self.inc(1);
-    }
 }
 
 /// Renders the report of `input` as one HTML document.

@@ -19,7 +19,7 @@ pub(crate) struct Track {
 /// reduced, screened-out rows left out; the raw run keeps every row) by
 /// minimum curvature from a vertical tie-on at md 0.
 pub(crate) fn track(
-    g: &super::GroupData,
+    g: &super::data::GroupData,
     rows: &[RowResult],
     raw_method: bool,
     reference: Option<&Reference>,

@@ -7,7 +7,7 @@
 
 use super::style::Marker;
 use super::writer::SvgWriter;
-use crate::report::ReportError;
+use crate::report::error::ReportError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

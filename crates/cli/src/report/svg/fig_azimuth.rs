@@ -6,7 +6,7 @@ use super::figure::{
     Figure, pts_small, refused_note, run_series, series_label, units_note, x_desc,
 };
 use super::style::{Marker, TRUTH, method_color};
-use crate::report::ReportError;
+use crate::report::error::ReportError;
 use crate::report::extract::{GroupReport, XKind, wrap180};
 use plotters::style::RGBColor;
 

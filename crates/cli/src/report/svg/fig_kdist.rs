@@ -3,7 +3,7 @@
 use super::engine::{Layer, Panel, WIDTH, figure};
 use super::figure::{Figure, from_note};
 use super::style::{CORRECTED, FIT, RAW};
-use crate::report::ReportError;
+use crate::report::error::ReportError;
 use crate::report::extract::GroupReport;
 use plotters::prelude::SeriesLabelPosition;
 

@@ -7,7 +7,7 @@
 use super::engine::{Layer, Panel, WIDTH, figure};
 use super::figure::Figure;
 use super::style::{CORRECTED, Marker, RAW, REFERENCE};
-use crate::report::ReportError;
+use crate::report::error::ReportError;
 use crate::report::extract::GroupReport;
 use plotters::style::RGBColor;
 

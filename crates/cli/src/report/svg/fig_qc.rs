@@ -4,7 +4,7 @@
 use super::engine::{Layer, Panel, WIDTH, figure};
 use super::figure::{Figure, pts_small, refused_note, series_label, units_note, x_desc};
 use super::style::{Marker, REFERENCE, method_color};
-use crate::report::ReportError;
+use crate::report::error::ReportError;
 use crate::report::extract::{GroupReport, XKind, fmt_g};
 use plotters::style::RGBColor;
 

@@ -3,7 +3,7 @@
 use super::engine::{Layer, Panel, WIDTH, figure};
 use super::figure::{Figure, from_note, push_kept_and_screened};
 use super::style::{CORRECTED, FIT, Marker, RAW, TRUTH};
-use crate::report::ReportError;
+use crate::report::error::ReportError;
 use crate::report::extract::GroupReport;
 
 /// A circle of radius `r` about the origin, as a closed polyline (from

@@ -4,7 +4,7 @@
 use super::engine::{Layer, Panel, WIDTH, figure};
 use super::figure::{Figure, absent_reason};
 use super::style::{Marker, RAW, kind_label, kind_style, noise_size};
-use crate::report::ReportError;
+use crate::report::error::ReportError;
 use crate::report::extract::GroupReport;
 
 /// Figure 2: raw (Bx, By) with the screened-out samples by kind (and truth).

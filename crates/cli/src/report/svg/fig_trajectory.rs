@@ -5,7 +5,7 @@
 use super::engine::{Layer, Panel, WIDTH, figure};
 use super::figure::Figure;
 use super::style::{RAW, method_color};
-use crate::report::ReportError;
+use crate::report::error::ReportError;
 use crate::report::extract::GroupReport;
 use crate::report::track::Track;
 
