@@ -2,12 +2,19 @@
 """Import cycles between the files of a Rust source folder (default crates/cli/src).
 
 A file depends on another when it names a path into it (`crate::a::b`,
-`magfix_cli::a`, `super::x`, also inside `use crate::{a, b::c}`); a path is
-resolved to the deepest file module it reaches. A module declaring its
-submodules (`mod x;`) is not a dependency. `super::` inside an inline module
-(the tests) names the file itself. The crate roots (lib.rs, main.rs), which
-declare every module, are left out. Prints every cycle (strongly connected set
+`<crate name>::a`, `super::x`, also inside `use crate::{a, b::c}`); a path is
+resolved to the deepest file module it reaches. A name that a module imports
+(`use x::Name`, `pub use x::{Name, Other as O}`, `pub use x::*`) is followed
+to the file that defines it, so `crate::Name` through lib.rs's re-export, or
+`super::Name` through a mod.rs's, counts as a dependency on the file that
+defines Name, not on lib.rs or the mod.rs. A module declaring its submodules
+(`mod x;`) is not a dependency. A file's `#[cfg(test)]` modules are left
+out (a unit test may well call the crate's entry points); `super::` inside
+another inline module names the file itself. The crate roots (lib.rs, main.rs), which declare every
+module, are not part of any cycle. Prints every cycle (strongly connected set
 of files) and exits 1 when there is one.
+
+    benches/import_cycles.py [SRC_DIR]
 """
 import os
 import re
@@ -15,6 +22,31 @@ import sys
 
 src = sys.argv[1] if len(sys.argv) > 1 else os.path.join(
     os.path.dirname(os.path.abspath(__file__)), '..', 'crates', 'cli', 'src')
+
+
+def crate_name(src):
+    """The crate's own name (`[lib] name` or `[package] name`, `-` as `_`)."""
+    toml = os.path.join(src, '..', 'Cargo.toml')
+    name, section = None, None
+    try:
+        lines = open(toml, encoding='utf-8').read().splitlines()
+    except OSError:
+        return None
+    for line in lines:
+        s = re.match(r'\s*\[([^\]]+)\]', line)
+        if s:
+            section = s.group(1).strip()
+            continue
+        m = re.match(r'\s*name\s*=\s*"([^"]+)"', line)
+        if m and section == 'lib':
+            return m.group(1).replace('-', '_')
+        if m and section == 'package' and name is None:
+            name = m.group(1)
+    return name.replace('-', '_') if name else None
+
+
+CRATE = crate_name(src)
+
 files = {}
 for dp, _, fs in os.walk(src):
     for f in fs:
@@ -28,16 +60,8 @@ for dp, _, fs in os.walk(src):
             files.setdefault(parts, []).append(rel)
 
 
-def resolve(path):
-    """The deepest file module that a module path reaches."""
-    path = tuple(path)
-    while path and path not in files:
-        path = path[:-1]
-    return path
-
-
-def expand(prefix, body):
-    """Paths of a `use` tree body like `{a, b::{c, d}, e as f}` under prefix."""
+def split_top(body):
+    """The comma-separated items of a `use` tree body, braces kept."""
     out, depth, cur = [], 0, ''
     for ch in body + ',':
         if ch == '{':
@@ -45,50 +69,164 @@ def expand(prefix, body):
         elif ch == '}':
             depth -= 1
         if ch == ',' and depth == 0:
-            cur = cur.strip()
-            if cur:
-                m = re.match(r'([A-Za-z_][\w:]*?)(?:::\{(.*)\})?$', cur, re.S)
-                if m:
-                    head = [p for p in m.group(1).split('::') if p and p != 'self']
-                    if m.group(2) is not None:
-                        out += expand(prefix + head, m.group(2))
-                    else:
-                        out.append(prefix + head)
+            if cur.strip():
+                out.append(cur.strip())
             cur = ''
         else:
             cur += ch
     return out
 
 
-deps = {m: set() for m in files}
+def use_tree(prefix, body):
+    """(path, bound name) of each leaf of a `use` tree body under prefix.
+
+    `a::b as c` binds c, `a::{self, d}` binds a and d, `a::*` binds '*'
+    (a glob of a)."""
+    out = []
+    for item in split_top(body):
+        item = ' '.join(item.split())
+        m = re.match(r'^((?:[A-Za-z_]\w*\s*::\s*)*)(\{.*\}|\*|[A-Za-z_]\w*)(?:\s+as\s+(\w+))?$',
+                     item, re.S)
+        if not m:
+            continue
+        head = [p.strip() for p in m.group(1).split('::') if p.strip()]
+        leaf, alias = m.group(2), m.group(3)
+        if leaf.startswith('{'):
+            out += use_tree(prefix + head, leaf[1:-1])
+        elif leaf == '*':
+            out.append((prefix + head, '*'))
+        elif leaf == 'self':
+            if prefix + head:
+                out.append((prefix + head, alias or (prefix + head)[-1]))
+        else:
+            out.append((prefix + head + [leaf], alias or leaf))
+    return out
+
+
+def strip_comments(text):
+    """The text without comments and without its `#[cfg(test)]` modules."""
+    text = re.sub(r'//[^\n]*', '', text)
+    out, pos = [], 0
+    for m in re.finditer(r'#\[cfg\(test\)\]\s*(?:pub(?:\([^)]*\))?\s+)?mod\s+\w+\s*\{', text):
+        if m.start() < pos:
+            continue
+        depth, i = 1, m.end()
+        while depth and i < len(text):
+            depth += {'{': 1, '}': -1}.get(text[i], 0)
+            i += 1
+        out.append(text[pos:m.start()])
+        pos = i
+    return ''.join(out) + text[pos:]
+
+
+def top_part(text):
+    """The file's text before its first inline module (the tests)."""
+    inline = re.search(r'^\s*(?:pub(?:\([^)]*\))?\s+)?mod\s+\w+\s*\{', text, re.M)
+    return text[:inline.start()] if inline else text
+
+
+texts = {}
+submods = {}
 for mod, rels in files.items():
-    for rel in rels:
-        text = open(os.path.join(src, rel), encoding='utf-8').read()
-        text = re.sub(r'//[^\n]*', '', text)
-        # everything after the first inline module (tests) resolves super:: to the file
-        inline = re.search(r'^\s*(?:pub(?:\([^)]*\))?\s+)?mod\s+\w+\s*\{', text, re.M)
-        cut = inline.start() if inline else len(text)
-        paths = []
-        for part, in_inline in ((text[:cut], False), (text[cut:], True)):
-            base_super = mod if in_inline else mod[:-1]
-            for m in re.finditer(r'\b(crate|magfix_cli|super)((?:::[A-Za-z_]\w*)*)(::\{|::\*)?', part):
-                root = list(mod[:0]) if m.group(1) != 'super' else list(base_super)
-                segs = [s for s in m.group(2).split('::') if s]
-                if not segs and not m.group(3):
+    texts[mod] = [strip_comments(open(os.path.join(src, r), encoding='utf-8').read()) for r in rels]
+    submods[mod] = set()
+    for t in texts[mod]:
+        submods[mod].update(re.findall(r'^\s*(?:pub(?:\([^)]*\))?\s+)?mod\s+(\w+)\s*;', t, re.M))
+
+
+def absolute(mod, segs, in_inline=False):
+    """A path written in module mod as a path from the crate root, or None
+    when it leaves the crate (another crate, a prelude or local name)."""
+    segs = list(segs)
+    if not segs:
+        return None
+    first = segs[0]
+    if first == 'crate' or (CRATE and first == CRATE):
+        root, segs = [], segs[1:]
+    elif first == 'self':
+        root, segs = list(mod), segs[1:]
+    elif first == 'super':
+        root = list(mod) if in_inline else list(mod[:-1])
+        segs = segs[1:]
+        while segs and segs[0] == 'super':
+            root = root[:-1]
+            segs = segs[1:]
+    elif first in submods.get(tuple(mod), ()):
+        root = list(mod)
+    else:
+        return None
+    return root + segs
+
+
+# Names each file module imports (at its top level): name -> crate path,
+# and the modules it glob-imports.
+imports = {m: {} for m in files}
+globs = {m: [] for m in files}
+for mod in files:
+    for t in texts[mod]:
+        for m in re.finditer(r'^\s*(?:pub(?:\([^)]*\))?\s+)?use\s+([^;]+);', top_part(t), re.M):
+            for path, bound in use_tree([], m.group(1)):
+                target = absolute(mod, path)
+                if target is None:
                     continue
-                while segs and segs[0] == 'super':
-                    root = root[:-1]
-                    segs = segs[1:]
+                if bound == '*':
+                    globs[mod].append(target)
+                else:
+                    imports[mod][bound] = target
+
+ITEM = r'^\s*pub(?:\([^)]*\))?\s+(?:(?:unsafe|async|const|extern\s+"[^"]*")\s+)*' \
+       r'(?:struct|enum|union|fn|trait|type|const|static|mod|macro)\s+{}\b'
+
+
+def defines(mod, name):
+    return any(re.search(ITEM.format(re.escape(name)), top_part(t), re.M) for t in texts[mod])
+
+
+def resolve(path, depth=0):
+    """The file module that defines what a crate path names: the deepest
+    file module it reaches, following imported names to where they are
+    defined."""
+    path = tuple(path)
+    cur = ()
+    for i, seg in enumerate(path):
+        nxt = cur + (seg,)
+        if nxt in files:
+            cur = nxt
+            continue
+        if depth < 20 and not defines(cur, seg):
+            if seg in imports[cur]:
+                return resolve(imports[cur][seg] + list(path[i + 1:]), depth + 1)
+            for g in globs[cur]:
+                gm = resolve(g, depth + 1)
+                if gm != cur and (defines(gm, seg) or seg in imports[gm]):
+                    return resolve(list(g) + list(path[i:]), depth + 1)
+        return cur
+    return cur
+
+
+deps = {m: set() for m in files}
+for mod in files:
+    for text in texts[mod]:
+        top = top_part(text)
+        cut = len(top)
+        paths = []
+        roots = 'crate|super' + ('|' + CRATE if CRATE else '')
+        for part, in_inline in ((text[:cut], False), (text[cut:], True)):
+            for m in re.finditer(r'\b(' + roots + r')((?:::[A-Za-z_]\w*)*)(::\{|::\*)?', part):
+                segs = [m.group(1)] + [s for s in m.group(2).split('::') if s]
+                if len(segs) == 1 and not m.group(3):
+                    continue
                 if m.group(3) == '::{':
                     depth, i = 1, m.end()
                     while depth and i < len(part):
                         depth += {'{': 1, '}': -1}.get(part[i], 0)
                         i += 1
-                    paths += expand(root + segs, part[m.end():i - 1])
+                    for p, _ in use_tree(segs, part[m.end():i - 1]):
+                        paths.append(absolute(mod, p, in_inline))
                 else:
-                    paths.append(root + segs)
+                    paths.append(absolute(mod, segs, in_inline))
         # paths relative to this module: its declared submodules (`mod x;` then `x::…`)
-        for sub in re.findall(r'^\s*(?:pub(?:\([^)]*\))?\s+)?mod\s+(\w+)\s*;', text, re.M):
+        for sub in submods[mod]:
             for m in re.finditer(r'(?<![\w:])' + sub + r'((?:::[A-Za-z_]\w*)+|::\{)', text):
                 segs = [sub] + [s for s in m.group(1).split('::') if s and s != '{']
                 if m.group(1) == '::{':
@@ -96,10 +234,12 @@ for mod, rels in files.items():
                     while depth and i < len(text):
                         depth += {'{': 1, '}': -1}.get(text[i], 0)
                         i += 1
-                    paths += expand(list(mod) + segs, text[m.end():i - 1])
+                    paths += [list(mod) + p for p, _ in use_tree(segs, text[m.end():i - 1])]
                 else:
                     paths.append(list(mod) + segs)
         for p in paths:
+            if p is None:
+                continue
             target = resolve(p)
             if target != mod and target != ():
                 deps[mod].add(target)
@@ -137,4 +277,7 @@ for comp in sccs:
     comp = sorted(comp)
     edges = [f'{name(a)} -> {name(b)}' for a in comp for b in sorted(deps[a]) if b in comp]
     print('import cycle: ' + '; '.join(edges))
+if os.environ.get('IMPORT_CYCLES_DEBUG'):
+    for m in sorted(deps):
+        print(name(m), '->', ', '.join(sorted(name(d) for d in deps[m])), file=sys.stderr)
 sys.exit(1 if sccs else 0)

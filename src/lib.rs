@@ -40,7 +40,9 @@ pub use magfix_survey as survey;
 mod earth_frame;
 mod error;
 mod finish;
+mod interference;
 mod methods;
+mod msa_term;
 mod options;
 mod pipeline;
 mod prepare;
@@ -70,6 +72,8 @@ pub use magfix_sim as simulate;
 pub mod doc_setup;
 
 pub use error::{PipelineError, Stage};
+pub use interference::{InterferenceEstimate, SharedAgreement, SharedInterferenceSummary};
+pub use msa_term::MsaTerm;
 pub use options::{
     CorrectOptions, DEFAULT_XY_SCALE_SIGMA, EpsChoice, Method, MsaTermsChoice, OptionsError,
     ReferenceUncertainty, Tolerance,
@@ -77,13 +81,10 @@ pub use options::{
 pub use pipeline::{correct_group, correct_groups};
 pub use row::{NoiseKind, RowNotes, RowQc, RowResult};
 pub use screen::{Screened, screen};
-pub use shared::{
-    InterferenceEstimate, SHARED_AGREEMENT_ALPHA, SharedAgreement, SharedInterferenceSummary,
-    add_cross_group_warnings, agreement_of_estimates,
-};
+pub use shared::{SHARED_AGREEMENT_ALPHA, add_cross_group_warnings, agreement_of_estimates};
 pub use summary::{
     AxialSummary, CandidateSummary, EllipseSummary, EstimateSummary, ExcludedStation, GroupOutcome,
-    GroupSummary, ModelSelectionSummary, MsaSummary, MsaTerm, QcCounts, RadialSummary,
+    GroupSummary, ModelSelectionSummary, MsaSummary, QcCounts, RadialSummary,
     ReferenceCorrectionSummary, ReferenceEstimate, ReferenceSource, ScreenSummary, ShortCollarRow,
     ShortCollarSummary, StationResidual,
 };
