@@ -3,7 +3,7 @@
 //! the per-sample azimuth noise and its warnings, and the group's summary.
 
 use crate::prepare::median_of;
-use crate::stage::Corrected;
+use crate::stage::{Corrected, PendingAzimuthNoise};
 use crate::{
     CorrectOptions, FRAME_DIP_LIMIT_DEG, GroupOutcome, GroupSummary, NoiseKind, PipelineError,
     QcCounts, ReferenceSource, RowNotes, RowQc, RowResult, Warning,
@@ -184,13 +184,13 @@ pub(crate) fn finish_rows(
     let azimuth_noise_deg = noise_acc.and_then(|p| {
         let sn = p.scatter.finish();
         if let (Some(sa), Some(sn)) = (p.fit_sigma_deg, sn) {
-            if let Some(w) = crate::methods::poor_conditioning_warning(sa, sn, p.conditioning) {
+            if let Some(w) = poor_conditioning_warning(sa, sn, p.conditioning) {
                 warnings.insert(p.warning_at.min(warnings.len()), w);
             }
         }
         // Without a per-sample noise to judge it against, it is given.
         let earth = match sn {
-            Some(sn) => crate::methods::material_earth_warning(&p, sn),
+            Some(sn) => material_earth_warning(&p, sn),
             None => p.earth_warning.clone(),
         };
         if let Some(w) = earth {
@@ -232,5 +232,33 @@ pub(crate) fn finish_rows(
         rows,
         summary,
         runs: Vec::new(),
+    })
+}
+
+/// The summary warns when the correction's own azimuth uncertainty exceeds
+/// this fraction of the per-sample azimuth noise: beyond it the systematic
+/// error adds more than ~3 % to the RMS at 1σ, and up to ~40 % at 3σ.
+const POOR_SIGMA_FRACTION: f64 = 0.25;
+
+/// The earth-frame warning of `p` when its share is material against the
+/// per-sample azimuth noise `sn`, degrees.
+fn material_earth_warning(p: &PendingAzimuthNoise, sn: f64) -> Option<Warning> {
+    match &p.earth_warning {
+        Some(w @ Warning::EarthFrameDisturbancePossible { sigma_deg, .. })
+            if *sigma_deg > POOR_SIGMA_FRACTION * sn =>
+        {
+            Some(w.clone())
+        }
+        _ => None,
+    }
+}
+
+/// The warning when the correction's own azimuth uncertainty `sa` is large
+/// against the per-sample azimuth noise `sn` (degrees).
+fn poor_conditioning_warning(sa: f64, sn: f64, conditioning: f64) -> Option<Warning> {
+    (sa > POOR_SIGMA_FRACTION * sn).then_some(Warning::PoorlyConditioned {
+        sigma_deg: sa,
+        noise_deg: sn,
+        conditioning,
     })
 }

@@ -89,3 +89,94 @@ impl StationScatter {
         (dof > 0).then(|| (ss.max(0.0) / dof as f64).sqrt())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulate::{RotationSpec, simulate_rotation};
+    use magfix_core::Vector3;
+
+    /// Pooled within-station standard deviation of the corrected azimuth over
+    /// inliers, degrees: the definition [`StationScatter`] computes row by row.
+    fn within_station_azimuth_scatter(
+        records: &[SurveyRecord],
+        b_corr: &[Vector3<f64>],
+        inliers: &[bool],
+    ) -> Option<f64> {
+        // Ordered map: the pooled sum is added up in station order, so the
+        // result is the same bits on every run.
+        use std::collections::BTreeMap;
+        let mut acc: BTreeMap<u32, (f64, f64, f64, usize)> = BTreeMap::new();
+        for (i, r) in records.iter().enumerate() {
+            let (Some(st), true) = (r.station, inliers[i]) else {
+                continue;
+            };
+            let Some(a) = magfix_core::azimuth_deg(&r.sample.g, &b_corr[i]) else {
+                continue;
+            };
+            let e = acc.entry(st).or_insert((a, 0.0, 0.0, 0));
+            // Unwrap around the station's first azimuth, then accumulate.
+            let d = (a - e.0 + 540.0).rem_euclid(360.0) - 180.0;
+            e.1 += d;
+            e.2 += d * d;
+            e.3 += 1;
+        }
+        let (mut ss, mut dof) = (0.0, 0usize);
+        for (_, s, s2, n) in acc.values() {
+            if *n >= 2 {
+                ss += s2 - s * s / *n as f64;
+                dof += n - 1;
+            }
+        }
+        (dof > 0).then(|| (ss.max(0.0) / dof as f64).sqrt())
+    }
+
+    fn records(spec: &RotationSpec, seed: u64) -> Vec<SurveyRecord> {
+        let sim = simulate_rotation(spec, seed).unwrap();
+        sim.rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| SurveyRecord {
+                row: i,
+                station: Some(r.station as u32),
+                md: None,
+                sample: r.reading,
+            })
+            .collect()
+    }
+
+    /// The row-by-row accumulator gives the same bits as the definition, with
+    /// dense, sparse and interleaved station ids.
+    #[test]
+    fn station_scatter_matches_its_definition() {
+        let recs = records(&RotationSpec::default(), 9);
+        let b: Vec<Vector3<f64>> = recs.iter().map(|r| r.sample.b).collect();
+        let inliers: Vec<bool> = (0..recs.len()).map(|i| i % 7 != 3).collect();
+        let relabel = |f: &dyn Fn(u32, usize) -> u32| -> Vec<SurveyRecord> {
+            recs.iter()
+                .enumerate()
+                .map(|(i, r)| SurveyRecord {
+                    station: r.station.map(|s| f(s, i)),
+                    ..*r
+                })
+                .collect()
+        };
+        for rs in [
+            relabel(&|s, _| s),
+            relabel(&|s, _| u32::MAX - 3 * s),
+            relabel(&|_, i| (i % 13) as u32),
+        ] {
+            let mut acc = StationScatter::new(&rs, inliers.clone());
+            for (i, r) in rs.iter().enumerate() {
+                if let Some(st) = acc.wants(i, r) {
+                    if let Some(a) = magfix_core::azimuth_deg(&r.sample.g, &b[i]) {
+                        acc.push(st, a);
+                    }
+                }
+            }
+            let want = within_station_azimuth_scatter(&rs, &b, &inliers);
+            assert!(want.is_some());
+            assert_eq!(acc.finish().map(f64::to_bits), want.map(f64::to_bits));
+        }
+    }
+}

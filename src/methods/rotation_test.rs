@@ -1,0 +1,207 @@
+//! Rotation-test detection: whether a group's records are one attitude with
+//! the toolface swept round (the default method's choice between the
+//! rotation-test joint fit and a well's MSA).
+
+use magfix_core::{SurveyRecord, Vector3};
+
+/// Whether a group looks like a rotation test: nearly one inclination and the
+/// toolface swept round (an ellipse is then determined).
+///
+/// The same answer as [`is_rotation_like_exact`] (which computes every
+/// sample's inclination and toolface), at a fraction of the cost:
+/// - the inclination percentiles are selected on a monotone key of the
+///   inclination (a pseudo-angle, no `atan2`) and only the two selected
+///   samples are converted to degrees. The selected values are then within
+///   `1e-12`° of the exact order statistics (see [`inclination_key`]), so the
+///   `< 3°` decision is the exact one unless the spread lies within
+///   [`SPREAD_MARGIN_DEG`] of 3°, where the exact rule decides;
+/// - the toolface coverage is first measured on an even subset of the
+///   samples: a subset's largest gap is never smaller than the full set's
+///   (adding angles only splits or shrinks gaps), so a subset gap below the
+///   limit (by a margin far above rounding) settles it; otherwise the full
+///   set decides.
+pub(crate) fn is_rotation_like(records: &[SurveyRecord]) -> bool {
+    if records.len() < 24 {
+        return false;
+    }
+    let n = records.len();
+    let mut keys: Vec<(f64, u32)> = Vec::with_capacity(n);
+    for (i, r) in records.iter().enumerate() {
+        let g = &r.sample.g;
+        let k = inclination_key(g);
+        // A non-finite key (zero or overflowing G) or an index beyond u32:
+        // the exact rule (never met with real surveys).
+        let Ok(i) = u32::try_from(i) else {
+            return is_rotation_like_exact(records);
+        };
+        if !k.is_finite() {
+            return is_rotation_like_exact(records);
+        }
+        keys.push((k, i));
+    }
+    let inc_of = |i: u32| inclination_deg(&records[i as usize].sample.g);
+    let by_key = |a: &(f64, u32), b: &(f64, u32)| a.0.total_cmp(&b.0);
+    let (_, &mut (_, lo), upper) = keys.select_nth_unstable_by(n / 20, by_key);
+    let hi_rank = n - 1 - n / 20 - (n / 20 + 1);
+    let (_, &mut (_, hi), _) = upper.select_nth_unstable_by(hi_rank, by_key);
+    let spread = inc_of(hi) - inc_of(lo);
+    if (spread - ROTATION_INC_SPREAD_DEG).abs() <= SPREAD_MARGIN_DEG {
+        return is_rotation_like_exact(records);
+    }
+    if spread >= ROTATION_INC_SPREAD_DEG {
+        return false;
+    }
+    let step = (n / GAP_SUBSET).max(1);
+    let subset: Vec<f64> = records
+        .iter()
+        .step_by(step)
+        .map(|r| toolface_deg(&r.sample.g))
+        .collect();
+    if magfix_fit::ellipse::largest_toolface_gap_deg(&subset)
+        <= ROTATION_MAX_GAP_DEG - SPREAD_MARGIN_DEG
+    {
+        return true;
+    }
+    let tf: Vec<f64> = records.iter().map(|r| toolface_deg(&r.sample.g)).collect();
+    magfix_fit::ellipse::largest_toolface_gap_deg(&tf) <= ROTATION_MAX_GAP_DEG
+}
+
+/// A rotation test spans less than this many degrees of inclination between
+/// its 5th and 95th percentiles.
+const ROTATION_INC_SPREAD_DEG: f64 = 3.0;
+
+/// A rotation test's largest toolface gap is at most this, degrees.
+const ROTATION_MAX_GAP_DEG: f64 = 100.0;
+
+/// Margin, degrees, within which [`is_rotation_like`]'s fast answers defer to
+/// the exact rule: a thousand times the worst rounding of the fast path.
+const SPREAD_MARGIN_DEG: f64 = 1e-9;
+
+/// Toolface angles computed for the coverage check's first, subset pass.
+const GAP_SUBSET: usize = 1024;
+
+/// Inclination of a sample as [`is_rotation_like_exact`] computes it, degrees.
+#[inline]
+fn inclination_deg(g: &Vector3<f64>) -> f64 {
+    (g.x * g.x + g.y * g.y).sqrt().atan2(g.z).to_degrees()
+}
+
+/// Gravity toolface as [`is_rotation_like_exact`] computes it, degrees.
+#[inline]
+fn toolface_deg(g: &Vector3<f64>) -> f64 {
+    magfix_core::wrap_deg((-g.x).atan2(-g.y).to_degrees())
+}
+
+/// A pseudo-angle of the inclination: `p = r / (r + z)` for `z ≥ 0` and
+/// `1 + |z| / (r + |z|)` below, with `r = √(gx² + gy²)` computed as in
+/// [`inclination_deg`]. `p` is strictly increasing in the angle
+/// `θ = atan2(r, z)` with `dp/dθ = 1 / (sin θ + |cos θ|)² ∈ [½, 1]`, and is
+/// computed to ~1e-15 absolute; so a key order is the inclination order up
+/// to ~4e-15 rad (+ the `atan2` rounding): below 1e-12°. NaN for zero G.
+#[inline]
+fn inclination_key(g: &Vector3<f64>) -> f64 {
+    let r = (g.x * g.x + g.y * g.y).sqrt();
+    if g.z >= 0.0 {
+        r / (r + g.z)
+    } else {
+        1.0 - g.z / (r - g.z)
+    }
+}
+
+/// [`is_rotation_like`] computing every sample's inclination and toolface:
+/// the rule's definition.
+fn is_rotation_like_exact(records: &[SurveyRecord]) -> bool {
+    if records.len() < 24 {
+        return false;
+    }
+    let mut inc: Vec<f64> = Vec::with_capacity(records.len());
+    let mut tf: Vec<f64> = Vec::with_capacity(records.len());
+    for r in records {
+        let g = &r.sample.g;
+        inc.push(inclination_deg(g));
+        tf.push(toolface_deg(g));
+    }
+    // The 5th and 95th percentiles (order statistics, as from a full sort).
+    let n = inc.len();
+    let (_, &mut lo, upper) = inc.select_nth_unstable_by(n / 20, f64::total_cmp);
+    let hi_rank = n - 1 - n / 20 - (n / 20 + 1);
+    let (_, &mut hi, _) = upper.select_nth_unstable_by(hi_rank, f64::total_cmp);
+    hi - lo < ROTATION_INC_SPREAD_DEG
+        && magfix_fit::ellipse::largest_toolface_gap_deg(&tf) <= ROTATION_MAX_GAP_DEG
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulate::{RotationSpec, simulate_rotation};
+    use magfix_core::{SurveyRecord, Vector3};
+
+    fn records(spec: &RotationSpec, seed: u64) -> Vec<SurveyRecord> {
+        let sim = simulate_rotation(spec, seed).unwrap();
+        sim.rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| SurveyRecord {
+                row: i,
+                station: Some(r.station as u32),
+                md: None,
+                sample: r.reading,
+            })
+            .collect()
+    }
+
+    /// The fast rule gives the exact rule's answer on rotation tests, on
+    /// groups spread in inclination (tilted copies) and with gaps in toolface.
+    #[test]
+    fn rotation_rule_matches_its_definition() {
+        let recs = records(&RotationSpec::default(), 5);
+        assert!(is_rotation_like(&recs) && is_rotation_like_exact(&recs));
+        // Half the toolface circle removed: a gap of ~180°.
+        let half: Vec<SurveyRecord> = recs
+            .iter()
+            .filter(|r| toolface_deg(&r.sample.g) < 180.0)
+            .copied()
+            .collect();
+        assert!(!is_rotation_like(&half) && !is_rotation_like_exact(&half));
+        // Tilting a growing share of the samples by 4° moves the 95th
+        // percentile across the 3° limit; both rules flip together.
+        for share in [0, 2, 4, 6, 8, 10, 20] {
+            let tilted: Vec<SurveyRecord> = recs
+                .iter()
+                .enumerate()
+                .map(|(i, r)| {
+                    let mut r = *r;
+                    if i % 100 < share {
+                        let (c, s) = (4f64.to_radians().cos(), 4f64.to_radians().sin());
+                        let g = r.sample.g;
+                        r.sample.g = Vector3::new(g.x, g.y * c - g.z * s, g.y * s + g.z * c);
+                    }
+                    r
+                })
+                .collect();
+            assert_eq!(
+                is_rotation_like(&tilted),
+                is_rotation_like_exact(&tilted),
+                "share {share}"
+            );
+        }
+        // Zero G: the key is NaN; the exact rule decides.
+        let mut zero = recs.clone();
+        zero[3].sample.g = Vector3::zeros();
+        assert_eq!(is_rotation_like(&zero), is_rotation_like_exact(&zero));
+    }
+
+    /// The pseudo-angle key is increasing in the inclination over the whole
+    /// range, including the vertical and horizontal directions.
+    #[test]
+    fn inclination_key_is_monotone() {
+        let keys: Vec<(f64, f64)> = (0..=3600)
+            .map(|k| {
+                let t = (k as f64 * 0.05).to_radians();
+                let g = Vector3::new(0.3 * t.sin(), -0.954 * t.sin(), t.cos());
+                (inclination_key(&g), inclination_deg(&g))
+            })
+            .collect();
+        assert!(keys.windows(2).all(|w| w[0].0 < w[1].0 && w[0].1 < w[1].1));
+    }
+}
