@@ -37,11 +37,11 @@ pub use attitude::{
 };
 pub use axes::{AxisMap, AxisMapError};
 pub use error::{Column, CoreError};
-pub use model::{G_STANDARD, Interference, TrueAttitude, forward};
-pub use qc::{GUnit, QcFlags, QcTolerances};
+pub use model::{Interference, TrueAttitude, forward};
+pub use qc::{QcFlags, QcTolerances};
 pub use record::{Sample, SurveyRecord};
 pub use reference::Reference;
-pub use units::BUnit;
+pub use units::{BUnit, G_STANDARD, GUnit};
 
 /// Re-export of the vector and matrix types used throughout magfix.
 pub use nalgebra::{Matrix3, Vector3};

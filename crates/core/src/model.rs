@@ -1,9 +1,6 @@
 use crate::{Reference, Sample};
 use nalgebra::{Matrix3, Vector3};
 
-/// Standard gravity, m/s².
-pub const G_STANDARD: f64 = 9.80665;
-
 /// The true attitude of a tool: the input of the forward model.
 ///
 /// ```

@@ -1,6 +1,108 @@
-//! The magnetometer unit.
+//! The units of the readings: the accelerometer's (`GUnit`, with standard
+//! gravity) and the magnetometer's (`BUnit`).
 
 use std::fmt;
+
+/// Standard gravity, m/s².
+pub const G_STANDARD: f64 = 9.80665;
+
+/// Unit of the accelerometer columns.
+///
+/// ```
+/// use magfix_core::GUnit;
+/// assert_eq!(GUnit::detect(9.81), Some(GUnit::Mps2));
+/// assert_eq!(GUnit::detect(1.001), Some(GUnit::G));
+/// assert_eq!(GUnit::detect(998.0), Some(GUnit::Mg));
+/// assert_eq!(GUnit::detect(4.0), None);
+/// assert_eq!("mps2".parse::<GUnit>(), Ok(GUnit::Mps2));
+/// assert_eq!("mg".parse::<GUnit>(), Ok(GUnit::Mg));
+/// ```
+///
+/// Detection windows (median |G| of a group): g 0.8–1.2, m/s² 7.85–11.8,
+/// milli-g 800–1200 (1 g ± 20 % in each unit; the windows are disjoint).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GUnit {
+    /// Standard gravities (a tool at rest reads |G| ≈ 1).
+    G,
+    /// Metres per second squared (|G| ≈ 9.80665).
+    Mps2,
+    /// Milli-g (|G| ≈ 1000).
+    Mg,
+}
+
+impl GUnit {
+    /// Every unit, in the order detection tries them.
+    ///
+    /// ```
+    /// # use magfix_core::GUnit;
+    /// assert_eq!(GUnit::ALL, [GUnit::G, GUnit::Mps2, GUnit::Mg]);
+    /// ```
+    pub const ALL: [GUnit; 3] = [GUnit::G, GUnit::Mps2, GUnit::Mg];
+
+    /// One standard gravity in this unit.
+    ///
+    /// ```
+    /// # use magfix_core::GUnit;
+    /// assert_eq!(GUnit::G.one_g(), 1.0);
+    /// ```
+    pub fn one_g(self) -> f64 {
+        match self {
+            GUnit::G => 1.0,
+            GUnit::Mps2 => G_STANDARD,
+            GUnit::Mg => 1000.0,
+        }
+    }
+
+    /// The unit whose 1 g lies within 20 % of a typical |G| (e.g. the median
+    /// over a file); `None` when neither does (then ask the user).
+    ///
+    /// ```
+    /// # use magfix_core::GUnit;
+    /// assert_eq!(GUnit::detect(f64::NAN), None);
+    /// ```
+    pub fn detect(typical_g_total: f64) -> Option<GUnit> {
+        GUnit::ALL
+            .into_iter()
+            .find(|u| (typical_g_total / u.one_g() - 1.0).abs() <= 0.2)
+    }
+}
+
+impl std::str::FromStr for GUnit {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "g" => Ok(GUnit::G),
+            "mps2" | "m/s2" | "m/s^2" => Ok(GUnit::Mps2),
+            "mg" => Ok(GUnit::Mg),
+            other => Err(format!(
+                "unknown gravity unit '{other}' (expected g, mps2 or mg)"
+            )),
+        }
+    }
+}
+
+impl GUnit {
+    /// The unit's name as written on the command line and in summaries
+    /// (`g`, `mps2`, `mg`; the same as `Display`).
+    ///
+    /// ```
+    /// assert_eq!(magfix_core::GUnit::Mps2.symbol(), "mps2");
+    /// ```
+    pub fn symbol(self) -> &'static str {
+        match self {
+            GUnit::G => "g",
+            GUnit::Mps2 => "mps2",
+            GUnit::Mg => "mg",
+        }
+    }
+}
+
+impl fmt::Display for GUnit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.symbol())
+    }
+}
 
 /// Unit of the magnetometer columns. magfix works in nT; readings in another
 /// unit are converted on the way in ([`BUnit::nt_per_unit`]).
