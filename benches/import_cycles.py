@@ -15,10 +15,60 @@ module, are not part of any cycle. Prints every cycle (strongly connected set
 of files) and exits 1 when there is one.
 
     benches/import_cycles.py [SRC_DIR]
+    benches/import_cycles.py --self-test   # the script on small made-up crates
 """
 import os
 import re
+import subprocess
 import sys
+import tempfile
+
+# Made-up crates: (name, {path: text}, the cycles the script must print).
+SELF_TESTS = [
+    ('a cycle through lib.rs re-exports',
+     {'lib.rs': 'mod a;\nmod b;\npub use a::X;\npub use b::Y;\n',
+      'a.rs': 'pub struct X;\npub fn f(_: crate::Y) {}\n',
+      'b.rs': 'use crate::X;\npub struct Y(X);\n'},
+     ['import cycle: a.rs -> b.rs; b.rs -> a.rs']),
+    ('a cycle through the crate\'s own name, an alias and a glob',
+     {'lib.rs': 'mod a;\nmod b;\npub use a::*;\npub use b::Y as Z;\n',
+      'a.rs': 'pub struct X;\npub fn f(_: demo_crate::Z) {}\n',
+      'b.rs': 'use crate::{X as W};\npub struct Y(W);\n'},
+     ['import cycle: a.rs -> b.rs; b.rs -> a.rs']),
+    ('a cycle through a mod.rs re-export (super::Name)',
+     {'lib.rs': 'mod m;\n',
+      'm/mod.rs': 'mod p;\nmod q;\npub use p::P;\n',
+      'm/p.rs': 'use super::q::Q;\npub struct P(Q);\n',
+      'm/q.rs': 'use super::P;\npub struct Q;\nfn f(_: P) {}\n'},
+     ['import cycle: m/p.rs -> m/q.rs; m/q.rs -> m/p.rs']),
+    ('no cycle: a unit test calling the crate\'s entry point, a re-export used one way',
+     {'lib.rs': 'mod a;\nmod b;\npub use a::run;\npub use b::B;\n',
+      'a.rs': 'use crate::B;\npub fn run(_: B) {}\n',
+      'b.rs': 'pub struct B;\n#[cfg(test)]\nmod tests {\n    use crate::run;\n}\n'},
+     []),
+]
+
+
+def self_test():
+    failed = 0
+    for name, tree, want in SELF_TESTS:
+        with tempfile.TemporaryDirectory() as d:
+            open(os.path.join(d, 'Cargo.toml'), 'w').write('[package]\nname = "demo-crate"\n')
+            for path, text in tree.items():
+                full = os.path.join(d, 'src', path)
+                os.makedirs(os.path.dirname(full), exist_ok=True)
+                open(full, 'w').write(text)
+            r = subprocess.run([sys.executable, os.path.abspath(__file__), os.path.join(d, 'src')],
+                               capture_output=True, text=True)
+            got = r.stdout.splitlines()
+            ok = got == want and r.returncode == (1 if want else 0)
+            failed += not ok
+            print(f"{'ok' if ok else 'FAILED'}: {name}" + ('' if ok else f': got {got} (exit {r.returncode}), want {want}'))
+    sys.exit(1 if failed else 0)
+
+
+if sys.argv[1:] == ['--self-test']:
+    self_test()
 
 src = sys.argv[1] if len(sys.argv) > 1 else os.path.join(
     os.path.dirname(os.path.abspath(__file__)), '..', 'crates', 'cli', 'src')
