@@ -19,7 +19,7 @@ pub struct TrueAttitude {
 }
 
 /// Forward model: the ideal readings of a tool at `att` in the field
-/// `reference`, with gravity magnitude `g_mag` (1.0 for g, [`G_STANDARD`] for
+/// `reference`, with gravity magnitude `g_mag` (1.0 for g, [`G_STANDARD`](crate::G_STANDARD) for
 /// m/s²). Exactly the formulas of the conventions.
 ///
 /// ```
