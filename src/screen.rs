@@ -201,9 +201,8 @@ const AUTO_EPS_MAX_QUERIES: usize = 2048;
 mod tests {
     use super::*;
 
-    /// Regression: the per-station count table was sized by the largest
-    /// station id, so a library caller's sparse ids (e.g. u32::MAX) asked
-    /// for a 32 GiB allocation.
+    /// A library caller's sparse station ids (e.g. u32::MAX) are counted
+    /// without a table sized by the largest id (which would be 32 GiB).
     #[test]
     fn sparse_station_ids_are_fine() {
         use magfix_core::{Sample, Vector3};
