@@ -91,6 +91,57 @@ pub(crate) struct Plan {
     pub(crate) hard_iron: Option<[f64; 3]>,
 }
 
+/// One reading of the tool at `att`, the physics every simulation shares:
+/// gravity `forward(att)` plus noise, and the magnetometer `S (B_true + b) +
+/// n` with `B_true` the reference field plus the earth-frame disturbance
+/// (NED, nT) rotated into the tool frame. The noise is drawn from `rng`,
+/// gravity's three components first, then the magnetometer's.
+pub(crate) struct Reading {
+    /// Gravity with noise, in the unit of `one_g`.
+    pub(crate) g: Vector3<f64>,
+    /// The magnetometer without interference or disturbance, with the same
+    /// noise (the reading a perfect correction recovers), nT.
+    pub(crate) b_clean: Vector3<f64>,
+    /// The magnetometer with interference, disturbance and noise, nT.
+    pub(crate) b: Vector3<f64>,
+    /// The disturbance in the tool frame, nT, when there is one.
+    pub(crate) disturbance_tool: Option<Vector3<f64>>,
+}
+
+/// [`Reading`] at `att`; `noise` is (magnetometer, accelerometer).
+pub(crate) fn reading(
+    att: &TrueAttitude,
+    reference: &Reference,
+    one_g: f64,
+    interf: &Interference,
+    disturbance_ned: Option<[f64; 3]>,
+    (noise_b, noise_g): (&Normal<f64>, &Normal<f64>),
+    rng: &mut ChaCha8Rng,
+) -> Reading {
+    let ideal = forward(att, reference, one_g);
+    let ng = Vector3::new(
+        noise_g.sample(rng),
+        noise_g.sample(rng),
+        noise_g.sample(rng),
+    );
+    let nb = Vector3::new(
+        noise_b.sample(rng),
+        noise_b.sample(rng),
+        noise_b.sample(rng),
+    );
+    let mut b_true = ideal.b;
+    let disturbance_tool = disturbance_ned.map(|d| earth_to_tool(att) * Vector3::from(d));
+    if let Some(d_tool) = disturbance_tool {
+        b_true += d_tool;
+    }
+    Reading {
+        g: ideal.g + ng,
+        b_clean: ideal.b + nb,
+        b: interf.apply(&b_true) + nb,
+        disturbance_tool,
+    }
+}
+
 pub(crate) fn generate(
     seed: u64,
     spec: SimSpec,
@@ -194,39 +245,33 @@ pub(crate) fn generate(
     let mut truth = Vec::with_capacity(n);
     let mut n_disturbed = 0;
     for (i, p) in plan.into_iter().enumerate() {
-        let ideal = forward(&p.attitude, reference, one_g);
-        let ng = Vector3::new(
-            noise_g.sample(&mut r_noise),
-            noise_g.sample(&mut r_noise),
-            noise_g.sample(&mut r_noise),
+        let changed = p
+            .hard_iron
+            .map(|h| Interference::new(Vector3::from(h), interference[p.group].soft_iron));
+        let interf = changed.as_ref().unwrap_or(&interference[p.group]);
+        let r = reading(
+            &p.attitude,
+            reference,
+            one_g,
+            interf,
+            p.disturbance_ned,
+            (&noise_b, &noise_g),
+            &mut r_noise,
         );
-        let nb = Vector3::new(
-            noise_b.sample(&mut r_noise),
-            noise_b.sample(&mut r_noise),
-            noise_b.sample(&mut r_noise),
-        );
-        let g = ideal.g + ng;
-        let mut b_true = ideal.b;
-        if let Some(d) = p.disturbance_ned {
-            let d_tool = earth_to_tool(&p.attitude) * Vector3::from(d);
-            b_true += d_tool;
+        if let Some(d_tool) = r.disturbance_tool {
             if kind[i] == OutlierKind::None {
                 kind[i] = OutlierKind::Disturbed;
                 offset[i] = d_tool;
             }
             n_disturbed += 1;
         }
-        let changed = p
-            .hard_iron
-            .map(|h| Interference::new(Vector3::from(h), interference[p.group].soft_iron));
-        let interf = changed.as_ref().unwrap_or(&interference[p.group]);
-        let b = interf.apply(&b_true)
-            + nb
+        let g = r.g;
+        let b = r.b
             + match kind[i] {
                 OutlierKind::Spike | OutlierKind::Burst => offset[i],
                 _ => Vector3::zeros(),
             };
-        let azi_noise_only_deg = attitude(&g, &(ideal.b + nb)).ok().and_then(|a| a.azi_deg);
+        let azi_noise_only_deg = attitude(&g, &r.b_clean).ok().and_then(|a| a.azi_deg);
         rows.push(SimRow {
             group: p.group,
             station: p.station,

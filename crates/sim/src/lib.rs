@@ -44,6 +44,7 @@ mod output;
 mod rotation;
 mod sensor;
 mod simulate;
+mod stations;
 #[cfg(test)]
 mod tests;
 mod well;
@@ -58,4 +59,8 @@ pub use output::{GroupParams, OutlierKind, SimParams, SimRow, SimSpec, Simulatio
 pub use rotation::{EarthField, EarthFrame, RotationSpec, SHARED_IRON_BENCH_AZIMUTHS_DEG};
 pub use sensor::{ErrorSpec, HardIronSpec};
 pub use simulate::{simulate_rotation, simulate_well};
+pub use stations::{
+    StationDisturbance, StationReadings, StationSpec, build_and_turn, rotation_attitudes,
+    simulate_stations,
+};
 pub use well::{BhaChange, Disturbance, FieldOffset, Toolface, WellSpec};

@@ -2,7 +2,9 @@
 //! outliers, earth-frame fields and the limits of a spec.
 
 use super::*;
-use magfix_core::{Matrix3, Reference, TrueAttitude, Vector3, attitude, forward, wrap_deg};
+use magfix_core::{
+    Interference, Matrix3, Reference, TrueAttitude, Vector3, attitude, forward, wrap_deg,
+};
 
 fn clean_rotation() -> RotationSpec {
     RotationSpec {
@@ -639,4 +641,135 @@ fn invalid_specs_are_errors() {
         simulate_well(&WellSpec { reference: rf, ..w }, 1),
         "total field",
     );
+}
+
+fn station_spec() -> StationSpec {
+    StationSpec {
+        interference: Interference::new(
+            Vector3::new(150.0, -90.0, 700.0),
+            Matrix3::new(1.02, 0.01, 0.003, 0.01, 0.98, -0.002, 0.003, -0.002, 1.006),
+        ),
+        noise_nt: 25.0,
+        noise_g: 5e-4,
+        samples_per_station: 4,
+        disturbances: vec![StationDisturbance {
+            station: 7,
+            ned_nt: [300.0, -450.0, 200.0],
+        }],
+        ..StationSpec::new(Reference::new(48_000.0, 62.0).unwrap())
+    }
+}
+
+#[test]
+fn stations_are_the_interference_of_the_clean_twin_plus_the_disturbance() {
+    let spec = station_spec();
+    let att = build_and_turn(30, 5.0, 85.0, 200.0, 90.0, 4);
+    let sim = simulate_stations(&att, &spec, 9).unwrap();
+    assert_eq!(sim.meas.len(), 120);
+    let s = spec.interference.soft_iron;
+    for i in 0..sim.meas.len() {
+        let k = sim.station[i];
+        assert_eq!(k, i / 4);
+        assert_eq!(sim.meas[i].g, sim.clean[i].g);
+        // meas = S (B_true + d + b) + n and clean = B_true + n, the same n
+        // (1e-8 nT: rounding of 5e4 nT products).
+        let d = if k == 7 {
+            earth_to_tool(&att[k]) * Vector3::new(300.0, -450.0, 200.0)
+        } else {
+            Vector3::zeros()
+        };
+        let n = sim.clean[i].b - forward(&att[k], &spec.reference, 1.0).b;
+        let expect = spec.interference.apply(&(sim.clean[i].b - n)) + n + s * d;
+        assert!((sim.meas[i].b - expect).norm() < 1e-8, "reading {i}");
+    }
+}
+
+#[test]
+fn station_noise_has_the_given_sigma_and_the_seed_decides_it() {
+    let mut spec = station_spec();
+    spec.disturbances.clear();
+    spec.samples_per_station = 50;
+    let att = rotation_attitudes(40.0, 120.0, 72);
+    for seed in [1, 2, 3] {
+        let sim = simulate_stations(&att, &spec, seed).unwrap();
+        let (mut sb, mut sg) = (0.0, 0.0);
+        for (i, c) in sim.clean.iter().enumerate() {
+            let ideal = forward(&att[sim.station[i]], &spec.reference, 1.0);
+            sb += (c.b - ideal.b).norm_squared();
+            sg += (c.g - ideal.g).norm_squared();
+        }
+        let m = 3.0 * sim.clean.len() as f64;
+        // 3600 readings × 3 axes: the RMS is within 4 × 1/√(2m) (≈ 2.7 %).
+        let tol = 4.0 / (2.0 * m).sqrt();
+        assert!(((sb / m).sqrt() / 25.0 - 1.0).abs() < tol, "seed {seed}");
+        assert!(((sg / m).sqrt() / 5e-4 - 1.0).abs() < tol, "seed {seed}");
+        assert_eq!(sim, simulate_stations(&att, &spec, seed).unwrap());
+        assert_ne!(
+            sim.meas,
+            simulate_stations(&att, &spec, seed + 10).unwrap().meas
+        );
+    }
+}
+
+#[test]
+fn build_and_turn_toolface_is_uniform() {
+    let path = build_and_turn(4000, 2.0, 70.0, 40.0, 75.0, 5);
+    // Mean of a uniform toolface: 180° ± 4 × 360/√(12 n) (≈ 6.6°).
+    let mean = path.iter().map(|a| a.gtf_deg).sum::<f64>() / path.len() as f64;
+    assert!(
+        (mean - 180.0).abs() < 4.0 * 360.0 / (12.0 * 4000f64).sqrt(),
+        "{mean}"
+    );
+    assert_ne!(path, build_and_turn(4000, 2.0, 70.0, 40.0, 75.0, 6));
+}
+
+#[test]
+fn invalid_station_specs_are_refused() {
+    let att = rotation_attitudes(60.0, 30.0, 10);
+    let bad = |f: &dyn Fn(&mut StationSpec)| {
+        let mut s = station_spec();
+        f(&mut s);
+        simulate_stations(&att, &s, 1).unwrap_err()
+    };
+    assert!(matches!(
+        bad(&|s| s.samples_per_station = 0),
+        SimError::Invalid(_)
+    ));
+    assert!(matches!(bad(&|s| s.noise_nt = -1.0), SimError::Invalid(_)));
+    assert!(matches!(
+        bad(&|s| s.noise_nt = f64::NAN),
+        SimError::Invalid(_)
+    ));
+    assert!(matches!(bad(&|s| s.noise_g = 1.0), SimError::Invalid(_)));
+    assert!(matches!(
+        bad(&|s| s.interference.hard_iron.z = f64::INFINITY),
+        SimError::Invalid(_)
+    ));
+    assert!(matches!(
+        bad(&|s| s.interference.soft_iron[(2, 2)] = 3.0),
+        SimError::Invalid(_)
+    ));
+    assert!(matches!(
+        bad(&|s| s.interference.soft_iron[(0, 2)] = 0.9),
+        SimError::Invalid(_)
+    ));
+    assert!(matches!(
+        bad(&|s| s.disturbances[0].station = 10),
+        SimError::Invalid(_)
+    ));
+    assert!(matches!(
+        bad(&|s| s.disturbances.push(s.disturbances[0])),
+        SimError::Invalid(_)
+    ));
+    assert!(matches!(
+        bad(&|s| s.disturbances[0].ned_nt[1] = f64::NAN),
+        SimError::Invalid(_)
+    ));
+    assert!(matches!(
+        bad(&|s| s.samples_per_station = MAX_ROWS),
+        SimError::TooManyRows { .. }
+    ));
+    // The station at index 7 is out of range for 5 attitudes, and fine for 10.
+    assert!(simulate_stations(&att[..5], &station_spec(), 1).is_err());
+    assert!(simulate_stations(&att, &station_spec(), 1).is_ok());
 }
