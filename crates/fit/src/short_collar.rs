@@ -295,6 +295,11 @@ pub fn short_collar(
         for _ in 0..60 {
             let mut bt = b;
             bt.z += step;
+            if bt.z == b.z {
+                // The step no longer moves Bz: no representable point along
+                // the descent direction lowers f.
+                break;
+            }
             let s = state(&ghat, &bt, v, h);
             if s.3 <= f {
                 b = bt;

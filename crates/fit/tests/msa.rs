@@ -578,3 +578,71 @@ fn msa_cross_needs_18_stations() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Regression: a change of the axial bias proposed near the end of the
+/// stations made the refinement look at splits past the last station, and
+/// `n - k` overflowed (a panic in debug builds). Twelve stations after the
+/// change: the refinement's ±32 reaches past the end.
+#[test]
+fn msa_change_near_the_last_station_is_located_without_overflow() {
+    let reference = Reference::new(50_000.0, 65.0).unwrap();
+    let mut rng = sim::rng(31);
+    let path = sim::build_and_turn(40, 10.0, 60.0, 30.0, 40.0, &mut rng);
+    let before = Interference::new(Vector3::new(30.0, -20.0, 400.0), Matrix3::identity());
+    let after = Interference::new(Vector3::new(30.0, -20.0, 1400.0), Matrix3::identity());
+    let a = sim::simulate(path[..28].to_vec(), &reference, &before, 5.0, &[], &mut rng);
+    let b = sim::simulate(path[28..].to_vec(), &reference, &after, 5.0, &[], &mut rng);
+    let st = stations(&[a.meas, b.meas].concat());
+    let opts = MsaOptions {
+        min_stations: Some(10),
+        ..MsaOptions::default()
+    };
+    let rep = msa(&st, &reference, &opts).unwrap();
+    let c = rep.axial_change.expect("a 1000 nT step is found");
+    assert_eq!(c.first_station, 28);
+    // 5 nT noise on 12 and 28 stations: the step is known to a few nT.
+    assert!(
+        (c.shift_nt - 1000.0).abs() < 5.0 * c.bz_after_nt.1.hypot(c.bz_before_nt.1),
+        "{c:?}"
+    );
+}
+
+/// Regression: the short-collar minimisation looped without converging when
+/// the Newton step fell below what f can resolve at working precision (the
+/// backtracking accepted a step that no longer moved Bz), and a
+/// well-conditioned station was left uncorrected as "did not converge". The
+/// minimum is checked against a brute-force scan of f over Bz.
+#[test]
+fn short_collar_converges_where_f_is_flat_to_rounding() {
+    let reference = Reference::new(50_000.0, 72.0).unwrap();
+    let s = Sample::new(
+        Vector3::new(-0.3309353149431308, 6.073626875167656, 7.692328816494044),
+        Vector3::new(4875.121830526034, 18620.979882075706, 47064.7829737848),
+    );
+    let opts = ShortCollarOptions {
+        sigma_sensor_nt: 30.0,
+        sigma_reference_nt: 0.0,
+        ..Default::default()
+    };
+    let sc = short_collar(&s, &reference, &opts).unwrap();
+    assert_eq!(sc.guidance, Guidance::Ok, "{sc:?}");
+    let ghat = s.g / s.g.norm();
+    let f = |bz: f64| {
+        let b = Vector3::new(s.b.x, s.b.y, bz);
+        let bv = ghat.dot(&b);
+        let bh = (b - bv * ghat).norm();
+        (bh - reference.bh_nt()).powi(2) + (bv - reference.bv_nt()).powi(2)
+    };
+    let (mut best, mut fbest) = (0.0, f64::INFINITY);
+    for k in 0..=200_000 {
+        let bz = 46_000.0 + 1e-3 * k as f64;
+        if f(bz) < fbest {
+            (best, fbest) = (bz, f(bz));
+        }
+    }
+    assert!(
+        (sc.bz_corrected - best).abs() < 2e-3,
+        "{} vs {best}",
+        sc.bz_corrected
+    );
+}

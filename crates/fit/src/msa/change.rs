@@ -223,7 +223,7 @@ pub(super) fn locate_change(
     }
     // Sum of squares of the two-part model split at station `k`.
     let two_part = |k: usize| -> Option<(f64, (f64, f64), (f64, f64), usize)> {
-        if k < MIN_RUN_STATIONS || n - k < MIN_RUN_STATIONS {
+        if k < MIN_RUN_STATIONS || n.saturating_sub(k) < MIN_RUN_STATIONS {
             return None;
         }
         let st = shifted(stations, k, delta0, sz);
