@@ -11,21 +11,25 @@
 //! group's own fit is kept too, for the agreement test
 //! ([`magfix_fit::shared::agreement`]) reported in every summary.
 
+use crate::finish::finish_rows;
+use crate::methods::common::{azimuth_rms_change, ellipse_summary, fit_error};
 use crate::methods::{
-    NEAR_SINGULAR_CONDITIONING, PendingAzimuthNoise, StationScatter, azimuth_rms_change,
-    ellipse_summary, fit_error, is_rotation_like, joint_azimuth_sigma, joint_variance_curve,
+    NEAR_SINGULAR_CONDITIONING, is_rotation_like, joint_azimuth_sigma, joint_variance_curve,
     readmit,
 };
-use crate::pipeline::{Corrected, Prepared, finish_rows, prepare};
+use crate::prepare::{Prepared, prepare};
+use crate::scatter::StationScatter;
 use crate::screen::screen;
+use crate::stage::{Corrected, PendingAzimuthNoise};
 use crate::{
     AxialSummary, CorrectOptions, GroupOutcome, GroupSummary, Method, NoiseKind, PipelineError,
-    RadialSummary, Stage, Warning, correct_group,
+    RadialSummary, Stage, Warning,
 };
+use magfix_core::stats::chi2_survival;
 use magfix_core::{Reference, Sample, SurveyRecord, Vector3};
 use magfix_fit::joint::{JointFit, JointInit, JointOptions, ScaleMode, fit_joint_from};
 use magfix_fit::robust::{RobustOptions, RobustReport, robust_joint};
-use magfix_fit::shared::{Agreement, GroupFit, GroupTerm, agreement, chi2_survival, fit_shared};
+use magfix_fit::shared::{Agreement, GroupFit, GroupTerm, agreement, fit_shared};
 
 /// Below this p-value the groups are taken not to share their
 /// interference ([`Warning::SharedInterferenceRejected`]); at or above it,
@@ -215,51 +219,6 @@ pub struct SharedInterferenceSummary {
     pub own_azimuth_deg: Option<f64>,
 }
 
-/// Corrects several groups of one run: each on its own
-/// ([`correct_group`]), or, with [`CorrectOptions::shared_interference`],
-/// with one interference shared by all of them. Outcomes in the order of
-/// `groups`. Without shared interference, a group whose x–y scale its
-/// attitude leaves unobservable gets [`Warning::SharedInterferenceSuggested`]
-/// when the other groups agree ([`add_cross_group_warnings`]).
-///
-/// Errors: those of [`correct_group`], and with shared interference
-/// [`PipelineError::SharedNotApplicable`] for a method other than
-/// [`Method::Auto`] or a group that is not a rotation test,
-/// [`PipelineError::NeedsReference`] without a reference, and the shared
-/// fit's [`PipelineError::Fit`] (group `"(shared)"`).
-///
-/// ```
-/// use magfix::{correct_groups, CorrectOptions, Method, PipelineError};
-/// use magfix::core::{forward, Reference, SurveyRecord, TrueAttitude};
-/// let r = Reference::new(50_000.0, 65.0)?;
-/// let rec = |row| SurveyRecord { row, station: None, md: None,
-///     sample: forward(&TrueAttitude { inc_deg: 30.0, azi_deg: 79.0, gtf_deg: 45.0 }, &r, 1.0) };
-/// let (a, b) = ([rec(0)], [rec(1)]);
-/// let groups = [("a", &a[..]), ("b", &b[..])];
-/// let opts = CorrectOptions { method: Method::None, ..CorrectOptions::default() };
-/// assert_eq!(correct_groups(&groups, &opts)?.len(), 2);
-/// // The paper's method corrects each group alone: no shared fit.
-/// let opts = CorrectOptions { method: Method::Paper, reference: Some(r), shared_interference: true, ..CorrectOptions::default() };
-/// assert!(matches!(correct_groups(&groups, &opts), Err(PipelineError::SharedNotApplicable { .. })));
-/// # Ok::<(), Box<dyn std::error::Error>>(())
-/// ```
-pub fn correct_groups(
-    groups: &[(&str, &[SurveyRecord])],
-    opts: &CorrectOptions,
-) -> Result<Vec<GroupOutcome>, PipelineError> {
-    opts.validate()?;
-    if opts.shared_interference {
-        return correct_shared(groups, opts);
-    }
-    let mut out = groups
-        .iter()
-        .map(|(g, r)| correct_group(g, r, opts))
-        .collect::<Result<Vec<_>, _>>()?;
-    let mut summaries: Vec<&mut GroupSummary> = out.iter_mut().map(|o| &mut o.summary).collect();
-    add_cross_group_warnings(&mut summaries);
-    Ok(out)
-}
-
 /// The warnings that need every group of a run: where a group's x–y scale
 /// is not (or only weakly) observable at its attitude
 /// ([`Warning::ScaleNotObservable`], [`Warning::ScaleWeaklyObservable`]) and
@@ -267,8 +226,8 @@ pub fn correct_groups(
 /// that agree with each other ([`agreement_of_estimates`],
 /// `p ≥` [`SHARED_AGREEMENT_ALPHA`]), the group gets
 /// [`Warning::SharedInterferenceSuggested`]. Runs with shared interference
-/// are left alone. [`correct_groups`] calls this; a caller correcting
-/// group by group ([`correct_group`]) calls it on all the summaries at the
+/// are left alone. [`correct_groups`](crate::correct_groups) calls this; a caller correcting
+/// group by group ([`correct_group`](crate::correct_group)) calls it on all the summaries at the
 /// end.
 ///
 /// ```
@@ -403,7 +362,7 @@ impl Own<'_> {
     }
 }
 
-/// [`correct_groups`] with shared interference.
+/// [`correct_groups`](crate::correct_groups) with shared interference.
 pub(crate) fn correct_shared(
     groups: &[(&str, &[SurveyRecord])],
     opts: &CorrectOptions,
