@@ -685,31 +685,30 @@ fn field_residual(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use magfix_core::{TrueAttitude, forward};
-
-    /// Deterministic xorshift values, uniform on [−1, 1).
-    fn uniform(seed: u64) -> impl FnMut() -> f64 {
-        let mut state = seed;
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
-    }
+    use magfix_core::{Interference, Matrix3, TrueAttitude};
+    use rand::{Rng, SeedableRng};
 
     #[test]
     fn field_residual_is_field_components_bit_for_bit() {
         let r = Reference::new(50_000.0, 65.0).unwrap();
-        let mut u = uniform(42);
-        for k in 0..500 {
-            let att = TrueAttitude {
-                inc_deg: 90.0 * (u() + 1.0),
-                azi_deg: 180.0 * (u() + 1.0),
-                gtf_deg: 180.0 * (u() + 1.0),
-            };
-            let s = forward(&att, &r, 1.0 + 0.01 * u());
-            let b = s.b + Vector3::new(300.0 * u(), 300.0 * u(), 900.0 * u());
+        // Attitudes over the whole sphere and toolface, readings with 300 nT
+        // of noise per axis on B and 1 % on G (magfix-sim).
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(42);
+        let att: Vec<TrueAttitude> = (0..500)
+            .map(|_| TrueAttitude {
+                inc_deg: rng.random_range(0.0..180.0),
+                azi_deg: rng.random_range(0.0..360.0),
+                gtf_deg: rng.random_range(0.0..360.0),
+            })
+            .collect();
+        let spec = magfix_sim::StationSpec {
+            noise_nt: 300.0,
+            noise_g: 0.01,
+            ..magfix_sim::StationSpec::new(r)
+        };
+        let sim = magfix_sim::simulate_stations(&att, &spec, 42).unwrap();
+        for (k, s) in sim.meas.iter().enumerate() {
+            let b = s.b;
             let c = magfix_core::field_components(&s.g, &b).unwrap();
             let (rf, rd) = field_residual(&s.g, s.g.norm(), &b, &r).unwrap();
             // The same operations in the same order: the same bits.
@@ -871,35 +870,31 @@ mod tests {
         Ok(rep)
     }
 
-    /// A rotation test with noise, hard and soft iron and bursts of
-    /// outliers (axial, cross-axial, a few single spikes).
+    /// A rotation test from magfix-sim (noise, hard and soft iron) with
+    /// outliers put in: single spikes on Bx every 97 samples and an axial
+    /// burst of +400 nT over n/40 samples.
     fn rotation_with_outliers(n: usize, seed: u64) -> (Vec<Sample>, Reference) {
         let r = Reference::new(48_000.0, 58.0).unwrap();
-        let mut u = uniform(seed);
-        let s = (0..n)
-            .map(|k| {
-                let att = TrueAttitude {
-                    inc_deg: 38.0,
-                    azi_deg: 75.0,
-                    gtf_deg: 360.0 * k as f64 / n as f64,
-                };
-                let mut x = forward(&att, &r, 1.0 + 1e-4 * u());
-                let b = x.b;
-                x.b = Vector3::new(
-                    1.015 * b.x + 0.01 * b.y + 150.0,
-                    0.01 * b.x + 0.985 * b.y - 90.0,
-                    b.z + 700.0,
-                ) + Vector3::new(20.0 * u(), 20.0 * u(), 20.0 * u());
-                if k % 97 == 5 {
-                    x.b.x += 2_000.0 * u();
-                }
-                if (n / 3..n / 3 + n / 40).contains(&k) {
-                    x.b.z += 400.0;
-                }
-                x
-            })
-            .collect();
-        (s, r)
+        let s = Matrix3::new(1.015, 0.01, 0.0, 0.01, 0.985, 0.0, 0.0, 0.0, 1.0);
+        let spec = magfix_sim::StationSpec {
+            interference: Interference::new(Vector3::new(150.0, -90.0, 700.0), s),
+            noise_nt: 20.0,
+            noise_g: 1e-4,
+            ..magfix_sim::StationSpec::new(r)
+        };
+        let att = magfix_sim::rotation_attitudes(38.0, 75.0, n);
+        let mut samples = magfix_sim::simulate_stations(&att, &spec, seed)
+            .unwrap()
+            .meas;
+        for (k, x) in samples.iter_mut().enumerate() {
+            if k % 97 == 5 {
+                x.b.x += if k % 2 == 0 { 1_500.0 } else { -1_800.0 };
+            }
+            if (n / 3..n / 3 + n / 40).contains(&k) {
+                x.b.z += 400.0;
+            }
+        }
+        (samples, r)
     }
 
     #[test]

@@ -12,35 +12,22 @@ use crate::ellipse::{
 };
 use crate::lm::LeastSquaresProblem;
 use magfix_core::{Interference, Matrix3, Reference, Sample, Vector3};
-use magfix_core::{TrueAttitude, forward};
 use nalgebra::{DMatrix, DVector};
 
-/// A rotation test with hard and soft iron and uniform pseudo-noise of
-/// 25 nT RMS per axis.
+/// A rotation test from magfix-sim with hard and soft iron and 25 nT
+/// Gaussian noise per axis.
 fn noisy_rotation(n: usize) -> (Vec<Sample>, Reference) {
     let r = Reference::new(50_000.0, 65.0).unwrap();
     let s = Matrix3::new(1.02, 0.01, 0.0, 0.01, 0.99, 0.0, 0.0, 0.0, 1.0);
-    let interf = Interference::new(Vector3::new(120.0, -80.0, 650.0), s);
-    let mut state = 0x2545_f491_4f6c_dd1du64;
-    let mut noise = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        // Uniform on ±√3·25: RMS 25 nT.
-        ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2.0 * 3f64.sqrt() * 25.0
+    let spec = magfix_sim::StationSpec {
+        interference: Interference::new(Vector3::new(120.0, -80.0, 650.0), s),
+        noise_nt: 25.0,
+        ..magfix_sim::StationSpec::new(r)
     };
-    let samples = (0..n)
-        .map(|k| {
-            let att = TrueAttitude {
-                inc_deg: 30.0,
-                azi_deg: 120.0,
-                gtf_deg: 360.0 * k as f64 / n as f64,
-            };
-            let mut x = forward(&att, &r, 1.0);
-            x.b = interf.apply(&x.b) + Vector3::new(noise(), noise(), noise());
-            x
-        })
-        .collect();
+    let att = magfix_sim::rotation_attitudes(30.0, 120.0, n);
+    let samples = magfix_sim::simulate_stations(&att, &spec, 0x2545_f491_4f6c_dd1d)
+        .unwrap()
+        .meas;
     (samples, r)
 }
 
