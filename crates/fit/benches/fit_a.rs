@@ -5,40 +5,36 @@
 //! Run briefly: `cargo bench -p magfix-fit --bench fit_a -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use magfix_core::{Interference, Matrix3, Reference, Sample, TrueAttitude, Vector3, forward};
+use magfix_core::{Interference, Matrix3, Reference, Sample, TrueAttitude, Vector3};
 use magfix_fit::axial::{AxialOptions, FieldReference, fit_axial};
 use magfix_fit::ellipse::{EllipseChecks, RadialCorrection, RadialTarget, fit_ellipse_samples};
 use magfix_fit::joint::{JointOptions, fit_joint};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
+use magfix_sim::{StationSpec, simulate_stations};
 use std::hint::black_box;
 
 const SIZES: [usize; 3] = [10_000, 100_000, 1_000_000];
 
+/// `n` samples of a 72-station rotation test (magfix-sim), the stations
+/// `n/72` consecutive samples each.
 fn rotation(n: usize, reference: &Reference) -> Vec<Sample> {
-    let interf = Interference::new(
-        Vector3::new(780.0, -640.0, 1500.0),
-        Matrix3::new(1.03, 0.012, 0.0, 0.012, 1.02, 0.0, 0.0, 0.0, 1.0),
-    );
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let nb = Normal::new(0.0, 20.0).expect("valid σ");
-    (0..n)
-        .map(|i| {
-            let t = TrueAttitude {
-                inc_deg: 60.0,
-                azi_deg: 30.0,
-                gtf_deg: 5.0 * (i * 72 / n) as f64,
-            };
-            let s = forward(&t, reference, 1.0);
-            let noise = Vector3::new(
-                nb.sample(&mut rng),
-                nb.sample(&mut rng),
-                nb.sample(&mut rng),
-            );
-            Sample::new(s.g, interf.apply(&s.b) + noise)
+    let spec = StationSpec {
+        interference: Interference::new(
+            Vector3::new(780.0, -640.0, 1500.0),
+            Matrix3::new(1.03, 0.012, 0.0, 0.012, 1.02, 0.0, 0.0, 0.0, 1.0),
+        ),
+        noise_nt: 20.0,
+        ..StationSpec::new(*reference)
+    };
+    let att: Vec<TrueAttitude> = (0..n)
+        .map(|i| TrueAttitude {
+            inc_deg: 60.0,
+            azi_deg: 30.0,
+            gtf_deg: 5.0 * (i * 72 / n) as f64,
         })
-        .collect()
+        .collect();
+    simulate_stations(&att, &spec, 7)
+        .expect("a valid simulation")
+        .meas
 }
 
 fn benches(c: &mut Criterion) {

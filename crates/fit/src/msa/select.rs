@@ -256,18 +256,18 @@ pub struct ModelSelection {
 /// Errors: those of [`msa`](super::msa) for the floor candidate; no candidates.
 ///
 /// ```
-/// use magfix_core::{forward, Reference, TrueAttitude, Vector3};
+/// use magfix_core::{Interference, Matrix3, Reference, Vector3};
 /// use magfix_fit::msa::{msa_select, ModelCandidate, MsaOptions, Station};
-/// use rand::{Rng, SeedableRng};
+/// use magfix_sim::{build_and_turn, simulate_stations, StationSpec};
 /// let r = Reference::new(50_000.0, 65.0)?;
-/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
 /// // Biases only, with 20 nT noise: the scale models do not pay for their terms.
-/// let st: Vec<Station> = (0..80).map(|i| {
-///     let att = TrueAttitude { inc_deg: 5.0 + 0.9 * i as f64, azi_deg: 30.0 + i as f64, gtf_deg: 360.0 * rng.random::<f64>() };
-///     let s = forward(&att, &r, 1.0);
-///     let n = Vector3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * 69.0;
-///     Station::new(s.g, s.b + Vector3::new(50.0, -40.0, 600.0) + n)
-/// }).collect();
+/// let spec = StationSpec {
+///     interference: Interference::new(Vector3::new(50.0, -40.0, 600.0), Matrix3::identity()),
+///     noise_nt: 20.0,
+///     ..StationSpec::new(r)
+/// };
+/// let sim = simulate_stations(&build_and_turn(80, 5.0, 76.1, 30.0, 79.0, 3), &spec, 3)?;
+/// let st: Vec<Station> = sim.meas.iter().map(|s| Station::new(s.g, s.b)).collect();
 /// let (rep, sel) = msa_select(&st, &r, &MsaOptions::default(), &ModelCandidate::ladder())?;
 /// assert_eq!(sel.chosen, 0);
 /// assert!(sel.candidates[1].bic > sel.candidates[0].bic);
