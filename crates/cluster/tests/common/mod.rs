@@ -1,10 +1,48 @@
 //! Shared test/bench helpers: seeded synthetic magnetometer data and a literal
 //! port of scikit-learn's DBSCAN (brute-force neighbourhoods + `dbscan_inner`).
+//!
+//! `bench_shape` and `well_arc` are the x–y readings of tools simulated by
+//! magfix-sim, outliers put in at known samples. `rotation_test` keeps its
+//! own 2-D generator: the eps-rule evaluation (`tests/auto_eps.rs`) and the
+//! README's table were measured on its draws, and on magfix-sim's draws of
+//! the same model its reduced grid's worst-configuration clean-flag rate is
+//! 0.90 % against the 0.5 % criterion (scenario "5%+2%burst"): moving it
+//! means re-running the full grid and revisiting that criterion.
 #![allow(dead_code, clippy::needless_range_loop)]
 
+use magfix_core::{Reference, Sample, TrueAttitude};
+use magfix_sim::{StationSpec, simulate_stations};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+
+/// Total field of the simulations, nT.
+const FIELD_NT: f64 = 50_000.0;
+
+/// A reference field whose horizontal component is `radius` nT: a vertical
+/// tool reads it as a circle of that radius in the x–y plane.
+fn reference_with_horizontal(radius: f64) -> Reference {
+    let dip = (radius / FIELD_NT).clamp(-1.0, 1.0).acos().to_degrees();
+    Reference::new(FIELD_NT, dip).expect("a horizontal field below the total")
+}
+
+/// The x–y readings of `attitudes` in `reference` (magfix-sim), `per`
+/// samples each, Gaussian noise `sigma` nT per axis, no interference.
+fn xy_readings(
+    attitudes: &[TrueAttitude],
+    reference: Reference,
+    per: usize,
+    sigma: f64,
+    seed: u64,
+) -> Vec<[f64; 2]> {
+    let spec = StationSpec {
+        noise_nt: sigma,
+        samples_per_station: per,
+        ..StationSpec::new(reference)
+    };
+    let sim = simulate_stations(attitudes, &spec, seed).expect("a valid simulation");
+    sim.meas.iter().map(|s: &Sample| [s.b.x, s.b.y]).collect()
+}
 
 /// Literal port of sklearn's `DBSCAN.fit`: neighbourhoods by brute force with
 /// the inclusive squared test (`radius_neighbors`, the point itself included),
@@ -137,20 +175,26 @@ pub fn rotation_test(
 }
 
 /// The benchmark shape: `n` points, 98% in 72 Gaussian clusters (sigma 20 nT)
-/// on a circle of radius 20 000 nT, 2% uniform over [-22 000, 22 000]².
+/// on a circle of radius 20 000 nT (a vertical tool's rotation test from
+/// magfix-sim, the clusters `(n − n/50)/72` consecutive samples), 2% uniform
+/// over [-22 000, 22 000]².
 pub fn bench_shape(n: usize, seed: u64) -> Vec<[f64; 2]> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let noise = Normal::new(0.0, 20.0).unwrap();
     let n_out = n / 50;
-    let mut pts = Vec::with_capacity(n);
-    for i in 0..n - n_out {
-        let s = (i * 72) / (n - n_out);
-        let t = s as f64 * std::f64::consts::TAU / 72.0;
-        pts.push([
-            20000.0 * t.sin() + noise.sample(&mut rng),
-            20000.0 * t.cos() + noise.sample(&mut rng),
-        ]);
-    }
+    let attitudes: Vec<TrueAttitude> = (0..n - n_out)
+        .map(|i| TrueAttitude {
+            inc_deg: 0.0,
+            azi_deg: 0.0,
+            gtf_deg: 5.0 * ((i * 72) / (n - n_out)) as f64,
+        })
+        .collect();
+    let mut pts = xy_readings(
+        &attitudes,
+        reference_with_horizontal(20_000.0),
+        1,
+        20.0,
+        seed,
+    );
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     for _ in 0..n_out {
         pts.push([
             rng.random_range(-22000.0..22000.0),
@@ -160,28 +204,35 @@ pub fn bench_shape(n: usize, seed: u64) -> Vec<[f64; 2]> {
     pts
 }
 
-/// Well-survey-like data: one sample per station, toolface random over a
-/// 120° arc, cross-axial field 15 000-25 000 nT varying along the well, noise
-/// 20 nT, plus `spike_frac` spikes. Returns points and spike flags.
+/// Well-survey-like data: one sample per station (magfix-sim), toolface
+/// random over a 120° arc, cross-axial field 15 000-25 000 nT varying along
+/// the well (the tool heads east, its inclination set for that field),
+/// noise 20 nT, plus `spike_frac` spikes. Returns points and spike flags.
 pub fn well_arc(seed: u64, n: usize, spike_frac: f64) -> Synthetic {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let noise = Normal::new(0.0, 20.0).unwrap();
-    let mut points = Vec::with_capacity(n);
+    // Heading east, the axial field is Bv cos I: the cross-axial field
+    // √(F² − Bv² cos² I) is r for cos I = √(F² − r²) / Bv.
+    let reference = Reference::new(FIELD_NT, 75.0).expect("a valid field");
+    let attitudes: Vec<TrueAttitude> = (0..n)
+        .map(|i| {
+            let r = 15000.0 + 10000.0 * i as f64 / n as f64;
+            let cos_i = (FIELD_NT * FIELD_NT - r * r).sqrt() / reference.bv_nt();
+            TrueAttitude {
+                inc_deg: cos_i.acos().to_degrees(),
+                azi_deg: 90.0,
+                gtf_deg: rng.random_range(0.0..120.0),
+            }
+        })
+        .collect();
+    let mut points = xy_readings(&attitudes, reference, 1, 20.0, seed);
     let mut bad = vec![false; n];
     for i in 0..n {
-        let r = 15000.0 + 10000.0 * i as f64 / n as f64;
-        let t = rng.random_range(0.0..(120f64).to_radians());
-        let mut p = [
-            r * t.cos() + noise.sample(&mut rng),
-            r * t.sin() + noise.sample(&mut rng),
-        ];
         if rng.random_bool(spike_frac) {
             let d = spike(&mut rng);
-            p[0] += d[0];
-            p[1] += d[1];
+            points[i][0] += d[0];
+            points[i][1] += d[1];
             bad[i] = true;
         }
-        points.push(p);
     }
     Synthetic { points, bad }
 }
