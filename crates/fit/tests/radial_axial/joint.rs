@@ -1,0 +1,236 @@
+//! The joint fit: noise floor against the paper chain, parameter recovery, the isotropic scale, the singular curve, refusals, a rotation about the tool axis.
+
+use super::*;
+
+/// Expected RMS of the joint fit's Bv and Bh residuals, nT, for a fit whose
+/// x–y correction is `c` (the inverse of the x–y soft iron): the corrected
+/// magnetometer noise `C n` along ĝ and ĥ, `σ_B |C ĝ|` and `σ_B |C ĥ|`, and
+/// the accelerometer noise, which tilts ĝ by `σ_G` rad per axis and moves
+/// Bv by `Bh (ĥ·δĝ)` and Bh by `−Bv (ĥ·δĝ)`: `σ_G Bh` and `σ_G Bv` (about
+/// 4.7 and 8.8 nT against 20 nT at dip 62°).
+fn expected_rms_bv_bh(c: &nalgebra::Matrix2<f64>, d: &Data, r: &Reference) -> (f64, f64) {
+    let mut c3 = Matrix3::identity();
+    c3.fixed_view_mut::<2, 2>(0, 0).copy_from(c);
+    let (mut sv, mut sh) = (0.0, 0.0);
+    for s in &d.clean {
+        let g = s.g / s.g.norm();
+        let hv = s.b - g.dot(&s.b) * g;
+        let h = hv / hv.norm();
+        sv += (SIGMA_B * (c3 * g).norm()).powi(2) + (SIGMA_G * r.bh_nt()).powi(2);
+        sh += (SIGMA_B * (c3 * h).norm()).powi(2) + (SIGMA_G * r.bv_nt()).powi(2);
+    }
+    let n = d.clean.len() as f64;
+    ((sv / n).sqrt(), (sh / n).sqrt())
+}
+
+#[test]
+fn joint_reaches_noise_floor_and_beats_paper_chain() {
+    // The paper's bearings, one per quadrant, at a fixed inclination.
+    let r = Reference::new(50_000.0, 62.0).unwrap();
+    let interf = task_interference();
+    let (mut sum_paper, mut sum_joint) = (0.0, 0.0);
+    for (k, azi) in [30.0, 120.0, 210.0, 300.0].into_iter().enumerate() {
+        let inc = 60.0;
+        let d = rotation(inc, azi, &r, &interf, 10, 72, 60 + k as u64);
+        let floor = az_rms(&d.clean, |s| s.b, azi);
+        let raw = az_rms(&d.meas, |s| s.b, azi);
+        let j = fit_joint(&d.meas, None, &r, &JointOptions::default()).unwrap();
+        assert!(!j.scale_fixed && j.termination.is_converged());
+        let joint = az_rms(&d.meas, |s| j.correct(&s.b), azi);
+        let (rc, ax) = paper_chain(&d.meas, &r).unwrap();
+        let paper = az_rms(&d.meas, |s| paper_correct(&rc, &ax, &s.b), azi);
+        eprintln!(
+            "I={inc} A={azi}: floor {floor:.4}°, raw {raw:.3}°, paper {paper:.4}° ({:.1}×), joint {joint:.4}° ({:.3}×)",
+            paper / floor,
+            joint / floor
+        );
+        // The task's acceptance: within 15 % of the noise floor. (The
+        // parameter errors, ~1 nT, add ≪ 1 % to a 20 nT per-sample noise.)
+        assert!(joint <= 1.15 * floor, "joint {joint} vs floor {floor}");
+        // The paper's chain keeps the √det S ≈ 2.5 % scale error; how much
+        // of it reaches the azimuth depends on the bearing, but it is never
+        // better than the joint fit (which is at the floor).
+        assert!(paper > joint, "paper {paper} vs joint {joint}");
+        sum_paper += paper * paper;
+        sum_joint += joint * joint;
+    }
+    // Over the four bearings the paper's error is many times the joint
+    // fit's (measured ~17×; 5× asserted).
+    assert!(
+        sum_paper.sqrt() > 5.0 * sum_joint.sqrt(),
+        "{sum_paper} vs {sum_joint}"
+    );
+}
+
+#[test]
+fn joint_recovers_parameters_within_3_sigma() {
+    let r = Reference::new(50_000.0, 62.0).unwrap();
+    let interf = task_interference();
+    let d = rotation(60.0, 30.0, &r, &interf, 10, 72, 70);
+    let j = fit_joint(&d.meas, None, &r, &JointOptions::default()).unwrap();
+    for k in 0..3 {
+        let e = j.hard_iron[k] - interf.hard_iron[k];
+        assert!(
+            e.abs() < 3.0 * j.sigma_hard_iron_nt[k],
+            "b[{k}] err {e} σ {}",
+            j.sigma_hard_iron_nt[k]
+        );
+    }
+    let c_true = interf
+        .soft_iron
+        .fixed_view::<2, 2>(0, 0)
+        .into_owned()
+        .try_inverse()
+        .unwrap();
+    for (k, (a, b)) in [(0, 0), (0, 1), (1, 1)].into_iter().enumerate() {
+        let e = j.correction_xy[(a, b)] - c_true[(a, b)];
+        assert!(
+            e.abs() < 3.0 * j.sigma_correction_xy[k],
+            "C[{a}{b}] err {e} σ {}",
+            j.sigma_correction_xy[k]
+        );
+    }
+    // Residuals at the noise level ([`expected_rms_bv_bh`]), within 4 × the
+    // rms's relative s.e. 1/√(2n).
+    let tol = 4.0 / (2.0 * d.meas.len() as f64).sqrt();
+    let (ev, eh) = expected_rms_bv_bh(&c_true, &d, &r);
+    assert!(
+        (j.rms_bv_nt / ev - 1.0).abs() < tol && (j.rms_bh_nt / eh - 1.0).abs() < tol,
+        "rms {} {} against {ev} {eh}",
+        j.rms_bv_nt,
+        j.rms_bh_nt
+    );
+    assert!(j.v_after < 1e-3 * j.v_before);
+    // Correlation matrix: unit diagonal, entries in [−1, 1].
+    for a in 0..6 {
+        assert!((j.correlation[(a, a)] - 1.0).abs() < 1e-12);
+        for b in 0..6 {
+            assert!(j.correlation[(a, b)].abs() <= 1.0 + 1e-12);
+        }
+    }
+}
+
+#[test]
+fn joint_sees_an_isotropic_scale_the_ellipse_cannot() {
+    // S = 1.03 I: the ellipse is a circle — the paper's chain has no way to
+    // see the 3 % scale; F and dip do.
+    let r = Reference::new(52_000.0, -55.0).unwrap();
+    let interf = Interference::new(
+        Vector3::new(-300.0, 500.0, -1100.0),
+        sym_soft(1.03, 0.0, 1.03),
+    );
+    let d = rotation(70.0, 150.0, &r, &interf, 10, 72, 80);
+    let e = fit_ellipse_samples(&d.meas, None, &EllipseChecks::default()).unwrap();
+    // Circle to ~σ(a − b) = 2σ√(3/n)/R-relative: ratio − 1 < 1e-3.
+    assert!(e.axis_ratio() - 1.0 < 1e-3);
+    let j = fit_joint(&d.meas, None, &r, &JointOptions::default()).unwrap();
+    for (k, (a, b)) in [(0, 0), (1, 1)].into_iter().enumerate() {
+        let err = j.soft_xy[(a, b)] - 1.03;
+        // σ(S) ≈ σ(C) near identity.
+        assert!(
+            err.abs() < 3.0 * j.sigma_correction_xy[2 * k],
+            "{err} vs {:?}",
+            j.sigma_correction_xy
+        );
+    }
+    let floor = az_rms(&d.clean, |s| s.b, 150.0);
+    assert!(az_rms(&d.meas, |s| j.correct(&s.b), 150.0) <= 1.15 * floor);
+}
+
+#[test]
+fn joint_singular_curve_falls_back_to_fixed_scale() {
+    // D = 60°, I = 60°: cos I cos D = sin I cos A sin D at A = 70.53° — the
+    // tool axis lies in the plane of the field and magnetic east, where bz
+    // and the isotropic scale trade off.
+    let r = Reference::new(50_000.0, 60.0).unwrap();
+    let azi = (1.0f64 / 3.0).acos().to_degrees();
+    let interf = Interference::new(
+        Vector3::new(400.0, 300.0, 1200.0),
+        sym_soft(1.01, 0.005, 0.99),
+    );
+    let d = rotation(60.0, azi, &r, &interf, 10, 72, 90);
+    let free = fit_joint(
+        &d.meas,
+        None,
+        &r,
+        &JointOptions {
+            scale_mode: ScaleMode::Free,
+            ..JointOptions::default()
+        },
+    );
+    match free {
+        Err(FitError::Unobservable { reason }) => assert!(reason.contains("bz_nt"), "{reason}"),
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+    let auto = fit_joint(&d.meas, None, &r, &JointOptions::default()).unwrap();
+    assert!(auto.scale_fixed);
+    // det S = 0.99997: the fixed (area-preserving) scale is right here, so
+    // the fallback recovers bz and reaches the floor.
+    assert!(
+        (auto.hard_iron.z - 1200.0).abs() < 3.0 * auto.sigma_hard_iron_nt.z,
+        "{}",
+        auto.hard_iron.z
+    );
+    let floor = az_rms(&d.clean, |s| s.b, azi);
+    assert!(az_rms(&d.meas, |s| auto.correct(&s.b), azi) <= 1.15 * floor);
+}
+
+#[test]
+fn joint_east_west_horizontal_is_refused() {
+    let r = Reference::new(50_000.0, 60.0).unwrap();
+    let d = rotation(90.0, 270.0, &r, &task_interference(), 5, 72, 95);
+    match fit_joint(&d.meas, None, &r, &JointOptions::default()) {
+        Err(FitError::Unobservable { reason }) => {
+            assert!(reason.contains("scale fixed as well"), "{reason}")
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+}
+
+#[test]
+fn joint_cannot_see_a_rotation_of_the_magnetometer_about_the_tool_axis() {
+    // S = Rot(0.5°) about z (antisymmetric x–y part, e.g. half of a 1°
+    // non-orthogonality). It keeps the circle a centred circle and F, dip
+    // constant over toolface: the joint fit explains the data to the noise
+    // (a symmetric S and a shifted bz absorb it) yet the azimuth stays wrong.
+    // Documented limitation: needs a calibration or several attitudes.
+    let r = Reference::new(50_000.0, 62.0).unwrap();
+    let th = 0.5f64.to_radians();
+    let rot = Matrix3::new(
+        th.cos(),
+        -th.sin(),
+        0.0,
+        th.sin(),
+        th.cos(),
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    );
+    let d = rotation(
+        60.0,
+        30.0,
+        &r,
+        &Interference::new(Vector3::new(200.0, 100.0, 600.0), rot),
+        10,
+        72,
+        97,
+    );
+    let j = fit_joint(&d.meas, None, &r, &JointOptions::default()).unwrap();
+    // The residuals are at the noise level of a rotation-free tool (S⁻¹ is
+    // orthogonal: C = I), within 4 × the rms's relative s.e. 1/√(2n).
+    let tol = 4.0 / (2.0 * d.meas.len() as f64).sqrt();
+    let (ev, eh) = expected_rms_bv_bh(&nalgebra::Matrix2::identity(), &d, &r);
+    assert!(
+        (j.rms_bv_nt / ev - 1.0).abs() < tol && (j.rms_bh_nt / eh - 1.0).abs() < tol,
+        "rms {} {} against {ev} {eh}",
+        j.rms_bv_nt,
+        j.rms_bh_nt
+    );
+    let floor = az_rms(&d.clean, |s| s.b, 30.0);
+    let az = az_rms(&d.meas, |s| j.correct(&s.b), 30.0);
+    assert!(
+        az > 3.0 * floor,
+        "rotation unexpectedly observable: {az} vs floor {floor}"
+    );
+}
