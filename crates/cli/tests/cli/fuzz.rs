@@ -2,7 +2,7 @@
 //! says how to run a long campaign): mutated fixtures and odd options
 //! through the debug binary, every invariant of `engine::Class` checked.
 
-#[path = "../../examples/fuzz/engine.rs"]
+#[path = "../../examples/fuzz/engine/mod.rs"]
 mod engine;
 
 use std::path::Path;
