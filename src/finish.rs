@@ -100,6 +100,7 @@ fn finish_row(
         cluster,
         noise_kind,
         qc: RowQc { checks, notes },
+        azi_sigma_deg: None,
     };
     Ok((row, azi_corr))
 }
@@ -161,7 +162,7 @@ pub(crate) fn finish_rows(
     }
     for (i, r) in records.iter().enumerate() {
         let station = noise_acc.as_ref().and_then(|p| p.scatter.wants(i, r));
-        let (row, azi_corr) = finish_row(
+        let (mut row, azi_corr) = finish_row(
             group,
             r,
             &c.b_corr[i],
@@ -174,6 +175,9 @@ pub(crate) fn finish_rows(
             &mut dip_before,
             station.is_some(),
         )?;
+        if row.azi_deg.is_some() {
+            row.azi_sigma_deg = c.azi_sigma.as_ref().and_then(|v| v[i]);
+        }
         rows.push(row);
         if let (Some(p), Some(st), Some(a)) = (noise_acc.as_mut(), station, azi_corr) {
             p.scatter.push(st, a);

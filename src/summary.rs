@@ -625,6 +625,11 @@ pub struct ShortCollarSummary {
     pub n_caution: usize,
     /// Stations where the correction is forbidden (left uncorrected).
     pub n_forbidden: usize,
+    /// Mean over the corrected stations of the squared residual against the
+    /// reference ÷ its predicted variance (1 when none). Above 1 the data
+    /// hold errors the stated priors do not (soft iron, larger cross-axial
+    /// biases), and the rows' `azi_sigma_deg` are scaled by its square root.
+    pub variance_factor: f64,
     /// One entry per corrected row, in input order.
     pub per_row: Vec<ShortCollarRow>,
 }

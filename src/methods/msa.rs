@@ -232,11 +232,51 @@ pub(crate) fn msa_corrected(
         model_selection: selection,
     };
     let b_corr = records.iter().map(|r| rep.correct(&r.sample.b)).collect();
+    let azi_sigma = Some(row_azimuth_sigmas(records, &rep.stations));
     Corrected {
         azimuth_sigma_deg: rep.azimuth_sigma_deg,
+        azi_sigma,
         notes: Some(notes),
         msa: Some(summary),
         warnings,
         ..Corrected::new(method, detail, b_corr)
     }
+}
+
+/// Each record's azimuth σ from its MSA station's: the correction's share
+/// as it is, the noise share of one reading (`n` times the variance of the
+/// station's mean of `n`); none for a station excluded from the solve.
+fn row_azimuth_sigmas(
+    records: &[SurveyRecord],
+    stations: &[magfix_fit::msa::StationResult],
+) -> Vec<Option<f64>> {
+    let row_sigma = |st: &magfix_fit::msa::StationResult| {
+        // An excluded station's reading holds a disturbance the model does
+        // not explain: no σ covers it.
+        if st.excluded.is_some() {
+            return None;
+        }
+        let (t, p) = (st.azi_sigma_deg?, st.azi_sigma_param_deg?);
+        let noise2 = (t * t - p * p).max(0.0);
+        Some((p * p + st.n_samples.max(1) as f64 * noise2).sqrt())
+    };
+    let mut by_id = std::collections::HashMap::new();
+    let mut by_row = std::collections::HashMap::new();
+    for st in stations {
+        match st.station {
+            Some(id) => by_id.insert(id, row_sigma(st)),
+            None => by_row.insert(st.first_row, row_sigma(st)),
+        };
+    }
+    records
+        .iter()
+        .map(|r| {
+            match r.station {
+                Some(id) => by_id.get(&id),
+                None => by_row.get(&r.row),
+            }
+            .copied()
+            .flatten()
+        })
+        .collect()
 }

@@ -737,7 +737,8 @@ fn added_cells(out: &[u8]) -> Vec<Vec<String>> {
         .skip(1)
         .map(|l| {
             let c: Vec<&str> = l.split(',').collect();
-            c[c.len() - 15..].iter().map(|s| s.to_string()).collect()
+            let n = magfix_cli::output::ADDED_COLUMNS.len();
+            c[c.len() - n..].iter().map(|s| s.to_string()).collect()
         })
         .collect()
 }
@@ -2059,5 +2060,192 @@ fn bha_change_is_warned_and_split_with_split_runs() {
                 "{text}"
             );
         }
+    }
+}
+
+/// Issue 14 §4: MSA and short-collar state each row's azimuth σ in the
+/// `azi_sigma_deg` column (short-collar stated none before); methods
+/// without a per-station σ leave it empty; the cell is empty where the
+/// azimuth is (forbidden short-collar rows keep their raw azimuth and state
+/// no σ; nor do stations MSA excluded as disturbed). On the well fixture the stated σ covers the error: ≥ 95 % of the
+/// clean rows within 3σ of the truth (the rows share one bias and one
+/// reference error, so they are not independent draws and no binomial
+/// bound applies; 95 % is a floor for a σ that is not far too small —
+/// the seeded coverage test is crates/fit/tests/short_collar_sigma.rs).
+#[test]
+fn msa_and_short_collar_state_a_per_row_azimuth_sigma() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let well = root.join("fixtures/well.csv");
+    let truth = std::fs::read_to_string(root.join("fixtures/well_truth.csv")).unwrap();
+    let mut t = truth.lines();
+    let th: Vec<&str> = t.next().unwrap().split(',').collect();
+    let col = |n: &str| th.iter().position(|c| *c == n).unwrap();
+    let (ta, tk) = (col("azi_deg"), col("kind"));
+    let truth: Vec<(f64, bool)> = t
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (c[ta].parse().unwrap(), c[tk] == "none")
+        })
+        .collect();
+    let dir = tempdir();
+    for (method, stated) in [
+        ("msa", true),
+        ("short-collar", true),
+        ("auto", true),
+        ("paper", false),
+        ("none", false),
+    ] {
+        let out = dir.path().join(format!("{method}.csv"));
+        crate::util::run_ok(
+            &[
+                "correct",
+                well.to_str().unwrap(),
+                "--method",
+                method,
+                "--field-nt",
+                "50000",
+                "--dip-deg",
+                "65",
+                "-o",
+                s(&out),
+            ],
+            None,
+        );
+        let text = std::fs::read_to_string(&out).unwrap();
+        let mut lines = text.lines();
+        let h: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let at = |n: &str| h.iter().position(|c| *c == n).unwrap();
+        let (ia, is, iq) = (at("azi_deg"), at("azi_sigma_deg"), at("qc"));
+        let (mut n, mut within, mut with_sigma) = (0, 0, 0);
+        for (l, (truth_azi, clean)) in lines.zip(&truth) {
+            let c: Vec<&str> = l.split(',').collect();
+            assert!(!c[is].contains("NaN") && !c[is].contains("inf"), "{l}");
+            if !stated || c[ia].is_empty() {
+                assert_eq!(c[is], "", "{method}: {l}");
+                continue;
+            }
+            if c[iq].contains("short_collar_forbidden") || c[iq].contains("station_excluded") {
+                assert_eq!(c[is], "", "{method}: {l}");
+                continue;
+            }
+            let sigma: f64 = c[is].parse().unwrap();
+            assert!(sigma > 0.0 && sigma < 10.0, "{method}: {l}");
+            with_sigma += 1;
+            if *clean {
+                let a: f64 = c[ia].parse().unwrap();
+                let e = (a - truth_azi + 540.0).rem_euclid(360.0) - 180.0;
+                n += 1;
+                within += usize::from(e.abs() <= 3.0 * sigma);
+            }
+        }
+        if stated {
+            // The well turns into the forbidden band: 65 rows of 150 corrected by
+            // short-collar.
+            assert!(with_sigma > 60, "{method}: {with_sigma} rows with a σ");
+            let frac = within as f64 / n as f64;
+            eprintln!(
+                "{method}: {:.1} % of {n} clean rows within 3σ",
+                100.0 * frac
+            );
+            assert!(frac >= 0.95, "{method}: {:.1} % within 3σ", 100.0 * frac);
+        }
+    }
+}
+
+/// Issue 14 §3: `report --split-runs` drew the one-run figures and tables
+/// (the group corrected as one run, bz ≈ 850 nT between the two BHAs'
+/// 400 and 1 300) although `correct --split-runs` corrects two runs. Now
+/// each run is a group of the report, `#1` and `#2`, with its own
+/// sections, figures and table rows, and the axial bias each run's MSA
+/// found (≈ 400 and ≈ 1 300 nT, within 4σ of the truth).
+#[test]
+fn report_with_split_runs_shows_each_run() {
+    use magfix::simulate::{BhaChange, ErrorSpec, HardIronSpec, WellSpec, simulate_well};
+    let spec = WellSpec {
+        stations: 300,
+        md_step_m: 10.0,
+        build_deg_per_30m: 1.0,
+        max_inc_deg: 75.0,
+        turn_deg_per_30m: 0.5,
+        errors: ErrorSpec {
+            hard_iron: HardIronSpec::Fixed([80.0, -60.0, 400.0]),
+            noise_nt: 30.0,
+            spike_fraction: 0.0,
+            bursts: 0,
+            ..ErrorSpec::default()
+        },
+        bha_change: Some(BhaChange {
+            station: 150,
+            hard_iron_nt: [80.0, -60.0, 1300.0],
+        }),
+        ..WellSpec::default()
+    };
+    let sim = simulate_well(&spec, 1).unwrap();
+    let mut csv = String::from("md,gx,gy,gz,bx,by,bz\n");
+    for r in &sim.rows {
+        let (g, b) = (r.reading.g, r.reading.b);
+        csv += &format!(
+            "{},{},{},{},{},{},{}\n",
+            r.md.unwrap(),
+            g.x,
+            g.y,
+            g.z,
+            b.x,
+            b.y,
+            b.z
+        );
+    }
+    let dir = tempdir();
+    let input = write(dir.path(), "two_runs.csv", csv.as_bytes());
+    let field = format!("{}", spec.reference.total_nt());
+    let dip = format!("{}", spec.reference.dip_deg());
+    let mut htmls = Vec::new();
+    for split in [false, true] {
+        let out = dir.path().join(format!("r{split}.html"));
+        let mut args = vec![
+            "report",
+            s(&input),
+            "-o",
+            s(&out),
+            "--method",
+            "msa",
+            "--no-compare",
+            "--field-nt",
+            &field,
+            "--dip-deg",
+            &dip,
+        ];
+        if split {
+            args.push("--split-runs");
+        }
+        run_ok(&args, None);
+        htmls.push(std::fs::read_to_string(&out).unwrap());
+    }
+    // The summary table's MSA estimates, "…; bz V ± S; …", in group order.
+    let bz = |html: &str| -> Vec<(f64, f64)> {
+        html.split("; bz ")
+            .skip(1)
+            .map(|rest| {
+                let mut w = rest.split_whitespace();
+                let v: f64 = w.next().unwrap().parse().unwrap();
+                assert_eq!(w.next(), Some("±"));
+                let s: f64 = w.next().unwrap().trim_end_matches(';').parse().unwrap();
+                (v, s)
+            })
+            .collect()
+    };
+    let (one, split) = (&htmls[0], &htmls[1]);
+    assert!(!one.contains("<h2>Group #"), "one run drawn as runs");
+    assert!(
+        split.contains("<h2>Group #1") && split.contains("<h2>Group #2"),
+        "each run its own section"
+    );
+    // One run: a single bz between the two BHAs'; split: each run's own.
+    let b1 = bz(one);
+    assert!(b1.iter().all(|&(v, _)| v < 1000.0), "{b1:?}");
+    let b2 = bz(split);
+    assert!(b2.len() >= 2, "{b2:?}");
+    for (&(v, s), truth) in b2.iter().zip([400.0, 1300.0]) {
+        assert!((v - truth).abs() <= 4.0 * s, "bz {v} ± {s} against {truth}");
     }
 }
