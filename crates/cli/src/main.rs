@@ -33,14 +33,18 @@ const EXIT_QC_FAIL: u8 = 3;
 fn usage_exit(path: &[&str], msg: &str) -> ! {
     let mut cmd = Cli::command();
     cmd.build();
-    let mut sub = &mut cmd;
+    // The deepest subcommand the path names (the path is one of `main`'s
+    // literals; should one not name a subcommand, the usage line is the
+    // parent's). Cloned: this runs once, on the way out.
+    let mut sub = cmd;
     for name in path {
-        sub = sub
-            .find_subcommand_mut(name)
-            .expect("the subcommand path names a subcommand");
+        match sub.find_subcommand(name) {
+            Some(s) => sub = s.clone(),
+            None => break,
+        }
     }
     clap::Error::raw(clap::error::ErrorKind::ValueValidation, msg)
-        .format(sub)
+        .format(&mut sub)
         .exit()
 }
 

@@ -204,7 +204,8 @@ impl ErrorModelChoice {
                     ));
                 }
             },
-            ToolCodeArg::None => unreachable!("no model for --tool-code none"),
+            // `Models::new` returns no models for `--tool-code none`.
+            ToolCodeArg::None => return Err(anyhow!("--tool-code none: no error model")),
         };
         let model = self.model(&code)?;
         let fail = |e: SurveyError| anyhow!(e).context(format!("error model {code}"));

@@ -427,15 +427,26 @@ pub fn read_survey_csv(
     fn group_of(rec: &csv::StringRecord, group: Option<usize>) -> &str {
         group.map_or("", |g| rec.get(g).unwrap_or("").trim())
     }
-    if is_correct_output(&header.names) && cols.inc.is_none() && cols.azi.is_none() {
-        let at = |c: &str| header.find(c).expect("every added column is present");
-        let (inc, azi, raw, noise, qc) = (
+    // A `correct` output (all its added columns present, so these five are
+    // found) is read as samples; anything else as stations.
+    let added = if is_correct_output(&header.names) && cols.inc.is_none() && cols.azi.is_none() {
+        let at = |c: &str| header.find(c);
+        match (
             at("inc_deg"),
             at("azi_deg"),
             at("azi_raw_deg"),
             at("noise"),
             at("qc"),
-        );
+        ) {
+            (Some(inc), Some(azi), Some(raw), Some(noise), Some(qc)) => {
+                Some((inc, azi, raw, noise, qc))
+            }
+            _ => None,
+        }
+    } else {
+        None
+    };
+    if let Some((inc, azi, raw, noise, qc)) = added {
         let station = header.find("station");
         let mut groups: Vec<Vec<CorrectedSample>> = Vec::new();
         while rdr.read_record(&mut rec).map_err(syntax)? {
