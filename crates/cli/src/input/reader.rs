@@ -5,7 +5,7 @@ use super::batch::{Batch, RowRef};
 use super::error::InputError;
 use super::group::Group;
 use super::header::{Columns, Header, resolve_columns};
-use super::number::{number_slow, parse_plain_decimal};
+use super::number::{number_slow, parse_finite};
 use super::options::{Mode, ReadOptions};
 use super::scan::{check_utf8, count_breaks, mid_file_parser, open_quote, split_line};
 use magfix_core::{Sample, SurveyRecord, Vector3};
@@ -573,14 +573,14 @@ impl<R: Read> SurveyReader<R> {
     #[inline]
     fn number(&self, i: usize, line: u64) -> Result<f64, InputError> {
         let f = self.field(i).trim_ascii();
-        // The common case; its values are always finite.
-        if let Some(v) = parse_plain_decimal(f) {
+        // The common case: a finite number.
+        if let Some(v) = parse_finite(f) {
             return Ok(v);
         }
         self.number_slow(i, f, line)
     }
 
-    /// [`Self::number`] for cells that are not plain short decimals.
+    /// [`Self::number`] for cells that are not finite numbers.
     #[cold]
     #[inline(never)]
     fn number_slow(&self, i: usize, f: &[u8], line: u64) -> Result<f64, InputError> {

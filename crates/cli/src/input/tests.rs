@@ -1,7 +1,7 @@
-//! Unit tests of the reader and its parts: the number parser against std,
+//! Unit tests of the reader and its parts: the cell parser against std,
 //! line counting, header rules, errors, streaming.
 
-use super::number::{parse_plain_decimal, plain_digits, plain_digits_swar};
+use super::number::parse_finite;
 use super::reader::READ_BLOCK;
 use super::scan::count_breaks;
 use super::*;
@@ -11,9 +11,16 @@ fn read(s: &[u8]) -> Result<Survey, InputError> {
 }
 
 #[test]
-fn plain_decimals_parse_exactly_like_std() {
+fn cells_parse_exactly_like_std() {
     use proptest::prelude::*;
     use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+    // What std makes of a cell: its bits when a finite number, else None.
+    let std_finite = |s: &str| {
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .map(f64::to_bits)
+    };
     for s in [
         "0",
         "-0",
@@ -23,45 +30,67 @@ fn plain_decimals_parse_exactly_like_std() {
         "5.",
         "-4.246404",
         "9007199254740992",
-        "0.000000123456789012",
-    ] {
-        let want: f64 = s.parse().unwrap();
-        assert_eq!(
-            parse_plain_decimal(s.as_bytes()).map(f64::to_bits),
-            Some(want.to_bits()),
-            "{s}"
-        );
-    }
-    for s in [
-        "",
-        "-",
-        ".",
-        "1e5",
-        "1.2.3",
-        "nan",
-        "inf",
-        "1,5",
         "9007199254740993",
         "12345678901234567890",
+        "0.000000123456789012",
+        "1e5",
+        "1E+5",
+        "-2.5e-3",
+        "1e-400",
+        "4.9e-324",
+        "1.7976931348623157e308",
     ] {
-        assert_eq!(parse_plain_decimal(s.as_bytes()), None, "{s}");
+        let want = std_finite(s);
+        assert!(want.is_some(), "{s}");
+        assert_eq!(parse_finite(s.as_bytes()).map(f64::to_bits), want, "{s}");
     }
-    // Random digit strings with a sign and a point anywhere: the fast
-    // path, when it answers, gives std's bits. Fixed seed.
-    let strat = (
-        any::<bool>(),
-        prop::collection::vec(0u8..10, 1..22),
-        0usize..22,
-    );
+    for s in [
+        "", "-", "+", ".", "-.", "e5", ".e5", "1e", "1e+", "1.2.3", "1,5", "1_000", "0x10", "nan",
+        "NaN", "inf", "-inf", "infinity", "1e400", " 1", "1 ", "--1", "+-1", "1d5",
+    ] {
+        assert_eq!(std_finite(s), None, "{s}");
+        assert_eq!(parse_finite(s.as_bytes()), None, "{s}");
+    }
     let config = Config {
-        cases: 3000,
+        cases: 4000,
         failure_persistence: None,
         ..Config::default()
     };
-    let mut runner =
-        TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[3u8; 32]));
+    // Random strings over the bytes of numbers and their neighbours: the
+    // same answer as std both ways (accepted with the same bits, or
+    // refused). Fixed seed.
+    let bytes = prop::collection::vec(
+        prop::sample::select(b"0123456789+-.eE /:_,xinfatyINFATY".to_vec()),
+        0..14,
+    );
+    let mut runner = TestRunner::new_with_rng(
+        config.clone(),
+        TestRng::from_seed(RngAlgorithm::ChaCha, &[3u8; 32]),
+    );
     runner
-        .run(&strat, |(neg, digits, dot)| {
+        .run(&bytes, |b| {
+            let s = String::from_utf8(b).unwrap();
+            prop_assert_eq!(
+                parse_finite(s.as_bytes()).map(f64::to_bits),
+                std_finite(&s),
+                "{:?}",
+                s
+            );
+            Ok(())
+        })
+        .unwrap();
+    // Long digit strings with a sign, a point anywhere and an exponent
+    // (rounding, beyond 2^53 and 19 digits): std's bits. Fixed seed.
+    let numbers = (
+        any::<bool>(),
+        prop::collection::vec(0u8..10, 1..30),
+        0usize..30,
+        -330i32..330,
+    );
+    let mut runner =
+        TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[5u8; 32]));
+    runner
+        .run(&numbers, |(neg, digits, dot, exp)| {
             let mut s = String::from(if neg { "-" } else { "" });
             for (i, d) in digits.iter().enumerate() {
                 if i == dot.min(digits.len()) {
@@ -69,86 +98,15 @@ fn plain_decimals_parse_exactly_like_std() {
                 }
                 s.push((b'0' + d) as char);
             }
-            let want: f64 = s.parse().unwrap();
-            if let Some(v) = parse_plain_decimal(s.as_bytes()) {
-                prop_assert_eq!(v.to_bits(), want.to_bits(), "{}", s);
+            if exp != 0 {
+                s.push_str(&format!("e{exp}"));
             }
-            Ok(())
-        })
-        .unwrap();
-}
-
-#[test]
-fn swar_digits_agree_with_the_digit_loop() {
-    use proptest::prelude::*;
-    use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
-    // Hand-picked: both runs at their limits, points at either end, bytes
-    // next to '0' and '9' in ASCII, two points, signs inside.
-    for s in [
-        "12345678.87654321",
-        "12345678.",
-        ".12345678",
-        "00000000.00000001",
-        "99999999.99999999",
-        "1234567.8",
-        "123456789.1",
-        "1.23456789",
-        "1234.567",
-        "12345678",
-        "1234/678.1",
-        "1234:678.1",
-        "1.2.34567",
-        "123-5678.0",
-        "........",
-    ] {
-        let b = s.as_bytes();
-        if let Some(v) = plain_digits_swar(b) {
-            assert_eq!(Some(v), plain_digits(b), "{s}");
-        }
-    }
-    assert_eq!(
-        plain_digits_swar(b"12345678.7654321"),
-        Some((123456787654321, 7))
-    );
-    assert_eq!(plain_digits_swar(b"12345678.87654321"), None, "too long");
-    assert_eq!(
-        plain_digits_swar(b"-0.49969"),
-        None,
-        "a sign is not a digit"
-    );
-    // Random strings of digits and the bytes around them: when the SWAR
-    // path answers it agrees with the loop, and it answers for every
-    // string of its form. Fixed seed.
-    let strat = prop::collection::vec(prop::sample::select(b"0123456789./:-e ".to_vec()), 6..20);
-    let config = Config {
-        cases: 3000,
-        failure_persistence: None,
-        ..Config::default()
-    };
-    let mut runner =
-        TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[5u8; 32]));
-    runner
-        .run(&strat, |mut b| {
-            // Mostly digits with one point, sometimes anything.
-            if b[0] != b' ' {
-                for c in b.iter_mut() {
-                    if !c.is_ascii_digit() {
-                        *c = b'7';
-                    }
-                }
-                let k = usize::from(b[1] - b'0') * b.len() / 10;
-                b[k] = b'.';
-            }
-            let fast = plain_digits_swar(&b);
-            let slow = plain_digits(&b);
-            if fast.is_some() {
-                prop_assert_eq!(fast, slow, "{:?}", String::from_utf8_lossy(&b));
-            }
-            let dot = b.iter().position(|&c| c == b'.');
-            let form = (8..=16).contains(&b.len())
-                && slow.is_some()
-                && dot.is_some_and(|d| d <= 8 && b.len() - d - 1 <= 8);
-            prop_assert_eq!(fast.is_some(), form, "{:?}", String::from_utf8_lossy(&b));
+            prop_assert_eq!(
+                parse_finite(s.as_bytes()).map(f64::to_bits),
+                std_finite(&s),
+                "{}",
+                s
+            );
             Ok(())
         })
         .unwrap();
