@@ -9,6 +9,7 @@ Functions:
     correct: correct a survey (``magfix correct``).
     qc: the QC summaries of a survey (``magfix qc --format json``).
     reference: a geomagnetic model's field (``magfix reference --format json``).
+    simulate: a synthetic survey with its truth (``magfix simulate``).
 
 Exceptions:
     MagfixError: bad survey data or a method refusing it (a ``ValueError``).
@@ -36,6 +37,7 @@ __all__ = [
     "correct",
     "qc",
     "reference",
+    "simulate",
 ]
 
 #: The columns :func:`correct` appends, in order (as ``magfix correct``).
@@ -72,18 +74,22 @@ def _run(data: Any, check_clash: bool, options: Dict[str, Any]) -> Tuple[_Table,
     summaries = _json.loads(result["summaries"])
     if table.nrows == 0:
         _warnings.warn("the data have no rows", MagfixWarning, stacklevel=3)
-    for s in summaries:
-        for w in s.get("warnings", []):
-            _warnings.warn(f"group '{s['group']}': {w}", MagfixWarning, stacklevel=3)
+    for w in result["warnings"]:
+        _warnings.warn(w, MagfixWarning, stacklevel=3)
     return table, result, summaries
 
 
 _REAL = {
     "field_nt", "dip_deg", "declination_deg", "grid_convergence_deg", "lat", "lon",
     "altitude_m", "min_inc_deg", "tol_g_mg", "tol_b_nt", "tol_dip_deg", "xy_scale_sigma",
+    "reference_sigma_nt", "reference_dip_sigma_deg",
 }
 _WHOLE = {"min_samples", "threads"}
-_TEXT = {"method", "model", "group_by", "g_unit", "b_unit", "msa_terms", "axes", "g_axes", "b_axes"}
+_TEXT = {
+    "method", "model", "group_by", "g_unit", "b_unit", "msa_terms", "axes", "g_axes", "b_axes",
+    "reference_kind",
+}
+_FLAG = {"split_runs", "shared_interference", "drop_noise"}
 
 
 def _options(**kw: Any) -> Dict[str, Any]:
@@ -101,6 +107,10 @@ def _options(**kw: Any) -> Dict[str, Any]:
             kw[name] = int(v)
         elif name in _TEXT and not isinstance(v, str):
             raise TypeError(f"{name}: expected a str, got {type(v).__name__}")
+        elif name in _FLAG:
+            if not isinstance(v, (bool, _np.bool_)):
+                raise TypeError(f"{name}: expected True or False, got {type(v).__name__}")
+            kw[name] = bool(v)
     return kw
 
 
@@ -132,6 +142,12 @@ def correct(
     tol_b_nt: Optional[float] = None,
     tol_dip_deg: Optional[float] = None,
     xy_scale_sigma: Optional[float] = None,
+    reference_kind: Optional[str] = None,
+    reference_sigma_nt: Optional[float] = None,
+    reference_dip_sigma_deg: Optional[float] = None,
+    split_runs: bool = False,
+    shared_interference: bool = False,
+    drop_noise: bool = False,
 ) -> Tuple[Any, List[Dict[str, Any]]]:
     """Corrects a survey: ``magfix correct`` on a DataFrame.
 
@@ -167,7 +183,27 @@ def correct(
         axes, g_axes, b_axes: The data's tool frame as a signed permutation
             such as ``"-y,x,z"`` (``--axes``; ``axes`` for both sensors).
         min_inc_deg, tol_g_mg, tol_b_nt, tol_dip_deg, xy_scale_sigma: As the
-            options of the same names of ``magfix correct``.
+            options of the same names of ``magfix correct``: the azimuth's
+            inclination limit (degrees), the QC tolerances (mg, nT,
+            degrees) and the 1σ prior on the x-y soft-iron scale.
+        reference_kind: What the reference field is, which sets the 1σ of
+            its own error that MSA estimates as a reference correction:
+            ``"standard-model"`` (default: 88 nT, 0.14°), ``"ifr1"``,
+            ``"ifr2"`` or ``"exact"`` (no reference correction)
+            (``--reference-kind``).
+        reference_sigma_nt, reference_dip_sigma_deg: 1σ of the reference's
+            total field (nT) and dip (degrees), replacing the kind's; not
+            with ``reference_kind="exact"``.
+        split_runs: Split a group where MSA finds a change of the axial
+            interference and correct each part on its own (summaries
+            ``GROUP#1``, ``GROUP#2``, ...) (``--split-runs``).
+        shared_interference: Fit one hard-iron vector and one x-y soft-iron
+            block across all the groups (rotation tests of one tool at
+            several bearings, ``method="auto"``, a reference needed)
+            (``--shared-interference``); data that are not rotation tests
+            raise :class:`MagfixError`.
+        drop_noise: Leave the rows screened out as noise out of ``frame``
+            (``--drop-noise``; default: kept and flagged).
 
     Every argument has the command's valid range; a value outside it raises
     ``ValueError`` naming the argument, a value of the wrong type
@@ -177,7 +213,8 @@ def correct(
         ``(frame, summaries)``: ``frame`` is the same kind of object as
         ``data`` (a DataFrame with the same index, or a new dict) holding
         every input column unchanged followed by :data:`ADDED_COLUMNS`, one
-        row per input row in input order. Empty cells are NaN (``azi_*`` of
+        row per input row in input order (without the noise rows with
+        ``drop_noise``). Empty cells are NaN (``azi_*`` of
         a vertical tool, ``azi_true_deg`` without a declination,
         ``cluster`` where no screening ran) or None (``qc`` with no
         reference and no note). ``summaries`` is one dict per group, equal
@@ -204,6 +241,9 @@ def correct(
         min_samples=min_samples, msa_terms=msa_terms, threads=threads, b_unit=b_unit, axes=axes,
         g_axes=g_axes, b_axes=b_axes, min_inc_deg=min_inc_deg, tol_g_mg=tol_g_mg,
         tol_b_nt=tol_b_nt, tol_dip_deg=tol_dip_deg, xy_scale_sigma=xy_scale_sigma,
+        reference_kind=reference_kind, reference_sigma_nt=reference_sigma_nt,
+        reference_dip_sigma_deg=reference_dip_sigma_deg, split_runs=split_runs,
+        shared_interference=shared_interference,
     )
     table, result, summaries = _run(data, True, options)
     added: Dict[str, Any] = dict(result["columns"])
@@ -212,7 +252,10 @@ def correct(
     lut[: len(texts)] = texts
     lut[len(texts)] = None
     added["qc"] = lut[result["qc_codes"]]
-    return table.with_columns(added), summaries
+    frame = table.with_columns(added)
+    if drop_noise:
+        frame = table.without_rows(frame, added["noise"])
+    return frame, summaries
 
 
 def qc(
@@ -243,11 +286,17 @@ def qc(
     tol_b_nt: Optional[float] = None,
     tol_dip_deg: Optional[float] = None,
     xy_scale_sigma: Optional[float] = None,
+    reference_kind: Optional[str] = None,
+    reference_sigma_nt: Optional[float] = None,
+    reference_dip_sigma_deg: Optional[float] = None,
+    split_runs: bool = False,
+    shared_interference: bool = False,
 ) -> List[Dict[str, Any]]:
     """The QC of a survey before and after correction: ``magfix qc
     --format json``.
 
-    Takes the arguments of :func:`correct` and returns its ``summaries``
+    Takes the arguments of :func:`correct` (but ``drop_noise``) and
+    returns its ``summaries``
     (one dict per group; ``qc_before`` and ``qc_after`` hold the counts and
     worst deviations, ``None`` without a reference to check against). As
     the command, it does not refuse input columns named like the added
@@ -266,6 +315,9 @@ def qc(
         min_samples=min_samples, msa_terms=msa_terms, threads=threads, b_unit=b_unit, axes=axes,
         g_axes=g_axes, b_axes=b_axes, min_inc_deg=min_inc_deg, tol_g_mg=tol_g_mg,
         tol_b_nt=tol_b_nt, tol_dip_deg=tol_dip_deg, xy_scale_sigma=xy_scale_sigma,
+        reference_kind=reference_kind, reference_sigma_nt=reference_sigma_nt,
+        reference_dip_sigma_deg=reference_dip_sigma_deg, split_runs=split_runs,
+        shared_interference=shared_interference,
     )
     return _run(data, False, options)[2]
 
@@ -307,3 +359,91 @@ def reference(
         raise TypeError("date: expected 'YYYY-MM-DD' or a datetime.date, got None")
     text = _magfix.reference(o["lat"], o["lon"], _date_text(date), o["altitude_m"], o["model"])
     return _json.loads(text)
+
+
+def _frame(columns: Dict[str, Any], groups: List[str], as_pandas: Optional[bool]) -> Any:
+    """Columns (``group`` as codes into ``groups``) as a DataFrame, or a
+    dict of arrays without pandas."""
+    out = dict(columns)
+    out["group"] = _np.asarray(groups, dtype=object)[columns["group"]]
+    if "kind" in out:
+        out["kind"] = _np.asarray(out["kind"], dtype=object)
+    if as_pandas is False:
+        return out
+    try:
+        import pandas as pd
+    except ImportError:
+        if as_pandas:
+            raise
+        return out
+    return pd.DataFrame(out)
+
+
+def simulate(kind: str, *, as_pandas: Optional[bool] = None, **params: Any) -> Tuple[Any, Any, Dict[str, Any]]:
+    """A synthetic survey with known truth: ``magfix simulate rotation`` or
+    ``magfix simulate well``, without files.
+
+    Args:
+        kind: ``"rotation"`` (a rotation bench test: fixed inclination, one
+            group per azimuth, the toolface swept in steps, several samples
+            per toolface station) or ``"well"`` (one survey per station
+            along a build-and-turn path, random toolface, groups are BHA
+            runs).
+        as_pandas: DataFrames (default when pandas is installed) or dicts
+            of NumPy arrays (``False``).
+        **params: The command's options, named as the options with ``_``
+            for ``-`` and with its defaults and valid ranges (``magfix
+            simulate rotation --help``): ``seed`` (default 1), ``field_nt``
+            (50000), ``dip_deg`` (65), ``g_unit`` (``"g"`` or ``"mps2"``);
+            the injected errors ``hard_iron_nt`` (3 numbers, default
+            ``(120, -80, 650)``), ``hard_iron_random=True`` with
+            ``hard_iron_radial_max_nt`` (300) and
+            ``hard_iron_axial_range_nt`` (``(-1500, 1500)``),
+            ``soft_iron_scale`` (``(1.01, 0.99)``), ``soft_iron_cross``
+            (0.004), ``noise_nt`` (25), ``noise_g`` (0.0005),
+            ``spike_fraction`` (0.006 rotation, 0 well), ``spike_nt``
+            (``(800, 4000)``), ``bursts`` (1 rotation, 0 well),
+            ``burst_len`` (6), ``burst_nt`` (``(500, 2500)``); for a
+            rotation test ``inc_deg`` (30), ``azimuths_deg`` (``[30, 60,
+            120, 150, 210, 240, 300, 330]``), ``toolface_step_deg`` (5),
+            ``toolface_start_deg`` (0), ``samples_per_station`` (10),
+            ``earth_field_nt`` (3 numbers, none by default) and
+            ``earth_field_frame`` (``"bearing"`` or ``"ned"``); for a well
+            ``stations`` (150), ``runs`` (1), ``md_start_m`` (300),
+            ``md_step_m`` (30), ``start_inc_deg`` (2),
+            ``build_deg_per_30m`` (1.5), ``max_inc_deg`` (70),
+            ``start_azi_deg`` (40), ``turn_deg_per_30m`` (0.5),
+            ``disturbed_stations`` (0), ``disturbed_start`` (0),
+            ``disturbed_ned_nt`` (``(300, -200, 450)``).
+
+    Returns:
+        ``(frame, truth, params)``: ``frame`` holds the columns of the
+        readings CSV (``group, station, sample`` or ``md``, ``gx, gy, gz,
+        bx, by, bz``), ready for :func:`correct`; ``truth`` those of
+        ``--truth`` row by row (``inc_deg, azi_deg, gtf_deg, outlier, kind,
+        azi_noise_only_deg, offset_x_nt, offset_y_nt, offset_z_nt``;
+        ``azi_noise_only_deg`` NaN where the azimuth is undefined);
+        ``params`` the dict of ``--params``. The numbers are the
+        simulator's float64; the command's CSV rounds them to its printed
+        decimals (G 7 in g, B and md 3, truth angles 6). The same seed and
+        parameters give the same values.
+
+    Raises:
+        ValueError: A parameter out of its range or a combination the
+            command refuses, named; TypeError: a parameter of the wrong
+            type or one ``kind`` does not take.
+
+    Example:
+        >>> import magfix
+        >>> frame, truth, params = magfix.simulate("rotation", azimuths_deg=[60, 150], seed=3)
+        >>> len(frame), list(frame.columns[:3]), int(truth["outlier"].sum()) > 0
+        (1440, ['group', 'station', 'sample'], True)
+    """
+    if not isinstance(kind, str):
+        raise TypeError(f"kind: expected 'rotation' or 'well', got {type(kind).__name__}")
+    r = _magfix.simulate(kind, params)
+    return (
+        _frame(r["rows"], r["groups"], as_pandas),
+        _frame(r["truth"], r["groups"], as_pandas),
+        _json.loads(r["params"]),
+    )

@@ -6,7 +6,7 @@ from typing import Any, Dict, List, Optional, Tuple, TypeVar, Union
 
 from ._errors import MagfixError as MagfixError, MagfixWarning as MagfixWarning
 
-__all__ = ["ADDED_COLUMNS", "MagfixError", "MagfixWarning", "correct", "qc", "reference"]
+__all__ = ["ADDED_COLUMNS", "MagfixError", "MagfixWarning", "correct", "qc", "reference", "simulate"]
 
 #: The columns correct() appends, in order.
 ADDED_COLUMNS: Tuple[str, ...]
@@ -44,6 +44,12 @@ def correct(
     tol_b_nt: Optional[float] = None,
     tol_dip_deg: Optional[float] = None,
     xy_scale_sigma: Optional[float] = None,
+    reference_kind: Optional[str] = None,
+    reference_sigma_nt: Optional[float] = None,
+    reference_dip_sigma_deg: Optional[float] = None,
+    split_runs: bool = False,
+    shared_interference: bool = False,
+    drop_noise: bool = False,
 ) -> Tuple[Data, List[Summary]]:
     """Corrects a survey (``magfix correct``): the frame with the added
     columns, and one summary dict per group."""
@@ -76,6 +82,11 @@ def qc(
     tol_b_nt: Optional[float] = None,
     tol_dip_deg: Optional[float] = None,
     xy_scale_sigma: Optional[float] = None,
+    reference_kind: Optional[str] = None,
+    reference_sigma_nt: Optional[float] = None,
+    reference_dip_sigma_deg: Optional[float] = None,
+    split_runs: bool = False,
+    shared_interference: bool = False,
 ) -> List[Summary]:
     """The QC summaries of a survey (``magfix qc --format json``)."""
 
@@ -87,3 +98,11 @@ def reference(
     model: Optional[str] = None,
 ) -> Dict[str, Any]:
     """A geomagnetic model's field (``magfix reference --format json``)."""
+
+def simulate(
+    kind: str, *, as_pandas: Optional[bool] = None, **params: Any
+) -> Tuple[Any, Any, Dict[str, Any]]:
+    """A synthetic survey (``magfix simulate rotation|well``): the readings,
+    the truth row by row, and the injected parameters. ``params`` are the
+    command's options (``seed``, ``field_nt``, ``hard_iron_nt``,
+    ``inc_deg``, ``azimuths_deg``, ``stations``, ...), with its defaults."""

@@ -118,3 +118,11 @@ class Table:
         out = dict(self.data)
         out.update(added)
         return out
+
+    def without_rows(self, frame: Any, drop: np.ndarray) -> Any:
+        """``frame`` (from :meth:`with_columns`) without the rows where
+        ``drop`` is true."""
+        keep = ~np.asarray(drop, dtype=bool)
+        if self.kind == "pandas":
+            return frame[keep]
+        return {k: np.asarray(v)[keep] for k, v in frame.items()}

@@ -31,3 +31,6 @@ def reference(
     lat: float, lon: float, date: str, altitude_m: float = 0.0, model: Optional[str] = None
 ) -> str:
     """The JSON of ``magfix reference --format json``."""
+
+def simulate(kind: str, params: Dict[str, Any]) -> Dict[str, Any]:
+    """``magfix simulate``: groups, readings and truth columns, params JSON."""

@@ -11,15 +11,20 @@
 
 use magfix::core::{AxisMap, BUnit, GUnit};
 use magfix::geomag::Model;
+use magfix::simulate::{
+    Disturbance, EarthField, EarthFrame, ErrorSpec, HardIronSpec, RotationSpec, WellSpec,
+    simulate_rotation, simulate_well,
+};
 use magfix::{CorrectOptions, EpsChoice, Method};
 use magfix_cli::frame::{
     FrameError, FrameInput, LabelColumn, NumberColumn, correct_frame, header_names, read_frame,
 };
 use magfix_cli::input::{InputError, ReadOptions, resolve_names};
-use magfix_cli::opts;
+use magfix_cli::opts::{self, Words};
 use magfix_cli::output::to_json_checked;
 use magfix_cli::refspec::{RefSpecError, ReferenceReport, ReferenceSpec};
 use magfix_cli::run::{RunError, check_no_clash};
+use magfix_cli::sim_spec;
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -107,6 +112,18 @@ fn run_error(py: Python<'_>, e: RunError) -> PyErr {
         },
         e => e,
     };
+    if let RunError::Pipeline {
+        error: error @ magfix::PipelineError::SharedNotApplicable { .. },
+        ..
+    } = &e
+    {
+        return magfix_error(
+            py,
+            format!("{error} (shared_interference=True)"),
+            None,
+            None,
+        );
+    }
     let (line, column) = match &e {
         RunError::Input(i) => input_location(i),
         RunError::Pipeline { line, column, .. } => (*line, column.as_ref().map(|c| c.0.clone())),
@@ -149,6 +166,23 @@ where
 {
     v.map(|s| s.parse::<T>().map_err(|e| bad_argument(name, e)))
         .transpose()
+}
+
+/// A name parsed by the command line's parser `parse`.
+fn parsed_with<T>(
+    name: &str,
+    v: Option<&str>,
+    parse: impl Fn(&str) -> Result<T, String>,
+) -> PyResult<Option<T>> {
+    v.map(|s| parse(s).map_err(|e| bad_argument(name, e)))
+        .transpose()
+}
+
+/// `reference_kind`, `reference_sigma_nt`, `reference_dip_sigma_deg`.
+struct ReferenceArgs<'a> {
+    kind: Option<&'a str>,
+    sigma_nt: Option<f64>,
+    dip_sigma_deg: Option<f64>,
 }
 
 /// A date as `YYYY-MM-DD`.
@@ -308,6 +342,9 @@ fn correct_options(
     tol_b_nt: Option<f64>,
     tol_dip_deg: Option<f64>,
     xy_scale_sigma: Option<f64>,
+    uncertainty: ReferenceArgs<'_>,
+    split_runs: bool,
+    shared_interference: bool,
 ) -> PyResult<CorrectOptions> {
     let method: Method = method.parse().map_err(|e| bad_argument("method", e))?;
     let resolved = reference.resolve().map_err(refspec_error)?;
@@ -319,6 +356,32 @@ fn correct_options(
             ),
         ));
     }
+    opts::shared_applies(
+        shared_interference,
+        Some(method),
+        resolved.is_some(),
+        Words::Python,
+    )
+    .map_err(|e| PyValueError::new_err(e.0))?;
+    let reference_uncertainty = opts::reference_uncertainty(
+        parsed_with(
+            "reference_kind",
+            uncertainty.kind,
+            opts::parse_reference_kind,
+        )?,
+        real(
+            "reference_sigma_nt",
+            uncertainty.sigma_nt,
+            opts::REFERENCE_SIGMA_NT,
+        )?,
+        real(
+            "reference_dip_sigma_deg",
+            uncertainty.dip_sigma_deg,
+            opts::REFERENCE_SIGMA_DIP_DEG,
+        )?,
+        Words::Python,
+    )
+    .map_err(|e| PyValueError::new_err(e.0))?;
     let eps = match eps_nt {
         None => EpsChoice::Auto,
         Some(v) => match v.extract::<&str>() {
@@ -362,6 +425,9 @@ fn correct_options(
             .unwrap_or_default(),
         xy_scale_sigma: real("xy_scale_sigma", xy_scale_sigma, opts::XY_SCALE_SIGMA)?
             .unwrap_or(d.xy_scale_sigma),
+        reference_uncertainty,
+        split_runs,
+        shared_interference,
         ..d
     };
     // The library's own check, as a net under the ranges above.
@@ -414,7 +480,8 @@ fn reference_spec(
     lat=None, lon=None, date=None, altitude_m=None, model=None, g_unit=None, b_unit=None,
     axes=None, g_axes=None, b_axes=None, eps_nt=None, min_samples=None, msa_terms=None,
     threads=None, min_inc_deg=None, tol_g_mg=None, tol_b_nt=None, tol_dip_deg=None,
-    xy_scale_sigma=None
+    xy_scale_sigma=None, reference_kind=None, reference_sigma_nt=None,
+    reference_dip_sigma_deg=None, split_runs=false, shared_interference=false
 ))]
 #[allow(clippy::too_many_arguments)]
 fn correct<'py>(
@@ -450,6 +517,11 @@ fn correct<'py>(
     tol_b_nt: Option<f64>,
     tol_dip_deg: Option<f64>,
     xy_scale_sigma: Option<f64>,
+    reference_kind: Option<&str>,
+    reference_sigma_nt: Option<f64>,
+    reference_dip_sigma_deg: Option<f64>,
+    split_runs: bool,
+    shared_interference: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let reference = reference_spec(
         field_nt,
@@ -475,6 +547,13 @@ fn correct<'py>(
         tol_b_nt,
         tol_dip_deg,
         xy_scale_sigma,
+        ReferenceArgs {
+            kind: reference_kind,
+            sigma_nt: reference_sigma_nt,
+            dip_sigma_deg: reference_dip_sigma_deg,
+        },
+        split_runs,
+        shared_interference,
     )?;
     let threads = count("threads", threads, opts::THREADS)?;
     if axes.is_some() && (g_axes.is_some() || b_axes.is_some()) {
@@ -553,6 +632,20 @@ fn correct<'py>(
             None,
         )
     })?;
+    // The warnings as the command prints them (group, text), with the
+    // argument a suggestion is about where the command names its flag.
+    let warnings = PyList::empty(py);
+    for s in &summaries {
+        for w in &s.warnings {
+            let hint = match w {
+                magfix::Warning::SharedInterferenceSuggested { .. } => {
+                    " (shared_interference=True)"
+                }
+                _ => "",
+            };
+            warnings.append(format!("group '{}': {w}{hint}", s.group))?;
+        }
+    }
     let magfix_cli::output::AddedColumns {
         inc_deg,
         azi_raw_deg,
@@ -601,6 +694,7 @@ fn correct<'py>(
     out.set_item("qc_codes", PyArray1::from_vec(py, qc_codes))?;
     out.set_item("qc_texts", PyList::new(py, qc_texts)?)?;
     out.set_item("summaries", String::from_utf8_lossy(&json).into_owned())?;
+    out.set_item("warnings", warnings)?;
     Ok(out)
 }
 
@@ -637,12 +731,406 @@ fn reference(
     Ok(String::from_utf8_lossy(&json).into_owned())
 }
 
+/// The keyword arguments of `magfix.simulate`, taken one by one and
+/// checked against the command line's ranges; what is left is refused.
+struct SimArgs<'py> {
+    d: Bound<'py, PyDict>,
+}
+
+impl<'py> SimArgs<'py> {
+    fn take(&self, name: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let v = self.d.get_item(name)?;
+        if v.is_some() {
+            self.d.del_item(name)?;
+        }
+        Ok(v.filter(|v| !v.is_none()))
+    }
+
+    fn number(name: &str, v: &Bound<'py, PyAny>) -> PyResult<f64> {
+        if v.is_instance_of::<pyo3::types::PyBool>() {
+            return Err(type_error(name, "a number", v));
+        }
+        v.extract::<f64>()
+            .map_err(|_| type_error(name, "a number", v))
+    }
+
+    fn real(&self, name: &str, range: opts::Real) -> PyResult<Option<f64>> {
+        self.take(name)?
+            .map(|v| {
+                range
+                    .check(Self::number(name, &v)?)
+                    .map_err(|e| bad_argument(name, e))
+            })
+            .transpose()
+    }
+
+    fn count<T: TryFrom<u64>>(&self, name: &str, range: opts::Count<T>) -> PyResult<Option<T>> {
+        self.take(name)?
+            .map(|v| {
+                if v.is_instance_of::<pyo3::types::PyBool>()
+                    || !v.is_instance_of::<pyo3::types::PyInt>()
+                {
+                    return Err(type_error(name, "a whole number", &v));
+                }
+                range
+                    .parse(&v.str()?.to_string())
+                    .map_err(|e| bad_argument(name, e))
+            })
+            .transpose()
+    }
+
+    fn numbers(&self, name: &str) -> PyResult<Option<Vec<f64>>> {
+        self.take(name)?
+            .map(|v| {
+                if v.is_instance_of::<pyo3::types::PyString>() {
+                    return Err(type_error(name, "a sequence of numbers", &v));
+                }
+                let items: Vec<Bound<'py, PyAny>> = v
+                    .try_iter()
+                    .map_err(|_| type_error(name, "a sequence of numbers", &v))?
+                    .collect::<PyResult<_>>()?;
+                items.iter().map(|x| Self::number(name, x)).collect()
+            })
+            .transpose()
+    }
+
+    fn list<const N: usize>(
+        &self,
+        name: &str,
+        range: opts::RealList<N>,
+    ) -> PyResult<Option<[f64; N]>> {
+        self.numbers(name)?
+            .map(|v| {
+                let a: [f64; N] = v.try_into().map_err(|v: Vec<f64>| {
+                    bad_argument(
+                        name,
+                        format!("expected {N} numbers, got {}; valid: {range}", v.len()),
+                    )
+                })?;
+                range.check(a).map_err(|e| bad_argument(name, e))
+            })
+            .transpose()
+    }
+
+    fn flag(&self, name: &str) -> PyResult<bool> {
+        match self.take(name)? {
+            None => Ok(false),
+            Some(v) if v.is_instance_of::<pyo3::types::PyBool>() => v.extract(),
+            Some(v) => Err(type_error(name, "True or False", &v)),
+        }
+    }
+
+    fn text(&self, name: &str) -> PyResult<Option<String>> {
+        self.take(name)?
+            .map(|v| {
+                v.extract::<String>()
+                    .map_err(|_| type_error(name, "a str", &v))
+            })
+            .transpose()
+    }
+
+    /// `TypeError` for an argument `simulate` does not take.
+    fn finish(self, kind: &str) -> PyResult<()> {
+        match self.d.keys().iter().next() {
+            None => Ok(()),
+            Some(k) => Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "simulate('{kind}') got an unexpected keyword argument {}",
+                k.repr()?
+            ))),
+        }
+    }
+}
+
+/// `TypeError("<argument>: expected <what>, got <type>")`.
+fn type_error(name: &str, what: &str, v: &Bound<'_, PyAny>) -> PyErr {
+    let t = v
+        .get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_default();
+    pyo3::exceptions::PyTypeError::new_err(format!("{name}: expected {what}, got {t}"))
+}
+
+/// The errors of `magfix simulate`'s options (shared by both geometries),
+/// over `defaults` (the geometry's).
+fn sim_errors(a: &SimArgs<'_>, defaults: &ErrorSpec) -> PyResult<ErrorSpec> {
+    let random = a.flag("hard_iron_random")?;
+    let fixed = a.list("hard_iron_nt", opts::HARD_IRON_NT)?;
+    if random && fixed.is_some() {
+        return Err(PyValueError::new_err(
+            "hard_iron_nt: cannot be combined with hard_iron_random=True",
+        ));
+    }
+    let default_fixed = match defaults.hard_iron {
+        HardIronSpec::Fixed(v) => v,
+        HardIronSpec::Random { .. } => [0.0; 3],
+    };
+    let d = defaults;
+    Ok(ErrorSpec {
+        hard_iron: sim_spec::hard_iron(
+            random,
+            fixed.unwrap_or(default_fixed),
+            a.real("hard_iron_radial_max_nt", opts::HARD_IRON_RADIAL_MAX_NT)?
+                .unwrap_or(sim_spec::DEFAULT_HARD_IRON_RADIAL_MAX_NT),
+            a.list("hard_iron_axial_range_nt", opts::HARD_IRON_AXIAL_RANGE_NT)?
+                .unwrap_or(sim_spec::DEFAULT_HARD_IRON_AXIAL_RANGE_NT),
+        ),
+        soft_iron_scale: a
+            .list("soft_iron_scale", opts::SOFT_IRON_SCALE)?
+            .unwrap_or(d.soft_iron_scale),
+        soft_iron_cross: a
+            .real("soft_iron_cross", opts::SOFT_IRON_CROSS)?
+            .unwrap_or(d.soft_iron_cross),
+        noise_nt: a.real("noise_nt", opts::NOISE_NT)?.unwrap_or(d.noise_nt),
+        noise_g: a.real("noise_g", opts::NOISE_G)?.unwrap_or(d.noise_g),
+        spike_fraction: a
+            .real("spike_fraction", opts::SPIKE_FRACTION)?
+            .unwrap_or(d.spike_fraction),
+        spike_nt: a.list("spike_nt", opts::SPIKE_NT)?.unwrap_or(d.spike_nt),
+        bursts: a.count("bursts", opts::BURSTS)?.unwrap_or(d.bursts),
+        burst_len: a
+            .count("burst_len", opts::BURST_LEN)?
+            .unwrap_or(d.burst_len),
+        burst_nt: a.list("burst_nt", opts::BURST_NT)?.unwrap_or(d.burst_nt),
+    })
+}
+
+/// The reference field and G unit of a simulation.
+fn sim_field(
+    a: &SimArgs<'_>,
+    d: &magfix::core::Reference,
+    g: GUnit,
+) -> PyResult<(magfix::core::Reference, GUnit)> {
+    let f = a
+        .real("field_nt", opts::SIM_FIELD_NT)?
+        .unwrap_or(d.total_nt());
+    let dip = a.real("dip_deg", opts::SIM_DIP_DEG)?.unwrap_or(d.dip_deg());
+    let r =
+        magfix::core::Reference::new(f, dip).map_err(|e| bad_argument("field_nt/dip_deg", e))?;
+    let g = parsed::<GUnit>("g_unit", a.text("g_unit")?.as_deref())?.unwrap_or(g);
+    Ok((r, g))
+}
+
+/// `magfix simulate rotation|well` without files: `{"groups": [label],
+/// "rows": {name: array}, "truth": {name: array}, "params": JSON text,
+/// "g_unit": str}`. The arguments are the command's options (`params`,
+/// keyword names), with its defaults and ranges.
+#[pyfunction]
+fn simulate<'py>(
+    py: Python<'py>,
+    kind: &str,
+    params: Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let a = SimArgs { d: params.copy()? };
+    let seed = a
+        .count("seed", opts::SEED)?
+        .unwrap_or(sim_spec::DEFAULT_SEED);
+    let (spec, well) = match kind {
+        "rotation" => {
+            let d = RotationSpec::default();
+            let (reference, g_unit) = sim_field(&a, &d.reference, d.g_unit)?;
+            let errors = sim_errors(&a, &d.errors)?;
+            let earth = a.list("earth_field_nt", opts::EARTH_FIELD_NT)?;
+            let frame = a.text("earth_field_frame")?;
+            let frame = match (frame.as_deref().map(str::trim), earth) {
+                (Some(_), None) => {
+                    return Err(PyValueError::new_err(
+                        "earth_field_frame: needs earth_field_nt",
+                    ));
+                }
+                (None | Some("bearing"), _) => EarthFrame::Bearing,
+                (Some("ned"), _) => EarthFrame::Ned,
+                (Some(o), _) => {
+                    return Err(bad_argument(
+                        "earth_field_frame",
+                        format!("'{o}' is not 'bearing' or 'ned'"),
+                    ));
+                }
+            };
+            let azimuths = a
+                .numbers("azimuths_deg")?
+                .map(|v| {
+                    v.into_iter()
+                        .map(|x| {
+                            opts::SIM_AZIMUTH_DEG
+                                .check(x)
+                                .map_err(|e| bad_argument("azimuths_deg", e))
+                        })
+                        .collect::<PyResult<Vec<f64>>>()
+                })
+                .transpose()?;
+            let spec = RotationSpec {
+                reference,
+                g_unit,
+                inc_deg: a.real("inc_deg", opts::SIM_INC_DEG)?.unwrap_or(d.inc_deg),
+                azimuths_deg: azimuths.unwrap_or(d.azimuths_deg),
+                toolface_step_deg: a
+                    .real("toolface_step_deg", opts::TOOLFACE_STEP_DEG)?
+                    .unwrap_or(d.toolface_step_deg),
+                toolface_start_deg: a
+                    .real("toolface_start_deg", opts::TOOLFACE_START_DEG)?
+                    .unwrap_or(d.toolface_start_deg),
+                samples_per_station: a
+                    .count("samples_per_station", opts::SAMPLES_PER_STATION)?
+                    .unwrap_or(d.samples_per_station),
+                errors,
+                earth_field: earth.map(|nt| EarthField { nt, frame }),
+            };
+            (Spec::Rotation(spec), false)
+        }
+        "well" => {
+            let d = WellSpec::default();
+            let (reference, g_unit) = sim_field(&a, &d.reference, d.g_unit)?;
+            let errors = sim_errors(&a, &d.errors)?;
+            let stations = a.count("stations", opts::STATIONS)?.unwrap_or(d.stations);
+            let runs = a.count("runs", opts::RUNS)?.unwrap_or(d.runs);
+            let disturbed_stations = a
+                .count("disturbed_stations", opts::DISTURBED_STATIONS)?
+                .unwrap_or(0);
+            let disturbed_start = a
+                .count("disturbed_start", opts::DISTURBED_STATIONS)?
+                .unwrap_or(0);
+            let ned = a
+                .list("disturbed_ned_nt", opts::DISTURBED_NED_NT)?
+                .unwrap_or(sim_spec::DEFAULT_DISTURBED_NED_NT);
+            sim_spec::check_well(
+                stations,
+                runs,
+                disturbed_start,
+                disturbed_stations,
+                Words::Python,
+            )
+            .map_err(|e| PyValueError::new_err(e.0))?;
+            let spec = WellSpec {
+                reference,
+                g_unit,
+                stations,
+                runs,
+                md_start_m: a
+                    .real("md_start_m", opts::MD_START_M)?
+                    .unwrap_or(d.md_start_m),
+                md_step_m: a.real("md_step_m", opts::MD_STEP_M)?.unwrap_or(d.md_step_m),
+                start_inc_deg: a
+                    .real("start_inc_deg", opts::WELL_INC_DEG)?
+                    .unwrap_or(d.start_inc_deg),
+                build_deg_per_30m: a
+                    .real("build_deg_per_30m", opts::RATE_DEG_PER_30M)?
+                    .unwrap_or(d.build_deg_per_30m),
+                max_inc_deg: a
+                    .real("max_inc_deg", opts::WELL_INC_DEG)?
+                    .unwrap_or(d.max_inc_deg),
+                start_azi_deg: a
+                    .real("start_azi_deg", opts::WELL_AZIMUTH_DEG)?
+                    .unwrap_or(d.start_azi_deg),
+                turn_deg_per_30m: a
+                    .real("turn_deg_per_30m", opts::RATE_DEG_PER_30M)?
+                    .unwrap_or(d.turn_deg_per_30m),
+                disturbance: (disturbed_stations > 0).then_some(Disturbance {
+                    start: disturbed_start,
+                    count: disturbed_stations,
+                    ned_nt: ned,
+                }),
+                errors,
+                ..d
+            };
+            (Spec::Well(spec), true)
+        }
+        other => {
+            return Err(bad_argument(
+                "kind",
+                format!("'{other}' is not 'rotation' or 'well'"),
+            ));
+        }
+    };
+    a.finish(kind)?;
+    let sim = run_detached(py, None, || match &spec {
+        Spec::Rotation(s) => simulate_rotation(s, seed)
+            .map_err(|e| sim_spec::refused(e, sim_spec::ROTATION_ROWS_FROM, Words::Python)),
+        Spec::Well(s) => simulate_well(s, seed)
+            .map_err(|e| sim_spec::refused(e, sim_spec::WELL_ROWS_FROM, Words::Python)),
+    })?
+    .map_err(|e| PyValueError::new_err(e.0))?;
+    let n = sim.rows.len();
+    let rows = PyDict::new(py);
+    let group: Vec<i64> = sim.rows.iter().map(|r| r.group as i64).collect();
+    let station: Vec<i64> = sim.rows.iter().map(|r| r.station as i64).collect();
+    rows.set_item("group", PyArray1::from_vec(py, group.clone()))?;
+    rows.set_item("station", PyArray1::from_vec(py, station.clone()))?;
+    let third = if well {
+        let md: Vec<f64> = sim.rows.iter().map(|r| r.md.unwrap_or(f64::NAN)).collect();
+        ("md", PyArray1::from_vec(py, md).into_any())
+    } else {
+        let s: Vec<i64> = sim.rows.iter().map(|r| r.sample as i64).collect();
+        ("sample", PyArray1::from_vec(py, s).into_any())
+    };
+    rows.set_item(third.0, &third.1)?;
+    for (k, name) in ["gx", "gy", "gz"].iter().enumerate() {
+        let v: Vec<f64> = sim.rows.iter().map(|r| r.reading.g[k]).collect();
+        rows.set_item(*name, PyArray1::from_vec(py, v))?;
+    }
+    for (k, name) in ["bx", "by", "bz"].iter().enumerate() {
+        let v: Vec<f64> = sim.rows.iter().map(|r| r.reading.b[k]).collect();
+        rows.set_item(*name, PyArray1::from_vec(py, v))?;
+    }
+    let truth = PyDict::new(py);
+    truth.set_item("group", PyArray1::from_vec(py, group))?;
+    truth.set_item("station", PyArray1::from_vec(py, station))?;
+    truth.set_item(third.0, third.1)?;
+    let t = &sim.truth;
+    let col =
+        |f: &dyn Fn(&magfix::simulate::TruthRow) -> f64| -> Vec<f64> { t.iter().map(f).collect() };
+    truth.set_item(
+        "inc_deg",
+        PyArray1::from_vec(py, col(&|r| r.attitude.inc_deg)),
+    )?;
+    truth.set_item(
+        "azi_deg",
+        PyArray1::from_vec(py, col(&|r| r.attitude.azi_deg)),
+    )?;
+    truth.set_item(
+        "gtf_deg",
+        PyArray1::from_vec(py, col(&|r| r.attitude.gtf_deg)),
+    )?;
+    let outlier: Vec<bool> = t
+        .iter()
+        .map(|r| r.kind != magfix::simulate::OutlierKind::None)
+        .collect();
+    truth.set_item("outlier", PyArray1::from_vec(py, outlier))?;
+    let kinds: Vec<&str> = t.iter().map(|r| r.kind.as_str()).collect();
+    truth.set_item("kind", PyList::new(py, kinds)?)?;
+    truth.set_item(
+        "azi_noise_only_deg",
+        PyArray1::from_vec(py, col(&|r| r.azi_noise_only_deg.unwrap_or(f64::NAN))),
+    )?;
+    for (k, name) in ["offset_x_nt", "offset_y_nt", "offset_z_nt"]
+        .iter()
+        .enumerate()
+    {
+        truth.set_item(*name, PyArray1::from_vec(py, col(&|r| r.offset_nt[k])))?;
+    }
+    let json = to_json_checked(&sim.params).map_err(|e| PyRuntimeError::new_err(chain(&e)))?;
+    let out = PyDict::new(py);
+    out.set_item("groups", PyList::new(py, &sim.groups)?)?;
+    out.set_item("rows", rows)?;
+    out.set_item("truth", truth)?;
+    out.set_item("params", String::from_utf8_lossy(&json).into_owned())?;
+    out.set_item("n", n)?;
+    Ok(out)
+}
+
+/// A simulation's spec.
+enum Spec {
+    Rotation(RotationSpec),
+    Well(WellSpec),
+}
+
 /// The compiled part of the `magfix` package; use `magfix` itself.
 #[pymodule]
 fn _magfix(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(columns, m)?)?;
     m.add_function(wrap_pyfunction!(correct, m)?)?;
     m.add_function(wrap_pyfunction!(reference, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
     // The CLI's own list, so the two cannot drift apart.
     m.add("ADDED_COLUMNS", magfix_cli::output::ADDED_COLUMNS.to_vec())?;
     Ok(())

@@ -3,7 +3,7 @@
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use magfix::core::{AxisMap, BUnit, DEFAULT_MIN_INC_DEG, GUnit};
 use magfix::{EpsChoice, Method, MsaTermsChoice};
-use magfix_cli::opts::{self, Date};
+use magfix_cli::opts::{self, Date, ReferenceKindChoice, parse_reference_kind};
 use std::path::PathBuf;
 
 const AFTER_HELP: &str = "\
@@ -434,24 +434,6 @@ pub struct MethodArgs {
     pub shared_interference: bool,
 }
 
-/// `--reference-kind`: an OWSG kind, or an exact reference.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ReferenceKindChoice {
-    /// No reference correction.
-    Exact,
-    /// An OWSG kind.
-    Owsg(magfix::fit::owsg::ReferenceKind),
-}
-
-fn parse_reference_kind(s: &str) -> Result<ReferenceKindChoice, String> {
-    if s.trim().eq_ignore_ascii_case("exact") {
-        return Ok(ReferenceKindChoice::Exact);
-    }
-    s.parse()
-        .map(ReferenceKindChoice::Owsg)
-        .map_err(|e: String| format!("{e}, or exact"))
-}
-
 /// `magfix correct`.
 #[derive(Debug, Clone, Args)]
 pub struct CorrectArgs {
@@ -594,7 +576,8 @@ pub struct SimCommonArgs {
 
     /// Random seed; the same seed and options give byte-identical files.
     /// Valid: [0, 18446744073709551615].
-    #[arg(long, allow_negative_numbers = true, value_parser = opts::SEED, default_value_t = 1)]
+    #[arg(long, allow_negative_numbers = true, value_parser = opts::SEED,
+          default_value_t = magfix_cli::sim_spec::DEFAULT_SEED)]
     pub seed: u64,
 
     /// The earth's total field F, nT. Valid: [1000, 100000] nT.
@@ -632,7 +615,8 @@ pub struct SimErrorArgs {
 
     /// Largest |x|, |y| hard iron drawn with --hard-iron-random, nT. Valid: [0, 100000] nT.
     #[arg(long, value_name = "R", allow_negative_numbers = true,
-          value_parser = opts::HARD_IRON_RADIAL_MAX_NT, default_value_t = 300.0)]
+          value_parser = opts::HARD_IRON_RADIAL_MAX_NT,
+          default_value_t = magfix_cli::sim_spec::DEFAULT_HARD_IRON_RADIAL_MAX_NT)]
     pub hard_iron_radial_max_nt: f64,
 
     /// Range of the axial hard iron drawn with --hard-iron-random, nT.

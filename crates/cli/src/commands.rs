@@ -7,6 +7,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{QcTolerances, Reference};
 use magfix::{CorrectOptions, GroupSummary, Method, OptionsError, QcCounts, Tolerance};
 use magfix_cli::input::{InputError, ReadOptions};
+use magfix_cli::opts::{self, Words};
 use magfix_cli::output::{
     CheckError, Endpoint, Sink, check_distinct, check_finite, to_json_checked,
 };
@@ -68,32 +69,13 @@ fn option_flag(e: &OptionsError) -> &'static str {
 
 /// `--reference-kind`, `--reference-sigma-nt`, `--reference-dip-sigma-deg`.
 fn reference_uncertainty(m: &MethodArgs) -> Result<magfix::ReferenceUncertainty> {
-    use crate::args::ReferenceKindChoice;
-    use magfix::ReferenceUncertainty;
-    use magfix::fit::owsg::{ReferenceKind, ReferencePrior};
-    let kind = match m.reference_kind {
-        Some(ReferenceKindChoice::Exact) => {
-            if m.reference_sigma_nt.is_some() || m.reference_dip_sigma_deg.is_some() {
-                return Err(usage(
-                    "--reference-sigma-nt and --reference-dip-sigma-deg do not go with \
-                     --reference-kind exact",
-                ));
-            }
-            return Ok(ReferenceUncertainty::Exact);
-        }
-        Some(ReferenceKindChoice::Owsg(k)) => k,
-        None => ReferenceKind::StandardModel,
-    };
-    Ok(match (m.reference_sigma_nt, m.reference_dip_sigma_deg) {
-        (None, None) => ReferenceUncertainty::Owsg(kind),
-        (f, d) => {
-            let p = kind.prior();
-            ReferenceUncertainty::Given(ReferencePrior {
-                sigma_total_nt: f.unwrap_or(p.sigma_total_nt),
-                sigma_dip_deg: d.unwrap_or(p.sigma_dip_deg),
-            })
-        }
-    })
+    opts::reference_uncertainty(
+        m.reference_kind,
+        m.reference_sigma_nt,
+        m.reference_dip_sigma_deg,
+        Words::Cli,
+    )
+    .map_err(|e| usage(e.0))
 }
 
 /// Reading options from the command line.
@@ -129,20 +111,8 @@ fn method_has_its_reference(m: &MethodArgs, has_reference: bool) -> Result<()> {
 /// (status 2) before anything is read. (Data that are not rotation tests
 /// are refused once read, also with status 2: [`run_file`].)
 fn shared_applies(m: &MethodArgs, has_reference: bool) -> Result<()> {
-    if !m.shared_interference {
-        return Ok(());
-    }
-    match m.method {
-        Some(method) if method != Method::Auto => Err(usage(format!(
-            "--shared-interference is the default method's joint fit over several rotation tests; \
-             --method {method} corrects each group on its own (leave out --method, or give --method auto)"
-        ))),
-        _ if !has_reference => Err(usage(
-            "--shared-interference fits the interference against the reference field: give \
-             --field-nt F --dip-deg D, or --lat --lon --date",
-        )),
-        _ => Ok(()),
-    }
+    opts::shared_applies(m.shared_interference, m.method, has_reference, Words::Cli)
+        .map_err(|e| usage(e.0))
 }
 
 fn run_options(

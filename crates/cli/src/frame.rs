@@ -396,7 +396,7 @@ pub fn correct_frame(
             })?;
     }
     // A group split into runs is summarised run by run, as by the run.
-    let summaries = outcomes
+    let mut summaries: Vec<GroupSummary> = outcomes
         .into_iter()
         .flat_map(|o| {
             if o.runs.is_empty() {
@@ -406,5 +406,11 @@ pub fn correct_frame(
             }
         })
         .collect();
+    // The warnings that compare the groups, as the run adds them at its end
+    // (a run with shared interference has none).
+    if !opts.shared_interference {
+        let mut all: Vec<&mut GroupSummary> = summaries.iter_mut().collect();
+        magfix::add_cross_group_warnings(&mut all);
+    }
     Ok((cols, summaries))
 }

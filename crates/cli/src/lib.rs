@@ -6,7 +6,8 @@
 //! option ([`opts`]) and the batched, parallel run over a file ([`run`]). No numerics live here: the corrections come from
 //! the `magfix` facade. [`frame`] reads the same survey from columns (a
 //! data frame, for the Python binding) and [`refspec`] resolves the
-//! reference field the commands take.
+//! reference field the commands take; [`sim_spec`] holds what `magfix
+//! simulate` and the binding's `simulate` share.
 //!
 //! ```
 //! use magfix_cli::input::{read_survey, ReadOptions};
@@ -25,4 +26,5 @@ pub mod output;
 pub mod refspec;
 pub mod report;
 pub mod run;
+pub mod sim_spec;
 pub mod survey;

@@ -301,6 +301,23 @@ pub struct RealList<const N: usize> {
 }
 
 impl<const N: usize> RealList<N> {
+    /// `v` when each number is in range (and, if `ordered`, ascending).
+    ///
+    /// ```
+    /// let l = magfix_cli::opts::SPIKE_NT;
+    /// assert_eq!(l.check([1.0, 2.0]), Ok([1.0, 2.0]));
+    /// assert!(l.check([2.0, 1.0]).unwrap_err().contains("not ordered"));
+    /// ```
+    pub fn check(&self, v: [f64; N]) -> Result<[f64; N], String> {
+        if let Some(x) = v.iter().find(|&&x| !self.each.contains(x)) {
+            return Err(format!("{x} is out of range; valid: {self}"));
+        }
+        if self.ordered && v.windows(2).any(|w| w[0] > w[1]) {
+            return Err(format!("{v:?} is not ordered; valid: {self}"));
+        }
+        Ok(v)
+    }
+
     /// Parses and checks the list.
     ///
     /// ```
@@ -515,6 +532,171 @@ pub fn parse_msa_terms(s: &str) -> Result<magfix::MsaTermsChoice, String> {
         other => Err(format!(
             "unknown MSA terms '{other}' (expected biases, biases+scales or biases+scales+cross)"
         )),
+    }
+}
+
+/// `--reference-kind` (`reference_kind=` in Python): an OWSG kind of
+/// reference, or an exact reference.
+///
+/// ```
+/// use magfix::fit::owsg::ReferenceKind;
+/// use magfix_cli::opts::{ReferenceKindChoice, parse_reference_kind};
+/// assert_eq!(parse_reference_kind("IFR1"), Ok(ReferenceKindChoice::Owsg(ReferenceKind::Ifr1)));
+/// assert_eq!(parse_reference_kind("exact"), Ok(ReferenceKindChoice::Exact));
+/// assert!(parse_reference_kind("good").unwrap_err().ends_with(", or exact"));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReferenceKindChoice {
+    /// No reference correction.
+    Exact,
+    /// An OWSG kind.
+    Owsg(magfix::fit::owsg::ReferenceKind),
+}
+
+/// Parses `--reference-kind`: `standard-model`, `ifr1`, `ifr2` or `exact`,
+/// case-insensitively.
+///
+/// ```
+/// assert!(magfix_cli::opts::parse_reference_kind(" Exact ").is_ok());
+/// ```
+pub fn parse_reference_kind(s: &str) -> Result<ReferenceKindChoice, String> {
+    if s.trim().eq_ignore_ascii_case("exact") {
+        return Ok(ReferenceKindChoice::Exact);
+    }
+    s.parse()
+        .map(ReferenceKindChoice::Owsg)
+        .map_err(|e: String| format!("{e}, or exact"))
+}
+
+/// Whose words a message about options uses: the command line's flags
+/// (`--reference-sigma-nt`) or the Python binding's keyword arguments
+/// (`reference_sigma_nt`).
+///
+/// ```
+/// use magfix_cli::opts::Words;
+/// assert_eq!(Words::Cli.name("--split-runs"), "--split-runs");
+/// assert_eq!(Words::Python.name("--split-runs"), "split_runs");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Words {
+    /// `--flag-name`.
+    Cli,
+    /// `flag_name`.
+    Python,
+}
+
+impl Words {
+    /// The name of the option whose flag is `flag` (`--a-b`).
+    pub fn name(self, flag: &str) -> String {
+        match self {
+            Words::Cli => flag.to_string(),
+            Words::Python => flag.trim_start_matches("--").replace('-', "_"),
+        }
+    }
+
+    /// How to give a reference field.
+    pub fn give_reference(self) -> &'static str {
+        match self {
+            Words::Cli => "give --field-nt F --dip-deg D, or --lat --lon --date",
+            Words::Python => "give field_nt and dip_deg, or lat, lon and date",
+        }
+    }
+}
+
+/// The reference's own uncertainty from `--reference-kind`,
+/// `--reference-sigma-nt` and `--reference-dip-sigma-deg` (each already in
+/// its range): the kind's OWSG magnitudes, with either replaced where
+/// given. The σ do not go with `exact` (a [`UsageError`] naming them).
+///
+/// ```
+/// use magfix::ReferenceUncertainty;
+/// use magfix_cli::opts::{ReferenceKindChoice, Words, reference_uncertainty};
+/// let u = reference_uncertainty(None, Some(50.0), None, Words::Cli)?;
+/// let p = u.prior().unwrap();
+/// assert_eq!((p.sigma_total_nt, p.sigma_dip_deg), (50.0, 0.14));
+/// assert_eq!(reference_uncertainty(Some(ReferenceKindChoice::Exact), None, None, Words::Cli)?, ReferenceUncertainty::Exact);
+/// let e = reference_uncertainty(Some(ReferenceKindChoice::Exact), Some(1.0), None, Words::Python).unwrap_err();
+/// assert!(e.0.starts_with("reference_sigma_nt and reference_dip_sigma_deg"));
+/// # Ok::<(), magfix_cli::opts::UsageError>(())
+/// ```
+pub fn reference_uncertainty(
+    kind: Option<ReferenceKindChoice>,
+    sigma_nt: Option<f64>,
+    dip_sigma_deg: Option<f64>,
+    words: Words,
+) -> Result<magfix::ReferenceUncertainty, UsageError> {
+    use magfix::ReferenceUncertainty;
+    use magfix::fit::owsg::{ReferenceKind, ReferencePrior};
+    let kind = match kind {
+        Some(ReferenceKindChoice::Exact) => {
+            if sigma_nt.is_some() || dip_sigma_deg.is_some() {
+                return Err(UsageError(format!(
+                    "{} and {} do not go with {}",
+                    words.name("--reference-sigma-nt"),
+                    words.name("--reference-dip-sigma-deg"),
+                    match words {
+                        Words::Cli => "--reference-kind exact",
+                        Words::Python => "reference_kind='exact'",
+                    }
+                )));
+            }
+            return Ok(ReferenceUncertainty::Exact);
+        }
+        Some(ReferenceKindChoice::Owsg(k)) => k,
+        None => ReferenceKind::StandardModel,
+    };
+    Ok(match (sigma_nt, dip_sigma_deg) {
+        (None, None) => ReferenceUncertainty::Owsg(kind),
+        (f, d) => {
+            let p = kind.prior();
+            ReferenceUncertainty::Given(ReferencePrior {
+                sigma_total_nt: f.unwrap_or(p.sigma_total_nt),
+                sigma_dip_deg: d.unwrap_or(p.sigma_dip_deg),
+            })
+        }
+    })
+}
+
+/// `--shared-interference` is the default method's joint fit against a
+/// reference: with another method, or without a reference, a
+/// [`UsageError`] (before anything is read). Data that are not rotation
+/// tests are refused once read, by the library
+/// ([`magfix::PipelineError::SharedNotApplicable`]).
+///
+/// ```
+/// use magfix::Method;
+/// use magfix_cli::opts::{Words, shared_applies};
+/// assert!(shared_applies(true, Some(Method::Auto), true, Words::Cli).is_ok());
+/// assert!(shared_applies(false, Some(Method::Paper), false, Words::Cli).is_ok());
+/// let e = shared_applies(true, Some(Method::Paper), true, Words::Python).unwrap_err();
+/// assert!(e.0.contains("method='paper'"));
+/// ```
+pub fn shared_applies(
+    shared: bool,
+    method: Option<magfix::Method>,
+    has_reference: bool,
+    words: Words,
+) -> Result<(), UsageError> {
+    if !shared {
+        return Ok(());
+    }
+    let flag = words.name("--shared-interference");
+    match method {
+        Some(method) if method != magfix::Method::Auto => Err(UsageError(match words {
+            Words::Cli => format!(
+                "{flag} is the default method's joint fit over several rotation tests; \
+                 --method {method} corrects each group on its own (leave out --method, or give --method auto)"
+            ),
+            Words::Python => format!(
+                "{flag} is the default method's joint fit over several rotation tests; \
+                 method='{method}' corrects each group on its own (leave out method, or give method='auto')"
+            ),
+        })),
+        _ if !has_reference => Err(UsageError(format!(
+            "{flag} fits the interference against the reference field: {}",
+            words.give_reference()
+        ))),
+        _ => Ok(()),
     }
 }
 

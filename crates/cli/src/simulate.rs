@@ -8,32 +8,31 @@ use crate::terminal::usage;
 use anyhow::{Context, Result};
 use magfix::core::{GUnit, Reference};
 use magfix::simulate::{
-    Disturbance, EarthField, EarthFrame, ErrorSpec, HardIronSpec, RotationSpec, SimError,
-    Simulation, WellSpec, simulate_rotation, simulate_well,
+    Disturbance, EarthField, EarthFrame, ErrorSpec, RotationSpec, SimError, Simulation, WellSpec,
+    simulate_rotation, simulate_well,
 };
 use magfix_cli::num::{push_angle, push_fixed};
+use magfix_cli::opts::Words;
 use magfix_cli::output::{Endpoint, Sink, check_distinct};
+use magfix_cli::sim_spec;
 use std::io::Write;
 use std::path::Path;
 
-fn errors(e: &SimErrorArgs, default_spikes: f64, default_bursts: usize) -> ErrorSpec {
+fn errors(e: &SimErrorArgs, defaults: &ErrorSpec) -> ErrorSpec {
     ErrorSpec {
-        hard_iron: if e.hard_iron_random {
-            HardIronSpec::Random {
-                radial_max_nt: e.hard_iron_radial_max_nt,
-                axial_min_nt: e.hard_iron_axial_range_nt[0],
-                axial_max_nt: e.hard_iron_axial_range_nt[1],
-            }
-        } else {
-            HardIronSpec::Fixed(e.hard_iron_nt)
-        },
+        hard_iron: sim_spec::hard_iron(
+            e.hard_iron_random,
+            e.hard_iron_nt,
+            e.hard_iron_radial_max_nt,
+            e.hard_iron_axial_range_nt,
+        ),
         soft_iron_scale: e.soft_iron_scale,
         soft_iron_cross: e.soft_iron_cross,
         noise_nt: e.noise_nt,
         noise_g: e.noise_g,
-        spike_fraction: e.spike_fraction.unwrap_or(default_spikes),
+        spike_fraction: e.spike_fraction.unwrap_or(defaults.spike_fraction),
         spike_nt: e.spike_nt,
-        bursts: e.bursts.unwrap_or(default_bursts),
+        bursts: e.bursts.unwrap_or(defaults.bursts),
         burst_len: e.burst_len,
         burst_nt: e.burst_nt,
     }
@@ -47,11 +46,7 @@ fn reference(c: &SimCommonArgs) -> Result<Reference> {
 /// refuses (a combination of options, e.g. bursts that do not fit the rows, or
 /// more rows than `MAX_ROWS`) is a usage error.
 fn refused(e: SimError, rows_from: &str) -> anyhow::Error {
-    usage(match e {
-        SimError::TooManyRows { .. } => format!("{rows_from}: {e}"),
-        SimError::TooManyBursts { .. } => format!("--bursts, --burst-len: {e}"),
-        _ => e.to_string(),
-    })
+    usage(sim_spec::refused(e, rows_from, Words::Cli).0)
 }
 
 /// Decimals of the G columns: ~1e-7 g in either unit.
@@ -194,9 +189,11 @@ fn write(sim: &Simulation, c: &SimCommonArgs, well: bool) -> Result<()> {
     Ok(())
 }
 
-fn rotation(a: &SimRotationArgs) -> Result<()> {
+/// The spec of `simulate rotation`'s options.
+fn rotation_spec(a: &SimRotationArgs) -> Result<RotationSpec> {
     let c = &a.common;
-    let spec = RotationSpec {
+    let d = RotationSpec::default();
+    Ok(RotationSpec {
         reference: reference(c)?,
         g_unit: c.g_unit,
         inc_deg: a.inc_deg,
@@ -204,7 +201,7 @@ fn rotation(a: &SimRotationArgs) -> Result<()> {
         toolface_step_deg: a.toolface_step_deg,
         toolface_start_deg: a.toolface_start_deg,
         samples_per_station: a.samples_per_station,
-        errors: errors(&c.errors, 0.006, 1),
+        errors: errors(&c.errors, &d.errors),
         earth_field: a.earth_field_nt.map(|nt| EarthField {
             nt,
             frame: match a.earth_field_frame {
@@ -212,35 +209,31 @@ fn rotation(a: &SimRotationArgs) -> Result<()> {
                 EarthFrameChoice::Ned => EarthFrame::Ned,
             },
         }),
-    };
-    let sim = simulate_rotation(&spec, c.seed).map_err(|e| {
-        refused(
-            e,
-            "--azimuths-deg × the stations of --toolface-step-deg × --samples-per-station",
-        )
-    })?;
-    write(&sim, c, false)
+    })
 }
 
-fn well(a: &SimWellArgs) -> Result<()> {
+fn rotation(a: &SimRotationArgs) -> Result<()> {
+    let spec = rotation_spec(a)?;
+    let sim = simulate_rotation(&spec, a.common.seed)
+        .map_err(|e| refused(e, sim_spec::ROTATION_ROWS_FROM))?;
+    write(&sim, &a.common, false)
+}
+
+/// The spec of `simulate well`'s options.
+fn well_spec(a: &SimWellArgs) -> Result<WellSpec> {
     let c = &a.common;
     // Combinations of options, named as options (the simulator checks them
     // too, in its own words).
-    if a.runs > a.stations {
-        return Err(usage(format!(
-            "--runs {} exceeds --stations {}: each run needs a station",
-            a.runs, a.stations
-        )));
-    }
-    if a.disturbed_stations > 0
-        && a.disturbed_start.saturating_add(a.disturbed_stations) > a.stations
-    {
-        return Err(usage(format!(
-            "--disturbed-start {} + --disturbed-stations {} exceed --stations {}",
-            a.disturbed_start, a.disturbed_stations, a.stations
-        )));
-    }
-    let spec = WellSpec {
+    sim_spec::check_well(
+        a.stations,
+        a.runs,
+        a.disturbed_start,
+        a.disturbed_stations,
+        Words::Cli,
+    )
+    .map_err(|e| usage(e.0))?;
+    let d = WellSpec::default();
+    Ok(WellSpec {
         reference: reference(c)?,
         g_unit: c.g_unit,
         stations: a.stations,
@@ -257,11 +250,16 @@ fn well(a: &SimWellArgs) -> Result<()> {
             count: a.disturbed_stations,
             ned_nt: a.disturbed_ned_nt,
         }),
-        errors: errors(&c.errors, 0.0, 0),
-        ..WellSpec::default()
-    };
-    let sim = simulate_well(&spec, c.seed).map_err(|e| refused(e, "--stations"))?;
-    write(&sim, c, true)
+        errors: errors(&c.errors, &d.errors),
+        ..d
+    })
+}
+
+fn well(a: &SimWellArgs) -> Result<()> {
+    let spec = well_spec(a)?;
+    let sim =
+        simulate_well(&spec, a.common.seed).map_err(|e| refused(e, sim_spec::WELL_ROWS_FROM))?;
+    write(&sim, &a.common, true)
 }
 
 /// `magfix simulate`.
@@ -269,5 +267,49 @@ pub fn command(c: &SimulateCommand) -> Result<()> {
     match c {
         SimulateCommand::Rotation(a) => rotation(a),
         SimulateCommand::Well(a) => well(a),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::args::{Cli, Command};
+    use clap::Parser;
+
+    fn parse(args: &[&str]) -> SimulateCommand {
+        match Cli::parse_from(args).command {
+            Command::Simulate(c) => c,
+            _ => unreachable!("a simulate command"),
+        }
+    }
+
+    /// The command's defaults are the simulator's and `sim_spec`'s (which
+    /// the Python binding uses): `simulate rotation` and `simulate well`
+    /// without options give the specs' defaults.
+    #[test]
+    fn the_defaults_are_the_specs_and_sim_specs() {
+        let SimulateCommand::Rotation(r) = parse(&["magfix", "simulate", "rotation"]) else {
+            unreachable!()
+        };
+        assert_eq!(rotation_spec(&r).unwrap(), RotationSpec::default());
+        assert_eq!(r.common.seed, sim_spec::DEFAULT_SEED);
+        let SimulateCommand::Well(w) = parse(&["magfix", "simulate", "well"]) else {
+            unreachable!()
+        };
+        assert_eq!(well_spec(&w).unwrap(), WellSpec::default());
+        assert_eq!(w.disturbed_ned_nt, sim_spec::DEFAULT_DISTURBED_NED_NT);
+        let SimulateCommand::Rotation(r) =
+            parse(&["magfix", "simulate", "rotation", "--hard-iron-random"])
+        else {
+            unreachable!()
+        };
+        assert_eq!(
+            rotation_spec(&r).unwrap().errors.hard_iron,
+            magfix::simulate::HardIronSpec::Random {
+                radial_max_nt: sim_spec::DEFAULT_HARD_IRON_RADIAL_MAX_NT,
+                axial_min_nt: sim_spec::DEFAULT_HARD_IRON_AXIAL_RANGE_NT[0],
+                axial_max_nt: sim_spec::DEFAULT_HARD_IRON_AXIAL_RANGE_NT[1],
+            }
+        );
     }
 }

@@ -1,0 +1,133 @@
+//! The parameters of `magfix simulate` that the command and the Python
+//! binding (`magfix.simulate`) share: the defaults that are the command's
+//! own (every other default is the simulator's: [`RotationSpec::default`],
+//! [`WellSpec::default`]), the hard iron the options describe, the
+//! combinations refused, and the words of a refusal. No numerics: the
+//! simulation is `magfix::simulate`.
+//!
+//! ```
+//! use magfix::simulate::{HardIronSpec, RotationSpec};
+//! use magfix_cli::sim_spec::{self, DEFAULT_HARD_IRON_RADIAL_MAX_NT};
+//! let h = sim_spec::hard_iron(true, [0.0; 3], DEFAULT_HARD_IRON_RADIAL_MAX_NT,
+//!     sim_spec::DEFAULT_HARD_IRON_AXIAL_RANGE_NT);
+//! assert!(matches!(h, HardIronSpec::Random { radial_max_nt: 300.0, .. }));
+//! assert_eq!(RotationSpec::default().samples_per_station, 10);
+//! ```
+
+use crate::opts::{UsageError, Words};
+use magfix::simulate::{HardIronSpec, SimError};
+
+/// `--seed`'s default.
+pub const DEFAULT_SEED: u64 = 1;
+/// `--hard-iron-radial-max-nt`'s default, nT.
+pub const DEFAULT_HARD_IRON_RADIAL_MAX_NT: f64 = 300.0;
+/// `--hard-iron-axial-range-nt`'s default, nT.
+pub const DEFAULT_HARD_IRON_AXIAL_RANGE_NT: [f64; 2] = [-1500.0, 1500.0];
+/// `--disturbed-ned-nt`'s default (north, east, down), nT: used only with
+/// `--disturbed-stations`.
+pub const DEFAULT_DISTURBED_NED_NT: [f64; 3] = [300.0, -200.0, 450.0];
+
+/// The hard iron of the options: `fixed`, or drawn per group with
+/// `random` (radial components in `[-radial_max_nt, radial_max_nt]`, axial
+/// in `axial_range_nt`).
+///
+/// ```
+/// use magfix::simulate::HardIronSpec;
+/// let h = magfix_cli::sim_spec::hard_iron(false, [1.0, 2.0, 3.0], 300.0, [-1.0, 1.0]);
+/// assert_eq!(h, HardIronSpec::Fixed([1.0, 2.0, 3.0]));
+/// ```
+pub fn hard_iron(
+    random: bool,
+    fixed: [f64; 3],
+    radial_max_nt: f64,
+    axial_range_nt: [f64; 2],
+) -> HardIronSpec {
+    if random {
+        HardIronSpec::Random {
+            radial_max_nt,
+            axial_min_nt: axial_range_nt[0],
+            axial_max_nt: axial_range_nt[1],
+        }
+    } else {
+        HardIronSpec::Fixed(fixed)
+    }
+}
+
+/// The combinations of a well's options that the simulator would refuse,
+/// named as options: more runs than stations, disturbed stations beyond
+/// the last.
+///
+/// ```
+/// use magfix_cli::opts::Words;
+/// use magfix_cli::sim_spec::check_well;
+/// assert!(check_well(10, 2, 0, 0, Words::Cli).is_ok());
+/// assert_eq!(check_well(10, 11, 0, 0, Words::Python).unwrap_err().0,
+///     "runs 11 exceeds stations 10: each run needs a station");
+/// assert!(check_well(10, 1, 8, 3, Words::Cli).unwrap_err().0.starts_with("--disturbed-start 8"));
+/// ```
+pub fn check_well(
+    stations: usize,
+    runs: usize,
+    disturbed_start: usize,
+    disturbed_stations: usize,
+    words: Words,
+) -> Result<(), UsageError> {
+    let n = |f: &str| words.name(f);
+    if runs > stations {
+        return Err(UsageError(format!(
+            "{} {runs} exceeds {} {stations}: each run needs a station",
+            n("--runs"),
+            n("--stations")
+        )));
+    }
+    if disturbed_stations > 0 && disturbed_start.saturating_add(disturbed_stations) > stations {
+        return Err(UsageError(format!(
+            "{} {disturbed_start} + {} {disturbed_stations} exceed {} {stations}",
+            n("--disturbed-start"),
+            n("--disturbed-stations"),
+            n("--stations")
+        )));
+    }
+    Ok(())
+}
+
+/// A spec the simulator refuses, as a refusal of the options: every
+/// parameter comes from one. `rows_from` names the options that set the
+/// number of rows (as `Words::Cli` flags).
+///
+/// ```
+/// use magfix::simulate::SimError;
+/// use magfix_cli::opts::Words;
+/// use magfix_cli::sim_spec::refused;
+/// let e = SimError::TooManyBursts { bursts: 9, burst_len: 9, rows: 10 };
+/// assert!(refused(e, "--stations", Words::Python).0.starts_with("bursts, burst_len: "));
+/// ```
+pub fn refused(e: SimError, rows_from: &str, words: Words) -> UsageError {
+    UsageError(match e {
+        SimError::TooManyRows { .. } => {
+            let names: Vec<String> = rows_from
+                .split(' ')
+                .map(|w| {
+                    if w.starts_with("--") {
+                        words.name(w)
+                    } else {
+                        w.to_string()
+                    }
+                })
+                .collect();
+            format!("{}: {e}", names.join(" "))
+        }
+        SimError::TooManyBursts { .. } => format!(
+            "{}, {}: {e}",
+            words.name("--bursts"),
+            words.name("--burst-len")
+        ),
+        _ => e.to_string(),
+    })
+}
+
+/// The options setting the rows of a rotation test.
+pub const ROTATION_ROWS_FROM: &str =
+    "--azimuths-deg × the stations of --toolface-step-deg × --samples-per-station";
+/// The option setting the rows of a well.
+pub const WELL_ROWS_FROM: &str = "--stations";
