@@ -10,6 +10,7 @@ Functions:
     qc: the QC summaries of a survey (``magfix qc --format json``).
     reference: a geomagnetic model's field (``magfix reference --format json``).
     simulate: a synthetic survey with its truth (``magfix simulate``).
+    survey: positions and their uncertainty (``magfix survey``).
 
 Exceptions:
     MagfixError: bad survey data or a method refusing it (a ``ValueError``).
@@ -38,6 +39,7 @@ __all__ = [
     "qc",
     "reference",
     "simulate",
+    "survey",
 ]
 
 #: The columns :func:`correct` appends, in order (as ``magfix correct``).
@@ -80,6 +82,7 @@ def _run(data: Any, check_clash: bool, options: Dict[str, Any]) -> Tuple[_Table,
 
 
 _REAL = {
+    "gravity_mps2", "sigma", "vs_azimuth_deg",
     "field_nt", "dip_deg", "declination_deg", "grid_convergence_deg", "lat", "lon",
     "altitude_m", "min_inc_deg", "tol_g_mg", "tol_b_nt", "tol_dip_deg", "xy_scale_sigma",
     "reference_sigma_nt", "reference_dip_sigma_deg",
@@ -87,7 +90,8 @@ _REAL = {
 _WHOLE = {"min_samples", "threads"}
 _TEXT = {
     "method", "model", "group_by", "g_unit", "b_unit", "msa_terms", "axes", "g_axes", "b_axes",
-    "reference_kind",
+    "reference_kind", "md_unit", "azi_ref", "md_column", "inc_column", "azi_column",
+    "delimiter", "tool_code", "reference_quality",
 }
 _FLAG = {"split_runs", "shared_interference", "drop_noise"}
 
@@ -447,3 +451,169 @@ def simulate(kind: str, *, as_pandas: Optional[bool] = None, **params: Any) -> T
         _frame(r["truth"], r["groups"], as_pandas),
         _json.loads(r["params"]),
     )
+
+
+def _csv_text(data: Any) -> str:
+    """A DataFrame or dict of arrays as the CSV the command would read:
+    every float in full (shortest round-trip) precision, booleans as
+    ``true``/``false``, missing cells empty."""
+    import pandas as pd
+
+    df = pd.DataFrame(data) if not isinstance(data, pd.DataFrame) else data
+    out = pd.DataFrame(index=df.index)
+    for c in df.columns:
+        col = df[c]
+        if pd.api.types.is_bool_dtype(col.dtype):
+            out[c] = _np.where(col.to_numpy(), "true", "false")
+        elif col.dtype == object:
+            out[c] = [("true" if v else "false") if isinstance(v, (bool, _np.bool_))
+                      else ("" if v is None or (isinstance(v, float) and v != v) else v)
+                      for v in col]
+        else:
+            out[c] = col
+    return out.to_csv(index=False, lineterminator="\n")
+
+
+def survey(
+    data: Any,
+    *,
+    correct_summary: Any = None,
+    md_unit: Optional[str] = None,
+    azi_ref: Optional[str] = None,
+    md_column: Optional[str] = None,
+    inc_column: Optional[str] = None,
+    azi_column: Optional[str] = None,
+    group_by: Optional[str] = None,
+    delimiter: Optional[str] = None,
+    tool_code: Optional[str] = None,
+    error_model: Any = None,
+    reference_quality: Optional[str] = None,
+    gravity_mps2: Optional[float] = None,
+    sigma: Optional[float] = None,
+    tie_on: Optional[Tuple[float, float, float, float]] = None,
+    vs_azimuth_deg: Optional[float] = None,
+    field_nt: Optional[float] = None,
+    dip_deg: Optional[float] = None,
+    declination_deg: Optional[float] = None,
+    grid_convergence_deg: Optional[float] = None,
+    lat: Optional[float] = None,
+    lon: Optional[float] = None,
+    date: Optional[DateLike] = None,
+    altitude_m: Optional[float] = None,
+    model: Optional[str] = None,
+    as_pandas: Optional[bool] = None,
+) -> Tuple[Any, List[Dict[str, Any]]]:
+    """The definitive survey: ``magfix survey`` without files. Positions
+    (TVD, north, east), dogleg severity and, under an ISCWSA/OWSG error
+    model, the positional uncertainty of every station.
+
+    Args:
+        data: The stations: a DataFrame (or dict of arrays) with ``md``,
+            ``inc``, ``azi`` (or ``inc_deg``, ``azi_deg``), or the frame
+            :func:`correct` returns (recognised by its columns: the
+            readings of each station are reduced to one station, and the
+            positions are computed from the corrected and from the raw
+            azimuth); or the path (``str`` or ``os.PathLike``) of a station
+            CSV, a ``magfix correct`` output or a WITSML 1.4.1 trajectory.
+            A frame is read as the command reads its CSV (every float
+            exactly).
+        correct_summary: For ``tool_code="auto"`` on a correct output: the
+            ``summaries`` :func:`correct` returned, or the path of its
+            ``--summary`` JSON (which correction each group had).
+        md_unit: ``"m"`` or ``"ft"``: the length unit of md (and of TVD,
+            north, east, the tie-on; covariances in its square). Default: m,
+            or the WITSML file's unit.
+        azi_ref: ``"true"``, ``"grid"`` (needs ``grid_convergence_deg``) or
+            ``"magnetic"`` (needs a declination): the input azimuths' north.
+        md_column, inc_column, azi_column, group_by: The columns of md,
+            inclination, azimuth and groups (``--md-column`` ...).
+        delimiter: The field delimiter of a CSV file (one character or
+            ``"tab"``).
+        tool_code: An OWSG tool code, ``"auto"`` (the code of what was
+            done: nothing ``MWD+SRGM``, an axial correction ``+AX``, Brooks
+            MSA ``+MS``) or ``"none"`` (positions only). Default: auto with
+            a declination, none without.
+        error_model: The path of an error model of your own (the OWSG terms
+            CSV layout); ``tool_code`` picks one of its codes.
+        reference_quality: ``"srgm"``, ``"ifr1"`` or ``"ifr2"``, for
+            ``tool_code="auto"``.
+        gravity_mps2: Gravity for the weighting functions (default 9.80665).
+        sigma: Standard deviations of the ellipse columns (default 2).
+        tie_on: ``(md, tvd, north, east)`` of the tie-on point.
+        vs_azimuth_deg: Adds the vertical section ``vs`` along this (true)
+            azimuth.
+        field_nt, dip_deg, declination_deg, grid_convergence_deg, lat, lon,
+            date, altitude_m, model: The reference field, as for
+            :func:`correct`.
+        as_pandas: A DataFrame (default when pandas is installed) or a dict
+            of arrays (``False``).
+
+    Returns:
+        ``(frame, summaries)``: one row per station in md order, per group,
+        with the command's output columns (``md, inc_deg, azi_deg, tvd,
+        north, east, dls_deg_30m`` or ``dls_deg_100ft``, ``vs``; with an
+        error model ``cov_nn`` ... ``ellipse_azi_deg, tool_code, qc``; from
+        a correct output ``tvd_raw, north_raw, east_raw, shift``) holding
+        the float64s before the command's formatting; ``summaries`` the
+        list of ``--summary``'s JSON.
+
+    Raises:
+        MagfixError: Bad data or a refusal, with the command's message
+            (which names the file's line and column, and the command's
+            options: ``--tool-code`` is ``tool_code=``); ValueError: a bad
+            argument or combination; TypeError: an argument of the wrong
+            type.
+
+    Example:
+        >>> import pandas as pd, magfix
+        >>> st = pd.DataFrame({"md": [0.0, 100.0, 200.0], "inc": [0.0, 10.0, 20.0], "azi": [0.0, 45.0, 45.0]})
+        >>> out, summaries = magfix.survey(st)
+        >>> round(out["tvd"].iloc[-1], 3), summaries[0]["stations"]
+        (195.963, 3)
+    """
+    import os
+
+    o = _options(
+        md_unit=md_unit, azi_ref=azi_ref, md_column=md_column, inc_column=inc_column,
+        azi_column=azi_column, group_by=group_by, delimiter=delimiter, tool_code=tool_code,
+        reference_quality=reference_quality, gravity_mps2=gravity_mps2, sigma=sigma,
+        vs_azimuth_deg=vs_azimuth_deg, field_nt=field_nt, dip_deg=dip_deg,
+        declination_deg=declination_deg, grid_convergence_deg=grid_convergence_deg, lat=lat,
+        lon=lon, altitude_m=altitude_m, model=model,
+    )
+    o["date"] = _date_text(date)
+    if tie_on is not None:
+        try:
+            o["tie_on"] = [float(v) for v in tie_on]
+        except (TypeError, ValueError):
+            raise TypeError("tie_on: expected 4 numbers (md, tvd, north, east)") from None
+    text, path = None, None
+    if isinstance(data, (str, os.PathLike)):
+        path = os.fspath(data)
+        name = path
+    else:
+        _Table(data)  # the same type checks as correct()
+        text = _csv_text(data)
+        name = "data"
+    if correct_summary is not None:
+        if isinstance(correct_summary, (str, os.PathLike)):
+            o["correct_summary_path"] = os.fspath(correct_summary)
+        else:
+            o["correct_summary_text"] = _json.dumps(correct_summary)
+    if error_model is not None:
+        if not isinstance(error_model, (str, os.PathLike)):
+            raise TypeError(f"error_model: expected a path, got {type(error_model).__name__}")
+        o["error_model_path"] = os.fspath(error_model)
+    r = _magfix.survey(name, text, path, **o)
+    columns = {n: (v if isinstance(v, _np.ndarray) else _np.asarray(v, dtype=object))
+               for n, v in r["columns"]}
+    summaries = _json.loads(r["summaries"])
+    if as_pandas is False:
+        return columns, summaries
+    try:
+        import pandas as pd
+    except ImportError:
+        if as_pandas:
+            raise
+        return columns, summaries
+    return pd.DataFrame(columns), summaries

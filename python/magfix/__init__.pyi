@@ -6,7 +6,7 @@ from typing import Any, Dict, List, Optional, Tuple, TypeVar, Union
 
 from ._errors import MagfixError as MagfixError, MagfixWarning as MagfixWarning
 
-__all__ = ["ADDED_COLUMNS", "MagfixError", "MagfixWarning", "correct", "qc", "reference", "simulate"]
+__all__ = ["ADDED_COLUMNS", "MagfixError", "MagfixWarning", "correct", "qc", "reference", "simulate", "survey"]
 
 #: The columns correct() appends, in order.
 ADDED_COLUMNS: Tuple[str, ...]
@@ -106,3 +106,35 @@ def simulate(
     the truth row by row, and the injected parameters. ``params`` are the
     command's options (``seed``, ``field_nt``, ``hard_iron_nt``,
     ``inc_deg``, ``azimuths_deg``, ``stations``, ...), with its defaults."""
+
+def survey(
+    data: Any,
+    *,
+    correct_summary: Any = None,
+    md_unit: Optional[str] = None,
+    azi_ref: Optional[str] = None,
+    md_column: Optional[str] = None,
+    inc_column: Optional[str] = None,
+    azi_column: Optional[str] = None,
+    group_by: Optional[str] = None,
+    delimiter: Optional[str] = None,
+    tool_code: Optional[str] = None,
+    error_model: Any = None,
+    reference_quality: Optional[str] = None,
+    gravity_mps2: Optional[float] = None,
+    sigma: Optional[float] = None,
+    tie_on: Optional[Tuple[float, float, float, float]] = None,
+    vs_azimuth_deg: Optional[float] = None,
+    field_nt: Optional[float] = None,
+    dip_deg: Optional[float] = None,
+    declination_deg: Optional[float] = None,
+    grid_convergence_deg: Optional[float] = None,
+    lat: Optional[float] = None,
+    lon: Optional[float] = None,
+    date: Optional[DateLike] = None,
+    altitude_m: Optional[float] = None,
+    model: Optional[str] = None,
+    as_pandas: Optional[bool] = None,
+) -> Tuple[Any, List[Summary]]:
+    """The definitive survey (``magfix survey``): one row per station with
+    positions and, under an error model, their uncertainty; the summaries."""

@@ -34,3 +34,9 @@ def reference(
 
 def simulate(kind: str, params: Dict[str, Any]) -> Dict[str, Any]:
     """``magfix simulate``: groups, readings and truth columns, params JSON."""
+
+def survey(
+    input_name: str, input_text: Optional[str] = None, input_path: Optional[str] = None,
+    **options: Any,
+) -> Dict[str, Any]:
+    """``magfix survey``: the output columns and the summaries JSON."""

@@ -1124,6 +1124,168 @@ enum Spec {
     Well(WellSpec),
 }
 
+/// `magfix survey` on a text (a station CSV, a `magfix correct` output or
+/// a WITSML file, as `input_text` named `input_name`) or a file
+/// (`input_path`): `{"columns": [(name, array | [str])], "summaries": JSON
+/// text}`. `correct_summary` is the `--summary` JSON's text or a path;
+/// `error_model` a path.
+#[pyfunction]
+#[pyo3(signature = (
+    input_name, input_text=None, input_path=None, *, correct_summary_text=None,
+    correct_summary_path=None, error_model_path=None, md_unit=None, azi_ref=None,
+    md_column=None, inc_column=None, azi_column=None, group_by=None, delimiter=None,
+    tool_code=None, reference_quality=None, gravity_mps2=None, sigma=None, tie_on=None,
+    vs_azimuth_deg=None, field_nt=None, dip_deg=None, declination_deg=None,
+    grid_convergence_deg=None, lat=None, lon=None, date=None, altitude_m=None, model=None
+))]
+#[allow(clippy::too_many_arguments)]
+fn survey<'py>(
+    py: Python<'py>,
+    input_name: String,
+    input_text: Option<String>,
+    input_path: Option<std::path::PathBuf>,
+    correct_summary_text: Option<String>,
+    correct_summary_path: Option<std::path::PathBuf>,
+    error_model_path: Option<std::path::PathBuf>,
+    md_unit: Option<&str>,
+    azi_ref: Option<&str>,
+    md_column: Option<String>,
+    inc_column: Option<String>,
+    azi_column: Option<String>,
+    group_by: Option<String>,
+    delimiter: Option<&str>,
+    tool_code: Option<&str>,
+    reference_quality: Option<&str>,
+    gravity_mps2: Option<f64>,
+    sigma: Option<f64>,
+    tie_on: Option<Vec<f64>>,
+    vs_azimuth_deg: Option<f64>,
+    field_nt: Option<f64>,
+    dip_deg: Option<f64>,
+    declination_deg: Option<f64>,
+    grid_convergence_deg: Option<f64>,
+    lat: Option<f64>,
+    lon: Option<f64>,
+    date: Option<&str>,
+    altitude_m: Option<f64>,
+    model: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use magfix_cli::survey::{
+        ColumnValues, ReferenceQuality, SurveyOptions, TextSource, parse_tool_code,
+    };
+    let reference = reference_spec(
+        field_nt,
+        dip_deg,
+        declination_deg,
+        grid_convergence_deg,
+        lat,
+        lon,
+        date,
+        altitude_m,
+        model,
+    )?
+    .resolve()
+    .map_err(refspec_error)?
+    .map(|r| r.reference);
+    let delimiter = match delimiter {
+        None => b',',
+        Some("tab") | Some("\t") => b'\t',
+        Some(d) if d.len() == 1 && d.is_ascii() && !matches!(d, "\"" | "\n" | "\r") => {
+            d.as_bytes()[0]
+        }
+        Some(d) => {
+            return Err(bad_argument(
+                "delimiter",
+                format!("'{d}' is not a single ASCII delimiter character (or 'tab')"),
+            ));
+        }
+    };
+    let tie_on = match tie_on {
+        None => None,
+        Some(v) => {
+            let a: [f64; 4] = v.try_into().map_err(|v: Vec<f64>| {
+                bad_argument(
+                    "tie_on",
+                    format!("expected 4 numbers (md, tvd, north, east), got {}", v.len()),
+                )
+            })?;
+            Some(
+                opts::TIE_ON
+                    .check(a)
+                    .map_err(|e| bad_argument("tie_on", e))?,
+            )
+        }
+    };
+    let o = SurveyOptions {
+        md_unit: parsed("md_unit", md_unit)?,
+        azi_ref: parsed("azi_ref", azi_ref)?,
+        md_column,
+        inc_column,
+        azi_column,
+        group_by,
+        delimiter,
+        correct_summary: match (correct_summary_text, correct_summary_path) {
+            (Some(text), _) => Some(TextSource::Text {
+                name: "correct_summary".to_string(),
+                text,
+            }),
+            (None, Some(p)) => Some(TextSource::File(p)),
+            (None, None) => None,
+        },
+        tool_code: parsed_with("tool_code", tool_code, parse_tool_code)?,
+        error_model: error_model_path.map(TextSource::File),
+        reference_quality: parsed::<ReferenceQuality>("reference_quality", reference_quality)?,
+        gravity_mps2: real("gravity_mps2", gravity_mps2, opts::GRAVITY_MPS2)?,
+        sigma: real("sigma", sigma, opts::SIGMA)?.unwrap_or(magfix_cli::survey::DEFAULT_SIGMA),
+        tie_on,
+        vs_azimuth_deg: real("vs_azimuth_deg", vs_azimuth_deg, opts::VS_AZIMUTH_DEG)?,
+        reference,
+    };
+    let input = match (input_text, input_path) {
+        (Some(text), _) => TextSource::Text {
+            name: input_name,
+            text,
+        },
+        (None, Some(p)) => TextSource::File(p),
+        (None, None) => return Err(PyValueError::new_err("data: no survey given")),
+    };
+    let out = run_detached(py, None, || {
+        magfix_cli::survey::survey(&o, &input, || Ok(()))
+    })?;
+    let out = match out {
+        Ok(v) => v,
+        Err(e) => {
+            if let Some(u) = e.chain().find_map(|c| c.downcast_ref::<opts::UsageError>()) {
+                return Err(PyValueError::new_err(u.0.clone()));
+            }
+            return Err(magfix_error(py, format!("{e:#}"), None, None));
+        }
+    };
+    let json = to_json_checked(&out.summaries).map_err(|e| {
+        magfix_error(
+            py,
+            format!(
+                "internal error: the summary cannot be written: {}",
+                chain(&e)
+            ),
+            None,
+            None,
+        )
+    })?;
+    let cols = PyList::empty(py);
+    for (name, v) in out.columns {
+        let v = match v {
+            ColumnValues::Numbers(x) => PyArray1::from_vec(py, x).into_any(),
+            ColumnValues::Texts(t) => PyList::new(py, t)?.into_any(),
+        };
+        cols.append((name, v))?;
+    }
+    let d = PyDict::new(py);
+    d.set_item("columns", cols)?;
+    d.set_item("summaries", String::from_utf8_lossy(&json).into_owned())?;
+    Ok(d)
+}
+
 /// The compiled part of the `magfix` package; use `magfix` itself.
 #[pymodule]
 fn _magfix(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -1131,6 +1293,7 @@ fn _magfix(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(correct, m)?)?;
     m.add_function(wrap_pyfunction!(reference, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(survey, m)?)?;
     // The CLI's own list, so the two cannot drift apart.
     m.add("ADDED_COLUMNS", magfix_cli::output::ADDED_COLUMNS.to_vec())?;
     Ok(())

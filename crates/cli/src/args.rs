@@ -97,39 +97,7 @@ Exit status: 0 success; 1 bad input data (named by file, line and column or XML 
 refusal or an I/O error, with no output file left behind; 2 a usage error: an unknown option, \
 tool code or an option value, range or combination that is not valid.";
 
-/// `--tool-code`: an OWSG code, `auto` or `none`.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum ToolCodeArg {
-    /// The code that matches what was done (see `magfix survey --help`).
-    Auto,
-    /// Positions only.
-    None,
-    /// A named code (checked against the model when the run starts).
-    Code(String),
-}
-
-fn parse_tool_code(s: &str) -> Result<ToolCodeArg, String> {
-    let t = s.trim();
-    if t.is_empty() {
-        return Err("an empty tool code (give a code, auto or none)".into());
-    }
-    Ok(match t.to_ascii_lowercase().as_str() {
-        "auto" => ToolCodeArg::Auto,
-        "none" => ToolCodeArg::None,
-        _ => ToolCodeArg::Code(t.to_string()),
-    })
-}
-
-/// `--reference-quality`: the geomagnetic reference the survey was computed against.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ReferenceQuality {
-    /// A standard-resolution global model (BGGM, MVSD, IGRF, WMM).
-    Srgm,
-    /// In-field referencing, IFR1.
-    Ifr1,
-    /// In-field referencing with interpolation, IFR2.
-    Ifr2,
-}
+pub use magfix_cli::survey::{ReferenceQuality, ToolCodeArg, parse_tool_code};
 
 /// `magfix survey`.
 #[derive(Debug, Clone, Args)]
@@ -211,7 +179,7 @@ pub struct SurveyArgs {
 
     /// Number of standard deviations of the ellipse columns. Default: 2. Valid: (0, 10].
     #[arg(help_heading = "Error model", long, value_name = "K", allow_negative_numbers = true,
-          value_parser = opts::SIGMA, default_value_t = 2.0)]
+          value_parser = opts::SIGMA, default_value_t = magfix_cli::survey::DEFAULT_SIGMA)]
     pub sigma: f64,
 
     /// The tie-on point md,tvd,north,east in the survey's length unit. Default: 0,0,0,0 (the

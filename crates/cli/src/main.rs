@@ -17,7 +17,6 @@ mod commands;
 mod reference;
 mod simulate;
 mod survey_cmd;
-mod survey_model;
 mod terminal;
 
 use args::{Cli, Command, SimulateCommand};

@@ -1,7 +1,9 @@
-//! The inputs of `magfix survey`: a station CSV (`md`, `inc`, `azi`), the
-//! output of `magfix correct` (recognised by its columns), or a WITSML
-//! 1.4.1 trajectory ([`witsml`]). Reading only: positions, uncertainty and
-//! station reduction come from `magfix::survey`.
+//! `magfix survey` without its files ([`survey`], shared by the command
+//! and the Python binding) and its inputs: a station CSV (`md`, `inc`,
+//! `azi`), the output of `magfix correct` (recognised by its columns), or
+//! a WITSML 1.4.1 trajectory ([`witsml`]). Reading, checking and
+//! formatting only: positions, uncertainty and station reduction come
+//! from `magfix::survey`.
 //!
 //! ```
 //! use magfix_cli::survey::{read_survey_csv, CsvColumns, SurveyCsv};
@@ -14,7 +16,15 @@
 
 pub mod witsml;
 
+mod command;
 mod csv_in;
+mod model;
+
+pub use command::{
+    ColumnValues, DEFAULT_SIGMA, GroupSummaryOut, ReferenceQuality, SurveyOptions, SurveyOutput,
+    TextSource, ToolCodeArg, parse_tool_code, survey,
+};
+pub use model::tool_code_list;
 
 pub use csv_in::{
     CorrectedGroup, CorrectedSample, CsvColumns, InStation, StationGroup, SurveyCsv,

@@ -2,10 +2,11 @@
 //! `auto` from what was done), the model (built in, or `--error-model`),
 //! and formatting the library's uncertainty (`magfix::survey::propagate`).
 
-use crate::args::{ReferenceQuality, SurveyArgs, ToolCodeArg};
-use crate::survey_cmd::{Correction, GroupView, StationFlag, ToolCodeOut};
-use crate::terminal::usage;
-use anyhow::{Context, Result, anyhow};
+use super::command::{
+    Correction, GroupView, ReferenceQuality, StationFlag, SurveyOptions, ToolCodeArg, ToolCodeOut,
+    usage,
+};
+use anyhow::{Result, anyhow};
 use magfix::core::Reference;
 use magfix::survey::{
     AzimuthReference, Ellipse, Environment, ErrorModel, StationQc, SurveyError, Trajectory,
@@ -39,7 +40,7 @@ const COV_DECIMALS: usize = 6;
 const DEG_DECIMALS: usize = 6;
 
 /// The error model asked for.
-pub struct ErrorModelChoice {
+pub(crate) struct ErrorModelChoice {
     tool: ToolCodeArg,
     /// The models of `--error-model`, with its name.
     file: Option<(String, Vec<ErrorModel>)>,
@@ -49,7 +50,7 @@ pub struct ErrorModelChoice {
 /// The environment of the error model: the reference's field, dip and
 /// declination, the grid convergence (0 when not given: the trajectory's
 /// azimuths are true), gravity.
-pub fn environment(r: &Reference, a: &SurveyArgs) -> Environment {
+pub fn environment(r: &Reference, a: &SurveyOptions) -> Environment {
     Environment {
         field_nt: r.total_nt(),
         dip_deg: r.dip_deg(),
@@ -123,7 +124,7 @@ pub fn uncorrected_code(q: ReferenceQuality) -> &'static str {
 impl ErrorModelChoice {
     /// `None` for `--tool-code none`. A built-in code that does not exist
     /// is a usage error listing the valid ones.
-    pub fn new(tool: &ToolCodeArg, a: &SurveyArgs) -> Result<Option<Self>> {
+    pub fn new(tool: &ToolCodeArg, a: &SurveyOptions) -> Result<Option<Self>> {
         if *tool == ToolCodeArg::None {
             return Ok(None);
         }
@@ -145,10 +146,10 @@ impl ErrorModelChoice {
     }
 
     /// Reads `--error-model` (after the files were checked distinct).
-    pub fn load_file(&mut self, a: &SurveyArgs) -> Result<()> {
-        if let Some(p) = &a.error_model {
-            let name = format!("--error-model {}", p.display());
-            let text = std::fs::read_to_string(p).with_context(|| format!("cannot read {name}"))?;
+    pub fn load_file(&mut self, a: &SurveyOptions) -> Result<()> {
+        if let Some(src) = &a.error_model {
+            let name = format!("--error-model {}", src.name());
+            let text = src.read_text(&name)?;
             let models =
                 ErrorModel::all_from_csv(&text).map_err(|e| anyhow!(e).context(name.clone()))?;
             if let ToolCodeArg::Code(c) = &self.tool {
@@ -186,7 +187,7 @@ impl ErrorModelChoice {
         traj: &Trajectory,
         raw: Option<&Trajectory>,
         env: &Environment,
-        a: &SurveyArgs,
+        a: &SurveyOptions,
     ) -> Result<GroupUnc> {
         let (code, why) = match &self.tool {
             ToolCodeArg::Code(c) => (c.clone(), "given with --tool-code".to_string()),
@@ -229,7 +230,7 @@ impl ErrorModelChoice {
 }
 
 /// One group's uncertainty, ready to print.
-pub struct GroupUnc {
+pub(crate) struct GroupUnc {
     code: String,
     why: String,
     correction: Option<Correction>,
@@ -290,14 +291,14 @@ fn ellipse_out(
 
 impl GroupUnc {
     /// Appends the uncertainty cells of station `i` (a leading delimiter
-    /// before each).
+    /// before each); returns the two text cells (tool code, qc).
     pub fn push_cells(
         &self,
         row: &mut Vec<u8>,
         i: usize,
         flags: &[StationFlag],
         cell: &mut dyn FnMut(&mut Vec<u8>, &str, f64, usize) -> Result<()>,
-    ) -> Result<()> {
+    ) -> Result<[String; 2]> {
         let s = &self.u.stations[i];
         let c = &s.cov;
         for (name, v) in [
@@ -331,13 +332,14 @@ impl GroupUnc {
         row.push(b',');
         let mut all: Vec<StationFlag> = flags.to_vec();
         all.extend(self.flags(i));
-        if all.is_empty() {
-            row.extend_from_slice(b"pass");
+        let qc = if all.is_empty() {
+            "pass".to_string()
         } else {
             let names: Vec<&str> = all.iter().map(|f| f.as_str()).collect();
-            row.extend_from_slice(names.join(";").as_bytes());
-        }
-        Ok(())
+            names.join(";")
+        };
+        row.extend_from_slice(qc.as_bytes());
+        Ok([code.to_string(), qc])
     }
 
     /// The model's flags of station `i`.

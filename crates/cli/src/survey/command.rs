@@ -1,0 +1,1083 @@
+//! `magfix survey` without its files: reads stations (a station CSV, a
+//! `magfix correct` output, a WITSML trajectory), asks `magfix::survey`
+//! for the positions (and, under an error model, the uncertainty) and
+//! makes one row per station and the summary ([`survey`]). The command
+//! writes them to files; the Python binding (`magfix.survey`) hands them
+//! back as columns. No numerics here: every number comes from the library;
+//! this reads, checks, converts units and formats.
+//!
+//! Errors are `anyhow` chains as the command prints them; a combination of
+//! options that is not valid is an [`UsageError`] in the chain (exit status
+//! 2 for the command, `ValueError` in Python).
+
+use super::model::{ErrorModelChoice, UNCERTAINTY_COLUMNS, environment};
+use super::witsml::{WitsmlTrajectory, read_witsml};
+use super::{AziRef, CorrectedGroup, CsvColumns, MdUnit, StationGroup, SurveyCsv, read_survey_csv};
+use crate::num::{push_angle, push_fixed};
+use crate::opts::UsageError;
+use anyhow::{Context, Result, anyhow, bail};
+use magfix::core::{Reference, wrap_deg};
+use magfix::survey::{
+    self as sv, LengthUnit, Reading, Station, SurveyError, TieOn, minimum_curvature,
+    reduce_stations,
+};
+use serde::Serialize;
+use std::io::Read;
+use std::path::PathBuf;
+
+/// A [`UsageError`] as an `anyhow` error.
+pub(crate) fn usage(msg: impl Into<String>) -> anyhow::Error {
+    UsageError(msg.into()).into()
+}
+
+/// `--tool-code`: an OWSG code, `auto` or `none`.
+///
+/// ```
+/// use magfix_cli::survey::{ToolCodeArg, parse_tool_code};
+/// assert_eq!(parse_tool_code(" AUTO "), Ok(ToolCodeArg::Auto));
+/// assert_eq!(parse_tool_code("MWD+SRGM"), Ok(ToolCodeArg::Code("MWD+SRGM".into())));
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ToolCodeArg {
+    /// The code that matches what was done (see `magfix survey --help`).
+    Auto,
+    /// Positions only.
+    None,
+    /// A named code (checked against the model when the run starts).
+    Code(String),
+}
+
+/// Parses `--tool-code`: a code, `auto` or `none` (case-insensitive).
+pub fn parse_tool_code(s: &str) -> Result<ToolCodeArg, String> {
+    let t = s.trim();
+    if t.is_empty() {
+        return Err("an empty tool code (give a code, auto or none)".into());
+    }
+    Ok(match t.to_ascii_lowercase().as_str() {
+        "auto" => ToolCodeArg::Auto,
+        "none" => ToolCodeArg::None,
+        _ => ToolCodeArg::Code(t.to_string()),
+    })
+}
+
+/// `--reference-quality`: the geomagnetic reference the survey was computed against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ReferenceQuality {
+    /// A standard-resolution global model (BGGM, MVSD, IGRF, WMM).
+    Srgm,
+    /// In-field referencing, IFR1.
+    Ifr1,
+    /// In-field referencing with interpolation, IFR2.
+    Ifr2,
+}
+
+impl std::str::FromStr for ReferenceQuality {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "srgm" => Ok(ReferenceQuality::Srgm),
+            "ifr1" => Ok(ReferenceQuality::Ifr1),
+            "ifr2" => Ok(ReferenceQuality::Ifr2),
+            o => Err(format!(
+                "unknown reference quality '{o}' (expected srgm, ifr1 or ifr2)"
+            )),
+        }
+    }
+}
+
+/// A text the run reads: a file (`-` is standard input), or text in
+/// memory with the name its messages give it.
+#[derive(Debug, Clone)]
+pub enum TextSource {
+    /// A file; `-` reads standard input.
+    File(PathBuf),
+    /// Text in memory.
+    Text {
+        /// The name messages give it.
+        name: String,
+        /// The text.
+        text: String,
+    },
+}
+
+impl TextSource {
+    /// The name messages give it (`standard input` for `-`).
+    pub fn name(&self) -> String {
+        match self {
+            TextSource::File(p) if p.as_os_str() == "-" => "standard input".to_string(),
+            TextSource::File(p) => p.display().to_string(),
+            TextSource::Text { name, .. } => name.clone(),
+        }
+    }
+
+    /// The whole text (a survey is small); errors name it `what`.
+    pub(crate) fn read_text(&self, what: &str) -> Result<String> {
+        match self {
+            TextSource::File(p) => read_input(p, what),
+            TextSource::Text { text, .. } => Ok(text.clone()),
+        }
+    }
+}
+
+/// The options of `magfix survey` that are not about its output files.
+/// Every value is in its range already (`magfix_cli::opts`).
+#[derive(Debug, Clone)]
+pub struct SurveyOptions {
+    /// `--md-unit` (default: m, or the WITSML file's unit).
+    pub md_unit: Option<MdUnit>,
+    /// `--azi-ref` (default: true, or the WITSML file's aziRef).
+    pub azi_ref: Option<AziRef>,
+    /// `--md-column`.
+    pub md_column: Option<String>,
+    /// `--inc-column`.
+    pub inc_column: Option<String>,
+    /// `--azi-column`.
+    pub azi_column: Option<String>,
+    /// `--group-by`.
+    pub group_by: Option<String>,
+    /// `--delimiter` of a CSV input.
+    pub delimiter: u8,
+    /// `--correct-summary`: the `magfix correct --summary` JSON.
+    pub correct_summary: Option<TextSource>,
+    /// `--tool-code` (default: auto with a declination, none without).
+    pub tool_code: Option<ToolCodeArg>,
+    /// `--error-model`: an OWSG terms CSV.
+    pub error_model: Option<TextSource>,
+    /// `--reference-quality` (default: srgm).
+    pub reference_quality: Option<ReferenceQuality>,
+    /// `--gravity-mps2` (default 9.80665).
+    pub gravity_mps2: Option<f64>,
+    /// `--sigma`: standard deviations of the ellipse columns.
+    pub sigma: f64,
+    /// `--tie-on` md, tvd, north, east.
+    pub tie_on: Option<[f64; 4]>,
+    /// `--vs-azimuth-deg`.
+    pub vs_azimuth_deg: Option<f64>,
+    /// The reference field, resolved.
+    pub reference: Option<Reference>,
+}
+
+impl Default for SurveyOptions {
+    fn default() -> Self {
+        Self {
+            md_unit: None,
+            azi_ref: None,
+            md_column: None,
+            inc_column: None,
+            azi_column: None,
+            group_by: None,
+            delimiter: b',',
+            correct_summary: None,
+            tool_code: None,
+            error_model: None,
+            reference_quality: None,
+            gravity_mps2: None,
+            sigma: DEFAULT_SIGMA,
+            tie_on: None,
+            vs_azimuth_deg: None,
+            reference: None,
+        }
+    }
+}
+
+/// `--sigma`'s default.
+pub const DEFAULT_SIGMA: f64 = 2.0;
+
+/// One column of the output, before formatting.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ColumnValues {
+    /// Numbers (lengths in the survey's unit, angles in degrees).
+    Numbers(Vec<f64>),
+    /// Texts (`group`, `tool_code`, `qc`).
+    Texts(Vec<String>),
+}
+
+/// What [`survey`] makes: the CSV the command writes, the same table as
+/// columns before formatting, and the per-group summary.
+pub struct SurveyOutput {
+    /// The output CSV.
+    pub csv: Vec<u8>,
+    /// The CSV's columns, by name in order, with their values.
+    pub columns: Vec<(String, ColumnValues)>,
+    /// The summaries (`--summary`).
+    pub summaries: Vec<GroupSummaryOut>,
+}
+
+/// Decimals of lengths (md, TVD, north, east, σ, ellipse axes): 0.1 mm.
+const LEN_DECIMALS: usize = 4;
+/// Decimals of angles and dogleg severity.
+const DEG_DECIMALS: usize = 6;
+
+/// What was done to a group's azimuths, as far as the input says.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum Correction {
+    /// No correction (a plain station survey, or `--method none`).
+    Nothing,
+    /// An axial (short-collar) or rotation-test correction.
+    Axial,
+    /// Brooks multi-station analysis.
+    Msa,
+}
+
+impl std::fmt::Display for Correction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Correction::Nothing => "no magnetic correction",
+            Correction::Axial => "an axial magnetic correction",
+            Correction::Msa => "Brooks multi-station analysis",
+        })
+    }
+}
+
+/// Where the input came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SourceKind {
+    /// A station CSV.
+    Stations,
+    /// The output of `magfix correct`.
+    CorrectOutput,
+    /// A WITSML 1.4.1 trajectory.
+    Witsml,
+}
+
+/// A station's flags (the `qc` column and the summary).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StationFlag {
+    /// No usable reading had an azimuth (vertical): 0° was used, which
+    /// does not move the position at zero inclination.
+    AzimuthUndefined,
+    /// Some of the station's readings were screened out as noise.
+    ReadingsExcluded,
+    /// Inside the exclusion band of an axial-correction (+AX) code.
+    AxExclusionBand,
+}
+
+impl StationFlag {
+    /// The flag as the `qc` column writes it.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StationFlag::AzimuthUndefined => "azimuth_undefined",
+            StationFlag::ReadingsExcluded => "readings_excluded",
+            StationFlag::AxExclusionBand => "ax_exclusion_band",
+        }
+    }
+}
+
+/// One group of stations, ready for the library: md in the output unit,
+/// azimuths true.
+pub(crate) struct GroupIn {
+    name: String,
+    stations: Vec<Station>,
+    /// Where each station is in the file ("line 5", an XML place).
+    places: Vec<String>,
+    /// The uncorrected azimuths' stations (a `correct` output).
+    raw: Option<Vec<Station>>,
+    flags: Vec<Vec<StationFlag>>,
+    /// What was done, when the input says; `None` when it cannot tell.
+    pub(crate) correction: Option<Correction>,
+    /// Why `correction` is `None` (for the error of `--tool-code auto`).
+    pub(crate) correction_unknown: Option<String>,
+    tie_on: Option<TieOn>,
+    readings: usize,
+    readings_excluded: usize,
+    unusable: Vec<UnusableOut>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct UnusableOut {
+    station: String,
+    line: u64,
+    readings: usize,
+    why: &'static str,
+}
+
+/// A group as the error model sees it.
+pub(crate) type GroupView = GroupIn;
+
+/// The input azimuths' reference turned into true azimuths.
+struct North {
+    azi_ref: AziRef,
+    reference: Option<Reference>,
+}
+
+impl North {
+    fn to_true(&self, azi: f64) -> f64 {
+        match self.azi_ref {
+            AziRef::True => wrap_deg(azi),
+            AziRef::Magnetic => self
+                .reference
+                .as_ref()
+                .and_then(|r| r.true_azimuth_deg(azi))
+                .expect("checked: a declination is known"),
+            AziRef::Grid => wrap_deg(
+                azi + self
+                    .reference
+                    .as_ref()
+                    .and_then(|r| r.grid_convergence_deg())
+                    .expect("checked: a grid convergence is known"),
+            ),
+        }
+    }
+
+    fn check(&self, what: &str) -> Result<()> {
+        let r = self.reference.as_ref();
+        match self.azi_ref {
+            AziRef::True => Ok(()),
+            AziRef::Magnetic if r.and_then(|r| r.declination_deg()).is_none() => {
+                Err(usage(format!(
+                    "{what} magnetic azimuths: give the declination (--field-nt F --dip-deg D \
+                 --declination-deg δ, or --lat --lon --date) to turn them into true azimuths"
+                )))
+            }
+            AziRef::Grid if r.and_then(|r| r.grid_convergence_deg()).is_none() => {
+                Err(usage(format!(
+                    "{what} grid azimuths: give --grid-convergence-deg (with the reference \
+                 field) to turn them into true azimuths"
+                )))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+fn length_unit(u: MdUnit) -> LengthUnit {
+    match u {
+        MdUnit::Metre => LengthUnit::Metre,
+        MdUnit::Foot => LengthUnit::Foot,
+    }
+}
+
+/// Reads the whole input (a survey is small); errors name it.
+fn read_input(path: &std::path::Path, name: &str) -> Result<String> {
+    let mut bytes = Vec::new();
+    if path.as_os_str() == "-" {
+        std::io::stdin()
+            .lock()
+            .read_to_end(&mut bytes)
+            .with_context(|| format!("cannot read {name}"))?;
+    } else {
+        std::fs::File::open(path)
+            .and_then(|mut f| f.read_to_end(&mut bytes))
+            .with_context(|| format!("cannot read {name}"))?;
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let b = e.as_bytes();
+        let line = 1 + b[..at].iter().filter(|&&c| c == b'\n').count();
+        anyhow!("{name}: line {line}: not valid UTF-8 text (the whole file must be UTF-8)")
+    })
+}
+
+fn is_xml(text: &str) -> bool {
+    text.trim_start_matches('\u{feff}')
+        .trim_start()
+        .starts_with('<')
+}
+
+fn witsml_groups(
+    trajectories: Vec<WitsmlTrajectory>,
+    a: &SurveyOptions,
+    reference: Option<&Reference>,
+) -> Result<(Vec<GroupIn>, MdUnit)> {
+    let file_unit = trajectories[0].stations[0].md_unit;
+    let unit = a.md_unit.unwrap_or(file_unit);
+    let mut out = Vec::new();
+    for t in trajectories {
+        let azi_ref = match (t.azi_ref, a.azi_ref) {
+            (Some(f), Some(g)) if f != g => bail!(
+                "{}: the trajectory's aziRef is {f} north, but --azi-ref {g} was given",
+                t.azi_ref_place.map(|p| p.to_string()).unwrap_or_default()
+            ),
+            (Some(f), _) => f,
+            (None, g) => g.unwrap_or_default(),
+        };
+        let north = North {
+            azi_ref,
+            reference: reference.cloned(),
+        };
+        north.check(&format!("trajectory '{}' has", t.name))?;
+        let scale = |u: MdUnit| u.metres() / unit.metres();
+        let mut g = GroupIn {
+            name: t.name.clone(),
+            stations: Vec::new(),
+            places: Vec::new(),
+            raw: None,
+            flags: Vec::new(),
+            correction: None,
+            correction_unknown: None,
+            tie_on: None,
+            readings: t.stations.len(),
+            readings_excluded: 0,
+            unusable: Vec::new(),
+        };
+        let mut magnetic = false;
+        let mut axial = false;
+        let mut msa = false;
+        let mut not_mwd: Option<String> = None;
+        for s in &t.stations {
+            let k = scale(s.md_unit);
+            if g.stations.is_empty()
+                && s.kind.as_deref() == Some("tie in point")
+                && a.tie_on.is_none()
+            {
+                if let (Some(tvd), Some(n), Some(e)) = (s.tvd, s.north, s.east) {
+                    g.tie_on = Some(TieOn {
+                        md: s.md * k,
+                        tvd: tvd * k,
+                        north: n * k,
+                        east: e * k,
+                        inc_deg: s.inc_deg,
+                        azi_deg: north.to_true(s.azi_deg),
+                    });
+                }
+            }
+            g.stations
+                .push(Station::new(s.md * k, s.inc_deg, north.to_true(s.azi_deg)));
+            g.places.push(s.place.to_string());
+            g.flags.push(Vec::new());
+            if s.kind.as_deref() != Some("tie in point") {
+                match s.tool.as_deref().map(str::to_ascii_lowercase) {
+                    Some(tool) if tool.contains("magnetic") || tool.contains("mwd") => {
+                        magnetic = true
+                    }
+                    Some(tool) => not_mwd = Some(tool),
+                    None => {}
+                }
+                axial |= s.axial_correction == Some(true);
+                msa |= s.drillstring_correction == Some(true);
+            }
+        }
+        if let Some(tool) = not_mwd.filter(|_| !magnetic) {
+            g.correction_unknown = Some(format!(
+                "the stations were surveyed with '{tool}' (typeSurveyTool), not a magnetic MWD tool: no MWD tool code applies"
+            ));
+        } else {
+            g.correction = Some(if msa {
+                Correction::Msa
+            } else if axial {
+                Correction::Axial
+            } else {
+                Correction::Nothing
+            });
+        }
+        out.push(g);
+    }
+    Ok((out, unit))
+}
+
+fn station_groups(
+    groups: Vec<StationGroup>,
+    a: &SurveyOptions,
+    reference: Option<&Reference>,
+) -> Result<Vec<GroupIn>> {
+    let north = North {
+        azi_ref: a.azi_ref.unwrap_or_default(),
+        reference: reference.cloned(),
+    };
+    north.check("the input has")?;
+    Ok(groups
+        .into_iter()
+        .map(|g| GroupIn {
+            readings: g.stations.len(),
+            places: g
+                .stations
+                .iter()
+                .map(|s| format!("line {}", s.line))
+                .collect(),
+            flags: vec![Vec::new(); g.stations.len()],
+            stations: g
+                .stations
+                .iter()
+                .map(|s| Station::new(s.md, s.inc_deg, north.to_true(s.azi_deg)))
+                .collect(),
+            name: g.name,
+            raw: None,
+            correction: Some(Correction::Nothing),
+            correction_unknown: None,
+            tie_on: None,
+            readings_excluded: 0,
+            unusable: Vec::new(),
+        })
+        .collect())
+}
+
+/// What `magfix correct --summary` says was done to each group.
+fn corrections_from_summary(src: &TextSource) -> Result<Vec<(String, Correction)>> {
+    let name = src.name();
+    let text = src.read_text(&format!("--correct-summary {name}"))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("--correct-summary {name}: not JSON"))?;
+    let groups = v.as_array().ok_or_else(|| {
+        anyhow!(
+            "--correct-summary {name}: not a `magfix correct --summary` file (not a list of groups)"
+        )
+    })?;
+    groups
+        .iter()
+        .enumerate()
+        .map(|(i, g)| {
+            let group = g.get("group").and_then(|x| x.as_str()).ok_or_else(|| {
+                anyhow!("--correct-summary {name}: group {i} has no 'group' name")
+            })?;
+            let present = |k: &str| g.get(k).is_some_and(|x| !x.is_null());
+            let c = if present("msa") {
+                Correction::Msa
+            } else if present("short_collar") || present("axial") || present("radial") {
+                Correction::Axial
+            } else {
+                Correction::Nothing
+            };
+            Ok((group.to_string(), c))
+        })
+        .collect()
+}
+
+fn corrected_groups(
+    groups: Vec<CorrectedGroup>,
+    a: &SurveyOptions,
+    reference: Option<&Reference>,
+) -> Result<Vec<GroupIn>> {
+    if let Some(r) = a.azi_ref.filter(|r| *r != AziRef::Magnetic) {
+        return Err(usage(format!(
+            "the input is a `magfix correct` output, whose azimuths are magnetic: --azi-ref {r} does not apply"
+        )));
+    }
+    let north = North {
+        azi_ref: AziRef::Magnetic,
+        reference: reference.cloned(),
+    };
+    north.check("the input is a `magfix correct` output, with")?;
+    let summary = a
+        .correct_summary
+        .as_ref()
+        .map(corrections_from_summary)
+        .transpose()?;
+    let mut out = Vec::new();
+    for g in groups {
+        let key = |s: &super::CorrectedSample| {
+            s.station.clone().unwrap_or_else(|| format!("md {}", s.md))
+        };
+        let readings = |raw: bool| -> Vec<Reading<String>> {
+            g.samples
+                .iter()
+                .map(|s| Reading {
+                    station: key(s),
+                    md: s.md,
+                    inc_deg: s.inc_deg,
+                    azi_deg: if raw { s.azi_raw_deg } else { s.azi_deg }.map(|x| north.to_true(x)),
+                    excluded: s.noise,
+                })
+                .collect()
+        };
+        let group_err = |e: SurveyError| {
+            anyhow!(e).context(format!(
+                "group '{}': reducing the readings to stations",
+                g.name
+            ))
+        };
+        let corr = reduce_stations(&readings(false)).map_err(group_err)?;
+        let raw = reduce_stations(&readings(true)).map_err(group_err)?;
+        let line_of = |i: usize| g.samples[i].line;
+        let mut flags = Vec::with_capacity(corr.stations.len());
+        for s in &corr.stations {
+            let mut f = Vec::new();
+            if s.azi_deg.is_none() {
+                f.push(StationFlag::AzimuthUndefined);
+            }
+            if s.excluded > 0 {
+                f.push(StationFlag::ReadingsExcluded);
+            }
+            flags.push(f);
+        }
+        let any_corrected = g
+            .samples
+            .iter()
+            .any(|s| !s.noise && s.azi_deg != s.azi_raw_deg);
+        let (correction, correction_unknown) = match &summary {
+            Some(list) => match list.iter().find(|(n, _)| *n == g.name) {
+                Some((_, c)) => (Some(c.clone()), None),
+                None => (
+                    None,
+                    Some(format!("--correct-summary has no group '{}'", g.name)),
+                ),
+            },
+            None if !any_corrected => (Some(Correction::Nothing), None),
+            None => (
+                None,
+                Some("the azimuths were corrected, but the file does not say by which method: give --correct-summary (the `magfix correct --summary` JSON) or --tool-code".to_string()),
+            ),
+        };
+        out.push(GroupIn {
+            readings: g.samples.len(),
+            readings_excluded: g.samples.iter().filter(|s| s.noise).count(),
+            places: corr
+                .stations
+                .iter()
+                .map(|s| format!("line {} (station {})", line_of(s.first_reading), s.station))
+                .collect(),
+            stations: corr.stations.iter().map(|s| s.station()).collect(),
+            raw: Some(raw.stations.iter().map(|s| s.station()).collect()),
+            flags,
+            correction,
+            correction_unknown,
+            tie_on: None,
+            unusable: corr
+                .unusable
+                .iter()
+                .map(|u| UnusableOut {
+                    station: u.station.clone(),
+                    line: line_of(u.first_reading),
+                    readings: u.readings,
+                    why: "every reading screened out as noise",
+                })
+                .collect(),
+            name: g.name,
+        });
+    }
+    Ok(out)
+}
+
+#[derive(Serialize)]
+struct Position {
+    tvd: f64,
+    north: f64,
+    east: f64,
+}
+
+#[derive(Serialize)]
+struct BottomHole {
+    md: f64,
+    corrected: Position,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    raw: Option<Position>,
+    /// Horizontal distance between the corrected and the raw position.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    shift: Option<f64>,
+}
+
+#[derive(Serialize)]
+pub(crate) struct ToolCodeOut {
+    pub code: String,
+    pub correction: Option<Correction>,
+    pub why: String,
+}
+
+#[derive(Serialize)]
+struct Units {
+    length: MdUnit,
+    dls: &'static str,
+    covariance: &'static str,
+    azimuth: &'static str,
+    input_azimuth: AziRef,
+}
+
+#[derive(Serialize)]
+struct FlaggedOut {
+    md: f64,
+    place: String,
+    flags: Vec<StationFlag>,
+}
+
+/// One group's summary (`--summary`): stations, units, tie-on, tool code
+/// and why, the position at the last station, the bottom-hole shift, the
+/// ellipses there, flagged and unusable stations.
+#[derive(Serialize)]
+pub struct GroupSummaryOut {
+    group: String,
+    source: SourceKind,
+    stations: usize,
+    readings: usize,
+    readings_excluded: usize,
+    units: Units,
+    tie_on: TieOn,
+    tool_code: Option<ToolCodeOut>,
+    bottom_hole: BottomHole,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ellipse: Option<super::model::BottomEllipses>,
+    flagged: Vec<FlaggedOut>,
+    unusable_stations: Vec<UnusableOut>,
+}
+
+/// Maps a library error about station `index` to the file's place.
+fn station_error(e: SurveyError, name: &str, g: &GroupIn) -> anyhow::Error {
+    let index = match &e {
+        SurveyError::NotFinite { index, .. }
+        | SurveyError::DuplicateMd { index, .. }
+        | SurveyError::MdNotIncreasing { index, .. }
+        | SurveyError::InclinationOutOfRange { index, .. } => Some(*index),
+        SurveyError::AboveTieOn { .. } => Some(0),
+        _ => None,
+    };
+    let column = match &e {
+        SurveyError::InclinationOutOfRange { .. } => ", column inc",
+        SurveyError::DuplicateMd { .. }
+        | SurveyError::MdNotIncreasing { .. }
+        | SurveyError::AboveTieOn { .. } => ", column md",
+        _ => "",
+    };
+    let group = if g.name.is_empty() {
+        String::new()
+    } else {
+        format!(" (group '{}')", g.name)
+    };
+    match index.and_then(|i| g.places.get(i)) {
+        Some(p) => anyhow!("{name}: {p}{column}{group}: {e}"),
+        None => anyhow!("{name}{group}: {e}"),
+    }
+}
+
+/// `magfix survey` on `input` without its output files: the CSV, its
+/// columns and the summaries. The options' combinations are checked
+/// first ([`UsageError`]s), then `before_reading` runs (the command checks
+/// that no output is an input), then the error model, the input and the
+/// correct summary are read.
+///
+/// ```
+/// use magfix_cli::survey::{ColumnValues, SurveyOptions, TextSource, survey};
+/// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,10,45\n".into() };
+/// let out = survey(&SurveyOptions::default(), &input, || Ok(()))?;
+/// assert!(String::from_utf8(out.csv)?.starts_with("md,inc_deg,azi_deg,tvd,north,east,dls_deg_30m\n"));
+/// let (name, ColumnValues::Numbers(tvd)) = &out.columns[3] else { panic!() };
+/// assert_eq!(name, "tvd");
+/// assert!((tvd[1] - 99.49).abs() < 0.01);
+/// # Ok::<(), anyhow::Error>(())
+/// ```
+pub fn survey(
+    a: &SurveyOptions,
+    input: &TextSource,
+    before_reading: impl FnOnce() -> Result<()>,
+) -> Result<SurveyOutput> {
+    // Usage errors first (status 2), then the files.
+    let reference = a.reference.clone();
+    let tool = match &a.tool_code {
+        Some(t) => t.clone(),
+        None if reference
+            .as_ref()
+            .is_some_and(|r| r.declination_deg().is_some()) =>
+        {
+            ToolCodeArg::Auto
+        }
+        None => ToolCodeArg::None,
+    };
+    if tool != ToolCodeArg::None {
+        match &reference {
+            None => {
+                return Err(usage(
+                    "--tool-code needs the reference field (the weighting functions use the field, \
+                     dip and declination): give --field-nt F --dip-deg D --declination-deg δ, or \
+                     --lat --lon --date; or --tool-code none for positions only",
+                ));
+            }
+            Some(r) if r.declination_deg().is_none() => {
+                return Err(usage(
+                    "--tool-code needs the declination (the weighting functions use the magnetic \
+                     azimuth): give --declination-deg δ, or --lat --lon --date",
+                ));
+            }
+            Some(_) => {}
+        }
+    }
+    if tool == ToolCodeArg::None && (a.error_model.is_some() || a.reference_quality.is_some()) {
+        return Err(usage(
+            "--error-model and --reference-quality need an error model: not with --tool-code none",
+        ));
+    }
+    let mut model = ErrorModelChoice::new(&tool, a)?;
+    before_reading()?;
+    if let Some(m) = model.as_mut() {
+        m.load_file(a)?;
+    }
+    let name = input.name();
+    let text = input.read_text(&name)?;
+    let (groups, unit, source, grouped) = if is_xml(&text) {
+        let t = read_witsml(text.trim_start_matches('\u{feff}'))
+            .map_err(|e| anyhow!(e).context(name.clone()))?;
+        let many = t.len() > 1;
+        let (g, u) =
+            witsml_groups(t, a, reference.as_ref()).map_err(|e| e.context(name.clone()))?;
+        (g, u, SourceKind::Witsml, many)
+    } else {
+        let cols = CsvColumns {
+            md: a.md_column.clone(),
+            inc: a.inc_column.clone(),
+            azi: a.azi_column.clone(),
+            group_by: a.group_by.clone(),
+            delimiter: Some(a.delimiter),
+        };
+        let unit = a.md_unit.unwrap_or_default();
+        match read_survey_csv(text.as_bytes(), &cols)
+            .map_err(|e| anyhow!(e).context(name.clone()))?
+        {
+            SurveyCsv::Stations(g) => {
+                let many = g.len() > 1 || g.iter().any(|g| !g.name.is_empty());
+                (
+                    station_groups(g, a, reference.as_ref())?,
+                    unit,
+                    SourceKind::Stations,
+                    many,
+                )
+            }
+            SurveyCsv::Corrected(g) => {
+                let many = g.len() > 1 || g.iter().any(|g| !g.name.is_empty());
+                (
+                    corrected_groups(g, a, reference.as_ref())
+                        .map_err(|e| e.context(name.clone()))?,
+                    unit,
+                    SourceKind::CorrectOutput,
+                    many,
+                )
+            }
+        }
+    };
+    let lu = length_unit(unit);
+    let has_raw = groups.iter().any(|g| g.raw.is_some());
+    let env = model
+        .as_ref()
+        .map(|_| environment(reference.as_ref().expect("checked above"), a));
+    // Header.
+    let mut cols: Vec<&str> = Vec::new();
+    if grouped {
+        cols.push("group");
+    }
+    cols.extend(["md", "inc_deg", "azi_deg", "tvd", "north", "east"]);
+    cols.push(match unit {
+        MdUnit::Metre => "dls_deg_30m",
+        MdUnit::Foot => "dls_deg_100ft",
+    });
+    if a.vs_azimuth_deg.is_some() {
+        cols.push("vs");
+    }
+    if model.is_some() {
+        cols.extend(UNCERTAINTY_COLUMNS);
+    }
+    if has_raw {
+        cols.extend(["tvd_raw", "north_raw", "east_raw", "shift"]);
+    }
+    let mut out: Vec<u8> = cols.join(",").into_bytes();
+    out.push(b'\n');
+    // The same cells before formatting, column by column.
+    let mut values: Vec<Vec<Cell>> = vec![Vec::new(); cols.len()];
+    let mut summaries = Vec::new();
+    for g in &groups {
+        if g.stations.is_empty() {
+            bail!(
+                "{name}: group '{}': no usable station (every reading screened out): an empty survey",
+                g.name
+            );
+        }
+        let tie_on = match a.tie_on {
+            Some([md, tvd, north, east]) => TieOn {
+                md,
+                tvd,
+                north,
+                east,
+                ..TieOn::default()
+            },
+            None => g.tie_on.unwrap_or_default(),
+        };
+        let traj =
+            minimum_curvature(&g.stations, &tie_on, lu).map_err(|e| station_error(e, &name, g))?;
+        let raw = match &g.raw {
+            Some(r) => {
+                Some(minimum_curvature(r, &tie_on, lu).map_err(|e| station_error(e, &name, g))?)
+            }
+            None => None,
+        };
+        let shifts = raw.as_ref().map(|r| sv::horizontal_shifts(&traj, r));
+        let vs = a.vs_azimuth_deg.map(|v| traj.vertical_section(v));
+        let unc = match (&model, &env) {
+            (Some(m), Some(env)) => Some(
+                m.run(g, &traj, raw.as_ref(), env, a)
+                    .map_err(|e| e.context(format!("{name}: group '{}'", g.name)))?,
+            ),
+            _ => None,
+        };
+        for (i, p) in traj.points.iter().enumerate() {
+            let mut row = Vec::with_capacity(256);
+            let mut cells: Vec<Cell> = Vec::with_capacity(cols.len());
+            let mut cell = |row: &mut Vec<u8>,
+                            column: &str,
+                            v: f64,
+                            decimals: usize,
+                            angle: bool|
+             -> Result<()> {
+                if !row.is_empty() {
+                    row.push(b',');
+                }
+                cells.push(Cell::Number(v));
+                let r = if angle {
+                    push_angle(row, v, decimals)
+                } else {
+                    push_fixed(row, v, decimals)
+                };
+                r.map_err(|_| {
+                    anyhow!(
+                        "internal error: {name}: {}: column '{column}' would be {v}, not a finite number; nothing is written (please report this input)",
+                        g.places[i]
+                    )
+                })
+            };
+            let group_cell = grouped.then(|| {
+                push_text(&mut row, &g.name);
+                Cell::Text(g.name.clone())
+            });
+            cell(&mut row, "md", p.md, LEN_DECIMALS, false)?;
+            cell(&mut row, "inc_deg", p.inc_deg, DEG_DECIMALS, false)?;
+            cell(&mut row, "azi_deg", p.azi_deg, DEG_DECIMALS, true)?;
+            cell(&mut row, "tvd", p.tvd, LEN_DECIMALS, false)?;
+            cell(&mut row, "north", p.north, LEN_DECIMALS, false)?;
+            cell(&mut row, "east", p.east, LEN_DECIMALS, false)?;
+            cell(&mut row, "dls", p.dls, DEG_DECIMALS, false)?;
+            if let Some(vs) = &vs {
+                cell(&mut row, "vs", vs[i], LEN_DECIMALS, false)?;
+            }
+            let texts = match &unc {
+                Some(u) => Some(u.push_cells(&mut row, i, &g.flags[i], &mut |row, c, v, d| {
+                    cell(row, c, v, d, false)
+                })?),
+                None => None,
+            };
+            if let (Some(r), Some(s)) = (&raw, &shifts) {
+                let q = &r.points[i];
+                cell(&mut row, "tvd_raw", q.tvd, LEN_DECIMALS, false)?;
+                cell(&mut row, "north_raw", q.north, LEN_DECIMALS, false)?;
+                cell(&mut row, "east_raw", q.east, LEN_DECIMALS, false)?;
+                cell(&mut row, "shift", s[i], LEN_DECIMALS, false)?;
+            }
+            row.push(b'\n');
+            out.extend_from_slice(&row);
+            // In the header's order: group, the numbers up to the model's
+            // two texts (tool_code, qc), the raw trajectory's numbers.
+            let mut ordered: Vec<Cell> = group_cell.into_iter().collect();
+            let mut numbers = cells.into_iter();
+            let before_texts = values.len() - ordered.len() - if has_raw { 4 } else { 0 };
+            let n_before = before_texts - if texts.is_some() { 2 } else { 0 };
+            ordered.extend(numbers.by_ref().take(n_before));
+            if let Some([code, qc]) = texts {
+                ordered.push(Cell::Text(code));
+                ordered.push(Cell::Text(qc));
+            }
+            ordered.extend(numbers);
+            for (col, c) in values.iter_mut().zip(ordered) {
+                col.push(c);
+            }
+        }
+        let last = traj.points.len() - 1;
+        let p = &traj.points[last];
+        let mut flagged: Vec<FlaggedOut> = Vec::new();
+        for (i, f) in g.flags.iter().enumerate() {
+            let mut f = f.clone();
+            if let Some(u) = &unc {
+                f.extend(u.flags(i));
+            }
+            if !f.is_empty() {
+                flagged.push(FlaggedOut {
+                    md: traj.points[i].md,
+                    place: g.places[i].clone(),
+                    flags: f,
+                });
+            }
+        }
+        summaries.push(GroupSummaryOut {
+            group: g.name.clone(),
+            source,
+            stations: g.stations.len(),
+            readings: g.readings,
+            readings_excluded: g.readings_excluded,
+            units: Units {
+                length: unit,
+                dls: match unit {
+                    MdUnit::Metre => "deg/30m",
+                    MdUnit::Foot => "deg/100ft",
+                },
+                covariance: match unit {
+                    MdUnit::Metre => "m2",
+                    MdUnit::Foot => "ft2",
+                },
+                azimuth: "true",
+                input_azimuth: match source {
+                    SourceKind::CorrectOutput => AziRef::Magnetic,
+                    _ => a.azi_ref.unwrap_or_default(),
+                },
+            },
+            tie_on,
+            tool_code: unc.as_ref().map(|u| u.tool_code()),
+            bottom_hole: BottomHole {
+                md: p.md,
+                corrected: Position {
+                    tvd: p.tvd,
+                    north: p.north,
+                    east: p.east,
+                },
+                raw: raw.as_ref().map(|r| {
+                    let q = &r.points[last];
+                    Position {
+                        tvd: q.tvd,
+                        north: q.north,
+                        east: q.east,
+                    }
+                }),
+                shift: shifts.as_ref().map(|s| s[last]),
+            },
+            ellipse: unc.as_ref().and_then(|u| u.bottom_ellipses()),
+            flagged,
+            unusable_stations: g.unusable.clone(),
+        });
+    }
+    let columns = cols
+        .iter()
+        .zip(values)
+        .map(|(name, v)| (name.to_string(), Cell::column(v)))
+        .collect();
+    Ok(SurveyOutput {
+        csv: out,
+        columns,
+        summaries,
+    })
+}
+
+/// A cell before formatting.
+#[derive(Clone)]
+enum Cell {
+    Number(f64),
+    Text(String),
+}
+
+impl Cell {
+    /// A column of cells of one kind.
+    fn column(v: Vec<Cell>) -> ColumnValues {
+        if v.iter().all(|c| matches!(c, Cell::Number(_))) {
+            ColumnValues::Numbers(
+                v.into_iter()
+                    .map(|c| match c {
+                        Cell::Number(x) => x,
+                        Cell::Text(_) => f64::NAN,
+                    })
+                    .collect(),
+            )
+        } else {
+            ColumnValues::Texts(
+                v.into_iter()
+                    .map(|c| match c {
+                        Cell::Number(x) => x.to_string(),
+                        Cell::Text(t) => t,
+                    })
+                    .collect(),
+            )
+        }
+    }
+}
+
+/// A text cell, quoted when it must be.
+fn push_text(row: &mut Vec<u8>, s: &str) {
+    if s.contains([',', '"', '\n', '\r']) {
+        row.push(b'"');
+        row.extend_from_slice(s.replace('"', "\"\"").as_bytes());
+        row.push(b'"');
+    } else {
+        row.extend_from_slice(s.as_bytes());
+    }
+}

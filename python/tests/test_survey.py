@@ -1,0 +1,137 @@
+"""magfix.survey against `magfix survey` on the same input and options."""
+
+from __future__ import annotations
+
+import json
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import magfix
+from compare import read_cli_csv
+from conftest import FIXTURES, read_csv
+
+STATIONS = FIXTURES / "volve" / "F-4_stations.csv"
+WITSML = FIXTURES / "volve" / "NO_15-9-F-4_trajectory.xml"
+REF = {"field_nt": 50000.0, "dip_deg": 72.0, "declination_deg": 4.0}
+REF_ARGS = ["--field-nt", "50000", "--dip-deg", "72", "--declination-deg", "4"]
+
+# Decimals of the command's columns (crates/cli/src/survey): lengths 4,
+# angles and dogleg 6, covariances 6.
+DEG = {"inc_deg", "azi_deg", "dls_deg_30m", "dls_deg_100ft", "ellipse_azi_deg"}
+COV = {"cov_nn", "cov_ee", "cov_vv", "cov_ne", "cov_nv", "cov_ev"}
+
+
+def decimals(column: str) -> int:
+    return 6 if column in DEG or column in COV else 4
+
+
+def printed(values, d: int, angle: bool) -> list:
+    out = []
+    for v in np.asarray(values, dtype=float):
+        t = f"{v:.{d}f}"
+        if angle and float(t) >= 360.0:
+            t = f"{v - 360.0:.{d}f}"
+        out.append(t)
+    return out
+
+
+def assert_same_as_cli(frame: pd.DataFrame, text: str) -> None:
+    cli = read_cli_csv(text)
+    assert list(frame.columns) == list(cli.columns)
+    assert len(frame) == len(cli) > 1
+    for c in cli.columns:
+        if frame[c].dtype == np.float64:
+            assert printed(frame[c], decimals(c), c == "azi_deg") == list(cli[c]), c
+        else:
+            assert [str(v) for v in frame[c]] == list(cli[c]), c
+
+
+def cli_survey(cli, tmp_path, path, args) -> tuple:
+    out, summary = tmp_path / "sv.csv", tmp_path / "sv.json"
+    cli.run("survey", str(path), "-o", str(out), "--summary", str(summary), *args)
+    return out.read_text(), json.loads(summary.read_text())
+
+
+CASES = [
+    (STATIONS, {}, []),
+    (STATIONS, dict(REF, vs_azimuth_deg=30.0, tie_on=(0.0, 0.0, 1.0, 2.0)),
+     REF_ARGS + ["--vs-azimuth-deg", "30", "--tie-on", "0,0,1,2"]),
+    (STATIONS, dict(REF, tool_code="MWD+IFR1+AX", md_unit="ft", sigma=3.0, azi_ref="magnetic",
+                    gravity_mps2=9.81),
+     REF_ARGS + ["--tool-code", "MWD+IFR1+AX", "--md-unit", "ft", "--sigma", "3",
+                 "--azi-ref", "magnetic", "--gravity-mps2", "9.81"]),
+    (WITSML, {"lat": 58.4, "lon": 1.9, "date": "2010-05-01", "tool_code": "MWD+SRGM"},
+     ["--lat", "58.4", "--lon", "1.9", "--date", "2010-05-01", "--tool-code", "MWD+SRGM"]),
+    (WITSML, {}, []),
+]
+
+
+@pytest.mark.parametrize("path,kwargs,args", CASES)
+def test_equals_the_cli(cli, tmp_path, path, kwargs, args):
+    text, summaries = cli_survey(cli, tmp_path, path, args)
+    out, py_summaries = magfix.survey(path, **kwargs)
+    assert_same_as_cli(out, text)
+    assert py_summaries == summaries
+    if path.suffix == ".csv":
+        # A frame of the file: the same.
+        frame, s = magfix.survey(read_csv(path), **kwargs)
+        pd.testing.assert_frame_equal(frame, out, check_exact=True)
+        assert s == summaries
+
+
+def test_a_correct_output_with_its_summary_as_the_cli(cli, tmp_path):
+    # The CLI's correct output read back: the same survey to the last digit.
+    well = FIXTURES / "well.csv"
+    ref = {"field_nt": 50000.0, "dip_deg": 65.0, "declination_deg": 2.0}
+    ref_args = ["--field-nt", "50000", "--dip-deg", "65", "--declination-deg", "2"]
+    corrected, summary = tmp_path / "c.csv", tmp_path / "cs.json"
+    cli.run("correct", str(well), "--method", "msa", *ref_args, "-o", str(corrected),
+            "--summary", str(summary))
+    text, summaries = cli_survey(cli, tmp_path, corrected,
+                                 ref_args + ["--correct-summary", str(summary)])
+    cli_frame = read_csv(corrected)
+    out, py_summaries = magfix.survey(cli_frame, correct_summary=summary, **ref)
+    assert_same_as_cli(out, text)
+    assert "shift" in out.columns and out["tool_code"].iloc[-1] == "MWD+IFR1+MS"
+    # The summaries name the input's lines: the same for a frame.
+    assert py_summaries == summaries
+    # From magfix.correct's frame and summaries (unrounded azimuths): the
+    # positions agree with the CLI's to its printed 0.1 mm, within a unit.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", magfix.MagfixWarning)
+        frame, s = magfix.correct(read_csv(well), method="msa", **ref)
+    out2, s2 = magfix.survey(frame, correct_summary=s, **ref)
+    cli_out = pd.read_csv(tmp_path / "sv.csv")
+    for c in ["tvd", "north", "east", "tvd_raw", "north_raw", "east_raw", "sigma_h"]:
+        np.testing.assert_allclose(out2[c], cli_out[c], rtol=0, atol=2e-4, err_msg=c)
+    assert s2[0]["tool_code"] == summaries[0]["tool_code"]
+
+
+def test_errors_are_the_commands(cli, tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("md,inc,azi\n0,0,0\n100,190,0\n")
+    p = cli.run("survey", str(bad), check=False)
+    assert p.returncode == 1
+    message = p.stderr.strip().removeprefix("magfix: error: ")
+    with pytest.raises(magfix.MagfixError) as e:
+        magfix.survey(bad)
+    assert e.value.message == message
+    with pytest.raises(magfix.MagfixError) as e:
+        magfix.survey(pd.read_csv(bad))
+    assert e.value.message == message.replace(str(bad), "data")
+    with pytest.raises(ValueError, match="unknown tool code 'nope'"):
+        magfix.survey(STATIONS, tool_code="nope", **REF)
+    with pytest.raises(ValueError, match="needs the reference field"):
+        magfix.survey(STATIONS, tool_code="MWD+SRGM")
+    with pytest.raises(ValueError, match=r"^sigma: "):
+        magfix.survey(STATIONS, sigma=0.0)
+    with pytest.raises(ValueError, match=r"^tie_on: expected 4 numbers"):
+        magfix.survey(STATIONS, tie_on=(1.0, 2.0))
+    with pytest.raises(ValueError, match=r"^md_unit: unknown length unit 'yd'"):
+        magfix.survey(STATIONS, md_unit="yd")
+    with pytest.raises(TypeError, match=r"^sigma: expected a number"):
+        magfix.survey(STATIONS, sigma="2")
