@@ -850,7 +850,7 @@ struct FloorCheck {
 }
 
 fn floor_check(spec: &WellSpec, seed: u64) -> FloorCheck {
-    use magfix::fit::msa::{
+    use magfix_fit::msa::{
         ModelCandidate, MsaOptions, MsaTerms, msa_select, stations_from_records,
     };
     let sim = simulate_well(spec, seed).unwrap();
