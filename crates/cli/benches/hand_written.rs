@@ -1,16 +1,15 @@
-//! The hand-written number formatting and parsing of the CLI against what
-//! they replace, in one run:
+//! The CLI's number formatting and cell parsing against the alternatives,
+//! in one run:
 //!
 //! - the fixed-point formatter (`magfix_cli::num::push_fixed`) against std's
 //!   `{:.N}`, on the widths `magfix correct` writes (angles to 6 decimals, nT
 //!   to 3); both write the same bytes (checked before timing);
-//! - the cell parser (`magfix_cli::input::parse_number`: eight digits at a
-//!   time for short plain decimals, std's parser otherwise) against
-//!   `lexical-core`, `fast-float2` and std's `str::parse`, on cells as survey
-//!   files have them (accelerations to 6–8 decimals, nT to 1–3, depths to 2,
-//!   and 2 % in forms the fast path hands on: exponents, 17 significant
-//!   digits); all four give the same f64 bits for every cell (checked before
-//!   timing).
+//! - the cell parser as the reader runs it (`magfix_cli::input::parse_number`:
+//!   trim, fast-float2 for finite numbers, std's parser for the rest)
+//!   against `lexical-core`, `fast-float2` alone and std's `str::parse`, on
+//!   cells as survey files have them (accelerations to 6–8 decimals, nT to
+//!   1–3, depths to 2, and 2 % exponents and 17-digit cells); all four give
+//!   the same f64 bits for every cell (checked before timing).
 //!
 //! ```text
 //! cargo bench -p magfix-cli --bench hand_written -- --measurement-time 3
