@@ -11,7 +11,8 @@ CLI is timed end to end (it reads and parses the CSV, corrects, formats and
 writes the CSV); magfix.correct from the DataFrame in memory to the output
 DataFrame (pandas' read_csv is not counted). Both with the same method,
 reference and thread count; each figure is the minimum and median of
-`--runs` runs after one warm-up. Results: benches/README.md.
+`--runs` runs after one warm-up, the CLI and magfix.correct run alternately
+so that both see the same machine load. Results: benches/README.md.
 """
 
 from __future__ import annotations
@@ -34,14 +35,18 @@ REPO = Path(__file__).resolve().parents[1]
 REF = ["--field-nt", "50000", "--dip-deg", "65"]
 
 
-def timed(f, runs):
-    f()  # warm-up
-    t = []
+def timed(f, g, runs):
+    """Times f and g alternately (so that both see the same machine load),
+    after one warm-up of each: (min, median) of each."""
+    f()
+    g()
+    tf, tg = [], []
     for _ in range(runs):
-        t0 = time.perf_counter()
-        f()
-        t.append(time.perf_counter() - t0)
-    return min(t), statistics.median(t)
+        for fn, t in ((f, tf), (g, tg)):
+            t0 = time.perf_counter()
+            fn()
+            t.append(time.perf_counter() - t0)
+    return (min(tf), statistics.median(tf)), (min(tg), statistics.median(tg))
 
 
 def main() -> int:
@@ -62,7 +67,8 @@ def main() -> int:
                        check=True)
     df = pd.read_csv(src)
     print(f"input: {len(df)} rows, {src.stat().st_size} bytes; pandas {pd.__version__}, "
-          f"numpy {np.__version__}, {os.cpu_count()} cores")
+          f"numpy {np.__version__}, {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}; "
+          f"magfix from {Path(magfix.__file__).parent}")
     out = work / "py_bench_out.csv"
     rows = []
     for method in ["auto", "paper", "none"]:
@@ -71,15 +77,15 @@ def main() -> int:
                 if out.exists():
                     out.unlink()  # as cli_1m.sh: freeing the old file is not the program's work
                 subprocess.run([str(binary), "correct", str(src), "-o", str(out), *REF,
-                                "--method", method, "--threads", str(threads)], check=True)
+                                "--method", method, "--threads", str(threads)],
+                               check=True, stderr=subprocess.DEVNULL)
 
             def py():
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore", magfix.MagfixWarning)
                     magfix.correct(df, field_nt=50000, dip_deg=65, method=method, threads=threads)
 
-            c = timed(cli, a.runs)
-            p = timed(py, a.runs)
+            c, p = timed(cli, py, a.runs)
             rows.append((method, threads, c, p))
             print(f"{method:5} threads {threads}: CLI {c[0]:.3f} s (median {c[1]:.3f}), "
                   f"magfix.correct {p[0]:.3f} s (median {p[1]:.3f}), ratio {p[0] / c[0]:.2f}",

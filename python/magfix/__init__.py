@@ -233,7 +233,7 @@ def correct(
 
     Example:
         >>> import pandas as pd, magfix
-        >>> df = pd.read_csv("fixtures/rotation.csv", float_precision="round_trip")
+        >>> df = pd.read_csv("fixtures/rotation.csv")
         >>> out, summaries = magfix.correct(df, field_nt=50000, dip_deg=65)
         >>> round(summaries[0]["axial"]["delta_bz_nt"])
         1149
@@ -308,7 +308,7 @@ def qc(
 
     Example:
         >>> import pandas as pd, magfix
-        >>> df = pd.read_csv("fixtures/rotation.csv", float_precision="round_trip")
+        >>> df = pd.read_csv("fixtures/rotation.csv")
         >>> [s["qc_after"]["n_fail"] for s in magfix.qc(df, field_nt=50000, dip_deg=65)][:1]
         [14]
     """
@@ -568,7 +568,7 @@ def survey(
         >>> import pandas as pd, magfix
         >>> st = pd.DataFrame({"md": [0.0, 100.0, 200.0], "inc": [0.0, 10.0, 20.0], "azi": [0.0, 45.0, 45.0]})
         >>> out, summaries = magfix.survey(st)
-        >>> round(out["tvd"].iloc[-1], 3), summaries[0]["stations"]
+        >>> round(float(out["tvd"].iloc[-1]), 3), summaries[0]["stations"]
         (195.963, 3)
     """
     import os
