@@ -1,6 +1,6 @@
 //! The per-group summary and its sections (the summary JSON).
 
-use crate::{Method, MsaTermsChoice, RowResult};
+use crate::{Method, MsaTerm, MsaTermsChoice, RowResult};
 use magfix_core::{BUnit, GUnit, QcFlags};
 
 use crate::Warning;
@@ -312,75 +312,6 @@ pub struct AxialSummary {
     pub variance_curve: Vec<[f64; 2]>,
 }
 
-/// A term of Brooks MSA, in the order of
-/// [`magfix_fit::msa::ALL_TERM_NAMES`]; serialized as its name.
-///
-/// ```
-/// use magfix::MsaTerm;
-/// assert_eq!(MsaTerm::Sxy.to_string(), "sxy");
-/// assert!(MsaTerm::Bz.is_bias() && !MsaTerm::Sx.is_bias());
-/// assert_eq!(MsaTerm::ALL.map(|t| t.name()), magfix::fit::msa::ALL_TERM_NAMES);
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum MsaTerm {
-    /// Bias on x, nT.
-    Bx,
-    /// Bias on y, nT.
-    By,
-    /// Bias on z (the axial term), nT.
-    Bz,
-    /// Scale factor on x.
-    Sx,
-    /// Scale factor on y.
-    Sy,
-    /// Scale factor on z.
-    Sz,
-    /// Symmetric x–y cross-coupling.
-    Sxy,
-}
-
-impl MsaTerm {
-    /// Every term, in the fit's parameter order.
-    ///
-    /// ```
-    /// assert_eq!(magfix::MsaTerm::ALL.len(), 7);
-    /// ```
-    pub const ALL: [MsaTerm; 7] = [
-        MsaTerm::Bx,
-        MsaTerm::By,
-        MsaTerm::Bz,
-        MsaTerm::Sx,
-        MsaTerm::Sy,
-        MsaTerm::Sz,
-        MsaTerm::Sxy,
-    ];
-
-    /// The term's name (`bx` … `sxy`).
-    ///
-    /// ```
-    /// assert_eq!(magfix::MsaTerm::By.name(), "by");
-    /// ```
-    pub fn name(self) -> &'static str {
-        ["bx", "by", "bz", "sx", "sy", "sz", "sxy"][self as usize]
-    }
-
-    /// `true` for the biases (values in nT); the others are dimensionless.
-    ///
-    /// ```
-    /// assert!(magfix::MsaTerm::Bx.is_bias());
-    /// ```
-    pub fn is_bias(self) -> bool {
-        matches!(self, MsaTerm::Bx | MsaTerm::By | MsaTerm::Bz)
-    }
-}
-
-impl fmt::Display for MsaTerm {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
 /// One estimated parameter of Brooks MSA.
 ///
 /// ```
@@ -395,7 +326,7 @@ impl fmt::Display for MsaTerm {
 /// let names: Vec<&str> = msa.estimates.iter().map(|e| e.name.name()).collect();
 /// assert_eq!(names, ["bx", "by", "bz"]);
 /// let bz = &msa.estimates[2];
-/// assert_eq!(bz.estimable, magfix::fit::msa::Estimability::Yes);
+/// assert_eq!(bz.estimable, magfix::Estimability::Yes);
 /// assert_eq!(bz.estimable.to_string(), "yes");
 /// // 20 stations with 25 nT noise give σ ≈ 20 nT; 4σ covers the injected 650 nT.
 /// assert!((bz.value.unwrap() - 650.0).abs() < 4.0 * bz.sigma.unwrap());
@@ -511,7 +442,7 @@ pub struct ReferenceCorrectionSummary {
 ///
 /// ```
 /// use magfix::ReferenceEstimate;
-/// use magfix::fit::msa::Estimability;
+/// use magfix::Estimability;
 /// let e = ReferenceEstimate { value: 140.0, sigma: Some(12.0), estimable: Estimability::Yes };
 /// assert!((e.value - 150.0).abs() < 2.0 * e.sigma.unwrap());
 /// ```
@@ -560,7 +491,7 @@ pub struct ModelSelectionSummary {
 ///
 /// ```
 /// use magfix::CandidateSummary;
-/// use magfix::fit::msa::Rejection;
+/// use magfix::Rejection;
 /// let c = CandidateSummary { name: "biases".into(), n_params: 5, rss_nt2: None, bic: None, delta_bic: None, rejected: Some(Rejection::Singular) };
 /// assert!(c.bic.is_none());
 /// let json = serde_json::to_value(&c).unwrap();
