@@ -74,8 +74,10 @@ pub(crate) fn run_short_collar(
         }
         b_corr.push(Vector3::new(r.sample.b.x, r.sample.b.y, sc.bz_corrected));
         azi_sigma.push(sc.azi_sigma_deg);
-        if !n.short_collar_forbidden && sc.residual_sigma_nt > 0.0 {
-            chi2.push((sc.residual_nt / sc.residual_sigma_nt).powi(2));
+        let z2 = (sc.residual_nt / sc.residual_sigma_nt).powi(2);
+        // A station whose residual has no stated spread (σ 0) says nothing.
+        if !n.short_collar_forbidden && z2.is_finite() {
+            chi2.push(z2);
         }
         notes.push(n);
     }

@@ -962,3 +962,51 @@ fn soft_iron_40_is_at_its_information_floor() {
 fn soft_iron_40_floor_sweep() {
     soft_iron_40_over(40);
 }
+
+/// Issue 14 §4, short-collar: the stated σ holds the priors' errors; soft
+/// iron, which they do not hold, shows in the residuals against the
+/// reference (variance factor > 1) and scales the σ up. Within the priors
+/// (50/−40 nT x–y bias, no soft iron, exact reference) the factor stays
+/// below 1 (measured 0.2: the reference prior of 88 nT/0.14° is not drawn
+/// here) and is not applied; with 2 % x–y soft iron it is 11.0 and the
+/// rows' errors are within 3σ for ≥ 95 % of them (measured 100 %; 43 %
+/// without the factor: the scaled σ errs on the safe side, the soft iron
+/// moving the residual and the azimuth differently; one well, its rows
+/// share one soft iron, so no binomial bound applies).
+#[test]
+fn short_collar_variance_factor_sees_soft_iron() {
+    for (scale, soft) in [([1.0, 1.0], false), ([1.02, 0.98], true)] {
+        let spec = WellSpec {
+            errors: ErrorSpec {
+                hard_iron: HardIronSpec::Fixed([50.0, -40.0, 600.0]),
+                ..errors(scale)
+            },
+            ..well_300(off(0.0, 0.0), scale)
+        };
+        let sim = simulate_well(&spec, 3).unwrap();
+        let (recs, truth) = group(&sim, 0);
+        let out = run_terms(&recs, Method::ShortCollar, spec.reference, None);
+        let vf = out.summary.short_collar.as_ref().unwrap().variance_factor;
+        let (mut n, mut within, mut within_unscaled) = (0, 0, 0);
+        for (r, t) in out.rows.iter().zip(&truth) {
+            if let (Some(a), Some(s)) = (r.azi_deg, r.azi_sigma_deg) {
+                n += 1;
+                let e = crate::util::angle_diff(a, t.attitude.azi_deg).abs();
+                within += usize::from(e <= 3.0 * s);
+                within_unscaled += usize::from(e <= 3.0 * s / vf.max(1.0).sqrt());
+            }
+        }
+        let frac = within as f64 / n as f64;
+        eprintln!(
+            "soft iron {soft}: variance factor {vf:.2}, {:.1} % of {n} within 3σ ({:.1} % unscaled)",
+            100.0 * frac,
+            100.0 * within_unscaled as f64 / n as f64
+        );
+        if soft {
+            assert!(vf > 2.0, "{vf}");
+        } else {
+            assert!(vf < 1.0, "{vf}");
+        }
+        assert!(frac >= 0.95, "soft iron {soft}: {:.1} %", 100.0 * frac);
+    }
+}
