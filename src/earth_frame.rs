@@ -112,7 +112,7 @@ pub(crate) fn external_share(
 
 /// `√(mean(|B| − F)² + (F·mean(dip − D))²)` over the inliers after `fit`'s
 /// correction, nT (means, so the sensor noise averages out: σ/√n).
-fn mean_misfit_nt(
+pub(crate) fn mean_misfit_nt(
     fit: &JointFit,
     samples: &[Sample],
     inliers: &[bool],

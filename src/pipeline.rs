@@ -435,6 +435,12 @@ pub struct RowNotes {
     /// on the x–y scale prior ([`CorrectOptions::xy_scale_sigma`];
     /// [`Warning::ScaleNotObservable`], [`Warning::ScaleWeaklyObservable`]).
     pub scale_prior: bool,
+    /// The group's own fit rejected the interference shared with the other
+    /// groups ([`CorrectOptions::shared_interference`]): a field fixed in
+    /// the earth frame (steel near the sensor at this bearing) or a change
+    /// of the tool; its azimuth σ includes the unexplained field's share
+    /// ([`Warning::ExternalDisturbance`]).
+    pub external_disturbance: bool,
 }
 
 impl RowNotes {
@@ -454,6 +460,7 @@ impl RowNotes {
             (self.short_collar_caution, "short_collar_caution"),
             (self.station_excluded, "station_excluded"),
             (self.scale_prior, "scale_prior"),
+            (self.external_disturbance, "external_disturbance"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))
@@ -794,6 +801,30 @@ pub enum Warning {
         /// stands out).
         groups: Vec<String>,
     },
+    /// With shared interference: this group's own fit rejects the
+    /// interference the groups share (its term of the agreement test), as a
+    /// field fixed in the earth frame at this bearing (a casing on a stand
+    /// next to the sensor) or a change of the tool would. Where the other
+    /// groups agree among themselves the group is left out of the shared
+    /// fit and corrected with theirs. Its `azimuth_sigma_deg` includes the
+    /// field the shared correction leaves unexplained: the part the
+    /// reference sees (`misfit_nt`), and as much again per component along
+    /// magnetic east, which neither |B| nor the dip sees.
+    ExternalDisturbance {
+        /// The group's term of the agreement test.
+        chi2: f64,
+        /// Its degrees of freedom.
+        dof: usize,
+        /// Its p-value (below [`crate::SHARED_AGREEMENT_ALPHA`]).
+        p_value: f64,
+        /// `true` when the group was left out of the shared fit.
+        excluded: bool,
+        /// The field the shared correction leaves unexplained on the
+        /// group's inliers, nT.
+        misfit_nt: f64,
+        /// Its share of the azimuth σ, degrees.
+        sigma_deg: f64,
+    },
 }
 
 impl fmt::Display for Warning {
@@ -992,6 +1023,32 @@ impl fmt::Display for Warning {
                 f.write_str(
                     "; the groups may not be one tool's, or an external (earth-frame) disturbance or \
                      a change of the tool moves them: the shared correction and its σ assume one tool",
+                )
+            }
+            Warning::ExternalDisturbance {
+                chi2,
+                dof,
+                p_value,
+                excluded,
+                misfit_nt,
+                sigma_deg,
+            } => {
+                write!(
+                    f,
+                    "possible external (earth-frame) disturbance at this bearing, e.g. steel near the sensor, \
+                     or a change of the tool: the group's own fit rejects the interference shared with the \
+                     other groups (χ² = {chi2:.1} on {dof} dof, p = {p_value:.2e}); "
+                )?;
+                if *excluded {
+                    f.write_str(
+                        "it is left out of the shared fit and corrected with the other groups' interference; ",
+                    )?;
+                }
+                write!(
+                    f,
+                    "{misfit_nt:.0} nT of field stays unexplained against the reference, and as much again \
+                     along magnetic east (unseen by |B| and dip) moves the azimuth by {sigma_deg:.3}° (1σ, \
+                     included in the stated azimuth σ)"
                 )
             }
             Warning::DipFarFromReference {

@@ -141,7 +141,7 @@ impl InterferenceEstimate {
 ///
 /// ```
 /// use magfix::SharedAgreement;
-/// let a = SharedAgreement { chi2: 50.2, dof: 54, p_value: 0.62, alpha: 0.001, residual_sigma_nt: 25.1, agree: true, disagreeing: vec![] };
+/// let a = SharedAgreement { chi2: 50.2, dof: 54, p_value: 0.62, alpha: 0.001, residual_sigma_nt: 25.1, agree: true, disagreeing: vec![], excluded: vec![] };
 /// assert!(a.agree && a.p_value >= a.alpha);
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -163,6 +163,11 @@ pub struct SharedAgreement {
     pub agree: bool,
     /// The groups whose own term has `p < alpha`.
     pub disagreeing: Vec<String>,
+    /// The groups left out of the shared fit: their own terms rejected the
+    /// fit over every group, and the others agree without them
+    /// ([`Warning::ExternalDisturbance`]). The test above is over the
+    /// groups in the fit.
+    pub excluded: Vec<String>,
 }
 
 /// A group's part of a run with shared interference
@@ -192,6 +197,9 @@ pub struct SharedAgreement {
 /// assert!(!out[1].summary.interference_fit.as_ref().unwrap().scale_held);
 /// // The held group is not tested: two groups × 6 − 6 shared parameters.
 /// assert!(s.agreement.agree && s.agreement.dof == 6 + 6 - 6 && s.term.is_none());
+/// // Nothing left out; the mean azimuth's σ adds the noise's share of the mean.
+/// assert!(s.agreement.excluded.is_empty() && !s.excluded);
+/// assert!(s.azimuth_mean_sigma_deg.unwrap() > out[1].summary.azimuth_sigma_deg.unwrap());
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -209,9 +217,17 @@ pub struct SharedInterferenceSummary {
     pub term: Option<GroupTerm>,
     /// `true` when its term has `p < alpha`.
     pub disagrees: bool,
+    /// `true` when the group was left out of the shared fit
+    /// ([`SharedAgreement::excluded`]).
+    pub excluded: bool,
     /// Circular mean of the group's corrected azimuths (rows not flagged
     /// as noise), degrees.
     pub azimuth_deg: Option<f64>,
+    /// 1σ of [`Self::azimuth_deg`], degrees: the group's
+    /// `azimuth_sigma_deg` (the correction's share, the same in every row)
+    /// and the sensor noise's share of the mean (`azimuth_noise_deg / √n`
+    /// over its `n` rows) in quadrature.
+    pub azimuth_mean_sigma_deg: Option<f64>,
     /// The same with the group's own fit's correction, degrees.
     pub own_azimuth_deg: Option<f64>,
 }
@@ -459,54 +475,123 @@ pub(crate) fn correct_shared(
             fit,
         });
     }
-    let all: Vec<Sample> = owns
-        .iter()
-        .flat_map(|o| o.samples.iter().copied())
-        .collect();
     let masks: Vec<Vec<bool>> = owns.iter().map(Own::mask).collect();
-    let all_mask: Vec<bool> = masks.iter().flatten().copied().collect();
-    let own_fits: Vec<&JointFit> = owns
-        .iter()
-        .filter_map(|o| o.fit.as_ref().ok().map(|r| &r.fit))
-        .collect();
-    if own_fits.is_empty() {
+    if owns.iter().all(|o| o.fit.is_err()) {
         // No group could be fitted alone: the first one's reason.
         if let Some(Err(e)) = owns.into_iter().next().map(|o| o.fit) {
             return Err(e);
         }
         return Ok(Vec::new());
     }
-    let shared = fit_shared(
-        &all,
-        &all_mask,
-        reference,
-        &own_fits,
-        &JointOptions::default(),
-    )
-    .map_err(|e| fit_error(SHARED_LABEL, Stage::JointFit, e))?;
     // Groups whose own fit held its scale are not tested (see
     // `magfix_fit::shared`).
-    let test = agreement(
-        &shared,
-        &owns
-            .iter()
-            .map(|o| {
-                let r = o.fit.as_ref().ok().filter(|r| !r.fit.scale_fixed)?;
-                Some(GroupFit {
-                    samples: &o.samples,
-                    mask: &r.inliers,
-                    fit: &r.fit,
-                })
+    let tested: Vec<Option<GroupFit<'_>>> = owns
+        .iter()
+        .map(|o| {
+            let r = o.fit.as_ref().ok().filter(|r| !r.fit.scale_fixed)?;
+            Some(GroupFit {
+                samples: &o.samples,
+                mask: &r.inliers,
+                fit: &r.fit,
             })
-            .collect::<Vec<_>>(),
-        reference,
-    )
-    .map_err(|e| fit_error(SHARED_LABEL, Stage::JointFit, e))?;
+        })
+        .collect();
+    let fit_over = |inside: &[bool]| fit_groups(&owns, &masks, &tested, inside, reference);
+    // One fit over every group; while the groups reject it, the group whose
+    // own term rejects it most is left out and the rest refitted, as long as
+    // the tested groups that remain are at least two and more than half of
+    // all tested groups. A core of groups that then agree is the tool; the
+    // groups left out carry something the tool does not (a field fixed in
+    // the earth frame at their bearing). The majority keeps a chance
+    // agreement of a few disturbed groups from being taken for the tool
+    // (two bearings mirrored about north, each next to a casing, agree with
+    // each other). Without such a core the fit over every group stands and
+    // the test's rejection is reported.
+    let n_tested = tested.iter().filter(|t| t.is_some()).count();
+    let mut inside = vec![true; owns.len()];
+    let full = fit_over(&inside)?;
+    let mut core = full.clone();
+    while core.test.p_value < SHARED_AGREEMENT_ALPHA {
+        let worst = core
+            .test
+            .terms
+            .iter()
+            .enumerate()
+            .filter(|(k, t)| inside[*k] && t.is_some_and(|t| t.p_value < SHARED_AGREEMENT_ALPHA))
+            .max_by(|a, b| {
+                let chi2 = |t: &Option<GroupTerm>| t.map_or(0.0, |t| t.chi2);
+                chi2(a.1).total_cmp(&chi2(b.1))
+            })
+            .map(|(k, _)| k);
+        let Some(w) = worst else { break };
+        let left = (0..owns.len())
+            .filter(|&k| k != w && inside[k] && tested[k].is_some())
+            .count();
+        if left < 2 || 2 * left <= n_tested {
+            break;
+        }
+        inside[w] = false;
+        core = fit_over(&inside)?;
+    }
+    let excluded: Vec<bool> = if core.test.p_value >= SHARED_AGREEMENT_ALPHA {
+        inside.iter().map(|i| !i).collect()
+    } else {
+        core = full;
+        vec![false; owns.len()]
+    };
+    let (shared, test) = (&core.shared, &core.test);
+    // Every tested group's term against the final fit (the left-out
+    // groups' included), for the flags.
+    let terms = if excluded.iter().any(|e| *e) {
+        agreement(shared, &tested, reference)
+            .map_err(|e| fit_error(SHARED_LABEL, Stage::JointFit, e))?
+            .terms
+    } else {
+        test.terms.clone()
+    };
     let names: Vec<String> = owns.iter().map(|o| o.name.to_string()).collect();
-    let agreement = summary_of(&test, &names);
+    let mut agreement = summary_of(test, &names);
+    agreement.excluded = names
+        .iter()
+        .zip(&excluded)
+        .filter(|(_, e)| **e)
+        .map(|(n, _)| n.clone())
+        .collect();
+    // Where the groups reject the one-tool model and no agreeing majority
+    // is left, the shared parameters' σ from the residuals says nothing of
+    // how far the groups' estimates scatter: it is scaled by the Birge
+    // ratio √(χ²/dof) of the test, the factor that makes the groups'
+    // scatter about the shared fit consistent with their σ.
+    let scale_factor = if agreement.agree || test.dof == 0 {
+        1.0
+    } else {
+        (test.chi2 / test.dof as f64).sqrt().max(1.0)
+    };
     let mut out = Vec::with_capacity(owns.len());
     for (k, own) in owns.iter().enumerate() {
-        let corrected = shared_group(own, &shared, &all, &all_mask, reference, opts);
+        let term = terms.get(k).copied().flatten();
+        let disagrees = term.is_some_and(|t| t.p_value < SHARED_AGREEMENT_ALPHA);
+        // A group left out of the fit, or (without an agreeing core) one
+        // whose own term rejects the fit over every group.
+        let external = term
+            .filter(|_| excluded[k] || (disagrees && !agreement.agree))
+            .and_then(|t| {
+                let misfit_nt = crate::earth_frame::mean_misfit_nt(
+                    &shared,
+                    &own.samples,
+                    &masks[k],
+                    reference,
+                )?;
+                Some(Warning::ExternalDisturbance {
+                    chi2: t.chi2,
+                    dof: t.dof,
+                    p_value: t.p_value,
+                    excluded: excluded[k],
+                    misfit_nt,
+                    sigma_deg: unseen_share_deg(misfit_nt, reference),
+                })
+            });
+        let corrected = shared_group(own, &core, reference, opts, scale_factor, external);
         let recs = own.prepared.records();
         let mut o = finish_rows(
             own.name,
@@ -516,13 +601,17 @@ pub(crate) fn correct_shared(
             own.prepared.b_unit,
             corrected,
         )?;
+        let used: Vec<&Sample> = o
+            .rows
+            .iter()
+            .zip(&own.samples)
+            .filter(|(r, _)| !r.noise && r.azi_deg.is_some())
+            .map(|(_, s)| s)
+            .collect();
         let mean_azimuth = |b: &dyn Fn(&Sample) -> Vector3<f64>| {
             magfix_core::stats::circular_mean_deg(
-                o.rows
-                    .iter()
-                    .zip(&own.samples)
-                    .filter(|(r, _)| !r.noise && r.azi_deg.is_some())
-                    .filter_map(|(_, s)| magfix_core::azimuth_deg(&s.g, &b(s))),
+                used.iter()
+                    .filter_map(|s| magfix_core::azimuth_deg(&s.g, &b(s))),
             )
         };
         let azimuth_deg = mean_azimuth(&|s| shared.correct(&s.b));
@@ -531,8 +620,11 @@ pub(crate) fn correct_shared(
             .as_ref()
             .ok()
             .and_then(|r| mean_azimuth(&|s| r.fit.correct(&s.b)));
-        let term = test.terms.get(k).copied().flatten();
-        let disagrees = term.is_some_and(|t| t.p_value < SHARED_AGREEMENT_ALPHA);
+        let azimuth_mean_sigma_deg = mean_sigma_deg(
+            o.summary.azimuth_sigma_deg,
+            o.summary.azimuth_noise_deg,
+            used.len(),
+        );
         if !agreement.agree && (disagrees || agreement.disagreeing.is_empty()) {
             o.summary
                 .warnings
@@ -554,12 +646,91 @@ pub(crate) fn correct_shared(
             own_error: own.fit.as_ref().err().map(ToString::to_string),
             term,
             disagrees,
+            excluded: excluded[k],
             azimuth_deg,
+            azimuth_mean_sigma_deg,
             own_azimuth_deg,
         });
         out.push(o);
     }
     Ok(out)
+}
+
+/// The shared fit over the groups marked `inside`, with its agreement test
+/// and the samples it used.
+#[derive(Clone)]
+struct Fitted {
+    shared: JointFit,
+    test: Agreement,
+    /// The samples of the groups inside, concatenated.
+    all: Vec<Sample>,
+    /// The fit's mask over them.
+    all_mask: Vec<bool>,
+}
+
+/// [`fit_shared`] and [`agreement`] over the groups marked `inside`.
+fn fit_groups(
+    owns: &[Own<'_>],
+    masks: &[Vec<bool>],
+    tested: &[Option<GroupFit<'_>>],
+    inside: &[bool],
+    reference: &Reference,
+) -> Result<Fitted, PipelineError> {
+    let pick = |k: &usize| inside[*k];
+    let idx: Vec<usize> = (0..owns.len()).filter(pick).collect();
+    let all: Vec<Sample> = idx
+        .iter()
+        .flat_map(|&k| owns[k].samples.iter().copied())
+        .collect();
+    let all_mask: Vec<bool> = idx.iter().flat_map(|&k| masks[k].iter().copied()).collect();
+    let own_fits: Vec<&JointFit> = idx
+        .iter()
+        .filter_map(|&k| owns[k].fit.as_ref().ok().map(|r| &r.fit))
+        .collect();
+    let shared = fit_shared(
+        &all,
+        &all_mask,
+        reference,
+        &own_fits,
+        &JointOptions::default(),
+    )
+    .map_err(|e| fit_error(SHARED_LABEL, Stage::JointFit, e))?;
+    let groups: Vec<Option<GroupFit<'_>>> = tested
+        .iter()
+        .zip(inside)
+        .map(|(t, i)| t.filter(|_| *i))
+        .collect();
+    let test = agreement(&shared, &groups, reference)
+        .map_err(|e| fit_error(SHARED_LABEL, Stage::JointFit, e))?;
+    Ok(Fitted {
+        shared,
+        test,
+        all,
+        all_mask,
+    })
+}
+
+/// The azimuth's 1σ, degrees, from a field of which `misfit_nt` is seen
+/// against the reference (along the field and across it in the plane of
+/// the field and the vertical) and as much again per component, `misfit /
+/// √2`, along magnetic east, which neither |B| nor the dip sees and which
+/// turns the horizontal field by `d_E / Bh` (an isotropic disturbance; see
+/// [`crate::earth_frame`]).
+fn unseen_share_deg(misfit_nt: f64, reference: &Reference) -> f64 {
+    (misfit_nt / std::f64::consts::SQRT_2 / reference.bh_nt()).to_degrees()
+}
+
+/// 1σ of a group's mean corrected azimuth over `n` rows, degrees: the
+/// correction's azimuth σ (shared by the rows) and the sensor noise's share
+/// of the mean, the per-sample azimuth noise over `√n` (independent samples),
+/// in quadrature. `None` without the correction's σ; without a noise
+/// estimate (no station with repeated samples), the correction's σ alone.
+fn mean_sigma_deg(sigma_deg: Option<f64>, noise_deg: Option<f64>, n: usize) -> Option<f64> {
+    let s = sigma_deg?;
+    match noise_deg {
+        Some(sn) if n > 0 => Some(s.hypot(sn / (n as f64).sqrt())),
+        _ => Some(s),
+    }
 }
 
 /// The summary form of the agreement test.
@@ -577,18 +748,20 @@ fn summary_of(test: &Agreement, names: &[String]) -> SharedAgreement {
             .filter(|(_, t)| t.is_some_and(|t| t.p_value < SHARED_AGREEMENT_ALPHA))
             .map(|(n, _)| n.clone())
             .collect(),
+        excluded: Vec::new(),
     }
 }
 
 /// One group's correction with the shared fit.
 fn shared_group(
     own: &Own<'_>,
-    shared: &JointFit,
-    all: &[Sample],
-    all_mask: &[bool],
+    fitted: &Fitted,
     reference: &Reference,
     opts: &CorrectOptions,
+    scale_factor: f64,
+    external: Option<Warning>,
 ) -> Corrected {
+    let (shared, all, all_mask) = (&fitted.shared, &fitted.all, &fitted.all_mask);
     let samples = &own.samples;
     let mut noise = own.screened.noise_kinds();
     let b_corr: Vec<Vector3<f64>> = samples.iter().map(|s| shared.correct(&s.b)).collect();
@@ -603,7 +776,7 @@ fn shared_group(
         screening.n_readmitted = readmit(samples, &b_corr, rep, reference, &mut noise);
     }
     let mut warnings = Vec::new();
-    let fitted = joint_azimuth_sigma(shared, samples, &inliers);
+    let fitted = joint_azimuth_sigma(shared, samples, &inliers).map(|s| s * scale_factor);
     let azimuth_sigma_deg =
         if shared.scale_fixed || shared.conditioning < NEAR_SINGULAR_CONDITIONING {
             // Even across the groups the x–y scale is (nearly) undetermined:
@@ -630,6 +803,27 @@ fn shared_group(
         } else {
             fitted
         };
+    // A group the shared model does not explain: the unexplained field's
+    // share on top (the conditioning warning is about the fit's part).
+    let fit_sigma_deg = azimuth_sigma_deg;
+    let azimuth_sigma_deg = match &external {
+        Some(Warning::ExternalDisturbance { sigma_deg, .. }) => {
+            azimuth_sigma_deg.map(|s| s.hypot(*sigma_deg))
+        }
+        _ => azimuth_sigma_deg,
+    };
+    let on_prior = shared.scale_fixed || shared.conditioning < NEAR_SINGULAR_CONDITIONING;
+    let notes = (on_prior || external.is_some()).then(|| {
+        vec![
+            crate::RowNotes {
+                scale_prior: on_prior,
+                external_disturbance: external.is_some(),
+                ..crate::RowNotes::default()
+            };
+            samples.len()
+        ]
+    });
+    warnings.extend(external);
     let noise_warning_at = warnings.len();
     if !shared.termination.is_converged() {
         warnings.push(Warning::JointNotConverged {
@@ -670,12 +864,13 @@ fn shared_group(
         scatter: StationScatter::new(own.prepared.records(), inliers),
         warning_at: noise_warning_at,
         conditioning: shared.conditioning,
-        fit_sigma_deg: azimuth_sigma_deg,
+        fit_sigma_deg,
         earth_warning: None,
     });
     Corrected {
         azimuth_sigma_deg,
         azimuth_noise,
+        notes,
         noise,
         cluster: Some(own.screened.clustering.labels.clone()),
         screening: Some(screening),

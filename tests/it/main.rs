@@ -12,6 +12,7 @@ mod properties;
 mod rotation;
 mod screening;
 mod shared;
+mod shared_earth;
 mod singular;
 mod units;
 mod well;

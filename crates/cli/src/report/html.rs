@@ -205,8 +205,9 @@ impl GroupItem {
 
 /// What a group's azimuth σ rests on besides the fit's own uncertainty,
 /// from its typed warnings (issue 15): the x–y scale prior (the scale held
-/// or weakly determined: `qc` says `scale_prior` on its rows) and the share
-/// of a possible earth-frame field.
+/// or weakly determined: `qc` says `scale_prior` on its rows), the share
+/// of a possible earth-frame field, and with shared interference the share
+/// of a group that rejects it (`qc` says `external_disturbance`).
 fn sigma_basis(s: &GroupSummary) -> Vec<String> {
     s.warnings
         .iter()
@@ -221,6 +222,15 @@ fn sigma_basis(s: &GroupSummary) -> Vec<String> {
             )),
             Warning::EarthFrameDisturbancePossible { sigma_deg, .. } => Some(format!(
                 "includes {sigma_deg:.3}° for a possible earth-frame field"
+            )),
+            Warning::ExternalDisturbance {
+                sigma_deg,
+                excluded,
+                ..
+            } => Some(format!(
+                "rejects the shared interference (external disturbance?{}): includes {sigma_deg:.3}° for \
+                 the field left unexplained",
+                if *excluded { ", left out of the shared fit" } else { "" }
             )),
             _ => None,
         })
