@@ -27,10 +27,10 @@ pub struct RowNotes {
     /// [`crate::Warning::ScaleNotObservable`], [`crate::Warning::ScaleWeaklyObservable`]).
     pub scale_prior: bool,
     /// The group's own fit rejected the interference shared with the other
-    /// groups ([`CorrectOptions::shared_interference`]): a field fixed in
+    /// groups ([`crate::CorrectOptions::shared_interference`]): a field fixed in
     /// the earth frame (steel near the sensor at this bearing) or a change
     /// of the tool; its azimuth σ includes the unexplained field's share
-    /// ([`Warning::ExternalDisturbance`]).
+    /// ([`crate::Warning::ExternalDisturbance`]).
     pub external_disturbance: bool,
 }
 

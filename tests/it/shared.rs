@@ -217,10 +217,39 @@ fn groups_that_are_not_one_tool_are_rejected_and_named() {
     }
 }
 
-/// σ coverage with the option: over seeds, inclinations and hemispheres,
-/// each group's mean azimuth error lies within 3σ in ≥ 99 % of groups.
-fn coverage(cases: &[(f64, f64, u64)]) -> (usize, usize) {
-    let (mut ok, mut n) = (0, 0);
+/// Mean signed azimuth error against the true bearing over the group's
+/// clean, unflagged rows (the sensor noise's mean included).
+fn mean_error_vs_truth(out: &GroupOutcome, truth: &[TruthRow]) -> f64 {
+    let (mut s, mut n) = (0.0, 0usize);
+    for (row, t) in out.rows.iter().zip(truth) {
+        if let (OutlierKind::None, false, Some(a)) = (t.kind, row.noise, row.azi_deg) {
+            s += angle_diff(a, t.attitude.azi_deg);
+            n += 1;
+        }
+    }
+    s / n as f64
+}
+
+/// Coverage of a set of groups.
+#[derive(Debug, Default)]
+struct Coverage {
+    n: usize,
+    /// The correction's σ (`azimuth_sigma_deg`) against the error of the
+    /// correction alone (corrected against noise-only azimuths), within 3σ.
+    correction_3: usize,
+    /// The group mean's σ (`azimuth_mean_sigma_deg`) against the mean error
+    /// against the truth, within 2σ and 3σ, and Σ z².
+    mean_2: usize,
+    mean_3: usize,
+    z2: f64,
+    /// The mean against the truth within 3 `azimuth_sigma_deg` (the
+    /// correction's share alone): printed, to compare.
+    old_3: usize,
+}
+
+/// σ coverage with the option over seeds, inclinations and hemispheres.
+fn coverage(cases: &[(f64, f64, u64)]) -> Coverage {
+    let mut c = Coverage::default();
     for &(inc, dip, seed) in cases {
         let mut spec = bench(inc, dip);
         spec.samples_per_station = 3;
@@ -230,16 +259,72 @@ fn coverage(cases: &[(f64, f64, u64)]) -> (usize, usize) {
         for (k, (name, _, truth)) in gs.iter().enumerate() {
             let e = mean_error(&out[k], truth);
             let s = out[k].summary.azimuth_sigma_deg.unwrap();
-            n += 1;
-            ok += usize::from(e.abs() <= 3.0 * s);
-            if e.abs() > 3.0 * s {
-                eprintln!("not covered: I {inc} D {dip} seed {seed} {name}: {e:+.5}° σ {s:.5}°");
+            let et = mean_error_vs_truth(&out[k], truth);
+            let sm = out[k]
+                .summary
+                .shared_interference
+                .as_ref()
+                .unwrap()
+                .azimuth_mean_sigma_deg
+                .unwrap();
+            let z = et / sm;
+            c.n += 1;
+            c.correction_3 += usize::from(e.abs() <= 3.0 * s);
+            c.mean_2 += usize::from(z.abs() <= 2.0);
+            c.mean_3 += usize::from(z.abs() <= 3.0);
+            c.z2 += z * z;
+            c.old_3 += usize::from(et.abs() <= 3.0 * s);
+            if z.abs() > 2.5 || e.abs() > 3.0 * s {
+                eprintln!(
+                    "I {inc} D {dip} seed {seed} {name}: correction {e:+.5}° σ {s:.5}°, \
+                     mean {et:+.5}° σ {sm:.5}° (z {z:+.2})"
+                );
             }
         }
     }
-    (ok, n)
+    eprintln!("{c:?}, mean z² {:.3}", c.z2 / c.n as f64);
+    c
 }
 
+/// The coverage a calibrated σ gives, with room for the binomial spread of
+/// a finite count: `P(|z| ≤ k)` for a normal error (0.9545 at 2σ, 0.9973
+/// at 3σ) less 3 binomial standard deviations `√(N p (1 − p))` (a
+/// calibrated σ fails the check about once in 700 runs). For N = 100: 89
+/// and 98 groups; for N = 1200: 1124 and 1192.
+fn binomial_floor(n: usize, p: f64) -> f64 {
+    let n = n as f64;
+    n * p - 3.0 * (n * p * (1.0 - p)).sqrt()
+}
+
+/// The checks on a coverage count: at 2σ and 3σ at least a calibrated σ's
+/// binomial floor, the correction's own σ covering the correction's error
+/// in ≥ 99 %, and the mean z² within 3 of its standard deviations √(2/N)
+/// of 1 (a σ inflated until everything is covered fails here: z² ≪ 1).
+fn assert_coverage(c: &Coverage) {
+    let n = c.n;
+    assert!(
+        c.correction_3 as f64 >= 0.99 * n as f64,
+        "correction covered {}/{n}",
+        c.correction_3
+    );
+    assert!(
+        c.mean_2 as f64 >= binomial_floor(n, 0.9545),
+        "mean within 2σ in {}/{n}",
+        c.mean_2
+    );
+    assert!(
+        c.mean_3 as f64 >= binomial_floor(n, 0.9973),
+        "mean within 3σ in {}/{n}",
+        c.mean_3
+    );
+    let z2 = c.z2 / n as f64;
+    let tol = 3.0 * (2.0 / n as f64).sqrt();
+    assert!((z2 - 1.0).abs() <= tol, "mean z² {z2:.3} (±{tol:.3})");
+}
+
+/// Before the noise's share of the mean was added (the group's mean against
+/// the truth with `azimuth_sigma_deg` alone), 86 of these 100 groups were
+/// within 3σ.
 #[test]
 fn the_stated_sigma_covers_the_error_with_shared_interference() {
     let cases: Vec<(f64, f64, u64)> = (0..10u64)
@@ -251,9 +336,7 @@ fn the_stated_sigma_covers_the_error_with_shared_interference() {
             )
         })
         .collect();
-    let (ok, n) = coverage(&cases);
-    eprintln!("covered {ok}/{n}");
-    assert!(ok as f64 >= 0.99 * n as f64, "covered {ok}/{n}");
+    assert_coverage(&coverage(&cases));
 }
 
 #[test]
@@ -262,15 +345,13 @@ fn heavy_coverage() {
     let cases: Vec<(f64, f64, u64)> = (0..120u64)
         .map(|k| {
             (
-                [40.0, 50.0, 70.0, 85.0][k as usize % 4],
+                [50.0, 60.0, 70.0, 85.0][k as usize % 4],
                 [45.2, -45.2, 60.0, -70.0][(k as usize / 4) % 4],
                 1000 + k,
             )
         })
         .collect();
-    let (ok, n) = coverage(&cases);
-    eprintln!("covered {ok}/{n}");
-    assert!(ok as f64 >= 0.99 * n as f64, "covered {ok}/{n}");
+    assert_coverage(&coverage(&cases));
 }
 
 /// Without the option, the singular bearings' warnings suggest fitting the
