@@ -667,3 +667,88 @@ fn readme_survey_numbers_hold() {
     let inside = first_number(between(&p, "The true bottom hole lies", " m"));
     assert_rounds_to(dist(&bh["corrected"]), inside, "distance from the truth");
 }
+
+/// The shared-interference worked example (`fixtures/bench.csv`): the
+/// README's command with and without `--shared-interference`, every cell of
+/// its table (per group × floor, σ, mean error, the mean's σ) and the
+/// agreement test it quotes.
+#[test]
+fn readme_shared_interference_numbers_hold() {
+    let text = readme();
+    let dir = tempdir();
+    let ex = between(
+        &text,
+        "#### The shared-iron bench, worked through",
+        "### The reference correction",
+    );
+    let cmds = commands_after(ex, "```sh");
+    assert_eq!(cmds.len(), 1, "{cmds:?}");
+    assert!(cmds[0].contains(" --shared-interference"), "{}", cmds[0]);
+    let truth = std::fs::read(root().join("fixtures/bench_truth.csv")).unwrap();
+    let (shared_csv, shared_json, _) = run_readme(&cmds[0], dir.path(), &[]);
+    let alone_dir = dir.path().join("alone");
+    std::fs::create_dir(&alone_dir).unwrap();
+    let alone_cmd = cmds[0].replace(" --shared-interference", "");
+    let (alone_csv, alone_json, _) = run_readme(&alone_cmd, &alone_dir, &[]);
+    let summary = |j: &serde_json::Value, g: &str| -> serde_json::Value {
+        let list = j.get("groups").unwrap_or(j).as_array().expect("groups");
+        list.iter()
+            .find(|s| s["group"] == g)
+            .unwrap_or_else(|| panic!("no group {g}"))
+            .clone()
+    };
+    // Per group: × floor, and the mean signed error against the truth.
+    let per_group = |csv_bytes: &[u8]| {
+        let (o, t) = (rows(csv_bytes), rows(&truth));
+        assert_eq!(o.len(), t.len());
+        let mut acc: std::collections::BTreeMap<String, (f64, f64, f64, usize)> =
+            Default::default();
+        for (r, tr) in o.iter().zip(&t) {
+            assert_eq!(r["group"], tr["group"]);
+            if tr["outlier"] == "true" {
+                continue;
+            }
+            let truth = parse(&tr["azi_deg"]);
+            let e = angle_diff(parse(&r["azi_deg"]), truth);
+            let a = acc.entry(r["group"].clone()).or_default();
+            a.0 += e * e;
+            a.1 += angle_diff(parse(&tr["azi_noise_only_deg"]), truth).powi(2);
+            a.2 += e;
+            a.3 += 1;
+        }
+        acc.into_iter()
+            .map(|(g, (se, sf, s, n))| (g, ((se / sf).sqrt(), s / n as f64)))
+            .collect::<std::collections::BTreeMap<_, _>>()
+    };
+    let (alone, shared) = (per_group(&alone_csv), per_group(&shared_csv));
+    let (header, table) = table_after(ex, "| group");
+    assert_eq!(header.len(), 6, "{header:?}");
+    assert_eq!(table.len(), alone.len(), "one row per group");
+    for row in &table {
+        let g = row[0].trim_matches('`');
+        let (a, s) = (alone[g], shared[g]);
+        assert_rounds_to(a.0, &row[1], &format!("{g} alone × floor"));
+        let sa = summary(&alone_json, g)["azimuth_sigma_deg"]
+            .as_f64()
+            .unwrap();
+        assert_rounds_to(sa, first_number(&row[2]), &format!("{g} alone σ"));
+        assert_rounds_to(s.0, &row[3], &format!("{g} shared × floor"));
+        let mean = row[4].trim_end_matches('°').trim_start_matches('+');
+        assert_rounds_to(s.1, mean, &format!("{g} shared mean error"));
+        let sj = summary(&shared_json, g);
+        let sm = sj["shared_interference"]["azimuth_mean_sigma_deg"]
+            .as_f64()
+            .unwrap();
+        assert_rounds_to(sm, first_number(&row[5]), &format!("{g} mean σ"));
+        // What the prose says of the table.
+        assert!(s.0 <= 1.05, "{g}: shared {}×", s.0);
+        assert!(s.1.abs() <= 3.0 * sm, "{g}: {}° vs σ {sm}°", s.1);
+    }
+    let p = prose(ex);
+    let quoted = numbers(between(&p, "the agreement test accepts (", ";"));
+    let a = &summary(&shared_json, "azi030")["shared_interference"]["agreement"];
+    assert_rounds_to(a["chi2"].as_f64().unwrap(), quoted[0], "χ²");
+    assert_count(a["dof"].as_u64().unwrap() as usize, quoted[1], "dof");
+    assert_rounds_to(a["p_value"].as_f64().unwrap(), quoted[2], "p");
+    assert_eq!(a["agree"], true);
+}
