@@ -2061,3 +2061,121 @@ fn bha_change_is_warned_and_split_with_split_runs() {
         }
     }
 }
+
+/// `--shared-interference` with one group next to a casing (issue 15
+/// §3(3)): the shared-iron bench (`fixtures/bench.csv`) and one more group
+/// simulated with a field of 1 500 nT fixed in the earth frame along its
+/// bearing. Before, the casing group was corrected with the fit it had
+/// pulled off (and pulled every other bearing off with it), its rows said
+/// nothing and its σ was a few thousandths of a degree; now the summary
+/// names it as left out, its rows say `external_disturbance` in `qc`, its
+/// warning says why, and its σ includes the unexplained field.
+#[test]
+fn shared_interference_names_a_group_next_to_a_casing() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let bench = std::fs::read_to_string(root.join("fixtures/bench.csv")).unwrap();
+    let dir = crate::util::tempdir();
+    let one = dir.path().join("one.csv");
+    crate::util::run_ok(
+        &[
+            "simulate",
+            "rotation",
+            "--seed",
+            "16",
+            "--inc-deg",
+            "70",
+            "--field-nt",
+            "50050",
+            "--dip-deg",
+            "45.2",
+            "--azimuths-deg",
+            "150",
+            "--hard-iron-nt",
+            "420,-310,1150",
+            "--soft-iron-scale",
+            "1.03,1.03",
+            "--soft-iron-cross",
+            "0.005",
+            "--spike-fraction",
+            "0",
+            "--bursts",
+            "0",
+            "--samples-per-station",
+            "4",
+            "--earth-field-nt",
+            "1500,0,0",
+            "-o",
+            one.to_str().unwrap(),
+        ],
+        None,
+    );
+    let one = std::fs::read_to_string(&one).unwrap();
+    let mut csv = bench.clone();
+    for l in one.lines().skip(1) {
+        csv.push_str(&l.replacen("azi150,", "casing150,", 1));
+        csv.push('\n');
+    }
+    let input = crate::util::write(dir.path(), "in.csv", csv.as_bytes());
+    let (out, js) = (dir.path().join("o.csv"), dir.path().join("s.json"));
+    let o = crate::util::run_ok(
+        &[
+            "correct",
+            input.to_str().unwrap(),
+            "--field-nt",
+            "50050",
+            "--dip-deg",
+            "45.2",
+            "--shared-interference",
+            "-o",
+            out.to_str().unwrap(),
+            "--summary",
+            js.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(
+        o.stderr
+            .contains("group 'casing150': possible external (earth-frame) disturbance")
+            && o.stderr.contains("left out of the shared fit"),
+        "{}",
+        o.stderr
+    );
+    let summary = crate::util::read_json(&js);
+    let groups = summary
+        .get("groups")
+        .unwrap_or(&summary)
+        .as_array()
+        .unwrap()
+        .clone();
+    assert_eq!(groups.len(), 11);
+    for g in &groups {
+        let name = g["group"].as_str().unwrap();
+        let s = &g["shared_interference"];
+        assert_eq!(s["agreement"]["excluded"], serde_json::json!(["casing150"]));
+        assert_eq!(s["agreement"]["agree"], true);
+        assert_eq!(s["excluded"], name == "casing150", "{name}");
+        let sigma = g["azimuth_sigma_deg"].as_f64().unwrap();
+        if name == "casing150" {
+            assert!(sigma > 0.5, "{name}: σ {sigma}");
+        } else {
+            assert!(sigma < 0.01, "{name}: σ {sigma}");
+        }
+    }
+    let text = String::from_utf8(std::fs::read(&out).unwrap()).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let qc = header.iter().position(|h| *h == "qc").unwrap();
+    let (mut casing, mut others) = (0, 0);
+    for l in lines {
+        let cells: Vec<&str> = l.split(',').collect();
+        let noted = cells[qc].split(';').any(|n| n == "external_disturbance");
+        if cells[0] == "casing150" {
+            assert!(noted, "{l}");
+            casing += 1;
+        } else {
+            assert!(!noted, "{l}");
+            others += 1;
+        }
+    }
+    assert_eq!((casing, others), (288, 2880));
+}
