@@ -462,12 +462,6 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
         .map(|(_, d)| d.clone())
         .unwrap_or_default();
     shared_applies(&a.method, resolved.is_some())?;
-    if a.method.shared_interference {
-        // The report corrects group by group; a shared fit needs them all.
-        return Err(usage(
-            "--shared-interference is not supported by magfix report yet: use magfix correct --summary",
-        ));
-    }
     let opts = correct_options(&a.method, &a.input, resolved.map(|(r, _)| r))?;
     let input = InputSource::from_arg(&a.input.input);
     let read = read_options(&a.input);
@@ -482,6 +476,9 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
             // Errors about the survey's data name the file, as `correct`'s do
             // (input and truth errors name their file already), with the
             // same hint.
+            ReportError::Pipeline(pe @ magfix::PipelineError::SharedNotApplicable { .. }) => {
+                usage(format!("{name}: {pe} (--shared-interference)"))
+            }
             ReportError::Pipeline(pe) => match magfix_cli::run::hint(&pe, reference_given) {
                 Some(h) => anyhow!("{pe}; {h}"),
                 None => anyhow!(pe),

@@ -631,11 +631,15 @@ fn extract(
     }
 }
 
-/// Runs every method on a group and keeps what the report draws.
+/// Runs every method on a group and keeps what the report draws. With
+/// shared interference, `shared` is the group's outcome of
+/// [`magfix::correct_groups`] (the default method over every group); the
+/// other methods correct the group alone.
 pub(crate) fn prepare(
     g: &GroupData,
     input: &ReportInput,
     methods: &[Method],
+    shared: Option<&magfix::GroupOutcome>,
     progress: &dyn Progress,
 ) -> Result<GroupReport, ReportError> {
     let cap = input.max_points.max(100);
@@ -649,22 +653,25 @@ pub(crate) fn prepare(
     let run = |m: Method| {
         let opts = CorrectOptions {
             method: m,
+            shared_interference: false,
             ..input.options.clone()
         };
-        let out = correct_group(&g.label, &g.records, &opts)
-            .map_err(ReportError::from)
-            .and_then(|o| {
-                // The pipeline's contract: one row per record, in order.
-                if o.rows.len() == g.records.len() {
-                    Ok(o)
-                } else {
-                    Err(ReportError::RowCount {
-                        group: g.label.clone(),
-                        records: g.records.len(),
-                        rows: o.rows.len(),
-                    })
-                }
-            });
+        let out = match shared.filter(|_| m == Method::Auto) {
+            Some(o) => Ok(o.clone()),
+            None => correct_group(&g.label, &g.records, &opts).map_err(ReportError::from),
+        }
+        .and_then(|o| {
+            // The pipeline's contract: one row per record, in order.
+            if o.rows.len() == g.records.len() {
+                Ok(o)
+            } else {
+                Err(ReportError::RowCount {
+                    group: g.label.clone(),
+                    records: g.records.len(),
+                    rows: o.rows.len(),
+                })
+            }
+        });
         progress.tick(&format!("{label}: {m}"));
         out
     };

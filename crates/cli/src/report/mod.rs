@@ -255,7 +255,9 @@ impl ReportInput {
     /// ```
     pub fn method_runs(&self) -> usize {
         let full = self.figure_groups.min(self.groups.len());
-        full * self.methods().len() + (self.groups.len() - full) * self.table_methods().len()
+        full * self.methods().len()
+            + (self.groups.len() - full) * self.table_methods().len()
+            + usize::from(self.options.shared_interference)
     }
 }
 
@@ -446,6 +448,21 @@ fn render_with(input: &ReportInput, progress: &dyn Progress) -> Result<String, R
     // Each group is rendered (section and table row) and its outcomes
     // dropped in the worker: what is kept is bounded by the figure and
     // table caps, not by the number of groups.
+    // With shared interference the default method's outcomes need every
+    // group at once: they are computed first (and held, as the groups are)
+    // and each group's `auto` run is taken from them.
+    let shared = if input.options.shared_interference {
+        let groups: Vec<(&str, &[magfix::core::SurveyRecord])> = input
+            .groups
+            .iter()
+            .map(|g| (g.label.as_str(), g.records.as_slice()))
+            .collect();
+        let out = magfix::correct_groups(&groups, &input.options)?;
+        progress.tick("shared interference");
+        Some(out)
+    } else {
+        None
+    };
     let items: Vec<html::GroupItem> = input
         .groups
         .par_iter()
@@ -453,7 +470,8 @@ fn render_with(input: &ReportInput, progress: &dyn Progress) -> Result<String, R
         .map(|(i, g)| {
             let full = i < input.figure_groups;
             let m = if full { &methods } else { &table_methods };
-            let report = extract::prepare(g, input, m, progress)?;
+            let pre = shared.as_ref().and_then(|s| s.get(i));
+            let report = extract::prepare(g, input, m, pre, progress)?;
             html::GroupItem::new(input, i, &report, full, i < listed)
         })
         .collect::<Result<_, _>>()?;

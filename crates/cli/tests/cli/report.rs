@@ -945,3 +945,95 @@ fn a_group_on_the_scale_prior_is_marked() {
     }
     assert_eq!((held, off), (216, 216));
 }
+
+/// Issue 15 §3(3): `magfix report --shared-interference` corrects the groups
+/// together (it was a usage error) and marks a group next to a casing: the
+/// shared-iron bench (`fixtures/bench.csv`) and one more group simulated with
+/// a field of 1 500 nT fixed in the earth frame. Only that group's section
+/// says its σ includes the unexplained field and that it was left out; the
+/// bench's singular bearings, determined by the shared fit, are not on the
+/// scale prior.
+#[test]
+fn report_with_shared_interference_marks_an_externally_disturbed_group() {
+    let dir = tempfile::tempdir().unwrap();
+    let (one, _) = simulate(
+        dir.path(),
+        "one",
+        &[
+            "rotation",
+            "--seed",
+            "16",
+            "--inc-deg",
+            "70",
+            "--field-nt",
+            "50050",
+            "--dip-deg",
+            "45.2",
+            "--azimuths-deg",
+            "150",
+            "--hard-iron-nt",
+            "420,-310,1150",
+            "--soft-iron-scale",
+            "1.03,1.03",
+            "--soft-iron-cross",
+            "0.005",
+            "--spike-fraction",
+            "0",
+            "--bursts",
+            "0",
+            "--samples-per-station",
+            "4",
+            "--earth-field-nt",
+            "1500,0,0",
+        ],
+    );
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut csv = std::fs::read_to_string(root.join("fixtures/bench.csv")).unwrap();
+    for l in std::fs::read_to_string(&one).unwrap().lines().skip(1) {
+        csv.push_str(&l.replacen("azi150,", "casing150,", 1));
+        csv.push('\n');
+    }
+    let input = dir.path().join("in.csv");
+    std::fs::write(&input, csv).unwrap();
+    let html_path = dir.path().join("r.html");
+    let o = magfix()
+        .args([
+            "report",
+            p_str(&input),
+            "-o",
+            p_str(&html_path),
+            "--field-nt",
+            "50050",
+            "--dip-deg",
+            "45.2",
+            "--shared-interference",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let html = std::fs::read_to_string(&html_path).unwrap();
+    keep(&html_path);
+    let mark =
+        "rejects the shared interference (external disturbance?, left out of the shared fit)";
+    assert_eq!(html.matches(mark).count(), 1, "only the casing group");
+    let at = html.find(mark).unwrap();
+    let section = &html[..at];
+    let last = section.rfind("casing150").unwrap();
+    assert!(
+        section.rfind("azi330").is_none_or(|i| i < last),
+        "the mark is in casing150's section"
+    );
+    assert!(!html.contains("(σ on the scale prior)"));
+    // Without a reference the shared fit is refused as by `correct`.
+    let o = magfix()
+        .args([
+            "report",
+            p_str(&input),
+            "-o",
+            p_str(&dir.path().join("r2.html")),
+            "--shared-interference",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
