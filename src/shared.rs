@@ -29,7 +29,9 @@ use magfix_core::stats::chi2_survival;
 use magfix_core::{Reference, Sample, SurveyRecord, Vector3};
 use magfix_fit::joint::{JointFit, JointInit, JointOptions, ScaleMode, fit_joint_from};
 use magfix_fit::robust::{RobustOptions, RobustReport, robust_joint};
-use magfix_fit::shared::{Agreement, GroupFit, GroupTerm, agreement, fit_shared};
+use magfix_fit::shared::{
+    Agreement, GroupFit, GroupTerm, agreement, fit_shared, mean_residual_term,
+};
 
 /// Below this p-value the groups are taken not to share their
 /// interference ([`Warning::SharedInterferenceRejected`]); at or above it,
@@ -164,7 +166,9 @@ pub struct SharedAgreement {
     pub residual_sigma_nt: f64,
     /// `p_value ≥ alpha`.
     pub agree: bool,
-    /// The groups whose own term has `p < alpha`.
+    /// The groups in the fit whose own term has `p < alpha` (for a group
+    /// the test cannot test, its mean residual's:
+    /// [`SharedInterferenceSummary::mean_residual_term`]).
     pub disagreeing: Vec<String>,
     /// The groups left out of the shared fit: their own terms rejected the
     /// fit over every group, and the others agree without them
@@ -218,7 +222,11 @@ pub struct SharedInterferenceSummary {
     pub own_error: Option<String>,
     /// This group's term of the agreement test.
     pub term: Option<GroupTerm>,
-    /// `true` when its term has `p < alpha`.
+    /// For a group the agreement test cannot test (its own fit held its
+    /// scale or failed), the test of its mean residual against the shared
+    /// fit ([`magfix_fit::shared::mean_residual_term`], 2 dof).
+    pub mean_residual_term: Option<GroupTerm>,
+    /// `true` when its term (or its mean residual's) has `p < alpha`.
     pub disagrees: bool,
     /// `true` when the group was left out of the shared fit
     /// ([`SharedAgreement::excluded`]).
@@ -469,23 +477,29 @@ pub(crate) fn correct_shared(
     let mut inside = vec![true; owns.len()];
     let full = fit_over(&inside)?;
     let mut core = full.clone();
-    while core.test.p_value < SHARED_AGREEMENT_ALPHA {
-        let worst = core
-            .test
-            .terms
-            .iter()
-            .enumerate()
-            .filter(|(k, t)| inside[*k] && t.is_some_and(|t| t.p_value < SHARED_AGREEMENT_ALPHA))
-            .max_by(|a, b| {
-                let chi2 = |t: &Option<GroupTerm>| t.map_or(0.0, |t| t.chi2);
-                chi2(a.1).total_cmp(&chi2(b.1))
+    loop {
+        // The candidates: groups in the fit whose statistic rejects it —
+        // a tested group's term (only while the test over all rejects), an
+        // untested group's mean residual (always: the test cannot see it).
+        let agreed = core.test.p_value >= SHARED_AGREEMENT_ALPHA;
+        let worst = (0..owns.len())
+            .filter(|&k| inside[k] && !(agreed && tested[k].is_some()))
+            .filter_map(|k| core.stat(k).map(|t| (k, t)))
+            .filter(|(_, t)| t.p_value < SHARED_AGREEMENT_ALPHA)
+            // The smallest p-value; among those that underflow, the
+            // largest χ² per degree of freedom.
+            .min_by(|(_, a), (_, b)| {
+                a.p_value
+                    .total_cmp(&b.p_value)
+                    .then((b.chi2 / b.dof as f64).total_cmp(&(a.chi2 / a.dof as f64)))
             })
             .map(|(k, _)| k);
         let Some(w) = worst else { break };
         let left = (0..owns.len())
             .filter(|&k| k != w && inside[k] && tested[k].is_some())
             .count();
-        if left < 2 || 2 * left <= n_tested {
+        let left_all = (0..owns.len()).filter(|&k| k != w && inside[k]).count();
+        if left < 2 || 2 * left <= n_tested || 2 * left_all <= owns.len() {
             break;
         }
         inside[w] = false;
@@ -499,7 +513,8 @@ pub(crate) fn correct_shared(
     };
     let (shared, test) = (&core.shared, &core.test);
     // Every tested group's term against the final fit (the left-out
-    // groups' included), for the flags.
+    // groups' included), for the flags; untested groups have their mean
+    // residual's.
     let terms = if excluded.iter().any(|e| *e) {
         agreement(shared, &tested, reference)
             .map_err(|e| fit_error(SHARED_LABEL, Stage::JointFit, e))?
@@ -509,6 +524,17 @@ pub(crate) fn correct_shared(
     };
     let names: Vec<String> = owns.iter().map(|o| o.name.to_string()).collect();
     let mut agreement = summary_of(test, &names);
+    agreement.disagreeing = names
+        .iter()
+        .enumerate()
+        .filter(|&(k, _)| {
+            !excluded[k]
+                && core
+                    .stat(k)
+                    .is_some_and(|t| t.p_value < SHARED_AGREEMENT_ALPHA)
+        })
+        .map(|(_, n)| n.clone())
+        .collect();
     agreement.excluded = names
         .iter()
         .zip(&excluded)
@@ -527,12 +553,22 @@ pub(crate) fn correct_shared(
     };
     let mut out = Vec::with_capacity(owns.len());
     for (k, own) in owns.iter().enumerate() {
-        let term = terms.get(k).copied().flatten();
-        let disagrees = term.is_some_and(|t| t.p_value < SHARED_AGREEMENT_ALPHA);
-        // A group left out of the fit, or (without an agreeing core) one
-        // whose own term rejects the fit over every group.
-        let external = term
-            .filter(|_| excluded[k] || (disagrees && !agreement.agree))
+        // A group in the fit: its term of the test; one left out: its term
+        // against the final fit.
+        let term = if excluded[k] {
+            terms.get(k).copied().flatten()
+        } else {
+            test.terms.get(k).copied().flatten()
+        };
+        let mean_term = core.mean_terms.get(k).copied().flatten();
+        let stat = term.or(mean_term);
+        let disagrees = stat.is_some_and(|t| t.p_value < SHARED_AGREEMENT_ALPHA);
+        // A group left out of the fit, one the agreement test cannot test
+        // whose mean residual rejects the fit, or (without an agreeing
+        // core) a tested one whose own term rejects the fit over every
+        // group.
+        let external = stat
+            .filter(|_| excluded[k] || (disagrees && (term.is_none() || !agreement.agree)))
             .and_then(|t| {
                 let misfit_nt = crate::earth_frame::mean_misfit_nt(
                     &shared,
@@ -603,6 +639,7 @@ pub(crate) fn correct_shared(
                 .map(|r| InterferenceEstimate::from_fit(&r.fit)),
             own_error: own.fit.as_ref().err().map(ToString::to_string),
             term,
+            mean_residual_term: mean_term,
             disagrees,
             excluded: excluded[k],
             azimuth_deg,
@@ -620,13 +657,30 @@ pub(crate) fn correct_shared(
 struct Fitted {
     shared: JointFit,
     test: Agreement,
+    /// Per group, for the groups without a term of the test: the test of
+    /// their mean residual.
+    mean_terms: Vec<Option<GroupTerm>>,
     /// The samples of the groups inside, concatenated.
     all: Vec<Sample>,
     /// The fit's mask over them.
     all_mask: Vec<bool>,
 }
 
-/// [`fit_shared`] and [`agreement`] over the groups marked `inside`.
+impl Fitted {
+    /// Group `k`'s statistic against this fit: its term of the test, or
+    /// for an untested group its mean residual's.
+    fn stat(&self, k: usize) -> Option<GroupTerm> {
+        self.test
+            .terms
+            .get(k)
+            .copied()
+            .flatten()
+            .or(self.mean_terms.get(k).copied().flatten())
+    }
+}
+
+/// [`fit_shared`] and [`agreement`] over the groups marked `inside`, and
+/// [`mean_residual_term`] of every untested group.
 fn fit_groups(
     owns: &[Own<'_>],
     masks: &[Vec<bool>],
@@ -660,9 +714,20 @@ fn fit_groups(
         .collect();
     let test = agreement(&shared, &groups, reference)
         .map_err(|e| fit_error(SHARED_LABEL, Stage::JointFit, e))?;
+    let mean_terms = owns
+        .iter()
+        .zip(masks)
+        .zip(tested)
+        .map(|((o, m), t)| match t {
+            Some(_) => Ok(None),
+            None => mean_residual_term(&shared, &o.samples, m, reference, &test),
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| fit_error(SHARED_LABEL, Stage::JointFit, e))?;
     Ok(Fitted {
         shared,
         test,
+        mean_terms,
         all,
         all_mask,
     })

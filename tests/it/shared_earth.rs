@@ -215,3 +215,60 @@ fn the_issue_case_every_bearing_disturbed() {
         );
     }
 }
+
+/// The casing next to a bearing on the singular curve (68.8°): that group's
+/// own fit holds its scale, so the agreement test cannot test it; the test
+/// of its mean residual can. Before (with the agreement test alone) it was
+/// kept in the fit and pulled it: every other bearing was then flagged as
+/// disturbed, and the casing group erred −2.22° with σ 0.07° (32σ), its QC
+/// after failing 719 of 720 rows. Now it is the one left out and every other
+/// bearing is at the floor. Its σ (0.65°) does not cover its error (2.23°,
+/// 3.4σ): the field lies mostly along magnetic east there (1 398 of its
+/// 1 500 nT), which the unseen share takes as large as the seen part over √2
+/// — the isotropic assumption's limit, stated in the README.
+#[test]
+fn a_casing_next_to_a_singular_bearing_is_left_out() {
+    let bench = RotationSpec::shared_iron_bench();
+    let mut gs = groups_of(&bench, 5);
+    let mut one = bench.clone();
+    one.azimuths_deg = vec![68.8];
+    one.earth_field = Some(EarthField {
+        nt: [1500.0, 0.0, 0.0],
+        frame: EarthFrame::Bearing,
+    });
+    let mut d = groups_of(&one, 6);
+    d[0].0 = "casing68.8".into();
+    gs.extend(d);
+    let out = shared(&gs, bench.reference);
+    let last = gs.len() - 1;
+    for (k, (name, _, truth)) in gs.iter().enumerate() {
+        let o = &out[k];
+        let s = o.summary.shared_interference.as_ref().unwrap();
+        let e = mean_error(o, truth);
+        let sa = o.summary.azimuth_sigma_deg.unwrap();
+        eprintln!("{name}: error {e:+.4}° σ {sa:.4}° {:?}", external(o));
+        assert_eq!(s.agreement.excluded, ["casing68.8"], "{:?}", s.agreement);
+        assert!(s.agreement.agree);
+        if k == last {
+            assert!(s.term.is_none() && s.excluded && s.disagrees);
+            let t = s.mean_residual_term.expect("tested by its mean residual");
+            assert!(t.dof == 2 && t.p_value < 1e-12, "{t:?}");
+            let (excluded, misfit, _) = external(o).expect("flagged");
+            assert!(excluded && misfit > 100.0);
+            assert!(o.rows.iter().all(|r| r.qc.notes.external_disturbance));
+        } else {
+            let mut score = Score::default();
+            score.add(o, truth);
+            assert!(
+                !s.excluded && !s.disagrees && external(o).is_none(),
+                "{name}"
+            );
+            assert!(score.ratio() <= 1.05, "{name}: {:.3}×", score.ratio());
+            if let Some(t) = s.mean_residual_term {
+                // The bench's own singular bearings: untested, and their
+                // mean residual agrees.
+                assert!(t.p_value >= magfix::SHARED_AGREEMENT_ALPHA, "{name}: {t:?}");
+            }
+        }
+    }
+}

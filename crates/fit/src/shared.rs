@@ -39,7 +39,9 @@
 //! fit. A group's own `χ²_k` is compared with `χ²(6)` to name the groups
 //! that disagree (its expectation under agreement is a little below 6: the
 //! test is conservative per group). Measured on the shared-iron bench (ten
-//! bearings, 20 seeds): mean `χ²/dof` 0.98.
+//! bearings, 20 seeds): mean `χ²/dof` 0.98. An untested group is tested
+//! by its mean residual against the shared fit instead
+//! ([`mean_residual_term`], 2 dof).
 //!
 //! ```
 //! use magfix_core::{forward, Interference, Matrix3, Reference, Sample, TrueAttitude, Vector3};
@@ -122,7 +124,8 @@ pub struct GroupTerm {
 ///
 /// ```
 /// use magfix_fit::shared::Agreement;
-/// let a = Agreement { chi2: 3.0, dof: 6, p_value: 0.81, residual_sigma_nt: 25.0, terms: vec![None] };
+/// let a = Agreement { chi2: 3.0, dof: 6, p_value: 0.81, residual_sigma_nt: 25.0,
+///                     variance_along_nt2: 625.0, variance_across_nt2: 625.0, terms: vec![None] };
 /// assert!(a.terms[0].is_none()); // a group without its own fit
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -135,6 +138,11 @@ pub struct Agreement {
     pub p_value: f64,
     /// `s`, the pooled residual σ of the groups' own fits, nT.
     pub residual_sigma_nt: f64,
+    /// `s²_B`, the pooled variance of the residuals along the reference
+    /// field's direction (`δ|B|`), nT² (0 without groups to pool).
+    pub variance_along_nt2: f64,
+    /// `s²_D`, the same across it (`F·δdip`), nT².
+    pub variance_across_nt2: f64,
     /// Per group, in order: its term, `None` where it had no own fit.
     pub terms: Vec<Option<GroupTerm>>,
 }
@@ -372,6 +380,89 @@ pub fn agreement(
         } else {
             0.0
         },
+        variance_along_nt2: if valid { s2b } else { 0.0 },
+        variance_across_nt2: if valid { s2d } else { 0.0 },
         terms,
     })
+}
+
+/// The test of a group's **mean** residual against `shared`, for a group
+/// the agreement test cannot test (its own fit held its scale, or failed):
+/// with `m_B`, `m_D` the means of `δ|B|` and `F·δdip` over its `n` samples
+/// selected by `mask`, `χ² = n (m_B² / s²_B + m_D² / s²_D)` on 2 degrees of
+/// freedom, the variances those of `test` ([`agreement`]). Under the shared
+/// model the means are the noise's, `s/√n`; a field the shared correction
+/// leaves unexplained (one fixed in the earth frame at this bearing) moves
+/// them. `None` when `test` has no variances (nothing pooled) or `mask`
+/// selects nothing.
+///
+/// Errors: those of [`rss`].
+///
+/// ```
+/// use magfix_core::{forward, Reference, TrueAttitude, Vector3};
+/// use magfix_fit::joint::{fit_joint, JointOptions};
+/// use magfix_fit::shared::{mean_residual_term, Agreement};
+/// let r = Reference::new(50_000.0, 60.0)?;
+/// let s: Vec<_> = (0..36).map(|k| forward(&TrueAttitude { inc_deg: 50.0, azi_deg: 30.0, gtf_deg: 10.0 * k as f64 }, &r, 1.0)).collect();
+/// let fit = fit_joint(&s, None, &r, &JointOptions::default())?;
+/// let test = Agreement { chi2: 0.0, dof: 0, p_value: 1.0, residual_sigma_nt: 25.0,
+///                        variance_along_nt2: 625.0, variance_across_nt2: 625.0, terms: vec![] };
+/// // The same readings with 300 nT added along the field: the mean moves.
+/// let moved: Vec<_> = s.iter().map(|x| { let mut y = *x; y.b += y.b.normalize() * 300.0; y }).collect();
+/// let t = mean_residual_term(&fit, &moved, &[true; 36], &r, &test)?.unwrap();
+/// assert_eq!(t.dof, 2);
+/// assert!((t.chi2 - 36.0 * 300.0f64.powi(2) / 625.0).abs() < 1.0, "{t:?}");
+/// assert!(mean_residual_term(&fit, &s, &[true; 36], &r, &test)?.unwrap().chi2 < 1e-6);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn mean_residual_term(
+    shared: &JointFit,
+    samples: &[Sample],
+    mask: &[bool],
+    reference: &Reference,
+    test: &Agreement,
+) -> Result<Option<GroupTerm>, FitError> {
+    let (s2b, s2d) = (test.variance_along_nt2, test.variance_across_nt2);
+    if !(s2b > 0.0 && s2d > 0.0) {
+        return Ok(None);
+    }
+    if mask.len() != samples.len() {
+        return Err(FitError::Dimension {
+            what: "shared-fit mask".into(),
+            expected: samples.len(),
+            got: mask.len(),
+        });
+    }
+    let (bv_ref, bh_ref, f) = (reference.bv_nt(), reference.bh_nt(), reference.total_nt());
+    let (mut mb, mut md, mut n) = (0.0, 0.0, 0usize);
+    for (s, _) in samples.iter().zip(mask).filter(|(_, m)| **m) {
+        let gn = s.g.norm();
+        if !(gn > 0.0 && gn.is_finite()) {
+            return Err(FitError::NonFinite {
+                what: "gravity of a shared-fit sample".into(),
+            });
+        }
+        let b = shared.correct(&s.b);
+        let bv = s.g.dot(&b) / gn;
+        let bh = (b.norm_squared() - bv * bv).max(0.0).sqrt();
+        let (rv, rh) = (bv - bv_ref, bh - bh_ref);
+        mb += (bv_ref * rv + bh_ref * rh) / f;
+        md += (bh_ref * rv - bv_ref * rh) / f;
+        n += 1;
+    }
+    if n == 0 {
+        return Ok(None);
+    }
+    let nf = n as f64;
+    let chi2 = nf * ((mb / nf).powi(2) / s2b + (md / nf).powi(2) / s2d);
+    if !chi2.is_finite() {
+        return Err(FitError::NonFinite {
+            what: "shared-fit residuals".into(),
+        });
+    }
+    Ok(Some(GroupTerm {
+        chi2,
+        dof: 2,
+        p_value: chi2_survival(chi2, 2),
+    }))
 }
