@@ -570,12 +570,8 @@ pub(crate) fn correct_shared(
         let external = stat
             .filter(|_| excluded[k] || (disagrees && (term.is_none() || !agreement.agree)))
             .and_then(|t| {
-                let misfit_nt = crate::earth_frame::mean_misfit_nt(
-                    &shared,
-                    &own.samples,
-                    &masks[k],
-                    reference,
-                )?;
+                let misfit_nt =
+                    crate::earth_frame::mean_misfit_nt(shared, &own.samples, &masks[k], reference)?;
                 Some(Warning::ExternalDisturbance {
                     chi2: t.chi2,
                     dof: t.dof,
