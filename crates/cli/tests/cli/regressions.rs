@@ -2117,6 +2117,7 @@ fn msa_and_short_collar_state_a_per_row_azimuth_sigma() {
         let at = |n: &str| h.iter().position(|c| *c == n).unwrap();
         let (ia, is, iq) = (at("azi_deg"), at("azi_sigma_deg"), at("qc"));
         let (mut n, mut within, mut with_sigma) = (0, 0, 0);
+        let mut zz = Vec::new();
         for (l, (truth_azi, clean)) in lines.zip(&truth) {
             let c: Vec<&str> = l.split(',').collect();
             assert!(!c[is].contains("NaN") && !c[is].contains("inf"), "{l}");
@@ -2136,6 +2137,7 @@ fn msa_and_short_collar_state_a_per_row_azimuth_sigma() {
                 let e = (a - truth_azi + 540.0).rem_euclid(360.0) - 180.0;
                 n += 1;
                 within += usize::from(e.abs() <= 3.0 * sigma);
+                zz.push(e / sigma);
             }
         }
         if stated {
@@ -2148,6 +2150,17 @@ fn msa_and_short_collar_state_a_per_row_azimuth_sigma() {
                 100.0 * frac
             );
             assert!(frac >= 0.95, "{method}: {:.1} % within 3σ", 100.0 * frac);
+            // Against inflation (a σ so large that everything is covered):
+            // for a correct σ the RMS of error ÷ σ over the rows is 1. The
+            // rows share one correction error, so on this one well it is one
+            // draw, not an average; measured 1.04 (short-collar), 0.81 (auto)
+            // and 0.46 (msa: biases only, whose a-posteriori noise absorbs
+            // the fixture's unmodelled 1 % soft iron, so its σ is honestly
+            // large). The floor 0.3 fails a σ more than 3.3× a correct one
+            // on every row (e.g. degrees taken for radians, 57×).
+            let rms = (zz.iter().map(|z| z * z).sum::<f64>() / zz.len() as f64).sqrt();
+            eprintln!("{method}: RMS of error/σ {rms:.2}");
+            assert!(rms >= 0.3, "{method}: RMS of error/σ {rms:.2}: σ inflated");
         }
     }
 }
