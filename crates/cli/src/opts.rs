@@ -587,6 +587,11 @@ pub enum Words {
 
 impl Words {
     /// The name of the option whose flag is `flag` (`--a-b`).
+    ///
+    /// ```
+    /// use magfix_cli::opts::Words;
+    /// assert_eq!(Words::Python.name("--reference-sigma-nt"), "reference_sigma_nt");
+    /// ```
     pub fn name(self, flag: &str) -> String {
         match self {
             Words::Cli => flag.to_string(),
@@ -595,6 +600,12 @@ impl Words {
     }
 
     /// How to give a reference field.
+    ///
+    /// ```
+    /// use magfix_cli::opts::Words;
+    /// assert!(Words::Cli.give_reference().contains("--field-nt"));
+    /// assert!(Words::Python.give_reference().contains("field_nt"));
+    /// ```
     pub fn give_reference(self) -> &'static str {
         match self {
             Words::Cli => "give --field-nt F --dip-deg D, or --lat --lon --date",

@@ -1,7 +1,7 @@
 //! The parameters of `magfix simulate` that the command and the Python
 //! binding (`magfix.simulate`) share: the defaults that are the command's
-//! own (every other default is the simulator's: [`RotationSpec::default`],
-//! [`WellSpec::default`]), the hard iron the options describe, the
+//! own (every other default is the simulator's: [`RotationSpec::default`](magfix::simulate::RotationSpec::default),
+//! [`WellSpec::default`](magfix::simulate::WellSpec::default)), the hard iron the options describe, the
 //! combinations refused, and the words of a refusal. No numerics: the
 //! simulation is `magfix::simulate`.
 //!
@@ -18,13 +18,30 @@ use crate::opts::{UsageError, Words};
 use magfix::simulate::{HardIronSpec, SimError};
 
 /// `--seed`'s default.
+///
+/// ```
+/// assert_eq!(magfix_cli::sim_spec::DEFAULT_SEED, 1);
+/// ```
 pub const DEFAULT_SEED: u64 = 1;
 /// `--hard-iron-radial-max-nt`'s default, nT.
+///
+/// ```
+/// assert_eq!(magfix_cli::sim_spec::DEFAULT_HARD_IRON_RADIAL_MAX_NT, 300.0);
+/// ```
 pub const DEFAULT_HARD_IRON_RADIAL_MAX_NT: f64 = 300.0;
 /// `--hard-iron-axial-range-nt`'s default, nT.
+///
+/// ```
+/// let [lo, hi] = magfix_cli::sim_spec::DEFAULT_HARD_IRON_AXIAL_RANGE_NT;
+/// assert!(lo < 0.0 && hi > 0.0);
+/// ```
 pub const DEFAULT_HARD_IRON_AXIAL_RANGE_NT: [f64; 2] = [-1500.0, 1500.0];
 /// `--disturbed-ned-nt`'s default (north, east, down), nT: used only with
 /// `--disturbed-stations`.
+///
+/// ```
+/// assert_eq!(magfix_cli::sim_spec::DEFAULT_DISTURBED_NED_NT[2], 450.0);
+/// ```
 pub const DEFAULT_DISTURBED_NED_NT: [f64; 3] = [300.0, -200.0, 450.0];
 
 /// The hard iron of the options: `fixed`, or drawn per group with

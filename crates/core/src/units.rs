@@ -4,6 +4,12 @@
 use std::fmt;
 
 /// Standard gravity, m/s².
+///
+/// ```
+/// use magfix_core::{G_STANDARD, GUnit};
+/// assert_eq!(G_STANDARD, 9.80665);
+/// assert_eq!(GUnit::Mps2.one_g(), G_STANDARD);
+/// ```
 pub const G_STANDARD: f64 = 9.80665;
 
 /// Unit of the accelerometer columns.

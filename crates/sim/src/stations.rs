@@ -146,6 +146,20 @@ impl StationSpec {
 
 /// The readings of [`simulate_stations`], station by station
 /// (`samples_per_station` consecutive readings each).
+///
+/// ```
+/// use magfix_core::Reference;
+/// use magfix_sim::{StationSpec, rotation_attitudes, simulate_stations};
+/// let spec = StationSpec {
+///     samples_per_station: 2,
+///     ..StationSpec::new(Reference::new(50_000.0, 65.0)?)
+/// };
+/// let r = simulate_stations(&rotation_attitudes(30.0, 60.0, 4), &spec, 1)?;
+/// assert_eq!(r.station, [0, 0, 1, 1, 2, 2, 3, 3]);
+/// // No interference and no noise: the readings are their clean twins.
+/// assert_eq!(r.meas, r.clean);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct StationReadings {
     /// The readings: interference, disturbance and noise.

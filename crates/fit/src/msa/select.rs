@@ -85,6 +85,12 @@ pub enum ReferenceTerm {
 
 impl ReferenceTerm {
     /// Both terms, in [`REFERENCE_TERM_NAMES`] order.
+    ///
+    /// ```
+    /// use magfix_fit::msa::{REFERENCE_TERM_NAMES, ReferenceTerm};
+    /// let names: Vec<&str> = ReferenceTerm::ALL.iter().map(|t| t.name()).collect();
+    /// assert_eq!(names, REFERENCE_TERM_NAMES);
+    /// ```
     pub const ALL: [ReferenceTerm; 2] = [ReferenceTerm::DeltaTotal, ReferenceTerm::DeltaDip];
 
     /// The name as in [`REFERENCE_TERM_NAMES`] and [`MsaReport::solved`].
