@@ -30,7 +30,7 @@
 //! `1.17/√n` (1.2 % at 10⁴), which moves the realised rate by
 //! `exp(±k² · 0.012)` ≈ ±20 % — still far inside. The thresholds that would
 //! spend the whole 0.5 % (split equally) are `k_e = 3.02`, `k_F = 3.46`
-//! ([`RobustOptions::for_false_rate`], [`chi_threshold`](magfix_core::stats::chi_threshold)); 4 is preferred
+//! ([`RobustOptions::for_false_rate`], [`magfix_core::stats::chi_threshold`]); 4 is preferred
 //! because bursts worth removing (≥ 100 nT on ~20 nT noise) are beyond 5σ
 //! anyway, so a lower k only eats into the clean tail.
 //!

@@ -85,7 +85,7 @@ pub const DEFAULT_FIRST_BATCH_BYTES: usize = 16 << 20;
 /// ```
 pub const REREADABLE_FIRST_BATCH_BYTES: usize = 2 << 20;
 
-/// Options of [`SurveyReader`].
+/// Options of [`SurveyReader`](super::SurveyReader).
 ///
 /// ```
 /// use magfix_cli::input::{Mode, ReadOptions};
