@@ -766,12 +766,11 @@ fn a_hold_with_random_toolface_is_not_a_rotation_test() {
 
 /// The same hold with the simulator's default soft iron (x–y scales 1.01 /
 /// 0.99, cross-coupling 0.004): the scale and cross-coupling model is
-/// needed, and was rejected because at one inclination it leaves ΔF
-/// prior-dominated (σ 72–86 of the prior's 88 nT) where biases alone
-/// determined it — though the azimuth σ, which carries the prior, was
-/// within its limit. Biases alone: 5.3× (exact reference) and 5.6×
-/// (+150 nT, +0.15°); the full model, now chosen by BIC: 1.03–1.17× and
-/// 1.16–1.44× on seeds 1, 2. Bound 1.5×: the fit's σ predicts 1.09× for a
+/// needed, and must not be rejected for leaving ΔF prior-dominated (at one
+/// inclination its σ is 72–86 nT of the prior's 88 nT, where biases alone
+/// determine it): the azimuth σ carries the prior and stays within its
+/// limit. Biases alone: 5.3× (exact reference) and 5.6× (+150 nT, +0.15°);
+/// the full model, chosen by BIC: 1.03–1.17× and 1.16–1.44× on seeds 1, 2. Bound 1.5×: the fit's σ predicts 1.09× for a
 /// reference error of the prior's size; +150 nT is 1.7 prior σ, and ΔF,
 /// prior-dominated here, passes it into the azimuth nearly whole, so the
 /// correction's error is ~5 of its σ² (q, measured 4.97 on seed 1):

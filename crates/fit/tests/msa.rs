@@ -581,10 +581,11 @@ fn msa_cross_needs_18_stations() {
     }
 }
 
-/// Regression: a change of the axial bias proposed near the end of the
-/// stations made the refinement look at splits past the last station, and
-/// `n - k` overflowed (a panic in debug builds). Twelve stations after the
-/// change: the refinement's ±32 reaches past the end.
+/// A change of the axial bias near the end of the stations: twelve stations
+/// after the change, so the refinement's ±32 window reaches past the last
+/// station. The splits it looks at stay inside the stations (a split past
+/// the end would make `n - k` overflow, a panic in debug builds), and the
+/// change is located at its station.
 #[test]
 fn msa_change_near_the_last_station_is_located_without_overflow() {
     let reference = Reference::new(50_000.0, 65.0).unwrap();
@@ -609,11 +610,12 @@ fn msa_change_near_the_last_station_is_located_without_overflow() {
     );
 }
 
-/// Regression: the short-collar minimisation looped without converging when
-/// the Newton step fell below what f can resolve at working precision (the
-/// backtracking accepted a step that no longer moved Bz), and a
-/// well-conditioned station was left uncorrected as "did not converge". The
-/// minimum is checked against a brute-force scan of f over Bz.
+/// A well-conditioned station where f is flat to rounding near its minimum:
+/// the Newton step falls below what f can resolve at working precision, and
+/// the minimisation must stop there as converged (a step that does not move
+/// Bz ends it) rather than report "did not converge" and leave the station
+/// uncorrected. The minimum is checked against a brute-force scan of f over
+/// Bz.
 #[test]
 fn short_collar_converges_where_f_is_flat_to_rounding() {
     let reference = Reference::new(50_000.0, 72.0).unwrap();

@@ -15,8 +15,9 @@
 //! 15 % too small 91.8 %, both fail) and ±4.8 % at 1σ; the 3σ floor of
 //! 99 % lies 4.7 standard deviations below p = 99.73 %. Measured: 69.5 /
 //! 95.9 / 99.7 % within 1/2/3σ (20 000 seeds, ignored test: 68.1 / 95.4 /
-//! 99.8 %); without the bias prior 46.8 % within 1σ, with the older
-//! independent 150 nT per reference component 73.5 %: both fail.
+//! 99.8 %); without the bias prior 46.8 % within 1σ, with an
+//! independent 150 nT per reference component instead of the total/dip
+//! prior 73.5 %: both fail.
 
 use magfix_core::{Reference, azimuth_deg};
 use magfix_fit::owsg::{MBXY_NT, ReferenceKind};
