@@ -559,10 +559,11 @@ def survey(
 
     Raises:
         MagfixError: Bad data or a refusal, with the command's message
-            (which names the file's line and column, and the command's
-            options: ``--tool-code`` is ``tool_code=``); ValueError: a bad
-            argument or combination; TypeError: an argument of the wrong
-            type.
+            (the arguments' names for its flags: ``tool_code`` for
+            ``--tool-code``) and, where it names them, ``line``, ``row``
+            (``line - 2``, the frame's row) and ``column``; ValueError: a
+            bad argument or combination; TypeError: an argument of the
+            wrong type.
 
     Example:
         >>> import pandas as pd, magfix

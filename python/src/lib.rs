@@ -1255,10 +1255,13 @@ fn survey<'py>(
     let out = match out {
         Ok(v) => v,
         Err(e) => {
+            // The command's messages name its flags: here the arguments.
             if let Some(u) = e.chain().find_map(|c| c.downcast_ref::<opts::UsageError>()) {
-                return Err(PyValueError::new_err(u.0.clone()));
+                return Err(PyValueError::new_err(Words::Python.translate(&u.0)));
             }
-            return Err(magfix_error(py, format!("{e:#}"), None, None));
+            let message = Words::Python.translate(&format!("{e:#}"));
+            let (line, column) = survey_place(&message, &input.name());
+            return Err(magfix_error(py, message, line, column));
         }
     };
     let json = to_json_checked(&out.summaries).map_err(|e| {
@@ -1284,6 +1287,26 @@ fn survey<'py>(
     d.set_item("columns", cols)?;
     d.set_item("summaries", String::from_utf8_lossy(&json).into_owned())?;
     Ok(d)
+}
+
+/// The line and column a survey error names right after the input's name
+/// (`NAME: line 5, column inc: …`), if it does.
+fn survey_place(message: &str, name: &str) -> (Option<u64>, Option<String>) {
+    let Some(rest) = message
+        .strip_prefix(name)
+        .and_then(|r| r.strip_prefix(": line "))
+    else {
+        return (None, None);
+    };
+    let digits = rest
+        .find(|c: char| !c.is_ascii_digit())
+        .unwrap_or(rest.len());
+    let line = rest[..digits].parse().ok();
+    let column = rest[digits..].strip_prefix(", column ").map(|c| {
+        let end = c.find([':', ',', ' ']).unwrap_or(c.len());
+        c[..end].trim_matches('\'').to_string()
+    });
+    (line, column)
 }
 
 /// The compiled part of the `magfix` package; use `magfix` itself.

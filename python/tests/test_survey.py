@@ -120,12 +120,17 @@ def test_errors_are_the_commands(cli, tmp_path):
     with pytest.raises(magfix.MagfixError) as e:
         magfix.survey(bad)
     assert e.value.message == message
+    assert (e.value.line, e.value.row, e.value.column) == (3, 1, "inc")
     with pytest.raises(magfix.MagfixError) as e:
         magfix.survey(pd.read_csv(bad))
     assert e.value.message == message.replace(str(bad), "data")
-    with pytest.raises(ValueError, match="unknown tool code 'nope'"):
-        magfix.survey(STATIONS, tool_code="nope", **REF)
-    with pytest.raises(ValueError, match="needs the reference field"):
+    assert (e.value.line, e.value.row, e.value.column) == (3, 1, "inc")
+    with pytest.raises(ValueError, match="^tool_code MWD: unknown tool code 'MWD'"):
+        magfix.survey(STATIONS, tool_code="MWD", **REF)
+    # The command's words, with the arguments for its flags.
+    with pytest.raises(ValueError, match=r"^tool_code needs the reference field .*: give field_nt F "
+                                         r"dip_deg D declination_deg δ, or lat lon date; or "
+                                         r"tool_code none for positions only$"):
         magfix.survey(STATIONS, tool_code="MWD+SRGM")
     with pytest.raises(ValueError, match=r"^sigma: "):
         magfix.survey(STATIONS, sigma=0.0)

@@ -594,6 +594,41 @@ impl Words {
         }
     }
 
+    /// `text` with every command-line flag (`--a-b`) written as this
+    /// side's name of it (`a_b` for Python): for the messages of code
+    /// that names flags.
+    ///
+    /// ```
+    /// use magfix_cli::opts::Words;
+    /// assert_eq!(Words::Python.translate("--tool-code needs --field-nt F"), "tool_code needs field_nt F");
+    /// assert_eq!(Words::Cli.translate("--tool-code x"), "--tool-code x");
+    /// assert_eq!(Words::Python.translate("a -- b --"), "a -- b --");
+    /// ```
+    pub fn translate(self, text: &str) -> String {
+        if self == Words::Cli {
+            return text.to_string();
+        }
+        let mut out = String::with_capacity(text.len());
+        let mut rest = text;
+        while let Some(i) = rest.find("--") {
+            out.push_str(&rest[..i]);
+            let after = &rest[i + 2..];
+            let end = after
+                .find(|c: char| !(c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-'))
+                .unwrap_or(after.len());
+            let flag = &after[..end];
+            if flag.starts_with(|c: char| c.is_ascii_lowercase()) {
+                out.push_str(&flag.replace('-', "_"));
+            } else {
+                out.push_str("--");
+                out.push_str(flag);
+            }
+            rest = &after[end..];
+        }
+        out.push_str(rest);
+        out
+    }
+
     /// How to give a reference field.
     pub fn give_reference(self) -> &'static str {
         match self {
