@@ -633,7 +633,8 @@ fn correct<'py>(
         )
     })?;
     // The warnings as the command prints them (group, text), with the
-    // argument a suggestion is about where the command names its flag.
+    // arguments' names for the flags they name (the summaries keep the
+    // command's text).
     let warnings = PyList::empty(py);
     for s in &summaries {
         for w in &s.warnings {
@@ -643,7 +644,7 @@ fn correct<'py>(
                 }
                 _ => "",
             };
-            warnings.append(format!("group '{}': {w}{hint}", s.group))?;
+            warnings.append(Words::Python.translate(&format!("group '{}': {w}{hint}", s.group)))?;
         }
     }
     let magfix_cli::output::AddedColumns {

@@ -137,6 +137,17 @@ def test_split_runs_as_the_cli(cli, tmp_path):
     assert s[0]["n_samples"] == 150
     one = compare(cli, tmp_path, path, REF, REF_ARGS)
     assert len(one) == 1
+    # The warning suggesting the split names the argument in Python (the
+    # summary keeps the command's text).
+    p = cli.run("correct", str(path), "-o", str(tmp_path / "o.csv"), *REF_ARGS)
+    expected = [l[len("magfix: warning: "):] for l in p.stderr.splitlines()
+                if l.startswith("magfix: warning: ")]
+    assert any("--split-runs" in w for w in expected)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        magfix.correct(read_csv(path), **REF)
+    got = [str(w.message) for w in caught if issubclass(w.category, magfix.MagfixWarning)]
+    assert got == [w.replace("--split-runs", "split_runs") for w in expected]
 
 
 def test_warnings_as_the_cli_prints_them_on_rotation(cli, tmp_path):
