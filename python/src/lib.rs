@@ -328,7 +328,8 @@ enum Failure {
 
 /// The correction options from the keyword arguments; each is checked
 /// against the command line's range and named when refused.
-#[allow(clippy::too_many_arguments)]
+// The struct update keeps this compiling when the facade adds options.
+#[allow(clippy::too_many_arguments, clippy::needless_update)]
 fn correct_options(
     method: &str,
     reference: ReferenceSpec,

@@ -751,7 +751,7 @@ pub fn survey(
     before_reading: impl FnOnce() -> Result<()>,
 ) -> Result<SurveyOutput> {
     // Usage errors first (status 2), then the files.
-    let reference = a.reference.clone();
+    let reference = a.reference;
     let tool = match &a.tool_code {
         Some(t) => t.clone(),
         None if reference
