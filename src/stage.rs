@@ -13,6 +13,9 @@ use magfix_core::Vector3;
 /// per record and the method's diagnostics.
 pub(crate) struct Corrected {
     pub azimuth_sigma_deg: Option<f64>,
+    /// Per record, the 1σ of its corrected azimuth, degrees, when the
+    /// method states one ([`crate::RowResult::azi_sigma_deg`]).
+    pub azi_sigma: Option<Vec<Option<f64>>>,
     /// The per-sample azimuth noise, finished by `finish::finish_rows` from the
     /// corrected azimuths it computes.
     pub azimuth_noise: Option<PendingAzimuthNoise>,
@@ -41,6 +44,7 @@ impl Corrected {
         let n = b_corr.len();
         Self {
             azimuth_sigma_deg: None,
+            azi_sigma: None,
             azimuth_noise: None,
             method,
             method_detail,

@@ -256,6 +256,8 @@ def correct(
     lut[: len(texts)] = texts
     lut[len(texts)] = None
     added["qc"] = lut[result["qc_codes"]]
+    # In the command's order (the extension's list is the CLI's own).
+    added = {name: added[name] for name in ADDED_COLUMNS}
     frame = table.with_columns(added)
     if drop_noise:
         frame = table.without_rows(frame, added["noise"])

@@ -539,7 +539,7 @@ pub fn parse_msa_terms(s: &str) -> Result<magfix::MsaTermsChoice, String> {
 /// reference, or an exact reference.
 ///
 /// ```
-/// use magfix::fit::owsg::ReferenceKind;
+/// use magfix::ReferenceKind;
 /// use magfix_cli::opts::{ReferenceKindChoice, parse_reference_kind};
 /// assert_eq!(parse_reference_kind("IFR1"), Ok(ReferenceKindChoice::Owsg(ReferenceKind::Ifr1)));
 /// assert_eq!(parse_reference_kind("exact"), Ok(ReferenceKindChoice::Exact));
@@ -550,7 +550,7 @@ pub enum ReferenceKindChoice {
     /// No reference correction.
     Exact,
     /// An OWSG kind.
-    Owsg(magfix::fit::owsg::ReferenceKind),
+    Owsg(magfix::ReferenceKind),
 }
 
 /// Parses `--reference-kind`: `standard-model`, `ifr1`, `ifr2` or `exact`,
@@ -661,7 +661,7 @@ pub fn reference_uncertainty(
     words: Words,
 ) -> Result<magfix::ReferenceUncertainty, UsageError> {
     use magfix::ReferenceUncertainty;
-    use magfix::fit::owsg::{ReferenceKind, ReferencePrior};
+    use magfix::{ReferenceKind, ReferencePrior};
     let kind = match kind {
         Some(ReferenceKindChoice::Exact) => {
             if sigma_nt.is_some() || dip_sigma_deg.is_some() {

@@ -108,13 +108,13 @@ impl std::fmt::Display for ReferenceTerm {
 ///
 /// ```
 /// use magfix_fit::msa::{Estimability, ReferenceTerm, Rejection};
-/// let r = Rejection::ReferenceDegraded {
-///     term: ReferenceTerm::DeltaDip,
-///     estimable: Estimability::PoorlyConditioned { why: "prior-dominated".into() },
+/// let r = Rejection::NotEstimable {
+///     term: "sxy",
+///     estimable: Estimability::PoorlyConditioned { why: "variance inflation factor 40.0 > 25".into() },
 /// };
 /// assert_eq!(
 ///     r.to_string(),
-///     "delta_dip_deg: poorly conditioned, prior-dominated (it was not in the simpler model)"
+///     "sxy: poorly conditioned, variance inflation factor 40.0 > 25"
 /// );
 /// assert_eq!(Rejection::Singular.to_string(), "normal matrix singular");
 /// ```
@@ -148,14 +148,6 @@ pub enum Rejection {
         /// The largest variance inflation and its term, if any.
         worst_vif: Option<(f64, &'static str)>,
     },
-    /// A reference-correction term estimable in the floor model is not in
-    /// this one (prior-dominated or singular).
-    ReferenceDegraded {
-        /// The term.
-        term: ReferenceTerm,
-        /// Its estimability in this candidate.
-        estimable: Estimability,
-    },
 }
 
 impl std::fmt::Display for Rejection {
@@ -186,11 +178,6 @@ impl std::fmt::Display for Rejection {
                 }
                 Ok(())
             }
-            Rejection::ReferenceDegraded { term, estimable } => write!(
-                f,
-                "{term}: {} (it was not in the simpler model)",
-                estimability_words(estimable)
-            ),
         }
     }
 }
@@ -256,18 +243,18 @@ pub struct ModelSelection {
 /// Errors: those of [`msa`](super::msa) for the floor candidate; no candidates.
 ///
 /// ```
-/// use magfix_core::{forward, Reference, TrueAttitude, Vector3};
+/// use magfix_core::{Interference, Matrix3, Reference, Vector3};
 /// use magfix_fit::msa::{msa_select, ModelCandidate, MsaOptions, Station};
-/// use rand::{Rng, SeedableRng};
+/// use magfix_sim::{build_and_turn, simulate_stations, StationSpec};
 /// let r = Reference::new(50_000.0, 65.0)?;
-/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
 /// // Biases only, with 20 nT noise: the scale models do not pay for their terms.
-/// let st: Vec<Station> = (0..80).map(|i| {
-///     let att = TrueAttitude { inc_deg: 5.0 + 0.9 * i as f64, azi_deg: 30.0 + i as f64, gtf_deg: 360.0 * rng.random::<f64>() };
-///     let s = forward(&att, &r, 1.0);
-///     let n = Vector3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * 69.0;
-///     Station::new(s.g, s.b + Vector3::new(50.0, -40.0, 600.0) + n)
-/// }).collect();
+/// let spec = StationSpec {
+///     interference: Interference::new(Vector3::new(50.0, -40.0, 600.0), Matrix3::identity()),
+///     noise_nt: 20.0,
+///     ..StationSpec::new(r)
+/// };
+/// let sim = simulate_stations(&build_and_turn(80, 5.0, 76.1, 30.0, 79.0, 3), &spec, 3)?;
+/// let st: Vec<Station> = sim.meas.iter().map(|s| Station::new(s.g, s.b)).collect();
 /// let (rep, sel) = msa_select(&st, &r, &MsaOptions::default(), &ModelCandidate::ladder())?;
 /// assert_eq!(sel.chosen, 0);
 /// assert!(sel.candidates[1].bic > sel.candidates[0].bic);
@@ -289,15 +276,6 @@ pub fn msa_select(
         ..*opts
     };
     let (floor, floor_fit) = msa_impl(stations, reference, &opts_of(&candidates[0]), None)?;
-    let floor_ref_ok = |r: &MsaReport| {
-        r.reference_correction.as_ref().map(|c| {
-            [
-                c.total_nt.estimable == Estimability::Yes,
-                c.dip_deg.estimable == Estimability::Yes,
-            ]
-        })
-    };
-    let floor_flags = floor_ref_ok(&floor);
     let floor_sigma = floor.azimuth_sigma_deg.unwrap_or(0.0);
     let noise: Vec<f64> = floor
         .stations
@@ -355,19 +333,6 @@ pub fn msa_select(
                             })
                         }
                         Some(_) => {}
-                    }
-                }
-                if why.is_none() {
-                    if let (Some(fl), Some(rc)) = (floor_flags, r.reference_correction.as_ref()) {
-                        for (k, e) in [&rc.total_nt, &rc.dip_deg].into_iter().enumerate() {
-                            if fl[k] && e.estimable != Estimability::Yes {
-                                why = Some(Rejection::ReferenceDegraded {
-                                    term: ReferenceTerm::ALL[k],
-                                    estimable: e.estimable.clone(),
-                                });
-                                break;
-                            }
-                        }
                     }
                 }
                 rejected.push(why.clone());
