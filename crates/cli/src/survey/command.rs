@@ -7,14 +7,17 @@
 //! this reads, checks, converts units and formats.
 //!
 //! Errors are `anyhow` chains as the command prints them; a combination of
-//! options that is not valid is an [`UsageError`] in the chain (exit status
+//! options that is not valid is an [`UsageError`](crate::opts::UsageError) in the chain (exit status
 //! 2 for the command, `ValueError` in Python).
 
+use super::csv_in::{CorrectedGroup, CsvColumns, StationGroup, SurveyCsv, read_survey_csv};
 use super::model::{ErrorModelChoice, UNCERTAINTY_COLUMNS, environment};
+use super::types::{
+    AziRef, Correction, GroupIn, MdUnit, StationFlag, SurveyOptions, TextSource, ToolCodeArg,
+    ToolCodeOut, UnusableOut, usage,
+};
 use super::witsml::{WitsmlTrajectory, read_witsml};
-use super::{AziRef, CorrectedGroup, CsvColumns, MdUnit, StationGroup, SurveyCsv, read_survey_csv};
 use crate::num::{push_angle, push_fixed};
-use crate::opts::UsageError;
 use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{Reference, wrap_deg};
 use magfix::survey::{
@@ -22,166 +25,6 @@ use magfix::survey::{
     reduce_stations,
 };
 use serde::Serialize;
-use std::io::Read;
-use std::path::PathBuf;
-
-/// A [`UsageError`] as an `anyhow` error.
-pub(crate) fn usage(msg: impl Into<String>) -> anyhow::Error {
-    UsageError(msg.into()).into()
-}
-
-/// `--tool-code`: an OWSG code, `auto` or `none`.
-///
-/// ```
-/// use magfix_cli::survey::{ToolCodeArg, parse_tool_code};
-/// assert_eq!(parse_tool_code(" AUTO "), Ok(ToolCodeArg::Auto));
-/// assert_eq!(parse_tool_code("MWD+SRGM"), Ok(ToolCodeArg::Code("MWD+SRGM".into())));
-/// ```
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum ToolCodeArg {
-    /// The code that matches what was done (see `magfix survey --help`).
-    Auto,
-    /// Positions only.
-    None,
-    /// A named code (checked against the model when the run starts).
-    Code(String),
-}
-
-/// Parses `--tool-code`: a code, `auto` or `none` (case-insensitive).
-pub fn parse_tool_code(s: &str) -> Result<ToolCodeArg, String> {
-    let t = s.trim();
-    if t.is_empty() {
-        return Err("an empty tool code (give a code, auto or none)".into());
-    }
-    Ok(match t.to_ascii_lowercase().as_str() {
-        "auto" => ToolCodeArg::Auto,
-        "none" => ToolCodeArg::None,
-        _ => ToolCodeArg::Code(t.to_string()),
-    })
-}
-
-/// `--reference-quality`: the geomagnetic reference the survey was computed against.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum ReferenceQuality {
-    /// A standard-resolution global model (BGGM, MVSD, IGRF, WMM).
-    Srgm,
-    /// In-field referencing, IFR1.
-    Ifr1,
-    /// In-field referencing with interpolation, IFR2.
-    Ifr2,
-}
-
-impl std::str::FromStr for ReferenceQuality {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "srgm" => Ok(ReferenceQuality::Srgm),
-            "ifr1" => Ok(ReferenceQuality::Ifr1),
-            "ifr2" => Ok(ReferenceQuality::Ifr2),
-            o => Err(format!(
-                "unknown reference quality '{o}' (expected srgm, ifr1 or ifr2)"
-            )),
-        }
-    }
-}
-
-/// A text the run reads: a file (`-` is standard input), or text in
-/// memory with the name its messages give it.
-#[derive(Debug, Clone)]
-pub enum TextSource {
-    /// A file; `-` reads standard input.
-    File(PathBuf),
-    /// Text in memory.
-    Text {
-        /// The name messages give it.
-        name: String,
-        /// The text.
-        text: String,
-    },
-}
-
-impl TextSource {
-    /// The name messages give it (`standard input` for `-`).
-    pub fn name(&self) -> String {
-        match self {
-            TextSource::File(p) if p.as_os_str() == "-" => "standard input".to_string(),
-            TextSource::File(p) => p.display().to_string(),
-            TextSource::Text { name, .. } => name.clone(),
-        }
-    }
-
-    /// The whole text (a survey is small); errors name it `what`.
-    pub(crate) fn read_text(&self, what: &str) -> Result<String> {
-        match self {
-            TextSource::File(p) => read_input(p, what),
-            TextSource::Text { text, .. } => Ok(text.clone()),
-        }
-    }
-}
-
-/// The options of `magfix survey` that are not about its output files.
-/// Every value is in its range already (`magfix_cli::opts`).
-#[derive(Debug, Clone)]
-pub struct SurveyOptions {
-    /// `--md-unit` (default: m, or the WITSML file's unit).
-    pub md_unit: Option<MdUnit>,
-    /// `--azi-ref` (default: true, or the WITSML file's aziRef).
-    pub azi_ref: Option<AziRef>,
-    /// `--md-column`.
-    pub md_column: Option<String>,
-    /// `--inc-column`.
-    pub inc_column: Option<String>,
-    /// `--azi-column`.
-    pub azi_column: Option<String>,
-    /// `--group-by`.
-    pub group_by: Option<String>,
-    /// `--delimiter` of a CSV input.
-    pub delimiter: u8,
-    /// `--correct-summary`: the `magfix correct --summary` JSON.
-    pub correct_summary: Option<TextSource>,
-    /// `--tool-code` (default: auto with a declination, none without).
-    pub tool_code: Option<ToolCodeArg>,
-    /// `--error-model`: an OWSG terms CSV.
-    pub error_model: Option<TextSource>,
-    /// `--reference-quality` (default: srgm).
-    pub reference_quality: Option<ReferenceQuality>,
-    /// `--gravity-mps2` (default 9.80665).
-    pub gravity_mps2: Option<f64>,
-    /// `--sigma`: standard deviations of the ellipse columns.
-    pub sigma: f64,
-    /// `--tie-on` md, tvd, north, east.
-    pub tie_on: Option<[f64; 4]>,
-    /// `--vs-azimuth-deg`.
-    pub vs_azimuth_deg: Option<f64>,
-    /// The reference field, resolved.
-    pub reference: Option<Reference>,
-}
-
-impl Default for SurveyOptions {
-    fn default() -> Self {
-        Self {
-            md_unit: None,
-            azi_ref: None,
-            md_column: None,
-            inc_column: None,
-            azi_column: None,
-            group_by: None,
-            delimiter: b',',
-            correct_summary: None,
-            tool_code: None,
-            error_model: None,
-            reference_quality: None,
-            gravity_mps2: None,
-            sigma: DEFAULT_SIGMA,
-            tie_on: None,
-            vs_azimuth_deg: None,
-            reference: None,
-        }
-    }
-}
-
-/// `--sigma`'s default.
-pub const DEFAULT_SIGMA: f64 = 2.0;
 
 /// One column of the output, before formatting.
 #[derive(Debug, Clone, PartialEq)]
@@ -208,28 +51,6 @@ const LEN_DECIMALS: usize = 4;
 /// Decimals of angles and dogleg severity.
 const DEG_DECIMALS: usize = 6;
 
-/// What was done to a group's azimuths, as far as the input says.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub(crate) enum Correction {
-    /// No correction (a plain station survey, or `--method none`).
-    Nothing,
-    /// An axial (short-collar) or rotation-test correction.
-    Axial,
-    /// Brooks multi-station analysis.
-    Msa,
-}
-
-impl std::fmt::Display for Correction {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Correction::Nothing => "no magnetic correction",
-            Correction::Axial => "an axial magnetic correction",
-            Correction::Msa => "Brooks multi-station analysis",
-        })
-    }
-}
-
 /// Where the input came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -241,61 +62,6 @@ pub enum SourceKind {
     /// A WITSML 1.4.1 trajectory.
     Witsml,
 }
-
-/// A station's flags (the `qc` column and the summary).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StationFlag {
-    /// No usable reading had an azimuth (vertical): 0° was used, which
-    /// does not move the position at zero inclination.
-    AzimuthUndefined,
-    /// Some of the station's readings were screened out as noise.
-    ReadingsExcluded,
-    /// Inside the exclusion band of an axial-correction (+AX) code.
-    AxExclusionBand,
-}
-
-impl StationFlag {
-    /// The flag as the `qc` column writes it.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            StationFlag::AzimuthUndefined => "azimuth_undefined",
-            StationFlag::ReadingsExcluded => "readings_excluded",
-            StationFlag::AxExclusionBand => "ax_exclusion_band",
-        }
-    }
-}
-
-/// One group of stations, ready for the library: md in the output unit,
-/// azimuths true.
-pub(crate) struct GroupIn {
-    name: String,
-    stations: Vec<Station>,
-    /// Where each station is in the file ("line 5", an XML place).
-    places: Vec<String>,
-    /// The uncorrected azimuths' stations (a `correct` output).
-    raw: Option<Vec<Station>>,
-    flags: Vec<Vec<StationFlag>>,
-    /// What was done, when the input says; `None` when it cannot tell.
-    pub(crate) correction: Option<Correction>,
-    /// Why `correction` is `None` (for the error of `--tool-code auto`).
-    pub(crate) correction_unknown: Option<String>,
-    tie_on: Option<TieOn>,
-    readings: usize,
-    readings_excluded: usize,
-    unusable: Vec<UnusableOut>,
-}
-
-#[derive(Debug, Clone, Serialize)]
-struct UnusableOut {
-    station: String,
-    line: u64,
-    readings: usize,
-    why: &'static str,
-}
-
-/// A group as the error model sees it.
-pub(crate) type GroupView = GroupIn;
 
 /// The input azimuths' reference turned into true azimuths.
 struct North {
@@ -348,27 +114,6 @@ fn length_unit(u: MdUnit) -> LengthUnit {
         MdUnit::Metre => LengthUnit::Metre,
         MdUnit::Foot => LengthUnit::Foot,
     }
-}
-
-/// Reads the whole input (a survey is small); errors name it.
-fn read_input(path: &std::path::Path, name: &str) -> Result<String> {
-    let mut bytes = Vec::new();
-    if path.as_os_str() == "-" {
-        std::io::stdin()
-            .lock()
-            .read_to_end(&mut bytes)
-            .with_context(|| format!("cannot read {name}"))?;
-    } else {
-        std::fs::File::open(path)
-            .and_then(|mut f| f.read_to_end(&mut bytes))
-            .with_context(|| format!("cannot read {name}"))?;
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        let at = e.utf8_error().valid_up_to();
-        let b = e.as_bytes();
-        let line = 1 + b[..at].iter().filter(|&&c| c == b'\n').count();
-        anyhow!("{name}: line {line}: not valid UTF-8 text (the whole file must be UTF-8)")
-    })
 }
 
 fn is_xml(text: &str) -> bool {
@@ -557,7 +302,7 @@ fn corrected_groups(
         .transpose()?;
     let mut out = Vec::new();
     for g in groups {
-        let key = |s: &super::CorrectedSample| {
+        let key = |s: &super::csv_in::CorrectedSample| {
             s.station.clone().unwrap_or_else(|| format!("md {}", s.md))
         };
         let readings = |raw: bool| -> Vec<Reading<String>> {
@@ -659,13 +404,6 @@ struct BottomHole {
 }
 
 #[derive(Serialize)]
-pub(crate) struct ToolCodeOut {
-    pub code: String,
-    pub correction: Option<Correction>,
-    pub why: String,
-}
-
-#[derive(Serialize)]
 struct Units {
     length: MdUnit,
     dls: &'static str,
@@ -731,7 +469,7 @@ fn station_error(e: SurveyError, name: &str, g: &GroupIn) -> anyhow::Error {
 
 /// `magfix survey` on `input` without its output files: the CSV, its
 /// columns and the summaries. The options' combinations are checked
-/// first ([`UsageError`]s), then `before_reading` runs (the command checks
+/// first ([`UsageError`](crate::opts::UsageError)s), then `before_reading` runs (the command checks
 /// that no output is an input), then the error model, the input and the
 /// correct summary are read.
 ///

@@ -2,7 +2,7 @@
 //! `auto` from what was done), the model (built in, or `--error-model`),
 //! and formatting the library's uncertainty (`magfix::survey::propagate`).
 
-use super::command::{
+use super::types::{
     Correction, GroupView, ReferenceQuality, StationFlag, SurveyOptions, ToolCodeArg, ToolCodeOut,
     usage,
 };

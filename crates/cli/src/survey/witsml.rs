@@ -22,7 +22,7 @@
 //! # Ok::<(), magfix_cli::survey::witsml::WitsmlError>(())
 //! ```
 
-use super::{AziRef, MdUnit};
+use super::types::{AziRef, MdUnit};
 
 /// Where in the XML text a problem is: 1-based line and column, the
 /// element's name and the `uid` of the station (or trajectory) it belongs to.
