@@ -720,11 +720,11 @@ fn hold(inc: f64, azi: f64, offset: FieldOffset) -> WellSpec {
 }
 
 /// A hold at 72–75° with random toolface spans < 3° of inclination and the
-/// whole toolface circle, which `auto` took for a rotation test: one
-/// attitude, fitted as an ellipse against the reference taken as exact.
-/// With a standard-model reference error (+150 nT, +0.15°) that gave
-/// 2.7–4.2× the floor at 72° and 1.8–2.0× at 45° (the cases below) where
-/// MSA, which estimates the reference correction, gives 1.01–1.27×. The
+/// whole toolface circle, as a rotation test does. Taken for one (one
+/// attitude, fitted as an ellipse against the reference taken as exact),
+/// a standard-model reference error (+150 nT, +0.15°) costs 2.7–4.2× the
+/// floor at 72° and 1.8–2.0× at 45° (the cases below), where MSA, which
+/// estimates the reference correction, gives 1.01–1.27×. The
 /// tool axis turns ~50° in azimuth along the hold, which no toolface
 /// harmonic of the interference explains: it is a well, and `auto` runs
 /// MSA. Bound 1.5×: at one inclination the reference correction is partly
@@ -734,17 +734,6 @@ fn hold(inc: f64, azi: f64, offset: FieldOffset) -> WellSpec {
 fn a_hold_with_random_toolface_is_not_a_rotation_test() {
     for (inc, azi) in [(72.0, 20.0), (72.0, 200.0), (45.0, 120.0)] {
         for seed in 1..=2 {
-            let spec = hold(inc, azi, off(150.0, 0.15));
-            let sim = simulate_well(&spec, seed).unwrap();
-            let (recs, truth) = group(&sim, 0);
-            let out = run_terms(&recs, Method::Auto, spec.reference, None);
-            let mut s = Score::default();
-            s.add(&out, &truth);
-            eprintln!(
-                "DIRECT hold {inc}° from {azi}°, seed {seed}: {:.2}× {}",
-                s.ratio(),
-                &out.summary.method_detail[..20]
-            );
             let o = auto(&hold(inc, azi, off(150.0, 0.15)), seed);
             eprintln!(
                 "hold {inc}° from {azi}°, seed {seed}: {:.2}× ({})",
