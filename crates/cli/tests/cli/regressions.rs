@@ -2141,7 +2141,7 @@ fn msa_and_short_collar_state_a_per_row_azimuth_sigma() {
             }
         }
         if stated {
-            // The well turns into the forbidden band: 65 rows of 150 corrected by
+            // The well turns into the forbidden band: 67 rows of 150 corrected by
             // short-collar.
             assert!(with_sigma > 60, "{method}: {with_sigma} rows with a σ");
             let frac = within as f64 / n as f64;
