@@ -219,8 +219,9 @@ fn groups_that_are_not_one_tool_are_rejected_and_named() {
 
 /// σ coverage with the option: over seeds, inclinations and hemispheres,
 /// each group's mean azimuth error lies within 3σ in ≥ 99 % of groups.
-fn coverage(cases: &[(f64, f64, u64)]) -> (usize, usize) {
-    let (mut ok, mut n) = (0, 0);
+/// Returns (covered, groups, mean of (error ÷ σ)²).
+fn coverage(cases: &[(f64, f64, u64)]) -> (usize, usize, f64) {
+    let (mut ok, mut n, mut z2) = (0, 0, 0.0);
     for &(inc, dip, seed) in cases {
         let mut spec = bench(inc, dip);
         spec.samples_per_station = 3;
@@ -232,12 +233,24 @@ fn coverage(cases: &[(f64, f64, u64)]) -> (usize, usize) {
             let s = out[k].summary.azimuth_sigma_deg.unwrap();
             n += 1;
             ok += usize::from(e.abs() <= 3.0 * s);
+            z2 += (e / s).powi(2);
             if e.abs() > 3.0 * s {
                 eprintln!("not covered: I {inc} D {dip} seed {seed} {name}: {e:+.5}° σ {s:.5}°");
             }
         }
     }
-    (ok, n)
+    (ok, n, z2 / n as f64)
+}
+
+/// Against a σ so large that everything is covered: for a correct σ the
+/// mean of (error ÷ σ)² is 1. The groups of one case share one fit, so at
+/// worst (errors fully correlated within a case) it is χ²(cases)/cases:
+/// with 10 cases (120 in the heavy run) below 0.09 with probability ≤ 1e-4
+/// (P(χ²(10) < 0.9)). The floor 0.09 (RMS
+/// 0.3) fails a σ more than 3.3× a correct one.
+fn assert_not_inflated(z2: f64) {
+    eprintln!("RMS of error/σ {:.2}", z2.sqrt());
+    assert!(z2 >= 0.09, "RMS of error/σ {:.2}: σ inflated", z2.sqrt());
 }
 
 #[test]
@@ -251,9 +264,10 @@ fn the_stated_sigma_covers_the_error_with_shared_interference() {
             )
         })
         .collect();
-    let (ok, n) = coverage(&cases);
+    let (ok, n, z2) = coverage(&cases);
     eprintln!("covered {ok}/{n}");
     assert!(ok as f64 >= 0.99 * n as f64, "covered {ok}/{n}");
+    assert_not_inflated(z2);
 }
 
 #[test]
@@ -268,9 +282,10 @@ fn heavy_coverage() {
             )
         })
         .collect();
-    let (ok, n) = coverage(&cases);
+    let (ok, n, z2) = coverage(&cases);
     eprintln!("covered {ok}/{n}");
     assert!(ok as f64 >= 0.99 * n as f64, "covered {ok}/{n}");
+    assert_not_inflated(z2);
 }
 
 /// Without the option, the singular bearings' warnings suggest fitting the
