@@ -236,9 +236,10 @@ pub struct ModelSelection {
 /// 1. Each candidate is solved with robust station exclusion ([`msa`](super::msa)).
 /// 2. A richer candidate is **rejected** when a term is structurally not
 ///    estimable (e.g. the toolface gap), when a term is poorly conditioned
-///    (variance inflation, axial sensitivity), or when the reference
-///    correction becomes prior-dominated where the floor's was not: a model
-///    whose terms trade off is never used.
+///    (variance inflation, axial sensitivity): a model whose terms trade
+///    off is never used. A reference correction the candidate leaves
+///    prior-dominated is not a reason to reject it: the azimuth σ carries
+///    the prior, and the limit on that σ guards the azimuth.
 /// 3. The usable candidates are compared on the stations all of them kept
 ///    by the **Bayesian information criterion** `m ln(RSS/m) + k ln m`
 ///    ([`MsaReport::bic`]): a richer model must lower the residuals by more
