@@ -2064,11 +2064,11 @@ fn bha_change_is_warned_and_split_with_split_runs() {
 }
 
 /// Issue 14 §4: MSA and short-collar state each row's azimuth σ in the
-/// `azi_sigma_deg` column (short-collar stated none before); methods
-/// without a per-station σ leave it empty; the cell is empty where the
-/// azimuth is (forbidden short-collar rows keep their raw azimuth and state
-/// no σ; nor do stations MSA excluded as disturbed). On the well fixture the stated σ covers the error: ≥ 95 % of the
-/// clean rows within 3σ of the truth (the rows share one bias and one
+/// `azi_sigma_deg` column; methods without a per-station σ leave it empty;
+/// the cell is empty where the azimuth is (forbidden short-collar rows keep
+/// their raw azimuth and state no σ; nor do stations MSA excluded as
+/// disturbed). On the well fixture the stated σ covers the error: ≥ 95 % of
+/// the clean rows within 3σ of the truth (the rows share one bias and one
 /// reference error, so they are not independent draws and no binomial
 /// bound applies; 95 % is a floor for a σ that is not far too small —
 /// the seeded coverage test is crates/fit/tests/short_collar_sigma.rs).
@@ -2165,12 +2165,12 @@ fn msa_and_short_collar_state_a_per_row_azimuth_sigma() {
     }
 }
 
-/// Issue 14 §3: `report --split-runs` drew the one-run figures and tables
-/// (the group corrected as one run, bz ≈ 850 nT between the two BHAs'
-/// 400 and 1 300) although `correct --split-runs` corrects two runs. Now
-/// each run is a group of the report, `#1` and `#2`, with its own
-/// sections, figures and table rows, and the axial bias each run's MSA
-/// found (≈ 400 and ≈ 1 300 nT, within 4σ of the truth).
+/// Issue 14 §3: `report --split-runs` shows the runs `correct --split-runs`
+/// corrects, not the group corrected as one run (whose bz, ≈ 850 nT, lies
+/// between the two BHAs' 400 and 1 300): each run is a group of the report,
+/// `#1` and `#2`, with its own sections, figures and table rows, and the
+/// axial bias each run's MSA found (≈ 400 and ≈ 1 300 nT, within 4σ of the
+/// truth).
 #[test]
 fn report_with_split_runs_shows_each_run() {
     use magfix::simulate::{BhaChange, ErrorSpec, HardIronSpec, WellSpec, simulate_well};
