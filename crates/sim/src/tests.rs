@@ -720,6 +720,19 @@ fn build_and_turn_toolface_is_uniform() {
         (mean - 180.0).abs() < 4.0 * 360.0 / (12.0 * 4000f64).sqrt(),
         "{mean}"
     );
+    // A mean of 180° is also what a constant 180° gives: each quadrant holds
+    // a quarter of the toolfaces, ± 4 binomial σ (4 √(0.25 · 0.75 / n) ≈
+    // 2.7 %).
+    let tol = 4.0 * (0.25f64 * 0.75 / path.len() as f64).sqrt();
+    for q in 0..4 {
+        let lo = 90.0 * q as f64;
+        let frac = path
+            .iter()
+            .filter(|a| (lo..lo + 90.0).contains(&a.gtf_deg))
+            .count() as f64
+            / path.len() as f64;
+        assert!((frac - 0.25).abs() < tol, "quadrant {q}: {frac}");
+    }
     assert_ne!(path, build_and_turn(4000, 2.0, 70.0, 40.0, 75.0, 6));
 }
 
