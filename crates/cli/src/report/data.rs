@@ -446,7 +446,9 @@ impl ReportInput {
     /// ```
     pub fn method_runs(&self) -> usize {
         let full = self.figure_groups.min(self.groups.len());
-        full * self.methods().len() + (self.groups.len() - full) * self.table_methods().len()
+        full * self.methods().len()
+            + (self.groups.len() - full) * self.table_methods().len()
+            + usize::from(self.options.shared_interference)
     }
 }
 
