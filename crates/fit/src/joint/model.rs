@@ -182,7 +182,10 @@ pub struct JointFit {
     /// `√λ_min(JᵀJ / n)` with all parameters in nT (`b`, and `C − I`
     /// times F): RMS nT of residual change per nT of the least determined
     /// parameter combination (dimensionless; ~0.1–1 for regular
-    /// geometries). `σ_weakest ≈ σ_noise / (conditioning · √n)`.
+    /// geometries). `σ_weakest ≈ σ_noise / (conditioning · √n)`. Near the
+    /// threshold ([`JointOptions::min_conditioning`]) a free-scale fit of
+    /// [`ScaleMode::Auto`] that the held-scale fit shows to have a σ too
+    /// small has its σ widened and this figure divided by the same factor.
     pub conditioning: f64,
     /// `λ_min / λ_max` of the same matrix.
     pub rcond: f64,

@@ -208,7 +208,13 @@ pub(super) fn fit_joint_points(
     match opts.scale_mode {
         ScaleMode::Free => run(None),
         ScaleMode::Fixed => run(Some(iso0)),
-        ScaleMode::Auto => match run(None) {
+        ScaleMode::Auto => match run(None).and_then(|f| {
+            if f.conditioning < NEAR_THRESHOLD * opts.min_conditioning {
+                widen_near_threshold(f, pts, reference, init, iso0, opts)
+            } else {
+                Ok(f)
+            }
+        }) {
             Err(FitError::Unobservable { reason: free }) => run(Some(iso0)).map_err(|e| match e {
                 FitError::Unobservable { reason } => FitError::Unobservable {
                     reason: format!("{free}; with the x–y scale fixed as well: {reason}"),
@@ -218,6 +224,112 @@ pub(super) fn fit_joint_points(
             other => other,
         },
     }
+}
+
+/// Below this multiple of [`JointOptions::min_conditioning`] a free-scale
+/// fit of [`ScaleMode::Auto`] is checked against the held-scale fit
+/// ([`widen_near_threshold`]); above it the free fit is returned as solved.
+const NEAR_THRESHOLD: f64 = 10.0;
+
+/// [`widen_near_threshold`] checks the free fit's σ against the held-scale
+/// fit only where that fit lies within 5σ of the free one (`Δχ² ≤ 25`).
+/// Farther out the data reject the held scale (the fixture-like soft iron
+/// of 2.2 % off the area-preserving scale: Δχ² ≈ 200–250 at 45°
+/// inclination 5° off the singular curve), and the bound, exact in the
+/// linear regime, is broken by the curvature of a path many σ long rather
+/// than by a σ too small at the estimate.
+const HELD_WITHIN_CHI2: f64 = 25.0;
+
+/// A free-scale fit near the singular curve, checked against the fit with
+/// the scale held at `iso0` where the data do not reject that fit
+/// ([`HELD_WITHIN_CHI2`]). The linearised covariance is evaluated at the
+/// estimate; near the curve the valley of the bz–scale trade-off is not
+/// quadratic, the estimate wanders along it, and the curvature where it
+/// stops can be several times that at the truth (seen: bz 877 ± 47 nT for a
+/// true 1200, conditioning 0.0106 just above 0.01). In a linear model the
+/// held fit, the minimum on the constraint `scale = iso0`, moves every
+/// parameter by `|Δp_i| ≤ √Δχ² σ_i` (Cauchy–Schwarz on the constrained
+/// step), where `Δχ²` is the cost it adds in units of the residual
+/// variance; and a point with `Δχ² ≤ 1` lies inside the 1σ region. So
+/// every `σ_i` is at least `|Δp_i| / √max(Δχ², 1)`: where that bound is
+/// violated the covariance is scaled by the smallest factor `f²` that meets
+/// it (correlations kept) and the conditioning divided by `f` (the
+/// conditioning says `σ_weakest ≈ σ_noise / (conditioning · √n)`). Where
+/// the conditioning so corrected falls below the threshold, the fit is
+/// refused as unobservable, and [`ScaleMode::Auto`] holds the scale. In
+/// the linear regime the bound always holds and the fit is returned
+/// unchanged.
+fn widen_near_threshold(
+    mut free: JointFit,
+    pts: &Points,
+    reference: &Reference,
+    init: &JointInit,
+    iso0: f64,
+    opts: &JointOptions,
+) -> Result<JointFit, FitError> {
+    let check = JointOptions {
+        min_conditioning: 0.0,
+        ..*opts
+    };
+    let mut vb = Some(free.v_before);
+    let Ok(held) = solve_mode(pts, reference, init, &check, Some(iso0), &mut vb, false) else {
+        return Ok(free);
+    };
+    // 2n residuals, six parameters; v_after = 2·cost/n.
+    let m = (2 * free.n).saturating_sub(6) as f64;
+    if !(free.v_after > 0.0 && m > 0.0) {
+        return Ok(free);
+    }
+    let dchi2 = (m * (held.v_after - free.v_after) / free.v_after).max(1.0);
+    if dchi2 > HELD_WITHIN_CHI2 {
+        // The data reject the held scale: the scale is determined, and the
+        // long path to the held fit says nothing of the σ at the estimate.
+        return Ok(free);
+    }
+    let dp = [
+        held.hard_iron.x - free.hard_iron.x,
+        held.hard_iron.y - free.hard_iron.y,
+        held.hard_iron.z - free.hard_iron.z,
+        held.correction_xy[(0, 0)] - free.correction_xy[(0, 0)],
+        held.correction_xy[(0, 1)] - free.correction_xy[(0, 1)],
+        held.correction_xy[(1, 1)] - free.correction_xy[(1, 1)],
+    ];
+    let sd = [
+        free.sigma_hard_iron_nt.x,
+        free.sigma_hard_iron_nt.y,
+        free.sigma_hard_iron_nt.z,
+        free.sigma_correction_xy[0],
+        free.sigma_correction_xy[1],
+        free.sigma_correction_xy[2],
+    ];
+    let f = dp
+        .iter()
+        .zip(sd)
+        .filter(|(_, s)| *s > 0.0)
+        .map(|(d, s)| d.abs() / (s * dchi2.sqrt()))
+        .fold(1.0f64, f64::max);
+    if !(f > 1.0 && f.is_finite()) {
+        return Ok(free);
+    }
+    let conditioning = free.conditioning / f;
+    if conditioning < opts.min_conditioning {
+        return Err(FitError::Unobservable {
+            reason: format!(
+                "hard and soft iron are not determined by F and dip at this attitude (the fit \
+                 with the x–y scale held moves the parameters by up to {f:.1} times the free \
+                 fit's σ for Δχ² = {dchi2:.1}: sensitivity of the weakest combination \
+                 {conditioning:.1e} < {:.1e}); this happens when the tool axis lies near the \
+                 plane of the field and magnetic east",
+                opts.min_conditioning
+            ),
+        });
+    }
+    free.sigma_hard_iron_nt *= f;
+    for s in &mut free.sigma_correction_xy {
+        *s *= f;
+    }
+    free.conditioning = conditioning;
+    Ok(free)
 }
 
 /// One solve with the scale free (`fixed_iso: None`) or fixed. `v_before`

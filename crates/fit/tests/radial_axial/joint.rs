@@ -234,3 +234,30 @@ fn joint_cannot_see_a_rotation_of_the_magnetometer_about_the_tool_axis() {
         "rotation unexpectedly observable: {az} vs floor {floor}"
     );
 }
+
+/// Just above the conditioning threshold the free-scale fit's linearised σ
+/// is several times too small: the estimate wanders along the bz–scale
+/// valley of the singular curve to where the curvature is larger (over
+/// these 16 draws its conditioning spans 0.004–0.011, its bz error grows
+/// with it; on the draw at 0.0106 it returned bz 877 ± 47 nT for a true
+/// 1200, 6.9σ). Checked against the held-scale fit, the σ is widened until
+/// the held fit lies within it, and the widened conditioning is below the
+/// threshold on every draw: the scale is held on all of them.
+#[test]
+fn joint_singular_curve_holds_the_scale_on_every_draw() {
+    let r = Reference::new(50_000.0, 60.0).unwrap();
+    let azi = (1.0f64 / 3.0).acos().to_degrees();
+    let interf = Interference::new(
+        Vector3::new(400.0, 300.0, 1200.0),
+        sym_soft(1.01, 0.005, 0.99),
+    );
+    for seed in 0..16u64 {
+        let d = rotation(60.0, azi, &r, &interf, 10, 72, 90 ^ seed);
+        let auto = fit_joint(&d.meas, None, &r, &JointOptions::default()).unwrap();
+        assert!(
+            auto.scale_fixed,
+            "draw {seed}: free scale, conditioning {:.4}, bz {:.0} ± {:.0}",
+            auto.conditioning, auto.hard_iron.z, auto.sigma_hard_iron_nt.z
+        );
+    }
+}
