@@ -229,7 +229,7 @@ pub(super) fn fit_joint_points(
 /// Below this multiple of [`JointOptions::min_conditioning`] a free-scale
 /// fit of [`ScaleMode::Auto`] is checked against the held-scale fit
 /// ([`widen_near_threshold`]); above it the free fit is returned as solved.
-const NEAR_THRESHOLD: f64 = 10.0;
+const NEAR_THRESHOLD: f64 = 3.0;
 
 /// [`widen_near_threshold`] checks the free fit's σ against the held-scale
 /// fit only where that fit lies within 5σ of the free one (`Δχ² ≤ 25`).
@@ -240,9 +240,10 @@ const NEAR_THRESHOLD: f64 = 10.0;
 /// than by a σ too small at the estimate.
 const HELD_WITHIN_CHI2: f64 = 25.0;
 
-/// A free-scale fit near the singular curve, checked against the fit with
-/// the scale held at `iso0` where the data do not reject that fit
-/// ([`HELD_WITHIN_CHI2`]). The linearised covariance is evaluated at the
+/// A free-scale fit near the singular curve, its σ checked along its
+/// weakest combination ([`line_widening`]) and against the fit with the
+/// scale held at `iso0` where the data do not reject that fit
+/// ([`HELD_WITHIN_CHI2`]); the larger shortfall is applied. The linearised covariance is evaluated at the
 /// estimate; near the curve the valley of the bz–scale trade-off is not
 /// quadratic, the estimate wanders along it, and the curvature where it
 /// stops can be several times that at the truth (seen: bz 877 ± 47 nT for a
@@ -260,32 +261,32 @@ const HELD_WITHIN_CHI2: f64 = 25.0;
 /// the linear regime the bound always holds and the fit is returned
 /// unchanged.
 fn widen_near_threshold(
-    mut free: JointFit,
+    free: JointFit,
     pts: &Points,
     reference: &Reference,
     init: &JointInit,
     iso0: f64,
     opts: &JointOptions,
 ) -> Result<JointFit, FitError> {
+    let f_line = line_widening(&free, pts, reference);
     let check = JointOptions {
         min_conditioning: 0.0,
         ..*opts
     };
     let mut vb = Some(free.v_before);
-    let Ok(held) = solve_mode(pts, reference, init, &check, Some(iso0), &mut vb, false) else {
-        return Ok(free);
-    };
+    let held = solve_mode(pts, reference, init, &check, Some(iso0), &mut vb, false).ok();
     // 2n residuals, six parameters; v_after = 2·cost/n.
     let m = (2 * free.n).saturating_sub(6) as f64;
-    if !(free.v_after > 0.0 && m > 0.0) {
-        return Ok(free);
-    }
-    let dchi2 = (m * (held.v_after - free.v_after) / free.v_after).max(1.0);
-    if dchi2 > HELD_WITHIN_CHI2 {
-        // The data reject the held scale: the scale is determined, and the
-        // long path to the held fit says nothing of the σ at the estimate.
-        return Ok(free);
-    }
+    let held = held.filter(|_| free.v_after > 0.0 && m > 0.0);
+    let dchi2 = held.as_ref().map_or(f64::INFINITY, |h| {
+        (m * (h.v_after - free.v_after) / free.v_after).max(1.0)
+    });
+    // Where the data reject the held scale the scale is determined, and the
+    // long path to the held fit says nothing of the σ at the estimate.
+    let held = held.filter(|_| dchi2 <= HELD_WITHIN_CHI2);
+    let Some(held) = held else {
+        return finish_widening(free, f_line, opts);
+    };
     let dp = [
         held.hard_iron.x - free.hard_iron.x,
         held.hard_iron.y - free.hard_iron.y,
@@ -307,7 +308,53 @@ fn widen_near_threshold(
         .zip(sd)
         .filter(|(_, s)| *s > 0.0)
         .map(|(d, s)| d.abs() / (s * dchi2.sqrt()))
-        .fold(1.0f64, f64::max);
+        .fold(f_line, f64::max);
+    finish_widening(free, f, opts)
+}
+
+/// The factor by which the free fit's σ falls short along its weakest
+/// combination `w`: the cost 3σ_w from the estimate, both ways along `w`,
+/// in units of the residual variance, is 9 where the model is linear; a
+/// line is an upper bound of the profile, so where it rises less (`Δχ² <
+/// 9` on either side) the valley is flatter than the curvature at the
+/// estimate says and σ_w is at least `3 / √Δχ²` times the stated one.
+/// (Horizontal east–west, draws whose conditioning lands at 0.0107–0.0109
+/// where the others give ~0.001: Δχ² 2.6–3.1 on one side.)
+fn line_widening(free: &JointFit, pts: &Points, reference: &Reference) -> f64 {
+    let scale = reference.total_nt();
+    let (c, b) = (&free.correction_xy, &free.hard_iron);
+    let p = DVector::from_vec(vec![
+        b.x,
+        b.y,
+        b.z,
+        (c[(0, 0)] - 1.0) * scale,
+        c[(0, 1)] * scale,
+        (c[(1, 1)] - 1.0) * scale,
+    ]);
+    let w = DVector::from_row_slice(&free.weakest_combination);
+    let n = free.n as f64;
+    let s2 = n * free.v_after / (2.0 * n - 6.0);
+    let sw = (s2 / n).sqrt() / free.conditioning;
+    if !(s2 > 0.0 && sw.is_finite()) {
+        return 1.0;
+    }
+    let prob = Problem::new(pts, reference, None);
+    let (mut jtj, mut jtr) = (DMatrix::zeros(6, 6), DVector::zeros(6));
+    let mut ss = |q: &DVector<f64>| prob.normal_equations(q, &mut jtj, &mut jtr).ok();
+    let (Some(s0), Some(sp), Some(sm)) = (
+        ss(&p),
+        ss(&(&p + &w * (3.0 * sw))),
+        ss(&(&p - &w * (3.0 * sw))),
+    ) else {
+        return 1.0;
+    };
+    let rise = ((sp - s0).min(sm - s0) / s2).max(f64::MIN_POSITIVE);
+    (3.0 / rise.sqrt()).clamp(1.0, 1e6)
+}
+
+/// The free fit with its σ scaled by `f` and its conditioning divided by
+/// it, or the refusal where that conditioning is below the threshold.
+fn finish_widening(mut free: JointFit, f: f64, opts: &JointOptions) -> Result<JointFit, FitError> {
     if !(f > 1.0 && f.is_finite()) {
         return Ok(free);
     }
@@ -315,11 +362,10 @@ fn widen_near_threshold(
     if conditioning < opts.min_conditioning {
         return Err(FitError::Unobservable {
             reason: format!(
-                "hard and soft iron are not determined by F and dip at this attitude (the fit \
-                 with the x–y scale held moves the parameters by up to {f:.1} times the free \
-                 fit's σ for Δχ² = {dchi2:.1}: sensitivity of the weakest combination \
-                 {conditioning:.1e} < {:.1e}); this happens when the tool axis lies near the \
-                 plane of the field and magnetic east",
+                "hard and soft iron are not determined by F and dip at this attitude (the \
+                 likelihood is {f:.1} times wider than the free fit's σ along its weakest \
+                 combination: sensitivity {conditioning:.1e} < {:.1e}); this happens when the \
+                 tool axis lies near the plane of the field and magnetic east",
                 opts.min_conditioning
             ),
         });
