@@ -256,6 +256,8 @@ def correct(
     lut[: len(texts)] = texts
     lut[len(texts)] = None
     added["qc"] = lut[result["qc_codes"]]
+    # In the command's order (the extension's list is the CLI's own).
+    added = {name: added[name] for name in ADDED_COLUMNS}
     frame = table.with_columns(added)
     if drop_noise:
         frame = table.without_rows(frame, added["noise"])
@@ -559,10 +561,11 @@ def survey(
 
     Raises:
         MagfixError: Bad data or a refusal, with the command's message
-            (which names the file's line and column, and the command's
-            options: ``--tool-code`` is ``tool_code=``); ValueError: a bad
-            argument or combination; TypeError: an argument of the wrong
-            type.
+            (the arguments' names for its flags: ``tool_code`` for
+            ``--tool-code``) and, where it names them, ``line``, ``row``
+            (``line - 2``, the frame's row) and ``column``; ValueError: a
+            bad argument or combination; TypeError: an argument of the
+            wrong type.
 
     Example:
         >>> import pandas as pd, magfix

@@ -766,12 +766,11 @@ fn a_hold_with_random_toolface_is_not_a_rotation_test() {
 
 /// The same hold with the simulator's default soft iron (x–y scales 1.01 /
 /// 0.99, cross-coupling 0.004): the scale and cross-coupling model is
-/// needed, and was rejected because at one inclination it leaves ΔF
-/// prior-dominated (σ 72–86 of the prior's 88 nT) where biases alone
-/// determined it — though the azimuth σ, which carries the prior, was
-/// within its limit. Biases alone: 5.3× (exact reference) and 5.6×
-/// (+150 nT, +0.15°); the full model, now chosen by BIC: 1.03–1.17× and
-/// 1.16–1.44× on seeds 1, 2. Bound 1.5×: the fit's σ predicts 1.09× for a
+/// needed, and must not be rejected for leaving ΔF prior-dominated (at one
+/// inclination its σ is 72–86 nT of the prior's 88 nT, where biases alone
+/// determine it): the azimuth σ carries the prior and stays within its
+/// limit. Biases alone: 5.3× (exact reference) and 5.6× (+150 nT, +0.15°);
+/// the full model, chosen by BIC: 1.03–1.17× and 1.16–1.44× on seeds 1, 2. Bound 1.5×: the fit's σ predicts 1.09× for a
 /// reference error of the prior's size; +150 nT is 1.7 prior σ, and ΔF,
 /// prior-dominated here, passes it into the azimuth nearly whole, so the
 /// correction's error is ~5 of its σ² (q, measured 4.97 on seed 1):
@@ -961,4 +960,52 @@ fn soft_iron_40_is_at_its_information_floor() {
 #[ignore = "40 seeds"]
 fn soft_iron_40_floor_sweep() {
     soft_iron_40_over(40);
+}
+
+/// Issue 14 §4, short-collar: the stated σ holds the priors' errors; soft
+/// iron, which they do not hold, shows in the residuals against the
+/// reference (variance factor > 1) and scales the σ up. Within the priors
+/// (50/−40 nT x–y bias, no soft iron, exact reference) the factor stays
+/// below 1 (measured 0.2: the reference prior of 88 nT/0.14° is not drawn
+/// here) and is not applied; with 2 % x–y soft iron it is 11.0 and the
+/// rows' errors are within 3σ for ≥ 95 % of them (measured 100 %; 43 %
+/// without the factor: the scaled σ errs on the safe side, the soft iron
+/// moving the residual and the azimuth differently; one well, its rows
+/// share one soft iron, so no binomial bound applies).
+#[test]
+fn short_collar_variance_factor_sees_soft_iron() {
+    for (scale, soft) in [([1.0, 1.0], false), ([1.02, 0.98], true)] {
+        let spec = WellSpec {
+            errors: ErrorSpec {
+                hard_iron: HardIronSpec::Fixed([50.0, -40.0, 600.0]),
+                ..errors(scale)
+            },
+            ..well_300(off(0.0, 0.0), scale)
+        };
+        let sim = simulate_well(&spec, 3).unwrap();
+        let (recs, truth) = group(&sim, 0);
+        let out = run_terms(&recs, Method::ShortCollar, spec.reference, None);
+        let vf = out.summary.short_collar.as_ref().unwrap().variance_factor;
+        let (mut n, mut within, mut within_unscaled) = (0, 0, 0);
+        for (r, t) in out.rows.iter().zip(&truth) {
+            if let (Some(a), Some(s)) = (r.azi_deg, r.azi_sigma_deg) {
+                n += 1;
+                let e = crate::util::angle_diff(a, t.attitude.azi_deg).abs();
+                within += usize::from(e <= 3.0 * s);
+                within_unscaled += usize::from(e <= 3.0 * s / vf.max(1.0).sqrt());
+            }
+        }
+        let frac = within as f64 / n as f64;
+        eprintln!(
+            "soft iron {soft}: variance factor {vf:.2}, {:.1} % of {n} within 3σ ({:.1} % unscaled)",
+            100.0 * frac,
+            100.0 * within_unscaled as f64 / n as f64
+        );
+        if soft {
+            assert!(vf > 2.0, "{vf}");
+        } else {
+            assert!(vf < 1.0, "{vf}");
+        }
+        assert!(frac >= 0.95, "soft iron {soft}: {:.1} %", 100.0 * frac);
+    }
 }
