@@ -208,7 +208,13 @@ pub(super) fn fit_joint_points(
     match opts.scale_mode {
         ScaleMode::Free => run(None),
         ScaleMode::Fixed => run(Some(iso0)),
-        ScaleMode::Auto => match run(None) {
+        ScaleMode::Auto => match run(None).and_then(|f| {
+            if f.conditioning < NEAR_THRESHOLD * opts.min_conditioning {
+                widen_near_threshold(f, pts, reference, init, iso0, opts)
+            } else {
+                Ok(f)
+            }
+        }) {
             Err(FitError::Unobservable { reason: free }) => run(Some(iso0)).map_err(|e| match e {
                 FitError::Unobservable { reason } => FitError::Unobservable {
                     reason: format!("{free}; with the x–y scale fixed as well: {reason}"),
@@ -218,6 +224,158 @@ pub(super) fn fit_joint_points(
             other => other,
         },
     }
+}
+
+/// Below this multiple of [`JointOptions::min_conditioning`] a free-scale
+/// fit of [`ScaleMode::Auto`] is checked against the held-scale fit
+/// ([`widen_near_threshold`]); above it the free fit is returned as solved.
+const NEAR_THRESHOLD: f64 = 3.0;
+
+/// [`widen_near_threshold`] checks the free fit's σ against the held-scale
+/// fit only where that fit lies within 5σ of the free one (`Δχ² ≤ 25`).
+/// Farther out the data reject the held scale (the fixture-like soft iron
+/// of 2.2 % off the area-preserving scale: Δχ² ≈ 200–250 at 45°
+/// inclination 5° off the singular curve), and the bound, exact in the
+/// linear regime, is broken by the curvature of a path many σ long rather
+/// than by a σ too small at the estimate.
+const HELD_WITHIN_CHI2: f64 = 25.0;
+
+/// A free-scale fit near the singular curve, its σ checked along its
+/// weakest combination ([`line_widening`]) and against the fit with the
+/// scale held at `iso0` where the data do not reject that fit
+/// ([`HELD_WITHIN_CHI2`]); the larger shortfall is applied. The linearised covariance is evaluated at the
+/// estimate; near the curve the valley of the bz–scale trade-off is not
+/// quadratic, the estimate wanders along it, and the curvature where it
+/// stops can be several times that at the truth (seen: bz 877 ± 47 nT for a
+/// true 1200, conditioning 0.0106 just above 0.01). In a linear model the
+/// held fit, the minimum on the constraint `scale = iso0`, moves every
+/// parameter by `|Δp_i| ≤ √Δχ² σ_i` (Cauchy–Schwarz on the constrained
+/// step), where `Δχ²` is the cost it adds in units of the residual
+/// variance; and a point with `Δχ² ≤ 1` lies inside the 1σ region. So
+/// every `σ_i` is at least `|Δp_i| / √max(Δχ², 1)`: where that bound is
+/// violated the covariance is scaled by the smallest factor `f²` that meets
+/// it (correlations kept) and the conditioning divided by `f` (the
+/// conditioning says `σ_weakest ≈ σ_noise / (conditioning · √n)`). Where
+/// the conditioning so corrected falls below the threshold, the fit is
+/// refused as unobservable, and [`ScaleMode::Auto`] holds the scale. In
+/// the linear regime the bound always holds and the fit is returned
+/// unchanged.
+fn widen_near_threshold(
+    free: JointFit,
+    pts: &Points,
+    reference: &Reference,
+    init: &JointInit,
+    iso0: f64,
+    opts: &JointOptions,
+) -> Result<JointFit, FitError> {
+    let f_line = line_widening(&free, pts, reference);
+    let check = JointOptions {
+        min_conditioning: 0.0,
+        ..*opts
+    };
+    let mut vb = Some(free.v_before);
+    let held = solve_mode(pts, reference, init, &check, Some(iso0), &mut vb, false).ok();
+    // 2n residuals, six parameters; v_after = 2·cost/n.
+    let m = (2 * free.n).saturating_sub(6) as f64;
+    let held = held.filter(|_| free.v_after > 0.0 && m > 0.0);
+    let dchi2 = held.as_ref().map_or(f64::INFINITY, |h| {
+        (m * (h.v_after - free.v_after) / free.v_after).max(1.0)
+    });
+    // Where the data reject the held scale the scale is determined, and the
+    // long path to the held fit says nothing of the σ at the estimate.
+    let held = held.filter(|_| dchi2 <= HELD_WITHIN_CHI2);
+    let Some(held) = held else {
+        return finish_widening(free, f_line, opts);
+    };
+    let dp = [
+        held.hard_iron.x - free.hard_iron.x,
+        held.hard_iron.y - free.hard_iron.y,
+        held.hard_iron.z - free.hard_iron.z,
+        held.correction_xy[(0, 0)] - free.correction_xy[(0, 0)],
+        held.correction_xy[(0, 1)] - free.correction_xy[(0, 1)],
+        held.correction_xy[(1, 1)] - free.correction_xy[(1, 1)],
+    ];
+    let sd = [
+        free.sigma_hard_iron_nt.x,
+        free.sigma_hard_iron_nt.y,
+        free.sigma_hard_iron_nt.z,
+        free.sigma_correction_xy[0],
+        free.sigma_correction_xy[1],
+        free.sigma_correction_xy[2],
+    ];
+    let f = dp
+        .iter()
+        .zip(sd)
+        .filter(|(_, s)| *s > 0.0)
+        .map(|(d, s)| d.abs() / (s * dchi2.sqrt()))
+        .fold(f_line, f64::max);
+    finish_widening(free, f, opts)
+}
+
+/// The factor by which the free fit's σ falls short along its weakest
+/// combination `w`: the cost 3σ_w from the estimate, both ways along `w`,
+/// in units of the residual variance, is 9 where the model is linear; a
+/// line is an upper bound of the profile, so where it rises less (`Δχ² <
+/// 9` on either side) the valley is flatter than the curvature at the
+/// estimate says and σ_w is at least `3 / √Δχ²` times the stated one.
+/// (Horizontal east–west, draws whose conditioning lands at 0.0107–0.0109
+/// where the others give ~0.001: Δχ² 2.6–3.1 on one side.)
+fn line_widening(free: &JointFit, pts: &Points, reference: &Reference) -> f64 {
+    let scale = reference.total_nt();
+    let (c, b) = (&free.correction_xy, &free.hard_iron);
+    let p = DVector::from_vec(vec![
+        b.x,
+        b.y,
+        b.z,
+        (c[(0, 0)] - 1.0) * scale,
+        c[(0, 1)] * scale,
+        (c[(1, 1)] - 1.0) * scale,
+    ]);
+    let w = DVector::from_row_slice(&free.weakest_combination);
+    let n = free.n as f64;
+    let s2 = n * free.v_after / (2.0 * n - 6.0);
+    let sw = (s2 / n).sqrt() / free.conditioning;
+    if !(s2 > 0.0 && sw.is_finite()) {
+        return 1.0;
+    }
+    let prob = Problem::new(pts, reference, None);
+    let (mut jtj, mut jtr) = (DMatrix::zeros(6, 6), DVector::zeros(6));
+    let mut ss = |q: &DVector<f64>| prob.normal_equations(q, &mut jtj, &mut jtr).ok();
+    let (Some(s0), Some(sp), Some(sm)) = (
+        ss(&p),
+        ss(&(&p + &w * (3.0 * sw))),
+        ss(&(&p - &w * (3.0 * sw))),
+    ) else {
+        return 1.0;
+    };
+    let rise = ((sp - s0).min(sm - s0) / s2).max(f64::MIN_POSITIVE);
+    (3.0 / rise.sqrt()).clamp(1.0, 1e6)
+}
+
+/// The free fit with its σ scaled by `f` and its conditioning divided by
+/// it, or the refusal where that conditioning is below the threshold.
+fn finish_widening(mut free: JointFit, f: f64, opts: &JointOptions) -> Result<JointFit, FitError> {
+    if !(f > 1.0 && f.is_finite()) {
+        return Ok(free);
+    }
+    let conditioning = free.conditioning / f;
+    if conditioning < opts.min_conditioning {
+        return Err(FitError::Unobservable {
+            reason: format!(
+                "hard and soft iron are not determined by F and dip at this attitude (the \
+                 likelihood is {f:.1} times wider than the free fit's σ along its weakest \
+                 combination: sensitivity {conditioning:.1e} < {:.1e}); this happens when the \
+                 tool axis lies near the plane of the field and magnetic east",
+                opts.min_conditioning
+            ),
+        });
+    }
+    free.sigma_hard_iron_nt *= f;
+    for s in &mut free.sigma_correction_xy {
+        *s *= f;
+    }
+    free.conditioning = conditioning;
+    Ok(free)
 }
 
 /// One solve with the scale free (`fixed_iso: None`) or fixed. `v_before`
