@@ -13,5 +13,6 @@ mod rotation;
 mod screening;
 mod shared;
 mod singular;
+mod survey;
 mod units;
 mod well;

@@ -679,5 +679,5 @@ pub const TIE_ON: RealList<4> = RealList {
 };
 /// `survey --vs-azimuth-deg`.
 pub const VS_AZIMUTH_DEG: Real = Real::closed_open(0.0, 360.0, "degrees");
-/// `survey --sigma`: the ellipse's number of standard deviations.
+/// `survey --sigma` and `report --sigma`: the ellipses' number of standard deviations.
 pub const SIGMA: Real = Real::open_closed(0.0, 10.0, "");

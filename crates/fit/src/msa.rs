@@ -2138,7 +2138,8 @@ fn locate_change(
     }
     // Sum of squares of the two-part model split at station `k`.
     let two_part = |k: usize| -> Option<(f64, (f64, f64), (f64, f64), usize)> {
-        if k < MIN_RUN_STATIONS || n - k < MIN_RUN_STATIONS {
+        // The scan around k0 may reach past the last station.
+        if k < MIN_RUN_STATIONS || n.saturating_sub(k) < MIN_RUN_STATIONS {
             return None;
         }
         let st = shifted(stations, k, delta0, sz);
@@ -2147,7 +2148,7 @@ fn locate_change(
         let t = step_sums(&f.problem(&f.used), &f.th)?;
         let (ss, _, b, a) = step_fit(&t, &f.th, left, f.dof)?;
         // δ0 was removed from the readings: the step is δ0 plus the refit.
-        Some((ss, b, (a.0 + delta0, a.1), f.dof - 1))
+        Some((ss, b, (a.0 + delta0, a.1), f.dof.checked_sub(1)?))
     };
     let mut best: Option<(usize, (f64, (f64, f64), (f64, f64), usize))> = None;
     let consider = |k: usize, best: &mut Option<(usize, _)>| {

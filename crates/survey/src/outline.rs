@@ -109,6 +109,47 @@ impl Cov3 {
     }
 }
 
+impl Cov3 {
+    /// The covariance in the frame of a vertical section along
+    /// `azimuth_deg`: first axis along the section (horizontal, at that
+    /// azimuth), second axis down, third the horizontal normal to the
+    /// section (90° clockwise from it). Its
+    /// [`horizontal_ellipse`](Cov3::horizontal_ellipse) is then the ellipse
+    /// in the section's plane, its azimuth the major axis's angle from the
+    /// section axis toward down, and [`Ellipse::outline`] gives (section,
+    /// down) points.
+    ///
+    /// ```
+    /// use magfix_survey::Cov3;
+    /// // North 9, east 4, down 1: a section along east sees 4 and 1.
+    /// let c = Cov3 { nn: 9.0, ee: 4.0, vv: 1.0, ..Cov3::default() };
+    /// let s = c.in_vertical_section(90.0);
+    /// assert!((s.nn - 4.0).abs() < 1e-12 && (s.ee - 1.0).abs() < 1e-12 && (s.vv - 9.0).abs() < 1e-12);
+    /// let e = s.horizontal_ellipse(2.0);
+    /// assert!((e.semi_major - 4.0).abs() < 1e-12 && (e.semi_minor - 2.0).abs() < 1e-12);
+    /// assert!(e.azimuth_deg.abs() < 1e-9); // along the section
+    /// ```
+    pub fn in_vertical_section(&self, azimuth_deg: f64) -> Cov3 {
+        let (s, c) = azimuth_deg.to_radians().sin_cos();
+        let axes = [[c, s, 0.0], [0.0, 0.0, 1.0], [-s, c, 0.0]];
+        let m = self.matrix();
+        let q = |i: usize, j: usize| {
+            let (a, b) = (axes[i], axes[j]);
+            (0..3)
+                .map(|r| a[r] * (0..3).map(|k| m[r][k] * b[k]).sum::<f64>())
+                .sum::<f64>()
+        };
+        Cov3 {
+            nn: q(0, 0),
+            ee: q(1, 1),
+            vv: q(2, 2),
+            ne: q(0, 1),
+            nv: q(0, 2),
+            ev: q(1, 2),
+        }
+    }
+}
+
 impl Trajectory {
     /// Indices of about `count` points at regular measured-depth
     /// intervals, for drawing ellipses along the well: for each of

@@ -251,6 +251,8 @@ pub(crate) struct GroupReport {
     pub truth: TruthView,
     /// The cap on noise points drawn.
     pub noise_cap: usize,
+    /// Standard deviations of the trajectory's ellipses.
+    pub sigma: f64,
 }
 
 impl GroupReport {
@@ -495,6 +497,7 @@ fn extract(
     noise_cap: usize,
     well: Option<&magfix_core::Reference>,
     is_well: bool,
+    quality: (magfix::survey::ReferenceQuality, bool),
 ) -> Extract {
     let sel_corr = sel
         .iter()
@@ -614,7 +617,10 @@ fn extract(
         })
         .unwrap_or_default();
     let track = (is_well && g.records.iter().all(|r| r.md.is_some()) && !g.records.is_empty())
-        .then(|| super::track::track(g, rows, raw_method, well));
+        .then(|| {
+            let correction = super::track::correction_of(&summary, raw_method);
+            super::track::track(g, rows, raw_method, well, correction, quality)
+        });
     Extract {
         track,
         msa_station_md,
@@ -707,6 +713,7 @@ pub(crate) fn prepare(
                     noise_cap,
                     input.options.reference.as_ref(),
                     !layout.rotation,
+                    super::track::reference_quality(&input.options.reference_uncertainty),
                 )
             })
             .map_err(|e| match e {
@@ -736,6 +743,7 @@ pub(crate) fn prepare(
         primary,
         truth,
         noise_cap,
+        sigma: input.sigma,
     })
 }
 

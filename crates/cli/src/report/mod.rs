@@ -107,6 +107,16 @@ pub const DEFAULT_FIGURE_GROUPS: usize = 50;
 /// ```
 pub const DEFAULT_TABLE_GROUPS: usize = 10_000;
 
+/// Default number of standard deviations of the horizontal ellipses of
+/// uncertainty drawn along a well's plan view (`--sigma`).
+///
+/// ```
+/// use magfix_cli::report::{ReportInput, DEFAULT_SIGMA};
+/// assert_eq!(DEFAULT_SIGMA, 2.0);
+/// assert_eq!(ReportInput::new("x.csv", Vec::new()).sigma, DEFAULT_SIGMA);
+/// ```
+pub const DEFAULT_SIGMA: f64 = 2.0;
+
 /// How figure 5 and 6 place the stations along the x axis.
 ///
 /// ```
@@ -178,6 +188,9 @@ pub struct ReportInput {
     pub reference_note: String,
     /// The truth file joined to the input, when one was.
     pub truth_source: Option<String>,
+    /// Standard deviations of a well's trajectory ellipses
+    /// ([`DEFAULT_SIGMA`]).
+    pub sigma: f64,
 }
 
 impl ReportInput {
@@ -204,6 +217,7 @@ impl ReportInput {
             max_table_groups: DEFAULT_TABLE_GROUPS,
             reference_note: String::new(),
             truth_source: None,
+            sigma: DEFAULT_SIGMA,
         }
     }
 
@@ -386,6 +400,11 @@ pub struct ReportArgs {
     #[arg(long, value_name = "N", allow_negative_numbers = true,
           value_parser = crate::opts::FIGURE_GROUPS, default_value_t = DEFAULT_FIGURE_GROUPS)]
     pub figure_groups: usize,
+    /// Standard deviations of the horizontal ellipses of uncertainty drawn along a well's plan
+    /// view (ISCWSA/OWSG model of the raw and the corrected survey's tool codes). Valid: (0, 10].
+    #[arg(long, value_name = "K", allow_negative_numbers = true,
+          value_parser = crate::opts::SIGMA, default_value_t = DEFAULT_SIGMA)]
+    pub sigma: f64,
 }
 
 /// Progress of a report: one tick per method run on a group.
@@ -475,7 +494,7 @@ fn render_with(input: &ReportInput, progress: &dyn Progress) -> Result<String, R
 /// std::fs::write(&input, "gx,gy,gz,bx,by,bz\n0,-0.5,0.8660254,20000,0,40000\n")?;
 /// let out = dir.path().join("r.html");
 /// let args = ReportArgs { output: Some(out.clone()), compare: Vec::new(), no_compare: true, truth: None,
-///                         x_axis: Default::default(), max_points: 4000, figure_groups: 50 };
+///                         x_axis: Default::default(), max_points: 4000, figure_groups: 50, sigma: 2.0 };
 /// let opts = magfix::CorrectOptions { method: magfix::Method::None, ..Default::default() };
 /// run_report(&InputSource::Path(input), Default::default(), &args, opts, "")?;
 /// assert!(std::fs::read_to_string(&out)?.contains("</html>"));
@@ -499,6 +518,7 @@ pub fn run_report(
     input.x_axis = args.x_axis;
     input.max_points = args.max_points;
     input.figure_groups = args.figure_groups;
+    input.sigma = args.sigma;
     let steps = input.method_runs() as u64;
     let html = if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(steps);

@@ -66,6 +66,7 @@ fn report_args(output: &Path, truth: Option<&Path>) -> ReportArgs {
         x_axis: XAxis::Auto,
         max_points: 4000,
         figure_groups: magfix_cli::report::DEFAULT_FIGURE_GROUPS,
+        sigma: magfix_cli::report::DEFAULT_SIGMA,
     }
 }
 
@@ -543,21 +544,59 @@ fn png_stats(path: &Path) -> (f64, f64, f64, u32, u32) {
     )
 }
 
-#[test]
-#[ignore = "needs chromium; CI runs it with --ignored render"]
-fn report_render_in_headless_chromium() {
+/// Chromium for the render tests: `None` (and a note) when it is not
+/// installed, unless `MAGFIX_REQUIRE_CHROMIUM=1`.
+fn chromium() -> Option<&'static Path> {
     let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
         .into_iter()
         .map(Path::new)
         .find(|p| p.exists());
-    let Some(chromium) = chromium else {
+    if chromium.is_none() {
         assert!(
             std::env::var("MAGFIX_REQUIRE_CHROMIUM").as_deref() != Ok("1"),
             "MAGFIX_REQUIRE_CHROMIUM=1 but chromium is not installed at /usr/bin/chromium"
         );
         eprintln!("skipped: chromium is not installed (apt-get install chromium)");
-        return;
-    };
+    }
+    chromium
+}
+
+/// Screenshots `page` with headless Chromium at `w` × `h` and returns the
+/// PNG's statistics ([`png_stats`]).
+fn screenshot(chromium: &Path, page: &Path, w: u32, h: u32) -> (f64, f64, f64, u32, u32) {
+    let shot = page.with_extension("png");
+    let profile = tempfile::tempdir().unwrap();
+    let out = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--hide-scrollbars",
+        ])
+        .arg(format!("--user-data-dir={}", profile.path().display()))
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(format!("--window-size={w},{h}"))
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .unwrap();
+    assert!(
+        shot.exists(),
+        "no screenshot; chromium said: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    keep(&shot);
+    png_stats(&shot)
+}
+
+#[test]
+#[ignore = "needs chromium; CI runs it with --ignored render"]
+fn report_render_in_headless_chromium() {
+    let Some(chromium) = chromium() else { return };
     let dir = tempfile::tempdir().unwrap();
     let (csv, truth) = simulate(
         dir.path(),
@@ -580,33 +619,7 @@ fn report_render_in_headless_chromium() {
         Method::Paper,
         Some(sim_reference()),
     );
-    let shot = dir.path().join("render.png");
-    let profile = tempfile::tempdir().unwrap();
-    let out = Command::new(chromium)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--hide-scrollbars",
-        ])
-        .arg(format!("--user-data-dir={}", profile.path().display()))
-        .arg(format!("--screenshot={}", shot.display()))
-        .arg("--window-size=1280,2000")
-        .arg(format!("file://{}", page.display()))
-        .output()
-        .unwrap();
-    assert!(
-        shot.exists(),
-        "no screenshot; chromium said: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    keep(&shot);
-    let (mean, sd, non_white, w, h) = png_stats(&shot);
+    let (mean, sd, non_white, w, h) = screenshot(chromium, &page, 1280, 2000);
     assert_eq!((w, h), (1280, 2000));
     // A blank page is uniformly white (sd 0, nothing non-white). The report's
     // first screen holds tables and the first figures: text and plot lines
@@ -619,6 +632,47 @@ fn report_render_in_headless_chromium() {
     assert!(
         sd > 10.0,
         "grey level sd {sd:.1} (mean {mean:.1}): the page looks blank"
+    );
+}
+
+/// A well's trajectory figure with its ellipses renders: the page's head
+/// and that one figure, screenshotted on their own.
+#[test]
+#[ignore = "needs chromium; CI runs it with --ignored render"]
+fn report_well_trajectory_render_in_headless_chromium() {
+    let Some(chromium) = chromium() else { return };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = tempfile::tempdir().unwrap();
+    let full = dir.path().join("well.html");
+    let reference = Reference::new(50_000.0, 65.0)
+        .unwrap()
+        .with_declination(0.0)
+        .unwrap();
+    let html = report(
+        &root.join("fixtures/well.csv"),
+        &full,
+        None,
+        Method::Auto,
+        Some(reference),
+    );
+    let fig = figure(&html, "g1-trajectory");
+    assert!(
+        fig.contains("2σ ellipses, MWD+IFR1+MS"),
+        "no ellipses drawn"
+    );
+    let head_end = html.find("</head>").unwrap() + "</head>".len();
+    let page = dir.path().join("trajectory.html");
+    std::fs::write(
+        &page,
+        format!("{}<body>{fig}</figure></body></html>", &html[..head_end]),
+    )
+    .unwrap();
+    let (mean, sd, non_white, w, h) = screenshot(chromium, &page, 1280, 1300);
+    assert_eq!((w, h), (1280, 1300));
+    assert!(
+        non_white > 0.01 && sd > 10.0,
+        "{:.3} % non-white, grey sd {sd:.1} (mean {mean:.1}): the figure looks blank",
+        non_white * 100.0
     );
 }
 
@@ -866,6 +920,99 @@ fn well_report_shows_the_reference_correction() {
     assert!(row.contains("prior 1σ 88.0 nT, 0.140°"), "{row}");
     // And in the summary table's parameter list.
     assert!(page.matches(&df).count() >= 2, "table and section");
+}
+
+/// Issue 11: a well's trajectory figure draws the ellipses of uncertainty
+/// of the raw and the corrected survey's tool codes at `--sigma` (default
+/// 2), in the plan view and the vertical section, and its caption gives the
+/// bottom hole's ellipses, which are `magfix survey`'s for the same file
+/// (correct, then survey: a separate path through the same library).
+#[test]
+fn well_report_draws_the_ellipses_of_its_tool_codes() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let well = root.join("fixtures/well.csv");
+    let dir = crate::util::tempdir();
+    let p = |n: &str| dir.path().join(n);
+    let reference = [
+        "--field-nt",
+        "50000",
+        "--dip-deg",
+        "65",
+        "--declination-deg",
+        "0",
+    ];
+    let (out, sum, survey, ssum) = (p("o.csv"), p("s.json"), p("v.csv"), p("v.json"));
+    let mut a = vec![
+        "correct",
+        p_str(&well),
+        "-o",
+        p_str(&out),
+        "--summary",
+        p_str(&sum),
+    ];
+    a.extend(reference);
+    run_ok(&a, None);
+    let mut a = vec![
+        "survey",
+        p_str(&out),
+        "--correct-summary",
+        p_str(&sum),
+        "-o",
+        p_str(&survey),
+        "--summary",
+        p_str(&ssum),
+    ];
+    a.extend(reference);
+    run_ok(&a, None);
+    let s = crate::util::read_json(&ssum);
+    let e = &s[0]["ellipse"];
+    let num = |v: &serde_json::Value| v.as_f64().expect("a number");
+    let axes = |t: &serde_json::Value| {
+        format!(
+            "2σ at the bottom hole {:.2} × {:.2} (semi-axes), major axis at {:.1}°",
+            num(&t["semi_major"]),
+            num(&t["semi_minor"]),
+            num(&t["azimuth_deg"])
+        )
+    };
+    let (raw_code, corr_code) = (
+        e["raw"]["code"].as_str().unwrap(),
+        e["corrected"]["code"].as_str().unwrap(),
+    );
+    assert_eq!((raw_code, corr_code), ("MWD+SRGM", "MWD+IFR1+MS"));
+    for (sigma, k) in [(None, "2"), (Some("3"), "3")] {
+        let html = p(&format!("r{k}.html"));
+        let mut a = vec!["report", p_str(&well), "-o", p_str(&html)];
+        a.extend(reference);
+        if let Some(s) = sigma {
+            a.extend(["--sigma", s]);
+        }
+        run_ok(&a, None);
+        let page = std::fs::read_to_string(&html).unwrap();
+        let fig = figure(&page, "g1-trajectory");
+        let t = svg_texts(fig);
+        let raw_label = format!("raw (none): {k}σ ellipses, MWD+SRGM");
+        let corr_label = format!("corrected: auto: {k}σ ellipses, MWD+IFR1+MS");
+        // Legend entries in both panels.
+        for label in [&raw_label, &corr_label] {
+            assert_eq!(
+                t.iter().filter(|x| *x == label).count(),
+                2,
+                "{label} in {t:?}"
+            );
+        }
+        if k == "2" {
+            assert!(
+                fig.contains(&format!("raw: MWD+SRGM, {}", axes(&e["raw"]))),
+                "{fig}"
+            );
+            // The corrected code's substitution note comes between.
+            assert!(fig.contains(&format!("which is used although the reference is SRGM, so its reference terms are smaller than this survey&#39;s), {}", axes(&e["corrected"]))), "{fig}");
+            assert!(
+                fig.contains("Codes for a reference of a standard-resolution geomagnetic model")
+            );
+        }
+    }
 }
 
 /// Issue 15 §1: a rotation test on the joint fit's singular curve (I = 70°,

@@ -1,13 +1,88 @@
 //! The trajectory figure of a well: plan view (east, north) and vertical
 //! section of the raw and the corrected trajectory (positions from
-//! [`crate::report::track`]).
+//! [`crate::report::track`]), with the horizontal ellipses of uncertainty
+//! of their tool codes at regular intervals along the plan view.
 
 use super::engine::{Layer, Panel, WIDTH, figure};
 use super::figure::Figure;
 use super::style::{RAW, method_color};
 use crate::report::ReportError;
 use crate::report::extract::GroupReport;
-use crate::report::track::Track;
+use crate::report::track::{Track, TrackUncertainty};
+
+/// Ellipses drawn along each trajectory (at regular md intervals).
+const ELLIPSES: usize = 8;
+/// Points of one ellipse's outline.
+const OUTLINE_POINTS: usize = 48;
+
+/// The outlines of the ellipses at `k` σ at regular intervals along the
+/// track, each closed and separated from the next by a break: in the plan
+/// view (east, north), and in the vertical section along `vs_azi`
+/// (section, −TVD) when `vs` holds the points' section coordinates.
+fn ellipse_outlines(
+    t: &Track,
+    u: &TrackUncertainty,
+    k: f64,
+    vs: Option<(f64, &[f64])>,
+) -> Vec<(f64, f64)> {
+    let mut pts = Vec::new();
+    for i in t.trajectory.regular_indices(ELLIPSES) {
+        let (Some(p), Some(s)) = (t.trajectory.points.get(i), u.u.stations.get(i)) else {
+            continue;
+        };
+        if !pts.is_empty() {
+            pts.push((f64::NAN, f64::NAN));
+        }
+        match vs {
+            None => pts.extend(
+                s.ellipse(k)
+                    .outline(p.north, p.east, OUTLINE_POINTS)
+                    .into_iter()
+                    .map(|(n, e)| (e, n)),
+            ),
+            Some((azi, x)) => {
+                let Some(&x) = x.get(i) else { continue };
+                pts.extend(
+                    s.cov
+                        .in_vertical_section(azi)
+                        .horizontal_ellipse(k)
+                        .outline(x, p.tvd, OUTLINE_POINTS)
+                        .into_iter()
+                        .map(|(x, d)| (x, -d)),
+                );
+            }
+        }
+    }
+    pts
+}
+
+/// The caption's sentence on one trajectory's ellipses.
+fn ellipse_note(name: &str, t: &Track, k: f64) -> String {
+    match &t.uncertainty {
+        Ok(u) => {
+            let mut s = format!("{name}: {}", u.choice.code);
+            if let Some(sub) = u.choice.substitution {
+                s += &format!(" ({sub})");
+            }
+            if let Some(b) = u.u.stations.last() {
+                let e = b.ellipse(k);
+                s += &format!(
+                    ", {k}σ at the bottom hole {:.2} × {:.2} (semi-axes), major axis at {:.1}°",
+                    e.semi_major, e.semi_minor, e.azimuth_deg
+                );
+            }
+            if u.u.flagged > 0 {
+                s += &format!(
+                    ", {} stations inside the exclusion band with {}'s terms",
+                    u.u.flagged,
+                    u.u.fallback.as_deref().unwrap_or("the fallback code")
+                );
+            }
+            s
+        }
+        Err(why) => format!("{name}: no ellipses ({why})"),
+    }
+}
 
 /// Figure: plan view and vertical section, raw and corrected.
 pub(crate) fn trajectory(g: &GroupReport) -> Result<Figure, ReportError> {
@@ -60,6 +135,8 @@ pub(crate) fn trajectory(g: &GroupReport) -> Result<Figure, ReportError> {
         "vertical section (file units)",
         "−TVD (file units, up)",
     );
+    let k = g.sigma;
+    let draw_ellipses = k.is_finite() && k > 0.0;
     for (label, color, t) in [
         ("raw (none)".to_string(), RAW, rt),
         (format!("corrected: {pm}"), method_color(*pm), pt),
@@ -79,7 +156,7 @@ pub(crate) fn trajectory(g: &GroupReport) -> Result<Figure, ReportError> {
         });
         let v = t.trajectory.vertical_section(vs_azi);
         vs.layers.push(Layer::Line {
-            label: Some(label),
+            label: Some(label.clone()),
             color,
             pts: v
                 .iter()
@@ -90,6 +167,22 @@ pub(crate) fn trajectory(g: &GroupReport) -> Result<Figure, ReportError> {
             dashed: false,
             markers: false,
         });
+        if let (true, Ok(u)) = (draw_ellipses, &t.uncertainty) {
+            let name = format!("{label}: {k}σ ellipses, {}", u.choice.code);
+            for (panel, section) in [(&mut plan, None), (&mut vs, Some((vs_azi, v.as_slice())))] {
+                let pts = ellipse_outlines(t, u, k, section);
+                if !pts.is_empty() {
+                    panel.layers.push(Layer::Line {
+                        label: Some(name.clone()),
+                        color,
+                        pts,
+                        width: 1,
+                        dashed: false,
+                        markers: false,
+                    });
+                }
+            }
+        }
     }
     let (svg, axis_note) = figure("trajectory", (WIDTH, 1100), (2, 1), &[plan, vs])?;
     let north = if pt.true_north {
@@ -99,12 +192,34 @@ pub(crate) fn trajectory(g: &GroupReport) -> Result<Figure, ReportError> {
     };
     let bottom = |t: &Track| t.trajectory.points.last().copied().unwrap_or_default();
     let (b, r) = (bottom(pt), bottom(rt));
-    let caption = format!(
+    let mut caption = format!(
         "Minimum curvature from a vertical tie-on at md 0 (magfix::survey), stations reduced from \
          the rows each method kept; azimuths from {north}. Bottom hole at md {:.1}: corrected \
          (TVD, N, E) = ({:.2}, {:.2}, {:.2}), raw ({:.2}, {:.2}, {:.2}).",
         b.md, b.tvd, b.north, b.east, r.tvd, r.north, r.east
     );
+    if draw_ellipses {
+        let quality = [pt, rt].iter().find_map(|t| t.uncertainty.as_ref().ok());
+        caption += &format!(
+            " Thin closed curves: the {k}σ ellipses of uncertainty at {ELLIPSES} regular md \
+             intervals, horizontal in the plan view and in the section's plane in the vertical \
+             section (ISCWSA/OWSG model, magfix::survey; md read as metres) — {}; {}.",
+            ellipse_note("raw", rt, k),
+            ellipse_note("corrected", pt, k)
+        );
+        match quality {
+            Some(u) if u.quality_assumed => {
+                caption += &format!(
+                    " The reference uncertainty has no OWSG class; the codes for {} are used.",
+                    u.quality
+                )
+            }
+            Some(u) => caption += &format!(" Codes for a reference of {}.", u.quality),
+            None => {}
+        }
+    } else {
+        caption += " No ellipses: their number of standard deviations is not a positive number.";
+    }
     Ok(Figure {
         id: "trajectory",
         title,
