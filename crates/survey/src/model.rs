@@ -223,7 +223,15 @@ pub struct ToolCode {
     pub long_name: String,
 }
 
-/// One degree per 100 ft in radians per metre.
+/// One degree per 100 ft in radians per metre: the OWSG XCL tortuosity of
+/// every set-A MWD code.
+///
+/// ```
+/// use magfix_survey::OWSG_XCL_TORTUOSITY_RAD_PER_M as TAU;
+/// assert!((TAU * 30.48 - 1f64.to_radians()).abs() < 1e-15);
+/// assert_eq!(magfix_survey::ErrorModel::builtin("MWD+SRGM")?.xcl_tortuosity_rad_per_m, TAU);
+/// # Ok::<(), magfix_survey::SurveyError>(())
+/// ```
 pub const OWSG_XCL_TORTUOSITY_RAD_PER_M: f64 = std::f64::consts::PI / 180.0 / 30.48;
 
 fn bad(line: usize, what: impl Into<String>) -> SurveyError {

@@ -1,6 +1,7 @@
 //! The course-length terms XCLA and XCLH (SPE 187249; OWSG MWD+SRGM terms
-//! 34–35) on a long first course, against closed forms and against the
-//! ISCWSA Rev 5.11 workbook's own XCL values scaled to the course length.
+//! 34–35) on a long first course, against closed forms, against the
+//! ISCWSA Rev 5.11 workbook's own XCL values scaled to the course length,
+//! and the totals against an independent implementation (welleng).
 //!
 //! The tangential XCL vector of a course of length L ending at station k is
 //! σ L max(|ΔA| sin I, τ L) along the lateral and σ L max(|ΔI|, τ L) along
@@ -154,4 +155,66 @@ fn xcl_of_a_turning_course_takes_the_azimuth_change_when_it_exceeds_the_tortuosi
         1e-9,
         "holding course",
     );
+}
+
+/// An independent implementation on the same long first courses: welleng
+/// 0.30.0 (PyPI), `Survey(md, inc, azi, header, error_model="MWD+SRGM")`
+/// with the ISCWSA #1 header (50 000 nT, dip 72°, declination −4°, G
+/// 9.80665), the NEV covariance at md 300 printed to 10 digits (a station
+/// at md 301 follows, as welleng needs three; the covariance at md 300 does
+/// not depend on it).
+#[test]
+fn long_first_course_totals_match_welleng() {
+    let cases: [(&[Station], [f64; 6]); 3] = [
+        (
+            &[Station::new(0.0, 0.0, 0.0), Station::new(300.0, 0.0, 0.0)],
+            [76.55244724, 76.55244724, 0.15123025, 0.0, 0.0, 0.0],
+        ),
+        (
+            &[Station::new(0.0, 0.0, 0.0), Station::new(300.0, 30.0, 45.0)],
+            [
+                298.6931968,
+                298.6482257,
+                172.8442011,
+                219.476514,
+                -211.5131052,
+                -211.4947459,
+            ],
+        ),
+        (
+            &[
+                Station::new(0.0, 0.0, 0.0),
+                Station::new(30.0, 0.0, 0.0),
+                Station::new(60.0, 0.0, 0.0),
+                Station::new(90.0, 0.0, 0.0),
+                Station::new(120.0, 0.0, 0.0),
+                Station::new(150.0, 0.0, 0.0),
+                Station::new(180.0, 0.0, 0.0),
+                Station::new(210.0, 0.0, 0.0),
+                Station::new(240.0, 0.0, 0.0),
+                Station::new(270.0, 0.0, 0.0),
+                Station::new(300.0, 0.0, 0.0),
+            ],
+            [0.3481206129, 0.3481206129, 0.15123025, 0.0, 0.0, 0.0],
+        ),
+    ];
+    for (stations, want) in cases {
+        let (u, _) = terms(stations);
+        let c = u.stations.last().unwrap().cov;
+        for (got, w, name) in [
+            (c.nn, want[0], "nn"),
+            (c.ee, want[1], "ee"),
+            (c.vv, want[2], "vv"),
+            (c.ne, want[3], "ne"),
+            (c.nv, want[4], "nv"),
+            (c.ev, want[5], "ev"),
+        ] {
+            // 10 printed digits; zeros to rounding.
+            assert!(
+                (got - w).abs() <= 2e-9 * w.abs() + 1e-9,
+                "{} stations, {name}: {got} vs welleng {w}",
+                stations.len()
+            );
+        }
+    }
 }
