@@ -189,6 +189,17 @@ pub enum SurveyError {
         /// The value given.
         value: f64,
     },
+    /// The error model's covariance at a station overflows: the survey's
+    /// lengths are beyond what its squares can hold (e.g. md of 1e150).
+    #[error(
+        "station {index} (md {md}): the positional covariance is not finite (the survey's lengths are too large for the error model)"
+    )]
+    CovarianceNotFinite {
+        /// Station index.
+        index: usize,
+        /// Its md.
+        md: f64,
+    },
     /// A station inside the model's exclusion band and no fallback model.
     #[error(
         "station {index} (md {md}) is inside the {band_deg}° east/west exclusion band of {code}, which has no fallback model"

@@ -603,7 +603,9 @@ struct Slot<'a> {
 /// model's terms (for a built-in `+AX` code, the same code without `+AX`);
 /// a systematic term keeps its correlation along the well, contributing
 /// only at the stations of the model it belongs to. Without a fallback a
-/// station in the band is an error. No value is ever NaN or infinite.
+/// station in the band is an error. No value is ever NaN or infinite: a
+/// covariance that overflows (lengths so large that their squares do, e.g.
+/// md 1e150) is [`SurveyError::CovarianceNotFinite`].
 ///
 /// ```
 /// use magfix_survey::*;
@@ -909,12 +911,15 @@ fn run(
             }
         }
         if k >= offset {
-            stations.push(station_result(
-                points[k - offset].md,
-                total.scaled(unit2),
-                gk,
-                flagged_k,
-            ));
+            let cov = total.scaled(unit2);
+            let entries = [cov.nn, cov.ee, cov.vv, cov.ne, cov.nv, cov.ev];
+            if !entries.iter().all(|v| v.is_finite()) {
+                return Err(SurveyError::CovarianceNotFinite {
+                    index: k - offset,
+                    md: points[k - offset].md,
+                });
+            }
+            stations.push(station_result(points[k - offset].md, cov, gk, flagged_k));
         }
     }
     let terms = if keep_terms {

@@ -389,3 +389,38 @@ proptest! {
         }
     }
 }
+
+/// Regression: md of 1e150 made the covariances overflow (inf − inf = NaN
+/// in the cross terms), and `propagate` returned them; `magfix survey`
+/// then stopped with an internal error. It is a typed error naming the
+/// station now.
+#[test]
+fn overflowing_covariance_is_an_error_not_a_nan() {
+    let s = [
+        Station::new(0.0, 0.0, 0.0),
+        Station::new(1e150, 10.0, 20.0),
+        Station::new(2e150, 20.0, 30.0),
+    ];
+    let t = mc(&s, LengthUnit::Metre);
+    let e = propagate(&t, &ErrorModel::builtin("MWD+SRGM").unwrap(), &env1()).unwrap_err();
+    assert_eq!(
+        e,
+        SurveyError::CovarianceNotFinite {
+            index: 1,
+            md: 1e150
+        }
+    );
+    assert!(
+        e.to_string().contains("too large for the error model"),
+        "{e}"
+    );
+    // Long but representable: finite.
+    let s = [Station::new(0.0, 0.0, 0.0), Station::new(1e6, 10.0, 20.0)];
+    let u = propagate(
+        &mc(&s, LengthUnit::Metre),
+        &ErrorModel::builtin("MWD+SRGM").unwrap(),
+        &env1(),
+    )
+    .unwrap();
+    assert!(u.stations[1].cov.trace().is_finite());
+}

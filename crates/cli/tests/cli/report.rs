@@ -1015,6 +1015,35 @@ fn well_report_draws_the_ellipses_of_its_tool_codes() {
     }
 }
 
+/// A library caller's `ReportArgs::sigma` outside `--sigma`'s range (NaN,
+/// huge) draws no ellipses and says so; nothing non-finite is printed.
+#[test]
+fn well_report_with_an_invalid_sigma_draws_no_ellipses() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let dir = crate::util::tempdir();
+    for (i, sigma) in [f64::NAN, 1e308].into_iter().enumerate() {
+        let out = dir.path().join(format!("r{i}.html"));
+        let mut args = report_args(&out, None);
+        args.sigma = sigma;
+        args.no_compare = true;
+        run_report(
+            &InputSource::Path(root.join("fixtures/well.csv")),
+            ReadOptions::default(),
+            &args,
+            options(Method::Msa, Some(sim_reference())),
+            "test",
+        )
+        .unwrap();
+        let html = std::fs::read_to_string(&out).unwrap();
+        let fig = figure(&html, "g1-trajectory");
+        assert!(
+            fig.contains("No ellipses: their number of standard deviations is outside (0, 10]."),
+            "{sigma}"
+        );
+        assert!(!fig.contains("σ ellipses"), "{sigma}");
+    }
+}
+
 /// Issue 15 §1: a rotation test on the joint fit's singular curve (I = 70°,
 /// F 50 050 nT, dip 45.2°: A = 68.8°) holds the x–y scale. Its rows say
 /// `scale_prior` in `qc`, and the report states the azimuth σ with what it

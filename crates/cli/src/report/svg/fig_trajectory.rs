@@ -136,7 +136,8 @@ pub(crate) fn trajectory(g: &GroupReport) -> Result<Figure, ReportError> {
         "−TVD (file units, up)",
     );
     let k = g.sigma;
-    let draw_ellipses = k.is_finite() && k > 0.0;
+    // The range of `--sigma` (a library caller may pass anything).
+    let draw_ellipses = crate::opts::SIGMA.contains(k);
     for (label, color, t) in [
         ("raw (none)".to_string(), RAW, rt),
         (format!("corrected: {pm}"), method_color(*pm), pt),
@@ -218,7 +219,10 @@ pub(crate) fn trajectory(g: &GroupReport) -> Result<Figure, ReportError> {
             None => {}
         }
     } else {
-        caption += " No ellipses: their number of standard deviations is not a positive number.";
+        caption += &format!(
+            " No ellipses: their number of standard deviations is outside {}.",
+            crate::opts::SIGMA
+        );
     }
     Ok(Figure {
         id: "trajectory",
