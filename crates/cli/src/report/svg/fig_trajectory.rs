@@ -1,7 +1,8 @@
 //! The trajectory figure of a well: plan view (east, north) and vertical
 //! section of the raw and the corrected trajectory (positions from
-//! [`crate::report::track`]), with the horizontal ellipses of uncertainty
-//! of their tool codes at regular intervals along the plan view.
+//! [`crate::report::track`]), with the ellipses of uncertainty of their
+//! tool codes at regular md intervals: horizontal in the plan view, in the
+//! section's plane in the vertical section.
 
 use super::engine::{Layer, Panel, WIDTH, figure};
 use super::figure::Figure;
