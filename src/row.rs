@@ -174,4 +174,9 @@ pub struct RowResult {
     pub noise_kind: Option<NoiseKind>,
     /// The `qc` cell.
     pub qc: RowQc,
+    /// 1σ of `azi_deg`, degrees, from a method that states one per station
+    /// (MSA, short-collar): the correction's own uncertainty and this
+    /// reading's noise. `None` where the method states none or the azimuth
+    /// is undefined.
+    pub azi_sigma_deg: Option<f64>,
 }

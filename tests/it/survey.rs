@@ -21,8 +21,8 @@
 //! `cargo test --release --test it survey -- --ignored`.
 
 use crate::util::group;
+use magfix::ReferenceKind;
 use magfix::core::Reference;
-use magfix::fit::owsg::ReferenceKind;
 use magfix::simulate::{ErrorSpec, FieldOffset, HardIronSpec, WellSpec, simulate_well};
 use magfix::survey::{
     Environment, ErrorModel, LengthUnit, MagneticCorrection, ReferenceQuality, Station, TieOn,

@@ -3,7 +3,7 @@
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use magfix::core::{AxisMap, BUnit, DEFAULT_MIN_INC_DEG, GUnit};
 use magfix::{EpsChoice, Method, MsaTermsChoice};
-use magfix_cli::opts::{self, Date};
+use magfix_cli::opts::{self, Date, ReferenceKindChoice, parse_reference_kind};
 use std::path::PathBuf;
 
 const AFTER_HELP: &str = "\
@@ -97,39 +97,7 @@ Exit status: 0 success; 1 bad input data (named by file, line and column or XML 
 refusal or an I/O error, with no output file left behind; 2 a usage error: an unknown option, \
 tool code or an option value, range or combination that is not valid.";
 
-/// `--tool-code`: an OWSG code, `auto` or `none`.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum ToolCodeArg {
-    /// The code that matches what was done (see `magfix survey --help`).
-    Auto,
-    /// Positions only.
-    None,
-    /// A named code (checked against the model when the run starts).
-    Code(String),
-}
-
-fn parse_tool_code(s: &str) -> Result<ToolCodeArg, String> {
-    let t = s.trim();
-    if t.is_empty() {
-        return Err("an empty tool code (give a code, auto or none)".into());
-    }
-    Ok(match t.to_ascii_lowercase().as_str() {
-        "auto" => ToolCodeArg::Auto,
-        "none" => ToolCodeArg::None,
-        _ => ToolCodeArg::Code(t.to_string()),
-    })
-}
-
-/// `--reference-quality`: the geomagnetic reference the survey was computed against.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ReferenceQuality {
-    /// A standard-resolution global model (BGGM, MVSD, IGRF, WMM).
-    Srgm,
-    /// In-field referencing, IFR1.
-    Ifr1,
-    /// In-field referencing with interpolation, IFR2.
-    Ifr2,
-}
+pub use magfix_cli::survey::{ReferenceQuality, ToolCodeArg, parse_tool_code};
 
 /// `magfix survey`.
 #[derive(Debug, Clone, Args)]
@@ -211,7 +179,7 @@ pub struct SurveyArgs {
 
     /// Number of standard deviations of the ellipse columns. Default: 2. Valid: (0, 10].
     #[arg(help_heading = "Error model", long, value_name = "K", allow_negative_numbers = true,
-          value_parser = opts::SIGMA, default_value_t = 2.0)]
+          value_parser = opts::SIGMA, default_value_t = magfix_cli::survey::DEFAULT_SIGMA)]
     pub sigma: f64,
 
     /// The tie-on point md,tvd,north,east in the survey's length unit. Default: 0,0,0,0 (the
@@ -434,24 +402,6 @@ pub struct MethodArgs {
     pub shared_interference: bool,
 }
 
-/// `--reference-kind`: an OWSG kind, or an exact reference.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ReferenceKindChoice {
-    /// No reference correction.
-    Exact,
-    /// An OWSG kind.
-    Owsg(magfix::fit::owsg::ReferenceKind),
-}
-
-fn parse_reference_kind(s: &str) -> Result<ReferenceKindChoice, String> {
-    if s.trim().eq_ignore_ascii_case("exact") {
-        return Ok(ReferenceKindChoice::Exact);
-    }
-    s.parse()
-        .map(ReferenceKindChoice::Owsg)
-        .map_err(|e: String| format!("{e}, or exact"))
-}
-
 /// `magfix correct`.
 #[derive(Debug, Clone, Args)]
 pub struct CorrectArgs {
@@ -594,7 +544,8 @@ pub struct SimCommonArgs {
 
     /// Random seed; the same seed and options give byte-identical files.
     /// Valid: [0, 18446744073709551615].
-    #[arg(long, allow_negative_numbers = true, value_parser = opts::SEED, default_value_t = 1)]
+    #[arg(long, allow_negative_numbers = true, value_parser = opts::SEED,
+          default_value_t = magfix_cli::sim_spec::DEFAULT_SEED)]
     pub seed: u64,
 
     /// The earth's total field F, nT. Valid: [1000, 100000] nT.
@@ -632,7 +583,8 @@ pub struct SimErrorArgs {
 
     /// Largest |x|, |y| hard iron drawn with --hard-iron-random, nT. Valid: [0, 100000] nT.
     #[arg(long, value_name = "R", allow_negative_numbers = true,
-          value_parser = opts::HARD_IRON_RADIAL_MAX_NT, default_value_t = 300.0)]
+          value_parser = opts::HARD_IRON_RADIAL_MAX_NT,
+          default_value_t = magfix_cli::sim_spec::DEFAULT_HARD_IRON_RADIAL_MAX_NT)]
     pub hard_iron_radial_max_nt: f64,
 
     /// Range of the axial hard iron drawn with --hard-iron-random, nT.

@@ -56,7 +56,7 @@ pub(crate) fn correction_of(summary: &GroupSummary, raw_method: bool) -> Magneti
 /// The OWSG reference class of the correction's reference uncertainty;
 /// `true` when none applies and a standard model's was assumed.
 pub(crate) fn reference_quality(u: &ReferenceUncertainty) -> (ReferenceQuality, bool) {
-    use magfix::fit::owsg::ReferenceKind;
+    use magfix::ReferenceKind;
     match u {
         ReferenceUncertainty::Owsg(ReferenceKind::StandardModel) => (ReferenceQuality::Srgm, false),
         ReferenceUncertainty::Owsg(ReferenceKind::Ifr1) => (ReferenceQuality::Ifr1, false),
@@ -74,7 +74,7 @@ pub(crate) fn reference_quality(u: &ReferenceUncertainty) -> (ReferenceQuality, 
 /// and declination of the reference; without a declination the azimuths
 /// are magnetic and the declination 0).
 pub(crate) fn track(
-    g: &super::GroupData,
+    g: &super::data::GroupData,
     rows: &[RowResult],
     raw_method: bool,
     reference: Option<&Reference>,
