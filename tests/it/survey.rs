@@ -94,6 +94,8 @@ struct Outcome {
     major_3sigma_m: f64,
     /// Rows screened out.
     screened: usize,
+    /// The correction that ran (MSA: the tool code is `+MS`).
+    correction: MagneticCorrection,
 }
 
 fn traj(stations: &[Station]) -> Trajectory {
@@ -148,8 +150,9 @@ fn one_seed(seed: u64) -> Outcome {
     let sim = simulate_well(&spec, seed).unwrap();
     let (recs, truth) = group(&sim, 0);
     let opts = CorrectOptions {
-        // The well method itself: `auto`'s choice between a rotation test
-        // and a well is not what this test is about.
+        // The well method itself. (`auto` takes seed 300's 22° hold with 5°
+        // of turn for a rotation test: its joint fit leaves the bottom hole
+        // 40.7 m off against 47.1 m raw, where MSA leaves 2.3 m.)
         method: Method::Msa,
         reference: Some(reference),
         reference_uncertainty: ReferenceUncertainty::Owsg(ReferenceKind::Ifr1),
@@ -226,6 +229,7 @@ fn one_seed(seed: u64) -> Outcome {
         raw_h_sigma: cov_raw.horizontal_sigma_distance(yn, ye).unwrap(),
         major_3sigma_m: cov.horizontal_ellipse(3.0).semi_major,
         screened,
+        correction,
     }
 }
 
@@ -260,6 +264,11 @@ fn sweep(seeds: std::ops::Range<u64>) {
         .count();
     let raw_miss = outcomes.iter().filter(|o| o.raw_h_sigma > 3.0).count();
     let allowed = allowed_misses(n, 0.01, 1e-3);
+    let not_msa: Vec<(u64, MagneticCorrection)> = outcomes
+        .iter()
+        .filter(|o| o.correction != MagneticCorrection::MultiStation)
+        .map(|o| (o.seed, o.correction))
+        .collect();
     let median = |mut v: Vec<f64>| {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
@@ -286,6 +295,10 @@ fn sweep(seeds: std::ops::Range<u64>) {
             .fold(0.0, f64::max),
     );
     assert!(not_closer.is_empty(), "not closer: {not_closer:?}");
+    assert!(
+        not_msa.is_empty(),
+        "auto did not choose MSA on: {not_msa:?}"
+    );
     let worst = |f: fn(&Outcome) -> f64| {
         outcomes
             .iter()
