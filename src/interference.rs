@@ -95,7 +95,7 @@ impl InterferenceEstimate {
 ///
 /// ```
 /// use magfix::SharedAgreement;
-/// let a = SharedAgreement { chi2: 50.2, dof: 54, p_value: 0.62, alpha: 0.001, residual_sigma_nt: 25.1, agree: true, disagreeing: vec![] };
+/// let a = SharedAgreement { chi2: 50.2, dof: 54, p_value: 0.62, alpha: 0.001, residual_sigma_nt: 25.1, agree: true, disagreeing: vec![], excluded: vec![] };
 /// assert!(a.agree && a.p_value >= a.alpha);
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -115,8 +115,15 @@ pub struct SharedAgreement {
     pub residual_sigma_nt: f64,
     /// `p_value ≥ alpha`.
     pub agree: bool,
-    /// The groups whose own term has `p < alpha`.
+    /// The groups in the fit whose own term has `p < alpha` (for a group
+    /// the test cannot test, its mean residual's:
+    /// [`SharedInterferenceSummary::mean_residual_term`]).
     pub disagreeing: Vec<String>,
+    /// The groups left out of the shared fit: their own terms rejected the
+    /// fit over every group, and the others agree without them
+    /// ([`Warning::ExternalDisturbance`](crate::Warning::ExternalDisturbance)).
+    /// The test above is over the groups in the fit.
+    pub excluded: Vec<String>,
 }
 
 /// A group's part of a run with shared interference
@@ -146,6 +153,9 @@ pub struct SharedAgreement {
 /// assert!(!out[1].summary.interference_fit.as_ref().unwrap().scale_held);
 /// // The held group is not tested: two groups × 6 − 6 shared parameters.
 /// assert!(s.agreement.agree && s.agreement.dof == 6 + 6 - 6 && s.term.is_none());
+/// // Nothing left out; the mean azimuth's σ adds the noise's share of the mean.
+/// assert!(s.agreement.excluded.is_empty() && !s.excluded);
+/// assert!(s.azimuth_mean_sigma_deg.unwrap() > out[1].summary.azimuth_sigma_deg.unwrap());
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -161,11 +171,23 @@ pub struct SharedInterferenceSummary {
     pub own_error: Option<String>,
     /// This group's term of the agreement test.
     pub term: Option<GroupTerm>,
-    /// `true` when its term has `p < alpha`.
+    /// For a group the agreement test cannot test (its own fit held its
+    /// scale or failed), the test of its mean residual against the shared
+    /// fit ([`magfix_fit::shared::mean_residual_term`], 2 dof).
+    pub mean_residual_term: Option<GroupTerm>,
+    /// `true` when its term (or its mean residual's) has `p < alpha`.
     pub disagrees: bool,
+    /// `true` when the group was left out of the shared fit
+    /// ([`SharedAgreement::excluded`]).
+    pub excluded: bool,
     /// Circular mean of the group's corrected azimuths (rows not flagged
     /// as noise), degrees.
     pub azimuth_deg: Option<f64>,
+    /// 1σ of [`Self::azimuth_deg`], degrees: the group's
+    /// `azimuth_sigma_deg` (the correction's share, the same in every row)
+    /// and the sensor noise's share of the mean (`azimuth_noise_deg / √n`
+    /// over its `n` rows) in quadrature.
+    pub azimuth_mean_sigma_deg: Option<f64>,
     /// The same with the group's own fit's correction, degrees.
     pub own_azimuth_deg: Option<f64>,
 }

@@ -26,6 +26,12 @@ pub struct RowNotes {
     /// on the x–y scale prior ([`crate::CorrectOptions::xy_scale_sigma`];
     /// [`crate::Warning::ScaleNotObservable`], [`crate::Warning::ScaleWeaklyObservable`]).
     pub scale_prior: bool,
+    /// The group's own fit rejected the interference shared with the other
+    /// groups ([`crate::CorrectOptions::shared_interference`]): a field fixed in
+    /// the earth frame (steel near the sensor at this bearing) or a change
+    /// of the tool; its azimuth σ includes the unexplained field's share
+    /// ([`crate::Warning::ExternalDisturbance`]).
+    pub external_disturbance: bool,
 }
 
 impl RowNotes {
@@ -45,6 +51,7 @@ impl RowNotes {
             (self.short_collar_caution, "short_collar_caution"),
             (self.station_excluded, "station_excluded"),
             (self.scale_prior, "scale_prior"),
+            (self.external_disturbance, "external_disturbance"),
         ]
         .into_iter()
         .filter_map(|(on, name)| on.then_some(name))

@@ -2123,6 +2123,124 @@ fn survey_lengths_beyond_the_error_model_are_an_error_not_a_nan() {
     );
 }
 
+/// `--shared-interference` with one group next to a casing (issue 15
+/// §3(3)): the shared-iron bench (`fixtures/bench.csv`) and one more group
+/// simulated with a field of 1 500 nT fixed in the earth frame along its
+/// bearing. Before, the casing group was corrected with the fit it had
+/// pulled off (and pulled every other bearing off with it), its rows said
+/// nothing and its σ was a few thousandths of a degree; now the summary
+/// names it as left out, its rows say `external_disturbance` in `qc`, its
+/// warning says why, and its σ includes the unexplained field.
+#[test]
+fn shared_interference_names_a_group_next_to_a_casing() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let bench = std::fs::read_to_string(root.join("fixtures/bench.csv")).unwrap();
+    let dir = crate::util::tempdir();
+    let one = dir.path().join("one.csv");
+    crate::util::run_ok(
+        &[
+            "simulate",
+            "rotation",
+            "--seed",
+            "16",
+            "--inc-deg",
+            "70",
+            "--field-nt",
+            "50050",
+            "--dip-deg",
+            "45.2",
+            "--azimuths-deg",
+            "150",
+            "--hard-iron-nt",
+            "420,-310,1150",
+            "--soft-iron-scale",
+            "1.03,1.03",
+            "--soft-iron-cross",
+            "0.005",
+            "--spike-fraction",
+            "0",
+            "--bursts",
+            "0",
+            "--samples-per-station",
+            "4",
+            "--earth-field-nt",
+            "1500,0,0",
+            "-o",
+            one.to_str().unwrap(),
+        ],
+        None,
+    );
+    let one = std::fs::read_to_string(&one).unwrap();
+    let mut csv = bench.clone();
+    for l in one.lines().skip(1) {
+        csv.push_str(&l.replacen("azi150,", "casing150,", 1));
+        csv.push('\n');
+    }
+    let input = crate::util::write(dir.path(), "in.csv", csv.as_bytes());
+    let (out, js) = (dir.path().join("o.csv"), dir.path().join("s.json"));
+    let o = crate::util::run_ok(
+        &[
+            "correct",
+            input.to_str().unwrap(),
+            "--field-nt",
+            "50050",
+            "--dip-deg",
+            "45.2",
+            "--shared-interference",
+            "-o",
+            out.to_str().unwrap(),
+            "--summary",
+            js.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(
+        o.stderr
+            .contains("group 'casing150': possible external (earth-frame) disturbance")
+            && o.stderr.contains("left out of the shared fit"),
+        "{}",
+        o.stderr
+    );
+    let summary = crate::util::read_json(&js);
+    let groups = summary
+        .get("groups")
+        .unwrap_or(&summary)
+        .as_array()
+        .unwrap()
+        .clone();
+    assert_eq!(groups.len(), 11);
+    for g in &groups {
+        let name = g["group"].as_str().unwrap();
+        let s = &g["shared_interference"];
+        assert_eq!(s["agreement"]["excluded"], serde_json::json!(["casing150"]));
+        assert_eq!(s["agreement"]["agree"], true);
+        assert_eq!(s["excluded"], name == "casing150", "{name}");
+        let sigma = g["azimuth_sigma_deg"].as_f64().unwrap();
+        if name == "casing150" {
+            assert!(sigma > 0.5, "{name}: σ {sigma}");
+        } else {
+            assert!(sigma < 0.01, "{name}: σ {sigma}");
+        }
+    }
+    let text = String::from_utf8(std::fs::read(&out).unwrap()).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let qc = header.iter().position(|h| *h == "qc").unwrap();
+    let (mut casing, mut others) = (0, 0);
+    for l in lines {
+        let cells: Vec<&str> = l.split(',').collect();
+        let noted = cells[qc].split(';').any(|n| n == "external_disturbance");
+        if cells[0] == "casing150" {
+            assert!(noted, "{l}");
+            casing += 1;
+        } else {
+            assert!(!noted, "{l}");
+            others += 1;
+        }
+    }
+    assert_eq!((casing, others), (288, 2880));
+}
+
 /// Issue 14 §4: MSA and short-collar state each row's azimuth σ in the
 /// `azi_sigma_deg` column (short-collar stated none before); methods
 /// without a per-station σ leave it empty; the cell is empty where the
@@ -2177,6 +2295,7 @@ fn msa_and_short_collar_state_a_per_row_azimuth_sigma() {
         let at = |n: &str| h.iter().position(|c| *c == n).unwrap();
         let (ia, is, iq) = (at("azi_deg"), at("azi_sigma_deg"), at("qc"));
         let (mut n, mut within, mut with_sigma) = (0, 0, 0);
+        let mut zz = Vec::new();
         for (l, (truth_azi, clean)) in lines.zip(&truth) {
             let c: Vec<&str> = l.split(',').collect();
             assert!(!c[is].contains("NaN") && !c[is].contains("inf"), "{l}");
@@ -2196,6 +2315,7 @@ fn msa_and_short_collar_state_a_per_row_azimuth_sigma() {
                 let e = (a - truth_azi + 540.0).rem_euclid(360.0) - 180.0;
                 n += 1;
                 within += usize::from(e.abs() <= 3.0 * sigma);
+                zz.push(e / sigma);
             }
         }
         if stated {
@@ -2208,6 +2328,17 @@ fn msa_and_short_collar_state_a_per_row_azimuth_sigma() {
                 100.0 * frac
             );
             assert!(frac >= 0.95, "{method}: {:.1} % within 3σ", 100.0 * frac);
+            // Against inflation (a σ so large that everything is covered):
+            // for a correct σ the RMS of error ÷ σ over the rows is 1. The
+            // rows share one correction error, so on this one well it is one
+            // draw, not an average; measured 1.04 (short-collar), 0.81 (auto)
+            // and 0.46 (msa: biases only, whose a-posteriori noise absorbs
+            // the fixture's unmodelled 1 % soft iron, so its σ is honestly
+            // large). The floor 0.3 fails a σ more than 3.3× a correct one
+            // on every row (e.g. degrees taken for radians, 57×).
+            let rms = (zz.iter().map(|z| z * z).sum::<f64>() / zz.len() as f64).sqrt();
+            eprintln!("{method}: RMS of error/σ {rms:.2}");
+            assert!(rms >= 0.3, "{method}: RMS of error/σ {rms:.2}: σ inflated");
         }
     }
 }
