@@ -14,5 +14,6 @@ mod screening;
 mod shared;
 mod shared_earth;
 mod singular;
+mod survey;
 mod units;
 mod well;

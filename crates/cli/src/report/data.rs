@@ -298,6 +298,16 @@ pub const DEFAULT_FIGURE_GROUPS: usize = 50;
 /// ```
 pub const DEFAULT_TABLE_GROUPS: usize = 10_000;
 
+/// Default number of standard deviations of the ellipses of uncertainty
+/// drawn along a well's trajectory (`--sigma`).
+///
+/// ```
+/// use magfix_cli::report::{ReportInput, DEFAULT_SIGMA};
+/// assert_eq!(DEFAULT_SIGMA, 2.0);
+/// assert_eq!(ReportInput::new("x.csv", Vec::new()).sigma, DEFAULT_SIGMA);
+/// ```
+pub const DEFAULT_SIGMA: f64 = 2.0;
+
 /// How figure 5 and 6 place the stations along the x axis.
 ///
 /// ```
@@ -369,6 +379,9 @@ pub struct ReportInput {
     pub reference_note: String,
     /// The truth file joined to the input, when one was.
     pub truth_source: Option<String>,
+    /// Standard deviations of a well's trajectory ellipses
+    /// ([`DEFAULT_SIGMA`]).
+    pub sigma: f64,
 }
 
 impl ReportInput {
@@ -395,6 +408,7 @@ impl ReportInput {
             max_table_groups: DEFAULT_TABLE_GROUPS,
             reference_note: String::new(),
             truth_source: None,
+            sigma: DEFAULT_SIGMA,
         }
     }
 

@@ -64,9 +64,10 @@ mod svg;
 mod track;
 
 pub use data::{
-    AZI_TRUTH_COLUMNS, DEFAULT_FIGURE_GROUPS, DEFAULT_MAX_POINTS, DEFAULT_TABLE_GROUPS, GroupData,
-    GroupTruth, NOISE_FLOOR_COLUMN, OUTLIER_KIND_COLUMNS, ReportInput, TRUTH_FILE_AZI_COLUMNS,
-    TRUTH_FILE_KIND_COLUMNS, TruthKinds, XAxis, read_report_input,
+    AZI_TRUTH_COLUMNS, DEFAULT_FIGURE_GROUPS, DEFAULT_MAX_POINTS, DEFAULT_SIGMA,
+    DEFAULT_TABLE_GROUPS, GroupData, GroupTruth, NOISE_FLOOR_COLUMN, OUTLIER_KIND_COLUMNS,
+    ReportInput, TRUTH_FILE_AZI_COLUMNS, TRUTH_FILE_KIND_COLUMNS, TruthKinds, XAxis,
+    read_report_input,
 };
 pub use error::ReportError;
 pub use html::escape;
@@ -136,6 +137,11 @@ pub struct ReportArgs {
     #[arg(long, value_name = "N", allow_negative_numbers = true,
           value_parser = crate::opts::FIGURE_GROUPS, default_value_t = DEFAULT_FIGURE_GROUPS)]
     pub figure_groups: usize,
+    /// Standard deviations of the horizontal ellipses of uncertainty drawn along a well's plan
+    /// view (ISCWSA/OWSG model of the raw and the corrected survey's tool codes). Valid: (0, 10].
+    #[arg(long, value_name = "K", allow_negative_numbers = true,
+          value_parser = crate::opts::SIGMA, default_value_t = DEFAULT_SIGMA)]
+    pub sigma: f64,
 }
 
 /// Renders the report of `input` as one HTML document.
@@ -314,7 +320,7 @@ fn render_split(input: &ReportInput, progress: &dyn Progress) -> Result<String, 
 /// std::fs::write(&input, "gx,gy,gz,bx,by,bz\n0,-0.5,0.8660254,20000,0,40000\n")?;
 /// let out = dir.path().join("r.html");
 /// let args = ReportArgs { output: Some(out.clone()), compare: Vec::new(), no_compare: true, truth: None,
-///                         x_axis: Default::default(), max_points: 4000, figure_groups: 50 };
+///                         x_axis: Default::default(), max_points: 4000, figure_groups: 50, sigma: 2.0 };
 /// let opts = magfix::CorrectOptions { method: magfix::Method::None, ..Default::default() };
 /// run_report(&InputSource::Path(input), Default::default(), &args, opts, "")?;
 /// assert!(std::fs::read_to_string(&out)?.contains("</html>"));
@@ -338,6 +344,7 @@ pub fn run_report(
     input.x_axis = args.x_axis;
     input.max_points = args.max_points;
     input.figure_groups = args.figure_groups;
+    input.sigma = args.sigma;
     if input.options.split_runs {
         input = split_runs(&input)?;
     }
