@@ -629,7 +629,11 @@ pub struct ShortCollarSummary {
     /// reference ÷ its predicted variance (1 when none). Above 1 the data
     /// hold errors the stated priors do not (soft iron, larger cross-axial
     /// biases), and the rows' `azi_sigma_deg` are scaled by its square root.
-    pub variance_factor: f64,
+    /// `None` (absent from the JSON) when it is not finite: the rows'
+    /// `azi_sigma_deg` are then withheld
+    /// ([`Warning::ShortCollarSigmaWithheld`](crate::Warning::ShortCollarSigmaWithheld)).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub variance_factor: Option<f64>,
     /// One entry per corrected row, in input order.
     pub per_row: Vec<ShortCollarRow>,
 }

@@ -84,6 +84,10 @@ pub enum Warning {
         /// How many.
         n: usize,
     },
+    /// The short-collar stations' mean χ² is not finite: no variance factor
+    /// can be stated, so no row's `azi_sigma_deg` is (unscaled σ would
+    /// understate the error).
+    ShortCollarSigmaWithheld,
     /// The joint fit held the x–y scale: not observable at this attitude.
     /// The group's `azimuth_sigma_deg` includes the scale prior's share.
     ScaleNotObservable {
@@ -286,6 +290,11 @@ impl fmt::Display for Warning {
             Warning::ShortCollarCaution { n } => write!(
                 f,
                 "{n} row(s) in the short-collar caution bands (60–70°, 110–120°, 240–250°, 290–300°)"
+            ),
+            Warning::ShortCollarSigmaWithheld => write!(
+                f,
+                "short-collar: the residuals' mean χ² is not finite, so no variance factor is stated and \
+                 the rows' azi_sigma_deg are withheld"
             ),
             Warning::ScaleNotObservable {
                 conditioning,

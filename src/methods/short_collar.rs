@@ -86,14 +86,15 @@ pub(crate) fn run_short_collar(
     // (soft iron, larger biases) are in the data, and every σ is scaled by
     // its root. Never below 1: the biases and the reference error are drawn
     // once per group, so a small χ² does not show the priors too wide.
-    let variance_factor = if chi2.is_empty() {
-        1.0
-    } else {
-        chi2.iter().sum::<f64>() / chi2.len() as f64
-    };
-    let inflate = variance_factor.max(1.0).sqrt();
-    if inflate.is_finite() {
-        azi_sigma.iter_mut().flatten().for_each(|s| *s *= inflate);
+    let variance_factor = variance_factor(&chi2);
+    match variance_factor {
+        Some(vf) => {
+            let inflate = vf.max(1.0).sqrt();
+            azi_sigma.iter_mut().flatten().for_each(|s| *s *= inflate);
+        }
+        // Unscaled σ would understate the error the residuals show: none
+        // is stated.
+        None => azi_sigma.iter_mut().for_each(|s| *s = None),
     }
     let mut warnings = Vec::new();
     if n_forbidden > 0 {
@@ -101,6 +102,9 @@ pub(crate) fn run_short_collar(
     }
     if n_caution > 0 {
         warnings.push(Warning::ShortCollarCaution { n: n_caution });
+    }
+    if variance_factor.is_none() {
+        warnings.push(Warning::ShortCollarSigmaWithheld);
     }
     Ok(Corrected {
         notes: Some(notes),
@@ -121,6 +125,16 @@ pub(crate) fn run_short_collar(
     })
 }
 
+/// The mean of the stations' χ² (1 when there are none), `None` when it is
+/// not finite: no scale for the σ can then be stated.
+fn variance_factor(chi2: &[f64]) -> Option<f64> {
+    if chi2.is_empty() {
+        return Some(1.0);
+    }
+    let mean = chi2.iter().sum::<f64>() / chi2.len() as f64;
+    mean.is_finite().then_some(mean)
+}
+
 /// Standard deviation of |G| over the records (0 for fewer than two): the
 /// radial part of the accelerometer noise, the same per component for
 /// isotropic noise.
@@ -133,4 +147,19 @@ fn gravity_scatter(records: &[SurveyRecord]) -> f64 {
     let m = g.iter().sum::<f64>() / n as f64;
     let v = g.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64;
     if v.is_finite() { v.sqrt() } else { 0.0 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::variance_factor;
+
+    #[test]
+    fn variance_factor_is_the_mean_or_none_when_not_finite() {
+        assert_eq!(variance_factor(&[]), Some(1.0));
+        assert_eq!(variance_factor(&[1.0, 3.0]), Some(2.0));
+        // Two finite χ² whose sum overflows: no factor, not inf.
+        assert_eq!(variance_factor(&[f64::MAX, f64::MAX]), None);
+        assert_eq!(variance_factor(&[f64::INFINITY]), None);
+        assert_eq!(variance_factor(&[f64::NAN, 1.0]), None);
+    }
 }

@@ -985,7 +985,13 @@ fn short_collar_variance_factor_sees_soft_iron() {
         let sim = simulate_well(&spec, 3).unwrap();
         let (recs, truth) = group(&sim, 0);
         let out = run_terms(&recs, Method::ShortCollar, spec.reference, None);
-        let vf = out.summary.short_collar.as_ref().unwrap().variance_factor;
+        let vf = out
+            .summary
+            .short_collar
+            .as_ref()
+            .unwrap()
+            .variance_factor
+            .unwrap();
         let (mut n, mut within, mut within_unscaled) = (0, 0, 0);
         for (r, t) in out.rows.iter().zip(&truth) {
             if let (Some(a), Some(s)) = (r.azi_deg, r.azi_sigma_deg) {
