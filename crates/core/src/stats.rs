@@ -512,16 +512,25 @@ pub fn occupied_sectors(angles: impl IntoIterator<Item = f64>, n: usize) -> usiz
 
 /// Survival function of the χ distribution with `dof` degrees of freedom:
 /// `P(χ > k) = Q(dof/2, k²/2)` (regularised upper incomplete gamma, summed
-/// in closed form for integer `dof`). `dof = 0` is treated as 1.
+/// in closed form for integer `dof`). `dof = 0` is treated as 1. NaN for a
+/// NaN `k`: no statistic, no probability (never 1, "agrees"); 0 for an
+/// infinite `k`.
 ///
 /// ```
 /// use magfix_core::stats::chi_survival;
 /// assert!((chi_survival(4.0, 2) - (-8.0f64).exp()).abs() < 1e-15);
 /// assert!((chi_survival(1.959964, 1) - 0.05).abs() < 1e-6);
+/// assert!(chi_survival(f64::NAN, 2).is_nan());
 /// ```
 pub fn chi_survival(k: f64, dof: u32) -> f64 {
+    if k.is_nan() {
+        return f64::NAN;
+    }
     if !(k > 0.0) {
         return 1.0;
+    }
+    if k == f64::INFINITY {
+        return 0.0;
     }
     let dof = dof.max(1);
     let y = 0.5 * k * k;
@@ -552,7 +561,9 @@ pub fn chi_survival(k: f64, dof: u32) -> f64 {
 
 /// Survival function of the χ² distribution with `dof` degrees of freedom,
 /// `P(χ²(dof) > x)`: [`chi_survival`] of `√x` (χ² is the square of χ). 1
-/// for `dof = 0` (no degrees of freedom: nothing tested) and for `x ≤ 0`.
+/// for `dof = 0` (no degrees of freedom: nothing tested) and for `x ≤ 0`;
+/// NaN for a NaN `x` (a statistic that could not be computed tests nothing:
+/// callers say so rather than compare the NaN with a threshold).
 ///
 /// ```
 /// use magfix_core::stats::chi2_survival;
@@ -560,8 +571,12 @@ pub fn chi_survival(k: f64, dof: u32) -> f64 {
 /// assert!((chi2_survival(2.0 * 20f64.ln(), 2) - 0.05).abs() < 1e-12);
 /// assert!((chi2_survival(12.591_587, 6) - 0.05).abs() < 1e-7);
 /// assert_eq!(chi2_survival(5.0, 0), 1.0);
+/// assert!(chi2_survival(f64::NAN, 6).is_nan());
 /// ```
 pub fn chi2_survival(x: f64, dof: usize) -> f64 {
+    if x.is_nan() {
+        return f64::NAN;
+    }
     if dof == 0 {
         return 1.0;
     }
@@ -878,6 +893,12 @@ mod tests {
         }
         assert_eq!(chi2_survival(-1.0, 3), 1.0);
         assert_eq!(chi2_survival(7.0, 0), 1.0);
+        // A NaN statistic is no evidence of agreement (`NaN.max(0.0)` is 0,
+        // whose survival is 1).
+        assert!(chi2_survival(f64::NAN, 3).is_nan());
+        assert!(chi2_survival(f64::NAN, 0).is_nan());
+        assert!(chi_survival(f64::NAN, 1).is_nan());
+        assert_eq!(chi2_survival(f64::INFINITY, 3), 0.0);
     }
 
     #[test]

@@ -301,7 +301,8 @@ pub fn fit_shared(
 /// interference (see the [module docs](self)). `groups[k]` is group `k`'s
 /// own fit, `None` where it has none (it then adds no term).
 ///
-/// Errors: those of [`rss`].
+/// Errors: those of [`rss`]; [`FitError::NonFinite`] when the statistic is not
+/// finite (it then tests nothing).
 ///
 /// ```
 /// use magfix_core::{forward, Reference, TrueAttitude};
@@ -351,26 +352,40 @@ pub fn agreement(
     let terms: Vec<Option<GroupTerm>> = parts
         .iter()
         .map(|p| {
-            p.filter(|_| valid).map(|((ob, od), (sb, sd), m)| {
-                // Whitened: each direction by its own variance. The own
-                // fit minimises its RSS: a negative difference is the
-                // solvers' tolerance, or a held scale the shared fit
-                // improves on.
-                let chi2 = ((sb - ob) / s2b + (sd - od) / s2d).max(0.0);
-                GroupTerm {
-                    chi2,
-                    dof: m,
-                    p_value: chi2_survival(chi2, m),
-                }
-            })
+            p.filter(|_| valid)
+                .map(|((ob, od), (sb, sd), m)| {
+                    // Whitened: each direction by its own variance. The own
+                    // fit minimises its RSS: a negative difference is the
+                    // solvers' tolerance, or a held scale the shared fit
+                    // improves on. A non-finite statistic tests nothing
+                    // (`NaN.max(0.0)` would read as perfect agreement).
+                    let raw = (sb - ob) / s2b + (sd - od) / s2d;
+                    if !raw.is_finite() {
+                        return Err(FitError::NonFinite {
+                            what: "shared-fit agreement statistic".into(),
+                        });
+                    }
+                    let chi2 = raw.max(0.0);
+                    Ok(GroupTerm {
+                        chi2,
+                        dof: m,
+                        p_value: chi2_survival(chi2, m),
+                    })
+                })
+                .transpose()
         })
-        .collect();
+        .collect::<Result<_, _>>()?;
     let dof = if with_own >= 2 && valid {
         m_own.saturating_sub(n_params(shared))
     } else {
         0
     };
     let chi2: f64 = terms.iter().flatten().map(|t| t.chi2).sum();
+    if !chi2.is_finite() {
+        return Err(FitError::NonFinite {
+            what: "shared-fit agreement statistic".into(),
+        });
+    }
     Ok(Agreement {
         chi2: if dof > 0 { chi2 } else { 0.0 },
         dof,
