@@ -256,8 +256,9 @@ const HELD_WITHIN_CHI2: f64 = 25.0;
 /// violated the covariance is scaled by the smallest factor `f²` that meets
 /// it (correlations kept) and the conditioning divided by `f` (the
 /// conditioning says `σ_weakest ≈ σ_noise / (conditioning · √n)`). Where
-/// the conditioning so corrected falls below the threshold, the fit is
-/// refused as unobservable, and [`ScaleMode::Auto`] holds the scale. In
+/// the held fit widened it and the conditioning so corrected falls below
+/// the threshold, the fit is refused as unobservable, and
+/// [`ScaleMode::Auto`] holds the scale ([`finish_widening`]). In
 /// the linear regime the bound always holds and the fit is returned
 /// unchanged.
 fn widen_near_threshold(
@@ -285,7 +286,7 @@ fn widen_near_threshold(
     // long path to the held fit says nothing of the σ at the estimate.
     let held = held.filter(|_| dchi2 <= HELD_WITHIN_CHI2);
     let Some(held) = held else {
-        return finish_widening(free, f_line, opts);
+        return finish_widening(free, f_line, false, opts);
     };
     let dp = [
         held.hard_iron.x - free.hard_iron.x,
@@ -308,8 +309,8 @@ fn widen_near_threshold(
         .zip(sd)
         .filter(|(_, s)| *s > 0.0)
         .map(|(d, s)| d.abs() / (s * dchi2.sqrt()))
-        .fold(f_line, f64::max);
-    finish_widening(free, f, opts)
+        .fold(1.0f64, f64::max);
+    finish_widening(free, f.max(f_line), f > 1.0, opts)
 }
 
 /// The factor by which the free fit's σ falls short along its weakest
@@ -353,13 +354,23 @@ fn line_widening(free: &JointFit, pts: &Points, reference: &Reference) -> f64 {
 }
 
 /// The free fit with its σ scaled by `f` and its conditioning divided by
-/// it, or the refusal where that conditioning is below the threshold.
-fn finish_widening(mut free: JointFit, f: f64, opts: &JointOptions) -> Result<JointFit, FitError> {
+/// it, or, where `held_fits` (the held-scale fit, which the data do not
+/// reject, lies outside the free fit's σ), the refusal where that
+/// conditioning is below the threshold: [`ScaleMode::Auto`] then holds the
+/// scale. Without that, holding the scale could trade a σ too small for a
+/// bias the held fit's σ does not state (a 3 % isotropic soft iron that the
+/// data determine), and the free fit is kept with its σ widened.
+fn finish_widening(
+    mut free: JointFit,
+    f: f64,
+    held_fits: bool,
+    opts: &JointOptions,
+) -> Result<JointFit, FitError> {
     if !(f > 1.0 && f.is_finite()) {
         return Ok(free);
     }
     let conditioning = free.conditioning / f;
-    if conditioning < opts.min_conditioning {
+    if held_fits && conditioning < opts.min_conditioning {
         return Err(FitError::Unobservable {
             reason: format!(
                 "hard and soft iron are not determined by F and dip at this attitude (the \

@@ -265,24 +265,31 @@ fn joint_singular_curve_holds_the_scale_on_every_draw() {
 /// Horizontal east–west: bz is undetermined (Bz = 0). On 2 of these 16
 /// draws the free fit's conditioning landed at 0.0107–0.0109, just above
 /// the 0.01 threshold where the others give ~0.001, and it returned bz
-/// 1188 ± 103 nT for a true 1500 (3σ, σ taken where the valley is
+/// 1188 ± 103 nT for a true 1500 (3.0σ, σ taken where the valley is
 /// steepest). Probed 3σ along its weakest combination, the cost rises by
-/// Δχ² ≈ 3 rather than 9: σ widened, the conditioning below the threshold,
-/// refused on every draw.
+/// Δχ² ≈ 3 rather than 9, and the σ is widened by 3/√Δχ²: every draw is
+/// refused or states a σ that covers the truth (3σ), and most are refused.
 #[test]
-fn joint_east_west_horizontal_is_refused_on_every_draw() {
+fn joint_east_west_horizontal_is_refused_or_states_its_sigma() {
     let r = Reference::new(50_000.0, 60.0).unwrap();
+    let truth = task_interference().hard_iron.z;
+    let mut refused = 0;
     for seed in 0..16u64 {
         let d = rotation(90.0, 270.0, &r, &task_interference(), 5, 72, 95 ^ seed);
         match fit_joint(&d.meas, None, &r, &JointOptions::default()) {
             Err(FitError::Unobservable { reason }) => {
-                assert!(reason.contains("scale fixed as well"), "{reason}")
+                assert!(reason.contains("scale fixed as well"), "{reason}");
+                refused += 1;
             }
-            Ok(f) => panic!(
-                "draw {seed}: not refused, conditioning {:.4}, bz {:.0} ± {:.0}",
-                f.conditioning, f.hard_iron.z, f.sigma_hard_iron_nt.z
+            Ok(f) => assert!(
+                (f.hard_iron.z - truth).abs() <= 3.0 * f.sigma_hard_iron_nt.z,
+                "draw {seed}: conditioning {:.4}, bz {:.0} ± {:.0} for {truth}",
+                f.conditioning,
+                f.hard_iron.z,
+                f.sigma_hard_iron_nt.z
             ),
             Err(e) => panic!("draw {seed}: {e}"),
         }
     }
+    assert!(refused >= 12, "{refused} of 16 refused");
 }
