@@ -236,6 +236,10 @@ pub struct GroupData {
     pub stations: Vec<String>,
     /// Truth columns.
     pub truth: GroupTruth,
+    /// What the report says about this group before any method's
+    /// warnings: why `--split-runs` left it unsplit, a truth shorter than
+    /// its records (see [`split_runs`](crate::report::split_runs)).
+    pub notes: Vec<String>,
 }
 
 impl GroupData {
@@ -261,6 +265,7 @@ impl GroupData {
             records,
             stations: Vec::new(),
             truth: GroupTruth::default(),
+            notes: Vec::new(),
         }
     }
 }
@@ -744,6 +749,7 @@ pub fn read_report_input(
                     outlier_kind: kind,
                     azi_noise_only_deg: floor,
                 },
+                notes: Vec::new(),
             }
         })
         .collect();

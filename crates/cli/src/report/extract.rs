@@ -252,6 +252,8 @@ pub(crate) struct GroupReport {
     pub truth: TruthView,
     /// The cap on noise points drawn.
     pub noise_cap: usize,
+    /// The report's notes on the group ([`GroupData::notes`]).
+    pub notes: Vec<String>,
 }
 
 impl GroupReport {
@@ -744,6 +746,7 @@ pub(crate) fn prepare(
         primary,
         truth,
         noise_cap,
+        notes: g.notes.clone(),
     })
 }
 

@@ -670,6 +670,13 @@ fn warnings(out: &mut String, g: &GroupReport) {
         .flat_map(|(m, e)| e.summary.warnings.iter().map(move |w| format!("[{m}] {w}")))
         .collect();
     out.push_str("<h3>Warnings</h3>\n");
+    if !g.notes.is_empty() {
+        out.push_str("<ul class=\"warnings notes\">\n");
+        for n in &g.notes {
+            let _ = writeln!(out, "<li>[report] {}</li>", escape(n));
+        }
+        out.push_str("</ul>\n");
+    }
     if list.is_empty() {
         out.push_str("<p class=\"small\">No method raised a warning for this group.</p>\n");
         return;

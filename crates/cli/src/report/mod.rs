@@ -175,9 +175,10 @@ pub fn render_report(input: &ReportInput) -> Result<String, ReportError> {
 /// splits into runs (see [`magfix::GroupOutcome::runs`]) is replaced by its
 /// runs, each a group of its own labelled as the correction labels it
 /// (`<group>#1`, `<group>#2`, …) with its records and truth, so that every
-/// figure and table of the report shows one run. A group that is not split,
-/// or a method that refuses it (the report shows why, group by group),
-/// stays as it is. The runs are final segments of the split, so each run's
+/// figure and table of the report shows one run. A group that is not split
+/// stays as it is; so does one whose correction fails or whose truth
+/// columns are shorter than its records, with a note
+/// ([`GroupData::notes`]) its section shows saying why. The runs are final segments of the split, so each run's
 /// own correction is the one the split made.
 ///
 /// ```
@@ -202,10 +203,24 @@ pub fn split_runs(input: &ReportInput) -> Result<ReportInput, ReportError> {
     })
 }
 
-/// One group as its runs (itself when it is not split).
+/// One group as its runs (itself when it is not split). A group the
+/// method could not correct stays whole with a note saying so; so does
+/// one whose truth columns are shorter than its records (which rows a
+/// run's truth would be cannot be told).
 fn split_group(g: &GroupData, options: &CorrectOptions) -> Result<Vec<GroupData>, ReportError> {
-    let Ok(out) = magfix::correct_group(&g.label, &g.records, options) else {
-        return Ok(vec![g.clone()]);
+    let unsplit = |note: String| {
+        let mut whole = g.clone();
+        whole.notes.push(note);
+        vec![whole]
+    };
+    let out = match magfix::correct_group(&g.label, &g.records, options) {
+        Ok(out) => out,
+        Err(e) => {
+            return Ok(unsplit(format!(
+                "--split-runs: not split into runs, the {} correction failed ({e}); the group is shown whole",
+                options.method
+            )));
+        }
     };
     if out.runs.is_empty() {
         return Ok(vec![g.clone()]);
@@ -217,6 +232,28 @@ fn split_group(g: &GroupData, options: &CorrectOptions) -> Result<Vec<GroupData>
             records: g.records.len(),
             rows: total,
         });
+    }
+    let n = g.records.len();
+    let short = [
+        g.truth.azi_deg.as_ref().map(|(c, v)| (c, v.len())),
+        g.truth
+            .outlier_kind
+            .as_ref()
+            .map(|(c, k)| (c, k.per_record.len())),
+        g.truth
+            .azi_noise_only_deg
+            .as_ref()
+            .map(|(c, v)| (c, v.len())),
+    ]
+    .into_iter()
+    .flatten()
+    .find(|(_, len)| *len < n);
+    if let Some((col, len)) = short {
+        return Ok(unsplit(format!(
+            "--split-runs: not split into its {} runs, the truth column '{col}' has {len} values for {n} records \
+             (which values belong to which run cannot be told); the group is shown whole",
+            out.runs.len()
+        )));
     }
     let mut start = 0;
     let mut parts = Vec::with_capacity(out.runs.len());
@@ -245,6 +282,7 @@ fn split_group(g: &GroupData, options: &CorrectOptions) -> Result<Vec<GroupData>
             records: g.records[range].to_vec(),
             stations: g.stations.clone(),
             truth,
+            notes: g.notes.clone(),
         });
     }
     Ok(parts)

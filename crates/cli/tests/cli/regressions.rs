@@ -2380,3 +2380,103 @@ fn report_with_split_runs_shows_each_run() {
         assert!((v - truth).abs() <= 4.0 * s, "bz {v} ± {s} against {truth}");
     }
 }
+
+/// `report --split-runs`: a group whose correction failed was silently
+/// shown unsplit, and a truth shorter than the records was sliced into
+/// empty per-run truths without a word. Both now keep the group whole with
+/// a note in its section saying why.
+#[test]
+fn report_split_runs_says_why_a_group_stays_whole() {
+    use magfix::core::{Sample, SurveyRecord, Vector3};
+    use magfix::simulate::{BhaChange, ErrorSpec, HardIronSpec, WellSpec, simulate_well};
+    use magfix::{CorrectOptions, Method};
+    use magfix_cli::report::{GroupData, ReportInput, render_report, split_runs};
+    // A correction that fails: short-collar without a reference.
+    let recs: Vec<SurveyRecord> = (0..6)
+        .map(|i| SurveyRecord {
+            row: i,
+            station: None,
+            md: None,
+            sample: Sample::new(
+                Vector3::new(0.5, 0.0, 0.866_025_4),
+                Vector3::new(20_000.0, 1_000.0 * i as f64, 40_000.0),
+            ),
+        })
+        .collect();
+    let mut input = ReportInput::new("x.csv", vec![GroupData::new("g", recs)]);
+    input.options = CorrectOptions {
+        method: Method::ShortCollar,
+        split_runs: true,
+        ..CorrectOptions::default()
+    };
+    input.compare.clear();
+    let out = split_runs(&input).unwrap();
+    assert_eq!(out.groups.len(), 1);
+    let note = &out.groups[0].notes;
+    assert!(
+        note.len() == 1 && note[0].contains("not split") && note[0].contains("failed"),
+        "{note:?}"
+    );
+    let html = render_report(&input).unwrap();
+    assert!(
+        html.contains("[report] --split-runs: not split"),
+        "no note in the section"
+    );
+
+    // A well the split cuts in two, with a truth of 10 values for 300 records.
+    let spec = WellSpec {
+        stations: 300,
+        md_step_m: 10.0,
+        build_deg_per_30m: 1.0,
+        max_inc_deg: 75.0,
+        turn_deg_per_30m: 0.5,
+        errors: ErrorSpec {
+            hard_iron: HardIronSpec::Fixed([80.0, -60.0, 400.0]),
+            noise_nt: 30.0,
+            spike_fraction: 0.0,
+            bursts: 0,
+            ..ErrorSpec::default()
+        },
+        bha_change: Some(BhaChange {
+            station: 150,
+            hard_iron_nt: [80.0, -60.0, 1300.0],
+        }),
+        ..WellSpec::default()
+    };
+    let sim = simulate_well(&spec, 1).unwrap();
+    let recs: Vec<SurveyRecord> = sim
+        .rows
+        .iter()
+        .enumerate()
+        .map(|(i, r)| SurveyRecord {
+            row: i,
+            station: None,
+            md: r.md,
+            sample: r.reading,
+        })
+        .collect();
+    let mut g = GroupData::new("well", recs);
+    let opts = CorrectOptions {
+        method: Method::Msa,
+        reference: Some(spec.reference),
+        split_runs: true,
+        ..CorrectOptions::default()
+    };
+    let mut input = ReportInput::new("w.csv", vec![g.clone()]);
+    input.options = opts.clone();
+    // With a full truth the group is split (the case is one that splits).
+    g.truth.azi_deg = Some(("azi_true".into(), vec![Some(1.0); 300]));
+    input.groups = vec![g.clone()];
+    let out = split_runs(&input).unwrap();
+    assert!(out.groups.len() >= 2, "{}", out.groups.len());
+    assert!(out.groups.iter().all(|g| g.notes.is_empty()));
+    g.truth.azi_deg = Some(("azi_true".into(), vec![Some(1.0); 10]));
+    input.groups = vec![g];
+    let out = split_runs(&input).unwrap();
+    assert_eq!(out.groups.len(), 1, "a short truth split anyway");
+    let note = &out.groups[0].notes;
+    assert!(
+        note.len() == 1 && note[0].contains("'azi_true' has 10 values for 300 records"),
+        "{note:?}"
+    );
+}
