@@ -254,6 +254,8 @@ pub(crate) struct GroupReport {
     pub noise_cap: usize,
     /// Standard deviations of the trajectory's ellipses.
     pub sigma: f64,
+    /// The report's notes on the group ([`GroupData::notes`]).
+    pub notes: Vec<String>,
 }
 
 impl GroupReport {
@@ -752,6 +754,7 @@ pub(crate) fn prepare(
         truth,
         noise_cap,
         sigma: input.sigma,
+        notes: g.notes.clone(),
     })
 }
 
