@@ -48,6 +48,14 @@ pub enum ToolCodeArg {
 }
 
 /// Parses `--tool-code`: a code, `auto` or `none` (case-insensitive).
+///
+/// ```
+/// use magfix_cli::survey::{ToolCodeArg, parse_tool_code};
+/// assert_eq!(parse_tool_code("None"), Ok(ToolCodeArg::None));
+/// // A code keeps its spelling; whether it exists is checked when the run starts.
+/// assert_eq!(parse_tool_code(" MWD+IFR1 "), Ok(ToolCodeArg::Code("MWD+IFR1".into())));
+/// assert!(parse_tool_code("  ").is_err());
+/// ```
 pub fn parse_tool_code(s: &str) -> Result<ToolCodeArg, String> {
     let t = s.trim();
     if t.is_empty() {
@@ -61,6 +69,12 @@ pub fn parse_tool_code(s: &str) -> Result<ToolCodeArg, String> {
 }
 
 /// `--reference-quality`: the geomagnetic reference the survey was computed against.
+///
+/// ```
+/// use magfix_cli::survey::ReferenceQuality;
+/// assert_eq!(" IFR2 ".parse::<ReferenceQuality>(), Ok(ReferenceQuality::Ifr2));
+/// assert!("wmm".parse::<ReferenceQuality>().unwrap_err().contains("srgm, ifr1 or ifr2"));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ReferenceQuality {
     /// A standard-resolution global model (BGGM, MVSD, IGRF, WMM).
@@ -87,6 +101,13 @@ impl std::str::FromStr for ReferenceQuality {
 
 /// A text the run reads: a file (`-` is standard input), or text in
 /// memory with the name its messages give it.
+///
+/// ```
+/// use magfix_cli::survey::TextSource;
+/// let t = TextSource::Text { name: "model.csv".into(), text: String::new() };
+/// assert_eq!(t.name(), "model.csv");
+/// assert_eq!(TextSource::File("-".into()).name(), "standard input");
+/// ```
 #[derive(Debug, Clone)]
 pub enum TextSource {
     /// A file; `-` reads standard input.
@@ -102,6 +123,11 @@ pub enum TextSource {
 
 impl TextSource {
     /// The name messages give it (`standard input` for `-`).
+    ///
+    /// ```
+    /// use magfix_cli::survey::TextSource;
+    /// assert_eq!(TextSource::File("runs/s.csv".into()).name(), "runs/s.csv");
+    /// ```
     pub fn name(&self) -> String {
         match self {
             TextSource::File(p) if p.as_os_str() == "-" => "standard input".to_string(),
@@ -121,6 +147,15 @@ impl TextSource {
 
 /// The options of `magfix survey` that are not about its output files.
 /// Every value is in its range already (`magfix_cli::opts`).
+///
+/// ```
+/// use magfix_cli::survey::{DEFAULT_SIGMA, SurveyOptions, TextSource, survey};
+/// let o = SurveyOptions { md_column: Some("depth".into()), ..SurveyOptions::default() };
+/// assert_eq!((o.delimiter, o.sigma), (b',', DEFAULT_SIGMA));
+/// let input = TextSource::Text { name: "s.csv".into(), text: "depth,inc,azi\n0,0,0\n100,5,90\n".into() };
+/// assert_eq!(survey(&o, &input, || Ok(()))?.summaries.len(), 1);
+/// # Ok::<(), anyhow::Error>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct SurveyOptions {
     /// `--md-unit` (default: m, or the WITSML file's unit).
@@ -181,9 +216,25 @@ impl Default for SurveyOptions {
 }
 
 /// `--sigma`'s default.
+///
+/// ```
+/// use magfix_cli::survey::{DEFAULT_SIGMA, SurveyOptions};
+/// assert_eq!(DEFAULT_SIGMA, 2.0);
+/// assert_eq!(SurveyOptions::default().sigma, DEFAULT_SIGMA);
+/// ```
 pub const DEFAULT_SIGMA: f64 = 2.0;
 
 /// One column of the output, before formatting.
+///
+/// ```
+/// use magfix_cli::survey::{ColumnValues, SurveyOptions, TextSource, survey};
+/// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,0,0\n".into() };
+/// let out = survey(&SurveyOptions::default(), &input, || Ok(()))?;
+/// // A vertical well: the TVD is the md.
+/// let tvd = out.columns.iter().find(|(n, _)| n == "tvd").map(|(_, v)| v);
+/// assert_eq!(tvd, Some(&ColumnValues::Numbers(vec![0.0, 100.0])));
+/// # Ok::<(), anyhow::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum ColumnValues {
     /// Numbers (lengths in the survey's unit, angles in degrees).
@@ -194,6 +245,18 @@ pub enum ColumnValues {
 
 /// What [`survey`] makes: the CSV the command writes, the same table as
 /// columns before formatting, and the per-group summary.
+///
+/// ```
+/// use magfix_cli::survey::{SurveyOptions, TextSource, survey};
+/// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,10,45\n".into() };
+/// let out = survey(&SurveyOptions::default(), &input, || Ok(()))?;
+/// // One CSV line per station after the header, one column per CSV field.
+/// let csv = String::from_utf8(out.csv)?;
+/// assert_eq!(csv.lines().count(), 3);
+/// assert_eq!(csv.lines().next().unwrap().split(',').count(), out.columns.len());
+/// assert_eq!(out.summaries.len(), 1);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub struct SurveyOutput {
     /// The output CSV.
     pub csv: Vec<u8>,
@@ -230,7 +293,15 @@ impl std::fmt::Display for Correction {
     }
 }
 
-/// Where the input came from.
+/// Where the input came from (the summary's `source`).
+///
+/// ```
+/// use magfix_cli::survey::{SurveyOptions, TextSource, survey};
+/// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,10,45\n".into() };
+/// let out = survey(&SurveyOptions::default(), &input, || Ok(()))?;
+/// assert_eq!(serde_json::to_value(&out.summaries[0])?["source"], "stations");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SourceKind {
@@ -684,6 +755,16 @@ struct FlaggedOut {
 /// One group's summary (`--summary`): stations, units, tie-on, tool code
 /// and why, the position at the last station, the bottom-hole shift, the
 /// ellipses there, flagged and unusable stations.
+///
+/// ```
+/// use magfix_cli::survey::{SurveyOptions, TextSource, survey};
+/// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,10,45\n".into() };
+/// let out = survey(&SurveyOptions::default(), &input, || Ok(()))?;
+/// let json = serde_json::to_value(&out.summaries[0])?;
+/// assert_eq!(json["stations"], 2);
+/// assert_eq!(json["source"], "stations");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Serialize)]
 pub struct GroupSummaryOut {
     group: String,
