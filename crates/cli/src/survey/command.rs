@@ -314,6 +314,24 @@ pub enum SourceKind {
 }
 
 /// A station's flags (the `qc` column and the summary).
+///
+/// ```
+/// use magfix::core::Reference;
+/// use magfix_cli::survey::{ColumnValues, SurveyOptions, TextSource, ToolCodeArg, survey};
+/// // Horizontal, due magnetic east: inside the +AX exclusion band.
+/// let text = "md,inc,azi\n0,0,0\n500,0,0\n1500,90,90\n2000,90,90\n".to_string();
+/// let input = TextSource::Text { name: "h.csv".into(), text };
+/// let o = SurveyOptions {
+///     tool_code: Some(ToolCodeArg::Code("MWD+SRGM+AX".into())),
+///     reference: Some(Reference::new(50_000.0, 70.0)?.with_declination(0.0)?),
+///     ..SurveyOptions::default()
+/// };
+/// let out = survey(&o, &input, || Ok(()))?;
+/// let qc = out.columns.iter().find(|(n, _)| n == "qc").map(|(_, v)| v);
+/// let Some(ColumnValues::Texts(qc)) = qc else { panic!("{qc:?}") };
+/// assert_eq!(qc.last().map(String::as_str), Some("ax_exclusion_band"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StationFlag {
@@ -327,7 +345,22 @@ pub enum StationFlag {
 }
 
 impl StationFlag {
-    /// The flag as the `qc` column writes it.
+    /// The flag as the `qc` column writes it (and the summary's `flags`).
+    ///
+    /// ```
+    /// use magfix::core::Reference;
+    /// use magfix_cli::survey::{SurveyOptions, TextSource, ToolCodeArg, survey};
+    /// let text = "md,inc,azi\n0,0,0\n500,0,0\n1500,90,90\n2000,90,90\n".to_string();
+    /// let input = TextSource::Text { name: "h.csv".into(), text };
+    /// let o = SurveyOptions {
+    ///     tool_code: Some(ToolCodeArg::Code("MWD+SRGM+AX".into())),
+    ///     reference: Some(Reference::new(50_000.0, 70.0)?.with_declination(0.0)?),
+    ///     ..SurveyOptions::default()
+    /// };
+    /// let j = serde_json::to_value(&survey(&o, &input, || Ok(()))?.summaries[0])?;
+    /// assert_eq!(j["flagged"][0]["flags"][0], "ax_exclusion_band");
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn as_str(self) -> &'static str {
         match self {
             StationFlag::AzimuthUndefined => "azimuth_undefined",
