@@ -27,6 +27,16 @@ use magfix::survey::{
 use serde::Serialize;
 
 /// One column of the output, before formatting.
+///
+/// ```
+/// use magfix_cli::survey::{ColumnValues, SurveyOptions, TextSource, survey};
+/// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,0,0\n".into() };
+/// let out = survey(&SurveyOptions::default(), &input, || Ok(()))?;
+/// // A vertical well: the TVD is the md.
+/// let tvd = out.columns.iter().find(|(n, _)| n == "tvd").map(|(_, v)| v);
+/// assert_eq!(tvd, Some(&ColumnValues::Numbers(vec![0.0, 100.0])));
+/// # Ok::<(), anyhow::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum ColumnValues {
     /// Numbers (lengths in the survey's unit, angles in degrees).
@@ -37,6 +47,18 @@ pub enum ColumnValues {
 
 /// What [`survey`] makes: the CSV the command writes, the same table as
 /// columns before formatting, and the per-group summary.
+///
+/// ```
+/// use magfix_cli::survey::{SurveyOptions, TextSource, survey};
+/// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,10,45\n".into() };
+/// let out = survey(&SurveyOptions::default(), &input, || Ok(()))?;
+/// // One CSV line per station after the header, one column per CSV field.
+/// let csv = String::from_utf8(out.csv)?;
+/// assert_eq!(csv.lines().count(), 3);
+/// assert_eq!(csv.lines().next().unwrap().split(',').count(), out.columns.len());
+/// assert_eq!(out.summaries.len(), 1);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub struct SurveyOutput {
     /// The output CSV.
     pub csv: Vec<u8>,
@@ -51,7 +73,15 @@ const LEN_DECIMALS: usize = 4;
 /// Decimals of angles and dogleg severity.
 const DEG_DECIMALS: usize = 6;
 
-/// Where the input came from.
+/// Where the input came from (the summary's `source`).
+///
+/// ```
+/// use magfix_cli::survey::{SurveyOptions, TextSource, survey};
+/// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,10,45\n".into() };
+/// let out = survey(&SurveyOptions::default(), &input, || Ok(()))?;
+/// assert_eq!(serde_json::to_value(&out.summaries[0])?["source"], "stations");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SourceKind {
@@ -422,6 +452,16 @@ struct FlaggedOut {
 /// One group's summary (`--summary`): stations, units, tie-on, tool code
 /// and why, the position at the last station, the bottom-hole shift, the
 /// ellipses there, flagged and unusable stations.
+///
+/// ```
+/// use magfix_cli::survey::{SurveyOptions, TextSource, survey};
+/// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,10,45\n".into() };
+/// let out = survey(&SurveyOptions::default(), &input, || Ok(()))?;
+/// let json = serde_json::to_value(&out.summaries[0])?;
+/// assert_eq!(json["stations"], 2);
+/// assert_eq!(json["source"], "stations");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Serialize)]
 pub struct GroupSummaryOut {
     group: String,

@@ -36,6 +36,14 @@ pub enum ToolCodeArg {
 }
 
 /// Parses `--tool-code`: a code, `auto` or `none` (case-insensitive).
+///
+/// ```
+/// use magfix_cli::survey::{ToolCodeArg, parse_tool_code};
+/// assert_eq!(parse_tool_code("None"), Ok(ToolCodeArg::None));
+/// // A code keeps its spelling; whether it exists is checked when the run starts.
+/// assert_eq!(parse_tool_code(" MWD+IFR1 "), Ok(ToolCodeArg::Code("MWD+IFR1".into())));
+/// assert!(parse_tool_code("  ").is_err());
+/// ```
 pub fn parse_tool_code(s: &str) -> Result<ToolCodeArg, String> {
     let t = s.trim();
     if t.is_empty() {
@@ -49,6 +57,12 @@ pub fn parse_tool_code(s: &str) -> Result<ToolCodeArg, String> {
 }
 
 /// `--reference-quality`: the geomagnetic reference the survey was computed against.
+///
+/// ```
+/// use magfix_cli::survey::ReferenceQuality;
+/// assert_eq!(" IFR2 ".parse::<ReferenceQuality>(), Ok(ReferenceQuality::Ifr2));
+/// assert!("wmm".parse::<ReferenceQuality>().unwrap_err().contains("srgm, ifr1 or ifr2"));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ReferenceQuality {
     /// A standard-resolution global model (BGGM, MVSD, IGRF, WMM).
@@ -75,6 +89,13 @@ impl std::str::FromStr for ReferenceQuality {
 
 /// A text the run reads: a file (`-` is standard input), or text in
 /// memory with the name its messages give it.
+///
+/// ```
+/// use magfix_cli::survey::TextSource;
+/// let t = TextSource::Text { name: "model.csv".into(), text: String::new() };
+/// assert_eq!(t.name(), "model.csv");
+/// assert_eq!(TextSource::File("-".into()).name(), "standard input");
+/// ```
 #[derive(Debug, Clone)]
 pub enum TextSource {
     /// A file; `-` reads standard input.
@@ -90,6 +111,11 @@ pub enum TextSource {
 
 impl TextSource {
     /// The name messages give it (`standard input` for `-`).
+    ///
+    /// ```
+    /// use magfix_cli::survey::TextSource;
+    /// assert_eq!(TextSource::File("runs/s.csv".into()).name(), "runs/s.csv");
+    /// ```
     pub fn name(&self) -> String {
         match self {
             TextSource::File(p) if p.as_os_str() == "-" => "standard input".to_string(),
@@ -109,6 +135,15 @@ impl TextSource {
 
 /// The options of `magfix survey` that are not about its output files.
 /// Every value is in its range already (`magfix_cli::opts`).
+///
+/// ```
+/// use magfix_cli::survey::{DEFAULT_SIGMA, SurveyOptions, TextSource, survey};
+/// let o = SurveyOptions { md_column: Some("depth".into()), ..SurveyOptions::default() };
+/// assert_eq!((o.delimiter, o.sigma), (b',', DEFAULT_SIGMA));
+/// let input = TextSource::Text { name: "s.csv".into(), text: "depth,inc,azi\n0,0,0\n100,5,90\n".into() };
+/// assert_eq!(survey(&o, &input, || Ok(()))?.summaries.len(), 1);
+/// # Ok::<(), anyhow::Error>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct SurveyOptions {
     /// `--md-unit` (default: m, or the WITSML file's unit).
@@ -169,6 +204,12 @@ impl Default for SurveyOptions {
 }
 
 /// `--sigma`'s default.
+///
+/// ```
+/// use magfix_cli::survey::{DEFAULT_SIGMA, SurveyOptions};
+/// assert_eq!(DEFAULT_SIGMA, 2.0);
+/// assert_eq!(SurveyOptions::default().sigma, DEFAULT_SIGMA);
+/// ```
 pub const DEFAULT_SIGMA: f64 = 2.0;
 
 /// What was done to a group's azimuths, as far as the input says.
@@ -194,6 +235,24 @@ impl std::fmt::Display for Correction {
 }
 
 /// A station's flags (the `qc` column and the summary).
+///
+/// ```
+/// use magfix::core::Reference;
+/// use magfix_cli::survey::{ColumnValues, SurveyOptions, TextSource, ToolCodeArg, survey};
+/// // Horizontal, due magnetic east: inside the +AX exclusion band.
+/// let text = "md,inc,azi\n0,0,0\n500,0,0\n1500,90,90\n2000,90,90\n".to_string();
+/// let input = TextSource::Text { name: "h.csv".into(), text };
+/// let o = SurveyOptions {
+///     tool_code: Some(ToolCodeArg::Code("MWD+SRGM+AX".into())),
+///     reference: Some(Reference::new(50_000.0, 70.0)?.with_declination(0.0)?),
+///     ..SurveyOptions::default()
+/// };
+/// let out = survey(&o, &input, || Ok(()))?;
+/// let qc = out.columns.iter().find(|(n, _)| n == "qc").map(|(_, v)| v);
+/// let Some(ColumnValues::Texts(qc)) = qc else { panic!("{qc:?}") };
+/// assert_eq!(qc.last().map(String::as_str), Some("ax_exclusion_band"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StationFlag {
@@ -207,7 +266,22 @@ pub enum StationFlag {
 }
 
 impl StationFlag {
-    /// The flag as the `qc` column writes it.
+    /// The flag as the `qc` column writes it (and the summary's `flags`).
+    ///
+    /// ```
+    /// use magfix::core::Reference;
+    /// use magfix_cli::survey::{SurveyOptions, TextSource, ToolCodeArg, survey};
+    /// let text = "md,inc,azi\n0,0,0\n500,0,0\n1500,90,90\n2000,90,90\n".to_string();
+    /// let input = TextSource::Text { name: "h.csv".into(), text };
+    /// let o = SurveyOptions {
+    ///     tool_code: Some(ToolCodeArg::Code("MWD+SRGM+AX".into())),
+    ///     reference: Some(Reference::new(50_000.0, 70.0)?.with_declination(0.0)?),
+    ///     ..SurveyOptions::default()
+    /// };
+    /// let j = serde_json::to_value(&survey(&o, &input, || Ok(()))?.summaries[0])?;
+    /// assert_eq!(j["flagged"][0]["flags"][0], "ax_exclusion_band");
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn as_str(self) -> &'static str {
         match self {
             StationFlag::AzimuthUndefined => "azimuth_undefined",
