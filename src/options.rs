@@ -218,19 +218,15 @@ impl ReferenceUncertainty {
     }
 }
 
-/// Default [`CorrectOptions::xy_scale_sigma`]: 0.03 (3 %, 1σ). The held value
-/// is the ellipse's area-preserving circle, whose error is the soft iron's
-/// isotropic x–y part `√det S_xy − 1`. Drill-string soft iron seen by an MWD
-/// magnetometer in non-magnetic collars is typically of order 1 % and rarely
-/// beyond several percent (the correction's own design case,
-/// `S ≈ diag(1.03, 1.02)`, has 2.5 %; the repository's simulated tools use
-/// 0–3 %): 3 % at 1σ covers 2.5 % within 1σ and 9 % within 3σ. Set it from a
-/// calibration of the tool where one exists.
+/// Default [`CorrectOptions::xy_scale_sigma`]: the joint fit's own scale
+/// prior, [`magfix_fit::joint::DEFAULT_SCALE_SIGMA`] (3 %, 1σ; why that
+/// value is documented there). Set it from a calibration of the tool where
+/// one exists.
 ///
 /// ```
 /// assert_eq!(magfix::DEFAULT_XY_SCALE_SIGMA, magfix::CorrectOptions::default().xy_scale_sigma);
 /// ```
-pub const DEFAULT_XY_SCALE_SIGMA: f64 = 0.03;
+pub const DEFAULT_XY_SCALE_SIGMA: f64 = magfix_fit::joint::DEFAULT_SCALE_SIGMA;
 
 /// Which QC tolerance an [`OptionsError`] is about.
 ///

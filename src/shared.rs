@@ -239,7 +239,10 @@ pub(crate) fn correct_shared(
             &samples,
             Some(&screened.inliers()),
             reference,
-            &JointOptions::default(),
+            &JointOptions {
+                scale_sigma: opts.xy_scale_sigma,
+                ..JointOptions::default()
+            },
             &RobustOptions::default(),
         )
         .map_err(|e| fit_error(name, Stage::JointFit, e));
@@ -272,7 +275,16 @@ pub(crate) fn correct_shared(
             })
         })
         .collect();
-    let fit_over = |inside: &[bool]| fit_groups(&owns, &masks, &tested, inside, reference);
+    let fit_over = |inside: &[bool]| {
+        fit_groups(
+            &owns,
+            &masks,
+            &tested,
+            inside,
+            reference,
+            opts.xy_scale_sigma,
+        )
+    };
     // One fit over every group; while the groups reject it, the group whose
     // own term rejects it most is left out and the rest refitted, as long as
     // the tested groups that remain are at least two and more than half of
@@ -493,6 +505,7 @@ fn fit_groups(
     tested: &[Option<GroupFit<'_>>],
     inside: &[bool],
     reference: &Reference,
+    scale_sigma: f64,
 ) -> Result<Fitted, PipelineError> {
     let pick = |k: &usize| inside[*k];
     let idx: Vec<usize> = (0..owns.len()).filter(pick).collect();
@@ -510,7 +523,10 @@ fn fit_groups(
         &all_mask,
         reference,
         &own_fits,
-        &JointOptions::default(),
+        &JointOptions {
+            scale_sigma,
+            ..JointOptions::default()
+        },
     )
     .map_err(|e| fit_error(SHARED_LABEL, Stage::JointFit, e))?;
     let groups: Vec<Option<GroupFit<'_>>> = tested

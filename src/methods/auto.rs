@@ -111,7 +111,10 @@ pub(crate) fn run_auto(
         &samples,
         Some(&prior),
         reference,
-        &JointOptions::default(),
+        &JointOptions {
+            scale_sigma: opts.xy_scale_sigma,
+            ..JointOptions::default()
+        },
         &RobustOptions::default(),
     )
     .map_err(|e| fit_error(group, Stage::JointFit, e))?;

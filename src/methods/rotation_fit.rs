@@ -82,7 +82,10 @@ pub(crate) fn readmit(
 /// 1σ of the corrected azimuth due to the joint fit's parameter uncertainty,
 /// degrees: `σ_A² = gᵀ Σ g` with `g = ∂A/∂p` by central differences at up to
 /// 72 inlier samples spread over the group, `Σ` from the fit's σ and
-/// correlation; the RMS over those samples is reported.
+/// correlation less the held scale prior's share
+/// ([`magfix_fit::joint::JointFit::held_scale_share`]: where the scale is
+/// held its share of the azimuth σ is [`held_scale_azimuth_sigma_wide`]'s,
+/// beyond linear); the RMS over those samples is reported.
 pub(crate) fn joint_azimuth_sigma(
     fit: &magfix_fit::joint::JointFit,
     samples: &[magfix_core::Sample],
@@ -112,7 +115,12 @@ pub(crate) fn joint_azimuth_sigma(
     rms_over_spread_inliers(samples, inliers, |s| {
         let mut g = [0.0; 6];
         for k in 0..6 {
-            let h = sig[k].max(1e-9);
+            // The step is the fit's own σ (the azimuth is not linear over
+            // a held scale prior's share).
+            let own = (sig[k] * sig[k] - fit.held_scale_share[k].powi(2))
+                .max(0.0)
+                .sqrt();
+            let h = own.max(1e-9);
             let (mut pp, mut pm) = (p0, p0);
             pp[k] += h;
             pm[k] -= h;
@@ -127,7 +135,8 @@ pub(crate) fn joint_azimuth_sigma(
                 var += g[j] * g[k] * fit.correlation[(j, k)] * sig[j] * sig[k];
             }
         }
-        Some(var.max(0.0))
+        let gs: f64 = (0..6).map(|k| g[k] * fit.held_scale_share[k]).sum();
+        Some((var - gs * gs).max(0.0))
     })
 }
 
@@ -251,7 +260,9 @@ pub(crate) fn joint_variance_curve(
     }
     let step = n_inliers.div_ceil(2048).max(1);
     let (bv_ref, bh_ref) = (reference.bv_nt(), reference.bh_nt());
-    let half = (20.0 * fit.sigma_hard_iron_nt.z).clamp(25.0, 2000.0);
+    // The fit's own σ of ΔBz (without a held scale prior's share).
+    let own_z = fit.sigma_hard_iron_nt.z.powi(2) - fit.held_scale_share[2].powi(2);
+    let half = (20.0 * own_z.max(0.0).sqrt()).clamp(25.0, 2000.0);
     let d: [f64; STEPS + 1] =
         std::array::from_fn(|k| fit.hard_iron.z - half + 2.0 * half * k as f64 / STEPS as f64);
     // `b` already has the fitted ΔBz removed; each point moves it by

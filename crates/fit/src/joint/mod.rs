@@ -103,7 +103,7 @@ mod solve;
 mod tests;
 
 pub(crate) use cache::RefitCache;
-pub use model::{JointFit, JointInit, JointOptions, PARAM_NAMES, ScaleMode};
+pub use model::{DEFAULT_SCALE_SIGMA, JointFit, JointInit, JointOptions, PARAM_NAMES, ScaleMode};
 #[cfg(test)]
 pub(crate) use report::complete_report;
 pub(crate) use report::complete_report_cached;

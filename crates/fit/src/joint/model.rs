@@ -60,7 +60,28 @@ pub struct JointOptions {
     /// Whether the isotropic x–y scale is fitted. Default
     /// [`ScaleMode::Auto`].
     pub scale_mode: ScaleMode,
+    /// 1σ prior on the isotropic x–y scale (a fraction), used only where
+    /// the scale is held ([`JointFit::scale_fixed`]): the data do not
+    /// determine it there, so its error is propagated into the parameters'
+    /// σ as a consider parameter ([`JointFit::held_scale_share`]). Default
+    /// [`DEFAULT_SCALE_SIGMA`]; 0 states no scale error.
+    pub scale_sigma: f64,
 }
+
+/// Default [`JointOptions::scale_sigma`]: 0.03 (3 %, 1σ). The held value
+/// is the ellipse's area-preserving circle, whose error is the soft iron's
+/// isotropic x–y part `√det S_xy − 1`. Drill-string soft iron seen by an MWD
+/// magnetometer in non-magnetic collars is typically of order 1 % and rarely
+/// beyond several percent (the correction's own design case,
+/// `S ≈ diag(1.03, 1.02)`, has 2.5 %; the repository's simulated tools use
+/// 0–3 %): 3 % at 1σ covers 2.5 % within 1σ and 9 % within 3σ. Set it from a
+/// calibration of the tool where one exists.
+///
+/// ```
+/// use magfix_fit::joint::{JointOptions, DEFAULT_SCALE_SIGMA};
+/// assert_eq!(JointOptions::default().scale_sigma, DEFAULT_SCALE_SIGMA);
+/// ```
+pub const DEFAULT_SCALE_SIGMA: f64 = 0.03;
 
 impl Default for JointOptions {
     fn default() -> Self {
@@ -72,6 +93,7 @@ impl Default for JointOptions {
             ellipse_checks: EllipseChecks::default(),
             min_conditioning: 0.01,
             scale_mode: ScaleMode::Auto,
+            scale_sigma: DEFAULT_SCALE_SIGMA,
         }
     }
 }
@@ -172,13 +194,23 @@ pub struct JointFit {
     pub soft_xy: Matrix2<f64>,
     /// Its inverse `C`, applied to the measured (Bx, By).
     pub correction_xy: Matrix2<f64>,
-    /// 1σ of `b`, nT.
+    /// 1σ of `b`, nT. Where the scale is held this includes the scale
+    /// prior's share ([`JointFit::held_scale_share`]).
     pub sigma_hard_iron_nt: Vector3<f64>,
     /// 1σ of `(Cxx, Cxy, Cyy)` (dimensionless; ≈ σ of `S_xy`'s entries near
-    /// identity).
+    /// identity). Where the scale is held this includes the scale prior's
+    /// share ([`JointFit::held_scale_share`]).
     pub sigma_correction_xy: [f64; 3],
-    /// Correlation matrix of the six parameters ([`PARAM_NAMES`] order).
+    /// Correlation matrix of the six parameters ([`PARAM_NAMES`] order),
+    /// of the same covariance as the σ.
     pub correlation: SMatrix<f64, 6, 6>,
+    /// Where the scale is held: the change of each parameter
+    /// ([`PARAM_NAMES`] order; `b` in nT, `C` dimensionless) when the held
+    /// scale moves by [`JointOptions::scale_sigma`], the other parameters
+    /// refitted (linearised, from the normal equations). Its outer product
+    /// is added to the covariance the σ and correlation state; the fit's own
+    /// share is the covariance minus it. All zero where the scale is fitted.
+    pub held_scale_share: [f64; 6],
     /// `√λ_min(JᵀJ / n)` with all parameters in nT (`b`, and `C − I`
     /// times F): RMS nT of residual change per nT of the least determined
     /// parameter combination (dimensionless; ~0.1–1 for regular

@@ -204,7 +204,18 @@ pub(super) fn fit_joint_points(
     }
     // `v_before` does not depend on the mode: computed at most once.
     let mut vb = (!full_report).then_some(f64::NAN);
-    let mut run = |fixed| solve_mode(pts, reference, init, opts, fixed, &mut vb, full_report);
+    if !(opts.scale_sigma >= 0.0 && opts.scale_sigma.is_finite()) {
+        return Err(FitError::InvalidInput(
+            "scale_sigma must be finite and ≥ 0".into(),
+        ));
+    }
+    let mut run = |fixed: Option<f64>| {
+        let mut f = solve_mode(pts, reference, init, opts, fixed, &mut vb, full_report)?;
+        if fixed.is_some() {
+            add_scale_prior(&mut f, pts, reference, opts.scale_sigma)?;
+        }
+        Ok(f)
+    };
     match opts.scale_mode {
         ScaleMode::Free => run(None),
         ScaleMode::Fixed => run(Some(iso0)),
@@ -529,6 +540,7 @@ pub(super) fn solve_mode(
         conditioning,
         rcond,
         weakest_combination: weakest,
+        held_scale_share: [0.0; 6],
         scale_fixed: fixed_iso.is_some(),
         rms_bv_nt: f64::NAN,
         rms_bh_nt: f64::NAN,
@@ -546,4 +558,82 @@ pub(super) fn solve_mode(
         fill_rms(&mut fit, pts, reference);
     }
     Ok(fit)
+}
+
+/// Adds the held scale's prior (`scale_sigma`, a fraction) to a held-scale
+/// fit's covariance as a consider parameter: `Σ += s sᵀ` with
+/// `s = (∂p/∂iso) σ_iso`, `σ_iso = scale_sigma · F` (the isotropic part of
+/// `C − I` in nT at the field scale, as the solver holds it). `∂p/∂iso`
+/// from the normal equations at the solution: with the five fitted
+/// parameters `q` (`p = T q + iso·u`, `u` the isotropic direction),
+/// `∂q/∂iso = −(TᵀGT)⁻¹ TᵀG u` where `G = JᵀJ` of all six parameters, so
+/// that the residuals stay at their minimum to first order.
+fn add_scale_prior(
+    fit: &mut JointFit,
+    pts: &Points,
+    reference: &Reference,
+    scale_sigma: f64,
+) -> Result<(), FitError> {
+    if scale_sigma == 0.0 {
+        return Ok(());
+    }
+    let f_nt = reference.total_nt();
+    let c = &fit.correction_xy;
+    let b = &fit.hard_iron;
+    let p = DVector::from_vec(vec![
+        b.x,
+        b.y,
+        b.z,
+        (c[(0, 0)] - 1.0) * f_nt,
+        c[(0, 1)] * f_nt,
+        (c[(1, 1)] - 1.0) * f_nt,
+    ]);
+    let full = Problem::new(pts, reference, None);
+    let mut g = DMatrix::<f64>::zeros(6, 6);
+    let mut jtr = DVector::<f64>::zeros(6);
+    full.normal_equations(&p, &mut g, &mut jtr)?;
+    let mut t = DMatrix::<f64>::zeros(6, 5);
+    for k in 0..3 {
+        t[(k, k)] = 1.0;
+    }
+    t[(3, 3)] = 1.0;
+    t[(5, 3)] = -1.0;
+    t[(4, 4)] = 1.0;
+    let u = DVector::from_vec(vec![0.0, 0.0, 0.0, 1.0, 0.0, 1.0]);
+    let a = t.transpose() * &g * &t;
+    let rhs = -(t.transpose() * &g * &u);
+    let Some(dq) = a.cholesky().map(|ch| ch.solve(&rhs)) else {
+        return Err(FitError::Solver(
+            "held-scale normal equations not positive definite".into(),
+        ));
+    };
+    let dp = &t * dq + u;
+    let s_iso = scale_sigma * f_nt;
+    let k = 1.0 / f_nt;
+    let share: [f64; 6] = std::array::from_fn(|i| dp[i] * s_iso * if i < 3 { 1.0 } else { k });
+    if !share.iter().all(|v| v.is_finite()) {
+        return Err(FitError::NonFinite {
+            what: "held-scale prior share".into(),
+        });
+    }
+    let sd0 = [
+        fit.sigma_hard_iron_nt.x,
+        fit.sigma_hard_iron_nt.y,
+        fit.sigma_hard_iron_nt.z,
+        fit.sigma_correction_xy[0],
+        fit.sigma_correction_xy[1],
+        fit.sigma_correction_xy[2],
+    ];
+    let cov = SMatrix::<f64, 6, 6>::from_fn(|i, j| {
+        fit.correlation[(i, j)] * sd0[i] * sd0[j] + share[i] * share[j]
+    });
+    let sd: [f64; 6] = std::array::from_fn(|i| cov[(i, i)].max(0.0).sqrt());
+    fit.correlation = SMatrix::<f64, 6, 6>::from_fn(|i, j| {
+        let den = sd[i] * sd[j];
+        if den > 0.0 { cov[(i, j)] / den } else { 0.0 }
+    });
+    fit.sigma_hard_iron_nt = Vector3::new(sd[0], sd[1], sd[2]);
+    fit.sigma_correction_xy = [sd[3], sd[4], sd[5]];
+    fit.held_scale_share = share;
+    Ok(())
 }

@@ -164,13 +164,19 @@ fn joint_singular_curve_falls_back_to_fixed_scale() {
     }
     let auto = fit_joint(&d.meas, None, &r, &JointOptions::default()).unwrap();
     assert!(auto.scale_fixed);
-    // det S = 0.99997: the fixed (area-preserving) scale is right here, so
-    // the fallback recovers bz and reaches the floor.
+    // det S = 0.999875: the fixed (area-preserving) scale is off by 6e-5,
+    // which moves bz by ~3.6 nT (∂bz/∂scale ≈ 60 000 nT here) — beyond the
+    // fit's own σ (~1.4 nT) but well within the scale prior's share.
     assert!(
         (auto.hard_iron.z - 1200.0).abs() < 3.0 * auto.sigma_hard_iron_nt.z,
         "{}",
         auto.hard_iron.z
     );
+    // The prior's share is the bz–scale trade-off the free fit refused:
+    // ±3 % of scale moves the held bz by +1797 / −1647 nT (two refits), so
+    // the linearised share lies between.
+    let share = auto.held_scale_share[2].abs();
+    assert!((1600.0..1850.0).contains(&share), "{share}");
     let floor = az_rms(&d.clean, |s| s.b, azi);
     assert!(az_rms(&d.meas, |s| auto.correct(&s.b), azi) <= 1.15 * floor);
 }
@@ -292,4 +298,61 @@ fn joint_east_west_horizontal_is_refused_or_states_its_sigma() {
         }
     }
     assert!(refused >= 12, "{refused} of 16 refused");
+}
+
+/// Held-scale fits on the singular curve of
+/// [`joint_singular_curve_falls_back_to_fixed_scale`] with the soft iron's
+/// isotropic x–y part drawn from the scale prior (N(0, 3 %)), the scale
+/// held ([`ScaleMode::Fixed`]; off the exact curve [`ScaleMode::Auto`] may
+/// fit it): bz's error
+/// over its σ (which includes the prior's share) for each seed, and the
+/// draw. `seed` also draws the noise.
+fn held_bz_z(seed: u64) -> (f64, f64) {
+    let r = Reference::new(50_000.0, 60.0).unwrap();
+    let azi = (1.0f64 / 3.0).acos().to_degrees();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ seed_offset());
+    let eps =
+        magfix_fit::joint::DEFAULT_SCALE_SIGMA * Normal::new(0.0, 1.0).unwrap().sample(&mut rng);
+    let s = 1.0 + eps;
+    let interf = Interference::new(
+        Vector3::new(400.0, 300.0, 1200.0),
+        sym_soft(1.01 * s, 0.005 * s, 0.99 * s),
+    );
+    let d = rotation(60.0, azi, &r, &interf, 10, 72, 300 + seed);
+    let held = JointOptions {
+        scale_mode: ScaleMode::Fixed,
+        ..JointOptions::default()
+    };
+    let fit = fit_joint(&d.meas, None, &r, &held).unwrap();
+    assert!(fit.scale_fixed);
+    ((fit.hard_iron.z - 1200.0) / fit.sigma_hard_iron_nt.z, eps)
+}
+
+fn check_held_bz(seeds: std::ops::Range<u64>) -> Vec<f64> {
+    seeds
+        .map(|k| {
+            let (z, eps) = held_bz_z(k);
+            assert!(
+                z.abs() < 3.0,
+                "seed {k}: scale draw {eps:+.4}, bz off by {z:+.2}σ"
+            );
+            z
+        })
+        .collect()
+}
+
+#[test]
+fn joint_held_scale_sigma_covers_the_scale_prior() {
+    check_held_bz(0..3);
+}
+
+#[test]
+#[ignore = "16 seeds; the default run has 3"]
+fn joint_held_scale_sigma_covers_the_scale_prior_sweep() {
+    let z = check_held_bz(0..16);
+    // 16 draws of N(0, 1): Σz² is χ²₁₆, within [6.91, 28.85] at 95 %, so
+    // the RMS of z within [0.66, 1.34] unless the σ is inflated or short.
+    let rms = (z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64).sqrt();
+    println!("RMS z {rms:.3}: {z:.2?}");
+    assert!((0.66..1.34).contains(&rms), "RMS z {rms}: {z:?}");
 }
