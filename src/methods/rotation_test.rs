@@ -5,8 +5,9 @@
 use magfix_core::{SurveyRecord, Vector3};
 
 /// Whether a group looks like a rotation test: one attitude — nearly one
-/// inclination and one azimuth ([`one_azimuth`]) — with the toolface swept
-/// round (an ellipse is then determined).
+/// inclination and one azimuth ([`one_azimuth`]) — at one depth
+/// ([`one_depth`]), with the toolface swept round (an ellipse is then
+/// determined).
 ///
 /// The same answer as [`is_rotation_like_exact`] (which computes every
 /// sample's inclination and toolface), at a fraction of the cost:
@@ -22,7 +23,7 @@ use magfix_core::{SurveyRecord, Vector3};
 ///   limit (by a margin far above rounding) settles it; otherwise the full
 ///   set decides.
 pub(crate) fn is_rotation_like(records: &[SurveyRecord]) -> bool {
-    if records.len() < 24 {
+    if records.len() < 24 || !one_depth(records) {
         return false;
     }
     let n = records.len();
@@ -67,6 +68,36 @@ pub(crate) fn is_rotation_like(records: &[SurveyRecord]) -> bool {
     magfix_fit::ellipse::largest_toolface_gap_deg(&tf) <= ROTATION_MAX_GAP_DEG
         && one_azimuth(records)
 }
+
+/// Whether the group's measured depths, where the records carry them, lie
+/// within [`ROTATION_MAX_MD_SPAN`] of each other: a rotation test is one
+/// attitude at one depth.
+///
+/// On a bench there is no depth (or one nominal depth for every row); at the
+/// rig the tool is hung at one depth and only turned about its axis, so
+/// the depth moves by decimetres (pipe stretch, re-spacing) at most. A well's
+/// group of 24 or more stations spans hundreds of metres at the usual
+/// 30 m / 90 ft spacing and still ~70 m at 3 m. So a depth span over the
+/// bound says it is a well, whatever the attitudes say (a hold with little
+/// turn can look like one attitude). Records without a depth are left out;
+/// a group with none is decided by the attitude rules alone. Station
+/// numbers do not tell: a rotation test numbers its toolface positions as
+/// stations.
+fn one_depth(records: &[SurveyRecord]) -> bool {
+    let (lo, hi) = records
+        .iter()
+        .filter_map(|r| r.md)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), md| {
+            (lo.min(md), hi.max(md))
+        });
+    // No depth at all leaves lo = +inf, hi = -inf: a span of -inf, one depth.
+    hi - lo <= ROTATION_MAX_MD_SPAN
+}
+
+/// A rotation test's measured depths span at most this (the input file's
+/// depth unit): 10 m or 10 ft, above a rig test's decimetres and far below
+/// the ≥ ~70 m a well's 24 stations span.
+const ROTATION_MAX_MD_SPAN: f64 = 10.0;
 
 /// Samples [`one_azimuth`] uses at most (an even subset of a larger group):
 /// enough for five harmonic terms and the 5th–95th percentiles of what they
@@ -185,7 +216,7 @@ fn inclination_key(g: &Vector3<f64>) -> f64 {
 /// [`is_rotation_like`] computing every sample's inclination and toolface:
 /// the rule's definition.
 fn is_rotation_like_exact(records: &[SurveyRecord]) -> bool {
-    if records.len() < 24 {
+    if records.len() < 24 || !one_depth(records) {
         return false;
     }
     let mut inc: Vec<f64> = Vec::with_capacity(records.len());
@@ -272,6 +303,45 @@ mod tests {
         let mut zero = recs.clone();
         zero[3].sample.g = Vector3::zeros();
         assert_eq!(is_rotation_like(&zero), is_rotation_like_exact(&zero));
+    }
+
+    /// A rotation test hung at one depth (give or take the rig's
+    /// decimetres) stays one; the same readings spread over more than
+    /// [`ROTATION_MAX_MD_SPAN`] of depth are a well, in both rules.
+    #[test]
+    fn a_rotation_test_is_at_one_depth() {
+        let spec = RotationSpec {
+            azimuths_deg: vec![60.0],
+            ..RotationSpec::default()
+        };
+        let recs = records(&spec, 5);
+        let at = |span: f64| -> Vec<SurveyRecord> {
+            let n = recs.len() as f64;
+            recs.iter()
+                .enumerate()
+                .map(|(i, r)| SurveyRecord {
+                    md: Some(1500.0 + span * i as f64 / (n - 1.0)),
+                    ..*r
+                })
+                .collect()
+        };
+        for span in [0.0, 0.5, ROTATION_MAX_MD_SPAN] {
+            let r = at(span);
+            assert!(is_rotation_like(&r) && is_rotation_like_exact(&r), "{span}");
+        }
+        for span in [ROTATION_MAX_MD_SPAN * 1.01, 100.0] {
+            let r = at(span);
+            assert!(
+                !is_rotation_like(&r) && !is_rotation_like_exact(&r),
+                "{span}"
+            );
+        }
+        // Depth on some rows only: the rows that carry one decide.
+        let mut some = at(100.0);
+        for r in some.iter_mut().skip(2) {
+            r.md = None;
+        }
+        assert!(is_rotation_like(&some));
     }
 
     /// The pseudo-angle key is increasing in the inclination over the whole

@@ -111,6 +111,11 @@ fn horizontal(survey: &Trajectory, truth: &Trajectory) -> (f64, f64, f64) {
 }
 
 fn one_seed(seed: u64) -> Outcome {
+    one_seed_with(seed, Method::Msa)
+}
+
+/// [`one_seed`] corrected with `method`.
+fn one_seed_with(seed: u64, method: Method) -> Outcome {
     let mut d = Draw(seed ^ 0x5EED_0011);
     let south = seed % 2 == 1;
     let dip = d.uniform(50.0, 75.0) * if south { -1.0 } else { 1.0 };
@@ -150,10 +155,7 @@ fn one_seed(seed: u64) -> Outcome {
     let sim = simulate_well(&spec, seed).unwrap();
     let (recs, truth) = group(&sim, 0);
     let opts = CorrectOptions {
-        // The well method itself. (`auto` takes seed 300's 22° hold with 5°
-        // of turn for a rotation test: its joint fit leaves the bottom hole
-        // 40.7 m off against 47.1 m raw, where MSA leaves 2.3 m.)
-        method: Method::Msa,
+        method,
         reference: Some(reference),
         reference_uncertainty: ReferenceUncertainty::Owsg(ReferenceKind::Ifr1),
         ..CorrectOptions::default()
@@ -348,4 +350,32 @@ fn corrected_bottom_hole_is_closer_and_inside_its_3_sigma_full_sweep() {
 fn regression_msa_change_scan_past_the_last_station() {
     let o = one_seed(313);
     assert!(o.corrected_m < o.raw_m, "{o:?}");
+}
+
+/// Regression (issue 14): seed 300's well is 150 stations over 4.5 km, its
+/// last ~100 a 22° hold with 5° of turn. One inclination, the toolface
+/// random and the turn only 1.9° of tool-axis motion: the attitude rules
+/// alone took it for a rotation test, and `auto`'s joint fit left the bottom
+/// hole 40.7 m off, worse than the raw survey's 21.4 m, where MSA leaves
+/// 2.3 m. A rotation
+/// test is at one depth; `auto` now runs MSA on it. Bound 1.1× MSA's miss:
+/// the same method on the same rows gives the same miss; the margin is for
+/// `auto`'s robust station screening, which may exclude a row MSA keeps.
+#[test]
+fn regression_auto_takes_a_hold_for_a_well() {
+    let msa = one_seed_with(300, Method::Msa);
+    let auto = one_seed_with(300, Method::Auto);
+    eprintln!(
+        "seed 300: raw {:.1} m, msa {:.2} m, auto {:.2} m",
+        msa.raw_m, msa.corrected_m, auto.corrected_m
+    );
+    assert_eq!(
+        auto.correction,
+        MagneticCorrection::MultiStation,
+        "{auto:?}"
+    );
+    assert!(
+        auto.corrected_m <= 1.1 * msa.corrected_m,
+        "auto {auto:?} against msa {msa:?}"
+    );
 }
