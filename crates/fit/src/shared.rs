@@ -212,28 +212,11 @@ fn rss_split(
     mask: &[bool],
     reference: &Reference,
 ) -> Result<(f64, f64, usize), FitError> {
-    if mask.len() != samples.len() {
-        return Err(FitError::Dimension {
-            what: "shared-fit mask".into(),
-            expected: samples.len(),
-            got: mask.len(),
-        });
-    }
-    let (bv_ref, bh_ref, f) = (reference.bv_nt(), reference.bh_nt(), reference.total_nt());
     let (mut sb, mut sd, mut n) = (0.0, 0.0, 0usize);
-    for (s, _) in samples.iter().zip(mask).filter(|(_, m)| **m) {
-        let gn = s.g.norm();
-        if !(gn > 0.0 && gn.is_finite()) {
-            return Err(FitError::NonFinite {
-                what: "gravity of a shared-fit sample".into(),
-            });
-        }
-        let b = fit.correct(&s.b);
-        let bv = s.g.dot(&b) / gn;
-        let bh = (b.norm_squared() - bv * bv).max(0.0).sqrt();
-        let (rv, rh) = (bv - bv_ref, bh - bh_ref);
-        sb += ((bv_ref * rv + bh_ref * rh) / f).powi(2);
-        sd += ((bh_ref * rv - bv_ref * rh) / f).powi(2);
+    for r in split_residuals(fit, samples, mask, reference)? {
+        let (along, across) = r?;
+        sb += along * along;
+        sd += across * across;
         n += 1;
     }
     if !(sb + sd).is_finite() {
@@ -242,6 +225,46 @@ fn rss_split(
         });
     }
     Ok((sb, sd, n))
+}
+
+/// Each masked sample's residual against the reference after `fit`'s
+/// correction, split along the reference field's direction in the (Bv, Bh)
+/// plane (`δ|B|`, nT) and across it (`F·δdip`, nT). The mask must have one
+/// entry per sample; a sample without a usable gravity vector is an error.
+fn split_residuals<'a>(
+    fit: &'a JointFit,
+    samples: &'a [Sample],
+    mask: &'a [bool],
+    reference: &Reference,
+) -> Result<impl Iterator<Item = Result<(f64, f64), FitError>> + 'a, FitError> {
+    if mask.len() != samples.len() {
+        return Err(FitError::Dimension {
+            what: "shared-fit mask".into(),
+            expected: samples.len(),
+            got: mask.len(),
+        });
+    }
+    let (bv_ref, bh_ref, f) = (reference.bv_nt(), reference.bh_nt(), reference.total_nt());
+    Ok(samples
+        .iter()
+        .zip(mask)
+        .filter(|(_, m)| **m)
+        .map(move |(s, _)| {
+            let gn = s.g.norm();
+            if !(gn > 0.0 && gn.is_finite()) {
+                return Err(FitError::NonFinite {
+                    what: "gravity of a shared-fit sample".into(),
+                });
+            }
+            let b = fit.correct(&s.b);
+            let bv = s.g.dot(&b) / gn;
+            let bh = (b.norm_squared() - bv * bv).max(0.0).sqrt();
+            let (rv, rh) = (bv - bv_ref, bh - bh_ref);
+            Ok((
+                (bv_ref * rv + bh_ref * rh) / f,
+                (bh_ref * rv - bv_ref * rh) / f,
+            ))
+        }))
 }
 
 /// Parameters a joint fit solved: 5 with its scale held, else 6.
@@ -441,28 +464,11 @@ pub fn mean_residual_term(
     if !(s2b > 0.0 && s2d > 0.0) {
         return Ok(None);
     }
-    if mask.len() != samples.len() {
-        return Err(FitError::Dimension {
-            what: "shared-fit mask".into(),
-            expected: samples.len(),
-            got: mask.len(),
-        });
-    }
-    let (bv_ref, bh_ref, f) = (reference.bv_nt(), reference.bh_nt(), reference.total_nt());
     let (mut mb, mut md, mut n) = (0.0, 0.0, 0usize);
-    for (s, _) in samples.iter().zip(mask).filter(|(_, m)| **m) {
-        let gn = s.g.norm();
-        if !(gn > 0.0 && gn.is_finite()) {
-            return Err(FitError::NonFinite {
-                what: "gravity of a shared-fit sample".into(),
-            });
-        }
-        let b = shared.correct(&s.b);
-        let bv = s.g.dot(&b) / gn;
-        let bh = (b.norm_squared() - bv * bv).max(0.0).sqrt();
-        let (rv, rh) = (bv - bv_ref, bh - bh_ref);
-        mb += (bv_ref * rv + bh_ref * rh) / f;
-        md += (bh_ref * rv - bv_ref * rh) / f;
+    for r in split_residuals(shared, samples, mask, reference)? {
+        let (along, across) = r?;
+        mb += along;
+        md += across;
         n += 1;
     }
     if n == 0 {
