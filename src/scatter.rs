@@ -132,17 +132,7 @@ mod tests {
     }
 
     fn records(spec: &RotationSpec, seed: u64) -> Vec<SurveyRecord> {
-        let sim = simulate_rotation(spec, seed).unwrap();
-        sim.rows
-            .iter()
-            .enumerate()
-            .map(|(i, r)| SurveyRecord {
-                row: i,
-                station: Some(r.station as u32),
-                md: None,
-                sample: r.reading,
-            })
-            .collect()
+        crate::doc_setup::records(&simulate_rotation(spec, seed).unwrap())
     }
 
     /// The row-by-row accumulator gives the same bits as the definition, with

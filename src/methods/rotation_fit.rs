@@ -288,17 +288,7 @@ mod tests {
     use magfix_core::{SurveyRecord, Vector3};
 
     fn records(spec: &RotationSpec, seed: u64) -> Vec<SurveyRecord> {
-        let sim = simulate_rotation(spec, seed).unwrap();
-        sim.rows
-            .iter()
-            .enumerate()
-            .map(|(i, r)| SurveyRecord {
-                row: i,
-                station: Some(r.station as u32),
-                md: None,
-                sample: r.reading,
-            })
-            .collect()
+        crate::doc_setup::records(&simulate_rotation(spec, seed).unwrap())
     }
 
     /// A spike along ẑ × B (tangential to the Bx–By circle) at a magnetic
