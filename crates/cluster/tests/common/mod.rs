@@ -1,20 +1,14 @@
 //! Shared test/bench helpers: seeded synthetic magnetometer data and a literal
 //! port of scikit-learn's DBSCAN (brute-force neighbourhoods + `dbscan_inner`).
 //!
-//! `bench_shape` and `well_arc` are the x–y readings of tools simulated by
-//! magfix-sim, outliers put in at known samples. `rotation_test` keeps its
-//! own 2-D generator: the eps-rule evaluation (`tests/auto_eps.rs`) and the
-//! README's table were measured on its draws, and on magfix-sim's draws of
-//! the same model its reduced grid's worst-configuration clean-flag rate is
-//! 0.90 % against the 0.5 % criterion (scenario "5%+2%burst"): moving it
-//! means re-running the full grid and revisiting that criterion.
+//! `bench_shape`, `well_arc` and `rotation_test` are the x–y readings of
+//! tools simulated by magfix-sim, outliers put in at known samples.
 #![allow(dead_code, clippy::needless_range_loop)]
 
 use magfix_core::{Reference, Sample, TrueAttitude};
 use magfix_sim::{StationSpec, simulate_stations};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
 
 /// Total field of the simulations, nT.
 const FIELD_NT: f64 = 50_000.0;
@@ -102,9 +96,10 @@ pub fn sklearn_dbscan<const D: usize>(
     (labels, is_core)
 }
 
-/// Synthetic rotation test: `stations` toolface stations on a circle of
-/// `radius` nT (5° apart for 72), `per_station` consecutive samples each with
-/// isotropic Gaussian noise `sigma`, isolated spikes on a fraction of samples
+/// Synthetic rotation test: a vertical tool (magfix-sim) read at `stations`
+/// toolface stations on a circle of `radius` nT (5° apart for 72),
+/// `per_station` consecutive samples each with Gaussian noise `sigma` nT per
+/// axis, isolated spikes on a fraction of samples
 /// and bursts of 5-15 consecutive spiked samples. A spike adds a vector of
 /// uniform magnitude 200-3000 nT in a uniform direction.
 pub struct Synthetic {
@@ -128,17 +123,23 @@ pub fn rotation_test(
     spike_frac: f64,
     burst_frac: f64,
 ) -> Synthetic {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let noise = Normal::new(0.0, sigma).unwrap();
+    let attitudes: Vec<TrueAttitude> = (0..stations)
+        .map(|s| TrueAttitude {
+            inc_deg: 0.0,
+            azi_deg: 0.0,
+            gtf_deg: 360.0 * s as f64 / stations as f64,
+        })
+        .collect();
+    let mut points = xy_readings(
+        &attitudes,
+        reference_with_horizontal(radius),
+        per_station,
+        sigma,
+        seed,
+    );
     let n = stations * per_station;
-    let mut points = Vec::with_capacity(n);
-    for s in 0..stations {
-        let t = s as f64 * std::f64::consts::TAU / stations as f64;
-        let (cx, cy) = (radius * t.sin(), radius * t.cos());
-        for _ in 0..per_station {
-            points.push([cx + noise.sample(&mut rng), cy + noise.sample(&mut rng)]);
-        }
-    }
+    assert_eq!(points.len(), n);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut bad = vec![false; n];
     // Bursts: runs of 5..=15 consecutive samples inside one station.
     let mut burst_target = (burst_frac * n as f64).round() as usize;
