@@ -15,10 +15,10 @@ pub fn command(a: &SurveyArgs) -> Result<()> {
     if a.list_tool_codes {
         return print_stdout(&tool_code_list());
     }
-    let input = a
-        .input
-        .as_deref()
-        .expect("clap requires IN without --list-tool-codes");
+    // clap requires IN without --list-tool-codes; said as a usage error all the same.
+    let input = a.input.as_deref().ok_or_else(|| {
+        magfix_cli::opts::UsageError("give the survey file IN, or --list-tool-codes".into())
+    })?;
     // Usage errors first (status 2), then the files.
     let resolved = reference::resolve(&a.reference)?;
     let o = SurveyOptions {

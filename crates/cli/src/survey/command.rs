@@ -93,48 +93,47 @@ pub enum SourceKind {
     Witsml,
 }
 
-/// The input azimuths' reference turned into true azimuths.
-struct North {
-    azi_ref: AziRef,
-    reference: Option<Reference>,
+/// The input azimuths' reference turned into true azimuths: what is added
+/// to an input azimuth (the declination, or the grid convergence), known
+/// once the reference is checked.
+enum North {
+    /// The azimuths are true already.
+    True,
+    /// Degrees added to make them true.
+    Add(f64),
 }
 
 impl North {
-    fn to_true(&self, azi: f64) -> f64 {
-        match self.azi_ref {
-            AziRef::True => wrap_deg(azi),
-            AziRef::Magnetic => self
-                .reference
-                .as_ref()
-                .and_then(|r| r.true_azimuth_deg(azi))
-                .expect("checked: a declination is known"),
-            AziRef::Grid => wrap_deg(
-                azi + self
-                    .reference
-                    .as_ref()
-                    .and_then(|r| r.grid_convergence_deg())
-                    .expect("checked: a grid convergence is known"),
-            ),
+    /// The conversion for `azi_ref`, or the usage error saying which part of
+    /// the reference is missing (`what` starts the message).
+    fn new(azi_ref: AziRef, reference: Option<&Reference>, what: &str) -> Result<Self> {
+        match azi_ref {
+            AziRef::True => Ok(North::True),
+            AziRef::Magnetic => reference
+                .and_then(|r| r.declination_deg())
+                .map(North::Add)
+                .ok_or_else(|| {
+                    usage(format!(
+                        "{what} magnetic azimuths: give the declination (--field-nt F --dip-deg D \
+                 --declination-deg δ, or --lat --lon --date) to turn them into true azimuths"
+                    ))
+                }),
+            AziRef::Grid => reference
+                .and_then(|r| r.grid_convergence_deg())
+                .map(North::Add)
+                .ok_or_else(|| {
+                    usage(format!(
+                        "{what} grid azimuths: give --grid-convergence-deg (with the reference \
+                 field) to turn them into true azimuths"
+                    ))
+                }),
         }
     }
 
-    fn check(&self, what: &str) -> Result<()> {
-        let r = self.reference.as_ref();
-        match self.azi_ref {
-            AziRef::True => Ok(()),
-            AziRef::Magnetic if r.and_then(|r| r.declination_deg()).is_none() => {
-                Err(usage(format!(
-                    "{what} magnetic azimuths: give the declination (--field-nt F --dip-deg D \
-                 --declination-deg δ, or --lat --lon --date) to turn them into true azimuths"
-                )))
-            }
-            AziRef::Grid if r.and_then(|r| r.grid_convergence_deg()).is_none() => {
-                Err(usage(format!(
-                    "{what} grid azimuths: give --grid-convergence-deg (with the reference \
-                 field) to turn them into true azimuths"
-                )))
-            }
-            _ => Ok(()),
+    fn to_true(&self, azi: f64) -> f64 {
+        match *self {
+            North::True => wrap_deg(azi),
+            North::Add(d) => wrap_deg(azi + d),
         }
     }
 }
@@ -169,11 +168,7 @@ fn witsml_groups(
             (Some(f), _) => f,
             (None, g) => g.unwrap_or_default(),
         };
-        let north = North {
-            azi_ref,
-            reference: reference.cloned(),
-        };
-        north.check(&format!("trajectory '{}' has", t.name))?;
+        let north = North::new(azi_ref, reference, &format!("trajectory '{}' has", t.name))?;
         let scale = |u: MdUnit| u.metres() / unit.metres();
         let mut g = GroupIn {
             name: t.name.clone(),
@@ -248,11 +243,7 @@ fn station_groups(
     a: &SurveyOptions,
     reference: Option<&Reference>,
 ) -> Result<Vec<GroupIn>> {
-    let north = North {
-        azi_ref: a.azi_ref.unwrap_or_default(),
-        reference: reference.cloned(),
-    };
-    north.check("the input has")?;
+    let north = North::new(a.azi_ref.unwrap_or_default(), reference, "the input has")?;
     Ok(groups
         .into_iter()
         .map(|g| GroupIn {
@@ -320,11 +311,11 @@ fn corrected_groups(
             "the input is a `magfix correct` output, whose azimuths are magnetic: --azi-ref {r} does not apply"
         )));
     }
-    let north = North {
-        azi_ref: AziRef::Magnetic,
-        reference: reference.cloned(),
-    };
-    north.check("the input is a `magfix correct` output, with")?;
+    let north = North::new(
+        AziRef::Magnetic,
+        reference,
+        "the input is a `magfix correct` output, with",
+    )?;
     let summary = a
         .correct_summary
         .as_ref()
@@ -612,9 +603,11 @@ pub fn survey(
     };
     let lu = length_unit(unit);
     let has_raw = groups.iter().any(|g| g.raw.is_some());
-    let env = model
-        .as_ref()
-        .map(|_| environment(reference.as_ref().expect("checked above"), a));
+    // A model implies a tool code, which the checks above gave a reference.
+    let env = match (&model, reference.as_ref()) {
+        (Some(_), Some(r)) => Some(environment(r, a)),
+        _ => None,
+    };
     // Header.
     let mut cols: Vec<&str> = Vec::new();
     if grouped {
