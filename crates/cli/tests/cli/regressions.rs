@@ -2137,39 +2137,12 @@ fn shared_interference_names_a_group_next_to_a_casing() {
     let bench = std::fs::read_to_string(root.join("fixtures/bench.csv")).unwrap();
     let dir = crate::util::tempdir();
     let one = dir.path().join("one.csv");
-    crate::util::run_ok(
-        &[
-            "simulate",
-            "rotation",
-            "--seed",
-            "16",
-            "--inc-deg",
-            "70",
-            "--field-nt",
-            "50050",
-            "--dip-deg",
-            "45.2",
-            "--azimuths-deg",
-            "150",
-            "--hard-iron-nt",
-            "420,-310,1150",
-            "--soft-iron-scale",
-            "1.03,1.03",
-            "--soft-iron-cross",
-            "0.005",
-            "--spike-fraction",
-            "0",
-            "--bursts",
-            "0",
-            "--samples-per-station",
-            "4",
-            "--earth-field-nt",
-            "1500,0,0",
-            "-o",
-            one.to_str().unwrap(),
-        ],
-        None,
-    );
+    let args = [
+        &["simulate"],
+        crate::util::CASING_ROTATION,
+        &["-o", one.to_str().unwrap()],
+    ];
+    crate::util::run_ok(&args.concat(), None);
     let one = std::fs::read_to_string(&one).unwrap();
     let mut csv = bench.clone();
     for l in one.lines().skip(1) {

@@ -1133,37 +1133,7 @@ fn a_group_on_the_scale_prior_is_marked() {
 #[test]
 fn report_with_shared_interference_marks_an_externally_disturbed_group() {
     let dir = tempfile::tempdir().unwrap();
-    let (one, _) = simulate(
-        dir.path(),
-        "one",
-        &[
-            "rotation",
-            "--seed",
-            "16",
-            "--inc-deg",
-            "70",
-            "--field-nt",
-            "50050",
-            "--dip-deg",
-            "45.2",
-            "--azimuths-deg",
-            "150",
-            "--hard-iron-nt",
-            "420,-310,1150",
-            "--soft-iron-scale",
-            "1.03,1.03",
-            "--soft-iron-cross",
-            "0.005",
-            "--spike-fraction",
-            "0",
-            "--bursts",
-            "0",
-            "--samples-per-station",
-            "4",
-            "--earth-field-nt",
-            "1500,0,0",
-        ],
-    );
+    let (one, _) = simulate(dir.path(), "one", crate::util::CASING_ROTATION);
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let mut csv = std::fs::read_to_string(root.join("fixtures/bench.csv")).unwrap();
     for l in std::fs::read_to_string(&one).unwrap().lines().skip(1) {

@@ -197,3 +197,36 @@ pub fn split_rows(output: &[u8], header: &[u8], raw: &[&[u8]]) -> Vec<Vec<String
     assert_eq!(pos, output.len(), "extra output after the last row");
     rows
 }
+
+/// `magfix simulate` arguments of one rotation-test group next to a casing
+/// (issue 15 §3): one bearing (150°) of the shared-iron bench's tool at
+/// inclination 70° with 1 500 nT fixed in the earth frame along it. The
+/// shared-interference regression test and the report's test add it to
+/// `fixtures/bench.csv`.
+pub const CASING_ROTATION: &[&str] = &[
+    "rotation",
+    "--seed",
+    "16",
+    "--inc-deg",
+    "70",
+    "--field-nt",
+    "50050",
+    "--dip-deg",
+    "45.2",
+    "--azimuths-deg",
+    "150",
+    "--hard-iron-nt",
+    "420,-310,1150",
+    "--soft-iron-scale",
+    "1.03,1.03",
+    "--soft-iron-cross",
+    "0.005",
+    "--spike-fraction",
+    "0",
+    "--bursts",
+    "0",
+    "--samples-per-station",
+    "4",
+    "--earth-field-nt",
+    "1500,0,0",
+];
