@@ -209,13 +209,15 @@ impl TruthKinds {
 /// ```
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct GroupTruth {
-    /// True magnetic azimuth, degrees, and the column it came from.
+    /// True magnetic azimuth, degrees, and the column it came from. A value
+    /// that is not a finite number counts as none (as a truth file's cell
+    /// that is not one does).
     pub azi_deg: Option<(String, Vec<Option<f64>>)>,
     /// True outlier kinds, and the column they came from.
     pub outlier_kind: Option<(String, TruthKinds)>,
     /// The azimuth from the same noisy readings without interference or
     /// outliers (`azi_noise_only_deg` of `magfix simulate --truth`): the
-    /// floor a perfect correction reaches.
+    /// floor a perfect correction reaches. Not finite: none, as above.
     pub azi_noise_only_deg: Option<(String, Vec<Option<f64>>)>,
 }
 

@@ -67,6 +67,32 @@ pub enum ReportError {
         /// The backend's message.
         why: String,
     },
+    /// A summary of a method's run holds a number that is not finite (the
+    /// pipeline never gives one for valid input): refused before any of it
+    /// is formatted, as `magfix correct` refuses such a summary, naming the
+    /// group, the method and the field. Nothing is written.
+    #[error(
+        "internal error: group '{group}': method {method}: the summary's {path} would be {value}, not a finite number; nothing is written (please report this input)"
+    )]
+    NonFiniteSummary {
+        /// Group label.
+        group: String,
+        /// The method whose summary it is.
+        method: magfix::Method,
+        /// The field (`radial.centre_nt[0]`).
+        path: String,
+        /// The value refused.
+        value: f64,
+    },
+    /// The page would show a number that is not finite (the second line of
+    /// defence, after [`ReportError::NonFiniteSummary`]: every number the
+    /// report formatted is visible to it, the user's text that reads like
+    /// one is not — see [`user_text`](crate::report::user_text)). Nothing
+    /// is written.
+    #[error(
+        "internal error: the report would show {0}; nothing is written (please report this input)"
+    )]
+    NonFiniteText(crate::output::NonFiniteText),
     /// Writing the report.
     #[error("cannot write the report")]
     Write(#[source] std::io::Error),

@@ -429,8 +429,8 @@ fn truth_view(g: &GroupData, units: &Units, sel: &[usize], noise_cap: usize) -> 
         if units.by_station {
             let mut acc = vec![CircularMean::default(); units.x.len()];
             for (i, rec) in g.records.iter().enumerate() {
-                if let (Some(u), Some(Some(a))) = (units.unit_of(rec.station), azi.get(i)) {
-                    acc[u].add(*a);
+                if let (Some(u), Some(a)) = (units.unit_of(rec.station), truth_at(azi, i)) {
+                    acc[u].add(a);
                 }
             }
             t.unit_azi = acc.iter().map(CircularMean::mean_deg).collect();
@@ -438,7 +438,7 @@ fn truth_view(g: &GroupData, units: &Units, sel: &[usize], noise_cap: usize) -> 
             t.unit_azi = units
                 .sample_rows
                 .iter()
-                .map(|&i| azi.get(i).copied().flatten())
+                .map(|&i| truth_at(azi, i))
                 .collect();
         }
     }
@@ -473,6 +473,14 @@ fn truth_view(g: &GroupData, units: &Units, sel: &[usize], noise_cap: usize) -> 
     t
 }
 
+/// The true value of record `i`: none where the truth has none, or one
+/// that is not a finite number (a library caller's; a truth file's cell
+/// that is not a finite number is none already), so that no statistic of
+/// the truth is NaN.
+fn truth_at(values: &[Option<f64>], i: usize) -> Option<f64> {
+    values.get(i).copied().flatten().filter(|v| v.is_finite())
+}
+
 /// Error of azimuths `azi(i)` against the truth, over the rows the truth
 /// calls clean (every row with a true azimuth when kinds are unknown): the
 /// same rows for every method.
@@ -480,9 +488,9 @@ fn azi_error(g: &GroupData, azi: impl Fn(usize) -> Option<f64>) -> Option<AziErr
     let (_, truth) = g.truth.azi_deg.as_ref()?;
     let kinds = g.truth.outlier_kind.as_ref().map(|(_, k)| k);
     let mut r = Residuals::default();
-    for (i, t) in truth.iter().enumerate().take(g.records.len()) {
+    for i in 0..truth.len().min(g.records.len()) {
         let clean = kinds.is_none_or(|k| k.per_record.get(i).copied().flatten().is_none());
-        if let (true, Some(a), Some(t)) = (clean, azi(i), t) {
+        if let (true, Some(a), Some(t)) = (clean, azi(i), truth_at(truth, i)) {
             r.add(wrap180(a - t));
         }
     }
@@ -670,6 +678,20 @@ pub(crate) fn prepare(
             None => correct_group(&g.label, &g.records, &opts).map_err(ReportError::from),
         }
         .and_then(|o| {
+            // No number of the summary may be shown unless it is finite:
+            // checked here, before any is formatted, as `correct` checks
+            // the summaries it writes.
+            // (A summary that cannot be serialized at all is no number.)
+            if let Err(crate::output::CheckError::NotFinite(e)) =
+                crate::output::check_finite(&o.summary)
+            {
+                return Err(ReportError::NonFiniteSummary {
+                    group: g.label.clone(),
+                    method: m,
+                    path: e.path.trim_start_matches('.').to_string(),
+                    value: e.value,
+                });
+            }
             // The pipeline's contract: one row per record, in order.
             if o.rows.len() == g.records.len() {
                 Ok(o)
@@ -697,8 +719,7 @@ pub(crate) fn prepare(
         .collect();
     let mut truth = truth_view(g, &units, &sel, noise_cap);
     if let Some((col, floor)) = &g.truth.azi_noise_only_deg {
-        truth.floor_error =
-            azi_error(g, |i| floor.get(i).copied().flatten()).map(|e| (col.clone(), e));
+        truth.floor_error = azi_error(g, |i| truth_at(floor, i)).map(|e| (col.clone(), e));
     }
     let mut runs = Vec::with_capacity(methods.len());
     let mut none = Some(none);
@@ -711,6 +732,11 @@ pub(crate) fn prepare(
         } else {
             run(m)
         };
+        // A non-finite number is refused for the whole report (as
+        // `correct` refuses its outputs), not shown as one method's refusal.
+        if let Err(e @ ReportError::NonFiniteSummary { .. }) = outcome {
+            return Err(e);
+        }
         let outcome = outcome
             .map(|o| {
                 extract(
@@ -726,14 +752,17 @@ pub(crate) fn prepare(
                     super::track::reference_quality(&input.options.reference_uncertainty),
                 )
             })
-            .map_err(|e| match e {
-                ReportError::Pipeline(source) => {
-                    match crate::run::hint(&source, input.options.reference.is_some()) {
-                        Some(h) => format!("{source}; {h}"),
-                        None => source.to_string(),
+            .map_err(|e| {
+                let why = match e {
+                    ReportError::Pipeline(source) => {
+                        match crate::run::hint(&source, input.options.reference.is_some()) {
+                            Some(h) => format!("{source}; {h}"),
+                            None => source.to_string(),
+                        }
                     }
-                }
-                other => other.to_string(),
+                    other => other.to_string(),
+                };
+                super::text::with_user_label(why, &g.label)
             });
         runs.push(Run { method: m, outcome });
     }

@@ -6,45 +6,9 @@ use super::data::ReportInput;
 use super::error::ReportError;
 use super::extract::{Extract, GroupReport, Run, fmt_g};
 use super::svg::{self, Figure, fmt_sig};
+use super::text::{escape, user_text};
 use magfix::{GroupSummary, Method, QcCounts, Warning};
 use std::fmt::Write as _;
-
-/// Escapes text for HTML and XML (element content and quoted attributes).
-///
-/// ```
-/// use magfix_cli::report::escape;
-/// assert_eq!(escape(r#"<a href="x">'&'</a>"#), "&lt;a href=&quot;x&quot;&gt;&#39;&amp;&#39;&lt;/a&gt;");
-/// ```
-pub fn escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            // Control characters other than tab/newline are not allowed in XML.
-            c if c.is_control() && c != '\t' && c != '\n' => out.push('\u{fffd}'),
-            c => out.push(c),
-        }
-    }
-    // A label that reads like a non-finite number (a group named "NaN") is
-    // the user's text, not a number: its first letter becomes a character
-    // reference, which a browser shows the same, so the report's guard
-    // against printed non-finite numbers (`output::find_non_finite_text`)
-    // sees only numbers the report formatted.
-    while let Some(t) = crate::output::find_non_finite_text(&out) {
-        let letter = t.offset + t.token.len() - 3;
-        let reference = if out.as_bytes()[letter] == b'N' {
-            "&#78;"
-        } else {
-            "&#105;"
-        };
-        out.replace_range(letter..letter + 1, reference);
-    }
-    out
-}
 
 const CSS: &str = r#"
 :root { color-scheme: light; }
@@ -84,7 +48,7 @@ fn group_title(g: &GroupReport) -> String {
     if g.label.is_empty() {
         "All rows (one group)".to_string()
     } else {
-        format!("Group {}", g.label)
+        format!("Group {}", user_text(&g.label))
     }
 }
 
@@ -511,7 +475,7 @@ fn parameters(out: &mut String, g: &GroupReport, run: &Run) {
                     let st = x
                         .station
                         .and_then(|id| g.station_labels.get(id as usize))
-                        .map_or(String::new(), |l| format!(" '{l}'"));
+                        .map_or(String::new(), |l| format!(" '{}'", user_text(l)));
                     format!(
                         "station{st} from data row {} ({})",
                         x.first_data_row, x.reason
@@ -642,7 +606,7 @@ fn methods_table(out: &mut String, g: &GroupReport) {
             out,
             "<tr><td>noise floor</td><td>truth file</td><td colspan=\"3\">azimuth from the same noisy readings without \
              interference or outliers (column {})</td><td class=\"n\">{:.3} / {:.3} / {:+.3} (n = {})</td>",
-            escape(col),
+            escape(&user_text(col)),
             fe.rms,
             fe.max_abs,
             fe.mean,
@@ -667,7 +631,12 @@ fn warnings(out: &mut String, g: &GroupReport) {
         .runs
         .iter()
         .filter_map(|r| r.outcome.as_ref().ok().map(|e| (r.method, e)))
-        .flat_map(|(m, e)| e.summary.warnings.iter().map(move |w| format!("[{m}] {w}")))
+        .flat_map(|(m, e)| {
+            e.summary
+                .warnings
+                .iter()
+                .map(move |w| format!("[{m}] {}", user_warning(w)))
+        })
         .collect();
     out.push_str("<h3>Warnings</h3>\n");
     if !g.notes.is_empty() {
@@ -686,6 +655,19 @@ fn warnings(out: &mut String, g: &GroupReport) {
         let _ = writeln!(out, "<li>{}</li>", escape(&w));
     }
     out.push_str("</ul>\n");
+}
+
+/// A warning with the group names it holds as [`user_text`].
+fn user_warning(w: &Warning) -> Warning {
+    let names = |v: &[String]| v.iter().map(|n| user_text(n).into_owned()).collect();
+    let mut w = w.clone();
+    match &mut w {
+        Warning::SplitRun { parent, .. } => *parent = user_text(parent).into_owned(),
+        Warning::SharedInterferenceSuggested { agreeing, .. } => *agreeing = names(agreeing),
+        Warning::SharedInterferenceRejected { groups, .. } => *groups = names(groups),
+        _ => {}
+    }
+    w
 }
 
 fn figure_html(out: &mut String, group_index: usize, number: usize, f: &Figure) {
@@ -776,14 +758,14 @@ pub(crate) fn page(input: &ReportInput, methods: &[Method], items: &[GroupItem])
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
          <title>magfix report — {}</title>\n<style>{CSS}</style>\n</head>\n<body>\n",
-        escape(&input.source_name)
+        escape(&user_text(&input.source_name))
     );
     let _ = writeln!(out, "<header><h1>magfix report</h1>");
     let n_rows: usize = items.iter().map(|g| g.n_samples).sum();
     let _ = writeln!(
         out,
         "<p class=\"meta\">Input: <b>{}</b> — {} rows in {} group(s).</p>",
-        escape(&input.source_name),
+        escape(&user_text(&input.source_name)),
         n_rows,
         items.len()
     );
@@ -841,7 +823,7 @@ pub(crate) fn page(input: &ReportInput, methods: &[Method], items: &[GroupItem])
         let _ = writeln!(
             out,
             "<p class=\"meta\">Truth joined from: {}.</p>",
-            escape(ts)
+            escape(&user_text(ts))
         );
     }
     let _ = writeln!(
@@ -873,4 +855,40 @@ pub(crate) fn page(input: &ReportInput, methods: &[Method], items: &[GroupItem])
     }
     out.push_str("</body>\n</html>\n");
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A caption holding a non-finite number the report formatted reaches
+    /// the page visibly (its escaping once wrote it `&#78;aN`, out of the
+    /// guard's sight); the user's text in it does not trip the guard.
+    #[test]
+    fn a_non_finite_caption_value_is_visible_to_the_guard() {
+        for (x, token) in [(f64::NAN, "NaN"), (f64::NEG_INFINITY, "-inf")] {
+            let f = Figure {
+                id: "radial",
+                title: "Radial correction".into(),
+                svg: Ok("<svg></svg>\n".into()),
+                caption: format!(
+                    "Group {}: offset removed ({x:.1}, 2.0) nT.",
+                    user_text("NaN")
+                ),
+            };
+            let mut out = String::new();
+            figure_html(&mut out, 0, 3, &f);
+            let t = crate::output::find_non_finite_text(&out).expect("the guard sees it");
+            assert_eq!(t.token, token, "{out}");
+            assert!(out.contains("Group &#78;aN: offset removed ("), "{out}");
+            // The same figure without the number passes.
+            let f = Figure {
+                caption: format!("Group {}: offset removed.", user_text("NaN")),
+                ..f
+            };
+            let mut out = String::new();
+            figure_html(&mut out, 0, 3, &f);
+            assert_eq!(crate::output::find_non_finite_text(&out), None, "{out}");
+        }
+    }
 }

@@ -61,6 +61,7 @@ mod error;
 mod extract;
 mod html;
 mod svg;
+mod text;
 mod track;
 
 pub use data::{
@@ -70,7 +71,7 @@ pub use data::{
     read_report_input,
 };
 pub use error::ReportError;
-pub use html::escape;
+pub use text::{escape, user_text};
 
 use crate::input::ReadOptions;
 use crate::run::InputSource;
@@ -222,9 +223,12 @@ fn split_group(g: &GroupData, options: &CorrectOptions) -> Result<Vec<GroupData>
     let out = match magfix::correct_group(&g.label, &g.records, options) {
         Ok(out) => out,
         Err(e) => {
-            return Ok(unsplit(format!(
-                "--split-runs: not split into runs, the {} correction failed ({e}); the group is shown whole",
-                options.method
+            return Ok(unsplit(text::with_user_label(
+                format!(
+                    "--split-runs: not split into runs, the {} correction failed ({e}); the group is shown whole",
+                    options.method
+                ),
+                &g.label,
             )));
         }
     };
@@ -256,9 +260,10 @@ fn split_group(g: &GroupData, options: &CorrectOptions) -> Result<Vec<GroupData>
     .find(|(_, len)| *len < n);
     if let Some((col, len)) = short {
         return Ok(unsplit(format!(
-            "--split-runs: not split into its {} runs, the truth column '{col}' has {len} values for {n} records \
+            "--split-runs: not split into its {} runs, the truth column '{}' has {len} values for {n} records \
              (which values belong to which run cannot be told); the group is shown whole",
-            out.runs.len()
+            out.runs.len(),
+            user_text(col)
         )));
     }
     let mut start = 0;
@@ -340,7 +345,13 @@ fn render_split(input: &ReportInput, progress: &dyn Progress) -> Result<String, 
             html::GroupItem::new(input, i, &report, full, i < listed)
         })
         .collect::<Result<_, _>>()?;
-    Ok(html::page(input, &methods, &items))
+    let page = html::page(input, &methods, &items);
+    // No output shows `NaN` or `inf`: refused, whatever printed it. Only
+    // the user's text is kept from this guard ([`user_text`]).
+    match crate::output::find_non_finite_text(&page) {
+        Some(t) => Err(ReportError::NonFiniteText(t)),
+        None => Ok(page),
+    }
 }
 
 /// `magfix report`: reads the survey (and the `--truth` file), renders the
@@ -401,12 +412,6 @@ pub fn run_report(
     } else {
         render_split(&input, &NoProgress)?
     };
-    // No output shows `NaN` or `inf`: refused, whatever printed it.
-    if let Some(t) = crate::output::find_non_finite_text(&html) {
-        return Err(ReportError::Write(std::io::Error::other(format!(
-            "internal error: the report would show {t}; nothing is written (please report this input)"
-        ))));
-    }
     let out = args.output.as_deref().filter(|p| p.as_os_str() != "-");
     let mut sink = crate::output::Sink::create(out).map_err(ReportError::Write)?;
     sink.write_all(html.as_bytes())

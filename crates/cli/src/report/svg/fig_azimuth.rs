@@ -8,6 +8,7 @@ use super::figure::{
 use super::style::{Marker, TRUTH, method_color};
 use crate::report::error::ReportError;
 use crate::report::extract::{GroupReport, XKind, wrap180};
+use crate::report::text::user_text;
 use plotters::style::RGBColor;
 
 /// Figure 5: azimuth against toolface or depth, every method and the truth.
@@ -135,7 +136,7 @@ pub(crate) fn azimuth(g: &GroupReport) -> Result<Figure, ReportError> {
         panels.push(e);
         caption.push_str(&format!(
             "Bottom: each method's azimuth minus the truth (column {}). ",
-            g.truth.azi_column.as_deref().unwrap_or("")
+            user_text(g.truth.azi_column.as_deref().unwrap_or(""))
         ));
     }
     if g.layout.x == XKind::Toolface {

@@ -6,6 +6,7 @@ use super::figure::{Figure, absent_reason};
 use super::style::{Marker, RAW, kind_label, kind_style, noise_size};
 use crate::report::error::ReportError;
 use crate::report::extract::GroupReport;
+use crate::report::text::user_text;
 
 /// Figure 2: raw (Bx, By) with the screened-out samples by kind (and truth).
 pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
@@ -117,7 +118,7 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
     panels.push(left);
     if let Some(col) = &g.truth.kind_column {
         let mut right = Panel::new(
-            format!("Truth outlier kinds (column {col})"),
+            format!("Truth outlier kinds (column {})", user_text(col)),
             "Bx (nT)",
             "By (nT)",
         );
@@ -148,7 +149,8 @@ pub(crate) fn raw_xy(g: &GroupReport) -> Result<Figure, ReportError> {
             let (color, marker) = kind_style(name, i);
             right.layers.push(Layer::Points {
                 label: Some(format!(
-                    "truth {name}: {}",
+                    "truth {}: {}",
+                    user_text(name),
                     g.truth.n_outliers_by_kind.get(i).copied().unwrap_or(0)
                 )),
                 color,

@@ -64,17 +64,32 @@ fn points(path: impl IntoIterator<Item = BackendCoord>) -> String {
     })
 }
 
-/// Appends `value` with XML's five special characters escaped.
+/// Appends `value` with XML's five special characters escaped, and the
+/// letter before a [`USER_MARK`](crate::report::text::USER_MARK) as a
+/// character reference (the mark dropped), as `report::escape` does.
 fn escape_into(out: &mut String, value: &str) {
+    // The last character pushed as itself, when it is an ASCII letter.
+    let mut letter = None;
     for c in value.chars() {
+        let mut next = None;
         match c {
+            crate::report::text::USER_MARK => {
+                if let Some(l) = letter {
+                    out.pop();
+                    let _ = write!(out, "&#{};", u32::from(l));
+                }
+            }
             '<' => out.push_str("&lt;"),
             '>' => out.push_str("&gt;"),
             '&' => out.push_str("&amp;"),
             '"' => out.push_str("&quot;"),
             '\'' => out.push_str("&apos;"),
-            other => out.push(other),
+            other => {
+                out.push(other);
+                next = other.is_ascii_alphabetic().then_some(other as u8);
+            }
         }
+        letter = next;
     }
 }
 
