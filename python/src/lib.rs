@@ -1054,6 +1054,11 @@ fn simulate<'py>(
             .map_err(|e| sim_spec::refused(e, sim_spec::WELL_ROWS_FROM, Words::Python)),
     })?
     .map_err(|e| PyValueError::new_err(e.0))?;
+    // The command's files refuse a non-finite value through their
+    // formatter; the arrays are not formatted, so they are checked here.
+    if let Some(e) = sim_spec::non_finite(&sim) {
+        return Err(PyRuntimeError::new_err(e.to_string()));
+    }
     let n = sim.rows.len();
     let rows = PyDict::new(py);
     let group: Vec<i64> = sim.rows.iter().map(|r| r.group as i64).collect();

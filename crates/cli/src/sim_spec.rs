@@ -15,7 +15,7 @@
 //! ```
 
 use crate::opts::{UsageError, Words};
-use magfix::simulate::{HardIronSpec, SimError};
+use magfix::simulate::{HardIronSpec, SimError, Simulation};
 
 /// `--seed`'s default.
 ///
@@ -148,3 +148,90 @@ pub const ROTATION_ROWS_FROM: &str =
     "--azimuths-deg × the stations of --toolface-step-deg × --samples-per-station";
 /// The option setting the rows of a well.
 pub const WELL_ROWS_FROM: &str = "--stations";
+
+/// A value of a simulation that is not a finite number: where it is. The
+/// command's files refuse one through their formatter ([`crate::num`]);
+/// the Python binding's arrays, which are not formatted, refuse one with
+/// [`non_finite`]. The simulator gives none for the parameters it accepts.
+///
+/// ```
+/// let e = magfix_cli::sim_spec::NonFiniteSim { table: "readings", row: 4, column: "bx", value: f64::NAN };
+/// assert_eq!(e.to_string(), "internal error: the simulated readings' bx on data row 4 (0-based) would be NaN, not a finite number");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error(
+    "internal error: the simulated {table}' {column} on data row {row} (0-based) would be {value}, not a finite number"
+)]
+pub struct NonFiniteSim {
+    /// `readings` or `truth`.
+    pub table: &'static str,
+    /// 0-based data row.
+    pub row: usize,
+    /// The column, as the command's files name it.
+    pub column: &'static str,
+    /// The value.
+    pub value: f64,
+}
+
+/// The first value of `sim` that is not a finite number, in the order of
+/// the command's files (readings row by row, then truth row by row); an
+/// absent md or noise-only azimuth (an empty cell) is no value.
+///
+/// ```
+/// use magfix::simulate::{simulate_rotation, RotationSpec};
+/// let mut sim = simulate_rotation(&RotationSpec { azimuths_deg: vec![30.0], samples_per_station: 1, ..Default::default() }, 1)?;
+/// assert_eq!(magfix_cli::sim_spec::non_finite(&sim), None);
+/// sim.truth[3].offset_nt[2] = f64::INFINITY;
+/// let e = magfix_cli::sim_spec::non_finite(&sim).unwrap();
+/// assert_eq!((e.table, e.row, e.column), ("truth", 3, "offset_z_nt"));
+/// # Ok::<(), magfix::simulate::SimError>(())
+/// ```
+pub fn non_finite(sim: &Simulation) -> Option<NonFiniteSim> {
+    fn first(
+        table: &'static str,
+        row: usize,
+        cells: impl IntoIterator<Item = (&'static str, Option<f64>)>,
+    ) -> Option<NonFiniteSim> {
+        cells.into_iter().find_map(|(column, v)| {
+            v.filter(|v| !v.is_finite()).map(|value| NonFiniteSim {
+                table,
+                row,
+                column,
+                value,
+            })
+        })
+    }
+    let readings = sim.rows.iter().enumerate().find_map(|(i, r)| {
+        let (g, b) = (r.reading.g, r.reading.b);
+        first(
+            "readings",
+            i,
+            [
+                ("md", r.md),
+                ("gx", Some(g.x)),
+                ("gy", Some(g.y)),
+                ("gz", Some(g.z)),
+                ("bx", Some(b.x)),
+                ("by", Some(b.y)),
+                ("bz", Some(b.z)),
+            ],
+        )
+    });
+    readings.or_else(|| {
+        sim.truth.iter().enumerate().find_map(|(i, t)| {
+            first(
+                "truth",
+                i,
+                [
+                    ("inc_deg", Some(t.attitude.inc_deg)),
+                    ("azi_deg", Some(t.attitude.azi_deg)),
+                    ("gtf_deg", Some(t.attitude.gtf_deg)),
+                    ("azi_noise_only_deg", t.azi_noise_only_deg),
+                    ("offset_x_nt", Some(t.offset_nt[0])),
+                    ("offset_y_nt", Some(t.offset_nt[1])),
+                    ("offset_z_nt", Some(t.offset_nt[2])),
+                ],
+            )
+        })
+    })
+}
