@@ -454,19 +454,88 @@ impl fmt::Display for Warning {
     }
 }
 
+/// Serialized as its sentence. A sentence that would print a number that
+/// is not finite (`NaN`, `inf`) is refused (a serialization error naming
+/// it) rather than written: a summary never holds one, not even as text.
+/// The group names a warning quotes are the user's text, not numbers.
+///
+/// ```
+/// use magfix::Warning;
+/// let w = Warning::PoorlyConditioned { sigma_deg: 0.5, noise_deg: 0.1, conditioning: 12.0 };
+/// assert!(serde_json::to_string(&w)?.starts_with("\""));
+/// let w = Warning::PoorlyConditioned { sigma_deg: f64::NAN, noise_deg: 0.1, conditioning: 12.0 };
+/// assert!(serde_json::to_string(&w).unwrap_err().to_string().contains("'NaN', not a finite number"));
+/// // A group named `inf` is a name.
+/// let w = Warning::SharedInterferenceRejected { chi2: 30.0, dof: 4, p_value: 1e-5, groups: vec!["inf".into()] };
+/// assert!(serde_json::to_string(&w)?.contains("inf disagree"));
+/// # Ok::<(), serde_json::Error>(())
+/// ```
 impl serde::Serialize for Warning {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        // The sentence with the group names blanked: a token left in it is
+        // a number.
+        let mut numbers = self.clone();
+        match &mut numbers {
+            Warning::SplitRun { parent, .. } => parent.clear(),
+            Warning::SharedInterferenceSuggested { agreeing, .. } => {
+                agreeing.iter_mut().for_each(String::clear)
+            }
+            Warning::SharedInterferenceRejected { groups, .. } => {
+                groups.iter_mut().for_each(String::clear)
+            }
+            _ => {}
+        }
+        if let Some(t) = non_finite_token(&numbers.to_string()) {
+            return Err(serde::ser::Error::custom(format!(
+                "a warning would print '{t}', not a finite number"
+            )));
+        }
         s.collect_str(self)
     }
 }
 
+/// The first `NaN`, `inf` or `-inf` standing alone in `text` (no letter,
+/// digit or `_` touching it), as `format!` prints a non-finite float.
+fn non_finite_token(text: &str) -> Option<&str> {
+    let b = text.as_bytes();
+    let word = |c: u8| c.is_ascii_alphanumeric() || c == b'_';
+    let mut first: Option<(usize, usize)> = None;
+    for needle in ["NaN", "inf"] {
+        let n = needle.len();
+        let found = (0..b.len().saturating_sub(n - 1)).find(|&at| {
+            &b[at..at + n] == needle.as_bytes()
+                && (at == 0 || !word(b[at - 1]))
+                && b.get(at + n).is_none_or(|&c| !word(c))
+        });
+        if let Some(at) = found {
+            let start = if at > 0 && b[at - 1] == b'-' {
+                at - 1
+            } else {
+                at
+            };
+            if first.is_none_or(|(f, _)| start < f) {
+                first = Some((start, at + n));
+            }
+        }
+    }
+    first.map(|(a, e)| &text[a..e])
+}
+
 /// Serializes a value as its `Display` text (the summary JSON keeps the
-/// strings it had when these states were strings).
+/// strings it had when these states were strings); a text that would
+/// print a number that is not finite is refused, as by [`Warning`]'s
+/// serialization (these texts hold no user text).
 pub(crate) fn as_display<T: fmt::Display, S: serde::Serializer>(
     v: &T,
     s: S,
 ) -> Result<S::Ok, S::Error> {
-    s.collect_str(v)
+    let text = v.to_string();
+    if let Some(t) = non_finite_token(&text) {
+        return Err(serde::ser::Error::custom(format!(
+            "'{text}' prints '{t}', not a finite number"
+        )));
+    }
+    s.serialize_str(&text)
 }
 
 /// [`as_display`] of an optional value (`null` for `None`).
@@ -475,8 +544,68 @@ pub(crate) fn opt_as_display<T: fmt::Display, S: serde::Serializer>(
     s: S,
 ) -> Result<S::Ok, S::Error> {
     match v {
-        Some(v) => s.collect_str(v),
+        Some(v) => as_display(v, s),
         None => s.serialize_none(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_finite_tokens_are_found_alone_only() {
+        for (text, token) in [
+            ("x NaN y", Some("NaN")),
+            ("σ = -inf°", Some("-inf")),
+            ("inf", Some("inf")),
+            ("a NaN then -inf", Some("NaN")),
+            ("a -inf then NaN", Some("-inf")),
+            ("information, NaNs, infinite, _inf, inf2", None),
+            ("", None),
+            ("in", None),
+        ] {
+            assert_eq!(non_finite_token(text), token, "{text}");
+        }
+    }
+
+    #[test]
+    fn a_display_text_printing_a_non_finite_number_is_refused() {
+        #[derive(serde::Serialize)]
+        struct T {
+            #[serde(serialize_with = "as_display")]
+            e: Estimability,
+        }
+        let ok = T {
+            e: Estimability::PoorlyConditioned {
+                why: "variance inflation factor 97.3 > 25".into(),
+            },
+        };
+        assert!(serde_json::to_string(&ok).is_ok());
+        let bad = T {
+            e: Estimability::PoorlyConditioned {
+                why: format!("variance inflation factor {} > 25", f64::NAN),
+            },
+        };
+        let e = serde_json::to_string(&bad).unwrap_err().to_string();
+        assert!(e.contains("prints 'NaN', not a finite number"), "{e}");
+        // Through a split run's nested change, and beside a group named NaN.
+        let w = Warning::SplitRun {
+            parent: "NaN".into(),
+            run: 1,
+            of: 2,
+            change: Some(Box::new(Warning::EveryRowUpHole {
+                min_inc_deg: f64::INFINITY,
+            })),
+        };
+        assert!(serde_json::to_string(&w).is_err());
+        let w = Warning::SplitRun {
+            parent: "NaN".into(),
+            run: 1,
+            of: 2,
+            change: None,
+        };
+        assert!(serde_json::to_string(&w).unwrap().contains("group 'NaN'"));
     }
 }
 

@@ -210,7 +210,12 @@ fn check_summaries(input: &InputSource, summaries: &[GroupSummary]) -> Result<()
                 e.path.trim_start_matches('.'),
                 e.value
             ),
-            Err(e) => return Err(anyhow!(e).context("cannot encode the summary")),
+            // Among others a warning that would print a non-finite number.
+            Err(CheckError::Other(m)) => bail!(
+                "internal error: {}: group '{}': the summary's {m}; nothing is written (please report this input)",
+                input.name(),
+                s.group
+            ),
         }
     }
     Ok(())

@@ -116,7 +116,7 @@ pub fn check_finite<T: serde::Serialize + ?Sized>(value: &T) -> Result<(), Check
         .serialize(&mut finite::Checker::default())
         .map_err(|e| match e {
             finite::Error::NotFinite(e) => CheckError::NotFinite(e),
-            finite::Error::Custom(m) => CheckError::Other(m),
+            finite::Error::Custom(m) | finite::Error::Located(m) => CheckError::Other(m),
         })
 }
 
@@ -126,7 +126,16 @@ pub enum CheckError {
     /// A non-finite float.
     #[error(transparent)]
     NotFinite(NonFiniteJson),
-    /// The value's own `Serialize` failed.
+    /// The value's own `Serialize` failed, with the path where: among
+    /// others a warning's sentence or a state's text that would print a
+    /// non-finite number (`magfix::Warning` refuses to serialize it).
+    ///
+    /// ```
+    /// use magfix_cli::output::{check_finite, CheckError};
+    /// let w = magfix::Warning::EveryRowUpHole { min_inc_deg: f64::NAN };
+    /// let Err(CheckError::Other(m)) = check_finite(&[(1.0, vec![w])]) else { panic!() };
+    /// assert_eq!(m, "[0][1][0]: a warning would print 'NaN', not a finite number");
+    /// ```
     #[error("{0}")]
     Other(String),
 }
@@ -152,13 +161,15 @@ mod finite {
     pub(super) enum Error {
         NotFinite(NonFiniteJson),
         Custom(String),
+        /// A [`Error::Custom`] with the path it came from.
+        Located(String),
     }
 
     impl std::fmt::Display for Error {
         fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
             match self {
                 Error::NotFinite(e) => e.fmt(f),
-                Error::Custom(m) => f.write_str(m),
+                Error::Custom(m) | Error::Located(m) => f.write_str(m),
             }
         }
     }
@@ -193,7 +204,15 @@ mod finite {
 
         fn nested<T: Serialize + ?Sized>(&mut self, seg: String, v: &T) -> Result<(), Error> {
             self.path.push(seg);
-            let r = v.serialize(&mut *self);
+            let r = v.serialize(&mut *self).map_err(|e| match e {
+                // Where the value's own serialization refused (a warning's
+                // sentence printing NaN): said once, at the deepest path.
+                Error::Custom(m) => Error::Located(format!(
+                    "{}: {m}",
+                    self.path.concat().trim_start_matches('.')
+                )),
+                e => e,
+            });
             self.path.pop();
             r
         }

@@ -67,22 +67,22 @@ pub enum ReportError {
         /// The backend's message.
         why: String,
     },
-    /// A summary of a method's run holds a number that is not finite (the
-    /// pipeline never gives one for valid input): refused before any of it
-    /// is formatted, as `magfix correct` refuses such a summary, naming the
-    /// group, the method and the field. Nothing is written.
+    /// A summary of a method's run holds a number that is not finite, or a
+    /// text (a warning) that would print one (the pipeline never gives
+    /// one for valid input): refused before any of it is formatted, as
+    /// `magfix correct` refuses such a summary, naming the group, the
+    /// method and the field. Nothing is written.
     #[error(
-        "internal error: group '{group}': method {method}: the summary's {path} would be {value}, not a finite number; nothing is written (please report this input)"
+        "internal error: group '{group}': method {method}: the summary's {what}; nothing is written (please report this input)"
     )]
     NonFiniteSummary {
         /// Group label.
         group: String,
         /// The method whose summary it is.
         method: magfix::Method,
-        /// The field (`radial.centre_nt[0]`).
-        path: String,
-        /// The value refused.
-        value: f64,
+        /// The field and what it would be (`radial.centre_nt[0] would be
+        /// NaN, not a finite number`).
+        what: String,
     },
     /// The page would show a number that is not finite (the second line of
     /// defence, after [`ReportError::NonFiniteSummary`]: every number the

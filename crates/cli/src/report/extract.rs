@@ -681,15 +681,18 @@ pub(crate) fn prepare(
             // No number of the summary may be shown unless it is finite:
             // checked here, before any is formatted, as `correct` checks
             // the summaries it writes.
-            // (A summary that cannot be serialized at all is no number.)
-            if let Err(crate::output::CheckError::NotFinite(e)) =
-                crate::output::check_finite(&o.summary)
-            {
+            if let Err(e) = crate::output::check_finite(&o.summary) {
                 return Err(ReportError::NonFiniteSummary {
                     group: g.label.clone(),
                     method: m,
-                    path: e.path.trim_start_matches('.').to_string(),
-                    value: e.value,
+                    what: match e {
+                        crate::output::CheckError::NotFinite(e) => format!(
+                            "{} would be {}, not a finite number",
+                            e.path.trim_start_matches('.'),
+                            e.value
+                        ),
+                        crate::output::CheckError::Other(m) => m,
+                    },
                 });
             }
             // The pipeline's contract: one row per record, in order.

@@ -202,3 +202,51 @@ fn labels_that_read_as_non_finite_numbers_are_shown_not_refused() {
         roxmltree::Document::parse(&svg).unwrap();
     }
 }
+
+/// The summary JSON's guard (`to_json_checked`, as `correct --summary`,
+/// `qc --format json` and the Python binding write it) checked every float
+/// but not the numbers a warning's sentence (or an estimability's text)
+/// prints: `Warning::PoorlyConditioned { sigma_deg: NaN, .. }` was written
+/// as the string "… NaN° …". It is refused now, naming where; a group
+/// named `NaN` in a warning is still the user's text.
+#[test]
+fn a_warning_printing_a_non_finite_number_is_refused_in_the_summary() {
+    use magfix::Warning;
+    use magfix_cli::output::to_json_checked;
+    let records = rotation_records();
+    let mut summary = magfix::correct_group("A", &records, &options(Method::None))
+        .unwrap()
+        .summary;
+    let good = to_json_checked(&[&summary]).unwrap();
+    summary.warnings.push(Warning::SharedInterferenceRejected {
+        chi2: 30.0,
+        dof: 4,
+        p_value: 1e-5,
+        groups: vec!["NaN".into(), "-inf".into()],
+    });
+    let named = String::from_utf8(to_json_checked(&[&summary]).unwrap()).unwrap();
+    assert!(named.contains("NaN, -inf disagree"), "{named}");
+    assert!(named.len() > good.len());
+    for (x, token) in [(f64::NAN, "NaN"), (f64::INFINITY, "inf")] {
+        let mut s = summary.clone();
+        s.warnings.push(Warning::PoorlyConditioned {
+            sigma_deg: x,
+            noise_deg: 0.1,
+            conditioning: 12.0,
+        });
+        let e = to_json_checked(&[&s]).unwrap_err();
+        let cause = std::error::Error::source(&e).map(ToString::to_string);
+        let at = s.warnings.len() - 1;
+        assert_eq!(
+            (e.to_string(), cause),
+            (
+                "cannot encode JSON".to_string(),
+                Some(format!(
+                    "[0].warnings[{at}]: a warning would print '{token}', not a finite number"
+                ))
+            ),
+        );
+        // serde_json itself, for a library caller, refuses it too.
+        assert!(serde_json::to_string(&s).is_err());
+    }
+}
