@@ -456,7 +456,8 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
             }
             ReportError::Pipeline(pe) => match magfix_cli::run::hint(&pe, reference_given) {
                 Some(h) => anyhow!("{pe}; {h}"),
-                None => anyhow!(pe),
+                // Its text says its cause already: not chained (said twice).
+                None => anyhow!("{pe}"),
             }
             .context(name),
             ReportError::RowCount { .. } => anyhow!(e).context(name),

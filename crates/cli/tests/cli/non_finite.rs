@@ -250,3 +250,36 @@ fn a_warning_printing_a_non_finite_number_is_refused_in_the_summary() {
         assert!(serde_json::to_string(&s).is_err());
     }
 }
+
+/// Found auditing the writers: `magfix report` on a reading outside the
+/// physical range said the cause twice ("… of a survey reading: bz = …:
+/// |B| = … of a survey reading"), the pipeline error's text and its
+/// source both printed. Said once now; nothing is written.
+#[test]
+fn a_report_refusing_a_reading_says_why_once() {
+    let dir = crate::util::tempdir();
+    let inp = crate::util::write(
+        dir.path(),
+        "big.csv",
+        b"gx,gy,gz,bx,by,bz\n0,-0.5,0.8660254,20000,0,40000\n0,-0.5,0.8660254,2e299,0,40000\n",
+    );
+    let out = dir.path().join("r.html");
+    let o = crate::util::run(
+        &["report", crate::util::s(&inp), "-o", crate::util::s(&out)],
+        None,
+    );
+    assert_eq!(o.code, Some(1), "{}", o.stderr);
+    assert_eq!(
+        o.stderr.matches("outside the physical range").count(),
+        1,
+        "{}",
+        o.stderr
+    );
+    assert!(
+        o.stderr
+            .contains("big.csv: group '', data row 1: bx = 2e299"),
+        "{}",
+        o.stderr
+    );
+    assert!(!out.exists());
+}
