@@ -368,13 +368,31 @@ impl fmt::Display for Warning {
                 sigma_deg,
                 noise_deg,
                 conditioning,
-            } => write!(
-                f,
-                "poorly conditioned: the correction's own azimuth uncertainty ({sigma_deg:.4}°, 1σ) is {:.0} % \
-                 of the per-sample azimuth noise ({noise_deg:.4}°); the tool axis is near the plane of the \
-                 field and magnetic east, where the x–y scale and ΔBz trade off (conditioning {conditioning:.3})",
-                100.0 * sigma_deg / noise_deg
-            ),
+            } => {
+                write!(
+                    f,
+                    "poorly conditioned: the correction's own azimuth uncertainty ({sigma_deg:.4}°, 1σ) is "
+                )?;
+                // Samples that repeat exactly have no noise to compare with.
+                let percent = 100.0 * sigma_deg / noise_deg;
+                if percent.is_finite() {
+                    write!(
+                        f,
+                        "{percent:.0} % of the per-sample azimuth noise ({noise_deg:.4}°)"
+                    )?;
+                } else {
+                    write!(
+                        f,
+                        "not small against the per-sample azimuth noise, which is {noise_deg:.4}° (the \
+                         samples repeat exactly)"
+                    )?;
+                }
+                write!(
+                    f,
+                    "; the tool axis is near the plane of the field and magnetic east, where the x–y \
+                     scale and ΔBz trade off (conditioning {conditioning:.3})"
+                )
+            }
             Warning::JointNotConverged { termination } => {
                 write!(f, "joint fit did not converge: {termination}")
             }

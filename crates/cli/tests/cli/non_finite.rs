@@ -99,7 +99,7 @@ fn escape_leaves_a_formatted_non_finite_number_visible_to_the_guard() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
 
     /// Any user text (built of the pieces that make a non-finite token and
     /// those the escaping rewrites) is shown as it is, and never trips the
@@ -282,4 +282,169 @@ fn a_report_refusing_a_reading_says_why_once() {
         o.stderr
     );
     assert!(!out.exists());
+}
+
+/// The writers' inputs at the edges of what the library accepts: |G| from
+/// 1e-6 to 10 g and |B| from 1e-3 to 1e6 nT (scaled readings), a reference
+/// field anywhere in [1000, 100000] nT and dip in [-90, 90]° (whatever the
+/// readings' own field), one row, duplicated rows,
+/// md from 1e-300 to 1e300 or none, with or without stations. Every method
+/// either refuses with a typed error or gives rows and a summary the CSV
+/// writer, the data frames and the summary JSON accept (no non-finite
+/// value), and the report renders (or refuses the group) with no non-finite
+/// number shown. A panic fails the test.
+#[test]
+fn extreme_but_accepted_inputs_reach_every_writer_finite() {
+    use magfix::core::Vector3;
+    use magfix_cli::output::{AddedColumns, push_row, to_json_checked};
+    let methods = [
+        Method::Auto,
+        Method::Paper,
+        Method::Msa,
+        Method::ShortCollar,
+        Method::None,
+    ];
+    let (corrected, rendered) = (std::cell::Cell::new(0), std::cell::Cell::new(0));
+    // Deterministic: the same 40 cases in every run.
+    let mut runner = proptest::test_runner::TestRunner::new_with_rng(
+        ProptestConfig {
+            cases: 40,
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        },
+        proptest::test_runner::TestRng::deterministic_rng(
+            proptest::test_runner::RngAlgorithm::ChaCha,
+        ),
+    );
+    let strategy = (
+        (1usize..24, 1usize..4, 0.0f64..180.0, 0.0f64..360.0),
+        (-5.9f64..0.99, -7.6f64..0.8, -2e4f64..2e4, 3.0f64..5.0),
+        (
+            -90.0f64..90.0,
+            0usize..5,
+            proptest::option::of(-300.0f64..300.0),
+            any::<bool>(),
+        ),
+    );
+    runner
+        .run(
+            &strategy,
+            |((n, dup, inc, azi), (g_exp, b_exp, hard, f_exp), (dip, m, md_exp, stations))| {
+                let reference = Reference::new(10f64.powf(f_exp), dip).unwrap();
+                let earth = Reference::new(5e4, dip).unwrap();
+                let mut records = Vec::new();
+                for k in 0..n {
+                    let mut s = forward(
+                        &TrueAttitude {
+                            inc_deg: inc,
+                            azi_deg: azi,
+                            gtf_deg: 360.0 * k as f64 / n as f64,
+                        },
+                        &earth,
+                        1.0,
+                    );
+                    s.g *= 10f64.powf(g_exp);
+                    s.b = (s.b + Vector3::new(hard, -hard / 2.0, hard / 3.0)) * 10f64.powf(b_exp);
+                    for _ in 0..dup {
+                        records.push(SurveyRecord {
+                            row: records.len(),
+                            station: stations.then_some(k as u32),
+                            md: md_exp.map(|e| 10f64.powf(e) * (k + 1) as f64),
+                            sample: s,
+                        });
+                    }
+                }
+                let opts = CorrectOptions {
+                    method: methods[m],
+                    reference: Some(reference),
+                    g_unit: Some(magfix::core::GUnit::G),
+                    b_unit: Some(magfix::core::BUnit::Nt),
+                    ..Default::default()
+                };
+                let what = format!("{:?} on {} rows", methods[m], records.len());
+                if let Ok(out) = magfix::correct_group("g", &records, &opts) {
+                    corrected.set(corrected.get() + 1);
+                    let mut cols = AddedColumns::with_capacity(out.rows.len());
+                    let mut line = Vec::new();
+                    for r in &out.rows {
+                        prop_assert!(cols.push(r).is_ok(), "{what}: {r:?}");
+                        prop_assert!(push_row(&mut line, b"x", r, b',').is_ok(), "{what}");
+                    }
+                    let json = to_json_checked(&[&out.summary]);
+                    prop_assert!(json.is_ok(), "{what}: {:?}", json.err());
+                }
+                let mut input = ReportInput::new("x.csv", vec![GroupData::new("g", records)]);
+                input.options = opts;
+                input.compare.clear();
+                match render_report(&input) {
+                    Ok(html) => {
+                        rendered.set(rendered.get() + 1);
+                        prop_assert_eq!(find_non_finite_text(&html), None, "{}", what)
+                    }
+                    Err(magfix_cli::report::ReportError::Pipeline(_)) => {}
+                    Err(e) => prop_assert!(false, "{what}: {e}"),
+                }
+                Ok(())
+            },
+        )
+        .unwrap();
+    // Not a test of refusals only: most cases reach the writers.
+    assert!(
+        corrected.get() >= 20 && rendered.get() >= 30,
+        "{} corrected, {} rendered of 40",
+        corrected.get(),
+        rendered.get()
+    );
+}
+
+/// Found by the property test above: noise-free samples (repeating exactly)
+/// of a rotation test made `auto`'s poor-conditioning warning divide by a
+/// per-sample noise of 0: "… (1.0527°, 1σ) is inf % of the per-sample
+/// azimuth noise (0.0000°)", written into the `--summary` JSON and printed.
+/// The sentence says what is so instead; nothing prints inf.
+#[test]
+fn noise_free_samples_give_no_infinite_percentage() {
+    let dir = crate::util::tempdir();
+    let sim = dir.path().join("nf.csv");
+    crate::util::run_ok(
+        &[
+            "simulate",
+            "rotation",
+            "--noise-nt",
+            "0",
+            "--noise-g",
+            "0",
+            "--spike-fraction",
+            "0",
+            "--bursts",
+            "0",
+            "--azimuths-deg",
+            "30",
+            "-o",
+            crate::util::s(&sim),
+        ],
+        None,
+    );
+    let (out, summary) = (dir.path().join("o.csv"), dir.path().join("s.json"));
+    let o = crate::util::run_ok(
+        &[
+            "correct",
+            crate::util::s(&sim),
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "65",
+            "-o",
+            crate::util::s(&out),
+            "--summary",
+            crate::util::s(&summary),
+        ],
+        None,
+    );
+    let json = std::fs::read_to_string(&summary).unwrap();
+    let said = "is not small against the per-sample azimuth noise, which is 0.0000° (the samples repeat exactly)";
+    assert!(json.contains(said) && o.stderr.contains(said), "{json}");
+    for text in [&json, &o.stderr, &std::fs::read_to_string(&out).unwrap()] {
+        assert_eq!(find_non_finite_text(text), None);
+    }
 }
