@@ -448,3 +448,84 @@ fn noise_free_samples_give_no_infinite_percentage() {
         assert_eq!(find_non_finite_text(text), None);
     }
 }
+
+/// `magfix survey`'s writers (the CSV, the columns the Python binding
+/// hands on, the summary JSON) on station lists at the edges of what is
+/// accepted: md steps from 1e-300 to 1e12, inclinations 0–180° (vertical,
+/// horizontal, up hole), any azimuth, one station, with and without the
+/// error model and a vertical section. Each run is refused with an error
+/// or gives only finite numbers; nothing panics.
+#[test]
+fn extreme_station_lists_reach_the_survey_writers_finite() {
+    use magfix_cli::output::to_json_checked;
+    use magfix_cli::survey::{ColumnValues, SurveyOptions, TextSource, ToolCodeArg, survey};
+    let (ok, runs) = (std::cell::Cell::new(0), std::cell::Cell::new(0));
+    let mut runner = proptest::test_runner::TestRunner::new_with_rng(
+        ProptestConfig {
+            cases: 60,
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        },
+        proptest::test_runner::TestRng::deterministic_rng(
+            proptest::test_runner::RngAlgorithm::ChaCha,
+        ),
+    );
+    let station = (
+        -300.0f64..12.0,
+        proptest::sample::select(vec![0.0, 90.0, 180.0, 1e-9, 179.999_999, 45.0]),
+        0.0f64..180.0,
+        0.0f64..360.0,
+        any::<bool>(),
+    );
+    let strategy = (
+        proptest::collection::vec(station, 1..12),
+        any::<bool>(),
+        proptest::option::of(0.0f64..360.0),
+    );
+    runner
+        .run(&strategy, |(stations, model, vs)| {
+            let mut text = String::from("md,inc,azi\n");
+            let mut md = 0.0f64;
+            for (step_exp, pick, inc, azi, exact) in &stations {
+                let inc = if *exact { *pick } else { *inc };
+                text.push_str(&format!("{md:e},{inc},{azi}\n"));
+                // A step too small to change md would repeat it (refused).
+                md += 10f64.powf(*step_exp).max(md * 1e-12);
+            }
+            let o = SurveyOptions {
+                tool_code: model.then(|| ToolCodeArg::Code("MWD+SRGM+AX".into())),
+                reference: Some(
+                    Reference::new(50_000.0, 70.0)
+                        .unwrap()
+                        .with_declination(3.0)
+                        .unwrap(),
+                ),
+                vs_azimuth_deg: vs,
+                ..SurveyOptions::default()
+            };
+            let input = TextSource::Text {
+                name: "s.csv".into(),
+                text: text.clone(),
+            };
+            runs.set(runs.get() + 1);
+            if let Ok(out) = survey(&o, &input, || Ok(())) {
+                ok.set(ok.get() + 1);
+                let csv = String::from_utf8(out.csv).unwrap();
+                prop_assert_eq!(find_non_finite_text(&csv), None, "{}", text);
+                for (name, v) in &out.columns {
+                    if let ColumnValues::Numbers(v) = v {
+                        prop_assert!(v.iter().all(|x| x.is_finite()), "{name}: {text}");
+                    }
+                }
+                prop_assert!(to_json_checked(&out.summaries).is_ok(), "{}", text);
+            }
+            Ok(())
+        })
+        .unwrap();
+    assert!(
+        ok.get() >= runs.get() / 2,
+        "{} of {} ran",
+        ok.get(),
+        runs.get()
+    );
+}
