@@ -460,7 +460,7 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
                 None => anyhow!("{pe}"),
             }
             .context(name),
-            ReportError::RowCount { .. } => anyhow!(e).context(name),
+            ReportError::RowCount { .. } | ReportError::Record(_) => anyhow!(e).context(name),
             e => anyhow!(e),
         }
     })

@@ -389,6 +389,61 @@ pub struct ReportInput {
     /// Standard deviations of a well's trajectory ellipses
     /// ([`DEFAULT_SIGMA`]).
     pub sigma: f64,
+    /// Where the records are in the file, for the errors about one
+    /// ([`read_report_input`] sets it; `None` for records a caller built,
+    /// whose errors name the data row).
+    pub places: Option<std::sync::Arc<SourcePlaces>>,
+}
+
+/// Where a survey's records are in its file: the line of each data row and
+/// the names of the sensor columns, so that an error about a record names
+/// the line and column as `magfix correct`'s do.
+///
+/// ```
+/// use magfix_cli::run::InputSource;
+/// let dir = tempfile::tempdir()?;
+/// let path = dir.path().join("in.csv");
+/// std::fs::write(&path, "id,gx,gy,gz,bx,by,bz\n1,0,0,1,2e4,0,4e4\n\n2,0,0,1,2e4,0,4e4\n")?;
+/// let input = magfix_cli::report::read_report_input(&InputSource::Path(path), Default::default(), None)?;
+/// let p = input.places.unwrap();
+/// assert_eq!((p.line_of_row(1), p.line_of_row(2)), (Some(4), None));
+/// assert_eq!(p.sensor_column(magfix::core::Column::Bx), Some(("bx".to_string(), 5)));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SourcePlaces {
+    /// The file's 0-based data row index of the first record.
+    pub first_row: usize,
+    /// The line (editor numbering, header = 1) of each data row from
+    /// `first_row` on.
+    pub lines: Vec<u64>,
+    /// The header's column names.
+    pub names: Vec<String>,
+    /// The fields (0-based) of `gx, gy, gz, bx, by, bz`.
+    pub required: [usize; 6],
+}
+
+impl SourcePlaces {
+    /// The line of the file's data row `row` (0-based), when it is known.
+    ///
+    /// ```
+    /// let p = magfix_cli::report::SourcePlaces { first_row: 0, lines: vec![2, 4], ..Default::default() };
+    /// assert_eq!(p.line_of_row(1), Some(4));
+    /// ```
+    pub fn line_of_row(&self, row: usize) -> Option<u64> {
+        self.lines.get(row.checked_sub(self.first_row)?).copied()
+    }
+
+    /// A sensor column's name and 1-based field number.
+    ///
+    /// ```
+    /// let p = magfix_cli::report::SourcePlaces { names: vec!["GX".into()], required: [0; 6], ..Default::default() };
+    /// assert_eq!(p.sensor_column(magfix::core::Column::Gx), Some(("GX".to_string(), 1)));
+    /// ```
+    pub fn sensor_column(&self, c: magfix::core::Column) -> Option<(String, usize)> {
+        let i = *self.required.get(c.index())?;
+        Some((self.names.get(i)?.clone(), i + 1))
+    }
 }
 
 impl ReportInput {
@@ -416,6 +471,7 @@ impl ReportInput {
             reference_note: String::new(),
             truth_source: None,
             sigma: DEFAULT_SIGMA,
+            places: None,
         }
     }
 
@@ -731,6 +787,14 @@ pub fn read_report_input(
         truth_source = Some(p.display().to_string());
     }
     let first = survey.batch.first_row;
+    let places = SourcePlaces {
+        first_row: first,
+        lines: (0..survey.batch.len())
+            .map(|i| survey.batch.line(i))
+            .collect(),
+        names: survey.header.names.clone(),
+        required: survey.header.columns.required,
+    };
     let groups = survey
         .batch
         .groups
@@ -771,6 +835,7 @@ pub fn read_report_input(
         .collect();
     let mut input = ReportInput::new(name, groups);
     input.truth_source = truth_source;
+    input.places = Some(std::sync::Arc::new(places));
     Ok(input)
 }
 

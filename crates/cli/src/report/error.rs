@@ -46,6 +46,13 @@ pub enum ReportError {
     /// and the data row.
     #[error(transparent)]
     Pipeline(#[from] PipelineError),
+    /// A record of the file cannot be corrected (a reading outside the
+    /// physical range): named by its line and column, as `magfix
+    /// correct`'s errors are ([`ReportInput::places`](crate::report::ReportInput::places)
+    /// known; otherwise the error is [`ReportError::Pipeline`], naming the
+    /// data row).
+    #[error(transparent)]
+    Record(crate::run::RunError),
     /// The pipeline returned a different number of rows than records (a
     /// broken contract of [`magfix::correct_group`]).
     #[error(

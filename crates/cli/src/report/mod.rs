@@ -67,7 +67,7 @@ mod track;
 pub use data::{
     AZI_TRUTH_COLUMNS, DEFAULT_FIGURE_GROUPS, DEFAULT_MAX_POINTS, DEFAULT_SIGMA,
     DEFAULT_TABLE_GROUPS, GroupData, GroupTruth, NOISE_FLOOR_COLUMN, OUTLIER_KIND_COLUMNS,
-    ReportInput, TRUTH_FILE_AZI_COLUMNS, TRUTH_FILE_KIND_COLUMNS, TruthKinds, XAxis,
+    ReportInput, SourcePlaces, TRUTH_FILE_AZI_COLUMNS, TRUTH_FILE_KIND_COLUMNS, TruthKinds, XAxis,
     read_report_input,
 };
 pub use error::ReportError;
@@ -175,7 +175,24 @@ pub struct ReportArgs {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn render_report(input: &ReportInput) -> Result<String, ReportError> {
-    render_with(input, &NoProgress)
+    render_with(input, &NoProgress).map_err(|e| locate(e, input))
+}
+
+/// An error about one record named by its line and column, as `magfix
+/// correct`'s are, when the input's places are known
+/// ([`ReportError::Record`]); any other error as it is.
+fn locate(e: ReportError, input: &ReportInput) -> ReportError {
+    match (e, &input.places) {
+        (ReportError::Pipeline(error), Some(p)) if error.row().is_some() => {
+            ReportError::Record(crate::run::RunError::Pipeline {
+                line: error.row().and_then(|r| p.line_of_row(r)),
+                column: error.column().and_then(|c| p.sensor_column(c)),
+                hint: crate::run::hint(&error, input.options.reference.is_some()),
+                error,
+            })
+        }
+        (e, _) => e,
+    }
 }
 
 /// With [`CorrectOptions::split_runs`]: every group the requested method
@@ -408,10 +425,11 @@ pub fn run_report(
         );
         let out = render_split(&input, &bar);
         bar.finish_and_clear();
-        out?
+        out
     } else {
-        render_split(&input, &NoProgress)?
-    };
+        render_split(&input, &NoProgress)
+    }
+    .map_err(|e| locate(e, &input))?;
     let out = args.output.as_deref().filter(|p| p.as_os_str() != "-");
     let mut sink = crate::output::Sink::create(out).map_err(ReportError::Write)?;
     sink.write_all(html.as_bytes())

@@ -254,7 +254,9 @@ fn a_warning_printing_a_non_finite_number_is_refused_in_the_summary() {
 /// Found auditing the writers: `magfix report` on a reading outside the
 /// physical range said the cause twice ("… of a survey reading: bz = …:
 /// |B| = … of a survey reading"), the pipeline error's text and its
-/// source both printed. Said once now; nothing is written.
+/// source both printed, and named the data row ("group '', data row 1")
+/// where `correct` names the line and column. It says what `correct` says
+/// now, once; nothing is written.
 #[test]
 fn a_report_refusing_a_reading_says_why_once() {
     let dir = crate::util::tempdir();
@@ -275,13 +277,20 @@ fn a_report_refusing_a_reading_says_why_once() {
         "{}",
         o.stderr
     );
-    assert!(
-        o.stderr
-            .contains("big.csv: group '', data row 1: bx = 2e299"),
-        "{}",
-        o.stderr
-    );
+    let said =
+        "big.csv: line 3, column 'bx' (field 4) (group ''): bx = 2e299: |B| = 2e299 nT is outside";
+    assert!(o.stderr.contains(said), "{}", o.stderr);
     assert!(!out.exists());
+    let c = crate::util::run(
+        &[
+            "correct",
+            crate::util::s(&inp),
+            "-o",
+            crate::util::s(&dir.path().join("o.csv")),
+        ],
+        None,
+    );
+    assert_eq!(c.stderr, o.stderr, "report and correct say the same");
 }
 
 /// The writers' inputs at the edges of what the library accepts: |G| from
