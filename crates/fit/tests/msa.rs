@@ -404,13 +404,18 @@ fn msa_on_records_with_repeats() {
 /// toolface, 25 nT noise, S = [[1.01, 0.004, 0], [0.004, 0.99, 0], [0, 0, 1]]
 /// and a moderate hard iron b = (40, −30, 450) nT.
 fn cross_well() -> (Reference, sim::Well, [f64; 7]) {
+    cross_well_seeded(4242)
+}
+
+/// [`cross_well`] drawn from `seed`.
+fn cross_well_seeded(seed: u64) -> (Reference, sim::Well, [f64; 7]) {
     let reference = Reference::new(50_000.0, 72.0).unwrap();
     let truth = [40.0, -30.0, 450.0, 1.01, 0.99, 1.0, 0.004];
     let s = Matrix3::new(
         truth[3], truth[6], 0.0, truth[6], truth[4], 0.0, 0.0, 0.0, truth[5],
     );
     let interf = Interference::new(Vector3::new(truth[0], truth[1], truth[2]), s);
-    let mut rng = sim::rng(4242);
+    let mut rng = sim::rng(seed);
     let path = sim::build_and_turn(150, 2.0, 70.0, 40.0, 0.5 * 149.0, &mut rng);
     let well = sim::simulate(path, &reference, &interf, 25.0, &[], &mut rng);
     (reference, well, truth)
@@ -475,10 +480,15 @@ fn msa_cross_coupling_reaches_noise_floor() {
     // diagonal model well above the 1.15× bound (measured 2.69× here; 1.4
     // leaves ample room for a different noise draw).
     assert!(r_diag > 1.4, "scales-only model already at {r_diag}× floor");
-    // The acceptance bound: 7 terms from 150 stations add ~√(7/150) ≈ 0.2 of
-    // the per-station noise in quadrature (√1.02 ≈ 1.01×); 1.15× also covers
-    // the draw-to-draw spread of the ratio.
-    assert!(r_cross <= 1.15, "with sxy {r_cross}× floor");
+    // How close to the floor the 7-term model gets, against what its own σ
+    // predicts, is held over seeds (`cross_coupling_floor_over`): one
+    // draw's ratio spreads well beyond the ~1.02× the σ predicts.
+    let c = cross_floor_check(&well, &cross);
+    assert!(
+        c.q <= cross_q_bound(1e-3),
+        "correction's error {:.2} of its σ² ({r_cross:.3}× floor)",
+        c.q
+    );
     // The model is complete: the a-posteriori variance agrees with the 25 nT
     // prior. 2·150 − 7 = 293 dof: relative sd of s² is √(2/293) = 8 %; 4 sd.
     let vf = cross.variance_factor.unwrap();
@@ -649,4 +659,133 @@ fn short_collar_converges_where_f_is_flat_to_rounding() {
         "{} vs {best}",
         sc.bz_corrected
     );
+}
+
+/// One draw of the soft-iron well under the 7-term model: the measured
+/// azimuth RMS ÷ floor, the ratio the stated σ predicts, and how large the
+/// correction's realised error was against its σ.
+///
+/// Each station's σ splits into the correction's share `p`
+/// (`azi_sigma_param_deg`) and the noise share `n` (σ² = p² + n²). A
+/// correct σ predicts the RMS ÷ floor `√(Σ(p² + n²)/Σn²)` on average over
+/// noise draws (the Cramér–Rao expectation of the linearised fit: 7 terms
+/// from 150 stations, ≈ 1.025× here). The correction's realised error at a
+/// station is the corrected azimuth minus the noise-only one (the same
+/// readings without interference), and `q = Σ(e − f)²/Σp²` says how many
+/// of its σ² this draw took.
+struct CrossFloorCheck {
+    measured: f64,
+    expected: f64,
+    q: f64,
+}
+
+fn cross_floor_check(well: &sim::Well, rep: &magfix_fit::msa::MsaReport) -> CrossFloorCheck {
+    let noise_only = |i: usize| {
+        magfix_core::attitude(&well.clean[i].g, &well.clean[i].b)
+            .unwrap()
+            .azi_deg
+            .unwrap()
+    };
+    let measured = azi_rms(well, |i| rep.stations[i].azi_deg.unwrap()) / azi_rms(well, noise_only);
+    let (mut p2, mut n2, mut d2) = (0.0, 0.0, 0.0);
+    for (i, st) in rep.stations.iter().enumerate() {
+        let (tot, p) = (st.azi_sigma_deg.unwrap(), st.azi_sigma_param_deg.unwrap());
+        p2 += p * p;
+        n2 += tot * tot - p * p;
+        d2 += sim::dazi(st.azi_deg.unwrap(), noise_only(i)).powi(2);
+    }
+    CrossFloorCheck {
+        measured,
+        expected: ((p2 + n2) / n2).sqrt(),
+        q: d2 / p2,
+    }
+}
+
+/// The bound on one draw's `q` ([`CrossFloorCheck`]) at false-alarm rate
+/// `alpha` (one draw: 1e-3, so a sweep of `MAGFIX_TEST_SEED` over N seeds
+/// may see N/1000 failures; n draws together: 1 %/n each, Bonferroni). The correction's
+/// error is `δθ ~ N(0, Σ)` through the stations' azimuth gradients `g_i`,
+/// so `q = δθᵀ(Σ g_i g_iᵀ)δθ / tr(Σ Σ g_i g_iᵀ)` is a sum of weighted χ²₁
+/// with weights summing to 1; above 1.54 no such sum has a heavier tail
+/// than χ²₁ itself (Székely & Bakirov 2003, extremal probabilities of
+/// Gaussian quadratic forms), so the χ²₁ quantile bounds it whatever the
+/// weights.
+fn cross_q_bound(alpha: f64) -> f64 {
+    magfix_core::stats::chi_threshold(alpha, 1).powi(2)
+}
+
+/// The soft-iron well over `n` draws (seed 4242 and its XOR with 1…n−1).
+///
+/// The issue's acceptance, within 1.15× of the floor, is a property of the
+/// method on average, not of every draw: over 400 draws the RMS ratio is
+/// 1.026× (1.025× predicted by the σ), and 2 draws of 400 exceed 1.15×
+/// (1.174× at seed 4242 ^ 10, where the correction's error took 6.7 of its
+/// σ²: q spreads over the draws with sd 1.09, as χ² with ~1.7 degrees of
+/// freedom divided by them, and 6.7 is a ~0.5 % draw of that).
+/// Held here:
+///
+/// - the RMS ratio over the draws within 1.15×;
+/// - measured² − expected² within 3 standard errors (their spread over the
+///   draws) of 0: the excess over the floor is what the σ predicts, no
+///   more (+0.0033 ± 0.0034 over 400 draws), and the σ is not inflated;
+/// - the mean q within 3√(2/n) of 1 (`q`'s variance is at most 2, that of
+///   χ²₁, [`cross_q_bound`]; measured 1.046 over 400 draws), and every
+///   draw's q within [`cross_q_bound`] at 1 % family-wise (largest of 400:
+///   6.9).
+///
+/// σ × 1.5 fails the second check (−0.047 ± 0.012 at 40 draws), σ × 0.7
+/// the second (+0.041 ± 0.012) and the third (mean q 2.3).
+fn cross_coupling_floor_over(n: u64) {
+    let checks: Vec<CrossFloorCheck> = (0..n)
+        .map(|k| {
+            let (reference, well, _) = cross_well_seeded(4242 ^ k);
+            let opts = MsaOptions {
+                terms: MsaTerms::BiasesScalesCross,
+                sigma_b_nt: Some(25.0),
+                reference_prior: None,
+                ..MsaOptions::default()
+            };
+            let rep = msa(&stations(&well.meas), &reference, &opts).unwrap();
+            cross_floor_check(&well, &rep)
+        })
+        .collect();
+    let nf = n as f64;
+    let mean = |f: &dyn Fn(&CrossFloorCheck) -> f64| checks.iter().map(f).sum::<f64>() / nf;
+    let d = |c: &CrossFloorCheck| c.measured.powi(2) - c.expected.powi(2);
+    let dm = mean(&d);
+    let d_se = (checks.iter().map(|c| (d(c) - dm).powi(2)).sum::<f64>() / (nf - 1.0) / nf).sqrt();
+    let rms_m = mean(&|c| c.measured.powi(2)).sqrt();
+    let rms_e = mean(&|c| c.expected.powi(2)).sqrt();
+    let q = mean(&|c| c.q);
+    let q_max = checks.iter().map(|c| c.q).fold(0.0, f64::max);
+    let r_max = checks.iter().map(|c| c.measured).fold(0.0, f64::max);
+    eprintln!(
+        "over {n} draws: RMS ratio measured {rms_m:.4}, predicted {rms_e:.4}; measured² − \
+         expected² {dm:+.4} ± {d_se:.4}; mean q {q:.3}, largest {q_max:.2}; largest ratio {r_max:.3}"
+    );
+    assert!(rms_m <= 1.15, "RMS ratio {rms_m:.3}");
+    assert!(
+        dm.abs() <= 3.0 * d_se,
+        "measured² − expected² = {dm:.4} ± {d_se:.4}"
+    );
+    let q_tol = 3.0 * (2.0 / nf).sqrt();
+    assert!((q - 1.0).abs() <= q_tol, "mean q {q:.3} (±{q_tol:.3})");
+    assert!(
+        q_max <= cross_q_bound(0.01 / nf),
+        "largest q {q_max:.2} > {:.2}",
+        cross_q_bound(0.01 / nf)
+    );
+}
+
+/// The 7-term model reaches what its σ says it can, over 40 draws
+/// ([`cross_coupling_floor_over`]).
+#[test]
+fn msa_cross_coupling_floor_is_what_its_sigma_predicts() {
+    cross_coupling_floor_over(40);
+}
+
+#[test]
+#[ignore = "400 draws"]
+fn msa_cross_coupling_floor_sweep() {
+    cross_coupling_floor_over(400);
 }
