@@ -110,31 +110,97 @@ fn joint_recovers_parameters_within_3_sigma() {
     }
 }
 
-#[test]
-fn joint_sees_an_isotropic_scale_the_ellipse_cannot() {
-    // S = 1.03 I: the ellipse is a circle — the paper's chain has no way to
-    // see the 3 % scale; F and dip do.
+/// The isotropic-scale rotation test drawn from `seed`: S = 1.03 I, the
+/// ellipse a circle. Returns the fit and the normalised errors of the two
+/// diagonal entries of `C = S⁻¹` against the truth `1/1.03`, each in its
+/// own stated σ (`sigma_correction_xy` is the σ of C; S's entries have
+/// σ(S) ≈ S² σ(C), 6 % more, so C is compared, not S).
+fn isotropic_scale_draw(seed: u64) -> (Data, JointFit, [f64; 2]) {
     let r = Reference::new(52_000.0, -55.0).unwrap();
     let interf = Interference::new(
         Vector3::new(-300.0, 500.0, -1100.0),
         sym_soft(1.03, 0.0, 1.03),
     );
-    let d = rotation(70.0, 150.0, &r, &interf, 10, 72, 80);
+    let d = rotation(70.0, 150.0, &r, &interf, 10, 72, seed);
+    let j = fit_joint(&d.meas, None, &r, &JointOptions::default()).unwrap();
+    // σ is given for (Cxx, Cxy, Cyy).
+    let z = [(0, 0), (1, 2)]
+        .map(|(a, k)| (j.correction_xy[(a, a)] - 1.0 / 1.03) / j.sigma_correction_xy[k]);
+    (d, j, z)
+}
+
+/// `|z|` bound for `m` normal checks together at family-wise false alarm
+/// `alpha` (Bonferroni: `alpha/m` each, two-sided).
+fn z_bound(alpha: f64, m: usize) -> f64 {
+    magfix_core::stats::chi_threshold(alpha / m as f64, 1)
+}
+
+#[test]
+fn joint_sees_an_isotropic_scale_the_ellipse_cannot() {
+    // S = 1.03 I: the ellipse is a circle — the paper's chain has no way to
+    // see the 3 % scale; F and dip do.
+    let (d, j, z) = isotropic_scale_draw(80);
     let e = fit_ellipse_samples(&d.meas, None, &EllipseChecks::default()).unwrap();
     // Circle to ~σ(a − b) = 2σ√(3/n)/R-relative: ratio − 1 < 1e-3.
     assert!(e.axis_ratio() - 1.0 < 1e-3);
-    let j = fit_joint(&d.meas, None, &r, &JointOptions::default()).unwrap();
-    for (k, (a, b)) in [(0, 0), (1, 1)].into_iter().enumerate() {
-        let err = j.soft_xy[(a, b)] - 1.03;
-        // σ(S) ≈ σ(C) near identity.
-        assert!(
-            err.abs() < 3.0 * j.sigma_correction_xy[2 * k],
-            "{err} vs {:?}",
-            j.sigma_correction_xy
-        );
-    }
+    assert!(!j.scale_fixed);
+    // The scale is seen: Cxx and Cyy within their σ of 1/1.03, two checks
+    // at 1e-3 family-wise (|z| ≤ 3.29 each; a sweep of `MAGFIX_TEST_SEED`
+    // over N seeds may see N/1000 failures). Whether the σ is the right
+    // size is held over draws (`isotropic_scale_sigma_over`).
+    let bound = z_bound(1e-3, 2);
+    assert!(
+        z.iter().all(|z| z.abs() <= bound),
+        "z {z:?} (bound {bound:.2}), C {:?} σ {:?}",
+        j.correction_xy,
+        j.sigma_correction_xy
+    );
+    // ~740 σ from 1 (0.029 against σ ≈ 4e-5): the 3 % scale is resolved,
+    // not merely consistent.
+    assert!(
+        (j.correction_xy[(0, 0)] - 1.0).abs() > 10.0 * j.sigma_correction_xy[0],
+        "{:?}",
+        j.sigma_correction_xy
+    );
     let floor = az_rms(&d.clean, |s| s.b, 150.0);
     assert!(az_rms(&d.meas, |s| j.correct(&s.b), 150.0) <= 1.15 * floor);
+}
+
+/// The stated σ of the isotropic scale over `n` draws (seed 80 XOR k·256):
+/// the mean of the 2n values z² (Cxx and Cyy, correlation −0.03, so
+/// independent to the test's precision) within 3√(2/(2n)) of 1 — z² of a
+/// calibrated σ has mean 1 and variance 2 —, and every |z| within the
+/// Bonferroni bound of 2n checks at 1 % family-wise.
+///
+/// The single-draw test (S against 1.03 with σ(C), three sigma each) once
+/// failed at 3.4σ on one seed. Over 400 draws the mean z² is 0.965 and the
+/// largest |z| of 800 is 3.59: the σ is right; a 3σ check of two terms
+/// fails 0.54 % of draws by design (and σ(C) understated S's σ by 6 %).
+/// At 80 draws (measured mean z² 1.11, ±0.34 allowed) σ × 1.5 gives 0.49
+/// and σ × 0.7 gives 2.27: both fail.
+fn isotropic_scale_sigma_over(n: u64) {
+    let zs: Vec<f64> = (0..n)
+        .flat_map(|k| isotropic_scale_draw(80 ^ (k << 8)).2)
+        .collect();
+    let m = zs.len();
+    let z2 = zs.iter().map(|z| z * z).sum::<f64>() / m as f64;
+    let zmax = zs.iter().fold(0.0f64, |a, z| a.max(z.abs()));
+    let tol = 3.0 * (2.0 / m as f64).sqrt();
+    eprintln!("over {n} draws: mean z² {z2:.3} (±{tol:.3}), largest |z| {zmax:.2}");
+    assert!((z2 - 1.0).abs() <= tol, "mean z² {z2:.3} (±{tol:.3})");
+    let bound = z_bound(0.01, m);
+    assert!(zmax <= bound, "largest |z| {zmax:.2} > {bound:.2}");
+}
+
+#[test]
+fn joint_isotropic_scale_sigma_is_calibrated() {
+    isotropic_scale_sigma_over(80);
+}
+
+#[test]
+#[ignore = "400 draws"]
+fn joint_isotropic_scale_sigma_sweep() {
+    isotropic_scale_sigma_over(400);
 }
 
 #[test]
