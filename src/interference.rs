@@ -183,10 +183,13 @@ pub struct SharedInterferenceSummary {
     /// Circular mean of the group's corrected azimuths (rows not flagged
     /// as noise), degrees.
     pub azimuth_deg: Option<f64>,
-    /// 1σ of [`Self::azimuth_deg`], degrees: the group's
-    /// `azimuth_sigma_deg` (the correction's share, the same in every row)
-    /// and the sensor noise's share of the mean (`azimuth_noise_deg / √n`
-    /// over its `n` rows) in quadrature.
+    /// 1σ of [`Self::azimuth_deg`], degrees: the correction's share of the
+    /// mean and the sensor noise's share (`azimuth_noise_deg / √n` over its
+    /// `n` rows) in quadrature. The correction's share is the group's
+    /// `azimuth_sigma_deg` (one row's) with the fitted parameters entering
+    /// through the rows' mean azimuth gradient instead of each row's: their
+    /// error moves the rows' azimuths differently round the toolface and
+    /// partly cancels in the mean.
     pub azimuth_mean_sigma_deg: Option<f64>,
     /// The same with the group's own fit's correction, degrees.
     pub own_azimuth_deg: Option<f64>,

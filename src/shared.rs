@@ -15,8 +15,8 @@ use crate::finish::finish_rows;
 use crate::interference::{InterferenceEstimate, SharedAgreement, SharedInterferenceSummary};
 use crate::methods::common::{azimuth_rms_change, ellipse_summary, fit_error};
 use crate::methods::{
-    NEAR_SINGULAR_CONDITIONING, is_rotation_like, joint_azimuth_sigma, joint_variance_curve,
-    readmit,
+    NEAR_SINGULAR_CONDITIONING, is_rotation_like, joint_azimuth_sigma, joint_mean_azimuth_sigma,
+    joint_variance_curve, readmit,
 };
 use crate::prepare::{Prepared, prepare};
 use crate::scatter::StationScatter;
@@ -433,7 +433,13 @@ pub(crate) fn correct_shared(
             .ok()
             .and_then(|r| mean_azimuth(&|s| r.fit.correct(&s.b)));
         let azimuth_mean_sigma_deg = mean_sigma_deg(
-            o.summary.azimuth_sigma_deg,
+            correction_mean_sigma_deg(
+                o.summary.azimuth_sigma_deg,
+                shared,
+                own,
+                &used,
+                scale_factor,
+            ),
             o.summary.azimuth_noise_deg,
             used.len(),
         );
@@ -565,11 +571,41 @@ fn unseen_share_deg(misfit_nt: f64, reference: &Reference) -> f64 {
     (misfit_nt / std::f64::consts::SQRT_2 / reference.bh_nt()).to_degrees()
 }
 
+/// The correction's share of the σ of the group's mean azimuth, degrees:
+/// the group's `azimuth_sigma_deg` (one sample's share) with its fitted
+/// parameters' part, the RMS over the samples of `√(gᵀΣg)`, replaced by
+/// the mean's, `√(ḡᵀΣḡ)` ([`joint_mean_azimuth_sigma`]), both scaled by the
+/// Birge factor as in [`shared_group`]. The parameters' error moves each
+/// sample's azimuth differently round the toolface and partly cancels in
+/// the mean; the other parts (a held scale's prior, an unexplained
+/// field's share) are kept at one sample's size.
+fn correction_mean_sigma_deg(
+    sigma_deg: Option<f64>,
+    shared: &JointFit,
+    own: &Own<'_>,
+    used: &[&Sample],
+    scale_factor: f64,
+) -> Option<f64> {
+    let s = sigma_deg?;
+    let Some(per_sample) = joint_azimuth_sigma(shared, &own.samples, &own.mask()) else {
+        return Some(s);
+    };
+    let per_sample = per_sample * scale_factor;
+    let mean = joint_mean_azimuth_sigma(shared, used).map_or(per_sample, |m| m * scale_factor);
+    Some(
+        (s * s - per_sample * per_sample)
+            .max(0.0)
+            .sqrt()
+            .hypot(mean),
+    )
+}
+
 /// 1σ of a group's mean corrected azimuth over `n` rows, degrees: the
-/// correction's azimuth σ (shared by the rows) and the sensor noise's share
-/// of the mean, the per-sample azimuth noise over `√n` (independent samples),
-/// in quadrature. `None` without the correction's σ; without a noise
-/// estimate (no station with repeated samples), the correction's σ alone.
+/// correction's share of the mean ([`correction_mean_sigma_deg`]) and the
+/// sensor noise's share, the per-sample azimuth noise over `√n`
+/// (independent samples), in quadrature. `None` without the correction's
+/// σ; without a noise estimate (no station with repeated samples), the
+/// correction's σ alone.
 fn mean_sigma_deg(sigma_deg: Option<f64>, noise_deg: Option<f64>, n: usize) -> Option<f64> {
     let s = sigma_deg?;
     match noise_deg {

@@ -18,7 +18,8 @@ pub(crate) use common::n_residual;
 pub(crate) use msa::run_msa;
 pub(crate) use paper::run_paper;
 pub(crate) use rotation_fit::{
-    NEAR_SINGULAR_CONDITIONING, joint_azimuth_sigma, joint_variance_curve, readmit,
+    NEAR_SINGULAR_CONDITIONING, joint_azimuth_sigma, joint_mean_azimuth_sigma,
+    joint_variance_curve, readmit,
 };
 pub(crate) use rotation_test::is_rotation_like;
 pub(crate) use short_collar::run_short_collar;

@@ -91,37 +91,93 @@ pub(crate) fn joint_azimuth_sigma(
     samples: &[magfix_core::Sample],
     inliers: &[bool],
 ) -> Option<f64> {
-    let sig = [
-        fit.sigma_hard_iron_nt.x,
-        fit.sigma_hard_iron_nt.y,
-        fit.sigma_hard_iron_nt.z,
-        fit.sigma_correction_xy[0],
-        fit.sigma_correction_xy[1],
-        fit.sigma_correction_xy[2],
-    ];
-    if !sig.iter().all(|v| v.is_finite()) {
+    let cov = FittedCovariance::new(fit)?;
+    rms_over_spread_inliers(samples, inliers, |s| Some(cov.quad(&cov.gradient(s)?)))
+}
+
+/// At most this many samples, evenly strided, give the mean azimuth
+/// gradient of [`joint_mean_azimuth_sigma`] (a rotation test's samples come
+/// station by station round the toolface, so a stride keeps them spread).
+const MEAN_GRADIENT_SAMPLES: usize = 720;
+
+/// 1σ of the *mean* corrected azimuth over `used` due to the joint fit's
+/// parameter uncertainty, degrees: `√(ḡᵀ Σ ḡ)` with `ḡ` the mean of the
+/// samples' gradients `∂A/∂p` and `Σ` as in [`joint_azimuth_sigma`].
+///
+/// An error of the parameters moves each sample's azimuth by `gᵀ δp`, which
+/// changes with toolface (a radial bias swings the azimuth one way at one
+/// toolface and the other way half a turn later); the group's mean azimuth
+/// moves by `ḡᵀ δp`. [`joint_azimuth_sigma`], the RMS over the samples of
+/// `√(gᵀ Σ g)`, is the σ of one sample's share and is at least this one
+/// (`ḡᵀΣḡ ≤ mean(gᵀΣg)`, Jensen): on the shared-iron bench about 0.66 of
+/// it. `None` when no sample has an azimuth.
+pub(crate) fn joint_mean_azimuth_sigma(
+    fit: &magfix_fit::joint::JointFit,
+    used: &[&magfix_core::Sample],
+) -> Option<f64> {
+    let cov = FittedCovariance::new(fit)?;
+    let step = used.len().div_ceil(MEAN_GRADIENT_SAMPLES).max(1);
+    let (mut mean, mut n) = ([0.0; 6], 0usize);
+    for s in used.iter().step_by(step) {
+        let g = cov.gradient(s)?;
+        mean.iter_mut().zip(g).for_each(|(m, g)| *m += g);
+        n += 1;
+    }
+    if n == 0 {
         return None;
     }
-    let c = fit.correction_xy;
-    let b = fit.hard_iron;
-    let p0 = [b.x, b.y, b.z, c[(0, 0)], c[(0, 1)], c[(1, 1)]];
-    let corrected = |p: &[f64; 6], m: &Vector3<f64>| {
-        Vector3::new(
-            p[3] * m.x + p[4] * m.y - p[0],
-            p[4] * m.x + p[5] * m.y - p[1],
-            m.z - p[2],
-        )
-    };
-    rms_over_spread_inliers(samples, inliers, |s| {
+    mean.iter_mut().for_each(|m| *m /= n as f64);
+    let v = cov.quad(&mean).sqrt();
+    v.is_finite().then_some(v)
+}
+
+/// The joint fit's parameters ([`magfix_fit::joint::PARAM_NAMES`] order),
+/// their σ and the covariance less the held scale prior's share, for the
+/// azimuth's linearised σ.
+struct FittedCovariance<'a> {
+    fit: &'a magfix_fit::joint::JointFit,
+    p0: [f64; 6],
+    sig: [f64; 6],
+}
+
+impl<'a> FittedCovariance<'a> {
+    fn new(fit: &'a magfix_fit::joint::JointFit) -> Option<Self> {
+        let sig = [
+            fit.sigma_hard_iron_nt.x,
+            fit.sigma_hard_iron_nt.y,
+            fit.sigma_hard_iron_nt.z,
+            fit.sigma_correction_xy[0],
+            fit.sigma_correction_xy[1],
+            fit.sigma_correction_xy[2],
+        ];
+        if !sig.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let c = fit.correction_xy;
+        let b = fit.hard_iron;
+        let p0 = [b.x, b.y, b.z, c[(0, 0)], c[(0, 1)], c[(1, 1)]];
+        Some(Self { fit, p0, sig })
+    }
+
+    /// `∂A/∂p` at one sample, degrees per unit of each parameter, by
+    /// central differences; `None` where the azimuth is undefined.
+    fn gradient(&self, s: &magfix_core::Sample) -> Option<[f64; 6]> {
+        let corrected = |p: &[f64; 6], m: &Vector3<f64>| {
+            Vector3::new(
+                p[3] * m.x + p[4] * m.y - p[0],
+                p[4] * m.x + p[5] * m.y - p[1],
+                m.z - p[2],
+            )
+        };
         let mut g = [0.0; 6];
         for k in 0..6 {
             // The step is the fit's own σ (the azimuth is not linear over
             // a held scale prior's share).
-            let own = (sig[k] * sig[k] - fit.held_scale_share[k].powi(2))
+            let own = (self.sig[k] * self.sig[k] - self.fit.held_scale_share[k].powi(2))
                 .max(0.0)
                 .sqrt();
             let h = own.max(1e-9);
-            let (mut pp, mut pm) = (p0, p0);
+            let (mut pp, mut pm) = (self.p0, self.p0);
             pp[k] += h;
             pm[k] -= h;
             let ap = magfix_core::azimuth_deg(&s.g, &corrected(&pp, &s.b))?;
@@ -129,15 +185,20 @@ pub(crate) fn joint_azimuth_sigma(
             let d = (ap - am + 540.0).rem_euclid(360.0) - 180.0;
             g[k] = d / (2.0 * h);
         }
+        Some(g)
+    }
+
+    /// `gᵀ Σ g` with the held scale prior's share taken out, deg².
+    fn quad(&self, g: &[f64; 6]) -> f64 {
         let mut var = 0.0;
         for j in 0..6 {
             for k in 0..6 {
-                var += g[j] * g[k] * fit.correlation[(j, k)] * sig[j] * sig[k];
+                var += g[j] * g[k] * self.fit.correlation[(j, k)] * self.sig[j] * self.sig[k];
             }
         }
-        let gs: f64 = (0..6).map(|k| g[k] * fit.held_scale_share[k]).sum();
-        Some((var - gs * gs).max(0.0))
-    })
+        let gs: f64 = (0..6).map(|k| g[k] * self.fit.held_scale_share[k]).sum();
+        (var - gs * gs).max(0.0)
+    }
 }
 
 /// 1σ of the corrected azimuth, degrees, from a prior of 1σ `sigma` (a
