@@ -231,24 +231,109 @@ fn mean_error_vs_truth(out: &GroupOutcome, truth: &[TruthRow]) -> f64 {
 }
 
 /// Coverage of a set of groups.
+///
+/// The groups of one seed are corrected by one shared fit, so their errors
+/// are correlated: group g's mean error against the truth is
+/// `ḡ_gᵀ δp + ν_g` (the shared parameters' error `δp ~ N(0, Σ)` through the
+/// group's mean azimuth gradient `ḡ_g`, and the mean of its own sensor
+/// noise `ν_g`, variance `σ_noise,g²/n_g`, independent between groups).
+/// With `R` the correlation matrix of the seed's errors (computed here from
+/// the reported covariance of the shared fit, the groups' samples and
+/// noise, not from the σ under test), the z of a calibrated σ has
+/// `Var(Σ_g z_g²) = 2 tr(R²)`, and for the indicator of `|z| ≤ k` (an even
+/// function of z) `Var(Σ_g 1{|z_g| ≤ k}) ≤ p(1 − p) tr(R²)` (Lancaster:
+/// even functions of a bivariate normal pair correlate at most by ρ²).
+/// Seeds are independent, so `T = Σ_seeds tr(R²)` takes the place of the
+/// number of groups N in every tolerance (T = N for independent groups).
+/// Measured over the 120 seeds of [`heavy_coverage`]: T/N = 1.10 for the
+/// mean's errors (the noise's independent share dominates) and T_c/N = 8.9
+/// for the correction's share alone (of 10 groups per seed: nearly one
+/// error per seed), where treating the groups as independent understated
+/// the tolerance of its z² threefold.
+///
+/// Mutations: the mean's σ × 1.5 or × 0.7 fails the default run (mean z²
+/// 0.46 and 2.1 against ±0.44); the correction's share × 1.5 or × 0.7
+/// fails [`heavy_coverage`] (0.48 and 2.19 against ±0.37), as the code
+/// before the mean's own gradient did (0.53: one sample's σ, 1.37× the
+/// mean's). The default run's correction check (±1.3 at 10 seeds) catches
+/// only gross errors.
 #[derive(Debug, Default)]
 struct Coverage {
     n: usize,
-    /// The correction's σ (`azimuth_sigma_deg`) against the error of the
-    /// correction alone (corrected against noise-only azimuths), within 3σ.
+    /// The correction's share of the mean's σ (`azimuth_mean_sigma_deg`
+    /// less the noise's share `azimuth_noise_deg/√n`) against the mean error
+    /// of the correction alone (corrected against noise-only azimuths):
+    /// within 3σ, Σ z², and `Σ_seeds tr(R_c²)`.
     correction_3: usize,
+    correction_z2: f64,
+    correction_t: f64,
     /// The group mean's σ (`azimuth_mean_sigma_deg`) against the mean error
-    /// against the truth, within 2σ and 3σ, and Σ z².
+    /// against the truth, within 2σ and 3σ, Σ z², and `Σ_seeds tr(R²)`.
     mean_2: usize,
     mean_3: usize,
     z2: f64,
+    t: f64,
     /// The mean against the truth within 3 `azimuth_sigma_deg` (the
-    /// correction's share alone): printed, to compare.
+    /// correction's share of one sample alone): printed, to compare.
     old_3: usize,
 }
 
+/// Mean over the group's clean, unflagged rows of the azimuth's gradient
+/// with respect to the shared fit's parameters (hard iron, Cxx, Cxy, Cyy;
+/// central differences of `C (Bx, By) − b`), degrees per unit, and the
+/// number of rows.
+fn mean_gradient(
+    fit: &magfix::InterferenceEstimate,
+    out: &GroupOutcome,
+    recs: &[SurveyRecord],
+    truth: &[TruthRow],
+) -> ([f64; 6], usize) {
+    use magfix::core::{Vector3, azimuth_deg};
+    let c = fit.correction_xy;
+    let b = fit.hard_iron_nt;
+    let p0 = [b[0], b[1], b[2], c[0][0], c[0][1], c[1][1]];
+    let corrected = |p: &[f64; 6], m: &Vector3<f64>| {
+        Vector3::new(
+            p[3] * m.x + p[4] * m.y - p[0],
+            p[4] * m.x + p[5] * m.y - p[1],
+            m.z - p[2],
+        )
+    };
+    let (mut g, mut n) = ([0.0; 6], 0usize);
+    for ((row, t), rec) in out.rows.iter().zip(truth).zip(recs) {
+        if t.kind != OutlierKind::None || row.noise || row.azi_deg.is_none() {
+            continue;
+        }
+        let s = rec.sample;
+        for (k, gk) in g.iter_mut().enumerate() {
+            let h = if k < 3 { 1.0 } else { 1e-5 };
+            let (mut pp, mut pm) = (p0, p0);
+            pp[k] += h;
+            pm[k] -= h;
+            let ap = azimuth_deg(&s.g, &corrected(&pp, &s.b)).unwrap();
+            let am = azimuth_deg(&s.g, &corrected(&pm, &s.b)).unwrap();
+            *gk += angle_diff(ap, am) / (2.0 * h);
+        }
+        n += 1;
+    }
+    (g.map(|v| v / n as f64), n)
+}
+
+/// `tr(R²)` of the covariance `k` (Σ ρ², the "effective" squared count).
+fn trace_r2(k: &[Vec<f64>]) -> f64 {
+    let mut t = 0.0;
+    for (a, row) in k.iter().enumerate() {
+        for (b, v) in row.iter().enumerate() {
+            t += v * v / (k[a][a] * k[b][b]);
+        }
+    }
+    t
+}
+
 /// σ coverage with the option over seeds, inclinations and hemispheres.
-fn coverage(cases: &[(f64, f64, u64)]) -> Coverage {
+/// `mutate` = (m, c) multiplies the mean's σ by m and its correction's
+/// share by c (mutation tests of the checks; (1, 1) for the real ones).
+fn coverage(cases: &[(f64, f64, u64)], mutate: (f64, f64)) -> Coverage {
     let mut c = Coverage::default();
     for &(inc, dip, seed) in cases {
         let mut spec = bench(inc, dip);
@@ -256,7 +341,21 @@ fn coverage(cases: &[(f64, f64, u64)]) -> Coverage {
         let sim = simulate_rotation(&spec, seed).unwrap();
         let gs = groups(&sim);
         let out = correct_all(&gs, &options(&spec, true)).unwrap();
-        for (k, (name, _, truth)) in gs.iter().enumerate() {
+        // The shared fit's covariance (one fit for every group).
+        let fit = out[0].summary.interference_fit.clone().unwrap();
+        let sig = [
+            fit.hard_iron_sigma_nt[0],
+            fit.hard_iron_sigma_nt[1],
+            fit.hard_iron_sigma_nt[2],
+            fit.correction_xy_sigma[0],
+            fit.correction_xy_sigma[1],
+            fit.correction_xy_sigma[2],
+        ];
+        let mut grads = Vec::new();
+        for (k, (name, recs, truth)) in gs.iter().enumerate() {
+            let (grad, n_rows) = mean_gradient(&fit, &out[k], recs, truth);
+            let noise = out[k].summary.azimuth_noise_deg.unwrap();
+            grads.push((grad, noise * noise / n_rows as f64));
             let e = mean_error(&out[k], truth);
             let s = out[k].summary.azimuth_sigma_deg.unwrap();
             let et = mean_error_vs_truth(&out[k], truth);
@@ -267,82 +366,114 @@ fn coverage(cases: &[(f64, f64, u64)]) -> Coverage {
                 .unwrap()
                 .azimuth_mean_sigma_deg
                 .unwrap();
+            let used = out[k]
+                .rows
+                .iter()
+                .filter(|r| !r.noise && r.azi_deg.is_some())
+                .count();
+            let noise_share = noise / (used as f64).sqrt();
+            let sc = mutate.1 * (sm * sm - noise_share * noise_share).max(0.0).sqrt();
+            let sm = mutate.0 * sc.hypot(noise_share);
             let z = et / sm;
+            let zc = e / sc;
             c.n += 1;
-            c.correction_3 += usize::from(e.abs() <= 3.0 * s);
+            c.correction_3 += usize::from(zc.abs() <= 3.0);
+            c.correction_z2 += zc * zc;
             c.mean_2 += usize::from(z.abs() <= 2.0);
             c.mean_3 += usize::from(z.abs() <= 3.0);
             c.z2 += z * z;
             c.old_3 += usize::from(et.abs() <= 3.0 * s);
-            if z.abs() > 2.5 || e.abs() > 3.0 * s {
+            if z.abs() > 2.5 || zc.abs() > 3.0 {
                 eprintln!(
-                    "I {inc} D {dip} seed {seed} {name}: correction {e:+.5}° σ {s:.5}°, \
+                    "I {inc} D {dip} seed {seed} {name}: correction {e:+.5}° σ {sc:.5}°, \
                      mean {et:+.5}° σ {sm:.5}° (z {z:+.2})"
                 );
             }
         }
+        // The seed's covariances of the correction's mean errors, ḡ_gᵀ Σ ḡ_h,
+        // and of the mean errors, with the independent noise on the diagonal.
+        let quad = |a: &[f64; 6], b: &[f64; 6]| {
+            let mut v = 0.0;
+            for i in 0..6 {
+                for j in 0..6 {
+                    v += a[i] * b[j] * fit.correlation[i][j] * sig[i] * sig[j];
+                }
+            }
+            v
+        };
+        let kc: Vec<Vec<f64>> = grads
+            .iter()
+            .map(|(a, _)| grads.iter().map(|(b, _)| quad(a, b)).collect())
+            .collect();
+        let km: Vec<Vec<f64>> = kc
+            .iter()
+            .enumerate()
+            .map(|(a, row)| {
+                row.iter()
+                    .enumerate()
+                    .map(|(b, v)| if a == b { v + grads[a].1 } else { *v })
+                    .collect()
+            })
+            .collect();
+        c.correction_t += trace_r2(&kc);
+        c.t += trace_r2(&km);
     }
-    eprintln!("{c:?}, mean z² {:.3}", c.z2 / c.n as f64);
+    eprintln!(
+        "{c:?}, mean z² {:.3} (T/N {:.2}), correction's mean z² {:.3} (T_c/N {:.2})",
+        c.z2 / c.n as f64,
+        c.t / c.n as f64,
+        c.correction_z2 / c.n as f64,
+        c.correction_t / c.n as f64
+    );
     c
 }
 
-/// The coverage a calibrated σ gives, with room for the binomial spread of
-/// a finite count: `P(|z| ≤ k)` for a normal error (0.9545 at 2σ, 0.9973
-/// at 3σ) less 3 binomial standard deviations `√(N p (1 − p))` (a
-/// calibrated σ fails the check about once in 700 runs). For N = 100: 89
-/// and 98 groups; for N = 1200: 1124 and 1192.
-fn binomial_floor(n: usize, p: f64) -> f64 {
-    let n = n as f64;
-    n * p - 3.0 * (n * p * (1.0 - p)).sqrt()
+/// The least count of `|z| ≤ k` a calibrated σ gives over N groups, with
+/// room for the spread of a count of correlated indicators: `N p` less 3
+/// standard deviations, the variance at most `p (1 − p) T` ([`Coverage`]:
+/// `T = Σ_seeds tr(R²)`, N for independent groups), `P(|z| ≤ k)` 0.9545 at
+/// 2σ and 0.9973 at 3σ.
+fn coverage_floor(n: usize, t: f64, p: f64) -> f64 {
+    n as f64 * p - 3.0 * (p * (1.0 - p) * t).sqrt()
 }
 
-/// The checks on a coverage count: at 2σ and 3σ at least a calibrated σ's
-/// binomial floor, the correction's own σ covering the correction's error
-/// in ≥ 99 %, and the mean z² within 3 of its standard deviations √(2/N)
-/// of 1 (a σ inflated until everything is covered fails here: z² ≪ 1).
+/// The checks on a coverage count, each at 3 standard deviations of a
+/// calibrated σ's spread with the groups' correlation ([`Coverage`]): at
+/// 2σ and 3σ at least [`coverage_floor`], the mean z² within
+/// `3 √(2T)/N` of 1 (a σ inflated until everything is covered fails here:
+/// z² ≪ 1), and the same for the correction's share of the mean's σ
+/// against the correction's own error.
 fn assert_coverage(c: &Coverage) {
     let n = c.n;
+    for (what, z2, t, within3) in [
+        ("mean", c.z2, c.t, c.mean_3),
+        (
+            "correction",
+            c.correction_z2,
+            c.correction_t,
+            c.correction_3,
+        ),
+    ] {
+        let z2 = z2 / n as f64;
+        let tol = 3.0 * (2.0 * t).sqrt() / n as f64;
+        assert!(
+            (z2 - 1.0).abs() <= tol,
+            "{what}: mean z² {z2:.3} (±{tol:.3})"
+        );
+        assert!(
+            within3 as f64 >= coverage_floor(n, t, 0.9973),
+            "{what}: within 3σ in {within3}/{n}"
+        );
+    }
     assert!(
-        c.correction_3 as f64 >= 0.99 * n as f64,
-        "correction covered {}/{n}",
-        c.correction_3
-    );
-    assert!(
-        c.mean_2 as f64 >= binomial_floor(n, 0.9545),
+        c.mean_2 as f64 >= coverage_floor(n, c.t, 0.9545),
         "mean within 2σ in {}/{n}",
         c.mean_2
     );
-    assert!(
-        c.mean_3 as f64 >= binomial_floor(n, 0.9973),
-        "mean within 3σ in {}/{n}",
-        c.mean_3
-    );
-    let z2 = c.z2 / n as f64;
-    let tol = 3.0 * (2.0 / n as f64).sqrt();
-    assert!((z2 - 1.0).abs() <= tol, "mean z² {z2:.3} (±{tol:.3})");
 }
 
-/// Before the noise's share of the mean was added (the group's mean against
-/// the truth with `azimuth_sigma_deg` alone), 86 of these 100 groups were
-/// within 3σ.
-#[test]
-fn the_stated_sigma_covers_the_error_with_shared_interference() {
-    let cases: Vec<(f64, f64, u64)> = (0..10u64)
-        .map(|k| {
-            (
-                [50.0, 70.0, 85.0][k as usize % 3],
-                if k % 2 == 0 { 45.2 } else { -60.0 },
-                200 + k,
-            )
-        })
-        .collect();
-    assert_coverage(&coverage(&cases));
-}
-
-#[test]
-#[ignore = "heavier coverage run: cargo test --release --test it shared::heavy -- --ignored"]
-fn heavy_coverage() {
-    let cases: Vec<(f64, f64, u64)> = (0..120u64)
+fn heavy_cases() -> Vec<(f64, f64, u64)> {
+    (0..120u64)
         .map(|k| {
             (
                 [50.0, 60.0, 70.0, 85.0][k as usize % 4],
@@ -350,8 +481,38 @@ fn heavy_coverage() {
                 1000 + k,
             )
         })
-        .collect();
-    assert_coverage(&coverage(&cases));
+        .collect()
+}
+
+fn default_cases() -> Vec<(f64, f64, u64)> {
+    (0..10u64)
+        .map(|k| {
+            (
+                [50.0, 70.0, 85.0][k as usize % 3],
+                if k % 2 == 0 { 45.2 } else { -60.0 },
+                200 + k,
+            )
+        })
+        .collect()
+}
+
+/// Before the noise's share of the mean was added (the group's mean against
+/// the truth with `azimuth_sigma_deg` alone), 86 of these 100 groups were
+/// within 3σ. Measured: mean z² 1.031 (±0.44), 97 and 99 of 100 within 2σ
+/// and 3σ; the correction's share 0.83 (±1.26), 100 within 3σ.
+#[test]
+fn the_stated_sigma_covers_the_error_with_shared_interference() {
+    assert_coverage(&coverage(&default_cases(), (1.0, 1.0)));
+}
+
+/// 1 200 groups. Measured: mean z² 1.012 (±0.13), 1 125 and 1 197 within
+/// 2σ and 3σ (floors 1 123 and 1 191); the correction's share 1.075
+/// (±0.37), all within 3σ. Before the mean's own gradient: mean z² 0.908,
+/// the correction's share 0.53.
+#[test]
+#[ignore = "heavier coverage run: cargo test --release --test it shared::heavy -- --ignored"]
+fn heavy_coverage() {
+    assert_coverage(&coverage(&heavy_cases(), (1.0, 1.0)));
 }
 
 /// Without the option, the singular bearings' warnings suggest fitting the
