@@ -96,6 +96,53 @@ run simulate-well-stdout simulate well --seed 3 --g-unit mps2 --hard-iron-random
 run sim-units simulate rotation --seed 5 --g-unit mps2 -o s.csv
 run correct-units correct "$out/sim-units/s.csv" --g-unit mps2 --axes x,y,z "${ref[@]}" --summary summary.json
 
+# magfix survey: stations, WITSML, a correct output with its summary, and
+# refusals (an input written into the run's folder, so messages name it
+# relatively: in.csv).
+# survey_case NAME TEXT ARGS...: `magfix survey in.csv ARGS` with in.csv = TEXT (printf).
+survey_case() {
+    local name=$1 text=$2
+    shift 2
+    mkdir -p "$out/$name"
+    printf "$text" >"$out/$name/in.csv"
+    run "$name" survey in.csv "$@"
+}
+volve=$root/fixtures/volve
+sref=(--field-nt 50000 --dip-deg 72 --declination-deg 4)
+run survey-csv survey "$volve/F-4_stations.csv" -o out.csv --summary s.json
+run survey-csv-model survey "$volve/F-4_stations.csv" -o out.csv --summary s.json "${sref[@]}" \
+    --vs-azimuth-deg 30 --tie-on 0,0,1,2 --md-unit ft --sigma 3 --azi-ref magnetic
+run survey-csv-ax survey "$volve/F-4_stations.csv" "${sref[@]}" --tool-code MWD+IFR1+AX
+run survey-witsml survey "$volve/NO_15-9-F-4_trajectory.xml" -o out.csv --summary s.json \
+    --lat 58.4 --lon 1.9 --date 2010-05-01 --tool-code MWD+SRGM
+run survey-witsml-plain survey "$volve/NO_15-9-F-4_trajectory.xml"
+run survey-correct-msa survey "../correct-well-msa/out.csv" -o out.csv --summary s.json \
+    --correct-summary "../correct-well-msa/summary.json" "${ref[@]}" --declination-deg 2
+run survey-correct-nosummary survey "../correct-well-msa/out.csv" "${ref[@]}" --declination-deg 2
+run survey-correct-auto survey "../correct-well-auto/out.csv" "${ref[@]}" --declination-deg 2 \
+    --correct-summary "../correct-well-auto/summary.json"
+survey_case survey-bad-inc 'md,inc,azi\n0,0,0\n100,190,0\n'
+survey_case survey-bad-md 'md,inc,azi\n0,0,0\n100,10,0\n90,10,0\n'
+survey_case survey-bad-dup 'md,inc,azi\n0,0,0\n0,10,0\n'
+survey_case survey-bad-cell 'md,inc,azi\n0,0,0\n100,nan,0\n'
+survey_case survey-bad-missing 'depth,inc,azi\n0,0,0\n'
+survey_case survey-bad-ragged 'md,inc,azi\n0,0\n'
+survey_case survey-bad-empty ''
+survey_case survey-bad-header 'md,inc,azi\n'
+survey_case survey-bad-utf8 'md,inc,azi\n0,0,0\n5,1,\xff\n'
+survey_case survey-bad-group 'well,md,inc,azi\nA,0,0,0\nB,5,1,2\nA,3,1,1\nB,4,1,1\n' --group-by well
+survey_case survey-bad-tool 'md,inc,azi\n0,0,0\n100,10,0\n' --tool-code MWD+SRGM
+survey_case survey-bad-decl 'md,inc,azi\n0,0,0\n100,10,0\n' --azi-ref magnetic
+survey_case survey-bad-code 'md,inc,azi\n0,0,0\n100,10,0\n' "${sref[@]}" --tool-code MWD
+survey_case survey-bad-model 'md,inc,azi\n0,0,0\n100,10,0\n' "${sref[@]}" --tool-code X \
+    --error-model "$volve/F-4_stations.csv"
+survey_case survey-bad-xml '<trajectorys><trajectory uid="t"><trajectoryStation uid="s"><md uom="m">1</md><incl uom="deg">1</incl><azi uom="rad">0</azi></trajectoryStation></trajectory></trajectorys>\n'
+survey_case survey-bad-xml-md '<trajectorys><trajectory uid="t">\n<trajectoryStation uid="a"><md uom="m">10</md><incl uom="rad">0</incl><azi uom="rad">0</azi></trajectoryStation>\n<trajectoryStation uid="b"><md uom="m">5</md><incl uom="rad">0</incl><azi uom="rad">0</azi></trajectoryStation>\n</trajectory></trajectorys>\n'
+run survey-bad-summary survey ../correct-well-msa/out.csv "${ref[@]}" --declination-deg 2 \
+    --correct-summary ../correct-well-msa/out.csv
+run survey-bad-summary-group survey ../correct-well-msa/out.csv "${ref[@]}" --declination-deg 2 \
+    --correct-summary ../correct-rotation-msa/summary.json
+
 new=$out.manifest
 (cd "$out" && find . -type f | LC_ALL=C sort | xargs sha256sum) >"$new"
 

@@ -562,8 +562,10 @@ def survey(
     Raises:
         MagfixError: Bad data or a refusal, with the command's message
             (the arguments' names for its flags: ``tool_code`` for
-            ``--tool-code``) and, where it names them, ``line``, ``row``
-            (``line - 2``, the frame's row) and ``column``; ValueError: a
+            ``--tool-code``) and, where the error is at a place of the
+            data, ``line``, ``row`` (``line - 2``, the frame's row) and
+            ``column`` (for a WITSML file, the element: ``md``, ``incl``
+            ...), taken from the error itself; ValueError: a
             bad argument or combination; TypeError: an argument of the
             wrong type.
 

@@ -22,7 +22,9 @@ class MagfixError(ValueError):
             header on line 1 (``row + 2``), 1 for an error about the
             header, or ``None``.
         column: The name of the column concerned, or ``None``. For an
-            all-zero G or B reading, the three columns joined by ``", "``.
+            all-zero G or B reading, the three columns joined by ``", "``;
+            for a WITSML file given to :func:`magfix.survey`, the element
+            (``md``, ``incl``, ``azi`` ...).
     """
 
     def __init__(

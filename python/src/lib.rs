@@ -1175,7 +1175,7 @@ fn survey<'py>(
     model: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use magfix_cli::survey::{
-        ColumnValues, ReferenceQuality, SurveyOptions, TextSource, parse_tool_code,
+        ColumnValues, ReferenceQuality, SurveyOptions, SurveyRunError, TextSource, parse_tool_code,
     };
     let reference = reference_spec(
         field_nt,
@@ -1253,19 +1253,21 @@ fn survey<'py>(
         (None, Some(p)) => TextSource::File(p),
         (None, None) => return Err(PyValueError::new_err("data: no survey given")),
     };
-    let out = run_detached(py, None, || {
-        magfix_cli::survey::survey(&o, &input, || Ok(()))
-    })?;
+    let out = run_detached(py, None, || magfix_cli::survey::survey(&o, &input))?;
     let out = match out {
         Ok(v) => v,
+        // The command's messages name its flags: here the arguments.
+        Err(SurveyRunError::Usage(u)) => {
+            return Err(PyValueError::new_err(Words::Python.translate(&u.0)));
+        }
         Err(e) => {
-            // The command's messages name its flags: here the arguments.
-            if let Some(u) = e.chain().find_map(|c| c.downcast_ref::<opts::UsageError>()) {
-                return Err(PyValueError::new_err(Words::Python.translate(&u.0)));
-            }
-            let message = Words::Python.translate(&format!("{e:#}"));
-            let (line, column) = survey_place(&message, &input.name());
-            return Err(magfix_error(py, message, line, column));
+            let at = e.input_location();
+            return Err(magfix_error(
+                py,
+                Words::Python.translate(&chain(&e)),
+                at.as_ref().map(|a| a.line),
+                at.and_then(|a| a.column),
+            ));
         }
     };
     let json = to_json_checked(&out.summaries).map_err(|e| {
@@ -1291,26 +1293,6 @@ fn survey<'py>(
     d.set_item("columns", cols)?;
     d.set_item("summaries", String::from_utf8_lossy(&json).into_owned())?;
     Ok(d)
-}
-
-/// The line and column a survey error names right after the input's name
-/// (`NAME: line 5, column inc: …`), if it does.
-fn survey_place(message: &str, name: &str) -> (Option<u64>, Option<String>) {
-    let Some(rest) = message
-        .strip_prefix(name)
-        .and_then(|r| r.strip_prefix(": line "))
-    else {
-        return (None, None);
-    };
-    let digits = rest
-        .find(|c: char| !c.is_ascii_digit())
-        .unwrap_or(rest.len());
-    let line = rest[..digits].parse().ok();
-    let column = rest[digits..].strip_prefix(", column ").map(|c| {
-        let end = c.find([':', ',', ' ']).unwrap_or(c.len());
-        c[..end].trim_matches('\'').to_string()
-    });
-    (line, column)
 }
 
 /// The compiled part of the `magfix` package; use `magfix` itself.

@@ -140,3 +140,33 @@ def test_errors_are_the_commands(cli, tmp_path):
         magfix.survey(STATIONS, md_unit="yd")
     with pytest.raises(TypeError, match=r"^sigma: expected a number"):
         magfix.survey(STATIONS, sigma="2")
+
+
+def test_error_places_come_from_the_error(tmp_path):
+    # The line and column are the error's data, not read back from its
+    # message: a WITSML problem names the element as the column (the
+    # message's "column 46" is a character position), and a file whose
+    # name looks like a place does not confuse it.
+    xml = tmp_path / "w.xml"
+    xml.write_text(
+        '<?xml version="1.0"?>\n<trajectorys><trajectory uid="t">\n'
+        '<trajectoryStation uid="s"><md uom="m">1</md><incl uom="deg">1</incl>'
+        '<azi uom="rad">0</azi></trajectoryStation>\n</trajectory></trajectorys>\n'
+    )
+    with pytest.raises(magfix.MagfixError) as e:
+        magfix.survey(xml)
+    assert (e.value.line, e.value.column) == (3, "incl")
+    assert "line 3, column 46, element <incl>" in e.value.message
+    odd = tmp_path / "x: line 9, column q"
+    odd.write_text("md,inc,azi\n0,0,0\n10,0,0\n5,1,1\n")
+    with pytest.raises(magfix.MagfixError) as e:
+        magfix.survey(odd)
+    assert (e.value.line, e.value.row, e.value.column) == (4, 2, "md")
+    # An error of the error model's file is not a place of the data.
+    model = tmp_path / "m.csv"
+    model.write_text("tool_code,code,weighting_function,magnitude,units,propagation\n"
+                     "A,DRFR,DREF,0.35,m,R\n")
+    with pytest.raises(magfix.MagfixError) as e:
+        magfix.survey(STATIONS, error_model=model, tool_code="X", **REF)
+    assert e.value.message.startswith("error_model ")
+    assert (e.value.line, e.value.row, e.value.column) == (None, None, None)

@@ -1,13 +1,16 @@
 //! `magfix survey`: the options mapped to `magfix_cli::survey`'s, which
-//! makes the rows and the summary ([`survey`]); this writes them, each
-//! file only when all are made.
+//! makes the rows and the summary ([`Survey`]); this checks the files in
+//! between and writes them, each file only when all are made, with the
+//! errors as `anyhow` chains (a [`SurveyRunError::Usage`] as the
+//! [`UsageError`](magfix_cli::opts::UsageError) `main` prints with the
+//! usage line).
 
 use crate::args::SurveyArgs;
 use crate::reference;
 use crate::terminal::print_stdout;
 use anyhow::{Context, Result};
 use magfix_cli::output::{Endpoint, Sink, check_distinct, to_json_checked};
-use magfix_cli::survey::{SurveyOptions, TextSource, survey, tool_code_list};
+use magfix_cli::survey::{Survey, SurveyOptions, SurveyRunError, TextSource, tool_code_list};
 use std::io::Write;
 
 /// `magfix survey`.
@@ -39,21 +42,22 @@ pub fn command(a: &SurveyArgs) -> Result<()> {
         vs_azimuth_deg: a.vs_azimuth_deg,
         reference: resolved.map(|(r, _)| r),
     };
-    let out = survey(&o, &TextSource::File(input.to_path_buf()), || {
-        let mut files = vec![Endpoint::input(input)];
-        if let Some(p) = &a.correct_summary {
-            files.push(Endpoint::input_as("--correct-summary", p));
-        }
-        if let Some(p) = &a.error_model {
-            files.push(Endpoint::input_as("--error-model", p));
-        }
-        files.push(Endpoint::output("-o", a.output.as_deref()));
-        if let Some(p) = &a.summary {
-            files.push(Endpoint::output("--summary", Some(p)));
-        }
-        check_distinct(&files)?;
-        Ok(())
-    })?;
+    let run = Survey::new(&o).map_err(error)?;
+    let mut files = vec![Endpoint::input(input)];
+    if let Some(p) = &a.correct_summary {
+        files.push(Endpoint::input_as("--correct-summary", p));
+    }
+    if let Some(p) = &a.error_model {
+        files.push(Endpoint::input_as("--error-model", p));
+    }
+    files.push(Endpoint::output("-o", a.output.as_deref()));
+    if let Some(p) = &a.summary {
+        files.push(Endpoint::output("--summary", Some(p)));
+    }
+    check_distinct(&files)?;
+    let out = run
+        .run(&TextSource::File(input.to_path_buf()))
+        .map_err(error)?;
     let out_name = a.output.as_ref().map_or_else(
         || "standard output".to_string(),
         |p| p.display().to_string(),
@@ -81,4 +85,13 @@ pub fn command(a: &SurveyArgs) -> Result<()> {
             .with_context(|| format!("cannot write {}", p.display()))?;
     }
     Ok(())
+}
+
+/// A survey's error as the command reports it: a usage error on its own
+/// (for `main`'s usage line and status 2), anything else as its chain.
+fn error(e: SurveyRunError) -> anyhow::Error {
+    match e {
+        SurveyRunError::Usage(u) => u.into(),
+        e => e.into(),
+    }
 }

@@ -6,19 +6,21 @@
 //! back as columns. No numerics here: every number comes from the library;
 //! this reads, checks, converts units and formats.
 //!
-//! Errors are `anyhow` chains as the command prints them; a combination of
-//! options that is not valid is an [`UsageError`](crate::opts::UsageError) in the chain (exit status
-//! 2 for the command, `ValueError` in Python).
+//! Errors are [`SurveyRunError`]s, with the input's places as data; a
+//! combination of options that is not valid is
+//! [`SurveyRunError::Usage`] (exit status 2 for the command, `ValueError`
+//! in Python).
 
 use super::csv_in::{CorrectedGroup, CsvColumns, StationGroup, SurveyCsv, read_survey_csv};
+use super::error::{CorrectSummaryError, StationColumn, SurveyRunError, usage};
 use super::model::{ErrorModelChoice, UNCERTAINTY_COLUMNS, environment};
+use super::place::Place;
 use super::types::{
-    AziRef, Correction, GroupIn, MdUnit, StationFlag, SurveyOptions, TextSource, ToolCodeArg,
-    ToolCodeOut, UnusableOut, usage,
+    AziRef, Correction, CorrectionUnknown, GroupIn, MdUnit, StationFlag, SurveyFile, SurveyOptions,
+    TextSource, ToolCodeArg, ToolCodeOut, UnusableOut,
 };
 use super::witsml::{WitsmlTrajectory, read_witsml};
 use crate::num::{push_angle, push_fixed};
-use anyhow::{Context, Result, anyhow, bail};
 use magfix::core::{Reference, wrap_deg};
 use magfix::survey::{
     self as sv, LengthUnit, Reading, Station, SurveyError, TieOn, minimum_curvature,
@@ -31,7 +33,7 @@ use serde::Serialize;
 /// ```
 /// use magfix_cli::survey::{ColumnValues, SurveyOptions, TextSource, survey};
 /// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,0,0\n".into() };
-/// let out = survey(&SurveyOptions::default(), &input, || Ok(()))?;
+/// let out = survey(&SurveyOptions::default(), &input)?;
 /// // A vertical well: the TVD is the md.
 /// let tvd = out.columns.iter().find(|(n, _)| n == "tvd").map(|(_, v)| v);
 /// assert_eq!(tvd, Some(&ColumnValues::Numbers(vec![0.0, 100.0])));
@@ -51,7 +53,7 @@ pub enum ColumnValues {
 /// ```
 /// use magfix_cli::survey::{SurveyOptions, TextSource, survey};
 /// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,10,45\n".into() };
-/// let out = survey(&SurveyOptions::default(), &input, || Ok(()))?;
+/// let out = survey(&SurveyOptions::default(), &input)?;
 /// // One CSV line per station after the header, one column per CSV field.
 /// let csv = String::from_utf8(out.csv)?;
 /// assert_eq!(csv.lines().count(), 3);
@@ -78,7 +80,7 @@ const DEG_DECIMALS: usize = 6;
 /// ```
 /// use magfix_cli::survey::{SurveyOptions, TextSource, survey};
 /// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,10,45\n".into() };
-/// let out = survey(&SurveyOptions::default(), &input, || Ok(()))?;
+/// let out = survey(&SurveyOptions::default(), &input)?;
 /// assert_eq!(serde_json::to_value(&out.summaries[0])?["source"], "stations");
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
@@ -106,7 +108,11 @@ enum North {
 impl North {
     /// The conversion for `azi_ref`, or the usage error saying which part of
     /// the reference is missing (`what` starts the message).
-    fn new(azi_ref: AziRef, reference: Option<&Reference>, what: &str) -> Result<Self> {
+    fn new(
+        azi_ref: AziRef,
+        reference: Option<&Reference>,
+        what: &str,
+    ) -> Result<Self, SurveyRunError> {
         match azi_ref {
             AziRef::True => Ok(North::True),
             AziRef::Magnetic => reference
@@ -152,19 +158,24 @@ fn is_xml(text: &str) -> bool {
 }
 
 fn witsml_groups(
+    file: &str,
     trajectories: Vec<WitsmlTrajectory>,
     a: &SurveyOptions,
     reference: Option<&Reference>,
-) -> Result<(Vec<GroupIn>, MdUnit)> {
+) -> Result<(Vec<GroupIn>, MdUnit), SurveyRunError> {
     let file_unit = trajectories[0].stations[0].md_unit;
     let unit = a.md_unit.unwrap_or(file_unit);
     let mut out = Vec::new();
     for t in trajectories {
         let azi_ref = match (t.azi_ref, a.azi_ref) {
-            (Some(f), Some(g)) if f != g => bail!(
-                "{}: the trajectory's aziRef is {f} north, but --azi-ref {g} was given",
-                t.azi_ref_place.map(|p| p.to_string()).unwrap_or_default()
-            ),
+            (Some(f), Some(g)) if f != g => {
+                return Err(SurveyRunError::AziRefConflict {
+                    file: file.to_string(),
+                    place: t.azi_ref_place,
+                    in_file: f,
+                    given: g,
+                });
+            }
             (Some(f), _) => f,
             (None, g) => g.unwrap_or_default(),
         };
@@ -176,8 +187,7 @@ fn witsml_groups(
             places: Vec::new(),
             raw: None,
             flags: Vec::new(),
-            correction: None,
-            correction_unknown: None,
+            correction: Ok(Correction::Nothing),
             tie_on: None,
             readings: t.stations.len(),
             readings_excluded: 0,
@@ -206,7 +216,7 @@ fn witsml_groups(
             }
             g.stations
                 .push(Station::new(s.md * k, s.inc_deg, north.to_true(s.azi_deg)));
-            g.places.push(s.place.to_string());
+            g.places.push(Place::Xml(s.place.clone()));
             g.flags.push(Vec::new());
             if s.kind.as_deref() != Some("tie in point") {
                 match s.tool.as_deref().map(str::to_ascii_lowercase) {
@@ -220,19 +230,12 @@ fn witsml_groups(
                 msa |= s.drillstring_correction == Some(true);
             }
         }
-        if let Some(tool) = not_mwd.filter(|_| !magnetic) {
-            g.correction_unknown = Some(format!(
-                "the stations were surveyed with '{tool}' (typeSurveyTool), not a magnetic MWD tool: no MWD tool code applies"
-            ));
-        } else {
-            g.correction = Some(if msa {
-                Correction::Msa
-            } else if axial {
-                Correction::Axial
-            } else {
-                Correction::Nothing
-            });
-        }
+        g.correction = match not_mwd.filter(|_| !magnetic) {
+            Some(tool) => Err(CorrectionUnknown::NotMwd(tool)),
+            None if msa => Ok(Correction::Msa),
+            None if axial => Ok(Correction::Axial),
+            None => Ok(Correction::Nothing),
+        };
         out.push(g);
     }
     Ok((out, unit))
@@ -242,17 +245,13 @@ fn station_groups(
     groups: Vec<StationGroup>,
     a: &SurveyOptions,
     reference: Option<&Reference>,
-) -> Result<Vec<GroupIn>> {
+) -> Result<Vec<GroupIn>, SurveyRunError> {
     let north = North::new(a.azi_ref.unwrap_or_default(), reference, "the input has")?;
     Ok(groups
         .into_iter()
         .map(|g| GroupIn {
             readings: g.stations.len(),
-            places: g
-                .stations
-                .iter()
-                .map(|s| format!("line {}", s.line))
-                .collect(),
+            places: g.stations.iter().map(|s| Place::Line(s.line)).collect(),
             flags: vec![Vec::new(); g.stations.len()],
             stations: g
                 .stations
@@ -261,8 +260,7 @@ fn station_groups(
                 .collect(),
             name: g.name,
             raw: None,
-            correction: Some(Correction::Nothing),
-            correction_unknown: None,
+            correction: Ok(Correction::Nothing),
             tie_on: None,
             readings_excluded: 0,
             unusable: Vec::new(),
@@ -271,22 +269,28 @@ fn station_groups(
 }
 
 /// What `magfix correct --summary` says was done to each group.
-fn corrections_from_summary(src: &TextSource) -> Result<Vec<(String, Correction)>> {
+fn corrections_from_summary(
+    src: &TextSource,
+) -> Result<Vec<(String, Correction)>, CorrectSummaryError> {
     let name = src.name();
-    let text = src.read_text(&format!("--correct-summary {name}"))?;
-    let v: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("--correct-summary {name}: not JSON"))?;
-    let groups = v.as_array().ok_or_else(|| {
-        anyhow!(
-            "--correct-summary {name}: not a `magfix correct --summary` file (not a list of groups)"
-        )
-    })?;
+    let text = src.read_text(SurveyFile::CorrectSummary(name.clone()))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|error| CorrectSummaryError::NotJson {
+            name: name.clone(),
+            error,
+        })?;
+    let groups = v
+        .as_array()
+        .ok_or_else(|| CorrectSummaryError::NotList { name: name.clone() })?;
     groups
         .iter()
         .enumerate()
         .map(|(i, g)| {
             let group = g.get("group").and_then(|x| x.as_str()).ok_or_else(|| {
-                anyhow!("--correct-summary {name}: group {i} has no 'group' name")
+                CorrectSummaryError::NoGroupName {
+                    name: name.clone(),
+                    index: i,
+                }
             })?;
             let present = |k: &str| g.get(k).is_some_and(|x| !x.is_null());
             let c = if present("msa") {
@@ -302,10 +306,11 @@ fn corrections_from_summary(src: &TextSource) -> Result<Vec<(String, Correction)
 }
 
 fn corrected_groups(
+    file: &str,
     groups: Vec<CorrectedGroup>,
     a: &SurveyOptions,
     reference: Option<&Reference>,
-) -> Result<Vec<GroupIn>> {
+) -> Result<Vec<GroupIn>, SurveyRunError> {
     if let Some(r) = a.azi_ref.filter(|r| *r != AziRef::Magnetic) {
         return Err(usage(format!(
             "the input is a `magfix correct` output, whose azimuths are magnetic: --azi-ref {r} does not apply"
@@ -320,7 +325,11 @@ fn corrected_groups(
         .correct_summary
         .as_ref()
         .map(corrections_from_summary)
-        .transpose()?;
+        .transpose()
+        .map_err(|error| SurveyRunError::CorrectSummary {
+            file: file.to_string(),
+            error,
+        })?;
     let mut out = Vec::new();
     for g in groups {
         let key = |s: &super::csv_in::CorrectedSample| {
@@ -338,11 +347,10 @@ fn corrected_groups(
                 })
                 .collect()
         };
-        let group_err = |e: SurveyError| {
-            anyhow!(e).context(format!(
-                "group '{}': reducing the readings to stations",
-                g.name
-            ))
+        let group_err = |error: SurveyError| SurveyRunError::Reduce {
+            file: file.to_string(),
+            group: g.name.clone(),
+            error,
         };
         let corr = reduce_stations(&readings(false)).map_err(group_err)?;
         let raw = reduce_stations(&readings(true)).map_err(group_err)?;
@@ -362,19 +370,13 @@ fn corrected_groups(
             .samples
             .iter()
             .any(|s| !s.noise && s.azi_deg != s.azi_raw_deg);
-        let (correction, correction_unknown) = match &summary {
+        let correction = match &summary {
             Some(list) => match list.iter().find(|(n, _)| *n == g.name) {
-                Some((_, c)) => (Some(c.clone()), None),
-                None => (
-                    None,
-                    Some(format!("--correct-summary has no group '{}'", g.name)),
-                ),
+                Some((_, c)) => Ok(c.clone()),
+                None => Err(CorrectionUnknown::NoSummaryGroup(g.name.clone())),
             },
-            None if !any_corrected => (Some(Correction::Nothing), None),
-            None => (
-                None,
-                Some("the azimuths were corrected, but the file does not say by which method: give --correct-summary (the `magfix correct --summary` JSON) or --tool-code".to_string()),
-            ),
+            None if !any_corrected => Ok(Correction::Nothing),
+            None => Err(CorrectionUnknown::NoSummary),
         };
         out.push(GroupIn {
             readings: g.samples.len(),
@@ -382,13 +384,15 @@ fn corrected_groups(
             places: corr
                 .stations
                 .iter()
-                .map(|s| format!("line {} (station {})", line_of(s.first_reading), s.station))
+                .map(|s| Place::Reading {
+                    line: line_of(s.first_reading),
+                    station: s.station.clone(),
+                })
                 .collect(),
             stations: corr.stations.iter().map(|s| s.station()).collect(),
             raw: Some(raw.stations.iter().map(|s| s.station()).collect()),
             flags,
             correction,
-            correction_unknown,
             tie_on: None,
             unusable: corr
                 .unusable
@@ -447,7 +451,7 @@ struct FlaggedOut {
 /// ```
 /// use magfix_cli::survey::{SurveyOptions, TextSource, survey};
 /// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,10,45\n".into() };
-/// let out = survey(&SurveyOptions::default(), &input, || Ok(()))?;
+/// let out = survey(&SurveyOptions::default(), &input)?;
 /// let json = serde_json::to_value(&out.summaries[0])?;
 /// assert_eq!(json["stations"], 2);
 /// assert_eq!(json["source"], "stations");
@@ -471,8 +475,8 @@ pub struct GroupSummaryOut {
 }
 
 /// Maps a library error about station `index` to the file's place.
-fn station_error(e: SurveyError, name: &str, g: &GroupIn) -> anyhow::Error {
-    let index = match &e {
+fn station_error(error: SurveyError, file: &str, g: &GroupIn) -> SurveyRunError {
+    let index = match &error {
         SurveyError::NotFinite { index, .. }
         | SurveyError::DuplicateMd { index, .. }
         | SurveyError::MdNotIncreasing { index, .. }
@@ -480,131 +484,175 @@ fn station_error(e: SurveyError, name: &str, g: &GroupIn) -> anyhow::Error {
         SurveyError::AboveTieOn { .. } => Some(0),
         _ => None,
     };
-    let column = match &e {
-        SurveyError::InclinationOutOfRange { .. } => ", column inc",
+    let place = index.and_then(|i| g.places.get(i)).cloned();
+    let column = match &error {
+        SurveyError::InclinationOutOfRange { .. } => Some(StationColumn::Inc),
         SurveyError::DuplicateMd { .. }
         | SurveyError::MdNotIncreasing { .. }
-        | SurveyError::AboveTieOn { .. } => ", column md",
-        _ => "",
+        | SurveyError::AboveTieOn { .. } => Some(StationColumn::Md),
+        _ => None,
     };
-    let group = if g.name.is_empty() {
-        String::new()
-    } else {
-        format!(" (group '{}')", g.name)
-    };
-    match index.and_then(|i| g.places.get(i)) {
-        Some(p) => anyhow!("{name}: {p}{column}{group}: {e}"),
-        None => anyhow!("{name}{group}: {e}"),
+    SurveyRunError::Station {
+        file: file.to_string(),
+        column: column.filter(|_| place.is_some()),
+        place,
+        group: g.name.clone(),
+        error,
     }
 }
 
 /// `magfix survey` on `input` without its output files: the CSV, its
-/// columns and the summaries. The options' combinations are checked
-/// first ([`UsageError`](crate::opts::UsageError)s), then `before_reading` runs (the command checks
-/// that no output is an input), then the error model, the input and the
-/// correct summary are read.
+/// columns and the summaries ([`Survey::new`], then [`Survey::run`]).
 ///
 /// ```
 /// use magfix_cli::survey::{ColumnValues, SurveyOptions, TextSource, survey};
 /// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,10,45\n".into() };
-/// let out = survey(&SurveyOptions::default(), &input, || Ok(()))?;
+/// let out = survey(&SurveyOptions::default(), &input)?;
 /// assert!(String::from_utf8(out.csv)?.starts_with("md,inc_deg,azi_deg,tvd,north,east,dls_deg_30m\n"));
 /// let (name, ColumnValues::Numbers(tvd)) = &out.columns[3] else { panic!() };
 /// assert_eq!(name, "tvd");
 /// assert!((tvd[1] - 99.49).abs() < 0.01);
-/// # Ok::<(), anyhow::Error>(())
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub fn survey(
-    a: &SurveyOptions,
-    input: &TextSource,
-    before_reading: impl FnOnce() -> Result<()>,
-) -> Result<SurveyOutput> {
-    // Usage errors first (status 2), then the files.
-    let reference = a.reference;
-    let tool = match &a.tool_code {
-        Some(t) => t.clone(),
-        None if reference
-            .as_ref()
-            .is_some_and(|r| r.declination_deg().is_some()) =>
-        {
-            ToolCodeArg::Auto
-        }
-        None => ToolCodeArg::None,
-    };
-    if tool != ToolCodeArg::None {
-        match &reference {
-            None => {
-                return Err(usage(
-                    "--tool-code needs the reference field (the weighting functions use the field, \
-                     dip and declination): give --field-nt F --dip-deg D --declination-deg δ, or \
-                     --lat --lon --date; or --tool-code none for positions only",
-                ));
+pub fn survey(a: &SurveyOptions, input: &TextSource) -> Result<SurveyOutput, SurveyRunError> {
+    Survey::new(a)?.run(input)
+}
+
+/// A survey run whose options were checked: [`Survey::new`] refuses the
+/// combinations that are not valid ([`SurveyRunError::Usage`]) before any
+/// file is touched, so the command can check its files in between;
+/// [`Survey::run`] reads the error model, the input and the correct summary.
+///
+/// ```
+/// use magfix_cli::survey::{Survey, SurveyOptions, SurveyRunError, TextSource, ToolCodeArg};
+/// // A tool code without a reference field: refused before reading.
+/// let o = SurveyOptions { tool_code: Some(ToolCodeArg::Code("MWD+SRGM".into())), ..SurveyOptions::default() };
+/// assert!(matches!(Survey::new(&o), Err(SurveyRunError::Usage(_))));
+/// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n".into() };
+/// assert_eq!(Survey::new(&SurveyOptions::default())?.run(&input)?.summaries.len(), 1);
+/// # Ok::<(), SurveyRunError>(())
+/// ```
+pub struct Survey<'a> {
+    a: &'a SurveyOptions,
+    model: Option<ErrorModelChoice>,
+}
+
+impl<'a> Survey<'a> {
+    /// Checks the options' combinations.
+    pub fn new(a: &'a SurveyOptions) -> Result<Self, SurveyRunError> {
+        let tool = match &a.tool_code {
+            Some(t) => t.clone(),
+            None if a
+                .reference
+                .as_ref()
+                .is_some_and(|r| r.declination_deg().is_some()) =>
+            {
+                ToolCodeArg::Auto
             }
-            Some(r) if r.declination_deg().is_none() => {
-                return Err(usage(
-                    "--tool-code needs the declination (the weighting functions use the magnetic \
-                     azimuth): give --declination-deg δ, or --lat --lon --date",
-                ));
-            }
-            Some(_) => {}
-        }
-    }
-    if tool == ToolCodeArg::None && (a.error_model.is_some() || a.reference_quality.is_some()) {
-        return Err(usage(
-            "--error-model and --reference-quality need an error model: not with --tool-code none",
-        ));
-    }
-    let mut model = ErrorModelChoice::new(&tool, a)?;
-    before_reading()?;
-    if let Some(m) = model.as_mut() {
-        m.load_file(a)?;
-    }
-    let name = input.name();
-    let text = input.read_text(&name)?;
-    let (groups, unit, source, grouped) = if is_xml(&text) {
-        let t = read_witsml(text.trim_start_matches('\u{feff}'))
-            .map_err(|e| anyhow!(e).context(name.clone()))?;
-        let many = t.len() > 1;
-        let (g, u) =
-            witsml_groups(t, a, reference.as_ref()).map_err(|e| e.context(name.clone()))?;
-        (g, u, SourceKind::Witsml, many)
-    } else {
-        let cols = CsvColumns {
-            md: a.md_column.clone(),
-            inc: a.inc_column.clone(),
-            azi: a.azi_column.clone(),
-            group_by: a.group_by.clone(),
-            delimiter: Some(a.delimiter),
+            None => ToolCodeArg::None,
         };
-        let unit = a.md_unit.unwrap_or_default();
-        match read_survey_csv(text.as_bytes(), &cols)
-            .map_err(|e| anyhow!(e).context(name.clone()))?
-        {
-            SurveyCsv::Stations(g) => {
-                let many = g.len() > 1 || g.iter().any(|g| !g.name.is_empty());
-                (
-                    station_groups(g, a, reference.as_ref())?,
-                    unit,
-                    SourceKind::Stations,
-                    many,
-                )
-            }
-            SurveyCsv::Corrected(g) => {
-                let many = g.len() > 1 || g.iter().any(|g| !g.name.is_empty());
-                (
-                    corrected_groups(g, a, reference.as_ref())
-                        .map_err(|e| e.context(name.clone()))?,
-                    unit,
-                    SourceKind::CorrectOutput,
-                    many,
-                )
+        if tool != ToolCodeArg::None {
+            match &a.reference {
+                None => {
+                    return Err(usage(
+                        "--tool-code needs the reference field (the weighting functions use the field, \
+                         dip and declination): give --field-nt F --dip-deg D --declination-deg δ, or \
+                         --lat --lon --date; or --tool-code none for positions only",
+                    ));
+                }
+                Some(r) if r.declination_deg().is_none() => {
+                    return Err(usage(
+                        "--tool-code needs the declination (the weighting functions use the magnetic \
+                         azimuth): give --declination-deg δ, or --lat --lon --date",
+                    ));
+                }
+                Some(_) => {}
             }
         }
-    };
+        if tool == ToolCodeArg::None && (a.error_model.is_some() || a.reference_quality.is_some()) {
+            return Err(usage(
+                "--error-model and --reference-quality need an error model: not with --tool-code none",
+            ));
+        }
+        Ok(Self {
+            a,
+            model: ErrorModelChoice::new(&tool, a)?,
+        })
+    }
+
+    /// Reads the error model and `input` and makes the survey.
+    pub fn run(mut self, input: &TextSource) -> Result<SurveyOutput, SurveyRunError> {
+        if let Some(m) = self.model.as_mut() {
+            m.load_file(self.a)?;
+        }
+        let name = input.name();
+        let text = input.read_text(SurveyFile::Input(name.clone()))?;
+        let a = self.a;
+        let reference = a.reference;
+        let (groups, unit, source, grouped) = if is_xml(&text) {
+            let t = read_witsml(text.trim_start_matches('\u{feff}')).map_err(|error| {
+                SurveyRunError::Witsml {
+                    file: name.clone(),
+                    error,
+                }
+            })?;
+            let many = t.len() > 1;
+            let (g, u) = witsml_groups(&name, t, a, reference.as_ref())?;
+            (g, u, SourceKind::Witsml, many)
+        } else {
+            let cols = CsvColumns {
+                md: a.md_column.clone(),
+                inc: a.inc_column.clone(),
+                azi: a.azi_column.clone(),
+                group_by: a.group_by.clone(),
+                delimiter: Some(a.delimiter),
+            };
+            let unit = a.md_unit.unwrap_or_default();
+            let read =
+                read_survey_csv(text.as_bytes(), &cols).map_err(|error| SurveyRunError::Csv {
+                    file: name.clone(),
+                    error,
+                })?;
+            match read {
+                SurveyCsv::Stations(g) => {
+                    let many = g.len() > 1 || g.iter().any(|g| !g.name.is_empty());
+                    (
+                        station_groups(g, a, reference.as_ref())?,
+                        unit,
+                        SourceKind::Stations,
+                        many,
+                    )
+                }
+                SurveyCsv::Corrected(g) => {
+                    let many = g.len() > 1 || g.iter().any(|g| !g.name.is_empty());
+                    (
+                        corrected_groups(&name, g, a, reference.as_ref())?,
+                        unit,
+                        SourceKind::CorrectOutput,
+                        many,
+                    )
+                }
+            }
+        };
+        make(a, &self.model, &name, groups, unit, source, grouped)
+    }
+}
+
+/// The rows and summaries of the groups read from the input `name`.
+fn make(
+    a: &SurveyOptions,
+    model: &Option<ErrorModelChoice>,
+    name: &str,
+    groups: Vec<GroupIn>,
+    unit: MdUnit,
+    source: SourceKind,
+    grouped: bool,
+) -> Result<SurveyOutput, SurveyRunError> {
+    let reference = a.reference;
     let lu = length_unit(unit);
     let has_raw = groups.iter().any(|g| g.raw.is_some());
     // A model implies a tool code, which the checks above gave a reference.
-    let env = match (&model, reference.as_ref()) {
+    let env = match (model, reference.as_ref()) {
         (Some(_), Some(r)) => Some(environment(r, a)),
         _ => None,
     };
@@ -634,10 +682,10 @@ pub fn survey(
     let mut summaries = Vec::new();
     for g in &groups {
         if g.stations.is_empty() {
-            bail!(
-                "{name}: group '{}': no usable station (every reading screened out): an empty survey",
-                g.name
-            );
+            return Err(SurveyRunError::EmptyGroup {
+                file: name.to_string(),
+                group: g.name.clone(),
+            });
         }
         let tie_on = match a.tie_on {
             Some([md, tvd, north, east]) => TieOn {
@@ -650,20 +698,25 @@ pub fn survey(
             None => g.tie_on.unwrap_or_default(),
         };
         let traj =
-            minimum_curvature(&g.stations, &tie_on, lu).map_err(|e| station_error(e, &name, g))?;
+            minimum_curvature(&g.stations, &tie_on, lu).map_err(|e| station_error(e, name, g))?;
         let raw = match &g.raw {
             Some(r) => {
-                Some(minimum_curvature(r, &tie_on, lu).map_err(|e| station_error(e, &name, g))?)
+                Some(minimum_curvature(r, &tie_on, lu).map_err(|e| station_error(e, name, g))?)
             }
             None => None,
         };
         let shifts = raw.as_ref().map(|r| sv::horizontal_shifts(&traj, r));
         let vs = a.vs_azimuth_deg.map(|v| traj.vertical_section(v));
-        let unc = match (&model, &env) {
-            (Some(m), Some(env)) => Some(
-                m.run(g, &traj, raw.as_ref(), env, a)
-                    .map_err(|e| e.context(format!("{name}: group '{}'", g.name)))?,
-            ),
+        let unc = match (model, &env) {
+            (Some(m), Some(env)) => {
+                Some(m.run(g, &traj, raw.as_ref(), env, a).map_err(|error| {
+                    SurveyRunError::Model {
+                        file: name.to_string(),
+                        group: g.name.clone(),
+                        error,
+                    }
+                })?)
+            }
             _ => None,
         };
         for (i, p) in traj.points.iter().enumerate() {
@@ -674,7 +727,7 @@ pub fn survey(
                             v: f64,
                             decimals: usize,
                             angle: bool|
-             -> Result<()> {
+             -> Result<(), SurveyRunError> {
                 if !row.is_empty() {
                     row.push(b',');
                 }
@@ -684,11 +737,11 @@ pub fn survey(
                 } else {
                     push_fixed(row, v, decimals)
                 };
-                r.map_err(|_| {
-                    anyhow!(
-                        "internal error: {name}: {}: column '{column}' would be {v}, not a finite number; nothing is written (please report this input)",
-                        g.places[i]
-                    )
+                r.map_err(|_| SurveyRunError::NotFinite {
+                    file: name.to_string(),
+                    place: g.places[i].clone(),
+                    column: column.to_string(),
+                    value: v,
                 })
             };
             let group_cell = grouped.then(|| {
@@ -747,7 +800,7 @@ pub fn survey(
             if !f.is_empty() {
                 flagged.push(FlaggedOut {
                     md: traj.points[i].md,
-                    place: g.places[i].clone(),
+                    place: g.places[i].to_string(),
                     flags: f,
                 });
             }

@@ -18,11 +18,15 @@ pub mod witsml;
 
 mod command;
 mod csv_in;
+mod error;
 mod model;
+mod place;
 mod types;
 
-pub use command::{ColumnValues, GroupSummaryOut, SurveyOutput, survey};
+pub use command::{ColumnValues, GroupSummaryOut, Survey, SurveyOutput, survey};
+pub use error::{CorrectSummaryError, InputLocation, ModelError, StationColumn, SurveyRunError};
 pub use model::tool_code_list;
+pub use place::Place;
 
 pub use csv_in::{
     CorrectedGroup, CorrectedSample, CsvColumns, InStation, StationGroup, SurveyCsv,
@@ -30,6 +34,6 @@ pub use csv_in::{
 };
 
 pub use types::{
-    AziRef, DEFAULT_SIGMA, MdUnit, ReferenceQuality, SurveyOptions, TextSource, ToolCodeArg,
-    parse_tool_code,
+    AziRef, CorrectionUnknown, DEFAULT_SIGMA, MdUnit, ReadError, ReferenceQuality, SurveyFile,
+    SurveyOptions, TextSource, ToolCodeArg, parse_tool_code,
 };

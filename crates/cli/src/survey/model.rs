@@ -2,15 +2,15 @@
 //! `auto` from what was done), the model (built in, or `--error-model`),
 //! and formatting the library's uncertainty (`magfix::survey::propagate`).
 
+use super::error::{ModelError, SurveyRunError, usage};
 use super::types::{
-    Correction, GroupView, ReferenceQuality, StationFlag, SurveyOptions, ToolCodeArg, ToolCodeOut,
-    usage,
+    Correction, GroupView, ReferenceQuality, StationFlag, SurveyFile, SurveyOptions, ToolCodeArg,
+    ToolCodeOut,
 };
-use anyhow::{Result, anyhow};
 use magfix::core::Reference;
 use magfix::survey::{
     self as sv, AzimuthReference, Ellipse, Environment, ErrorModel, MagneticCorrection, StationQc,
-    SurveyError, Trajectory, Uncertainty, owsg_mwd_code, propagate, tool_codes,
+    Trajectory, Uncertainty, owsg_mwd_code, propagate, tool_codes,
 };
 use serde::Serialize;
 
@@ -39,9 +39,15 @@ const COV_DECIMALS: usize = 6;
 /// Decimals of the ellipse's azimuth.
 const DEG_DECIMALS: usize = 6;
 
+/// The tool code asked for, when an error model is.
+enum Tool {
+    Auto,
+    Code(String),
+}
+
 /// The error model asked for.
 pub(crate) struct ErrorModelChoice {
-    tool: ToolCodeArg,
+    tool: Tool,
     /// The models of `--error-model`, with its name.
     file: Option<(String, Vec<ErrorModel>)>,
     quality: ReferenceQuality,
@@ -103,10 +109,12 @@ pub fn uncorrected_code(q: ReferenceQuality) -> &'static str {
 impl ErrorModelChoice {
     /// `None` for `--tool-code none`. A built-in code that does not exist
     /// is a usage error listing the valid ones.
-    pub fn new(tool: &ToolCodeArg, a: &SurveyOptions) -> Result<Option<Self>> {
-        if *tool == ToolCodeArg::None {
-            return Ok(None);
-        }
+    pub fn new(tool: &ToolCodeArg, a: &SurveyOptions) -> Result<Option<Self>, SurveyRunError> {
+        let chosen = match tool {
+            ToolCodeArg::None => return Ok(None),
+            ToolCodeArg::Auto => Tool::Auto,
+            ToolCodeArg::Code(c) => Tool::Code(c.clone()),
+        };
         if let (ToolCodeArg::Code(c), None) = (tool, &a.error_model) {
             if let Err(e) = ErrorModel::builtin(c) {
                 return Err(usage(format!("--tool-code {c}: {e}")));
@@ -118,43 +126,43 @@ impl ErrorModelChoice {
             ));
         }
         Ok(Some(Self {
-            tool: tool.clone(),
+            tool: chosen,
             file: None,
             quality: a.reference_quality.unwrap_or(ReferenceQuality::Srgm),
         }))
     }
 
     /// Reads `--error-model` (after the files were checked distinct).
-    pub fn load_file(&mut self, a: &SurveyOptions) -> Result<()> {
+    pub fn load_file(&mut self, a: &SurveyOptions) -> Result<(), SurveyRunError> {
         if let Some(src) = &a.error_model {
-            let name = format!("--error-model {}", src.name());
-            let text = src.read_text(&name)?;
+            let file = SurveyFile::ErrorModel(src.name());
+            let text = src.read_text(file.clone())?;
             let models =
-                ErrorModel::all_from_csv(&text).map_err(|e| anyhow!(e).context(name.clone()))?;
-            if let ToolCodeArg::Code(c) = &self.tool {
+                ErrorModel::all_from_csv(&text).map_err(|error| SurveyRunError::ModelFile {
+                    file: file.clone(),
+                    error,
+                })?;
+            if let Tool::Code(c) = &self.tool {
                 if !models.iter().any(|m| m.code.eq_ignore_ascii_case(c)) {
-                    return Err(anyhow!(
-                        "{name}: no tool code '{c}'; the file has: {}",
-                        models
-                            .iter()
-                            .map(|m| m.code.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ));
+                    return Err(SurveyRunError::NoToolCode {
+                        file,
+                        code: c.clone(),
+                        available: models.iter().map(|m| m.code.clone()).collect(),
+                    });
                 }
             }
-            self.file = Some((name, models));
+            self.file = Some((src.name(), models));
         }
         Ok(())
     }
 
-    fn model(&self, code: &str) -> Result<ErrorModel> {
+    fn model(&self, code: &str) -> Result<ErrorModel, ModelError> {
         if let Some((_, models)) = &self.file {
             if let Some(m) = models.iter().find(|m| m.code.eq_ignore_ascii_case(code)) {
                 return Ok(m.clone());
             }
         }
-        ErrorModel::builtin(code).map_err(|e| anyhow!(e))
+        ErrorModel::builtin(code).map_err(ModelError::Builtin)
     }
 
     /// Propagates the model along a group's trajectories: the corrected
@@ -167,41 +175,36 @@ impl ErrorModelChoice {
         raw: Option<&Trajectory>,
         env: &Environment,
         a: &SurveyOptions,
-    ) -> Result<GroupUnc> {
+    ) -> Result<GroupUnc, ModelError> {
         let (code, why) = match &self.tool {
-            ToolCodeArg::Code(c) => (c.clone(), "given with --tool-code".to_string()),
-            ToolCodeArg::Auto => match &g.correction {
-                Some(c) => {
+            Tool::Code(c) => (c.clone(), "given with --tool-code".to_string()),
+            Tool::Auto => match &g.correction {
+                Ok(c) => {
                     let (code, why) = auto_code(c, self.quality);
                     (code.to_string(), format!("--tool-code auto: {why}"))
                 }
-                None => {
-                    return Err(anyhow!(
-                        "--tool-code auto cannot choose a code: {}",
-                        g.correction_unknown
-                            .as_deref()
-                            .unwrap_or("what was done is not known")
-                    ));
-                }
+                Err(unknown) => return Err(ModelError::AutoCannotChoose(unknown.clone())),
             },
-            // `Models::new` returns no models for `--tool-code none`.
-            ToolCodeArg::None => return Err(anyhow!("--tool-code none: no error model")),
         };
         let model = self.model(&code)?;
-        let fail = |e: SurveyError| anyhow!(e).context(format!("error model {code}"));
-        let u = propagate(traj, &model, env).map_err(fail)?;
+        let u = propagate(traj, &model, env).map_err(|error| ModelError::Propagate {
+            code: code.clone(),
+            error,
+        })?;
         let raw_code = uncorrected_code(self.quality);
         let raw_u = match raw {
-            Some(r) => Some(
-                propagate(r, &self.model(raw_code)?, env)
-                    .map_err(|e| anyhow!(e).context(format!("error model {raw_code}")))?,
-            ),
+            Some(r) => Some(propagate(r, &self.model(raw_code)?, env).map_err(|error| {
+                ModelError::Propagate {
+                    code: raw_code.to_string(),
+                    error,
+                }
+            })?),
             None => None,
         };
         Ok(GroupUnc {
             code: model.code.clone(),
             why,
-            correction: g.correction.clone(),
+            correction: g.correction.clone().ok(),
             u,
             raw: raw_u.map(|u| (raw_code.to_string(), u)),
             sigma: a.sigma,
@@ -277,8 +280,8 @@ impl GroupUnc {
         row: &mut Vec<u8>,
         i: usize,
         flags: &[StationFlag],
-        cell: &mut dyn FnMut(&mut Vec<u8>, &str, f64, usize) -> Result<()>,
-    ) -> Result<[String; 2]> {
+        cell: &mut dyn FnMut(&mut Vec<u8>, &str, f64, usize) -> Result<(), SurveyRunError>,
+    ) -> Result<[String; 2], SurveyRunError> {
         let s = &self.u.stations[i];
         let c = &s.cov;
         for (name, v) in [

@@ -1,22 +1,16 @@
 //! The types the files of `survey/` share: the options of `magfix survey`
 //! ([`SurveyOptions`] and its parts), the units and azimuth references of
 //! the inputs, a group of stations ready for the library and its flags.
-//! This file imports nothing from `survey/`, so the others import it and
+//! This file imports only `place.rs` from `survey/`, so the others import it and
 //! not each other in a cycle (`command.rs` → `model.rs` → `types.rs`,
 //! `witsml.rs` → `types.rs`).
 
-use crate::opts::UsageError;
-use anyhow::{Context, Result, anyhow};
+use super::place::Place;
 use magfix::core::Reference;
 use magfix::survey::{Station, TieOn};
 use serde::Serialize;
 use std::io::Read;
 use std::path::PathBuf;
-
-/// A [`UsageError`] as an `anyhow` error.
-pub(crate) fn usage(msg: impl Into<String>) -> anyhow::Error {
-    UsageError(msg.into()).into()
-}
 
 /// `--tool-code`: an OWSG code, `auto` or `none`.
 ///
@@ -125,7 +119,7 @@ impl TextSource {
     }
 
     /// The whole text (a survey is small); errors name it `what`.
-    pub(crate) fn read_text(&self, what: &str) -> Result<String> {
+    pub(crate) fn read_text(&self, what: SurveyFile) -> Result<String, ReadError> {
         match self {
             TextSource::File(p) => read_input(p, what),
             TextSource::Text { text, .. } => Ok(text.clone()),
@@ -141,7 +135,7 @@ impl TextSource {
 /// let o = SurveyOptions { md_column: Some("depth".into()), ..SurveyOptions::default() };
 /// assert_eq!((o.delimiter, o.sigma), (b',', DEFAULT_SIGMA));
 /// let input = TextSource::Text { name: "s.csv".into(), text: "depth,inc,azi\n0,0,0\n100,5,90\n".into() };
-/// assert_eq!(survey(&o, &input, || Ok(()))?.summaries.len(), 1);
+/// assert_eq!(survey(&o, &input)?.summaries.len(), 1);
 /// # Ok::<(), anyhow::Error>(())
 /// ```
 #[derive(Debug, Clone)]
@@ -247,7 +241,7 @@ impl std::fmt::Display for Correction {
 ///     reference: Some(Reference::new(50_000.0, 70.0)?.with_declination(0.0)?),
 ///     ..SurveyOptions::default()
 /// };
-/// let out = survey(&o, &input, || Ok(()))?;
+/// let out = survey(&o, &input)?;
 /// let qc = out.columns.iter().find(|(n, _)| n == "qc").map(|(_, v)| v);
 /// let Some(ColumnValues::Texts(qc)) = qc else { panic!("{qc:?}") };
 /// assert_eq!(qc.last().map(String::as_str), Some("ax_exclusion_band"));
@@ -278,7 +272,7 @@ impl StationFlag {
     ///     reference: Some(Reference::new(50_000.0, 70.0)?.with_declination(0.0)?),
     ///     ..SurveyOptions::default()
     /// };
-    /// let j = serde_json::to_value(&survey(&o, &input, || Ok(()))?.summaries[0])?;
+    /// let j = serde_json::to_value(&survey(&o, &input)?.summaries[0])?;
     /// assert_eq!(j["flagged"][0]["flags"][0], "ax_exclusion_band");
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
@@ -296,15 +290,14 @@ impl StationFlag {
 pub(crate) struct GroupIn {
     pub(super) name: String,
     pub(super) stations: Vec<Station>,
-    /// Where each station is in the file ("line 5", an XML place).
-    pub(super) places: Vec<String>,
+    /// Where each station is in the file.
+    pub(super) places: Vec<Place>,
     /// The uncorrected azimuths' stations (a `correct` output).
     pub(super) raw: Option<Vec<Station>>,
     pub(super) flags: Vec<Vec<StationFlag>>,
-    /// What was done, when the input says; `None` when it cannot tell.
-    pub(crate) correction: Option<Correction>,
-    /// Why `correction` is `None` (for the error of `--tool-code auto`).
-    pub(crate) correction_unknown: Option<String>,
+    /// What was done, or why the input cannot tell (for the error of
+    /// `--tool-code auto`).
+    pub(crate) correction: Result<Correction, CorrectionUnknown>,
     pub(super) tie_on: Option<TieOn>,
     pub(super) readings: usize,
     pub(super) readings_excluded: usize,
@@ -322,24 +315,113 @@ pub(super) struct UnusableOut {
 /// A group as the error model sees it.
 pub(crate) type GroupView = GroupIn;
 
+/// Why `--tool-code auto` cannot tell what was done to a group.
+///
+/// ```
+/// use magfix_cli::survey::CorrectionUnknown;
+/// let w = CorrectionUnknown::NoSummaryGroup("run1".into());
+/// assert_eq!(w.to_string(), "--correct-summary has no group 'run1'");
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum CorrectionUnknown {
+    /// A WITSML trajectory surveyed with a tool that is not a magnetic MWD
+    /// tool (its `typeSurveyTool`).
+    NotMwd(String),
+    /// The `magfix correct --summary` JSON has no such group.
+    NoSummaryGroup(String),
+    /// A `correct` output whose azimuths were corrected, without its summary.
+    NoSummary,
+}
+
+impl std::fmt::Display for CorrectionUnknown {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CorrectionUnknown::NotMwd(tool) => write!(
+                f,
+                "the stations were surveyed with '{tool}' (typeSurveyTool), not a magnetic MWD tool: no MWD tool code applies"
+            ),
+            CorrectionUnknown::NoSummaryGroup(g) => {
+                write!(f, "--correct-summary has no group '{g}'")
+            }
+            CorrectionUnknown::NoSummary => f.write_str(
+                "the azimuths were corrected, but the file does not say by which method: give --correct-summary (the `magfix correct --summary` JSON) or --tool-code",
+            ),
+        }
+    }
+}
+
+/// Which text a [`ReadError`] is about, with its name: the survey input,
+/// or the file an option names.
+///
+/// ```
+/// use magfix_cli::survey::SurveyFile;
+/// assert_eq!(SurveyFile::Input("s.csv".into()).to_string(), "s.csv");
+/// assert_eq!(SurveyFile::ErrorModel("m.csv".into()).to_string(), "--error-model m.csv");
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum SurveyFile {
+    /// The survey (IN).
+    Input(String),
+    /// `--correct-summary`.
+    CorrectSummary(String),
+    /// `--error-model`.
+    ErrorModel(String),
+}
+
+impl std::fmt::Display for SurveyFile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SurveyFile::Input(n) => f.write_str(n),
+            SurveyFile::CorrectSummary(n) => write!(f, "--correct-summary {n}"),
+            SurveyFile::ErrorModel(n) => write!(f, "--error-model {n}"),
+        }
+    }
+}
+
+/// A text that cannot be read whole.
+///
+/// ```
+/// use magfix_cli::survey::{ReadError, SurveyFile};
+/// let e = ReadError::NotUtf8 { what: SurveyFile::Input("s.csv".into()), line: 3 };
+/// assert_eq!(e.to_string(), "s.csv: line 3: not valid UTF-8 text (the whole file must be UTF-8)");
+/// ```
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    /// The file cannot be opened or read.
+    #[error("cannot read {what}")]
+    Io {
+        /// The text.
+        what: SurveyFile,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Bytes that are not UTF-8.
+    #[error("{what}: line {line}: not valid UTF-8 text (the whole file must be UTF-8)")]
+    NotUtf8 {
+        /// The text.
+        what: SurveyFile,
+        /// The 1-based line of the first bad byte.
+        line: u64,
+    },
+}
+
 /// Reads the whole input (a survey is small); errors name it.
-fn read_input(path: &std::path::Path, name: &str) -> Result<String> {
+fn read_input(path: &std::path::Path, what: SurveyFile) -> Result<String, ReadError> {
     let mut bytes = Vec::new();
-    if path.as_os_str() == "-" {
-        std::io::stdin()
-            .lock()
-            .read_to_end(&mut bytes)
-            .with_context(|| format!("cannot read {name}"))?;
+    let read = if path.as_os_str() == "-" {
+        std::io::stdin().lock().read_to_end(&mut bytes)
     } else {
-        std::fs::File::open(path)
-            .and_then(|mut f| f.read_to_end(&mut bytes))
-            .with_context(|| format!("cannot read {name}"))?;
+        std::fs::File::open(path).and_then(|mut f| f.read_to_end(&mut bytes))
+    };
+    if let Err(source) = read {
+        return Err(ReadError::Io { what, source });
     }
     String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let b = e.as_bytes();
-        let line = 1 + b[..at].iter().filter(|&&c| c == b'\n').count();
-        anyhow!("{name}: line {line}: not valid UTF-8 text (the whole file must be UTF-8)")
+        let line = 1 + b[..at].iter().filter(|&&c| c == b'\n').count() as u64;
+        ReadError::NotUtf8 { what, line }
     })
 }
 

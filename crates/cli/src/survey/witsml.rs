@@ -22,41 +22,8 @@
 //! # Ok::<(), magfix_cli::survey::witsml::WitsmlError>(())
 //! ```
 
+pub use super::place::XmlPlace;
 use super::types::{AziRef, MdUnit};
-
-/// Where in the XML text a problem is: 1-based line and column, the
-/// element's name and the `uid` of the station (or trajectory) it belongs to.
-///
-/// ```
-/// use magfix_cli::survey::witsml::XmlPlace;
-/// let p = XmlPlace { line: 3, column: 7, element: "incl".into(), uid: Some("s1".into()) };
-/// assert_eq!(p.to_string(), "line 3, column 7, element <incl> of trajectoryStation uid 's1'");
-/// ```
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct XmlPlace {
-    /// 1-based line of the element's start tag.
-    pub line: u32,
-    /// 1-based column of the element's start tag.
-    pub column: u32,
-    /// The element's local name.
-    pub element: String,
-    /// The `uid` attribute of the enclosing `trajectoryStation`, if any.
-    pub uid: Option<String>,
-}
-
-impl std::fmt::Display for XmlPlace {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "line {}, column {}, element <{}>",
-            self.line, self.column, self.element
-        )?;
-        if let Some(u) = &self.uid {
-            write!(f, " of trajectoryStation uid '{u}'")?;
-        }
-        Ok(())
-    }
-}
 
 /// Errors of [`read_witsml`].
 ///

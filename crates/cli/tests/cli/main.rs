@@ -10,4 +10,5 @@ mod regressions;
 mod report;
 mod simulate;
 mod survey;
+mod survey_errors;
 mod util;
