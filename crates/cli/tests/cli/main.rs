@@ -11,4 +11,5 @@ mod regressions;
 mod report;
 mod simulate;
 mod survey;
+mod survey_errors;
 mod util;
