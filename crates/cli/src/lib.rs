@@ -17,6 +17,7 @@
 //! # Ok::<(), magfix_cli::input::InputError>(())
 //! ```
 #![warn(missing_docs)]
+#![warn(unreachable_pub)]
 
 pub mod frame;
 pub mod input;

@@ -260,13 +260,13 @@ pub(crate) struct GroupReport {
 
 impl GroupReport {
     /// The requested run.
-    pub fn primary(&self) -> &Run {
+    pub(crate) fn primary(&self) -> &Run {
         &self.runs[self.primary]
     }
 
     /// The first successful run (requested first, then the others in order)
     /// whose summary has what `pick` looks for.
-    pub fn provider<T>(
+    pub(crate) fn provider<T>(
         &self,
         pick: impl Fn(&GroupSummary) -> Option<&T>,
     ) -> Option<(&Run, &Extract, &T)> {

@@ -84,7 +84,7 @@ const DEG_DECIMALS: usize = 6;
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum SourceKind {
+pub(crate) enum SourceKind {
     /// A station CSV.
     Stations,
     /// The output of `magfix correct`.

@@ -15,7 +15,7 @@ use magfix::survey::{
 use serde::Serialize;
 
 /// The columns an error model adds, in order.
-pub const UNCERTAINTY_COLUMNS: [&str; 14] = [
+pub(crate) const UNCERTAINTY_COLUMNS: [&str; 14] = [
     "cov_nn",
     "cov_ee",
     "cov_vv",
@@ -50,7 +50,7 @@ pub(crate) struct ErrorModelChoice {
 /// The environment of the error model: the reference's field, dip and
 /// declination, the grid convergence (0 when not given: the trajectory's
 /// azimuths are true), gravity.
-pub fn environment(r: &Reference, a: &SurveyOptions) -> Environment {
+pub(crate) fn environment(r: &Reference, a: &SurveyOptions) -> Environment {
     Environment {
         field_nt: r.total_nt(),
         dip_deg: r.dip_deg(),
@@ -61,8 +61,17 @@ pub fn environment(r: &Reference, a: &SurveyOptions) -> Environment {
     }
 }
 
-/// The list printed by `--list-tool-codes`: every built-in code and its
-/// long name.
+/// The list printed by `magfix survey --list-tool-codes`: every built-in
+/// code and its long name, one a line, the codes padded to one width. The
+/// binary prints it; it is public for that reason only.
+///
+/// ```
+/// let list = magfix_cli::survey::tool_code_list();
+/// assert_eq!(list.lines().count(), magfix::survey::tool_codes().len());
+/// let first = list.lines().next().unwrap();
+/// assert!(first.starts_with("MWD+SRGM "));
+/// assert!(first.ends_with("OWSG MWD + SRGM"));
+/// ```
 pub fn tool_code_list() -> String {
     let codes = tool_codes();
     let w = codes.iter().map(|c| c.code.len()).max().unwrap_or(0);
@@ -76,7 +85,7 @@ pub fn tool_code_list() -> String {
 /// The OWSG code for what was done, with the reference's quality, and why
 /// (`magfix::survey::owsg_mwd_code`: set A has no plain IFR2 code, and
 /// defines +MS only with IFR).
-pub fn auto_code(c: &Correction, q: ReferenceQuality) -> (&'static str, String) {
+pub(crate) fn auto_code(c: &Correction, q: ReferenceQuality) -> (&'static str, String) {
     let correction = match c {
         Correction::Nothing => MagneticCorrection::Nothing,
         Correction::Axial => MagneticCorrection::Axial,
@@ -96,14 +105,14 @@ pub fn auto_code(c: &Correction, q: ReferenceQuality) -> (&'static str, String) 
 }
 
 /// The code of the uncorrected survey with the same reference.
-pub fn uncorrected_code(q: ReferenceQuality) -> &'static str {
+pub(crate) fn uncorrected_code(q: ReferenceQuality) -> &'static str {
     auto_code(&Correction::Nothing, q).0
 }
 
 impl ErrorModelChoice {
     /// `None` for `--tool-code none`. A built-in code that does not exist
     /// is a usage error listing the valid ones.
-    pub fn new(tool: &ToolCodeArg, a: &SurveyOptions) -> Result<Option<Self>> {
+    pub(crate) fn new(tool: &ToolCodeArg, a: &SurveyOptions) -> Result<Option<Self>> {
         if *tool == ToolCodeArg::None {
             return Ok(None);
         }
@@ -125,7 +134,7 @@ impl ErrorModelChoice {
     }
 
     /// Reads `--error-model` (after the files were checked distinct).
-    pub fn load_file(&mut self, a: &SurveyOptions) -> Result<()> {
+    pub(crate) fn load_file(&mut self, a: &SurveyOptions) -> Result<()> {
         if let Some(src) = &a.error_model {
             let name = format!("--error-model {}", src.name());
             let text = src.read_text(&name)?;
@@ -160,7 +169,7 @@ impl ErrorModelChoice {
     /// Propagates the model along a group's trajectories: the corrected
     /// one under the group's code, the raw one (a `correct` output) under
     /// the uncorrected code.
-    pub fn run(
+    pub(crate) fn run(
         &self,
         g: &GroupView,
         traj: &Trajectory,
@@ -221,7 +230,7 @@ pub(crate) struct GroupUnc {
 
 /// An ellipse at the last station.
 #[derive(Serialize)]
-pub struct EllipseOut {
+pub(crate) struct EllipseOut {
     /// The tool code.
     code: String,
     /// The trajectory it is about (`corrected` or `raw`).
@@ -236,7 +245,7 @@ pub struct EllipseOut {
 
 /// The summary's ellipses at the last station.
 #[derive(Serialize)]
-pub struct BottomEllipses {
+pub(crate) struct BottomEllipses {
     /// Number of standard deviations (`--sigma`).
     sigma: f64,
     corrected: EllipseOut,
@@ -272,7 +281,7 @@ fn ellipse_out(
 impl GroupUnc {
     /// Appends the uncertainty cells of station `i` (a leading delimiter
     /// before each); returns the two text cells (tool code, qc).
-    pub fn push_cells(
+    pub(crate) fn push_cells(
         &self,
         row: &mut Vec<u8>,
         i: usize,
@@ -323,7 +332,7 @@ impl GroupUnc {
     }
 
     /// The model's flags of station `i`.
-    pub fn flags(&self, i: usize) -> Vec<StationFlag> {
+    pub(crate) fn flags(&self, i: usize) -> Vec<StationFlag> {
         match self.u.stations[i].qc {
             StationQc::ExclusionBand => vec![StationFlag::AxExclusionBand],
             _ => Vec::new(),
@@ -331,7 +340,7 @@ impl GroupUnc {
     }
 
     /// The summary's tool code.
-    pub fn tool_code(&self) -> ToolCodeOut {
+    pub(crate) fn tool_code(&self) -> ToolCodeOut {
         ToolCodeOut {
             code: self.code.clone(),
             correction: self.correction.clone(),
@@ -340,7 +349,7 @@ impl GroupUnc {
     }
 
     /// The summary's ellipses at the last station.
-    pub fn bottom_ellipses(&self) -> Option<BottomEllipses> {
+    pub(crate) fn bottom_ellipses(&self) -> Option<BottomEllipses> {
         Some(BottomEllipses {
             sigma: self.sigma,
             corrected: ellipse_out(&self.code, "corrected", &self.u, self.sigma)?,

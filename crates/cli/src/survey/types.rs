@@ -255,7 +255,7 @@ impl std::fmt::Display for Correction {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum StationFlag {
+pub(crate) enum StationFlag {
     /// No usable reading had an azimuth (vertical): 0° was used, which
     /// does not move the position at zero inclination.
     AzimuthUndefined,
@@ -282,7 +282,7 @@ impl StationFlag {
     /// assert_eq!(j["flagged"][0]["flags"][0], "ax_exclusion_band");
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
-    pub fn as_str(self) -> &'static str {
+    pub(crate) fn as_str(self) -> &'static str {
         match self {
             StationFlag::AzimuthUndefined => "azimuth_undefined",
             StationFlag::ReadingsExcluded => "readings_excluded",

@@ -97,7 +97,7 @@ pub(crate) struct Panel {
 }
 
 impl Panel {
-    pub fn new(
+    pub(crate) fn new(
         title: impl Into<String>,
         x_desc: impl Into<String>,
         y_desc: impl Into<String>,
