@@ -54,9 +54,19 @@ impl TryFrom<ReferenceFields> for Reference {
     }
 }
 
+/// Whether `v` is a valid total field, nT: positive and finite.
+const fn total_ok(v: f64) -> bool {
+    v.is_finite() && v > 0.0
+}
+
+/// Whether `v` is a finite angle within ±`limit` degrees.
+const fn angle_ok(v: f64, limit: f64) -> bool {
+    v.is_finite() && -limit <= v && v <= limit
+}
+
 /// Checks an angle against ±`limit` degrees.
 fn angle_within(what: &str, v: f64, limit: f64) -> Result<f64, CoreError> {
-    if v.is_finite() && (-limit..=limit).contains(&v) {
+    if angle_ok(v, limit) {
         Ok(v)
     } else {
         Err(CoreError::InvalidReference(format!(
@@ -95,7 +105,7 @@ impl Reference {
     /// assert!(Reference::new(48_000.0, 91.0).is_err());
     /// ```
     pub fn new(total_nt: f64, dip_deg: f64) -> Result<Self, CoreError> {
-        if !(total_nt.is_finite() && total_nt > 0.0) {
+        if !total_ok(total_nt) {
             return Err(CoreError::InvalidReference(format!(
                 "total field must be a positive number of nT, got {total_nt}"
             )));
@@ -107,6 +117,51 @@ impl Reference {
             declination_deg: None,
             grid_convergence_deg: None,
         })
+    }
+
+    /// [`Reference::new`] for constants: the same checks in a `const fn`,
+    /// `None` where `new` returns an error. In a `const` item, matching
+    /// `None` to a `panic!` turns a value out of range into a compile
+    /// error, so a literal reference needs no `unwrap` at run time.
+    ///
+    /// ```
+    /// use magfix_core::Reference;
+    /// const R: Reference = match Reference::new_const(50_000.0, 65.0) {
+    ///     Some(r) => r,
+    ///     None => panic!("out of range"),
+    /// };
+    /// assert_eq!(Some(R), Reference::new(50_000.0, 65.0).ok());
+    /// assert_eq!((R.total_nt(), R.dip_deg(), R.declination_deg()), (50_000.0, 65.0, None));
+    /// // The ranges of `new`, bounds included.
+    /// for (f, d) in [(0.0, 0.0), (-1.0, 10.0), (f64::NAN, 10.0), (f64::INFINITY, 10.0),
+    ///                (1.0, 90.000001), (1.0, -91.0), (1.0, f64::NAN)] {
+    ///     assert_eq!(Reference::new_const(f, d), None, "{f} {d}");
+    ///     assert!(Reference::new(f, d).is_err());
+    /// }
+    /// assert!(Reference::new_const(f64::MIN_POSITIVE, -90.0).is_some());
+    /// assert!(Reference::new_const(f64::MAX, 90.0).is_some());
+    /// ```
+    ///
+    /// A constant out of range does not compile:
+    ///
+    /// ```compile_fail
+    /// use magfix_core::Reference;
+    /// const R: Reference = match Reference::new_const(50_000.0, 95.0) {
+    ///     Some(r) => r,
+    ///     None => panic!("dip out of range"),
+    /// };
+    /// ```
+    pub const fn new_const(total_nt: f64, dip_deg: f64) -> Option<Self> {
+        if total_ok(total_nt) && angle_ok(dip_deg, 90.0) {
+            Some(Self {
+                total_nt,
+                dip_deg,
+                declination_deg: None,
+                grid_convergence_deg: None,
+            })
+        } else {
+            None
+        }
     }
 
     /// The same reference with a declination (degrees, positive east),

@@ -37,6 +37,21 @@
 //! # Ok::<(), magfix_sim::SimError>(())
 //! ```
 
+/// A [`magfix_core::Reference`] of literal total field (nT) and dip
+/// (degrees), checked when compiled: an inline `const` of
+/// [`magfix_core::Reference::new_const`], so a value out of range is a
+/// compile error and nothing is unwrapped at run time.
+macro_rules! const_reference {
+    ($total_nt:expr, $dip_deg:expr) => {
+        const {
+            match magfix_core::Reference::new_const($total_nt, $dip_deg) {
+                Some(r) => r,
+                None => panic!("reference field out of range"),
+            }
+        }
+    };
+}
+
 mod error;
 mod generate;
 mod limits;

@@ -105,9 +105,18 @@ impl EarthField {
 impl Default for RotationSpec {
     /// The paper's eight relative bearings at 30° inclination, 5° toolface
     /// steps (72 stations), 10 samples per station, F = 50 000 nT, D = 65°.
+    ///
+    /// ```
+    /// use magfix_core::Reference;
+    /// let s = magfix_sim::RotationSpec::default();
+    /// assert_eq!(s.reference, Reference::new(50_000.0, 65.0)?);
+    /// assert_eq!((s.inc_deg, s.samples_per_station), (30.0, 10));
+    /// assert_eq!(s.azimuths_deg, [30.0, 60.0, 120.0, 150.0, 210.0, 240.0, 300.0, 330.0]);
+    /// # Ok::<(), magfix_core::CoreError>(())
+    /// ```
     fn default() -> Self {
         Self {
-            reference: Reference::new(50_000.0, 65.0).expect("50 000 nT and 65° are in range"),
+            reference: const_reference!(50_000.0, 65.0),
             g_unit: GUnit::G,
             inc_deg: 30.0,
             azimuths_deg: vec![30.0, 60.0, 120.0, 150.0, 210.0, 240.0, 300.0, 330.0],
@@ -138,6 +147,7 @@ impl RotationSpec {
     /// ```
     /// use magfix_sim::{simulate_rotation, HardIronSpec, RotationSpec};
     /// let spec = RotationSpec::shared_iron_bench();
+    /// assert_eq!(Ok(spec.reference), magfix_core::Reference::new(50_050.0, 45.2));
     /// assert!(matches!(spec.errors.hard_iron, HardIronSpec::Fixed(_)));
     /// let sim = simulate_rotation(&spec, 1)?;
     /// assert_eq!(sim.groups.len(), 10);
@@ -148,7 +158,7 @@ impl RotationSpec {
     /// ```
     pub fn shared_iron_bench() -> Self {
         Self {
-            reference: Reference::new(50_050.0, 45.2).expect("50 050 nT and 45.2° are in range"),
+            reference: const_reference!(50_050.0, 45.2),
             inc_deg: 70.0,
             azimuths_deg: SHARED_IRON_BENCH_AZIMUTHS_DEG.to_vec(),
             errors: ErrorSpec {

@@ -130,10 +130,20 @@ pub struct WellSpec {
 
 impl Default for WellSpec {
     /// 150 stations every 30 m from 300 m, building 1.5°/30 m from 2° to 70°
-    /// while turning 0.5°/30 m from 40°; no spikes or bursts.
+    /// while turning 0.5°/30 m from 40°; no spikes or bursts; F = 50 000 nT,
+    /// D = 65°.
+    ///
+    /// ```
+    /// use magfix_core::Reference;
+    /// let s = magfix_sim::WellSpec::default();
+    /// assert_eq!(s.reference, Reference::new(50_000.0, 65.0)?);
+    /// assert_eq!((s.stations, s.md_start_m, s.md_step_m), (150, 300.0, 30.0));
+    /// assert_eq!((s.errors.spike_fraction, s.errors.bursts), (0.0, 0));
+    /// # Ok::<(), magfix_core::CoreError>(())
+    /// ```
     fn default() -> Self {
         Self {
-            reference: Reference::new(50_000.0, 65.0).expect("50 000 nT and 65° are in range"),
+            reference: const_reference!(50_000.0, 65.0),
             g_unit: GUnit::G,
             stations: 150,
             runs: 1,
