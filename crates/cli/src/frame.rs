@@ -49,6 +49,12 @@ use magfix::{CorrectOptions, GroupSummary};
 use std::collections::HashMap;
 
 /// The line reported for data row 0: the header is line 1.
+///
+/// ```
+/// use magfix_cli::frame::{line_of_row, FIRST_DATA_LINE};
+/// assert_eq!(FIRST_DATA_LINE, 2);
+/// assert_eq!(line_of_row(5), FIRST_DATA_LINE + 5);
+/// ```
 pub const FIRST_DATA_LINE: u64 = 2;
 
 /// The line reported for 0-based data row `row`.
@@ -61,6 +67,29 @@ pub fn line_of_row(row: usize) -> u64 {
 }
 
 /// A numeric column.
+///
+/// ```
+/// use magfix_cli::frame::{read_frame, FrameInput, NumberColumn};
+/// let names: Vec<String> = ["gx", "gy", "gz", "bx", "by", "bz"].map(String::from).into();
+/// let (zero, one) = ([0.0, 0.0], [1.0, 1.0]);
+/// // bx as text cells, parsed as a file's: spaces around a number are allowed.
+/// let bx = vec!["20000".to_string(), " 2.5e4 ".to_string()];
+/// let input = FrameInput {
+///     names: &names, group_by: None,
+///     readings: [NumberColumn::Floats(&zero), NumberColumn::Floats(&zero), NumberColumn::Floats(&one),
+///                NumberColumn::Texts(&bx), NumberColumn::Floats(&zero), NumberColumn::Floats(&one)],
+///     md: None, station: None, group: None,
+/// };
+/// let s = read_frame(&input, &Default::default())?;
+/// assert_eq!(s.groups[0].records[1].sample.b.x, 25_000.0);
+/// // A text that is not a number is refused with its line and column.
+/// let bad = vec!["20000".to_string(), "2,5e4".to_string()];
+/// let input = FrameInput { readings: [NumberColumn::Floats(&zero), NumberColumn::Floats(&zero),
+///     NumberColumn::Floats(&one), NumberColumn::Texts(&bad), NumberColumn::Floats(&zero),
+///     NumberColumn::Floats(&one)], ..input };
+/// assert!(read_frame(&input, &Default::default()).unwrap_err().to_string().starts_with("line 3, column 'bx'"));
+/// # Ok::<(), magfix_cli::frame::FrameError>(())
+/// ```
 #[derive(Debug, Clone, Copy)]
 pub enum NumberColumn<'a> {
     /// Floats; NaN is an empty cell.
@@ -135,6 +164,24 @@ pub fn header_names(raw: &[String]) -> Vec<String> {
 
 /// A label column: per row a code into `labels`, negative for an empty
 /// cell.
+///
+/// ```
+/// use magfix_cli::frame::{read_frame, FrameInput, LabelColumn, NumberColumn};
+/// let names: Vec<String> = ["station", "gx", "gy", "gz", "bx", "by", "bz"].map(String::from).into();
+/// let (zero, one) = ([0.0; 3], [1.0; 3]);
+/// // "s1" and " s1 " are one station once trimmed; code -1 is an empty cell.
+/// let labels: Vec<String> = vec!["s1".into(), " s1 ".into()];
+/// let input = FrameInput {
+///     names: &names, group_by: None,
+///     readings: [&zero, &zero, &one, &one, &zero, &one].map(|c| NumberColumn::Floats(c)),
+///     md: None, station: Some(LabelColumn { codes: &[0, 1, -1], labels: &labels }), group: None,
+/// };
+/// let s = read_frame(&input, &Default::default())?;
+/// let st: Vec<Option<u32>> = s.groups[0].records.iter().map(|r| r.station).collect();
+/// assert_eq!(st, [Some(0), Some(0), None]);
+/// assert_eq!(s.groups[0].stations, ["s1"]);
+/// # Ok::<(), magfix_cli::frame::FrameError>(())
+/// ```
 #[derive(Debug, Clone, Copy)]
 pub struct LabelColumn<'a> {
     /// Per row, an index into `labels` (negative: an empty cell).
@@ -174,6 +221,23 @@ impl LabelColumn<'_> {
 /// (every column of the frame: they decide the field numbers in errors);
 /// the data of the columns with a meaning are given, the others are the
 /// caller's to carry through.
+///
+/// ```
+/// use magfix_cli::frame::{read_frame, FrameInput, NumberColumn};
+/// // A column without a meaning ("note") is the caller's; it still counts
+/// // for the field numbers.
+/// let names: Vec<String> = ["note", "gx", "gy", "gz", "bx", "by", "bz", "MD"].map(String::from).into();
+/// let (zero, one, md) = ([0.0; 2], [1.0; 2], [100.0, f64::NAN]);
+/// let input = FrameInput {
+///     names: &names, group_by: None,
+///     readings: [&zero, &zero, &one, &one, &zero, &one].map(|c| NumberColumn::Floats(c)),
+///     md: Some(NumberColumn::Floats(&md)), station: None, group: None,
+/// };
+/// let s = read_frame(&input, &Default::default())?;
+/// let mds: Vec<Option<f64>> = s.groups[0].records.iter().map(|r| r.md).collect();
+/// assert_eq!(mds, [Some(100.0), None]);
+/// # Ok::<(), magfix_cli::frame::FrameError>(())
+/// ```
 #[derive(Debug, Clone, Copy)]
 pub struct FrameInput<'a> {
     /// All column names, in order.
@@ -191,6 +255,24 @@ pub struct FrameInput<'a> {
 }
 
 /// Why a frame cannot be read.
+///
+/// ```
+/// use magfix_cli::frame::{read_frame, FrameError, FrameInput, NumberColumn};
+/// let names: Vec<String> = ["gx", "gy", "gz", "bx", "by", "bz"].map(String::from).into();
+/// let (two, three) = ([0.0; 2], [1.0; 3]);
+/// // Columns of unequal lengths: the caller's mistake, not the data's.
+/// let input = FrameInput {
+///     names: &names, group_by: None,
+///     readings: [&two[..], &two, &three, &two, &two, &two].map(|c| NumberColumn::Floats(c)),
+///     md: None, station: None, group: None,
+/// };
+/// let err = read_frame(&input, &Default::default()).unwrap_err();
+/// assert!(matches!(err, FrameError::Mismatch(_)));
+/// assert_eq!(err.to_string(), "internal error: column gz has 3 rows, gx has 2");
+/// // A zero gravity vector: what a file would be refused for.
+/// let input = FrameInput { readings: [&two, &two, &two, &two, &two, &two].map(|c| NumberColumn::Floats(c)), ..input };
+/// assert!(matches!(read_frame(&input, &Default::default()), Err(FrameError::Input(_))));
+/// ```
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum FrameError {
@@ -206,6 +288,24 @@ pub enum FrameError {
 
 /// A survey read from a frame: its groups, and for every row its group and
 /// position there.
+///
+/// ```
+/// use magfix_cli::frame::{read_frame, FrameInput, LabelColumn, NumberColumn};
+/// let names: Vec<String> = ["gx", "gy", "gz", "bx", "by", "bz", "group"].map(String::from).into();
+/// let (zero, one) = ([0.0; 3], [1.0; 3]);
+/// let labels: Vec<String> = vec!["A".into(), "B".into()];
+/// // Rows of groups A, B, A: A's second record is row 2.
+/// let input = FrameInput {
+///     names: &names, group_by: None,
+///     readings: [&zero, &zero, &one, &one, &zero, &one].map(|c| NumberColumn::Floats(c)),
+///     md: None, station: None, group: Some(LabelColumn { codes: &[0, 1, 0], labels: &labels }),
+/// };
+/// let s = read_frame(&input, &Default::default())?;
+/// assert_eq!(s.rows, [(0, 0), (1, 0), (0, 1)]);
+/// assert_eq!((s.groups[0].label.as_str(), s.groups[1].label.as_str()), ("A", "B"));
+/// assert_eq!(s.groups[0].records[1].row, 2);
+/// # Ok::<(), magfix_cli::frame::FrameError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameSurvey {
     /// The column names.

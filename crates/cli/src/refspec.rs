@@ -66,6 +66,17 @@ pub struct ReferenceSpec {
 }
 
 /// A resolved reference and where it came from.
+///
+/// ```
+/// use magfix_cli::refspec::ReferenceSpec;
+/// let spec = ReferenceSpec { field_nt: Some(50_000.0), dip_deg: Some(65.0), ..Default::default() };
+/// let r = spec.resolve()?.expect("a field was given");
+/// assert_eq!((r.reference.total_nt(), r.reference.dip_deg()), (50_000.0, 65.0));
+/// assert_eq!(r.description, "given: F 50000 nT, dip 65°");
+/// // Nothing given: no reference.
+/// assert!(ReferenceSpec::default().resolve()?.is_none());
+/// # Ok::<(), magfix_cli::refspec::RefSpecError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Resolved {
     /// The reference field.

@@ -144,7 +144,28 @@ pub fn refused(e: SimError, rows_from: &str, words: Words) -> UsageError {
 }
 
 /// The options setting the rows of a rotation test.
+///
+/// ```
+/// use magfix::simulate::{SimError, MAX_ROWS};
+/// use magfix_cli::opts::Words;
+/// use magfix_cli::sim_spec::{refused, ROTATION_ROWS_FROM};
+/// let e = || SimError::TooManyRows { requested: 3_000_000, max: MAX_ROWS };
+/// let cli = refused(e(), ROTATION_ROWS_FROM, Words::Cli).0;
+/// assert!(cli.starts_with("--azimuths-deg × the stations of --toolface-step-deg × --samples-per-station: "));
+/// // Each flag in the caller's words.
+/// let py = refused(e(), ROTATION_ROWS_FROM, Words::Python).0;
+/// assert!(py.starts_with("azimuths_deg × the stations of toolface_step_deg × samples_per_station: "));
+/// ```
 pub const ROTATION_ROWS_FROM: &str =
     "--azimuths-deg × the stations of --toolface-step-deg × --samples-per-station";
 /// The option setting the rows of a well.
+///
+/// ```
+/// use magfix::simulate::{SimError, MAX_ROWS};
+/// use magfix_cli::opts::Words;
+/// use magfix_cli::sim_spec::{refused, WELL_ROWS_FROM};
+/// let e = SimError::TooManyRows { requested: 3_000_000, max: MAX_ROWS };
+/// assert_eq!(refused(e, WELL_ROWS_FROM, Words::Python).0,
+///     "stations: the simulation would have 3000000 rows, more than the limit of 2000000");
+/// ```
 pub const WELL_ROWS_FROM: &str = "--stations";

@@ -64,6 +64,7 @@
 //! [`default_min_samples`] and [`auto_eps`] document the rules; the k-distance
 //! curve itself is [`k_distances`].
 
+#![warn(unreachable_pub)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 

@@ -8,6 +8,21 @@ use nalgebra::Vector3;
 /// error already moves the azimuth by ~13°, so a number there would be noise
 /// presented as a measurement. Callers can choose another threshold with
 /// [`attitude_with`].
+///
+/// ```
+/// use magfix_core::{attitude, forward, Reference, TrueAttitude, DEFAULT_MIN_INC_DEG};
+/// let r = Reference::new(50_000.0, 72.0)?;
+/// let at = |inc_deg: f64| {
+///     let s = forward(&TrueAttitude { inc_deg, azi_deg: 79.0, gtf_deg: 30.0 }, &r, 1.0);
+///     attitude(&s.g, &s.b)
+/// };
+/// assert_eq!(DEFAULT_MIN_INC_DEG, 0.25);
+/// assert_eq!(at(0.2)?.azi_deg, None);
+/// assert!((at(0.3)?.azi_deg.unwrap() - 79.0).abs() < 1e-6);
+/// assert_eq!(at(179.8)?.azi_deg, None); // near vertical up hole too
+/// assert!(at(179.7)?.azi_deg.is_some());
+/// # Ok::<(), magfix_core::CoreError>(())
+/// ```
 pub const DEFAULT_MIN_INC_DEG: f64 = 0.25;
 
 /// Attitude of the tool computed from one sample.

@@ -61,6 +61,15 @@ const NAMES: [char; 3] = ['x', 'y', 'z'];
 
 impl AxisMap {
     /// The identity: the file's axes are magfix's.
+    ///
+    /// ```
+    /// use magfix_core::{AxisMap, Vector3};
+    /// assert_eq!("x,y,z".parse::<AxisMap>().unwrap(), AxisMap::IDENTITY);
+    /// let v = Vector3::new(1.0, -2.0, 3.0);
+    /// assert_eq!(AxisMap::IDENTITY.apply(&v), v);
+    /// assert_eq!(AxisMap::IDENTITY.inverse(), AxisMap::IDENTITY);
+    /// assert_eq!(AxisMap::IDENTITY.determinant(), 1);
+    /// ```
     pub const IDENTITY: AxisMap = AxisMap {
         from: [0, 1, 2],
         negate: [false; 3],

@@ -19,6 +19,7 @@
 //! assert!((att.gtf_deg - 30.0).abs() < 1e-9);
 //! # Ok::<(), magfix_core::CoreError>(())
 //! ```
+#![warn(unreachable_pub)]
 #![warn(missing_docs)]
 
 mod attitude;

@@ -153,9 +153,30 @@ impl BUnit {
     pub const ALL: [BUnit; 3] = [BUnit::Nt, BUnit::Ut, BUnit::Gauss];
 
     /// The Earth's field range the detection windows are built on, nT.
+    ///
+    /// ```
+    /// use magfix_core::BUnit;
+    /// // The Earth's field in any unit is detected as that unit, at both ends.
+    /// let (lo, hi) = BUnit::EARTH_FIELD_NT;
+    /// for u in BUnit::ALL {
+    ///     assert_eq!(BUnit::detect(lo / u.nt_per_unit()), Some(u));
+    ///     assert_eq!(BUnit::detect(hi / u.nt_per_unit()), Some(u));
+    /// }
+    /// ```
     pub const EARTH_FIELD_NT: (f64, f64) = (20_000.0, 70_000.0);
     /// The detection window, nT: the median |B| of a group, converted to nT,
-    /// must lie within it (the Earth's field ÷ 4 to × 3).
+    /// must lie within it (the Earth's field ÷ 4 to about × 2.9).
+    ///
+    /// ```
+    /// use magfix_core::BUnit;
+    /// let (e, w) = (BUnit::EARTH_FIELD_NT, BUnit::WINDOW_NT);
+    /// assert_eq!(w.0, e.0 / 4.0);
+    /// assert!(w.1 > 2.85 * e.1 && w.1 < 2.9 * e.1);
+    /// assert_eq!(BUnit::detect(w.0), Some(BUnit::Nt));
+    /// assert_eq!(BUnit::detect(w.1), Some(BUnit::Nt));
+    /// // Just outside, no unit fits (µT or gauss would be far out too).
+    /// assert_eq!(BUnit::detect(w.1 + 1.0), None);
+    /// ```
     pub const WINDOW_NT: (f64, f64) = (5_000.0, 200_000.0);
 
     /// nT in one unit.

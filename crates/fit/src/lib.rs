@@ -3,6 +3,7 @@
 //! Fitting methods of magfix: ellipse (radial) fit, single-axis and Brooks
 //! multi-station analysis, short-collar correction, and the small
 //! Levenberg–Marquardt solver they share ([`lm`]).
+#![warn(unreachable_pub)]
 #![warn(missing_docs)]
 
 pub mod axial;

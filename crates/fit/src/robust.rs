@@ -274,6 +274,27 @@ pub struct RobustScale {
 /// σ over the final inliers, with the thresholds. A sample that never
 /// entered the fit (e.g. DBSCAN noise, excluded by `prior`) can be put to
 /// the same test with [`RobustReport::passes`].
+///
+/// ```
+/// # use magfix_core::{forward, Reference, TrueAttitude};
+/// # use magfix_fit::{joint::JointOptions, robust::{robust_joint, RobustOptions}};
+/// # let r = Reference::new(50_000.0, 60.0)?;
+/// let mut s: Vec<_> = (0..360)
+///     .map(|k| {
+///         let mut x = forward(&TrueAttitude { inc_deg: 45.0, azi_deg: 30.0, gtf_deg: k as f64 }, &r, 1.0);
+///         x.b.z += 900.0 + 15.0 * (k as f64 * 1.3).sin();
+///         x
+///     })
+///     .collect();
+/// s[7].b.z += 400.0; // a spike, kept out of the fit with its neighbours
+/// let prior: Vec<bool> = (0..360).map(|i| !(5..10).contains(&i)).collect();
+/// let opts = RobustOptions { k_field: 5.0, ..RobustOptions::default() };
+/// let rep = robust_joint(&s, Some(&prior), &r, &JointOptions::default(), &opts)?;
+/// // The thresholds are the options'; the test is the one `passes` applies.
+/// assert_eq!((rep.test.k_ellipse, rep.test.k_field), (opts.k_ellipse, 5.0));
+/// assert!(rep.passes(&s[6], &r) && !rep.passes(&s[7], &r));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RobustTest {
     th: Thresholds,

@@ -31,6 +31,7 @@
 //! radius 6371.2 km, then rotation of the north and down components by the
 //! difference between geodetic and geocentric latitude. The east component
 //! uses Pₙᵐ/cos φ′ from its own recursion, so it is finite at the poles.
+#![warn(unreachable_pub)]
 #![warn(missing_docs)]
 
 mod coeffs;

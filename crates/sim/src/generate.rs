@@ -44,11 +44,11 @@ pub fn earth_to_tool(att: &TrueAttitude) -> Matrix3<f64> {
 
 /// ChaCha stream ids, one per purpose.
 pub(crate) mod stream {
-    pub const INTERFERENCE: u64 = 0;
-    pub const ATTITUDE: u64 = 1;
-    pub const NOISE: u64 = 2;
-    pub const SPIKES: u64 = 3;
-    pub const BURSTS: u64 = 4;
+    pub(crate) const INTERFERENCE: u64 = 0;
+    pub(crate) const ATTITUDE: u64 = 1;
+    pub(crate) const NOISE: u64 = 2;
+    pub(crate) const SPIKES: u64 = 3;
+    pub(crate) const BURSTS: u64 = 4;
 }
 
 pub(crate) fn rng(seed: u64, stream: u64) -> ChaCha8Rng {

@@ -37,6 +37,9 @@
 //! # Ok::<(), magfix_sim::SimError>(())
 //! ```
 
+#![warn(unreachable_pub)]
+#![warn(missing_docs)]
+
 /// A [`magfix_core::Reference`] of literal total field (nT) and dip
 /// (degrees), checked when compiled: an inline `const` of
 /// [`magfix_core::Reference::new_const`], so a value out of range is a

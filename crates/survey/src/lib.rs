@@ -30,6 +30,7 @@
 //! assert!(ellipse.semi_major >= ellipse.semi_minor && ellipse.semi_minor > 0.0);
 //! # Ok::<(), magfix_survey::SurveyError>(())
 //! ```
+#![warn(unreachable_pub)]
 #![warn(missing_docs)]
 
 mod choice;

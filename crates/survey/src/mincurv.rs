@@ -305,7 +305,7 @@ impl Arc {
     /// direction at the mean inclination and the second azimuth (a pure
     /// inclination change, e.g. 0° → 180°), or, when that is parallel to
     /// t1, straight down, or else horizontally towards the second azimuth.
-    pub fn new(inc1: f64, azi1: f64, inc2: f64, azi2: f64) -> Self {
+    pub(crate) fn new(inc1: f64, azi1: f64, inc2: f64, azi2: f64) -> Self {
         let t1 = direction(inc1, azi1);
         let t2 = direction(inc2, azi2);
         let beta = dogleg_rad(inc1, azi1, inc2, azi2);
@@ -337,7 +337,7 @@ impl Arc {
 
     /// Offset after the fraction `s` of a course of length `dmd`.
     #[inline]
-    pub fn offset(&self, dmd: f64, s: f64) -> [f64; 3] {
+    pub(crate) fn offset(&self, dmd: f64, s: f64) -> [f64; 3] {
         let x = s * self.beta;
         let h = sinc(0.5 * x);
         let a = dmd * s * sinc(x);
@@ -351,7 +351,7 @@ impl Arc {
 
     /// Direction after the fraction `s` of the arc.
     #[inline]
-    pub fn direction(&self, s: f64) -> [f64; 3] {
+    pub(crate) fn direction(&self, s: f64) -> [f64; 3] {
         let (sx, cx) = (s * self.beta).sin_cos();
         if self.u == [0.0; 3] {
             return self.t1;

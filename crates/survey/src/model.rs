@@ -80,6 +80,17 @@ macro_rules! weighting_functions {
 
         impl WeightingFunction {
             /// Every weighting function known.
+            ///
+            /// ```
+            /// use magfix_survey::WeightingFunction;
+            /// let all = WeightingFunction::ALL;
+            /// assert_eq!(all.len(), 41);
+            /// // Each once, and each found again by its OWSG name.
+            /// for (i, w) in all.iter().enumerate() {
+            ///     assert_eq!(WeightingFunction::from_name(w.name()), Some(*w));
+            ///     assert!(!all[..i].contains(w));
+            /// }
+            /// ```
             pub const ALL: &'static [WeightingFunction] = &[$(WeightingFunction::$v),*];
 
             /// The name used in the OWSG files.

@@ -27,6 +27,15 @@ pub struct NonFiniteText {
 /// The first `NaN`, `inf` or `-inf` standing alone in `text` (no letter,
 /// digit or `_` touching it), as `format!` prints non-finite floats; `None`
 /// when there is none. A guard for outputs formatted outside [`crate::num`].
+///
+/// ```
+/// use magfix_cli::output::find_non_finite_text;
+/// // The first in the text, whichever it is, with its sign.
+/// let t = find_non_finite_text("x=1\n+inf NaN").unwrap();
+/// assert_eq!((t.line, t.column, t.offset, t.token.as_str()), (2, 1, 4, "+inf"));
+/// assert_eq!(find_non_finite_text("a NaN").map(|t| t.offset), Some(2));
+/// assert!(find_non_finite_text("1.5e300, -0.0, 1e-320").is_none());
+/// ```
 pub fn find_non_finite_text(text: &str) -> Option<NonFiniteText> {
     let b = text.as_bytes();
     let word = |c: u8| c.is_ascii_alphanumeric() || c == b'_';
@@ -121,6 +130,20 @@ pub fn check_finite<T: serde::Serialize + ?Sized>(value: &T) -> Result<(), Check
 }
 
 /// Errors of [`check_finite`].
+///
+/// ```
+/// use magfix_cli::output::{check_finite, CheckError};
+/// let Err(CheckError::NotFinite(e)) = check_finite(&[[0.0, f64::NEG_INFINITY]]) else { panic!() };
+/// assert_eq!(e.to_string(), "[0][1] would be -inf, not a finite number");
+/// // A value whose own Serialize fails.
+/// struct Bad;
+/// impl serde::Serialize for Bad {
+///     fn serialize<S: serde::Serializer>(&self, _: S) -> Result<S::Ok, S::Error> {
+///         Err(serde::ser::Error::custom("cannot"))
+///     }
+/// }
+/// assert_eq!(check_finite(&Bad), Err(CheckError::Other("cannot".into())));
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CheckError {
     /// A non-finite float.
@@ -132,6 +155,22 @@ pub enum CheckError {
 }
 
 /// Errors of [`to_json_checked`].
+///
+/// ```
+/// use magfix_cli::output::{to_json_checked, JsonError};
+/// let err = to_json_checked(&[f64::NAN]).unwrap_err();
+/// assert!(matches!(&err, JsonError::NotFinite(e) if e.path == "[0]"));
+/// assert_eq!(err.to_string(), "internal error: [0] would be NaN, not a finite number");
+/// struct Bad;
+/// impl serde::Serialize for Bad {
+///     fn serialize<S: serde::Serializer>(&self, _: S) -> Result<S::Ok, S::Error> {
+///         Err(serde::ser::Error::custom("cannot"))
+///     }
+/// }
+/// let err = to_json_checked(&Bad).unwrap_err();
+/// assert!(matches!(err, JsonError::Encode(_)));
+/// assert_eq!(err.to_string(), "cannot encode JSON");
+/// ```
 #[derive(Debug, thiserror::Error)]
 pub enum JsonError {
     /// A non-finite float.

@@ -324,6 +324,18 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
 }
 
 /// One file a command reads or writes, for [`check_distinct`].
+///
+/// ```
+/// use magfix_cli::output::{check_distinct, Endpoint, FileArg};
+/// use std::path::Path;
+/// assert_eq!(FileArg::input(Path::new("in.csv")), FileArg::Path(Path::new("in.csv")));
+/// // Reading standard input while writing standard output is fine; two
+/// // outputs to standard output clash.
+/// let stdin = Endpoint { name: "standard input".into(), file: FileArg::Stdin, output: false };
+/// let out = |n: &str| Endpoint { name: n.into(), file: FileArg::Stdout, output: true };
+/// assert!(check_distinct(&[stdin, out("-o -")]).is_ok());
+/// assert!(check_distinct(&[out("-o -"), out("--summary -")]).is_err());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FileArg<'a> {
     /// A path as given on the command line (`-` is standard input for an
@@ -366,6 +378,19 @@ impl<'a> FileArg<'a> {
 }
 
 /// A file of a command with its role, for [`check_distinct`].
+///
+/// ```
+/// use magfix_cli::output::{check_distinct, Endpoint};
+/// let dir = tempfile::tempdir()?;
+/// let input = dir.path().join("in.csv");
+/// std::fs::write(&input, "gx\n")?;
+/// // An output that is the input is refused, naming both.
+/// let err = check_distinct(&[Endpoint::input(&input), Endpoint::output("-o", Some(&input))]).unwrap_err();
+/// assert!(err.overwrites_input);
+/// assert_eq!(err.first, format!("the input {}", input.display()));
+/// assert_eq!(err.second, format!("-o {}", input.display()));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Endpoint<'a> {
     /// How messages name it, e.g. `the input in.csv` or `--summary s.json`.

@@ -5,6 +5,21 @@ use crate::output::ADDED_COLUMNS;
 /// Column choices of the station CSV (`--md-column`, `--inc-column`,
 /// `--azi-column`, `--group-by`); `None` takes the defaults: `md`;
 /// `inc` or `inc_deg`; `azi` or `azi_deg`; `group` when present.
+///
+/// ```
+/// use magfix_cli::survey::{read_survey_csv, CsvColumns, SurveyCsv};
+/// // Other column names, semicolons between fields.
+/// let text = "depth;I;A\n100;0;0\n200;12;45\n";
+/// let cols = CsvColumns {
+///     md: Some("depth".into()), inc: Some("I".into()), azi: Some("A".into()),
+///     delimiter: Some(b';'), ..CsvColumns::default()
+/// };
+/// let SurveyCsv::Stations(g) = read_survey_csv(text.as_bytes(), &cols)? else { panic!("stations") };
+/// assert_eq!((g[0].stations[1].md, g[0].stations[1].inc_deg), (200.0, 12.0));
+/// // With the defaults the file has no md column.
+/// assert!(read_survey_csv(text.as_bytes(), &CsvColumns::default()).is_err());
+/// # Ok::<(), magfix_cli::survey::SurveyCsvError>(())
+/// ```
 #[derive(Debug, Clone, Default)]
 pub struct CsvColumns {
     /// The md column.
@@ -20,6 +35,16 @@ pub struct CsvColumns {
 }
 
 /// One station of a station CSV.
+///
+/// ```
+/// use magfix_cli::survey::{read_survey_csv, CsvColumns, InStation, SurveyCsv};
+/// let text = "md,inc_deg,azi_deg\n100,0,0\n250,10.5,359.5\n";
+/// let SurveyCsv::Stations(g) = read_survey_csv(text.as_bytes(), &CsvColumns::default())? else { panic!() };
+/// assert_eq!(g[0].stations[1], InStation { md: 250.0, inc_deg: 10.5, azi_deg: 359.5, line: 3 });
+/// // An inclination out of [0, 180] is refused.
+/// assert!(read_survey_csv("md,inc,azi\n100,181,0\n".as_bytes(), &CsvColumns::default()).is_err());
+/// # Ok::<(), magfix_cli::survey::SurveyCsvError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InStation {
     /// Measured depth.
@@ -33,6 +58,17 @@ pub struct InStation {
 }
 
 /// The stations of one group, in file order (md increasing: checked).
+///
+/// ```
+/// use magfix_cli::survey::{read_survey_csv, CsvColumns, SurveyCsv};
+/// // Two groups; md increases within each, not across them.
+/// let text = "group,md,inc,azi\nA,100,0,0\nB,50,0,0\nA,200,5,10\n";
+/// let SurveyCsv::Stations(g) = read_survey_csv(text.as_bytes(), &CsvColumns::default())? else { panic!() };
+/// let names: Vec<&str> = g.iter().map(|g| g.name.as_str()).collect();
+/// assert_eq!(names, ["A", "B"]);
+/// assert_eq!(g[0].stations.iter().map(|s| s.line).collect::<Vec<_>>(), [2, 4]);
+/// # Ok::<(), magfix_cli::survey::SurveyCsvError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct StationGroup {
     /// The group's value (empty without a group column).
@@ -42,6 +78,31 @@ pub struct StationGroup {
 }
 
 /// One row of a `magfix correct` output.
+///
+/// ```
+/// use magfix_cli::output::ADDED_COLUMNS;
+/// use magfix_cli::survey::{read_survey_csv, CsvColumns, SurveyCsv};
+/// // A `magfix correct` output: md, station and the added columns.
+/// fn cell<'a>(c: &str, azi: &'a str) -> &'a str {
+///     match c {
+///         "inc_deg" => "30", "azi_raw_deg" => "41", "azi_deg" | "azi_true_deg" | "azi_grid_deg" => azi,
+///         "noise" => "false", "cluster" => "0", "qc" => "pass", "azi_sigma_deg" => "", _ => "1",
+///     }
+/// }
+/// let row = |md: &str, azi: &str| {
+///     let cells: Vec<&str> = ADDED_COLUMNS.iter().map(|c| cell(c, azi)).collect();
+///     format!("{md},s1,{}\n", cells.join(","))
+/// };
+/// let text = format!("md,station,{}\n{}{}", ADDED_COLUMNS.join(","), row("500", "40"), row("500", ""));
+/// let SurveyCsv::Corrected(g) = read_survey_csv(text.as_bytes(), &CsvColumns::default())? else { panic!() };
+/// let s = &g[0].samples;
+/// assert_eq!(g[0].name, "");
+/// assert_eq!((s[0].line, s[0].md, s[0].station.as_deref()), (2, 500.0, Some("s1")));
+/// assert_eq!((s[0].inc_deg, s[0].azi_deg, s[0].azi_raw_deg), (30.0, Some(40.0), Some(41.0)));
+/// // An empty azimuth (undefined there) is None, not an error.
+/// assert_eq!((s[1].azi_deg, s[1].noise, s[1].qc.as_str()), (None, false, "pass"));
+/// # Ok::<(), magfix_cli::survey::SurveyCsvError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct CorrectedSample {
     /// 1-based line.
@@ -63,6 +124,19 @@ pub struct CorrectedSample {
 }
 
 /// The rows of one group of a `magfix correct` output, in file order.
+///
+/// ```
+/// use magfix_cli::output::ADDED_COLUMNS;
+/// use magfix_cli::survey::{read_survey_csv, CsvColumns, SurveyCsv};
+/// let cells: Vec<&str> = ADDED_COLUMNS.iter().map(|c| match *c {
+///     "noise" => "false", "qc" => "pass", "azi_sigma_deg" => "", _ => "1" }).collect();
+/// let row = |g: &str, md: u32| format!("{g},{md},{}\n", cells.join(","));
+/// let text = format!("group,md,{}\n{}{}{}", ADDED_COLUMNS.join(","), row("r1", 10), row("r2", 20), row("r1", 30));
+/// let SurveyCsv::Corrected(g) = read_survey_csv(text.as_bytes(), &CsvColumns::default())? else { panic!() };
+/// assert_eq!((g[0].name.as_str(), g[0].samples.len()), ("r1", 2));
+/// assert_eq!((g[1].name.as_str(), g[1].samples[0].line), ("r2", 3));
+/// # Ok::<(), magfix_cli::survey::SurveyCsvError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct CorrectedGroup {
     /// The group's value.
@@ -72,6 +146,19 @@ pub struct CorrectedGroup {
 }
 
 /// What a survey CSV is.
+///
+/// ```
+/// use magfix_cli::output::ADDED_COLUMNS;
+/// use magfix_cli::survey::{read_survey_csv, CsvColumns, SurveyCsv};
+/// let stations = read_survey_csv("md,inc,azi\n0,0,0\n".as_bytes(), &CsvColumns::default())?;
+/// assert!(matches!(stations, SurveyCsv::Stations(_)));
+/// // Recognised as a `magfix correct` output by its added columns.
+/// let cells: Vec<&str> = ADDED_COLUMNS.iter().map(|c| match *c {
+///     "noise" => "false", "qc" => "pass", "azi_sigma_deg" => "", _ => "1" }).collect();
+/// let text = format!("md,{}\n0,{}\n", ADDED_COLUMNS.join(","), cells.join(","));
+/// assert!(matches!(read_survey_csv(text.as_bytes(), &CsvColumns::default())?, SurveyCsv::Corrected(_)));
+/// # Ok::<(), magfix_cli::survey::SurveyCsvError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum SurveyCsv {
     /// Stations (`md`, `inc`, `azi`).
@@ -384,6 +471,18 @@ pub fn is_correct_output(names: &[String]) -> bool {
 /// within each group. A `correct` output's rows are kept as samples (its
 /// md must be a number; the stations are formed and checked by the
 /// caller); its azimuths are magnetic.
+///
+/// ```
+/// use magfix_cli::survey::{read_survey_csv, CsvColumns, SurveyCsv};
+/// let text = "MD,Inc,Azi\n0,0,0\n100,3,90\n";
+/// let SurveyCsv::Stations(g) = read_survey_csv(text.as_bytes(), &CsvColumns::default())? else { panic!() };
+/// assert_eq!(g.len(), 1);
+/// assert_eq!(g[0].stations[1].azi_deg, 90.0);
+/// // A cell that is not a number names its line and column.
+/// let e = read_survey_csv("md,inc,azi\n0,x,0\n".as_bytes(), &CsvColumns::default()).unwrap_err();
+/// assert!(e.to_string().starts_with("line 2, column 'inc'"), "{e}");
+/// # Ok::<(), magfix_cli::survey::SurveyCsvError>(())
+/// ```
 pub fn read_survey_csv(
     src: impl std::io::Read,
     cols: &CsvColumns,

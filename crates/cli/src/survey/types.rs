@@ -415,6 +415,13 @@ pub enum MdUnit {
 
 impl MdUnit {
     /// Metres in one unit (the international foot is exactly 0.3048 m).
+    ///
+    /// ```
+    /// use magfix_cli::survey::MdUnit;
+    /// assert_eq!(MdUnit::Metre.metres(), 1.0);
+    /// assert_eq!(MdUnit::Foot.metres(), 0.3048);
+    /// assert_eq!(1000.0 * MdUnit::Foot.metres(), 304.8);
+    /// ```
     pub fn metres(self) -> f64 {
         match self {
             MdUnit::Metre => 1.0,
@@ -423,6 +430,13 @@ impl MdUnit {
     }
 
     /// The unit's symbol, as WITSML writes it.
+    ///
+    /// ```
+    /// use magfix_cli::survey::MdUnit;
+    /// assert_eq!(MdUnit::Metre.as_str(), "m");
+    /// assert_eq!(MdUnit::Foot.as_str(), "ft");
+    /// assert_eq!("ft".parse::<MdUnit>(), Ok(MdUnit::Foot));
+    /// ```
     pub fn as_str(self) -> &'static str {
         match self {
             MdUnit::Metre => "m",

@@ -183,6 +183,22 @@ pub struct WitsmlStation {
 }
 
 /// One `trajectory`: a group of the survey.
+///
+/// ```
+/// use magfix_cli::survey::AziRef;
+/// use magfix_cli::survey::witsml::read_witsml;
+/// let xml = r#"<trajectorys>
+///   <trajectory uid="t1"><aziRef>grid north</aziRef>
+///     <trajectoryStation uid="s1"><md uom="m">0</md><incl uom="dega">0</incl><azi uom="dega">0</azi></trajectoryStation>
+///     <trajectoryStation uid="s2"><md uom="m">30</md><incl uom="dega">2</incl><azi uom="dega">45</azi></trajectoryStation>
+///   </trajectory></trajectorys>"#;
+/// let t = &read_witsml(xml)?[0];
+/// assert_eq!(t.name, "t1"); // no <name>: the uid
+/// assert_eq!(t.azi_ref, Some(AziRef::Grid));
+/// assert_eq!(t.azi_ref_place.as_ref().map(|p| p.line), Some(2));
+/// assert_eq!(t.stations.len(), 2);
+/// # Ok::<(), magfix_cli::survey::witsml::WitsmlError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct WitsmlTrajectory {
     /// Its `name` (else its `uid`, else "trajectory N").
@@ -318,6 +334,19 @@ fn text_of(n: roxmltree::Node, name: &str) -> Option<String> {
 /// `incl` and `azi` with a known `uom`, and one trajectory's `md` one
 /// length unit. Stations are returned in file order; their order in md is
 /// checked by the survey, which names the station.
+///
+/// ```
+/// use magfix_cli::survey::witsml::{read_witsml, WitsmlError};
+/// let station = |md: &str| format!(r#"<trajectoryStation uid="s"><md uom="{md}">1</md><incl uom="dega">0</incl><azi uom="dega">0</azi></trajectoryStation>"#);
+/// let doc = |md: &str| format!("<trajectorys><trajectory>{}</trajectory></trajectorys>", station(md));
+/// let t = read_witsml(&doc("ft"))?;
+/// assert_eq!(t[0].stations[0].md, 1.0);
+/// // A unit it does not know is an error naming the element.
+/// let e = read_witsml(&doc("furlong")).unwrap_err();
+/// assert!(e.to_string().contains("furlong"), "{e}");
+/// assert!(matches!(read_witsml("<trajectorys>"), Err(WitsmlError::Xml(_))));
+/// # Ok::<(), WitsmlError>(())
+/// ```
 pub fn read_witsml(text: &str) -> Result<Vec<WitsmlTrajectory>, WitsmlError> {
     let doc = roxmltree::Document::parse(text).map_err(|e| WitsmlError::Xml(e.to_string()))?;
     let root = doc.root_element();

@@ -511,4 +511,27 @@ pub struct AxialChange {
 }
 
 /// Fewest stations on each side of an [`AxialChange`].
+///
+/// ```
+/// use magfix_core::{forward, Reference, TrueAttitude, Vector3};
+/// use magfix_fit::msa::{msa, MsaOptions, Station, MIN_RUN_STATIONS};
+/// let r = Reference::new(50_000.0, 65.0)?;
+/// // 80 stations; the axial bias jumps by 900 nT at station `at`.
+/// let change_at = |at: usize| -> Result<Option<usize>, Box<dyn std::error::Error>> {
+///     let st: Vec<Station> = (0..80).map(|i| {
+///         let att = TrueAttitude { inc_deg: 10.0 + 0.8 * i as f64, azi_deg: 30.0 + i as f64, gtf_deg: 77.0 * i as f64 };
+///         let s = forward(&att, &r, 1.0);
+///         let bz = if i < at { 400.0 } else { 1300.0 };
+///         Station::new(s.g, s.b + Vector3::new(0.0, 0.0, bz) + Vector3::new(3.0, -2.0, 1.0) * ((i * 7 % 5) as f64))
+///     }).collect();
+///     Ok(msa(&st, &r, &MsaOptions::default())?.axial_change.map(|c| c.first_station))
+/// };
+/// assert_eq!(MIN_RUN_STATIONS, 10);
+/// // A run of MIN_RUN_STATIONS stations at either end is found,
+/// assert_eq!(change_at(MIN_RUN_STATIONS)?, Some(MIN_RUN_STATIONS));
+/// assert_eq!(change_at(80 - MIN_RUN_STATIONS)?, Some(80 - MIN_RUN_STATIONS));
+/// // a shorter one is not located where it is.
+/// assert_ne!(change_at(MIN_RUN_STATIONS - 4)?, Some(MIN_RUN_STATIONS - 4));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub const MIN_RUN_STATIONS: usize = 10;
