@@ -2,20 +2,20 @@
 //! `auto` from what was done), the model (built in, or `--error-model`),
 //! and formatting the library's uncertainty (`magfix::survey::propagate`).
 
+use super::error::{ModelError, SurveyRunError, usage};
 use super::types::{
-    Correction, GroupView, ReferenceQuality, StationFlag, SurveyOptions, ToolCodeArg, ToolCodeOut,
-    usage,
+    Correction, GroupView, ReferenceQuality, StationFlag, SurveyFile, SurveyOptions, ToolCodeArg,
+    ToolCodeOut,
 };
-use anyhow::{Result, anyhow};
 use magfix::core::Reference;
 use magfix::survey::{
     self as sv, AzimuthReference, Ellipse, Environment, ErrorModel, MagneticCorrection, StationQc,
-    SurveyError, Trajectory, Uncertainty, owsg_mwd_code, propagate, tool_codes,
+    Trajectory, Uncertainty, owsg_mwd_code, propagate, tool_codes,
 };
 use serde::Serialize;
 
 /// The columns an error model adds, in order.
-pub const UNCERTAINTY_COLUMNS: [&str; 14] = [
+pub(crate) const UNCERTAINTY_COLUMNS: [&str; 14] = [
     "cov_nn",
     "cov_ee",
     "cov_vv",
@@ -39,9 +39,15 @@ const COV_DECIMALS: usize = 6;
 /// Decimals of the ellipse's azimuth.
 const DEG_DECIMALS: usize = 6;
 
+/// The tool code asked for, when an error model is.
+enum Tool {
+    Auto,
+    Code(String),
+}
+
 /// The error model asked for.
 pub(crate) struct ErrorModelChoice {
-    tool: ToolCodeArg,
+    tool: Tool,
     /// The models of `--error-model`, with its name.
     file: Option<(String, Vec<ErrorModel>)>,
     quality: ReferenceQuality,
@@ -50,7 +56,7 @@ pub(crate) struct ErrorModelChoice {
 /// The environment of the error model: the reference's field, dip and
 /// declination, the grid convergence (0 when not given: the trajectory's
 /// azimuths are true), gravity.
-pub fn environment(r: &Reference, a: &SurveyOptions) -> Environment {
+pub(crate) fn environment(r: &Reference, a: &SurveyOptions) -> Environment {
     Environment {
         field_nt: r.total_nt(),
         dip_deg: r.dip_deg(),
@@ -61,8 +67,17 @@ pub fn environment(r: &Reference, a: &SurveyOptions) -> Environment {
     }
 }
 
-/// The list printed by `--list-tool-codes`: every built-in code and its
-/// long name.
+/// The list printed by `magfix survey --list-tool-codes`: every built-in
+/// code and its long name, one a line, the codes padded to one width. The
+/// binary prints it; it is public for that reason only.
+///
+/// ```
+/// let list = magfix_cli::survey::tool_code_list();
+/// assert_eq!(list.lines().count(), magfix::survey::tool_codes().len());
+/// let first = list.lines().next().unwrap();
+/// assert!(first.starts_with("MWD+SRGM "));
+/// assert!(first.ends_with("OWSG MWD + SRGM"));
+/// ```
 pub fn tool_code_list() -> String {
     let codes = tool_codes();
     let w = codes.iter().map(|c| c.code.len()).max().unwrap_or(0);
@@ -76,7 +91,7 @@ pub fn tool_code_list() -> String {
 /// The OWSG code for what was done, with the reference's quality, and why
 /// (`magfix::survey::owsg_mwd_code`: set A has no plain IFR2 code, and
 /// defines +MS only with IFR).
-pub fn auto_code(c: &Correction, q: ReferenceQuality) -> (&'static str, String) {
+pub(crate) fn auto_code(c: &Correction, q: ReferenceQuality) -> (&'static str, String) {
     let correction = match c {
         Correction::Nothing => MagneticCorrection::Nothing,
         Correction::Axial => MagneticCorrection::Axial,
@@ -96,17 +111,22 @@ pub fn auto_code(c: &Correction, q: ReferenceQuality) -> (&'static str, String) 
 }
 
 /// The code of the uncorrected survey with the same reference.
-pub fn uncorrected_code(q: ReferenceQuality) -> &'static str {
+pub(crate) fn uncorrected_code(q: ReferenceQuality) -> &'static str {
     auto_code(&Correction::Nothing, q).0
 }
 
 impl ErrorModelChoice {
     /// `None` for `--tool-code none`. A built-in code that does not exist
     /// is a usage error listing the valid ones.
-    pub fn new(tool: &ToolCodeArg, a: &SurveyOptions) -> Result<Option<Self>> {
-        if *tool == ToolCodeArg::None {
-            return Ok(None);
-        }
+    pub(crate) fn new(
+        tool: &ToolCodeArg,
+        a: &SurveyOptions,
+    ) -> Result<Option<Self>, SurveyRunError> {
+        let chosen = match tool {
+            ToolCodeArg::None => return Ok(None),
+            ToolCodeArg::Auto => Tool::Auto,
+            ToolCodeArg::Code(c) => Tool::Code(c.clone()),
+        };
         if let (ToolCodeArg::Code(c), None) = (tool, &a.error_model) {
             if let Err(e) = ErrorModel::builtin(c) {
                 return Err(usage(format!("--tool-code {c}: {e}")));
@@ -118,90 +138,85 @@ impl ErrorModelChoice {
             ));
         }
         Ok(Some(Self {
-            tool: tool.clone(),
+            tool: chosen,
             file: None,
             quality: a.reference_quality.unwrap_or(ReferenceQuality::Srgm),
         }))
     }
 
     /// Reads `--error-model` (after the files were checked distinct).
-    pub fn load_file(&mut self, a: &SurveyOptions) -> Result<()> {
+    pub(crate) fn load_file(&mut self, a: &SurveyOptions) -> Result<(), SurveyRunError> {
         if let Some(src) = &a.error_model {
-            let name = format!("--error-model {}", src.name());
-            let text = src.read_text(&name)?;
+            let file = SurveyFile::ErrorModel(src.name());
+            let text = src.read_text(file.clone())?;
             let models =
-                ErrorModel::all_from_csv(&text).map_err(|e| anyhow!(e).context(name.clone()))?;
-            if let ToolCodeArg::Code(c) = &self.tool {
+                ErrorModel::all_from_csv(&text).map_err(|error| SurveyRunError::ModelFile {
+                    file: file.clone(),
+                    error,
+                })?;
+            if let Tool::Code(c) = &self.tool {
                 if !models.iter().any(|m| m.code.eq_ignore_ascii_case(c)) {
-                    return Err(anyhow!(
-                        "{name}: no tool code '{c}'; the file has: {}",
-                        models
-                            .iter()
-                            .map(|m| m.code.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ));
+                    return Err(SurveyRunError::NoToolCode {
+                        file,
+                        code: c.clone(),
+                        available: models.iter().map(|m| m.code.clone()).collect(),
+                    });
                 }
             }
-            self.file = Some((name, models));
+            self.file = Some((src.name(), models));
         }
         Ok(())
     }
 
-    fn model(&self, code: &str) -> Result<ErrorModel> {
+    fn model(&self, code: &str) -> Result<ErrorModel, ModelError> {
         if let Some((_, models)) = &self.file {
             if let Some(m) = models.iter().find(|m| m.code.eq_ignore_ascii_case(code)) {
                 return Ok(m.clone());
             }
         }
-        ErrorModel::builtin(code).map_err(|e| anyhow!(e))
+        ErrorModel::builtin(code).map_err(ModelError::Builtin)
     }
 
     /// Propagates the model along a group's trajectories: the corrected
     /// one under the group's code, the raw one (a `correct` output) under
     /// the uncorrected code.
-    pub fn run(
+    pub(crate) fn run(
         &self,
         g: &GroupView,
         traj: &Trajectory,
         raw: Option<&Trajectory>,
         env: &Environment,
         a: &SurveyOptions,
-    ) -> Result<GroupUnc> {
+    ) -> Result<GroupUnc, ModelError> {
         let (code, why) = match &self.tool {
-            ToolCodeArg::Code(c) => (c.clone(), "given with --tool-code".to_string()),
-            ToolCodeArg::Auto => match &g.correction {
-                Some(c) => {
+            Tool::Code(c) => (c.clone(), "given with --tool-code".to_string()),
+            Tool::Auto => match &g.correction {
+                Ok(c) => {
                     let (code, why) = auto_code(c, self.quality);
                     (code.to_string(), format!("--tool-code auto: {why}"))
                 }
-                None => {
-                    return Err(anyhow!(
-                        "--tool-code auto cannot choose a code: {}",
-                        g.correction_unknown
-                            .as_deref()
-                            .unwrap_or("what was done is not known")
-                    ));
-                }
+                Err(unknown) => return Err(ModelError::AutoCannotChoose(unknown.clone())),
             },
-            // `Models::new` returns no models for `--tool-code none`.
-            ToolCodeArg::None => return Err(anyhow!("--tool-code none: no error model")),
         };
         let model = self.model(&code)?;
-        let fail = |e: SurveyError| anyhow!(e).context(format!("error model {code}"));
-        let u = propagate(traj, &model, env).map_err(fail)?;
+        let u = propagate(traj, &model, env).map_err(|error| ModelError::Propagate {
+            code: code.clone(),
+            error,
+        })?;
         let raw_code = uncorrected_code(self.quality);
         let raw_u = match raw {
-            Some(r) => Some(
-                propagate(r, &self.model(raw_code)?, env)
-                    .map_err(|e| anyhow!(e).context(format!("error model {raw_code}")))?,
-            ),
+            Some(r) => Some(propagate(r, &self.model(raw_code)?, env).map_err(|error| {
+                ModelError::Propagate {
+                    code: raw_code.to_string(),
+                    error,
+                }
+            })?),
             None => None,
         };
         Ok(GroupUnc {
             code: model.code.clone(),
             why,
-            correction: g.correction.clone(),
+            correction: g.correction.clone().ok(),
             u,
             raw: raw_u.map(|u| (raw_code.to_string(), u)),
             sigma: a.sigma,
@@ -221,7 +236,7 @@ pub(crate) struct GroupUnc {
 
 /// An ellipse at the last station.
 #[derive(Serialize)]
-pub struct EllipseOut {
+pub(crate) struct EllipseOut {
     /// The tool code.
     code: String,
     /// The trajectory it is about (`corrected` or `raw`).
@@ -236,7 +251,7 @@ pub struct EllipseOut {
 
 /// The summary's ellipses at the last station.
 #[derive(Serialize)]
-pub struct BottomEllipses {
+pub(crate) struct BottomEllipses {
     /// Number of standard deviations (`--sigma`).
     sigma: f64,
     corrected: EllipseOut,
@@ -272,13 +287,13 @@ fn ellipse_out(
 impl GroupUnc {
     /// Appends the uncertainty cells of station `i` (a leading delimiter
     /// before each); returns the two text cells (tool code, qc).
-    pub fn push_cells(
+    pub(crate) fn push_cells(
         &self,
         row: &mut Vec<u8>,
         i: usize,
         flags: &[StationFlag],
-        cell: &mut dyn FnMut(&mut Vec<u8>, &str, f64, usize) -> Result<()>,
-    ) -> Result<[String; 2]> {
+        cell: &mut dyn FnMut(&mut Vec<u8>, &str, f64, usize) -> Result<(), SurveyRunError>,
+    ) -> Result<[String; 2], SurveyRunError> {
         let s = &self.u.stations[i];
         let c = &s.cov;
         for (name, v) in [
@@ -323,7 +338,7 @@ impl GroupUnc {
     }
 
     /// The model's flags of station `i`.
-    pub fn flags(&self, i: usize) -> Vec<StationFlag> {
+    pub(crate) fn flags(&self, i: usize) -> Vec<StationFlag> {
         match self.u.stations[i].qc {
             StationQc::ExclusionBand => vec![StationFlag::AxExclusionBand],
             _ => Vec::new(),
@@ -331,7 +346,7 @@ impl GroupUnc {
     }
 
     /// The summary's tool code.
-    pub fn tool_code(&self) -> ToolCodeOut {
+    pub(crate) fn tool_code(&self) -> ToolCodeOut {
         ToolCodeOut {
             code: self.code.clone(),
             correction: self.correction.clone(),
@@ -340,7 +355,7 @@ impl GroupUnc {
     }
 
     /// The summary's ellipses at the last station.
-    pub fn bottom_ellipses(&self) -> Option<BottomEllipses> {
+    pub(crate) fn bottom_ellipses(&self) -> Option<BottomEllipses> {
         Some(BottomEllipses {
             sigma: self.sigma,
             corrected: ellipse_out(&self.code, "corrected", &self.u, self.sigma)?,
