@@ -517,7 +517,7 @@ fn extreme_station_lists_reach_the_survey_writers_finite() {
                 text: text.clone(),
             };
             runs.set(runs.get() + 1);
-            if let Ok(out) = survey(&o, &input, || Ok(())) {
+            if let Ok(out) = survey(&o, &input) {
                 ok.set(ok.get() + 1);
                 let csv = String::from_utf8(out.csv).unwrap();
                 prop_assert_eq!(find_non_finite_text(&csv), None, "{}", text);
