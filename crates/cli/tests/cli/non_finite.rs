@@ -296,8 +296,9 @@ fn a_report_refusing_a_reading_says_why_once() {
 /// The writers' inputs at the edges of what the library accepts: |G| from
 /// 1e-6 to 10 g and |B| from 1e-3 to 1e6 nT (scaled readings), a reference
 /// field anywhere in [1000, 100000] nT and dip in [-90, 90]° (whatever the
-/// readings' own field), one row, duplicated rows,
-/// md from 1e-300 to 1e300 or none, with or without stations. Every method
+/// readings' own field), one row, duplicated rows (repeated exactly or
+/// with a scatter of 1e-6 to 1e3 nT), md from 1e-300 to 1e300 or none,
+/// with or without stations. Every method
 /// either refuses with a typed error or gives rows and a summary the CSV
 /// writer, the data frames and the summary JSON accept (no non-finite
 /// value), and the report renders (or refuses the group) with no non-finite
@@ -333,12 +334,17 @@ fn extreme_but_accepted_inputs_reach_every_writer_finite() {
             0usize..5,
             proptest::option::of(-300.0f64..300.0),
             any::<bool>(),
+            proptest::option::of(-6.0f64..3.0),
         ),
     );
     runner
         .run(
             &strategy,
-            |((n, dup, inc, azi), (g_exp, b_exp, hard, f_exp), (dip, m, md_exp, stations))| {
+            |(
+                (n, dup, inc, azi),
+                (g_exp, b_exp, hard, f_exp),
+                (dip, m, md_exp, stations, noise),
+            )| {
                 let reference = Reference::new(10f64.powf(f_exp), dip).unwrap();
                 let earth = Reference::new(5e4, dip).unwrap();
                 let mut records = Vec::new();
@@ -354,12 +360,23 @@ fn extreme_but_accepted_inputs_reach_every_writer_finite() {
                     );
                     s.g *= 10f64.powf(g_exp);
                     s.b = (s.b + Vector3::new(hard, -hard / 2.0, hard / 3.0)) * 10f64.powf(b_exp);
-                    for _ in 0..dup {
+                    for d in 0..dup {
+                        // Repeated exactly, or with a deterministic scatter of
+                        // 1e-6 to 1e3 nT (and 1e-4 of G).
+                        let mut sample = s;
+                        if let Some(e) = noise {
+                            let w = |j: usize| {
+                                ((k * 7919 + d * 104_729 + j * 15_485_863) % 2001) as f64 / 1000.0
+                                    - 1.0
+                            };
+                            sample.b += Vector3::new(w(1), w(2), w(3)) * 10f64.powf(e + b_exp);
+                            sample.g += Vector3::new(w(4), w(5), w(6)) * 1e-4 * 10f64.powf(g_exp);
+                        }
                         records.push(SurveyRecord {
                             row: records.len(),
                             station: stations.then_some(k as u32),
                             md: md_exp.map(|e| 10f64.powf(e) * (k + 1) as f64),
-                            sample: s,
+                            sample,
                         });
                     }
                 }
