@@ -395,6 +395,25 @@ pub struct ReportInput {
     pub places: Option<std::sync::Arc<SourcePlaces>>,
 }
 
+impl ReportInput {
+    /// An error about one record named by its line and column, as `magfix
+    /// correct`'s are, when the places are known ([`ReportError::Record`]);
+    /// any other error as it is.
+    pub(crate) fn locate(&self, e: ReportError) -> ReportError {
+        match (e, &self.places) {
+            (ReportError::Pipeline(error), Some(p)) if error.row().is_some() => {
+                ReportError::Record(crate::run::RunError::Pipeline {
+                    line: error.row().and_then(|r| p.line_of_row(r)),
+                    column: error.column().and_then(|c| p.sensor_column(c)),
+                    hint: crate::run::hint(&error, self.options.reference.is_some()),
+                    error,
+                })
+            }
+            (e, _) => e,
+        }
+    }
+}
+
 /// Where a survey's records are in its file: the line of each data row and
 /// the names of the sensor columns, so that an error about a record names
 /// the line and column as `magfix correct`'s do.
@@ -842,6 +861,33 @@ pub fn read_report_input(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An error about one record names its line (and column) when the file
+    /// is known, as `correct`'s do; the data row otherwise.
+    #[test]
+    fn an_error_about_a_record_names_its_line() {
+        let e = || {
+            ReportError::Pipeline(magfix::PipelineError::BadRecord {
+                group: "g".into(),
+                row: 1,
+                source: magfix_core::CoreError::ZeroGravity,
+            })
+        };
+        let mut input = ReportInput::new("x.csv", Vec::new());
+        assert!(matches!(input.locate(e()), ReportError::Pipeline(_)));
+        assert!(e().to_string().contains("data row 1"));
+        input.places = Some(std::sync::Arc::new(SourcePlaces {
+            first_row: 0,
+            lines: vec![2, 5],
+            ..Default::default()
+        }));
+        let located = input.locate(e());
+        assert!(matches!(located, ReportError::Record(_)));
+        assert_eq!(
+            located.to_string(),
+            "line 5 (group 'g'): gravity vector has zero length"
+        );
+    }
 
     #[test]
     fn splitter_handles_quotes_and_missing_fields() {

@@ -756,7 +756,9 @@ pub(crate) fn prepare(
                 )
             })
             .map_err(|e| {
-                let why = match e {
+                // An error about one record names its line, as correct's.
+                let why = match input.locate(e) {
+                    ReportError::Record(r) => r.to_string(),
                     ReportError::Pipeline(source) => {
                         match crate::run::hint(&source, input.options.reference.is_some()) {
                             Some(h) => format!("{source}; {h}"),

@@ -178,21 +178,8 @@ pub fn render_report(input: &ReportInput) -> Result<String, ReportError> {
     render_with(input, &NoProgress).map_err(|e| locate(e, input))
 }
 
-/// An error about one record named by its line and column, as `magfix
-/// correct`'s are, when the input's places are known
-/// ([`ReportError::Record`]); any other error as it is.
 fn locate(e: ReportError, input: &ReportInput) -> ReportError {
-    match (e, &input.places) {
-        (ReportError::Pipeline(error), Some(p)) if error.row().is_some() => {
-            ReportError::Record(crate::run::RunError::Pipeline {
-                line: error.row().and_then(|r| p.line_of_row(r)),
-                column: error.column().and_then(|c| p.sensor_column(c)),
-                hint: crate::run::hint(&error, input.options.reference.is_some()),
-                error,
-            })
-        }
-        (e, _) => e,
-    }
+    input.locate(e)
 }
 
 /// With [`CorrectOptions::split_runs`]: every group the requested method
