@@ -43,7 +43,8 @@ pub enum ReportError {
     },
     /// A group cannot be shown at all: even the uncorrected attitude (`none`)
     /// failed (a bad record, an unknown G unit). The message names the group
-    /// and the data row.
+    /// and the data row (for a file whose places are known, an error about
+    /// one record is [`ReportError::Record`] instead).
     #[error(transparent)]
     Pipeline(#[from] PipelineError),
     /// A record of the file cannot be corrected (a reading outside the

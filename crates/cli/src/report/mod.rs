@@ -175,11 +175,7 @@ pub struct ReportArgs {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn render_report(input: &ReportInput) -> Result<String, ReportError> {
-    render_with(input, &NoProgress).map_err(|e| locate(e, input))
-}
-
-fn locate(e: ReportError, input: &ReportInput) -> ReportError {
-    input.locate(e)
+    render_with(input, &NoProgress).map_err(|e| input.locate(e))
 }
 
 /// With [`CorrectOptions::split_runs`]: every group the requested method
@@ -416,7 +412,7 @@ pub fn run_report(
     } else {
         render_split(&input, &NoProgress)
     }
-    .map_err(|e| locate(e, &input))?;
+    .map_err(|e| input.locate(e))?;
     let out = args.output.as_deref().filter(|p| p.as_os_str() != "-");
     let mut sink = crate::output::Sink::create(out).map_err(ReportError::Write)?;
     sink.write_all(html.as_bytes())
