@@ -567,6 +567,29 @@ pub(crate) fn opt_as_display<T: fmt::Display, S: serde::Serializer>(
     }
 }
 
+/// A group's median dip before correction may depart from the reference's
+/// by this much (degrees) before the data are taken to betray G and B in
+/// different frames: an axial hard iron of ~9 000 nT would be needed
+/// (1 000 nT moves the dip by about 1°).
+///
+/// ```
+/// use magfix::{correct_group, CorrectOptions, Method, Warning, FRAME_DIP_LIMIT_DEG};
+/// use magfix::core::Reference;
+/// # let (records, opts) = magfix::doc_setup::paper_rotation()?;
+/// // The readings' dip is about 65°; a reference dip further away than the
+/// // limit is flagged, one within it is not.
+/// let flagged = |dip: f64| -> Result<bool, Box<dyn std::error::Error>> {
+///     let o = CorrectOptions { method: Method::None, reference: Some(Reference::new(50_000.0, dip)?), ..opts.clone() };
+///     let out = correct_group("g", &records, &o)?;
+///     Ok(out.summary.warnings.iter().any(|w| matches!(w, Warning::DipFarFromReference { .. })))
+/// };
+/// assert!(!flagged(65.0 + FRAME_DIP_LIMIT_DEG - 2.0)?);
+/// assert!(flagged(65.0 + FRAME_DIP_LIMIT_DEG + 2.0)?);
+/// assert!(flagged(65.0 - FRAME_DIP_LIMIT_DEG - 2.0)?);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub const FRAME_DIP_LIMIT_DEG: f64 = 10.0;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -626,26 +649,3 @@ mod tests {
         assert!(serde_json::to_string(&w).unwrap().contains("group 'NaN'"));
     }
 }
-
-/// A group's median dip before correction may depart from the reference's
-/// by this much (degrees) before the data are taken to betray G and B in
-/// different frames: an axial hard iron of ~9 000 nT would be needed
-/// (1 000 nT moves the dip by about 1°).
-///
-/// ```
-/// use magfix::{correct_group, CorrectOptions, Method, Warning, FRAME_DIP_LIMIT_DEG};
-/// use magfix::core::Reference;
-/// # let (records, opts) = magfix::doc_setup::paper_rotation()?;
-/// // The readings' dip is about 65°; a reference dip further away than the
-/// // limit is flagged, one within it is not.
-/// let flagged = |dip: f64| -> Result<bool, Box<dyn std::error::Error>> {
-///     let o = CorrectOptions { method: Method::None, reference: Some(Reference::new(50_000.0, dip)?), ..opts.clone() };
-///     let out = correct_group("g", &records, &o)?;
-///     Ok(out.summary.warnings.iter().any(|w| matches!(w, Warning::DipFarFromReference { .. })))
-/// };
-/// assert!(!flagged(65.0 + FRAME_DIP_LIMIT_DEG - 2.0)?);
-/// assert!(flagged(65.0 + FRAME_DIP_LIMIT_DEG + 2.0)?);
-/// assert!(flagged(65.0 - FRAME_DIP_LIMIT_DEG - 2.0)?);
-/// # Ok::<(), Box<dyn std::error::Error>>(())
-/// ```
-pub const FRAME_DIP_LIMIT_DEG: f64 = 10.0;

@@ -402,12 +402,12 @@ impl ReportInput {
     pub(crate) fn locate(&self, e: ReportError) -> ReportError {
         match (e, &self.places) {
             (ReportError::Pipeline(error), Some(p)) if error.row().is_some() => {
-                ReportError::Record(crate::run::RunError::Pipeline {
+                ReportError::Record(Box::new(crate::run::RunError::Pipeline {
                     line: error.row().and_then(|r| p.line_of_row(r)),
                     column: error.column().and_then(|c| p.sensor_column(c)),
                     hint: crate::run::hint(&error, self.options.reference.is_some()),
                     error,
-                })
+                }))
             }
             (e, _) => e,
         }

@@ -53,7 +53,7 @@ pub enum ReportError {
     /// known; otherwise the error is [`ReportError::Pipeline`], naming the
     /// data row).
     #[error(transparent)]
-    Record(crate::run::RunError),
+    Record(Box<crate::run::RunError>),
     /// The pipeline returned a different number of rows than records (a
     /// broken contract of [`magfix::correct_group`]).
     #[error(
