@@ -512,59 +512,188 @@ fn eps_rule_evaluation_supports_the_default() {
     assert_eq!((f, cl), (0.0, 1));
 }
 
-/// Pooled (recall, clean false-positive rate) of `auto_eps` over seeds.
+/// `auto_eps` and DBSCAN over independent seeds of one configuration,
+/// pooled, with the Gaussian/outlier model's expectations ([`Model`]) at
+/// the eps the rule picked. `eps_factor` scales the eps DBSCAN runs with
+/// (1 for the real checks; the mutation tests scale it, the model staying
+/// at the rule's eps).
+#[derive(Debug, Default)]
+struct Pooled {
+    /// Spikes, and spikes caught.
+    nb: usize,
+    tp: usize,
+    /// Clean samples, flagged ones, and those a burst forces out (their
+    /// station keeps fewer than `min_samples` clean ones).
+    nc: usize,
+    fp: usize,
+    forced: usize,
+    /// The model's expected clean samples flagged (forced excluded) and
+    /// spikes missed, summed over the seeds.
+    model_fp: f64,
+    model_miss: f64,
+}
+
 fn pooled(
     seeds: std::ops::Range<u64>,
     n: usize,
     ms: usize,
-    radius: f64,
-    spikes: f64,
-    bursts: f64,
-) -> (f64, f64) {
-    let (mut tp, mut nb, mut fp, mut nc) = (0usize, 0usize, 0usize, 0usize);
+    (radius, spikes, bursts): (f64, f64, f64),
+    eps_factor: f64,
+) -> Pooled {
+    let sc = Scenario {
+        name: "pooled",
+        radius,
+        sigma: 20.0,
+        spikes,
+        bursts,
+        extreme: false,
+    };
+    let mut p = Pooled::default();
     for seed in seeds {
-        let s = common::rotation_test(seed, 72, n, radius, 20.0, spikes, bursts);
+        let s = common::rotation_test(seed, 72, n, radius, sc.sigma, spikes, bursts);
         let a = auto_eps(&s.points, ms).unwrap();
-        let c = Dbscan::new(a.eps, ms).unwrap().fit(&s.points).unwrap();
+        let c = Dbscan::new(eps_factor * a.eps, ms)
+            .unwrap()
+            .fit(&s.points)
+            .unwrap();
+        let nbad = s.bad.iter().filter(|&&b| b).count();
         for i in 0..s.points.len() {
             let noise = c.labels[i] == -1;
             if s.bad[i] {
-                nb += 1;
-                tp += noise as usize;
+                p.tp += noise as usize;
             } else {
-                nc += 1;
-                fp += noise as usize;
+                p.fp += noise as usize;
             }
         }
+        p.nb += nbad;
+        p.nc += s.points.len() - nbad;
+        p.forced += s
+            .bad
+            .chunks(n)
+            .map(|st| st.iter().filter(|&&b| !b).count())
+            .filter(|&c| c < ms)
+            .sum::<usize>();
+        let model = Model::new(&sc, &s.bad, n, ms, a.eps);
+        p.model_fp += model.clean_flagged;
+        p.model_miss += model.missed * nbad as f64;
     }
-    (tp as f64 / nb.max(1) as f64, fp as f64 / nc.max(1) as f64)
+    p
 }
 
-/// Acceptance criteria of the task: >= 95% of spikes caught, <= 0.5% of clean
-/// samples flagged. The evaluation (README) measured 99.67% / 0.054% pooled
-/// for this family, so the thresholds leave a wide margin for the handful of
-/// seeds used here (about 100 spikes per seed: one missed spike is 1%).
+/// The default rule against the model and the task's acceptance criteria
+/// (≥ 95 % of spikes caught, ≤ 0.5 % of clean samples flagged), pooled over
+/// seeds. The seeds are independent data sets, so the pooled counts are
+/// sums of independent (Poisson-)binomial counts and [`count_upper`] (the
+/// model's expectation + 4√λ + 1) bounds them as it does one configuration
+/// of the evaluation; the acceptance criteria are what the model expects at
+/// the rule's eps, which it must, and are then met with the measured counts
+/// within the model's: flagged clean samples beyond the forced ones, and
+/// missed spikes, each within `count_upper` of the model's expectation. The
+/// fixed 95 % / 0.5 % held on the measured counts, as before, is a limit
+/// the counts sit far inside (measured ≥ 99.3 % / 0 % over 100 seeds), which
+/// DBSCAN at 0.4× or 1.5× the rule's eps still passed
+/// ([`pooled_checks_fail_at_a_wrong_eps`]).
+fn assert_pooled(p: &Pooled, what: &str) {
+    let excess = (p.fp - p.forced) as f64;
+    let missed = (p.nb - p.tp) as f64;
+    eprintln!(
+        "{what}: {} spikes, {missed} missed (model {:.2}, max {:.1}); {} clean, {} flagged, \
+         {} forced, {excess} beyond (model {:.2}, max {:.1})",
+        p.nb,
+        p.model_miss,
+        count_upper(p.model_miss),
+        p.nc,
+        p.fp,
+        p.forced,
+        p.model_fp,
+        count_upper(p.model_fp)
+    );
+    // The model expects the acceptance criteria at the rule's eps.
+    assert!(
+        p.model_fp <= 0.005 * (p.nc - p.forced) as f64,
+        "{what}: model flags {} clean of {}",
+        p.model_fp,
+        p.nc - p.forced
+    );
+    assert!(
+        p.model_miss <= 0.05 * p.nb as f64,
+        "{what}: model misses {} of {} spikes",
+        p.model_miss,
+        p.nb
+    );
+    // And the data are what the model expects.
+    assert!(
+        excess <= count_upper(p.model_fp),
+        "{what}: {excess} clean flagged beyond the forced, model {:.2}",
+        p.model_fp
+    );
+    assert!(
+        missed <= count_upper(p.model_miss),
+        "{what}: {missed} spikes missed, model {:.2}",
+        p.model_miss
+    );
+}
+
+/// The rotation tests of the acceptance criteria: N = 50 at the default
+/// min_samples with 2 % spikes and 1 % bursts, N = 20 at min_samples 10
+/// with 3 % spikes, 4 seeds each ([`assert_pooled`]).
+fn rotation_criteria(seeds: u64, eps_factor: f64) -> [Pooled; 2] {
+    let ms = default_min_samples(Some(50), 2);
+    [
+        pooled(200..200 + seeds, 50, ms, (20000.0, 0.02, 0.01), eps_factor),
+        pooled(210..210 + seeds, 20, 10, (20000.0, 0.03, 0.0), eps_factor),
+    ]
+}
+
 #[test]
 fn default_rule_meets_criteria_on_rotation_tests() {
-    let ms = default_min_samples(Some(50), 2);
-    let (recall, fpr) = pooled(200..202, 50, ms, 20000.0, 0.02, 0.01);
-    assert!(
-        recall >= 0.95 && fpr <= 0.005,
-        "N=50: recall {recall}, clean FP {fpr}"
-    );
-    let (recall, fpr) = pooled(210..212, 20, 10, 20000.0, 0.03, 0.0);
-    assert!(
-        recall >= 0.95 && fpr <= 0.005,
-        "N=20: recall {recall}, clean FP {fpr}"
-    );
+    let [a, b] = rotation_criteria(4, 1.0);
+    assert_pooled(&a, "N=50");
+    assert_pooled(&b, "N=20");
 }
 
-/// Clean data: nothing to catch, and almost nothing may be flagged (measured
-/// 0.032% pooled, 0.15% worst configuration).
+/// Clean data: nothing to catch, and almost nothing may be flagged — what
+/// the model expects at the rule's eps, within [`count_upper`] (the README's
+/// evaluation measured 0.032 % pooled).
 #[test]
 fn default_rule_on_clean_data_flags_almost_nothing() {
-    let (_, fpr) = pooled(220..222, 50, 25, 20000.0, 0.0, 0.0);
-    assert!(fpr <= 0.005, "clean FP {fpr}");
+    let ms = default_min_samples(Some(50), 2);
+    assert_pooled(&pooled(220..224, 50, ms, (20000.0, 0.0, 0.0), 1.0), "clean");
+}
+
+/// The checks above fail when DBSCAN's eps is 0.4× the rule's (clean
+/// samples flagged: 3 of 14 400 on clean data against at most 1;
+/// the 0.5 % limit passed this: 0.02 %) or 1.5× (13 spikes missed at N = 50
+/// against at most 10.9; the 95 % limit passed this: 97 %), the model kept
+/// at the rule's eps. Down to 0.5× nothing more is flagged at the default
+/// min_samples: there the clean side is insensitive to eps, as the model
+/// says.
+#[test]
+fn pooled_checks_fail_at_a_wrong_eps() {
+    let fails = |p: Pooled| std::panic::catch_unwind(|| assert_pooled(&p, "mutant")).is_err();
+    let ms = default_min_samples(Some(50), 2);
+    let clean = pooled(220..224, 50, ms, (20000.0, 0.0, 0.0), 0.4);
+    assert!(fails(clean), "eps × 0.4 passes the clean check");
+    let [a, _] = rotation_criteria(4, 1.5);
+    assert!(fails(a), "eps × 1.5 passes the N = 50 check");
+}
+
+/// 100 seeds of each configuration: the measured counts within the model's
+/// (run with `-- --ignored --nocapture` to see them). Measured: N = 50,
+/// 66 of 10 777 spikes missed (model 75.1, at most 110.8), no clean sample
+/// of 349 223 flagged (model 0.00); N = 20, 31 of 4 300 missed (model 26.4,
+/// at most 48.0), none of 139 700 flagged; clean data, none of 360 000.
+#[test]
+#[ignore = "100 seeds per configuration"]
+fn pooled_criteria_sweep() {
+    let [a, b] = rotation_criteria(100, 1.0);
+    assert_pooled(&a, "N=50");
+    assert_pooled(&b, "N=20");
+    let ms = default_min_samples(Some(50), 2);
+    assert_pooled(
+        &pooled(2200..2300, 50, ms, (20000.0, 0.0, 0.0), 1.0),
+        "clean",
+    );
 }
 
 /// One saturated reading 10^6 nT away must not change eps (the median does not
