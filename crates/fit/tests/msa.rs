@@ -730,8 +730,12 @@ fn cross_q_bound(alpha: f64) -> f64 {
 ///   more (+0.0033 ± 0.0034 over 400 draws), and the σ is not inflated;
 /// - the mean q within 3√(2/n) of 1 (`q`'s variance is at most 2, that of
 ///   χ²₁, [`cross_q_bound`]; measured 1.046 over 400 draws), and every
-///   draw's q within [`cross_q_bound`] at 1 % family-wise (largest of 400:
-///   6.9).
+///   draw's q within [`cross_q_bound`] at 1e-3 family-wise (largest of
+///   400: 6.9).
+///
+/// False alarms of a calibrated σ: the second check is a t test on n − 1
+/// degrees of freedom, 0.5 % at 40 draws; the third is conservative; the
+/// fourth 1e-3. No failure over `MAGFIX_TEST_SEED` = 1…60.
 ///
 /// σ × 1.5 fails the second check (−0.047 ± 0.012 at 40 draws), σ × 0.7
 /// the second (+0.041 ± 0.012) and the third (mean q 2.3).
@@ -771,9 +775,9 @@ fn cross_coupling_floor_over(n: u64) {
     let q_tol = 3.0 * (2.0 / nf).sqrt();
     assert!((q - 1.0).abs() <= q_tol, "mean q {q:.3} (±{q_tol:.3})");
     assert!(
-        q_max <= cross_q_bound(0.01 / nf),
+        q_max <= cross_q_bound(1e-3 / nf),
         "largest q {q_max:.2} > {:.2}",
-        cross_q_bound(0.01 / nf)
+        cross_q_bound(1e-3 / nf)
     );
 }
 

@@ -167,28 +167,34 @@ fn joint_sees_an_isotropic_scale_the_ellipse_cannot() {
 }
 
 /// The stated σ of the isotropic scale over `n` draws (seed 80 XOR k·256):
-/// the mean of the 2n values z² (Cxx and Cyy, correlation −0.03, so
-/// independent to the test's precision) within 3√(2/(2n)) of 1 — z² of a
-/// calibrated σ has mean 1 and variance 2 —, and every |z| within the
-/// Bonferroni bound of 2n checks at 1 % family-wise.
+/// Σ z² of the 2n values (Cxx and Cyy, correlation 0.02 over 2 000 draws,
+/// so independent to the test's precision) is χ²(2n) for a calibrated σ,
+/// held at a two-sided p ≥ 1e-3, and every |z| within the Bonferroni bound
+/// of 2n checks at 1e-3 family-wise: a sweep of `MAGFIX_TEST_SEED` over N
+/// seeds may see ~N/500 failures.
 ///
 /// The single-draw test (S against 1.03 with σ(C), three sigma each) once
-/// failed at 3.4σ on one seed. Over 400 draws the mean z² is 0.965 and the
-/// largest |z| of 800 is 3.59: the σ is right; a 3σ check of two terms
+/// failed at 3.4σ on one seed. Over 2 000 draws the mean z² is 0.976 with
+/// kurtosis 3.06 (a normal's 3): the σ is right; a 3σ check of two terms
 /// fails 0.54 % of draws by design (and σ(C) understated S's σ by 6 %).
-/// At 80 draws (measured mean z² 1.11, ±0.34 allowed) σ × 1.5 gives 0.49
-/// and σ × 0.7 gives 2.27: both fail.
+/// At 80 draws (measured mean z² 1.11) σ × 1.5 gives 0.49 and σ × 0.7
+/// gives 2.27: both fail (p 2e-8 and 2e-17).
 fn isotropic_scale_sigma_over(n: u64) {
+    use magfix_core::stats::chi2_survival;
     let zs: Vec<f64> = (0..n)
         .flat_map(|k| isotropic_scale_draw(80 ^ (k << 8)).2)
         .collect();
     let m = zs.len();
-    let z2 = zs.iter().map(|z| z * z).sum::<f64>() / m as f64;
+    let sum_z2 = zs.iter().map(|z| z * z).sum::<f64>();
+    let upper = chi2_survival(sum_z2, m);
+    let p = 2.0 * upper.min(1.0 - upper);
     let zmax = zs.iter().fold(0.0f64, |a, z| a.max(z.abs()));
-    let tol = 3.0 * (2.0 / m as f64).sqrt();
-    eprintln!("over {n} draws: mean z² {z2:.3} (±{tol:.3}), largest |z| {zmax:.2}");
-    assert!((z2 - 1.0).abs() <= tol, "mean z² {z2:.3} (±{tol:.3})");
-    let bound = z_bound(0.01, m);
+    eprintln!(
+        "over {n} draws: mean z² {:.3} (χ²({m}) two-sided p {p:.3}), largest |z| {zmax:.2}",
+        sum_z2 / m as f64
+    );
+    assert!(p >= 1e-3, "mean z² {:.3}: p {p:.2e}", sum_z2 / m as f64);
+    let bound = z_bound(1e-3, m);
     assert!(zmax <= bound, "largest |z| {zmax:.2} > {bound:.2}");
 }
 
