@@ -22,41 +22,8 @@
 //! # Ok::<(), magfix_cli::survey::witsml::WitsmlError>(())
 //! ```
 
+pub use super::place::XmlPlace;
 use super::types::{AziRef, MdUnit};
-
-/// Where in the XML text a problem is: 1-based line and column, the
-/// element's name and the `uid` of the station (or trajectory) it belongs to.
-///
-/// ```
-/// use magfix_cli::survey::witsml::XmlPlace;
-/// let p = XmlPlace { line: 3, column: 7, element: "incl".into(), uid: Some("s1".into()) };
-/// assert_eq!(p.to_string(), "line 3, column 7, element <incl> of trajectoryStation uid 's1'");
-/// ```
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct XmlPlace {
-    /// 1-based line of the element's start tag.
-    pub line: u32,
-    /// 1-based column of the element's start tag.
-    pub column: u32,
-    /// The element's local name.
-    pub element: String,
-    /// The `uid` attribute of the enclosing `trajectoryStation`, if any.
-    pub uid: Option<String>,
-}
-
-impl std::fmt::Display for XmlPlace {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "line {}, column {}, element <{}>",
-            self.line, self.column, self.element
-        )?;
-        if let Some(u) = &self.uid {
-            write!(f, " of trajectoryStation uid '{u}'")?;
-        }
-        Ok(())
-    }
-}
 
 /// Errors of [`read_witsml`].
 ///
@@ -183,6 +150,22 @@ pub struct WitsmlStation {
 }
 
 /// One `trajectory`: a group of the survey.
+///
+/// ```
+/// use magfix_cli::survey::AziRef;
+/// use magfix_cli::survey::witsml::read_witsml;
+/// let xml = r#"<trajectorys>
+///   <trajectory uid="t1"><aziRef>grid north</aziRef>
+///     <trajectoryStation uid="s1"><md uom="m">0</md><incl uom="dega">0</incl><azi uom="dega">0</azi></trajectoryStation>
+///     <trajectoryStation uid="s2"><md uom="m">30</md><incl uom="dega">2</incl><azi uom="dega">45</azi></trajectoryStation>
+///   </trajectory></trajectorys>"#;
+/// let t = &read_witsml(xml)?[0];
+/// assert_eq!(t.name, "t1"); // no <name>: the uid
+/// assert_eq!(t.azi_ref, Some(AziRef::Grid));
+/// assert_eq!(t.azi_ref_place.as_ref().map(|p| p.line), Some(2));
+/// assert_eq!(t.stations.len(), 2);
+/// # Ok::<(), magfix_cli::survey::witsml::WitsmlError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct WitsmlTrajectory {
     /// Its `name` (else its `uid`, else "trajectory N").
@@ -318,6 +301,19 @@ fn text_of(n: roxmltree::Node, name: &str) -> Option<String> {
 /// `incl` and `azi` with a known `uom`, and one trajectory's `md` one
 /// length unit. Stations are returned in file order; their order in md is
 /// checked by the survey, which names the station.
+///
+/// ```
+/// use magfix_cli::survey::witsml::{read_witsml, WitsmlError};
+/// let station = |md: &str| format!(r#"<trajectoryStation uid="s"><md uom="{md}">1</md><incl uom="dega">0</incl><azi uom="dega">0</azi></trajectoryStation>"#);
+/// let doc = |md: &str| format!("<trajectorys><trajectory>{}</trajectory></trajectorys>", station(md));
+/// let t = read_witsml(&doc("ft"))?;
+/// assert_eq!(t[0].stations[0].md, 1.0);
+/// // A unit it does not know is an error naming the element.
+/// let e = read_witsml(&doc("furlong")).unwrap_err();
+/// assert!(e.to_string().contains("furlong"), "{e}");
+/// assert!(matches!(read_witsml("<trajectorys>"), Err(WitsmlError::Xml(_))));
+/// # Ok::<(), WitsmlError>(())
+/// ```
 pub fn read_witsml(text: &str) -> Result<Vec<WitsmlTrajectory>, WitsmlError> {
     let doc = roxmltree::Document::parse(text).map_err(|e| WitsmlError::Xml(e.to_string()))?;
     let root = doc.root_element();
