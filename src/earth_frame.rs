@@ -36,6 +36,45 @@ use magfix_fit::ellipse::{RadialCorrection, RadialTarget};
 use magfix_fit::joint::{JointFit, JointInit, JointOptions, ScaleMode, fit_joint_from};
 use nalgebra::Matrix2;
 
+/// How many times `m / √2 / Bh` (the unseen east component taken as large
+/// as the seen part per component) the azimuth's 1σ is for a group whose
+/// field is known to be external — one the shared fit leaves out, or
+/// flags, as disturbed from outside ([`crate::shared`]) — so that 3σ
+/// covers the error in 99 % of randomly oriented fields.
+///
+/// With the tool's interference known (from the other groups), what is
+/// left at one attitude is the external field `c` itself. The reference
+/// sees two of its components — along the field (`|B| − F`) and across it
+/// in the vertical plane of the field (`F·(dip − D)`), `m = |c_ND|` — and
+/// not the third, `c_E` along magnetic east, which is exactly what turns
+/// the horizontal field: the azimuth error is `−c_E / Bh`. For a field of
+/// random direction (isotropic: any magnitude distribution, since the
+/// ratio below depends on the direction alone), `c_E / (m / √2)` is a
+/// standard normal over the root of an independent `χ²₂ / 2`: Student's t
+/// with 2 degrees of freedom, not a normal — the unseen component's scale
+/// is estimated from two seen ones. Its two-sided quantile has a closed
+/// form, `P(|t₂| ≤ q) = q / √(2 + q²)`, so `P(|t₂| ≤ q) = 0.99` at
+/// `q = 0.99 √(2 / (1 − 0.99²)) = 9.925`, and the 1σ whose 3σ is that
+/// quantile is `q / 3 = 3.308` times `m / √2 / Bh`. With the factor 1
+/// (the normal reading), 3σ covers `3 / √11` = 90.45 % of random
+/// directions: about one casing in ten is outside its 3σ.
+///
+/// The share is then wide by design: one attitude cannot see `c_E`, and
+/// its scale is only known from two seen components (a field along
+/// magnetic east is not seen at all).
+///
+/// ```text
+/// P(|t₂| ≤ 3 · 3.308) = 9.925 / √(2 + 9.925²) = 0.9900
+/// ```
+pub(crate) const UNSEEN_T2_FACTOR: f64 = 3.308;
+
+/// The 1σ share, degrees, of the unseen east component of an external
+/// field of which `misfit_nt` is seen against the reference:
+/// [`UNSEEN_T2_FACTOR`] `· (misfit / √2) / Bh`.
+pub(crate) fn external_unseen_deg(misfit_nt: f64, reference: &Reference) -> f64 {
+    (UNSEEN_T2_FACTOR * misfit_nt / std::f64::consts::SQRT_2 / reference.bh_nt()).to_degrees()
+}
+
 /// The alternative reading of a free-scale joint fit (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct ExternalShare {
@@ -136,4 +175,44 @@ pub(crate) fn mean_misfit_nt(
     }
     let m = (sb / n as f64).hypot(f * sd / n as f64);
     m.is_finite().then_some(m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::UNSEEN_T2_FACTOR;
+
+    /// Student's t with 2 degrees of freedom: `P(|t| ≤ q) = q / √(2 + q²)`
+    /// (its CDF is `1/2 + t / (2 √(2 + t²))`).
+    fn t2_two_sided(q: f64) -> f64 {
+        q / (2.0 + q * q).sqrt()
+    }
+
+    #[test]
+    fn the_factor_makes_three_sigma_the_t2_99_percent_quantile() {
+        let q = 0.99 * (2.0 / (1.0 - 0.99f64 * 0.99)).sqrt();
+        assert!((q / 3.0 - UNSEEN_T2_FACTOR).abs() < 5e-4, "{}", q / 3.0);
+        assert!((t2_two_sided(3.0 * UNSEEN_T2_FACTOR) - 0.99).abs() < 2e-5);
+        // The normal reading (factor 1): 3 / √11 = 90.45 %.
+        assert!((t2_two_sided(3.0) - 0.9045).abs() < 1e-4);
+    }
+
+    /// The same by sampling: a field of uniformly random direction (here
+    /// on a deterministic Fibonacci sphere), the error `c_E` against the
+    /// seen part `|c_ND| / √2`: 99 % within 3 factor-widths, 90.5 % within
+    /// 3 without the factor.
+    #[test]
+    fn random_directions_are_covered_in_99_percent() {
+        let n = 20_000;
+        let (mut with, mut without) = (0usize, 0usize);
+        for k in 0..n {
+            // Uniform in the component along east: z of a Fibonacci point.
+            let e = 1.0 - (2.0 * k as f64 + 1.0) / n as f64;
+            let seen = (1.0 - e * e).sqrt() / std::f64::consts::SQRT_2;
+            with += usize::from(e.abs() <= 3.0 * UNSEEN_T2_FACTOR * seen);
+            without += usize::from(e.abs() <= 3.0 * seen);
+        }
+        let (a, b) = (with as f64 / n as f64, without as f64 / n as f64);
+        assert!((a - 0.99).abs() < 5e-4, "{a}");
+        assert!((b - 0.9045).abs() < 5e-4, "{b}");
+    }
 }

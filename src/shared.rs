@@ -302,30 +302,65 @@ pub(crate) fn correct_shared(
     loop {
         // The candidates: groups in the fit whose statistic rejects it —
         // a tested group's term (only while the test over all rejects), an
-        // untested group's mean residual (always: the test cannot see it).
+        // untested group's mean residual (always: the test cannot see it) —
+        // and whose leaving keeps the majority.
         let agreed = core.test.p_value >= SHARED_AGREEMENT_ALPHA;
-        let worst = (0..owns.len())
+        let mut candidates: Vec<(usize, GroupTerm)> = (0..owns.len())
             .filter(|&k| inside[k] && !(agreed && tested[k].is_some()))
             .filter_map(|k| core.stat(k).map(|t| (k, t)))
             .filter(|(_, t)| t.p_value < SHARED_AGREEMENT_ALPHA)
-            // The smallest p-value; among those that underflow, the
-            // largest χ² per degree of freedom.
-            .min_by(|(_, a), (_, b)| {
-                a.p_value
-                    .total_cmp(&b.p_value)
-                    .then((b.chi2 / b.dof as f64).total_cmp(&(a.chi2 / a.dof as f64)))
+            .filter(|&(w, _)| {
+                let left = (0..owns.len())
+                    .filter(|&k| k != w && inside[k] && tested[k].is_some())
+                    .count();
+                let left_all = (0..owns.len()).filter(|&k| k != w && inside[k]).count();
+                left >= 2 && 2 * left > n_tested && 2 * left_all > owns.len()
             })
-            .map(|(k, _)| k);
-        let Some(w) = worst else { break };
-        let left = (0..owns.len())
-            .filter(|&k| k != w && inside[k] && tested[k].is_some())
-            .count();
-        let left_all = (0..owns.len()).filter(|&k| k != w && inside[k]).count();
-        if left < 2 || 2 * left <= n_tested || 2 * left_all <= owns.len() {
-            break;
+            .collect();
+        // The one that rejects most first: the smallest p-value; among
+        // those that underflow, the largest χ² per degree of freedom.
+        candidates.sort_by(|(i, a), (j, b)| {
+            a.p_value
+                .total_cmp(&b.p_value)
+                .then((b.chi2 / b.dof as f64).total_cmp(&(a.chi2 / a.dof as f64)))
+                .then(i.cmp(j))
+        });
+        // It goes if the rest then agree (the test, and every untested
+        // group's mean residual). If not, the group that rejects most is
+        // not always the disturbed one — a casing next to the bearing at
+        // 0° pulls the shared scale and ΔBz until the clean bearing at
+        // 180° misfits more than it does (measured: the clean bearings at
+        // 90° and 270° then erred 0.3–0.9°, every group flagged) — so each
+        // candidate is left out in turn and the one whose leaving best
+        // explains the rest goes: the refit whose remaining groups reject
+        // it least (χ² per degree of freedom of the test and of the
+        // untested groups' mean residuals).
+        let mut best: Option<(f64, Fitted, usize)> = None;
+        for &(w, _) in &candidates {
+            let mut trial = inside.clone();
+            trial[w] = false;
+            let Ok(f) = fit_over(&trial) else { continue };
+            let (mut chi2, mut dof) = (f.test.chi2, f.test.dof);
+            let mut rest_agree = f.test.p_value >= SHARED_AGREEMENT_ALPHA;
+            for (k, t) in f.mean_terms.iter().enumerate() {
+                if let (true, Some(t)) = (trial[k], t) {
+                    chi2 += t.chi2;
+                    dof += t.dof;
+                    rest_agree &= t.p_value >= SHARED_AGREEMENT_ALPHA;
+                }
+            }
+            let score = if dof > 0 { chi2 / dof as f64 } else { 0.0 };
+            let first = best.is_none();
+            if best.as_ref().is_none_or(|(b, _, _)| score < *b) {
+                best = Some((score, f, w));
+            }
+            if first && rest_agree {
+                break;
+            }
         }
+        let Some((_, f, w)) = best else { break };
         inside[w] = false;
-        core = fit_over(&inside)?;
+        core = f;
     }
     let excluded: Vec<bool> = if core.test.p_value >= SHARED_AGREEMENT_ALPHA {
         inside.iter().map(|i| !i).collect()
@@ -400,7 +435,7 @@ pub(crate) fn correct_shared(
                     p_value: t.p_value,
                     excluded: excluded[k],
                     misfit_nt,
-                    sigma_deg: unseen_share_deg(misfit_nt, reference),
+                    sigma_deg: crate::earth_frame::external_unseen_deg(misfit_nt, reference),
                 })
             });
         let corrected = shared_group(own, &core, reference, opts, scale_factor, external);
@@ -553,16 +588,6 @@ fn fit_groups(
         all,
         all_mask,
     })
-}
-
-/// The azimuth's 1σ, degrees, from a field of which `misfit_nt` is seen
-/// against the reference (along the field and across it in the plane of
-/// the field and the vertical) and as much again per component, `misfit /
-/// √2`, along magnetic east, which neither |B| nor the dip sees and which
-/// turns the horizontal field by `d_E / Bh` (an isotropic disturbance; see
-/// [`crate::earth_frame`]).
-fn unseen_share_deg(misfit_nt: f64, reference: &Reference) -> f64 {
-    (misfit_nt / std::f64::consts::SQRT_2 / reference.bh_nt()).to_degrees()
 }
 
 /// 1σ of a group's mean corrected azimuth over `n` rows, degrees: the

@@ -194,8 +194,12 @@ pub enum Warning {
     /// groups agree among themselves the group is left out of the shared
     /// fit and corrected with theirs. Its `azimuth_sigma_deg` includes the
     /// field the shared correction leaves unexplained: the part the
-    /// reference sees (`misfit_nt`), and as much again per component along
-    /// magnetic east, which neither |B| nor the dip sees.
+    /// reference sees (`misfit_nt`) sets the scale of the component along
+    /// magnetic east, which neither |B| nor the dip sees and which turns
+    /// the azimuth; estimated from two seen components, that scale makes
+    /// the east component's share Student-t (2 dof), and `sigma_deg` is
+    /// 3.308 × `(misfit / √2) / Bh`, so that 3σ covers 99 % of randomly
+    /// oriented fields.
     ExternalDisturbance {
         /// The group's term of the agreement test.
         chi2: f64,
@@ -437,9 +441,10 @@ impl fmt::Display for Warning {
                 }
                 write!(
                     f,
-                    "{misfit_nt:.0} nT of field stays unexplained against the reference, and as much again \
-                     along magnetic east (unseen by |B| and dip) moves the azimuth by {sigma_deg:.3}° (1σ, \
-                     included in the stated azimuth σ)"
+                    "{misfit_nt:.0} nT of field stays unexplained against the reference; its part along \
+                     magnetic east, unseen by |B| and dip and of a size only the seen part suggests, gives \
+                     the azimuth a 1σ of {sigma_deg:.3}° (3σ covering 99 % of field directions; included in \
+                     the stated azimuth σ)"
                 )
             }
             Warning::DipFarFromReference {

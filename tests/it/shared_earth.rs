@@ -157,8 +157,12 @@ fn a_casing_next_to_one_bearing_is_flagged_and_left_out() {
 /// inclination 70°, four bearings, no tool iron (F 50 050 nT, dip 45.2°),
 /// and the southern hemisphere. Every group carries a field the shared
 /// model cannot explain and no two agree without it: all are flagged and
-/// their σ covers the error, which is no larger than the paper method's.
-/// Before: errors 0.18–0.37° with σ 0.008–0.010° (20–40σ), no group flagged.
+/// their σ covers the error. Before: errors 0.18–0.37° with σ
+/// 0.008–0.010° (20–40σ), no group flagged. The errors are compared with
+/// the paper method's in RMS over an ensemble of casings
+/// (`shared_errors_are_no_larger_than_the_papers_in_rms_per_bearing`), not
+/// here: on one draw the paper's ΔBz can cancel part of the unseen east
+/// component (here 0.32° shared against 0.18° paper at 210°).
 #[test]
 fn the_issue_case_every_bearing_disturbed() {
     for (seed, dip, azimuths) in [
@@ -186,7 +190,6 @@ fn the_issue_case_every_bearing_disturbed() {
         };
         let gs = groups_of(&spec, seed);
         let out = shared(&gs, reference);
-        let (mut worst, mut worst_paper) = (0.0f64, 0.0f64);
         for (k, (name, recs, truth)) in gs.iter().enumerate() {
             let o = &out[k];
             let e = mean_error(o, truth);
@@ -205,14 +208,11 @@ fn the_issue_case_every_bearing_disturbed() {
             assert!(external(o).is_some(), "{name}: {:?}", o.summary.warnings);
             assert!(o.rows.iter().all(|r| r.qc.notes.external_disturbance));
             assert!(e.abs() <= 3.0 * sa, "{name}: {e:+.4}° > 3σ ({sa:.4}°)");
-            assert!(sa <= 20.0 * e.abs().max(0.05), "{name}: σ {sa}° for {e}°");
-            worst = worst.max(e.abs());
-            worst_paper = worst_paper.max(p.abs());
+            // Not wider than the whole field turned into azimuth,
+            // |c| / Bh = 2.44°.
+            let whole = (1500.0 / reference.bh_nt()).to_degrees();
+            assert!(sa <= whole, "{name}: σ {sa}° > {whole}°");
         }
-        assert!(
-            worst <= worst_paper,
-            "D {dip}: {worst}° vs paper {worst_paper}°"
-        );
     }
 }
 
@@ -256,6 +256,7 @@ fn a_casing_next_to_a_singular_bearing_is_left_out() {
             let (excluded, misfit, _) = external(o).expect("flagged");
             assert!(excluded && misfit > 100.0);
             assert!(o.rows.iter().all(|r| r.qc.notes.external_disturbance));
+            assert!(e.abs() <= 3.0 * sa, "{name}: {e:+.4}° > 3σ ({sa:.4}°)");
         } else {
             let mut score = Score::default();
             score.add(o, truth);
@@ -269,6 +270,460 @@ fn a_casing_next_to_a_singular_bearing_is_left_out() {
                 // mean residual agrees.
                 assert!(t.p_value >= magfix::SHARED_AGREEMENT_ALPHA, "{name}: {t:?}");
             }
+        }
+    }
+}
+
+/// A deterministic generator for the property tests' draws (xorshift64).
+pub(crate) struct Draws(pub u64);
+
+impl Draws {
+    /// Uniform in [0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Standard normal (Box–Muller).
+    pub fn normal(&mut self) -> f64 {
+        let (a, b) = (self.uniform().max(1e-300), self.uniform());
+        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+    }
+    /// An external field of random direction, north/east/down, nT: for even
+    /// `k` isotropic Gaussian (900 nT per component), for odd `k` a fixed
+    /// magnitude uniform in 500–3000 nT along a uniformly random direction.
+    pub fn field(&mut self, k: usize) -> [f64; 3] {
+        let v = [self.normal(), self.normal(), self.normal()];
+        if k % 2 == 0 {
+            v.map(|x| 900.0 * x)
+        } else {
+            let m = 500.0 + 2500.0 * self.uniform();
+            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            v.map(|x| m * x / n)
+        }
+    }
+}
+
+/// The azimuths of the joint fit's singular curve at (I, D),
+/// `cos I cos D = sin I cos A sin D`, closed form: `±acos(cot I cot D)`.
+fn singular_azimuth(inc_deg: f64, dip_deg: f64) -> f64 {
+    let c = inc_deg.to_radians().cos() * dip_deg.to_radians().cos()
+        / (inc_deg.to_radians().sin() * dip_deg.to_radians().sin());
+    c.clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+/// One rotation test of `base`'s tool at `azi`, with an external field
+/// `ned` (north, east, down, nT) when given.
+fn one_group(
+    base: &RotationSpec,
+    azi: f64,
+    ned: Option<[f64; 3]>,
+    seed: u64,
+    name: String,
+) -> (String, Vec<SurveyRecord>, Vec<TruthRow>) {
+    let mut sp = base.clone();
+    sp.azimuths_deg = vec![azi];
+    sp.earth_field = ned.map(|nt| EarthField {
+        nt,
+        frame: EarthFrame::Ned,
+    });
+    let mut g = groups_of(&sp, seed);
+    let (_, r, t) = g.remove(0);
+    (name, r, t)
+}
+
+/// The σ coverage of a casing group left out of the shared fit, over `n`
+/// draws from `seed`.
+#[derive(Debug, Default)]
+struct ExternalCoverage {
+    n: usize,
+    /// The casing group flagged (`ExternalDisturbance`), and left out.
+    flagged: usize,
+    excluded: usize,
+    /// `|mean error| ≤ 3 azimuth_sigma_deg`.
+    covered: usize,
+    /// The same with the unseen share at the normal reading (factor 1, the
+    /// σ before the Student-t factor): `√(σ² − share²)` ⊕ `share / 3.308`.
+    covered_normal: usize,
+    /// Clean groups flagged as disturbed.
+    clean_flagged: usize,
+}
+
+/// The shared-iron bench's tool at six ordinary bearings and one more
+/// group next to a casing of random direction at a bearing on, next to or
+/// away from the singular curve; inclinations 50–85°, both hemispheres,
+/// 3 samples per station.
+fn external_coverage(n: usize, seed: u64) -> ExternalCoverage {
+    const FACTOR: f64 = 3.308;
+    let mut rng = Draws(seed);
+    let mut c = ExternalCoverage::default();
+    for k in 0..n {
+        let inc = [50.0, 60.0, 70.0, 85.0][k % 4];
+        let dip = [45.2, -45.2, 60.0, -60.0][(k / 4) % 4];
+        let mut bench = RotationSpec::shared_iron_bench();
+        bench.inc_deg = inc;
+        bench.reference = Reference::new(50_050.0, dip).unwrap();
+        bench.samples_per_station = 3;
+        let s0 = seed.wrapping_mul(7919) + 1000 * k as u64;
+        let mut gs: Groups = [30.0, 120.0, 150.0, 210.0, 240.0, 330.0]
+            .iter()
+            .enumerate()
+            .map(|(j, &a)| one_group(&bench, a, None, s0 + j as u64, format!("azi{a}")))
+            .collect();
+        // On the curve (either branch), next to it, a few degrees off, or
+        // anywhere.
+        let a0 = singular_azimuth(inc, dip);
+        let branch = if rng.uniform() < 0.5 { a0 } else { 360.0 - a0 };
+        let offset = [0.0, 0.5, -1.0, 2.0, -3.0, 7.0][(k / 3) % 6];
+        let azi = if k % 3 == 2 {
+            360.0 * rng.uniform()
+        } else {
+            (branch + offset).rem_euclid(360.0)
+        };
+        let field = rng.field(k);
+        gs.push(one_group(
+            &bench,
+            azi,
+            Some(field),
+            s0 + 99,
+            "casing".into(),
+        ));
+        let out = shared(&gs, bench.reference);
+        let last = out.len() - 1;
+        let o = &out[last];
+        let e = mean_error(o, &gs[last].2);
+        let sa = o.summary.azimuth_sigma_deg.unwrap();
+        c.n += 1;
+        c.clean_flagged += out[..last].iter().filter(|o| external(o).is_some()).count();
+        let normal = match external(o) {
+            Some((excluded, _, share)) => {
+                c.flagged += 1;
+                c.excluded += usize::from(excluded);
+                (sa * sa - share * share)
+                    .max(0.0)
+                    .sqrt()
+                    .hypot(share / FACTOR)
+            }
+            None => sa,
+        };
+        c.covered += usize::from(e.abs() <= 3.0 * sa);
+        c.covered_normal += usize::from(e.abs() <= 3.0 * normal);
+        if e.abs() > 3.0 * sa {
+            // The field's east component against its seen part: t₂ beyond
+            // 9.925 (1 % of directions).
+            let bh = bench.reference.bh_nt();
+            eprintln!(
+                "not covered: k {k} I {inc} D {dip} A {azi:.1} field {field:.0?} nT: error {e:+.3}° \
+                 (−c_E/Bh {:+.3}°) σ {sa:.3}°",
+                -(field[1] / bh).to_degrees()
+            );
+        }
+    }
+    eprintln!("{c:?}");
+    c
+}
+
+/// `N p − 3 √(N p (1 − p))`: the count a calibrated coverage `p` reaches
+/// but for three binomial standard deviations.
+fn binomial_floor(n: usize, p: f64) -> f64 {
+    let n = n as f64;
+    n * p - 3.0 * (n * p * (1.0 - p)).sqrt()
+}
+
+fn assert_external_coverage(c: &ExternalCoverage) {
+    // The casing group is the one flagged (the no-majority fallback, which
+    // flags every group, took 3 of 2 000 draws in the sweep).
+    assert!(c.flagged == c.n, "{c:?}");
+    assert!(c.excluded as f64 >= 0.99 * c.n as f64, "{c:?}");
+    assert!(
+        c.covered as f64 >= binomial_floor(c.n, 0.99),
+        "covered {}/{}",
+        c.covered,
+        c.n
+    );
+}
+
+/// Issue 15 §1's coverage standard for a group disturbed from outside with
+/// `--shared-interference`: the casing group's mean azimuth error within
+/// 3σ in 99 % of draws (checked against the binomial floor of a calibrated
+/// 99 %). Its error is the field's east component over Bh, which the
+/// reference cannot see; the seen part only sets its scale, so the σ is
+/// Student-t (2 dof). With the normal reading of the unseen share (the σ
+/// before, `m / √2 / Bh`) 3σ covered 90.4 % (1 807 of 2 000 in the
+/// sweep; the closed form's 3/√11 = 90.45 %), here 52–55 of 60.
+#[test]
+fn the_sigma_of_a_group_left_out_covers_a_casing_of_any_direction() {
+    let c = external_coverage(60, 0x5eed_0015);
+    assert_external_coverage(&c);
+    // The old σ fails the same check.
+    assert!(
+        (c.covered_normal as f64) < binomial_floor(c.n, 0.99),
+        "{c:?}"
+    );
+}
+
+#[test]
+#[ignore = "heavier coverage run: cargo test --release --test it shared_earth::heavy -- --ignored"]
+fn heavy_external_coverage() {
+    let c = external_coverage(2000, 0x1234_5678_9abc_def1);
+    assert_external_coverage(&c);
+}
+
+/// Per bearing, over an ensemble of draws: Σ e² of the shared, paper and
+/// default (group alone) mean errors, and Σ of the paired difference
+/// `e_shared² − e_paper²` and its square.
+#[derive(Debug, Default, Clone, Copy)]
+struct Ensemble {
+    n: usize,
+    shared: f64,
+    paper: f64,
+    alone: f64,
+    diff: f64,
+    diff2: f64,
+}
+
+impl Ensemble {
+    fn rms(&self, s: f64) -> f64 {
+        (s / self.n as f64).sqrt()
+    }
+    /// The mean paired difference of squared errors and its standard error.
+    fn diff_mean_se(&self) -> (f64, f64) {
+        let n = self.n as f64;
+        let m = self.diff / n;
+        (m, ((self.diff2 / n - m * m).max(0.0) / (n - 1.0)).sqrt())
+    }
+}
+
+/// Four bearings of a tool without iron at I = 70° (the issue's case), each
+/// group next to a casing of random direction (`all`) or only the first;
+/// per bearing the ensemble over `n` draws. Draws where the paper's method
+/// refuses a group (near east–west) are left out of that bearing's sums.
+/// Also returns the RMS of the casing group's shared error about the
+/// unseen east component's `−c_E / Bh`, over the groups left out of the
+/// shared fit, and that component's RMS.
+fn ensemble(
+    n: usize,
+    seed: u64,
+    dip: f64,
+    azimuths: [f64; 4],
+    all: bool,
+    with_alone: bool,
+) -> ([Ensemble; 4], f64, f64) {
+    let reference = Reference::new(50_050.0, dip).unwrap();
+    let base = RotationSpec {
+        reference,
+        inc_deg: 70.0,
+        samples_per_station: 3,
+        errors: ErrorSpec {
+            hard_iron: HardIronSpec::Fixed([0.0; 3]),
+            soft_iron_scale: [1.0, 1.0],
+            soft_iron_cross: 0.0,
+            spike_fraction: 0.0,
+            bursts: 0,
+            ..ErrorSpec::default()
+        },
+        ..RotationSpec::default()
+    };
+    let mut rng = Draws(seed);
+    let mut out = [Ensemble::default(); 4];
+    let (mut unseen_resid, mut unseen, mut n_unseen) = (0.0, 0.0, 0usize);
+    for k in 0..n {
+        let mut fields = [[0.0; 3]; 4];
+        let gs: Groups = azimuths
+            .iter()
+            .enumerate()
+            .map(|(j, &a)| {
+                let f = (all || j == 0).then(|| rng.field(k));
+                fields[j] = f.unwrap_or([0.0; 3]);
+                one_group(
+                    &base,
+                    a,
+                    f,
+                    seed.wrapping_add(10 * k as u64 + j as u64),
+                    format!("azi{a}"),
+                )
+            })
+            .collect();
+        let sh = shared(&gs, reference);
+        for (j, (name, recs, truth)) in gs.iter().enumerate() {
+            let alone = |m| {
+                let opts = CorrectOptions {
+                    method: m,
+                    reference: Some(reference),
+                    ..CorrectOptions::default()
+                };
+                correct_group(name, recs, &opts)
+                    .ok()
+                    .map(|o| mean_error(&o, truth))
+            };
+            let es = mean_error(&sh[j], truth);
+            if sh[j].summary.shared_interference.as_ref().unwrap().excluded {
+                let pred = -(fields[j][1] / reference.bh_nt()).to_degrees();
+                unseen_resid += (es - pred).powi(2);
+                unseen += pred * pred;
+                n_unseen += 1;
+            }
+            // The default alone is printed for comparison (heavy run only).
+            let ea = if with_alone {
+                alone(Method::Auto)
+            } else {
+                Some(0.0)
+            };
+            let (Some(ep), Some(ea)) = (alone(Method::Paper), ea) else {
+                continue;
+            };
+            let d = es * es - ep * ep;
+            let o = &mut out[j];
+            o.n += 1;
+            o.shared += es * es;
+            o.paper += ep * ep;
+            o.alone += ea * ea;
+            o.diff += d;
+            o.diff2 += d * d;
+        }
+    }
+    let m = n_unseen.max(1) as f64;
+    (out, (unseen_resid / m).sqrt(), (unseen / m).sqrt())
+}
+
+/// Issue 15 §3's "with `--shared-interference` the errors are no larger than
+/// the paper method's", as it can hold: in RMS over casings of random
+/// direction, per bearing, not per draw. At one attitude with the tool's
+/// iron known an external field `c` is seen through two components (|B|
+/// and dip see its north and down parts) and its east one, `c_E`, turns
+/// the azimuth by `−c_E / Bh` unseen. The shared correction (no ΔBz of the
+/// group's own) leaves that error and no more; the paper's method picks
+/// the group's ΔBz to bring (Bv, Bh) back to the reference, which adds
+/// `−ẑ_E (c_ND · ẑ_ND) / |ẑ_ND|²` to the east error (ẑ the tool axis,
+/// north/east/down). For an isotropic `c` the two are independent, so the
+/// paper's error variance is `σ_c² (1 + ẑ_E² / |ẑ_ND|²) ≥ σ_c²` — equal at
+/// north and south bearings (ẑ_E = 0), twice or more near east–west — while
+/// on a single draw the added term can cancel part of `c_E` (the issue's
+/// fixed case: 0.32° shared against 0.18° paper at 210°). Every bearing
+/// disturbed, the shared fit also takes up part of the casings' seen
+/// components (its scale and ΔBz), which adds to the error (measured RMS
+/// 0.7° over 1.6° of `c_E / Bh`) and still leaves it no larger in RMS than
+/// the paper's: per bearing the mean paired difference of squared errors
+/// is at most 3 of its standard errors above zero.
+#[test]
+fn shared_errors_are_no_larger_than_the_papers_in_rms_per_bearing() {
+    for (dip, all, seed) in [(45.2, true, 71u64), (-45.2, true, 72), (45.2, false, 73)] {
+        let az = [30.0, 120.0, 210.0, 330.0];
+        let (e, resid, unseen) = ensemble(32, seed, dip, az, all, false);
+        check_ensemble(32, dip, all, &az, &e, resid, unseen);
+    }
+}
+
+fn check_ensemble(
+    n: usize,
+    dip: f64,
+    all: bool,
+    az: &[f64; 4],
+    e: &[Ensemble; 4],
+    resid: f64,
+    unseen: f64,
+) {
+    for (j, x) in e.iter().enumerate() {
+        let (d, se) = x.diff_mean_se();
+        eprintln!(
+            "D {dip} all {all} A {}: n {} RMS shared {:.3}° paper {:.3}° alone {:.3}° (Δ {d:+.3} ± {se:.3} deg²)",
+            az[j],
+            x.n,
+            x.rms(x.shared),
+            x.rms(x.paper),
+            x.rms(x.alone)
+        );
+        if all || j == 0 {
+            // The bearings next to a casing (the clean ones of `!all` are
+            // at the noise floor either way).
+            assert!(x.n as f64 >= 0.75 * n as f64, "A {}: {x:?}", az[j]);
+            assert!(
+                d <= 3.0 * se,
+                "D {dip} all {all} A {}: {d} > 3 × {se}",
+                az[j]
+            );
+        }
+    }
+    if !all {
+        // The group left out errs by its field's unseen east component.
+        eprintln!("left out: RMS about −c_E/Bh {resid:.3}° of {unseen:.3}°");
+        assert!(unseen > 0.5 && resid <= 0.1 * unseen, "{resid} vs {unseen}");
+    }
+}
+
+#[test]
+#[ignore = "heavier ensemble: cargo test --release --test it shared_earth::heavy_ensemble -- --ignored"]
+fn heavy_ensemble() {
+    for (dip, all, seed) in [
+        (45.2, true, 81u64),
+        (-45.2, true, 82),
+        (45.2, false, 83),
+        (-45.2, false, 84),
+    ] {
+        for az in [
+            [30.0, 120.0, 210.0, 330.0],
+            [0.0, 90.0, 180.0, 270.0],
+            [10.0, 100.0, 190.0, 280.0],
+        ] {
+            let (e, resid, unseen) = ensemble(200, seed, dip, az, all, true);
+            check_ensemble(200, dip, all, &az, &e, resid, unseen);
+        }
+    }
+}
+
+/// The group whose own term rejects the shared fit most is not always the
+/// disturbed one: four bearings at I = 70° in the south (dip −45.2°), no
+/// tool iron, a casing (1 100, 1 400, 350) nT north/east/down next to the
+/// bearing at 0°. Its seen part pulls the shared scale and ΔBz until the
+/// clean bearing at 180° misfits more than the casing group; before, that
+/// clean group was left out first, no agreeing majority was found, and
+/// the fit over all stood: the clean bearings at 90° and 270° erred
+/// ±0.9° and every group was flagged. Each candidate is now left out in
+/// turn and the one whose leaving best explains the rest goes.
+#[test]
+fn the_disturbed_group_is_found_where_a_clean_one_misfits_more() {
+    let reference = Reference::new(50_050.0, -45.2).unwrap();
+    let base = RotationSpec {
+        reference,
+        inc_deg: 70.0,
+        samples_per_station: 3,
+        errors: ErrorSpec {
+            hard_iron: HardIronSpec::Fixed([0.0; 3]),
+            soft_iron_scale: [1.0, 1.0],
+            soft_iron_cross: 0.0,
+            spike_fraction: 0.0,
+            bursts: 0,
+            ..ErrorSpec::default()
+        },
+        ..RotationSpec::default()
+    };
+    let gs: Groups = [0.0, 90.0, 180.0, 270.0]
+        .iter()
+        .enumerate()
+        .map(|(j, &a)| {
+            let f = (j == 0).then_some([1100.0, 1400.0, 350.0]);
+            one_group(&base, a, f, 134 + j as u64, format!("azi{a}"))
+        })
+        .collect();
+    let out = shared(&gs, reference);
+    for (k, (name, _, truth)) in gs.iter().enumerate() {
+        let o = &out[k];
+        let s = o.summary.shared_interference.as_ref().unwrap();
+        let e = mean_error(o, truth);
+        let sa = o.summary.azimuth_sigma_deg.unwrap();
+        eprintln!("{name}: error {e:+.4}° σ {sa:.4}° {:?}", external(o));
+        assert_eq!(s.agreement.excluded, ["azi0"], "{:?}", s.agreement);
+        assert!(s.agreement.agree);
+        assert!(e.abs() <= 3.0 * sa, "{name}: {e:+.4}° > 3σ ({sa:.4}°)");
+        if k == 0 {
+            assert!(external(o).is_some_and(|x| x.0));
+            // The unseen east component: −c_E / Bh.
+            let unseen = -(1400.0 / reference.bh_nt()).to_degrees();
+            assert!((e - unseen).abs() < 0.1, "{e} vs {unseen}");
+        } else {
+            assert!(external(o).is_none(), "{name}");
+            assert!(e.abs() < 0.03, "{name}: {e:+.4}°");
         }
     }
 }
