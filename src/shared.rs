@@ -400,13 +400,21 @@ pub(crate) fn correct_shared(
         .collect();
     // Where the groups reject the one-tool model and no agreeing majority
     // is left, the shared parameters' σ from the residuals says nothing of
-    // how far the groups' estimates scatter: it is scaled by the Birge
-    // ratio √(χ²/dof) of the test, the factor that makes the groups'
-    // scatter about the shared fit consistent with their σ.
-    let scale_factor = if agreement.agree || test.dof == 0 {
-        1.0
+    // how far the groups' own disturbances pull them: each group's share of
+    // the fit's error is then the jackknife over the groups (every group
+    // left out in turn, the spread of this group's mean azimuth under the
+    // refits), which treats each group's disturbance as a draw of its own.
+    let jackknife = if excluded.iter().all(|e| !e) && !agreement.agree && test.dof > 0 {
+        let loo: Vec<JointFit> = (0..owns.len())
+            .filter_map(|i| {
+                let mut trial = vec![true; owns.len()];
+                trial[i] = false;
+                fit_over(&trial).ok().map(|f| f.shared)
+            })
+            .collect();
+        Some(loo)
     } else {
-        (test.chi2 / test.dof as f64).sqrt().max(1.0)
+        None
     };
     let mut out = Vec::with_capacity(owns.len());
     for (k, own) in owns.iter().enumerate() {
@@ -438,7 +446,10 @@ pub(crate) fn correct_shared(
                     sigma_deg: crate::earth_frame::external_unseen_deg(misfit_nt, reference),
                 })
             });
-        let corrected = shared_group(own, &core, reference, opts, scale_factor, external);
+        let jack = jackknife
+            .as_ref()
+            .and_then(|loo| jackknife_sigma_deg(&core.shared, loo, &own.samples, &masks[k]));
+        let corrected = shared_group(own, &core, reference, opts, jack, external);
         let recs = own.prepared.records();
         let mut o = finish_rows(
             own.name,
@@ -590,6 +601,44 @@ fn fit_groups(
     })
 }
 
+/// The jackknife σ, degrees, of a group's mean azimuth under `shared`
+/// from its refits `loo` with one group left out each: with `d_i` the mean
+/// change of the group's azimuth (over up to 72 inliers spread over it)
+/// from `shared` to `loo[i]`, `√((K − 1)/K · Σ (d_i − d̄)²)`. `None` with
+/// fewer than two refits or an undefined azimuth.
+fn jackknife_sigma_deg(
+    shared: &JointFit,
+    loo: &[JointFit],
+    samples: &[Sample],
+    inliers: &[bool],
+) -> Option<f64> {
+    if loo.len() < 2 {
+        return None;
+    }
+    let idx: Vec<usize> = (0..samples.len()).filter(|&i| inliers[i]).collect();
+    let step = (idx.len() / 72).max(1);
+    let mut d = Vec::with_capacity(loo.len());
+    for f in loo {
+        let (mut acc, mut n) = (0.0, 0usize);
+        for &i in idx.iter().step_by(step) {
+            let s = &samples[i];
+            let a0 = magfix_core::azimuth_deg(&s.g, &shared.correct(&s.b))?;
+            let a = magfix_core::azimuth_deg(&s.g, &f.correct(&s.b))?;
+            acc += (a - a0 + 540.0).rem_euclid(360.0) - 180.0;
+            n += 1;
+        }
+        if n == 0 {
+            return None;
+        }
+        d.push(acc / n as f64);
+    }
+    let k = d.len() as f64;
+    let mean = d.iter().sum::<f64>() / k;
+    let v = (k - 1.0) / k * d.iter().map(|x| (x - mean).powi(2)).sum::<f64>();
+    let v = v.sqrt();
+    v.is_finite().then_some(v)
+}
+
 /// 1σ of a group's mean corrected azimuth over `n` rows, degrees: the
 /// correction's azimuth σ (shared by the rows) and the sensor noise's share
 /// of the mean, the per-sample azimuth noise over `√n` (independent samples),
@@ -628,7 +677,7 @@ fn shared_group(
     fitted: &Fitted,
     reference: &Reference,
     opts: &CorrectOptions,
-    scale_factor: f64,
+    jackknife_deg: Option<f64>,
     external: Option<Warning>,
 ) -> Corrected {
     let (shared, all, all_mask) = (&fitted.shared, &fitted.all, &fitted.all_mask);
@@ -646,7 +695,8 @@ fn shared_group(
         screening.n_readmitted = readmit(samples, &b_corr, rep, reference, &mut noise);
     }
     let mut warnings = Vec::new();
-    let fitted = joint_azimuth_sigma(shared, samples, &inliers).map(|s| s * scale_factor);
+    let fitted = joint_azimuth_sigma(shared, samples, &inliers)
+        .map(|s| jackknife_deg.map_or(s, |j| s.hypot(j)));
     let azimuth_sigma_deg =
         if shared.scale_fixed || shared.conditioning < NEAR_SINGULAR_CONDITIONING {
             // Even across the groups the x–y scale is (nearly) undetermined:

@@ -481,6 +481,11 @@ struct Ensemble {
     alone: f64,
     diff: f64,
     diff2: f64,
+    /// Groups flagged as externally disturbed, those whose shared mean
+    /// error is within 3 `azimuth_sigma_deg`, and Σ σ over them.
+    flagged: usize,
+    covered: usize,
+    sigma: f64,
 }
 
 impl Ensemble {
@@ -575,6 +580,12 @@ fn ensemble(
             };
             let d = es * es - ep * ep;
             let o = &mut out[j];
+            if external(&sh[j]).is_some() {
+                let sa = sh[j].summary.azimuth_sigma_deg.unwrap();
+                o.flagged += 1;
+                o.covered += usize::from(es.abs() <= 3.0 * sa);
+                o.sigma += sa;
+            }
             o.n += 1;
             o.shared += es * es;
             o.paper += ep * ep;
@@ -645,7 +656,38 @@ fn check_ensemble(
             );
         }
     }
-    if !all {
+    if all {
+        // Every group disturbed, no agreeing majority: every group flagged,
+        // its σ covering its error in 99 % (the binomial floor), and not
+        // wider than the unseen share's design makes it: its mean is
+        // E[3.308 m / √2] = 3.308 √(π/2) / √2 = 2.93 times the RMS of
+        // c_E / Bh for an isotropic field, plus the fit's part (the σ of
+        // the parameters scaled by the Birge ratio before: 21–23° mean for
+        // 1.6–2.1° RMS errors, 12×).
+        let (n_f, cov, sig, se): (usize, usize, f64, f64) =
+            e.iter().fold((0, 0, 0.0, 0.0), |a, x| {
+                (
+                    a.0 + x.flagged,
+                    a.1 + x.covered,
+                    a.2 + x.sigma,
+                    a.3 + x.shared,
+                )
+            });
+        let n_all: usize = e.iter().map(|x| x.n).sum();
+        let (mean_sigma, rms) = (sig / n_f as f64, (se / n_all as f64).sqrt());
+        eprintln!(
+            "D {dip}: flagged {n_f}/{n_all}, covered {cov}, mean σ {mean_sigma:.3}° for RMS error {rms:.3}°"
+        );
+        assert!(n_f == n_all, "flagged {n_f}/{n_all}");
+        assert!(
+            cov as f64 >= binomial_floor(n_f, 0.99),
+            "covered {cov}/{n_f}"
+        );
+        assert!(
+            mean_sigma <= 4.0 * rms,
+            "mean σ {mean_sigma}° vs RMS {rms}°"
+        );
+    } else {
         // The group left out errs by its field's unseen east component.
         eprintln!("left out: RMS about −c_E/Bh {resid:.3}° of {unseen:.3}°");
         assert!(unseen > 0.5 && resid <= 0.1 * unseen, "{resid} vs {unseen}");
