@@ -400,6 +400,12 @@ fn external_coverage(n: usize, seed: u64) -> ExternalCoverage {
             Some((excluded, _, share)) => {
                 c.flagged += 1;
                 c.excluded += usize::from(excluded);
+                if !excluded {
+                    eprintln!(
+                        "not left out: k {k} I {inc} D {dip} A {azi:.1} field {field:.0?} nT: {:?}",
+                        o.summary.shared_interference.as_ref().map(|s| &s.agreement)
+                    );
+                }
                 (sa * sa - share * share)
                     .max(0.0)
                     .sqrt()
@@ -432,8 +438,10 @@ fn binomial_floor(n: usize, p: f64) -> f64 {
 }
 
 fn assert_external_coverage(c: &ExternalCoverage) {
-    // The casing group is the one flagged (the no-majority fallback, which
-    // flags every group, took 3 of 2 000 draws in the sweep).
+    // The casing group is the one flagged and left out (in 1 of the
+    // sweep's 2 000 draws the six clean groups without it rejected the
+    // shared fit, p = 4e-4 against the test's α = 0.001 — its designed
+    // false-alarm rate — and the fit over all stood, every group flagged).
     assert!(c.flagged == c.n, "{c:?}");
     assert!(c.excluded as f64 >= 0.99 * c.n as f64, "{c:?}");
     assert!(
