@@ -455,27 +455,6 @@ def simulate(kind: str, *, as_pandas: Optional[bool] = None, **params: Any) -> T
     )
 
 
-def _csv_text(data: Any) -> str:
-    """A DataFrame or dict of arrays as the CSV the command would read:
-    every float in full (shortest round-trip) precision, booleans as
-    ``true``/``false``, missing cells empty."""
-    import pandas as pd
-
-    df = pd.DataFrame(data) if not isinstance(data, pd.DataFrame) else data
-    out = pd.DataFrame(index=df.index)
-    for c in df.columns:
-        col = df[c]
-        if pd.api.types.is_bool_dtype(col.dtype):
-            out[c] = _np.where(col.to_numpy(), "true", "false")
-        elif col.dtype == object:
-            out[c] = [("true" if v else "false") if isinstance(v, (bool, _np.bool_))
-                      else ("" if v is None or (isinstance(v, float) and v != v) else v)
-                      for v in col]
-        else:
-            out[c] = col
-    return out.to_csv(index=False, lineterminator="\n")
-
-
 def survey(
     data: Any,
     *,
@@ -517,8 +496,10 @@ def survey(
             positions are computed from the corrected and from the raw
             azimuth); or the path (``str`` or ``os.PathLike``) of a station
             CSV, a ``magfix correct`` output or a WITSML 1.4.1 trajectory.
-            A frame is read as the command reads its CSV (every float
-            exactly).
+            A frame's columns are read directly (float64 without copying,
+            others as the text cells its CSV would hold), with the
+            command's rules and messages for its CSV: every float exactly,
+            row ``i`` named as line ``i + 2``.
         correct_summary: For ``tool_code="auto"`` on a correct output: the
             ``summaries`` :func:`correct` returned, or the path of its
             ``--summary`` JSON (which correction each group had).
@@ -592,13 +573,24 @@ def survey(
             o["tie_on"] = [float(v) for v in tie_on]
         except (TypeError, ValueError):
             raise TypeError("tie_on: expected 4 numbers (md, tvd, north, east)") from None
-    text, path = None, None
+    frame, path = None, None
     if isinstance(data, (str, os.PathLike)):
         path = os.fspath(data)
         name = path
     else:
-        _Table(data)  # the same type checks as correct()
-        text = _csv_text(data)
+        # The columns the command would read from the frame's CSV, handed
+        # over as they are (float64 without copying; the others as the
+        # CSV's text cells): the same values and the same errors.
+        table = _Table(data)
+        need = _magfix.survey_columns(
+            table.names, o.get("md_column"), o.get("inc_column"), o.get("azi_column"),
+            o.get("group_by"),
+        )
+        columns = []
+        if need is not None:
+            columns = [(i, table.numbers(i)) for i in need["numbers"]]
+            columns += [(i, table.cells(i)) for i in need["texts"]]
+        frame = (table.names, table.nrows, columns)
         name = "data"
     if correct_summary is not None:
         if isinstance(correct_summary, (str, os.PathLike)):
@@ -609,7 +601,7 @@ def survey(
         if not isinstance(error_model, (str, os.PathLike)):
             raise TypeError(f"error_model: expected a path, got {type(error_model).__name__}")
         o["error_model_path"] = os.fspath(error_model)
-    r = _magfix.survey(name, text, path, **o)
+    r = _magfix.survey(name, frame, path, **o)
     columns = {n: (v if isinstance(v, _np.ndarray) else _np.asarray(v, dtype=object))
                for n, v in r["columns"]}
     summaries = _json.loads(r["summaries"])

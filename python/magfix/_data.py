@@ -95,6 +95,15 @@ class Table:
             return a.astype(np.float64)
         return _texts(a.astype(object))
 
+    def cells(self, i: int) -> List[str]:
+        """Column ``i`` as the text cells the frame's CSV would hold
+        (``pandas.DataFrame.to_csv``): booleans ``true``/``false``, missing
+        cells empty, anything else ``str``."""
+        col = self._column(i)
+        values = col.to_numpy(dtype=object) if self.kind == "pandas" else np.asarray(col, dtype=object)
+        return [("true" if v else "false") if isinstance(v, (bool, np.bool_))
+                else ("" if _is_missing(v) else str(v)) for v in values]
+
     def labels(self, i: int) -> Tuple[np.ndarray, List[str]]:
         """Column ``i`` as codes into its distinct texts (-1: empty cell)."""
         col = self._column(i)

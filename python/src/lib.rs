@@ -1122,20 +1122,58 @@ fn simulate<'py>(
     Ok(out)
 }
 
+/// The input of `survey`: a frame's names, rows and columns, or a file.
+enum SurveyIn<'a> {
+    Frame(&'a [String], usize, Vec<(usize, Held<'a>)>),
+    File(magfix_cli::survey::TextSource),
+}
+
 /// A simulation's spec.
 enum Spec {
     Rotation(RotationSpec),
     Well(WellSpec),
 }
 
-/// `magfix survey` on a text (a station CSV, a `magfix correct` output or
-/// a WITSML file, as `input_text` named `input_name`) or a file
-/// (`input_path`): `{"columns": [(name, array | [str])], "summaries": JSON
-/// text}`. `correct_summary` is the `--summary` JSON's text or a path;
-/// `error_model` a path.
+/// The columns of a survey frame `magfix.survey` reads, by the header
+/// rules of the command's station CSV: `{"numbers": [indices], "texts":
+/// [indices]}` (numbers: float64 arrays or text cells; texts: text
+/// cells), or `None` when the header is refused (`survey` raises that
+/// error, after the arguments' own).
+#[pyfunction]
+#[pyo3(signature = (names, md_column=None, inc_column=None, azi_column=None, group_by=None))]
+fn survey_columns<'py>(
+    py: Python<'py>,
+    names: Vec<String>,
+    md_column: Option<String>,
+    inc_column: Option<String>,
+    azi_column: Option<String>,
+    group_by: Option<String>,
+) -> PyResult<Option<Bound<'py, PyDict>>> {
+    let cols = magfix_cli::survey::CsvColumns {
+        md: md_column,
+        inc: inc_column,
+        azi: azi_column,
+        group_by,
+        delimiter: None,
+    };
+    let Ok(needs) = magfix_cli::survey::survey_frame_needs(&names, &cols) else {
+        return Ok(None);
+    };
+    let d = PyDict::new(py);
+    d.set_item("numbers", needs.numbers)?;
+    d.set_item("texts", needs.texts)?;
+    Ok(Some(d))
+}
+
+/// `magfix survey` on a frame (`frame`: `(names, rows, [(index, column)])`
+/// with the columns `survey_columns` names, read as the command reads the
+/// frame's CSV, named `input_name` in messages) or a file (`input_path`:
+/// a station CSV, a `magfix correct` output or a WITSML file): `{"columns":
+/// [(name, array | [str])], "summaries": JSON text}`. `correct_summary` is
+/// the `--summary` JSON's text or a path; `error_model` a path.
 #[pyfunction]
 #[pyo3(signature = (
-    input_name, input_text=None, input_path=None, *, correct_summary_text=None,
+    input_name, frame=None, input_path=None, *, correct_summary_text=None,
     correct_summary_path=None, error_model_path=None, md_unit=None, azi_ref=None,
     md_column=None, inc_column=None, azi_column=None, group_by=None, delimiter=None,
     tool_code=None, reference_quality=None, gravity_mps2=None, sigma=None, tie_on=None,
@@ -1146,7 +1184,7 @@ enum Spec {
 fn survey<'py>(
     py: Python<'py>,
     input_name: String,
-    input_text: Option<String>,
+    frame: Option<(Vec<String>, usize, Vec<(usize, NumberArg<'py>)>)>,
     input_path: Option<std::path::PathBuf>,
     correct_summary_text: Option<String>,
     correct_summary_path: Option<std::path::PathBuf>,
@@ -1175,7 +1213,8 @@ fn survey<'py>(
     model: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use magfix_cli::survey::{
-        ColumnValues, ReferenceQuality, SurveyOptions, SurveyRunError, TextSource, parse_tool_code,
+        ColumnValues, ReferenceQuality, Survey, SurveyFrame, SurveyOptions, SurveyRunError,
+        TextSource, parse_tool_code,
     };
     let reference = reference_spec(
         field_nt,
@@ -1245,21 +1284,38 @@ fn survey<'py>(
         vs_azimuth_deg: real("vs_azimuth_deg", vs_azimuth_deg, opts::VS_AZIMUTH_DEG)?,
         reference,
     };
-    let input = match (input_text, input_path) {
-        (Some(text), _) => TextSource::Text {
-            name: input_name,
-            text,
-        },
-        (None, Some(p)) => TextSource::File(p),
+    // The frame's columns are read without copying where they are
+    // contiguous float64.
+    let input = match (frame.as_ref(), input_path) {
+        (Some((names, rows, cols)), _) => SurveyIn::Frame(
+            names,
+            *rows,
+            cols.iter().map(|(i, c)| (*i, Held::new(c))).collect(),
+        ),
+        (None, Some(p)) => SurveyIn::File(TextSource::File(p)),
         (None, None) => return Err(PyValueError::new_err("data: no survey given")),
     };
-    let out = run_detached(py, None, || magfix_cli::survey::survey(&o, &input))?;
+    let out = run_detached(py, None, || {
+        let run = Survey::new(&o)?;
+        match &input {
+            SurveyIn::Frame(names, rows, cols) => {
+                let frame = SurveyFrame {
+                    names,
+                    rows: *rows,
+                    columns: cols.iter().map(|(i, c)| (*i, c.column())).collect(),
+                };
+                run.run_frame(&input_name, &frame)
+            }
+            SurveyIn::File(input) => run.run(input),
+        }
+    })?;
     let out = match out {
         Ok(v) => v,
         // The command's messages name its flags: here the arguments.
         Err(SurveyRunError::Usage(u)) => {
             return Err(PyValueError::new_err(Words::Python.translate(&u.0)));
         }
+        Err(e @ SurveyRunError::Frame(_)) => return Err(PyRuntimeError::new_err(e.to_string())),
         Err(e) => {
             let at = e.input_location();
             return Err(magfix_error(
@@ -1303,6 +1359,7 @@ fn _magfix(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(reference, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(survey, m)?)?;
+    m.add_function(wrap_pyfunction!(survey_columns, m)?)?;
     // The CLI's own list, so the two cannot drift apart.
     m.add("ADDED_COLUMNS", magfix_cli::output::ADDED_COLUMNS.to_vec())?;
     Ok(())

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import warnings
 from pathlib import Path
 
@@ -170,3 +171,72 @@ def test_error_places_come_from_the_error(tmp_path):
         magfix.survey(STATIONS, error_model=model, tool_code="X", **REF)
     assert e.value.message.startswith("error_model ")
     assert (e.value.line, e.value.row, e.value.column) == (None, None, None)
+
+
+FRAME_CASES = {
+    "inclination out of range": pd.DataFrame({"md": [0.0, 100.0], "inc": [0.0, 190.0], "azi": [0.0, 1.0]}),
+    "md decreasing": pd.DataFrame({"md": [0.0, 100.0, 90.0], "inc": [0.0, 10.0, 10.0], "azi": [0.0, 0.0, 0.0]}),
+    "duplicate md": pd.DataFrame({"MD": [0, 0], "Inc": [0, 1], "Azi": [0, 1]}),
+    "empty cell": pd.DataFrame({"md": [0.0, 100.0], "inc": [0.0, np.nan], "azi": [0.0, 1.0]}),
+    "infinite cell": pd.DataFrame({"md": [0.0, np.inf], "inc": [0.0, 1.0], "azi": [0.0, 1.0]}),
+    "text cell": pd.DataFrame({"md": [0.0, 100.0], "inc": ["0", "x"], "azi": [0.0, 1.0]}),
+    "missing column": pd.DataFrame({"md": [0.0], "inc": [0.0]}),
+    "no rows": pd.DataFrame({"md": [], "inc": [], "azi": []}),
+    "duplicate name": pd.DataFrame([[0.0, 0.0, 0.0, 0.0]], columns=["md", "MD", "inc", "azi"]),
+    "group md decreasing": pd.DataFrame({"well": ["A", "B", "A", "B"], "md": [0, 5, 3, 4],
+                                         "inc": [0, 1, 1, 1], "azi": [0, 2, 1, 1]}),
+}
+
+
+@pytest.mark.parametrize("case", sorted(FRAME_CASES))
+def test_a_frame_is_refused_as_its_csv(cli, tmp_path, case, monkeypatch):
+    # The frame's columns are read directly (no CSV text in between), with
+    # the messages and places the command gives the frame's CSV.
+    df = FRAME_CASES[case]
+    path = tmp_path / "f.csv"
+    df.to_csv(path, index=False)
+    args = ["--group-by", "well"] if "well" in df.columns else []
+    p = cli.run("survey", str(path), *args, check=False)
+    assert p.returncode == 1, p.stderr
+    message = p.stderr.strip().removeprefix("magfix: error: ").replace(str(path), "data")
+    with pytest.raises(magfix.MagfixError) as file_error:
+        magfix.survey(path, group_by="well" if args else None)
+
+    def no_csv(*a, **k):
+        raise AssertionError("the frame went through CSV text")
+
+    monkeypatch.setattr(pd.DataFrame, "to_csv", no_csv)
+    with pytest.raises(magfix.MagfixError) as e:
+        magfix.survey(df, group_by="well" if args else None)
+    f = file_error.value
+    # The command's words, with the arguments for its flags.
+    python_words = re.sub(r"--([a-z][a-z0-9-]*)", lambda m: m.group(1).replace("-", "_"), message)
+    assert e.value.message == f.message.replace(str(path), "data") == python_words
+    assert (e.value.line, e.value.row, e.value.column) == (f.line, f.row, f.column)
+
+
+def test_a_correct_frame_reads_its_flags_as_the_csv(tmp_path):
+    # A correct output's noise column is boolean in the frame and
+    # true/false in its CSV: the same survey either way, and a bad cell is
+    # refused with the command's words.
+    well = FIXTURES / "well.csv"
+    ref = {"field_nt": 50000.0, "dip_deg": 65.0, "declination_deg": 2.0}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", magfix.MagfixWarning)
+        frame, s = magfix.correct(read_csv(well), method="msa", **ref)
+    # Two readings screened out, so the flag decides something.
+    frame.loc[frame.index[[4, 40]], "noise"] = True
+    assert frame["noise"].dtype == bool
+    path = tmp_path / "c.csv"
+    frame.to_csv(path, index=False)
+    a, sa = magfix.survey(frame, correct_summary=s, **ref)
+    b, sb = magfix.survey(pd.read_csv(path), correct_summary=s, **ref)
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
+    assert sa == sb
+    assert sum(g["readings_excluded"] for g in sa) == 2
+    bad = frame.astype({"noise": object})
+    bad.loc[bad.index[3], "noise"] = "maybe"
+    with pytest.raises(magfix.MagfixError) as e:
+        magfix.survey(bad, correct_summary=s, **ref)
+    assert e.value.message == "data: line 5, column 'noise': 'maybe' is neither true nor false"
+    assert (e.value.line, e.value.row, e.value.column) == (5, 3, "noise")

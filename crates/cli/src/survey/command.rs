@@ -13,6 +13,7 @@
 
 use super::csv_in::{CorrectedGroup, CsvColumns, StationGroup, SurveyCsv, read_survey_csv};
 use super::error::{CorrectSummaryError, StationColumn, SurveyRunError, usage};
+use super::frame_in::{SurveyFrame, SurveyFrameError, read_survey_frame};
 use super::model::{ErrorModelChoice, UNCERTAINTY_COLUMNS, environment};
 use super::place::Place;
 use super::types::{
@@ -588,53 +589,101 @@ impl<'a> Survey<'a> {
         let name = input.name();
         let text = input.read_text(SurveyFile::Input(name.clone()))?;
         let a = self.a;
-        let reference = a.reference;
-        let (groups, unit, source, grouped) = if is_xml(&text) {
-            let t = read_witsml(text.trim_start_matches('\u{feff}')).map_err(|error| {
-                SurveyRunError::Witsml {
+        if !is_xml(&text) {
+            let read = read_survey_csv(text.as_bytes(), &columns(a)).map_err(|error| {
+                SurveyRunError::Csv {
                     file: name.clone(),
                     error,
                 }
             })?;
-            let many = t.len() > 1;
-            let (g, u) = witsml_groups(&name, t, a, reference.as_ref())?;
-            (g, u, SourceKind::Witsml, many)
-        } else {
-            let cols = CsvColumns {
-                md: a.md_column.clone(),
-                inc: a.inc_column.clone(),
-                azi: a.azi_column.clone(),
-                group_by: a.group_by.clone(),
-                delimiter: Some(a.delimiter),
-            };
-            let unit = a.md_unit.unwrap_or_default();
-            let read =
-                read_survey_csv(text.as_bytes(), &cols).map_err(|error| SurveyRunError::Csv {
-                    file: name.clone(),
-                    error,
-                })?;
-            match read {
-                SurveyCsv::Stations(g) => {
-                    let many = g.len() > 1 || g.iter().any(|g| !g.name.is_empty());
-                    (
-                        station_groups(g, a, reference.as_ref())?,
-                        unit,
-                        SourceKind::Stations,
-                        many,
-                    )
-                }
-                SurveyCsv::Corrected(g) => {
-                    let many = g.len() > 1 || g.iter().any(|g| !g.name.is_empty());
-                    (
-                        corrected_groups(&name, g, a, reference.as_ref())?,
-                        unit,
-                        SourceKind::CorrectOutput,
-                        many,
-                    )
-                }
+            return self.table(&name, read);
+        }
+        let t = read_witsml(text.trim_start_matches('\u{feff}')).map_err(|error| {
+            SurveyRunError::Witsml {
+                file: name.clone(),
+                error,
             }
+        })?;
+        let many = t.len() > 1;
+        let (groups, unit) = witsml_groups(&name, t, a, a.reference.as_ref())?;
+        make(
+            a,
+            &self.model,
+            &name,
+            groups,
+            unit,
+            SourceKind::Witsml,
+            many,
+        )
+    }
+
+    /// Reads the error model and the survey table `frame` (a data frame's
+    /// columns, named `name` in messages; see [`read_survey_frame`]) and
+    /// makes the survey: the same as [`run`](Self::run) on the frame's CSV.
+    ///
+    /// ```
+    /// use magfix_cli::frame::NumberColumn;
+    /// use magfix_cli::survey::{Survey, SurveyFrame, SurveyOptions};
+    /// let names = ["md".to_string(), "inc".into(), "azi".into()];
+    /// let (md, inc, azi) = ([0.0, 100.0], [0.0, 10.0], [0.0, 45.0]);
+    /// let frame = SurveyFrame {
+    ///     names: &names,
+    ///     rows: 2,
+    ///     columns: vec![(0, NumberColumn::Floats(&md)), (1, NumberColumn::Floats(&inc)), (2, NumberColumn::Floats(&azi))],
+    /// };
+    /// let out = Survey::new(&SurveyOptions::default())?.run_frame("data", &frame)?;
+    /// assert_eq!(out.summaries.len(), 1);
+    /// # Ok::<(), magfix_cli::survey::SurveyRunError>(())
+    /// ```
+    pub fn run_frame(
+        mut self,
+        name: &str,
+        frame: &SurveyFrame<'_>,
+    ) -> Result<SurveyOutput, SurveyRunError> {
+        if let Some(m) = self.model.as_mut() {
+            m.load_file(self.a)?;
+        }
+        let read = read_survey_frame(frame, &columns(self.a)).map_err(|e| match e {
+            SurveyFrameError::Data(error) => SurveyRunError::Csv {
+                file: name.to_string(),
+                error,
+            },
+            SurveyFrameError::Shape(e) => SurveyRunError::Frame(e),
+        })?;
+        self.table(name, read)
+    }
+
+    /// The survey of a station table or `correct` output read from `name`.
+    fn table(self, name: &str, read: SurveyCsv) -> Result<SurveyOutput, SurveyRunError> {
+        let a = self.a;
+        let reference = a.reference;
+        let grouped = match &read {
+            SurveyCsv::Stations(g) => g.len() > 1 || g.iter().any(|g| !g.name.is_empty()),
+            SurveyCsv::Corrected(g) => g.len() > 1 || g.iter().any(|g| !g.name.is_empty()),
         };
-        make(a, &self.model, &name, groups, unit, source, grouped)
+        let (groups, source) = match read {
+            SurveyCsv::Stations(g) => (
+                station_groups(g, a, reference.as_ref())?,
+                SourceKind::Stations,
+            ),
+            SurveyCsv::Corrected(g) => (
+                corrected_groups(name, g, a, reference.as_ref())?,
+                SourceKind::CorrectOutput,
+            ),
+        };
+        let unit = a.md_unit.unwrap_or_default();
+        make(a, &self.model, name, groups, unit, source, grouped)
+    }
+}
+
+/// The column options of a station table.
+fn columns(a: &SurveyOptions) -> CsvColumns {
+    CsvColumns {
+        md: a.md_column.clone(),
+        inc: a.inc_column.clone(),
+        azi: a.azi_column.clone(),
+        group_by: a.group_by.clone(),
+        delimiter: Some(a.delimiter),
     }
 }
 

@@ -1,4 +1,7 @@
-//! Reading a station CSV or a `magfix correct` output for `magfix survey`.
+//! Reading a station CSV or a `magfix correct` output for `magfix survey`:
+//! the header's rules ([`Header`]'s column choice) and the rows' checks,
+//! over any [`Rows`] — the CSV's records here, a data frame's columns in
+//! `frame_in.rs` — so both give the same stations and the same errors.
 
 use crate::output::ADDED_COLUMNS;
 
@@ -202,7 +205,8 @@ pub enum SurveyCsvError {
     },
 }
 
-struct Header {
+/// A table's header.
+pub(super) struct Header {
     names: Vec<String>,
 }
 
@@ -264,33 +268,96 @@ fn syntax(e: csv::Error) -> SurveyCsvError {
     }
 }
 
-fn number(
-    rec: &csv::StringRecord,
-    i: usize,
-    line: u64,
-    header: &Header,
-) -> Result<f64, SurveyCsvError> {
-    let text = rec.get(i).unwrap_or("").trim();
-    match text.parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
-        _ => Err(SurveyCsvError::NotNumber {
-            line,
-            column: header.names[i].clone(),
-            text: text.chars().take(40).collect(),
-        }),
+/// A cell of a row: a CSV field's text, or a float of a frame's float64
+/// column (NaN: an empty cell).
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Cell<'a> {
+    /// Text, parsed as a file's cell.
+    Text(&'a str),
+    /// A float; NaN is an empty cell.
+    Float(f64),
+}
+
+impl Cell<'_> {
+    fn is_empty(self) -> bool {
+        match self {
+            Cell::Text(t) => t.trim().is_empty(),
+            Cell::Float(v) => v.is_nan(),
+        }
+    }
+
+    /// The cell as text (a float as Rust writes it, NaN empty).
+    fn text(self) -> String {
+        match self {
+            Cell::Text(t) => t.trim().to_string(),
+            Cell::Float(v) if v.is_nan() => String::new(),
+            Cell::Float(v) => v.to_string(),
+        }
+    }
+}
+
+/// The rows of a table: the header's names, then row by row the cells.
+pub(super) trait Rows {
+    /// The header's names as given (trimmed by the reader).
+    fn names(&mut self) -> Result<Option<Vec<String>>, SurveyCsvError>;
+    /// Moves to the next row; its 1-based line, or `None` at the end.
+    fn next_row(&mut self) -> Result<Option<u64>, SurveyCsvError>;
+    /// Cell `i` of the current row.
+    fn cell(&self, i: usize) -> Cell<'_>;
+}
+
+/// A CSV's records.
+struct CsvRows<R: std::io::Read> {
+    rdr: csv::Reader<R>,
+    rec: csv::StringRecord,
+}
+
+impl<R: std::io::Read> Rows for CsvRows<R> {
+    fn names(&mut self) -> Result<Option<Vec<String>>, SurveyCsvError> {
+        if !self.rdr.read_record(&mut self.rec).map_err(syntax)? {
+            return Ok(None);
+        }
+        Ok(Some(self.rec.iter().map(str::to_string).collect()))
+    }
+
+    fn next_row(&mut self) -> Result<Option<u64>, SurveyCsvError> {
+        if !self.rdr.read_record(&mut self.rec).map_err(syntax)? {
+            return Ok(None);
+        }
+        Ok(Some(self.rec.position().map_or(0, |p| p.line())))
+    }
+
+    fn cell(&self, i: usize) -> Cell<'_> {
+        Cell::Text(self.rec.get(i).unwrap_or(""))
+    }
+}
+
+fn number(rows: &dyn Rows, i: usize, line: u64, header: &Header) -> Result<f64, SurveyCsvError> {
+    let bad = |text: String| SurveyCsvError::NotNumber {
+        line,
+        column: header.names[i].clone(),
+        text: text.chars().take(40).collect(),
+    };
+    match rows.cell(i) {
+        Cell::Text(t) => match t.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(bad(t.trim().to_string())),
+        },
+        Cell::Float(v) if v.is_finite() => Ok(v),
+        c => Err(bad(c.text())),
     }
 }
 
 fn opt_number(
-    rec: &csv::StringRecord,
+    rows: &dyn Rows,
     i: usize,
     line: u64,
     header: &Header,
 ) -> Result<Option<f64>, SurveyCsvError> {
-    if rec.get(i).unwrap_or("").trim().is_empty() {
+    if rows.cell(i).is_empty() {
         Ok(None)
     } else {
-        number(rec, i, line, header).map(Some)
+        number(rows, i, line, header).map(Some)
     }
 }
 
@@ -388,21 +455,96 @@ pub fn read_survey_csv(
     src: impl std::io::Read,
     cols: &CsvColumns,
 ) -> Result<SurveyCsv, SurveyCsvError> {
-    let mut rdr = csv::ReaderBuilder::new()
+    let rdr = csv::ReaderBuilder::new()
         .delimiter(cols.delimiter.unwrap_or(b','))
         .has_headers(false)
         .flexible(false)
         .from_reader(src);
-    let mut rec = csv::StringRecord::new();
-    if !rdr.read_record(&mut rec).map_err(syntax)? {
-        return Err(SurveyCsvError::Empty);
+    read_rows(
+        &mut CsvRows {
+            rdr,
+            rec: csv::StringRecord::new(),
+        },
+        cols,
+    )
+}
+
+/// The header's names as the reader takes them: trimmed, a leading byte
+/// order mark dropped.
+pub(super) fn header_of(names: &[String]) -> Vec<String> {
+    names
+        .iter()
+        .map(|s| s.trim().trim_start_matches('\u{feff}').to_string())
+        .collect()
+}
+
+/// Which columns a table's rows are read from, by the header's rules.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) struct Layout {
+    /// The group column.
+    pub(super) group: Option<usize>,
+    /// md.
+    pub(super) md: usize,
+    /// The columns read.
+    pub(super) kind: LayoutKind,
+}
+
+/// A station table's columns, or a `correct` output's.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) enum LayoutKind {
+    /// Stations: inclination, azimuth.
+    Stations {
+        /// Inclination.
+        inc: usize,
+        /// Azimuth.
+        azi: usize,
+    },
+    /// A `magfix correct` output.
+    Corrected {
+        /// `inc_deg`.
+        inc: usize,
+        /// `azi_deg`.
+        azi: usize,
+        /// `azi_raw_deg`.
+        raw: usize,
+        /// `noise`.
+        noise: usize,
+        /// `qc`.
+        qc: usize,
+        /// `station`, when there is one.
+        station: Option<usize>,
+    },
+}
+
+impl Layout {
+    /// The columns read as numbers and those read as texts.
+    pub(super) fn roles(&self) -> (Vec<usize>, Vec<usize>) {
+        let mut texts: Vec<usize> = self.group.into_iter().collect();
+        let numbers = match &self.kind {
+            LayoutKind::Stations { inc, azi } => vec![self.md, *inc, *azi],
+            LayoutKind::Corrected {
+                inc,
+                azi,
+                raw,
+                noise,
+                qc,
+                station,
+            } => {
+                texts.extend([*noise, *qc]);
+                texts.extend(*station);
+                vec![self.md, *inc, *azi, *raw]
+            }
+        };
+        (numbers, texts)
     }
-    let header = Header {
-        names: rec
-            .iter()
-            .map(|s| s.trim().trim_start_matches('\u{feff}').to_string())
-            .collect(),
-    };
+}
+
+/// The layout of a table whose header is `names` (see [`header_of`]).
+pub(super) fn layout(
+    names: Vec<String>,
+    cols: &CsvColumns,
+) -> Result<(Header, Layout), SurveyCsvError> {
+    let header = Header { names };
     for (i, n) in header.names.iter().enumerate() {
         if header.names[..i].iter().any(|m| m.eq_ignore_ascii_case(n)) {
             return Err(SurveyCsvError::DuplicateColumn(n.clone()));
@@ -421,12 +563,6 @@ pub fn read_survey_csv(
         None => header.find("group"),
     };
     let md = header.require(cols.md.as_deref(), &["md"], "--md-column")?;
-    let md_name = header.names[md].clone();
-    let mut names = Vec::new();
-    let mut index = std::collections::BTreeMap::new();
-    fn group_of(rec: &csv::StringRecord, group: Option<usize>) -> &str {
-        group.map_or("", |g| rec.get(g).unwrap_or("").trim())
-    }
     // A `correct` output (all its added columns present, so these five are
     // found) is read as samples; anything else as stations.
     let added = if is_correct_output(&header.names) && cols.inc.is_none() && cols.azi.is_none() {
@@ -446,16 +582,56 @@ pub fn read_survey_csv(
     } else {
         None
     };
-    if let Some((inc, azi, raw, noise, qc)) = added {
-        let station = header.find("station");
+    let kind = match added {
+        Some((inc, azi, raw, noise, qc)) => LayoutKind::Corrected {
+            inc,
+            azi,
+            raw,
+            noise,
+            qc,
+            station: header.find("station"),
+        },
+        None => LayoutKind::Stations {
+            inc: header.require(cols.inc.as_deref(), &["inc", "inc_deg"], "--inc-column")?,
+            azi: header.require(cols.azi.as_deref(), &["azi", "azi_deg"], "--azi-column")?,
+        },
+    };
+    Ok((header, Layout { group, md, kind }))
+}
+
+/// Reads the rows of a table by the header's rules (see
+/// [`read_survey_csv`]).
+pub(super) fn read_rows(
+    rows: &mut dyn Rows,
+    cols: &CsvColumns,
+) -> Result<SurveyCsv, SurveyCsvError> {
+    let Some(names) = rows.names()? else {
+        return Err(SurveyCsvError::Empty);
+    };
+    let (header, layout) = layout(header_of(&names), cols)?;
+    let Layout { group, md, kind } = layout;
+    let md_name = header.names[md].clone();
+    let mut names = Vec::new();
+    let mut index = std::collections::BTreeMap::new();
+    fn group_of(rows: &dyn Rows, group: Option<usize>) -> String {
+        group.map_or(String::new(), |g| rows.cell(g).text())
+    }
+    if let LayoutKind::Corrected {
+        inc,
+        azi,
+        raw,
+        noise,
+        qc,
+        station,
+    } = kind
+    {
         let mut groups: Vec<Vec<CorrectedSample>> = Vec::new();
-        while rdr.read_record(&mut rec).map_err(syntax)? {
-            let line = rec.position().map_or(0, |p| p.line());
-            let gi = group_index(&mut names, &mut index, group_of(&rec, group));
+        while let Some(line) = rows.next_row()? {
+            let gi = group_index(&mut names, &mut index, &group_of(rows, group));
             if gi == groups.len() {
                 groups.push(Vec::new());
             }
-            let noise = match rec.get(noise).unwrap_or("").trim() {
+            let noise = match rows.cell(noise).text().as_str() {
                 "true" => true,
                 "false" => false,
                 t => {
@@ -469,17 +645,17 @@ pub fn read_survey_csv(
             let azi_name = &header.names[azi];
             groups[gi].push(CorrectedSample {
                 line,
-                md: number(&rec, md, line, &header)?,
-                station: station.map(|s| rec.get(s).unwrap_or("").trim().to_string()),
-                inc_deg: inclination(number(&rec, inc, line, &header)?, line, &header.names[inc])?,
-                azi_deg: opt_number(&rec, azi, line, &header)?
+                md: number(rows, md, line, &header)?,
+                station: station.map(|s| rows.cell(s).text()),
+                inc_deg: inclination(number(rows, inc, line, &header)?, line, &header.names[inc])?,
+                azi_deg: opt_number(rows, azi, line, &header)?
                     .map(|v| azimuth(v, line, azi_name))
                     .transpose()?,
-                azi_raw_deg: opt_number(&rec, raw, line, &header)?
+                azi_raw_deg: opt_number(rows, raw, line, &header)?
                     .map(|v| azimuth(v, line, raw_name))
                     .transpose()?,
                 noise,
-                qc: rec.get(qc).unwrap_or("").trim().to_string(),
+                qc: rows.cell(qc).text(),
             });
         }
         if groups.is_empty() {
@@ -493,19 +669,19 @@ pub fn read_survey_csv(
                 .collect(),
         ));
     }
-    let inc = header.require(cols.inc.as_deref(), &["inc", "inc_deg"], "--inc-column")?;
-    let azi = header.require(cols.azi.as_deref(), &["azi", "azi_deg"], "--azi-column")?;
+    let LayoutKind::Stations { inc, azi } = kind else {
+        unreachable!("the corrected layout returned above")
+    };
     let mut groups: Vec<Vec<InStation>> = Vec::new();
-    while rdr.read_record(&mut rec).map_err(syntax)? {
-        let line = rec.position().map_or(0, |p| p.line());
-        let gi = group_index(&mut names, &mut index, group_of(&rec, group));
+    while let Some(line) = rows.next_row()? {
+        let gi = group_index(&mut names, &mut index, &group_of(rows, group));
         if gi == groups.len() {
             groups.push(Vec::new());
         }
         let s = InStation {
-            md: number(&rec, md, line, &header)?,
-            inc_deg: inclination(number(&rec, inc, line, &header)?, line, &header.names[inc])?,
-            azi_deg: azimuth(number(&rec, azi, line, &header)?, line, &header.names[azi])?,
+            md: number(rows, md, line, &header)?,
+            inc_deg: inclination(number(rows, inc, line, &header)?, line, &header.names[inc])?,
+            azi_deg: azimuth(number(rows, azi, line, &header)?, line, &header.names[azi])?,
             line,
         };
         if let Some(p) = groups[gi].last() {

@@ -3,10 +3,11 @@
 //! data where the problem has them. The command prints them as the chain
 //! of messages (`anyhow`'s `{:#}`); the Python binding raises them with
 //! their line and column as attributes ([`SurveyRunError::input_location`]).
-//! This file imports `place.rs`, `types.rs`, `csv_in.rs` and `witsml.rs`
-//! and none imports it back.
+//! This file imports `place.rs`, `types.rs`, `csv_in.rs`, `frame_in.rs`
+//! and `witsml.rs`, and none imports it back.
 
 use super::csv_in::SurveyCsvError;
+use super::frame_in::FrameShapeError;
 use super::place::{Place, XmlPlace};
 use super::types::{AziRef, CorrectionUnknown, ReadError, SurveyFile};
 use super::witsml::WitsmlError;
@@ -153,6 +154,9 @@ pub enum SurveyRunError {
         #[source]
         error: SurveyCsvError,
     },
+    /// A frame whose columns do not fit its names (the caller's error).
+    #[error(transparent)]
+    Frame(#[from] FrameShapeError),
     /// The `--correct-summary` JSON of a `correct` output.
     #[error("{file}")]
     CorrectSummary {

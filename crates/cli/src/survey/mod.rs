@@ -19,12 +19,17 @@ pub mod witsml;
 mod command;
 mod csv_in;
 mod error;
+mod frame_in;
 mod model;
 mod place;
 mod types;
 
 pub use command::{ColumnValues, GroupSummaryOut, Survey, SurveyOutput, survey};
 pub use error::{CorrectSummaryError, InputLocation, ModelError, StationColumn, SurveyRunError};
+pub use frame_in::{
+    FrameNeeds, FrameShapeError, SurveyFrame, SurveyFrameError, read_survey_frame,
+    survey_frame_needs,
+};
 pub use model::tool_code_list;
 pub use place::Place;
 

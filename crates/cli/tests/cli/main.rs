@@ -11,4 +11,5 @@ mod report;
 mod simulate;
 mod survey;
 mod survey_errors;
+mod survey_frame;
 mod util;
