@@ -96,6 +96,14 @@ run simulate-well-stdout simulate well --seed 3 --g-unit mps2 --hard-iron-random
 run sim-units simulate rotation --seed 5 --g-unit mps2 -o s.csv
 run correct-units correct "$out/sim-units/s.csv" --g-unit mps2 --axes x,y,z "${ref[@]}" --summary summary.json
 
+# A BHA change inside one group (two runs' readings without their group
+# column): the warning naming --split-runs, and the split runs.
+run sim-bha simulate well --seed 5 --runs 2 --hard-iron-random --stations 200 -o w.csv
+cut -d, -f1 --complement "$out/sim-bha/w.csv" >"$out/sim-bha/one.csv"
+run correct-bha correct ../sim-bha/one.csv -o out.csv --summary summary.json "${ref[@]}"
+run correct-bha-split correct ../sim-bha/one.csv -o out.csv --summary summary.json "${ref[@]}" --split-runs
+run report-bha-split report ../sim-bha/one.csv -o report.html "${ref[@]}" --split-runs
+
 # magfix survey: stations, WITSML, a correct output with its summary, and
 # refusals (an input written into the run's folder, so messages name it
 # relatively: in.csv).

@@ -88,7 +88,7 @@ pub use summary::{
     ReferenceCorrectionSummary, ReferenceEstimate, ReferenceSource, ScreenSummary, ShortCollarRow,
     ShortCollarSummary, StationResidual,
 };
-pub use warning::{FRAME_DIP_LIMIT_DEG, Warning};
+pub use warning::{FRAME_DIP_LIMIT_DEG, OptionName, Warning, WarningText};
 
 // The stages' types that the facade's options, results and errors hold.
 pub use magfix_cluster::{ClusterError, Clustering};

@@ -213,8 +213,131 @@ pub enum Warning {
     },
 }
 
-impl fmt::Display for Warning {
+/// An option of [`CorrectOptions`](crate::CorrectOptions) a warning
+/// names, as data: each front end spells it its own way (the command
+/// line's flag, the Python keyword) when it renders the warning
+/// ([`Warning::text`]).
+///
+/// ```
+/// use magfix::OptionName;
+/// assert_eq!(OptionName::SplitRuns.field(), "split_runs");
+/// assert_eq!(OptionName::SplitRuns.flag(), "--split-runs");
+/// assert!(OptionName::ALL.contains(&OptionName::SharedInterference));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum OptionName {
+    /// [`CorrectOptions::split_runs`](crate::CorrectOptions::split_runs).
+    SplitRuns,
+    /// [`CorrectOptions::shared_interference`](crate::CorrectOptions::shared_interference).
+    SharedInterference,
+}
+
+impl OptionName {
+    /// Every option a warning can name.
+    pub const ALL: [OptionName; 2] = [OptionName::SplitRuns, OptionName::SharedInterference];
+
+    /// The option's field of [`CorrectOptions`](crate::CorrectOptions).
+    ///
+    /// ```
+    /// assert_eq!(magfix::OptionName::SharedInterference.field(), "shared_interference");
+    /// ```
+    pub const fn field(self) -> &'static str {
+        match self {
+            OptionName::SplitRuns => "split_runs",
+            OptionName::SharedInterference => "shared_interference",
+        }
+    }
+
+    /// The spelling of the summary JSON's sentences and of `Display`: the
+    /// `magfix` command's flag (the JSON is the command's format, and its
+    /// sentences have always named the flag). Other front ends render
+    /// warnings with [`Warning::text`] and their own names.
+    ///
+    /// ```
+    /// assert_eq!(magfix::OptionName::SharedInterference.flag(), "--shared-interference");
+    /// ```
+    pub const fn flag(self) -> &'static str {
+        match self {
+            OptionName::SplitRuns => "--split-runs",
+            OptionName::SharedInterference => "--shared-interference",
+        }
+    }
+}
+
+/// A warning's sentence with its options spelled by a front end
+/// ([`Warning::text`]).
+pub struct WarningText<'a> {
+    warning: &'a Warning,
+    name: &'a dyn Fn(OptionName) -> &'static str,
+}
+
+impl fmt::Display for WarningText<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.warning.render(f, self.name)
+    }
+}
+
+impl Warning {
+    /// The sentence with each option it names spelled by `name` (`Display`
+    /// spells them as [`OptionName::flag`]).
+    ///
+    /// ```
+    /// use magfix::{OptionName, Warning};
+    /// let w = Warning::SplitRun { parent: "r--1".into(), run: 1, of: 2, change: None };
+    /// assert_eq!(w.to_string(), "run 1 of 2 of group 'r--1' (split by --split-runs)");
+    /// assert_eq!(w.text(&|o| o.field()).to_string(), "run 1 of 2 of group 'r--1' (split by split_runs)");
+    /// assert_eq!(w.options(), [OptionName::SplitRuns]);
+    /// ```
+    pub fn text<'a>(&'a self, name: &'a dyn Fn(OptionName) -> &'static str) -> WarningText<'a> {
+        WarningText {
+            warning: self,
+            name,
+        }
+    }
+
+    /// The options the sentence names, in order, each once.
+    ///
+    /// ```
+    /// assert!(magfix::Warning::StationsExcluded { n: 2 }.options().is_empty());
+    /// ```
+    pub fn options(&self) -> Vec<OptionName> {
+        match self {
+            Warning::AxialChange { .. } => vec![OptionName::SplitRuns],
+            Warning::SplitRun { change, .. } => {
+                let mut v = vec![OptionName::SplitRuns];
+                for o in change.as_deref().map(Warning::options).unwrap_or_default() {
+                    if !v.contains(&o) {
+                        v.push(o);
+                    }
+                }
+                v
+            }
+            _ => Vec::new(),
+        }
+    }
+
+    /// The option the warning suggests turning on, which a front end
+    /// names after the sentence (the sentence itself says what it does).
+    ///
+    /// ```
+    /// use magfix::{OptionName, Warning};
+    /// let w = Warning::SharedInterferenceSuggested { agreeing: vec!["a".into()], chi2: 1.0, dof: 3, p_value: 0.8 };
+    /// assert_eq!(w.suggests(), Some(OptionName::SharedInterference));
+    /// assert!(!w.to_string().contains("--"));
+    /// ```
+    pub fn suggests(&self) -> Option<OptionName> {
+        match self {
+            Warning::SharedInterferenceSuggested { .. } => Some(OptionName::SharedInterference),
+            _ => None,
+        }
+    }
+
+    fn render(
+        &self,
+        f: &mut fmt::Formatter<'_>,
+        name: &dyn Fn(OptionName) -> &'static str,
+    ) -> fmt::Result {
         match self {
             Warning::SelfReferencedAxial => f.write_str(
                 "no external reference: ΔBz is self-referenced (the paper's mean-of-data reference); \
@@ -239,9 +362,13 @@ impl fmt::Display for Warning {
                     f,
                     ": bz {:.0} ± {:.0} nT before, {:.0} ± {:.0} nT after; the two-part fit lowers the \
                      residual sum of squares by {delta_rss_nt2:.3e} nT² (change-point statistic √F = \
-                     {z:.1}σ > {threshold:.1}σ); a BHA change inside one group? --split-runs corrects \
+                     {z:.1}σ > {threshold:.1}σ); a BHA change inside one group? {} corrects \
                      the parts as separate groups (or give the file a group column)",
-                    bz_before_nt.0, bz_before_nt.1, bz_after_nt.0, bz_after_nt.1
+                    bz_before_nt.0,
+                    bz_before_nt.1,
+                    bz_after_nt.0,
+                    bz_after_nt.1,
+                    name(OptionName::SplitRuns)
                 )
             }
             Warning::SplitRun {
@@ -250,7 +377,11 @@ impl fmt::Display for Warning {
                 of,
                 change,
             } => {
-                write!(f, "run {run} of {of} of group '{parent}' (split by --split-runs)")?;
+                write!(
+                    f,
+                    "run {run} of {of} of group '{parent}' (split by {})",
+                    name(OptionName::SplitRuns)
+                )?;
                 match change.as_deref() {
                     Some(Warning::AxialChange {
                         first_data_row,
@@ -271,7 +402,7 @@ impl fmt::Display for Warning {
                             bz_before_nt.0, bz_before_nt.1, bz_after_nt.0, bz_after_nt.1
                         )
                     }
-                    Some(other) => write!(f, ", after: {other}"),
+                    Some(other) => write!(f, ", after: {}", other.text(name)),
                     None => Ok(()),
                 }
             }
@@ -454,6 +585,12 @@ impl fmt::Display for Warning {
     }
 }
 
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.render(f, &OptionName::flag)
+    }
+}
+
 impl serde::Serialize for Warning {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.collect_str(self)
@@ -485,3 +622,184 @@ pub(crate) fn opt_as_display<T: fmt::Display, S: serde::Serializer>(
 /// different frames: an axial hard iron of ~9 000 nT would be needed
 /// (1 000 nT moves the dip by about 1°).
 pub const FRAME_DIP_LIMIT_DEG: f64 = 10.0;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One warning of every kind, the options' ones with group names that
+    /// hold `--` (a name is not a flag).
+    fn samples() -> Vec<Warning> {
+        let change = Warning::AxialChange {
+            first_data_row: 40,
+            md: Some(1200.0),
+            shift_nt: 300.0,
+            bz_before_nt: (100.0, 5.0),
+            bz_after_nt: (400.0, 6.0),
+            delta_rss_nt2: 1e6,
+            z: 9.0,
+            threshold: 4.0,
+        };
+        vec![
+            Warning::SelfReferencedAxial,
+            Warning::MsaTerm {
+                name: MsaTerm::Bx,
+                estimable: Estimability::PoorlyConditioned { why: "w".into() },
+            },
+            Warning::ReferenceTerm {
+                name: magfix_fit::msa::ReferenceTerm::DeltaDip,
+                estimable: Estimability::PoorlyConditioned { why: "w".into() },
+            },
+            change.clone(),
+            Warning::SplitRun {
+                parent: "run--a".into(),
+                run: 2,
+                of: 2,
+                change: Some(Box::new(change)),
+            },
+            Warning::SplitRun {
+                parent: "run--b".into(),
+                run: 1,
+                of: 2,
+                change: Some(Box::new(Warning::StationsExcluded { n: 1 })),
+            },
+            Warning::StationsExcluded { n: 2 },
+            Warning::ShortCollarForbidden { n: 2 },
+            Warning::ShortCollarCaution { n: 2 },
+            Warning::ShortCollarSigmaWithheld,
+            Warning::ScaleNotObservable {
+                conditioning: 0.01,
+                scale_sigma: 0.03,
+                sigma_deg: Some(0.2),
+            },
+            Warning::ScaleWeaklyObservable {
+                conditioning: 0.05,
+                scale_sigma: 0.03,
+                sigma_deg: None,
+            },
+            Warning::EarthFrameDisturbancePossible {
+                scale_departure: 0.02,
+                scale_sigma: 0.03,
+                misfit_nt: 150.0,
+                sigma_deg: 0.5,
+            },
+            Warning::PoorlyConditioned {
+                sigma_deg: 0.1,
+                noise_deg: 0.05,
+                conditioning: 0.02,
+            },
+            Warning::JointNotConverged {
+                termination: Termination::MaxIterations,
+            },
+            Warning::EveryRowUpHole { min_inc_deg: 95.0 },
+            Warning::DipFarFromReference {
+                deviation_deg: 12.0,
+                reference_dip_deg: 70.0,
+            },
+            Warning::SharedInterferenceSuggested {
+                agreeing: vec!["g--1".into(), "g2".into()],
+                chi2: 3.0,
+                dof: 6,
+                p_value: 0.8,
+            },
+            Warning::SharedInterferenceRejected {
+                chi2: 30.0,
+                dof: 6,
+                p_value: 1e-4,
+                groups: vec!["g--3".into()],
+            },
+            Warning::ExternalDisturbance {
+                chi2: 30.0,
+                dof: 3,
+                p_value: 1e-5,
+                excluded: true,
+                misfit_nt: 200.0,
+                sigma_deg: 1.2,
+            },
+        ]
+    }
+
+    /// The kind of a warning: an exhaustive match, so a new kind fails to
+    /// compile until `samples` and this list hold it.
+    fn kind(w: &Warning) -> usize {
+        match w {
+            Warning::SelfReferencedAxial => 0,
+            Warning::MsaTerm { .. } => 1,
+            Warning::ReferenceTerm { .. } => 2,
+            Warning::AxialChange { .. } => 3,
+            Warning::SplitRun { .. } => 4,
+            Warning::StationsExcluded { .. } => 5,
+            Warning::ShortCollarForbidden { .. } => 6,
+            Warning::ShortCollarCaution { .. } => 7,
+            Warning::ShortCollarSigmaWithheld => 8,
+            Warning::ScaleNotObservable { .. } => 9,
+            Warning::ScaleWeaklyObservable { .. } => 10,
+            Warning::EarthFrameDisturbancePossible { .. } => 11,
+            Warning::PoorlyConditioned { .. } => 12,
+            Warning::JointNotConverged { .. } => 13,
+            Warning::EveryRowUpHole { .. } => 14,
+            Warning::DipFarFromReference { .. } => 15,
+            Warning::SharedInterferenceSuggested { .. } => 16,
+            Warning::SharedInterferenceRejected { .. } => 17,
+            Warning::ExternalDisturbance { .. } => 18,
+        }
+    }
+
+    fn marker(o: OptionName) -> &'static str {
+        match o {
+            OptionName::SplitRuns => "<SPLIT_RUNS>",
+            OptionName::SharedInterference => "<SHARED_INTERFERENCE>",
+        }
+    }
+
+    #[test]
+    fn every_kind_is_sampled() {
+        let mut kinds: Vec<usize> = samples().iter().map(kind).collect();
+        kinds.sort_unstable();
+        kinds.dedup();
+        assert_eq!(kinds, (0..=18).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn options_are_named_only_through_the_renderer() {
+        let mut named = Vec::new();
+        for w in samples() {
+            let text = w.text(&marker).to_string();
+            // No flag is written into a sentence: only the renderer's names
+            // (group names here hold `--`, which are not flags).
+            let without_names = ["run--a", "run--b", "g--1", "g--3"]
+                .iter()
+                .fold(text.clone(), |t, n| t.replace(n, ""));
+            assert!(!without_names.contains("--"), "{text}");
+            // The options it names are the ones `options` lists, in order.
+            let mut found: Vec<(usize, OptionName)> = OptionName::ALL
+                .iter()
+                .flat_map(|&o| text.match_indices(marker(o)).map(move |(i, _)| (i, o)))
+                .collect();
+            found.sort_by_key(|&(i, _)| i);
+            let mut order: Vec<OptionName> = Vec::new();
+            for (_, o) in found {
+                if !order.contains(&o) {
+                    order.push(o);
+                }
+            }
+            assert_eq!(order, w.options(), "{text}");
+            // `Display` (the summary JSON's text) is the flag rendering.
+            assert_eq!(w.to_string(), w.text(&OptionName::flag).to_string());
+            named.extend(w.options());
+            named.extend(w.suggests());
+        }
+        // Every option is named by some warning, and ALL holds every
+        // option (an exhaustive match: a new one has to be numbered here).
+        let index = |o: OptionName| match o {
+            OptionName::SplitRuns => 0,
+            OptionName::SharedInterference => 1,
+        };
+        let mut all: Vec<usize> = OptionName::ALL.iter().map(|&o| index(o)).collect();
+        all.sort_unstable();
+        assert_eq!(all, [0, 1]);
+        for o in OptionName::ALL {
+            assert!(named.contains(&o), "{o:?}");
+        }
+    }
+}

@@ -43,5 +43,8 @@ class MagfixError(ValueError):
 
 class MagfixWarning(UserWarning):
     """A condition a user should know about, as the ``magfix`` command
-    prints it on standard error (``group 'G': ...``). The same sentences
-    are in each summary's ``warnings`` list."""
+    prints it on standard error (``group 'G': ...``), with the options it
+    names spelled as this package's keyword arguments (``split_runs`` for
+    ``--split-runs``, ``(shared_interference=True)`` for
+    ``(--shared-interference)``). The same sentences, in the command's
+    words, are in each summary's ``warnings`` list."""

@@ -119,7 +119,10 @@ fn run_error(py: Python<'_>, e: RunError) -> PyErr {
     {
         return magfix_error(
             py,
-            format!("{error} (shared_interference=True)"),
+            format!(
+                "{error} ({})",
+                Words::Python.suggestion(magfix::OptionName::SharedInterference)
+            ),
             None,
             None,
         );
@@ -634,18 +637,12 @@ fn correct<'py>(
         )
     })?;
     // The warnings as the command prints them (group, text), with the
-    // arguments' names for the flags they name (the summaries keep the
+    // arguments' names for the options they name (the summaries keep the
     // command's text).
     let warnings = PyList::empty(py);
     for s in &summaries {
         for w in &s.warnings {
-            let hint = match w {
-                magfix::Warning::SharedInterferenceSuggested { .. } => {
-                    " (shared_interference=True)"
-                }
-                _ => "",
-            };
-            warnings.append(Words::Python.translate(&format!("group '{}': {w}{hint}", s.group)))?;
+            warnings.append(Words::Python.warning(&s.group, w))?;
         }
     }
     let magfix_cli::output::AddedColumns {
@@ -1362,5 +1359,13 @@ fn _magfix(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(survey_columns, m)?)?;
     // The CLI's own list, so the two cannot drift apart.
     m.add("ADDED_COLUMNS", magfix_cli::output::ADDED_COLUMNS.to_vec())?;
+    // Every option a warning can name, as (field, flag, keyword): the
+    // tests check each spelling is the command's flag and this package's
+    // keyword.
+    let options: Vec<(&str, &str, &str)> = magfix::OptionName::ALL
+        .iter()
+        .map(|&o| (o.field(), Words::Cli.option(o), Words::Python.option(o)))
+        .collect();
+    m.add("WARNING_OPTIONS", options)?;
     Ok(())
 }

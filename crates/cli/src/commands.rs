@@ -50,6 +50,10 @@ pub fn correct_options(
     Ok(o)
 }
 
+/// How to turn on shared interference, which the refusal of data that
+/// are not rotation tests names.
+const SHARED: &str = magfix::OptionName::SharedInterference.flag();
+
 /// The command-line flag of an option the library refused.
 fn option_flag(e: &OptionsError) -> &'static str {
     match e {
@@ -172,15 +176,10 @@ fn run_file(
             }
             for s in &out.summaries {
                 for w in &s.warnings {
-                    // The library names no flags: the binary adds the one
-                    // its suggestion is about.
-                    let hint = match w {
-                        magfix::Warning::SharedInterferenceSuggested { .. } => {
-                            " (--shared-interference)"
-                        }
-                        _ => "",
-                    };
-                    say(format_args!("magfix: warning: group '{}': {w}{hint}", s.group));
+                    say(format_args!(
+                        "magfix: warning: {}",
+                        Words::Cli.warning(&s.group, w)
+                    ));
                 }
             }
             Ok(out)
@@ -188,7 +187,7 @@ fn run_file(
         Err(RunError::Pipeline {
             error: e @ magfix::PipelineError::SharedNotApplicable { .. },
             ..
-        }) => Err(usage(format!("{name}: {e} (--shared-interference)"))),
+        }) => Err(usage(format!("{name}: {e} ({})", SHARED))),
         Err(e @ RunError::Input(InputError::GroupReappears { .. })) => Err(anyhow!(e).context(format!(
             "{name} (the groups are not contiguous and the file is larger than one batch: sort it by group, or read it from a file path and write with -o, so magfix can read it twice)"
         ))),
@@ -447,7 +446,7 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
             // (input and truth errors name their file already), with the
             // same hint.
             ReportError::Pipeline(pe @ magfix::PipelineError::SharedNotApplicable { .. }) => {
-                usage(format!("{name}: {pe} (--shared-interference)"))
+                usage(format!("{name}: {pe} ({})", SHARED))
             }
             ReportError::Pipeline(pe) => match magfix_cli::run::hint(&pe, reference_given) {
                 Some(h) => anyhow!("{pe}; {h}"),

@@ -634,6 +634,61 @@ impl Words {
         out
     }
 
+    /// This side's name of an option a warning names
+    /// ([`magfix::Warning::text`]): the flag, or the keyword argument.
+    ///
+    /// ```
+    /// use magfix::OptionName;
+    /// use magfix_cli::opts::Words;
+    /// assert_eq!(Words::Cli.option(OptionName::SplitRuns), "--split-runs");
+    /// assert_eq!(Words::Python.option(OptionName::SplitRuns), "split_runs");
+    /// ```
+    pub fn option(self, o: magfix::OptionName) -> &'static str {
+        match self {
+            Words::Cli => o.flag(),
+            Words::Python => o.field(),
+        }
+    }
+
+    /// How to turn on an option a message suggests (every such option is a
+    /// switch): the flag, or the keyword set to `True`.
+    ///
+    /// ```
+    /// use magfix::OptionName;
+    /// use magfix_cli::opts::Words;
+    /// assert_eq!(Words::Cli.suggestion(OptionName::SharedInterference), "--shared-interference");
+    /// assert_eq!(Words::Python.suggestion(OptionName::SharedInterference), "shared_interference=True");
+    /// ```
+    pub fn suggestion(self, o: magfix::OptionName) -> &'static str {
+        use magfix::OptionName;
+        match (self, o) {
+            (Words::Cli, o) => o.flag(),
+            (Words::Python, OptionName::SplitRuns) => "split_runs=True",
+            (Words::Python, OptionName::SharedInterference) => "shared_interference=True",
+            (Words::Python, o) => o.field(),
+        }
+    }
+
+    /// A warning's sentence in this side's words, with the option it
+    /// suggests after it: `group 'G': …` as the command prints it on
+    /// standard error (the Python binding's `MagfixWarning`).
+    ///
+    /// ```
+    /// use magfix::Warning;
+    /// use magfix_cli::opts::Words;
+    /// let w = Warning::SplitRun { parent: "a--b".into(), run: 1, of: 2, change: None };
+    /// assert_eq!(Words::Python.warning("a--b#1", &w), "group 'a--b#1': run 1 of 2 of group 'a--b' (split by split_runs)");
+    /// assert_eq!(Words::Cli.warning("a--b#1", &w), format!("group 'a--b#1': {w}"));
+    /// ```
+    pub fn warning(self, group: &str, w: &magfix::Warning) -> String {
+        let name = |o| self.option(o);
+        let mut s = format!("group '{group}': {}", w.text(&name));
+        if let Some(o) = w.suggests() {
+            s.push_str(&format!(" ({})", self.suggestion(o)));
+        }
+        s
+    }
+
     /// How to give a reference field.
     ///
     /// ```

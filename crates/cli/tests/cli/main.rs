@@ -13,3 +13,4 @@ mod survey;
 mod survey_errors;
 mod survey_frame;
 mod util;
+mod warning_options;
