@@ -249,7 +249,7 @@ impl std::fmt::Display for Correction {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum StationFlag {
+pub(crate) enum StationFlag {
     /// No usable reading had an azimuth (vertical): 0° was used, which
     /// does not move the position at zero inclination.
     AzimuthUndefined,
@@ -276,7 +276,7 @@ impl StationFlag {
     /// assert_eq!(j["flagged"][0]["flags"][0], "ax_exclusion_band");
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
-    pub fn as_str(self) -> &'static str {
+    pub(crate) fn as_str(self) -> &'static str {
         match self {
             StationFlag::AzimuthUndefined => "azimuth_undefined",
             StationFlag::ReadingsExcluded => "readings_excluded",
@@ -497,6 +497,13 @@ pub enum MdUnit {
 
 impl MdUnit {
     /// Metres in one unit (the international foot is exactly 0.3048 m).
+    ///
+    /// ```
+    /// use magfix_cli::survey::MdUnit;
+    /// assert_eq!(MdUnit::Metre.metres(), 1.0);
+    /// assert_eq!(MdUnit::Foot.metres(), 0.3048);
+    /// assert_eq!(1000.0 * MdUnit::Foot.metres(), 304.8);
+    /// ```
     pub fn metres(self) -> f64 {
         match self {
             MdUnit::Metre => 1.0,
@@ -505,6 +512,13 @@ impl MdUnit {
     }
 
     /// The unit's symbol, as WITSML writes it.
+    ///
+    /// ```
+    /// use magfix_cli::survey::MdUnit;
+    /// assert_eq!(MdUnit::Metre.as_str(), "m");
+    /// assert_eq!(MdUnit::Foot.as_str(), "ft");
+    /// assert_eq!("ft".parse::<MdUnit>(), Ok(MdUnit::Foot));
+    /// ```
     pub fn as_str(self) -> &'static str {
         match self {
             MdUnit::Metre => "m",
