@@ -235,6 +235,11 @@ pub enum OptionName {
 
 impl OptionName {
     /// Every option a warning can name.
+    ///
+    /// ```
+    /// use magfix::OptionName;
+    /// assert!(OptionName::ALL.iter().all(|o| o.flag() == format!("--{}", o.field().replace('_', "-"))));
+    /// ```
     pub const ALL: [OptionName; 2] = [OptionName::SplitRuns, OptionName::SharedInterference];
 
     /// The option's field of [`CorrectOptions`](crate::CorrectOptions).
@@ -267,6 +272,13 @@ impl OptionName {
 
 /// A warning's sentence with its options spelled by a front end
 /// ([`Warning::text`]).
+///
+/// ```
+/// use magfix::{OptionName, Warning};
+/// let w = Warning::SplitRun { parent: "a".into(), run: 2, of: 2, change: None };
+/// let spell = |o: OptionName| if o == OptionName::SplitRuns { "split_runs=True" } else { o.field() };
+/// assert_eq!(w.text(&spell).to_string(), "run 2 of 2 of group 'a' (split by split_runs=True)");
+/// ```
 pub struct WarningText<'a> {
     warning: &'a Warning,
     name: &'a dyn Fn(OptionName) -> &'static str,

@@ -540,6 +540,14 @@ pub struct Survey<'a> {
 
 impl<'a> Survey<'a> {
     /// Checks the options' combinations.
+    ///
+    /// ```
+    /// use magfix_cli::survey::{Survey, SurveyOptions, SurveyRunError};
+    /// let o = SurveyOptions { reference_quality: Some(magfix_cli::survey::ReferenceQuality::Ifr1), ..SurveyOptions::default() };
+    /// // A reference quality without an error model (no reference: positions only).
+    /// let Err(SurveyRunError::Usage(u)) = Survey::new(&o) else { panic!() };
+    /// assert!(u.0.contains("--reference-quality"));
+    /// ```
     pub fn new(a: &'a SurveyOptions) -> Result<Self, SurveyRunError> {
         let tool = match &a.tool_code {
             Some(t) => t.clone(),
@@ -582,6 +590,15 @@ impl<'a> Survey<'a> {
     }
 
     /// Reads the error model and `input` and makes the survey.
+    ///
+    /// ```
+    /// use magfix_cli::survey::{Survey, SurveyOptions, TextSource};
+    /// let o = SurveyOptions::default();
+    /// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,0,0\n".into() };
+    /// let out = Survey::new(&o)?.run(&input)?;
+    /// assert!(String::from_utf8(out.csv)?.ends_with("100.0000,0.000000,0.000000,100.0000,0.0000,0.0000,0.000000\n"));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn run(mut self, input: &TextSource) -> Result<SurveyOutput, SurveyRunError> {
         if let Some(m) = self.model.as_mut() {
             m.load_file(self.a)?;

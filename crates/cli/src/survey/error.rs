@@ -46,6 +46,22 @@ impl StationColumn {
 
 /// What is wrong with the `magfix correct --summary` JSON
 /// (`--correct-summary`).
+///
+/// ```
+/// use magfix_cli::survey::{CorrectSummaryError, SurveyOptions, SurveyRunError, TextSource, survey};
+/// let head = format!("md,gx,gy,gz,bx,by,bz,{}", magfix_cli::output::ADDED_COLUMNS.join(","));
+/// let row = "0,0,0,1,1,1,1,0.000000,45,45,,,0,1,1,1,1,1,1,false,,pass,";
+/// let o = SurveyOptions {
+///     correct_summary: Some(TextSource::Text { name: "s.json".into(), text: "{}".into() }),
+///     // A correct output's azimuths are magnetic: the declination makes them true.
+///     reference: Some(magfix::core::Reference::new(50_000.0, 65.0)?.with_declination(1.0)?),
+///     ..SurveyOptions::default()
+/// };
+/// let input = TextSource::Text { name: "c.csv".into(), text: format!("{head}\n{row}\n") };
+/// let e = survey(&o, &input).err().unwrap();
+/// assert!(matches!(e, SurveyRunError::CorrectSummary { error: CorrectSummaryError::NotList { .. }, .. }), "{e:?}");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, thiserror::Error)]
 pub enum CorrectSummaryError {
     /// It cannot be read.
@@ -79,6 +95,12 @@ pub enum CorrectSummaryError {
 }
 
 /// What went wrong propagating a group's error model.
+///
+/// ```
+/// use magfix_cli::survey::{CorrectionUnknown, ModelError};
+/// let e = ModelError::AutoCannotChoose(CorrectionUnknown::NoSummaryGroup("r".into()));
+/// assert_eq!(e.to_string(), "--tool-code auto cannot choose a code: --correct-summary has no group 'r'");
+/// ```
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
     /// `--tool-code auto` and what was done is not known.
@@ -266,6 +288,13 @@ fn station_prefix(place: Option<&Place>, column: Option<StationColumn>, group: &
 /// Where in the survey input an error is: its line (1-based, the header
 /// or the XML declaration on line 1) and the column (a CSV column's name
 /// as the header has it, or the WITSML element).
+///
+/// ```
+/// use magfix_cli::survey::{InputLocation, SurveyOptions, TextSource, survey};
+/// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n1,2,x\n".into() };
+/// let e = survey(&SurveyOptions::default(), &input).err().unwrap();
+/// assert_eq!(e.input_location(), Some(InputLocation { line: 3, column: Some("azi".into()) }));
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct InputLocation {
     /// The line.

@@ -27,6 +27,14 @@ use crate::frame::{NumberColumn, line_of_row};
 /// The columns of a frame the reader needs, by position: those read as
 /// numbers (float64, or text cells parsed as a file's) and those read as
 /// text (group, and a `correct` output's station, noise and qc).
+///
+/// ```
+/// use magfix_cli::survey::{CsvColumns, survey_frame_needs};
+/// let names: Vec<String> = ["md", "inc", "azi"].map(String::from).to_vec();
+/// let needs = survey_frame_needs(&names, &CsvColumns::default())?;
+/// assert!(needs.texts.is_empty() && needs.numbers == [0, 1, 2]);
+/// # Ok::<(), magfix_cli::survey::SurveyCsvError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct FrameNeeds {
     /// Read as numbers.
@@ -59,6 +67,22 @@ pub fn survey_frame_needs(
 /// columns [`survey_frame_needs`] names, by position (others may be left
 /// out). A column of floats read as text is written as Rust writes the
 /// float (NaN empty); give text columns as text.
+///
+/// ```
+/// use magfix_cli::frame::NumberColumn;
+/// use magfix_cli::survey::{CsvColumns, SurveyCsv, SurveyFrame, read_survey_frame};
+/// let names: Vec<String> = ["md", "inc", "azi"].map(String::from).to_vec();
+/// let cells: Vec<String> = ["0", "12.5"].map(String::from).to_vec();
+/// let (md, azi) = ([0.0, 100.0], [f64::NAN, 45.0]);
+/// let frame = SurveyFrame {
+///     names: &names,
+///     rows: 2,
+///     columns: vec![(0, NumberColumn::Floats(&md)), (1, NumberColumn::Texts(&cells)), (2, NumberColumn::Floats(&azi))],
+/// };
+/// // NaN is an empty cell: not a number, at row 0's line.
+/// let e = read_survey_frame(&frame, &CsvColumns::default()).unwrap_err();
+/// assert_eq!(e.to_string(), "line 2, column 'azi': '' is not a finite number");
+/// ```
 #[derive(Debug, Clone)]
 pub struct SurveyFrame<'a> {
     /// Column names, in order (trimmed as a header's).
@@ -71,6 +95,15 @@ pub struct SurveyFrame<'a> {
 
 /// A frame whose columns do not fit its names: a caller's error, not the
 /// data's.
+///
+/// ```
+/// use magfix_cli::frame::NumberColumn;
+/// use magfix_cli::survey::{CsvColumns, SurveyFrame, SurveyFrameError, read_survey_frame};
+/// let names: Vec<String> = ["md", "inc", "azi"].map(String::from).to_vec();
+/// let frame = SurveyFrame { names: &names, rows: 1, columns: vec![(0, NumberColumn::Floats(&[0.0]))] };
+/// let Err(SurveyFrameError::Shape(e)) = read_survey_frame(&frame, &CsvColumns::default()) else { panic!() };
+/// assert_eq!((e.index, e.name.as_str()), (1, "inc"));
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("internal error: column {index} ('{name}') of the frame {why}")]
 pub struct FrameShapeError {
@@ -83,6 +116,15 @@ pub struct FrameShapeError {
 }
 
 /// What [`read_survey_frame`] refuses.
+///
+/// ```
+/// use magfix_cli::survey::{CsvColumns, SurveyFrame, SurveyFrameError, read_survey_frame};
+/// let names = vec!["depth".to_string()];
+/// let frame = SurveyFrame { names: &names, rows: 0, columns: vec![] };
+/// let e = read_survey_frame(&frame, &CsvColumns::default()).unwrap_err();
+/// assert!(matches!(e, SurveyFrameError::Data(_)), "{e}");
+/// assert!(e.to_string().starts_with("line 1: no column 'md'"));
+/// ```
 #[derive(Debug, thiserror::Error)]
 pub enum SurveyFrameError {
     /// The data, as [`read_survey_csv`](super::read_survey_csv) would for
@@ -130,6 +172,21 @@ impl Rows for FrameRows<'_> {
 /// at line *i* + 2). A needed column missing from `frame.columns`, or of
 /// another length than `frame.rows`, is a [`FrameShapeError`] (after the
 /// header's own errors).
+///
+/// ```
+/// use magfix_cli::frame::NumberColumn;
+/// use magfix_cli::survey::{CsvColumns, SurveyCsv, SurveyFrame, read_survey_frame};
+/// let names: Vec<String> = ["md", "inc", "azi"].map(String::from).to_vec();
+/// let (md, inc, azi) = ([0.0, 100.0], [0.0, 10.0], [0.0, 45.0]);
+/// let frame = SurveyFrame {
+///     names: &names,
+///     rows: 2,
+///     columns: vec![(0, NumberColumn::Floats(&md)), (1, NumberColumn::Floats(&inc)), (2, NumberColumn::Floats(&azi))],
+/// };
+/// let SurveyCsv::Stations(g) = read_survey_frame(&frame, &CsvColumns::default())? else { panic!() };
+/// assert_eq!((g[0].stations[1].inc_deg, g[0].stations[1].line), (10.0, 3));
+/// # Ok::<(), magfix_cli::survey::SurveyFrameError>(())
+/// ```
 pub fn read_survey_frame(
     frame: &SurveyFrame<'_>,
     cols: &CsvColumns,
