@@ -240,3 +240,27 @@ def test_a_correct_frame_reads_its_flags_as_the_csv(tmp_path):
         magfix.survey(bad, correct_summary=s, **ref)
     assert e.value.message == "data: line 5, column 'noise': 'maybe' is neither true nor false"
     assert (e.value.line, e.value.row, e.value.column) == (5, 3, "noise")
+
+
+def test_names_holding_dashes_are_not_taken_for_flags(cli, tmp_path):
+    # The messages name the command's flags as this package's arguments;
+    # a file, group or column name holding "--" stays as it is.
+    d = tmp_path / "run--b"
+    d.mkdir()
+    bad = d / "s--x.csv"
+    bad.write_text("well--a,md,inc,azi\nw--1,0,0,0\nw--1,10,0,0\n")
+    p = cli.run("survey", str(bad), "--group-by", "well--a", "--tie-on", "5,0,0,0", check=False)
+    message = p.stderr.strip().removeprefix("magfix: error: ")
+    assert "run--b/s--x.csv: line 2, column md (group 'w--1'): station 0" in message
+    with pytest.raises(magfix.MagfixError) as e:
+        magfix.survey(bad, group_by="well--a", tie_on=(5, 0, 0, 0))
+    assert e.value.message == message
+    assert (e.value.line, e.value.column) == (2, "md")
+    with pytest.raises(magfix.MagfixError) as e:
+        magfix.survey(d / "none--y.csv")
+    assert "run--b/none--y.csv" in e.value.message
+    # A refused header names its option as the argument, the header as is.
+    bad.write_text("depth--m,inc,azi\n0,0,0\n")
+    with pytest.raises(magfix.MagfixError) as e:
+        magfix.survey(bad)
+    assert e.value.message.endswith("no column 'md' (or name it with md_column); the header has: depth--m, inc, azi")

@@ -627,13 +627,20 @@ impl Words {
 
     /// `text` with every command-line flag (`--a-b`) written as this
     /// side's name of it (`a_b` for Python): for the messages of code
-    /// that names flags.
+    /// that names flags. A flag is `--` and a lowercase letter at the
+    /// start or after a space, `(` or a backquote, as the messages write
+    /// them; a `--` inside a word (a file or group name such as
+    /// `run--b/s.csv` or `'tool--x'`) is left as it is.
     ///
     /// ```
     /// use magfix_cli::opts::Words;
     /// assert_eq!(Words::Python.translate("--tool-code needs --field-nt F"), "tool_code needs field_nt F");
     /// assert_eq!(Words::Cli.translate("--tool-code x"), "--tool-code x");
     /// assert_eq!(Words::Python.translate("a -- b --"), "a -- b --");
+    /// assert_eq!(
+    ///     Words::Python.translate("runs/a--b.csv: group 'x--y': give (--correct-summary)"),
+    ///     "runs/a--b.csv: group 'x--y': give (correct_summary)"
+    /// );
     /// ```
     pub fn translate(self, text: &str) -> String {
         if self == Words::Cli {
@@ -648,7 +655,11 @@ impl Words {
                 .find(|c: char| !(c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-'))
                 .unwrap_or(after.len());
             let flag = &after[..end];
-            if flag.starts_with(|c: char| c.is_ascii_lowercase()) {
+            let at_boundary = out
+                .chars()
+                .next_back()
+                .is_none_or(|c| c.is_whitespace() || c == '(' || c == '`');
+            if at_boundary && flag.starts_with(|c: char| c.is_ascii_lowercase()) {
                 out.push_str(&flag.replace('-', "_"));
             } else {
                 out.push_str("--");
