@@ -10,6 +10,8 @@ Labels = Tuple[npt.NDArray[np.int64], List[str]]
 
 #: The columns `magfix correct` appends, in order (the CLI's own list).
 ADDED_COLUMNS: List[str]
+#: Every option a warning can name: (field, the command's flag, the keyword).
+WARNING_OPTIONS: List[Tuple[str, str, str]]
 
 def columns(names: List[str], group_by: Optional[str] = None) -> Dict[str, Any]:
     """The header rules: indices of the required, station, md and group columns."""
@@ -35,8 +37,18 @@ def reference(
 def simulate(kind: str, params: Dict[str, Any]) -> Dict[str, Any]:
     """``magfix simulate``: groups, readings and truth columns, params JSON."""
 
+def survey_columns(
+    names: List[str], md_column: Optional[str] = None, inc_column: Optional[str] = None,
+    azi_column: Optional[str] = None, group_by: Optional[str] = None,
+) -> Optional[Dict[str, List[int]]]:
+    """The columns of a survey frame read as numbers and as texts (None: the
+    header is refused, which ``survey`` raises)."""
+
 def survey(
-    input_name: str, input_text: Optional[str] = None, input_path: Optional[str] = None,
+    input_name: str,
+    frame: Optional[Tuple[List[str], int, List[Tuple[int, Column]]]] = None,
+    input_path: Optional[str] = None,
     **options: Any,
 ) -> Dict[str, Any]:
-    """``magfix survey``: the output columns and the summaries JSON."""
+    """``magfix survey`` on a frame's columns or a file: the output columns
+    and the summaries JSON."""
