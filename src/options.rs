@@ -14,8 +14,23 @@ use std::fmt;
 /// assert_eq!("short-collar".parse::<Method>(), Ok(Method::ShortCollar));
 /// assert_eq!(Method::Paper.to_string(), "paper");
 /// ```
+///
+/// Methods get added: a `match` outside magfix needs a `_` arm.
+///
+/// ```compile_fail
+/// fn name(m: magfix::Method) -> &'static str {
+///     match m {
+///         magfix::Method::Auto => "auto",
+///         magfix::Method::Paper => "paper",
+///         magfix::Method::Msa => "msa",
+///         magfix::Method::ShortCollar => "short-collar",
+///         magfix::Method::None => "none",
+///     }
+/// }
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum Method {
     /// magfix's best method for the data (the default).
     Auto,

@@ -110,6 +110,7 @@ impl fmt::Display for RowQc {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
+#[non_exhaustive]
 pub enum NoiseKind {
     /// DBSCAN labelled it noise (isolated: a spike).
     Dbscan,

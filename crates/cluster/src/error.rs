@@ -15,6 +15,7 @@ use thiserror::Error;
 /// # Ok::<(), ClusterError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum ClusterError {
     /// `eps` is not finite, not positive, or outside the supported range
     /// [`crate::EPS_MIN`, `crate::EPS_MAX`] (outside it `eps²` under- or

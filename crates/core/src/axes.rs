@@ -45,6 +45,7 @@ pub struct AxisMap {
 /// assert_eq!("x,-x,z".parse::<AxisMap>(), Err(AxisMapError::Repeated('x')));
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
 pub enum AxisMapError {
     /// Not three entries.
     #[error("an axis mapping names 3 axes (e.g. -y,x,z), got {0}")]

@@ -184,6 +184,7 @@ impl Default for AxialOptions {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[non_exhaustive]
 pub enum AxialTermination {
     /// Brent converged and the Newton polish met the tolerance.
     Converged,

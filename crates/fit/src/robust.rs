@@ -144,6 +144,7 @@ impl RobustOptions {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[non_exhaustive]
 pub enum RejectReason {
     /// A sensor value is NaN or infinite (never used).
     NonFinite,
@@ -224,6 +225,7 @@ pub struct Rejected {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[non_exhaustive]
 pub enum RobustTermination {
     /// The inlier set reproduced itself.
     Converged,

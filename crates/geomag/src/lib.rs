@@ -93,6 +93,7 @@ pub const MAX_HEIGHT_M: f64 = 1_000_000.0;
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "lowercase")]
+#[non_exhaustive]
 pub enum Model {
     /// World Magnetic Model 2025 (NOAA NCEI / BGS), degree 12, 2025.0–2030.0.
     Wmm2025,

@@ -72,6 +72,7 @@ impl std::fmt::Display for ReferenceQuality {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Substitution {
     /// IFR2 without a correction: no `MWD+IFR2` code without sag
     /// correction; IFR1's (a larger reference error) is used.

@@ -325,6 +325,7 @@ impl Cov3 {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum StationQc {
     /// The model applies.
     #[default]

@@ -145,6 +145,7 @@ pub fn check_finite<T: serde::Serialize + ?Sized>(value: &T) -> Result<(), Check
 /// assert_eq!(check_finite(&Bad), Err(CheckError::Other("cannot".into())));
 /// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum CheckError {
     /// A non-finite float.
     #[error(transparent)]
@@ -172,6 +173,7 @@ pub enum CheckError {
 /// assert_eq!(err.to_string(), "cannot encode JSON");
 /// ```
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum JsonError {
     /// A non-finite float.
     #[error("internal error: {0}")]

@@ -176,6 +176,7 @@ pub enum SurveyCsv {
 /// assert_eq!(e.to_string(), "line 3, column 'md': md 90 is not greater than the previous station's 100 (line 2): md must increase");
 /// ```
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum SurveyCsvError {
     /// The file could not be read.
     #[error("cannot read the input")]

@@ -69,6 +69,7 @@ impl std::fmt::Display for XmlPlace {
 /// assert!(e.to_string().contains("unit 'deg'"), "{e}");
 /// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum WitsmlError {
     /// Not well-formed XML.
     #[error("not well-formed XML: {0}")]

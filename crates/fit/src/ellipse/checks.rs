@@ -69,6 +69,7 @@ pub enum GapSource {
 /// assert_eq!(r.to_string(), "too few points for an ellipse: 4 < 6");
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, thiserror::Error)]
+#[non_exhaustive]
 pub enum EllipseRejection {
     /// Fewer points than the minimum ([`MIN_ELLIPSE_POINTS`] or
     /// [`EllipseChecks::min_points`]).

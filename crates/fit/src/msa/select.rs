@@ -125,6 +125,7 @@ impl std::fmt::Display for ReferenceTerm {
 /// assert_eq!(Rejection::Singular.to_string(), "normal matrix singular");
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Rejection {
     /// The candidate's own solve failed.
     SolveFailed(FitError),

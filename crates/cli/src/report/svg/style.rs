@@ -22,6 +22,9 @@ pub(crate) fn method_color(m: Method) -> RGBColor {
         Method::Paper => RGBColor(213, 94, 0),
         Method::Msa => RGBColor(230, 159, 0),
         Method::ShortCollar => RGBColor(204, 121, 167),
+        // `Method` is non-exhaustive: a method added to the library is
+        // drawn in the palette's sky blue until it gets its own colour.
+        _ => RGBColor(86, 180, 233),
     }
 }
 
