@@ -258,7 +258,7 @@ mod finite {
         }
     }
 
-    impl<'a> ser::Serializer for &'a mut Checker {
+    impl ser::Serializer for &mut Checker {
         type Ok = ();
         type Error = Error;
         type SerializeSeq = Self;

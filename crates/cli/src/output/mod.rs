@@ -446,7 +446,7 @@ mod tests {
         );
         // A non-finite value anywhere: the row is refused, naming the first
         // such column, and nothing of it is written.
-        let before = row.clone();
+        let before = row;
         for (column, set) in [
             (
                 "inc_deg",
@@ -464,7 +464,7 @@ mod tests {
             }),
             ("dip_deg", &|r: &mut magfix::RowResult| r.dip_deg = f64::NAN),
         ] {
-            let mut bad = before.clone();
+            let mut bad = before;
             set(&mut bad);
             let (r, text) = cells(&bad);
             let e = r.unwrap_err();
