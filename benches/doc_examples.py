@@ -4,8 +4,8 @@
 The standard: every public item has rustdoc with a runnable example. This
 lists each `pub` function, method, struct, enum, trait, type alias, const,
 static and module (`pub mod x;` with its file's `//!` docs, or an inline
-`pub mod x { ... }`) whose doc comment holds no code block (a line starting
-with three backticks). Not listed: `pub(crate)`/`pub(super)` items, `pub use`
+`pub mod x { ... }`) whose doc comment holds no code block that rustdoc
+runs (a `text`, `ignore`, `no_run` or `compile_fail` block does not count). Not listed: `pub(crate)`/`pub(super)` items, `pub use`
 re-exports (documented where they are defined), struct fields and enum
 variants (documented, not exemplified), items under `#[doc(hidden)]`, trait
 impls' methods (not `pub`), and `#[cfg(test)]` items and modules. The
@@ -44,8 +44,27 @@ def strip_code(line):
     return line.split('//', 1)[0]
 
 
+# Code blocks rustdoc runs: no language, or rust, with these attributes.
+RUN_ATTRS = {'', 'rust', 'should_panic', 'edition2015', 'edition2018', 'edition2021', 'edition2024'}
+
+
 def has_example(doc_lines):
-    return any(l.lstrip().lstrip('/!').lstrip().startswith('```') for l in doc_lines)
+    """Whether the doc lines open a code block that rustdoc runs (not
+    `text`, `ignore`, `no_run` or `compile_fail`, which show code without
+    running it)."""
+    inside = False
+    for l in doc_lines:
+        t = l.lstrip().lstrip('/!').lstrip()
+        if not t.startswith('```'):
+            continue
+        if inside:
+            inside = False
+            continue
+        inside = True
+        attrs = {a.strip() for a in t[3:].split(',')}
+        if attrs <= RUN_ATTRS:
+            return True
+    return False
 
 
 def module_doc_has_example(path):
@@ -166,11 +185,12 @@ def run(dirs):
 
 
 SELF_TEST = {
-    'lib.rs': '//! Crate.\n\npub mod a;\nmod b;\n\n/// Documented.\n///\n/// ```\n/// assert!(true);\n/// ```\npub fn good() {}\n\n/// No example.\npub fn bad() {}\n\npub(crate) fn internal() {}\n\n/// Struct without.\n#[derive(Debug)]\npub struct S {\n    /// Field.\n    pub x: f64,\n}\n\nimpl S {\n    /// ```\n    /// let _s = 1;\n    /// ```\n    pub const fn ok(&self) -> f64 { self.x }\n    /// Method without.\n    pub fn nope(&self) {}\n}\n\n#[cfg(test)]\nmod tests {\n    pub fn in_test() { let s = "{"; }\n}\n\n#[doc(hidden)]\npub mod hidden {\n    pub fn f() {}\n}\n\n/// A const.\npub const C: f64 = 1.0;\n',
+    'lib.rs': '//! Crate.\n\npub mod a;\nmod b;\n\n/// Documented.\n///\n/// ```\n/// assert!(true);\n/// ```\npub fn good() {}\n\n/// No example.\npub fn bad() {}\n\npub(crate) fn internal() {}\n\n/// Struct without.\n#[derive(Debug)]\npub struct S {\n    /// Field.\n    pub x: f64,\n}\n\nimpl S {\n    /// ```\n    /// let _s = 1;\n    /// ```\n    pub const fn ok(&self) -> f64 { self.x }\n    /// Method without.\n    pub fn nope(&self) {}\n}\n\n#[cfg(test)]\nmod tests {\n    pub fn in_test() { let s = "{"; }\n}\n\n#[doc(hidden)]\npub mod hidden {\n    pub fn f() {}\n}\n\n/// A const.\npub const C: f64 = 1.0;\n\n/// Only text.\n///\n/// ```text\n/// a = b\n/// ```\npub fn shown() {}\n\n/// Not run.\n///\n/// ```no_run\n/// loop {}\n/// ```\npub fn not_run() {}\n\n/// Text, then a run one.\n///\n/// ```text\n/// x\n/// ```\n///\n/// ```rust\n/// assert!(true);\n/// ```\npub fn both() {}\n',
     'a.rs': '//! Module a, no example.\n\n/// ```\n/// assert_eq!(1, 1);\n/// ```\npub struct A;\n',
 }
 SELF_EXPECT = [('lib.rs', 'mod', 'a'), ('lib.rs', 'fn', 'bad'), ('lib.rs', 'struct', 'S'),
-               ('lib.rs', 'fn', 'nope'), ('lib.rs', 'const', 'C')]
+               ('lib.rs', 'fn', 'nope'), ('lib.rs', 'const', 'C'),
+               ('lib.rs', 'fn', 'shown'), ('lib.rs', 'fn', 'not_run')]
 
 
 def self_test():
