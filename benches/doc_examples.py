@@ -98,10 +98,15 @@ def scan(path):
     skip_depth = None  # brace depth at which a skipped block ends
     depth = 0
     pending_skip = False
+    attr_open = 0      # unclosed `[` of an attribute spanning lines
     for i, raw in enumerate(lines, 1):
         s = raw.strip()
         code = strip_code(raw)
         opens, closes = code.count('{'), code.count('}')
+        if attr_open > 0 and skip_depth is None:
+            attr_open += code.count('[') - code.count(']')
+            depth += opens - closes
+            continue
         if skip_depth is not None:
             depth += opens - closes
             if depth <= skip_depth:
@@ -113,6 +118,7 @@ def scan(path):
             continue
         if s.startswith('#['):
             attrs.append(s)
+            attr_open = max(0, code.count('[') - code.count(']'))
             if s.startswith('#[cfg(test)]') or s.startswith('#[doc(hidden)]'):
                 pending_skip = True
             depth += opens - closes
@@ -185,7 +191,7 @@ def run(dirs):
 
 
 SELF_TEST = {
-    'lib.rs': '//! Crate.\n\npub mod a;\nmod b;\n\n/// Documented.\n///\n/// ```\n/// assert!(true);\n/// ```\npub fn good() {}\n\n/// No example.\npub fn bad() {}\n\npub(crate) fn internal() {}\n\n/// Struct without.\n#[derive(Debug)]\npub struct S {\n    /// Field.\n    pub x: f64,\n}\n\nimpl S {\n    /// ```\n    /// let _s = 1;\n    /// ```\n    pub const fn ok(&self) -> f64 { self.x }\n    /// Method without.\n    pub fn nope(&self) {}\n}\n\n#[cfg(test)]\nmod tests {\n    pub fn in_test() { let s = "{"; }\n}\n\n#[doc(hidden)]\npub mod hidden {\n    pub fn f() {}\n}\n\n/// A const.\npub const C: f64 = 1.0;\n\n/// Only text.\n///\n/// ```text\n/// a = b\n/// ```\npub fn shown() {}\n\n/// Not run.\n///\n/// ```no_run\n/// loop {}\n/// ```\npub fn not_run() {}\n\n/// Text, then a run one.\n///\n/// ```text\n/// x\n/// ```\n///\n/// ```rust\n/// assert!(true);\n/// ```\npub fn both() {}\n',
+    'lib.rs': '//! Crate.\n\npub mod a;\nmod b;\n\n/// Documented.\n///\n/// ```\n/// assert!(true);\n/// ```\npub fn good() {}\n\n/// No example.\npub fn bad() {}\n\npub(crate) fn internal() {}\n\n/// Struct without.\n#[derive(Debug)]\npub struct S {\n    /// Field.\n    pub x: f64,\n}\n\nimpl S {\n    /// ```\n    /// let _s = 1;\n    /// ```\n    pub const fn ok(&self) -> f64 { self.x }\n    /// Method without.\n    pub fn nope(&self) {}\n}\n\n#[cfg(test)]\nmod tests {\n    pub fn in_test() { let s = "{"; }\n}\n\n#[doc(hidden)]\npub mod hidden {\n    pub fn f() {}\n}\n\n/// A const.\npub const C: f64 = 1.0;\n\n/// Only text.\n///\n/// ```text\n/// a = b\n/// ```\npub fn shown() {}\n\n/// Not run.\n///\n/// ```no_run\n/// loop {}\n/// ```\npub fn not_run() {}\n\n/// Text, then a run one.\n///\n/// ```text\n/// x\n/// ```\n///\n/// ```rust\n/// assert!(true);\n/// ```\npub fn both() {}\n\n/// Error with a long message.\n///\n/// ```\n/// assert!(true);\n/// ```\n#[derive(Debug)]\n#[error(\n    \"a [long] message {x}\"\n)]\npub struct LongAttr;\n',
     'a.rs': '//! Module a, no example.\n\n/// ```\n/// assert_eq!(1, 1);\n/// ```\npub struct A;\n',
 }
 SELF_EXPECT = [('lib.rs', 'mod', 'a'), ('lib.rs', 'fn', 'bad'), ('lib.rs', 'struct', 'S'),

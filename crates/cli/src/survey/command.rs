@@ -539,6 +539,20 @@ pub struct Survey<'a> {
 
 impl<'a> Survey<'a> {
     /// Checks the options' combinations.
+    ///
+    /// ```
+    /// use magfix::core::Reference;
+    /// use magfix_cli::survey::{Survey, SurveyOptions, SurveyRunError, ToolCodeArg};
+    /// // An error model needs the declination (the weighting functions use
+    /// // the magnetic azimuth).
+    /// let o = SurveyOptions { tool_code: Some(ToolCodeArg::Code("MWD+SRGM".into())),
+    ///     reference: Some(Reference::new(50_000.0, 72.0)?), ..SurveyOptions::default() };
+    /// let Err(SurveyRunError::Usage(e)) = Survey::new(&o) else { panic!("a usage error") };
+    /// assert!(e.0.starts_with("--tool-code needs the declination"));
+    /// let o = SurveyOptions { reference: Some(Reference::new(50_000.0, 72.0)?.with_declination(-4.0)?), ..o };
+    /// assert!(Survey::new(&o).is_ok());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn new(a: &'a SurveyOptions) -> Result<Self, SurveyRunError> {
         let tool = match &a.tool_code {
             Some(t) => t.clone(),
@@ -581,6 +595,19 @@ impl<'a> Survey<'a> {
     }
 
     /// Reads the error model and `input` and makes the survey.
+    ///
+    /// ```
+    /// use magfix_cli::survey::{Survey, SurveyOptions, SurveyRunError, TextSource};
+    /// let o = SurveyOptions::default();
+    /// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,0,0\n".into() };
+    /// let out = Survey::new(&o)?.run(&input)?;
+    /// assert_eq!(out.summaries.len(), 1);
+    /// // Refusals name the input.
+    /// let bad = TextSource::Text { name: "bad.csv".into(), text: "md,inc,azi\n".into() };
+    /// let e = Survey::new(&o)?.run(&bad).err().unwrap();
+    /// assert!(format!("{:#}", anyhow::Error::from(e)).starts_with("bad.csv: "));
+    /// # Ok::<(), SurveyRunError>(())
+    /// ```
     pub fn run(mut self, input: &TextSource) -> Result<SurveyOutput, SurveyRunError> {
         if let Some(m) = self.model.as_mut() {
             m.load_file(self.a)?;

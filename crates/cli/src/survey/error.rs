@@ -35,6 +35,12 @@ pub enum StationColumn {
 
 impl StationColumn {
     /// `md` or `inc`.
+    ///
+    /// ```
+    /// use magfix_cli::survey::StationColumn;
+    /// assert_eq!(StationColumn::Md.as_str(), "md");
+    /// assert_eq!(StationColumn::Inc.as_str(), "inc");
+    /// ```
     pub fn as_str(self) -> &'static str {
         match self {
             StationColumn::Md => "md",
@@ -45,7 +51,25 @@ impl StationColumn {
 
 /// What is wrong with the `magfix correct --summary` JSON
 /// (`--correct-summary`).
+///
+/// ```
+/// use magfix::core::Reference;
+/// use magfix_cli::output::ADDED_COLUMNS;
+/// use magfix_cli::survey::{survey, CorrectSummaryError, SurveyOptions, SurveyRunError, TextSource};
+/// // A `magfix correct` output, with a summary that is not JSON.
+/// let cells: Vec<&str> = ADDED_COLUMNS.iter().map(|c| match *c {
+///     "noise" => "false", "qc" => "pass", "azi_sigma_deg" => "", _ => "1" }).collect();
+/// let text = format!("md,{}\n10,{}\n20,{}\n", ADDED_COLUMNS.join(","), cells.join(","), cells.join(","));
+/// let input = TextSource::Text { name: "out.csv".into(), text };
+/// let summary = TextSource::Text { name: "s.json".into(), text: "{".into() };
+/// let o = SurveyOptions { correct_summary: Some(summary),
+///     reference: Some(Reference::new(50_000.0, 72.0)?.with_declination(-4.0)?), ..SurveyOptions::default() };
+/// let e = survey(&o, &input).err().unwrap();
+/// assert!(matches!(&e, SurveyRunError::CorrectSummary { error: CorrectSummaryError::NotJson { name, .. }, .. } if name == "s.json"));
+/// # Ok::<(), magfix::core::CoreError>(())
+/// ```
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum CorrectSummaryError {
     /// It cannot be read.
     #[error(transparent)]
@@ -78,7 +102,26 @@ pub enum CorrectSummaryError {
 }
 
 /// What went wrong propagating a group's error model.
+///
+/// ```
+/// use magfix::core::Reference;
+/// use magfix_cli::output::ADDED_COLUMNS;
+/// use magfix_cli::survey::{survey, ModelError, SurveyOptions, SurveyRunError, TextSource, ToolCodeArg};
+/// // A `magfix correct` output whose azimuths were corrected (azi_deg is
+/// // not azi_raw_deg), without its summary: `--tool-code auto` cannot tell
+/// // what was done.
+/// let cells: Vec<&str> = ADDED_COLUMNS.iter().map(|c| match *c {
+///     "noise" => "false", "qc" => "pass", "azi_sigma_deg" => "", "azi_raw_deg" => "2", _ => "1" }).collect();
+/// let text = format!("md,{}\n10,{}\n20,{}\n", ADDED_COLUMNS.join(","), cells.join(","), cells.join(","));
+/// let input = TextSource::Text { name: "out.csv".into(), text };
+/// let o = SurveyOptions { tool_code: Some(ToolCodeArg::Auto),
+///     reference: Some(Reference::new(50_000.0, 72.0)?.with_declination(-4.0)?), ..SurveyOptions::default() };
+/// let e = survey(&o, &input).err().unwrap();
+/// assert!(matches!(&e, SurveyRunError::Model { error: ModelError::AutoCannotChoose(_), .. }), "{e:?}");
+/// # Ok::<(), magfix::core::CoreError>(())
+/// ```
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum ModelError {
     /// `--tool-code auto` and what was done is not known.
     #[error("--tool-code auto cannot choose a code: {0}")]
@@ -262,6 +305,13 @@ fn station_prefix(place: Option<&Place>, column: Option<StationColumn>, group: &
 /// Where in the survey input an error is: its line (1-based, the header
 /// or the XML declaration on line 1) and the column (a CSV column's name
 /// as the header has it, or the WITSML element).
+///
+/// ```
+/// use magfix_cli::survey::{survey, InputLocation, SurveyOptions, TextSource};
+/// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n100,0,x\n".into() };
+/// let e = survey(&SurveyOptions::default(), &input).err().unwrap();
+/// assert_eq!(e.input_location(), Some(InputLocation { line: 3, column: Some("azi".into()) }));
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct InputLocation {
     /// The line.

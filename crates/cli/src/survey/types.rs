@@ -323,6 +323,7 @@ pub(crate) type GroupView = GroupIn;
 /// assert_eq!(w.to_string(), "--correct-summary has no group 'run1'");
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum CorrectionUnknown {
     /// A WITSML trajectory surveyed with a tool that is not a magnetic MWD
     /// tool (its `typeSurveyTool`).
@@ -386,6 +387,7 @@ impl std::fmt::Display for SurveyFile {
 /// assert_eq!(e.to_string(), "s.csv: line 3: not valid UTF-8 text (the whole file must be UTF-8)");
 /// ```
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum ReadError {
     /// The file cannot be opened or read.
     #[error("cannot read {what}")]
