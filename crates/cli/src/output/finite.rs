@@ -129,7 +129,8 @@ pub fn check_finite<T: serde::Serialize + ?Sized>(value: &T) -> Result<(), Check
         })
 }
 
-/// Errors of [`check_finite`].
+/// Errors of [`check_finite`]: a closed set (a float that is not finite, or
+/// the value's own `Serialize` failing), matched exhaustively by the binary.
 ///
 /// ```
 /// use magfix_cli::output::{check_finite, CheckError};
@@ -145,7 +146,6 @@ pub fn check_finite<T: serde::Serialize + ?Sized>(value: &T) -> Result<(), Check
 /// assert_eq!(check_finite(&Bad), Err(CheckError::Other("cannot".into())));
 /// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
 pub enum CheckError {
     /// A non-finite float.
     #[error(transparent)]
@@ -155,7 +155,7 @@ pub enum CheckError {
     Other(String),
 }
 
-/// Errors of [`to_json_checked`].
+/// Errors of [`to_json_checked`]: a closed set, as [`CheckError`]'s.
 ///
 /// ```
 /// use magfix_cli::output::{to_json_checked, JsonError};
@@ -173,7 +173,6 @@ pub enum CheckError {
 /// assert_eq!(err.to_string(), "cannot encode JSON");
 /// ```
 #[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
 pub enum JsonError {
     /// A non-finite float.
     #[error("internal error: {0}")]
