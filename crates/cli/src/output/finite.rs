@@ -129,7 +129,8 @@ pub fn check_finite<T: serde::Serialize + ?Sized>(value: &T) -> Result<(), Check
         })
 }
 
-/// Errors of [`check_finite`].
+/// Errors of [`check_finite`]: a closed set (a float that is not finite, or
+/// the value's own `Serialize` failing), matched exhaustively by the binary.
 ///
 /// ```
 /// use magfix_cli::output::{check_finite, CheckError};
@@ -163,7 +164,7 @@ pub enum CheckError {
     Other(String),
 }
 
-/// Errors of [`to_json_checked`].
+/// Errors of [`to_json_checked`]: a closed set, as [`CheckError`]'s.
 ///
 /// ```
 /// use magfix_cli::output::{to_json_checked, JsonError};
@@ -275,7 +276,7 @@ mod finite {
         }
     }
 
-    impl<'a> ser::Serializer for &'a mut Checker {
+    impl ser::Serializer for &mut Checker {
         type Ok = ();
         type Error = Error;
         type SerializeSeq = Self;

@@ -36,6 +36,12 @@ pub enum StationColumn {
 
 impl StationColumn {
     /// `md` or `inc`.
+    ///
+    /// ```
+    /// use magfix_cli::survey::StationColumn;
+    /// assert_eq!(StationColumn::Md.as_str(), "md");
+    /// assert_eq!(StationColumn::Inc.as_str(), "inc");
+    /// ```
     pub fn as_str(self) -> &'static str {
         match self {
             StationColumn::Md => "md",
@@ -63,6 +69,7 @@ impl StationColumn {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum CorrectSummaryError {
     /// It cannot be read.
     #[error(transparent)]
@@ -102,6 +109,7 @@ pub enum CorrectSummaryError {
 /// assert_eq!(e.to_string(), "--tool-code auto cannot choose a code: --correct-summary has no group 'r'");
 /// ```
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum ModelError {
     /// `--tool-code auto` and what was done is not known.
     #[error("--tool-code auto cannot choose a code: {0}")]

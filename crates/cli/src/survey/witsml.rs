@@ -36,6 +36,7 @@ use super::types::{AziRef, MdUnit};
 /// assert!(e.to_string().contains("unit 'deg'"), "{e}");
 /// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum WitsmlError {
     /// Not well-formed XML.
     #[error("not well-formed XML: {0}")]
