@@ -196,3 +196,84 @@ fn clean_data_keep_their_sigma() {
     eprintln!("{n} groups: {:.3}× the floor", score.ratio());
     assert!(score.ratio() <= 1.02, "{:.3}×", score.ratio());
 }
+
+/// The default on one group next to a casing of random direction (the
+/// README's "Not covered"): over `n` draws (isotropic Gaussian, 900 nT per
+/// component, or 500–3 000 nT along a uniformly random direction; random
+/// bearings, I = 50–85°, both hemispheres), without tool iron or with hard
+/// iron and ±2 % soft iron. Returns (groups, within 3σ, warned, Σ σ, Σ e²).
+fn random_casing_coverage(n: usize, tool: bool) -> (usize, usize, usize, f64, f64) {
+    let mut rng = crate::shared_earth::Draws(0x00ab_cdef_1234_5u64);
+    let (mut tot, mut cov, mut warned, mut sig, mut e2) = (0, 0, 0, 0.0, 0.0);
+    for k in 0..n {
+        let inc = [50.0, 60.0, 70.0, 85.0][k % 4];
+        let dip = [45.2, -45.2, 60.0, -60.0][(k / 4) % 4];
+        let azi = 360.0 * rng.uniform();
+        let field = rng.field(k);
+        let (iso, an) = if tool {
+            (
+                1.0 + 0.04 * (rng.uniform() - 0.5),
+                0.04 * (rng.uniform() - 0.5),
+            )
+        } else {
+            (1.0, 0.0)
+        };
+        let mut sp = casing_spec(
+            Reference::new(50_050.0, dip).unwrap(),
+            vec![azi],
+            EarthField {
+                nt: field,
+                frame: EarthFrame::Ned,
+            },
+        );
+        sp.inc_deg = inc;
+        sp.samples_per_station = 3;
+        sp.errors.soft_iron_scale = [iso + an, iso - an];
+        if tool {
+            sp.errors.hard_iron = HardIronSpec::Random {
+                radial_max_nt: 800.0,
+                axial_min_nt: -1500.0,
+                axial_max_nt: 1500.0,
+            };
+        }
+        let sim = simulate_rotation(&sp, 500 + k as u64).unwrap();
+        let (recs, truth) = group(&sim, 0);
+        let out = run(&recs, Method::Auto, Some(sp.reference));
+        let e = mean_error(&out, &truth);
+        let Some(sa) = out.summary.azimuth_sigma_deg else {
+            continue;
+        };
+        tot += 1;
+        cov += usize::from(e.abs() <= 3.0 * sa);
+        warned += usize::from(
+            out.summary
+                .warnings
+                .iter()
+                .any(|w| matches!(w, Warning::EarthFrameDisturbancePossible { .. })),
+        );
+        sig += sa;
+        e2 += e * e;
+    }
+    (tot, cov, warned, sig, e2)
+}
+
+/// The measurement behind the README's "Not covered: fields of any
+/// direction" (measured: within 3σ in 78–80 %, errors 4.2–4.7° RMS, σ
+/// 2.6° on average). One attitude sees one component of the field once
+/// ΔBz has taken up its part along the tool axis's projection, so the
+/// error's ratio to it is Cauchy-like and no useful σ covers 99 %: this
+/// run guards the documented coverage (at least 75 %), not a target.
+#[test]
+#[ignore = "measurement: cargo test --release --test it earth::random_casing -- --ignored"]
+fn random_casing_directions_on_one_group() {
+    for tool in [false, true] {
+        let (n, cov, warned, sig, e2) = random_casing_coverage(400, tool);
+        eprintln!(
+            "tool iron {tool}: {n} groups, within 3σ {cov} ({:.1} %), warned {warned}, mean σ {:.3}°, RMS error {:.3}°",
+            100.0 * cov as f64 / n as f64,
+            sig / n as f64,
+            (e2 / n as f64).sqrt()
+        );
+        assert!(cov as f64 >= 0.75 * n as f64, "{cov}/{n}");
+    }
+}
