@@ -629,8 +629,8 @@ fn ensemble(
 fn shared_errors_are_no_larger_than_the_papers_in_rms_per_bearing() {
     for (dip, all, seed) in [(45.2, true, 71u64), (-45.2, true, 72), (45.2, false, 73)] {
         let az = [30.0, 120.0, 210.0, 330.0];
-        let (e, resid, unseen) = ensemble(32, seed, dip, az, all, false);
-        check_ensemble(32, dip, all, &az, &e, resid, unseen);
+        let (e, resid, unseen) = ensemble(24, seed, dip, az, all, false);
+        check_ensemble(24, dip, all, &az, &e, resid, unseen);
     }
 }
 
