@@ -363,8 +363,9 @@ impl fmt::Display for Warning {
                  the fitted x–y scale ({:+.2} % from the ellipse's; the prior's 1σ is {:.1} %) cannot be told \
                  from a field fixed in the earth frame; read as the ellipse's scale plus such a field \
                  ({misfit_nt:.0} nT of it seen against the reference), the azimuth moves by {sigma_deg:.3}° \
-                 (1σ, included in the stated azimuth σ). The same tool rotated at several bearings and \
-                 fitted as one tool tells the two apart",
+                 (1σ, included in the stated azimuth σ; one attitude sees one component of such a field, \
+                 and over fields of random direction 3σ covers about 80 %). The same tool rotated at \
+                 several bearings and fitted as one tool tells the two apart",
                 100.0 * scale_departure,
                 100.0 * scale_sigma
             ),
