@@ -522,11 +522,14 @@ struct Pooled {
     /// Spikes, and spikes caught.
     nb: usize,
     tp: usize,
-    /// Clean samples, flagged ones, and those a burst forces out (their
-    /// station keeps fewer than `min_samples` clean ones).
+    /// Clean samples, flagged ones, those a burst forces out (their
+    /// station keeps fewer than `min_samples` clean ones), and the flagged
+    /// ones of the other stations (the count the model's expectation is
+    /// of: a forced sample need not be flagged, so `fp − forced` is not it).
     nc: usize,
     fp: usize,
     forced: usize,
+    fp_unforced: usize,
     /// The model's expected clean samples flagged (forced excluded) and
     /// spikes missed, summed over the seeds.
     model_fp: f64,
@@ -557,12 +560,18 @@ fn pooled(
             .fit(&s.points)
             .unwrap();
         let nbad = s.bad.iter().filter(|&&b| b).count();
+        let forced: Vec<bool> = s
+            .bad
+            .chunks(n)
+            .map(|st| st.iter().filter(|&&b| !b).count() < ms)
+            .collect();
         for i in 0..s.points.len() {
             let noise = c.labels[i] == -1;
             if s.bad[i] {
                 p.tp += noise as usize;
             } else {
                 p.fp += noise as usize;
+                p.fp_unforced += usize::from(noise && !forced[i / n]);
             }
         }
         p.nb += nbad;
@@ -570,8 +579,9 @@ fn pooled(
         p.forced += s
             .bad
             .chunks(n)
-            .map(|st| st.iter().filter(|&&b| !b).count())
-            .filter(|&c| c < ms)
+            .zip(&forced)
+            .filter(|(_, f)| **f)
+            .map(|(st, _)| st.iter().filter(|&&b| !b).count())
             .sum::<usize>();
         let model = Model::new(&sc, &s.bad, n, ms, a.eps);
         p.model_fp += model.clean_flagged;
@@ -589,12 +599,12 @@ fn pooled(
 /// the rule's eps, which it must, and are then met with the measured counts
 /// within the model's: flagged clean samples beyond the forced ones, and
 /// missed spikes, each within `count_upper` of the model's expectation. The
-/// fixed 95 % / 0.5 % held on the measured counts, as before, is a limit
+/// fixed 95 % / 0.5 % held on the measured counts alone is a limit
 /// the counts sit far inside (measured ≥ 99.3 % / 0 % over 100 seeds), which
 /// DBSCAN at 0.4× or 1.5× the rule's eps still passed
 /// ([`pooled_checks_fail_at_a_wrong_eps`]).
 fn assert_pooled(p: &Pooled, what: &str) {
-    let excess = (p.fp - p.forced) as f64;
+    let excess = p.fp_unforced as f64;
     let missed = (p.nb - p.tp) as f64;
     eprintln!(
         "{what}: {} spikes, {missed} missed (model {:.2}, max {:.1}); {} clean, {} flagged, \
