@@ -603,9 +603,10 @@ fn fit_groups(
 
 /// The jackknife σ, degrees, of a group's mean azimuth under `shared`
 /// from its refits `loo` with one group left out each: with `d_i` the mean
-/// change of the group's azimuth (over up to 72 inliers spread over it)
-/// from `shared` to `loo[i]`, `√((K − 1)/K · Σ (d_i − d̄)²)`. `None` with
-/// fewer than two refits or an undefined azimuth.
+/// change of the group's azimuth (over every `max(1, ⌊n/72⌋)`-th of its
+/// `n` inliers: all of them below 144, else 72 to 143 spread over the
+/// group) from `shared` to `loo[i]`, `√((K − 1)/K · Σ (d_i − d̄)²)`. `None`
+/// with fewer than two refits or an undefined azimuth.
 fn jackknife_sigma_deg(
     shared: &JointFit,
     loo: &[JointFit],
