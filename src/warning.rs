@@ -694,8 +694,8 @@ fn non_finite_token(text: &str) -> Option<&str> {
     first.map(|(a, e)| &text[a..e])
 }
 
-/// Serializes a value as its `Display` text (the summary JSON keeps the
-/// strings it had when these states were strings); a text that would
+/// Serializes a value as its `Display` text (the summary JSON writes these
+/// states as their text, its documented format); a text that would
 /// print a number that is not finite is refused, as by [`Warning`]'s
 /// serialization (these texts hold no user text).
 pub(crate) fn as_display<T: fmt::Display, S: serde::Serializer>(

@@ -61,8 +61,8 @@ def test_a_bha_change_names_split_runs_in_each_front_ends_words(cli, tmp_path):
 
 
 def test_a_group_name_is_not_taken_for_a_flag():
-    # The old binding rewrote every `--x` of the sentence, group names
-    # included ('tool--x' became 'toolx').
+    # Only the flags the warning names are spelled as keywords: a `--`
+    # inside a group name stays as it is ('tool--x', not 'toolx').
     frame, _, _ = magfix.simulate("well", seed=5, runs=2, hard_iron_random=True, stations=200)
     frame["group"] = "tool--x"
     (_, summaries), said = caught(frame, field_nt=50000.0, dip_deg=65.0)

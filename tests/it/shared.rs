@@ -253,10 +253,9 @@ fn mean_error_vs_truth(out: &GroupOutcome, truth: &[TruthRow]) -> f64 {
 ///
 /// Mutations: the mean's σ × 1.5 or × 0.7 fails the default run (mean z²
 /// 0.46 and 2.1 against ±0.44); the correction's share × 1.5 or × 0.7
-/// fails [`heavy_coverage`] (0.48 and 2.19 against ±0.37), as the code
-/// before the mean's own gradient did (0.53: one sample's σ, 1.37× the
-/// mean's). The default run's correction check (±1.3 at 10 seeds) catches
-/// only gross errors.
+/// fails [`heavy_coverage`] (0.48 and 2.19 against ±0.37), as one
+/// sample's σ in place of the mean's (1.37× it) does (0.53). The default
+/// run's correction check (±1.3 at 10 seeds) catches only gross errors.
 #[derive(Debug, Default)]
 struct Coverage {
     n: usize,
@@ -496,10 +495,10 @@ fn default_cases() -> Vec<(f64, f64, u64)> {
         .collect()
 }
 
-/// Before the noise's share of the mean was added (the group's mean against
-/// the truth with `azimuth_sigma_deg` alone), 86 of these 100 groups were
-/// within 3σ. Measured: mean z² 1.031 (±0.44), 97 and 99 of 100 within 2σ
-/// and 3σ; the correction's share 0.83 (±1.26), 100 within 3σ.
+/// Without the noise's share of the mean (the group's mean against the
+/// truth with `azimuth_sigma_deg` alone; `old_3`), 86 of these 100 groups
+/// are within 3σ. Measured: mean z² 1.031 (±0.44), 97 and 99 of 100 within
+/// 2σ and 3σ; the correction's share 0.83 (±1.26), 100 within 3σ.
 #[test]
 fn the_stated_sigma_covers_the_error_with_shared_interference() {
     assert_coverage(&coverage(&default_cases(), (1.0, 1.0)));
@@ -507,8 +506,8 @@ fn the_stated_sigma_covers_the_error_with_shared_interference() {
 
 /// 1 200 groups. Measured: mean z² 1.012 (±0.13), 1 125 and 1 197 within
 /// 2σ and 3σ (floors 1 123 and 1 191); the correction's share 1.075
-/// (±0.37), all within 3σ. Before the mean's own gradient: mean z² 0.908,
-/// the correction's share 0.53.
+/// (±0.37), all within 3σ. With one sample's σ in place of the mean's own
+/// gradient: mean z² 0.908, the correction's share 0.53.
 #[test]
 #[ignore = "heavier coverage run: cargo test --release --test it shared::heavy -- --ignored"]
 fn heavy_coverage() {

@@ -343,8 +343,8 @@ struct ExternalCoverage {
     excluded: usize,
     /// `|mean error| ≤ 3 azimuth_sigma_deg`.
     covered: usize,
-    /// The same with the unseen share at the normal reading (factor 1, the
-    /// σ before the Student-t factor): `√(σ² − share²)` ⊕ `share / 3.308`.
+    /// The same with the unseen share at the normal reading (factor 1, no
+    /// Student-t factor): `√(σ² − share²)` ⊕ `share / 3.308`.
     covered_normal: usize,
     /// Clean groups flagged as disturbed.
     clean_flagged: usize,
@@ -457,14 +457,15 @@ fn assert_external_coverage(c: &ExternalCoverage) {
 /// 3σ in 99 % of draws (checked against the binomial floor of a calibrated
 /// 99 %). Its error is the field's east component over Bh, which the
 /// reference cannot see; the seen part only sets its scale, so the σ is
-/// Student-t (2 dof). With the normal reading of the unseen share (the σ
-/// before, `m / √2 / Bh`) 3σ covered 90.4 % (1 807 of 2 000 in the
-/// sweep; the closed form's 3/√11 = 90.45 %), here 52–55 of 60.
+/// Student-t (2 dof): 60 of 60 here, 1 985 of 2 000 in
+/// [`heavy_external_coverage`]. With the normal reading of the unseen share
+/// (factor 1, `m / √2 / Bh`) 3σ covers 54 of 60 here and 1 813 of 2 000
+/// (90.65 %) in the heavy run (the closed form's 3/√11 = 90.45 %).
 #[test]
 fn the_sigma_of_a_group_left_out_covers_a_casing_of_any_direction() {
     let c = external_coverage(60, 0x5eed_0015);
     assert_external_coverage(&c);
-    // The old σ fails the same check.
+    // The normal reading (factor 1) fails the same check.
     assert!(
         (c.covered_normal as f64) < binomial_floor(c.n, 0.99),
         "{c:?}"
@@ -669,9 +670,9 @@ fn check_ensemble(
         // its σ covering its error in 99 % (the binomial floor), and not
         // wider than the unseen share's design makes it: its mean is
         // E[3.308 m / √2] = 3.308 √(π/2) / √2 = 2.93 times the RMS of
-        // c_E / Bh for an isotropic field, plus the fit's part (the σ of
-        // the parameters scaled by the Birge ratio before: 21–23° mean for
-        // 1.6–2.1° RMS errors, 12×).
+        // c_E / Bh for an isotropic field, plus the fit's part (the
+        // parameters' σ scaled by the Birge ratio in place of the jackknife
+        // averages 21–23° for 1.6–2.1° RMS errors, 12×, and fails here).
         let (n_f, cov, sig, se): (usize, usize, f64, f64) =
             e.iter().fold((0, 0, 0.0, 0.0), |a, x| {
                 (
@@ -726,11 +727,11 @@ fn heavy_ensemble() {
 /// disturbed one: four bearings at I = 70° in the south (dip −45.2°), no
 /// tool iron, a casing (1 100, 1 400, 350) nT north/east/down next to the
 /// bearing at 0°. Its seen part pulls the shared scale and ΔBz until the
-/// clean bearing at 180° misfits more than the casing group; before, that
-/// clean group was left out first, no agreeing majority was found, and
-/// the fit over all stood: the clean bearings at 90° and 270° erred
-/// ±0.9° and every group was flagged. Each candidate is now left out in
-/// turn and the one whose leaving best explains the rest goes.
+/// clean bearing at 180° misfits more than the casing group; leaving that
+/// clean group out first finds no agreeing majority, and the fit over all
+/// stands: the clean bearings at 90° and 270° err ±0.9° and every group
+/// is flagged. So each candidate is left out in turn and the one whose
+/// leaving best explains the rest goes.
 #[test]
 fn the_disturbed_group_is_found_where_a_clean_one_misfits_more() {
     let reference = Reference::new(50_050.0, -45.2).unwrap();
