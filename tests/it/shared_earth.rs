@@ -769,9 +769,16 @@ fn the_disturbed_group_is_found_where_a_clean_one_misfits_more() {
         assert!(e.abs() <= 3.0 * sa, "{name}: {e:+.4}° > 3σ ({sa:.4}°)");
         if k == 0 {
             assert!(external(o).is_some_and(|x| x.0));
-            // The unseen east component: −c_E / Bh.
-            let unseen = -(1400.0 / reference.bh_nt()).to_degrees();
-            assert!((e - unseen).abs() < 0.1, "{e} vs {unseen}");
+            // Corrected with the other groups' interference, the reading is
+            // the Earth's field plus the casing's: its horizontal part
+            // (Bh + c_N, c_E) turns the azimuth by −atan2(c_E, Bh + c_N)
+            // exactly (−2.204° here; the linear −c_E / Bh, −2.274°, is
+            // off by the second-order c_N c_E / Bh²). What is left is the
+            // mean's noise and the shared fit's error: held to 0.015°,
+            // 3× the largest of the clean groups' azimuth_mean_sigma_deg
+            // (0.0031–0.0047°; measured 0.006° off).
+            let unseen = -1400f64.atan2(reference.bh_nt() + 1100.0).to_degrees();
+            assert!((e - unseen).abs() < 0.015, "{e} vs {unseen}");
         } else {
             assert!(external(o).is_none(), "{name}");
             assert!(e.abs() < 0.03, "{name}: {e:+.4}°");
