@@ -513,9 +513,10 @@ impl Ensemble {
 /// group next to a casing of random direction (`all`) or only the first;
 /// per bearing the ensemble over `n` draws. Draws where the paper's method
 /// refuses a group (near east–west) are left out of that bearing's sums.
-/// Also returns the RMS of the casing group's shared error about the
-/// unseen east component's `−c_E / Bh`, over the groups left out of the
-/// shared fit, and that component's RMS.
+/// Also returns the RMS of the casing group's shared error about what the
+/// unseen east component turns the azimuth by, `−atan2(c_E, Bh + c_N)`
+/// (≈ `−c_E / Bh`), over the groups left out of the shared fit, and that
+/// angle's RMS.
 fn ensemble(
     n: usize,
     seed: u64,
@@ -573,7 +574,9 @@ fn ensemble(
             };
             let es = mean_error(&sh[j], truth);
             if sh[j].summary.shared_interference.as_ref().unwrap().excluded {
-                let pred = -(fields[j][1] / reference.bh_nt()).to_degrees();
+                let pred = -fields[j][1]
+                    .atan2(reference.bh_nt() + fields[j][0])
+                    .to_degrees();
                 unseen_resid += (es - pred).powi(2);
                 unseen += pred * pred;
                 n_unseen += 1;
@@ -697,9 +700,13 @@ fn check_ensemble(
             "mean σ {mean_sigma}° vs RMS {rms}°"
         );
     } else {
-        // The group left out errs by its field's unseen east component.
-        eprintln!("left out: RMS about −c_E/Bh {resid:.3}° of {unseen:.3}°");
-        assert!(unseen > 0.5 && resid <= 0.1 * unseen, "{resid} vs {unseen}");
+        // The group left out errs by its field's unseen east component,
+        // −atan2(c_E, Bh + c_N) exactly (the linear −c_E / Bh is off by
+        // c_N c_E / Bh², 0.04–0.05° RMS for these fields); what is left is
+        // its mean's noise and the shared fit's error, a clean group's
+        // azimuth_mean_sigma_deg of 0.003–0.005° (held at 3× 0.005°).
+        eprintln!("left out: RMS about −atan2(c_E, Bh + c_N) {resid:.3}° of {unseen:.3}°");
+        assert!(unseen > 0.5 && resid <= 0.015, "{resid} vs {unseen}");
     }
 }
 
