@@ -645,25 +645,52 @@ impl fmt::Display for Warning {
 /// ```
 impl serde::Serialize for Warning {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        // The sentence with the group names blanked: a token left in it is
+        // The sentence with the user's text blanked: a token left in it is
         // a number.
         let mut numbers = self.clone();
-        match &mut numbers {
-            Warning::SplitRun { parent, .. } => parent.clear(),
-            Warning::SharedInterferenceSuggested { agreeing, .. } => {
-                agreeing.iter_mut().for_each(String::clear)
-            }
-            Warning::SharedInterferenceRejected { groups, .. } => {
-                groups.iter_mut().for_each(String::clear)
-            }
-            _ => {}
-        }
+        numbers.user_text_mut().into_iter().for_each(String::clear);
         if let Some(t) = non_finite_token(&numbers.to_string()) {
             return Err(serde::ser::Error::custom(format!(
                 "a warning would print '{t}', not a finite number"
             )));
         }
         s.collect_str(self)
+    }
+}
+
+impl Warning {
+    /// The fields of the warning (and of the warning it holds) that the
+    /// sentence quotes as the user's text (group names), not as numbers.
+    /// The match names every kind, so a new kind does not compile until it
+    /// is classified here.
+    fn user_text_mut(&mut self) -> Vec<&mut String> {
+        match self {
+            Warning::SplitRun { parent, change, .. } => {
+                let mut v = vec![parent];
+                if let Some(c) = change.as_deref_mut() {
+                    v.extend(c.user_text_mut());
+                }
+                v
+            }
+            Warning::SharedInterferenceSuggested { agreeing, .. } => agreeing.iter_mut().collect(),
+            Warning::SharedInterferenceRejected { groups, .. } => groups.iter_mut().collect(),
+            Warning::SelfReferencedAxial
+            | Warning::MsaTerm { .. }
+            | Warning::ReferenceTerm { .. }
+            | Warning::AxialChange { .. }
+            | Warning::StationsExcluded { .. }
+            | Warning::ShortCollarForbidden { .. }
+            | Warning::ShortCollarCaution { .. }
+            | Warning::ShortCollarSigmaWithheld
+            | Warning::ScaleNotObservable { .. }
+            | Warning::ScaleWeaklyObservable { .. }
+            | Warning::EarthFrameDisturbancePossible { .. }
+            | Warning::PoorlyConditioned { .. }
+            | Warning::JointNotConverged { .. }
+            | Warning::EveryRowUpHole { .. }
+            | Warning::DipFarFromReference { .. }
+            | Warning::ExternalDisturbance { .. } => Vec::new(),
+        }
     }
 }
 
@@ -765,8 +792,8 @@ mod tests {
         }
     }
 
-    /// One warning of every kind, the options' ones with group names that
-    /// hold `--` (a name is not a flag).
+    /// One warning of every kind; every group name holds `--` (a name is
+    /// not a flag, and [`Warning::user_text_mut`] is checked against them).
     fn samples() -> Vec<Warning> {
         let change = Warning::AxialChange {
             first_data_row: 40,
@@ -800,6 +827,18 @@ mod tests {
                 run: 1,
                 of: 2,
                 change: Some(Box::new(Warning::StationsExcluded { n: 1 })),
+            },
+            // A held warning that quotes groups of its own.
+            Warning::SplitRun {
+                parent: "run--c".into(),
+                run: 2,
+                of: 3,
+                change: Some(Box::new(Warning::SharedInterferenceRejected {
+                    chi2: 30.0,
+                    dof: 6,
+                    p_value: 1e-4,
+                    groups: vec!["g--4".into(), "g--5".into()],
+                })),
             },
             Warning::StationsExcluded { n: 2 },
             Warning::ShortCollarForbidden { n: 2 },
@@ -929,6 +968,36 @@ mod tests {
         assert!(serde_json::to_string(&w).unwrap().contains("group 'NaN'"));
     }
 
+    /// A group named like a non-finite number is the user's text: every
+    /// kind serializes with every name it quotes set to `NaN`, `inf` or
+    /// `-inf`, and says it. Every name a sentence quotes is one of the
+    /// fields `user_text_mut` lists: blanked, no sample's name is left.
+    #[test]
+    fn groups_named_like_non_finite_numbers_are_names_in_every_kind() {
+        let mut quoting = 0;
+        for w in samples() {
+            let mut blank = w.clone();
+            blank.user_text_mut().into_iter().for_each(String::clear);
+            let text = blank.text(&marker).to_string();
+            assert!(!text.contains("--"), "a name not listed: {text}");
+            for name in ["NaN", "inf", "-inf"] {
+                let mut named = w.clone();
+                let fields = named.user_text_mut();
+                let n = fields.len();
+                fields.into_iter().for_each(|f| *f = name.to_string());
+                let json = serde_json::to_string(&named)
+                    .unwrap_or_else(|e| panic!("{name} refused in {w:?}: {e}"));
+                assert_eq!(json, format!("\"{named}\""));
+                if n > 0 {
+                    assert!(json.contains(name), "{json}");
+                    quoting += 1;
+                }
+            }
+        }
+        // SplitRun ×3, SharedInterferenceSuggested, SharedInterferenceRejected.
+        assert_eq!(quoting, 5 * 3);
+    }
+
     #[test]
     fn every_kind_is_sampled() {
         let mut kinds: Vec<usize> = samples().iter().map(kind).collect();
@@ -944,9 +1013,9 @@ mod tests {
             let text = w.text(&marker).to_string();
             // No flag is written into a sentence: only the renderer's names
             // (group names here hold `--`, which are not flags).
-            let without_names = ["run--a", "run--b", "g--1", "g--3"]
-                .iter()
-                .fold(text.clone(), |t, n| t.replace(n, ""));
+            let mut blank = w.clone();
+            blank.user_text_mut().into_iter().for_each(String::clear);
+            let without_names = blank.text(&marker).to_string();
             assert!(!without_names.contains("--"), "{text}");
             // The options it names are the ones `options` lists, in order.
             let mut found: Vec<(usize, OptionName)> = OptionName::ALL
