@@ -275,7 +275,8 @@ pub enum RunError {
     /// formatter refuses to write (an internal error: the library gives
     /// none for valid input).
     #[error(
-        "internal error: line {line} (group '{group}'): {cell}; nothing is written (please report this input)"
+        "internal error: line {line}{}: {cell}; nothing is written (please report this input)",
+        group_clause(group)
     )]
     NonFinite {
         /// Line of the row.
@@ -293,6 +294,17 @@ pub enum RunError {
     Open(#[source] io::Error),
 }
 
+/// ` (group 'G')` after a line, or nothing for a file without groups
+/// (its one group's name is empty, as is a group cell left empty; the line
+/// names the row either way).
+fn group_clause(group: &str) -> String {
+    if group.is_empty() {
+        String::new()
+    } else {
+        format!(" (group '{group}')")
+    }
+}
+
 fn pipeline_message(
     line: &Option<u64>,
     column: &Option<(String, usize)>,
@@ -304,7 +316,7 @@ fn pipeline_message(
     });
     let mut m = match (line, e) {
         (Some(l), PipelineError::BadRecord { group, source, .. }) => {
-            format!("line {l}{col} (group '{group}'): {source}")
+            format!("line {l}{col}{}: {source}", group_clause(group))
         }
         (
             Some(l),
@@ -314,7 +326,7 @@ fn pipeline_message(
                 source,
                 ..
             },
-        ) => format!("line {l}{col} (group '{group}'): {stage}: {source}"),
+        ) => format!("line {l}{col}{}: {stage}: {source}", group_clause(group)),
         (Some(l), e) => format!("line {l}: {e}"),
         (None, e) => e.to_string(),
     };

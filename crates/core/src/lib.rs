@@ -26,6 +26,7 @@ mod attitude;
 mod axes;
 mod error;
 mod model;
+mod number;
 mod qc;
 mod record;
 mod reference;
@@ -39,6 +40,7 @@ pub use attitude::{
 pub use axes::{AxisMap, AxisMapError};
 pub use error::{Column, CoreError};
 pub use model::{Interference, TrueAttitude, forward};
+pub use number::Compact;
 pub use qc::{QcFlags, QcTolerances};
 pub use record::{Sample, SurveyRecord};
 pub use reference::Reference;

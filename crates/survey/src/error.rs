@@ -69,7 +69,7 @@ pub enum SurveyError {
         field: StationField,
     },
     /// A station's md equals the previous one's.
-    #[error("station {index}: md {md} repeats the previous station's md")]
+    #[error("station {index}: md {} repeats the previous station's md", magfix_core::Compact(*md))]
     DuplicateMd {
         /// Station index.
         index: usize,
@@ -77,7 +77,7 @@ pub enum SurveyError {
         md: f64,
     },
     /// A station's md is smaller than the previous one's.
-    #[error("station {index}: md {md} is less than the previous station's md {previous}")]
+    #[error("station {index}: md {} is less than the previous station's md {}", magfix_core::Compact(*md), magfix_core::Compact(*previous))]
     MdNotIncreasing {
         /// Station index.
         index: usize,
@@ -87,7 +87,7 @@ pub enum SurveyError {
         previous: f64,
     },
     /// Inclination outside [0, 180] degrees.
-    #[error("station {index}: inclination {inc_deg}° is outside 0–180°")]
+    #[error("station {index}: inclination {}° is outside 0–180°", magfix_core::Compact(*inc_deg))]
     InclinationOutOfRange {
         /// Station index.
         index: usize,
@@ -95,7 +95,7 @@ pub enum SurveyError {
         inc_deg: f64,
     },
     /// The first station lies above the tie-on.
-    #[error("station 0: md {md} is above the tie-on md {tie_on_md}")]
+    #[error("station 0: md {} is above the tie-on md {}", magfix_core::Compact(*md), magfix_core::Compact(*tie_on_md))]
     AboveTieOn {
         /// First station's md.
         md: f64,
@@ -103,7 +103,7 @@ pub enum SurveyError {
         tie_on_md: f64,
     },
     /// An md asked for lies outside the surveyed interval.
-    #[error("md {md} is outside the survey ({first} to {last})")]
+    #[error("md {} is outside the survey ({} to {})", magfix_core::Compact(*md), magfix_core::Compact(*first), magfix_core::Compact(*last))]
     MdOutOfRange {
         /// The md asked for.
         md: f64,
@@ -182,7 +182,7 @@ pub enum SurveyError {
         valid: Vec<String>,
     },
     /// An environment value outside its physical range.
-    #[error("environment: {field} = {value} is outside its valid range")]
+    #[error("environment: {field} = {} is outside its valid range", magfix_core::Compact(*value))]
     InvalidEnvironment {
         /// Which value.
         field: EnvironmentField,
@@ -191,9 +191,7 @@ pub enum SurveyError {
     },
     /// The error model's covariance at a station overflows: the survey's
     /// lengths are beyond what its squares can hold (e.g. md of 1e150).
-    #[error(
-        "station {index} (md {md}): the positional covariance is not finite (the survey's lengths are too large for the error model)"
-    )]
+    #[error("station {index} (md {}): the positional covariance is not finite (the survey's lengths are too large for the error model)", magfix_core::Compact(*md))]
     CovarianceNotFinite {
         /// Station index.
         index: usize,
@@ -201,9 +199,7 @@ pub enum SurveyError {
         md: f64,
     },
     /// A station inside the model's exclusion band and no fallback model.
-    #[error(
-        "station {index} (md {md}) is inside the {band_deg}° east/west exclusion band of {code}, which has no fallback model"
-    )]
+    #[error("station {index} (md {}) is inside the {}° east/west exclusion band of {code}, which has no fallback model", magfix_core::Compact(*md), magfix_core::Compact(*band_deg))]
     InsideExclusionBand {
         /// Station index.
         index: usize,

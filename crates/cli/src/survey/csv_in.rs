@@ -224,7 +224,7 @@ pub enum SurveyCsvError {
         text: String,
     },
     /// A value outside its range.
-    #[error("line {line}, column '{column}': {value} is outside {range}")]
+    #[error("line {line}, column '{column}': {} is outside {range}", magfix::core::Compact(*value))]
     OutOfRange {
         /// The line.
         line: u64,
@@ -236,9 +236,7 @@ pub enum SurveyCsvError {
         range: &'static str,
     },
     /// md equal to the previous station's.
-    #[error(
-        "line {line}, column '{column}': duplicate md {md} (also line {previous_line}); one row per station"
-    )]
+    #[error("line {line}, column '{column}': duplicate md {} (also line {previous_line}); one row per station", magfix::core::Compact(*md))]
     DuplicateMd {
         /// The line.
         line: u64,
@@ -250,9 +248,7 @@ pub enum SurveyCsvError {
         previous_line: u64,
     },
     /// md smaller than the previous station's.
-    #[error(
-        "line {line}, column '{column}': md {md} is not greater than the previous station's {previous} (line {previous_line}): md must increase"
-    )]
+    #[error("line {line}, column '{column}': md {} is not greater than the previous station's {} (line {previous_line}): md must increase", magfix::core::Compact(*md), magfix::core::Compact(*previous))]
     MdNotIncreasing {
         /// The line.
         line: u64,
@@ -266,9 +262,7 @@ pub enum SurveyCsvError {
         previous_line: u64,
     },
     /// One station id with two mds in a `correct` output.
-    #[error(
-        "line {line}, column '{column}': station '{station}' has md {md} here but {first} at line {first_line}: the readings of one station share its md"
-    )]
+    #[error("line {line}, column '{column}': station '{station}' has md {} here but {} at line {first_line}: the readings of one station share its md", magfix::core::Compact(*md), magfix::core::Compact(*first))]
     StationMd {
         /// The line.
         line: u64,

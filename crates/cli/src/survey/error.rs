@@ -198,11 +198,11 @@ pub enum SurveyRunError {
     },
     /// The readings of a `correct` output's group cannot be reduced to
     /// stations.
-    #[error("{file}: group '{group}': reducing the readings to stations")]
+    #[error("{file}{}: reducing the readings to stations", group_clause(group))]
     Reduce {
         /// The input.
         file: String,
-        /// The group.
+        /// The group (empty: the input has one).
         group: String,
         /// The library's error.
         #[source]
@@ -210,12 +210,13 @@ pub enum SurveyRunError {
     },
     /// Every reading of a group was screened out.
     #[error(
-        "{file}: group '{group}': no usable station (every reading screened out): an empty survey"
+        "{file}{}: no usable station (every reading screened out): an empty survey",
+        group_clause(group)
     )]
     EmptyGroup {
         /// The input.
         file: String,
-        /// The group.
+        /// The group (empty: the input has one).
         group: String,
     },
     /// A station the library refuses (md not increasing, an inclination
@@ -254,11 +255,11 @@ pub enum SurveyRunError {
         available: Vec<String>,
     },
     /// A group's error model cannot be propagated.
-    #[error("{file}: group '{group}'")]
+    #[error("{file}{}", group_clause(group))]
     Model {
         /// The input.
         file: String,
-        /// The group.
+        /// The group (empty: the input has one).
         group: String,
         /// What went wrong.
         #[source]
@@ -290,6 +291,16 @@ fn station_prefix(place: Option<&Place>, column: Option<StationColumn>, group: &
     match place {
         Some(p) => format!(": {p}{column}{group}"),
         None => group,
+    }
+}
+
+/// `: group 'G'` after the file's name, or nothing when the input has one
+/// group (no group column: its name is empty).
+fn group_clause(group: &str) -> String {
+    if group.is_empty() {
+        String::new()
+    } else {
+        format!(": group '{group}'")
     }
 }
 

@@ -5,6 +5,7 @@ mod commands;
 mod csv_io;
 mod formulas;
 mod fuzz;
+mod messages;
 mod non_finite;
 mod readme;
 mod regressions;

@@ -277,8 +277,7 @@ fn a_report_refusing_a_reading_says_why_once() {
         "{}",
         o.stderr
     );
-    let said =
-        "big.csv: line 3, column 'bx' (field 4) (group ''): bx = 2e299: |B| = 2e299 nT is outside";
+    let said = "big.csv: line 3, column 'bx' (field 4): bx = 2e299: |B| = 2e299 nT is outside";
     assert!(o.stderr.contains(said), "{}", o.stderr);
     assert!(!out.exists());
     let c = crate::util::run(
