@@ -93,7 +93,7 @@ pub(crate) struct ExternalShare {
 
 impl ExternalShare {
     /// The whole share, degrees: `ΔA ⊕ unseen`.
-    pub fn sigma_deg(&self) -> f64 {
+    pub(crate) fn sigma_deg(&self) -> f64 {
         self.held_change_deg.hypot(self.unseen_deg)
     }
 }

@@ -26,6 +26,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![warn(missing_docs)]
+#![warn(unreachable_pub)]
 
 // The crates whose whole API is the facade's, deliberately: the vocabulary
 // every function takes (`core`) and the two services offered beside the
