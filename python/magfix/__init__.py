@@ -546,7 +546,9 @@ def survey(
             ``--tool-code``) and, where the error is at a place of the
             data, ``line``, ``row`` (``line - 2``, the frame's row) and
             ``column`` (for a WITSML file, the element: ``md``, ``incl``
-            ...), taken from the error itself; ValueError: a
+            ...), taken from the error itself, and ``file``: the path of
+            the file it is in (the survey's, ``correct_summary``'s or
+            ``error_model``'s; ``None`` for a frame); ValueError: a
             bad argument or combination; TypeError: an argument of the
             wrong type.
 

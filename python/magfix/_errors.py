@@ -25,6 +25,11 @@ class MagfixError(ValueError):
             all-zero G or B reading, the three columns joined by ``", "``;
             for a WITSML file given to :func:`magfix.survey`, the element
             (``md``, ``incl``, ``azi`` ...).
+        file: The path of the file the error is in, as given: the file
+            :func:`magfix.survey` read, or its ``correct_summary`` or
+            ``error_model`` file; ``None`` for data given as a frame, a
+            dict or a list (:func:`magfix.correct` reads no file), or an
+            error in no file.
     """
 
     def __init__(
@@ -33,12 +38,14 @@ class MagfixError(ValueError):
         row: Optional[int] = None,
         line: Optional[int] = None,
         column: Optional[str] = None,
+        file: Optional[str] = None,
     ) -> None:
         super().__init__(message)
         self.message = message
         self.row = row
         self.line = line
         self.column = column
+        self.file = file
 
 
 class MagfixWarning(UserWarning):

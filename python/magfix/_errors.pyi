@@ -6,12 +6,14 @@ class MagfixError(ValueError):
     row: Optional[int]
     line: Optional[int]
     column: Optional[str]
+    file: Optional[str]
     def __init__(
         self,
         message: str,
         row: Optional[int] = None,
         line: Optional[int] = None,
         column: Optional[str] = None,
+        file: Optional[str] = None,
     ) -> None: ...
 
 class MagfixWarning(UserWarning):

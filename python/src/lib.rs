@@ -52,6 +52,17 @@ fn magfix_error(
     line: Option<u64>,
     column: Option<String>,
 ) -> PyErr {
+    file_error(py, message, line, column, None)
+}
+
+/// [`magfix_error`] with `file=`: the path of the file the error is in.
+fn file_error(
+    py: Python<'_>,
+    message: String,
+    line: Option<u64>,
+    column: Option<String>,
+    file: Option<String>,
+) -> PyErr {
     let row = line.and_then(|l| l.checked_sub(magfix_cli::frame::FIRST_DATA_LINE));
     let make = || -> PyResult<PyErr> {
         let cls = py.import("magfix._errors")?.getattr("MagfixError")?;
@@ -59,6 +70,7 @@ fn magfix_error(
         kwargs.set_item("row", row)?;
         kwargs.set_item("line", line)?;
         kwargs.set_item("column", column)?;
+        kwargs.set_item("file", file)?;
         Ok(PyErr::from_value(cls.call((message,), Some(&kwargs))?))
     };
     make().unwrap_or_else(|e| e)
@@ -1215,8 +1227,8 @@ fn survey<'py>(
     model: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use magfix_cli::survey::{
-        ColumnValues, ReferenceQuality, Survey, SurveyFrame, SurveyOptions, SurveyRunError,
-        TextSource, parse_tool_code,
+        ColumnValues, ReferenceQuality, Survey, SurveyFile, SurveyFrame, SurveyOptions,
+        SurveyRunError, TextSource, parse_tool_code,
     };
     let reference = reference_spec(
         field_nt,
@@ -1320,11 +1332,21 @@ fn survey<'py>(
         Err(e @ SurveyRunError::Frame(_)) => return Err(PyRuntimeError::new_err(e.to_string())),
         Err(e) => {
             let at = e.input_location();
-            return Err(magfix_error(
+            // A file's path; not the names given to a frame or to
+            // summaries passed as a list.
+            let file = e
+                .file()
+                .and_then(|f| match (&f, &input, &o.correct_summary) {
+                    (SurveyFile::Input(_), SurveyIn::Frame(..), _)
+                    | (SurveyFile::CorrectSummary(_), _, Some(TextSource::Text { .. })) => None,
+                    _ => Some(f.name().to_string()),
+                });
+            return Err(file_error(
                 py,
                 Words::Python.translate(&chain(&e)),
                 at.as_ref().map(|a| a.line),
                 at.and_then(|a| a.column),
+                file,
             ));
         }
     };

@@ -323,6 +323,42 @@ pub struct InputLocation {
 }
 
 impl SurveyRunError {
+    /// The text the error is in, with the name its message gives it: the
+    /// survey input, `--correct-summary` or `--error-model` (`None` for a
+    /// usage error, or a frame whose columns do not fit its names).
+    ///
+    /// ```
+    /// use magfix_cli::survey::{SurveyFile, SurveyOptions, TextSource, survey};
+    /// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n1,2,x\n".into() };
+    /// let e = survey(&SurveyOptions::default(), &input).err().unwrap();
+    /// assert_eq!(e.file(), Some(SurveyFile::Input("s.csv".into())));
+    /// ```
+    pub fn file(&self) -> Option<SurveyFile> {
+        match self {
+            SurveyRunError::Usage(_) | SurveyRunError::Frame(_) => None,
+            SurveyRunError::Read(e) => Some(e.file().clone()),
+            SurveyRunError::CorrectSummary { error, .. } => Some(match error {
+                CorrectSummaryError::Read(e) => e.file().clone(),
+                CorrectSummaryError::NotJson { name, .. }
+                | CorrectSummaryError::NotList { name }
+                | CorrectSummaryError::NoGroupName { name, .. } => {
+                    SurveyFile::CorrectSummary(name.clone())
+                }
+            }),
+            SurveyRunError::ModelFile { file, .. } | SurveyRunError::NoToolCode { file, .. } => {
+                Some(file.clone())
+            }
+            SurveyRunError::Witsml { file, .. }
+            | SurveyRunError::AziRefConflict { file, .. }
+            | SurveyRunError::Csv { file, .. }
+            | SurveyRunError::Reduce { file, .. }
+            | SurveyRunError::EmptyGroup { file, .. }
+            | SurveyRunError::Station { file, .. }
+            | SurveyRunError::Model { file, .. }
+            | SurveyRunError::NotFinite { file, .. } => Some(SurveyFile::Input(file.clone())),
+        }
+    }
+
     /// Where in the survey input (not in `--correct-summary` or
     /// `--error-model`) the error is, when it names a place there.
     ///

@@ -369,6 +369,20 @@ pub enum SurveyFile {
     ErrorModel(String),
 }
 
+impl SurveyFile {
+    /// The name alone (the path as given, or the name of a text).
+    ///
+    /// ```
+    /// use magfix_cli::survey::SurveyFile;
+    /// assert_eq!(SurveyFile::ErrorModel("m.csv".into()).name(), "m.csv");
+    /// ```
+    pub fn name(&self) -> &str {
+        match self {
+            SurveyFile::Input(n) | SurveyFile::CorrectSummary(n) | SurveyFile::ErrorModel(n) => n,
+        }
+    }
+}
+
 impl std::fmt::Display for SurveyFile {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
@@ -406,6 +420,21 @@ pub enum ReadError {
         /// The 1-based line of the first bad byte.
         line: u64,
     },
+}
+
+impl ReadError {
+    /// The text that cannot be read.
+    ///
+    /// ```
+    /// use magfix_cli::survey::{ReadError, SurveyFile};
+    /// let e = ReadError::NotUtf8 { what: SurveyFile::Input("s.csv".into()), line: 3 };
+    /// assert_eq!(e.file(), &SurveyFile::Input("s.csv".into()));
+    /// ```
+    pub fn file(&self) -> &SurveyFile {
+        match self {
+            ReadError::Io { what, .. } | ReadError::NotUtf8 { what, .. } => what,
+        }
+    }
 }
 
 /// Reads the whole input (a survey is small); errors name it.
