@@ -198,11 +198,11 @@ pub enum SurveyRunError {
     },
     /// The readings of a `correct` output's group cannot be reduced to
     /// stations.
-    #[error("{file}: group '{group}': reducing the readings to stations")]
+    #[error("{file}{}: reducing the readings to stations", group_clause(group))]
     Reduce {
         /// The input.
         file: String,
-        /// The group.
+        /// The group (empty: the input has one).
         group: String,
         /// The library's error.
         #[source]
@@ -210,12 +210,13 @@ pub enum SurveyRunError {
     },
     /// Every reading of a group was screened out.
     #[error(
-        "{file}: group '{group}': no usable station (every reading screened out): an empty survey"
+        "{file}{}: no usable station (every reading screened out): an empty survey",
+        group_clause(group)
     )]
     EmptyGroup {
         /// The input.
         file: String,
-        /// The group.
+        /// The group (empty: the input has one).
         group: String,
     },
     /// A station the library refuses (md not increasing, an inclination
@@ -254,11 +255,11 @@ pub enum SurveyRunError {
         available: Vec<String>,
     },
     /// A group's error model cannot be propagated.
-    #[error("{file}: group '{group}'")]
+    #[error("{file}{}", group_clause(group))]
     Model {
         /// The input.
         file: String,
-        /// The group.
+        /// The group (empty: the input has one).
         group: String,
         /// What went wrong.
         #[source]
@@ -293,6 +294,16 @@ fn station_prefix(place: Option<&Place>, column: Option<StationColumn>, group: &
     }
 }
 
+/// `: group 'G'` after the file's name, or nothing when the input has one
+/// group (no group column: its name is empty).
+fn group_clause(group: &str) -> String {
+    if group.is_empty() {
+        String::new()
+    } else {
+        format!(": group '{group}'")
+    }
+}
+
 /// Where in the survey input an error is: its line (1-based, the header
 /// or the XML declaration on line 1) and the column (a CSV column's name
 /// as the header has it, or the WITSML element).
@@ -312,6 +323,42 @@ pub struct InputLocation {
 }
 
 impl SurveyRunError {
+    /// The text the error is in, with the name its message gives it: the
+    /// survey input, `--correct-summary` or `--error-model` (`None` for a
+    /// usage error, or a frame whose columns do not fit its names).
+    ///
+    /// ```
+    /// use magfix_cli::survey::{SurveyFile, SurveyOptions, TextSource, survey};
+    /// let input = TextSource::Text { name: "s.csv".into(), text: "md,inc,azi\n0,0,0\n1,2,x\n".into() };
+    /// let e = survey(&SurveyOptions::default(), &input).err().unwrap();
+    /// assert_eq!(e.file(), Some(SurveyFile::Input("s.csv".into())));
+    /// ```
+    pub fn file(&self) -> Option<SurveyFile> {
+        match self {
+            SurveyRunError::Usage(_) | SurveyRunError::Frame(_) => None,
+            SurveyRunError::Read(e) => Some(e.file().clone()),
+            SurveyRunError::CorrectSummary { error, .. } => Some(match error {
+                CorrectSummaryError::Read(e) => e.file().clone(),
+                CorrectSummaryError::NotJson { name, .. }
+                | CorrectSummaryError::NotList { name }
+                | CorrectSummaryError::NoGroupName { name, .. } => {
+                    SurveyFile::CorrectSummary(name.clone())
+                }
+            }),
+            SurveyRunError::ModelFile { file, .. } | SurveyRunError::NoToolCode { file, .. } => {
+                Some(file.clone())
+            }
+            SurveyRunError::Witsml { file, .. }
+            | SurveyRunError::AziRefConflict { file, .. }
+            | SurveyRunError::Csv { file, .. }
+            | SurveyRunError::Reduce { file, .. }
+            | SurveyRunError::EmptyGroup { file, .. }
+            | SurveyRunError::Station { file, .. }
+            | SurveyRunError::Model { file, .. }
+            | SurveyRunError::NotFinite { file, .. } => Some(SurveyFile::Input(file.clone())),
+        }
+    }
+
     /// Where in the survey input (not in `--correct-summary` or
     /// `--error-model`) the error is, when it names a place there.
     ///
