@@ -3,9 +3,11 @@
 //! the tests' seeded generator into it and names the results. Included by
 //! `tests/msa.rs` and `benches/fit_b.rs` with `#[path]`.
 //!
-//! `MAGFIX_TEST_SEED=k` (an integer, default 0) is XORed into every seed
-//! given to [`rng`], to rerun the tests on other draws and check that their
-//! tolerances are not tuned to one.
+//! `MAGFIX_TEST_SEED=k` (an integer, default 0) is mixed into every seed
+//! given to [`rng`] (splitmix64 of both; the seed itself when 0), to rerun
+//! the tests on other draws and check that their tolerances are not tuned
+//! to one. Not XORed: a loop over `base ^ k`, `k < 16`, would then draw
+//! the same 16 seeds for every offset differing only in its low four bits.
 #![allow(dead_code)]
 
 use magfix_core::{GUnit, Interference, Reference, Sample, TrueAttitude, Vector3};
@@ -78,13 +80,30 @@ pub fn simulate(
     }
 }
 
-/// The tests' generator for `seed` (XORed with `MAGFIX_TEST_SEED`).
+/// The tests' generator for `seed` (mixed with `MAGFIX_TEST_SEED`).
 pub fn rng(seed: u64) -> ChaCha8Rng {
     let offset = std::env::var("MAGFIX_TEST_SEED")
         .ok()
         .and_then(|s| s.parse::<u64>().ok())
         .unwrap_or(0);
-    ChaCha8Rng::seed_from_u64(seed ^ offset)
+    ChaCha8Rng::seed_from_u64(mix_seed(seed, offset))
+}
+
+/// `seed` unchanged for `offset` 0, else splitmix64 of `seed` and
+/// splitmix64 of `offset`: distinct (seed, offset) pairs give unrelated
+/// seeds.
+pub fn mix_seed(seed: u64, offset: u64) -> u64 {
+    fn splitmix64(x: u64) -> u64 {
+        let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    if offset == 0 {
+        seed
+    } else {
+        splitmix64(seed ^ splitmix64(offset))
+    }
 }
 
 /// Signed azimuth difference wrapped to (−180, 180].

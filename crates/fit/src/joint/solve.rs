@@ -3,7 +3,9 @@
 //! solve with the scale free or fixed.
 
 use super::cache::RefitCache;
-use super::model::{JointFit, JointInit, JointOptions, PARAM_NAMES, ScaleMode};
+use super::model::{
+    DEFAULT_SCALE_SIGMA, JointFit, JointInit, JointOptions, PARAM_NAMES, ScaleMode,
+};
 use super::points::{Points, prepare, prepare_into};
 use super::problem::Problem;
 use super::report::{fill_rms, v_before};
@@ -210,7 +212,8 @@ pub(super) fn fit_joint_points(
         ));
     }
     let mut run = |fixed: Option<f64>| {
-        let mut f = solve_mode(pts, reference, init, opts, fixed, &mut vb, full_report)?;
+        let f = solve_mode(pts, reference, init, opts, fixed, &mut vb, full_report)?;
+        let mut f = check_other_root(f, pts, reference, iso0, opts, fixed, full_report)?;
         if fixed.is_some() {
             add_scale_prior(&mut f, pts, reference, opts.scale_sigma)?;
         }
@@ -235,6 +238,298 @@ pub(super) fn fit_joint_points(
             other => other,
         },
     }
+}
+
+/// Where a second solution fitting F and dip lies within this many units
+/// of `−2 log` posterior (`Δχ²` of the data plus that of the scale prior)
+/// of the fit, the data cannot tell the two apart: both lie inside the 3σ
+/// likelihood region ([`check_other_root`]). The truth is one of them;
+/// the wrong one is preferred by more than this only when the noise moves
+/// `Δχ²` (mean `D`, s.d. ≈ `2√D`) by at least `(D + 9) / (2√D) ≥ 3` of its
+/// s.d.
+const OTHER_ROOT_CHI2: f64 = 9.0;
+
+/// A second solution whose isotropic scale alone costs more than this in
+/// units of the scale prior's `χ²` (beyond the fit's own) is not looked
+/// for: no data term could bring it within [`OTHER_ROOT_CHI2`] of the fit
+/// without the fit being far from its minimum. On ordinary attitudes the
+/// second root's scale differs from the first by tens of percent.
+const OTHER_ROOT_PRIOR_GATE: f64 = 36.0;
+
+/// A free fit is checked for the other solution only below this
+/// [`JointFit::conditioning`]: the two solutions separate as the attitude
+/// leaves the singular curve (2° from it at I = 60°, conditioning 0.024:
+/// 2.5 % apart in scale, 1400 nT in bz), and beyond this the other one is
+/// far enough that the scale prior tells them apart — or, near horizontal,
+/// a tens-of-percent scale with tens of thousands of nT of axial hard iron
+/// that the prior on the scale alone does not exclude but no tool carries.
+/// The facade's own near-singular band (`NEAR_SINGULAR_CONDITIONING` of
+/// the crate root's rotation-fit methods) is the same 0.05.
+const OTHER_ROOT_CONDITIONING: f64 = 0.05;
+
+/// With the scale held, the second solution (the corrected axial field of
+/// the opposite sign) is refitted only where its predicted misfit of Bv,
+/// `n (2 ĝz Bz)² / s²`, is below this (near horizontal, `ĝz ≈ 0`).
+const OTHER_ROOT_HELD_GATE: f64 = 100.0;
+
+/// The fit checked against the other solution of its two constraints.
+///
+/// At one attitude the corrected field is fixed up to an isotropic x–y
+/// scale `k` and an axial shift `e` (module docs), and the two
+/// constraints meet in two points: Bv, linear in `(k, u)` with `u = Bz −
+/// e` the corrected axial field (`k·Vxy + ĝz·u = Bv`, `Vxy` the x–y part
+/// of Bv), and `|B|`, an ellipse (`k² R² + u² = F²`). One is the fit; the
+/// other lies along the line at `t = −2 (R² ĝz − Bz Vxy) / (R² ĝz² +
+/// Vxy²)`: `k = 1 + t ĝz`, `e = t Vxy`. The two coalesce on the singular
+/// curve (the line tangent to the ellipse), so near it they are close, the
+/// valley between them is not quadratic, and the linearised σ at one says
+/// nothing of the other (seen: bz 877 ± 47 nT for a true 1200 on the
+/// curve; 2° off it, bz −207 ± 21 nT for 1200 with every draw). With the
+/// scale held (`k = 1`) the other solution is `u = −Bz`, the axial field's
+/// sign flipped, which only Bv's `ĝz·u` tells apart — not at all when
+/// horizontal.
+///
+/// The other solution is refitted where it is plausible
+/// ([`OTHER_ROOT_PRIOR_GATE`], [`OTHER_ROOT_HELD_GATE`]) and compared with
+/// the fit on the data's `Δχ²` plus the scale prior's (free scale; the
+/// prior is [`JointOptions::scale_sigma`], or [`DEFAULT_SCALE_SIGMA`]
+/// where that is 0). Within [`OTHER_ROOT_CHI2`] the fit is refused as
+/// unobservable ([`ScaleMode::Auto`] then holds the scale); where the
+/// other is better by more than that it is returned instead.
+fn check_other_root(
+    fit: JointFit,
+    pts: &Points,
+    reference: &Reference,
+    iso0: f64,
+    opts: &JointOptions,
+    fixed: Option<f64>,
+    full_report: bool,
+) -> Result<JointFit, FitError> {
+    let n = pts.len();
+    let np = if fixed.is_some() { 5 } else { 6 };
+    let dof = (2 * n).saturating_sub(np) as f64;
+    if !(fit.v_after > 0.0 && dof > 0.0)
+        || fixed.is_none() && fit.conditioning >= OTHER_ROOT_CONDITIONING
+    {
+        return Ok(fit);
+    }
+    let (mut gz, mut mz) = (0.0, 0.0);
+    for p in pts.iter() {
+        gz += p.g.z;
+        mz += p.m.z;
+    }
+    let (gz, bz) = (gz / n as f64, mz / n as f64 - fit.hard_iron.z);
+    let f_nt = reference.total_nt();
+    let vxy = reference.bv_nt() - gz * bz;
+    let r2 = f_nt * f_nt - bz * bz;
+    let (k, e) = if fixed.is_some() {
+        let s2 = n as f64 * fit.v_after / dof;
+        if !(n as f64 * (2.0 * gz * bz).powi(2) / s2 <= OTHER_ROOT_HELD_GATE) {
+            return Ok(fit);
+        }
+        (1.0, 2.0 * bz)
+    } else {
+        let t = -2.0 * (r2 * gz - bz * vxy) / (r2 * gz * gz + vxy * vxy);
+        (1.0 + t * gz, t * vxy)
+    };
+    if !(r2 > 0.0 && k > 0.5 && k < 1.5 && e.is_finite()) {
+        return Ok(fit);
+    }
+    let sigma_iso = if opts.scale_sigma > 0.0 {
+        opts.scale_sigma
+    } else {
+        DEFAULT_SCALE_SIGMA
+    } * f_nt;
+    let prior = |c: &Matrix2<f64>| match fixed {
+        Some(_) => 0.0,
+        None => ((0.5 * (c[(0, 0)] + c[(1, 1)] - 2.0) * f_nt - iso0) / sigma_iso).powi(2),
+    };
+    let prior_fit = prior(&fit.correction_xy);
+    if prior(&(fit.correction_xy * k)) - prior_fit > OTHER_ROOT_PRIOR_GATE {
+        return Ok(fit);
+    }
+    let b = fit.hard_iron;
+    let start = JointInit {
+        correction_xy: fit.correction_xy * k,
+        hard_iron: Vector3::new(k * b.x, k * b.y, b.z + e),
+    };
+    let check = JointOptions {
+        min_conditioning: 0.0,
+        ..*opts
+    };
+    let mut vb = Some(fit.v_before);
+    let other = solve_mode(pts, reference, &start, &check, fixed, &mut vb, false).ok();
+    let dbz = other
+        .as_ref()
+        .map_or(0.0, |o| o.hard_iron.z - fit.hard_iron.z);
+    let Some(other) = other.filter(|_| dbz.abs() > 2.0 * fit.sigma_hard_iron_nt.z) else {
+        // The refit fell back into the fit's own valley (or failed): one
+        // solution, whose valley reaches the other root's point.
+        return match fixed {
+            Some(_) => Ok(fit),
+            None => bound_by_point(fit, &start, pts, reference, dof, opts),
+        };
+    };
+    // Each solution's cost over its own noise factor: the corrected x–y
+    // field, and with it the noise of the residuals, scales with `C`, so
+    // the plain cost favours the smaller scale by ~`4 α n |δk|` (α the x–y
+    // share of the noise), tens of units of Δχ² between the two.
+    let (Some(w_fit), Some(w_other)) = (
+        noise_factor(&fit.correction_xy, &fit.hard_iron, pts),
+        noise_factor(&other.correction_xy, &other.hard_iron, pts),
+    ) else {
+        return Ok(fit);
+    };
+    let dprior = prior(&other.correction_xy) - prior_fit;
+    let plain = dof * (other.v_after - fit.v_after) / fit.v_after + dprior;
+    let (c_fit, c_other) = (fit.v_after / w_fit, other.v_after / w_other);
+    let normalised = dof * (c_other - c_fit) / c_fit + dprior;
+    // Neither is the likelihood (the accelerometers' noise, which does not
+    // scale with C, is left out of the factor): 2° off the curve the plain
+    // cost prefers the smaller-scale solution by ~50, the normalised one
+    // the larger by ~8, on either side. A solution is preferred only where
+    // both prefer it.
+    let d = if plain.signum() == normalised.signum() {
+        plain.signum() * plain.abs().min(normalised.abs())
+    } else {
+        0.0
+    };
+    if d < -OTHER_ROOT_CHI2 {
+        let mut vb = Some(fit.v_before);
+        let init = JointInit {
+            correction_xy: other.correction_xy,
+            hard_iron: other.hard_iron,
+        };
+        return solve_mode(pts, reference, &init, opts, fixed, &mut vb, full_report);
+    }
+    if d <= OTHER_ROOT_CHI2 {
+        return Err(FitError::Unobservable {
+            reason: format!(
+                "{} not determined by F and dip at this attitude: two solutions fit them \
+                 equally (bz_nt {:.0} and {:.0}, Δχ² {plain:.1} plain, {normalised:.1} with the \
+                 noise's scaling, not both beyond {OTHER_ROOT_CHI2}{}); this \
+                 happens when the tool axis lies near the plane of the field and magnetic \
+                 east",
+                if fixed.is_some() {
+                    "hard iron and x–y shape are"
+                } else {
+                    "hard and soft iron are"
+                },
+                fit.hard_iron.z,
+                other.hard_iron.z,
+                if fixed.is_some() {
+                    ", the axial field of either sign"
+                } else {
+                    " with the scale prior"
+                }
+            ),
+        });
+    }
+    Ok(fit)
+}
+
+/// A free fit whose valley reaches the other root's point `start` of
+/// [`check_other_root`] (the two roots merging near the singular curve,
+/// where the valley between them is far from quadratic): where `start` lies
+/// inside the 3σ likelihood region (`Δχ² ≤` [`OTHER_ROOT_CHI2`] by the
+/// plain cost or by the one normalised by the noise's scaling), the
+/// stated σ must reach it — in a linear model a point at `Δχ²` from the
+/// minimum has `|Δp_i| ≤ √Δχ² σ_i` — and the σ is widened as
+/// [`finish_widening`] does, the fit refused where the conditioning so
+/// corrected falls below the threshold (seen on the curve: bz 877 ± 47 nT
+/// for a true 1200, conditioning 0.0107).
+fn bound_by_point(
+    fit: JointFit,
+    start: &JointInit,
+    pts: &Points,
+    reference: &Reference,
+    dof: f64,
+    opts: &JointOptions,
+) -> Result<JointFit, FitError> {
+    let f_nt = reference.total_nt();
+    let cost = |c: &Matrix2<f64>, b: &Vector3<f64>| {
+        let p = DVector::from_vec(vec![
+            b.x,
+            b.y,
+            b.z,
+            (c[(0, 0)] - 1.0) * f_nt,
+            c[(0, 1)] * f_nt,
+            (c[(1, 1)] - 1.0) * f_nt,
+        ]);
+        let (mut jtj, mut jtr) = (DMatrix::zeros(6, 6), DVector::zeros(6));
+        Problem::new(pts, reference, None)
+            .normal_equations(&p, &mut jtj, &mut jtr)
+            .ok()
+    };
+    let (Some(s_fit), Some(s_pt), Some(w_fit), Some(w_pt)) = (
+        cost(&fit.correction_xy, &fit.hard_iron),
+        cost(&start.correction_xy, &start.hard_iron),
+        noise_factor(&fit.correction_xy, &fit.hard_iron, pts),
+        noise_factor(&start.correction_xy, &start.hard_iron, pts),
+    ) else {
+        return Ok(fit);
+    };
+    let plain = dof * (s_pt - s_fit) / s_fit;
+    let normalised = dof * (s_pt / w_pt - s_fit / w_fit) / (s_fit / w_fit);
+    let dchi2 = plain.min(normalised);
+    if !(dchi2 <= OTHER_ROOT_CHI2) {
+        return Ok(fit);
+    }
+    let dp = [
+        start.hard_iron.x - fit.hard_iron.x,
+        start.hard_iron.y - fit.hard_iron.y,
+        start.hard_iron.z - fit.hard_iron.z,
+        start.correction_xy[(0, 0)] - fit.correction_xy[(0, 0)],
+        start.correction_xy[(0, 1)] - fit.correction_xy[(0, 1)],
+        start.correction_xy[(1, 1)] - fit.correction_xy[(1, 1)],
+    ];
+    let sd = [
+        fit.sigma_hard_iron_nt.x,
+        fit.sigma_hard_iron_nt.y,
+        fit.sigma_hard_iron_nt.z,
+        fit.sigma_correction_xy[0],
+        fit.sigma_correction_xy[1],
+        fit.sigma_correction_xy[2],
+    ];
+    let f = dp
+        .iter()
+        .zip(sd)
+        .filter(|(_, s)| *s > 0.0)
+        .map(|(d, s)| d.abs() / (s * dchi2.max(1.0).sqrt()))
+        .fold(1.0f64, f64::max);
+    finish_widening(fit, f, true, opts)
+}
+
+/// The mean over the samples of `|∂Bv/∂m|² + |∂Bh/∂m|²` at `fit`, `m` the
+/// measured field: the factor by which the corrected residuals' variance
+/// exceeds the sensor's per-axis noise variance (`∂/∂m = diag(C, 1)` times
+/// the gradient in the corrected field: `ĝ` for Bv, the unit horizontal
+/// part of the field for Bh). `None` where a sample has no horizontal
+/// field.
+fn noise_factor(c: &Matrix2<f64>, hard_iron: &Vector3<f64>, pts: &Points) -> Option<f64> {
+    let scaled = |v: &Vector3<f64>| {
+        Vector3::new(
+            c[(0, 0)] * v.x + c[(0, 1)] * v.y,
+            c[(1, 0)] * v.x + c[(1, 1)] * v.y,
+            v.z,
+        )
+    };
+    let mut acc = 0.0;
+    for p in pts.iter() {
+        let b = Vector3::new(
+            c[(0, 0)] * p.m.x + c[(0, 1)] * p.m.y - hard_iron.x,
+            c[(1, 0)] * p.m.x + c[(1, 1)] * p.m.y - hard_iron.y,
+            p.m.z - hard_iron.z,
+        );
+        let h = b - p.g * p.g.dot(&b);
+        let hn = h.norm();
+        if !(hn > 0.0) {
+            return None;
+        }
+        acc += scaled(&p.g).norm_squared() + scaled(&(h / hn)).norm_squared();
+    }
+    let w = acc / pts.len() as f64;
+    (w > 0.0 && w.is_finite()).then_some(w)
 }
 
 /// Below this multiple of [`JointOptions::min_conditioning`] a free-scale

@@ -118,7 +118,7 @@ fn axial_self_reference_works_with_varied_attitudes() {
     // azimuths, 20 samples each, axial interference only.
     let r = Reference::new(49_000.0, 66.0).unwrap();
     let interf = Interference::new(Vector3::new(0.0, 0.0, 900.0), Matrix3::identity());
-    let mut rng = ChaCha8Rng::seed_from_u64(41 ^ seed_offset());
+    let mut rng = ChaCha8Rng::seed_from_u64(seeded(41));
     let att: Vec<TrueAttitude> = (0..12)
         .map(|k| TrueAttitude {
             inc_deg: 15.0 + 6.0 * k as f64,
@@ -132,9 +132,7 @@ fn axial_self_reference_works_with_varied_attitudes() {
         samples_per_station: 20,
         ..StationSpec::new(r)
     };
-    let samples = simulate_stations(&att, &spec, 41 ^ seed_offset())
-        .unwrap()
-        .meas;
+    let samples = simulate_stations(&att, &spec, seeded(41)).unwrap().meas;
     let ax = fit_axial(
         &samples,
         None,

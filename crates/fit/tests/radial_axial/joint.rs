@@ -376,7 +376,7 @@ fn joint_east_west_horizontal_is_refused_or_states_its_sigma() {
 fn held_bz_z(seed: u64) -> (f64, f64) {
     let r = Reference::new(50_000.0, 60.0).unwrap();
     let azi = (1.0f64 / 3.0).acos().to_degrees();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ seed_offset());
+    let mut rng = ChaCha8Rng::seed_from_u64(seeded(seed));
     let eps =
         magfix_fit::joint::DEFAULT_SCALE_SIGMA * Normal::new(0.0, 1.0).unwrap().sample(&mut rng);
     let s = 1.0 + eps;
@@ -421,4 +421,85 @@ fn joint_held_scale_sigma_covers_the_scale_prior_sweep() {
     let rms = (z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64).sqrt();
     println!("RMS z {rms:.3}: {z:.2?}");
     assert!((0.66..1.34).contains(&rms), "RMS z {rms}: {z:?}");
+}
+
+/// One draw near the singular curve of
+/// [`joint_singular_curve_falls_back_to_fixed_scale`] (D = I = 60°, the
+/// curve at A = 70.53°) or near horizontal east–west (D = 60°), the soft
+/// iron's isotropic x–y part drawn from the scale prior (N(0, 3 %)):
+/// `(attitude index, scale mode, conditioning, bz error / σ_bz, held)`,
+/// or `None` when the fit refuses.
+fn near_threshold_draw(att: usize, mode: ScaleMode, seed: u64) -> Option<(f64, f64, bool)> {
+    // (inc, azi, samples per station): on the curve, 0.5°–2° off it on
+    // both sides, and horizontal east–west and 2° off it.
+    const ATT: [(f64, f64, usize); 8] = [
+        (60.0, 70.528_779, 10),
+        (60.0, 71.0, 10),
+        (60.0, 70.0, 10),
+        (60.0, 72.5, 10),
+        (60.0, 68.5, 10),
+        (90.0, 270.0, 5),
+        (88.0, 270.0, 5),
+        (90.0, 268.0, 5),
+    ];
+    let (inc, azi, per) = ATT[att];
+    let r = Reference::new(50_000.0, 60.0).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seeded(seed ^ 0x5ca1e));
+    let s = 1.0
+        + magfix_fit::joint::DEFAULT_SCALE_SIGMA * Normal::new(0.0, 1.0).unwrap().sample(&mut rng);
+    let interf = Interference::new(
+        Vector3::new(400.0, 300.0, 1200.0),
+        sym_soft(1.01 * s, 0.005 * s, 0.99 * s),
+    );
+    let d = rotation(inc, azi, &r, &interf, per, 72, seed);
+    let opts = JointOptions {
+        scale_mode: mode,
+        ..JointOptions::default()
+    };
+    let f = fit_joint(&d.meas, None, &r, &opts).ok()?;
+    Some((
+        f.conditioning,
+        (f.hard_iron.z - 1200.0) / f.sigma_hard_iron_nt.z,
+        f.scale_fixed,
+    ))
+}
+
+/// Coverage of bz's stated σ near the conditioning threshold over `n`
+/// draws at each of the attitudes of [`near_threshold_draw`], free scale
+/// and automatic.
+fn near_threshold_sweep(n: u64) {
+    for mode in [ScaleMode::Free, ScaleMode::Auto] {
+        for att in 0..8 {
+            let (mut refused, mut held, mut out3, mut zs) = (0, 0, 0, Vec::new());
+            let mut worst = (0.0f64, 0.0, 0u64);
+            for k in 0..n {
+                let seed = 7000 + 1000 * att as u64 + k;
+                match near_threshold_draw(att, mode, seed) {
+                    None => refused += 1,
+                    Some((c, z, h)) => {
+                        held += h as usize;
+                        out3 += (z.abs() > 3.0) as usize;
+                        if z.abs() > worst.0.abs() {
+                            worst = (z, c, seed);
+                        }
+                        zs.push(z);
+                    }
+                }
+            }
+            let rms = (zs.iter().map(|z| z * z).sum::<f64>() / zs.len().max(1) as f64).sqrt();
+            eprintln!(
+                "{mode:?} att {att}: refused {refused}, held {held}, returned {}, beyond 3σ {out3}, RMS z {rms:.2}, worst z {:.2} (cond {:.4}, seed {})",
+                zs.len(),
+                worst.0,
+                worst.1,
+                worst.2
+            );
+        }
+    }
+}
+
+#[test]
+#[ignore = "sweep"]
+fn joint_near_threshold_sigma_sweep() {
+    near_threshold_sweep(100);
 }

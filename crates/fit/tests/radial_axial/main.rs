@@ -60,25 +60,46 @@ fn rotation(
         samples_per_station: per,
         ..StationSpec::new(*r)
     };
-    let sim = simulate_stations(
-        &rotation_attitudes(inc, azi, stations),
-        &spec,
-        seed ^ seed_offset(),
-    )
-    .expect("a valid simulation");
+    let sim = simulate_stations(&rotation_attitudes(inc, azi, stations), &spec, seeded(seed))
+        .expect("a valid simulation");
     Data {
         meas: sim.meas,
         clean: sim.clean,
     }
 }
 
-/// `MAGFIX_TEST_SEED=k` (default 0) XORed into the simulations' seeds: the
-/// tests rerun on other draws.
+/// `MAGFIX_TEST_SEED=k` (default 0): the tests rerun on other draws.
 fn seed_offset() -> u64 {
     std::env::var("MAGFIX_TEST_SEED")
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(0)
+}
+
+/// The seed a simulation uses for the test's `seed` under
+/// [`seed_offset`]: `seed` itself without an offset (the documented
+/// draws), otherwise [`mix_seed`] of both. Not `seed ^ offset`: a test
+/// looping over `base ^ k`, `k < 16`, would draw the same 16 seeds for
+/// every offset differing only in its low four bits.
+fn seeded(seed: u64) -> u64 {
+    mix_seed(seed, seed_offset())
+}
+
+/// `seed` unchanged for `offset` 0, else splitmix64 of `seed` and
+/// splitmix64 of `offset`: distinct (seed, offset) pairs give unrelated
+/// seeds.
+fn mix_seed(seed: u64, offset: u64) -> u64 {
+    fn splitmix64(x: u64) -> u64 {
+        let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    if offset == 0 {
+        seed
+    } else {
+        splitmix64(seed ^ splitmix64(offset))
+    }
 }
 
 /// RMS azimuth error (degrees) of corrected samples against the truth.
