@@ -215,7 +215,7 @@ pub(super) fn fit_joint_points(
         let f = solve_mode(pts, reference, init, opts, fixed, &mut vb, full_report)?;
         let mut f = check_other_root(f, pts, reference, iso0, opts, fixed, full_report)?;
         if fixed.is_some() {
-            add_scale_prior(&mut f, pts, reference, opts.scale_sigma)?;
+            add_scale_prior(&mut f, pts, reference, opts)?;
         }
         Ok(f)
     };
@@ -384,13 +384,17 @@ fn check_other_root(
     let plain = dof * (other.v_after - fit.v_after) / fit.v_after + dprior;
     let (c_fit, c_other) = (fit.v_after / w_fit, other.v_after / w_other);
     let normalised = dof * (c_other - c_fit) / c_fit + dprior;
-    // Neither is the likelihood (the accelerometers' noise, which does not
-    // scale with C, is left out of the factor): 2° off the curve the plain
-    // cost prefers the smaller-scale solution by ~50, the normalised one
-    // the larger by ~8, on either side. A solution is preferred only where
-    // both prefer it.
-    let d = if plain.signum() == normalised.signum() {
-        plain.signum() * plain.abs().min(normalised.abs())
+    // Neither is the likelihood: the factor leaves out the accelerometers'
+    // noise, which does not scale with `C`, and the second-order terms.
+    // Measured 2° off the curve, the plain cost prefers the smaller-scale
+    // solution by ~50 and the normalised one the larger by ~8 to ~20, on
+    // either side of the curve. A solution is preferred only where both
+    // prefer it by more than [`OTHER_ROOT_CHI2`].
+    let (lo, hi) = (plain.min(normalised), plain.max(normalised));
+    let d = if lo > 0.0 {
+        lo
+    } else if hi < 0.0 {
+        hi
     } else {
         0.0
     };
@@ -402,12 +406,21 @@ fn check_other_root(
         };
         return solve_mode(pts, reference, &init, opts, fixed, &mut vb, full_report);
     }
+    let keep_widened = fixed.is_none()
+        && opts.scale_mode == ScaleMode::Auto
+        && fit.conditioning >= NEAR_THRESHOLD * opts.min_conditioning;
+    if d <= OTHER_ROOT_CHI2 && keep_widened {
+        // Farther from the curve the held scale's own error grows: the
+        // free fit is kept, its σ reaching the other solution.
+        let f = widening_to(&fit, &other.correction_xy, &other.hard_iron, lo.max(1.0));
+        return finish_widening(fit, f, false, opts);
+    }
     if d <= OTHER_ROOT_CHI2 {
         return Err(FitError::Unobservable {
             reason: format!(
                 "{} not determined by F and dip at this attitude: two solutions fit them \
-                 equally (bz_nt {:.0} and {:.0}, Δχ² {plain:.1} plain, {normalised:.1} with the \
-                 noise's scaling, not both beyond {OTHER_ROOT_CHI2}{}); this \
+                 equally (bz_nt {:.0} and {:.0}, Δχ² {lo:.1} to {hi:.1}, not beyond \
+                 ±{OTHER_ROOT_CHI2}{}); this \
                  happens when the tool axis lies near the plane of the field and magnetic \
                  east",
                 if fixed.is_some() {
@@ -475,13 +488,21 @@ fn bound_by_point(
     if !(dchi2 <= OTHER_ROOT_CHI2) {
         return Ok(fit);
     }
+    let f = widening_to(&fit, &start.correction_xy, &start.hard_iron, dchi2.max(1.0));
+    finish_widening(fit, f, true, opts)
+}
+
+/// The factor by which `fit`'s σ must grow for the point `(c, b)`, at
+/// `dchi2` (≥ 1) above the fit's minimum, to satisfy the linear-model
+/// bound `|Δp_i| ≤ √Δχ² σ_i` on every parameter; at least 1.
+fn widening_to(fit: &JointFit, c: &Matrix2<f64>, b: &Vector3<f64>, dchi2: f64) -> f64 {
     let dp = [
-        start.hard_iron.x - fit.hard_iron.x,
-        start.hard_iron.y - fit.hard_iron.y,
-        start.hard_iron.z - fit.hard_iron.z,
-        start.correction_xy[(0, 0)] - fit.correction_xy[(0, 0)],
-        start.correction_xy[(0, 1)] - fit.correction_xy[(0, 1)],
-        start.correction_xy[(1, 1)] - fit.correction_xy[(1, 1)],
+        b.x - fit.hard_iron.x,
+        b.y - fit.hard_iron.y,
+        b.z - fit.hard_iron.z,
+        c[(0, 0)] - fit.correction_xy[(0, 0)],
+        c[(0, 1)] - fit.correction_xy[(0, 1)],
+        c[(1, 1)] - fit.correction_xy[(1, 1)],
     ];
     let sd = [
         fit.sigma_hard_iron_nt.x,
@@ -491,13 +512,11 @@ fn bound_by_point(
         fit.sigma_correction_xy[1],
         fit.sigma_correction_xy[2],
     ];
-    let f = dp
-        .iter()
+    dp.iter()
         .zip(sd)
         .filter(|(_, s)| *s > 0.0)
-        .map(|(d, s)| d.abs() / (s * dchi2.max(1.0).sqrt()))
-        .fold(1.0f64, f64::max);
-    finish_widening(fit, f, true, opts)
+        .map(|(d, s)| d.abs() / (s * dchi2.sqrt()))
+        .fold(1.0f64, f64::max)
 }
 
 /// The mean over the samples of `|∂Bv/∂m|² + |∂Bh/∂m|²` at `fit`, `m` the
@@ -867,8 +886,9 @@ fn add_scale_prior(
     fit: &mut JointFit,
     pts: &Points,
     reference: &Reference,
-    scale_sigma: f64,
+    opts: &JointOptions,
 ) -> Result<(), FitError> {
+    let scale_sigma = opts.scale_sigma;
     if scale_sigma == 0.0 {
         return Ok(());
     }
@@ -905,7 +925,8 @@ fn add_scale_prior(
     let dp = &t * dq + u;
     let s_iso = scale_sigma * f_nt;
     let k = 1.0 / f_nt;
-    let share: [f64; 6] = std::array::from_fn(|i| dp[i] * s_iso * if i < 3 { 1.0 } else { k });
+    let mut share: [f64; 6] = std::array::from_fn(|i| dp[i] * s_iso * if i < 3 { 1.0 } else { k });
+    widen_share_beyond_linear(&mut share, fit, pts, reference, opts, s_iso);
     if !share.iter().all(|v| v.is_finite()) {
         return Err(FitError::NonFinite {
             what: "held-scale prior share".into(),
@@ -931,4 +952,69 @@ fn add_scale_prior(
     fit.sigma_correction_xy = [sd[3], sd[4], sd[5]];
     fit.held_scale_share = share;
     Ok(())
+}
+
+/// The held scale's share beyond linear: each parameter's share is at
+/// least its change over `k` when the held isotropic part moves by
+/// `±k·s_iso` (`k` = 1, 2, 3; the other five refitted), so that a scale
+/// error within 3σ of the prior moves it by at most 3 of these σ. Near
+/// horizontal the held bz is far from linear in the scale (I = 88°,
+/// east–west: errors to 6.6σ of the linear share over 100 draws of the
+/// prior). Refits that fail are skipped.
+fn widen_share_beyond_linear(
+    share: &mut [f64; 6],
+    fit: &JointFit,
+    pts: &Points,
+    reference: &Reference,
+    opts: &JointOptions,
+    s_iso: f64,
+) {
+    let f_nt = reference.total_nt();
+    let iso = 0.5 * (fit.correction_xy[(0, 0)] + fit.correction_xy[(1, 1)] - 2.0) * f_nt;
+    let check = JointOptions {
+        min_conditioning: 0.0,
+        ..*opts
+    };
+    let start = JointInit {
+        correction_xy: fit.correction_xy,
+        hard_iron: fit.hard_iron,
+    };
+    let own = [
+        fit.hard_iron.x,
+        fit.hard_iron.y,
+        fit.hard_iron.z,
+        fit.correction_xy[(0, 0)],
+        fit.correction_xy[(0, 1)],
+        fit.correction_xy[(1, 1)],
+    ];
+    for k in [1.0, 2.0, 3.0] {
+        for side in [1.0, -1.0] {
+            let mut vb = Some(fit.v_before);
+            let Ok(r) = solve_mode(
+                pts,
+                reference,
+                &start,
+                &check,
+                Some(iso + side * k * s_iso),
+                &mut vb,
+                false,
+            ) else {
+                continue;
+            };
+            let moved = [
+                r.hard_iron.x,
+                r.hard_iron.y,
+                r.hard_iron.z,
+                r.correction_xy[(0, 0)],
+                r.correction_xy[(0, 1)],
+                r.correction_xy[(1, 1)],
+            ];
+            for i in 0..6 {
+                let d = (moved[i] - own[i]).abs() / k;
+                if d.is_finite() && d > share[i].abs() {
+                    share[i] = d.copysign(share[i]);
+                }
+            }
+        }
+    }
 }

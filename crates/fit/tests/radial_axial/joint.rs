@@ -464,42 +464,133 @@ fn near_threshold_draw(att: usize, mode: ScaleMode, seed: u64) -> Option<(f64, f
     ))
 }
 
-/// Coverage of bz's stated σ near the conditioning threshold over `n`
-/// draws at each of the attitudes of [`near_threshold_draw`], free scale
-/// and automatic.
-fn near_threshold_sweep(n: u64) {
-    for mode in [ScaleMode::Free, ScaleMode::Auto] {
+/// What [`near_threshold_sweep`] saw in one scale mode.
+#[derive(Default)]
+struct Coverage {
+    refused: usize,
+    /// `(attitude, |z|)` of the fits returned.
+    z: Vec<(usize, f64)>,
+}
+
+/// bz's stated σ near the conditioning threshold over `n` draws at each of
+/// the attitudes of [`near_threshold_draw`], with the scale free and
+/// automatic.
+fn near_threshold_sweep(n: u64) -> [Coverage; 2] {
+    [ScaleMode::Free, ScaleMode::Auto].map(|mode| {
+        let mut c = Coverage::default();
         for att in 0..8 {
-            let (mut refused, mut held, mut out3, mut zs) = (0, 0, 0, Vec::new());
-            let mut worst = (0.0f64, 0.0, 0u64);
             for k in 0..n {
-                let seed = 7000 + 1000 * att as u64 + k;
-                match near_threshold_draw(att, mode, seed) {
-                    None => refused += 1,
-                    Some((c, z, h)) => {
-                        held += h as usize;
-                        out3 += (z.abs() > 3.0) as usize;
-                        if z.abs() > worst.0.abs() {
-                            worst = (z, c, seed);
-                        }
-                        zs.push(z);
-                    }
+                match near_threshold_draw(att, mode, 7000 + 1000 * att as u64 + k) {
+                    None => c.refused += 1,
+                    Some((_, z, _)) => c.z.push((att, z.abs())),
                 }
             }
-            let rms = (zs.iter().map(|z| z * z).sum::<f64>() / zs.len().max(1) as f64).sqrt();
-            eprintln!(
-                "{mode:?} att {att}: refused {refused}, held {held}, returned {}, beyond 3σ {out3}, RMS z {rms:.2}, worst z {:.2} (cond {:.4}, seed {})",
-                zs.len(),
-                worst.0,
-                worst.1,
-                worst.2
+        }
+        let worst = c.z.iter().fold(0.0f64, |a, z| a.max(z.1));
+        let beyond = c.z.iter().filter(|z| z.1 > 3.0).count();
+        eprintln!(
+            "{mode:?}: {} refused, {} returned, {beyond} beyond 3σ, largest |z| {worst:.2}",
+            c.refused,
+            c.z.len()
+        );
+        c
+    })
+}
+
+/// Fails before the two-solution check: 2° off the singular curve the free
+/// fit returned the other solution of F and dip on every draw (bz −207 ±
+/// 21 nT for a true 1200, z ≈ −67), and near horizontal east–west the
+/// axial field's sign flipped (z ≈ −47). Over 4 draws at each of the eight
+/// attitudes, every fit returned lies within the Bonferroni bound of all
+/// of them at 1 % family-wise (3.9σ for 64).
+#[test]
+fn joint_near_threshold_states_an_honest_sigma() {
+    let [free, auto] = near_threshold_sweep(4);
+    let m = free.z.len() + auto.z.len();
+    let bound = z_bound(0.01, m.max(1));
+    for (name, c) in [("free", &free), ("auto", &auto)] {
+        for (att, z) in &c.z {
+            assert!(
+                *z <= bound,
+                "{name}, attitude {att}: |z| {z:.2} > {bound:.2}"
             );
         }
     }
+    // Automatic mode corrects every draw but the horizontal east–west ones
+    // (bz undetermined whatever the scale).
+    assert!(auto.z.len() >= 6 * 4, "{} of 32 corrected", auto.z.len());
 }
 
+/// [`joint_near_threshold_states_an_honest_sigma`] over 100 draws per
+/// attitude (1600 fits). Measured: free scale refuses all 800 (both
+/// solutions within Δχ² 9, or the valley reaching the other); automatic
+/// corrects 760, 3 beyond 3σ (largest 4.19σ, I = 88°), RMS z 0.85–1.06 per
+/// attitude where the held scale's prior is the Gaussian it states.
 #[test]
-#[ignore = "sweep"]
+#[ignore = "1600 fits"]
 fn joint_near_threshold_sigma_sweep() {
-    near_threshold_sweep(100);
+    let [free, auto] = near_threshold_sweep(100);
+    for (name, c) in [("free", &free), ("auto", &auto)] {
+        let beyond = c.z.iter().filter(|z| z.1 > 3.0).count();
+        assert!(
+            beyond as f64 <= 0.01 * c.z.len() as f64,
+            "{name}: {beyond} of {} beyond 3σ",
+            c.z.len()
+        );
+    }
+    // Attitudes 0–4 (I = 60°, held scale): z is the prior's draw through
+    // the held fit, N(0, 1) where the stated σ is right. 500 draws: the RMS
+    // within 1 ± 3/√1000.
+    let z: Vec<f64> = auto.z.iter().filter(|z| z.0 < 5).map(|z| z.1).collect();
+    let rms = (z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64).sqrt();
+    let tol = 3.0 / (2.0 * z.len() as f64).sqrt();
+    eprintln!("RMS z {rms:.3} over {} (±{tol:.3})", z.len());
+    assert!((rms - 1.0).abs() <= tol, "RMS z {rms:.3} over {}", z.len());
+}
+
+/// The free-scale draw of [`joint_singular_curve_falls_back_to_fixed_scale`]
+/// that a sweep of `MAGFIX_TEST_SEED` found confidently wrong (seed 92:
+/// conditioning 0.01065, just above the threshold, bz 877 ± 47 nT for a
+/// true 1200, 6.9σ): refused now.
+#[test]
+fn joint_singular_curve_free_scale_refuses_the_confident_draw() {
+    let r = Reference::new(50_000.0, 60.0).unwrap();
+    let azi = (1.0f64 / 3.0).acos().to_degrees();
+    let interf = Interference::new(
+        Vector3::new(400.0, 300.0, 1200.0),
+        sym_soft(1.01, 0.005, 0.99),
+    );
+    let d = rotation(60.0, azi, &r, &interf, 10, 72, 92);
+    let free = JointOptions {
+        scale_mode: ScaleMode::Free,
+        ..JointOptions::default()
+    };
+    match fit_joint(&d.meas, None, &r, &free) {
+        Err(FitError::Unobservable { .. }) => {}
+        Ok(f) => panic!(
+            "conditioning {:.5}, bz {:.0} ± {:.0} for 1200",
+            f.conditioning, f.hard_iron.z, f.sigma_hard_iron_nt.z
+        ),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+/// Horizontal east–west, the draw (seed 114) that gave bz 1107 ± 115 nT for
+/// a true 1500 (3.4σ): refused, or a σ that covers.
+#[test]
+fn joint_east_west_horizontal_states_its_sigma_on_the_draw_that_missed() {
+    let r = Reference::new(50_000.0, 60.0).unwrap();
+    let truth = task_interference().hard_iron.z;
+    let d = rotation(90.0, 270.0, &r, &task_interference(), 5, 72, 114);
+    match fit_joint(&d.meas, None, &r, &JointOptions::default()) {
+        Err(FitError::Unobservable { .. }) => {}
+        Ok(f) => assert!(
+            (f.hard_iron.z - truth).abs() <= 3.0 * f.sigma_hard_iron_nt.z,
+            "conditioning {:.4}, bz {:.0} ± {:.0} for {truth}",
+            f.conditioning,
+            f.hard_iron.z,
+            f.sigma_hard_iron_nt.z
+        ),
+        Err(e) => panic!("{e}"),
+    }
 }
