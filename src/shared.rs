@@ -302,30 +302,65 @@ pub(crate) fn correct_shared(
     loop {
         // The candidates: groups in the fit whose statistic rejects it —
         // a tested group's term (only while the test over all rejects), an
-        // untested group's mean residual (always: the test cannot see it).
+        // untested group's mean residual (always: the test cannot see it) —
+        // and whose leaving keeps the majority.
         let agreed = core.test.p_value >= SHARED_AGREEMENT_ALPHA;
-        let worst = (0..owns.len())
+        let mut candidates: Vec<(usize, GroupTerm)> = (0..owns.len())
             .filter(|&k| inside[k] && !(agreed && tested[k].is_some()))
             .filter_map(|k| core.stat(k).map(|t| (k, t)))
             .filter(|(_, t)| t.p_value < SHARED_AGREEMENT_ALPHA)
-            // The smallest p-value; among those that underflow, the
-            // largest χ² per degree of freedom.
-            .min_by(|(_, a), (_, b)| {
-                a.p_value
-                    .total_cmp(&b.p_value)
-                    .then((b.chi2 / b.dof as f64).total_cmp(&(a.chi2 / a.dof as f64)))
+            .filter(|&(w, _)| {
+                let left = (0..owns.len())
+                    .filter(|&k| k != w && inside[k] && tested[k].is_some())
+                    .count();
+                let left_all = (0..owns.len()).filter(|&k| k != w && inside[k]).count();
+                left >= 2 && 2 * left > n_tested && 2 * left_all > owns.len()
             })
-            .map(|(k, _)| k);
-        let Some(w) = worst else { break };
-        let left = (0..owns.len())
-            .filter(|&k| k != w && inside[k] && tested[k].is_some())
-            .count();
-        let left_all = (0..owns.len()).filter(|&k| k != w && inside[k]).count();
-        if left < 2 || 2 * left <= n_tested || 2 * left_all <= owns.len() {
-            break;
+            .collect();
+        // The one that rejects most first: the smallest p-value; among
+        // those that underflow, the largest χ² per degree of freedom.
+        candidates.sort_by(|(i, a), (j, b)| {
+            a.p_value
+                .total_cmp(&b.p_value)
+                .then((b.chi2 / b.dof as f64).total_cmp(&(a.chi2 / a.dof as f64)))
+                .then(i.cmp(j))
+        });
+        // It goes if the rest then agree (the test, and every untested
+        // group's mean residual). If not, the group that rejects most is
+        // not always the disturbed one — a casing next to the bearing at
+        // 0° pulls the shared scale and ΔBz until the clean bearing at
+        // 180° misfits more than it does (measured: the clean bearings at
+        // 90° and 270° then erred 0.3–0.9°, every group flagged) — so each
+        // candidate is left out in turn and the one whose leaving best
+        // explains the rest goes: the refit whose remaining groups reject
+        // it least (χ² per degree of freedom of the test and of the
+        // untested groups' mean residuals).
+        let mut best: Option<(f64, Fitted, usize)> = None;
+        for &(w, _) in &candidates {
+            let mut trial = inside.clone();
+            trial[w] = false;
+            let Ok(f) = fit_over(&trial) else { continue };
+            let (mut chi2, mut dof) = (f.test.chi2, f.test.dof);
+            let mut rest_agree = f.test.p_value >= SHARED_AGREEMENT_ALPHA;
+            for (k, t) in f.mean_terms.iter().enumerate() {
+                if let (true, Some(t)) = (trial[k], t) {
+                    chi2 += t.chi2;
+                    dof += t.dof;
+                    rest_agree &= t.p_value >= SHARED_AGREEMENT_ALPHA;
+                }
+            }
+            let score = if dof > 0 { chi2 / dof as f64 } else { 0.0 };
+            let first = best.is_none();
+            if best.as_ref().is_none_or(|(b, _, _)| score < *b) {
+                best = Some((score, f, w));
+            }
+            if first && rest_agree {
+                break;
+            }
         }
+        let Some((_, f, w)) = best else { break };
         inside[w] = false;
-        core = fit_over(&inside)?;
+        core = f;
     }
     let excluded: Vec<bool> = if core.test.p_value >= SHARED_AGREEMENT_ALPHA {
         inside.iter().map(|i| !i).collect()
@@ -365,13 +400,21 @@ pub(crate) fn correct_shared(
         .collect();
     // Where the groups reject the one-tool model and no agreeing majority
     // is left, the shared parameters' σ from the residuals says nothing of
-    // how far the groups' estimates scatter: it is scaled by the Birge
-    // ratio √(χ²/dof) of the test, the factor that makes the groups'
-    // scatter about the shared fit consistent with their σ.
-    let scale_factor = if agreement.agree || test.dof == 0 {
-        1.0
+    // how far the groups' own disturbances pull them: each group's share of
+    // the fit's error is then the jackknife over the groups (every group
+    // left out in turn, the spread of this group's mean azimuth under the
+    // refits), which treats each group's disturbance as a draw of its own.
+    let jackknife = if excluded.iter().all(|e| !e) && !agreement.agree && test.dof > 0 {
+        let loo: Vec<JointFit> = (0..owns.len())
+            .filter_map(|i| {
+                let mut trial = vec![true; owns.len()];
+                trial[i] = false;
+                fit_over(&trial).ok().map(|f| f.shared)
+            })
+            .collect();
+        Some(loo)
     } else {
-        (test.chi2 / test.dof as f64).sqrt().max(1.0)
+        None
     };
     let mut out = Vec::with_capacity(owns.len());
     for (k, own) in owns.iter().enumerate() {
@@ -400,10 +443,13 @@ pub(crate) fn correct_shared(
                     p_value: t.p_value,
                     excluded: excluded[k],
                     misfit_nt,
-                    sigma_deg: unseen_share_deg(misfit_nt, reference),
+                    sigma_deg: crate::earth_frame::external_unseen_deg(misfit_nt, reference),
                 })
             });
-        let corrected = shared_group(own, &core, reference, opts, scale_factor, external);
+        let jack = jackknife
+            .as_ref()
+            .and_then(|loo| jackknife_sigma_deg(&core.shared, loo, &own.samples, &masks[k]));
+        let corrected = shared_group(own, &core, reference, opts, jack, external);
         let recs = own.prepared.records();
         let mut o = finish_rows(
             own.name,
@@ -433,13 +479,7 @@ pub(crate) fn correct_shared(
             .ok()
             .and_then(|r| mean_azimuth(&|s| r.fit.correct(&s.b)));
         let azimuth_mean_sigma_deg = mean_sigma_deg(
-            correction_mean_sigma_deg(
-                o.summary.azimuth_sigma_deg,
-                shared,
-                own,
-                &used,
-                scale_factor,
-            ),
+            correction_mean_sigma_deg(o.summary.azimuth_sigma_deg, shared, own, &used, jack),
             o.summary.azimuth_noise_deg,
             used.len(),
         );
@@ -561,37 +601,67 @@ fn fit_groups(
     })
 }
 
-/// The azimuth's 1σ, degrees, from a field of which `misfit_nt` is seen
-/// against the reference (along the field and across it in the plane of
-/// the field and the vertical) and as much again per component, `misfit /
-/// √2`, along magnetic east, which neither |B| nor the dip sees and which
-/// turns the horizontal field by `d_E / Bh` (an isotropic disturbance; see
-/// [`crate::earth_frame`]).
-fn unseen_share_deg(misfit_nt: f64, reference: &Reference) -> f64 {
-    (misfit_nt / std::f64::consts::SQRT_2 / reference.bh_nt()).to_degrees()
+/// The jackknife σ, degrees, of a group's mean azimuth under `shared`
+/// from its refits `loo` with one group left out each: with `d_i` the mean
+/// change of the group's azimuth (over up to 72 inliers spread over it)
+/// from `shared` to `loo[i]`, `√((K − 1)/K · Σ (d_i − d̄)²)`. `None` with
+/// fewer than two refits or an undefined azimuth.
+fn jackknife_sigma_deg(
+    shared: &JointFit,
+    loo: &[JointFit],
+    samples: &[Sample],
+    inliers: &[bool],
+) -> Option<f64> {
+    if loo.len() < 2 {
+        return None;
+    }
+    let idx: Vec<usize> = (0..samples.len()).filter(|&i| inliers[i]).collect();
+    let step = (idx.len() / 72).max(1);
+    let mut d = Vec::with_capacity(loo.len());
+    for f in loo {
+        let (mut acc, mut n) = (0.0, 0usize);
+        for &i in idx.iter().step_by(step) {
+            let s = &samples[i];
+            let a0 = magfix_core::azimuth_deg(&s.g, &shared.correct(&s.b))?;
+            let a = magfix_core::azimuth_deg(&s.g, &f.correct(&s.b))?;
+            acc += (a - a0 + 540.0).rem_euclid(360.0) - 180.0;
+            n += 1;
+        }
+        if n == 0 {
+            return None;
+        }
+        d.push(acc / n as f64);
+    }
+    let k = d.len() as f64;
+    let mean = d.iter().sum::<f64>() / k;
+    let v = (k - 1.0) / k * d.iter().map(|x| (x - mean).powi(2)).sum::<f64>();
+    let v = v.sqrt();
+    v.is_finite().then_some(v)
 }
 
 /// The correction's share of the σ of the group's mean azimuth, degrees:
 /// the group's `azimuth_sigma_deg` (one sample's share) with its fitted
 /// parameters' part, the RMS over the samples of `√(gᵀΣg)`, replaced by
-/// the mean's, `√(ḡᵀΣḡ)` ([`joint_mean_azimuth_sigma`]), both scaled by the
-/// Birge factor as in [`shared_group`]. The parameters' error moves each
-/// sample's azimuth differently round the toolface and partly cancels in
-/// the mean; the other parts (a held scale's prior, an unexplained
-/// field's share) are kept at one sample's size.
+/// the mean's, `√(ḡᵀΣḡ)` ([`joint_mean_azimuth_sigma`]), each with the
+/// jackknife share where there is one (as in [`shared_group`]; it is of
+/// the group's mean already). The parameters' error moves each sample's
+/// azimuth differently round the toolface and partly cancels in the mean;
+/// the other parts (a held scale's prior, an unexplained field's share)
+/// are kept at one sample's size.
 fn correction_mean_sigma_deg(
     sigma_deg: Option<f64>,
     shared: &JointFit,
     own: &Own<'_>,
     used: &[&Sample],
-    scale_factor: f64,
+    jackknife_deg: Option<f64>,
 ) -> Option<f64> {
     let s = sigma_deg?;
     let Some(per_sample) = joint_azimuth_sigma(shared, &own.samples, &own.mask()) else {
         return Some(s);
     };
-    let per_sample = per_sample * scale_factor;
-    let mean = joint_mean_azimuth_sigma(shared, used).map_or(per_sample, |m| m * scale_factor);
+    let with_jack = |x: f64| jackknife_deg.map_or(x, |j| x.hypot(j));
+    let mean = with_jack(joint_mean_azimuth_sigma(shared, used).unwrap_or(per_sample));
+    let per_sample = with_jack(per_sample);
     Some(
         (s * s - per_sample * per_sample)
             .max(0.0)
@@ -639,7 +709,7 @@ fn shared_group(
     fitted: &Fitted,
     reference: &Reference,
     opts: &CorrectOptions,
-    scale_factor: f64,
+    jackknife_deg: Option<f64>,
     external: Option<Warning>,
 ) -> Corrected {
     let (shared, all, all_mask) = (&fitted.shared, &fitted.all, &fitted.all_mask);
@@ -657,7 +727,8 @@ fn shared_group(
         screening.n_readmitted = readmit(samples, &b_corr, rep, reference, &mut noise);
     }
     let mut warnings = Vec::new();
-    let fitted = joint_azimuth_sigma(shared, samples, &inliers).map(|s| s * scale_factor);
+    let fitted = joint_azimuth_sigma(shared, samples, &inliers)
+        .map(|s| jackknife_deg.map_or(s, |j| s.hypot(j)));
     let azimuth_sigma_deg =
         if shared.scale_fixed || shared.conditioning < NEAR_SINGULAR_CONDITIONING {
             // Even across the groups the x–y scale is (nearly) undetermined:

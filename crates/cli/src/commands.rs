@@ -50,6 +50,10 @@ pub fn correct_options(
     Ok(o)
 }
 
+/// How to turn on shared interference, which the refusal of data that
+/// are not rotation tests names.
+const SHARED: &str = magfix::OptionName::SharedInterference.flag();
+
 /// The command-line flag of an option the library refused.
 fn option_flag(e: &OptionsError) -> &'static str {
     match e {
@@ -172,15 +176,10 @@ fn run_file(
             }
             for s in &out.summaries {
                 for w in &s.warnings {
-                    // The library names no flags: the binary adds the one
-                    // its suggestion is about.
-                    let hint = match w {
-                        magfix::Warning::SharedInterferenceSuggested { .. } => {
-                            " (--shared-interference)"
-                        }
-                        _ => "",
-                    };
-                    say(format_args!("magfix: warning: group '{}': {w}{hint}", s.group));
+                    say(format_args!(
+                        "magfix: warning: {}",
+                        Words::Cli.warning(&s.group, w)
+                    ));
                 }
             }
             Ok(out)
@@ -188,7 +187,7 @@ fn run_file(
         Err(RunError::Pipeline {
             error: e @ magfix::PipelineError::SharedNotApplicable { .. },
             ..
-        }) => Err(usage(format!("{name}: {e} (--shared-interference)"))),
+        }) => Err(usage(format!("{name}: {e} ({})", SHARED))),
         Err(e @ RunError::Input(InputError::GroupReappears { .. })) => Err(anyhow!(e).context(format!(
             "{name} (the groups are not contiguous and the file is larger than one batch: sort it by group, or read it from a file path and write with -o, so magfix can read it twice)"
         ))),
@@ -210,7 +209,12 @@ fn check_summaries(input: &InputSource, summaries: &[GroupSummary]) -> Result<()
                 e.path.trim_start_matches('.'),
                 e.value
             ),
-            Err(e) => return Err(anyhow!(e).context("cannot encode the summary")),
+            // Among others a warning that would print a non-finite number.
+            Err(CheckError::Other(m)) => bail!(
+                "internal error: {}: group '{}': the summary's {m}; nothing is written (please report this input)",
+                input.name(),
+                s.group
+            ),
         }
     }
     Ok(())
@@ -447,14 +451,15 @@ pub fn report(a: &crate::args::ReportCmdArgs) -> Result<()> {
             // (input and truth errors name their file already), with the
             // same hint.
             ReportError::Pipeline(pe @ magfix::PipelineError::SharedNotApplicable { .. }) => {
-                usage(format!("{name}: {pe} (--shared-interference)"))
+                usage(format!("{name}: {pe} ({})", SHARED))
             }
             ReportError::Pipeline(pe) => match magfix_cli::run::hint(&pe, reference_given) {
                 Some(h) => anyhow!("{pe}; {h}"),
-                None => anyhow!(pe),
+                // Its text says its cause already: not chained (said twice).
+                None => anyhow!("{pe}"),
             }
             .context(name),
-            ReportError::RowCount { .. } => anyhow!(e).context(name),
+            ReportError::RowCount { .. } | ReportError::Record(_) => anyhow!(e).context(name),
             e => anyhow!(e),
         }
     })

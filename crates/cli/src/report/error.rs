@@ -43,9 +43,17 @@ pub enum ReportError {
     },
     /// A group cannot be shown at all: even the uncorrected attitude (`none`)
     /// failed (a bad record, an unknown G unit). The message names the group
-    /// and the data row.
+    /// and the data row (for a file whose places are known, an error about
+    /// one record is [`ReportError::Record`] instead).
     #[error(transparent)]
     Pipeline(#[from] PipelineError),
+    /// A record of the file cannot be corrected (a reading outside the
+    /// physical range): named by its line and column, as `magfix
+    /// correct`'s errors are ([`ReportInput::places`](crate::report::ReportInput::places)
+    /// known; otherwise the error is [`ReportError::Pipeline`], naming the
+    /// data row).
+    #[error(transparent)]
+    Record(Box<crate::run::RunError>),
     /// The pipeline returned a different number of rows than records (a
     /// broken contract of [`magfix::correct_group`]).
     #[error(
@@ -67,22 +75,22 @@ pub enum ReportError {
         /// The backend's message.
         why: String,
     },
-    /// A summary of a method's run holds a number that is not finite (the
-    /// pipeline never gives one for valid input): refused before any of it
-    /// is formatted, as `magfix correct` refuses such a summary, naming the
-    /// group, the method and the field. Nothing is written.
+    /// A summary of a method's run holds a number that is not finite, or a
+    /// text (a warning) that would print one (the pipeline never gives
+    /// one for valid input): refused before any of it is formatted, as
+    /// `magfix correct` refuses such a summary, naming the group, the
+    /// method and the field. Nothing is written.
     #[error(
-        "internal error: group '{group}': method {method}: the summary's {path} would be {value}, not a finite number; nothing is written (please report this input)"
+        "internal error: group '{group}': method {method}: the summary's {what}; nothing is written (please report this input)"
     )]
     NonFiniteSummary {
         /// Group label.
         group: String,
         /// The method whose summary it is.
         method: magfix::Method,
-        /// The field (`radial.centre_nt[0]`).
-        path: String,
-        /// The value refused.
-        value: f64,
+        /// The field and what it would be (`radial.centre_nt[0] would be
+        /// NaN, not a finite number`).
+        what: String,
     },
     /// The page would show a number that is not finite (the second line of
     /// defence, after [`ReportError::NonFiniteSummary`]: every number the

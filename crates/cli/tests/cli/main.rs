@@ -12,4 +12,6 @@ mod report;
 mod simulate;
 mod survey;
 mod survey_errors;
+mod survey_frame;
 mod util;
+mod warning_options;

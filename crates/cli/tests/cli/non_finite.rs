@@ -99,7 +99,7 @@ fn escape_leaves_a_formatted_non_finite_number_visible_to_the_guard() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
 
     /// Any user text (built of the pieces that make a non-finite token and
     /// those the escaping rewrites) is shown as it is, and never trips the
@@ -201,4 +201,357 @@ fn labels_that_read_as_non_finite_numbers_are_shown_not_refused() {
         let svg = format!("<svg{}", &s[..s.find("</svg>").unwrap() + 6]);
         roxmltree::Document::parse(&svg).unwrap();
     }
+}
+
+/// The summary JSON's guard (`to_json_checked`, as `correct --summary`,
+/// `qc --format json` and the Python binding write it) checked every float
+/// but not the numbers a warning's sentence (or an estimability's text)
+/// prints: `Warning::PoorlyConditioned { sigma_deg: NaN, .. }` was written
+/// as the string "… NaN° …". It is refused now, naming where; a group
+/// named `NaN` in a warning is still the user's text.
+#[test]
+fn a_warning_printing_a_non_finite_number_is_refused_in_the_summary() {
+    use magfix::Warning;
+    use magfix_cli::output::to_json_checked;
+    let records = rotation_records();
+    let mut summary = magfix::correct_group("A", &records, &options(Method::None))
+        .unwrap()
+        .summary;
+    let good = to_json_checked(&[&summary]).unwrap();
+    summary.warnings.push(Warning::SharedInterferenceRejected {
+        chi2: 30.0,
+        dof: 4,
+        p_value: 1e-5,
+        groups: vec!["NaN".into(), "-inf".into()],
+    });
+    let named = String::from_utf8(to_json_checked(&[&summary]).unwrap()).unwrap();
+    assert!(named.contains("NaN, -inf disagree"), "{named}");
+    assert!(named.len() > good.len());
+    for (x, token) in [(f64::NAN, "NaN"), (f64::INFINITY, "inf")] {
+        let mut s = summary.clone();
+        s.warnings.push(Warning::PoorlyConditioned {
+            sigma_deg: x,
+            noise_deg: 0.1,
+            conditioning: 12.0,
+        });
+        let e = to_json_checked(&[&s]).unwrap_err();
+        let cause = std::error::Error::source(&e).map(ToString::to_string);
+        let at = s.warnings.len() - 1;
+        assert_eq!(
+            (e.to_string(), cause),
+            (
+                "cannot encode JSON".to_string(),
+                Some(format!(
+                    "[0].warnings[{at}]: a warning would print '{token}', not a finite number"
+                ))
+            ),
+        );
+        // serde_json itself, for a library caller, refuses it too.
+        assert!(serde_json::to_string(&s).is_err());
+    }
+}
+
+/// Found auditing the writers: `magfix report` on a reading outside the
+/// physical range said the cause twice ("… of a survey reading: bz = …:
+/// |B| = … of a survey reading"), the pipeline error's text and its
+/// source both printed, and named the data row ("group '', data row 1")
+/// where `correct` names the line and column. It says what `correct` says
+/// now, once; nothing is written.
+#[test]
+fn a_report_refusing_a_reading_says_why_once() {
+    let dir = crate::util::tempdir();
+    let inp = crate::util::write(
+        dir.path(),
+        "big.csv",
+        b"gx,gy,gz,bx,by,bz\n0,-0.5,0.8660254,20000,0,40000\n0,-0.5,0.8660254,2e299,0,40000\n",
+    );
+    let out = dir.path().join("r.html");
+    let o = crate::util::run(
+        &["report", crate::util::s(&inp), "-o", crate::util::s(&out)],
+        None,
+    );
+    assert_eq!(o.code, Some(1), "{}", o.stderr);
+    assert_eq!(
+        o.stderr.matches("outside the physical range").count(),
+        1,
+        "{}",
+        o.stderr
+    );
+    let said =
+        "big.csv: line 3, column 'bx' (field 4) (group ''): bx = 2e299: |B| = 2e299 nT is outside";
+    assert!(o.stderr.contains(said), "{}", o.stderr);
+    assert!(!out.exists());
+    let c = crate::util::run(
+        &[
+            "correct",
+            crate::util::s(&inp),
+            "-o",
+            crate::util::s(&dir.path().join("o.csv")),
+        ],
+        None,
+    );
+    assert_eq!(c.stderr, o.stderr, "report and correct say the same");
+}
+
+/// The writers' inputs at the edges of what the library accepts: |G| from
+/// 1e-6 to 10 g and |B| from 1e-3 to 1e6 nT (scaled readings), a reference
+/// field anywhere in [1000, 100000] nT and dip in [-90, 90]° (whatever the
+/// readings' own field), one row, duplicated rows (repeated exactly or
+/// with a scatter of 1e-6 to 1e3 nT), md from 1e-300 to 1e300 or none,
+/// with or without stations. Every method
+/// either refuses with a typed error or gives rows and a summary the CSV
+/// writer, the data frames and the summary JSON accept (no non-finite
+/// value), and the report renders (or refuses the group) with no non-finite
+/// number shown. A panic fails the test.
+#[test]
+fn extreme_but_accepted_inputs_reach_every_writer_finite() {
+    use magfix::core::Vector3;
+    use magfix_cli::output::{AddedColumns, push_row, to_json_checked};
+    let methods = [
+        Method::Auto,
+        Method::Paper,
+        Method::Msa,
+        Method::ShortCollar,
+        Method::None,
+    ];
+    let (corrected, rendered) = (std::cell::Cell::new(0), std::cell::Cell::new(0));
+    // Deterministic: the same 40 cases in every run.
+    let mut runner = proptest::test_runner::TestRunner::new_with_rng(
+        ProptestConfig {
+            cases: 40,
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        },
+        proptest::test_runner::TestRng::deterministic_rng(
+            proptest::test_runner::RngAlgorithm::ChaCha,
+        ),
+    );
+    let strategy = (
+        (1usize..24, 1usize..4, 0.0f64..180.0, 0.0f64..360.0),
+        (-5.9f64..0.99, -7.6f64..0.8, -2e4f64..2e4, 3.0f64..5.0),
+        (
+            -90.0f64..90.0,
+            0usize..5,
+            proptest::option::of(-300.0f64..300.0),
+            any::<bool>(),
+            proptest::option::of(-6.0f64..3.0),
+        ),
+    );
+    runner
+        .run(
+            &strategy,
+            |(
+                (n, dup, inc, azi),
+                (g_exp, b_exp, hard, f_exp),
+                (dip, m, md_exp, stations, noise),
+            )| {
+                let reference = Reference::new(10f64.powf(f_exp), dip).unwrap();
+                let earth = Reference::new(5e4, dip).unwrap();
+                let mut records = Vec::new();
+                for k in 0..n {
+                    let mut s = forward(
+                        &TrueAttitude {
+                            inc_deg: inc,
+                            azi_deg: azi,
+                            gtf_deg: 360.0 * k as f64 / n as f64,
+                        },
+                        &earth,
+                        1.0,
+                    );
+                    s.g *= 10f64.powf(g_exp);
+                    s.b = (s.b + Vector3::new(hard, -hard / 2.0, hard / 3.0)) * 10f64.powf(b_exp);
+                    for d in 0..dup {
+                        // Repeated exactly, or with a deterministic scatter of
+                        // 1e-6 to 1e3 nT (and 1e-4 of G).
+                        let mut sample = s;
+                        if let Some(e) = noise {
+                            let w = |j: usize| {
+                                ((k * 7919 + d * 104_729 + j * 15_485_863) % 2001) as f64 / 1000.0
+                                    - 1.0
+                            };
+                            sample.b += Vector3::new(w(1), w(2), w(3)) * 10f64.powf(e + b_exp);
+                            sample.g += Vector3::new(w(4), w(5), w(6)) * 1e-4 * 10f64.powf(g_exp);
+                        }
+                        records.push(SurveyRecord {
+                            row: records.len(),
+                            station: stations.then_some(k as u32),
+                            md: md_exp.map(|e| 10f64.powf(e) * (k + 1) as f64),
+                            sample,
+                        });
+                    }
+                }
+                let opts = CorrectOptions {
+                    method: methods[m],
+                    reference: Some(reference),
+                    g_unit: Some(magfix::core::GUnit::G),
+                    b_unit: Some(magfix::core::BUnit::Nt),
+                    ..Default::default()
+                };
+                let what = format!("{:?} on {} rows", methods[m], records.len());
+                if let Ok(out) = magfix::correct_group("g", &records, &opts) {
+                    corrected.set(corrected.get() + 1);
+                    let mut cols = AddedColumns::with_capacity(out.rows.len());
+                    let mut line = Vec::new();
+                    for r in &out.rows {
+                        prop_assert!(cols.push(r).is_ok(), "{what}: {r:?}");
+                        prop_assert!(push_row(&mut line, b"x", r, b',').is_ok(), "{what}");
+                    }
+                    let json = to_json_checked(&[&out.summary]);
+                    prop_assert!(json.is_ok(), "{what}: {:?}", json.err());
+                }
+                let mut input = ReportInput::new("x.csv", vec![GroupData::new("g", records)]);
+                input.options = opts;
+                input.compare.clear();
+                match render_report(&input) {
+                    Ok(html) => {
+                        rendered.set(rendered.get() + 1);
+                        prop_assert_eq!(find_non_finite_text(&html), None, "{}", what)
+                    }
+                    Err(magfix_cli::report::ReportError::Pipeline(_)) => {}
+                    Err(e) => prop_assert!(false, "{what}: {e}"),
+                }
+                Ok(())
+            },
+        )
+        .unwrap();
+    // Not a test of refusals only: most cases reach the writers.
+    assert!(
+        corrected.get() >= 20 && rendered.get() >= 30,
+        "{} corrected, {} rendered of 40",
+        corrected.get(),
+        rendered.get()
+    );
+}
+
+/// Found by the property test above: noise-free samples (repeating exactly)
+/// of a rotation test made `auto`'s poor-conditioning warning divide by a
+/// per-sample noise of 0: "… (1.0527°, 1σ) is inf % of the per-sample
+/// azimuth noise (0.0000°)", written into the `--summary` JSON and printed.
+/// The sentence says what is so instead; nothing prints inf.
+#[test]
+fn noise_free_samples_give_no_infinite_percentage() {
+    let dir = crate::util::tempdir();
+    let sim = dir.path().join("nf.csv");
+    crate::util::run_ok(
+        &[
+            "simulate",
+            "rotation",
+            "--noise-nt",
+            "0",
+            "--noise-g",
+            "0",
+            "--spike-fraction",
+            "0",
+            "--bursts",
+            "0",
+            "--azimuths-deg",
+            "30",
+            "-o",
+            crate::util::s(&sim),
+        ],
+        None,
+    );
+    let (out, summary) = (dir.path().join("o.csv"), dir.path().join("s.json"));
+    let o = crate::util::run_ok(
+        &[
+            "correct",
+            crate::util::s(&sim),
+            "--field-nt",
+            "50000",
+            "--dip-deg",
+            "65",
+            "-o",
+            crate::util::s(&out),
+            "--summary",
+            crate::util::s(&summary),
+        ],
+        None,
+    );
+    let json = std::fs::read_to_string(&summary).unwrap();
+    let said = "is not small against the per-sample azimuth noise, which is 0.0000° (the samples repeat exactly)";
+    assert!(json.contains(said) && o.stderr.contains(said), "{json}");
+    for text in [&json, &o.stderr, &std::fs::read_to_string(&out).unwrap()] {
+        assert_eq!(find_non_finite_text(text), None);
+    }
+}
+
+/// `magfix survey`'s writers (the CSV, the columns the Python binding
+/// hands on, the summary JSON) on station lists at the edges of what is
+/// accepted: md steps from 1e-300 to 1e12, inclinations 0–180° (vertical,
+/// horizontal, up hole), any azimuth, one station, with and without the
+/// error model and a vertical section. Each run is refused with an error
+/// or gives only finite numbers; nothing panics.
+#[test]
+fn extreme_station_lists_reach_the_survey_writers_finite() {
+    use magfix_cli::output::to_json_checked;
+    use magfix_cli::survey::{ColumnValues, SurveyOptions, TextSource, ToolCodeArg, survey};
+    let (ok, runs) = (std::cell::Cell::new(0), std::cell::Cell::new(0));
+    let mut runner = proptest::test_runner::TestRunner::new_with_rng(
+        ProptestConfig {
+            cases: 60,
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        },
+        proptest::test_runner::TestRng::deterministic_rng(
+            proptest::test_runner::RngAlgorithm::ChaCha,
+        ),
+    );
+    let station = (
+        -300.0f64..12.0,
+        proptest::sample::select(vec![0.0, 90.0, 180.0, 1e-9, 179.999_999, 45.0]),
+        0.0f64..180.0,
+        0.0f64..360.0,
+        any::<bool>(),
+    );
+    let strategy = (
+        proptest::collection::vec(station, 1..12),
+        any::<bool>(),
+        proptest::option::of(0.0f64..360.0),
+    );
+    runner
+        .run(&strategy, |(stations, model, vs)| {
+            let mut text = String::from("md,inc,azi\n");
+            let mut md = 0.0f64;
+            for (step_exp, pick, inc, azi, exact) in &stations {
+                let inc = if *exact { *pick } else { *inc };
+                text.push_str(&format!("{md:e},{inc},{azi}\n"));
+                // A step too small to change md would repeat it (refused).
+                md += 10f64.powf(*step_exp).max(md * 1e-12);
+            }
+            let o = SurveyOptions {
+                tool_code: model.then(|| ToolCodeArg::Code("MWD+SRGM+AX".into())),
+                reference: Some(
+                    Reference::new(50_000.0, 70.0)
+                        .unwrap()
+                        .with_declination(3.0)
+                        .unwrap(),
+                ),
+                vs_azimuth_deg: vs,
+                ..SurveyOptions::default()
+            };
+            let input = TextSource::Text {
+                name: "s.csv".into(),
+                text: text.clone(),
+            };
+            runs.set(runs.get() + 1);
+            if let Ok(out) = survey(&o, &input) {
+                ok.set(ok.get() + 1);
+                let csv = String::from_utf8(out.csv).unwrap();
+                prop_assert_eq!(find_non_finite_text(&csv), None, "{}", text);
+                for (name, v) in &out.columns {
+                    if let ColumnValues::Numbers(v) = v {
+                        prop_assert!(v.iter().all(|x| x.is_finite()), "{name}: {text}");
+                    }
+                }
+                prop_assert!(to_json_checked(&out.summaries).is_ok(), "{}", text);
+            }
+            Ok(())
+        })
+        .unwrap();
+    assert!(
+        ok.get() >= runs.get() / 2,
+        "{} of {} ran",
+        ok.get(),
+        runs.get()
+    );
 }
