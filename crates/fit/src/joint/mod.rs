@@ -59,9 +59,23 @@
 //! ellipse's value and fits the other five ([`ScaleMode::Auto`], reported
 //! as [`JointFit::scale_fixed`]), and refuses ([`FitError::Unobservable`](super::FitError::Unobservable))
 //! only when even those are undetermined (horizontal east–west). The two
-//! equations also have a second, discrete root `k* ≠ 1` far from identity
-//! (like the classic two-root axial correction); starting from the ellipse
-//! fit (`k ≈ 1 ± a few %`) the solver converges to the physical one.
+//! equations also have a second, discrete root `k* ≠ 1` (like the classic
+//! two-root axial correction): Bv is a line and |B| an ellipse in `(k,
+//! Bz − e)`, and they meet twice. On ordinary attitudes the second root is
+//! tens of percent of scale away and the solver, started from the ellipse
+//! fit (`k ≈ 1 ± a few %`), converges to the physical one. The two
+//! coalesce on the singular curve, so near it (2° off at I = 60°: 2.5 % of
+//! scale and 1400 nT of bz apart) both fit F and dip to the noise and the
+//! linearised σ at one says nothing of the other. Below conditioning 0.05
+//! the other root is computed in closed form, refitted and compared
+//! (`Δχ²` of the data, plain and normalised by the noise's scaling with
+//! `C`, plus the scale prior): where the data cannot tell them apart
+//! (within 9) the free fit is refused ([`ScaleMode::Auto`] holds the scale;
+//! from 3 × [`JointOptions::min_conditioning`] on it keeps the free fit
+//! with its σ reaching the other root); where both measures prefer the
+//! other by more than 9 it is returned instead. With the scale held, the
+//! other root is the axial field's sign flipped, which only Bv's `ĝz`
+//! share tells apart (not at all when horizontal): refused likewise.
 //!
 //! **Not observable, and therefore not fitted**: the antisymmetric part of
 //! the x–y block — a rotation of the magnetometer's x–y axes about the tool

@@ -289,13 +289,20 @@ const OTHER_ROOT_HELD_GATE: f64 = 100.0;
 /// sign flipped, which only Bv's `ĝz·u` tells apart — not at all when
 /// horizontal.
 ///
-/// The other solution is refitted where it is plausible
+/// Free fits are checked below [`OTHER_ROOT_CONDITIONING`], held ones
+/// near horizontal. The other solution is refitted where it is plausible
 /// ([`OTHER_ROOT_PRIOR_GATE`], [`OTHER_ROOT_HELD_GATE`]) and compared with
-/// the fit on the data's `Δχ²` plus the scale prior's (free scale; the
-/// prior is [`JointOptions::scale_sigma`], or [`DEFAULT_SCALE_SIGMA`]
-/// where that is 0). Within [`OTHER_ROOT_CHI2`] the fit is refused as
-/// unobservable ([`ScaleMode::Auto`] then holds the scale); where the
-/// other is better by more than that it is returned instead.
+/// the fit on the data's `Δχ²`, plain and normalised by [`noise_factor`],
+/// plus the scale prior's (free scale; the prior is
+/// [`JointOptions::scale_sigma`], or [`DEFAULT_SCALE_SIGMA`] where that is
+/// 0). Unless both prefer one by more than [`OTHER_ROOT_CHI2`], the fit is
+/// refused as unobservable ([`ScaleMode::Auto`] then holds the scale) —
+/// except a free fit of [`ScaleMode::Auto`] at conditioning ≥
+/// [`NEAR_THRESHOLD`] × the threshold, which is kept with its σ widened to
+/// reach the other solution ([`widening_to`]; the held scale's own error
+/// grows away from the curve). Where both prefer the other, it is returned
+/// instead. Where the refit falls back into the fit's own valley, the σ
+/// must reach the other solution's point ([`bound_by_point`]).
 fn check_other_root(
     fit: JointFit,
     pts: &Points,

@@ -68,10 +68,14 @@ fn joint_recovers_parameters_within_3_sigma() {
     let interf = task_interference();
     let d = rotation(60.0, 30.0, &r, &interf, 10, 72, 70);
     let j = fit_joint(&d.meas, None, &r, &JointOptions::default()).unwrap();
+    // Six checks at 1e-3 family-wise (|z| ≤ 3.8 each): 3σ each failed 1.6 %
+    // of draws by design (two of 40 `MAGFIX_TEST_SEED` offsets, at 3.3σ and
+    // 3.0σ).
+    let bound = z_bound(1e-3, 6);
     for k in 0..3 {
         let e = j.hard_iron[k] - interf.hard_iron[k];
         assert!(
-            e.abs() < 3.0 * j.sigma_hard_iron_nt[k],
+            e.abs() < bound * j.sigma_hard_iron_nt[k],
             "b[{k}] err {e} σ {}",
             j.sigma_hard_iron_nt[k]
         );
@@ -85,7 +89,7 @@ fn joint_recovers_parameters_within_3_sigma() {
     for (k, (a, b)) in [(0, 0), (0, 1), (1, 1)].into_iter().enumerate() {
         let e = j.correction_xy[(a, b)] - c_true[(a, b)];
         assert!(
-            e.abs() < 3.0 * j.sigma_correction_xy[k],
+            e.abs() < bound * j.sigma_correction_xy[k],
             "C[{a}{b}] err {e} σ {}",
             j.sigma_correction_xy[k]
         );
@@ -400,12 +404,16 @@ fn held_bz_z(seed: u64) -> (f64, f64) {
     ((fit.hard_iron.z - 1200.0) / fit.sigma_hard_iron_nt.z, eps)
 }
 
+/// Each |z| within the Bonferroni bound of the draws at 1e-3 family-wise:
+/// z follows the prior's draw, and a 3σ bound on each failed whenever the
+/// draw was near 3σ of the prior (scale −8.8 %, −9.2 %: z −3.25, −3.43).
 fn check_held_bz(seeds: std::ops::Range<u64>) -> Vec<f64> {
+    let bound = z_bound(1e-3, seeds.clone().count());
     seeds
         .map(|k| {
             let (z, eps) = held_bz_z(k);
             assert!(
-                z.abs() < 3.0,
+                z.abs() < bound,
                 "seed {k}: scale draw {eps:+.4}, bz off by {z:+.2}σ"
             );
             z
@@ -530,8 +538,12 @@ fn joint_near_threshold_states_an_honest_sigma() {
 /// [`joint_near_threshold_states_an_honest_sigma`] over 100 draws per
 /// attitude (1600 fits). Measured: free scale refuses all 800 (both
 /// solutions within Δχ² 9, or the valley reaching the other); automatic
-/// corrects 760, 3 beyond 3σ (largest 4.19σ, I = 88°), RMS z 0.85–1.06 per
-/// attitude where the held scale's prior is the Gaussian it states.
+/// corrects 660 (refusing the 100 exactly east–west and 40 of those 2° off
+/// it), 3 beyond 3σ (99.5 % covered; largest 4.19σ, I = 88°), RMS z 0.994
+/// over the 500 held fits at I = 60°, 0.85–1.06 per attitude. Before the
+/// two-solution check: free 1, 9, 16, 100, 100, 6, 100, 100 returned per
+/// attitude with RMS z up to 47; automatic 50 %, 97 % and 100 % beyond 3σ
+/// at three of them.
 #[test]
 #[ignore = "1600 fits"]
 fn joint_near_threshold_sigma_sweep() {
