@@ -219,8 +219,10 @@ fn held_scale_azimuth_sigma(
     sigma: f64,
 ) -> Option<f64> {
     use magfix_fit::joint::{JointInit, JointOptions, ScaleMode, fit_joint_from};
+    // Only the refits' corrections are used: no prior share to compute.
     let opts = JointOptions {
         scale_mode: ScaleMode::Fixed,
+        scale_sigma: 0.0,
         ..JointOptions::default()
     };
     let refit = |f: f64| {
@@ -275,8 +277,10 @@ pub(super) fn held_scale_spread(
     sigma: f64,
 ) -> Option<f64> {
     use magfix_fit::joint::{JointOptions, ScaleMode, fit_joint};
+    // Only the held fit's correction is used: no prior share to compute.
     let fixed = JointOptions {
         scale_mode: ScaleMode::Fixed,
+        scale_sigma: 0.0,
         ..JointOptions::default()
     };
     let held = fit_joint(samples, Some(inliers), reference, &fixed).ok()?;

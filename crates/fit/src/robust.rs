@@ -628,7 +628,14 @@ pub fn robust_joint(
             (1e-9 * r, 1e-9 * reference.total_nt(), 1e-9)
         },
     )?;
-    complete_report_cached(&mut rep.fit, samples, &rep.inliers, reference, &cache)?;
+    complete_report_cached(
+        &mut rep.fit,
+        samples,
+        &rep.inliers,
+        reference,
+        jopts,
+        &cache,
+    )?;
     Ok(rep)
 }
 
@@ -889,7 +896,7 @@ mod tests {
                 (1e-9 * r, 1e-9 * reference.total_nt(), 1e-9)
             },
         )?;
-        complete_report(&mut rep.fit, samples, Some(&rep.inliers), reference)?;
+        complete_report(&mut rep.fit, samples, Some(&rep.inliers), reference, jopts)?;
         Ok(rep)
     }
 

@@ -215,7 +215,7 @@ pub(super) fn fit_joint_points(
         let f = solve_mode(pts, reference, init, opts, fixed, &mut vb, full_report)?;
         let mut f = check_other_root(f, pts, reference, iso0, opts, fixed, full_report)?;
         if fixed.is_some() {
-            add_scale_prior(&mut f, pts, reference, opts)?;
+            add_scale_prior(&mut f, pts, reference, opts, full_report)?;
         }
         Ok(f)
     };
@@ -889,11 +889,16 @@ pub(super) fn solve_mode(
 /// parameters `q` (`p = T q + iso·u`, `u` the isotropic direction),
 /// `∂q/∂iso = −(TᵀGT)⁻¹ TᵀG u` where `G = JᵀJ` of all six parameters, so
 /// that the residuals stay at their minimum to first order.
+///
+/// With `beyond_linear` the share is then widened as
+/// [`held_share_beyond_linear`] does (fits without `full_report` leave that
+/// to [`complete_report`](super::report::complete_report)).
 fn add_scale_prior(
     fit: &mut JointFit,
     pts: &Points,
     reference: &Reference,
     opts: &JointOptions,
+    beyond_linear: bool,
 ) -> Result<(), FitError> {
     let scale_sigma = opts.scale_sigma;
     if scale_sigma == 0.0 {
@@ -933,12 +938,22 @@ fn add_scale_prior(
     let s_iso = scale_sigma * f_nt;
     let k = 1.0 / f_nt;
     let mut share: [f64; 6] = std::array::from_fn(|i| dp[i] * s_iso * if i < 3 { 1.0 } else { k });
-    widen_share_beyond_linear(&mut share, fit, pts, reference, opts, s_iso);
+    if beyond_linear {
+        widen_share_beyond_linear(&mut share, fit, pts, reference, opts, s_iso);
+    }
     if !share.iter().all(|v| v.is_finite()) {
         return Err(FitError::NonFinite {
             what: "held-scale prior share".into(),
         });
     }
+    set_held_share(fit, share);
+    Ok(())
+}
+
+/// Replaces the held scale's share in `fit`'s covariance by `share`: the
+/// fit's own covariance (the stated one less the present share's outer
+/// product) plus `share shareᵀ`.
+fn set_held_share(fit: &mut JointFit, share: [f64; 6]) {
     let sd0 = [
         fit.sigma_hard_iron_nt.x,
         fit.sigma_hard_iron_nt.y,
@@ -947,8 +962,9 @@ fn add_scale_prior(
         fit.sigma_correction_xy[1],
         fit.sigma_correction_xy[2],
     ];
+    let old = fit.held_scale_share;
     let cov = SMatrix::<f64, 6, 6>::from_fn(|i, j| {
-        fit.correlation[(i, j)] * sd0[i] * sd0[j] + share[i] * share[j]
+        fit.correlation[(i, j)] * sd0[i] * sd0[j] - old[i] * old[j] + share[i] * share[j]
     });
     let sd: [f64; 6] = std::array::from_fn(|i| cov[(i, i)].max(0.0).sqrt());
     fit.correlation = SMatrix::<f64, 6, 6>::from_fn(|i, j| {
@@ -958,7 +974,33 @@ fn add_scale_prior(
     fit.sigma_hard_iron_nt = Vector3::new(sd[0], sd[1], sd[2]);
     fit.sigma_correction_xy = [sd[3], sd[4], sd[5]];
     fit.held_scale_share = share;
-    Ok(())
+}
+
+/// A held-scale fit's share of the scale prior widened beyond linear
+/// ([`widen_share_beyond_linear`]), for fits made without `full_report`
+/// (the robust loop's refits) once their report is completed. Other fits
+/// are left as they are.
+pub(super) fn held_share_beyond_linear(
+    fit: &mut JointFit,
+    pts: &Points,
+    reference: &Reference,
+    opts: &JointOptions,
+) {
+    if !fit.scale_fixed || !(opts.scale_sigma > 0.0) {
+        return;
+    }
+    let mut share = fit.held_scale_share;
+    widen_share_beyond_linear(
+        &mut share,
+        fit,
+        pts,
+        reference,
+        opts,
+        opts.scale_sigma * reference.total_nt(),
+    );
+    if share.iter().all(|v| v.is_finite()) {
+        set_held_share(fit, share);
+    }
 }
 
 /// The held scale's share beyond linear: each parameter's share is at

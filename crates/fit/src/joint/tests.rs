@@ -145,8 +145,8 @@ fn cached_refit_is_the_plain_refit_bit_for_bit() {
             fit_joint_impl(&samples, Some(mask), &r, &opts, false, prev.as_ref()).unwrap();
         let mut cached =
             fit_joint_refit(&samples, mask, &r, &opts, prev.as_ref(), &mut cache).unwrap();
-        complete_report(&mut plain, &samples, Some(mask), &r).unwrap();
-        complete_report_cached(&mut cached, &samples, mask, &r, &cache).unwrap();
+        complete_report(&mut plain, &samples, Some(mask), &r, &opts).unwrap();
+        complete_report_cached(&mut cached, &samples, mask, &r, &opts, &cache).unwrap();
         // The same inputs through the same arithmetic: equal, not close.
         assert_eq!(plain, cached);
         prev = Some(cached);
@@ -160,8 +160,8 @@ fn cached_refit_is_the_plain_refit_bit_for_bit() {
     // Another mask than the cache's last fit: its points are prepared
     // again, with the same result as `complete_report`.
     let (mut a, mut b) = (prev.clone().unwrap(), prev.unwrap());
-    complete_report(&mut a, &samples, Some(&masks[0]), &r).unwrap();
-    complete_report_cached(&mut b, &samples, &masks[0], &r, &cache).unwrap();
+    complete_report(&mut a, &samples, Some(&masks[0]), &r, &opts).unwrap();
+    complete_report_cached(&mut b, &samples, &masks[0], &r, &opts, &cache).unwrap();
     assert_eq!(a, b);
     // A selected non-finite sample is the same error either way.
     let all = vec![true; samples.len()];
