@@ -1005,11 +1005,12 @@ pub(super) fn held_share_beyond_linear(
 
 /// The held scale's share beyond linear: each parameter's share is at
 /// least its change over `k` when the held isotropic part moves by
-/// `±k·s_iso` (`k` = 1, 2, 3; the other five refitted), so that a scale
-/// error within 3σ of the prior moves it by at most 3 of these σ. Near
+/// `±k·s_iso` (`k` = 1 … 4; the other five refitted), so that a scale
+/// error within 4σ of the prior moves it by at most 4 of these σ. Near
 /// horizontal the held bz is far from linear in the scale (I = 88°,
 /// east–west: errors to 6.6σ of the linear share over 100 draws of the
-/// prior). Refits that fail are skipped.
+/// prior; to 4.2σ with `k` ≤ 3, on a draw 2.9σ out in S, 3.2σ in C = S⁻¹,
+/// which the prior is applied to). Refits that fail are skipped.
 fn widen_share_beyond_linear(
     share: &mut [f64; 6],
     fit: &JointFit,
@@ -1036,7 +1037,11 @@ fn widen_share_beyond_linear(
         fit.correction_xy[(0, 1)],
         fit.correction_xy[(1, 1)],
     ];
-    for k in [1.0, 2.0, 3.0] {
+    for k in [1.0, 2.0, 3.0, 4.0] {
+        // The scale stays positive.
+        if k * s_iso >= 0.5 * f_nt {
+            break;
+        }
         for side in [1.0, -1.0] {
             let mut vb = Some(fit.v_before);
             let Ok(r) = solve_mode(

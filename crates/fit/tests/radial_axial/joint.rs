@@ -539,8 +539,8 @@ fn joint_near_threshold_states_an_honest_sigma() {
 /// attitude (1600 fits). Measured: free scale refuses all 800 (both
 /// solutions within Δχ² 9, or the valley reaching the other); automatic
 /// corrects 660 (refusing the 100 exactly east–west and 40 of those 2° off
-/// it), 3 beyond 3σ (99.5 % covered; largest 4.19σ, I = 88°), RMS z 0.994
-/// over the 500 held fits at I = 60°, 0.85–1.06 per attitude. Before the
+/// it), 2 beyond 3σ (99.7 % covered; largest 3.54σ, I = 88°), RMS z 0.982
+/// over the 500 held fits at I = 60°. Before the
 /// two-solution check: free 1, 9, 16, 100, 100, 6, 100, 100 returned per
 /// attitude with RMS z up to 47; automatic 50 %, 97 % and 100 % beyond 3σ
 /// at three of them.
