@@ -119,8 +119,8 @@ mod tests;
 pub(crate) use cache::RefitCache;
 pub use model::{DEFAULT_SCALE_SIGMA, JointFit, JointInit, JointOptions, PARAM_NAMES, ScaleMode};
 #[cfg(test)]
-pub(crate) use report::complete_report;
-pub(crate) use report::complete_report_cached;
+pub(crate) use solve::complete_report;
+pub(crate) use solve::complete_report_cached;
 #[cfg(test)]
 pub(crate) use solve::fit_joint_impl;
 pub(crate) use solve::fit_joint_refit;

@@ -1,14 +1,11 @@
 //! The report passes of a fit: the RMS residuals before and after
-//! correction, and the completion of a refit's report from the cache.
+//! correction.
 
-use super::cache::RefitCache;
 use super::kernels::{dot_row, fill_block, lanes, zero_tail};
-use super::model::{JointFit, JointOptions};
-use super::points::{BLOCK, LANES, MAXC, Points, prepare};
-use super::solve::held_share_beyond_linear;
+use super::model::JointFit;
+use super::points::{BLOCK, LANES, MAXC, Points};
 use crate::FitError;
-use crate::ellipse::finish_ellipse_samples;
-use magfix_core::{Reference, Sample};
+use magfix_core::Reference;
 
 /// `mean[(Bv − Bv,ref)² + (Bh − Bh,ref)²]` of the raw readings (all
 /// parameters zero), nT²: [`JointFit::v_before`].
@@ -36,49 +33,6 @@ pub(super) fn v_before(pts: &Points, reference: &Reference) -> Result<f64, FitEr
         });
     }
     Ok(ss / pts.len() as f64)
-}
-
-/// Fills [`JointFit::v_before`] and the RMS fields of a fit made by
-/// [`fit_joint_impl`] without `full_report` on the same `samples`, `mask`
-/// and `opts`, and widens a held scale's share beyond linear
-/// ([`held_share_beyond_linear`]): bit-identical to what [`fit_joint`]
-/// reports.
-pub(crate) fn complete_report(
-    fit: &mut JointFit,
-    samples: &[Sample],
-    mask: Option<&[bool]>,
-    reference: &Reference,
-    opts: &JointOptions,
-) -> Result<(), FitError> {
-    let pts = prepare(samples, mask)?;
-    fit.v_before = v_before(&pts, reference)?;
-    fill_rms(fit, &pts, reference);
-    held_share_beyond_linear(fit, &pts, reference, opts);
-    Ok(())
-}
-
-/// [`complete_report`] of the last [`fit_joint_refit`] made with `cache`,
-/// which must be `fit` on `mask`: its points are reused and its light
-/// ellipse completed. (When `mask` is not that fit's, only
-/// [`complete_report`] is done.)
-pub(crate) fn complete_report_cached(
-    fit: &mut JointFit,
-    samples: &[Sample],
-    mask: &[bool],
-    reference: &Reference,
-    opts: &JointOptions,
-    cache: &RefitCache,
-) -> Result<(), FitError> {
-    if cache.mask.as_slice() != mask {
-        return complete_report(fit, samples, Some(mask), reference, opts);
-    }
-    if let (Some(e), Some(shape)) = (fit.ellipse.as_mut(), cache.shape.as_ref()) {
-        finish_ellipse_samples(e, shape, samples, Some(mask));
-    }
-    fit.v_before = v_before(&cache.pts, reference)?;
-    fill_rms(fit, &cache.pts, reference);
-    held_share_beyond_linear(fit, &cache.pts, reference, opts);
-    Ok(())
 }
 
 /// The RMS residuals after correction ([`JointFit::rms_bv_nt`] and the

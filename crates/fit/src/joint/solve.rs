@@ -11,7 +11,8 @@ use super::problem::Problem;
 use super::report::{fill_rms, v_before};
 use crate::FitError;
 use crate::ellipse::{
-    EllipseFit, RadialCorrection, RadialTarget, fit_ellipse_samples, fit_ellipse_samples_impl,
+    EllipseFit, RadialCorrection, RadialTarget, finish_ellipse_samples, fit_ellipse_samples,
+    fit_ellipse_samples_impl,
 };
 use crate::lm::{LeastSquaresProblem, solve};
 use magfix_core::{Reference, Sample, Vector3};
@@ -892,7 +893,7 @@ pub(super) fn solve_mode(
 ///
 /// With `beyond_linear` the share is then widened as
 /// [`held_share_beyond_linear`] does (fits without `full_report` leave that
-/// to [`complete_report`](super::report::complete_report)).
+/// to [`complete_report`]).
 fn add_scale_prior(
     fit: &mut JointFit,
     pts: &Points,
@@ -1071,4 +1072,47 @@ fn widen_share_beyond_linear(
             }
         }
     }
+}
+
+/// Fills [`JointFit::v_before`] and the RMS fields of a fit made by
+/// [`fit_joint_impl`] without `full_report` on the same `samples`, `mask`
+/// and `opts`, and widens a held scale's share beyond linear
+/// ([`held_share_beyond_linear`]): bit-identical to what [`fit_joint`]
+/// reports.
+pub(crate) fn complete_report(
+    fit: &mut JointFit,
+    samples: &[Sample],
+    mask: Option<&[bool]>,
+    reference: &Reference,
+    opts: &JointOptions,
+) -> Result<(), FitError> {
+    let pts = prepare(samples, mask)?;
+    fit.v_before = v_before(&pts, reference)?;
+    fill_rms(fit, &pts, reference);
+    held_share_beyond_linear(fit, &pts, reference, opts);
+    Ok(())
+}
+
+/// [`complete_report`] of the last [`fit_joint_refit`] made with `cache`,
+/// which must be `fit` on `mask`: its points are reused and its light
+/// ellipse completed. (When `mask` is not that fit's, only
+/// [`complete_report`] is done.)
+pub(crate) fn complete_report_cached(
+    fit: &mut JointFit,
+    samples: &[Sample],
+    mask: &[bool],
+    reference: &Reference,
+    opts: &JointOptions,
+    cache: &RefitCache,
+) -> Result<(), FitError> {
+    if cache.mask.as_slice() != mask {
+        return complete_report(fit, samples, Some(mask), reference, opts);
+    }
+    if let (Some(e), Some(shape)) = (fit.ellipse.as_mut(), cache.shape.as_ref()) {
+        finish_ellipse_samples(e, shape, samples, Some(mask));
+    }
+    fit.v_before = v_before(&cache.pts, reference)?;
+    fill_rms(fit, &cache.pts, reference);
+    held_share_beyond_linear(fit, &cache.pts, reference, opts);
+    Ok(())
 }
