@@ -441,8 +441,8 @@ fn joint_held_scale_sigma_covers_the_scale_prior_sweep() {
 /// [`joint_singular_curve_falls_back_to_fixed_scale`] (D = I = 60°, the
 /// curve at A = 70.53°) or near horizontal east–west (D = 60°), the soft
 /// iron's isotropic x–y part drawn from the scale prior (N(0, 3 %)):
-/// `(attitude index, scale mode, conditioning, bz error / σ_bz, held)`,
-/// or `None` when the fit refuses.
+/// `(conditioning, bz error / σ_bz, scale held)` of the fit in `mode` at
+/// attitude `att`, or `None` when the fit refuses.
 fn near_threshold_draw(att: usize, mode: ScaleMode, seed: u64) -> Option<(f64, f64, bool)> {
     // (inc, azi, samples per station): on the curve, 0.5°–2° off it on
     // both sides, and horizontal east–west and 2° off it.
