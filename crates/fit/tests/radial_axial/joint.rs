@@ -68,10 +68,14 @@ fn joint_recovers_parameters_within_3_sigma() {
     let interf = task_interference();
     let d = rotation(60.0, 30.0, &r, &interf, 10, 72, 70);
     let j = fit_joint(&d.meas, None, &r, &JointOptions::default()).unwrap();
+    // Six checks at 1e-3 family-wise (|z| ≤ 3.8 each): 3σ each failed 1.6 %
+    // of draws by design (two of 40 `MAGFIX_TEST_SEED` offsets, at 3.3σ and
+    // 3.0σ).
+    let bound = z_bound(1e-3, 6);
     for k in 0..3 {
         let e = j.hard_iron[k] - interf.hard_iron[k];
         assert!(
-            e.abs() < 3.0 * j.sigma_hard_iron_nt[k],
+            e.abs() < bound * j.sigma_hard_iron_nt[k],
             "b[{k}] err {e} σ {}",
             j.sigma_hard_iron_nt[k]
         );
@@ -85,7 +89,7 @@ fn joint_recovers_parameters_within_3_sigma() {
     for (k, (a, b)) in [(0, 0), (0, 1), (1, 1)].into_iter().enumerate() {
         let e = j.correction_xy[(a, b)] - c_true[(a, b)];
         assert!(
-            e.abs() < 3.0 * j.sigma_correction_xy[k],
+            e.abs() < bound * j.sigma_correction_xy[k],
             "C[{a}{b}] err {e} σ {}",
             j.sigma_correction_xy[k]
         );
@@ -382,7 +386,7 @@ fn joint_east_west_horizontal_is_refused_or_states_its_sigma() {
 fn held_bz_z(seed: u64) -> (f64, f64) {
     let r = Reference::new(50_000.0, 60.0).unwrap();
     let azi = (1.0f64 / 3.0).acos().to_degrees();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ seed_offset());
+    let mut rng = ChaCha8Rng::seed_from_u64(seeded(seed));
     let eps =
         magfix_fit::joint::DEFAULT_SCALE_SIGMA * Normal::new(0.0, 1.0).unwrap().sample(&mut rng);
     let s = 1.0 + eps;
@@ -400,12 +404,16 @@ fn held_bz_z(seed: u64) -> (f64, f64) {
     ((fit.hard_iron.z - 1200.0) / fit.sigma_hard_iron_nt.z, eps)
 }
 
+/// Each |z| within the Bonferroni bound of the draws at 1e-3 family-wise:
+/// z follows the prior's draw, and a 3σ bound on each failed whenever the
+/// draw was near 3σ of the prior (scale −8.8 %, −9.2 %: z −3.25, −3.43).
 fn check_held_bz(seeds: std::ops::Range<u64>) -> Vec<f64> {
+    let bound = z_bound(1e-3, seeds.clone().count());
     seeds
         .map(|k| {
             let (z, eps) = held_bz_z(k);
             assert!(
-                z.abs() < 3.0,
+                z.abs() < bound,
                 "seed {k}: scale draw {eps:+.4}, bz off by {z:+.2}σ"
             );
             z
@@ -427,4 +435,180 @@ fn joint_held_scale_sigma_covers_the_scale_prior_sweep() {
     let rms = (z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64).sqrt();
     println!("RMS z {rms:.3}: {z:.2?}");
     assert!((0.66..1.34).contains(&rms), "RMS z {rms}: {z:?}");
+}
+
+/// One draw near the singular curve of
+/// [`joint_singular_curve_falls_back_to_fixed_scale`] (D = I = 60°, the
+/// curve at A = 70.53°) or near horizontal east–west (D = 60°), the soft
+/// iron's isotropic x–y part drawn from the scale prior (N(0, 3 %)):
+/// `(conditioning, bz error / σ_bz, scale held)` of the fit in `mode` at
+/// attitude `att`, or `None` when the fit refuses.
+fn near_threshold_draw(att: usize, mode: ScaleMode, seed: u64) -> Option<(f64, f64, bool)> {
+    // (inc, azi, samples per station): on the curve, 0.5°–2° off it on
+    // both sides, and horizontal east–west and 2° off it.
+    const ATT: [(f64, f64, usize); 8] = [
+        (60.0, 70.528_779, 10),
+        (60.0, 71.0, 10),
+        (60.0, 70.0, 10),
+        (60.0, 72.5, 10),
+        (60.0, 68.5, 10),
+        (90.0, 270.0, 5),
+        (88.0, 270.0, 5),
+        (90.0, 268.0, 5),
+    ];
+    let (inc, azi, per) = ATT[att];
+    let r = Reference::new(50_000.0, 60.0).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seeded(seed ^ 0x5ca1e));
+    let s = 1.0
+        + magfix_fit::joint::DEFAULT_SCALE_SIGMA * Normal::new(0.0, 1.0).unwrap().sample(&mut rng);
+    let interf = Interference::new(
+        Vector3::new(400.0, 300.0, 1200.0),
+        sym_soft(1.01 * s, 0.005 * s, 0.99 * s),
+    );
+    let d = rotation(inc, azi, &r, &interf, per, 72, seed);
+    let opts = JointOptions {
+        scale_mode: mode,
+        ..JointOptions::default()
+    };
+    let f = fit_joint(&d.meas, None, &r, &opts).ok()?;
+    Some((
+        f.conditioning,
+        (f.hard_iron.z - 1200.0) / f.sigma_hard_iron_nt.z,
+        f.scale_fixed,
+    ))
+}
+
+/// What [`near_threshold_sweep`] saw in one scale mode.
+#[derive(Default)]
+struct Coverage {
+    refused: usize,
+    /// `(attitude, |z|)` of the fits returned.
+    z: Vec<(usize, f64)>,
+}
+
+/// bz's stated σ near the conditioning threshold over `n` draws at each of
+/// the attitudes of [`near_threshold_draw`], with the scale free and
+/// automatic.
+fn near_threshold_sweep(n: u64) -> [Coverage; 2] {
+    [ScaleMode::Free, ScaleMode::Auto].map(|mode| {
+        let mut c = Coverage::default();
+        for att in 0..8 {
+            for k in 0..n {
+                match near_threshold_draw(att, mode, 7000 + 1000 * att as u64 + k) {
+                    None => c.refused += 1,
+                    Some((_, z, _)) => c.z.push((att, z.abs())),
+                }
+            }
+        }
+        let worst = c.z.iter().fold(0.0f64, |a, z| a.max(z.1));
+        let beyond = c.z.iter().filter(|z| z.1 > 3.0).count();
+        eprintln!(
+            "{mode:?}: {} refused, {} returned, {beyond} beyond 3σ, largest |z| {worst:.2}",
+            c.refused,
+            c.z.len()
+        );
+        c
+    })
+}
+
+/// Fails before the two-solution check: 2° off the singular curve the free
+/// fit returned the other solution of F and dip on every draw (bz −207 ±
+/// 21 nT for a true 1200, z ≈ −67), and near horizontal east–west the
+/// axial field's sign flipped (z ≈ −47). Over 4 draws at each of the eight
+/// attitudes, every fit returned lies within the Bonferroni bound of all
+/// of them at 1 % family-wise (3.9σ for 64).
+#[test]
+fn joint_near_threshold_states_an_honest_sigma() {
+    let [free, auto] = near_threshold_sweep(4);
+    let m = free.z.len() + auto.z.len();
+    let bound = z_bound(0.01, m.max(1));
+    for (name, c) in [("free", &free), ("auto", &auto)] {
+        for (att, z) in &c.z {
+            assert!(
+                *z <= bound,
+                "{name}, attitude {att}: |z| {z:.2} > {bound:.2}"
+            );
+        }
+    }
+    // Automatic mode corrects every draw but the horizontal east–west ones
+    // (bz undetermined whatever the scale).
+    assert!(auto.z.len() >= 6 * 4, "{} of 32 corrected", auto.z.len());
+}
+
+/// [`joint_near_threshold_states_an_honest_sigma`] over 100 draws per
+/// attitude (1600 fits). Measured: free scale refuses all 800 (both
+/// solutions within Δχ² 9, or the valley reaching the other); automatic
+/// corrects 660 (refusing the 100 exactly east–west and 40 of those 2° off
+/// it), 2 beyond 3σ (99.7 % covered; largest 3.54σ, I = 88°), RMS z 0.982
+/// over the 500 held fits at I = 60°. Before the
+/// two-solution check: free 1, 9, 16, 100, 100, 6, 100, 100 returned per
+/// attitude with RMS z up to 47; automatic 50 %, 97 % and 100 % beyond 3σ
+/// at three of them.
+#[test]
+#[ignore = "1600 fits"]
+fn joint_near_threshold_sigma_sweep() {
+    let [free, auto] = near_threshold_sweep(100);
+    for (name, c) in [("free", &free), ("auto", &auto)] {
+        let beyond = c.z.iter().filter(|z| z.1 > 3.0).count();
+        assert!(
+            beyond as f64 <= 0.01 * c.z.len() as f64,
+            "{name}: {beyond} of {} beyond 3σ",
+            c.z.len()
+        );
+    }
+    // Attitudes 0–4 (I = 60°, held scale): z is the prior's draw through
+    // the held fit, N(0, 1) where the stated σ is right. 500 draws: the RMS
+    // within 1 ± 3/√1000.
+    let z: Vec<f64> = auto.z.iter().filter(|z| z.0 < 5).map(|z| z.1).collect();
+    let rms = (z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64).sqrt();
+    let tol = 3.0 / (2.0 * z.len() as f64).sqrt();
+    eprintln!("RMS z {rms:.3} over {} (±{tol:.3})", z.len());
+    assert!((rms - 1.0).abs() <= tol, "RMS z {rms:.3} over {}", z.len());
+}
+
+/// The free-scale draw of [`joint_singular_curve_falls_back_to_fixed_scale`]
+/// that a sweep of `MAGFIX_TEST_SEED` found confidently wrong (seed 92:
+/// conditioning 0.01065, just above the threshold, bz 877 ± 47 nT for a
+/// true 1200, 6.9σ): refused now.
+#[test]
+fn joint_singular_curve_free_scale_refuses_the_confident_draw() {
+    let r = Reference::new(50_000.0, 60.0).unwrap();
+    let azi = (1.0f64 / 3.0).acos().to_degrees();
+    let interf = Interference::new(
+        Vector3::new(400.0, 300.0, 1200.0),
+        sym_soft(1.01, 0.005, 0.99),
+    );
+    let d = rotation(60.0, azi, &r, &interf, 10, 72, 92);
+    let free = JointOptions {
+        scale_mode: ScaleMode::Free,
+        ..JointOptions::default()
+    };
+    match fit_joint(&d.meas, None, &r, &free) {
+        Err(FitError::Unobservable { .. }) => {}
+        Ok(f) => panic!(
+            "conditioning {:.5}, bz {:.0} ± {:.0} for 1200",
+            f.conditioning, f.hard_iron.z, f.sigma_hard_iron_nt.z
+        ),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+/// Horizontal east–west, the draw (seed 114) that gave bz 1107 ± 115 nT for
+/// a true 1500 (3.4σ): refused, or a σ that covers.
+#[test]
+fn joint_east_west_horizontal_states_its_sigma_on_the_draw_that_missed() {
+    let r = Reference::new(50_000.0, 60.0).unwrap();
+    let truth = task_interference().hard_iron.z;
+    let d = rotation(90.0, 270.0, &r, &task_interference(), 5, 72, 114);
+    match fit_joint(&d.meas, None, &r, &JointOptions::default()) {
+        Err(FitError::Unobservable { .. }) => {}
+        Ok(f) => assert!(
+            (f.hard_iron.z - truth).abs() <= 3.0 * f.sigma_hard_iron_nt.z,
+            "conditioning {:.4}, bz {:.0} ± {:.0} for {truth}",
+            f.conditioning,
+            f.hard_iron.z,
+            f.sigma_hard_iron_nt.z
+        ),
+        Err(e) => panic!("{e}"),
+    }
 }
