@@ -118,8 +118,10 @@ pub(crate) fn external_share(
         correction_xy: fit.correction_xy + Matrix2::identity() * shift,
         hard_iron: fit.hard_iron,
     };
+    // Only the held fit's correction is used: no prior share to compute.
     let opts = JointOptions {
         scale_mode: ScaleMode::Fixed,
+        scale_sigma: 0.0,
         ..JointOptions::default()
     };
     let held = fit_joint_from(samples, Some(inliers), reference, &init, &opts).ok()?;

@@ -172,6 +172,19 @@ pub fn agreement_of_estimates(
         .then(|| (chi2, dof, chi2_survival(chi2, dof)))
 }
 
+/// How many candidates each exclusion step of the shared fit refits
+/// without (the ones that reject it most, in order), when leaving out the
+/// one that rejects most does not leave the rest agreeing. A field fixed in
+/// the earth frame at one bearing pulls the shared scale and ΔBz; the group
+/// it sits at then rejects most, or is outranked by the bearing the pull
+/// misfits most (a casing next to the bearing at 0° and the clean one at
+/// 180°): in every case of `tests/it/shared.rs` and
+/// `tests/it/shared_earth.rs` the group left out is the first or the
+/// second; 3 keeps a margin of one. Each trial is a fit of all the data:
+/// with at most 3 per step and at most `K / 2` steps, the search costs
+/// `O(K)` fits rather than one per candidate per step, `O(K²)`.
+const EXCLUSION_TRIALS: usize = 3;
+
 /// The group label of errors about the shared fit itself.
 const SHARED_LABEL: &str = "(shared)";
 
@@ -298,6 +311,9 @@ pub(crate) fn correct_shared(
     let n_tested = tested.iter().filter(|t| t.is_some()).count();
     let mut inside = vec![true; owns.len()];
     let full = fit_over(&inside)?;
+    // The refits over every group but one made by the first step, kept
+    // for the jackknife below.
+    let mut left_out: Vec<Option<JointFit>> = vec![None; owns.len()];
     let mut core = full.clone();
     loop {
         // The candidates: groups in the fit whose statistic rejects it —
@@ -334,12 +350,19 @@ pub(crate) fn correct_shared(
         // candidate is left out in turn and the one whose leaving best
         // explains the rest goes: the refit whose remaining groups reject
         // it least (χ² per degree of freedom of the test and of the
-        // untested groups' mean residuals).
+        // untested groups' mean residuals). Only the
+        // [`EXCLUSION_TRIALS`] that reject most are tried (each trial is a
+        // fit of all the data).
         let mut best: Option<(f64, Fitted, usize)> = None;
-        for &(w, _) in &candidates {
+        let whole = inside.iter().all(|i| *i);
+        for &(w, _) in candidates.iter().take(EXCLUSION_TRIALS) {
             let mut trial = inside.clone();
             trial[w] = false;
             let Ok(f) = fit_over(&trial) else { continue };
+            if whole {
+                // The same refit as the jackknife's with group `w` left out.
+                left_out[w] = Some(f.shared.clone());
+            }
             let (mut chi2, mut dof) = (f.test.chi2, f.test.dof);
             let mut rest_agree = f.test.p_value >= SHARED_AGREEMENT_ALPHA;
             for (k, t) in f.mean_terms.iter().enumerate() {
@@ -407,6 +430,9 @@ pub(crate) fn correct_shared(
     let jackknife = if excluded.iter().all(|e| !e) && !agreement.agree && test.dof > 0 {
         let loo: Vec<JointFit> = (0..owns.len())
             .filter_map(|i| {
+                if let Some(f) = left_out[i].take() {
+                    return Some(f);
+                }
                 let mut trial = vec![true; owns.len()];
                 trial[i] = false;
                 fit_over(&trial).ok().map(|f| f.shared)
@@ -856,8 +882,10 @@ fn held_scale_sigma(
     reference: &Reference,
     opts: &CorrectOptions,
 ) -> Option<f64> {
+    // Only the refits' corrections are used: no prior share to compute.
     let fixed = JointOptions {
         scale_mode: ScaleMode::Fixed,
+        scale_sigma: 0.0,
         ..JointOptions::default()
     };
     let refit = |f: f64| {
