@@ -535,6 +535,12 @@ pub fn chi_survival(k: f64, dof: u32) -> f64 {
     let dof = dof.max(1);
     let y = 0.5 * k * k;
     let e = (-y).exp();
+    if e < f64::MIN_POSITIVE {
+        // e^{-y} underflows (y > 708): the sums below would multiply a
+        // subnormal or zero by a sum that may overflow (0 · ∞ = NaN). Each
+        // term in logarithms instead, `exp(ln term − y)`.
+        return chi_survival_log(y, dof);
+    }
     if dof % 2 == 0 {
         // Q(m, y) = e^{-y} Σ_{j<m} y^j / j!
         let (mut term, mut sum) = (1.0, 0.0);
@@ -559,6 +565,29 @@ pub fn chi_survival(k: f64, dof: u32) -> f64 {
     }
 }
 
+/// [`chi_survival`]'s sums with each term `y^j / j!` (even `dof`) or
+/// `y^{j−½} / Γ(j + ½)` (odd) times `e^{−y}` formed as one exponential of
+/// its logarithm: finite for any `y`, for `y` too large for `e^{−y}`.
+fn chi_survival_log(y: f64, dof: u32) -> f64 {
+    let ly = y.ln();
+    if dof % 2 == 0 {
+        (0..dof / 2)
+            .map(|j| {
+                let j = f64::from(j);
+                (j * ly - libm::lgamma(j + 1.0) - y).exp()
+            })
+            .sum()
+    } else {
+        libm::erfc(y.sqrt())
+            + (1..=dof / 2)
+                .map(|j| {
+                    let j = f64::from(j);
+                    ((j - 0.5) * ly - libm::lgamma(j + 0.5) - y).exp()
+                })
+                .sum::<f64>()
+    }
+}
+
 /// Survival function of the χ² distribution with `dof` degrees of freedom,
 /// `P(χ²(dof) > x)`: [`chi_survival`] of `√x` (χ² is the square of χ). 1
 /// for `dof = 0` (no degrees of freedom: nothing tested) and for `x ≤ 0`;
@@ -572,6 +601,8 @@ pub fn chi_survival(k: f64, dof: u32) -> f64 {
 /// assert!((chi2_survival(12.591_587, 6) - 0.05).abs() < 1e-7);
 /// assert_eq!(chi2_survival(5.0, 0), 1.0);
 /// assert!(chi2_survival(f64::NAN, 6).is_nan());
+/// // Far in the tail at many dof: 0, not 0 · ∞.
+/// assert_eq!(chi2_survival(6.0e6, 150), 0.0);
 /// ```
 pub fn chi2_survival(x: f64, dof: usize) -> f64 {
     if x.is_nan() {
@@ -847,6 +878,51 @@ mod tests {
             assert_eq!(upper_median(&mut v.clone()), Some(sorted[n / 2]), "{n}");
         }
         assert_eq!(upper_median_by(&mut [3usize, 1, 2, 4], Ord::cmp), Some(3));
+    }
+
+    /// Wilson–Hilferty: `(x/k)^{1/3}` is normal with mean `1 − 2/(9k)`
+    /// and variance `2/(9k)`; its error is O(1/k), below 1e-4 at k ≥ 1000.
+    fn wilson_hilferty(x: f64, k: f64) -> f64 {
+        let v = 2.0 / (9.0 * k);
+        let z = ((x / k).cbrt() - (1.0 - v)) / v.sqrt();
+        0.5 * libm::erfc(z / std::f64::consts::SQRT_2)
+    }
+
+    #[test]
+    fn chi2_survival_where_the_exponential_underflows() {
+        // A statistic far in the tail at many dof (a shared fit over 32
+        // groups each next to a casing: χ² ≈ 6·10⁶ on 150 dof) was
+        // 0 · ∞ = NaN; it is 0.
+        for dof in [150, 151, 2, 3] {
+            let p = chi2_survival(5_973_138.6, dof);
+            assert_eq!(p, 0.0, "dof {dof}");
+        }
+        // Past the underflow (x/2 > 708) with more dof than x: most of the
+        // mass is above x, not 0 (nor NaN). Against Wilson–Hilferty, and
+        // continuous across the switch at x/2 = 708.4.
+        for (x, dof) in [
+            (1600.0, 2000usize),
+            (2001.0, 2001),
+            (2000.0, 2000),
+            (1500.0, 1400),
+            (1500.0, 1401),
+        ] {
+            let p = chi2_survival(x, dof);
+            let wh = wilson_hilferty(x, dof as f64);
+            assert!((p - wh).abs() < 1e-3, "x {x} dof {dof}: {p} vs {wh}");
+        }
+        for dof in [1400usize, 1401] {
+            // 1416 on the direct sums, 1418 on the logarithms.
+            let (below, above) = (chi2_survival(1416.0, dof), chi2_survival(1418.0, dof));
+            let (wb, wa) = (
+                wilson_hilferty(1416.0, dof as f64),
+                wilson_hilferty(1418.0, dof as f64),
+            );
+            assert!(
+                below > above && (below - wb).abs() < 1e-3 && (above - wa).abs() < 1e-3,
+                "{dof}: {below} {above} {wb} {wa}"
+            );
+        }
     }
 
     #[test]
