@@ -142,14 +142,7 @@ struct FittedCovariance<'a> {
 
 impl<'a> FittedCovariance<'a> {
     fn new(fit: &'a magfix_fit::joint::JointFit) -> Option<Self> {
-        let sig = [
-            fit.sigma_hard_iron_nt.x,
-            fit.sigma_hard_iron_nt.y,
-            fit.sigma_hard_iron_nt.z,
-            fit.sigma_correction_xy[0],
-            fit.sigma_correction_xy[1],
-            fit.sigma_correction_xy[2],
-        ];
+        let sig = fit.sigmas();
         if !sig.iter().all(|v| v.is_finite()) {
             return None;
         }

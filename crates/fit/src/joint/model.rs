@@ -252,6 +252,52 @@ pub struct JointFit {
 }
 
 impl JointFit {
+    /// The six parameters in [`PARAM_NAMES`] order: `b` (nT), then
+    /// `Cxx`, `Cxy`, `Cyy` of `C`.
+    ///
+    /// ```
+    /// # use magfix_core::{forward, Interference, Matrix3, Reference, Sample, TrueAttitude, Vector3};
+    /// # use magfix_fit::joint::{fit_joint, JointOptions, PARAM_NAMES};
+    /// # let r = Reference::new(50_000.0, 60.0)?;
+    /// # let s = Matrix3::new(1.02, 0.01, 0.0, 0.01, 0.99, 0.0, 0.0, 0.0, 1.0);
+    /// # let interf = Interference::new(Vector3::new(-200.0, 150.0, 700.0), s);
+    /// # let truth = |k: usize| forward(&TrueAttitude { inc_deg: 50.0, azi_deg: 30.0, gtf_deg: 10.0 * k as f64 }, &r, 1.0);
+    /// # let samples: Vec<Sample> = (0..36).map(|k| { let mut x = truth(k); x.b = interf.apply(&x.b); x }).collect();
+    /// let fit = fit_joint(&samples, None, &r, &JointOptions::default())?;
+    /// let p = fit.parameters();
+    /// assert_eq!(PARAM_NAMES[2], "bz_nt");
+    /// assert!((p[2] - 700.0).abs() < 1e-3); // noise-free: the injected bz
+    /// assert_eq!(p[4], fit.correction_xy[(0, 1)]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn parameters(&self) -> [f64; 6] {
+        let (b, c) = (&self.hard_iron, &self.correction_xy);
+        [b.x, b.y, b.z, c[(0, 0)], c[(0, 1)], c[(1, 1)]]
+    }
+
+    /// The 1σ of [`JointFit::parameters`], the same order:
+    /// [`JointFit::sigma_hard_iron_nt`] then
+    /// [`JointFit::sigma_correction_xy`].
+    ///
+    /// ```
+    /// # use magfix_core::{forward, Interference, Matrix3, Reference, Sample, TrueAttitude, Vector3};
+    /// # use magfix_fit::joint::{fit_joint, JointOptions};
+    /// # let r = Reference::new(50_000.0, 60.0)?;
+    /// # let s = Matrix3::new(1.02, 0.01, 0.0, 0.01, 0.99, 0.0, 0.0, 0.0, 1.0);
+    /// # let interf = Interference::new(Vector3::new(-200.0, 150.0, 700.0), s);
+    /// # let truth = |k: usize| forward(&TrueAttitude { inc_deg: 50.0, azi_deg: 30.0, gtf_deg: 10.0 * k as f64 }, &r, 1.0);
+    /// # let samples: Vec<Sample> = (0..36).map(|k| { let mut x = truth(k); x.b = interf.apply(&x.b); x }).collect();
+    /// let fit = fit_joint(&samples, None, &r, &JointOptions::default())?;
+    /// let s = fit.sigmas();
+    /// assert_eq!(s[2], fit.sigma_hard_iron_nt.z);
+    /// assert_eq!(s[5], fit.sigma_correction_xy[2]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn sigmas(&self) -> [f64; 6] {
+        let (b, c) = (&self.sigma_hard_iron_nt, &self.sigma_correction_xy);
+        [b.x, b.y, b.z, c[0], c[1], c[2]]
+    }
+
     /// Corrects a measured B: `diag(C, 1) B − b`.
     ///
     /// ```

@@ -504,22 +504,10 @@ fn bound_by_point(
 /// `dchi2` (≥ 1) above the fit's minimum, to satisfy the linear-model
 /// bound `|Δp_i| ≤ √Δχ² σ_i` on every parameter; at least 1.
 fn widening_to(fit: &JointFit, c: &Matrix2<f64>, b: &Vector3<f64>, dchi2: f64) -> f64 {
-    let dp = [
-        b.x - fit.hard_iron.x,
-        b.y - fit.hard_iron.y,
-        b.z - fit.hard_iron.z,
-        c[(0, 0)] - fit.correction_xy[(0, 0)],
-        c[(0, 1)] - fit.correction_xy[(0, 1)],
-        c[(1, 1)] - fit.correction_xy[(1, 1)],
-    ];
-    let sd = [
-        fit.sigma_hard_iron_nt.x,
-        fit.sigma_hard_iron_nt.y,
-        fit.sigma_hard_iron_nt.z,
-        fit.sigma_correction_xy[0],
-        fit.sigma_correction_xy[1],
-        fit.sigma_correction_xy[2],
-    ];
+    let own = fit.parameters();
+    let other = [b.x, b.y, b.z, c[(0, 0)], c[(0, 1)], c[(1, 1)]];
+    let dp: [f64; 6] = std::array::from_fn(|i| other[i] - own[i]);
+    let sd = fit.sigmas();
     dp.iter()
         .zip(sd)
         .filter(|(_, s)| *s > 0.0)
@@ -621,22 +609,9 @@ fn widen_near_threshold(
     let Some(held) = held else {
         return finish_widening(free, f_line, false, opts);
     };
-    let dp = [
-        held.hard_iron.x - free.hard_iron.x,
-        held.hard_iron.y - free.hard_iron.y,
-        held.hard_iron.z - free.hard_iron.z,
-        held.correction_xy[(0, 0)] - free.correction_xy[(0, 0)],
-        held.correction_xy[(0, 1)] - free.correction_xy[(0, 1)],
-        held.correction_xy[(1, 1)] - free.correction_xy[(1, 1)],
-    ];
-    let sd = [
-        free.sigma_hard_iron_nt.x,
-        free.sigma_hard_iron_nt.y,
-        free.sigma_hard_iron_nt.z,
-        free.sigma_correction_xy[0],
-        free.sigma_correction_xy[1],
-        free.sigma_correction_xy[2],
-    ];
+    let (h, f0) = (held.parameters(), free.parameters());
+    let dp: [f64; 6] = std::array::from_fn(|i| h[i] - f0[i]);
+    let sd = free.sigmas();
     let f = dp
         .iter()
         .zip(sd)
@@ -955,14 +930,7 @@ fn add_scale_prior(
 /// fit's own covariance (the stated one less the present share's outer
 /// product) plus `share shareᵀ`.
 fn set_held_share(fit: &mut JointFit, share: [f64; 6]) {
-    let sd0 = [
-        fit.sigma_hard_iron_nt.x,
-        fit.sigma_hard_iron_nt.y,
-        fit.sigma_hard_iron_nt.z,
-        fit.sigma_correction_xy[0],
-        fit.sigma_correction_xy[1],
-        fit.sigma_correction_xy[2],
-    ];
+    let sd0 = fit.sigmas();
     let old = fit.held_scale_share;
     let cov = SMatrix::<f64, 6, 6>::from_fn(|i, j| {
         fit.correlation[(i, j)] * sd0[i] * sd0[j] - old[i] * old[j] + share[i] * share[j]
@@ -1030,14 +998,7 @@ fn widen_share_beyond_linear(
         correction_xy: fit.correction_xy,
         hard_iron: fit.hard_iron,
     };
-    let own = [
-        fit.hard_iron.x,
-        fit.hard_iron.y,
-        fit.hard_iron.z,
-        fit.correction_xy[(0, 0)],
-        fit.correction_xy[(0, 1)],
-        fit.correction_xy[(1, 1)],
-    ];
+    let own = fit.parameters();
     for k in [1.0, 2.0, 3.0, 4.0] {
         // The scale stays positive.
         if k * s_iso >= 0.5 * f_nt {
@@ -1056,14 +1017,7 @@ fn widen_share_beyond_linear(
             ) else {
                 continue;
             };
-            let moved = [
-                r.hard_iron.x,
-                r.hard_iron.y,
-                r.hard_iron.z,
-                r.correction_xy[(0, 0)],
-                r.correction_xy[(0, 1)],
-                r.correction_xy[(1, 1)],
-            ];
+            let moved = r.parameters();
             for i in 0..6 {
                 let d = (moved[i] - own[i]).abs() / k;
                 if d.is_finite() && d > share[i].abs() {
