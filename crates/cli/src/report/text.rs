@@ -16,7 +16,7 @@ pub(crate) const USER_MARK: char = '\u{E000}';
 /// The user's text (a group, station, file or column name, a message
 /// quoting one) as it goes into the report's plain text: each part that
 /// reads like a non-finite number (a group named `NaN`, a column `-inf`)
-/// gets [`USER_MARK`] after its first letter, so that the guard against
+/// gets `USER_MARK` after its first letter, so that the guard against
 /// printed non-finite numbers (`output::find_non_finite_text`, on the text
 /// and on the page) sees only the numbers the report formatted, and
 /// [`escape`] shows the text unchanged.
@@ -61,7 +61,7 @@ pub(crate) fn with_user_label(message: String, label: &str) -> String {
 }
 
 /// Escapes text for HTML and XML (element content and quoted attributes).
-/// The letter before a [`USER_MARK`] (see [`user_text`]) is written as a
+/// The letter before a `USER_MARK` (see [`user_text`]) is written as a
 /// character reference, and the mark is dropped (one that follows no
 /// letter, too). Nothing else is rewritten: a `NaN` or `inf` the report
 /// formatted stays visible to the page's guard.
